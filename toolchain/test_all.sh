@@ -10,7 +10,8 @@ for p in qemu stm32f405 host host-asan; do
   cmake --build --preset "$p" -j2
 done
 ctest --preset host -j2
-# The QEMU boot test and the libFuzzer run test the ARM image and a separately built clang fuzzer, not the
-# sanitizer build's code: they run once, in the host preset above.
-ctest --preset host-asan -j2 -E '^(firmware\.qemu_boot|drivers\.nmea_fuzz)$'
+# Tests labelled `once` (the QEMU runs of the ARM image, the clang libFuzzer runs, the tests that drive real
+# external clients: gpsd, node, chromium) test code that the sanitizer build does not compile, or cost more
+# than they find twice: they run once, in the host preset above.
+ctest --preset host-asan -j2 -LE '^once$'
 echo "test_all: all presets built, all host and host-asan tests passed"

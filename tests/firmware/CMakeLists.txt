@@ -6,4 +6,4 @@ set(TETRANAV_QEMU_ELF ${CMAKE_SOURCE_DIR}/build/qemu/bin/tetranav.elf CACHE FILE
 add_test(NAME firmware.qemu_boot
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/toolchain/qemu_console.py
                  --qemu ${TETRANAV_QEMU} --elf ${TETRANAV_QEMU_ELF} --version ${PROJECT_VERSION})
-set_tests_properties(firmware.qemu_boot PROPERTIES TIMEOUT 300 ENVIRONMENT "ASAN_OPTIONS=;UBSAN_OPTIONS=")
+set_tests_properties(firmware.qemu_boot PROPERTIES TIMEOUT 300 LABELS once ENVIRONMENT "ASAN_OPTIONS=;UBSAN_OPTIONS=")
