@@ -9,25 +9,21 @@
 #include <vector>
 
 #include "firmware/app/nav/nav_system.hpp"
+#include "firmware/app/nav/recording_feed.hpp"
 #include "firmware/app/nav/sensor_feed.hpp"
 #include "host_sim/recording_io.hpp"
 
 namespace tn::host {
 
-class ReplayFeed final : public app::nav::SensorFeed {
+class ReplayFeed final : public app::nav::RecordingFeed {
  public:
   /// Splits the recording's frames by type (they stay in time order). Returns false with `error` when the
   /// recording cannot drive the navigation: no accelerometer-array frames, an array of other than 4 sensors,
-  /// no gyro frames, or a non-positive cube side.
+  /// no gyro frames, or a non-positive cube side. The frames are served by app::nav::RecordingFeed, the same
+  /// frame-to-sample code as the QEMU replay image's streamed feed.
   bool Load(const Recording& rec, std::string& error);
 
   app::nav::FeedConfig Config() const override { return config_; }
-  bool ReadInertial(std::uint64_t now_us, app::nav::InertialFrame& out) override;
-  bool ReadMag(std::uint64_t now_us, app::nav::MagFrame& out) override;
-  std::size_t ReadNmea(std::uint64_t now_us, char* line, std::size_t cap, std::uint64_t& t_us) override;
-  bool ReadAir(std::uint64_t now_us, app::nav::AirFrame& out) override;
-  bool ReadHumidity(std::uint64_t now_us, app::nav::HumidityFrame& out) override;
-  bool ReadImuTemp(std::uint64_t now_us, float& temp_c) override;
 
   /// Time of the last frame [us]: where a replay without --duration-s ends.
   std::uint64_t EndUs() const { return end_us_; }
@@ -38,26 +34,20 @@ class ReplayFeed final : public app::nav::SensorFeed {
   struct Stream {
     std::vector<recording::Frame> frames;
     std::size_t next = 0;
-    /// Next frame with t_us <= now_us, or null.
-    const recording::Frame* Take(std::uint64_t now_us) {
-      if (next >= frames.size() || frames[next].t_us > now_us) return nullptr;
-      return &frames[next++];
-    }
-    /// Skips to the last frame with t_us <= t_us (matching a gyro/triad sample to an array sample).
-    const recording::Frame* Match(std::uint64_t t_us) {
-      const recording::Frame* f = nullptr;
-      while (next < frames.size() && frames[next].t_us <= t_us) f = &frames[next++];
-      return f;
-    }
   };
+  const recording::Frame* Due(recording::FrameType type, std::uint64_t now_us) override;
+  void Consume(recording::FrameType type) override;
+
   app::nav::FeedConfig config_{};
-  Stream array_, gyro_, triad_, mag_, gps_, air_, humidity_, imu_temp_;
+  Stream streams_[app::nav::kFeedStreamCount];
   std::uint64_t end_us_ = 0;
 };
 
 /// The CSV written by `tetranav-sim --replay FILE --out NAV.csv` (one row per --csv-period; docs/formats.md).
 void WriteNavCsvHeader(std::FILE* f);
 void WriteNavCsvRow(std::FILE* f, double t_s, const app::nav::NavState& s);
+/// "counts: align_samples=... gps_fixes=..." (app::nav::WriteNavCounts, without the newline).
+std::string NavCounts(const app::nav::NavState& s);
 /// "where it was: t_s=... lat_deg=... lon_deg=... alt_m=... heading_deg=... ..." (one line, no newline).
 std::string WhereItWas(double t_s, const app::nav::NavState& s);
 

@@ -197,6 +197,7 @@ int main(int argc, char** argv) {
       }
     }
     std::printf("%s\n", tn::host::WhereItWas(nav_s, nav->state()).c_str());
+    std::printf("%s\n", tn::host::NavCounts(nav->state()).c_str());
     std::printf("replay: %.1f simulated s in %.3f wall s, speed-up %.0fx\n", sim_s, wall_s,
                 wall_s > 0.0 ? sim_s / wall_s : 0.0);
   }

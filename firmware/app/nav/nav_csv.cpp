@@ -1,0 +1,111 @@
+#include "firmware/app/nav/nav_csv.hpp"
+
+#include <cmath>
+
+namespace tn::app::nav {
+namespace {
+
+double Deg(float rad) { return DegreesOf(rad); }
+double Heading360(float rad) { return Heading360Deg(rad); }
+
+void D(TextOut& out, double v, unsigned decimals) {
+  char b[32];
+  const std::size_t n = FormatFixedDouble(v, decimals, b, sizeof b);
+  out.Write(b, n).Char(',');
+}
+void F(TextOut& out, float v, unsigned decimals) { out.Fixed(v, decimals).Char(','); }
+void U(TextOut& out, unsigned v) { out.Uint(v).Char(','); }
+
+}  // namespace
+
+double DegreesOf(float rad) { return static_cast<double>(rad) * (180.0 / 3.14159265358979323846); }
+
+double Heading360Deg(float rad) {
+  double d = DegreesOf(rad);
+  while (d < 0) d += 360.0;
+  while (d >= 360.0) d -= 360.0;
+  return d;
+}
+
+const char* NavCsvHeader() {
+  return "t_s,aligned,lat_deg,lon_deg,alt_m,vn_mps,ve_mps,vd_mps,roll_deg,pitch_deg,yaw_deg,true_heading_deg,"
+         "mag_flags,gps_fix,gps_sats,gps_corrections,tas_mps,cas_mps,pressure_alt_m,vs_mps,oat_c,"
+         "omega_gyro_z_dps,omega_array_z_dps\n";
+}
+
+std::size_t FormatFixedDouble(double value, unsigned decimals, char* out, std::size_t cap) {
+  if (out == nullptr || cap == 0) return 0;
+  const auto put = [&](const char* s) -> std::size_t {
+    std::size_t n = 0;
+    while (s[n] != '\0') ++n;
+    if (n + 1 > cap) {
+      out[0] = '\0';
+      return 0;
+    }
+    for (std::size_t i = 0; i <= n; ++i) out[i] = s[i];
+    return n;
+  };
+  if (std::isnan(value)) return put(std::signbit(value) ? "-nan" : "nan");
+  if (std::isinf(value)) return put(value < 0 ? "-inf" : "inf");
+  if (decimals > 9) decimals = 9;
+  double scale = 1.0;
+  for (unsigned i = 0; i < decimals; ++i) scale *= 10.0;
+  const double scaled = std::rint(std::fabs(value) * scale);  // round to nearest, ties to even
+  if (!(scaled < 9.2e18)) return put("ovf");
+  std::uint64_t u = static_cast<std::uint64_t>(scaled);
+  char digits[24];
+  std::size_t n = 0;
+  do {
+    digits[n++] = static_cast<char>('0' + u % 10u);
+    u /= 10u;
+  } while (u != 0 || n <= decimals);  // at least one digit before the point
+  char b[32];
+  std::size_t len = 0;
+  if (std::signbit(value)) b[len++] = '-';
+  while (n > 0) {
+    if (n == decimals && decimals > 0) b[len++] = '.';
+    b[len++] = digits[--n];
+  }
+  b[len] = '\0';
+  return put(b);
+}
+
+void WriteNavCsvRow(TextOut& out, double t_s, const NavState& s) {
+  D(out, t_s, 3);
+  U(out, s.aligned ? 1u : 0u);
+  D(out, Deg(s.lat_rad), 8);
+  D(out, Deg(s.lon_rad), 8);
+  F(out, s.alt_m, 3);
+  for (int k = 0; k < 3; ++k) F(out, s.vel_ned_mps[k], 4);
+  D(out, Deg(s.roll_rad), 4);
+  D(out, Deg(s.pitch_rad), 4);
+  D(out, Deg(s.yaw_rad), 4);
+  D(out, s.heading_valid ? Heading360(s.true_heading_rad) : -1.0, 4);
+  U(out, s.mag_flags);
+  U(out, s.gps_mode);
+  U(out, s.gps_sats);
+  U(out, s.gps_corrections);
+  F(out, s.tas_mps, 3);
+  F(out, s.cas_mps, 3);
+  F(out, s.pressure_alt_m, 3);
+  F(out, s.vs_mps, 3);
+  F(out, s.oat_c, 2);
+  D(out, Deg(s.omega_gyro_radps[2]), 4);
+  char b[32];
+  const std::size_t n = FormatFixedDouble(Deg(s.omega_array_radps[2]), 4, b, sizeof b);
+  out.Write(b, n).Char('\n');
+}
+
+void WriteNavCounts(TextOut& out, const NavState& s) {
+  out.Str("counts: align_samples=").Uint(s.align_samples);
+  out.Str(" gps_sentences=").Uint(s.gps_sentences);
+  out.Str(" gps_fixes=").Uint(s.gps_fixes);
+  out.Str(" gps_rejected=").Uint(s.gps_rejected);
+  out.Str(" gps_corrections=").Uint(s.gps_corrections);
+  out.Str(" mech_errors=").Uint(s.mech_errors);
+  out.Str(" decode_errors=").Uint(s.decode_errors);
+  out.Str(" wmm_evaluations=").Uint(s.wmm_evaluations);
+  out.Str(" gyro_drift_windows=").Uint(s.gyro_drift_windows);
+}
+
+}  // namespace tn::app::nav

@@ -1,0 +1,114 @@
+// A SensorFeed that serves recorded frames (drivers/recording/format.hpp) by time: the frame-to-sample logic
+// shared by the host replay (host_sim/replay_feed.*: the whole recording in memory, tetranav-sim --replay)
+// and the QEMU replay image (firmware/boards/stm32f405/replay_main.cpp: the file streamed from the host through
+// semihosting into StreamedRecordingFeed's bounded queues). Both serve exactly the same samples for the same
+// calls, so the host and the target run the navigation on the same inputs (docs/formats.md, "Replay").
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "drivers/bus/status.hpp"
+#include "drivers/recording/format.hpp"
+#include "firmware/app/nav/sensor_feed.hpp"
+
+namespace tn::app::nav {
+
+/// Frame types that carry sensor data (kEvent markers are not served).
+inline constexpr std::size_t kFeedStreamCount = 8;
+/// Index 0..7 of a sensor frame type in per-type tables, or -1 for kEvent / unknown types.
+int FeedStreamIndex(recording::FrameType type);
+
+class RecordingFeed : public SensorFeed {
+ public:
+  bool ReadInertial(std::uint64_t now_us, InertialFrame& out) override;
+  bool ReadMag(std::uint64_t now_us, MagFrame& out) override;
+  std::size_t ReadNmea(std::uint64_t now_us, char* line, std::size_t cap, std::uint64_t& t_us) override;
+  bool ReadAir(std::uint64_t now_us, AirFrame& out) override;
+  bool ReadHumidity(std::uint64_t now_us, HumidityFrame& out) override;
+  bool ReadImuTemp(std::uint64_t now_us, float& temp_c) override;
+
+ protected:
+  /// The oldest frame of `type` not yet consumed whose t_us <= now_us, or null.
+  virtual const recording::Frame* Due(recording::FrameType type, std::uint64_t now_us) = 0;
+  /// Consumes the frame Due() returned last for `type`.
+  virtual void Consume(recording::FrameType type) = 0;
+
+ private:
+  /// Due + Consume: the next due frame of `type` (copied), false when none.
+  const recording::Frame* Take(recording::FrameType type, std::uint64_t now_us);
+  /// Consumes every frame of `type` with t_us <= t_us and returns the last of them (a gyro/triad sample
+  /// matched to an array sample), false when none.
+  bool Match(recording::FrameType type, std::uint64_t t_us, recording::Frame& out);
+  recording::Frame taken_{};
+};
+
+/// Where StreamedRecordingFeed gets the recording's bytes (a semihosting file on the QEMU image, memory in
+/// host tests). Read returns up to `cap` bytes, 0 at the end of the data.
+class ByteSource {
+ public:
+  virtual ~ByteSource() = default;
+  virtual std::size_t Read(std::uint8_t* out, std::size_t cap) = 0;
+};
+
+/// What a streamed replay met (besides the scanner's ScanStats).
+struct StreamStats {
+  std::uint32_t served = 0;   ///< frames read from the source into the queues
+  std::uint32_t dropped = 0;  ///< frames dropped because their type's queue was full (the reader fell behind)
+  std::uint32_t events = 0;   ///< kEvent frames (skipped)
+};
+
+/// Streams a recording from a ByteSource: a 1 KB block buffer, the tolerant scanner (recording::NextFrame)
+/// and one bounded queue per frame type. Due(type, now) first reads every frame with t_us <= now_us into the
+/// queues (one look-ahead frame is kept), so memory does not depend on the recording's length. No heap.
+class StreamedRecordingFeed final : public RecordingFeed {
+ public:
+  static constexpr std::size_t kBlockBytes = 1024;
+  static constexpr std::size_t kQueueDepth = 8;   ///< per sensor type (200 Hz: 40 ms of backlog)
+  static constexpr std::size_t kNmeaDepth = 16;   ///< NMEA sentences (a GPS cycle has 3..8)
+
+  /// Reads and checks the header. Errors: kCorrupt (bad or missing header, or a recording that cannot drive
+  /// the navigation: no 4-sensor array, no gyros, no cube side), `error` says which.
+  drivers::Status Open(ByteSource& src, const char*& error);
+
+  FeedConfig Config() const override { return config_; }
+  const recording::FileHeader& header() const { return header_; }
+  const recording::ScanStats& scan_stats() const { return scan_; }
+  const StreamStats& stream_stats() const { return stats_; }
+  /// True once the source is exhausted and every queued frame has been consumed.
+  bool Finished() const;
+  /// Time of the newest frame read so far [us] (the end of the recording once the source is exhausted).
+  std::uint64_t LastFrameUs() const { return last_us_; }
+
+ protected:
+  const recording::Frame* Due(recording::FrameType type, std::uint64_t now_us) override;
+  void Consume(recording::FrameType type) override;
+
+ private:
+  struct Queue {
+    std::size_t head = 0, count = 0;
+  };
+  /// Decodes the next frame from the source into `pending_`; false at the end of the data.
+  bool Fetch();
+  /// Queues frames until the look-ahead frame is later than now_us.
+  void Fill(std::uint64_t now_us);
+  std::size_t Depth(int stream) const;
+  recording::Frame& Slot(int stream, std::size_t i);
+
+  ByteSource* src_ = nullptr;
+  std::uint8_t block_[kBlockBytes] = {};
+  std::size_t len_ = 0, pos_ = 0;
+  bool eof_ = false;
+  bool has_pending_ = false;
+  recording::Frame pending_{};
+  recording::FileHeader header_{};
+  recording::ScanStats scan_{};
+  StreamStats stats_{};
+  FeedConfig config_{};
+  std::uint64_t last_us_ = 0;
+  Queue queue_[kFeedStreamCount] = {};
+  recording::Frame numeric_[kFeedStreamCount - 1][kQueueDepth] = {};
+  recording::Frame nmea_[kNmeaDepth] = {};
+};
+
+}  // namespace tn::app::nav
