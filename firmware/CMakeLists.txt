@@ -41,7 +41,8 @@ endif()
 # Board support (everything in boards/stm32f405/ but main.cpp and the other platform's file).
 set(board_dir ${CMAKE_CURRENT_SOURCE_DIR}/boards/stm32f405)
 file(GLOB board_srcs CONFIGURE_DEPENDS ${board_dir}/*.cpp)
-list(REMOVE_ITEM board_srcs ${board_dir}/main.cpp ${board_dir}/board_stm32f405.cpp ${board_dir}/board_qemu.cpp)
+list(REMOVE_ITEM board_srcs ${board_dir}/main.cpp ${board_dir}/replay_main.cpp ${board_dir}/board_stm32f405.cpp
+     ${board_dir}/board_qemu.cpp)
 if(TETRANAV_PLATFORM STREQUAL "qemu")
   list(APPEND board_srcs ${board_dir}/board_qemu.cpp)
   set(tn_linker_script ${CMAKE_SOURCE_DIR}/toolchain/ld/netduinoplus2.ld)
@@ -72,6 +73,8 @@ endfunction()
 if(TETRANAV_PLATFORM STREQUAL "qemu")
   # QEMU models no sensors: the image navigates on nav::StationaryFeed (firmware/app/nav/stationary_feed.hpp).
   tn_add_image(tetranav SOURCES ${board_dir}/main.cpp)
+  # The same application on a recording streamed from the host through semihosting (toolchain/qemu_replay.sh).
+  tn_add_image(tetranav-replay SOURCES ${board_dir}/replay_main.cpp)
 else()
   # The real board: drivers on the STM32F405 buses (BoardSensors) behind the navigation's SensorFeed.
   add_subdirectory(boards/stm32f405/buses)

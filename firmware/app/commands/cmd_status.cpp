@@ -1,8 +1,21 @@
 // STATUS: uptime, CPU load and per-task accounting (rate, measured rate over the last second, runs, missed
 // deadlines, budget overruns, worst and mean execution time, CPU share).
 #include "firmware/app/app.hpp"
+#include "firmware/app/stack_probe.hpp"
 
 namespace {
+
+tn::app::StackProbe g_stack_probe;
+
+// "stack_used_bytes N of M (P %)": the painted stack's high-water mark (board images only).
+void PrintStackHighWater(tn::app::TextOut& out) {
+  if (g_stack_probe.used_bytes == nullptr) return;
+  const std::uint32_t used = g_stack_probe.used_bytes();
+  const std::uint32_t size = g_stack_probe.size_bytes;
+  out.Str("stack_used_bytes ").Uint(used).Str(" of ").Uint(size);
+  if (size > 0) out.Str(" (").Fixed(100.0f * static_cast<float>(used) / static_cast<float>(size), 1).Str(" %)");
+  out.Line();
+}
 
 tn::app::CommandResult RunStatus(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx) {
   if (args.argc != 1) return tn::app::CommandResult::kBadArgs;
@@ -11,9 +24,12 @@ tn::app::CommandResult RunStatus(const tn::app::CommandArgs& args, tn::app::Comm
     return tn::app::CommandResult::kFailed;
   }
   ctx.app->PrintStatus(ctx.out);
+  PrintStackHighWater(ctx.out);
   return tn::app::CommandResult::kOk;
 }
 
 }  // namespace
+
+void tn::app::SetStackProbe(const StackProbe& probe) { g_stack_probe = probe; }
 
 TN_CONSOLE_COMMAND(status, "STATUS", "STATUS", "per-task rate, runs, misses, worst/mean time, CPU load", RunStatus);

@@ -173,8 +173,43 @@ std::size_t StreamedRecordingFeed::Depth(int stream) const {
   return stream == kFeedStreamCount - 1 ? kNmeaDepth : kQueueDepth;
 }
 
-Frame& StreamedRecordingFeed::Slot(int stream, std::size_t i) {
-  return stream == kFeedStreamCount - 1 ? nmea_[i] : numeric_[stream][i];
+void StreamedRecordingFeed::Store(int stream, std::size_t i, const Frame& f) {
+  if (stream == kFeedStreamCount - 1) {
+    TextSlot& t = nmea_[i];
+    t.t_us = f.t_us;
+    t.text_len = f.text_len;
+    std::memcpy(t.text, f.text, f.text_len);
+    return;
+  }
+  NumericSlot& n = numeric_[stream][i];
+  n.t_us = f.t_us;
+  // An array of other than 4 sensors keeps its count (the feed skips it) but not its values.
+  n.value_count = f.value_count;
+  const std::size_t keep = f.value_count < 12 ? f.value_count : 12;
+  for (std::size_t k = 0; k < keep; ++k) n.values[k] = f.values[k];
+}
+
+const Frame& StreamedRecordingFeed::Load(int stream, std::size_t i) {
+  if (stream == kFeedStreamCount - 1) {
+    const TextSlot& t = nmea_[i];
+    current_.type = FrameType::kGpsNmea;
+    current_.t_us = t.t_us;
+    current_.value_count = 0;
+    current_.text_len = t.text_len;
+    std::memcpy(current_.text, t.text, t.text_len);
+    return current_;
+  }
+  static constexpr FrameType kTypes[kFeedStreamCount - 1] = {
+      FrameType::kAccelArray, FrameType::kGyro,     FrameType::kAccelTriad, FrameType::kMag,
+      FrameType::kAir,        FrameType::kHumidity, FrameType::kImuTemp};
+  const NumericSlot& n = numeric_[stream][i];
+  current_.type = kTypes[stream];
+  current_.t_us = n.t_us;
+  current_.text_len = 0;
+  current_.value_count = n.value_count;
+  const std::size_t keep = n.value_count < 12 ? n.value_count : 12;
+  for (std::size_t k = 0; k < keep; ++k) current_.values[k] = n.values[k];
+  return current_;
 }
 
 void StreamedRecordingFeed::Fill(std::uint64_t now_us) {
@@ -198,7 +233,7 @@ void StreamedRecordingFeed::Fill(std::uint64_t now_us) {
       --q.count;
       ++stats_.dropped;
     }
-    Slot(s, (q.head + q.count) % depth) = pending_;
+    Store(s, (q.head + q.count) % depth, pending_);
     ++q.count;
     ++stats_.served;
   }
@@ -210,8 +245,8 @@ const Frame* StreamedRecordingFeed::Due(FrameType type, std::uint64_t now_us) {
   Fill(now_us);
   const Queue& q = queue_[s];
   if (q.count == 0) return nullptr;
-  const Frame& f = Slot(s, q.head);
-  return f.t_us <= now_us ? &f : nullptr;
+  const std::uint64_t t_us = s == kFeedStreamCount - 1 ? nmea_[q.head].t_us : numeric_[s][q.head].t_us;
+  return t_us <= now_us ? &Load(s, q.head) : nullptr;
 }
 
 void StreamedRecordingFeed::Consume(FrameType type) {
@@ -219,14 +254,6 @@ void StreamedRecordingFeed::Consume(FrameType type) {
   if (s < 0 || queue_[s].count == 0) return;
   queue_[s].head = (queue_[s].head + 1) % Depth(s);
   --queue_[s].count;
-}
-
-bool StreamedRecordingFeed::Finished() const {
-  if (!eof_ || has_pending_) return false;
-  for (const Queue& q : queue_) {
-    if (q.count > 0) return false;
-  }
-  return true;
 }
 
 }  // namespace tn::app::nav

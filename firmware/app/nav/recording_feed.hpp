@@ -75,8 +75,9 @@ class StreamedRecordingFeed final : public RecordingFeed {
   const recording::FileHeader& header() const { return header_; }
   const recording::ScanStats& scan_stats() const { return scan_; }
   const StreamStats& stream_stats() const { return stats_; }
-  /// True once the source is exhausted and every queued frame has been consumed.
-  bool Finished() const;
+  /// True once every frame of the source has been read into the queues (the replay's end is then
+  /// LastFrameUs(): the last frame is due).
+  bool Exhausted() const { return eof_ && !has_pending_; }
   /// Time of the newest frame read so far [us] (the end of the recording once the source is exhausted).
   std::uint64_t LastFrameUs() const { return last_us_; }
 
@@ -88,12 +89,26 @@ class StreamedRecordingFeed final : public RecordingFeed {
   struct Queue {
     std::size_t head = 0, count = 0;
   };
+  /// A queued frame without the unused parts of recording::Frame (numeric: at most 4 x 3 values kept, which
+  /// is all the 4-sensor array the feed serves has; text: the sentence).
+  struct NumericSlot {
+    std::uint64_t t_us = 0;
+    std::uint8_t value_count = 0;
+    float values[12] = {};
+  };
+  struct TextSlot {
+    std::uint64_t t_us = 0;
+    std::uint8_t text_len = 0;
+    char text[recording::kMaxPayload] = {};
+  };
   /// Decodes the next frame from the source into `pending_`; false at the end of the data.
   bool Fetch();
   /// Queues frames until the look-ahead frame is later than now_us.
   void Fill(std::uint64_t now_us);
   std::size_t Depth(int stream) const;
-  recording::Frame& Slot(int stream, std::size_t i);
+  void Store(int stream, std::size_t i, const recording::Frame& f);
+  /// Expands slot `i` of `stream` into current_.
+  const recording::Frame& Load(int stream, std::size_t i);
 
   ByteSource* src_ = nullptr;
   std::uint8_t block_[kBlockBytes] = {};
@@ -107,8 +122,9 @@ class StreamedRecordingFeed final : public RecordingFeed {
   FeedConfig config_{};
   std::uint64_t last_us_ = 0;
   Queue queue_[kFeedStreamCount] = {};
-  recording::Frame numeric_[kFeedStreamCount - 1][kQueueDepth] = {};
-  recording::Frame nmea_[kNmeaDepth] = {};
+  NumericSlot numeric_[kFeedStreamCount - 1][kQueueDepth] = {};
+  TextSlot nmea_[kNmeaDepth] = {};
+  recording::Frame current_{};
 };
 
 }  // namespace tn::app::nav

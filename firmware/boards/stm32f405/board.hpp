@@ -12,6 +12,9 @@ namespace tn::board {
 
 /// Clocks, SysTick, cycle counter, console USART1 at 115200 8N1 (PA9 TX, PA10 RX, AF7). Interrupts on.
 void Init();
+/// QEMU only (board_qemu.cpp): Init for a run under `-icount shift=N`: the cycle counter (TIM2, prescaled by
+/// 2^N) then counts one per instruction at 10^9 / 2^N Hz. Init() is InitIcount(0).
+void InitIcount(unsigned icount_shift);
 const char* PlatformName();
 std::uint32_t CpuHz();
 /// Release-time clock of the scheduler.

@@ -23,8 +23,13 @@ app::RamStorage<4096> g_slot_b;
 
 }  // namespace
 
-void Init() {
-  g_cycles.Start(kTim2IcountHz);
+void Init() { InitIcount(0); }
+
+void InitIcount(unsigned icount_shift) {
+  // With -icount shift=N one instruction takes 2^N ns of virtual time: TIM2 divided by 2^N counts one per
+  // instruction again (task times in STATUS stay instruction counts), and the clock stays virtual time.
+  if (icount_shift > 10u) icount_shift = 10u;
+  g_cycles.Start(kTim2IcountHz, 1u << icount_shift);
   g_clock.Update();
   g_systick.Start(kCpuHz);
   StartConsoleUsart(kCpuHz / 2u);

@@ -4,6 +4,7 @@
 #include "firmware/app/app.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/boards/stm32f405/board.hpp"
+#include "firmware/boards/stm32f405/stack_paint.hpp"
 #if defined(TETRANAV_BOARD_SENSORS)
 #include "firmware/boards/stm32f405/buses/board_sensors.hpp"
 #include "firmware/boards/stm32f405/feed/board_feed.hpp"
@@ -13,6 +14,7 @@
 
 int main() {
   tn::board::Init();
+  tn::board::InstallStackProbe();
   // Constructed after Init (the platform objects exist); static storage, not stack, and no heap.
   static tn::app::App app(tn::app::Platform{tn::board::PlatformName(), tn::board::SystemClock(),
                                             tn::board::Cycles(), tn::board::ConsoleUsart(),

@@ -6,6 +6,7 @@
 #include <new>
 
 #include "firmware/boards/stm32f405/regs/cortex_m4.hpp"
+#include "firmware/boards/stm32f405/stack_paint.hpp"
 
 extern "C" {
 extern std::uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _sccmbss, _eccmbss, _estack;
@@ -70,6 +71,7 @@ extern "C" void Reset_Handler() {
   for (std::uint32_t* dst = &_sccmbss; dst < &_eccmbss;) *dst++ = 0;
   for (auto* f = __preinit_array_start; f < __preinit_array_end; ++f) (*f)();
   for (auto* f = __init_array_start; f < __init_array_end; ++f) (*f)();
+  tn::board::PaintStack();  // for the high-water mark in STATUS (stack_paint.hpp)
   static_cast<void>(main());
   for (;;) tn::board::regs::WaitForInterrupt();
 }

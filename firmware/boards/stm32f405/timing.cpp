@@ -75,12 +75,14 @@ void DwtCycleCounter::Start(std::uint32_t cpu_hz) {
 
 std::uint32_t DwtCycleCounter::DoNow() const { return regs::DWT_CYCCNT(); }
 
-void Tim2CycleCounter::Start(std::uint32_t hz) {
-  hz_ = hz;
+void Tim2CycleCounter::Start(std::uint32_t input_hz, std::uint32_t prescaler) {
+  if (prescaler < 1u) prescaler = 1u;
+  if (prescaler > 65536u) prescaler = 65536u;
+  hz_ = input_hz / prescaler;
   regs::RCC().APB1ENR |= regs::kRccApb1Tim2En;
   auto& t = regs::TIM2();
   t.CR1 = 0;
-  t.PSC = 0;
+  t.PSC = prescaler - 1u;
   t.ARR = 0xFFFFFFFFu;
   t.EGR = regs::kTimEgrUg;  // load PSC/ARR now
   t.CNT = 0;

@@ -56,10 +56,10 @@ class DwtCycleCounter final : public drivers::CycleCounter {
   std::uint32_t hz_ = 0;
 };
 
-/// TIM2 as a free-running 32-bit up-counter with prescaler 1 at `hz` counts per second.
+/// TIM2 as a free-running 32-bit up-counter: `input_hz` (its timer clock) divided by `prescaler` (1..65536).
 class Tim2CycleCounter final : public drivers::CycleCounter {
  public:
-  void Start(std::uint32_t hz);
+  void Start(std::uint32_t input_hz, std::uint32_t prescaler = 1);
 
  private:
   std::uint32_t DoNow() const override;

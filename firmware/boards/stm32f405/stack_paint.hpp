@@ -1,0 +1,18 @@
+// Stack high-water mark by painting: start-up fills the free stack (end of .bss up to just below the stack
+// pointer) with a pattern; the deepest word no longer holding it marks the most stack ever used.
+#pragma once
+
+#include <cstdint>
+
+namespace tn::board {
+
+/// Paints from the end of .bss to 64 bytes below the current stack pointer (call once, early: Reset_Handler).
+void PaintStack();
+/// Bytes between the top of the stack and the deepest overwritten word [bytes].
+std::uint32_t StackHighWaterBytes();
+/// Top of RAM minus the end of .bss: all the stack there is [bytes].
+std::uint32_t StackSizeBytes();
+/// Installs StackHighWaterBytes as STATUS's stack probe (app::SetStackProbe).
+void InstallStackProbe();
+
+}  // namespace tn::board
