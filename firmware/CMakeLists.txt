@@ -29,8 +29,25 @@ const CommandRegistry& BuiltinCommands() { return kRegistry; }
 }  // namespace tn::app
 ]=] @ONLY)
 
+# MAVLink 2 message table (ids, CRC_EXTRA, lengths, wire order) generated from the official definitions
+# (app/telemetry/mavlink/*.xml, copied from mavlink/mavlink with its COPYING) by a small python3 script.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(tn_mav_dir ${CMAKE_CURRENT_SOURCE_DIR}/app/telemetry/mavlink)
+set(tn_mav_hpp ${CMAKE_CURRENT_BINARY_DIR}/generated/mavlink_messages.hpp)
+set(tn_mav_json ${CMAKE_CURRENT_BINARY_DIR}/generated/mavlink_messages.json)
+set(tn_mav_msgs HEARTBEAT SYS_STATUS ATTITUDE ATTITUDE_QUATERNION GLOBAL_POSITION_INT GPS_RAW_INT VFR_HUD
+                SCALED_PRESSURE HIGHRES_IMU)
+add_custom_command(OUTPUT ${tn_mav_hpp} ${tn_mav_json}
+  COMMAND ${Python3_EXECUTABLE} ${tn_mav_dir}/gen_mavlink.py ${tn_mav_dir}/common.xml ${tn_mav_hpp} ${tn_mav_json}
+          ${tn_mav_msgs}
+  DEPENDS ${tn_mav_dir}/gen_mavlink.py ${tn_mav_dir}/common.xml ${tn_mav_dir}/standard.xml ${tn_mav_dir}/minimal.xml
+  COMMENT "Generating the MAVLink message table from common.xml" VERBATIM)
+add_custom_target(tn_mavlink_messages DEPENDS ${tn_mav_hpp} ${tn_mav_json})
+
 file(GLOB tn_app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/app/*/*.cpp)
-add_library(tn_app STATIC ${tn_app_srcs} ${tn_registry_cpp})
+add_library(tn_app STATIC ${tn_app_srcs} ${tn_registry_cpp} ${tn_mav_hpp})
+add_dependencies(tn_app tn_mavlink_messages)
+target_include_directories(tn_app PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(tn_app PUBLIC tn_drivers tn_calib tn_math tn_common PRIVATE tn_warnings)
 target_compile_definitions(tn_app PRIVATE TETRANAV_VERSION="${PROJECT_VERSION}")
 

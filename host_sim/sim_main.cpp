@@ -9,20 +9,28 @@
 // With --replay FILE the navigation hooks (firmware/app/nav) run on a recorded sensor stream
 // (host_sim/replay_feed.hpp) until the recording ends (or --duration-s); --out NAV.csv writes the navigation
 // solution every --csv-period-s; at the end "where it was: ..." and the speed-up factor are printed.
+//
+// --telemetry FILE|PTY|udp:127.0.0.1:PORT is the board's telemetry UART (OUTPUT NMEA|MAVLINK, docs/telemetry.md,
+// host_sim/telemetry_port.hpp); with PTY the slave's path is printed on stderr ("telemetry: pty /dev/pts/N").
+// --speed X paces the simulation at X simulated seconds per wall second (for live clients such as gpsd).
 #include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
+#include <thread>
 
 #include "firmware/app/app.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/ram_storage.hpp"
+#include "firmware/app/telemetry/output.hpp"
 #include "host_sim/recording_io.hpp"
 #include "host_sim/replay_feed.hpp"
 #include "host_sim/sim_platform.hpp"
+#include "host_sim/telemetry_port.hpp"
 
 namespace {
 
@@ -33,6 +41,9 @@ struct SimOptions {
   std::string replay_path;  ///< --replay FILE
   std::string out_path;     ///< --out NAV.csv
   double csv_period_s = 0.1;
+  std::string telemetry;           ///< --telemetry FILE|PTY|udp:127.0.0.1:PORT
+  double telemetry_wait_s = 0.0;   ///< PTY: wall seconds to wait for a reader before starting
+  double speed = 0.0;              ///< simulated seconds per wall second (0: as fast as possible)
 };
 
 void Usage(std::FILE* f) {
@@ -47,7 +58,11 @@ void Usage(std::FILE* f) {
       "  --replay FILE    run the navigation on a recorded sensor stream (tnav log synth makes one);\n"
       "                   ends with the recording unless --duration-s is given\n"
       "  --out NAV.csv    with --replay: write the navigation solution as CSV\n"
-      "  --csv-period-s S with --out: simulated seconds between rows (default 0.1)\n");
+      "  --csv-period-s S with --out: simulated seconds between rows (default 0.1)\n"
+      "  --telemetry T    the telemetry UART (OUTPUT NMEA|MAVLINK): a file, PTY (a new pseudo-terminal, path\n"
+      "                   printed on stderr) or udp:127.0.0.1:PORT; 115200 baud line model\n"
+      "  --telemetry-wait-s S  with PTY: wait up to S wall seconds for a reader to open it\n"
+      "  --speed X        pace the run at X simulated seconds per wall second (default: flat out)\n");
 }
 
 bool ParseSeconds(const char* s, double& out) {
@@ -92,6 +107,15 @@ int main(int argc, char** argv) {
       if (i + 1 >= argc || !ParseSeconds(argv[++i], opt.csv_period_s) || opt.csv_period_s < 0.001) {
         return Fail("bad --csv-period-s value", argv[i]);
       }
+    } else if (std::strcmp(a, "--telemetry") == 0) {
+      if (i + 1 >= argc) return Fail("--telemetry needs FILE, PTY or udp:127.0.0.1:PORT", nullptr);
+      opt.telemetry = argv[++i];
+    } else if (std::strcmp(a, "--telemetry-wait-s") == 0) {
+      if (i + 1 >= argc || !ParseSeconds(argv[++i], opt.telemetry_wait_s) || opt.telemetry_wait_s > 600.0)
+        return Fail("bad --telemetry-wait-s value", argv[i]);
+    } else if (std::strcmp(a, "--speed") == 0) {
+      if (i + 1 >= argc || !ParseSeconds(argv[++i], opt.speed) || opt.speed <= 0.0)
+        return Fail("bad --speed value", argv[i]);
     } else {
       Usage(stderr);
       return Fail("unknown option", a);
@@ -106,6 +130,20 @@ int main(int argc, char** argv) {
   tn::app::App app(tn::app::Platform{"host-sim", clock, cycles, uart, &slot_a, &slot_b, opt.echo});
 
   if (!opt.out_path.empty() && opt.replay_path.empty()) return Fail("--out needs --replay", nullptr);
+  std::unique_ptr<tn::host::TelemetryPort> telemetry;
+  if (!opt.telemetry.empty()) {
+    std::string err;
+    telemetry = tn::host::TelemetryPort::Open(opt.telemetry, clock, tn::app::telemetry::kBaud, err);
+    if (!telemetry) return Fail("--telemetry:", err.c_str());
+    tn::app::telemetry::SetPort(app, telemetry.get());
+    if (telemetry->kind() == tn::host::TelemetryPort::Kind::kPty) {
+      std::fprintf(stderr, "telemetry: pty %s\n", telemetry->path().c_str());
+      std::fflush(stderr);
+      if (opt.telemetry_wait_s > 0.0 && !telemetry->WaitForReader(opt.telemetry_wait_s)) {
+        std::fprintf(stderr, "telemetry: nobody opened %s, running anyway\n", telemetry->path().c_str());
+      }
+    }
+  }
   static tn::host::ReplayFeed feed;
   static tn::app::nav::NavSystem* nav = nullptr;
   std::FILE* csv = nullptr;
@@ -163,6 +201,11 @@ int main(int argc, char** argv) {
         next_row_us += csv_period_us;
       }
       clock.Advance(kTickUs);
+      if (opt.speed > 0.0 && clock.NowUs() % 10000 == 0) {  // pace every 10 simulated ms
+        std::this_thread::sleep_until(
+            wall_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                             std::chrono::duration<double>(static_cast<double>(clock.NowUs()) * 1e-6 / opt.speed)));
+      }
     }
     while (app.Poll()) {
     }

@@ -340,13 +340,14 @@ bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<Sy
       double track = std::atan2(v.y, v.x) / kPi180;
       if (track < 0) track += 360;
       const std::string lat = LatField(lat_deg), lon = LonField(lon_deg);
-      PushText(rec, t_us + 100000,
+      const bool outage = t >= p.gps_outage_start_s && t < p.gps_outage_end_s;
+      if (!outage) PushText(rec, t_us + 100000,
                Sentence("GPGGA," + std::string(tm) + "," + lat + "," + lon + ",1,08,0.9," + Fmt("%.1f", h_msl) +
                         ",M," + Fmt("%.1f", p.geoid_sep_m) + ",M,,"));
-      PushText(rec, t_us + 120000,
+      if (!outage) PushText(rec, t_us + 120000,
                Sentence("GPRMC," + std::string(tm) + ",A," + lat + "," + lon + "," + Fmt("%.2f", speed_kn) + "," +
                         Fmt("%.1f", speed_kn > 0.05 ? track : 0.0) + "," + date + ",,,A"));
-      PushText(rec, t_us + 140000, Sentence("GPGSA,A,3,02,05,07,09,13,16,20,30,,,,,1.6,0.9,1.3"));
+      if (!outage) PushText(rec, t_us + 140000, Sentence("GPGSA,A,3,02,05,07,09,13,16,20,30,,,,,1.6,0.9,1.3"));
     }
     if (k == n) break;
     // RK4 step of the geodetic position over [t, t + dt] with the analytic velocity.

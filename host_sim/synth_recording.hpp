@@ -38,6 +38,8 @@ struct SynthParams {
   double static_noise_pa = 1.0;         ///< SCP1000 noise [Pa]
   double diff_noise_pa = 0.5;           ///< differential-pressure noise [Pa]
   double rh_pct = 45.0;                 ///< relative humidity [%]
+  double gps_outage_start_s = 0.0;      ///< no GPS sentences for fixes in [start, end) (an outage) [s]
+  double gps_outage_end_s = 0.0;        ///< end of the outage (equal to start: none) [s]
 };
 
 /// Truth at one instant (what the recording's sensors were generated from).

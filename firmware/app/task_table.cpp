@@ -16,6 +16,8 @@ constexpr TaskSpec kTaskTable[] = {
     {"gps", 20, 500, &tasks::Gps},
     {"air_data", 25, 500, &tasks::AirData},
     {"console", 50, 3000, &tasks::ConsoleTask},
+    // telemetry: one NMEA set (8 sentences, ~600 B) or one group of MAVLink frames, then a non-blocking drain.
+    {"telemetry", 50, 400, &tasks::Telemetry},
     // cal_optimizer: a SELF_CALIBRATE slice is one bounded calib fit step: pass one (at most ~105k instructions
     // at 256 poses), the solve, or the cost over one block of 32 poses (~55k) (firmware/bench/bench_calib.cpp):
     // ~0.6 ms at 168 MHz, so 1.5 ms leaves room for flash wait states on silicon.

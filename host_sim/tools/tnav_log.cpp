@@ -19,7 +19,9 @@ constexpr const char* kUsage =
     "usage: tnav log info FILE.tnr [--json]\n"
     "       tnav log convert IN OUT      (IN .tnr -> OUT .csv, or IN .csv -> OUT .tnr)\n"
     "       tnav log synth OUT.tnr [--duration-s S] [--seed N] [--truth TRUTH.csv] [--gps-noise-m M]\n"
-    "                                    (synthetic demo recording from a closed-form trajectory)\n"
+    "                      [--gps-outage-s START END]\n"
+    "                                    (synthetic demo recording from a closed-form trajectory; no GPS\n"
+    "                                    sentences from START to END s: an outage)\n"
     "Reads tetranav recordings (docs/formats.md); damaged frames are skipped and counted.\n";
 
 bool EndsWith(const std::string& s, const char* suffix) {
@@ -120,6 +122,14 @@ int Synth(int argc, char** argv) {
         if (v < 0 || v > 4294967295.0 || v != std::floor(v)) return Error("--seed must be a non-negative integer", 2);
         p.seed = static_cast<std::uint32_t>(v);
       }
+    } else if (a == "--gps-outage-s") {
+      double b = 0;
+      if (i + 2 >= argc || !ParseNumber(argv[i + 1], v) || !ParseNumber(argv[i + 2], b) || v < 0 || b <= v) {
+        return Error("--gps-outage-s needs START END seconds with 0 <= START < END", 2);
+      }
+      p.gps_outage_start_s = v;
+      p.gps_outage_end_s = b;
+      i += 2;
     } else if (a == "--truth") {
       if (!has_value) return Error("--truth needs a file", 2);
       truth_path = argv[++i];

@@ -128,12 +128,12 @@ drivers::Status Reload(App& app) {
   g_rt.active = CalibrationSet{};
   if (!HaveStorage(app)) return drivers::Status::kUnavailable;
   RecordStore store(*app.platform().storage_a, *app.platform().storage_b);
-  std::uint8_t buf[kRecordSize];
+  std::uint8_t buf[kRecordSize + kMaxTailSize];
   std::size_t len = 0;
   const drivers::Status s = store.Load(buf, sizeof(buf), len);
   if (s != drivers::Status::kOk) return s == drivers::Status::kOutOfRange ? drivers::Status::kCorrupt : s;
   CalibrationSet set;
-  if (!DecodeRecord(buf, len, set)) return drivers::Status::kCorrupt;
+  if (!DecodeRecord(buf, len > kRecordSize ? kRecordSize : len, set)) return drivers::Status::kCorrupt;
   g_rt.active = set;
   return drivers::Status::kOk;
 }
@@ -141,10 +141,12 @@ drivers::Status Reload(App& app) {
 drivers::Status SaveAndActivate(App& app, const CalibrationSet& set) {
   Runtime& rt = Bind(app);
   if (!HaveStorage(app)) return drivers::Status::kUnavailable;
-  std::uint8_t buf[kRecordSize];
+  std::uint8_t buf[kRecordSize + kMaxTailSize];
   if (!EncodeRecord(set, buf, sizeof(buf))) return drivers::Status::kInvalidArgument;
+  std::size_t tail = 0;
+  if (LoadTail(app, buf + kRecordSize, kMaxTailSize, tail) != drivers::Status::kOk) tail = 0;
   RecordStore store(*app.platform().storage_a, *app.platform().storage_b);
-  const drivers::Status s = store.Save(buf, sizeof(buf));
+  const drivers::Status s = store.Save(buf, kRecordSize + tail);
   if (s != drivers::Status::kOk) return s;
   rt.active = set;
   return drivers::Status::kOk;
@@ -154,6 +156,38 @@ std::uint32_t StoredSequence(App& app) {
   if (!HaveStorage(app)) return 0;
   RecordStore store(*app.platform().storage_a, *app.platform().storage_b);
   return store.NewestSequence();
+}
+
+drivers::Status LoadTail(App& app, std::uint8_t* out, std::size_t cap, std::size_t& len) {
+  if (!HaveStorage(app)) return drivers::Status::kUnavailable;
+  RecordStore store(*app.platform().storage_a, *app.platform().storage_b);
+  std::uint8_t buf[kRecordSize + kMaxTailSize];
+  std::size_t n = 0;
+  const drivers::Status s = store.Load(buf, sizeof(buf), n);
+  if (s != drivers::Status::kOk) return s == drivers::Status::kOutOfRange ? drivers::Status::kCorrupt : s;
+  CalibrationSet set;
+  if (n < kRecordSize || !DecodeRecord(buf, kRecordSize, set)) return drivers::Status::kCorrupt;
+  if (n - kRecordSize > cap || (n > kRecordSize && out == nullptr)) return drivers::Status::kOutOfRange;
+  for (std::size_t i = kRecordSize; i < n; ++i) out[i - kRecordSize] = buf[i];
+  len = n - kRecordSize;
+  return drivers::Status::kOk;
+}
+
+drivers::Status SaveTail(App& app, const std::uint8_t* tail, std::size_t len) {
+  if (len > kMaxTailSize || (len > 0 && tail == nullptr)) return drivers::Status::kInvalidArgument;
+  if (!HaveStorage(app)) return drivers::Status::kUnavailable;
+  RecordStore store(*app.platform().storage_a, *app.platform().storage_b);
+  std::uint8_t buf[kRecordSize + kMaxTailSize];
+  std::size_t n = 0;
+  const drivers::Status s = store.Load(buf, sizeof(buf), n);
+  CalibrationSet set;
+  if (s == drivers::Status::kUnavailable) {
+    if (!EncodeRecord(CalibrationSet{}, buf, sizeof(buf))) return drivers::Status::kInvalidArgument;
+  } else if (s != drivers::Status::kOk || n < kRecordSize || !DecodeRecord(buf, kRecordSize, set)) {
+    return drivers::Status::kCorrupt;
+  }
+  for (std::size_t i = 0; i < len; ++i) buf[kRecordSize + i] = tail[i];
+  return store.Save(buf, kRecordSize + len);
 }
 
 // ---- apply.hpp ----

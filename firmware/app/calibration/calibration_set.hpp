@@ -56,4 +56,15 @@ drivers::Status Reload(App& app);
 /// Sequence number of the newest stored record (0: none).
 std::uint32_t StoredSequence(App& app);
 
+/// Other settings stored after the calibration in the same record (the "tail", e.g. the telemetry output
+/// profile, firmware/app/telemetry/output.hpp): at most kMaxTailSize bytes, kept unchanged when the calibration
+/// is saved; records without a tail (older firmware) load as before.
+inline constexpr std::size_t kMaxTailSize = 32;
+/// The stored tail (len 0 when the record has none). Errors: kUnavailable (no storage or no record), kCorrupt.
+drivers::Status LoadTail(App& app, std::uint8_t* out, std::size_t cap, std::size_t& len);
+/// Stores `tail` with the stored calibration (identity when none is stored); the active calibration is not
+/// changed. Errors: kInvalidArgument (too long), kUnavailable (no storage), kCorrupt (the stored record is not
+/// readable: it is not overwritten), the store's error.
+drivers::Status SaveTail(App& app, const std::uint8_t* tail, std::size_t len);
+
 }  // namespace tn::app::calibration

@@ -6,6 +6,7 @@
 #include "drivers/gps/gps.hpp"
 #include "firmware/app/calibration/apply.hpp"
 #include "firmware/app/sensor_feed.hpp"
+#include "math/civil_time.hpp"
 #include "math/geodesy.hpp"
 #include "math/rotation.hpp"
 
@@ -21,18 +22,7 @@ float WrapPi(float a) { return std::remainder(a, 2.0f * kPi); }
 
 bool Finite3(const float* v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 
-// Days since 1970-01-01 to the civil date (Howard Hinnant's days_from_civil inverse).
-void CivilFromDays(std::int64_t z, int& y, int& m, int& d) {
-  z += 719468;
-  const std::int64_t era = (z >= 0 ? z : z - 146096) / 146097;
-  const std::int64_t doe = z - era * 146097;
-  const std::int64_t yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
-  const std::int64_t doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-  const std::int64_t mp = (5 * doy + 2) / 153;
-  d = static_cast<int>(doy - (153 * mp + 2) / 5 + 1);
-  m = static_cast<int>(mp < 10 ? mp + 3 : mp - 9);
-  y = static_cast<int>(yoe + era * 400 + (m <= 2 ? 1 : 0));
-}
+using math::CivilFromDays;
 
 bool IsLeap(int y) { return (y % 4 == 0 && y % 100 != 0) || y % 400 == 0; }
 
@@ -373,6 +363,14 @@ void NavSystem::HandleFix(const drivers::nmea::Fix& fix, std::uint64_t first_us,
     gps_day_ = fix.date.day;
   }
   if (fix.time.valid) gps_tod_s_ = static_cast<float>(fix.time.ms) * 1e-3f;
+  // UTC of the fix epoch on the unit clock (telemetry time stamps; the epoch is the first sentence minus the
+  // receiver's output lag).
+  const auto lag0_us = static_cast<std::uint64_t>(params_.gps_first_sentence_lag_s * 1e6f);
+  if (fix.time.valid && gps_year_ != 0 && first_us >= lag0_us) {
+    state_.utc_valid = true;
+    state_.utc_ref_unix_ms = math::DaysFromCivil(gps_year_, gps_month_, gps_day_) * 86400000 + fix.time.ms;
+    state_.utc_ref_t_us = first_us - lag0_us;
+  }
   const bool usable = fix.has_position &&
                       (fix.mode == drivers::nmea::FixMode::k2d || fix.mode == drivers::nmea::FixMode::k3d);
   if (!usable) return;
@@ -389,6 +387,8 @@ void NavSystem::HandleFix(const drivers::nmea::Fix& fix, std::uint64_t first_us,
   state_.gps_track_deg = fix.has_track ? fix.track_deg : 0.0f;
   state_.gps_hdop = fix.has_hdop ? fix.hdop : 0.0f;
   state_.gps_sats = fix.has_sats_used ? fix.sats_used : 0;
+  if (fix.has_geoid_sep) state_.gps_geoid_sep_m = fix.geoid_sep_m;
+  state_.gps_fix_t_us = now_us;
   UpdateSteadiness(fix, first_us, now_us);
   if (!state_.aligned) return;
   if (!state_.position_valid) {
@@ -667,6 +667,8 @@ drivers::Status NavSystem::Air::Step(App& app, std::uint64_t now_us) {
     const auto vs = s.vs_.Update(a.static_pa, dt);
     if (vs.ok()) s.state_.vs_mps = vs->vertical_speed_mps;
     s.state_.air_valid = true;
+    s.state_.static_pa = a.static_pa;
+    s.state_.diff_pa = a.diff_pa;
     s.state_.pressure_alt_m = out->pressure_alt_m;
     s.state_.baro_alt_m = out->baro_alt_m;
     s.state_.cas_mps = out->cas_mps;

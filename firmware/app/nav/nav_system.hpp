@@ -64,6 +64,11 @@ struct NavState {
   float gps_speed_mps = 0, gps_track_deg = 0, gps_hdop = 0;
   std::uint8_t gps_sats = 0;
   float last_pos_innovation_m = 0;  ///< horizontal innovation of the last correction [m]
+  float gps_geoid_sep_m = 0;       ///< geoid above the ellipsoid from the last GGA [m]
+  std::uint64_t gps_fix_t_us = 0;  ///< unit time the last usable fix was handled (0: none yet)
+  bool utc_valid = false;          ///< utc_ref_* hold a GPS time (telemetry time stamps)
+  std::int64_t utc_ref_unix_ms = 0;  ///< UTC (ms since 1970-01-01) at unit time utc_ref_t_us
+  std::uint64_t utc_ref_t_us = 0;
   // Magnetometer / compass.
   bool heading_valid = false;
   float magnetic_heading_rad = 0, true_heading_rad = 0, decl_rad = 0, mag_field_nt = 0;
@@ -76,6 +81,7 @@ struct NavState {
   bool airspeed_valid = false;
   float qnh_pa = 101325.0f;  ///< altimeter setting used for baro_alt_m [Pa]
   float rh_pct = 0, imu_temp_c = 0;
+  float static_pa = 0, diff_pa = 0;  ///< last static and pitot-static differential pressure [Pa]
   // In-mission gyro drift self-compensation.
   float gyro_bias_radps[3] = {};          ///< bias subtracted from the gyros now (at the plate temperature)
   std::uint32_t gyro_drift_windows = 0;   ///< still/steady windows used so far

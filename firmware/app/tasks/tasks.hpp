@@ -15,6 +15,7 @@ bool Magnetometer(void* ctx);          ///< tasks/magnetometer.cpp  (Propeller: 
 bool Gps(void* ctx);                   ///< tasks/gps.cpp           (Propeller: PMB-648 NMEA COG)
 bool AirData(void* ctx);               ///< tasks/air_data.cpp      (Propeller: SCP1000/MPXV7002DP/SHT11 COG)
 bool ConsoleTask(void* ctx);           ///< tasks/console_task.cpp  (Propeller: serial terminal COG)
+bool Telemetry(void* ctx);             ///< tasks/telemetry.cpp     (NMEA 0183 / MAVLink 2 output; new)
 bool CalibrationOptimizer(void* ctx);  ///< tasks/calibration.cpp   (Propeller: calibration COG), background
 
 }  // namespace tn::app::tasks

@@ -1,0 +1,43 @@
+// NMEA 0183 sentences from the unit's solution (telemetry::Solution): pure functions, no heap, no printf,
+// every buffer bounded. docs/telemetry.md has the field table; talker "IN" (integrated navigation) for the
+// standard sentences, the proprietary OpenVario "$POV" (as parsed by XCSoar's OpenVario driver) for air data.
+//
+// Each writer fills `out` with one complete sentence "$...*hh\r\n" (NUL-terminated) and returns its length
+// without the NUL, or 0 when `cap` is too small (out then holds an empty string). Unknown values are empty
+// fields, as NMEA 0183 specifies ("null fields"); a sentence is never cut.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "firmware/app/telemetry/solution.hpp"
+
+namespace tn::app::telemetry::nmea {
+
+/// Longest sentence any writer here makes, CR LF included (XDR with every field: 87).
+inline constexpr std::size_t kMaxSentence = 100;
+
+/// XOR of the bytes between '$' and '*' (NMEA 0183 checksum), over `len` bytes of `body` (no '$').
+std::uint8_t Checksum(const char* body, std::size_t len);
+
+/// GGA fix data: quality 1 (GPS fix), 6 (dead reckoning through an outage), 0 (no position: empty fields).
+std::size_t Gga(const Solution& s, char* out, std::size_t cap);
+/// RMC recommended minimum: status A with mode A (GPS) or E (dead reckoning, NMEA 2.3 mode indicator), V/N
+/// without a position; magnetic variation from WMM.
+std::size_t Rmc(const Solution& s, char* out, std::size_t cap);
+/// VTG course and speed over ground (true and magnetic course, knots and km/h, mode).
+std::size_t Vtg(const Solution& s, char* out, std::size_t cap);
+/// ZDA UTC date and time (local zone 00:00); empty without a GPS time.
+std::size_t Zda(const Solution& s, char* out, std::size_t cap);
+/// HDT true heading (the INS heading); empty before alignment.
+std::size_t Hdt(const Solution& s, char* out, std::size_t cap);
+/// HDG magnetic heading (true heading minus the WMM declination), deviation empty, variation E/W.
+std::size_t Hdg(const Solution& s, char* out, std::size_t cap);
+/// XDR transducers: ROLL, PTCH (A, degrees), BARO static pressure (P, bar), AIRT outside air temperature
+/// (C, Celsius), HUMI relative humidity (H, percent).
+std::size_t Xdr(const Solution& s, char* out, std::size_t cap);
+/// OpenVario $POV air data: P static pressure hPa, Q dynamic pressure Pa, E vario m/s, T temperature C,
+/// H humidity %, S true airspeed km/h; unknown pairs are left out (the OpenVario parser reads pairs).
+std::size_t Pov(const Solution& s, char* out, std::size_t cap);
+
+}  // namespace tn::app::telemetry::nmea

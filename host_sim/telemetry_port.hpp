@@ -1,0 +1,55 @@
+// tetranav-sim's telemetry port (--telemetry FILE|PTY|udp:127.0.0.1:PORT): the board's telemetry UART as a
+// host byte sink. It models the serial line: at most baud/10 bytes per simulated second are accepted (8N1),
+// so the unit's queue and drop counters behave as on the board. Never blocks: a pseudo-terminal nobody reads
+// (full), a pty whose reader went away, or a UDP port nobody listens on only make Write accept fewer bytes or
+// lose them, as a real line would.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "drivers/bus/interfaces.hpp"
+
+namespace tn::host {
+
+class TelemetryPort final : public drivers::Uart {
+ public:
+  enum class Kind : std::uint8_t { kFile, kPty, kUdp };
+
+  /// Opens `spec`: "PTY" (a new pseudo-terminal; its slave path in path()), "udp:127.0.0.1:PORT" (datagrams to
+  /// a loopback address; other hosts are refused), or a file name (created/truncated). nullptr with `error`.
+  static std::unique_ptr<TelemetryPort> Open(const std::string& spec, const drivers::Clock& clock,
+                                             std::uint32_t baud, std::string& error);
+  ~TelemetryPort() override;
+  TelemetryPort(const TelemetryPort&) = delete;
+  TelemetryPort& operator=(const TelemetryPort&) = delete;
+
+  Kind kind() const { return kind_; }
+  /// The pty's slave device (kPty), the file name or the UDP address.
+  const std::string& path() const { return path_; }
+  /// kPty: waits (wall time) until a reader has the slave open; false after `seconds`.
+  bool WaitForReader(double seconds) const;
+  std::uint64_t written() const { return written_; }
+  std::uint64_t refused() const { return refused_; }  ///< bytes the OS did not take (pty full, no reader)
+
+ private:
+  TelemetryPort(Kind kind, int fd, const drivers::Clock& clock, std::uint32_t baud);
+  std::size_t DoWrite(const std::uint8_t* data, std::size_t len) override;
+  std::size_t DoRead(std::uint8_t*, std::size_t) override { return 0; }
+  drivers::Status DoSetBaud(std::uint32_t baud) override;
+
+  Kind kind_;
+  int fd_ = -1;
+  std::FILE* file_ = nullptr;
+  std::string path_;
+  unsigned char addr_[16] = {};  // sockaddr_in for kUdp
+  const drivers::Clock& clock_;
+  std::uint32_t baud_;
+  double credit_bytes_ = 0;
+  std::uint64_t last_us_ = 0;
+  std::uint64_t written_ = 0, refused_ = 0;
+};
+
+}  // namespace tn::host
