@@ -2,6 +2,7 @@
 // deadlines, budget overruns, worst and mean execution time, CPU share).
 #include "firmware/app/app.hpp"
 #include "firmware/app/stack_probe.hpp"
+#include "firmware/app/telemetry/output.hpp"
 
 namespace {
 
@@ -17,6 +18,9 @@ void PrintStackHighWater(tn::app::TextOut& out) {
   out.Line();
 }
 
+// The telemetry output's line (profile, queue, dropped bytes).
+void PrintTelemetry(tn::app::App& app, tn::app::TextOut& out) { tn::app::telemetry::PrintStatusLine(app, out); }
+
 tn::app::CommandResult RunStatus(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx) {
   if (args.argc != 1) return tn::app::CommandResult::kBadArgs;
   if (ctx.app == nullptr) {
@@ -25,6 +29,7 @@ tn::app::CommandResult RunStatus(const tn::app::CommandArgs& args, tn::app::Comm
   }
   ctx.app->PrintStatus(ctx.out);
   PrintStackHighWater(ctx.out);
+  PrintTelemetry(*ctx.app, ctx.out);
   return tn::app::CommandResult::kOk;
 }
 
