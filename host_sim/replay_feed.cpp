@@ -151,11 +151,19 @@ bool ReplayFeed::ReadImuTemp(std::uint64_t now_us, float& temp_c) {
   return true;
 }
 
+bool LoadReplayFile(const std::string& path, ReplayFeed& feed, std::string& error, unsigned& damaged_frames) {
+  Recording rec;
+  damaged_frames = 0;
+  if (!ReadRecordingFile(path, rec, error) || !feed.Load(rec, error)) return false;
+  damaged_frames = rec.stats.crc_errors + rec.stats.bad_length + rec.stats.truncated + rec.stats.unknown_type;
+  return true;
+}
+
 void WriteNavCsvHeader(std::FILE* f) {
   std::fputs(
       "t_s,aligned,lat_deg,lon_deg,alt_m,vn_mps,ve_mps,vd_mps,roll_deg,pitch_deg,yaw_deg,true_heading_deg,"
       "mag_flags,gps_fix,gps_sats,gps_corrections,tas_mps,cas_mps,pressure_alt_m,vs_mps,oat_c,"
-      "omega_gyro_z_dps,omega_array_z_dps\n",
+      "omega_gyro_z_dps,omega_array_z_dps,gps_lat_deg,gps_lon_deg,pos_innovation_m,gps_rejected\n",
       f);
 }
 
@@ -163,7 +171,7 @@ void WriteNavCsvRow(std::FILE* f, double t_s, const app::nav::NavState& s) {
   std::fprintf(
       f,
       "%.3f,%d,%.8f,%.8f,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%u,%u,%u,%u,%.3f,%.3f,%.3f,%.3f,%.2f,"
-      "%.4f,%.4f\n",
+      "%.4f,%.4f,",
       t_s, s.aligned ? 1 : 0, Deg(s.lat_rad), Deg(s.lon_rad), static_cast<double>(s.alt_m),
       static_cast<double>(s.vel_ned_mps[0]), static_cast<double>(s.vel_ned_mps[1]),
       static_cast<double>(s.vel_ned_mps[2]), Deg(s.roll_rad), Deg(s.pitch_rad), Deg(s.yaw_rad),
@@ -172,6 +180,18 @@ void WriteNavCsvRow(std::FILE* f, double t_s, const app::nav::NavState& s) {
       static_cast<unsigned>(s.gps_corrections), static_cast<double>(s.tas_mps),
       static_cast<double>(s.cas_mps), static_cast<double>(s.pressure_alt_m), static_cast<double>(s.vs_mps),
       static_cast<double>(s.oat_c), Deg(s.omega_gyro_radps[2]), Deg(s.omega_array_radps[2]));
+  // The receiver's own fix and the last correction's innovation (empty until there is one).
+  if (s.gps_fixes > 0) {
+    std::fprintf(f, "%.8f,%.8f,", s.gps_lat_deg, s.gps_lon_deg);
+  } else {
+    std::fputs(",,", f);
+  }
+  if (s.gps_corrections > 0) {
+    std::fprintf(f, "%.3f,", static_cast<double>(s.last_pos_innovation_m));
+  } else {
+    std::fputs(",", f);
+  }
+  std::fprintf(f, "%u\n", static_cast<unsigned>(s.gps_rejected));
 }
 
 std::string WhereItWas(double t_s, const app::nav::NavState& s) {

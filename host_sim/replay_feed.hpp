@@ -55,6 +55,12 @@ class ReplayFeed final : public app::nav::SensorFeed {
   std::uint64_t end_us_ = 0;
 };
 
+/// Reads a recording file (tolerant reader) and loads it into `feed`: the start of every replay
+/// (tetranav-sim --replay, tnav panel --replay). `damaged_frames` counts the frames the reader skipped (CRC,
+/// length, truncation, unknown type). False with `error` when the file cannot be read or cannot drive the
+/// navigation (ReplayFeed::Load).
+bool LoadReplayFile(const std::string& path, ReplayFeed& feed, std::string& error, unsigned& damaged_frames);
+
 /// The CSV written by `tetranav-sim --replay FILE --out NAV.csv` (one row per --csv-period; docs/formats.md).
 void WriteNavCsvHeader(std::FILE* f);
 void WriteNavCsvRow(std::FILE* f, double t_s, const app::nav::NavState& s);

@@ -110,17 +110,16 @@ int main(int argc, char** argv) {
   static tn::app::nav::NavSystem* nav = nullptr;
   std::FILE* csv = nullptr;
   if (!opt.replay_path.empty()) {
-    tn::host::Recording rec;
     std::string err;
-    if (!tn::host::ReadRecordingFile(opt.replay_path, rec, err) || !feed.Load(rec, err)) {
+    unsigned damaged = 0;
+    if (!tn::host::LoadReplayFile(opt.replay_path, feed, err, damaged)) {
       std::fprintf(stderr, "tetranav-sim: error: cannot replay %s: %s\n", opt.replay_path.c_str(),
                    err.c_str());
       return 1;
     }
-    if (rec.stats.crc_errors + rec.stats.bad_length + rec.stats.truncated + rec.stats.unknown_type > 0) {
-      std::fprintf(
-          stderr, "tetranav-sim: warning: %s: skipped %u damaged frames\n", opt.replay_path.c_str(),
-          rec.stats.crc_errors + rec.stats.bad_length + rec.stats.truncated + rec.stats.unknown_type);
+    if (damaged > 0) {
+      std::fprintf(stderr, "tetranav-sim: warning: %s: skipped %u damaged frames\n", opt.replay_path.c_str(),
+                   damaged);
     }
     static tn::app::nav::NavSystem system(feed);
     nav = &system;

@@ -1,0 +1,317 @@
+// tnav panel: a live instrument panel in the browser (docs/panel.md). Serves one page on 127.0.0.1 and feeds
+// it over a WebSocket, either from a replay of a recording through the whole application (as tetranav-sim
+// --replay) or from a real unit's console (POS/ATT/AIR/STATUS/CAL SHOW polled and parsed).
+#include <fcntl.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "firmware/app/app.hpp"
+#include "firmware/app/calibration/calibration_set.hpp"
+#include "firmware/app/nav/nav_system.hpp"
+#include "firmware/app/ram_storage.hpp"
+#include "host_sim/panel_protocol.hpp"
+#include "host_sim/replay_feed.hpp"
+#include "host_sim/sim_platform.hpp"
+#include "host_sim/tools/panel_server.hpp"
+#include "host_sim/tools/tnav_command.hpp"
+
+namespace {
+
+namespace proto = tn::host::panel;
+using Clock = std::chrono::steady_clock;
+
+constexpr const char* kUsage =
+    "usage: tnav panel --replay FILE.tnr [--speed X] [--duration-s T] [--port P] [--rate-hz R]\n"
+    "       tnav panel --serial DEVICE [--baud B] [--port P] [--rate-hz R]\n"
+    "\n"
+    "Serves a live instrument panel on http://127.0.0.1:P/ (default port 8080; 0 picks a free one, printed on\n"
+    "stdout) with a WebSocket feed at /ws and the latest message at /state.\n"
+    "  --replay FILE   runs the whole application on the recording (as tetranav-sim --replay) paced at\n"
+    "                  --speed X times real time (default 1; 0: as fast as possible) and publishes the\n"
+    "                  navigation state --rate-hz times per simulated second (default 20, 1..50). At the end\n"
+    "                  of the recording (or at --duration-s T) the last state stays on the page.\n"
+    "  --serial DEV    polls a unit's console (POS, ATT, AIR at --rate-hz, default 5 (1..20); STATUS each\n"
+    "                  second; CAL SHOW every 10 s) at --baud B (default 115200, 8N1) and publishes what it\n"
+    "                  parses; reopens the device when it goes away.\n"
+    "Stops on Ctrl-C (SIGINT) or SIGTERM. Exit: 0 stopped, 1 bad input (recording, device), 2 bad arguments.\n";
+
+volatile std::sig_atomic_t g_stop = 0;
+void OnSignal(int) { g_stop = 1; }
+
+int ArgError(const std::string& msg) {
+  std::fprintf(stderr, "tnav panel: error: %s\n", msg.c_str());
+  return 2;
+}
+int DataError(const std::string& msg) {
+  std::fprintf(stderr, "tnav panel: error: %s\n", msg.c_str());
+  return 1;
+}
+
+bool ParseNumber(const char* s, double lo, double hi, double& out) {
+  if (s == nullptr || *s == '\0') return false;
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(s, &end);
+  if (errno != 0 || *end != '\0' || !std::isfinite(v) || v < lo || v > hi) return false;
+  out = v;
+  return true;
+}
+
+struct Options {
+  std::string replay, serial;
+  double speed = 1.0, duration_s = -1.0, rate_hz = -1.0, baud = 115200, port = 8080;
+};
+
+/// `json` with the feed's state ("live", "ended", "lost") added.
+std::string WithFeed(const std::string& json, const char* feed) {
+  return json.substr(0, json.size() - 1) + ",\"feed\":\"" + feed + "\"}";
+}
+
+void Announce(const tnav::panel::PanelServer& server, const std::string& what) {
+  std::printf("panel: http://127.0.0.1:%u/ (%s)\n", static_cast<unsigned>(server.Port()), what.c_str());
+  std::fflush(stdout);
+}
+
+int RunReplay(const Options& opt, tnav::panel::PanelServer& server) {
+  static tn::host::ReplayFeed feed;
+  std::string err;
+  unsigned damaged = 0;
+  if (!tn::host::LoadReplayFile(opt.replay, feed, err, damaged)) {
+    return DataError("cannot replay " + opt.replay + ": " + err);
+  }
+  if (damaged > 0) std::fprintf(stderr, "tnav panel: warning: %s: skipped %u damaged frames\n", opt.replay.c_str(), damaged);
+  tn::host::SimClock clock;
+  tn::host::HostCycleCounter cycles;
+  std::FILE* sink = std::fopen("/dev/null", "w");  // the application's console output is not shown
+  if (sink == nullptr) return DataError("cannot open /dev/null");
+  tn::host::StdioUart uart(sink);
+  static tn::app::RamStorage<4096> slot_a;
+  static tn::app::RamStorage<4096> slot_b;
+  tn::app::App app(tn::app::Platform{"host-sim", clock, cycles, uart, &slot_a, &slot_b, false});
+  static tn::app::nav::NavSystem nav(feed);
+  if (nav.Install(app) != tn::drivers::Status::kOk) {
+    std::fclose(sink);
+    return DataError("cannot replay " + opt.replay + ": sensor geometry rejected");
+  }
+  const std::uint64_t end_us = opt.duration_s >= 0.0 ? static_cast<std::uint64_t>(std::llround(opt.duration_s * 1e6))
+                                                     : feed.EndUs();
+  const double rate = opt.rate_hz > 0 ? opt.rate_hz : 20.0;
+  const auto period_us = static_cast<std::uint64_t>(std::llround(1e6 / rate));
+  char what[64];
+  std::snprintf(what, sizeof what, "replay at %gx", opt.speed);
+  Announce(server, what);
+
+  app.Start();
+  constexpr std::uint64_t kTickUs = 1000;  // one SysTick, as tetranav-sim
+  std::uint64_t next_pub_us = 0;
+  std::string last;
+  const auto publish = [&]() {
+    proto::PanelState s = proto::FromNavState(nav.state());
+    s.cal_valid_mask = static_cast<int>(tn::app::calibration::Active(app).valid_mask);
+    last = proto::ToJson(s, "replay");
+    server.Broadcast(WithFeed(last, "live"));
+  };
+  const Clock::time_point wall_start = Clock::now();
+  Clock::time_point last_resend = wall_start;
+  bool ended = false;
+  while (g_stop == 0) {
+    if (!ended) {
+      // Simulated time the wall clock allows now (at most 0.2 s of it per round, so the server stays quick).
+      std::uint64_t target_us = clock.NowUs() + 200000;
+      if (opt.speed > 0.0) {
+        const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+        target_us = std::min<std::uint64_t>(target_us, static_cast<std::uint64_t>(wall_s * opt.speed * 1e6));
+      }
+      target_us = std::min(target_us, end_us);
+      while (clock.NowUs() < target_us) {
+        while (app.Poll()) {
+        }
+        if (clock.NowUs() >= next_pub_us) {  // same point of the tick as tetranav-sim's --out rows
+          publish();
+          next_pub_us += period_us;
+        }
+        clock.Advance(kTickUs);
+      }
+      if (clock.NowUs() >= end_us) {
+        while (app.Poll()) {
+        }
+        publish();
+        server.Broadcast(WithFeed(last, "ended"));
+        ended = true;
+        std::printf("panel: replay ended at t_s=%.3f\n", static_cast<double>(nav.state().t_us) * 1e-6);
+        std::fflush(stdout);
+      }
+    } else if (Clock::now() - last_resend > std::chrono::seconds(1)) {
+      server.Broadcast(WithFeed(last, "ended"));
+      last_resend = Clock::now();
+    }
+    server.Poll(ended ? 100 : 2);
+  }
+  std::fclose(sink);
+  return 0;
+}
+
+speed_t BaudConstant(double baud) {
+  switch (static_cast<long>(baud)) {
+    case 9600: return B9600;
+    case 19200: return B19200;
+    case 38400: return B38400;
+    case 57600: return B57600;
+    case 115200: return B115200;
+    case 230400: return B230400;
+    case 460800: return B460800;
+    case 921600: return B921600;
+    default: return 0;
+  }
+}
+
+/// Opens the console device raw (8N1, no echo, no flow control) and non-blocking; -1 on failure.
+int OpenSerial(const std::string& path, speed_t baud, std::string& err) {
+  const int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
+  if (fd < 0) {
+    err = std::strerror(errno);
+    return -1;
+  }
+  termios tio{};
+  if (::tcgetattr(fd, &tio) == 0) {
+    ::cfmakeraw(&tio);
+    tio.c_cflag |= CLOCAL | CREAD;
+    tio.c_cflag &= ~static_cast<tcflag_t>(CRTSCTS | CSTOPB | PARENB);
+    ::cfsetispeed(&tio, baud);
+    ::cfsetospeed(&tio, baud);
+    ::tcsetattr(fd, TCSANOW, &tio);
+  }  // not a tty (a pipe or socket in a test): used as it is
+  return fd;
+}
+
+int RunSerial(const Options& opt, tnav::panel::PanelServer& server) {
+  const speed_t baud = BaudConstant(opt.baud);
+  if (baud == 0) return ArgError("bad --baud value (9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600)");
+  std::string err;
+  int fd = OpenSerial(opt.serial, baud, err);
+  if (fd < 0) return DataError("cannot open " + opt.serial + ": " + err);
+  Announce(server, "unit on " + opt.serial);
+  const double rate = opt.rate_hz > 0 ? opt.rate_hz : 5.0;
+  const auto poll_period = std::chrono::microseconds(static_cast<long>(1e6 / rate));
+  proto::PanelState state;
+  std::string line, json = proto::ToJson(state, "serial");
+  Clock::time_point next_poll = Clock::now(), next_status = next_poll, next_cal = next_poll,
+                    next_reopen = next_poll, last_rx = next_poll;
+  bool lost = false;
+  const auto send = [&](const char* cmd) {
+    if (fd >= 0 && ::write(fd, cmd, std::strlen(cmd)) < 0 && errno != EAGAIN) {
+      ::close(fd);
+      fd = -1;
+    }
+  };
+  while (g_stop == 0) {
+    const Clock::time_point now = Clock::now();
+    if (fd < 0 && now >= next_reopen) {
+      fd = OpenSerial(opt.serial, baud, err);
+      next_reopen = now + std::chrono::seconds(1);
+      if (fd >= 0) last_rx = now;
+    }
+    if (fd >= 0) {
+      if (now >= next_cal) {
+        send("CAL SHOW\r\n");
+        next_cal = now + std::chrono::seconds(10);
+      }
+      if (now >= next_status) {
+        send("STATUS\r\n");
+        next_status = now + std::chrono::seconds(1);
+      }
+      if (now >= next_poll) {
+        send("POS\r\nATT\r\nAIR\r\n");
+        next_poll = now + poll_period;
+      }
+    }
+    bool changed = false;
+    if (fd >= 0) {
+      char buf[1024];
+      const ssize_t n = ::read(fd, buf, sizeof buf);
+      if (n > 0) {
+        last_rx = now;
+        for (ssize_t i = 0; i < n; ++i) {
+          const char ch = buf[i];
+          if (ch == '\n' || ch == '\r') {
+            if (!line.empty() && proto::ParseConsoleLine(line.c_str(), state)) changed = true;
+            line.clear();
+          } else if (line.size() < 511) {
+            line += ch;
+          } else {
+            line.clear();  // an over-long line is dropped whole
+          }
+        }
+      } else if (n == 0 || (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) {
+        ::close(fd);  // the device went away (USB unplugged, pty closed): reopen every second
+        fd = -1;
+        next_reopen = now + std::chrono::seconds(1);
+      }
+    }
+    const bool now_lost = fd < 0 || now - last_rx > std::chrono::seconds(3);
+    if (changed) json = proto::ToJson(state, "serial");
+    if (changed || now_lost != lost) server.Broadcast(WithFeed(json, now_lost ? "lost" : "live"));
+    lost = now_lost;
+    server.Poll(10);
+  }
+  if (fd >= 0) ::close(fd);
+  return 0;
+}
+
+int RunPanel(int argc, char** argv) {
+  Options opt;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
+    if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    } else if (a == "--replay" && v != nullptr) {
+      opt.replay = argv[++i];
+    } else if (a == "--serial" && v != nullptr) {
+      opt.serial = argv[++i];
+    } else if (a == "--speed") {
+      if (!ParseNumber(v, 0, 1e6, opt.speed)) return ArgError("bad --speed value (0..1e6)");
+      ++i;
+    } else if (a == "--duration-s") {
+      if (!ParseNumber(v, 0, 1e7, opt.duration_s)) return ArgError("bad --duration-s value");
+      ++i;
+    } else if (a == "--rate-hz") {
+      if (!ParseNumber(v, 1, 50, opt.rate_hz)) return ArgError("bad --rate-hz value (1..50)");
+      ++i;
+    } else if (a == "--baud") {
+      if (!ParseNumber(v, 1, 1e7, opt.baud)) return ArgError("bad --baud value");
+      ++i;
+    } else if (a == "--port") {
+      if (!ParseNumber(v, 0, 65535, opt.port) || opt.port != std::floor(opt.port)) {
+        return ArgError("bad --port value (0..65535)");
+      }
+      ++i;
+    } else {
+      std::fputs(kUsage, stderr);
+      return ArgError("unknown or incomplete option '" + a + "'");
+    }
+  }
+  if (opt.replay.empty() == opt.serial.empty()) return ArgError("give exactly one of --replay FILE and --serial DEV");
+  if (!opt.serial.empty() && opt.rate_hz > 20) return ArgError("bad --rate-hz value for --serial (1..20)");
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  std::signal(SIGPIPE, SIG_IGN);
+  tnav::panel::PanelServer server(tnav::panel::kPanelPage);
+  std::string err;
+  if (!server.Listen(static_cast<std::uint16_t>(opt.port), err)) return DataError(err);
+  return opt.replay.empty() ? RunSerial(opt, server) : RunReplay(opt, server);
+}
+
+}  // namespace
+
+TNAV_COMMAND(panel, "live instrument panel in the browser (replay or a unit's console)", RunPanel);
