@@ -14,12 +14,12 @@ header b{color:#fff;font-size:15px}
 #feed{padding:2px 8px;border-radius:3px;background:#555}
 #feed[data-state=live]{background:#2a6}#feed[data-state=ended]{background:#468}
 #feed[data-state=lost],#feed[data-state=disconnected]{background:#a33}
-main{display:grid;grid-template-columns:90px 260px 90px 60px 300px;grid-template-rows:260px 200px;gap:8px;padding:8px}
+main{display:grid;grid-template-columns:90px 260px 90px 60px 316px;grid-template-rows:262px auto;gap:8px;padding:8px}
 canvas{background:#000;border:1px solid #333}
 .box{border:1px solid #333;padding:6px}
 .box h3{margin:0 0 4px;font-size:12px;color:#8cf}
-table{border-collapse:collapse}td{padding:0 6px 0 0}td.k{color:#999}
-#status{grid-column:1/4}#track-box{grid-column:4/6;grid-row:1/3}
+table{border-collapse:collapse}td{padding:0 8px 0 0;white-space:nowrap}td.k{color:#999}
+#status{grid-column:1/5;grid-row:2}#track-box{grid-column:5;grid-row:1/3}
 </style></head><body>
 <header><b>tetranav</b><span id="feed" data-state="connecting">connecting</span>
 <span>t <span id="t_s" data-value="">--</span> s</span><span>source <span id="source">--</span></span>
@@ -38,14 +38,14 @@ table{border-collapse:collapse}td{padding:0 6px 0 0}td.k{color:#999}
 </table></div>
 <div class="box" id="status"><table>
 <tr><td class="k">roll</td><td id="roll" data-value="">--</td><td class="k">pitch</td><td id="pitch" data-value="">--</td>
-<td class="k">heading (INS)</td><td id="yaw" data-value="">--</td><td class="k">compass</td><td id="true_heading" data-value="">--</td></tr>
+<td class="k">heading</td><td id="yaw" data-value="">--</td><td class="k">compass</td><td id="true_heading" data-value="">--</td></tr>
 <tr><td class="k">TAS m/s</td><td id="tas" data-value="">--</td><td class="k">CAS m/s</td><td id="cas" data-value="">--</td>
 <td class="k">baro alt m</td><td id="baro_alt" data-value="">--</td><td class="k">vs m/s</td><td id="vs" data-value="">--</td></tr>
 <tr><td class="k">GPS fix</td><td id="gps_fix" data-value="">--</td><td class="k">sats</td><td id="gps_sats" data-value="">--</td>
 <td class="k">hdop</td><td id="gps_hdop" data-value="">--</td><td class="k">OAT C</td><td id="oat" data-value="">--</td></tr>
 <tr><td class="k">corrections</td><td id="gps_corrections" data-value="">--</td><td class="k">rejected</td><td id="gps_rejected" data-value="">--</td>
-<td class="k">innovation m</td><td id="innovation" data-value="">--</td><td class="k">aligned</td><td id="aligned" data-value="">--</td></tr>
-<tr><td class="k">sigma pos m</td><td id="pos_sigma" data-value="">--</td><td class="k">sigma vel m/s</td><td id="vel_sigma" data-value="">--</td>
+<td class="k">innov. m</td><td id="innovation" data-value="">--</td><td class="k">aligned</td><td id="aligned" data-value="">--</td></tr>
+<tr><td class="k">sigma pos m</td><td id="pos_sigma" data-value="">--</td><td class="k">sigma vel</td><td id="vel_sigma" data-value="">--</td>
 <td class="k">mag flags</td><td id="mag_flags" data-value="">--</td><td class="k">cpu %</td><td id="cpu" data-value="">--</td></tr>
 <tr><td class="k">calibration</td><td id="cal" data-value="" colspan="7">--</td></tr>
 </table></div>
@@ -91,7 +91,7 @@ function drawTape(id,v,step,unit){
       g.beginPath();g.moveTo(w-(major?14:8),y);g.lineTo(w,y);g.stroke();if(major)g.fillText(String(Math.round(x)),4,y+4);}}
   g.fillStyle="#000";g.fillRect(0,h/2-11,w-4,22);g.strokeStyle="#fc0";g.strokeRect(0,h/2-11,w-4,22);
   g.fillStyle="#fc0";g.font="bold 13px monospace";g.fillText(v===null?"--":fmt(v,1),6,h/2+5);
-  g.fillStyle="#8cf";g.font="10px monospace";g.fillText(unit,4,12);
+  g.fillStyle="#000";g.fillRect(0,0,w,16);g.fillStyle="#8cf";g.font="10px monospace";g.fillText(unit,4,12);
 }
 function drawVsi(vs){
   const c=$("vsi"),g=c.getContext("2d"),w=c.width,h=c.height,full=10;
@@ -99,7 +99,7 @@ function drawVsi(vs){
   for(const v of[-10,-5,-2,0,2,5,10]){const y=h/2-Math.sign(v)*Math.sqrt(Math.abs(v)/full)*(h/2-14);g.beginPath();g.moveTo(0,y);g.lineTo(8,y);g.stroke();g.fillText(String(v),11,y+4);}
   if(vs!==null&&isFinite(vs)){const cl=Math.max(-full,Math.min(full,vs));const y=h/2-Math.sign(cl)*Math.sqrt(Math.abs(cl)/full)*(h/2-14);
     g.strokeStyle="#fc0";g.lineWidth=3;g.beginPath();g.moveTo(w-4,h/2);g.lineTo(2,y);g.stroke();g.lineWidth=1;}
-  g.fillStyle="#8cf";g.fillText("VS",4,12);
+  g.fillStyle="#8cf";g.fillText("VS m/s",4,12);
 }
 function drawTrack(){
   const c=$("track"),g=c.getContext("2d"),w=c.width,h=c.height;g.clearRect(0,0,w,h);

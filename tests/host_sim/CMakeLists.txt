@@ -1,0 +1,12 @@
+# The instrument panel in a real browser (docs/panel.md): Debian's chromium + chromium-driver driven by
+# python3-selenium (Debian's /usr/bin/python3, which has the python3-selenium package). Label once: it runs in
+# the host preset only. The screenshot goes to the build tree; docs/images/panel.png is made by the same script.
+find_program(TETRANAV_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(TETRANAV_DEBIAN_PYTHON AND TARGET tnav AND TARGET tetranav-sim)
+  add_test(NAME host_sim.panel_browser
+           COMMAND ${TETRANAV_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/panel_browser_test.py
+                   --tnav $<TARGET_FILE:tnav> --sim $<TARGET_FILE:tetranav-sim>
+                   --screenshot ${CMAKE_BINARY_DIR}/panel.png)
+  set_tests_properties(host_sim.panel_browser PROPERTIES TIMEOUT 300 LABELS once
+                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0;UBSAN_OPTIONS=")
+endif()

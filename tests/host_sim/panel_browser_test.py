@@ -1,0 +1,263 @@
+#!/usr/bin/python3
+"""The instrument panel in a real browser (docs/panel.md): Debian's headless Chromium, driven through
+chromium-driver by python3-selenium, opens `tnav panel --replay` on a synthetic drive and reads the displayed
+values from the DOM; they must equal the solution `tetranav-sim --replay --out` wrote for the same time.
+
+  replay   the values at a time during the replay and at its end (t = --duration-s) against the CSV rows of
+           that time; a screenshot is saved (--screenshot)
+  restart  the feed is stopped (page shows "disconnected") and started again on the same port: the page
+           reconnects by itself and shows the new replay's values, again equal to the CSV
+  serial   `tnav panel --serial` on a pty whose other end is tetranav-sim's console: the page shows what the
+           unit's POS/ATT/AIR/CAL lines say, and "lost" once the unit goes away
+
+Run by ctest (label once): panel_browser_test.py --tnav build/host/bin/tnav --sim build/host/bin/tetranav-sim
+"""
+import argparse
+import csv
+import os
+import pty
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import tty
+
+try:
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+except ImportError:
+    sys.exit("panel_browser_test: error: python3-selenium missing (toolchain/setup.sh installs it)")
+
+DURATION_S = 60.0
+PERIOD_S = 0.05  # --rate-hz 20: one message per CSV row
+FIELDS = {  # DOM id -> (CSV column, tolerance of the data-value, decimals shown in the text)
+    "t_s": ("t_s", 5e-4, 3),
+    "lat": ("lat_deg", 1e-7, 6),
+    "lon": ("lon_deg", 1e-7, 6),
+    "alt": ("alt_m", 2e-3, 1),
+    "vn": ("vn_mps", 2e-3, 2),
+    "ve": ("ve_mps", 2e-3, 2),
+    "vd": ("vd_mps", 2e-3, 2),
+    "roll": ("roll_deg", 2e-3, 1),
+    "pitch": ("pitch_deg", 2e-3, 1),
+    "tas": ("tas_mps", 2e-3, 1),
+    "cas": ("cas_mps", 2e-3, 1),
+    "vs": ("vs_mps", 2e-3, 2),
+    "oat": ("oat_c", 1e-2, 1),
+    "gps_fix": ("gps_fix", 0, 0),
+    "gps_sats": ("gps_sats", 0, 0),
+    "gps_corrections": ("gps_corrections", 0, 0),
+    "gps_rejected": ("gps_rejected", 0, 0),
+    "innovation": ("pos_innovation_m", 2e-3, 2),
+}
+READ_JS = """
+const ids = arguments[0], out = {};
+for (const id of ids) { const e = document.getElementById(id);
+  out[id] = e ? {text: e.textContent, value: e.dataset.value} : null; }
+out.feed = document.getElementById('feed').dataset.state;
+out.messages = Number(document.getElementById('messages').dataset.value);
+return out;
+"""
+IDS = list(FIELDS) + ["yaw", "true_heading", "cal", "aligned", "source", "path", "gs"]
+failures = []
+
+
+def check(cond, what):
+    if not cond:
+        failures.append(what)
+        print("FAIL:", what, flush=True)
+
+
+def run(cmd, **kw):
+    r = subprocess.run(cmd, capture_output=True, text=True, **kw)
+    if r.returncode != 0:
+        sys.exit("panel_browser_test: error: %s failed (%d): %s" % (cmd[0], r.returncode, r.stderr.strip()))
+    return r
+
+
+def start_panel(tnav, args):
+    p = subprocess.Popen([tnav, "panel"] + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    line = p.stdout.readline()  # "panel: http://127.0.0.1:PORT/ (...)"
+    if "http://127.0.0.1:" not in line:
+        p.kill()
+        sys.exit("panel_browser_test: error: tnav panel did not start: %s %s" % (line, p.stderr.read()))
+    port = int(line.split("127.0.0.1:")[1].split("/")[0])
+    return p, port
+
+
+def stop(p):
+    if p.poll() is None:
+        p.send_signal(signal.SIGTERM)
+        try:
+            p.wait(10)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+
+
+def wait_for(driver, cond, timeout_s, what):
+    t0 = time.time()
+    while time.time() - t0 < timeout_s:
+        v = driver.execute_script(READ_JS, IDS)
+        if cond(v):
+            return v
+        time.sleep(0.05)
+    sys.exit("panel_browser_test: error: timed out waiting for %s (last: %s)" % (what, v))
+
+
+def compare(v, rows, label):
+    """The DOM values v (one atomic read) against the CSV row of the displayed time."""
+    t = float(v["t_s"]["value"])
+    row = rows.get(round(t, 3))
+    check(row is not None, "%s: no CSV row at displayed t_s=%.3f" % (label, t))
+    if row is None:
+        return
+    for dom_id, (col, tol, dec) in FIELDS.items():
+        want = row[col]
+        cell = v[dom_id]
+        if want == "":
+            check(cell["text"] == "--", "%s %s: expected '--', shown %r" % (label, dom_id, cell["text"]))
+            continue
+        want = float(want)
+        if cell["value"] in ("", None) and dom_id in ("tas", "cas") and want == 0.0:
+            continue  # airspeed not valid yet (below the pitot's threshold): the CSV writes 0, the page "--"
+        if cell["value"] in ("", None):
+            check(False, "%s %s: nothing shown, solution %s (t_s=%.3f)" % (label, dom_id, want, t))
+            continue
+        got = float(cell["value"])
+        check(abs(got - want) <= tol + 1e-12,
+              "%s %s: data-value %s, solution %s (t_s=%.3f)" % (label, dom_id, got, want, t))
+        shown = cell["text"]
+        if dom_id == "gps_fix":
+            check(shown == {3: "3D", 2: "2D", 1: "no fix", 0: "none"}[int(want)], "%s gps_fix text %r" % (label, shown))
+        else:
+            # The text is the value rounded to `dec` decimals (one unit of the last decimal for the CSV's rounding).
+            check(abs(float(shown) - want) <= 0.5 * 10 ** -dec + tol + 1e-9,
+                  "%s %s: shown %r, solution %s" % (label, dom_id, shown, want))
+    yaw = float(row["yaw_deg"]) % 360.0
+    check(abs((float(v["yaw"]["value"]) - yaw + 180) % 360 - 180) <= 2e-3,
+          "%s yaw %s vs %s" % (label, v["yaw"]["value"], yaw))
+    th = float(row["true_heading_deg"])
+    if th >= 0:
+        check(abs(float(v["true_heading"]["value"]) - th) <= 2e-3, "%s compass %s vs %s" % (label, v["true_heading"]["value"], th))
+    check(v["cal"]["value"] == "0" and "identity" in v["cal"]["text"], "%s calibration %r" % (label, v["cal"]))
+    print("%s: t_s=%.3f lat=%s lon=%s roll=%s pitch=%s yaw=%s tas=%s match the solution" %
+          (label, t, v["lat"]["text"], v["lon"]["text"], v["roll"]["text"], v["pitch"]["text"], v["yaw"]["text"],
+           v["tas"]["text"]), flush=True)
+
+
+def browser(profile):
+    opts = webdriver.ChromeOptions()
+    opts.binary_location = shutil.which("chromium") or "/usr/bin/chromium"
+    for a in ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+              "--disable-background-networking", "--disable-component-update", "--disable-sync",
+              "--disable-dev-shm-usage", "--window-size=960,640", "--user-data-dir=" + profile]:
+        opts.add_argument(a)
+    driver_path = shutil.which("chromedriver") or "/usr/bin/chromedriver"
+    return webdriver.Chrome(service=Service(driver_path), options=opts)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--tnav", required=True)
+    ap.add_argument("--sim", required=True)
+    ap.add_argument("--screenshot", help="PNG to save the panel to (docs/images/panel.png for the docs)")
+    ap.add_argument("--only", choices=["replay", "serial"], help="run one part only")
+    a = ap.parse_args()
+    work = tempfile.mkdtemp(prefix="tetranav_panel_")
+    procs = []
+    driver = None
+    try:
+        rec = os.path.join(work, "drive.tnr")
+        nav = os.path.join(work, "nav.csv")
+        run([a.tnav, "log", "synth", rec, "--duration-s", "70", "--seed", "5"])
+        run([a.sim, "--replay", rec, "--out", nav, "--csv-period-s", str(PERIOD_S), "--duration-s", str(DURATION_S)],
+            stdin=subprocess.DEVNULL)
+        with open(nav) as f:
+            rows = {round(float(r["t_s"]), 3): r for r in csv.DictReader(f)}
+        driver = browser(os.path.join(work, "profile"))
+
+        if a.only in (None, "replay"):
+            p, port = start_panel(a.tnav, ["--replay", rec, "--speed", "8", "--duration-s", str(DURATION_S),
+                                           "--port", "0", "--rate-hz", "20"])
+            procs.append(p)
+            driver.get("http://127.0.0.1:%d/" % port)
+            # During the replay, once the drive is under way (GPS-aided, moving).
+            v = wait_for(driver, lambda v: v["feed"] == "live" and v["t_s"]["value"] and float(v["t_s"]["value"]) >= 35,
+                         60, "t_s >= 35 s")
+            compare(v, rows, "live")
+            v = wait_for(driver, lambda v: v["feed"] == "ended", 60, "the end of the replay")
+            check(abs(float(v["t_s"]["value"]) - DURATION_S) < 1e-6, "end t_s %s" % v["t_s"]["value"])
+            compare(v, rows, "ended")
+            check(float(v["path"]["value"]) > 100, "track path length %s m" % v["path"]["value"])
+            if a.screenshot:
+                os.makedirs(os.path.dirname(os.path.abspath(a.screenshot)), exist_ok=True)
+                driver.save_screenshot(a.screenshot)
+                print("screenshot:", a.screenshot, os.path.getsize(a.screenshot), "bytes")
+
+            # Feed restarted: stop the server, the page must notice and reconnect to the new one by itself.
+            stop(p)
+            wait_for(driver, lambda v: v["feed"] == "disconnected", 20, "the page to see the feed drop")
+            seen = driver.execute_script(READ_JS, IDS)["messages"]
+            p, _ = start_panel(a.tnav, ["--replay", rec, "--speed", "8", "--duration-s", str(DURATION_S),
+                                        "--port", str(port), "--rate-hz", "20"])
+            procs.append(p)
+            v = wait_for(driver, lambda v: v["feed"] == "live" and v["messages"] > seen + 20 and
+                         float(v["t_s"]["value"]) >= 36, 60, "the page to reconnect")
+            check(float(v["t_s"]["value"]) < DURATION_S, "after the restart the page shows the new replay")
+            compare(v, rows, "reconnected")
+            stop(p)
+
+        if a.only in (None, "serial"):
+            serial_part(a, driver, rows, procs, rec)
+    finally:
+        if driver is not None:
+            driver.quit()
+        for p in procs:
+            stop(p)
+        shutil.rmtree(work, ignore_errors=True)
+    if failures:
+        print("%d failures" % len(failures))
+        return 1
+    print("panel_browser_test: all checks passed")
+    return 0
+
+
+def serial_part(a, driver, rows, procs, rec):
+    """A unit on a pty: tetranav-sim replaying the drive with its console on the master side (each console
+    line advances it 0.05 s), tnav panel --serial on the slave side."""
+    master, slave = pty.openpty()
+    tty.setraw(slave)
+    dev = os.ttyname(slave)
+    sim = subprocess.Popen([a.sim, "--replay", rec, "--line-gap-s", "0.05"], stdin=master, stdout=master,
+                           stderr=subprocess.DEVNULL)
+    procs.append(sim)
+    p, port = start_panel(a.tnav, ["--serial", dev, "--port", "0", "--rate-hz", "5"])
+    procs.append(p)
+    driver.get("http://127.0.0.1:%d/" % port)
+    v = wait_for(driver, lambda v: v["feed"] == "live" and v["lat"]["value"] not in ("", None) and
+                 v["cal"]["value"] not in ("", None) and v["t_s"]["value"] not in ("", None), 60,
+                 "the unit's POS, CAL and STATUS lines")
+    check(v["source"]["text"] == "serial", "source %r" % v["source"]["text"])
+    check(v["cal"]["value"] == "0" and "identity" in v["cal"]["text"], "serial calibration %r" % v["cal"])
+    check(v["aligned"]["text"] == "yes", "aligned %r" % v["aligned"]["text"])
+    check(v["gps_fix"]["text"] == "3D", "gps fix %r" % v["gps_fix"]["text"])
+    # The shown position lies on the solution's track (POS prints 6 decimals: 0.1 m; the unit runs on).
+    lat, lon = float(v["lat"]["value"]), float(v["lon"]["value"])
+    near = min(((float(r["lat_deg"]) - lat) * 111320) ** 2 + ((float(r["lon_deg"]) - lon) * 111320 * 0.61) ** 2
+               for r in rows.values() if r["aligned"] == "1")
+    check(near ** 0.5 < 1.0, "serial position %.6f %.6f is %.2f m from the solution track" % (lat, lon, near ** 0.5))
+    print("serial: t_s=%s lat=%s lon=%s (%.2f m from the track) cal=%r" %
+          (v["t_s"]["text"], v["lat"]["text"], v["lon"]["text"], near ** 0.5, v["cal"]["text"]), flush=True)
+    stop(sim)
+    os.close(master)
+    wait_for(driver, lambda v: v["feed"] == "lost", 20, "the page to show the unit lost")
+    print("serial: unit gone -> feed lost", flush=True)
+    stop(p)
+    os.close(slave)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,271 @@
+// The pure parts of `tnav panel` (host_sim/panel_protocol.hpp): SHA-1 against FIPS 180-2's examples, base64
+// against RFC 4648's vectors, the handshake and frames against RFC 6455's worked examples; the console-line
+// parser against the real application's POS/ATT/AIR/CAL/STATUS output during a replay, compared with the
+// solution tetranav-sim writes for the same instants; bad lines change nothing.
+#include "host_sim/panel_protocol.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "tests/host_sim/tool_run.hpp"
+
+namespace {
+
+namespace panel = tn::host::panel;
+
+std::string Hex(const std::uint8_t* d, std::size_t n) {
+  static const char* k = "0123456789abcdef";
+  std::string s;
+  for (std::size_t i = 0; i < n; ++i) {
+    s += k[d[i] >> 4];
+    s += k[d[i] & 15];
+  }
+  return s;
+}
+std::string Sha1Hex(const std::string& m) {
+  std::uint8_t d[20];
+  panel::Sha1(m.data(), m.size(), d);
+  return Hex(d, 20);
+}
+std::string B64(const std::string& m) {
+  return panel::Base64(reinterpret_cast<const std::uint8_t*>(m.data()), m.size());
+}
+
+TEST(PanelSha1, Fips180Examples) {
+  EXPECT_EQ(Sha1Hex(""), "da39a3ee5e6b4b0d3255bfef95601890afd80709");
+  EXPECT_EQ(Sha1Hex("abc"), "a9993e364706816aba3e25717850c26c9cd0d89d");
+  EXPECT_EQ(Sha1Hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
+            "84983e441c3bd26ebaae4aa1f95129e5e54670f1");
+  EXPECT_EQ(Sha1Hex(std::string(1000000, 'a')), "34aa973cd4c4daa4f61eeb2bdbad27316534016f");
+}
+
+TEST(PanelBase64, Rfc4648Vectors) {
+  EXPECT_EQ(B64(""), "");
+  EXPECT_EQ(B64("f"), "Zg==");
+  EXPECT_EQ(B64("fo"), "Zm8=");
+  EXPECT_EQ(B64("foo"), "Zm9v");
+  EXPECT_EQ(B64("foob"), "Zm9vYg==");
+  EXPECT_EQ(B64("fooba"), "Zm9vYmE=");
+  EXPECT_EQ(B64("foobar"), "Zm9vYmFy");
+}
+
+TEST(PanelWebSocket, Rfc6455HandshakeExample) {
+  // RFC 6455 section 1.3.
+  EXPECT_EQ(panel::WebSocketAccept("dGhlIHNhbXBsZSBub25jZQ=="), "s3pPLMBiTxaQ9kYGzzhZRbK+xOo=");
+}
+
+TEST(PanelWebSocket, Rfc6455FrameExamples) {
+  // Section 5.7: a single-frame unmasked text message "Hello".
+  EXPECT_EQ(panel::WebSocketFrame(1, "Hello"), std::string("\x81\x05Hello", 7));
+  // 256 bytes: 16-bit length (the example "0x82 0x7E 0x0100" is binary; ours is text).
+  const std::string f = panel::WebSocketFrame(1, std::string(256, 'x'));
+  ASSERT_EQ(f.size(), 4u + 256u);
+  EXPECT_EQ(f.substr(0, 4), std::string("\x81\x7E\x01\x00", 4));
+  const std::string big = panel::WebSocketFrame(1, std::string(70000, 'y'));
+  EXPECT_EQ(big.substr(0, 10), std::string("\x81\x7F\x00\x00\x00\x00\x00\x01\x11\x70", 10));
+
+  // Section 5.7: a single-frame masked text message "Hello".
+  const std::uint8_t masked[] = {0x81, 0x85, 0x37, 0xfa, 0x21, 0x3d, 0x7f, 0x9f, 0x4d, 0x51, 0x58};
+  panel::ClientFrame frame;
+  std::size_t used = 0;
+  ASSERT_EQ(panel::ParseClientFrame(masked, sizeof masked, 4096, frame, used), panel::FrameParse::kFrame);
+  EXPECT_EQ(frame.opcode, 1);
+  EXPECT_TRUE(frame.fin);
+  EXPECT_EQ(frame.payload, "Hello");
+  EXPECT_EQ(used, sizeof masked);
+  for (std::size_t n = 0; n < sizeof masked; ++n) {
+    EXPECT_EQ(panel::ParseClientFrame(masked, n, 4096, frame, used), panel::FrameParse::kNeedMore) << n;
+  }
+  // Unmasked client frame, reserved bits, too long: refused.
+  const std::uint8_t unmasked[] = {0x81, 0x05, 'H', 'e', 'l', 'l', 'o'};
+  EXPECT_EQ(panel::ParseClientFrame(unmasked, sizeof unmasked, 4096, frame, used), panel::FrameParse::kBad);
+  std::uint8_t rsv[sizeof masked];
+  std::copy(masked, masked + sizeof masked, rsv);
+  rsv[0] |= 0x40;
+  EXPECT_EQ(panel::ParseClientFrame(rsv, sizeof rsv, 4096, frame, used), panel::FrameParse::kBad);
+  EXPECT_EQ(panel::ParseClientFrame(masked, sizeof masked, 4, frame, used), panel::FrameParse::kBad);
+  const std::uint8_t huge[] = {0x81, 0xFF, 0x7F, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0, 0, 0, 0};
+  EXPECT_EQ(panel::ParseClientFrame(huge, sizeof huge, 4096, frame, used), panel::FrameParse::kBad);
+}
+
+TEST(PanelState, FromNavStateConvertsUnits) {
+  tn::app::nav::NavState s;
+  s.aligned = s.position_valid = s.heading_valid = s.air_valid = s.airspeed_valid = true;
+  s.t_us = 12345678;
+  s.lat_rad = 0.5f;
+  s.lon_rad = -1.0f;
+  s.roll_rad = 0.1f;
+  s.pitch_rad = -0.2f;
+  s.yaw_rad = -1.5707963f;  // west
+  s.true_heading_rad = -0.7853982f;
+  s.tas_mps = 30.0f;
+  s.gps_fixes = 1;
+  s.gps_corrections = 0;
+  const panel::PanelState p = panel::FromNavState(s);
+  EXPECT_DOUBLE_EQ(p.t_s, 12.345678);
+  EXPECT_NEAR(p.lat_deg, 0.5 * 180.0 / M_PI, 1e-5);
+  EXPECT_NEAR(p.lon_deg, -180.0 / M_PI, 1e-5);
+  EXPECT_NEAR(p.roll_deg, 0.1 * 180.0 / M_PI, 1e-5);
+  EXPECT_NEAR(p.pitch_deg, -0.2 * 180.0 / M_PI, 1e-5);
+  EXPECT_NEAR(p.yaw_deg, 270.0, 1e-4);
+  EXPECT_NEAR(p.true_heading_deg, 315.0, 1e-4);
+  EXPECT_TRUE(std::isnan(p.innovation_m));  // no correction yet
+  // Not aligned: no attitude, no position (the page shows "--").
+  s.aligned = false;
+  const panel::PanelState q = panel::FromNavState(s);
+  EXPECT_TRUE(std::isnan(q.roll_deg));
+  EXPECT_TRUE(std::isnan(q.lat_deg));
+  const std::string json = panel::ToJson(q, "replay");
+  EXPECT_NE(json.find("\"roll_deg\":null"), std::string::npos);
+  EXPECT_NE(json.find("\"t_s\":12.346"), std::string::npos);
+}
+
+TEST(PanelConsole, BadLinesChangeNothing) {
+  panel::PanelState s;
+  ASSERT_TRUE(panel::ParseConsoleLine(
+      "POS aligned 1 lat_deg 52.516300 lon_deg 13.377700 alt_m 74.00 vn_mps 0.00 ve_mps 0.00 vd_mps 0.00", s));
+  const std::string before = panel::ToJson(s, "serial");
+  const char* bad[] = {
+      "POS aligned 1 lat_deg nan lon_deg 13.4 alt_m 1 vn_mps 0 ve_mps 0 vd_mps 0",
+      "POS aligned 1 lat_deg 95 lon_deg 13.4 alt_m 1 vn_mps 0 ve_mps 0 vd_mps 0",
+      "POS aligned 1 lat_deg 52.5",  // truncated
+      "POS aligned 2 lat_deg 52.5 lon_deg 13.4 alt_m 1 vn_mps 0 ve_mps 0 vd_mps 0",
+      "ATT aligned 1 roll_deg 500 pitch_deg 0 yaw_deg 10",
+      "ATT aligned 1 roll_deg 1e999 pitch_deg 0 yaw_deg 10",
+      "GPS fix 3.5 sats 8",
+      "GPS fix 7 sats 8",
+      "AIR valid 1 tas_mps -3 cas_mps 2",
+      "CAL record 1 valid_mask 64",
+      "uptime_us -5",
+      "ERROR unknown command 'PSO'",
+      "garbage",
+      "",
+  };
+  for (const char* line : bad) {
+    EXPECT_FALSE(panel::ParseConsoleLine(line, s)) << line;
+    EXPECT_EQ(panel::ToJson(s, "serial"), before) << line;
+  }
+  EXPECT_FALSE(panel::ParseConsoleLine((std::string("POS aligned 1 ") + std::string(600, 'x')).c_str(), s));
+  EXPECT_FALSE(panel::ParseConsoleLine(nullptr, s));
+  EXPECT_EQ(panel::ToJson(s, "serial"), before);
+}
+
+// ---- against the real console --------------------------------------------------------------------------
+
+const std::string kTnav = std::string(TETRANAV_BIN_DIR) + "/tnav";
+const std::string kSim = std::string(TETRANAV_BIN_DIR) + "/tetranav-sim";
+
+std::vector<std::map<std::string, double>> ParseCsv(const std::string& text) {
+  std::vector<std::map<std::string, double>> rows;
+  std::istringstream in(text);
+  std::string line, n;
+  std::vector<std::string> names;
+  if (!std::getline(in, line)) return rows;
+  std::istringstream h(line);
+  while (std::getline(h, n, ',')) names.push_back(n);
+  while (std::getline(in, line)) {
+    std::istringstream l(line);
+    std::string v;
+    std::map<std::string, double> row;
+    for (std::size_t i = 0; std::getline(l, v, ',') && i < names.size(); ++i) row[names[i]] = std::atof(v.c_str());
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+class PanelConsoleReplay : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    rec_ = tn::test::TempPath("drive.tnr");
+    ok_ = tn::test::RunShell(kTnav + " log synth " + rec_ + " --duration-s 50 --seed 9 >/dev/null 2>&1").exit_code == 0;
+    const std::string csv = tn::test::TempPath("nav.csv");
+    ok_ = ok_ && tn::test::RunShell(kSim + " --replay " + rec_ + " --duration-s 46 --csv-period-s 0.005 --out " + csv +
+                                    " </dev/null >/dev/null 2>&1")
+                         .exit_code == 0;
+    rows_ = ParseCsv(tn::test::ReadWholeFile(csv));
+  }
+  /// The console's answer to `command` typed at t = 45 s of the replay, parsed line by line into `s`.
+  static int Ask(const std::string& command, panel::PanelState& s) {
+    const tn::test::ToolResult r = tn::test::RunShell("printf '" + command + "\\n' | " + kSim + " --replay " + rec_ +
+                                                      " --line-gap-s 45 --duration-s 46 2>/dev/null");
+    EXPECT_EQ(r.exit_code, 0);
+    std::istringstream in(r.out);
+    std::string line;
+    int parsed = 0;
+    while (std::getline(in, line)) parsed += panel::ParseConsoleLine(line.c_str(), s) ? 1 : 0;
+    return parsed;
+  }
+  /// True if some solution row within the 45.00..45.04 s window (the console task answers within two of its
+  /// 20 ms periods) has `col` within `tol` of `value`.
+  static bool NearSolution(const char* col, double value, double tol, double modulo = 0.0) {
+    for (const auto& r : rows_) {
+      const double t = r.at("t_s");
+      if (t < 44.999 || t > 45.041) continue;
+      double d = r.at(col) - value;
+      if (modulo > 0.0) d = std::remainder(d, modulo);
+      if (std::fabs(d) <= tol) return true;
+    }
+    return false;
+  }
+  static std::string rec_;
+  static bool ok_;
+  static std::vector<std::map<std::string, double>> rows_;
+};
+std::string PanelConsoleReplay::rec_;
+bool PanelConsoleReplay::ok_ = false;
+std::vector<std::map<std::string, double>> PanelConsoleReplay::rows_;
+
+TEST_F(PanelConsoleReplay, PosAndGpsLinesMatchTheSolution) {
+  ASSERT_TRUE(ok_ && !rows_.empty()) << "synth/replay failed (build tnav and tetranav-sim first)";
+  panel::PanelState s;
+  ASSERT_EQ(Ask("POS", s), 2);  // POS and GPS lines
+  ASSERT_TRUE(s.aligned && s.position_valid);
+  EXPECT_TRUE(NearSolution("lat_deg", s.lat_deg, 1.5e-6)) << s.lat_deg;  // 6 decimals printed
+  EXPECT_TRUE(NearSolution("lon_deg", s.lon_deg, 1.5e-6)) << s.lon_deg;
+  EXPECT_TRUE(NearSolution("alt_m", s.alt_m, 0.02)) << s.alt_m;
+  EXPECT_TRUE(NearSolution("vn_mps", s.vn_mps, 0.02)) << s.vn_mps;
+  EXPECT_TRUE(NearSolution("ve_mps", s.ve_mps, 0.02)) << s.ve_mps;
+  EXPECT_EQ(s.gps_fix, 3u);
+  EXPECT_TRUE(NearSolution("gps_corrections", s.gps_corrections, 0.5)) << s.gps_corrections;
+  EXPECT_TRUE(NearSolution("pos_innovation_m", s.innovation_m, 0.01)) << s.innovation_m;
+}
+
+TEST_F(PanelConsoleReplay, AttAndMagLinesMatchTheSolution) {
+  ASSERT_TRUE(ok_ && !rows_.empty());
+  panel::PanelState s;
+  ASSERT_EQ(Ask("ATT", s), 2);  // ATT and MAG; RATE and DRIFT are not for the panel
+  EXPECT_TRUE(NearSolution("roll_deg", s.roll_deg, 0.011)) << s.roll_deg;
+  EXPECT_TRUE(NearSolution("pitch_deg", s.pitch_deg, 0.011)) << s.pitch_deg;
+  EXPECT_TRUE(NearSolution("yaw_deg", s.yaw_deg, 0.011, 360.0)) << s.yaw_deg;
+  ASSERT_TRUE(s.heading_valid);
+  EXPECT_TRUE(NearSolution("true_heading_deg", s.true_heading_deg, 0.011)) << s.true_heading_deg;
+}
+
+TEST_F(PanelConsoleReplay, AirLineMatchesTheSolution) {
+  ASSERT_TRUE(ok_ && !rows_.empty());
+  panel::PanelState s;
+  ASSERT_EQ(Ask("AIR", s), 1);
+  ASSERT_TRUE(s.air_valid);
+  EXPECT_TRUE(NearSolution("pressure_alt_m", s.pressure_alt_m, 0.06)) << s.pressure_alt_m;
+  EXPECT_TRUE(NearSolution("vs_mps", s.vs_mps, 0.006)) << s.vs_mps;
+  EXPECT_TRUE(NearSolution("tas_mps", s.tas_mps, 0.006)) << s.tas_mps;
+  EXPECT_TRUE(NearSolution("oat_c", s.oat_c, 0.06)) << s.oat_c;
+}
+
+TEST_F(PanelConsoleReplay, CalAndStatusLines) {
+  ASSERT_TRUE(ok_);
+  panel::PanelState s;
+  EXPECT_EQ(Ask("CAL SHOW", s), 1);
+  EXPECT_EQ(s.cal_valid_mask, 0);  // nothing stored in the simulator's RAM slots
+  EXPECT_EQ(Ask("STATUS", s), 1);
+  EXPECT_NEAR(s.t_s, 45.0, 0.05);  // uptime when STATUS ran
+  EXPECT_TRUE(s.cpu_load_pct >= 0.0 && s.cpu_load_pct <= 100.0);
+}
+
+}  // namespace
