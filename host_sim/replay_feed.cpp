@@ -68,6 +68,14 @@ void ReplayFeed::Consume(recording::FrameType type) {
   if (i >= 0 && streams_[i].next < streams_[i].frames.size()) ++streams_[i].next;
 }
 
+bool LoadReplayFile(const std::string& path, ReplayFeed& feed, std::string& error, unsigned& damaged_frames) {
+  Recording rec;
+  damaged_frames = 0;
+  if (!ReadRecordingFile(path, rec, error) || !feed.Load(rec, error)) return false;
+  damaged_frames = rec.stats.crc_errors + rec.stats.bad_length + rec.stats.truncated + rec.stats.unknown_type;
+  return true;
+}
+
 void WriteNavCsvHeader(std::FILE* f) { std::fputs(app::nav::NavCsvHeader(), f); }
 
 void WriteNavCsvRow(std::FILE* f, double t_s, const app::nav::NavState& s) {

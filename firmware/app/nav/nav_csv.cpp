@@ -30,7 +30,7 @@ double Heading360Deg(float rad) {
 const char* NavCsvHeader() {
   return "t_s,aligned,lat_deg,lon_deg,alt_m,vn_mps,ve_mps,vd_mps,roll_deg,pitch_deg,yaw_deg,true_heading_deg,"
          "mag_flags,gps_fix,gps_sats,gps_corrections,tas_mps,cas_mps,pressure_alt_m,vs_mps,oat_c,"
-         "omega_gyro_z_dps,omega_array_z_dps\n";
+         "omega_gyro_z_dps,omega_array_z_dps,gps_lat_deg,gps_lon_deg,pos_innovation_m,gps_rejected\n";
 }
 
 std::size_t FormatFixedDouble(double value, unsigned decimals, char* out, std::size_t cap) {
@@ -91,9 +91,20 @@ void WriteNavCsvRow(TextOut& out, double t_s, const NavState& s) {
   F(out, s.vs_mps, 3);
   F(out, s.oat_c, 2);
   D(out, Deg(s.omega_gyro_radps[2]), 4);
-  char b[32];
-  const std::size_t n = FormatFixedDouble(Deg(s.omega_array_radps[2]), 4, b, sizeof b);
-  out.Write(b, n).Char('\n');
+  D(out, Deg(s.omega_array_radps[2]), 4);
+  // The receiver's own fix and the last correction's innovation (empty until there is one).
+  if (s.gps_fixes > 0) {
+    D(out, s.gps_lat_deg, 8);
+    D(out, s.gps_lon_deg, 8);
+  } else {
+    out.Str(",,");
+  }
+  if (s.gps_corrections > 0) {
+    F(out, s.last_pos_innovation_m, 3);
+  } else {
+    out.Char(',');
+  }
+  out.Uint(s.gps_rejected).Char('\n');
 }
 
 void WriteNavCounts(TextOut& out, const NavState& s) {
