@@ -108,7 +108,40 @@ void Console::Feed(const std::uint8_t* data, std::size_t len) {
   for (std::size_t i = 0; i < len; ++i) FeedByte(data[i]);
 }
 
+bool Console::ConsumeEscape(std::uint8_t byte) {
+  // ECMA-48 5.4: CSI = ESC [ P..P I..I F with parameter bytes 0x30-0x3F, intermediates 0x20-0x2F and a final
+  // byte 0x40-0x7E; SS3 (ESC O) takes one final byte; ESC followed by 0x20-0x7E is a two-byte sequence.
+  if (esc_ == EscState::kNone) {
+    if (byte != 0x1B) return false;
+    esc_ = EscState::kEsc;
+    return true;
+  }
+  if (byte < 0x20 || byte >= 0x7F) {  // a control (or non-ASCII) byte aborts the sequence
+    esc_ = EscState::kNone;
+    if (byte == 0x1B) return ConsumeEscape(byte);  // a new sequence starts
+    return false;
+  }
+  switch (esc_) {
+    case EscState::kEsc:
+      esc_ = byte == '[' ? EscState::kCsi : byte == 'O' ? EscState::kSs3 : EscState::kNone;
+      break;
+    case EscState::kCsi:
+      if (byte >= 0x40) esc_ = EscState::kNone;  // final byte; parameters and intermediates are skipped
+      break;
+    case EscState::kSs3:
+    case EscState::kNone:
+      esc_ = EscState::kNone;
+      break;
+  }
+  if (esc_ == EscState::kNone) ++escapes_ignored_;
+  return true;
+}
+
 void Console::FeedByte(std::uint8_t byte) {
+  if (ConsumeEscape(byte)) {
+    last_was_cr_ = false;
+    return;
+  }
   const bool was_cr = last_was_cr_;
   last_was_cr_ = false;
   switch (byte) {
@@ -128,6 +161,7 @@ void Console::FeedByte(std::uint8_t byte) {
       return;
     case 0x03:
       len_ = 0;
+      esc_ = EscState::kNone;
       overflow_ = false;
       invalid_ = false;
       if (echo_) out_.Str("^C").Line();

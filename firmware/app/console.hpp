@@ -61,6 +61,12 @@ bool ParseFloat(const char* s, float& out);
 /// - CR, LF or CR LF end a line (the LF of a CR LF pair is swallowed); empty lines are ignored;
 /// - BS (0x08) and DEL (0x7F) delete the last character; Ctrl-C (0x03) abandons the line;
 /// - a tab counts as a space; any other control or non-ASCII byte makes the line invalid;
+/// - ANSI/VT100 escape sequences as terminals send them for cursor and editing keys (CSI "ESC [ params final",
+///   e.g. arrows ESC [ A..D, Home ESC [ H / ESC [ 1 ~, End ESC [ F / ESC [ 4 ~, Delete ESC [ 3 ~; SS3
+///   "ESC O final", e.g. ESC O H; and two-byte "ESC x") are consumed whole and ignored: nothing is echoed,
+///   the line is unchanged, so the echoed line is always the executed one and backspace keeps working. A
+///   control byte inside a sequence ends it and is then handled as usual (CR still ends the line); the
+///   parser keeps only its state (no buffer), so any length is bounded;
 /// - a line longer than kMaxLine characters is discarded whole (never executed truncated).
 /// Errors are one line each, starting with "ERROR ".
 class Console {
@@ -79,8 +85,18 @@ class Console {
 
   std::uint32_t LinesExecuted() const { return lines_executed_; }
   std::uint32_t Errors() const { return errors_; }
+  /// Escape sequences consumed (and ignored) since start-up.
+  std::uint32_t EscapesIgnored() const { return escapes_ignored_; }
+  /// The line typed so far (for tests and the fuzz target): `len` bytes, not NUL-terminated.
+  const char* PendingLine(std::size_t& len) const {
+    len = len_;
+    return line_;
+  }
 
  private:
+  enum class EscState : std::uint8_t { kNone, kEsc, kCsi, kSs3 };
+  // True when `byte` belonged to an escape sequence (consumed).
+  bool ConsumeEscape(std::uint8_t byte);
   void EndOfLine();
   void Dispatch(char* line);
   void Error(const char* what);
@@ -95,6 +111,8 @@ class Console {
   bool invalid_ = false;
   std::uint8_t invalid_byte_ = 0;
   bool last_was_cr_ = false;
+  EscState esc_ = EscState::kNone;
+  std::uint32_t escapes_ignored_ = 0;
   std::uint32_t lines_executed_ = 0;
   std::uint32_t errors_ = 0;
 };

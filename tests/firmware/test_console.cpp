@@ -183,14 +183,91 @@ TEST(ConsoleInput, ControlAndNonAsciiBytesInvalidateTheLine) {
   Bare b;
   EXPECT_EQ(b.Feed("VER\x01SION\r"), "ERROR invalid character 0x01 in line, discarded\r\n");
   EXPECT_EQ(b.Feed("VERSION\xC3\xA9\r"), "ERROR invalid character 0xC3 in line, discarded\r\n");
-  EXPECT_EQ(b.Feed("\x1B[AVERSION\r"), "ERROR invalid character 0x1B in line, discarded\r\n");
+  // ESC S is a complete two-byte escape sequence (ignored), so "VERION" is what runs.
+  EXPECT_EQ(b.Feed("VER\x1BSION\r"), "ERROR unknown command 'VERION' (type HELP)\r\n");
   EXPECT_EQ(b.c.LinesExecuted(), 0u);
+}
+
+// Key sequences as xterm sends them (XFree86/xterm "ctlseqs", PC-Style Function Keys): cursor keys CSI A..D in
+// normal mode, SS3 A..D in application mode; Home/End CSI H/F, SS3 H/F, and the VT220 forms CSI 1 ~ / CSI 4 ~;
+// Delete CSI 3 ~, Page Up CSI 5 ~, F5 CSI 15 ~, modified arrows (Shift-Up) CSI 1 ; 2 A.
+const char* const kTerminalKeys[] = {"\x1B[A", "\x1B[B", "\x1B[C", "\x1B[D", "\x1BOA", "\x1BOB", "\x1BOC",
+                                     "\x1BOD", "\x1B[H", "\x1B[F", "\x1BOH", "\x1BOF", "\x1B[1~", "\x1B[4~",
+                                     "\x1B[3~", "\x1B[5~", "\x1B[15~", "\x1B[1;2A"};
+
+TEST(ConsoleInput, TerminalKeySequencesAreIgnoredWhole) {
+  Bare b;
+  for (const char* key : kTerminalKeys) {
+    EXPECT_EQ(b.Feed(std::string(key) + "VERSION\r"), kVersionLine) << key + 1;
+    EXPECT_EQ(b.Feed(std::string("VER") + key + "SION\r"), kVersionLine) << key + 1;
+    EXPECT_EQ(b.Feed(std::string("VERSIONX") + key + "\b\r"), kVersionLine) << key + 1;  // backspace still works
+  }
+  EXPECT_EQ(b.c.Errors(), 0u);
+  EXPECT_EQ(b.c.EscapesIgnored(), 3u * (sizeof(kTerminalKeys) / sizeof(kTerminalKeys[0])));
+}
+
+TEST(ConsoleInput, ControlByteEndsAnEscapeSequence) {
+  Bare b;
+  EXPECT_EQ(b.Feed("VERSION\x1B\r"), kVersionLine);     // lone ESC, then the line end still counts
+  EXPECT_EQ(b.Feed("VERSION\x1B[12\r"), kVersionLine);  // CSI cut by CR
+  EXPECT_EQ(b.Feed("VERSION\x1BO\n"), kVersionLine);    // SS3 cut by LF
+  EXPECT_EQ(b.Feed("VERSIONX\x1B[\b\r"), kVersionLine);  // BS inside a CSI aborts it and deletes
+  EXPECT_EQ(b.Feed("VERSION\x1B\x1B[A\r"), kVersionLine);  // ESC ESC [ A: the second ESC starts a sequence
+  EXPECT_EQ(b.Feed("VERS\x1B[A\x03VERSION\r"), kVersionLine);  // Ctrl-C still abandons the line
+}
+
+// A terminal's view of the echo: printable characters at the cursor, BS moves one left, CR/LF end the line.
+std::string RenderEchoedLine(const std::string& echo) {
+  std::string screen;
+  std::size_t cursor = 0;
+  for (const char ch : echo) {
+    if (ch == '\r' || ch == '\n') break;
+    if (ch == '\b') {
+      if (cursor > 0) --cursor;
+      continue;
+    }
+    if (cursor < screen.size()) {
+      screen[cursor] = ch;
+    } else {
+      screen.push_back(ch);
+    }
+    ++cursor;
+  }
+  while (!screen.empty() && screen.back() == ' ') screen.pop_back();
+  return screen;
+}
+
+TEST(ConsoleInput, EchoedLineIsTheExecutedLine) {
+  // The unknown-command error quotes the command word as executed; the echo shows what the user saw.
+  const std::string inputs[] = {"ABC\x1B[D\x1B[DX\r", "AB\x1B[AC\bD\r", "ZZ\x1BOH\x1B[FQ\b\bW\r",
+                                "Q\x1B[3~\x1B[1;5CR\r", "\x1B[15~K\bKK\r"};
+  for (const std::string& in : inputs) {
+    tn::app::FixedTextOut<512> out;
+    Console c{out, tn::app::BuiltinCommands(), nullptr, true};
+    c.Feed(reinterpret_cast<const std::uint8_t*>(in.data()), in.size());
+    const std::string all = out.c_str();
+    const std::size_t eol = all.find("\r\n");
+    ASSERT_NE(eol, std::string::npos) << all;
+    const std::string shown = RenderEchoedLine(all.substr(0, eol));
+    EXPECT_EQ(all.substr(eol + 2), "ERROR unknown command '" + shown + "' (type HELP)\r\n") << all;
+  }
 }
 
 TEST(ConsoleInput, TooManyArguments) {
   Bare b;
   EXPECT_EQ(b.Feed("HELP 1 2 3 4 5 6 7 8\r"), "ERROR too many arguments (max 7)\r\n");
   EXPECT_EQ(b.c.LinesExecuted(), 0u);
+}
+
+// A bad argument is an argument error whether or not a navigation system is installed (issue 13 item 9).
+TEST(ConsoleInput, AirQnhArgumentCheckedWithoutNavigation) {
+  Bare b;
+  const std::string arg_error = "ERROR AIR QNH: give hPa between 870 and 1085\r\n";
+  for (const char* bad : {"AIR QNH abc\r", "AIR QNH nan\r", "AIR QNH 869.9\r", "AIR QNH 1085.1\r", "AIR QNH 1e3x\r"}) {
+    EXPECT_EQ(b.Feed(bad), arg_error) << bad;
+  }
+  EXPECT_EQ(b.Feed("AIR QNH 1013.25\r"), "AIR no navigation installed\r\n");  // a good value: nothing to set
+  EXPECT_EQ(b.Feed("AIR\r"), "AIR no navigation installed\r\n");
 }
 
 TEST(ConsoleInput, StatusWithoutAppFailsCleanly) {

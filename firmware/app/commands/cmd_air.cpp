@@ -8,14 +8,22 @@ tn::app::CommandResult RunAir(const tn::app::CommandArgs& args, tn::app::Command
   if (args.argc != 1 && !(args.argc == 3 && tn::app::EqualsIgnoreCase(args.argv[1], "QNH"))) {
     return tn::app::CommandResult::kBadArgs;
   }
+  // The argument is checked before anything else, so a bad value gets the same answer with or without a
+  // navigation system.
+  float hpa = 0.0f;
+  if (args.argc == 3 &&
+      (!tn::app::ParseFloat(args.argv[2], hpa) || !(hpa * 100.0f >= tn::app::nav::NavSystem::kMinQnh_Pa) ||
+       !(hpa * 100.0f <= tn::app::nav::NavSystem::kMaxQnh_Pa))) {
+    ctx.out.Str("ERROR AIR QNH: give hPa between 870 and 1085").Line();
+    return tn::app::CommandResult::kFailed;
+  }
   tn::app::nav::NavSystem* nav = ctx.app ? tn::app::nav::NavSystem::Of(*ctx.app) : nullptr;
   if (nav == nullptr) {
     ctx.out.Str("AIR no navigation installed").Line();
     return tn::app::CommandResult::kFailed;
   }
   if (args.argc == 3) {
-    float hpa = 0.0f;
-    if (!tn::app::ParseFloat(args.argv[2], hpa) || nav->SetQnh(hpa * 100.0f) != tn::drivers::Status::kOk) {
+    if (nav->SetQnh(hpa * 100.0f) != tn::drivers::Status::kOk) {
       ctx.out.Str("ERROR AIR QNH: give hPa between 870 and 1085").Line();
       return tn::app::CommandResult::kFailed;
     }
