@@ -209,13 +209,17 @@ void Console::EndOfLine() {
     return;
   }
   if (invalid) {
-    static constexpr char kHex[] = "0123456789ABCDEF";
-    const char hex[5] = {'0', 'x', kHex[bad >> 4], kHex[bad & 0xF], '\0'};
-    ++errors_;
-    out_.Str("ERROR invalid character ").Str(hex).Str(" in line, discarded").Line();
+    InvalidCharacter(bad);
     return;
   }
   Dispatch(line_);
+}
+
+void Console::InvalidCharacter(std::uint8_t bad) {
+  static constexpr char kHex[] = "0123456789ABCDEF";
+  const char hex[5] = {'0', 'x', kHex[bad >> 4], kHex[bad & 0xF], '\0'};
+  ++errors_;
+  out_.Str("ERROR invalid character ").Str(hex).Str(" in line, discarded").Line();
 }
 
 void Console::Execute(const char* line) {
@@ -225,6 +229,14 @@ void Console::Execute(const char* line) {
     ++errors_;
     out_.Str("ERROR line too long (max ").Uint(kMaxLine).Str(" characters), discarded").Line();
     return;
+  }
+  // The same character rule as typed input: a control (other than tab) or non-ASCII byte rejects the line.
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto b = static_cast<std::uint8_t>(line[i]);
+    if ((b < 0x20 && b != '\t') || b >= 0x7F) {
+      InvalidCharacter(b);
+      return;
+    }
   }
   std::memcpy(line_, line, n + 1);
   Dispatch(line_);

@@ -80,7 +80,7 @@ class Console {
   void PrintReady();
   void Feed(const std::uint8_t* data, std::size_t len);
   void FeedByte(std::uint8_t byte);
-  /// Runs one complete line as if typed (no echo).
+  /// Runs one complete line as if typed (no echo): the same checks (length, characters) as typed input.
   void Execute(const char* line);
 
   std::uint32_t LinesExecuted() const { return lines_executed_; }
@@ -100,6 +100,7 @@ class Console {
   void EndOfLine();
   void Dispatch(char* line);
   void Error(const char* what);
+  void InvalidCharacter(std::uint8_t bad);
 
   TextOut& out_;
   const CommandRegistry& registry_;

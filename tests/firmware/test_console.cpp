@@ -270,6 +270,18 @@ TEST(ConsoleInput, AirQnhArgumentCheckedWithoutNavigation) {
   EXPECT_EQ(b.Feed("AIR\r"), "AIR no navigation installed\r\n");
 }
 
+// Execute() (scripts, tests) applies the typed-input character rule (found by tests/fuzz/fuzz_console.cpp: a CR
+// inside an Execute()d line reached the command as part of its last word).
+TEST(ConsoleInput, ExecuteRejectsControlBytesLikeTypedInput) {
+  Bare b;
+  b.out.clear();
+  b.c.Execute("VERSION\r");
+  EXPECT_EQ(std::string(b.out.c_str()), "ERROR invalid character 0x0D in line, discarded\r\n");
+  b.out.clear();
+  b.c.Execute("VERSION\t");
+  EXPECT_EQ(std::string(b.out.c_str()), kVersionLine);
+}
+
 TEST(ConsoleInput, StatusWithoutAppFailsCleanly) {
   Bare b;
   EXPECT_EQ(b.Feed("STATUS\r"), "ERROR no application\r\n");
