@@ -14,6 +14,10 @@ class FileStorage final : public drivers::NvStorage {
  public:
   /// Opens (or creates, erased) `path` holding `size` bytes. ok() is false if the file cannot be used.
   FileStorage(std::string path, std::size_t size);
+  /// One section [offset, offset + size) of a file of `file_size` bytes (several storages in one file, e.g.
+  /// the two record slots of `tetranav-sim --settings FILE`); a missing file is created erased (0xFF) whole.
+  /// ok() is false when the file has another size or cannot be read or written. Only the section is rewritten.
+  FileStorage(std::string path, std::size_t size, std::size_t offset, std::size_t file_size);
   bool ok() const { return ok_; }
 
  private:
@@ -24,6 +28,7 @@ class FileStorage final : public drivers::NvStorage {
   bool Persist();
 
   std::string path_;
+  std::size_t offset_ = 0;
   std::vector<std::uint8_t> bytes_;
   bool ok_ = false;
 };

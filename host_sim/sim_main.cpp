@@ -20,6 +20,7 @@
 #include "firmware/app/app.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/ram_storage.hpp"
+#include "host_sim/file_storage.hpp"
 #include "host_sim/recording_io.hpp"
 #include "host_sim/replay_feed.hpp"
 #include "host_sim/sim_platform.hpp"
@@ -33,6 +34,7 @@ struct SimOptions {
   std::string replay_path;  ///< --replay FILE
   std::string out_path;     ///< --out NAV.csv
   double csv_period_s = 0.1;
+  std::string settings_path;  ///< --settings FILE (empty: settings in RAM, lost at exit)
 };
 
 void Usage(std::FILE* f) {
@@ -47,7 +49,9 @@ void Usage(std::FILE* f) {
       "  --replay FILE    run the navigation on a recorded sensor stream (tnav log synth makes one);\n"
       "                   ends with the recording unless --duration-s is given\n"
       "  --out NAV.csv    with --replay: write the navigation solution as CSV\n"
-      "  --csv-period-s S with --out: simulated seconds between rows (default 0.1)\n");
+      "  --csv-period-s S with --out: simulated seconds between rows (default 0.1)\n"
+      "  --settings FILE  keep the settings (calibration) in FILE, created when missing, so they survive\n"
+      "                   between runs (default: in memory only)\n");
 }
 
 bool ParseSeconds(const char* s, double& out) {
@@ -63,6 +67,24 @@ bool ParseSeconds(const char* s, double& out) {
 int Fail(const char* msg, const char* arg) {
   std::fprintf(stderr, "tetranav-sim: error: %s%s%s\n", msg, arg ? " " : "", arg ? arg : "");
   return 2;
+}
+
+// The two record slots (firmware/app/record_store.hpp), each kSettingsSlotBytes, back to back in one file.
+constexpr std::size_t kSettingsSlotBytes = 4096;
+
+bool OpenSettingsFile(const std::string& path, tn::drivers::NvStorage*& a, tn::drivers::NvStorage*& b) {
+  static tn::host::FileStorage file_a(path, kSettingsSlotBytes, 0, 2 * kSettingsSlotBytes);
+  static tn::host::FileStorage file_b(path, kSettingsSlotBytes, kSettingsSlotBytes, 2 * kSettingsSlotBytes);
+  if (!file_a.ok() || !file_b.ok()) {
+    std::fprintf(stderr,
+                 "tetranav-sim: error: --settings %s: cannot use it (a settings file is %zu bytes; an existing "
+                 "file of another size is left untouched)\n",
+                 path.c_str(), 2 * kSettingsSlotBytes);
+    return false;
+  }
+  a = &file_a;
+  b = &file_b;
+  return true;
 }
 
 }  // namespace
@@ -92,6 +114,9 @@ int main(int argc, char** argv) {
       if (i + 1 >= argc || !ParseSeconds(argv[++i], opt.csv_period_s) || opt.csv_period_s < 0.001) {
         return Fail("bad --csv-period-s value", argv[i]);
       }
+    } else if (std::strcmp(a, "--settings") == 0) {
+      if (i + 1 >= argc || argv[i + 1][0] == '\0') return Fail("--settings needs a file", nullptr);
+      opt.settings_path = argv[++i];
     } else {
       Usage(stderr);
       return Fail("unknown option", a);
@@ -101,9 +126,12 @@ int main(int argc, char** argv) {
   tn::host::SimClock clock;
   tn::host::HostCycleCounter cycles;
   tn::host::StdioUart uart(stdout);
-  static tn::app::RamStorage<4096> slot_a;
-  static tn::app::RamStorage<4096> slot_b;
-  tn::app::App app(tn::app::Platform{"host-sim", clock, cycles, uart, &slot_a, &slot_b, opt.echo});
+  static tn::app::RamStorage<kSettingsSlotBytes> ram_a;
+  static tn::app::RamStorage<kSettingsSlotBytes> ram_b;
+  tn::drivers::NvStorage* slot_a = &ram_a;
+  tn::drivers::NvStorage* slot_b = &ram_b;
+  if (!opt.settings_path.empty() && !OpenSettingsFile(opt.settings_path, slot_a, slot_b)) return 1;
+  tn::app::App app(tn::app::Platform{"host-sim", clock, cycles, uart, slot_a, slot_b, opt.echo});
 
   if (!opt.out_path.empty() && opt.replay_path.empty()) return Fail("--out needs --replay", nullptr);
   static tn::host::ReplayFeed feed;
@@ -169,12 +197,11 @@ int main(int argc, char** argv) {
   };
   const auto gap_us = static_cast<std::uint64_t>(std::llround(opt.line_gap_s * 1e6));
 
-  char line[512];
+  constexpr std::size_t kMaxInputChunk = 512;  // bytes fed per input line at most (longer lines continue)
   while (clock.NowUs() < end_us) {
     run_until(clock.NowUs() + gap_us);
     if (clock.NowUs() >= end_us) break;
-    if (std::fgets(line, sizeof(line), stdin) == nullptr) break;
-    uart.Feed(line, std::strlen(line));
+    if (uart.FeedLine(stdin, kMaxInputChunk) == 0) break;
   }
   if (opt.duration_s >= 0.0) run_until(end_us);
   // Let the console task consume input already queued (at most 100 ms of simulated time).

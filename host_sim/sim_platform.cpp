@@ -15,6 +15,18 @@ void StdioUart::Feed(const char* data, std::size_t len) {
   for (std::size_t i = 0; i < len; ++i) rx_.push_back(static_cast<std::uint8_t>(data[i]));
 }
 
+std::size_t StdioUart::FeedLine(std::FILE* in, std::size_t max_len) {
+  std::size_t n = 0;
+  while (n < max_len) {
+    const int c = std::getc(in);
+    if (c == EOF) break;
+    rx_.push_back(static_cast<std::uint8_t>(c));
+    ++n;
+    if (c == '\n') break;
+  }
+  return n;
+}
+
 std::size_t StdioUart::DoWrite(const std::uint8_t* data, std::size_t len) {
   const std::size_t n = std::fwrite(data, 1, len, out_);
   for (std::size_t i = 0; i < len; ++i) {
