@@ -38,6 +38,13 @@ class CycleCounter {
   virtual std::uint32_t DoHz() const = 0;
 };
 
+/// Receive errors of a Uart by kind, counted since start-up.
+struct UartRxErrors {
+  std::uint32_t overruns = 0;      ///< bytes lost in the hardware (overrun: a byte arrived before DR was read)
+  std::uint32_t line_errors = 0;   ///< framing, noise or parity errors (the byte is discarded)
+  std::uint32_t ring_dropped = 0;  ///< bytes received but lost because the software receive ring was full
+};
+
 /// Byte stream (USART). Non-blocking: Write queues what fits, Read returns what has arrived.
 class Uart {
  public:
@@ -59,12 +66,15 @@ class Uart {
   }
   /// Receive errors (overrun, framing, ring-buffer overflow) counted since start-up.
   std::uint32_t ErrorCount() const { return DoErrorCount(); }
+  /// The same receive errors by kind (all zero for a port that cannot tell them apart or has none).
+  UartRxErrors RxErrors() const { return DoRxErrors(); }
 
  private:
   virtual std::size_t DoWrite(const std::uint8_t* data, std::size_t len) = 0;
   virtual std::size_t DoRead(std::uint8_t* out, std::size_t max_len) = 0;
   virtual Status DoSetBaud(std::uint32_t baud) = 0;
   virtual std::uint32_t DoErrorCount() const { return 0; }
+  virtual UartRxErrors DoRxErrors() const { return UartRxErrors{}; }
 };
 
 /// One digital pin (for bit-banged 2-wire/3-wire protocols, chip selects, heater outputs).

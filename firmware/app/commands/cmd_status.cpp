@@ -1,8 +1,26 @@
 // STATUS: uptime, CPU load and per-task accounting (rate, measured rate over the last second, runs, missed
-// deadlines, budget overruns, worst and mean execution time, CPU share).
+// deadlines, budget overruns, worst and mean execution time, CPU share), then the fault counters.
 #include "firmware/app/app.hpp"
+#include "firmware/app/nav/nav_system.hpp"
 
 namespace {
+
+// Every counted fault on one line, so a fault is never only counted (issue 13 item 6): hook calls that returned
+// an error, array-decoder and mechanization rejections, failed sensor reads of the feed, and the console UART's
+// receive losses (hardware overruns, framing/noise/parity errors, bytes dropped because the RX ring was full).
+void PrintFaultCounters(tn::app::App& app, tn::app::TextOut& out) {
+  const tn::app::nav::NavSystem* nav = tn::app::nav::NavSystem::Of(static_cast<const tn::app::App&>(app));
+  const tn::drivers::UartRxErrors rx = app.platform().console_uart.RxErrors();
+  out.Str("faults task_errors ").Uint(app.data().task_errors);
+  if (nav != nullptr) {
+    out.Str(" decode_errors ").Uint(nav->state().decode_errors).Str(" mech_errors ").Uint(nav->state().mech_errors)
+        .Str(" feed_read_errors ").Uint(nav->feed().ReadErrors());
+  } else {
+    out.Str(" decode_errors - mech_errors - feed_read_errors -");  // no navigation installed
+  }
+  out.Str(" console_rx_overruns ").Uint(rx.overruns).Str(" console_rx_line_errors ").Uint(rx.line_errors)
+      .Str(" console_rx_dropped ").Uint(rx.ring_dropped).Line();
+}
 
 tn::app::CommandResult RunStatus(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx) {
   if (args.argc != 1) return tn::app::CommandResult::kBadArgs;
@@ -11,9 +29,11 @@ tn::app::CommandResult RunStatus(const tn::app::CommandArgs& args, tn::app::Comm
     return tn::app::CommandResult::kFailed;
   }
   ctx.app->PrintStatus(ctx.out);
+  PrintFaultCounters(*ctx.app, ctx.out);
   return tn::app::CommandResult::kOk;
 }
 
 }  // namespace
 
-TN_CONSOLE_COMMAND(status, "STATUS", "STATUS", "per-task rate, runs, misses, worst/mean time, CPU load", RunStatus);
+TN_CONSOLE_COMMAND(status, "STATUS", "STATUS", "per-task rate, runs, misses, worst/mean time, CPU load; fault counters",
+                   RunStatus);

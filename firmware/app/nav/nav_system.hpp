@@ -91,6 +91,7 @@ class NavSystem {
   drivers::Status Install(App& app);
 
   const NavState& state() const { return state_; }
+  const SensorFeed& feed() const { return feed_; }
   bool installed() const { return installed_; }
 
   /// The NavSystem installed in an App (null if none): for the console commands.

@@ -57,6 +57,8 @@ class SensorFeed {
   virtual bool ReadAir(std::uint64_t now_us, AirFrame& out) = 0;
   virtual bool ReadHumidity(std::uint64_t now_us, HumidityFrame& out) = 0;
   virtual bool ReadImuTemp(std::uint64_t now_us, float& temp_c) = 0;
+  /// Sensor reads that failed (bus error, timeout, rejected sample) since start-up; STATUS shows it.
+  virtual std::uint32_t ReadErrors() const { return 0; }
 };
 
 }  // namespace tn::app::nav

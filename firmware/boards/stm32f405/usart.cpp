@@ -33,10 +33,15 @@ void UsartPort::OnInterrupt() {
   if ((sr & (regs::kUsartSrRxne | regs::kUsartSrOre | regs::kUsartSrFe | regs::kUsartSrNf | regs::kUsartSrPe)) != 0) {
     // Reading SR then DR clears RXNE and the error flags (RM0090 30.6.1).
     const auto byte = static_cast<std::uint8_t>(u.DR & 0xFFu);
-    if ((sr & (regs::kUsartSrOre | regs::kUsartSrFe | regs::kUsartSrNf | regs::kUsartSrPe)) != 0) {
+    if ((sr & regs::kUsartSrOre) != 0) {
       errors_ = errors_ + 1;
+      overruns_ = overruns_ + 1;
+    } else if ((sr & (regs::kUsartSrFe | regs::kUsartSrNf | regs::kUsartSrPe)) != 0) {
+      errors_ = errors_ + 1;
+      line_errors_ = line_errors_ + 1;
     } else if (!rx_.Push(byte)) {
       errors_ = errors_ + 1;  // ring overflow: the byte is lost
+      ring_dropped_ = ring_dropped_ + 1;
     }
   }
   if ((u.CR1 & regs::kUsartCr1Txeie) != 0 && (sr & regs::kUsartSrTxe) != 0) {

@@ -32,6 +32,13 @@ class UsartPort final : public drivers::Uart {
   std::size_t DoRead(std::uint8_t* out, std::size_t max_len) override;
   drivers::Status DoSetBaud(std::uint32_t baud) override;
   std::uint32_t DoErrorCount() const override { return errors_; }
+  drivers::UartRxErrors DoRxErrors() const override {
+    drivers::UartRxErrors e;
+    e.overruns = overruns_;
+    e.line_errors = line_errors_;
+    e.ring_dropped = ring_dropped_;
+    return e;
+  }
   // Moves queued bytes into DR while TXE is set (interrupts masked: the ISR is the other consumer), then
   // leaves TXEIE on while bytes remain. (QEMU 7.2 never raises the TXE interrupt but always shows TXE set,
   // so there everything leaves here.)
@@ -42,7 +49,8 @@ class UsartPort final : public drivers::Uart {
   std::uint32_t pclk_hz_;
   app::RingBuffer<kRxSize> rx_;
   app::RingBuffer<kTxSize> tx_;
-  volatile std::uint32_t errors_ = 0;
+  volatile std::uint32_t errors_ = 0;  ///< sum of the three below
+  volatile std::uint32_t overruns_ = 0, line_errors_ = 0, ring_dropped_ = 0;
 };
 
 }  // namespace tn::board

@@ -31,6 +31,7 @@ class BoardFeed final : public app::nav::SensorFeed {
   bool ReadImuTemp(std::uint64_t now_us, float& temp_c) override;
 
   std::uint32_t read_errors() const { return read_errors_; }
+  std::uint32_t ReadErrors() const override { return read_errors_; }
 
  private:
   static bool Due(std::uint64_t now_us, std::uint64_t& next_us, std::uint64_t period_us);
