@@ -1,5 +1,7 @@
 #include "firmware/app/app.hpp"
 
+#include "firmware/app/calibration/calibration_set.hpp"
+
 namespace tn::app {
 
 #ifndef TETRANAV_VERSION
@@ -29,6 +31,7 @@ void App::Start() {
   out_.Line().Str("tetranav ").Str(VersionString()).Str(" on ").Str(platform_.name).Line();
   out_.Str("cycle counter ").Uint(platform_.cycles.HzValue()).Str(" Hz").Line();
   PrintTaskTable(out_);
+  calibration::PrintStoreReport(*this, out_);  // which stored calibration is in use, or why none
   scheduler_.Start();
   console_.PrintReady();
 }

@@ -78,14 +78,49 @@ drivers::Status RecordStore::Load(std::uint8_t* out, std::size_t cap, std::size_
   return drivers::Status::kOk;
 }
 
-drivers::Status RecordStore::Save(const std::uint8_t* data, std::size_t len) {
-  if (data == nullptr || len == 0) return drivers::Status::kInvalidArgument;
+drivers::Status RecordStore::Load(std::uint8_t* out, std::size_t cap, std::size_t& len, RecordAccept accept,
+                                  void* ctx, LoadReport* report) const {
+  if (out == nullptr) return drivers::Status::kInvalidArgument;
+  LoadReport rep;
+  Header h[2]{};
+  const bool valid[2] = {Valid(0, h[0]), Valid(1, h[1])};
+  const bool b_first = valid[1] && (!valid[0] || static_cast<std::int32_t>(h[1].sequence - h[0].sequence) > 0);
+  const int order[2] = {b_first ? 1 : 0, b_first ? 0 : 1};
+  drivers::Status result = drivers::Status::kUnavailable;
+  for (const int i : order) {
+    if (!valid[i]) continue;
+    bool ok = h[i].length <= cap;
+    if (ok) {
+      const drivers::Status st = slots_[i]->Read(kHeaderSize, out, h[i].length);
+      if (st != drivers::Status::kOk) return st;
+      ok = accept == nullptr || accept(out, h[i].length, ctx);
+    }
+    if (ok) {
+      rep.slot = i;
+      rep.sequence = h[i].sequence;
+      len = h[i].length;
+      result = drivers::Status::kOk;
+      break;
+    }
+    if (rep.rejected_slot < 0) {
+      rep.rejected_slot = i;
+      rep.rejected_sequence = h[i].sequence;
+    }
+    result = drivers::Status::kCorrupt;
+  }
+  if (report != nullptr) *report = rep;
+  return result;
+}
+
+drivers::Status RecordStore::Save(const std::uint8_t* data, std::size_t len, int keep_slot) {
+  if (data == nullptr || len == 0 || keep_slot < -1 || keep_slot > 1) return drivers::Status::kInvalidArgument;
   Header newest{};
   const int cur = Newest(newest);
-  const std::size_t target = cur == 0 ? 1u : 0u;  // never the slot holding the newest good record
+  // Never the slot holding the newest good record (or the one the caller keeps).
+  const std::size_t target = keep_slot >= 0 ? static_cast<std::size_t>(1 - keep_slot) : cur == 0 ? 1u : 0u;
   drivers::NvStorage& s = *slots_[target];
   if (s.Size() < kHeaderSize || len > s.Size() - kHeaderSize) return drivers::Status::kOutOfRange;
-  const std::uint32_t seq = cur < 0 ? 1u : newest.sequence + 1u;
+  const std::uint32_t seq = cur < 0 ? 1u : newest.sequence + 1u;  // above both valid records
   std::uint8_t raw[kHeaderSize];
   PutLe32(raw, kMagic);
   PutLe32(raw + 4, seq);

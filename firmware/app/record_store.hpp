@@ -14,6 +14,18 @@ namespace tn::app {
 /// 0xCBF43926.
 std::uint32_t Crc32(const std::uint8_t* data, std::size_t len, std::uint32_t crc = 0);
 
+/// What Load() found: the slot and sequence it used, and a newer record it passed over because it passes its
+/// CRC but the caller's check rejected it (e.g. an older or newer record version) or it did not fit.
+struct LoadReport {
+  int slot = -1;                    ///< slot loaded (0 = A, 1 = B), -1 none
+  std::uint32_t sequence = 0;       ///< its sequence number
+  int rejected_slot = -1;           ///< newer CRC-valid record passed over, -1 none
+  std::uint32_t rejected_sequence = 0;
+};
+
+/// Decodes/validates a loaded payload; false rejects it (Load then tries the other slot).
+using RecordAccept = bool (*)(const std::uint8_t* data, std::size_t len, void* ctx);
+
 class RecordStore {
  public:
   static constexpr std::uint32_t kMagic = 0x544E5652u;  ///< "TNVR"
@@ -26,9 +38,17 @@ class RecordStore {
   /// Errors: kUnavailable (no valid record in either slot), kOutOfRange (record larger than `cap`),
   /// kInvalidArgument (null out), or the storage's read error.
   drivers::Status Load(std::uint8_t* out, std::size_t cap, std::size_t& len) const;
+  /// As Load, newest first, but a record that passes its CRC and is rejected by `accept` (or is larger than
+  /// `cap`) is passed over and the other slot tried; `report` (may be null) says what happened. Errors:
+  /// kCorrupt when every CRC-valid record was rejected, kUnavailable when there is none.
+  drivers::Status Load(std::uint8_t* out, std::size_t cap, std::size_t& len, RecordAccept accept, void* ctx,
+                       LoadReport* report) const;
   /// Saves `len` bytes as the new newest record. Errors: kInvalidArgument (null/empty), kOutOfRange (does not
   /// fit the slot), kBusError/kCorrupt (program or read-back failure; the previous record stays loadable).
-  drivers::Status Save(const std::uint8_t* data, std::size_t len);
+  /// `keep_slot` (0/1) is a slot that must not be written, e.g. the one Load() accepted while the other holds a
+  /// newer record this firmware cannot decode: the new record then replaces the undecodable one, and its
+  /// sequence number is above both. -1: the slot not holding the newest record.
+  drivers::Status Save(const std::uint8_t* data, std::size_t len, int keep_slot = -1);
   /// Sequence number of the newest valid record (0 when none).
   std::uint32_t NewestSequence() const;
 

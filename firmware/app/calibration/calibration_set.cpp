@@ -37,6 +37,9 @@ struct Runtime {
   std::uint32_t instance = 0;
   CalibrationSet active;
   bool bypass = false;
+  LoadReport load;                    ///< what the last Reload found in the store
+  std::uint16_t rejected_version = 0;  ///< record version of load.rejected_slot (0: not a calibration record)
+  bool have_storage = false;
 };
 Runtime g_rt;
 
@@ -119,6 +122,26 @@ const CalibrationSet& Active(App& app) { return Bind(app).active; }
 bool Bypassed(App& app) { return Bind(app).bypass; }
 void SetBypass(App& app, bool bypass) { Bind(app).bypass = bypass; }
 
+namespace {
+struct DecodeCtx {
+  CalibrationSet set;
+  std::uint16_t rejected_version = 0;
+  bool rejected = false;
+};
+// RecordAccept: a record that passes the store's CRC but does not decode (another record version, another slot
+// count, non-finite numbers) is rejected, so the store tries the other slot.
+bool AcceptRecord(const std::uint8_t* data, std::size_t len, void* ctx) {
+  DecodeCtx& c = *static_cast<DecodeCtx*>(ctx);
+  if (DecodeRecord(data, len, c.set)) return true;
+  if (!c.rejected) {
+    c.rejected = true;
+    c.rejected_version = len >= 6 && GetU32(data) == kRecordMagic ? static_cast<std::uint16_t>(data[4] | (data[5] << 8))
+                                                                  : 0;
+  }
+  return false;
+}
+}  // namespace
+
 drivers::Status Reload(App& app) {
   if (!Bound(app)) {
     g_rt.app = &app;
@@ -126,16 +149,46 @@ drivers::Status Reload(App& app) {
     g_rt.bypass = false;
   }
   g_rt.active = CalibrationSet{};
-  if (!HaveStorage(app)) return drivers::Status::kUnavailable;
+  g_rt.load = LoadReport{};
+  g_rt.rejected_version = 0;
+  g_rt.have_storage = HaveStorage(app);
+  if (!g_rt.have_storage) return drivers::Status::kUnavailable;
   RecordStore store(*app.platform().storage_a, *app.platform().storage_b);
   std::uint8_t buf[kRecordSize];
   std::size_t len = 0;
-  const drivers::Status s = store.Load(buf, sizeof(buf), len);
-  if (s != drivers::Status::kOk) return s == drivers::Status::kOutOfRange ? drivers::Status::kCorrupt : s;
-  CalibrationSet set;
-  if (!DecodeRecord(buf, len, set)) return drivers::Status::kCorrupt;
-  g_rt.active = set;
+  DecodeCtx ctx;
+  const drivers::Status s = store.Load(buf, sizeof(buf), len, AcceptRecord, &ctx, &g_rt.load);
+  g_rt.rejected_version = ctx.rejected_version;
+  if (s != drivers::Status::kOk) return s;
+  g_rt.active = ctx.set;
   return drivers::Status::kOk;
+}
+
+void PrintStoreReport(App& app, TextOut& out) {
+  static constexpr char kSlot[2] = {'A', 'B'};
+  const Runtime& rt = Bind(app);
+  out.Str("CAL store ");
+  if (!rt.have_storage) {
+    out.Str("none: identity calibration").Line();
+    return;
+  }
+  if (rt.load.rejected_slot >= 0) {
+    out.Str("record ").Uint(rt.load.rejected_sequence).Str(" (slot ").Char(kSlot[rt.load.rejected_slot & 1])
+        .Str(") passes its CRC but cannot be decoded (");
+    if (rt.rejected_version != 0 && rt.rejected_version != kRecordVersion) {
+      out.Str("record version ").Uint(rt.rejected_version).Str(", this firmware reads ").Uint(kRecordVersion);
+    } else {
+      out.Str("not a calibration record of this firmware");
+    }
+    out.Str("): ");
+  }
+  if (rt.load.slot >= 0) {
+    out.Str("using record ").Uint(rt.load.sequence).Str(" (slot ").Char(kSlot[rt.load.slot & 1]).Str(")").Line();
+  } else if (rt.load.rejected_slot >= 0) {
+    out.Str("no usable record, identity calibration").Line();
+  } else {
+    out.Str("no record stored, identity calibration").Line();
+  }
 }
 
 drivers::Status SaveAndActivate(App& app, const CalibrationSet& set) {
@@ -144,8 +197,14 @@ drivers::Status SaveAndActivate(App& app, const CalibrationSet& set) {
   std::uint8_t buf[kRecordSize];
   if (!EncodeRecord(set, buf, sizeof(buf))) return drivers::Status::kInvalidArgument;
   RecordStore store(*app.platform().storage_a, *app.platform().storage_b);
-  const drivers::Status s = store.Save(buf, sizeof(buf));
+  // While the other slot holds a record this firmware cannot decode, the record in use is never overwritten.
+  const int keep = rt.load.rejected_slot < 0 ? -1 : rt.load.slot >= 0 ? rt.load.slot : rt.load.rejected_slot;
+  const drivers::Status s = store.Save(buf, sizeof(buf), keep);
   if (s != drivers::Status::kOk) return s;
+  DecodeCtx ctx;
+  std::size_t len = 0;
+  static_cast<void>(store.Load(buf, sizeof(buf), len, AcceptRecord, &ctx, &rt.load));  // the report now
+  rt.rejected_version = ctx.rejected_version;
   rt.active = set;
   return drivers::Status::kOk;
 }

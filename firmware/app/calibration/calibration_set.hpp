@@ -8,9 +8,11 @@
 
 #include "calib/sensor_model.hpp"
 #include "drivers/bus/status.hpp"
+#include "firmware/app/record_store.hpp"
 
 namespace tn::app {
 class App;
+class TextOut;
 }
 
 namespace tn::app::calibration {
@@ -55,5 +57,8 @@ drivers::Status SaveAndActivate(App& app, const CalibrationSet& set);
 drivers::Status Reload(App& app);
 /// Sequence number of the newest stored record (0: none).
 std::uint32_t StoredSequence(App& app);
+/// One line "CAL store ...": the record in use and its slot, a newer record passed over because it passes its
+/// CRC but does not decode (e.g. another record version), or that there is none. Printed at boot and by CAL SHOW.
+void PrintStoreReport(App& app, TextOut& out);
 
 }  // namespace tn::app::calibration
