@@ -112,21 +112,31 @@ drivers::Status RecordStore::Load(std::uint8_t* out, std::size_t cap, std::size_
   return result;
 }
 
-drivers::Status RecordStore::Save(const std::uint8_t* data, std::size_t len, int keep_slot) {
-  if (data == nullptr || len == 0 || keep_slot < -1 || keep_slot > 1) return drivers::Status::kInvalidArgument;
+void RecordStore::SaveTarget(int keep_slot, std::size_t& target, std::uint32_t& sequence) const {
   Header newest{};
   const int cur = Newest(newest);
   // Never the slot holding the newest good record (or the one the caller keeps).
-  const std::size_t target = keep_slot >= 0 ? static_cast<std::size_t>(1 - keep_slot) : cur == 0 ? 1u : 0u;
+  target = keep_slot >= 0 ? static_cast<std::size_t>(1 - keep_slot) : cur == 0 ? 1u : 0u;
+  sequence = cur < 0 ? 1u : newest.sequence + 1u;  // above both valid records
+}
+
+void RecordStore::MakeHeader(std::uint32_t sequence, const std::uint8_t* data, std::size_t len,
+                             std::uint8_t out[kHeaderSize]) {
+  PutLe32(out, kMagic);
+  PutLe32(out + 4, sequence);
+  PutLe32(out + 8, static_cast<std::uint32_t>(len));
+  PutLe32(out + 12, Crc32(data, len, Crc32(out + 4, 8)));
+}
+
+drivers::Status RecordStore::Save(const std::uint8_t* data, std::size_t len, int keep_slot) {
+  if (data == nullptr || len == 0 || keep_slot < -1 || keep_slot > 1) return drivers::Status::kInvalidArgument;
+  std::size_t target = 0;
+  std::uint32_t seq = 0;
+  SaveTarget(keep_slot, target, seq);
   drivers::NvStorage& s = *slots_[target];
   if (s.Size() < kHeaderSize || len > s.Size() - kHeaderSize) return drivers::Status::kOutOfRange;
-  const std::uint32_t seq = cur < 0 ? 1u : newest.sequence + 1u;  // above both valid records
   std::uint8_t raw[kHeaderSize];
-  PutLe32(raw, kMagic);
-  PutLe32(raw + 4, seq);
-  PutLe32(raw + 8, static_cast<std::uint32_t>(len));
-  const std::uint32_t crc = Crc32(data, len, Crc32(raw + 4, 8));
-  PutLe32(raw + 12, crc);
+  MakeHeader(seq, data, len, raw);
   drivers::Status st = s.Erase();
   if (st != drivers::Status::kOk) return st;
   // Payload first, header last: a power loss mid-way leaves a slot without a valid magic/CRC.

@@ -52,6 +52,12 @@ class RecordStore {
   /// Sequence number of the newest valid record (0 when none).
   std::uint32_t NewestSequence() const;
 
+  /// Where Save(…, keep_slot) writes and the sequence number it gives (for writers that store asynchronously).
+  void SaveTarget(int keep_slot, std::size_t& target, std::uint32_t& sequence) const;
+  /// The header of a record (magic, sequence, length, CRC over sequence, length and payload).
+  static void MakeHeader(std::uint32_t sequence, const std::uint8_t* data, std::size_t len,
+                         std::uint8_t out[kHeaderSize]);
+
  private:
   struct Header {
     std::uint32_t magic, sequence, length, crc;
