@@ -32,15 +32,17 @@ namespace tn::calib {
 /// Why a fit is unusable. kNone: the fit is usable (warnings may still apply).
 enum class FitError : std::uint8_t {
   kNone = 0,
-  kTooFewPoses,       ///< fewer than FitParams::min_poses included poses, or no more residuals than unknowns
+  kTooFewPoses,       ///< no more residuals than unknowns (or fewer than FitParams::min_poses included poses)
   kNonFinite,         ///< a pose holds NaN/Inf, or a negative reference magnitude
   kCoplanar,          ///< the raw readings lie (nearly) in one plane: the ellipsoid is not determined
   kNoReference,       ///< every reference magnitude is zero
   kSingular,          ///< J^T J is singular at the solution: some parameter is not determined by the poses
   kDiverged,          ///< the cost became non-finite or the solve failed
   kNotConverged,      ///< max_iterations reached without convergence
-  kResidualTooLarge,  ///< residual RMS above FitParams::max_residual_rel of the mean reference magnitude
+  kResidualTooLarge,  ///< no noise estimate: residual RMS above FitParams::max_residual_rel of the reference
   kNotStarted,        ///< MakeReport() before Begin() succeeded
+  kAboveNoise,        ///< residual RMS more than FitParams::max_noise_ratio times the noise floor (and above
+                      ///< FitParams::residual_tolerance_rel): a disturbance during the capture or a wrong model
 };
 
 /// Human-readable reason for an error (static string).
@@ -51,18 +53,43 @@ enum FitWarning : std::uint32_t {
   kWarnPoorCoverage = 1u << 0,      ///< poses cover the sphere poorly (e.g. one hemisphere)
   kWarnOutliers = 1u << 1,          ///< at least one pose residual above outlier_sigma standard errors
   kWarnTemperatureSpread = 1u << 2, ///< a pose more than max_temp_dev_c from the session mean, no temperature fit
+  kWarnFewSpareDof = 1u << 3,       ///< fewer residuals than FitParams::good_dof_factor x unknowns: the fit is
+                                    ///< determined, but its residual (and so the standard errors) means little
+};
+
+/// Where FitReport::noise_out came from.
+enum class NoiseSource : std::uint8_t {
+  kNone = 0,   ///< no estimate: the verdict uses the fixed FitParams::max_residual_rel
+  kGiven,      ///< FitParams::noise_out (a datasheet value, e.g. tnav calibrate --noise-nt)
+  kSamples,    ///< FitParams::noise_raw (estimated from the samples by the caller, e.g. NoiseEstimator)
+  kPoses,      ///< pooled within-pose scatter (Pose::raw_std of poses averaged from several samples)
 };
 
 /// Tunables of the fit.
 template <typename S>
 struct FitParams {
   int max_iterations = 100;      ///< LM iterations before kNotConverged
-  int min_poses = 9;             ///< fewer included poses -> kTooFewPoses
+  int min_poses = 0;             ///< fewer included poses -> kTooFewPoses (0: only the residuals-vs-unknowns rule)
   S outlier_sigma = S(5);        ///< flag a pose whose residual exceeds this many residual standard errors
   S min_temp_span_c = S(5);      ///< degC span of pose temperatures needed to fit temperature terms
   bool fit_temperature = true;   ///< allow temperature terms when the span allows
   bool use_ref_dirs = true;      ///< use known directions (12 parameters) when at least two are non-parallel
-  S max_residual_rel = S(0.02);  ///< residual RMS / mean reference magnitude above this -> kResidualTooLarge
+  /// Without a noise estimate: residual RMS / mean reference magnitude above this -> kResidualTooLarge.
+  S max_residual_rel = S(0.02);
+  /// Per-sample noise (standard deviation per axis) in the output unit, e.g. a datasheet figure; 0: unknown.
+  S noise_out = S(0);
+  /// Per-sample noise per axis in raw units estimated from the data (converted with the fitted scale); 0: unknown.
+  S noise_raw = S(0);
+  /// With a noise estimate: residual RMS above this many times the noise floor (the residual RMS that the
+  /// noise alone gives: noise / sqrt(samples per pose)) and above residual_tolerance_rel -> kAboveNoise.
+  S max_noise_ratio = S(3);
+  /// A residual below this fraction of the reference magnitude is accepted whatever the noise (averaged poses
+  /// of a quiet sensor sit far below their own systematic errors: 0.5% is 5 mg or 250 nT).
+  S residual_tolerance_rel = S(0.005);
+  /// GOOD needs at least this many residuals per unknown; fewer (but more than the unknowns) -> usable with
+  /// kWarnFewSpareDof. 2: e.g. the classic six poses with known directions (18 residuals, 12 unknowns) are
+  /// usable but not GOOD.
+  S good_dof_factor = S(2);
   S coplanar_ratio = S(1e-4);    ///< min/max eigenvalue of the raw scatter below this -> kCoplanar
   S max_temp_dev_c = S(1);       ///< pose temperature further from the session mean -> warning (no temp fit)
   /// Weight of the component of a known-direction residual perpendicular to the reference direction, relative
@@ -94,17 +121,23 @@ struct FitReport {
   bool usable = false;                ///< error == kNone; only a usable report may be committed
   std::uint32_t warnings = 0;         ///< FitWarning bits
   int parameters_determined = 0;      ///< 9 (A triangular) or 12 (A full), not counting temperature terms
+  int n_unknowns = 0;                 ///< parameters fitted, temperature terms included (the DOF rule's count)
   bool temperature_fitted = false;    ///< bias_drift and scale_drift were fitted
   int iterations = 0;
   int n_poses_used = 0;
   int n_residuals = 0;
   S residual_rms = S(0);              ///< RMS over all residual components, output unit
   S residual_sigma = S(0);            ///< robust residual standard error used for outlier flags, output unit
+  NoiseSource noise_source = NoiseSource::kNone;
+  S noise_out = S(0);                 ///< per-sample noise per axis, output unit (0 when unknown)
+  S noise_floor = S(0);               ///< residual RMS the noise alone gives for these poses, output unit
+  S noise_ratio = S(0);               ///< residual_rms / noise_floor (0 when the noise is unknown)
   Vec3<S> bias_std = Vec3<S>::Zero(); ///< standard errors of model.bias, raw units
   Mat3<S> matrix_std = Mat3<S>::Zero();  ///< standard errors of model.matrix, output unit per raw unit
   Vec3<S> bias_drift_std = Vec3<S>::Zero();
   S scale_drift_std = S(0);
   Coverage<S> coverage;
+  // Per-pose arrays: the first N poses (a streamed PoseSource may hold more; counts cover all of them).
   std::array<S, N> pose_residual{};   ///< per pose: magnitude residual, or the largest vector component (signed)
   std::array<bool, N> outlier{};      ///< per pose: |residual| > outlier_sigma * residual_sigma
   std::array<bool, N> excluded{};     ///< per pose: left out of this fit by the caller
@@ -134,9 +167,9 @@ class SensorFitter {
 
   /// Validates the poses, chooses the model (9 or 12 parameters, temperature terms), runs pass one and
   /// evaluates the cost (with FitParams::poses_per_step > 0 the evaluation is left to the first Step() calls).
-  /// `exclude` (optional, N entries) leaves poses out (e.g. flagged outliers).
+  /// `exclude` (optional, N entries, for the first N poses) leaves poses out (e.g. flagged outliers).
   /// Errors: kTooFewPoses, kNonFinite, kCoplanar, kNoReference, kSingular (pass one degenerate).
-  [[nodiscard]] FitError Begin(const PoseSet<S, N>& poses, const FitParams<S>& params,
+  [[nodiscard]] FitError Begin(const PoseSource<S>& poses, const FitParams<S>& params,
                                const bool* exclude = nullptr);
 
   /// One Levenberg-Marquardt iteration (one pass over the poses), or with FitParams::poses_per_step > 0 one
@@ -144,7 +177,7 @@ class SensorFitter {
   FitState Step();
 
   /// Begin() then Step() until done (host convenience; bounded by max_iterations).
-  FitState Run(const PoseSet<S, N>& poses, const FitParams<S>& params, const bool* exclude = nullptr);
+  FitState Run(const PoseSource<S>& poses, const FitParams<S>& params, const bool* exclude = nullptr);
 
   FitState state() const { return state_; }
   int iterations() const { return iterations_; }
@@ -174,7 +207,8 @@ class SensorFitter {
   bool PassOneLinear(VecP* p) const;
   void AlignToReferences(VecP* p) const;
 
-  const PoseSet<S, N>* poses_ = nullptr;
+  bool Excluded(int k) const { return k < N && excluded_[static_cast<std::size_t>(k)]; }
+  const PoseSource<S>* poses_ = nullptr;
   FitParams<S> params_{};
   std::array<bool, N> excluded_{};
   FitState state_ = FitState::kIdle;

@@ -101,11 +101,11 @@ bool SensorFitter<S, N>::Evaluate(const VecP& p, Eval* e) const {
 template <typename S, int N>
 bool SensorFitter<S, N>::EvaluateBlock(const VecP& p, Eval* e, int* next, int count) const {
   Eigen::Matrix<S, 3, kMaxParams> dz;
-  const int remaining = poses_->size() - *next;
-  const int end = count > 0 && count < remaining ? *next + count : poses_->size();  // no int overflow
+  const int remaining = poses_->count() - *next;
+  const int end = count > 0 && count < remaining ? *next + count : poses_->count();  // no int overflow
   for (int k = *next; k < end; ++k) {
-    if (excluded_[static_cast<std::size_t>(k)]) continue;
-    const Pose<S>& pose = (*poses_)[k];
+    if (Excluded(k)) continue;
+    const Pose<S>& pose = poses_->at(k);
     const Vec3<S> z = Model(p, pose, &dz);
     const S m = pose.ref_magnitude / mag_scale_;
     if (UsesVector(pose)) {
@@ -132,7 +132,7 @@ bool SensorFitter<S, N>::EvaluateBlock(const VecP& p, Eval* e, int* next, int co
     }
   }
   *next = end;
-  return end >= poses_->size();
+  return end >= poses_->count();
 }
 
 // Axis-aligned ellipsoid: sum_i u_i x_i^2 + v_i x_i + w = m^2 (7 unknowns, linear), then
@@ -143,9 +143,9 @@ bool SensorFitter<S, N>::PassOneEllipsoid(VecP* p) const {
   Eigen::Matrix<S, 7, 1> atb = Eigen::Matrix<S, 7, 1>::Zero();
   S m2_sum = S(0);
   int n = 0;
-  for (int k = 0; k < poses_->size(); ++k) {
-    if (excluded_[static_cast<std::size_t>(k)]) continue;
-    const Pose<S>& pose = (*poses_)[k];
+  for (int k = 0; k < poses_->count(); ++k) {
+    if (Excluded(k)) continue;
+    const Pose<S>& pose = poses_->at(k);
     if (!(pose.ref_magnitude > S(0))) continue;
     const Vec3<S> x = NormRaw(pose);
     const S m = pose.ref_magnitude / mag_scale_;
@@ -185,9 +185,9 @@ bool SensorFitter<S, N>::PassOneLinear(VecP* p) const {
   Eigen::Matrix<S, 4, 4> xtx = Eigen::Matrix<S, 4, 4>::Zero();
   Eigen::Matrix<S, 4, 3> xty = Eigen::Matrix<S, 4, 3>::Zero();
   int n = 0;
-  for (int k = 0; k < poses_->size(); ++k) {
-    if (excluded_[static_cast<std::size_t>(k)]) continue;
-    const Pose<S>& pose = (*poses_)[k];
+  for (int k = 0; k < poses_->count(); ++k) {
+    if (Excluded(k)) continue;
+    const Pose<S>& pose = poses_->at(k);
     if (!pose.has_ref_dir) continue;
     Eigen::Matrix<S, 4, 1> row;
     row << NormRaw(pose), S(1);
@@ -220,9 +220,9 @@ bool SensorFitter<S, N>::PassOneLinear(VecP* p) const {
 template <typename S, int N>
 void SensorFitter<S, N>::AlignToReferences(VecP* p) const {
   Mat3<S> bmat = Mat3<S>::Zero();
-  for (int k = 0; k < poses_->size(); ++k) {
-    if (excluded_[static_cast<std::size_t>(k)]) continue;
-    const Pose<S>& pose = (*poses_)[k];
+  for (int k = 0; k < poses_->count(); ++k) {
+    if (Excluded(k)) continue;
+    const Pose<S>& pose = poses_->at(k);
     if (!pose.has_ref_dir) continue;
     const Vec3<S> z = Model(*p, pose, nullptr);
     bmat.noalias() += pose.ref_dir * z.transpose();
@@ -237,7 +237,7 @@ void SensorFitter<S, N>::AlignToReferences(VecP* p) const {
 }
 
 template <typename S, int N>
-FitError SensorFitter<S, N>::Begin(const PoseSet<S, N>& poses, const FitParams<S>& params, const bool* exclude) {
+FitError SensorFitter<S, N>::Begin(const PoseSource<S>& poses, const FitParams<S>& params, const bool* exclude) {
   state_ = FitState::kFailed;
   error_ = FitError::kNotStarted;
   poses_ = &poses;
@@ -246,7 +246,7 @@ FitError SensorFitter<S, N>::Begin(const PoseSet<S, N>& poses, const FitParams<S
   warnings_ = 0;
   lambda_ = S(1e-3);
   n_params_ = 0;
-  const int np = poses.size();
+  const int np = poses.count();
   for (int k = 0; k < N; ++k) excluded_[static_cast<std::size_t>(k)] = (exclude != nullptr && k < np && exclude[k]);
 
   // Validate and gather ranges.
@@ -260,12 +260,12 @@ FitError SensorFitter<S, N>::Begin(const PoseSet<S, N>& poses, const FitParams<S
   S t_sum = S(0);
   bool all_temp = true;
   for (int k = 0; k < np; ++k) {
-    const Pose<S>& p = poses[k];
+    const Pose<S>& p = poses.at(k);
     if (!Finite3(p.raw) || !std::isfinite(p.ref_magnitude) || p.ref_magnitude < S(0) ||
         (p.has_ref_dir && !Finite3(p.ref_dir)) || (p.has_temp && !std::isfinite(p.temp_c))) {
       return error_ = FitError::kNonFinite;
     }
-    if (excluded_[static_cast<std::size_t>(k)]) continue;
+    if (Excluded(k)) continue;
     ++n_used;
     lo = lo.cwiseMin(p.raw);
     hi = hi.cwiseMax(p.raw);
@@ -281,7 +281,8 @@ FitError SensorFitter<S, N>::Begin(const PoseSet<S, N>& poses, const FitParams<S
       all_temp = false;
     }
   }
-  if (n_used < params_.min_poses || n_used < 9) return error_ = FitError::kTooFewPoses;
+  // The minimum follows from the unknowns (checked below: more residuals than unknowns), not a fixed count.
+  if (n_used < params_.min_poses || n_used < 4) return error_ = FitError::kTooFewPoses;
   if (mag_n == 0) return error_ = FitError::kNoReference;
   mag_scale_ = mag_sum / static_cast<S>(mag_n);
   offset_ = (lo + hi) / S(2);
@@ -297,12 +298,12 @@ FitError SensorFitter<S, N>::Begin(const PoseSet<S, N>& poses, const FitParams<S
     const S common = halfspan_.maxCoeff();
     Vec3<S> mean = Vec3<S>::Zero();
     for (int k = 0; k < np; ++k)
-      if (!excluded_[static_cast<std::size_t>(k)]) mean += (poses[k].raw - offset_) / common;
+      if (!Excluded(k)) mean += (poses.at(k).raw - offset_) / common;
     mean /= static_cast<S>(n_used);
     Mat3<S> scatter = Mat3<S>::Zero();
     for (int k = 0; k < np; ++k) {
-      if (excluded_[static_cast<std::size_t>(k)]) continue;
-      const Vec3<S> d = (poses[k].raw - offset_) / common - mean;
+      if (Excluded(k)) continue;
+      const Vec3<S> d = (poses.at(k).raw - offset_) / common - mean;
       scatter.noalias() += d * d.transpose();
     }
     Eigen::SelfAdjointEigenSolver<Mat3<S>> es(scatter);
@@ -314,13 +315,15 @@ FitError SensorFitter<S, N>::Begin(const PoseSet<S, N>& poses, const FitParams<S
   // Model choice: full A when two non-parallel reference directions are known.
   full12_ = false;
   if (params_.use_ref_dirs) {
-    int first = -1;
+    bool have_first = false;
+    Vec3<S> first_dir = Vec3<S>::Zero();
     for (int k = 0; k < np && !full12_; ++k) {
-      const Pose<S>& p = poses[k];
-      if (excluded_[static_cast<std::size_t>(k)] || !p.has_ref_dir || !(p.ref_magnitude > S(0))) continue;
-      if (first < 0) {
-        first = k;
-      } else if (p.ref_dir.cross(poses[first].ref_dir).norm() > S(0.3)) {
+      const Pose<S>& p = poses.at(k);
+      if (Excluded(k) || !p.has_ref_dir || !(p.ref_magnitude > S(0))) continue;
+      if (!have_first) {
+        have_first = true;
+        first_dir = p.ref_dir;
+      } else if (p.ref_dir.cross(first_dir).norm() > S(0.3)) {
         full12_ = true;
       }
     }
@@ -328,7 +331,7 @@ FitError SensorFitter<S, N>::Begin(const PoseSet<S, N>& poses, const FitParams<S
   temp_ = params_.fit_temperature && all_temp && (t_max - t_min) >= params_.min_temp_span_c;
   if (!temp_ && all_temp) {
     for (int k = 0; k < np; ++k) {
-      if (std::abs(poses[k].temp_c - t_cal_c_) > params_.max_temp_dev_c) warnings_ |= kWarnTemperatureSpread;
+      if (std::abs(poses.at(k).temp_c - t_cal_c_) > params_.max_temp_dev_c) warnings_ |= kWarnTemperatureSpread;
     }
   }
   const int n_a = full12_ ? 9 : 6;
@@ -354,7 +357,7 @@ FitError SensorFitter<S, N>::Begin(const PoseSet<S, N>& poses, const FitParams<S
     // The first cost comes from the first Step() calls; the residual count is known now.
     int n_res = 0;
     for (int k = 0; k < np; ++k) {
-      if (!excluded_[static_cast<std::size_t>(k)]) n_res += UsesVector(poses[k]) ? 3 : 1;
+      if (!Excluded(k)) n_res += UsesVector(poses.at(k)) ? 3 : 1;
     }
     if (n_res <= n_params_) return error_ = FitError::kTooFewPoses;
     phase_ = Phase::kInitialCost;
@@ -450,7 +453,7 @@ FitState SensorFitter<S, N>::Decide() {
 }
 
 template <typename S, int N>
-FitState SensorFitter<S, N>::Run(const PoseSet<S, N>& poses, const FitParams<S>& params, const bool* exclude) {
+FitState SensorFitter<S, N>::Run(const PoseSource<S>& poses, const FitParams<S>& params, const bool* exclude) {
   if (Begin(poses, params, exclude) != FitError::kNone) return state_;
   while (Step() == FitState::kRunning) {
   }
@@ -470,13 +473,14 @@ void SensorFitter<S, N>::MakeReport(FitReport<S, N>* out) const {
     return;
   }
   if (state_ == FitState::kFailed && n_params_ == 0) return;  // Begin() failed: nothing was fitted
-  const int np = poses_->size();
+  const int np = poses_->count();
   r.parameters_determined = full12_ ? 12 : 9;
   r.temperature_fitted = temp_;
   r.n_residuals = cur_.n_res;
+  r.n_unknowns = n_params_;
   for (int k = 0; k < np; ++k) {
-    r.excluded[static_cast<std::size_t>(k)] = excluded_[static_cast<std::size_t>(k)];
-    if (!excluded_[static_cast<std::size_t>(k)]) ++r.n_poses_used;
+    if (k < N) r.excluded[static_cast<std::size_t>(k)] = Excluded(k);
+    if (!Excluded(k)) ++r.n_poses_used;
   }
 
   // Model in raw/output units: A_out = M A' diag(1/h), b = o + h .* b', b1 = h .* b1'.
@@ -526,7 +530,22 @@ void SensorFitter<S, N>::MakeReport(FitReport<S, N>* out) const {
     }
   }
 
-  // Per-pose residuals, robust sigma (1.4826 MAD of the residual components), outliers, coverage.
+  // Per-pose residuals, robust sigma (1.4826 MAD of the residual components), outliers, coverage. With more
+  // than N poses (a streamed source) the median comes from every stride-th pose and the per-pose arrays hold
+  // the first N; the outlier count covers all poses (a second pass).
+  auto residual_of = [&](const Pose<S>& pose, Vec3<S>* z_out) {
+    const Vec3<S> z = Model(p_, pose, nullptr);
+    if (z_out != nullptr) *z_out = z;
+    const S mk = pose.ref_magnitude / mag_scale_;
+    if (UsesVector(pose)) {
+      const Vec3<S> rv = z - mk * pose.ref_dir;
+      Eigen::Index imax = 0;
+      rv.cwiseAbs().maxCoeff(&imax);
+      return rv(imax);
+    }
+    return z.norm() - mk;
+  };
+  const int stride = np > N ? (np + N - 1) / N : 1;
   std::array<S, N> absres{};
   int n_abs = 0;
   Vec3<S> u_sum = Vec3<S>::Zero();
@@ -534,25 +553,27 @@ void SensorFitter<S, N>::MakeReport(FitReport<S, N>* out) const {
   int n_u = 0;
   static constexpr S kAxisCos = S(0.8660254);  // cos 30 deg
   std::array<bool, 6> axis_hit{};
+  S floor_sum = S(0);   // sum over residual components of 1 / samples of the pose (noise floor)
+  S pooled_sq = S(0);   // sum of (n - 1) raw_std^2 over averaged poses
+  S pooled_dof = S(0);
+  const S tw2 = params_.tangential_weight * params_.tangential_weight;
   for (int k = 0; k < np; ++k) {
-    const Pose<S>& pose = (*poses_)[k];
-    const Vec3<S> z = Model(p_, pose, nullptr);
-    const S mk = pose.ref_magnitude / mag_scale_;
-    S res;
-    if (UsesVector(pose)) {
-      const Vec3<S> rv = z - mk * pose.ref_dir;
-      Eigen::Index imax = 0;
-      rv.cwiseAbs().maxCoeff(&imax);
-      res = rv(imax);
-    } else {
-      res = z.norm() - mk;
+    const Pose<S>& pose = poses_->at(k);
+    Vec3<S> z;
+    const S res = residual_of(pose, &z);
+    const auto uk = static_cast<std::size_t>(k);
+    if (k < N) r.pose_residual[uk] = res * mag_scale_;
+    if (!Excluded(k) && k % stride == 0 && n_abs < N) absres[static_cast<std::size_t>(n_abs++)] = std::abs(res);
+    if (k < N && std::abs(pose.temp_c - t_cal_c_) > params_.max_temp_dev_c && pose.has_temp) r.temp_off[uk] = true;
+    if (Excluded(k)) continue;
+    const S ns = static_cast<S>(pose.n_samples > 0 ? pose.n_samples : 1u);
+    floor_sum += (UsesVector(pose) ? S(1) + S(2) * tw2 : S(1)) / ns;
+    if (pose.n_samples > 1) {
+      pooled_sq += (ns - S(1)) * pose.raw_std * pose.raw_std;
+      pooled_dof += ns - S(1);
     }
-    r.pose_residual[static_cast<std::size_t>(k)] = res * mag_scale_;
-    if (!excluded_[static_cast<std::size_t>(k)]) absres[static_cast<std::size_t>(n_abs++)] = std::abs(res);
-    if (std::abs(pose.temp_c - t_cal_c_) > params_.max_temp_dev_c && pose.has_temp)
-      r.temp_off[static_cast<std::size_t>(k)] = true;
     const S nz = z.norm();
-    if (!excluded_[static_cast<std::size_t>(k)] && pose.ref_magnitude > S(0) && nz > S(0)) {
+    if (pose.ref_magnitude > S(0) && nz > S(0)) {
       const Vec3<S> u = z / nz;
       u_sum += u;
       uu.noalias() += u * u.transpose();
@@ -573,12 +594,32 @@ void SensorFitter<S, N>::MakeReport(FitReport<S, N>* out) const {
   sigma = std::max(sigma, S(1e-6));
   r.residual_sigma = sigma * mag_scale_;
   for (int k = 0; k < np; ++k) {
-    if (std::abs(r.pose_residual[static_cast<std::size_t>(k)]) > params_.outlier_sigma * r.residual_sigma) {
-      r.outlier[static_cast<std::size_t>(k)] = true;
+    const S res = k < N ? r.pose_residual[static_cast<std::size_t>(k)] : residual_of(poses_->at(k), nullptr) * mag_scale_;
+    if (std::abs(res) > params_.outlier_sigma * r.residual_sigma) {
+      if (k < N) r.outlier[static_cast<std::size_t>(k)] = true;
       ++r.n_outliers;
     }
   }
   if (r.n_outliers > 0) r.warnings |= kWarnOutliers;
+
+  // Noise: per-sample noise in the output unit (given, estimated from the samples in raw units, or pooled from
+  // the poses' own scatter), converted with the fitted scale |det A|^(1/3) (output unit per raw unit).
+  const S scale = std::cbrt(std::abs(m.matrix.determinant()));
+  if (params_.noise_out > S(0)) {
+    r.noise_source = NoiseSource::kGiven;
+    r.noise_out = params_.noise_out;
+  } else if (params_.noise_raw > S(0)) {
+    r.noise_source = NoiseSource::kSamples;
+    r.noise_out = params_.noise_raw * scale;
+  } else if (pooled_dof > S(0) && pooled_sq > S(0)) {
+    r.noise_source = NoiseSource::kPoses;
+    r.noise_out = std::sqrt(pooled_sq / pooled_dof) * scale;
+  }
+  if (r.noise_source != NoiseSource::kNone && cur_.n_res > 0) {
+    r.noise_floor = r.noise_out * std::sqrt(floor_sum / static_cast<S>(cur_.n_res));
+    if (r.noise_floor > S(0)) r.noise_ratio = r.residual_rms / r.noise_floor;
+  }
+  if (static_cast<S>(cur_.n_res) < params_.good_dof_factor * static_cast<S>(n_params_)) r.warnings |= kWarnFewSpareDof;
   Coverage<S>& cov = r.coverage;
   for (bool hit : axis_hit) cov.axes_covered += hit ? 1 : 0;
   if (n_u > 0) {
@@ -593,6 +634,9 @@ void SensorFitter<S, N>::MakeReport(FitReport<S, N>* out) const {
   if (r.error == FitError::kNone) {
     if (singular) {
       r.error = FitError::kSingular;
+    } else if (r.noise_floor > S(0)) {
+      if (r.noise_ratio > params_.max_noise_ratio && r.residual_rms > params_.residual_tolerance_rel * mag_scale_)
+        r.error = FitError::kAboveNoise;
     } else if (r.residual_rms > params_.max_residual_rel * mag_scale_) {
       r.error = FitError::kResidualTooLarge;
     }

@@ -30,9 +30,23 @@ struct Pose {
   bool has_temp = false;
 };
 
+/// What the fitter reads poses from: a count and sequential access by index. The fitter visits poses in
+/// index order in each pass (0, 1, ..., count() - 1, then again from 0), so a source may stream them (the host
+/// tool re-reads a file of single samples each pass: any number of poses in bounded memory); PoseSet holds
+/// them in memory. at(k) stays valid until the next at() call.
+template <typename S>
+class PoseSource {
+ public:
+  virtual int count() const = 0;
+  virtual const Pose<S>& at(int k) const = 0;
+
+ protected:
+  ~PoseSource() = default;
+};
+
 /// A bounded, fixed-capacity list of poses (no heap). Add() refuses when full instead of growing.
 template <typename S, int N = kMaxPoses>
-class PoseSet {
+class PoseSet final : public PoseSource<S> {
  public:
   static constexpr int kCapacity = N;
 
@@ -46,6 +60,19 @@ class PoseSet {
   int size() const { return size_; }
   const Pose<S>& operator[](int i) const { return poses_[static_cast<std::size_t>(i)]; }
   Pose<S>& operator[](int i) { return poses_[static_cast<std::size_t>(i)]; }
+  int count() const override { return size_; }
+  const Pose<S>& at(int k) const override { return poses_[static_cast<std::size_t>(k)]; }
+  /// Removes the poses for which keep(pose) is false, keeping the order of the rest.
+  template <typename Keep>
+  void Compact(Keep keep) {
+    int w = 0;
+    for (int r = 0; r < size_; ++r) {
+      if (keep(poses_[static_cast<std::size_t>(r)])) poses_[static_cast<std::size_t>(w++)] = poses_[static_cast<std::size_t>(r)];
+    }
+    size_ = w;
+  }
+  /// Sets the number of poses (0..N); poses beyond the old size keep their stored values.
+  void Resize(int n) { size_ = n < 0 ? 0 : (n > N ? N : n); }
 
  private:
   std::array<Pose<S>, static_cast<std::size_t>(N)> poses_{};

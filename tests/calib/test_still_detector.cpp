@@ -64,3 +64,49 @@ TEST(CalibStillDetector, NonFiniteSamplesAreRejectedAndEndTheInterval) {
 
 }  // namespace
 }  // namespace tn::calib
+
+namespace tn::calib {
+namespace {
+
+// Issue 13 item 7: a step from one pose to another that falls exactly on a window boundary leaves both windows
+// still; the detector must still see two poses (before the fix it merged them into one averaged pose).
+TEST(CalibStillDetector, StepOnAWindowBoundaryGivesTwoPoses) {
+  StillParams<double> p;
+  p.window_samples = 50;
+  p.max_std_raw = 15.0;
+  p.min_windows = 4;
+  p.trim_windows = 1;
+  auto det = std::make_unique<StillDetector<double>>(p);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> nd(0.0, 5.0);
+  const Eigen::Vector3d a(1000.0, 0.0, 0.0), b(0.0, 1000.0, 0.0);
+  for (int i = 0; i < 10 * 50; ++i) ASSERT_TRUE(det->Add(a + Eigen::Vector3d(nd(rng), nd(rng), nd(rng)), 0, false));
+  for (int i = 0; i < 10 * 50; ++i) ASSERT_TRUE(det->Add(b + Eigen::Vector3d(nd(rng), nd(rng), nd(rng)), 0, false));
+  ASSERT_TRUE(det->Finish());
+  ASSERT_EQ(det->poses().size(), 2);
+  EXPECT_LT((det->poses()[0].raw - a).norm(), 5.0);
+  EXPECT_LT((det->poses()[1].raw - b).norm(), 5.0);
+  // Trimmed: windows 1..8 of each segment (the first and last window of each interval are dropped).
+  EXPECT_EQ(det->poses()[0].n_samples, 8u * 50u);
+  EXPECT_EQ(det->poses()[0].first_sample, 50u);
+  EXPECT_EQ(det->poses()[0].last_sample, 9u * 50u - 1u);
+  EXPECT_EQ(det->poses()[1].first_sample, 11u * 50u);
+}
+
+// A pose held for a long time is one pose (the bounded detector has no window limit per interval).
+TEST(CalibStillDetector, LongStillIntervalIsOnePose) {
+  StillParams<float> p;
+  p.window_samples = 10;
+  p.max_std_raw = 1.0f;
+  p.min_windows = 2;
+  p.trim_windows = 2;
+  StillDetector<float> det(p);
+  for (int i = 0; i < 100000; ++i) ASSERT_TRUE(det.Add(Vec3<float>(9.8f, 0.1f, -0.2f), 0, false));
+  ASSERT_TRUE(det.Finish());
+  ASSERT_EQ(det.poses().size(), 1);
+  EXPECT_EQ(det.poses()[0].n_samples, 100000u - 40u);
+  EXPECT_NEAR(det.poses()[0].raw.x(), 9.8f, 1e-5f);
+}
+
+}  // namespace
+}  // namespace tn::calib
