@@ -26,5 +26,5 @@ endif()
 # tnav: host tool; each host_sim/tools/tnav_<command>.cpp registers one subcommand (see tools/tnav_command.hpp).
 file(GLOB tnav_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cpp)
 add_executable(tnav ${tnav_srcs})
-target_link_libraries(tnav PRIVATE tn_host_sim ${GEOGRAPHICLIB_LIBRARY} tn_warnings)
+target_link_libraries(tnav PRIVATE tn_host_sim tn_ins ${GEOGRAPHICLIB_LIBRARY} tn_warnings)
 target_include_directories(tnav SYSTEM PRIVATE ${GEOGRAPHICLIB_INCLUDE_DIR})

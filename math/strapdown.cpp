@@ -203,6 +203,35 @@ NavOutput<T> Strapdown<T>::Output() const {
   return out;
 }
 
+template <typename T>
+StrapdownStatus Strapdown<T>::ApplyCorrection(const Vec3<T>& dpos_ned_m, const Vec3<T>& dvel_ned_mps,
+                                              const Vec3<T>& dtheta_ned_rad) {
+  if (!initialized_) return Fault(StrapdownStatus::kNotInitialized);
+  if (!Finite3<T>(dpos_ned_m) || !Finite3<T>(dvel_ned_mps) || !Finite3<T>(dtheta_ned_rad)) {
+    return Fault(StrapdownStatus::kNonFinite);
+  }
+  const T sl = std::sin(lat_hi_), cl = std::cos(lat_hi_);
+  const T rn = PrimeVerticalRadiusFromSin_m<T>(sl) + h_m_;
+  const T rm = MeridianRadiusFromSin_m<T>(sl) + h_m_;
+  const T dlat = dpos_ned_m.x() / rm;
+  const T dlon = dpos_ned_m.y() / (rn * cl);
+  const T h_new = h_m_ - dpos_ned_m.z();
+  if (std::fabs(lat_hi_ + dlat) > T(kMaxLatitude_rad) || h_new < T(kMinNavHeight_m) ||
+      h_new > T(kMaxNavHeight_m)) {
+    return Fault(StrapdownStatus::kOutOfRange);
+  }
+  CompensatedAdd<T>(&lat_hi_, &lat_lo_, dlat);
+  CompensatedAdd<T>(&lon_hi_, &lon_lo_, dlon);
+  if (lon_hi_ > T(kPi)) lon_hi_ -= T(2 * kPi);
+  if (lon_hi_ <= T(-kPi)) lon_hi_ += T(2 * kPi);
+  h_m_ = h_new;
+  vel_ned_mps_ += dvel_ned_mps;
+  Quat<T> q = QuatFromRotationVector<T>(dtheta_ned_rad) * q_ned_from_body_;
+  q.normalize();
+  q_ned_from_body_ = q;
+  return StrapdownStatus::kOk;
+}
+
 template class Strapdown<float>;
 template class Strapdown<double>;
 

@@ -89,6 +89,18 @@ class Strapdown {
 
   NavOutput<T> Output() const;
 
+  /// Applies an estimator's correction to the state without touching the coning/sculling history (an
+  /// error-state filter corrects the mechanization in place instead of re-initialising it): position by
+  /// dpos_ned_m (north, east, down metres, converted with the local radii into the compensated
+  /// latitude/longitude sums), velocity by dvel_ned_mps, attitude by the small NED rotation dtheta_ned_rad
+  /// (q <- exp(dtheta) q). Errors: kNotInitialized, kNonFinite, kOutOfRange (as Init); on error nothing changes.
+  StrapdownStatus ApplyCorrection(const Vec3<T>& dpos_ned_m, const Vec3<T>& dvel_ned_mps,
+                                  const Vec3<T>& dtheta_ned_rad);
+
+  /// Latitude and longitude with the compensated low parts kept (double: a float sum quantises to ~0.5 m).
+  double lat_rad_precise() const { return static_cast<double>(lat_hi_) + static_cast<double>(lat_lo_); }
+  double lon_rad_precise() const { return static_cast<double>(lon_hi_) + static_cast<double>(lon_lo_); }
+
   bool initialized() const { return initialized_; }
   T lat_rad() const { return lat_hi_ + lat_lo_; }
   T lon_rad() const { return lon_hi_ + lon_lo_; }

@@ -5,7 +5,7 @@ find_library(GEOGRAPHICLIB_LIBRARY GeographicLib REQUIRED)
 find_path(GEOGRAPHICLIB_INCLUDE_DIR GeographicLib/Geocentric.hpp REQUIRED)
 include(GoogleTest)
 
-set(TETRANAV_TEST_LIBS tn_math tn_calib tn_drivers)
+set(TETRANAV_TEST_LIBS tn_math tn_ins tn_calib tn_drivers)
 foreach(lib tn_app tn_host_sim)
   if(TARGET ${lib})
     list(APPEND TETRANAV_TEST_LIBS ${lib})

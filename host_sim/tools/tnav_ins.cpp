@@ -1,0 +1,911 @@
+// tnav ins: GNSS/INS post-processing with the unit's estimator (math/ins), and `tnav ins score` against a truth.
+// Inputs stream line by line (memory does not grow with the files); every bad line stops the run with the file
+// and line named.
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "host_sim/tools/tnav_command.hpp"
+#include "math/geodesy.hpp"
+#include "math/ins/ins_filter.hpp"
+#include "math/rotation.hpp"
+
+namespace {
+
+namespace ins = tn::math::ins;
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+void Usage(std::FILE* out) {
+  std::fprintf(
+      out,
+      "usage: tnav ins --imu FILE [--gnss FILE] [--mag FILE] [--baro FILE] --out FILE.nav\n"
+      "                [--imu-format i2nav|broad] [--imu-frame frd|flu] [--imu-rate-hz HZ]\n"
+      "                [--arw-deg-rt-h A] [--vrw-mps-rt-h V] [--gyro-bias-std-deg-h G] [--accel-bias-std-mgal B]\n"
+      "                [--bias-corr-time-s T] [--gyro-bias-init-deg-h X,Y,Z] [--gyro-bias-init-std-deg-h S]\n"
+      "                [--accel-bias-init-mps2 X,Y,Z] [--accel-bias-init-std-mgal S] [--lever-arm-m X,Y,Z]\n"
+      "                [--init-lla-deg-m LAT,LON,H --init-vel-ned-mps VN,VE,VD --init-att-deg ROLL,PITCH,YAW]\n"
+      "                [--start-s T0] [--end-s T1] [--gnss-outages FILE] [--nhc] [--float]\n"
+      "                [--config FILE.json] [--json]\n"
+      "       tnav ins score SOLUTION.nav TRUTH.nav [--skip-s S] [--outages FILE] [--json]\n"
+      "\n"
+      "Inputs (text, blanks or commas, '#' comments; times in s, strictly increasing):\n"
+      "  IMU   t dthx dthy dthz dvx dvy dvz   increments (rad, m/s) over the interval ending at t\n"
+      "  GNSS  t lat lon h sigN sigE sigD [vN vE vD sigvN sigvE sigvD]   (deg, m, m/s; 7 or 13 columns)\n"
+      "  mag   t mx my mz  (uT, body)        baro  t height_m\n"
+      "Output FILE.nav, one row per IMU sample: week t lat_deg lon_deg h_m vN vE vD roll_deg pitch_deg yaw_deg\n"
+      "(NaN while unknown), FILE.nav.std (1-sigma: N E D m, vN vE vD m/s, roll pitch yaw deg) and FILE.nav.err\n"
+      "(gyro bias deg/h xyz, accel bias mGal xyz, baro bias m).\n"
+      "Noise defaults: a consumer MEMS IMU (docs/estimator.md). Without the three --init-* the filter aligns\n"
+      "itself (static levelling + magnetometer heading, or GNSS track once moving). --config takes the same keys\n"
+      "as JSON (flag names without the leading dashes, '-' or '_'); flags win. --float runs the target's float\n"
+      "build of the filter. --imu-format broad: see the attitude-only tool (docs/estimator.md).\n"
+      "score: rows from --skip-s (default 30) s after the solution's first row, truth interpolated at the\n"
+      "solution's times; with --outages the max horizontal error inside each window and their RMS.\n"
+      "Exit status: 0 ok, 1 bad input data (file and line named), 2 bad arguments.\n");
+}
+
+// ------------------------------------------------------------------------------------------------ arguments
+using Options = std::map<std::string, std::string>;
+
+struct FlagSpec {
+  const char* name;
+  bool takes_value;
+};
+const FlagSpec kFlags[] = {
+    {"imu", true}, {"gnss", true}, {"mag", true}, {"baro", true}, {"out", true}, {"imu-format", true},
+    {"imu-frame", true}, {"imu-rate-hz", true}, {"arw-deg-rt-h", true}, {"vrw-mps-rt-h", true},
+    {"gyro-bias-std-deg-h", true}, {"accel-bias-std-mgal", true}, {"bias-corr-time-s", true},
+    {"gyro-bias-init-deg-h", true}, {"gyro-bias-init-std-deg-h", true}, {"accel-bias-init-mps2", true},
+    {"accel-bias-init-std-mgal", true}, {"lever-arm-m", true}, {"init-lla-deg-m", true},
+    {"init-vel-ned-mps", true}, {"init-att-deg", true}, {"start-s", true}, {"end-s", true},
+    {"gnss-outages", true}, {"config", true}, {"json", false}, {"float", false}, {"nhc", false},
+};
+
+const FlagSpec* FindFlag(const std::string& name) {
+  for (const FlagSpec& f : kFlags) {
+    if (name == f.name) return &f;
+  }
+  return nullptr;
+}
+
+int ArgError(const std::string& msg) {
+  std::fprintf(stderr, "tnav ins: error: %s\n", msg.c_str());
+  return 2;
+}
+
+bool ParseDouble(const std::string& s, double* v) {
+  if (s.empty()) return false;
+  errno = 0;
+  char* end = nullptr;
+  *v = std::strtod(s.c_str(), &end);
+  return errno == 0 && end != s.c_str() && *end == '\0' && std::isfinite(*v);
+}
+
+// "a" or "a,b,c" -> n numbers (a single number is repeated when n == 3 and allow_scalar).
+bool ParseList(const std::string& s, int n, double* out, bool allow_scalar) {
+  std::vector<double> v;
+  size_t pos = 0;
+  while (true) {
+    const size_t c = s.find(',', pos);
+    double x;
+    if (!ParseDouble(s.substr(pos, c == std::string::npos ? std::string::npos : c - pos), &x)) return false;
+    v.push_back(x);
+    if (c == std::string::npos) break;
+    pos = c + 1;
+  }
+  if (static_cast<int>(v.size()) == n) {
+    for (int i = 0; i < n; ++i) out[i] = v[static_cast<size_t>(i)];
+    return true;
+  }
+  if (allow_scalar && v.size() == 1) {
+    for (int i = 0; i < n; ++i) out[i] = v[0];
+    return true;
+  }
+  return false;
+}
+
+// Minimal JSON object reader for --config: {"key": number | "string" | [numbers] | true/false, ...}.
+bool ReadConfig(const std::string& path, Options* opts, std::string* err) {
+  std::ifstream in(path);
+  if (!in) {
+    *err = "cannot open config '" + path + "'";
+    return false;
+  }
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  size_t i = 0;
+  int line = 1;
+  auto skip = [&] {
+    while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) {
+      if (text[i] == '\n') ++line;
+      ++i;
+    }
+  };
+  auto fail = [&](const std::string& m) {
+    *err = path + ":" + std::to_string(line) + ": " + m;
+    return false;
+  };
+  auto read_string = [&](std::string* s) {
+    if (i >= text.size() || text[i] != '"') return false;
+    ++i;
+    s->clear();
+    while (i < text.size() && text[i] != '"') {
+      if (text[i] == '\n') return false;
+      s->push_back(text[i++]);
+    }
+    if (i >= text.size()) return false;
+    ++i;
+    return true;
+  };
+  skip();
+  if (i >= text.size() || text[i] != '{') return fail("expected a JSON object");
+  ++i;
+  skip();
+  if (i < text.size() && text[i] == '}') return true;
+  while (true) {
+    skip();
+    std::string key;
+    if (!read_string(&key)) return fail("expected a quoted key");
+    std::string flag = key;
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    const FlagSpec* spec = FindFlag(flag);
+    if (spec == nullptr || flag == "config") return fail("unknown config key '" + key + "'");
+    skip();
+    if (i >= text.size() || text[i] != ':') return fail("expected ':' after '" + key + "'");
+    ++i;
+    skip();
+    std::string value;
+    if (i < text.size() && text[i] == '"') {
+      if (!read_string(&value)) return fail("bad string value for '" + key + "'");
+    } else if (i < text.size() && text[i] == '[') {
+      ++i;
+      while (true) {
+        skip();
+        const size_t b = i;
+        while (i < text.size() && text[i] != ',' && text[i] != ']' && !std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+        double x;
+        if (!ParseDouble(text.substr(b, i - b), &x)) return fail("bad number in the array of '" + key + "'");
+        if (!value.empty()) value += ",";
+        value += text.substr(b, i - b);
+        skip();
+        if (i < text.size() && text[i] == ',') {
+          ++i;
+          continue;
+        }
+        if (i < text.size() && text[i] == ']') {
+          ++i;
+          break;
+        }
+        return fail("unterminated array for '" + key + "'");
+      }
+    } else {
+      const size_t b = i;
+      while (i < text.size() && text[i] != ',' && text[i] != '}' && !std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+      value = text.substr(b, i - b);
+      double x;
+      if (value == "true" || value == "false") {
+        if (spec->takes_value) return fail("'" + key + "' needs a value, not a boolean");
+      } else if (!ParseDouble(value, &x)) {
+        return fail("bad value for '" + key + "'");
+      }
+    }
+    if (spec->takes_value) {
+      (*opts)[flag] = value;
+    } else if (value == "true") {
+      (*opts)[flag] = "1";
+    } else {
+      opts->erase(flag);
+    }
+    skip();
+    if (i < text.size() && text[i] == ',') {
+      ++i;
+      continue;
+    }
+    if (i < text.size() && text[i] == '}') return true;
+    return fail("expected ',' or '}'");
+  }
+}
+
+// ------------------------------------------------------------------------------------------------ text input
+// Streams a whitespace/comma separated numeric text file, checking column counts and finiteness.
+class TableReader {
+ public:
+  bool Open(const std::string& path, const char* what) {
+    path_ = path;
+    what_ = what;
+    in_.open(path);
+    if (!in_) return false;
+    in_.seekg(0, std::ios::end);
+    size_ = static_cast<double>(in_.tellg());
+    in_.seekg(0, std::ios::beg);
+    return true;
+  }
+  // Reads the next data row; false at the end or on error (then error() is non-empty).
+  bool Next(std::vector<double>* v) {
+    std::string line;
+    while (std::getline(in_, line)) {
+      ++line_no_;
+      size_t i = 0;
+      while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i]))) ++i;
+      if (i == line.size() || line[i] == '#' || line[i] == '%') continue;
+      v->clear();
+      while (i < line.size()) {
+        while (i < line.size() && (line[i] == ',' || std::isspace(static_cast<unsigned char>(line[i])))) ++i;
+        if (i >= line.size()) break;
+        size_t j = i;
+        while (j < line.size() && line[j] != ',' && !std::isspace(static_cast<unsigned char>(line[j]))) ++j;
+        double x;
+        if (!ParseDouble(line.substr(i, j - i), &x)) {
+          error_ = Where() + "not a finite number '" + line.substr(i, j - i) + "'";
+          return false;
+        }
+        v->push_back(x);
+        i = j;
+      }
+      return true;
+    }
+    return false;
+  }
+  std::string Where() const { return path_ + ":" + std::to_string(line_no_) + ": "; }
+  const std::string& error() const { return error_; }
+  void set_error(const std::string& e) { error_ = Where() + e; }
+  double progress() { return size_ > 0 ? static_cast<double>(in_.tellg()) / size_ : 0.0; }
+  const char* what() const { return what_; }
+
+ private:
+  std::ifstream in_;
+  std::string path_;
+  const char* what_ = "";
+  long line_no_ = 0;
+  std::string error_;
+  double size_ = 0;
+};
+
+// One auxiliary stream (GNSS, mag, baro) with one row of look-ahead and its checks.
+struct AuxStream {
+  TableReader reader;
+  bool open = false;
+  bool have = false;
+  std::vector<double> row;
+  double last_t = -1e300;
+  int cols_a = 0, cols_b = 0;  // accepted column counts
+  bool Advance() {
+    have = false;
+    if (!reader.Next(&row)) return reader.error().empty();
+    if (static_cast<int>(row.size()) != cols_a && static_cast<int>(row.size()) != cols_b) {
+      reader.set_error("expected " + std::to_string(cols_a) +
+                       (cols_b != cols_a ? " or " + std::to_string(cols_b) : std::string()) + " columns, got " +
+                       std::to_string(row.size()));
+      return false;
+    }
+    if (!(row[0] > last_t)) {
+      reader.set_error(row[0] == last_t ? "repeated time " : "time goes backwards ");
+      return false;
+    }
+    last_t = row[0];
+    have = true;
+    return true;
+  }
+};
+
+struct Outages {
+  std::vector<std::pair<double, double>> windows;  // a few lines: the list is small by nature
+  bool Inside(double t) const {
+    for (const auto& w : windows) {
+      if (t >= w.first && t <= w.second) return true;
+    }
+    return false;
+  }
+};
+
+bool ReadOutages(const std::string& path, Outages* o, std::string* err) {
+  TableReader r;
+  if (!r.Open(path, "outages")) {
+    *err = "cannot open outages '" + path + "'";
+    return false;
+  }
+  std::vector<double> v;
+  while (r.Next(&v)) {
+    if (v.size() != 2 || !(v[1] > v[0])) {
+      *err = r.Where() + "expected 'start_s end_s' with end > start";
+      return false;
+    }
+    o->windows.emplace_back(v[0], v[1]);
+  }
+  if (!r.error().empty()) {
+    *err = r.error();
+    return false;
+  }
+  return true;
+}
+
+uint64_t Us(double t_s, double t0_s) { return static_cast<uint64_t>(std::llround((t_s - t0_s) * 1e6)) + 1000000u; }
+
+// ------------------------------------------------------------------------------------------------ run
+struct RunConfig {
+  Options opts;
+  bool json = false;
+  bool flu = false;
+  double rate_hz = 0;
+  double start_s = -1e300, end_s = 1e300;
+  bool have_init = false;
+  double init_lla[3] = {}, init_vel[3] = {}, init_att[3] = {};
+  Outages outages;
+};
+
+template <typename T>
+bool FillParams(const Options& o, ins::InsParams<T>* p, std::string* err) {
+  double v3[3];
+  auto get3 = [&](const char* k, bool scalar_ok) -> int {
+    auto it = o.find(k);
+    if (it == o.end()) return 0;
+    if (!ParseList(it->second, 3, v3, scalar_ok)) {
+      *err = std::string("--") + k + " needs " + (scalar_ok ? "1 or " : "") + "3 comma-separated numbers";
+      return -1;
+    }
+    return 1;
+  };
+  auto max3 = [&] { return std::max(v3[0], std::max(v3[1], v3[2])); };
+  int r;
+  if ((r = get3("arw-deg-rt-h", true)) < 0) return false;
+  if (r) p->arw_rad_rt_s = static_cast<T>(ins::ArwFromDegRtH(max3()));
+  if ((r = get3("vrw-mps-rt-h", true)) < 0) return false;
+  if (r) p->vrw_mps_rt_s = static_cast<T>(ins::VrwFromMpsRtH(max3()));
+  if ((r = get3("gyro-bias-std-deg-h", true)) < 0) return false;
+  if (r) p->gyro_bias_std_radps = static_cast<T>(ins::RadpsFromDegH(max3()));
+  if ((r = get3("accel-bias-std-mgal", true)) < 0) return false;
+  if (r) p->accel_bias_std_mps2 = static_cast<T>(ins::Mps2FromMgal(max3()));
+  if ((r = get3("bias-corr-time-s", true)) < 0) return false;
+  if (r) p->gyro_bias_tau_s = p->accel_bias_tau_s = static_cast<T>(max3());
+  if ((r = get3("gyro-bias-init-deg-h", false)) < 0) return false;
+  if (r) p->init_gyro_bias_radps = tn::math::Vec3<double>(v3[0], v3[1], v3[2]).cast<T>() * static_cast<T>(ins::RadpsFromDegH(1.0));
+  if ((r = get3("gyro-bias-init-std-deg-h", true)) < 0) return false;
+  if (r) p->init_gyro_bias_std_radps = static_cast<T>(ins::RadpsFromDegH(max3()));
+  if ((r = get3("accel-bias-init-mps2", false)) < 0) return false;
+  if (r) p->init_accel_bias_mps2 = tn::math::Vec3<double>(v3[0], v3[1], v3[2]).cast<T>();
+  if ((r = get3("accel-bias-init-std-mgal", true)) < 0) return false;
+  if (r) p->init_accel_bias_std_mps2 = static_cast<T>(ins::Mps2FromMgal(max3()));
+  if ((r = get3("lever-arm-m", false)) < 0) return false;
+  if (r) p->lever_arm_body_m = tn::math::Vec3<double>(v3[0], v3[1], v3[2]).cast<T>();
+  if (o.count("nhc")) p->use_nhc = true;
+  if (!(p->arw_rad_rt_s > T(0)) || !(p->vrw_mps_rt_s > T(0)) || !(p->gyro_bias_std_radps > T(0)) ||
+      !(p->accel_bias_std_mps2 > T(0)) || !(p->init_gyro_bias_std_radps > T(0)) ||
+      !(p->init_accel_bias_std_mps2 > T(0))) {
+    *err = "noise figures must be > 0";
+    return false;
+  }
+  return true;
+}
+
+template <typename T>
+int Run(const RunConfig& cfg) {
+  const Options& o = cfg.opts;
+  ins::InsParams<T> params;
+  std::string err;
+  if (!FillParams<T>(o, &params, &err)) return ArgError(err);
+  if (cfg.have_init) {
+    // A reference start: the initial state is known to about its rounding.
+    params.init_pos_std_m = T(0.1);
+    params.init_vel_std_mps = T(0.05);
+    params.init_tilt_std_rad = static_cast<T>(0.5 * kDeg);
+    params.init_yaw_std_rad = static_cast<T>(1.0 * kDeg);
+  }
+  ins::InsFilter<T> filter(params);
+
+  TableReader imu;
+  if (!imu.Open(o.at("imu"), "IMU")) return ArgError("cannot open IMU file '" + o.at("imu") + "'");
+  AuxStream gnss, mag, baro;
+  gnss.cols_a = 7;
+  gnss.cols_b = 13;
+  mag.cols_a = mag.cols_b = 4;
+  baro.cols_a = baro.cols_b = 2;
+  struct Src {
+    AuxStream* s;
+    const char* flag;
+  } srcs[] = {{&gnss, "gnss"}, {&mag, "mag"}, {&baro, "baro"}};
+  for (Src& s : srcs) {
+    auto it = o.find(s.flag);
+    if (it == o.end()) continue;
+    if (!s.s->reader.Open(it->second, s.flag)) return ArgError("cannot open " + std::string(s.flag) + " file '" + it->second + "'");
+    s.s->open = true;
+    if (!s.s->Advance()) {
+      std::fprintf(stderr, "tnav ins: error: %s\n", s.s->reader.error().c_str());
+      return 1;
+    }
+  }
+  const std::string out_path = o.at("out");
+  std::FILE* out = std::fopen(out_path.c_str(), "w");
+  std::FILE* out_std = std::fopen((out_path + ".std").c_str(), "w");
+  std::FILE* out_err = std::fopen((out_path + ".err").c_str(), "w");
+  if (out == nullptr || out_std == nullptr || out_err == nullptr) {
+    if (out) std::fclose(out);
+    if (out_std) std::fclose(out_std);
+    if (out_err) std::fclose(out_err);
+    return ArgError("cannot write '" + out_path + "' (and its .std/.err)");
+  }
+  auto fail = [&](const std::string& m) {
+    std::fclose(out);
+    std::fclose(out_std);
+    std::fclose(out_err);
+    std::fprintf(stderr, "tnav ins: error: %s\n", m.c_str());
+    return 1;
+  };
+  std::fprintf(out, "# week t_s lat_deg lon_deg h_m vN_mps vE_mps vD_mps roll_deg pitch_deg yaw_deg\n");
+  std::fprintf(out_std, "# week t_s sN_m sE_m sD_m svN_mps svE_mps svD_mps sroll_deg spitch_deg syaw_deg\n");
+  std::fprintf(out_err, "# week t_s bgx_deg_h bgy_deg_h bgz_deg_h bax_mgal bay_mgal baz_mgal baro_bias_m\n");
+
+  const bool tty = isatty(2) != 0 && !cfg.json;
+  const auto wall0 = std::chrono::steady_clock::now();
+  const std::clock_t cpu0 = std::clock();
+  std::vector<double> row;
+  double t_prev = -1e300, t0 = 0;
+  bool first = true, inited = false, overlap = false;
+  long samples = 0, written = 0;
+  uint32_t gnss_fed = 0, gnss_dropped_outage = 0, mag_fed = 0, baro_fed = 0;
+  int last_pct = -1;
+  const bool pos_source = gnss.open || cfg.have_init;
+  while (imu.Next(&row)) {
+    if (row.size() != 7) {
+      imu.set_error("expected 7 columns (t dthx dthy dthz dvx dvy dvz), got " + std::to_string(row.size()));
+      return fail(imu.error());
+    }
+    const double t = row[0];
+    if (!(t > t_prev)) return fail(imu.Where() + (t == t_prev ? "repeated time" : "time goes backwards"));
+    double dt = t - t_prev;
+    if (first) {
+      t0 = t;
+      dt = cfg.rate_hz > 0 ? 1.0 / cfg.rate_hz : 0.005;
+    } else if (cfg.rate_hz > 0 && dt > 1.5 / cfg.rate_hz) {
+      dt = 1.0 / cfg.rate_hz;  // a gap: the increments cover one nominal interval, the filter bridges the rest
+    } else if (cfg.rate_hz <= 0 && dt > 0.1) {
+      dt = 0.005;
+    }
+    first = false;
+    t_prev = t;
+    if (t < cfg.start_s) continue;
+    if (t > cfg.end_s) break;
+    // Feed every auxiliary sample valid up to this IMU time.
+    for (Src& s : srcs) {
+      AuxStream& a = *s.s;
+      while (a.open && a.have && a.row[0] <= t) {
+        const std::vector<double>& r = a.row;
+        if (r[0] >= cfg.start_s) {
+          overlap = true;
+          if (&a == &gnss) {
+            if (cfg.outages.Inside(r[0])) {
+              ++gnss_dropped_outage;
+            } else {
+              ins::GnssSample<T> g;
+              g.t_us = Us(r[0], t0);
+              g.lat_rad = r[1] * kDeg;
+              g.lon_rad = r[2] * kDeg;
+              g.h_m = static_cast<T>(r[3]);
+              g.pos_std_ned_m = tn::math::Vec3<double>(r[4], r[5], r[6]).cast<T>();
+              if (r.size() == 13) {
+                g.has_vel = true;
+                g.vel_ned_mps = tn::math::Vec3<double>(r[7], r[8], r[9]).cast<T>();
+                g.vel_std_ned_mps = tn::math::Vec3<double>(r[10], r[11], r[12]).cast<T>();
+              }
+              const ins::InsStatus st = filter.AddGnss(g);
+              if (st == ins::InsStatus::kOutOfRange || st == ins::InsStatus::kNonFinite) {
+                a.reader.set_error("GNSS row out of range (|lat| > 89.9 deg or a sigma <= 0)");
+                return fail(a.reader.error());
+              }
+              ++gnss_fed;
+            }
+          } else if (&a == &mag) {
+            ins::MagSample<T> m;
+            m.t_us = Us(r[0], t0);
+            tn::math::Vec3<double> mb(r[1], r[2], r[3]);
+            if (cfg.flu) mb = tn::math::Vec3<double>(mb.x(), -mb.y(), -mb.z());
+            m.mag_body = mb.cast<T>();
+            (void)filter.AddMag(m);
+            ++mag_fed;
+          } else {
+            ins::BaroSample<T> b;
+            b.t_us = Us(r[0], t0);
+            b.height_m = static_cast<T>(r[1]);
+            (void)filter.AddBaro(b);
+            ++baro_fed;
+          }
+        }
+        if (!a.Advance()) return fail(a.reader.error());
+      }
+    }
+    if (cfg.have_init && !inited) {
+      tn::math::Geodetic<double> p{cfg.init_lla[0] * kDeg, cfg.init_lla[1] * kDeg, cfg.init_lla[2]};
+      tn::math::Euler<T> e;
+      e.roll_rad = static_cast<T>(cfg.init_att[0] * kDeg);
+      e.pitch_rad = static_cast<T>(cfg.init_att[1] * kDeg);
+      e.yaw_rad = static_cast<T>(cfg.init_att[2] * kDeg);
+      const ins::InsStatus st = filter.Initialize(Us(t, t0), p, tn::math::Vec3<double>(cfg.init_vel[0], cfg.init_vel[1], cfg.init_vel[2]).cast<T>(),
+                                                  tn::math::QuatFromEuler<T>(e));
+      if (st != ins::InsStatus::kOk) return fail("--init-* state rejected by the filter (latitude or height out of range)");
+      inited = true;
+      // The row at the initial time is the initial state itself.
+    } else {
+      ins::ImuSample<T> s;
+      s.t_us = Us(t, t0);
+      tn::math::Vec3<double> dth(row[1], row[2], row[3]), dv(row[4], row[5], row[6]);
+      if (cfg.flu) {
+        dth = tn::math::Vec3<double>(dth.x(), -dth.y(), -dth.z());
+        dv = tn::math::Vec3<double>(dv.x(), -dv.y(), -dv.z());
+      }
+      s.dtheta_body_rad = dth.cast<T>();
+      s.dv_body_mps = dv.cast<T>();
+      s.dt_s = static_cast<T>(dt);
+      const ins::InsStatus st = filter.AddImu(s);
+      if (st != ins::InsStatus::kOk) return fail(imu.Where() + "IMU sample rejected (interval outside (0, 1] s)");
+    }
+    ++samples;
+    const ins::InsOutput<T> x = filter.Output();
+    const double nan = std::nan("");
+    if (filter.aligned()) {
+      const bool pos_ok = pos_source;
+      std::fprintf(out, "0 %.6f %.10f %.10f %.4f %.5f %.5f %.5f %.6f %.6f %.6f\n", t,
+                   pos_ok ? x.lat_rad / kDeg : nan, pos_ok ? x.lon_rad / kDeg : nan,
+                   pos_ok ? static_cast<double>(x.h_m) : nan, static_cast<double>(x.vel_ned_mps.x()),
+                   static_cast<double>(x.vel_ned_mps.y()), static_cast<double>(x.vel_ned_mps.z()),
+                   static_cast<double>(x.euler.roll_rad) / kDeg, static_cast<double>(x.euler.pitch_rad) / kDeg,
+                   static_cast<double>(x.euler.yaw_rad) / kDeg);
+      std::fprintf(out_std, "0 %.6f %.4f %.4f %.4f %.5f %.5f %.5f %.5f %.5f %.5f\n", t,
+                   static_cast<double>(x.pos_std_ned_m.x()), static_cast<double>(x.pos_std_ned_m.y()),
+                   static_cast<double>(x.pos_std_ned_m.z()), static_cast<double>(x.vel_std_ned_mps.x()),
+                   static_cast<double>(x.vel_std_ned_mps.y()), static_cast<double>(x.vel_std_ned_mps.z()),
+                   static_cast<double>(x.att_std_rad.x()) / kDeg, static_cast<double>(x.att_std_rad.y()) / kDeg,
+                   static_cast<double>(x.att_std_rad.z()) / kDeg);
+      const double dh = 1.0 / ins::RadpsFromDegH(1.0), mg = 1e5;
+      std::fprintf(out_err, "0 %.6f %.3f %.3f %.3f %.2f %.2f %.2f %.4f\n", t,
+                   static_cast<double>(x.gyro_bias_radps.x()) * dh, static_cast<double>(x.gyro_bias_radps.y()) * dh,
+                   static_cast<double>(x.gyro_bias_radps.z()) * dh, static_cast<double>(x.accel_bias_mps2.x()) * mg,
+                   static_cast<double>(x.accel_bias_mps2.y()) * mg, static_cast<double>(x.accel_bias_mps2.z()) * mg,
+                   static_cast<double>(x.baro_bias_m));
+    } else {
+      std::fprintf(out, "0 %.6f nan nan nan nan nan nan nan nan nan\n", t);
+    }
+    ++written;
+    if (tty && (samples & 1023) == 0) {
+      const int pct = static_cast<int>(100.0 * imu.progress());
+      if (pct != last_pct) {
+        last_pct = pct;
+        std::fprintf(stderr, "\rtnav ins: [%-50.*s] %3d%%", pct / 2, "##################################################", pct);
+      }
+    }
+  }
+  if (!imu.error().empty()) return fail(imu.error());
+  if (tty) std::fprintf(stderr, "\r%80s\r", "");
+  if (samples == 0) return fail(o.at("imu") + ": no IMU samples in the selected time range");
+  if ((gnss.open || mag.open || baro.open) && !overlap) {
+    return fail("the GNSS/mag/baro files do not overlap the IMU file in time");
+  }
+  std::fclose(out);
+  std::fclose(out_std);
+  std::fclose(out_err);
+  const double cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  if (cfg.json) {
+    const ins::MeasStats& gp = filter.stats(ins::kMeasGnssPos);
+    const ins::MeasStats& gv = filter.stats(ins::kMeasGnssVel);
+    const ins::MeasStats& mm = filter.stats(ins::kMeasMag);
+    const ins::MeasStats& bb = filter.stats(ins::kMeasBaro);
+    const ins::MeasStats& nh = filter.stats(ins::kMeasNhc);
+    std::printf(
+        "{\"samples\": %ld, \"rows\": %ld, \"precision\": \"%s\", \"aligned\": %s,\n"
+        " \"gnss\": {\"fed\": %u, \"outage_dropped\": %u, \"pos_used\": %u, \"pos_rejected\": %u, \"pos_resets\": %u,"
+        " \"vel_used\": %u, \"vel_rejected\": %u},\n"
+        " \"mag\": {\"fed\": %u, \"used\": %u, \"rejected\": %u, \"yaw_resets\": %u},\n"
+        " \"baro\": {\"fed\": %u, \"used\": %u, \"rejected\": %u},\n"
+        " \"nhc\": {\"used\": %u, \"rejected\": %u},\n"
+        " \"imu_gaps\": %u, \"covariance_resets\": %u, \"cpu_s\": %.3f, \"wall_s\": %.3f}\n",
+        samples, written, sizeof(T) == 4 ? "float" : "double", filter.aligned() ? "true" : "false", gnss_fed,
+        gnss_dropped_outage, gp.used, gp.rejected, gp.resets, gv.used, gv.rejected, mag_fed, mm.used, mm.rejected,
+        mm.resets, baro_fed, bb.used, bb.rejected, nh.used, nh.rejected, filter.imu_gaps(),
+        filter.covariance_resets(), cpu_s, wall_s);
+  }
+  return 0;
+}
+
+// ------------------------------------------------------------------------------------------------ score
+struct NavRow {
+  double t = 0, lat = 0, lon = 0, h = 0, v[3] = {}, att[3] = {};
+};
+
+// A solution reader that skips rows with NaN (before alignment), which TableReader would refuse.
+class NavReader {
+ public:
+  bool Open(const std::string& path) {
+    path_ = path;
+    in_.open(path);
+    return static_cast<bool>(in_);
+  }
+  bool Next(NavRow* row, std::string* err) {
+    std::string line;
+    while (std::getline(in_, line)) {
+      ++line_no_;
+      size_t i = 0;
+      while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i]))) ++i;
+      if (i == line.size() || line[i] == '#' || line[i] == '%') continue;
+      double v[11];
+      int n = 0;
+      bool has_nan = false;
+      while (i < line.size()) {
+        while (i < line.size() && (line[i] == ',' || std::isspace(static_cast<unsigned char>(line[i])))) ++i;
+        if (i >= line.size()) break;
+        size_t j = i;
+        while (j < line.size() && line[j] != ',' && !std::isspace(static_cast<unsigned char>(line[j]))) ++j;
+        const std::string cell = line.substr(i, j - i);
+        double x;
+        if (cell == "nan" || cell == "NaN" || cell == "-nan") {
+          has_nan = true;
+          x = 0;
+        } else if (!ParseDouble(cell, &x)) {
+          *err = path_ + ":" + std::to_string(line_no_) + ": not a number '" + cell + "'";
+          return false;
+        }
+        if (n < 11) v[n] = x;
+        ++n;
+        i = j;
+      }
+      if (n != 11) {
+        *err = path_ + ":" + std::to_string(line_no_) + ": expected 11 columns (week t lat lon h vN vE vD roll pitch yaw), got " +
+               std::to_string(n);
+        return false;
+      }
+      if (!(v[1] > last_t_)) {
+        *err = path_ + ":" + std::to_string(line_no_) + ": time not increasing";
+        return false;
+      }
+      last_t_ = v[1];
+      if (has_nan) continue;
+      row->t = v[1];
+      row->lat = v[2];
+      row->lon = v[3];
+      row->h = v[4];
+      for (int k = 0; k < 3; ++k) {
+        row->v[k] = v[5 + k];
+        row->att[k] = v[8 + k];
+      }
+      return true;
+    }
+    return false;
+  }
+
+ private:
+  std::ifstream in_;
+  std::string path_;
+  long line_no_ = 0;
+  double last_t_ = -1e300;
+};
+
+double WrapDeg(double a) {
+  a = std::fmod(a + 180.0, 360.0);
+  if (a < 0) a += 360.0;
+  return a - 180.0;
+}
+
+int RunScore(int argc, char** argv) {
+  std::vector<std::string> pos;
+  double skip_s = 30.0;
+  bool json = false;
+  std::string outages_path;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      Usage(stdout);
+      return 0;
+    } else if (a == "--json") {
+      json = true;
+    } else if (a == "--skip-s" && i + 1 < argc) {
+      if (!ParseDouble(argv[++i], &skip_s) || skip_s < 0) return ArgError("--skip-s needs a number >= 0");
+    } else if (a == "--outages" && i + 1 < argc) {
+      outages_path = argv[++i];
+    } else if (a.rfind("--", 0) == 0) {
+      return ArgError("unknown or incomplete option '" + a + "' for ins score");
+    } else {
+      pos.push_back(a);
+    }
+  }
+  if (pos.size() != 2) return ArgError("ins score needs SOLUTION.nav TRUTH.nav");
+  Outages outages;
+  std::string err;
+  if (!outages_path.empty() && !ReadOutages(outages_path, &outages, &err)) {
+    std::fprintf(stderr, "tnav ins: error: %s\n", err.c_str());
+    return 1;
+  }
+  NavReader sol, truth;
+  if (!sol.Open(pos[0])) return ArgError("cannot open solution '" + pos[0] + "'");
+  if (!truth.Open(pos[1])) return ArgError("cannot open truth '" + pos[1] + "'");
+  NavRow s, a, b;
+  bool have_b = false;
+  auto bad = [&](const std::string& m) {
+    std::fprintf(stderr, "tnav ins: error: %s\n", m.c_str());
+    return 1;
+  };
+  if (!truth.Next(&a, &err)) return bad(err.empty() ? pos[1] + ": no truth rows" : err);
+  if (truth.Next(&b, &err)) {
+    have_b = true;
+  } else if (!err.empty()) {
+    return bad(err);
+  }
+  double sum_h2 = 0, max_h = 0, sum_v2 = 0, sum_vel2[3] = {}, sum_att2[3] = {};
+  long n = 0;
+  std::vector<double> win_max_h(outages.windows.size(), 0.0), win_max_v(outages.windows.size(), 0.0);
+  std::vector<long> win_n(outages.windows.size(), 0);
+  bool first = true;
+  double t_first = 0;
+  while (sol.Next(&s, &err)) {
+    if (first) {
+      t_first = s.t;
+      first = false;
+    }
+    if (s.t < t_first + skip_s) continue;
+    while (have_b && b.t < s.t) {
+      a = b;
+      NavRow next;
+      if (truth.Next(&next, &err)) {
+        b = next;
+      } else {
+        if (!err.empty()) return bad(err);
+        have_b = false;
+      }
+    }
+    if (s.t < a.t || (!have_b && s.t > a.t)) continue;  // outside the truth's time span
+    double w = 0;
+    if (have_b && b.t > a.t) w = (s.t - a.t) / (b.t - a.t);
+    if (w < 0) w = 0;
+    auto lerp = [&](double x, double y) { return x + w * (y - x); };
+    const double lat = lerp(a.lat, b.lat), lon = lerp(a.lon, b.lon), h = lerp(a.h, b.h);
+    const double sl = std::sin(lat * kDeg);
+    const double rm = tn::math::MeridianRadiusFromSin_m<double>(sl) + h;
+    const double rn = tn::math::PrimeVerticalRadiusFromSin_m<double>(sl) + h;
+    const double dn = (s.lat - lat) * kDeg * rm, de = WrapDeg(s.lon - lon) * kDeg * rn * std::cos(lat * kDeg);
+    const double dh = s.h - h;
+    const double eh = std::sqrt(dn * dn + de * de);
+    sum_h2 += eh * eh;
+    max_h = std::max(max_h, eh);
+    sum_v2 += dh * dh;
+    for (int k = 0; k < 3; ++k) {
+      const double dv = s.v[k] - lerp(a.v[k], b.v[k]);
+      sum_vel2[k] += dv * dv;
+      const double at = a.att[k] + w * WrapDeg(b.att[k] - a.att[k]);
+      const double da = WrapDeg(s.att[k] - at);
+      sum_att2[k] += da * da;
+    }
+    ++n;
+    for (size_t k = 0; k < outages.windows.size(); ++k) {
+      if (s.t >= outages.windows[k].first && s.t <= outages.windows[k].second) {
+        win_max_h[k] = std::max(win_max_h[k], eh);
+        win_max_v[k] = std::max(win_max_v[k], std::fabs(dh));
+        ++win_n[k];
+      }
+    }
+  }
+  if (!err.empty()) return bad(err);
+  if (n == 0) return bad("no solution rows overlap the truth after --skip-s");
+  const double dn_ = static_cast<double>(n);
+  const char* names[] = {"pos_h_rms_m", "pos_h_max_m", "pos_v_rms_m", "vel_n_rms_mps", "vel_e_rms_mps",
+                         "vel_d_rms_mps", "roll_rms_deg", "pitch_rms_deg", "yaw_rms_deg"};
+  const double vals[] = {std::sqrt(sum_h2 / dn_), max_h, std::sqrt(sum_v2 / dn_), std::sqrt(sum_vel2[0] / dn_),
+                         std::sqrt(sum_vel2[1] / dn_), std::sqrt(sum_vel2[2] / dn_), std::sqrt(sum_att2[0] / dn_),
+                         std::sqrt(sum_att2[1] / dn_), std::sqrt(sum_att2[2] / dn_)};
+  double rms_max_h = 0, rms_max_v = 0;
+  long nw = 0;
+  for (size_t k = 0; k < outages.windows.size(); ++k) {
+    if (win_n[k] == 0) continue;
+    rms_max_h += win_max_h[k] * win_max_h[k];
+    rms_max_v += win_max_v[k] * win_max_v[k];
+    ++nw;
+  }
+  if (nw > 0) {
+    rms_max_h = std::sqrt(rms_max_h / static_cast<double>(nw));
+    rms_max_v = std::sqrt(rms_max_v / static_cast<double>(nw));
+  }
+  if (json) {
+    std::printf("{\"rows\": %ld", n);
+    for (int k = 0; k < 9; ++k) std::printf(", \"%s\": %.4f", names[k], vals[k]);
+    if (!outages.windows.empty()) {
+      std::printf(", \"outage_h_max_m\": [");
+      for (size_t k = 0; k < outages.windows.size(); ++k) std::printf("%s%.4f", k ? ", " : "", win_max_h[k]);
+      std::printf("], \"outage_h_rms_of_max_m\": %.4f, \"outage_v_rms_of_max_m\": %.4f", rms_max_h, rms_max_v);
+    }
+    std::printf("}\n");
+  } else {
+    std::printf("rows %ld\n", n);
+    for (int k = 0; k < 9; ++k) std::printf("%-22s %.4f\n", names[k], vals[k]);
+    if (!outages.windows.empty()) {
+      for (size_t k = 0; k < outages.windows.size(); ++k) {
+        std::printf("outage %.1f-%.1f s h_max_m %.4f v_max_m %.4f\n", outages.windows[k].first,
+                    outages.windows[k].second, win_max_h[k], win_max_v[k]);
+      }
+      std::printf("%-22s %.4f\n%-22s %.4f\n", "outage_h_rms_of_max_m", rms_max_h, "outage_v_rms_of_max_m", rms_max_v);
+    }
+  }
+  return 0;
+}
+
+int RunIns(int argc, char** argv) {
+  if (argc >= 2 && std::strcmp(argv[1], "score") == 0) return RunScore(argc, argv);
+  RunConfig cfg;
+  Options cli;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      Usage(stdout);
+      return 0;
+    }
+    if (a.rfind("--", 0) != 0) return ArgError("unexpected argument '" + a + "'");
+    const FlagSpec* f = FindFlag(a.substr(2));
+    if (f == nullptr) return ArgError("unknown option '" + a + "'");
+    if (f->takes_value) {
+      if (i + 1 >= argc) return ArgError(a + " needs a value");
+      cli[f->name] = argv[++i];
+    } else {
+      cli[f->name] = "1";
+    }
+  }
+  if (cli.count("config")) {
+    std::string err;
+    if (!ReadConfig(cli.at("config"), &cfg.opts, &err)) {
+      std::fprintf(stderr, "tnav ins: error: %s\n", err.c_str());
+      return cli.count("config") && err.rfind("cannot open", 0) == 0 ? 2 : 1;
+    }
+  }
+  for (const auto& kv : cli) cfg.opts[kv.first] = kv.second;
+  Options& o = cfg.opts;
+  if (!o.count("imu")) return ArgError("--imu FILE is required");
+  if (!o.count("out")) return ArgError("--out FILE.nav is required");
+  if (o.count("imu-format") && o.at("imu-format") != "i2nav") {
+    return ArgError("--imu-format '" + o.at("imu-format") + "' not supported by this build (i2nav)");
+  }
+  if (o.count("imu-frame")) {
+    if (o.at("imu-frame") == "flu") {
+      cfg.flu = true;
+    } else if (o.at("imu-frame") != "frd") {
+      return ArgError("--imu-frame must be frd or flu");
+    }
+  }
+  if (o.count("imu-rate-hz") && (!ParseDouble(o.at("imu-rate-hz"), &cfg.rate_hz) || cfg.rate_hz <= 0 || cfg.rate_hz > 10000)) {
+    return ArgError("--imu-rate-hz needs a rate in (0, 10000]");
+  }
+  if (o.count("start-s") && !ParseDouble(o.at("start-s"), &cfg.start_s)) return ArgError("--start-s needs a number");
+  if (o.count("end-s") && !ParseDouble(o.at("end-s"), &cfg.end_s)) return ArgError("--end-s needs a number");
+  if (!(cfg.end_s > cfg.start_s)) return ArgError("--end-s must be after --start-s");
+  const int n_init = static_cast<int>(o.count("init-lla-deg-m") + o.count("init-vel-ned-mps") + o.count("init-att-deg"));
+  if (n_init != 0 && n_init != 3) {
+    return ArgError("--init-lla-deg-m, --init-vel-ned-mps and --init-att-deg go together (got " + std::to_string(n_init) + " of 3)");
+  }
+  if (n_init == 3) {
+    if (!ParseList(o.at("init-lla-deg-m"), 3, cfg.init_lla, false) || std::fabs(cfg.init_lla[0]) > 89.9) {
+      return ArgError("--init-lla-deg-m needs LAT,LON,H with |LAT| <= 89.9");
+    }
+    if (!ParseList(o.at("init-vel-ned-mps"), 3, cfg.init_vel, false)) return ArgError("--init-vel-ned-mps needs VN,VE,VD");
+    if (!ParseList(o.at("init-att-deg"), 3, cfg.init_att, false) || std::fabs(cfg.init_att[1]) > 90.0) {
+      return ArgError("--init-att-deg needs ROLL,PITCH,YAW with |PITCH| <= 90");
+    }
+    cfg.have_init = true;
+  }
+  if (o.count("gnss-outages")) {
+    std::string err;
+    if (!ReadOutages(o.at("gnss-outages"), &cfg.outages, &err)) {
+      std::fprintf(stderr, "tnav ins: error: %s\n", err.c_str());
+      return 1;
+    }
+  }
+  cfg.json = o.count("json") != 0;
+  return o.count("float") ? Run<float>(cfg) : Run<double>(cfg);
+}
+
+}  // namespace
+
+TNAV_COMMAND(ins, "GNSS/INS post-processing with the unit's estimator; 'ins score' against a truth", RunIns);

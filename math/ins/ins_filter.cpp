@@ -1,0 +1,897 @@
+// Error-state GNSS/INS filter (see math/ins/ins_filter.hpp for the model and the conventions).
+#include "math/ins/ins_filter.hpp"
+
+#include <cmath>
+
+namespace tn::math::ins {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+template <typename T>
+bool Finite3(const Vec3<T>& v) {
+  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
+}
+
+template <typename T>
+T Seconds(uint64_t later_us, uint64_t earlier_us) {
+  const int64_t d = static_cast<int64_t>(later_us - earlier_us);
+  return static_cast<T>(static_cast<double>(d) * 1e-6);
+}
+
+template <typename T>
+T WrapPi(T a) {
+  while (a > T(kPi)) a -= T(2 * kPi);
+  while (a <= T(-kPi)) a += T(2 * kPi);
+  return a;
+}
+
+// Driving-noise PSD of a first-order Gauss-Markov bias with steady-state std sigma and correlation time tau:
+// q = 2 sigma^2 / tau. tau <= 0 selects a random walk of sigma per sqrt(hour).
+template <typename T>
+T BiasPsd(T sigma, T tau) {
+  return tau > T(0) ? T(2) * sigma * sigma / tau : sigma * sigma / T(3600);
+}
+
+// Caps of the variances the health check enforces (units of each state squared).
+template <typename T>
+T MaxVariance(int i) {
+  if (i < kVel) return T(1e14);
+  if (i < kAtt) return T(1e6);
+  if (i < kGyroBias) return T(10);
+  if (i < kAccelBias) return T(1);
+  if (i < kBaroBias) return T(100);
+  return T(1e8);
+}
+
+}  // namespace
+
+template <typename T>
+InsFilter<T>::InsFilter(const InsParams<T>& params) : params_(params) {}
+
+template <typename T>
+void InsFilter<T>::ResetCovariance() {
+  const InsParams<T>& p = params_;
+  P_.setZero();
+  for (int i = 0; i < 3; ++i) {
+    P_(kPos + i, kPos + i) = p.init_pos_std_m * p.init_pos_std_m;
+    P_(kVel + i, kVel + i) = p.init_vel_std_mps * p.init_vel_std_mps;
+    P_(kAtt + i, kAtt + i) = (i < 2 ? p.init_tilt_std_rad * p.init_tilt_std_rad : p.init_yaw_std_rad * p.init_yaw_std_rad);
+    P_(kGyroBias + i, kGyroBias + i) = p.init_gyro_bias_std_radps * p.init_gyro_bias_std_radps;
+    P_(kAccelBias + i, kAccelBias + i) = p.init_accel_bias_std_mps2 * p.init_accel_bias_std_mps2;
+  }
+  P_(kBaroBias, kBaroBias) = p.init_baro_bias_std_m * p.init_baro_bias_std_m;
+}
+
+template <typename T>
+InsStatus InsFilter<T>::Initialize(uint64_t t_us, const Geodetic<double>& pos, const Vec3<T>& vel_ned_mps,
+                                   const Quat<T>& q_ned_from_body) {
+  Geodetic<T> g;
+  g.lat_rad = static_cast<T>(pos.lat_rad);
+  g.lon_rad = static_cast<T>(pos.lon_rad);
+  g.h_m = static_cast<T>(pos.h_m);
+  if (!std::isfinite(pos.lat_rad) || !std::isfinite(pos.lon_rad) || !std::isfinite(pos.h_m)) {
+    return InsStatus::kNonFinite;
+  }
+  Strapdown<T> nav;
+  const StrapdownStatus s = nav.Init(g, vel_ned_mps, q_ned_from_body);
+  if (s == StrapdownStatus::kNonFinite) return InsStatus::kNonFinite;
+  if (s != StrapdownStatus::kOk) return InsStatus::kOutOfRange;
+  // The float Init rounds the latitude to ~0.5 m: put the double residual back through the compensated sum.
+  const double sl = std::sin(pos.lat_rad);
+  const double rm = static_cast<double>(MeridianRadiusFromSin_m<double>(sl)) + pos.h_m;
+  const double rn = static_cast<double>(PrimeVerticalRadiusFromSin_m<double>(sl)) + pos.h_m;
+  const Vec3<T> dpos(static_cast<T>((pos.lat_rad - nav.lat_rad_precise()) * rm),
+                     static_cast<T>(std::remainder(pos.lon_rad - nav.lon_rad_precise(), 2 * kPi) * rn *
+                                    std::cos(pos.lat_rad)),
+                     T(0));
+  (void)nav.ApplyCorrection(dpos, Vec3<T>::Zero(), Vec3<T>::Zero());
+  nav_ = nav;
+  pos_known_ = true;
+  last_gnss_fused_us_ = t_us;
+  filter_t_us_ = t_us;
+  last_imu_t_us_ = t_us;
+  have_imu_ = true;
+  FinishAlign(q_ned_from_body, params_.init_tilt_std_rad, params_.init_yaw_std_rad);
+  return InsStatus::kOk;
+}
+
+template <typename T>
+void InsFilter<T>::FinishAlign(const Quat<T>& q, T tilt_std, T yaw_std) {
+  (void)q;
+  bg_ = params_.init_gyro_bias_radps;
+  ba_ = params_.init_accel_bias_mps2;
+  bbaro_ = T(0);
+  baro_init_ = false;
+  ResetCovariance();
+  P_(kAtt, kAtt) = P_(kAtt + 1, kAtt + 1) = tilt_std * tilt_std;
+  P_(kAtt + 2, kAtt + 2) = yaw_std * yaw_std;
+  aligned_ = true;
+  flags_ |= kFlagAligned;
+  out_ = nav_;
+  imu_count_ = 0;
+  hist_count_ = 0;
+  if (params_.fusion_delay_s > T(0)) {
+    OutHist& h = out_hist_[0];
+    hist_head_ = 0;
+    hist_count_ = 1;
+    h.t_us = filter_t_us_;
+    h.lat_rad = out_.lat_rad_precise();
+    h.lon_rad = out_.lon_rad_precise();
+    h.h_m = out_.alt_m();
+    h.vel_ned_mps = out_.vel_ned_mps();
+    h.q = out_.q_ned_from_body();
+  }
+}
+
+template <typename T>
+InsStatus InsFilter<T>::AddImu(const ImuSample<T>& s) {
+  if (!Finite3<T>(s.dtheta_body_rad) || !Finite3<T>(s.dv_body_mps) || !std::isfinite(s.dt_s)) {
+    return InsStatus::kNonFinite;
+  }
+  if (!(s.dt_s > T(0)) || s.dt_s > T(1)) return InsStatus::kBadTime;
+  if (have_imu_ && s.t_us <= last_imu_t_us_) return InsStatus::kBadTime;
+  have_imu_ = true;
+  last_imu_t_us_ = s.t_us;
+  if (!aligned_) {
+    TryAlign(s);
+    return InsStatus::kOk;
+  }
+  if (!(params_.fusion_delay_s > T(0))) {
+    FilterStep(s);
+    return InsStatus::kOk;
+  }
+  // Delayed filter: buffer the sample, advance the output predictor to now, run the filter on what is due.
+  if (imu_count_ == kImuBufferSize) {
+    const ImuSample<T> oldest = imu_buf_[imu_head_];
+    imu_head_ = (imu_head_ + 1) % kImuBufferSize;
+    --imu_count_;
+    FilterStep(oldest);
+    SyncOutputToFilter();
+  }
+  imu_buf_[(imu_head_ + imu_count_) % kImuBufferSize] = s;
+  ++imu_count_;
+  UpdateOutput(s);
+  const uint64_t delay_us = static_cast<uint64_t>(static_cast<double>(params_.fusion_delay_s) * 1e6);
+  while (imu_count_ > 0 && imu_buf_[imu_head_].t_us + delay_us <= s.t_us) {
+    const ImuSample<T> due = imu_buf_[imu_head_];
+    imu_head_ = (imu_head_ + 1) % kImuBufferSize;
+    --imu_count_;
+    FilterStep(due);
+    SyncOutputToFilter();
+  }
+  return InsStatus::kOk;
+}
+
+template <typename T>
+void InsFilter<T>::UpdateOutput(const ImuSample<T>& s) {
+  const Vec3<T> dth = s.dtheta_body_rad - bg_ * s.dt_s;
+  const Vec3<T> dv = s.dv_body_mps - ba_ * s.dt_s;
+  const T gap = Seconds<T>(s.t_us, hist_count_ > 0 ? out_hist_[(hist_head_ + hist_count_ - 1) % kImuBufferSize].t_us
+                                                   : s.t_us) - s.dt_s;
+  if (gap > params_.gap_threshold_s && gap < T(1)) {
+    (void)out_.UpdateIncrements(last_rate_radps_ * gap, last_accel_mps2_ * gap, gap);
+  }
+  (void)out_.UpdateIncrements(dth, dv, s.dt_s);
+  if (hist_count_ == kImuBufferSize) {
+    hist_head_ = (hist_head_ + 1) % kImuBufferSize;
+    --hist_count_;
+  }
+  OutHist& h = out_hist_[(hist_head_ + hist_count_) % kImuBufferSize];
+  ++hist_count_;
+  h.t_us = s.t_us;
+  h.lat_rad = out_.lat_rad_precise();
+  h.lon_rad = out_.lon_rad_precise();
+  h.h_m = out_.alt_m();
+  h.vel_ned_mps = out_.vel_ned_mps();
+  h.q = out_.q_ned_from_body();
+}
+
+template <typename T>
+Vec3<T> InsFilter<T>::NedDelta(double lat_a, double lon_a, T h_a, double lat_b, double lon_b, T h_b) const {
+  // Small differences only (fixes against the estimate): flat-Earth with the radii at a.
+  const double sl = std::sin(lat_a);
+  const double rm = static_cast<double>(MeridianRadiusFromSin_m<double>(sl)) + static_cast<double>(h_a);
+  const double rn = static_cast<double>(PrimeVerticalRadiusFromSin_m<double>(sl)) + static_cast<double>(h_a);
+  return Vec3<T>(static_cast<T>((lat_b - lat_a) * rm),
+                 static_cast<T>(std::remainder(lon_b - lon_a, 2 * kPi) * rn * std::cos(lat_a)), -(h_b - h_a));
+}
+
+template <typename T>
+void InsFilter<T>::SyncOutputToFilter() {
+  // Drop output states older than the filter time; the one at the filter time gives the correction.
+  while (hist_count_ > 0 && out_hist_[hist_head_].t_us < filter_t_us_) {
+    hist_head_ = (hist_head_ + 1) % kImuBufferSize;
+    --hist_count_;
+  }
+  if (hist_count_ == 0 || out_hist_[hist_head_].t_us != filter_t_us_) {
+    out_ = nav_;  // lost track (should not happen): restart the predictor from the filter
+    hist_count_ = 0;
+    return;
+  }
+  const OutHist& ref = out_hist_[hist_head_];
+  const Vec3<T> dp = NedDelta(ref.lat_rad, ref.lon_rad, ref.h_m, nav_.lat_rad_precise(), nav_.lon_rad_precise(),
+                              nav_.alt_m());
+  const Vec3<T> dv = nav_.vel_ned_mps() - ref.vel_ned_mps;
+  const Vec3<T> dth = RotationVectorFromQuat<T>(nav_.q_ned_from_body() * ref.q.conjugate());
+  const T lead = Seconds<T>(last_imu_t_us_, filter_t_us_);
+  (void)out_.ApplyCorrection(dp + dv * lead, dv, dth);
+  const Quat<T> qc = QuatFromRotationVector<T>(dth);
+  for (int k = 0; k < hist_count_; ++k) {
+    OutHist& h = out_hist_[(hist_head_ + k) % kImuBufferSize];
+    const Vec3<T> dpk = dp + dv * Seconds<T>(h.t_us, filter_t_us_);
+    const double sl = std::sin(h.lat_rad);
+    const double rm = static_cast<double>(MeridianRadiusFromSin_m<double>(sl)) + static_cast<double>(h.h_m);
+    const double rn = static_cast<double>(PrimeVerticalRadiusFromSin_m<double>(sl)) + static_cast<double>(h.h_m);
+    h.lat_rad += static_cast<double>(dpk.x()) / rm;
+    h.lon_rad += static_cast<double>(dpk.y()) / (rn * std::cos(h.lat_rad));
+    h.h_m -= dpk.z();
+    h.vel_ned_mps += dv;
+    h.q = (qc * h.q).normalized();
+  }
+}
+
+template <typename T>
+void InsFilter<T>::FilterStep(const ImuSample<T>& s) {
+  const T interval = Seconds<T>(s.t_us, filter_t_us_);
+  const T gap = interval - s.dt_s;
+  if (gap > params_.gap_threshold_s) {
+    // Samples were lost: hold the last rates over the gap (in steps the mechanization accepts) and inflate the
+    // attitude and velocity uncertainty by what the unseen motion could have done.
+    ++imu_gaps_;
+    flags_ |= kFlagImuGap;
+    T left = gap;
+    while (left > T(0)) {
+      const T h = left > T(0.5) ? T(0.5) : left;
+      Predict(last_rate_radps_ * h + bg_ * h, last_accel_mps2_ * h + ba_ * h, h, params_.gap_rate_psd * h,
+              params_.gap_accel_psd * h);
+      left -= h;
+    }
+  }
+  Predict(s.dtheta_body_rad, s.dv_body_mps, s.dt_s, T(0), T(0));
+  filter_t_us_ = s.t_us;
+  FuseDue(s.t_us + static_cast<uint64_t>(static_cast<double>(s.dt_s) * 0.5e6));
+  if (params_.use_nhc) {
+    const uint64_t period_us = 100000;
+    if (s.t_us / period_us != (s.t_us - static_cast<uint64_t>(static_cast<double>(s.dt_s) * 1e6)) / period_us) {
+      FuseNhc();
+    }
+  }
+}
+
+template <typename T>
+void InsFilter<T>::Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, T extra_att_var, T extra_vel_var) {
+  const Vec3<T> dth = dtheta - bg_ * dt;
+  const Vec3<T> dvc = dv - ba_ * dt;
+  last_rate_radps_ = dth / dt;
+  last_accel_mps2_ = dvc / dt;
+  const Mat3<T> c = nav_.q_ned_from_body().toRotationMatrix();
+  const Vec3<T> f_ned = c * last_accel_mps2_;
+  last_f_ned_mps2_ = f_ned;
+  const T lat = nav_.lat_rad();
+  const T h = nav_.alt_m();
+  const Vec3<T> v = nav_.vel_ned_mps();
+  if (nav_.UpdateIncrements(dth, dvc, dt) != StrapdownStatus::kOk) flags_ |= kFlagMechanizationFault;
+
+  // --- Error dynamics F (block-sparse), P += dt (F P + P F^T) + Q dt.
+  const T sl = std::sin(lat), cl = std::cos(lat);
+  const T rn = PrimeVerticalRadiusFromSin_m<T>(sl) + h;
+  const T rm = MeridianRadiusFromSin_m<T>(sl) + h;
+  const Vec3<T> w_ie = EarthRateNed_radps<T>(sl, cl);
+  const Vec3<T> w_en = TransportRateNed_radps<T>(sl, cl, rn, rm, v);
+  Mat3<T> dwen_dv = Mat3<T>::Zero();  // d(w_en)/d(v)
+  dwen_dv(0, 1) = T(1) / rn;
+  dwen_dv(1, 0) = T(-1) / rm;
+  dwen_dv(2, 1) = -(sl / cl) / rn;
+  const Mat3<T> f_vv = -Skew<T>(T(2) * w_ie + w_en) + Skew<T>(v) * dwen_dv;
+  const Mat3<T> f_va = -Skew<T>(f_ned);
+  const Mat3<T> f_aa = -Skew<T>(w_ie + w_en);
+  const T g_over_r = T(2) * T(9.80665) / rm;  // d(g_down)/d(dp_down): the vertical channel's instability
+
+  Eigen::Matrix<T, kNumStates, kNumStates> fp;
+  fp.template block<3, kNumStates>(kPos, 0) = P_.template block<3, kNumStates>(kVel, 0);
+  fp.template block<3, kNumStates>(kVel, 0).noalias() =
+      f_vv * P_.template block<3, kNumStates>(kVel, 0) + f_va * P_.template block<3, kNumStates>(kAtt, 0) -
+      c * P_.template block<3, kNumStates>(kAccelBias, 0);
+  fp.row(kVel + 2) += g_over_r * P_.row(kPos + 2);
+  fp.template block<3, kNumStates>(kAtt, 0).noalias() =
+      f_aa * P_.template block<3, kNumStates>(kAtt, 0) - dwen_dv * P_.template block<3, kNumStates>(kVel, 0) -
+      c * P_.template block<3, kNumStates>(kGyroBias, 0);
+  const T kg = params_.gyro_bias_tau_s > T(0) ? T(-1) / params_.gyro_bias_tau_s : T(0);
+  const T ka = params_.accel_bias_tau_s > T(0) ? T(-1) / params_.accel_bias_tau_s : T(0);
+  fp.template block<3, kNumStates>(kGyroBias, 0) = kg * P_.template block<3, kNumStates>(kGyroBias, 0);
+  fp.template block<3, kNumStates>(kAccelBias, 0) = ka * P_.template block<3, kNumStates>(kAccelBias, 0);
+  fp.row(kBaroBias).setZero();
+  P_ += dt * (fp + fp.transpose());
+
+  const T q_att = params_.arw_rad_rt_s * params_.arw_rad_rt_s * dt + extra_att_var;
+  const T q_vel = params_.vrw_mps_rt_s * params_.vrw_mps_rt_s * dt + extra_vel_var;
+  const T q_bg = BiasPsd<T>(params_.gyro_bias_std_radps, params_.gyro_bias_tau_s) * dt;
+  const T q_ba = BiasPsd<T>(params_.accel_bias_std_mps2, params_.accel_bias_tau_s) * dt;
+  for (int i = 0; i < 3; ++i) {
+    P_(kVel + i, kVel + i) += q_vel;
+    P_(kAtt + i, kAtt + i) += q_att;
+    P_(kGyroBias + i, kGyroBias + i) += q_bg;
+    P_(kAccelBias + i, kAccelBias + i) += q_ba;
+  }
+  P_(kBaroBias, kBaroBias) += params_.baro_bias_rw_m_rt_s * params_.baro_bias_rw_m_rt_s * dt;
+  HealthCheck();
+}
+
+template <typename T>
+void InsFilter<T>::HealthCheck() {
+  bool bad = false;
+  for (int i = 0; i < kNumStates; ++i) {
+    const T d = P_(i, i);
+    if (!std::isfinite(d) || !(d > T(0))) {
+      bad = true;
+      break;
+    }
+    if (d > MaxVariance<T>(i)) {
+      // Scale the row and column so correlations are kept and the variance is capped.
+      const T s = std::sqrt(MaxVariance<T>(i) / d);
+      P_.row(i) *= s;
+      P_.col(i) *= s;
+    }
+  }
+  if (!bad) {
+    // Correlations beyond +-1 (float rounding after many updates) are pulled back; a non-finite entry resets.
+    for (int i = 0; i < kNumStates && !bad; ++i) {
+      for (int j = i + 1; j < kNumStates; ++j) {
+        const T pij = P_(i, j);
+        if (!std::isfinite(pij)) {
+          bad = true;
+          break;
+        }
+        const T lim = std::sqrt(P_(i, i) * P_(j, j));
+        if (std::fabs(pij) > lim) {
+          const T c = pij > T(0) ? lim * T(0.999) : -lim * T(0.999);
+          P_(i, j) = P_(j, i) = c;
+        }
+      }
+    }
+  }
+  if (bad) {
+    ResetCovariance();
+    ++cov_resets_;
+    flags_ |= kFlagCovarianceReset;
+  }
+}
+
+template <typename T>
+void InsFilter<T>::FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T>* dx) {
+  StateVec<T> ph = StateVec<T>::Zero();  // P H^T
+  for (int k = 0; k < row.n; ++k) ph += P_.col(row.idx[k]) * row.val[k];
+  T s = r;
+  for (int k = 0; k < row.n; ++k) s += row.val[k] * ph(row.idx[k]);
+  if (!(s > T(0)) || !std::isfinite(s)) return;
+  const StateVec<T> k_gain = ph / s;
+  *dx += k_gain * innov_eff;
+  // Joseph form as a congruence: A = (I - K H) P, then P = A (I - K H)^T + K r K^T.
+  StateMat<T> a = P_;
+  a.noalias() -= k_gain * ph.transpose();
+  StateVec<T> ah = StateVec<T>::Zero();  // A H^T
+  for (int k = 0; k < row.n; ++k) ah += a.col(row.idx[k]) * row.val[k];
+  a.noalias() -= ah * k_gain.transpose();
+  a.noalias() += (r * k_gain) * k_gain.transpose();
+  P_ = T(0.5) * (a + a.transpose());
+}
+
+template <typename T>
+bool InsFilter<T>::FuseVector(int m, const Row* rows, const T* innov, const T* r, T chi2_gate, MeasKind kind,
+                              StateVec<T>* dx_out) {
+  MeasStats& st = stats_[kind];
+  // Innovation covariance S = H P H^T + R, padded to 3x3 with identity (same NIS).
+  Mat3<T> s_mat = Mat3<T>::Identity();
+  Vec3<T> nu = Vec3<T>::Zero();
+  for (int i = 0; i < m; ++i) {
+    nu(i) = innov[i];
+    for (int j = 0; j < m; ++j) {
+      T sij = (i == j) ? r[i] : T(0);
+      for (int a = 0; a < rows[i].n; ++a) {
+        for (int b = 0; b < rows[j].n; ++b) sij += rows[i].val[a] * P_(rows[i].idx[a], rows[j].idx[b]) * rows[j].val[b];
+      }
+      s_mat(i, j) = sij;
+    }
+  }
+  const Eigen::LDLT<Mat3<T>> ldlt(s_mat);
+  T nis = (ldlt.info() == Eigen::Success) ? nu.dot(ldlt.solve(nu)) : T(1e30);
+  if (!std::isfinite(nis) || nis < T(0)) nis = T(1e30);
+  const T ratio = nis / chi2_gate;
+  st.test_ratio = static_cast<float>(ratio);
+  if (!(ratio <= T(1))) {
+    ++st.rejected;
+    ++st.consecutive_rejected;
+    return false;
+  }
+  ++st.used;
+  st.consecutive_rejected = 0;
+  StateVec<T> dx = StateVec<T>::Zero();
+  for (int i = 0; i < m; ++i) {
+    T hdx = T(0);
+    for (int a = 0; a < rows[i].n; ++a) hdx += rows[i].val[a] * dx(rows[i].idx[a]);
+    FuseScalarJoseph(rows[i], r[i], innov[i] - hdx, &dx);
+  }
+  HealthCheck();
+  if (dx_out != nullptr) *dx_out = dx;
+  return true;
+}
+
+template <typename T>
+void InsFilter<T>::Inject(const StateVec<T>& dx) {
+  if (nav_.ApplyCorrection(dx.template segment<3>(kPos), dx.template segment<3>(kVel),
+                           dx.template segment<3>(kAtt)) != StrapdownStatus::kOk) {
+    flags_ |= kFlagMechanizationFault;
+    return;
+  }
+  bg_ += dx.template segment<3>(kGyroBias);
+  ba_ += dx.template segment<3>(kAccelBias);
+  bbaro_ += dx(kBaroBias);
+}
+
+template <typename T>
+void InsFilter<T>::FuseDue(uint64_t t_end_us) {
+  // Fuse, in order of arrival, every pending sample valid up to t_end_us (the filter's current step).
+  int keep = 0;
+  for (int i = 0; i < gnss_count_; ++i) {
+    if (gnss_buf_[i].t_us <= t_end_us) {
+      FuseGnss(gnss_buf_[i]);
+    } else {
+      gnss_buf_[keep++] = gnss_buf_[i];
+    }
+  }
+  gnss_count_ = keep;
+  keep = 0;
+  for (int i = 0; i < mag_count_; ++i) {
+    if (mag_buf_[i].t_us <= t_end_us) {
+      FuseMag(mag_buf_[i]);
+    } else {
+      mag_buf_[keep++] = mag_buf_[i];
+    }
+  }
+  mag_count_ = keep;
+  keep = 0;
+  for (int i = 0; i < baro_count_; ++i) {
+    if (baro_buf_[i].t_us <= t_end_us) {
+      FuseBaro(baro_buf_[i]);
+    } else {
+      baro_buf_[keep++] = baro_buf_[i];
+    }
+  }
+  baro_count_ = keep;
+  keep = 0;
+  bool still = false;
+  for (int i = 0; i < still_count_; ++i) {
+    if (still_buf_[i] <= t_end_us) {
+      still = true;
+    } else {
+      still_buf_[keep++] = still_buf_[i];
+    }
+  }
+  still_count_ = keep;
+  if (still) FuseStill();
+}
+
+// Shared admission of a delayed sample: returns kOk to queue it, or the reason it is refused.
+#define TN_INS_ADMIT(buf, count, sample)                                                  \
+  do {                                                                                    \
+    if (aligned_ && (sample).t_us + 200000u < filter_t_us_) return InsStatus::kTooLate;   \
+    InsStatus st_ = InsStatus::kOk;                                                       \
+    if ((count) == kMeasBufferSize) {                                                     \
+      for (int i_ = 1; i_ < kMeasBufferSize; ++i_) (buf)[i_ - 1] = (buf)[i_];             \
+      --(count);                                                                          \
+      st_ = InsStatus::kBufferFull;                                                       \
+    }                                                                                     \
+    (buf)[(count)++] = (sample);                                                          \
+    if (aligned_ && (sample).t_us <= filter_t_us_) {                                      \
+      FuseDue(filter_t_us_);                                                              \
+      if (params_.fusion_delay_s > T(0)) SyncOutputToFilter();                            \
+    }                                                                                     \
+    return st_;                                                                           \
+  } while (0)
+
+template <typename T>
+InsStatus InsFilter<T>::AddGnss(const GnssSample<T>& s) {
+  if (!std::isfinite(s.lat_rad) || !std::isfinite(s.lon_rad) || !std::isfinite(s.h_m) ||
+      !Finite3<T>(s.pos_std_ned_m) || (s.has_vel && (!Finite3<T>(s.vel_ned_mps) || !Finite3<T>(s.vel_std_ned_mps)))) {
+    return InsStatus::kNonFinite;
+  }
+  if (std::fabs(s.lat_rad) > kMaxLatitude_rad || !(s.pos_std_ned_m.minCoeff() > T(0)) ||
+      (s.has_vel && !(s.vel_std_ned_mps.minCoeff() > T(0)))) {
+    return InsStatus::kOutOfRange;
+  }
+  last_gnss_ = s;
+  have_gnss_ = true;
+  if (!aligned_) return InsStatus::kNotAligned;
+  TN_INS_ADMIT(gnss_buf_, gnss_count_, s);
+}
+
+template <typename T>
+InsStatus InsFilter<T>::AddMag(const MagSample<T>& s) {
+  if (!Finite3<T>(s.mag_body)) return InsStatus::kNonFinite;
+  if (!(s.mag_body.norm() > T(0))) return InsStatus::kOutOfRange;
+  last_mag_ = s.mag_body;
+  have_mag_ = true;
+  if (!aligned_) return InsStatus::kNotAligned;
+  TN_INS_ADMIT(mag_buf_, mag_count_, s);
+}
+
+template <typename T>
+InsStatus InsFilter<T>::AddBaro(const BaroSample<T>& s) {
+  if (!std::isfinite(s.height_m)) return InsStatus::kNonFinite;
+  if (!aligned_) return InsStatus::kNotAligned;
+  TN_INS_ADMIT(baro_buf_, baro_count_, s);
+}
+
+template <typename T>
+InsStatus InsFilter<T>::AddStill(uint64_t t_us) {
+  if (!aligned_) return InsStatus::kNotAligned;
+  struct {
+    uint64_t t_us;
+  } s{t_us};
+  if (aligned_ && s.t_us + 200000u < filter_t_us_) return InsStatus::kTooLate;
+  InsStatus st = InsStatus::kOk;
+  if (still_count_ == kMeasBufferSize) {
+    for (int i = 1; i < kMeasBufferSize; ++i) still_buf_[i - 1] = still_buf_[i];
+    --still_count_;
+    st = InsStatus::kBufferFull;
+  }
+  still_buf_[still_count_++] = t_us;
+  if (t_us <= filter_t_us_) {
+    FuseDue(filter_t_us_);
+    if (params_.fusion_delay_s > T(0)) SyncOutputToFilter();
+  }
+  return st;
+}
+
+#undef TN_INS_ADMIT
+
+template <typename T>
+void InsFilter<T>::FuseGnss(const GnssSample<T>& g) {
+  const Mat3<T> c = nav_.q_ned_from_body().toRotationMatrix();
+  const Vec3<T> lever_ned = c * params_.lever_arm_body_m;
+  // --- Velocity first (it carries the attitude information in motion).
+  if (g.has_vel) {
+    const Vec3<T> v_ant = nav_.vel_ned_mps() + c * last_rate_radps_.cross(params_.lever_arm_body_m);
+    const Vec3<T> nu = g.vel_ned_mps - v_ant;
+    Row rows[3];
+    T innov[3], r[3];
+    for (int i = 0; i < 3; ++i) {
+      rows[i].n = 1;
+      rows[i].idx[0] = kVel + i;
+      rows[i].val[0] = T(1);
+      innov[i] = nu(i);
+      r[i] = g.vel_std_ned_mps(i) * g.vel_std_ned_mps(i);
+    }
+    StateVec<T> dx;
+    MeasStats& st = stats_[kMeasGnssVel];
+    if (FuseVector(3, rows, innov, r, params_.gate_chi2_3, kMeasGnssVel, &dx)) {
+      Inject(dx);
+      flags_ &= ~static_cast<uint32_t>(kFlagGnssVelRejected);
+    } else {
+      flags_ |= kFlagGnssVelRejected;
+      const T tol = params_.reset_consistency_m * T(0.1) + T(3) * g.vel_std_ned_mps.norm();
+      if (st.consecutive_rejected > 1 && (nu - rej_vel_innov_).norm() > tol) st.consecutive_rejected = 1;
+      rej_vel_innov_ = nu;
+      if (st.consecutive_rejected >= static_cast<uint32_t>(params_.reset_after_rejections)) {
+        StateVec<T> dx_reset = StateVec<T>::Zero();
+        dx_reset.template segment<3>(kVel) = nu;
+        Inject(dx_reset);
+        P_.template block<3, kNumStates>(kVel, 0).setZero();
+        P_.template block<kNumStates, 3>(0, kVel).setZero();
+        for (int i = 0; i < 3; ++i) P_(kVel + i, kVel + i) = r[i];
+        ++st.resets;
+        st.consecutive_rejected = 0;
+      }
+    }
+  }
+  // --- Position of the antenna.
+  const Vec3<T> nu = NedDelta(nav_.lat_rad_precise(), nav_.lon_rad_precise(), nav_.alt_m(), g.lat_rad, g.lon_rad,
+                              g.h_m) - lever_ned;
+  const Mat3<T> h_att = -Skew<T>(lever_ned);  // d(C l) = phi x (C l)
+  Row rows[3];
+  T innov[3], r[3];
+  for (int i = 0; i < 3; ++i) {
+    rows[i].n = 4;
+    rows[i].idx[0] = kPos + i;
+    rows[i].val[0] = T(1);
+    for (int j = 0; j < 3; ++j) {
+      rows[i].idx[1 + j] = kAtt + j;
+      rows[i].val[1 + j] = h_att(i, j);
+    }
+    innov[i] = nu(i);
+    r[i] = g.pos_std_ned_m(i) * g.pos_std_ned_m(i);
+  }
+  StateVec<T> dx;
+  MeasStats& st = stats_[kMeasGnssPos];
+  if (FuseVector(3, rows, innov, r, params_.gate_chi2_3, kMeasGnssPos, &dx)) {
+    Inject(dx);
+    last_gnss_fused_us_ = g.t_us;
+    pos_known_ = true;
+    flags_ &= ~static_cast<uint32_t>(kFlagGnssPosRejected);
+    return;
+  }
+  flags_ |= kFlagGnssPosRejected;
+  // Recovery rule: a run of rejected fixes that agree with each other (the receiver, not one bad fix, says the
+  // estimate is elsewhere, e.g. after a tunnel) resets the position to the receiver's.
+  const T tol = params_.reset_consistency_m + T(3) * g.pos_std_ned_m.norm();
+  if (st.consecutive_rejected > 1 && (nu - rej_pos_innov_).norm() > tol) st.consecutive_rejected = 1;
+  rej_pos_innov_ = nu;
+  if (st.consecutive_rejected >= static_cast<uint32_t>(params_.reset_after_rejections)) {
+    StateVec<T> dx_reset = StateVec<T>::Zero();
+    dx_reset.template segment<3>(kPos) = nu;
+    Inject(dx_reset);
+    P_.template block<3, kNumStates>(kPos, 0).setZero();
+    P_.template block<kNumStates, 3>(0, kPos).setZero();
+    for (int i = 0; i < 3; ++i) P_(kPos + i, kPos + i) = r[i];
+    ++st.resets;
+    st.consecutive_rejected = 0;
+    last_gnss_fused_us_ = g.t_us;
+    pos_known_ = true;
+    flags_ |= kFlagGnssPosReset;
+  }
+}
+
+template <typename T>
+void InsFilter<T>::FuseMag(const MagSample<T>& m) {
+  MeasStats& st = stats_[kMeasMag];
+  const Mat3<T> c = nav_.q_ned_from_body().toRotationMatrix();
+  const Vec3<T> m_ned = c * m.mag_body;
+  const T strength = m.mag_body.norm();
+  const T horiz = std::sqrt(m_ned.x() * m_ned.x() + m_ned.y() * m_ned.y());
+  const T dip = std::atan2(m_ned.z(), horiz);
+  if (!(mag_ref_strength_ > T(0))) mag_ref_strength_ = params_.mag_ref_strength > T(0) ? params_.mag_ref_strength : strength;
+  if (!mag_ref_dip_known_) {
+    mag_ref_dip_rad_ = dip;
+    mag_ref_dip_known_ = true;
+  }
+  // A magnet or steel nearby changes the field's strength and dip: such a sample never reaches the attitude.
+  if (std::fabs(strength / mag_ref_strength_ - T(1)) > params_.mag_strength_tol ||
+      std::fabs(dip - mag_ref_dip_rad_) > params_.mag_dip_tol_rad || horiz < T(0.05) * strength) {
+    flags_ |= kFlagMagDisturbed;
+    ++st.rejected;
+    st.test_ratio = 99.0f;
+    return;
+  }
+  flags_ &= ~static_cast<uint32_t>(kFlagMagDisturbed);
+  // Heading measurement (not the 3-axis field): the magnetometer then cannot tilt the attitude, needs no
+  // field model or body-bias states, and one scalar gate covers it (docs/estimator.md).
+  const T nu = WrapPi<T>(params_.mag_declination_rad - std::atan2(m_ned.y(), m_ned.x()));
+  const T d = c(0, 0) * c(0, 0) + c(1, 0) * c(1, 0);
+  if (d < T(1e-3)) return;
+  Row row;
+  row.n = 3;
+  row.idx[0] = kAtt;
+  row.val[0] = -c(2, 0) * c(0, 0) / d;
+  row.idx[1] = kAtt + 1;
+  row.val[1] = -c(2, 0) * c(1, 0) / d;
+  row.idx[2] = kAtt + 2;
+  row.val[2] = T(1);
+  const T r = params_.mag_heading_std_rad * params_.mag_heading_std_rad;
+  StateVec<T> dx;
+  if (FuseVector(1, &row, &nu, &r, params_.gate_chi2_1, kMeasMag, &dx)) {
+    Inject(dx);
+    flags_ &= ~static_cast<uint32_t>(kFlagMagRejected);
+    return;
+  }
+  flags_ |= kFlagMagRejected;
+  // Recovery: the undisturbed compass consistently disagrees (the heading ran away, e.g. an unmodelled gyro
+  // bias ramp): take its heading and reopen the yaw and z-gyro-bias uncertainty.
+  if (st.consecutive_rejected > 1 && std::fabs(WrapPi<T>(nu - rej_yaw_innov_)) > T(5) * params_.mag_heading_std_rad) {
+    st.consecutive_rejected = 1;
+  }
+  rej_yaw_innov_ = nu;
+  if (st.consecutive_rejected >= static_cast<uint32_t>(params_.reset_after_rejections)) {
+    StateVec<T> dx_reset = StateVec<T>::Zero();
+    dx_reset(kAtt + 2) = nu;
+    Inject(dx_reset);
+    P_.row(kAtt + 2).setZero();
+    P_.col(kAtt + 2).setZero();
+    P_(kAtt + 2, kAtt + 2) = r;
+    const int bz = kGyroBias + 2;
+    const T vb = params_.init_gyro_bias_std_radps * params_.init_gyro_bias_std_radps;
+    if (P_(bz, bz) < vb) {
+      const T s = std::sqrt(vb / P_(bz, bz));
+      P_.row(bz) *= s;
+      P_.col(bz) *= s;
+    }
+    ++st.resets;
+    st.consecutive_rejected = 0;
+    flags_ |= kFlagYawReset;
+  }
+}
+
+template <typename T>
+void InsFilter<T>::FuseBaro(const BaroSample<T>& b) {
+  if (!baro_init_) {
+    bbaro_ = b.height_m - nav_.alt_m();
+    baro_init_ = true;
+    return;
+  }
+  MeasStats& st = stats_[kMeasBaro];
+  const T nu = b.height_m - (nav_.alt_m() + bbaro_);
+  Row row;
+  row.n = 2;
+  row.idx[0] = kPos + 2;
+  row.val[0] = T(-1);
+  row.idx[1] = kBaroBias;
+  row.val[1] = T(1);
+  const T r = params_.baro_std_m * params_.baro_std_m;
+  StateVec<T> dx;
+  if (FuseVector(1, &row, &nu, &r, params_.gate_chi2_1, kMeasBaro, &dx)) {
+    Inject(dx);
+    flags_ &= ~static_cast<uint32_t>(kFlagBaroRejected);
+    return;
+  }
+  flags_ |= kFlagBaroRejected;
+  if (st.consecutive_rejected >= static_cast<uint32_t>(params_.reset_after_rejections)) {
+    bbaro_ += nu;  // the barometer's datum moved (weather, a door): re-reference it
+    ++st.resets;
+    st.consecutive_rejected = 0;
+  }
+}
+
+template <typename T>
+void InsFilter<T>::FuseStill() {
+  Row rows[3];
+  T innov[3], r[3];
+  const Vec3<T> v = nav_.vel_ned_mps();
+  for (int i = 0; i < 3; ++i) {
+    rows[i].n = 1;
+    rows[i].idx[0] = kVel + i;
+    rows[i].val[0] = T(1);
+    innov[i] = -v(i);
+    r[i] = params_.zupt_std_mps * params_.zupt_std_mps;
+  }
+  StateVec<T> dx;
+  if (!FuseVector(3, rows, innov, r, params_.gate_chi2_3, kMeasStill, &dx)) {
+    flags_ |= kFlagStillRejected;
+    return;
+  }
+  flags_ &= ~static_cast<uint32_t>(kFlagStillRejected);
+  Inject(dx);
+  // Zero angular rate: the measured (bias-corrected) rate is the Earth's rate seen in the body frame, so the
+  // remainder is gyro bias error.
+  const Mat3<T> c = nav_.q_ned_from_body().toRotationMatrix();
+  const Vec3<T> w_ie_body = c.transpose() * EarthRateNed_radps<T>(nav_.lat_rad());
+  const Vec3<T> nu_w = last_rate_radps_ - w_ie_body;
+  for (int i = 0; i < 3; ++i) {
+    rows[i].idx[0] = kGyroBias + i;
+    innov[i] = nu_w(i);
+    r[i] = params_.zaru_std_radps * params_.zaru_std_radps;
+  }
+  if (FuseVector(3, rows, innov, r, params_.gate_chi2_3, kMeasStill, &dx)) Inject(dx);
+}
+
+template <typename T>
+void InsFilter<T>::FuseNhc() {
+  const Vec3<T> v = nav_.vel_ned_mps();
+  if (v.norm() < params_.nhc_min_speed_mps) return;
+  const Mat3<T> c = nav_.q_ned_from_body().toRotationMatrix();
+  const Mat3<T> ct = c.transpose();
+  const Vec3<T> v_body = ct * v;
+  const Mat3<T> h_att = ct * Skew<T>(v);  // d(v_body)/d(phi)
+  Row rows[2];
+  T innov[2], r[2];
+  for (int k = 0; k < 2; ++k) {
+    const int i = k + 1;  // body y and z
+    rows[k].n = 6;
+    for (int j = 0; j < 3; ++j) {
+      rows[k].idx[j] = kVel + j;
+      rows[k].val[j] = ct(i, j);
+      rows[k].idx[3 + j] = kAtt + j;
+      rows[k].val[3 + j] = h_att(i, j);
+    }
+    innov[k] = -v_body(i);
+    r[k] = params_.nhc_std_mps * params_.nhc_std_mps;
+  }
+  StateVec<T> dx;
+  if (FuseVector(2, rows, innov, r, params_.gate_chi2_2, kMeasNhc, &dx)) {
+    Inject(dx);
+    flags_ &= ~static_cast<uint32_t>(kFlagNhcRejected);
+  } else {
+    flags_ |= kFlagNhcRejected;
+  }
+}
+
+template <typename T>
+void InsFilter<T>::TryAlign(const ImuSample<T>& s) {
+  const Vec3<T> f = s.dv_body_mps / s.dt_s;
+  align_f_sum_ += f * s.dt_s;
+  align_w_sum_ += s.dtheta_body_rad;
+  align_f2_sum_ += f.squaredNorm() * s.dt_s;
+  align_time_ += s.dt_s;
+  if (align_time_ < params_.align_time_s) return;
+  const Vec3<T> f_mean = align_f_sum_ / align_time_;
+  const T f_var = align_f2_sum_ / align_time_ - f_mean.squaredNorm();
+  const bool level_ok = f_mean.norm() > T(8) && f_mean.norm() < T(11.6);
+  const bool still = f_var < T(0.04);
+  const T speed = have_gnss_ && last_gnss_.has_vel ? last_gnss_.vel_ned_mps.template head<2>().norm() : T(0);
+  const bool moving = have_gnss_ && last_gnss_.has_vel && speed > params_.motion_align_speed_mps;
+  align_f_sum_.setZero();
+  align_w_sum_.setZero();
+  align_f2_sum_ = T(0);
+  align_time_ = T(0);
+  if (!level_ok) return;
+  // Levelling: the mean specific force is -g in the body frame (f = (0, 0, -g) level).
+  Euler<T> e;
+  e.roll_rad = std::atan2(-f_mean.y(), -f_mean.z());
+  e.pitch_rad = std::atan2(f_mean.x(), std::sqrt(f_mean.y() * f_mean.y() + f_mean.z() * f_mean.z()));
+  T tilt_std = still ? params_.init_tilt_std_rad : T(3) * params_.init_tilt_std_rad;
+  T yaw_std;
+  if (moving) {
+    // In-motion: a vehicle moves forward, so the GNSS track is the heading to within its noise and the
+    // crab angle; the filter's fine alignment takes over from there.
+    e.yaw_rad = std::atan2(last_gnss_.vel_ned_mps.y(), last_gnss_.vel_ned_mps.x());
+    yaw_std = T(0.1) + last_gnss_.vel_std_ned_mps.norm() / speed;
+  } else if (still && have_mag_) {
+    e.yaw_rad = T(0);
+    const Vec3<T> m_lev = DcmFromEuler<T>(e) * last_mag_;
+    e.yaw_rad = WrapPi<T>(params_.mag_declination_rad - std::atan2(m_lev.y(), m_lev.x()));
+    yaw_std = params_.mag_heading_std_rad * T(2);
+    mag_ref_strength_ = params_.mag_ref_strength > T(0) ? params_.mag_ref_strength : last_mag_.norm();
+    mag_ref_dip_rad_ = std::atan2(m_lev.z(), std::sqrt(m_lev.x() * m_lev.x() + m_lev.y() * m_lev.y()));
+    mag_ref_dip_known_ = true;
+  } else {
+    return;  // no heading source yet: keep levelling
+  }
+  Geodetic<T> pos;
+  Vec3<T> vel = Vec3<T>::Zero();
+  if (have_gnss_) {
+    pos.lat_rad = static_cast<T>(last_gnss_.lat_rad);
+    pos.lon_rad = static_cast<T>(last_gnss_.lon_rad);
+    pos.h_m = last_gnss_.h_m;
+    if (last_gnss_.has_vel) vel = last_gnss_.vel_ned_mps;
+  }
+  const Quat<T> q = QuatFromEuler<T>(e);
+  if (nav_.Init(pos, vel, q) != StrapdownStatus::kOk) return;
+  if (have_gnss_) {
+    const Vec3<T> dpos = NedDelta(nav_.lat_rad_precise(), nav_.lon_rad_precise(), nav_.alt_m(), last_gnss_.lat_rad,
+                                  last_gnss_.lon_rad, nav_.alt_m());
+    (void)nav_.ApplyCorrection(dpos, Vec3<T>::Zero(), Vec3<T>::Zero());
+    pos_known_ = true;
+    last_gnss_fused_us_ = s.t_us;
+  }
+  filter_t_us_ = s.t_us;
+  FinishAlign(q, tilt_std, yaw_std);
+  if (have_gnss_) {
+    const T sp = last_gnss_.pos_std_ned_m.norm();
+    for (int i = 0; i < 3; ++i) P_(kPos + i, kPos + i) = sp * sp;
+  } else {
+    for (int i = 0; i < 3; ++i) P_(kPos + i, kPos + i) = T(1e12);
+  }
+}
+
+template <typename T>
+InsOutput<T> InsFilter<T>::Output() const {
+  InsOutput<T> o;
+  const Strapdown<T>& n = (params_.fusion_delay_s > T(0)) ? out_ : nav_;
+  o.t_us = (params_.fusion_delay_s > T(0)) ? last_imu_t_us_ : filter_t_us_;
+  o.lat_rad = n.lat_rad_precise();
+  o.lon_rad = n.lon_rad_precise();
+  o.h_m = n.alt_m();
+  o.vel_ned_mps = n.vel_ned_mps();
+  o.q_ned_from_body = n.q_ned_from_body();
+  o.euler = EulerFromQuat<T>(o.q_ned_from_body);
+  o.gyro_bias_radps = bg_;
+  o.accel_bias_mps2 = ba_;
+  o.baro_bias_m = bbaro_;
+  for (int i = 0; i < 3; ++i) {
+    o.pos_std_ned_m(i) = std::sqrt(P_(kPos + i, kPos + i));
+    o.vel_std_ned_mps(i) = std::sqrt(P_(kVel + i, kVel + i));
+    o.att_std_rad(i) = std::sqrt(P_(kAtt + i, kAtt + i));
+    o.gyro_bias_std_radps(i) = std::sqrt(P_(kGyroBias + i, kGyroBias + i));
+    o.accel_bias_std_mps2(i) = std::sqrt(P_(kAccelBias + i, kAccelBias + i));
+  }
+  o.baro_bias_std_m = std::sqrt(P_(kBaroBias, kBaroBias));
+  o.flags = flags_;
+  if (aligned_ && pos_known_ && Seconds<T>(filter_t_us_, last_gnss_fused_us_) < params_.gnss_timeout_s) {
+    o.flags |= kFlagPositionValid;
+  }
+  return o;
+}
+
+template class InsFilter<float>;
+template class InsFilter<double>;
+
+}  // namespace tn::math::ins

@@ -1,0 +1,330 @@
+// Error-state GNSS/INS/magnetometer/barometer Kalman filter (pure library: no clock, no I/O, no heap).
+//
+// Nominal state: the WGS84 NED strapdown mechanization of math/strapdown (position lat/lon/h, NED velocity,
+// q_ned_from_body), plus gyro bias, accelerometer bias and barometer bias estimates. The filter estimates the
+// 16-element error state
+//   dx = [ dp_ned_m(3)  dv_ned_mps(3)  phi_ned_rad(3)  dbg_radps(3)  dba_mps2(3)  dbaro_m(1) ]
+// with the conventions (docs/estimator.md):
+//   p_true - p_est = dp (north, east, down metres)     v_true = v_est + dv
+//   C_true = (I + [phi x]) C_est  (q_true = exp(phi) q_est, a small rotation in NED)
+//   b_true = b_est + db  (gyro: omega_meas = omega_true + bg; accel: f_meas = f_true + ba; baro: h_baro = h + b)
+// Error dynamics (Titterton & Weston ch. 12, psi-angle form, the same terms as math/strapdown's mechanization):
+//   dp'   = dv
+//   dv'   = phi x f_ned - C dba - (2 w_ie + w_en) x dv + v x (dw_en/dv) dv + (2 g / R) dp_down e_down
+//   phi'  = -(w_ie + w_en) x phi - (dw_en/dv) dv - C dbg
+//   db'   = -db / tau + w       (first-order Gauss-Markov; tau <= 0 gives a random walk)
+// discretised per IMU step as P += dt (F P + P F^T) + Q dt with F exploited block-sparse.
+// Measurements (each one chi-square gated on its innovation, with counters and fault flags): GNSS position
+// with lever arm, GNSS velocity, magnetometer heading, barometric height (with the bias state), zero velocity
+// and zero angular rate when still, optional non-holonomic constraint. They are fused with sequential scalar
+// updates in Joseph form (see Fuse in ins_filter.cpp: the congruence (I-KH)P(I-KH)^T + K R K^T keeps P
+// symmetric positive semi-definite even with a rounded gain, which matters in float; a factored UD form would
+// cost about twice the code for no measured gain at 16 states), and a health check after every step resets
+// the covariance (flag kCovarianceReset) instead of letting NaN through.
+//
+// Delayed measurements: IMU samples go into a bounded buffer and the filter runs `fusion_delay_s` behind the
+// newest IMU sample, so a GNSS fix that arrives up to that late is fused at its time of validity. A second
+// strapdown (the output predictor, PX4 EKF2's idea) integrates every IMU sample at "now" and is pulled onto the
+// delayed filter's state through a buffer of its own past states, so the output is always current.
+//
+// Templated on the scalar: float on target, double in host tools (instantiated for both in ins_filter.cpp).
+// Positions that enter as latitude/longitude are double even in float: a float latitude quantises to 0.5 m.
+#pragma once
+
+#include <cstdint>
+
+#include "math/geodesy.hpp"
+#include "math/rotation.hpp"
+#include "math/strapdown.hpp"
+
+namespace tn::math::ins {
+
+inline constexpr int kNumStates = 16;
+inline constexpr int kImuBufferSize = 64;   // IMU samples held for the fusion delay (320 ms at 200 Hz)
+inline constexpr int kMeasBufferSize = 8;   // pending delayed samples per sensor
+
+enum StateIndex : int { kPos = 0, kVel = 3, kAtt = 6, kGyroBias = 9, kAccelBias = 12, kBaroBias = 15 };
+
+template <typename T>
+using StateVec = Eigen::Matrix<T, kNumStates, 1>;
+template <typename T>
+using StateMat = Eigen::Matrix<T, kNumStates, kNumStates>;
+
+enum class [[nodiscard]] InsStatus : uint8_t {
+  kOk,
+  kNotAligned,     // a measurement or step before the filter has an attitude
+  kNonFinite,      // NaN or infinite input
+  kBadTime,        // timestamp not after the previous one, or dt_s outside (0, 1] s
+  kTooLate,        // delayed sample older than the fusion horizon: dropped (counted)
+  kBufferFull,     // more pending samples than kMeasBufferSize: the oldest was dropped
+  kOutOfRange,     // value outside its physical range (sigma <= 0, latitude beyond 89.9 deg, ...)
+};
+
+/// Fault and status flags (bit mask in InsOutput::flags).
+enum InsFlag : uint32_t {
+  kFlagAligned = 1u << 0,            // attitude known
+  kFlagPositionValid = 1u << 1,      // position from GNSS (or --init) and not older than gnss_timeout_s
+  kFlagGnssPosRejected = 1u << 2,    // the last GNSS position failed its gate
+  kFlagGnssVelRejected = 1u << 3,
+  kFlagMagRejected = 1u << 4,        // failed the gate
+  kFlagMagDisturbed = 1u << 5,       // field strength or dip off the reference: not used
+  kFlagBaroRejected = 1u << 6,
+  kFlagStillRejected = 1u << 7,      // zero-velocity/zero-rate update refused (the unit is not still)
+  kFlagNhcRejected = 1u << 8,
+  kFlagCovarianceReset = 1u << 9,    // the health check reset P (sticky)
+  kFlagImuGap = 1u << 10,            // an IMU gap was bridged (sticky)
+  kFlagGnssPosReset = 1u << 11,      // position re-acquired by the recovery rule (sticky)
+  kFlagYawReset = 1u << 12,          // heading re-acquired by the recovery rule (sticky)
+  kFlagMechanizationFault = 1u << 13,
+};
+
+/// Every tunable, with its unit. Defaults: a consumer MEMS IMU (docs/estimator.md, "Tuning").
+template <typename T>
+struct InsParams {
+  // IMU noise (datasheet figures, converted by the helpers below).
+  T arw_rad_rt_s = T(0.3 * 3.14159265358979323846 / 180.0 / 60.0);  // angle random walk, rad/sqrt(s)
+  T vrw_mps_rt_s = T(0.1 / 60.0);                                    // velocity random walk, m/s/sqrt(s)
+  T gyro_bias_std_radps = T(10.0 * 3.14159265358979323846 / 180.0 / 3600.0);  // bias instability
+  T accel_bias_std_mps2 = T(0.5e-3 * 9.80665);
+  T gyro_bias_tau_s = T(300);   // Gauss-Markov correlation time; <= 0: random walk
+  T accel_bias_tau_s = T(300);
+  T baro_bias_rw_m_rt_s = T(0.02);  // barometer bias random walk
+  // Initial uncertainties (Initialize / alignment).
+  T init_pos_std_m = T(5);
+  T init_vel_std_mps = T(0.5);
+  T init_tilt_std_rad = T(2.0 * 3.14159265358979323846 / 180.0);
+  T init_yaw_std_rad = T(10.0 * 3.14159265358979323846 / 180.0);
+  T init_gyro_bias_std_radps = T(0.5 * 3.14159265358979323846 / 180.0);
+  T init_accel_bias_std_mps2 = T(0.1);
+  T init_baro_bias_std_m = T(20);
+  Vec3<T> init_gyro_bias_radps = Vec3<T>::Zero();
+  Vec3<T> init_accel_bias_mps2 = Vec3<T>::Zero();
+  // GNSS.
+  Vec3<T> lever_arm_body_m = Vec3<T>::Zero();  // IMU to antenna, body FRD
+  T gnss_timeout_s = T(5);       // position_valid drops when no fix was fused for this long
+  int reset_after_rejections = 5;  // recovery: this many consecutive, mutually consistent rejected fixes ...
+  T reset_consistency_m = T(20);   // ... whose innovations agree within this (plus 3 sigma), reset position
+  // Gates: chi-square thresholds on the normalised innovation squared (nu^T S^-1 nu) of each measurement.
+  T gate_chi2_1 = T(25);   // 1 dof (5 sigma)
+  T gate_chi2_2 = T(30);   // 2 dof
+  T gate_chi2_3 = T(35);   // 3 dof
+  // Magnetometer heading.
+  T mag_heading_std_rad = T(3.0 * 3.14159265358979323846 / 180.0);
+  T mag_declination_rad = T(0);
+  T mag_ref_strength = T(0);     // expected |B| (any unit, as the samples); 0: learned at alignment
+  T mag_strength_tol = T(0.15);  // relative
+  T mag_dip_tol_rad = T(8.0 * 3.14159265358979323846 / 180.0);
+  // Barometer.
+  T baro_std_m = T(1.0);
+  // Still (zero velocity / zero rate) and non-holonomic constraint.
+  T zupt_std_mps = T(0.02);
+  T zaru_std_radps = T(0.002);
+  bool use_nhc = false;
+  T nhc_std_mps = T(0.3);
+  T nhc_min_speed_mps = T(2);
+  // Alignment.
+  T align_time_s = T(2);             // static levelling window
+  T motion_align_speed_mps = T(3);   // in-motion alignment: yaw from GNSS track above this speed
+  // Delayed fusion and IMU gaps.
+  T fusion_delay_s = T(0);           // <= kImuBufferSize IMU intervals; 0.2 s covers a 200 ms GNSS latency
+  T gap_threshold_s = T(0.05);       // an IMU interval longer than this is a gap: bridged, P inflated
+  T gap_rate_psd = T(0.05);          // attitude process noise (rad^2/s) per second of gap
+  T gap_accel_psd = T(1.0);          // velocity process noise (m^2/s^3) per second of gap
+};
+
+/// Converts datasheet figures: ARW deg/sqrt(h) -> rad/sqrt(s), VRW m/s/sqrt(h) -> m/s/sqrt(s), deg/h -> rad/s,
+/// mGal -> m/s^2.
+inline constexpr double ArwFromDegRtH(double deg_rt_h) { return deg_rt_h * 3.14159265358979323846 / 180.0 / 60.0; }
+inline constexpr double VrwFromMpsRtH(double mps_rt_h) { return mps_rt_h / 60.0; }
+inline constexpr double RadpsFromDegH(double deg_h) { return deg_h * 3.14159265358979323846 / 180.0 / 3600.0; }
+inline constexpr double Mps2FromMgal(double mgal) { return mgal * 1e-5; }
+
+/// One IMU interval: increments over (t_us - dt_s, t_us], body FRD.
+template <typename T>
+struct ImuSample {
+  uint64_t t_us = 0;               // end of the interval
+  Vec3<T> dtheta_body_rad = Vec3<T>::Zero();
+  Vec3<T> dv_body_mps = Vec3<T>::Zero();
+  T dt_s = T(0);                   // interval the increments cover, (0, 1] s
+};
+
+/// GNSS fix at its time of validity (the antenna position). Velocity optional.
+template <typename T>
+struct GnssSample {
+  uint64_t t_us = 0;               // time of validity (arrival time minus latency)
+  double lat_rad = 0, lon_rad = 0; // geodetic, double (see header comment)
+  T h_m = T(0);                    // ellipsoidal height
+  Vec3<T> pos_std_ned_m = Vec3<T>::Constant(T(5));
+  bool has_vel = false;
+  Vec3<T> vel_ned_mps = Vec3<T>::Zero();
+  Vec3<T> vel_std_ned_mps = Vec3<T>::Constant(T(0.2));
+};
+
+template <typename T>
+struct MagSample {
+  uint64_t t_us = 0;
+  Vec3<T> mag_body = Vec3<T>::Zero();  // calibrated field in body FRD, any unit (uT in tnav ins)
+};
+
+template <typename T>
+struct BaroSample {
+  uint64_t t_us = 0;
+  T height_m = T(0);  // barometric height (any datum: the bias state absorbs the offset)
+};
+
+/// Per-measurement statistics: the last test ratio (NIS / gate, > 1 means rejected) and counters.
+struct MeasStats {
+  float test_ratio = 0.0f;
+  uint32_t used = 0;
+  uint32_t rejected = 0;
+  uint32_t consecutive_rejected = 0;
+  uint32_t resets = 0;
+};
+
+enum MeasKind : int { kMeasGnssPos = 0, kMeasGnssVel, kMeasMag, kMeasBaro, kMeasStill, kMeasNhc, kNumMeasKinds };
+
+/// The estimate at the newest IMU time ("now").
+template <typename T>
+struct InsOutput {
+  uint64_t t_us = 0;
+  double lat_rad = 0, lon_rad = 0;
+  T h_m = T(0);
+  Vec3<T> vel_ned_mps = Vec3<T>::Zero();
+  Quat<T> q_ned_from_body = Quat<T>::Identity();
+  Euler<T> euler;
+  Vec3<T> gyro_bias_radps = Vec3<T>::Zero();
+  Vec3<T> accel_bias_mps2 = Vec3<T>::Zero();
+  T baro_bias_m = T(0);
+  Vec3<T> pos_std_ned_m = Vec3<T>::Zero();   // 1-sigma of the delayed filter state
+  Vec3<T> vel_std_ned_mps = Vec3<T>::Zero();
+  Vec3<T> att_std_rad = Vec3<T>::Zero();     // of phi (NED x, y, z: z is the yaw uncertainty)
+  Vec3<T> gyro_bias_std_radps = Vec3<T>::Zero();
+  Vec3<T> accel_bias_std_mps2 = Vec3<T>::Zero();
+  T baro_bias_std_m = T(0);
+  uint32_t flags = 0;                        // InsFlag bits
+};
+
+template <typename T>
+class InsFilter {
+ public:
+  explicit InsFilter(const InsParams<T>& params = InsParams<T>{});
+
+  /// Starts from a known state (e.g. a reference): position of the IMU, NED velocity, attitude. Uses the
+  /// params' initial uncertainties and biases. Errors: kNonFinite, kOutOfRange (Strapdown::Init's ranges).
+  InsStatus Initialize(uint64_t t_us, const Geodetic<double>& pos, const Vec3<T>& vel_ned_mps,
+                       const Quat<T>& q_ned_from_body);
+
+  /// Adds one IMU sample. Before initialisation it feeds the alignment (static levelling over align_time_s,
+  /// heading from the magnetometer, else from the GNSS track once moving). Errors: kNonFinite, kBadTime;
+  /// on error nothing changes.
+  InsStatus AddImu(const ImuSample<T>& s);
+  /// Queues a GNSS fix for fusion at its time of validity. Errors: kNonFinite, kOutOfRange (sigma <= 0 or
+  /// latitude beyond 89.9 deg), kTooLate, kBufferFull (the oldest pending fix was dropped).
+  InsStatus AddGnss(const GnssSample<T>& s);
+  InsStatus AddMag(const MagSample<T>& s);
+  InsStatus AddBaro(const BaroSample<T>& s);
+  /// The unit is known to be still at t_us (e.g. a detector or "parked" input): zero-velocity and
+  /// zero-angular-rate updates at that time, gated like every other measurement.
+  InsStatus AddStill(uint64_t t_us);
+
+  bool aligned() const { return aligned_; }
+  InsOutput<T> Output() const;
+  const MeasStats& stats(MeasKind k) const { return stats_[k]; }
+  const StateMat<T>& covariance() const { return P_; }
+  uint32_t flags() const { return flags_; }
+  uint32_t covariance_resets() const { return cov_resets_; }
+  uint32_t imu_gaps() const { return imu_gaps_; }
+  uint64_t filter_time_us() const { return filter_t_us_; }
+  const InsParams<T>& params() const { return params_; }
+
+ private:
+  struct Row {  // one sparse measurement row: H, innovation, variance
+    int n = 0;
+    int idx[8] = {};
+    T val[8] = {};
+  };
+  struct OutHist {
+    uint64_t t_us = 0;
+    Vec3<T> pos_ned_m = Vec3<T>::Zero();  // relative to the output predictor's lat/lon at the time (see .cpp)
+    double lat_rad = 0, lon_rad = 0;
+    T h_m = T(0);
+    Vec3<T> vel_ned_mps = Vec3<T>::Zero();
+    Quat<T> q = Quat<T>::Identity();
+  };
+
+  void ResetCovariance();
+  void FilterStep(const ImuSample<T>& s);
+  void Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, T extra_att_var, T extra_vel_var);
+  void FuseDue(uint64_t t_end_us);
+  // Gates and fuses an m-dimensional measurement (m <= 3) with diagonal noise r. Returns true if accepted.
+  bool FuseVector(int m, const Row* rows, const T* innov, const T* r, T chi2_gate, MeasKind kind,
+                  StateVec<T>* dx_out);
+  void FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T>* dx);
+  void Inject(const StateVec<T>& dx);
+  void HealthCheck();
+  void FuseGnss(const GnssSample<T>& g);
+  void FuseMag(const MagSample<T>& m);
+  void FuseBaro(const BaroSample<T>& b);
+  void FuseStill();
+  void FuseNhc();
+  void TryAlign(const ImuSample<T>& s);
+  void FinishAlign(const Quat<T>& q, T tilt_std, T yaw_std);
+  void UpdateOutput(const ImuSample<T>& s);
+  void SyncOutputToFilter();
+  Vec3<T> NedDelta(double lat_a, double lon_a, T h_a, double lat_b, double lon_b, T h_b) const;
+
+  InsParams<T> params_;
+  Strapdown<T> nav_;      // the delayed filter's nominal state
+  Strapdown<T> out_;      // output predictor at "now"
+  Vec3<T> bg_ = Vec3<T>::Zero(), ba_ = Vec3<T>::Zero();
+  T bbaro_ = T(0);
+  StateMat<T> P_ = StateMat<T>::Zero();
+  bool aligned_ = false;
+  bool pos_known_ = false;
+  bool baro_init_ = false;
+  uint32_t flags_ = 0;
+  uint32_t cov_resets_ = 0;
+  uint32_t imu_gaps_ = 0;
+  uint64_t filter_t_us_ = 0;    // time of the delayed filter state
+  uint64_t last_imu_t_us_ = 0;  // newest IMU sample
+  bool have_imu_ = false;
+  uint64_t last_gnss_fused_us_ = 0;
+  Vec3<T> last_rate_radps_ = Vec3<T>::Zero();   // of the last filtered IMU step (ZARU, gaps)
+  Vec3<T> last_accel_mps2_ = Vec3<T>::Zero();
+  Vec3<T> last_f_ned_mps2_ = Vec3<T>::Zero();
+  // Recovery rule state.
+  Vec3<T> rej_pos_innov_ = Vec3<T>::Zero();
+  Vec3<T> rej_vel_innov_ = Vec3<T>::Zero();
+  T rej_yaw_innov_ = T(0);
+  // Alignment accumulators.
+  Vec3<T> align_f_sum_ = Vec3<T>::Zero();
+  Vec3<T> align_w_sum_ = Vec3<T>::Zero();
+  T align_time_ = T(0);
+  T align_f2_sum_ = T(0);
+  bool have_mag_ = false;
+  Vec3<T> last_mag_ = Vec3<T>::Zero();
+  bool have_gnss_ = false;
+  GnssSample<T> last_gnss_;
+  T mag_ref_strength_ = T(0);
+  T mag_ref_dip_rad_ = T(0);
+  bool mag_ref_dip_known_ = false;
+  // Buffers (rings).
+  ImuSample<T> imu_buf_[kImuBufferSize];
+  int imu_head_ = 0, imu_count_ = 0;
+  OutHist out_hist_[kImuBufferSize];
+  int hist_head_ = 0, hist_count_ = 0;
+  GnssSample<T> gnss_buf_[kMeasBufferSize];
+  int gnss_count_ = 0;
+  MagSample<T> mag_buf_[kMeasBufferSize];
+  int mag_count_ = 0;
+  BaroSample<T> baro_buf_[kMeasBufferSize];
+  int baro_count_ = 0;
+  uint64_t still_buf_[kMeasBufferSize] = {};
+  int still_count_ = 0;
+  MeasStats stats_[kNumMeasKinds];
+};
+
+extern template class InsFilter<float>;
+extern template class InsFilter<double>;
+
+}  // namespace tn::math::ins
