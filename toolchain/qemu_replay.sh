@@ -44,9 +44,11 @@ if [ -n "$script" ]; then
 fi
 status=0
 (cd "$work" && timeout "$timeout_s" qemu-system-arm -M netduinoplus2 -display none -monitor none \
-  -serial file:console.txt -icount shift="$icount" -semihosting-config enable=on,target=native,"$args" \
-  -kernel "$elf" </dev/null > semihost.txt) || status=$?
-if [ -n "$console" ]; then tr -d '\r' < "$work/console.txt" > "$console"; else tr -d '\r' < "$work/console.txt"; fi
+  -serial file:console.txt -icount shift="$icount" -chardev file,id=semihost,path=semihost.txt \
+  -semihosting-config enable=on,target=native,chardev=semihost,"$args" -kernel "$elf" </dev/null) || status=$?
+# (sed: a newline after the console's last line, so the semihosting lines start on their own)
+if [ -n "$console" ]; then tr -d '\r' < "$work/console.txt" | sed -e '$a\' > "$console"
+else tr -d '\r' < "$work/console.txt" | sed -e '$a\'; fi
 cat "$work/semihost.txt"
 if [ -f "$work/out.csv" ]; then cp "$work/out.csv" "$out"; fi
 if [ "$status" -ne 0 ]; then echo "qemu_replay: error: the replay image exited with $status" >&2; fi

@@ -7,3 +7,15 @@ add_test(NAME firmware.qemu_boot
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/toolchain/qemu_console.py
                  --qemu ${TETRANAV_QEMU} --elf ${TETRANAV_QEMU_ELF} --version ${PROJECT_VERSION})
 set_tests_properties(firmware.qemu_boot PROPERTIES TIMEOUT 300 LABELS once ENVIRONMENT "ASAN_OPTIONS=;UBSAN_OPTIONS=")
+
+# Host/target agreement: the demo drive and a drive with injected faults through tetranav-sim and through the
+# QEMU replay image (toolchain/qemu_agreement.sh; about 20 s each). A missing image FAILS the test.
+set(TETRANAV_QEMU_REPLAY_ELF ${CMAKE_SOURCE_DIR}/build/qemu/bin/tetranav-replay.elf CACHE FILEPATH
+    "QEMU replay image for the agreement tests")
+foreach(kind demo faults)
+  add_test(NAME firmware.qemu_agreement_${kind}
+           COMMAND sh ${CMAKE_SOURCE_DIR}/toolchain/qemu_agreement.sh ${kind} ${CMAKE_BINARY_DIR}/bin
+                   ${TETRANAV_QEMU_REPLAY_ELF})
+  set_tests_properties(firmware.qemu_agreement_${kind} PROPERTIES TIMEOUT 600 LABELS once
+                       ENVIRONMENT "ASAN_OPTIONS=;UBSAN_OPTIONS=")
+endforeach()

@@ -1,0 +1,98 @@
+#include "host_sim/synth_faults.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+#include "host_sim/synth_recording.hpp"
+
+namespace tn::host {
+
+bool ParseFaultWindow(const std::string& text, int values, FaultWindow& w, double* v) {
+  std::vector<double> nums;
+  const char* p = text.c_str();
+  for (;;) {
+    char* end = nullptr;
+    const double x = std::strtod(p, &end);
+    if (end == p || !std::isfinite(x)) return false;
+    nums.push_back(x);
+    if (*end == '\0') break;
+    if (*end != ',') return false;
+    p = end + 1;
+  }
+  if (static_cast<int>(nums.size()) != 2 + values || nums[0] < 0 || !(nums[1] > 0)) return false;
+  w.active = true;
+  w.start_s = nums[0];
+  w.duration_s = nums[1];
+  for (int i = 0; i < values; ++i) v[i] = nums[2 + static_cast<std::size_t>(i)];
+  return true;
+}
+
+bool ShiftNmeaLatitude(std::string& s, double north_m) {
+  const bool gga = s.rfind("$GPGGA,", 0) == 0, rmc = s.rfind("$GPRMC,", 0) == 0;
+  if (!gga && !rmc) return true;
+  const std::size_t star = s.find('*');
+  std::string body = s.substr(1, star == std::string::npos ? std::string::npos : star - 1);
+  std::vector<std::string> f;
+  std::size_t a = 0;
+  for (;;) {
+    const std::size_t c = body.find(',', a);
+    f.push_back(body.substr(a, c == std::string::npos ? std::string::npos : c - a));
+    if (c == std::string::npos) break;
+    a = c + 1;
+  }
+  const std::size_t lat_i = gga ? 2 : 3;  // GGA: time, lat; RMC: time, status, lat
+  if (f.size() <= lat_i + 1 || f[lat_i].size() < 4 || (f[lat_i + 1] != "N" && f[lat_i + 1] != "S")) return false;
+  char* end = nullptr;
+  const double ddmm = std::strtod(f[lat_i].c_str(), &end);
+  if (*end != '\0' || !std::isfinite(ddmm)) return false;
+  const double deg0 = std::floor(ddmm / 100.0);
+  double lat_min = (deg0 * 60.0 + (ddmm - deg0 * 100.0)) * (f[lat_i + 1] == "S" ? -1.0 : 1.0);
+  lat_min += north_m / 1852.0;
+  const char hemi = lat_min < 0 ? 'S' : 'N';
+  lat_min = std::fabs(lat_min);
+  const int d = static_cast<int>(lat_min / 60.0);
+  char b[32];
+  std::snprintf(b, sizeof b, "%02d%08.5f", d, lat_min - 60.0 * d);
+  f[lat_i] = b;
+  f[lat_i + 1] = std::string(1, hemi);
+  body.clear();
+  for (std::size_t i = 0; i < f.size(); ++i) body += (i ? "," : "") + f[i];
+  char cs[8];
+  std::snprintf(cs, sizeof cs, "*%02X", NmeaChecksum(body));
+  s = "$" + body + cs;
+  return true;
+}
+
+bool ApplyFaults(const FaultPlan& plan, recording::Frame& f) {
+  using recording::FrameType;
+  const double t_s = static_cast<double>(f.t_us) * 1e-6;
+  switch (f.type) {
+    case FrameType::kAccelArray:
+    case FrameType::kGyro:
+    case FrameType::kAccelTriad: return !plan.imu_dropout.Contains(t_s);
+    case FrameType::kMag:
+      if (plan.mag_disturbance.Contains(t_s)) {
+        for (int k = 0; k < 3; ++k) {
+          f.values[k] = static_cast<float>(static_cast<double>(f.values[k]) + plan.mag_disturbance_nt[k]);
+        }
+      }
+      return true;
+    case FrameType::kGpsNmea: {
+      if (plan.gps_outage.Contains(t_s)) return false;
+      if (plan.gps_jump.Contains(t_s)) {
+        std::string s(f.text, f.text_len);
+        if (ShiftNmeaLatitude(s, plan.gps_jump_north_m) && s.size() <= recording::kMaxPayload) {
+          std::memcpy(f.text, s.data(), s.size());
+          f.text_len = static_cast<std::uint8_t>(s.size());
+        }
+      }
+      return true;
+    }
+    default: return true;
+  }
+}
+
+}  // namespace tn::host

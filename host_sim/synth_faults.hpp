@@ -1,0 +1,38 @@
+// Faults injected into a recording (tnav faults): GPS position jump, GPS outage, IMU dropout, magnetic
+// disturbance, each over a time window. Applied frame by frame, so a tool can stream any recording through it.
+#pragma once
+
+#include <string>
+
+#include "drivers/recording/format.hpp"
+
+namespace tn::host {
+
+struct FaultWindow {
+  bool active = false;
+  double start_s = 0, duration_s = 0;
+  bool Contains(double t_s) const { return active && t_s >= start_s && t_s < start_s + duration_s; }
+};
+
+struct FaultPlan {
+  FaultWindow gps_jump;   ///< GGA/RMC latitudes moved north by gps_jump_north_m
+  double gps_jump_north_m = 0;
+  FaultWindow gps_outage;   ///< no NMEA sentences
+  FaultWindow imu_dropout;  ///< no accelerometer-array, gyro or triad frames
+  FaultWindow mag_disturbance;  ///< mag_disturbance_nt added to every magnetometer frame
+  double mag_disturbance_nt[3] = {0, 0, 0};
+};
+
+/// Parses "T,DUR[,V...]" with exactly `values` extra numbers into `w` (and `v`). False for malformed text,
+/// NaN, a negative start or a non-positive duration.
+bool ParseFaultWindow(const std::string& text, int values, FaultWindow& w, double* v);
+
+/// Applies the plan to one frame. Returns false when the frame is to be dropped.
+bool ApplyFaults(const FaultPlan& plan, recording::Frame& f);
+
+/// Moves the latitude of a GGA or RMC sentence (no CR LF) north by `north_m` (1 arc-minute = 1852 m, the
+/// nautical mile) and recomputes its checksum. Other sentences are returned unchanged; false for a GGA/RMC
+/// whose latitude field cannot be parsed (left unchanged).
+bool ShiftNmeaLatitude(std::string& sentence, double north_m);
+
+}  // namespace tn::host

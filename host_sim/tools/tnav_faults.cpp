@@ -1,0 +1,116 @@
+// tnav faults: copies a recording with faults injected over time windows (host_sim/synth_faults.hpp), for the
+// host/target agreement test and robustness replays. Streams: one block and one frame at a time.
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <string>
+
+#include "drivers/recording/format.hpp"
+#include "host_sim/synth_faults.hpp"
+#include "host_sim/tools/tnav_command.hpp"
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: tnav faults IN.tnr OUT.tnr [--gps-jump T,DUR,NORTH_M] [--gps-outage T,DUR]\n"
+    "                   [--imu-dropout T,DUR] [--mag-disturbance T,DUR,X_NT,Y_NT,Z_NT]\n"
+    "  Copies IN to OUT with faults in the windows [T, T+DUR) (seconds of recording time):\n"
+    "  --gps-jump         GGA/RMC latitudes moved NORTH_M metres north\n"
+    "  --gps-outage       no NMEA sentences\n"
+    "  --imu-dropout      no accelerometer-array, gyro or triad frames\n"
+    "  --mag-disturbance  (X,Y,Z) nT added to the magnetometer frames\n"
+    "  Damaged input frames are dropped and counted.\n";
+
+int Error(const std::string& msg, int code) {
+  std::fprintf(stderr, "tnav faults: error: %s\n", msg.c_str());
+  return code;
+}
+
+int RunFaults(int argc, char** argv) {
+  if (argc >= 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
+  tn::host::FaultPlan plan;
+  std::string in, out;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (a == "--gps-jump" || a == "--gps-outage" || a == "--imu-dropout" || a == "--mag-disturbance") {
+      if (!has_value) return Error(a + " needs T,DUR[,...]", 2);
+      const std::string v = argv[++i];
+      bool ok = false;
+      if (a == "--gps-jump") ok = tn::host::ParseFaultWindow(v, 1, plan.gps_jump, &plan.gps_jump_north_m);
+      if (a == "--gps-outage") ok = tn::host::ParseFaultWindow(v, 0, plan.gps_outage, nullptr);
+      if (a == "--imu-dropout") ok = tn::host::ParseFaultWindow(v, 0, plan.imu_dropout, nullptr);
+      if (a == "--mag-disturbance") ok = tn::host::ParseFaultWindow(v, 3, plan.mag_disturbance, plan.mag_disturbance_nt);
+      if (!ok) return Error("bad " + a + " value '" + v + "' (T >= 0, DUR > 0, finite numbers)", 2);
+    } else if (!a.empty() && a[0] == '-') {
+      return Error("unknown option " + a, 2);
+    } else if (in.empty()) {
+      in = a;
+    } else if (out.empty()) {
+      out = a;
+    } else {
+      return Error("faults takes IN and OUT", 2);
+    }
+  }
+  if (in.empty() || out.empty()) return Error("faults needs IN and OUT", 2);
+  if (in == out) return Error("IN and OUT must differ", 2);
+  std::ifstream f(in, std::ios::binary);
+  if (!f) return Error("cannot open '" + in + "'", 1);
+  std::uint8_t head[tn::recording::kHeaderSize];
+  f.read(reinterpret_cast<char*>(head), sizeof head);
+  tn::recording::FileHeader h;
+  const auto he = tn::recording::DecodeHeader(head, static_cast<std::size_t>(f.gcount()), h);
+  if (he != tn::recording::HeaderError::kOk) return Error(in + ": " + tn::recording::ToString(he), 1);
+  const std::string tmp = out + ".part";
+  std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
+  if (!o) return Error("cannot create '" + tmp + "'", 1);
+  o.write(reinterpret_cast<const char*>(head), sizeof head);
+  std::uint8_t buf[8192];
+  std::size_t len = 0, pos = 0;
+  bool eof = false;
+  tn::recording::ScanStats stats;
+  tn::recording::Frame fr;
+  std::size_t kept = 0, dropped = 0;
+  for (;;) {
+    if (tn::recording::NextFrame(buf, len, pos, eof, fr, stats)) {
+      if (!tn::host::ApplyFaults(plan, fr)) {
+        ++dropped;
+        continue;
+      }
+      std::uint8_t enc[tn::recording::kMaxFrameSize];
+      const std::size_t n = tn::recording::EncodeFrame(fr, enc, sizeof enc);
+      if (n == 0) return Error("cannot encode a frame", 1);
+      o.write(reinterpret_cast<const char*>(enc), static_cast<std::streamsize>(n));
+      ++kept;
+      continue;
+    }
+    if (eof) break;
+    std::memmove(buf, buf + pos, len - pos);
+    len -= pos;
+    pos = 0;
+    f.read(reinterpret_cast<char*>(buf + len), static_cast<std::streamsize>(sizeof buf - len));
+    const std::size_t got = static_cast<std::size_t>(f.gcount());
+    if (got == 0) eof = true;
+    len += got;
+  }
+  o.close();
+  if (!o) {
+    std::remove(tmp.c_str());
+    return Error("write error on '" + tmp + "'", 1);
+  }
+  if (std::rename(tmp.c_str(), out.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    return Error("cannot rename '" + tmp + "' to '" + out + "'", 1);
+  }
+  const unsigned damaged = stats.crc_errors + stats.bad_length + stats.truncated + stats.unknown_type;
+  std::fprintf(stderr, "tnav faults: wrote %zu frames to %s (%zu removed by faults, %u damaged input frames)\n",
+               kept, out.c_str(), dropped, damaged);
+  return 0;
+}
+
+}  // namespace
+
+TNAV_COMMAND(faults, "copy a recording with GPS jump/outage, IMU dropout, magnetic disturbance injected", RunFaults);

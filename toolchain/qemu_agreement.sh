@@ -1,0 +1,33 @@
+#!/bin/sh
+# Host/target agreement (ctest firmware.qemu_agreement_*): one recording through tetranav-sim and through the
+# QEMU image tetranav-replay.elf, then toolchain/compare_replays.py (same alignment sample, position within
+# 0.05 m, attitude within 0.05 deg, identical flags and counts). docs/performance.md, "Host/target agreement".
+# Usage: toolchain/qemu_agreement.sh demo|faults BUILD_HOST_BIN QEMU_ELF
+#   demo    60 s synthetic drive (tnav log synth --duration-s 60: 30 s still, then the acceleration and turn)
+#   faults  the same drive with a 100 m GPS jump (40-43 s), a 0.2 s IMU dropout (45 s), a magnetic disturbance
+#           of (5000, -3000, 2000) nT (48-52 s) and a 5 s GPS outage (52-57 s): tnav faults
+set -eu
+here=$(cd "$(dirname "$0")/.." && pwd)
+[ $# -eq 3 ] || { echo "usage: qemu_agreement.sh demo|faults BUILD_HOST_BIN QEMU_ELF" >&2; exit 2; }
+kind=$1; bin=$2; elf=$3
+[ -f "$elf" ] || { echo "qemu_agreement: error: $elf missing (build the qemu preset first)" >&2; exit 1; }
+work=$(mktemp -d "${TMPDIR:-/tmp}/qemu_agreement.XXXXXX")
+trap 'rm -rf "$work"' EXIT INT TERM
+"$bin/tnav" log synth "$work/drive.tnr" --duration-s 60
+rec=$work/drive.tnr
+case $kind in
+  demo) ;;
+  faults)
+    "$bin/tnav" faults "$work/drive.tnr" "$work/faults.tnr" --gps-jump 40,3,100 --imu-dropout 45,0.2 \
+      --mag-disturbance 48,4,5000,-3000,2000 --gps-outage 52,5
+    rec=$work/faults.tnr ;;
+  *) echo "qemu_agreement: error: unknown recording '$kind'" >&2; exit 2 ;;
+esac
+"$bin/tetranav-sim" --replay "$rec" --out "$work/host.csv" </dev/null > "$work/host.txt"
+"$here/toolchain/qemu_replay.sh" "$rec" "$work/target.csv" --elf "$elf" --console "$work/console.txt" \
+  > "$work/target.txt"
+host_counts=$(grep '^counts:' "$work/host.txt")
+target_counts=$(grep '^counts:' "$work/target.txt")
+grep '^replay:' "$work/target.txt"
+python3 "$here/toolchain/compare_replays.py" "$work/host.csv" "$work/target.csv" \
+  --counts "$host_counts" "$target_counts"
