@@ -32,6 +32,10 @@ const CommandRegistry& BuiltinCommands() { return kRegistry; }
 file(GLOB tn_app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/app/*/*.cpp)
 add_library(tn_app STATIC ${tn_app_srcs} ${tn_registry_cpp})
 target_link_libraries(tn_app PUBLIC tn_drivers tn_calib tn_math tn_common PRIVATE tn_warnings)
+# The board has 64 KB CCM RAM (TN_CCM_BSS, firmware/app/memory_placement.hpp); QEMU's model and the host have not.
+if(TETRANAV_PLATFORM STREQUAL "stm32f405")
+  target_compile_definitions(tn_app PUBLIC TETRANAV_HAS_CCM=1)
+endif()
 target_compile_definitions(tn_app PRIVATE TETRANAV_VERSION="${PROJECT_VERSION}")
 
 if(NOT TETRANAV_IS_TARGET)

@@ -1,5 +1,6 @@
 // The real STM32F405: 8 MHz crystal (HSE) -> PLL 168 MHz, APB1 42 MHz, APB2 84 MHz; DWT cycle counter;
 // flash sectors 10 and 11 as storage.
+#include "firmware/app/memory_placement.hpp"
 #include "firmware/boards/stm32f405/board.hpp"
 #include "firmware/boards/stm32f405/flash_storage.hpp"
 #include "firmware/boards/stm32f405/regs/cortex_m4.hpp"
@@ -27,7 +28,7 @@ constexpr std::uint32_t kCfgrSwsPll = 2u << 2;
 std::uint32_t g_cpu_hz = kHsiHz;
 SysTickClock g_clock;
 DwtCycleCounter g_cycles;
-UsartPort g_console(regs::kUsart1Base, regs::kIrqUsart1, kHsiHz);
+TN_CCM_BSS UsartPort g_console(regs::kUsart1Base, regs::kIrqUsart1, kHsiHz);  // IRQ-driven, no DMA
 FlashSectorStorage g_slot_a(10, 0x080C0000u, 128u * 1024u);
 FlashSectorStorage g_slot_b(11, 0x080E0000u, 128u * 1024u);
 

@@ -2,6 +2,7 @@
 // the next interrupt). The stm32f405 image reads the real sensors (BoardFeed, TETRANAV_BOARD_SENSORS); the
 // QEMU image, whose machine models no sensors, runs the same navigation on the stationary synthetic feed.
 #include "firmware/app/app.hpp"
+#include "firmware/app/memory_placement.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/boards/stm32f405/board.hpp"
 #include "firmware/boards/stm32f405/stack_paint.hpp"
@@ -16,7 +17,7 @@ int main() {
   tn::board::Init();
   tn::board::InstallStackProbe();
   // Constructed after Init (the platform objects exist); static storage, not stack, and no heap.
-  static tn::app::App app(tn::app::Platform{tn::board::PlatformName(), tn::board::SystemClock(),
+  TN_CCM_BSS static tn::app::App app(tn::app::Platform{tn::board::PlatformName(), tn::board::SystemClock(),
                                             tn::board::Cycles(), tn::board::ConsoleUsart(),
                                             &tn::board::StorageSlot(0), &tn::board::StorageSlot(1), true});
 #if defined(TETRANAV_BOARD_SENSORS)
@@ -26,7 +27,7 @@ int main() {
 #else
   static tn::app::nav::StationaryFeed feed;
 #endif
-  static tn::app::nav::NavSystem nav(feed);
+  TN_CCM_BSS static tn::app::nav::NavSystem nav(feed);  // CCM on the board (no DMA touches it)
   static_cast<void>(nav.Install(app));  // on failure the App keeps its built-in default hooks
   app.Start();
   for (;;) {
