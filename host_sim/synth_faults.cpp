@@ -71,6 +71,17 @@ bool ApplyFaults(const FaultPlan& plan, recording::Frame& f) {
   const double t_s = static_cast<double>(f.t_us) * 1e-6;
   switch (f.type) {
     case FrameType::kAccelArray:
+      if (plan.imu_dropout.Contains(t_s)) return false;
+      if (plan.bumps.Contains(t_s) && plan.bump_period_s > 0 &&
+          std::fmod(t_s - plan.bumps.start_s, plan.bump_period_s) < plan.bump_len_s) {
+        constexpr double kTwoPi = 6.283185307179586;
+        for (std::size_t k = 0; k < f.value_count; ++k) {
+          const double phase = 0.7 * static_cast<double>(k);
+          f.values[k] = static_cast<float>(static_cast<double>(f.values[k]) +
+                                           plan.bump_amp_mps2 * std::sin(kTwoPi * 37.0 * t_s + phase));
+        }
+      }
+      return true;
     case FrameType::kGyro:
     case FrameType::kAccelTriad: return !plan.imu_dropout.Contains(t_s);
     case FrameType::kMag:

@@ -21,6 +21,11 @@ struct FaultPlan {
   FaultWindow imu_dropout;  ///< no accelerometer-array, gyro or triad frames
   FaultWindow mag_disturbance;  ///< mag_disturbance_nt added to every magnetometer frame
   double mag_disturbance_nt[3] = {0, 0, 0};
+  /// Bumps: inside the window, every bump_period_s a burst of bump_len_s during which each accelerometer-array
+  /// value gets a deterministic zero-mean vibration of amplitude bump_amp_mps2 (a 37 Hz sine with a phase per
+  /// value): it splits a still phase into many still intervals, i.e. SELF_CALIBRATE poses.
+  FaultWindow bumps;
+  double bump_period_s = 0, bump_len_s = 0, bump_amp_mps2 = 0;
 };
 
 /// Parses "T,DUR[,V...]" with exactly `values` extra numbers into `w` (and `v`). False for malformed text,

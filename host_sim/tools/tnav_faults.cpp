@@ -14,11 +14,14 @@ namespace {
 constexpr const char* kUsage =
     "usage: tnav faults IN.tnr OUT.tnr [--gps-jump T,DUR,NORTH_M] [--gps-outage T,DUR]\n"
     "                   [--imu-dropout T,DUR] [--mag-disturbance T,DUR,X_NT,Y_NT,Z_NT]\n"
+    "                   [--bumps T,DUR,PERIOD_S,LEN_S,AMP_MPS2]\n"
     "  Copies IN to OUT with faults in the windows [T, T+DUR) (seconds of recording time):\n"
     "  --gps-jump         GGA/RMC latitudes moved NORTH_M metres north\n"
     "  --gps-outage       no NMEA sentences\n"
     "  --imu-dropout      no accelerometer-array, gyro or triad frames\n"
     "  --mag-disturbance  (X,Y,Z) nT added to the magnetometer frames\n"
+    "  --bumps            every PERIOD_S a LEN_S burst of AMP_MPS2 vibration on the accelerometer array\n"
+    "                     (splits a still phase into separate still poses for SELF_CALIBRATE)\n"
     "  Damaged input frames are dropped and counted.\n";
 
 int Error(const std::string& msg, int code) {
@@ -36,7 +39,8 @@ int RunFaults(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has_value = i + 1 < argc;
-    if (a == "--gps-jump" || a == "--gps-outage" || a == "--imu-dropout" || a == "--mag-disturbance") {
+    if (a == "--gps-jump" || a == "--gps-outage" || a == "--imu-dropout" || a == "--mag-disturbance" ||
+        a == "--bumps") {
       if (!has_value) return Error(a + " needs T,DUR[,...]", 2);
       const std::string v = argv[++i];
       bool ok = false;
@@ -44,6 +48,13 @@ int RunFaults(int argc, char** argv) {
       if (a == "--gps-outage") ok = tn::host::ParseFaultWindow(v, 0, plan.gps_outage, nullptr);
       if (a == "--imu-dropout") ok = tn::host::ParseFaultWindow(v, 0, plan.imu_dropout, nullptr);
       if (a == "--mag-disturbance") ok = tn::host::ParseFaultWindow(v, 3, plan.mag_disturbance, plan.mag_disturbance_nt);
+      if (a == "--bumps") {
+        double b[3] = {0, 0, 0};
+        ok = tn::host::ParseFaultWindow(v, 3, plan.bumps, b) && b[0] > 0 && b[1] > 0 && b[1] < b[0] && b[2] > 0;
+        plan.bump_period_s = b[0];
+        plan.bump_len_s = b[1];
+        plan.bump_amp_mps2 = b[2];
+      }
       if (!ok) return Error("bad " + a + " value '" + v + "' (T >= 0, DUR > 0, finite numbers)", 2);
     } else if (!a.empty() && a[0] == '-') {
       return Error("unknown option " + a, 2);
