@@ -42,8 +42,7 @@ H48cArray::H48cArray(ThreeWireBitBang& bus, const std::array<GpioPin*, kH48cMaxU
            Mcp3204ThreeWire(bus, Deref(cs_n[1], g_null_pin)),
            Mcp3204ThreeWire(bus, Deref(cs_n[2], g_null_pin)),
            Mcp3204ThreeWire(bus, Deref(cs_n[3], g_null_pin))},
-      stuck_{StuckDetector(p.stuck_limit), StuckDetector(p.stuck_limit), StuckDetector(p.stuck_limit),
-             StuckDetector(p.stuck_limit)},
+      checker_(units, p),
       units_(units),
       p_(p) {
   for (std::uint8_t i = 0; i < kH48cMaxUnits; ++i) {
@@ -70,11 +69,7 @@ Status H48cArray::Init() {
         s = Status::kIdentityMismatch;
       }
     }
-    health_[i] = SensorHealth{};
-    health_[i].initialised = s == Status::kOk;
-    health_[i].state = s == Status::kOk ? SensorState::kOk : SensorState::kNoAnswer;
-    health_[i].last_good_us = bus_.clock().NowUs();
-    stuck_[i].Reset();
+    checker_.Reset(i, s, bus_.clock().NowUs());
     if (s != Status::kOk && first == Status::kOk) first = s;
   }
   return first;
@@ -86,17 +81,35 @@ Status H48cArray::ReadSet(H48cSet& out) {
   std::array<Status, kH48cMaxUnits> st{};
   st.fill(Status::kOk);
   const std::uint64_t t0 = bus_.clock().NowUs();
-  // Vref first, then X, Y, Z: each channel of all units back to back.
-  static constexpr std::uint8_t kOrder[4] = {3, 0, 1, 2};
-  for (std::uint8_t c : kOrder) {
+  for (std::uint8_t c : kH48cChannelOrder) {
     for (std::uint8_t i = 0; i < units_; ++i) {
       if (st[i] != Status::kOk) continue;
       st[i] = adc_[i].Read(c, true, out.unit[i].raw[c]);
     }
   }
-  const std::uint64_t t1 = bus_.clock().NowUs();
+  return checker_.Finish(st, t0, bus_.clock().NowUs(), out);
+}
+
+H48cSetChecker::H48cSetChecker(std::uint8_t units, const H48cParams& p)
+    : stuck_{StuckDetector(p.stuck_limit), StuckDetector(p.stuck_limit), StuckDetector(p.stuck_limit),
+             StuckDetector(p.stuck_limit)},
+      units_(units > kH48cMaxUnits ? 0 : units),
+      p_(p) {}
+
+void H48cSetChecker::Reset(std::uint8_t i, Status s, std::uint64_t now_us) {
+  if (i >= units_) return;
+  health_[i] = SensorHealth{};
+  health_[i].initialised = s == Status::kOk;
+  health_[i].state = s == Status::kOk ? SensorState::kOk : SensorState::kNoAnswer;
+  health_[i].last_good_us = now_us;
+  stuck_[i].Reset();
+}
+
+Status H48cSetChecker::Finish(const std::array<Status, kH48cMaxUnits>& st, std::uint64_t t0, std::uint64_t t1,
+                              H48cSet& out) {
   out.t_us = t0 + (t1 - t0) / 2;
   out.spread_us = static_cast<std::uint32_t>(t1 - t0);
+  out.good_mask = 0;
   Status result = Status::kOk;
   for (std::uint8_t i = 0; i < units_; ++i) {
     H48cSample& u = out.unit[i];
@@ -124,6 +137,11 @@ Status H48cArray::ReadSet(H48cSet& out) {
 }
 
 SensorState H48cArray::CheckHealth(std::uint8_t i, std::uint64_t now_us) const {
+  if (i >= units_) return SensorState::kUninitialised;
+  return checker_.CheckHealth(i, now_us);
+}
+
+SensorState H48cSetChecker::CheckHealth(std::uint8_t i, std::uint64_t now_us) const {
   if (i >= units_) return SensorState::kUninitialised;
   return AssessHealth(health_[i], now_us, p_.max_age_us);
 }

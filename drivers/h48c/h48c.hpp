@@ -22,6 +22,8 @@ inline constexpr float kStandardGravityMps2 = 9.80665f;  // the "g" of the datas
 inline constexpr std::uint8_t kH48cMaxUnits = 4;
 
 enum class H48cChannel : std::uint8_t { kX = 0, kY = 1, kZ = 2, kVref = 3 };
+/// Order of a set's conversions: Vref, then X, Y, Z, each channel of all units back to back.
+inline constexpr std::uint8_t kH48cChannelOrder[4] = {3, 0, 1, 2};
 
 struct H48cParams {
   float supply_v = 3.3f;                    ///< module regulator = MCP3204 VREF [V]
@@ -52,6 +54,30 @@ struct H48cSet {
   std::uint8_t good_mask = 0;  ///< bit i set when unit i passed every check
 };
 
+/// The per-unit checks of one array set, however it was read (H48cArray's bit-banged bus, or SPI + DMA on the
+/// board: firmware/boards/stm32f405/h48c_spi_dma.*): classification, stuck detection, health, conversion.
+class H48cSetChecker {
+ public:
+  H48cSetChecker(std::uint8_t units, const H48cParams& p);
+  /// After a unit's identity check (Init): initialised when `s` is kOk.
+  void Reset(std::uint8_t i, Status s, std::uint64_t now_us);
+  /// Completes `out` whose unit[i].raw hold the codes read (st[i]: how unit i's reads went) between t0_us
+  /// and t1_us: t_us, spread, per-unit state and specific force, good_mask. Returns kOk when all units are
+  /// good, else the first failure.
+  Status Finish(const std::array<Status, kH48cMaxUnits>& st, std::uint64_t t0_us, std::uint64_t t1_us,
+                H48cSet& out);
+  SensorState CheckHealth(std::uint8_t i, std::uint64_t now_us) const;
+  const SensorHealth& health(std::uint8_t i) const { return health_[i]; }
+  std::uint8_t units() const { return units_; }
+  const H48cParams& params() const { return p_; }
+
+ private:
+  std::array<SensorHealth, kH48cMaxUnits> health_{};
+  std::array<StuckDetector, kH48cMaxUnits> stuck_;
+  std::uint8_t units_;
+  H48cParams p_;
+};
+
 class H48cArray {
  public:
   /// `cs_n[i]` is unit i's active-low chip select; `units` 1..4. Invalid arguments make Init() and ReadSet()
@@ -67,14 +93,13 @@ class H48cArray {
   Status ReadSet(H48cSet& out);
   /// Health of unit `i` at `now_us`.
   SensorState CheckHealth(std::uint8_t i, std::uint64_t now_us) const;
-  const SensorHealth& health(std::uint8_t i) const { return health_[i]; }
+  const SensorHealth& health(std::uint8_t i) const { return checker_.health(i); }
 
  private:
   ThreeWireBitBang& bus_;
   std::array<GpioPin*, kH48cMaxUnits> cs_n_;
   std::array<Mcp3204ThreeWire, kH48cMaxUnits> adc_;
-  std::array<SensorHealth, kH48cMaxUnits> health_{};
-  std::array<StuckDetector, kH48cMaxUnits> stuck_;
+  H48cSetChecker checker_;
   std::uint8_t units_;
   bool units_valid_ = true;
   H48cParams p_;

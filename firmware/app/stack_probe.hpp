@@ -14,5 +14,7 @@ struct StackProbe {
 
 /// Installs the probe STATUS reports (a copy is kept; null `used_bytes` removes it).
 void SetStackProbe(const StackProbe& probe);
+/// The installed probe (used_bytes null when none).
+const StackProbe& InstalledStackProbe();
 
 }  // namespace tn::app

@@ -5,13 +5,12 @@
 
 namespace {
 
-tn::app::StackProbe g_stack_probe;
-
 // "stack_used_bytes N of M (P %)": the painted stack's high-water mark (board images only).
 void PrintStackHighWater(tn::app::TextOut& out) {
-  if (g_stack_probe.used_bytes == nullptr) return;
-  const std::uint32_t used = g_stack_probe.used_bytes();
-  const std::uint32_t size = g_stack_probe.size_bytes;
+  const tn::app::StackProbe& probe = tn::app::InstalledStackProbe();
+  if (probe.used_bytes == nullptr) return;
+  const std::uint32_t used = probe.used_bytes();
+  const std::uint32_t size = probe.size_bytes;
   out.Str("stack_used_bytes ").Uint(used).Str(" of ").Uint(size);
   if (size > 0) out.Str(" (").Fixed(100.0f * static_cast<float>(used) / static_cast<float>(size), 1).Str(" %)");
   out.Line();
@@ -29,7 +28,5 @@ tn::app::CommandResult RunStatus(const tn::app::CommandArgs& args, tn::app::Comm
 }
 
 }  // namespace
-
-void tn::app::SetStackProbe(const StackProbe& probe) { g_stack_probe = probe; }
 
 TN_CONSOLE_COMMAND(status, "STATUS", "STATUS", "per-task rate, runs, misses, worst/mean time, CPU load", RunStatus);

@@ -31,6 +31,7 @@ void USART1_IRQHandler() __attribute__((weak, alias("Default_Handler")));
 void USART2_IRQHandler() __attribute__((weak, alias("Default_Handler")));
 void USART3_IRQHandler() __attribute__((weak, alias("Default_Handler")));
 void TIM2_IRQHandler() __attribute__((weak, alias("Default_Handler")));
+void DMA1_Stream0_IRQHandler() __attribute__((weak, alias("Default_Handler")));
 }
 
 namespace {
@@ -51,6 +52,7 @@ constexpr VectorTable MakeTable() {
                  PendSV_Handler, SysTick_Handler},
                 {}};
   for (auto& h : t.irq) h = Default_Handler;
+  t.irq[11] = DMA1_Stream0_IRQHandler;  // position 11 (the H48C array on SPI3: h48c_spi_dma.cpp)
   t.irq[28] = TIM2_IRQHandler;    // RM0090 table 61 position 28
   t.irq[37] = USART1_IRQHandler;  // position 37
   t.irq[38] = USART2_IRQHandler;
