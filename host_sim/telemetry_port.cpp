@@ -52,7 +52,17 @@ bool ParseUdp(const std::string& spec, sockaddr_in& sa, std::string& error) {
 TelemetryPort::TelemetryPort(Kind kind, int fd, const drivers::Clock& clock, std::uint32_t baud)
     : kind_(kind), fd_(fd), clock_(clock), baud_(baud), last_us_(clock.NowUs()) {}
 
+void TelemetryPort::FlushDatagram() {
+  if (dgram_len_ == 0) return;
+  sockaddr_in sa{};
+  std::memcpy(&sa, addr_, sizeof sa);
+  // A datagram nobody receives is lost on the way (as on a radio link): the bytes left the unit.
+  static_cast<void>(::sendto(fd_, dgram_, dgram_len_, 0, reinterpret_cast<const sockaddr*>(&sa), sizeof sa));
+  dgram_len_ = 0;
+}
+
 TelemetryPort::~TelemetryPort() {
+  if (kind_ == Kind::kUdp) FlushDatagram();
   if (file_ != nullptr) std::fclose(file_);
   if (fd_ >= 0) ::close(fd_);
 }
@@ -153,14 +163,14 @@ std::size_t TelemetryPort::DoWrite(const std::uint8_t* data, std::size_t len) {
       if (taken < n) refused_ += n - taken;
       break;
     }
-    case Kind::kUdp: {
-      sockaddr_in sa{};
-      std::memcpy(&sa, addr_, sizeof sa);
-      // A datagram nobody receives is lost on the way (as on a radio link): the bytes left the unit.
-      static_cast<void>(::sendto(fd_, data, n, 0, reinterpret_cast<const sockaddr*>(&sa), sizeof sa));
+    case Kind::kUdp:
+      if (dgram_len_ > 0 && (now != dgram_us_ || dgram_len_ + n > sizeof dgram_)) FlushDatagram();
+      if (n > sizeof dgram_) n = sizeof dgram_;
+      std::memcpy(dgram_ + dgram_len_, data, n);
+      dgram_len_ += n;
+      dgram_us_ = now;
       taken = n;
       break;
-    }
   }
   credit_bytes_ -= static_cast<double>(taken);
   written_ += taken;

@@ -50,6 +50,11 @@ class TelemetryPort final : public drivers::Uart {
   double credit_bytes_ = 0;
   std::uint64_t last_us_ = 0;
   std::uint64_t written_ = 0, refused_ = 0;
+  // kUdp: bytes of one simulated instant go out as one datagram (one telemetry task run).
+  void FlushDatagram();
+  unsigned char dgram_[1024] = {};
+  std::size_t dgram_len_ = 0;
+  std::uint64_t dgram_us_ = 0;
 };
 
 }  // namespace tn::host

@@ -45,8 +45,8 @@ if(TETRANAV_BENCHMARKS AND bench_srcs)
   target_link_libraries(tetranav-bench PRIVATE ${TETRANAV_TEST_LIBS} benchmark::benchmark_main tn_test_warnings)
 endif()
 
-# Further test registrations (QEMU boot test, tool end-to-end tests) live in tests/<dir>/CMakeLists.txt.
-foreach(dir math calib drivers firmware host_sim)
+# Further test registrations (QEMU boot test, tool end-to-end tests, clients) live in tests/<dir>/CMakeLists.txt.
+foreach(dir math calib drivers firmware host_sim clients)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -89,7 +89,7 @@ SysStatus MakeSysStatus(const Solution& s, const UnitStatus& u) {
   std::uint32_t health = kSensorGyro | kSensorAccel | kSensorMag;
   if (s.air_valid) health |= kSensorAbsPressure;
   if (s.airspeed_valid) health |= kSensorDiffPressure;
-  if (s.gps_mode >= 2 && !s.dead_reckoning) health |= kSensorGps;
+  if (s.gps_mode >= 2 && s.gps_fresh) health |= kSensorGps;
   if (s.attitude_valid && s.errors == 0) health |= kSensorAhrs;
   m.onboard_control_sensors_health = health;
   m.load = u.load_permille > 1000 ? 1000 : u.load_permille;
@@ -147,8 +147,10 @@ GlobalPositionInt MakeGlobalPositionInt(const Solution& s) {
 GpsRawInt MakeGpsRawInt(const Solution& s) {
   GpsRawInt m;
   m.time_usec = s.utc_valid ? static_cast<std::uint64_t>(s.unix_ms) * 1000u : s.t_us;
-  m.fix_type = s.gps_mode <= 3 ? s.gps_mode : 0;  // GPS_FIX_TYPE_NO_GPS/NO_FIX/2D_FIX/3D_FIX = 0..3 as gpsd modes
-  const bool fix = s.gps_mode >= 2;
+  // GPS_FIX_TYPE NO_GPS/NO_FIX/2D_FIX/3D_FIX = 0..3, as the gpsd modes; a fix older than the dead-reckoning
+  // limit is NO_FIX (the receiver went quiet).
+  m.fix_type = s.gps_mode > 3 ? 0 : (s.gps_mode >= 2 && !s.gps_fresh ? 1 : s.gps_mode);
+  const bool fix = m.fix_type >= 2;
   m.lat = fix ? DegE7(s.gps_lat_deg) : 0;
   m.lon = fix ? DegE7(s.gps_lon_deg) : 0;
   m.alt = fix ? Mm(s.gps_alt_hae_m - s.geoid_sep_m) : 0;
@@ -197,8 +199,11 @@ HighresImu MakeHighresImu(const Solution& s) {
     m.abs_pressure = Hpa(s.static_pa);
     m.diff_pressure = Hpa(s.diff_pa);
     m.pressure_alt = s.pressure_alt_m;
-    m.temperature = s.oat_c;
-    fields |= 0x200 | 0x400 | 0x800 | 0x1000;  // ABS_PRESSURE, DIFF_PRESSURE, PRESSURE_ALT, TEMPERATURE
+    fields |= 0x200 | 0x400 | 0x800;  // ABS_PRESSURE, DIFF_PRESSURE, PRESSURE_ALT
+  }
+  if (std::isfinite(s.imu_temp_c)) {
+    m.temperature = s.imu_temp_c;  // the IMU plate (DS1620)
+    fields |= 0x1000;              // TEMPERATURE
   }
   m.fields_updated = fields;
   m.id = 0;

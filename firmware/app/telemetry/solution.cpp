@@ -29,7 +29,8 @@ Solution FromNavState(const nav::NavState& s) {
   }
   o.attitude_valid = s.aligned;
   o.position_valid = s.aligned && s.position_valid;
-  o.dead_reckoning = o.position_valid && (s.gps_fix_t_us == 0 || s.t_us > s.gps_fix_t_us + kDeadReckoningAfter_us);
+  o.gps_fresh = s.gps_fix_t_us != 0 && s.t_us <= s.gps_fix_t_us + kDeadReckoningAfter_us;
+  o.dead_reckoning = o.position_valid && !o.gps_fresh;
   o.lat_deg = static_cast<double>(s.lat_rad) * (180.0 / kPiD);
   o.lon_deg = static_cast<double>(s.lon_rad) * (180.0 / kPiD);
   o.alt_hae_m = s.alt_m;

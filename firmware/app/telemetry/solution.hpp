@@ -40,7 +40,8 @@ struct Solution {
   float omega_body_radps[3] = {};
   float accel_body_mps2[3] = {};  ///< specific force
   // GPS receiver (the last fix as received).
-  std::uint8_t gps_mode = 0;      ///< 0 none, 1 no fix, 2 2D, 3 3D
+  bool gps_fresh = false;         ///< a usable fix within kDeadReckoningAfter_us
+  std::uint8_t gps_mode = 0;      ///< 0 none, 1 no fix, 2 2D, 3 3D (of the last fix)
   std::uint8_t gps_sats = 0;
   float gps_hdop = 0;
   double gps_lat_deg = 0, gps_lon_deg = 0;
