@@ -27,7 +27,10 @@ UsartPort& ConsoleUsart();
 /// The two record slots (flash sectors on the board, RAM under QEMU).
 drivers::NvStorage& StorageSlot(unsigned index);
 
-/// Shared by both platforms (board_common.cpp): pins and clock of USART1, SysTick and USART1 vectors.
+/// Shared by both platforms (board_common.cpp): pins and clock of USART1, SysTick and USART1 vectors; also
+/// starts the telemetry USART (same APB2 clock).
 void StartConsoleUsart(std::uint32_t apb2_hz);
+/// Telemetry port (OUTPUT NMEA|MAVLINK, docs/telemetry.md): USART3 at 115200 8N1, PB10 TX, PB11 RX (AF7).
+UsartPort& TelemetryUsart();
 
 }  // namespace tn::board

@@ -3,6 +3,7 @@
 // QEMU image, whose machine models no sensors, runs the same navigation on the stationary synthetic feed.
 #include "firmware/app/app.hpp"
 #include "firmware/app/nav/nav_system.hpp"
+#include "firmware/app/telemetry/output.hpp"
 #include "firmware/boards/stm32f405/board.hpp"
 #if defined(TETRANAV_BOARD_SENSORS)
 #include "firmware/boards/stm32f405/buses/board_sensors.hpp"
@@ -26,6 +27,7 @@ int main() {
 #endif
   static tn::app::nav::NavSystem nav(feed);
   static_cast<void>(nav.Install(app));  // on failure the App keeps its built-in default hooks
+  tn::app::telemetry::SetPort(app, &tn::board::TelemetryUsart());  // OUTPUT NMEA|MAVLINK (docs/telemetry.md)
   app.Start();
   for (;;) {
     const std::uint64_t tick = tn::board::WakeTicks();

@@ -23,6 +23,7 @@ static_assert(offsetof(Usart, GTPR) == 0x18, "RM0090 30.6.7");
 inline constexpr std::uintptr_t kUsart1Base = 0x40011000u;
 inline constexpr std::uintptr_t kUsart2Base = 0x40004400u;
 inline constexpr std::uintptr_t kUsart3Base = 0x40004800u;
+inline constexpr std::uintptr_t kUsart6Base = 0x40011400u;  // APB2 (RM0090 table 1)
 
 // USART_SR bits (RM0090 30.6.1)
 inline constexpr std::uint32_t kUsartSrPe = 1u << 0;
@@ -39,10 +40,11 @@ inline constexpr std::uint32_t kUsartCr1Rxneie = 1u << 5;
 inline constexpr std::uint32_t kUsartCr1Txeie = 1u << 7;
 inline constexpr std::uint32_t kUsartCr1Ue = 1u << 13;
 
-// NVIC interrupt numbers (RM0090 table 61): USART1 37, USART2 38, USART3 39.
+// NVIC interrupt numbers (RM0090 table 61): USART1 37, USART2 38, USART3 39, USART6 71.
 inline constexpr unsigned kIrqUsart1 = 37;
 inline constexpr unsigned kIrqUsart2 = 38;
 inline constexpr unsigned kIrqUsart3 = 39;
+inline constexpr unsigned kIrqUsart6 = 71;
 
 /// BRR value for oversampling by 16 (RM0090 30.3.4): USARTDIV = f_pclk / (16 baud), rounded to 1/16.
 constexpr std::uint32_t UsartBrr(std::uint32_t pclk_hz, std::uint32_t baud) {
