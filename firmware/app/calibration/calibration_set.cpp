@@ -51,6 +51,18 @@ bool HaveStorage(App& app) {
   return app.platform().storage_a != nullptr && app.platform().storage_b != nullptr;
 }
 
+// The stored record (calibration + tail) into `buf`, its calibration decoded into `set`. Errors: kUnavailable
+// (no storage or no record), kCorrupt (too long or not a calibration record), the storage's read error.
+drivers::Status LoadStored(App& app, std::uint8_t (&buf)[kRecordSize + kMaxTailSize], std::size_t& len,
+                           CalibrationSet& set) {
+  if (!HaveStorage(app)) return drivers::Status::kUnavailable;
+  RecordStore store(*app.platform().storage_a, *app.platform().storage_b);
+  const drivers::Status s = store.Load(buf, sizeof(buf), len);
+  if (s != drivers::Status::kOk) return s == drivers::Status::kOutOfRange ? drivers::Status::kCorrupt : s;
+  if (len < kRecordSize || !DecodeRecord(buf, kRecordSize, set)) return drivers::Status::kCorrupt;
+  return drivers::Status::kOk;
+}
+
 }  // namespace
 
 const char* SlotName(std::size_t slot) {
@@ -126,14 +138,11 @@ drivers::Status Reload(App& app) {
     g_rt.bypass = false;
   }
   g_rt.active = CalibrationSet{};
-  if (!HaveStorage(app)) return drivers::Status::kUnavailable;
-  RecordStore store(*app.platform().storage_a, *app.platform().storage_b);
   std::uint8_t buf[kRecordSize + kMaxTailSize];
   std::size_t len = 0;
-  const drivers::Status s = store.Load(buf, sizeof(buf), len);
-  if (s != drivers::Status::kOk) return s == drivers::Status::kOutOfRange ? drivers::Status::kCorrupt : s;
   CalibrationSet set;
-  if (!DecodeRecord(buf, len > kRecordSize ? kRecordSize : len, set)) return drivers::Status::kCorrupt;
+  const drivers::Status s = LoadStored(app, buf, len, set);
+  if (s != drivers::Status::kOk) return s;
   g_rt.active = set;
   return drivers::Status::kOk;
 }
@@ -159,14 +168,11 @@ std::uint32_t StoredSequence(App& app) {
 }
 
 drivers::Status LoadTail(App& app, std::uint8_t* out, std::size_t cap, std::size_t& len) {
-  if (!HaveStorage(app)) return drivers::Status::kUnavailable;
-  RecordStore store(*app.platform().storage_a, *app.platform().storage_b);
   std::uint8_t buf[kRecordSize + kMaxTailSize];
   std::size_t n = 0;
-  const drivers::Status s = store.Load(buf, sizeof(buf), n);
-  if (s != drivers::Status::kOk) return s == drivers::Status::kOutOfRange ? drivers::Status::kCorrupt : s;
   CalibrationSet set;
-  if (n < kRecordSize || !DecodeRecord(buf, kRecordSize, set)) return drivers::Status::kCorrupt;
+  const drivers::Status s = LoadStored(app, buf, n, set);
+  if (s != drivers::Status::kOk) return s;
   if (n - kRecordSize > cap || (n > kRecordSize && out == nullptr)) return drivers::Status::kOutOfRange;
   for (std::size_t i = kRecordSize; i < n; ++i) out[i - kRecordSize] = buf[i];
   len = n - kRecordSize;
@@ -176,17 +182,17 @@ drivers::Status LoadTail(App& app, std::uint8_t* out, std::size_t cap, std::size
 drivers::Status SaveTail(App& app, const std::uint8_t* tail, std::size_t len) {
   if (len > kMaxTailSize || (len > 0 && tail == nullptr)) return drivers::Status::kInvalidArgument;
   if (!HaveStorage(app)) return drivers::Status::kUnavailable;
-  RecordStore store(*app.platform().storage_a, *app.platform().storage_b);
   std::uint8_t buf[kRecordSize + kMaxTailSize];
   std::size_t n = 0;
-  const drivers::Status s = store.Load(buf, sizeof(buf), n);
   CalibrationSet set;
+  const drivers::Status s = LoadStored(app, buf, n, set);
   if (s == drivers::Status::kUnavailable) {
     if (!EncodeRecord(CalibrationSet{}, buf, sizeof(buf))) return drivers::Status::kInvalidArgument;
-  } else if (s != drivers::Status::kOk || n < kRecordSize || !DecodeRecord(buf, kRecordSize, set)) {
-    return drivers::Status::kCorrupt;
+  } else if (s != drivers::Status::kOk) {
+    return drivers::Status::kCorrupt;  // never overwrite a record that does not read back
   }
   for (std::size_t i = 0; i < len; ++i) buf[kRecordSize + i] = tail[i];
+  RecordStore store(*app.platform().storage_a, *app.platform().storage_b);
   return store.Save(buf, kRecordSize + len);
 }
 
