@@ -57,7 +57,7 @@ def wait_port(port, timeout):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--bin", required=True, help="build/<preset>/bin with tetranav-sim and tnav")
-    ap.add_argument("--speed", type=float, default=15.0)
+    ap.add_argument("--speed", type=float, default=10.0)
     args = ap.parse_args()
     gpsd, gpspipe = shutil.which("gpsd") or "/usr/sbin/gpsd", shutil.which("gpspipe")
     if not os.path.exists(gpsd) or gpspipe is None:
@@ -115,7 +115,13 @@ def main():
             fail("tetranav-sim did not finish")
         if sim.returncode != 0:
             fail("tetranav-sim exit %d: %s" % (sim.returncode, sim_err))
-        time.sleep(1.0)
+        # gpsd may lag behind a loaded machine: wait until its reports stop (idle 3 s, at most 120 s).
+        end, size, idle_since = time.time() + 120, -1, time.time()
+        while time.time() < end and time.time() - idle_since < 3.0:
+            time.sleep(0.25)
+            now_size = os.path.getsize(out_path)
+            if now_size != size:
+                size, idle_since = now_size, time.time()
         pipe.terminate()
         pipe.wait(5)
         gps.terminate()

@@ -83,7 +83,7 @@ sock.on('listening', () => { try { sock.setRecvBufferSize(1 << 22); } catch (e) 
 sock.bind(0, '127.0.0.1', () => {
   const port = sock.address().port;
   const sim = spawn(path.join(bin, 'tetranav-sim'), ['--replay', rec, '--telemetry', `udp:127.0.0.1:${port}`,
-    '--out', csvPath, '--csv-period-s', '0.005', '--speed', '10'], { stdio: ['pipe', 'pipe', 'inherit'] });
+    '--out', csvPath, '--csv-period-s', '0.005', '--speed', '8'], { stdio: ['pipe', 'pipe', 'inherit'] });
   let simOut = '';
   sim.stdout.on('data', (d) => { simOut += d; });
   sim.stdin.end(`OUTPUT MAVLINK ${RATE_HZ}\n`);

@@ -3,7 +3,8 @@
 // standard sentences, the proprietary OpenVario "$POV" (as parsed by XCSoar's OpenVario driver) for air data.
 //
 // Each writer fills `out` with one complete sentence "$...*hh\r\n" (NUL-terminated) and returns its length
-// without the NUL, or 0 when `cap` is too small (out then holds an empty string). Unknown values are empty
+// without the NUL, or 0 when `cap` is too small or ($POV only) nothing is known (out then holds an empty
+// string). Unknown values are empty
 // fields, as NMEA 0183 specifies ("null fields"); a sentence is never cut.
 #pragma once
 
@@ -14,7 +15,7 @@
 
 namespace tn::app::telemetry::nmea {
 
-/// Longest sentence any writer here makes, CR LF included (XDR with every field: 87).
+/// Room for the longest sentence any writer here makes (XDR with every field at its extreme: 92 with CR LF).
 inline constexpr std::size_t kMaxSentence = 100;
 
 /// XOR of the bytes between '$' and '*' (NMEA 0183 checksum), over `len` bytes of `body` (no '$').
