@@ -63,8 +63,8 @@ class Output {
   const OutputCounters& counters() const { return counters_; }
   std::size_t Queued() const { return queue_.Size() + (pending_len_ - pending_off_); }
 
-  /// The task body: encodes what is due at `now_us`, then drains the queue into `port` (null: no port, every
-  /// message counts as dropped).
+  /// The task body: encodes what is due at `now_us`, then drains the queue into `port` (null: no port; the
+  /// queue is emptied and nothing is sent, STATUS shows "port none").
   void Step(App& app, drivers::Uart* port, std::uint64_t now_us);
 
   /// Queues `len` bytes whole or drops them (counted). Exposed for tests.
