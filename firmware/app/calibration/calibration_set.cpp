@@ -218,10 +218,10 @@ std::uint32_t StoredSequence(App& app) {
 }
 
 drivers::Status LoadTail(App& app, std::uint8_t* out, std::size_t cap, std::size_t& len) {
-  if (!HaveStorage(app)) return drivers::Status::kUnavailable;
-  RecordStore store(*app.platform().storage_a, *app.platform().storage_b);
   std::uint8_t buf[kRecordSize + kMaxTailSize];
   std::size_t n = 0;
+  if (!HaveStorage(app)) return drivers::Status::kUnavailable;
+  RecordStore store(*app.platform().storage_a, *app.platform().storage_b);
   DecodeCtx ctx;
   const drivers::Status s = store.Load(buf, sizeof(buf), n, AcceptRecord, &ctx, nullptr);
   if (s != drivers::Status::kOk) return s == drivers::Status::kOutOfRange ? drivers::Status::kCorrupt : s;
@@ -235,9 +235,9 @@ drivers::Status LoadTail(App& app, std::uint8_t* out, std::size_t cap, std::size
 drivers::Status SaveTail(App& app, const std::uint8_t* tail, std::size_t len) {
   if (len > kMaxTailSize || (len > 0 && tail == nullptr)) return drivers::Status::kInvalidArgument;
   if (!HaveStorage(app)) return drivers::Status::kUnavailable;
-  RecordStore store(*app.platform().storage_a, *app.platform().storage_b);
   std::uint8_t buf[kRecordSize + kMaxTailSize];
   std::size_t n = 0;
+  RecordStore store(*app.platform().storage_a, *app.platform().storage_b);
   DecodeCtx ctx;
   LoadReport report;
   const drivers::Status s = store.Load(buf, sizeof(buf), n, AcceptRecord, &ctx, &report);

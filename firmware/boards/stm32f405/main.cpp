@@ -4,6 +4,7 @@
 #include "firmware/app/app.hpp"
 #include "firmware/app/memory_placement.hpp"
 #include "firmware/app/nav/nav_system.hpp"
+#include "firmware/app/telemetry/output.hpp"
 #include "firmware/boards/stm32f405/board.hpp"
 #include "firmware/boards/stm32f405/stack_paint.hpp"
 #if defined(TETRANAV_BOARD_SENSORS)
@@ -29,6 +30,7 @@ int main() {
 #endif
   TN_CCM_BSS static tn::app::nav::NavSystem nav(feed);  // CCM on the board (no DMA touches it)
   static_cast<void>(nav.Install(app));  // on failure the App keeps its built-in default hooks
+  tn::app::telemetry::SetPort(app, &tn::board::TelemetryUsart());  // OUTPUT NMEA|MAVLINK (docs/telemetry.md)
   app.Start();
   for (;;) {
     const std::uint64_t tick = tn::board::WakeTicks();
