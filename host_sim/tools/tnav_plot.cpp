@@ -1,0 +1,800 @@
+// tnav plot: PNG/SVG plots with gnuplot (docs/plots.md).
+//   calibration SESSION.csv  calibrated magnitude per pose and the residual sphere (the calib library's fit)
+//   replay NAV.csv           track against GPS, attitude, innovations and speed/altitude over time
+//   ins SOL.nav [TRUTH.nav]  errors against the truth (interpolated at the solution times), outages shaded
+// Inputs are streamed: each row is checked and converted into a gnuplot data file in a private scratch
+// directory, then gnuplot (Debian gnuplot-nox) draws it; memory does not grow with the file length.
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "calib/fit.hpp"
+#include "calib/sensor_model.hpp"
+#include "host_sim/tools/csv_util.hpp"
+#include "host_sim/tools/tnav_command.hpp"
+#include "math/wgs84.hpp"
+
+namespace {
+
+using tnav::csv::ParseNumber;
+using tnav::csv::SplitCsv;
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg2Rad = kPi / 180.0;
+constexpr double kNo = std::numeric_limits<double>::quiet_NaN();
+
+constexpr const char* kUsage =
+    "usage: tnav plot calibration SESSION.csv [--sensor accel|mag] [--g-mps2 G | --field-nt F] [--out FILE]...\n"
+    "       tnav plot replay NAV.csv [--out FILE]...\n"
+    "       tnav plot ins SOLUTION.nav [TRUTH.nav] [--outages FILE] [--out FILE]...\n"
+    "\n"
+    "Draws with gnuplot (Debian gnuplot-nox). --out FILE.png or FILE.svg (repeat for both); default\n"
+    "<input without extension>_<plot>.png.\n"
+    "  calibration  the session CSV of tnav calibrate (x,y,z; optional pose, temp_c, ref_x,ref_y,ref_z; rows\n"
+    "               with the same pose label are averaged, else each row is a pose; at most 256): fits the\n"
+    "               General Sensor Model (calib/fit.hpp) to gravity (--g-mps2, default 9.80665) or the field\n"
+    "               strength (--sensor mag --field-nt F) and plots the calibrated magnitude per pose and the\n"
+    "               calibrated directions on the reference sphere coloured by residual.\n"
+    "  replay       the CSV of tetranav-sim --replay --out: track (east/north from the first aligned\n"
+    "               position) against the GPS fixes, roll/pitch/yaw/compass, innovations, speed and altitude.\n"
+    "  ins          .nav files (week t lat lon h vN vE vD roll pitch yaw; degrees, metres, m/s, seconds; time\n"
+    "               increasing): without TRUTH.nav the solution itself, with it the errors (solution minus\n"
+    "               truth interpolated at the solution's times) in N/E/D position, velocity and attitude;\n"
+    "               --outages FILE (lines 'start end', seconds in the .nav time) shades GNSS outages.\n"
+    "Prints a one-line summary. Exit: 0 written, 1 bad input or gnuplot failure, 2 bad arguments.\n";
+
+int ArgError(const std::string& msg) {
+  std::fprintf(stderr, "tnav plot: error: %s\n", msg.c_str());
+  return 2;
+}
+int DataError(const std::string& msg) {
+  std::fprintf(stderr, "tnav plot: error: %s\n", msg.c_str());
+  return 1;
+}
+
+std::string Fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+/// A number for a gnuplot data file ("NaN" for a missing value: gnuplot skips it).
+std::string Dat(double v) { return std::isfinite(v) ? Fmt("%.9g", v) : "NaN"; }
+
+/// A private scratch directory (mkdtemp), removed with its files at the end.
+class Scratch {
+ public:
+  Scratch() {
+    const char* tmp = std::getenv("TMPDIR");
+    std::string t = std::string(tmp && *tmp ? tmp : "/tmp") + "/tnav_plot_XXXXXX";
+    if (::mkdtemp(&t[0]) != nullptr) dir_ = t;
+  }
+  ~Scratch() {
+    for (const std::string& f : files_) std::remove(f.c_str());
+    if (!dir_.empty()) ::rmdir(dir_.c_str());
+  }
+  bool ok() const { return !dir_.empty(); }
+  std::string File(const std::string& name) {
+    files_.push_back(dir_ + "/" + name);
+    return files_.back();
+  }
+
+ private:
+  std::string dir_;
+  std::vector<std::string> files_;
+};
+
+/// Output files: .png -> pngcairo, .svg -> svg. Empty list -> default name.
+struct Outputs {
+  std::vector<std::string> files;
+  bool Add(const std::string& f, std::string& err) {
+    const auto ends = [&](const char* e) {
+      const std::size_t n = std::strlen(e);
+      return f.size() > n && f.compare(f.size() - n, n, e) == 0;
+    };
+    if (!ends(".png") && !ends(".svg")) return err = "--out must end in .png or .svg: '" + f + "'", false;
+    files.push_back(f);
+    return true;
+  }
+  void Default(const std::string& input, const char* kind) {
+    if (!files.empty()) return;
+    std::string stem = input;
+    const std::size_t slash = stem.find_last_of('/');
+    const std::size_t dot = stem.find_last_of('.');
+    if (dot != std::string::npos && (slash == std::string::npos || dot > slash)) stem.resize(dot);
+    files.push_back(stem + "_" + kind + ".png");
+  }
+};
+
+std::string Quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
+  return q + "'";
+}
+
+/// Runs gnuplot on `body` once per output (terminal chosen by extension). False with `err`.
+bool RunGnuplot(Scratch& scratch, const std::string& body, int width, int height, const Outputs& out,
+                std::string& err) {
+  for (const std::string& file : out.files) {
+    const bool svg = file.compare(file.size() - 4, 4, ".svg") == 0;
+    const std::string script_path = scratch.File(svg ? "plot_svg.gp" : "plot_png.gp");
+    const std::string drawn = scratch.File(svg ? "out.svg" : "out.png");  // copied to `file` when complete
+    {
+      std::ofstream s(script_path);
+      s << (svg ? "set terminal svg size " : "set terminal pngcairo size ") << width << "," << height
+        << (svg ? " dynamic font 'sans,10'\n" : " font 'DejaVu Sans,9'\n");
+      s << "set output " << Quote(drawn) << "\n" << body << "\nunset output\n";
+      if (!s) return err = "cannot write the gnuplot script", false;
+    }
+    const pid_t pid = ::fork();
+    if (pid < 0) return err = std::string("fork: ") + std::strerror(errno), false;
+    if (pid == 0) {
+      ::execlp("gnuplot", "gnuplot", script_path.c_str(), static_cast<char*>(nullptr));
+      std::fprintf(stderr, "tnav plot: error: cannot run gnuplot (%s): install Debian's gnuplot-nox "
+                   "(toolchain/setup.sh does)\n", std::strerror(errno));
+      ::_exit(127);
+    }
+    int st = 0;
+    while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {
+    }
+    if (!WIFEXITED(st) || WEXITSTATUS(st) != 0) {
+      return err = WIFEXITED(st) && WEXITSTATUS(st) == 127 ? "gnuplot not found" : "gnuplot failed on " + file, false;
+    }
+    struct stat sb {};
+    if (::stat(drawn.c_str(), &sb) != 0 || sb.st_size == 0) return err = "gnuplot wrote nothing for " + file, false;
+    // Replace `file` only with a complete plot: copy beside it, then rename over it.
+    const std::string part = file + ".part";
+    {
+      std::ifstream src(drawn, std::ios::binary);
+      std::ofstream dst(part, std::ios::binary | std::ios::trunc);
+      dst << src.rdbuf();
+      if (!src || !dst) {
+        std::remove(part.c_str());
+        return err = "cannot write " + file, false;
+      }
+    }
+    if (std::rename(part.c_str(), file.c_str()) != 0) {
+      std::remove(part.c_str());
+      return err = "cannot write " + file + ": " + std::strerror(errno), false;
+    }
+  }
+  return true;
+}
+
+std::string Written(const Outputs& out) {
+  std::string s;
+  for (const std::string& f : out.files) s += (s.empty() ? "" : ", ") + f;
+  return s;
+}
+
+/// Outage intervals [start, end] from FILE (two numbers a line, '#' comments).
+bool ReadOutages(const std::string& path, std::vector<std::pair<double, double>>& out, std::string& err) {
+  std::ifstream in(path);
+  if (!in) return err = "cannot open outages '" + path + "'", false;
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    const std::size_t hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    char* p = &line[0];
+    char* end = nullptr;
+    while (*p == ' ' || *p == '\t') ++p;
+    if (*p == '\0' || *p == '\r') continue;
+    const double a = std::strtod(p, &end);
+    if (end == p) return err = path + " line " + std::to_string(n) + ": expected 'start end' seconds", false;
+    p = end;
+    const double b = std::strtod(p, &end);
+    while (*end == ' ' || *end == '\t' || *end == '\r') ++end;
+    if (end == p || *end != '\0' || !std::isfinite(a) || !std::isfinite(b) || b <= a)
+      return err = path + " line " + std::to_string(n) + ": expected 'start end' seconds with end > start", false;
+    if (out.size() >= 10000) return err = path + ": more than 10000 outages", false;
+    out.emplace_back(a, b);
+  }
+  return true;
+}
+
+bool InOutage(const std::vector<std::pair<double, double>>& o, double t) {
+  for (const auto& iv : o) {
+    if (t >= iv.first && t <= iv.second) return true;
+  }
+  return false;
+}
+
+std::string OutageRects(const std::vector<std::pair<double, double>>& o) {
+  std::string s;
+  int k = 1;
+  for (const auto& iv : o) {
+    s += "set object " + std::to_string(k++) + " rect from " + Dat(iv.first) + ", graph 0 to " + Dat(iv.second) +
+         ", graph 1 behind fc rgb '#ffd8d0' fs solid 1.0 noborder\n";
+  }
+  return s;
+}
+
+// ---- calibration -----------------------------------------------------------------------------------------
+
+int PlotCalibration(int argc, char** argv) {
+  std::string input, sensor = "accel";
+  double g = NAN, field = NAN;
+  Outputs out;
+  std::string err;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool has_v = i + 1 < argc;
+    if (a == "--sensor" && has_v) {
+      sensor = argv[++i];
+    } else if (a == "--g-mps2" && has_v) {
+      if (!ParseNumber(argv[++i], &g) || !(g > 0 && g < 100)) return ArgError("--g-mps2 must be in (0, 100)");
+    } else if (a == "--field-nt" && has_v) {
+      if (!ParseNumber(argv[++i], &field) || !(field > 1000 && field < 100000))
+        return ArgError("--field-nt must be in (1000, 100000) nT");
+    } else if (a == "--out" && has_v) {
+      if (!out.Add(argv[++i], err)) return ArgError(err);
+    } else if (a[0] != '-' && input.empty()) {
+      input = a;
+    } else {
+      return ArgError("unknown or incomplete option '" + a + "'");
+    }
+  }
+  if (input.empty()) return ArgError("plot calibration needs SESSION.csv");
+  if (sensor != "accel" && sensor != "mag") return ArgError("--sensor must be accel or mag");
+  if (sensor == "accel" && !std::isnan(field)) return ArgError("--field-nt is for --sensor mag");
+  if (sensor == "mag" && !std::isnan(g)) return ArgError("--g-mps2 is for --sensor accel");
+  if (sensor == "mag" && std::isnan(field)) return ArgError("--sensor mag needs --field-nt F (nT)");
+  const double ref = sensor == "mag" ? field : (std::isnan(g) ? 9.80665 : g);
+  const char* unit = sensor == "mag" ? "nT" : "m/s^2";
+  out.Default(input, "calibration");
+
+  std::ifstream in(input);
+  if (!in) return DataError("cannot open '" + input + "'");
+  std::string line;
+  if (!std::getline(in, line)) return DataError("'" + input + "' is empty");
+  const std::vector<std::string> head = SplitCsv(line);
+  std::map<std::string, std::size_t> col;
+  for (std::size_t i = 0; i < head.size(); ++i) col[head[i]] = i;
+  for (const char* c : {"x", "y", "z"})
+    if (col.count(c) == 0) return DataError(std::string("missing column '") + c + "' (header needs x,y,z)");
+  const bool has_pose = col.count("pose") > 0, has_temp = col.count("temp_c") > 0;
+  const bool has_ref = col.count("ref_x") && col.count("ref_y") && col.count("ref_z");
+  // Per pose sums (bounded by the 256 poses of the fit).
+  struct Acc {
+    tn::calib::Vec3<double> sum = tn::calib::Vec3<double>::Zero(), sq = tn::calib::Vec3<double>::Zero(),
+                            ref = tn::calib::Vec3<double>::Zero();
+    double temp = 0;
+    std::uint32_t n = 0;
+  };
+  std::vector<Acc> acc;
+  std::map<std::string, std::size_t> index;
+  long line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty() || line == "\r") continue;
+    const std::vector<std::string> f = SplitCsv(line);
+    const std::string where = "line " + std::to_string(line_no) + ": ";
+    if (f.size() != head.size())
+      return DataError(where + std::to_string(f.size()) + " fields, header has " + std::to_string(head.size()));
+    double v[3], t = 0, r[3] = {0, 0, 0};
+    for (int k = 0; k < 3; ++k) {
+      if (!ParseNumber(f[col[std::string(1, static_cast<char>('x' + k))]], &v[k]))
+        return DataError(where + "x, y and z must be finite numbers");
+    }
+    if (has_temp && !ParseNumber(f[col["temp_c"]], &t)) return DataError(where + "temp_c is not a finite number");
+    if (has_ref) {
+      const char* names[] = {"ref_x", "ref_y", "ref_z"};
+      for (int k = 0; k < 3; ++k) {
+        if (!ParseNumber(f[col[names[k]]], &r[k])) return DataError(where + "ref_x..z must be finite numbers");
+      }
+    }
+    const std::string label = has_pose ? f[col["pose"]] : std::to_string(line_no);
+    auto it = index.find(label);
+    if (it == index.end()) {
+      if (acc.size() >= static_cast<std::size_t>(tn::calib::kMaxPoses))
+        return DataError(where + "more than " + std::to_string(tn::calib::kMaxPoses) +
+                         " poses (label the rows of one pose with a pose column)");
+      it = index.emplace(label, acc.size()).first;
+      acc.emplace_back();
+      acc.back().ref = tn::calib::Vec3<double>(r[0], r[1], r[2]);
+    }
+    Acc& a = acc[it->second];
+    const tn::calib::Vec3<double> x(v[0], v[1], v[2]);
+    a.sum += x;
+    a.sq += x.cwiseProduct(x);
+    a.temp += t;
+    ++a.n;
+  }
+  auto poses = std::make_unique<tn::calib::PoseSet<double>>();
+  for (const Acc& a : acc) {
+    tn::calib::Pose<double> p;
+    const double n = a.n;
+    p.raw = a.sum / n;
+    const tn::calib::Vec3<double> var = (a.sq / n - p.raw.cwiseProduct(p.raw)).cwiseMax(0.0);
+    p.raw_std = a.n > 1 ? std::sqrt(var.sum() / 3.0 * n / (n - 1)) : 0.0;
+    p.temp_c = a.temp / n;
+    p.has_temp = has_temp;
+    p.n_samples = a.n;
+    p.ref_magnitude = ref;
+    if (a.ref.norm() > 0.5) {
+      p.ref_dir = a.ref.normalized();
+      p.has_ref_dir = true;
+    }
+    (void)poses->Add(p);  // at most kMaxPoses by construction
+  }
+  if (poses->size() < 9) return DataError("only " + std::to_string(poses->size()) + " poses, at least 9 needed");
+  tn::calib::FitParams<double> params;
+  params.fit_temperature = has_temp;
+  auto fitter = std::make_unique<tn::calib::SensorFitter<double>>();
+  fitter->Run(*poses, params);
+  auto report = std::make_unique<tn::calib::FitReport<double>>();
+  fitter->MakeReport(report.get());
+  const tn::calib::FitReport<double>& rep = *report;
+  using tn::calib::FitError;
+  if (rep.error == FitError::kTooFewPoses || rep.error == FitError::kCoplanar || rep.error == FitError::kNonFinite)
+    return DataError(std::string("cannot fit: ") + tn::calib::FitErrorText(rep.error));
+
+  Scratch scratch;
+  if (!scratch.ok()) return DataError("cannot create a scratch directory");
+  const std::string dat = scratch.File("poses.dat");
+  std::FILE* d = std::fopen(dat.c_str(), "w");
+  if (d == nullptr) return DataError("cannot write " + dat);
+  double raw_mean = 0;
+  for (int k = 0; k < poses->size(); ++k) raw_mean += (*poses)[k].raw.norm();
+  raw_mean /= poses->size();
+  double mag_min = 1e300, mag_max = -1e300, res_max = 0;
+  for (int k = 0; k < poses->size(); ++k) {
+    const tn::calib::Pose<double>& p = (*poses)[k];
+    const tn::calib::Vec3<double> c = tn::calib::Apply(rep.model, p.raw, p.temp_c);
+    const double m = c.norm();
+    mag_min = std::min(mag_min, m);
+    mag_max = std::max(mag_max, m);
+    const double res = rep.pose_residual[static_cast<std::size_t>(k)];
+    res_max = std::max(res_max, std::fabs(res));
+    const tn::calib::Vec3<double> u = c / ref;
+    std::fprintf(d, "%d %s %s %s %s %s %s %d\n", k, Dat(m).c_str(), Dat(p.raw.norm() * ref / raw_mean).c_str(),
+                 Dat(res).c_str(), Dat(u.x()).c_str(), Dat(u.y()).c_str(), Dat(u.z()).c_str(),
+                 rep.outlier[static_cast<std::size_t>(k)] ? 1 : 0);
+  }
+  if (std::fclose(d) != 0) return DataError("cannot write " + dat);
+  const std::string verdict =
+      rep.usable ? "usable fit" : std::string("UNUSABLE: ") + tn::calib::FitErrorText(rep.error);
+  std::string b;
+  b += "set multiplot layout 1,2 title " +
+       Quote("tnav plot calibration: " + sensor + ", " + std::to_string(poses->size()) + " poses, residual rms " +
+             Fmt("%.4g", rep.residual_rms) + " " + unit + " (" + verdict + ")") + "\n";
+  b += "set grid\nset xlabel 'pose'\nset ylabel " + Quote(std::string("magnitude [") + unit + "]") + "\n";
+  b += "set key bottom right box opaque\n";
+  b += "plot " + Quote(dat) + " using 1:3 with points pt 6 lc rgb '#999999' title 'raw, scaled to the mean', " +
+       Quote(dat) + " using 1:2 with linespoints pt 7 ps 0.6 lc rgb '#1060c0' title 'calibrated', " +
+       Dat(ref) + " with lines lw 2 lc rgb '#c03020' title " + Quote("reference " + Fmt("%.6g", ref)) + "\n";
+  b += "unset xlabel\nunset ylabel\nset view equal xyz\nset view 60,30\nset xyplane 0\nunset key\n";
+  b += "set xlabel 'x'\nset ylabel 'y'\nset zlabel 'z'\nset xrange [-1.2:1.2]\nset yrange [-1.2:1.2]\n"
+       "set zrange [-1.2:1.2]\nset ticslevel 0\nset parametric\nset isosamples 13,9\nset urange [0:2*pi]\n"
+       "set vrange [-pi/2:pi/2]\nset palette defined (0 '#2060ff', 1 '#20c040', 2 '#ff2020')\n";
+  b += "set cblabel " + Quote(std::string("|residual| [") + unit + "]") + "\nset cbrange [0:" +
+       Dat(std::max(res_max, 1e-12)) + "]\n";
+  b += "set title 'calibrated directions on the reference sphere'\n";
+  b += "splot cos(u)*cos(v),sin(u)*cos(v),sin(v) with lines lc rgb '#dddddd', " + Quote(dat) +
+       " using 5:6:7:(abs($4)) with points pt 7 ps 1.2 lc palette\n";
+  b += "unset multiplot\n";
+  if (!RunGnuplot(scratch, b, 1100, 480, out, err)) return DataError(err);
+  std::printf("tnav plot calibration: %d poses, residual_rms %.6g %s, calibrated magnitude %.6g..%.6g (reference "
+              "%.6g), %s; wrote %s\n",
+              poses->size(), rep.residual_rms, unit, mag_min, mag_max, ref, verdict.c_str(), Written(out).c_str());
+  return 0;
+}
+
+// ---- replay ----------------------------------------------------------------------------------------------
+
+/// East/north [m] of (lat, lon) from an origin, on the WGS84 ellipsoid's local radii (good to ~1e-4 over km).
+void EastNorth(double lat0_deg, double lon0_deg, double h_m, double lat_deg, double lon_deg, double& e, double& n) {
+  const double s = std::sin(lat0_deg * kDeg2Rad);
+  const double w = std::sqrt(1.0 - tn::wgs84::kEccentricitySquared * s * s);
+  const double rn = tn::wgs84::kSemiMajorAxis_m / w;                                        // prime vertical
+  const double rm = tn::wgs84::kSemiMajorAxis_m * (1.0 - tn::wgs84::kEccentricitySquared) / (w * w * w);  // meridian
+  n = (lat_deg - lat0_deg) * kDeg2Rad * (rm + h_m);
+  e = std::remainder(lon_deg - lon0_deg, 360.0) * kDeg2Rad * (rn + h_m) * std::cos(lat0_deg * kDeg2Rad);
+}
+
+int PlotReplay(int argc, char** argv) {
+  std::string input, err;
+  Outputs out;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--out" && i + 1 < argc) {
+      if (!out.Add(argv[++i], err)) return ArgError(err);
+    } else if (a[0] != '-' && input.empty()) {
+      input = a;
+    } else {
+      return ArgError("unknown or incomplete option '" + a + "'");
+    }
+  }
+  if (input.empty()) return ArgError("plot replay needs NAV.csv (tetranav-sim --replay FILE --out NAV.csv)");
+  out.Default(input, "replay");
+  std::ifstream in(input);
+  if (!in) return DataError("cannot open '" + input + "'");
+  std::string line;
+  if (!std::getline(in, line)) return DataError("'" + input + "' is empty");
+  const std::vector<std::string> head = SplitCsv(line);
+  std::map<std::string, std::size_t> col;
+  for (std::size_t i = 0; i < head.size(); ++i) col[head[i]] = i;
+  const char* required[] = {"t_s", "aligned", "lat_deg", "lon_deg", "alt_m", "vn_mps", "ve_mps",
+                            "roll_deg", "pitch_deg", "yaw_deg"};
+  for (const char* c : required) {
+    if (col.count(c) == 0) return DataError(std::string("missing column '") + c + "' (not a tetranav-sim --out CSV)");
+  }
+  const char* optional[] = {"true_heading_deg", "tas_mps", "pressure_alt_m", "gps_lat_deg", "gps_lon_deg",
+                            "pos_innovation_m"};
+  Scratch scratch;
+  if (!scratch.ok()) return DataError("cannot create a scratch directory");
+  const std::string nav_dat = scratch.File("nav.dat"), gps_dat = scratch.File("gps.dat");
+  std::FILE* nd = std::fopen(nav_dat.c_str(), "w");
+  std::FILE* gd = std::fopen(gps_dat.c_str(), "w");
+  if (nd == nullptr || gd == nullptr) {
+    if (nd) std::fclose(nd);
+    if (gd) std::fclose(gd);
+    return DataError("cannot write the scratch files");
+  }
+  bool have_origin = false;
+  double lat0 = 0, lon0 = 0, h0 = 0, last_t = -1e300, last_gps_lat = NAN, last_gps_lon = NAN, path_m = 0,
+         last_e = NAN, last_n = NAN, max_innov = 0;
+  long rows = 0, gps_points = 0, line_no = 1;
+  std::string error;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty() || line == "\r") continue;
+    const std::vector<std::string> f = SplitCsv(line);
+    const std::string where = "line " + std::to_string(line_no) + ": ";
+    if (f.size() != head.size()) {
+      error = where + std::to_string(f.size()) + " fields, header has " + std::to_string(head.size());
+      break;
+    }
+    std::map<std::string, double> v;
+    for (const char* c : required) {
+      if (!ParseNumber(f[col[c]], &v[c])) error = where + "column '" + c + "' is not a finite number";
+    }
+    for (const char* c : optional) {
+      double x = NAN;
+      if (col.count(c) && !f[col[c]].empty() && !ParseNumber(f[col[c]], &x))
+        error = where + "column '" + c + "' is not a finite number";
+      v[c] = x;
+    }
+    if (!error.empty()) break;
+    if (!(v["t_s"] > last_t)) {
+      error = where + "t_s must increase";
+      break;
+    }
+    if (std::fabs(v["lat_deg"]) > 90 || std::fabs(v["lon_deg"]) > 360) {
+      error = where + "latitude/longitude out of range";
+      break;
+    }
+    last_t = v["t_s"];
+    ++rows;
+    const bool aligned = v["aligned"] != 0.0;
+    double e = NAN, n = NAN;
+    if (aligned && !have_origin) {
+      have_origin = true;
+      lat0 = v["lat_deg"];
+      lon0 = v["lon_deg"];
+      h0 = v["alt_m"];
+    }
+    if (aligned) {
+      EastNorth(lat0, lon0, h0, v["lat_deg"], v["lon_deg"], e, n);
+      if (std::isfinite(last_e)) path_m += std::hypot(e - last_e, n - last_n);
+      last_e = e;
+      last_n = n;
+    }
+    const double th = v["true_heading_deg"];
+    const double innov = v["pos_innovation_m"];
+    if (std::isfinite(innov)) max_innov = std::max(max_innov, innov);
+    std::fprintf(nd, "%s %s %s %s %s %s %s %s %s %s %s %s\n", Dat(v["t_s"]).c_str(), Dat(e).c_str(),
+                 Dat(n).c_str(), Dat(aligned ? v["alt_m"] : kNo).c_str(),
+                 Dat(aligned ? v["roll_deg"] : kNo).c_str(), Dat(aligned ? v["pitch_deg"] : kNo).c_str(),
+                 Dat(aligned ? std::fmod(v["yaw_deg"] + 360.0, 360.0) : kNo).c_str(),
+                 Dat(th >= 0 ? th : kNo).c_str(), Dat(innov).c_str(),
+                 Dat(aligned ? std::hypot(v["vn_mps"], v["ve_mps"]) : kNo).c_str(), Dat(v["tas_mps"]).c_str(),
+                 Dat(v["pressure_alt_m"]).c_str());
+    const double glat = v["gps_lat_deg"], glon = v["gps_lon_deg"];
+    if (have_origin && std::isfinite(glat) && std::isfinite(glon) && (glat != last_gps_lat || glon != last_gps_lon)) {
+      double ge = 0, gn = 0;
+      EastNorth(lat0, lon0, h0, glat, glon, ge, gn);
+      std::fprintf(gd, "%s %s %s\n", Dat(v["t_s"]).c_str(), Dat(ge).c_str(), Dat(gn).c_str());
+      last_gps_lat = glat;
+      last_gps_lon = glon;
+      ++gps_points;
+    }
+  }
+  const bool closed = std::fclose(nd) == 0 && std::fclose(gd) == 0;
+  if (!error.empty()) return DataError(input + ": " + error);
+  if (!closed) return DataError("cannot write the scratch files");
+  if (rows == 0 || !have_origin) return DataError(input + ": no aligned rows to plot");
+  std::string b;
+  b += "set multiplot layout 2,2 title " +
+       Quote("tnav plot replay: " + std::to_string(rows) + " rows, path " + Fmt("%.0f", path_m) + " m, " +
+             std::to_string(gps_points) + " GPS fixes") + "\n";
+  b += "set grid\nset key top left box opaque\n";
+  b += "set title 'track (from the first aligned position)'\nset size ratio -1\nset xlabel 'east [m]'\n"
+       "set ylabel 'north [m]'\n";
+  b += "plot " + Quote(gps_dat) + " using 2:3 with points pt 6 ps 0.7 lc rgb '#d07020' title 'GPS fix', " +
+       Quote(nav_dat) + " using 2:3 with lines lw 2 lc rgb '#1060c0' title 'solution'\n";
+  b += "set size noratio\nset xlabel 't [s]'\nset title 'attitude'\nset ylabel 'roll, pitch [deg]'\n"
+       "set y2label 'yaw, compass [deg]'\nset y2range [0:360]\nset y2tics 0,90,360\nset ytics nomirror\n";
+  b += "plot " + Quote(nav_dat) + " using 1:5 with lines lc rgb '#c03020' title 'roll', " + Quote(nav_dat) +
+       " using 1:6 with lines lc rgb '#20a040' title 'pitch', " + Quote(nav_dat) +
+       " using 1:7 axes x1y2 with lines lc rgb '#1060c0' title 'yaw (INS)', " + Quote(nav_dat) +
+       " using 1:8 axes x1y2 with points pt 7 ps 0.15 lc rgb '#808080' title 'compass'\n";
+  b += "unset y2label\nunset y2tics\nset y2range [*:*]\nset ytics mirror\n";
+  b += "set title 'GPS/INS innovations'\nset ylabel 'horizontal innovation [m]'\n";
+  b += "plot " + Quote(nav_dat) + " using 1:9 with steps lc rgb '#8030a0' title 'INS - GPS at each correction'\n";
+  b += "set title 'speed and altitude'\nset ylabel 'speed [m/s]'\nset y2label 'altitude [m]'\nset y2tics autofreq\n"
+       "set ytics nomirror\n";
+  b += "plot " + Quote(nav_dat) + " using 1:10 with lines lc rgb '#1060c0' title 'ground speed', " + Quote(nav_dat) +
+       " using 1:11 with lines lc rgb '#20a040' title 'TAS', " + Quote(nav_dat) +
+       " using 1:4 axes x1y2 with lines lc rgb '#c03020' title 'altitude (ellipsoid)', " + Quote(nav_dat) +
+       " using 1:12 axes x1y2 with lines dt 2 lc rgb '#c07070' title 'pressure altitude'\n";
+  b += "unset multiplot\n";
+  if (!RunGnuplot(scratch, b, 1200, 860, out, err)) return DataError(err);
+  std::printf("tnav plot replay: %ld rows, %ld GPS fixes, path %.1f m, max innovation %.3f m; wrote %s\n", rows,
+              gps_points, path_m, max_innov, Written(out).c_str());
+  return 0;
+}
+
+// ---- ins -------------------------------------------------------------------------------------------------
+
+struct NavRow {
+  double t = 0;  // week * 604800 + t, minus the first row's week
+  double lat = 0, lon = 0, h = 0, v[3] = {}, att[3] = {};
+};
+
+/// Streams a .nav file row by row, checking every field.
+class NavReader {
+ public:
+  bool Open(const std::string& path, std::string& err) {
+    path_ = path;
+    in_.open(path);
+    if (!in_) return err = "cannot open '" + path + "'", false;
+    return true;
+  }
+  /// Next row: 1 ok, 0 end of file, -1 error (in err).
+  int Next(NavRow& r, std::string& err) {
+    std::string line;
+    while (std::getline(in_, line)) {
+      ++line_;
+      const std::size_t hash = line.find('#');
+      if (hash != std::string::npos) line.resize(hash);
+      double f[11];
+      int n = 0;
+      const char* p = line.c_str();
+      char* end = nullptr;
+      for (;;) {
+        while (*p == ' ' || *p == '\t' || *p == ',' || *p == '\r') ++p;
+        if (*p == '\0') break;
+        if (n == 11) return Bad(err, "more than 11 numbers");
+        errno = 0;
+        f[n] = std::strtod(p, &end);
+        if (end == p || errno == ERANGE || !std::isfinite(f[n])) return Bad(err, "not a finite number");
+        p = end;
+        ++n;
+      }
+      if (n == 0) continue;
+      if (n != 11) return Bad(err, "expected 11 numbers (week t lat lon h vN vE vD roll pitch yaw), got " + std::to_string(n));
+      if (!have_week_) {
+        week0_ = f[0];
+        have_week_ = true;
+      }
+      r.t = (f[0] - week0_) * 604800.0 + f[1];
+      if (rows_ > 0 && !(r.t > last_t_)) return Bad(err, "time must increase");
+      if (std::fabs(f[2]) > 90 || std::fabs(f[3]) > 360) return Bad(err, "latitude/longitude out of range");
+      r.lat = f[2];
+      r.lon = f[3];
+      r.h = f[4];
+      for (int k = 0; k < 3; ++k) {
+        r.v[k] = f[5 + k];
+        r.att[k] = f[8 + k];
+      }
+      last_t_ = r.t;
+      ++rows_;
+      return 1;
+    }
+    return 0;
+  }
+  double week0() const { return week0_; }
+
+ private:
+  int Bad(std::string& err, const std::string& what) {
+    err = path_ + " line " + std::to_string(line_) + ": " + what;
+    return -1;
+  }
+  std::string path_;
+  std::ifstream in_;
+  long line_ = 0, rows_ = 0;
+  double last_t_ = 0, week0_ = 0;
+  bool have_week_ = false;
+};
+
+double WrapDeg(double d) { return std::remainder(d, 360.0); }
+
+int PlotIns(int argc, char** argv) {
+  std::string sol_path, truth_path, outages_path, err;
+  Outputs out;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--out" && i + 1 < argc) {
+      if (!out.Add(argv[++i], err)) return ArgError(err);
+    } else if (a == "--outages" && i + 1 < argc) {
+      outages_path = argv[++i];
+    } else if (a[0] != '-' && sol_path.empty()) {
+      sol_path = a;
+    } else if (a[0] != '-' && truth_path.empty()) {
+      truth_path = a;
+    } else {
+      return ArgError("unknown or incomplete option '" + a + "'");
+    }
+  }
+  if (sol_path.empty()) return ArgError("plot ins needs SOLUTION.nav");
+  out.Default(sol_path, "ins");
+  std::vector<std::pair<double, double>> outages;
+  if (!outages_path.empty() && !ReadOutages(outages_path, outages, err)) return DataError(err);
+  NavReader sol, truth;
+  if (!sol.Open(sol_path, err)) return DataError(err);
+  const bool with_truth = !truth_path.empty();
+  if (with_truth && !truth.Open(truth_path, err)) return DataError(err);
+  Scratch scratch;
+  if (!scratch.ok()) return DataError("cannot create a scratch directory");
+  const std::string dat = scratch.File("ins.dat");
+  std::FILE* d = std::fopen(dat.c_str(), "w");
+  if (d == nullptr) return DataError("cannot write " + dat);
+  NavRow s, ta, tb;
+  bool have_a = false, have_b = false, truth_done = false;
+  long compared = 0, skipped = 0, epochs = 0;
+  double sum_h2 = 0, sum_h2_out = 0, sum_h2_in = 0, max_h_in = 0, max_h = 0;
+  long n_out = 0, n_in = 0;
+  double sum[9] = {};
+  double lat0 = NAN, lon0 = NAN, h0 = 0;
+  int rc = 0;
+  while ((rc = sol.Next(s, err)) == 1) {
+    ++epochs;
+    if (!with_truth) {
+      if (std::isnan(lat0)) {
+        lat0 = s.lat;
+        lon0 = s.lon;
+        h0 = s.h;
+      }
+      double e = 0, n = 0;
+      EastNorth(lat0, lon0, h0, s.lat, s.lon, e, n);
+      std::fprintf(d, "%s %s %s %s %s %s %s %s %s %s %s\n", Dat(s.t).c_str(), Dat(n).c_str(), Dat(e).c_str(),
+                   Dat(s.h).c_str(), Dat(s.v[0]).c_str(), Dat(s.v[1]).c_str(), Dat(s.v[2]).c_str(),
+                   Dat(s.att[0]).c_str(), Dat(s.att[1]).c_str(), Dat(std::fmod(s.att[2] + 360.0, 360.0)).c_str(),
+                   Dat(std::hypot(s.v[0], s.v[1])).c_str());
+      continue;
+    }
+    // Advance the truth pair so that ta.t <= s.t <= tb.t (both files in time order).
+    while (!truth_done && (!have_b || tb.t < s.t)) {
+      ta = tb;
+      have_a = have_b;
+      const int r = truth.Next(tb, err);
+      if (r < 0) {
+        std::fclose(d);
+        return DataError(err);
+      }
+      if (r == 0) {
+        truth_done = true;
+        have_b = false;
+      } else {
+        have_b = true;
+      }
+    }
+    if (have_b && tb.t == s.t) {
+      ta = tb;  // an exact truth epoch
+      have_a = true;
+    }
+    if (!have_a || !have_b || s.t < ta.t || s.t > tb.t) {
+      ++skipped;  // outside the truth's span
+      continue;
+    }
+    const double w = tb.t > ta.t ? (s.t - ta.t) / (tb.t - ta.t) : 0.0;
+    const auto lerp = [w](double a, double b) { return a + w * (b - a); };
+    const double lat = lerp(ta.lat, tb.lat), lon = ta.lon + w * WrapDeg(tb.lon - ta.lon), h = lerp(ta.h, tb.h);
+    double e = 0, n = 0;
+    EastNorth(lat, lon, h, s.lat, s.lon, e, n);
+    // Errors: north, east, up [m] (position of the solution seen from the truth), vN vE vD [m/s], roll pitch
+    // yaw [deg] (wrapped to +-180).
+    double err9[9] = {n, e, s.h - h};
+    for (int k = 0; k < 3; ++k) err9[3 + k] = s.v[k] - lerp(ta.v[k], tb.v[k]);
+    for (int k = 0; k < 3; ++k) err9[6 + k] = WrapDeg(s.att[k] - (ta.att[k] + w * WrapDeg(tb.att[k] - ta.att[k])));
+    const double hz = std::hypot(n, e);
+    const bool in_outage = InOutage(outages, s.t);
+    sum_h2 += hz * hz;
+    max_h = std::max(max_h, hz);
+    if (in_outage) {
+      sum_h2_in += hz * hz;
+      ++n_in;
+      max_h_in = std::max(max_h_in, hz);
+    } else {
+      sum_h2_out += hz * hz;
+      ++n_out;
+    }
+    for (int k = 0; k < 9; ++k) sum[k] += err9[k];
+    ++compared;
+    std::fprintf(d, "%s", Dat(s.t).c_str());
+    for (double x : err9) std::fprintf(d, " %s", Dat(x).c_str());
+    std::fprintf(d, " %s\n", Dat(hz).c_str());
+  }
+  const bool closed = std::fclose(d) == 0;
+  if (rc < 0) return DataError(err);
+  if (!closed) return DataError("cannot write " + dat);
+  if (epochs == 0) return DataError(sol_path + ": no rows");
+  if (with_truth && compared == 0) return DataError("no solution epoch lies within the truth's time span");
+  std::string b = OutageRects(outages);
+  b += "set grid\nset key top left box opaque horizontal\nset xlabel 't [s]'\n";
+  if (with_truth) {
+    b += "set multiplot layout 3,1 title " +
+         Quote("tnav plot ins: solution minus truth, " + std::to_string(compared) + " epochs" +
+               (outages.empty() ? std::string() : ", GNSS outages shaded")) + "\n";
+    b += "set ylabel 'position error [m]'\nplot " + Quote(dat) + " using 1:2 with lines lc rgb '#c03020' title 'north', " +
+         Quote(dat) + " using 1:3 with lines lc rgb '#20a040' title 'east', " + Quote(dat) +
+         " using 1:4 with lines lc rgb '#1060c0' title 'up', " + Quote(dat) +
+         " using 1:11 with lines lw 2 lc rgb '#000000' title 'horizontal'\n";
+    b += "set ylabel 'velocity error [m/s]'\nplot " + Quote(dat) + " using 1:5 with lines lc rgb '#c03020' title 'north', " +
+         Quote(dat) + " using 1:6 with lines lc rgb '#20a040' title 'east', " + Quote(dat) +
+         " using 1:7 with lines lc rgb '#1060c0' title 'down'\n";
+    b += "set ylabel 'attitude error [deg]'\nplot " + Quote(dat) + " using 1:8 with lines lc rgb '#c03020' title 'roll', " +
+         Quote(dat) + " using 1:9 with lines lc rgb '#20a040' title 'pitch', " + Quote(dat) +
+         " using 1:10 with lines lc rgb '#1060c0' title 'yaw'\n";
+  } else {
+    b += "set multiplot layout 2,2 title " + Quote("tnav plot ins: " + std::to_string(epochs) + " epochs") + "\n";
+    b += "set title 'track'\nset size ratio -1\nset xlabel 'east [m]'\nset ylabel 'north [m]'\nplot " + Quote(dat) +
+         " using 3:2 with lines lw 2 lc rgb '#1060c0' notitle\nset size noratio\nset xlabel 't [s]'\nset title ''\n";
+    b += "set ylabel 'height [m]'\nplot " + Quote(dat) + " using 1:4 with lines lc rgb '#c03020' notitle\n";
+    b += "set ylabel 'speed [m/s]'\nplot " + Quote(dat) + " using 1:11 with lines lc rgb '#20a040' title 'ground', " +
+         Quote(dat) + " using 1:7 with lines lc rgb '#1060c0' title 'down'\n";
+    b += "set ylabel 'attitude [deg]'\nplot " + Quote(dat) + " using 1:8 with lines title 'roll', " + Quote(dat) +
+         " using 1:9 with lines title 'pitch', " + Quote(dat) + " using 1:10 with lines title 'yaw'\n";
+  }
+  b += "unset multiplot\n";
+  if (!RunGnuplot(scratch, b, 1000, with_truth ? 900 : 760, out, err)) return DataError(err);
+  if (!with_truth) {
+    std::printf("tnav plot ins: %ld epochs (no truth); wrote %s\n", epochs, Written(out).c_str());
+    return 0;
+  }
+  const double c = static_cast<double>(compared);
+  std::printf("tnav plot ins: %ld epochs compared, %ld outside the truth skipped; horizontal error rms %.3f m "
+              "(outside outages %.3f m over %ld, during outages %.3f m over %ld, max %.3f m), max %.3f m; "
+              "mean error north %.4f east %.4f up %.4f m, vN %.4f vE %.4f vD %.4f m/s, roll %.4f pitch %.4f yaw "
+              "%.4f deg; wrote %s\n",
+              compared, skipped, std::sqrt(sum_h2 / c), n_out ? std::sqrt(sum_h2_out / static_cast<double>(n_out)) : 0.0, n_out,
+              n_in ? std::sqrt(sum_h2_in / static_cast<double>(n_in)) : 0.0, n_in, max_h_in, max_h, sum[0] / c, sum[1] / c, sum[2] / c,
+              sum[3] / c, sum[4] / c, sum[5] / c, sum[6] / c, sum[7] / c, sum[8] / c, Written(out).c_str());
+  return 0;
+}
+
+int RunPlot(int argc, char** argv) {
+  if (argc < 2) return ArgError(std::string("missing plot kind\n") + kUsage);
+  const std::string kind = argv[1];
+  if (kind == "--help" || kind == "-h") {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
+  for (int i = 2; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+  }
+  if (kind == "calibration") return PlotCalibration(argc, argv);
+  if (kind == "replay") return PlotReplay(argc, argv);
+  if (kind == "ins") return PlotIns(argc, argv);
+  return ArgError("unknown plot '" + kind + "' (calibration, replay or ins)");
+}
+
+}  // namespace
+
+TNAV_COMMAND(plot, "PNG/SVG plots with gnuplot: calibration session, replay solution, INS errors", RunPlot);
