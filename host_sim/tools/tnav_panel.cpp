@@ -39,7 +39,7 @@ constexpr const char* kUsage =
     "                  --speed X times real time (default 1; 0: as fast as possible) and publishes the\n"
     "                  navigation state --rate-hz times per simulated second (default 20, 1..50). At the end\n"
     "                  of the recording (or at --duration-s T) the last state stays on the page.\n"
-    "  --serial DEV    polls a unit's console (POS, ATT, AIR at --rate-hz, default 5 (1..20); STATUS each\n"
+    "  --serial DEV    polls a unit's console (POS, ATT, AIR at --rate-hz, default 5 (1..10); STATUS each\n"
     "                  second; CAL SHOW every 10 s) at --baud B (default 115200, 8N1) and publishes what it\n"
     "                  parses; reopens the device when it goes away.\n"
     "Stops on Ctrl-C (SIGINT) or SIGTERM. Exit: 0 stopped, 1 bad input (recording, device), 2 bad arguments.\n";
@@ -302,7 +302,7 @@ int RunPanel(int argc, char** argv) {
     }
   }
   if (opt.replay.empty() == opt.serial.empty()) return ArgError("give exactly one of --replay FILE and --serial DEV");
-  if (!opt.serial.empty() && opt.rate_hz > 20) return ArgError("bad --rate-hz value for --serial (1..20)");
+  if (!opt.serial.empty() && opt.rate_hz > 10) return ArgError("bad --rate-hz value for --serial (1..10)");
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   std::signal(SIGPIPE, SIG_IGN);

@@ -38,9 +38,10 @@ constexpr const char* kUsage =
     "usage: tnav plot calibration SESSION.csv [--sensor accel|mag] [--g-mps2 G | --field-nt F] [--out FILE]...\n"
     "       tnav plot replay NAV.csv [--out FILE]...\n"
     "       tnav plot ins SOLUTION.nav [TRUTH.nav] [--outages FILE] [--out FILE]...\n"
+    "       (each also [--size W,H])\n"
     "\n"
     "Draws with gnuplot (Debian gnuplot-nox). --out FILE.png or FILE.svg (repeat for both); default\n"
-    "<input without extension>_<plot>.png.\n"
+    "<input without extension>_<plot>.png. --size W,H sets the size in pixels (default per plot).\n"
     "  calibration  the session CSV of tnav calibrate (x,y,z; optional pose, temp_c, ref_x,ref_y,ref_z; rows\n"
     "               with the same pose label are averaged, else each row is a pose; at most 256): fits the\n"
     "               General Sensor Model (calib/fit.hpp) to gravity (--g-mps2, default 9.80665) or the field\n"
@@ -97,6 +98,17 @@ class Scratch {
 /// Output files: .png -> pngcairo, .svg -> svg. Empty list -> default name.
 struct Outputs {
   std::vector<std::string> files;
+  int width = 0, height = 0;  ///< --size W,H (0: the plot's default)
+  bool SetSize(const char* s, std::string& err) {
+    int w = 0, h = 0;
+    char tail = 0;
+    if (s == nullptr || std::sscanf(s, "%d,%d%c", &w, &h, &tail) != 2 || w < 200 || h < 150 || w > 8000 ||
+        h > 8000)
+      return err = "--size needs W,H in pixels (200..8000, 150..8000)", false;
+    width = w;
+    height = h;
+    return true;
+  }
   bool Add(const std::string& f, std::string& err) {
     const auto ends = [&](const char* e) {
       const std::size_t n = std::strlen(e);
@@ -125,6 +137,10 @@ std::string Quote(const std::string& s) {
 /// Runs gnuplot on `body` once per output (terminal chosen by extension). False with `err`.
 bool RunGnuplot(Scratch& scratch, const std::string& body, int width, int height, const Outputs& out,
                 std::string& err) {
+  if (out.width > 0) {
+    width = out.width;
+    height = out.height;
+  }
   for (const std::string& file : out.files) {
     const bool svg = file.compare(file.size() - 4, 4, ".svg") == 0;
     const std::string script_path = scratch.File(svg ? "plot_svg.gp" : "plot_png.gp");
@@ -240,6 +256,8 @@ int PlotCalibration(int argc, char** argv) {
         return ArgError("--field-nt must be in (1000, 100000) nT");
     } else if (a == "--out" && has_v) {
       if (!out.Add(argv[++i], err)) return ArgError(err);
+    } else if (a == "--size") {
+      if (!out.SetSize(has_v ? argv[++i] : nullptr, err)) return ArgError(err);
     } else if (a[0] != '-' && input.empty()) {
       input = a;
     } else {
@@ -411,6 +429,8 @@ int PlotReplay(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--out" && i + 1 < argc) {
       if (!out.Add(argv[++i], err)) return ArgError(err);
+    } else if (a == "--size") {
+      if (!out.SetSize(i + 1 < argc ? argv[++i] : nullptr, err)) return ArgError(err);
     } else if (a[0] != '-' && input.empty()) {
       input = a;
     } else {
@@ -527,10 +547,10 @@ int PlotReplay(int argc, char** argv) {
        Quote(nav_dat) + " using 2:3 with lines lw 2 lc rgb '#1060c0' title 'solution'\n";
   b += "set size noratio\nset xlabel 't [s]'\nset title 'attitude'\nset ylabel 'roll, pitch [deg]'\n"
        "set y2label 'yaw, compass [deg]'\nset y2range [0:360]\nset y2tics 0,90,360\nset ytics nomirror\n";
-  b += "plot " + Quote(nav_dat) + " using 1:5 with lines lc rgb '#c03020' title 'roll', " + Quote(nav_dat) +
-       " using 1:6 with lines lc rgb '#20a040' title 'pitch', " + Quote(nav_dat) +
-       " using 1:7 axes x1y2 with lines lc rgb '#1060c0' title 'yaw (INS)', " + Quote(nav_dat) +
-       " using 1:8 axes x1y2 with points pt 7 ps 0.15 lc rgb '#808080' title 'compass'\n";
+  b += "plot " + Quote(nav_dat) + " using 1:8 axes x1y2 with points pt 7 ps 0.15 lc rgb '#a0a0a0' title 'compass', " +
+       Quote(nav_dat) + " using 1:7 axes x1y2 with lines lc rgb '#1060c0' title 'yaw (INS)', " + Quote(nav_dat) +
+       " using 1:5 with lines lc rgb '#c03020' title 'roll', " + Quote(nav_dat) +
+       " using 1:6 with lines lc rgb '#20a040' title 'pitch'\n";
   b += "unset y2label\nunset y2tics\nset y2range [*:*]\nset ytics mirror\n";
   b += "set title 'GPS/INS innovations'\nset ylabel 'horizontal innovation [m]'\n";
   b += "plot " + Quote(nav_dat) + " using 1:9 with steps lc rgb '#8030a0' title 'INS - GPS at each correction'\n";
@@ -629,6 +649,8 @@ int PlotIns(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--out" && i + 1 < argc) {
       if (!out.Add(argv[++i], err)) return ArgError(err);
+    } else if (a == "--size") {
+      if (!out.SetSize(i + 1 < argc ? argv[++i] : nullptr, err)) return ArgError(err);
     } else if (a == "--outages" && i + 1 < argc) {
       outages_path = argv[++i];
     } else if (a[0] != '-' && sol_path.empty()) {

@@ -107,6 +107,9 @@ TEST(TnavPlot, CalibrationForwardModel) {
   EXPECT_NE(r.out.find("usable fit"), std::string::npos);
   ExpectPng(png, 1100, 480);
   ExpectSvg(svg);
+  ASSERT_EQ(Tnav("plot calibration " + csv + " --size 640,300 --out " + png).exit_code, 0);
+  ExpectPng(png, 640, 300);
+  EXPECT_EQ(Tnav("plot calibration " + csv + " --size 64x30 --out " + png).exit_code, 2);
 }
 
 // The real imucal session (6 static poses with known directions, 4 chunks each): the same fit as tnav calibrate.
