@@ -118,6 +118,15 @@ struct Outputs {
     files.push_back(f);
     return true;
   }
+  /// Consumes --out FILE / --size W,H at argv[i]: 1 consumed (i advanced), 0 not these, -1 bad (err set).
+  int Option(int argc, char** argv, int& i, std::string& err) {
+    const std::string a = argv[i];
+    if (a != "--out" && a != "--size") return 0;
+    const char* v = i + 1 < argc ? argv[++i] : nullptr;
+    if (a == "--size") return SetSize(v, err) ? 1 : -1;
+    if (v == nullptr) return err = "--out needs a file", -1;
+    return Add(v, err) ? 1 : -1;
+  }
   void Default(const std::string& input, const char* kind) {
     if (!files.empty()) return;
     std::string stem = input;
@@ -237,6 +246,23 @@ std::string OutageRects(const std::vector<std::pair<double, double>>& o) {
   return s;
 }
 
+/// A CSV file opened with its header read into column indices.
+struct CsvInput {
+  std::ifstream in;
+  std::vector<std::string> head;
+  std::map<std::string, std::size_t> col;
+  /// "" or the error message.
+  std::string Open(const std::string& path) {
+    in.open(path);
+    if (!in) return "cannot open '" + path + "'";
+    std::string line;
+    if (!std::getline(in, line)) return "'" + path + "' is empty";
+    head = SplitCsv(line);
+    for (std::size_t i = 0; i < head.size(); ++i) col[head[i]] = i;
+    return "";
+  }
+};
+
 // ---- calibration -----------------------------------------------------------------------------------------
 
 int PlotCalibration(int argc, char** argv) {
@@ -245,6 +271,9 @@ int PlotCalibration(int argc, char** argv) {
   Outputs out;
   std::string err;
   for (int i = 2; i < argc; ++i) {
+    const int o = out.Option(argc, argv, i, err);
+    if (o < 0) return ArgError(err);
+    if (o > 0) continue;
     const std::string a = argv[i];
     const bool has_v = i + 1 < argc;
     if (a == "--sensor" && has_v) {
@@ -254,10 +283,6 @@ int PlotCalibration(int argc, char** argv) {
     } else if (a == "--field-nt" && has_v) {
       if (!ParseNumber(argv[++i], &field) || !(field > 1000 && field < 100000))
         return ArgError("--field-nt must be in (1000, 100000) nT");
-    } else if (a == "--out" && has_v) {
-      if (!out.Add(argv[++i], err)) return ArgError(err);
-    } else if (a == "--size") {
-      if (!out.SetSize(has_v ? argv[++i] : nullptr, err)) return ArgError(err);
     } else if (a[0] != '-' && input.empty()) {
       input = a;
     } else {
@@ -273,17 +298,14 @@ int PlotCalibration(int argc, char** argv) {
   const char* unit = sensor == "mag" ? "nT" : "m/s^2";
   out.Default(input, "calibration");
 
-  std::ifstream in(input);
-  if (!in) return DataError("cannot open '" + input + "'");
+  CsvInput csv;
+  err = csv.Open(input);
+  if (!err.empty()) return DataError(err);
   std::string line;
-  if (!std::getline(in, line)) return DataError("'" + input + "' is empty");
-  const std::vector<std::string> head = SplitCsv(line);
-  std::map<std::string, std::size_t> col;
-  for (std::size_t i = 0; i < head.size(); ++i) col[head[i]] = i;
   for (const char* c : {"x", "y", "z"})
-    if (col.count(c) == 0) return DataError(std::string("missing column '") + c + "' (header needs x,y,z)");
-  const bool has_pose = col.count("pose") > 0, has_temp = col.count("temp_c") > 0;
-  const bool has_ref = col.count("ref_x") && col.count("ref_y") && col.count("ref_z");
+    if (csv.col.count(c) == 0) return DataError(std::string("missing column '") + c + "' (header needs x,y,z)");
+  const bool has_pose = csv.col.count("pose") > 0, has_temp = csv.col.count("temp_c") > 0;
+  const bool has_ref = csv.col.count("ref_x") && csv.col.count("ref_y") && csv.col.count("ref_z");
   // Per pose sums (bounded by the 256 poses of the fit).
   struct Acc {
     tn::calib::Vec3<double> sum = tn::calib::Vec3<double>::Zero(), sq = tn::calib::Vec3<double>::Zero(),
@@ -294,26 +316,26 @@ int PlotCalibration(int argc, char** argv) {
   std::vector<Acc> acc;
   std::map<std::string, std::size_t> index;
   long line_no = 1;
-  while (std::getline(in, line)) {
+  while (std::getline(csv.in, line)) {
     ++line_no;
     if (line.empty() || line == "\r") continue;
     const std::vector<std::string> f = SplitCsv(line);
     const std::string where = "line " + std::to_string(line_no) + ": ";
-    if (f.size() != head.size())
-      return DataError(where + std::to_string(f.size()) + " fields, header has " + std::to_string(head.size()));
+    if (f.size() != csv.head.size())
+      return DataError(where + std::to_string(f.size()) + " fields, header has " + std::to_string(csv.head.size()));
     double v[3], t = 0, r[3] = {0, 0, 0};
     for (int k = 0; k < 3; ++k) {
-      if (!ParseNumber(f[col[std::string(1, static_cast<char>('x' + k))]], &v[k]))
+      if (!ParseNumber(f[csv.col[std::string(1, static_cast<char>('x' + k))]], &v[k]))
         return DataError(where + "x, y and z must be finite numbers");
     }
-    if (has_temp && !ParseNumber(f[col["temp_c"]], &t)) return DataError(where + "temp_c is not a finite number");
+    if (has_temp && !ParseNumber(f[csv.col["temp_c"]], &t)) return DataError(where + "temp_c is not a finite number");
     if (has_ref) {
       const char* names[] = {"ref_x", "ref_y", "ref_z"};
       for (int k = 0; k < 3; ++k) {
-        if (!ParseNumber(f[col[names[k]]], &r[k])) return DataError(where + "ref_x..z must be finite numbers");
+        if (!ParseNumber(f[csv.col[names[k]]], &r[k])) return DataError(where + "ref_x..z must be finite numbers");
       }
     }
-    const std::string label = has_pose ? f[col["pose"]] : std::to_string(line_no);
+    const std::string label = has_pose ? f[csv.col["pose"]] : std::to_string(line_no);
     auto it = index.find(label);
     if (it == index.end()) {
       if (acc.size() >= static_cast<std::size_t>(tn::calib::kMaxPoses))
@@ -426,12 +448,11 @@ int PlotReplay(int argc, char** argv) {
   std::string input, err;
   Outputs out;
   for (int i = 2; i < argc; ++i) {
+    const int o = out.Option(argc, argv, i, err);
+    if (o < 0) return ArgError(err);
+    if (o > 0) continue;
     const std::string a = argv[i];
-    if (a == "--out" && i + 1 < argc) {
-      if (!out.Add(argv[++i], err)) return ArgError(err);
-    } else if (a == "--size") {
-      if (!out.SetSize(i + 1 < argc ? argv[++i] : nullptr, err)) return ArgError(err);
-    } else if (a[0] != '-' && input.empty()) {
+    if (a[0] != '-' && input.empty()) {
       input = a;
     } else {
       return ArgError("unknown or incomplete option '" + a + "'");
@@ -439,17 +460,14 @@ int PlotReplay(int argc, char** argv) {
   }
   if (input.empty()) return ArgError("plot replay needs NAV.csv (tetranav-sim --replay FILE --out NAV.csv)");
   out.Default(input, "replay");
-  std::ifstream in(input);
-  if (!in) return DataError("cannot open '" + input + "'");
+  CsvInput csv;
+  err = csv.Open(input);
+  if (!err.empty()) return DataError(err);
   std::string line;
-  if (!std::getline(in, line)) return DataError("'" + input + "' is empty");
-  const std::vector<std::string> head = SplitCsv(line);
-  std::map<std::string, std::size_t> col;
-  for (std::size_t i = 0; i < head.size(); ++i) col[head[i]] = i;
   const char* required[] = {"t_s", "aligned", "lat_deg", "lon_deg", "alt_m", "vn_mps", "ve_mps",
                             "roll_deg", "pitch_deg", "yaw_deg"};
   for (const char* c : required) {
-    if (col.count(c) == 0) return DataError(std::string("missing column '") + c + "' (not a tetranav-sim --out CSV)");
+    if (csv.col.count(c) == 0) return DataError(std::string("missing column '") + c + "' (not a tetranav-sim --out CSV)");
   }
   const char* optional[] = {"true_heading_deg", "tas_mps", "pressure_alt_m", "gps_lat_deg", "gps_lon_deg",
                             "pos_innovation_m"};
@@ -468,22 +486,22 @@ int PlotReplay(int argc, char** argv) {
          last_e = NAN, last_n = NAN, max_innov = 0;
   long rows = 0, gps_points = 0, line_no = 1;
   std::string error;
-  while (std::getline(in, line)) {
+  while (std::getline(csv.in, line)) {
     ++line_no;
     if (line.empty() || line == "\r") continue;
     const std::vector<std::string> f = SplitCsv(line);
     const std::string where = "line " + std::to_string(line_no) + ": ";
-    if (f.size() != head.size()) {
-      error = where + std::to_string(f.size()) + " fields, header has " + std::to_string(head.size());
+    if (f.size() != csv.head.size()) {
+      error = where + std::to_string(f.size()) + " fields, header has " + std::to_string(csv.head.size());
       break;
     }
     std::map<std::string, double> v;
     for (const char* c : required) {
-      if (!ParseNumber(f[col[c]], &v[c])) error = where + "column '" + c + "' is not a finite number";
+      if (!ParseNumber(f[csv.col[c]], &v[c])) error = where + "column '" + c + "' is not a finite number";
     }
     for (const char* c : optional) {
       double x = NAN;
-      if (col.count(c) && !f[col[c]].empty() && !ParseNumber(f[col[c]], &x))
+      if (csv.col.count(c) && !f[csv.col[c]].empty() && !ParseNumber(f[csv.col[c]], &x))
         error = where + "column '" + c + "' is not a finite number";
       v[c] = x;
     }
@@ -646,12 +664,11 @@ int PlotIns(int argc, char** argv) {
   std::string sol_path, truth_path, outages_path, err;
   Outputs out;
   for (int i = 2; i < argc; ++i) {
+    const int o = out.Option(argc, argv, i, err);
+    if (o < 0) return ArgError(err);
+    if (o > 0) continue;
     const std::string a = argv[i];
-    if (a == "--out" && i + 1 < argc) {
-      if (!out.Add(argv[++i], err)) return ArgError(err);
-    } else if (a == "--size") {
-      if (!out.SetSize(i + 1 < argc ? argv[++i] : nullptr, err)) return ArgError(err);
-    } else if (a == "--outages" && i + 1 < argc) {
+    if (a == "--outages" && i + 1 < argc) {
       outages_path = argv[++i];
     } else if (a[0] != '-' && sol_path.empty()) {
       sol_path = a;
