@@ -154,7 +154,7 @@ int RunReplay(const Options& opt, tnav::panel::PanelServer& server) {
       server.Broadcast(WithFeed(last, "ended"));
       last_resend = Clock::now();
     }
-    server.Poll(ended ? 100 : 2);
+    server.Poll(ended ? 100 : (opt.speed > 0.0 ? 2 : 0));  // --speed 0: never sleep while replaying
   }
   std::fclose(sink);
   return 0;
@@ -205,8 +205,8 @@ int RunSerial(const Options& opt, tnav::panel::PanelServer& server) {
   proto::PanelState state;
   std::string line, json = proto::ToJson(state, "serial");
   Clock::time_point next_poll = Clock::now(), next_status = next_poll, next_cal = next_poll,
-                    next_reopen = next_poll, last_rx = next_poll;
-  bool lost = false;
+                    next_reopen = next_poll, last_rx = next_poll - std::chrono::seconds(10);
+  bool lost = false;  // "lost" until the unit's first line arrives
   const auto send = [&](const char* cmd) {
     if (fd >= 0 && ::write(fd, cmd, std::strlen(cmd)) < 0 && errno != EAGAIN) {
       ::close(fd);
@@ -218,7 +218,6 @@ int RunSerial(const Options& opt, tnav::panel::PanelServer& server) {
     if (fd < 0 && now >= next_reopen) {
       fd = OpenSerial(opt.serial, baud, err);
       next_reopen = now + std::chrono::seconds(1);
-      if (fd >= 0) last_rx = now;
     }
     if (fd >= 0) {
       if (now >= next_cal) {

@@ -227,19 +227,20 @@ def main():
 
 def serial_part(a, driver, rows, procs, rec):
     """A unit on a pty: tetranav-sim replaying the drive with its console on the master side (each console
-    line advances it 0.05 s), tnav panel --serial on the slave side."""
+    line advances it 0.25 s), tnav panel --serial on the slave side."""
     master, slave = pty.openpty()
     tty.setraw(slave)
     dev = os.ttyname(slave)
-    sim = subprocess.Popen([a.sim, "--replay", rec, "--line-gap-s", "0.05"], stdin=master, stdout=master,
+    sim = subprocess.Popen([a.sim, "--replay", rec, "--line-gap-s", "0.25"], stdin=master, stdout=master,
                            stderr=subprocess.DEVNULL)
     procs.append(sim)
     p, port = start_panel(a.tnav, ["--serial", dev, "--port", "0", "--rate-hz", "5"])
     procs.append(p)
     driver.get("http://127.0.0.1:%d/" % port)
-    v = wait_for(driver, lambda v: v["feed"] == "live" and v["lat"]["value"] not in ("", None) and
-                 v["cal"]["value"] not in ("", None) and v["t_s"]["value"] not in ("", None), 60,
-                 "the unit's POS, CAL and STATUS lines")
+    # Once the unit drives (ground speed above 3 m/s), with CAL and STATUS answers seen.
+    v = wait_for(driver, lambda v: v["feed"] == "live" and v["gs"]["value"] not in ("", None) and
+                 float(v["gs"]["value"]) > 3 and v["cal"]["value"] not in ("", None) and
+                 v["t_s"]["value"] not in ("", None), 90, "the unit's POS, CAL and STATUS lines while it drives")
     check(v["source"]["text"] == "serial", "source %r" % v["source"]["text"])
     check(v["cal"]["value"] == "0" and "identity" in v["cal"]["text"], "serial calibration %r" % v["cal"])
     check(v["aligned"]["text"] == "yes", "aligned %r" % v["aligned"]["text"])
