@@ -270,7 +270,7 @@ int RunPanel(int argc, char** argv) {
   Options opt;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
+    const char* v = i + 1 < argc && std::strncmp(argv[i + 1], "--", 2) != 0 ? argv[i + 1] : nullptr;
     if (a == "--help" || a == "-h") {
       std::fputs(kUsage, stdout);
       return 0;
