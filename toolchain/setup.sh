@@ -3,7 +3,8 @@
 set -eu
 PKGS="cmake ninja-build g++ clang libclang-rt-14-dev gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib
 qemu-system-arm libeigen3-dev libgeographiclib-dev libgtest-dev libgmock-dev libbenchmark-dev python3 git
-gpsd gpsd-clients"
+gpsd gpsd-clients
+chromium chromium-driver python3-selenium gnuplot-nox"
 missing=""
 for p in $PKGS; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

@@ -39,7 +39,7 @@ constexpr const char* kUsage =
     "                  --speed X times real time (default 1; 0: as fast as possible) and publishes the\n"
     "                  navigation state --rate-hz times per simulated second (default 20, 1..50). At the end\n"
     "                  of the recording (or at --duration-s T) the last state stays on the page.\n"
-    "  --serial DEV    polls a unit's console (POS, ATT, AIR at --rate-hz, default 5 (1..20); STATUS each\n"
+    "  --serial DEV    polls a unit's console (POS, ATT, AIR at --rate-hz, default 5 (1..10); STATUS each\n"
     "                  second; CAL SHOW every 10 s) at --baud B (default 115200, 8N1) and publishes what it\n"
     "                  parses; reopens the device when it goes away.\n"
     "Stops on Ctrl-C (SIGINT) or SIGTERM. Exit: 0 stopped, 1 bad input (recording, device), 2 bad arguments.\n";
@@ -154,7 +154,7 @@ int RunReplay(const Options& opt, tnav::panel::PanelServer& server) {
       server.Broadcast(WithFeed(last, "ended"));
       last_resend = Clock::now();
     }
-    server.Poll(ended ? 100 : 2);
+    server.Poll(ended ? 100 : (opt.speed > 0.0 ? 2 : 0));  // --speed 0: never sleep while replaying
   }
   std::fclose(sink);
   return 0;
@@ -205,8 +205,8 @@ int RunSerial(const Options& opt, tnav::panel::PanelServer& server) {
   proto::PanelState state;
   std::string line, json = proto::ToJson(state, "serial");
   Clock::time_point next_poll = Clock::now(), next_status = next_poll, next_cal = next_poll,
-                    next_reopen = next_poll, last_rx = next_poll;
-  bool lost = false;
+                    next_reopen = next_poll, last_rx = next_poll - std::chrono::seconds(10);
+  bool lost = false;  // "lost" until the unit's first line arrives
   const auto send = [&](const char* cmd) {
     if (fd >= 0 && ::write(fd, cmd, std::strlen(cmd)) < 0 && errno != EAGAIN) {
       ::close(fd);
@@ -218,7 +218,6 @@ int RunSerial(const Options& opt, tnav::panel::PanelServer& server) {
     if (fd < 0 && now >= next_reopen) {
       fd = OpenSerial(opt.serial, baud, err);
       next_reopen = now + std::chrono::seconds(1);
-      if (fd >= 0) last_rx = now;
     }
     if (fd >= 0) {
       if (now >= next_cal) {
@@ -271,7 +270,7 @@ int RunPanel(int argc, char** argv) {
   Options opt;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
+    const char* v = i + 1 < argc && std::strncmp(argv[i + 1], "--", 2) != 0 ? argv[i + 1] : nullptr;
     if (a == "--help" || a == "-h") {
       std::fputs(kUsage, stdout);
       return 0;
@@ -302,7 +301,7 @@ int RunPanel(int argc, char** argv) {
     }
   }
   if (opt.replay.empty() == opt.serial.empty()) return ArgError("give exactly one of --replay FILE and --serial DEV");
-  if (!opt.serial.empty() && opt.rate_hz > 20) return ArgError("bad --rate-hz value for --serial (1..20)");
+  if (!opt.serial.empty() && opt.rate_hz > 10) return ArgError("bad --rate-hz value for --serial (1..10)");
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   std::signal(SIGPIPE, SIG_IGN);
