@@ -14,6 +14,8 @@
 
 namespace tn::app {
 
+class SettingsWriter;
+
 /// Interfaces and facts one platform provides (all references outlive the App).
 struct Platform {
   const char* name;                     ///< "stm32f405", "qemu-netduinoplus2", "host-sim"
@@ -23,6 +25,12 @@ struct Platform {
   drivers::NvStorage* storage_a;        ///< record slot A (may be null)
   drivers::NvStorage* storage_b;        ///< record slot B (may be null)
   bool console_echo;                    ///< echo typed characters (interactive terminals)
+  /// Settings on an EEPROM (firmware/app/settings_store.hpp): saves run in the background and storage_a/b are
+  /// its read views. Null: storage_a/b are written directly.
+  SettingsWriter* settings_writer = nullptr;
+  /// Writing storage_a/b stalls the CPU (the board's internal flash: 1-2 s per sector erase): they are then
+  /// written only while the unit is not navigating (docs/calibration.md "Where the calibration is stored").
+  bool storage_stalls_cpu = false;
 };
 
 /// TextOut into a Uart. Bytes that do not fit the transmit buffer are dropped and counted (a console task

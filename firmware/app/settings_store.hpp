@@ -58,6 +58,8 @@ class SettingsWriter final : public BackgroundJob {
   /// Outcome of the last finished save (kOk, kCorrupt: read-back differs, or the EEPROM's error).
   drivers::Status LastResult() const { return last_; }
   std::uint32_t PendingSequence() const { return Busy() ? sequence_ : 0u; }
+  std::uint32_t LastSequence() const { return sequence_; }  ///< sequence of the running or last save
+  std::size_t TargetSlot() const { return base_ / slot_bytes_; }  ///< slot of the running or last save
   std::uint32_t Saves() const { return saves_; }        ///< saves completed since start-up
   std::uint32_t Failures() const { return failures_; }  ///< saves failed since start-up
   const drivers::Eeprom24& eeprom() const { return eeprom_; }

@@ -5,7 +5,9 @@
 
 #include "firmware/app/app.hpp"
 #include "firmware/app/calibration/apply.hpp"
+#include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/record_store.hpp"
+#include "firmware/app/settings_store.hpp"
 
 namespace tn::app::calibration {
 namespace {
@@ -191,14 +193,33 @@ void PrintStoreReport(App& app, TextOut& out) {
   }
 }
 
+namespace {
+// A stalling store (internal flash) is written only while the unit is not navigating: not aligned, or no
+// navigation installed.
+bool Navigating(App& app) {
+  const nav::NavSystem* nav = nav::NavSystem::Of(static_cast<const App&>(app));
+  return nav != nullptr && nav->state().aligned;
+}
+}  // namespace
+
 drivers::Status SaveAndActivate(App& app, const CalibrationSet& set) {
   Runtime& rt = Bind(app);
   if (!HaveStorage(app)) return drivers::Status::kUnavailable;
   std::uint8_t buf[kRecordSize];
   if (!EncodeRecord(set, buf, sizeof(buf))) return drivers::Status::kInvalidArgument;
-  RecordStore store(*app.platform().storage_a, *app.platform().storage_b);
   // While the other slot holds a record this firmware cannot decode, the record in use is never overwritten.
   const int keep = rt.load.rejected_slot < 0 ? -1 : rt.load.slot >= 0 ? rt.load.slot : rt.load.rejected_slot;
+  if (SettingsWriter* w = app.platform().settings_writer) {
+    // EEPROM: the save runs in the background (cal_optimizer task); the new set is active at once.
+    std::uint32_t seq = 0;
+    const drivers::Status st = w->BeginSave(buf, sizeof(buf), keep, seq);
+    if (st != drivers::Status::kOk) return st;
+    app.hooks().settings_store = w;
+    rt.active = set;
+    return drivers::Status::kOk;
+  }
+  if (app.platform().storage_stalls_cpu && Navigating(app)) return drivers::Status::kBusy;
+  RecordStore store(*app.platform().storage_a, *app.platform().storage_b);
   const drivers::Status s = store.Save(buf, sizeof(buf), keep);
   if (s != drivers::Status::kOk) return s;
   DecodeCtx ctx;
@@ -209,10 +230,56 @@ drivers::Status SaveAndActivate(App& app, const CalibrationSet& set) {
   return drivers::Status::kOk;
 }
 
+void OnStoreFinished(App& app) {
+  Runtime& rt = Bind(app);
+  const SettingsWriter* w = app.platform().settings_writer;
+  if (w == nullptr) return;
+  if (w->LastResult() == drivers::Status::kOk) {
+    const int slot = static_cast<int>(w->TargetSlot());
+    if (slot == rt.load.rejected_slot) {
+      rt.load.rejected_slot = -1;
+      rt.rejected_version = 0;
+    }
+    rt.load.slot = slot;
+    rt.load.sequence = w->LastSequence();
+    app.out().Str("CAL store record ").Uint(w->LastSequence()).Str(" written (EEPROM, ")
+        .Uint(w->eeprom().PageWrites()).Str(" page writes since start-up)").Line();
+  } else {
+    app.out().Str("ERROR CAL store record ").Uint(w->LastSequence()).Str(": ").Str(drivers::ToString(w->LastResult()))
+        .Str("; the previous record is loaded at the next start").Line();
+  }
+}
+
+void PrintWear(App& app, TextOut& out) {
+  // Lifetime wear from the record sequence number (it counts every save since the store was new; saves
+  // alternate between the two slots, so each slot's pages or sector went through about half of them).
+  const std::uint32_t seq = StoredSequence(app);
+  const std::uint32_t per_slot = (seq + 1u) / 2u;
+  if (const SettingsWriter* w = app.platform().settings_writer) {
+    out.Str("CAL wear eeprom: saves ").Uint(seq).Str(" -> ").Uint(per_slot).Str(" write cycles per slot page of ")
+        .Uint(drivers::Eeprom24::kEndurancePerPage).Str(" (")
+        .Fixed(100.0f * static_cast<float>(per_slot) / static_cast<float>(drivers::Eeprom24::kEndurancePerPage), 4)
+        .Str(" %); since start-up: page writes ").Uint(w->eeprom().PageWrites()).Str(" ack polls ")
+        .Uint(w->eeprom().AckPolls()).Str(" saves ").Uint(w->Saves()).Str(" failed ").Uint(w->Failures()).Line();
+    return;
+  }
+  if (!HaveStorage(app)) return;
+  constexpr std::uint32_t kFlashEndurance = 10000;  // erase cycles per sector (STM32F405 datasheet DS8626)
+  out.Str("CAL wear flash: saves ").Uint(seq).Str(" -> ").Uint(per_slot).Str(" erase cycles per sector of ")
+      .Uint(kFlashEndurance).Str(" (").Fixed(100.0f * static_cast<float>(per_slot) / kFlashEndurance, 2).Str(" %)")
+      .Line();
+}
+
 std::uint32_t StoredSequence(App& app) {
-  if (!HaveStorage(app)) return 0;
-  RecordStore store(*app.platform().storage_a, *app.platform().storage_b);
-  return store.NewestSequence();
+  if (const SettingsWriter* w = app.platform().settings_writer) {
+    if (w->Busy()) return w->PendingSequence();  // the save running now
+  }
+  // From the load report kept up to date by Reload and every save (reading both slots again would cost ~23 ms
+  // of I2C traffic on the EEPROM).
+  const Runtime& rt = Bind(app);
+  const std::uint32_t used = rt.load.slot >= 0 ? rt.load.sequence : 0u;
+  const std::uint32_t passed_over = rt.load.rejected_slot >= 0 ? rt.load.rejected_sequence : 0u;
+  return static_cast<std::int32_t>(passed_over - used) > 0 ? passed_over : used;
 }
 
 // ---- apply.hpp ----

@@ -60,5 +60,11 @@ std::uint32_t StoredSequence(App& app);
 /// One line "CAL store ...": the record in use and its slot, a newer record passed over because it passes its
 /// CRC but does not decode (e.g. another record version), or that there is none. Printed at boot and by CAL SHOW.
 void PrintStoreReport(App& app, TextOut& out);
+/// One line "CAL wear ...": saves so far and the erase/write cycles they cost per slot against the medium's
+/// endurance, and (EEPROM) the page writes since start-up.
+void PrintWear(App& app, TextOut& out);
+/// Called by the cal_optimizer task when a background (EEPROM) save ends: reports it and updates the record
+/// the store report names.
+void OnStoreFinished(App& app);
 
 }  // namespace tn::app::calibration

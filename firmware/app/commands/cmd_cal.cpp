@@ -14,6 +14,7 @@ void Show(tn::app::App& app, tn::app::TextOut& out) {
   const cal::CalibrationSet& set = cal::Active(app);
   out.Str("CAL record ").Uint(cal::StoredSequence(app)).Str(" valid_mask ").Uint(set.valid_mask).Line();
   cal::PrintStoreReport(app, out);
+  cal::PrintWear(app, out);
   for (std::size_t s = 0; s < cal::kSlotCount; ++s) {
     const tn::calib::SensorModel<float>& m = set.model[s];
     const bool valid = (set.valid_mask & (1u << s)) != 0;

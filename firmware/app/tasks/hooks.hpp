@@ -81,6 +81,7 @@ struct AppHooks {
   PeriodicHook* gps = nullptr;
   PeriodicHook* air_data = nullptr;
   BackgroundJob* calibration = nullptr;
+  BackgroundJob* settings_store = nullptr;  ///< a settings save in progress (firmware/app/settings_store.hpp)
 };
 
 /// Data passed between tasks and counters shown by diagnostics.

@@ -3,6 +3,7 @@
 // QEMU image, whose machine models no sensors, runs the same navigation on the stationary synthetic feed.
 #include "firmware/app/app.hpp"
 #include "firmware/app/nav/nav_system.hpp"
+#include "firmware/app/settings_store.hpp"
 #include "firmware/boards/stm32f405/board.hpp"
 #if defined(TETRANAV_BOARD_SENSORS)
 #include "firmware/boards/stm32f405/buses/board_sensors.hpp"
@@ -11,17 +12,33 @@
 #include "firmware/app/nav/stationary_feed.hpp"
 #endif
 
+namespace {
+constexpr std::size_t kSettingsSlotBytes = 1024;  // slot A at 0x0000, slot B at 0x0400 (16 pages each)
+}  // namespace
+
 int main() {
   tn::board::Init();
   // Constructed after Init (the platform objects exist); static storage, not stack, and no heap.
-  static tn::app::App app(tn::app::Platform{tn::board::PlatformName(), tn::board::SystemClock(),
-                                            tn::board::Cycles(), tn::board::ConsoleUsart(),
-                                            &tn::board::StorageSlot(0), &tn::board::StorageSlot(1), true});
 #if defined(TETRANAV_BOARD_SENSORS)
   static tn::board::BoardSensors sensors(tn::board::SystemClock());
+  // Settings store: the 24LC256 on I2C1 (docs/wiring.md) when it answers; otherwise the internal flash sectors,
+  // which stall the CPU while erasing and are therefore written only while the unit is not navigating.
+  static tn::drivers::Eeprom24 eeprom(sensors.i2c1, tn::drivers::Eeprom24Part::k24lc256);
+  static tn::app::SettingsWriter settings(eeprom, kSettingsSlotBytes);
+  std::uint8_t probe = 0;
+  const bool have_eeprom = eeprom.Read(0, &probe, 1) == tn::drivers::Status::kOk;
+  static tn::app::App app(tn::app::Platform{
+      tn::board::PlatformName(), tn::board::SystemClock(), tn::board::Cycles(), tn::board::ConsoleUsart(),
+      have_eeprom ? &settings.slot_a() : &tn::board::StorageSlot(0),
+      have_eeprom ? &settings.slot_b() : &tn::board::StorageSlot(1), true, have_eeprom ? &settings : nullptr,
+      !have_eeprom});
   static tn::board::BoardFeed feed(sensors, tn::board::SystemClock(), &tn::board::StartGpsUsart(4800));
   static_cast<void>(feed.Init());
 #else
+  // QEMU: RAM slots (no stall, nothing survives a reset).
+  static tn::app::App app(tn::app::Platform{tn::board::PlatformName(), tn::board::SystemClock(),
+                                            tn::board::Cycles(), tn::board::ConsoleUsart(),
+                                            &tn::board::StorageSlot(0), &tn::board::StorageSlot(1), true});
   static tn::app::nav::StationaryFeed feed;
 #endif
   static tn::app::nav::NavSystem nav(feed);
