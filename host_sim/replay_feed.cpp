@@ -155,7 +155,7 @@ void WriteNavCsvHeader(std::FILE* f) {
   std::fputs(
       "t_s,aligned,lat_deg,lon_deg,alt_m,vn_mps,ve_mps,vd_mps,roll_deg,pitch_deg,yaw_deg,true_heading_deg,"
       "mag_flags,gps_fix,gps_sats,gps_corrections,tas_mps,cas_mps,pressure_alt_m,vs_mps,oat_c,"
-      "omega_gyro_z_dps,omega_array_z_dps\n",
+      "omega_gyro_z_dps,omega_array_z_dps,sensor_faults,array_excluded\n",
       f);
 }
 
@@ -163,7 +163,7 @@ void WriteNavCsvRow(std::FILE* f, double t_s, const app::nav::NavState& s) {
   std::fprintf(
       f,
       "%.3f,%d,%.8f,%.8f,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%u,%u,%u,%u,%.3f,%.3f,%.3f,%.3f,%.2f,"
-      "%.4f,%.4f\n",
+      "%.4f,%.4f,",
       t_s, s.aligned ? 1 : 0, Deg(s.lat_rad), Deg(s.lon_rad), static_cast<double>(s.alt_m),
       static_cast<double>(s.vel_ned_mps[0]), static_cast<double>(s.vel_ned_mps[1]),
       static_cast<double>(s.vel_ned_mps[2]), Deg(s.roll_rad), Deg(s.pitch_rad), Deg(s.yaw_rad),
@@ -172,6 +172,10 @@ void WriteNavCsvRow(std::FILE* f, double t_s, const app::nav::NavState& s) {
       static_cast<unsigned>(s.gps_corrections), static_cast<double>(s.tas_mps),
       static_cast<double>(s.cas_mps), static_cast<double>(s.pressure_alt_m), static_cast<double>(s.vs_mps),
       static_cast<double>(s.oat_c), Deg(s.omega_gyro_radps[2]), Deg(s.omega_array_radps[2]));
+  // Sensor health columns (issue 13 item 6): "none" or "h48c2:stuck@12.345;..." and the H48C left out (-1 none).
+  char faults[160];
+  app::nav::NavHealth::FormatCsv(s.health, faults, sizeof faults);
+  std::fprintf(f, "%s,%d\n", faults, static_cast<int>(s.health.array_excluded));
 }
 
 std::string WhereItWas(double t_s, const app::nav::NavState& s) {

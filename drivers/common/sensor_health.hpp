@@ -2,6 +2,7 @@
 // Nothing here blocks or asserts on sensor data (docs/STYLE.md "Errors").
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 #include "drivers/bus/status.hpp"
@@ -69,6 +70,48 @@ class StuckDetector {
   std::uint16_t limit_;
   std::uint16_t repeats_ = 0;
   bool have_ = false;
+};
+
+}  // namespace tn::drivers
+
+namespace tn::drivers {
+
+/// What one sensor's readings say about it (pure: fed timestamped samples, no clock of its own):
+/// - kCorrupt: the last sample had a non-finite value;
+/// - kSaturated: the last sample reached the full scale on an axis (|v| >= saturation);
+/// - kStuck: `stuck_samples` consecutive samples identical on every axis, after the signal had changed at least
+///   once (a real sensor's noise changes its output every few samples; a constant synthetic feed, which never
+///   changes, is not flagged, and a part dead from power-up is caught by its driver's identity/self-test);
+/// - kStale (silent): no sample for more than `silent_us` after a first one (a sensor never seen is kUninitialised).
+/// `SinceUs()` is when the current condition began: the first sample of the saturated/stuck/corrupt run, or the
+/// last sample received for a silent sensor.
+struct SignalLimits {
+  float saturation = 0.0f;          ///< full-scale magnitude per axis (0: not checked)
+  std::uint16_t stuck_samples = 0;  ///< identical consecutive samples that mean stuck (0: not checked)
+  std::uint64_t silent_us = 0;      ///< longest normal gap between samples (0: not checked) [us]
+};
+
+class SignalMonitor {
+ public:
+  SignalMonitor() = default;
+  explicit SignalMonitor(const SignalLimits& limits) : limits_(limits) {}
+
+  /// One sample of `n` (1..3) channels at `t_us`.
+  void Sample(const float* v, std::size_t n, std::uint64_t t_us);
+  /// The condition at `now_us`, worst first: corrupt, saturated, stuck, silent (kStale), else kOk.
+  SensorState State(std::uint64_t now_us) const;
+  std::uint64_t SinceUs(std::uint64_t now_us) const;
+  bool Seen() const { return have_; }
+  std::uint32_t Samples() const { return samples_; }
+
+ private:
+  SignalLimits limits_{};
+  float last_[3] = {};
+  bool have_ = false, varied_ = false;
+  std::uint16_t repeats_ = 0;
+  SensorState sample_state_ = SensorState::kOk;  ///< of the last sample (corrupt/saturated/stuck/ok)
+  std::uint64_t last_us_ = 0, bad_since_us_ = 0, first_same_us_ = 0;
+  std::uint32_t samples_ = 0;
 };
 
 }  // namespace tn::drivers

@@ -285,8 +285,9 @@ TEST(ReplayNavBadData, NanFramesAreRejectedAndChangeNothing) {
   std::string err;
   ASSERT_TRUE(tn::host::GenerateSynthRecording(p, rec, truth, err)) << err;
   tn::host::Recording bad = rec;
-  // Poison the array samples between 15 and 16 s and a magnetometer and air frame: the decoder must reject
-  // them (counted), and the solution must not become NaN.
+  // Poison the array samples between 15 and 16 s and a magnetometer and air frame: the solution must not become
+  // NaN. A NaN in one H48C (values[0] is sensor 1's x) leaves three good ones: those samples are decoded in the
+  // degraded array mode (issue 13 item 6) instead of being rejected, all 200 of them (15.000 .. 15.995 s).
   for (auto& f : bad.frames) {
     if (f.t_us >= 15000000 && f.t_us < 16000000 &&
         (f.type == tn::recording::FrameType::kAccelArray || f.type == tn::recording::FrameType::kMag ||
@@ -296,8 +297,8 @@ TEST(ReplayNavBadData, NanFramesAreRejectedAndChangeNothing) {
   }
   const RunResult r = Replay(bad, 20.0);
   ASSERT_FALSE(r.states.empty());
-  EXPECT_GE(r.final_state.decode_errors, 200u);
-  EXPECT_GT(r.task_errors, 0u);
+  EXPECT_EQ(r.final_state.degraded_samples, 200u);
+  EXPECT_EQ(r.final_state.decode_errors, 0u);
   EXPECT_TRUE(std::isfinite(r.final_state.lat_rad));
   EXPECT_TRUE(std::isfinite(r.final_state.yaw_rad));
   EXPECT_TRUE(std::isfinite(r.final_state.tas_mps));

@@ -22,6 +22,13 @@ void PrintFaultCounters(tn::app::App& app, tn::app::TextOut& out) {
       .Str(" console_rx_dropped ").Uint(rx.ring_dropped).Line();
 }
 
+// Which sensor is stuck, saturated, corrupt or silent, since when, and the array mode (nav_health.hpp).
+void PrintSensorHealth(tn::app::App& app, tn::app::TextOut& out) {
+  const tn::app::nav::NavSystem* nav = tn::app::nav::NavSystem::Of(static_cast<const tn::app::App&>(app));
+  if (nav == nullptr) return;
+  tn::app::nav::NavHealth::Print(nav->Health(app.platform().clock.NowUs()), out);
+}
+
 tn::app::CommandResult RunStatus(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx) {
   if (args.argc != 1) return tn::app::CommandResult::kBadArgs;
   if (ctx.app == nullptr) {
@@ -30,6 +37,7 @@ tn::app::CommandResult RunStatus(const tn::app::CommandArgs& args, tn::app::Comm
   }
   ctx.app->PrintStatus(ctx.out);
   PrintFaultCounters(*ctx.app, ctx.out);
+  PrintSensorHealth(*ctx.app, ctx.out);
   return tn::app::CommandResult::kOk;
 }
 

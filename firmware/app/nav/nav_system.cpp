@@ -108,6 +108,7 @@ drivers::Status NavSystem::Install(App& app) {
 drivers::Status NavSystem::Imu::Read(std::uint64_t t_us, ImuRaw& out) {
   InertialFrame f;
   if (!s_.feed_.ReadInertial(t_us, f)) return drivers::Status::kUnavailable;
+  s_.health_.OnInertial(f);  // sensor health (nav_health.cpp)
   if (!f.has_array || !f.has_gyro) return drivers::Status::kUnavailable;
   out.t_us = f.t_us;
   for (int i = 0; i < 4; ++i) {
@@ -137,6 +138,7 @@ drivers::Status NavSystem::Decoder::Decode(const ImuRaw& raw, ImuSample& out) {
         Vec3f(raw.accel_sensor_mps2[i][0], raw.accel_sensor_mps2[i][1], raw.accel_sensor_mps2[i][2]);
   }
   const Vec3f g(raw.omega_body_radps[0], raw.omega_body_radps[1], raw.omega_body_radps[2]);
+  if (s.DegradedArray(raw.t_us)) return s.DecodeDegraded(raw, arr, g, out);  // nav_health.cpp
   const auto r = s.gyro_array_.Update(arr, g, dt);
   if (!r.ok()) {
     ++s.state_.decode_errors;
@@ -337,6 +339,7 @@ drivers::Status NavSystem::Gps::Step(App& app, std::uint64_t now_us) {
   for (int guard = 0; guard < 16; ++guard) {  // bounded work per run (a 1 Hz cycle has 3..8 sentences)
     const std::size_t len = s.feed_.ReadNmea(now_us, line, sizeof line, t_us);
     if (len == 0) break;
+    s.health_.OnNmea(t_us, len);
     PublishNmea(app, t_us, line, len);  // RECORD sees every sentence as received
     const drivers::nmea::ParseError pe = drivers::nmea::ParseSentence(line, len, sentence);
     if (pe == drivers::nmea::ParseError::kUnsupported) continue;
@@ -580,6 +583,7 @@ drivers::Status NavSystem::Mag::Step(App& app, std::uint64_t now_us) {
   }
   MagFrame m;
   for (int guard = 0; guard < 8 && s.feed_.ReadMag(now_us, m); ++guard) {
+    s.health_.OnMag(m);
     PublishMag(app, m.t_us, m.mag_body_nt);           // raw reading: SELF_CALIBRATE MAG and RECORD
     calibration::ApplyMag(app, m.mag_body_nt);        // stored calibration (pass-through when none)
     s.UpdateCompass(m, now_us);
@@ -645,6 +649,7 @@ drivers::Status NavSystem::Air::Step(App& app, std::uint64_t now_us) {
   AirFrame a;
   drivers::Status status = drivers::Status::kOk;
   for (int guard = 0; guard < 8 && s.feed_.ReadAir(now_us, a); ++guard) {
+    s.health_.OnAir(a);
     PublishAir(app, a.t_us, a.static_pa, a.diff_pa, a.static_temp_c);
     air::AirDataInput<float> in{};
     in.static_Pa = a.static_pa;

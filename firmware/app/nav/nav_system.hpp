@@ -11,6 +11,7 @@
 #include "drivers/nmea/nmea.hpp"
 #include "firmware/app/app.hpp"
 #include "firmware/app/nav/nav_filter.hpp"
+#include "firmware/app/nav/nav_health.hpp"
 #include "firmware/app/nav/sensor_feed.hpp"
 #include "math/air_data.hpp"
 #include "math/compass.hpp"
@@ -80,6 +81,9 @@ struct NavState {
   float gyro_bias_radps[3] = {};          ///< bias subtracted from the gyros now (at the plate temperature)
   std::uint32_t gyro_drift_windows = 0;   ///< still/steady windows used so far
   bool gyro_drift_temp_model = false;     ///< the bias follows a fitted temperature line
+  // Sensor health at the last inertial sample (firmware/app/nav/nav_health.hpp).
+  HealthSnapshot health;
+  std::uint32_t degraded_samples = 0;  ///< inertial samples decoded without one H48C
 };
 
 class NavSystem {
@@ -92,6 +96,8 @@ class NavSystem {
 
   const NavState& state() const { return state_; }
   const SensorFeed& feed() const { return feed_; }
+  /// Sensor health now (STATUS): every monitored sensor's condition and since when.
+  HealthSnapshot Health(std::uint64_t now_us) const { return health_.Snapshot(now_us); }
   bool installed() const { return installed_; }
 
   /// The NavSystem installed in an App (null if none): for the console commands.
@@ -155,6 +161,12 @@ class NavSystem {
   };
 
   drivers::Status Mechanize(const ImuSample& sample);
+  // Degraded array mode (nav_health.cpp): refreshes state_.health; true when exactly one H48C is faulty.
+  bool DegradedArray(std::uint64_t t_us);
+  drivers::Status DecodeDegraded(const ImuRaw& raw, const std::array<math::Vec3<float>, 4>& arr,
+                                 const math::Vec3<float>& gyro_readings,
+                                 ImuSample& out);
+  NavHealth health_{};
   void TryAlign(const ImuSample& sample);
   void HandleFix(const drivers::nmea::Fix& fix, std::uint64_t first_us, std::uint64_t now_us);
   void ApplyCorrection(std::uint64_t now_us);
