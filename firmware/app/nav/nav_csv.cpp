@@ -30,7 +30,8 @@ double Heading360Deg(float rad) {
 const char* NavCsvHeader() {
   return "t_s,aligned,lat_deg,lon_deg,alt_m,vn_mps,ve_mps,vd_mps,roll_deg,pitch_deg,yaw_deg,true_heading_deg,"
          "mag_flags,gps_fix,gps_sats,gps_corrections,tas_mps,cas_mps,pressure_alt_m,vs_mps,oat_c,"
-         "omega_gyro_z_dps,omega_array_z_dps,gps_lat_deg,gps_lon_deg,pos_innovation_m,gps_rejected\n";
+         "omega_gyro_z_dps,omega_array_z_dps,gps_lat_deg,gps_lon_deg,pos_innovation_m,gps_rejected,"
+         "sensor_faults,array_excluded\n";
 }
 
 std::size_t FormatFixedDouble(double value, unsigned decimals, char* out, std::size_t cap) {
@@ -104,7 +105,11 @@ void WriteNavCsvRow(TextOut& out, double t_s, const NavState& s) {
   } else {
     out.Char(',');
   }
-  out.Uint(s.gps_rejected).Char('\n');
+  U(out, s.gps_rejected);
+  // Sensor health (issue 13 item 6): "none" or "h48c2:stuck@12.345;..." and the H48C left out (-1 none).
+  char faults[160];
+  NavHealth::FormatCsv(s.health, faults, sizeof faults);
+  out.Str(faults).Char(',').Int(static_cast<int>(s.health.array_excluded)).Char('\n');
 }
 
 void WriteNavCounts(TextOut& out, const NavState& s) {
