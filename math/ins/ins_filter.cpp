@@ -288,21 +288,29 @@ void InsFilter<T>::Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, T ext
   const Mat3<T> f_aa = -Skew<T>(w_ie + w_en);
   const T g_over_r = T(2) * T(9.80665) / rm;  // d(g_down)/d(dp_down): the vertical channel's instability
 
-  Eigen::Matrix<T, kNumStates, kNumStates> fp;
-  fp.template block<3, kNumStates>(kPos, 0) = P_.template block<3, kNumStates>(kVel, 0);
-  fp.template block<3, kNumStates>(kVel, 0).noalias() =
-      f_vv * P_.template block<3, kNumStates>(kVel, 0) + f_va * P_.template block<3, kNumStates>(kAtt, 0) -
-      c * P_.template block<3, kNumStates>(kAccelBias, 0);
-  fp.row(kVel + 2) += g_over_r * P_.row(kPos + 2);
-  fp.template block<3, kNumStates>(kAtt, 0).noalias() =
-      f_aa * P_.template block<3, kNumStates>(kAtt, 0) - dwen_dv * P_.template block<3, kNumStates>(kVel, 0) -
-      c * P_.template block<3, kNumStates>(kGyroBias, 0);
   const T kg = params_.gyro_bias_tau_s > T(0) ? T(-1) / params_.gyro_bias_tau_s : T(0);
   const T ka = params_.accel_bias_tau_s > T(0) ? T(-1) / params_.accel_bias_tau_s : T(0);
-  fp.template block<3, kNumStates>(kGyroBias, 0) = kg * P_.template block<3, kNumStates>(kGyroBias, 0);
-  fp.template block<3, kNumStates>(kAccelBias, 0) = ka * P_.template block<3, kNumStates>(kAccelBias, 0);
-  fp.row(kBaroBias).setZero();
-  P_ += dt * (fp + fp.transpose());
+  // F X for the block-sparse F (rows: position, velocity, attitude, biases).
+  auto apply_f = [&](const StateMat<T>& x, StateMat<T>* fx) {
+    fx->template block<3, kNumStates>(kPos, 0) = x.template block<3, kNumStates>(kVel, 0);
+    fx->template block<3, kNumStates>(kVel, 0).noalias() =
+        f_vv * x.template block<3, kNumStates>(kVel, 0) + f_va * x.template block<3, kNumStates>(kAtt, 0) -
+        c * x.template block<3, kNumStates>(kAccelBias, 0);
+    fx->row(kVel + 2) += g_over_r * x.row(kPos + 2);
+    fx->template block<3, kNumStates>(kAtt, 0).noalias() =
+        f_aa * x.template block<3, kNumStates>(kAtt, 0) - dwen_dv * x.template block<3, kNumStates>(kVel, 0) -
+        c * x.template block<3, kNumStates>(kGyroBias, 0);
+    fx->template block<3, kNumStates>(kGyroBias, 0) = kg * x.template block<3, kNumStates>(kGyroBias, 0);
+    fx->template block<3, kNumStates>(kAccelBias, 0) = ka * x.template block<3, kNumStates>(kAccelBias, 0);
+    fx->row(kBaroBias).setZero();
+  };
+  // Phi P Phi^T with Phi = I + F dt, expanded: P + dt (F P + (F P)^T) + dt^2 F (F P)^T. The dt^2 term is kept:
+  // without it a nearly singular P (a tightly known initial state) turns indefinite within seconds.
+  StateMat<T> fp, fpf;
+  apply_f(P_, &fp);
+  apply_f(fp.transpose(), &fpf);
+  P_ += dt * (fp + fp.transpose()) + (dt * dt) * fpf;
+  P_ = T(0.5) * (P_ + P_.transpose());
 
   const T q_att = params_.arw_rad_rt_s * params_.arw_rad_rt_s * dt + extra_att_var;
   const T q_vel = params_.vrw_mps_rt_s * params_.vrw_mps_rt_s * dt + extra_vel_var;
@@ -668,6 +676,20 @@ void InsFilter<T>::FuseMag(const MagSample<T>& m) {
   row.idx[2] = kAtt + 2;
   row.val[2] = T(1);
   const T r = params_.mag_heading_std_rad * params_.mag_heading_std_rad;
+  // Innovation monitor: heading innovations that keep one sign (their 40-sample low-pass beyond 0.6 sigma, 3.7 sigma of that low-pass for white innovations) mean the
+  // z-gyro bias moves faster than its process noise allows (a temperature ramp): reopen its variance by 20%
+  // per sample until the innovations are white again.
+  T s_yaw = r;
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) s_yaw += row.val[a] * P_(row.idx[a], row.idx[b]) * row.val[b];
+  }
+  yaw_innov_lp_ += T(0.05) * (nu / std::sqrt(s_yaw) - yaw_innov_lp_);
+  if (std::fabs(yaw_innov_lp_) > T(0.6)) {
+    const int bz = kGyroBias + 2;
+    const T k = std::sqrt(T(1.2));
+    P_.row(bz) *= k;
+    P_.col(bz) *= k;
+  }
   StateVec<T> dx;
   if (FuseVector(1, &row, &nu, &r, params_.gate_chi2_1, kMeasMag, &dx)) {
     Inject(dx);

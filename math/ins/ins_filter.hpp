@@ -84,9 +84,9 @@ struct InsParams {
   // IMU noise (datasheet figures, converted by the helpers below).
   T arw_rad_rt_s = T(0.3 * 3.14159265358979323846 / 180.0 / 60.0);  // angle random walk, rad/sqrt(s)
   T vrw_mps_rt_s = T(0.1 / 60.0);                                    // velocity random walk, m/s/sqrt(s)
-  T gyro_bias_std_radps = T(10.0 * 3.14159265358979323846 / 180.0 / 3600.0);  // bias instability
+  T gyro_bias_std_radps = T(0.05 * 3.14159265358979323846 / 180.0);  // bias instability (180 deg/h)
   T accel_bias_std_mps2 = T(0.5e-3 * 9.80665);
-  T gyro_bias_tau_s = T(300);   // Gauss-Markov correlation time; <= 0: random walk
+  T gyro_bias_tau_s = T(100);   // Gauss-Markov correlation time; <= 0: random walk
   T accel_bias_tau_s = T(300);
   T baro_bias_rw_m_rt_s = T(0.02);  // barometer bias random walk
   // Initial uncertainties (Initialize / alignment).
@@ -296,6 +296,7 @@ class InsFilter {
   Vec3<T> rej_pos_innov_ = Vec3<T>::Zero();
   Vec3<T> rej_vel_innov_ = Vec3<T>::Zero();
   T rej_yaw_innov_ = T(0);
+  T yaw_innov_lp_ = T(0);  // low-pass of the normalised heading innovation (bias monitor)
   // Alignment accumulators.
   Vec3<T> align_f_sum_ = Vec3<T>::Zero();
   Vec3<T> align_w_sum_ = Vec3<T>::Zero();

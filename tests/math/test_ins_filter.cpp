@@ -1,0 +1,339 @@
+// math/ins error-state filter on generated trajectories with known truth (independent forward model with
+// GeographicLib gravity: tests/math/ins_test_trajectory.hpp).
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "math/ins/ins_filter.hpp"
+#include "tests/math/ins_test_sim.hpp"
+
+namespace {
+
+using namespace tn::test::ins;
+namespace mi = tn::math::ins;
+
+// Chi-square quantile by the Wilson-Hilferty approximation (Johnson, Kotz & Balakrishnan, Continuous
+// Univariate Distributions vol. 1, eq. 18.24), accurate to ~0.5% for k >= 30.
+double Chi2Quantile(double k, double z) {
+  const double a = 2.0 / (9.0 * k);
+  const double c = 1.0 - a + z * std::sqrt(a);
+  return k * c * c * c;
+}
+
+// GIVEN M independent runs with biases drawn from the filter's own prior and matched noise
+// THEN the run-averaged NEES of position, velocity and attitude (9 dof) stays inside the chi-square 99%
+// interval at most checkpoints, and its overall mean is near 9.
+TEST(InsFilter, NeesWithinChiSquareBounds) {
+  const int runs = 8;
+  const int checkpoints = 10;  // t = 30, 40, ..., 120 s
+  std::vector<double> nees_sum(checkpoints, 0.0);
+  std::mt19937 draw(42);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  for (int r = 0; r < runs; ++r) {
+    SimConfig c;
+    c.duration_s = 120;
+    c.seed = 100u + static_cast<unsigned>(r);
+    mi::InsParams<double> p = MatchedParams<double>(c);
+    p.init_pos_std_m = 1e-3;
+    p.init_vel_std_mps = 1e-3;
+    p.init_tilt_std_rad = 1e-4;
+    p.init_yaw_std_rad = 1e-4;
+    p.gyro_bias_tau_s = 0;  // the simulated biases are constant
+    p.accel_bias_tau_s = 0;
+    for (int i = 0; i < 3; ++i) {
+      c.gyro_bias(i) = static_cast<double>(p.init_gyro_bias_std_radps) * n01(draw);
+      c.accel_bias(i) = static_cast<double>(p.init_accel_bias_std_mps2) * n01(draw);
+    }
+    Sim<double> sim(c, p);
+    int next = 0;
+    sim.Run([&](const TruthState& s, const mi::InsFilter<double>& f) {
+      if (next >= checkpoints || s.t + 1e-9 < 30.0 + 10.0 * next) return;
+      const Errors e = ErrorsOf(s, f.Output(), sim.trajectory());
+      Eigen::Matrix<double, 9, 1> x;
+      x << e.dp, e.dv, e.phi;
+      const Eigen::Matrix<double, 9, 9> pp = f.covariance().topLeftCorner<9, 9>();
+      const double nees = x.dot(pp.ldlt().solve(x));
+      nees_sum[static_cast<size_t>(next)] += nees;
+      ++next;
+    });
+    ASSERT_EQ(next, checkpoints);
+  }
+  const double k = 9.0 * runs;
+  const double lo = Chi2Quantile(k, -2.576) / runs, hi = Chi2Quantile(k, 2.576) / runs;
+  int inside = 0;
+  double mean = 0;
+  for (double s : nees_sum) {
+    const double avg = s / runs;
+    mean += avg / checkpoints;
+    if (avg >= lo && avg <= hi) ++inside;
+  }
+  EXPECT_GE(inside, checkpoints - 2) << "99% interval [" << lo << ", " << hi << "]";
+  EXPECT_GT(mean, 0.6 * 9.0);
+  EXPECT_LT(mean, 1.5 * 9.0);
+}
+
+// GIVEN a drive with 5 Hz GNSS WHEN one fix jumps 1 km north THEN it is rejected and the solution stays put;
+// WHEN after a 40 s outage the receiver reports every fix 1 km away THEN the filter re-acquires it.
+TEST(InsFilter, SingleJumpRejectedReacquisitionAccepted) {
+  SimConfig c;
+  c.duration_s = 170;
+  c.outage_start = 100;
+  c.outage_end = 140;
+  c.gnss_tamper = [](double t, mi::GnssSample<double>* g) {
+    if (std::fabs(t - 60.0) < 1e-6 || t > 140.0) g->lat_rad += 1000.0 / 6367000.0;
+  };
+  Sim<double> sim(c, MatchedParams<double>(c));
+  double max_after_jump = 0, err_reacq = 0;
+  uint32_t rejected_after_jump = 0;
+  sim.Run([&](const TruthState& s, const mi::InsFilter<double>& f) {
+    const Errors e = ErrorsOf(s, f.Output(), sim.trajectory());
+    if (s.t > 60 && s.t < 100) max_after_jump = std::max(max_after_jump, e.horiz_m);
+    if (std::fabs(s.t - 61.0) < 1e-6) rejected_after_jump = f.stats(mi::kMeasGnssPos).rejected;
+    if (s.t > 160) {
+      Eigen::Vector3d dp = e.dp;
+      dp.x() += 1000.0;  // the receiver's new frame: truth + 1 km north (dp = truth - estimate)
+      err_reacq = std::max(err_reacq, dp.head<2>().norm());
+    }
+  });
+  EXPECT_EQ(rejected_after_jump, 1u);
+  EXPECT_LT(max_after_jump, 3.0);
+  EXPECT_GE(sim.filter().stats(mi::kMeasGnssPos).resets, 1u);
+  EXPECT_LT(err_reacq, 15.0);
+  EXPECT_TRUE(sim.filter().Output().flags & mi::kFlagGnssPosReset);
+}
+
+// GIVEN a unit standing still with a magnetometer WHEN a magnet adds (15, -10, 5) uT for 30 s THEN the
+// heading stays within 1 deg; the same run without the field-strength/dip check turns the heading.
+TEST(InsFilter, MagnetDisturbanceKeptOutOfAttitude) {
+  auto run = [](bool check) {
+    SimConfig c;
+    c.shape.still = true;
+    c.gnss = false;
+    c.mag = true;
+    c.still_hints = true;
+    c.duration_s = 90;
+    c.mag_disturbance_body = [](double t) {
+      return (t > 30 && t < 60) ? Eigen::Vector3d(15, -10, 5) : Eigen::Vector3d::Zero();
+    };
+    mi::InsParams<double> p = MatchedParams<double>(c);
+    p.init_yaw_std_rad = 0.5 * kDeg;
+    if (!check) {
+      p.mag_strength_tol = 100;
+      p.mag_dip_tol_rad = 10;
+      p.gate_chi2_1 = 1e9;
+    }
+    Sim<double> sim(c, p);
+    double max_yaw = 0;
+    sim.Run([&](const TruthState& s, const mi::InsFilter<double>& f) {
+      max_yaw = std::max(max_yaw, ErrorsOf(s, f.Output(), sim.trajectory()).yaw_deg);
+    });
+    return std::make_pair(max_yaw, sim.filter().stats(mi::kMeasMag).rejected);
+  };
+  const auto with = run(true);
+  const auto without = run(false);
+  EXPECT_LT(with.first, 1.0);
+  EXPECT_GE(with.second, 250u);  // 30 s at 10 Hz, every disturbed sample refused
+  EXPECT_GT(without.first, 3.0);
+}
+
+// GIVEN a still unit with gyro and accelerometer biases and no GNSS WHEN still hints arrive at 10 Hz THEN the
+// velocity stays at zero, the position drifts by centimetres and the gyro biases are learned (zero-rate).
+TEST(InsFilter, ZeroVelocityAndRateUpdates) {
+  auto run = [](bool hints, Eigen::Vector3d* bias_est, double* vmax) {
+    SimConfig c;
+    c.shape.still = true;
+    c.gnss = false;
+    c.still_hints = hints;
+    c.duration_s = 120;
+    c.gyro_bias = Eigen::Vector3d(0.1, -0.05, 0.08) * kDeg;
+    c.accel_bias = Eigen::Vector3d(0.02, -0.01, 0.015);
+    Sim<double> sim(c, MatchedParams<double>(c));
+    double drift = 0;
+    *vmax = 0;
+    sim.Run([&](const TruthState& s, const mi::InsFilter<double>& f) {
+      const Errors e = ErrorsOf(s, f.Output(), sim.trajectory());
+      drift = e.dp.norm();
+      if (s.t > 10) *vmax = std::max(*vmax, e.dv.norm());
+    });
+    *bias_est = sim.filter().Output().gyro_bias_radps;
+    return drift;
+  };
+  Eigen::Vector3d bg;
+  double vmax;
+  const double with = run(true, &bg, &vmax);
+  EXPECT_LT(with, 0.3);
+  EXPECT_LT(vmax, 0.05);
+  EXPECT_NEAR(bg.x() / kDeg, 0.1, 0.01);
+  EXPECT_NEAR(bg.y() / kDeg, -0.05, 0.01);
+  EXPECT_NEAR(bg.z() / kDeg, 0.08, 0.01);
+  // Free inertial drift with the same biases: at least 1/2 b t^2 of the accelerometer bias (~100 m).
+  const double without = run(false, &bg, &vmax);
+  EXPECT_GT(without, 50.0);
+}
+
+// GIVEN no initial state and no magnetometer, the run starting in motion WHEN GNSS velocity exceeds the
+// threshold THEN the filter aligns its yaw from the track and fine-aligns to < 1 deg.
+TEST(InsFilter, InMotionAlignment) {
+  SimConfig c;
+  c.init_from_truth = false;
+  c.duration_s = 120;
+  c.shape.yaw0_rad = 2.0;  // far from any default
+  Sim<double> sim(c, MatchedParams<double>(c));
+  double t_aligned = -1, max_yaw = 0, max_h = 0;
+  sim.Run([&](const TruthState& s, const mi::InsFilter<double>& f) {
+    if (t_aligned < 0) t_aligned = s.t;
+    const Errors e = ErrorsOf(s, f.Output(), sim.trajectory());
+    if (s.t > 60) {
+      max_yaw = std::max(max_yaw, e.yaw_deg);
+      max_h = std::max(max_h, e.horiz_m);
+    }
+  });
+  EXPECT_GT(t_aligned, 0.0);
+  EXPECT_LT(t_aligned, 5.0);
+  EXPECT_LT(max_yaw, 1.0);
+  EXPECT_LT(max_h, 3.0);
+}
+
+// GIVEN GNSS and an undisturbed compass WHEN the z-gyro bias ramps to 2 deg/s over 100 s THEN the bias is
+// learned and the heading error stays bounded.
+TEST(InsFilter, GyroBiasRampLearned) {
+  SimConfig c;
+  c.duration_s = 160;
+  c.mag = true;
+  c.gyro_ramp_z_radps2 = 2.0 * kDeg / 100.0;
+  c.gyro_ramp_end_s = 100;
+  Sim<double> sim(c, MatchedParams<double>(c));
+  double max_yaw = 0;
+  sim.Run([&](const TruthState& s, const mi::InsFilter<double>& f) {
+    max_yaw = std::max(max_yaw, ErrorsOf(s, f.Output(), sim.trajectory()).yaw_deg);
+  });
+  EXPECT_LT(max_yaw, 3.0);
+  EXPECT_NEAR(static_cast<double>(sim.filter().Output().gyro_bias_radps.z()) / kDeg, 2.0, 0.05);
+}
+
+// GIVEN a drive in a turn WHEN 1 s of IMU samples is lost THEN the gap is bridged and flagged, and 20 s later
+// the attitude is back within 0.5 deg tilt and 1.5 deg heading.
+TEST(InsFilter, ImuDropoutSurvived) {
+  SimConfig c;
+  c.duration_s = 120;
+  c.mag = true;
+  c.gap_start = 60;
+  c.gap_len = 1.0;
+  Sim<double> sim(c, MatchedParams<double>(c));
+  double max_tilt = 0, max_yaw = 0;
+  sim.Run([&](const TruthState& s, const mi::InsFilter<double>& f) {
+    const Errors e = ErrorsOf(s, f.Output(), sim.trajectory());
+    if (s.t > 81) {
+      max_tilt = std::max(max_tilt, e.tilt_deg);
+      max_yaw = std::max(max_yaw, e.yaw_deg);
+    }
+  });
+  EXPECT_EQ(sim.filter().imu_gaps(), 1u);
+  EXPECT_TRUE(sim.filter().flags() & mi::kFlagImuGap);
+  EXPECT_LT(max_tilt, 0.5);
+  EXPECT_LT(max_yaw, 1.5);
+}
+
+// GIVEN GNSS with 150 ms latency WHEN the filter runs 200 ms behind with its buffers THEN fixes are fused at
+// their time of validity (error as without latency); fused on arrival instead, they bias the track by v * 0.15 s.
+TEST(InsFilter, DelayedGnssFusedAtTimeOfValidity) {
+  auto run = [](double delay) {
+    SimConfig c;
+    c.duration_s = 90;
+    c.gnss_pos_std = 0.3;
+    c.gnss_vel_std = 0.05;
+    c.gnss_latency_s = 0.15;
+    mi::InsParams<double> p = MatchedParams<double>(c);
+    p.fusion_delay_s = delay;
+    Sim<double> sim(c, p);
+    double sum = 0;
+    long n = 0;
+    uint64_t lag_us = 0;
+    sim.Run([&](const TruthState& s, const mi::InsFilter<double>& f) {
+      const mi::InsOutput<double> o = f.Output();
+      lag_us = 1000000 + static_cast<uint64_t>(std::llround(s.t * 1e6)) - o.t_us;
+      if (s.t > 30) {
+        sum += ErrorsOf(s, o, sim.trajectory()).dp.head<2>().squaredNorm();
+        ++n;
+      }
+    });
+    EXPECT_EQ(lag_us, 0u);  // the output is at "now" in both modes
+    return std::sqrt(sum / static_cast<double>(n));
+  };
+  const double buffered = run(0.2);
+  const double on_arrival = run(0.0);
+  EXPECT_LT(buffered, 0.35);
+  EXPECT_GT(on_arrival, 2.0 * buffered);
+}
+
+// GIVEN the float build on a one-hour drive with 1 Hz GNSS and a compass THEN the covariance stays symmetric
+// positive definite without a single reset, nothing is NaN, and the solution stays on the truth.
+TEST(InsFilter, FloatNumericalHealthOneHour) {
+  SimConfig c;
+  c.duration_s = 3600;
+  c.imu_dt = 0.02;
+  c.gnss_period_s = 1.0;
+  c.mag = true;
+  c.mag_period_s = 0.5;
+  c.gyro_bias = Eigen::Vector3d(0.05, -0.03, 0.04) * kDeg;
+  c.accel_bias = Eigen::Vector3d(0.03, -0.02, 0.05);
+  Sim<float> sim(c, MatchedParams<float>(c));
+  double max_h = 0, min_eig_rel = 1;
+  bool finite = true;
+  long k = 0;
+  sim.Run([&](const TruthState& s, const mi::InsFilter<float>& f) {
+    const mi::InsOutput<float> o = f.Output();
+    finite = finite && std::isfinite(o.lat_rad) && std::isfinite(o.h_m) && o.vel_ned_mps.allFinite() &&
+             o.q_ned_from_body.coeffs().allFinite();
+    if (s.t > 60) max_h = std::max(max_h, ErrorsOf(s, o, sim.trajectory()).horiz_m);
+    if (++k % 5000 == 0) {
+      // Correlation form: eigenvalues of D^-1/2 P D^-1/2 (P itself spans 1e-12 .. 1e2).
+      const Eigen::Matrix<double, 16, 16> p = f.covariance().cast<double>();
+      const Eigen::Matrix<double, 16, 1> d = p.diagonal().cwiseSqrt().cwiseInverse();
+      const Eigen::Matrix<double, 16, 16> corr = d.asDiagonal() * p * d.asDiagonal();
+      EXPECT_LT((p - p.transpose()).cwiseAbs().maxCoeff(), 1e-12);
+      min_eig_rel = std::min(min_eig_rel, Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 16, 16>>(corr).eigenvalues()(0));
+    }
+  });
+  EXPECT_TRUE(finite);
+  EXPECT_EQ(sim.filter().covariance_resets(), 0u);
+  EXPECT_GT(min_eig_rel, 0.0);
+  EXPECT_LT(max_h, 5.0);
+}
+
+// Bad input changes nothing.
+TEST(InsFilter, BadInputRejected) {
+  mi::InsFilter<float> f;
+  ASSERT_EQ(f.Initialize(1000000, {0.7, 0.1, 100.0}, tn::math::Vec3<float>::Zero(), tn::math::Quat<float>::Identity()),
+            mi::InsStatus::kOk);
+  mi::ImuSample<float> s;
+  s.t_us = 1010000;
+  s.dt_s = 0.01f;
+  s.dv_body_mps = tn::math::Vec3<float>(0, 0, -0.098f);
+  ASSERT_EQ(f.AddImu(s), mi::InsStatus::kOk);
+  const mi::InsOutput<float> before = f.Output();
+  mi::ImuSample<float> bad = s;
+  bad.t_us = 1020000;
+  bad.dtheta_body_rad.x() = std::nanf("");
+  EXPECT_EQ(f.AddImu(bad), mi::InsStatus::kNonFinite);
+  bad = s;  // repeated time
+  EXPECT_EQ(f.AddImu(bad), mi::InsStatus::kBadTime);
+  mi::GnssSample<float> g;
+  g.t_us = 1010000;
+  g.lat_rad = 0.7;
+  g.lon_rad = 0.1;
+  g.h_m = 100;
+  g.pos_std_ned_m.x() = -1;
+  EXPECT_EQ(f.AddGnss(g), mi::InsStatus::kOutOfRange);
+  g.pos_std_ned_m.x() = 1;
+  g.h_m = std::nanf("");
+  EXPECT_EQ(f.AddGnss(g), mi::InsStatus::kNonFinite);
+  const mi::InsOutput<float> after = f.Output();
+  EXPECT_EQ(before.lat_rad, after.lat_rad);
+  EXPECT_EQ(before.h_m, after.h_m);
+  EXPECT_EQ(f.stats(mi::kMeasGnssPos).used + f.stats(mi::kMeasGnssPos).rejected, 0u);
+}
+
+}  // namespace
