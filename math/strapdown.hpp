@@ -98,12 +98,13 @@ class Strapdown {
                                   const Vec3<T>& dtheta_ned_rad);
 
   /// Latitude and longitude with the compensated low parts kept (double: a float sum quantises to ~0.5 m).
-  double lat_rad_precise() const { return static_cast<double>(lat_hi_) + static_cast<double>(lat_lo_); }
-  double lon_rad_precise() const { return static_cast<double>(lon_hi_) + static_cast<double>(lon_lo_); }
+  double lat_rad_precise() const { return static_cast<double>(lat_hi_) - static_cast<double>(lat_lo_); }
+  double lon_rad_precise() const { return static_cast<double>(lon_hi_) - static_cast<double>(lon_lo_); }
 
   bool initialized() const { return initialized_; }
-  T lat_rad() const { return lat_hi_ + lat_lo_; }
-  T lon_rad() const { return lon_hi_ + lon_lo_; }
+  // Kahan's compensation term holds the negative of the lost low part: the sum is hi - lo.
+  T lat_rad() const { return lat_hi_ - lat_lo_; }
+  T lon_rad() const { return lon_hi_ - lon_lo_; }
   T alt_m() const { return h_m_; }
   const Vec3<T>& vel_ned_mps() const { return vel_ned_mps_; }
   const Quat<T>& q_ned_from_body() const { return q_ned_from_body_; }
@@ -121,7 +122,7 @@ class Strapdown {
   bool have_prev_ = false;       // previous increments valid (for coning/sculling)
   bool have_prev_rate_ = false;  // previous rate sample valid (UpdateRates)
   bool have_prev_oa_ = false;    // previous omega/alpha sample valid (UpdateOmegaAlpha)
-  T lat_hi_{}, lat_lo_{};        // compensated sum
+  T lat_hi_{}, lat_lo_{};        // compensated sum: value = hi - lo (Kahan)
   T lon_hi_{}, lon_lo_{};
   T h_m_{};
   Vec3<T> vel_ned_mps_ = Vec3<T>::Zero();
