@@ -82,6 +82,6 @@ endif()
 # Target bench image (QEMU): every bench/bench_*.cpp registers cases with TN_TARGET_BENCH.
 if(TETRANAV_PLATFORM STREQUAL "qemu")
   file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_*.cpp)
-  tn_add_image(tetranav-bench SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_main.cpp ${bench_srcs})
+  tn_add_image(tetranav-bench SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_main.cpp ${bench_srcs} LIBS tn_ins)
   target_include_directories(tetranav-bench PRIVATE ${CMAKE_SOURCE_DIR})
 endif()

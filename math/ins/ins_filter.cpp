@@ -46,11 +46,11 @@ T MaxVariance(int i) {
 
 }  // namespace
 
-template <typename T>
-InsFilter<T>::InsFilter(const InsParams<T>& params) : params_(params) {}
+template <typename T, int N>
+InsFilter<T, N>::InsFilter(const InsParams<T>& params) : params_(params) {}
 
-template <typename T>
-void InsFilter<T>::ResetCovariance() {
+template <typename T, int N>
+void InsFilter<T, N>::ResetCovariance() {
   const InsParams<T>& p = params_;
   P_.setZero();
   for (int i = 0; i < 3; ++i) {
@@ -63,8 +63,8 @@ void InsFilter<T>::ResetCovariance() {
   P_(kBaroBias, kBaroBias) = p.init_baro_bias_std_m * p.init_baro_bias_std_m;
 }
 
-template <typename T>
-InsStatus InsFilter<T>::Initialize(uint64_t t_us, const Geodetic<double>& pos, const Vec3<T>& vel_ned_mps,
+template <typename T, int N>
+InsStatus InsFilter<T, N>::Initialize(uint64_t t_us, const Geodetic<double>& pos, const Vec3<T>& vel_ned_mps,
                                    const Quat<T>& q_ned_from_body) {
   Geodetic<T> g;
   g.lat_rad = static_cast<T>(pos.lat_rad);
@@ -96,8 +96,8 @@ InsStatus InsFilter<T>::Initialize(uint64_t t_us, const Geodetic<double>& pos, c
   return InsStatus::kOk;
 }
 
-template <typename T>
-void InsFilter<T>::FinishAlign(const Quat<T>& q, T tilt_std, T yaw_std) {
+template <typename T, int N>
+void InsFilter<T, N>::FinishAlign(const Quat<T>& q, T tilt_std, T yaw_std) {
   (void)q;
   bg_ = params_.init_gyro_bias_radps;
   ba_ = params_.init_accel_bias_mps2;
@@ -124,8 +124,8 @@ void InsFilter<T>::FinishAlign(const Quat<T>& q, T tilt_std, T yaw_std) {
   }
 }
 
-template <typename T>
-InsStatus InsFilter<T>::AddImu(const ImuSample<T>& s) {
+template <typename T, int N>
+InsStatus InsFilter<T, N>::AddImu(const ImuSample<T>& s) {
   if (!Finite3<T>(s.dtheta_body_rad) || !Finite3<T>(s.dv_body_mps) || !std::isfinite(s.dt_s)) {
     return InsStatus::kNonFinite;
   }
@@ -142,20 +142,20 @@ InsStatus InsFilter<T>::AddImu(const ImuSample<T>& s) {
     return InsStatus::kOk;
   }
   // Delayed filter: buffer the sample, advance the output predictor to now, run the filter on what is due.
-  if (imu_count_ == kImuBufferSize) {
+  if (imu_count_ == N) {
     const ImuSample<T> oldest = imu_buf_[imu_head_];
-    imu_head_ = (imu_head_ + 1) % kImuBufferSize;
+    imu_head_ = (imu_head_ + 1) % N;
     --imu_count_;
     FilterStep(oldest);
     SyncOutputToFilter();
   }
-  imu_buf_[(imu_head_ + imu_count_) % kImuBufferSize] = s;
+  imu_buf_[(imu_head_ + imu_count_) % N] = s;
   ++imu_count_;
   UpdateOutput(s);
   const uint64_t delay_us = static_cast<uint64_t>(static_cast<double>(params_.fusion_delay_s) * 1e6);
   while (imu_count_ > 0 && imu_buf_[imu_head_].t_us + delay_us <= s.t_us) {
     const ImuSample<T> due = imu_buf_[imu_head_];
-    imu_head_ = (imu_head_ + 1) % kImuBufferSize;
+    imu_head_ = (imu_head_ + 1) % N;
     --imu_count_;
     FilterStep(due);
     SyncOutputToFilter();
@@ -163,21 +163,21 @@ InsStatus InsFilter<T>::AddImu(const ImuSample<T>& s) {
   return InsStatus::kOk;
 }
 
-template <typename T>
-void InsFilter<T>::UpdateOutput(const ImuSample<T>& s) {
+template <typename T, int N>
+void InsFilter<T, N>::UpdateOutput(const ImuSample<T>& s) {
   const Vec3<T> dth = s.dtheta_body_rad - bg_ * s.dt_s;
   const Vec3<T> dv = s.dv_body_mps - ba_ * s.dt_s;
-  const T gap = Seconds<T>(s.t_us, hist_count_ > 0 ? out_hist_[(hist_head_ + hist_count_ - 1) % kImuBufferSize].t_us
+  const T gap = Seconds<T>(s.t_us, hist_count_ > 0 ? out_hist_[(hist_head_ + hist_count_ - 1) % N].t_us
                                                    : s.t_us) - s.dt_s;
   if (gap > params_.gap_threshold_s && gap < T(1)) {
     (void)out_.UpdateIncrements(last_rate_radps_ * gap, last_accel_mps2_ * gap, gap);
   }
   (void)out_.UpdateIncrements(dth, dv, s.dt_s);
-  if (hist_count_ == kImuBufferSize) {
-    hist_head_ = (hist_head_ + 1) % kImuBufferSize;
+  if (hist_count_ == N) {
+    hist_head_ = (hist_head_ + 1) % N;
     --hist_count_;
   }
-  OutHist& h = out_hist_[(hist_head_ + hist_count_) % kImuBufferSize];
+  OutHist& h = out_hist_[(hist_head_ + hist_count_) % N];
   ++hist_count_;
   h.t_us = s.t_us;
   h.lat_rad = out_.lat_rad_precise();
@@ -187,8 +187,8 @@ void InsFilter<T>::UpdateOutput(const ImuSample<T>& s) {
   h.q = out_.q_ned_from_body();
 }
 
-template <typename T>
-Vec3<T> InsFilter<T>::NedDelta(double lat_a, double lon_a, T h_a, double lat_b, double lon_b, T h_b) const {
+template <typename T, int N>
+Vec3<T> InsFilter<T, N>::NedDelta(double lat_a, double lon_a, T h_a, double lat_b, double lon_b, T h_b) const {
   // Small differences only (fixes against the estimate): flat-Earth with the radii at a.
   const double sl = std::sin(lat_a);
   const double rm = static_cast<double>(MeridianRadiusFromSin_m<double>(sl)) + static_cast<double>(h_a);
@@ -197,11 +197,11 @@ Vec3<T> InsFilter<T>::NedDelta(double lat_a, double lon_a, T h_a, double lat_b, 
                  static_cast<T>(std::remainder(lon_b - lon_a, 2 * kPi) * rn * std::cos(lat_a)), -(h_b - h_a));
 }
 
-template <typename T>
-void InsFilter<T>::SyncOutputToFilter() {
+template <typename T, int N>
+void InsFilter<T, N>::SyncOutputToFilter() {
   // Drop output states older than the filter time; the one at the filter time gives the correction.
   while (hist_count_ > 0 && out_hist_[hist_head_].t_us < filter_t_us_) {
-    hist_head_ = (hist_head_ + 1) % kImuBufferSize;
+    hist_head_ = (hist_head_ + 1) % N;
     --hist_count_;
   }
   if (hist_count_ == 0 || out_hist_[hist_head_].t_us != filter_t_us_) {
@@ -218,7 +218,7 @@ void InsFilter<T>::SyncOutputToFilter() {
   (void)out_.ApplyCorrection(dp + dv * lead, dv, dth);
   const Quat<T> qc = QuatFromRotationVector<T>(dth);
   for (int k = 0; k < hist_count_; ++k) {
-    OutHist& h = out_hist_[(hist_head_ + k) % kImuBufferSize];
+    OutHist& h = out_hist_[(hist_head_ + k) % N];
     const Vec3<T> dpk = dp + dv * Seconds<T>(h.t_us, filter_t_us_);
     const double sl = std::sin(h.lat_rad);
     const double rm = static_cast<double>(MeridianRadiusFromSin_m<double>(sl)) + static_cast<double>(h.h_m);
@@ -231,8 +231,8 @@ void InsFilter<T>::SyncOutputToFilter() {
   }
 }
 
-template <typename T>
-void InsFilter<T>::FilterStep(const ImuSample<T>& s) {
+template <typename T, int N>
+void InsFilter<T, N>::FilterStep(const ImuSample<T>& s) {
   const T interval = Seconds<T>(s.t_us, filter_t_us_);
   const T gap = interval - s.dt_s;
   if (gap > params_.gap_threshold_s) {
@@ -259,8 +259,8 @@ void InsFilter<T>::FilterStep(const ImuSample<T>& s) {
   }
 }
 
-template <typename T>
-void InsFilter<T>::Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, T extra_att_var, T extra_vel_var) {
+template <typename T, int N>
+void InsFilter<T, N>::Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, T extra_att_var, T extra_vel_var) {
   const Vec3<T> dth = dtheta - bg_ * dt;
   const Vec3<T> dvc = dv - ba_ * dt;
   last_rate_radps_ = dth / dt;
@@ -309,8 +309,14 @@ void InsFilter<T>::Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, T ext
   StateMat<T> fp, fpf;
   apply_f(P_, &fp);
   apply_f(fp.transpose(), &fpf);
-  P_ += dt * (fp + fp.transpose()) + (dt * dt) * fpf;
-  P_ = T(0.5) * (P_ + P_.transpose());
+  // Upper triangle only, mirrored: P stays exactly symmetric at half the cost of an average.
+  for (int j = 0; j < kNumStates; ++j) {
+    for (int i = 0; i <= j; ++i) {
+      const T pij = P_(i, j) + dt * (fp(i, j) + fp(j, i)) + (dt * dt) * fpf(i, j);
+      P_(i, j) = pij;
+      P_(j, i) = pij;
+    }
+  }
 
   const T q_att = params_.arw_rad_rt_s * params_.arw_rad_rt_s * dt + extra_att_var;
   const T q_vel = params_.vrw_mps_rt_s * params_.vrw_mps_rt_s * dt + extra_vel_var;
@@ -323,11 +329,12 @@ void InsFilter<T>::Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, T ext
     P_(kAccelBias + i, kAccelBias + i) += q_ba;
   }
   P_(kBaroBias, kBaroBias) += params_.baro_bias_rw_m_rt_s * params_.baro_bias_rw_m_rt_s * dt;
-  HealthCheck();
+  // The diagonal is checked every step, the correlations every 16th (and after every update).
+  HealthCheck((++predict_count_ & 15u) == 0);
 }
 
-template <typename T>
-void InsFilter<T>::HealthCheck() {
+template <typename T, int N>
+void InsFilter<T, N>::HealthCheck(bool full) {
   bool bad = false;
   for (int i = 0; i < kNumStates; ++i) {
     const T d = P_(i, i);
@@ -342,7 +349,7 @@ void InsFilter<T>::HealthCheck() {
       P_.col(i) *= s;
     }
   }
-  if (!bad) {
+  if (!bad && full) {
     // Correlations beyond +-1 (float rounding after many updates) are pulled back; a non-finite entry resets.
     for (int i = 0; i < kNumStates && !bad; ++i) {
       for (int j = i + 1; j < kNumStates; ++j) {
@@ -366,8 +373,8 @@ void InsFilter<T>::HealthCheck() {
   }
 }
 
-template <typename T>
-void InsFilter<T>::FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T>* dx) {
+template <typename T, int N>
+void InsFilter<T, N>::FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T>* dx) {
   StateVec<T> ph = StateVec<T>::Zero();  // P H^T
   for (int k = 0; k < row.n; ++k) ph += P_.col(row.idx[k]) * row.val[k];
   T s = r;
@@ -385,8 +392,8 @@ void InsFilter<T>::FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T
   P_ = T(0.5) * (a + a.transpose());
 }
 
-template <typename T>
-bool InsFilter<T>::FuseVector(int m, const Row* rows, const T* innov, const T* r, T chi2_gate, MeasKind kind,
+template <typename T, int N>
+bool InsFilter<T, N>::FuseVector(int m, const Row* rows, const T* innov, const T* r, T chi2_gate, MeasKind kind,
                               StateVec<T>* dx_out) {
   MeasStats& st = stats_[kind];
   // Innovation covariance S = H P H^T + R, padded to 3x3 with identity (same NIS).
@@ -420,13 +427,13 @@ bool InsFilter<T>::FuseVector(int m, const Row* rows, const T* innov, const T* r
     for (int a = 0; a < rows[i].n; ++a) hdx += rows[i].val[a] * dx(rows[i].idx[a]);
     FuseScalarJoseph(rows[i], r[i], innov[i] - hdx, &dx);
   }
-  HealthCheck();
+  HealthCheck(true);
   if (dx_out != nullptr) *dx_out = dx;
   return true;
 }
 
-template <typename T>
-void InsFilter<T>::Inject(const StateVec<T>& dx) {
+template <typename T, int N>
+void InsFilter<T, N>::Inject(const StateVec<T>& dx) {
   if (nav_.ApplyCorrection(dx.template segment<3>(kPos), dx.template segment<3>(kVel),
                            dx.template segment<3>(kAtt)) != StrapdownStatus::kOk) {
     flags_ |= kFlagMechanizationFault;
@@ -437,8 +444,8 @@ void InsFilter<T>::Inject(const StateVec<T>& dx) {
   bbaro_ += dx(kBaroBias);
 }
 
-template <typename T>
-void InsFilter<T>::FuseDue(uint64_t t_end_us) {
+template <typename T, int N>
+void InsFilter<T, N>::FuseDue(uint64_t t_end_us) {
   // Fuse, in order of arrival, every pending sample valid up to t_end_us (the filter's current step).
   int keep = 0;
   for (int i = 0; i < gnss_count_; ++i) {
@@ -498,8 +505,8 @@ void InsFilter<T>::FuseDue(uint64_t t_end_us) {
     return st_;                                                                           \
   } while (0)
 
-template <typename T>
-InsStatus InsFilter<T>::AddGnss(const GnssSample<T>& s) {
+template <typename T, int N>
+InsStatus InsFilter<T, N>::AddGnss(const GnssSample<T>& s) {
   if (!std::isfinite(s.lat_rad) || !std::isfinite(s.lon_rad) || !std::isfinite(s.h_m) ||
       !Finite3<T>(s.pos_std_ned_m) || (s.has_vel && (!Finite3<T>(s.vel_ned_mps) || !Finite3<T>(s.vel_std_ned_mps)))) {
     return InsStatus::kNonFinite;
@@ -514,8 +521,8 @@ InsStatus InsFilter<T>::AddGnss(const GnssSample<T>& s) {
   TN_INS_ADMIT(gnss_buf_, gnss_count_, s);
 }
 
-template <typename T>
-InsStatus InsFilter<T>::AddMag(const MagSample<T>& s) {
+template <typename T, int N>
+InsStatus InsFilter<T, N>::AddMag(const MagSample<T>& s) {
   if (!Finite3<T>(s.mag_body)) return InsStatus::kNonFinite;
   if (!(s.mag_body.norm() > T(0))) return InsStatus::kOutOfRange;
   last_mag_ = s.mag_body;
@@ -524,15 +531,15 @@ InsStatus InsFilter<T>::AddMag(const MagSample<T>& s) {
   TN_INS_ADMIT(mag_buf_, mag_count_, s);
 }
 
-template <typename T>
-InsStatus InsFilter<T>::AddBaro(const BaroSample<T>& s) {
+template <typename T, int N>
+InsStatus InsFilter<T, N>::AddBaro(const BaroSample<T>& s) {
   if (!std::isfinite(s.height_m)) return InsStatus::kNonFinite;
   if (!aligned_) return InsStatus::kNotAligned;
   TN_INS_ADMIT(baro_buf_, baro_count_, s);
 }
 
-template <typename T>
-InsStatus InsFilter<T>::AddStill(uint64_t t_us) {
+template <typename T, int N>
+InsStatus InsFilter<T, N>::AddStill(uint64_t t_us) {
   if (!aligned_) return InsStatus::kNotAligned;
   struct {
     uint64_t t_us;
@@ -554,8 +561,8 @@ InsStatus InsFilter<T>::AddStill(uint64_t t_us) {
 
 #undef TN_INS_ADMIT
 
-template <typename T>
-void InsFilter<T>::FuseGnss(const GnssSample<T>& g) {
+template <typename T, int N>
+void InsFilter<T, N>::FuseGnss(const GnssSample<T>& g) {
   const Mat3<T> c = nav_.q_ned_from_body().toRotationMatrix();
   const Vec3<T> lever_ned = c * params_.lever_arm_body_m;
   // --- Velocity first (it carries the attitude information in motion).
@@ -640,8 +647,8 @@ void InsFilter<T>::FuseGnss(const GnssSample<T>& g) {
   }
 }
 
-template <typename T>
-void InsFilter<T>::FuseMag(const MagSample<T>& m) {
+template <typename T, int N>
+void InsFilter<T, N>::FuseMag(const MagSample<T>& m) {
   MeasStats& st = stats_[kMeasMag];
   const Mat3<T> c = nav_.q_ned_from_body().toRotationMatrix();
   const Vec3<T> m_ned = c * m.mag_body;
@@ -723,8 +730,8 @@ void InsFilter<T>::FuseMag(const MagSample<T>& m) {
   }
 }
 
-template <typename T>
-void InsFilter<T>::FuseBaro(const BaroSample<T>& b) {
+template <typename T, int N>
+void InsFilter<T, N>::FuseBaro(const BaroSample<T>& b) {
   if (!baro_init_) {
     bbaro_ = b.height_m - nav_.alt_m();
     baro_init_ = true;
@@ -753,8 +760,8 @@ void InsFilter<T>::FuseBaro(const BaroSample<T>& b) {
   }
 }
 
-template <typename T>
-void InsFilter<T>::FuseStill() {
+template <typename T, int N>
+void InsFilter<T, N>::FuseStill() {
   Row rows[3];
   T innov[3], r[3];
   const Vec3<T> v = nav_.vel_ned_mps();
@@ -785,8 +792,8 @@ void InsFilter<T>::FuseStill() {
   if (FuseVector(3, rows, innov, r, params_.gate_chi2_3, kMeasStill, &dx)) Inject(dx);
 }
 
-template <typename T>
-void InsFilter<T>::FuseNhc() {
+template <typename T, int N>
+void InsFilter<T, N>::FuseNhc() {
   const Vec3<T> v = nav_.vel_ned_mps();
   if (v.norm() < params_.nhc_min_speed_mps) return;
   const Mat3<T> c = nav_.q_ned_from_body().toRotationMatrix();
@@ -816,8 +823,8 @@ void InsFilter<T>::FuseNhc() {
   }
 }
 
-template <typename T>
-void InsFilter<T>::TryAlign(const ImuSample<T>& s) {
+template <typename T, int N>
+void InsFilter<T, N>::TryAlign(const ImuSample<T>& s) {
   const Vec3<T> f = s.dv_body_mps / s.dt_s;
   align_f_sum_ += f * s.dt_s;
   align_w_sum_ += s.dtheta_body_rad;
@@ -884,8 +891,8 @@ void InsFilter<T>::TryAlign(const ImuSample<T>& s) {
   }
 }
 
-template <typename T>
-InsOutput<T> InsFilter<T>::Output() const {
+template <typename T, int N>
+InsOutput<T> InsFilter<T, N>::Output() const {
   InsOutput<T> o;
   const Strapdown<T>& n = (params_.fusion_delay_s > T(0)) ? out_ : nav_;
   o.t_us = (params_.fusion_delay_s > T(0)) ? last_imu_t_us_ : filter_t_us_;
@@ -915,5 +922,6 @@ InsOutput<T> InsFilter<T>::Output() const {
 
 template class InsFilter<float>;
 template class InsFilter<double>;
+template class InsFilter<float, 1>;  // no fusion delay: the smallest footprint (bench image, tests)
 
 }  // namespace tn::math::ins

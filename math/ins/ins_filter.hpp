@@ -40,8 +40,8 @@
 namespace tn::math::ins {
 
 inline constexpr int kNumStates = 16;
-inline constexpr int kImuBufferSize = 64;   // IMU samples held for the fusion delay (320 ms at 200 Hz)
-inline constexpr int kMeasBufferSize = 8;   // pending delayed samples per sensor
+inline constexpr int kImuBufferSize = 42;   // default IMU samples held for the fusion delay (210 ms at 200 Hz)
+inline constexpr int kMeasBufferSize = 4;   // pending delayed samples per sensor
 
 enum StateIndex : int { kPos = 0, kVel = 3, kAtt = 6, kGyroBias = 9, kAccelBias = 12, kBaroBias = 15 };
 
@@ -204,7 +204,8 @@ struct InsOutput {
   uint32_t flags = 0;                        // InsFlag bits
 };
 
-template <typename T>
+/// N: capacity of the delay buffers in IMU samples (fusion_delay_s must fit: N * IMU interval).
+template <typename T, int N = kImuBufferSize>
 class InsFilter {
  public:
   explicit InsFilter(const InsParams<T>& params = InsParams<T>{});
@@ -245,7 +246,6 @@ class InsFilter {
   };
   struct OutHist {
     uint64_t t_us = 0;
-    Vec3<T> pos_ned_m = Vec3<T>::Zero();  // relative to the output predictor's lat/lon at the time (see .cpp)
     double lat_rad = 0, lon_rad = 0;
     T h_m = T(0);
     Vec3<T> vel_ned_mps = Vec3<T>::Zero();
@@ -261,7 +261,7 @@ class InsFilter {
                   StateVec<T>* dx_out);
   void FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T>* dx);
   void Inject(const StateVec<T>& dx);
-  void HealthCheck();
+  void HealthCheck(bool full);
   void FuseGnss(const GnssSample<T>& g);
   void FuseMag(const MagSample<T>& m);
   void FuseBaro(const BaroSample<T>& b);
@@ -285,6 +285,7 @@ class InsFilter {
   uint32_t flags_ = 0;
   uint32_t cov_resets_ = 0;
   uint32_t imu_gaps_ = 0;
+  uint32_t predict_count_ = 0;
   uint64_t filter_t_us_ = 0;    // time of the delayed filter state
   uint64_t last_imu_t_us_ = 0;  // newest IMU sample
   bool have_imu_ = false;
@@ -310,9 +311,9 @@ class InsFilter {
   T mag_ref_dip_rad_ = T(0);
   bool mag_ref_dip_known_ = false;
   // Buffers (rings).
-  ImuSample<T> imu_buf_[kImuBufferSize];
+  ImuSample<T> imu_buf_[N];
   int imu_head_ = 0, imu_count_ = 0;
-  OutHist out_hist_[kImuBufferSize];
+  OutHist out_hist_[N];
   int hist_head_ = 0, hist_count_ = 0;
   GnssSample<T> gnss_buf_[kMeasBufferSize];
   int gnss_count_ = 0;
@@ -327,5 +328,6 @@ class InsFilter {
 
 extern template class InsFilter<float>;
 extern template class InsFilter<double>;
+extern template class InsFilter<float, 1>;
 
 }  // namespace tn::math::ins
