@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -240,18 +241,22 @@ class TableReader {
       while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i]))) ++i;
       if (i == line.size() || line[i] == '#' || line[i] == '%') continue;
       v->clear();
-      while (i < line.size()) {
-        while (i < line.size() && (line[i] == ',' || std::isspace(static_cast<unsigned char>(line[i])))) ++i;
-        if (i >= line.size()) break;
-        size_t j = i;
-        while (j < line.size() && line[j] != ',' && !std::isspace(static_cast<unsigned char>(line[j]))) ++j;
-        double x;
-        if (!ParseDouble(line.substr(i, j - i), &x)) {
-          error_ = Where() + "not a finite number '" + line.substr(i, j - i) + "'";
+      const char* p = line.data() + i;
+      const char* end = line.data() + line.size();
+      while (p < end) {
+        while (p < end && (*p == ',' || std::isspace(static_cast<unsigned char>(*p)))) ++p;
+        if (p >= end) break;
+        const char* q = p;
+        while (q < end && *q != ',' && !std::isspace(static_cast<unsigned char>(*q))) ++q;
+        double x = 0;
+        const char* b = (*p == '+') ? p + 1 : p;
+        const auto r = std::from_chars(b, q, x);
+        if (r.ec != std::errc() || r.ptr != q || !std::isfinite(x)) {
+          error_ = Where() + "not a finite number '" + std::string(p, q) + "'";
           return false;
         }
         v->push_back(x);
-        i = j;
+        p = q;
       }
       return true;
     }
@@ -328,6 +333,37 @@ bool ReadOutages(const std::string& path, Outages* o, std::string* err) {
     return false;
   }
   return true;
+}
+
+// Appends v with `decimals` fixed decimals (as %.Nf, ties aside) or "nan": printf's exact binary-to-decimal
+// conversion was half of the run time.
+void AppendFixed(std::string* out, double v, int decimals) {
+  if (!std::isfinite(v)) {
+    out->append(" nan");
+    return;
+  }
+  static const double kPow10[] = {1, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12};
+  const double scaled = std::fabs(v) * kPow10[decimals];
+  char buf[48];
+  if (scaled >= 9e18) {
+    const int n = std::snprintf(buf, sizeof buf, " %.*f", decimals, v);
+    out->append(buf, static_cast<size_t>(n));
+    return;
+  }
+  uint64_t u = static_cast<uint64_t>(std::llround(scaled));
+  char* p = buf + sizeof buf;
+  for (int d = 0; d < decimals; ++d) {
+    *--p = static_cast<char>('0' + u % 10);
+    u /= 10;
+  }
+  if (decimals > 0) *--p = '.';
+  do {
+    *--p = static_cast<char>('0' + u % 10);
+    u /= 10;
+  } while (u != 0);
+  if (v < 0 && std::llround(scaled) != 0) *--p = '-';
+  *--p = ' ';
+  out->append(p, static_cast<size_t>(buf + sizeof buf - p));
 }
 
 uint64_t Us(double t_s, double t0_s) { return static_cast<uint64_t>(std::llround((t_s - t0_s) * 1e6)) + 1000000u; }
@@ -449,6 +485,7 @@ int Run(const RunConfig& cfg) {
   const auto wall0 = std::chrono::steady_clock::now();
   const std::clock_t cpu0 = std::clock();
   std::vector<double> row;
+  std::string line;
   double t_prev = -1e300, t0 = 0;
   bool first = true, inited = false, overlap = false;
   long samples = 0, written = 0;
@@ -551,28 +588,37 @@ int Run(const RunConfig& cfg) {
     ++samples;
     const ins::InsOutput<T> x = filter.Output();
     const double nan = std::nan("");
+    line.assign("0");
+    AppendFixed(&line, t, 6);
     if (filter.aligned()) {
       const bool pos_ok = pos_source;
-      std::fprintf(out, "0 %.6f %.10f %.10f %.4f %.5f %.5f %.5f %.6f %.6f %.6f\n", t,
-                   pos_ok ? x.lat_rad / kDeg : nan, pos_ok ? x.lon_rad / kDeg : nan,
-                   pos_ok ? static_cast<double>(x.h_m) : nan, static_cast<double>(x.vel_ned_mps.x()),
-                   static_cast<double>(x.vel_ned_mps.y()), static_cast<double>(x.vel_ned_mps.z()),
-                   static_cast<double>(x.euler.roll_rad) / kDeg, static_cast<double>(x.euler.pitch_rad) / kDeg,
-                   static_cast<double>(x.euler.yaw_rad) / kDeg);
-      std::fprintf(out_std, "0 %.6f %.4f %.4f %.4f %.5f %.5f %.5f %.5f %.5f %.5f\n", t,
-                   static_cast<double>(x.pos_std_ned_m.x()), static_cast<double>(x.pos_std_ned_m.y()),
-                   static_cast<double>(x.pos_std_ned_m.z()), static_cast<double>(x.vel_std_ned_mps.x()),
-                   static_cast<double>(x.vel_std_ned_mps.y()), static_cast<double>(x.vel_std_ned_mps.z()),
-                   static_cast<double>(x.att_std_rad.x()) / kDeg, static_cast<double>(x.att_std_rad.y()) / kDeg,
-                   static_cast<double>(x.att_std_rad.z()) / kDeg);
+      AppendFixed(&line, pos_ok ? x.lat_rad / kDeg : nan, 10);
+      AppendFixed(&line, pos_ok ? x.lon_rad / kDeg : nan, 10);
+      AppendFixed(&line, pos_ok ? static_cast<double>(x.h_m) : nan, 4);
+      for (int k = 0; k < 3; ++k) AppendFixed(&line, static_cast<double>(x.vel_ned_mps(k)), 5);
+      AppendFixed(&line, static_cast<double>(x.euler.roll_rad) / kDeg, 6);
+      AppendFixed(&line, static_cast<double>(x.euler.pitch_rad) / kDeg, 6);
+      AppendFixed(&line, static_cast<double>(x.euler.yaw_rad) / kDeg, 6);
+      line.push_back('\n');
+      std::fputs(line.c_str(), out);
+      line.assign("0");
+      AppendFixed(&line, t, 6);
+      for (int k = 0; k < 3; ++k) AppendFixed(&line, static_cast<double>(x.pos_std_ned_m(k)), 4);
+      for (int k = 0; k < 3; ++k) AppendFixed(&line, static_cast<double>(x.vel_std_ned_mps(k)), 5);
+      for (int k = 0; k < 3; ++k) AppendFixed(&line, static_cast<double>(x.att_std_rad(k)) / kDeg, 5);
+      line.push_back('\n');
+      std::fputs(line.c_str(), out_std);
       const double dh = 1.0 / ins::RadpsFromDegH(1.0), mg = 1e5;
-      std::fprintf(out_err, "0 %.6f %.3f %.3f %.3f %.2f %.2f %.2f %.4f\n", t,
-                   static_cast<double>(x.gyro_bias_radps.x()) * dh, static_cast<double>(x.gyro_bias_radps.y()) * dh,
-                   static_cast<double>(x.gyro_bias_radps.z()) * dh, static_cast<double>(x.accel_bias_mps2.x()) * mg,
-                   static_cast<double>(x.accel_bias_mps2.y()) * mg, static_cast<double>(x.accel_bias_mps2.z()) * mg,
-                   static_cast<double>(x.baro_bias_m));
+      line.assign("0");
+      AppendFixed(&line, t, 6);
+      for (int k = 0; k < 3; ++k) AppendFixed(&line, static_cast<double>(x.gyro_bias_radps(k)) * dh, 3);
+      for (int k = 0; k < 3; ++k) AppendFixed(&line, static_cast<double>(x.accel_bias_mps2(k)) * mg, 2);
+      AppendFixed(&line, static_cast<double>(x.baro_bias_m), 4);
+      line.push_back('\n');
+      std::fputs(line.c_str(), out_err);
     } else {
-      std::fprintf(out, "0 %.6f nan nan nan nan nan nan nan nan nan\n", t);
+      line.append(" nan nan nan nan nan nan nan nan nan\n");
+      std::fputs(line.c_str(), out);
     }
     ++written;
     if (tty && (samples & 1023) == 0) {
