@@ -40,8 +40,8 @@
 namespace tn::math::ins {
 
 inline constexpr int kNumStates = 16;
-inline constexpr int kImuBufferSize = 64;   // IMU samples held for the fusion delay (320 ms at 200 Hz)
-inline constexpr int kMeasBufferSize = 8;   // pending delayed samples per sensor
+inline constexpr int kImuBufferSize = 42;   // default IMU samples held for the fusion delay (210 ms at 200 Hz)
+inline constexpr int kMeasBufferSize = 4;   // pending delayed samples per sensor
 
 enum StateIndex : int { kPos = 0, kVel = 3, kAtt = 6, kGyroBias = 9, kAccelBias = 12, kBaroBias = 15 };
 
@@ -84,9 +84,9 @@ struct InsParams {
   // IMU noise (datasheet figures, converted by the helpers below).
   T arw_rad_rt_s = T(0.3 * 3.14159265358979323846 / 180.0 / 60.0);  // angle random walk, rad/sqrt(s)
   T vrw_mps_rt_s = T(0.1 / 60.0);                                    // velocity random walk, m/s/sqrt(s)
-  T gyro_bias_std_radps = T(10.0 * 3.14159265358979323846 / 180.0 / 3600.0);  // bias instability
+  T gyro_bias_std_radps = T(0.05 * 3.14159265358979323846 / 180.0);  // bias instability (180 deg/h)
   T accel_bias_std_mps2 = T(0.5e-3 * 9.80665);
-  T gyro_bias_tau_s = T(300);   // Gauss-Markov correlation time; <= 0: random walk
+  T gyro_bias_tau_s = T(100);   // Gauss-Markov correlation time; <= 0: random walk
   T accel_bias_tau_s = T(300);
   T baro_bias_rw_m_rt_s = T(0.02);  // barometer bias random walk
   // Initial uncertainties (Initialize / alignment).
@@ -204,7 +204,8 @@ struct InsOutput {
   uint32_t flags = 0;                        // InsFlag bits
 };
 
-template <typename T>
+/// N: capacity of the delay buffers in IMU samples (fusion_delay_s must fit: N * IMU interval).
+template <typename T, int N = kImuBufferSize>
 class InsFilter {
  public:
   explicit InsFilter(const InsParams<T>& params = InsParams<T>{});
@@ -245,7 +246,6 @@ class InsFilter {
   };
   struct OutHist {
     uint64_t t_us = 0;
-    Vec3<T> pos_ned_m = Vec3<T>::Zero();  // relative to the output predictor's lat/lon at the time (see .cpp)
     double lat_rad = 0, lon_rad = 0;
     T h_m = T(0);
     Vec3<T> vel_ned_mps = Vec3<T>::Zero();
@@ -261,7 +261,7 @@ class InsFilter {
                   StateVec<T>* dx_out);
   void FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T>* dx);
   void Inject(const StateVec<T>& dx);
-  void HealthCheck();
+  void HealthCheck(bool full);
   void FuseGnss(const GnssSample<T>& g);
   void FuseMag(const MagSample<T>& m);
   void FuseBaro(const BaroSample<T>& b);
@@ -285,6 +285,7 @@ class InsFilter {
   uint32_t flags_ = 0;
   uint32_t cov_resets_ = 0;
   uint32_t imu_gaps_ = 0;
+  uint32_t predict_count_ = 0;
   uint64_t filter_t_us_ = 0;    // time of the delayed filter state
   uint64_t last_imu_t_us_ = 0;  // newest IMU sample
   bool have_imu_ = false;
@@ -296,6 +297,7 @@ class InsFilter {
   Vec3<T> rej_pos_innov_ = Vec3<T>::Zero();
   Vec3<T> rej_vel_innov_ = Vec3<T>::Zero();
   T rej_yaw_innov_ = T(0);
+  T yaw_innov_lp_ = T(0);  // low-pass of the normalised heading innovation (bias monitor)
   // Alignment accumulators.
   Vec3<T> align_f_sum_ = Vec3<T>::Zero();
   Vec3<T> align_w_sum_ = Vec3<T>::Zero();
@@ -309,9 +311,9 @@ class InsFilter {
   T mag_ref_dip_rad_ = T(0);
   bool mag_ref_dip_known_ = false;
   // Buffers (rings).
-  ImuSample<T> imu_buf_[kImuBufferSize];
+  ImuSample<T> imu_buf_[N];
   int imu_head_ = 0, imu_count_ = 0;
-  OutHist out_hist_[kImuBufferSize];
+  OutHist out_hist_[N];
   int hist_head_ = 0, hist_count_ = 0;
   GnssSample<T> gnss_buf_[kMeasBufferSize];
   int gnss_count_ = 0;
@@ -326,5 +328,6 @@ class InsFilter {
 
 extern template class InsFilter<float>;
 extern template class InsFilter<double>;
+extern template class InsFilter<float, 1>;
 
 }  // namespace tn::math::ins
