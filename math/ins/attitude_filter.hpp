@@ -57,8 +57,8 @@ namespace tn::math::ins {
 /// Tunables (one set for all runs). Defaults are the documented consumer-MEMS set used on BROAD.
 template <typename T>
 struct AttitudeFilterParams {
-  T gyro_arw_radps_rthz = T(0.0045);        // gyro white noise density (rad/s/sqrt(Hz)), 15 deg/sqrt(h)
-  T gyro_bias_std_radps = T(0.0017);        // in-run bias Gauss-Markov std (rad/s), 0.1 deg/s
+  T gyro_arw_radps_rthz = T(0.003);         // gyro white noise density (rad/s/sqrt(Hz)), 10.3 deg/sqrt(h)
+  T gyro_bias_std_radps = T(0.003);         // in-run bias Gauss-Markov std (rad/s), 0.17 deg/s
   T gyro_bias_corr_time_s = T(200);         // bias correlation time (s)
   T gyro_bias_init_std_radps = T(0.0087);   // turn-on bias std (rad/s), 0.5 deg/s
   T init_att_std_rad = T(0.1);              // attitude std after the coarse alignment (rad)
@@ -69,12 +69,14 @@ struct AttitudeFilterParams {
   T acc_gate = T(4);                        // gate on the normalised innovation (sigma)
   T acc_recovery_s = T(10);                 // rejections for this long force an update with widened noise (s)
   T mag_tau_s = T(1);                       // low-pass time constant of the earth-frame magnetometer (s)
-  T mag_std_rad = T(0.05);                  // heading noise of the low-passed field (rad) per update
+  T mag_std_rad = T(0.25);                  // heading noise of the low-passed field (rad) per update
   T mag_gate = T(4);                        // gate on the normalised heading innovation (sigma)
   T mag_norm_rel_th = T(0.1);               // disturbed when | |m| - ref | > th * ref
   T mag_dip_th_rad = T(0.1745);             // disturbed when |dip - ref| > th (10 deg)
-  T mag_dist_tau_s = T(0.2);                // low-pass of norm and dip for the disturbance test (s)
-  T mag_ref_tau_s = T(10);                  // learning time constant of the reference norm and dip (s)
+  T mag_dist_tau_s = T(0.5);                // low-pass of norm and dip for the disturbance test (s)
+  T mag_ref_tau_s = T(60);                  // learning time constant of the reference norm and dip (s)
+  T mag_min_undisturbed_s = T(0.5);         // the field must pass the test this long before it is used (s)
+  T mag_recovery_s = T(20);                 // gate rejections this long force an update with widened noise (s)
   T mag_new_field_s = T(20);                // a steady new field is accepted after this long (s)
   T mag_new_field_min_rot_rad = T(1);       // ... and this much rotation (rad) seen in it
   T rest_gyro_th_radps = T(0.035);          // rest: |gyro - mean| below this (2 deg/s)
@@ -121,13 +123,15 @@ class AttitudeFilter {
     P_.setZero();
     st_ = AttitudeFilterStatus();
     acc_lp_.setZero();
+    acc_lp1_.setZero();
     acc_lp_init_ = false;
     mag_lp_.setZero();
     mag_lp_valid_ = false;
     norm_lp_ = dip_lp_ = norm_ref_ = dip_ref_ = T(0);
     cand_norm_ = cand_dip_ = cand_t_ = cand_rot_ = T(0);
     acc_hp_energy_ = T(0);
-    acc_reject_t_ = T(0);
+    acc_reject_t_ = mag_reject_t_ = T(0);
+    mag_pass_t_ = T(1e9);
     since_update_ = T(0);
     rest_gyro_lp_.setZero();
     rest_acc_lp_.setZero();
@@ -160,12 +164,15 @@ class AttitudeFilter {
 
     // Earth-frame accelerometer low-pass and the energy of what the low-pass removes (adaptive noise).
     const Vec3T acc_ned = C * accel_body_mps2;
-    const T a_acc = Alpha(dt_s, p_.acc_tau_s);
+    // Two cascaded first-order stages of acc_tau_s / 2 each: the same delay as one stage of acc_tau_s, but
+    // zero-mean accelerations are attenuated by 1/(1 + (w tau/2)^2) instead of 1/sqrt(1 + (w tau)^2).
+    const T a_acc = Alpha(dt_s, T(0.5) * p_.acc_tau_s);
     if (!acc_lp_init_) {
-      acc_lp_ = acc_ned;
+      acc_lp1_ = acc_lp_ = acc_ned;
       acc_lp_init_ = true;
     }
-    acc_lp_ += a_acc * (acc_ned - acc_lp_);
+    acc_lp1_ += a_acc * (acc_ned - acc_lp1_);
+    acc_lp_ += a_acc * (acc_lp1_ - acc_lp_);
     const T hp2 = (acc_ned - acc_lp_).squaredNorm();
     acc_hp_energy_ += a_acc * (hp2 - acc_hp_energy_);
 
@@ -178,7 +185,7 @@ class AttitudeFilter {
       since_update_ = T(0);
       if (st_.at_rest) RestUpdate();
       AccUpdate(period);
-      if (has_mag && mag_lp_valid_ && !st_.mag_disturbed_now) MagUpdate();
+      if (has_mag && mag_lp_valid_ && !st_.mag_disturbed_now) MagUpdate(period);
       HealthCheck();
     }
     return true;
@@ -212,6 +219,9 @@ class AttitudeFilter {
   /// Learned reference field norm (input unit) and dip (rad, positive down).
   T mag_ref_norm() const { return norm_ref_; }
   T mag_ref_dip_rad() const { return dip_ref_; }
+  /// Short-low-passed field norm and dip (rad) that the disturbance test compares with the reference.
+  T mag_norm_lp() const { return norm_lp_; }
+  T mag_dip_lp_rad() const { return dip_lp_; }
 
  private:
   static T Alpha(T dt, T tau) { return tau > T(0) ? T(1) - std::exp(-dt / tau) : T(1); }
@@ -234,7 +244,7 @@ class AttitudeFilter {
       mag_lp_ = m;
       mag_lp_valid_ = true;
     }
-    acc_lp_ = q_ * f_body;
+    acc_lp_ = acc_lp1_ = q_ * f_body;
     acc_lp_init_ = true;
     InitCovariance();
     st_.aligned = true;
@@ -299,6 +309,7 @@ class AttitudeFilter {
     bias_ += dx.template tail<3>();  // db = b_true - b_est
     // The earth-frame low-pass states were accumulated in the old estimated frame: carry them along.
     acc_lp_ = dq * acc_lp_;
+    acc_lp1_ = dq * acc_lp1_;
     mag_lp_ = dq * mag_lp_;
   }
 
@@ -325,11 +336,11 @@ class AttitudeFilter {
       acc_reject_t_ += period;
     } else {
       ++st_.acc_updates;
-      acc_reject_t_ = T(0);
+      if (nis <= p_.acc_gate * p_.acc_gate) acc_reject_t_ = T(0);
     }
   }
 
-  void MagUpdate() {
+  void MagUpdate(T period) {
     const Vec3T& m = mag_lp_;
     const T h2 = m.x() * m.x() + m.y() * m.y();
     if (!(h2 > T(1e-12) * m.squaredNorm()) || !(h2 > T(0))) return;
@@ -341,14 +352,18 @@ class AttitudeFilter {
     Eigen::Matrix<T, 1, 1> y;
     y(0) = psi;
     Eigen::Matrix<T, 1, 1> R;
-    R(0) = p_.mag_std_rad * p_.mag_std_rad;
+    const bool force = mag_reject_t_ >= p_.mag_recovery_s;
+    R(0) = p_.mag_std_rad * p_.mag_std_rad * (force ? T(9) : T(1));
     Vec6 mask;
     mask << T(0), T(0), T(1), T(1), T(1), T(1);  // consider the tilt states, never correct them
-    const T nis = KalmanUpdate<1>(y, H, R, p_.mag_gate, mask, false);
+    const T nis = KalmanUpdate<1>(y, H, R, p_.mag_gate, mask, force);
     if (nis < T(0)) {
       ++st_.mag_rejected;
+      mag_reject_t_ += period;
     } else {
       ++st_.mag_updates;
+      // A forced update keeps the recovery on until an innovation passes the gate again.
+      if (nis <= p_.mag_gate * p_.mag_gate) mag_reject_t_ = T(0);
     }
   }
 
@@ -391,8 +406,10 @@ class AttitudeFilter {
     const T a = Alpha(dt, p_.mag_dist_tau_s);
     norm_lp_ += a * (m_ned.norm() - norm_lp_);
     dip_lp_ += a * (Dip(m_ned) - dip_lp_);
-    const bool disturbed = std::fabs(norm_lp_ - norm_ref_) > p_.mag_norm_rel_th * norm_ref_ ||
-                           std::fabs(dip_lp_ - dip_ref_) > p_.mag_dip_th_rad;
+    const bool failed = std::fabs(norm_lp_ - norm_ref_) > p_.mag_norm_rel_th * norm_ref_ ||
+                        std::fabs(dip_lp_ - dip_ref_) > p_.mag_dip_th_rad;
+    mag_pass_t_ = failed ? T(0) : mag_pass_t_ + dt;
+    const bool disturbed = mag_pass_t_ < p_.mag_min_undisturbed_s;
     if (!disturbed) {
       const T ar = Alpha(dt, p_.mag_ref_tau_s);
       norm_ref_ += ar * (norm_lp_ - norm_ref_);
@@ -447,7 +464,8 @@ class AttitudeFilter {
   Vec3T bias_;
   Mat6 P_;
   AttitudeFilterStatus st_;
-  Vec3T acc_lp_;
+  Vec3T acc_lp_;   // output of the second low-pass stage (earth frame)
+  Vec3T acc_lp1_;  // first stage
   bool acc_lp_init_ = false;
   Vec3T mag_lp_;
   bool mag_lp_valid_ = false;
@@ -455,6 +473,8 @@ class AttitudeFilter {
   T cand_norm_{}, cand_dip_{}, cand_t_{}, cand_rot_{};
   T acc_hp_energy_{};
   T acc_reject_t_{};
+  T mag_reject_t_{};
+  T mag_pass_t_{};
   T since_update_{};
   Vec3T rest_gyro_lp_;
   Vec3T rest_acc_lp_;
