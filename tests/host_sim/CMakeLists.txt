@@ -10,3 +10,6 @@ if(TETRANAV_DEBIAN_PYTHON AND TARGET tnav AND TARGET tetranav-sim)
   set_tests_properties(host_sim.panel_browser PROPERTIES TIMEOUT 300 LABELS once
                        ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0;UBSAN_OPTIONS=")
 endif()
+# Tests that call a tnav subcommand's functions directly link that subcommand's source (the tnav executable's
+# sources are not in a library).
+target_sources(test_host_sim_tnav_ins_broad PRIVATE ${CMAKE_SOURCE_DIR}/host_sim/tools/tnav_ins_broad.cpp)
