@@ -199,6 +199,7 @@ class SensorFitter {
   Mat3<S> MatA(const VecP& p) const;
   // Calibrated (normalised) output z of pose k, its derivative dz/dp (3 x n_params).
   Vec3<S> Model(const VecP& p, const Pose<S>& pose, Eigen::Matrix<S, 3, kMaxParams>* dz) const;
+  S MagnitudeOf(const VecP& p, const Pose<S>& pose, const Vec3<S>& z) const;
   bool Evaluate(const VecP& p, Eval* e) const;
   // Adds poses [*next, *next + count) (count <= 0: all remaining) to *e; true when the last pose is done.
   bool EvaluateBlock(const VecP& p, Eval* e, int* next, int count) const;

@@ -87,6 +87,21 @@ Vec3<S> SensorFitter<S, N>::Model(const VecP& p, const Pose<S>& pose,
   return k * y;
 }
 
+// RMS calibrated magnitude of a pose: |z|, or for a binned pose with a spread (Pose::spread2, the mean squared
+// distance of its samples from their mean, taken as spread evenly across the field direction)
+// sqrt(|z|^2 + tr(A S A^T)), S = spread2 / 2 (I - u u^T) in raw units, u the raw direction from the bias. The
+// spread term's own derivative is left out of the Jacobian (it is ~0.5% of |z|).
+template <typename S, int N>
+S SensorFitter<S, N>::MagnitudeOf(const VecP& p, const Pose<S>& pose, const Vec3<S>& z) const {
+  if (!(pose.spread2 > S(0))) return z.norm();
+  const Mat3<S> ad = MatA(p) * halfspan_.cwiseInverse().asDiagonal();  // normalised output per raw unit
+  const Vec3<S> d = halfspan_.cwiseProduct(NormRaw(pose) - p.template segment<3>(0));
+  const S dn = d.norm();
+  if (!(dn > S(0))) return z.norm();
+  const S t = ad.squaredNorm() - (ad * (d / dn)).squaredNorm();
+  return std::sqrt(z.squaredNorm() + S(0.5) * pose.spread2 * t);
+}
+
 template <typename S, int N>
 bool SensorFitter<S, N>::Evaluate(const VecP& p, Eval* e) const {
   e->H.setZero();
@@ -121,7 +136,7 @@ bool SensorFitter<S, N>::EvaluateBlock(const VecP& p, Eval* e, int* next, int co
       e->cost += r.squaredNorm();
       e->n_res += 3;
     } else {
-      const S nz = z.norm();
+      const S nz = MagnitudeOf(p, pose, z);
       if (!(nz > S(0))) continue;  // exactly zero output: no defined gradient; contributes nothing
       const S r = nz - m;
       const Eigen::Matrix<S, 1, kMaxParams> j = (z / nz).transpose().lazyProduct(dz);
@@ -543,7 +558,7 @@ void SensorFitter<S, N>::MakeReport(FitReport<S, N>* out) const {
       rv.cwiseAbs().maxCoeff(&imax);
       return rv(imax);
     }
-    return z.norm() - mk;
+    return MagnitudeOf(p_, pose, z) - mk;
   };
   const int stride = np > N ? (np + N - 1) / N : 1;
   std::array<S, N> absres{};

@@ -10,8 +10,8 @@
 namespace tn::calib {
 
 /// Maximum number of poses one calibration session holds (static storage, compile-time). 256 covers the
-/// original procedure's 96 poses with room for repeats; each pose costs sizeof(Pose<float>) = 48 bytes, so a
-/// full set is 12 KB of the STM32F405's 192 KB RAM.
+/// original procedure's 96 poses with room for repeats; each pose costs sizeof(Pose<float>) = 52 bytes, so a
+/// full set is 13 KB of the STM32F405's 192 KB RAM.
 inline constexpr int kMaxPoses = 256;
 
 /// One averaged pose of a 3-axis sensor.
@@ -23,6 +23,10 @@ struct Pose {
                                       ///< 0 for a still gyro pose, whose reference vector is then zero)
   S temp_c = S(0);                    ///< mean sensor temperature, degC (if has_temp)
   S raw_std = S(0);                   ///< RMS over axes of the per-axis sample standard deviation, raw units
+  /// Direction-binned poses (calib/direction_bins.hpp): mean squared distance of the cell's samples from their
+  /// mean less the noise, raw units^2, spread across the field direction; the fit adds its share to the
+  /// magnitude (averaging points of a curved surface lands inside it). 0 for ordinary poses.
+  S spread2 = S(0);
   std::uint32_t n_samples = 1;        ///< samples averaged into this pose
   std::uint32_t first_sample = 0;     ///< index of the first stream sample in this pose (stream input)
   std::uint32_t last_sample = 0;      ///< index of the last stream sample in this pose (stream input)

@@ -103,4 +103,30 @@ inline Eigen::Matrix3d TriangularPart(const Eigen::Matrix3d& a) {
   return u;
 }
 
+/// A magnetometer with the errors a hand-held unit sees: hard iron (bias, nT), soft iron (a symmetric matrix
+/// with 6% scale differences and 3% coupling) and a 2 degree misalignment; raw in nT.
+inline TruthSensor MakeMag() {
+  TruthSensor s;
+  Eigen::Matrix3d soft;
+  soft << 1.06, 0.03, -0.02, 0.03, 0.95, 0.025, -0.02, 0.025, 1.01;
+  const Eigen::Matrix3d rot =
+      Eigen::AngleAxisd(0.035, Eigen::Vector3d(-0.2, 0.6, 0.4).normalized()).toRotationMatrix();
+  s.t_raw_from_body = soft * rot.transpose();
+  s.bias = Eigen::Vector3d(3200.0, -1800.0, 2500.0);
+  return s;
+}
+
+/// The field direction seen by a hand-rotated unit over n samples: a spiral from one pole to the other with
+/// `turns` turns and a small wobble, consecutive samples about 2 pi turns / n rad apart (smooth motion).
+inline std::vector<Eigen::Vector3d> HandRotatedDirections(int n, double turns = 20.0) {
+  std::vector<Eigen::Vector3d> d;
+  for (int i = 0; i < n; ++i) {
+    const double t = n > 1 ? static_cast<double>(i) / (n - 1) : 0.0;
+    const double theta = std::acos(1.0 - 2.0 * t) + 0.05 * std::sin(37.0 * t);
+    const double phi = 2.0 * M_PI * turns * t;
+    d.emplace_back(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
+  }
+  return d;
+}
+
 }  // namespace tn::calib::test
