@@ -68,20 +68,29 @@ TEST(TelemetryOutput, SettingsSurviveAResetAndTheCalibration) {
   EXPECT_FLOAT_EQ(tn::app::calibration::Active(again).model[tn::app::calibration::kGyro].bias(2), 0.01f);
 }
 
-TEST(TelemetryOutput, CorruptRecordIsNotOverwritten) {
+TEST(TelemetryOutput, UndecodableRecordNeverReplacesTheRecordInUse) {
   tn::test::HostAppRig rig;
   rig.app.Start();
   ASSERT_NE(rig.Execute("OUTPUT NMEA 5").find("stored"), std::string::npos);
-  // Damage the calibration part of the stored record behind a valid CRC: rewrite it with a wrong version.
+  // GIVEN a newer record behind a valid CRC that this firmware cannot decode (a wrong version), written to the
+  // other slot: the NMEA record stays the one in use (docs/formats.md, stored settings).
   std::uint8_t bad[tn::app::calibration::kRecordSize] = {};
   bad[0] = 'T';
   tn::app::RecordStore store(rig.a, rig.b);
   ASSERT_EQ(store.Save(bad, sizeof bad), tn::drivers::Status::kOk);
   const std::vector<std::uint8_t> a(rig.a.raw(), rig.a.raw() + 1024), b(rig.b.raw(), rig.b.raw() + 1024);
+  // WHEN the profile is changed, THEN the save replaces the undecodable record, never the one in use.
   const std::string out = rig.Execute("OUTPUT MAVLINK 5");
-  EXPECT_NE(out.find("OUTPUT MAVLINK 5 Hz (active, not stored: "), std::string::npos) << out;
-  EXPECT_EQ(std::vector<std::uint8_t>(rig.a.raw(), rig.a.raw() + 1024), a);
-  EXPECT_EQ(std::vector<std::uint8_t>(rig.b.raw(), rig.b.raw() + 1024), b);
+  EXPECT_NE(out.find("stored"), std::string::npos) << out;
+  const bool a_same = std::vector<std::uint8_t>(rig.a.raw(), rig.a.raw() + 1024) == a;
+  const bool b_same = std::vector<std::uint8_t>(rig.b.raw(), rig.b.raw() + 1024) == b;
+  EXPECT_NE(a_same, b_same);  // exactly one slot written
+  std::uint8_t rec[tn::app::calibration::kRecordSize + tn::app::calibration::kMaxTailSize];
+  std::size_t len = 0;
+  ASSERT_EQ(store.Load(rec, sizeof rec, len), tn::drivers::Status::kOk);  // the newest record now decodes
+  tn::app::calibration::CalibrationSet set;
+  EXPECT_TRUE(tn::app::calibration::DecodeRecord(rec, tn::app::calibration::kRecordSize, set));
+  EXPECT_EQ(tel::OutputFor(rig.app).settings().profile, tel::Profile::kMavlink);
 }
 
 TEST(TelemetryOutput, BoundedQueueKeepsSentencesWhole) {
