@@ -313,6 +313,18 @@ class AttitudeFilter {
     mag_lp_ = dq * mag_lp_;
   }
 
+  // Counts a gated update (nis < 0: rejected) and keeps the time of continuous rejection that triggers the
+  // recovery. A forced update keeps the recovery on until an innovation passes the gate again.
+  static void CountGate(T nis, T gate, T period, uint32_t* used, uint32_t* rejected, T* reject_t) {
+    if (nis < T(0)) {
+      ++*rejected;
+      *reject_t += period;
+    } else {
+      ++*used;
+      if (nis <= gate * gate) *reject_t = T(0);
+    }
+  }
+
   void AccUpdate(T period) {
     const T n = acc_lp_.norm();
     if (!(n > T(1e-3))) return;
@@ -330,14 +342,8 @@ class AttitudeFilter {
     const Eigen::Matrix<T, 2, 2> R = Eigen::Matrix<T, 2, 2>::Identity() * (sigma * sigma);
     Vec6 mask;
     mask << T(1), T(1), T(0), T(1), T(1), T(1);  // gravity says nothing about heading
-    const T nis = KalmanUpdate<2>(y, H, R, p_.acc_gate, mask, force);
-    if (nis < T(0)) {
-      ++st_.acc_rejected;
-      acc_reject_t_ += period;
-    } else {
-      ++st_.acc_updates;
-      if (nis <= p_.acc_gate * p_.acc_gate) acc_reject_t_ = T(0);
-    }
+    CountGate(KalmanUpdate<2>(y, H, R, p_.acc_gate, mask, force), p_.acc_gate, period, &st_.acc_updates,
+              &st_.acc_rejected, &acc_reject_t_);
   }
 
   void MagUpdate(T period) {
@@ -356,15 +362,8 @@ class AttitudeFilter {
     R(0) = p_.mag_std_rad * p_.mag_std_rad * (force ? T(9) : T(1));
     Vec6 mask;
     mask << T(0), T(0), T(1), T(1), T(1), T(1);  // consider the tilt states, never correct them
-    const T nis = KalmanUpdate<1>(y, H, R, p_.mag_gate, mask, force);
-    if (nis < T(0)) {
-      ++st_.mag_rejected;
-      mag_reject_t_ += period;
-    } else {
-      ++st_.mag_updates;
-      // A forced update keeps the recovery on until an innovation passes the gate again.
-      if (nis <= p_.mag_gate * p_.mag_gate) mag_reject_t_ = T(0);
-    }
+    CountGate(KalmanUpdate<1>(y, H, R, p_.mag_gate, mask, force), p_.mag_gate, period, &st_.mag_updates,
+              &st_.mag_rejected, &mag_reject_t_);
   }
 
   void RestUpdate() {

@@ -106,6 +106,15 @@ V3 TurningRate(double t) {
   return V3(0, 0, -60 * kDeg);
 }
 
+// The turning motion without linear acceleration, with the given gyro bias.
+Motion Turning(const V3& gyro_bias_radps = V3::Zero()) {
+  Motion m;
+  m.omega_body_radps = TurningRate;
+  m.accel_ned_mps2 = Zero;
+  m.gyro_bias_radps = gyro_bias_radps;
+  return m;
+}
+
 TEST(InsAttitudeFilter, AlignsFromGravityAndFieldAtRest) {
   // GIVEN a still sensor at roll 10, pitch -20, yaw 135 deg
   Motion m;
@@ -125,10 +134,7 @@ TEST(InsAttitudeFilter, AlignsFromGravityAndFieldAtRest) {
 
 TEST(InsAttitudeFilter, LearnsGyroBiasAtRestAndInMotion) {
   // GIVEN a gyro bias of (0.5, -0.3, 0.4) deg/s, 20 s still then two minutes of turns
-  Motion m;
-  m.omega_body_radps = TurningRate;
-  m.accel_ned_mps2 = Zero;
-  m.gyro_bias_radps = V3(0.5, -0.3, 0.4) * kDeg;
+  Motion m = Turning(V3(0.5, -0.3, 0.4) * kDeg);
   AttitudeFilter<double> f;
   // WHEN at rest only (first 19 s)
   {
@@ -202,10 +208,7 @@ TEST(InsAttitudeFilter, SustainedAccelerationIsRejectedAndRecovered) {
 TEST(InsAttitudeFilter, MagneticDisturbanceKeptOutOfHeading) {
   // GIVEN a magnet next to the sensor between 50 and 80 s: a body-fixed 25 uT offset (half the field) while
   // the sensor keeps turning, with a gyro bias learned before
-  Motion m;
-  m.omega_body_radps = TurningRate;
-  m.accel_ned_mps2 = Zero;
-  m.gyro_bias_radps = V3(0.2, -0.1, 0.3) * kDeg;
+  Motion m = Turning(V3(0.2, -0.1, 0.3) * kDeg);
   m.mag_dist = [](double t, const Q&) { return (t >= 50 && t < 80) ? V3(15.0, -12.0, 16.0) : V3(V3::Zero()); };
   AttitudeFilter<double> f;
   const Errors e = Simulate(m, 120.0, 20.0, &f);
@@ -229,9 +232,7 @@ TEST(InsAttitudeFilter, MagneticDisturbanceKeptOutOfHeading) {
 TEST(InsAttitudeFilter, NewHomogeneousFieldIsAccepted) {
   // GIVEN the sensor carried into a place where the field is 20% stronger and dips 8 deg more (homogeneous:
   // the same earth-frame vector whatever the orientation), from 40 s on
-  Motion m;
-  m.omega_body_radps = TurningRate;
-  m.accel_ned_mps2 = Zero;
+  Motion m = Turning();
   const double s = 1.2;
   const V3 m2(49.0 * s * std::cos(76 * kDeg), 0.0, 49.0 * s * std::sin(76 * kDeg));
   m.mag_dist = [m2](double t, const Q& q) {
@@ -248,10 +249,7 @@ TEST(InsAttitudeFilter, NewHomogeneousFieldIsAccepted) {
 }
 
 TEST(InsAttitudeFilter, FloatMatchesDouble) {
-  Motion m;
-  m.omega_body_radps = TurningRate;
-  m.accel_ned_mps2 = Zero;
-  m.gyro_bias_radps = V3(0.5, -0.3, 0.4) * kDeg;
+  Motion m = Turning(V3(0.5, -0.3, 0.4) * kDeg);
   AttitudeFilter<float> ff;
   const Errors e = Simulate(m, 140.0, 20.0, &ff);
   EXPECT_LT(e.max_incl_rad, 0.5 * kDeg);
