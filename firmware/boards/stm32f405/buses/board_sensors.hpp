@@ -18,6 +18,7 @@
 #include "firmware/boards/stm32f405/buses/stm32_gpio_pin.hpp"
 #include "firmware/boards/stm32f405/buses/stm32_i2c.hpp"
 #include "firmware/boards/stm32f405/buses/stm32_spi.hpp"
+#include "firmware/boards/stm32f405/h48c_spi_dma.hpp"
 
 namespace tn::board {
 
@@ -34,6 +35,10 @@ struct BoardSensors {
       h48c_cs3{P::kC, 9, Pull::kUp};
   drivers::ThreeWireBitBang h48c_bus;
   drivers::H48cArray accel_array;
+#if defined(TETRANAV_H48C_SPI_DMA)
+  // Option (cmake -DTETRANAV_H48C_SPI_DMA=ON): the array on SPI3 + DMA1, same chip selects (docs/wiring.md).
+  H48cSpiDma accel_dma{{2, 3, 8, 9}, 4};
+#endif
 
   // SPI1: LISY300 gyros (receive only), CS on PC4, PC5, PA4.
   Stm32SpiBus spi1{regs::kSpi1Base, SpiPins{P::kA, 5, 6, 0xFF, 5}};

@@ -27,7 +27,12 @@ BoardFeed::BoardFeed(BoardSensors& sensors, drivers::Clock& clock, drivers::Uart
 
 unsigned BoardFeed::Init() {
   using drivers::Status;
+#if defined(TETRANAV_H48C_SPI_DMA)
+  s_.accel_dma.Init(clock_.NowUs());  // the first sets' Vref checks are the identity check
+  array_ok_ = true;
+#else
   array_ok_ = s_.accel_array.Init() == Status::kOk;
+#endif
   gyros_ok_ =
       s_.gyro_x.Init() == Status::kOk && s_.gyro_y.Init() == Status::kOk && s_.gyro_z.Init() == Status::kOk;
   mag_ok_ = s_.mag.Init() == Status::kOk;
@@ -58,7 +63,15 @@ bool BoardFeed::ReadInertial(std::uint64_t now_us, app::nav::InertialFrame& out)
   if (!array_ok_ || !gyros_ok_ || !Due(now_us, next_inertial_us_, 5000)) return false;
   drivers::H48cSet set;
   drivers::Lisy300Sample gx, gy, gz;
-  if (s_.accel_array.ReadSet(set) != drivers::Status::kOk || set.good_mask != 0x0F ||
+#if defined(TETRANAV_H48C_SPI_DMA)
+  // The set started at the previous run (one sample, 5 ms, of latency: the set carries its own time), then
+  // the next one, which the DMA shifts while the other tasks run.
+  const drivers::Status array_status = s_.accel_dma.Collect(now_us, set);
+  static_cast<void>(s_.accel_dma.Start(now_us));
+#else
+  const drivers::Status array_status = s_.accel_array.ReadSet(set);
+#endif
+  if (array_status != drivers::Status::kOk || set.good_mask != 0x0F ||
       s_.gyro_x.Read(gx) != drivers::Status::kOk || s_.gyro_y.Read(gy) != drivers::Status::kOk ||
       s_.gyro_z.Read(gz) != drivers::Status::kOk) {
     ++read_errors_;
