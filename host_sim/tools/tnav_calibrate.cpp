@@ -9,11 +9,12 @@
 #include <fstream>
 #include <map>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "calib/direction_bins.hpp"
 #include "calib/fit.hpp"
+#include "calib/noise_estimate.hpp"
 #include "calib/still_detector.hpp"
 #include "host_sim/tools/csv_util.hpp"
 #include "host_sim/tools/tnav_command.hpp"
@@ -38,8 +39,8 @@ using Vec3 = tn::calib::Vec3<double>;
 constexpr const char* kUsage =
     "usage: tnav calibrate accel|mag|gyro|array --input FILE.csv [--g-mps2 G | --lat-deg L --alt-m H |\n"
     "                      --field-nt F | --lat-deg L --lon-deg L [--alt-m H] [--year Y]] [--json]\n"
-    "                      [--refit-without-outliers] [--no-temperature]\n"
-    "                      [--dir-weight W]\n"
+    "                      [--refit-without-outliers] [--no-temperature] [--dir-weight W]\n"
+    "                      [--max-poses N] [--noise-nt S | --noise-mps2 S | --noise-radps S]\n"
     "\n"
     "Fits calibrated = matrix (raw - bias) (with temperature terms when the poses span >= 5 degC) to the\n"
     "reference magnitude: gravity for accel (--g-mps2, or normal gravity at --lat-deg/--alt-m; default\n"
@@ -48,7 +49,13 @@ constexpr const char* kUsage =
     "2025.0-2030.0)), the turntable rate for gyro (rate_radps column).\n"
     "CSV header: x,y,z required; optional t_s (a stream: still poses are detected), temp_c, pose (rows with\n"
     "the same label are averaged), ref_x,ref_y,ref_z (known direction of the reference vector, body frame),\n"
-    "rate_radps and axis_x,axis_y,axis_z (gyro turntable: rate about the body axis). At most 256 poses.\n"
+    "rate_radps and axis_x,axis_y,axis_z (gyro turntable: rate about the body axis). At most 256 labelled or\n"
+    "still poses. Without t_s and pose the rows are a cloud of single samples, any number (streamed, as Magneto\n"
+    "and MotionCal take them); a file without a header, three numbers per line (space or comma separated), is\n"
+    "such a cloud of x y z. --max-poses N (24..256): bin a cloud by direction into at most N poses.\n"
+    "Noise: --noise-nt/--noise-mps2/--noise-radps give the per-axis sample noise (datasheet); otherwise it is\n"
+    "estimated from the data (still windows, or second differences of consecutive samples). The fit is usable\n"
+    "when its residual is within 3x the noise floor (or below 0.5% of the reference).\n"
     "--dir-weight W (0..1]: weight of the residual across a known direction vs along it (default 1).\n"
     "Exit: 0 usable fit, 1 bad data or unusable fit, 2 bad arguments.\n";
 
@@ -59,19 +66,6 @@ int ArgError(const std::string& msg) {
 int DataError(const std::string& msg) {
   std::fprintf(stderr, "tnav calibrate: error: %s\n", msg.c_str());
   return 1;
-}
-
-std::vector<std::string> Split(const std::string& line) {
-  std::vector<std::string> f;
-  std::stringstream ss(line);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    while (!item.empty() && (item.back() == '\r' || item.back() == ' ')) item.pop_back();
-    while (!item.empty() && item.front() == ' ') item.erase(0, 1);
-    f.push_back(item);
-  }
-  if (!line.empty() && line.back() == ',') f.emplace_back();
-  return f;
 }
 
 /// Where the reference magnitude comes from. One small function per source so a model-based source (the WMM
@@ -144,8 +138,10 @@ bool MagReference(double field_nt, WmmPoint* wmm, ReferenceMagnitude* out, std::
   return true;
 }
 
+
+/// One CSV row, parsed.
 struct Row {
-  Vec3 raw;
+  Vec3 raw = Vec3::Zero();
   double t_s = 0, temp_c = 0, rate = 0;
   Vec3 ref = Vec3::Zero();
   Vec3 axis = Vec3::Zero();
@@ -163,19 +159,247 @@ std::string Mat(const tn::calib::Mat3<double>& m) {
          "]";
 }
 
+/// Splits a headerless line at blanks, tabs or commas.
+std::vector<std::string> SplitLoose(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  for (char c : line) {
+    if (c == ' ' || c == '\t' || c == ',' || c == '\r') {
+      if (!cell.empty()) out.push_back(cell);
+      cell.clear();
+    } else {
+      cell += c;
+    }
+  }
+  if (!cell.empty()) out.push_back(cell);
+  return out;
+}
+
+/// Streams the rows of a session file (CSV with a header, or headerless x y z lines); Rewind() starts again,
+/// so several passes read the file in bounded memory.
+class RowReader {
+ public:
+  std::string Open(const std::string& path, const std::string& kind) {
+    path_ = path;
+    in_.open(path);
+    if (!in_) return "cannot open '" + path + "'";
+    std::string line;
+    long n = 0;
+    while (std::getline(in_, line)) {
+      ++n;
+      if (!line.empty() && line != "\r") break;
+    }
+    if (in_.bad()) return "cannot read '" + path + "'";
+    if (line.empty() || line == "\r") return "'" + path + "' is empty";
+    const std::vector<std::string> loose = SplitLoose(line);
+    double v;
+    if (loose.size() == 3 && tnav::csv::ParseNumber(loose[0], &v)) {
+      headerless_ = true;  // Magneto / MotionCal style: x y z per line
+      data_start_line_ = 0;
+      col_ = {{"x", 0}, {"y", 1}, {"z", 2}};
+      n_cols_ = 3;
+    } else {
+      const std::vector<std::string> header = tnav::csv::SplitCsv(line);
+      for (std::size_t i = 0; i < header.size(); ++i) {
+        const auto it = col_.find(header[i]);
+        if (header[i].empty()) return "header column " + std::to_string(i + 1) + " has no name";
+        if (it != col_.end())
+          return "duplicate column '" + header[i] + "' in the header (columns " + std::to_string(it->second + 1) +
+                 " and " + std::to_string(i + 1) + ")";
+        col_[header[i]] = static_cast<int>(i);
+      }
+      n_cols_ = header.size();
+      data_start_line_ = n;
+    }
+    for (const char* c : {"x", "y", "z"})
+      if (!Has(c)) return std::string("missing column '") + c + "' (header needs x,y,z)";
+    for (const char* g : {"ref", "axis"}) {
+      const std::string gx = std::string(g) + "_x", gy = std::string(g) + "_y", gz = std::string(g) + "_z";
+      const int k = (Has(gx) ? 1 : 0) + (Has(gy) ? 1 : 0) + (Has(gz) ? 1 : 0);
+      if (k != 0 && k != 3)
+        return "columns " + gx + "," + gy + "," + gz + " go together (a direction has three components); the header has " +
+               std::to_string(k) + " of them";
+    }
+    has_ref_ = Has("ref_x");
+    has_axis_ = Has("axis_x");
+    has_temp_ = Has("temp_c");
+    has_t_ = Has("t_s");
+    has_pose_ = Has("pose");
+    has_rate_ = Has("rate_radps");
+    if (kind == "gyro" && !has_rate_) return "gyro needs a rate_radps column (0 for still poses)";
+    if (kind == "gyro" && !has_axis_ && !has_ref_) return "gyro needs axis_x,axis_y,axis_z columns";
+    return Rewind();
+  }
+  std::string Rewind() {
+    in_.clear();
+    in_.seekg(0);
+    if (!in_) return "cannot re-read '" + path_ + "' (a regular file is needed: it is read more than once)";
+    line_no_ = 0;
+    std::string line;
+    while (line_no_ < data_start_line_ && std::getline(in_, line)) ++line_no_;
+    return "";
+  }
+  /// Next data row: 1 row, 0 end of file, -1 error (*err).
+  int Next(Row* r, std::string* err) {
+    std::string line;
+    while (std::getline(in_, line)) {
+      ++line_no_;
+      if (line.empty() || line == "\r") continue;
+      const std::vector<std::string> f = headerless_ ? SplitLoose(line) : tnav::csv::SplitCsv(line);
+      if (f.size() != n_cols_) {
+        *err = "line " + std::to_string(line_no_) + ": " + std::to_string(f.size()) + " fields, " +
+               (headerless_ ? std::string("expected 3 (x y z)") : "header has " + std::to_string(n_cols_));
+        return -1;
+      }
+      auto get = [&](const char* c, double* v) {
+        if (!tnav::csv::ParseNumber(f[static_cast<std::size_t>(col_.at(c))], v)) {
+          *err = "line " + std::to_string(line_no_) + ": column '" + c + "' is not a finite number";
+          return false;
+        }
+        return true;
+      };
+      if (!get("x", &r->raw.x()) || !get("y", &r->raw.y()) || !get("z", &r->raw.z())) return -1;
+      if (has_t_ && !get("t_s", &r->t_s)) return -1;
+      if (has_temp_ && !get("temp_c", &r->temp_c)) return -1;
+      if (has_rate_ && !get("rate_radps", &r->rate)) return -1;
+      // Known directions: all three cells empty means "not known for this row".
+      r->ref.setZero();
+      if (has_ref_) {
+        const bool empty = f[static_cast<std::size_t>(col_.at("ref_x"))].empty() &&
+                           f[static_cast<std::size_t>(col_.at("ref_y"))].empty() &&
+                           f[static_cast<std::size_t>(col_.at("ref_z"))].empty();
+        if (!empty && (!get("ref_x", &r->ref.x()) || !get("ref_y", &r->ref.y()) || !get("ref_z", &r->ref.z())))
+          return -1;
+      }
+      if (has_axis_ && (!get("axis_x", &r->axis.x()) || !get("axis_y", &r->axis.y()) || !get("axis_z", &r->axis.z())))
+        return -1;
+      if (has_pose_) r->label = f[static_cast<std::size_t>(col_.at("pose"))];
+      return 1;
+    }
+    if (in_.bad()) {
+      *err = "cannot read '" + path_ + "' after line " + std::to_string(line_no_);
+      return -1;
+    }
+    return 0;
+  }
+  bool Has(const std::string& c) const { return col_.count(c) > 0; }
+  bool has_ref() const { return has_ref_; }
+  bool has_axis() const { return has_axis_; }
+  bool has_temp() const { return has_temp_; }
+  bool has_t() const { return has_t_; }
+  bool has_pose() const { return has_pose_; }
+  bool headerless() const { return headerless_; }
+
+ private:
+  std::string path_;
+  std::ifstream in_;
+  std::map<std::string, int> col_;
+  std::size_t n_cols_ = 0;
+  long data_start_line_ = 0;
+  long line_no_ = 0;
+  bool headerless_ = false, has_ref_ = false, has_axis_ = false, has_temp_ = false, has_t_ = false,
+       has_pose_ = false, has_rate_ = false;
+};
+
+/// The reference of one row as a pose (single sample).
+struct PoseMaker {
+  std::string kind;
+  double ref_value = 0;
+  bool has_ref = false, has_axis = false, has_temp = false;
+  // Fills the reference part of *p from a row (its raw/temperature are set by the caller).
+  bool Reference(const Row& r0, double rate, Pose<double>* p, std::string* err) const {
+    p->has_temp = has_temp;
+    if (kind == "gyro") {
+      const Vec3 ax = has_axis ? r0.axis : r0.ref;
+      if (rate != 0.0 && !(ax.norm() > 0.5)) return *err = "gyro pose with a rate but no axis", false;
+      p->ref_magnitude = std::abs(rate);
+      p->ref_dir = rate == 0.0 ? Vec3::UnitZ() : Vec3((rate < 0 ? -1.0 : 1.0) * ax.normalized());
+      p->has_ref_dir = true;
+    } else {
+      p->ref_magnitude = ref_value;
+      p->has_ref_dir = false;
+      if (has_ref && r0.ref.norm() > 0.5) {
+        p->ref_dir = r0.ref.normalized();
+        p->has_ref_dir = true;
+      }
+    }
+    return true;
+  }
+};
+
+/// A cloud of single samples read from the file on every pass of the fitter (any number, bounded memory).
+class FileCloud final : public tn::calib::PoseSource<double> {
+ public:
+  FileCloud(RowReader* reader, const PoseMaker* maker, int n) : reader_(reader), maker_(maker), n_(n) {}
+  int count() const override { return n_; }
+  const Pose<double>& at(int k) const override {
+    if (k < next_) {
+      if (!reader_->Rewind().empty()) failed_ = true;
+      next_ = 0;
+    }
+    while (next_ <= k) {
+      Row r;
+      std::string err;
+      if (reader_->Next(&r, &err) != 1) {  // the file changed since the first pass
+        failed_ = true;
+        cur_ = Pose<double>{};
+        cur_.raw = Vec3::Constant(NAN);
+        next_ = k + 1;
+        return cur_;
+      }
+      cur_ = Pose<double>{};
+      cur_.raw = r.raw;
+      cur_.temp_c = r.temp_c;
+      cur_.n_samples = 1;
+      cur_.first_sample = cur_.last_sample = static_cast<std::uint32_t>(next_);
+      if (!maker_->Reference(r, r.rate, &cur_, &err)) failed_ = true;
+      ++next_;
+    }
+    return cur_;
+  }
+  bool failed() const { return failed_; }
+
+ private:
+  RowReader* reader_;
+  const PoseMaker* maker_;
+  int n_;
+  mutable int next_ = 0;
+  mutable Pose<double> cur_;
+  mutable bool failed_ = false;
+};
+
+/// Writes the whole report and checks every write and the final flush (a full disk or closed pipe is an error).
+int WriteChecked(const std::string& text) {
+  errno = 0;
+  const std::size_t n = std::fwrite(text.data(), 1, text.size(), stdout);
+  const bool flushed = std::fflush(stdout) == 0;
+  if (n != text.size() || !flushed || std::ferror(stdout)) {
+    std::fprintf(stderr, "tnav calibrate: error: cannot write the report to stdout: %s\n",
+                 errno != 0 ? std::strerror(errno) : "write failed");
+    return 1;
+  }
+  return 0;
+}
+
+struct SphereCoverage {
+  int cells = 0, covered = 0;
+  int face[6] = {};
+  int per_face = 0;
+  std::vector<std::string> gaps;  // faces with less than half of their cells covered
+};
+
 int Run(int argc, char** argv) {
   if (argc < 2) return ArgError(std::string("missing sensor kind\n") + kUsage);
   const std::string kind = argv[1];
-  if (kind == "--help" || kind == "-h") {
-    std::fputs(kUsage, stdout);
-    return 0;
-  }
+  if (kind == "--help" || kind == "-h") return WriteChecked(kUsage);
   if (kind != "accel" && kind != "mag" && kind != "gyro" && kind != "array")
     return ArgError("unknown sensor kind '" + kind + "' (accel, mag, gyro or array)");
   if (kind == "array") return tnav::RunCalibrateArray(argc, argv);  // host_sim/tools/tnav_calibrate_array.cpp
   std::string input;
   bool json = false, refit = false, no_temp = false;
-  double g = NAN, lat = NAN, alt = NAN, field = NAN, dir_weight = 1.0, lon = NAN, year = NAN;
+  double g = NAN, lat = NAN, alt = NAN, field = NAN, dir_weight = 1.0, lon = NAN, year = NAN, max_poses = NAN;
+  double noise = NAN;
+  std::string noise_opt;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     auto need = [&](double* v) {
@@ -184,8 +408,7 @@ int Run(int argc, char** argv) {
       return true;
     };
     if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
-      return 0;
+      return WriteChecked(kUsage);
     } else if (a == "--input" && i + 1 < argc) {
       input = argv[++i];
     } else if (a == "--json") {
@@ -208,6 +431,13 @@ int Run(int argc, char** argv) {
       if (!need(&year)) return ArgError("--year needs a number (decimal year, e.g. 2026.5)");
     } else if (a == "--field-nt") {
       if (!need(&field)) return ArgError("--field-nt needs a number");
+    } else if (a == "--max-poses") {
+      if (!need(&max_poses) || max_poses != std::floor(max_poses) || max_poses < 24 || max_poses > tn::calib::kMaxPoses)
+        return ArgError("--max-poses needs a whole number in [24, 256]");
+    } else if (a == "--noise-nt" || a == "--noise-mps2" || a == "--noise-radps") {
+      if (!noise_opt.empty()) return ArgError("give one noise option, not both " + noise_opt + " and " + a);
+      noise_opt = a;
+      if (!need(&noise) || !(noise > 0.0)) return ArgError(a + " needs a positive number (per-axis sample noise)");
     } else {
       return ArgError("unknown or incomplete option '" + a + "'");
     }
@@ -218,6 +448,11 @@ int Run(int argc, char** argv) {
   if (!std::isnan(lat) && kind != "accel" && kind != "mag") return ArgError("--lat-deg is for accel or mag");
   if ((!std::isnan(lon) || !std::isnan(year)) && kind != "mag")
     return ArgError("--lon-deg/--year are for mag (the WMM2025 reference field)");
+  if (!noise_opt.empty()) {
+    const char* want = kind == "mag" ? "--noise-nt" : (kind == "accel" ? "--noise-mps2" : "--noise-radps");
+    if (noise_opt != want) return ArgError(noise_opt + " is not for " + kind + " (use " + want + ")");
+  }
+  if (!std::isnan(max_poses) && kind == "gyro") return ArgError("--max-poses is for accel or mag (a cloud of samples)");
   WmmPoint wmm;
   if (kind == "mag" && (!std::isnan(lat) || !std::isnan(lon) || !std::isnan(year) || !std::isnan(alt))) {
     wmm.used = true;
@@ -234,188 +469,263 @@ int Run(int argc, char** argv) {
   if (kind == "mag" && !MagReference(field, &wmm, &ref, &err)) return ArgError(err);
   if (kind == "gyro") ref = {0.0, "rate_radps column"};
 
-  std::ifstream in(input);
-  if (!in) return DataError("cannot open '" + input + "'");
-  std::string line;
-  if (!std::getline(in, line)) return DataError("'" + input + "' is empty");
-  const std::vector<std::string> header = Split(line);
-  std::map<std::string, int> col;
-  for (std::size_t i = 0; i < header.size(); ++i) col[header[i]] = static_cast<int>(i);
-  auto has = [&](const char* c) { return col.count(c) > 0; };
-  for (const char* c : {"x", "y", "z"})
-    if (!has(c)) return DataError(std::string("missing column '") + c + "' (header needs x,y,z)");
-  const bool has_ref = has("ref_x") && has("ref_y") && has("ref_z");
-  const bool has_axis = has("axis_x") && has("axis_y") && has("axis_z");
-  if (kind == "gyro" && !has("rate_radps")) return DataError("gyro needs a rate_radps column (0 for still poses)");
-  if (kind == "gyro" && !has_axis && !has_ref) return DataError("gyro needs axis_x,axis_y,axis_z columns");
-  const bool has_temp = has("temp_c");
+  RowReader reader;
+  err = reader.Open(input, kind);
+  if (!err.empty()) return DataError(err);
+  PoseMaker maker{kind, ref.value, reader.has_ref(), reader.has_axis(), reader.has_temp()};
+  const bool has_temp = reader.has_temp();
 
-  std::vector<Row> rows;
-  int line_no = 1;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.empty() || line == "\r") continue;
-    const std::vector<std::string> f = Split(line);
-    if (f.size() != header.size())
-      return DataError("line " + std::to_string(line_no) + ": " + std::to_string(f.size()) + " fields, header has " +
-                       std::to_string(header.size()));
-    Row r;
-    auto get = [&](const char* c, double* v) {
-      if (!ParseNumber(f[static_cast<std::size_t>(col[c])], v)) {
-        err = "line " + std::to_string(line_no) + ": column '" + c + "' is not a finite number";
-        return false;
-      }
-      return true;
-    };
-    if (!get("x", &r.raw.x()) || !get("y", &r.raw.y()) || !get("z", &r.raw.z())) return DataError(err);
-    if (has("t_s") && !get("t_s", &r.t_s)) return DataError(err);
-    if (has_temp && !get("temp_c", &r.temp_c)) return DataError(err);
-    if (has("rate_radps") && !get("rate_radps", &r.rate)) return DataError(err);
-    if (has_ref && (!get("ref_x", &r.ref.x()) || !get("ref_y", &r.ref.y()) || !get("ref_z", &r.ref.z())))
-      return DataError(err);
-    if (has_axis && (!get("axis_x", &r.axis.x()) || !get("axis_y", &r.axis.y()) || !get("axis_z", &r.axis.z())))
-      return DataError(err);
-    if (has("pose")) r.label = f[static_cast<std::size_t>(col["pose"])];
-    rows.push_back(r);
+  // Pass 1 (every mode): validate every row, count, time span, noise from second differences.
+  Row row;
+  long n_rows = 0;
+  double t_first = 0, t_last = 0;
+  tn::calib::NoiseEstimator<double> noise_est;
+  for (int got; (got = reader.Next(&row, &err)) != 0;) {
+    if (got < 0) return DataError(err);
+    if (n_rows == 0) t_first = row.t_s;
+    t_last = row.t_s;
+    noise_est.Add(row.raw);
+    ++n_rows;
+    if (n_rows > 2000000000L) return DataError("more than 2e9 rows");
   }
-  if (rows.empty()) return DataError("no data rows");
+  if (n_rows == 0) return DataError("no data rows");
 
-  // Rows -> poses.
+  std::string mode;
   auto poses = std::make_unique<PoseSet<double>>();
   std::vector<std::string> labels;
-  auto make_pose = [&](const std::vector<const Row*>& grp, Pose<double>* p) -> bool {
-    Vec3 sum = Vec3::Zero();
-    double t = 0, rate = 0;
-    for (const Row* r : grp) {
-      sum += r->raw;
-      t += r->temp_c;
-      rate += r->rate;
-    }
-    const double n = static_cast<double>(grp.size());
-    p->raw = sum / n;
-    double var = 0;
-    for (const Row* r : grp) var += (r->raw - p->raw).squaredNorm();
-    p->raw_std = grp.size() > 1 ? std::sqrt(var / (3.0 * (n - 1))) : 0.0;
-    p->temp_c = t / n;
-    p->has_temp = has_temp;
-    p->n_samples = static_cast<std::uint32_t>(grp.size());
-    const Row& r0 = *grp.front();
-    if (kind == "gyro") {
-      rate /= n;
-      const Vec3 ax = has_axis ? r0.axis : r0.ref;
-      if (rate != 0.0 && !(ax.norm() > 0.5)) return err = "gyro pose with a rate but no axis", false;
-      p->ref_magnitude = std::abs(rate);
-      p->ref_dir = rate == 0.0 ? Vec3::UnitZ() : Vec3((rate < 0 ? -1.0 : 1.0) * ax.normalized());
-      p->has_ref_dir = true;
-    } else {
-      p->ref_magnitude = ref.value;
-      if (has_ref && r0.ref.norm() > 0.5) {
-        p->ref_dir = r0.ref.normalized();
-        p->has_ref_dir = true;
-      }
-    }
-    return true;
+  std::unique_ptr<FileCloud> cloud;
+  SphereCoverage bin_cov;
+  bool binned = false;
+  auto rewind = [&]() {
+    err = reader.Rewind();
+    return err.empty();
   };
-  if (has("pose")) {
-    std::vector<std::vector<const Row*>> groups;
+  if (reader.has_pose()) {
+    // Labelled poses: rows with the same label are averaged (at most 256 labels, bounded accumulators).
+    mode = "labelled poses";
+    struct Acc {
+      Row first;
+      Vec3 mean = Vec3::Zero();
+      double m2 = 0, t = 0, rate = 0;
+      std::uint32_t n = 0, first_row = 0, last_row = 0;
+    };
+    std::vector<Acc> acc;
     std::map<std::string, std::size_t> index;
-    for (const Row& r : rows) {
-      auto it = index.find(r.label);
+    if (!rewind()) return DataError(err);
+    std::uint32_t k = 0;
+    for (int got; (got = reader.Next(&row, &err)) != 0; ++k) {
+      if (got < 0) return DataError(err);
+      auto it = index.find(row.label);
       if (it == index.end()) {
-        index[r.label] = groups.size();
-        labels.push_back(r.label);
-        groups.emplace_back();
-        groups.back().push_back(&r);
-      } else {
-        groups[it->second].push_back(&r);
+        if (acc.size() >= static_cast<std::size_t>(tn::calib::kMaxPoses))
+          return DataError("more than 256 pose labels (at most 256 poses; a cloud without a pose column has no limit)");
+        it = index.emplace(row.label, acc.size()).first;
+        acc.emplace_back();
+        acc.back().first = row;
+        acc.back().first_row = k;
+        labels.push_back(row.label);
       }
+      Acc& a = acc[it->second];
+      ++a.n;
+      const Vec3 d = row.raw - a.mean;
+      a.mean += d / static_cast<double>(a.n);
+      a.m2 += d.dot(row.raw - a.mean);
+      a.t += row.temp_c;
+      a.rate += row.rate;
+      a.last_row = k;
     }
-    for (const auto& grp : groups) {
+    for (const Acc& a : acc) {
       Pose<double> p;
-      if (!make_pose(grp, &p)) return DataError(err);
-      if (!poses->Add(p)) return DataError("more than 256 poses");
+      const double n = static_cast<double>(a.n);
+      p.raw = a.mean;
+      p.raw_std = a.n > 1 ? std::sqrt(a.m2 / (3.0 * (n - 1))) : 0.0;
+      p.temp_c = a.t / n;
+      p.n_samples = a.n;
+      p.first_sample = a.first_row;
+      p.last_sample = a.last_row;
+      if (!maker.Reference(a.first, a.rate / n, &p, &err)) return DataError(err);
+      (void)poses->Add(p);
     }
-  } else if (has("t_s") && kind != "gyro") {
-    // A stream: detect still intervals. Window 0.25 s; threshold 3x the 20th percentile of window std.
-    double dt = rows.size() > 1 ? (rows.back().t_s - rows.front().t_s) / static_cast<double>(rows.size() - 1) : 0;
+  } else if (reader.has_t() && kind != "gyro") {
+    // A stream: still intervals by calib's StillDetector (the unit's detector), window 0.25 s, threshold 3x the
+    // 20th percentile of the windows' standard deviation (pass 2), detection (pass 3), labels (pass 4).
+    mode = "stream (still poses detected)";
+    const double dt = n_rows > 1 ? (t_last - t_first) / static_cast<double>(n_rows - 1) : 0;
     if (!(dt > 0)) return DataError("t_s must increase");
     tn::calib::StillParams<double> sp;
     sp.window_samples = std::max(8, static_cast<int>(std::lround(0.25 / dt)));
-    std::vector<double> wstd;
-    for (std::size_t i = 0; i + static_cast<std::size_t>(sp.window_samples) <= rows.size();
-         i += static_cast<std::size_t>(sp.window_samples)) {
-      Vec3 m = Vec3::Zero(), q = Vec3::Zero();
-      for (int k = 0; k < sp.window_samples; ++k) m += rows[i + static_cast<std::size_t>(k)].raw;
-      m /= sp.window_samples;
-      for (int k = 0; k < sp.window_samples; ++k) {
-        const Vec3 d = rows[i + static_cast<std::size_t>(k)].raw - m;
-        q += d.cwiseProduct(d);
+    if (!rewind()) return DataError(err);
+    tn::calib::LogHistogram<double, 64> wstd(1e-9);
+    {
+      Vec3 sum = Vec3::Zero(), sq = Vec3::Zero(), ref0 = Vec3::Zero();
+      int n = 0;
+      for (int got; (got = reader.Next(&row, &err)) != 0;) {
+        if (got < 0) return DataError(err);
+        if (n == 0) ref0 = row.raw;
+        const Vec3 d = row.raw - ref0;
+        sum += d;
+        sq += d.cwiseProduct(d);
+        if (++n < sp.window_samples) continue;
+        const Vec3 m = sum / n;
+        const Vec3 var = (sq / n - m.cwiseProduct(m)) * (static_cast<double>(n) / (n - 1));
+        wstd.Add(std::sqrt(std::max(var.maxCoeff(), 0.0)));
+        sum.setZero();
+        sq.setZero();
+        n = 0;
       }
-      wstd.push_back(std::sqrt((q / (sp.window_samples - 1)).maxCoeff()));
     }
-    if (wstd.empty()) return DataError("stream shorter than one 0.25 s window");
-    std::sort(wstd.begin(), wstd.end());
-    sp.max_std_raw = std::max(3.0 * wstd[wstd.size() / 5], 1e-9);
+    if (wstd.count() == 0) return DataError("stream shorter than one 0.25 s window");
+    sp.max_std_raw = std::max(3.0 * wstd.Quantile(0.2), 1e-9);
     sp.min_windows = 4;
     auto det = std::make_unique<tn::calib::StillDetector<double>>(sp);
-    for (const Row& r : rows) {
-      if (!det->Add(r.raw, r.temp_c, has_temp)) return DataError("more than 256 still poses");
+    if (!rewind()) return DataError(err);
+    for (int got; (got = reader.Next(&row, &err)) != 0;) {
+      if (got < 0) return DataError(err);
+      if (!det->Add(row.raw, row.temp_c, has_temp)) return DataError("more than 256 still poses");
     }
     if (!det->Finish()) return DataError("more than 256 still poses");
-    for (int k = 0; k < det->poses().size(); ++k) {
-      Pose<double> p = det->poses()[k];
-      p.ref_magnitude = ref.value;
-      if (has_ref) {
-        const Vec3 d = rows[p.first_sample].ref;
-        if (d.norm() > 0.5) {
-          p.ref_dir = d.normalized();
-          p.has_ref_dir = true;
+    // Pass 4: the time span and the known direction at each pose's first sample.
+    std::vector<double> t0(static_cast<std::size_t>(det->poses().size())), t1 = t0;
+    if (!rewind()) return DataError(err);
+    {
+      int next = 0;
+      std::uint32_t k = 0;
+      for (int got; (got = reader.Next(&row, &err)) != 0 && next < det->poses().size(); ++k) {
+        if (got < 0) return DataError(err);
+        Pose<double>& p = det->poses()[next];
+        if (k == p.first_sample) {
+          t0[static_cast<std::size_t>(next)] = row.t_s;
+          p.ref_magnitude = ref.value;
+          if (reader.has_ref() && row.ref.norm() > 0.5) {
+            p.ref_dir = row.ref.normalized();
+            p.has_ref_dir = true;
+          }
         }
+        if (k == p.last_sample) t1[static_cast<std::size_t>(next++)] = row.t_s;
       }
-      (void)poses->Add(p);
-      labels.push_back("t=" + Num(rows[p.first_sample].t_s) + ".." + Num(rows[p.last_sample].t_s));
+    }
+    for (int k = 0; k < det->poses().size(); ++k) {
+      (void)poses->Add(det->poses()[k]);
+      labels.push_back("t=" + Num(t0[static_cast<std::size_t>(k)]) + ".." + Num(t1[static_cast<std::size_t>(k)]));
+    }
+  } else if (!std::isnan(max_poses)) {
+    // A cloud binned by direction (the unit's SELF_CALIBRATE MAG reduction) into at most N poses.
+    mode = "cloud binned by direction";
+    binned = true;
+    tn::calib::DirectionBinner<double> bins;
+    if (!bins.Begin(poses.get(), static_cast<int>(max_poses))) return ArgError("--max-poses out of range");
+    if (!rewind()) return DataError(err);
+    for (int got; (got = reader.Next(&row, &err)) != 0;) {
+      if (got < 0) return DataError(err);
+      bins.Add(row.raw);
+    }
+    bin_cov.cells = bins.cells();
+    bin_cov.covered = bins.covered();
+    bin_cov.per_face = bins.edge() * bins.edge();
+    for (int f = 0; f < 6; ++f) bin_cov.face[f] = bins.face_covered(f);
+    bins.Finish(noise_opt.empty() ? noise_est.Sigma() : 0.0);
+    for (int k = 0; k < poses->size(); ++k) {
+      Pose<double>& p = (*poses)[k];
+      p.ref_magnitude = ref.value;
+      labels.push_back("bin of " + std::to_string(p.n_samples) + " samples");
     }
   } else {
-    for (const Row& r : rows) {
-      Pose<double> p;
-      if (!make_pose({&r}, &p)) return DataError(err);
-      if (!poses->Add(p)) return DataError("more than 256 poses");
-      labels.push_back("row " + std::to_string(labels.size() + 2));
-    }
+    mode = "cloud of single samples";
+    if (n_rows > 100000000L) return DataError("more than 1e8 samples in a cloud: give --max-poses N to bin them");
+    if (!rewind()) return DataError(err);
+    cloud = std::make_unique<FileCloud>(&reader, &maker, static_cast<int>(n_rows));
   }
-  if (poses->size() < 9) return DataError("only " + std::to_string(poses->size()) + " poses, at least 9 needed");
+  const tn::calib::PoseSource<double>& source =
+      cloud ? static_cast<const tn::calib::PoseSource<double>&>(*cloud) : *poses;
+  const int n_poses = source.count();
 
   FitParams<double> params;
   params.fit_temperature = !no_temp;
   params.tangential_weight = dir_weight;
+  if (!noise_opt.empty()) {
+    params.noise_out = noise;
+  } else if (cloud || binned) {
+    params.noise_raw = noise_est.Sigma();  // second differences (binned poses carry no noise of their own)
+  }
   auto fitter = std::make_unique<SensorFitter<double>>();
-  fitter->Run(*poses, params);
+  fitter->Run(source, params);
   auto report = std::make_unique<FitReport<double>>();
   fitter->MakeReport(report.get());
   bool refitted = false;
-  if (refit && report->n_outliers > 0 && report->usable) {
+  if (refit && report->n_outliers > 0 && report->usable && n_poses <= tn::calib::kMaxPoses) {
     bool ex[tn::calib::kMaxPoses] = {};
-    for (int k = 0; k < poses->size(); ++k) ex[k] = report->outlier[static_cast<std::size_t>(k)];
+    for (int k = 0; k < n_poses; ++k) ex[k] = report->outlier[static_cast<std::size_t>(k)];
     auto f2 = std::make_unique<SensorFitter<double>>();
-    f2->Run(*poses, params, ex);
+    f2->Run(source, params, ex);
     f2->MakeReport(report.get());
     refitted = true;
   }
+  if (cloud && cloud->failed()) return DataError("'" + input + "' changed while it was read");
   const FitReport<double>& r = *report;
-  if (r.error == FitError::kTooFewPoses || r.error == FitError::kCoplanar || r.error == FitError::kNonFinite)
-    return DataError(tn::calib::FitErrorText(r.error));
+  if (r.error == FitError::kTooFewPoses) {
+    const int unknowns = kind == "gyro" || reader.has_ref() ? 12 : 9;
+    return DataError("only " + std::to_string(n_poses) + " poses: " + tn::calib::FitErrorText(r.error) + " (" +
+                     std::to_string(unknowns) + " unknowns; a pose gives 1 residual, 3 with a known direction)");
+  }
+  if (r.error == FitError::kCoplanar || r.error == FitError::kNonFinite) return DataError(tn::calib::FitErrorText(r.error));
 
+  // Sphere coverage of the calibrated directions (MotionCal style): 216 direction cells, per cube face.
+  SphereCoverage cov;
+  {
+    auto scratch = std::make_unique<PoseSet<double>>();
+    tn::calib::DirectionBinner<double> cells;
+    (void)cells.Begin(scratch.get(), tn::calib::kMaxPoses);
+    cells.SetCentre(Vec3::Zero());
+    for (int k = 0; k < n_poses; ++k) {
+      const Pose<double>& p = source.at(k);
+      if (!(p.ref_magnitude > 0)) continue;
+      const Vec3 c = tn::calib::Apply(r.model, p.raw, p.temp_c);
+      cells.Add(c);
+    }
+    if (binned) {
+      cov = bin_cov;  // the binning's own coverage (raw directions, every sample)
+    } else {
+      cov.cells = cells.cells();
+      cov.covered = cells.covered();
+      cov.per_face = cells.edge() * cells.edge();
+      for (int f = 0; f < 6; ++f) cov.face[f] = cells.face_covered(f);
+    }
+    for (int f = 0; f < 6; ++f)
+      if (2 * cov.face[f] < cov.per_face) cov.gaps.push_back(tn::calib::FaceName(f));
+  }
+
+  const char* unit = kind == "accel" ? "m/s^2" : (kind == "mag" ? "nT" : "rad/s");
+  const char* noise_src = r.noise_source == tn::calib::NoiseSource::kGiven     ? "given"
+                          : r.noise_source == tn::calib::NoiseSource::kSamples ? "second differences of consecutive samples"
+                          : r.noise_source == tn::calib::NoiseSource::kPoses   ? "scatter within the poses (still windows)"
+                                                                               : "none";
   std::vector<std::string> reasons;
-  if (!r.usable) reasons.push_back(tn::calib::FitErrorText(r.error));
+  if (!r.usable) {
+    std::string why = tn::calib::FitErrorText(r.error);
+    if (r.error == FitError::kAboveNoise) {
+      char b[160];
+      std::snprintf(b, sizeof b, " (residual %.3g %s is %.1fx the noise floor %.3g %s; limit %.0fx)", r.residual_rms,
+                    unit, r.noise_ratio, r.noise_floor, unit, params.max_noise_ratio);
+      why += b;
+    }
+    reasons.push_back(why);
+  }
+  if (r.warnings & tn::calib::kWarnFewSpareDof)
+    reasons.push_back("few spare degrees of freedom: " + std::to_string(r.n_residuals) + " residuals for " +
+                      std::to_string(r.n_unknowns) + " unknowns (GOOD needs at least " +
+                      std::to_string(static_cast<int>(params.good_dof_factor) * r.n_unknowns) + ")");
   if (r.warnings & tn::calib::kWarnPoorCoverage) reasons.push_back("poses cover the sphere poorly");
   if (r.warnings & tn::calib::kWarnOutliers) reasons.push_back(std::to_string(r.n_outliers) + " outlier pose(s)");
   if (r.warnings & tn::calib::kWarnTemperatureSpread)
     reasons.push_back("pose temperatures spread more than 1 degC (no temperature terms fitted)");
   const std::string verdict = !r.usable ? "unusable" : (reasons.empty() ? "good" : "usable with warnings");
-  const char* unit = kind == "accel" ? "m/s^2" : (kind == "mag" ? "nT" : "rad/s");
+  std::string gaps_text;
+  for (std::size_t i = 0; i < cov.gaps.size(); ++i) gaps_text += (i ? ", " : "") + cov.gaps[i];
+  const double cov_frac = cov.cells > 0 ? static_cast<double>(cov.covered) / cov.cells : 0.0;
 
+  std::string o;
   if (json) {
-    std::string o = "{\n";
+    o = "{\n";
     o += "  \"sensor\": \"" + kind + "\",\n  \"unit\": \"" + unit + "\",\n";
     o += "  \"reference_magnitude\": " + (kind == "gyro" ? std::string("null") : Num(ref.value)) +
          ",\n  \"reference_source\": \"" + ref.source + "\",\n";
@@ -423,54 +733,90 @@ int Run(int argc, char** argv) {
       o += "  \"reference_field\": {\"lat_deg\": " + Num(wmm.lat_deg) + ", \"lon_deg\": " +
            Num(wmm.lon_deg) + ", \"alt_m\": " + Num(wmm.alt_m) + ", \"year\": " + Num(wmm.year) + ", \"f_nt\": " +
            Num(ref.value) + ", \"model\": \"WMM2025\"},\n";
+    o += "  \"input\": {\"rows\": " + std::to_string(n_rows) + ", \"mode\": \"" + mode + "\", \"poses\": " +
+         std::to_string(n_poses) + "},\n";
     o += "  \"bias\": " + Vec(r.model.bias) + ",\n  \"matrix\": " + Mat(r.model.matrix) + ",\n";
     o += "  \"residual_rms\": " + Num(r.residual_rms) + ",\n  \"residual_sigma\": " + Num(r.residual_sigma) + ",\n";
+    o += "  \"noise_estimate\": " + Num(r.noise_out) + ",\n  \"noise_source\": \"" + noise_src + "\",\n";
+    o += "  \"noise_floor\": " + Num(r.noise_floor) + ",\n  \"noise_ratio\": " + Num(r.noise_ratio) + ",\n";
+    o += "  \"degrees_of_freedom\": {\"residuals\": " + std::to_string(r.n_residuals) + ", \"unknowns\": " +
+         std::to_string(r.n_unknowns) + ", \"good_needs_residuals\": " +
+         std::to_string(static_cast<int>(params.good_dof_factor) * r.n_unknowns) + "},\n";
     o += "  \"std_errors\": {\"bias\": " + Vec(r.bias_std) + ", \"matrix\": " + Mat(r.matrix_std) +
          ", \"bias_drift_per_c\": " + Vec(r.bias_drift_std) + ", \"scale_drift_per_c\": " + Num(r.scale_drift_std) +
          "},\n";
     o += "  \"outliers\": [";
     bool first = true;
-    for (int k = 0; k < poses->size(); ++k) {
+    for (int k = 0; k < std::min(n_poses, tn::calib::kMaxPoses); ++k) {
       if (!r.outlier[static_cast<std::size_t>(k)]) continue;
       o += (first ? "" : ", ") + std::to_string(k);
       first = false;
     }
-    o += "],\n  \"refitted_without_outliers\": " + std::string(refitted ? "true" : "false") + ",\n";
+    o += "],\n  \"n_outliers\": " + std::to_string(r.n_outliers) + ",\n";
+    o += "  \"refitted_without_outliers\": " + std::string(refitted ? "true" : "false") + ",\n";
     o += "  \"parameters_determined\": " + std::to_string(r.parameters_determined) + ",\n";
     o += "  \"coverage\": {\"axes_covered\": " + std::to_string(r.coverage.axes_covered) +
          ", \"mean_resultant\": " + Num(r.coverage.mean_resultant) + ", \"min_spread\": " +
          Num(r.coverage.min_spread) + ", \"poor\": " + (r.coverage.poor ? "true" : "false") + "},\n";
+    o += "  \"sphere_coverage\": {\"cells\": " + std::to_string(cov.cells) + ", \"covered\": " +
+         std::to_string(cov.covered) + ", \"fraction\": " + Num(cov_frac) + ", \"faces\": {";
+    for (int f = 0; f < 6; ++f)
+      o += std::string(f ? ", " : "") + "\"" + tn::calib::FaceName(f) + "\": " + Num(cov.per_face ? static_cast<double>(cov.face[f]) / cov.per_face : 0.0);
+    o += "}, \"gaps\": [";
+    for (std::size_t i = 0; i < cov.gaps.size(); ++i) o += (i ? ", \"" : "\"") + cov.gaps[i] + "\"";
+    o += "]},\n";
     o += "  \"temperature\": {\"fitted\": " + std::string(r.temperature_fitted ? "true" : "false") +
          ", \"t_cal_c\": " + Num(r.model.t_cal_c) + ", \"bias_drift_per_c\": " + Vec(r.model.bias_drift_per_c) +
          ", \"scale_drift_per_c\": " + Num(r.model.scale_drift_per_c) + "},\n";
     o += "  \"iterations\": " + std::to_string(r.iterations) + ",\n";
-    o += "  \"poses\": [";
-    for (int k = 0; k < poses->size(); ++k) {
+    const int listed = std::min(n_poses, tn::calib::kMaxPoses);
+    o += "  \"poses_listed\": " + std::to_string(listed) + ",\n  \"poses\": [";
+    for (int k = 0; k < listed; ++k) {
       const auto uk = static_cast<std::size_t>(k);
-      o += std::string(k ? ",\n    " : "\n    ") + "{\"index\": " + std::to_string(k) + ", \"label\": \"" +
-           labels[uk] + "\", \"samples\": " + std::to_string((*poses)[k].n_samples) + ", \"residual\": " +
-           Num(r.pose_residual[uk]) + ", \"outlier\": " + (r.outlier[uk] ? "true" : "false") + ", \"excluded\": " +
-           (r.excluded[uk] ? "true" : "false") + ", \"temp_c\": " + Num((*poses)[k].temp_c) + "}";
+      const Pose<double>& p = source.at(k);
+      const std::string label = k < static_cast<int>(labels.size()) ? labels[uk] : "row " + std::to_string(k + 1);
+      o += std::string(k ? ",\n    " : "\n    ") + "{\"index\": " + std::to_string(k) + ", \"label\": \"" + label +
+           "\", \"samples\": " + std::to_string(p.n_samples) + ", \"residual\": " + Num(r.pose_residual[uk]) +
+           ", \"outlier\": " + (r.outlier[uk] ? "true" : "false") + ", \"excluded\": " +
+           (r.excluded[uk] ? "true" : "false") + ", \"temp_c\": " + Num(p.temp_c) + "}";
     }
     o += "],\n  \"verdict\": {\"usable\": " + std::string(r.usable ? "true" : "false") + ", \"text\": \"" + verdict +
          "\", \"reasons\": [";
     for (std::size_t i = 0; i < reasons.size(); ++i) o += (i ? ", \"" : "\"") + reasons[i] + "\"";
     o += "]}\n}\n";
-    std::fputs(o.c_str(), stdout);
   } else {
-    std::printf("tnav calibrate %s: %d poses, %d parameters determined%s, %d iterations\n", kind.c_str(),
-                r.n_poses_used, r.parameters_determined, r.temperature_fitted ? " + temperature terms" : "",
-                r.iterations);
-    if (kind != "gyro") std::printf("reference         %s %s (%s)\n", Num(ref.value).c_str(), unit, ref.source.c_str());
-    std::printf("bias (raw)        %s +- %s\n", Vec(r.model.bias).c_str(), Vec(r.bias_std).c_str());
-    std::printf("matrix (%s/raw) %s\n", unit, Mat(r.model.matrix).c_str());
-    std::printf("residual rms      %s %s (robust sigma %s)\n", Num(r.residual_rms).c_str(), unit,
-                Num(r.residual_sigma).c_str());
-    std::printf("coverage          %d/6 axes, mean resultant %.3f%s\n", r.coverage.axes_covered,
-                r.coverage.mean_resultant, r.coverage.poor ? " (POOR)" : "");
-    std::printf("verdict           %s\n", verdict.c_str());
-    for (const auto& s : reasons) std::printf("  - %s\n", s.c_str());
+    char b[512];
+    std::snprintf(b, sizeof b, "tnav calibrate %s: %ld rows, %s, %d poses, %d parameters determined%s, %d iterations\n",
+                  kind.c_str(), n_rows, mode.c_str(), r.n_poses_used, r.parameters_determined,
+                  r.temperature_fitted ? " + temperature terms" : "", r.iterations);
+    o += b;
+    if (kind != "gyro") o += "reference         " + Num(ref.value) + " " + unit + " (" + ref.source + ")\n";
+    o += "bias (raw)        " + Vec(r.model.bias) + " +- " + Vec(r.bias_std) + "\n";
+    o += std::string("matrix (") + unit + "/raw) " + Mat(r.model.matrix) + "\n";
+    o += std::string("residual rms      ") + Num(r.residual_rms) + " " + unit + " (robust sigma " + Num(r.residual_sigma) + ")\n";
+    if (r.noise_source != tn::calib::NoiseSource::kNone) {
+      std::snprintf(b, sizeof b, "noise             %.4g %s per sample (%s); noise floor %.4g %s, residual/floor %.2f\n",
+                    r.noise_out, unit, noise_src, r.noise_floor, unit, r.noise_ratio);
+    } else {
+      std::snprintf(b, sizeof b, "noise             unknown (single samples without --noise-*): fixed %.1f%% limit\n",
+                    100.0 * params.max_residual_rel);
+    }
+    o += b;
+    std::snprintf(b, sizeof b, "dof               %d residuals for %d unknowns (GOOD needs >= %d)\n", r.n_residuals,
+                  r.n_unknowns, static_cast<int>(params.good_dof_factor) * r.n_unknowns);
+    o += b;
+    std::snprintf(b, sizeof b, "coverage          %d/6 axes, mean resultant %.3f%s\n", r.coverage.axes_covered,
+                  r.coverage.mean_resultant, r.coverage.poor ? " (POOR)" : "");
+    o += b;
+    std::snprintf(b, sizeof b, "sphere            %.0f%% of %d direction cells covered%s%s%s\n", 100.0 * cov_frac,
+                  cov.cells, cov.gaps.empty() ? "" : "; gaps: ", gaps_text.c_str(),
+                  cov.gaps.empty() ? "" : " (turn the unit so the reference points along these sensor axes)");
+    o += b;
+    o += "verdict           " + verdict + "\n";
+    for (const auto& s : reasons) o += "  - " + s + "\n";
   }
+  if (cloud && cloud->failed()) return DataError("'" + input + "' changed while it was read");
+  if (WriteChecked(o) != 0) return 1;
   return r.usable ? 0 : 1;
 }
 }  // namespace

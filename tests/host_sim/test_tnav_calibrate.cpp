@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <random>
 #include <sstream>
@@ -153,6 +154,66 @@ TEST_F(TnavCalibrate, ImucalSixPosesAtLeastAsGoodAsTheShippedFerrarisCalibration
   EXPECT_LE(ours, ref);
 }
 
+// Issue 13 item 7: the classic six-position calibration straight from imucal's six poses (one label each, with
+// the known direction): 18 residuals for 12 unknowns is accepted (before: "only 6 poses, at least 9 needed"),
+// but with 6 spare degrees of freedom it is not GOOD (the rule: GOOD needs at least 2 residuals per unknown).
+TEST_F(TnavCalibrate, ImucalClassicSixPosesAreAcceptedButNotGood) {
+  std::ifstream in(TETRANAV_TEST_DATA_DIR "/calib/imucal/annotated_session.csv");
+  ASSERT_TRUE(in);
+  const std::map<std::string, std::string> dirs = {{"x_p", "1,0,0"},  {"x_a", "-1,0,0"}, {"y_p", "0,1,0"},
+                                                   {"y_a", "0,-1,0"}, {"z_p", "0,0,1"},  {"z_a", "0,0,-1"}};
+  const std::string path = TempPath("imucal6.csv");
+  {
+    std::ofstream o(path);
+    o << "pose,x,y,z,ref_x,ref_y,ref_z\n";
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      std::stringstream ss(line);
+      std::string part, f, x, y, z;
+      std::getline(ss, part, ',');
+      std::getline(ss, f, ',');
+      std::getline(ss, x, ',');
+      std::getline(ss, y, ',');
+      std::getline(ss, z, ',');
+      if (dirs.count(part)) o << part << "," << x << "," << y << "," << z << "," << dirs.at(part) << "\n";
+    }
+  }
+  const RunResult r = RunTnav("accel --input " + path + " --g-mps2 9.81 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("\"poses\": 6}"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"parameters_determined\": 12"), std::string::npos);
+  EXPECT_NE(r.out.find("\"residuals\": 18, \"unknowns\": 12, \"good_needs_residuals\": 24"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"text\": \"usable with warnings\""), std::string::npos);
+  EXPECT_NE(r.out.find("few spare degrees of freedom: 18 residuals for 12 unknowns (GOOD needs at least 24)"),
+            std::string::npos);
+  // Against imucal's Ferraris result (same six poses): bias within 10 counts, scale within 0.5%.
+  std::ifstream rf(TETRANAV_TEST_DATA_DIR "/calib/imucal/reference_ferraris_calibration.json");
+  std::stringstream rs;
+  rs << rf.rdbuf();
+  const auto k = JsonNumbers(rs.str(), "K_a", 9), bb = JsonNumbers(rs.str(), "b_a", 3);
+  const auto b = JsonNumbers(r.out, "bias", 3), m = JsonNumbers(r.out, "matrix", 9);
+  ASSERT_EQ(k.size(), 9u);
+  for (int i = 0; i < 3; ++i) {
+    std::printf("imucal six poses: bias %d %.3f (Ferraris %.3f), scale %.7f (Ferraris %.7f)\n", i, b[i], bb[i],
+                m[4 * i], 1.0 / k[4 * i]);
+    EXPECT_NEAR(b[i], bb[i], 10.0) << i;
+    EXPECT_NEAR(m[4 * i], 1.0 / k[4 * i], 0.005 / k[4 * i]) << i;
+  }
+  // Five poses (15 residuals, 12 unknowns) are still determined; four (12 residuals) are not.
+  std::ifstream src(path);
+  std::string all((std::istreambuf_iterator<char>(src)), std::istreambuf_iterator<char>());
+  std::string four, line;
+  std::stringstream ss(all);
+  while (std::getline(ss, line))
+    if (line.rfind("y_a", 0) != 0 && line.rfind("z_a", 0) != 0) four += line + "\n";
+  const std::string p4 = TempPath("imucal4.csv");
+  std::ofstream(p4) << four;
+  const RunResult r4 = RunTnav("accel --input " + p4 + " --g-mps2 9.81");
+  EXPECT_EQ(r4.exit_code, 1) << r4.out;
+  EXPECT_NE(r4.out.find("only 4 poses"), std::string::npos) << r4.out;
+}
+
 TEST_F(TnavCalibrate, GyroTurntableCsv) {
   tn::calib::test::TruthSensor truth;
   truth.t_raw_from_body = 235.0 * Eigen::Matrix3d::Identity();
@@ -207,7 +268,12 @@ TEST_F(TnavCalibrate, BadFilesGiveClearErrorsAndNonZeroExit) {
   const std::vector<Case> cases = {
       {"nocol.csv", "x,y\n1,2\n", "accel", 1, "missing column 'z'"},
       {"nan.csv", "x,y,z\n" + SphereRows(20, false) + "1,nan,3\n", "accel", 1, "not a finite number"},
-      {"few.csv", "x,y,z\n" + SphereRows(8, false), "accel", 1, "at least 9"},
+      {"few.csv", "x,y,z\n" + SphereRows(8, false), "accel", 1, "only 8 poses: too few poses (the residuals must outnumber the unknowns)"},
+      // Issue 13 item 11: a duplicate header column is named as such (before: "one plane", the two x columns
+      // read the same cells); a lone ref_x is an error (before: silently ignored).
+      {"dup.csv", "x,y,x\n" + SphereRows(20, false), "accel", 1, "duplicate column 'x' in the header (columns 1 and 3)"},
+      {"lone_ref.csv", "x,y,z,ref_x\n1,2,3,1\n", "accel", 1, "columns ref_x,ref_y,ref_z go together"},
+      {"empty_name.csv", "x,y,z,\n1,2,3,4\n", "accel", 1, "header column 4 has no name"},
       {"plane.csv", "x,y,z\n" + SphereRows(40, true), "accel", 1, "one plane"},
       {"ok_mag.csv", "x,y,z\n" + SphereRows(40, false), "mag", 2, "--field-nt"},
       {"ok_acc.csv", "x,y,z\n" + SphereRows(40, false), "accel --g-mps2 -3", 2, "--g-mps2"},
@@ -227,6 +293,19 @@ TEST_F(TnavCalibrate, BadFilesGiveClearErrorsAndNonZeroExit) {
   const RunResult r = RunTnav("accel --input " + ok + " --lat-deg 45 --alt-m 100 --json");
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("WGS84 normal gravity"), std::string::npos);
+}
+
+// Issue 13 item 2: a full stdout (text or JSON) is an error with a message, not exit 0.
+TEST_F(TnavCalibrate, FullStdoutIsAnErrorWithAMessage) {
+  const std::string ok = TempPath("full.csv");
+  WriteFile(ok, "x,y,z\n" + SphereRows(40, false));
+  for (const char* extra : {"", " --json"}) {
+    const tn::test::ToolResult r =
+        tn::test::RunCommand(Tnav() + " calibrate accel --input " + ok + extra + " > /dev/full");
+    EXPECT_NE(r.exit_code, 0) << extra;
+    EXPECT_NE(r.err.find("cannot write the report to stdout"), std::string::npos) << extra << ": " << r.err;
+  }
+  EXPECT_NE(tn::test::RunCommand(Tnav() + " calibrate --help > /dev/full").exit_code, 0);
 }
 
 }  // namespace
