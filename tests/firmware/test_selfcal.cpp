@@ -652,6 +652,122 @@ TEST(SelfCal, MagnetometerAgainstWmmFieldStrength) {
   EXPECT_LT(std::sqrt(sq / 40), 40.0);  // float WMM is within 5 nT; 30 poses of 100 nT noise
 }
 
+// Issue 15: a hand-rotated capture of 5,000 magnetometer readings (the forward model of tests/calib: known hard
+// and soft iron, 250 nT noise, one reading per magnetometer task run) through SELF_CALIBRATE MAG. The unit keeps
+// collecting while it is turned, bins into at most 256 direction cells of the same pose memory, shows the
+// coverage as it grows, and the stored model recovers the truth within 3 reported standard errors.
+class CaptureMag final : public tn::app::PeriodicHook {
+ public:
+  CaptureMag(const tn::calib::test::TruthSensor& truth, int n, double field_nt, double sigma_nt)
+      : truth_(truth), dirs_(tn::calib::test::HandRotatedDirections(n)), f_(field_nt), nd_(0.0, sigma_nt) {}
+  tn::drivers::Status Step(tn::app::App& app, std::uint64_t now_us) override {
+    if (next_ >= dirs_.size()) return tn::drivers::Status::kOk;
+    const Eigen::Vector3d m =
+        truth_.Raw(f_ * dirs_[next_++], 25.0) + Eigen::Vector3d(nd_(rng_), nd_(rng_), nd_(rng_));
+    const float mag_nt[3] = {static_cast<float>(m(0)), static_cast<float>(m(1)), static_cast<float>(m(2))};
+    tn::app::PublishMag(app, now_us, mag_nt);
+    return tn::drivers::Status::kOk;
+  }
+  std::size_t sent() const { return next_; }
+  std::size_t total() const { return dirs_.size(); }
+
+ private:
+  tn::calib::test::TruthSensor truth_;
+  std::vector<Eigen::Vector3d> dirs_;
+  double f_;
+  std::normal_distribution<double> nd_;
+  std::mt19937 rng_{23};
+  std::size_t next_ = 0;
+};
+
+TEST(SelfCal, MagnetometerHandRotated5000ReadingsBinnedRecoverTheTruth) {
+  constexpr double kF_nt = 38431.724126;  // WMM2025 test value (2025.0, 3 km, -50, -103)
+  Rig r;
+  const tn::calib::test::TruthSensor truth = tn::calib::test::MakeMag();
+  CaptureMag mag(truth, 5000, kF_nt, 250.0);
+  std::string out = r.Type("SELF_CALIBRATE MAG -50 -103 3000 2025.0\r");
+  r.app.hooks().magnetometer = &mag;  // the user starts turning the unit
+  ASSERT_NE(out.find("turn the unit slowly through every direction (216 direction cells)"), std::string::npos) << out;
+  const std::uint64_t end = r.clock.now_us + 400000000ull;
+  while (mag.sent() < mag.total() && r.clock.now_us < end) r.RunFor(100000);
+  ASSERT_EQ(mag.sent(), mag.total());
+  cal::Session& s = cal::SessionFor(r.app);
+  ASSERT_EQ(s.state(), cal::SessionState::kCollecting);
+  EXPECT_EQ(s.samples(), 5000u);
+  out = r.uart.tx;
+  // Live coverage, one line per 10% step; the first lines name the gaps still to fill.
+  EXPECT_NE(out.find("SELF_CALIBRATE MAG coverage 10% ("), std::string::npos) << out;
+  EXPECT_NE(out.find("gaps: field along"), std::string::npos) << out;
+  EXPECT_NE(out.find("SELF_CALIBRATE MAG coverage 90% ("), std::string::npos) << out;
+  EXPECT_GT(s.bins().covered(), 200);
+  EXPECT_NEAR(s.mag_noise_nt(), 250.0, 15.0);
+  EXPECT_NE(r.Type("SELF_CALIBRATE STATUS\r").find(" coverage "), std::string::npos);
+  r.uart.tx.clear();
+  r.app.console().Execute("SELF_CALIBRATE DONE");
+  RunUntilIdle(r, s, 60000000);
+  out = r.uart.tx;
+  if (std::getenv("SELFCAL_PRINT") != nullptr) std::fputs(out.c_str(), stdout);  // docs/calibration.md example
+  ASSERT_TRUE(s.last_result().stored) << out;
+  EXPECT_NE(out.find("mag GOOD poses "), std::string::npos) << out;
+  EXPECT_NE(out.find("  noise "), std::string::npos) << out;
+  const cal::Session::Report& rep = s.report(0);
+  EXPECT_LE(rep.n_poses_used, 216);
+  EXPECT_GT(rep.n_poses_used, 200);
+  EXPECT_LT(rep.noise_ratio, 3.0f);
+  const Eigen::Matrix3d u = tn::calib::test::TriangularPart(truth.A() * (kF_nt / kF_nt));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(rep.model.bias(i), truth.bias(i), 3.0 * rep.bias_std(i)) << i;
+    for (int j = i; j < 3; ++j) EXPECT_NEAR(rep.model.matrix(i, j), u(i, j), 3.0 * rep.matrix_std(i, j) + 1e-6) << i << j;
+  }
+}
+
+// Issue 13 item 7 on the unit: only the classic six vise poses, each labelled with SELF_CALIBRATE POSE: 18
+// residuals for 12 unknowns per sensor are accepted and stored, reported USABLE (not GOOD: fewer than 2
+// residuals per unknown). Before: "too few poses (at least 9 needed ...)", nothing stored.
+TEST(SelfCal, SixLabelledVisePosesAreAcceptedAsUsable) {
+  Rig r;
+  const double g = Gravity45();
+  std::vector<TruthAccel> truth = MakeArray();
+  for (auto& t : truth) t.r_sensor_from_body.setIdentity();
+  std::vector<Eigen::Vector3d> dirs;
+  for (int a = 0; a < 6; ++a) {
+    Eigen::Vector3d axis = Eigen::Vector3d::Zero();
+    axis(a / 2) = a % 2 == 0 ? 1.0 : -1.0;
+    dirs.push_back(axis);
+  }
+  ScriptedImu imu(truth, dirs, g, 2.0, 0.5, &r.clock, 100);
+  r.app.hooks().imu_source = &imu;
+  r.Type("SELF_CALIBRATE ACCEL 45 0\r");
+  const char* const names[6] = {"+X", "-X", "+Y", "-Y", "+Z", "-Z"};
+  for (std::size_t k = 0; k < dirs.size(); ++k) {
+    const auto mid_us = static_cast<std::uint64_t>((2.5 * static_cast<double>(k) + 1.0) * 1e6);
+    if (r.clock.now_us < mid_us) r.RunFor(mid_us - r.clock.now_us);
+    r.uart.rx += std::string("SELF_CALIBRATE POSE ") + names[k] + "\r";
+  }
+  const auto end_us = static_cast<std::uint64_t>(imu.SessionSeconds() * 1e6);
+  if (r.clock.now_us < end_us) r.RunFor(end_us - r.clock.now_us);
+  cal::Session& s = cal::SessionFor(r.app);
+  r.uart.tx.clear();
+  r.app.console().Execute("SELF_CALIBRATE DONE");
+  RunUntilIdle(r, s, 60000000);
+  const std::string out = r.uart.tx;
+  ASSERT_TRUE(s.last_result().stored) << out;
+  for (int c = 0; c < 4; ++c) EXPECT_EQ(s.labelled_poses(c), 6) << c;
+  EXPECT_EQ(CountOf(out, " USABLE poses 6 used 6 params 12 "), 4) << out;
+  EXPECT_EQ(CountOf(out, "  dof residuals 18 unknowns 12 (GOOD needs 24)"), 4) << out;
+  EXPECT_NE(out.find("verdict USABLE (few spare degrees of freedom), stored"), std::string::npos) << out;
+  for (int c = 0; c < 4; ++c) {
+    const cal::Session::Report& rep = s.report(c);
+    // With 6 spare degrees of freedom the standard errors themselves are uncertain (+-30%), which is why the
+    // fit is not GOOD; the bias is still within 1 mg (5 mg noise over ~300 samples per pose: 0.3 mg per pose).
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(rep.model.bias(i), truth[c].bias(i), 1e-3 * kG0) << c << i;
+  }
+}
+
+// The session's static memory stays within what it was before direction binning and the noise estimate were
+// added (sizeof on this host at commit 80bafa1: 72,304 bytes; on the Cortex-M4 72,256, now 70,032).
+TEST(SelfCal, SessionMemoryNoLargerThanBefore) { EXPECT_LE(sizeof(cal::Session), 72304u); }
+
 TEST(SelfCal, BadArgumentsAreOneLineErrorsAndChangeNothing) {
   Rig r;
   ASSERT_EQ(cal::SaveAndActivate(r.app, KnownSet()), tn::drivers::Status::kOk);

@@ -119,6 +119,11 @@ drivers::Status Session::Start(App& app, const SessionConfig& cfg, TextOut& out)
     d.~Det();
     new (&d) Det(cfg.still);
   }
+  noise_ = calib::NoiseEstimator<float, 24>(1.0f);
+  shown_coverage_ = 0;
+  if (cfg.kind == SensorKind::kMag && !bins_.Begin(&det_[0].poses(), calib::kMaxPoses)) {
+    return drivers::Status::kInvalidArgument;
+  }
   const bool tapped = cfg.kind == SensorKind::kMag ? AttachSensorObserver(app, this) : AttachImuObserver(app, this);
   if (!tapped) return drivers::Status::kUnavailable;
   samples_ = 0;
@@ -131,11 +136,15 @@ drivers::Status Session::Start(App& app, const SessionConfig& cfg, TextOut& out)
   state_ = SessionState::kCollecting;
   SetBypass(app, true);
   out.Str("SELF_CALIBRATE ").Str(KindName(cfg.kind)).Str(" collecting: reference ")
-      .Fixed(cfg.ref_magnitude, cfg.kind == SensorKind::kMag ? 0 : 5).Char(' ').Str(Unit(cfg.kind))
-      .Str(", hold each pose still >= ")
-      .Fixed(static_cast<float>(cfg.still.window_samples * cfg.still.min_windows) /
-                 (cfg.kind == SensorKind::kMag ? 50.0f : 200.0f), 2)
-      .Str(" s, then SELF_CALIBRATE DONE").Line();
+      .Fixed(cfg.ref_magnitude, cfg.kind == SensorKind::kMag ? 0 : 5).Char(' ').Str(Unit(cfg.kind));
+  if (cfg.kind == SensorKind::kMag) {
+    out.Str(", turn the unit slowly through every direction (").Int(bins_.cells())
+        .Str(" direction cells), then SELF_CALIBRATE DONE").Line();
+  } else {
+    out.Str(", hold each pose still >= ")
+        .Fixed(static_cast<float>(cfg.still.window_samples * cfg.still.min_windows) / 200.0f, 2)
+        .Str(" s, then SELF_CALIBRATE DONE").Line();
+  }
   return drivers::Status::kOk;
 }
 
@@ -143,6 +152,26 @@ void Session::Detach(App& app) {
   DetachImuObserver(app, this);
   DetachSensorObserver(app, this);
   SetBypass(app, false);
+}
+
+int Session::poses(std::size_t ch) const {
+  if (ch >= n_ch_) return 0;
+  if (cfg_.kind == SensorKind::kMag && state_ == SessionState::kCollecting) return bins_.covered();
+  return det_[ch].poses().size();
+}
+
+void Session::PrintCoverage(TextOut& out) const {
+  out.Str("SELF_CALIBRATE MAG coverage ").Int(static_cast<int>(100.0f * bins_.covered_fraction() + 0.5f))
+      .Str("% (").Int(bins_.covered()).Char('/').Int(bins_.cells()).Str(" cells)");
+  const int per_face = bins_.edge() * bins_.edge();
+  bool any = false;
+  for (int f = 0; f < 6; ++f) {
+    if (2 * bins_.face_covered(f) >= per_face) continue;
+    out.Str(any ? " " : " gaps:").Str(" field along ").Str(calib::FaceName(f));
+    any = true;
+  }
+  if (!any) out.Str(" no gaps");
+  out.Line();
 }
 
 void Session::Add(App& app, std::size_t ch, const float v[3], float temp_c) {
@@ -241,7 +270,7 @@ void Session::ResolveLabel(std::size_t ch, bool finishing) {
 void Session::AfterSample(App& app) {
   ++samples_;
   int min_poses = calib::kMaxPoses;
-  for (std::size_t c = 0; c < n_ch_; ++c) min_poses = det_[c].poses().size() < min_poses ? det_[c].poses().size() : min_poses;
+  for (std::size_t c = 0; c < n_ch_; ++c) min_poses = poses(c) < min_poses ? poses(c) : min_poses;
   if (full_ || (cfg_.auto_poses > 0 && static_cast<std::uint32_t>(min_poses) >= cfg_.auto_poses)) {
     static_cast<void>(Done(app, app.out()));
   }
@@ -262,7 +291,15 @@ void Session::OnImu(App& app, const ImuRaw& raw) {
 void Session::OnMag(App& app, std::uint64_t t_us, const float mag_nt[3]) {
   if (state_ != SessionState::kCollecting || cfg_.kind != SensorKind::kMag) return;
   last_t_us_ = t_us;
-  Add(app, 0, mag_nt, std::numeric_limits<float>::quiet_NaN());  // no temperature on the HMC5883L path
+  const calib::Vec3<float> x(mag_nt[0], mag_nt[1], mag_nt[2]);
+  noise_.Add(x);
+  bins_.Add(x);
+  // Live coverage: one line per 10% step, so the user sees which way to turn the unit.
+  const int step = static_cast<int>(10.0f * bins_.covered_fraction());
+  if (step > shown_coverage_) {
+    shown_coverage_ = step;
+    PrintCoverage(app.out());
+  }
   AfterSample(app);
 }
 
@@ -270,8 +307,12 @@ drivers::Status Session::Done(App& app, TextOut& out) {
   if (state_ != SessionState::kCollecting) return drivers::Status::kUnavailable;
   if (app.hooks().calibration != nullptr && app.hooks().calibration != this) return drivers::Status::kBusy;
   Detach(app);
+  if (cfg_.kind == SensorKind::kMag) {
+    PrintCoverage(out);
+    static_cast<void>(bins_.Finish(noise_.Sigma()));
+  }
   for (std::size_t c = 0; c < n_ch_; ++c) {
-    if (!det_[c].Finish()) full_ = true;
+    if (cfg_.kind != SensorKind::kMag && !det_[c].Finish()) full_ = true;
     ResolveLabel(c, true);  // the last pose closes here
     calib::PoseSet<float>& ps = det_[c].poses();
     for (int k = 0; k < ps.size(); ++k) ps[k].ref_magnitude = cfg_.ref_magnitude;
@@ -279,6 +320,7 @@ drivers::Status Session::Done(App& app, TextOut& out) {
   }
   params_ = calib::FitParams<float>{};
   params_.poses_per_step = kPosesPerSlice;  // one background slice = pass one, the solve, or 32 poses
+  if (cfg_.kind == SensorKind::kMag) params_.noise_raw = noise_.Sigma();  // binned poses carry no noise
   cur_ch_ = 0;
   begun_ = false;
   state_ = SessionState::kFitting;
@@ -424,10 +466,20 @@ void Session::PrintReport(std::size_t ch, TextOut& out) const {
   const Report& r = report_[ch];
   const char* unit = Unit(cfg_.kind);
   const unsigned dec = cfg_.kind == SensorKind::kMag ? 1 : 5;
-  out.Str(SlotName(slot0_ + ch)).Str(r.usable ? " GOOD" : " BAD").Str(" poses ").Int(det_[ch].poses().size())
+  const bool few_dof = (r.warnings & calib::kWarnFewSpareDof) != 0;
+  out.Str(SlotName(slot0_ + ch)).Str(!r.usable ? " BAD" : (few_dof ? " USABLE" : " GOOD")).Str(" poses ")
+      .Int(det_[ch].poses().size())
       .Str(" used ").Int(r.n_poses_used).Str(" params ").Int(r.parameters_determined).Str(" iter ").Int(r.iterations)
       .Str(" residual_rms ").Fixed(r.residual_rms, dec + 1).Char(' ').Str(unit).Line();
   if (!r.usable) out.Str("  reason: ").Str(calib::FitErrorText(r.error)).Line();
+  if (r.noise_source != calib::NoiseSource::kNone) {
+    out.Str("  noise ").Fixed(r.noise_out, dec + 1).Char(' ').Str(unit).Str(" floor ").Fixed(r.noise_floor, dec + 1)
+        .Str(" ratio ").Fixed(r.noise_ratio, 2).Str(r.noise_ratio > params_.max_noise_ratio ? " HIGH" : " ok").Line();
+  }
+  if (r.n_unknowns > 0) {
+    out.Str("  dof residuals ").Int(r.n_residuals).Str(" unknowns ").Int(r.n_unknowns).Str(few_dof ? " (GOOD needs " : " (")
+        .Int(static_cast<int>(params_.good_dof_factor) * r.n_unknowns).Str(few_dof ? ")" : " needed for GOOD)").Line();
+  }
   if (cfg_.kind != SensorKind::kGyro) {
     out.Str("  coverage axes ").Int(r.coverage.axes_covered).Str("/6 resultant ").Fixed(r.coverage.mean_resultant, 3)
         .Str(" spread ").Fixed(r.coverage.min_spread, 3).Str(r.coverage.poor ? " POOR" : " ok").Line();
@@ -446,6 +498,7 @@ void Session::PrintReport(std::size_t ch, TextOut& out) const {
     if ((r.warnings & calib::kWarnPoorCoverage) != 0) out.Str(" poor sphere coverage;");
     if ((r.warnings & calib::kWarnOutliers) != 0) out.Str(" outlier poses;");
     if ((r.warnings & calib::kWarnTemperatureSpread) != 0) out.Str(" temperature not stable;");
+    if (few_dof) out.Str(" few spare degrees of freedom;");
     out.Line();
   }
   if (r.parameters_determined == 0) return;
@@ -504,7 +557,10 @@ void Session::FinishFit() {
     result_.save_status = SaveAndActivate(app, set);
     result_.stored = result_.save_status == drivers::Status::kOk;
   }
-  out.Str("SELF_CALIBRATE ").Str(KindName(cfg_.kind)).Str(" verdict ").Str(all_usable ? "GOOD" : "BAD");
+  bool few_dof = false;
+  for (std::size_t c = 0; c < n_ch_; ++c) few_dof = few_dof || (report_[c].warnings & calib::kWarnFewSpareDof) != 0;
+  out.Str("SELF_CALIBRATE ").Str(KindName(cfg_.kind)).Str(" verdict ")
+      .Str(!all_usable ? "BAD" : (few_dof ? "USABLE (few spare degrees of freedom)" : "GOOD"));
   if (result_.stored) {
     out.Str(", stored (record ").Uint(StoredSequence(app)).Str(")");
   } else if (all_usable) {
@@ -531,6 +587,10 @@ void Session::PrintStatus(TextOut& out) const {
   for (std::size_t c = 0; c < n_ch_; ++c) out.Char(' ').Int(det_[c].poses().size());
   out.Str(" samples ").Uint(samples_).Str(" gaps ").Uint(gaps_);
   if (cfg_.kind == SensorKind::kAccel) out.Str(" labelled ").Int(labelled_poses(0));
+  if (cfg_.kind == SensorKind::kMag && state_ == SessionState::kCollecting) {
+    out.Str(" coverage ").Int(static_cast<int>(100.0f * bins_.covered_fraction() + 0.5f)).Str("% noise ")
+        .Fixed(noise_.Sigma(), 0).Str(" nT");
+  }
   if (state_ == SessionState::kFitting) out.Str(" sensor ").Uint(cur_ch_).Str(" slices ").Uint(slices_);
   if (cfg_.auto_poses > 0) out.Str(" auto_at ").Uint(cfg_.auto_poses);
   out.Line();

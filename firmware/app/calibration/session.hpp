@@ -1,7 +1,10 @@
 // SELF_CALIBRATE: an on-unit calibration session. Collecting: every 200 Hz raw sample (tapped from the
-// acquisition task, firmware/app/imu_tap.hpp) or magnetometer reading (firmware/app/sensor_feed.hpp) goes
-// through calib's steady-pose detector, one per sensor (the array's four accelerometers for ACCEL); still
-// intervals become averaged poses (at most calib::kMaxPoses = 256 per sensor, static storage). DONE (or the
+// acquisition task, firmware/app/imu_tap.hpp) goes through calib's steady-pose detector, one per sensor (the
+// array's four accelerometers for ACCEL, the gyro triad for GYRO); still intervals become averaged poses (at
+// most calib::kMaxPoses = 256 per sensor, static storage). MAG: every magnetometer reading
+// (firmware/app/sensor_feed.hpp) is binned by direction (calib/direction_bins.hpp, 216 cells in the first
+// detector's pose storage), however long the user keeps turning the unit, with the noise estimated from
+// second differences (calib/noise_estimate.hpp); the console shows the coverage as it grows. DONE (or the
 // requested pose count) starts the fit as the background job AppHooks::calibration: one slice = one bounded
 // step (a Levenberg-Marquardt iteration, or pass one) of one sensor's calib::SensorFitter, so the scheduler
 // fits it into idle time and the 200 Hz chain never waits. At the end the verdict is printed and the models are
@@ -11,7 +14,9 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "calib/direction_bins.hpp"
 #include "calib/fit.hpp"
+#include "calib/noise_estimate.hpp"
 #include "calib/still_detector.hpp"
 #include "firmware/app/calibration/calibration_set.hpp"
 #include "firmware/app/format.hpp"
@@ -78,13 +83,18 @@ class Session final : public ImuObserver, public SensorObserver, public Backgrou
 
   SessionState state() const { return state_; }
   std::size_t channels() const { return n_ch_; }
-  int poses(std::size_t ch) const { return ch < n_ch_ ? det_[ch].poses().size() : 0; }
+  /// Poses found so far (MAG while collecting: direction cells with data).
+  int poses(std::size_t ch) const;
   const calib::PoseSet<float>& pose_set(std::size_t ch) const { return det_[ch < kMaxChannels ? ch : 0].poses(); }
   const Report& report(std::size_t ch) const { return report_[ch < kMaxChannels ? ch : 0]; }
   const SessionResult& last_result() const { return result_; }
   std::uint32_t slices() const { return slices_; }
   std::uint32_t samples() const { return samples_; }
   std::uint32_t sample_gaps() const { return gaps_; }
+  /// MAG: the direction binning (coverage: covered(), cells(), face_covered()).
+  const calib::DirectionBinner<float>& bins() const { return bins_; }
+  /// MAG: per-axis noise estimated from the readings, nT (0 before enough readings).
+  float mag_noise_nt() const { return noise_.Sigma(); }
 
   // Taps.
   void OnImu(App& app, const ImuRaw& raw) override;
@@ -102,6 +112,7 @@ class Session final : public ImuObserver, public SensorObserver, public Backgrou
   void FinishFit();
   void GyroBias(std::size_t ch);
   void ResolveLabel(std::size_t ch, bool finishing);
+  void PrintCoverage(TextOut& out) const;
 
   struct Label {
     bool active = false;
@@ -120,6 +131,9 @@ class Session final : public ImuObserver, public SensorObserver, public Backgrou
   std::size_t n_ch_ = 0;
   std::size_t slot0_ = 0;
   calib::StillDetector<float> det_[kMaxChannels];
+  calib::DirectionBinner<float> bins_;           ///< MAG: bins into det_[0]'s pose storage
+  calib::NoiseEstimator<float, 24> noise_{1.0f}; ///< MAG: 1 nT .. 16.8 mT second differences
+  int shown_coverage_ = 0;                       ///< MAG: last coverage step printed (10% steps)
   calib::SensorFitter<float> fitter_;
   Report report_[kMaxChannels];
   calib::FitParams<float> params_;
