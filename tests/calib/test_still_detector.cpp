@@ -68,15 +68,20 @@ TEST(CalibStillDetector, NonFiniteSamplesAreRejectedAndEndTheInterval) {
 namespace tn::calib {
 namespace {
 
+template <typename S>
+StillParams<S> Params(int window, S max_std, int min_windows, int trim) {
+  StillParams<S> p;
+  p.window_samples = window;
+  p.max_std_raw = max_std;
+  p.min_windows = min_windows;
+  p.trim_windows = trim;
+  return p;
+}
+
 // Issue 13 item 7: a step from one pose to another that falls exactly on a window boundary leaves both windows
 // still; the detector must still see two poses (before the fix it merged them into one averaged pose).
 TEST(CalibStillDetector, StepOnAWindowBoundaryGivesTwoPoses) {
-  StillParams<double> p;
-  p.window_samples = 50;
-  p.max_std_raw = 15.0;
-  p.min_windows = 4;
-  p.trim_windows = 1;
-  auto det = std::make_unique<StillDetector<double>>(p);
+  auto det = std::make_unique<StillDetector<double>>(Params(50, 15.0, 4, 1));
   std::mt19937 rng(11);
   std::normal_distribution<double> nd(0.0, 5.0);
   const Eigen::Vector3d a(1000.0, 0.0, 0.0), b(0.0, 1000.0, 0.0);
@@ -95,12 +100,7 @@ TEST(CalibStillDetector, StepOnAWindowBoundaryGivesTwoPoses) {
 
 // A pose held for a long time is one pose (the bounded detector has no window limit per interval).
 TEST(CalibStillDetector, LongStillIntervalIsOnePose) {
-  StillParams<float> p;
-  p.window_samples = 10;
-  p.max_std_raw = 1.0f;
-  p.min_windows = 2;
-  p.trim_windows = 2;
-  StillDetector<float> det(p);
+  StillDetector<float> det(Params(10, 1.0f, 2, 2));
   for (int i = 0; i < 100000; ++i) ASSERT_TRUE(det.Add(Vec3<float>(9.8f, 0.1f, -0.2f), 0, false));
   ASSERT_TRUE(det.Finish());
   ASSERT_EQ(det.poses().size(), 1);
