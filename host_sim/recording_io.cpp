@@ -1,5 +1,7 @@
 #include "host_sim/recording_io.hpp"
 
+#include <algorithm>
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -8,6 +10,8 @@
 #include <fstream>
 #include <iterator>
 #include <sstream>
+
+#include "host_sim/tools/csv_util.hpp"
 
 namespace tn::host {
 namespace {
@@ -88,11 +92,12 @@ bool ParseUnsigned(const std::string& s, unsigned long long max, unsigned long l
   return errno == 0 && end && *end == '\0' && v <= max;
 }
 
+// A decimal number (no hex, no nan/inf) that fits a float.
 bool ParseFloat(const std::string& s, float& v) {
-  if (s.empty()) return false;
-  char* end = nullptr;
-  v = std::strtof(s.c_str(), &end);
-  return end && *end == '\0';
+  double d = 0.0;
+  if (!tnav::csv::ParseDecimal(s.c_str(), &d) || std::fabs(d) > 3.4028234663852886e38) return false;
+  v = static_cast<float>(d);
+  return true;
 }
 
 bool FrameTypeFromName(const std::string& name, FrameType& t) {
@@ -107,11 +112,101 @@ bool FrameTypeFromName(const std::string& name, FrameType& t) {
 
 }  // namespace
 
+recording::HeaderError DecodeOrRepairHeader(std::uint8_t* data, std::size_t len, FileHeader& h,
+                                            int& repaired_bits) {
+  repaired_bits = 0;
+  const recording::HeaderError he = recording::DecodeHeader(data, len, h);
+  if (he == recording::HeaderError::kOk || he == recording::HeaderError::kTooShort) return he;
+  if (recording::MagicDistance(data) > 2) return he;  // not a damaged tetranav header: do not guess
+  const int fixed = recording::RepairHeader(data);
+  if (fixed == 0) return he;
+  repaired_bits = fixed;
+  return recording::DecodeHeader(data, len, h);
+}
+
+namespace {
+constexpr std::size_t kReadBlock = 64 * 1024;
+
+std::string HeaderMessage(recording::HeaderError he) {
+  std::string m = recording::ToString(he);
+  if (he == recording::HeaderError::kBadCrc || he == recording::HeaderError::kUnsupportedVersion ||
+      he == recording::HeaderError::kBadMagic || he == recording::HeaderError::kBadField) {
+    m += " (more than two damaged bits, or not a tetranav recording)";
+  }
+  return m;
+}
+}  // namespace
+
+bool RecordingReader::Fill() {
+  if (eof_) return false;
+  if (pos_ > 0) {
+    std::memmove(buf_.data(), buf_.data() + pos_, len_ - pos_);
+    base_ += pos_;
+    len_ -= pos_;
+    pos_ = 0;
+  }
+  if (len_ == buf_.size()) return true;
+  errno = 0;
+  const std::size_t n = std::fread(buf_.data() + len_, 1, buf_.size() - len_, f_);
+  len_ += n;
+  if (n == 0) {
+    if (std::ferror(f_)) {
+      error_ = "read error on '" + path_ + "': " + std::strerror(errno ? errno : EIO);
+      return false;
+    }
+    eof_ = true;
+  }
+  return true;
+}
+
+bool RecordingReader::Open(const std::string& path, std::string& error) {
+  path_ = path;
+  f_ = OpenInput(path, error);
+  if (f_ == nullptr) return false;
+  buf_.assign(kReadBlock, 0);
+  while (len_ < recording::kHeaderSize && !eof_) {
+    if (!Fill()) {
+      error = error_;
+      return false;
+    }
+  }
+  if (len_ == 0) {
+    error = "'" + path + "' is empty (no recording header)";
+    return false;
+  }
+  const recording::HeaderError he = DecodeOrRepairHeader(buf_.data(), len_, header_, repaired_bits_);
+  if (he != recording::HeaderError::kOk) {
+    error = HeaderMessage(he);
+    return false;
+  }
+  pos_ = recording::kHeaderSize;
+  return true;
+}
+
+RecordingReader::Status RecordingReader::Next(Frame& f) {
+  if (!error_.empty()) return kError;
+  for (;;) {
+    std::size_t pos = pos_;
+    if (recording::NextFrame(buf_.data(), len_, pos, eof_, f, stats_)) {
+      const std::size_t size = recording::kFrameHeadSize + f.text_len + 4u * f.value_count + recording::kFrameCrcSize;
+      frame_offset_ = base_ + pos - size;
+      pos_ = pos;
+      return kFrame;
+    }
+    pos_ = pos;
+    if (eof_) return kEnd;
+    if (!Fill()) return kError;
+  }
+}
+
 bool ParseRecording(const std::vector<std::uint8_t>& bytes, Recording& rec, std::string& error) {
   Recording r;
-  const recording::HeaderError he = recording::DecodeHeader(bytes.data(), bytes.size(), r.header);
+  std::vector<std::uint8_t> copy(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(
+                                                                      std::min(bytes.size(), recording::kHeaderSize)));
+  int repaired = 0;
+  const recording::HeaderError he = DecodeOrRepairHeader(copy.data(), copy.size(), r.header, repaired);
   if (he != recording::HeaderError::kOk) {
-    error = recording::ToString(he);
+    error = HeaderMessage(he);
     return false;
   }
   std::size_t pos = recording::kHeaderSize;
@@ -122,18 +217,54 @@ bool ParseRecording(const std::vector<std::uint8_t>& bytes, Recording& rec, std:
 }
 
 bool ReadRecordingFile(const std::string& path, Recording& rec, std::string& error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    error = "cannot open '" + path + "': " + std::strerror(errno);
+  RecordingReader reader;
+  if (!reader.Open(path, error)) return false;
+  Recording r;
+  r.header = reader.header();
+  Frame f;
+  RecordingReader::Status st;
+  while ((st = reader.Next(f)) == RecordingReader::kFrame) r.frames.push_back(f);
+  if (st == RecordingReader::kError) {
+    error = reader.error();
     return false;
   }
-  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) {
-    error = "read error on '" + path + "'";
-    return false;
-  }
-  return ParseRecording(bytes, rec, error);
+  r.stats = reader.stats();
+  rec = std::move(r);
+  return true;
 }
+
+bool RecordingWriter::Open(const std::string& path, const FileHeader& h, std::string& error) {
+  frames_ = 0;
+  std::uint8_t head[recording::kHeaderSize];
+  if (!recording::EncodeHeader(h, head, sizeof head)) {
+    error = "header encode failed";
+    return false;
+  }
+  if (!out_.Open(path, error, true)) return false;
+  if (std::fwrite(head, 1, sizeof head, out_.get()) != sizeof head) {
+    error = "cannot write '" + path + "': " + std::strerror(errno);
+    out_.Abandon();
+    return false;
+  }
+  return true;
+}
+
+bool RecordingWriter::Write(const Frame& f, std::string& error) {
+  std::uint8_t buf[recording::kMaxFrameSize];
+  const std::size_t n = recording::EncodeFrame(f, buf, sizeof buf);
+  if (n == 0) {
+    error = "frame " + std::to_string(frames_) + " (" + recording::TypeName(f.type) + ") has an invalid payload";
+    return false;
+  }
+  if (out_.get() == nullptr || std::fwrite(buf, 1, n, out_.get()) != n) {
+    error = std::string("write error: ") + std::strerror(errno ? errno : EIO);
+    return false;
+  }
+  ++frames_;
+  return true;
+}
+
+bool RecordingWriter::Commit(std::string& error) { return out_.Commit(error); }
 
 bool SerializeRecording(const Recording& rec, std::vector<std::uint8_t>& out, std::string& error) {
   out.assign(recording::kHeaderSize, 0);
@@ -155,23 +286,15 @@ bool SerializeRecording(const Recording& rec, std::vector<std::uint8_t>& out, st
 }
 
 bool WriteRecordingFile(const std::string& path, const Recording& rec, std::string& error) {
-  std::vector<std::uint8_t> bytes;
-  if (!SerializeRecording(rec, bytes, error)) return false;
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) {
-    error = "cannot create '" + path + "': " + std::strerror(errno);
-    return false;
+  RecordingWriter w;
+  if (!w.Open(path, rec.header, error)) return false;
+  for (const Frame& f : rec.frames) {
+    if (!w.Write(f, error)) return false;
   }
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  if (!out) {
-    error = "write error on '" + path + "'";
-    return false;
-  }
-  return true;
+  return w.Commit(error);
 }
 
-std::string RecordingToCsv(const Recording& rec) {
-  const FileHeader& h = rec.header;
+std::string CsvHead(const FileHeader& h) {
   std::ostringstream os;
   os << "# tetranav recording, format version " << h.version << "\n";
   os << "# sensor_set=" << h.sensor_set << "\n";
@@ -185,129 +308,148 @@ std::string RecordingToCsv(const Recording& rec) {
   os << "# calibration_id=" << h.calibration_id << "\n";
   os << "# start_unix_s=" << h.start_unix_s << "\n";
   os << "# description=" << std::string(h.description, strnlen(h.description, sizeof h.description)) << "\n";
-  const std::vector<Group> groups = Groups(h.array_sensor_count);
   os << "t_s,sensor";
-  for (const Group& g : groups) {
+  for (const Group& g : Groups(h.array_sensor_count)) {
     for (const std::string& c : g.columns) os << ',' << c;
   }
   os << ",text\n";
-  for (const Frame& f : rec.frames) {
-    char tbuf[32];
-    std::snprintf(tbuf, sizeof tbuf, "%llu.%06llu", static_cast<unsigned long long>(f.t_us / 1000000u),
-                  static_cast<unsigned long long>(f.t_us % 1000000u));
-    os << tbuf << ',' << recording::TypeName(f.type);
-    for (const Group& g : groups) {
-      for (std::size_t c = 0; c < g.columns.size(); ++c) {
-        os << ',';
-        if (g.type == f.type && c < f.value_count) os << FormatFloat(f.values[c]);
-      }
-    }
-    os << ',';
-    if (f.text_len > 0) os << QuoteText(f.text, f.text_len);
-    os << '\n';
-  }
   return os.str();
+}
+
+std::string CsvRow(const Frame& f, unsigned array_sensor_count) {
+  std::string row;
+  char tbuf[48];
+  std::snprintf(tbuf, sizeof tbuf, "%llu.%06llu,", static_cast<unsigned long long>(f.t_us / 1000000u),
+                static_cast<unsigned long long>(f.t_us % 1000000u));
+  row += tbuf;
+  row += recording::TypeName(f.type);
+  for (const Group& g : Groups(array_sensor_count)) {
+    for (std::size_t c = 0; c < g.columns.size(); ++c) {
+      row += ',';
+      if (g.type == f.type && c < f.value_count) row += FormatFloat(f.values[c]);
+    }
+  }
+  row += ',';
+  if (f.text_len > 0) row += QuoteText(f.text, f.text_len);
+  row += '\n';
+  return row;
+}
+
+std::string RecordingToCsv(const Recording& rec) {
+  std::string out = CsvHead(rec.header);
+  for (const Frame& f : rec.frames) out += CsvRow(f, rec.header.array_sensor_count);
+  return out;
+}
+
+bool CsvRecordingParser::Line(const std::string& line_in, Frame& f, bool* have_frame, std::string& error) {
+  ++line_no_;
+  *have_frame = false;
+  auto fail = [&](const std::string& why) {
+    error = "line " + std::to_string(line_no_) + ": " + why;
+    return false;
+  };
+  std::string line = line_in;
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (line.empty()) return true;
+  if (line.find('\0') != std::string::npos) return fail("NUL byte (not a text CSV)");
+  if (line[0] == '#') {
+    if (have_names_) return fail("'#' line after the column names");
+    const std::size_t eq = line.find('=');
+    if (eq == std::string::npos) return true;  // a comment, such as the first line
+    if (line.size() < 2 || line[1] != ' ' || eq < 2) return fail("metadata must read '# key=value'");
+    const std::string key = line.substr(2, eq - 2);
+    const std::string val = line.substr(eq + 1);
+    unsigned long long u = 0;
+    float fv = 0.0f;
+    FileHeader& h = header_;
+    if (key == "description") {
+      std::memset(h.description, 0, sizeof h.description);
+      std::memcpy(h.description, val.data(), std::min(val.size(), sizeof h.description - 1));
+    } else if (key == "array_cube_side_m") {
+      if (!ParseFloat(val, fv) || !(fv >= 0.0f && fv < 10.0f)) return fail("bad array_cube_side_m");
+      h.array_cube_side_m = fv;
+    } else {
+      const bool is32 = key == "sensor_set" || key == "gps_baud" || key == "calibration_id" || key == "start_unix_s";
+      const unsigned long long max = key == "array_sensor_count" ? recording::kMaxArraySensors
+                                     : is32                      ? 0xFFFFFFFFull
+                                                                 : 0xFFFFull;
+      if (!ParseUnsigned(val, max, u)) return fail("bad value for " + key);
+      if (key == "sensor_set") h.sensor_set = static_cast<std::uint32_t>(u);
+      else if (key == "array_sensor_count") h.array_sensor_count = static_cast<std::uint8_t>(u);
+      else if (key == "accel_rate_hz") h.accel_rate_hz = static_cast<std::uint16_t>(u);
+      else if (key == "gyro_rate_hz") h.gyro_rate_hz = static_cast<std::uint16_t>(u);
+      else if (key == "mag_rate_hz") h.mag_rate_hz = static_cast<std::uint16_t>(u);
+      else if (key == "air_rate_hz") h.air_rate_hz = static_cast<std::uint16_t>(u);
+      else if (key == "gps_baud") h.gps_baud = static_cast<std::uint32_t>(u);
+      else if (key == "calibration_id") h.calibration_id = static_cast<std::uint32_t>(u);
+      else if (key == "start_unix_s") h.start_unix_s = static_cast<std::uint32_t>(u);
+      else return fail("unknown metadata key '" + key + "'");
+    }
+    return true;
+  }
+  if (!SplitCsv(line, cells_)) return fail("unterminated quote");
+  if (!have_names_) {
+    names_ = cells_;
+    std::vector<std::string> expected{"t_s", "sensor"};
+    for (const Group& g : Groups(header_.array_sensor_count)) {
+      expected.insert(expected.end(), g.columns.begin(), g.columns.end());
+    }
+    expected.push_back("text");
+    if (names_ != expected) return fail("column names do not match format version 1 for this header");
+    have_names_ = true;
+    return true;
+  }
+  if (cells_.size() != names_.size()) return fail("expected " + std::to_string(names_.size()) + " cells");
+  f = Frame{};
+  // Time: seconds with up to 6 decimals, parsed exactly as integer microseconds.
+  const std::string& ts = cells_[0];
+  const std::size_t dot = ts.find('.');
+  unsigned long long sec = 0, frac = 0;
+  std::string frac_s = dot == std::string::npos ? "0" : ts.substr(dot + 1);
+  if (frac_s.empty() || frac_s.size() > 6) return fail("bad t_s");
+  while (frac_s.size() < 6) frac_s += '0';
+  if (!ParseUnsigned(ts.substr(0, dot), 18446744073709ull, sec) || !ParseUnsigned(frac_s, 999999, frac)) {
+    return fail("bad t_s");
+  }
+  f.t_us = sec * 1000000ull + frac;
+  if (!FrameTypeFromName(cells_[1], f.type)) return fail("unknown sensor '" + cells_[1] + "'");
+  std::size_t col = 2;
+  for (const Group& g : Groups(header_.array_sensor_count)) {
+    for (std::size_t c = 0; c < g.columns.size(); ++c, ++col) {
+      if (cells_[col].empty()) continue;
+      if (g.type != f.type) return fail("value in column " + g.columns[c] + " for a " + cells_[1] + " row");
+      float v = 0.0f;
+      if (!ParseFloat(cells_[col], v)) return fail("bad number in column " + g.columns[c]);
+      if (c != f.value_count) return fail("missing value before column " + g.columns[c]);
+      f.values[f.value_count++] = v;
+    }
+  }
+  const std::string& text = cells_[col];
+  if (text.size() > recording::kMaxPayload) return fail("text longer than 128 bytes");
+  f.text_len = static_cast<std::uint8_t>(text.size());
+  std::memcpy(f.text, text.data(), text.size());
+  std::uint8_t probe[recording::kMaxFrameSize];
+  if (recording::EncodeFrame(f, probe, sizeof probe) == 0) return fail("row does not form a valid frame");
+  *have_frame = true;
+  return true;
 }
 
 bool CsvToRecording(const std::string& csv, Recording& rec, std::string& error) {
   Recording r;
+  CsvRecordingParser parser;
   std::istringstream is(csv);
   std::string line;
-  std::size_t line_no = 0;
-  std::vector<std::string> cells;
-  std::vector<std::string> names;
-  bool have_names = false;
-  auto fail = [&](const std::string& why) {
-    error = "line " + std::to_string(line_no) + ": " + why;
-    return false;
-  };
+  Frame f;
+  bool have_frame = false;
   while (std::getline(is, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    if (line[0] == '#') {
-      const std::size_t eq = line.find('=');
-      if (eq == std::string::npos) continue;
-      const std::string key = line.substr(2, eq - 2);
-      const std::string val = line.substr(eq + 1);
-      unsigned long long u = 0;
-      float fv = 0.0f;
-      FileHeader& h = r.header;
-      if (key == "description") {
-        std::memset(h.description, 0, sizeof h.description);
-        std::memcpy(h.description, val.data(), std::min(val.size(), sizeof h.description - 1));
-      } else if (key == "array_cube_side_m") {
-        if (!ParseFloat(val, fv) || !(fv >= 0.0f && fv < 10.0f)) return fail("bad array_cube_side_m");
-        h.array_cube_side_m = fv;
-      } else {
-        const bool is32 = key == "sensor_set" || key == "gps_baud" || key == "calibration_id" ||
-                          key == "start_unix_s";
-        const unsigned long long max = key == "array_sensor_count" ? recording::kMaxArraySensors
-                                       : is32                      ? 0xFFFFFFFFull
-                                                                   : 0xFFFFull;
-        if (!ParseUnsigned(val, max, u)) return fail("bad value for " + key);
-        if (key == "sensor_set") h.sensor_set = static_cast<std::uint32_t>(u);
-        else if (key == "array_sensor_count") h.array_sensor_count = static_cast<std::uint8_t>(u);
-        else if (key == "accel_rate_hz") h.accel_rate_hz = static_cast<std::uint16_t>(u);
-        else if (key == "gyro_rate_hz") h.gyro_rate_hz = static_cast<std::uint16_t>(u);
-        else if (key == "mag_rate_hz") h.mag_rate_hz = static_cast<std::uint16_t>(u);
-        else if (key == "air_rate_hz") h.air_rate_hz = static_cast<std::uint16_t>(u);
-        else if (key == "gps_baud") h.gps_baud = static_cast<std::uint32_t>(u);
-        else if (key == "calibration_id") h.calibration_id = static_cast<std::uint32_t>(u);
-        else if (key == "start_unix_s") h.start_unix_s = static_cast<std::uint32_t>(u);
-        else return fail("unknown metadata key '" + key + "'");
-      }
-      continue;
-    }
-    if (!SplitCsv(line, cells)) return fail("unterminated quote");
-    if (!have_names) {
-      names = cells;
-      std::vector<std::string> expected{"t_s", "sensor"};
-      for (const Group& g : Groups(r.header.array_sensor_count)) {
-        expected.insert(expected.end(), g.columns.begin(), g.columns.end());
-      }
-      expected.push_back("text");
-      if (names != expected) return fail("column names do not match format version 1 for this header");
-      have_names = true;
-      continue;
-    }
-    if (cells.size() != names.size()) return fail("expected " + std::to_string(names.size()) + " cells");
-    Frame f;
-    // Time: seconds with up to 6 decimals, parsed exactly as integer microseconds.
-    const std::string& ts = cells[0];
-    const std::size_t dot = ts.find('.');
-    unsigned long long sec = 0, frac = 0;
-    std::string frac_s = dot == std::string::npos ? "0" : ts.substr(dot + 1);
-    if (frac_s.empty() || frac_s.size() > 6) return fail("bad t_s");
-    while (frac_s.size() < 6) frac_s += '0';
-    if (!ParseUnsigned(ts.substr(0, dot), 18446744073709ull, sec) || !ParseUnsigned(frac_s, 999999, frac)) {
-      return fail("bad t_s");
-    }
-    f.t_us = sec * 1000000ull + frac;
-    if (!FrameTypeFromName(cells[1], f.type)) return fail("unknown sensor '" + cells[1] + "'");
-    std::size_t col = 2;
-    for (const Group& g : Groups(r.header.array_sensor_count)) {
-      for (std::size_t c = 0; c < g.columns.size(); ++c, ++col) {
-        if (cells[col].empty()) continue;
-        if (g.type != f.type) return fail("value in column " + g.columns[c] + " for a " + cells[1] + " row");
-        float v = 0.0f;
-        if (!ParseFloat(cells[col], v)) return fail("bad number in column " + g.columns[c]);
-        if (c != f.value_count) return fail("missing value before column " + g.columns[c]);
-        f.values[f.value_count++] = v;
-      }
-    }
-    const std::string& text = cells[col];
-    if (text.size() > recording::kMaxPayload) return fail("text longer than 128 bytes");
-    f.text_len = static_cast<std::uint8_t>(text.size());
-    std::memcpy(f.text, text.data(), text.size());
-    std::uint8_t probe[recording::kMaxFrameSize];
-    if (recording::EncodeFrame(f, probe, sizeof probe) == 0) return fail("row does not form a valid frame");
-    r.frames.push_back(f);
+    if (!parser.Line(line, f, &have_frame, error)) return false;
+    if (have_frame) r.frames.push_back(f);
   }
-  if (!have_names) {
+  if (!parser.have_names()) {
     error = "no column-name line";
     return false;
   }
+  r.header = parser.header();
   rec = std::move(r);
   return true;
 }

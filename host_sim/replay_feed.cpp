@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <memory>
 
 namespace tn::host {
 namespace {
@@ -16,92 +17,233 @@ double Heading360(float rad) {
 }
 }  // namespace
 
-bool ReplayFeed::Load(const Recording& rec, std::string& error) {
-  *this = ReplayFeed{};
-  using recording::FrameType;
-  for (const recording::Frame& f : rec.frames) {
-    switch (f.type) {
-      case FrameType::kAccelArray:
-        array_.frames.push_back(f);
-        break;
-      case FrameType::kGyro:
-        gyro_.frames.push_back(f);
-        break;
-      case FrameType::kAccelTriad:
-        triad_.frames.push_back(f);
-        break;
-      case FrameType::kMag:
-        mag_.frames.push_back(f);
-        break;
-      case FrameType::kGpsNmea:
-        gps_.frames.push_back(f);
-        break;
-      case FrameType::kAir:
-        air_.frames.push_back(f);
-        break;
-      case FrameType::kHumidity:
-        humidity_.frames.push_back(f);
-        break;
-      case FrameType::kImuTemp:
-        imu_temp_.frames.push_back(f);
-        break;
-      case FrameType::kEvent:
-        break;
+namespace {
+class FileSource final : public FrameSource {
+ public:
+  bool Open(const std::string& path, std::string& error) { return reader_.Open(path, error); }
+  bool Next(recording::Frame& f) override { return reader_.Next(f) == RecordingReader::kFrame; }
+  std::string error() const override { return reader_.error(); }
+  RecordingReader& reader() { return reader_; }
+
+ private:
+  RecordingReader reader_;
+};
+
+class MemorySource final : public FrameSource {
+ public:
+  explicit MemorySource(const std::vector<recording::Frame>& frames) : frames_(frames) {}
+  bool Next(recording::Frame& f) override {
+    if (next_ >= frames_.size()) return false;
+    f = frames_[next_++];
+    return true;
+  }
+
+ private:
+  const std::vector<recording::Frame>& frames_;
+  std::size_t next_ = 0;
+};
+
+std::string Seconds(std::uint64_t t_us) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6f s", static_cast<double>(t_us) * 1e-6);
+  return b;
+}
+}  // namespace
+
+bool ReplayFeed::Open(const std::string& path, std::string& error) {
+  FileSource first;
+  if (!first.Open(path, error)) return false;
+  auto replay = std::make_unique<FileSource>();
+  if (!replay->Open(path, error)) return false;
+  const recording::FileHeader h = first.reader().header();
+  // The first pass counts segments with the reader's own statistics (further headers included).
+  struct Counting final : FrameSource {
+    explicit Counting(FileSource& s) : src(s) {}
+    bool Next(recording::Frame& f) override {
+      if (!src.Next(f)) return false;
+      const recording::ScanStats& st = src.reader().stats();
+      if (st.segments > 1 && where.empty()) {
+        where = "byte " + std::to_string(src.reader().frame_offset()) +
+                (st.headers > 0 ? ": a second file header (concatenated recordings)"
+                                : ": " + std::string(recording::TypeName(f.type)) + " time goes back to " +
+                                      Seconds(f.t_us) + " (a restarted recording)");
+      }
+      return true;
     }
+    std::string error() const override { return src.error(); }
+    FileSource& src;
+    std::string where;
+  } counting(first);
+  const bool ok = Start(counting, std::move(replay), h, error);
+  const recording::ScanStats& st = first.reader().stats();
+  if (st.segments > 1) {
+    error = "file holds " + std::to_string(st.segments) + " recordings, the first boundary at " + counting.where +
+            "; replay them one at a time (tnav log info lists the boundaries)";
+    return false;
+  }
+  if (!ok) return false;
+  skipped_ = st.crc_errors + st.bad_length + st.truncated + st.unknown_type;
+  return true;
+}
+
+bool ReplayFeed::Load(const Recording& rec, std::string& error) {
+  MemorySource first(rec.frames);
+  return Start(first, std::make_unique<MemorySource>(rec.frames), rec.header, error);
+}
+
+bool ReplayFeed::Start(FrameSource& first_pass, std::unique_ptr<FrameSource> replay, const recording::FileHeader& h,
+                       std::string& error) {
+  array_ = gyro_ = triad_ = mag_ = gps_ = air_ = humidity_ = imu_temp_ = Stream{};
+  source_.reset();
+  source_done_ = false;
+  horizon_us_ = lookahead_us_ = end_us_ = 0;
+  total_ = read_ = dropped_ = 0;
+  skipped_ = 0;
+  std::size_t n_array = 0, n_gyro = 0;
+  bool bad_array = false;
+  std::uint64_t last_by_type[10] = {};
+  bool seen[10] = {};
+  std::uint64_t stream_back_at = 0;
+  bool stream_back = false;
+  recording::Frame f;
+  while (first_pass.Next(f)) {
+    const auto type = static_cast<std::uint8_t>(f.type);
+    if (f.type == recording::FrameType::kEvent) continue;
+    ++total_;
+    if (f.type == recording::FrameType::kAccelArray) {
+      ++n_array;
+      if (f.value_count != 12) bad_array = true;
+    }
+    if (f.type == recording::FrameType::kGyro) ++n_gyro;
+    if (seen[type] && f.t_us < last_by_type[type] && !stream_back) {
+      stream_back = true;
+      stream_back_at = f.t_us;
+    }
+    seen[type] = true;
+    last_by_type[type] = f.t_us;
+    if (horizon_us_ > f.t_us) lookahead_us_ = std::max(lookahead_us_, horizon_us_ - f.t_us);
+    horizon_us_ = std::max(horizon_us_, f.t_us);
     end_us_ = std::max(end_us_, f.t_us);
   }
-  if (array_.frames.empty()) {
+  if (!first_pass.error().empty()) {
+    error = first_pass.error();
+    return false;
+  }
+  horizon_us_ = 0;
+  if (n_array == 0) {
     error = "recording has no accelerometer-array frames";
     return false;
   }
-  if (gyro_.frames.empty()) {
+  if (n_gyro == 0) {
     error = "recording has no rate-gyro frames";
     return false;
   }
-  for (const recording::Frame& f : array_.frames) {
-    if (f.value_count != 12) {
-      error = "accelerometer array must have 4 sensors (the decoder is AccelArrayDecoder<float, 4>)";
-      return false;
-    }
+  if (bad_array) {
+    error = "accelerometer array must have 4 sensors (the decoder is AccelArrayDecoder<float, 4>)";
+    return false;
   }
-  const float side = rec.header.array_cube_side_m;
+  const float side = h.array_cube_side_m;
   if (!(side > 0.0f) || !std::isfinite(side)) {
     error = "recording header has no array cube side";
     return false;
   }
-  // Frames are in time order after a clean write; a tolerant read may keep reversals: sort each stream.
-  for (Stream* s : {&array_, &gyro_, &triad_, &mag_, &gps_, &air_, &humidity_, &imu_temp_}) {
-    std::stable_sort(s->frames.begin(), s->frames.end(),
-                     [](const recording::Frame& a, const recording::Frame& b) { return a.t_us < b.t_us; });
+  if (stream_back) {
+    error = "more than one recording: a sensor's time goes back to " + Seconds(stream_back_at);
+    return false;
+  }
+  if (lookahead_us_ > kMaxLookaheadUs) {
+    error = "frames come up to " + Seconds(lookahead_us_) + " after younger frames of other sensors (at most " +
+            Seconds(kMaxLookaheadUs) + "): not in the order the unit writes";
+    return false;
   }
   config_.array_cube_side_m = side;
-  config_.start_unix_s = rec.header.start_unix_s;
+  config_.start_unix_s = h.start_unix_s;
+  source_ = std::move(replay);
   return true;
 }
 
-std::size_t ReplayFeed::Remaining() const {
-  std::size_t n = 0;
-  for (const Stream* s : {&array_, &gyro_, &triad_, &mag_, &gps_, &air_, &humidity_, &imu_temp_}) {
-    n += s->frames.size() - s->next;
+ReplayFeed::Stream* ReplayFeed::StreamOf(recording::FrameType t) {
+  using recording::FrameType;
+  switch (t) {
+    case FrameType::kAccelArray: return &array_;
+    case FrameType::kGyro: return &gyro_;
+    case FrameType::kAccelTriad: return &triad_;
+    case FrameType::kMag: return &mag_;
+    case FrameType::kGpsNmea: return &gps_;
+    case FrameType::kAir: return &air_;
+    case FrameType::kHumidity: return &humidity_;
+    case FrameType::kImuTemp: return &imu_temp_;
+    case FrameType::kEvent: return nullptr;
   }
-  return n;
+  return nullptr;
+}
+
+void ReplayFeed::Pull(std::uint64_t now_us) {
+  if (!source_) return;
+  const std::uint64_t until = now_us + lookahead_us_;
+  recording::Frame f;
+  while (!source_done_ && horizon_us_ <= until) {
+    if (!source_->Next(f)) {
+      source_done_ = true;
+      break;
+    }
+    horizon_us_ = std::max(horizon_us_, f.t_us);
+    Stream* s = StreamOf(f.type);
+    if (s == nullptr) continue;
+    ++read_;
+    if (s->frames.size() >= kMaxQueued) {
+      s->frames.pop_front();
+      ++dropped_;
+    }
+    s->frames.push_back(f);
+  }
+}
+
+const recording::Frame* ReplayFeed::Take(Stream& s, std::uint64_t now_us) {
+  Pull(now_us);
+  if (s.frames.empty() || s.frames.front().t_us > now_us) return nullptr;
+  last_ = s.frames.front();
+  s.frames.pop_front();
+  ++s.served;
+  return &last_;
+}
+
+const recording::Frame* ReplayFeed::Match(Stream& s, std::uint64_t t_us) {
+  Pull(t_us);
+  bool any = false;
+  while (!s.frames.empty() && s.frames.front().t_us <= t_us) {
+    last_ = s.frames.front();
+    s.frames.pop_front();
+    ++s.served;
+    any = true;
+  }
+  return any ? &last_ : nullptr;
+}
+
+std::size_t ReplayFeed::Remaining() const {
+  std::size_t queued = 0;
+  for (const Stream* s : {&array_, &gyro_, &triad_, &mag_, &gps_, &air_, &humidity_, &imu_temp_}) {
+    queued += s->frames.size();
+  }
+  return queued + (total_ - std::min(total_, read_));
 }
 
 bool ReplayFeed::ReadInertial(std::uint64_t now_us, app::nav::InertialFrame& out) {
-  const recording::Frame* a = array_.Take(now_us);
+  const recording::Frame* a = Take(array_, now_us);
   if (a == nullptr) return false;
+  const recording::Frame arr = *a;
   out = app::nav::InertialFrame{};
-  out.t_us = a->t_us;
+  out.t_us = arr.t_us;
   out.has_array = true;
   for (int i = 0; i < 4; ++i) {
-    for (int k = 0; k < 3; ++k) out.array_mps2[i][k] = a->values[3 * i + k];
+    for (int k = 0; k < 3; ++k) out.array_mps2[i][k] = arr.values[3 * i + k];
   }
   // The gyro and triad sample of the same instant (the latest at or before the array sample).
-  if (const recording::Frame* g = gyro_.Match(a->t_us)) {
+  if (const recording::Frame* g = Match(gyro_, arr.t_us)) {
     out.has_gyro = true;
     for (int k = 0; k < 3; ++k) out.gyro_radps[k] = g->values[k];
   }
-  if (const recording::Frame* t = triad_.Match(a->t_us)) {
+  if (const recording::Frame* t = Match(triad_, arr.t_us)) {
     out.has_triad = true;
     for (int k = 0; k < 3; ++k) out.triad_mps2[k] = t->values[k];
   }
@@ -109,7 +251,7 @@ bool ReplayFeed::ReadInertial(std::uint64_t now_us, app::nav::InertialFrame& out
 }
 
 bool ReplayFeed::ReadMag(std::uint64_t now_us, app::nav::MagFrame& out) {
-  const recording::Frame* f = mag_.Take(now_us);
+  const recording::Frame* f = Take(mag_, now_us);
   if (f == nullptr) return false;
   out.t_us = f->t_us;
   for (int k = 0; k < 3; ++k) out.mag_body_nt[k] = f->values[k];
@@ -117,7 +259,7 @@ bool ReplayFeed::ReadMag(std::uint64_t now_us, app::nav::MagFrame& out) {
 }
 
 std::size_t ReplayFeed::ReadNmea(std::uint64_t now_us, char* line, std::size_t cap, std::uint64_t& t_us) {
-  const recording::Frame* f = gps_.Take(now_us);
+  const recording::Frame* f = Take(gps_, now_us);
   if (f == nullptr || cap == 0) return 0;
   const std::size_t n = std::min<std::size_t>(f->text_len, cap);
   std::memcpy(line, f->text, n);
@@ -126,7 +268,7 @@ std::size_t ReplayFeed::ReadNmea(std::uint64_t now_us, char* line, std::size_t c
 }
 
 bool ReplayFeed::ReadAir(std::uint64_t now_us, app::nav::AirFrame& out) {
-  const recording::Frame* f = air_.Take(now_us);
+  const recording::Frame* f = Take(air_, now_us);
   if (f == nullptr) return false;
   out.t_us = f->t_us;
   out.static_pa = f->values[0];
@@ -136,7 +278,7 @@ bool ReplayFeed::ReadAir(std::uint64_t now_us, app::nav::AirFrame& out) {
 }
 
 bool ReplayFeed::ReadHumidity(std::uint64_t now_us, app::nav::HumidityFrame& out) {
-  const recording::Frame* f = humidity_.Take(now_us);
+  const recording::Frame* f = Take(humidity_, now_us);
   if (f == nullptr) return false;
   out.t_us = f->t_us;
   out.air_temp_c = f->values[0];
@@ -145,7 +287,7 @@ bool ReplayFeed::ReadHumidity(std::uint64_t now_us, app::nav::HumidityFrame& out
 }
 
 bool ReplayFeed::ReadImuTemp(std::uint64_t now_us, float& temp_c) {
-  const recording::Frame* f = imu_temp_.Take(now_us);
+  const recording::Frame* f = Take(imu_temp_, now_us);
   if (f == nullptr) return false;
   temp_c = f->values[0];
   return true;

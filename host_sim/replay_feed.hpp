@@ -5,6 +5,8 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <deque>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -14,11 +16,35 @@
 
 namespace tn::host {
 
+/// Frames in file order, for the replay (a RecordingReader over a file, or a Recording in memory).
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  /// Next frame; false at the end (or on a read error: error() not empty).
+  virtual bool Next(recording::Frame& f) = 0;
+  virtual std::string error() const { return {}; }
+};
+
+/// Streams a recording to the navigation tasks: memory is bounded by design, independent of the recording's
+/// length (docs/formats.md, "Replay"). Open() makes one streaming pass over the file first (counts, the last
+/// time, how far the streams interleave, segments), then the replay reads the file a second time, only as far
+/// as simulated time needs: up to `now + lookahead`, where the lookahead is the largest distance by which a
+/// frame follows younger frames of other streams in the file (a GPS sentence written after 140 ms of 200 Hz
+/// frames). Each stream waits in a queue of at most kMaxQueued frames (the oldest is dropped beyond that,
+/// counted in dropped()); so at most 8 x kMaxQueued frames (7.9 MB) plus the 64 KiB read buffer are held.
 class ReplayFeed final : public app::nav::SensorFeed {
  public:
-  /// Splits the recording's frames by type (they stay in time order). Returns false with `error` when the
-  /// recording cannot drive the navigation: no accelerometer-array frames, an array of other than 4 sensors,
-  /// no gyro frames, or a non-positive cube side.
+  static constexpr std::size_t kMaxQueued = 4096;
+  /// Largest accepted lookahead [us]: streams further apart than this in the file are not a unit's recording.
+  static constexpr std::uint64_t kMaxLookaheadUs = 10000000;
+
+  /// Opens a recording file for replay. Returns false with `error` when it cannot be read, its header is bad,
+  /// it holds more than one recording (a further file header, or a sensor's time going back: `cat a.tnr b.tnr`
+  /// or a restarted capture; the message says where), or it cannot drive the navigation (see Load).
+  bool Open(const std::string& path, std::string& error);
+  /// Replays an in-memory recording (tests). Returns false with `error` when the recording cannot drive the
+  /// navigation: no accelerometer-array frames, an array of other than 4 sensors, no gyro frames, a
+  /// non-positive cube side, or more than one segment.
   bool Load(const Recording& rec, std::string& error);
 
   app::nav::FeedConfig Config() const override { return config_; }
@@ -31,28 +57,41 @@ class ReplayFeed final : public app::nav::SensorFeed {
 
   /// Time of the last frame [us]: where a replay without --duration-s ends.
   std::uint64_t EndUs() const { return end_us_; }
-  /// Frames not yet served (all types).
+  /// Frames not yet served (all types but events).
   std::size_t Remaining() const;
+  /// Damaged frames the tolerant reader skipped in the first pass (file replays).
+  std::uint32_t SkippedFrames() const { return skipped_; }
+  /// Frames dropped because their queue was full (a stream nobody reads, or streams further apart than the
+  /// queues hold).
+  std::size_t dropped() const { return dropped_; }
+  /// A read error met during the replay (the file changed or failed after the first pass), else empty.
+  std::string error() const { return source_ ? source_->error() : std::string(); }
+  std::uint64_t lookahead_us() const { return lookahead_us_; }
 
  private:
   struct Stream {
-    std::vector<recording::Frame> frames;
-    std::size_t next = 0;
-    /// Next frame with t_us <= now_us, or null.
-    const recording::Frame* Take(std::uint64_t now_us) {
-      if (next >= frames.size() || frames[next].t_us > now_us) return nullptr;
-      return &frames[next++];
-    }
-    /// Skips to the last frame with t_us <= t_us (matching a gyro/triad sample to an array sample).
-    const recording::Frame* Match(std::uint64_t t_us) {
-      const recording::Frame* f = nullptr;
-      while (next < frames.size() && frames[next].t_us <= t_us) f = &frames[next++];
-      return f;
-    }
+    std::deque<recording::Frame> frames;
+    std::size_t served = 0;
   };
+  bool Start(FrameSource& first_pass, std::unique_ptr<FrameSource> replay, const recording::FileHeader& h,
+             std::string& error);
+  void Pull(std::uint64_t now_us);
+  Stream* StreamOf(recording::FrameType t);
+  /// Next frame of `s` with t_us <= now_us (after pulling the file up to now + lookahead), or null.
+  const recording::Frame* Take(Stream& s, std::uint64_t now_us);
+  /// Skips to the last frame of `s` with t_us <= t_us (matching a gyro/triad sample to an array sample).
+  const recording::Frame* Match(Stream& s, std::uint64_t t_us);
+
   app::nav::FeedConfig config_{};
   Stream array_, gyro_, triad_, mag_, gps_, air_, humidity_, imu_temp_;
+  recording::Frame last_;  // the frame handed out last (queues pop it)
+  std::unique_ptr<FrameSource> source_;
+  bool source_done_ = false;
+  std::uint64_t horizon_us_ = 0;  // largest t_us read from the source so far
+  std::uint64_t lookahead_us_ = 0;
   std::uint64_t end_us_ = 0;
+  std::size_t total_ = 0, read_ = 0, dropped_ = 0;
+  std::uint32_t skipped_ = 0;
 };
 
 /// The CSV written by `tetranav-sim --replay FILE --out NAV.csv` (one row per --csv-period; docs/formats.md).

@@ -16,13 +16,16 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "firmware/app/app.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/ram_storage.hpp"
 #include "host_sim/recording_io.hpp"
+#include "host_sim/host_io.hpp"
 #include "host_sim/replay_feed.hpp"
 #include "host_sim/sim_platform.hpp"
+#include "host_sim/tools/args.hpp"
 
 namespace {
 
@@ -50,16 +53,6 @@ void Usage(std::FILE* f) {
       "  --csv-period-s S with --out: simulated seconds between rows (default 0.1)\n");
 }
 
-bool ParseSeconds(const char* s, double& out) {
-  if (s == nullptr || *s == '\0') return false;
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(s, &end);
-  if (errno != 0 || *end != '\0' || !std::isfinite(v) || v < 0.0 || v > 1.0e7) return false;
-  out = v;
-  return true;
-}
-
 int Fail(const char* msg, const char* arg) {
   std::fprintf(stderr, "tetranav-sim: error: %s%s%s\n", msg, arg ? " " : "", arg ? arg : "");
   return 2;
@@ -69,32 +62,25 @@ int Fail(const char* msg, const char* arg) {
 
 int main(int argc, char** argv) {
   SimOptions opt;
-  for (int i = 1; i < argc; ++i) {
-    const char* a = argv[i];
-    if (std::strcmp(a, "--help") == 0 || std::strcmp(a, "-h") == 0) {
-      Usage(stdout);
-      return 0;
-    } else if (std::strcmp(a, "--duration-s") == 0) {
-      if (i + 1 >= argc || !ParseSeconds(argv[++i], opt.duration_s))
-        return Fail("bad --duration-s value", argv[i]);
-    } else if (std::strcmp(a, "--line-gap-s") == 0) {
-      if (i + 1 >= argc || !ParseSeconds(argv[++i], opt.line_gap_s))
-        return Fail("bad --line-gap-s value", argv[i]);
-    } else if (std::strcmp(a, "--echo") == 0) {
-      opt.echo = true;
-    } else if (std::strcmp(a, "--replay") == 0) {
-      if (i + 1 >= argc) return Fail("--replay needs a file", nullptr);
-      opt.replay_path = argv[++i];
-    } else if (std::strcmp(a, "--out") == 0) {
-      if (i + 1 >= argc) return Fail("--out needs a file", nullptr);
-      opt.out_path = argv[++i];
-    } else if (std::strcmp(a, "--csv-period-s") == 0) {
-      if (i + 1 >= argc || !ParseSeconds(argv[++i], opt.csv_period_s) || opt.csv_period_s < 0.001) {
-        return Fail("bad --csv-period-s value", argv[i]);
-      }
-    } else {
-      Usage(stderr);
-      return Fail("unknown option", a);
+  {
+    std::vector<std::string> extra;
+    tnav::args::Parser args("tetranav-sim");
+    args.Number("--duration-s", &opt.duration_s, 0.0, 1.0e7)
+        .Number("--line-gap-s", &opt.line_gap_s, 0.0, 1.0e7)
+        .Flag("--echo", &opt.echo)
+        .Text("--replay", &opt.replay_path)
+        .Text("--out", &opt.out_path)
+        .Number("--csv-period-s", &opt.csv_period_s, 0.001, 1.0e7)
+        .Positional(&extra, 0);
+    switch (args.Parse(argc, argv)) {
+      case tnav::args::Parser::kHelp:
+        Usage(stdout);
+        return 0;
+      case tnav::args::Parser::kError:
+        Usage(stderr);
+        return 2;
+      case tnav::args::Parser::kOk:
+        break;
     }
   }
 
@@ -109,18 +95,16 @@ int main(int argc, char** argv) {
   static tn::host::ReplayFeed feed;
   static tn::app::nav::NavSystem* nav = nullptr;
   std::FILE* csv = nullptr;
+  tn::host::OutputFile csv_file;
   if (!opt.replay_path.empty()) {
-    tn::host::Recording rec;
     std::string err;
-    if (!tn::host::ReadRecordingFile(opt.replay_path, rec, err) || !feed.Load(rec, err)) {
-      std::fprintf(stderr, "tetranav-sim: error: cannot replay %s: %s\n", opt.replay_path.c_str(),
-                   err.c_str());
+    if (!feed.Open(opt.replay_path, err)) {
+      std::fprintf(stderr, "tetranav-sim: error: cannot replay %s: %s\n", opt.replay_path.c_str(), err.c_str());
       return 1;
     }
-    if (rec.stats.crc_errors + rec.stats.bad_length + rec.stats.truncated + rec.stats.unknown_type > 0) {
-      std::fprintf(
-          stderr, "tetranav-sim: warning: %s: skipped %u damaged frames\n", opt.replay_path.c_str(),
-          rec.stats.crc_errors + rec.stats.bad_length + rec.stats.truncated + rec.stats.unknown_type);
+    if (feed.SkippedFrames() > 0) {
+      std::fprintf(stderr, "tetranav-sim: warning: %s: skipped %u damaged frames\n", opt.replay_path.c_str(),
+                   feed.SkippedFrames());
     }
     static tn::app::nav::NavSystem system(feed);
     nav = &system;
@@ -131,11 +115,12 @@ int main(int argc, char** argv) {
     }
     if (opt.duration_s < 0.0) opt.duration_s = static_cast<double>(feed.EndUs()) * 1e-6;
     if (!opt.out_path.empty()) {
-      csv = std::fopen(opt.out_path.c_str(), "w");
-      if (csv == nullptr) {
-        Fail("cannot write", opt.out_path.c_str());
+      std::string out_open_err;
+      if (!csv_file.Open(opt.out_path, out_open_err)) {
+        std::fprintf(stderr, "tetranav-sim: error: %s\n", out_open_err.c_str());
         return 1;
       }
+      csv = csv_file.get();
       tn::host::WriteNavCsvHeader(csv);
     }
   }
@@ -191,8 +176,9 @@ int main(int argc, char** argv) {
     const double nav_s = static_cast<double>(nav->state().t_us) * 1e-6;
     if (csv != nullptr) {
       if (nav->state().t_us != last_row_us) tn::host::WriteNavCsvRow(csv, nav_s, nav->state());
-      if (std::fclose(csv) != 0) {
-        Fail("cannot write", opt.out_path.c_str());
+      std::string err;
+      if (!csv_file.Commit(err)) {
+        std::fprintf(stderr, "tetranav-sim: error: %s\n", err.c_str());
         return 1;
       }
     }
@@ -200,6 +186,17 @@ int main(int argc, char** argv) {
     std::printf("replay: %.1f simulated s in %.3f wall s, speed-up %.0fx\n", sim_s, wall_s,
                 wall_s > 0.0 ? sim_s / wall_s : 0.0);
   }
-  std::fflush(stdout);
+  if (nav != nullptr && !feed.error().empty()) {
+    std::fprintf(stderr, "tetranav-sim: error: %s\n", feed.error().c_str());
+    return 1;
+  }
+  if (nav != nullptr && feed.dropped() > 0) {
+    std::fprintf(stderr, "tetranav-sim: warning: %zu frames dropped (a stream read by no task)\n", feed.dropped());
+  }
+  std::string out_err;
+  if (!tn::host::CloseStdout(out_err)) {
+    std::fprintf(stderr, "tetranav-sim: error: %s\n", out_err.c_str());
+    return 1;
+  }
   return 0;
 }

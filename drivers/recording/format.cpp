@@ -135,6 +135,60 @@ HeaderError DecodeHeader(const std::uint8_t* data, std::size_t len, FileHeader& 
   return HeaderError::kOk;
 }
 
+int MagicDistance(const std::uint8_t* data) {
+  int d = 0;
+  for (std::size_t i = 0; i < sizeof kMagic; ++i) {
+    for (std::uint8_t x = static_cast<std::uint8_t>(data[i] ^ kMagic[i]); x != 0; x = x & (x - 1)) ++d;
+  }
+  return d;
+}
+
+int RepairHeader(std::uint8_t* data) {
+  constexpr std::size_t kMsgBits = 60 * 8;
+  constexpr std::size_t kBits = kHeaderSize * 8;
+  const std::uint32_t syndrome = Crc32(data, 60) ^ GetU32(data + 60);
+  if (syndrome == 0) return 0;
+  // The CRC is affine in the message, so flipping message bit k changes it by a constant delta[k]; flipping
+  // bit b of the stored CRC changes the syndrome by 1 << b.
+  std::uint32_t delta[kBits];
+  std::uint8_t zero[60] = {};
+  const std::uint32_t crc0 = Crc32(zero, sizeof zero);
+  for (std::size_t k = 0; k < kMsgBits; ++k) {
+    zero[k / 8] = static_cast<std::uint8_t>(1u << (k % 8));
+    delta[k] = Crc32(zero, sizeof zero) ^ crc0;
+    zero[k / 8] = 0;
+  }
+  for (std::size_t b = 0; b < 32; ++b) delta[kMsgBits + b] = 1u << b;
+  std::size_t found_i = 0, found_j = 0;
+  int singles = 0, pairs = 0;
+  for (std::size_t i = 0; i < kBits; ++i) {
+    if (delta[i] == syndrome) {
+      ++singles;
+      found_i = i;
+    }
+  }
+  if (singles == 0) {
+    for (std::size_t i = 0; i < kBits; ++i) {
+      for (std::size_t j = i + 1; j < kBits; ++j) {
+        if ((delta[i] ^ delta[j]) == syndrome) {
+          ++pairs;
+          found_i = i;
+          found_j = j;
+        }
+      }
+    }
+  }
+  if (!(singles == 1 || (singles == 0 && pairs == 1))) return 0;
+  std::uint8_t fixed[kHeaderSize];
+  std::memcpy(fixed, data, kHeaderSize);
+  fixed[found_i / 8] = static_cast<std::uint8_t>(fixed[found_i / 8] ^ (1u << (found_i % 8)));
+  if (singles == 0) fixed[found_j / 8] = static_cast<std::uint8_t>(fixed[found_j / 8] ^ (1u << (found_j % 8)));
+  FileHeader h;
+  if (DecodeHeader(fixed, kHeaderSize, h) != HeaderError::kOk) return 0;
+  std::memcpy(data, fixed, kHeaderSize);
+  return singles == 1 ? 1 : 2;
+}
+
 std::size_t EncodeFrame(const Frame& f, std::uint8_t* out, std::size_t cap) {
   if (out == nullptr || !IsKnownType(static_cast<std::uint8_t>(f.type))) return 0;
   std::size_t payload = 0;
@@ -168,6 +222,19 @@ bool NextFrame(const std::uint8_t* data, std::size_t len, std::size_t& pos, bool
                ScanStats& stats) {
   if (data == nullptr) return false;
   while (pos < len) {
+    const std::size_t avail = len - pos;
+    if (data[pos] == kMagic[0] &&
+        std::memcmp(data + pos, kMagic, avail < sizeof kMagic ? avail : sizeof kMagic) == 0) {
+      if (avail < kHeaderSize && !final_block) return false;  // wait for the rest of a possible header
+      FileHeader h;
+      if (DecodeHeader(data + pos, len - pos, h) == HeaderError::kOk) {
+        ++stats.headers;
+        stats.header_pending = true;
+        pos += kHeaderSize;
+        stats.bytes_skipped += kHeaderSize;
+        continue;
+      }
+    }
     if (data[pos] != kSync0 || (pos + 1 < len && data[pos + 1] != kSync1)) {
       ++pos;
       ++stats.bytes_skipped;
@@ -239,6 +306,17 @@ bool NextFrame(const std::uint8_t* data, std::size_t len, std::size_t& pos, bool
     out.type = ft;
     out.t_us = GetU64(p + 4);
     if (stats.frames_ok > 0 && out.t_us < stats.last_t_us) ++stats.time_reversals;
+    const std::uint16_t bit = static_cast<std::uint16_t>(1u << type);
+    if (stats.header_pending) stats.seen_types = 0;  // after a further header the streams start afresh
+    const bool stream_back = (stats.seen_types & bit) != 0 && out.t_us < stats.last_t_by_type_us[type];
+    if (stream_back) ++stats.stream_reversals;
+    if (stats.segments == 0 || stats.header_pending || stream_back) {
+      ++stats.segments;
+      stats.seen_types = 0;  // a new recording: its streams start afresh
+      stats.header_pending = false;
+    }
+    stats.seen_types = static_cast<std::uint16_t>(stats.seen_types | bit);
+    stats.last_t_by_type_us[type] = out.t_us;
     stats.last_t_us = out.t_us;
     ++stats.frames_ok;
     pos += total;

@@ -91,6 +91,15 @@ const char* ToString(HeaderError e);
 /// Parses and checks a header (magic, version, CRC, field ranges). `h` is written only on kOk.
 [[nodiscard]] HeaderError DecodeHeader(const std::uint8_t* data, std::size_t len, FileHeader& h);
 
+/// Repairs a header (exactly kHeaderSize bytes, changed in place) that fails its CRC by up to two flipped bits
+/// anywhere in its 64 bytes (magic, fields or the CRC itself). CRC-32 has a Hamming distance of 5 over a
+/// 480-bit message (Koopman), so an error of at most two bits has exactly one correction; the search also
+/// counts the candidates and repairs only when there is exactly one. Returns the number of bits corrected
+/// (1 or 2), or 0 when the header is intact or cannot be repaired (then `data` is unchanged).
+[[nodiscard]] int RepairHeader(std::uint8_t* data);
+/// Number of bits in which the first 8 bytes of `data` differ from kMagic (`len` >= 8).
+int MagicDistance(const std::uint8_t* data);
+
 /// Serialises a frame; returns the byte count written (0 when `cap` is too small or the frame is invalid:
 /// wrong value count for its type, text longer than kMaxPayload, non-finite values are allowed and kept).
 [[nodiscard]] std::size_t EncodeFrame(const Frame& f, std::uint8_t* out, std::size_t cap);
@@ -102,15 +111,30 @@ struct ScanStats {
   std::uint32_t bad_length = 0;          ///< sync followed by an impossible length (skipped)
   std::uint32_t unknown_type = 0;        ///< CRC-valid frames of a type this version does not know (skipped)
   std::uint32_t truncated = 0;           ///< a frame cut off by the end of the data
-  std::uint32_t time_reversals = 0;      ///< valid frames older than the previous valid frame (kept)
-  std::uint64_t bytes_skipped = 0;       ///< bytes not part of any valid frame
+  /// Valid frames older than the previous valid frame of any type (kept). Normal in a healthy recording:
+  /// the streams interleave (a GPS sentence is stamped with the fix epoch but written when it has arrived,
+  /// after the 200 Hz frames of the next 100-140 ms).
+  std::uint32_t time_reversals = 0;
+  /// Valid frames older than the previous frame of the same type: one sensor's own clock going back, which
+  /// a healthy recording never has (a restarted recording appended without a header, or a writer fault).
+  std::uint32_t stream_reversals = 0;
+  /// Further valid file headers met inside the data (a concatenated recording, `cat a.tnr b.tnr`); skipped.
+  std::uint32_t headers = 0;
+  /// Recordings met so far: 1 with the first frame, +1 after each further header and at each stream reversal.
+  std::uint32_t segments = 0;
+  std::uint64_t bytes_skipped = 0;       ///< bytes not part of any valid frame (headers included)
   std::uint64_t last_t_us = 0;
+  std::uint64_t last_t_by_type_us[10] = {};  ///< per FrameType (index = type), valid when bit set in seen_types
+  std::uint16_t seen_types = 0;
+  bool header_pending = false;           ///< a further header was met; the next frame starts a segment
 };
 
 /// Tolerant frame scanner over a byte buffer (a whole file on the host, a block on the target).
 /// Next() returns the next valid frame at or after `pos`, advancing `pos` past it; damaged frames are skipped
 /// and counted in `stats`. Returns false at the end of the data (a trailing partial frame counts as truncated
 /// only when `final_block` is true; otherwise `pos` stays at its start so the caller can append more bytes).
+/// A complete further file header in the data is skipped whole and counted in `headers`; the next frame then
+/// starts a new segment (`segments`), as does a frame whose type's time goes back (`stream_reversals`).
 [[nodiscard]] bool NextFrame(const std::uint8_t* data, std::size_t len, std::size_t& pos, bool final_block,
                              Frame& out, ScanStats& stats);
 

@@ -1,4 +1,4 @@
-// CSV helpers shared by the tnav subcommands that read sensor CSV files (decode, calibrate, calibrate array).
+// Number and CSV helpers shared by every tnav subcommand and tetranav-sim (arguments: host_sim/tools/args.hpp).
 #pragma once
 
 #include <cerrno>
@@ -13,18 +13,46 @@
 
 namespace tnav::csv {
 
-/// Parses one finite number, surrounding blanks allowed; false for empty cells, text, NaN, Inf and overflow.
-inline bool ParseNumber(const std::string& s, double* out) {
-  const char* b = s.c_str();
-  while (*b == ' ' || *b == '\t') ++b;
-  if (*b == '\0') return false;
-  char* end = nullptr;
+/// Strict decimal number, the one rule of every tnav argument and CSV cell: [+-] digits [. digits]
+/// [e|E [+-] digits] (".5" and "5." allowed), nothing before or after. Hex ("0x10"), "inf", "nan", blanks
+/// and trailing text are refused, as is a value that overflows a double.
+inline bool ParseDecimal(const char* s, double* out) {
+  const char* p = s;
+  if (*p == '+' || *p == '-') ++p;
+  std::size_t digits = 0;
+  while (*p >= '0' && *p <= '9') ++p, ++digits;
+  if (*p == '.') {
+    ++p;
+    while (*p >= '0' && *p <= '9') ++p, ++digits;
+  }
+  if (digits == 0) return false;
+  if (*p == 'e' || *p == 'E') {
+    ++p;
+    if (*p == '+' || *p == '-') ++p;
+    if (!(*p >= '0' && *p <= '9')) return false;
+    while (*p >= '0' && *p <= '9') ++p;
+  }
+  if (*p != '\0') return false;
   errno = 0;
-  const double v = std::strtod(b, &end);
-  while (*end == ' ' || *end == '\t' || *end == '\r') ++end;
-  if (*end != '\0' || errno == ERANGE || !std::isfinite(v)) return false;
+  char* end = nullptr;
+  const double v = std::strtod(s, &end);
+  if (end != p || !std::isfinite(v) || (errno == ERANGE && std::fabs(v) > 1.0)) return false;
   *out = v;
   return true;
+}
+
+/// One CSV cell as a number: ParseDecimal with surrounding blanks (and a CR) allowed.
+inline bool ParseNumber(const std::string& s, double* out) {
+  std::size_t b = 0, e = s.size();
+  while (b < e && (s[b] == ' ' || s[b] == '\t')) ++b;
+  while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t' || s[e - 1] == '\r')) --e;
+  return ParseDecimal(s.substr(b, e - b).c_str(), out);
+}
+
+/// Finite check for results: a tool prints no NaN or infinity as if it were a value.
+template <typename... T>
+inline bool AllFinite(T... v) {
+  return (std::isfinite(static_cast<double>(v)) && ...);
 }
 
 /// Splits one CSV line at commas (no quoting), trimming blanks and CR; a trailing comma gives an empty cell.

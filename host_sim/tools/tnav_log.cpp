@@ -1,16 +1,16 @@
 // tnav log info|convert: inspect recordings and convert between the binary format and CSV (docs/formats.md).
-#include <cmath>
+#include <algorithm>
+#include <cerrno>
+#include <cstdint>
 #include <cstdio>
-#include <cstdlib>
-#include <vector>
 #include <cstring>
-#include <fstream>
 #include <map>
-#include <sstream>
 #include <string>
+#include <vector>
 
 #include "host_sim/recording_io.hpp"
 #include "host_sim/synth_recording.hpp"
+#include "host_sim/tools/args.hpp"
 #include "host_sim/tools/tnav_command.hpp"
 
 namespace {
@@ -20,7 +20,10 @@ constexpr const char* kUsage =
     "       tnav log convert IN OUT      (IN .tnr -> OUT .csv, or IN .csv -> OUT .tnr)\n"
     "       tnav log synth OUT.tnr [--duration-s S] [--seed N] [--truth TRUTH.csv] [--gps-noise-m M]\n"
     "                                    (synthetic demo recording from a closed-form trajectory)\n"
-    "Reads tetranav recordings (docs/formats.md); damaged frames are skipped and counted.\n";
+    "Reads tetranav recordings (docs/formats.md) as a stream; damaged frames are skipped and counted, a header\n"
+    "with one or two flipped bits is repaired, a file holding several recordings is shown (info) and refused\n"
+    "by tetranav-sim --replay. A bad CSV is rejected at its first bad line (the output is not written).\n"
+    "Exit status: 0 ok, 1 unreadable or bad input (or a write error), 2 bad arguments.\n";
 
 bool EndsWith(const std::string& s, const char* suffix) {
   const std::size_t n = std::strlen(suffix);
@@ -32,124 +35,221 @@ int Error(const std::string& msg, int code) {
   return code;
 }
 
+std::string JsonString(const std::string& s) {
+  std::string o = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') {
+      o += '\\';
+      o += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+      o += b;
+    } else {
+      o += c;
+    }
+  }
+  return o + "\"";
+}
+
+// Where one recording in the file ends and the next begins (a further header, or a sensor's time going back).
+struct Boundary {
+  std::uint64_t offset;
+  std::uint64_t t_us;
+  bool header;
+};
+
 int Info(const std::string& path, bool json) {
-  tn::host::Recording rec;
+  tn::host::RecordingReader reader;
   std::string err;
-  if (!tn::host::ReadRecordingFile(path, rec, err)) return Error(path + ": " + err, 1);
+  if (!reader.Open(path, err)) return Error(err, 1);
   std::map<std::string, std::size_t> counts;
-  for (const auto& f : rec.frames) ++counts[tn::recording::TypeName(f.type)];
-  const double t0 = rec.frames.empty() ? 0.0 : static_cast<double>(rec.frames.front().t_us) * 1e-6;
-  const double t1 = rec.frames.empty() ? 0.0 : static_cast<double>(rec.frames.back().t_us) * 1e-6;
-  const auto& h = rec.header;
-  const auto& s = rec.stats;
+  std::uint64_t t_min = UINT64_MAX, t_max = 0;
+  std::vector<Boundary> boundaries;  // the first kMaxListed only (memory stays bounded)
+  constexpr std::size_t kMaxListed = 20;
+  std::uint32_t segments = 0, headers = 0;
+  tn::recording::Frame f;
+  tn::host::RecordingReader::Status st;
+  while ((st = reader.Next(f)) == tn::host::RecordingReader::kFrame) {
+    ++counts[tn::recording::TypeName(f.type)];
+    t_min = std::min(t_min, f.t_us);
+    t_max = std::max(t_max, f.t_us);
+    const auto& s = reader.stats();
+    if (s.segments > 1 && s.segments != segments && boundaries.size() < kMaxListed) {
+      boundaries.push_back({reader.frame_offset(), f.t_us, s.headers != headers});
+    }
+    segments = s.segments;
+    headers = s.headers;
+  }
+  if (st == tn::host::RecordingReader::kError) return Error(reader.error(), 1);
+  if (t_min == UINT64_MAX) t_min = 0;
+  const double t0 = static_cast<double>(t_min) * 1e-6, t1 = static_cast<double>(t_max) * 1e-6;
+  const auto& h = reader.header();
+  const auto& s = reader.stats();
   const std::string desc(h.description, strnlen(h.description, sizeof h.description));
   if (json) {
     std::printf("{\"version\":%u,\"sensor_set\":%u,\"array_sensor_count\":%u,\"array_cube_side_m\":%.6g,"
                 "\"accel_rate_hz\":%u,\"gyro_rate_hz\":%u,\"mag_rate_hz\":%u,\"air_rate_hz\":%u,\"gps_baud\":%u,"
-                "\"calibration_id\":%u,\"description\":\"%s\",\"t_start_s\":%.6f,\"t_end_s\":%.6f,\"frames\":{",
+                "\"calibration_id\":%u,\"description\":%s,\"header_bits_repaired\":%d,\"t_start_s\":%.6f,"
+                "\"t_end_s\":%.6f,\"frames\":{",
                 h.version, h.sensor_set, h.array_sensor_count, static_cast<double>(h.array_cube_side_m),
                 h.accel_rate_hz, h.gyro_rate_hz, h.mag_rate_hz, h.air_rate_hz, h.gps_baud, h.calibration_id,
-                desc.c_str(), t0, t1);
+                JsonString(desc).c_str(), reader.header_bits_repaired(), t0, t1);
     bool first = true;
     for (const auto& [name, n] : counts) {
       std::printf("%s\"%s\":%zu", first ? "" : ",", name.c_str(), n);
       first = false;
     }
     std::printf("},\"frames_ok\":%u,\"crc_errors\":%u,\"bad_length\":%u,\"unknown_type\":%u,\"truncated\":%u,"
-                "\"time_reversals\":%u,\"bytes_skipped\":%llu}\n",
+                "\"time_reversals\":%u,\"stream_reversals\":%u,\"headers\":%u,\"segments\":%u,"
+                "\"bytes_skipped\":%llu,\"boundaries\":[",
                 s.frames_ok, s.crc_errors, s.bad_length, s.unknown_type, s.truncated, s.time_reversals,
-                static_cast<unsigned long long>(s.bytes_skipped));
+                s.stream_reversals, s.headers, s.segments, static_cast<unsigned long long>(s.bytes_skipped));
+    for (std::size_t i = 0; i < boundaries.size(); ++i) {
+      std::printf("%s{\"byte\":%llu,\"t_s\":%.6f,\"cause\":\"%s\"}", i ? "," : "",
+                  static_cast<unsigned long long>(boundaries[i].offset), static_cast<double>(boundaries[i].t_us) * 1e-6,
+                  boundaries[i].header ? "header" : "time_back");
+    }
+    std::printf("]}\n");
     return 0;
   }
   std::printf("recording %s: format v%u, \"%s\"\n", path.c_str(), h.version, desc.c_str());
+  if (reader.header_bits_repaired() > 0) {
+    std::printf("  header: CRC mismatch, %d flipped bit%s repaired\n", reader.header_bits_repaired(),
+                reader.header_bits_repaired() > 1 ? "s" : "");
+  }
   std::printf("  array: %u accelerometers, cube side %.4g m, %u Hz; gyro %u Hz; mag %u Hz; air %u Hz; GPS %u baud\n",
               h.array_sensor_count, static_cast<double>(h.array_cube_side_m), h.accel_rate_hz, h.gyro_rate_hz,
               h.mag_rate_hz, h.air_rate_hz, h.gps_baud);
   std::printf("  calibration id 0x%08x; time %.6f s .. %.6f s\n", h.calibration_id, t0, t1);
   for (const auto& [name, n] : counts) std::printf("  %-12s %zu frames\n", name.c_str(), n);
-  std::printf("  valid %u, CRC errors %u, bad length %u, unknown type %u, truncated %u, time reversals %u, "
-              "bytes skipped %llu\n",
-              s.frames_ok, s.crc_errors, s.bad_length, s.unknown_type, s.truncated, s.time_reversals,
+  std::printf("  valid %u, CRC errors %u, bad length %u, unknown type %u, truncated %u, bytes skipped %llu\n",
+              s.frames_ok, s.crc_errors, s.bad_length, s.unknown_type, s.truncated,
               static_cast<unsigned long long>(s.bytes_skipped));
-  return 0;
-}
-
-int Convert(const std::string& in, const std::string& out) {
-  tn::host::Recording rec;
-  std::string err;
-  if (EndsWith(in, ".csv")) {
-    std::ifstream f(in);
-    if (!f) return Error("cannot open '" + in + "'", 1);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    if (!tn::host::CsvToRecording(ss.str(), rec, err)) return Error(in + ": " + err, 1);
-    if (!tn::host::WriteRecordingFile(out, rec, err)) return Error(err, 1);
-    std::fprintf(stderr, "tnav log: wrote %zu frames to %s\n", rec.frames.size(), out.c_str());
-    return 0;
+  std::printf("  time reversals %u: frames older than the frame before them; normal, the sensor streams\n"
+              "    interleave (a GPS sentence is stamped at its fix and written after later IMU frames)\n",
+              s.time_reversals);
+  std::printf("  stream reversals %u: a sensor's own time going back (never in a healthy recording)\n",
+              s.stream_reversals);
+  if (s.segments > 1) {
+    std::printf("  WARNING: %u recordings in this file (%u further headers); tetranav-sim --replay refuses it:\n",
+                s.segments, s.headers);
+    for (const Boundary& b : boundaries) {
+      std::printf("    new recording at byte %llu, t %.6f s: %s\n", static_cast<unsigned long long>(b.offset),
+                  static_cast<double>(b.t_us) * 1e-6,
+                  b.header ? "a further file header (concatenated files)" : "time goes back (restarted capture)");
+    }
   }
-  if (!tn::host::ReadRecordingFile(in, rec, err)) return Error(in + ": " + err, 1);
-  std::ofstream f(out, std::ios::trunc);
-  if (!f) return Error("cannot create '" + out + "'", 1);
-  f << tn::host::RecordingToCsv(rec);
-  if (!f) return Error("write error on '" + out + "'", 1);
-  const auto& s = rec.stats;
-  std::fprintf(stderr, "tnav log: wrote %zu frames to %s (skipped: %u CRC errors, %u bad length, %u truncated)\n",
-               rec.frames.size(), out.c_str(), s.crc_errors, s.bad_length, s.truncated);
   return 0;
 }
 
-bool ParseNumber(const char* s, double& out) {
-  char* end = nullptr;
-  out = std::strtod(s, &end);
-  return end != s && *end == '\0' && std::isfinite(out);
+int CsvToBinary(const std::string& in, const std::string& out) {
+  std::string err;
+  std::FILE* f = tn::host::OpenInput(in, err);
+  if (f == nullptr) return Error(err, 1);
+  tn::host::LineReader lines(f);
+  tn::host::CsvRecordingParser parser;
+  tn::host::RecordingWriter writer;
+  bool writer_open = false;
+  std::string line;
+  tn::recording::Frame frame;
+  bool have_frame = false;
+  tn::host::LineReader::Status st;
+  while ((st = lines.Next(line)) == tn::host::LineReader::kLine) {
+    if (!parser.Line(line, frame, &have_frame, err)) {
+      tn::host::CloseInput(f);
+      return Error(in + ": " + err, 1);
+    }
+    if (parser.have_names() && !writer_open) {
+      if (!writer.Open(out, parser.header(), err)) {
+        tn::host::CloseInput(f);
+        return Error(err, 1);
+      }
+      writer_open = true;
+    }
+    if (have_frame && !writer.Write(frame, err)) {
+      tn::host::CloseInput(f);
+      return Error(in + ": line " + std::to_string(lines.line_no()) + ": " + err, 1);
+    }
+  }
+  tn::host::CloseInput(f);
+  if (st == tn::host::LineReader::kError) return Error(in + ": " + lines.error(), 1);
+  if (lines.line_no() == 0) return Error("'" + in + "' is empty", 1);
+  if (!parser.have_names()) return Error(in + ": no column-name line", 1);
+  if (writer.frames() == 0) return Error(in + ": no frame rows after the column names", 1);
+  if (!writer.Commit(err)) return Error(err, 1);
+  std::fprintf(stderr, "tnav log: wrote %zu frames to %s\n", writer.frames(), out.c_str());
+  return 0;
+}
+
+int BinaryToCsv(const std::string& in, const std::string& out) {
+  tn::host::RecordingReader reader;
+  std::string err;
+  if (!reader.Open(in, err)) return Error(err, 1);
+  tn::host::OutputFile file;
+  if (!file.Open(out, err)) return Error(err, 1);
+  const unsigned n = reader.header().array_sensor_count;
+  bool ok = std::fputs(tn::host::CsvHead(reader.header()).c_str(), file.get()) >= 0;
+  std::size_t frames = 0;
+  tn::recording::Frame f;
+  tn::host::RecordingReader::Status st;
+  while (ok && (st = reader.Next(f)) == tn::host::RecordingReader::kFrame) {
+    ok = std::fputs(tn::host::CsvRow(f, n).c_str(), file.get()) >= 0;
+    ++frames;
+  }
+  if (!ok) return Error("cannot write '" + out + "': " + std::strerror(errno), 1);
+  if (st == tn::host::RecordingReader::kError) return Error(reader.error(), 1);
+  if (!file.Commit(err)) return Error(err, 1);
+  const auto& s = reader.stats();
+  std::fprintf(stderr, "tnav log: wrote %zu frames to %s (skipped: %u CRC errors, %u bad length, %u truncated)\n",
+               frames, out.c_str(), s.crc_errors, s.bad_length, s.truncated);
+  if (s.segments > 1) {
+    std::fprintf(stderr, "tnav log: warning: %s holds %u recordings (see tnav log info)\n", in.c_str(), s.segments);
+  }
+  return 0;
 }
 
 int Synth(int argc, char** argv) {
   tn::host::SynthParams p;
-  std::string out, truth_path;
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    const bool has_value = i + 1 < argc;
-    double v = 0;
-    if (a == "--duration-s" || a == "--seed" || a == "--gps-noise-m") {
-      if (!has_value || !ParseNumber(argv[i + 1], v)) return Error(a + " needs a number", 2);
-      ++i;
-      if (a == "--duration-s") p.duration_s = v;
-      else if (a == "--gps-noise-m") p.gps_noise_m = v;
-      else {
-        if (v < 0 || v > 4294967295.0 || v != std::floor(v)) return Error("--seed must be a non-negative integer", 2);
-        p.seed = static_cast<std::uint32_t>(v);
-      }
-    } else if (a == "--truth") {
-      if (!has_value) return Error("--truth needs a file", 2);
-      truth_path = argv[++i];
-    } else if (!a.empty() && a[0] == '-') {
-      return Error("unknown option " + a, 2);
-    } else if (out.empty()) {
-      out = a;
-    } else {
-      return Error("synth takes one output file", 2);
-    }
+  std::string truth_path;
+  std::vector<std::string> files;
+  long long seed = p.seed;
+  tnav::args::Parser args("tnav log");
+  args.Number("--duration-s", &p.duration_s, 0.0, 1.0e6, nullptr, true)
+      .Integer("--seed", &seed, 0, 4294967295LL)
+      .Number("--gps-noise-m", &p.gps_noise_m, 0.0, 1.0e4)
+      .Text("--truth", &truth_path)
+      .Positional(&files, 1);
+  switch (args.Parse(argc, argv, 2)) {
+    case tnav::args::Parser::kHelp:
+      std::fputs(kUsage, stdout);
+      return 0;
+    case tnav::args::Parser::kError:
+      return 2;
+    case tnav::args::Parser::kOk:
+      break;
   }
-  if (out.empty()) return Error("synth needs an OUT file", 2);
+  if (files.empty()) return Error("synth needs an OUT file", 2);
+  p.seed = static_cast<std::uint32_t>(seed);
+  const std::string& out = files[0];
   tn::host::Recording rec;
   std::vector<tn::host::SynthTruth> truth;
   std::string err;
   if (!tn::host::GenerateSynthRecording(p, rec, truth, err)) return Error(err, 2);
   if (!tn::host::WriteRecordingFile(out, rec, err)) return Error(err, 1);
   if (!truth_path.empty()) {
-    std::ofstream f(truth_path, std::ios::trunc);
-    if (!f) return Error("cannot create '" + truth_path + "'", 1);
-    f << "t_s,lat_deg,lon_deg,h_m,vn_mps,ve_mps,vd_mps,roll_deg,pitch_deg,yaw_deg\n";
-    char line[256];
+    tn::host::OutputFile f;
+    if (!f.Open(truth_path, err)) return Error(err, 1);
+    bool ok = std::fputs("t_s,lat_deg,lon_deg,h_m,vn_mps,ve_mps,vd_mps,roll_deg,pitch_deg,yaw_deg\n", f.get()) >= 0;
     constexpr double kDeg = 57.29577951308232;
     for (const auto& t : truth) {
-      std::snprintf(line, sizeof line, "%.3f,%.9f,%.9f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n", t.t_s, t.lat_deg,
-                    t.lon_deg, t.h_m, t.vel_ned_mps[0], t.vel_ned_mps[1], t.vel_ned_mps[2], t.roll_rad * kDeg,
-                    t.pitch_rad * kDeg, t.yaw_rad * kDeg);
-      f << line;
+      if (!ok) break;
+      ok = std::fprintf(f.get(), "%.3f,%.9f,%.9f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n", t.t_s, t.lat_deg, t.lon_deg,
+                        t.h_m, t.vel_ned_mps[0], t.vel_ned_mps[1], t.vel_ned_mps[2], t.roll_rad * kDeg,
+                        t.pitch_rad * kDeg, t.yaw_rad * kDeg) > 0;
     }
-    if (!f) return Error("write error on '" + truth_path + "'", 1);
+    if (!ok) return Error("cannot write '" + truth_path + "': " + std::strerror(errno), 1);
+    if (!f.Commit(err)) return Error(err, 1);
   }
   std::fprintf(stderr, "tnav log: wrote %zu frames (%.1f s) to %s\n", rec.frames.size(), p.duration_s, out.c_str());
   return 0;
@@ -167,22 +267,40 @@ int RunLog(int argc, char** argv) {
   const std::string sub = argv[1];
   if (sub == "info") {
     bool json = false;
-    std::string path;
-    for (int i = 2; i < argc; ++i) {
-      if (std::strcmp(argv[i], "--json") == 0) json = true;
-      else if (argv[i][0] == '-') return Error(std::string("unknown option ") + argv[i], 2);
-      else if (path.empty()) path = argv[i];
-      else return Error("info takes one file", 2);
+    std::vector<std::string> files;
+    tnav::args::Parser args("tnav log");
+    args.Flag("--json", &json).Positional(&files, 1);
+    switch (args.Parse(argc, argv, 2)) {
+      case tnav::args::Parser::kHelp:
+        std::fputs(kUsage, stdout);
+        return 0;
+      case tnav::args::Parser::kError:
+        return 2;
+      case tnav::args::Parser::kOk:
+        break;
     }
-    if (path.empty()) return Error("info needs a FILE", 2);
-    return Info(path, json);
+    if (files.empty()) return Error("info needs a FILE", 2);
+    return Info(files[0], json);
   }
   if (sub == "convert") {
-    if (argc != 4) return Error("convert needs IN and OUT", 2);
-    const std::string in = argv[2], out = argv[3];
+    std::vector<std::string> files;
+    tnav::args::Parser args("tnav log");
+    args.Positional(&files, 2);
+    switch (args.Parse(argc, argv, 2)) {
+      case tnav::args::Parser::kHelp:
+        std::fputs(kUsage, stdout);
+        return 0;
+      case tnav::args::Parser::kError:
+        return 2;
+      case tnav::args::Parser::kOk:
+        break;
+    }
+    if (files.size() != 2) return Error("convert needs IN and OUT", 2);
+    const std::string& in = files[0];
+    const std::string& out = files[1];
     const bool ok = (EndsWith(in, ".csv") && !EndsWith(out, ".csv")) || (!EndsWith(in, ".csv") && EndsWith(out, ".csv"));
     if (!ok) return Error("one of IN and OUT must end in .csv and the other not", 2);
-    return Convert(in, out);
+    return EndsWith(in, ".csv") ? CsvToBinary(in, out) : BinaryToCsv(in, out);
   }
   if (sub == "synth") return Synth(argc, argv);
   return Error("unknown subcommand '" + sub + "' (info, convert, synth)", 2);

@@ -2,7 +2,10 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <string>
 #include <vector>
+
+#include "host_sim/host_io.hpp"
 
 #include "host_sim/tools/tnav_command.hpp"
 
@@ -13,12 +16,42 @@ std::vector<Command>& Registry() {
   return commands;
 }
 
+// The forms of each command, one line each, printed under its summary when the command is built in (a line
+// for a command that is not registered is not printed). A new command or form is one line here.
+struct Form {
+  const char* command;
+  const char* synopsis;
+};
+constexpr Form kForms[] = {
+    {"air", "air --static-pa P --diff-pa Q --oat-c T [--json]"},
+    {"calibrate", "calibrate accel|mag|gyro --input FILE.csv [--json]"},
+    {"calibrate", "calibrate array --input FILE.csv [--positions FILE.csv] [--json]"},
+    {"decode", "decode --input FILE.csv [--output FILE.csv]   |   decode --noise-study"},
+    {"geodesy", "geodesy lla2ecef|ecef2lla|gravity < points"},
+    {"ins", "ins ...   (strapdown navigation on a recording; tnav ins --help)"},
+    {"log", "log info FILE.tnr [--json]"},
+    {"log", "log convert IN.tnr OUT.csv   |   log convert IN.csv OUT.tnr"},
+    {"log", "log synth OUT.tnr [--duration-s S] [--seed N] [--truth TRUTH.csv] [--gps-noise-m M]"},
+    {"nmea", "nmea FILE [--json]"},
+    {"panel", "panel ...   (tnav panel --help)"},
+    {"plot", "plot ...   (tnav plot --help)"},
+    {"wmm", "wmm --lat-deg L --lon-deg L --alt-km H --year Y [--json]"},
+};
+
 void PrintUsage(std::FILE* out) {
   std::fprintf(out, "usage: tnav <command> [options]   (tnav <command> --help for each)\n\ncommands:\n");
   auto commands = Registry();
   std::sort(commands.begin(), commands.end(),
             [](const Command& a, const Command& b) { return std::strcmp(a.name, b.name) < 0; });
-  for (const Command& c : commands) std::fprintf(out, "  %-10s %s\n", c.name, c.summary);
+  for (const Command& c : commands) {
+    std::fprintf(out, "  %-10s %s\n", c.name, c.summary);
+    for (const Form& f : kForms) {
+      if (std::strcmp(f.command, c.name) == 0) std::fprintf(out, "               tnav %s\n", f.synopsis);
+    }
+  }
+  std::fprintf(out,
+               "\nExit status of every command: 0 ok, 1 bad or unreadable input data (or a write error), 2 bad\n"
+               "arguments. Errors are one line on stderr: \"tnav <command>: error: ...\".\n");
 }
 }  // namespace
 
@@ -34,7 +67,15 @@ int main(int argc, char** argv) {
     return argc < 2 ? 2 : 0;
   }
   for (const tnav::Command& c : tnav::Registry()) {
-    if (std::strcmp(c.name, argv[1]) == 0) return c.run(argc - 1, argv + 1);
+    if (std::strcmp(c.name, argv[1]) != 0) continue;
+    const int rc = c.run(argc - 1, argv + 1);
+    // Every write to stdout is checked here, at the final flush and close (a full disk, /dev/full).
+    std::string err;
+    if (!tn::host::CloseStdout(err)) {
+      std::fprintf(stderr, "tnav %s: error: %s\n", c.name, err.c_str());
+      return rc != 0 ? rc : 1;
+    }
+    return rc;
   }
   std::fprintf(stderr, "tnav: error: unknown command '%s'\n", argv[1]);
   tnav::PrintUsage(stderr);
