@@ -3,13 +3,15 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
+
+#include "host_sim/host_io.hpp"
 
 namespace tnav::csv {
 
@@ -73,18 +75,25 @@ inline std::vector<std::string> SplitCsv(const std::string& line) {
 /// Reads a sensor positions file (header x_m,y_m,z_m, one row per sensor, metres) into *pos. Returns "" or the
 /// error message (tnav decode --positions, tnav calibrate array --positions).
 inline std::string ReadPositions(const std::string& path, std::vector<Eigen::Vector3d>* pos) {
-  std::ifstream in(path);
-  if (!in) return "cannot open positions '" + path + "'";
+  std::string err;
+  std::FILE* f = tn::host::OpenInput(path, err);
+  if (f == nullptr) return "positions: " + err;
+  struct Closer {
+    std::FILE* f;
+    ~Closer() { tn::host::CloseInput(f); }
+  } closer{f};
+  tn::host::LineReader in(f);
   std::string line;
-  if (!std::getline(in, line)) return "positions file is empty (expected header x_m,y_m,z_m)";
+  auto st = in.Next(line);
+  if (st == tn::host::LineReader::kError) return "positions '" + path + "': " + in.error();
+  if (st == tn::host::LineReader::kEnd) return "positions file is empty (expected header x_m,y_m,z_m)";
   const auto head = SplitCsv(line);
   if (head.size() != 3 || head[0] != "x_m" || head[1] != "y_m" || head[2] != "z_m") {
     return "positions header must be x_m,y_m,z_m";
   }
-  long row = 1;
-  while (std::getline(in, line)) {
-    ++row;
-    if (line.empty() || line == "\r") continue;
+  while ((st = in.Next(line)) == tn::host::LineReader::kLine) {
+    const long row = in.line_no();
+    if (line.empty()) continue;
     const auto cells = SplitCsv(line);
     double v[3];
     if (cells.size() != 3) return "positions line " + std::to_string(row) + ": expected 3 columns";
@@ -95,6 +104,7 @@ inline std::string ReadPositions(const std::string& path, std::vector<Eigen::Vec
     }
     pos->emplace_back(v[0], v[1], v[2]);
   }
+  if (st == tn::host::LineReader::kError) return "positions '" + path + "': " + in.error();
   return "";
 }
 

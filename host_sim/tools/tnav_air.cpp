@@ -6,6 +6,7 @@
 #include <cstring>
 #include <string>
 
+#include "host_sim/tools/args.hpp"
 #include "host_sim/tools/tnav_command.hpp"
 #include "math/air_data.hpp"
 #include "math/atmosphere.hpp"
@@ -31,21 +32,11 @@ void Usage(std::FILE* out) {
                "  --json          one JSON object instead of text\n"
                "\n"
                "Compressible subsonic (Saint-Venant) relations, US-1976 standard atmosphere; see docs/air_data.md.\n"
+               "Numbers are decimal (no hex, nan or inf); an option given twice is an error.\n"
                "Exit status: 0 ok, 2 bad arguments, 1 input rejected (e.g. supersonic, RH out of range).\n");
 }
 
-int ArgError(const char* msg, const char* arg) {
-  std::fprintf(stderr, "tnav air: error: %s%s%s\n", msg, arg ? " " : "", arg ? arg : "");
-  return 2;
-}
-
-bool ParseDouble(const char* s, double* v) {
-  if (s == nullptr || *s == '\0') return false;
-  errno = 0;
-  char* end = nullptr;
-  *v = std::strtod(s, &end);
-  return errno == 0 && end != s && *end == '\0';
-}
+bool ParseDouble(const char* s, double* v) { return tnav::csv::ParseDecimal(s, v); }
 
 bool ParsePec(const char* s, tn::air::PositionErrorTable<double>* t) {
   std::string str(s);
@@ -94,56 +85,38 @@ int RunAir(int argc, char** argv) {
   tn::air::AirDataInput<double> in{};
   tn::air::AirDataParams<double> params;
   tn::air::PositionErrorTable<double> pec{};
-  bool have_p = false, have_q = false, have_t = false, json = false;
-  double oat_c = 0.0;
-  for (int i = 1; i < argc; ++i) {
-    const char* a = argv[i];
-    if (std::strcmp(a, "--help") == 0 || std::strcmp(a, "-h") == 0) {
+  bool have_p = false, have_q = false, have_t = false, json = false, have_rh = false;
+  double oat_c = 0.0, qnh_hpa = in.qnh_Pa / 100.0;
+  constexpr double kBig = 1.0e12;  // the physical ranges are checked by ComputeAirData (exit 1)
+  tnav::args::Parser args("tnav air");
+  args.Flag("--json", &json)
+      .Flag("--tat", &in.temperature_is_total)
+      .Number("--static-pa", &in.static_Pa, -kBig, kBig, &have_p)
+      .Number("--diff-pa", &in.diff_Pa, -kBig, kBig, &have_q)
+      .Number("--oat-c", &oat_c, -kBig, kBig, &have_t)
+      .Number("--rh-pct", &in.rh_pct, -kBig, kBig, &have_rh)
+      .Number("--qnh-hpa", &qnh_hpa, -kBig, kBig)
+      .Number("--recovery", &params.recovery_factor, -kBig, kBig)
+      .Number("--min-qc-pa", &params.min_qc_Pa, -kBig, kBig)
+      .Custom("--pec", [&](const char* v, std::string& why) {
+        if (!ParsePec(v, &pec)) {
+          why = std::string("wants IAS:DELTA pairs in m/s separated by commas, got '") + v + "'";
+          return false;
+        }
+        params.position_error = &pec;
+        return true;
+      });
+  switch (args.Parse(argc, argv)) {
+    case tnav::args::Parser::kHelp:
       Usage(stdout);
       return 0;
-    }
-    if (std::strcmp(a, "--json") == 0) {
-      json = true;
-      continue;
-    }
-    if (std::strcmp(a, "--tat") == 0) {
-      in.temperature_is_total = true;
-      continue;
-    }
-    const bool takes_value = std::strcmp(a, "--static-pa") == 0 || std::strcmp(a, "--diff-pa") == 0 ||
-                             std::strcmp(a, "--oat-c") == 0 || std::strcmp(a, "--rh-pct") == 0 ||
-                             std::strcmp(a, "--qnh-hpa") == 0 || std::strcmp(a, "--recovery") == 0 ||
-                             std::strcmp(a, "--min-qc-pa") == 0 || std::strcmp(a, "--pec") == 0;
-    if (!takes_value) return ArgError("unknown option", a);
-    if (i + 1 >= argc) return ArgError("missing value for", a);
-    const char* v = argv[++i];
-    if (std::strcmp(a, "--pec") == 0) {
-      if (!ParsePec(v, &pec)) return ArgError("--pec wants IAS:DELTA pairs in m/s separated by commas, got", v);
-      params.position_error = &pec;
-      continue;
-    }
-    double x = 0.0;
-    if (!ParseDouble(v, &x)) return ArgError("not a number:", v);
-    if (std::strcmp(a, "--static-pa") == 0) {
-      in.static_Pa = x;
-      have_p = true;
-    } else if (std::strcmp(a, "--diff-pa") == 0) {
-      in.diff_Pa = x;
-      have_q = true;
-    } else if (std::strcmp(a, "--oat-c") == 0) {
-      oat_c = x;
-      have_t = true;
-    } else if (std::strcmp(a, "--rh-pct") == 0) {
-      in.has_rh = true;
-      in.rh_pct = x;
-    } else if (std::strcmp(a, "--qnh-hpa") == 0) {
-      in.qnh_Pa = x * 100.0;
-    } else if (std::strcmp(a, "--recovery") == 0) {
-      params.recovery_factor = x;
-    } else if (std::strcmp(a, "--min-qc-pa") == 0) {
-      params.min_qc_Pa = x;
-    }
+    case tnav::args::Parser::kError:
+      return 2;
+    case tnav::args::Parser::kOk:
+      break;
   }
+  in.has_rh = have_rh;
+  in.qnh_Pa = qnh_hpa * 100.0;
   if (!have_p || !have_q || !have_t) {
     std::fprintf(stderr, "tnav air: error: --static-pa, --diff-pa and --oat-c are required (see tnav air --help)\n");
     return 2;
@@ -160,6 +133,12 @@ int RunAir(int argc, char** argv) {
     return 1;
   }
   const tn::air::AirDataOutput<double>& o = *r;
+  if (!tnav::csv::AllFinite(o.pressure_alt_m, o.baro_alt_m, o.density_alt_m, o.density_alt_dry_m, o.ias_mps,
+                            o.cas_mps, o.eas_mps, o.tas_mps, o.mach, o.rho_kgpm3, o.oat_K, o.vapour_pressure_Pa,
+                            o.virtual_temp_K)) {
+    std::fprintf(stderr, "tnav air: error: the inputs give a non-finite result (out of the model's range)\n");
+    return 1;
+  }
   if (json) {
     std::printf(
         "{\"pressure_alt_m\": %.4f, \"baro_alt_m\": %.4f, \"density_alt_m\": %.4f, \"density_alt_dry_m\": %.4f, "

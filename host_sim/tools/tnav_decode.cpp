@@ -5,12 +5,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
+#include <memory>
 #include <random>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "host_sim/host_io.hpp"
+#include "host_sim/tools/args.hpp"
 #include "host_sim/tools/csv_util.hpp"
 #include "host_sim/tools/tnav_command.hpp"
 #include "math/accel_array.hpp"
@@ -76,17 +77,24 @@ struct Options {
   unsigned seed = 1;
 };
 
-struct Table {
-  std::vector<double> t_s;
-  std::vector<std::vector<Eigen::Vector3d>> f;  // per row, N readings
+// The input stream: its header (checked) and the rows, read one at a time (memory does not grow with the file).
+struct Input {
+  std::FILE* f = nullptr;
+  std::unique_ptr<tn::host::LineReader> lines;
+  std::vector<std::string> head;
   int n = 0;
+  ~Input() { tn::host::CloseInput(f); }
 };
 
-int ReadInput(const std::string& path, Table* tab) {
-  std::ifstream in(path);
-  if (!in) return DataError("cannot open input '" + path + "'");
+int OpenInputCsv(const std::string& path, Input* in) {
+  std::string err;
+  in->f = tn::host::OpenInput(path, err);
+  if (in->f == nullptr) return DataError("input: " + err);
+  in->lines = std::make_unique<tn::host::LineReader>(in->f);
   std::string line;
-  if (!std::getline(in, line)) return DataError("input '" + path + "' is empty (expected a header)");
+  const auto st = in->lines->Next(line);
+  if (st == tn::host::LineReader::kError) return DataError("input '" + path + "': " + in->lines->error());
+  if (st == tn::host::LineReader::kEnd) return DataError("input '" + path + "' is empty (expected a header)");
   const auto head = SplitCsv(line);
   if (head.empty() || head[0] != "t_s") return DataError("input header must start with t_s");
   if (head.size() < 13 || (head.size() - 1) % 3 != 0)
@@ -103,36 +111,13 @@ int ReadInput(const std::string& path, Table* tab) {
                                         "', expected '" + want + "'");
     }
   }
-  tab->n = n;
-  long row = 1;
-  while (std::getline(in, line)) {
-    ++row;
-    if (line.empty() || line == "\r") continue;
-    const auto cells = SplitCsv(line);
-    if (cells.size() != head.size())
-      return DataError("line " + std::to_string(row) + ": " + std::to_string(cells.size()) + " columns, expected " +
-                       std::to_string(head.size()));
-    std::vector<double> v(cells.size());
-    for (size_t c = 0; c < cells.size(); ++c) {
-      if (!ParseNumber(cells[c], &v[c]))
-        return DataError("line " + std::to_string(row) + ": column '" + head[c] + "' is not a finite number: '" +
-                         cells[c] + "'");
-    }
-    if (!tab->t_s.empty() && !(v[0] > tab->t_s.back()))
-      return DataError("line " + std::to_string(row) + ": t_s is not strictly increasing");
-    tab->t_s.push_back(v[0]);
-    std::vector<Eigen::Vector3d> f(static_cast<size_t>(n));
-    for (int i = 0; i < n; ++i)
-      f[static_cast<size_t>(i)] = Eigen::Vector3d(v[static_cast<size_t>(1 + 3 * i)], v[static_cast<size_t>(2 + 3 * i)],
-                                                  v[static_cast<size_t>(3 + 3 * i)]);
-    tab->f.push_back(std::move(f));
-  }
-  if (tab->t_s.empty()) return DataError("input has a header but no samples");
+  in->head = head;
+  in->n = n;
   return 0;
 }
 
 template <typename T, int N>
-int DecodeStream(const Table& tab, const std::vector<Eigen::Vector3d>& pos, const Options& opt, std::FILE* out) {
+int DecodeStream(Input& in, const std::vector<Eigen::Vector3d>& pos, const Options& opt, std::FILE* out) {
   using D = tn::math::AccelArrayDecoder<T, N>;
   typename D::Positions r;
   for (size_t i = 0; i < static_cast<size_t>(N); ++i) r[i] = pos[i].cast<T>();
@@ -140,45 +125,72 @@ int DecodeStream(const Table& tab, const std::vector<Eigen::Vector3d>& pos, cons
   params.omega_sq_floor_radps2 = static_cast<T>(opt.omega_sq_floor < 0 ? 1e-4 : opt.omega_sq_floor);
   auto dec = D::Create(r, nullptr, params);
   if (!dec.ok()) return DataError(std::string("bad sensor positions: ") + tn::math::AccelArrayErrorText(dec.error()));
-  std::fprintf(out,
-               "t_s,acx_mps2,acy_mps2,acz_mps2,alphax_radps2,alphay_radps2,alphaz_radps2,omegax_radps,omegay_radps,"
-               "omegaz_radps%s\n",
-               opt.flags ? ",resolvedx,resolvedy,resolvedz" : "");
-  for (size_t k = 0; k < tab.t_s.size(); ++k) {
+  bool ok = std::fprintf(out,
+                         "t_s,acx_mps2,acy_mps2,acz_mps2,alphax_radps2,alphay_radps2,alphaz_radps2,omegax_radps,"
+                         "omegay_radps,omegaz_radps%s\n",
+                         opt.flags ? ",resolvedx,resolvedy,resolvedz" : "") > 0;
+  std::string line;
+  std::vector<double> v(in.head.size());
+  double prev_t = 0.0;
+  long samples = 0;
+  tn::host::LineReader::Status st;
+  while (ok && (st = in.lines->Next(line)) == tn::host::LineReader::kLine) {
+    const long row = in.lines->line_no();
+    if (line.empty()) continue;
+    const auto cells = SplitCsv(line);
+    if (cells.size() != in.head.size())
+      return DataError("line " + std::to_string(row) + ": " + std::to_string(cells.size()) + " columns, expected " +
+                       std::to_string(in.head.size()));
+    for (size_t c = 0; c < cells.size(); ++c) {
+      if (!ParseNumber(cells[c], &v[c]))
+        return DataError("line " + std::to_string(row) + ": column '" + in.head[c] +
+                         "' is not a finite decimal number: '" + cells[c] + "'");
+    }
+    if (samples > 0 && !(v[0] > prev_t))
+      return DataError("line " + std::to_string(row) + ": t_s is not strictly increasing");
     std::array<Eigen::Matrix<T, 3, 1>, N> f;
-    for (size_t i = 0; i < static_cast<size_t>(N); ++i) f[i] = tab.f[k][i].cast<T>();
-    const double dt = k == 0 ? 0.0 : tab.t_s[k] - tab.t_s[k - 1];
+    for (size_t i = 0; i < static_cast<size_t>(N); ++i) {
+      f[i] = Eigen::Vector3d(v[1 + 3 * i], v[2 + 3 * i], v[3 + 3 * i]).cast<T>();
+    }
+    const double dt = samples == 0 ? 0.0 : v[0] - prev_t;
+    prev_t = v[0];
+    ++samples;
     auto m = dec.value().Decode(f, static_cast<T>(dt));
     if (!m.ok())
-      return DataError("sample " + std::to_string(k + 1) + ": " + tn::math::AccelArrayErrorText(m.error()));
+      return DataError("sample " + std::to_string(samples) + ": " + tn::math::AccelArrayErrorText(m.error()));
     const auto& a = m->a_c_mps2;
     const auto& al = m->alpha_radps2;
     const auto& w = m->omega_radps;
-    std::fprintf(out, "%.9g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g", tab.t_s[k],
-                 static_cast<double>(a.x()), static_cast<double>(a.y()), static_cast<double>(a.z()),
-                 static_cast<double>(al.x()), static_cast<double>(al.y()), static_cast<double>(al.z()),
-                 static_cast<double>(w.x()), static_cast<double>(w.y()), static_cast<double>(w.z()));
-    if (opt.flags)
-      std::fprintf(out, ",%d,%d,%d", m->omega_resolved[0] ? 1 : 0, m->omega_resolved[1] ? 1 : 0,
-                   m->omega_resolved[2] ? 1 : 0);
-    std::fprintf(out, "\n");
+    if (!tnav::csv::AllFinite(a.x(), a.y(), a.z(), al.x(), al.y(), al.z(), w.x(), w.y(), w.z()))
+      return DataError("line " + std::to_string(row) + ": the readings give a non-finite result (out of range)");
+    ok = std::fprintf(out, "%.9g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g", v[0],
+                      static_cast<double>(a.x()), static_cast<double>(a.y()), static_cast<double>(a.z()),
+                      static_cast<double>(al.x()), static_cast<double>(al.y()), static_cast<double>(al.z()),
+                      static_cast<double>(w.x()), static_cast<double>(w.y()), static_cast<double>(w.z())) > 0;
+    if (ok && opt.flags)
+      ok = std::fprintf(out, ",%d,%d,%d", m->omega_resolved[0] ? 1 : 0, m->omega_resolved[1] ? 1 : 0,
+                        m->omega_resolved[2] ? 1 : 0) > 0;
+    ok = ok && std::fputc('\n', out) != EOF;
   }
+  if (!ok) return DataError(std::string("write error: ") + std::strerror(errno ? errno : EIO));
+  if (st == tn::host::LineReader::kError) return DataError("input: " + in.lines->error());
+  if (samples == 0) return DataError("input has a header but no samples");
   return 0;
 }
 
 template <typename T>
-int DecodeAnyN(const Table& tab, const std::vector<Eigen::Vector3d>& pos, const Options& opt, std::FILE* out) {
-  switch (tab.n) {
+int DecodeAnyN(Input& in, const std::vector<Eigen::Vector3d>& pos, const Options& opt, std::FILE* out) {
+  switch (in.n) {
     case 4:
-      return DecodeStream<T, 4>(tab, pos, opt, out);
+      return DecodeStream<T, 4>(in, pos, opt, out);
     case 5:
-      return DecodeStream<T, 5>(tab, pos, opt, out);
+      return DecodeStream<T, 5>(in, pos, opt, out);
     case 6:
-      return DecodeStream<T, 6>(tab, pos, opt, out);
+      return DecodeStream<T, 6>(in, pos, opt, out);
     case 7:
-      return DecodeStream<T, 7>(tab, pos, opt, out);
+      return DecodeStream<T, 7>(in, pos, opt, out);
     case 8:
-      return DecodeStream<T, 8>(tab, pos, opt, out);
+      return DecodeStream<T, 8>(in, pos, opt, out);
     default:
       return DataError("unsupported number of sensors");
   }
@@ -252,88 +264,55 @@ int NoiseStudy(const Options& opt) {
 
 int RunDecode(int argc, char** argv) {
   Options opt;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto need = [&](const char* name) -> const char* {
-      if (i + 1 >= argc) return nullptr;
-      (void)name;
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
+  long long samples = opt.samples, seed = opt.seed;
+  tnav::args::Parser args("tnav decode");
+  args.Text("--input", &opt.input)
+      .Text("--output", &opt.output)
+      .Text("--positions", &opt.positions)
+      .Number("--cube-side-m", &opt.cube_side_m, 0.0, 1.0e3, &opt.cube_given, true)
+      .Number("--omega-sq-floor", &opt.omega_sq_floor, 0.0, 1.0e12)
+      .Number("--sigma-mg", &opt.sigma_mg, 0.0, 1.0e6)
+      .Integer("--samples", &samples, 1, 100000000)
+      .Integer("--seed", &seed, 0, 4294967295LL)
+      .Flag("--float", &opt.use_float)
+      .Flag("--flags", &opt.flags)
+      .Flag("--noise-study", &opt.noise_study);
+  switch (args.Parse(argc, argv)) {
+    case tnav::args::Parser::kHelp:
       Usage(stdout);
       return 0;
-    } else if (a == "--input") {
-      const char* v = need("--input");
-      if (!v) return ArgError("--input needs a file");
-      opt.input = v;
-    } else if (a == "--output") {
-      const char* v = need("--output");
-      if (!v) return ArgError("--output needs a file");
-      opt.output = v;
-    } else if (a == "--positions") {
-      const char* v = need("--positions");
-      if (!v) return ArgError("--positions needs a file");
-      opt.positions = v;
-    } else if (a == "--cube-side-m") {
-      const char* v = need("--cube-side-m");
-      if (!v || !ParseNumber(v, &opt.cube_side_m) || !(opt.cube_side_m > 0))
-        return ArgError("--cube-side-m needs a positive length in metres");
-      opt.cube_given = true;
-    } else if (a == "--omega-sq-floor") {
-      const char* v = need("--omega-sq-floor");
-      if (!v || !ParseNumber(v, &opt.omega_sq_floor) || opt.omega_sq_floor < 0)
-        return ArgError("--omega-sq-floor needs a non-negative number");
-    } else if (a == "--sigma-mg") {
-      const char* v = need("--sigma-mg");
-      if (!v || !ParseNumber(v, &opt.sigma_mg) || opt.sigma_mg < 0)
-        return ArgError("--sigma-mg needs a non-negative number");
-    } else if (a == "--samples") {
-      double s = 0;
-      const char* v = need("--samples");
-      if (!v || !ParseNumber(v, &s) || s < 1 || s > 1e8) return ArgError("--samples needs a count in 1..1e8");
-      opt.samples = static_cast<long>(s);
-    } else if (a == "--seed") {
-      double s = 0;
-      const char* v = need("--seed");
-      if (!v || !ParseNumber(v, &s) || s < 0) return ArgError("--seed needs a non-negative integer");
-      opt.seed = static_cast<unsigned>(s);
-    } else if (a == "--float") {
-      opt.use_float = true;
-    } else if (a == "--flags") {
-      opt.flags = true;
-    } else if (a == "--noise-study") {
-      opt.noise_study = true;
-    } else {
-      return ArgError("unknown argument ", argv[i]);
-    }
+    case tnav::args::Parser::kError:
+      return 2;
+    case tnav::args::Parser::kOk:
+      break;
   }
+  opt.samples = static_cast<long>(samples);
+  opt.seed = static_cast<unsigned>(seed);
   if (opt.noise_study) return NoiseStudy(opt);
   if (opt.input.empty()) return ArgError("--input FILE.csv is required (see --help)");
   if (opt.cube_given && !opt.positions.empty()) return ArgError("give either --cube-side-m or --positions, not both");
 
-  Table tab;
-  if (int rc = ReadInput(opt.input, &tab)) return rc;
+  Input in;
+  if (int rc = OpenInputCsv(opt.input, &in)) return rc;
   std::vector<Eigen::Vector3d> pos;
   if (!opt.positions.empty()) {
     const std::string perr = tnav::csv::ReadPositions(opt.positions, &pos);
     if (!perr.empty()) return DataError(perr);
-    if (static_cast<int>(pos.size()) != tab.n)
+    if (static_cast<int>(pos.size()) != in.n)
       return DataError("positions file has " + std::to_string(pos.size()) + " sensors, input has " +
-                       std::to_string(tab.n));
+                       std::to_string(in.n));
   } else {
-    if (tab.n != 4) return DataError("--cube-side-m describes 4 sensors; input has " + std::to_string(tab.n) +
-                                     " (use --positions)");
+    if (in.n != 4) return DataError("--cube-side-m describes 4 sensors; input has " + std::to_string(in.n) +
+                                    " (use --positions)");
     for (const auto& p : tn::math::CubeArrayPositions<double>(opt.cube_side_m)) pos.push_back(p);
   }
-  std::FILE* out = stdout;
-  if (!opt.output.empty()) {
-    out = std::fopen(opt.output.c_str(), "w");
-    if (!out) return DataError("cannot write '" + opt.output + "'");
-  }
-  const int rc = opt.use_float ? DecodeAnyN<float>(tab, pos, opt, out) : DecodeAnyN<double>(tab, pos, opt, out);
-  if (out != stdout) std::fclose(out);
-  if (rc != 0 && !opt.output.empty()) std::remove(opt.output.c_str());
-  return rc;
+  tn::host::OutputFile out;
+  std::string err;
+  if (!out.Open(opt.output.empty() ? "-" : opt.output, err)) return DataError(err);
+  const int rc = opt.use_float ? DecodeAnyN<float>(in, pos, opt, out.get()) : DecodeAnyN<double>(in, pos, opt, out.get());
+  if (rc != 0) return rc;  // the output file (if any) is not written: OutputFile drops it
+  if (!out.Commit(err)) return DataError(err);
+  return 0;
 }
 
 }  // namespace

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "host_sim/host_io.hpp"
+#include "host_sim/tools/args.hpp"
 #include "host_sim/tools/tnav_command.hpp"
 #include "math/geodesy.hpp"
 #include "math/gravity.hpp"
@@ -29,7 +31,8 @@ void Usage(std::FILE* out) {
                "            out: g_north_mps2,g_east_mps2,g_down_mps2,g_mps2,g_simple_mps2\n"
                "            (normal gravity vector in NED with height; g_simple is the Somigliana formula with\n"
                "             the 1 - 2h/r height term of the original design)\n"
-               "Exit status: 0 ok, 1 bad input data (message names the line), 2 bad arguments.\n");
+               "Numbers are decimal (no hex, nan or inf); a result that is not finite is an error, never printed.\n"
+               "Exit status: 0 ok, 1 bad input data (message names the line) or no point at all, 2 bad arguments.\n");
 }
 
 int Error(int code, const char* fmt, const char* a = "", long line = 0) {
@@ -50,10 +53,8 @@ bool ParseNumbers(const std::string& line, std::vector<double>* out) {
     size_t j = i;
     while (j < line.size() && line[j] != ',' && line[j] != ' ' && line[j] != '\t' && line[j] != '\r') ++j;
     const std::string field = line.substr(i, j - i);
-    char* end = nullptr;
-    errno = 0;
-    const double v = std::strtod(field.c_str(), &end);
-    if (end == field.c_str() || *end != '\0' || errno == ERANGE || !std::isfinite(v)) return false;
+    double v = 0.0;
+    if (!tnav::csv::ParseDecimal(field.c_str(), &v)) return false;
     out->push_back(v);
     i = j;
   }
@@ -62,22 +63,22 @@ bool ParseNumbers(const std::string& line, std::vector<double>* out) {
 
 int RunGeodesy(int argc, char** argv) {
   std::string mode;
-  bool header = true;
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+  bool no_header = false;
+  std::vector<std::string> modes;
+  tnav::args::Parser args("tnav geodesy");
+  args.Flag("--no-header", &no_header).Positional(&modes, 1);
+  switch (args.Parse(argc, argv)) {
+    case tnav::args::Parser::kHelp:
       Usage(stdout);
       return 0;
-    } else if (std::strcmp(argv[i], "--no-header") == 0) {
-      header = false;
-    } else if (argv[i][0] == '-') {
+    case tnav::args::Parser::kError:
       Usage(stderr);
-      return Error(2, "unknown option '%s'", argv[i]);
-    } else if (mode.empty()) {
-      mode = argv[i];
-    } else {
-      return Error(2, "unexpected argument '%s'", argv[i]);
-    }
+      return 2;
+    case tnav::args::Parser::kOk:
+      break;
   }
+  const bool header = !no_header;
+  if (!modes.empty()) mode = modes[0];
   if (mode != "lla2ecef" && mode != "ecef2lla" && mode != "gravity") {
     Usage(stderr);
     return Error(2, mode.empty() ? "missing mode%s" : "unknown mode '%s'", mode.c_str());
@@ -87,17 +88,18 @@ int RunGeodesy(int argc, char** argv) {
     if (mode == "ecef2lla") std::printf("lat_deg,lon_deg,h_m\n");
     if (mode == "gravity") std::printf("g_north_mps2,g_east_mps2,g_down_mps2,g_mps2,g_simple_mps2\n");
   }
-  char buf[4096];
-  long line_no = 0;
+  std::string input_error;
+  // stdin must be a file or a pipe: a directory or a device is refused (OpenInput's rules).
+  std::FILE* in = tn::host::OpenInput("-", input_error);
+  if (in == nullptr) return Error(1, "stdin: %s", input_error.c_str());
+  tn::host::LineReader reader(in, 4096);
+  std::string line;
+  long line_no = 0, points = 0;
   bool first_data = true;
   std::vector<double> v;
-  while (std::fgets(buf, sizeof buf, stdin) != nullptr) {
-    ++line_no;
-    std::string line(buf);
-    if (!line.empty() && line.back() != '\n' && !std::feof(stdin)) {
-      return Error(1, "line too long%s", "", line_no);
-    }
-    while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
+  tn::host::LineReader::Status st;
+  while ((st = reader.Next(line)) == tn::host::LineReader::kLine) {
+    line_no = reader.line_no();
     const size_t k = line.find_first_not_of(" \t");
     if (k == std::string::npos || line[k] == '#') continue;
     if (!ParseNumbers(line, &v)) {
@@ -115,11 +117,18 @@ int RunGeodesy(int argc, char** argv) {
       if (v.size() != 3) return Error(1, "expected 3 numbers (lat_deg,lon_deg,h_m)%s", "", line_no);
       const auto r = tn::math::EcefFromGeodetic<double>({v[0] * kDeg, v[1] * kDeg, v[2]});
       if (!r.ok()) return Error(1, "latitude outside [-90, 90] or height outside [-1e6, 1e9] m%s", "", line_no);
+      if (!tnav::csv::AllFinite(r->x(), r->y(), r->z())) return Error(1, "result not finite%s", "", line_no);
+      ++points;
       std::printf("%.6f,%.6f,%.6f\n", r->x(), r->y(), r->z());
     } else if (mode == "ecef2lla") {
       if (v.size() != 3) return Error(1, "expected 3 numbers (x_m,y_m,z_m)%s", "", line_no);
       const auto g = tn::math::GeodeticFromEcef<double>(Eigen::Vector3d(v[0], v[1], v[2]));
       if (!g.ok()) return Error(1, "point within 1000 km of the Earth's centre%s", "", line_no);
+      if (!tnav::csv::AllFinite(g->lat_rad, g->lon_rad, g->h_m)) {
+        return Error(1, "point too far from the Earth (|x|,|y|,|z| up to 1e9 m): the result is not finite%s", "",
+                     line_no);
+      }
+      ++points;
       std::printf("%.12f,%.12f,%.6f\n", g->lat_rad / kDeg, g->lon_rad / kDeg, g->h_m);
     } else {
       if (v.size() != 2 && v.size() != 3) {
@@ -130,11 +139,14 @@ int RunGeodesy(int argc, char** argv) {
         return Error(1, "latitude outside [-90, 90] or height outside [-1e6, 1e9] m%s", "", line_no);
       }
       const Eigen::Vector3d g = tn::math::NormalGravityNed_mps2<double>(lat * kDeg, h);
-      std::printf("%.10f,%.10f,%.10f,%.10f,%.10f\n", g.x(), g.y(), g.z(), g.norm(),
-                  tn::wgs84::NormalGravitySimple_mps2<double>(lat * kDeg, h));
+      const double g_simple = tn::wgs84::NormalGravitySimple_mps2<double>(lat * kDeg, h);
+      if (!tnav::csv::AllFinite(g.x(), g.y(), g.z(), g_simple)) return Error(1, "result not finite%s", "", line_no);
+      ++points;
+      std::printf("%.10f,%.10f,%.10f,%.10f,%.10f\n", g.x(), g.y(), g.z(), g.norm(), g_simple);
     }
   }
-  if (std::ferror(stdin)) return Error(1, "read error on stdin%s");
+  if (st == tn::host::LineReader::kError) return Error(1, "stdin: %s", reader.error().c_str());
+  if (points == 0) return Error(1, "no points on stdin%s");
   return 0;
 }
 

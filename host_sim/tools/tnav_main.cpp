@@ -64,6 +64,11 @@ bool RegisterCommand(const char* name, const char* summary, CommandFn run) {
 int main(int argc, char** argv) {
   if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
     tnav::PrintUsage(argc < 2 ? stderr : stdout);
+    std::string err;
+    if (!tn::host::CloseStdout(err)) {
+      std::fprintf(stderr, "tnav: error: %s\n", err.c_str());
+      return 1;
+    }
     return argc < 2 ? 2 : 0;
   }
   for (const tnav::Command& c : tnav::Registry()) {

@@ -5,8 +5,11 @@
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "drivers/nmea/nmea.hpp"
+#include "host_sim/host_io.hpp"
+#include "host_sim/tools/args.hpp"
 #include "host_sim/tools/tnav_command.hpp"
 
 namespace {
@@ -90,32 +93,28 @@ void PrintText(const nmea::Fix& f) {
 }
 
 int RunNmea(int argc, char** argv) {
-  const char* path = nullptr;
   bool json = false;
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+  std::vector<std::string> files;
+  tnav::args::Parser args("tnav nmea");
+  args.Flag("--json", &json).Positional(&files, 1);
+  switch (args.Parse(argc, argv)) {
+    case tnav::args::Parser::kHelp:
       std::fputs(kUsage, stdout);
       return 0;
-    }
-    if (std::strcmp(argv[i], "--json") == 0) {
-      json = true;
-    } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
-      std::fprintf(stderr, "tnav nmea: error: unknown option '%s'\n", argv[i]);
+    case tnav::args::Parser::kError:
       return 2;
-    } else if (path == nullptr) {
-      path = argv[i];
-    } else {
-      std::fprintf(stderr, "tnav nmea: error: more than one FILE given\n");
-      return 2;
-    }
+    case tnav::args::Parser::kOk:
+      break;
   }
-  if (path == nullptr) {
+  if (files.empty()) {
     std::fprintf(stderr, "tnav nmea: error: no FILE given (see tnav nmea --help)\n");
     return 2;
   }
-  std::FILE* in = std::strcmp(path, "-") == 0 ? stdin : std::fopen(path, "rb");
+  const char* path = files[0].c_str();
+  std::string open_error;
+  std::FILE* in = tn::host::OpenInput(files[0], open_error);
   if (in == nullptr) {
-    std::fprintf(stderr, "tnav nmea: error: cannot open '%s': %s\n", path, std::strerror(errno));
+    std::fprintf(stderr, "tnav nmea: error: %s\n", open_error.c_str());
     return 1;
   }
 
@@ -136,8 +135,11 @@ int RunNmea(int argc, char** argv) {
   };
   std::uint8_t buf[4096];
   bool read_error = false;
+  int read_errno = 0;
   for (;;) {
+    errno = 0;
     const std::size_t n = std::fread(buf, 1, sizeof buf, in);
+    read_errno = errno;
     for (std::size_t i = 0; i < n; ++i) {
       if (!lines.Push(buf[i])) continue;
       ++read;
@@ -158,9 +160,9 @@ int RunNmea(int argc, char** argv) {
       break;
     }
   }
-  if (in != stdin) std::fclose(in);
+  tn::host::CloseInput(in);
   if (read_error) {
-    std::fprintf(stderr, "tnav nmea: error: cannot read '%s'\n", path);
+    std::fprintf(stderr, "tnav nmea: error: cannot read '%s': %s\n", path, std::strerror(read_errno ? read_errno : EIO));
     return 1;
   }
   if (fixes.Flush(fix)) emit(fix);

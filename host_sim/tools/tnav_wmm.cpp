@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "host_sim/tools/args.hpp"
 #include "host_sim/tools/tnav_command.hpp"
 #include "math/magnetic_model.hpp"
 
@@ -29,7 +30,7 @@ void Usage(std::FILE* out) {
                "                   f_nt, gv_deg (null where grid variation is not defined, |lat| < 55 deg), the\n"
                "                   rates <name>_per_year, and warnings (array of strings)\n"
                "Dates outside the model's validity and heights outside -1..850 km still compute, with a warning.\n"
-               "Exit status: 0 ok, 2 bad arguments.\n");
+               "Exit status: 0 ok, 1 a non-finite result (never printed), 2 bad arguments.\n");
 }
 
 int Fail(const std::string& msg) {
@@ -37,15 +38,7 @@ int Fail(const std::string& msg) {
   return 2;
 }
 
-bool ParseNumber(const char* s, double* out) {
-  if (s == nullptr || *s == '\0') return false;
-  errno = 0;
-  char* end = nullptr;
-  const double v = std::strtod(s, &end);
-  if (errno != 0 || end == s || *end != '\0' || !std::isfinite(v)) return false;
-  *out = v;
-  return true;
-}
+bool ParseNumber(const char* s, double* out) { return tnav::csv::ParseDecimal(s, out); }
 
 // Decimal year ("2026.25") or calendar date ("2026-04-02").
 bool ParseYear(const char* s, double* out) {
@@ -76,47 +69,38 @@ int RunWmm(int argc, char** argv) {
   double lat = NAN, lon = NAN, alt = NAN, year = NAN;
   bool have_lat = false, have_lon = false, have_alt = false, have_year = false, json = false;
   MagneticModelId model = MagneticModelId::kWmm2025;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      Usage(stdout);
-      return 0;
-    }
-    if (a == "--json") {
-      json = true;
-      continue;
-    }
-    if (a == "--lat-deg" || a == "--lon-deg" || a == "--alt-km" || a == "--year" || a == "--model") {
-      if (i + 1 >= argc) return Fail("option " + a + " needs a value");
-      const char* v = argv[++i];
-      if (a == "--model") {
+  tnav::args::Parser args("tnav wmm");
+  args.Flag("--json", &json)
+      .Number("--lat-deg", &lat, -1e300, 1e300, &have_lat)  // ranges checked below, with their own messages
+      .Number("--lon-deg", &lon, -1e300, 1e300, &have_lon)
+      .Number("--alt-km", &alt, -1e300, 1e300, &have_alt)
+      .Custom("--year", [&](const char* v, std::string& why) {
+        if (!ParseYear(v, &year)) {
+          why = std::string("cannot parse '") + v + "' (decimal year or YYYY-MM-DD)";
+          return false;
+        }
+        have_year = true;
+        return true;
+      })
+      .Custom("--model", [&](const char* v, std::string& why) {
         if (std::strcmp(v, "wmm2025") == 0) {
           model = MagneticModelId::kWmm2025;
         } else if (std::strcmp(v, "igrf14") == 0) {
           model = MagneticModelId::kIgrf14;
         } else {
-          return Fail(std::string("unknown model '") + v + "' (use wmm2025 or igrf14)");
+          why = std::string("unknown model '") + v + "' (use wmm2025 or igrf14)";
+          return false;
         }
-      } else if (a == "--year") {
-        if (!ParseYear(v, &year)) return Fail(std::string("cannot parse --year '") + v + "' (decimal year or YYYY-MM-DD)");
-        have_year = true;
-      } else {
-        double x;
-        if (!ParseNumber(v, &x)) return Fail("cannot parse " + a + " '" + v + "' as a number");
-        if (a == "--lat-deg") {
-          lat = x;
-          have_lat = true;
-        } else if (a == "--lon-deg") {
-          lon = x;
-          have_lon = true;
-        } else {
-          alt = x;
-          have_alt = true;
-        }
-      }
-      continue;
-    }
-    return Fail("unknown argument '" + a + "' (see tnav wmm --help)");
+        return true;
+      });
+  switch (args.Parse(argc, argv)) {
+    case tnav::args::Parser::kHelp:
+      Usage(stdout);
+      return 0;
+    case tnav::args::Parser::kError:
+      return 2;
+    case tnav::args::Parser::kOk:
+      break;
   }
   if (!have_lat || !have_lon || !have_alt || !have_year) {
     return Fail("--lat-deg, --lon-deg, --alt-km and --year are all required");
@@ -132,6 +116,11 @@ int RunWmm(int argc, char** argv) {
   const auto r = tn::math::EvaluateMagneticModel<double>(model, lat * kDeg, lon * kDeg, alt * 1000.0, year);
   if (!r.ok()) return Fail("model evaluation rejected the input (error " + std::to_string(int(r.error())) + ")");
   const auto& e = *r;
+  if (!tnav::csv::AllFinite(e.decl_rad, e.incl_rad, e.h_nt, e.x_nt, e.y_nt, e.z_nt, e.f_nt, e.decl_dot_radpy,
+                            e.incl_dot_radpy, e.h_dot_ntpy, e.x_dot_ntpy, e.y_dot_ntpy, e.z_dot_ntpy, e.f_dot_ntpy)) {
+    std::fprintf(stderr, "tnav wmm: error: the model gives a non-finite result at this point\n");
+    return 1;
+  }
   const auto info = tn::math::GetMagneticModelInfo(model);
   const std::vector<std::string> warnings = WarningNames(e.warnings);
 
