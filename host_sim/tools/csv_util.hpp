@@ -45,6 +45,7 @@ inline bool ParseDecimal(const char* s, double* out) {
 
 /// One CSV cell as a number: ParseDecimal with surrounding blanks (and a CR) allowed.
 inline bool ParseNumber(const std::string& s, double* out) {
+  if (s.find('\0') != std::string::npos) return false;  // "1\0x" is not the number 1
   std::size_t b = 0, e = s.size();
   while (b < e && (s[b] == ' ' || s[b] == '\t')) ++b;
   while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t' || s[e - 1] == '\r')) --e;

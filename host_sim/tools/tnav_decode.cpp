@@ -144,7 +144,7 @@ int DecodeStream(Input& in, const std::vector<Eigen::Vector3d>& pos, const Optio
     for (size_t c = 0; c < cells.size(); ++c) {
       if (!ParseNumber(cells[c], &v[c]))
         return DataError("line " + std::to_string(row) + ": column '" + in.head[c] +
-                         "' is not a finite decimal number: '" + cells[c] + "'");
+                         "' is not a finite number (decimal only): '" + cells[c] + "'");
     }
     if (samples > 0 && !(v[0] > prev_t))
       return DataError("line " + std::to_string(row) + ": t_s is not strictly increasing");

@@ -28,6 +28,6 @@ for f in "$src"/tests/data/nmea/*.log; do
   split -l 20 -d -a 3 "$f" "$work/corpus/$(basename "$f" .log)_"
 done
 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-  "$work/fuzz_nmea" -max_total_time="$secs" -max_len=2048 -timeout=10 -rss_limit_mb=1024 \
+  "$work/fuzz_nmea" -max_total_time="$secs" -max_len=2048 -timeout=10 -rss_limit_mb=1024 -error_exitcode=1 \
   -artifact_prefix="$work/artifacts/" -print_final_stats=1 "$work/corpus" 2>&1 | tail -n 25
 exit "${PIPESTATUS[0]}"

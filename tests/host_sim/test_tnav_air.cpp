@@ -144,16 +144,17 @@ TEST_F(TnavAir, BadInputGivesClearErrorAndNonZeroExit) {
   } cases[] = {
       {"--static-pa 0 --diff-pa 100 --oat-c 15", 1, "static pressure must be positive"},
       {"--static-pa -5 --diff-pa 100 --oat-c 15", 1, "static pressure must be positive"},
-      {"--static-pa nan --diff-pa 100 --oat-c 15", 1, "not a finite number"},
-      {"--static-pa 101325 --diff-pa nan --oat-c 15", 1, "not a finite number"},
+      // nan is not a number, like abc (issue 13 item 11: one exit code for both, 2 = bad arguments).
+      {"--static-pa nan --diff-pa 100 --oat-c 15", 2, "not a decimal number"},
+      {"--static-pa 101325 --diff-pa nan --oat-c 15", 2, "not a decimal number"},
       {"--static-pa 101325 --diff-pa 100 --oat-c 15 --rh-pct 120", 1, "relative humidity"},
       {"--static-pa 101325 --diff-pa 100 --oat-c 15 --rh-pct -3", 1, "relative humidity"},
       // [ISEN] M = 1: p/p0 = 0.5283 -> qc = 0.8929 p.
       {"--static-pa 22632 --diff-pa 20210 --oat-c -56.5", 1, "supersonic"},
       {"--static-pa 101325 --diff-pa 100", 2, "required"},
-      {"--static-pa abc --diff-pa 100 --oat-c 15", 2, "not a number"},
+      {"--static-pa abc --diff-pa 100 --oat-c 15", 2, "not a decimal number"},
       {"--static-pa 101325 --diff-pa 100 --oat-c 15 --bogus", 2, "unknown option"},
-      {"--static-pa 101325 --diff-pa 100 --oat-c", 2, "missing value"},
+      {"--static-pa 101325 --diff-pa 100 --oat-c", 2, "needs a value"},
       {"--static-pa 101325 --diff-pa 100 --oat-c 15 --qnh-hpa 500", 1, "QNH"},
       {"--static-pa 101325 --diff-pa 100 --oat-c 15 --pec 40:1,30:2", 1, "position-error"},
   };
