@@ -24,7 +24,7 @@ struct Group {
   std::vector<std::string> columns;
 };
 
-std::vector<Group> Groups(unsigned array_n) {
+std::vector<Group> MakeGroups(unsigned array_n) {
   std::vector<Group> g;
   Group arr{FrameType::kAccelArray, {}};
   for (unsigned i = 1; i <= array_n; ++i) {
@@ -38,6 +38,16 @@ std::vector<Group> Groups(unsigned array_n) {
   g.push_back({FrameType::kHumidity, {"air_temp_c", "rh_pct"}});
   g.push_back({FrameType::kImuTemp, {"imu_temp_c"}});
   return g;
+}
+
+// The column groups for 0..kMaxArraySensors array sensors, built once (CsvRow and the parser use them per row).
+const std::vector<Group>& Groups(unsigned array_n) {
+  static const std::vector<std::vector<Group>> all = [] {
+    std::vector<std::vector<Group>> v;
+    for (unsigned n = 0; n <= recording::kMaxArraySensors; ++n) v.push_back(MakeGroups(n));
+    return v;
+  }();
+  return all[array_n <= recording::kMaxArraySensors ? array_n : 0];
 }
 
 std::string FormatFloat(float v) {
