@@ -72,16 +72,7 @@ int main(int argc, char** argv) {
         .Text("--out", &opt.out_path)
         .Number("--csv-period-s", &opt.csv_period_s, 0.001, 1.0e7)
         .Positional(&extra, 0);
-    switch (args.Parse(argc, argv)) {
-      case tnav::args::Parser::kHelp:
-        Usage(stdout);
-        return 0;
-      case tnav::args::Parser::kError:
-        Usage(stderr);
-        return 2;
-      case tnav::args::Parser::kOk:
-        break;
-    }
+    if (const int rc = args.Run(argc, argv, 1, Usage); rc >= 0) return rc;
   }
 
   tn::host::SimClock clock;

@@ -8,7 +8,7 @@
 //
 //   tnav::args::Parser p("tnav air");
 //   p.Number("--static-pa", &pa, 0.0, 1e7).Flag("--json", &json).Positional(&files, 1);
-//   switch (p.Parse(argc, argv)) { case kHelp: Usage(stdout); return 0; case kError: return 2; case kOk: ; }
+//   if (const int rc = p.Run(argc, argv, 1, Usage); rc >= 0) return rc;   // --help: 0, bad arguments: 2
 #pragma once
 
 #include <cmath>
@@ -120,6 +120,21 @@ class Parser {
       positional_->push_back(a);
     }
     return kOk;
+  }
+
+  /// Parse() for a tool's main: returns -1 to go on, or the exit code to return at once: 0 after printing
+  /// `usage` to stdout for --help, 2 after the one-line error.
+  int Run(int argc, char** argv, int first, const std::function<void(std::FILE*)>& usage) {
+    switch (Parse(argc, argv, first)) {
+      case kHelp:
+        usage(stdout);
+        return 0;
+      case kError:
+        return 2;
+      case kOk:
+        break;
+    }
+    return -1;
   }
 
   /// Prints "<tool>: error: msg" and returns 2 (for checks after Parse, e.g. a required option missing).

@@ -106,15 +106,7 @@ int RunAir(int argc, char** argv) {
         params.position_error = &pec;
         return true;
       });
-  switch (args.Parse(argc, argv)) {
-    case tnav::args::Parser::kHelp:
-      Usage(stdout);
-      return 0;
-    case tnav::args::Parser::kError:
-      return 2;
-    case tnav::args::Parser::kOk:
-      break;
-  }
+  if (const int rc = args.Run(argc, argv, 1, Usage); rc >= 0) return rc;
   in.has_rh = have_rh;
   in.qnh_Pa = qnh_hpa * 100.0;
   if (!have_p || !have_q || !have_t) {

@@ -277,15 +277,7 @@ int RunDecode(int argc, char** argv) {
       .Flag("--float", &opt.use_float)
       .Flag("--flags", &opt.flags)
       .Flag("--noise-study", &opt.noise_study);
-  switch (args.Parse(argc, argv)) {
-    case tnav::args::Parser::kHelp:
-      Usage(stdout);
-      return 0;
-    case tnav::args::Parser::kError:
-      return 2;
-    case tnav::args::Parser::kOk:
-      break;
-  }
+  if (const int rc = args.Run(argc, argv, 1, Usage); rc >= 0) return rc;
   opt.samples = static_cast<long>(samples);
   opt.seed = static_cast<unsigned>(seed);
   if (opt.noise_study) return NoiseStudy(opt);

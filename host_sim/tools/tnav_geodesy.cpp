@@ -67,16 +67,7 @@ int RunGeodesy(int argc, char** argv) {
   std::vector<std::string> modes;
   tnav::args::Parser args("tnav geodesy");
   args.Flag("--no-header", &no_header).Positional(&modes, 1);
-  switch (args.Parse(argc, argv)) {
-    case tnav::args::Parser::kHelp:
-      Usage(stdout);
-      return 0;
-    case tnav::args::Parser::kError:
-      Usage(stderr);
-      return 2;
-    case tnav::args::Parser::kOk:
-      break;
-  }
+  if (const int rc = args.Run(argc, argv, 1, Usage); rc >= 0) return rc;
   const bool header = !no_header;
   if (!modes.empty()) mode = modes[0];
   if (mode != "lla2ecef" && mode != "ecef2lla" && mode != "gravity") {

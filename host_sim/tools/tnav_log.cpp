@@ -220,14 +220,8 @@ int Synth(int argc, char** argv) {
       .Number("--gps-noise-m", &p.gps_noise_m, 0.0, 1.0e4)
       .Text("--truth", &truth_path)
       .Positional(&files, 1);
-  switch (args.Parse(argc, argv, 2)) {
-    case tnav::args::Parser::kHelp:
-      std::fputs(kUsage, stdout);
-      return 0;
-    case tnav::args::Parser::kError:
-      return 2;
-    case tnav::args::Parser::kOk:
-      break;
+  if (const int rc = args.Run(argc, argv, 2, [](std::FILE* out) { std::fputs(kUsage, out); }); rc >= 0) {
+    return rc;
   }
   if (files.empty()) return Error("synth needs an OUT file", 2);
   p.seed = static_cast<std::uint32_t>(seed);
@@ -265,20 +259,13 @@ int RunLog(int argc, char** argv) {
     return 2;
   }
   const std::string sub = argv[1];
+  const auto usage = [](std::FILE* out) { std::fputs(kUsage, out); };
   if (sub == "info") {
     bool json = false;
     std::vector<std::string> files;
     tnav::args::Parser args("tnav log");
     args.Flag("--json", &json).Positional(&files, 1);
-    switch (args.Parse(argc, argv, 2)) {
-      case tnav::args::Parser::kHelp:
-        std::fputs(kUsage, stdout);
-        return 0;
-      case tnav::args::Parser::kError:
-        return 2;
-      case tnav::args::Parser::kOk:
-        break;
-    }
+    if (const int rc = args.Run(argc, argv, 2, usage); rc >= 0) return rc;
     if (files.empty()) return Error("info needs a FILE", 2);
     return Info(files[0], json);
   }
@@ -286,15 +273,7 @@ int RunLog(int argc, char** argv) {
     std::vector<std::string> files;
     tnav::args::Parser args("tnav log");
     args.Positional(&files, 2);
-    switch (args.Parse(argc, argv, 2)) {
-      case tnav::args::Parser::kHelp:
-        std::fputs(kUsage, stdout);
-        return 0;
-      case tnav::args::Parser::kError:
-        return 2;
-      case tnav::args::Parser::kOk:
-        break;
-    }
+    if (const int rc = args.Run(argc, argv, 2, usage); rc >= 0) return rc;
     if (files.size() != 2) return Error("convert needs IN and OUT", 2);
     const std::string& in = files[0];
     const std::string& out = files[1];

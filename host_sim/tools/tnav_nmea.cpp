@@ -97,15 +97,7 @@ int RunNmea(int argc, char** argv) {
   std::vector<std::string> files;
   tnav::args::Parser args("tnav nmea");
   args.Flag("--json", &json).Positional(&files, 1);
-  switch (args.Parse(argc, argv)) {
-    case tnav::args::Parser::kHelp:
-      std::fputs(kUsage, stdout);
-      return 0;
-    case tnav::args::Parser::kError:
-      return 2;
-    case tnav::args::Parser::kOk:
-      break;
-  }
+  if (const int rc = args.Run(argc, argv, 1, [](std::FILE* out) { std::fputs(kUsage, out); }); rc >= 0) return rc;
   if (files.empty()) {
     std::fprintf(stderr, "tnav nmea: error: no FILE given (see tnav nmea --help)\n");
     return 2;

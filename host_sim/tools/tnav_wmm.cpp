@@ -93,15 +93,7 @@ int RunWmm(int argc, char** argv) {
         }
         return true;
       });
-  switch (args.Parse(argc, argv)) {
-    case tnav::args::Parser::kHelp:
-      Usage(stdout);
-      return 0;
-    case tnav::args::Parser::kError:
-      return 2;
-    case tnav::args::Parser::kOk:
-      break;
-  }
+  if (const int rc = args.Run(argc, argv, 1, Usage); rc >= 0) return rc;
   if (!have_lat || !have_lon || !have_alt || !have_year) {
     return Fail("--lat-deg, --lon-deg, --alt-km and --year are all required");
   }
