@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <memory>
 
 namespace tn::host {
 namespace {
@@ -12,67 +13,202 @@ double Deg(float rad) { return app::nav::DegreesOf(rad); }
 double Heading360(float rad) { return app::nav::Heading360Deg(rad); }
 }  // namespace
 
+namespace {
+class FileSource final : public FrameSource {
+ public:
+  bool Open(const std::string& path, std::string& error) { return reader_.Open(path, error); }
+  bool Next(recording::Frame& f) override { return reader_.Next(f) == RecordingReader::kFrame; }
+  std::string error() const override { return reader_.error(); }
+  RecordingReader& reader() { return reader_; }
+
+ private:
+  RecordingReader reader_;
+};
+
+class MemorySource final : public FrameSource {
+ public:
+  explicit MemorySource(const std::vector<recording::Frame>& frames) : frames_(frames) {}
+  bool Next(recording::Frame& f) override {
+    if (next_ >= frames_.size()) return false;
+    f = frames_[next_++];
+    return true;
+  }
+
+ private:
+  const std::vector<recording::Frame>& frames_;
+  std::size_t next_ = 0;
+};
+
+std::string Seconds(std::uint64_t t_us) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6f s", static_cast<double>(t_us) * 1e-6);
+  return b;
+}
+}  // namespace
+
+bool ReplayFeed::Open(const std::string& path, std::string& error) {
+  FileSource first;
+  if (!first.Open(path, error)) return false;
+  auto replay = std::make_unique<FileSource>();
+  if (!replay->Open(path, error)) return false;
+  const recording::FileHeader h = first.reader().header();
+  // The first pass counts segments with the reader's own statistics (further headers included).
+  struct Counting final : FrameSource {
+    explicit Counting(FileSource& s) : src(s) {}
+    bool Next(recording::Frame& f) override {
+      if (!src.Next(f)) return false;
+      const recording::ScanStats& st = src.reader().stats();
+      if (st.segments > 1 && where.empty()) {
+        where = "byte " + std::to_string(src.reader().frame_offset()) +
+                (st.headers > 0 ? ": a second file header (concatenated recordings)"
+                                : ": " + std::string(recording::TypeName(f.type)) + " time goes back to " +
+                                      Seconds(f.t_us) + " (a restarted recording)");
+      }
+      return true;
+    }
+    std::string error() const override { return src.error(); }
+    FileSource& src;
+    std::string where;
+  } counting(first);
+  const bool ok = Start(counting, std::move(replay), h, error);
+  const recording::ScanStats& st = first.reader().stats();
+  if (st.segments > 1) {
+    error = "file holds " + std::to_string(st.segments) + " recordings, the first boundary at " + counting.where +
+            "; replay them one at a time (tnav log info lists the boundaries)";
+    return false;
+  }
+  if (!ok) return false;
+  skipped_ = st.crc_errors + st.bad_length + st.truncated + st.unknown_type;
+  return true;
+}
+
 bool ReplayFeed::Load(const Recording& rec, std::string& error) {
-  *this = ReplayFeed{};
-  for (const recording::Frame& f : rec.frames) {
-    const int s = app::nav::FeedStreamIndex(f.type);
-    if (s >= 0) streams_[s].frames.push_back(f);
+  MemorySource first(rec.frames);
+  return Start(first, std::make_unique<MemorySource>(rec.frames), rec.header, error);
+}
+
+bool ReplayFeed::Start(FrameSource& first_pass, std::unique_ptr<FrameSource> replay, const recording::FileHeader& h,
+                       std::string& error) {
+  for (Stream& s : streams_) s = Stream{};
+  source_.reset();
+  source_done_ = false;
+  horizon_us_ = lookahead_us_ = end_us_ = 0;
+  total_ = read_ = dropped_ = 0;
+  skipped_ = 0;
+  std::size_t n_array = 0, n_gyro = 0;
+  bool bad_array = false;
+  std::uint64_t last_by_type[10] = {};
+  bool seen[10] = {};
+  std::uint64_t stream_back_at = 0;
+  bool stream_back = false;
+  recording::Frame f;
+  while (first_pass.Next(f)) {
+    const auto type = static_cast<std::uint8_t>(f.type);
+    if (f.type == recording::FrameType::kEvent) continue;
+    ++total_;
+    if (f.type == recording::FrameType::kAccelArray) {
+      ++n_array;
+      if (f.value_count != 12) bad_array = true;
+    }
+    if (f.type == recording::FrameType::kGyro) ++n_gyro;
+    if (seen[type] && f.t_us < last_by_type[type] && !stream_back) {
+      stream_back = true;
+      stream_back_at = f.t_us;
+    }
+    seen[type] = true;
+    last_by_type[type] = f.t_us;
+    if (horizon_us_ > f.t_us) lookahead_us_ = std::max(lookahead_us_, horizon_us_ - f.t_us);
+    horizon_us_ = std::max(horizon_us_, f.t_us);
     end_us_ = std::max(end_us_, f.t_us);
   }
-  const Stream& array = streams_[app::nav::FeedStreamIndex(recording::FrameType::kAccelArray)];
-  if (array.frames.empty()) {
+  if (!first_pass.error().empty()) {
+    error = first_pass.error();
+    return false;
+  }
+  horizon_us_ = 0;
+  if (n_array == 0) {
     error = "recording has no accelerometer-array frames";
     return false;
   }
-  if (streams_[app::nav::FeedStreamIndex(recording::FrameType::kGyro)].frames.empty()) {
+  if (n_gyro == 0) {
     error = "recording has no rate-gyro frames";
     return false;
   }
-  for (const recording::Frame& f : array.frames) {
-    if (f.value_count != 12) {
-      error = "accelerometer array must have 4 sensors (the decoder is AccelArrayDecoder<float, 4>)";
-      return false;
-    }
+  if (bad_array) {
+    error = "accelerometer array must have 4 sensors (the decoder is AccelArrayDecoder<float, 4>)";
+    return false;
   }
-  const float side = rec.header.array_cube_side_m;
+  const float side = h.array_cube_side_m;
   if (!(side > 0.0f) || !std::isfinite(side)) {
     error = "recording header has no array cube side";
     return false;
   }
-  // Frames are in time order after a clean write; a tolerant read may keep reversals: sort each stream.
-  for (Stream& s : streams_) {
-    std::stable_sort(s.frames.begin(), s.frames.end(),
-                     [](const recording::Frame& a, const recording::Frame& b) { return a.t_us < b.t_us; });
+  if (stream_back) {
+    error = "more than one recording: a sensor's time goes back to " + Seconds(stream_back_at);
+    return false;
+  }
+  if (lookahead_us_ > kMaxLookaheadUs) {
+    error = "frames come up to " + Seconds(lookahead_us_) + " after younger frames of other sensors (at most " +
+            Seconds(kMaxLookaheadUs) + "): not in the order the unit writes";
+    return false;
   }
   config_.array_cube_side_m = side;
-  config_.start_unix_s = rec.header.start_unix_s;
+  config_.start_unix_s = h.start_unix_s;
+  source_ = std::move(replay);
   return true;
 }
 
-std::size_t ReplayFeed::Remaining() const {
-  std::size_t n = 0;
-  for (const Stream& s : streams_) n += s.frames.size() - s.next;
-  return n;
+ReplayFeed::Stream* ReplayFeed::StreamOf(recording::FrameType t) {
+  const int i = app::nav::FeedStreamIndex(t);
+  return i < 0 ? nullptr : &streams_[i];
+}
+
+void ReplayFeed::Pull(std::uint64_t now_us) {
+  if (!source_) return;
+  const std::uint64_t until = now_us + lookahead_us_;
+  recording::Frame f;
+  while (!source_done_ && horizon_us_ <= until) {
+    if (!source_->Next(f)) {
+      source_done_ = true;
+      break;
+    }
+    horizon_us_ = std::max(horizon_us_, f.t_us);
+    Stream* s = StreamOf(f.type);
+    if (s == nullptr) continue;
+    ++read_;
+    if (s->frames.size() >= kMaxQueued) {
+      s->frames.pop_front();
+      ++dropped_;
+    }
+    s->frames.push_back(f);
+  }
 }
 
 const recording::Frame* ReplayFeed::Due(recording::FrameType type, std::uint64_t now_us) {
-  const int i = app::nav::FeedStreamIndex(type);
-  if (i < 0) return nullptr;
-  const Stream& s = streams_[i];
-  if (s.next >= s.frames.size() || s.frames[s.next].t_us > now_us) return nullptr;
-  return &s.frames[s.next];
+  Stream* s = StreamOf(type);
+  if (s == nullptr) return nullptr;
+  Pull(now_us);
+  if (s->frames.empty() || s->frames.front().t_us > now_us) return nullptr;
+  return &s->frames.front();
 }
 
 void ReplayFeed::Consume(recording::FrameType type) {
-  const int i = app::nav::FeedStreamIndex(type);
-  if (i >= 0 && streams_[i].next < streams_[i].frames.size()) ++streams_[i].next;
+  Stream* s = StreamOf(type);
+  if (s == nullptr || s->frames.empty()) return;
+  s->frames.pop_front();
+  ++s->served;
+}
+
+std::size_t ReplayFeed::Remaining() const {
+  std::size_t queued = 0;
+  for (const Stream& s : streams_) queued += s.frames.size();
+  return queued + (total_ - std::min(total_, read_));
 }
 
 bool LoadReplayFile(const std::string& path, ReplayFeed& feed, std::string& error, unsigned& damaged_frames) {
-  Recording rec;
   damaged_frames = 0;
-  if (!ReadRecordingFile(path, rec, error) || !feed.Load(rec, error)) return false;
-  damaged_frames = rec.stats.crc_errors + rec.stats.bad_length + rec.stats.truncated + rec.stats.unknown_type;
+  if (!feed.Open(path, error)) return false;
+  damaged_frames = feed.SkippedFrames();
   return true;
 }
 

@@ -22,6 +22,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "firmware/app/app.hpp"
 #include "firmware/app/nav/nav_system.hpp"
@@ -29,9 +30,11 @@
 #include "firmware/app/telemetry/output.hpp"
 #include "host_sim/file_storage.hpp"
 #include "host_sim/recording_io.hpp"
+#include "host_sim/host_io.hpp"
 #include "host_sim/replay_feed.hpp"
 #include "host_sim/sim_platform.hpp"
 #include "host_sim/telemetry_port.hpp"
+#include "host_sim/tools/args.hpp"
 
 namespace {
 
@@ -69,16 +72,6 @@ void Usage(std::FILE* f) {
       "                   between runs (default: in memory only)\n");
 }
 
-bool ParseSeconds(const char* s, double& out) {
-  if (s == nullptr || *s == '\0') return false;
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(s, &end);
-  if (errno != 0 || *end != '\0' || !std::isfinite(v) || v < 0.0 || v > 1.0e7) return false;
-  out = v;
-  return true;
-}
-
 int Fail(const char* msg, const char* arg) {
   std::fprintf(stderr, "tetranav-sim: error: %s%s%s\n", msg, arg ? " " : "", arg ? arg : "");
   return 2;
@@ -106,45 +99,23 @@ bool OpenSettingsFile(const std::string& path, tn::drivers::NvStorage*& a, tn::d
 
 int main(int argc, char** argv) {
   SimOptions opt;
-  for (int i = 1; i < argc; ++i) {
-    const char* a = argv[i];
-    if (std::strcmp(a, "--help") == 0 || std::strcmp(a, "-h") == 0) {
-      Usage(stdout);
-      return 0;
-    } else if (std::strcmp(a, "--duration-s") == 0) {
-      if (i + 1 >= argc || !ParseSeconds(argv[++i], opt.duration_s))
-        return Fail("bad --duration-s value", argv[i]);
-    } else if (std::strcmp(a, "--line-gap-s") == 0) {
-      if (i + 1 >= argc || !ParseSeconds(argv[++i], opt.line_gap_s))
-        return Fail("bad --line-gap-s value", argv[i]);
-    } else if (std::strcmp(a, "--echo") == 0) {
-      opt.echo = true;
-    } else if (std::strcmp(a, "--replay") == 0) {
-      if (i + 1 >= argc) return Fail("--replay needs a file", nullptr);
-      opt.replay_path = argv[++i];
-    } else if (std::strcmp(a, "--out") == 0) {
-      if (i + 1 >= argc) return Fail("--out needs a file", nullptr);
-      opt.out_path = argv[++i];
-    } else if (std::strcmp(a, "--csv-period-s") == 0) {
-      if (i + 1 >= argc || !ParseSeconds(argv[++i], opt.csv_period_s) || opt.csv_period_s < 0.001) {
-        return Fail("bad --csv-period-s value", argv[i]);
-      }
-    } else if (std::strcmp(a, "--telemetry") == 0) {
-      if (i + 1 >= argc) return Fail("--telemetry needs FILE, PTY or udp:127.0.0.1:PORT", nullptr);
-      opt.telemetry = argv[++i];
-    } else if (std::strcmp(a, "--telemetry-wait-s") == 0) {
-      if (i + 1 >= argc || !ParseSeconds(argv[++i], opt.telemetry_wait_s) || opt.telemetry_wait_s > 600.0)
-        return Fail("bad --telemetry-wait-s value", argv[i]);
-    } else if (std::strcmp(a, "--speed") == 0) {
-      if (i + 1 >= argc || !ParseSeconds(argv[++i], opt.speed) || opt.speed <= 0.0)
-        return Fail("bad --speed value", argv[i]);
-    } else if (std::strcmp(a, "--settings") == 0) {
-      if (i + 1 >= argc || argv[i + 1][0] == '\0') return Fail("--settings needs a file", nullptr);
-      opt.settings_path = argv[++i];
-    } else {
-      Usage(stderr);
-      return Fail("unknown option", a);
-    }
+  {
+    std::vector<std::string> extra;
+    bool settings_given = false;
+    tnav::args::Parser args("tetranav-sim");
+    args.Number("--duration-s", &opt.duration_s, 0.0, 1.0e7)
+        .Number("--line-gap-s", &opt.line_gap_s, 0.0, 1.0e7)
+        .Flag("--echo", &opt.echo)
+        .Text("--replay", &opt.replay_path)
+        .Text("--out", &opt.out_path)
+        .Number("--csv-period-s", &opt.csv_period_s, 0.001, 1.0e7)
+        .Text("--telemetry", &opt.telemetry)
+        .Number("--telemetry-wait-s", &opt.telemetry_wait_s, 0.0, 600.0)
+        .Number("--speed", &opt.speed, 0.0, 1.0e7, nullptr, true)
+        .Text("--settings", &opt.settings_path, &settings_given)
+        .Positional(&extra, 0);
+    if (const int rc = args.Run(argc, argv, 1, Usage); rc >= 0) return rc;
+    if (settings_given && opt.settings_path.empty()) return Fail("--settings needs a file", nullptr);
   }
 
   tn::host::SimClock clock;
@@ -175,6 +146,7 @@ int main(int argc, char** argv) {
   static tn::host::ReplayFeed feed;
   static tn::app::nav::NavSystem* nav = nullptr;
   std::FILE* csv = nullptr;
+  tn::host::OutputFile csv_file;
   if (!opt.replay_path.empty()) {
     std::string err;
     unsigned damaged = 0;
@@ -196,11 +168,12 @@ int main(int argc, char** argv) {
     }
     if (opt.duration_s < 0.0) opt.duration_s = static_cast<double>(feed.EndUs()) * 1e-6;
     if (!opt.out_path.empty()) {
-      csv = std::fopen(opt.out_path.c_str(), "w");
-      if (csv == nullptr) {
-        Fail("cannot write", opt.out_path.c_str());
+      std::string out_open_err;
+      if (!csv_file.Open(opt.out_path, out_open_err)) {
+        std::fprintf(stderr, "tetranav-sim: error: %s\n", out_open_err.c_str());
         return 1;
       }
+      csv = csv_file.get();
       tn::host::WriteNavCsvHeader(csv);
     }
   }
@@ -260,8 +233,9 @@ int main(int argc, char** argv) {
     const double nav_s = static_cast<double>(nav->state().t_us) * 1e-6;
     if (csv != nullptr) {
       if (nav->state().t_us != last_row_us) tn::host::WriteNavCsvRow(csv, nav_s, nav->state());
-      if (std::fclose(csv) != 0) {
-        Fail("cannot write", opt.out_path.c_str());
+      std::string err;
+      if (!csv_file.Commit(err)) {
+        std::fprintf(stderr, "tetranav-sim: error: %s\n", err.c_str());
         return 1;
       }
     }
@@ -270,6 +244,17 @@ int main(int argc, char** argv) {
     std::printf("replay: %.1f simulated s in %.3f wall s, speed-up %.0fx\n", sim_s, wall_s,
                 wall_s > 0.0 ? sim_s / wall_s : 0.0);
   }
-  std::fflush(stdout);
+  if (nav != nullptr && !feed.error().empty()) {
+    std::fprintf(stderr, "tetranav-sim: error: %s\n", feed.error().c_str());
+    return 1;
+  }
+  if (nav != nullptr && feed.dropped() > 0) {
+    std::fprintf(stderr, "tetranav-sim: warning: %zu frames dropped (a stream read by no task)\n", feed.dropped());
+  }
+  std::string out_err;
+  if (!tn::host::CloseStdout(out_err)) {
+    std::fprintf(stderr, "tetranav-sim: error: %s\n", out_err.c_str());
+    return 1;
+  }
   return 0;
 }

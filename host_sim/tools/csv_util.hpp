@@ -1,30 +1,61 @@
-// CSV helpers shared by the tnav subcommands that read sensor CSV files (decode, calibrate, calibrate array).
+// Number and CSV helpers shared by every tnav subcommand and tetranav-sim (arguments: host_sim/tools/args.hpp).
 #pragma once
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "host_sim/host_io.hpp"
+
 namespace tnav::csv {
 
-/// Parses one finite number, surrounding blanks allowed; false for empty cells, text, NaN, Inf and overflow.
-inline bool ParseNumber(const std::string& s, double* out) {
-  const char* b = s.c_str();
-  while (*b == ' ' || *b == '\t') ++b;
-  if (*b == '\0') return false;
-  char* end = nullptr;
+/// Strict decimal number, the one rule of every tnav argument and CSV cell: [+-] digits [. digits]
+/// [e|E [+-] digits] (".5" and "5." allowed), nothing before or after. Hex ("0x10"), "inf", "nan", blanks
+/// and trailing text are refused, as is a value that overflows a double.
+inline bool ParseDecimal(const char* s, double* out) {
+  const char* p = s;
+  if (*p == '+' || *p == '-') ++p;
+  std::size_t digits = 0;
+  while (*p >= '0' && *p <= '9') ++p, ++digits;
+  if (*p == '.') {
+    ++p;
+    while (*p >= '0' && *p <= '9') ++p, ++digits;
+  }
+  if (digits == 0) return false;
+  if (*p == 'e' || *p == 'E') {
+    ++p;
+    if (*p == '+' || *p == '-') ++p;
+    if (!(*p >= '0' && *p <= '9')) return false;
+    while (*p >= '0' && *p <= '9') ++p;
+  }
+  if (*p != '\0') return false;
   errno = 0;
-  const double v = std::strtod(b, &end);
-  while (*end == ' ' || *end == '\t' || *end == '\r') ++end;
-  if (*end != '\0' || errno == ERANGE || !std::isfinite(v)) return false;
+  char* end = nullptr;
+  const double v = std::strtod(s, &end);
+  if (end != p || !std::isfinite(v) || (errno == ERANGE && std::fabs(v) > 1.0)) return false;
   *out = v;
   return true;
+}
+
+/// One CSV cell as a number: ParseDecimal with surrounding blanks (and a CR) allowed.
+inline bool ParseNumber(const std::string& s, double* out) {
+  if (s.find('\0') != std::string::npos) return false;  // "1\0x" is not the number 1
+  std::size_t b = 0, e = s.size();
+  while (b < e && (s[b] == ' ' || s[b] == '\t')) ++b;
+  while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t' || s[e - 1] == '\r')) --e;
+  return ParseDecimal(s.substr(b, e - b).c_str(), out);
+}
+
+/// Finite check for results: a tool prints no NaN or infinity as if it were a value.
+template <typename... T>
+inline bool AllFinite(T... v) {
+  return (std::isfinite(static_cast<double>(v)) && ...);
 }
 
 /// Splits one CSV line at commas (no quoting), trimming blanks and CR; a trailing comma gives an empty cell.
@@ -45,18 +76,25 @@ inline std::vector<std::string> SplitCsv(const std::string& line) {
 /// Reads a sensor positions file (header x_m,y_m,z_m, one row per sensor, metres) into *pos. Returns "" or the
 /// error message (tnav decode --positions, tnav calibrate array --positions).
 inline std::string ReadPositions(const std::string& path, std::vector<Eigen::Vector3d>* pos) {
-  std::ifstream in(path);
-  if (!in) return "cannot open positions '" + path + "'";
+  std::string err;
+  std::FILE* f = tn::host::OpenInput(path, err);
+  if (f == nullptr) return "positions: " + err;
+  struct Closer {
+    std::FILE* f;
+    ~Closer() { tn::host::CloseInput(f); }
+  } closer{f};
+  tn::host::LineReader in(f);
   std::string line;
-  if (!std::getline(in, line)) return "positions file is empty (expected header x_m,y_m,z_m)";
+  auto st = in.Next(line);
+  if (st == tn::host::LineReader::kError) return "positions '" + path + "': " + in.error();
+  if (st == tn::host::LineReader::kEnd) return "positions file is empty (expected header x_m,y_m,z_m)";
   const auto head = SplitCsv(line);
   if (head.size() != 3 || head[0] != "x_m" || head[1] != "y_m" || head[2] != "z_m") {
     return "positions header must be x_m,y_m,z_m";
   }
-  long row = 1;
-  while (std::getline(in, line)) {
-    ++row;
-    if (line.empty() || line == "\r") continue;
+  while ((st = in.Next(line)) == tn::host::LineReader::kLine) {
+    const long row = in.line_no();
+    if (line.empty()) continue;
     const auto cells = SplitCsv(line);
     double v[3];
     if (cells.size() != 3) return "positions line " + std::to_string(row) + ": expected 3 columns";
@@ -67,6 +105,7 @@ inline std::string ReadPositions(const std::string& path, std::vector<Eigen::Vec
     }
     pos->emplace_back(v[0], v[1], v[2]);
   }
+  if (st == tn::host::LineReader::kError) return "positions '" + path + "': " + in.error();
   return "";
 }
 
