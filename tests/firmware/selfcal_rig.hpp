@@ -24,6 +24,7 @@ class CaptureUart final : public drivers::Uart {
   std::string tx;
   std::string rx;
   std::size_t max_per_write = static_cast<std::size_t>(-1);  // bytes accepted per Write (link-speed model)
+  drivers::UartRxErrors rx_errors;  // receive errors the port reports (as a USART driver counts them)
 
  private:
   std::size_t DoWrite(const std::uint8_t* d, std::size_t n) override {
@@ -38,6 +39,10 @@ class CaptureUart final : public drivers::Uart {
     return n;
   }
   drivers::Status DoSetBaud(std::uint32_t) override { return drivers::Status::kOk; }
+  std::uint32_t DoErrorCount() const override {
+    return rx_errors.overruns + rx_errors.line_errors + rx_errors.ring_dropped;
+  }
+  drivers::UartRxErrors DoRxErrors() const override { return rx_errors; }
 };
 
 class StepClock final : public drivers::Clock {

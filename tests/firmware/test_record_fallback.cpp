@@ -10,6 +10,7 @@
 #include "firmware/app/calibration/calibration_set.hpp"
 #include "firmware/app/ram_storage.hpp"
 #include "firmware/app/record_store.hpp"
+#include "tests/firmware/gyro_cal_set.hpp"
 #include "tests/firmware/selfcal_rig.hpp"
 
 namespace cal = tn::app::calibration;
@@ -30,14 +31,7 @@ struct Rig {
   }
 };
 
-cal::CalibrationSet GyroSet(float bias_x) {
-  cal::CalibrationSet set;
-  set.model[cal::kGyro].bias = tn::calib::Vec3<float>(bias_x, 0.0f, 0.0f);
-  set.valid_mask = 1u << cal::kGyro;
-  set.poses[cal::kGyro] = 12;
-  set.parameters[cal::kGyro] = 3;
-  return set;
-}
+using tn::settings_test::GyroSet;
 
 // Stores `set` as the next record, with its record-version field replaced by `version` (the store's CRC is
 // computed over the changed bytes, so the record passes its CRC).

@@ -13,6 +13,7 @@
 #include "firmware/app/ram_storage.hpp"
 #include "firmware/app/settings_store.hpp"
 #include "host_sim/models/eeprom24_model.hpp"
+#include "tests/firmware/gyro_cal_set.hpp"
 #include "tests/firmware/selfcal_rig.hpp"
 
 namespace cal = tn::app::calibration;
@@ -52,14 +53,7 @@ struct EepromRig {
 tn::host_sim::ModelClock g_chip_clock;
 tn::host_sim::ModelClock& EepromRig::chip_clock() { return g_chip_clock; }
 
-cal::CalibrationSet GyroSet(float bias_x) {
-  cal::CalibrationSet set;
-  set.model[cal::kGyro].bias = tn::calib::Vec3<float>(bias_x, 0.0f, 0.0f);
-  set.valid_mask = 1u << cal::kGyro;
-  set.poses[cal::kGyro] = 12;
-  set.parameters[cal::kGyro] = 3;
-  return set;
-}
+using tn::settings_test::GyroSet;
 
 TEST(SettingsEepromApp, SaveRunsInTheBackgroundAndSurvivesARestart) {
   tn::host_sim::Eeprom24Model chip(g_chip_clock, 32768, 64);

@@ -12,31 +12,9 @@
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/nav/stationary_feed.hpp"
 #include "firmware/app/ram_storage.hpp"
-#include "host_sim/sim_platform.hpp"
+#include "tests/firmware/selfcal_rig.hpp"
 
 namespace {
-
-// Console UART with receive-error counters as a USART driver keeps them.
-class FaultyUart final : public tn::drivers::Uart {
- public:
-  std::string tx, rx;
-  tn::drivers::UartRxErrors errors;
-
- private:
-  std::size_t DoWrite(const std::uint8_t* d, std::size_t n) override {
-    tx.append(reinterpret_cast<const char*>(d), n);
-    return n;
-  }
-  std::size_t DoRead(std::uint8_t* out, std::size_t max) override {
-    const std::size_t n = rx.size() < max ? rx.size() : max;
-    for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<std::uint8_t>(rx[i]);
-    rx.erase(0, n);
-    return n;
-  }
-  tn::drivers::Status DoSetBaud(std::uint32_t) override { return tn::drivers::Status::kOk; }
-  std::uint32_t DoErrorCount() const override { return errors.overruns + errors.line_errors + errors.ring_dropped; }
-  tn::drivers::UartRxErrors DoRxErrors() const override { return errors; }
-};
 
 // The stationary unit, but every 10th inertial frame carries a NaN gyro reading (no usable sample: the decoder
 // must reject it), and every 4th magnetometer read fails (counted as a read error, as the board feed does).
@@ -77,16 +55,15 @@ class FaultyFeed final : public tn::app::nav::SensorFeed {
 };
 
 struct Rig {
-  tn::host::SimClock clock;
-  tn::host::HostCycleCounter cycles;
-  FaultyUart uart;
+  tn::selfcal_test::StepClock clock;
+  tn::selfcal_test::UsCounter counter{clock};
+  tn::selfcal_test::CaptureUart uart;  // with receive-error counters (rx_errors)
   tn::app::RamStorage<1024> a, b;
-  tn::app::App app{tn::app::Platform{"test-rig", clock, cycles, uart, &a, &b, false}};
+  tn::app::App app{tn::app::Platform{"test-rig", clock, counter, uart, &a, &b, false}};
   void RunTo(std::uint64_t end_us) {
-    while (clock.NowUs() < end_us) {
+    for (; clock.now_us < end_us; clock.now_us += 1000) {
       while (app.Poll()) {
       }
-      clock.Advance(1000);
     }
   }
   std::string Status() {
@@ -108,9 +85,9 @@ TEST(StatusFaults, EveryCounterIsShown) {
   tn::app::nav::NavSystem nav(feed);
   ASSERT_EQ(nav.Install(r.app), tn::drivers::Status::kOk);
   r.app.Start();
-  r.uart.errors.overruns = 3;
-  r.uart.errors.line_errors = 2;
-  r.uart.errors.ring_dropped = 7;
+  r.uart.rx_errors.overruns = 3;
+  r.uart.rx_errors.line_errors = 2;
+  r.uart.rx_errors.ring_dropped = 7;
   r.RunTo(2000000);
   const std::string out = r.Status();
   ASSERT_GT(feed.nan_frames, 30u);  // 200 Hz for 2 s, one in ten
@@ -128,7 +105,7 @@ TEST(StatusFaults, EveryCounterIsShown) {
 TEST(StatusFaults, WithoutNavigationTheNavCountersAreDashes) {
   Rig r;
   r.app.Start();
-  r.uart.errors.ring_dropped = 1;
+  r.uart.rx_errors.ring_dropped = 1;
   r.RunTo(100000);
   const std::string out = r.Status();
   EXPECT_NE(out.find("faults task_errors 0 decode_errors - mech_errors - feed_read_errors - console_rx_overruns 0 "

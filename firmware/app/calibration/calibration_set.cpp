@@ -137,8 +137,8 @@ bool AcceptRecord(const std::uint8_t* data, std::size_t len, void* ctx) {
   if (DecodeRecord(data, len, c.set)) return true;
   if (!c.rejected) {
     c.rejected = true;
-    c.rejected_version = len >= 6 && GetU32(data) == kRecordMagic ? static_cast<std::uint16_t>(data[4] | (data[5] << 8))
-                                                                  : 0;
+    const bool ours = len >= 6 && GetU32(data) == kRecordMagic;
+    c.rejected_version = ours ? static_cast<std::uint16_t>(data[4] | (data[5] << 8)) : std::uint16_t{0};
   }
   return false;
 }
