@@ -1,0 +1,132 @@
+// tnav ins and tnav ins score end to end: the NaveGo excerpt (tests/data/ins), the full shared NaveGo dataset
+// against the peers' published figures (skipped without ../shared), and every kind of bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <string>
+
+#include "tests/host_sim/tool_run.hpp"
+#include "tests/json_numbers.hpp"
+
+namespace {
+
+using tn::test::RunCommand;
+using tn::test::TempPath;
+
+const std::string kTnav = TETRANAV_BIN_DIR "/tnav";
+const std::string kData = TETRANAV_TEST_DATA_DIR "/ins/";
+const std::string kShared = TETRANAV_SOURCE_DIR "/../shared/data/ins/navego-synth-adis16405/";
+
+// meta.json of the dataset: ADIS16405 noise, static biases, truth initial state (as KF-GINS and NaveGo were run).
+const std::string kNavegoFlags =
+    " --imu-rate-hz 200 --arw-deg-rt-h 2 --vrw-mps-rt-h 0.2 --gyro-bias-std-deg-h 25.2 --accel-bias-std-mgal 196.133"
+    " --bias-corr-time-s 100 --gyro-bias-init-deg-h 10800,10800,10800 --gyro-bias-init-std-deg-h 623.5"
+    " --accel-bias-init-mps2 0.4903325,0.4903325,0.4903325 --accel-bias-init-std-mgal 2831"
+    " --init-lla-deg-m -32.830773999564556,-68.7927820001382,700.0000000009271"
+    " --init-vel-ned-mps 0.019318516525781367,-0.005176380902050415,0 --init-att-deg 0,0,-15";
+
+double Num(const std::string& json, const std::string& key) {
+  const auto v = tn::test::JsonNumbers(json, key, 1);
+  return v.empty() ? std::nan("") : v[0];
+}
+
+void WriteFile(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+TEST(TnavIns, ExcerptRunsAndScores) {
+  const std::string out = TempPath("excerpt.nav");
+  for (const char* prec : {"", " --float"}) {
+    const auto r = RunCommand(kTnav + " ins --imu " + kData + "navego_imu_10s.txt --gnss " + kData +
+                              "navego_gnss_10s.txt --out " + out + kNavegoFlags + prec + " --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(Num(r.out, "samples"), 2001);
+    const auto s = RunCommand(kTnav + " ins score " + out + " " + kData + "navego_truth_10s.nav --skip-s 1 --json");
+    ASSERT_EQ(s.exit_code, 0) << s.err;
+    // Started on the truth with 5 m GNSS: within a metre and a degree over the first 10 s.
+    EXPECT_LT(Num(s.out, "pos_h_rms_m"), 1.0) << prec;
+    EXPECT_LT(Num(s.out, "yaw_rms_deg"), 1.0) << prec;
+    EXPECT_LT(Num(s.out, "roll_rms_deg"), 0.5) << prec;
+  }
+  // The state standard deviations and sensor errors come along.
+  EXPECT_FALSE(tn::test::ReadWholeFile(out + ".std").empty());
+  EXPECT_FALSE(tn::test::ReadWholeFile(out + ".err").empty());
+}
+
+// The table of docs/estimator.md: KF-GINS 1.80 m / 3.6 deg / 156 m, NaveGo 0.45 m / 9.2 deg / 853 m
+// (peer_results.json). Goals: horizontal <= 0.35 m (not met: 0.41 m, see docs), yaw <= 1 deg, outages <= 60 m.
+TEST(TnavIns, NavegoDatasetAgainstPeers) {
+  if (!std::ifstream(kShared + "imu.txt")) GTEST_SKIP() << "no " << kShared << " (needs the shared data)";
+  const std::string out = TempPath("navego.nav");
+  auto r = RunCommand(kTnav + " ins --imu " + kShared + "imu.txt --gnss " + kShared + "gnss.txt --out " + out + kNavegoFlags);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto s = RunCommand(kTnav + " ins score " + out + " " + kShared + "truth.nav --json");
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  EXPECT_LE(Num(s.out, "pos_h_rms_m"), 0.45);  // at least NaveGo's 0.448
+  EXPECT_LE(Num(s.out, "yaw_rms_deg"), 1.0);
+  r = RunCommand(kTnav + " ins --imu " + kShared + "imu.txt --gnss " + kShared + "gnss_outage.txt --out " + out + kNavegoFlags);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  s = RunCommand(kTnav + " ins score " + out + " " + kShared + "truth.nav --outages " + kShared + "outages.txt --json");
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  EXPECT_LE(Num(s.out, "outage_h_rms_of_max_m"), 60.0);
+}
+
+TEST(TnavIns, BadInputNamesFileAndLine) {
+  const std::string imu_ok = kData + "navego_imu_10s.txt";
+  const std::string out = TempPath("bad.nav");
+  struct Case {
+    const char* name;
+    std::string imu, gnss, extra;
+    int code;
+    std::string expect;  // in stderr
+  };
+  const std::string unsorted = TempPath("unsorted.txt"), repeated = TempPath("repeated.txt"),
+                    cols = TempPath("cols.txt"), nan = TempPath("nan.txt"), late = TempPath("late_gnss.txt"),
+                    cfg = TempPath("cfg.json"), gcols = TempPath("gcols.txt");
+  WriteFile(unsorted, "0.000 0 0 0 0 0 -0.049\n0.010 0 0 0 0 0 -0.049\n0.005 0 0 0 0 0 -0.049\n");
+  WriteFile(repeated, "0.000 0 0 0 0 0 -0.049\n0.005 0 0 0 0 0 -0.049\n0.005 0 0 0 0 0 -0.049\n");
+  WriteFile(cols, "0.000 0 0 0 0 0 -0.049\n0.005 0 0 0 0 -0.049\n");
+  WriteFile(nan, "0.000 0 0 0 0 0 -0.049\n0.005 0 nan 0 0 0 -0.049\n");
+  WriteFile(late, "1000.0 -32.83 -68.79 700 5 5 10\n");
+  WriteFile(gcols, "0.2 -32.83 -68.79 700 5 5 10 1 2\n");
+  WriteFile(cfg, "{\n  \"arw_deg_rt_h\": 2,\n  \"vrw_typo\": 0.2\n}\n");
+  const Case cases[] = {
+      {"unsorted", unsorted, "", "", 1, unsorted + ":3: time goes backwards"},
+      {"repeated", repeated, "", "", 1, repeated + ":3: repeated time"},
+      {"columns", cols, "", "", 1, cols + ":2: expected 7 columns"},
+      {"nan", nan, "", "", 1, nan + ":2: not a finite number 'nan'"},
+      {"gnss columns", imu_ok, gcols, "", 1, gcols + ":1: expected 7 or 13 columns"},
+      {"no overlap", imu_ok, late, "", 1, "do not overlap"},
+      {"config key", imu_ok, "", " --config " + cfg, 1, cfg + ":3: unknown config key 'vrw_typo'"},
+      {"partial init", imu_ok, "", " --init-lla-deg-m 1,2,3 --init-att-deg 0,0,0", 2, "go together (got 2 of 3)"},
+      {"unknown flag", imu_ok, "", " --frobnicate", 2, "unknown option '--frobnicate'"},
+  };
+  for (const Case& c : cases) {
+    const auto r = RunCommand(kTnav + " ins --imu " + c.imu + (c.gnss.empty() ? "" : " --gnss " + c.gnss) + " --out " +
+                              out + c.extra);
+    EXPECT_EQ(r.exit_code, c.code) << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.name << ": " << r.err;
+  }
+}
+
+TEST(TnavIns, ScoreOutageMetricIsRmsOfWindowMaxima) {
+  // Truth at rest on the equator; the solution is off north by 0..10 m: max 4 m in [1, 4] and 10 m in [6, 10].
+  const std::string truth = TempPath("t.nav"), sol = TempPath("s.nav"), win = TempPath("w.txt");
+  std::string t, s;
+  for (int k = 0; k <= 10; ++k) {
+    t += "0 " + std::to_string(k) + " 0 0 0 0 0 0 0 0 0\n";
+    const double dn_deg = k / 110574.3;  // metres north to degrees at the equator (WGS84 meridian radius)
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "0 %d %.12f 0 0 0 0 0 0 0 0\n", k, dn_deg);
+    s += buf;
+  }
+  WriteFile(truth, t);
+  WriteFile(sol, s);
+  WriteFile(win, "1 4\n6 10\n");
+  const auto r = RunCommand(kTnav + " ins score " + sol + " " + truth + " --skip-s 0 --outages " + win + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NEAR(Num(r.out, "pos_h_max_m"), 10.0, 0.01);
+  EXPECT_NEAR(Num(r.out, "outage_h_rms_of_max_m"), std::sqrt((16.0 + 100.0) / 2.0), 0.01);
+  EXPECT_NEAR(Num(r.out, "pos_h_rms_m"), std::sqrt(385.0 / 11.0), 0.01);  // sum k^2, k = 0..10
+}
+
+}  // namespace
