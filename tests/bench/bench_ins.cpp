@@ -1,0 +1,50 @@
+// Host benchmark of the navigation estimator (math/ins): IMU samples per second with 5 Hz GNSS position and
+// velocity, in double (tnav ins) and float (the target's build). The whole tool on the NaveGo file is
+// measured by `tnav ins --json` (cpu_s), see docs/performance.md.
+#include <benchmark/benchmark.h>
+
+#include <cstdint>
+
+#include "math/ins/ins_filter.hpp"
+
+namespace {
+
+template <typename T>
+void BM_InsFilter200HzWithGnss(benchmark::State& state) {
+  namespace mi = tn::math::ins;
+  using V = tn::math::Vec3<T>;
+  mi::InsFilter<T> f;
+  uint64_t t_us = 1000000;
+  if (f.Initialize(t_us, {0.7, 0.1, 300.0}, V(T(14), T(14), T(0)), tn::math::Quat<T>::Identity()) !=
+      mi::InsStatus::kOk) {
+    state.SkipWithError("init");
+    return;
+  }
+  uint32_t k = 0;
+  for (auto _ : state) {
+    t_us += 5000;
+    mi::ImuSample<T> s;
+    s.t_us = t_us;
+    s.dt_s = T(0.005);
+    s.dtheta_body_rad = V(T(1e-5), T(-2e-5), T(5e-5));
+    s.dv_body_mps = V(T(0.002), T(0.001), T(-0.049));
+    benchmark::DoNotOptimize(f.AddImu(s));
+    if (++k % 40 == 0) {
+      const mi::InsOutput<T> o = f.Output();
+      mi::GnssSample<T> g;
+      g.t_us = t_us;
+      g.lat_rad = o.lat_rad;
+      g.lon_rad = o.lon_rad;
+      g.h_m = o.h_m;
+      g.has_vel = true;
+      g.vel_ned_mps = o.vel_ned_mps;
+      benchmark::DoNotOptimize(f.AddGnss(g));
+    }
+    benchmark::DoNotOptimize(f.Output());
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+}
+BENCHMARK_TEMPLATE(BM_InsFilter200HzWithGnss, double);
+BENCHMARK_TEMPLATE(BM_InsFilter200HzWithGnss, float);
+
+}  // namespace
