@@ -22,6 +22,13 @@
 #include "math/ins/ins_filter.hpp"
 #include "math/rotation.hpp"
 
+// The attitude-only path on the BROAD trials lives in tnav_ins_broad.{hpp,cpp} (written separately); until that
+// file exists `--imu-format broad` and `ins score --broad` are reported as unsupported.
+#if __has_include("tnav_ins_broad.hpp")
+#include "tnav_ins_broad.hpp"
+#define TNAV_INS_HAVE_BROAD 1
+#endif
+
 namespace {
 
 namespace ins = tn::math::ins;
@@ -881,6 +888,17 @@ int RunScore(int argc, char** argv) {
 }
 
 int RunIns(int argc, char** argv) {
+#ifdef TNAV_INS_HAVE_BROAD
+  // Both receive this subcommand's argv unchanged (argv[0] "ins", argv[1] "score" for the scorer).
+  const bool is_score = argc >= 2 && std::strcmp(argv[1], "score") == 0;
+  for (int i = 1; i < argc; ++i) {
+    if (is_score && std::strcmp(argv[i], "--broad") == 0) return tn::host::RunInsScoreBroad(argc, argv);
+    if (!is_score && std::strcmp(argv[i], "--imu-format") == 0 && i + 1 < argc &&
+        std::strcmp(argv[i + 1], "broad") == 0) {
+      return tn::host::RunInsBroad(argc, argv);
+    }
+  }
+#endif
   if (argc >= 2 && std::strcmp(argv[1], "score") == 0) return RunScore(argc, argv);
   RunConfig cfg;
   Options cli;
