@@ -226,6 +226,19 @@ bool ReadConfig(const std::string& path, Options* opts, std::string* err) {
 }
 
 // ------------------------------------------------------------------------------------------------ text input
+// The next line holding data (not blank, not a '#' or '%' comment); *first is its first non-blank character.
+bool NextDataLine(std::ifstream& in, std::string* line, long* line_no, size_t* first) {
+  while (std::getline(in, *line)) {
+    ++*line_no;
+    size_t i = 0;
+    while (i < line->size() && std::isspace(static_cast<unsigned char>((*line)[i]))) ++i;
+    if (i == line->size() || (*line)[i] == '#' || (*line)[i] == '%') continue;
+    *first = i;
+    return true;
+  }
+  return false;
+}
+
 // Streams a whitespace/comma separated numeric text file, checking column counts and finiteness.
 class TableReader {
  public:
@@ -242,11 +255,8 @@ class TableReader {
   // Reads the next data row; false at the end or on error (then error() is non-empty).
   bool Next(std::vector<double>* v) {
     std::string line;
-    while (std::getline(in_, line)) {
-      ++line_no_;
-      size_t i = 0;
-      while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i]))) ++i;
-      if (i == line.size() || line[i] == '#' || line[i] == '%') continue;
+    size_t i = 0;
+    while (NextDataLine(in_, &line, &line_no_, &i)) {
       v->clear();
       const char* p = line.data() + i;
       const char* end = line.data() + line.size();
@@ -684,11 +694,8 @@ class NavReader {
   }
   bool Next(NavRow* row, std::string* err) {
     std::string line;
-    while (std::getline(in_, line)) {
-      ++line_no_;
-      size_t i = 0;
-      while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i]))) ++i;
-      if (i == line.size() || line[i] == '#' || line[i] == '%') continue;
+    size_t i = 0;
+    while (NextDataLine(in_, &line, &line_no_, &i)) {
       double v[11];
       int n = 0;
       bool has_nan = false;

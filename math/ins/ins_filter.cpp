@@ -444,66 +444,49 @@ void InsFilter<T, N>::Inject(const StateVec<T>& dx) {
   bbaro_ += dx(kBaroBias);
 }
 
+// Removes from buf every sample valid up to t_end_us, in order of arrival, handing each to fuse.
+template <typename S, typename F>
+void DrainDue(S* buf, int* count, uint64_t t_end_us, F&& fuse) {
+  int keep = 0;
+  for (int i = 0; i < *count; ++i) {
+    if (buf[i].t_us <= t_end_us) {
+      fuse(buf[i]);
+    } else {
+      buf[keep++] = buf[i];
+    }
+  }
+  *count = keep;
+}
+
 template <typename T, int N>
 void InsFilter<T, N>::FuseDue(uint64_t t_end_us) {
-  // Fuse, in order of arrival, every pending sample valid up to t_end_us (the filter's current step).
-  int keep = 0;
-  for (int i = 0; i < gnss_count_; ++i) {
-    if (gnss_buf_[i].t_us <= t_end_us) {
-      FuseGnss(gnss_buf_[i]);
-    } else {
-      gnss_buf_[keep++] = gnss_buf_[i];
-    }
-  }
-  gnss_count_ = keep;
-  keep = 0;
-  for (int i = 0; i < mag_count_; ++i) {
-    if (mag_buf_[i].t_us <= t_end_us) {
-      FuseMag(mag_buf_[i]);
-    } else {
-      mag_buf_[keep++] = mag_buf_[i];
-    }
-  }
-  mag_count_ = keep;
-  keep = 0;
-  for (int i = 0; i < baro_count_; ++i) {
-    if (baro_buf_[i].t_us <= t_end_us) {
-      FuseBaro(baro_buf_[i]);
-    } else {
-      baro_buf_[keep++] = baro_buf_[i];
-    }
-  }
-  baro_count_ = keep;
-  keep = 0;
+  DrainDue(gnss_buf_, &gnss_count_, t_end_us, [this](const GnssSample<T>& g) { FuseGnss(g); });
+  DrainDue(mag_buf_, &mag_count_, t_end_us, [this](const MagSample<T>& m) { FuseMag(m); });
+  DrainDue(baro_buf_, &baro_count_, t_end_us, [this](const BaroSample<T>& b) { FuseBaro(b); });
   bool still = false;
-  for (int i = 0; i < still_count_; ++i) {
-    if (still_buf_[i] <= t_end_us) {
-      still = true;
-    } else {
-      still_buf_[keep++] = still_buf_[i];
-    }
-  }
-  still_count_ = keep;
+  DrainDue(still_buf_, &still_count_, t_end_us, [&still](const StillSample&) { still = true; });
   if (still) FuseStill();
 }
 
-// Shared admission of a delayed sample: returns kOk to queue it, or the reason it is refused.
-#define TN_INS_ADMIT(buf, count, sample)                                                  \
-  do {                                                                                    \
-    if (aligned_ && (sample).t_us + 200000u < filter_t_us_) return InsStatus::kTooLate;   \
-    InsStatus st_ = InsStatus::kOk;                                                       \
-    if ((count) == kMeasBufferSize) {                                                     \
-      for (int i_ = 1; i_ < kMeasBufferSize; ++i_) (buf)[i_ - 1] = (buf)[i_];             \
-      --(count);                                                                          \
-      st_ = InsStatus::kBufferFull;                                                       \
-    }                                                                                     \
-    (buf)[(count)++] = (sample);                                                          \
-    if (aligned_ && (sample).t_us <= filter_t_us_) {                                      \
-      FuseDue(filter_t_us_);                                                              \
-      if (params_.fusion_delay_s > T(0)) SyncOutputToFilter();                            \
-    }                                                                                     \
-    return st_;                                                                           \
-  } while (0)
+// Queues a delayed sample (the oldest pending one is dropped when full) and fuses it at once when the filter
+// has already reached its time of validity.
+template <typename T, int N>
+template <typename S>
+InsStatus InsFilter<T, N>::Queue(S* buf, int* count, const S& sample) {
+  if (sample.t_us + 200000u < filter_t_us_) return InsStatus::kTooLate;
+  InsStatus st = InsStatus::kOk;
+  if (*count == kMeasBufferSize) {
+    for (int i = 1; i < kMeasBufferSize; ++i) buf[i - 1] = buf[i];
+    --*count;
+    st = InsStatus::kBufferFull;
+  }
+  buf[(*count)++] = sample;
+  if (sample.t_us <= filter_t_us_) {
+    FuseDue(filter_t_us_);
+    if (params_.fusion_delay_s > T(0)) SyncOutputToFilter();
+  }
+  return st;
+}
 
 template <typename T, int N>
 InsStatus InsFilter<T, N>::AddGnss(const GnssSample<T>& s) {
@@ -518,7 +501,7 @@ InsStatus InsFilter<T, N>::AddGnss(const GnssSample<T>& s) {
   last_gnss_ = s;
   have_gnss_ = true;
   if (!aligned_) return InsStatus::kNotAligned;
-  TN_INS_ADMIT(gnss_buf_, gnss_count_, s);
+  return Queue(gnss_buf_, &gnss_count_, s);
 }
 
 template <typename T, int N>
@@ -528,38 +511,22 @@ InsStatus InsFilter<T, N>::AddMag(const MagSample<T>& s) {
   last_mag_ = s.mag_body;
   have_mag_ = true;
   if (!aligned_) return InsStatus::kNotAligned;
-  TN_INS_ADMIT(mag_buf_, mag_count_, s);
+  return Queue(mag_buf_, &mag_count_, s);
 }
 
 template <typename T, int N>
 InsStatus InsFilter<T, N>::AddBaro(const BaroSample<T>& s) {
   if (!std::isfinite(s.height_m)) return InsStatus::kNonFinite;
   if (!aligned_) return InsStatus::kNotAligned;
-  TN_INS_ADMIT(baro_buf_, baro_count_, s);
+  return Queue(baro_buf_, &baro_count_, s);
 }
 
 template <typename T, int N>
 InsStatus InsFilter<T, N>::AddStill(uint64_t t_us) {
   if (!aligned_) return InsStatus::kNotAligned;
-  struct {
-    uint64_t t_us;
-  } s{t_us};
-  if (aligned_ && s.t_us + 200000u < filter_t_us_) return InsStatus::kTooLate;
-  InsStatus st = InsStatus::kOk;
-  if (still_count_ == kMeasBufferSize) {
-    for (int i = 1; i < kMeasBufferSize; ++i) still_buf_[i - 1] = still_buf_[i];
-    --still_count_;
-    st = InsStatus::kBufferFull;
-  }
-  still_buf_[still_count_++] = t_us;
-  if (t_us <= filter_t_us_) {
-    FuseDue(filter_t_us_);
-    if (params_.fusion_delay_s > T(0)) SyncOutputToFilter();
-  }
-  return st;
+  return Queue(still_buf_, &still_count_, StillSample{t_us});
 }
 
-#undef TN_INS_ADMIT
 
 template <typename T, int N>
 void InsFilter<T, N>::FuseGnss(const GnssSample<T>& g) {

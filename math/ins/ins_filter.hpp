@@ -252,6 +252,11 @@ class InsFilter {
     Quat<T> q = Quat<T>::Identity();
   };
 
+  struct StillSample {
+    uint64_t t_us;
+  };
+  template <typename S>
+  InsStatus Queue(S* buf, int* count, const S& sample);
   void ResetCovariance();
   void FilterStep(const ImuSample<T>& s);
   void Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, T extra_att_var, T extra_vel_var);
@@ -321,7 +326,7 @@ class InsFilter {
   int mag_count_ = 0;
   BaroSample<T> baro_buf_[kMeasBufferSize];
   int baro_count_ = 0;
-  uint64_t still_buf_[kMeasBufferSize] = {};
+  StillSample still_buf_[kMeasBufferSize] = {};
   int still_count_ = 0;
   MeasStats stats_[kNumMeasKinds];
 };
