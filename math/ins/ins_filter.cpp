@@ -528,6 +528,26 @@ InsStatus InsFilter<T, N>::AddStill(uint64_t t_us) {
 }
 
 
+// Recovery rule: a run of rejected samples whose innovations agree with each other within tol (the sensor, not
+// one bad sample, says the estimate is elsewhere, e.g. after a tunnel) resets the 3-state block at `first` to
+// the measurement, with the measurement's variance and no correlations. Returns true when it reset.
+template <typename T, int N>
+bool InsFilter<T, N>::RecoverAfterRejections(int first, const Vec3<T>& nu, const T* r, T tol, Vec3<T>* last_nu,
+                                             MeasStats* st) {
+  if (st->consecutive_rejected > 1 && (nu - *last_nu).norm() > tol) st->consecutive_rejected = 1;
+  *last_nu = nu;
+  if (st->consecutive_rejected < static_cast<uint32_t>(params_.reset_after_rejections)) return false;
+  StateVec<T> dx_reset = StateVec<T>::Zero();
+  dx_reset.template segment<3>(first) = nu;
+  Inject(dx_reset);
+  P_.template block<3, kNumStates>(first, 0).setZero();
+  P_.template block<kNumStates, 3>(0, first).setZero();
+  for (int i = 0; i < 3; ++i) P_(first + i, first + i) = r[i];
+  ++st->resets;
+  st->consecutive_rejected = 0;
+  return true;
+}
+
 template <typename T, int N>
 void InsFilter<T, N>::FuseGnss(const GnssSample<T>& g) {
   const Mat3<T> c = nav_.q_ned_from_body().toRotationMatrix();
@@ -553,18 +573,7 @@ void InsFilter<T, N>::FuseGnss(const GnssSample<T>& g) {
     } else {
       flags_ |= kFlagGnssVelRejected;
       const T tol = params_.reset_consistency_m * T(0.1) + T(3) * g.vel_std_ned_mps.norm();
-      if (st.consecutive_rejected > 1 && (nu - rej_vel_innov_).norm() > tol) st.consecutive_rejected = 1;
-      rej_vel_innov_ = nu;
-      if (st.consecutive_rejected >= static_cast<uint32_t>(params_.reset_after_rejections)) {
-        StateVec<T> dx_reset = StateVec<T>::Zero();
-        dx_reset.template segment<3>(kVel) = nu;
-        Inject(dx_reset);
-        P_.template block<3, kNumStates>(kVel, 0).setZero();
-        P_.template block<kNumStates, 3>(0, kVel).setZero();
-        for (int i = 0; i < 3; ++i) P_(kVel + i, kVel + i) = r[i];
-        ++st.resets;
-        st.consecutive_rejected = 0;
-      }
+      (void)RecoverAfterRejections(kVel, nu, r, tol, &rej_vel_innov_, &st);
     }
   }
   // --- Position of the antenna.
@@ -594,20 +603,8 @@ void InsFilter<T, N>::FuseGnss(const GnssSample<T>& g) {
     return;
   }
   flags_ |= kFlagGnssPosRejected;
-  // Recovery rule: a run of rejected fixes that agree with each other (the receiver, not one bad fix, says the
-  // estimate is elsewhere, e.g. after a tunnel) resets the position to the receiver's.
   const T tol = params_.reset_consistency_m + T(3) * g.pos_std_ned_m.norm();
-  if (st.consecutive_rejected > 1 && (nu - rej_pos_innov_).norm() > tol) st.consecutive_rejected = 1;
-  rej_pos_innov_ = nu;
-  if (st.consecutive_rejected >= static_cast<uint32_t>(params_.reset_after_rejections)) {
-    StateVec<T> dx_reset = StateVec<T>::Zero();
-    dx_reset.template segment<3>(kPos) = nu;
-    Inject(dx_reset);
-    P_.template block<3, kNumStates>(kPos, 0).setZero();
-    P_.template block<kNumStates, 3>(0, kPos).setZero();
-    for (int i = 0; i < 3; ++i) P_(kPos + i, kPos + i) = r[i];
-    ++st.resets;
-    st.consecutive_rejected = 0;
+  if (RecoverAfterRejections(kPos, nu, r, tol, &rej_pos_innov_, &st)) {
     last_gnss_fused_us_ = g.t_us;
     pos_known_ = true;
     flags_ |= kFlagGnssPosReset;

@@ -267,6 +267,7 @@ class InsFilter {
   void FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T>* dx);
   void Inject(const StateVec<T>& dx);
   void HealthCheck(bool full);
+  bool RecoverAfterRejections(int first, const Vec3<T>& nu, const T* r, T tol, Vec3<T>* last_nu, MeasStats* st);
   void FuseGnss(const GnssSample<T>& g);
   void FuseMag(const MagSample<T>& m);
   void FuseBaro(const BaroSample<T>& b);
