@@ -111,17 +111,25 @@ void InsFilter<T, N>::FinishAlign(const Quat<T>& q, T tilt_std, T yaw_std) {
   out_ = nav_;
   imu_count_ = 0;
   hist_count_ = 0;
-  if (params_.fusion_delay_s > T(0)) {
-    OutHist& h = out_hist_[0];
-    hist_head_ = 0;
-    hist_count_ = 1;
-    h.t_us = filter_t_us_;
-    h.lat_rad = out_.lat_rad_precise();
-    h.lon_rad = out_.lon_rad_precise();
-    h.h_m = out_.alt_m();
-    h.vel_ned_mps = out_.vel_ned_mps();
-    h.q = out_.q_ned_from_body();
+  hist_head_ = 0;
+  if (params_.fusion_delay_s > T(0)) PushOutputState(filter_t_us_);
+}
+
+// Appends the output predictor's state at t_us to its history (the oldest entry goes when full).
+template <typename T, int N>
+void InsFilter<T, N>::PushOutputState(uint64_t t_us) {
+  if (hist_count_ == N) {
+    hist_head_ = (hist_head_ + 1) % N;
+    --hist_count_;
   }
+  OutHist& h = out_hist_[(hist_head_ + hist_count_) % N];
+  ++hist_count_;
+  h.t_us = t_us;
+  h.lat_rad = out_.lat_rad_precise();
+  h.lon_rad = out_.lon_rad_precise();
+  h.h_m = out_.alt_m();
+  h.vel_ned_mps = out_.vel_ned_mps();
+  h.q = out_.q_ned_from_body();
 }
 
 template <typename T, int N>
@@ -173,18 +181,7 @@ void InsFilter<T, N>::UpdateOutput(const ImuSample<T>& s) {
     (void)out_.UpdateIncrements(last_rate_radps_ * gap, last_accel_mps2_ * gap, gap);
   }
   (void)out_.UpdateIncrements(dth, dv, s.dt_s);
-  if (hist_count_ == N) {
-    hist_head_ = (hist_head_ + 1) % N;
-    --hist_count_;
-  }
-  OutHist& h = out_hist_[(hist_head_ + hist_count_) % N];
-  ++hist_count_;
-  h.t_us = s.t_us;
-  h.lat_rad = out_.lat_rad_precise();
-  h.lon_rad = out_.lon_rad_precise();
-  h.h_m = out_.alt_m();
-  h.vel_ned_mps = out_.vel_ned_mps();
-  h.q = out_.q_ned_from_body();
+  PushOutputState(s.t_us);
 }
 
 template <typename T, int N>

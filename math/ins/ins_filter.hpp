@@ -276,6 +276,7 @@ class InsFilter {
   void TryAlign(const ImuSample<T>& s);
   void FinishAlign(const Quat<T>& q, T tilt_std, T yaw_std);
   void UpdateOutput(const ImuSample<T>& s);
+  void PushOutputState(uint64_t t_us);
   void SyncOutputToFilter();
   Vec3<T> NedDelta(double lat_a, double lon_a, T h_a, double lat_b, double lon_b, T h_b) const;
 
