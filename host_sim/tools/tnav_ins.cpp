@@ -22,6 +22,13 @@
 #include "math/ins/ins_filter.hpp"
 #include "math/rotation.hpp"
 
+// The attitude-only path on the BROAD trials lives in tnav_ins_broad.{hpp,cpp} (written separately); until that
+// file exists `--imu-format broad` and `ins score --broad` are reported as unsupported.
+#if __has_include("tnav_ins_broad.hpp")
+#include "tnav_ins_broad.hpp"
+#define TNAV_INS_HAVE_BROAD 1
+#endif
+
 namespace {
 
 namespace ins = tn::math::ins;
@@ -219,6 +226,19 @@ bool ReadConfig(const std::string& path, Options* opts, std::string* err) {
 }
 
 // ------------------------------------------------------------------------------------------------ text input
+// The next line holding data (not blank, not a '#' or '%' comment); *first is its first non-blank character.
+bool NextDataLine(std::ifstream& in, std::string* line, long* line_no, size_t* first) {
+  while (std::getline(in, *line)) {
+    ++*line_no;
+    size_t i = 0;
+    while (i < line->size() && std::isspace(static_cast<unsigned char>((*line)[i]))) ++i;
+    if (i == line->size() || (*line)[i] == '#' || (*line)[i] == '%') continue;
+    *first = i;
+    return true;
+  }
+  return false;
+}
+
 // Streams a whitespace/comma separated numeric text file, checking column counts and finiteness.
 class TableReader {
  public:
@@ -235,11 +255,8 @@ class TableReader {
   // Reads the next data row; false at the end or on error (then error() is non-empty).
   bool Next(std::vector<double>* v) {
     std::string line;
-    while (std::getline(in_, line)) {
-      ++line_no_;
-      size_t i = 0;
-      while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i]))) ++i;
-      if (i == line.size() || line[i] == '#' || line[i] == '%') continue;
+    size_t i = 0;
+    while (NextDataLine(in_, &line, &line_no_, &i)) {
       v->clear();
       const char* p = line.data() + i;
       const char* end = line.data() + line.size();
@@ -677,11 +694,8 @@ class NavReader {
   }
   bool Next(NavRow* row, std::string* err) {
     std::string line;
-    while (std::getline(in_, line)) {
-      ++line_no_;
-      size_t i = 0;
-      while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i]))) ++i;
-      if (i == line.size() || line[i] == '#' || line[i] == '%') continue;
+    size_t i = 0;
+    while (NextDataLine(in_, &line, &line_no_, &i)) {
       double v[11];
       int n = 0;
       bool has_nan = false;
@@ -881,6 +895,17 @@ int RunScore(int argc, char** argv) {
 }
 
 int RunIns(int argc, char** argv) {
+#ifdef TNAV_INS_HAVE_BROAD
+  // Both receive this subcommand's argv unchanged (argv[0] "ins", argv[1] "score" for the scorer).
+  const bool is_score = argc >= 2 && std::strcmp(argv[1], "score") == 0;
+  for (int i = 1; i < argc; ++i) {
+    if (is_score && std::strcmp(argv[i], "--broad") == 0) return tn::host::RunInsScoreBroad(argc, argv);
+    if (!is_score && std::strcmp(argv[i], "--imu-format") == 0 && i + 1 < argc &&
+        std::strcmp(argv[i + 1], "broad") == 0) {
+      return tn::host::RunInsBroad(argc, argv);
+    }
+  }
+#endif
   if (argc >= 2 && std::strcmp(argv[1], "score") == 0) return RunScore(argc, argv);
   RunConfig cfg;
   Options cli;

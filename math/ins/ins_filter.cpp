@@ -111,17 +111,25 @@ void InsFilter<T, N>::FinishAlign(const Quat<T>& q, T tilt_std, T yaw_std) {
   out_ = nav_;
   imu_count_ = 0;
   hist_count_ = 0;
-  if (params_.fusion_delay_s > T(0)) {
-    OutHist& h = out_hist_[0];
-    hist_head_ = 0;
-    hist_count_ = 1;
-    h.t_us = filter_t_us_;
-    h.lat_rad = out_.lat_rad_precise();
-    h.lon_rad = out_.lon_rad_precise();
-    h.h_m = out_.alt_m();
-    h.vel_ned_mps = out_.vel_ned_mps();
-    h.q = out_.q_ned_from_body();
+  hist_head_ = 0;
+  if (params_.fusion_delay_s > T(0)) PushOutputState(filter_t_us_);
+}
+
+// Appends the output predictor's state at t_us to its history (the oldest entry goes when full).
+template <typename T, int N>
+void InsFilter<T, N>::PushOutputState(uint64_t t_us) {
+  if (hist_count_ == N) {
+    hist_head_ = (hist_head_ + 1) % N;
+    --hist_count_;
   }
+  OutHist& h = out_hist_[(hist_head_ + hist_count_) % N];
+  ++hist_count_;
+  h.t_us = t_us;
+  h.lat_rad = out_.lat_rad_precise();
+  h.lon_rad = out_.lon_rad_precise();
+  h.h_m = out_.alt_m();
+  h.vel_ned_mps = out_.vel_ned_mps();
+  h.q = out_.q_ned_from_body();
 }
 
 template <typename T, int N>
@@ -173,18 +181,7 @@ void InsFilter<T, N>::UpdateOutput(const ImuSample<T>& s) {
     (void)out_.UpdateIncrements(last_rate_radps_ * gap, last_accel_mps2_ * gap, gap);
   }
   (void)out_.UpdateIncrements(dth, dv, s.dt_s);
-  if (hist_count_ == N) {
-    hist_head_ = (hist_head_ + 1) % N;
-    --hist_count_;
-  }
-  OutHist& h = out_hist_[(hist_head_ + hist_count_) % N];
-  ++hist_count_;
-  h.t_us = s.t_us;
-  h.lat_rad = out_.lat_rad_precise();
-  h.lon_rad = out_.lon_rad_precise();
-  h.h_m = out_.alt_m();
-  h.vel_ned_mps = out_.vel_ned_mps();
-  h.q = out_.q_ned_from_body();
+  PushOutputState(s.t_us);
 }
 
 template <typename T, int N>
@@ -444,66 +441,49 @@ void InsFilter<T, N>::Inject(const StateVec<T>& dx) {
   bbaro_ += dx(kBaroBias);
 }
 
+// Removes from buf every sample valid up to t_end_us, in order of arrival, handing each to fuse.
+template <typename S, typename F>
+void DrainDue(S* buf, int* count, uint64_t t_end_us, F&& fuse) {
+  int keep = 0;
+  for (int i = 0; i < *count; ++i) {
+    if (buf[i].t_us <= t_end_us) {
+      fuse(buf[i]);
+    } else {
+      buf[keep++] = buf[i];
+    }
+  }
+  *count = keep;
+}
+
 template <typename T, int N>
 void InsFilter<T, N>::FuseDue(uint64_t t_end_us) {
-  // Fuse, in order of arrival, every pending sample valid up to t_end_us (the filter's current step).
-  int keep = 0;
-  for (int i = 0; i < gnss_count_; ++i) {
-    if (gnss_buf_[i].t_us <= t_end_us) {
-      FuseGnss(gnss_buf_[i]);
-    } else {
-      gnss_buf_[keep++] = gnss_buf_[i];
-    }
-  }
-  gnss_count_ = keep;
-  keep = 0;
-  for (int i = 0; i < mag_count_; ++i) {
-    if (mag_buf_[i].t_us <= t_end_us) {
-      FuseMag(mag_buf_[i]);
-    } else {
-      mag_buf_[keep++] = mag_buf_[i];
-    }
-  }
-  mag_count_ = keep;
-  keep = 0;
-  for (int i = 0; i < baro_count_; ++i) {
-    if (baro_buf_[i].t_us <= t_end_us) {
-      FuseBaro(baro_buf_[i]);
-    } else {
-      baro_buf_[keep++] = baro_buf_[i];
-    }
-  }
-  baro_count_ = keep;
-  keep = 0;
+  DrainDue(gnss_buf_, &gnss_count_, t_end_us, [this](const GnssSample<T>& g) { FuseGnss(g); });
+  DrainDue(mag_buf_, &mag_count_, t_end_us, [this](const MagSample<T>& m) { FuseMag(m); });
+  DrainDue(baro_buf_, &baro_count_, t_end_us, [this](const BaroSample<T>& b) { FuseBaro(b); });
   bool still = false;
-  for (int i = 0; i < still_count_; ++i) {
-    if (still_buf_[i] <= t_end_us) {
-      still = true;
-    } else {
-      still_buf_[keep++] = still_buf_[i];
-    }
-  }
-  still_count_ = keep;
+  DrainDue(still_buf_, &still_count_, t_end_us, [&still](const StillSample&) { still = true; });
   if (still) FuseStill();
 }
 
-// Shared admission of a delayed sample: returns kOk to queue it, or the reason it is refused.
-#define TN_INS_ADMIT(buf, count, sample)                                                  \
-  do {                                                                                    \
-    if (aligned_ && (sample).t_us + 200000u < filter_t_us_) return InsStatus::kTooLate;   \
-    InsStatus st_ = InsStatus::kOk;                                                       \
-    if ((count) == kMeasBufferSize) {                                                     \
-      for (int i_ = 1; i_ < kMeasBufferSize; ++i_) (buf)[i_ - 1] = (buf)[i_];             \
-      --(count);                                                                          \
-      st_ = InsStatus::kBufferFull;                                                       \
-    }                                                                                     \
-    (buf)[(count)++] = (sample);                                                          \
-    if (aligned_ && (sample).t_us <= filter_t_us_) {                                      \
-      FuseDue(filter_t_us_);                                                              \
-      if (params_.fusion_delay_s > T(0)) SyncOutputToFilter();                            \
-    }                                                                                     \
-    return st_;                                                                           \
-  } while (0)
+// Queues a delayed sample (the oldest pending one is dropped when full) and fuses it at once when the filter
+// has already reached its time of validity.
+template <typename T, int N>
+template <typename S>
+InsStatus InsFilter<T, N>::Queue(S* buf, int* count, const S& sample) {
+  if (sample.t_us + 200000u < filter_t_us_) return InsStatus::kTooLate;
+  InsStatus st = InsStatus::kOk;
+  if (*count == kMeasBufferSize) {
+    for (int i = 1; i < kMeasBufferSize; ++i) buf[i - 1] = buf[i];
+    --*count;
+    st = InsStatus::kBufferFull;
+  }
+  buf[(*count)++] = sample;
+  if (sample.t_us <= filter_t_us_) {
+    FuseDue(filter_t_us_);
+    if (params_.fusion_delay_s > T(0)) SyncOutputToFilter();
+  }
+  return st;
+}
 
 template <typename T, int N>
 InsStatus InsFilter<T, N>::AddGnss(const GnssSample<T>& s) {
@@ -518,7 +498,7 @@ InsStatus InsFilter<T, N>::AddGnss(const GnssSample<T>& s) {
   last_gnss_ = s;
   have_gnss_ = true;
   if (!aligned_) return InsStatus::kNotAligned;
-  TN_INS_ADMIT(gnss_buf_, gnss_count_, s);
+  return Queue(gnss_buf_, &gnss_count_, s);
 }
 
 template <typename T, int N>
@@ -528,38 +508,42 @@ InsStatus InsFilter<T, N>::AddMag(const MagSample<T>& s) {
   last_mag_ = s.mag_body;
   have_mag_ = true;
   if (!aligned_) return InsStatus::kNotAligned;
-  TN_INS_ADMIT(mag_buf_, mag_count_, s);
+  return Queue(mag_buf_, &mag_count_, s);
 }
 
 template <typename T, int N>
 InsStatus InsFilter<T, N>::AddBaro(const BaroSample<T>& s) {
   if (!std::isfinite(s.height_m)) return InsStatus::kNonFinite;
   if (!aligned_) return InsStatus::kNotAligned;
-  TN_INS_ADMIT(baro_buf_, baro_count_, s);
+  return Queue(baro_buf_, &baro_count_, s);
 }
 
 template <typename T, int N>
 InsStatus InsFilter<T, N>::AddStill(uint64_t t_us) {
   if (!aligned_) return InsStatus::kNotAligned;
-  struct {
-    uint64_t t_us;
-  } s{t_us};
-  if (aligned_ && s.t_us + 200000u < filter_t_us_) return InsStatus::kTooLate;
-  InsStatus st = InsStatus::kOk;
-  if (still_count_ == kMeasBufferSize) {
-    for (int i = 1; i < kMeasBufferSize; ++i) still_buf_[i - 1] = still_buf_[i];
-    --still_count_;
-    st = InsStatus::kBufferFull;
-  }
-  still_buf_[still_count_++] = t_us;
-  if (t_us <= filter_t_us_) {
-    FuseDue(filter_t_us_);
-    if (params_.fusion_delay_s > T(0)) SyncOutputToFilter();
-  }
-  return st;
+  return Queue(still_buf_, &still_count_, StillSample{t_us});
 }
 
-#undef TN_INS_ADMIT
+
+// Recovery rule: a run of rejected samples whose innovations agree with each other within tol (the sensor, not
+// one bad sample, says the estimate is elsewhere, e.g. after a tunnel) resets the 3-state block at `first` to
+// the measurement, with the measurement's variance and no correlations. Returns true when it reset.
+template <typename T, int N>
+bool InsFilter<T, N>::RecoverAfterRejections(int first, const Vec3<T>& nu, const T* r, T tol, Vec3<T>* last_nu,
+                                             MeasStats* st) {
+  if (st->consecutive_rejected > 1 && (nu - *last_nu).norm() > tol) st->consecutive_rejected = 1;
+  *last_nu = nu;
+  if (st->consecutive_rejected < static_cast<uint32_t>(params_.reset_after_rejections)) return false;
+  StateVec<T> dx_reset = StateVec<T>::Zero();
+  dx_reset.template segment<3>(first) = nu;
+  Inject(dx_reset);
+  P_.template block<3, kNumStates>(first, 0).setZero();
+  P_.template block<kNumStates, 3>(0, first).setZero();
+  for (int i = 0; i < 3; ++i) P_(first + i, first + i) = r[i];
+  ++st->resets;
+  st->consecutive_rejected = 0;
+  return true;
+}
 
 template <typename T, int N>
 void InsFilter<T, N>::FuseGnss(const GnssSample<T>& g) {
@@ -586,18 +570,7 @@ void InsFilter<T, N>::FuseGnss(const GnssSample<T>& g) {
     } else {
       flags_ |= kFlagGnssVelRejected;
       const T tol = params_.reset_consistency_m * T(0.1) + T(3) * g.vel_std_ned_mps.norm();
-      if (st.consecutive_rejected > 1 && (nu - rej_vel_innov_).norm() > tol) st.consecutive_rejected = 1;
-      rej_vel_innov_ = nu;
-      if (st.consecutive_rejected >= static_cast<uint32_t>(params_.reset_after_rejections)) {
-        StateVec<T> dx_reset = StateVec<T>::Zero();
-        dx_reset.template segment<3>(kVel) = nu;
-        Inject(dx_reset);
-        P_.template block<3, kNumStates>(kVel, 0).setZero();
-        P_.template block<kNumStates, 3>(0, kVel).setZero();
-        for (int i = 0; i < 3; ++i) P_(kVel + i, kVel + i) = r[i];
-        ++st.resets;
-        st.consecutive_rejected = 0;
-      }
+      (void)RecoverAfterRejections(kVel, nu, r, tol, &rej_vel_innov_, &st);
     }
   }
   // --- Position of the antenna.
@@ -627,20 +600,8 @@ void InsFilter<T, N>::FuseGnss(const GnssSample<T>& g) {
     return;
   }
   flags_ |= kFlagGnssPosRejected;
-  // Recovery rule: a run of rejected fixes that agree with each other (the receiver, not one bad fix, says the
-  // estimate is elsewhere, e.g. after a tunnel) resets the position to the receiver's.
   const T tol = params_.reset_consistency_m + T(3) * g.pos_std_ned_m.norm();
-  if (st.consecutive_rejected > 1 && (nu - rej_pos_innov_).norm() > tol) st.consecutive_rejected = 1;
-  rej_pos_innov_ = nu;
-  if (st.consecutive_rejected >= static_cast<uint32_t>(params_.reset_after_rejections)) {
-    StateVec<T> dx_reset = StateVec<T>::Zero();
-    dx_reset.template segment<3>(kPos) = nu;
-    Inject(dx_reset);
-    P_.template block<3, kNumStates>(kPos, 0).setZero();
-    P_.template block<kNumStates, 3>(0, kPos).setZero();
-    for (int i = 0; i < 3; ++i) P_(kPos + i, kPos + i) = r[i];
-    ++st.resets;
-    st.consecutive_rejected = 0;
+  if (RecoverAfterRejections(kPos, nu, r, tol, &rej_pos_innov_, &st)) {
     last_gnss_fused_us_ = g.t_us;
     pos_known_ = true;
     flags_ |= kFlagGnssPosReset;

@@ -252,6 +252,11 @@ class InsFilter {
     Quat<T> q = Quat<T>::Identity();
   };
 
+  struct StillSample {
+    uint64_t t_us;
+  };
+  template <typename S>
+  InsStatus Queue(S* buf, int* count, const S& sample);
   void ResetCovariance();
   void FilterStep(const ImuSample<T>& s);
   void Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, T extra_att_var, T extra_vel_var);
@@ -262,6 +267,7 @@ class InsFilter {
   void FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T>* dx);
   void Inject(const StateVec<T>& dx);
   void HealthCheck(bool full);
+  bool RecoverAfterRejections(int first, const Vec3<T>& nu, const T* r, T tol, Vec3<T>* last_nu, MeasStats* st);
   void FuseGnss(const GnssSample<T>& g);
   void FuseMag(const MagSample<T>& m);
   void FuseBaro(const BaroSample<T>& b);
@@ -270,6 +276,7 @@ class InsFilter {
   void TryAlign(const ImuSample<T>& s);
   void FinishAlign(const Quat<T>& q, T tilt_std, T yaw_std);
   void UpdateOutput(const ImuSample<T>& s);
+  void PushOutputState(uint64_t t_us);
   void SyncOutputToFilter();
   Vec3<T> NedDelta(double lat_a, double lon_a, T h_a, double lat_b, double lon_b, T h_b) const;
 
@@ -321,7 +328,7 @@ class InsFilter {
   int mag_count_ = 0;
   BaroSample<T> baro_buf_[kMeasBufferSize];
   int baro_count_ = 0;
-  uint64_t still_buf_[kMeasBufferSize] = {};
+  StillSample still_buf_[kMeasBufferSize] = {};
   int still_count_ = 0;
   MeasStats stats_[kNumMeasKinds];
 };
