@@ -33,11 +33,10 @@ void Fill96() {
   }
 }
 
-tn::calib::StillDetector<float> g_det[4] = {
-    tn::calib::StillDetector<float>(tn::calib::StillParams<float>{}),
-    tn::calib::StillDetector<float>(tn::calib::StillParams<float>{}),
-    tn::calib::StillDetector<float>(tn::calib::StillParams<float>{}),
-    tn::calib::StillDetector<float>(tn::calib::StillParams<float>{})};
+// One detector fed the four sensors' samples in turn: the same four Add calls per 200 Hz sample as the unit's
+// four detectors, in a quarter of the RAM (a detector holds its pose store: four no longer fit the bench image
+// beside the other cases).
+tn::calib::StillDetector<float> g_det(tn::calib::StillParams<float>{});
 float g_phase = 0.0f;
 
 }  // namespace
@@ -45,7 +44,7 @@ float g_phase = 0.0f;
 TN_TARGET_BENCH(selfcal_collect_sample, 200) {
   g_phase += 0.001f;
   for (int s = 0; s < 4; ++s) {
-    const bool ok = g_det[s].Add(tn::calib::Vec3<float>(0.01f * g_phase, -9.8f + g_phase * 0.001f, 0.2f), 0.0f, false);
+    const bool ok = g_det.Add(tn::calib::Vec3<float>(0.01f * g_phase, -9.8f + g_phase * 0.001f, 0.2f), 0.0f, false);
     tn::bench::DoNotOptimize(&ok);
   }
 }
