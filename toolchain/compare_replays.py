@@ -114,7 +114,12 @@ def main(argv):
                 if h[col[n]] != g[col[n]]:
                     note(n + " (rows differing)", worst.get(n + " (rows differing)", (0, t))[0] + 1, t)
                 continue
-            a, b = num(h, n), num(g, n)
+            try:
+                a, b = num(h, n), num(g, n)
+            except ValueError:  # a text or empty cell (sensor_faults, an empty GPS column): compared as text
+                if h[col[n]] != g[col[n]]:
+                    note(n + " (rows differing)", worst.get(n + " (rows differing)", (0, t))[0] + 1, t)
+                continue
             if is_angle(n):
                 if "heading" in n and (a == -1.0 or b == -1.0):  # -1: no valid heading
                     d = 0.0 if a == b else 360.0

@@ -54,6 +54,14 @@ def wait_port(port, timeout):
     return False
 
 
+def num(v):
+    """A CSV cell as a number; text and empty cells (sensor_faults, GPS columns before a fix) stay text."""
+    try:
+        return float(v)
+    except ValueError:
+        return v
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--bin", required=True, help="build/<preset>/bin with tetranav-sim and tnav")
@@ -131,7 +139,7 @@ def main():
         rows = {}
         with open(nav_csv) as f:
             for r in csv.DictReader(f):
-                rows[round(float(r["t_s"]) * 1000)] = {k: float(v) for k, v in r.items()}
+                rows[round(float(r["t_s"]) * 1000)] = {k: num(v) for k, v in r.items()}
         tpv, att, last_ms, epochs, dr, final = 0, 0, None, set(), 0, {}
         worst = {"lat": 0.0, "lon": 0.0, "alt": 0.0, "speed": 0.0, "track": 0.0, "heading": 0.0}
         for text in open(out_path):
