@@ -29,6 +29,6 @@ printf 'Q\033OH\033[F\033[3~\033[1;5C R\r' > "$work/corpus/home_end"
 printf 'Z\tq\x7F\x7Fw\x03B 1 2 3 4 5 6 7 8\r' > "$work/corpus/edit"
 head -c 200 /dev/zero | tr '\0' 'K' > "$work/corpus/long"
 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-  "$work/fuzz_console" -max_total_time="$secs" -max_len=512 -timeout=10 -rss_limit_mb=1024 \
+  "$work/fuzz_console" -max_total_time="$secs" -max_len=512 -timeout=10 -rss_limit_mb=1024 -error_exitcode=1 \
   -artifact_prefix="$work/artifacts/" -print_final_stats=1 "$work/corpus" 2>&1 | tail -n 25
 exit "${PIPESTATUS[0]}"
