@@ -73,6 +73,18 @@ int main(int argc, char** argv) {
   }
   for (const tnav::Command& c : tnav::Registry()) {
     if (std::strcmp(c.name, argv[1]) != 0) continue;
+    // One rule for every subcommand, also those with their own option parsing: an option given twice is an
+    // error, not "the last one wins" (README, host tools). `plot --out` is the one option meant to repeat.
+    for (int i = 2; i < argc; ++i) {
+      if (std::strncmp(argv[i], "--", 2) != 0 || argv[i][2] == '\0') continue;
+      if (std::strcmp(c.name, "plot") == 0 && std::strcmp(argv[i], "--out") == 0) continue;
+      for (int j = 2; j < i; ++j) {
+        if (std::strcmp(argv[i], argv[j]) == 0) {
+          std::fprintf(stderr, "tnav %s: error: option %s given twice\n", c.name, argv[i]);
+          return 2;
+        }
+      }
+    }
     const int rc = c.run(argc - 1, argv + 1);
     // Every write to stdout is checked here, at the final flush and close (a full disk, /dev/full).
     std::string err;

@@ -112,6 +112,20 @@ TEST(ArgsLayer, ToolsFollowTheRules) {
   EXPECT_EQ(Exit(kSim + " --duration-s nan"), 2);
 }
 
+// The subcommands with their own option parsing (calibrate, calibrate array, ins, plot, panel, faults) follow the
+// same duplicate rule, checked once in tnav_main before any of them runs; plot's --out is meant to repeat.
+TEST(ArgsLayer, AnOptionGivenTwiceIsAnErrorInEverySubcommand) {
+  for (const char* cmd : {"calibrate mag --input a.csv --input b.csv --field-nt 50000",
+                          "calibrate array --input a.csv --input b.csv",
+                          "ins --imu a.txt --imu b.txt --out x.nav", "ins score a.nav b.nav --json --json",
+                          "panel --replay a.tnr --replay b.tnr", "faults a.tnr b.tnr --gps-outage 1,2 --gps-outage 3,4",
+                          "plot replay a.csv --out a.png --size 640,480 --size 800,600"}) {
+    const tn::test::ToolResult r = tn::test::RunCommand(kTnav + " " + cmd + " < /dev/null");
+    EXPECT_EQ(r.exit_code, 2) << cmd;
+    EXPECT_NE(r.err.find("given twice"), std::string::npos) << cmd << ": " << r.err;
+  }
+}
+
 TEST(ArgsLayer, ADirectoryIsNotReportedEmpty) {
   const std::string dir = tn::test::ProcessTempDir();
   for (const std::string& cmd : {kTnav + " decode --input " + dir, kTnav + " log info " + dir,

@@ -38,7 +38,9 @@ TEST(TnavPanel, BadArguments) {
       {"--replay", "unknown or incomplete option '--replay'"},
   };
   for (const auto& c : cases) {
-    const auto r = Tnav("panel " + c.first + " --port 0");
+    // --port 0 (any free port) unless the case sets the port itself (an option given twice is its own error).
+    const bool has_port = c.first.find("--port") != std::string::npos;
+    const auto r = Tnav("panel " + c.first + (has_port ? "" : " --port 0"));
     EXPECT_EQ(r.exit_code, 2) << c.first;
     EXPECT_NE(r.err.find("tnav panel: error: " + c.second), std::string::npos) << c.first << ": " << r.err;
   }
