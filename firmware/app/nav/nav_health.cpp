@@ -79,6 +79,8 @@ void NavHealth::Print(const HealthSnapshot& s, TextOut& out) {
     if (!Faulty(st)) continue;
     out.Str(any ? ", " : " ").Str(HealthSensorName(i)).Char(' ')
         .Str(st == drivers::SensorState::kStale ? "silent" : drivers::ToString(st)).Str(" since ")
+        // Via double: a 64-bit microsecond count goes to seconds exactly before float's 24-bit rounding
+        // (once per STATUS line, not in a 200 Hz path).
         .Fixed(static_cast<float>(static_cast<double>(s.since_us[i]) * 1e-6), 3).Str(" s");
     any = true;
   }
