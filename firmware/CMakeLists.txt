@@ -46,13 +46,13 @@ add_custom_target(tn_mavlink_messages DEPENDS ${tn_mav_hpp} ${tn_mav_json})
 
 # The application's sources, by folder (the commands come from the glob above: their file names are the registry).
 set(tn_app_srcs
-  app.cpp console.cpp format.cpp imu_tap.cpp record_store.cpp scheduler.cpp settings_store.cpp
+  app.cpp console.cpp format.cpp front_end.cpp record_store.cpp scheduler.cpp settings_store.cpp
   task_table.cpp
   calibration/calibration_set.cpp calibration/session.cpp
   nav/nav_csv.cpp nav/nav_health.cpp nav/nav_system.cpp nav/recording_feed.cpp nav/stationary_feed.cpp
   recording/recorder.cpp
-  tasks/acquisition.cpp tasks/air_data.cpp tasks/array_decoder.cpp tasks/calibration.cpp tasks/console_task.cpp
-  tasks/gps.cpp tasks/magnetometer.cpp tasks/mechanization.cpp tasks/telemetry.cpp
+  tasks/acquisition.cpp tasks/array_decoder.cpp tasks/calibration.cpp tasks/console_task.cpp
+  tasks/mechanization.cpp tasks/sensor_task.cpp tasks/telemetry.cpp
   telemetry/mavlink_writer.cpp telemetry/nmea_writer.cpp telemetry/output.cpp telemetry/solution.cpp)
 list(TRANSFORM tn_app_srcs PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/app/)
 add_library(tn_app STATIC ${tn_app_srcs} ${tn_cmd_srcs} ${tn_registry_cpp} ${tn_mav_hpp})

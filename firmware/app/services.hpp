@@ -7,7 +7,7 @@
 
 #include "firmware/app/calibration/calibration_set.hpp"
 #include "firmware/app/calibration/session.hpp"
-#include "firmware/app/imu_tap.hpp"
+#include "firmware/app/front_end.hpp"
 #include "firmware/app/recording/recorder.hpp"
 #include "firmware/app/stack_probe.hpp"
 #include "firmware/app/telemetry/output.hpp"
@@ -26,7 +26,7 @@ struct Services {
 
   nav::NavSystem* nav = nullptr;            ///< set by NavSystem::Install (null: no navigation installed)
   calibration::CalibrationRuntime calibration;  ///< the calibration in use (calibration_set.hpp)
-  SensorTap tap;                            ///< sensor taps for SELF_CALIBRATE and RECORD (imu_tap.hpp)
+  SensorFrontEnd front_end;                 ///< every sensor sample: observers, calibration (front_end.hpp)
   calibration::Session session;             ///< SELF_CALIBRATE (session.hpp)
   recording::Recorder recorder;             ///< RECORD (recording/recorder.hpp)
   telemetry::OutputRuntime telemetry;       ///< OUTPUT and its port (telemetry/output.hpp)

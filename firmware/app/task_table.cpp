@@ -13,9 +13,9 @@ constexpr TaskSpec kTaskTable[] = {
     {"accel_gyro", kImuRate_hz, 400, &tasks::AccelGyroAcquisition},
     {"array_decoder", kImuRate_hz, 300, &tasks::ArrayDecoder},
     {"mechanization", kImuRate_hz, 500, &tasks::Mechanization},
-    {"magnetometer", kMagRate_hz, 300, &tasks::Magnetometer},
-    {"gps", kGpsRate_hz, 500, &tasks::Gps},
-    {"air_data", kAirRate_hz, 500, &tasks::AirData},
+    {"magnetometer", kMagRate_hz, 300, &tasks::PeriodicSensor<&AppHooks::magnetometer>},
+    {"gps", kGpsRate_hz, 500, &tasks::PeriodicSensor<&AppHooks::gps>},
+    {"air_data", kAirRate_hz, 500, &tasks::PeriodicSensor<&AppHooks::air_data>},
     {"console", kConsoleRate_hz, 3000, &tasks::ConsoleTask},
     // telemetry: one NMEA set (8 sentences, ~600 B) or one group of MAVLink frames, then a non-blocking drain.
     {"telemetry", kTelemetryRate_hz, 400, &tasks::Telemetry},

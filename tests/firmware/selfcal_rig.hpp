@@ -11,6 +11,7 @@
 #include <Eigen/Dense>
 
 #include "firmware/app/app.hpp"
+#include "firmware/app/services.hpp"
 #include "tests/calib/synth_session.hpp"
 #include "tests/support/app_rig.hpp"
 
@@ -134,7 +135,7 @@ class ScriptedImu final : public app::ImuSource {
     }
     std::normal_distribution<double> ng(0.0, 0.002);
     const Eigen::Vector3d w = Rate(t_s) + gyro_bias + gyro_bias_drift * (model_temp_c - 25.0);
-    for (int i = 0; i < 3; ++i) out.omega_body_radps[i] = static_cast<float>(w(i) + ng(rng_));
+    for (int i = 0; i < 3; ++i) out.gyro_axis_radps[i] = static_cast<float>(w(i) + ng(rng_));
     out.valid = true;
     return drivers::Status::kOk;
   }
@@ -152,6 +153,15 @@ inline int CountOf(const std::string& hay, const std::string& needle) {
   int n = 0;
   for (std::size_t p = hay.find(needle); p != std::string::npos; p = hay.find(needle, p + 1)) ++n;
   return n;
+}
+
+/// A magnetometer reading from a test's magnetometer hook, handed to the unit's sensor front end as
+/// NavSystem's hook does with a feed reading (the observers see it raw; the calibrated result is not needed).
+inline void FeedMag(app::App& app, std::uint64_t t_us, const float mag_nt[3]) {
+  app::nav::MagFrame m;
+  m.t_us = t_us;
+  for (int k = 0; k < 3; ++k) m.mag_sensor_nt[k] = mag_nt[k];
+  static_cast<void>(app.services().front_end.Mag(app, m));
 }
 
 }  // namespace tn::selfcal_test

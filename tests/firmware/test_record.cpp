@@ -7,7 +7,6 @@
 
 #include "drivers/recording/format.hpp"
 #include "firmware/app/recording/recorder.hpp"
-#include "firmware/app/sensor_feed.hpp"
 #include "tests/firmware/selfcal_rig.hpp"
 #include "firmware/app/services.hpp"
 
@@ -30,7 +29,7 @@ class SequenceImu final : public tn::app::ImuSource {
     out.t_us = t_us;
     for (int s = 0; s < 4; ++s)
       for (int i = 0; i < 3; ++i) out.accel_sensor_mps2[s][i] = 0.001f * k + static_cast<float>(s) - 0.25f * i;
-    for (int i = 0; i < 3; ++i) out.omega_body_radps[i] = -0.0005f * k + 0.1f * i;
+    for (int i = 0; i < 3; ++i) out.gyro_axis_radps[i] = -0.0005f * k + 0.1f * i;
     out.imu_temp_c = 25.0f + 0.001f * k;  // a warming plate
     out.valid = true;
     log.push_back({t_us, out});
@@ -44,7 +43,7 @@ class SequenceMag final : public tn::app::PeriodicHook {
   tn::drivers::Status Step(tn::app::App& app, std::uint64_t now_us) override {
     const float k = static_cast<float>(log.size());
     const std::array<float, 3> m = {20000.0f + k, -3000.0f - k, 41000.5f};
-    tn::app::PublishMag(app, now_us, m.data());
+    FeedMag(app, now_us, m.data());
     log.push_back({now_us, m});
     return tn::drivers::Status::kOk;
   }
@@ -121,7 +120,7 @@ TEST(Record, StreamReproducesTheInputAnd200HzTasksKeepRunning) {
     EXPECT_EQ(arr[k]->value_count, 12);
     for (int j = 0; j < 12; ++j) EXPECT_EQ(arr[k]->values[j], s.raw.accel_sensor_mps2[j / 3][j % 3]) << k << " " << j;
     EXPECT_EQ(gyr[k]->t_us, s.t_us - t0);
-    for (int j = 0; j < 3; ++j) EXPECT_EQ(gyr[k]->values[j], s.raw.omega_body_radps[j]) << k;
+    for (int j = 0; j < 3; ++j) EXPECT_EQ(gyr[k]->values[j], s.raw.gyro_axis_radps[j]) << k;
   }
   EXPECT_EQ(arr.back()->t_us, 2000000u);
   // The plate temperature: with the first sample, then once a second, each equal to its sample's reading.

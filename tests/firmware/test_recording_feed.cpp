@@ -84,7 +84,7 @@ void ExpectSameSamples(std::size_t chunk) {
         if (!ha) break;
         ++mag;
         ASSERT_EQ(a.t_us, b.t_us);
-        for (int k = 0; k < 3; ++k) ASSERT_EQ(a.mag_body_nt[k], b.mag_body_nt[k]);
+        for (int k = 0; k < 3; ++k) ASSERT_EQ(a.mag_sensor_nt[k], b.mag_sensor_nt[k]);
       }
     }
     if (now % 50000 == 0) {

@@ -15,7 +15,6 @@
 #include "firmware/app/calibration/calibration_set.hpp"
 #include "firmware/app/calibration/session.hpp"
 #include "firmware/app/record_store.hpp"
-#include "firmware/app/sensor_feed.hpp"
 #include "tests/firmware/selfcal_rig.hpp"
 #include "firmware/app/services.hpp"
 
@@ -303,9 +302,9 @@ TEST(SelfCal, GyroBiasFromStillPoses) {
   }
   EXPECT_TRUE(set.model[cal::kGyro].matrix.isIdentity());
   tn::app::ImuRaw raw;
-  for (int i = 0; i < 3; ++i) raw.omega_body_radps[i] = static_cast<float>(imu.gyro_bias(i));
+  for (int i = 0; i < 3; ++i) raw.gyro_axis_radps[i] = static_cast<float>(imu.gyro_bias(i));
   cal::ApplyImu(r.app, raw);
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(raw.omega_body_radps[i], 0.0f, 2e-4f);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(raw.gyro_axis_radps[i], 0.0f, 2e-4f);
 }
 
 // A unit warming from 20 C to 32 C during the session (DS1620 plate temperature in every sample): bias drift
@@ -463,10 +462,10 @@ TEST(SelfCal, GyroBiasDriftFromStillPosesOfAWarmingUnit) {
   for (const double temp_c : {23.0, 31.0}) {
     tn::app::ImuRaw raw;
     for (int i = 0; i < 3; ++i) {
-      raw.omega_body_radps[i] = static_cast<float>(imu.gyro_bias(i) + imu.gyro_bias_drift(i) * (temp_c - 25.0));
+      raw.gyro_axis_radps[i] = static_cast<float>(imu.gyro_bias(i) + imu.gyro_bias_drift(i) * (temp_c - 25.0));
     }
     cal::ApplyImu(r.app, raw, static_cast<float>(temp_c));
-    for (int i = 0; i < 3; ++i) EXPECT_NEAR(raw.omega_body_radps[i], 0.0f, 2e-4f) << temp_c << " C axis " << i;
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(raw.gyro_axis_radps[i], 0.0f, 2e-4f) << temp_c << " C axis " << i;
   }
 }
 
@@ -592,7 +591,7 @@ TEST(SelfCal, ImpossiblePlateTemperatureCountsAsUnknown) {
   EXPECT_EQ(r.uart.tx.find("temperature"), std::string::npos) << r.uart.tx;
 }
 
-// Magnetometer: readings published by a magnetometer task hook (PublishMag) at 50 Hz, hard and soft iron.
+// Magnetometer: readings published by a magnetometer task hook (FeedMag: the sensor front end) at 50 Hz, hard and soft iron.
 class ScriptedMag final : public tn::app::PeriodicHook {
  public:
   ScriptedMag(double field_nt, std::vector<Eigen::Vector3d> dirs) : f_(field_nt), dirs_(std::move(dirs)) {
@@ -611,7 +610,7 @@ class ScriptedMag final : public tn::app::PeriodicHook {
     std::normal_distribution<double> nd(0.0, 100.0);
     const Eigen::Vector3d m = Raw(dir, Eigen::Vector3d(nd(rng_), nd(rng_), nd(rng_)));
     const float mag_nt[3] = {static_cast<float>(m(0)), static_cast<float>(m(1)), static_cast<float>(m(2))};
-    tn::app::PublishMag(app, now_us, mag_nt);
+    FeedMag(app, now_us, mag_nt);
     return tn::drivers::Status::kOk;
   }
   double SessionSeconds() const { return 2.5 * static_cast<double>(dirs_.size()); }
@@ -666,7 +665,7 @@ class CaptureMag final : public tn::app::PeriodicHook {
     const Eigen::Vector3d m =
         truth_.Raw(f_ * dirs_[next_++], 25.0) + Eigen::Vector3d(nd_(rng_), nd_(rng_), nd_(rng_));
     const float mag_nt[3] = {static_cast<float>(m(0)), static_cast<float>(m(1)), static_cast<float>(m(2))};
-    tn::app::PublishMag(app, now_us, mag_nt);
+    FeedMag(app, now_us, mag_nt);
     return tn::drivers::Status::kOk;
   }
   std::size_t sent() const { return next_; }

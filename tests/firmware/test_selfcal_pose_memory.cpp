@@ -12,7 +12,7 @@
 #include "calib/still_detector.hpp"
 #include "firmware/app/calibration/apply.hpp"
 #include "firmware/app/calibration/session.hpp"
-#include "firmware/app/imu_tap.hpp"
+#include "firmware/app/front_end.hpp"
 #include "firmware/app/tasks/hooks.hpp"
 #include "tests/firmware/selfcal_rig.hpp"
 #include "firmware/app/services.hpp"
@@ -23,7 +23,7 @@ using namespace tn::selfcal_test;
 namespace cal = tn::app::calibration;
 
 // The library path: one StillDetector<float> (256 poses) per accelerometer, fed what the session is fed.
-class ReferenceDetectors final : public tn::app::ImuObserver {
+class ReferenceDetectors final : public tn::app::SensorObserver {
  public:
   ReferenceDetectors()
       : det_{Det(cal::DefaultConfig(cal::SensorKind::kAccel).still), Det(cal::DefaultConfig(cal::SensorKind::kAccel).still),
@@ -67,13 +67,13 @@ TEST(SelfCalPoseMemory, StoredPosesAndFitsAreTheLibraryDetectorsBitForBit) {
   imu.temp_rate_cps = 0.05;  // 12 C over the 240 s session
   r.app.hooks().imu_source = &imu;
   ReferenceDetectors ref;  // fed the samples the session collects
-  ASSERT_TRUE(tn::app::AttachImuObserver(r.app, &ref));
+  ASSERT_TRUE(r.app.services().front_end.Attach(&ref, tn::app::kStreamImu));
   const std::string started = r.Type("SELF_CALIBRATE ACCEL 45 0\r");
   ASSERT_NE(started.find("collecting"), std::string::npos) << started;
   r.RunFor(static_cast<std::uint64_t>(imu.SessionSeconds() * 1e6));
   cal::Session& s = r.app.services().session;
   r.app.console().Execute("SELF_CALIBRATE DONE");
-  tn::app::DetachImuObserver(r.app, &ref);
+  r.app.services().front_end.Detach(&ref);
   ASSERT_EQ(s.state(), cal::SessionState::kFitting) << r.uart.tx;
   const std::uint64_t end = r.clock.now_us + 120000000;
   while (s.state() != cal::SessionState::kIdle && r.clock.now_us < end) r.RunFor(5000);

@@ -1,7 +1,6 @@
 // Applying the stored calibration in the acquisition path: calibrated = k(T) A (raw - b(T)) per sensor
-// (calib::Apply). Call from the task bodies right after the driver read, on the raw readings:
-//   accel/gyro (200 Hz, tasks/acquisition.cpp):  calibration::ApplyImu(app, raw);
-//   magnetometer (tasks/magnetometer.cpp):       calibration::ApplyMag(app, mag_nt);
+// (calib::Apply). One caller on the unit: the sensor front end (firmware/app/front_end.cpp), after it handed
+// the raw reading to its observers: SensorFrontEnd::Imu (every accelerometer/gyro sample) and ::Mag.
 // Uncalibrated sensors (no good fit stored) pass through unchanged, as does everything while a SELF_CALIBRATE
 // session collects poses (it must see raw data). Cost: 15 multiply-adds per 3-axis sensor.
 #pragma once

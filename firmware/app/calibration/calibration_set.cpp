@@ -325,7 +325,7 @@ void ApplyImu(const CalibrationSet& set, ImuRaw& raw, float temp_c) {
   for (std::size_t s = 0; s < 4; ++s) {
     if ((set.valid_mask & (1u << s)) != 0) Apply3(set.model[s], raw.accel_sensor_mps2[s], temp_c);
   }
-  if ((set.valid_mask & (1u << kGyro)) != 0) Apply3(set.model[kGyro], raw.omega_body_radps, temp_c);
+  if ((set.valid_mask & (1u << kGyro)) != 0) Apply3(set.model[kGyro], raw.gyro_axis_radps, temp_c);
 }
 
 void ApplyMag(const CalibrationSet& set, float mag_nt[3], float temp_c) {

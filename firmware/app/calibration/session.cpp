@@ -6,13 +6,15 @@
 
 #include "firmware/app/app.hpp"
 #include "firmware/app/services.hpp"
+#include "firmware/app/task_rates.hpp"
+#include "math/units.hpp"
 
 namespace tn::app::calibration {
 namespace {
 
 using Det = calib::StillDetector<float, 1>;
 
-constexpr std::uint64_t kSamplePeriodUs = 5000;  // 200 Hz
+constexpr std::uint64_t kSamplePeriodUs = kImuPeriod_us;
 
 static_assert(sizeof(StoredPose) == 36, "StoredPose: 36 bytes");
 static_assert(sizeof(PoseMemory) == Session::kPoseMemoryBytes, "Session::kPoseMemoryBytes");
@@ -72,12 +74,12 @@ const char* StateName(SessionState s) {
 SessionConfig DefaultConfig(SensorKind kind) {
   SessionConfig c;
   c.kind = kind;
-  c.still.window_samples = 50;  // 0.25 s at 200 Hz (magnetometer: 1 s at 50 Hz)
+  c.still.window_samples = static_cast<int>(kImuRate_hz / 4);  // 0.25 s of IMU samples (magnetometer: below)
   c.still.min_windows = 6;      // >= 1.5 s still (1 s after trimming one window at each end)
   c.still.trim_windows = 1;
   switch (kind) {
     case SensorKind::kAccel:
-      c.ref_magnitude = 9.80665f;
+      c.ref_magnitude = math::kStandardGravityF_mps2;
       c.still.max_std_raw = 0.15f;  // m/s^2 (15 mg; H48C noise is ~5 mg)
       break;
     case SensorKind::kGyro:
@@ -141,7 +143,7 @@ drivers::Status Session::Start(App& app, const SessionConfig& cfg, TextOut& out)
     if (!bins_.Begin(cells, calib::kMaxPoses)) return drivers::Status::kInvalidArgument;
     poses_[0].cells_ = cells;
   }
-  const bool tapped = cfg.kind == SensorKind::kMag ? AttachSensorObserver(app, this) : AttachImuObserver(app, this);
+  const bool tapped = app.services().front_end.Attach(this, cfg.kind == SensorKind::kMag ? kStreamMag : kStreamImu);
   if (!tapped) return drivers::Status::kUnavailable;
   samples_ = 0;
   gaps_ = 0;
@@ -159,15 +161,14 @@ drivers::Status Session::Start(App& app, const SessionConfig& cfg, TextOut& out)
         .Str(" direction cells), then SELF_CALIBRATE DONE").Line();
   } else {
     out.Str(", hold each pose still >= ")
-        .Fixed(static_cast<float>(cfg.still.window_samples * cfg.still.min_windows) / 200.0f, 2)
+        .Fixed(static_cast<float>(cfg.still.window_samples * cfg.still.min_windows) / static_cast<float>(kImuRate_hz), 2)
         .Str(" s, then SELF_CALIBRATE DONE").Line();
   }
   return drivers::Status::kOk;
 }
 
 void Session::Detach(App& app) {
-  DetachImuObserver(app, this);
-  DetachSensorObserver(app, this);
+  app.services().front_end.Detach(this);
   SetBypass(app, false);
 }
 
@@ -260,7 +261,7 @@ void Session::ResolveLabel(std::size_t ch, bool finishing) {
   SessionPoses& ps = poses_[ch];
   const std::uint32_t w = cfg_.still.window_samples;
   const std::uint32_t slack = w * static_cast<std::uint32_t>(cfg_.still.trim_windows + 1);  // trimmed ends
-  const std::uint32_t soon = 2u * 200u;  // 2 s of 200 Hz samples
+  const std::uint32_t soon = 2u * kImuRate_hz;  // 2 s of IMU samples
   while (label_.next[ch] < ps.size()) {
     StoredPose& p = ps.store_[static_cast<std::size_t>(label_.next[ch])];
     if (p.last_sample + slack < label_.sample) {  // ended before the command: an earlier pose
@@ -329,15 +330,15 @@ void Session::OnImu(App& app, const ImuRaw& raw) {
   if (cfg_.kind == SensorKind::kAccel) {
     for (std::size_t c = 0; c < 4; ++c) Add(app, c, raw.accel_sensor_mps2[c], raw.imu_temp_c);
   } else if (cfg_.kind == SensorKind::kGyro) {
-    Add(app, 0, raw.omega_body_radps, raw.imu_temp_c);
+    Add(app, 0, raw.gyro_axis_radps, raw.imu_temp_c);
   }
   AfterSample(app);
 }
 
-void Session::OnMag(App& app, std::uint64_t t_us, const float mag_nt[3]) {
+void Session::OnMag(App& app, const nav::MagFrame& raw) {
   if (state_ != SessionState::kCollecting || cfg_.kind != SensorKind::kMag) return;
-  last_t_us_ = t_us;
-  const calib::Vec3<float> x(mag_nt[0], mag_nt[1], mag_nt[2]);
+  last_t_us_ = raw.t_us;
+  const calib::Vec3<float> x(raw.mag_sensor_nt[0], raw.mag_sensor_nt[1], raw.mag_sensor_nt[2]);
   noise_.Add(x);
   bins_.Add(x);
   // Live coverage: one line per 10% step, so the user sees which way to turn the unit.

@@ -1,10 +1,10 @@
-// SELF_CALIBRATE: an on-unit calibration session. Collecting: every 200 Hz raw sample (tapped from the
-// acquisition task, firmware/app/imu_tap.hpp) goes through calib's steady-pose detector, one per sensor (the
+// SELF_CALIBRATE: an on-unit calibration session. Collecting: every raw accelerometer/gyro sample (an
+// observer of the sensor front end's kStreamImu, firmware/app/front_end.hpp) goes through calib's steady-pose detector, one per sensor (the
 // array's four accelerometers for ACCEL, the gyro triad for GYRO); still intervals become averaged poses (at
 // most calib::kMaxPoses = 256 per sensor), kept in a compact record (StoredPose, 36 B instead of
 // calib::Pose<float>'s 56: the values the fit reads, bit for bit) in one static pose memory outside the
 // Session object, which the board places in CCM (TN_CCM_BSS; docs/performance.md "Memory"). MAG: every
-// magnetometer reading (firmware/app/sensor_feed.hpp) is binned by direction (calib/direction_bins.hpp, 216
+// magnetometer reading (the front end's kStreamMag) is binned by direction (calib/direction_bins.hpp, 216
 // cells of a calib::PoseSet in the same pose memory), however long the user keeps turning the unit, with the noise estimated from
 // second differences (calib/noise_estimate.hpp); the console shows the coverage as it grows. DONE (or the
 // requested pose count) starts the fit as the background job AppHooks::calibration: one slice = one bounded
@@ -22,7 +22,7 @@
 #include "calib/still_detector.hpp"
 #include "firmware/app/calibration/calibration_set.hpp"
 #include "firmware/app/format.hpp"
-#include "firmware/app/imu_tap.hpp"
+#include "firmware/app/front_end.hpp"
 
 namespace tn::app::calibration {
 
@@ -97,7 +97,7 @@ struct SessionResult {
   drivers::Status save_status = drivers::Status::kOk;
 };
 
-class Session final : public ImuObserver, public SensorObserver, public BackgroundJob {
+class Session final : public SensorObserver, public BackgroundJob {
  public:
   static constexpr std::size_t kMaxChannels = 4;
   /// Poses per fit slice (calib::FitParams::poses_per_step): ~60k instructions on the Cortex-M4, well inside
@@ -115,7 +115,7 @@ class Session final : public ImuObserver, public SensorObserver, public Backgrou
   Session& operator=(const Session&) = delete;
 
   /// Starts collecting. Errors (nothing changed): kBusy (a session is running, or AppHooks::calibration holds
-  /// another job), kInvalidArgument (bad config), kUnavailable (the sample tap is full).
+  /// another job), kInvalidArgument (bad config), kUnavailable (the front end's observer table is full).
   drivers::Status Start(App& app, const SessionConfig& cfg, TextOut& out);
   /// Ends collecting and starts the background fit. Errors: kUnavailable (not collecting), kBusy
   /// (AppHooks::calibration taken).
@@ -150,9 +150,9 @@ class Session final : public ImuObserver, public SensorObserver, public Backgrou
   /// MAG: per-axis noise estimated from the readings, nT (0 before enough readings).
   float mag_noise_nt() const { return noise_.Sigma(); }
 
-  // Taps.
+  // Sensor front end observer (raw samples).
   void OnImu(App& app, const ImuRaw& raw) override;
-  void OnMag(App& app, std::uint64_t t_us, const float mag_nt[3]) override;
+  void OnMag(App& app, const nav::MagFrame& raw) override;
   // BackgroundJob: one bounded slice of the fit.
   bool Step() override;
 

@@ -37,7 +37,7 @@ void NavHealth::OnInertial(const InertialFrame& f) {
   if (f.has_gyro) mon_[kGyros].Sample(f.gyro_radps, 3, f.t_us);
 }
 
-void NavHealth::OnMag(const MagFrame& m) { mon_[kMagnetometer].Sample(m.mag_body_nt, 3, m.t_us); }
+void NavHealth::OnMag(const MagFrame& m) { mon_[kMagnetometer].Sample(m.mag_sensor_nt, 3, m.t_us); }
 
 void NavHealth::OnAir(const AirFrame& a) {
   const float v[2] = {a.static_pa, a.diff_pa};

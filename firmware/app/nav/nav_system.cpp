@@ -4,8 +4,6 @@
 #include <cmath>
 
 #include "drivers/gps/gps.hpp"
-#include "firmware/app/calibration/apply.hpp"
-#include "firmware/app/sensor_feed.hpp"
 #include "firmware/app/services.hpp"
 #include "math/civil_time.hpp"
 #include "math/geodesy.hpp"
@@ -113,7 +111,7 @@ drivers::Status NavSystem::Imu::Read(std::uint64_t t_us, ImuRaw& out) {
   for (int i = 0; i < 4; ++i) {
     for (int k = 0; k < 3; ++k) out.accel_sensor_mps2[i][k] = f.array_mps2[i][k];
   }
-  for (int k = 0; k < 3; ++k) out.omega_body_radps[k] = f.gyro_radps[k];  // raw readings; Imu6 maps them
+  for (int k = 0; k < 3; ++k) out.gyro_axis_radps[k] = f.gyro_radps[k];  // raw readings; Imu6 maps them
   out.imu_temp_c = s_.imu_temp_c_;  // NaN until the first DS1620 reading
   if (f.has_triad) {
     for (int k = 0; k < 3; ++k) s_.triad_[k] = f.triad_mps2[k];
@@ -136,7 +134,7 @@ drivers::Status NavSystem::Decoder::Decode(const ImuRaw& raw, ImuSample& out) {
     arr[static_cast<std::size_t>(i)] =
         Vec3f(raw.accel_sensor_mps2[i][0], raw.accel_sensor_mps2[i][1], raw.accel_sensor_mps2[i][2]);
   }
-  const Vec3f g(raw.omega_body_radps[0], raw.omega_body_radps[1], raw.omega_body_radps[2]);
+  const Vec3f g(raw.gyro_axis_radps[0], raw.gyro_axis_radps[1], raw.gyro_axis_radps[2]);
   if (s.DegradedArray(raw.t_us)) return s.DecodeDegraded(raw, arr, g, out);  // nav_health.cpp
   const auto r = s.gyro_array_.Update(arr, g, dt);
   if (!r.ok()) {
@@ -344,7 +342,7 @@ drivers::Status NavSystem::Gps::Step(App& app, std::uint64_t now_us) {
     const std::size_t len = s.feed_.ReadNmea(now_us, line, sizeof line, t_us);
     if (len == 0) break;
     s.health_.OnNmea(t_us, len);
-    PublishNmea(app, t_us, line, len);  // RECORD sees every sentence as received
+    app.services().front_end.Nmea(app, t_us, line, len);  // RECORD sees every sentence as received
     const drivers::nmea::ParseError pe = drivers::nmea::ParseSentence(line, len, sentence);
     if (pe == drivers::nmea::ParseError::kUnsupported) continue;
     if (pe != drivers::nmea::ParseError::kOk) {
@@ -496,17 +494,16 @@ drivers::Status NavSystem::Mag::Step(App& app, std::uint64_t now_us) {
     }
     s.state_.wmm_evaluations = s.field_.evaluations();
   }
-  MagFrame m;
-  for (int guard = 0; guard < 8 && s.feed_.ReadMag(now_us, m); ++guard) {
-    s.health_.OnMag(m);
-    PublishMag(app, m.t_us, m.mag_body_nt);           // raw reading: SELF_CALIBRATE MAG and RECORD
-    calibration::ApplyMag(app, m.mag_body_nt);        // stored calibration (pass-through when none)
-    s.UpdateCompass(m, now_us);
+  MagFrame raw;
+  for (int guard = 0; guard < 8 && s.feed_.ReadMag(now_us, raw); ++guard) {
+    s.health_.OnMag(raw);
+    // The front end: the raw reading to SELF_CALIBRATE MAG and RECORD, then the stored calibration.
+    s.UpdateCompass(app.services().front_end.Mag(app, raw), now_us);
   }
   return drivers::Status::kOk;
 }
 
-void NavSystem::UpdateCompass(const MagFrame& m, std::uint64_t) {
+void NavSystem::UpdateCompass(const MagSample& m, std::uint64_t) {
   if (!Finite3(m.mag_body_nt)) return;
   if (!state_.aligned && state_.align_samples > 0) {
     for (int k = 0; k < 3; ++k) sum_mag_[k] += static_cast<double>(m.mag_body_nt[k]);
@@ -570,7 +567,7 @@ drivers::Status NavSystem::Air::Step(App& app, std::uint64_t now_us) {
   drivers::Status status = drivers::Status::kOk;
   for (int guard = 0; guard < 8 && s.feed_.ReadAir(now_us, a); ++guard) {
     s.health_.OnAir(a);
-    PublishAir(app, a.t_us, a.static_pa, a.diff_pa, a.static_temp_c);
+    app.services().front_end.Air(app, a);
     air::AirDataInput<float> in{};
     in.static_Pa = a.static_pa;
     in.diff_Pa = a.diff_pa;

@@ -12,6 +12,7 @@
 
 #include "drivers/nmea/nmea.hpp"
 #include "firmware/app/app.hpp"
+#include "firmware/app/front_end.hpp"
 #include "firmware/app/nav/nav_health.hpp"
 #include "firmware/app/nav/sensor_feed.hpp"
 #include "math/air_data.hpp"
@@ -193,7 +194,7 @@ class NavSystem {
   NavHealth health_{};
   void TryAlign(const ImuSample& sample);
   void HandleFix(const drivers::nmea::Fix& fix, std::uint64_t first_us, std::uint64_t now_us);
-  void UpdateCompass(const MagFrame& m, std::uint64_t now_us);
+  void UpdateCompass(const MagSample& m, std::uint64_t now_us);
   void UpdateStill(const ImuSample& sample);
   void PublishIns();
   float DecimalYear() const;

@@ -73,7 +73,7 @@ bool RecordingFeed::ReadMag(std::uint64_t now_us, MagFrame& out) {
   const Frame* f = Take(FrameType::kMag, now_us);
   if (f == nullptr) return false;
   out.t_us = f->t_us;
-  for (int k = 0; k < 3; ++k) out.mag_body_nt[k] = f->values[k];
+  for (int k = 0; k < 3; ++k) out.mag_sensor_nt[k] = f->values[k];
   return true;
 }
 

@@ -1,5 +1,6 @@
 // The sensor feed: the one interface through which the navigation hooks (firmware/app/nav/nav_system.hpp) get
-// their measurements. The board implements it on top of the drivers (firmware/boards/stm32f405/board_feed.*),
+// their measurements, raw as the sensors give them (the sensor front end, firmware/app/front_end.hpp, applies
+// the calibration). The board implements it on top of the drivers (firmware/boards/stm32f405/board_feed.*),
 // tetranav-sim on top of a recording (host_sim/replay_feed.*), the QEMU image with a stationary synthetic
 // unit (firmware/app/nav/stationary_feed.hpp). Every Read*() is non-blocking and returns the next sample that
 // is due at `now_us` (sample time <= now_us) and not yet consumed, or false when there is none.
@@ -10,7 +11,8 @@
 
 namespace tn::app::nav {
 
-/// One 200 Hz inertial sample: the accelerometer array, the three rate gyros and the 6DOF triad.
+/// One inertial sample (kImuRate_hz, firmware/app/task_rates.hpp): the accelerometer array, the three rate
+/// gyros and the 6DOF triad, raw.
 struct InertialFrame {
   std::uint64_t t_us = 0;  ///< sample time [us since start]
   bool has_array = false;
@@ -21,20 +23,21 @@ struct InertialFrame {
   float triad_mps2[3] = {};  ///< 6DOF accelerometer triad, sensor frame [m/s^2]
 };
 
+/// One magnetometer reading, raw.
 struct MagFrame {
-  std::uint64_t t_us = 0;
-  float mag_body_nt[3] = {};  ///< calibrated magnetometer, body FRD [nT]
+  std::uint64_t t_us = 0;       ///< sample time [us since start]
+  float mag_sensor_nt[3] = {};  ///< HMC5883L flux density as read, sensor frame [nT] (counts / gain by the driver)
 };
 
 struct AirFrame {
-  std::uint64_t t_us = 0;
+  std::uint64_t t_us = 0;  ///< sample time [us since start]
   float static_pa = 0;      ///< SCP1000 static pressure [Pa]
   float diff_pa = 0;        ///< pitot - static (impact pressure), zero-offset corrected [Pa]
   float static_temp_c = 0;  ///< SCP1000 die temperature [C]
 };
 
 struct HumidityFrame {
-  std::uint64_t t_us = 0;
+  std::uint64_t t_us = 0;  ///< sample time [us since start]
   float air_temp_c = 0;  ///< SHT11 temperature [C]
   float rh_pct = 0;      ///< SHT11 relative humidity [%]
 };

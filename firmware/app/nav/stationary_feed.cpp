@@ -78,7 +78,7 @@ bool StationaryFeed::ReadMag(std::uint64_t now_us, MagFrame& out) {
   std::uint64_t t = 0;
   if (!Due(now_us, next_mag_us_, 20000, t)) return false;
   out.t_us = t;
-  for (int k = 0; k < 3; ++k) out.mag_body_nt[k] = p_.mag_body_nt[k];
+  for (int k = 0; k < 3; ++k) out.mag_sensor_nt[k] = p_.mag_body_nt[k];
   return true;
 }
 

@@ -22,11 +22,7 @@ drivers::Status Recorder::Start(App& app, const RecordConfig& cfg) {
   if (cfg.seconds == 0 || cfg.seconds > kMaxSeconds || cfg.decimation == 0 || cfg.decimation > kMaxDecimation) {
     return drivers::Status::kInvalidArgument;
   }
-  if (!AttachImuObserver(app, this)) return drivers::Status::kUnavailable;
-  if (!AttachSensorObserver(app, this)) {
-    DetachImuObserver(app, this);
-    return drivers::Status::kUnavailable;
-  }
+  if (!app.services().front_end.Attach(this, kStreamAll)) return drivers::Status::kUnavailable;
   cfg_ = cfg;
   summary_ = RecordSummary{};
   header_sent_ = false;
@@ -100,8 +96,7 @@ void Recorder::OnImu(App& app, const ImuRaw& raw) {
     Drain(app);
     if (len_ == 0) {
       state_ = State::kIdle;
-      DetachImuObserver(app, this);
-      DetachSensorObserver(app, this);
+      app.services().front_end.Detach(this);
       app.out().Line().Str("RECORD done frames ").Uint(summary_.frames).Str(" dropped ").Uint(summary_.dropped)
           .Str(" bytes ").Uint(summary_.bytes).Str(" seconds ")
           .Fixed(static_cast<float>(summary_.duration_us) * 1e-6f, 3)
@@ -140,7 +135,7 @@ void Recorder::OnImu(App& app, const ImuRaw& raw) {
     g.type = rec::FrameType::kGyro;
     g.t_us = f.t_us;
     g.value_count = 3;
-    for (int i = 0; i < 3; ++i) g.values[i] = raw.omega_body_radps[i];
+    for (int i = 0; i < 3; ++i) g.values[i] = raw.gyro_axis_radps[i];
     QueueFrame(g);
   }
   // The plate temperature once a second (the DS1620 converts in ~0.75 s), so a replay has what the
@@ -162,25 +157,25 @@ void Recorder::OnImu(App& app, const ImuRaw& raw) {
   Drain(app);
 }
 
-void Recorder::OnMag(App&, std::uint64_t t_us, const float mag_nt[3]) {
+void Recorder::OnMag(App&, const nav::MagFrame& raw) {
   if (state_ != State::kStreaming || !header_sent_) return;
   rec::Frame f;
   f.type = rec::FrameType::kMag;
-  f.t_us = Rel(t_us);
+  f.t_us = Rel(raw.t_us);
   f.value_count = 3;
-  for (int i = 0; i < 3; ++i) f.values[i] = mag_nt[i];
+  for (int i = 0; i < 3; ++i) f.values[i] = raw.mag_sensor_nt[i];
   QueueFrame(f);
 }
 
-void Recorder::OnAir(App&, std::uint64_t t_us, float p_static_pa, float p_diff_pa, float temp_c) {
+void Recorder::OnAir(App&, const nav::AirFrame& air) {
   if (state_ != State::kStreaming || !header_sent_) return;
   rec::Frame f;
   f.type = rec::FrameType::kAir;
-  f.t_us = Rel(t_us);
+  f.t_us = Rel(air.t_us);
   f.value_count = 3;
-  f.values[0] = p_static_pa;
-  f.values[1] = p_diff_pa;
-  f.values[2] = temp_c;
+  f.values[0] = air.static_pa;
+  f.values[1] = air.diff_pa;
+  f.values[2] = air.static_temp_c;
   QueueFrame(f);
 }
 

@@ -1,7 +1,7 @@
 // RECORD: switches the console UART into a binary raw-frame stream (docs/formats.md, "Recording from the
 // unit"): the 64-byte file header, then from every acquisition cycle (every `decimation`-th) one accel-array
-// frame (four sensors, m/s^2, sensor frames) and one gyro frame (rad/s), plus magnetometer/air/GPS frames when
-// their tasks publish readings (firmware/app/sensor_feed.hpp). Readings are raw (before calibration; the
+// frame (four sensors, m/s^2, sensor frames) and one gyro frame (rad/s), plus magnetometer/air/GPS frames as
+// they arrive: the recorder observes every stream of the sensor front end (firmware/app/front_end.hpp). Readings are raw (before calibration; the
 // header's calibration_id is 0). The stream ends after the given time or when the host sends the stop
 // sequence (three Ctrl-C bytes 0x03 0x03 0x03 in a row); a final event frame "RECORD end ..." closes it and the
 // console prints one summary line in text mode.
@@ -16,7 +16,7 @@
 
 #include "drivers/recording/format.hpp"
 #include "firmware/app/format.hpp"
-#include "firmware/app/imu_tap.hpp"
+#include "firmware/app/front_end.hpp"
 
 namespace tn::app::recording {
 
@@ -41,16 +41,16 @@ struct RecordSummary {
   StopReason reason = StopReason::kNone;
 };
 
-class Recorder final : public ImuObserver, public SensorObserver {
+class Recorder final : public SensorObserver {
  public:
-  /// Starts streaming. Errors: kBusy (already recording), kInvalidArgument, kUnavailable (tap full).
+  /// Starts streaming. Errors: kBusy (already recording), kInvalidArgument, kUnavailable (the front end's observer table is full).
   drivers::Status Start(App& app, const RecordConfig& cfg);
   bool active() const { return state_ != State::kIdle; }
   const RecordSummary& summary() const { return summary_; }
 
   void OnImu(App& app, const ImuRaw& raw) override;
-  void OnMag(App& app, std::uint64_t t_us, const float mag_nt[3]) override;
-  void OnAir(App& app, std::uint64_t t_us, float p_static_pa, float p_diff_pa, float temp_c) override;
+  void OnMag(App& app, const nav::MagFrame& raw) override;
+  void OnAir(App& app, const nav::AirFrame& air) override;
   void OnNmea(App& app, std::uint64_t t_us, const char* sentence, std::size_t len) override;
 
  private:

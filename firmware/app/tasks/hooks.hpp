@@ -12,11 +12,17 @@ namespace tn::app {
 
 class App;
 
-/// Raw samples of one acquisition cycle: the four 3-axis accelerometers of the gyro-free array and the gyros.
+/// The per-sensor readings of one acquisition cycle (not yet decoded to the body): the four 3-axis
+/// accelerometers of the gyro-free array and the three single-axis gyros. The source fills it raw; the sensor
+/// front end (firmware/app/front_end.hpp) hands it raw to its observers and then applies the stored
+/// calibration in place, so AppData::imu_raw holds it calibrated (when a calibration is stored and no
+/// SELF_CALIBRATE session is collecting).
 struct ImuRaw {
   std::uint64_t t_us = 0;            ///< sample time [us since start-up]
-  float accel_sensor_mps2[4][3] = {};  ///< specific force per accelerometer, sensor frames [m/s^2]
-  float omega_body_radps[3] = {};    ///< angular rate, body FRD [rad/s]
+  float accel_sensor_mps2[4][3] = {};  ///< specific force of each H48C, in its own sensor frame [m/s^2]
+  /// Each LISY300's rate about its own sensitive axis [rad/s] (gyro k's axis is mounted along body axis k;
+  /// math::Imu6 maps the three readings to the body rate with the stored axes).
+  float gyro_axis_radps[3] = {};
   /// Temperature of the sensor plate (DS1620 thermostat) [C]; NaN when unknown. The stored calibration's
   /// temperature terms use it, and SELF_CALIBRATE records it with every pose.
   float imu_temp_c = std::numeric_limits<float>::quiet_NaN();
@@ -35,22 +41,23 @@ struct ImuSample {
   bool valid = false;
 };
 
-/// Acquisition hook (accelerometer/gyro COG): fills `out` for time `t_us`. The default is a synthetic
-/// stationary unit (firmware/app/tasks/acquisition.cpp) until the drivers are wired in.
+/// Acquisition hook (accelerometer/gyro COG): fills `out` with the raw readings due at `t_us`
+/// (NavSystem's reads the SensorFeed). None installed: the acquisition task reads nothing.
 class ImuSource {
  public:
   virtual ~ImuSource() = default;
   virtual drivers::Status Read(std::uint64_t t_us, ImuRaw& out) = 0;
 };
 
-/// Array-decoder hook: accelerometer array + gyros -> rigid-body sample. Default: mean of the four sensors.
+/// Array-decoder hook: accelerometer array + gyros -> rigid-body sample (NavSystem's: math::GyroArrayImu).
+/// None installed: the sample is dropped.
 class ArrayDecoder {
  public:
   virtual ~ArrayDecoder() = default;
   virtual drivers::Status Decode(const ImuRaw& raw, ImuSample& out) = 0;
 };
 
-/// Mechanization hook: consumes one decoded sample (strapdown integration). Default: counts samples.
+/// Mechanization hook: consumes one decoded sample (NavSystem's: the estimator). None installed: counted only.
 class Mechanizer {
  public:
   virtual ~Mechanizer() = default;
@@ -72,7 +79,7 @@ class BackgroundJob {
   virtual bool Step() = 0;
 };
 
-/// The installed hooks; null means "use the built-in default" (sensor tasks then only count their runs).
+/// The installed hooks (NavSystem::Install sets the sensor ones); null: the task only runs and is accounted.
 struct AppHooks {
   ImuSource* imu_source = nullptr;
   ArrayDecoder* array_decoder = nullptr;
@@ -86,9 +93,9 @@ struct AppHooks {
 
 /// Data passed between tasks and counters shown by diagnostics.
 struct AppData {
-  ImuRaw imu_raw;
+  ImuRaw imu_raw;  ///< the last acquisition's readings after the front end (calibrated, see ImuRaw)
   ImuSample imu;
-  std::uint32_t raw_samples = 0;       ///< acquisition cycles that produced data
+  std::uint32_t raw_samples = 0;       ///< acquisition cycles that produced data (through the front end)
   std::uint32_t decoded_samples = 0;   ///< samples decoded
   std::uint32_t mechanized_samples = 0;  ///< samples consumed by mechanization
   std::uint32_t task_errors = 0;       ///< hook calls that returned an error status

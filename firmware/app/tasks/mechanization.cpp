@@ -1,5 +1,5 @@
-// Strapdown mechanization, 200 Hz, runs after the decoder. Hook: AppHooks::mechanizer (math/ strapdown).
-// Default: consumes the sample and counts it.
+// Strapdown mechanization, kImuRate_hz (200 Hz), runs after the decoder. Hook: AppHooks::mechanizer
+// (NavSystem's: the estimator, math/ins/). Without one the sample is consumed and counted.
 #include "firmware/app/app.hpp"
 #include "firmware/app/tasks/tasks.hpp"
 

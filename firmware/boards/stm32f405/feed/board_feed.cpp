@@ -102,7 +102,7 @@ bool BoardFeed::ReadMag(std::uint64_t now_us, app::nav::MagFrame& out) {
     return false;
   }
   out.t_us = m.t_us;
-  for (int k = 0; k < 3; ++k) out.mag_body_nt[k] = m.mag_sensor_nt[static_cast<std::size_t>(k)];
+  for (int k = 0; k < 3; ++k) out.mag_sensor_nt[k] = m.mag_sensor_nt[static_cast<std::size_t>(k)];
   return true;
 }
 
