@@ -20,6 +20,7 @@
 #include "firmware/app/services.hpp"
 #include "tests/firmware/selfcal_rig.hpp"
 #include "tests/support/host_app_rig.hpp"
+#include "tests/support/stationary_imu.hpp"
 
 namespace {
 
@@ -113,6 +114,9 @@ TEST(TwoUnits, SelfCalibrationSessionsAreEachUnitsOwn) {
 // RECORD in one unit: the other's recorder stays idle and its console keeps answering.
 TEST(TwoUnits, RecordingInOneUnitLeavesTheOtherAlone) {
   Rig a, b;
+  tn::test::StationaryImu imu_a, imu_b;  // a 200 Hz stream in each unit
+  a.app.hooks().imu_source = &imu_a;
+  b.app.hooks().imu_source = &imu_b;
   b.Type("RECORD 2\r", 10000);
   EXPECT_TRUE(b.app.services().recorder.active());
   EXPECT_TRUE(tn::app::recording::ConsoleCaptured(b.app));

@@ -143,8 +143,8 @@ drivers::Status Session::Start(App& app, const SessionConfig& cfg, TextOut& out)
     if (!bins_.Begin(cells, calib::kMaxPoses)) return drivers::Status::kInvalidArgument;
     poses_[0].cells_ = cells;
   }
-  const bool tapped = app.services().front_end.Attach(this, cfg.kind == SensorKind::kMag ? kStreamMag : kStreamImu);
-  if (!tapped) return drivers::Status::kUnavailable;
+  const std::uint8_t stream = cfg.kind == SensorKind::kMag ? kStreamMag : kStreamImu;
+  if (!app.services().front_end.Attach(this, stream)) return drivers::Status::kUnavailable;
   samples_ = 0;
   gaps_ = 0;
   last_t_us_ = 0;
@@ -161,7 +161,8 @@ drivers::Status Session::Start(App& app, const SessionConfig& cfg, TextOut& out)
         .Str(" direction cells), then SELF_CALIBRATE DONE").Line();
   } else {
     out.Str(", hold each pose still >= ")
-        .Fixed(static_cast<float>(cfg.still.window_samples * cfg.still.min_windows) / static_cast<float>(kImuRate_hz), 2)
+        .Fixed(static_cast<float>(cfg.still.window_samples * cfg.still.min_windows) /
+                   static_cast<float>(kImuRate_hz), 2)
         .Str(" s, then SELF_CALIBRATE DONE").Line();
   }
   return drivers::Status::kOk;
@@ -277,7 +278,7 @@ void Session::ResolveLabel(std::size_t ch, bool finishing) {
     constexpr float kCos30 = 0.8660254f;
     if (!(c >= kCos30)) {
       label_.pose[ch] = -2;
-      label_.off_deg[ch] = std::acos(std::fmax(-1.0f, std::fmin(1.0f, c))) * 57.29578f;
+      label_.off_deg[ch] = std::acos(std::fmax(-1.0f, std::fmin(1.0f, c))) * math::kDegPerRadF;
       break;
     }
     p.label = static_cast<std::uint8_t>(label_.dir + 1);

@@ -1,6 +1,6 @@
 // SELF_CALIBRATE: an on-unit calibration session. Collecting: every raw accelerometer/gyro sample (an
-// observer of the sensor front end's kStreamImu, firmware/app/front_end.hpp) goes through calib's steady-pose detector, one per sensor (the
-// array's four accelerometers for ACCEL, the gyro triad for GYRO); still intervals become averaged poses (at
+// observer of the sensor front end's kStreamImu, firmware/app/front_end.hpp) goes through calib's
+// steady-pose detector, one per sensor (the array's four accelerometers for ACCEL, the gyro triad for GYRO); still intervals become averaged poses (at
 // most calib::kMaxPoses = 256 per sensor), kept in a compact record (StoredPose, 36 B instead of
 // calib::Pose<float>'s 56: the values the fit reads, bit for bit) in one static pose memory outside the
 // Session object, which the board places in CCM (TN_CCM_BSS; docs/performance.md "Memory"). MAG: every
@@ -23,6 +23,7 @@
 #include "firmware/app/calibration/calibration_set.hpp"
 #include "firmware/app/format.hpp"
 #include "firmware/app/front_end.hpp"
+#include "math/units.hpp"
 
 namespace tn::app::calibration {
 
@@ -34,7 +35,8 @@ const char* StateName(SessionState s);
 
 struct SessionConfig {
   SensorKind kind = SensorKind::kAccel;
-  float ref_magnitude = 9.80665f;   ///< output unit: m/s^2 (ACCEL), nT (MAG); 0 for GYRO (still: omega = 0)
+  /// Output unit: m/s^2 (ACCEL), nT (MAG); 0 for GYRO (still: omega = 0).
+  float ref_magnitude = math::kStandardGravityF_mps2;
   std::uint32_t auto_poses = 0;     ///< start the fit at this many poses (0: wait for DONE)
   calib::StillParams<float> still;  ///< window 50 samples (0.25 s at 200 Hz), thresholds per kind
 };

@@ -2,6 +2,7 @@
 
 #include "firmware/app/nav/nav_system.hpp"
 #include "math/array_degraded.hpp"
+#include "math/units.hpp"
 
 namespace tn::app::nav {
 namespace {
@@ -10,8 +11,8 @@ namespace {
 // a reading within 1 % of it counts as saturated. Stuck: 1 s of identical readings (200 samples at 200 Hz, 50
 // at the magnetometer's 50 Hz, 20 at the air data's 20 Hz). Silent: 10 missed periods (GPS: 3 s without a
 // sentence; the PMB-648 sends several a second).
-constexpr float kH48cFullScale_mps2 = 3.0f * 9.80665f * 0.99f;
-constexpr float kLisy300FullScale_radps = 300.0f * 3.14159265f / 180.0f * 0.99f;
+constexpr float kH48cFullScale_mps2 = 3.0f * math::kStandardGravityF_mps2 * 0.99f;
+constexpr float kLisy300FullScale_radps = 300.0f * math::kPiF / 180.0f * 0.99f;
 constexpr drivers::SignalLimits kLimits[kHealthSensorCount] = {
     {kH48cFullScale_mps2, 200, 50000}, {kH48cFullScale_mps2, 200, 50000},      {kH48cFullScale_mps2, 200, 50000},
     {kH48cFullScale_mps2, 200, 50000}, {kLisy300FullScale_radps, 200, 50000}, {0.0f, 50, 200000},

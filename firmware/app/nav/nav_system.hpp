@@ -1,7 +1,7 @@
 // The navigation application behind the task hooks (firmware/app/tasks/hooks.hpp): one NavSystem owns the
 // array decoder, the coarse alignment, the error-state GNSS/INS/magnetometer/barometer estimator
 // (math/ins/ins_filter.hpp, float, 200 ms fusion delay), the compass with the WMM2025 field cache and the
-// air-data computer, and installs five small hook objects into the App. NavSystem is glue: it feeds the
+// air-data computer, and installs six small hook objects into the App. NavSystem is glue: it feeds the
 // estimator timestamped samples and copies its output into NavState.
 // Shared by the board, the QEMU image and tetranav-sim. Float, allocation-free; docs/navigation.md
 // ("Application: alignment and GPS/INS correction") describes the algorithms.
@@ -21,6 +21,7 @@
 #include "math/ins/ins_filter.hpp"
 #include "math/magnetic_model.hpp"
 #include "math/strapdown.hpp"
+#include "math/units.hpp"
 #include "math/vertical_speed.hpp"
 
 namespace tn::app::nav {
@@ -216,7 +217,8 @@ class NavSystem {
   std::uint64_t last_decode_us_ = 0;
   bool have_decode_time_ = false;
   float triad_[3] = {};
-  float last_f_[3] = {0.0f, 0.0f, -9.80665f};  ///< last decoded specific force (compass levelling)
+  /// Last decoded specific force, body FRD [m/s^2] (compass levelling; level at rest before the first sample).
+  float last_f_[3] = {0.0f, 0.0f, -math::kStandardGravityF_mps2};
 
   // The estimator. Delayed fusion: a fix reaches HandleFix 0.3 s after its time of validity (0.1 s receiver
   // lag + the cycle-close gap of 150 ms + the 20 Hz GPS task), so the filter runs fusion_delay_s = 0.3 s behind

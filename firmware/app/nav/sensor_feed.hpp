@@ -26,7 +26,7 @@ struct InertialFrame {
 /// One magnetometer reading, raw.
 struct MagFrame {
   std::uint64_t t_us = 0;       ///< sample time [us since start]
-  float mag_sensor_nt[3] = {};  ///< HMC5883L flux density as read, sensor frame [nT] (counts / gain by the driver)
+  float mag_sensor_nt[3] = {};  ///< HMC5883L flux density as read (counts / gain), sensor frame [nT]
 };
 
 struct AirFrame {

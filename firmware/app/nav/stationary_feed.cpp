@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "firmware/app/task_rates.hpp"
+
 namespace tn::app::nav {
 namespace {
 
@@ -61,7 +63,7 @@ bool StationaryFeed::Due(std::uint64_t now_us, std::uint64_t& next_us, std::uint
 
 bool StationaryFeed::ReadInertial(std::uint64_t now_us, InertialFrame& out) {
   std::uint64_t t = 0;
-  if (!Due(now_us, next_inertial_us_, 5000, t)) return false;
+  if (!Due(now_us, next_inertial_us_, kImuPeriod_us, t)) return false;
   out = InertialFrame{};
   out.t_us = t;
   out.has_array = out.has_gyro = out.has_triad = true;

@@ -1,8 +1,8 @@
 // RECORD: switches the console UART into a binary raw-frame stream (docs/formats.md, "Recording from the
 // unit"): the 64-byte file header, then from every acquisition cycle (every `decimation`-th) one accel-array
-// frame (four sensors, m/s^2, sensor frames) and one gyro frame (rad/s), plus magnetometer/air/GPS frames as
-// they arrive: the recorder observes every stream of the sensor front end (firmware/app/front_end.hpp). Readings are raw (before calibration; the
-// header's calibration_id is 0). The stream ends after the given time or when the host sends the stop
+// frame (four sensors, m/s^2, sensor frames) and one gyro frame (rad/s, each gyro about its axis), plus
+// magnetometer/air/GPS frames as they arrive: the recorder observes every stream of the sensor front end
+// (firmware/app/front_end.hpp). Readings are raw (before calibration; the header's calibration_id is 0). The stream ends after the given time or when the host sends the stop
 // sequence (three Ctrl-C bytes 0x03 0x03 0x03 in a row); a final event frame "RECORD end ..." closes it and the
 // console prints one summary line in text mode.
 //

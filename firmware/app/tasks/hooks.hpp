@@ -57,7 +57,7 @@ class ArrayDecoder {
   virtual drivers::Status Decode(const ImuRaw& raw, ImuSample& out) = 0;
 };
 
-/// Mechanization hook: consumes one decoded sample (NavSystem's: the estimator). None installed: counted only.
+/// Mechanization hook: consumes one decoded sample (NavSystem's: the estimator). None installed: counted.
 class Mechanizer {
  public:
   virtual ~Mechanizer() = default;

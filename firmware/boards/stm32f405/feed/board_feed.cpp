@@ -1,5 +1,6 @@
 #include "firmware/boards/stm32f405/feed/board_feed.hpp"
 
+#include "firmware/app/task_rates.hpp"
 #include "firmware/boards/stm32f405/regs/gpio.hpp"
 #include "firmware/boards/stm32f405/regs/rcc.hpp"
 #include "firmware/boards/stm32f405/regs/usart.hpp"
@@ -60,7 +61,7 @@ bool BoardFeed::Due(std::uint64_t now_us, std::uint64_t& next_us, std::uint64_t 
 }
 
 bool BoardFeed::ReadInertial(std::uint64_t now_us, app::nav::InertialFrame& out) {
-  if (!array_ok_ || !gyros_ok_ || !Due(now_us, next_inertial_us_, 5000)) return false;
+  if (!array_ok_ || !gyros_ok_ || !Due(now_us, next_inertial_us_, app::kImuPeriod_us)) return false;
   drivers::H48cSet set;
   drivers::Lisy300Sample gx, gy, gz;
 #if defined(TETRANAV_H48C_SPI_DMA)
