@@ -15,7 +15,12 @@ void Scheduler::Start() {
   counter_total_ = 0;
   window_start_us_ = start_us_;
   window_start_counts_ = 0;
+  cycle_ = CycleStats{};
   for (std::size_t i = 0; i < count_; ++i) {
+    if (tasks_[i].rate_hz > cycle_.rate_hz) cycle_.rate_hz = tasks_[i].rate_hz;
+  }
+  for (std::size_t i = 0; i < count_; ++i) {
+    if (tasks_[i].rate_hz != 0 && tasks_[i].rate_hz == cycle_.rate_hz) ++cycle_.tasks;
     stats_[i] = TaskStats{};
     bg_idle_[i] = false;
     stats_[i].next_release_us = start_us_;
@@ -87,8 +92,30 @@ void Scheduler::Dispatch(std::size_t i, std::uint64_t now_us) {
   const std::uint64_t latency = now_us - release;
   if (latency > s.worst_latency_us) s.worst_latency_us = static_cast<std::uint32_t>(latency);
   s.next_release_us = release + period;
+  const std::uint64_t counts_before = s.total_counts;
   static_cast<void>(Measure(i));
+  if (tasks_[i].rate_hz == cycle_.rate_hz) {
+    AddToCycle(release, static_cast<std::uint32_t>(s.total_counts - counts_before));
+  }
   if (clock_.NowUs() > release + period) ++s.misses;
+}
+
+void Scheduler::CloseCycle() {
+  ++cycle_.cycles;
+  if (cycle_.open_runs < cycle_.tasks) ++cycle_.short_cycles;
+  cycle_.total_counts += cycle_.open_counts;
+  if (cycle_.open_counts > cycle_.worst_counts) cycle_.worst_counts = cycle_.open_counts;
+  cycle_.open_counts = 0;
+  cycle_.open_runs = 0;
+}
+
+// The fastest tasks share one release grid (Start() puts every task's first release at the same time), so the
+// release time names the cycle a run belongs to.
+void Scheduler::AddToCycle(std::uint64_t release_us, std::uint32_t counts) {
+  if (cycle_.open_runs != 0 && release_us != cycle_.open_release_us) CloseCycle();  // a task missed that one
+  cycle_.open_release_us = release_us;
+  cycle_.open_counts += counts;
+  if (++cycle_.open_runs >= cycle_.tasks) CloseCycle();
 }
 
 void Scheduler::UpdateEarliest() {

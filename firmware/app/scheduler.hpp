@@ -31,10 +31,27 @@ struct TaskStats {
   std::uint32_t worst_latency_us = 0;  ///< longest release-to-start delay [us] (periodic tasks)
   std::uint32_t window_runs = 0;    ///< runs in the last completed load window
   std::uint32_t load_permille = 0;  ///< share of the CPU in the last completed load window [1/1000]
-  // Private bookkeeping (kept here so the scheduler needs no heap and no second array).
+  // Private bookkeeping (kept here so the scheduler needs no heap and no second array; window_run_count before
+  // the 64-bit fields: no padding, 56 B a row).
+  std::uint32_t window_run_count = 0;
   std::uint64_t next_release_us = 0;
   std::uint64_t window_counts = 0;
-  std::uint32_t window_run_count = 0;
+};
+
+/// The fastest periodic tasks taken together (the "cycle": on the unit the 200 Hz chain acquisition ->
+/// decode -> mechanization): per release of that rate, the sum of the execution times of those of its tasks
+/// that ran for it. A cycle closes when all of them have run for the release, or (a task missed it) when one
+/// of them runs for a later release.
+struct CycleStats {
+  std::uint32_t rate_hz = 0;        ///< the highest periodic rate in the table (0: no periodic task)
+  std::uint32_t tasks = 0;          ///< tasks at that rate
+  std::uint32_t cycles = 0;         ///< closed cycles
+  std::uint32_t short_cycles = 0;   ///< closed with fewer than `tasks` runs (a task missed that release)
+  std::uint32_t worst_counts = 0;   ///< longest cycle [counter counts]
+  std::uint32_t open_counts = 0;    ///< private: the open cycle's sum so far
+  std::uint64_t total_counts = 0;   ///< sum over the closed cycles [counts]
+  std::uint64_t open_release_us = 0;  ///< private: the open cycle's release
+  std::uint32_t open_runs = 0;      ///< private: runs in the open cycle (0: none open)
 };
 
 /// Runs the task table against a Clock (release times) and a CycleCounter (execution times).
@@ -76,6 +93,12 @@ class Scheduler {
   std::uint32_t MeanCounts(std::size_t i) const;
   /// Microseconds since Start() according to the Clock.
   std::uint64_t UptimeUs() const;
+  /// The fastest rate's tasks per release (see CycleStats).
+  const CycleStats& Cycle() const { return cycle_; }
+  /// Mean cycle [counter counts] (0 before the first closed cycle).
+  std::uint32_t CycleMeanCounts() const {
+    return cycle_.cycles == 0 ? 0u : static_cast<std::uint32_t>(cycle_.total_counts / cycle_.cycles);
+  }
 
  private:
   void Dispatch(std::size_t i, std::uint64_t now_us);
@@ -83,6 +106,8 @@ class Scheduler {
   void UpdateCounter();
   void UpdateWindow(std::uint64_t now_us);
   std::uint32_t Measure(std::size_t i);
+  void AddToCycle(std::uint64_t release_us, std::uint32_t counts);
+  void CloseCycle();
 
   const TaskSpec* tasks_;
   std::size_t count_;
@@ -90,6 +115,7 @@ class Scheduler {
   const drivers::CycleCounter& counter_;
   void* ctx_;
   TaskStats stats_[kMaxTasks];
+  CycleStats cycle_;
   std::size_t next_background_ = 0;
   std::uint64_t start_us_ = 0;
   std::uint32_t last_counter_ = 0;

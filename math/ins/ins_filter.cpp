@@ -132,6 +132,7 @@ void InsFilter<T, N>::FinishAlign(const Quat<T>& q, T tilt_std, T yaw_std) {
   arr_acc_.n = 0;
   arr_ready_count_ = 0;
   gnss_stage_ = 0;
+  still_stage_ = 0;
   if (params_.fusion_delay_s > T(0)) PushOutputState(filter_t_us_);
 }
 
@@ -319,6 +320,10 @@ void InsFilter<T, N>::FilterStep(const ImuSample<T>& s) {
   if (gnss_stage_ != 0 && SlotAvailable()) {
     slot_free_ = false;
     RunGnssStage();
+  }
+  if (still_stage_ != 0 && SlotAvailable()) {
+    slot_free_ = false;
+    RunStillStage();
   }
   if (params_.use_nhc) {
     const uint64_t period_us = 100000;
@@ -539,6 +544,7 @@ void InsFilter<T, N>::Inject(const StateVec<T>& dx) {
   sync_pending_ = true;
   step_fused_ = true;
   if (gnss_stage_ == 1) gnss_stage_dv_ += dx.template segment<3>(kVel);
+  if (still_stage_ == 1) still_stage_v_ += dx.template segment<3>(kVel);
   if (nav_.ApplyCorrection(dx.template segment<3>(kPos), dx.template segment<3>(kVel),
                            dx.template segment<3>(kAtt)) != StrapdownStatus::kOk) {
     flags_ |= kFlagMechanizationFault;
@@ -1000,35 +1006,71 @@ void InsFilter<T, N>::FuseBaro(const BaroSample<T>& b) {
   }
 }
 
+// The still hint at the step it is due: both updates there, or (spread) what they need of that step staged:
+// the velocity (plus what other updates inject before the zero-velocity one is fused) and the raw gyro rate of
+// that IMU interval, so that the updates in later work slots still measure the unit at the hint's time (a
+// later interval is not covered by the hint, and is another noise sample: the zero-rate update of one 5 ms
+// interval carries the gyro's white noise, which would then differ from the unspread filter's).
 template <typename T, int N>
 void InsFilter<T, N>::FuseStill() {
+  if (!params_.spread_still_update) {
+    if (FuseZeroVelocity(nav_.vel_ned_mps())) FuseZeroRate(last_rate_radps_);
+    return;
+  }
+  still_stage_v_ = nav_.vel_ned_mps();
+  still_stage_gyro_ = last_gyro_radps_;
+  still_stage_ = 1;  // a pending hint is replaced by this newer one
+}
+
+template <typename T, int N>
+void InsFilter<T, N>::RunStillStage() {
+  if (still_stage_ == 1) {
+    still_stage_ = 0;  // before fusing: Inject must not count this update's own correction
+    if (FuseZeroVelocity(still_stage_v_)) still_stage_ = 2;
+  } else if (still_stage_ == 2) {
+    still_stage_ = 0;
+    FuseZeroRate(still_stage_gyro_ - bg_);  // the bias as corrected since (the unspread step's rate)
+  }
+}
+
+template <typename T, int N>
+bool InsFilter<T, N>::FuseZeroVelocity(const Vec3<T>& v_ned_mps) {
   Row rows[3];
   T innov[3], r[3];
-  const Vec3<T> v = nav_.vel_ned_mps();
   for (int i = 0; i < 3; ++i) {
     rows[i].n = 1;
     rows[i].idx[0] = kVel + i;
     rows[i].val[0] = T(1);
-    innov[i] = -v(i);
+    innov[i] = -v_ned_mps(i);
     r[i] = params_.zupt_std_mps * params_.zupt_std_mps;
   }
   StateVec<T> dx;
   if (!FuseVector(3, rows, innov, r, params_.gate_chi2_3, kMeasStill, &dx)) {
     flags_ |= kFlagStillRejected;
-    return;
+    return false;
   }
   flags_ &= ~static_cast<uint32_t>(kFlagStillRejected);
   Inject(dx);
-  // Zero angular rate: the measured (bias-corrected) rate is the Earth's rate seen in the body frame, so the
-  // remainder is gyro bias error.
+  return true;
+}
+
+// Zero angular rate: the measured (bias-corrected) rate is the Earth's rate seen in the body frame, so the
+// remainder is gyro bias error.
+template <typename T, int N>
+void InsFilter<T, N>::FuseZeroRate(const Vec3<T>& rate_body_radps) {
+  Row rows[3];
+  T innov[3], r[3];
   const Mat3<T> c = nav_.q_ned_from_body().toRotationMatrix();
   const Vec3<T> w_ie_body = c.transpose() * EarthRateNed_radps<T>(nav_.lat_rad());
-  const Vec3<T> nu_w = last_rate_radps_ - w_ie_body;
+  const Vec3<T> nu_w = rate_body_radps - w_ie_body;
   for (int i = 0; i < 3; ++i) {
+    rows[i].n = 1;
     rows[i].idx[0] = kGyroBias + i;
+    rows[i].val[0] = T(1);
     innov[i] = nu_w(i);
     r[i] = params_.zaru_std_radps * params_.zaru_std_radps;
   }
+  StateVec<T> dx;
   if (FuseVector(3, rows, innov, r, params_.gate_chi2_3, kMeasStill, &dx)) Inject(dx);
 }
 

@@ -149,6 +149,10 @@ struct InsParams {
   // cov_predict_every > 1) that is the first filter step of its AddImu call; a step that used the slot or
   // fused anything ends that call's catch-up. false: the whole fix and the correction in the step it is due.
   bool spread_gnss_update = false;
+  // Cost: a still hint's zero-velocity and zero-rate updates (AddStill) in two work slots (as above), both on
+  // the velocity and gyro rate of the step the hint is due (staged), the zero-rate one only after the
+  // zero-velocity one was accepted. false: both in the step the hint is due.
+  bool spread_still_update = false;
 };
 
 /// Converts datasheet figures: ARW deg/sqrt(h) -> rad/sqrt(s), VRW m/s/sqrt(h) -> m/s/sqrt(s), deg/h -> rad/s,
@@ -341,6 +345,9 @@ class InsFilter {
   void FuseMag(const MagSample<T>& m);
   void FuseBaro(const BaroSample<T>& b);
   void FuseStill();
+  void RunStillStage();
+  bool FuseZeroVelocity(const Vec3<T>& v_ned_mps);  // true: accepted
+  void FuseZeroRate(const Vec3<T>& rate_body_radps);
   void FuseNhc();
   struct ArrayWindow {  // sums over one window of array samples (all independent of the bias estimate)
     Vec3<T> g_sum = Vec3<T>::Zero();   // raw gyro rate g
@@ -446,6 +453,11 @@ class InsFilter {
   Vec3<T> gnss_stage_dv_ = Vec3<T>::Zero();      // velocity injected by other updates since then
   bool slot_free_ = true;    // the work slot of the current AddImu call is unused
   bool step_fused_ = false;  // the current filter step injected an update
+  // Spread still hint (params_.spread_still_update): 0 none, 1 zero velocity pending, 2 zero rate pending; the
+  // velocity at the hint's step (plus what was injected since) and that step's raw gyro rate.
+  uint8_t still_stage_ = 0;
+  Vec3<T> still_stage_v_ = Vec3<T>::Zero();
+  Vec3<T> still_stage_gyro_ = Vec3<T>::Zero();
 };
 
 extern template class InsFilter<float>;

@@ -206,3 +206,64 @@ TEST(Scheduler, TableLongerThanMaxIsTruncated) {
 }
 
 }  // namespace
+
+TEST(Scheduler, CycleSumsTheFastestTasksOfOneRelease) {
+  // GIVEN the unit's shape: three 200 Hz tasks costing 400, 200 and 900 us, whose 8th (release 35 ms) and 21st
+  // (release 100 ms) runs take 1200 us (the second task) and 2000 us (the third) instead, a 50 Hz task of
+  // 1500 us and a background job of 500 us slices: neither of the last two is part of the 200 Hz cycle.
+  Fixture f;
+  f.ctx.b[0].cost_us = 400;
+  f.ctx.b[1].cost_us = 200;
+  f.ctx.b[1].long_run_index = 7;
+  f.ctx.b[1].long_cost_us = 1200;
+  f.ctx.b[2].cost_us = 900;
+  f.ctx.b[2].long_run_index = 20;
+  f.ctx.b[2].long_cost_us = 2000;
+  f.ctx.b[3].cost_us = 500;
+  f.ctx.b[3].work = 40;
+  f.ctx.b[3].background = true;
+  const TaskSpec table[] = {{"acq", 200, 2000, &TaskBody<0>},
+                            {"dec", 200, 2000, &TaskBody<1>},
+                            {"mech", 200, 2000, &TaskBody<2>},
+                            {"slow", 50, 1500, &TaskBody<0>},  // shares task 0's body: costs 400 us
+                            {"bg", 0, 500, &TaskBody<3>}};
+  Scheduler s(table, 5, f.clock, f.counter, &f.ctx);
+  s.Start();
+  RunUntil(s, f.ctx.world, 1004000);  // the release at 1 s runs to its end; the next (1.005 s) does not start
+  // THEN 201 releases (0 .. 1 s), every one a full cycle of 1,500 us except 35 ms (400 + 1200 + 900 = 2,500) and
+  // 100 ms (400 + 200 + 2000 = 2,600): the worst cycle is 2,600 us, not the sum of the worst runs (3,600).
+  const tn::app::CycleStats& c = s.Cycle();
+  EXPECT_EQ(c.rate_hz, 200u);
+  EXPECT_EQ(c.tasks, 3u);
+  EXPECT_EQ(c.cycles, 201u);
+  EXPECT_EQ(c.short_cycles, 0u);
+  EXPECT_EQ(c.worst_counts, 2600u);
+  EXPECT_EQ(c.total_counts, 201u * 1500u + 1000u + 1100u);
+  EXPECT_EQ(s.CycleMeanCounts(), (201u * 1500u + 2100u) / 201u);
+  EXPECT_EQ(s.Stats(1).worst_counts + s.Stats(2).worst_counts + s.Stats(0).worst_counts, 3600u);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(s.Stats(i).misses, 0u);
+  EXPECT_EQ(f.ctx.b[3].work, 0u);  // the background job ran (its slices are not in the cycle)
+}
+
+TEST(Scheduler, CycleWithATaskThatMissedItsReleaseIsShort) {
+  // GIVEN two 200 Hz tasks of 1,000 us; the first one's 2nd run (release 5 ms) takes 5,500 us: it ends at
+  // 10.5 ms, so the second task's release 5 ms is skipped (it runs next for release 10 ms, after the first).
+  Fixture f;
+  f.ctx.b[0].cost_us = 1000;
+  f.ctx.b[0].long_run_index = 1;
+  f.ctx.b[0].long_cost_us = 5500;
+  f.ctx.b[1].cost_us = 1000;
+  const TaskSpec table[] = {{"a", 200, 1000, &TaskBody<0>}, {"b", 200, 1000, &TaskBody<1>}};
+  Scheduler s(table, 2, f.clock, f.counter, &f.ctx);
+  s.Start();
+  RunUntil(s, f.ctx.world, 54000);
+  // THEN 11 releases: 0 ms (2,000 us), 5 ms (the first task alone: 5,500 us, short), 10 .. 50 ms (2,000 us).
+  const tn::app::CycleStats& c = s.Cycle();
+  EXPECT_EQ(c.tasks, 2u);
+  EXPECT_EQ(c.cycles, 11u);
+  EXPECT_EQ(c.short_cycles, 1u);
+  EXPECT_EQ(c.worst_counts, 5500u);
+  EXPECT_EQ(c.total_counts, 10u * 2000u + 5500u);
+  EXPECT_EQ(s.Stats(0).misses, 1u);  // ended at 10.5 ms, after its 10 ms deadline
+  EXPECT_EQ(s.Stats(1).misses, 1u);  // release 5 ms skipped
+}

@@ -173,6 +173,40 @@ TEST(InsFilter, ZeroVelocityAndRateUpdates) {
   EXPECT_GT(without, 50.0);
 }
 
+// GIVEN a still unit whose gyro reads 0.004 rad/s more in z in the four 10 ms intervals after each still hint
+// (the hint covers its own interval only: e.g. the unit starts to move, or a glitch) WHEN the still hint's two
+// updates are spread over later work slots (spread_still_update, as the unit does) THEN they still measure the
+// hint's own interval: the z-gyro bias converges to the forward model's bias (not to it plus the later
+// intervals' 0.004 rad/s = 0.23 deg/s), as it does unspread.
+TEST(InsFilter, SpreadStillHintMeasuresTheHintsInterval) {
+  auto run = [](bool spread) {
+    SimConfig c;
+    c.shape.still = true;
+    c.gnss = false;
+    c.still_hints = true;  // every 0.1 s, at every 10th 10 ms IMU sample
+    c.duration_s = 120;
+    c.gyro_bias = Eigen::Vector3d(0.1, -0.05, 0.08) * kDeg;
+    mi::InsParams<double> p = MatchedParams<double>(c);
+    p.fusion_delay_s = 0.05;
+    p.cov_predict_every = 2;  // work slots: every 2nd step
+    p.spread_gnss_update = spread;
+    p.spread_still_update = spread;
+    Sim<double> sim(c, p);
+    sim.Run([](const TruthState&, const mi::InsFilter<double>&) {},
+            [](double t, mi::ImuSample<double>* s) {
+              const long k = std::lround(t / 0.01) % 10;  // 0: the hint's own interval
+              if (k >= 1 && k <= 4) s->dtheta_body_rad.z() += 0.004 * s->dt_s;
+            });
+    EXPECT_GT(sim.filter().stats(mi::kMeasStill).used, 2000u);  // 1,200 hints x 2 updates, nearly all used
+    return sim.filter().Output().gyro_bias_radps;
+  };
+  const Eigen::Vector3d spread = run(true), unspread = run(false);
+  EXPECT_NEAR(spread.z() / kDeg, 0.08, 0.01);
+  EXPECT_NEAR(unspread.z() / kDeg, 0.08, 0.01);
+  EXPECT_NEAR(spread.x() / kDeg, 0.1, 0.01);
+  EXPECT_NEAR(spread.y() / kDeg, -0.05, 0.01);
+}
+
 // GIVEN no initial state and no magnetometer, the run starting in motion WHEN GNSS velocity exceeds the
 // threshold THEN the filter aligns its yaw from the track and fine-aligns to < 1 deg.
 TEST(InsFilter, InMotionAlignment) {

@@ -1,5 +1,6 @@
 // STATUS: uptime, CPU load and per-task accounting (rate, measured rate over the last second, runs, missed
-// deadlines, budget overruns, worst and mean execution time, CPU share), then the fault counters.
+// deadlines, budget overruns, worst and mean execution time, CPU share), the 200 Hz cycle's sum per release,
+// then the fault counters.
 #include "firmware/app/app.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/telemetry/output.hpp"
@@ -16,6 +17,21 @@ void PrintStackHighWater(const tn::app::Services& services, tn::app::TextOut& ou
   out.Str("stack_used_bytes ").Uint(used).Str(" of ").Uint(size);
   if (size > 0) out.Str(" (").Fixed(100.0f * static_cast<float>(used) / static_cast<float>(size), 1).Str(" %)");
   out.Line();
+}
+
+// "cycle200 tasks 3 cycles N short N worst_us X mean_us Y": the fastest rate's tasks summed per release (the 200 Hz
+// chain acquisition + decode + estimator step; Scheduler::Cycle).
+void PrintCycle(const tn::app::App& app, tn::app::TextOut& out) {
+  const tn::app::Scheduler& s = app.scheduler();
+  const tn::app::CycleStats& c = s.Cycle();
+  if (c.rate_hz == 0) return;
+  const std::uint32_t hz = app.platform().cycles.HzValue();
+  const auto to_us = [hz](std::uint32_t counts) {
+    return hz == 0 ? 0.0f : static_cast<float>(counts) * (1.0e6f / static_cast<float>(hz));
+  };
+  out.Str("cycle").Uint(c.rate_hz).Str(" tasks ").Uint(c.tasks).Str(" cycles ").Uint(c.cycles).Str(" short ")
+      .Uint(c.short_cycles).Str(" worst_us ").Fixed(to_us(c.worst_counts), 2).Str(" mean_us ")
+      .Fixed(to_us(s.CycleMeanCounts()), 2).Line();
 }
 
 // The telemetry output's line (profile, queue, dropped bytes).
@@ -52,6 +68,7 @@ tn::app::CommandResult RunStatus(const tn::app::CommandArgs& args, tn::app::Comm
     return tn::app::CommandResult::kFailed;
   }
   ctx.app->PrintStatus(ctx.out);
+  PrintCycle(*ctx.app, ctx.out);
   PrintFaultCounters(*ctx.app, ctx.out);
   PrintSensorHealth(*ctx.app, ctx.out);
   PrintStackHighWater(*ctx.services, ctx.out);

@@ -63,6 +63,7 @@ math::ins::InsParams<float> UnitInsParams() {
   // A GNSS fix over several 200 Hz steps (velocity, position, output correction: math/ins/ins_filter.hpp),
   // so that no step carries all of it (the 200 Hz cycle's worst case, docs/performance.md).
   p.spread_gnss_update = true;
+  p.spread_still_update = true;  // the still hint's two 3-dof updates in two slots (the cycle's worst step)
   return p;
 }
 
