@@ -454,8 +454,11 @@ void InsFilter<T, N>::HealthCheck(bool full) {
           bad = true;
           break;
         }
-        const T lim = std::sqrt(P_(i, i) * P_(j, j));
-        if (std::fabs(pij) > lim) {
+        // |pij| > sqrt(Pii Pjj) tested squared: the sqrt (most of this loop's cost on the M4F, which runs it
+        // after every update) only for an entry that is pulled back.
+        const T pii_pjj = P_(i, i) * P_(j, j);
+        if (pij * pij > pii_pjj && std::fabs(pij) > std::sqrt(pii_pjj)) {
+          const T lim = std::sqrt(pii_pjj);
           const T c = pij > T(0) ? lim * T(0.999) : -lim * T(0.999);
           P_(i, j) = P_(j, i) = c;
         }
