@@ -205,6 +205,14 @@ TEST(Scheduler, TableLongerThanMaxIsTruncated) {
   EXPECT_EQ(h.TaskCount(), 1u);
 }
 
+// A periodic task's cost per run, and one run (0-based index) that takes long_cost_us instead.
+void SetCosts(Behaviour& b, std::uint32_t cost_us, std::uint32_t long_run_index = UINT32_MAX,
+              std::uint32_t long_cost_us = 0) {
+  b.cost_us = cost_us;
+  b.long_run_index = long_run_index;
+  b.long_cost_us = long_cost_us;
+}
+
 }  // namespace
 
 TEST(Scheduler, CycleSumsTheFastestTasksOfOneRelease) {
@@ -212,14 +220,10 @@ TEST(Scheduler, CycleSumsTheFastestTasksOfOneRelease) {
   // (release 100 ms) runs take 1200 us (the second task) and 2000 us (the third) instead, a 50 Hz task of
   // 1500 us and a background job of 500 us slices: neither of the last two is part of the 200 Hz cycle.
   Fixture f;
-  f.ctx.b[0].cost_us = 400;
-  f.ctx.b[1].cost_us = 200;
-  f.ctx.b[1].long_run_index = 7;
-  f.ctx.b[1].long_cost_us = 1200;
-  f.ctx.b[2].cost_us = 900;
-  f.ctx.b[2].long_run_index = 20;
-  f.ctx.b[2].long_cost_us = 2000;
-  f.ctx.b[3].cost_us = 500;
+  SetCosts(f.ctx.b[0], 400);
+  SetCosts(f.ctx.b[1], 200, 7, 1200);
+  SetCosts(f.ctx.b[2], 900, 20, 2000);
+  SetCosts(f.ctx.b[3], 500);
   f.ctx.b[3].work = 40;
   f.ctx.b[3].background = true;
   const TaskSpec table[] = {{"acq", 200, 2000, &TaskBody<0>},
@@ -249,10 +253,8 @@ TEST(Scheduler, CycleWithATaskThatMissedItsReleaseIsShort) {
   // GIVEN two 200 Hz tasks of 1,000 us; the first one's 2nd run (release 5 ms) takes 5,500 us: it ends at
   // 10.5 ms, so the second task's release 5 ms is skipped (it runs next for release 10 ms, after the first).
   Fixture f;
-  f.ctx.b[0].cost_us = 1000;
-  f.ctx.b[0].long_run_index = 1;
-  f.ctx.b[0].long_cost_us = 5500;
-  f.ctx.b[1].cost_us = 1000;
+  SetCosts(f.ctx.b[0], 1000, 1, 5500);
+  SetCosts(f.ctx.b[1], 1000);
   const TaskSpec table[] = {{"a", 200, 1000, &TaskBody<0>}, {"b", 200, 1000, &TaskBody<1>}};
   Scheduler s(table, 2, f.clock, f.counter, &f.ctx);
   s.Start();
