@@ -317,6 +317,14 @@ void InsFilter<T, N>::FilterStep(const ImuSample<T>& s) {
   Predict(s.dtheta_body_rad, s.dv_body_mps, s.dt_s, T(0), T(0));
   filter_t_us_ = s.t_us;
   FuseDue(s.t_us + static_cast<uint64_t>(static_cast<double>(s.dt_s) * 0.5e6));
+  // Spread: an update fused in its due step (magnetometer, barometer, array window) takes the step's work
+  // slot, so that no staged update or output correction joins it; except in the step that bridged a gap,
+  // whose staged GNSS velocity innovation (formed on the bridged state) must be fused before the inflated gap
+  // uncertainty is propagated further (the dropout test's heading: 2.19 deg, 3.08 deg when it waited).
+  if (step_fused_ && !(gap > params_.gap_threshold_s) &&
+      (params_.spread_gnss_update || params_.spread_still_update)) {
+    slot_free_ = false;
+  }
   if (gnss_stage_ != 0 && SlotAvailable()) {
     slot_free_ = false;
     RunGnssStage();
