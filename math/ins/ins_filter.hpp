@@ -151,7 +151,9 @@ struct InsParams {
   bool spread_gnss_update = false;
   // Cost: a still hint's zero-velocity and zero-rate updates (AddStill) in two work slots (as above), both on
   // the velocity and gyro rate of the step the hint is due (staged), the zero-rate one only after the
-  // zero-velocity one was accepted. false: both in the step the hint is due.
+  // zero-velocity one was accepted. false: both in the step the hint is due. With either spread flag, a step
+  // in which a due update (magnetometer, barometer, array window) was fused has no work slot, unless it
+  // bridged an IMU gap (its staged GNSS innovation is fused there: docs/performance.md, "200 Hz cycle in motion").
   bool spread_still_update = false;
 };
 
