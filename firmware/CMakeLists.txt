@@ -67,6 +67,11 @@ if(TETRANAV_PLATFORM STREQUAL "stm32f405")
 endif()
 target_compile_definitions(tn_app PRIVATE TETRANAV_VERSION="${PROJECT_VERSION}")
 
+# A header-only part of the application published alone (its include root holds only that file), for code
+# that must not link tn_app: the task rates (host benchmarks).
+add_library(tn_app_task_rates INTERFACE)
+tn_include_root(tn_app_task_rates firmware/app/task_rates.hpp)
+
 if(NOT TETRANAV_IS_TARGET)
   return()
 endif()

@@ -5,13 +5,13 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "math/units.hpp"
+
 namespace tn::host::panel {
 namespace {
 
-constexpr double kRad2Deg = 180.0 / 3.14159265358979323846;
-
-double Deg(float rad) { return static_cast<double>(rad) * kRad2Deg; }
-double Deg(double rad) { return rad * kRad2Deg; }
+double Deg(float rad) { return math::DegFromRad(static_cast<double>(rad)); }
+double Deg(double rad) { return math::DegFromRad(rad); }
 double Deg360(float rad) {
   double d = std::fmod(Deg(rad), 360.0);
   if (d < 0.0) d += 360.0;

@@ -15,9 +15,9 @@
 
 namespace tn::host {
 namespace {
-using recording::FileHeader;
-using recording::Frame;
-using recording::FrameType;
+using drivers::recording::FileHeader;
+using drivers::recording::Frame;
+using drivers::recording::FrameType;
 
 struct Group {
   FrameType type;
@@ -44,10 +44,10 @@ std::vector<Group> MakeGroups(unsigned array_n) {
 const std::vector<Group>& Groups(unsigned array_n) {
   static const std::vector<std::vector<Group>> all = [] {
     std::vector<std::vector<Group>> v;
-    for (unsigned n = 0; n <= recording::kMaxArraySensors; ++n) v.push_back(MakeGroups(n));
+    for (unsigned n = 0; n <= drivers::recording::kMaxArraySensors; ++n) v.push_back(MakeGroups(n));
     return v;
   }();
-  return all[array_n <= recording::kMaxArraySensors ? array_n : 0];
+  return all[array_n <= drivers::recording::kMaxArraySensors ? array_n : 0];
 }
 
 std::string FormatFloat(float v) {
@@ -112,7 +112,7 @@ bool ParseFloat(const std::string& s, float& v) {
 
 bool FrameTypeFromName(const std::string& name, FrameType& t) {
   for (std::uint8_t i = 1; i <= 9; ++i) {
-    if (name == recording::TypeName(static_cast<FrameType>(i))) {
+    if (name == drivers::recording::TypeName(static_cast<FrameType>(i))) {
       t = static_cast<FrameType>(i);
       return true;
     }
@@ -122,25 +122,27 @@ bool FrameTypeFromName(const std::string& name, FrameType& t) {
 
 }  // namespace
 
-recording::HeaderError DecodeOrRepairHeader(std::uint8_t* data, std::size_t len, FileHeader& h,
+drivers::recording::HeaderError DecodeOrRepairHeader(std::uint8_t* data, std::size_t len, FileHeader& h,
                                             int& repaired_bits) {
   repaired_bits = 0;
-  const recording::HeaderError he = recording::DecodeHeader(data, len, h);
-  if (he == recording::HeaderError::kOk || he == recording::HeaderError::kTooShort) return he;
-  if (recording::MagicDistance(data) > 2) return he;  // not a damaged tetranav header: do not guess
-  const int fixed = recording::RepairHeader(data);
+  const drivers::recording::HeaderError he = drivers::recording::DecodeHeader(data, len, h);
+  if (he == drivers::recording::HeaderError::kOk || he == drivers::recording::HeaderError::kTooShort)
+    return he;
+  if (drivers::recording::MagicDistance(data) > 2) return he;  // not a damaged tetranav header: do not guess
+  const int fixed = drivers::recording::RepairHeader(data);
   if (fixed == 0) return he;
   repaired_bits = fixed;
-  return recording::DecodeHeader(data, len, h);
+  return drivers::recording::DecodeHeader(data, len, h);
 }
 
 namespace {
 constexpr std::size_t kReadBlock = 64 * 1024;
 
-std::string HeaderMessage(recording::HeaderError he) {
-  std::string m = recording::ToString(he);
-  if (he == recording::HeaderError::kBadCrc || he == recording::HeaderError::kUnsupportedVersion ||
-      he == recording::HeaderError::kBadMagic || he == recording::HeaderError::kBadField) {
+std::string HeaderMessage(drivers::recording::HeaderError he) {
+  std::string m = drivers::recording::ToString(he);
+  if (he == drivers::recording::HeaderError::kBadCrc ||
+      he == drivers::recording::HeaderError::kUnsupportedVersion ||
+      he == drivers::recording::HeaderError::kBadMagic || he == drivers::recording::HeaderError::kBadField) {
     m += " (more than two damaged bits, or not a tetranav recording)";
   }
   return m;
@@ -174,7 +176,7 @@ bool RecordingReader::Open(const std::string& path, std::string& error) {
   f_ = OpenInput(path, error);
   if (f_ == nullptr) return false;
   buf_.assign(kReadBlock, 0);
-  while (len_ < recording::kHeaderSize && !eof_) {
+  while (len_ < drivers::recording::kHeaderSize && !eof_) {
     if (!Fill()) {
       error = error_;
       return false;
@@ -184,12 +186,12 @@ bool RecordingReader::Open(const std::string& path, std::string& error) {
     error = "'" + path + "' is empty (no recording header)";
     return false;
   }
-  const recording::HeaderError he = DecodeOrRepairHeader(buf_.data(), len_, header_, repaired_bits_);
-  if (he != recording::HeaderError::kOk) {
+  const drivers::recording::HeaderError he = DecodeOrRepairHeader(buf_.data(), len_, header_, repaired_bits_);
+  if (he != drivers::recording::HeaderError::kOk) {
     error = HeaderMessage(he);
     return false;
   }
-  pos_ = recording::kHeaderSize;
+  pos_ = drivers::recording::kHeaderSize;
   return true;
 }
 
@@ -197,8 +199,9 @@ RecordingReader::Status RecordingReader::Next(Frame& f) {
   if (!error_.empty()) return kError;
   for (;;) {
     std::size_t pos = pos_;
-    if (recording::NextFrame(buf_.data(), len_, pos, eof_, f, stats_)) {
-      const std::size_t size = recording::kFrameHeadSize + f.text_len + 4u * f.value_count + recording::kFrameCrcSize;
+    if (drivers::recording::NextFrame(buf_.data(), len_, pos, eof_, f, stats_)) {
+      const std::size_t size = drivers::recording::kFrameHeadSize + f.text_len + 4u * f.value_count +
+                               drivers::recording::kFrameCrcSize;
       frame_offset_ = base_ + pos - size;
       pos_ = pos;
       return kFrame;
@@ -211,17 +214,20 @@ RecordingReader::Status RecordingReader::Next(Frame& f) {
 
 bool ParseRecording(const std::vector<std::uint8_t>& bytes, Recording& rec, std::string& error) {
   Recording r;
-  std::vector<std::uint8_t> copy(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(
-                                                                      std::min(bytes.size(), recording::kHeaderSize)));
+  std::vector<std::uint8_t> copy(
+      bytes.begin(),
+      bytes.begin() + static_cast<std::ptrdiff_t>(std::min(bytes.size(), drivers::recording::kHeaderSize)));
   int repaired = 0;
-  const recording::HeaderError he = DecodeOrRepairHeader(copy.data(), copy.size(), r.header, repaired);
-  if (he != recording::HeaderError::kOk) {
+  const drivers::recording::HeaderError he =
+      DecodeOrRepairHeader(copy.data(), copy.size(), r.header, repaired);
+  if (he != drivers::recording::HeaderError::kOk) {
     error = HeaderMessage(he);
     return false;
   }
-  std::size_t pos = recording::kHeaderSize;
+  std::size_t pos = drivers::recording::kHeaderSize;
   Frame f;
-  while (recording::NextFrame(bytes.data(), bytes.size(), pos, true, f, r.stats)) r.frames.push_back(f);
+  while (drivers::recording::NextFrame(bytes.data(), bytes.size(), pos, true, f, r.stats))
+    r.frames.push_back(f);
   rec = std::move(r);
   return true;
 }
@@ -245,8 +251,8 @@ bool ReadRecordingFile(const std::string& path, Recording& rec, std::string& err
 
 bool RecordingWriter::Open(const std::string& path, const FileHeader& h, std::string& error) {
   frames_ = 0;
-  std::uint8_t head[recording::kHeaderSize];
-  if (!recording::EncodeHeader(h, head, sizeof head)) {
+  std::uint8_t head[drivers::recording::kHeaderSize];
+  if (!drivers::recording::EncodeHeader(h, head, sizeof head)) {
     error = "header encode failed";
     return false;
   }
@@ -260,10 +266,11 @@ bool RecordingWriter::Open(const std::string& path, const FileHeader& h, std::st
 }
 
 bool RecordingWriter::Write(const Frame& f, std::string& error) {
-  std::uint8_t buf[recording::kMaxFrameSize];
-  const std::size_t n = recording::EncodeFrame(f, buf, sizeof buf);
+  std::uint8_t buf[drivers::recording::kMaxFrameSize];
+  const std::size_t n = drivers::recording::EncodeFrame(f, buf, sizeof buf);
   if (n == 0) {
-    error = "frame " + std::to_string(frames_) + " (" + recording::TypeName(f.type) + ") has an invalid payload";
+    error = "frame " + std::to_string(frames_) + " (" + drivers::recording::TypeName(f.type) +
+            ") has an invalid payload";
     return false;
   }
   if (out_.get() == nullptr || std::fwrite(buf, 1, n, out_.get()) != n) {
@@ -277,16 +284,16 @@ bool RecordingWriter::Write(const Frame& f, std::string& error) {
 bool RecordingWriter::Commit(std::string& error) { return out_.Commit(error); }
 
 bool SerializeRecording(const Recording& rec, std::vector<std::uint8_t>& out, std::string& error) {
-  out.assign(recording::kHeaderSize, 0);
-  if (!recording::EncodeHeader(rec.header, out.data(), out.size())) {
+  out.assign(drivers::recording::kHeaderSize, 0);
+  if (!drivers::recording::EncodeHeader(rec.header, out.data(), out.size())) {
     error = "header encode failed";
     return false;
   }
-  std::uint8_t buf[recording::kMaxFrameSize];
+  std::uint8_t buf[drivers::recording::kMaxFrameSize];
   for (std::size_t i = 0; i < rec.frames.size(); ++i) {
-    const std::size_t n = recording::EncodeFrame(rec.frames[i], buf, sizeof buf);
+    const std::size_t n = drivers::recording::EncodeFrame(rec.frames[i], buf, sizeof buf);
     if (n == 0) {
-      error = "frame " + std::to_string(i) + " (" + recording::TypeName(rec.frames[i].type) +
+      error = "frame " + std::to_string(i) + " (" + drivers::recording::TypeName(rec.frames[i].type) +
               ") has an invalid payload";
       return false;
     }
@@ -332,7 +339,7 @@ std::string CsvRow(const Frame& f, unsigned array_sensor_count) {
   std::snprintf(tbuf, sizeof tbuf, "%llu.%06llu,", static_cast<unsigned long long>(f.t_us / 1000000u),
                 static_cast<unsigned long long>(f.t_us % 1000000u));
   row += tbuf;
-  row += recording::TypeName(f.type);
+  row += drivers::recording::TypeName(f.type);
   for (const Group& g : Groups(array_sensor_count)) {
     for (std::size_t c = 0; c < g.columns.size(); ++c) {
       row += ',';
@@ -380,7 +387,7 @@ bool CsvRecordingParser::Line(const std::string& line_in, Frame& f, bool* have_f
       h.array_cube_side_m = fv;
     } else {
       const bool is32 = key == "sensor_set" || key == "gps_baud" || key == "calibration_id" || key == "start_unix_s";
-      const unsigned long long max = key == "array_sensor_count" ? recording::kMaxArraySensors
+      const unsigned long long max = key == "array_sensor_count" ? drivers::recording::kMaxArraySensors
                                      : is32                      ? 0xFFFFFFFFull
                                                                  : 0xFFFFull;
       if (!ParseUnsigned(val, max, u)) return fail("bad value for " + key);
@@ -435,11 +442,12 @@ bool CsvRecordingParser::Line(const std::string& line_in, Frame& f, bool* have_f
     }
   }
   const std::string& text = cells_[col];
-  if (text.size() > recording::kMaxPayload) return fail("text longer than 128 bytes");
+  if (text.size() > drivers::recording::kMaxPayload) return fail("text longer than 128 bytes");
   f.text_len = static_cast<std::uint8_t>(text.size());
   std::memcpy(f.text, text.data(), text.size());
-  std::uint8_t probe[recording::kMaxFrameSize];
-  if (recording::EncodeFrame(f, probe, sizeof probe) == 0) return fail("row does not form a valid frame");
+  std::uint8_t probe[drivers::recording::kMaxFrameSize];
+  if (drivers::recording::EncodeFrame(f, probe, sizeof probe) == 0)
+    return fail("row does not form a valid frame");
   *have_frame = true;
   return true;
 }

@@ -12,14 +12,14 @@
 namespace tn::host {
 
 struct Recording {
-  recording::FileHeader header;
-  std::vector<recording::Frame> frames;
-  recording::ScanStats stats;  ///< what the tolerant reader skipped
+  drivers::recording::FileHeader header;
+  std::vector<drivers::recording::Frame> frames;
+  drivers::recording::ScanStats stats;  ///< what the tolerant reader skipped
 };
 
 /// Streaming reader of a binary recording: one 64 KiB buffer, so memory does not depend on the file's length.
-/// Open() reads and checks the header, repairing one or two flipped bits (recording::RepairHeader); Next()
-/// returns the valid frames in file order, skipping and counting damage (stats()).
+/// Open() reads and checks the header, repairing one or two flipped bits (drivers::recording::RepairHeader);
+/// Next() returns the valid frames in file order, skipping and counting damage (stats()).
 class RecordingReader {
  public:
   enum Status { kFrame, kEnd, kError };
@@ -31,9 +31,9 @@ class RecordingReader {
   /// Opens `path` ("-": stdin). False with `error`: unreadable, a directory or device, empty, a bad header.
   bool Open(const std::string& path, std::string& error);
   /// kFrame with the next valid frame, kEnd, or kError (read error; error()).
-  Status Next(recording::Frame& f);
-  const recording::FileHeader& header() const { return header_; }
-  const recording::ScanStats& stats() const { return stats_; }
+  Status Next(drivers::recording::Frame& f);
+  const drivers::recording::FileHeader& header() const { return header_; }
+  const drivers::recording::ScanStats& stats() const { return stats_; }
   const std::string& error() const { return error_; }
   /// Bits RepairHeader corrected in the file header (0: it was intact).
   int header_bits_repaired() const { return repaired_bits_; }
@@ -48,22 +48,22 @@ class RecordingReader {
   std::size_t len_ = 0, pos_ = 0;
   std::uint64_t base_ = 0;  // file offset of buf_[0]
   bool eof_ = false;
-  recording::FileHeader header_;
-  recording::ScanStats stats_;
+  drivers::recording::FileHeader header_;
+  drivers::recording::ScanStats stats_;
   int repaired_bits_ = 0;
   std::uint64_t frame_offset_ = 0;
 };
 
 /// Checks a header at the start of `data`, repairing up to two flipped bits (in `data`) when its CRC fails.
 /// Returns kOk (with `repaired_bits` 0, 1 or 2) or the error of the unrepaired header.
-recording::HeaderError DecodeOrRepairHeader(std::uint8_t* data, std::size_t len, recording::FileHeader& h,
-                                            int& repaired_bits);
+drivers::recording::HeaderError DecodeOrRepairHeader(std::uint8_t* data, std::size_t len,
+                                                     drivers::recording::FileHeader& h, int& repaired_bits);
 
 /// Streaming writer: header then frames, through an OutputFile (the file appears only when complete).
 class RecordingWriter {
  public:
-  bool Open(const std::string& path, const recording::FileHeader& h, std::string& error);
-  bool Write(const recording::Frame& f, std::string& error);
+  bool Open(const std::string& path, const drivers::recording::FileHeader& h, std::string& error);
+  bool Write(const drivers::recording::Frame& f, std::string& error);
   bool Commit(std::string& error);
   std::size_t frames() const { return frames_; }
 
@@ -73,21 +73,21 @@ class RecordingWriter {
 };
 
 /// CSV form, one piece at a time: the '#' metadata lines and the column-name line for a header, and one row.
-std::string CsvHead(const recording::FileHeader& h);
-std::string CsvRow(const recording::Frame& f, unsigned array_sensor_count);
+std::string CsvHead(const drivers::recording::FileHeader& h);
+std::string CsvRow(const drivers::recording::Frame& f, unsigned array_sensor_count);
 
 /// Streaming CSV parser: feed it every line (without the newline) in order. Line() returns false with
 /// `error` ("line N: ...") at the first bad line; true otherwise, with `*have_frame` telling whether the line
 /// was a frame row (then in `f`). The header is complete once the column-name line has been read.
 class CsvRecordingParser {
  public:
-  bool Line(const std::string& line, recording::Frame& f, bool* have_frame, std::string& error);
+  bool Line(const std::string& line, drivers::recording::Frame& f, bool* have_frame, std::string& error);
   bool have_names() const { return have_names_; }
-  const recording::FileHeader& header() const { return header_; }
+  const drivers::recording::FileHeader& header() const { return header_; }
   long line_no() const { return line_no_; }
 
  private:
-  recording::FileHeader header_;
+  drivers::recording::FileHeader header_;
   std::vector<std::string> names_, cells_;
   bool have_names_ = false;
   long line_no_ = 0;

@@ -1,6 +1,7 @@
 #include "host_sim/replay_feed.hpp"
 
 #include "firmware/app/nav/nav_csv.hpp"
+#include "math/units.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +10,7 @@
 
 namespace tn::host {
 namespace {
-double Deg(double rad) { return rad * (180.0 / 3.14159265358979323846); }
+double Deg(double rad) { return math::DegFromRad(rad); }
 double Heading360(float rad) { return app::nav::Heading360Deg(rad); }
 }  // namespace
 
@@ -17,7 +18,7 @@ namespace {
 class FileSource final : public FrameSource {
  public:
   bool Open(const std::string& path, std::string& error) { return reader_.Open(path, error); }
-  bool Next(recording::Frame& f) override { return reader_.Next(f) == RecordingReader::kFrame; }
+  bool Next(drivers::recording::Frame& f) override { return reader_.Next(f) == RecordingReader::kFrame; }
   std::string error() const override { return reader_.error(); }
   RecordingReader& reader() { return reader_; }
 
@@ -27,15 +28,15 @@ class FileSource final : public FrameSource {
 
 class MemorySource final : public FrameSource {
  public:
-  explicit MemorySource(const std::vector<recording::Frame>& frames) : frames_(frames) {}
-  bool Next(recording::Frame& f) override {
+  explicit MemorySource(const std::vector<drivers::recording::Frame>& frames) : frames_(frames) {}
+  bool Next(drivers::recording::Frame& f) override {
     if (next_ >= frames_.size()) return false;
     f = frames_[next_++];
     return true;
   }
 
  private:
-  const std::vector<recording::Frame>& frames_;
+  const std::vector<drivers::recording::Frame>& frames_;
   std::size_t next_ = 0;
 };
 
@@ -51,18 +52,18 @@ bool ReplayFeed::Open(const std::string& path, std::string& error) {
   if (!first.Open(path, error)) return false;
   auto replay = std::make_unique<FileSource>();
   if (!replay->Open(path, error)) return false;
-  const recording::FileHeader h = first.reader().header();
+  const drivers::recording::FileHeader h = first.reader().header();
   // The first pass counts segments with the reader's own statistics (further headers included).
   struct Counting final : FrameSource {
     explicit Counting(FileSource& s) : src(s) {}
-    bool Next(recording::Frame& f) override {
+    bool Next(drivers::recording::Frame& f) override {
       if (!src.Next(f)) return false;
-      const recording::ScanStats& st = src.reader().stats();
+      const drivers::recording::ScanStats& st = src.reader().stats();
       if (st.segments > 1 && where.empty()) {
         where = "byte " + std::to_string(src.reader().frame_offset()) +
                 (st.headers > 0 ? ": a second file header (concatenated recordings)"
-                                : ": " + std::string(recording::TypeName(f.type)) + " time goes back to " +
-                                      Seconds(f.t_us) + " (a restarted recording)");
+                                : ": " + std::string(drivers::recording::TypeName(f.type)) +
+                                      " time goes back to " + Seconds(f.t_us) + " (a restarted recording)");
       }
       return true;
     }
@@ -71,7 +72,7 @@ bool ReplayFeed::Open(const std::string& path, std::string& error) {
     std::string where;
   } counting(first);
   const bool ok = Start(counting, std::move(replay), h, error);
-  const recording::ScanStats& st = first.reader().stats();
+  const drivers::recording::ScanStats& st = first.reader().stats();
   if (st.segments > 1) {
     error = "file holds " + std::to_string(st.segments) + " recordings, the first boundary at " + counting.where +
             "; replay them one at a time (tnav log info lists the boundaries)";
@@ -87,8 +88,8 @@ bool ReplayFeed::Load(const Recording& rec, std::string& error) {
   return Start(first, std::make_unique<MemorySource>(rec.frames), rec.header, error);
 }
 
-bool ReplayFeed::Start(FrameSource& first_pass, std::unique_ptr<FrameSource> replay, const recording::FileHeader& h,
-                       std::string& error) {
+bool ReplayFeed::Start(FrameSource& first_pass, std::unique_ptr<FrameSource> replay,
+                       const drivers::recording::FileHeader& h, std::string& error) {
   for (Stream& s : streams_) s = Stream{};
   source_.reset();
   source_done_ = false;
@@ -101,16 +102,16 @@ bool ReplayFeed::Start(FrameSource& first_pass, std::unique_ptr<FrameSource> rep
   bool seen[10] = {};
   std::uint64_t stream_back_at = 0;
   bool stream_back = false;
-  recording::Frame f;
+  drivers::recording::Frame f;
   while (first_pass.Next(f)) {
     const auto type = static_cast<std::uint8_t>(f.type);
-    if (f.type == recording::FrameType::kEvent) continue;
+    if (f.type == drivers::recording::FrameType::kEvent) continue;
     ++total_;
-    if (f.type == recording::FrameType::kAccelArray) {
+    if (f.type == drivers::recording::FrameType::kAccelArray) {
       ++n_array;
       if (f.value_count != 12) bad_array = true;
     }
-    if (f.type == recording::FrameType::kGyro) ++n_gyro;
+    if (f.type == drivers::recording::FrameType::kGyro) ++n_gyro;
     if (seen[type] && f.t_us < last_by_type[type] && !stream_back) {
       stream_back = true;
       stream_back_at = f.t_us;
@@ -158,7 +159,7 @@ bool ReplayFeed::Start(FrameSource& first_pass, std::unique_ptr<FrameSource> rep
   return true;
 }
 
-ReplayFeed::Stream* ReplayFeed::StreamOf(recording::FrameType t) {
+ReplayFeed::Stream* ReplayFeed::StreamOf(drivers::recording::FrameType t) {
   const int i = app::nav::FeedStreamIndex(t);
   return i < 0 ? nullptr : &streams_[i];
 }
@@ -166,7 +167,7 @@ ReplayFeed::Stream* ReplayFeed::StreamOf(recording::FrameType t) {
 void ReplayFeed::Pull(std::uint64_t now_us) {
   if (!source_) return;
   const std::uint64_t until = now_us + lookahead_us_;
-  recording::Frame f;
+  drivers::recording::Frame f;
   while (!source_done_ && horizon_us_ <= until) {
     if (!source_->Next(f)) {
       source_done_ = true;
@@ -184,7 +185,7 @@ void ReplayFeed::Pull(std::uint64_t now_us) {
   }
 }
 
-const recording::Frame* ReplayFeed::Due(recording::FrameType type, std::uint64_t now_us) {
+const drivers::recording::Frame* ReplayFeed::Due(drivers::recording::FrameType type, std::uint64_t now_us) {
   Stream* s = StreamOf(type);
   if (s == nullptr) return nullptr;
   Pull(now_us);
@@ -192,7 +193,7 @@ const recording::Frame* ReplayFeed::Due(recording::FrameType type, std::uint64_t
   return &s->frames.front();
 }
 
-void ReplayFeed::Consume(recording::FrameType type) {
+void ReplayFeed::Consume(drivers::recording::FrameType type) {
   Stream* s = StreamOf(type);
   if (s == nullptr || s->frames.empty()) return;
   s->frames.pop_front();

@@ -22,7 +22,7 @@ class FrameSource {
  public:
   virtual ~FrameSource() = default;
   /// Next frame; false at the end (or on a read error: error() not empty).
-  virtual bool Next(recording::Frame& f) = 0;
+  virtual bool Next(drivers::recording::Frame& f) = 0;
   virtual std::string error() const { return {}; }
 };
 
@@ -65,17 +65,17 @@ class ReplayFeed final : public app::nav::RecordingFeed {
 
  private:
   struct Stream {
-    std::deque<recording::Frame> frames;
+    std::deque<drivers::recording::Frame> frames;
     std::size_t served = 0;
   };
-  bool Start(FrameSource& first_pass, std::unique_ptr<FrameSource> replay, const recording::FileHeader& h,
-             std::string& error);
+  bool Start(FrameSource& first_pass, std::unique_ptr<FrameSource> replay,
+             const drivers::recording::FileHeader& h, std::string& error);
   void Pull(std::uint64_t now_us);
-  Stream* StreamOf(recording::FrameType t);
+  Stream* StreamOf(drivers::recording::FrameType t);
   // app::nav::RecordingFeed (the frame-to-sample code shared with the QEMU replay image): the oldest queued
   // frame of `type` with t_us <= now_us, after pulling the file up to now + lookahead; Consume pops it.
-  const recording::Frame* Due(recording::FrameType type, std::uint64_t now_us) override;
-  void Consume(recording::FrameType type) override;
+  const drivers::recording::Frame* Due(drivers::recording::FrameType type, std::uint64_t now_us) override;
+  void Consume(drivers::recording::FrameType type) override;
 
   app::nav::FeedConfig config_{};
   Stream streams_[app::nav::kFeedStreamCount];

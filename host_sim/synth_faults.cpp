@@ -66,8 +66,8 @@ bool ShiftNmeaLatitude(std::string& s, double north_m) {
   return true;
 }
 
-bool ApplyFaults(const FaultPlan& plan, recording::Frame& f) {
-  using recording::FrameType;
+bool ApplyFaults(const FaultPlan& plan, drivers::recording::Frame& f) {
+  using drivers::recording::FrameType;
   const double t_s = static_cast<double>(f.t_us) * 1e-6;
   switch (f.type) {
     case FrameType::kAccelArray:
@@ -95,7 +95,7 @@ bool ApplyFaults(const FaultPlan& plan, recording::Frame& f) {
       if (plan.gps_outage.Contains(t_s)) return false;
       if (plan.gps_jump.Contains(t_s)) {
         std::string s(f.text, f.text_len);
-        if (ShiftNmeaLatitude(s, plan.gps_jump_north_m) && s.size() <= recording::kMaxPayload) {
+        if (ShiftNmeaLatitude(s, plan.gps_jump_north_m) && s.size() <= drivers::recording::kMaxPayload) {
           std::memcpy(f.text, s.data(), s.size());
           f.text_len = static_cast<std::uint8_t>(s.size());
         }

@@ -33,7 +33,7 @@ struct FaultPlan {
 bool ParseFaultWindow(const std::string& text, int values, FaultWindow& w, double* v);
 
 /// Applies the plan to one frame. Returns false when the frame is to be dropped.
-bool ApplyFaults(const FaultPlan& plan, recording::Frame& f);
+bool ApplyFaults(const FaultPlan& plan, drivers::recording::Frame& f);
 
 /// Moves the latitude of a GGA or RMC sentence (no CR LF) north by `north_m` (1 arc-minute = 1852 m, the
 /// nautical mile) and recomputes its checksum. Other sentences are returned unchanged; false for a GGA/RMC

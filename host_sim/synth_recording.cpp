@@ -182,8 +182,9 @@ void Troposphere(double h_msl_m, double& p_pa, double& t_k) {
   p_pa = 101325.0 * std::pow(t_k / 288.15, math::kStandardGravity_mps2 * 0.0289644 / (8.31432 * 0.0065));
 }
 
-void PushValues(Recording& rec, recording::FrameType type, std::uint64_t t_us, const double* v, int n) {
-  recording::Frame f;
+void PushValues(Recording& rec, drivers::recording::FrameType type, std::uint64_t t_us, const double* v,
+                int n) {
+  drivers::recording::Frame f;
   f.type = type;
   f.t_us = t_us;
   f.value_count = static_cast<std::uint8_t>(n);
@@ -192,10 +193,10 @@ void PushValues(Recording& rec, recording::FrameType type, std::uint64_t t_us, c
 }
 
 void PushText(Recording& rec, std::uint64_t t_us, const std::string& s) {
-  recording::Frame f;
-  f.type = recording::FrameType::kGpsNmea;
+  drivers::recording::Frame f;
+  f.type = drivers::recording::FrameType::kGpsNmea;
   f.t_us = t_us;
-  f.text_len = static_cast<std::uint8_t>(std::min<std::size_t>(s.size(), recording::kMaxPayload));
+  f.text_len = static_cast<std::uint8_t>(std::min<std::size_t>(s.size(), drivers::recording::kMaxPayload));
   std::copy(s.begin(), s.begin() + f.text_len, f.text);
   rec.frames.push_back(f);
 }
@@ -227,9 +228,10 @@ bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<Sy
   rec = Recording{};
   truth.clear();
   auto& h = rec.header;
-  h.sensor_set = recording::kSensorAccelArray | recording::kSensorGyro | recording::kSensorAccelTriad |
-                 recording::kSensorMag | recording::kSensorGps | recording::kSensorAir |
-                 recording::kSensorHumidity | recording::kSensorImuTemp;
+  h.sensor_set = drivers::recording::kSensorAccelArray | drivers::recording::kSensorGyro |
+                 drivers::recording::kSensorAccelTriad | drivers::recording::kSensorMag |
+                 drivers::recording::kSensorGps | drivers::recording::kSensorAir |
+                 drivers::recording::kSensorHumidity | drivers::recording::kSensorImuTemp;
   h.array_sensor_count = 4;
   h.array_cube_side_m = static_cast<float>(p.cube_side_m);
   h.accel_rate_hz = kAccelHz;
@@ -291,18 +293,18 @@ bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<Sy
       arr[3 * i + 1] = a.y + noise(p.accel_noise_mps2);
       arr[3 * i + 2] = a.z + noise(p.accel_noise_mps2);
     }
-    PushValues(rec, recording::FrameType::kAccelArray, t_us, arr, 12);
+    PushValues(rec, drivers::recording::FrameType::kAccelArray, t_us, arr, 12);
     const double gy[3] = {w.x + p.gyro_bias_radps[0] + noise(p.gyro_noise_radps),
                           w.y + p.gyro_bias_radps[1] + noise(p.gyro_noise_radps),
                           w.z + p.gyro_bias_radps[2] + noise(p.gyro_noise_radps)};
-    PushValues(rec, recording::FrameType::kGyro, t_us, gy, 3);
+    PushValues(rec, drivers::recording::FrameType::kGyro, t_us, gy, 3);
     const double tri[3] = {f_b.x + noise(p.accel_noise_mps2), f_b.y + noise(p.accel_noise_mps2),
                            f_b.z + noise(p.accel_noise_mps2)};
-    PushValues(rec, recording::FrameType::kAccelTriad, t_us, tri, 3);
+    PushValues(rec, drivers::recording::FrameType::kAccelTriad, t_us, tri, 3);
     if (k % (kAccelHz / kMagHz) == 0) {
       const V3 m = c.MulT(mag_ned);
       const double mv[3] = {m.x + noise(p.mag_noise_nt), m.y + noise(p.mag_noise_nt), m.z + noise(p.mag_noise_nt)};
-      PushValues(rec, recording::FrameType::kMag, t_us, mv, 3);
+      PushValues(rec, drivers::recording::FrameType::kMag, t_us, mv, 3);
     }
     const double h_msl = g.h_m - p.geoid_sep_m;
     double p_pa, t_k;
@@ -314,13 +316,13 @@ bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<Sy
       const double mach = tas / a_sound;
       const double qc = p_pa * (std::pow(1 + 0.2 * mach * mach, 3.5) - 1);
       const double air[3] = {p_pa + noise(p.static_noise_pa), qc + noise(p.diff_noise_pa), t_k - 273.15};
-      PushValues(rec, recording::FrameType::kAir, t_us, air, 3);
+      PushValues(rec, drivers::recording::FrameType::kAir, t_us, air, 3);
     }
     if (k % kAccelHz == 0) {
       const double hum[2] = {t_k - 273.15, p.rh_pct};
-      PushValues(rec, recording::FrameType::kHumidity, t_us, hum, 2);
+      PushValues(rec, drivers::recording::FrameType::kHumidity, t_us, hum, 2);
       const double imu_t = 30.0;
-      PushValues(rec, recording::FrameType::kImuTemp, t_us, &imu_t, 1);
+      PushValues(rec, drivers::recording::FrameType::kImuTemp, t_us, &imu_t, 1);
       // GPS: the fix of this whole second, sent 100-140 ms later as GGA, RMC, GSA (as a SiRF III does).
       const std::uint64_t utc = p.start_unix_s + static_cast<std::uint64_t>(k / kAccelHz);
       const std::uint64_t sod = utc % 86400, days = utc / 86400;
@@ -364,8 +366,9 @@ bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<Sy
     g.lon_rad += dt / 6 * (k1.lon_rad + 2 * k2.lon_rad + 2 * k3.lon_rad + k4.lon_rad);
     g.h_m += dt / 6 * (k1.h_m + 2 * k2.h_m + 2 * k3.h_m + k4.h_m);
   }
-  std::stable_sort(rec.frames.begin(), rec.frames.end(),
-                   [](const recording::Frame& a, const recording::Frame& b) { return a.t_us < b.t_us; });
+  std::stable_sort(
+      rec.frames.begin(), rec.frames.end(),
+      [](const drivers::recording::Frame& a, const drivers::recording::Frame& b) { return a.t_us < b.t_us; });
   return true;
 }
 

@@ -129,7 +129,9 @@ const char* AirDataErrorMessage(AirDataError e);
 
 }  // namespace tn::math::air
 
-// The spelling before namespaces followed folders, for code not yet moved (docs/conventions.md "Namespaces").
+// The spelling before namespaces followed folders, kept only for firmware/app/nav/nav_system.cpp (its air
+// data glue, being restructured now: issue 14); remove with its last `air::` (docs/conventions.md
+// "Namespaces").
 namespace tn {
 namespace air = math::air;
 }  // namespace tn

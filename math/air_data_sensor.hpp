@@ -102,8 +102,3 @@ T CompensatePressure_Pa(const PressureTempComp<T>& comp, PressureCompHook<T> hoo
                         T sensor_temp_K);
 
 }  // namespace tn::math::air
-
-// The spelling before namespaces followed folders, for code not yet moved (docs/conventions.md "Namespaces").
-namespace tn {
-namespace air = math::air;
-}  // namespace tn

@@ -77,8 +77,3 @@ template <typename T>
 Result<T, AtmosphereError> DensityAltitude_m(T density_kgpm3);
 
 }  // namespace tn::math::atmosphere
-
-// The spelling before namespaces followed folders, for code not yet moved (docs/conventions.md "Namespaces").
-namespace tn {
-namespace atmosphere = math::atmosphere;
-}  // namespace tn

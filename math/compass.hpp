@@ -19,6 +19,7 @@
 
 #include "math/magnetic_model.hpp"
 #include "math/result.hpp"
+#include "math/units.hpp"
 
 namespace tn::math {
 
@@ -50,7 +51,7 @@ inline constexpr uint32_t kNoHorizontalField = 1u << 5;
 /// steel object a few tens of centimetres away.
 template <typename T>
 struct CompassParams {
-  T gravity_mps2 = T(9.80665);            ///< magnitude of g used for the unaccelerated test (m/s^2)
+  T gravity_mps2 = T(kStandardGravity_mps2);  /// magnitude of g used for the unaccelerated test (m/s^2)
   T accel_tolerance_mps2 = T(0.3);        ///< ||f| - g| below this: unaccelerated (m/s^2)
   T field_tolerance_fraction = T(0.10);   ///< allowed | |m| - F | / F
   T dip_tolerance_rad = T(0.0872664626);  ///< allowed |dip - I| (rad), 5 deg

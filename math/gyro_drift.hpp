@@ -22,6 +22,8 @@
 
 #include <Eigen/Core>
 
+#include "math/units.hpp"
+
 namespace tn::math {
 
 template <typename T>
@@ -30,7 +32,7 @@ struct GyroDriftParams {
   T max_rate_std_radps = T(0.03);   ///< per-axis std of omega_meas - omega_ref inside a window
   T still_accel_std_mps2 = T(0.05); ///< still: per-axis std of the specific force inside the window
   T still_g_tol_mps2 = T(0.3);      ///< still: ||f| - g| of the window mean
-  T g_mps2 = T(9.80665);            ///< gravity magnitude for the still test [m/s^2]
+  T g_mps2 = T(kStandardGravity_mps2);  /// gravity magnitude for the still test [m/s^2]
   T window_agree_radps = T(0.006);  ///< consecutive bias samples must agree within this (per axis)
   T gate_radps = T(0.02);           ///< a bias sample further than this from the estimate is rejected
   T max_bias_radps = T(0.3);        ///< a bias sample larger than this is rejected (not a bias)

@@ -53,8 +53,3 @@ template <typename T>
 Result<T, HumidityError> VirtualTemperature_K(T p_Pa, T t_K, T e_Pa);
 
 }  // namespace tn::math::humidity
-
-// The spelling before namespaces followed folders, for code not yet moved (docs/conventions.md "Namespaces").
-namespace tn {
-namespace humidity = math::humidity;
-}  // namespace tn

@@ -59,8 +59,3 @@ extern template class VerticalSpeedFilter<float>;
 extern template class VerticalSpeedFilter<double>;
 
 }  // namespace tn::math::air
-
-// The spelling before namespaces followed folders, for code not yet moved (docs/conventions.md "Namespaces").
-namespace tn {
-namespace air = math::air;
-}  // namespace tn

@@ -34,8 +34,3 @@ T NormalGravitySimple_mps2(T lat_rad, T h_m) {
 }
 
 }  // namespace tn::math::wgs84
-
-// The spelling before namespaces followed folders, for code not yet moved (docs/conventions.md "Namespaces").
-namespace tn {
-namespace wgs84 = math::wgs84;
-}  // namespace tn

@@ -2,7 +2,7 @@
 
 #include <array>
 
-namespace tn::recording {
+namespace tn::drivers::recording {
 namespace {
 // 1 KB table in flash, built at compile time.
 constexpr std::array<std::uint32_t, 256> MakeTable() {
@@ -23,4 +23,4 @@ std::uint32_t Crc32Update(std::uint32_t crc, const std::uint8_t* data, std::size
   return ~crc;
 }
 
-}  // namespace tn::recording
+}  // namespace tn::drivers::recording

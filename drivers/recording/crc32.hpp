@@ -5,11 +5,11 @@
 #include <cstddef>
 #include <cstdint>
 
-namespace tn::recording {
+namespace tn::drivers::recording {
 
 /// Continues a CRC over `len` more bytes; start with `crc = 0` for a fresh CRC.
 std::uint32_t Crc32Update(std::uint32_t crc, const std::uint8_t* data, std::size_t len);
 
 inline std::uint32_t Crc32(const std::uint8_t* data, std::size_t len) { return Crc32Update(0, data, len); }
 
-}  // namespace tn::recording
+}  // namespace tn::drivers::recording

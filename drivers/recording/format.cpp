@@ -5,7 +5,7 @@
 #include "drivers/common/little_endian.hpp"
 #include "drivers/recording/crc32.hpp"
 
-namespace tn::recording {
+namespace tn::drivers::recording {
 namespace {
 
 using drivers::GetLe16;
@@ -302,4 +302,4 @@ bool NextFrame(const std::uint8_t* data, std::size_t len, std::size_t& pos, bool
   return false;
 }
 
-}  // namespace tn::recording
+}  // namespace tn::drivers::recording

@@ -10,7 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 
-namespace tn::recording {
+namespace tn::drivers::recording {
 
 inline constexpr std::uint8_t kMagic[8] = {'T', 'N', 'R', 'E', 'C', 0x0D, 0x0A, 0x1A};
 inline constexpr std::uint16_t kFormatVersion = 1;
@@ -138,4 +138,4 @@ struct ScanStats {
 [[nodiscard]] bool NextFrame(const std::uint8_t* data, std::size_t len, std::size_t& pos, bool final_block,
                              Frame& out, ScanStats& stats);
 
-}  // namespace tn::recording
+}  // namespace tn::drivers::recording

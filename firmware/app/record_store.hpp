@@ -14,7 +14,7 @@ namespace tn::app {
 /// CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320, init and final xor 0xFFFFFFFF): "123456789" ->
 /// 0xCBF43926. Continues `crc` (0 for a fresh CRC); the one implementation is drivers/recording/crc32.hpp's.
 inline std::uint32_t Crc32(const std::uint8_t* data, std::size_t len, std::uint32_t crc = 0) {
-  return ::tn::recording::Crc32Update(crc, data, len);
+  return ::tn::drivers::recording::Crc32Update(crc, data, len);
 }
 
 /// What Load() found: the slot and sequence it used, and a newer record it passed over because it passes its

@@ -17,4 +17,10 @@ inline constexpr std::uint32_t kTelemetryRate_hz = 50;
 inline constexpr std::uint32_t kImuPeriod_us = 1000000u / kImuRate_hz;  ///< 5000 us
 inline constexpr float kImuDt_s = 1.0f / static_cast<float>(kImuRate_hz);  ///< nominal IMU step, 0.005 s
 
+/// The nominal IMU step in the caller's precision (1 / kImuRate_hz rounded once; kImuDt_s for float).
+template <typename T>
+constexpr T ImuDt_s() {
+  return T(1) / static_cast<T>(kImuRate_hz);
+}
+
 }  // namespace tn::app

@@ -1,5 +1,6 @@
 // Target instruction counts for the accelerometer-array decoder and the gyro solve (float, N = 4, the
 // tetranav cube). Figures for docs/performance.md, not tests.
+#include "firmware/app/task_rates.hpp"
 #include "firmware/bench/target_bench.hpp"
 #include "math/accel_array.hpp"
 #include "math/imu6.hpp"
@@ -38,13 +39,13 @@ auto g_imu = tn::math::Imu6<float>::Create({Vec3f(1, 0.1f, 0), Vec3f(0, 1, -0.2f
 
 TN_TARGET_BENCH(accel_array_decode_f32_n4, 32) {
   DecoderFixture& fx = Fixture();
-  auto m = fx.dec.Decode(fx.f, 0.005f);
+  auto m = fx.dec.Decode(fx.f, tn::app::kImuDt_s);
   tn::bench::DoNotOptimize(&m);
 }
 
 TN_TARGET_BENCH(accel_array_decode_f32_n4_rotations, 32) {
   DecoderFixture& fx = Fixture();
-  auto m = fx.dec_rot.Decode(fx.f, 0.005f);
+  auto m = fx.dec_rot.Decode(fx.f, tn::app::kImuDt_s);
   tn::bench::DoNotOptimize(&m);
 }
 

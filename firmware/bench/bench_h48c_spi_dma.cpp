@@ -4,6 +4,7 @@
 // handler is called directly here: the count is the CPU's share; on the board the bytes move while the CPU
 // runs other tasks. Interrupt entry and exit (12 cycles each on the Cortex-M4, tail-chaining 6) are not counted.
 #include "drivers/h48c/h48c_spi.hpp"
+#include "firmware/app/task_rates.hpp"
 #include "firmware/bench/target_bench.hpp"
 #include "firmware/boards/stm32f405/h48c_spi_dma.hpp"
 
@@ -12,7 +13,7 @@ TN_TARGET_BENCH(board_h48c_spi_dma_set_cpu, 5) {
   static tn::drivers::H48cSpiArray array(bus, 4);
   static tn::drivers::H48cSet set;
   static std::uint64_t t_us = 0;
-  t_us += 5000;
+  t_us += tn::app::kImuPeriod_us;
   (void)array.Start(t_us);
   while (array.Busy()) bus.OnRxComplete();
   (void)array.Collect(t_us + 600, set);

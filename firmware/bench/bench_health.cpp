@@ -2,6 +2,7 @@
 // left out, math/array_degraded.hpp) and one sensor-health sample (drivers/common/sensor_health.hpp). Figures
 // for docs/performance.md, not tests.
 #include "drivers/common/sensor_health.hpp"
+#include "firmware/app/task_rates.hpp"
 #include "firmware/bench/target_bench.hpp"
 #include "math/accel_array.hpp"
 #include "math/array_degraded.hpp"
@@ -24,7 +25,9 @@ struct DegradedFixture {
   }
 };
 DegradedFixture g_degraded;
-tn::drivers::SignalMonitor g_monitor(tn::drivers::SignalLimits{29.1f, 200, 50000});
+// The unit's H48C limits (nav_health.cpp): 1 s of identical samples is stuck, 10 missed periods is silent.
+tn::drivers::SignalMonitor g_monitor(tn::drivers::SignalLimits{29.1f, tn::app::kImuRate_hz,
+                                                               10u * tn::app::kImuPeriod_us});
 
 }  // namespace
 
@@ -37,7 +40,7 @@ TN_TARGET_BENCH(sensor_health_sample_3axis, 32) {
   static std::uint64_t t = 0;
   static float v[3] = {0.1f, -0.2f, -9.8f};
   v[0] += 1e-4f;
-  t += 5000;
+  t += tn::app::kImuPeriod_us;
   g_monitor.Sample(v, 3, t);
   tn::bench::DoNotOptimize(&g_monitor);
 }

@@ -1,5 +1,6 @@
 // Target instruction counts of the navigation estimator (math/ins, float): one 200 Hz IMU step (strapdown
 // mechanization + covariance prediction), and each measurement update on its own.
+#include "firmware/app/task_rates.hpp"
 #include "firmware/bench/target_bench.hpp"
 #include "math/ins/ins_filter.hpp"
 
@@ -17,10 +18,10 @@ struct BenchFilter {
     for (int k = 0; k < 1000; ++k) Step();
   }
   void Step() {
-    t_us += 5000;
+    t_us += tn::app::kImuPeriod_us;
     mi::ImuSample<float> s;
     s.t_us = t_us;
-    s.dt_s = 0.005f;
+    s.dt_s = tn::app::kImuDt_s;
     s.dtheta_body_rad = V(1e-4f, -2e-4f, 5e-4f);
     s.dv_body_mps = V(0.002f, 0.001f, -0.049f);
     (void)f.AddImu(s);
@@ -54,10 +55,10 @@ BenchFilter& g_warm = Bf();
 // One IMU step without a measurement (the steady 200 Hz cost).
 TN_TARGET_BENCH(ins_imu_step_float, 20) {
   BenchFilter& b = Bf();
-  b.t_us += 5000;
+  b.t_us += tn::app::kImuPeriod_us;
   mi::ImuSample<float> s;
   s.t_us = b.t_us;
-  s.dt_s = 0.005f;
+  s.dt_s = tn::app::kImuDt_s;
   s.dtheta_body_rad = V(1e-4f, -2e-4f, 5e-4f);
   s.dv_body_mps = V(0.002f, 0.001f, -0.049f);
   const mi::InsStatus st = b.f.AddImu(s);

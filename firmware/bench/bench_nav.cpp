@@ -1,5 +1,6 @@
 // Target instruction-count benchmarks for the navigation math (float, Cortex-M4F): one strapdown step from
 // increments and from omega+alpha, the output computation, geodesy conversions and normal gravity.
+#include "firmware/app/task_rates.hpp"
 #include "firmware/bench/target_bench.hpp"
 #include "math/geodesy.hpp"
 #include "math/gyro_drift.hpp"
@@ -23,13 +24,13 @@ tn::math::Strapdown<float>& Nav() {
 TN_TARGET_BENCH(strapdown_step_increments_float, 20) {
   static const V dtheta(1e-3f, -2e-3f, 5e-4f);
   static const V dv(0.01f, 0.002f, -0.049f);
-  const tn::math::StrapdownStatus s = Nav().UpdateIncrements(dtheta, dv, 0.005f);
+  const tn::math::StrapdownStatus s = Nav().UpdateIncrements(dtheta, dv, tn::app::kImuDt_s);
   tn::bench::DoNotOptimize(&s);
 }
 
 TN_TARGET_BENCH(strapdown_step_omega_alpha_float, 20) {
   static const V w(0.2f, -0.4f, 0.1f), a(0.5f, 0.1f, -0.2f), f(2.0f, 0.4f, -9.8f);
-  const tn::math::StrapdownStatus s = Nav().UpdateOmegaAlpha(w, a, f, 0.005f);
+  const tn::math::StrapdownStatus s = Nav().UpdateOmegaAlpha(w, a, f, tn::app::kImuDt_s);
   tn::bench::DoNotOptimize(&s);
 }
 

@@ -4,6 +4,7 @@
 // one tick and polls until idle, as the board's main loop does after each SysTick wake-up.
 #include "firmware/app/app.hpp"
 #include "firmware/app/scheduler.hpp"
+#include "firmware/app/task_rates.hpp"
 #include "firmware/bench/target_bench.hpp"
 #include "firmware/boards/stm32f405/board.hpp"
 
@@ -20,9 +21,16 @@ class FakeClock final : public tn::drivers::Clock {
 
 bool Empty(void*) { return false; }
 
+using tn::app::kAirRate_hz;
+using tn::app::kConsoleRate_hz;
+using tn::app::kGpsRate_hz;
+using tn::app::kImuRate_hz;
+using tn::app::kMagRate_hz;
+
 constexpr tn::app::TaskSpec kShape[] = {
-    {"a", 200, 400, &Empty}, {"b", 200, 300, &Empty}, {"c", 200, 500, &Empty}, {"d", 50, 300, &Empty},
-    {"e", 20, 500, &Empty},  {"f", 25, 500, &Empty},  {"g", 50, 3000, &Empty}, {"h", 0, 1000, &Empty},
+    {"a", kImuRate_hz, 400, &Empty}, {"b", kImuRate_hz, 300, &Empty}, {"c", kImuRate_hz, 500, &Empty},
+    {"d", kMagRate_hz, 300, &Empty}, {"e", kGpsRate_hz, 500, &Empty}, {"f", kAirRate_hz, 500, &Empty},
+    {"g", kConsoleRate_hz, 3000, &Empty}, {"h", 0, 1000, &Empty},
 };
 
 FakeClock g_clock;

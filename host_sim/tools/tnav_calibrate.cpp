@@ -20,6 +20,7 @@
 #include "host_sim/tools/tnav_calibrate.hpp"
 #include "host_sim/tools/tnav_command.hpp"
 #include "math/magnetic_model.hpp"
+#include "math/units.hpp"
 #include "math/wgs84.hpp"
 
 namespace {
@@ -74,9 +75,10 @@ bool AccelReference(double g_arg, double lat_deg, double alt_m, ReferenceMagnitu
     if (std::abs(lat_deg) > 90.0) return *err = "--lat-deg must be within [-90, 90]", false;
     const double h = std::isnan(alt_m) ? 0.0 : alt_m;
     if (std::abs(h) > 20000.0) return *err = "--alt-m must be within +-20000", false;
-    *out = {tn::math::wgs84::NormalGravitySimple_mps2(lat_deg * M_PI / 180.0, h), "WGS84 normal gravity"};
+    *out = {tn::math::wgs84::NormalGravitySimple_mps2(lat_deg * tn::math::kPi / 180.0, h),
+            "WGS84 normal gravity"};
   } else {
-    *out = {9.80665, "standard gravity (default)"};
+    *out = {tn::math::kStandardGravity_mps2, "standard gravity (default)"};
   }
   return true;
 }

@@ -19,6 +19,7 @@
 #include "math/accel_array.hpp"
 #include "host_sim/tools/csv_util.hpp"
 #include "host_sim/tools/tnav_calibrate.hpp"
+#include "math/units.hpp"
 #include "math/wgs84.hpp"
 
 namespace {
@@ -371,10 +372,10 @@ int RunCalibrateArray(int argc, char** argv) {
   if (!std::isnan(g)) {
     g_source = "--g-mps2";
   } else if (!std::isnan(lat)) {
-    g = tn::math::wgs84::NormalGravitySimple_mps2(lat * M_PI / 180.0, std::isnan(alt) ? 0.0 : alt);
+    g = tn::math::wgs84::NormalGravitySimple_mps2(lat * tn::math::kPi / 180.0, std::isnan(alt) ? 0.0 : alt);
     g_source = "WGS84 normal gravity";
   } else {
-    g = 9.80665;
+    g = tn::math::kStandardGravity_mps2;
   }
   Session s;
   if (int rc = ReadSession(input, &s)) return rc;

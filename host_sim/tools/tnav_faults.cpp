@@ -70,11 +70,12 @@ int RunFaults(int argc, char** argv) {
   if (in == out) return Error("IN and OUT must differ", 2);
   std::ifstream f(in, std::ios::binary);
   if (!f) return Error("cannot open '" + in + "'", 1);
-  std::uint8_t head[tn::recording::kHeaderSize];
+  std::uint8_t head[tn::drivers::recording::kHeaderSize];
   f.read(reinterpret_cast<char*>(head), sizeof head);
-  tn::recording::FileHeader h;
-  const auto he = tn::recording::DecodeHeader(head, static_cast<std::size_t>(f.gcount()), h);
-  if (he != tn::recording::HeaderError::kOk) return Error(in + ": " + tn::recording::ToString(he), 1);
+  tn::drivers::recording::FileHeader h;
+  const auto he = tn::drivers::recording::DecodeHeader(head, static_cast<std::size_t>(f.gcount()), h);
+  if (he != tn::drivers::recording::HeaderError::kOk)
+    return Error(in + ": " + tn::drivers::recording::ToString(he), 1);
   const std::string tmp = out + ".part";
   std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
   if (!o) return Error("cannot create '" + tmp + "'", 1);
@@ -82,17 +83,17 @@ int RunFaults(int argc, char** argv) {
   std::uint8_t buf[8192];
   std::size_t len = 0, pos = 0;
   bool eof = false;
-  tn::recording::ScanStats stats;
-  tn::recording::Frame fr;
+  tn::drivers::recording::ScanStats stats;
+  tn::drivers::recording::Frame fr;
   std::size_t kept = 0, dropped = 0;
   for (;;) {
-    if (tn::recording::NextFrame(buf, len, pos, eof, fr, stats)) {
+    if (tn::drivers::recording::NextFrame(buf, len, pos, eof, fr, stats)) {
       if (!tn::host::ApplyFaults(plan, fr)) {
         ++dropped;
         continue;
       }
-      std::uint8_t enc[tn::recording::kMaxFrameSize];
-      const std::size_t n = tn::recording::EncodeFrame(fr, enc, sizeof enc);
+      std::uint8_t enc[tn::drivers::recording::kMaxFrameSize];
+      const std::size_t n = tn::drivers::recording::EncodeFrame(fr, enc, sizeof enc);
       if (n == 0) return Error("cannot encode a frame", 1);
       o.write(reinterpret_cast<const char*>(enc), static_cast<std::streamsize>(n));
       ++kept;

@@ -23,6 +23,7 @@
 #include "math/geodesy.hpp"
 #include "math/ins/ins_filter.hpp"
 #include "math/rotation.hpp"
+#include "math/units.hpp"
 
 // The attitude-only path on the BROAD trials lives in tnav_ins_broad.{hpp,cpp} (written separately); until that
 // file exists `--imu-format broad` and `ins score --broad` are reported as unsupported.
@@ -34,8 +35,8 @@
 namespace {
 
 namespace ins = tn::math::ins;
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+using tn::math::kRadPerDeg;
+using tn::math::kStandardGravity_mps2;
 
 void Usage(std::FILE* out) {
   std::fprintf(
@@ -450,9 +451,9 @@ class StillDetector {
     const tn::math::Vec3<double> mw = sw_ / n, mf = sf_ / n;
     const tn::math::Vec3<double> vw = (sw2_ / n - mw.cwiseProduct(mw)).cwiseMax(0.0);
     const tn::math::Vec3<double> vf = (sf2_ / n - mf.cwiseProduct(mf)).cwiseMax(0.0);
-    bool still = std::fabs(mf.norm() - 9.80665) < p_.accel_tol_mps2 && vf.maxCoeff() < p_.accel_std_mps2 * p_.accel_std_mps2 &&
-                 mw.norm() < p_.rate_tol_radps && vw.maxCoeff() < p_.rate_std_radps * p_.rate_std_radps &&
-                 speed < p_.max_speed_mps;
+    bool still = std::fabs(mf.norm() - kStandardGravity_mps2) < p_.accel_tol_mps2 &&
+                 vf.maxCoeff() < p_.accel_std_mps2 * p_.accel_std_mps2 && mw.norm() < p_.rate_tol_radps &&
+                 vw.maxCoeff() < p_.rate_std_radps * p_.rate_std_radps && speed < p_.max_speed_mps;
     // A smooth start from rest keeps |f| and the variances small for a second or more (a 0.5 s mean lags the
     // onset): the mean specific force of the last short_s must also agree with the window's mean (at the
     // start of a still period) and then stay where that was, within accel_change or 4 sigma of its noise.
@@ -555,8 +556,8 @@ int Run(const RunConfig& cfg) {
     // A reference start: the initial state is known to about its rounding.
     params.init_pos_std_m = T(0.1);
     params.init_vel_std_mps = T(0.05);
-    params.init_tilt_std_rad = static_cast<T>(0.5 * kDeg);
-    params.init_yaw_std_rad = static_cast<T>(1.0 * kDeg);
+    params.init_tilt_std_rad = static_cast<T>(0.5 * kRadPerDeg);
+    params.init_yaw_std_rad = static_cast<T>(1.0 * kRadPerDeg);
   }
   TableReader imu;
   tn::host::TnrInsSource tnr;
@@ -636,11 +637,12 @@ int Run(const RunConfig& cfg) {
       dv = tn::math::Vec3<double>(dv.x(), -dv.y(), -dv.z());
     }
     if (cfg.have_init && !inited) {
-      tn::math::Geodetic<double> p{cfg.init_lla[0] * kDeg, cfg.init_lla[1] * kDeg, cfg.init_lla[2]};
+      tn::math::Geodetic<double> p{cfg.init_lla[0] * kRadPerDeg, cfg.init_lla[1] * kRadPerDeg,
+                                   cfg.init_lla[2]};
       tn::math::Euler<T> e;
-      e.roll_rad = static_cast<T>(cfg.init_att[0] * kDeg);
-      e.pitch_rad = static_cast<T>(cfg.init_att[1] * kDeg);
-      e.yaw_rad = static_cast<T>(cfg.init_att[2] * kDeg);
+      e.roll_rad = static_cast<T>(cfg.init_att[0] * kRadPerDeg);
+      e.pitch_rad = static_cast<T>(cfg.init_att[1] * kRadPerDeg);
+      e.yaw_rad = static_cast<T>(cfg.init_att[2] * kRadPerDeg);
       const ins::InsStatus st = filter.Initialize(Us(t, t0), p, tn::math::Vec3<double>(cfg.init_vel[0], cfg.init_vel[1], cfg.init_vel[2]).cast<T>(),
                                                   tn::math::QuatFromEuler<T>(e));
       if (st != ins::InsStatus::kOk) return "--init-* state rejected by the filter (latitude or height out of range)";
@@ -674,20 +676,20 @@ int Run(const RunConfig& cfg) {
       // latitude before its first fix).
       if (x.flags & ins::kFlagPositionValid) pos_fixed = true;
       const bool pos_ok = pos_source && pos_fixed;
-      AppendFixed(&line, pos_ok ? x.lat_rad / kDeg : nan, 10);
-      AppendFixed(&line, pos_ok ? x.lon_rad / kDeg : nan, 10);
+      AppendFixed(&line, pos_ok ? x.lat_rad / kRadPerDeg : nan, 10);
+      AppendFixed(&line, pos_ok ? x.lon_rad / kRadPerDeg : nan, 10);
       AppendFixed(&line, pos_ok ? static_cast<double>(x.h_m) : nan, 4);
       for (int k = 0; k < 3; ++k) AppendFixed(&line, static_cast<double>(x.vel_ned_mps(k)), 5);
-      AppendFixed(&line, static_cast<double>(x.euler.roll_rad) / kDeg, 6);
-      AppendFixed(&line, static_cast<double>(x.euler.pitch_rad) / kDeg, 6);
-      AppendFixed(&line, static_cast<double>(x.euler.yaw_rad) / kDeg, 6);
+      AppendFixed(&line, static_cast<double>(x.euler.roll_rad) / kRadPerDeg, 6);
+      AppendFixed(&line, static_cast<double>(x.euler.pitch_rad) / kRadPerDeg, 6);
+      AppendFixed(&line, static_cast<double>(x.euler.yaw_rad) / kRadPerDeg, 6);
       line.push_back('\n');
       std::fputs(line.c_str(), out);
       line.assign("0");
       AppendFixed(&line, t, 6);
       for (int k = 0; k < 3; ++k) AppendFixed(&line, static_cast<double>(x.pos_std_ned_m(k)), 4);
       for (int k = 0; k < 3; ++k) AppendFixed(&line, static_cast<double>(x.vel_std_ned_mps(k)), 5);
-      for (int k = 0; k < 3; ++k) AppendFixed(&line, static_cast<double>(x.att_std_rad(k)) / kDeg, 5);
+      for (int k = 0; k < 3; ++k) AppendFixed(&line, static_cast<double>(x.att_std_rad(k)) / kRadPerDeg, 5);
       line.push_back('\n');
       std::fputs(line.c_str(), out_std);
       const double dh = 1.0 / ins::RadpsFromDegH(1.0), mg = 1e5;
@@ -746,8 +748,8 @@ int Run(const RunConfig& cfg) {
             } else {
               ins::GnssSample<T> g;
               g.t_us = Us(r[0], t0);
-              g.lat_rad = r[1] * kDeg;
-              g.lon_rad = r[2] * kDeg;
+              g.lat_rad = r[1] * kRadPerDeg;
+              g.lon_rad = r[2] * kRadPerDeg;
               g.h_m = static_cast<T>(r[3]);
               g.pos_std_ned_m = tn::math::Vec3<double>(r[4], r[5], r[6]).cast<T>();
               if (r.size() == 13) {
@@ -808,8 +810,8 @@ int Run(const RunConfig& cfg) {
         }
         ins::GnssSample<T> g;
         g.t_us = Us(t, t0);
-        g.lat_rad = ev.lat_deg * kDeg;
-        g.lon_rad = ev.lon_deg * kDeg;
+        g.lat_rad = ev.lat_deg * kRadPerDeg;
+        g.lon_rad = ev.lon_deg * kRadPerDeg;
         g.h_m = static_cast<T>(ev.h_m);
         g.pos_std_ned_m = tn::math::Vec3<double>(ev.pos_std_m[0], ev.pos_std_m[1], ev.pos_std_m[2]).cast<T>();
         g.has_vel = ev.has_vel;
@@ -1014,10 +1016,11 @@ int RunScore(int argc, char** argv) {
     if (w < 0) w = 0;
     auto lerp = [&](double x, double y) { return x + w * (y - x); };
     const double lat = lerp(a.lat, b.lat), lon = lerp(a.lon, b.lon), h = lerp(a.h, b.h);
-    const double sl = std::sin(lat * kDeg);
+    const double sl = std::sin(lat * kRadPerDeg);
     const double rm = tn::math::MeridianRadiusFromSin_m<double>(sl) + h;
     const double rn = tn::math::PrimeVerticalRadiusFromSin_m<double>(sl) + h;
-    const double dn = (s.lat - lat) * kDeg * rm, de = WrapDeg(s.lon - lon) * kDeg * rn * std::cos(lat * kDeg);
+    const double dn = (s.lat - lat) * kRadPerDeg * rm,
+                 de = WrapDeg(s.lon - lon) * kRadPerDeg * rn * std::cos(lat * kRadPerDeg);
     const double dh = s.h - h;
     const double eh = std::sqrt(dn * dn + de * de);
     sum_h2 += eh * eh;

@@ -11,12 +11,12 @@
 
 #include "math/ins/attitude_filter.hpp"
 #include "math/rotation.hpp"
+#include "math/units.hpp"
 
 namespace tn::host {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+using math::kRadPerDeg;
 
 // q_ned_from_enu: 180 deg about (1, 1, 0)/sqrt(2) (swaps x and y, flips z); q_flu_from_frd: 180 deg about x.
 const Eigen::Quaterniond& QNedFromEnu() {
@@ -240,10 +240,10 @@ template <typename T>
 int RunFilter(const Options& o, BroadReader* reader, std::FILE* out) {
   using V3 = math::Vec3<T>;
   math::ins::AttitudeFilterParams<T> p;
-  if (o.have_arw) p.gyro_arw_radps_rthz = static_cast<T>(o.arw_deg_rt_h * kDeg / 60.0);
-  if (o.have_bias_std) p.gyro_bias_std_radps = static_cast<T>(o.bias_std_deg_h * kDeg / 3600.0);
+  if (o.have_arw) p.gyro_arw_radps_rthz = static_cast<T>(o.arw_deg_rt_h * kRadPerDeg / 60.0);
+  if (o.have_bias_std) p.gyro_bias_std_radps = static_cast<T>(o.bias_std_deg_h * kRadPerDeg / 3600.0);
   if (o.have_corr) p.gyro_bias_corr_time_s = static_cast<T>(o.corr_s);
-  if (o.have_init_std) p.gyro_bias_init_std_radps = static_cast<T>(o.init_std_deg_h * kDeg / 3600.0);
+  if (o.have_init_std) p.gyro_bias_init_std_radps = static_cast<T>(o.init_std_deg_h * kRadPerDeg / 3600.0);
   math::ins::AttitudeFilter<T> filter(p);
   const bool flu = o.frame == "flu";
   auto to_body = [flu](const Eigen::Vector3d& v) {
@@ -261,17 +261,17 @@ int RunFilter(const Options& o, BroadReader* reader, std::FILE* out) {
     if (!started) {
       if (o.have_att) {
         math::Euler<T> e;
-        e.roll_rad = static_cast<T>(o.att_deg[0] * kDeg);
-        e.pitch_rad = static_cast<T>(o.att_deg[1] * kDeg);
-        e.yaw_rad = static_cast<T>(o.att_deg[2] * kDeg);
+        e.roll_rad = static_cast<T>(o.att_deg[0] * kRadPerDeg);
+        e.pitch_rad = static_cast<T>(o.att_deg[1] * kRadPerDeg);
+        e.yaw_rad = static_cast<T>(o.att_deg[2] * kRadPerDeg);
         ok = filter.SetAttitude(math::QuatFromEuler<T>(e));
       } else {
         ok = filter.Update(T(0.01), to_body(r.gyr_radps), to_body(r.acc_mps2), to_body(r.mag_ut), true);
       }
       if (ok && o.have_bias_init) {
-        ok = filter.SetGyroBias(V3(static_cast<T>(o.bias_init_deg_h[0] * kDeg / 3600.0),
-                                   static_cast<T>(o.bias_init_deg_h[1] * kDeg / 3600.0),
-                                   static_cast<T>(o.bias_init_deg_h[2] * kDeg / 3600.0)));
+        ok = filter.SetGyroBias(V3(static_cast<T>(o.bias_init_deg_h[0] * kRadPerDeg / 3600.0),
+                                   static_cast<T>(o.bias_init_deg_h[1] * kRadPerDeg / 3600.0),
+                                   static_cast<T>(o.bias_init_deg_h[2] * kRadPerDeg / 3600.0)));
       }
       started = true;
     } else {
@@ -286,8 +286,8 @@ int RunFilter(const Options& o, BroadReader* reader, std::FILE* out) {
     last_t = r.t_s;
     ++rows;
     const math::Euler<double> e = math::EulerFromQuat<double>(filter.q_ned_from_body().template cast<double>());
-    std::fprintf(out, "0 %.6f nan nan nan nan nan nan %.6f %.6f %.6f\n", r.t_s, e.roll_rad / kDeg,
-                 e.pitch_rad / kDeg, e.yaw_rad / kDeg);
+    std::fprintf(out, "0 %.6f nan nan nan nan nan nan %.6f %.6f %.6f\n", r.t_s, e.roll_rad / kRadPerDeg,
+                 e.pitch_rad / kRadPerDeg, e.yaw_rad / kRadPerDeg);
   }
   if (rc < 0) {
     std::fprintf(stderr, "tnav ins: error: %s\n", reader->error().c_str());
@@ -306,8 +306,8 @@ int RunFilter(const Options& o, BroadReader* reader, std::FILE* out) {
         "\"mag_disturbed\": %u, \"mag_new_fields\": %u, \"rest_updates\": %u, \"covariance_resets\": %u, "
         "\"gyro_bias_body_deg_h\": [%.3f, %.3f, %.3f], \"precision\": \"%s\", \"run_time_s\": %.3f}\n",
         rows, s.acc_updates, s.acc_rejected, s.mag_updates, s.mag_rejected, s.mag_disturbed, s.mag_new_fields,
-        s.rest_updates, s.covariance_resets, static_cast<double>(b.x()) / kDeg * 3600.0,
-        static_cast<double>(b.y()) / kDeg * 3600.0, static_cast<double>(b.z()) / kDeg * 3600.0,
+        s.rest_updates, s.covariance_resets, static_cast<double>(b.x()) / kRadPerDeg * 3600.0,
+        static_cast<double>(b.y()) / kRadPerDeg * 3600.0, static_cast<double>(b.z()) / kRadPerDeg * 3600.0,
         o.use_float ? "float" : "double", run_s);
   } else {
     std::printf("samples %ld  acc updates %u rejected %u  mag updates %u rejected %u disturbed %u  rest %u\n", rows,
@@ -579,9 +579,9 @@ int RunInsScoreBroad(int argc, char** argv) {
     nav_valid = std::isfinite(v[8]) && std::isfinite(v[9]) && std::isfinite(v[10]);
     if (nav_valid) {
       math::Euler<double> eu;
-      eu.roll_rad = v[8] * kDeg;
-      eu.pitch_rad = v[9] * kDeg;
-      eu.yaw_rad = v[10] * kDeg;
+      eu.roll_rad = v[8] * kRadPerDeg;
+      eu.pitch_rad = v[9] * kRadPerDeg;
+      eu.yaw_rad = v[10] * kRadPerDeg;
       q_nav_enu_flu = EnuFluFromNedFrd(math::QuatFromEuler<double>(eu));
     }
     ++nav_rows;
@@ -616,9 +616,9 @@ int RunInsScoreBroad(int argc, char** argv) {
                  trial.c_str(), sol.c_str());
     return 1;
   }
-  const double total = std::sqrt(sum_t / static_cast<double>(n)) / kDeg;
-  const double heading = std::sqrt(sum_h / static_cast<double>(n)) / kDeg;
-  const double incl = std::sqrt(sum_i / static_cast<double>(n)) / kDeg;
+  const double total = std::sqrt(sum_t / static_cast<double>(n)) / kRadPerDeg;
+  const double heading = std::sqrt(sum_h / static_cast<double>(n)) / kRadPerDeg;
+  const double incl = std::sqrt(sum_i / static_cast<double>(n)) / kRadPerDeg;
   if (json) {
     std::printf("{\"samples\": %ld, \"total_rms_deg\": %.4f, \"heading_rms_deg\": %.4f, \"inclination_rms_deg\": %.4f}\n",
                 n, total, heading, incl);

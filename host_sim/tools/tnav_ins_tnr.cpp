@@ -14,11 +14,12 @@
 #include "math/civil_time.hpp"
 #include "math/imu6.hpp"
 #include "math/magnetic_model.hpp"
+#include "math/units.hpp"
 
 namespace tn::host {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using math::kPi;
 constexpr std::uint64_t kGpsLagUs = 100000;       // NavParams::gps_first_sentence_lag_s
 constexpr std::uint64_t kGpsCycleGapUs = 150000;  // NavParams::gps_cycle_gap_us
 using Vec3d = Eigen::Vector3d;
@@ -36,12 +37,12 @@ bool UsableFix(const drivers::nmea::Fix& f) {
 struct TnrInsSource::Impl {
   std::string path;
   RecordingReader reader;
-  recording::FileHeader header;
+  drivers::recording::FileHeader header;
   std::uint64_t file_size = 0;
   math::GyroArrayImu<double, 4> imu;
   // Array/gyro pairing.
   bool have_array = false;
-  recording::Frame array{};
+  drivers::recording::Frame array{};
   bool have_gyro = false;
   double gyro[3] = {};
   bool have_prev = false;
@@ -104,7 +105,7 @@ struct TnrInsSource::Impl {
     PushAux(e);
   }
 
-  void OnNmea(const recording::Frame& fr, TnrStats* st) {
+  void OnNmea(const drivers::recording::Frame& fr, TnrStats* st) {
     drivers::nmea::Sentence s;
     const drivers::nmea::ParseError pe = drivers::nmea::ParseSentence(fr.text, fr.text_len, s);
     last_nmea_us = fr.t_us;
@@ -167,7 +168,7 @@ struct TnrInsSource::Impl {
 
   // Reads one frame; false at the end or on error.
   bool ReadOne(TnrStats* st) {
-    recording::Frame fr;
+    drivers::recording::Frame fr;
     const RecordingReader::Status rs = reader.Next(fr);
     if (rs == RecordingReader::kError) {
       error = path + ": " + reader.error();
@@ -195,18 +196,18 @@ struct TnrInsSource::Impl {
     if (have_array && fr.t_us > array.t_us) DecodeArray(st);
     CloseCycleIfQuiet(fr.t_us, st);
     switch (fr.type) {
-      case recording::FrameType::kAccelArray:
+      case drivers::recording::FrameType::kAccelArray:
         if (fr.value_count != 12) break;  // only a 4-sensor array feeds the decoder (as RecordingFeed)
         if (have_array) DecodeArray(st);
         array = fr;
         have_array = true;
         break;
-      case recording::FrameType::kGyro:
+      case drivers::recording::FrameType::kGyro:
         if (have_array && fr.t_us > array.t_us) DecodeArray(st);
         for (int k = 0; k < 3; ++k) gyro[k] = fr.values[k];
         have_gyro = true;
         break;
-      case recording::FrameType::kMag: {
+      case drivers::recording::FrameType::kMag: {
         TnrEvent e;
         e.kind = TnrEvent::kMag;
         e.t_us = fr.t_us;
@@ -215,8 +216,8 @@ struct TnrInsSource::Impl {
         PushAux(e);
         break;
       }
-      case recording::FrameType::kAir: {
-        const auto h = atmosphere::PressureAltitude_m<double>(static_cast<double>(fr.values[0]));
+      case drivers::recording::FrameType::kAir: {
+        const auto h = math::atmosphere::PressureAltitude_m<double>(static_cast<double>(fr.values[0]));
         if (!h.ok()) break;
         TnrEvent e;
         e.kind = TnrEvent::kBaro;
@@ -226,7 +227,7 @@ struct TnrInsSource::Impl {
         PushAux(e);
         break;
       }
-      case recording::FrameType::kGpsNmea:
+      case drivers::recording::FrameType::kGpsNmea:
         OnNmea(fr, st);
         break;
       default:
@@ -251,7 +252,7 @@ bool IsTnrFile(const std::string& path) {
   std::uint8_t m[8] = {};
   const std::size_t n = std::fread(m, 1, 8, f);
   std::fclose(f);
-  return n == 8 && std::memcmp(m, recording::kMagic, 8) == 0;
+  return n == 8 && std::memcmp(m, drivers::recording::kMagic, 8) == 0;
 }
 
 bool TnrInsSource::Open(const std::string& path, std::string& error) {
@@ -263,13 +264,13 @@ bool TnrInsSource::Open(const std::string& path, std::string& error) {
     return false;
   }
   d.header = d.reader.header();
-  const recording::FileHeader& h = d.header;
-  if (!(h.sensor_set & recording::kSensorAccelArray) || h.array_sensor_count != 4 || !(h.array_cube_side_m > 0.0f) ||
-      !std::isfinite(h.array_cube_side_m)) {
+  const drivers::recording::FileHeader& h = d.header;
+  if (!(h.sensor_set & drivers::recording::kSensorAccelArray) || h.array_sensor_count != 4 ||
+      !(h.array_cube_side_m > 0.0f) || !std::isfinite(h.array_cube_side_m)) {
     error = path + ": the recording has no 4-sensor accelerometer array with a cube side (header)";
     return false;
   }
-  if (!(h.sensor_set & recording::kSensorGyro)) {
+  if (!(h.sensor_set & drivers::recording::kSensorGyro)) {
     error = path + ": the recording has no rate gyros (header)";
     return false;
   }
@@ -282,7 +283,7 @@ bool TnrInsSource::Open(const std::string& path, std::string& error) {
     return false;
   }
   d.imu = math::GyroArrayImu<double, 4>(*gyros, *array);
-  has_gps_ = (h.sensor_set & recording::kSensorGps) != 0;
+  has_gps_ = (h.sensor_set & drivers::recording::kSensorGps) != 0;
   if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
     std::fseek(f, 0, SEEK_END);
     d.file_size = static_cast<std::uint64_t>(std::ftell(f));
@@ -295,12 +296,12 @@ bool TnrInsSource::Open(const std::string& path, std::string& error) {
     return false;
   }
   drivers::nmea::FixAssembler fa;
-  recording::Frame fr;
+  drivers::recording::Frame fr;
   bool frames = false;
   drivers::nmea::Date date{};
   while (pre.Next(fr) == RecordingReader::kFrame) {
     frames = true;
-    if (fr.type != recording::FrameType::kGpsNmea) continue;
+    if (fr.type != drivers::recording::FrameType::kGpsNmea) continue;
     drivers::nmea::Sentence s;
     if (drivers::nmea::ParseSentence(fr.text, fr.text_len, s) != drivers::nmea::ParseError::kOk) continue;
     drivers::nmea::Fix closed;

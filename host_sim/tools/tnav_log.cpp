@@ -71,10 +71,10 @@ int Info(const std::string& path, bool json) {
   std::vector<Boundary> boundaries;  // the first kMaxListed only (memory stays bounded)
   constexpr std::size_t kMaxListed = 20;
   std::uint32_t segments = 0, headers = 0;
-  tn::recording::Frame f;
+  tn::drivers::recording::Frame f;
   tn::host::RecordingReader::Status st;
   while ((st = reader.Next(f)) == tn::host::RecordingReader::kFrame) {
-    ++counts[tn::recording::TypeName(f.type)];
+    ++counts[tn::drivers::recording::TypeName(f.type)];
     t_min = std::min(t_min, f.t_us);
     t_max = std::max(t_max, f.t_us);
     const auto& s = reader.stats();
@@ -155,7 +155,7 @@ int CsvToBinary(const std::string& in, const std::string& out) {
   tn::host::RecordingWriter writer;
   bool writer_open = false;
   std::string line;
-  tn::recording::Frame frame;
+  tn::drivers::recording::Frame frame;
   bool have_frame = false;
   tn::host::LineReader::Status st;
   while ((st = lines.Next(line)) == tn::host::LineReader::kLine) {
@@ -194,7 +194,7 @@ int BinaryToCsv(const std::string& in, const std::string& out) {
   const unsigned n = reader.header().array_sensor_count;
   bool ok = std::fputs(tn::host::CsvHead(reader.header()).c_str(), file.get()) >= 0;
   std::size_t frames = 0;
-  tn::recording::Frame f;
+  tn::drivers::recording::Frame f;
   tn::host::RecordingReader::Status st;
   while (ok && (st = reader.Next(f)) == tn::host::RecordingReader::kFrame) {
     ok = std::fputs(tn::host::CsvRow(f, n).c_str(), file.get()) >= 0;

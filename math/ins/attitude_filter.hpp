@@ -51,6 +51,7 @@
 #include <Eigen/Geometry>
 
 #include "math/rotation.hpp"
+#include "math/units.hpp"
 
 namespace tn::math::ins {
 
@@ -62,7 +63,7 @@ struct AttitudeFilterParams {
   T gyro_bias_corr_time_s = T(200);         // bias correlation time (s)
   T gyro_bias_init_std_radps = T(0.0087);   // turn-on bias std (rad/s), 0.5 deg/s
   T init_att_std_rad = T(0.1);              // attitude std after the coarse alignment (rad)
-  T gravity_mps2 = T(9.80665);              // only its ratio to |a| is used (rest detection)
+  T gravity_mps2 = T(kStandardGravity_mps2);  // only its ratio to |a| is used (rest detection)
   T acc_tau_s = T(3);                       // low-pass time constant of the earth-frame accelerometer (s)
   T acc_std_rad = T(0.01);                  // noise of the low-passed gravity direction (rad) per update
   T acc_dyn_gain = T(0.3);                  // added noise (rad) per g of RMS high-passed acceleration

@@ -1,6 +1,7 @@
 // Host Google Benchmark for the accelerometer-array decoder and the gyro solve (not tests).
 #include <benchmark/benchmark.h>
 
+#include "firmware/app/task_rates.hpp"
 #include "math/accel_array.hpp"
 #include "math/imu6.hpp"
 
@@ -26,7 +27,7 @@ void BM_AccelArrayDecode(benchmark::State& state) {
                                              V(T(0.5), T(-1), T(2)), w);
   d.value().Reset(w);
   for (auto _ : state) {
-    auto m = d.value().Decode(f, T(0.005));
+    auto m = d.value().Decode(f, tn::app::ImuDt_s<T>());
     benchmark::DoNotOptimize(m);
     f[0].x() += T(1e-7);  // vary the input a little
   }

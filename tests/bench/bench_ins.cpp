@@ -5,6 +5,7 @@
 
 #include <cstdint>
 
+#include "firmware/app/task_rates.hpp"
 #include "math/ins/ins_filter.hpp"
 
 namespace {
@@ -29,10 +30,10 @@ void BM_InsFilter200HzWithGnss(benchmark::State& state) {
   if (!StartFilter<T>(state, &f, V(T(14), T(14), T(0)))) return;
   uint32_t k = 0;
   for (auto _ : state) {
-    t_us += 5000;
+    t_us += tn::app::kImuPeriod_us;
     mi::ImuSample<T> s;
     s.t_us = t_us;
-    s.dt_s = T(0.005);
+    s.dt_s = tn::app::ImuDt_s<T>();
     s.dtheta_body_rad = V(T(1e-5), T(-2e-5), T(5e-5));
     s.dv_body_mps = V(T(0.002), T(0.001), T(-0.049));
     benchmark::DoNotOptimize(f.AddImu(s));
@@ -64,11 +65,11 @@ void BM_InsFilter200HzWithArray(benchmark::State& state) {
   if (!StartFilter<T>(state, &f, V::Zero())) return;
   const V w(T(2), T(-1), T(3));  // rad/s
   for (auto _ : state) {
-    t_us += 5000;
+    t_us += tn::app::kImuPeriod_us;
     mi::ImuSample<T> s;
     s.t_us = t_us;
-    s.dt_s = T(0.005);
-    s.dtheta_body_rad = w * T(0.005);
+    s.dt_s = tn::app::ImuDt_s<T>();
+    s.dtheta_body_rad = w * tn::app::ImuDt_s<T>();
     s.dv_body_mps = V(T(0), T(0), T(-0.049));
     benchmark::DoNotOptimize(f.AddImu(s));
     mi::ArrayRateSample<T> a;

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "firmware/app/task_rates.hpp"
 #include "math/ins/attitude_filter.hpp"
 
 namespace {
@@ -13,7 +14,7 @@ template <typename T>
 void BM_AttitudeFilterSample(benchmark::State& state) {
   using V3 = tn::math::Vec3<T>;
   tn::math::ins::AttitudeFilter<T> f;
-  const T dt = T(0.005);
+  const T dt = tn::app::ImuDt_s<T>();
   const V3 acc(T(0.1), T(-0.2), T(-9.8));
   const V3 mag(T(18), T(2), T(45));
   (void)f.Update(dt, V3::Zero(), acc, mag, true);

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 
+#include "firmware/app/task_rates.hpp"
 #include "math/strapdown.hpp"
 
 namespace {
@@ -20,7 +21,7 @@ void BM_StrapdownIncrements(benchmark::State& state) {
   const V dv(T(0.01), T(0.002), T(-0.049));
   uint32_t n = 0, bad = 0;
   for (auto _ : state) {
-    bad += nav.UpdateIncrements(dtheta, dv, T(0.005)) != tn::math::StrapdownStatus::kOk;
+    bad += nav.UpdateIncrements(dtheta, dv, tn::app::ImuDt_s<T>()) != tn::math::StrapdownStatus::kOk;
     if (++n % 4096 == 0) {  // keep the state in the normal flight envelope (re-init untimed)
       state.PauseTiming();
       (void)nav.Init({T(0.8), T(0.2), T(350)}, V(T(30), T(-5), T(0.5)), tn::math::Quat<T>::Identity());
@@ -44,7 +45,7 @@ void BM_StrapdownOmegaAlpha(benchmark::State& state) {
   const V w(T(0.2), T(-0.4), T(0.1)), a(T(0.5), T(0.1), T(-0.2)), f(T(2.0), T(0.4), T(-9.8));
   uint32_t n = 0, bad = 0;
   for (auto _ : state) {
-    bad += nav.UpdateOmegaAlpha(w, a, f, T(0.005)) != tn::math::StrapdownStatus::kOk;
+    bad += nav.UpdateOmegaAlpha(w, a, f, tn::app::ImuDt_s<T>()) != tn::math::StrapdownStatus::kOk;
     if (++n % 4096 == 0) {
       state.PauseTiming();
       (void)nav.Init({T(0.8), T(0.2), T(350)}, V(T(30), T(-5), T(0.5)), tn::math::Quat<T>::Identity());

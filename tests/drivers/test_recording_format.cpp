@@ -9,7 +9,7 @@
 #include "drivers/recording/crc32.hpp"
 #include "drivers/recording/format.hpp"
 
-namespace rec = tn::recording;
+namespace rec = tn::drivers::recording;
 
 namespace {
 

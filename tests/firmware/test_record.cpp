@@ -1,6 +1,7 @@
-// RECORD: the console UART switches into the docs/formats.md binary stream. A scripted acquisition source logs
-// every sample it hands out; the captured bytes are parsed with the tolerant reader (tn::recording::NextFrame)
-// and must reproduce that input exactly, while the 200 Hz tasks keep every deadline.
+// RECORD: the console UART switches into the docs/formats.md binary stream. A scripted acquisition source
+// logs every sample it hands out; the captured bytes are parsed with the tolerant reader
+// (tn::drivers::recording::NextFrame) and must reproduce that input exactly, while the 200 Hz tasks keep
+// every deadline.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -14,7 +15,7 @@
 namespace {
 
 using namespace tn::selfcal_test;
-namespace rec = tn::recording;
+namespace rec = tn::drivers::recording;
 
 struct Sample {
   std::uint64_t t_us;

@@ -24,18 +24,18 @@ void Check(bool ok) {
   if (!ok) __builtin_trap();
 }
 
-bool SameFrame(const tn::recording::Frame& a, const tn::recording::Frame& b) {
+bool SameFrame(const tn::drivers::recording::Frame& a, const tn::drivers::recording::Frame& b) {
   return a.type == b.type && a.t_us == b.t_us && a.value_count == b.value_count && a.text_len == b.text_len &&
          std::memcmp(a.values, b.values, sizeof(float) * a.value_count) == 0 &&
          std::memcmp(a.text, b.text, a.text_len) == 0;
 }
 
 // Writes `f` as CSV under `h` and parses it back with a fresh parser.
-void CheckRoundTrip(const tn::recording::FileHeader& h, const tn::recording::Frame& f) {
+void CheckRoundTrip(const tn::drivers::recording::FileHeader& h, const tn::drivers::recording::Frame& f) {
   tn::host::CsvRecordingParser back;
   std::istringstream is(tn::host::CsvHead(h) + tn::host::CsvRow(f, h.array_sensor_count));
   std::string line, err;
-  tn::recording::Frame g;
+  tn::drivers::recording::Frame g;
   bool have = false, got = false;
   while (std::getline(is, line)) {
     Check(back.Line(line, g, &have, err));
@@ -56,7 +56,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   tn::host::LineReader lines(f, 4096);
   tn::host::CsvRecordingParser parser;
   std::string line, err;
-  tn::recording::Frame frame;
+  tn::drivers::recording::Frame frame;
   bool have_frame = false, parser_ok = true;
   long n = 0;
   while (lines.Next(line) == tn::host::LineReader::kLine) {
@@ -80,8 +80,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     if (have_frame) {
       Check(parser.have_names());
-      std::uint8_t buf[tn::recording::kMaxFrameSize];
-      Check(tn::recording::EncodeFrame(frame, buf, sizeof buf) > 0);
+      std::uint8_t buf[tn::drivers::recording::kMaxFrameSize];
+      Check(tn::drivers::recording::EncodeFrame(frame, buf, sizeof buf) > 0);
       for (std::size_t i = 0; i < frame.value_count; ++i) Check(std::isfinite(frame.values[i]));
       CheckRoundTrip(parser.header(), frame);
     }

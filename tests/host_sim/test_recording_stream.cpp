@@ -22,7 +22,7 @@
 
 namespace {
 
-namespace rec = tn::recording;
+namespace rec = tn::drivers::recording;
 
 const std::string kTnav = std::string(TETRANAV_BIN_DIR) + "/tnav";
 const std::string kSim = std::string(TETRANAV_BIN_DIR) + "/tetranav-sim";

@@ -111,7 +111,7 @@ SimRun Replay(double duration_s, const tn::host::FaultPlan& plan, Edit edit, con
   return run;
 }
 
-void NoEdit(tn::recording::Frame&) {}
+void NoEdit(tn::drivers::recording::Frame&) {}
 
 TEST(ReplayEkfFaults, JumpMagDisturbanceAndImuDropout) {
   tn::host::FaultPlan plan;
@@ -152,8 +152,8 @@ TEST(ReplayEkfFaults, JumpMagDisturbanceAndImuDropout) {
 
 TEST(ReplayEkfFaults, GyroBiasRampKeepsTheHeading) {
   // z gyro (LISY300 z reading, rad/s) offset ramping from 0 at 35 s to 2 deg/s at 95 s, then held.
-  const auto ramp = [](tn::recording::Frame& f) {
-    if (f.type != tn::recording::FrameType::kGyro) return;
+  const auto ramp = [](tn::drivers::recording::Frame& f) {
+    if (f.type != tn::drivers::recording::FrameType::kGyro) return;
     const double t = static_cast<double>(f.t_us) * 1e-6;
     const double frac = std::min(1.0, std::max(0.0, (t - 35.0) / 60.0));
     f.values[2] += static_cast<float>(frac * 2.0 * kPi / 180.0);

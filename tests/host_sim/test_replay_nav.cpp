@@ -280,10 +280,11 @@ TEST(ReplayFeedLoad, RejectsRecordingsThatCannotNavigate) {
   EXPECT_FALSE(feed.Load(no_side, err));
   EXPECT_NE(err.find("cube side"), std::string::npos) << err;
   tn::host::Recording no_gyro = rec;
-  no_gyro.frames.erase(
-      std::remove_if(no_gyro.frames.begin(), no_gyro.frames.end(),
-                     [](const tn::recording::Frame& f) { return f.type == tn::recording::FrameType::kGyro; }),
-      no_gyro.frames.end());
+  no_gyro.frames.erase(std::remove_if(no_gyro.frames.begin(), no_gyro.frames.end(),
+                                      [](const tn::drivers::recording::Frame& f) {
+                                        return f.type == tn::drivers::recording::FrameType::kGyro;
+                                      }),
+                       no_gyro.frames.end());
   EXPECT_FALSE(feed.Load(no_gyro, err));
   EXPECT_NE(err.find("gyro"), std::string::npos) << err;
   EXPECT_TRUE(feed.Load(rec, err)) << err;
@@ -302,8 +303,9 @@ TEST(ReplayNavBadData, NanFramesAreRejectedAndChangeNothing) {
   // degraded array mode (issue 13 item 6) instead of being rejected, all 200 of them (15.000 .. 15.995 s).
   for (auto& f : bad.frames) {
     if (f.t_us >= 15000000 && f.t_us < 16000000 &&
-        (f.type == tn::recording::FrameType::kAccelArray || f.type == tn::recording::FrameType::kMag ||
-         f.type == tn::recording::FrameType::kAir)) {
+        (f.type == tn::drivers::recording::FrameType::kAccelArray ||
+         f.type == tn::drivers::recording::FrameType::kMag ||
+         f.type == tn::drivers::recording::FrameType::kAir)) {
       f.values[0] = std::nanf("");
     }
   }

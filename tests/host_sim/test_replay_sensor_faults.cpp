@@ -39,7 +39,7 @@ TEST(ReplaySensorFaults, StuckH48cIsNamedAndLeftOut) {
   bool have = false;
   float frozen[3] = {};
   for (auto& f : rec.frames) {
-    if (f.type != tn::recording::FrameType::kAccelArray || f.t_us < 50000000) continue;
+    if (f.type != tn::drivers::recording::FrameType::kAccelArray || f.t_us < 50000000) continue;
     if (!have) {
       for (int k = 0; k < 3; ++k) frozen[k] = f.values[6 + k];  // sensor 2 (0-based): values 6..8
       have = true;

@@ -12,8 +12,8 @@ namespace {
 
 using tn::host::FaultPlan;
 using tn::host::FaultWindow;
-using tn::recording::Frame;
-using tn::recording::FrameType;
+using tn::drivers::recording::Frame;
+using tn::drivers::recording::FrameType;
 
 double ParsedLat(const std::string& s) {
   tn::drivers::nmea::Sentence out;

@@ -16,7 +16,7 @@ namespace {
 
 using tn::host::SynthParams;
 using tn::host::SynthTruth;
-using tn::recording::FrameType;
+using tn::drivers::recording::FrameType;
 
 struct Generated {
   tn::host::Recording rec;

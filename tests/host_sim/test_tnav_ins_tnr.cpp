@@ -176,7 +176,7 @@ TEST(TnavInsTnr, CorruptOrEmptyRecordingIsAnError) {
   head.frames.clear();
   ASSERT_TRUE(tn::host::WriteRecordingFile(headonly, head, err)) << err;
   tn::host::Recording gyro_only = rec;
-  gyro_only.header.sensor_set &= ~static_cast<std::uint32_t>(tn::recording::kSensorAccelArray);
+  gyro_only.header.sensor_set &= ~static_cast<std::uint32_t>(tn::drivers::recording::kSensorAccelArray);
   gyro_only.header.array_sensor_count = 0;
   ASSERT_TRUE(tn::host::WriteRecordingFile(noarray, gyro_only, err)) << err;
   struct Case {

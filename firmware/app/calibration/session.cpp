@@ -6,13 +6,15 @@
 
 #include "firmware/app/app.hpp"
 #include "firmware/app/services.hpp"
+#include "firmware/app/task_rates.hpp"
+#include "math/units.hpp"
 
 namespace tn::app::calibration {
 namespace {
 
 using Det = calib::StillDetector<float, 1>;
 
-constexpr std::uint64_t kSamplePeriodUs = 5000;  // 200 Hz
+constexpr std::uint64_t kSamplePeriodUs = kImuPeriod_us;  // one raw sample per acquisition run
 
 static_assert(sizeof(StoredPose) == 36, "StoredPose: 36 bytes");
 static_assert(sizeof(PoseMemory) == Session::kPoseMemoryBytes, "Session::kPoseMemoryBytes");
@@ -72,12 +74,12 @@ const char* StateName(SessionState s) {
 SessionConfig DefaultConfig(SensorKind kind) {
   SessionConfig c;
   c.kind = kind;
-  c.still.window_samples = 50;  // 0.25 s at 200 Hz (magnetometer: 1 s at 50 Hz)
+  c.still.window_samples = static_cast<int>(kImuRate_hz / 4);  // 0.25 s of IMU samples
   c.still.min_windows = 6;      // >= 1.5 s still (1 s after trimming one window at each end)
   c.still.trim_windows = 1;
   switch (kind) {
     case SensorKind::kAccel:
-      c.ref_magnitude = 9.80665f;
+      c.ref_magnitude = math::kStandardGravityF_mps2;
       c.still.max_std_raw = 0.15f;  // m/s^2 (15 mg; H48C noise is ~5 mg)
       break;
     case SensorKind::kGyro:
@@ -86,7 +88,7 @@ SessionConfig DefaultConfig(SensorKind kind) {
       break;
     case SensorKind::kMag:
       c.ref_magnitude = 50000.0f;
-      c.still.window_samples = 12;   // 0.24 s at 50 Hz
+      c.still.window_samples = static_cast<int>(kMagRate_hz / 4);  // 12: 0.24 s at 50 Hz
       c.still.max_std_raw = 800.0f;  // nT
       break;
   }
@@ -159,8 +161,11 @@ drivers::Status Session::Start(App& app, const SessionConfig& cfg, TextOut& out)
         .Str(" direction cells), then SELF_CALIBRATE DONE").Line();
   } else {
     out.Str(", hold each pose still >= ")
-        .Fixed(static_cast<float>(cfg.still.window_samples * cfg.still.min_windows) / 200.0f, 2)
-        .Str(" s, then SELF_CALIBRATE DONE").Line();
+        .Fixed(static_cast<float>(cfg.still.window_samples * cfg.still.min_windows) /
+                   static_cast<float>(kImuRate_hz),
+               2)
+        .Str(" s, then SELF_CALIBRATE DONE")
+        .Line();
   }
   return drivers::Status::kOk;
 }
@@ -260,7 +265,7 @@ void Session::ResolveLabel(std::size_t ch, bool finishing) {
   SessionPoses& ps = poses_[ch];
   const std::uint32_t w = cfg_.still.window_samples;
   const std::uint32_t slack = w * static_cast<std::uint32_t>(cfg_.still.trim_windows + 1);  // trimmed ends
-  const std::uint32_t soon = 2u * 200u;  // 2 s of 200 Hz samples
+  const std::uint32_t soon = 2u * kImuRate_hz;  // 2 s of IMU samples
   while (label_.next[ch] < ps.size()) {
     StoredPose& p = ps.store_[static_cast<std::size_t>(label_.next[ch])];
     if (p.last_sample + slack < label_.sample) {  // ended before the command: an earlier pose

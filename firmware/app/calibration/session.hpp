@@ -2,8 +2,9 @@
 // acquisition task, firmware/app/imu_tap.hpp) goes through calib's steady-pose detector, one per sensor (the
 // array's four accelerometers for ACCEL, the gyro triad for GYRO); still intervals become averaged poses (at
 // most calib::kMaxPoses = 256 per sensor), kept in a compact record (StoredPose, 36 B instead of
-// calib::Pose<float>'s 56: the values the fit reads, bit for bit) in one static pose memory outside the
-// Session object, which the board places in CCM (TN_CCM_BSS; docs/performance.md "Memory"). MAG: every
+// calib::Pose<float>'s 56: the values the fit reads, bit for bit) in a pose memory outside the Session object
+// (PoseMemory, built by main and handed to Services), which the board places in CCM (TN_CCM_BSS;
+// docs/performance.md "Memory"). MAG: every
 // magnetometer reading (firmware/app/sensor_feed.hpp) is binned by direction (calib/direction_bins.hpp, 216
 // cells of a calib::PoseSet in the same pose memory), however long the user keeps turning the unit, with the noise estimated from
 // second differences (calib/noise_estimate.hpp); the console shows the coverage as it grows. DONE (or the
@@ -23,6 +24,7 @@
 #include "firmware/app/calibration/calibration_set.hpp"
 #include "firmware/app/format.hpp"
 #include "firmware/app/imu_tap.hpp"
+#include "math/units.hpp"
 
 namespace tn::app::calibration {
 
@@ -34,9 +36,9 @@ const char* StateName(SessionState s);
 
 struct SessionConfig {
   SensorKind kind = SensorKind::kAccel;
-  float ref_magnitude = 9.80665f;   ///< output unit: m/s^2 (ACCEL), nT (MAG); 0 for GYRO (still: omega = 0)
+  float ref_magnitude = math::kStandardGravityF_mps2;  ///< m/s^2 (ACCEL), nT (MAG); 0 for GYRO (omega = 0)
   std::uint32_t auto_poses = 0;     ///< start the fit at this many poses (0: wait for DONE)
-  calib::StillParams<float> still;  ///< window 50 samples (0.25 s at 200 Hz), thresholds per kind
+  calib::StillParams<float> still;  ///< window 0.25 s of samples (DefaultConfig), thresholds per kind
 };
 
 /// Default configuration of a kind (still-detection thresholds in the sensor's unit).
@@ -105,8 +107,11 @@ class Session final : public ImuObserver, public SensorObserver, public Backgrou
   static constexpr int kPosesPerSlice = 32;
   /// Distinct label directions per session (SELF_CALIBRATE POSE names six; LabelPose takes any vector).
   static constexpr int kMaxLabelDirs = 16;
-  /// The pose memory outside the object (session.cpp): kMaxPoses StoredPose records per channel.
-  static constexpr std::size_t kPoseMemoryBytes = kMaxChannels * static_cast<std::size_t>(calib::kMaxPoses) * 36u;
+  /// Size of the PoseMemory the constructor is given (main owns it: app::OwnedServices on the host and in the
+  /// QEMU images, a TN_CCM_BSS static in firmware/boards/stm32f405/main.cpp): kMaxPoses StoredPose records
+  /// per channel (session.cpp checks sizeof(PoseMemory) against it).
+  static constexpr std::size_t kPoseMemoryBytes =
+      kMaxChannels * static_cast<std::size_t>(calib::kMaxPoses) * sizeof(StoredPose);
   using Report = calib::FitReport<float, calib::kMaxPoses>;
 
   /// `pose_memory` holds the poses (outlives the session; one per session).

@@ -2,20 +2,19 @@
 #include "firmware/app/app.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/services.hpp"
+#include "math/units.hpp"
 
 namespace {
 
-constexpr float kRad2Deg = 57.2957795f;
-
 float Heading360(float rad) {
-  float d = rad * kRad2Deg;
+  float d = rad * tn::math::kDegPerRadF;
   if (d < 0.0f) d += 360.0f;
   return d;
 }
 
 // " x y z" of a 3-vector in rad/s (or rad) as degrees.
 void Degrees3(tn::app::TextOut& out, const float v_rad[3], unsigned decimals) {
-  for (int k = 0; k < 3; ++k) out.Char(' ').Fixed(v_rad[k] * kRad2Deg, decimals);
+  for (int k = 0; k < 3; ++k) out.Char(' ').Fixed(v_rad[k] * tn::math::kDegPerRadF, decimals);
 }
 
 tn::app::CommandResult RunAtt(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx) {
@@ -29,9 +28,9 @@ tn::app::CommandResult RunAtt(const tn::app::CommandArgs& args, tn::app::Command
   ctx.out.Str("ATT aligned ")
       .Uint(s.aligned ? 1 : 0)
       .Str(" roll_deg ")
-      .Fixed(s.roll_rad * kRad2Deg, 2)
+      .Fixed(s.roll_rad * tn::math::kDegPerRadF, 2)
       .Str(" pitch_deg ")
-      .Fixed(s.pitch_rad * kRad2Deg, 2)
+      .Fixed(s.pitch_rad * tn::math::kDegPerRadF, 2)
       .Str(" yaw_deg ")
       .Fixed(Heading360(s.yaw_rad), 2)
       .Line();
@@ -42,7 +41,7 @@ tn::app::CommandResult RunAtt(const tn::app::CommandArgs& args, tn::app::Command
       .Str(" magnetic_heading_deg ")
       .Fixed(Heading360(s.magnetic_heading_rad), 2)
       .Str(" decl_deg ")
-      .Fixed(s.decl_rad * kRad2Deg, 2)
+      .Fixed(s.decl_rad * tn::math::kDegPerRadF, 2)
       .Str(" field_nt ")
       .Fixed(s.mag_field_nt, 0)
       .Str(" flags ")

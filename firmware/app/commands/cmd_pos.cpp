@@ -2,10 +2,9 @@
 #include "firmware/app/app.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/services.hpp"
+#include "math/units.hpp"
 
 namespace {
-
-constexpr float kRad2Deg = 57.2957795f;
 
 tn::app::CommandResult RunPos(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx) {
   if (args.argc != 1) return tn::app::CommandResult::kBadArgs;
@@ -20,9 +19,9 @@ tn::app::CommandResult RunPos(const tn::app::CommandArgs& args, tn::app::Command
     ctx.out.Str(" position unknown (attitude only until the first 3D GPS fix)");
   } else if (s.aligned) {
     ctx.out.Str(" lat_deg ")
-        .Fixed(static_cast<float>(s.lat_rad) * kRad2Deg, 6)
+        .Fixed(static_cast<float>(s.lat_rad) * tn::math::kDegPerRadF, 6)
         .Str(" lon_deg ")
-        .Fixed(static_cast<float>(s.lon_rad) * kRad2Deg, 6)
+        .Fixed(static_cast<float>(s.lon_rad) * tn::math::kDegPerRadF, 6)
         .Str(" alt_m ")
         .Fixed(s.alt_m, 2)
         .Str(" vn_mps ")

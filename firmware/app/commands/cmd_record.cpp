@@ -4,6 +4,7 @@
 #include "firmware/app/calibration/session.hpp"
 #include "firmware/app/recording/recorder.hpp"
 #include "firmware/app/services.hpp"
+#include "firmware/app/task_rates.hpp"
 
 namespace {
 
@@ -35,7 +36,8 @@ CommandResult Run(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx
         .Line();
     return CommandResult::kFailed;
   }
-  ctx.out.Str("RECORD ").Uint(cfg.seconds).Str(" s at ").Uint(200u / cfg.decimation)
+  // The rate the recording's header states (accel_rate_hz, recorder.cpp).
+  ctx.out.Str("RECORD ").Uint(cfg.seconds).Str(" s at ").Uint(tn::app::kImuRate_hz / cfg.decimation)
       .Str(" Hz: binary stream follows, stop with Ctrl-C x3").Line();
   return CommandResult::kOk;
 }

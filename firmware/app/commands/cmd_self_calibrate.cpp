@@ -15,13 +15,12 @@
 #include "firmware/app/services.hpp"
 #include "math/gravity.hpp"
 #include "math/magnetic_model.hpp"
+#include "math/units.hpp"
 
 namespace {
 
 using tn::app::CommandResult;
 namespace cal = tn::app::calibration;
-
-constexpr float kDegToRad = 0.017453292519943295f;
 
 bool ParsePoses(const tn::app::CommandArgs& args, std::size_t i, std::uint32_t& poses) {
   poses = 0;
@@ -64,7 +63,7 @@ CommandResult Start(const tn::app::CommandArgs& args, tn::app::CommandContext& c
       return CommandResult::kBadArgs;
     }
     if (!ParsePoses(args, 4, cfg.auto_poses)) return CommandResult::kBadArgs;
-    cfg.ref_magnitude = tn::math::NormalGravityNed_mps2<float>(lat_deg * kDegToRad, h_m).norm();
+    cfg.ref_magnitude = tn::math::NormalGravityNed_mps2<float>(lat_deg * tn::math::kRadPerDegF, h_m).norm();
   } else if (kind == cal::SensorKind::kMag) {
     float lat_deg = 0.0f, lon_deg = 0.0f, h_m = 0.0f, year = 0.0f;
     if (args.argc < 6 || args.argc > 7) return CommandResult::kBadArgs;
@@ -75,7 +74,8 @@ CommandResult Start(const tn::app::CommandArgs& args, tn::app::CommandContext& c
         !ParsePoses(args, 6, cfg.auto_poses)) {
       return CommandResult::kBadArgs;
     }
-    const auto field = tn::math::EvaluateWmm2025<float>(lat_deg * kDegToRad, lon_deg * kDegToRad, h_m, year);
+    const auto field = tn::math::EvaluateWmm2025<float>(lat_deg * tn::math::kRadPerDegF,
+                                                        lon_deg * tn::math::kRadPerDegF, h_m, year);
     if (!field.ok()) {
       ctx.out.Str("ERROR SELF_CALIBRATE MAG: position or date outside the WMM2025 model (2025.0-2030.0)").Line();
       return CommandResult::kFailed;

@@ -2,11 +2,13 @@
 
 #include <cmath>
 
+#include "math/units.hpp"
+
 namespace tn::app::nav {
 namespace {
 
 double Deg(float rad) { return DegreesOf(rad); }
-double Deg(double rad) { return rad * (180.0 / 3.14159265358979323846); }
+double Deg(double rad) { return math::DegFromRad(rad); }
 double Heading360(float rad) { return Heading360Deg(rad); }
 
 void D(TextOut& out, double v, unsigned decimals) {
@@ -19,7 +21,7 @@ void U(TextOut& out, unsigned v) { out.Uint(v).Char(','); }
 
 }  // namespace
 
-double DegreesOf(float rad) { return static_cast<double>(rad) * (180.0 / 3.14159265358979323846); }
+double DegreesOf(float rad) { return math::DegFromRad(static_cast<double>(rad)); }
 
 double Heading360Deg(float rad) {
   double d = DegreesOf(rad);

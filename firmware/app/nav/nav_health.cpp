@@ -1,21 +1,31 @@
 #include "firmware/app/nav/nav_health.hpp"
 
 #include "firmware/app/nav/nav_system.hpp"
+#include "firmware/app/task_rates.hpp"
 #include "math/array_degraded.hpp"
+#include "math/units.hpp"
 
 namespace tn::app::nav {
 namespace {
 
 // Full scales: H48C +-3 g (Hitachi H48C / Parallax 28026 datasheet) and LISY300AL +-300 deg/s (ST datasheet);
-// a reading within 1 % of it counts as saturated. Stuck: 1 s of identical readings (200 samples at 200 Hz, 50
-// at the magnetometer's 50 Hz, 20 at the air data's 20 Hz). Silent: 10 missed periods (GPS: 3 s without a
-// sentence; the PMB-648 sends several a second).
-constexpr float kH48cFullScale_mps2 = 3.0f * 9.80665f * 0.99f;
-constexpr float kLisy300FullScale_radps = 300.0f * 3.14159265f / 180.0f * 0.99f;
+// a reading within 1 % of it counts as saturated. Stuck: 1 s of identical readings (the IMU and magnetometer
+// task rates of task_rates.hpp: one sample per run; 20 at the air data's 20 Hz). Silent: 10 missed periods
+// (GPS: 3 s without a sentence; the PMB-648 sends several a second).
+constexpr float kH48cFullScale_mps2 = 3.0f * math::kStandardGravityF_mps2 * 0.99f;
+constexpr float kLisy300FullScale_radps = 300.0f * math::kPiF / 180.0f * 0.99f;  // 300 deg/s, bits as before
+constexpr std::uint32_t kAirDataRate_hz = 20;  // the pressure samples' rate (the air_data task runs faster)
+constexpr drivers::SignalLimits kImuLimits{kH48cFullScale_mps2, kImuRate_hz, 10u * kImuPeriod_us};
+constexpr drivers::SignalLimits kGyroLimits{kLisy300FullScale_radps, kImuRate_hz, 10u * kImuPeriod_us};
 constexpr drivers::SignalLimits kLimits[kHealthSensorCount] = {
-    {kH48cFullScale_mps2, 200, 50000}, {kH48cFullScale_mps2, 200, 50000},      {kH48cFullScale_mps2, 200, 50000},
-    {kH48cFullScale_mps2, 200, 50000}, {kLisy300FullScale_radps, 200, 50000}, {0.0f, 50, 200000},
-    {0.0f, 20, 500000},                {0.0f, 0, 3000000},
+    kImuLimits,
+    kImuLimits,
+    kImuLimits,
+    kImuLimits,
+    kGyroLimits,
+    {0.0f, kMagRate_hz, 10u * (1000000u / kMagRate_hz)},
+    {0.0f, kAirDataRate_hz, 10u * (1000000u / kAirDataRate_hz)},
+    {0.0f, 0, 3000000},
 };
 
 }  // namespace

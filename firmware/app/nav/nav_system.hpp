@@ -252,7 +252,7 @@ class NavSystem {
   bool have_elements_ = false;
 
   // Air data.
-  air::VerticalSpeedFilter<float> vs_{};
+  math::air::VerticalSpeedFilter<float> vs_{};
   std::uint64_t last_air_us_ = 0;
   bool have_air_time_ = false;
   bool have_humidity_ = false;

@@ -5,8 +5,8 @@
 
 namespace tn::app::nav {
 
-using recording::Frame;
-using recording::FrameType;
+using drivers::recording::Frame;
+using drivers::recording::FrameType;
 
 int FeedStreamIndex(FrameType type) {
   switch (type) {
@@ -120,27 +120,27 @@ drivers::Status StreamedRecordingFeed::Open(ByteSource& src, const char*& error)
   src_ = &src;
   len_ = pos_ = 0;
   eof_ = has_pending_ = false;
-  scan_ = recording::ScanStats{};
+  scan_ = drivers::recording::ScanStats{};
   stats_ = StreamStats{};
   last_us_ = 0;
   for (Queue& q : queue_) q = Queue{};
   // The header: exactly kHeaderSize bytes at the start.
-  while (len_ < recording::kHeaderSize) {
-    const std::size_t n = src.Read(block_ + len_, recording::kHeaderSize - len_);
+  while (len_ < drivers::recording::kHeaderSize) {
+    const std::size_t n = src.Read(block_ + len_, drivers::recording::kHeaderSize - len_);
     if (n == 0) break;
     len_ += n;
   }
-  const recording::HeaderError he = recording::DecodeHeader(block_, len_, header_);
-  if (he != recording::HeaderError::kOk) {
-    error = recording::ToString(he);
+  const drivers::recording::HeaderError he = drivers::recording::DecodeHeader(block_, len_, header_);
+  if (he != drivers::recording::HeaderError::kOk) {
+    error = drivers::recording::ToString(he);
     return drivers::Status::kCorrupt;
   }
   len_ = pos_ = 0;
-  if (header_.array_sensor_count != 4 || (header_.sensor_set & recording::kSensorAccelArray) == 0) {
+  if (header_.array_sensor_count != 4 || (header_.sensor_set & drivers::recording::kSensorAccelArray) == 0) {
     error = "accelerometer array must have 4 sensors (the decoder is AccelArrayDecoder<float, 4>)";
     return drivers::Status::kCorrupt;
   }
-  if ((header_.sensor_set & recording::kSensorGyro) == 0) {
+  if ((header_.sensor_set & drivers::recording::kSensorGyro) == 0) {
     error = "recording has no rate-gyro frames";
     return drivers::Status::kCorrupt;
   }
@@ -156,7 +156,7 @@ drivers::Status StreamedRecordingFeed::Open(ByteSource& src, const char*& error)
 bool StreamedRecordingFeed::Fetch() {
   if (src_ == nullptr) return false;
   for (;;) {
-    if (recording::NextFrame(block_, len_, pos_, eof_, pending_, scan_)) return true;
+    if (drivers::recording::NextFrame(block_, len_, pos_, eof_, pending_, scan_)) return true;
     if (eof_) return false;
     // Keep the unread tail (a partial frame), refill behind it.
     const std::size_t keep = len_ - pos_;

@@ -17,7 +17,7 @@ namespace tn::app::nav {
 /// Frame types that carry sensor data (kEvent markers are not served).
 inline constexpr std::size_t kFeedStreamCount = 8;
 /// Index 0..7 of a sensor frame type in per-type tables, or -1 for kEvent / unknown types.
-int FeedStreamIndex(::tn::recording::FrameType type);
+int FeedStreamIndex(::tn::drivers::recording::FrameType type);
 
 class RecordingFeed : public SensorFeed {
  public:
@@ -30,17 +30,19 @@ class RecordingFeed : public SensorFeed {
 
  protected:
   /// The oldest frame of `type` not yet consumed whose t_us <= now_us, or null.
-  virtual const ::tn::recording::Frame* Due(::tn::recording::FrameType type, std::uint64_t now_us) = 0;
+  virtual const ::tn::drivers::recording::Frame* Due(::tn::drivers::recording::FrameType type,
+                                                     std::uint64_t now_us) = 0;
   /// Consumes the frame Due() returned last for `type`.
-  virtual void Consume(::tn::recording::FrameType type) = 0;
+  virtual void Consume(::tn::drivers::recording::FrameType type) = 0;
 
  private:
   /// Due + Consume: the next due frame of `type` (copied), false when none.
-  const ::tn::recording::Frame* Take(::tn::recording::FrameType type, std::uint64_t now_us);
+  const ::tn::drivers::recording::Frame* Take(::tn::drivers::recording::FrameType type, std::uint64_t now_us);
   /// Consumes every frame of `type` with t_us <= t_us and returns the last of them (a gyro/triad sample
   /// matched to an array sample), false when none.
-  bool Match(::tn::recording::FrameType type, std::uint64_t t_us, ::tn::recording::Frame& out);
-  ::tn::recording::Frame taken_{};
+  bool Match(::tn::drivers::recording::FrameType type, std::uint64_t t_us,
+             ::tn::drivers::recording::Frame& out);
+  ::tn::drivers::recording::Frame taken_{};
 };
 
 /// Where StreamedRecordingFeed gets the recording's bytes (a semihosting file on the QEMU image, memory in
@@ -58,9 +60,10 @@ struct StreamStats {
   std::uint32_t events = 0;   ///< kEvent frames (skipped)
 };
 
-/// Streams a recording from a ByteSource: a 1 KB block buffer, the tolerant scanner (::tn::recording::NextFrame)
-/// and one bounded queue per frame type. Due(type, now) first reads every frame with t_us <= now_us into the
-/// queues (one look-ahead frame is kept), so memory does not depend on the recording's length. No heap.
+/// Streams a recording from a ByteSource: a 1 KB block buffer, the tolerant scanner
+/// (::tn::drivers::recording::NextFrame) and one bounded queue per frame type. Due(type, now) first reads
+/// every frame with t_us <= now_us into the queues (one look-ahead frame is kept), so memory does not depend
+/// on the recording's length. No heap.
 class StreamedRecordingFeed final : public RecordingFeed {
  public:
   static constexpr std::size_t kBlockBytes = 1024;
@@ -72,8 +75,8 @@ class StreamedRecordingFeed final : public RecordingFeed {
   drivers::Status Open(ByteSource& src, const char*& error);
 
   FeedConfig Config() const override { return config_; }
-  const ::tn::recording::FileHeader& header() const { return header_; }
-  const ::tn::recording::ScanStats& scan_stats() const { return scan_; }
+  const ::tn::drivers::recording::FileHeader& header() const { return header_; }
+  const ::tn::drivers::recording::ScanStats& scan_stats() const { return scan_; }
   const StreamStats& stream_stats() const { return stats_; }
   /// True once every frame of the source has been read into the queues (the replay's end is then
   /// LastFrameUs(): the last frame is due).
@@ -82,15 +85,16 @@ class StreamedRecordingFeed final : public RecordingFeed {
   std::uint64_t LastFrameUs() const { return last_us_; }
 
  protected:
-  const ::tn::recording::Frame* Due(::tn::recording::FrameType type, std::uint64_t now_us) override;
-  void Consume(::tn::recording::FrameType type) override;
+  const ::tn::drivers::recording::Frame* Due(::tn::drivers::recording::FrameType type,
+                                             std::uint64_t now_us) override;
+  void Consume(::tn::drivers::recording::FrameType type) override;
 
  private:
   struct Queue {
     std::size_t head = 0, count = 0;
   };
-  /// A queued frame without the unused parts of ::tn::recording::Frame (numeric: at most 4 x 3 values kept, which
-  /// is all the 4-sensor array the feed serves has; text: the sentence).
+  /// A queued frame without the unused parts of ::tn::drivers::recording::Frame (numeric: at most 4 x 3
+  /// values kept, which is all the 4-sensor array the feed serves has; text: the sentence).
   struct NumericSlot {
     std::uint64_t t_us = 0;
     std::uint8_t value_count = 0;
@@ -99,32 +103,32 @@ class StreamedRecordingFeed final : public RecordingFeed {
   struct TextSlot {
     std::uint64_t t_us = 0;
     std::uint8_t text_len = 0;
-    char text[::tn::recording::kMaxPayload] = {};
+    char text[::tn::drivers::recording::kMaxPayload] = {};
   };
   /// Decodes the next frame from the source into `pending_`; false at the end of the data.
   bool Fetch();
   /// Queues frames until the look-ahead frame is later than now_us.
   void Fill(std::uint64_t now_us);
   std::size_t Depth(int stream) const;
-  void Store(int stream, std::size_t i, const ::tn::recording::Frame& f);
+  void Store(int stream, std::size_t i, const ::tn::drivers::recording::Frame& f);
   /// Expands slot `i` of `stream` into current_.
-  const ::tn::recording::Frame& Load(int stream, std::size_t i);
+  const ::tn::drivers::recording::Frame& Load(int stream, std::size_t i);
 
   ByteSource* src_ = nullptr;
   std::uint8_t block_[kBlockBytes] = {};
   std::size_t len_ = 0, pos_ = 0;
   bool eof_ = false;
   bool has_pending_ = false;
-  ::tn::recording::Frame pending_{};
-  ::tn::recording::FileHeader header_{};
-  ::tn::recording::ScanStats scan_{};
+  ::tn::drivers::recording::Frame pending_{};
+  ::tn::drivers::recording::FileHeader header_{};
+  ::tn::drivers::recording::ScanStats scan_{};
   StreamStats stats_{};
   FeedConfig config_{};
   std::uint64_t last_us_ = 0;
   Queue queue_[kFeedStreamCount] = {};
   NumericSlot numeric_[kFeedStreamCount - 1][kQueueDepth] = {};
   TextSlot nmea_[kNmeaDepth] = {};
-  ::tn::recording::Frame current_{};
+  ::tn::drivers::recording::Frame current_{};
 };
 
 }  // namespace tn::app::nav

@@ -3,10 +3,19 @@
 #include <cmath>
 #include <cstring>
 
+#include "firmware/app/task_rates.hpp"
+
 namespace tn::app::nav {
 namespace {
 
 constexpr float kEarthRate_radps = 7.292115e-5f;
+
+// Sample periods: the inertial and magnetometer streams give one sample per run of their tasks
+// (task_rates.hpp); the air data sensor samples at 20 Hz, humidity and the IMU plate temperature once a
+// second.
+constexpr std::uint64_t kInertialPeriod_us = kImuPeriod_us;
+constexpr std::uint64_t kMagPeriod_us = 1000000u / kMagRate_hz;
+constexpr std::uint64_t kAirPeriod_us = 50000;
 
 // Appends `s` to out[n..cap); returns the new length.
 std::size_t Append(char* out, std::size_t n, std::size_t cap, const char* s) {
@@ -61,7 +70,7 @@ bool StationaryFeed::Due(std::uint64_t now_us, std::uint64_t& next_us, std::uint
 
 bool StationaryFeed::ReadInertial(std::uint64_t now_us, InertialFrame& out) {
   std::uint64_t t = 0;
-  if (!Due(now_us, next_inertial_us_, 5000, t)) return false;
+  if (!Due(now_us, next_inertial_us_, kInertialPeriod_us, t)) return false;
   out = InertialFrame{};
   out.t_us = t;
   out.has_array = out.has_gyro = out.has_triad = true;
@@ -76,7 +85,7 @@ bool StationaryFeed::ReadInertial(std::uint64_t now_us, InertialFrame& out) {
 
 bool StationaryFeed::ReadMag(std::uint64_t now_us, MagFrame& out) {
   std::uint64_t t = 0;
-  if (!Due(now_us, next_mag_us_, 20000, t)) return false;
+  if (!Due(now_us, next_mag_us_, kMagPeriod_us, t)) return false;
   out.t_us = t;
   for (int k = 0; k < 3; ++k) out.mag_body_nt[k] = p_.mag_body_nt[k];
   return true;
@@ -124,7 +133,7 @@ std::size_t StationaryFeed::ReadNmea(std::uint64_t now_us, char* line, std::size
 
 bool StationaryFeed::ReadAir(std::uint64_t now_us, AirFrame& out) {
   std::uint64_t t = 0;
-  if (!Due(now_us, next_air_us_, 50000, t)) return false;
+  if (!Due(now_us, next_air_us_, kAirPeriod_us, t)) return false;
   out.t_us = t;
   out.static_pa = p_.static_pa;
   out.diff_pa = 0.0f;

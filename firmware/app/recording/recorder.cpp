@@ -9,7 +9,7 @@
 namespace tn::app::recording {
 namespace {
 
-namespace rec = tn::recording;
+namespace rec = tn::drivers::recording;
 
 constexpr float kArrayCubeSide_m = 0.1f;  // the original design's 100 mm cube (math/accel_array.hpp)
 

@@ -56,7 +56,7 @@ class Recorder final : public ImuObserver, public SensorObserver {
  private:
   enum class State : std::uint8_t { kIdle, kStreaming, kDraining };
   bool Queue(const std::uint8_t* data, std::size_t len);
-  void QueueFrame(const tn::recording::Frame& f);
+  void QueueFrame(const tn::drivers::recording::Frame& f);
   void Drain(App& app);
   void PollStop(App& app);
   void Stop(App& app, StopReason reason);

@@ -4,6 +4,7 @@
 #include <cstdint>
 
 #include "firmware/app/format.hpp"
+#include "math/units.hpp"
 
 namespace tn::app::telemetry::nmea {
 namespace {
@@ -109,7 +110,8 @@ const char* Mode(const Solution& s) {
   return s.dead_reckoning ? "E" : "A";
 }
 
-float Deg(float rad) { return rad * (180.0f / 3.14159265358979f); }
+// The quotient in float, as before (one ulp from math::kDegPerRadF): the sentences stay digit for digit.
+float Deg(float rad) { return rad * (180.0f / math::kPiF); }
 
 }  // namespace
 

@@ -282,7 +282,7 @@ int main() {
   app::nav::WriteNavCounts(out, at_end);
   out.Line();
   const app::nav::StreamStats& st = feed.stream_stats();
-  const recording::ScanStats& sc = feed.scan_stats();
+  const drivers::recording::ScanStats& sc = feed.scan_stats();
   out.Str("replay: frames ").Uint(st.served).Str(" dropped ").Uint(st.dropped).Str(" damaged ")
       .Uint(sc.crc_errors + sc.bad_length + sc.truncated + sc.unknown_type).Str(" end_us ").Uint(end_us)
       .Str(" stack_used_bytes ").Uint(board::StackHighWaterBytes()).Line();
