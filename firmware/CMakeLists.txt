@@ -50,6 +50,7 @@ set(tn_app_srcs
   task_table.cpp
   calibration/calibration_set.cpp calibration/session.cpp
   nav/nav_csv.cpp nav/nav_health.cpp nav/nav_system.cpp nav/recording_feed.cpp nav/stationary_feed.cpp
+  nav/unit_ins_params.cpp
   recording/recorder.cpp
   tasks/acquisition.cpp tasks/air_data.cpp tasks/array_decoder.cpp tasks/calibration.cpp tasks/console_task.cpp
   tasks/gps.cpp tasks/magnetometer.cpp tasks/mechanization.cpp tasks/telemetry.cpp
@@ -67,10 +68,13 @@ if(TETRANAV_PLATFORM STREQUAL "stm32f405")
 endif()
 target_compile_definitions(tn_app PRIVATE TETRANAV_VERSION="${PROJECT_VERSION}")
 
-# A header-only part of the application published alone (its include root holds only that file), for code
-# that must not link tn_app: the task rates (host benchmarks).
+# Two header-only parts of the application, each published alone (its include root holds only that file), for
+# code that must not link tn_app: the task rates (host benchmarks) and the unit's estimator tuning (tests/math).
 add_library(tn_app_task_rates INTERFACE)
 tn_include_root(tn_app_task_rates firmware/app/task_rates.hpp)
+add_library(tn_app_unit_ins_params INTERFACE)
+tn_include_root(tn_app_unit_ins_params firmware/app/nav/unit_ins_params.hpp)
+target_link_libraries(tn_app_unit_ins_params INTERFACE tn_ins tn_math)
 
 if(NOT TETRANAV_IS_TARGET)
   return()

@@ -42,6 +42,8 @@ foreach(dir math calib drivers firmware host_sim)
 endforeach()
 # The array-aiding study forward-models the H48C and LISY300 readings with the drivers' own conversions.
 target_link_libraries(test_math_ins_array_aiding PRIVATE tn_drivers)
+# The gyro temperature study runs the unit's estimator tuning (header-only: firmware/app/nav/unit_ins_params.hpp).
+target_link_libraries(test_math_ins_gyro_temp PRIVATE tn_app_unit_ins_params)
 
 # Host benchmarks (Google Benchmark): tests/bench/bench_*.cpp -> build/<preset>/bin/tetranav-host-bench (the QEMU
 # image of firmware/bench/ is tetranav-bench.elf).

@@ -12,11 +12,12 @@
 //    holding its set point (ambient 20 C), a warm-up from a cold start (ambient and plate 5 C), a hot
 //    environment (ambient 55 C: the heater is off and the plate rises) and a cold one (ambient -30 C: the
 //    heater at full power cannot hold 38 C);
-//  - the unit's filter tuning (firmware UnitInsParams: ARW 2e-4, VRW 3e-3, gyro bias Gauss-Markov 0.05 deg/s
+//  - the unit's filter tuning (UnitInsParams, firmware/app/nav/unit_ins_params.hpp: ARW 2e-4, VRW 3e-3, gyro
+//  bias Gauss-Markov 0.05 deg/s
 //    over 300 s, initial bias sigma 1 deg/s), GNSS 1 Hz 1.5 m / 0.2 m/s, no compass (the case where only the
 //    gyro holds the heading; with a compass the heading is observed throughout), 900 s, outage 300-360 s.
-// Variants: no prior (the unit today); the calibration's temperature line (k exact, and k 30 % low); k learned
-// on line from the filter's own bias estimates.
+// Variants: no prior (the unit today); the calibration's temperature line (k exact, and k 30 % low); k
+// learned on line from the filter's own bias estimates.
 //
 // TN_GYRO_TEMP_TABLE=1 prints the full table (docs/estimator.md); ctest runs the rows the assertions need.
 #include <gtest/gtest.h>
@@ -26,6 +27,7 @@
 #include <cstdlib>
 #include <vector>
 
+#include "firmware/app/nav/unit_ins_params.hpp"
 #include "tests/math/ins_gyro_temp_prior.hpp"
 #include "tests/math/ins_test_sim.hpp"
 
@@ -122,20 +124,16 @@ Result RunCase(Profile prof, Variant var, bool outage, double duration_s = 900, 
   const PlateTemperature plate(prof, c.duration_s);
   const Eigen::Vector3d k_true = prof == Profile::kWarmUpFlat ? Eigen::Vector3d::Zero() : kTempCoef;
   c.gyro_bias_extra = [&](double t) { return Eigen::Vector3d(kBias0 + k_true * (plate.At(t) - 25.0)); };
-  mi::InsParams<double> p;  // the unit's tuning (firmware/app/nav/nav_system.cpp, UnitInsParams)
-  p.arw_rad_rt_s = 2.0e-4;
-  p.vrw_mps_rt_s = 3.0e-3;
-  p.gyro_bias_std_radps = 0.05 * kDeg;
-  p.gyro_bias_tau_s = 300;
-  p.accel_bias_std_mps2 = 0.002;
-  p.accel_bias_tau_s = 600;
-  p.init_pos_std_m = 5;
-  p.init_vel_std_mps = 0.2;
-  p.init_tilt_std_rad = 1.0 * kDeg;
-  p.init_yaw_std_rad = 5.0 * kDeg;
-  p.init_gyro_bias_std_radps = 1.0 * kDeg;
-  p.init_accel_bias_std_mps2 = 0.02;
-  p.cov_predict_every = 2;
+  // The unit's noise, bias and initial-uncertainty tuning (firmware/app/nav/unit_ins_params.hpp) in double.
+  // Not part of this study (no fusion delay, no compass, no still updates): the unit's fusion delay, GNSS
+  // update spreading, compass sigma and ZARU sigma are left at the library defaults the study was measured
+  // with.
+  const mi::InsParams<double> lib;
+  mi::InsParams<double> p = tn::app::nav::UnitInsParams<double>();
+  p.mag_heading_std_rad = lib.mag_heading_std_rad;
+  p.zaru_std_radps = lib.zaru_std_radps;
+  p.fusion_delay_s = lib.fusion_delay_s;
+  p.spread_gnss_update = lib.spread_gnss_update;
 
   GyroTempPriorParams<double> pp;
   if (var == Variant::kCalK || var == Variant::kCalKLearned) pp.k_radps_per_c = kTempCoef;

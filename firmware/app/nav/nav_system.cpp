@@ -29,43 +29,6 @@ bool IsLeap(int y) { return (y % 4 == 0 && y % 100 != 0) || y % 400 == 0; }
 
 }  // namespace
 
-math::ins::InsParams<float> UnitInsParams() {
-  math::ins::InsParams<float> p;
-  constexpr float kDegToRad = kPi / 180.0f;
-  // LISY300 white rate noise 0.002 rad/s per 200 Hz sample: ARW = 0.002 / sqrt(200) = 1.4e-4 rad/sqrt(s),
-  // taken 1.4x. The array decode's specific force (four H48C at 5 mg) is ~0.025 m/s^2 per sample:
-  // VRW = 0.025 / sqrt(200) = 1.8e-3 m/s/sqrt(s), taken 1.7x.
-  p.arw_rad_rt_s = 2.0e-4f;
-  p.vrw_mps_rt_s = 3.0e-3f;
-  // LISY300 zero-rate offsets move with temperature by tenths of a deg/s: a loose Gauss-Markov bias.
-  p.gyro_bias_std_radps = 0.05f * kDegToRad;
-  p.gyro_bias_tau_s = 300.0f;
-  p.accel_bias_std_mps2 = 0.002f;
-  p.accel_bias_tau_s = 600.0f;
-  p.init_pos_std_m = 5.0f;
-  p.init_vel_std_mps = 0.2f;
-  p.init_tilt_std_rad = 1.0f * kDegToRad;
-  p.init_yaw_std_rad = 5.0f * kDegToRad;
-  p.init_gyro_bias_std_radps = 1.0f * kDegToRad;  // zero-rate offsets up to ~1 deg/s
-  p.init_accel_bias_std_mps2 = 0.02f;
-  p.gnss_timeout_s = 5.0f;
-  p.mag_heading_std_rad = 3.0f * kDegToRad;
-  p.zupt_std_mps = 0.02f;
-  p.zaru_std_radps = 0.003f;
-  // 62 of the 64 buffered samples at 200 Hz (nav_system.hpp, kEkfBuffer). A fix handled 0.300 s after its
-  // epoch is then queued and fused by the next 200 Hz step, not inside the GPS task (which would then run
-  // for ~90,000 instructions and delay the 200 Hz chain).
-  p.fusion_delay_s = 0.31f;
-  p.gap_threshold_s = 0.05f;
-  // The covariance prediction at 100 Hz (every 2nd 200 Hz step): halves the estimator's dominant cost on the
-  // M4F (docs/performance.md, "200 Hz cycle in motion"); the mechanization stays at 200 Hz.
-  p.cov_predict_every = 2;
-  // A GNSS fix over several 200 Hz steps (velocity, position, output correction: math/ins/ins_filter.hpp),
-  // so that no step carries all of it (the 200 Hz cycle's worst case, docs/performance.md).
-  p.spread_gnss_update = true;
-  return p;
-}
-
 NavSystem::NavSystem(SensorFeed& feed, const NavParams& params) : feed_(feed), params_(params) {}
 
 drivers::Status NavSystem::SetQnh(float qnh_pa) {

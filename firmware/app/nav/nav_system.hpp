@@ -14,6 +14,7 @@
 #include "firmware/app/app.hpp"
 #include "firmware/app/nav/nav_health.hpp"
 #include "firmware/app/nav/sensor_feed.hpp"
+#include "firmware/app/nav/unit_ins_params.hpp"
 #include "math/air_data.hpp"
 #include "math/compass.hpp"
 #include "math/imu6.hpp"
@@ -42,11 +43,6 @@ struct NavParams {
   float mag_period_s = 0.2f;                ///< one magnetometer heading update per this interval [s]
   float baro_period_s = 0.5f;               ///< one barometric height update per this interval [s]
 };
-
-/// The estimator's tuning on the unit (LISY300 gyros + H48C array decode, SiRF III GPS, HMC magnetometer,
-/// MPXA static port): the unit's own values, independent of the library defaults that tnav ins uses.
-/// docs/estimator.md ("On the unit").
-math::ins::InsParams<float> UnitInsParams();
 
 /// Everything the console commands and the CSV writer show. Angles in radians, positions geodetic.
 struct NavState {
@@ -221,7 +217,7 @@ class NavSystem {
   // lag + the cycle-close gap of 150 ms + the 20 Hz GPS task), so the filter runs fusion_delay_s = 0.3 s behind
   // the newest IMU sample through kEkfBuffer = 64 buffered samples (320 ms at 200 Hz).
   static constexpr int kEkfBuffer = 64;
-  math::ins::InsFilter<float, kEkfBuffer> ekf_{UnitInsParams()};
+  math::ins::InsFilter<float, kEkfBuffer> ekf_{UnitInsParams<float>()};
   math::ins::InsOutput<float> out_{};
   std::uint64_t last_mech_us_ = 0;
   bool have_mech_time_ = false;
