@@ -1,5 +1,6 @@
-// The estimator's tuning on the unit, header-only (it depends on math/ins only), so that NavSystem
-// (nav_system.hpp, float) and the studies of tests/math that model the unit (double) read one copy.
+// The estimator's tuning on the unit, a template that depends on math/ins only, so that NavSystem
+// (nav_system.hpp, float; instantiated once in unit_ins_params.cpp) and the studies of tests/math that model
+// the unit (double, from this header alone: CMake target tn_app_unit_ins_params) read one copy.
 #pragma once
 
 #include "math/ins/ins_filter.hpp"
