@@ -15,7 +15,7 @@ set(TETRANAV_TEST_LIBS_calib tn_calib tn_math)
 set(TETRANAV_TEST_LIBS_drivers tn_drivers tn_host_models)
 set(TETRANAV_TEST_LIBS_firmware tn_app tn_host_sim)
 set(TETRANAV_TEST_LIBS_host_sim tn_host_sim tn_ins)
-set(TETRANAV_TEST_LIBS_bench tn_math tn_ins tn_calib tn_drivers)
+set(TETRANAV_TEST_LIBS_bench tn_math tn_ins tn_calib tn_drivers tn_app_task_rates)
 
 function(tn_add_test_dir dir)
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
@@ -42,6 +42,8 @@ foreach(dir math calib drivers firmware host_sim)
 endforeach()
 # The array-aiding study forward-models the H48C and LISY300 readings with the drivers' own conversions.
 target_link_libraries(test_math_ins_array_aiding PRIVATE tn_drivers)
+# The gyro temperature study runs the unit's estimator tuning (header-only: firmware/app/nav/unit_ins_params.hpp).
+target_link_libraries(test_math_ins_gyro_temp PRIVATE tn_app_unit_ins_params)
 
 # Host benchmarks (Google Benchmark): tests/bench/bench_*.cpp -> build/<preset>/bin/tetranav-host-bench (the QEMU
 # image of firmware/bench/ is tetranav-bench.elf).

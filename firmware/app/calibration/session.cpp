@@ -14,7 +14,7 @@ namespace {
 
 using Det = calib::StillDetector<float, 1>;
 
-constexpr std::uint64_t kSamplePeriodUs = kImuPeriod_us;
+constexpr std::uint64_t kSamplePeriodUs = kImuPeriod_us;  // one raw sample per acquisition run
 
 static_assert(sizeof(StoredPose) == 36, "StoredPose: 36 bytes");
 static_assert(sizeof(PoseMemory) == Session::kPoseMemoryBytes, "Session::kPoseMemoryBytes");
@@ -74,7 +74,7 @@ const char* StateName(SessionState s) {
 SessionConfig DefaultConfig(SensorKind kind) {
   SessionConfig c;
   c.kind = kind;
-  c.still.window_samples = static_cast<int>(kImuRate_hz / 4);  // 0.25 s of IMU samples (magnetometer: below)
+  c.still.window_samples = static_cast<int>(kImuRate_hz / 4);  // 0.25 s of IMU samples
   c.still.min_windows = 6;      // >= 1.5 s still (1 s after trimming one window at each end)
   c.still.trim_windows = 1;
   switch (kind) {
@@ -88,7 +88,7 @@ SessionConfig DefaultConfig(SensorKind kind) {
       break;
     case SensorKind::kMag:
       c.ref_magnitude = 50000.0f;
-      c.still.window_samples = 12;   // 0.24 s at 50 Hz
+      c.still.window_samples = static_cast<int>(kMagRate_hz / 4);  // 12: 0.24 s at 50 Hz
       c.still.max_std_raw = 800.0f;  // nT
       break;
   }
