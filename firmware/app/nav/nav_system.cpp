@@ -5,19 +5,17 @@
 
 #include "drivers/gps/gps.hpp"
 #include "firmware/app/services.hpp"
+#include "firmware/app/task_rates.hpp"
 #include "math/civil_time.hpp"
 #include "math/geodesy.hpp"
 #include "math/rotation.hpp"
+#include "math/units.hpp"
 
 namespace tn::app::nav {
 namespace {
 
 using Vec3f = math::Vec3<float>;
-constexpr float kPi = 3.14159265358979f;
-constexpr double kPiD = 3.14159265358979323846;
-constexpr float kNominalDt_s = 0.005f;  // 200 Hz chain
-
-float WrapPi(float a) { return std::remainder(a, 2.0f * kPi); }
+float WrapPi(float a) { return std::remainder(a, 2.0f * math::kPiF); }
 
 bool Finite3(const float* v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 
@@ -88,7 +86,7 @@ drivers::Status NavSystem::Imu::Read(std::uint64_t t_us, ImuRaw& out) {
 
 drivers::Status NavSystem::Decoder::Decode(const ImuRaw& raw, ImuSample& out) {
   NavSystem& s = s_;
-  float dt = kNominalDt_s;
+  float dt = kImuDt_s;
   if (s.have_decode_time_ && raw.t_us > s.last_decode_us_) {
     dt = static_cast<float>(raw.t_us - s.last_decode_us_) * 1e-6f;
   }
@@ -140,7 +138,7 @@ drivers::Status NavSystem::Mechanize(const ImuSample& sample) {
     have_mech_time_ = true;
     return drivers::Status::kOk;
   }
-  float dt = kNominalDt_s;
+  float dt = kImuDt_s;
   if (have_mech_time_) dt = static_cast<float>(sample.t_us - last_mech_us_) * 1e-6f;
   if (!(dt > 0.0f)) {  // repeated or reversed time: refused, nothing changes
     ++state_.mech_errors;
@@ -153,7 +151,7 @@ drivers::Status NavSystem::Mechanize(const ImuSample& sample) {
     // A gap in the data (an IMU dropout): this sample covers one nominal interval; the estimator bridges the
     // rest with the last rates and inflates its attitude and velocity uncertainty (kFlagImuGap).
     ++state_.mech_errors;
-    dt = kNominalDt_s;
+    dt = kImuDt_s;
     status = drivers::Status::kOutOfRange;
   }
   math::ins::ImuSample<float> in;
@@ -183,13 +181,13 @@ void NavSystem::UpdateStill(const ImuSample& sample) {
     w2 += w * w;
   }
   const float fn = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
-  const bool still = std::fabs(fn - 9.80665f) < params_.still_accel_tol_mps2 &&
+  const bool still = std::fabs(fn - math::kStandardGravityF_mps2) < params_.still_accel_tol_mps2 &&
                      w2 < params_.still_rate_tol_radps * params_.still_rate_tol_radps;
   still_samples_ = still ? still_samples_ + 1 : 0;
   if (!params_.still_updates) return;
   const bool gps_fresh = state_.gps_fix_age_s >= 0.0f && state_.gps_fix_age_s < params_.gps_fix_timeout_s;
   if (gps_fresh && !(state_.gps_speed_mps < params_.still_max_gps_speed_mps)) return;
-  if (static_cast<float>(still_samples_) * kNominalDt_s < params_.still_min_s) return;
+  if (static_cast<float>(still_samples_) * kImuDt_s < params_.still_min_s) return;
   const auto period_us = static_cast<std::uint64_t>(params_.still_period_s * 1e6f);
   if (last_still_us_ != 0 && sample.t_us < last_still_us_ + period_us) return;
   last_still_us_ = sample.t_us;
@@ -201,7 +199,7 @@ void NavSystem::TryAlign(const ImuSample& sample) {
   const float* w = sample.omega_body_radps;
   const float fn = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
   const float wn = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
-  if (std::fabs(fn - 9.80665f) > params_.still_accel_tol_mps2 || wn > params_.still_rate_tol_radps) {
+  if (std::fabs(fn - math::kStandardGravityF_mps2) > params_.still_accel_tol_mps2 || wn > params_.still_rate_tol_radps) {
     state_.align_samples = 0;  // moved: start the average again
     for (int k = 0; k < 3; ++k) sum_f_[k] = sum_mag_[k] = 0.0;
     mag_count_ = 0;
@@ -209,11 +207,11 @@ void NavSystem::TryAlign(const ImuSample& sample) {
   }
   for (int k = 0; k < 3; ++k) sum_f_[k] += static_cast<double>(f[k]);
   ++state_.align_samples;
-  const auto needed = static_cast<std::uint32_t>(params_.align_s / kNominalDt_s);
+  const auto needed = static_cast<std::uint32_t>(params_.align_s / kImuDt_s);
   if (state_.align_samples < needed || mag_count_ == 0) return;
   // Without a 3D fix (indoors, on the bench) the attitude aligns after a longer still period; the position
   // follows at the first fix (HandleFix). Until then the heading is magnetic (no declination without a position).
-  const auto needed_no_gps = static_cast<std::uint32_t>(params_.align_without_gps_s / kNominalDt_s);
+  const auto needed_no_gps = static_cast<std::uint32_t>(params_.align_without_gps_s / kImuDt_s);
   if (!have_gps_pos_ && state_.align_samples < needed_no_gps) return;
 
   const double n = static_cast<double>(state_.align_samples);
@@ -234,12 +232,12 @@ void NavSystem::TryAlign(const ImuSample& sample) {
   const math::Quat<float> q = math::QuatFromEuler(e);
   math::Geodetic<double> pos;
   if (have_gps_pos_) {
-    pos = math::Geodetic<double>{gps_lat_deg_ * kPiD / 180.0, gps_lon_deg_ * kPiD / 180.0,
+    pos = math::Geodetic<double>{gps_lat_deg_ * math::kPi / 180.0, gps_lon_deg_ * math::kPi / 180.0,
                                  static_cast<double>(gps_h_m_)};
   } else {
     // Attitude only: the estimator needs a latitude for gravity and the Earth rate; nothing shows it
     // (position_valid false: empty in the CSV, "position unknown" in POS).
-    pos = math::Geodetic<double>{static_cast<double>(params_.no_gps_lat_deg) * kPiD / 180.0, 0.0, 0.0};
+    pos = math::Geodetic<double>{static_cast<double>(params_.no_gps_lat_deg) * math::kPi / 180.0, 0.0, 0.0};
   }
   if (ekf_.Initialize(sample.t_us, pos, Vec3f::Zero(), q) != math::ins::InsStatus::kOk) {
     ++state_.mech_errors;
@@ -374,8 +372,8 @@ void NavSystem::HandleFix(const drivers::nmea::Fix& fix, std::uint64_t first_us,
   const std::uint64_t tov_us = first_us >= lag0_us ? first_us - lag0_us : 0;
   math::ins::GnssSample<float> g;
   g.t_us = tov_us;
-  g.lat_rad = fix.lat_deg * kPiD / 180.0;
-  g.lon_rad = fix.lon_deg * kPiD / 180.0;
+  g.lat_rad = fix.lat_deg * math::kPi / 180.0;
+  g.lon_rad = fix.lon_deg * math::kPi / 180.0;
   const float sigma_h = params_.gps_uere_m * (fix.has_hdop && fix.hdop > 0.5f ? fix.hdop : 1.5f);
   // A 2D fix carries no height: the current estimate with a sigma that makes the update leave it alone.
   g.h_m = has_h ? h : out_.h_m;
@@ -409,7 +407,7 @@ void NavSystem::HandleFix(const drivers::nmea::Fix& fix, std::uint64_t first_us,
     const double rn = static_cast<double>(math::PrimeVerticalRadiusFromSin_m<double>(sl)) + static_cast<double>(out_.h_m);
     const double back_s = static_cast<double>(state_.t_us > tov_us ? state_.t_us - tov_us : 0) * 1e-6;
     const double dn = (g.lat_rad - out_.lat_rad) * rm + static_cast<double>(out_.vel_ned_mps(0)) * back_s;
-    const double de = std::remainder(g.lon_rad - out_.lon_rad, 2.0 * kPiD) * rn * std::cos(out_.lat_rad) +
+    const double de = std::remainder(g.lon_rad - out_.lon_rad, 2.0 * math::kPi) * rn * std::cos(out_.lat_rad) +
                       static_cast<double>(out_.vel_ned_mps(1)) * back_s;
     state_.last_pos_innovation_m = static_cast<float>(std::sqrt(dn * dn + de * de));
   }
@@ -446,8 +444,8 @@ drivers::Status NavSystem::Mag::Step(App& app, std::uint64_t now_us) {
   // after 200 m of movement.
   if (s.have_gps_pos_) {  // no field model without a position (an attitude-only unit shows magnetic heading)
     const bool ins = s.state_.aligned && s.state_.position_valid;
-    const float lat = ins ? static_cast<float>(s.state_.lat_rad) : static_cast<float>(s.gps_lat_deg_ * kPiD / 180.0);
-    const float lon = ins ? static_cast<float>(s.state_.lon_rad) : static_cast<float>(s.gps_lon_deg_ * kPiD / 180.0);
+    const float lat = ins ? static_cast<float>(s.state_.lat_rad) : static_cast<float>(s.gps_lat_deg_ * math::kPi / 180.0);
+    const float lon = ins ? static_cast<float>(s.state_.lon_rad) : static_cast<float>(s.gps_lon_deg_ * math::kPi / 180.0);
     const float h = ins ? s.state_.alt_m : s.gps_h_m_;
     const auto e = s.field_.Update(lat, lon, h, s.DecimalYear(), static_cast<float>(now_us) * 1e-6f);
     if (e.ok()) {
