@@ -251,9 +251,8 @@ bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<Sy
   const V3 r_body_m[4] = {{-0.5 * s, -0.5 * s, 0.5 * s}, {0.5 * s, 0.5 * s, 0.5 * s},
                           {0.5 * s, -0.5 * s, -0.5 * s}, {-0.5 * s, 0.5 * s, -0.5 * s}};
   const V3 mag_ned{p.mag_ned_nt[0], p.mag_ned_nt[1], p.mag_ned_nt[2]};
-  constexpr double kPi180 = kPi / 180;
 
-  Geo g{p.lat0_deg * kPi180, p.lon0_deg * kPi180, p.h0_m};
+  Geo g{p.lat0_deg * math::kRadPerDeg, p.lon0_deg * math::kRadPerDeg, p.h0_m};
   const double dt = 1.0 / kAccelHz;
   const long n = static_cast<long>(std::floor(p.duration_s * kAccelHz + 0.5));
   rec.frames.reserve(static_cast<std::size_t>(n) * 3 + 64);
@@ -276,8 +275,8 @@ bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<Sy
 
     SynthTruth st;
     st.t_s = t;
-    st.lat_deg = g.lat_rad / kPi180;
-    st.lon_deg = g.lon_rad / kPi180;
+    st.lat_deg = g.lat_rad / math::kRadPerDeg;
+    st.lon_deg = g.lon_rad / math::kRadPerDeg;
     st.h_m = g.h_m;
     st.vel_ned_mps[0] = v.x, st.vel_ned_mps[1] = v.y, st.vel_ned_mps[2] = v.z;
     st.roll_rad = roll, st.pitch_rad = pitch, st.yaw_rad = yaw;
@@ -338,10 +337,10 @@ bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<Sy
       std::snprintf(date, sizeof date, "%02ld%02ld%02ld", dd, mm, yy % 100);
       double m_r, n_r;
       Radii(g.lat_rad, m_r, n_r);
-      const double lat_deg = st.lat_deg + noise(p.gps_noise_m) / (m_r + g.h_m) / kPi180;
-      const double lon_deg = st.lon_deg + noise(p.gps_noise_m) / ((n_r + g.h_m) * std::cos(g.lat_rad)) / kPi180;
+      const double lat_deg = st.lat_deg + noise(p.gps_noise_m) / (m_r + g.h_m) / math::kRadPerDeg;
+      const double lon_deg = st.lon_deg + noise(p.gps_noise_m) / ((n_r + g.h_m) * std::cos(g.lat_rad)) / math::kRadPerDeg;
       const double speed_kn = std::sqrt(v.x * v.x + v.y * v.y) / 0.514444;
-      double track = std::atan2(v.y, v.x) / kPi180;
+      double track = std::atan2(v.y, v.x) / math::kRadPerDeg;
       if (track < 0) track += 360;
       const std::string lat = LatField(lat_deg), lon = LonField(lon_deg);
       const bool outage = t >= p.gps_outage_start_s && t < p.gps_outage_end_s;

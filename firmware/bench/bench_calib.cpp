@@ -6,6 +6,7 @@
 
 #include "calib/fit.hpp"
 #include "firmware/bench/target_bench.hpp"
+#include "math/units.hpp"
 
 namespace {
 tn::calib::PoseSet<float> g_poses;
@@ -22,7 +23,7 @@ void Fill() {
     tn::calib::Pose<float> p;
     p.raw = tn::calib::Vec3<float>(300.0f + 1100.0f * r * std::cos(a), -200.0f + 950.0f * r * std::sin(a),
                                    100.0f + 1020.0f * zc);
-    p.ref_magnitude = 9.80665f;
+    p.ref_magnitude = tn::math::kStandardGravityF_mps2;
     (void)g_poses.Add(p);
   }
 }
