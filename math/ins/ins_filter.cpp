@@ -6,8 +6,6 @@
 namespace tn::math::ins {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 template <typename T>
 bool Finite3(const Vec3<T>& v) {
   return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
@@ -377,7 +375,7 @@ void InsFilter<T, N>::PredictCovariance(T dt, const Vec3<T>& f_ned, const Mat3<T
   const Mat3<T> f_vv = -Skew<T>(T(2) * w_ie + w_en) + Skew<T>(v) * dwen_dv;
   const Mat3<T> f_va = -Skew<T>(f_ned);
   const Mat3<T> f_aa = -Skew<T>(w_ie + w_en);
-  const T g_over_r = T(2) * T(9.80665) / rm;  // d(g_down)/d(dp_down): the vertical channel's instability
+  const T g_over_r = T(2) * T(kStandardGravity_mps2) / rm;  // d(g_down)/d(dp_down): the vertical channel's instability
 
   const T kg = params_.gyro_bias_tau_s > T(0) ? T(-1) / params_.gyro_bias_tau_s : T(0);
   const T ka = params_.accel_bias_tau_s > T(0) ? T(-1) / params_.accel_bias_tau_s : T(0);

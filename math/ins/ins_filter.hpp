@@ -38,6 +38,7 @@
 #include "math/geodesy.hpp"
 #include "math/rotation.hpp"
 #include "math/strapdown.hpp"
+#include "math/units.hpp"
 
 namespace tn::math::ins {
 
@@ -86,19 +87,19 @@ enum InsFlag : uint32_t {
 template <typename T>
 struct InsParams {
   // IMU noise (datasheet figures, converted by the helpers below).
-  T arw_rad_rt_s = T(0.3 * 3.14159265358979323846 / 180.0 / 60.0);  // angle random walk, rad/sqrt(s)
+  T arw_rad_rt_s = T(0.3 * kPi / 180.0 / 60.0);  // angle random walk, rad/sqrt(s)
   T vrw_mps_rt_s = T(0.1 / 60.0);                                    // velocity random walk, m/s/sqrt(s)
-  T gyro_bias_std_radps = T(0.05 * 3.14159265358979323846 / 180.0);  // bias instability (180 deg/h)
-  T accel_bias_std_mps2 = T(0.5e-3 * 9.80665);
+  T gyro_bias_std_radps = T(0.05 * kPi / 180.0);  // bias instability (180 deg/h)
+  T accel_bias_std_mps2 = T(0.5e-3 * kStandardGravity_mps2);
   T gyro_bias_tau_s = T(100);   // Gauss-Markov correlation time; <= 0: random walk
   T accel_bias_tau_s = T(300);
   T baro_bias_rw_m_rt_s = T(0.02);  // barometer bias random walk
   // Initial uncertainties (Initialize / alignment).
   T init_pos_std_m = T(5);
   T init_vel_std_mps = T(0.5);
-  T init_tilt_std_rad = T(2.0 * 3.14159265358979323846 / 180.0);
-  T init_yaw_std_rad = T(10.0 * 3.14159265358979323846 / 180.0);
-  T init_gyro_bias_std_radps = T(0.5 * 3.14159265358979323846 / 180.0);
+  T init_tilt_std_rad = T(2.0 * kPi / 180.0);
+  T init_yaw_std_rad = T(10.0 * kPi / 180.0);
+  T init_gyro_bias_std_radps = T(0.5 * kPi / 180.0);
   T init_accel_bias_std_mps2 = T(0.1);
   T init_baro_bias_std_m = T(20);
   Vec3<T> init_gyro_bias_radps = Vec3<T>::Zero();
@@ -113,11 +114,11 @@ struct InsParams {
   T gate_chi2_2 = T(30);   // 2 dof
   T gate_chi2_3 = T(35);   // 3 dof
   // Magnetometer heading.
-  T mag_heading_std_rad = T(3.0 * 3.14159265358979323846 / 180.0);
+  T mag_heading_std_rad = T(3.0 * kPi / 180.0);
   T mag_declination_rad = T(0);
   T mag_ref_strength = T(0);     // expected |B| (any unit, as the samples); 0: learned at alignment
   T mag_strength_tol = T(0.15);  // relative
-  T mag_dip_tol_rad = T(8.0 * 3.14159265358979323846 / 180.0);
+  T mag_dip_tol_rad = T(8.0 * kPi / 180.0);
   // Barometer.
   T baro_std_m = T(1.0);
   // Still (zero velocity / zero rate) and non-holonomic constraint.
@@ -153,9 +154,9 @@ struct InsParams {
 
 /// Converts datasheet figures: ARW deg/sqrt(h) -> rad/sqrt(s), VRW m/s/sqrt(h) -> m/s/sqrt(s), deg/h -> rad/s,
 /// mGal -> m/s^2.
-inline constexpr double ArwFromDegRtH(double deg_rt_h) { return deg_rt_h * 3.14159265358979323846 / 180.0 / 60.0; }
+inline constexpr double ArwFromDegRtH(double deg_rt_h) { return deg_rt_h * kPi / 180.0 / 60.0; }
 inline constexpr double VrwFromMpsRtH(double mps_rt_h) { return mps_rt_h / 60.0; }
-inline constexpr double RadpsFromDegH(double deg_h) { return deg_h * 3.14159265358979323846 / 180.0 / 3600.0; }
+inline constexpr double RadpsFromDegH(double deg_h) { return deg_h * kPi / 180.0 / 3600.0; }
 inline constexpr double Mps2FromMgal(double mgal) { return mgal * 1e-5; }
 
 /// One IMU interval: increments over (t_us - dt_s, t_us], body FRD.
