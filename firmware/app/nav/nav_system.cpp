@@ -529,7 +529,7 @@ drivers::Status NavSystem::Air::Step(App& app, std::uint64_t now_us) {
   for (int guard = 0; guard < 8 && s.feed_.ReadAir(now_us, a); ++guard) {
     s.health_.OnAir(a);
     app.services().front_end.Air(app, a);
-    air::AirDataInput<float> in{};
+    math::air::AirDataInput<float> in{};
     in.static_Pa = a.static_pa;
     in.diff_Pa = a.diff_pa;
     in.temperature_K = (s.have_humidity_ ? s.air_temp_c_ : a.static_temp_c) + 273.15f;
@@ -537,7 +537,7 @@ drivers::Status NavSystem::Air::Step(App& app, std::uint64_t now_us) {
     in.has_rh = s.have_humidity_;
     in.rh_pct = s.state_.rh_pct;
     in.qnh_Pa = s.qnh_pa_;
-    const auto out = air::ComputeAirData(in, air::AirDataParams<float>{});
+    const auto out = math::air::ComputeAirData(in, math::air::AirDataParams<float>{});
     if (!out.ok()) {
       status = drivers::Status::kOutOfRange;
       continue;
