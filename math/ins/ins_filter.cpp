@@ -34,8 +34,11 @@ T BiasPsd(T sigma, T tau) {
 }
 
 // Caps of the variances the health check enforces (units of each state squared).
-template <typename T>
+template <typename T, int S = kNumStates>
 T MaxVariance(int i) {
+  if constexpr (S > kNumStates) {
+    if (i >= kNumStates) return T(1e-2);  // scale factors: 10 %
+  }
   if (i < kVel) return T(1e14);
   if (i < kAtt) return T(1e6);
   if (i < kGyroBias) return T(10);
@@ -63,11 +66,20 @@ void AddCompensated(T* hi, T* lo, T delta) {
 
 }  // namespace
 
-template <typename T, int N>
-InsFilter<T, N>::InsFilter(const InsParams<T>& params) : params_(params) {}
+template <typename T, int N, int S>
+InsFilter<T, N, S>::InsFilter(const InsParams<T>& params) : params_(params) {}
 
-template <typename T, int N>
-void InsFilter<T, N>::ResetCovariance() {
+template <typename T, int N, int S>
+InsFilter<T, N, S>::InsFilter(const InsParams<T>& params, const InsScaleParams<T>& scale) : params_(params) {
+  if constexpr (kWithScale) {
+    this->scale_params = scale;
+  } else {
+    (void)scale;
+  }
+}
+
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::ResetCovariance() {
   const InsParams<T>& p = params_;
   P_.setZero();
   for (int i = 0; i < 3; ++i) {
@@ -78,10 +90,11 @@ void InsFilter<T, N>::ResetCovariance() {
     P_(kAccelBias + i, kAccelBias + i) = p.init_accel_bias_std_mps2 * p.init_accel_bias_std_mps2;
   }
   P_(kBaroBias, kBaroBias) = p.init_baro_bias_std_m * p.init_baro_bias_std_m;
+  if constexpr (kWithScale) ResetScaleCovariance();
 }
 
-template <typename T, int N>
-InsStatus InsFilter<T, N>::Initialize(uint64_t t_us, const Geodetic<double>& pos, const Vec3<T>& vel_ned_mps,
+template <typename T, int N, int S>
+InsStatus InsFilter<T, N, S>::Initialize(uint64_t t_us, const Geodetic<double>& pos, const Vec3<T>& vel_ned_mps,
                                    const Quat<T>& q_ned_from_body) {
   Geodetic<T> g;
   g.lat_rad = static_cast<T>(pos.lat_rad);
@@ -113,13 +126,19 @@ InsStatus InsFilter<T, N>::Initialize(uint64_t t_us, const Geodetic<double>& pos
   return InsStatus::kOk;
 }
 
-template <typename T, int N>
-void InsFilter<T, N>::FinishAlign(const Quat<T>& q, T tilt_std, T yaw_std) {
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::FinishAlign(const Quat<T>& q, T tilt_std, T yaw_std) {
   (void)q;
   bg_ = params_.init_gyro_bias_radps;
   ba_ = params_.init_accel_bias_mps2;
   bbaro_ = T(0);
   baro_init_ = false;
+  if constexpr (kWithScale) {
+    this->scale_g = this->scale_params.init_gyro_scale;
+    this->scale_a = this->scale_params.init_accel_scale;
+    this->cov_rate_dt.setZero();
+    this->cov_f_body_dt.setZero();
+  }
   ResetCovariance();
   P_(kAtt, kAtt) = P_(kAtt + 1, kAtt + 1) = tilt_std * tilt_std;
   P_(kAtt + 2, kAtt + 2) = yaw_std * yaw_std;
@@ -136,8 +155,8 @@ void InsFilter<T, N>::FinishAlign(const Quat<T>& q, T tilt_std, T yaw_std) {
 }
 
 // Appends the output predictor's state at t_us to its history (the oldest entry goes when full).
-template <typename T, int N>
-void InsFilter<T, N>::PushOutputState(uint64_t t_us) {
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::PushOutputState(uint64_t t_us) {
   if (hist_count_ == N) {
     hist_head_ = (hist_head_ + 1) % N;
     --hist_count_;
@@ -152,8 +171,8 @@ void InsFilter<T, N>::PushOutputState(uint64_t t_us) {
   h.q = out_.q_ned_from_body();
 }
 
-template <typename T, int N>
-InsStatus InsFilter<T, N>::AddImu(const ImuSample<T>& s) {
+template <typename T, int N, int S>
+InsStatus InsFilter<T, N, S>::AddImu(const ImuSample<T>& s) {
   if (!Finite3<T>(s.dtheta_body_rad) || !Finite3<T>(s.dv_body_mps) || !std::isfinite(s.dt_s)) {
     return InsStatus::kNonFinite;
   }
@@ -202,8 +221,8 @@ InsStatus InsFilter<T, N>::AddImu(const ImuSample<T>& s) {
 
 // After a delayed filter step: the output predictor's correction, at once or (spread) in a free work slot of
 // a step that is the call's first. Only the first step of an AddImu call may use the slot.
-template <typename T, int N>
-void InsFilter<T, N>::SyncStep(bool spread) {
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::SyncStep(bool spread) {
   if (!spread) {
     SyncOutputToFilter(true);
     return;
@@ -214,10 +233,10 @@ void InsFilter<T, N>::SyncStep(bool spread) {
   slot_free_ = false;
 }
 
-template <typename T, int N>
-void InsFilter<T, N>::UpdateOutput(const ImuSample<T>& s) {
-  const Vec3<T> dth = s.dtheta_body_rad - bg_ * s.dt_s;
-  const Vec3<T> dv = s.dv_body_mps - ba_ * s.dt_s;
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::UpdateOutput(const ImuSample<T>& s) {
+  Vec3<T> dth, dv;
+  CorrectIncrements(s.dtheta_body_rad, s.dv_body_mps, s.dt_s, &dth, &dv);
   const T gap = Seconds<T>(s.t_us, hist_count_ > 0 ? out_hist_[(hist_head_ + hist_count_ - 1) % N].t_us
                                                    : s.t_us) - s.dt_s;
   if (gap > params_.gap_threshold_s && gap < T(1)) {
@@ -227,8 +246,8 @@ void InsFilter<T, N>::UpdateOutput(const ImuSample<T>& s) {
   PushOutputState(s.t_us);
 }
 
-template <typename T, int N>
-Vec3<T> InsFilter<T, N>::NedDelta(double lat_a, double lon_a, T h_a, double lat_b, double lon_b, T h_b) const {
+template <typename T, int N, int S>
+Vec3<T> InsFilter<T, N, S>::NedDelta(double lat_a, double lon_a, T h_a, double lat_b, double lon_b, T h_b) const {
   // Small differences only (fixes against the estimate): flat-Earth with the radii at a. The angle differences
   // are formed in double (a float latitude quantises to 0.5 m); the radii and cos(lat) in T: their relative
   // rounding in float (6e-8) is micrometres on the metres these differences are, and on the M4F a double
@@ -246,8 +265,8 @@ Vec3<T> InsFilter<T, N>::NedDelta(double lat_a, double lon_a, T h_a, double lat_
   return Vec3<T>(static_cast<T>(lat_b - lat_a) * rm, static_cast<T>(dlon) * (rn * std::cos(lat)), -(h_b - h_a));
 }
 
-template <typename T, int N>
-void InsFilter<T, N>::SyncOutputToFilter(bool correct) {
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::SyncOutputToFilter(bool correct) {
   // Drop output states older than the filter time; the one at the filter time gives the correction.
   while (hist_count_ > 0 && out_hist_[hist_head_].t_us < filter_t_us_) {
     hist_head_ = (hist_head_ + 1) % N;
@@ -294,8 +313,8 @@ void InsFilter<T, N>::SyncOutputToFilter(bool correct) {
   }
 }
 
-template <typename T, int N>
-void InsFilter<T, N>::FilterStep(const ImuSample<T>& s) {
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::FilterStep(const ImuSample<T>& s) {
   const T interval = Seconds<T>(s.t_us, filter_t_us_);
   const T gap = interval - s.dt_s;
   if (gap > params_.gap_threshold_s) {
@@ -307,7 +326,7 @@ void InsFilter<T, N>::FilterStep(const ImuSample<T>& s) {
     T left = gap;
     while (left > T(0)) {
       const T h = left > T(0.5) ? T(0.5) : left;
-      Predict(last_rate_radps_ * h + bg_ * h, last_accel_mps2_ * h + ba_ * h, h, params_.gap_rate_psd * h,
+      Predict(RawRate(last_rate_radps_) * h + bg_ * h, RawAccel(last_accel_mps2_) * h + ba_ * h, h, params_.gap_rate_psd * h,
               params_.gap_accel_psd * h);
       left -= h;
     }
@@ -328,14 +347,15 @@ void InsFilter<T, N>::FilterStep(const ImuSample<T>& s) {
   }
 }
 
-template <typename T, int N>
-void InsFilter<T, N>::Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, T extra_att_var, T extra_vel_var) {
-  const Vec3<T> dth = dtheta - bg_ * dt;
-  const Vec3<T> dvc = dv - ba_ * dt;
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, T extra_att_var, T extra_vel_var) {
+  Vec3<T> dth, dvc;
+  CorrectIncrements(dtheta, dv, dt, &dth, &dvc);
   last_gyro_radps_ = dtheta / dt;
   last_dt_s_ = dt;
   last_rate_radps_ = dth / dt;
   last_accel_mps2_ = dvc / dt;
+  if constexpr (kWithScale) AccumulateScaleInputs(last_rate_radps_, last_accel_mps2_, dt);
   const Mat3<T> c = nav_.q_ned_from_body().toRotationMatrix();
   const Vec3<T> f_ned = c * last_accel_mps2_;
   last_f_ned_mps2_ = f_ned;
@@ -361,8 +381,8 @@ void InsFilter<T, N>::Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, T 
   PredictCovariance(dt, f_ned, c, lat, h, v, extra_att_var, extra_vel_var);
 }
 
-template <typename T, int N>
-void InsFilter<T, N>::PredictCovariance(T dt, const Vec3<T>& f_ned, const Mat3<T>& c, T lat, T h, const Vec3<T>& v,
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::PredictCovariance(T dt, const Vec3<T>& f_ned, const Mat3<T>& c, T lat, T h, const Vec3<T>& v,
                                         T extra_att_var, T extra_vel_var) {
   // --- Error dynamics F (block-sparse), P += dt (F P + P F^T) + Q dt.
   const T sl = std::sin(lat), cl = std::cos(lat);
@@ -382,26 +402,27 @@ void InsFilter<T, N>::PredictCovariance(T dt, const Vec3<T>& f_ned, const Mat3<T
   const T kg = params_.gyro_bias_tau_s > T(0) ? T(-1) / params_.gyro_bias_tau_s : T(0);
   const T ka = params_.accel_bias_tau_s > T(0) ? T(-1) / params_.accel_bias_tau_s : T(0);
   // F X for the block-sparse F (rows: position, velocity, attitude, biases).
-  auto apply_f = [&](const StateMat<T>& x, StateMat<T>* fx) {
-    fx->template block<3, kNumStates>(kPos, 0) = x.template block<3, kNumStates>(kVel, 0);
-    fx->template block<3, kNumStates>(kVel, 0).noalias() =
-        f_vv * x.template block<3, kNumStates>(kVel, 0) + f_va * x.template block<3, kNumStates>(kAtt, 0) -
-        c * x.template block<3, kNumStates>(kAccelBias, 0);
+  auto apply_f = [&](const StateMat<T, S>& x, StateMat<T, S>* fx) {
+    fx->template block<3, S>(kPos, 0) = x.template block<3, S>(kVel, 0);
+    fx->template block<3, S>(kVel, 0).noalias() =
+        f_vv * x.template block<3, S>(kVel, 0) + f_va * x.template block<3, S>(kAtt, 0) -
+        c * x.template block<3, S>(kAccelBias, 0);
     fx->row(kVel + 2) += g_over_r * x.row(kPos + 2);
-    fx->template block<3, kNumStates>(kAtt, 0).noalias() =
-        f_aa * x.template block<3, kNumStates>(kAtt, 0) - dwen_dv * x.template block<3, kNumStates>(kVel, 0) -
-        c * x.template block<3, kNumStates>(kGyroBias, 0);
-    fx->template block<3, kNumStates>(kGyroBias, 0) = kg * x.template block<3, kNumStates>(kGyroBias, 0);
-    fx->template block<3, kNumStates>(kAccelBias, 0) = ka * x.template block<3, kNumStates>(kAccelBias, 0);
+    fx->template block<3, S>(kAtt, 0).noalias() =
+        f_aa * x.template block<3, S>(kAtt, 0) - dwen_dv * x.template block<3, S>(kVel, 0) -
+        c * x.template block<3, S>(kGyroBias, 0);
+    fx->template block<3, S>(kGyroBias, 0) = kg * x.template block<3, S>(kGyroBias, 0);
+    fx->template block<3, S>(kAccelBias, 0) = ka * x.template block<3, S>(kAccelBias, 0);
     fx->row(kBaroBias).setZero();
+    if constexpr (kWithScale) ApplyScaleF(x, c, dt, fx);
   };
   // Phi P Phi^T with Phi = I + F dt, expanded: P + dt (F P + (F P)^T) + dt^2 F (F P)^T. The dt^2 term is kept:
   // without it a nearly singular P (a tightly known initial state) turns indefinite within seconds.
-  StateMat<T> fp, fpf;
+  StateMat<T, S> fp, fpf;
   apply_f(P_, &fp);
   apply_f(fp.transpose(), &fpf);
   // Upper triangle only, mirrored: P stays exactly symmetric at half the cost of an average.
-  for (int j = 0; j < kNumStates; ++j) {
+  for (int j = 0; j < S; ++j) {
     for (int i = 0; i <= j; ++i) {
       const T pij = P_(i, j) + dt * (fp(i, j) + fp(j, i)) + (dt * dt) * fpf(i, j);
       P_(i, j) = pij;
@@ -420,30 +441,31 @@ void InsFilter<T, N>::PredictCovariance(T dt, const Vec3<T>& f_ned, const Mat3<T
     P_(kAccelBias + i, kAccelBias + i) += q_ba;
   }
   P_(kBaroBias, kBaroBias) += params_.baro_bias_rw_m_rt_s * params_.baro_bias_rw_m_rt_s * dt;
+  if constexpr (kWithScale) AddScaleProcessNoise(dt);
   // The diagonal is checked every step, the correlations every 16th (and after every update).
   HealthCheck((++predict_count_ & 15u) == 0);
 }
 
-template <typename T, int N>
-void InsFilter<T, N>::HealthCheck(bool full) {
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::HealthCheck(bool full) {
   bool bad = false;
-  for (int i = 0; i < kNumStates; ++i) {
+  for (int i = 0; i < S; ++i) {
     const T d = P_(i, i);
     if (!std::isfinite(d) || !(d > T(0))) {
       bad = true;
       break;
     }
-    if (d > MaxVariance<T>(i)) {
+    if (d > MaxVariance<T, S>(i)) {
       // Scale the row and column so correlations are kept and the variance is capped.
-      const T s = std::sqrt(MaxVariance<T>(i) / d);
+      const T s = std::sqrt(MaxVariance<T, S>(i) / d);
       P_.row(i) *= s;
       P_.col(i) *= s;
     }
   }
   if (!bad && full) {
     // Correlations beyond +-1 (float rounding after many updates) are pulled back; a non-finite entry resets.
-    for (int i = 0; i < kNumStates && !bad; ++i) {
-      for (int j = i + 1; j < kNumStates; ++j) {
+    for (int i = 0; i < S && !bad; ++i) {
+      for (int j = i + 1; j < S; ++j) {
         const T pij = P_(i, j);
         if (!std::isfinite(pij)) {
           bad = true;
@@ -473,17 +495,17 @@ void InsFilter<T, N>::HealthCheck(bool full) {
 // order, positive semi-definite) where the short form would take it to first order, and P stays exactly
 // symmetric. The per-entry rounding left (a few ulp of each entry) is what the health check after every
 // update guards against (non-positive or non-finite variances reset P, correlations beyond +-1 are clamped).
-template <typename T, int N>
-void InsFilter<T, N>::FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T>* dx) {
-  StateVec<T> h = StateVec<T>::Zero();  // P H^T
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T, S>* dx) {
+  StateVec<T, S> h = StateVec<T, S>::Zero();  // P H^T
   for (int k = 0; k < row.n; ++k) h += P_.col(row.idx[k]) * row.val[k];
   T s = r;
   for (int k = 0; k < row.n; ++k) s += row.val[k] * h(row.idx[k]);
   if (!(s > T(0)) || !std::isfinite(s)) return;
-  const StateVec<T> k_gain = h / s;
+  const StateVec<T, S> k_gain = h / s;
   *dx += k_gain * innov_eff;
-  const StateVec<T> u = (T(0.5) * s) * k_gain - h;
-  for (int j = 0; j < kNumStates; ++j) {
+  const StateVec<T, S> u = (T(0.5) * s) * k_gain - h;
+  for (int j = 0; j < S; ++j) {
     const T kj = k_gain(j);
     const T uj = u(j);
     for (int i = 0; i <= j; ++i) {
@@ -494,9 +516,9 @@ void InsFilter<T, N>::FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVe
   }
 }
 
-template <typename T, int N>
-bool InsFilter<T, N>::FuseVector(int m, const Row* rows, const T* innov, const T* r, T chi2_gate, MeasKind kind,
-                              StateVec<T>* dx_out) {
+template <typename T, int N, int S>
+bool InsFilter<T, N, S>::FuseVector(int m, const Row* rows, const T* innov, const T* r, T chi2_gate, MeasKind kind,
+                              StateVec<T, S>* dx_out) {
   MeasStats& st = stats_[kind];
   // Innovation covariance S = H P H^T + R, padded to 3x3 with identity (same NIS).
   Mat3<T> s_mat = Mat3<T>::Identity();
@@ -523,7 +545,7 @@ bool InsFilter<T, N>::FuseVector(int m, const Row* rows, const T* innov, const T
   }
   ++st.used;
   st.consecutive_rejected = 0;
-  StateVec<T> dx = StateVec<T>::Zero();
+  StateVec<T, S> dx = StateVec<T, S>::Zero();
   for (int i = 0; i < m; ++i) {
     T hdx = T(0);
     for (int a = 0; a < rows[i].n; ++a) hdx += rows[i].val[a] * dx(rows[i].idx[a]);
@@ -534,8 +556,8 @@ bool InsFilter<T, N>::FuseVector(int m, const Row* rows, const T* innov, const T
   return true;
 }
 
-template <typename T, int N>
-void InsFilter<T, N>::Inject(const StateVec<T>& dx) {
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::Inject(const StateVec<T, S>& dx) {
   sync_pending_ = true;
   step_fused_ = true;
   if (gnss_stage_ == 1) gnss_stage_dv_ += dx.template segment<3>(kVel);
@@ -547,6 +569,7 @@ void InsFilter<T, N>::Inject(const StateVec<T>& dx) {
   bg_ += dx.template segment<3>(kGyroBias);
   ba_ += dx.template segment<3>(kAccelBias);
   bbaro_ += dx(kBaroBias);
+  if constexpr (kWithScale) InjectScale(dx);
 }
 
 // Removes from buf every sample valid up to t_end_us, in order of arrival, handing each to fuse.
@@ -563,8 +586,8 @@ void DrainDue(S* buf, int* count, uint64_t t_end_us, F&& fuse) {
   *count = keep;
 }
 
-template <typename T, int N>
-void InsFilter<T, N>::FuseDue(uint64_t t_end_us) {
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::FuseDue(uint64_t t_end_us) {
   DrainDue(gnss_buf_, &gnss_count_, t_end_us, [this](const GnssSample<T>& g) { FuseGnss(g); });
   DrainDue(mag_buf_, &mag_count_, t_end_us, [this](const MagSample<T>& m) { FuseMag(m); });
   DrainDue(baro_buf_, &baro_count_, t_end_us, [this](const BaroSample<T>& b) { FuseBaro(b); });
@@ -581,9 +604,9 @@ void InsFilter<T, N>::FuseDue(uint64_t t_end_us) {
 
 // Queues a delayed sample (the oldest pending one is dropped when full) and fuses it at once when the filter
 // has already reached its time of validity.
-template <typename T, int N>
-template <typename S>
-InsStatus InsFilter<T, N>::Queue(S* buf, int* count, const S& sample) {
+template <typename T, int N, int S>
+template <typename Sample>
+InsStatus InsFilter<T, N, S>::Queue(Sample* buf, int* count, const Sample& sample) {
   if (sample.t_us + 200000u < filter_t_us_) return InsStatus::kTooLate;
   InsStatus st = InsStatus::kOk;
   if (*count == kMeasBufferSize) {
@@ -599,8 +622,8 @@ InsStatus InsFilter<T, N>::Queue(S* buf, int* count, const S& sample) {
   return st;
 }
 
-template <typename T, int N>
-InsStatus InsFilter<T, N>::AddGnss(const GnssSample<T>& s) {
+template <typename T, int N, int S>
+InsStatus InsFilter<T, N, S>::AddGnss(const GnssSample<T>& s) {
   if (!std::isfinite(s.lat_rad) || !std::isfinite(s.lon_rad) || !std::isfinite(s.h_m) ||
       !Finite3<T>(s.pos_std_ned_m) || (s.has_vel && (!Finite3<T>(s.vel_ned_mps) || !Finite3<T>(s.vel_std_ned_mps)))) {
     return InsStatus::kNonFinite;
@@ -615,8 +638,8 @@ InsStatus InsFilter<T, N>::AddGnss(const GnssSample<T>& s) {
   return Queue(gnss_buf_, &gnss_count_, s);
 }
 
-template <typename T, int N>
-InsStatus InsFilter<T, N>::AddMag(const MagSample<T>& s) {
+template <typename T, int N, int S>
+InsStatus InsFilter<T, N, S>::AddMag(const MagSample<T>& s) {
   if (!Finite3<T>(s.mag_body)) return InsStatus::kNonFinite;
   if (!(s.mag_body.norm() > T(0))) return InsStatus::kOutOfRange;
   last_mag_ = s.mag_body;
@@ -625,21 +648,21 @@ InsStatus InsFilter<T, N>::AddMag(const MagSample<T>& s) {
   return Queue(mag_buf_, &mag_count_, s);
 }
 
-template <typename T, int N>
-InsStatus InsFilter<T, N>::AddBaro(const BaroSample<T>& s) {
+template <typename T, int N, int S>
+InsStatus InsFilter<T, N, S>::AddBaro(const BaroSample<T>& s) {
   if (!std::isfinite(s.height_m)) return InsStatus::kNonFinite;
   if (!aligned_) return InsStatus::kNotAligned;
   return Queue(baro_buf_, &baro_count_, s);
 }
 
-template <typename T, int N>
-InsStatus InsFilter<T, N>::AddStill(uint64_t t_us) {
+template <typename T, int N, int S>
+InsStatus InsFilter<T, N, S>::AddStill(uint64_t t_us) {
   if (!aligned_) return InsStatus::kNotAligned;
   return Queue(still_buf_, &still_count_, StillSample{t_us});
 }
 
-template <typename T, int N>
-InsStatus InsFilter<T, N>::AddArrayRate(const ArrayRateSample<T>& s) {
+template <typename T, int N, int S>
+InsStatus InsFilter<T, N, S>::AddArrayRate(const ArrayRateSample<T>& s) {
   if (!s.omega_outer_radps2.allFinite() || !std::isfinite(s.w_std_radps2)) return InsStatus::kNonFinite;
   if (!(s.w_std_radps2 > T(0)) || !(s.omega_outer_radps2.cwiseAbs().maxCoeff() <= T(1e4))) {
     return InsStatus::kOutOfRange;
@@ -699,8 +722,8 @@ InsStatus InsFilter<T, N>::AddArrayRate(const ArrayRateSample<T>& s) {
 // d(mean Ws)/d(dbg) from w_m = mean(g) - b:  diagonal k: +2 w_m,i (i != k);  off-diagonal jk: -w_m,k at i = j,
 // -w_m,j at i = k. Noise of the means: var(W)/n on the diagonal, var(W)/(2n) off it, plus the gyro noise
 // through H. One 6-dof chi-square gate (gate_chi2_6).
-template <typename T, int N>
-void InsFilter<T, N>::FuseArrayWindow(const ArrayWindow& w) {
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::FuseArrayWindow(const ArrayWindow& w) {
   const T n = static_cast<T>(w.n);
   const Vec3<T> gm = w.g_sum / n;
   const Vec3<T> wm = gm - bg_;
@@ -745,7 +768,7 @@ void InsFilter<T, N>::FuseArrayWindow(const ArrayWindow& w) {
   ++st.used;
   st.consecutive_rejected = 0;
   flags_ &= ~static_cast<uint32_t>(kFlagArrayRejected);
-  StateVec<T> dx = StateVec<T>::Zero();
+  StateVec<T, S> dx = StateVec<T, S>::Zero();
   for (int i = 0; i < 6; ++i) {
     Row row;
     row.n = 3;
@@ -762,32 +785,32 @@ void InsFilter<T, N>::FuseArrayWindow(const ArrayWindow& w) {
 // Recovery rule: a run of rejected samples whose innovations agree with each other within tol (the sensor, not
 // one bad sample, says the estimate is elsewhere, e.g. after a tunnel) resets the 3-state block at `first` to
 // the measurement, with the measurement's variance and no correlations. Returns true when it reset.
-template <typename T, int N>
-bool InsFilter<T, N>::RecoverAfterRejections(int first, const Vec3<T>& nu, const T* r, T tol, Vec3<T>* last_nu,
+template <typename T, int N, int S>
+bool InsFilter<T, N, S>::RecoverAfterRejections(int first, const Vec3<T>& nu, const T* r, T tol, Vec3<T>* last_nu,
                                              MeasStats* st) {
   if (st->consecutive_rejected > 1 && (nu - *last_nu).norm() > tol) st->consecutive_rejected = 1;
   *last_nu = nu;
   if (st->consecutive_rejected < static_cast<uint32_t>(params_.reset_after_rejections)) return false;
-  StateVec<T> dx_reset = StateVec<T>::Zero();
+  StateVec<T, S> dx_reset = StateVec<T, S>::Zero();
   dx_reset.template segment<3>(first) = nu;
   Inject(dx_reset);
-  P_.template block<3, kNumStates>(first, 0).setZero();
-  P_.template block<kNumStates, 3>(0, first).setZero();
+  P_.template block<3, S>(first, 0).setZero();
+  P_.template block<S, 3>(0, first).setZero();
   for (int i = 0; i < 3; ++i) P_(first + i, first + i) = r[i];
   ++st->resets;
   st->consecutive_rejected = 0;
   return true;
 }
 
-template <typename T, int N>
-Vec3<T> InsFilter<T, N>::GnssVelInnovation(const GnssSample<T>& g) const {
+template <typename T, int N, int S>
+Vec3<T> InsFilter<T, N, S>::GnssVelInnovation(const GnssSample<T>& g) const {
   const Mat3<T> c = nav_.q_ned_from_body().toRotationMatrix();
   const Vec3<T> v_ant = nav_.vel_ned_mps() + c * last_rate_radps_.cross(params_.lever_arm_body_m);
   return g.vel_ned_mps - v_ant;
 }
 
-template <typename T, int N>
-void InsFilter<T, N>::FuseGnss(const GnssSample<T>& g) {
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::FuseGnss(const GnssSample<T>& g) {
   if (!params_.spread_gnss_update) {
     // Velocity first (it carries the attitude information in motion), then the position.
     if (g.has_vel) FuseGnssVel(g, GnssVelInnovation(g));
@@ -812,8 +835,8 @@ void InsFilter<T, N>::FuseGnss(const GnssSample<T>& g) {
   }
 }
 
-template <typename T, int N>
-void InsFilter<T, N>::RunGnssStage() {
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::RunGnssStage() {
   if (gnss_stage_ == 1) {
     gnss_stage_ = 0;  // before fusing: Inject must not count this update's own correction
     FuseGnssVel(StagedFix(), gnss_stage_vel_nu_ - gnss_stage_dv_);
@@ -824,8 +847,8 @@ void InsFilter<T, N>::RunGnssStage() {
   }
 }
 
-template <typename T, int N>
-void InsFilter<T, N>::FuseGnssVel(const GnssSample<T>& g, const Vec3<T>& nu) {
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::FuseGnssVel(const GnssSample<T>& g, const Vec3<T>& nu) {
   Row rows[3];
   T innov[3], r[3];
   for (int i = 0; i < 3; ++i) {
@@ -835,7 +858,7 @@ void InsFilter<T, N>::FuseGnssVel(const GnssSample<T>& g, const Vec3<T>& nu) {
     innov[i] = nu(i);
     r[i] = g.vel_std_ned_mps(i) * g.vel_std_ned_mps(i);
   }
-  StateVec<T> dx;
+  StateVec<T, S> dx;
   MeasStats& st = stats_[kMeasGnssVel];
   if (FuseVector(3, rows, innov, r, params_.gate_chi2_3, kMeasGnssVel, &dx)) {
     Inject(dx);
@@ -849,8 +872,8 @@ void InsFilter<T, N>::FuseGnssVel(const GnssSample<T>& g, const Vec3<T>& nu) {
 
 // Position of the antenna at the fix's time of validity; elapsed_s > 0: the filter state is that much later
 // and is moved back by its velocity (spread updates).
-template <typename T, int N>
-void InsFilter<T, N>::FuseGnssPos(const GnssSample<T>& g, T elapsed_s) {
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::FuseGnssPos(const GnssSample<T>& g, T elapsed_s) {
   const Mat3<T> c = nav_.q_ned_from_body().toRotationMatrix();
   const Vec3<T> lever_ned = c * params_.lever_arm_body_m;
   const Vec3<T> nu = NedDelta(nav_.lat_rad_precise(), nav_.lon_rad_precise(), nav_.alt_m(), g.lat_rad, g.lon_rad,
@@ -869,7 +892,7 @@ void InsFilter<T, N>::FuseGnssPos(const GnssSample<T>& g, T elapsed_s) {
     innov[i] = nu(i);
     r[i] = g.pos_std_ned_m(i) * g.pos_std_ned_m(i);
   }
-  StateVec<T> dx;
+  StateVec<T, S> dx;
   MeasStats& st = stats_[kMeasGnssPos];
   if (FuseVector(3, rows, innov, r, params_.gate_chi2_3, kMeasGnssPos, &dx)) {
     Inject(dx);
@@ -887,8 +910,8 @@ void InsFilter<T, N>::FuseGnssPos(const GnssSample<T>& g, T elapsed_s) {
   }
 }
 
-template <typename T, int N>
-void InsFilter<T, N>::FuseMag(const MagSample<T>& m) {
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::FuseMag(const MagSample<T>& m) {
   MeasStats& st = stats_[kMeasMag];
   const Mat3<T> c = nav_.q_ned_from_body().toRotationMatrix();
   const Vec3<T> m_ned = c * m.mag_body;
@@ -937,7 +960,7 @@ void InsFilter<T, N>::FuseMag(const MagSample<T>& m) {
     P_.row(bz) *= k;
     P_.col(bz) *= k;
   }
-  StateVec<T> dx;
+  StateVec<T, S> dx;
   if (FuseVector(1, &row, &nu, &r, params_.gate_chi2_1, kMeasMag, &dx)) {
     Inject(dx);
     flags_ &= ~static_cast<uint32_t>(kFlagMagRejected);
@@ -951,7 +974,7 @@ void InsFilter<T, N>::FuseMag(const MagSample<T>& m) {
   }
   rej_yaw_innov_ = nu;
   if (st.consecutive_rejected >= static_cast<uint32_t>(params_.reset_after_rejections)) {
-    StateVec<T> dx_reset = StateVec<T>::Zero();
+    StateVec<T, S> dx_reset = StateVec<T, S>::Zero();
     dx_reset(kAtt + 2) = nu;
     Inject(dx_reset);
     P_.row(kAtt + 2).setZero();
@@ -970,8 +993,8 @@ void InsFilter<T, N>::FuseMag(const MagSample<T>& m) {
   }
 }
 
-template <typename T, int N>
-void InsFilter<T, N>::FuseBaro(const BaroSample<T>& b) {
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::FuseBaro(const BaroSample<T>& b) {
   if (!baro_init_) {
     bbaro_ = b.height_m - nav_.alt_m();
     baro_init_ = true;
@@ -986,7 +1009,7 @@ void InsFilter<T, N>::FuseBaro(const BaroSample<T>& b) {
   row.idx[1] = kBaroBias;
   row.val[1] = T(1);
   const T r = params_.baro_std_m * params_.baro_std_m;
-  StateVec<T> dx;
+  StateVec<T, S> dx;
   if (FuseVector(1, &row, &nu, &r, params_.gate_chi2_1, kMeasBaro, &dx)) {
     Inject(dx);
     flags_ &= ~static_cast<uint32_t>(kFlagBaroRejected);
@@ -1000,8 +1023,8 @@ void InsFilter<T, N>::FuseBaro(const BaroSample<T>& b) {
   }
 }
 
-template <typename T, int N>
-void InsFilter<T, N>::FuseStill() {
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::FuseStill() {
   Row rows[3];
   T innov[3], r[3];
   const Vec3<T> v = nav_.vel_ned_mps();
@@ -1012,7 +1035,7 @@ void InsFilter<T, N>::FuseStill() {
     innov[i] = -v(i);
     r[i] = params_.zupt_std_mps * params_.zupt_std_mps;
   }
-  StateVec<T> dx;
+  StateVec<T, S> dx;
   if (!FuseVector(3, rows, innov, r, params_.gate_chi2_3, kMeasStill, &dx)) {
     flags_ |= kFlagStillRejected;
     return;
@@ -1032,8 +1055,8 @@ void InsFilter<T, N>::FuseStill() {
   if (FuseVector(3, rows, innov, r, params_.gate_chi2_3, kMeasStill, &dx)) Inject(dx);
 }
 
-template <typename T, int N>
-void InsFilter<T, N>::FuseNhc() {
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::FuseNhc() {
   const Vec3<T> v = nav_.vel_ned_mps();
   if (v.norm() < params_.nhc_min_speed_mps) return;
   const Mat3<T> c = nav_.q_ned_from_body().toRotationMatrix();
@@ -1054,7 +1077,7 @@ void InsFilter<T, N>::FuseNhc() {
     innov[k] = -v_body(i);
     r[k] = params_.nhc_std_mps * params_.nhc_std_mps;
   }
-  StateVec<T> dx;
+  StateVec<T, S> dx;
   if (FuseVector(2, rows, innov, r, params_.gate_chi2_2, kMeasNhc, &dx)) {
     Inject(dx);
     flags_ &= ~static_cast<uint32_t>(kFlagNhcRejected);
@@ -1063,8 +1086,8 @@ void InsFilter<T, N>::FuseNhc() {
   }
 }
 
-template <typename T, int N>
-void InsFilter<T, N>::TryAlign(const ImuSample<T>& s) {
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::TryAlign(const ImuSample<T>& s) {
   const Vec3<T> f = s.dv_body_mps / s.dt_s;
   align_f_sum_ += f * s.dt_s;
   align_w_sum_ += s.dtheta_body_rad;
@@ -1131,8 +1154,130 @@ void InsFilter<T, N>::TryAlign(const ImuSample<T>& s) {
   }
 }
 
-template <typename T, int N>
-InsOutput<T> InsFilter<T, N>::Output() const {
+// ---- Scale-factor states (S = kNumStatesScale; every function is empty, or the identity, with 16 states).
+// Model: omega_meas = (I + diag(kg)) omega + bg, f_meas = (I + diag(ka)) f + ba, corrected as the biases are,
+// omega = (omega_meas - bg) / (1 + kg) per axis (the same for f). With k_true = k_est + dk the corrected rate
+// and specific force err by diag(omega) dkg and diag(f) dka (first order), which enter the error dynamics
+// beside the biases' -C dbg and -C dba (the same sign convention, docs/estimator.md):
+//   phi' += -C diag(omega_body) dkg      dv' += -C diag(f_body) dka      dk' = -dk / tau + w
+
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::CorrectIncrements(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, Vec3<T>* dth,
+                                           Vec3<T>* dvc) const {
+  *dth = dtheta - bg_ * dt;
+  *dvc = dv - ba_ * dt;
+  if constexpr (kWithScale) {
+    *dth = dth->cwiseQuotient(Vec3<T>::Ones() + this->scale_g);
+    *dvc = dvc->cwiseQuotient(Vec3<T>::Ones() + this->scale_a);
+  }
+}
+
+template <typename T, int N, int S>
+Vec3<T> InsFilter<T, N, S>::RawRate(const Vec3<T>& rate_radps) const {
+  if constexpr (kWithScale) {
+    return rate_radps.cwiseProduct(Vec3<T>::Ones() + this->scale_g);
+  } else {
+    return rate_radps;
+  }
+}
+
+template <typename T, int N, int S>
+Vec3<T> InsFilter<T, N, S>::RawAccel(const Vec3<T>& accel_mps2) const {
+  if constexpr (kWithScale) {
+    return accel_mps2.cwiseProduct(Vec3<T>::Ones() + this->scale_a);
+  } else {
+    return accel_mps2;
+  }
+}
+
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::ResetScaleCovariance() {
+  if constexpr (kWithScale) {
+    const InsScaleParams<T>& sp = this->scale_params;
+    for (int i = 0; i < 3; ++i) {
+      P_(kGyroScale + i, kGyroScale + i) = sp.init_gyro_scale_std * sp.init_gyro_scale_std;
+      P_(kAccelScale + i, kAccelScale + i) = sp.init_accel_scale_std * sp.init_accel_scale_std;
+    }
+  }
+}
+
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::AccumulateScaleInputs(const Vec3<T>& rate_body, const Vec3<T>& f_body, T dt) {
+  if constexpr (kWithScale) {
+    this->cov_rate_dt += rate_body * dt;
+    this->cov_f_body_dt += f_body * dt;
+  } else {
+    (void)rate_body;
+    (void)f_body;
+    (void)dt;
+  }
+}
+
+// The scale rows and columns of F X (see PredictCovariance), with the mean body rate and specific force of the
+// steps this prediction covers (dt: their summed interval).
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::ApplyScaleF(const StateMat<T, S>& x, const Mat3<T>& c, T dt, StateMat<T, S>* fx) const {
+  if constexpr (kWithScale) {
+    const Mat3<T> c_rate = c * (this->cov_rate_dt / dt).asDiagonal();
+    const Mat3<T> c_f = c * (this->cov_f_body_dt / dt).asDiagonal();
+    fx->template block<3, S>(kVel, 0).noalias() -= c_f * x.template block<3, S>(kAccelScale, 0);
+    fx->template block<3, S>(kAtt, 0).noalias() -= c_rate * x.template block<3, S>(kGyroScale, 0);
+    const InsScaleParams<T>& sp = this->scale_params;
+    const T beta_g = sp.gyro_scale_tau_s > T(0) ? T(-1) / sp.gyro_scale_tau_s : T(0);
+    const T beta_a = sp.accel_scale_tau_s > T(0) ? T(-1) / sp.accel_scale_tau_s : T(0);
+    fx->template block<3, S>(kGyroScale, 0) = beta_g * x.template block<3, S>(kGyroScale, 0);
+    fx->template block<3, S>(kAccelScale, 0) = beta_a * x.template block<3, S>(kAccelScale, 0);
+  } else {
+    (void)x;
+    (void)c;
+    (void)dt;
+    (void)fx;
+  }
+}
+
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::AddScaleProcessNoise(T dt) {
+  if constexpr (kWithScale) {
+    const InsScaleParams<T>& sp = this->scale_params;
+    const T q_kg = BiasPsd<T>(sp.gyro_scale_std, sp.gyro_scale_tau_s) * dt;
+    const T q_ka = BiasPsd<T>(sp.accel_scale_std, sp.accel_scale_tau_s) * dt;
+    for (int i = 0; i < 3; ++i) {
+      P_(kGyroScale + i, kGyroScale + i) += q_kg;
+      P_(kAccelScale + i, kAccelScale + i) += q_ka;
+    }
+    this->cov_rate_dt.setZero();  // consumed by this prediction
+    this->cov_f_body_dt.setZero();
+  } else {
+    (void)dt;
+  }
+}
+
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::InjectScale(const StateVec<T, S>& dx) {
+  if constexpr (kWithScale) {
+    this->scale_g += dx.template segment<3>(kGyroScale);
+    this->scale_a += dx.template segment<3>(kAccelScale);
+  } else {
+    (void)dx;
+  }
+}
+
+template <typename T, int N, int S>
+InsScaleOutput<T> InsFilter<T, N, S>::ScaleOutput() const {
+  InsScaleOutput<T> o;
+  if constexpr (kWithScale) {
+    o.gyro_scale = this->scale_g;
+    o.accel_scale = this->scale_a;
+    for (int i = 0; i < 3; ++i) {
+      o.gyro_scale_std(i) = std::sqrt(P_(kGyroScale + i, kGyroScale + i));
+      o.accel_scale_std(i) = std::sqrt(P_(kAccelScale + i, kAccelScale + i));
+    }
+  }
+  return o;
+}
+
+template <typename T, int N, int S>
+InsOutput<T> InsFilter<T, N, S>::Output() const {
   InsOutput<T> o;
   const Strapdown<T>& n = (params_.fusion_delay_s > T(0)) ? out_ : nav_;
   o.t_us = (params_.fusion_delay_s > T(0)) ? last_imu_t_us_ : filter_t_us_;
@@ -1164,5 +1309,7 @@ template class InsFilter<float>;
 template class InsFilter<double>;
 template class InsFilter<float, 64>;  // the unit (firmware/app/nav/nav_system.hpp: 0.3 s fusion delay)
 template class InsFilter<float, 1>;  // no fusion delay: the smallest footprint (bench image, tests)
+template class InsFilter<double, kImuBufferSize, kNumStatesScale>;  // + scale factors (tnav ins, tests)
+template class InsFilter<float, kImuBufferSize, kNumStatesScale>;
 
 }  // namespace tn::math::ins

@@ -42,16 +42,20 @@
 namespace tn::math::ins {
 
 inline constexpr int kNumStates = 16;
+inline constexpr int kNumStatesScale = 22;  // + gyro and accelerometer scale factors (InsFilter's S)
 inline constexpr int kImuBufferSize = 42;   // default IMU samples held for the fusion delay (210 ms at 200 Hz)
 inline constexpr int kMeasBufferSize = 4;   // pending delayed samples per sensor
 inline constexpr int kMaxFilterStepsPerImu = 2;  // delayed filter steps per AddImu call (bounded work)
 
-enum StateIndex : int { kPos = 0, kVel = 3, kAtt = 6, kGyroBias = 9, kAccelBias = 12, kBaroBias = 15 };
+enum StateIndex : int {
+  kPos = 0, kVel = 3, kAtt = 6, kGyroBias = 9, kAccelBias = 12, kBaroBias = 15,
+  kGyroScale = 16, kAccelScale = 19  // only with S = kNumStatesScale
+};
 
-template <typename T>
-using StateVec = Eigen::Matrix<T, kNumStates, 1>;
-template <typename T>
-using StateMat = Eigen::Matrix<T, kNumStates, kNumStates>;
+template <typename T, int S = kNumStates>
+using StateVec = Eigen::Matrix<T, S, 1>;
+template <typename T, int S = kNumStates>
+using StateMat = Eigen::Matrix<T, S, S>;
 
 enum class [[nodiscard]] InsStatus : uint8_t {
   kOk,
@@ -151,6 +155,44 @@ struct InsParams {
   bool spread_gnss_update = false;
 };
 
+/// The optional scale-factor states of InsFilter<T, N, kNumStatesScale> (docs/estimator.md, "Scale factors").
+/// Sensor model: omega_meas = (I + diag(kg)) omega_true + bg, f_meas = (I + diag(ka)) f_true + ba (kg, ka
+/// dimensionless, 1e-6 = 1 ppm). Each scale factor is a first-order Gauss-Markov process (std, tau > 0), a
+/// random walk of std per sqrt(hour) (tau <= 0) or a random constant (std = 0). These parameters are kept out
+/// of InsParams so that the unit's 16-state filter, which holds its InsParams, does not grow by a byte.
+template <typename T>
+struct InsScaleParams {
+  T gyro_scale_std = T(1000e-6);       // instability: steady-state std (or random walk per sqrt(h))
+  T accel_scale_std = T(1000e-6);
+  T gyro_scale_tau_s = T(3600);        // correlation time; <= 0: random walk
+  T accel_scale_tau_s = T(3600);
+  T init_gyro_scale_std = T(5000e-6);  // initial uncertainty (Initialize / alignment)
+  T init_accel_scale_std = T(5000e-6);
+  Vec3<T> init_gyro_scale = Vec3<T>::Zero();
+  Vec3<T> init_accel_scale = Vec3<T>::Zero();
+};
+
+/// Estimated scale factors and their 1-sigma (InsFilter::ScaleOutput; zero without scale states).
+template <typename T>
+struct InsScaleOutput {
+  Vec3<T> gyro_scale = Vec3<T>::Zero();
+  Vec3<T> accel_scale = Vec3<T>::Zero();
+  Vec3<T> gyro_scale_std = Vec3<T>::Zero();
+  Vec3<T> accel_scale_std = Vec3<T>::Zero();
+};
+
+/// The scale-factor part of InsFilter's state: empty (no storage, by the empty-base optimisation) with 16
+/// states, the estimates, their parameters and what the covariance prediction needs with 22.
+template <typename T, bool kWithScale>
+struct InsScaleStore {};
+template <typename T>
+struct InsScaleStore<T, true> {
+  InsScaleParams<T> scale_params;
+  Vec3<T> scale_g = Vec3<T>::Zero(), scale_a = Vec3<T>::Zero();  // estimated gyro and accelerometer scale
+  // Corrected body rate and specific force times dt, summed over the steps of the next covariance prediction.
+  Vec3<T> cov_rate_dt = Vec3<T>::Zero(), cov_f_body_dt = Vec3<T>::Zero();
+};
+
 /// Converts datasheet figures: ARW deg/sqrt(h) -> rad/sqrt(s), VRW m/s/sqrt(h) -> m/s/sqrt(s), deg/h -> rad/s,
 /// mGal -> m/s^2.
 inline constexpr double ArwFromDegRtH(double deg_rt_h) { return deg_rt_h * 3.14159265358979323846 / 180.0 / 60.0; }
@@ -239,10 +281,17 @@ struct InsOutput {
 };
 
 /// N: capacity of the delay buffers in IMU samples (fusion_delay_s must fit: N * IMU interval).
-template <typename T, int N = kImuBufferSize>
-class InsFilter {
+/// S: number of error states, kNumStates (16) or kNumStatesScale (22: + gyro and accelerometer scale factors,
+/// kGyroScale and kAccelScale; a compile-time choice, so the 16-state build has exactly its own cost and size).
+template <typename T, int N = kImuBufferSize, int S = kNumStates>
+class InsFilter : private InsScaleStore<T, (S > kNumStates)> {
+  static_assert(S == kNumStates || S == kNumStatesScale, "InsFilter: S is kNumStates or kNumStatesScale");
+
  public:
+  static constexpr bool kWithScale = S > kNumStates;
   explicit InsFilter(const InsParams<T>& params = InsParams<T>{});
+  /// With scale states: their parameters too (without, `scale` is ignored).
+  InsFilter(const InsParams<T>& params, const InsScaleParams<T>& scale);
 
   /// Starts from a known state (e.g. a reference): position of the IMU, NED velocity, attitude. Uses the
   /// params' initial uncertainties and biases. Errors: kNonFinite, kOutOfRange (Strapdown::Init's ranges).
@@ -290,7 +339,9 @@ class InsFilter {
   bool aligned() const { return aligned_; }
   InsOutput<T> Output() const;
   const MeasStats& stats(MeasKind k) const { return stats_[k]; }
-  const StateMat<T>& covariance() const { return P_; }
+  /// The estimated scale factors and their 1-sigma (all zero without scale states).
+  InsScaleOutput<T> ScaleOutput() const;
+  const StateMat<T, S>& covariance() const { return P_; }
   uint32_t flags() const { return flags_; }
   uint32_t covariance_resets() const { return cov_resets_; }
   uint32_t imu_gaps() const { return imu_gaps_; }
@@ -315,8 +366,8 @@ class InsFilter {
   struct StillSample {
     uint64_t t_us;
   };
-  template <typename S>
-  InsStatus Queue(S* buf, int* count, const S& sample);
+  template <typename Sample>
+  InsStatus Queue(Sample* buf, int* count, const Sample& sample);
   void ResetCovariance();
   void FilterStep(const ImuSample<T>& s);
   void Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, T extra_att_var, T extra_vel_var);
@@ -325,9 +376,18 @@ class InsFilter {
   void FuseDue(uint64_t t_end_us);
   // Gates and fuses an m-dimensional measurement (m <= 3) with diagonal noise r. Returns true if accepted.
   bool FuseVector(int m, const Row* rows, const T* innov, const T* r, T chi2_gate, MeasKind kind,
-                  StateVec<T>* dx_out);
-  void FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T>* dx);
-  void Inject(const StateVec<T>& dx);
+                  StateVec<T, S>* dx_out);
+  void FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T, S>* dx);
+  void Inject(const StateVec<T, S>& dx);
+  // Scale-factor states (each a no-op without them: the 16-state code is unchanged).
+  void CorrectIncrements(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, Vec3<T>* dth, Vec3<T>* dvc) const;
+  Vec3<T> RawRate(const Vec3<T>& rate_radps) const;    // inverse of the scale correction (gap bridging)
+  Vec3<T> RawAccel(const Vec3<T>& accel_mps2) const;
+  void ResetScaleCovariance();
+  void AccumulateScaleInputs(const Vec3<T>& rate_body, const Vec3<T>& f_body, T dt);
+  void ApplyScaleF(const StateMat<T, S>& x, const Mat3<T>& c, T dt, StateMat<T, S>* fx) const;
+  void AddScaleProcessNoise(T dt);
+  void InjectScale(const StateVec<T, S>& dx);
   void HealthCheck(bool full);
   bool RecoverAfterRejections(int first, const Vec3<T>& nu, const T* r, T tol, Vec3<T>* last_nu, MeasStats* st);
   void FuseGnss(const GnssSample<T>& g);
@@ -367,7 +427,7 @@ class InsFilter {
   Strapdown<T> out_;      // output predictor at "now"
   Vec3<T> bg_ = Vec3<T>::Zero(), ba_ = Vec3<T>::Zero();
   T bbaro_ = T(0);
-  StateMat<T> P_ = StateMat<T>::Zero();
+  StateMat<T, S> P_ = StateMat<T, S>::Zero();
   bool aligned_ = false;
   bool pos_known_ = false;
   bool baro_init_ = false;
@@ -452,5 +512,7 @@ extern template class InsFilter<float>;
 extern template class InsFilter<double>;
 extern template class InsFilter<float, 64>;
 extern template class InsFilter<float, 1>;
+extern template class InsFilter<double, kImuBufferSize, kNumStatesScale>;  // tnav ins --scale-factors, tests
+extern template class InsFilter<float, kImuBufferSize, kNumStatesScale>;
 
 }  // namespace tn::math::ins
