@@ -22,6 +22,8 @@ struct SimConfig {
   double gyro_ramp_z_radps2 = 0, gyro_ramp_end_s = 1e9;  // z bias += ramp * t until ramp_end
   std::function<Eigen::Vector3d(double t)> gyro_bias_extra;  // added to the bias (rad/s), e.g. temperature
   Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();  // m/s^2
+  // Scale errors (dimensionless): measured = (I + diag(k)) true + bias, per axis.
+  Eigen::Vector3d gyro_scale = Eigen::Vector3d::Zero(), accel_scale = Eigen::Vector3d::Zero();
   double arw = 0.3 * kDeg / 60, vrw = 0.1 / 60;          // white noise, rad/sqrt(s), m/s/sqrt(s)
   bool gnss = true;
   double gnss_period_s = 0.2, gnss_pos_std = 2.0, gnss_vel_std = 0.1, gnss_latency_s = 0;
@@ -36,14 +38,17 @@ struct SimConfig {
   unsigned seed = 1;
 };
 
-template <typename T>
+// Filter: the 16-state InsFilter<T> or e.g. InsFilter<T, kImuBufferSize, kNumStatesScale> (scale factors).
+template <typename T, typename Filter = mi::InsFilter<T>>
 class Sim {
  public:
   Sim(const SimConfig& c, const mi::InsParams<T>& p) : c_(c), traj_(c.shape), filter_(p), rng_(c.seed) {}
+  Sim(const SimConfig& c, const mi::InsParams<T>& p, const mi::InsScaleParams<T>& sp)
+      : c_(c), traj_(c.shape), filter_(p, sp), rng_(c.seed) {}
 
   // Runs to the end; calls `check(truth, filter)` after every IMU sample once aligned.
   // `imu_hook` (optional) may edit each IMU sample before AddImu (input glue under test).
-  void Run(const std::function<void(const TruthState&, const mi::InsFilter<T>&)>& check,
+  void Run(const std::function<void(const TruthState&, const Filter&)>& check,
            const std::function<void(double t, mi::ImuSample<T>*)>& imu_hook = nullptr) {
     std::normal_distribution<double> n01(0.0, 1.0);
     const uint64_t t0_us = 1000000;
@@ -69,8 +74,8 @@ class Sim {
       Eigen::Vector3d bg = c_.gyro_bias;
       bg.z() += c_.gyro_ramp_z_radps2 * std::min(t, c_.gyro_ramp_end_s);
       if (c_.gyro_bias_extra) bg += c_.gyro_bias_extra(t);
-      dth += bg * c_.imu_dt;
-      dv += c_.accel_bias * c_.imu_dt;
+      dth = dth.cwiseProduct(Eigen::Vector3d::Ones() + c_.gyro_scale) + bg * c_.imu_dt;
+      dv = dv.cwiseProduct(Eigen::Vector3d::Ones() + c_.accel_scale) + c_.accel_bias * c_.imu_dt;
       for (int i = 0; i < 3; ++i) {
         dth(i) += c_.arw * std::sqrt(c_.imu_dt) * n01(rng_);
         dv(i) += c_.vrw * std::sqrt(c_.imu_dt) * n01(rng_);
@@ -138,13 +143,13 @@ class Sim {
     }
   }
 
-  const mi::InsFilter<T>& filter() const { return filter_; }
+  const Filter& filter() const { return filter_; }
   const Trajectory& trajectory() const { return traj_; }
 
  private:
   SimConfig c_;
   Trajectory traj_;
-  mi::InsFilter<T> filter_;
+  Filter filter_;
   std::mt19937 rng_;
 };
 
