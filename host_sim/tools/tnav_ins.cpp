@@ -47,6 +47,7 @@ void Usage(std::FILE* out) {
       "                [--accel-bias-init-mps2 X,Y,Z] [--accel-bias-init-std-mgal S] [--lever-arm-m X,Y,Z]\n"
       "                [--init-lla-deg-m LAT,LON,H --init-vel-ned-mps VN,VE,VD --init-att-deg ROLL,PITCH,YAW]\n"
       "                [--start-s T0] [--end-s T1] [--gnss-outages FILE] [--nhc] [--no-still] [--float]\n"
+      "                [--scale-factors [--gyro-scale-init-std-ppm S] [--accel-scale-init-std-ppm S]]\n"
       "                [--config FILE.json] [--json]\n"
       "       tnav ins score SOLUTION.nav TRUTH.nav [--skip-s S] [--outages FILE] [--json]\n"
       "\n"
@@ -58,7 +59,10 @@ void Usage(std::FILE* out) {
       "  magnetometer and barometer; no --gnss/--mag/--baro then).\n"
       "Output FILE.nav, one row per IMU sample: week t lat_deg lon_deg h_m vN vE vD roll_deg pitch_deg yaw_deg\n"
       "(NaN while unknown), FILE.nav.std (1-sigma: N E D m, vN vE vD m/s, roll pitch yaw deg) and FILE.nav.err\n"
-      "(gyro bias deg/h xyz, accel bias mGal xyz, baro bias m).\n"
+      "(gyro bias deg/h xyz, accel bias mGal xyz, baro bias m; with --scale-factors then gyro scale ppm xyz and\n"
+      "accel scale ppm xyz).\n"
+      "--scale-factors: 22 error states, + per-axis gyro and accelerometer scale factors (measured =\n"
+      "(1 + k) true + bias; random constants with a prior 1-sigma of 5000 ppm unless given; docs/estimator.md).\n"
       "Noise defaults: a consumer MEMS IMU (docs/estimator.md). Without the three --init-* the filter aligns\n"
       "itself (static levelling + magnetometer heading, or GNSS track once moving). --config takes the same keys\n"
       "as JSON (flag names without the leading dashes, '-' or '_'); flags win. --float runs the target's float\n"
@@ -84,6 +88,7 @@ const FlagSpec kFlags[] = {
     {"accel-bias-init-std-mgal", true}, {"lever-arm-m", true}, {"init-lla-deg-m", true},
     {"init-vel-ned-mps", true}, {"init-att-deg", true}, {"start-s", true}, {"end-s", true},
     {"gnss-outages", true}, {"config", true}, {"json", false}, {"float", false}, {"nhc", false}, {"no-still", false},
+    {"scale-factors", false}, {"gyro-scale-init-std-ppm", true}, {"accel-scale-init-std-ppm", true},
 };
 
 const FlagSpec* FindFlag(const std::string& name) {
@@ -545,12 +550,35 @@ bool FillParams(const Options& o, ins::InsParams<T>* p, std::string* err) {
   return true;
 }
 
+// --scale-factors: the scale states' prior (random constants: tnav ins has no datasheet figure for their
+// instability; a run of minutes cannot tell a slow drift from a constant).
 template <typename T>
+bool FillScaleParams(const Options& o, ins::InsScaleParams<T>* p, std::string* err) {
+  p->gyro_scale_std = T(0);
+  p->accel_scale_std = T(0);
+  const char* keys[2] = {"gyro-scale-init-std-ppm", "accel-scale-init-std-ppm"};
+  T* dst[2] = {&p->init_gyro_scale_std, &p->init_accel_scale_std};
+  for (int k = 0; k < 2; ++k) {
+    auto it = o.find(keys[k]);
+    if (it == o.end()) continue;
+    double v;
+    if (!ParseDouble(it->second, &v) || !(v > 0) || v > 1e5) {
+      *err = std::string("--") + keys[k] + " needs a 1-sigma in (0, 100000] ppm";
+      return false;
+    }
+    *dst[k] = static_cast<T>(v * 1e-6);
+  }
+  return true;
+}
+
+template <typename T, int S = ins::kNumStates>
 int Run(const RunConfig& cfg) {
   const Options& o = cfg.opts;
   ins::InsParams<T> params;
+  ins::InsScaleParams<T> scale_params;
   std::string err;
   if (!FillParams<T>(o, &params, &err)) return ArgError(err);
+  if (!FillScaleParams<T>(o, &scale_params, &err)) return ArgError(err);
   if (cfg.have_init) {
     // A reference start: the initial state is known to about its rounding.
     params.init_pos_std_m = T(0.1);
@@ -571,7 +599,8 @@ int Run(const RunConfig& cfg) {
   } else if (!imu.Open(o.at("imu"), "IMU")) {
     return ArgError("cannot open IMU file '" + o.at("imu") + "'");
   }
-  ins::InsFilter<T> filter(params);
+  ins::InsFilter<T, ins::kImuBufferSize, S> filter(params, scale_params);
+  constexpr bool kScale = S > ins::kNumStates;
   AuxStream gnss, mag, baro;
   gnss.cols_a = 7;
   gnss.cols_b = 13;
@@ -611,7 +640,8 @@ int Run(const RunConfig& cfg) {
   };
   std::fprintf(out, "# week t_s lat_deg lon_deg h_m vN_mps vE_mps vD_mps roll_deg pitch_deg yaw_deg\n");
   std::fprintf(out_std, "# week t_s sN_m sE_m sD_m svN_mps svE_mps svD_mps sroll_deg spitch_deg syaw_deg\n");
-  std::fprintf(out_err, "# week t_s bgx_deg_h bgy_deg_h bgz_deg_h bax_mgal bay_mgal baz_mgal baro_bias_m\n");
+  std::fprintf(out_err, "# week t_s bgx_deg_h bgy_deg_h bgz_deg_h bax_mgal bay_mgal baz_mgal baro_bias_m%s\n",
+               kScale ? " sgx_ppm sgy_ppm sgz_ppm sax_ppm say_ppm saz_ppm" : "");
 
   const bool tty = isatty(2) != 0 && !cfg.json;
   const auto wall0 = std::chrono::steady_clock::now();
@@ -696,6 +726,11 @@ int Run(const RunConfig& cfg) {
       for (int k = 0; k < 3; ++k) AppendFixed(&line, static_cast<double>(x.gyro_bias_radps(k)) * dh, 3);
       for (int k = 0; k < 3; ++k) AppendFixed(&line, static_cast<double>(x.accel_bias_mps2(k)) * mg, 2);
       AppendFixed(&line, static_cast<double>(x.baro_bias_m), 4);
+      if constexpr (kScale) {
+        const ins::InsScaleOutput<T> so = filter.ScaleOutput();
+        for (int k = 0; k < 3; ++k) AppendFixed(&line, static_cast<double>(so.gyro_scale(k)) * 1e6, 1);
+        for (int k = 0; k < 3; ++k) AppendFixed(&line, static_cast<double>(so.accel_scale(k)) * 1e6, 1);
+      }
       line.push_back('\n');
       std::fputs(line.c_str(), out_err);
     } else {
@@ -849,6 +884,19 @@ int Run(const RunConfig& cfg) {
     const ins::MeasStats& mm = filter.stats(ins::kMeasMag);
     const ins::MeasStats& bb = filter.stats(ins::kMeasBaro);
     const ins::MeasStats& nh = filter.stats(ins::kMeasNhc);
+    std::string scale_json;  // --scale-factors: the final estimates and their 1-sigma
+    if constexpr (kScale) {
+      const ins::InsScaleOutput<T> so = filter.ScaleOutput();
+      char b[320];
+      auto d = [](T v) { return static_cast<double>(v) * 1e6; };
+      std::snprintf(b, sizeof b,
+                    ",\n \"scale_ppm\": {\"gyro\": [%.1f, %.1f, %.1f], \"gyro_std\": [%.1f, %.1f, %.1f],"
+                    " \"accel\": [%.1f, %.1f, %.1f], \"accel_std\": [%.1f, %.1f, %.1f]}",
+                    d(so.gyro_scale(0)), d(so.gyro_scale(1)), d(so.gyro_scale(2)), d(so.gyro_scale_std(0)),
+                    d(so.gyro_scale_std(1)), d(so.gyro_scale_std(2)), d(so.accel_scale(0)), d(so.accel_scale(1)),
+                    d(so.accel_scale(2)), d(so.accel_scale_std(0)), d(so.accel_scale_std(1)), d(so.accel_scale_std(2)));
+      scale_json = b;
+    }
     std::printf(
         "{\"samples\": %ld, \"rows\": %ld, \"precision\": \"%s\", \"aligned\": %s,\n"
         " \"gnss\": {\"fed\": %u, \"outage_dropped\": %u, \"pos_used\": %u, \"pos_rejected\": %u, \"pos_resets\": %u,"
@@ -857,12 +905,12 @@ int Run(const RunConfig& cfg) {
         " \"baro\": {\"fed\": %u, \"used\": %u, \"rejected\": %u},\n"
         " \"nhc\": {\"used\": %u, \"rejected\": %u},\n"
         " \"still\": {\"fed\": %u, \"used\": %u, \"rejected\": %u},\n"
-        " \"imu_gaps\": %u, \"covariance_resets\": %u, \"cpu_s\": %.3f, \"wall_s\": %.3f}\n",
+        " \"imu_gaps\": %u, \"covariance_resets\": %u, \"cpu_s\": %.3f, \"wall_s\": %.3f%s}\n",
         samples, written, sizeof(T) == 4 ? "float" : "double", filter.aligned() ? "true" : "false", gnss_fed,
         gnss_dropped_outage, gp.used, gp.rejected, gp.resets, gv.used, gv.rejected, mag_fed, mm.used, mm.rejected,
         mm.resets, baro_fed, bb.used, bb.rejected, nh.used, nh.rejected, still_fed,
         filter.stats(ins::kMeasStill).used, filter.stats(ins::kMeasStill).rejected, filter.imu_gaps(),
-        filter.covariance_resets(), cpu_s, wall_s);
+        filter.covariance_resets(), cpu_s, wall_s, scale_json.c_str());
   }
   return 0;
 }
@@ -1168,6 +1216,12 @@ int RunIns(int argc, char** argv) {
   }
   cfg.still.enabled = o.count("no-still") == 0;
   cfg.json = o.count("json") != 0;
+  if (!o.count("scale-factors") && (o.count("gyro-scale-init-std-ppm") || o.count("accel-scale-init-std-ppm"))) {
+    return ArgError("--gyro-scale-init-std-ppm and --accel-scale-init-std-ppm need --scale-factors");
+  }
+  if (o.count("scale-factors")) {
+    return o.count("float") ? Run<float, ins::kNumStatesScale>(cfg) : Run<double, ins::kNumStatesScale>(cfg);
+  }
   return o.count("float") ? Run<float>(cfg) : Run<double>(cfg);
 }
 

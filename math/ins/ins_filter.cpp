@@ -70,15 +70,6 @@ template <typename T, int N, int S>
 InsFilter<T, N, S>::InsFilter(const InsParams<T>& params) : params_(params) {}
 
 template <typename T, int N, int S>
-InsFilter<T, N, S>::InsFilter(const InsParams<T>& params, const InsScaleParams<T>& scale) : params_(params) {
-  if constexpr (kWithScale) {
-    this->scale_params = scale;
-  } else {
-    (void)scale;
-  }
-}
-
-template <typename T, int N, int S>
 void InsFilter<T, N, S>::ResetCovariance() {
   const InsParams<T>& p = params_;
   P_.setZero();
@@ -235,14 +226,14 @@ void InsFilter<T, N, S>::SyncStep(bool spread) {
 
 template <typename T, int N, int S>
 void InsFilter<T, N, S>::UpdateOutput(const ImuSample<T>& s) {
-  Vec3<T> dth, dv;
-  CorrectIncrements(s.dtheta_body_rad, s.dv_body_mps, s.dt_s, &dth, &dv);
+  const Vec3<T> dth = s.dtheta_body_rad - bg_ * s.dt_s;
+  const Vec3<T> dv = s.dv_body_mps - ba_ * s.dt_s;
   const T gap = Seconds<T>(s.t_us, hist_count_ > 0 ? out_hist_[(hist_head_ + hist_count_ - 1) % N].t_us
                                                    : s.t_us) - s.dt_s;
   if (gap > params_.gap_threshold_s && gap < T(1)) {
     (void)out_.UpdateIncrements(last_rate_radps_ * gap, last_accel_mps2_ * gap, gap);
   }
-  (void)out_.UpdateIncrements(dth, dv, s.dt_s);
+  (void)out_.UpdateIncrements(ScaledRate(dth), ScaledAccel(dv), s.dt_s);
   PushOutputState(s.t_us);
 }
 
@@ -349,12 +340,12 @@ void InsFilter<T, N, S>::FilterStep(const ImuSample<T>& s) {
 
 template <typename T, int N, int S>
 void InsFilter<T, N, S>::Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, T extra_att_var, T extra_vel_var) {
-  Vec3<T> dth, dvc;
-  CorrectIncrements(dtheta, dv, dt, &dth, &dvc);
+  const Vec3<T> dth = dtheta - bg_ * dt;
+  const Vec3<T> dvc = dv - ba_ * dt;
   last_gyro_radps_ = dtheta / dt;
   last_dt_s_ = dt;
-  last_rate_radps_ = dth / dt;
-  last_accel_mps2_ = dvc / dt;
+  last_rate_radps_ = ScaledRate(dth) / dt;
+  last_accel_mps2_ = ScaledAccel(dvc) / dt;
   if constexpr (kWithScale) AccumulateScaleInputs(last_rate_radps_, last_accel_mps2_, dt);
   const Mat3<T> c = nav_.q_ned_from_body().toRotationMatrix();
   const Vec3<T> f_ned = c * last_accel_mps2_;
@@ -362,7 +353,9 @@ void InsFilter<T, N, S>::Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt,
   const T lat = nav_.lat_rad();
   const T h = nav_.alt_m();
   const Vec3<T> v = nav_.vel_ned_mps();
-  if (nav_.UpdateIncrements(dth, dvc, dt) != StrapdownStatus::kOk) flags_ |= kFlagMechanizationFault;
+  if (nav_.UpdateIncrements(ScaledRate(dth), ScaledAccel(dvc), dt) != StrapdownStatus::kOk) {
+    flags_ |= kFlagMechanizationFault;
+  }
   // Covariance prediction every cov_predict_every-th step over the steps' summed interval, with their mean
   // specific force (the error dynamics change little in 10 ms; the mechanization above runs every step).
   if (params_.cov_predict_every > 1) {
@@ -414,13 +407,14 @@ void InsFilter<T, N, S>::PredictCovariance(T dt, const Vec3<T>& f_ned, const Mat
     fx->template block<3, S>(kGyroBias, 0) = kg * x.template block<3, S>(kGyroBias, 0);
     fx->template block<3, S>(kAccelBias, 0) = ka * x.template block<3, S>(kAccelBias, 0);
     fx->row(kBaroBias).setZero();
-    if constexpr (kWithScale) ApplyScaleF(x, c, dt, fx);
   };
   // Phi P Phi^T with Phi = I + F dt, expanded: P + dt (F P + (F P)^T) + dt^2 F (F P)^T. The dt^2 term is kept:
   // without it a nearly singular P (a tightly known initial state) turns indefinite within seconds.
   StateMat<T, S> fp, fpf;
   apply_f(P_, &fp);
-  apply_f(fp.transpose(), &fpf);
+  if constexpr (kWithScale) ApplyScaleF(P_, c, dt, &fp);  // the scale states' terms of F (not in the lambda:
+  apply_f(fp.transpose(), &fpf);                           // its captures would change the 16-state code)
+  if constexpr (kWithScale) ApplyScaleF(fp.transpose(), c, dt, &fpf);
   // Upper triangle only, mirrored: P stays exactly symmetric at half the cost of an average.
   for (int j = 0; j < S; ++j) {
     for (int i = 0; i <= j; ++i) {
@@ -1154,7 +1148,7 @@ void InsFilter<T, N, S>::TryAlign(const ImuSample<T>& s) {
   }
 }
 
-// ---- Scale-factor states (S = kNumStatesScale; every function is empty, or the identity, with 16 states).
+// ---- Scale-factor states (S = kNumStatesScale only: member templates, never instantiated with 16 states).
 // Model: omega_meas = (I + diag(kg)) omega + bg, f_meas = (I + diag(ka)) f + ba, corrected as the biases are,
 // omega = (omega_meas - bg) / (1 + kg) per axis (the same for f). With k_true = k_est + dk the corrected rate
 // and specific force err by diag(omega) dkg and diag(f) dka (first order), which enter the error dynamics
@@ -1162,118 +1156,62 @@ void InsFilter<T, N, S>::TryAlign(const ImuSample<T>& s) {
 //   phi' += -C diag(omega_body) dkg      dv' += -C diag(f_body) dka      dk' = -dk / tau + w
 
 template <typename T, int N, int S>
-void InsFilter<T, N, S>::CorrectIncrements(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, Vec3<T>* dth,
-                                           Vec3<T>* dvc) const {
-  *dth = dtheta - bg_ * dt;
-  *dvc = dv - ba_ * dt;
-  if constexpr (kWithScale) {
-    *dth = dth->cwiseQuotient(Vec3<T>::Ones() + this->scale_g);
-    *dvc = dvc->cwiseQuotient(Vec3<T>::Ones() + this->scale_a);
-  }
-}
-
-template <typename T, int N, int S>
-Vec3<T> InsFilter<T, N, S>::RawRate(const Vec3<T>& rate_radps) const {
-  if constexpr (kWithScale) {
-    return rate_radps.cwiseProduct(Vec3<T>::Ones() + this->scale_g);
-  } else {
-    return rate_radps;
-  }
-}
-
-template <typename T, int N, int S>
-Vec3<T> InsFilter<T, N, S>::RawAccel(const Vec3<T>& accel_mps2) const {
-  if constexpr (kWithScale) {
-    return accel_mps2.cwiseProduct(Vec3<T>::Ones() + this->scale_a);
-  } else {
-    return accel_mps2;
-  }
-}
-
-template <typename T, int N, int S>
+template <bool W>
 void InsFilter<T, N, S>::ResetScaleCovariance() {
-  if constexpr (kWithScale) {
-    const InsScaleParams<T>& sp = this->scale_params;
-    for (int i = 0; i < 3; ++i) {
-      P_(kGyroScale + i, kGyroScale + i) = sp.init_gyro_scale_std * sp.init_gyro_scale_std;
-      P_(kAccelScale + i, kAccelScale + i) = sp.init_accel_scale_std * sp.init_accel_scale_std;
-    }
+  static_assert(W, "scale states only");
+  const InsScaleParams<T>& sp = this->scale_params;
+  for (int i = 0; i < 3; ++i) {
+    P_(kGyroScale + i, kGyroScale + i) = sp.init_gyro_scale_std * sp.init_gyro_scale_std;
+    P_(kAccelScale + i, kAccelScale + i) = sp.init_accel_scale_std * sp.init_accel_scale_std;
   }
 }
 
 template <typename T, int N, int S>
+template <bool W>
 void InsFilter<T, N, S>::AccumulateScaleInputs(const Vec3<T>& rate_body, const Vec3<T>& f_body, T dt) {
-  if constexpr (kWithScale) {
-    this->cov_rate_dt += rate_body * dt;
-    this->cov_f_body_dt += f_body * dt;
-  } else {
-    (void)rate_body;
-    (void)f_body;
-    (void)dt;
-  }
+  static_assert(W, "scale states only");
+  this->cov_rate_dt += rate_body * dt;
+  this->cov_f_body_dt += f_body * dt;
 }
 
 // The scale rows and columns of F X (see PredictCovariance), with the mean body rate and specific force of the
 // steps this prediction covers (dt: their summed interval).
 template <typename T, int N, int S>
+template <bool W>
 void InsFilter<T, N, S>::ApplyScaleF(const StateMat<T, S>& x, const Mat3<T>& c, T dt, StateMat<T, S>* fx) const {
-  if constexpr (kWithScale) {
-    const Mat3<T> c_rate = c * (this->cov_rate_dt / dt).asDiagonal();
-    const Mat3<T> c_f = c * (this->cov_f_body_dt / dt).asDiagonal();
-    fx->template block<3, S>(kVel, 0).noalias() -= c_f * x.template block<3, S>(kAccelScale, 0);
-    fx->template block<3, S>(kAtt, 0).noalias() -= c_rate * x.template block<3, S>(kGyroScale, 0);
-    const InsScaleParams<T>& sp = this->scale_params;
-    const T beta_g = sp.gyro_scale_tau_s > T(0) ? T(-1) / sp.gyro_scale_tau_s : T(0);
-    const T beta_a = sp.accel_scale_tau_s > T(0) ? T(-1) / sp.accel_scale_tau_s : T(0);
-    fx->template block<3, S>(kGyroScale, 0) = beta_g * x.template block<3, S>(kGyroScale, 0);
-    fx->template block<3, S>(kAccelScale, 0) = beta_a * x.template block<3, S>(kAccelScale, 0);
-  } else {
-    (void)x;
-    (void)c;
-    (void)dt;
-    (void)fx;
-  }
+  static_assert(W, "scale states only");
+  const Mat3<T> c_rate = c * (this->cov_rate_dt / dt).asDiagonal();
+  const Mat3<T> c_f = c * (this->cov_f_body_dt / dt).asDiagonal();
+  fx->template block<3, S>(kVel, 0).noalias() -= c_f * x.template block<3, S>(kAccelScale, 0);
+  fx->template block<3, S>(kAtt, 0).noalias() -= c_rate * x.template block<3, S>(kGyroScale, 0);
+  const InsScaleParams<T>& sp = this->scale_params;
+  const T beta_g = sp.gyro_scale_tau_s > T(0) ? T(-1) / sp.gyro_scale_tau_s : T(0);
+  const T beta_a = sp.accel_scale_tau_s > T(0) ? T(-1) / sp.accel_scale_tau_s : T(0);
+  fx->template block<3, S>(kGyroScale, 0) = beta_g * x.template block<3, S>(kGyroScale, 0);
+  fx->template block<3, S>(kAccelScale, 0) = beta_a * x.template block<3, S>(kAccelScale, 0);
 }
 
 template <typename T, int N, int S>
+template <bool W>
 void InsFilter<T, N, S>::AddScaleProcessNoise(T dt) {
-  if constexpr (kWithScale) {
-    const InsScaleParams<T>& sp = this->scale_params;
-    const T q_kg = BiasPsd<T>(sp.gyro_scale_std, sp.gyro_scale_tau_s) * dt;
-    const T q_ka = BiasPsd<T>(sp.accel_scale_std, sp.accel_scale_tau_s) * dt;
-    for (int i = 0; i < 3; ++i) {
-      P_(kGyroScale + i, kGyroScale + i) += q_kg;
-      P_(kAccelScale + i, kAccelScale + i) += q_ka;
-    }
-    this->cov_rate_dt.setZero();  // consumed by this prediction
-    this->cov_f_body_dt.setZero();
-  } else {
-    (void)dt;
+  static_assert(W, "scale states only");
+  const InsScaleParams<T>& sp = this->scale_params;
+  const T q_kg = BiasPsd<T>(sp.gyro_scale_std, sp.gyro_scale_tau_s) * dt;
+  const T q_ka = BiasPsd<T>(sp.accel_scale_std, sp.accel_scale_tau_s) * dt;
+  for (int i = 0; i < 3; ++i) {
+    P_(kGyroScale + i, kGyroScale + i) += q_kg;
+    P_(kAccelScale + i, kAccelScale + i) += q_ka;
   }
+  this->cov_rate_dt.setZero();  // consumed by this prediction
+  this->cov_f_body_dt.setZero();
 }
 
 template <typename T, int N, int S>
+template <bool W>
 void InsFilter<T, N, S>::InjectScale(const StateVec<T, S>& dx) {
-  if constexpr (kWithScale) {
-    this->scale_g += dx.template segment<3>(kGyroScale);
-    this->scale_a += dx.template segment<3>(kAccelScale);
-  } else {
-    (void)dx;
-  }
-}
-
-template <typename T, int N, int S>
-InsScaleOutput<T> InsFilter<T, N, S>::ScaleOutput() const {
-  InsScaleOutput<T> o;
-  if constexpr (kWithScale) {
-    o.gyro_scale = this->scale_g;
-    o.accel_scale = this->scale_a;
-    for (int i = 0; i < 3; ++i) {
-      o.gyro_scale_std(i) = std::sqrt(P_(kGyroScale + i, kGyroScale + i));
-      o.accel_scale_std(i) = std::sqrt(P_(kAccelScale + i, kAccelScale + i));
-    }
-  }
-  return o;
+  static_assert(W, "scale states only");
+  this->scale_g += dx.template segment<3>(kGyroScale);
+  this->scale_a += dx.template segment<3>(kAccelScale);
 }
 
 template <typename T, int N, int S>
@@ -1305,11 +1243,16 @@ InsOutput<T> InsFilter<T, N, S>::Output() const {
   return o;
 }
 
+#ifndef TN_INS_FILTER_SCALE_TU
 template class InsFilter<float>;
 template class InsFilter<double>;
 template class InsFilter<float, 64>;  // the unit (firmware/app/nav/nav_system.hpp: 0.3 s fusion delay)
 template class InsFilter<float, 1>;  // no fusion delay: the smallest footprint (bench image, tests)
+#else
+// The scale-factor filters (ins_filter_scale.cpp): in a translation unit of their own, so that the unit's
+// 16-state code is compiled exactly as without them (GCC's inliner budgets are per translation unit).
 template class InsFilter<double, kImuBufferSize, kNumStatesScale>;  // + scale factors (tnav ins, tests)
 template class InsFilter<float, kImuBufferSize, kNumStatesScale>;
+#endif
 
 }  // namespace tn::math::ins

@@ -34,6 +34,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 #include "math/geodesy.hpp"
 #include "math/rotation.hpp"
@@ -290,8 +291,16 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)> {
  public:
   static constexpr bool kWithScale = S > kNumStates;
   explicit InsFilter(const InsParams<T>& params = InsParams<T>{});
-  /// With scale states: their parameters too (without, `scale` is ignored).
-  InsFilter(const InsParams<T>& params, const InsScaleParams<T>& scale);
+  /// With scale states: their parameters too (without, `scale` is ignored). The scale-only members are member
+  /// templates: the 16-state instantiations do not contain them (the unit's image is unchanged by this option).
+  template <bool W = kWithScale>
+  InsFilter(const InsParams<T>& params, const InsScaleParams<T>& scale) : params_(params) {
+    if constexpr (W) {
+      this->scale_params = scale;
+    } else {
+      (void)scale;
+    }
+  }
 
   /// Starts from a known state (e.g. a reference): position of the IMU, NED velocity, attitude. Uses the
   /// params' initial uncertainties and biases. Errors: kNonFinite, kOutOfRange (Strapdown::Init's ranges).
@@ -340,7 +349,19 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)> {
   InsOutput<T> Output() const;
   const MeasStats& stats(MeasKind k) const { return stats_[k]; }
   /// The estimated scale factors and their 1-sigma (all zero without scale states).
-  InsScaleOutput<T> ScaleOutput() const;
+  template <bool W = kWithScale>
+  InsScaleOutput<T> ScaleOutput() const {
+    InsScaleOutput<T> o;
+    if constexpr (W) {
+      o.gyro_scale = this->scale_g;
+      o.accel_scale = this->scale_a;
+      for (int i = 0; i < 3; ++i) {
+        o.gyro_scale_std(i) = std::sqrt(P_(kGyroScale + i, kGyroScale + i));
+        o.accel_scale_std(i) = std::sqrt(P_(kAccelScale + i, kAccelScale + i));
+      }
+    }
+    return o;
+  }
   const StateMat<T, S>& covariance() const { return P_; }
   uint32_t flags() const { return flags_; }
   uint32_t covariance_resets() const { return cov_resets_; }
@@ -379,14 +400,51 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)> {
                   StateVec<T, S>* dx_out);
   void FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T, S>* dx);
   void Inject(const StateVec<T, S>& dx);
-  // Scale-factor states (each a no-op without them: the 16-state code is unchanged).
-  void CorrectIncrements(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, Vec3<T>* dth, Vec3<T>* dvc) const;
-  Vec3<T> RawRate(const Vec3<T>& rate_radps) const;    // inverse of the scale correction (gap bridging)
-  Vec3<T> RawAccel(const Vec3<T>& accel_mps2) const;
+  // Scale-factor states: member templates called only under `if constexpr (kWithScale)`, so that the 16-state
+  // instantiations contain none of them (ins_filter.cpp, "Scale-factor states").
+  // The scale correction of bias-corrected increments (or rates), v / (1 + k) per axis, and its inverse (gap
+  // bridging); without scale states the argument itself (a reference: the 16-state code is unchanged).
+  template <bool W = kWithScale>
+  std::conditional_t<W, Vec3<T>, const Vec3<T>&> ScaledRate(const Vec3<T>& v) const {
+    if constexpr (W) {
+      return v.cwiseQuotient(Vec3<T>::Ones() + this->scale_g);
+    } else {
+      return v;
+    }
+  }
+  template <bool W = kWithScale>
+  std::conditional_t<W, Vec3<T>, const Vec3<T>&> ScaledAccel(const Vec3<T>& v) const {
+    if constexpr (W) {
+      return v.cwiseQuotient(Vec3<T>::Ones() + this->scale_a);
+    } else {
+      return v;
+    }
+  }
+  template <bool W = kWithScale>
+  std::conditional_t<W, Vec3<T>, const Vec3<T>&> RawRate(const Vec3<T>& v) const {
+    if constexpr (W) {
+      return v.cwiseProduct(Vec3<T>::Ones() + this->scale_g);
+    } else {
+      return v;
+    }
+  }
+  template <bool W = kWithScale>
+  std::conditional_t<W, Vec3<T>, const Vec3<T>&> RawAccel(const Vec3<T>& v) const {
+    if constexpr (W) {
+      return v.cwiseProduct(Vec3<T>::Ones() + this->scale_a);
+    } else {
+      return v;
+    }
+  }
+  template <bool W = kWithScale>
   void ResetScaleCovariance();
+  template <bool W = kWithScale>
   void AccumulateScaleInputs(const Vec3<T>& rate_body, const Vec3<T>& f_body, T dt);
+  template <bool W = kWithScale>
   void ApplyScaleF(const StateMat<T, S>& x, const Mat3<T>& c, T dt, StateMat<T, S>* fx) const;
+  template <bool W = kWithScale>
   void AddScaleProcessNoise(T dt);
+  template <bool W = kWithScale>
   void InjectScale(const StateVec<T, S>& dx);
   void HealthCheck(bool full);
   bool RecoverAfterRejections(int first, const Vec3<T>& nu, const T* r, T tol, Vec3<T>* last_nu, MeasStats* st);

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "tests/host_sim/tool_run.hpp"
 #include "tests/json_numbers.hpp"
@@ -69,6 +70,78 @@ TEST(TnavIns, NavegoDatasetAgainstPeers) {
   s = RunCommand(kTnav + " ins score " + out + " " + kShared + "truth.nav --outages " + kShared + "outages.txt --json");
   ASSERT_EQ(s.exit_code, 0) << s.err;
   EXPECT_LE(Num(s.out, "outage_h_rms_of_max_m"), 60.0);
+}
+
+// --scale-factors (22 states) on the full NaveGo set, which has no scale error: the all-GNSS figures stay
+// within the same bounds (docs/estimator.md, "Scale factors": 0.410 m, 0.425 deg; outages 68.5 m, not asserted).
+TEST(TnavIns, NavegoDatasetWithScaleFactors) {
+  if (!std::ifstream(kShared + "imu.txt")) GTEST_SKIP() << "no " << kShared << " (needs the shared data)";
+  const std::string out = TempPath("navego_sf.nav");
+  auto r = RunCommand(kTnav + " ins --imu " + kShared + "imu.txt --gnss " + kShared + "gnss.txt --out " + out +
+                      kNavegoFlags + " --scale-factors --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(tn::test::JsonNumbers(r.out, "gyro", 3).size(), 3u) << r.out;
+  auto s = RunCommand(kTnav + " ins score " + out + " " + kShared + "truth.nav --json");
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  EXPECT_LE(Num(s.out, "pos_h_rms_m"), 0.45);
+  EXPECT_LE(Num(s.out, "yaw_rms_deg"), 1.0);
+}
+
+// Columns of the first data row of a whitespace table.
+size_t FirstRowColumns(const std::string& text) {
+  size_t i = 0;
+  while (i < text.size() && text[i] == '#') i = text.find('\n', i) + 1;
+  const std::string row = text.substr(i, text.find('\n', i) - i);
+  size_t n = 0;
+  bool in = false;
+  for (char ch : row) {
+    const bool sp = ch == ' ' || ch == '\t';
+    if (!sp && !in) ++n;
+    in = !sp;
+  }
+  return n;
+}
+
+// --scale-factors adds six columns (ppm) to FILE.nav.err and the estimates to --json; the config file takes the
+// same keys; its prior flags need the option and a positive value, and bad values change nothing.
+TEST(TnavIns, ScaleFactorsFlagsConfigAndErrors) {
+  const std::string base = kTnav + " ins --imu " + kData + "navego_imu_10s.txt --gnss " + kData +
+                           "navego_gnss_10s.txt" + kNavegoFlags;
+  const std::string out16 = TempPath("sf16.nav"), out22 = TempPath("sf22.nav"), outc = TempPath("sfc.nav");
+  auto r = RunCommand(base + " --out " + out16);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunCommand(base + " --out " + out22 + " --scale-factors --gyro-scale-init-std-ppm 2000 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"scale_ppm\""), std::string::npos) << r.out;
+  const std::vector<double> gstd = tn::test::JsonNumbers(r.out, "gyro_std", 3);
+  ASSERT_EQ(gstd.size(), 3u) << r.out;
+  for (double v : gstd) EXPECT_LE(v, 2000.0);  // from its 2000 ppm prior, never wider
+  const std::string err16 = tn::test::ReadWholeFile(out16 + ".err"), err22 = tn::test::ReadWholeFile(out22 + ".err");
+  EXPECT_EQ(FirstRowColumns(err16), 9u);
+  EXPECT_EQ(FirstRowColumns(err22), 15u);
+  EXPECT_NE(err22.find("sgz_ppm"), std::string::npos);
+  EXPECT_EQ(err16.find("ppm"), std::string::npos);
+  // The config file: the same run.
+  const std::string cfg = TempPath("sf.json");
+  WriteFile(cfg, "{\"scale_factors\": true, \"gyro_scale_init_std_ppm\": 2000}\n");
+  r = RunCommand(base + " --out " + outc + " --config " + cfg);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(tn::test::ReadWholeFile(outc + ".err"), err22);
+  EXPECT_EQ(tn::test::ReadWholeFile(outc), tn::test::ReadWholeFile(out22));
+  // Bad: the prior without the option, a non-positive or non-numeric prior. The good solution stays.
+  const std::pair<std::string, std::string> bad[] = {
+      {" --gyro-scale-init-std-ppm 1000", "need --scale-factors"},
+      {" --scale-factors --accel-scale-init-std-ppm 0", "--accel-scale-init-std-ppm needs a 1-sigma in (0, 100000] ppm"},
+      {" --scale-factors --gyro-scale-init-std-ppm -5", "--gyro-scale-init-std-ppm needs a 1-sigma"},
+      {" --scale-factors --gyro-scale-init-std-ppm abc", "--gyro-scale-init-std-ppm needs a 1-sigma"},
+  };
+  const std::string good = tn::test::ReadWholeFile(out22);
+  for (const auto& b : bad) {
+    r = RunCommand(base + " --out " + out22 + b.first);
+    EXPECT_EQ(r.exit_code, 2) << b.first;
+    EXPECT_NE(r.err.find(b.second), std::string::npos) << b.first << ": " << r.err;
+    EXPECT_EQ(tn::test::ReadWholeFile(out22), good) << b.first;
+  }
 }
 
 // The BROAD path through the tnav binary (the dispatch in tnav_ins.cpp): the commands of docs/estimator.md.
