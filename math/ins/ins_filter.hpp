@@ -13,6 +13,9 @@
 //   dv'   = phi x f_ned - C dba - (2 w_ie + w_en) x dv + v x (dw_en/dv) dv + (2 g / R) dp_down e_down
 //   phi'  = -(w_ie + w_en) x phi - (dw_en/dv) dv - C dbg
 //   db'   = -db / tau + w       (first-order Gauss-Markov; tau <= 0 gives a random walk)
+// Optionally (S = kNumStatesScale, a compile-time choice) 6 more: per-axis gyro and accelerometer scale factors
+//   dx += [ dkg(3)  dka(3) ]    omega_meas = (I + diag(kg)) omega_true + bg, f_meas = (I + diag(ka)) f_true + ba
+//   phi' += -C diag(omega_b) dkg    dv' += -C diag(f_b) dka    dk' = -dk / tau + w   (InsScaleParams)
 // discretised per IMU step as P += dt (F P + P F^T) + Q dt with F exploited block-sparse.
 // Measurements (each one chi-square gated on its innovation, with counters and fault flags): GNSS position
 // with lever arm, GNSS velocity, magnetometer heading, barometric height (with the bias state), zero velocity
