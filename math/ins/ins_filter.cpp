@@ -233,7 +233,7 @@ void InsFilter<T, N, S>::UpdateOutput(const ImuSample<T>& s) {
   if (gap > params_.gap_threshold_s && gap < T(1)) {
     (void)out_.UpdateIncrements(last_rate_radps_ * gap, last_accel_mps2_ * gap, gap);
   }
-  (void)out_.UpdateIncrements(ScaledRate(dth), ScaledAccel(dv), s.dt_s);
+  (void)out_.UpdateIncrements(Scaled<0>(dth), Scaled<1>(dv), s.dt_s);
   PushOutputState(s.t_us);
 }
 
@@ -317,8 +317,8 @@ void InsFilter<T, N, S>::FilterStep(const ImuSample<T>& s) {
     T left = gap;
     while (left > T(0)) {
       const T h = left > T(0.5) ? T(0.5) : left;
-      Predict(RawRate(last_rate_radps_) * h + bg_ * h, RawAccel(last_accel_mps2_) * h + ba_ * h, h, params_.gap_rate_psd * h,
-              params_.gap_accel_psd * h);
+      Predict(Scaled<0, true>(last_rate_radps_) * h + bg_ * h, Scaled<1, true>(last_accel_mps2_) * h + ba_ * h, h,
+              params_.gap_rate_psd * h, params_.gap_accel_psd * h);
       left -= h;
     }
   }
@@ -344,8 +344,8 @@ void InsFilter<T, N, S>::Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt,
   const Vec3<T> dvc = dv - ba_ * dt;
   last_gyro_radps_ = dtheta / dt;
   last_dt_s_ = dt;
-  last_rate_radps_ = ScaledRate(dth) / dt;
-  last_accel_mps2_ = ScaledAccel(dvc) / dt;
+  last_rate_radps_ = Scaled<0>(dth) / dt;
+  last_accel_mps2_ = Scaled<1>(dvc) / dt;
   if constexpr (kWithScale) AccumulateScaleInputs(last_rate_radps_, last_accel_mps2_, dt);
   const Mat3<T> c = nav_.q_ned_from_body().toRotationMatrix();
   const Vec3<T> f_ned = c * last_accel_mps2_;
@@ -353,7 +353,7 @@ void InsFilter<T, N, S>::Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt,
   const T lat = nav_.lat_rad();
   const T h = nav_.alt_m();
   const Vec3<T> v = nav_.vel_ned_mps();
-  if (nav_.UpdateIncrements(ScaledRate(dth), ScaledAccel(dvc), dt) != StrapdownStatus::kOk) {
+  if (nav_.UpdateIncrements(Scaled<0>(dth), Scaled<1>(dvc), dt) != StrapdownStatus::kOk) {
     flags_ |= kFlagMechanizationFault;
   }
   // Covariance prediction every cov_predict_every-th step over the steps' summed interval, with their mean

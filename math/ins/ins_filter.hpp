@@ -407,34 +407,16 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)> {
   // instantiations contain none of them (ins_filter.cpp, "Scale-factor states").
   // The scale correction of bias-corrected increments (or rates), v / (1 + k) per axis, and its inverse (gap
   // bridging); without scale states the argument itself (a reference: the 16-state code is unchanged).
-  template <bool W = kWithScale>
-  std::conditional_t<W, Vec3<T>, const Vec3<T>&> ScaledRate(const Vec3<T>& v) const {
+  // Which: 0 gyro, 1 accelerometer; Inverse: times (1 + k) (gap bridging) instead of divided by it.
+  template <int Which, bool Inverse = false, bool W = kWithScale>
+  std::conditional_t<W, Vec3<T>, const Vec3<T>&> Scaled(const Vec3<T>& v) const {
     if constexpr (W) {
-      return v.cwiseQuotient(Vec3<T>::Ones() + this->scale_g);
-    } else {
-      return v;
-    }
-  }
-  template <bool W = kWithScale>
-  std::conditional_t<W, Vec3<T>, const Vec3<T>&> ScaledAccel(const Vec3<T>& v) const {
-    if constexpr (W) {
-      return v.cwiseQuotient(Vec3<T>::Ones() + this->scale_a);
-    } else {
-      return v;
-    }
-  }
-  template <bool W = kWithScale>
-  std::conditional_t<W, Vec3<T>, const Vec3<T>&> RawRate(const Vec3<T>& v) const {
-    if constexpr (W) {
-      return v.cwiseProduct(Vec3<T>::Ones() + this->scale_g);
-    } else {
-      return v;
-    }
-  }
-  template <bool W = kWithScale>
-  std::conditional_t<W, Vec3<T>, const Vec3<T>&> RawAccel(const Vec3<T>& v) const {
-    if constexpr (W) {
-      return v.cwiseProduct(Vec3<T>::Ones() + this->scale_a);
+      const Vec3<T> one_k = Vec3<T>::Ones() + (Which == 0 ? this->scale_g : this->scale_a);
+      if constexpr (Inverse) {
+        return v.cwiseProduct(one_k);
+      } else {
+        return v.cwiseQuotient(one_k);
+      }
     } else {
       return v;
     }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <vector>
 
 #include "math/ins/ins_filter.hpp"
 #include "tests/math/ins_test_trajectory.hpp"
@@ -176,6 +177,33 @@ Errors ErrorsOf(const TruthState& s, const mi::InsOutput<T>& o, const Trajectory
   e.tilt_deg = e.phi.head<2>().norm() / kDeg;
   e.horiz_m = e.dp.head<2>().norm();
   return e;
+}
+
+// Chi-square quantile by the Wilson-Hilferty approximation (Johnson, Kotz & Balakrishnan, Continuous
+// Univariate Distributions vol. 1, eq. 18.24), accurate to ~0.5% for k >= 30.
+inline double Chi2Quantile(double k, double z) {
+  const double a = 2.0 / (9.0 * k);
+  const double c = 1.0 - a + z * std::sqrt(a);
+  return k * c * c * c;
+}
+
+// Monte-Carlo NEES: per checkpoint the NEES summed over `runs` runs of a `dof`-dimensional error; how many
+// run averages fall in the chi-square 99% interval [lo, hi] of the average, and their overall mean.
+struct NeesCheck {
+  int inside = 0;
+  double mean = 0, lo = 0, hi = 0;
+};
+inline NeesCheck CheckNees(const std::vector<double>& nees_sum, int runs, int dof) {
+  NeesCheck n;
+  const double k = static_cast<double>(dof) * runs;
+  n.lo = Chi2Quantile(k, -2.576) / runs;
+  n.hi = Chi2Quantile(k, 2.576) / runs;
+  for (double s : nees_sum) {
+    const double avg = s / runs;
+    n.mean += avg / static_cast<double>(nees_sum.size());
+    if (avg >= n.lo && avg <= n.hi) ++n.inside;
+  }
+  return n;
 }
 
 // Filter parameters matching SimConfig's sensor model.

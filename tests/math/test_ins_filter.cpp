@@ -14,14 +14,6 @@ namespace {
 using namespace tn::test::ins;
 namespace mi = tn::math::ins;
 
-// Chi-square quantile by the Wilson-Hilferty approximation (Johnson, Kotz & Balakrishnan, Continuous
-// Univariate Distributions vol. 1, eq. 18.24), accurate to ~0.5% for k >= 30.
-double Chi2Quantile(double k, double z) {
-  const double a = 2.0 / (9.0 * k);
-  const double c = 1.0 - a + z * std::sqrt(a);
-  return k * c * c * c;
-}
-
 // GIVEN M independent runs with biases drawn from the filter's own prior and matched noise
 // THEN the run-averaged NEES of position, velocity and attitude (9 dof) stays inside the chi-square 99%
 // interval at most checkpoints, and its overall mean is near 9.
@@ -60,18 +52,10 @@ TEST(InsFilter, NeesWithinChiSquareBounds) {
     });
     ASSERT_EQ(next, checkpoints);
   }
-  const double k = 9.0 * runs;
-  const double lo = Chi2Quantile(k, -2.576) / runs, hi = Chi2Quantile(k, 2.576) / runs;
-  int inside = 0;
-  double mean = 0;
-  for (double s : nees_sum) {
-    const double avg = s / runs;
-    mean += avg / checkpoints;
-    if (avg >= lo && avg <= hi) ++inside;
-  }
-  EXPECT_GE(inside, checkpoints - 2) << "99% interval [" << lo << ", " << hi << "]";
-  EXPECT_GT(mean, 0.6 * 9.0);
-  EXPECT_LT(mean, 1.5 * 9.0);
+  const NeesCheck n = CheckNees(nees_sum, runs, 9);
+  EXPECT_GE(n.inside, checkpoints - 2) << "99% interval [" << n.lo << ", " << n.hi << "]";
+  EXPECT_GT(n.mean, 0.6 * 9.0);
+  EXPECT_LT(n.mean, 1.5 * 9.0);
 }
 
 // GIVEN a drive with 5 Hz GNSS WHEN one fix jumps 1 km north THEN it is rejected and the solution stays put;

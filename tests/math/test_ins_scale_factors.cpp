@@ -21,14 +21,6 @@ using ScaleFilter = mi::InsFilter<T, mi::kImuBufferSize, mi::kNumStatesScale>;
 
 constexpr double kPpm = 1e-6;
 
-// Chi-square quantile by the Wilson-Hilferty approximation (Johnson, Kotz & Balakrishnan, Continuous
-// Univariate Distributions vol. 1, eq. 18.24), accurate to ~0.5% for k >= 30.
-double Chi2Quantile(double k, double z) {
-  const double a = 2.0 / (9.0 * k);
-  const double c = 1.0 - a + z * std::sqrt(a);
-  return k * c * c * c;
-}
-
 // Sustained turns: the yaw rate swings +-0.3 rad/s with a 120 s period (60 s left, 60 s right), the speed
 // 12 +- 6 m/s over 40 s: a z-gyro scale error is then a rate-proportional drift that changes sign with the
 // turn (not a bias), and the longitudinal and lateral accelerations (up to 1 and 3.6 m/s^2) expose the x and
@@ -188,18 +180,10 @@ TEST(InsScaleFactors, NeesWithinChiSquareBounds) {
     });
     ASSERT_EQ(next, checkpoints);
   }
-  const double k = 21.0 * runs;
-  const double lo = Chi2Quantile(k, -2.576) / runs, hi = Chi2Quantile(k, 2.576) / runs;
-  int inside = 0;
-  double mean = 0;
-  for (double s : nees_sum) {
-    const double avg = s / runs;
-    mean += avg / checkpoints;
-    if (avg >= lo && avg <= hi) ++inside;
-  }
-  EXPECT_GE(inside, checkpoints - 2) << "99% interval [" << lo << ", " << hi << "]";
-  EXPECT_GT(mean, 0.6 * 21.0);
-  EXPECT_LT(mean, 1.5 * 21.0);
+  const NeesCheck n = CheckNees(nees_sum, runs, 21);
+  EXPECT_GE(n.inside, checkpoints - 2) << "99% interval [" << n.lo << ", " << n.hi << "]";
+  EXPECT_GT(n.mean, 0.6 * 21.0);
+  EXPECT_LT(n.mean, 1.5 * 21.0);
 }
 
 // GIVEN the float build of the 22-state filter on a one-hour turning drive with scale errors, 1 Hz GNSS and a
