@@ -6,6 +6,7 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "math/ins/ins_filter.hpp"
@@ -187,23 +188,24 @@ inline double Chi2Quantile(double k, double z) {
   return k * c * c * c;
 }
 
-// Monte-Carlo NEES: per checkpoint the NEES summed over `runs` runs of a `dof`-dimensional error; how many
-// run averages fall in the chi-square 99% interval [lo, hi] of the average, and their overall mean.
-struct NeesCheck {
-  int inside = 0;
-  double mean = 0, lo = 0, hi = 0;
-};
-inline NeesCheck CheckNees(const std::vector<double>& nees_sum, int runs, int dof) {
-  NeesCheck n;
+// Monte-Carlo NEES: per checkpoint the NEES summed over `runs` runs of a `dof`-dimensional error. Consistent:
+// all but two of the run averages inside the chi-square 99% interval of the average, and their overall mean
+// within 0.6..1.5 dof. Returns "" or what failed.
+inline std::string NeesInconsistency(const std::vector<double>& nees_sum, int runs, int dof) {
   const double k = static_cast<double>(dof) * runs;
-  n.lo = Chi2Quantile(k, -2.576) / runs;
-  n.hi = Chi2Quantile(k, 2.576) / runs;
+  const double lo = Chi2Quantile(k, -2.576) / runs, hi = Chi2Quantile(k, 2.576) / runs;
+  int inside = 0;
+  double mean = 0;
+  std::string avgs;
   for (double s : nees_sum) {
     const double avg = s / runs;
-    n.mean += avg / static_cast<double>(nees_sum.size());
-    if (avg >= n.lo && avg <= n.hi) ++n.inside;
+    mean += avg / static_cast<double>(nees_sum.size());
+    if (avg >= lo && avg <= hi) ++inside;
+    avgs += " " + std::to_string(avg);
   }
-  return n;
+  if (inside >= static_cast<int>(nees_sum.size()) - 2 && mean > 0.6 * dof && mean < 1.5 * dof) return "";
+  return "NEES averages" + avgs + " (mean " + std::to_string(mean) + "), 99% interval [" + std::to_string(lo) +
+         ", " + std::to_string(hi) + "], " + std::to_string(inside) + " inside";
 }
 
 // Filter parameters matching SimConfig's sensor model.
@@ -212,6 +214,20 @@ mi::InsParams<T> MatchedParams(const SimConfig& c) {
   mi::InsParams<T> p;
   p.arw_rad_rt_s = static_cast<T>(c.arw);
   p.vrw_mps_rt_s = static_cast<T>(c.vrw);
+  return p;
+}
+
+// Parameters of the Monte-Carlo NEES runs: matched noise, the start known to 1 mm, 1 mm/s and 0.1 mrad, the
+// biases random constants (the simulated ones are constant; their draws come from the initial sigmas).
+template <typename T>
+mi::InsParams<T> NeesParams(const SimConfig& c) {
+  mi::InsParams<T> p = MatchedParams<T>(c);
+  p.init_pos_std_m = T(1e-3);
+  p.init_vel_std_mps = T(1e-3);
+  p.init_tilt_std_rad = T(1e-4);
+  p.init_yaw_std_rad = T(1e-4);
+  p.gyro_bias_tau_s = T(0);
+  p.accel_bias_tau_s = T(0);
   return p;
 }
 

@@ -27,13 +27,7 @@ TEST(InsFilter, NeesWithinChiSquareBounds) {
     SimConfig c;
     c.duration_s = 120;
     c.seed = 100u + static_cast<unsigned>(r);
-    mi::InsParams<double> p = MatchedParams<double>(c);
-    p.init_pos_std_m = 1e-3;
-    p.init_vel_std_mps = 1e-3;
-    p.init_tilt_std_rad = 1e-4;
-    p.init_yaw_std_rad = 1e-4;
-    p.gyro_bias_tau_s = 0;  // the simulated biases are constant
-    p.accel_bias_tau_s = 0;
+    mi::InsParams<double> p = NeesParams<double>(c);
     for (int i = 0; i < 3; ++i) {
       c.gyro_bias(i) = static_cast<double>(p.init_gyro_bias_std_radps) * n01(draw);
       c.accel_bias(i) = static_cast<double>(p.init_accel_bias_std_mps2) * n01(draw);
@@ -52,10 +46,7 @@ TEST(InsFilter, NeesWithinChiSquareBounds) {
     });
     ASSERT_EQ(next, checkpoints);
   }
-  const NeesCheck n = CheckNees(nees_sum, runs, 9);
-  EXPECT_GE(n.inside, checkpoints - 2) << "99% interval [" << n.lo << ", " << n.hi << "]";
-  EXPECT_GT(n.mean, 0.6 * 9.0);
-  EXPECT_LT(n.mean, 1.5 * 9.0);
+  EXPECT_EQ(NeesInconsistency(nees_sum, runs, 9), "");
 }
 
 // GIVEN a drive with 5 Hz GNSS WHEN one fix jumps 1 km north THEN it is rejected and the solution stays put;

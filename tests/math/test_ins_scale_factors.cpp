@@ -143,13 +143,7 @@ TEST(InsScaleFactors, NeesWithinChiSquareBounds) {
     c.shape.yaw_period_s = 60;
     c.duration_s = 120;
     c.seed = 300u + static_cast<unsigned>(r);
-    mi::InsParams<double> p = MatchedParams<double>(c);
-    p.init_pos_std_m = 1e-3;
-    p.init_vel_std_mps = 1e-3;
-    p.init_tilt_std_rad = 1e-4;
-    p.init_yaw_std_rad = 1e-4;
-    p.gyro_bias_tau_s = 0;  // the simulated biases are constant
-    p.accel_bias_tau_s = 0;
+    mi::InsParams<double> p = NeesParams<double>(c);
     p.gyro_bias_std_radps = 1e-9;
     p.accel_bias_std_mps2 = 1e-9;
     for (int i = 0; i < 3; ++i) {
@@ -180,10 +174,7 @@ TEST(InsScaleFactors, NeesWithinChiSquareBounds) {
     });
     ASSERT_EQ(next, checkpoints);
   }
-  const NeesCheck n = CheckNees(nees_sum, runs, 21);
-  EXPECT_GE(n.inside, checkpoints - 2) << "99% interval [" << n.lo << ", " << n.hi << "]";
-  EXPECT_GT(n.mean, 0.6 * 21.0);
-  EXPECT_LT(n.mean, 1.5 * 21.0);
+  EXPECT_EQ(NeesInconsistency(nees_sum, runs, 21), "");
 }
 
 // GIVEN the float build of the 22-state filter on a one-hour turning drive with scale errors, 1 Hz GNSS and a
