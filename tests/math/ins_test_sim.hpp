@@ -6,6 +6,8 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "math/ins/ins_filter.hpp"
 #include "tests/math/ins_test_trajectory.hpp"
@@ -22,6 +24,8 @@ struct SimConfig {
   double gyro_ramp_z_radps2 = 0, gyro_ramp_end_s = 1e9;  // z bias += ramp * t until ramp_end
   std::function<Eigen::Vector3d(double t)> gyro_bias_extra;  // added to the bias (rad/s), e.g. temperature
   Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();  // m/s^2
+  // Scale errors (dimensionless): measured = (I + diag(k)) true + bias, per axis.
+  Eigen::Vector3d gyro_scale = Eigen::Vector3d::Zero(), accel_scale = Eigen::Vector3d::Zero();
   double arw = 0.3 * kDeg / 60, vrw = 0.1 / 60;          // white noise, rad/sqrt(s), m/s/sqrt(s)
   bool gnss = true;
   double gnss_period_s = 0.2, gnss_pos_std = 2.0, gnss_vel_std = 0.1, gnss_latency_s = 0;
@@ -36,14 +40,17 @@ struct SimConfig {
   unsigned seed = 1;
 };
 
-template <typename T>
+// Filter: the 16-state InsFilter<T> or e.g. InsFilter<T, kImuBufferSize, kNumStatesScale> (scale factors).
+template <typename T, typename Filter = mi::InsFilter<T>>
 class Sim {
  public:
   Sim(const SimConfig& c, const mi::InsParams<T>& p) : c_(c), traj_(c.shape), filter_(p), rng_(c.seed) {}
+  Sim(const SimConfig& c, const mi::InsParams<T>& p, const mi::InsScaleParams<T>& sp)
+      : c_(c), traj_(c.shape), filter_(p, sp), rng_(c.seed) {}
 
   // Runs to the end; calls `check(truth, filter)` after every IMU sample once aligned.
   // `imu_hook` (optional) may edit each IMU sample before AddImu (input glue under test).
-  void Run(const std::function<void(const TruthState&, const mi::InsFilter<T>&)>& check,
+  void Run(const std::function<void(const TruthState&, const Filter&)>& check,
            const std::function<void(double t, mi::ImuSample<T>*)>& imu_hook = nullptr) {
     std::normal_distribution<double> n01(0.0, 1.0);
     const uint64_t t0_us = 1000000;
@@ -69,8 +76,8 @@ class Sim {
       Eigen::Vector3d bg = c_.gyro_bias;
       bg.z() += c_.gyro_ramp_z_radps2 * std::min(t, c_.gyro_ramp_end_s);
       if (c_.gyro_bias_extra) bg += c_.gyro_bias_extra(t);
-      dth += bg * c_.imu_dt;
-      dv += c_.accel_bias * c_.imu_dt;
+      dth = dth.cwiseProduct(Eigen::Vector3d::Ones() + c_.gyro_scale) + bg * c_.imu_dt;
+      dv = dv.cwiseProduct(Eigen::Vector3d::Ones() + c_.accel_scale) + c_.accel_bias * c_.imu_dt;
       for (int i = 0; i < 3; ++i) {
         dth(i) += c_.arw * std::sqrt(c_.imu_dt) * n01(rng_);
         dv(i) += c_.vrw * std::sqrt(c_.imu_dt) * n01(rng_);
@@ -138,13 +145,13 @@ class Sim {
     }
   }
 
-  const mi::InsFilter<T>& filter() const { return filter_; }
+  const Filter& filter() const { return filter_; }
   const Trajectory& trajectory() const { return traj_; }
 
  private:
   SimConfig c_;
   Trajectory traj_;
-  mi::InsFilter<T> filter_;
+  Filter filter_;
   std::mt19937 rng_;
 };
 
@@ -173,12 +180,54 @@ Errors ErrorsOf(const TruthState& s, const mi::InsOutput<T>& o, const Trajectory
   return e;
 }
 
+// Chi-square quantile by the Wilson-Hilferty approximation (Johnson, Kotz & Balakrishnan, Continuous
+// Univariate Distributions vol. 1, eq. 18.24), accurate to ~0.5% for k >= 30.
+inline double Chi2Quantile(double k, double z) {
+  const double a = 2.0 / (9.0 * k);
+  const double c = 1.0 - a + z * std::sqrt(a);
+  return k * c * c * c;
+}
+
+// Monte-Carlo NEES: per checkpoint the NEES summed over `runs` runs of a `dof`-dimensional error. Consistent:
+// all but two of the run averages inside the chi-square 99% interval of the average, and their overall mean
+// within 0.6..1.5 dof. Returns "" or what failed.
+inline std::string NeesInconsistency(const std::vector<double>& nees_sum, int runs, int dof) {
+  const double k = static_cast<double>(dof) * runs;
+  const double lo = Chi2Quantile(k, -2.576) / runs, hi = Chi2Quantile(k, 2.576) / runs;
+  int inside = 0;
+  double mean = 0;
+  std::string avgs;
+  for (double s : nees_sum) {
+    const double avg = s / runs;
+    mean += avg / static_cast<double>(nees_sum.size());
+    if (avg >= lo && avg <= hi) ++inside;
+    avgs += " " + std::to_string(avg);
+  }
+  if (inside >= static_cast<int>(nees_sum.size()) - 2 && mean > 0.6 * dof && mean < 1.5 * dof) return "";
+  return "NEES averages" + avgs + " (mean " + std::to_string(mean) + "), 99% interval [" + std::to_string(lo) +
+         ", " + std::to_string(hi) + "], " + std::to_string(inside) + " inside";
+}
+
 // Filter parameters matching SimConfig's sensor model.
 template <typename T>
 mi::InsParams<T> MatchedParams(const SimConfig& c) {
   mi::InsParams<T> p;
   p.arw_rad_rt_s = static_cast<T>(c.arw);
   p.vrw_mps_rt_s = static_cast<T>(c.vrw);
+  return p;
+}
+
+// Parameters of the Monte-Carlo NEES runs: matched noise, the start known to 1 mm, 1 mm/s and 0.1 mrad, the
+// biases random constants (the simulated ones are constant; their draws come from the initial sigmas).
+template <typename T>
+mi::InsParams<T> NeesParams(const SimConfig& c) {
+  mi::InsParams<T> p = MatchedParams<T>(c);
+  p.init_pos_std_m = T(1e-3);
+  p.init_vel_std_mps = T(1e-3);
+  p.init_tilt_std_rad = T(1e-4);
+  p.init_yaw_std_rad = T(1e-4);
+  p.gyro_bias_tau_s = T(0);
+  p.accel_bias_tau_s = T(0);
   return p;
 }
 
