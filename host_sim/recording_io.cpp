@@ -105,7 +105,7 @@ bool ParseUnsigned(const std::string& s, unsigned long long max, unsigned long l
 // A decimal number (no hex, no nan/inf) that fits a float.
 bool ParseFloat(const std::string& s, float& v) {
   double d = 0.0;
-  if (!tnav::csv::ParseDecimal(s.c_str(), &d) || std::fabs(d) > 3.4028234663852886e38) return false;
+  if (!tn::host::tools::csv::ParseDecimal(s.c_str(), &d) || std::fabs(d) > 3.4028234663852886e38) return false;
   v = static_cast<float>(d);
   return true;
 }

@@ -103,7 +103,7 @@ int main(int argc, char** argv) {
   {
     std::vector<std::string> extra;
     bool settings_given = false;
-    tnav::args::Parser args("tetranav-sim");
+    tn::host::tools::args::Parser args("tetranav-sim");
     args.Number("--duration-s", &opt.duration_s, 0.0, 1.0e7)
         .Number("--line-gap-s", &opt.line_gap_s, 0.0, 1.0e7)
         .Flag("--echo", &opt.echo)

@@ -6,7 +6,7 @@
 //     "<tool>: error: <why>" on stderr and kError (the caller exits 2, "bad arguments");
 //   - a value may start with '-' (`--lat-deg -33`); a lone "-" is a positional (stdin/stdout).
 //
-//   tnav::args::Parser p("tnav air");
+//   tn::host::tools::args::Parser p("tnav air");
 //   p.Number("--static-pa", &pa, 0.0, 1e7).Flag("--json", &json).Positional(&files, 1);
 //   if (const int rc = p.Run(argc, argv, 1, Usage); rc >= 0) return rc;   // --help: 0, bad arguments: 2
 #pragma once
@@ -19,7 +19,7 @@
 
 #include "host_sim/tools/csv_util.hpp"
 
-namespace tnav::args {
+namespace tn::host::tools::args {
 
 class Parser {
  public:
@@ -38,7 +38,7 @@ class Parser {
   Parser& Number(const char* name, double* out, double lo, double hi, bool* given = nullptr, bool lo_open = false) {
     return Add(name, true, [=](const char* v, std::string& why) {
       double x = 0;
-      if (!tnav::csv::ParseDecimal(v, &x)) {
+      if (!tn::host::tools::csv::ParseDecimal(v, &x)) {
         why = std::string("'") + v + "' is not a decimal number";
         return false;
       }
@@ -59,7 +59,7 @@ class Parser {
       if (*p == '+' || *p == '-') ++p;
       bool digits_only = *p != '\0';
       for (; *p; ++p) digits_only = digits_only && *p >= '0' && *p <= '9';
-      if (!digits_only || !tnav::csv::ParseDecimal(v, &x) || x < static_cast<double>(lo) ||
+      if (!digits_only || !tn::host::tools::csv::ParseDecimal(v, &x) || x < static_cast<double>(lo) ||
           x > static_cast<double>(hi)) {
         why = std::string("'") + v + "' is not a whole number in [" + std::to_string(lo) + ", " +
               std::to_string(hi) + "]";
@@ -182,4 +182,4 @@ class Parser {
   std::size_t max_positional_ = 0;
 };
 
-}  // namespace tnav::args
+}  // namespace tn::host::tools::args

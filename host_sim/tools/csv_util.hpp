@@ -13,7 +13,7 @@
 
 #include "host_sim/host_io.hpp"
 
-namespace tnav::csv {
+namespace tn::host::tools::csv {
 
 /// Strict decimal number, the one rule of every tnav argument and CSV cell: [+-] digits [. digits]
 /// [e|E [+-] digits] (".5" and "5." allowed), nothing before or after. Hex ("0x10"), "inf", "nan", blanks
@@ -126,4 +126,4 @@ inline std::string ReadPositions(const std::string& path, std::vector<Eigen::Vec
   return "";
 }
 
-}  // namespace tnav::csv
+}  // namespace tn::host::tools::csv

@@ -3,7 +3,7 @@
 // text is the formatted value and whose data-value is the number as received (tests read both).
 #include "host_sim/tools/panel_server.hpp"
 
-namespace tnav::panel {
+namespace tn::host::tools::panel {
 
 const char* const kPanelPage = R"PANEL(<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>tetranav panel</title>
@@ -154,4 +154,4 @@ drawAdi(null,0);drawTape("asi",null,10,"TAS m/s");drawTape("alt-tape",null,20,"A
 </script></body></html>
 )PANEL";
 
-}  // namespace tnav::panel
+}  // namespace tn::host::tools::panel

@@ -13,7 +13,7 @@
 
 #include "host_sim/panel_protocol.hpp"
 
-namespace tnav::panel {
+namespace tn::host::tools::panel {
 namespace {
 
 namespace proto = tn::host::panel;
@@ -250,4 +250,4 @@ void PanelServer::Broadcast(const std::string& json) {
                conns_.end());
 }
 
-}  // namespace tnav::panel
+}  // namespace tn::host::tools::panel

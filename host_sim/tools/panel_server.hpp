@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-namespace tnav::panel {
+namespace tn::host::tools::panel {
 
 class PanelServer {
  public:
@@ -61,4 +61,4 @@ class PanelServer {
 /// The page (HTML, CSS and JavaScript in one document; host_sim/tools/panel_page.cpp).
 extern const char* const kPanelPage;
 
-}  // namespace tnav::panel
+}  // namespace tn::host::tools::panel

@@ -36,7 +36,7 @@ void Usage(std::FILE* out) {
                "Exit status: 0 ok, 2 bad arguments, 1 input rejected (e.g. supersonic, RH out of range).\n");
 }
 
-bool ParseDouble(const char* s, double* v) { return tnav::csv::ParseDecimal(s, v); }
+bool ParseDouble(const char* s, double* v) { return tn::host::tools::csv::ParseDecimal(s, v); }
 
 bool ParsePec(const char* s, tn::math::air::PositionErrorTable<double>* t) {
   std::string str(s);
@@ -88,7 +88,7 @@ int RunAir(int argc, char** argv) {
   bool have_p = false, have_q = false, have_t = false, json = false, have_rh = false;
   double oat_c = 0.0, qnh_hpa = in.qnh_Pa / 100.0;
   constexpr double kBig = 1.0e12;  // the physical ranges are checked by ComputeAirData (exit 1)
-  tnav::args::Parser args("tnav air");
+  tn::host::tools::args::Parser args("tnav air");
   args.Flag("--json", &json)
       .Flag("--tat", &in.temperature_is_total)
       .Number("--static-pa", &in.static_Pa, -kBig, kBig, &have_p)
@@ -125,7 +125,7 @@ int RunAir(int argc, char** argv) {
     return 1;
   }
   const tn::math::air::AirDataOutput<double>& o = *r;
-  if (!tnav::csv::AllFinite(o.pressure_alt_m, o.baro_alt_m, o.density_alt_m, o.density_alt_dry_m, o.ias_mps,
+  if (!tn::host::tools::csv::AllFinite(o.pressure_alt_m, o.baro_alt_m, o.density_alt_m, o.density_alt_dry_m, o.ias_mps,
                             o.cas_mps, o.eas_mps, o.tas_mps, o.mach, o.rho_kgpm3, o.oat_K, o.vapour_pressure_Pa,
                             o.virtual_temp_K)) {
     std::fprintf(stderr, "tnav air: error: the inputs give a non-finite result (out of the model's range)\n");

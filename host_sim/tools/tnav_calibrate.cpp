@@ -25,7 +25,7 @@
 
 namespace {
 
-using tnav::csv::ParseNumber;
+using tn::host::tools::csv::ParseNumber;
 using tn::calib::FitError;
 using tn::calib::FitParams;
 using tn::calib::FitReport;
@@ -57,8 +57,8 @@ constexpr const char* kUsage =
     "--dir-weight W (0..1]: weight of the residual across a known direction vs along it (default 1).\n"
     "Exit: 0 usable fit, 1 bad data or unusable fit, 2 bad arguments.\n";
 
-using tnav::calibrate::ArgError;
-using tnav::calibrate::DataError;
+using tn::host::tools::calibrate::ArgError;
+using tn::host::tools::calibrate::DataError;
 
 /// Where the reference magnitude comes from. One small function per source so a model-based source (the WMM
 /// field strength at --lat-deg/--lon-deg/--year) can be swapped in for magnetometers.
@@ -168,15 +168,15 @@ class RowReader {
     }
     if (in_.bad()) return "cannot read '" + path + "'";
     if (line.empty() || line == "\r") return "'" + path + "' is empty";
-    const std::vector<std::string> loose = tnav::csv::SplitLoose(line);
+    const std::vector<std::string> loose = tn::host::tools::csv::SplitLoose(line);
     double v;
-    if (loose.size() == 3 && tnav::csv::ParseNumber(loose[0], &v)) {
+    if (loose.size() == 3 && tn::host::tools::csv::ParseNumber(loose[0], &v)) {
       headerless_ = true;  // Magneto / MotionCal style: x y z per line
       data_start_line_ = 0;
       col_ = {{"x", 0}, {"y", 1}, {"z", 2}};
       n_cols_ = 3;
     } else {
-      const std::vector<std::string> header = tnav::csv::SplitCsv(line);
+      const std::vector<std::string> header = tn::host::tools::csv::SplitCsv(line);
       for (std::size_t i = 0; i < header.size(); ++i) {
         const auto it = col_.find(header[i]);
         if (header[i].empty()) return "header column " + std::to_string(i + 1) + " has no name";
@@ -222,14 +222,14 @@ class RowReader {
     while (std::getline(in_, line)) {
       ++line_no_;
       if (line.empty() || line == "\r") continue;
-      const std::vector<std::string> f = headerless_ ? tnav::csv::SplitLoose(line) : tnav::csv::SplitCsv(line);
+      const std::vector<std::string> f = headerless_ ? tn::host::tools::csv::SplitLoose(line) : tn::host::tools::csv::SplitCsv(line);
       if (f.size() != n_cols_) {
         *err = "line " + std::to_string(line_no_) + ": " + std::to_string(f.size()) + " fields, " +
                (headerless_ ? std::string("expected 3 (x y z)") : "header has " + std::to_string(n_cols_));
         return -1;
       }
       auto get = [&](const char* c, double* v) {
-        if (!tnav::csv::ParseNumber(f[static_cast<std::size_t>(col_.at(c))], v)) {
+        if (!tn::host::tools::csv::ParseNumber(f[static_cast<std::size_t>(col_.at(c))], v)) {
           *err = "line " + std::to_string(line_no_) + ": column '" + c + "' is not a finite number";
           return false;
         }
@@ -819,7 +819,7 @@ int Run(int argc, char** argv) {
   if (kind == "--help" || kind == "-h") return WriteChecked(kUsage);
   if (kind != "accel" && kind != "mag" && kind != "gyro" && kind != "array")
     return ArgError("unknown sensor kind '" + kind + "' (accel, mag, gyro or array)");
-  if (kind == "array") return tnav::RunCalibrateArray(argc, argv);  // host_sim/tools/tnav_calibrate_array.cpp
+  if (kind == "array") return tn::host::tools::RunCalibrateArray(argc, argv);  // host_sim/tools/tnav_calibrate_array.cpp
   Options opt;
   opt.kind = kind;
   if (const int rc = ParseOptions(argc, argv, &opt); rc >= 0) return rc;

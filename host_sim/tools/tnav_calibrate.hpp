@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <string>
 
-namespace tnav {
+namespace tn::host::tools {
 
 /// `tnav calibrate array ...` (argv[1] == "array").
 int RunCalibrateArray(int argc, char** argv);
@@ -24,4 +24,4 @@ inline int DataError(const std::string& msg) {
 }
 
 }  // namespace calibrate
-}  // namespace tnav
+}  // namespace tn::host::tools

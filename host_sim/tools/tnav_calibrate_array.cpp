@@ -24,8 +24,8 @@
 
 namespace {
 
-using tnav::csv::ParseNumber;
-using tnav::csv::SplitCsv;
+using tn::host::tools::csv::ParseNumber;
+using tn::host::tools::csv::SplitCsv;
 
 constexpr int kMaxSensors = 8;
 using Vec3 = Eigen::Vector3d;
@@ -56,8 +56,8 @@ const char kArrayUsage[] =
     "At least 9 still poses (with ref_x..z for 12 parameters) and 3 rotation poses spanning all axes are needed.\n"
     "Exit: 0 usable, 1 bad data or unusable calibration, 2 bad arguments.\n";
 
-using tnav::calibrate::ArgError;
-using tnav::calibrate::DataError;
+using tn::host::tools::calibrate::ArgError;
+using tn::host::tools::calibrate::DataError;
 
 std::string Num(double v) {
   char b[64];
@@ -329,7 +329,7 @@ int Calibrate(const Session& s, const std::vector<Vec3>& positions, double g, co
 
 }  // namespace
 
-namespace tnav {
+namespace tn::host::tools {
 
 // argv[0] is "calibrate"... as passed to tnav_calibrate.cpp's Run; argv[1] is "array".
 int RunCalibrateArray(int argc, char** argv) {
@@ -381,7 +381,7 @@ int RunCalibrateArray(int argc, char** argv) {
   if (int rc = ReadSession(input, &s)) return rc;
   std::vector<Vec3> pos;
   if (!positions_path.empty()) {
-    const std::string perr = tnav::csv::ReadPositions(positions_path, &pos);
+    const std::string perr = tn::host::tools::csv::ReadPositions(positions_path, &pos);
     if (!perr.empty()) return DataError(perr);
     if (static_cast<int>(pos.size()) != s.n_sensors)
       return DataError("positions file has " + std::to_string(pos.size()) + " sensors, input has " +
@@ -402,4 +402,4 @@ int RunCalibrateArray(int argc, char** argv) {
   }
 }
 
-}  // namespace tnav
+}  // namespace tn::host::tools

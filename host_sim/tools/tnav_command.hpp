@@ -7,7 +7,7 @@
 // line starting with "tnav <name>: error: " and return a non-zero code (2 for bad arguments, 1 for bad input data).
 #pragma once
 
-namespace tnav {
+namespace tn::host::tools {
 
 using CommandFn = int (*)(int argc, char** argv);
 
@@ -20,7 +20,7 @@ struct Command {
 /// Registers a command; called from static initialisers in each tnav_<name>.cpp.
 bool RegisterCommand(const char* name, const char* summary, CommandFn run);
 
-}  // namespace tnav
+}  // namespace tn::host::tools
 
 #define TNAV_COMMAND(name, summary, fn) \
-  static const bool tnav_registered_##name = ::tnav::RegisterCommand(#name, summary, fn)
+  static const bool tnav_registered_##name = ::tn::host::tools::RegisterCommand(#name, summary, fn)

@@ -19,8 +19,8 @@
 
 namespace {
 
-using tnav::csv::ParseNumber;
-using tnav::csv::SplitCsv;
+using tn::host::tools::csv::ParseNumber;
+using tn::host::tools::csv::SplitCsv;
 
 constexpr int kMaxSensors = 8;
 using tn::math::kPi;
@@ -163,7 +163,7 @@ int DecodeStream(Input& in, const std::vector<Eigen::Vector3d>& pos, const Optio
     const auto& a = m->a_c_mps2;
     const auto& al = m->alpha_radps2;
     const auto& w = m->omega_radps;
-    if (!tnav::csv::AllFinite(a.x(), a.y(), a.z(), al.x(), al.y(), al.z(), w.x(), w.y(), w.z()))
+    if (!tn::host::tools::csv::AllFinite(a.x(), a.y(), a.z(), al.x(), al.y(), al.z(), w.x(), w.y(), w.z()))
       return DataError("line " + std::to_string(row) + ": the readings give a non-finite result (out of range)");
     ok = std::fprintf(out, "%.9g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g", v[0],
                       static_cast<double>(a.x()), static_cast<double>(a.y()), static_cast<double>(a.z()),
@@ -267,7 +267,7 @@ int NoiseStudy(const Options& opt) {
 int RunDecode(int argc, char** argv) {
   Options opt;
   long long samples = opt.samples, seed = opt.seed;
-  tnav::args::Parser args("tnav decode");
+  tn::host::tools::args::Parser args("tnav decode");
   args.Text("--input", &opt.input)
       .Text("--output", &opt.output)
       .Text("--positions", &opt.positions)
@@ -290,7 +290,7 @@ int RunDecode(int argc, char** argv) {
   if (int rc = OpenInputCsv(opt.input, &in)) return rc;
   std::vector<Eigen::Vector3d> pos;
   if (!opt.positions.empty()) {
-    const std::string perr = tnav::csv::ReadPositions(opt.positions, &pos);
+    const std::string perr = tn::host::tools::csv::ReadPositions(opt.positions, &pos);
     if (!perr.empty()) return DataError(perr);
     if (static_cast<int>(pos.size()) != in.n)
       return DataError("positions file has " + std::to_string(pos.size()) + " sensors, input has " +

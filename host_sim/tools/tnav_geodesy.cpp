@@ -55,7 +55,7 @@ bool ParseNumbers(const std::string& line, std::vector<double>* out) {
     while (j < line.size() && line[j] != ',' && line[j] != ' ' && line[j] != '\t' && line[j] != '\r') ++j;
     const std::string field = line.substr(i, j - i);
     double v = 0.0;
-    if (!tnav::csv::ParseDecimal(field.c_str(), &v)) return false;
+    if (!tn::host::tools::csv::ParseDecimal(field.c_str(), &v)) return false;
     out->push_back(v);
     i = j;
   }
@@ -66,7 +66,7 @@ int RunGeodesy(int argc, char** argv) {
   std::string mode;
   bool no_header = false;
   std::vector<std::string> modes;
-  tnav::args::Parser args("tnav geodesy");
+  tn::host::tools::args::Parser args("tnav geodesy");
   args.Flag("--no-header", &no_header).Positional(&modes, 1);
   if (const int rc = args.Run(argc, argv, 1, Usage); rc >= 0) return rc;
   const bool header = !no_header;
@@ -109,14 +109,14 @@ int RunGeodesy(int argc, char** argv) {
       if (v.size() != 3) return Error(1, "expected 3 numbers (lat_deg,lon_deg,h_m)%s", "", line_no);
       const auto r = tn::math::EcefFromGeodetic<double>({v[0] * kDeg, v[1] * kDeg, v[2]});
       if (!r.ok()) return Error(1, "latitude outside [-90, 90] or height outside [-1e6, 1e9] m%s", "", line_no);
-      if (!tnav::csv::AllFinite(r->x(), r->y(), r->z())) return Error(1, "result not finite%s", "", line_no);
+      if (!tn::host::tools::csv::AllFinite(r->x(), r->y(), r->z())) return Error(1, "result not finite%s", "", line_no);
       ++points;
       std::printf("%.6f,%.6f,%.6f\n", r->x(), r->y(), r->z());
     } else if (mode == "ecef2lla") {
       if (v.size() != 3) return Error(1, "expected 3 numbers (x_m,y_m,z_m)%s", "", line_no);
       const auto g = tn::math::GeodeticFromEcef<double>(Eigen::Vector3d(v[0], v[1], v[2]));
       if (!g.ok()) return Error(1, "point within 1000 km of the Earth's centre%s", "", line_no);
-      if (!tnav::csv::AllFinite(g->lat_rad, g->lon_rad, g->h_m)) {
+      if (!tn::host::tools::csv::AllFinite(g->lat_rad, g->lon_rad, g->h_m)) {
         return Error(1, "point too far from the Earth (|x|,|y|,|z| up to 1e9 m): the result is not finite%s", "",
                      line_no);
       }
@@ -132,7 +132,7 @@ int RunGeodesy(int argc, char** argv) {
       }
       const Eigen::Vector3d g = tn::math::NormalGravityNed_mps2<double>(lat * kDeg, h);
       const double g_simple = tn::math::wgs84::NormalGravitySimple_mps2<double>(lat * kDeg, h);
-      if (!tnav::csv::AllFinite(g.x(), g.y(), g.z(), g_simple)) return Error(1, "result not finite%s", "", line_no);
+      if (!tn::host::tools::csv::AllFinite(g.x(), g.y(), g.z(), g_simple)) return Error(1, "result not finite%s", "", line_no);
       ++points;
       std::printf("%.10f,%.10f,%.10f,%.10f,%.10f\n", g.x(), g.y(), g.z(), g.norm(), g_simple);
     }

@@ -225,7 +225,7 @@ int Synth(int argc, char** argv) {
       continue;
     }
     double a = 0, b = 0;
-    if (i + 2 >= argc || !tnav::csv::ParseDecimal(argv[i + 1], &a) || !tnav::csv::ParseDecimal(argv[i + 2], &b) ||
+    if (i + 2 >= argc || !tn::host::tools::csv::ParseDecimal(argv[i + 1], &a) || !tn::host::tools::csv::ParseDecimal(argv[i + 2], &b) ||
         a < 0 || b <= a) {
       return Error("--gps-outage-s needs START END seconds with 0 <= START < END", 2);
     }
@@ -234,7 +234,7 @@ int Synth(int argc, char** argv) {
     i += 2;
   }
   rest.push_back(nullptr);
-  tnav::args::Parser args("tnav log");
+  tn::host::tools::args::Parser args("tnav log");
   args.Number("--duration-s", &p.duration_s, 0.0, 1.0e6, nullptr, true)
       .Integer("--seed", &seed, 0, 4294967295LL)
       .Number("--gps-noise-m", &p.gps_noise_m, 0.0, 1.0e4)
@@ -285,7 +285,7 @@ int RunLog(int argc, char** argv) {
   if (sub == "info") {
     bool json = false;
     std::vector<std::string> files;
-    tnav::args::Parser args("tnav log");
+    tn::host::tools::args::Parser args("tnav log");
     args.Flag("--json", &json).Positional(&files, 1);
     if (const int rc = args.Run(argc, argv, 2, usage); rc >= 0) return rc;
     if (files.empty()) return Error("info needs a FILE", 2);
@@ -293,7 +293,7 @@ int RunLog(int argc, char** argv) {
   }
   if (sub == "convert") {
     std::vector<std::string> files;
-    tnav::args::Parser args("tnav log");
+    tn::host::tools::args::Parser args("tnav log");
     args.Positional(&files, 2);
     if (const int rc = args.Run(argc, argv, 2, usage); rc >= 0) return rc;
     if (files.size() != 2) return Error("convert needs IN and OUT", 2);

@@ -9,7 +9,7 @@
 
 #include "host_sim/tools/tnav_command.hpp"
 
-namespace tnav {
+namespace tn::host::tools {
 namespace {
 std::vector<Command>& Registry() {
   static std::vector<Command> commands;
@@ -59,11 +59,11 @@ bool RegisterCommand(const char* name, const char* summary, CommandFn run) {
   Registry().push_back(Command{name, summary, run});
   return true;
 }
-}  // namespace tnav
+}  // namespace tn::host::tools
 
 int main(int argc, char** argv) {
   if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
-    tnav::PrintUsage(argc < 2 ? stderr : stdout);
+    tn::host::tools::PrintUsage(argc < 2 ? stderr : stdout);
     std::string err;
     if (!tn::host::CloseStdout(err)) {
       std::fprintf(stderr, "tnav: error: %s\n", err.c_str());
@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
     }
     return argc < 2 ? 2 : 0;
   }
-  for (const tnav::Command& c : tnav::Registry()) {
+  for (const tn::host::tools::Command& c : tn::host::tools::Registry()) {
     if (std::strcmp(c.name, argv[1]) != 0) continue;
     // One rule for every subcommand, also those with their own option parsing: an option given twice is an
     // error, not "the last one wins" (README, host tools). `plot --out` is the one option meant to repeat.
@@ -95,6 +95,6 @@ int main(int argc, char** argv) {
     return rc;
   }
   std::fprintf(stderr, "tnav: error: unknown command '%s'\n", argv[1]);
-  tnav::PrintUsage(stderr);
+  tn::host::tools::PrintUsage(stderr);
   return 2;
 }

@@ -95,7 +95,7 @@ void PrintText(const nmea::Fix& f) {
 int RunNmea(int argc, char** argv) {
   bool json = false;
   std::vector<std::string> files;
-  tnav::args::Parser args("tnav nmea");
+  tn::host::tools::args::Parser args("tnav nmea");
   args.Flag("--json", &json).Positional(&files, 1);
   if (const int rc = args.Run(argc, argv, 1, [](std::FILE* out) { std::fputs(kUsage, out); }); rc >= 0) return rc;
   if (files.empty()) {

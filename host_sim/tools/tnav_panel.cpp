@@ -77,12 +77,12 @@ std::string WithFeed(const std::string& json, const char* feed) {
   return json.substr(0, json.size() - 1) + ",\"feed\":\"" + feed + "\"}";
 }
 
-void Announce(const tnav::panel::PanelServer& server, const std::string& what) {
+void Announce(const tn::host::tools::panel::PanelServer& server, const std::string& what) {
   std::printf("panel: http://127.0.0.1:%u/ (%s)\n", static_cast<unsigned>(server.Port()), what.c_str());
   std::fflush(stdout);
 }
 
-int RunReplay(const Options& opt, tnav::panel::PanelServer& server) {
+int RunReplay(const Options& opt, tn::host::tools::panel::PanelServer& server) {
   static tn::host::ReplayFeed feed;
   std::string err;
   unsigned damaged = 0;
@@ -195,7 +195,7 @@ int OpenSerial(const std::string& path, speed_t baud, std::string& err) {
   return fd;
 }
 
-int RunSerial(const Options& opt, tnav::panel::PanelServer& server) {
+int RunSerial(const Options& opt, tn::host::tools::panel::PanelServer& server) {
   const speed_t baud = BaudConstant(opt.baud);
   if (baud == 0) return ArgError("bad --baud value (9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600)");
   std::string err;
@@ -307,7 +307,7 @@ int RunPanel(int argc, char** argv) {
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   std::signal(SIGPIPE, SIG_IGN);
-  tnav::panel::PanelServer server(tnav::panel::kPanelPage);
+  tn::host::tools::panel::PanelServer server(tn::host::tools::panel::kPanelPage);
   std::string err;
   if (!server.Listen(static_cast<std::uint16_t>(opt.port), err)) return DataError(err);
   return opt.replay.empty() ? RunSerial(opt, server) : RunReplay(opt, server);

@@ -29,8 +29,8 @@
 
 namespace {
 
-using tnav::csv::ParseNumber;
-using tnav::csv::SplitCsv;
+using tn::host::tools::csv::ParseNumber;
+using tn::host::tools::csv::SplitCsv;
 constexpr double kDeg2Rad = tn::math::kRadPerDeg;
 constexpr double kNo = std::numeric_limits<double>::quiet_NaN();
 

@@ -39,7 +39,7 @@ int Fail(const std::string& msg) {
   return 2;
 }
 
-bool ParseNumber(const char* s, double* out) { return tnav::csv::ParseDecimal(s, out); }
+bool ParseNumber(const char* s, double* out) { return tn::host::tools::csv::ParseDecimal(s, out); }
 
 // Decimal year ("2026.25") or calendar date ("2026-04-02").
 bool ParseYear(const char* s, double* out) {
@@ -70,7 +70,7 @@ int RunWmm(int argc, char** argv) {
   double lat = NAN, lon = NAN, alt = NAN, year = NAN;
   bool have_lat = false, have_lon = false, have_alt = false, have_year = false, json = false;
   MagneticModelId model = MagneticModelId::kWmm2025;
-  tnav::args::Parser args("tnav wmm");
+  tn::host::tools::args::Parser args("tnav wmm");
   args.Flag("--json", &json)
       .Number("--lat-deg", &lat, -1e300, 1e300, &have_lat)  // ranges checked below, with their own messages
       .Number("--lon-deg", &lon, -1e300, 1e300, &have_lon)
@@ -109,7 +109,7 @@ int RunWmm(int argc, char** argv) {
   const auto r = tn::math::EvaluateMagneticModel<double>(model, lat * kDeg, lon * kDeg, alt * 1000.0, year);
   if (!r.ok()) return Fail("model evaluation rejected the input (error " + std::to_string(int(r.error())) + ")");
   const auto& e = *r;
-  if (!tnav::csv::AllFinite(e.decl_rad, e.incl_rad, e.h_nt, e.x_nt, e.y_nt, e.z_nt, e.f_nt, e.decl_dot_radpy,
+  if (!tn::host::tools::csv::AllFinite(e.decl_rad, e.incl_rad, e.h_nt, e.x_nt, e.y_nt, e.z_nt, e.f_nt, e.decl_dot_radpy,
                             e.incl_dot_radpy, e.h_dot_ntpy, e.x_dot_ntpy, e.y_dot_ntpy, e.z_dot_ntpy, e.f_dot_ntpy)) {
     std::fprintf(stderr, "tnav wmm: error: the model gives a non-finite result at this point\n");
     return 1;

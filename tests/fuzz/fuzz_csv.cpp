@@ -63,13 +63,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     Check(line.size() <= 4096);
     Check(++n == lines.line_no());
     // Shared cell rules.
-    for (const std::string& cell : tnav::csv::SplitCsv(line)) {
+    for (const std::string& cell : tn::host::tools::csv::SplitCsv(line)) {
       double v = 0.0;
-      if (tnav::csv::ParseNumber(cell, &v)) {
+      if (tn::host::tools::csv::ParseNumber(cell, &v)) {
         Check(std::isfinite(v));
         Check(cell.find('x') == std::string::npos && cell.find('X') == std::string::npos);
       }
-      if (tnav::csv::ParseDecimal(cell.c_str(), &v)) Check(v == std::strtod(cell.c_str(), nullptr));
+      if (tn::host::tools::csv::ParseDecimal(cell.c_str(), &v)) Check(v == std::strtod(cell.c_str(), nullptr));
     }
     // The recording CSV parser stops at its first error, as tnav log convert does.
     if (!parser_ok) continue;

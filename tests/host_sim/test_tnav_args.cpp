@@ -12,7 +12,7 @@
 
 namespace {
 
-using tnav::args::Parser;
+using tn::host::tools::args::Parser;
 
 const std::string kTnav = std::string(TETRANAV_BIN_DIR) + "/tnav";
 const std::string kSim = std::string(TETRANAV_BIN_DIR) + "/tetranav-sim";
@@ -27,17 +27,17 @@ TEST(ArgsLayer, DecimalNumbersOnly) {
   double v = 0;
   // Accepted: the forms people type (C's strtod grammar without hex, inf and nan).
   for (const char* s : {"0", "-12", "+3.5", ".5", "5.", "1e3", "-2.5E-3", "101325"}) {
-    EXPECT_TRUE(tnav::csv::ParseDecimal(s, &v)) << s;
+    EXPECT_TRUE(tn::host::tools::csv::ParseDecimal(s, &v)) << s;
   }
-  EXPECT_TRUE(tnav::csv::ParseDecimal("-2.5E-3", &v));
+  EXPECT_TRUE(tn::host::tools::csv::ParseDecimal("-2.5E-3", &v));
   EXPECT_DOUBLE_EQ(v, -0.0025);
   for (const char* s : {"", "-", ".", "e5", "0x10", "0X1p3", "nan", "NaN", "inf", "-infinity", "1e", "1e+",
                         "12abc", " 1", "1 ", "1,5", "1e999", "--1"}) {
-    EXPECT_FALSE(tnav::csv::ParseDecimal(s, &v)) << "'" << s << "'";
+    EXPECT_FALSE(tn::host::tools::csv::ParseDecimal(s, &v)) << "'" << s << "'";
   }
-  EXPECT_TRUE(tnav::csv::ParseNumber(" 4.25\r", &v));  // a CSV cell may carry blanks and a CR
+  EXPECT_TRUE(tn::host::tools::csv::ParseNumber(" 4.25\r", &v));  // a CSV cell may carry blanks and a CR
   EXPECT_DOUBLE_EQ(v, 4.25);
-  EXPECT_FALSE(tnav::csv::ParseNumber("0x1A", &v));
+  EXPECT_FALSE(tn::host::tools::csv::ParseNumber("0x1A", &v));
 }
 
 TEST(ArgsLayer, OptionRules) {
