@@ -857,16 +857,22 @@ void InsFilter<T, N, S>::RunGnssStage() {
 }
 
 template <typename T, int N, int S>
+void InsFilter<T, N, S>::DirectRows3(int first, const Vec3<T>& nu, const Vec3<T>& var, Row* rows, T* innov,
+                                     T* r) {
+  for (int i = 0; i < 3; ++i) {
+    rows[i].n = 1;
+    rows[i].idx[0] = first + i;
+    rows[i].val[0] = T(1);
+    innov[i] = nu(i);
+    r[i] = var(i);
+  }
+}
+
+template <typename T, int N, int S>
 void InsFilter<T, N, S>::FuseGnssVel(const GnssSample<T>& g, const Vec3<T>& nu) {
   Row rows[3];
   T innov[3], r[3];
-  for (int i = 0; i < 3; ++i) {
-    rows[i].n = 1;
-    rows[i].idx[0] = kVel + i;
-    rows[i].val[0] = T(1);
-    innov[i] = nu(i);
-    r[i] = g.vel_std_ned_mps(i) * g.vel_std_ned_mps(i);
-  }
+  DirectRows3(kVel, nu, g.vel_std_ned_mps.cwiseProduct(g.vel_std_ned_mps), rows, innov, r);
   StateVec<T, S> dx;
   MeasStats& st = stats_[kMeasGnssVel];
   if (FuseVector(3, rows, innov, r, params_.gate_chi2_3, kMeasGnssVel, &dx)) {
@@ -890,16 +896,13 @@ void InsFilter<T, N, S>::FuseGnssPos(const GnssSample<T>& g, T elapsed_s) {
   const Mat3<T> h_att = -Skew<T>(lever_ned);  // d(C l) = phi x (C l)
   Row rows[3];
   T innov[3], r[3];
+  DirectRows3(kPos, nu, g.pos_std_ned_m.cwiseProduct(g.pos_std_ned_m), rows, innov, r);
   for (int i = 0; i < 3; ++i) {
     rows[i].n = 4;
-    rows[i].idx[0] = kPos + i;
-    rows[i].val[0] = T(1);
     for (int j = 0; j < 3; ++j) {
       rows[i].idx[1 + j] = kAtt + j;
       rows[i].val[1 + j] = h_att(i, j);
     }
-    innov[i] = nu(i);
-    r[i] = g.pos_std_ned_m(i) * g.pos_std_ned_m(i);
   }
   StateVec<T, S> dx;
   MeasStats& st = stats_[kMeasGnssPos];
@@ -1063,13 +1066,7 @@ template <typename T, int N, int S>
 bool InsFilter<T, N, S>::FuseZeroVelocity(const Vec3<T>& v_ned_mps) {
   Row rows[3];
   T innov[3], r[3];
-  for (int i = 0; i < 3; ++i) {
-    rows[i].n = 1;
-    rows[i].idx[0] = kVel + i;
-    rows[i].val[0] = T(1);
-    innov[i] = -v_ned_mps(i);
-    r[i] = params_.zupt_std_mps * params_.zupt_std_mps;
-  }
+  DirectRows3(kVel, -v_ned_mps, Vec3<T>::Constant(params_.zupt_std_mps * params_.zupt_std_mps), rows, innov, r);
   StateVec<T, S> dx;
   if (!FuseVector(3, rows, innov, r, params_.gate_chi2_3, kMeasStill, &dx)) {
     flags_ |= kFlagStillRejected;
@@ -1089,13 +1086,8 @@ void InsFilter<T, N, S>::FuseZeroRate(const Vec3<T>& rate_body_radps) {
   const Mat3<T> c = nav_.q_ned_from_body().toRotationMatrix();
   const Vec3<T> w_ie_body = c.transpose() * EarthRateNed_radps<T>(nav_.lat_rad());
   const Vec3<T> nu_w = rate_body_radps - w_ie_body;
-  for (int i = 0; i < 3; ++i) {
-    rows[i].n = 1;
-    rows[i].idx[0] = kGyroBias + i;
-    rows[i].val[0] = T(1);
-    innov[i] = nu_w(i);
-    r[i] = params_.zaru_std_radps * params_.zaru_std_radps;
-  }
+  DirectRows3(kGyroBias, nu_w, Vec3<T>::Constant(params_.zaru_std_radps * params_.zaru_std_radps), rows, innov,
+              r);
   StateVec<T, S> dx;
   if (FuseVector(3, rows, innov, r, params_.gate_chi2_3, kMeasStill, &dx)) Inject(dx);
 }

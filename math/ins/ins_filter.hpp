@@ -406,6 +406,10 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)> {
                          T extra_vel_var);
   void FuseDue(uint64_t t_end_us);
   // Gates and fuses an m-dimensional measurement (m <= 3) with diagonal noise r. Returns true if accepted.
+  // Three rows that each measure one state of a 3-state block directly (H = I from `first`), with their
+  // innovations and variances: the rows GNSS velocity, GNSS position (plus its lever-arm columns), zero
+  // velocity and zero rate share.
+  static void DirectRows3(int first, const Vec3<T>& nu, const Vec3<T>& var, Row* rows, T* innov, T* r);
   bool FuseVector(int m, const Row* rows, const T* innov, const T* r, T chi2_gate, MeasKind kind,
                   StateVec<T, S>* dx_out);
   void FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T, S>* dx);
