@@ -15,10 +15,12 @@
 #include <fstream>
 #include <map>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "host_sim/host_io.hpp"
 #include "host_sim/tools/tnav_command.hpp"
+#include "host_sim/tools/tnav_ins_smooth.hpp"
 #include "host_sim/tools/tnav_ins_tnr.hpp"
 #include "math/geodesy.hpp"
 #include "math/ins/ins_filter.hpp"
@@ -37,6 +39,7 @@ namespace {
 namespace ins = tn::math::ins;
 using tn::math::kRadPerDeg;
 using tn::math::kStandardGravity_mps2;
+using tn::host::tools::InsRow;
 
 void Usage(std::FILE* out) {
   std::fprintf(
@@ -49,6 +52,7 @@ void Usage(std::FILE* out) {
       "                [--init-lla-deg-m LAT,LON,H --init-vel-ned-mps VN,VE,VD --init-att-deg ROLL,PITCH,YAW]\n"
       "                [--start-s T0] [--end-s T1] [--gnss-outages FILE] [--nhc] [--no-still] [--float]\n"
       "                [--scale-factors [--gyro-scale-init-std-ppm S] [--accel-scale-init-std-ppm S]]\n"
+      "                [--smooth]\n"
       "                [--config FILE.json] [--json]\n"
       "       tnav ins score SOLUTION.nav TRUTH.nav [--skip-s S] [--outages FILE] [--json]\n"
       "\n"
@@ -69,6 +73,8 @@ void Usage(std::FILE* out) {
       "as JSON (flag names without the leading dashes, '-' or '_'); flags win. --float runs the target's float\n"
       "build of the filter. --imu-format broad: see the attitude-only tool (docs/estimator.md).\n"
       "A still detector on the IMU stream feeds zero-velocity/zero-rate updates; --no-still turns it off.\n"
+      "--smooth: forward filter, then a Rauch-Tung-Striebel backward pass over the whole file (double only;\n"
+      "scratch files in TMPDIR, about 6 kB per measurement epoch): every row then uses past and future data.\n"
       "score: rows from --skip-s (default 30) s after the solution's first row, truth interpolated at the\n"
       "solution's times; with --outages the max horizontal error inside each window and their RMS.\n"
       "Exit status: 0 ok, 1 bad input data (file and line named), 2 bad arguments.\n");
@@ -90,6 +96,7 @@ const FlagSpec kFlags[] = {
     {"init-vel-ned-mps", true}, {"init-att-deg", true}, {"start-s", true}, {"end-s", true},
     {"gnss-outages", true}, {"config", true}, {"json", false}, {"float", false}, {"nhc", false}, {"no-still", false},
     {"scale-factors", false}, {"gyro-scale-init-std-ppm", true}, {"accel-scale-init-std-ppm", true},
+    {"smooth", false},
 };
 
 const FlagSpec* FindFlag(const std::string& name) {
@@ -659,6 +666,53 @@ int Run(const RunConfig& cfg) {
   // with --init-*) or a filter step, the still detector, then the output rows. Returns an error or "".
   StillDetector still(cfg.still);
   bool pos_fixed = cfg.have_init;
+  // The three output files' rows (forward rows at once, --smooth ones after the backward pass).
+  const double nan = std::nan("");
+  auto write_row = [&](const InsRow& r) {
+    line.assign("0");
+    AppendFixed(&line, r.t_s, 6);
+    if (!r.aligned) {
+      line.append(" nan nan nan nan nan nan nan nan nan\n");
+      std::fputs(line.c_str(), out);
+      return;
+    }
+    AppendFixed(&line, r.pos_ok ? r.lat_rad / kRadPerDeg : nan, 10);
+    AppendFixed(&line, r.pos_ok ? r.lon_rad / kRadPerDeg : nan, 10);
+    AppendFixed(&line, r.pos_ok ? r.h_m : nan, 4);
+    for (int k = 0; k < 3; ++k) AppendFixed(&line, r.vel_ned_mps[k], 5);
+    for (int k = 0; k < 3; ++k) AppendFixed(&line, r.euler_rad[k] / kRadPerDeg, 6);
+    line.push_back('\n');
+    std::fputs(line.c_str(), out);
+    line.assign("0");
+    AppendFixed(&line, r.t_s, 6);
+    for (int k = 0; k < 3; ++k) AppendFixed(&line, r.pos_std_m[k], 4);
+    for (int k = 0; k < 3; ++k) AppendFixed(&line, r.vel_std_mps[k], 5);
+    for (int k = 0; k < 3; ++k) AppendFixed(&line, r.att_std_rad[k] / kRadPerDeg, 5);
+    line.push_back('\n');
+    std::fputs(line.c_str(), out_std);
+    const double dh = 1.0 / ins::RadpsFromDegH(1.0), mg = 1e5;
+    line.assign("0");
+    AppendFixed(&line, r.t_s, 6);
+    for (int k = 0; k < 3; ++k) AppendFixed(&line, r.gyro_bias_radps[k] * dh, 3);
+    for (int k = 0; k < 3; ++k) AppendFixed(&line, r.accel_bias_mps2[k] * mg, 2);
+    AppendFixed(&line, r.baro_bias_m, 4);
+    if constexpr (kScale) {
+      for (int k = 0; k < 3; ++k) AppendFixed(&line, r.gyro_scale[k] * 1e6, 1);
+      for (int k = 0; k < 3; ++k) AppendFixed(&line, r.accel_scale[k] * 1e6, 1);
+    }
+    line.push_back('\n');
+    std::fputs(line.c_str(), out_err);
+  };
+  // --smooth (double only, checked by RunIns): the filter's nodes and rows go to scratch files first.
+  const bool smooth = o.count("smooth") != 0;
+  tn::host::tools::InsSmoothing<S> smoothing;
+  if (smooth) {
+    if constexpr (std::is_same<T, double>::value) {
+      std::string serr;
+      if (!smoothing.Open(&serr)) return fail(serr);
+      filter.SetSmootherTap(smoothing.tap());
+    }
+  }
   uint32_t still_fed = 0;
   auto process_imu = [&](double t, tn::math::Vec3<double> dth, tn::math::Vec3<double> dv, double dt,
                          double progress) -> std::string {
@@ -698,46 +752,46 @@ int Run(const RunConfig& cfg) {
     }
     ++samples;
     const ins::InsOutput<T> x = filter.Output();
-    const double nan = std::nan("");
-    line.assign("0");
-    AppendFixed(&line, t, 6);
-    if (filter.aligned()) {
+    InsRow r;
+    r.t_s = t;
+    r.t_us = Us(t, t0);
+    r.aligned = filter.aligned();
+    if (r.aligned) {
       // Position once a position source was fused (a recording's GPS may start late or be out; no invented
       // latitude before its first fix).
       if (x.flags & ins::kFlagPositionValid) pos_fixed = true;
-      const bool pos_ok = pos_source && pos_fixed;
-      AppendFixed(&line, pos_ok ? x.lat_rad / kRadPerDeg : nan, 10);
-      AppendFixed(&line, pos_ok ? x.lon_rad / kRadPerDeg : nan, 10);
-      AppendFixed(&line, pos_ok ? static_cast<double>(x.h_m) : nan, 4);
-      for (int k = 0; k < 3; ++k) AppendFixed(&line, static_cast<double>(x.vel_ned_mps(k)), 5);
-      AppendFixed(&line, static_cast<double>(x.euler.roll_rad) / kRadPerDeg, 6);
-      AppendFixed(&line, static_cast<double>(x.euler.pitch_rad) / kRadPerDeg, 6);
-      AppendFixed(&line, static_cast<double>(x.euler.yaw_rad) / kRadPerDeg, 6);
-      line.push_back('\n');
-      std::fputs(line.c_str(), out);
-      line.assign("0");
-      AppendFixed(&line, t, 6);
-      for (int k = 0; k < 3; ++k) AppendFixed(&line, static_cast<double>(x.pos_std_ned_m(k)), 4);
-      for (int k = 0; k < 3; ++k) AppendFixed(&line, static_cast<double>(x.vel_std_ned_mps(k)), 5);
-      for (int k = 0; k < 3; ++k) AppendFixed(&line, static_cast<double>(x.att_std_rad(k)) / kRadPerDeg, 5);
-      line.push_back('\n');
-      std::fputs(line.c_str(), out_std);
-      const double dh = 1.0 / ins::RadpsFromDegH(1.0), mg = 1e5;
-      line.assign("0");
-      AppendFixed(&line, t, 6);
-      for (int k = 0; k < 3; ++k) AppendFixed(&line, static_cast<double>(x.gyro_bias_radps(k)) * dh, 3);
-      for (int k = 0; k < 3; ++k) AppendFixed(&line, static_cast<double>(x.accel_bias_mps2(k)) * mg, 2);
-      AppendFixed(&line, static_cast<double>(x.baro_bias_m), 4);
+      r.pos_ok = pos_source && pos_fixed;
+      r.lat_rad = x.lat_rad;
+      r.lon_rad = x.lon_rad;
+      r.h_m = static_cast<double>(x.h_m);
+      r.q_wxyz[0] = static_cast<double>(x.q_ned_from_body.w());
+      r.q_wxyz[1] = static_cast<double>(x.q_ned_from_body.x());
+      r.q_wxyz[2] = static_cast<double>(x.q_ned_from_body.y());
+      r.q_wxyz[3] = static_cast<double>(x.q_ned_from_body.z());
+      r.euler_rad[0] = static_cast<double>(x.euler.roll_rad);
+      r.euler_rad[1] = static_cast<double>(x.euler.pitch_rad);
+      r.euler_rad[2] = static_cast<double>(x.euler.yaw_rad);
+      for (int k = 0; k < 3; ++k) {
+        r.vel_ned_mps[k] = static_cast<double>(x.vel_ned_mps(k));
+        r.pos_std_m[k] = static_cast<double>(x.pos_std_ned_m(k));
+        r.vel_std_mps[k] = static_cast<double>(x.vel_std_ned_mps(k));
+        r.att_std_rad[k] = static_cast<double>(x.att_std_rad(k));
+        r.gyro_bias_radps[k] = static_cast<double>(x.gyro_bias_radps(k));
+        r.accel_bias_mps2[k] = static_cast<double>(x.accel_bias_mps2(k));
+      }
+      r.baro_bias_m = static_cast<double>(x.baro_bias_m);
       if constexpr (kScale) {
         const ins::InsScaleOutput<T> so = filter.ScaleOutput();
-        for (int k = 0; k < 3; ++k) AppendFixed(&line, static_cast<double>(so.gyro_scale(k)) * 1e6, 1);
-        for (int k = 0; k < 3; ++k) AppendFixed(&line, static_cast<double>(so.accel_scale(k)) * 1e6, 1);
+        for (int k = 0; k < 3; ++k) {
+          r.gyro_scale[k] = static_cast<double>(so.gyro_scale(k));
+          r.accel_scale[k] = static_cast<double>(so.accel_scale(k));
+        }
       }
-      line.push_back('\n');
-      std::fputs(line.c_str(), out_err);
+    }
+    if (smooth) {
+      if (!smoothing.AddRow(r)) return smoothing.error();
     } else {
-      line.append(" nan nan nan nan nan nan nan nan nan\n");
-      std::fputs(line.c_str(), out);
+      write_row(r);
     }
     ++written;
     if (tty && (samples & 1023) == 0) {
@@ -870,6 +924,7 @@ int Run(const RunConfig& cfg) {
     if (!terr.empty()) return fail(terr);
   }
   if (tty) std::fprintf(stderr, "\r%80s\r", "");
+  if (smooth && !smoothing.Finish(write_row)) return fail(smoothing.error());
   if (samples == 0) return fail(o.at("imu") + ": no IMU samples in the selected time range");
   if ((gnss.open || mag.open || baro.open) && !overlap) {
     return fail("the GNSS/mag/baro files do not overlap the IMU file in time");
@@ -886,6 +941,11 @@ int Run(const RunConfig& cfg) {
     const ins::MeasStats& mm = filter.stats(ins::kMeasMag);
     const ins::MeasStats& bb = filter.stats(ins::kMeasBaro);
     const ins::MeasStats& nh = filter.stats(ins::kMeasNhc);
+    std::string smooth_json;  // --smooth: the nodes of the backward pass and the cuts in their chain
+    if (smooth) {
+      smooth_json = ",\n \"smoother\": {\"nodes\": " + std::to_string(smoothing.nodes()) +
+                    ", \"cuts\": " + std::to_string(smoothing.cuts()) + "}";
+    }
     std::string scale_json;  // --scale-factors: the final estimates and their 1-sigma
     if constexpr (kScale) {
       const ins::InsScaleOutput<T> so = filter.ScaleOutput();
@@ -907,12 +967,12 @@ int Run(const RunConfig& cfg) {
         " \"baro\": {\"fed\": %u, \"used\": %u, \"rejected\": %u},\n"
         " \"nhc\": {\"used\": %u, \"rejected\": %u},\n"
         " \"still\": {\"fed\": %u, \"used\": %u, \"rejected\": %u},\n"
-        " \"imu_gaps\": %u, \"covariance_resets\": %u, \"cpu_s\": %.3f, \"wall_s\": %.3f%s}\n",
+        " \"imu_gaps\": %u, \"covariance_resets\": %u, \"cpu_s\": %.3f, \"wall_s\": %.3f%s%s}\n",
         samples, written, sizeof(T) == 4 ? "float" : "double", filter.aligned() ? "true" : "false", gnss_fed,
         gnss_dropped_outage, gp.used, gp.rejected, gp.resets, gv.used, gv.rejected, mag_fed, mm.used, mm.rejected,
         mm.resets, baro_fed, bb.used, bb.rejected, nh.used, nh.rejected, still_fed,
         filter.stats(ins::kMeasStill).used, filter.stats(ins::kMeasStill).rejected, filter.imu_gaps(),
-        filter.covariance_resets(), cpu_s, wall_s, scale_json.c_str());
+        filter.covariance_resets(), cpu_s, wall_s, scale_json.c_str(), smooth_json.c_str());
   }
   return 0;
 }
@@ -1221,6 +1281,9 @@ int RunIns(int argc, char** argv) {
   cfg.json = o.count("json") != 0;
   if (!o.count("scale-factors") && (o.count("gyro-scale-init-std-ppm") || o.count("accel-scale-init-std-ppm"))) {
     return ArgError("--gyro-scale-init-std-ppm and --accel-scale-init-std-ppm need --scale-factors");
+  }
+  if (o.count("smooth") && o.count("float")) {
+    return ArgError("--smooth runs in double (the post-processing smoother has no float build): drop --float");
   }
   if (o.count("scale-factors")) {
     return o.count("float") ? Run<float, ins::kNumStatesScale>(cfg) : Run<double, ins::kNumStatesScale>(cfg);

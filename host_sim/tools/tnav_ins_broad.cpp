@@ -455,6 +455,11 @@ int RunInsBroad(int argc, char** argv) {
       continue;
     }
     if (a.rfind("--", 0) != 0) return ArgError("ins", "unexpected argument '" + a + "'");
+    // The GNSS/INS runner's switches (no value) mean nothing to the attitude-only one: say so, rather than
+    // taking the next argument as their value.
+    if (a == "--smooth" || a == "--nhc" || a == "--no-still" || a == "--scale-factors") {
+      return ArgError("ins", a + " does not apply to --imu-format broad (attitude only, docs/estimator.md)");
+    }
     if (i + 1 >= argc) return ArgError("ins", a + " needs a value");
     if (a == "--config") {
       config = argv[++i];

@@ -133,6 +133,10 @@ void InsFilter<T, N, S>::FinishAlign(const Quat<T>& q, T tilt_std, T yaw_std) {
   P_(kAtt + 2, kAtt + 2) = yaw_std * yaw_std;
   aligned_ = true;
   flags_ |= kFlagAligned;
+  // The smoother's chain starts here: a node of its own, not linked to anything before, emitted by the next
+  // filter step (after the callers' last changes to P: TryAlign's position variance).
+  TapEmit(filter_t_us_);
+  TapCut();
   out_ = nav_;
   imu_count_ = 0;
   hist_count_ = 0;
@@ -305,6 +309,7 @@ void InsFilter<T, N, S>::SyncOutputToFilter(bool correct) {
 
 template <typename T, int N, int S>
 void InsFilter<T, N, S>::FilterStep(const ImuSample<T>& s) {
+  TapEmit(filter_t_us_);  // a node changed outside a step (a sample fused on arrival) ends at its own time
   const T interval = Seconds<T>(s.t_us, filter_t_us_);
   const T gap = interval - s.dt_s;
   if (gap > params_.gap_threshold_s) {
@@ -347,6 +352,7 @@ void InsFilter<T, N, S>::FilterStep(const ImuSample<T>& s) {
       FuseNhc();
     }
   }
+  TapEmit(filter_t_us_);
 }
 
 template <typename T, int N, int S>
@@ -434,6 +440,15 @@ void InsFilter<T, N, S>::PredictCovariance(T dt, const Vec3<T>& f_ned, const Mat
       P_(j, i) = pij;
     }
   }
+  if constexpr (kWithTap) {
+    // Smoother: phi <- (I + F dt) phi, the same F as P's prediction above.
+    if (this->smoother_tap != nullptr && this->smoother_tap->chained) {
+      StateMat<T, S>& phi = this->smoother_tap->node.phi;
+      apply_f(phi, &fp);
+      if constexpr (kWithScale) ApplyScaleF(phi, c, dt, &fp);
+      phi += dt * fp;
+    }
+  }
 
   const T q_att = params_.arw_rad_rt_s * params_.arw_rad_rt_s * dt + extra_att_var;
   const T q_vel = params_.vrw_mps_rt_s * params_.vrw_mps_rt_s * dt + extra_vel_var;
@@ -452,6 +467,23 @@ void InsFilter<T, N, S>::PredictCovariance(T dt, const Vec3<T>& f_ned, const Mat
 }
 
 template <typename T, int N, int S>
+template <bool W>
+void InsFilter<T, N, S>::TapEmitNode(uint64_t t_us) {
+  static_assert(W, "smoother tap: double only");
+  SmootherTap<T, S>* tap = this->smoother_tap;
+  tap->node.t_us = t_us;
+  tap->node.linked = tap->chained && !tap->cut;
+  tap->node.p_post = P_;
+  if (tap->sink != nullptr) tap->sink(tap->ctx, tap->node);
+  ++tap->nodes;
+  tap->node.phi.setIdentity();
+  tap->node.dx.setZero();
+  tap->open = false;
+  tap->cut = false;
+  tap->chained = true;
+}
+
+template <typename T, int N, int S>
 void InsFilter<T, N, S>::HealthCheck(bool full) {
   bool bad = false;
   for (int i = 0; i < S; ++i) {
@@ -461,6 +493,7 @@ void InsFilter<T, N, S>::HealthCheck(bool full) {
       break;
     }
     if (d > MaxVariance<T, S>(i)) {
+      TapCut();
       // Scale the row and column so correlations are kept and the variance is capped.
       const T s = std::sqrt(MaxVariance<T, S>(i) / d);
       P_.row(i) *= s;
@@ -488,6 +521,7 @@ void InsFilter<T, N, S>::HealthCheck(bool full) {
     }
   }
   if (bad) {
+    TapCut();
     ResetCovariance();
     ++cov_resets_;
     flags_ |= kFlagCovarianceReset;
@@ -505,6 +539,7 @@ void InsFilter<T, N, S>::HealthCheck(bool full) {
 // update guards against (non-positive or non-finite variances reset P, correlations beyond +-1 are clamped).
 template <typename T, int N, int S>
 void InsFilter<T, N, S>::FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T, S>* dx) {
+  TapOpen();
   StateVec<T, S> h = StateVec<T, S>::Zero();  // P H^T
   for (int k = 0; k < row.n; ++k) h += P_.col(row.idx[k]) * row.val[k];
   T s = r;
@@ -566,6 +601,12 @@ bool InsFilter<T, N, S>::FuseVector(int m, const Row* rows, const T* innov, cons
 
 template <typename T, int N, int S>
 void InsFilter<T, N, S>::Inject(const StateVec<T, S>& dx) {
+  if constexpr (kWithTap) {
+    if (this->smoother_tap != nullptr) {
+      TapOpen();
+      this->smoother_tap->node.dx += dx;
+    }
+  }
   sync_pending_ = true;
   step_fused_ = true;
   if (gnss_stage_ == 1) gnss_stage_dv_ += dx.template segment<3>(kVel);
@@ -802,6 +843,7 @@ bool InsFilter<T, N, S>::RecoverAfterRejections(int first, const Vec3<T>& nu, co
   if (st->consecutive_rejected < static_cast<uint32_t>(params_.reset_after_rejections)) return false;
   StateVec<T, S> dx_reset = StateVec<T, S>::Zero();
   dx_reset.template segment<3>(first) = nu;
+  TapCut();
   Inject(dx_reset);
   P_.template block<3, S>(first, 0).setZero();
   P_.template block<S, 3>(0, first).setZero();
@@ -969,6 +1011,13 @@ void InsFilter<T, N, S>::FuseMag(const MagSample<T>& m) {
   if (std::fabs(yaw_innov_lp_) > T(0.6)) {
     const int bz = kGyroBias + 2;
     const T k = std::sqrt(T(1.2));
+    // Smoother: P -> K P K (K = I with k at bz) is the transition x -> K x, not added noise: it joins phi
+    // (so that P_prior = phi P_post phi^T + Q still holds), or the node's update block if one is open.
+    if constexpr (kWithTap) {
+      if (this->smoother_tap != nullptr && !this->smoother_tap->open && this->smoother_tap->chained) {
+        this->smoother_tap->node.phi.row(bz) *= k;
+      }
+    }
     P_.row(bz) *= k;
     P_.col(bz) *= k;
   }
@@ -988,6 +1037,7 @@ void InsFilter<T, N, S>::FuseMag(const MagSample<T>& m) {
   if (st.consecutive_rejected >= static_cast<uint32_t>(params_.reset_after_rejections)) {
     StateVec<T, S> dx_reset = StateVec<T, S>::Zero();
     dx_reset(kAtt + 2) = nu;
+    TapCut();
     Inject(dx_reset);
     P_.row(kAtt + 2).setZero();
     P_.col(kAtt + 2).setZero();
@@ -1286,11 +1336,14 @@ InsOutput<T> InsFilter<T, N, S>::Output() const {
   return o;
 }
 
-#ifndef TN_INS_FILTER_SCALE_TU
+#if !defined(TN_INS_FILTER_SCALE_TU) && !defined(TN_INS_FILTER_DOUBLE_TU)
 template class InsFilter<float>;
-template class InsFilter<double>;
 template class InsFilter<float, 64>;  // the unit (firmware/app/nav/nav_system.hpp: 0.3 s fusion delay)
 template class InsFilter<float, 1>;  // no fusion delay: the smallest footprint (bench image, tests)
+#elif defined(TN_INS_FILTER_DOUBLE_TU)
+// The 16-state double filter (tnav ins, tests), with its smoother tap (ins_filter_double.cpp): apart, so that
+// the float code is compiled as without the tap (GCC's inliner budgets are per translation unit).
+template class InsFilter<double>;
 #else
 // The scale-factor filters (ins_filter_scale.cpp): in a translation unit of their own, so that the unit's
 // 16-state code is compiled exactly as without them (GCC's inliner budgets are per translation unit).

@@ -40,6 +40,7 @@
 #include <type_traits>
 
 #include "math/geodesy.hpp"
+#include "math/ins/ins_smoother.hpp"
 #include "math/rotation.hpp"
 #include "math/strapdown.hpp"
 #include "math/units.hpp"
@@ -204,6 +205,15 @@ struct InsScaleStore<T, true> {
   Vec3<T> cov_rate_dt = Vec3<T>::Zero(), cov_f_body_dt = Vec3<T>::Zero();
 };
 
+/// The smoother tap of InsFilter (ins_smoother.hpp): a pointer in the double instantiations (host
+/// post-processing), nothing in float ones (the unit's filter does not grow by a byte).
+template <typename T, int S, bool kWithTap>
+struct InsTapStore {};
+template <typename T, int S>
+struct InsTapStore<T, S, true> {
+  SmootherTap<T, S>* smoother_tap = nullptr;
+};
+
 /// Converts datasheet figures: ARW deg/sqrt(h) -> rad/sqrt(s), VRW m/s/sqrt(h) -> m/s/sqrt(s), deg/h -> rad/s,
 /// mGal -> m/s^2.
 inline constexpr double ArwFromDegRtH(double deg_rt_h) { return deg_rt_h * kPi / 180.0 / 60.0; }
@@ -295,11 +305,13 @@ struct InsOutput {
 /// S: number of error states, kNumStates (16) or kNumStatesScale (22: + gyro and accelerometer scale factors,
 /// kGyroScale and kAccelScale; a compile-time choice, so the 16-state build has exactly its own cost and size).
 template <typename T, int N = kImuBufferSize, int S = kNumStates>
-class InsFilter : private InsScaleStore<T, (S > kNumStates)> {
+class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
+                  private InsTapStore<T, S, std::is_same<T, double>::value> {
   static_assert(S == kNumStates || S == kNumStatesScale, "InsFilter: S is kNumStates or kNumStatesScale");
 
  public:
   static constexpr bool kWithScale = S > kNumStates;
+  static constexpr bool kWithTap = std::is_same<T, double>::value;  // SetSmootherTap (double only)
   explicit InsFilter(const InsParams<T>& params = InsParams<T>{});
   /// With scale states: their parameters too (without, `scale` is ignored). The scale-only members are member
   /// templates: the 16-state instantiations do not contain them (the unit's image is unchanged by this option).
@@ -353,6 +365,16 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)> {
     mag_ref_dip_rad_ = dip_rad;
     mag_ref_dip_known_ = true;
     return InsStatus::kOk;
+  }
+
+  /// Attaches (or, with nullptr, detaches) a smoother tap: from then on every filter step that changed the
+  /// state by a measurement, and the start (alignment or Initialize), hands a SmootherNode to tap->sink
+  /// (ins_smoother.hpp). Attach before the first sample. Double instantiations only; the estimates are the same
+  /// with and without a tap (it only copies and multiplies matrices beside the filter).
+  template <bool W = kWithTap>
+  void SetSmootherTap(SmootherTap<T, S>* tap) {
+    static_assert(W, "SetSmootherTap: double instantiations only");
+    this->smoother_tap = tap;
   }
 
   bool aligned() const { return aligned_; }
@@ -443,6 +465,31 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)> {
   template <bool W = kWithScale>
   void InjectScale(const StateVec<T, S>& dx);
   void HealthCheck(bool full);
+  // Smoother tap (double only; no-ops otherwise): take P before the first change of this step's node, mark
+  // a cut in the chain, add an injected correction, emit the node, accumulate phi by (I + F dt).
+  void TapOpen() {
+    if constexpr (kWithTap) {
+      if (this->smoother_tap != nullptr && !this->smoother_tap->open) {
+        this->smoother_tap->open = true;
+        this->smoother_tap->node.p_prior = P_;
+      }
+    }
+  }
+  void TapCut() {
+    if constexpr (kWithTap) {
+      TapOpen();
+      if (this->smoother_tap != nullptr) this->smoother_tap->cut = true;
+    }
+  }
+  void TapEmit(uint64_t t_us) {
+    if constexpr (kWithTap) {
+      if (this->smoother_tap != nullptr && this->smoother_tap->open) TapEmitNode(t_us);
+    } else {
+      (void)t_us;
+    }
+  }
+  template <bool W = kWithTap>
+  void TapEmitNode(uint64_t t_us);  // never instantiated in float (the unit's image is unchanged)
   bool RecoverAfterRejections(int first, const Vec3<T>& nu, const T* r, T tol, Vec3<T>* last_nu, MeasStats* st);
   void FuseGnss(const GnssSample<T>& g);
   void FuseGnssVel(const GnssSample<T>& g, const Vec3<T>& nu);

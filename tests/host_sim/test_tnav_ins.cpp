@@ -72,6 +72,28 @@ TEST(TnavIns, NavegoDatasetAgainstPeers) {
   EXPECT_LE(Num(s.out, "outage_h_rms_of_max_m"), 60.0);
 }
 
+// --smooth (forward filter, then the RTS backward pass) on the full NaveGo set: the goals of docs/estimator.md's
+// table met by the smoothed solution (0.217 m, 0.24 deg, 15.3 m in the outages; forward 0.410 m / 0.41 deg /
+// 57.5 m). A smoother uses the whole file: the peers' figures are forward filters (the docs label it so).
+TEST(TnavIns, NavegoDatasetSmoothed) {
+  if (!std::ifstream(kShared + "imu.txt")) GTEST_SKIP() << "no " << kShared << " (needs the shared data)";
+  const std::string out = TempPath("navego_smooth.nav");
+  auto r = RunCommand(kTnav + " ins --imu " + kShared + "imu.txt --gnss " + kShared + "gnss.txt --out " + out +
+                      kNavegoFlags + " --smooth --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(Num(r.out, "cuts"), 0) << r.out;
+  auto s = RunCommand(kTnav + " ins score " + out + " " + kShared + "truth.nav --json");
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  EXPECT_LE(Num(s.out, "pos_h_rms_m"), 0.35);
+  EXPECT_LE(Num(s.out, "yaw_rms_deg"), 1.0);
+  r = RunCommand(kTnav + " ins --imu " + kShared + "imu.txt --gnss " + kShared + "gnss_outage.txt --out " + out +
+                 kNavegoFlags + " --smooth");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  s = RunCommand(kTnav + " ins score " + out + " " + kShared + "truth.nav --outages " + kShared + "outages.txt --json");
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  EXPECT_LE(Num(s.out, "outage_h_rms_of_max_m"), 30.0);  // the forward filter's 57.5 m bridged from both ends
+}
+
 // --scale-factors (22 states) on the full NaveGo set, which has no scale error: the all-GNSS figures stay
 // within the same bounds (docs/estimator.md, "Scale factors": 0.410 m, 0.425 deg; outages 68.5 m, not asserted).
 TEST(TnavIns, NavegoDatasetWithScaleFactors) {
@@ -100,6 +122,43 @@ size_t FirstRowColumns(const std::string& text) {
     in = !sp;
   }
   return n;
+}
+
+// --smooth on the excerpt: the same rows, closer to the truth where the forward filter is still converging
+// (velocity and roll: forward 0.041/0.027/0.027 m/s and 0.48 deg); --config "smooth": true is the flag; the
+// smoother has no float build (exit 2, nothing written).
+TEST(TnavIns, SmoothExcerptConfigAndErrors) {
+  const std::string base = kTnav + " ins --imu " + kData + "navego_imu_10s.txt --gnss " + kData +
+                           "navego_gnss_10s.txt" + kNavegoFlags;
+  const std::string fwd = TempPath("fwd10.nav"), sm = TempPath("sm10.nav"), smc = TempPath("smc10.nav");
+  auto r = RunCommand(base + " --out " + fwd);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunCommand(base + " --out " + sm + " --smooth --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(Num(r.out, "samples"), 2001);
+  EXPECT_GT(Num(r.out, "nodes"), 45) << r.out;  // the start and 50 GNSS epochs
+  const std::string truth = kData + "navego_truth_10s.nav";
+  const auto sf = RunCommand(kTnav + " ins score " + fwd + " " + truth + " --skip-s 1 --json");
+  const auto ss = RunCommand(kTnav + " ins score " + sm + " " + truth + " --skip-s 1 --json");
+  ASSERT_EQ(sf.exit_code, 0) << sf.err;
+  ASSERT_EQ(ss.exit_code, 0) << ss.err;
+  EXPECT_EQ(Num(ss.out, "rows"), Num(sf.out, "rows"));
+  for (const char* k : {"vel_n_rms_mps", "vel_e_rms_mps", "vel_d_rms_mps"}) {
+    EXPECT_LT(Num(ss.out, k), 0.6 * Num(sf.out, k)) << k;
+  }
+  EXPECT_LT(Num(ss.out, "roll_rms_deg"), 0.6 * Num(sf.out, "roll_rms_deg"));
+  EXPECT_LT(Num(ss.out, "pos_h_rms_m"), 0.2);
+  EXPECT_EQ(FirstRowColumns(tn::test::ReadWholeFile(sm + ".std")), 11u);
+  const std::string cfg = TempPath("smooth.json");
+  WriteFile(cfg, "{\"smooth\": true}");
+  r = RunCommand(base + " --out " + smc + " --config " + cfg);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(tn::test::ReadWholeFile(smc), tn::test::ReadWholeFile(sm));
+  const std::string none = TempPath("smooth_float.nav");
+  r = RunCommand(base + " --out " + none + " --smooth --float");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--smooth runs in double"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::ifstream(none).good());
 }
 
 // --scale-factors adds six columns (ppm) to FILE.nav.err and the estimates to --json; the config file takes the

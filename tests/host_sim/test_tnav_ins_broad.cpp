@@ -155,6 +155,8 @@ TEST(TnavInsBroad, ArgumentErrors) {
       {{"ins", "--imu", kExcerpt, "--imu-format", "broad", "--out", out, "--start-s", "5", "--end-s", "4"},
        "--end-s must be after"},
       {{"ins", "--imu", kExcerpt, "--imu-format", "broad", "--out", out, "--json", "--start-s"}, "needs a value"},
+      {{"ins", "--imu", kExcerpt, "--imu-format", "broad", "--out", out, "--smooth"}, "--smooth does not apply"},
+      {{"ins", "--imu", kExcerpt, "--imu-format", "broad", "--smooth", "--out", out}, "--smooth does not apply"},
   };
   for (const Case& c : cases) {
     const CallResult r = Call(tn::host::RunInsBroad, c.args);

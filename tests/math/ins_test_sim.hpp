@@ -146,6 +146,7 @@ class Sim {
   }
 
   const Filter& filter() const { return filter_; }
+  Filter& mutable_filter() { return filter_; }  // e.g. to attach a smoother tap before Run
   const Trajectory& trajectory() const { return traj_; }
 
  private:
