@@ -84,7 +84,7 @@ void InsFilter<T, N, S>::ResetCovariance() {
 
 template <typename T, int N, int S>
 InsStatus InsFilter<T, N, S>::Initialize(uint64_t t_us, const Geodetic<double>& pos, const Vec3<T>& vel_ned_mps,
-                                   const Quat<T>& q_ned_from_body) {
+                                   const Quat<T>& q_ned_from_body, bool position_known) {
   Geodetic<T> g;
   g.lat_rad = static_cast<T>(pos.lat_rad);
   g.lon_rad = static_cast<T>(pos.lon_rad);
@@ -106,7 +106,7 @@ InsStatus InsFilter<T, N, S>::Initialize(uint64_t t_us, const Geodetic<double>& 
                      T(0));
   (void)nav.ApplyCorrection(dpos, Vec3<T>::Zero(), Vec3<T>::Zero());
   nav_ = nav;
-  pos_known_ = true;
+  pos_known_ = position_known;
   last_gnss_fused_us_ = t_us;
   filter_t_us_ = t_us;
   last_imu_t_us_ = t_us;
@@ -845,12 +845,38 @@ bool InsFilter<T, N, S>::RecoverAfterRejections(int first, const Vec3<T>& nu, co
   dx_reset.template segment<3>(first) = nu;
   TapCut();
   Inject(dx_reset);
-  P_.template block<3, S>(first, 0).setZero();
-  P_.template block<S, 3>(0, first).setZero();
-  for (int i = 0; i < 3; ++i) P_(first + i, first + i) = r[i];
+  ResetBlock3(first, r);
   ++st->resets;
   st->consecutive_rejected = 0;
   return true;
+}
+
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::ResetBlock3(int first, const T* var) {
+  P_.template block<3, S>(first, 0).setZero();
+  P_.template block<S, 3>(0, first).setZero();
+  for (int i = 0; i < 3; ++i) P_(first + i, first + i) = var[i];
+}
+
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::TakeFirstFix(const GnssSample<T>& g) {
+  const Vec3<T> lever_ned = nav_.q_ned_from_body().toRotationMatrix() * params_.lever_arm_body_m;
+  StateVec<T, S> dx = StateVec<T, S>::Zero();
+  dx.template segment<3>(kPos) =
+      NedDelta(nav_.lat_rad_precise(), nav_.lon_rad_precise(), nav_.alt_m(), g.lat_rad, g.lon_rad, g.h_m) - lever_ned;
+  if (g.has_vel) dx.template segment<3>(kVel) = GnssVelInnovation(g);
+  TapCut();
+  Inject(dx);
+  const Vec3<T> var_p = g.pos_std_ned_m.cwiseProduct(g.pos_std_ned_m);
+  ResetBlock3(kPos, var_p.data());
+  if (g.has_vel) {
+    const Vec3<T> var_v = g.vel_std_ned_mps.cwiseProduct(g.vel_std_ned_mps);
+    ResetBlock3(kVel, var_v.data());
+  }
+  pos_known_ = true;
+  last_gnss_fused_us_ = g.t_us;
+  ++stats_[kMeasGnssPos].used;
+  if (g.has_vel) ++stats_[kMeasGnssVel].used;
 }
 
 template <typename T, int N, int S>
@@ -862,6 +888,10 @@ Vec3<T> InsFilter<T, N, S>::GnssVelInnovation(const GnssSample<T>& g) const {
 
 template <typename T, int N, int S>
 void InsFilter<T, N, S>::FuseGnss(const GnssSample<T>& g) {
+  if (!pos_known_) {
+    TakeFirstFix(g);
+    return;
+  }
   if (!params_.spread_gnss_update) {
     // Velocity first (it carries the attitude information in motion), then the position.
     if (g.has_vel) FuseGnssVel(g, GnssVelInnovation(g));

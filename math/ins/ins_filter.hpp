@@ -325,9 +325,12 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
   }
 
   /// Starts from a known state (e.g. a reference): position of the IMU, NED velocity, attitude. Uses the
-  /// params' initial uncertainties and biases. Errors: kNonFinite, kOutOfRange (Strapdown::Init's ranges).
+  /// params' initial uncertainties and biases. position_known false: `pos` is a placeholder (an attitude-only
+  /// start: its latitude serves gravity and the Earth rate); the position is not valid, and the first GNSS fix
+  /// is then taken as the position and velocity (no gate) while the attitude, the biases and their covariance
+  /// are kept. Errors: kNonFinite, kOutOfRange (Strapdown::Init's ranges).
   InsStatus Initialize(uint64_t t_us, const Geodetic<double>& pos, const Vec3<T>& vel_ned_mps,
-                       const Quat<T>& q_ned_from_body);
+                       const Quat<T>& q_ned_from_body, bool position_known = true);
 
   /// Adds one IMU sample. Before initialisation it feeds the alignment (static levelling over align_time_s,
   /// heading from the magnetometer, else from the GNSS track once moving). Errors: kNonFinite, kBadTime;
@@ -378,6 +381,8 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
   }
 
   bool aligned() const { return aligned_; }
+  /// The position came from a GNSS fix or from Initialize with position_known (not a placeholder).
+  bool position_known() const { return pos_known_; }
   InsOutput<T> Output() const;
   const MeasStats& stats(MeasKind k) const { return stats_[k]; }
   /// The estimated scale factors and their 1-sigma (all zero without scale states).
@@ -491,6 +496,10 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
   template <bool W = kWithTap>
   void TapEmitNode(uint64_t t_us);  // never instantiated in float (the unit's image is unchanged)
   bool RecoverAfterRejections(int first, const Vec3<T>& nu, const T* r, T tol, Vec3<T>* last_nu, MeasStats* st);
+  // The 3-state block at `first` set to `var` with no correlations (after a reset of those states).
+  void ResetBlock3(int first, const T* var);
+  // No position yet (an attitude-only start): the fix is taken as the position (and its velocity).
+  void TakeFirstFix(const GnssSample<T>& g);
   void FuseGnss(const GnssSample<T>& g);
   void FuseGnssVel(const GnssSample<T>& g, const Vec3<T>& nu);
   void FuseGnssPos(const GnssSample<T>& g, T elapsed_s);

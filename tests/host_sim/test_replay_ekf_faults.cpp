@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <GeographicLib/Geodesic.hpp>
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -223,6 +224,25 @@ TEST(ReplayEkfFaults, AttitudeOnlyShowsNoLatitude) {
   // After the first fix (45.1 s) the position is there.
   EXPECT_EQ(run.Num(run.rows.back(), "position_valid"), 1.0);
   EXPECT_LT(run.PosErr(run.rows.back()), 5.0);
+  // The first fix is taken as the position and velocity; the attitude and the gyro biases learned while
+  // attitude-only are kept (the drive's gyros have no bias: the estimates stay near 0). Restarting the estimator
+  // there instead (as before) gave biases up to 1.6 deg/s within 5 s and a heading RMS of 4.4 deg over 45-60 s.
+  double worst_bias_dps = 0, yaw_sq = 0;
+  int n = 0;
+  for (const auto& r : run.rows) {
+    if (run.Num(r, "t_s") < 45.3 || run.Num(r, "position_valid") != 1.0) continue;
+    for (const char* c : {"gyro_bias_x_dps", "gyro_bias_y_dps", "gyro_bias_z_dps"}) {
+      worst_bias_dps = std::max(worst_bias_dps, std::fabs(run.Num(r, c)));
+    }
+    yaw_sq += run.YawErrDeg(r) * run.YawErrDeg(r);
+    ++n;
+  }
+  ASSERT_GT(n, 100);
+  const double yaw_rms = std::sqrt(yaw_sq / n);
+  std::printf("after the first fix: worst gyro bias estimate %.3f deg/s, heading RMS %.2f deg\n", worst_bias_dps,
+              yaw_rms);
+  EXPECT_LT(worst_bias_dps, 0.3);
+  EXPECT_LT(yaw_rms, 2.5);
 }
 
 }  // namespace

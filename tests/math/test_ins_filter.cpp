@@ -313,6 +313,80 @@ TEST(InsFilter, FloatNumericalHealthOneHour) {
 }
 
 // Bad input changes nothing.
+// GIVEN an attitude-only start (Initialize with a placeholder position, position_known false) and 20 s still
+// with still hints (the gyro biases become known) WHEN the first fix arrives 50 km from the placeholder
+// THEN it is taken at once (no gate, no recovery run of rejections) as the position and velocity, the position
+// becomes valid, and the attitude, the biases and their covariance are what they were before it.
+TEST(InsFilter, AttitudeOnlyStartTakesTheFirstFix) {
+  mi::InsFilter<double> f;
+  const double lat0 = 0.7, lon0 = 0.1;
+  ASSERT_EQ(f.Initialize(1000000, {lat0, lon0, 0.0}, tn::math::Vec3<double>::Zero(),
+                         tn::math::Quat<double>::Identity(), false),
+            mi::InsStatus::kOk);
+  EXPECT_FALSE(f.position_known());
+  EXPECT_FALSE(f.Output().flags & mi::kFlagPositionValid);
+  // Still and level at lat0: the gyros read the Earth rate (plus a bias), the accelerometers -g (WGS84 normal
+  // gravity at lat0, Somigliana's closed form).
+  const double we = 7.292115e-5, sl = std::sin(lat0), cl = std::cos(lat0);
+  const double g = 9.7803253359 * (1 + 0.00193185265241 * sl * sl) / std::sqrt(1 - 0.00669437999013 * sl * sl);
+  const tn::math::Vec3<double> bias(0.002, -0.001, 0.0015);
+  uint64_t t = 1000000;
+  for (int k = 0; k < 2000; ++k) {
+    t += 10000;
+    mi::ImuSample<double> s;
+    s.t_us = t;
+    s.dt_s = 0.01;
+    s.dtheta_body_rad = (tn::math::Vec3<double>(we * cl, 0, -we * sl) + bias) * 0.01;
+    s.dv_body_mps = tn::math::Vec3<double>(0, 0, -g * 0.01);
+    ASSERT_EQ(f.AddImu(s), mi::InsStatus::kOk);
+    if (k % 10 == 0) {
+      ASSERT_EQ(f.AddStill(t), mi::InsStatus::kOk);
+    }
+  }
+  const mi::InsOutput<double> before = f.Output();
+  const Eigen::Matrix<double, 6, 6> p_bias = f.covariance().block<6, 6>(mi::kGyroBias, mi::kGyroBias);
+  EXPECT_LT((before.gyro_bias_radps - bias).norm(), 2e-4);  // learned while attitude-only
+  mi::GnssSample<double> fix;
+  fix.t_us = t;
+  fix.lat_rad = lat0 + 50000.0 / 6367000.0;
+  fix.lon_rad = lon0;
+  fix.h_m = 250;
+  fix.pos_std_ned_m = tn::math::Vec3<double>(3, 3, 6);
+  fix.has_vel = true;
+  fix.vel_ned_mps = tn::math::Vec3<double>(0.05, -0.02, 0);
+  fix.vel_std_ned_mps = tn::math::Vec3<double>::Constant(0.2);
+  ASSERT_EQ(f.AddGnss(fix), mi::InsStatus::kOk);
+  t += 10000;
+  mi::ImuSample<double> s;
+  s.t_us = t;
+  s.dt_s = 0.01;
+  s.dtheta_body_rad = (tn::math::Vec3<double>(we * cl, 0, -we * sl) + bias) * 0.01;
+  s.dv_body_mps = tn::math::Vec3<double>(0, 0, -g * 0.01);
+  ASSERT_EQ(f.AddImu(s), mi::InsStatus::kOk);
+  const mi::InsOutput<double> after = f.Output();
+  EXPECT_TRUE(f.position_known());
+  EXPECT_TRUE(after.flags & mi::kFlagPositionValid);
+  EXPECT_NEAR(after.lat_rad, fix.lat_rad, 0.05 / 6367000.0);
+  EXPECT_NEAR(after.h_m, 250.0, 0.05);
+  EXPECT_NEAR(after.vel_ned_mps.x(), 0.05, 1e-3);
+  EXPECT_NEAR(after.pos_std_ned_m.x(), 3.0, 0.01);
+  EXPECT_EQ(f.stats(mi::kMeasGnssPos).rejected, 0u);
+  EXPECT_EQ(f.stats(mi::kMeasGnssPos).resets, 0u);
+  EXPECT_LT((after.gyro_bias_radps - before.gyro_bias_radps).norm(), 1e-7);
+  EXPECT_LT(tn::math::RotationVectorFromQuat<double>(after.q_ned_from_body * before.q_ned_from_body.conjugate()).norm(),
+            1e-6);
+  EXPECT_LT((f.covariance().block<6, 6>(mi::kGyroBias, mi::kGyroBias) - p_bias).cwiseAbs().maxCoeff(),
+            1e-3 * p_bias.diagonal().maxCoeff());
+  // A second fix 20 m away is an ordinary, gated measurement again.
+  fix.t_us = t;
+  fix.lat_rad += 20.0 / 6367000.0;
+  ASSERT_EQ(f.AddGnss(fix), mi::InsStatus::kOk);
+  t += 10000;
+  s.t_us = t;
+  ASSERT_EQ(f.AddImu(s), mi::InsStatus::kOk);
+  EXPECT_EQ(f.stats(mi::kMeasGnssPos).used + f.stats(mi::kMeasGnssPos).rejected, 2u);
+}
+
 TEST(InsFilter, BadInputRejected) {
   mi::InsFilter<float> f;
   ASSERT_EQ(f.Initialize(1000000, {0.7, 0.1, 100.0}, tn::math::Vec3<float>::Zero(), tn::math::Quat<float>::Identity()),

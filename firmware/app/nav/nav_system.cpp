@@ -239,12 +239,11 @@ void NavSystem::TryAlign(const ImuSample& sample) {
     // (position_valid false: empty in the CSV, "position unknown" in POS).
     pos = math::Geodetic<double>{static_cast<double>(params_.no_gps_lat_deg) * math::kPi / 180.0, 0.0, 0.0};
   }
-  if (ekf_.Initialize(sample.t_us, pos, Vec3f::Zero(), q) != math::ins::InsStatus::kOk) {
+  if (ekf_.Initialize(sample.t_us, pos, Vec3f::Zero(), q, have_gps_pos_) != math::ins::InsStatus::kOk) {
     ++state_.mech_errors;
     return;
   }
   state_.aligned = true;
-  gps_pos_init_ = have_gps_pos_;
   state_.t_us = sample.t_us;
   if (have_elements_) {
     (void)ekf_.SetMagReference(elements_.decl_rad, elements_.f_nt, elements_.incl_rad);
@@ -277,8 +276,8 @@ void NavSystem::PublishIns() {
   for (int k = 0; k < math::ins::kNumMeasKinds; ++k) {
     state_.ekf_meas[k] = ekf_.stats(static_cast<math::ins::MeasKind>(k));
   }
-  state_.position_valid = gps_pos_init_;
-  state_.position_aided = gps_pos_init_ && (o.flags & math::ins::kFlagPositionValid) != 0;
+  state_.position_valid = ekf_.position_known();
+  state_.position_aided = (o.flags & math::ins::kFlagPositionValid) != 0;
   state_.gps_corrections = state_.ekf_meas[math::ins::kMeasGnssPos].used;
   // Fix age and the GPS mode shown: a fix older than gps_fix_timeout_s is no fix (no stale "fix 3").
   if (state_.gps_fix_t_us != 0 && state_.t_us >= state_.gps_fix_t_us) {
@@ -385,23 +384,13 @@ void NavSystem::HandleFix(const drivers::nmea::Fix& fix, std::uint64_t first_us,
     g.vel_ned_mps = Vec3f(vn, ve, 0.0f);
     g.vel_std_ned_mps = Vec3f(params_.gps_vel_std_mps, params_.gps_vel_std_mps, 10.0f);
   }
-  if (!gps_pos_init_) {
-    // Aligned without GPS: the first 3D fix gives the position and velocity; the attitude is kept (the
-    // estimator restarts from it with its initial uncertainties).
-    if (!has_h) return;
-    const math::Geodetic<double> pos{g.lat_rad, g.lon_rad, static_cast<double>(h)};
-    if (ekf_.Initialize(state_.t_us, pos, g.has_vel ? Vec3f(vn, ve, 0.0f) : Vec3f::Zero(), out_.q_ned_from_body) !=
-        math::ins::InsStatus::kOk) {
-      ++state_.mech_errors;
-      return;
-    }
-    gps_pos_init_ = true;
-    PublishIns();
-    return;
-  }
+  // Aligned without GPS: the estimator takes the first fix, at its time of validity, as its position and
+  // velocity, keeping the attitude and the sensor biases learned so far (math/ins: Initialize's
+  // position_known). It must be a 3D fix: a 2D one has no height to start from.
+  if (!ekf_.position_known() && !has_h) return;
   // Horizontal innovation shown in POS: the fix against the output position carried back to the fix epoch
-  // with the current velocity (the estimator's own gate test ratio is in EKF).
-  {
+  // with the current velocity (the estimator's own gate test ratio is in EKF); none against a placeholder.
+  if (ekf_.position_known()) {
     const double sl = std::sin(out_.lat_rad);
     const double rm = static_cast<double>(math::MeridianRadiusFromSin_m<double>(sl)) + static_cast<double>(out_.h_m);
     const double rn = static_cast<double>(math::PrimeVerticalRadiusFromSin_m<double>(sl)) + static_cast<double>(out_.h_m);

@@ -224,7 +224,6 @@ class NavSystem {
   math::ins::InsOutput<float> out_{};
   std::uint64_t last_mech_us_ = 0;
   bool have_mech_time_ = false;
-  bool gps_pos_init_ = false;  ///< the estimator's position came from a GPS fix (false: attitude only)
   std::uint32_t still_samples_ = 0;
   std::uint64_t last_still_us_ = 0, last_mag_us_ = 0, last_baro_us_ = 0;
   std::uint8_t last_fix_mode_ = 0;
