@@ -28,6 +28,11 @@ const std::string kNavegoFlags =
     " --init-lla-deg-m -32.830773999564556,-68.7927820001382,700.0000000009271"
     " --init-vel-ned-mps 0.019318516525781367,-0.005176380902050415,0 --init-att-deg 0,0,-15";
 
+// tnav ins on the NaveGo excerpt with the dataset's flags (append --out and options).
+std::string ExcerptRun() {
+  return kTnav + " ins --imu " + kData + "navego_imu_10s.txt --gnss " + kData + "navego_gnss_10s.txt" + kNavegoFlags;
+}
+
 double Num(const std::string& json, const std::string& key) {
   const auto v = tn::test::JsonNumbers(json, key, 1);
   return v.empty() ? std::nan("") : v[0];
@@ -128,8 +133,7 @@ size_t FirstRowColumns(const std::string& text) {
 // (velocity and roll: forward 0.041/0.027/0.027 m/s and 0.48 deg); --config "smooth": true is the flag; the
 // smoother has no float build (exit 2, nothing written).
 TEST(TnavIns, SmoothExcerptConfigAndErrors) {
-  const std::string base = kTnav + " ins --imu " + kData + "navego_imu_10s.txt --gnss " + kData +
-                           "navego_gnss_10s.txt" + kNavegoFlags;
+  const std::string base = ExcerptRun();
   const std::string fwd = TempPath("fwd10.nav"), sm = TempPath("sm10.nav"), smc = TempPath("smc10.nav");
   auto r = RunCommand(base + " --out " + fwd);
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -164,8 +168,7 @@ TEST(TnavIns, SmoothExcerptConfigAndErrors) {
 // --scale-factors adds six columns (ppm) to FILE.nav.err and the estimates to --json; the config file takes the
 // same keys; its prior flags need the option and a positive value, and bad values change nothing.
 TEST(TnavIns, ScaleFactorsFlagsConfigAndErrors) {
-  const std::string base = kTnav + " ins --imu " + kData + "navego_imu_10s.txt --gnss " + kData +
-                           "navego_gnss_10s.txt" + kNavegoFlags;
+  const std::string base = ExcerptRun();
   const std::string out16 = TempPath("sf16.nav"), out22 = TempPath("sf22.nav"), outc = TempPath("sfc.nav");
   auto r = RunCommand(base + " --out " + out16);
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -209,6 +209,16 @@ inline std::string NeesInconsistency(const std::vector<double>& nees_sum, int ru
          ", " + std::to_string(hi) + "], " + std::to_string(inside) + " inside";
 }
 
+// Draws the simulated (constant) gyro and accelerometer biases from the filter's initial sigmas, per axis gyro
+// then accelerometer (the Monte-Carlo NEES runs).
+inline void DrawBiasesFromPrior(const mi::InsParams<double>& p, std::mt19937* draw, SimConfig* c) {
+  std::normal_distribution<double> n01(0.0, 1.0);
+  for (int i = 0; i < 3; ++i) {
+    c->gyro_bias(i) = p.init_gyro_bias_std_radps * n01(*draw);
+    c->accel_bias(i) = p.init_accel_bias_std_mps2 * n01(*draw);
+  }
+}
+
 // Filter parameters matching SimConfig's sensor model.
 template <typename T>
 mi::InsParams<T> MatchedParams(const SimConfig& c) {

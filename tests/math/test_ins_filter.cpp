@@ -22,16 +22,12 @@ TEST(InsFilter, NeesWithinChiSquareBounds) {
   const int checkpoints = 10;  // t = 30, 40, ..., 120 s
   std::vector<double> nees_sum(checkpoints, 0.0);
   std::mt19937 draw(42);
-  std::normal_distribution<double> n01(0.0, 1.0);
   for (int r = 0; r < runs; ++r) {
     SimConfig c;
     c.duration_s = 120;
     c.seed = 100u + static_cast<unsigned>(r);
     mi::InsParams<double> p = NeesParams<double>(c);
-    for (int i = 0; i < 3; ++i) {
-      c.gyro_bias(i) = static_cast<double>(p.init_gyro_bias_std_radps) * n01(draw);
-      c.accel_bias(i) = static_cast<double>(p.init_accel_bias_std_mps2) * n01(draw);
-    }
+    DrawBiasesFromPrior(p, &draw, &c);
     Sim<double> sim(c, p);
     int next = 0;
     sim.Run([&](const TruthState& s, const mi::InsFilter<double>& f) {
@@ -331,14 +327,17 @@ TEST(InsFilter, AttitudeOnlyStartTakesTheFirstFix) {
   const double g = 9.7803253359 * (1 + 0.00193185265241 * sl * sl) / std::sqrt(1 - 0.00669437999013 * sl * sl);
   const tn::math::Vec3<double> bias(0.002, -0.001, 0.0015);
   uint64_t t = 1000000;
-  for (int k = 0; k < 2000; ++k) {
-    t += 10000;
+  auto still_sample = [&](uint64_t t_us) {
     mi::ImuSample<double> s;
-    s.t_us = t;
+    s.t_us = t_us;
     s.dt_s = 0.01;
     s.dtheta_body_rad = (tn::math::Vec3<double>(we * cl, 0, -we * sl) + bias) * 0.01;
     s.dv_body_mps = tn::math::Vec3<double>(0, 0, -g * 0.01);
-    ASSERT_EQ(f.AddImu(s), mi::InsStatus::kOk);
+    return s;
+  };
+  for (int k = 0; k < 2000; ++k) {
+    t += 10000;
+    ASSERT_EQ(f.AddImu(still_sample(t)), mi::InsStatus::kOk);
     if (k % 10 == 0) {
       ASSERT_EQ(f.AddStill(t), mi::InsStatus::kOk);
     }
@@ -357,12 +356,7 @@ TEST(InsFilter, AttitudeOnlyStartTakesTheFirstFix) {
   fix.vel_std_ned_mps = tn::math::Vec3<double>::Constant(0.2);
   ASSERT_EQ(f.AddGnss(fix), mi::InsStatus::kOk);
   t += 10000;
-  mi::ImuSample<double> s;
-  s.t_us = t;
-  s.dt_s = 0.01;
-  s.dtheta_body_rad = (tn::math::Vec3<double>(we * cl, 0, -we * sl) + bias) * 0.01;
-  s.dv_body_mps = tn::math::Vec3<double>(0, 0, -g * 0.01);
-  ASSERT_EQ(f.AddImu(s), mi::InsStatus::kOk);
+  ASSERT_EQ(f.AddImu(still_sample(t)), mi::InsStatus::kOk);
   const mi::InsOutput<double> after = f.Output();
   EXPECT_TRUE(f.position_known());
   EXPECT_TRUE(after.flags & mi::kFlagPositionValid);
@@ -382,8 +376,7 @@ TEST(InsFilter, AttitudeOnlyStartTakesTheFirstFix) {
   fix.lat_rad += 20.0 / 6367000.0;
   ASSERT_EQ(f.AddGnss(fix), mi::InsStatus::kOk);
   t += 10000;
-  s.t_us = t;
-  ASSERT_EQ(f.AddImu(s), mi::InsStatus::kOk);
+  ASSERT_EQ(f.AddImu(still_sample(t)), mi::InsStatus::kOk);
   EXPECT_EQ(f.stats(mi::kMeasGnssPos).used + f.stats(mi::kMeasGnssPos).rejected, 2u);
 }
 

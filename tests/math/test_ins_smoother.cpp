@@ -215,7 +215,6 @@ TEST(InsSmoother, SmoothedDrivesConsistentAndBetter) {
   const int runs = 6, checkpoints = 10;
   std::vector<double> nees_sum(checkpoints, 0.0);
   std::mt19937 draw(43);
-  std::normal_distribution<double> n01(0.0, 1.0);
   double fwd_sq = 0, sm_sq = 0, fwd_outage = 0, sm_outage = 0;
   long n_sq = 0;
   for (int r = 0; r < runs; ++r) {
@@ -225,10 +224,7 @@ TEST(InsSmoother, SmoothedDrivesConsistentAndBetter) {
     c.outage_end = 90;
     c.seed = 200u + static_cast<unsigned>(r);
     mi::InsParams<double> p = NeesParams<double>(c);
-    for (int i = 0; i < 3; ++i) {
-      c.gyro_bias(i) = static_cast<double>(p.init_gyro_bias_std_radps) * n01(draw);
-      c.accel_bias(i) = static_cast<double>(p.init_accel_bias_std_mps2) * n01(draw);
-    }
+    DrawBiasesFromPrior(p, &draw, &c);
     const SmoothedDrive d = RunSmoothed(c, p);
     ASSERT_GT(d.nodes.size(), 400u);
     EXPECT_EQ(d.cuts, 0);
