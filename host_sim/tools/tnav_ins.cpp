@@ -74,7 +74,7 @@ void Usage(std::FILE* out) {
       "build of the filter. --imu-format broad: see the attitude-only tool (docs/estimator.md).\n"
       "A still detector on the IMU stream feeds zero-velocity/zero-rate updates; --no-still turns it off.\n"
       "--smooth: forward filter, then a Rauch-Tung-Striebel backward pass over the whole file (double only;\n"
-      "scratch files in TMPDIR, about 7 kB per measurement epoch): every row then uses past and future data.\n"
+      "scratch files in $TMPDIR or /tmp, about 7 kB per measurement epoch): every row then uses past and future data.\n"
       "score: rows from --skip-s (default 30) s after the solution's first row, truth interpolated at the\n"
       "solution's times; with --outages the max horizontal error inside each window and their RMS.\n"
       "Exit status: 0 ok, 1 bad input data (file and line named), 2 bad arguments.\n");

@@ -1,13 +1,17 @@
 // tnav ins --smooth: the forward filter's rows and smoother nodes kept in scratch files, the backward
 // Rauch-Tung-Striebel pass over the nodes (math/ins/ins_smoother.hpp), then the rows corrected in time order
 // (docs/estimator.md, "Smoother"). Memory does not grow with the file's length: two nodes and one row at a
-// time; the scratch files (std::tmpfile, in TMPDIR, removed on exit) take about 6.7 kB per node (12.4 kB with
-// --scale-factors) and 304 bytes per IMU sample.
+// time; the scratch files (in $TMPDIR, else /tmp; unlinked as soon as they are open, so nothing is left behind
+// even after a crash) take about 6.7 kB per node (12.4 kB with --scale-factors) and 304 bytes per IMU sample.
 #pragma once
+
+#include <stdlib.h>  // mkstemp
+#include <unistd.h>  // unlink, close
 
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 #include "math/geodesy.hpp"
@@ -80,8 +84,14 @@ class RecordFile {
   ~RecordFile() {
     if (f_ != nullptr) std::fclose(f_);
   }
-  bool Open() {
-    f_ = std::tmpfile();
+  /// A new file in `dir`, already unlinked (std::tmpfile would ignore TMPDIR on glibc).
+  bool Open(const std::string& dir) {
+    std::string path = dir + "/tnav-smooth-XXXXXX";
+    const int fd = mkstemp(&path[0]);
+    if (fd < 0) return false;
+    unlink(path.c_str());
+    f_ = fdopen(fd, "w+b");
+    if (f_ == nullptr) close(fd);
     return f_ != nullptr;
   }
   /// At the end; only before the first Write or Read (no seek: appending streams through the stdio buffer).
@@ -119,8 +129,10 @@ class InsSmoothing {
   using Point = tn::math::ins::SmoothedPoint<double, S>;
 
   bool Open(std::string* err) {
-    if (!nodes_.Open() || !rows_.Open() || !smoothed_.Open()) {
-      *err = "--smooth: cannot create a scratch file (TMPDIR)";
+    const char* env = std::getenv("TMPDIR");
+    const std::string dir = env != nullptr && *env != '\0' ? env : "/tmp";
+    if (!nodes_.Open(dir) || !rows_.Open(dir) || !smoothed_.Open(dir)) {
+      *err = "--smooth: cannot create a scratch file in '" + dir + "' (set TMPDIR to a writable directory)";
       return false;
     }
     tap_.sink = &InsSmoothing::Sink;

@@ -163,6 +163,11 @@ TEST(TnavIns, SmoothExcerptConfigAndErrors) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--smooth runs in double"), std::string::npos) << r.err;
   EXPECT_FALSE(std::ifstream(none).good());
+  // No place for the scratch files: a clear error, exit 1, and the solution already at --out left as it was.
+  r = RunCommand("TMPDIR=/nonexistent/dir " + base + " --out " + sm + " --smooth");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("--smooth: cannot create a scratch file"), std::string::npos) << r.err;
+  EXPECT_EQ(tn::test::ReadWholeFile(smc), tn::test::ReadWholeFile(sm));
 }
 
 // --scale-factors adds six columns (ppm) to FILE.nav.err and the estimates to --json; the config file takes the
