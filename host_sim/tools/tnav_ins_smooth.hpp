@@ -168,10 +168,19 @@ class InsSmoothing {
     // Rows in time order, each corrected between the smoothed nodes around it.
     Point a, b;
     bool have_a = false, have_b = false;
-    uint64_t next_i = 0;
-    auto load = [&](Point* dst) { return next_i < n && smoothed_.Read(next_i++, dst); };
+    if (!smoothed_.Rewind() || !rows_.Rewind()) return Fail("--smooth: cannot read the scratch file");
+    uint64_t loaded = 0;
+    bool read_error = false;
+    auto load = [&](Point* dst) {
+      if (loaded == n) return false;
+      if (!smoothed_.ReadNext(dst)) {
+        read_error = true;
+        return false;
+      }
+      ++loaded;
+      return true;
+    };
     have_b = load(&b);
-    if (!rows_.Rewind()) return Fail("--smooth: cannot read the scratch file");
     InsRow r;
     for (uint64_t k = 0; k < rows_.count(); ++k) {
       if (!rows_.ReadNext(&r)) return Fail("--smooth: cannot read the scratch file");
@@ -186,7 +195,7 @@ class InsSmoothing {
       }
       write(r);
     }
-    return true;
+    return !read_error || Fail("--smooth: cannot read the scratch file");
   }
 
  private:
