@@ -397,9 +397,14 @@ std::string WebSocketFrame(int opcode, const std::string& payload) {
 FrameParse ParseClientFrame(const std::uint8_t* data, std::size_t len, std::size_t max_payload,
                             ClientFrame& frame, std::size_t& used) {
   if (len < 2) return FrameParse::kNeedMore;
-  if ((data[0] & 0x70) != 0) return FrameParse::kBad;  // RSV1-3 without an extension
-  if ((data[1] & 0x80) == 0) return FrameParse::kBad;  // clients must mask (RFC 6455 5.1)
+  if ((data[0] & 0x70) != 0) return FrameParse::kBad;  // RSV1-3 without an extension (section 5.2)
+  const int opcode = data[0] & 0x0F;
+  const bool fin = (data[0] & 0x80) != 0;
+  if ((opcode >= 0x3 && opcode <= 0x7) || opcode >= 0xB) return FrameParse::kBad;  // reserved opcodes
+  if ((data[1] & 0x80) == 0) return FrameParse::kBad;  // clients must mask (section 5.1)
   std::uint64_t n = data[1] & 0x7F;
+  const bool control = opcode >= 0x8;
+  if (control && (!fin || n > 125)) return FrameParse::kBad;  // section 5.5: unfragmented, <= 125 bytes
   std::size_t pos = 2;
   if (n == 126) {
     if (len < 4) return FrameParse::kNeedMore;
@@ -407,20 +412,260 @@ FrameParse ParseClientFrame(const std::uint8_t* data, std::size_t len, std::size
     pos = 4;
   } else if (n == 127) {
     if (len < 10) return FrameParse::kNeedMore;
+    if ((data[2] & 0x80) != 0) return FrameParse::kBad;  // the most significant bit must be 0 (section 5.2)
     n = 0;
     for (int i = 0; i < 8; ++i) n = (n << 8) | data[2 + i];
     pos = 10;
   }
-  if (n > max_payload) return FrameParse::kBad;
-  if (len < pos + 4 + n) return FrameParse::kNeedMore;
+  if (n > max_payload) return FrameParse::kTooBig;
+  if (len - pos < 4 || len - pos - 4 < n) return FrameParse::kNeedMore;
   const std::uint8_t* mask = data + pos;
   pos += 4;
-  frame.opcode = data[0] & 0x0F;
-  frame.fin = (data[0] & 0x80) != 0;
+  frame.opcode = opcode;
+  frame.fin = fin;
   frame.payload.resize(static_cast<std::size_t>(n));
   for (std::size_t i = 0; i < n; ++i) frame.payload[i] = static_cast<char>(data[pos + i] ^ mask[i % 4]);
   used = pos + static_cast<std::size_t>(n);
   return FrameParse::kFrame;
+}
+
+void WebSocketSession::Close(int code, std::string& out) {
+  const char body[2] = {static_cast<char>((code >> 8) & 0xFF), static_cast<char>(code & 0xFF)};
+  out += WebSocketFrame(8, std::string(body, 2));
+  closed_ = true;
+}
+
+std::size_t WebSocketSession::Consume(const std::uint8_t* data, std::size_t len, std::string& out) {
+  std::size_t pos = 0;
+  while (pos < len && !closed_) {
+    ClientFrame f;
+    std::size_t used = 0;
+    const FrameParse r = ParseClientFrame(data + pos, len - pos, max_payload_, f, used);
+    if (r == FrameParse::kNeedMore) break;
+    if (r != FrameParse::kFrame) {
+      Close(r == FrameParse::kTooBig ? kCloseTooBig : kCloseProtocolError, out);
+      return len;
+    }
+    pos += used;
+    if (f.opcode == 8) {
+      // Section 5.5.1: no body, or a 2-byte code (7.4: 1000-1003, 1007-1011 and 3000-4999 may be sent).
+      if (f.payload.empty()) {
+        out += WebSocketFrame(8, "");
+        closed_ = true;
+        break;
+      }
+      const int code = f.payload.size() < 2 ? 0
+                                             : (static_cast<std::uint8_t>(f.payload[0]) << 8) |
+                                                   static_cast<std::uint8_t>(f.payload[1]);
+      const bool valid = (code >= 1000 && code <= 1003) || (code >= 1007 && code <= 1011) ||
+                         (code >= 3000 && code <= 4999);
+      if (!valid) {
+        Close(kCloseProtocolError, out);
+      } else {
+        out += WebSocketFrame(8, f.payload.substr(0, 2));
+        closed_ = true;
+      }
+    } else if (f.opcode == 9) {
+      out += WebSocketFrame(10, f.payload);
+    } else if (f.opcode == 0 || f.opcode == 1 || f.opcode == 2) {
+      // Section 5.4: a continuation belongs to an open message; a new message may not start inside one.
+      if ((f.opcode == 0) != in_message_) {
+        Close(kCloseProtocolError, out);
+      } else {
+        in_message_ = !f.fin;
+      }
+    }  // pong (10): ignored
+  }
+  return closed_ ? len : pos;
+}
+
+// ---- HTTP -----------------------------------------------------------------------------------------------
+
+namespace {
+
+std::string Lower(std::string s) {
+  for (char& ch : s) ch = static_cast<char>(ch >= 'A' && ch <= 'Z' ? ch - 'A' + 'a' : ch);
+  return s;
+}
+
+bool IsTokenChar(char c) {  // RFC 9110 section 5.6.2 tchar
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+         std::strchr("!#$%&'*+-.^_`|~", c) != nullptr;
+}
+
+/// True if the comma-separated list `value` holds `token` (case-insensitive): "keep-alive, Upgrade".
+bool ListHas(const std::string& value, const char* token) {
+  const std::string v = Lower(value);
+  std::size_t b = 0;
+  while (b <= v.size()) {
+    std::size_t e = v.find(',', b);
+    if (e == std::string::npos) e = v.size();
+    std::size_t x = b, y = e;
+    while (x < y && (v[x] == ' ' || v[x] == '\t')) ++x;
+    while (y > x && (v[y - 1] == ' ' || v[y - 1] == '\t')) --y;
+    if (v.compare(x, y - x, token) == 0) return true;
+    b = e + 1;
+  }
+  return false;
+}
+
+/// The value of parameter `name` in a query string "a=1&token=x", or false if it is missing or repeated.
+bool QueryParam(const std::string& query, const char* name, std::string& value) {
+  const std::string key = std::string(name) + "=";
+  bool found = false;
+  std::size_t b = 0;
+  while (b <= query.size()) {
+    std::size_t e = query.find('&', b);
+    if (e == std::string::npos) e = query.size();
+    if (query.compare(b, key.size(), key) == 0 && b + key.size() <= e) {
+      if (found) return false;
+      value = query.substr(b + key.size(), e - b - key.size());
+      found = true;
+    }
+    b = e + 1;
+  }
+  return found;
+}
+
+std::string Response(const char* status, const char* type, const std::string& body, const char* extra = "") {
+  // no-referrer: the page's URL holds the token; nosniff and DENY: the answers are what they say, not framed.
+  return std::string("HTTP/1.1 ") + status + "\r\nContent-Type: " + type +
+         "\r\nCache-Control: no-store\r\nReferrer-Policy: no-referrer\r\nX-Content-Type-Options: nosniff\r\n"
+         "X-Frame-Options: DENY\r\n" + extra + "Connection: close\r\nContent-Length: " +
+         std::to_string(body.size()) + "\r\n\r\n" + body;
+}
+
+HttpAnswer Plain(int status, const char* status_line, const char* body, const char* extra = "") {
+  return HttpAnswer{Response(status_line, "text/plain", body, extra), false, status};
+}
+
+}  // namespace
+
+std::string PlainResponse(const char* status, const std::string& body) {
+  return Response(status, "text/plain", body);
+}
+
+bool SameSecret(const std::string& a, const std::string& b) {
+  if (a.size() != b.size()) return false;  // the token's length is no secret
+  unsigned diff = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    diff |= static_cast<unsigned>(static_cast<unsigned char>(a[i]) ^ static_cast<unsigned char>(b[i]));
+  }
+  return diff == 0;
+}
+
+HttpParse ParseHttpRequest(const char* data, std::size_t len, std::size_t max_bytes, HttpRequest& req,
+                           std::size_t& used) {
+  const std::size_t scan = len < max_bytes ? len : max_bytes;
+  std::size_t end = std::string::npos;
+  for (std::size_t i = 0; i + 3 < scan; ++i) {
+    if (data[i] == '\r' && data[i + 1] == '\n' && data[i + 2] == '\r' && data[i + 3] == '\n') {
+      end = i;
+      break;
+    }
+  }
+  if (end == std::string::npos) return len >= max_bytes ? HttpParse::kTooLarge : HttpParse::kNeedMore;
+  req = HttpRequest{};
+  const std::string head(data, end);
+  for (const char c : head) {
+    if ((static_cast<unsigned char>(c) < 0x20 && c != '\r' && c != '\n' && c != '\t') || c == 0x7F) {
+      return HttpParse::kBad;
+    }
+  }
+  std::size_t eol = head.find("\r\n");
+  if (eol == std::string::npos) eol = head.size();
+  // Request line: METHOD SP origin-form SP HTTP/1.x (RFC 9112 section 3).
+  const std::string line = head.substr(0, eol);
+  const std::size_t sp1 = line.find(' ');
+  const std::size_t sp2 = sp1 == std::string::npos ? std::string::npos : line.find(' ', sp1 + 1);
+  if (sp1 == 0 || sp2 == std::string::npos || line.find(' ', sp2 + 1) != std::string::npos) return HttpParse::kBad;
+  req.method = line.substr(0, sp1);
+  const std::string target = line.substr(sp1 + 1, sp2 - sp1 - 1);
+  req.version = line.substr(sp2 + 1);
+  for (const char c : req.method) {
+    if (!IsTokenChar(c)) return HttpParse::kBad;
+  }
+  if (target.empty() || target[0] != '/' || req.version.size() != 8 || req.version.compare(0, 7, "HTTP/1.") != 0 ||
+      (req.version[7] != '0' && req.version[7] != '1')) {
+    return HttpParse::kBad;
+  }
+  const std::size_t q = target.find('?');
+  req.path = target.substr(0, q);
+  if (q != std::string::npos) req.query = target.substr(q + 1);
+  bool has_key = false;
+  std::size_t b = eol + 2;
+  while (b < head.size()) {
+    std::size_t e = head.find("\r\n", b);
+    if (e == std::string::npos) e = head.size();
+    const std::size_t colon = head.find(':', b);
+    if (colon == std::string::npos || colon >= e || colon == b) return HttpParse::kBad;  // also obs-fold
+    for (std::size_t i = b; i < colon; ++i) {
+      if (!IsTokenChar(head[i])) return HttpParse::kBad;
+    }
+    const std::string name = Lower(head.substr(b, colon - b));
+    std::size_t vb = colon + 1, ve = e;
+    while (vb < ve && (head[vb] == ' ' || head[vb] == '\t')) ++vb;
+    while (ve > vb && (head[ve - 1] == ' ' || head[ve - 1] == '\t')) --ve;
+    const std::string value = head.substr(vb, ve - vb);
+    if (name == "host") {
+      if (req.has_host) return HttpParse::kBad;
+      req.has_host = true;
+      req.host = value;
+    } else if (name == "origin") {
+      if (req.has_origin) return HttpParse::kBad;
+      req.has_origin = true;
+      req.origin = value;
+    } else if (name == "sec-websocket-key") {
+      if (has_key) return HttpParse::kBad;
+      has_key = true;
+      req.ws_key = value;
+    } else if (name == "upgrade") {
+      req.upgrade = value;
+    } else if (name == "connection") {
+      req.connection = req.connection.empty() ? value : req.connection + "," + value;
+    } else if (name == "sec-websocket-version") {
+      req.ws_version = value;
+    }
+    b = e + 2;
+  }
+  used = end + 4;
+  return HttpParse::kRequest;
+}
+
+HttpAnswer Answer(const HttpRequest& req, const ServerView& view) {
+  const std::string port = std::to_string(view.port);
+  const std::string host = Lower(req.host);
+  const std::string origin = Lower(req.origin);
+  if (!req.has_host) return Plain(400, "400 Bad Request", "Host header required\n");
+  if (host != "127.0.0.1:" + port && host != "localhost:" + port &&
+      !(view.port == 80 && (host == "127.0.0.1" || host == "localhost"))) {
+    return Plain(421, "421 Misdirected Request", "this server answers to 127.0.0.1 and localhost only\n");
+  }
+  if (req.has_origin && origin != "http://127.0.0.1:" + port && origin != "http://localhost:" + port &&
+      !(view.port == 80 && (origin == "http://127.0.0.1" || origin == "http://localhost"))) {
+    return Plain(403, "403 Forbidden", "cross-origin request refused\n");
+  }
+  if (req.method != "GET") return Plain(405, "405 Method Not Allowed", "only GET\n", "Allow: GET\r\n");
+  if (req.path == "/" || req.path == "/index.html") {
+    return HttpAnswer{Response("200 OK", "text/html; charset=utf-8", view.page), false, 200};
+  }
+  if (req.path != "/state" && req.path != "/ws") return Plain(404, "404 Not Found", "not found\n");
+  std::string token;
+  if (view.token.empty() || !QueryParam(req.query, "token", token) || !SameSecret(token, view.token)) {
+    return Plain(403, "403 Forbidden", "token missing or wrong: open the URL tnav panel printed\n");
+  }
+  if (req.path == "/state") return HttpAnswer{Response("200 OK", "application/json", view.state), false, 200};
+  // RFC 6455 section 4.2.1: a GET of HTTP/1.1 with Upgrade: websocket, Connection: Upgrade, a 16-byte key.
+  if (req.version != "HTTP/1.1" || !ListHas(req.upgrade, "websocket") || !ListHas(req.connection, "upgrade") ||
+      req.ws_key.size() != 24 || req.ws_key.compare(22, 2, "==") != 0) {
+    return Plain(400, "400 Bad Request", "WebSocket upgrade expected\n");
+  }
+  if (req.ws_version != "13") {
+    return Plain(426, "426 Upgrade Required", "WebSocket version 13 only\n", "Sec-WebSocket-Version: 13\r\n");
+  }
+  return HttpAnswer{"HTTP/1.1 101 Switching Protocols\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+                    "Sec-WebSocket-Accept: " + WebSocketAccept(req.ws_key) + "\r\n\r\n",
+                    true, 101};
 }
 
 }  // namespace tn::host::panel

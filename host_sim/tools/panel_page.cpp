@@ -144,13 +144,15 @@ function update(m){
   drawTape("alt-tape",m.alt_m!==null?m.alt_m:m.baro_alt_m,20,m.alt_m!==null?"ALT m":"BARO m");drawVsi(m.vs_mps);drawTrack();
 }
 let ws=null,retry=null;
+const token=new URLSearchParams(location.search).get("token")||"";  // printed by tnav panel; /ws needs it
 function connect(){
-  retry=null;ws=new WebSocket("ws://"+location.host+"/ws");
+  retry=null;ws=new WebSocket("ws://"+location.host+"/ws?token="+encodeURIComponent(token));
   ws.onmessage=e=>{try{update(JSON.parse(e.data));}catch(err){console.log(err);}};
   ws.onclose=()=>{$("feed").dataset.state="disconnected";$("feed").textContent="disconnected: reconnecting";if(!retry)retry=setTimeout(connect,1000);};
   ws.onerror=()=>{try{ws.close();}catch(e){}};
 }
-drawAdi(null,0);drawTape("asi",null,10,"TAS m/s");drawTape("alt-tape",null,20,"ALT m");drawVsi(null);connect();
+drawAdi(null,0);drawTape("asi",null,10,"TAS m/s");drawTape("alt-tape",null,20,"ALT m");drawVsi(null);
+if(token){connect();}else{$("feed").dataset.state="no-token";$("feed").textContent="no token: open the address tnav panel printed";}
 </script></body></html>
 )PANEL";
 

@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <netinet/in.h>
 #include <poll.h>
+#include <sys/random.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -18,38 +19,33 @@ namespace {
 
 namespace proto = tn::host::panel;
 
-std::string Lower(std::string s) {
-  for (char& ch : s) ch = static_cast<char>(ch >= 'A' && ch <= 'Z' ? ch - 'A' + 'a' : ch);
-  return s;
-}
-
-/// Value of header `name` (case-insensitive) in a request head, or "".
-std::string Header(const std::string& head, const char* name) {
-  const std::string lower = Lower(head);
-  const std::string key = std::string("\r\n") + name + ":";
-  const std::size_t at = lower.find(key);
-  if (at == std::string::npos) return "";
-  std::size_t b = at + key.size();
-  const std::size_t e = head.find("\r\n", b);
-  while (b < e && (head[b] == ' ' || head[b] == '\t')) ++b;
-  std::size_t end = e;
-  while (end > b && (head[end - 1] == ' ' || head[end - 1] == '\t')) --end;
-  return head.substr(b, end - b);
-}
-
-std::string Response(const char* status, const char* type, const std::string& body) {
-  std::string r = std::string("HTTP/1.1 ") + status + "\r\nContent-Type: " + type +
-                  "\r\nCache-Control: no-store\r\nConnection: close\r\nContent-Length: " +
-                  std::to_string(body.size()) + "\r\n\r\n";
-  return r + body;
-}
-
 bool SetNonBlocking(int fd) {
   const int flags = ::fcntl(fd, F_GETFL, 0);
   return flags >= 0 && ::fcntl(fd, F_SETFL, flags | O_NONBLOCK) == 0;
 }
 
 }  // namespace
+
+bool MakeToken(std::string& token, std::string& error) {
+  std::uint8_t bytes[16];
+  std::size_t got = 0;
+  while (got < sizeof bytes) {
+    const ssize_t n = ::getrandom(bytes + got, sizeof bytes - got, 0);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      error = std::string("cannot make the panel's token: getrandom: ") + std::strerror(errno);
+      return false;
+    }
+    got += static_cast<std::size_t>(n);
+  }
+  static const char kHex[] = "0123456789abcdef";
+  token.clear();
+  for (const std::uint8_t b : bytes) {
+    token += kHex[b >> 4];
+    token += kHex[b & 15];
+  }
+  return true;
+}
 
 PanelServer::~PanelServer() {
   for (Conn& c : conns_) ::close(c.fd);
@@ -69,7 +65,7 @@ bool PanelServer::Listen(std::uint16_t port, std::string& error) {
   addr.sin_port = htons(port);
   addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   if (::bind(listen_fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0 ||
-      ::listen(listen_fd_, 8) != 0 || !SetNonBlocking(listen_fd_)) {
+      ::listen(listen_fd_, 32) != 0 || !SetNonBlocking(listen_fd_)) {
     error = "cannot listen on 127.0.0.1:" + std::to_string(port) + ": " + std::strerror(errno);
     ::close(listen_fd_);
     listen_fd_ = -1;
@@ -81,6 +77,10 @@ bool PanelServer::Listen(std::uint16_t port, std::string& error) {
   return true;
 }
 
+std::string PanelServer::Url() const {
+  return "http://127.0.0.1:" + std::to_string(port_) + "/?token=" + params_.token;
+}
+
 std::size_t PanelServer::WebSocketClients() const {
   return static_cast<std::size_t>(
       std::count_if(conns_.begin(), conns_.end(), [](const Conn& c) { return c.websocket && !c.closing; }));
@@ -88,6 +88,7 @@ std::size_t PanelServer::WebSocketClients() const {
 
 void PanelServer::Poll(int timeout_ms) {
   if (listen_fd_ < 0) return;
+  Expire();
   std::vector<pollfd> fds;
   fds.push_back(pollfd{listen_fd_, POLLIN, 0});
   for (const Conn& c : conns_) {
@@ -109,29 +110,54 @@ void PanelServer::Accept() {
   for (;;) {
     const int fd = ::accept(listen_fd_, nullptr, nullptr);
     if (fd < 0) return;
-    if (conns_.size() >= kMaxConnections || !SetNonBlocking(fd)) {
+    if (!SetNonBlocking(fd)) {
       ::close(fd);
       continue;
     }
+    if (conns_.size() >= kMaxConnections) {
+      // Full: the oldest connection still in its HTTP exchange gives its slot to the new one, so clients that
+      // open connections and say nothing cannot lock the page out. WebSocket clients passed the token and stay.
+      auto oldest = conns_.end();
+      for (auto it = conns_.begin(); it != conns_.end(); ++it) {
+        if (!it->websocket && (oldest == conns_.end() || it->accepted < oldest->accepted)) oldest = it;
+      }
+      if (oldest == conns_.end()) {
+        ::close(fd);
+        continue;
+      }
+      ::close(oldest->fd);
+      conns_.erase(oldest);
+    }
     Conn c;
     c.fd = fd;
+    c.accepted = Clock::now();
     conns_.push_back(std::move(c));
   }
 }
 
+void PanelServer::Expire() {
+  const Clock::time_point limit = Clock::now() - std::chrono::milliseconds(params_.request_timeout_ms);
+  for (Conn& c : conns_) {
+    if (c.websocket || c.fd < 0 || c.accepted > limit) continue;
+    if (!c.closing) {  // the head never arrived: say so, then the connection is closed below
+      const std::string r = proto::PlainResponse("408 Request Timeout", "request not finished in time\n");
+      (void)::send(c.fd, r.data(), r.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+    }
+    ::close(c.fd);
+    c.fd = -1;
+  }
+  conns_.erase(std::remove_if(conns_.begin(), conns_.end(), [](const Conn& c) { return c.fd < 0; }),
+               conns_.end());
+}
+
 void PanelServer::Read(Conn& c) {
   char buf[4096];
-  for (;;) {
+  for (int round = 0; round < 64; ++round) {  // bounded: a client sending without pause cannot hold the loop
     const ssize_t got = ::recv(c.fd, buf, sizeof buf, 0);
     if (got > 0) {
-      c.in.append(buf, static_cast<std::size_t>(got));
-      if (!c.websocket && c.in.size() > kMaxRequestBytes) {
-        c.in.clear();
-        Queue(c, Response("431 Request Header Fields Too Large", "text/plain", "request too large\n"));
-        c.closing = true;
-        break;
-      }
-      if (c.websocket && c.in.size() > 4 * kMaxClientFrameBytes) break;
+      if (!c.closing) c.in.append(buf, static_cast<std::size_t>(got));  // after the answer: dropped
+      // Enough to decide (HandleRequest answers 431 to a head this long; a frame is at most 4 KB).
+      if (c.in.size() > (c.websocket ? 4 * kMaxClientFrameBytes : kMaxRequestBytes)) break;
       continue;
     }
     if (got < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) break;
@@ -148,67 +174,40 @@ void PanelServer::Read(Conn& c) {
 }
 
 void PanelServer::HandleRequest(Conn& c) {
-  const std::size_t end = c.in.find("\r\n\r\n");
-  if (end == std::string::npos) return;
-  const std::string head = c.in.substr(0, end + 2);
-  c.in.erase(0, end + 4);
-  const std::size_t sp1 = head.find(' ');
-  const std::size_t sp2 = sp1 == std::string::npos ? std::string::npos : head.find(' ', sp1 + 1);
-  if (sp2 == std::string::npos) {
-    Queue(c, Response("400 Bad Request", "text/plain", "bad request line\n"));
-    c.closing = true;
+  proto::HttpRequest req;
+  std::size_t used = 0;
+  const proto::HttpParse r = proto::ParseHttpRequest(c.in.data(), c.in.size(), kMaxRequestBytes, req, used);
+  if (r == proto::HttpParse::kNeedMore) return;
+  c.closing = true;
+  if (r == proto::HttpParse::kTooLarge) {
+    Queue(c, proto::PlainResponse("431 Request Header Fields Too Large", "request too large\n"));
     return;
   }
-  const std::string method = head.substr(0, sp1);
-  std::string path = head.substr(sp1 + 1, sp2 - sp1 - 1);
-  const std::size_t q = path.find('?');
-  if (q != std::string::npos) path.resize(q);
-  c.closing = true;
-  if (method != "GET") {
-    Queue(c, Response("405 Method Not Allowed", "text/plain", "only GET\n"));
-  } else if (path == "/" || path == "/index.html") {
-    Queue(c, Response("200 OK", "text/html; charset=utf-8", page_));
-  } else if (path == "/state") {
-    Queue(c, Response("200 OK", "application/json", last_.empty() ? "{}" : last_));
-  } else if (path == "/ws") {
-    const std::string key = Header(head, "sec-websocket-key");
-    if (Lower(Header(head, "upgrade")) != "websocket" || key.empty()) {
-      Queue(c, Response("400 Bad Request", "text/plain", "WebSocket upgrade expected\n"));
-      return;
-    }
-    Queue(c, "HTTP/1.1 101 Switching Protocols\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
-             "Sec-WebSocket-Accept: " + proto::WebSocketAccept(key) + "\r\n\r\n");
-    c.websocket = true;
-    c.closing = false;
-    if (!last_.empty()) Queue(c, proto::WebSocketFrame(1, last_));
-    HandleFrames(c);
-  } else {
-    Queue(c, Response("404 Not Found", "text/plain", "not found\n"));
+  if (r == proto::HttpParse::kBad) {
+    Queue(c, proto::PlainResponse("400 Bad Request", "bad request\n"));
+    return;
   }
+  c.in.erase(0, used);
+  proto::ServerView view;
+  view.port = port_;
+  view.token = params_.token;
+  view.page = page_;
+  if (!last_.empty()) view.state = last_;
+  const proto::HttpAnswer a = proto::Answer(req, view);
+  Queue(c, a.bytes);
+  if (!a.websocket) return;
+  c.websocket = true;
+  c.closing = false;
+  if (!last_.empty()) Queue(c, proto::WebSocketFrame(1, last_));
+  HandleFrames(c);
 }
 
 void PanelServer::HandleFrames(Conn& c) {
-  std::size_t pos = 0;
-  while (pos < c.in.size() && !c.closing) {
-    proto::ClientFrame f;
-    std::size_t used = 0;
-    const proto::FrameParse r = proto::ParseClientFrame(reinterpret_cast<const std::uint8_t*>(c.in.data()) + pos,
-                                                        c.in.size() - pos, kMaxClientFrameBytes, f, used);
-    if (r == proto::FrameParse::kNeedMore) break;
-    if (r == proto::FrameParse::kBad) {
-      Queue(c, proto::WebSocketFrame(8, std::string("\x03\xEA", 2)));  // 1002 protocol error
-      c.closing = true;
-      break;
-    }
-    pos += used;
-    if (f.opcode == 8) {  // close: echo and finish
-      Queue(c, proto::WebSocketFrame(8, f.payload.substr(0, 2)));
-      c.closing = true;
-    } else if (f.opcode == 9) {
-      Queue(c, proto::WebSocketFrame(10, f.payload));
-    }  // text/binary/pong from the page: ignored
-  }
-  c.in.erase(0, pos);
+  std::string out;
+  const std::size_t used = c.ws.Consume(reinterpret_cast<const std::uint8_t*>(c.in.data()), c.in.size(), out);
+  c.in.erase(0, used);
+  if (!out.empty()) Queue(c, out);
+  if (c.ws.closed()) c.closing = true;
 }
 
 void PanelServer::Queue(Conn& c, const std::string& bytes) {

@@ -2,6 +2,7 @@
 // it over a WebSocket, either from a replay of a recording through the whole application (as tetranav-sim
 // --replay) or from a real unit's console (POS/ATT/AIR/STATUS/CAL SHOW polled and parsed).
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -32,17 +33,23 @@ using Clock = std::chrono::steady_clock;
 
 constexpr const char* kUsage =
     "usage: tnav panel --replay FILE.tnr [--speed X] [--duration-s T] [--port P] [--rate-hz R]\n"
-    "       tnav panel --serial DEVICE [--baud B] [--port P] [--rate-hz R]\n"
+    "                  [--request-timeout-s S]\n"
+    "       tnav panel --serial DEVICE [--baud B] [--port P] [--rate-hz R] [--request-timeout-s S]\n"
     "\n"
-    "Serves a live instrument panel on http://127.0.0.1:P/ (default port 8080; 0 picks a free one, printed on\n"
-    "stdout) with a WebSocket feed at /ws and the latest message at /state.\n"
+    "Serves a live instrument panel on 127.0.0.1 port P (default 8080; 0 picks a free one) and prints the\n"
+    "address to open, http://127.0.0.1:P/?token=T, on stdout: T is new at each start (or $TNAV_PANEL_TOKEN,\n"
+    "16..128 of A-Z a-z 0-9 _ -, to keep one across restarts). The WebSocket feed /ws?token=T and the latest\n"
+    "message /state?token=T need it; requests naming another host or coming from another web page are refused.\n"
+    "An HTTP request not finished within --request-timeout-s S (default 5, 0.05..60) is closed.\n"
     "  --replay FILE   runs the whole application on the recording (as tetranav-sim --replay) paced at\n"
     "                  --speed X times real time (default 1; 0: as fast as possible) and publishes the\n"
     "                  navigation state --rate-hz times per simulated second (default 20, 1..50). At the end\n"
-    "                  of the recording (or at --duration-s T) the last state stays on the page.\n"
+    "                  of the recording (or at --duration-s T) the last state stays on the page. FILE must\n"
+    "                  be a regular file (a FIFO or device is refused).\n"
     "  --serial DEV    polls a unit's console (POS, ATT, AIR at --rate-hz, default 5 (1..10); STATUS each\n"
     "                  second; CAL SHOW every 10 s) at --baud B (default 115200, 8N1) and publishes what it\n"
-    "                  parses; reopens the device when it goes away.\n"
+    "                  parses; reopens the device when it goes away. DEV must be a terminal (serial port,\n"
+    "                  pty): anything else is refused, never written.\n"
     "Stops on Ctrl-C (SIGINT) or SIGTERM. Exit: 0 stopped, 1 bad input (recording, device), 2 bad arguments.\n";
 
 volatile std::sig_atomic_t g_stop = 0;
@@ -69,7 +76,7 @@ bool ParseNumber(const char* s, double lo, double hi, double& out) {
 
 struct Options {
   std::string replay, serial;
-  double speed = 1.0, duration_s = -1.0, rate_hz = -1.0, baud = 115200, port = 8080;
+  double speed = 1.0, duration_s = -1.0, rate_hz = -1.0, baud = 115200, port = 8080, request_timeout_s = 5.0;
 };
 
 /// `json` with the feed's state ("live", "ended", "lost") added.
@@ -78,14 +85,29 @@ std::string WithFeed(const std::string& json, const char* feed) {
 }
 
 void Announce(const tn::host::tools::panel::PanelServer& server, const std::string& what) {
-  std::printf("panel: http://127.0.0.1:%u/ (%s)\n", static_cast<unsigned>(server.Port()), what.c_str());
+  std::printf("panel: %s (%s)\n", server.Url().c_str(), what.c_str());
   std::fflush(stdout);
+}
+
+/// Refuses anything but a regular file without blocking on it (a FIFO opened for reading waits for a writer).
+bool IsRegularFile(const std::string& path, std::string& err) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_NOCTTY);
+  if (fd < 0) {
+    err = std::strerror(errno);
+    return false;
+  }
+  struct stat st {};
+  const bool ok = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode);
+  ::close(fd);
+  if (!ok) err = "not a regular file (a FIFO, device or directory)";
+  return ok;
 }
 
 int RunReplay(const Options& opt, tn::host::tools::panel::PanelServer& server) {
   static tn::host::ReplayFeed feed;
   std::string err;
   unsigned damaged = 0;
+  if (!IsRegularFile(opt.replay, err)) return DataError("cannot replay " + opt.replay + ": " + err);
   if (!tn::host::LoadReplayFile(opt.replay, feed, err, damaged)) {
     return DataError("cannot replay " + opt.replay + ": " + err);
   }
@@ -176,22 +198,28 @@ speed_t BaudConstant(double baud) {
   }
 }
 
-/// Opens the console device raw (8N1, no echo, no flow control) and non-blocking; -1 on failure.
+/// Opens the console device raw (8N1, no echo, no flow control) and non-blocking; -1 on failure. Only a
+/// terminal (a character device that answers tcgetattr: a serial port, a pty) is used: the panel types
+/// commands into it, which would overwrite an ordinary file.
 int OpenSerial(const std::string& path, speed_t baud, std::string& err) {
   const int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
   if (fd < 0) {
     err = std::strerror(errno);
     return -1;
   }
+  struct stat st {};
   termios tio{};
-  if (::tcgetattr(fd, &tio) == 0) {
-    ::cfmakeraw(&tio);
-    tio.c_cflag |= CLOCAL | CREAD;
-    tio.c_cflag &= ~static_cast<tcflag_t>(CRTSCTS | CSTOPB | PARENB);
-    ::cfsetispeed(&tio, baud);
-    ::cfsetospeed(&tio, baud);
-    ::tcsetattr(fd, TCSANOW, &tio);
-  }  // not a tty (a pipe or socket in a test): used as it is
+  if (::fstat(fd, &st) != 0 || !S_ISCHR(st.st_mode) || ::tcgetattr(fd, &tio) != 0) {
+    ::close(fd);
+    err = "not a terminal (a serial port such as /dev/ttyUSB0 or a pty); nothing written";
+    return -1;
+  }
+  ::cfmakeraw(&tio);
+  tio.c_cflag |= CLOCAL | CREAD;
+  tio.c_cflag &= ~static_cast<tcflag_t>(CRTSCTS | CSTOPB | PARENB);
+  ::cfsetispeed(&tio, baud);
+  ::cfsetospeed(&tio, baud);
+  ::tcsetattr(fd, TCSANOW, &tio);
   return fd;
 }
 
@@ -268,6 +296,15 @@ int RunSerial(const Options& opt, tn::host::tools::panel::PanelServer& server) {
   return 0;
 }
 
+/// A token given in $TNAV_PANEL_TOKEN (it goes into URLs as it is).
+bool ValidToken(const std::string& token) {
+  bool ok = token.size() >= 16 && token.size() <= 128;
+  for (const char c : token) {
+    ok = ok && ((c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-');
+  }
+  return ok;
+}
+
 int RunPanel(int argc, char** argv) {
   Options opt;
   for (int i = 1; i < argc; ++i) {
@@ -292,6 +329,9 @@ int RunPanel(int argc, char** argv) {
     } else if (a == "--baud") {
       if (!ParseNumber(v, 1, 1e7, opt.baud)) return ArgError("bad --baud value");
       ++i;
+    } else if (a == "--request-timeout-s") {
+      if (!ParseNumber(v, 0.05, 60, opt.request_timeout_s)) return ArgError("bad --request-timeout-s value (0.05..60)");
+      ++i;
     } else if (a == "--port") {
       if (!ParseNumber(v, 0, 65535, opt.port) || opt.port != std::floor(opt.port)) {
         return ArgError("bad --port value (0..65535)");
@@ -304,11 +344,23 @@ int RunPanel(int argc, char** argv) {
   }
   if (opt.replay.empty() == opt.serial.empty()) return ArgError("give exactly one of --replay FILE and --serial DEV");
   if (!opt.serial.empty() && opt.rate_hz > 10) return ArgError("bad --rate-hz value for --serial (1..10)");
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
+  // Without SA_RESTART, so a signal also ends a blocking call (EINTR) and the loops see g_stop at once.
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  ::sigaction(SIGINT, &sa, nullptr);
+  ::sigaction(SIGTERM, &sa, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
-  tn::host::tools::panel::PanelServer server(tn::host::tools::panel::kPanelPage);
+  tn::host::tools::panel::PanelServer::Params params;
+  params.request_timeout_ms = static_cast<int>(std::lround(opt.request_timeout_s * 1000.0));
   std::string err;
+  if (const char* env = std::getenv("TNAV_PANEL_TOKEN")) {  // one token across restarts: the page reconnects
+    if (!ValidToken(env)) return ArgError("bad TNAV_PANEL_TOKEN (16..128 characters of A-Z a-z 0-9 _ -)");
+    params.token = env;
+  } else if (!tn::host::tools::panel::MakeToken(params.token, err)) {
+    return DataError(err);
+  }
+  tn::host::tools::panel::PanelServer server(tn::host::tools::panel::kPanelPage, params);
   if (!server.Listen(static_cast<std::uint16_t>(opt.port), err)) return DataError(err);
   return opt.replay.empty() ? RunSerial(opt, server) : RunReplay(opt, server);
 }
