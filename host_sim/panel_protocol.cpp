@@ -567,10 +567,10 @@ HttpParse ParseHttpRequest(const char* data, std::size_t len, std::size_t max_by
   if (end == std::string::npos) return len >= max_bytes ? HttpParse::kTooLarge : HttpParse::kNeedMore;
   req = HttpRequest{};
   const std::string head(data, end);
-  for (const char c : head) {
-    if ((static_cast<unsigned char>(c) < 0x20 && c != '\r' && c != '\n' && c != '\t') || c == 0x7F) {
-      return HttpParse::kBad;
-    }
+  for (std::size_t i = 0; i < head.size(); ++i) {
+    const char c = head[i];
+    const bool crlf = (c == '\r' && i + 1 < head.size() && head[i + 1] == '\n') || (c == '\n' && i > 0 && head[i - 1] == '\r');
+    if (((static_cast<unsigned char>(c) < 0x20 && c != '\t') || c == 0x7F) && !crlf) return HttpParse::kBad;
   }
   std::size_t eol = head.find("\r\n");
   if (eol == std::string::npos) eol = head.size();

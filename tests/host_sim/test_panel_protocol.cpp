@@ -89,9 +89,214 @@ TEST(PanelWebSocket, Rfc6455FrameExamples) {
   std::copy(masked, masked + sizeof masked, rsv);
   rsv[0] |= 0x40;
   EXPECT_EQ(panel::ParseClientFrame(rsv, sizeof rsv, 4096, frame, used), panel::FrameParse::kBad);
-  EXPECT_EQ(panel::ParseClientFrame(masked, sizeof masked, 4, frame, used), panel::FrameParse::kBad);
+  EXPECT_EQ(panel::ParseClientFrame(masked, sizeof masked, 4, frame, used), panel::FrameParse::kTooBig);
   const std::uint8_t huge[] = {0x81, 0xFF, 0x7F, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0, 0, 0, 0};
-  EXPECT_EQ(panel::ParseClientFrame(huge, sizeof huge, 4096, frame, used), panel::FrameParse::kBad);
+  EXPECT_EQ(panel::ParseClientFrame(huge, sizeof huge, 4096, frame, used), panel::FrameParse::kTooBig);
+  // Section 5.2: the 64-bit length's most significant bit must be 0.
+  const std::uint8_t msb[] = {0x81, 0xFF, 0x80, 0, 0, 0, 0, 0, 0, 5, 0, 0, 0, 0};
+  EXPECT_EQ(panel::ParseClientFrame(msb, sizeof msb, 4096, frame, used), panel::FrameParse::kBad);
+}
+
+// Section 5.2's opcode table: 0x0-0x2 data, 0x8-0xA control; 0x3-0x7 and 0xB-0xF are reserved. Section 5.5:
+// control frames carry at most 125 bytes and are not fragmented. All refused from the first two bytes.
+TEST(PanelWebSocket, ReservedOpcodesAndBadControlFrames) {
+  panel::ClientFrame frame;
+  std::size_t used = 0;
+  for (int op = 0; op < 16; ++op) {
+    const std::uint8_t f[] = {static_cast<std::uint8_t>(0x80 | op), 0x80, 0, 0, 0, 0};
+    const bool reserved = (op >= 0x3 && op <= 0x7) || op >= 0xB;
+    EXPECT_EQ(panel::ParseClientFrame(f, sizeof f, 4096, frame, used),
+              reserved ? panel::FrameParse::kBad : panel::FrameParse::kFrame)
+        << op;
+    EXPECT_EQ(panel::ParseClientFrame(f, 2, 4096, frame, used),
+              reserved ? panel::FrameParse::kBad : panel::FrameParse::kNeedMore)
+        << op;
+  }
+  for (const int op : {0x8, 0x9, 0xA}) {
+    const std::uint8_t long126[] = {static_cast<std::uint8_t>(0x80 | op), 0x80 | 126};
+    EXPECT_EQ(panel::ParseClientFrame(long126, 2, 4096, frame, used), panel::FrameParse::kBad) << op;
+    const std::uint8_t unfinished[] = {static_cast<std::uint8_t>(op), 0x80};
+    EXPECT_EQ(panel::ParseClientFrame(unfinished, 2, 4096, frame, used), panel::FrameParse::kBad) << op;
+    std::string ok(1, static_cast<char>(0x80 | op));
+    ok += static_cast<char>(0x80 | 125);
+    ok += std::string(4 + 125, '\0');
+    EXPECT_EQ(panel::ParseClientFrame(reinterpret_cast<const std::uint8_t*>(ok.data()), ok.size(), 4096, frame, used),
+              panel::FrameParse::kFrame)
+        << op;
+  }
+}
+
+/// A masked client frame (mask 0: payload as is) with first byte `b0`.
+std::string Masked(unsigned b0, const std::string& payload) {
+  std::string f(1, static_cast<char>(b0));
+  f += static_cast<char>(0x80 | payload.size());  // short payloads only
+  f += std::string(4, '\0');
+  return f + payload;
+}
+
+std::string Consume(panel::WebSocketSession& ws, const std::string& in, std::size_t* used = nullptr) {
+  std::string out;
+  const std::size_t n = ws.Consume(reinterpret_cast<const std::uint8_t*>(in.data()), in.size(), out);
+  if (used != nullptr) *used = n;
+  return out;
+}
+
+TEST(PanelWebSocket, SessionAnswersAndClosesAsRfc6455Says) {
+  // Ping -> pong with the same payload (5.5.3); pong and text ignored; close 1000 echoed (5.5.1).
+  panel::WebSocketSession ws(4096);
+  std::size_t used = 0;
+  EXPECT_EQ(Consume(ws, Masked(0x89, "abc") + Masked(0x8A, "x") + Masked(0x81, "hi") + Masked(0x89, "")),
+            std::string("\x8A\x03" "abc\x8A\x00", 7));
+  EXPECT_FALSE(ws.closed());
+  EXPECT_EQ(Consume(ws, Masked(0x88, "\x03\xE8" "bye"), &used), std::string("\x88\x02\x03\xE8", 4));
+  EXPECT_TRUE(ws.closed());
+  // Half a frame waits; nothing is consumed.
+  panel::WebSocketSession part(4096);
+  EXPECT_EQ(Consume(part, Masked(0x89, "abc").substr(0, 7), &used), "");
+  EXPECT_EQ(used, 0u);
+  // Fragmentation (5.4): a ping between the fragments of a message is fine; a continuation without a message,
+  // or a new message inside one, is a protocol error (1002 = 0x03EA).
+  panel::WebSocketSession frag(4096);
+  EXPECT_EQ(Consume(frag, Masked(0x01, "he") + Masked(0x89, "p") + Masked(0x00, "l") + Masked(0x80, "lo")),
+            std::string("\x8A\x01p", 3));
+  EXPECT_FALSE(frag.closed());
+  const std::string k1002("\x88\x02\x03\xEA", 4);
+  const std::string bad[] = {
+      Masked(0x80, "x"),                      // continuation, no message open
+      Masked(0x01, "a") + Masked(0x81, "b"),  // new text inside a fragmented one
+      Masked(0x88, "x"),                      // close with a 1-byte body
+      Masked(0x88, "\x03\xE7"),               // close code 999
+      Masked(0x88, "\x03\xED"),               // 1005: may not be sent (7.4.1)
+      Masked(0x83, ""),                       // reserved opcode
+      std::string("\x81\x01x", 3),            // unmasked
+  };
+  for (const std::string& in : bad) {
+    panel::WebSocketSession s(4096);
+    EXPECT_EQ(Consume(s, in + Masked(0x89, "after"), &used), k1002) << &in - bad;
+    EXPECT_TRUE(s.closed());
+    EXPECT_EQ(used, in.size() + 11) << "everything after the error is discarded";
+    EXPECT_EQ(Consume(s, Masked(0x89, "x")), "") << "nothing more once closed";
+  }
+  panel::WebSocketSession big(16);
+  EXPECT_EQ(Consume(big, Masked(0x81, std::string(17, 'x'))), std::string("\x88\x02\x03\xF1", 4));  // 1009
+}
+
+// ---- HTTP and the access rules ------------------------------------------------------------------------
+
+panel::HttpParse Parse(const std::string& head, panel::HttpRequest& req) {
+  std::size_t used = 0;
+  return panel::ParseHttpRequest(head.data(), head.size(), 8192, req, used);
+}
+
+TEST(PanelHttp, ParsesRequestHeads) {
+  panel::HttpRequest req;
+  std::size_t used = 0;
+  const std::string head =
+      "GET /ws?token=abc&x=1 HTTP/1.1\r\nhOsT:  127.0.0.1:8080 \r\nOrigin: http://localhost:8080\r\n"
+      "Connection: keep-alive\r\nConnection: Upgrade\r\nUpgrade: websocket\r\n"
+      "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\nNEXT";
+  ASSERT_EQ(panel::ParseHttpRequest(head.data(), head.size(), 8192, req, used), panel::HttpParse::kRequest);
+  EXPECT_EQ(used, head.size() - 4);
+  EXPECT_EQ(req.method, "GET");
+  EXPECT_EQ(req.path, "/ws");
+  EXPECT_EQ(req.query, "token=abc&x=1");
+  EXPECT_EQ(req.host, "127.0.0.1:8080");
+  EXPECT_TRUE(req.has_host && req.has_origin);
+  EXPECT_EQ(req.origin, "http://localhost:8080");
+  EXPECT_EQ(req.connection, "keep-alive,Upgrade");
+  EXPECT_EQ(req.ws_key, "dGhlIHNhbXBsZSBub25jZQ==");
+  for (std::size_t n = 0; n + 4 < head.size() - 4; n += 7) {
+    EXPECT_EQ(panel::ParseHttpRequest(head.data(), n, 8192, req, used), panel::HttpParse::kNeedMore) << n;
+  }
+  const std::string many(9000, 'a');
+  EXPECT_EQ(panel::ParseHttpRequest(many.data(), many.size(), 8192, req, used), panel::HttpParse::kTooLarge);
+  const char* bad[] = {
+      "garbage\r\n\r\n",
+      "GET  / HTTP/1.1\r\n\r\n",
+      "GET http://evil.example/ HTTP/1.1\r\n\r\n",  // absolute form: not for this server
+      "GET / HTTP/2.0\r\n\r\n",
+      "GET / HTTP/1.1 x\r\n\r\n",
+      "G(T / HTTP/1.1\r\n\r\n",
+      "GET / HTTP/1.1\r\nno colon\r\n\r\n",
+      "GET / HTTP/1.1\r\n: empty name\r\n\r\n",
+      "GET / HTTP/1.1\r\nHost: a\r\n folded\r\n\r\n",
+      "GET / HTTP/1.1\r\nHost: a\r\nHost: b\r\n\r\n",
+      "GET / HTTP/1.1\r\nOrigin: a\r\norigin: b\r\n\r\n",
+      "GET / HTTP/1.1\r\nX: a\x01" "b\r\n\r\n",
+      "GET / HTTP/1.1\r\nX: a\nY: b\r\n\r\n",  // a bare LF or CR
+      "GET / HTTP/1.1\r\nX: a\rY: b\r\n\r\n",
+  };
+  for (const char* b : bad) EXPECT_EQ(Parse(b, req), panel::HttpParse::kBad) << b;
+}
+
+TEST(PanelHttp, AccessRules) {
+  panel::ServerView view;
+  view.port = 8080;
+  view.token = "0123456789abcdef0123456789abcdef";
+  view.page = "<html>page</html>";
+  view.state = "{\"lat_deg\":52.5}";
+  const std::string ws_headers =
+      "Upgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
+      "Sec-WebSocket-Version: 13\r\n";
+  const std::string good = "?token=" + view.token;
+  struct Case {
+    std::string target, headers;
+    int status;
+  };
+  const Case cases[] = {
+      {"/", "Host: 127.0.0.1:8080\r\n", 200},
+      {"/index.html", "Host: localhost:8080\r\n", 200},
+      {"/", "Host: LOCALHOST:8080\r\nOrigin: http://127.0.0.1:8080\r\n", 200},
+      {"/", "", 400},                                      // no Host (RFC 9112 section 3.2)
+      {"/", "Host: evil.example:8080\r\n", 421},          // DNS rebinding
+      {"/", "Host: 127.0.0.1\r\n", 421},                  // port 80 implied, not ours
+      {"/", "Host: 127.0.0.1:8081\r\n", 421},
+      {"/", "Host: 127.0.0.1:8080\r\nOrigin: http://evil.example\r\n", 403},
+      {"/", "Host: 127.0.0.1:8080\r\nOrigin: null\r\n", 403},
+      {"/", "Host: 127.0.0.1:8080\r\nOrigin: http://127.0.0.1:8080.evil.example\r\n", 403},
+      {"/state" + good, "Host: 127.0.0.1:8080\r\n", 200},
+      {"/state", "Host: 127.0.0.1:8080\r\n", 403},
+      {"/state?token=0123456789abcdef0123456789abcdee", "Host: 127.0.0.1:8080\r\n", 403},
+      {"/ws" + good, "Host: 127.0.0.1:8080\r\n" + ws_headers, 101},
+      {"/ws" + good, "Host: localhost:8080\r\nOrigin: http://localhost:8080\r\n" + ws_headers, 101},
+      {"/ws" + good, "Host: 127.0.0.1:8080\r\nOrigin: http://evil.example\r\n" + ws_headers, 403},
+      {"/ws", "Host: 127.0.0.1:8080\r\n" + ws_headers, 403},
+      {"/ws?token=", "Host: 127.0.0.1:8080\r\n" + ws_headers, 403},
+      {"/ws" + good, "Host: 127.0.0.1:8080\r\n", 400},  // not an upgrade
+      {"/ws" + good,
+       "Host: 127.0.0.1:8080\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+       "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 8\r\n",
+       426},  // RFC 6455 section 4.4
+      {"/nope", "Host: 127.0.0.1:8080\r\n", 404},
+  };
+  for (const Case& c : cases) {
+    panel::HttpRequest req;
+    ASSERT_EQ(Parse("GET " + c.target + " HTTP/1.1\r\n" + c.headers + "\r\n", req), panel::HttpParse::kRequest)
+        << c.target;
+    const panel::HttpAnswer a = panel::Answer(req, view);
+    EXPECT_EQ(a.status, c.status) << c.target << " " << c.headers;
+    EXPECT_EQ(a.bytes.substr(0, 12), "HTTP/1.1 " + std::to_string(c.status)) << c.target;
+    EXPECT_EQ(a.websocket, c.status == 101);
+    EXPECT_EQ(a.bytes.find("52.5") != std::string::npos, c.status == 200 && c.target.rfind("/state", 0) == 0)
+        << "only an allowed /state carries the position: " << c.target << " " << c.headers;
+  }
+  panel::HttpRequest post;
+  ASSERT_EQ(Parse("POST / HTTP/1.1\r\nHost: 127.0.0.1:8080\r\n\r\n", post), panel::HttpParse::kRequest);
+  EXPECT_EQ(panel::Answer(post, view).status, 405);
+  panel::HttpRequest old;
+  ASSERT_EQ(Parse("GET /ws" + good + " HTTP/1.0\r\nHost: 127.0.0.1:8080\r\n" + ws_headers + "\r\n", old),
+            panel::HttpParse::kRequest);
+  EXPECT_EQ(panel::Answer(old, view).status, 400);  // RFC 6455 section 4.1: HTTP/1.1 or higher
+  // The 426 names the version the server speaks (section 4.4).
+  panel::HttpRequest v8;
+  ASSERT_EQ(Parse("GET /ws" + good + " HTTP/1.1\r\nHost: 127.0.0.1:8080\r\nUpgrade: websocket\r\n"
+                  "Connection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n\r\n", v8),
+            panel::HttpParse::kRequest);
+  EXPECT_NE(panel::Answer(v8, view).bytes.find("\r\nSec-WebSocket-Version: 13\r\n"), std::string::npos);
+  EXPECT_TRUE(panel::SameSecret("abc", "abc"));
+  EXPECT_FALSE(panel::SameSecret("abc", "abd"));
+  EXPECT_FALSE(panel::SameSecret("abc", "abcd"));
+  EXPECT_FALSE(panel::SameSecret("", "a"));
 }
 
 TEST(PanelState, FromNavStateConvertsUnits) {
