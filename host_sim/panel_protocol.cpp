@@ -455,10 +455,10 @@ std::size_t WebSocketSession::Consume(const std::uint8_t* data, std::size_t len,
         break;
       }
       const int code = f.payload.size() < 2 ? 0
-                                             : (static_cast<std::uint8_t>(f.payload[0]) << 8) |
-                                                   static_cast<std::uint8_t>(f.payload[1]);
-      const bool valid = (code >= 1000 && code <= 1003) || (code >= 1007 && code <= 1011) ||
-                         (code >= 3000 && code <= 4999);
+                                            : (static_cast<std::uint8_t>(f.payload[0]) << 8) |
+                                                  static_cast<std::uint8_t>(f.payload[1]);
+      const bool valid =
+          (code >= 1000 && code <= 1003) || (code >= 1007 && code <= 1011) || (code >= 3000 && code <= 4999);
       if (!valid) {
         Close(kCloseProtocolError, out);
       } else {
@@ -529,10 +529,12 @@ bool QueryParam(const std::string& query, const char* name, std::string& value) 
 
 std::string Response(const char* status, const char* type, const std::string& body, const char* extra = "") {
   // no-referrer: the page's URL holds the token; nosniff and DENY: the answers are what they say, not framed.
-  return std::string("HTTP/1.1 ") + status + "\r\nContent-Type: " + type +
-         "\r\nCache-Control: no-store\r\nReferrer-Policy: no-referrer\r\nX-Content-Type-Options: nosniff\r\n"
-         "X-Frame-Options: DENY\r\n" + extra + "Connection: close\r\nContent-Length: " +
-         std::to_string(body.size()) + "\r\n\r\n" + body;
+  std::string r = std::string("HTTP/1.1 ") + status + "\r\nContent-Type: " + type;
+  r += "\r\nCache-Control: no-store\r\nReferrer-Policy: no-referrer\r\nX-Content-Type-Options: nosniff\r\n";
+  r += "X-Frame-Options: DENY\r\n";
+  r += extra;
+  r += "Connection: close\r\nContent-Length: " + std::to_string(body.size()) + "\r\n\r\n";
+  return r + body;
 }
 
 HttpAnswer Plain(int status, const char* status_line, const char* body, const char* extra = "") {
@@ -569,7 +571,8 @@ HttpParse ParseHttpRequest(const char* data, std::size_t len, std::size_t max_by
   const std::string head(data, end);
   for (std::size_t i = 0; i < head.size(); ++i) {
     const char c = head[i];
-    const bool crlf = (c == '\r' && i + 1 < head.size() && head[i + 1] == '\n') || (c == '\n' && i > 0 && head[i - 1] == '\r');
+    const bool crlf = (c == '\r' && i + 1 < head.size() && head[i + 1] == '\n') ||
+                      (c == '\n' && i > 0 && head[i - 1] == '\r');
     if (((static_cast<unsigned char>(c) < 0x20 && c != '\t') || c == 0x7F) && !crlf) return HttpParse::kBad;
   }
   std::size_t eol = head.find("\r\n");
@@ -578,15 +581,16 @@ HttpParse ParseHttpRequest(const char* data, std::size_t len, std::size_t max_by
   const std::string line = head.substr(0, eol);
   const std::size_t sp1 = line.find(' ');
   const std::size_t sp2 = sp1 == std::string::npos ? std::string::npos : line.find(' ', sp1 + 1);
-  if (sp1 == 0 || sp2 == std::string::npos || line.find(' ', sp2 + 1) != std::string::npos) return HttpParse::kBad;
+  if (sp1 == 0 || sp2 == std::string::npos || line.find(' ', sp2 + 1) != std::string::npos)
+    return HttpParse::kBad;
   req.method = line.substr(0, sp1);
   const std::string target = line.substr(sp1 + 1, sp2 - sp1 - 1);
   req.version = line.substr(sp2 + 1);
   for (const char c : req.method) {
     if (!IsTokenChar(c)) return HttpParse::kBad;
   }
-  if (target.empty() || target[0] != '/' || req.version.size() != 8 || req.version.compare(0, 7, "HTTP/1.") != 0 ||
-      (req.version[7] != '0' && req.version[7] != '1')) {
+  if (target.empty() || target[0] != '/' || req.version.size() != 8 ||
+      req.version.compare(0, 7, "HTTP/1.") != 0 || (req.version[7] != '0' && req.version[7] != '1')) {
     return HttpParse::kBad;
   }
   const std::size_t q = target.find('?');
@@ -656,15 +660,17 @@ HttpAnswer Answer(const HttpRequest& req, const ServerView& view) {
   }
   if (req.path == "/state") return HttpAnswer{Response("200 OK", "application/json", view.state), false, 200};
   // RFC 6455 section 4.2.1: a GET of HTTP/1.1 with Upgrade: websocket, Connection: Upgrade, a 16-byte key.
-  if (req.version != "HTTP/1.1" || !ListHas(req.upgrade, "websocket") || !ListHas(req.connection, "upgrade") ||
-      req.ws_key.size() != 24 || req.ws_key.compare(22, 2, "==") != 0) {
+  if (req.version != "HTTP/1.1" || !ListHas(req.upgrade, "websocket") ||
+      !ListHas(req.connection, "upgrade") || req.ws_key.size() != 24 ||
+      req.ws_key.compare(22, 2, "==") != 0) {
     return Plain(400, "400 Bad Request", "WebSocket upgrade expected\n");
   }
   if (req.ws_version != "13") {
     return Plain(426, "426 Upgrade Required", "WebSocket version 13 only\n", "Sec-WebSocket-Version: 13\r\n");
   }
+  const std::string accept = WebSocketAccept(req.ws_key);
   return HttpAnswer{"HTTP/1.1 101 Switching Protocols\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
-                    "Sec-WebSocket-Accept: " + WebSocketAccept(req.ws_key) + "\r\n\r\n",
+                    "Sec-WebSocket-Accept: " + accept + "\r\n\r\n",
                     true, 101};
 }
 

@@ -1,9 +1,9 @@
 // The pure parts of the browser instrument panel (`tnav panel`, docs/panel.md): the state one feed message
 // carries, read from the navigation solution (FromNavState) or from a unit's console lines
 // (ParseConsoleLine), its JSON form, and the RFC 6455 pieces the server needs (SHA-1 of FIPS 180-4, base64 of
-// RFC 4648, the handshake accept key, server frames, the client-frame reader) and the HTTP request parser with
-// the panel's access rules (Host, Origin, token). No sockets, no clock: host_sim/tools/panel_server.* does the
-// I/O, tests/fuzz/fuzz_panel.cpp fuzzes the parsers.
+// RFC 4648, the handshake accept key, server frames, the client-frame reader) and the HTTP request parser
+// with the panel's access rules (Host, Origin, token). No sockets, no clock: host_sim/tools/panel_server.*
+// does the I/O, tests/fuzz/fuzz_panel.cpp fuzzes the parsers.
 #pragma once
 
 #include <cstddef>
@@ -68,9 +68,9 @@ struct ClientFrame {
 enum class FrameParse { kFrame, kNeedMore, kBad, kTooBig };
 /// Parses one masked client frame from data[0..len): kFrame sets `frame` and `used`; kNeedMore when the frame
 /// is incomplete; kBad for what RFC 6455 section 5 calls a protocol error (an unmasked frame, reserved bits
-/// without an extension, a reserved opcode 0x3-0x7 or 0xB-0xF, a control frame that is fragmented or carries more
-/// than 125 bytes); kTooBig for a payload above `max_payload` bytes. The header is checked before the payload
-/// arrives, so a bad frame is refused after its first bytes.
+/// without an extension, a reserved opcode 0x3-0x7 or 0xB-0xF, a control frame that is fragmented or carries
+/// more than 125 bytes); kTooBig for a payload above `max_payload` bytes. The header is checked before the
+/// payload arrives, so a bad frame is refused after its first bytes.
 FrameParse ParseClientFrame(const std::uint8_t* data, std::size_t len, std::size_t max_payload,
                             ClientFrame& frame, std::size_t& used);
 
@@ -78,10 +78,10 @@ FrameParse ParseClientFrame(const std::uint8_t* data, std::size_t len, std::size
 inline constexpr int kCloseProtocolError = 1002;
 inline constexpr int kCloseTooBig = 1009;
 
-/// The server side of one WebSocket after the handshake: reads the client's frames, answers ping with pong and
-/// close with close, and closes with 1002 on a protocol error (a bad frame, a continuation without a message, a
-/// new message inside a fragmented one, a close frame with a 1-byte body or an invalid code) or 1009 on a frame
-/// above `max_payload`. Text and binary messages from the page are read and ignored.
+/// The server side of one WebSocket after the handshake: reads the client's frames, answers ping with pong
+/// and close with close, and closes with 1002 on a protocol error (a bad frame, a continuation without a
+/// message, a new message inside a fragmented one, a close frame with a 1-byte body or an invalid code) or
+/// 1009 on a frame above `max_payload`. Text and binary messages from the page are read and ignored.
 class WebSocketSession {
  public:
   explicit WebSocketSession(std::size_t max_payload) : max_payload_(max_payload) {}
@@ -118,10 +118,10 @@ HttpParse ParseHttpRequest(const char* data, std::size_t len, std::size_t max_by
 
 /// What the server needs to answer a request.
 struct ServerView {
-  std::uint16_t port = 0;      ///< the bound port of 127.0.0.1
-  std::string token;           ///< this start's token (the URL's ?token=)
-  const char* page = "";       ///< GET / and /index.html
-  std::string state = "{}";    ///< GET /state: the latest message
+  std::uint16_t port = 0;    ///< the bound port of 127.0.0.1
+  std::string token;         ///< this start's token (the URL's ?token=)
+  const char* page = "";     ///< GET / and /index.html
+  std::string state = "{}";  ///< GET /state: the latest message
 };
 /// The response to one request: `bytes` is the whole response; `websocket` when it is the 101 handshake and
 /// the connection now carries frames, otherwise the connection closes once `bytes` is written.

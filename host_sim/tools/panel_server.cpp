@@ -116,7 +116,8 @@ void PanelServer::Accept() {
     }
     if (conns_.size() >= kMaxConnections) {
       // Full: the oldest connection still in its HTTP exchange gives its slot to the new one, so clients that
-      // open connections and say nothing cannot lock the page out. WebSocket clients passed the token and stay.
+      // open connections and say nothing cannot lock the page out. WebSocket clients passed the token and
+      // stay.
       auto oldest = conns_.end();
       for (auto it = conns_.begin(); it != conns_.end(); ++it) {
         if (!it->websocket && (oldest == conns_.end() || it->accepted < oldest->accepted)) oldest = it;

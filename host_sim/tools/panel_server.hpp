@@ -1,10 +1,11 @@
 // The small HTTP/1.1 + WebSocket (RFC 6455) server behind `tnav panel` (docs/panel.md): POSIX sockets on
 // 127.0.0.1 only, one thread, poll(2). GET / serves the page, GET /state?token=T the latest message as JSON,
-// GET /ws?token=T upgrades to a WebSocket that receives every Broadcast() as one text frame. What a request may
-// ask is decided by tn::host::panel::Answer (Host, Origin, token: docs/panel.md "Security model"); this class
-// only moves bytes. Everything is bounded: at most kMaxConnections, requests up to 8 KB, client frames up to
-// 4 KB, per-client output up to 1 MB (a client that does not read loses messages, counted in Dropped(); the
-// server never blocks on it), and an HTTP exchange (request read, answer written) within Params's timeout.
+// GET /ws?token=T upgrades to a WebSocket that receives every Broadcast() as one text frame. What a request
+// may ask is decided by tn::host::panel::Answer (Host, Origin, token: docs/panel.md "Security model"); this
+// class only moves bytes. Everything is bounded: at most kMaxConnections, requests up to 8 KB, client frames
+// up to 4 KB, per-client output up to 1 MB (a client that does not read loses messages, counted in Dropped();
+// the server never blocks on it), and an HTTP exchange (request read, answer written) within Params's
+// timeout.
 #pragma once
 
 #include <chrono>
@@ -25,8 +26,8 @@ class PanelServer {
   static constexpr std::size_t kMaxOutputBytes = 1 << 20;
 
   struct Params {
-    std::string token;                 ///< required as ?token= by /state and /ws (MakeToken())
-    int request_timeout_ms = 5000;     ///< an HTTP exchange not finished by then is closed (408) [ms]
+    std::string token;              ///< required as ?token= by /state and /ws (MakeToken())
+    int request_timeout_ms = 5000;  ///< an HTTP exchange not finished by then is closed (408) [ms]
   };
 
   PanelServer(const char* page_html, Params params) : page_(page_html), params_(std::move(params)) {}

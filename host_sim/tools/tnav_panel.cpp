@@ -36,21 +36,23 @@ constexpr const char* kUsage =
     "                  [--request-timeout-s S]\n"
     "       tnav panel --serial DEVICE [--baud B] [--port P] [--rate-hz R] [--request-timeout-s S]\n"
     "\n"
-    "Serves a live instrument panel on 127.0.0.1 port P (default 8080; 0 picks a free one) and prints the\n"
-    "address to open, http://127.0.0.1:P/?token=T, on stdout: T is new at each start (or $TNAV_PANEL_TOKEN,\n"
-    "16..128 of A-Z a-z 0-9 _ -, to keep one across restarts). The WebSocket feed /ws?token=T and the latest\n"
-    "message /state?token=T need it; requests naming another host or coming from another web page are refused.\n"
-    "An HTTP request not finished within --request-timeout-s S (default 5, 0.05..60) is closed.\n"
+    "Serves a live instrument panel on 127.0.0.1 port P (default 8080; 0 picks a free one) and prints\n"
+    "the address to open, http://127.0.0.1:P/?token=T, on stdout. T is new at each start, or\n"
+    "$TNAV_PANEL_TOKEN (16..128 of A-Z a-z 0-9 _ -) to keep one across restarts. The WebSocket feed\n"
+    "/ws?token=T and the latest message /state?token=T need it; a request naming another host or coming\n"
+    "from another web page is refused, and one not finished within --request-timeout-s S (default 5,\n"
+    "0.05..60) is closed.\n"
     "  --replay FILE   runs the whole application on the recording (as tetranav-sim --replay) paced at\n"
     "                  --speed X times real time (default 1; 0: as fast as possible) and publishes the\n"
-    "                  navigation state --rate-hz times per simulated second (default 20, 1..50). At the end\n"
-    "                  of the recording (or at --duration-s T) the last state stays on the page. FILE must\n"
-    "                  be a regular file (a FIFO or device is refused).\n"
+    "                  navigation state --rate-hz times per simulated second (default 20, 1..50). At\n"
+    "                  the end of the recording (or at --duration-s T) the last state stays on the page.\n"
+    "                  FILE must be a regular file (a FIFO or a device is refused).\n"
     "  --serial DEV    polls a unit's console (POS, ATT, AIR at --rate-hz, default 5 (1..10); STATUS each\n"
-    "                  second; CAL SHOW every 10 s) at --baud B (default 115200, 8N1) and publishes what it\n"
-    "                  parses; reopens the device when it goes away. DEV must be a terminal (serial port,\n"
-    "                  pty): anything else is refused, never written.\n"
-    "Stops on Ctrl-C (SIGINT) or SIGTERM. Exit: 0 stopped, 1 bad input (recording, device), 2 bad arguments.\n";
+    "                  second; CAL SHOW every 10 s) at --baud B (default 115200, 8N1) and publishes what\n"
+    "                  it parses; reopens the device when it goes away. DEV must be a terminal (a serial\n"
+    "                  port, a pty): anything else is refused and never written.\n"
+    "Stops on Ctrl-C (SIGINT) or SIGTERM. Exit: 0 stopped, 1 bad input (recording, device), 2 bad\n"
+    "arguments.\n";
 
 volatile std::sig_atomic_t g_stop = 0;
 void OnSignal(int) { g_stop = 1; }
@@ -300,7 +302,8 @@ int RunSerial(const Options& opt, tn::host::tools::panel::PanelServer& server) {
 bool ValidToken(const std::string& token) {
   bool ok = token.size() >= 16 && token.size() <= 128;
   for (const char c : token) {
-    ok = ok && ((c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-');
+    const bool alnum = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9');
+    ok = ok && (alnum || c == '_' || c == '-');
   }
   return ok;
 }
@@ -330,7 +333,9 @@ int RunPanel(int argc, char** argv) {
       if (!ParseNumber(v, 1, 1e7, opt.baud)) return ArgError("bad --baud value");
       ++i;
     } else if (a == "--request-timeout-s") {
-      if (!ParseNumber(v, 0.05, 60, opt.request_timeout_s)) return ArgError("bad --request-timeout-s value (0.05..60)");
+      if (!ParseNumber(v, 0.05, 60, opt.request_timeout_s)) {
+        return ArgError("bad --request-timeout-s value (0.05..60)");
+      }
       ++i;
     } else if (a == "--port") {
       if (!ParseNumber(v, 0, 65535, opt.port) || opt.port != std::floor(opt.port)) {

@@ -120,7 +120,8 @@ TEST(PanelWebSocket, ReservedOpcodesAndBadControlFrames) {
     std::string ok(1, static_cast<char>(0x80 | op));
     ok += static_cast<char>(0x80 | 125);
     ok += std::string(4 + 125, '\0');
-    EXPECT_EQ(panel::ParseClientFrame(reinterpret_cast<const std::uint8_t*>(ok.data()), ok.size(), 4096, frame, used),
+    EXPECT_EQ(panel::ParseClientFrame(reinterpret_cast<const std::uint8_t*>(ok.data()), ok.size(), 4096,
+                                      frame, used),
               panel::FrameParse::kFrame)
         << op;
   }
@@ -146,9 +147,10 @@ TEST(PanelWebSocket, SessionAnswersAndClosesAsRfc6455Says) {
   panel::WebSocketSession ws(4096);
   std::size_t used = 0;
   EXPECT_EQ(Consume(ws, Masked(0x89, "abc") + Masked(0x8A, "x") + Masked(0x81, "hi") + Masked(0x89, "")),
-            std::string("\x8A\x03" "abc\x8A\x00", 7));
+            std::string("\x8A\x03", 2) + "abc" + std::string("\x8A\x00", 2));
   EXPECT_FALSE(ws.closed());
-  EXPECT_EQ(Consume(ws, Masked(0x88, "\x03\xE8" "bye"), &used), std::string("\x88\x02\x03\xE8", 4));
+  EXPECT_EQ(Consume(ws, Masked(0x88, std::string("\x03\xE8", 2) + "bye"), &used),
+            std::string("\x88\x02\x03\xE8", 4));
   EXPECT_TRUE(ws.closed());
   // Half a frame waits; nothing is consumed.
   panel::WebSocketSession part(4096);
@@ -222,7 +224,7 @@ TEST(PanelHttp, ParsesRequestHeads) {
       "GET / HTTP/1.1\r\nHost: a\r\n folded\r\n\r\n",
       "GET / HTTP/1.1\r\nHost: a\r\nHost: b\r\n\r\n",
       "GET / HTTP/1.1\r\nOrigin: a\r\norigin: b\r\n\r\n",
-      "GET / HTTP/1.1\r\nX: a\x01" "b\r\n\r\n",
+      "GET / HTTP/1.1\r\nX: a\001b\r\n\r\n",
       "GET / HTTP/1.1\r\nX: a\nY: b\r\n\r\n",  // a bare LF or CR
       "GET / HTTP/1.1\r\nX: a\rY: b\r\n\r\n",
   };
@@ -247,9 +249,9 @@ TEST(PanelHttp, AccessRules) {
       {"/", "Host: 127.0.0.1:8080\r\n", 200},
       {"/index.html", "Host: localhost:8080\r\n", 200},
       {"/", "Host: LOCALHOST:8080\r\nOrigin: http://127.0.0.1:8080\r\n", 200},
-      {"/", "", 400},                                      // no Host (RFC 9112 section 3.2)
-      {"/", "Host: evil.example:8080\r\n", 421},          // DNS rebinding
-      {"/", "Host: 127.0.0.1\r\n", 421},                  // port 80 implied, not ours
+      {"/", "", 400},                             // no Host (RFC 9112 section 3.2)
+      {"/", "Host: evil.example:8080\r\n", 421},  // DNS rebinding
+      {"/", "Host: 127.0.0.1\r\n", 421},          // port 80 implied, not ours
       {"/", "Host: 127.0.0.1:8081\r\n", 421},
       {"/", "Host: 127.0.0.1:8080\r\nOrigin: http://evil.example\r\n", 403},
       {"/", "Host: 127.0.0.1:8080\r\nOrigin: null\r\n", 403},
@@ -271,7 +273,8 @@ TEST(PanelHttp, AccessRules) {
   };
   for (const Case& c : cases) {
     panel::HttpRequest req;
-    ASSERT_EQ(Parse("GET " + c.target + " HTTP/1.1\r\n" + c.headers + "\r\n", req), panel::HttpParse::kRequest)
+    ASSERT_EQ(Parse("GET " + c.target + " HTTP/1.1\r\n" + c.headers + "\r\n", req),
+              panel::HttpParse::kRequest)
         << c.target;
     const panel::HttpAnswer a = panel::Answer(req, view);
     EXPECT_EQ(a.status, c.status) << c.target << " " << c.headers;
@@ -289,8 +292,10 @@ TEST(PanelHttp, AccessRules) {
   EXPECT_EQ(panel::Answer(old, view).status, 400);  // RFC 6455 section 4.1: HTTP/1.1 or higher
   // The 426 names the version the server speaks (section 4.4).
   panel::HttpRequest v8;
-  ASSERT_EQ(Parse("GET /ws" + good + " HTTP/1.1\r\nHost: 127.0.0.1:8080\r\nUpgrade: websocket\r\n"
-                  "Connection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n\r\n", v8),
+  ASSERT_EQ(Parse("GET /ws" + good +
+                      " HTTP/1.1\r\nHost: 127.0.0.1:8080\r\nUpgrade: websocket\r\n"
+                      "Connection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n\r\n",
+                  v8),
             panel::HttpParse::kRequest);
   EXPECT_NE(panel::Answer(v8, view).bytes.find("\r\nSec-WebSocket-Version: 13\r\n"), std::string::npos);
   EXPECT_TRUE(panel::SameSecret("abc", "abc"));

@@ -2,10 +2,11 @@
 // error (an ordinary file as --serial is never written, a FIFO as --replay never blocks); the running server
 // answers HTTP and the RFC 6455 handshake (the accept key of section 1.3), sends the solution as text frames,
 // and survives bad requests and bad client frames (each closed, the server keeps serving). The security model
-// (docs/panel.md "Security model"): a Host other than 127.0.0.1/localhost with the port (DNS rebinding) is 421,
-// another page's Origin 403, /ws and /state need the printed token, RFC 6455's protocol errors close with
-// 1002/1009, and unfinished requests neither hold every slot nor stay past the request timeout.
+// (docs/panel.md "Security model"): a Host other than 127.0.0.1/localhost with the port (DNS rebinding) is
+// 421, another page's Origin 403, /ws and /state need the printed token, RFC 6455's protocol errors close
+// with 1002/1009, and unfinished requests neither hold every slot nor stay past the request timeout.
 #include <arpa/inet.h>
+#include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <poll.h>
 #include <signal.h>
@@ -13,8 +14,6 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <gtest/gtest.h>
 
 #include <chrono>
 #include <cstdio>
@@ -82,7 +81,8 @@ TEST(TnavPanel, SerialRefusesWhatIsNotATerminal) {
   ASSERT_GT(before.size(), 64u);
   auto r = TnavBounded("panel --serial " + rec + " --port 0 --rate-hz 10", 1);
   EXPECT_EQ(r.exit_code, 1) << r.err;
-  EXPECT_NE(r.err.find("tnav panel: error: cannot open " + rec + ": not a terminal"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("tnav panel: error: cannot open " + rec + ": not a terminal"), std::string::npos)
+      << r.err;
   EXPECT_EQ(tn::test::ReadWholeFile(rec), before) << "the file given as --serial was written";
   r = TnavBounded("panel --serial /dev/null --port 0", 1);
   EXPECT_EQ(r.exit_code, 1) << r.err;
@@ -98,7 +98,8 @@ TEST(TnavPanel, ReplayRefusesAFifo) {
   const auto r = TnavBounded("panel --replay " + fifo + " --port 0", 3);
   const double took_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(r.exit_code, 1) << r.err;
-  EXPECT_NE(r.err.find("tnav panel: error: cannot replay " + fifo + ": not a regular file"), std::string::npos)
+  EXPECT_NE(r.err.find("tnav panel: error: cannot replay " + fifo + ": not a regular file"),
+            std::string::npos)
       << r.err;
   EXPECT_LT(took_s, 2.5);
 }
@@ -152,7 +153,8 @@ class PanelServer : public ::testing::Test {
     return fd;
   }
   /// Sends `request`, reads until the server closes or `want` bytes arrived (`wait_ms` at most).
-  std::string Exchange(int fd, const std::string& request, std::size_t want = SIZE_MAX, int wait_ms = 2000) const {
+  std::string Exchange(int fd, const std::string& request, std::size_t want = SIZE_MAX,
+                       int wait_ms = 2000) const {
     if (!request.empty()) {
       EXPECT_EQ(::send(fd, request.data(), request.size(), MSG_NOSIGNAL), static_cast<ssize_t>(request.size()));
     }
@@ -202,7 +204,8 @@ class PanelServer : public ::testing::Test {
 
 /// The close frame (FIN + opcode 8, status `code`) a server sends (RFC 6455 sections 5.5.1, 7.4.1).
 std::string CloseFrame(int code) {
-  const char f[4] = {static_cast<char>(0x88), 2, static_cast<char>(code >> 8), static_cast<char>(code & 0xFF)};
+  const char f[4] = {static_cast<char>(0x88), 2, static_cast<char>(code >> 8),
+                     static_cast<char>(code & 0xFF)};
   return std::string(f, 4);
 }
 /// A masked client frame: first byte `b0` (FIN, RSV, opcode), payload `payload` (mask 01 02 03 04).
@@ -243,7 +246,7 @@ TEST_F(PanelServer, HttpAndWebSocket) {
   EXPECT_EQ(hs.substr(body + 4, 19), "{\"source\":\"replay\",");
   // A masked ping is answered with a pong carrying its payload (sections 5.5.2, 5.5.3).
   const std::string pong = Exchange(fd, ClientFrame(0x89, "abc"), SIZE_MAX, 300);
-  EXPECT_NE(pong.find(std::string("\x8A\x03" "abc", 5)), std::string::npos);
+  EXPECT_NE(pong.find(std::string("\x8A\x03", 2) + "abc"), std::string::npos);
   // A masked close frame (code 1000): the server answers with a close frame and hangs up.
   const std::string rest = Exchange(fd, ClientFrame(0x88, std::string("\x03\xE8", 2)));
   EXPECT_NE(rest.find(CloseFrame(1000)), std::string::npos);
@@ -271,8 +274,9 @@ TEST_F(PanelServer, BadRequestsAreClosedAndTheServerKeepsServing) {
 TEST_F(PanelServer, HostOtherThanTheServersIsRefused) {
   const std::string port = std::to_string(port_);
   const std::string other_port = std::to_string(port_ == 65535 ? 1 : port_ + 1);
-  for (const std::string& host : std::vector<std::string>{"evil.example:" + port, "evil.example", "127.0.0.1", "127.0.0.1:" + other_port,
-                                 "localhost.evil.example:" + port, "127.0.0.2:" + port}) {
+  for (const std::string& host : std::vector<std::string>{
+           "evil.example:" + port, "evil.example", "127.0.0.1", "127.0.0.1:" + other_port,
+           "localhost.evil.example:" + port, "127.0.0.2:" + port}) {
     EXPECT_EQ(Get("GET / HTTP/1.1\r\nHost: " + host + "\r\n\r\n").substr(0, 12), "HTTP/1.1 421") << host;
     const std::string ws = Get(Upgrade(WsTarget(), "Host: " + host + "\r\n"));
     EXPECT_EQ(ws.substr(0, 12), "HTTP/1.1 421") << host;
@@ -283,24 +287,27 @@ TEST_F(PanelServer, HostOtherThanTheServersIsRefused) {
   }
   EXPECT_EQ(Get("GET / HTTP/1.1\r\n\r\n").substr(0, 12), "HTTP/1.1 400");  // HTTP/1.1 without Host
   EXPECT_EQ(Get("GET / HTTP/1.1\r\nHost: localhost:" + port + "\r\n\r\n").substr(0, 12), "HTTP/1.1 200");
-  EXPECT_EQ(Get(Upgrade(WsTarget(), "Host: LocalHost:" + port + "\r\n"), 12), "HTTP/1.1 101");
+  EXPECT_EQ(Get(Upgrade(WsTarget(), "Host: LocalHost:" + port + "\r\n"), 12).substr(0, 12), "HTTP/1.1 101");
 }
 
 // Another web page the user has open (its Origin is its own) may not read the feed: 403, and no frame.
 TEST_F(PanelServer, OriginOtherThanThePanelsIsRefused) {
   const std::string port = std::to_string(port_);
   const std::string other_port = std::to_string(port_ == 65535 ? 1 : port_ + 1);
-  for (const std::string& origin : std::vector<std::string>{"http://evil.example", "null", "https://127.0.0.1:" + port,
-                                   "http://127.0.0.1:" + other_port, "http://127.0.0.1", "file://"}) {
+  for (const std::string& origin :
+       std::vector<std::string>{"http://evil.example", "null", "https://127.0.0.1:" + port,
+                                "http://127.0.0.1:" + other_port, "http://127.0.0.1", "file://"}) {
     const std::string ws = Get(Upgrade(WsTarget(), Host() + "Origin: " + origin + "\r\n"));
     EXPECT_EQ(ws.substr(0, 12), "HTTP/1.1 403") << origin;
     EXPECT_EQ(ws.find("lat_deg"), std::string::npos) << origin << ": " << ws;
-    EXPECT_EQ(Get(Request("/state?token=" + token_, "Origin: " + origin + "\r\n")).substr(0, 12), "HTTP/1.1 403")
+    EXPECT_EQ(Get(Request("/state?token=" + token_, "Origin: " + origin + "\r\n")).substr(0, 12),
+              "HTTP/1.1 403")
         << origin;
   }
-  for (const std::string& origin : std::vector<std::string>{"http://127.0.0.1:" + port, "http://localhost:" + port}) {
-    EXPECT_EQ(Get(Upgrade(WsTarget(), Host() + "Origin: " + origin + "\r\n"), 12), "HTTP/1.1 101")
-        << origin;
+  for (const std::string& origin :
+       std::vector<std::string>{"http://127.0.0.1:" + port, "http://localhost:" + port}) {
+    const std::string hs = Get(Upgrade(WsTarget(), Host() + "Origin: " + origin + "\r\n"), 12);
+    EXPECT_EQ(hs.substr(0, 12), "HTTP/1.1 101") << origin;
   }
 }
 
@@ -310,15 +317,16 @@ TEST_F(PanelServer, TokenIsRequired) {
   EXPECT_EQ(token_.find_first_not_of("0123456789abcdef"), std::string::npos) << token_;
   std::string wrong = token_;
   wrong[5] = wrong[5] == '0' ? '1' : '0';
-  for (const std::string& target : std::vector<std::string>{"/ws", "/ws?token=", "/ws?token=" + wrong,
-                                   "/ws?token=" + token_ + "0", "/ws?x=" + token_, "/ws?token=" + token_ + "&token=" + wrong}) {
+  for (const std::string& target :
+       std::vector<std::string>{"/ws", "/ws?token=", "/ws?token=" + wrong, "/ws?token=" + token_ + "0",
+                                "/ws?x=" + token_, "/ws?token=" + token_ + "&token=" + wrong}) {
     const std::string ws = Get(Upgrade(target, Host()));
     EXPECT_EQ(ws.substr(0, 12), "HTTP/1.1 403") << target;
     EXPECT_EQ(ws.find("lat_deg"), std::string::npos) << target;
     const std::string state_target = "/state" + target.substr(3);
     EXPECT_EQ(Get(Request(state_target)).substr(0, 12), "HTTP/1.1 403") << state_target;
   }
-  EXPECT_EQ(Get(Upgrade("/ws?x=1&token=" + token_, Host()), 12), "HTTP/1.1 101");
+  EXPECT_EQ(Get(Upgrade("/ws?x=1&token=" + token_, Host()), 12).substr(0, 12), "HTTP/1.1 101");
   EXPECT_EQ(Get(Request("/")).substr(0, 12), "HTTP/1.1 200");
 }
 
@@ -349,8 +357,8 @@ TEST_F(PanelServer, WebSocketProtocolErrorsClose) {
   }
   // Still serving, and a fragmented text message with a ping between its frames is fine (section 5.4).
   const int fd = OpenWebSocket();
-  const std::string reply = Exchange(fd, ClientFrame(0x01, "he") + ClientFrame(0x89, "hi") + ClientFrame(0x80, "llo"),
-                                     SIZE_MAX, 300);
+  const std::string reply = Exchange(
+      fd, ClientFrame(0x01, "he") + ClientFrame(0x89, "hi") + ClientFrame(0x80, "llo"), SIZE_MAX, 300);
   EXPECT_NE(reply.find(std::string("\x8A\x02hi", 4)), std::string::npos);
   EXPECT_EQ(reply.find(std::string("\x88\x02", 2)), std::string::npos);
   ::close(fd);
@@ -370,7 +378,8 @@ TEST_F(PanelServerShortTimeout, UnfinishedRequestsDoNotHoldTheSlots) {
   const std::string partial = "GET / HTTP/1.1\r\n" + Host();
   for (int i = 0; i < 20; ++i) {
     idle.push_back(Connect());
-    EXPECT_EQ(::send(idle.back(), partial.data(), partial.size(), MSG_NOSIGNAL), static_cast<ssize_t>(partial.size()));
+    EXPECT_EQ(::send(idle.back(), partial.data(), partial.size(), MSG_NOSIGNAL),
+              static_cast<ssize_t>(partial.size()));
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // all accepted and holding their slots
   const auto t0 = std::chrono::steady_clock::now();
