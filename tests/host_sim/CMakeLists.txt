@@ -20,3 +20,10 @@ add_test(NAME host_sim.csv_fuzz
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run_fuzz_csv.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/fuzz_csv
                  ${TETRANAV_CSV_FUZZ_SECONDS})
 set_tests_properties(host_sim.csv_fuzz PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS once)
+# Bounded libFuzzer run of the panel's HTTP request parser and WebSocket frame reader (tests/fuzz/fuzz_panel.cpp;
+# clang, fuzzer+address+undefined). Skipped (exit 77) without clang++ or its libFuzzer runtime.
+set(TETRANAV_PANEL_FUZZ_SECONDS 10 CACHE STRING "Duration of the bounded panel fuzz run in ctest (s)")
+add_test(NAME host_sim.panel_fuzz
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run_fuzz_panel.sh ${CMAKE_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/fuzz_panel ${TETRANAV_PANEL_FUZZ_SECONDS})
+set_tests_properties(host_sim.panel_fuzz PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS once)
