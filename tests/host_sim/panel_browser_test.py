@@ -5,8 +5,11 @@ values from the DOM; they must equal the solution `tetranav-sim --replay --out` 
 
   replay   the values at a time during the replay and at its end (t = --duration-s) against the CSV rows of
            that time; a screenshot is saved (--screenshot)
-  restart  the feed is stopped (page shows "disconnected") and started again on the same port: the page
-           reconnects by itself and shows the new replay's values, again equal to the CSV
+  restart  the feed is stopped (page shows "disconnected") and started again on the same port with the same
+           token ($TNAV_PANEL_TOKEN): the page reconnects by itself and shows the new replay's values, again
+           equal to the CSV
+  token    the page is opened at the URL tnav panel prints (http://127.0.0.1:PORT/?token=...); without the
+           token it shows "no-token" and receives nothing
   serial   `tnav panel --serial` on a pty whose other end is tetranav-sim's console: the page shows what the
            unit's POS/ATT/AIR/CAL lines say, and "lost" once the unit goes away
 
@@ -16,6 +19,7 @@ import argparse
 import csv
 import os
 import pty
+import secrets
 import shutil
 import signal
 import subprocess
@@ -77,14 +81,23 @@ def run(cmd, **kw):
     return r
 
 
-def start_panel(tnav, args):
-    p = subprocess.Popen([tnav, "panel"] + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    line = p.stdout.readline()  # "panel: http://127.0.0.1:PORT/ (...)"
-    if "http://127.0.0.1:" not in line:
+def start_panel(tnav, args, token=None):
+    """Starts tnav panel; returns the process, its port and the URL it printed (the one to open)."""
+    env = dict(os.environ)
+    env.pop("TNAV_PANEL_TOKEN", None)
+    if token:
+        env["TNAV_PANEL_TOKEN"] = token
+    p = subprocess.Popen([tnav, "panel"] + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         env=env)
+    line = p.stdout.readline()  # "panel: http://127.0.0.1:PORT/?token=T (...)"
+    if "http://127.0.0.1:" not in line or "/?token=" not in line:
         p.kill()
         sys.exit("panel_browser_test: error: tnav panel did not start: %s %s" % (line, p.stderr.read()))
-    port = int(line.split("127.0.0.1:")[1].split("/")[0])
-    return p, port
+    url = line.split()[1]
+    port = int(url.split("127.0.0.1:")[1].split("/")[0])
+    if token:
+        check(url.endswith("/?token=" + token), "printed URL %s carries TNAV_PANEL_TOKEN" % url)
+    return p, port, url
 
 
 def stop(p):
@@ -180,10 +193,15 @@ def main():
         driver = browser(os.path.join(work, "profile"))
 
         if a.only in (None, "replay"):
-            p, port = start_panel(a.tnav, ["--replay", rec, "--speed", "8", "--duration-s", str(DURATION_S),
-                                           "--port", "0", "--rate-hz", "20"])
+            token = secrets.token_hex(16)  # one token for both starts: the open page reconnects after a restart
+            p, port, url = start_panel(a.tnav, ["--replay", rec, "--speed", "8", "--duration-s", str(DURATION_S),
+                                                "--port", "0", "--rate-hz", "20"], token)
             procs.append(p)
+            # Without the token the page says so and gets no feed.
             driver.get("http://127.0.0.1:%d/" % port)
+            v = wait_for(driver, lambda v: v["feed"] == "no-token", 10, "the page without a token")
+            check(v["messages"] == 0 and v["lat"]["text"] in ("", "--"), "no data without the token: %s" % v)
+            driver.get(url)
             # During the replay, once the drive is under way (GPS-aided, moving).
             v = wait_for(driver, lambda v: v["feed"] == "live" and v["t_s"]["value"] and float(v["t_s"]["value"]) >= 35,
                          60, "t_s >= 35 s")
@@ -201,8 +219,8 @@ def main():
             stop(p)
             wait_for(driver, lambda v: v["feed"] == "disconnected", 20, "the page to see the feed drop")
             seen = driver.execute_script(READ_JS, IDS)["messages"]
-            p, _ = start_panel(a.tnav, ["--replay", rec, "--speed", "8", "--duration-s", str(DURATION_S),
-                                        "--port", str(port), "--rate-hz", "20"])
+            p, _, _ = start_panel(a.tnav, ["--replay", rec, "--speed", "8", "--duration-s", str(DURATION_S),
+                                           "--port", str(port), "--rate-hz", "20"], token)
             procs.append(p)
             v = wait_for(driver, lambda v: v["feed"] == "live" and v["messages"] > seen + 20 and
                          float(v["t_s"]["value"]) >= 36, 60, "the page to reconnect")
@@ -234,9 +252,9 @@ def serial_part(a, driver, rows, procs, rec):
     sim = subprocess.Popen([a.sim, "--replay", rec, "--line-gap-s", "0.25"], stdin=master, stdout=master,
                            stderr=subprocess.DEVNULL)
     procs.append(sim)
-    p, port = start_panel(a.tnav, ["--serial", dev, "--port", "0", "--rate-hz", "5"])
+    p, _, url = start_panel(a.tnav, ["--serial", dev, "--port", "0", "--rate-hz", "5"])
     procs.append(p)
-    driver.get("http://127.0.0.1:%d/" % port)
+    driver.get(url)
     # Once the unit drives (ground speed above 3 m/s), with CAL and STATUS answers seen.
     v = wait_for(driver, lambda v: v["feed"] == "live" and v["gs"]["value"] not in ("", None) and
                  float(v["gs"]["value"]) > 3 and v["cal"]["value"] not in ("", None) and
