@@ -8,23 +8,8 @@ set -euo pipefail
 src=${1:?source dir}
 work=${2:?work dir}
 secs=${3:-10}
-cxx=${TETRANAV_FUZZ_CXX:-$(command -v clang++ || command -v clang++-14 || true)}
-if [[ -z "$cxx" ]]; then
-  echo "run_fuzz_panel.sh: clang++ not found; skipping" >&2
-  exit 77
-fi
-mkdir -p "$work/corpus" "$work/artifacts"
-flags=(-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
-       -I"$src" -isystem /usr/include/eigen3)
-if ! "$cxx" "${flags[@]}" "$src/tests/fuzz/fuzz_panel.cpp" "$src/host_sim/panel_protocol.cpp" \
-     -o "$work/fuzz_panel" 2> "$work/build.log"; then
-  if grep -qE "libclang_rt.fuzzer|unsupported option '-fsanitize=fuzzer" "$work/build.log"; then
-    echo "run_fuzz_panel.sh: libFuzzer runtime missing (libclang-rt-dev); skipping" >&2
-    exit 77
-  fi
-  cat "$work/build.log" >&2
-  exit 1
-fi
+source "$src/tests/fuzz/fuzz_common.sh"
+fuzz_build fuzz_panel -isystem /usr/include/eigen3 -- "$src/tests/fuzz/fuzz_panel.cpp" "$src/host_sim/panel_protocol.cpp"
 # Seeds (the first byte picks how the stream is cut; 0: whole): what Chromium sends for the page, the feed's
 # handshake with and without Origin, a rebinding Host, and masked frames (ping, close 1000, fragmented text).
 printf '\0GET /?token=0123456789abcdef0123456789abcdef HTTP/1.1\r\nHost: 127.0.0.1:8080\r\nConnection: keep-alive\r\nUser-Agent: Mozilla/5.0\r\nAccept: text/html\r\n\r\n' > "$work/corpus/page"
@@ -33,7 +18,4 @@ printf '\0GET /ws?token=0123456789abcdef0123456789abcdef HTTP/1.1\r\nHost: evil.
 printf '\0GET /state?token=0123456789abcdef0123456789abcdef HTTP/1.1\r\nHost: localhost:8080\r\nOrigin: http://evil.example\r\n\r\n' > "$work/corpus/state"
 printf '\3\1\5\2\x89\x83\1\2\3\4\x60\x60\x60\x88\x82\1\2\3\4\2\xea' > "$work/corpus/ping_close"
 printf '\0\x01\x82\0\0\0\0he\x89\x80\0\0\0\0\x80\x83\0\0\0\0llo\x83\x80\0\0\0\0' > "$work/corpus/fragments"
-UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-  "$work/fuzz_panel" -max_total_time="$secs" -max_len=4096 -timeout=10 -rss_limit_mb=1024 -error_exitcode=1 \
-  -artifact_prefix="$work/artifacts/" -print_final_stats=1 "$work/corpus" 2>&1 | tail -n 25
-exit "${PIPESTATUS[0]}"
+fuzz_run fuzz_panel 4096
