@@ -47,6 +47,7 @@ TEST(TnavPanel, BadArguments) {
       {"--serial /dev/null --rate-hz 15", "bad --rate-hz value for --serial"},
       {"--serial /dev/null --baud 12345", "bad --baud"},
       {"--replay", "unknown or incomplete option '--replay'"},
+      {"--replay a.tnr --request-timeout-s 0", "bad --request-timeout-s"},
   };
   for (const auto& c : cases) {
     // --port 0 (any free port) unless the case sets the port itself (an option given twice is its own error).
@@ -54,6 +55,13 @@ TEST(TnavPanel, BadArguments) {
     const auto r = Tnav("panel " + c.first + (has_port ? "" : " --port 0"));
     EXPECT_EQ(r.exit_code, 2) << c.first;
     EXPECT_NE(r.err.find("tnav panel: error: " + c.second), std::string::npos) << c.first << ": " << r.err;
+  }
+  // A token given in the environment goes into URLs as it is: short or with other characters, it is refused.
+  for (const char* token : {"short", "0123456789abcdef&x=1", "0123456789abcdef 0123"}) {
+    const auto r = tn::test::RunCommand("TNAV_PANEL_TOKEN='" + std::string(token) + "' " + kTnav +
+                                        " panel --replay a.tnr --port 0");
+    EXPECT_EQ(r.exit_code, 2) << token;
+    EXPECT_NE(r.err.find("tnav panel: error: bad TNAV_PANEL_TOKEN"), std::string::npos) << token << ": " << r.err;
   }
 }
 
