@@ -3,19 +3,25 @@
 //     one-line reason, and a read error (EIO from /proc/self/mem, a vanished disk) is an error, never a crash
 //     and never "empty";
 //   - lines are read one at a time with a bounded length (memory does not grow with the file);
-//   - an output file is written beside its final name and renamed into place only when every write and the
-//     final close succeeded, so a failed run leaves an existing file unchanged; devices and pipes (/dev/stdout,
-//     /dev/full) are written directly, and every write error is reported.
+//   - an output file is written beside its final name and renamed into place only when every write, the fsync
+//     and the final close succeeded, so a failed run leaves an existing file unchanged; it replaces only a
+//     regular file or nothing (never a symbolic link, a device, a FIFO or a directory); character devices and
+//     FIFOs (/dev/stdout, /dev/full, a terminal) are written through, and every write error is reported;
+//   - an output that is one of the tool's inputs, or two outputs that are one file, are refused before
+//     anything is opened (CheckOutputsAreNotInputs).
 #pragma once
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <vector>
 
 namespace tn::host {
 
@@ -88,7 +94,16 @@ class LineReader {
   std::string error_;
 };
 
-/// An output file committed only when complete (see the file comment). "-" is stdout.
+/// An output file that never replaces what is not its own (see the file comment). "-" is stdout.
+///   - the final name absent or a regular file: written to a new temporary beside it (`<name>.tmp.XXXXXX`,
+///     created with O_EXCL|O_NOFOLLOW in the same directory, mode 0644 or the existing file's mode and owner),
+///     fsync'ed, and renamed over the final name by Commit(), which first checks again (lstat) that the final
+///     name is still a regular file or nothing; the directory is fsync'ed after the rename;
+///   - a character device or a FIFO (also behind a symbolic link: /dev/stdout, /dev/fd/N): written through, never
+///     replaced; a FIFO nobody reads is refused rather than waited for;
+///   - anything else at the final name (a directory, a symbolic link to a file or to nothing, a block device, a
+///     socket) is refused: Open() fails and nothing is touched.
+/// Every write error (a full disk, /dev/full, EIO) makes Commit() fail, and then no file is replaced.
 class OutputFile {
  public:
   OutputFile() = default;
@@ -96,46 +111,50 @@ class OutputFile {
   OutputFile& operator=(const OutputFile&) = delete;
   ~OutputFile() { Abandon(); }
 
+  /// False with `error` ("cannot write 'x': ...") when `path` cannot or must not be written.
   bool Open(const std::string& path, std::string& error, bool binary = false) {
+    Abandon();
     path_ = path;
+    const char* mode = binary ? "wb" : "w";
     if (path == "-") {
       f_ = stdout;
       return true;
     }
-    struct stat st {};
-    const bool exists = ::stat(path.c_str(), &st) == 0;
-    if (exists && S_ISDIR(st.st_mode)) {
-      error = "cannot write '" + path + "': is a directory";
+    const auto fail = [&](const std::string& why) {
+      error = "cannot write '" + path + "': " + why;
       return false;
+    };
+    struct stat lst {};
+    if (::lstat(path.c_str(), &lst) != 0) {
+      if (errno != ENOENT) return fail(std::strerror(errno));
+      return OpenTemporary(nullptr, mode, error);
     }
-    if (exists && !S_ISREG(st.st_mode)) {  // a device or a pipe: written directly
-      f_ = std::fopen(path.c_str(), binary ? "wb" : "w");
-      if (f_ == nullptr) {
-        error = "cannot write '" + path + "': " + std::strerror(errno);
-        return false;
-      }
-      return true;
+    if (S_ISREG(lst.st_mode)) return OpenTemporary(&lst, mode, error);
+    if (S_ISDIR(lst.st_mode)) return fail("is a directory");
+    struct stat st = lst;
+    if (S_ISLNK(lst.st_mode) && ::stat(path.c_str(), &st) != 0) {
+      return fail("a symbolic link to nothing is not followed or replaced");
     }
-    std::string tmpl = path + ".tmp.XXXXXX";
-    const int fd = ::mkstemp(&tmpl[0]);
-    if (fd < 0) {
-      error = "cannot write '" + path + "': " + std::strerror(errno);
-      return false;
+    if (!S_ISCHR(st.st_mode) && !S_ISFIFO(st.st_mode)) {
+      if (S_ISLNK(lst.st_mode)) return fail("a symbolic link is not followed or replaced (name the file itself)");
+      return fail("a block device or socket is not written");
     }
-    f_ = ::fdopen(fd, binary ? "wb" : "w");
-    if (f_ == nullptr) {
+    // A terminal, /dev/null, /dev/full or a pipe: written through. O_NONBLOCK: a FIFO nobody reads fails with
+    // ENXIO at once instead of blocking; cleared again for the writes.
+    const int fd = ::open(path.c_str(), O_WRONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) return fail(errno == ENXIO ? "a FIFO nobody reads" : std::strerror(errno));
+    struct stat fst {};
+    const int flags = ::fcntl(fd, F_GETFL);
+    if (::fstat(fd, &fst) != 0 || (!S_ISCHR(fst.st_mode) && !S_ISFIFO(fst.st_mode)) || flags < 0 ||
+        ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) != 0 || (f_ = ::fdopen(fd, mode)) == nullptr) {
       ::close(fd);
-      ::unlink(tmpl.c_str());
-      error = "cannot write '" + path + "': " + std::strerror(errno);
-      return false;
+      return fail("changed while it was opened");
     }
-    if (exists) (void)::fchmod(fd, st.st_mode & 07777);
-    else (void)::fchmod(fd, 0644);
-    tmp_ = tmpl;
     return true;
   }
   std::FILE* get() const { return f_; }
-  /// Flushes, closes and renames into place. False with `error` when any write failed.
+  /// Flushes and closes; a temporary is fsync'ed and renamed into place. False with `error` when any write
+  /// failed or the final name is no longer a regular file or nothing (the temporary is then removed).
   bool Commit(std::string& error) {
     if (f_ == nullptr) {
       error = "cannot write '" + path_ + "': not open";
@@ -150,18 +169,30 @@ class OutputFile {
       if (!ok) error = "cannot write to stdout: " + std::string(std::strerror(err ? err : EIO));
       return ok;
     }
+    if (ok && !tmp_.empty() && ::fsync(::fileno(f)) != 0) {
+      ok = false;
+      err = errno;
+    }
     if (std::fclose(f) != 0 && ok) {
       ok = false;
       err = errno;
     }
-    if (ok && !tmp_.empty() && std::rename(tmp_.c_str(), path_.c_str()) != 0) {
-      ok = false;
-      err = errno;
+    std::string why = std::strerror(err ? err : EIO);
+    if (ok && !tmp_.empty()) {
+      struct stat lst {};
+      if (::lstat(path_.c_str(), &lst) == 0 && !S_ISREG(lst.st_mode)) {
+        ok = false;
+        why = "something other than a regular file appeared at the name while it was written; not replaced";
+      } else if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
+        ok = false;
+        why = std::strerror(errno);
+      } else {
+        tmp_.clear();
+        SyncDirectory();
+      }
     }
-    if (!ok) {
-      error = "cannot write '" + path_ + "': " + std::strerror(err ? err : EIO);
-      if (!tmp_.empty()) ::unlink(tmp_.c_str());
-    }
+    if (!ok) error = "cannot write '" + path_ + "': " + why;
+    if (!tmp_.empty()) ::unlink(tmp_.c_str());
     tmp_.clear();
     return ok;
   }
@@ -174,9 +205,113 @@ class OutputFile {
   }
 
  private:
+  std::string Directory() const {
+    const std::size_t slash = path_.find_last_of('/');
+    if (slash == std::string::npos) return ".";
+    return slash == 0 ? "/" : path_.substr(0, slash);
+  }
+  // A new, exclusively created temporary beside path_ (`existing`: the regular file it will replace).
+  bool OpenTemporary(const struct stat* existing, const char* mode, std::string& error) {
+    static const char kChars[] = "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789";
+    static unsigned long long counter = 0;
+    unsigned long long x = static_cast<unsigned long long>(std::chrono::steady_clock::now().time_since_epoch().count()) ^
+                           (static_cast<unsigned long long>(::getpid()) << 32);
+    const mode_t perm = existing != nullptr ? (existing->st_mode & 07777) : 0644;
+    int fd = -1;
+    for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
+      x = x * 6364136223846793005ULL + 1442695040888963407ULL + ++counter;  // a fresh name per attempt
+      std::string name = path_ + ".tmp.";
+      for (int i = 0; i < 6; ++i) name += kChars[(x >> (10 + 6 * i)) % (sizeof kChars - 1)];
+      fd = ::open(name.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, perm);
+      if (fd >= 0) tmp_ = name;
+      else if (errno != EEXIST) break;
+    }
+    if (fd < 0) {
+      error = "cannot write '" + path_ + "': " + std::strerror(errno);
+      return false;
+    }
+    if (existing != nullptr) {  // the replacement keeps the file's owner and mode (best effort: root only)
+      (void)::fchown(fd, existing->st_uid, existing->st_gid);
+      (void)::fchmod(fd, perm);
+    }
+    f_ = ::fdopen(fd, mode);
+    if (f_ == nullptr) {
+      error = "cannot write '" + path_ + "': " + std::strerror(errno);
+      ::close(fd);
+      ::unlink(tmp_.c_str());
+      tmp_.clear();
+      return false;
+    }
+    return true;
+  }
+  // The rename is durable only once the directory entry is on disk; a failure here loses nothing written.
+  void SyncDirectory() const {
+    const int dfd = ::open(Directory().c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dfd >= 0) {
+      (void)::fsync(dfd);
+      ::close(dfd);
+    }
+  }
+
   std::string path_, tmp_;
   std::FILE* f_ = nullptr;
 };
+
+/// Refuses an output that is one of the inputs, or two outputs that are one file (same device and inode;
+/// for a name that does not exist yet, the same directory and name), before anything is opened: "-" is stdin
+/// among the inputs and stdout among the outputs. Character devices (/dev/null, a terminal) are never
+/// compared. Empty names are skipped. False with `error` ("'b.tnr' is an input and cannot be an output (it is
+/// 'a.tnr')", "'x.csv' is named as two outputs"); the tools exit 2 (bad arguments).
+inline bool CheckOutputsAreNotInputs(const std::vector<std::string>& inputs,
+                                     const std::vector<std::string>& outputs, std::string& error) {
+  struct Id {
+    bool known = false;
+    dev_t dev = 0;
+    ino_t ino = 0;
+    std::string name;  // non-empty: a name not created yet, in the directory (dev, ino)
+    bool operator==(const Id& o) const { return known && o.known && dev == o.dev && ino == o.ino && name == o.name; }
+  };
+  const auto id_of = [](const std::string& path, int std_fd) {
+    Id id;
+    struct stat st {};
+    if (path == "-" ? ::fstat(std_fd, &st) == 0 : ::stat(path.c_str(), &st) == 0) {
+      id.known = !S_ISCHR(st.st_mode);
+    } else if (path != "-") {
+      const std::size_t slash = path.find_last_of('/');
+      const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+      id.name = slash == std::string::npos ? path : path.substr(slash + 1);
+      id.known = !id.name.empty() && ::stat(dir.c_str(), &st) == 0;
+    }
+    id.dev = st.st_dev;
+    id.ino = st.st_ino;
+    return id;
+  };
+  std::vector<Id> in_ids, out_ids;
+  for (const std::string& p : inputs) in_ids.push_back(p.empty() ? Id{} : id_of(p, 0));
+  for (std::size_t o = 0; o < outputs.size(); ++o) {
+    if (outputs[o].empty()) {
+      out_ids.emplace_back();
+      continue;
+    }
+    const Id id = id_of(outputs[o], 1);
+    for (std::size_t i = 0; i < inputs.size(); ++i) {
+      if (id == in_ids[i]) {
+        error = "'" + outputs[o] + "' is an input and cannot be an output" +
+                (inputs[i] == outputs[o] ? std::string() : " (it is '" + inputs[i] + "')");
+        return false;
+      }
+    }
+    for (std::size_t k = 0; k < o; ++k) {
+      if (id == out_ids[k]) {
+        error = "'" + outputs[o] + "' is named as two outputs" +
+                (outputs[k] == outputs[o] ? std::string() : " (it is '" + outputs[k] + "')");
+        return false;
+      }
+    }
+    out_ids.push_back(id);
+  }
+  return true;
+}
 
 /// Flushes and closes stdout at the end of a tool. False with `error` when any write to it failed (a full
 /// disk, /dev/full, a closed pipe), so the tool exits non-zero instead of reporting success.

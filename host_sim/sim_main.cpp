@@ -117,6 +117,13 @@ int main(int argc, char** argv) {
         .Positional(&extra, 0);
     if (const int rc = args.Run(argc, argv, 1, Usage); rc >= 0) return rc;
     if (settings_given && opt.settings_path.empty()) return Fail("--settings needs a file", nullptr);
+    // The settings file is read and written in place: an input no output may name, as is the recording.
+    const bool telemetry_file = !opt.telemetry.empty() && opt.telemetry != "PTY" && opt.telemetry.rfind("udp:", 0) != 0;
+    std::string err;
+    if (!tn::host::CheckOutputsAreNotInputs({opt.replay_path, opt.settings_path},
+                                            {opt.out_path, telemetry_file ? opt.telemetry : std::string()}, err)) {
+      return Fail(err.c_str(), nullptr);
+    }
   }
 
   tn::host::SimClock clock;
@@ -254,6 +261,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "tetranav-sim: warning: %zu frames dropped (a stream read by no task)\n", feed.dropped());
   }
   std::string out_err;
+  if (telemetry != nullptr && !telemetry->Finish(out_err)) {
+    std::fflush(stdout);  // the console's last lines before the one error line
+    std::fprintf(stderr, "tetranav-sim: error: %s\n", out_err.c_str());
+    return 1;
+  }
   if (!tn::host::CloseStdout(out_err)) {
     std::fprintf(stderr, "tetranav-sim: error: %s\n", out_err.c_str());
     return 1;

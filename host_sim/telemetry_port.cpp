@@ -63,8 +63,7 @@ void TelemetryPort::FlushDatagram() {
 
 TelemetryPort::~TelemetryPort() {
   if (kind_ == Kind::kUdp) FlushDatagram();
-  if (file_ != nullptr) std::fclose(file_);
-  if (fd_ >= 0) ::close(fd_);
+  if (file_ == nullptr && fd_ >= 0) ::close(fd_);  // a file port's descriptor belongs to its OutputFile
 }
 
 std::unique_ptr<TelemetryPort> TelemetryPort::Open(const std::string& spec, const drivers::Clock& clock,
@@ -112,15 +111,25 @@ std::unique_ptr<TelemetryPort> TelemetryPort::Open(const std::string& spec, cons
     error = "empty --telemetry target";
     return nullptr;
   }
-  std::FILE* f = std::fopen(spec.c_str(), "wb");
-  if (f == nullptr) {
-    error = "cannot write " + spec + ": " + std::strerror(errno);
-    return nullptr;
-  }
-  std::unique_ptr<TelemetryPort> p(new TelemetryPort(Kind::kFile, -1, clock, baud));
-  p->file_ = f;
+  auto file = std::make_unique<OutputFile>();
+  if (!file->Open(spec, error, true)) return nullptr;
+  std::unique_ptr<TelemetryPort> p(new TelemetryPort(Kind::kFile, ::fileno(file->get()), clock, baud));
+  p->file_ = std::move(file);
   p->path_ = spec;
   return p;
+}
+
+bool TelemetryPort::Finish(std::string& error) {
+  if (kind_ != Kind::kFile || file_ == nullptr) return true;
+  bool ok = false;
+  if (write_errno_ != 0) {
+    error = "cannot write telemetry to '" + path_ + "': " + std::strerror(write_errno_);
+  } else {
+    ok = file_->Commit(error);
+  }
+  file_.reset();  // a failed file is abandoned: an existing file of that name stays as it was
+  fd_ = -1;
+  return ok;
 }
 
 bool TelemetryPort::WaitForReader(double seconds) const {
@@ -153,9 +162,15 @@ std::size_t TelemetryPort::DoWrite(const std::uint8_t* data, std::size_t len) {
   if (n == 0) return 0;
   std::size_t taken = 0;
   switch (kind_) {
-    case Kind::kFile:
-      taken = std::fwrite(data, 1, n, file_);
+    case Kind::kFile: {
+      // Unbuffered, so a full disk is seen now: the bytes are refused (the unit's queue backs up and drops,
+      // as on a blocked line) and the run ends with an error (Finish).
+      const ssize_t w = fd_ >= 0 ? ::write(fd_, data, n) : -1;
+      taken = w > 0 ? static_cast<std::size_t>(w) : 0;
+      if (w < 0 && write_errno_ == 0 && errno != EINTR && errno != EAGAIN) write_errno_ = errno;
+      if (taken < n) refused_ += n - taken;
       break;
+    }
     case Kind::kPty: {
       const ssize_t w = ::write(fd_, data, n);
       // EAGAIN: nobody reads and the pty is full; EIO: the reader went away. Either way the line is "busy".

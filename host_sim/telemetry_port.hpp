@@ -11,6 +11,7 @@
 #include <string>
 
 #include "drivers/bus/interfaces.hpp"
+#include "host_sim/host_io.hpp"
 
 namespace tn::host {
 
@@ -19,7 +20,9 @@ class TelemetryPort final : public drivers::Uart {
   enum class Kind : std::uint8_t { kFile, kPty, kUdp };
 
   /// Opens `spec`: "PTY" (a new pseudo-terminal; its slave path in path()), "udp:127.0.0.1:PORT" (datagrams to
-  /// a loopback address; other hosts are refused), or a file name (created/truncated). nullptr with `error`.
+  /// a loopback address; other hosts are refused), or a file name: an OutputFile (host_sim/host_io.hpp), so a
+  /// regular file appears when Finish() succeeds and a terminal, FIFO or device is written through. nullptr
+  /// with `error`.
   static std::unique_ptr<TelemetryPort> Open(const std::string& spec, const drivers::Clock& clock,
                                              std::uint32_t baud, std::string& error);
   ~TelemetryPort() override;
@@ -33,6 +36,13 @@ class TelemetryPort final : public drivers::Uart {
   bool WaitForReader(double seconds) const;
   std::uint64_t written() const { return written_; }
   std::uint64_t refused() const { return refused_; }  ///< bytes the OS did not take (pty full, no reader)
+  /// True for a file port whose writes failed (a full disk, /dev/full): the bytes were refused, so the unit's
+  /// queue fills and STATUS counts them as dropped.
+  bool write_failed() const { return write_errno_ != 0; }
+  /// The end of the run: a file port's output is committed (a regular file renamed into place) and the port
+  /// takes no more bytes. False with `error` when a write failed ("cannot write telemetry to '/dev/full': No
+  /// space left on device"; a regular file is then not replaced) or the commit did; other kinds: true.
+  bool Finish(std::string& error);
 
  private:
   TelemetryPort(Kind kind, int fd, const drivers::Clock& clock, std::uint32_t baud);
@@ -42,7 +52,8 @@ class TelemetryPort final : public drivers::Uart {
 
   Kind kind_;
   int fd_ = -1;
-  std::FILE* file_ = nullptr;
+  std::unique_ptr<OutputFile> file_;  // kFile; fd_ is its descriptor, written unbuffered so errors show at once
+  int write_errno_ = 0;               // kFile: the first write error
   std::string path_;
   unsigned char addr_[16] = {};  // sockaddr_in for kUdp
   const drivers::Clock& clock_;

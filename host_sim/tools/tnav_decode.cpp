@@ -285,6 +285,8 @@ int RunDecode(int argc, char** argv) {
   if (opt.noise_study) return NoiseStudy(opt);
   if (opt.input.empty()) return ArgError("--input FILE.csv is required (see --help)");
   if (opt.cube_given && !opt.positions.empty()) return ArgError("give either --cube-side-m or --positions, not both");
+  std::string err;
+  if (!tn::host::CheckOutputsAreNotInputs({opt.input, opt.positions}, {opt.output}, err)) return ArgError(err.c_str());
 
   Input in;
   if (int rc = OpenInputCsv(opt.input, &in)) return rc;
@@ -301,7 +303,6 @@ int RunDecode(int argc, char** argv) {
     for (const auto& p : tn::math::CubeArrayPositions<double>(opt.cube_side_m)) pos.push_back(p);
   }
   tn::host::OutputFile out;
-  std::string err;
   if (!out.Open(opt.output.empty() ? "-" : opt.output, err)) return DataError(err);
   const int rc = opt.use_float ? DecodeAnyN<float>(in, pos, opt, out.get()) : DecodeAnyN<double>(in, pos, opt, out.get());
   if (rc != 0) return rc;  // the output file (if any) is not written: OutputFile drops it

@@ -1,11 +1,13 @@
 // tnav faults: copies a recording with faults injected over time windows (host_sim/synth_faults.hpp), for the
 // host/target agreement test and robustness replays. Streams: one block and one frame at a time.
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <string>
 
 #include "drivers/recording/format.hpp"
+#include "host_sim/host_io.hpp"
 #include "host_sim/synth_faults.hpp"
 #include "host_sim/tools/tnav_command.hpp"
 
@@ -67,7 +69,8 @@ int RunFaults(int argc, char** argv) {
     }
   }
   if (in.empty() || out.empty()) return Error("faults needs IN and OUT", 2);
-  if (in == out) return Error("IN and OUT must differ", 2);
+  std::string err;
+  if (!tn::host::CheckOutputsAreNotInputs({in}, {out}, err)) return Error(err, 2);
   std::ifstream f(in, std::ios::binary);
   if (!f) return Error("cannot open '" + in + "'", 1);
   std::uint8_t head[tn::drivers::recording::kHeaderSize];
@@ -76,10 +79,9 @@ int RunFaults(int argc, char** argv) {
   const auto he = tn::drivers::recording::DecodeHeader(head, static_cast<std::size_t>(f.gcount()), h);
   if (he != tn::drivers::recording::HeaderError::kOk)
     return Error(in + ": " + tn::drivers::recording::ToString(he), 1);
-  const std::string tmp = out + ".part";
-  std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
-  if (!o) return Error("cannot create '" + tmp + "'", 1);
-  o.write(reinterpret_cast<const char*>(head), sizeof head);
+  tn::host::OutputFile o;  // beside OUT, renamed over it only when complete (host_sim/host_io.hpp)
+  if (!o.Open(out, err, true)) return Error(err, 1);
+  bool written = std::fwrite(head, 1, sizeof head, o.get()) == sizeof head;
   std::uint8_t buf[8192];
   std::size_t len = 0, pos = 0;
   bool eof = false;
@@ -95,7 +97,7 @@ int RunFaults(int argc, char** argv) {
       std::uint8_t enc[tn::drivers::recording::kMaxFrameSize];
       const std::size_t n = tn::drivers::recording::EncodeFrame(fr, enc, sizeof enc);
       if (n == 0) return Error("cannot encode a frame", 1);
-      o.write(reinterpret_cast<const char*>(enc), static_cast<std::streamsize>(n));
+      written = written && std::fwrite(enc, 1, n, o.get()) == n;
       ++kept;
       continue;
     }
@@ -108,15 +110,8 @@ int RunFaults(int argc, char** argv) {
     if (got == 0) eof = true;
     len += got;
   }
-  o.close();
-  if (!o) {
-    std::remove(tmp.c_str());
-    return Error("write error on '" + tmp + "'", 1);
-  }
-  if (std::rename(tmp.c_str(), out.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    return Error("cannot rename '" + tmp + "' to '" + out + "'", 1);
-  }
+  if (!written) return Error("cannot write '" + out + "': " + std::strerror(errno ? errno : EIO), 1);
+  if (!o.Commit(err)) return Error(err, 1);
   const unsigned damaged = stats.crc_errors + stats.bad_length + stats.truncated + stats.unknown_type;
   std::fprintf(stderr, "tnav faults: wrote %zu frames to %s (%zu removed by faults, %u damaged input frames)\n",
                kept, out.c_str(), dropped, damaged);

@@ -636,7 +636,8 @@ int Run(const RunConfig& cfg) {
     std::string oerr;
     if (!out_file.Open(out_path, oerr) || !out_std_file.Open(out_path + ".std", oerr) ||
         !out_err_file.Open(out_path + ".err", oerr)) {
-      return ArgError(oerr);
+      std::fprintf(stderr, "tnav ins: error: %s\n", oerr.c_str());
+      return 1;  // a place that cannot be written, as a failed write (README's exit codes)
     }
   }
   std::FILE* out = out_file.get();
@@ -1236,6 +1237,15 @@ int RunIns(int argc, char** argv) {
   Options& o = cfg.opts;
   if (!o.count("imu")) return ArgError("--imu FILE is required");
   if (!o.count("out")) return ArgError("--out FILE.nav is required");
+  {
+    std::vector<std::string> inputs;
+    for (const char* flag : {"imu", "gnss", "mag", "baro", "config", "gnss-outages"}) {
+      if (o.count(flag)) inputs.push_back(o.at(flag));
+    }
+    const std::string& out = o.at("out");
+    std::string err;
+    if (!tn::host::CheckOutputsAreNotInputs(inputs, {out, out + ".std", out + ".err"}, err)) return ArgError(err);
+  }
   if (o.count("imu-format") && o.at("imu-format") != "i2nav") {
     return ArgError("--imu-format '" + o.at("imu-format") + "' not supported by this build (i2nav)");
   }

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "host_sim/host_io.hpp"
 #include "math/ins/attitude_filter.hpp"
 #include "math/rotation.hpp"
 #include "math/units.hpp"
@@ -486,25 +487,25 @@ int RunInsBroad(int argc, char** argv) {
   if (o.imu.empty()) return ArgError("ins", "--imu FILE is required");
   if (o.out.empty()) return ArgError("ins", "--out FILE.nav is required");
   if (!(o.end_s > o.start_s)) return ArgError("ins", "--end-s must be after --start-s");
+  std::string err;
+  if (!CheckOutputsAreNotInputs({o.imu, config}, {o.out}, err)) return ArgError("ins", err);
   BroadReader reader;
   const std::string e = reader.Open(o.imu);
   if (!e.empty()) {
     std::fprintf(stderr, "tnav ins: error: %s\n", e.c_str());
     return 1;
   }
-  // Write to a temporary name and rename at the end: a failed run never overwrites a good solution.
-  const std::string tmp = o.out + ".part";
-  std::FILE* out = std::fopen(tmp.c_str(), "w");
-  if (out == nullptr) {
-    std::fprintf(stderr, "tnav ins: error: cannot write '%s'\n", tmp.c_str());
+  // Written beside the target and renamed at the end: a failed run never overwrites a good solution.
+  OutputFile out;
+  if (!out.Open(o.out, err)) {
+    std::fprintf(stderr, "tnav ins: error: %s\n", err.c_str());
     return 1;
   }
-  const int rc = o.use_float ? RunFilter<float>(o, &reader, out) : RunFilter<double>(o, &reader, out);
-  const bool closed = std::fclose(out) == 0;
-  if (rc != 0 || !closed || std::rename(tmp.c_str(), o.out.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    if (rc == 0) std::fprintf(stderr, "tnav ins: error: cannot write '%s'\n", o.out.c_str());
-    return rc != 0 ? rc : 1;
+  const int rc = o.use_float ? RunFilter<float>(o, &reader, out.get()) : RunFilter<double>(o, &reader, out.get());
+  if (rc != 0) return rc;
+  if (!out.Commit(err)) {
+    std::fprintf(stderr, "tnav ins: error: %s\n", err.c_str());
+    return 1;
   }
   return 0;
 }

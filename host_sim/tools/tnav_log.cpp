@@ -248,9 +248,10 @@ int Synth(int argc, char** argv) {
   if (files.empty()) return Error("synth needs an OUT file", 2);
   p.seed = static_cast<std::uint32_t>(seed);
   const std::string& out = files[0];
+  std::string err;
+  if (!tn::host::CheckOutputsAreNotInputs({}, {out, truth_path}, err)) return Error(err, 2);
   tn::host::Recording rec;
   std::vector<tn::host::SynthTruth> truth;
-  std::string err;
   if (!tn::host::GenerateSynthRecording(p, rec, truth, err)) return Error(err, 2);
   if (!tn::host::WriteRecordingFile(out, rec, err)) return Error(err, 1);
   if (!truth_path.empty()) {
@@ -301,6 +302,8 @@ int RunLog(int argc, char** argv) {
     const std::string& out = files[1];
     const bool ok = (EndsWith(in, ".csv") && !EndsWith(out, ".csv")) || (!EndsWith(in, ".csv") && EndsWith(out, ".csv"));
     if (!ok) return Error("one of IN and OUT must end in .csv and the other not", 2);
+    std::string err;
+    if (!tn::host::CheckOutputsAreNotInputs({in}, {out}, err)) return Error(err, 2);
     return EndsWith(in, ".csv") ? CsvToBinary(in, out) : BinaryToCsv(in, out);
   }
   if (sub == "synth") return Synth(argc, argv);

@@ -177,21 +177,19 @@ bool RunGnuplot(Scratch& scratch, const std::string& body, int width, int height
     }
     struct stat sb {};
     if (::stat(drawn.c_str(), &sb) != 0 || sb.st_size == 0) return err = "gnuplot wrote nothing for " + file, false;
-    // Replace `file` only with a complete plot: copy beside it, then rename over it.
-    const std::string part = file + ".part";
-    {
-      std::ifstream src(drawn, std::ios::binary);
-      std::ofstream dst(part, std::ios::binary | std::ios::trunc);
-      dst << src.rdbuf();
-      if (!src || !dst) {
-        std::remove(part.c_str());
-        return err = "cannot write " + file, false;
-      }
-    }
-    if (std::rename(part.c_str(), file.c_str()) != 0) {
-      std::remove(part.c_str());
-      return err = "cannot write " + file + ": " + std::strerror(errno), false;
-    }
+    // Replace `file` only with a complete plot, and only if it is a regular file or nothing (host_io.hpp).
+    tn::host::OutputFile dst;
+    if (!dst.Open(file, err, true)) return false;
+    std::FILE* src = std::fopen(drawn.c_str(), "rb");
+    if (src == nullptr) return err = "cannot read the drawn plot for " + file, false;
+    char buf[65536];
+    std::size_t n = 0;
+    bool copied = true;
+    while (copied && (n = std::fread(buf, 1, sizeof buf, src)) > 0) copied = std::fwrite(buf, 1, n, dst.get()) == n;
+    copied = copied && !std::ferror(src);
+    std::fclose(src);
+    if (!copied) return err = "cannot write '" + file + "': " + std::strerror(errno ? errno : EIO), false;
+    if (!dst.Commit(err)) return false;
   }
   return true;
 }
@@ -297,6 +295,7 @@ int PlotCalibration(int argc, char** argv) {
   const double ref = sensor == "mag" ? field : (std::isnan(g) ? tn::math::kStandardGravity_mps2 : g);
   const char* unit = sensor == "mag" ? "nT" : "m/s^2";
   out.Default(input, "calibration");
+  if (!tn::host::CheckOutputsAreNotInputs({input}, out.files, err)) return ArgError(err);
 
   CsvInput csv;
   err = csv.Open(input);
@@ -460,6 +459,7 @@ int PlotReplay(int argc, char** argv) {
   }
   if (input.empty()) return ArgError("plot replay needs NAV.csv (tetranav-sim --replay FILE --out NAV.csv)");
   out.Default(input, "replay");
+  if (!tn::host::CheckOutputsAreNotInputs({input}, out.files, err)) return ArgError(err);
   CsvInput csv;
   err = csv.Open(input);
   if (!err.empty()) return DataError(err);
@@ -689,6 +689,7 @@ int PlotIns(int argc, char** argv) {
   }
   if (sol_path.empty()) return ArgError("plot ins needs SOLUTION.nav");
   out.Default(sol_path, "ins");
+  if (!tn::host::CheckOutputsAreNotInputs({sol_path, truth_path, outages_path}, out.files, err)) return ArgError(err);
   std::vector<std::pair<double, double>> outages;
   if (!outages_path.empty() && !ReadOutages(outages_path, outages, err)) return DataError(err);
   NavReader sol, truth;
