@@ -142,7 +142,10 @@ int main(int argc, char** argv) {
   if (!opt.telemetry.empty()) {
     std::string err;
     telemetry = tn::host::TelemetryPort::Open(opt.telemetry, clock, tn::app::telemetry::kBaud, err);
-    if (!telemetry) return Fail("--telemetry:", err.c_str());
+    if (!telemetry) {  // a bad udp: address is a bad argument; a file or pty that cannot be made, a failed write
+      std::fprintf(stderr, "tetranav-sim: error: --telemetry: %s\n", err.c_str());
+      return opt.telemetry.rfind("udp:", 0) == 0 ? 2 : 1;
+    }
     tn::app::telemetry::SetPort(app, telemetry.get());
     if (telemetry->kind() == tn::host::TelemetryPort::Kind::kPty) {
       std::fprintf(stderr, "telemetry: pty %s\n", telemetry->path().c_str());
