@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,7 @@ int CountStartingWith(const std::string& dir, const std::string& prefix) {
 // Small valid inputs for every tool, made once per process.
 struct Inputs {
   std::string rec, imu, gnss, config, broad, decode, nav, empty;
+  std::string nmea_on, nmea_status;  // console scripts: OUTPUT NMEA 10 (then STATUS)
 };
 const Inputs& In() {
   static const Inputs in = [] {
@@ -98,6 +100,10 @@ const Inputs& In() {
     WriteFile(i.broad, broad);
     WriteFile(i.decode, decode);
     WriteFile(i.empty, "");
+    i.nmea_on = Tmp("in_nmea_on.txt");
+    i.nmea_status = Tmp("in_nmea_status.txt");
+    WriteFile(i.nmea_on, "OUTPUT NMEA 10\n");
+    WriteFile(i.nmea_status, "OUTPUT NMEA 10\nSTATUS\n");
     EXPECT_EQ(tn::test::RunCommand(kTnav + " ins --imu " + i.imu + " --gnss " + i.gnss + " --out " + i.nav +
                                    " --init-lla-deg-m 52,13,100 --init-vel-ned-mps 0,0,0 --init-att-deg 0,0,0")
                   .exit_code,
@@ -109,8 +115,8 @@ const Inputs& In() {
 
 const std::string kInit = " --init-lla-deg-m 52,13,100 --init-vel-ned-mps 0,0,0 --init-att-deg 0,0,0";
 
-// Every tool with an output file: its command line writing to OUT (stdin included), and the name suffix the
-// tool needs.
+// Every tool with an output file: its command line writing to OUT (stdin redirected from a file, so `timeout`
+// bounds the tool itself), and the name suffix the tool needs.
 struct Tool {
   const char* name;
   const char* suffix;
@@ -133,7 +139,7 @@ const std::vector<Tool>& Tools() {
        [](const std::string& o) { return kSim + " --replay " + In().rec + " --out " + o + " < " + In().empty; }},
       {"sim --telemetry", ".nmea",
        [](const std::string& o) {
-         return "printf 'OUTPUT NMEA 10\\n' | " + kSim + " --replay " + In().rec + " --telemetry " + o;
+         return kSim + " --replay " + In().rec + " --telemetry " + o + " < " + In().nmea_on;
        }},
   };
   return tools;
@@ -268,9 +274,12 @@ TEST(ToolOutputs, AnInputIsNeverAnOutput) {
       {kTnav + " log convert " + in.rec + " " + rec_alias_csv, in.rec},
       {kTnav + " plot ins " + nav_png + " --out " + nav_png, nav_png},
   };
+  std::map<std::string, std::string> pristine;  // each case starts from the input as made (in place: links stay)
+  for (const Case& c : cases) pristine.emplace(c.input, tn::test::ReadWholeFile(c.input));
   for (const Case& c : cases) {
-    const std::string before = tn::test::ReadWholeFile(c.input);
+    const std::string& before = pristine.at(c.input);
     ASSERT_FALSE(before.empty()) << c.input;
+    WriteFile(c.input, before);
     const tn::test::ToolResult r = RunTool(c.cmd + " < " + in.empty);
     EXPECT_EQ(r.exit_code, 2) << c.cmd << ": " << r.err;
     EXPECT_NE(r.err.find("is an input and cannot be an output"), std::string::npos) << c.cmd << ": " << r.err;
@@ -302,8 +311,8 @@ TEST(ToolOutputs, TelemetryWriteFailuresAreSeen) {
   const std::string node = Tmp("telemetry_full.nmea");
   if (MakeNode(node, 7)) targets.push_back(node);
   for (const std::string& target : targets) {
-    const tn::test::ToolResult r = RunTool("printf 'OUTPUT NMEA 10\\nSTATUS\\n' | " + kSim + " --replay " + In().rec +
-                                       " --line-gap-s 2 --telemetry " + target);
+    const tn::test::ToolResult r =
+        RunTool(kSim + " --replay " + In().rec + " --line-gap-s 2 --telemetry " + target + " < " + In().nmea_status);
     EXPECT_EQ(r.exit_code, 1) << target << ": " << r.err;
     EXPECT_EQ(r.err, "tetranav-sim: error: cannot write telemetry to '" + target + "': No space left on device\n");
     const std::size_t at = r.out.find("\ntelemetry NMEA 10 Hz");
