@@ -117,6 +117,13 @@ int main(int argc, char** argv) {
         .Positional(&extra, 0);
     if (const int rc = args.Run(argc, argv, 1, Usage); rc >= 0) return rc;
     if (settings_given && opt.settings_path.empty()) return Fail("--settings needs a file", nullptr);
+    // The settings file is read and written in place: an input no output may name, as is the recording.
+    const bool telemetry_file = !opt.telemetry.empty() && opt.telemetry != "PTY" && opt.telemetry.rfind("udp:", 0) != 0;
+    std::string err;
+    if (!tn::host::CheckOutputsAreNotInputs({opt.replay_path, opt.settings_path},
+                                            {opt.out_path, telemetry_file ? opt.telemetry : std::string()}, err)) {
+      return Fail(err.c_str(), nullptr);
+    }
   }
 
   tn::host::SimClock clock;
@@ -135,7 +142,10 @@ int main(int argc, char** argv) {
   if (!opt.telemetry.empty()) {
     std::string err;
     telemetry = tn::host::TelemetryPort::Open(opt.telemetry, clock, tn::app::telemetry::kBaud, err);
-    if (!telemetry) return Fail("--telemetry:", err.c_str());
+    if (!telemetry) {  // a bad udp: address is a bad argument; a file or pty that cannot be made, a failed write
+      std::fprintf(stderr, "tetranav-sim: error: --telemetry: %s\n", err.c_str());
+      return opt.telemetry.rfind("udp:", 0) == 0 ? 2 : 1;
+    }
     tn::app::telemetry::SetPort(app, telemetry.get());
     if (telemetry->kind() == tn::host::TelemetryPort::Kind::kPty) {
       std::fprintf(stderr, "telemetry: pty %s\n", telemetry->path().c_str());
@@ -254,6 +264,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "tetranav-sim: warning: %zu frames dropped (a stream read by no task)\n", feed.dropped());
   }
   std::string out_err;
+  if (telemetry != nullptr && !telemetry->Finish(out_err)) {
+    std::fflush(stdout);  // the console's last lines before the one error line
+    std::fprintf(stderr, "tetranav-sim: error: %s\n", out_err.c_str());
+    return 1;
+  }
   if (!tn::host::CloseStdout(out_err)) {
     std::fprintf(stderr, "tetranav-sim: error: %s\n", out_err.c_str());
     return 1;
