@@ -30,9 +30,11 @@ bool ParseFaultWindow(const std::string& text, int values, FaultWindow& w, doubl
   return true;
 }
 
-bool ShiftNmeaLatitude(std::string& s, double north_m) {
+bool ShiftNmeaLatitude(std::string& s, double north_m, bool* at_pole) {
+  if (at_pole != nullptr) *at_pole = false;
   const bool gga = s.rfind("$GPGGA,", 0) == 0, rmc = s.rfind("$GPRMC,", 0) == 0;
   if (!gga && !rmc) return true;
+  if (!std::isfinite(north_m) || std::fabs(north_m) > kMaxGpsJump_m) return false;
   const std::size_t star = s.find('*');
   std::string body = s.substr(1, star == std::string::npos ? std::string::npos : star - 1);
   std::vector<std::string> f;
@@ -47,15 +49,21 @@ bool ShiftNmeaLatitude(std::string& s, double north_m) {
   if (f.size() <= lat_i + 1 || f[lat_i].size() < 4 || (f[lat_i + 1] != "N" && f[lat_i + 1] != "S")) return false;
   char* end = nullptr;
   const double ddmm = std::strtod(f[lat_i].c_str(), &end);
-  if (*end != '\0' || !std::isfinite(ddmm)) return false;
+  if (*end != '\0' || !std::isfinite(ddmm) || ddmm < 0.0 || ddmm > 9000.0) return false;
   const double deg0 = std::floor(ddmm / 100.0);
   double lat_min = (deg0 * 60.0 + (ddmm - deg0 * 100.0)) * (f[lat_i + 1] == "S" ? -1.0 : 1.0);
   lat_min += north_m / 1852.0;
+  constexpr double kPoleMin = 90.0 * 60.0;
+  if (std::fabs(lat_min) > kPoleMin) {
+    lat_min = std::copysign(kPoleMin, lat_min);
+    if (at_pole != nullptr) *at_pole = true;
+  }
   const char hemi = lat_min < 0 ? 'S' : 'N';
-  lat_min = std::fabs(lat_min);
-  const int d = static_cast<int>(lat_min / 60.0);
+  // In units of 1e-5 arc-minute, so the printed minutes never round up to 60 (|lat| <= 5400' fits easily).
+  const long long u = std::llround(std::fabs(lat_min) * 1e5);
+  const long long deg = u / 6000000, min_u = u % 6000000;
   char b[32];
-  std::snprintf(b, sizeof b, "%02d%08.5f", d, lat_min - 60.0 * d);
+  std::snprintf(b, sizeof b, "%02lld%02lld.%05lld", deg, min_u / 100000, min_u % 100000);
   f[lat_i] = b;
   f[lat_i + 1] = std::string(1, hemi);
   body.clear();
@@ -66,7 +74,7 @@ bool ShiftNmeaLatitude(std::string& s, double north_m) {
   return true;
 }
 
-bool ApplyFaults(const FaultPlan& plan, drivers::recording::Frame& f) {
+bool ApplyFaults(const FaultPlan& plan, drivers::recording::Frame& f, unsigned* at_pole) {
   using drivers::recording::FrameType;
   const double t_s = static_cast<double>(f.t_us) * 1e-6;
   switch (f.type) {
@@ -95,9 +103,11 @@ bool ApplyFaults(const FaultPlan& plan, drivers::recording::Frame& f) {
       if (plan.gps_outage.Contains(t_s)) return false;
       if (plan.gps_jump.Contains(t_s)) {
         std::string s(f.text, f.text_len);
-        if (ShiftNmeaLatitude(s, plan.gps_jump_north_m) && s.size() <= drivers::recording::kMaxPayload) {
+        bool pole = false;
+        if (ShiftNmeaLatitude(s, plan.gps_jump_north_m, &pole) && s.size() <= drivers::recording::kMaxPayload) {
           std::memcpy(f.text, s.data(), s.size());
           f.text_len = static_cast<std::uint8_t>(s.size());
+          if (pole && at_pole != nullptr) ++*at_pole;
         }
       }
       return true;

@@ -14,8 +14,12 @@ struct FaultWindow {
   bool Contains(double t_s) const { return active && t_s >= start_s && t_s < start_s + duration_s; }
 };
 
+/// Largest --gps-jump [m]: pole to pole along a meridian (180 deg x 60 arc-minutes x 1852 m, the nautical mile
+/// the shift uses). A larger jump is refused; a smaller one that would carry a fix past a pole stops at the pole.
+inline constexpr double kMaxGpsJump_m = 180.0 * 60.0 * 1852.0;
+
 struct FaultPlan {
-  FaultWindow gps_jump;   ///< GGA/RMC latitudes moved north by gps_jump_north_m
+  FaultWindow gps_jump;   ///< GGA/RMC latitudes moved north by gps_jump_north_m, |value| <= kMaxGpsJump_m
   double gps_jump_north_m = 0;
   FaultWindow gps_outage;   ///< no NMEA sentences
   FaultWindow imu_dropout;  ///< no accelerometer-array, gyro or triad frames
@@ -32,12 +36,15 @@ struct FaultPlan {
 /// NaN, a negative start or a non-positive duration.
 bool ParseFaultWindow(const std::string& text, int values, FaultWindow& w, double* v);
 
-/// Applies the plan to one frame. Returns false when the frame is to be dropped.
-bool ApplyFaults(const FaultPlan& plan, drivers::recording::Frame& f);
+/// Applies the plan to one frame. Returns false when the frame is to be dropped. `at_pole` (optional) is
+/// incremented for a GPS sentence whose jump stopped at a pole.
+bool ApplyFaults(const FaultPlan& plan, drivers::recording::Frame& f, unsigned* at_pole = nullptr);
 
 /// Moves the latitude of a GGA or RMC sentence (no CR LF) north by `north_m` (1 arc-minute = 1852 m, the
-/// nautical mile) and recomputes its checksum. Other sentences are returned unchanged; false for a GGA/RMC
-/// whose latitude field cannot be parsed (left unchanged).
-bool ShiftNmeaLatitude(std::string& sentence, double north_m);
+/// nautical mile) and recomputes its checksum. A latitude that would pass a pole stays at the pole (90 deg
+/// 00.00000' N or S; `*at_pole` set true); the field written is always DDMM.MMMMM with DD <= 90 and MM < 60.
+/// Other sentences are returned unchanged; false for a GGA/RMC whose latitude field cannot be parsed or lies
+/// beyond 90 deg, or a non-finite or larger than kMaxGpsJump_m shift (left unchanged).
+bool ShiftNmeaLatitude(std::string& sentence, double north_m, bool* at_pole = nullptr);
 
 }  // namespace tn::host

@@ -1,11 +1,14 @@
 // tnav faults: copies a recording with faults injected over time windows (host_sim/synth_faults.hpp), for the
 // host/target agreement test and robustness replays. Streams: one block and one frame at a time.
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <string>
 
 #include "drivers/recording/format.hpp"
+#include "host_sim/host_io.hpp"
 #include "host_sim/synth_faults.hpp"
 #include "host_sim/tools/tnav_command.hpp"
 
@@ -16,7 +19,8 @@ constexpr const char* kUsage =
     "                   [--imu-dropout T,DUR] [--mag-disturbance T,DUR,X_NT,Y_NT,Z_NT]\n"
     "                   [--bumps T,DUR,PERIOD_S,LEN_S,AMP_MPS2]\n"
     "  Copies IN to OUT with faults in the windows [T, T+DUR) (seconds of recording time):\n"
-    "  --gps-jump         GGA/RMC latitudes moved NORTH_M metres north\n"
+    "  --gps-jump         GGA/RMC latitudes moved NORTH_M metres north (|NORTH_M| <= 20001600, pole to pole;\n"
+    "                     a fix the jump would carry past a pole stays at the pole)\n"
     "  --gps-outage       no NMEA sentences\n"
     "  --imu-dropout      no accelerometer-array, gyro or triad frames\n"
     "  --mag-disturbance  (X,Y,Z) nT added to the magnetometer frames\n"
@@ -44,7 +48,12 @@ int RunFaults(int argc, char** argv) {
       if (!has_value) return Error(a + " needs T,DUR[,...]", 2);
       const std::string v = argv[++i];
       bool ok = false;
-      if (a == "--gps-jump") ok = tn::host::ParseFaultWindow(v, 1, plan.gps_jump, &plan.gps_jump_north_m);
+      if (a == "--gps-jump") {
+        ok = tn::host::ParseFaultWindow(v, 1, plan.gps_jump, &plan.gps_jump_north_m);
+        if (ok && std::fabs(plan.gps_jump_north_m) > tn::host::kMaxGpsJump_m) {
+          return Error("bad --gps-jump value '" + v + "': NORTH_M beyond pole to pole (|NORTH_M| <= 20001600 m)", 2);
+        }
+      }
       if (a == "--gps-outage") ok = tn::host::ParseFaultWindow(v, 0, plan.gps_outage, nullptr);
       if (a == "--imu-dropout") ok = tn::host::ParseFaultWindow(v, 0, plan.imu_dropout, nullptr);
       if (a == "--mag-disturbance") ok = tn::host::ParseFaultWindow(v, 3, plan.mag_disturbance, plan.mag_disturbance_nt);
@@ -68,12 +77,18 @@ int RunFaults(int argc, char** argv) {
   }
   if (in.empty() || out.empty()) return Error("faults needs IN and OUT", 2);
   if (in == out) return Error("IN and OUT must differ", 2);
-  std::ifstream f(in, std::ios::binary);
-  if (!f) return Error("cannot open '" + in + "'", 1);
+  std::string open_err;
+  std::FILE* f = tn::host::OpenInput(in, open_err);
+  if (f == nullptr) return Error(open_err, 1);
+  struct Closer {
+    std::FILE* f;
+    ~Closer() { tn::host::CloseInput(f); }
+  } closer{f};
   std::uint8_t head[tn::drivers::recording::kHeaderSize];
-  f.read(reinterpret_cast<char*>(head), sizeof head);
+  const std::size_t head_len = std::fread(head, 1, sizeof head, f);
+  if (std::ferror(f)) return Error("read error on '" + in + "': " + std::strerror(errno ? errno : EIO), 1);
   tn::drivers::recording::FileHeader h;
-  const auto he = tn::drivers::recording::DecodeHeader(head, static_cast<std::size_t>(f.gcount()), h);
+  const auto he = tn::drivers::recording::DecodeHeader(head, head_len, h);
   if (he != tn::drivers::recording::HeaderError::kOk)
     return Error(in + ": " + tn::drivers::recording::ToString(he), 1);
   const std::string tmp = out + ".part";
@@ -86,9 +101,10 @@ int RunFaults(int argc, char** argv) {
   tn::drivers::recording::ScanStats stats;
   tn::drivers::recording::Frame fr;
   std::size_t kept = 0, dropped = 0;
+  unsigned at_pole = 0;
   for (;;) {
     if (tn::drivers::recording::NextFrame(buf, len, pos, eof, fr, stats)) {
-      if (!tn::host::ApplyFaults(plan, fr)) {
+      if (!tn::host::ApplyFaults(plan, fr, &at_pole)) {
         ++dropped;
         continue;
       }
@@ -103,8 +119,12 @@ int RunFaults(int argc, char** argv) {
     std::memmove(buf, buf + pos, len - pos);
     len -= pos;
     pos = 0;
-    f.read(reinterpret_cast<char*>(buf + len), static_cast<std::streamsize>(sizeof buf - len));
-    const std::size_t got = static_cast<std::size_t>(f.gcount());
+    const std::size_t got = std::fread(buf + len, 1, sizeof buf - len, f);
+    if (std::ferror(f)) {
+      o.close();
+      std::remove(tmp.c_str());
+      return Error("read error on '" + in + "': " + std::strerror(errno ? errno : EIO), 1);
+    }
     if (got == 0) eof = true;
     len += got;
   }
@@ -120,6 +140,10 @@ int RunFaults(int argc, char** argv) {
   const unsigned damaged = stats.crc_errors + stats.bad_length + stats.truncated + stats.unknown_type;
   std::fprintf(stderr, "tnav faults: wrote %zu frames to %s (%zu removed by faults, %u damaged input frames)\n",
                kept, out.c_str(), dropped, damaged);
+  if (at_pole > 0) {
+    std::fprintf(stderr, "tnav faults: %u GPS sentences stopped at a pole (the jump would have carried them past it)\n",
+                 at_pole);
+  }
   return 0;
 }
 

@@ -2,6 +2,7 @@
 // own NMEA parser (checksum and field decoding) against the nautical-mile definition: 1852 m per arc-minute.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <string>
 
@@ -71,6 +72,34 @@ TEST(SynthFaults, BadWindowTextIsRejectedAndChangesNothing) {
     FaultWindow w;
     EXPECT_FALSE(tn::host::ParseFaultWindow(s, 0, w, nullptr)) << s;
     EXPECT_FALSE(w.active) << s;
+  }
+}
+
+// The written latitude is always a latitude: a shift past a pole stops at it (flagged), minutes never print as
+// 60 (47 deg 59.999996' is 48 deg 00.00000', not "4760.00000" as %08.5f of the remainder gave), and a
+// non-finite or beyond-pole-to-pole shift is refused.
+TEST(SynthFaults, ShiftStopsAtThePoleAndWritesValidMinutes) {
+  const std::string gga = "$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47";
+  std::string moved = gga;
+  bool at_pole = false;
+  ASSERT_TRUE(tn::host::ShiftNmeaLatitude(moved, 1e7, &at_pole));
+  EXPECT_TRUE(at_pole);
+  EXPECT_NE(moved.find(",9000.00000,N,"), std::string::npos) << moved;
+  EXPECT_DOUBLE_EQ(ParsedLat(moved), 90.0);
+  moved = gga;
+  ASSERT_TRUE(tn::host::ShiftNmeaLatitude(moved, -2e7, &at_pole));
+  EXPECT_TRUE(at_pole);
+  EXPECT_DOUBLE_EQ(ParsedLat(moved), -90.0);
+  moved = gga;
+  ASSERT_TRUE(tn::host::ShiftNmeaLatitude(moved, 1852.0, &at_pole));
+  EXPECT_FALSE(at_pole);
+  std::string edge = "$GPGGA,123519,4759.999996,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47";
+  ASSERT_TRUE(tn::host::ShiftNmeaLatitude(edge, 0.0));
+  EXPECT_NE(edge.find(",4800.00000,N,"), std::string::npos) << edge;
+  for (double bad : {std::nan(""), 1e30, -2.1e7}) {
+    moved = gga;
+    EXPECT_FALSE(tn::host::ShiftNmeaLatitude(moved, bad)) << bad;
+    EXPECT_EQ(moved, gga);
   }
 }
 
