@@ -619,6 +619,7 @@ class NavReader {
       if (hash != std::string::npos) line.resize(hash);
       double f[11];
       int n = 0;
+      unsigned nan_cells = 0;  // bit k: column k is "nan"
       const char* p = line.c_str();
       char* end = nullptr;
       for (;;) {
@@ -627,18 +628,31 @@ class NavReader {
         if (n == 11) return Bad(err, "more than 11 numbers");
         errno = 0;
         f[n] = std::strtod(p, &end);
-        if (end == p || errno == ERANGE || !std::isfinite(f[n])) return Bad(err, "not a finite number");
+        if (end != p && std::isnan(f[n])) {
+          nan_cells |= 1u << n;
+        } else if (end == p || errno == ERANGE || !std::isfinite(f[n])) {
+          return Bad(err, "not a finite number");
+        }
         p = end;
         ++n;
       }
       if (n == 0) continue;
       if (n != 11) return Bad(err, "expected 11 numbers (week t lat lon h vN vE vD roll pitch yaw), got " + std::to_string(n));
+      // tnav ins's own rows without a solution: all nine states "nan" (before alignment) or the position (no
+      // position source yet). Skipped, counted; any other NaN is an error.
+      constexpr unsigned kNoSolution = 0x7FCu, kNoPosition = 0x1Cu;
+      if (nan_cells != 0 && nan_cells != kNoSolution && nan_cells != kNoPosition) return Bad(err, "not a finite number");
       if (!have_week_) {
         week0_ = f[0];
         have_week_ = true;
       }
       r.t = (f[0] - week0_) * 604800.0 + f[1];
-      if (rows_ > 0 && !(r.t > last_t_)) return Bad(err, "time must increase");
+      if ((rows_ > 0 || no_solution_ > 0) && !(r.t > last_t_)) return Bad(err, "time must increase");
+      if (nan_cells != 0) {
+        last_t_ = r.t;
+        ++no_solution_;
+        continue;
+      }
       if (std::fabs(f[2]) > 90 || std::fabs(f[3]) > 360) return Bad(err, "latitude/longitude out of range");
       r.lat = f[2];
       r.lon = f[3];
@@ -654,6 +668,8 @@ class NavReader {
     return 0;
   }
   double week0() const { return week0_; }
+  /// Rows skipped because they hold no solution or no position (tnav ins before alignment).
+  long no_solution() const { return no_solution_; }
 
  private:
   int Bad(std::string& err, const std::string& what) {
@@ -662,7 +678,7 @@ class NavReader {
   }
   std::string path_;
   std::ifstream in_;
-  long line_ = 0, rows_ = 0;
+  long line_ = 0, rows_ = 0, no_solution_ = 0;
   double last_t_ = 0, week0_ = 0;
   bool have_week_ = false;
 };
@@ -779,7 +795,11 @@ int PlotIns(int argc, char** argv) {
   const bool closed = std::fclose(d) == 0;
   if (rc < 0) return DataError(err);
   if (!closed) return DataError("cannot write " + dat);
-  if (epochs == 0) return DataError(sol_path + ": no rows");
+  if (epochs == 0) {
+    return DataError(sol_path + (sol.no_solution() > 0 ? ": no rows with a solution (" +
+                                                             std::to_string(sol.no_solution()) + " without)"
+                                                       : ": no rows"));
+  }
   if (with_truth && compared == 0) return DataError("no solution epoch lies within the truth's time span");
   std::string b = OutageRects(outages);
   b += "set grid\nset key top left box opaque horizontal\nset xlabel 't [s]'\n";
@@ -810,15 +830,17 @@ int PlotIns(int argc, char** argv) {
   b += "unset multiplot\n";
   if (!RunGnuplot(scratch, b, 1000, with_truth ? 900 : 760, out, err)) return DataError(err);
   if (!with_truth) {
-    std::printf("tnav plot ins: %ld epochs (no truth); wrote %s\n", epochs, Written(out).c_str());
+    std::printf("tnav plot ins: %ld epochs (no truth), %ld rows without a solution skipped; wrote %s\n", epochs,
+                sol.no_solution(), Written(out).c_str());
     return 0;
   }
   const double c = static_cast<double>(compared);
-  std::printf("tnav plot ins: %ld epochs compared, %ld outside the truth skipped; horizontal error rms %.3f m "
+  std::printf("tnav plot ins: %ld epochs compared, %ld outside the truth skipped, %ld without a solution skipped; "
+              "horizontal error rms %.3f m "
               "(outside outages %.3f m over %ld, during outages %.3f m over %ld, max %.3f m), max %.3f m; "
               "mean error north %.4f east %.4f up %.4f m, vN %.4f vE %.4f vD %.4f m/s, roll %.4f pitch %.4f yaw "
               "%.4f deg; wrote %s\n",
-              compared, skipped, std::sqrt(sum_h2 / c), n_out ? std::sqrt(sum_h2_out / static_cast<double>(n_out)) : 0.0, n_out,
+              compared, skipped, sol.no_solution(), std::sqrt(sum_h2 / c), n_out ? std::sqrt(sum_h2_out / static_cast<double>(n_out)) : 0.0, n_out,
               n_in ? std::sqrt(sum_h2_in / static_cast<double>(n_in)) : 0.0, n_in, max_h_in, max_h, sum[0] / c, sum[1] / c, sum[2] / c,
               sum[3] / c, sum[4] / c, sum[5] / c, sum[6] / c, sum[7] / c, sum[8] / c, Written(out).c_str());
   return 0;

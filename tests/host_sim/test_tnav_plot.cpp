@@ -381,4 +381,42 @@ TEST(TnavPlot, InsBadInput) {
   EXPECT_NE(r.err.find("no solution epoch lies within the truth's time span"), std::string::npos) << r.err;
 }
 
+// A self-aligned tnav ins run (no --init-*): its rows before alignment are "nan" in every state column. They are
+// skipped and counted, the rest is plotted (before, the first such row was "not a finite number" and no
+// self-aligned run could be plotted).
+TEST(TnavPlot, InsSelfAlignedRunIsPlotted) {
+  const std::string ins = std::string(TETRANAV_TEST_DATA_DIR) + "/ins/";
+  const std::string sol = Tmp("self.nav");
+  const auto run = Tnav("ins --imu " + ins + "navego_imu_10s.txt --gnss " + ins + "navego_gnss_10s.txt --imu-rate-hz 200"
+                        " --out " + sol);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  long rows = 0, without = 0;
+  {
+    std::istringstream in(tn::test::ReadWholeFile(sol));
+    std::string line;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#') continue;
+      ++rows;
+      if (line.find("nan") != std::string::npos) ++without;
+    }
+  }
+  ASSERT_GT(without, 0) << "the run aligned at once: no rows before alignment to skip";
+  ASSERT_GT(rows, without);
+  auto r = Tnav("plot ins " + sol + " " + ins + "navego_truth_10s.nav --out " + Tmp("self.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(After(r.out, "ins: "), rows - without) << r.out;
+  EXPECT_EQ(After(r.out, "outside the truth skipped, "), without) << r.out;
+  ExpectPng(Tmp("self.png"), 1000, 900);
+  r = Tnav("plot ins " + sol + " --out " + Tmp("self_only.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(After(r.out, "ins: "), rows - without) << r.out;
+  ExpectPng(Tmp("self_only.png"), 1000, 760);
+  // Only rows without a solution: nothing to plot, said so.
+  const std::string none = Tmp("none.nav");
+  std::ofstream(none) << "0 1.0 nan nan nan nan nan nan nan nan nan\n0 1.1 nan nan nan nan nan nan nan nan nan\n";
+  r = Tnav("plot ins " + none + " --out " + Tmp("none.png"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("no rows with a solution (2 without)"), std::string::npos) << r.err;
+}
+
 }  // namespace
