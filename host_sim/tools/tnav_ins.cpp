@@ -76,7 +76,8 @@ void Usage(std::FILE* out) {
       "--smooth: forward filter, then a Rauch-Tung-Striebel backward pass over the whole file (double only;\n"
       "scratch files in $TMPDIR or /tmp, about 7 kB per measurement epoch): every row then uses past and future data.\n"
       "score: rows from --skip-s (default 30) s after the solution's first row, truth interpolated at the\n"
-      "solution's times; with --outages the max horizontal error inside each window and their RMS.\n"
+      "solution's times; with --outages the max horizontal error inside each window and their RMS (a window\n"
+      "without solution rows is \"no data\", null in --json, and left out of the RMS).\n"
       "Exit status: 0 ok, 1 bad input data (file and line named), 2 bad arguments.\n");
 }
 
@@ -739,6 +740,8 @@ int Run(const RunConfig& cfg) {
       s.dv_body_mps = dv.cast<T>();
       s.dt_s = static_cast<T>(dt);
       const ins::InsStatus st = filter.AddImu(s);
+      // A non-finite or implausible increment (1e308 rad) is dropped and counted (filter.imu_rejected()).
+      if (st == ins::InsStatus::kNonFinite || st == ins::InsStatus::kOutOfRange) return "";
       if (st != ins::InsStatus::kOk) return "IMU sample rejected (interval outside (0, 1] s)";
       if (filter.aligned()) {
         const ins::InsOutput<T> x = filter.Output();
@@ -933,6 +936,10 @@ int Run(const RunConfig& cfg) {
     std::string oerr;
     if (!out_file.Commit(oerr) || !out_std_file.Commit(oerr) || !out_err_file.Commit(oerr)) return fail(oerr);
   }
+  if (filter.imu_rejected() > 0 && !cfg.json) {
+    std::fprintf(stderr, "tnav ins: warning: %u IMU samples rejected (non-finite, or beyond %.0f rad/s or %.0f m/s^2)\n",
+                 filter.imu_rejected(), ins::kMaxImuRate_radps, ins::kMaxImuSpecificForce_mps2);
+  }
   const double cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   if (cfg.json) {
@@ -967,12 +974,12 @@ int Run(const RunConfig& cfg) {
         " \"baro\": {\"fed\": %u, \"used\": %u, \"rejected\": %u},\n"
         " \"nhc\": {\"used\": %u, \"rejected\": %u},\n"
         " \"still\": {\"fed\": %u, \"used\": %u, \"rejected\": %u},\n"
-        " \"imu_gaps\": %u, \"covariance_resets\": %u, \"cpu_s\": %.3f, \"wall_s\": %.3f%s%s}\n",
+        " \"imu_gaps\": %u, \"imu_rejected\": %u, \"covariance_resets\": %u, \"cpu_s\": %.3f, \"wall_s\": %.3f%s%s}\n",
         samples, written, sizeof(T) == 4 ? "float" : "double", filter.aligned() ? "true" : "false", gnss_fed,
         gnss_dropped_outage, gp.used, gp.rejected, gp.resets, gv.used, gv.rejected, mag_fed, mm.used, mm.rejected,
         mm.resets, baro_fed, bb.used, bb.rejected, nh.used, nh.rejected, still_fed,
         filter.stats(ins::kMeasStill).used, filter.stats(ins::kMeasStill).rejected, filter.imu_gaps(),
-        filter.covariance_resets(), cpu_s, wall_s, scale_json.c_str(), smooth_json.c_str());
+        filter.imu_rejected(), filter.covariance_resets(), cpu_s, wall_s, scale_json.c_str(), smooth_json.c_str());
   }
   return 0;
 }
@@ -1170,13 +1177,25 @@ int RunScore(int argc, char** argv) {
     rms_max_h = std::sqrt(rms_max_h / static_cast<double>(nw));
     rms_max_v = std::sqrt(rms_max_v / static_cast<double>(nw));
   }
+  // A window without a solution row in it has no maximum: "no data" (JSON null), never a perfect 0; the
+  // rms of the maxima is over the windows with data (null when none has any).
+  const auto json_num = [](bool have, double v) {
+    char num[32];
+    std::snprintf(num, sizeof num, "%.4f", v);
+    return have ? std::string(num) : std::string("null");
+  };
   if (json) {
     std::printf("{\"rows\": %ld", n);
     for (int k = 0; k < 9; ++k) std::printf(", \"%s\": %.4f", names[k], vals[k]);
     if (!outages.windows.empty()) {
       std::printf(", \"outage_h_max_m\": [");
-      for (size_t k = 0; k < outages.windows.size(); ++k) std::printf("%s%.4f", k ? ", " : "", win_max_h[k]);
-      std::printf("], \"outage_h_rms_of_max_m\": %.4f, \"outage_v_rms_of_max_m\": %.4f", rms_max_h, rms_max_v);
+      for (size_t k = 0; k < outages.windows.size(); ++k) {
+        std::printf("%s%s", k ? ", " : "", json_num(win_n[k] > 0, win_max_h[k]).c_str());
+      }
+      std::printf("], \"outage_rows\": [");
+      for (size_t k = 0; k < outages.windows.size(); ++k) std::printf("%s%ld", k ? ", " : "", win_n[k]);
+      std::printf("], \"outage_h_rms_of_max_m\": %s, \"outage_v_rms_of_max_m\": %s",
+                  json_num(nw > 0, rms_max_h).c_str(), json_num(nw > 0, rms_max_v).c_str());
     }
     std::printf("}\n");
   } else {
@@ -1184,10 +1203,19 @@ int RunScore(int argc, char** argv) {
     for (int k = 0; k < 9; ++k) std::printf("%-22s %.4f\n", names[k], vals[k]);
     if (!outages.windows.empty()) {
       for (size_t k = 0; k < outages.windows.size(); ++k) {
+        if (win_n[k] == 0) {
+          std::printf("outage %.1f-%.1f s no data (no solution row in the window)\n", outages.windows[k].first,
+                      outages.windows[k].second);
+          continue;
+        }
         std::printf("outage %.1f-%.1f s h_max_m %.4f v_max_m %.4f\n", outages.windows[k].first,
                     outages.windows[k].second, win_max_h[k], win_max_v[k]);
       }
-      std::printf("%-22s %.4f\n%-22s %.4f\n", "outage_h_rms_of_max_m", rms_max_h, "outage_v_rms_of_max_m", rms_max_v);
+      if (nw > 0) {
+        std::printf("%-22s %.4f\n%-22s %.4f\n", "outage_h_rms_of_max_m", rms_max_h, "outage_v_rms_of_max_m", rms_max_v);
+      } else {
+        std::printf("%-22s no data\n%-22s no data\n", "outage_h_rms_of_max_m", "outage_v_rms_of_max_m");
+      }
     }
   }
   return 0;

@@ -168,9 +168,15 @@ void InsFilter<T, N, S>::PushOutputState(uint64_t t_us) {
 template <typename T, int N, int S>
 InsStatus InsFilter<T, N, S>::AddImu(const ImuSample<T>& s) {
   if (!Finite3<T>(s.dtheta_body_rad) || !Finite3<T>(s.dv_body_mps) || !std::isfinite(s.dt_s)) {
+    ++imu_rejected_;
     return InsStatus::kNonFinite;
   }
   if (!(s.dt_s > T(0)) || s.dt_s > T(1)) return InsStatus::kBadTime;
+  if (s.dtheta_body_rad.cwiseAbs().maxCoeff() > T(kMaxImuRate_radps) * s.dt_s ||
+      s.dv_body_mps.cwiseAbs().maxCoeff() > T(kMaxImuSpecificForce_mps2) * s.dt_s) {
+    ++imu_rejected_;
+    return InsStatus::kOutOfRange;
+  }
   if (have_imu_ && s.t_us <= last_imu_t_us_) return InsStatus::kBadTime;
   have_imu_ = true;
   last_imu_t_us_ = s.t_us;

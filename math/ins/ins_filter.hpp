@@ -52,6 +52,11 @@ inline constexpr int kNumStatesScale = 22;  // + gyro and accelerometer scale fa
 inline constexpr int kImuBufferSize = 42;   // default IMU samples held for the fusion delay (210 ms at 200 Hz)
 inline constexpr int kMeasBufferSize = 4;   // pending delayed samples per sensor
 inline constexpr int kMaxFilterStepsPerImu = 2;  // delayed filter steps per AddImu call (bounded work)
+// Plausibility bounds of one IMU sample (AddImu rejects and counts a sample beyond them): an angular rate of
+// 200 rad/s (11,500 deg/s, beyond any MEMS or FOG gyro's range; the LISY300AL reads +-300 deg/s) and a
+// specific force of 1e4 m/s^2 (about 1,000 g, beyond navigation accelerometers' +-200 g at most).
+inline constexpr double kMaxImuRate_radps = 200.0;
+inline constexpr double kMaxImuSpecificForce_mps2 = 1.0e4;
 
 enum StateIndex : int {
   kPos = 0, kVel = 3, kAtt = 6, kGyroBias = 9, kAccelBias = 12, kBaroBias = 15,
@@ -333,8 +338,9 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
                        const Quat<T>& q_ned_from_body, bool position_known = true);
 
   /// Adds one IMU sample. Before initialisation it feeds the alignment (static levelling over align_time_s,
-  /// heading from the magnetometer, else from the GNSS track once moving). Errors: kNonFinite, kBadTime;
-  /// on error nothing changes.
+  /// heading from the magnetometer, else from the GNSS track once moving). Errors: kNonFinite, kOutOfRange (an
+  /// increment beyond kMaxImuRate_radps or kMaxImuSpecificForce_mps2 times dt_s), kBadTime; on error nothing
+  /// changes but imu_rejected(), which counts the kNonFinite and kOutOfRange samples.
   InsStatus AddImu(const ImuSample<T>& s);
   /// Queues a GNSS fix for fusion at its time of validity. Errors: kNonFinite, kOutOfRange (sigma <= 0 or
   /// latitude beyond 89.9 deg), kTooLate, kBufferFull (the oldest pending fix was dropped).
@@ -403,6 +409,8 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
   uint32_t flags() const { return flags_; }
   uint32_t covariance_resets() const { return cov_resets_; }
   uint32_t imu_gaps() const { return imu_gaps_; }
+  /// IMU samples AddImu refused as non-finite or implausible (kNonFinite, kOutOfRange).
+  uint32_t imu_rejected() const { return imu_rejected_; }
   uint64_t filter_time_us() const { return filter_t_us_; }
   const InsParams<T>& params() const { return params_; }
 
@@ -547,6 +555,7 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
   uint32_t flags_ = 0;
   uint32_t cov_resets_ = 0;
   uint32_t imu_gaps_ = 0;
+  uint32_t imu_rejected_ = 0;
   uint32_t predict_count_ = 0;
   uint64_t filter_t_us_ = 0;    // time of the delayed filter state
   uint64_t last_imu_t_us_ = 0;  // newest IMU sample

@@ -323,4 +323,67 @@ TEST(TnavIns, ScoreOutageMetricIsRmsOfWindowMaxima) {
   EXPECT_NEAR(Num(r.out, "pos_h_rms_m"), std::sqrt(385.0 / 11.0), 0.01);  // sum k^2, k = 0..10
 }
 
+// An outage window that holds no solution row has no error maximum: "no data" (JSON null, its row count 0),
+// not a perfect 0, and it stays out of the RMS of the maxima. Before: "h_max_m 0.0000" for the empty window.
+TEST(TnavIns, ScoreWindowWithoutRowsSaysNoData) {
+  const std::string truth = TempPath("t2.nav"), sol = TempPath("s2.nav"), win = TempPath("w2.txt"),
+                    empty = TempPath("w3.txt");
+  std::string t, s;
+  for (int k = 0; k <= 10; ++k) {
+    t += "0 " + std::to_string(k) + " 0 0 0 0 0 0 0 0 0\n";
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "0 %d %.12f 0 0 0 0 0 0 0 0\n", k, k / 110574.3);  // k metres north
+    s += buf;
+  }
+  WriteFile(truth, t);
+  WriteFile(sol, s);
+  WriteFile(win, "1 4\n20 30\n");  // the solution ends at 10 s
+  auto r = RunCommand(kTnav + " ins score " + sol + " " + truth + " --skip-s 0 --outages " + win);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("outage 20.0-30.0 s no data"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("h_max_m 0.0000"), std::string::npos) << r.out;
+  r = RunCommand(kTnav + " ins score " + sol + " " + truth + " --skip-s 0 --outages " + win + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find(", null], \"outage_rows\": [4, 0]"), std::string::npos) << r.out;
+  EXPECT_NEAR(Num(r.out, "outage_h_rms_of_max_m"), 4.0, 0.01);  // the one window with data
+  // No window with data: the RMS itself is no data.
+  WriteFile(empty, "20 30\n");
+  r = RunCommand(kTnav + " ins score " + sol + " " + truth + " --skip-s 0 --outages " + empty + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"outage_h_rms_of_max_m\": null, \"outage_v_rms_of_max_m\": null"), std::string::npos)
+      << r.out;
+  r = RunCommand(kTnav + " ins score " + sol + " " + truth + " --skip-s 0 --outages " + empty);
+  EXPECT_NE(r.out.find("outage_h_rms_of_max_m  no data"), std::string::npos) << r.out;
+}
+
+// One IMU row with a 1e308 rad increment (finite in double, infinite in float) is dropped and counted in
+// --json "imu_rejected" (and warned about without --json), in both precisions; the run goes on. Before: double
+// lost it silently (no count), float stopped with "interval outside (0, 1] s".
+TEST(TnavIns, ImplausibleIncrementIsCounted) {
+  const std::string imu = TempPath("imu_1e308.txt"), out = TempPath("imu_1e308.nav");
+  {
+    std::ifstream in(kData + "navego_imu_10s.txt");
+    std::ofstream o(imu);
+    std::string line;
+    for (int n = 1; std::getline(in, line); ++n) {
+      if (n == 1001) {
+        const std::size_t a = line.find(' '), b = line.find(' ', a + 1);
+        line = line.substr(0, a + 1) + "1e308" + line.substr(b);
+      }
+      o << line << "\n";
+    }
+  }
+  for (const char* prec : {"", " --float"}) {
+    auto r = RunCommand(kTnav + " ins --imu " + imu + " --gnss " + kData + "navego_gnss_10s.txt --out " + out +
+                        kNavegoFlags + prec + " --json");
+    ASSERT_EQ(r.exit_code, 0) << prec << r.err;
+    EXPECT_EQ(Num(r.out, "imu_rejected"), 1) << prec << r.out;
+    EXPECT_EQ(Num(r.out, "samples"), 2000) << prec << r.out;  // 2001 rows, one dropped
+    r = RunCommand(kTnav + " ins --imu " + imu + " --gnss " + kData + "navego_gnss_10s.txt --out " + out + kNavegoFlags +
+                   prec);
+    ASSERT_EQ(r.exit_code, 0) << prec << r.err;
+    EXPECT_NE(r.err.find("warning: 1 IMU samples rejected"), std::string::npos) << prec << r.err;
+  }
+}
+
 }  // namespace

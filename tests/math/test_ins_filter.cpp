@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "math/ins/ins_filter.hpp"
 #include "tests/math/ins_test_sim.hpp"
@@ -410,6 +411,42 @@ TEST(InsFilter, BadInputRejected) {
   EXPECT_EQ(before.lat_rad, after.lat_rad);
   EXPECT_EQ(before.h_m, after.h_m);
   EXPECT_EQ(f.stats(mi::kMeasGnssPos).used + f.stats(mi::kMeasGnssPos).rejected, 0u);
+}
+
+// An increment far beyond any sensor (1e308 rad in one 5 ms interval, finite in double) is refused and counted,
+// like a non-finite one, and changes nothing; before it passed the checks and was silently lost in the
+// mechanization (kFlagMechanizationFault, no count). At the bounds (200 rad/s, 1e4 m/s^2) a sample is accepted.
+TEST(InsFilter, ImplausibleIncrementRejectedAndCounted) {
+  mi::InsFilter<double> f;
+  ASSERT_EQ(f.Initialize(1000000, {0.7, 0.1, 100.0}, tn::math::Vec3<double>::Zero(), tn::math::Quat<double>::Identity()),
+            mi::InsStatus::kOk);
+  mi::ImuSample<double> s;
+  s.t_us = 1005000;
+  s.dt_s = 0.005;
+  s.dv_body_mps = tn::math::Vec3<double>(0, 0, -9.80665 * 0.005);
+  ASSERT_EQ(f.AddImu(s), mi::InsStatus::kOk);
+  EXPECT_EQ(f.imu_rejected(), 0u);
+  const mi::InsOutput<double> before = f.Output();
+  mi::ImuSample<double> bad = s;
+  bad.t_us = 1010000;
+  bad.dtheta_body_rad.y() = 1e308;
+  EXPECT_EQ(f.AddImu(bad), mi::InsStatus::kOutOfRange);
+  EXPECT_EQ(f.imu_rejected(), 1u);
+  bad.dtheta_body_rad.y() = 0.0;
+  bad.dv_body_mps.x() = -1e5 * 0.005;  // 10,000 g
+  EXPECT_EQ(f.AddImu(bad), mi::InsStatus::kOutOfRange);
+  bad.dv_body_mps.x() = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(f.AddImu(bad), mi::InsStatus::kNonFinite);
+  EXPECT_EQ(f.imu_rejected(), 3u);
+  const mi::InsOutput<double> after = f.Output();
+  EXPECT_EQ(before.lat_rad, after.lat_rad);
+  EXPECT_EQ(before.h_m, after.h_m);
+  EXPECT_EQ(f.flags() & mi::kFlagMechanizationFault, 0u);
+  mi::ImuSample<double> edge = s;
+  edge.t_us = 1010000;
+  edge.dtheta_body_rad = tn::math::Vec3<double>(200.0 * 0.005, 0, 0);
+  EXPECT_EQ(f.AddImu(edge), mi::InsStatus::kOk);
+  EXPECT_EQ(f.imu_rejected(), 3u);
 }
 
 }  // namespace
