@@ -8,6 +8,7 @@
 //     /dev/full) are written directly, and every write error is reported.
 #pragma once
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -38,6 +39,44 @@ inline std::FILE* OpenInput(const std::string& path, std::string& error) {
     return f;
   }
   if (f != stdin) std::fclose(f);
+  return nullptr;
+}
+
+/// Opens `path` for reading when it is a regular file: for an input read twice or by offset (a replay's two
+/// passes, a settings file). Opened with O_NONBLOCK, so a FIFO without a writer never blocks, and refused like
+/// a directory, device or socket ("'x' is a FIFO, not a regular file"); "-" (stdin) is refused. Null with
+/// `error` otherwise; a failed open() leaves its errno (ENOENT for a missing file).
+inline std::FILE* OpenRegularInput(const std::string& path, std::string& error) {
+  if (path == "-") {
+    error = "'-' (stdin) cannot be used here: a regular file is needed";
+    errno = EINVAL;
+    return nullptr;
+  }
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    const int err = errno;
+    error = "cannot open '" + path + "': " + std::strerror(err);
+    errno = err;
+    return nullptr;
+  }
+  struct stat st {};
+  const bool statted = ::fstat(fd, &st) == 0;
+  std::FILE* f = nullptr;
+  if (!statted) {
+    error = "cannot open '" + path + "': " + std::strerror(errno);
+  } else if (S_ISDIR(st.st_mode)) {
+    error = "'" + path + "' is a directory, not a file";
+  } else if (S_ISFIFO(st.st_mode)) {
+    error = "'" + path + "' is a FIFO, not a regular file";
+  } else if (!S_ISREG(st.st_mode)) {
+    error = "'" + path + "' is a device or socket, not a file";
+  } else if (::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK) != 0 || (f = ::fdopen(fd, "rb")) == nullptr) {
+    error = "cannot open '" + path + "': " + std::strerror(errno);
+  } else {
+    return f;
+  }
+  ::close(fd);
+  errno = EINVAL;
   return nullptr;
 }
 

@@ -171,9 +171,9 @@ bool RecordingReader::Fill() {
   return true;
 }
 
-bool RecordingReader::Open(const std::string& path, std::string& error) {
+bool RecordingReader::Open(const std::string& path, std::string& error, bool regular_only) {
   path_ = path;
-  f_ = OpenInput(path, error);
+  f_ = regular_only ? OpenRegularInput(path, error) : OpenInput(path, error);
   if (f_ == nullptr) return false;
   buf_.assign(kReadBlock, 0);
   while (len_ < drivers::recording::kHeaderSize && !eof_) {

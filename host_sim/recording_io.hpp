@@ -29,7 +29,8 @@ class RecordingReader {
   ~RecordingReader() { CloseInput(f_); }
 
   /// Opens `path` ("-": stdin). False with `error`: unreadable, a directory or device, empty, a bad header.
-  bool Open(const std::string& path, std::string& error);
+  /// `regular_only`: only a regular file (OpenRegularInput: a FIFO is refused without blocking).
+  bool Open(const std::string& path, std::string& error, bool regular_only = false);
   /// kFrame with the next valid frame, kEnd, or kError (read error; error()).
   Status Next(drivers::recording::Frame& f);
   const drivers::recording::FileHeader& header() const { return header_; }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 
@@ -17,7 +18,8 @@ double Heading360(float rad) { return app::nav::Heading360Deg(rad); }
 namespace {
 class FileSource final : public FrameSource {
  public:
-  bool Open(const std::string& path, std::string& error) { return reader_.Open(path, error); }
+  // A regular file only: the replay reads it twice, and a FIFO would block (or be read once).
+  bool Open(const std::string& path, std::string& error) { return reader_.Open(path, error, true); }
   bool Next(drivers::recording::Frame& f) override { return reader_.Next(f) == RecordingReader::kFrame; }
   std::string error() const override { return reader_.error(); }
   RecordingReader& reader() { return reader_; }
@@ -46,6 +48,32 @@ std::string Seconds(std::uint64_t t_us) {
   return b;
 }
 }  // namespace
+
+void ReplayTimeCheck::Add(std::uint64_t t_us) {
+  if (have_ && t_us > horizon_us_ && t_us - horizon_us_ > gap_us_) {
+    gap_us_ = t_us - horizon_us_;
+    gap_end_us_ = t_us;
+  }
+  horizon_us_ = have_ ? std::max(horizon_us_, t_us) : t_us;
+  have_ = true;
+}
+
+std::string ReplayTimeCheck::Problem() const {
+  char b[200];
+  if (horizon_us_ > kMaxReplaySpanUs) {
+    std::snprintf(b, sizeof b, "last frame at %.3f s (%.1f days): beyond the %.0f days a replay runs",
+                  static_cast<double>(horizon_us_) * 1e-6, static_cast<double>(horizon_us_) * 1e-6 / 86400.0,
+                  static_cast<double>(kMaxReplaySpanUs) * 1e-6 / 86400.0);
+    return b;
+  }
+  if (gap_us_ > kMaxReplayGapUs) {
+    std::snprintf(b, sizeof b, "no frame for %.3f s before %.3f s (a replay allows at most %.0f s without frames)",
+                  static_cast<double>(gap_us_) * 1e-6, static_cast<double>(gap_end_us_) * 1e-6,
+                  static_cast<double>(kMaxReplayGapUs) * 1e-6);
+    return b;
+  }
+  return {};
+}
 
 bool ReplayFeed::Open(const std::string& path, std::string& error) {
   FileSource first;
@@ -102,11 +130,13 @@ bool ReplayFeed::Start(FrameSource& first_pass, std::unique_ptr<FrameSource> rep
   bool seen[10] = {};
   std::uint64_t stream_back_at = 0;
   bool stream_back = false;
+  ReplayTimeCheck times;
   drivers::recording::Frame f;
   while (first_pass.Next(f)) {
     const auto type = static_cast<std::uint8_t>(f.type);
     if (f.type == drivers::recording::FrameType::kEvent) continue;
     ++total_;
+    times.Add(f.t_us);
     if (f.type == drivers::recording::FrameType::kAccelArray) {
       ++n_array;
       if (f.value_count != 12) bad_array = true;
@@ -146,6 +176,10 @@ bool ReplayFeed::Start(FrameSource& first_pass, std::unique_ptr<FrameSource> rep
   }
   if (stream_back) {
     error = "more than one recording: a sensor's time goes back to " + Seconds(stream_back_at);
+    return false;
+  }
+  if (const std::string why = times.Problem(); !why.empty()) {
+    error = "implausible time span: " + why;
     return false;
   }
   if (lookahead_us_ > kMaxLookaheadUs) {

@@ -17,6 +17,25 @@
 
 namespace tn::host {
 
+/// The time limits of a replay: the simulation steps from 0 to the last frame in 1 ms ticks, so a recording whose
+/// time runs implausibly far (a damaged or invented time stamp: a last frame 1,000 days out) would replay for
+/// days. Refused: a last frame beyond kMaxReplaySpanUs, or a stretch of more than kMaxReplayGapUs without any frame
+/// (the unit writes 200 inertial frames a second). tetranav-sim --replay refuses such a recording, tnav log info
+/// warns about it.
+inline constexpr std::uint64_t kMaxReplaySpanUs = 30ull * 86400ull * 1000000ull;  // 30 days
+inline constexpr std::uint64_t kMaxReplayGapUs = 3600ull * 1000000ull;            // 1 hour
+class ReplayTimeCheck {
+ public:
+  /// One frame's time, in file order.
+  void Add(std::uint64_t t_us);
+  /// Empty, or why a replay refuses the recording ("last frame at 86400000.000 s (1000.0 days) ...").
+  std::string Problem() const;
+
+ private:
+  bool have_ = false;
+  std::uint64_t horizon_us_ = 0, gap_us_ = 0, gap_end_us_ = 0;
+};
+
 /// Frames in file order, for the replay (a RecordingReader over a file, or a Recording in memory).
 class FrameSource {
  public:

@@ -85,10 +85,8 @@ bool OpenSettingsFile(const std::string& path, tn::drivers::NvStorage*& a, tn::d
   static tn::host::FileStorage file_a(path, kSettingsSlotBytes, 0, 2 * kSettingsSlotBytes);
   static tn::host::FileStorage file_b(path, kSettingsSlotBytes, kSettingsSlotBytes, 2 * kSettingsSlotBytes);
   if (!file_a.ok() || !file_b.ok()) {
-    std::fprintf(stderr,
-                 "tetranav-sim: error: --settings %s: cannot use it (a settings file is %zu bytes; an existing "
-                 "file of another size is left untouched)\n",
-                 path.c_str(), 2 * kSettingsSlotBytes);
+    std::fprintf(stderr, "tetranav-sim: error: --settings: %s\n",
+                 (!file_a.ok() ? file_a.error() : file_b.error()).c_str());
     return false;
   }
   a = &file_a;

@@ -219,7 +219,7 @@ bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<Sy
       return false;
     }
   }
-  if (p.duration_s <= 0 || p.duration_s > 3600 || p.still_s < 0 || p.accel_s <= 0 || p.cube_side_m <= 0 ||
+  if (p.duration_s <= 0 || p.duration_s > kMaxSynthDuration_s || p.still_s < 0 || p.accel_s <= 0 || p.cube_side_m <= 0 ||
       std::fabs(p.lat0_deg) > 80 || p.cruise_speed_mps < 0 || p.cruise_speed_mps > 100) {
     error = "parameter out of range (duration 0..3600 s, |lat| <= 80 deg, speed 0..100 m/s, side > 0)";
     return false;

@@ -13,8 +13,11 @@
 
 namespace tn::host {
 
+/// Longest synthetic recording [s]: it is built in memory (about 1,600 frames per second).
+inline constexpr double kMaxSynthDuration_s = 3600.0;
+
 struct SynthParams {
-  double duration_s = 120.0;            ///< total length [s]
+  double duration_s = 120.0;            ///< total length [s], (0, kMaxSynthDuration_s]
   double still_s = 30.0;                ///< initial stationary phase, for alignment and calibration checks [s]
   double accel_s = 10.0;                ///< smooth acceleration to cruise speed [s]
   double cruise_speed_mps = 10.0;       ///< ground speed after the acceleration phase [m/s]

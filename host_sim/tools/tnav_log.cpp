@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "host_sim/recording_io.hpp"
+#include "host_sim/replay_feed.hpp"
 #include "host_sim/synth_recording.hpp"
 #include "host_sim/tools/args.hpp"
 #include "host_sim/tools/tnav_command.hpp"
@@ -19,13 +20,15 @@ namespace {
 constexpr const char* kUsage =
     "usage: tnav log info FILE.tnr [--json]\n"
     "       tnav log convert IN OUT      (IN .tnr -> OUT .csv, or IN .csv -> OUT .tnr)\n"
-    "       tnav log synth OUT.tnr [--duration-s S] [--seed N] [--truth TRUTH.csv] [--gps-noise-m M]\n"
+    "       tnav log synth OUT.tnr [--duration-s S (0 < S <= 3600)] [--seed N] [--truth TRUTH.csv]\n"
+    "                      [--gps-noise-m M]\n"
     "                      [--gps-outage-s START END]\n"
     "                                    (synthetic demo recording from a closed-form trajectory; no GPS\n"
     "                                    sentences from START to END s: an outage)\n"
     "Reads tetranav recordings (docs/formats.md) as a stream; damaged frames are skipped and counted, a header\n"
     "with one or two flipped bits is repaired, a file holding several recordings is shown (info) and refused\n"
-    "by tetranav-sim --replay. A bad CSV is rejected at its first bad line (the output is not written).\n"
+    "by tetranav-sim --replay (as is one whose time runs beyond 30 days or stops for over an hour: info\n"
+    "warns). A bad CSV is rejected at its first bad line (the output is not written).\n"
     "Exit status: 0 ok, 1 unreadable or bad input (or a write error), 2 bad arguments.\n";
 
 bool EndsWith(const std::string& s, const char* suffix) {
@@ -73,8 +76,10 @@ int Info(const std::string& path, bool json) {
   std::uint32_t segments = 0, headers = 0;
   tn::drivers::recording::Frame f;
   tn::host::RecordingReader::Status st;
+  tn::host::ReplayTimeCheck times;
   while ((st = reader.Next(f)) == tn::host::RecordingReader::kFrame) {
     ++counts[tn::drivers::recording::TypeName(f.type)];
+    if (f.type != tn::drivers::recording::FrameType::kEvent) times.Add(f.t_us);
     t_min = std::min(t_min, f.t_us);
     t_max = std::max(t_max, f.t_us);
     const auto& s = reader.stats();
@@ -113,7 +118,8 @@ int Info(const std::string& path, bool json) {
                   static_cast<unsigned long long>(boundaries[i].offset), static_cast<double>(boundaries[i].t_us) * 1e-6,
                   boundaries[i].header ? "header" : "time_back");
     }
-    std::printf("]}\n");
+    const std::string why = times.Problem();
+    std::printf("],\"replay_time_problem\":%s}\n", why.empty() ? "null" : JsonString(why).c_str());
     return 0;
   }
   std::printf("recording %s: format v%u, \"%s\"\n", path.c_str(), h.version, desc.c_str());
@@ -134,6 +140,9 @@ int Info(const std::string& path, bool json) {
               s.time_reversals);
   std::printf("  stream reversals %u: a sensor's own time going back (never in a healthy recording)\n",
               s.stream_reversals);
+  if (const std::string why = times.Problem(); !why.empty()) {
+    std::printf("  WARNING: implausible time span, tetranav-sim --replay refuses it: %s\n", why.c_str());
+  }
   if (s.segments > 1) {
     std::printf("  WARNING: %u recordings in this file (%u further headers); tetranav-sim --replay refuses it:\n",
                 s.segments, s.headers);
@@ -235,7 +244,7 @@ int Synth(int argc, char** argv) {
   }
   rest.push_back(nullptr);
   tn::host::tools::args::Parser args("tnav log");
-  args.Number("--duration-s", &p.duration_s, 0.0, 1.0e6, nullptr, true)
+  args.Number("--duration-s", &p.duration_s, 0.0, tn::host::kMaxSynthDuration_s, nullptr, true)
       .Integer("--seed", &seed, 0, 4294967295LL)
       .Number("--gps-noise-m", &p.gps_noise_m, 0.0, 1.0e4)
       .Text("--truth", &truth_path)
