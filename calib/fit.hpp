@@ -109,7 +109,8 @@ struct Coverage {
   int axes_covered = 0;   ///< of the 6 body directions +-x, +-y, +-z, how many have a pose within 30 degrees
   S mean_resultant = S(0);  ///< |mean of the unit pose directions|: ~0 for a full sphere, ~0.5 for a hemisphere
   S min_spread = S(0);    ///< smallest eigenvalue of mean(u u^T): 1/3 isotropic, 0 when all poses in a plane
-  bool poor = false;      ///< axes_covered < 6, mean_resultant > 0.3 or min_spread < 0.05
+  bool poor = true;       ///< axes_covered < 6, mean_resultant > 0.3 or min_spread < 0.05; true when not assessed
+                          ///< (no fit: a verdict without coverage is never "ok")
 };
 
 /// Everything a fit determined and how much to trust it. Units: bias in raw units, matrix in output unit per

@@ -374,6 +374,21 @@ TEST(CalibFit, BadInputGivesClearErrorAndNeverReplacesStoredParameters) {
     SensorFitter<double> f;
     EXPECT_EQ(f.Begin(poses, FitParams<double>{}), FitError::kTooFewPoses);
     expect_unchanged(f);
+    FitReport<double> r;
+    f.MakeReport(&r);
+    EXPECT_TRUE(r.coverage.poor);
+  }
+  {  // no poses at all: no coverage assessed, which is poor, never "ok" (before: poor false with axes 0/6)
+    PoseSet<double> poses;
+    SensorFitter<double> f;
+    EXPECT_NE(f.Begin(poses, FitParams<double>{}), FitError::kNone);
+    FitReport<double> r;
+    f.MakeReport(&r);
+    EXPECT_EQ(r.coverage.axes_covered, 0);
+    EXPECT_TRUE(r.coverage.poor);
+    SensorFitter<double> never;
+    never.MakeReport(&r);
+    EXPECT_TRUE(r.coverage.poor);
   }
   {  // everything in one plane: one turn about z only
     PoseSet<double> poses;

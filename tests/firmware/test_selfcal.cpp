@@ -680,6 +680,26 @@ class CaptureMag final : public tn::app::PeriodicHook {
   std::size_t next_ = 0;
 };
 
+// A MAG session with too few readings to fit: the verdict names the reason and its coverage is not "ok" (no
+// fit, no coverage assessed). Before: "coverage axes 0/6 resultant 0.000 spread 0.000 ok" under "mag BAD".
+TEST(SelfCal, MagnetometerVerdictWithoutCoverageIsNotOk) {
+  Rig r;
+  r.Type("SELF_CALIBRATE MAG -50 -103 3000 2025.0\r");
+  r.RunFor(2000000);  // no magnetometer readings arrive
+  cal::Session& s = r.app.services().session;
+  r.uart.tx.clear();
+  r.app.console().Execute("SELF_CALIBRATE DONE");
+  RunUntilIdle(r, s, 60000000);
+  const std::string out = r.uart.tx;
+  EXPECT_FALSE(s.last_result().stored) << out;
+  EXPECT_NE(out.find("mag BAD"), std::string::npos) << out;
+  const std::size_t cov = out.find("  coverage axes ");
+  ASSERT_NE(cov, std::string::npos) << out;
+  const std::string line = out.substr(cov, out.find('\n', cov) - cov);
+  EXPECT_NE(line.find(" POOR"), std::string::npos) << line;
+  EXPECT_EQ(line.find(" ok"), std::string::npos) << line;
+}
+
 TEST(SelfCal, MagnetometerHandRotated5000ReadingsBinnedRecoverTheTruth) {
   constexpr double kF_nt = 38431.724126;  // WMM2025 test value (2025.0, 3 km, -50, -103)
   Rig r;

@@ -1,5 +1,8 @@
 #include "firmware/app/nav/nav_health.hpp"
 
+#include "drivers/hmc5883l/hmc5883l.hpp"
+#include "drivers/scp1000/scp1000.hpp"
+
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/task_rates.hpp"
 #include "math/array_degraded.hpp"
@@ -14,6 +17,13 @@ namespace {
 // (GPS: 3 s without a sentence; the PMB-648 sends several a second).
 constexpr float kH48cFullScale_mps2 = 3.0f * math::kStandardGravityF_mps2 * 0.99f;
 constexpr float kLisy300FullScale_radps = 300.0f * math::kPiF / 180.0f * 0.99f;  // 300 deg/s, bits as before
+// Magnetometer: the largest reading the HMC5883L can give, 2048 counts at its least sensitive gain (GN = 7,
+// 230 LSB/Ga, datasheet table 9), 1 Ga = 1e5 nT: 890,435 nT. Barometer: the top of the SCP1000's measuring
+// range, 120 kPa (table 1); the impact pressure shares the limit (it cannot exceed the static pressure's
+// range either). A reading at or beyond them (1e38 from a broken line) is saturated, not merely stuck.
+constexpr float kHmc5883lMaxField_nt =
+    2048.0f / drivers::hmc5883l::kGainLsbPerGauss[drivers::hmc5883l::kGainLsbPerGauss.size() - 1] * 1.0e5f;
+constexpr float kScp1000MaxPressure_pa = drivers::Scp1000Params{}.max_pressure_pa;
 constexpr std::uint32_t kAirDataRate_hz = 20;  // the pressure samples' rate (the air_data task runs faster)
 constexpr drivers::SignalLimits kImuLimits{kH48cFullScale_mps2, kImuRate_hz, 10u * kImuPeriod_us};
 constexpr drivers::SignalLimits kGyroLimits{kLisy300FullScale_radps, kImuRate_hz, 10u * kImuPeriod_us};
@@ -23,8 +33,8 @@ constexpr drivers::SignalLimits kLimits[kHealthSensorCount] = {
     kImuLimits,
     kImuLimits,
     kGyroLimits,
-    {0.0f, kMagRate_hz, 10u * (1000000u / kMagRate_hz)},
-    {0.0f, kAirDataRate_hz, 10u * (1000000u / kAirDataRate_hz)},
+    {kHmc5883lMaxField_nt, kMagRate_hz, 10u * (1000000u / kMagRate_hz)},
+    {kScp1000MaxPressure_pa, kAirDataRate_hz, 10u * (1000000u / kAirDataRate_hz)},
     {0.0f, 0, 3000000},
 };
 
