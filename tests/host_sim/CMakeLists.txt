@@ -20,3 +20,10 @@ add_test(NAME host_sim.csv_fuzz
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run_fuzz_csv.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/fuzz_csv
                  ${TETRANAV_CSV_FUZZ_SECONDS})
 set_tests_properties(host_sim.csv_fuzz PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS once)
+# Bounded libFuzzer run of the stored settings record (tests/fuzz/fuzz_settings.cpp: RecordStore and the
+# calibration record decoder; clang, fuzzer+address+undefined). Skipped (exit 77) without clang++ or libFuzzer.
+set(TETRANAV_SETTINGS_FUZZ_SECONDS 10 CACHE STRING "Duration of the bounded settings-record fuzz run in ctest (s)")
+add_test(NAME host_sim.settings_fuzz
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run_fuzz_settings.sh ${CMAKE_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/fuzz_settings ${TETRANAV_SETTINGS_FUZZ_SECONDS})
+set_tests_properties(host_sim.settings_fuzz PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS once)
