@@ -5,13 +5,17 @@
 //   - lines are read one at a time with a bounded length (memory does not grow with the file);
 //   - an output file is written beside its final name and renamed into place only when every write and the
 //     final close succeeded, so a failed run leaves an existing file unchanged; devices and pipes (/dev/stdout,
-//     /dev/full) are written directly, and every write error is reported.
+//     /dev/full) are written directly, and every write error is reported;
+//   - a temporary output name is removed when SIGINT, SIGTERM or SIGHUP ends the tool (TempFileRegistry).
 #pragma once
 
 #include <sys/stat.h>
+#include <sys/vfs.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -19,8 +23,75 @@
 
 namespace tn::host {
 
-/// Opens `path` for reading in binary mode ("-": stdin). Returns null with `error` ("'x': is a directory",
-/// "'x': is a device, not a file", "cannot open 'x': No such file or directory") when it cannot be read.
+/// True for a file of the kernel's pseudo file systems (/proc, /sys): "regular" files whose size says 0 and
+/// whose content is generated on each read (/proc/self/mem, /proc/kcore), never a tool's input.
+inline bool IsKernelFile(int fd) {
+  constexpr long kProcSuperMagic = 0x9fa0, kSysfsMagic = 0x62656572;  // linux/magic.h
+  struct statfs fs {};
+  if (::fstatfs(fd, &fs) != 0) return false;
+  const long type = static_cast<long>(fs.f_type);
+  return type == kProcSuperMagic || type == kSysfsMagic;
+}
+
+/// The temporary output names alive at this moment, removed by a handler of SIGINT, SIGTERM and SIGHUP that
+/// then re-raises the signal (the tool dies of it as before, without leaving `OUT.tmp.*` behind). Fixed slots
+/// and atomics only: the handler calls nothing but unlink(2) and raise(3), both async-signal-safe. The handlers
+/// are installed on the first Add(), for a signal whose disposition is still the default (a tool's own handler
+/// and an inherited "ignore", as nohup sets, are left alone).
+class TempFileRegistry {
+ public:
+  static constexpr int kSlots = 16;
+  static constexpr std::size_t kMaxPath = 4096;
+  /// Registers `path`; returns its slot, or -1 when every slot is taken or the name is too long (the file is
+  /// then only removed by the tool's own paths).
+  static int Add(const std::string& path) {
+    InstallHandlers();
+    if (path.size() >= kMaxPath) return -1;
+    for (int k = 0; k < kSlots; ++k) {
+      int free_slot = kFree;
+      if (!state_[k].compare_exchange_strong(free_slot, kWriting)) continue;
+      std::memcpy(paths_[k], path.c_str(), path.size() + 1);
+      state_[k].store(kLive);
+      return k;
+    }
+    return -1;
+  }
+  /// Forgets slot `k` (after the name was renamed into place or removed); -1 is ignored.
+  static void Remove(int k) {
+    if (k >= 0 && k < kSlots) state_[k].store(kFree);
+  }
+
+ private:
+  enum : int { kFree = 0, kWriting = 1, kLive = 2 };
+  static void OnSignal(int sig) {
+    for (int k = 0; k < kSlots; ++k) {
+      if (state_[k].load() == kLive) ::unlink(paths_[k]);
+    }
+    ::raise(sig);  // SA_RESETHAND restored the default action: delivered when the handler returns
+  }
+  static void InstallHandlers() {
+    static std::atomic<bool> installed{false};
+    if (installed.exchange(true)) return;
+    for (const int sig : {SIGINT, SIGTERM, SIGHUP}) {
+      struct sigaction old {};
+      if (::sigaction(sig, nullptr, &old) != 0 || (old.sa_flags & SA_SIGINFO) != 0 || old.sa_handler != SIG_DFL) {
+        continue;
+      }
+      struct sigaction sa {};
+      sa.sa_handler = &TempFileRegistry::OnSignal;
+      sigemptyset(&sa.sa_mask);
+      sa.sa_flags = SA_RESETHAND;
+      (void)::sigaction(sig, &sa, nullptr);
+    }
+  }
+  static_assert(std::atomic<int>::is_always_lock_free, "the signal handler reads the slots' state");
+  static inline std::atomic<int> state_[kSlots] = {};
+  static inline char paths_[kSlots][kMaxPath] = {};
+};
+
+/// Opens `path` for reading in binary mode ("-": stdin). Returns null with `error` ("'x' is a directory, not a
+/// file", "'x' is a device or socket, not a file", "'x' is a /proc or /sys file, not a data file", "cannot
+/// open 'x': No such file or directory") when it cannot be read.
 inline std::FILE* OpenInput(const std::string& path, std::string& error) {
   std::FILE* f = path == "-" ? stdin : std::fopen(path.c_str(), "rb");
   if (f == nullptr) {
@@ -34,6 +105,8 @@ inline std::FILE* OpenInput(const std::string& path, std::string& error) {
     error = "'" + path + "' is a directory, not a file";
   } else if (!S_ISREG(st.st_mode) && !S_ISFIFO(st.st_mode)) {
     error = "'" + path + "' is a device or socket, not a file";
+  } else if (IsKernelFile(::fileno(f))) {
+    error = "'" + path + "' is a /proc or /sys file, not a data file";
   } else {
     return f;
   }
@@ -132,6 +205,7 @@ class OutputFile {
     if (exists) (void)::fchmod(fd, st.st_mode & 07777);
     else (void)::fchmod(fd, 0644);
     tmp_ = tmpl;
+    temp_slot_ = TempFileRegistry::Add(tmp_);
     return true;
   }
   std::FILE* get() const { return f_; }
@@ -162,7 +236,7 @@ class OutputFile {
       error = "cannot write '" + path_ + "': " + std::strerror(err ? err : EIO);
       if (!tmp_.empty()) ::unlink(tmp_.c_str());
     }
-    tmp_.clear();
+    ForgetTemp();
     return ok;
   }
   /// Closes without committing: a temporary file is removed, the final name is left as it was.
@@ -170,12 +244,18 @@ class OutputFile {
     if (f_ != nullptr && f_ != stdout) std::fclose(f_);
     f_ = nullptr;
     if (!tmp_.empty()) ::unlink(tmp_.c_str());
-    tmp_.clear();
+    ForgetTemp();
   }
 
  private:
+  void ForgetTemp() {
+    TempFileRegistry::Remove(temp_slot_);
+    temp_slot_ = -1;
+    tmp_.clear();
+  }
   std::string path_, tmp_;
   std::FILE* f_ = nullptr;
+  int temp_slot_ = -1;  // in TempFileRegistry while tmp_ exists
 };
 
 /// Flushes and closes stdout at the end of a tool. False with `error` when any write to it failed (a full

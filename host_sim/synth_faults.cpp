@@ -7,20 +7,22 @@
 #include <vector>
 
 #include "host_sim/synth_recording.hpp"
+#include "host_sim/tools/csv_util.hpp"
 
 namespace tn::host {
 
 bool ParseFaultWindow(const std::string& text, int values, FaultWindow& w, double* v) {
+  // Comma-separated numbers by the one number rule of every tnav option (csv::ParseDecimal: no hex, no inf).
   std::vector<double> nums;
-  const char* p = text.c_str();
+  std::size_t b = 0;
   for (;;) {
-    char* end = nullptr;
-    const double x = std::strtod(p, &end);
-    if (end == p || !std::isfinite(x)) return false;
+    const std::size_t c = text.find(',', b);
+    const std::string cell = text.substr(b, c == std::string::npos ? std::string::npos : c - b);
+    double x = 0;
+    if (!tools::csv::ParseDecimal(cell.c_str(), &x)) return false;
     nums.push_back(x);
-    if (*end == '\0') break;
-    if (*end != ',') return false;
-    p = end + 1;
+    if (c == std::string::npos) break;
+    b = c + 1;
   }
   if (static_cast<int>(nums.size()) != 2 + values || nums[0] < 0 || !(nums[1] > 0)) return false;
   w.active = true;

@@ -6,7 +6,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <string>
@@ -69,7 +68,8 @@ struct ReferenceMagnitude {
 
 bool AccelReference(double g_arg, double lat_deg, double alt_m, ReferenceMagnitude* out, std::string* err) {
   if (!std::isnan(g_arg)) {
-    if (!(g_arg > 0.0 && g_arg < 100.0)) return *err = "--g-mps2 must be in (0, 100)", false;
+    // From the Moon's 1.6 to a 10 g centrifuge: a reference like 1e-300 leaves a fit of denormal numbers.
+    if (!(g_arg >= 1.0 && g_arg <= 100.0)) return *err = "--g-mps2 must be in [1, 100] m/s^2", false;
     *out = {g_arg, "--g-mps2"};
   } else if (!std::isnan(lat_deg)) {
     if (std::abs(lat_deg) > 90.0) return *err = "--lat-deg must be within [-90, 90]", false;
@@ -156,18 +156,23 @@ std::string Mat(const tn::calib::Mat3<double>& m) {
 /// so several passes read the file in bounded memory.
 class RowReader {
  public:
+  RowReader() = default;
+  RowReader(const RowReader&) = delete;
+  RowReader& operator=(const RowReader&) = delete;
+  ~RowReader() { tn::host::CloseInput(f_); }
   std::string Open(const std::string& path, const std::string& kind) {
     path_ = path;
-    in_.open(path);
-    if (!in_) return "cannot open '" + path + "'";
+    std::string open_err;
+    f_ = tn::host::OpenInput(path, open_err);
+    if (f_ == nullptr) return open_err;
+    lines_ = tn::host::LineReader(f_);
     std::string line;
-    long n = 0;
-    while (std::getline(in_, line)) {
-      ++n;
-      if (!line.empty() && line != "\r") break;
+    tn::host::LineReader::Status st;
+    while ((st = lines_.Next(line)) == tn::host::LineReader::kLine && line.empty()) {
     }
-    if (in_.bad()) return "cannot read '" + path + "'";
-    if (line.empty() || line == "\r") return "'" + path + "' is empty";
+    if (st == tn::host::LineReader::kError) return "'" + path + "': " + lines_.error();
+    if (st == tn::host::LineReader::kEnd) return "'" + path + "' is empty";
+    const long n = lines_.line_no();
     const std::vector<std::string> loose = tn::host::tools::csv::SplitLoose(line);
     double v;
     if (loose.size() == 3 && tn::host::tools::csv::ParseNumber(loose[0], &v)) {
@@ -208,20 +213,23 @@ class RowReader {
     return Rewind();
   }
   std::string Rewind() {
-    in_.clear();
-    in_.seekg(0);
-    if (!in_) return "cannot re-read '" + path_ + "' (a regular file is needed: it is read more than once)";
+    if (std::fseek(f_, 0, SEEK_SET) != 0) {
+      return "cannot re-read '" + path_ + "' (a regular file is needed: it is read more than once)";
+    }
+    std::clearerr(f_);
+    lines_ = tn::host::LineReader(f_);
     line_no_ = 0;
     std::string line;
-    while (line_no_ < data_start_line_ && std::getline(in_, line)) ++line_no_;
+    while (line_no_ < data_start_line_ && lines_.Next(line) == tn::host::LineReader::kLine) ++line_no_;
     return "";
   }
   /// Next data row: 1 row, 0 end of file, -1 error (*err).
   int Next(Row* r, std::string* err) {
     std::string line;
-    while (std::getline(in_, line)) {
+    tn::host::LineReader::Status st;
+    while ((st = lines_.Next(line)) == tn::host::LineReader::kLine) {
       ++line_no_;
-      if (line.empty() || line == "\r") continue;
+      if (line.empty()) continue;
       const std::vector<std::string> f = headerless_ ? tn::host::tools::csv::SplitLoose(line) : tn::host::tools::csv::SplitCsv(line);
       if (f.size() != n_cols_) {
         *err = "line " + std::to_string(line_no_) + ": " + std::to_string(f.size()) + " fields, " +
@@ -231,6 +239,10 @@ class RowReader {
       auto get = [&](const char* c, double* v) {
         if (!tn::host::tools::csv::ParseNumber(f[static_cast<std::size_t>(col_.at(c))], v)) {
           *err = "line " + std::to_string(line_no_) + ": column '" + c + "' is not a finite number";
+          return false;
+        }
+        if (const std::string why = tn::host::tools::calibrate::ImplausibleCell(c, *v); !why.empty()) {
+          *err = "line " + std::to_string(line_no_) + ": " + why;
           return false;
         }
         return true;
@@ -253,8 +265,8 @@ class RowReader {
       if (has_pose_) r->label = f[static_cast<std::size_t>(col_.at("pose"))];
       return 1;
     }
-    if (in_.bad()) {
-      *err = "cannot read '" + path_ + "' after line " + std::to_string(line_no_);
+    if (st == tn::host::LineReader::kError) {
+      *err = "'" + path_ + "': " + lines_.error();
       return -1;
     }
     return 0;
@@ -269,7 +281,8 @@ class RowReader {
 
  private:
   std::string path_;
-  std::ifstream in_;
+  std::FILE* f_ = nullptr;
+  tn::host::LineReader lines_{nullptr};  // bounded lines (host_io.hpp)
   std::map<std::string, int> col_;
   std::size_t n_cols_ = 0;
   long data_start_line_ = 0;

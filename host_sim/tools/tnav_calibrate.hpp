@@ -2,6 +2,7 @@
 // tnav_calibrate_array.cpp (array, reached through RunCalibrateArray).
 #pragma once
 
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -21,6 +22,18 @@ inline int ArgError(const std::string& msg) {
 inline int DataError(const std::string& msg) {
   std::fprintf(stderr, "tnav calibrate: error: %s\n", msg.c_str());
   return 1;
+}
+
+/// Largest |value| of a session cell: far above any reading in SI units, nT or raw counts of a 24-bit
+/// converter (8.4e6), and small enough that the fit's sums of squares stay finite and meaningful (a 1e308 row
+/// would otherwise leave only non-finite sums: "readings lie in one plane").
+inline constexpr double kMaxAbsCell = 1e9;
+/// "" or why a session cell's value is refused: "column 'x' value 1e+308 is implausible (|value| above 1e+09)".
+inline std::string ImplausibleCell(const std::string& column, double v) {
+  if (std::fabs(v) <= kMaxAbsCell) return "";
+  char b[64];
+  std::snprintf(b, sizeof b, "%g", v);
+  return "column '" + column + "' value " + b + " is implausible (|value| above 1e9)";
 }
 
 }  // namespace calibrate

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -17,6 +16,7 @@
 #include "calib/array_calib.hpp"
 #include "calib/fit.hpp"
 #include "math/accel_array.hpp"
+#include "host_sim/host_io.hpp"
 #include "host_sim/tools/csv_util.hpp"
 #include "host_sim/tools/tnav_calibrate.hpp"
 #include "math/units.hpp"
@@ -94,10 +94,18 @@ struct Session {
 };
 
 int ReadSession(const std::string& path, Session* s) {
-  std::ifstream in(path);
-  if (!in) return DataError("cannot open '" + path + "'");
+  std::string open_err;
+  std::FILE* file = tn::host::OpenInput(path, open_err);
+  if (file == nullptr) return DataError(open_err);
+  struct Closer {
+    std::FILE* f;
+    ~Closer() { tn::host::CloseInput(f); }
+  } closer{file};
+  tn::host::LineReader in(file);
   std::string line;
-  if (!std::getline(in, line)) return DataError("'" + path + "' is empty (expected a header)");
+  tn::host::LineReader::Status st = in.Next(line);
+  if (st == tn::host::LineReader::kError) return DataError("'" + path + "': " + in.error());
+  if (st == tn::host::LineReader::kEnd) return DataError("'" + path + "' is empty (expected a header)");
   const auto head = SplitCsv(line);
   std::map<std::string, int> col;
   for (std::size_t i = 0; i < head.size(); ++i) col[head[i]] = static_cast<int>(i);
@@ -123,13 +131,22 @@ int ReadSession(const std::string& path, Session* s) {
   s->n_sensors = n;
   std::map<std::string, std::size_t> by_label;
   int line_no = 1;
-  while (std::getline(in, line)) {
+  while ((st = in.Next(line)) == tn::host::LineReader::kLine) {
     ++line_no;
-    if (line.empty() || line == "\r") continue;
+    if (line.empty()) continue;
     const auto cells = SplitCsv(line);
     if (cells.size() != head.size())
       return DataError("line " + std::to_string(line_no) + ": expected " + std::to_string(head.size()) +
                        " columns, got " + std::to_string(cells.size()));
+    // A value far outside any reading (1e308) would leave only non-finite sums for the fit.
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      double v = 0;
+      if (has_pose && static_cast<int>(c) == col["pose"]) continue;
+      if (!ParseNumber(cells[c], &v)) continue;  // said below, per column
+      if (const std::string why = tn::host::tools::calibrate::ImplausibleCell(head[c], v); !why.empty()) {
+        return DataError("line " + std::to_string(line_no) + ": " + why);
+      }
+    }
     auto num = [&](int c, double* v) { return ParseNumber(cells[static_cast<std::size_t>(c)], v); };
     std::vector<Vec3> f(static_cast<std::size_t>(n));
     for (int i = 0; i < 3 * n; ++i) {
@@ -184,6 +201,7 @@ int ReadSession(const std::string& path, Session* s) {
     p.temp_sum += temp;
     ++p.n;
   }
+  if (st == tn::host::LineReader::kError) return DataError("'" + path + "': " + in.error());
   if (s->poses.empty()) return DataError("'" + path + "' has no data rows");
   return 0;
 }
@@ -356,7 +374,7 @@ int RunCalibrateArray(int argc, char** argv) {
     } else if (a == "--json") {
       json = true;
     } else if (a == "--g-mps2") {
-      if (!need(&g) || !(g > 0.0 && g < 100.0)) return ArgError("--g-mps2 must be in (0, 100)");
+      if (!need(&g) || !(g >= 1.0 && g <= 100.0)) return ArgError("--g-mps2 must be in [1, 100] m/s^2");
     } else if (a == "--lat-deg") {
       if (!need(&lat) || std::abs(lat) > 90.0) return ArgError("--lat-deg must be within [-90, 90]");
     } else if (a == "--alt-m") {

@@ -4,7 +4,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -12,14 +11,15 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
-#include <fstream>
 #include <map>
 #include <string>
 #include <type_traits>
 #include <vector>
 
 #include "host_sim/host_io.hpp"
+#include "host_sim/tools/csv_util.hpp"
 #include "host_sim/tools/tnav_command.hpp"
+#include "host_sim/tools/tnav_ins_input.hpp"
 #include "host_sim/tools/tnav_ins_smooth.hpp"
 #include "host_sim/tools/tnav_ins_tnr.hpp"
 #include "math/geodesy.hpp"
@@ -40,6 +40,7 @@ namespace ins = tn::math::ins;
 using tn::math::kRadPerDeg;
 using tn::math::kStandardGravity_mps2;
 using tn::host::tools::InsRow;
+namespace input = tn::host::tools::ins_input;
 
 void Usage(std::FILE* out) {
   std::fprintf(
@@ -83,40 +84,17 @@ void Usage(std::FILE* out) {
 // ------------------------------------------------------------------------------------------------ arguments
 using Options = std::map<std::string, std::string>;
 
-struct FlagSpec {
-  const char* name;
-  bool takes_value;
-};
-const FlagSpec kFlags[] = {
-    {"imu", true}, {"gnss", true}, {"mag", true}, {"baro", true}, {"out", true}, {"imu-format", true},
-    {"imu-frame", true}, {"imu-rate-hz", true}, {"arw-deg-rt-h", true}, {"vrw-mps-rt-h", true},
-    {"gyro-bias-std-deg-h", true}, {"accel-bias-std-mgal", true}, {"bias-corr-time-s", true},
-    {"gyro-bias-init-deg-h", true}, {"gyro-bias-init-std-deg-h", true}, {"accel-bias-init-mps2", true},
-    {"accel-bias-init-std-mgal", true}, {"lever-arm-m", true}, {"init-lla-deg-m", true},
-    {"init-vel-ned-mps", true}, {"init-att-deg", true}, {"start-s", true}, {"end-s", true},
-    {"gnss-outages", true}, {"config", true}, {"json", false}, {"float", false}, {"nhc", false}, {"no-still", false},
-    {"scale-factors", false}, {"gyro-scale-init-std-ppm", true}, {"accel-scale-init-std-ppm", true},
-    {"smooth", false},
-};
-
-const FlagSpec* FindFlag(const std::string& name) {
-  for (const FlagSpec& f : kFlags) {
-    if (name == f.name) return &f;
-  }
-  return nullptr;
-}
+// The options and their kinds: host_sim/tools/tnav_ins_input.hpp (shared with --config and the fuzzer).
+bool TakesValue(const input::OptionSpec& f) { return f.kind != input::Kind::kSwitch; }
 
 int ArgError(const std::string& msg) {
   std::fprintf(stderr, "tnav ins: error: %s\n", msg.c_str());
   return 2;
 }
 
+// The one number rule of every tnav option (csv::ParseDecimal: no hex, no inf or nan, no trailing text).
 bool ParseDouble(const std::string& s, double* v) {
-  if (s.empty()) return false;
-  errno = 0;
-  char* end = nullptr;
-  *v = std::strtod(s.c_str(), &end);
-  return errno == 0 && end != s.c_str() && *end == '\0' && std::isfinite(*v);
+  return s.find('\0') == std::string::npos && tn::host::tools::csv::ParseDecimal(s.c_str(), v);
 }
 
 // "a" or "a,b,c" -> n numbers (a single number is repeated when n == 3 and allow_scalar).
@@ -142,172 +120,81 @@ bool ParseList(const std::string& s, int n, double* out, bool allow_scalar) {
   return false;
 }
 
-// Minimal JSON object reader for --config: {"key": number | "string" | [numbers] | true/false, ...}.
+// --config: strict JSON with typed keys (tnav_ins_input.hpp); switches set to false are left out.
 bool ReadConfig(const std::string& path, Options* opts, std::string* err) {
-  std::ifstream in(path);
-  if (!in) {
-    *err = "cannot open config '" + path + "'";
-    return false;
+  std::vector<input::ConfigEntry> entries;
+  if (!input::ReadConfigFile(path, &entries, err)) return false;
+  for (const input::ConfigEntry& e : entries) {
+    if (TakesValue(*input::FindOption(e.flag))) {
+      (*opts)[e.flag] = e.value;
+    } else if (e.value == "true") {
+      (*opts)[e.flag] = "1";
+    }
   }
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  size_t i = 0;
-  int line = 1;
-  auto skip = [&] {
-    while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) {
-      if (text[i] == '\n') ++line;
-      ++i;
-    }
-  };
-  auto fail = [&](const std::string& m) {
-    *err = path + ":" + std::to_string(line) + ": " + m;
-    return false;
-  };
-  auto read_string = [&](std::string* s) {
-    if (i >= text.size() || text[i] != '"') return false;
-    ++i;
-    s->clear();
-    while (i < text.size() && text[i] != '"') {
-      if (text[i] == '\n') return false;
-      s->push_back(text[i++]);
-    }
-    if (i >= text.size()) return false;
-    ++i;
-    return true;
-  };
-  skip();
-  if (i >= text.size() || text[i] != '{') return fail("expected a JSON object");
-  ++i;
-  skip();
-  if (i < text.size() && text[i] == '}') return true;
-  while (true) {
-    skip();
-    std::string key;
-    if (!read_string(&key)) return fail("expected a quoted key");
-    std::string flag = key;
-    std::replace(flag.begin(), flag.end(), '_', '-');
-    const FlagSpec* spec = FindFlag(flag);
-    if (spec == nullptr || flag == "config") return fail("unknown config key '" + key + "'");
-    skip();
-    if (i >= text.size() || text[i] != ':') return fail("expected ':' after '" + key + "'");
-    ++i;
-    skip();
-    std::string value;
-    if (i < text.size() && text[i] == '"') {
-      if (!read_string(&value)) return fail("bad string value for '" + key + "'");
-    } else if (i < text.size() && text[i] == '[') {
-      ++i;
-      while (true) {
-        skip();
-        const size_t b = i;
-        while (i < text.size() && text[i] != ',' && text[i] != ']' && !std::isspace(static_cast<unsigned char>(text[i]))) ++i;
-        double x;
-        if (!ParseDouble(text.substr(b, i - b), &x)) return fail("bad number in the array of '" + key + "'");
-        if (!value.empty()) value += ",";
-        value += text.substr(b, i - b);
-        skip();
-        if (i < text.size() && text[i] == ',') {
-          ++i;
-          continue;
-        }
-        if (i < text.size() && text[i] == ']') {
-          ++i;
-          break;
-        }
-        return fail("unterminated array for '" + key + "'");
-      }
-    } else {
-      const size_t b = i;
-      while (i < text.size() && text[i] != ',' && text[i] != '}' && !std::isspace(static_cast<unsigned char>(text[i]))) ++i;
-      value = text.substr(b, i - b);
-      double x;
-      if (value == "true" || value == "false") {
-        if (spec->takes_value) return fail("'" + key + "' needs a value, not a boolean");
-      } else if (!ParseDouble(value, &x)) {
-        return fail("bad value for '" + key + "'");
-      }
-    }
-    if (spec->takes_value) {
-      (*opts)[flag] = value;
-    } else if (value == "true") {
-      (*opts)[flag] = "1";
-    } else {
-      opts->erase(flag);
-    }
-    skip();
-    if (i < text.size() && text[i] == ',') {
-      ++i;
-      continue;
-    }
-    if (i < text.size() && text[i] == '}') return true;
-    return fail("expected ',' or '}'");
-  }
+  return true;
 }
 
 // ------------------------------------------------------------------------------------------------ text input
-// The next line holding data (not blank, not a '#' or '%' comment); *first is its first non-blank character.
-bool NextDataLine(std::ifstream& in, std::string* line, long* line_no, size_t* first) {
-  while (std::getline(in, *line)) {
-    ++*line_no;
-    size_t i = 0;
-    while (i < line->size() && std::isspace(static_cast<unsigned char>((*line)[i]))) ++i;
-    if (i == line->size() || (*line)[i] == '#' || (*line)[i] == '%') continue;
-    *first = i;
-    return true;
-  }
-  return false;
-}
-
-// Streams a whitespace/comma separated numeric text file, checking column counts and finiteness.
+// Streams a whitespace/comma separated numeric text file (host_io.hpp's input rules and bounded lines),
+// checking column counts and finiteness (input::ParseRow) and each row's time (input::CheckTime).
 class TableReader {
  public:
-  bool Open(const std::string& path, const char* what) {
+  TableReader() = default;
+  TableReader(const TableReader&) = delete;
+  TableReader& operator=(const TableReader&) = delete;
+  ~TableReader() { tn::host::CloseInput(f_); }
+  /// Opens `path`; false with *err ("IMU: cannot open 'x': No such file or directory", "IMU: 'x' is a directory,
+  /// not a file").
+  bool Open(const std::string& path, const char* what, std::string* err, bool allow_nan = false) {
     path_ = path;
     what_ = what;
-    in_.open(path);
-    if (!in_) return false;
-    in_.seekg(0, std::ios::end);
-    size_ = static_cast<double>(in_.tellg());
-    in_.seekg(0, std::ios::beg);
+    allow_nan_ = allow_nan;
+    std::string e;
+    f_ = tn::host::OpenInput(path, e);
+    if (f_ == nullptr) {
+      *err = std::string(what) + ": " + e;
+      return false;
+    }
+    struct stat st {};
+    if (::fstat(::fileno(f_), &st) == 0 && S_ISREG(st.st_mode)) size_ = static_cast<double>(st.st_size);
+    lines_ = tn::host::LineReader(f_);
     return true;
   }
   // Reads the next data row; false at the end or on error (then error() is non-empty).
   bool Next(std::vector<double>* v) {
-    std::string line;
-    size_t i = 0;
-    while (NextDataLine(in_, &line, &line_no_, &i)) {
-      v->clear();
-      const char* p = line.data() + i;
-      const char* end = line.data() + line.size();
-      while (p < end) {
-        while (p < end && (*p == ',' || std::isspace(static_cast<unsigned char>(*p)))) ++p;
-        if (p >= end) break;
-        const char* q = p;
-        while (q < end && *q != ',' && !std::isspace(static_cast<unsigned char>(*q))) ++q;
-        double x = 0;
-        const char* b = (*p == '+') ? p + 1 : p;
-        const auto r = std::from_chars(b, q, x);
-        if (r.ec != std::errc() || r.ptr != q || !std::isfinite(x)) {
-          error_ = Where() + "not a finite number '" + std::string(p, q) + "'";
-          return false;
-        }
-        v->push_back(x);
-        p = q;
+    std::string line, why;
+    tn::host::LineReader::Status st;
+    while ((st = lines_.Next(line)) == tn::host::LineReader::kLine) {
+      const input::RowStatus r = input::ParseRow(line, v, &why, allow_nan_);
+      if (r == input::RowStatus::kSkip) continue;
+      if (r == input::RowStatus::kBad) {
+        set_error(why);
+        return false;
+      }
+      if (!v->empty() && !(why = input::CheckTime((*v)[0])).empty()) {
+        set_error(why);
+        return false;
       }
       return true;
     }
+    if (st == tn::host::LineReader::kError) error_ = path_ + ": " + lines_.error();
     return false;
   }
-  std::string Where() const { return path_ + ":" + std::to_string(line_no_) + ": "; }
+  std::string Where() const { return path_ + ":" + std::to_string(lines_.line_no()) + ": "; }
   const std::string& error() const { return error_; }
   void set_error(const std::string& e) { error_ = Where() + e; }
-  double progress() { return size_ > 0 ? static_cast<double>(in_.tellg()) / size_ : 0.0; }
+  double progress() const {
+    const long pos = f_ != nullptr && size_ > 0 ? std::ftell(f_) : -1;
+    return pos > 0 ? static_cast<double>(pos) / size_ : 0.0;
+  }
   const char* what() const { return what_; }
 
  private:
-  std::ifstream in_;
+  std::FILE* f_ = nullptr;
+  tn::host::LineReader lines_{nullptr};
   std::string path_;
   const char* what_ = "";
-  long line_no_ = 0;
+  bool allow_nan_ = false;
   std::string error_;
   double size_ = 0;
 };
@@ -351,10 +238,7 @@ struct Outages {
 
 bool ReadOutages(const std::string& path, Outages* o, std::string* err) {
   TableReader r;
-  if (!r.Open(path, "outages")) {
-    *err = "cannot open outages '" + path + "'";
-    return false;
-  }
+  if (!r.Open(path, "outages", err)) return false;
   std::vector<double> v;
   while (r.Next(&v)) {
     if (v.size() != 2 || !(v[1] > v[0])) {
@@ -604,8 +488,9 @@ int Run(const RunConfig& cfg) {
     }
     // The recording's own magnetometer reads magnetic north: the WMM2025 declination at its first fix.
     if (tnr.has_declination()) params.mag_declination_rad = static_cast<T>(tnr.declination_rad());
-  } else if (!imu.Open(o.at("imu"), "IMU")) {
-    return ArgError("cannot open IMU file '" + o.at("imu") + "'");
+  } else if (std::string ierr; !imu.Open(o.at("imu"), "IMU", &ierr)) {
+    std::fprintf(stderr, "tnav ins: error: %s\n", ierr.c_str());
+    return 1;
   }
   ins::InsFilter<T, ins::kImuBufferSize, S> filter(params, scale_params);
   constexpr bool kScale = S > ins::kNumStates;
@@ -621,7 +506,10 @@ int Run(const RunConfig& cfg) {
   for (Src& s : srcs) {
     auto it = o.find(s.flag);
     if (it == o.end()) continue;
-    if (!s.s->reader.Open(it->second, s.flag)) return ArgError("cannot open " + std::string(s.flag) + " file '" + it->second + "'");
+    if (std::string oerr; !s.s->reader.Open(it->second, s.flag, &oerr)) {
+      std::fprintf(stderr, "tnav ins: error: %s\n", oerr.c_str());
+      return 1;
+    }
     s.s->open = true;
     if (!s.s->Advance()) {
       std::fprintf(stderr, "tnav ins: error: %s\n", s.s->reader.error().c_str());
@@ -811,6 +699,10 @@ int Run(const RunConfig& cfg) {
     }
     const double t = row[0];
     if (!(t > t_prev)) return fail(imu.Where() + (t == t_prev ? "repeated time" : "time goes backwards"));
+    // The filter bridges a gap in 0.5 s predictions: a step of years would run practically forever.
+    if (const std::string e = first ? std::string() : input::CheckImuStep(t_prev, t); !e.empty()) {
+      return fail(imu.Where() + e);
+    }
     double dt = t - t_prev;
     if (first) {
       t0 = t;
@@ -882,12 +774,20 @@ int Run(const RunConfig& cfg) {
     tn::host::TnrEvent ev;
     std::string terr;
     t0 = 0.0;
+    double t_prev_imu = 0.0;
+    bool have_imu = false;
     while (tnr.Next(&ev, &terr)) {
       const double t = static_cast<double>(ev.t_us) * 1e-6;
       if (t < cfg.start_s) continue;
       if (t > cfg.end_s) break;
       overlap = true;
       if (ev.kind == tn::host::TnrEvent::kImu) {
+        // As for a text file: a frame whose time is far out would make the filter bridge it forever.
+        if (const std::string e = have_imu ? input::CheckImuStep(t_prev_imu, t) : std::string(); !e.empty()) {
+          return fail(o.at("imu") + ": " + e);
+        }
+        t_prev_imu = t;
+        have_imu = true;
         const std::string e = process_imu(t, tn::math::Vec3<double>(ev.dtheta_rad[0], ev.dtheta_rad[1], ev.dtheta_rad[2]),
                                           tn::math::Vec3<double>(ev.dv_mps[0], ev.dv_mps[1], ev.dv_mps[2]), ev.dt_s,
                                           tnr.progress());
@@ -982,49 +882,27 @@ struct NavRow {
   double t = 0, lat = 0, lon = 0, h = 0, v[3] = {}, att[3] = {};
 };
 
-// A solution reader that skips rows with NaN (before alignment), which TableReader would refuse.
+// A solution reader that skips rows with NaN (before alignment).
 class NavReader {
  public:
-  bool Open(const std::string& path) {
-    path_ = path;
-    in_.open(path);
-    return static_cast<bool>(in_);
+  bool Open(const std::string& path, const char* what, std::string* err) {
+    return in_.Open(path, what, err, /*allow_nan=*/true);
   }
   bool Next(NavRow* row, std::string* err) {
-    std::string line;
-    size_t i = 0;
-    while (NextDataLine(in_, &line, &line_no_, &i)) {
-      double v[11];
-      int n = 0;
-      bool has_nan = false;
-      while (i < line.size()) {
-        while (i < line.size() && (line[i] == ',' || std::isspace(static_cast<unsigned char>(line[i])))) ++i;
-        if (i >= line.size()) break;
-        size_t j = i;
-        while (j < line.size() && line[j] != ',' && !std::isspace(static_cast<unsigned char>(line[j]))) ++j;
-        const std::string cell = line.substr(i, j - i);
-        double x;
-        if (cell == "nan" || cell == "NaN" || cell == "-nan") {
-          has_nan = true;
-          x = 0;
-        } else if (!ParseDouble(cell, &x)) {
-          *err = path_ + ":" + std::to_string(line_no_) + ": not a number '" + cell + "'";
-          return false;
-        }
-        if (n < 11) v[n] = x;
-        ++n;
-        i = j;
-      }
-      if (n != 11) {
-        *err = path_ + ":" + std::to_string(line_no_) + ": expected 11 columns (week t lat lon h vN vE vD roll pitch yaw), got " +
-               std::to_string(n);
+    std::vector<double> v;
+    while (in_.Next(&v)) {
+      if (v.size() != 11) {
+        *err = in_.Where() + "expected 11 columns (week t lat lon h vN vE vD roll pitch yaw), got " +
+               std::to_string(v.size());
         return false;
       }
       if (!(v[1] > last_t_)) {
-        *err = path_ + ":" + std::to_string(line_no_) + ": time not increasing";
+        *err = in_.Where() + "time not increasing";
         return false;
       }
       last_t_ = v[1];
+      bool has_nan = false;
+      for (double x : v) has_nan = has_nan || std::isnan(x);
       if (has_nan) continue;
       row->t = v[1];
       row->lat = v[2];
@@ -1036,13 +914,12 @@ class NavReader {
       }
       return true;
     }
+    *err = in_.error();
     return false;
   }
 
  private:
-  std::ifstream in_;
-  std::string path_;
-  long line_no_ = 0;
+  TableReader in_;
   double last_t_ = -1e300;
 };
 
@@ -1082,8 +959,10 @@ int RunScore(int argc, char** argv) {
     return 1;
   }
   NavReader sol, truth;
-  if (!sol.Open(pos[0])) return ArgError("cannot open solution '" + pos[0] + "'");
-  if (!truth.Open(pos[1])) return ArgError("cannot open truth '" + pos[1] + "'");
+  if (!sol.Open(pos[0], "solution", &err) || !truth.Open(pos[1], "truth", &err)) {
+    std::fprintf(stderr, "tnav ins: error: %s\n", err.c_str());
+    return 1;
+  }
   NavRow s, a, b;
   bool have_b = false;
   auto bad = [&](const std::string& m) {
@@ -1216,9 +1095,10 @@ int RunIns(int argc, char** argv) {
       return 0;
     }
     if (a.rfind("--", 0) != 0) return ArgError("unexpected argument '" + a + "'");
-    const FlagSpec* f = FindFlag(a.substr(2));
+    const input::OptionSpec* f = input::FindOption(a.substr(2));
     if (f == nullptr) return ArgError("unknown option '" + a + "'");
-    if (f->takes_value) {
+    if (cli.count(f->name)) return ArgError("option " + a + " given twice");
+    if (TakesValue(*f)) {
       if (i + 1 >= argc) return ArgError(a + " needs a value");
       cli[f->name] = argv[++i];
     } else {
@@ -1229,7 +1109,7 @@ int RunIns(int argc, char** argv) {
     std::string err;
     if (!ReadConfig(cli.at("config"), &cfg.opts, &err)) {
       std::fprintf(stderr, "tnav ins: error: %s\n", err.c_str());
-      return cli.count("config") && err.rfind("cannot open", 0) == 0 ? 2 : 1;
+      return 1;
     }
   }
   for (const auto& kv : cli) cfg.opts[kv.first] = kv.second;

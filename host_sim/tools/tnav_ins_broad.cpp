@@ -6,9 +6,11 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <sstream>
 
+#include "host_sim/host_io.hpp"
+#include "host_sim/tools/csv_util.hpp"
+#include "host_sim/tools/tnav_ins_input.hpp"
 #include "math/ins/attitude_filter.hpp"
 #include "math/rotation.hpp"
 #include "math/units.hpp"
@@ -28,36 +30,18 @@ const Eigen::Quaterniond& QFluFromFrd() {
   return q;
 }
 
-// Parses one number from [b, e); true only if the whole cell is a number (blanks allowed). NaN/Inf pass here;
-// callers decide whether they are allowed.
+// Parses one number from [b, e); true only if the whole cell is a number (blanks allowed) by the one rule of
+// every tnav input (csv::ParseDecimal), or "nan" / "NaN" / "-nan" (the trials' lost optical markers, a
+// solution's rows before alignment); callers decide whether NaN is allowed.
 bool ParseCell(const char* b, const char* e, double* out) {
   while (b < e && (*b == ' ' || *b == '\t')) ++b;
   while (e > b && (e[-1] == ' ' || e[-1] == '\t' || e[-1] == '\r')) --e;
-  if (b == e) return false;
-  char buf[64];
-  const std::size_t n = static_cast<std::size_t>(e - b);
-  if (n >= sizeof buf) return false;
-  std::memcpy(buf, b, n);
-  buf[n] = '\0';
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(buf, &end);
-  if (end != buf + n || errno == ERANGE) return false;
-  *out = v;
-  return true;
-}
-
-bool ReadLine(std::FILE* f, std::string* line) {
-  line->clear();
-  int c;
-  bool any = false;
-  while ((c = std::fgetc(f)) != EOF) {
-    any = true;
-    if (c == '\n') break;
-    line->push_back(static_cast<char>(c));
+  const std::string cell(b, e);
+  if (cell == "nan" || cell == "NaN" || cell == "-nan") {
+    *out = std::nan("");
+    return true;
   }
-  if (!line->empty() && line->back() == '\r') line->pop_back();
-  return any;
+  return cell.find('\0') == std::string::npos && tn::host::tools::csv::ParseDecimal(cell.c_str(), out);
 }
 
 int Usage(std::FILE* out, int code) {
@@ -170,68 +154,21 @@ std::string ApplyOption(Options* o, std::string key, const std::string& val) {
   return e;
 }
 
-// Minimal reader of a flat JSON object {"key": number | "string" | [n, n, n], ...} for --config.
+// --config: the strict JSON reader of tnav ins (tnav_ins_input.hpp: typed keys, no duplicates, nothing after
+// the object), then the same checks as the flags.
 std::string ReadConfig(const std::string& path, Options* o) {
-  std::ifstream in(path);
-  if (!in) return "cannot open config '" + path + "'";
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string s = ss.str();
-  std::size_t i = 0;
-  auto skip = [&] {
-    while (i < s.size() && (s[i] == ' ' || s[i] == '\n' || s[i] == '\r' || s[i] == '\t')) ++i;
-  };
-  skip();
-  if (i >= s.size() || s[i] != '{') return "config '" + path + "': expected a JSON object";
-  ++i;
-  for (;;) {
-    skip();
-    if (i < s.size() && s[i] == '}') break;
-    if (i >= s.size() || s[i] != '"') return "config '" + path + "': expected a quoted key at byte " + std::to_string(i);
-    const std::size_t k0 = ++i;
-    while (i < s.size() && s[i] != '"') ++i;
-    if (i >= s.size()) return "config '" + path + "': unterminated key";
-    const std::string key = s.substr(k0, i - k0);
-    ++i;
-    skip();
-    if (i >= s.size() || s[i] != ':') return "config '" + path + "': expected ':' after \"" + key + "\"";
-    ++i;
-    skip();
-    std::string val;
-    if (i < s.size() && s[i] == '"') {
-      const std::size_t v0 = ++i;
-      while (i < s.size() && s[i] != '"') ++i;
-      if (i >= s.size()) return "config '" + path + "': unterminated string";
-      val = s.substr(v0, i - v0);
-      ++i;
-    } else if (i < s.size() && s[i] == '[') {
-      const std::size_t v0 = i;
-      while (i < s.size() && s[i] != ']') ++i;
-      if (i >= s.size()) return "config '" + path + "': unterminated array";
-      ++i;
-      val = s.substr(v0, i - v0);
+  std::vector<tn::host::tools::ins_input::ConfigEntry> entries;
+  std::string err;
+  if (!tn::host::tools::ins_input::ReadConfigFile(path, &entries, &err)) return err;
+  for (const auto& e : entries) {
+    if (e.flag == "json" || e.flag == "float") {
+      (e.flag == "json" ? o->json : o->use_float) = e.value == "true";
+    } else if (e.flag == "smooth" || e.flag == "nhc" || e.flag == "no-still" || e.flag == "scale-factors") {
+      if (e.value == "true") return path + ": '" + e.key + "' does not apply to --imu-format broad (attitude only)";
     } else {
-      const std::size_t v0 = i;
-      while (i < s.size() && s[i] != ',' && s[i] != '}' && s[i] != ' ' && s[i] != '\n') ++i;
-      val = s.substr(v0, i - v0);
+      const std::string a = ApplyOption(o, e.flag, e.value);
+      if (!a.empty()) return path + ": " + a;
     }
-    if (key == "json" || key == "float") {
-      if (val != "true" && val != "false") return "config '" + path + "': " + key + " must be true or false";
-      (key == "json" ? o->json : o->use_float) = (val == "true");
-    } else if (key == "config") {
-      return "config '" + path + "': a config cannot name another config";
-    } else {
-      const std::string e = ApplyOption(o, key, val);
-      if (!e.empty()) return "config '" + path + "': " + e;
-    }
-    skip();
-    if (i < s.size() && s[i] == ',') {
-      ++i;
-      continue;
-    }
-    skip();
-    if (i < s.size() && s[i] == '}') break;
-    return "config '" + path + "': expected ',' or '}' at byte " + std::to_string(i);
   }
   return "";
 }
@@ -337,15 +274,17 @@ BroadError BroadErrorOf(const Eigen::Quaterniond& q_est, const Eigen::Quaternion
   return r;
 }
 
-BroadReader::~BroadReader() {
-  if (f_ != nullptr) std::fclose(f_);
-}
+BroadReader::~BroadReader() { CloseInput(f_); }
 
 std::string BroadReader::Open(const std::string& path) {
   path_ = path;
-  f_ = std::fopen(path.c_str(), "rb");
-  if (f_ == nullptr) return error_ = "cannot open '" + path + "'";
-  if (!ReadLine(f_, &line_)) return error_ = path + ": empty file (expected a BROAD header)";
+  std::string open_err;
+  f_ = OpenInput(path, open_err);
+  if (f_ == nullptr) return error_ = open_err;
+  lines_ = LineReader(f_);
+  const LineReader::Status st = lines_.Next(line_);
+  if (st == LineReader::kError) return error_ = path + ": " + lines_.error();
+  if (st == LineReader::kEnd) return error_ = path + ": empty file (expected a BROAD header)";
   line_no_ = 1;
   int col = 0;
   std::size_t b = 0;
@@ -385,7 +324,12 @@ int BroadReader::Next(BroadRow* row) {
     return -1;
   }
   for (;;) {
-    if (!ReadLine(f_, &line_)) return 0;
+    const LineReader::Status st = lines_.Next(line_);
+    if (st == LineReader::kError) {
+      error_ = path_ + ": " + lines_.error();
+      return -1;
+    }
+    if (st == LineReader::kEnd) return 0;
     ++line_no_;
     if (!line_.empty()) break;
   }
@@ -417,7 +361,7 @@ int BroadReader::Next(BroadRow* row) {
     row->acc_mps2[k] = v[col_a_[k]];
     row->mag_ut[k] = v[col_m_[k]];
   }
-  if (!std::isfinite(row->t_s)) return fail("time is not finite");
+  if (const std::string e = tn::host::tools::ins_input::CheckTime(row->t_s); !e.empty()) return fail(e);
   if (!row->gyr_radps.allFinite() || !row->acc_mps2.allFinite() || !row->mag_ut.allFinite()) {
     return fail("non-finite gyroscope, accelerometer or magnetometer value");
   }
@@ -425,6 +369,9 @@ int BroadReader::Next(BroadRow* row) {
     char buf[128];
     std::snprintf(buf, sizeof buf, "time %.6f s is not after the previous row's %.6f s", row->t_s, last_t_);
     return fail(buf);
+  }
+  if (have_last_) {
+    if (const std::string e = tn::host::tools::ins_input::CheckImuStep(last_t_, row->t_s); !e.empty()) return fail(e);
   }
   last_t_ = row->t_s;
   have_last_ = true;
@@ -536,11 +483,12 @@ int RunInsScoreBroad(int argc, char** argv) {
     std::fprintf(stderr, "tnav ins score: error: %s\n", e.c_str());
     return 1;
   }
-  std::FILE* nav = std::fopen(sol.c_str(), "rb");
+  std::FILE* nav = OpenInput(sol, e);
   if (nav == nullptr) {
-    std::fprintf(stderr, "tnav ins score: error: cannot open '%s'\n", sol.c_str());
+    std::fprintf(stderr, "tnav ins score: error: %s\n", e.c_str());
     return 1;
   }
+  LineReader nav_lines(nav);
   double sum_t = 0, sum_h = 0, sum_i = 0;
   long n = 0, nav_line = 0, nav_rows = 0;
   double nav_t = 0, nav_prev_t = -INFINITY;
@@ -549,13 +497,18 @@ int RunInsScoreBroad(int argc, char** argv) {
   std::string line;
   auto nav_fail = [&](const std::string& why) {
     std::fprintf(stderr, "tnav ins score: error: %s line %ld: %s\n", sol.c_str(), nav_line, why.c_str());
-    std::fclose(nav);
+    CloseInput(nav);
     return 1;
   };
   // Next solution row: 1 ok, 0 end, -1 error (message printed).
   auto next_nav = [&]() -> int {
     for (;;) {
-      if (!ReadLine(nav, &line)) return 0;
+      const LineReader::Status st = nav_lines.Next(line);
+      if (st == LineReader::kError) {
+        nav_fail(nav_lines.error());
+        return -1;
+      }
+      if (st == LineReader::kEnd) return 0;
       ++nav_line;
       std::size_t b = line.find_first_not_of(" \t");
       if (b == std::string::npos || line[b] == '#') continue;
@@ -610,7 +563,7 @@ int RunInsScoreBroad(int argc, char** argv) {
     sum_i += be.inclination_rad * be.inclination_rad;
     ++n;
   }
-  std::fclose(nav);
+  CloseInput(nav);
   if (rc < 0) {
     std::fprintf(stderr, "tnav ins score: error: %s\n", reader.error().c_str());
     return 1;

@@ -16,6 +16,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "host_sim/host_io.hpp"
+
 namespace tn::host {
 
 /// `tnav ins --imu FILE --imu-format broad --out FILE.nav [options]`; argv[0] is the subcommand's name
@@ -51,6 +53,7 @@ class BroadReader {
 
  private:
   std::FILE* f_ = nullptr;
+  LineReader lines_{nullptr};  // bounded lines (host_io.hpp)
   std::string path_;
   std::string error_;
   std::string line_;

@@ -1,6 +1,8 @@
 // `tnav ins --imu FILE.tnr`: a recording of the unit as estimator input (see tnav_ins_tnr.hpp).
 #include "host_sim/tools/tnav_ins_tnr.hpp"
 
+#include <sys/stat.h>
+
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -247,6 +249,10 @@ TnrInsSource::~TnrInsSource() = default;
 
 bool IsTnrFile(const std::string& path) {
   if (path.size() >= 4 && path.compare(path.size() - 4, 4, ".tnr") == 0) return true;
+  // Only a regular file is sniffed: reading the magic from a pipe would take it from the text reader, and
+  // opening a FIFO with no writer would block (a device or directory is refused by the text reader).
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return false;
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (f == nullptr) return false;
   std::uint8_t m[8] = {};

@@ -22,6 +22,7 @@
 #include "host_sim/panel_protocol.hpp"
 #include "host_sim/replay_feed.hpp"
 #include "host_sim/sim_platform.hpp"
+#include "host_sim/tools/csv_util.hpp"
 #include "host_sim/tools/panel_server.hpp"
 #include "host_sim/tools/tnav_command.hpp"
 
@@ -58,11 +59,8 @@ int DataError(const std::string& msg) {
 }
 
 bool ParseNumber(const char* s, double lo, double hi, double& out) {
-  if (s == nullptr || *s == '\0') return false;
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(s, &end);
-  if (errno != 0 || *end != '\0' || !std::isfinite(v) || v < lo || v > hi) return false;
+  double v = 0;
+  if (s == nullptr || !tn::host::tools::csv::ParseDecimal(s, &v) || v < lo || v > hi) return false;
   out = v;
   return true;
 }

@@ -22,6 +22,7 @@
 
 #include "calib/fit.hpp"
 #include "calib/sensor_model.hpp"
+#include "host_sim/host_io.hpp"
 #include "host_sim/tools/csv_util.hpp"
 #include "host_sim/tools/tnav_command.hpp"
 #include "math/units.hpp"
@@ -100,11 +101,16 @@ struct Outputs {
   std::vector<std::string> files;
   int width = 0, height = 0;  ///< --size W,H (0: the plot's default)
   bool SetSize(const char* s, std::string& err) {
-    int w = 0, h = 0;
-    char tail = 0;
-    if (s == nullptr || std::sscanf(s, "%d,%d%c", &w, &h, &tail) != 2 || w < 200 || h < 150 || w > 8000 ||
-        h > 8000)
+    // Two whole numbers by the one number rule (csv::ParseDecimal: no blanks, signs only as numbers have them).
+    const char* comma = s == nullptr ? nullptr : std::strchr(s, ',');
+    double wd = 0, hd = 0;
+    const bool parsed = comma != nullptr && std::strspn(s, "0123456789") == static_cast<std::size_t>(comma - s) &&
+                        std::strspn(comma + 1, "0123456789") == std::strlen(comma + 1) &&
+                        tn::host::tools::csv::ParseDecimal(std::string(s, comma).c_str(), &wd) &&
+                        tn::host::tools::csv::ParseDecimal(comma + 1, &hd);
+    if (!parsed || wd < 200 || hd < 150 || wd > 8000 || hd > 8000)
       return err = "--size needs W,H in pixels (200..8000, 150..8000)", false;
+    const int w = static_cast<int>(wd), h = static_cast<int>(hd);
     width = w;
     height = h;
     return true;
@@ -204,28 +210,30 @@ std::string Written(const Outputs& out) {
 
 /// Outage intervals [start, end] from FILE (two numbers a line, '#' comments).
 bool ReadOutages(const std::string& path, std::vector<std::pair<double, double>>& out, std::string& err) {
-  std::ifstream in(path);
-  if (!in) return err = "cannot open outages '" + path + "'", false;
+  std::string open_err;
+  std::FILE* f = tn::host::OpenInput(path, open_err);
+  if (f == nullptr) return err = "outages: " + open_err, false;
+  struct Closer {
+    std::FILE* f;
+    ~Closer() { tn::host::CloseInput(f); }
+  } closer{f};
+  tn::host::LineReader in(f);
   std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
+  tn::host::LineReader::Status st;
+  while ((st = in.Next(line)) == tn::host::LineReader::kLine) {
+    const std::string where = path + " line " + std::to_string(in.line_no()) + ": ";
     const std::size_t hash = line.find('#');
     if (hash != std::string::npos) line.resize(hash);
-    char* p = &line[0];
-    char* end = nullptr;
-    while (*p == ' ' || *p == '\t') ++p;
-    if (*p == '\0' || *p == '\r') continue;
-    const double a = std::strtod(p, &end);
-    if (end == p) return err = path + " line " + std::to_string(n) + ": expected 'start end' seconds", false;
-    p = end;
-    const double b = std::strtod(p, &end);
-    while (*end == ' ' || *end == '\t' || *end == '\r') ++end;
-    if (end == p || *end != '\0' || !std::isfinite(a) || !std::isfinite(b) || b <= a)
-      return err = path + " line " + std::to_string(n) + ": expected 'start end' seconds with end > start", false;
+    std::vector<std::string> cells;
+    for (const std::string& c : tn::host::tools::csv::SplitLoose(line)) cells.push_back(c);
+    if (cells.empty()) continue;
+    double a = 0, b = 0;
+    if (cells.size() != 2 || !ParseNumber(cells[0], &a) || !ParseNumber(cells[1], &b) || b <= a)
+      return err = where + "expected 'start end' seconds with end > start", false;
     if (out.size() >= 10000) return err = path + ": more than 10000 outages", false;
     out.emplace_back(a, b);
   }
+  if (st == tn::host::LineReader::kError) return err = path + ": " + in.error(), false;
   return true;
 }
 
@@ -248,19 +256,37 @@ std::string OutageRects(const std::vector<std::pair<double, double>>& o) {
 
 /// A CSV file opened with its header read into column indices.
 struct CsvInput {
-  std::ifstream in;
   std::vector<std::string> head;
   std::map<std::string, std::size_t> col;
+  std::string error;  // set when Line() stopped on a read error or an over-long line
+  CsvInput() = default;
+  CsvInput(const CsvInput&) = delete;
+  CsvInput& operator=(const CsvInput&) = delete;
+  ~CsvInput() { tn::host::CloseInput(f_); }
   /// "" or the error message.
   std::string Open(const std::string& path) {
-    in.open(path);
-    if (!in) return "cannot open '" + path + "'";
+    path_ = path;
+    std::string open_err;
+    f_ = tn::host::OpenInput(path, open_err);
+    if (f_ == nullptr) return open_err;
+    in_ = tn::host::LineReader(f_);
     std::string line;
-    if (!std::getline(in, line)) return "'" + path + "' is empty";
+    if (!Line(line)) return error.empty() ? "'" + path + "' is empty" : error;
     head = SplitCsv(line);
     for (std::size_t i = 0; i < head.size(); ++i) col[head[i]] = i;
     return "";
   }
+  /// The next line (bounded, host_io.hpp); false at the end or on an error (then `error` is set).
+  bool Line(std::string& line) {
+    const tn::host::LineReader::Status st = in_.Next(line);
+    if (st == tn::host::LineReader::kError) error = "'" + path_ + "': " + in_.error();
+    return st == tn::host::LineReader::kLine;
+  }
+
+ private:
+  std::FILE* f_ = nullptr;
+  tn::host::LineReader in_{nullptr};
+  std::string path_;
 };
 
 // ---- calibration -----------------------------------------------------------------------------------------
@@ -279,7 +305,7 @@ int PlotCalibration(int argc, char** argv) {
     if (a == "--sensor" && has_v) {
       sensor = argv[++i];
     } else if (a == "--g-mps2" && has_v) {
-      if (!ParseNumber(argv[++i], &g) || !(g > 0 && g < 100)) return ArgError("--g-mps2 must be in (0, 100)");
+      if (!ParseNumber(argv[++i], &g) || !(g >= 1 && g <= 100)) return ArgError("--g-mps2 must be in [1, 100] m/s^2");
     } else if (a == "--field-nt" && has_v) {
       if (!ParseNumber(argv[++i], &field) || !(field > 1000 && field < 100000))
         return ArgError("--field-nt must be in (1000, 100000) nT");
@@ -316,9 +342,9 @@ int PlotCalibration(int argc, char** argv) {
   std::vector<Acc> acc;
   std::map<std::string, std::size_t> index;
   long line_no = 1;
-  while (std::getline(csv.in, line)) {
+  while (csv.Line(line)) {
     ++line_no;
-    if (line.empty() || line == "\r") continue;
+    if (line.empty()) continue;
     const std::vector<std::string> f = SplitCsv(line);
     const std::string where = "line " + std::to_string(line_no) + ": ";
     if (f.size() != csv.head.size())
@@ -352,6 +378,7 @@ int PlotCalibration(int argc, char** argv) {
     a.temp += t;
     ++a.n;
   }
+  if (!csv.error.empty()) return DataError(csv.error);
   auto poses = std::make_unique<tn::calib::PoseSet<double>>();
   for (const Acc& a : acc) {
     tn::calib::Pose<double> p;
@@ -486,9 +513,9 @@ int PlotReplay(int argc, char** argv) {
          last_e = NAN, last_n = NAN, max_innov = 0;
   long rows = 0, gps_points = 0, line_no = 1;
   std::string error;
-  while (std::getline(csv.in, line)) {
+  while (csv.Line(line)) {
     ++line_no;
-    if (line.empty() || line == "\r") continue;
+    if (line.empty()) continue;
     const std::vector<std::string> f = SplitCsv(line);
     const std::string where = "line " + std::to_string(line_no) + ": ";
     if (f.size() != csv.head.size()) {
@@ -559,6 +586,7 @@ int PlotReplay(int argc, char** argv) {
       ++gps_points;
     }
   }
+  if (!csv.error.empty()) return DataError(csv.error);
   const bool closed = std::fclose(nd) == 0 && std::fclose(gd) == 0;
   if (!error.empty()) return DataError(input + ": " + error);
   if (!closed) return DataError("cannot write the scratch files");
@@ -604,16 +632,22 @@ struct NavRow {
 /// Streams a .nav file row by row, checking every field.
 class NavReader {
  public:
+  NavReader() = default;
+  NavReader(const NavReader&) = delete;
+  NavReader& operator=(const NavReader&) = delete;
+  ~NavReader() { tn::host::CloseInput(f_); }
   bool Open(const std::string& path, std::string& err) {
     path_ = path;
-    in_.open(path);
-    if (!in_) return err = "cannot open '" + path + "'", false;
+    f_ = tn::host::OpenInput(path, err);
+    if (f_ == nullptr) return false;
+    in_ = tn::host::LineReader(f_);
     return true;
   }
   /// Next row: 1 ok, 0 end of file, -1 error (in err).
   int Next(NavRow& r, std::string& err) {
     std::string line;
-    while (std::getline(in_, line)) {
+    tn::host::LineReader::Status st;
+    while ((st = in_.Next(line)) == tn::host::LineReader::kLine) {
       ++line_;
       const std::size_t hash = line.find('#');
       if (hash != std::string::npos) line.resize(hash);
@@ -625,9 +659,7 @@ class NavReader {
         while (*p == ' ' || *p == '\t' || *p == ',' || *p == '\r') ++p;
         if (*p == '\0') break;
         if (n == 11) return Bad(err, "more than 11 numbers");
-        errno = 0;
-        f[n] = std::strtod(p, &end);
-        if (end == p || errno == ERANGE || !std::isfinite(f[n])) return Bad(err, "not a finite number");
+        if (!DecimalCell(p, &end, &f[n])) return Bad(err, "not a finite number");
         p = end;
         ++n;
       }
@@ -651,6 +683,7 @@ class NavReader {
       ++rows_;
       return 1;
     }
+    if (st == tn::host::LineReader::kError) return err = path_ + ": " + in_.error(), -1;
     return 0;
   }
   double week0() const { return week0_; }
@@ -660,8 +693,16 @@ class NavReader {
     err = path_ + " line " + std::to_string(line_) + ": " + what;
     return -1;
   }
+  // One cell from p up to the next blank or comma, by the one number rule (csv::ParseDecimal); *end after it.
+  static bool DecimalCell(const char* p, char** end, double* v) {
+    const char* e = p;
+    while (*e != '\0' && *e != ' ' && *e != '\t' && *e != ',' && *e != '\r') ++e;
+    *end = const_cast<char*>(e);
+    return tn::host::tools::csv::ParseDecimal(std::string(p, e).c_str(), v);
+  }
   std::string path_;
-  std::ifstream in_;
+  std::FILE* f_ = nullptr;
+  tn::host::LineReader in_{nullptr};
   long line_ = 0, rows_ = 0;
   double last_t_ = 0, week0_ = 0;
   bool have_week_ = false;

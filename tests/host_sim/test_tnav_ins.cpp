@@ -277,7 +277,7 @@ TEST(TnavIns, BadInputNamesFileAndLine) {
       {"baro columns", imu_ok, "", " --baro " + bcols, 1, bcols + ":1: expected 2 columns, got 3"},
       {"baro inf", imu_ok, "", " --baro " + bnan, 1, bnan + ":2: not a finite number 'inf'"},
       {"outage window", imu_ok, "", " --gnss-outages " + win, 1, win + ":2: expected 'start_s end_s' with end > start"},
-      {"config value", imu_ok, "", " --config " + cfgval, 1, cfgval + ":2: bad value for 'vrw_mps_rt_h'"},
+      {"config value", imu_ok, "", " --config " + cfgval, 1, cfgval + ":2: 'vrw_mps_rt_h' takes a number or an array of 3 numbers, not a JSON value"},
   };
   // A good solution already at --out: no bad input may replace it.
   WriteFile(out, "good\n");

@@ -170,7 +170,7 @@ TEST(TnavInsBroad, ArgumentErrors) {
                      {"ins", "--imu", kExcerpt, "--imu-format", "broad", "--out", out, "--config", cfg});
   EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.err.find(cfg), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("unknown option '--no-such-key'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("unknown config key 'no_such_key'"), std::string::npos) << r.err;
 }
 
 // The scorer against hand-made truth: the estimate differs from the optical quaternion by known rotations, so
