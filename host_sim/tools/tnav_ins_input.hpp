@@ -405,8 +405,8 @@ inline bool ReadConfigFile(const std::string& path, std::vector<ConfigEntry>* ou
       *err = path + ": larger than " + std::to_string(kMaxConfigBytes) + " bytes (not a config)";
       return false;
     }
+    if (in.line_no() > 1) text += '\n';
     text += line;
-    text += '\n';
   }
   CloseInput(f);
   if (st == LineReader::kError) {
