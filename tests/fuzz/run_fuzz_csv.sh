@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Builds the CSV libFuzzer target (tests/fuzz/fuzz_csv.cpp: the CSV readers of tnav) with clang
-# (-fsanitize=fuzzer,address,undefined; host code, so exceptions on) and runs it for a bounded time, seeded with
-# the repository's CSV files and a recording CSV written here. Usage: run_fuzz_csv.sh SOURCE_DIR WORK_DIR [SECONDS]
+# Builds the CSV libFuzzer target (tests/fuzz/fuzz_csv.cpp: the CSV readers of tnav, tnav ins's row parser and
+# its --config JSON) with clang (-fsanitize=fuzzer,address,undefined; host code, so exceptions on) and runs it for
+# a bounded time, seeded with the repository's CSV files and a recording CSV, a config and rows written here. Usage: run_fuzz_csv.sh SOURCE_DIR WORK_DIR [SECONDS]
 # Exit: 0 clean run, 77 clang/libFuzzer not available (ctest SKIP), anything else a crash or build failure.
 set -euo pipefail
 src=${1:?source dir}
@@ -46,6 +46,13 @@ t_s,sensor,a1x_mps2,a1y_mps2,a1z_mps2,a2x_mps2,a2y_mps2,a2z_mps2,a3x_mps2,a3y_mp
 1.120000,nmea,,,,,,,,,,,,,,,,,,,,,,,,,,,,"$GPGGA,100000.00,5230.978,N,01322.662,E,1,08,0.9,34.5,M,39.5,M,,*4A"
 2.000000,event,,,,,,,,,,,,,,,,,,,,,,,,,,,,"RECORD end frames 8 dropped 0"
 CSV
+# A tnav ins --config and IMU/GNSS rows (the ins readers' seeds).
+cat > "$work/corpus/config.json" <<'JSON'
+{"arw_deg_rt_h": [0.3, 0.3, 0.3], "lever_arm_m": [0, 0, 0.1], "nhc": false, "imu_frame": "fr\u0064",
+ "end_s": 1E1, "start-s": -0.5, "imu": "a \"b\" \ud83d\ude00"}
+JSON
+printf '# t dthx dthy dthz dvx dvy dvz\n0.005 0 0 0 0 0 -0.049\n0.010,1e-5,-2E-6,0,0,0,-0.049\n' > "$work/corpus/imu.txt"
+printf '0 0.2 -32.83 -68.79 700 5 5 10 nan nan nan\n' > "$work/corpus/nav.txt"
 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
   "$work/fuzz_csv" -max_total_time="$secs" -max_len=4096 -timeout=10 -rss_limit_mb=1024 -error_exitcode=1 \
   -artifact_prefix="$work/artifacts/" -print_final_stats=1 "$work/corpus" 2>&1 | tail -n 25
