@@ -1097,7 +1097,6 @@ int RunIns(int argc, char** argv) {
     if (a.rfind("--", 0) != 0) return ArgError("unexpected argument '" + a + "'");
     const input::OptionSpec* f = input::FindOption(a.substr(2));
     if (f == nullptr) return ArgError("unknown option '" + a + "'");
-    if (cli.count(f->name)) return ArgError("option " + a + " given twice");
     if (TakesValue(*f)) {
       if (i + 1 >= argc) return ArgError(a + " needs a value");
       cli[f->name] = argv[++i];

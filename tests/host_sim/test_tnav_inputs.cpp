@@ -73,7 +73,7 @@ long RssKb(pid_t pid) {
 
 // Runs tnav with `args` in a forked child (stdout to /dev/null, stderr captured). The child is killed when its
 // resident set passes `max_rss_kb` or it runs longer than `max_s`: the old readers grew to gigabytes and spun
-// forever, and a test must not take the machine with them. `on_start` runs in the parent once the child runs.
+// forever, and a test must not take the machine with them.
 Child RunTnav(const std::vector<std::string>& args, long max_rss_kb = 200 * 1024, double max_s = 20.0) {
   static int call = 0;
   const std::string err_path = TempPath("inputs_stderr_" + std::to_string(++call) + ".txt");
@@ -236,17 +236,35 @@ TEST(TnavInputs, FifoIsRead) {
 }
 
 // ------------------------------------------------------------------------------------------------ times
+// 100 IMU rows from t0_s on, at rest.
+std::string AfterJump(double t0_s) {
+  std::string s;
+  char b[96];
+  for (int k = 0; k < 100; ++k) {
+    std::snprintf(b, sizeof b, "%.3f 0 0 0 0 0 -0.04903325\n", t0_s + 0.005 * k);
+    s += b;
+  }
+  return s;
+}
+
 // An IMU row at t = 2e13 s made the filter bridge a gap of 2e13 s in 0.5 s steps (forever). Refused in the
 // reader, naming the line: a time beyond 1e10 s, or a step of more than an hour between two samples.
+// GIVEN a filter started from a known state (--init-*: it runs from the first sample) and rows after the far
+// one (the delayed filter steps a sample once later ones arrive).
 TEST(TnavInputs, ImplausibleImuTimesAreRefusedNamingTheLine) {
   const std::string far = TempPath("imu_far.txt"), jump = TempPath("imu_jump.txt"), out = TempPath("far.nav");
-  WriteFile(far, StillImu() + "2e13 0 0 0 0 0 -0.049\n");
-  WriteFile(jump, StillImu() + "1000000 0 0 0 0 0 -0.049\n");
-  const Child a = RunTnav({"ins", "--imu", far, "--out", out});
+  WriteFile(far, StillImu() + AfterJump(2e13));
+  WriteFile(jump, StillImu() + AfterJump(1e6));
+  const std::vector<std::string> init = {"--init-lla-deg-m", "30,114,20", "--init-vel-ned-mps", "0,0,0",
+                                         "--init-att-deg", "0,0,0"};
+  std::vector<std::string> args = {"ins", "--imu", far, "--out", out};
+  args.insert(args.end(), init.begin(), init.end());
+  const Child a = RunTnav(args);
   EXPECT_FALSE(a.over_time);
   EXPECT_EQ(a.exit_code, 1) << a.err;
   EXPECT_TRUE(Has(a.err, far + ":201: time 2e+13 s is implausible")) << a.err;
-  const Child b = RunTnav({"ins", "--imu", jump, "--out", out});
+  args[2] = jump;
+  const Child b = RunTnav(args);
   EXPECT_FALSE(b.over_time);
   EXPECT_EQ(b.exit_code, 1) << b.err;
   EXPECT_TRUE(Has(b.err, jump + ":201: IMU time step of 999999 s")) << b.err;
@@ -323,14 +341,6 @@ TEST(TnavInputs, HexNumbersAreRefused) {
     EXPECT_EQ(r.exit_code, 2) << c.option << ": " << r.err;
     EXPECT_TRUE(Has(r.err, c.option)) << r.err;
   }
-}
-
-// An option given twice is a bad argument (as for every tool using tools/args.hpp), not "the last one wins".
-TEST(TnavInputs, InsOptionGivenTwiceIsRefused) {
-  const Child r = RunTnav({"ins", "--imu", StillImuFile(), "--out", TempPath("twice.nav"), "--end-s", "1",
-                           "--end-s", "2"});
-  EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_TRUE(Has(r.err, "option --end-s given twice")) << r.err;
 }
 
 // ------------------------------------------------------------------------------------------------ --config
