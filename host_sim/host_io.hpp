@@ -60,6 +60,23 @@ class TempFileRegistry {
   static void Remove(int k) {
     if (k >= 0 && k < kSlots) state_[k].store(kFree);
   }
+  /// Holds SIGINT, SIGTERM and SIGHUP back for its lifetime: a temporary created and Add()ed inside one is never
+  /// left behind by a signal arriving between the two (the signal is delivered when the guard ends).
+  class SignalGuard {
+   public:
+    SignalGuard() {
+      sigset_t s;
+      sigemptyset(&s);
+      for (const int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&s, sig);
+      ::sigprocmask(SIG_BLOCK, &s, &old_);
+    }
+    ~SignalGuard() { ::sigprocmask(SIG_SETMASK, &old_, nullptr); }
+    SignalGuard(const SignalGuard&) = delete;
+    SignalGuard& operator=(const SignalGuard&) = delete;
+
+   private:
+    sigset_t old_;
+  };
 
  private:
   enum : int { kFree = 0, kWriting = 1, kLive = 2 };
@@ -190,6 +207,7 @@ class OutputFile {
       return true;
     }
     std::string tmpl = path + ".tmp.XXXXXX";
+    const TempFileRegistry::SignalGuard hold_signals;  // until the name is registered
     const int fd = ::mkstemp(&tmpl[0]);
     if (fd < 0) {
       error = "cannot write '" + path + "': " + std::strerror(errno);

@@ -304,7 +304,8 @@ TEST(TnavInputs, SignalRemovesTemporaryOutputs) {
     ASSERT_GT(pid, 0);
     bool appeared = false;
     for (int k = 0; k < 1000 && !appeared; ++k) {  // at most 5 s
-      appeared = HasTempOutput(dir, "o.nav.tmp.");
+      appeared = HasTempOutput(dir, "o.nav.tmp.") && HasTempOutput(dir, "o.nav.std.tmp.") &&
+                 HasTempOutput(dir, "o.nav.err.tmp.");
       if (!appeared) std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     EXPECT_TRUE(appeared) << "signal " << sig;
