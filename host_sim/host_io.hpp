@@ -9,14 +9,18 @@
 //     FIFOs (/dev/stdout, /dev/full, a terminal) are written through, and every write error is reported;
 //   - an output that is one of the tool's inputs, or two outputs that are one file, are refused before
 //     anything is opened (CheckOutputsAreNotInputs).
+//   - a temporary output name is removed when SIGINT, SIGTERM or SIGHUP ends the tool (TempFileRegistry).
 #pragma once
 
 #include <fcntl.h>
 #include <sys/stat.h>
+#include <sys/vfs.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -25,8 +29,92 @@
 
 namespace tn::host {
 
-/// Opens `path` for reading in binary mode ("-": stdin). Returns null with `error` ("'x': is a directory",
-/// "'x': is a device, not a file", "cannot open 'x': No such file or directory") when it cannot be read.
+/// True for a file of the kernel's pseudo file systems (/proc, /sys): "regular" files whose size says 0 and
+/// whose content is generated on each read (/proc/self/mem, /proc/kcore), never a tool's input.
+inline bool IsKernelFile(int fd) {
+  constexpr long kProcSuperMagic = 0x9fa0, kSysfsMagic = 0x62656572;  // linux/magic.h
+  struct statfs fs {};
+  if (::fstatfs(fd, &fs) != 0) return false;
+  const long type = static_cast<long>(fs.f_type);
+  return type == kProcSuperMagic || type == kSysfsMagic;
+}
+
+/// The temporary output names alive at this moment, removed by a handler of SIGINT, SIGTERM and SIGHUP that
+/// then re-raises the signal (the tool dies of it as before, without leaving `OUT.tmp.*` behind). Fixed slots
+/// and atomics only: the handler calls nothing but unlink(2) and raise(3), both async-signal-safe. The handlers
+/// are installed on the first Add(), for a signal whose disposition is still the default (a tool's own handler
+/// and an inherited "ignore", as nohup sets, are left alone).
+class TempFileRegistry {
+ public:
+  static constexpr int kSlots = 16;
+  static constexpr std::size_t kMaxPath = 4096;
+  /// Registers `path`; returns its slot, or -1 when every slot is taken or the name is too long (the file is
+  /// then only removed by the tool's own paths).
+  static int Add(const std::string& path) {
+    InstallHandlers();
+    if (path.size() >= kMaxPath) return -1;
+    for (int k = 0; k < kSlots; ++k) {
+      int free_slot = kFree;
+      if (!state_[k].compare_exchange_strong(free_slot, kWriting)) continue;
+      std::memcpy(paths_[k], path.c_str(), path.size() + 1);
+      state_[k].store(kLive);
+      return k;
+    }
+    return -1;
+  }
+  /// Forgets slot `k` (after the name was renamed into place or removed); -1 is ignored.
+  static void Remove(int k) {
+    if (k >= 0 && k < kSlots) state_[k].store(kFree);
+  }
+  /// Holds SIGINT, SIGTERM and SIGHUP back for its lifetime: a temporary created and Add()ed inside one is never
+  /// left behind by a signal arriving between the two (the signal is delivered when the guard ends).
+  class SignalGuard {
+   public:
+    SignalGuard() {
+      sigset_t s;
+      sigemptyset(&s);
+      for (const int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&s, sig);
+      ::sigprocmask(SIG_BLOCK, &s, &old_);
+    }
+    ~SignalGuard() { ::sigprocmask(SIG_SETMASK, &old_, nullptr); }
+    SignalGuard(const SignalGuard&) = delete;
+    SignalGuard& operator=(const SignalGuard&) = delete;
+
+   private:
+    sigset_t old_;
+  };
+
+ private:
+  enum : int { kFree = 0, kWriting = 1, kLive = 2 };
+  static void OnSignal(int sig) {
+    for (int k = 0; k < kSlots; ++k) {
+      if (state_[k].load() == kLive) ::unlink(paths_[k]);
+    }
+    ::raise(sig);  // SA_RESETHAND restored the default action: delivered when the handler returns
+  }
+  static void InstallHandlers() {
+    static std::atomic<bool> installed{false};
+    if (installed.exchange(true)) return;
+    for (const int sig : {SIGINT, SIGTERM, SIGHUP}) {
+      struct sigaction old {};
+      if (::sigaction(sig, nullptr, &old) != 0 || (old.sa_flags & SA_SIGINFO) != 0 || old.sa_handler != SIG_DFL) {
+        continue;
+      }
+      struct sigaction sa {};
+      sa.sa_handler = &TempFileRegistry::OnSignal;
+      sigemptyset(&sa.sa_mask);
+      sa.sa_flags = SA_RESETHAND;
+      (void)::sigaction(sig, &sa, nullptr);
+    }
+  }
+  static_assert(std::atomic<int>::is_always_lock_free, "the signal handler reads the slots' state");
+  static inline std::atomic<int> state_[kSlots] = {};
+  static inline char paths_[kSlots][kMaxPath] = {};
+};
+
+/// Opens `path` for reading in binary mode ("-": stdin). Returns null with `error` ("'x' is a directory, not a
+/// file", "'x' is a device or socket, not a file", "'x' is a /proc or /sys file, not a data file", "cannot
+/// open 'x': No such file or directory") when it cannot be read.
 inline std::FILE* OpenInput(const std::string& path, std::string& error) {
   std::FILE* f = path == "-" ? stdin : std::fopen(path.c_str(), "rb");
   if (f == nullptr) {
@@ -40,6 +128,8 @@ inline std::FILE* OpenInput(const std::string& path, std::string& error) {
     error = "'" + path + "' is a directory, not a file";
   } else if (!S_ISREG(st.st_mode) && !S_ISFIFO(st.st_mode)) {
     error = "'" + path + "' is a device or socket, not a file";
+  } else if (IsKernelFile(::fileno(f))) {
+    error = "'" + path + "' is a /proc or /sys file, not a data file";
   } else {
     return f;
   }
@@ -225,13 +315,13 @@ class OutputFile {
         ok = false;
         why = std::strerror(errno);
       } else {
-        tmp_.clear();
+        ForgetTemp();
         SyncDirectory();
       }
     }
     if (!ok) error = "cannot write '" + path_ + "': " + why;
     if (!tmp_.empty()) ::unlink(tmp_.c_str());
-    tmp_.clear();
+    ForgetTemp();
     return ok;
   }
   /// Closes without committing: a temporary file is removed, the final name is left as it was.
@@ -239,7 +329,7 @@ class OutputFile {
     if (f_ != nullptr && f_ != stdout) std::fclose(f_);
     f_ = nullptr;
     if (!tmp_.empty()) ::unlink(tmp_.c_str());
-    tmp_.clear();
+    ForgetTemp();
   }
 
  private:
@@ -256,6 +346,7 @@ class OutputFile {
                            (static_cast<unsigned long long>(::getpid()) << 32);
     const mode_t perm = existing != nullptr ? (existing->st_mode & 07777) : 0644;
     int fd = -1;
+    const TempFileRegistry::SignalGuard hold_signals;  // until the temporary's name is registered
     for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
       x = x * 6364136223846793005ULL + 1442695040888963407ULL + ++counter;  // a fresh name per attempt
       std::string name = path_ + ".tmp.";
@@ -268,6 +359,7 @@ class OutputFile {
       error = "cannot write '" + path_ + "': " + std::strerror(errno);
       return false;
     }
+    temp_slot_ = TempFileRegistry::Add(tmp_);
     if (existing != nullptr) {  // the replacement keeps the file's owner and mode (best effort: root only)
       (void)::fchown(fd, existing->st_uid, existing->st_gid);
       (void)::fchmod(fd, perm);
@@ -277,10 +369,15 @@ class OutputFile {
       error = "cannot write '" + path_ + "': " + std::strerror(errno);
       ::close(fd);
       ::unlink(tmp_.c_str());
-      tmp_.clear();
+      ForgetTemp();
       return false;
     }
     return true;
+  }
+  void ForgetTemp() {
+    TempFileRegistry::Remove(temp_slot_);
+    temp_slot_ = -1;
+    tmp_.clear();
   }
   // The rename is durable only once the directory entry is on disk; a failure here loses nothing written.
   void SyncDirectory() const {
@@ -293,6 +390,7 @@ class OutputFile {
 
   std::string path_, tmp_;
   std::FILE* f_ = nullptr;
+  int temp_slot_ = -1;  // in TempFileRegistry while tmp_ exists
 };
 
 /// Refuses an output that is one of the inputs, or two outputs that are one file (same device and inode;
