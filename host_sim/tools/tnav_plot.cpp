@@ -661,7 +661,7 @@ class NavReader {
         if (*p == '\0') break;
         if (n == 11) return Bad(err, "more than 11 numbers");
         if (!DecimalCell(p, &end, &f[n])) {
-          const std::string cell(p, end);
+          const std::string cell(p, static_cast<const char*>(end));
           if (cell != "nan" && cell != "-nan") return Bad(err, "not a finite number");
           f[n] = std::numeric_limits<double>::quiet_NaN();  // tnav ins's own "no solution" cell
           nan_cells |= 1u << n;
