@@ -8,24 +8,10 @@ set -euo pipefail
 src=${1:?source dir}
 work=${2:?work dir}
 secs=${3:-10}
-cxx=${TETRANAV_FUZZ_CXX:-$(command -v clang++ || command -v clang++-14 || true)}
-if [[ -z "$cxx" ]]; then
-  echo "run_fuzz_settings.sh: clang++ not found; skipping" >&2
-  exit 77
-fi
-mkdir -p "$work/corpus" "$work/artifacts"
-if ! "$cxx" -std=c++17 -O1 -g -fno-exceptions -fno-rtti -fsanitize=fuzzer,address,undefined \
-     -fno-sanitize-recover=undefined -DEIGEN_NO_MALLOC -I"$src" -isystem /usr/include/eigen3 \
-     "$src/tests/fuzz/fuzz_settings.cpp" "$src/firmware/app/record_store.cpp" \
-     "$src/firmware/app/calibration/calibration_record.cpp" "$src/drivers/recording/crc32.cpp" \
-     -o "$work/fuzz_settings" 2> "$work/build.log"; then
-  if grep -qE "libclang_rt.fuzzer|unsupported option '-fsanitize=fuzzer" "$work/build.log"; then
-    echo "run_fuzz_settings.sh: libFuzzer runtime missing (libclang-rt-dev); skipping" >&2
-    exit 77
-  fi
-  cat "$work/build.log" >&2
-  exit 1
-fi
+source "$src/tests/fuzz/fuzz_common.sh"
+fuzz_build fuzz_settings -fno-exceptions -fno-rtti -DEIGEN_NO_MALLOC -isystem /usr/include/eigen3 -- \
+  "$src/tests/fuzz/fuzz_settings.cpp" "$src/firmware/app/record_store.cpp" \
+  "$src/firmware/app/calibration/calibration_record.cpp" "$src/drivers/recording/crc32.cpp"
 # Seeds: the record of an identity calibration (calibration_set.hpp's layout: "TNCA", version 1, 6 slots, then
 # per slot 19 little-endian floats and poses/parameters/pad), twice (slots A and B), under each header mode, and
 # one with a settings tail.
@@ -40,7 +26,4 @@ for mode in range(8):
     open(f'{out}/record_mode{mode}', 'wb').write(bytes([mode]) + rec + rec)
 open(f'{out}/record_tail', 'wb').write(bytes([3]) + rec + b'OUTPUT NMEA' + rec + b'OUTPUT MAVLINK')
 PY
-UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-  "$work/fuzz_settings" -max_total_time="$secs" -max_len=8200 -timeout=10 -rss_limit_mb=1024 -error_exitcode=1 \
-  -artifact_prefix="$work/artifacts/" -print_final_stats=1 "$work/corpus" 2>&1 | tail -n 25
-exit "${PIPESTATUS[0]}"
+fuzz_run fuzz_settings 8200
