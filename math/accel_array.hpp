@@ -16,7 +16,9 @@
 // The symmetric part is quadratic in omega, so one sample fixes omega only up to its overall sign. The decoder
 // takes the relative signs (and, for full float precision, the small components) from the off-diagonal terms
 // Ws_ij = omega_i omega_j of the dominant axis, and the overall sign from the previous estimate propagated by
-// alpha dt. See docs/accel_array.md for the method, the noise study and where sign resolution fails.
+// alpha dt; a small state machine (AccelArraySign: resolved, held, unknown) says how far that sign can be
+// trusted. See docs/accel_array.md for the method, the state machine, the noise study and where sign
+// resolution fails.
 //
 // Pure math: no heap, no I/O, fixed-size Eigen; float on target, double on host as reference.
 #pragma once
@@ -46,6 +48,32 @@ enum class AccelArrayError : uint8_t {
 /// Human-readable text for an AccelArrayError (static storage).
 const char* AccelArrayErrorText(AccelArrayError e);
 
+/// How far the overall sign of a decoded omega can be trusted (docs/accel_array.md "Sign resolution"). The
+/// decoder keeps a sign reference (the last resolved rate, propagated by the measured alpha) and a trust bit;
+/// each sample falls in one of three states:
+enum class AccelArraySign : uint8_t {
+  /// The sign is a guess: a clear rate (measured |omega|^2 > 4 floor) appeared that the propagated reference
+  /// does not explain (the decoder was switched on, or reset, while the array was already turning). Entered
+  /// on such a sample from any state; kept (whatever the rate) until a rest or Reset(). Nothing is flagged
+  /// resolved in this state.
+  kUnknown = 0,
+  /// The sign is known: either (turning) the rate along the trusted prediction is above the floor and the
+  /// decoded omega follows the prediction, or (at rest) the measured |omega|^2 stayed at or below the floor for
+  /// rest_time_s, so omega is indistinguishable from zero, its sign does not matter and the reference is set to
+  /// zero; it stays "resolved from rest" until a rate rises above the floor, which the alpha-propagated
+  /// reference then tracks from zero. The decoder starts here (it assumes it is switched on at rest), and
+  /// Reset() returns here.
+  kResolved = 1,
+  /// The rate is below the floor in the middle of a motion (a slow reversal, a pass through zero, a pause
+  /// shorter than rest_time_s): the last resolved sign is carried by the alpha-propagated reference. Left for
+  /// kResolved when the rate rises above the floor along the reference or when the pause becomes a rest, for
+  /// kUnknown on a clear rate the reference does not explain.
+  kHeld = 2,
+};
+
+/// Short name of an AccelArraySign ("unknown", "resolved", "held"; static storage).
+const char* AccelArraySignText(AccelArraySign s);
+
 /// Tunables of the decoder's sign resolution.
 template <typename T>
 struct AccelArrayParams {
@@ -59,6 +87,12 @@ struct AccelArrayParams {
   /// above the noise of the alpha dt increments (5 mg on the 100 mm cube at 200 Hz: about 3 x 0.35 x 0.005).
   /// The default only rejects a prediction made of rounding noise.
   T prediction_floor_radps = T(1e-6);
+  /// The measured |omega|^2 must stay at or below omega_sq_floor_radps2 this long, s, for the array to count as
+  /// at rest (AccelArraySign::kResolved from rest: the sign reference is set to zero, and set to zero again
+  /// after every further rest_time_s of rest). Longer than a pass through zero of a fast motion (2 sqrt(floor) /
+  /// |alpha|: 0.16 s at 12.6 rad/s^2 with the 5 mg floor), short enough that a rest is seen at once. 0: every
+  /// sample at or below the floor counts as rest.
+  T rest_time_s = T(0.25);
 };
 
 /// One decoded sample, body frame.
@@ -77,6 +111,9 @@ struct AccelArrayMotion {
   /// above the floor, and omega_k^2 above the floor). False components are below the noise floor or carry a
   /// guessed sign; their values are still finite.
   std::array<bool, 3> omega_resolved = {false, false, false};
+  /// State of the overall sign for this sample (see AccelArraySign). omega_resolved[k] is true only in
+  /// kResolved while turning (at rest no component is above the floor).
+  AccelArraySign sign = AccelArraySign::kResolved;
   bool clamped = false;  ///< at least one radicand Ws_kk - sp was negative (noise) and clamped to 0
 };
 
@@ -116,11 +153,15 @@ class AccelArrayDecoder {
   /// Errors (state unchanged): kNonFiniteInput, kBadTimeStep. Never produces NaN from finite input.
   Result<AccelArrayMotion<T>, AccelArrayError> Decode(const std::array<Vec3, N>& specific_force_mps2, T dt_s);
 
-  /// Forgets the sign history and seeds it with a known rate (e.g. at rest: zero, or a gyro reading).
+  /// Forgets the sign history and seeds it with a known rate (e.g. at rest: zero, or a gyro reading): the
+  /// state becomes AccelArraySign::kResolved (from rest when |omega_radps|^2 is at or below the floor).
   void Reset(const Vec3& omega_radps = Vec3::Zero()) {
     omega_ref_radps_ = omega_radps;
     alpha_prev_radps2_.setZero();
     sign_known_ = true;
+    at_rest_ = !(omega_radps.squaredNorm() > params_.omega_sq_floor_radps2);
+    rest_elapsed_s_ = T(0);
+    sign_ = AccelArraySign::kResolved;
   }
 
   /// P in use (N x 3), after removing its (1,...,1) component: W = F P for raw readings F, R P = I.
@@ -135,8 +176,11 @@ class AccelArrayDecoder {
   void set_params(const AccelArrayParams<T>& params) { params_ = params; }
   /// Sign reference for the next sample (last resolved rate, or the alpha-propagated prediction), rad/s.
   const Vec3& omega_ref_radps() const { return omega_ref_radps_; }
-  /// False after the decoder had to guess the overall sign (no prediction while turning); Reset() clears it.
+  /// False after the decoder had to guess the overall sign (a clear rate the reference did not explain, i.e.
+  /// state kUnknown); a rest or Reset() makes it true again. Same as sign_state() != kUnknown.
   bool sign_known() const { return sign_known_; }
+  /// State of the overall sign after the last decoded sample (or Reset()); kResolved at construction.
+  AccelArraySign sign_state() const { return sign_; }
 
  private:
   static AccelArrayError Prepare(const Positions& r_body_m, const Rotations* rot, AccelArrayDecoder* out);
@@ -149,7 +193,10 @@ class AccelArrayDecoder {
   AccelArrayParams<T> params_{};
   Vec3 omega_ref_radps_ = Vec3::Zero();  // starts at rest
   Vec3 alpha_prev_radps2_ = Vec3::Zero();
-  bool sign_known_ = true;
+  T rest_elapsed_s_ = T(0);  // time the measured |omega|^2 has stayed at or below the floor (since the last zeroing)
+  bool sign_known_ = true;   // the reference's sign is not a guess
+  bool at_rest_ = true;      // a rest was seen and no rate has risen above the floor since
+  AccelArraySign sign_ = AccelArraySign::kResolved;
 };
 
 /// Forward model (for tools and tests of callers): sensor readings in body frame for a rigid-body motion,
@@ -327,9 +374,15 @@ Result<AccelArrayMotion<T>, AccelArrayError> AccelArrayDecoder<T, N>::Decode(
   const T q = pred[0] * Mu[0] + pred[1] * Mu[1] + pred[2] * Mu[2];
   const T uu = pred[0] * pred[0] + pred[1] * pred[1] + pred[2] * pred[2];
   const T pf = params_.prediction_floor_radps;
-  const bool global_ok = sign_known_ && uu > pf * pf && q > floor * uu;
+  // Turning: the measured rate along the prediction is above the floor, and either the prediction itself (the
+  // reference propagated by the measured alpha) is above half the floor's rate or the measured rate is clear
+  // (|omega|^2 > 4 floor, w2 below). Without the second condition a noisy sample at rest or in a slow pass
+  // through zero (reference near zero) would pose as a rate: there (omega . u_hat)^2 of pure noise exceeds a
+  // 3-sigma floor about once a second at 200 Hz, and the reference would jump to that noise.
+  const T w2 = -sp;  // measured |omega|^2 = trace(M)
+  const bool along = uu > pf * pf && q > floor * uu && (T(4) * uu > floor || w2 > T(4) * floor);
   T vv[3] = {T(0), T(0), T(0)};
-  if (global_ok) {
+  if (along) {
     const T inv = T(1) / std::sqrt(q);
     for (int k = 0; k < 3; ++k) vv[k] = Mu[k] * inv;
   } else {
@@ -349,20 +402,46 @@ Result<AccelArrayMotion<T>, AccelArrayError> AccelArrayDecoder<T, N>::Decode(
   }
   const Vec3 v(vv[0], vv[1], vv[2]);
   out.omega_radps = v;
-  for (int k = 0; k < 3; ++k) out.omega_resolved[static_cast<size_t>(k)] = global_ok && v(k) * v(k) > floor;
 
-  // Sign reference for the next sample: the decoded rate when resolved; otherwise keep integrating alpha (a
-  // noisy rate below the floor would randomise it). When there is no usable prediction at all but a clear
-  // rate (e.g. started while already turning), adopt it: its overall sign is then a guess, and nothing is
-  // flagged resolved until Reset() supplies a known rate.
-  if (global_ok) {
+  // Sign state machine (AccelArraySign, docs/accel_array.md "Sign resolution"). Rest and "clear rate" are
+  // judged on the measured |omega|^2 = trace(M) = -sp, which is linear in the readings (zero-mean noise, unlike
+  // the clamped magnitudes) and independent of the prediction, so noise at rest can neither fake a clear rate
+  // (4 floor is about 10 sigma of -sp for the floor's 3-sigma rule) nor stop a rest from being seen.
+  if (along) {
+    // Turning, sign from the prediction: the decoded rate is the next reference.
     omega_ref_radps_ = v;
-  } else if (uu <= floor && vv[0] * vv[0] + vv[1] * vv[1] + vv[2] * vv[2] > T(4) * floor) {
+    at_rest_ = false;
+    rest_elapsed_s_ = T(0);
+  } else if (w2 > T(4) * floor) {
+    // A clear rate the prediction does not explain (switched on while turning): adopt it, its sign a guess.
     omega_ref_radps_ = v;
     sign_known_ = false;
+    at_rest_ = false;
+    rest_elapsed_s_ = T(0);
   } else {
+    // Below the floor: keep integrating alpha (a noisy sub-floor rate would randomise the reference). Once
+    // the rate has stayed at or below the floor for rest_time_s the array is at rest: omega is zero within the
+    // noise, so the reference restarts from zero (which also ends a guessed sign and bounds the random walk
+    // of integrated alpha noise over a long rest).
     omega_ref_radps_ = Vec3(pred[0], pred[1], pred[2]);
+    rest_elapsed_s_ = w2 > floor ? T(0) : rest_elapsed_s_ + dt_s;
+    if (rest_elapsed_s_ >= params_.rest_time_s) {
+      omega_ref_radps_.setZero();
+      sign_known_ = true;
+      at_rest_ = true;
+      rest_elapsed_s_ = T(0);
+    }
   }
+  if (!sign_known_) {
+    sign_ = AccelArraySign::kUnknown;
+  } else if (along || at_rest_) {
+    sign_ = AccelArraySign::kResolved;
+  } else {
+    sign_ = AccelArraySign::kHeld;
+  }
+  out.sign = sign_;
+  const bool turning_resolved = along && sign_known_;
+  for (int k = 0; k < 3; ++k) out.omega_resolved[static_cast<size_t>(k)] = turning_resolved && v(k) * v(k) > floor;
   alpha_prev_radps2_ = out.alpha_radps2;
   return out;
 }
