@@ -1,5 +1,6 @@
 // tnav decode: gyro-free accelerometer-array decoder over a CSV stream (math/accel_array.hpp), and the
 // Monte-Carlo noise study behind docs/accel_array.md (--noise-study).
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -29,7 +30,7 @@ using tn::math::kStandardGravity_mps2;
 void Usage(std::FILE* out) {
   std::fprintf(out,
                "usage: tnav decode --input FILE.csv [--cube-side-m S | --positions FILE.csv] [--output FILE.csv]\n"
-               "                   [--float] [--omega-sq-floor X] [--flags]\n"
+               "                   [--float] [--omega-sq-floor X] [--rest-time S] [--reset-at T[,T...]] [--flags]\n"
                "       tnav decode --noise-study [--sigma-mg 5] [--cube-side-m 0.1] [--samples 20000] [--seed 1]\n"
                "\n"
                "Decodes N = 4..%d triaxial accelerometers (gyro-free IMU, Parsa, Angeles & Misra 2004) into the\n"
@@ -44,11 +45,20 @@ void Usage(std::FILE* out) {
                "  --float              decode in single precision (as on the target); default double\n"
                "  --omega-sq-floor X   sign-resolution floor on omega_i*omega_j, (rad/s)^2 (default 1e-4; noise\n"
                "                       study: 3 sigma of the symmetric part, about 1.0 for 5 mg on 100 mm)\n"
-               "  --flags              append columns resolvedx,resolvedy,resolvedz (0/1)\n"
+               "  --rest-time S        the measured |omega|^2 must stay at or below the floor this long, s, for the\n"
+               "                       array to count as at rest: the sign reference restarts from zero\n"
+               "                       (default 0.25; 0: every sample below the floor)\n"
+               "  --reset-at T[,T...]  the array is at rest at these times, s: the sign history is forgotten and\n"
+               "                       restarted from omega = 0 before the first sample with t_s >= T\n"
+               "  --flags              append columns resolvedx,resolvedy,resolvedz (0/1) and sign_state (0 unknown:\n"
+               "                       the sign is a guess, 1 resolved: turning with the sign tracked, or at rest,\n"
+               "                       2 held: below the floor mid-motion, the last resolved sign carried)\n"
                "\n"
                "Output header: t_s,acx_mps2,acy_mps2,acz_mps2,alphax_radps2,alphay_radps2,alphaz_radps2,\n"
                "omegax_radps,omegay_radps,omegaz_radps. The first sample assumes the array starts at rest\n"
-               "(sign reference omega = 0); later signs follow the previous omega + alpha dt.\n"
+               "(sign reference omega = 0); later signs follow the previous omega + alpha dt, and every rest\n"
+               "restarts the reference from zero. Started while turning, the sign is a guess (sign_state 0) until\n"
+               "the array comes to rest or a --reset-at time.\n"
                "\n"
                "--noise-study: white noise of sigma-mg per axis on every reading, steady rotation at a range of\n"
                "rates about z and about the body diagonal; prints a markdown table of sigma(alpha), sigma(omega)\n"
@@ -73,6 +83,8 @@ struct Options {
   bool use_float = false;
   bool flags = false;
   double omega_sq_floor = -1.0;  // < 0: 1e-4 for decoding, 3 sigma of M's entries for the noise study
+  double rest_time_s = -1.0;     // < 0: the decoder's default
+  std::vector<double> reset_at_s;  // sorted ascending
   bool noise_study = false;
   double sigma_mg = 5.0;
   long samples = 20000;
@@ -125,16 +137,18 @@ int DecodeStream(Input& in, const std::vector<Eigen::Vector3d>& pos, const Optio
   for (size_t i = 0; i < static_cast<size_t>(N); ++i) r[i] = pos[i].cast<T>();
   tn::math::AccelArrayParams<T> params;
   params.omega_sq_floor_radps2 = static_cast<T>(opt.omega_sq_floor < 0 ? 1e-4 : opt.omega_sq_floor);
+  if (opt.rest_time_s >= 0) params.rest_time_s = static_cast<T>(opt.rest_time_s);
   auto dec = D::Create(r, nullptr, params);
   if (!dec.ok()) return DataError(std::string("bad sensor positions: ") + tn::math::AccelArrayErrorText(dec.error()));
   bool ok = std::fprintf(out,
                          "t_s,acx_mps2,acy_mps2,acz_mps2,alphax_radps2,alphay_radps2,alphaz_radps2,omegax_radps,"
                          "omegay_radps,omegaz_radps%s\n",
-                         opt.flags ? ",resolvedx,resolvedy,resolvedz" : "") > 0;
+                         opt.flags ? ",resolvedx,resolvedy,resolvedz,sign_state" : "") > 0;
   std::string line;
   std::vector<double> v(in.head.size());
   double prev_t = 0.0;
   long samples = 0;
+  std::size_t next_reset = 0;
   tn::host::LineReader::Status st;
   while (ok && (st = in.lines->Next(line)) == tn::host::LineReader::kLine) {
     const long row = in.lines->line_no();
@@ -157,6 +171,12 @@ int DecodeStream(Input& in, const std::vector<Eigen::Vector3d>& pos, const Optio
     const double dt = samples == 0 ? 0.0 : v[0] - prev_t;
     prev_t = v[0];
     ++samples;
+    bool reset = false;
+    while (next_reset < opt.reset_at_s.size() && opt.reset_at_s[next_reset] <= v[0]) {
+      reset = true;
+      ++next_reset;
+    }
+    if (reset) dec.value().Reset();
     auto m = dec.value().Decode(f, static_cast<T>(dt));
     if (!m.ok())
       return DataError("sample " + std::to_string(samples) + ": " + tn::math::AccelArrayErrorText(m.error()));
@@ -170,8 +190,8 @@ int DecodeStream(Input& in, const std::vector<Eigen::Vector3d>& pos, const Optio
                       static_cast<double>(al.x()), static_cast<double>(al.y()), static_cast<double>(al.z()),
                       static_cast<double>(w.x()), static_cast<double>(w.y()), static_cast<double>(w.z())) > 0;
     if (ok && opt.flags)
-      ok = std::fprintf(out, ",%d,%d,%d", m->omega_resolved[0] ? 1 : 0, m->omega_resolved[1] ? 1 : 0,
-                        m->omega_resolved[2] ? 1 : 0) > 0;
+      ok = std::fprintf(out, ",%d,%d,%d,%d", m->omega_resolved[0] ? 1 : 0, m->omega_resolved[1] ? 1 : 0,
+                        m->omega_resolved[2] ? 1 : 0, static_cast<int>(m->sign)) > 0;
     ok = ok && std::fputc('\n', out) != EOF;
   }
   if (!ok) return DataError(std::string("write error: ") + std::strerror(errno ? errno : EIO));
@@ -264,6 +284,24 @@ int NoiseStudy(const Options& opt) {
   return 0;
 }
 
+// "T[,T...]": decimal seconds, any order (sorted here).
+bool ParseTimes(const char* text, std::vector<double>* out, std::string& why) {
+  for (const std::string& cell : SplitCsv(text)) {
+    double t = 0;
+    if (!ParseNumber(cell, &t)) {
+      why = "'" + cell + "' is not a decimal number of seconds";
+      return false;
+    }
+    out->push_back(t);
+  }
+  if (out->empty()) {
+    why = "no times given";
+    return false;
+  }
+  std::sort(out->begin(), out->end());
+  return true;
+}
+
 int RunDecode(int argc, char** argv) {
   Options opt;
   long long samples = opt.samples, seed = opt.seed;
@@ -273,6 +311,8 @@ int RunDecode(int argc, char** argv) {
       .Text("--positions", &opt.positions)
       .Number("--cube-side-m", &opt.cube_side_m, 0.0, 1.0e3, &opt.cube_given, true)
       .Number("--omega-sq-floor", &opt.omega_sq_floor, 0.0, 1.0e12)
+      .Number("--rest-time", &opt.rest_time_s, 0.0, 1.0e6)
+      .Custom("--reset-at", [&opt](const char* v, std::string& why) { return ParseTimes(v, &opt.reset_at_s, why); })
       .Number("--sigma-mg", &opt.sigma_mg, 0.0, 1.0e6)
       .Integer("--samples", &samples, 1, 100000000)
       .Integer("--seed", &seed, 0, 4294967295LL)
@@ -282,7 +322,11 @@ int RunDecode(int argc, char** argv) {
   if (const int rc = args.Run(argc, argv, 1, Usage); rc >= 0) return rc;
   opt.samples = static_cast<long>(samples);
   opt.seed = static_cast<unsigned>(seed);
-  if (opt.noise_study) return NoiseStudy(opt);
+  if (opt.noise_study) {
+    if (args.Seen("--reset-at") || args.Seen("--rest-time"))
+      return ArgError("--reset-at and --rest-time apply to decoding, not to --noise-study");
+    return NoiseStudy(opt);
+  }
   if (opt.input.empty()) return ArgError("--input FILE.csv is required (see --help)");
   if (opt.cube_given && !opt.positions.empty()) return ArgError("give either --cube-side-m or --positions, not both");
 

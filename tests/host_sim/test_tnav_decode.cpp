@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -344,6 +345,131 @@ TEST(TnavDecode, CoplanarAndMismatchedPositionsRejected) {
   WriteText(nanpos, "x_m,y_m,z_m\n0,0,0\n0.1,0,0\n0,0.1,0\nnan,0,0.1\n");
   r = Exec("decode --input " + in.string() + " --positions " + nanpos.string());
   EXPECT_EQ(r.status, 1);
+}
+
+// --- Sign state and resets -------------------------------------------------------------------------------
+// A rotation about body z only, attitude Rz(theta(t)) with theta given in closed form; the readings come, as
+// above, from differentiating the sensors' world positions twice (no decoder formula), optional white noise.
+struct ZSpin {
+  std::function<double(double)> theta;  // rad
+  std::function<double(double)> rate;   // d theta / dt, rad/s (the truth omega_z)
+};
+
+void WriteZSpin(const ZSpin& z, int samples, double rate_hz, double sigma_mps2, uint64_t seed,
+                const std::string& file) {
+  const auto r = std::vector<Vec3>{Vec3(-0.05, -0.05, 0.05), Vec3(0.05, 0.05, 0.05), Vec3(0.05, -0.05, -0.05),
+                                   Vec3(-0.05, 0.05, -0.05)};  // the 100 mm cube
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, sigma_mps2);
+  std::ofstream o(file);
+  o << kHeader4;
+  o.precision(17);
+  for (int k = 0; k < samples; ++k) {
+    const double t = k / rate_hz;
+    const auto C = [&](double u) { return Eigen::AngleAxisd(z.theta(u), Vec3::UnitZ()).toRotationMatrix(); };
+    o << t;
+    for (const Vec3& ri : r) {
+      const Vec3 acc_world = D2([&](double u) { return (C(u) * ri).eval(); }, t);
+      const Vec3 f = C(t).transpose() * (acc_world - kGravityNed) + Vec3(noise(rng), noise(rng), noise(rng));
+      o << "," << f.x() << "," << f.y() << "," << f.z();
+    }
+    o << "\n";
+  }
+}
+
+// Rows of `tnav decode --flags`: t_s and 9 values, then resolvedx,resolvedy,resolvedz,sign_state.
+std::vector<std::vector<double>> DecodeFlags(const std::string& args) {
+  const ToolRun run = Exec("decode --flags " + args);
+  EXPECT_EQ(run.status, 0) << run.out;
+  std::string header;
+  const auto rows = ReadOutput(run.out, &header);
+  EXPECT_EQ(header, std::string(kOutHeader) + ",resolvedx,resolvedy,resolvedz,sign_state");
+  for (const auto& row : rows) EXPECT_EQ(row.size(), 14u);
+  return rows;
+}
+
+// GIVEN the array already turning at -3 rad/s about z when the decoder starts (it assumes rest, so the sign is a
+// guess: sign_state 0, nothing flagged), the rate then passing through zero at t = 1 s and 3 s
+// (omega_z = -3 cos(pi t / 2)) WHEN --reset-at 1 says it is at rest at 1 s THEN from there the sign is
+// resolved (sign_state 1, z flagged) and right; without the reset it stays a guess (no rest lasts rest_time_s).
+TEST(TnavDecode, ResetAtForgetsAGuessedSign) {
+  const double kW = -3.0, kW_radps2 = 3.14159265358979 / 2.0;
+  const ZSpin z{[=](double t) { return kW / kW_radps2 * std::sin(kW_radps2 * t); },
+                [=](double t) { return kW * std::cos(kW_radps2 * t); }};
+  const std::string in = tn::test::TempPath("zspin.csv");
+  WriteZSpin(z, 800, 200.0, 0.0, 1, in);  // 4 s
+  const auto plain = DecodeFlags("--input " + in);
+  ASSERT_EQ(plain.size(), 800u);
+  for (const auto& row : plain) {
+    EXPECT_EQ(row[13], 0.0) << "t " << row[0];
+    EXPECT_EQ(row[10] + row[11] + row[12], 0.0) << "t " << row[0];
+  }
+  EXPECT_GT(plain[10][9], 0.0);  // the guess at the start is the wrong sign (the truth is -3 rad/s)
+  const auto reset = DecodeFlags("--input " + in + " --reset-at 1");
+  ASSERT_EQ(reset.size(), 800u);
+  int checked = 0;
+  for (const auto& row : reset) {
+    const double t = row[0], w = z.rate(t);
+    if (t < 1.0 - 1e-9) {
+      EXPECT_EQ(row[13], 0.0) << "t " << t;
+      continue;
+    }
+    if (std::fabs(w) < 0.1) continue;  // around the second pass through zero (held or resolved)
+    EXPECT_EQ(row[13], 1.0) << "t " << t;
+    EXPECT_EQ(row[12], 1.0) << "t " << t;
+    EXPECT_NEAR(row[9], w, 1e-5) << "t " << t;  // e_w / |omega| with e_w = 1e-7 (above): 1e-6 at 0.1 rad/s
+    ++checked;
+  }
+  EXPECT_GT(checked, 500);
+}
+
+// The case through the tool: 5 mg noise (seeded) on the 100 mm cube, 2 s at rest, then a spin-up to
+// 720 deg/s about z (omega_z = W (1 - cos(pi (t - 2) / 1 s)) / 2, then W); --omega-sq-floor 1.04 (3 sigma of an
+// entry of omega omega^T, docs/accel_array.md). THEN the fast rows (|omega| > 1.02 rad/s, the floor's rate) are
+// flagged resolved with the right sign in >= 95 % of rows, and the rest rows are sign_state 1 (at rest) or 2.
+TEST(TnavDecode, NoisyRestThenSpinIsResolved) {
+  const double kW = 4.0 * 3.14159265358979, kT = 1.0, kPi_ = 3.14159265358979;
+  const auto rate = [=](double t) {
+    if (t < 2.0) return 0.0;
+    if (t < 2.0 + kT) return kW * (1.0 - std::cos(kPi_ * (t - 2.0) / kT)) / 2.0;
+    return kW;
+  };
+  const auto theta = [=](double t) {
+    if (t < 2.0) return 0.0;
+    if (t < 2.0 + kT) return kW / 2.0 * ((t - 2.0) - kT / kPi_ * std::sin(kPi_ * (t - 2.0) / kT));
+    return kW / 2.0 * kT + kW * (t - 2.0 - kT);
+  };
+  const std::string in = tn::test::TempPath("noisy_spin.csv");
+  WriteZSpin(ZSpin{theta, rate}, 800, 200.0, 5e-3 * 9.80665, 23, in);  // 4 s
+  const auto rows = DecodeFlags("--input " + in + " --omega-sq-floor 1.04");
+  ASSERT_EQ(rows.size(), 800u);
+  int fast = 0, good = 0, rest_unknown = 0;
+  for (const auto& row : rows) {
+    const double w = rate(row[0]);
+    if (row[0] < 2.0 && row[13] == 0.0) ++rest_unknown;
+    if (std::fabs(w) <= 1.02) continue;
+    ++fast;
+    if (row[12] == 1.0 && row[13] == 1.0 && row[9] * w > 0) ++good;
+  }
+  EXPECT_EQ(rest_unknown, 0);
+  EXPECT_GT(fast, 300);
+  EXPECT_GE(good, 0.95 * fast) << good << " of " << fast;
+}
+
+TEST(TnavDecode, ResetAtAndRestTimeArguments) {
+  const std::string in = tn::test::TempPath("rest_args.csv");
+  WriteText(in, kHeader4 + "0,0,0,9.81,0,0,9.81,0,0,9.81,0,0,9.81\n");
+  for (const char* bad : {"--reset-at x", "--reset-at 1,,2", "--reset-at 1,nan", "--reset-at ,", "--rest-time -1",
+                          "--rest-time abc"}) {
+    const ToolRun r = Exec("decode --input " + in + " " + bad);
+    EXPECT_EQ(r.status, 2) << bad << ": " << r.out;
+    EXPECT_NE(r.out.find("tnav decode: error:"), std::string::npos) << bad;
+  }
+  ToolRun r = Exec("decode --noise-study --reset-at 1");
+  EXPECT_EQ(r.status, 2) << r.out;
+  r = Exec("decode --input " + in + " --reset-at 0.5,0 --rest-time 0 --flags");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find(",sign_state\n"), std::string::npos) << r.out;
 }
 
 }  // namespace
