@@ -23,18 +23,6 @@ const char* AccelArrayErrorText(AccelArrayError e) {
   return "unknown error";
 }
 
-const char* AccelArraySignText(AccelArraySign s) {
-  switch (s) {
-    case AccelArraySign::kUnknown:
-      return "unknown";
-    case AccelArraySign::kResolved:
-      return "resolved";
-    case AccelArraySign::kHeld:
-      return "held";
-  }
-  return "?";
-}
-
 template class AccelArrayDecoder<float, 4>;
 template class AccelArrayDecoder<double, 4>;
 

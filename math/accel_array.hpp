@@ -71,9 +71,6 @@ enum class AccelArraySign : uint8_t {
   kHeld = 2,
 };
 
-/// Short name of an AccelArraySign ("unknown", "resolved", "held"; static storage).
-const char* AccelArraySignText(AccelArraySign s);
-
 /// Tunables of the decoder's sign resolution.
 template <typename T>
 struct AccelArrayParams {

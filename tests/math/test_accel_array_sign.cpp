@@ -69,6 +69,30 @@ Vec3d RandomAxis(std::mt19937_64& rng) {
 
 Vec3d Rest() { return Vec3d::UnitZ(); }  // the axis of a zero rate does not matter
 
+// The decoder on the 100 mm cube with the 5 mg floors (default rest_time_s unless given).
+template <typename T>
+AccelArrayDecoder<T, 4> CubeDecoder(double rest_time_s = -1.0) {
+  const auto r = CubeArrayPositions<T>(T(0.1));
+  AccelArrayParams<T> p;
+  p.omega_sq_floor_radps2 = T(kFloor_radps2);
+  p.prediction_floor_radps = T(kPredictionFloor_radps);
+  if (rest_time_s >= 0) p.rest_time_s = T(rest_time_s);
+  auto made = AccelArrayDecoder<T, 4>::Create(r, nullptr, p);
+  EXPECT_TRUE(made.ok());
+  return made.ok() ? *made : AccelArrayDecoder<T, 4>();
+}
+
+// The four readings for one sample (centroid at rest under gravity) with 5 mg white noise from `rng`.
+template <typename T>
+std::array<Eigen::Matrix<T, 3, 1>, 4> NoisyReadings(const Sample& m, std::mt19937_64& rng) {
+  const auto r = CubeArrayPositions<double>(0.1);
+  std::normal_distribution<double> noise(0.0, kSigma_mps2);
+  const auto f = AccelArrayForward<double, 4>(r, Vec3d(0, 0, -9.80665), m.alpha_radps2, m.omega_radps);
+  std::array<Eigen::Matrix<T, 3, 1>, 4> ft;
+  for (std::size_t i = 0; i < 4; ++i) ft[i] = (f[i] + Vec3d(noise(rng), noise(rng), noise(rng))).cast<T>();
+  return ft;
+}
+
 // What the decoder made of one motion, counted over the samples whose true rate is above the floor's rate.
 struct Score {
   long fast = 0;             // samples with |omega_true| > the floor's rate
@@ -86,27 +110,13 @@ struct Score {
 // Runs the decoder (scalar T, as on the unit for float) over the motion with 5 mg noise from `seed`, counting
 // only samples from index `from` on. The decoder is built fresh: it assumes it is switched on at rest.
 template <typename T>
-Score RunDecoder(const std::vector<Sample>& motion, uint64_t seed, std::size_t from = 0,
-          AccelArrayDecoder<T, 4>* decoder_out = nullptr) {
-  using V = Eigen::Matrix<T, 3, 1>;
-  const auto r = CubeArrayPositions<double>(0.1);
-  std::array<V, 4> rt;
-  for (std::size_t i = 0; i < 4; ++i) rt[i] = r[i].cast<T>();
-  AccelArrayParams<T> p;
-  p.omega_sq_floor_radps2 = T(kFloor_radps2);
-  p.prediction_floor_radps = T(kPredictionFloor_radps);
-  auto made = AccelArrayDecoder<T, 4>::Create(rt, nullptr, p);
-  EXPECT_TRUE(made.ok());
-  AccelArrayDecoder<T, 4> d = *made;
+Score RunDecoder(const std::vector<Sample>& motion, uint64_t seed, std::size_t from = 0) {
+  AccelArrayDecoder<T, 4> d = CubeDecoder<T>();
   std::mt19937_64 rng(seed);
-  std::normal_distribution<double> noise(0.0, kSigma_mps2);
   Score s;
   for (std::size_t k = 0; k < motion.size(); ++k) {
     const Sample& m = motion[k];
-    const auto f = AccelArrayForward<double, 4>(r, Vec3d(0, 0, -9.80665), m.alpha_radps2, m.omega_radps);
-    std::array<V, 4> ft;
-    for (std::size_t i = 0; i < 4; ++i)
-      ft[i] = (f[i] + Vec3d(noise(rng), noise(rng), noise(rng))).cast<T>();
+    const auto ft = NoisyReadings<T>(m, rng);
     auto out = d.Decode(ft, T(kDt_s));
     EXPECT_TRUE(out.ok());
     if (!out.ok() || k < from) continue;
@@ -127,7 +137,6 @@ Score RunDecoder(const std::vector<Sample>& motion, uint64_t seed, std::size_t f
       if (right && any) ++s.flagged_right;
     }
   }
-  if (decoder_out != nullptr) *decoder_out = d;
   return s;
 }
 
@@ -248,27 +257,15 @@ TEST(AccelArraySignStates, RestSpinFlipStop) {
   const std::size_t flip_from = Generate({ramps[0], ramps[1]}).size();
   const std::size_t flip_to = Generate({ramps[0], ramps[1], ramps[2]}).size();
   const std::size_t stop_at = Generate({ramps[0], ramps[1], ramps[2], ramps[3]}).size();
-  const auto r = CubeArrayPositions<double>(0.1);
-  std::array<Eigen::Vector3f, 4> rf;
-  for (std::size_t i = 0; i < 4; ++i) rf[i] = r[i].cast<float>();
-  AccelArrayParams<float> p;
-  p.omega_sq_floor_radps2 = static_cast<float>(kFloor_radps2);
-  p.prediction_floor_radps = static_cast<float>(kPredictionFloor_radps);
-  auto made = AccelArrayDecoder<float, 4>::Create(rf, nullptr, p);
-  ASSERT_TRUE(made.ok());
-  AccelArrayDecoder<float, 4> d = *made;
+  AccelArrayDecoder<float, 4> d = CubeDecoder<float>();
   EXPECT_EQ(d.sign_state(), AccelArraySign::kResolved);  // it assumes it is switched on at rest
   std::mt19937_64 nrng(10);
-  std::normal_distribution<double> noise(0.0, kSigma_mps2);
   long unknown = 0, held_at_rest = 0, held_slow = 0, held_fast = 0, slow = 0;
   double max_ref_at_rest = 0;
   std::size_t last_held = 0;
   for (std::size_t k = 0; k < motion.size(); ++k) {
     const Sample& m = motion[k];
-    const auto f = AccelArrayForward<double, 4>(r, Vec3d(0, 0, -9.80665), m.alpha_radps2, m.omega_radps);
-    std::array<Eigen::Vector3f, 4> ff;
-    for (std::size_t i = 0; i < 4; ++i) ff[i] = (f[i] + Vec3d(noise(nrng), noise(nrng), noise(nrng))).cast<float>();
-    auto out = d.Decode(ff, static_cast<float>(kDt_s));
+    auto out = d.Decode(NoisyReadings<float>(m, nrng), static_cast<float>(kDt_s));
     ASSERT_TRUE(out.ok());
     EXPECT_EQ(out->sign, d.sign_state());
     EXPECT_EQ(d.sign_known(), out->sign != AccelArraySign::kUnknown);
@@ -308,12 +305,7 @@ TEST(AccelArraySignStates, RestSpinFlipStop) {
 // Switched on while turning: unknown (sign_known() false) until Reset() with the true rate, then resolved.
 TEST(AccelArraySignStates, UnknownUntilReset) {
   const auto r = CubeArrayPositions<double>(0.1);
-  AccelArrayParams<double> p;
-  p.omega_sq_floor_radps2 = kFloor_radps2;
-  p.prediction_floor_radps = kPredictionFloor_radps;
-  auto made = AccelArrayDecoder<double, 4>::Create(r, nullptr, p);
-  ASSERT_TRUE(made.ok());
-  AccelArrayDecoder<double, 4> d = *made;
+  AccelArrayDecoder<double, 4> d = CubeDecoder<double>();
   const Vec3d w(3.0, -4.0, 5.0);  // 405 deg/s, steady
   const auto f = AccelArrayForward<double, 4>(r, Vec3d(0, 0, -9.80665), Vec3d::Zero(), w);
   for (int k = 0; k < 50; ++k) {
@@ -345,12 +337,7 @@ TEST(AccelArraySignStates, RestTimeParameter) {
   const auto rest = AccelArrayForward<double, 4>(r, Vec3d(0, 0, -9.80665), Vec3d::Zero(), Vec3d::Zero());
   const auto spin = AccelArrayForward<double, 4>(r, Vec3d(0, 0, -9.80665), Vec3d::Zero(), Vec3d(0, 0, 5.0));
   for (const double rest_time : {0.0, 1.0}) {
-    AccelArrayParams<double> p;
-    p.omega_sq_floor_radps2 = kFloor_radps2;
-    p.rest_time_s = rest_time;
-    auto made = AccelArrayDecoder<double, 4>::Create(r, nullptr, p);
-    ASSERT_TRUE(made.ok());
-    AccelArrayDecoder<double, 4> d = *made;
+    AccelArrayDecoder<double, 4> d = CubeDecoder<double>(rest_time);
     d.Reset(Vec3d(0, 0, 5.0));
     ASSERT_TRUE(d.Decode(spin, kDt_s).ok());
     EXPECT_EQ(d.sign_state(), AccelArraySign::kResolved);
