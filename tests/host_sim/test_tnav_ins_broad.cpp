@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -133,9 +134,10 @@ TEST(TnavInsBroad, BadInputLeavesTheOutputAlone) {
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.err.find("tnav ins: error: " + bad + " line 4:"), std::string::npos) << r.err;
   EXPECT_EQ(ReadWholeFile(out), "good solution\n");
-  std::FILE* part = std::fopen((out + ".part").c_str(), "r");
-  EXPECT_EQ(part, nullptr);
-  if (part != nullptr) std::fclose(part);
+  // No temporary beside it (host_io.hpp's OutputFile names them keep.nav.tmp.XXXXXX).
+  for (const auto& entry : std::filesystem::directory_iterator(tn::test::ProcessTempDir())) {
+    EXPECT_EQ(entry.path().filename().string().rfind("keep.nav.tmp.", 0), std::string::npos) << entry.path();
+  }
 }
 
 TEST(TnavInsBroad, ArgumentErrors) {
