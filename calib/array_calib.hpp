@@ -1,4 +1,4 @@
-// Array calibration of the gyro-free accelerometer assembly as a whole (issue 4, item 6).
+// Array calibration of the gyro-free accelerometer assembly as a whole.
 //
 // Two stages, both pure and bounded:
 //  1. Each triaxial sensor's General Sensor Model from still poses (omega = 0, so every sensor reads the same

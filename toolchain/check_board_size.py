@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Fails when the board image is over issue 11's memory limits (toolchain/test_all.sh runs it after the builds).
+"""Fails when the board image is over its memory limits (toolchain/test_all.sh runs it after the builds).
 
 Usage: toolchain/check_board_size.py [build/stm32f405/bin/tetranav.elf] [--size arm-none-eabi-size]
                                     [--skip-missing] [--expect-over]
@@ -10,7 +10,7 @@ Reads `arm-none-eabi-size -A` (section sizes and addresses):
   main SRAM = .data + .bss and anything else at 0x2000 0000 ..: limit 64 KB (65,536 B); the stack comes on
               top (the linker script keeps at least 8 KB for it)
   CCM       = sections at 0x1000 0000 .. (.ccmbss): reported, at most 64 KB by the linker script; this check
-              also wants 10 KB of it free (the estimator's NavSystem growth, issue 11)
+              also wants 10 KB of it free (room for the estimator's NavSystem to grow)
 Exit status 0 within the limits, 1 over a limit, 2 on a usage or read error (no such file, no size tool);
 77 (ctest's skip) with --skip-missing when the image has not been built; --expect-over inverts 0 and 1 (the
 check's own test: the QEMU image, which has no CCM, is over the main-SRAM limit).

@@ -11,7 +11,7 @@ for p in qemu stm32f405 host host-asan; do
   cmake --preset "$p" >/dev/null
   cmake --build --preset "$p" -j2
 done
-# Issue 11's limits on the board image: flash <= 256 KB, static main SRAM <= 64 KB, >= 10 KB CCM free.
+# The board-size limits: flash <= 256 KB, static main SRAM <= 64 KB, >= 10 KB CCM free.
 python3 toolchain/check_board_size.py build/stm32f405/bin/tetranav.elf
 ctest --preset host -j2
 # Tests labelled `once` (the QEMU runs of the ARM image, the clang libFuzzer runs, the tests that drive real

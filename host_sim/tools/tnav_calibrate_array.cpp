@@ -1,4 +1,4 @@
-// tnav calibrate array: calibration of the gyro-free accelerometer array as a whole (issue 4, item 6) from a CSV
+// tnav calibrate array: calibration of the gyro-free accelerometer array as a whole from a CSV
 // session: each sensor's General Sensor Model from the still poses (calib/fit.hpp), then the decoder's P matrix
 // from uniform rotations at known rates (calib/array_calib.hpp). Called from tnav_calibrate.cpp's dispatch.
 #include <cerrno>

@@ -17,7 +17,9 @@ std::vector<Command>& Registry() {
 }
 
 // The forms of each command, one line each, printed under its summary when the command is built in (a line
-// for a command that is not registered is not printed). A new command or form is one line here.
+// for a command that is not registered is not printed). A new form of an existing command is one line here. A
+// new command takes two edits: its own tools/tnav_<name>.cpp, which registers it with TNAV_COMMAND
+// (tnav_command.hpp; host_sim/CMakeLists.txt builds every tools/*.cpp into tnav), and its forms here.
 struct Form {
   const char* command;
   const char* synopsis;

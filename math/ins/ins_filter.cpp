@@ -1374,7 +1374,7 @@ InsOutput<T> InsFilter<T, N, S>::Output() const {
 
 #if !defined(TN_INS_FILTER_SCALE_TU) && !defined(TN_INS_FILTER_DOUBLE_TU)
 template class InsFilter<float>;
-template class InsFilter<float, 64>;  // the unit (firmware/app/nav/nav_system.hpp: 0.3 s fusion delay)
+template class InsFilter<float, 64>;  // the unit (nav_system.hpp; its 0.31 s delay: unit_ins_params.hpp)
 template class InsFilter<float, 1>;  // no fusion delay: the smallest footprint (bench image, tests)
 #elif defined(TN_INS_FILTER_DOUBLE_TU)
 // The 16-state double filter (tnav ins, tests), with its smoother tap (ins_filter_double.cpp): apart, so that

@@ -73,8 +73,9 @@ enum class [[nodiscard]] InsStatus : uint8_t {
   kNotAligned,     // a measurement or step before the filter has an attitude
   kNonFinite,      // NaN or infinite input
   kBadTime,        // timestamp not after the previous one, or dt_s outside (0, 1] s
-  kTooLate,        // delayed sample older than the fusion horizon: dropped (counted)
-  kBufferFull,     // more pending samples than kMeasBufferSize: the oldest was dropped
+  kTooLate,        // delayed sample too old to fuse (see Add*): refused, returned to the caller, counted nowhere
+  kBufferFull,     // more pending samples than kMeasBufferSize: the new one queued, the oldest dropped, not
+                   // counted (the caller sees this status only)
   kOutOfRange,     // value outside its physical range (sigma <= 0, latitude beyond 89.9 deg, ...)
 };
 
@@ -343,12 +344,19 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
   /// changes but imu_rejected(), which counts the kNonFinite and kOutOfRange samples.
   InsStatus AddImu(const ImuSample<T>& s);
   /// Queues a GNSS fix for fusion at its time of validity. Errors: kNonFinite, kOutOfRange (sigma <= 0 or
-  /// latitude beyond 89.9 deg), kTooLate, kBufferFull (the oldest pending fix was dropped).
+  /// latitude beyond 89.9 deg), kNotAligned, kTooLate (more than 0.2 s before the delayed filter's time:
+  /// refused), kBufferFull (queued, the oldest pending fix was dropped). Neither kTooLate nor kBufferFull is
+  /// counted by the filter: a caller that wants the count keeps it.
   InsStatus AddGnss(const GnssSample<T>& s);
+  /// Queues a magnetometer sample (heading update) like AddGnss. Errors: kNonFinite, kOutOfRange (zero field),
+  /// kNotAligned, kTooLate, kBufferFull (as AddGnss, not counted).
   InsStatus AddMag(const MagSample<T>& s);
+  /// Queues a barometric height like AddGnss. Errors: kNonFinite, kNotAligned, kTooLate, kBufferFull (as
+  /// AddGnss, not counted).
   InsStatus AddBaro(const BaroSample<T>& s);
   /// The unit is known to be still at t_us (e.g. a detector or "parked" input): zero-velocity and
-  /// zero-angular-rate updates at that time, gated like every other measurement.
+  /// zero-angular-rate updates at that time, gated like every other measurement. Errors: kNotAligned, kTooLate,
+  /// kBufferFull (as AddGnss, not counted).
   InsStatus AddStill(uint64_t t_us);
   /// An accelerometer-array sample (see ArrayRateSample), paired with the raw gyro rate of the IMU interval
   /// covering its time of validity (add that IMU sample first: the pending delay buffer or the last filtered
@@ -356,7 +364,8 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
   /// the gyro bias, when the filter reaches the window's last sample (MeasKind kMeasArray, flag
   /// kFlagArrayRejected). Errors (nothing changes): kNotAligned, kNonFinite, kOutOfRange (w_std <= 0, an
   /// entry beyond 1e4 (rad/s)^2), kBadTime (after the newest IMU sample), kTooLate (before the last filtered
-  /// IMU interval); kBufferFull: more than kMeasBufferSize closed windows wait, the oldest was dropped.
+  /// IMU interval); kBufferFull: more than kMeasBufferSize closed windows wait, the oldest was dropped. Neither
+  /// kTooLate nor kBufferFull is counted by the filter.
   InsStatus AddArrayRate(const ArrayRateSample<T>& s);
 
   /// Magnetic reference for the heading update, e.g. from a field model at the current position (the unit

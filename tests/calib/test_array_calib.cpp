@@ -1,4 +1,4 @@
-// Array calibration (issue 4, item 6): a synthetic 4-sensor array with +-0.5 mm position errors and 1 degree
+// Array calibration: a synthetic 4-sensor array with +-0.5 mm position errors and 1 degree
 // sensor misalignments (plus bias and scale errors), calibrated from still poses and uniform rotations at known
 // rates, then decoding fresh motions within noise. The forward model (rigid-body specific force
 // f_i = a_c + alpha x r_i + omega x (omega x r_i) at the TRUE positions, seen through each sensor's true

@@ -1,6 +1,6 @@
 // Direction binning (calib/direction_bins.hpp) and the noise estimate from the samples (calib/noise_estimate.hpp),
 // checked on an independent forward model (tests/calib/synth_session.hpp): a magnetometer with known hard and
-// soft iron, turned smoothly through the sphere, with white noise of known sigma (issue 15).
+// soft iron, turned smoothly through the sphere, with white noise of known sigma.
 #include <gtest/gtest.h>
 
 #include <algorithm>

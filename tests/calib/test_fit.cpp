@@ -1,4 +1,4 @@
-// General Sensor Model fit on synthetic sessions with known truth (issue 4, item 9). The truth and the raw
+// General Sensor Model fit on synthetic sessions with known truth. The truth and the raw
 // readings come from the independent forward model in synth_session.hpp.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Real sessions (issue 4, item 9): the imucal accelerometer session against imucal's own Ferraris calibration
+// Real sessions: the imucal accelerometer session against imucal's own Ferraris calibration
 // shipped beside it, and the ellipsoid_fit_python magnetometer sample against an independent general-quadric fit.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Steady-pose detection on a synthetic stream: still segments separated by motion (issue 4, item 4).
+// Steady-pose detection on a synthetic stream: still segments separated by motion.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -78,7 +78,7 @@ StillParams<S> Params(int window, S max_std, int min_windows, int trim) {
   return p;
 }
 
-// Issue 13 item 7: a step from one pose to another that falls exactly on a window boundary leaves both windows
+// A step from one pose to another that falls exactly on a window boundary leaves both windows
 // still; the detector must still see two poses (before the fix it merged them into one averaged pose).
 TEST(CalibStillDetector, StepOnAWindowBoundaryGivesTwoPoses) {
   auto det = std::make_unique<StillDetector<double>>(Params(50, 15.0, 4, 1));

@@ -27,7 +27,7 @@ foreach(kind demo faults)
                        ENVIRONMENT "ASAN_OPTIONS=;UBSAN_OPTIONS=")
 endforeach()
 
-# Issue 11's memory limits on the board image (toolchain/check_board_size.py: flash <= 256 KB, static main
+# The board-size limits on the board image (toolchain/check_board_size.py: flash <= 256 KB, static main
 # SRAM <= 64 KB, >= 10 KB of CCM free; arm-none-eabi-size -A). toolchain/test_all.sh also runs it right after
 # the builds; here it is skipped (77) when build/stm32f405 has not been built. The second test is the check's
 # own: the QEMU image (no CCM, everything in the main SRAM, ~100 KB) must be reported over the limit.

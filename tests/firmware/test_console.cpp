@@ -234,7 +234,7 @@ TEST(ConsoleInput, TooManyArguments) {
   EXPECT_EQ(b.c.LinesExecuted(), 0u);
 }
 
-// A bad argument is an argument error whether or not a navigation system is installed (issue 13 item 9).
+// A bad argument is an argument error whether or not a navigation system is installed.
 TEST(ConsoleInput, AirQnhArgumentCheckedWithoutNavigation) {
   Bare b;
   const std::string arg_error = "ERROR AIR QNH: give hPa between 870 and 1085\r\n";

@@ -1,6 +1,6 @@
 // A stored record that passes its CRC but does not decode (here: a record of a later record version, as a newer
 // firmware would leave it) must not silently reset the calibration to identity: the other slot is tried, and
-// the boot banner and CAL SHOW say so (issue 13 item 8).
+// the boot banner and CAL SHOW say so.
 #include <gtest/gtest.h>
 
 #include <cstring>

@@ -652,7 +652,7 @@ TEST(SelfCal, MagnetometerAgainstWmmFieldStrength) {
   EXPECT_LT(std::sqrt(sq / 40), 40.0);  // float WMM is within 5 nT; 30 poses of 100 nT noise
 }
 
-// Issue 15: a hand-rotated capture of 5,000 magnetometer readings (the forward model of tests/calib: known hard
+// A hand-rotated capture of 5,000 magnetometer readings (the forward model of tests/calib: known hard
 // and soft iron, 250 nT noise, one reading per magnetometer task run) through SELF_CALIBRATE MAG. The unit keeps
 // collecting while it is turned, bins into at most 256 direction cells of the same pose memory, shows the
 // coverage as it grows, and the stored model recovers the truth within 3 reported standard errors.
@@ -741,7 +741,7 @@ TEST(SelfCal, MagnetometerHandRotated5000ReadingsBinnedRecoverTheTruth) {
   }
 }
 
-// Issue 13 item 7 on the unit: only the classic six vise poses, each labelled with SELF_CALIBRATE POSE: 18
+// On the unit, only the classic six vise poses, each labelled with SELF_CALIBRATE POSE: 18
 // residuals for 12 unknowns per sensor are accepted and stored, reported USABLE (not GOOD: fewer than 2
 // residuals per unknown). Before: "too few poses (at least 9 needed ...)", nothing stored.
 TEST(SelfCal, SixLabelledVisePosesAreAcceptedAsUsable) {

@@ -1,4 +1,4 @@
-// SELF_CALIBRATE's compact pose memory (firmware/app/calibration/session.*, issue 11 item 4): the session keeps
+// SELF_CALIBRATE's compact pose memory (firmware/app/calibration/session.*): the session keeps
 // its still poses as 36-byte StoredPose records instead of calib::Pose<float> in a PoseSet per sensor. The
 // reference here is the calib library used directly, as the session did before: calib::StillDetector<float>
 // with its own 256-pose PoseSet on the same 200 Hz samples (a second observer on the acquisition tap), and

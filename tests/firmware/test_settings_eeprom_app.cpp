@@ -1,4 +1,4 @@
-// The application with its settings on the EEPROM (issue 13 item 8): a save runs in the background task one
+// The application with its settings on the EEPROM: a save runs in the background task one
 // bus transaction per slice and is reported when done; the next start loads it from the EEPROM; CAL SHOW
 // reports the wear. With only the stalling internal flash, a save is refused while the unit navigates.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// STATUS shows every fault counter (issue 13 item 6): the tasks' hook errors, the array decoder's and the
+// STATUS shows every fault counter: the tasks' hook errors, the array decoder's and the
 // mechanization's rejections, the feed's failed reads and the console UART's receive losses by kind. The
 // expected numbers are the faults the test doubles inject, counted by the doubles themselves.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Two units in one process share nothing (issue 14 item 1): each builds its own Services (SELF_CALIBRATE
+// Two units in one process share nothing: each builds its own Services (SELF_CALIBRATE
 // session, recorder, calibration in use, sensor taps, telemetry output) next to its App and NavSystem, and the
 // two are stepped in alternation, 10 ms at a time, on their own clocks. Before, these lived in static
 // registries keyed by the App: starting a session in the second unit rebuilt the first unit's session, and

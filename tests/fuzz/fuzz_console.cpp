@@ -3,7 +3,7 @@
 // Built and run by tests/fuzz/run_fuzz_console.sh (ctest firmware.console_fuzz) with
 // -fsanitize=fuzzer,address,undefined. Besides memory safety it checks the editor's contract:
 // - what a terminal shows of the echo (BS moves left, characters overwrite) is, word for word, the line the
-//   command receives (issue 13 item 9: echoed == executed);
+//   command receives (echoed == executed);
 // - every executed line has at most kMaxLine characters and only printable ASCII;
 // - the pending line never exceeds kMaxLine.
 #include <cstddef>

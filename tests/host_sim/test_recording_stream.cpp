@@ -1,4 +1,4 @@
-// Issue 13, items 4, 5 and 10: the recording is read as a stream (memory bounded by design, a bad CSV rejected
+// The recording is read as a stream (memory bounded by design, a bad CSV rejected
 // at its first line without reading the rest), a concatenated or restarted recording is detected and refused by
 // the replay, and a header with one or two flipped bits is repaired instead of rejecting the whole file.
 #include <gtest/gtest.h>

@@ -300,7 +300,7 @@ TEST(ReplayNavBadData, NanFramesAreRejectedAndChangeNothing) {
   tn::host::Recording bad = rec;
   // Poison the array samples between 15 and 16 s and a magnetometer and air frame: the solution must not become
   // NaN. A NaN in one H48C (values[0] is sensor 1's x) leaves three good ones: those samples are decoded in the
-  // degraded array mode (issue 13 item 6) instead of being rejected, all 200 of them (15.000 .. 15.995 s).
+  // degraded array mode instead of being rejected, all 200 of them (15.000 .. 15.995 s).
   for (auto& f : bad.frames) {
     if (f.t_us >= 15000000 && f.t_us < 16000000 &&
         (f.type == tn::drivers::recording::FrameType::kAccelArray ||

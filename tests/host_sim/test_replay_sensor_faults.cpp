@@ -1,4 +1,4 @@
-// A stuck H48C in a replay (issue 13 item 6): from t = 50 s sensor 2 of the synthetic drive (host_sim/
+// A stuck H48C in a replay: from t = 50 s sensor 2 of the synthetic drive (host_sim/
 // synth_recording.hpp, seed 7: 5 mg noise) repeats its 50.000 s reading. One second (200 identical samples)
 // later the unit names it in STATUS and in the replay CSV, with the time the readings froze, leaves it out of
 // the array decode and keeps navigating on the other three H48Cs and the gyros: the end position stays within

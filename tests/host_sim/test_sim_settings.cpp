@@ -1,5 +1,5 @@
 // tetranav-sim --settings FILE: the settings (calibration records) survive between runs; a NUL byte in the
-// console input does not swallow its line end (issue 13 item 9).
+// console input does not swallow its line end.
 //
 // The calibration run replays a recording built here from a forward model: a unit at rest on 12 still poses of
 // 3 s, separated by 1 s turns, whose three gyros read a constant bias b = (0.0123, -0.0071, 0.0042) rad/s on

@@ -144,7 +144,7 @@ TEST_F(TnavAir, BadInputGivesClearErrorAndNonZeroExit) {
   } cases[] = {
       {"--static-pa 0 --diff-pa 100 --oat-c 15", 1, "static pressure must be positive"},
       {"--static-pa -5 --diff-pa 100 --oat-c 15", 1, "static pressure must be positive"},
-      // nan is not a number, like abc (issue 13 item 11: one exit code for both, 2 = bad arguments).
+      // nan is not a number, like abc (one exit code for both, 2 = bad arguments).
       {"--static-pa nan --diff-pa 100 --oat-c 15", 2, "not a decimal number"},
       {"--static-pa 101325 --diff-pa nan --oat-c 15", 2, "not a decimal number"},
       {"--static-pa 101325 --diff-pa 100 --oat-c 15 --rh-pct 120", 1, "relative humidity"},

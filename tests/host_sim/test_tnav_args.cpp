@@ -1,4 +1,4 @@
-// Issue 13, item 11: the one argument and number layer of every tool (host_sim/tools/args.hpp, csv_util.hpp),
+// The one argument and number layer of every tool (host_sim/tools/args.hpp, csv_util.hpp),
 // its rules tested once here, and through the tools that used to break them.
 #include <gtest/gtest.h>
 

@@ -154,7 +154,7 @@ TEST_F(TnavCalibrate, ImucalSixPosesAtLeastAsGoodAsTheShippedFerrarisCalibration
   EXPECT_LE(ours, ref);
 }
 
-// Issue 13 item 7: the classic six-position calibration straight from imucal's six poses (one label each, with
+// The classic six-position calibration straight from imucal's six poses (one label each, with
 // the known direction): 18 residuals for 12 unknowns is accepted (before: "only 6 poses, at least 9 needed"),
 // but with 6 spare degrees of freedom it is not GOOD (the rule: GOOD needs at least 2 residuals per unknown).
 TEST_F(TnavCalibrate, ImucalClassicSixPosesAreAcceptedButNotGood) {
@@ -269,7 +269,7 @@ TEST_F(TnavCalibrate, BadFilesGiveClearErrorsAndNonZeroExit) {
       {"nocol.csv", "x,y\n1,2\n", "accel", 1, "missing column 'z'"},
       {"nan.csv", "x,y,z\n" + SphereRows(20, false) + "1,nan,3\n", "accel", 1, "not a finite number"},
       {"few.csv", "x,y,z\n" + SphereRows(8, false), "accel", 1, "only 8 poses: too few poses (the residuals must outnumber the unknowns)"},
-      // Issue 13 item 11: a duplicate header column is named as such (before: "one plane", the two x columns
+      // A duplicate header column is named as such (before: "one plane", the two x columns
       // read the same cells); a lone ref_x is an error (before: silently ignored).
       {"dup.csv", "x,y,x\n" + SphereRows(20, false), "accel", 1, "duplicate column 'x' in the header (columns 1 and 3)"},
       {"lone_ref.csv", "x,y,z,ref_x\n1,2,3,1\n", "accel", 1, "columns ref_x,ref_y,ref_z go together"},
@@ -295,7 +295,7 @@ TEST_F(TnavCalibrate, BadFilesGiveClearErrorsAndNonZeroExit) {
   EXPECT_NE(r.out.find("WGS84 normal gravity"), std::string::npos);
 }
 
-// Issue 13 item 2: a full stdout (text or JSON) is an error with a message, not exit 0.
+// A full stdout (text or JSON) is an error with a message, not exit 0.
 TEST_F(TnavCalibrate, FullStdoutIsAnErrorWithAMessage) {
   const std::string ok = TempPath("full.csv");
   WriteFile(ok, "x,y,z\n" + SphereRows(40, false));

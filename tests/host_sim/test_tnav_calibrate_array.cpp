@@ -1,4 +1,4 @@
-// End-to-end test of `tnav calibrate array` (issue 4, item 6 via the host tool, item 8): a synthetic array session
+// End-to-end test of `tnav calibrate array`: a synthetic array session
 // written here from an independent forward model (rigid-body specific force f_i = a_o + alpha x r_i +
 // omega x (omega x r_i) at the TRUE sensor positions, nominal cube + up to 0.5 mm errors, seen through each
 // sensor's 1 degree misalignment, scale/cross-axis errors and bias, 5 mg white noise per sample), calibrated by the

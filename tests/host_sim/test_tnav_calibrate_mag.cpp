@@ -1,4 +1,4 @@
-// `tnav calibrate mag` on hand-rotated captures (issue 15): any number of single samples, the verdict relative to
+// `tnav calibrate mag` on hand-rotated captures: any number of single samples, the verdict relative to
 // the noise estimated from the data, and side by side with Magneto's published algorithm (Li & Griffiths'
 // algebraic ellipsoid fit followed by the normalisation to the field strength), implemented here in the test
 // only. Data: the real sample tests/data/calib/mag/mag_out.txt and captures from the forward model of

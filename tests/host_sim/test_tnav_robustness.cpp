@@ -1,4 +1,4 @@
-// Issue 13, items 1-3: every host tool and subcommand on inputs that are not readable files (a directory, a
+// Every host tool and subcommand on inputs that are not readable files (a directory, a
 // missing path, a path under a regular file, a device, /proc/self/mem, an empty file) gives one error line and
 // its documented exit code (1: bad input data), never a crash (an uncaught std::ios_base::failure aborted with
 // 134 before); every write is checked (stdout or --output on /dev/full exits non-zero); no tool prints NaN.

@@ -1,4 +1,4 @@
-// Gyro bias and the plate temperature (issue 10 item 2): does a temperature prior (GyroTempPrior,
+// Gyro bias and the plate temperature: does a temperature prior (GyroTempPrior,
 // ins_gyro_temp_prior.hpp) help the estimator's Gauss-Markov bias states? Measured on generated runs with
 // known truth, nothing from math/ins in the truth:
 //  - vehicle motion, ideal increments, GNSS: the independent forward model of ins_test_trajectory.hpp via

@@ -1,7 +1,6 @@
 // A level accelerometer/gyro source at rest for App tests that need a 200 Hz stream but no navigation: each
 // of the four array accelerometers reads the specific force -g on its z axis (at rest and level the reaction
-// to gravity points up, -z in FRD: docs/conventions.md), the gyros read zero. (The firmware's start-up default
-// before issue 14; no platform used it.)
+// to gravity points up, -z in FRD: docs/conventions.md), the gyros read zero.
 #pragma once
 
 #include <cstdint>

@@ -37,7 +37,7 @@ void PrintCycle(const tn::app::App& app, tn::app::TextOut& out) {
 // The telemetry output's line (profile, queue, dropped bytes).
 void PrintTelemetry(tn::app::App& app, tn::app::TextOut& out) { tn::app::telemetry::PrintStatusLine(app, out); }
 
-// Every counted fault on one line, so a fault is never only counted (issue 13 item 6): hook calls that returned
+// Every counted fault on one line, so a fault is never only counted: hook calls that returned
 // an error, array-decoder and mechanization rejections, failed sensor reads of the feed, and the console UART's
 // receive losses (hardware overruns, framing/noise/parity errors, bytes dropped because the RX ring was full).
 void PrintFaultCounters(tn::app::App& app, tn::app::TextOut& out) {

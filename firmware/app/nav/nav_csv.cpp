@@ -121,7 +121,7 @@ void WriteNavCsvRow(TextOut& out, double t_s, const NavState& s) {
     out.Char(',');
   }
   U(out, s.gps_rejected);
-  // Sensor health (issue 13 item 6): "none" or "h48c2:stuck@12.345;..." and the H48C left out (-1 none).
+  // Sensor health: "none" or "h48c2:stuck@12.345;..." and the H48C left out (-1 none).
   char faults[160];
   NavHealth::FormatCsv(s.health, faults, sizeof faults);
   out.Str(faults).Char(',').Int(static_cast<int>(s.health.array_excluded)).Char(',');

@@ -1,4 +1,4 @@
-// Sensor health of the navigation inputs (issue 13 item 6): one drivers::SignalMonitor per sensor, fed from the
+// Sensor health of the navigation inputs: one drivers::SignalMonitor per sensor, fed from the
 // samples the NavSystem takes from its SensorFeed, so a sensor that is stuck, saturated, corrupt or silent is
 // named, with the time its condition began, in STATUS and in tetranav-sim's replay CSV; and the rule for the
 // degraded array mode (one bad H48C left out, docs/navigation.md "Degraded array mode").

@@ -400,7 +400,8 @@ void NavSystem::HandleFix(const drivers::nmea::Fix& fix, std::uint64_t first_us,
                       static_cast<double>(out_.vel_ned_mps(1)) * back_s;
     state_.last_pos_innovation_m = static_cast<float>(std::sqrt(dn * dn + de * de));
   }
-  (void)ekf_.AddGnss(g);  // kTooLate / kBufferFull are counted by nothing else: the gate stats show the rest
+  // kTooLate / kBufferFull are counted neither here nor in the filter; ekf_meas counts the fixes gated.
+  (void)ekf_.AddGnss(g);
   PublishIns();
 }
 

@@ -1,6 +1,6 @@
 // The navigation application behind the task hooks (firmware/app/tasks/hooks.hpp): one NavSystem owns the
 // array decoder, the coarse alignment, the error-state GNSS/INS/magnetometer/barometer estimator
-// (math/ins/ins_filter.hpp, float, 200 ms fusion delay), the compass with the WMM2025 field cache and the
+// (math/ins/ins_filter.hpp, float, delayed fusion: see ekf_ below), the compass with the WMM2025 field cache and the
 // air-data computer, and installs six small hook objects into the App. NavSystem is glue: it feeds the
 // estimator timestamped samples and copies its output into NavState.
 // Shared by the board, the QEMU image and tetranav-sim. Float, allocation-free; docs/navigation.md
@@ -104,8 +104,10 @@ struct NavState {
   float baro_bias_m = 0;                  ///< barometric height minus ellipsoidal height [m]
   std::uint32_t ekf_flags = 0;            ///< math::ins::InsFlag bits
   std::uint32_t ekf_cov_resets = 0, ekf_imu_gaps = 0;
-  /// Per measurement (math::ins::MeasKind order: gnss_pos, gnss_vel, mag, baro, still, nhc): last test ratio
-  /// (innovation NIS / gate, > 1 rejected), accepted and rejected counts, recovery resets.
+  /// Per measurement (math::ins::MeasKind order: gnss_pos, gnss_vel, mag, baro, still, nhc, array): last test
+  /// ratio (innovation NIS / gate, > 1 rejected), accepted and rejected counts, recovery resets. The unit feeds
+  /// neither the non-holonomic constraint nor AddArrayRate: their two entries stay zero (EKF and the CSV show
+  /// the first five).
   math::ins::MeasStats ekf_meas[math::ins::kNumMeasKinds] = {};
   // Sensor health at the last inertial sample (firmware/app/nav/nav_health.hpp).
   HealthSnapshot health;
@@ -216,9 +218,10 @@ class NavSystem {
   /// Last decoded specific force, body FRD [m/s^2] (compass levelling; level at rest before the first sample).
   float last_f_[3] = {0.0f, 0.0f, -math::kStandardGravityF_mps2};
 
-  // The estimator. Delayed fusion: a fix reaches HandleFix 0.3 s after its time of validity (0.1 s receiver
-  // lag + the cycle-close gap of 150 ms + the 20 Hz GPS task), so the filter runs fusion_delay_s = 0.3 s behind
-  // the newest IMU sample through kEkfBuffer = 64 buffered samples (320 ms at 200 Hz).
+  // The estimator. Delayed fusion: a fix reaches HandleFix up to 0.3 s after its time of validity (0.1 s
+  // receiver lag + the cycle-close gap of 150 ms + the 20 Hz GPS task's 50 ms), so the filter runs
+  // fusion_delay_s behind the newest IMU sample: 0.31 s, set (and explained) in UnitInsParams
+  // (unit_ins_params.hpp), through kEkfBuffer = 64 buffered samples (320 ms at 200 Hz).
   static constexpr int kEkfBuffer = 64;
   math::ins::InsFilter<float, kEkfBuffer> ekf_{UnitInsParams<float>()};
   math::ins::InsOutput<float> out_{};

@@ -35,8 +35,9 @@ math::ins::InsParams<T> UnitInsParams() {
   p.mag_heading_std_rad = math::RadFromDeg(T(3));
   p.zupt_std_mps = T(0.02);
   p.zaru_std_radps = T(0.003);
-  // 62 of the 64 buffered samples at 200 Hz (nav_system.hpp, kEkfBuffer). A fix handled 0.300 s after its
-  // epoch is then queued and fused by the next 200 Hz step, not inside the GPS task (which would then run
+  // The unit's fusion delay, the one place it is set: 0.31 s = 62 of the 64 buffered samples at 200 Hz
+  // (nav_system.hpp, kEkfBuffer). A fix handled up to 0.300 s after its epoch (nav_system.hpp) is then
+  // queued and fused by the next 200 Hz step, not inside the GPS task (which would then run
   // for ~90,000 instructions and delay the 200 Hz chain).
   p.fusion_delay_s = T(0.31);
   p.gap_threshold_s = T(0.05);
