@@ -14,6 +14,7 @@
 #include "calib/direction_bins.hpp"
 #include "calib/fit.hpp"
 #include "calib/noise_estimate.hpp"
+#include "calib/still_bias.hpp"
 #include "calib/still_detector.hpp"
 #include "host_sim/tools/csv_util.hpp"
 #include "host_sim/tools/tnav_calibrate.hpp"
@@ -43,7 +44,9 @@ constexpr const char* kUsage =
     "reference magnitude: gravity for accel (--g-mps2, or normal gravity at --lat-deg/--alt-m; default\n"
     "9.80665), field strength for mag (--field-nt, or the WMM2025 F at\n"
     "--lat-deg/--lon-deg (deg), --alt-m (above the ellipsoid, default 0) and --year (decimal, default today;\n"
-    "2025.0-2030.0)), the turntable rate for gyro (rate_radps column).\n"
+    "2025.0-2030.0)), the turntable rate for gyro (rate_radps column). A gyro session of still poses only\n"
+    "(rate_radps 0 everywhere; no axis columns needed) gives the bias alone: the per-axis mean of the poses;\n"
+    "the matrix stays the identity (not estimated).\n"
     "CSV header: x,y,z required; optional t_s (a stream: still poses are detected), temp_c, pose (rows with\n"
     "the same label are averaged), ref_x,ref_y,ref_z (known direction of the reference vector, body frame),\n"
     "rate_radps and axis_x,axis_y,axis_z (gyro turntable: rate about the body axis). At most 256 labelled or\n"
@@ -209,7 +212,6 @@ class RowReader {
     has_pose_ = Has("pose");
     has_rate_ = Has("rate_radps");
     if (kind == "gyro" && !has_rate_) return "gyro needs a rate_radps column (0 for still poses)";
-    if (kind == "gyro" && !has_axis_ && !has_ref_) return "gyro needs axis_x,axis_y,axis_z columns";
     return Rewind();
   }
   std::string Rewind() {
@@ -301,7 +303,8 @@ struct PoseMaker {
     p->has_temp = has_temp;
     if (kind == "gyro") {
       const Vec3 ax = has_axis ? r0.axis : r0.ref;
-      if (rate != 0.0 && !(ax.norm() > 0.5)) return *err = "gyro pose with a rate but no axis", false;
+      if (rate != 0.0 && !(ax.norm() > 0.5))
+        return *err = "gyro pose with a rate but no axis (axis_x,axis_y,axis_z: the rotation axis, body frame)", false;
       p->ref_magnitude = std::abs(rate);
       p->ref_dir = rate == 0.0 ? Vec3::UnitZ() : Vec3((rate < 0 ? -1.0 : 1.0) * ax.normalized());
       p->has_ref_dir = true;
@@ -716,6 +719,7 @@ struct Outcome {
   const FitParams<double>& params;
   const char* noise_src;
   bool refitted;
+  bool bias_only;  // still gyro poses: bias alone, matrix not estimated (calib/still_bias.hpp)
   const SphereCoverage& cov;
   double cov_frac;
   const std::string& gaps_text;
@@ -741,6 +745,7 @@ std::string Outcome::Json() const {
   o += "  \"input\": {\"rows\": " + std::to_string(n_rows) + ", \"mode\": \"" + mode + "\", \"poses\": " +
        std::to_string(n_poses) + "},\n";
   o += "  \"bias\": " + Vec(r.model.bias) + ",\n  \"matrix\": " + Mat(r.model.matrix) + ",\n";
+  o += "  \"estimated\": \"" + std::string(bias_only ? "bias only" : "bias and matrix") + "\",\n";
   o += "  \"residual_rms\": " + Num(r.residual_rms) + ",\n  \"residual_sigma\": " + Num(r.residual_sigma) + ",\n";
   o += "  \"noise_estimate\": " + Num(r.noise_out) + ",\n  \"noise_source\": \"" + noise_src + "\",\n";
   o += "  \"noise_floor\": " + Num(r.noise_floor) + ",\n  \"noise_ratio\": " + Num(r.noise_ratio) + ",\n";
@@ -801,11 +806,14 @@ std::string Outcome::Text() const {
   o += b;
   if (kind != "gyro") o += "reference         " + Num(ref.value) + " " + unit + " (" + ref.source + ")\n";
   o += "bias (raw)        " + Vec(r.model.bias) + " +- " + Vec(r.bias_std) + "\n";
-  o += std::string("matrix (") + unit + "/raw) " + Mat(r.model.matrix) + "\n";
+  o += std::string("matrix (") + unit + "/raw) " + Mat(r.model.matrix) +
+       (bias_only ? " (not estimated: still poses only)" : "") + "\n";
   o += std::string("residual rms      ") + Num(r.residual_rms) + " " + unit + " (robust sigma " + Num(r.residual_sigma) + ")\n";
   if (r.noise_source != tn::calib::NoiseSource::kNone) {
     std::snprintf(b, sizeof b, "noise             %.4g %s per sample (%s); noise floor %.4g %s, residual/floor %.2f\n",
                   r.noise_out, unit, noise_src, r.noise_floor, unit, r.noise_ratio);
+  } else if (bias_only) {
+    std::snprintf(b, sizeof b, "noise             unknown (single samples without --noise-radps): no check against it\n");
   } else {
     std::snprintf(b, sizeof b, "noise             unknown (single samples without --noise-*): fixed %.1f%% limit\n",
                   100.0 * params.max_residual_rel);
@@ -814,13 +822,19 @@ std::string Outcome::Text() const {
   std::snprintf(b, sizeof b, "dof               %d residuals for %d unknowns (GOOD needs >= %d)\n", r.n_residuals,
                 r.n_unknowns, static_cast<int>(params.good_dof_factor) * r.n_unknowns);
   o += b;
-  std::snprintf(b, sizeof b, "coverage          %d/6 axes, mean resultant %.3f%s\n", r.coverage.axes_covered,
-                r.coverage.mean_resultant, r.coverage.poor ? " (POOR)" : "");
-  o += b;
-  std::snprintf(b, sizeof b, "sphere            %.0f%% of %d direction cells covered%s%s%s\n", 100.0 * cov_frac,
-                cov.cells, cov.gaps.empty() ? "" : "; gaps: ", gaps_text.c_str(),
-                cov.gaps.empty() ? "" : " (turn the unit so the reference points along these sensor axes)");
-  o += b;
+  if (bias_only) {
+    // A bias needs no coverage of directions.
+    o += "estimated         bias only (still poses): scale and misalignment not estimated, matrix left identity\n"
+         "                  (rotations at known rates give them)\n";
+  } else {
+    std::snprintf(b, sizeof b, "coverage          %d/6 axes, mean resultant %.3f%s\n", r.coverage.axes_covered,
+                  r.coverage.mean_resultant, r.coverage.poor ? " (POOR)" : "");
+    o += b;
+    std::snprintf(b, sizeof b, "sphere            %.0f%% of %d direction cells covered%s%s%s\n", 100.0 * cov_frac,
+                  cov.cells, cov.gaps.empty() ? "" : "; gaps: ", gaps_text.c_str(),
+                  cov.gaps.empty() ? "" : " (turn the unit so the reference points along these sensor axes)");
+    o += b;
+  }
   o += "verdict           " + verdict + "\n";
   for (const auto& s : reasons) o += "  - " + s + "\n";
   return o;
@@ -858,6 +872,8 @@ int Run(int argc, char** argv) {
   tn::calib::NoiseEstimator<double>& noise_est = pass1.noise_est;
   for (int got; (got = reader.Next(&row, &err)) != 0;) {
     if (got < 0) return DataError(err);
+    if (Pose<double> scratch; kind == "gyro" && !maker.Reference(row, row.rate, &scratch, &err))
+      return DataError("data row " + std::to_string(n_rows + 1) + ": " + err);
     if (n_rows == 0) pass1.t_first = row.t_s;
     pass1.t_last = row.t_s;
     noise_est.Add(row.raw);
@@ -885,23 +901,28 @@ int Run(int argc, char** argv) {
   } else if (cloud || binned) {
     params.noise_raw = noise_est.Sigma();  // second differences (binned poses carry no noise of their own)
   }
-  auto fitter = std::make_unique<SensorFitter<double>>();
-  fitter->Run(source, params);
+  // Gyro poses all still (no rotation at a known rate): the bias alone (calib/still_bias.hpp).
+  bool bias_only = kind == "gyro";
+  for (int k = 0; k < n_poses && bias_only; ++k) bias_only = !(source.at(k).ref_magnitude > 0.0);
   auto report = std::make_unique<FitReport<double>>();
-  fitter->MakeReport(report.get());
+  auto fit = [&](const bool* exclude) {
+    if (bias_only) return tn::calib::FitBiasFromStillPoses(source, params, report.get(), exclude);
+    auto fitter = std::make_unique<SensorFitter<double>>();
+    fitter->Run(source, params, exclude);
+    fitter->MakeReport(report.get());
+  };
+  fit(nullptr);
   bool refitted = false;
   if (opt.refit && report->n_outliers > 0 && report->usable && n_poses <= tn::calib::kMaxPoses) {
     bool ex[tn::calib::kMaxPoses] = {};
     for (int k = 0; k < n_poses; ++k) ex[k] = report->outlier[static_cast<std::size_t>(k)];
-    auto f2 = std::make_unique<SensorFitter<double>>();
-    f2->Run(source, params, ex);
-    f2->MakeReport(report.get());
+    fit(ex);
     refitted = true;
   }
   if (cloud && cloud->failed()) return DataError("'" + input + "' changed while it was read");
   const FitReport<double>& r = *report;
   if (r.error == FitError::kTooFewPoses) {
-    const int unknowns = kind == "gyro" || reader.has_ref() ? 12 : 9;
+    const int unknowns = bias_only ? 3 : (kind == "gyro" || reader.has_ref() ? 12 : 9);
     return DataError("only " + std::to_string(n_poses) + " poses: " + tn::calib::FitErrorText(r.error) + " (" +
                      std::to_string(unknowns) + " unknowns; a pose gives 1 residual, 3 with a known direction)");
   }
@@ -930,6 +951,7 @@ int Run(int argc, char** argv) {
                       std::to_string(r.n_unknowns) + " unknowns (GOOD needs at least " +
                       std::to_string(static_cast<int>(params.good_dof_factor) * r.n_unknowns) + ")");
   if (r.warnings & tn::calib::kWarnPoorCoverage) reasons.push_back("poses cover the sphere poorly");
+
   if (r.warnings & tn::calib::kWarnOutliers) reasons.push_back(std::to_string(r.n_outliers) + " outlier pose(s)");
   if (r.warnings & tn::calib::kWarnTemperatureSpread)
     reasons.push_back("pose temperatures spread more than 1 degC (no temperature terms fitted)");
@@ -938,8 +960,8 @@ int Run(int argc, char** argv) {
   for (std::size_t i = 0; i < cov.gaps.size(); ++i) gaps_text += (i ? ", " : "") + cov.gaps[i];
   const double cov_frac = cov.cells > 0 ? static_cast<double>(cov.covered) / cov.cells : 0.0;
 
-  const Outcome outcome{kind,     unit, ref,      wmm,       n_rows, mode,   n_poses, r,      params,
-                        noise_src, refitted, cov, cov_frac, gaps_text, source, labels, verdict, reasons};
+  const Outcome outcome{kind,     unit, ref,      wmm,       n_rows, mode,   n_poses, r,      params,    noise_src,
+                        refitted, bias_only, cov, cov_frac, gaps_text, source, labels, verdict, reasons};
   const std::string o = json ? outcome.Json() : outcome.Text();
   if (cloud && cloud->failed()) return DataError("'" + input + "' changed while it was read");
   if (WriteChecked(o) != 0) return 1;

@@ -36,7 +36,8 @@ const char kArrayUsage[] =
     "\n"
     "Calibrates N = 4..8 triaxial accelerometers mounted as a gyro-free array: each sensor's bias and full\n"
     "3x3 matrix (raw -> body frame, m/s^2) from the still poses, then the decoder's pseudo-inverse P (N x 3,\n"
-    "1/m) from uniform rotations at known rates, absorbing position errors of the assembly.\n"
+    "1/m) from uniform rotations at known rates, absorbing position errors of the assembly. Still poses only\n"
+    "(no rotation poses; rate_radps 0 or absent) calibrate the sensors and keep the nominal P (not estimated).\n"
     "\n"
     "  --input FILE.csv  header t_s,a1x_mps2,a1y_mps2,a1z_mps2,...,aNx_mps2,aNy_mps2,aNz_mps2 (raw readings,\n"
     "                    sensor axes, nominally m/s^2) plus optional columns:\n"
@@ -45,7 +46,7 @@ const char kArrayUsage[] =
     "                      ref_x,ref_y,ref_z  still poses: known direction of the specific force (up), body\n"
     "                                         frame; needed for the 12-parameter per-sensor models\n"
     "                      rate_radps         0 (or empty column) for still poses; the turntable rate otherwise\n"
-    "                      axis_x,axis_y,axis_z  rotation axis, body frame (required with non-zero rates)\n"
+    "                      axis_x,axis_y,axis_z  rotation axis, body frame (needed only with non-zero rates)\n"
     "                      temp_c             sensor temperature, degC\n"
     "  --cube-side-m S   nominal layout: alternate corners of a cube of side S (default 0.1; N = 4), as in\n"
     "                    tnav decode\n"
@@ -53,7 +54,7 @@ const char kArrayUsage[] =
     "  --g-mps2 G, --lat-deg L [--alt-m H]  reference gravity (default 9.80665)\n"
     "  --json            one JSON object: per-sensor bias/matrix/std errors/residuals/verdict, P, P_nominal,\n"
     "                    rotation residuals with both, verdict\n"
-    "At least 9 still poses (with ref_x..z for 12 parameters) and 3 rotation poses spanning all axes are needed.\n"
+    "At least 9 still poses (with ref_x..z for 12 parameters) and, for P, 3 rotation poses spanning all axes.\n"
     "Exit: 0 usable, 1 bad data or unusable calibration, 2 bad arguments.\n";
 
 using tn::host::tools::calibrate::ArgError;
@@ -127,7 +128,6 @@ int ReadSession(const std::string& path, Session* s) {
   const bool has_rate = has("rate_radps");
   const bool has_pose = has("pose");
   s->has_temp = has("temp_c");
-  if (has_rate && !has_axis) return DataError("rate_radps needs axis_x,axis_y,axis_z columns (rotation axis)");
   s->n_sensors = n;
   std::map<std::string, std::size_t> by_label;
   int line_no = 1;
@@ -170,6 +170,9 @@ int ReadSession(const std::string& path, Session* s) {
       }
     }
     if (rate != 0.0) {
+      if (!has_axis)
+        return DataError("line " + std::to_string(line_no) +
+                         ": a non-zero rate_radps needs axis_x,axis_y,axis_z columns (rotation axis)");
       if (!num(col["axis_x"], &axis.x()) || !num(col["axis_y"], &axis.y()) || !num(col["axis_z"], &axis.z()) ||
           !(axis.norm() > 0.5))
         return DataError("line " + std::to_string(line_no) + ": axis_x,axis_y,axis_z must be a finite non-zero vector");
@@ -206,6 +209,70 @@ int ReadSession(const std::string& path, Session* s) {
   return 0;
 }
 
+/// Writes the array calibration's report (JSON or text). `pfit` is null when P was not estimated (still poses
+/// only): p_out is then the nominal P.
+template <int N>
+int Report(const std::vector<Vec3>& positions, double g, const std::string& g_source, bool json,
+           const std::vector<std::unique_ptr<tn::calib::FitReport<double>>>& reports, std::size_t n_still,
+           std::size_t n_rot, const Eigen::Matrix<double, N, 3>& p_out, const Eigen::Matrix<double, N, 3>& p_nominal,
+           const tn::calib::ArrayPFit<double, N>* pfit, bool all_usable, const std::vector<std::string>& reasons) {
+  const std::string verdict = !all_usable ? "unusable" : (reasons.empty() ? "good" : "usable with warnings");
+
+  if (json) {
+    std::string o = "{\n  \"sensor\": \"array\",\n  \"unit\": \"m/s^2\",\n  \"n_sensors\": " + std::to_string(N) +
+                    ",\n  \"reference_magnitude\": " + Num(g) + ",\n  \"reference_source\": \"" + g_source +
+                    "\",\n  \"n_still_poses\": " + std::to_string(n_still) +
+                    ",\n  \"n_rotation_poses\": " + std::to_string(n_rot) + ",\n  \"sensors\": [";
+    for (int i = 0; i < N; ++i) {
+      const tn::calib::FitReport<double>& r = *reports[static_cast<std::size_t>(i)];
+      o += std::string(i ? "," : "") + "\n    {\"index\": " + std::to_string(i + 1) + ", \"bias\": " +
+           Vec(r.model.bias) + ", \"matrix\": " + Mat(r.model.matrix) + ", \"residual_rms\": " + Num(r.residual_rms) +
+           ", \"std_errors\": {\"bias\": " + Vec(r.bias_std) + ", \"matrix\": " + Mat(r.matrix_std) +
+           "}, \"parameters_determined\": " + std::to_string(r.parameters_determined) + ", \"outliers\": [";
+      bool first = true;
+      for (std::size_t k = 0; k < n_still; ++k) {
+        if (!r.outlier[k]) continue;
+        o += (first ? "" : ", ") + std::to_string(k);
+        first = false;
+      }
+      o += "], \"coverage_poor\": " + std::string(r.coverage.poor ? "true" : "false") + ", \"verdict\": \"" +
+           tn::calib::FitErrorText(r.error) + "\"}";
+    }
+    o += "\n  ],\n  \"positions_m\": [";
+    for (int i = 0; i < N; ++i) o += (i ? ", " : "") + Vec(positions[static_cast<std::size_t>(i)]);
+    o += "],\n  \"P\": " + MatN3<N>(p_out) + ",\n  \"P_nominal\": " + MatN3<N>(p_nominal) + ",\n";
+    o += "  \"P_estimated\": " + std::string(pfit ? "true" : "false") + ",\n";
+    o += "  \"rotation_residual_rms_radps2\": " + (pfit ? Num(pfit->residual_rms_radps2) : "null") +
+         ",\n  \"rotation_residual_rms_nominal_radps2\": " + (pfit ? Num(pfit->nominal_rms_radps2) : "null") +
+         ",\n";
+    o += "  \"verdict\": {\"usable\": " + std::string(all_usable ? "true" : "false") + ", \"text\": \"" + verdict +
+         "\", \"reasons\": [";
+    for (std::size_t i = 0; i < reasons.size(); ++i) o += (i ? ", \"" : "\"") + reasons[i] + "\"";
+    o += "]}\n}\n";
+    std::fputs(o.c_str(), stdout);
+  } else {
+    std::printf("tnav calibrate array: %d sensors, %zu still poses, %zu rotation poses\n", N, n_still,
+                n_rot);
+    for (int i = 0; i < N; ++i) {
+      const tn::calib::FitReport<double>& r = *reports[static_cast<std::size_t>(i)];
+      std::printf("sensor %d: %d parameters, residual rms %s m/s^2, %s\n  bias %s\n  matrix %s\n", i + 1,
+                  r.parameters_determined, Num(r.residual_rms).c_str(), tn::calib::FitErrorText(r.error),
+                  Vec(r.model.bias).c_str(), Mat(r.model.matrix).c_str());
+    }
+    std::printf("P (1/m)            %s%s\n", MatN3<N>(p_out).c_str(),
+                pfit ? "" : " (nominal positions: not estimated from still poses)");
+    if (pfit) {
+      std::printf("rotation residual  %s rad/s^2 (nominal P: %s)\n", Num(pfit->residual_rms_radps2).c_str(),
+                  Num(pfit->nominal_rms_radps2).c_str());
+    } else {
+      std::printf("rotation residual  none (still poses only)\n");
+    }
+    std::printf("verdict            %s\n", verdict.c_str());
+    for (const auto& r : reasons) std::printf("  - %s\n", r.c_str());
+  }
+  return all_usable ? 0 : 1;
+}
+
 template <int N>
 int Calibrate(const Session& s, const std::vector<Vec3>& positions, double g, const std::string& g_source,
               bool json) {
@@ -225,8 +292,12 @@ int Calibrate(const Session& s, const std::vector<Vec3>& positions, double g, co
     return DataError("only " + std::to_string(still.size()) + " still poses (rate 0), at least 9 needed");
   if (static_cast<int>(still.size()) > tn::calib::kMaxPoses)
     return DataError("more than " + std::to_string(tn::calib::kMaxPoses) + " still poses");
-  if (rot.size() < 3)
-    return DataError("only " + std::to_string(rot.size()) + " rotation poses (rate_radps != 0), at least 3 needed");
+  // Still poses alone give every sensor's model (bias, scale, misalignment) but not P: the decoder then keeps
+  // the nominal positions' pseudo-inverse.
+  const bool still_only = rot.empty();
+  if (!still_only && rot.size() < 3)
+    return DataError("only " + std::to_string(rot.size()) +
+                     " rotation poses (rate_radps != 0), at least 3 needed (or none: still poses only)");
 
   // Stage 1: per-sensor models from the still poses.
   std::array<SensorModel<double>, N> models{};
@@ -268,6 +339,12 @@ int Calibrate(const Session& s, const std::vector<Vec3>& positions, double g, co
   }
 
   // Stage 2: P from the rotations.
+  if (still_only) {
+    reasons.push_back("still poses only: P not estimated (the nominal positions' pseudo-inverse is kept; rotations "
+                      "at known rates give it)");
+    return Report<N>(positions, g, g_source, json, reports, still.size(), 0, nominal->P(), nominal->P(), nullptr,
+                     all_usable, reasons);
+  }
   std::vector<tn::calib::ArrayRotationPose<double, N>> rp(rot.size());
   for (std::size_t k = 0; k < rot.size(); ++k) {
     for (int i = 0; i < N; ++i) rp[k].raw[static_cast<std::size_t>(i)] = rot[k]->sum[static_cast<std::size_t>(i)] / rot[k]->n;
@@ -295,54 +372,8 @@ int Calibrate(const Session& s, const std::vector<Vec3>& positions, double g, co
                       tn::math::AccelArrayErrorText(calibrated.error()));
   }
   const Eigen::Matrix<double, N, 3> p_out = calibrated.ok() ? Eigen::Matrix<double, N, 3>(calibrated->P()) : pfit.P;
-  const std::string verdict = !all_usable ? "unusable" : (reasons.empty() ? "good" : "usable with warnings");
-
-  if (json) {
-    std::string o = "{\n  \"sensor\": \"array\",\n  \"unit\": \"m/s^2\",\n  \"n_sensors\": " + std::to_string(N) +
-                    ",\n  \"reference_magnitude\": " + Num(g) + ",\n  \"reference_source\": \"" + g_source +
-                    "\",\n  \"n_still_poses\": " + std::to_string(still.size()) +
-                    ",\n  \"n_rotation_poses\": " + std::to_string(rot.size()) + ",\n  \"sensors\": [";
-    for (int i = 0; i < N; ++i) {
-      const FitReport<double>& r = *reports[static_cast<std::size_t>(i)];
-      o += std::string(i ? "," : "") + "\n    {\"index\": " + std::to_string(i + 1) + ", \"bias\": " +
-           Vec(r.model.bias) + ", \"matrix\": " + Mat(r.model.matrix) + ", \"residual_rms\": " + Num(r.residual_rms) +
-           ", \"std_errors\": {\"bias\": " + Vec(r.bias_std) + ", \"matrix\": " + Mat(r.matrix_std) +
-           "}, \"parameters_determined\": " + std::to_string(r.parameters_determined) + ", \"outliers\": [";
-      bool first = true;
-      for (std::size_t k = 0; k < still.size(); ++k) {
-        if (!r.outlier[k]) continue;
-        o += (first ? "" : ", ") + std::to_string(k);
-        first = false;
-      }
-      o += "], \"coverage_poor\": " + std::string(r.coverage.poor ? "true" : "false") + ", \"verdict\": \"" +
-           tn::calib::FitErrorText(r.error) + "\"}";
-    }
-    o += "\n  ],\n  \"positions_m\": [";
-    for (int i = 0; i < N; ++i) o += (i ? ", " : "") + Vec(positions[static_cast<std::size_t>(i)]);
-    o += "],\n  \"P\": " + MatN3<N>(p_out) + ",\n  \"P_nominal\": " + MatN3<N>(nominal->P()) + ",\n";
-    o += "  \"rotation_residual_rms_radps2\": " + Num(pfit.residual_rms_radps2) +
-         ",\n  \"rotation_residual_rms_nominal_radps2\": " + Num(pfit.nominal_rms_radps2) + ",\n";
-    o += "  \"verdict\": {\"usable\": " + std::string(all_usable ? "true" : "false") + ", \"text\": \"" + verdict +
-         "\", \"reasons\": [";
-    for (std::size_t i = 0; i < reasons.size(); ++i) o += (i ? ", \"" : "\"") + reasons[i] + "\"";
-    o += "]}\n}\n";
-    std::fputs(o.c_str(), stdout);
-  } else {
-    std::printf("tnav calibrate array: %d sensors, %zu still poses, %zu rotation poses\n", N, still.size(),
-                rot.size());
-    for (int i = 0; i < N; ++i) {
-      const FitReport<double>& r = *reports[static_cast<std::size_t>(i)];
-      std::printf("sensor %d: %d parameters, residual rms %s m/s^2, %s\n  bias %s\n  matrix %s\n", i + 1,
-                  r.parameters_determined, Num(r.residual_rms).c_str(), tn::calib::FitErrorText(r.error),
-                  Vec(r.model.bias).c_str(), Mat(r.model.matrix).c_str());
-    }
-    std::printf("P (1/m)            %s\n", MatN3<N>(p_out).c_str());
-    std::printf("rotation residual  %s rad/s^2 (nominal P: %s)\n", Num(pfit.residual_rms_radps2).c_str(),
-                Num(pfit.nominal_rms_radps2).c_str());
-    std::printf("verdict            %s\n", verdict.c_str());
-    for (const auto& r : reasons) std::printf("  - %s\n", r.c_str());
-  }
-  return all_usable ? 0 : 1;
+  return Report<N>(positions, g, g_source, json, reports, still.size(), rot.size(), p_out, nominal->P(), &pfit,
+                   all_usable, reasons);
 }
 
 }  // namespace

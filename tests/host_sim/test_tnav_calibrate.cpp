@@ -243,6 +243,50 @@ TEST_F(TnavCalibrate, GyroTurntableCsv) {
   EXPECT_NE(r.out.find("\"unit\": \"rad/s\""), std::string::npos);
 }
 
+// Still poses alone (rate_radps 0, no axis columns): the bias, the per-axis mean of the poses, within 3 of its
+// standard errors of the generated truth; the matrix is reported as not estimated. With rotation segments as
+// well the full fit runs (GyroTurntableCsv).
+TEST_F(TnavCalibrate, GyroStillPosesGiveTheBiasAlone) {
+  const Eigen::Vector3d bias(0.021, -0.0134, 0.0068);  // rad/s
+  const double sigma = 0.004;                           // rad/s per sample per axis
+  std::mt19937 rng(23);
+  std::normal_distribution<double> nd(0.0, sigma);
+  const std::string path = TempPath("gyro_still.csv");
+  {
+    std::ofstream o(path);
+    o.precision(12);
+    o << "pose,x,y,z,rate_radps\n";
+    for (int k = 0; k < 10; ++k)
+      for (int s = 0; s < 150; ++s)
+        o << "p" << k << "," << bias.x() + nd(rng) << "," << bias.y() + nd(rng) << "," << bias.z() + nd(rng) << ",0\n";
+  }
+  const RunResult r = RunTnav("gyro --input " + path + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto b = JsonNumbers(r.out, "bias", 3);
+  std::size_t at = r.out.find("\"std_errors\"");
+  const auto se = JsonNumbers(r.out, "bias", 3, &at);
+  const auto m = JsonNumbers(r.out, "matrix", 9);
+  ASSERT_EQ(b.size(), 3u);
+  ASSERT_EQ(se.size(), 3u);
+  ASSERT_EQ(m.size(), 9u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_GT(se[i], 0.0);
+    EXPECT_NEAR(b[i], bias(i), 3.0 * se[i]) << "axis " << i;
+  }
+  for (int i = 0; i < 9; ++i) EXPECT_EQ(m[i], i % 4 == 0 ? 1.0 : 0.0);
+  EXPECT_NE(r.out.find("\"estimated\": \"bias only\""), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"text\": \"good\""), std::string::npos) << r.out;
+  const RunResult t = RunTnav("gyro --input " + path);
+  EXPECT_EQ(t.exit_code, 0) << t.out;
+  EXPECT_NE(t.out.find("not estimated"), std::string::npos) << t.out;
+  // A rate without an axis is still refused, naming the columns.
+  const std::string bad = TempPath("gyro_rate_no_axis.csv");
+  std::ofstream(bad) << "pose,x,y,z,rate_radps\np0,0,0,0,0\np1,1,0,0,1\n";
+  const RunResult e = RunTnav("gyro --input " + bad);
+  EXPECT_EQ(e.exit_code, 1) << e.out;
+  EXPECT_NE(e.out.find("axis_x,axis_y,axis_z"), std::string::npos) << e.out;
+}
+
 void WriteFile(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
 std::string SphereRows(int n, bool coplanar) {

@@ -238,6 +238,66 @@ void WriteFile(const std::string& path, const std::string& text) {
   o << text;
 }
 
+// Still poses only, with an all-zero rate_radps column and no axis columns: each sensor's model from the still
+// poses (its bias within 3 standard errors of the generated truth) and the nominal P, said to be not estimated.
+TEST_F(TnavCalibrateArray, StillOnlySessionCalibratesTheSensorsAndKeepsTheNominalP) {
+  const Truth t = MakeTruth();
+  std::mt19937 rng(7);
+  const std::string full = TempPath("session_full.csv");
+  WriteSession(t, full, &rng);
+  // Keep the still rows (pose "still*") and drop the axis columns (3..5 after t_s,pose,rate_radps).
+  const std::string path = TempPath("session_still.csv");
+  {
+    std::ifstream in(full);
+    std::ofstream o(path);
+    std::string line;
+    bool header = true;
+    while (std::getline(in, line)) {
+      std::vector<std::string> cells;
+      std::size_t start = 0;
+      for (std::size_t c; (c = line.find(',', start)) != std::string::npos; start = c + 1)
+        cells.push_back(line.substr(start, c - start));
+      cells.push_back(line.substr(start));
+      if (!header && cells[1].rfind("still", 0) != 0) continue;
+      header = false;
+      for (std::size_t c = 0; c < cells.size(); ++c) {
+        if (c >= 3 && c <= 5) continue;
+        o << (c ? "," : "") << cells[c];
+      }
+      o << "\n";
+    }
+  }
+  const RunResult r = RunTnav("array --input " + path + " --cube-side-m 0.1 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("\"usable\": true"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"n_rotation_poses\": 0"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"P_estimated\": false"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("P not estimated"), std::string::npos) << r.out;
+  std::size_t pos = r.out.find("\"sensors\":");
+  ASSERT_NE(pos, std::string::npos);
+  for (int i = 0; i < kN; ++i) {
+    const auto bv = JsonNumbers(r.out, "bias", 3, &pos);
+    const auto se = JsonNumbers(r.out, "bias", 3, &pos);  // std_errors.bias follows the matrix
+    ASSERT_EQ(bv.size(), 3u);
+    ASSERT_EQ(se.size(), 3u);
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_GT(se[a], 0.0);
+      EXPECT_NEAR(bv[a], t.bias_raw[i](a), 3.0 * se[a]) << "sensor " << i + 1 << " axis " << a;
+    }
+  }
+  // P is the nominal layout's.
+  std::size_t ppos = r.out.find("\"P\":");
+  std::size_t npos = r.out.find("\"P_nominal\":");
+  const auto p = JsonNumbers(r.out, "P", 3 * kN, &ppos);
+  const auto pn = JsonNumbers(r.out, "P_nominal", 3 * kN, &npos);
+  ASSERT_EQ(p.size(), pn.size());
+  for (std::size_t k = 0; k < p.size(); ++k) EXPECT_EQ(p[k], pn[k]);
+  // Text report says the same.
+  const RunResult txt = RunTnav("array --input " + path + " --cube-side-m 0.1");
+  EXPECT_EQ(txt.exit_code, 0) << txt.out << txt.err;
+  EXPECT_NE(txt.out.find("not estimated"), std::string::npos) << txt.out;
+}
+
 TEST_F(TnavCalibrateArray, BadInputGivesClearErrorAndNonZeroExit) {
   const Truth t = MakeTruth();
   std::mt19937 rng(5);
@@ -266,17 +326,19 @@ TEST_F(TnavCalibrateArray, BadInputGivesClearErrorAndNonZeroExit) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("not a finite number"), std::string::npos) << r.err;
 
-  // No rotations: only the still part of the file (rate 0).
+  // Two rotations are too few for P (none is fine: StillOnlySessionCalibratesTheSensorsAndKeepsTheNominalP).
   {
     std::ifstream in(good);
-    std::ofstream o(TempPath("still_only.csv"));
+    std::ofstream o(TempPath("two_rotations.csv"));
     std::string line;
     while (std::getline(in, line))
-      if (line.find(",rot") == std::string::npos) o << line << "\n";
+      if (line.find(",rot") == std::string::npos || line.find(",rot0,") != std::string::npos ||
+          line.find(",rot1,") != std::string::npos)
+        o << line << "\n";
   }
-  r = RunTnav("array --input " + TempPath("still_only.csv"));
+  r = RunTnav("array --input " + TempPath("two_rotations.csv"));
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("rotation poses"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("only 2 rotation poses"), std::string::npos) << r.err;
 
   // Rotations about one axis only: P not determined.
   {
