@@ -119,7 +119,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (!host_ok) Check(a.status == 400 || a.status == 421);
   if (a.bytes.find(kPosition) != std::string::npos || a.status == 101) {
     Check(host_ok && token_ok && req.method == "GET");
-    Check(!req.has_origin || req.origin == "http://127.0.0.1:8080" || req.origin == "http://localhost:8080");
+    std::string origin = req.origin;  // scheme and host compare case-insensitively (RFC 6454)
+    for (char& c : origin) c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+    Check(!req.has_origin || origin == "http://127.0.0.1:8080" || origin == "http://localhost:8080");
   }
   return 0;
 }
