@@ -21,6 +21,7 @@
 #include <cerrno>
 #include <chrono>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -190,12 +191,13 @@ class LineReader {
     line.clear();
     if (failed_) return kError;
     for (;;) {
-      const int c = std::getc(f_);
+      const int c = getc_unlocked(f_);  // one thread per reader: no per-character lock
       if (c == EOF) {
         if (std::ferror(f_)) return Fail("read error: " + std::string(std::strerror(errno ? errno : EIO)));
         if (line.empty()) return kEnd;
         break;
       }
+      ++bytes_;
       if (c == '\n') break;
       if (line.size() >= max_len_) {
         return Fail("line " + std::to_string(line_no_ + 1) + ": longer than " + std::to_string(max_len_) + " bytes");
@@ -207,6 +209,8 @@ class LineReader {
     return kLine;
   }
   long line_no() const { return line_no_; }
+  /// Bytes consumed so far (lines and their line ends): a position without a system call, for progress.
+  std::uint64_t bytes() const { return bytes_; }
   const std::string& error() const { return error_; }
 
  private:
@@ -218,6 +222,7 @@ class LineReader {
   std::FILE* f_;
   std::size_t max_len_;
   long line_no_ = 0;
+  std::uint64_t bytes_ = 0;
   bool failed_ = false;
   std::string error_;
 };

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -35,6 +36,15 @@ inline bool ParseDecimal(const char* s, double* out) {
     while (*p >= '0' && *p <= '9') ++p;
   }
   if (*p != '\0') return false;
+  // The syntax is checked above; from_chars (correctly rounded, like strtod) is the fast path, strtod the
+  // path for what it reports out of range (an underflow is accepted as strtod gives it, an overflow refused).
+  const char* first = *s == '+' ? s + 1 : s;
+  double fast = 0;
+  const std::from_chars_result r = std::from_chars(first, p, fast);
+  if (r.ec == std::errc() && r.ptr == p) {
+    *out = fast;
+    return true;
+  }
   errno = 0;
   char* end = nullptr;
   const double v = std::strtod(s, &end);

@@ -185,8 +185,7 @@ class TableReader {
   const std::string& error() const { return error_; }
   void set_error(const std::string& e) { error_ = Where() + e; }
   double progress() const {
-    const long pos = f_ != nullptr && size_ > 0 ? std::ftell(f_) : -1;
-    return pos > 0 ? static_cast<double>(pos) / size_ : 0.0;
+    return size_ > 0 ? static_cast<double>(lines_.bytes()) / size_ : 0.0;
   }
   const char* what() const { return what_; }
 
