@@ -89,25 +89,11 @@ void Announce(const tn::host::tools::panel::PanelServer& server, const std::stri
   std::fflush(stdout);
 }
 
-/// Refuses anything but a regular file without blocking on it (a FIFO opened for reading waits for a writer).
-bool IsRegularFile(const std::string& path, std::string& err) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_NOCTTY);
-  if (fd < 0) {
-    err = std::strerror(errno);
-    return false;
-  }
-  struct stat st {};
-  const bool ok = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode);
-  ::close(fd);
-  if (!ok) err = "not a regular file (a FIFO, device or directory)";
-  return ok;
-}
-
 int RunReplay(const Options& opt, tn::host::tools::panel::PanelServer& server) {
   static tn::host::ReplayFeed feed;
   std::string err;
   unsigned damaged = 0;
-  if (!IsRegularFile(opt.replay, err)) return DataError("cannot replay " + opt.replay + ": " + err);
+  // LoadReplayFile takes a regular file only and never blocks on a FIFO (host_io.hpp's OpenRegularInput).
   if (!tn::host::LoadReplayFile(opt.replay, feed, err, damaged)) {
     return DataError("cannot replay " + opt.replay + ": " + err);
   }

@@ -106,7 +106,7 @@ TEST(TnavPanel, ReplayRefusesAFifo) {
   const auto r = TnavBounded("panel --replay " + fifo + " --port 0", 3);
   const double took_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(r.exit_code, 1) << r.err;
-  EXPECT_NE(r.err.find("tnav panel: error: cannot replay " + fifo + ": not a regular file"),
+  EXPECT_NE(r.err.find("tnav panel: error: cannot replay " + fifo + ": '" + fifo + "' is a FIFO, not a regular file"),
             std::string::npos)
       << r.err;
   EXPECT_LT(took_s, 2.5);
