@@ -22,6 +22,12 @@ target_link_libraries(tn_host_sim PUBLIC tn_host_models tn_app tn_drivers tn_cal
 target_include_directories(tn_host_sim SYSTEM PUBLIC ${GEOGRAPHICLIB_INCLUDE_DIR})
 tn_include_root(tn_host_sim host_sim)
 
+# tn_flightlog: the autopilots' flight logs (ArduPilot DataFlash .bin/.log; PX4 ULog) read as streams of records,
+# and the import into the text set of `tnav ins` (docs/flight_logs.md).
+add_library(tn_flightlog STATIC flightlog/dataflash_reader.cpp flightlog/flight_import.cpp flightlog/flight_log.cpp)
+target_link_libraries(tn_flightlog PUBLIC tn_math PRIVATE tn_warnings)
+tn_include_root(tn_flightlog host_sim)
+
 add_executable(tetranav-sim sim_main.cpp)
 target_link_libraries(tetranav-sim PRIVATE tn_host_sim tn_warnings)
 
@@ -29,5 +35,5 @@ target_link_libraries(tetranav-sim PRIVATE tn_host_sim tn_warnings)
 # so the file names are the command list: this glob is deliberate (like the console commands' and the tests').
 file(GLOB tnav_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cpp)
 add_executable(tnav ${tnav_srcs})
-target_link_libraries(tnav PRIVATE tn_host_sim tn_ins ${GEOGRAPHICLIB_LIBRARY} tn_warnings)
+target_link_libraries(tnav PRIVATE tn_host_sim tn_flightlog tn_ins ${GEOGRAPHICLIB_LIBRARY} tn_warnings)
 target_include_directories(tnav SYSTEM PRIVATE ${GEOGRAPHICLIB_INCLUDE_DIR})

@@ -5,6 +5,7 @@
 // does not hold is NaN.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -77,6 +78,7 @@ struct AirspeedRecord {
 /// The autopilot's onboard solution (ATT/EKF1/XKF1/POS, vehicle_attitude/global_position/local_position/wind).
 struct OnboardRecord {
   double t_s = 0;
+  int instance = 0;                 // EKF core (ArduPilot C field), 0 when the log has one solution
   double roll_rad = kAbsent;
   double pitch_rad = kAbsent;
   double yaw_rad = kAbsent;         // from north, clockwise
@@ -85,6 +87,8 @@ struct OnboardRecord {
   double alt_msl_m = kAbsent;
   double vel_ned_mps[3] = {kAbsent, kAbsent, kAbsent};
   double wind_ned_mps[2] = {kAbsent, kAbsent};  // north, east
+  double pos_ned_m[3] = {kAbsent, kAbsent, kAbsent};  // position from the EKF origin (EKF1/XKF1 PN PE PD; the
+                                                     // origin is an ORGN record, or not logged)
   const char* source = "";          // message or topic it came from (static storage)
 };
 
@@ -123,5 +127,13 @@ struct ReadReport {
 
 /// The format of a file from its first bytes (ULog magic, DataFlash 0xA3 0x95 head, "FMT," text).
 Format DetectFormat(const unsigned char* head, std::size_t n);
+
+/// The name of a format for messages ("DataFlash binary", "DataFlash text", "ULog", "unknown").
+const char* FormatName(Format f);
+
+/// Reads the flight log at `path` (a regular file, opened with tn::host::OpenRegularInput) by its content
+/// (DetectFormat) and hands its records to `sink`. Returns report.ok; on failure report.first_error says why
+/// ("cannot open 'x': ...", "'x' is not a flight log (...)", "byte N: ...").
+bool ReadFlightLog(const std::string& path, FlightLogSink& sink, ReadReport& report);
 
 }  // namespace tn::flightlog

@@ -1,6 +1,8 @@
-// tnav log info|convert: inspect recordings and convert between the binary format and CSV (docs/formats.md).
+// tnav log info|convert|synth|import: inspect recordings and convert between the binary format and CSV
+// (docs/formats.md); summarise and import autopilot flight logs (docs/flight_logs.md).
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -8,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "host_sim/flightlog/flight_import.hpp"
 #include "host_sim/recording_io.hpp"
 #include "host_sim/replay_feed.hpp"
 #include "host_sim/synth_recording.hpp"
@@ -18,7 +21,10 @@
 namespace {
 
 constexpr const char* kUsage =
-    "usage: tnav log info FILE.tnr [--json]\n"
+    "usage: tnav log info FILE.tnr|FLIGHT [--json]\n"
+    "       tnav log import FLIGHT OUTDIR [--imu N] [--mag N] [--baro N]\n"
+    "                                    (an ArduPilot DataFlash .bin/.log -> the text set of tnav ins:\n"
+    "                                    imu.txt gnss.txt mag.txt baro.txt airspeed.txt reference.nav meta.json)\n"
     "       tnav log convert IN OUT      (IN .tnr -> OUT .csv, or IN .csv -> OUT .tnr)\n"
     "       tnav log synth OUT.tnr [--duration-s S (0 < S <= 3600)] [--seed N] [--truth TRUTH.csv]\n"
     "                      [--gps-noise-m M]\n"
@@ -29,6 +35,8 @@ constexpr const char* kUsage =
     "with one or two flipped bits is repaired, a file holding several recordings is shown (info) and refused\n"
     "by tetranav-sim --replay (as is one whose time runs beyond 30 days or stops for over an hour: info\n"
     "warns). A bad CSV is rejected at its first bad line (the output is not written).\n"
+    "A flight log (FLIGHT) is told by its content, not its name; damaged parts are skipped, counted and the\n"
+    "first named by its byte offset (docs/flight_logs.md).\n"
     "Exit status: 0 ok, 1 unreadable or bad input (or a write error), 2 bad arguments.\n";
 
 bool EndsWith(const std::string& s, const char* suffix) {
@@ -151,6 +159,175 @@ int Info(const std::string& path, bool json) {
                   static_cast<double>(b.t_us) * 1e-6,
                   b.header ? "a further file header (concatenated files)" : "time goes back (restarted capture)");
     }
+  }
+  return 0;
+}
+
+// ---- flight logs ------------------------------------------------------------------------------------------
+bool IsFlightLog(const std::string& path) {
+  std::string err;
+  std::FILE* f = tn::host::OpenInput(path, err);
+  if (f == nullptr || f == stdin) {
+    tn::host::CloseInput(f);
+    return false;
+  }
+  unsigned char head[8] = {};
+  const std::size_t n = std::fread(head, 1, sizeof head, f);
+  tn::host::CloseInput(f);
+  return tn::flightlog::DetectFormat(head, n) != tn::flightlog::Format::kUnknown;
+}
+
+std::string DamageLine(const tn::flightlog::ReadReport& r) {
+  char b[256];
+  std::snprintf(b, sizeof b, "%llu bytes skipped, %llu messages of unknown type, %llu bad messages%s",
+                static_cast<unsigned long long>(r.skipped_bytes), static_cast<unsigned long long>(r.unknown_messages),
+                static_cast<unsigned long long>(r.bad_messages), r.truncated ? ", truncated" : "");
+  return b;
+}
+
+std::string Num(double v, const char* fmt = "%.6g") {
+  if (!std::isfinite(v)) return "null";
+  char b[48];
+  std::snprintf(b, sizeof b, fmt, v);
+  return b;
+}
+
+int FlightInfo(const std::string& path, bool json) {
+  tn::flightlog::FlightSummary s;
+  if (!tn::flightlog::SummariseFlightLog(path, &s)) return Error(s.report.first_error, 1);
+  const tn::flightlog::ReadReport& r = s.report;
+  const double duration = std::isfinite(s.all.t1_s) ? s.all.t1_s - s.all.t0_s : 0.0;
+  // The parameters every user of the import asks about; all of them are in meta.json.
+  static const char* kShown[] = {"ARSPD_RATIO", "ARSPD_USE", "ARSPD_AUTOCAL", "AHRS_ORIENTATION", "AHRS_EKF_TYPE",
+                                 "COMPASS_DEC", "COMPASS_PRIMARY", "INS_ACCEL_FILTER", "INS_GYRO_FILTER",
+                                 "EK2_ENABLE", "EK3_ENABLE", "GPS_TYPE", "GPS_DELAY_MS", "FRAME_CLASS"};
+  const std::pair<const char*, const std::map<int, tn::flightlog::StreamStats>*> sensors[] = {
+      {"imu", &s.imu}, {"imu_delta", &s.imu_delta}, {"gps", &s.gps}, {"mag", &s.mag}, {"baro", &s.baro},
+      {"airspeed", &s.airspeed}};
+  if (json) {
+    std::printf("{\"format\":%s,\"vehicle\":%s,\"firmware\":%s,\"frame\":%s,\"t_start_s\":%s,\"t_end_s\":%s,"
+                "\"duration_s\":%s,\"sensors\":{",
+                JsonString(tn::flightlog::FormatName(r.format)).c_str(), JsonString(s.vehicle).c_str(),
+                JsonString(s.firmware).c_str(), JsonString(s.frame).c_str(), Num(s.all.t0_s).c_str(),
+                Num(s.all.t1_s).c_str(), Num(duration).c_str());
+    bool first = true;
+    for (const auto& [name, m] : sensors) {
+      std::printf("%s\"%s\":[", first ? "" : ",", name);
+      first = false;
+      bool f2 = true;
+      for (const auto& [inst, st] : *m) {
+        std::printf("%s{\"instance\":%d,\"n\":%llu,\"rate_hz\":%s,\"t0_s\":%s,\"t1_s\":%s}", f2 ? "" : ",", inst,
+                    static_cast<unsigned long long>(st.n), Num(st.Rate_hz(), "%.3f").c_str(), Num(st.t0_s).c_str(),
+                    Num(st.t1_s).c_str());
+        f2 = false;
+      }
+      std::printf("]");
+    }
+    std::printf("},\"onboard\":{");
+    first = true;
+    for (const auto& [name, st] : s.onboard) {
+      std::printf("%s\"%s\":{\"n\":%llu,\"rate_hz\":%s}", first ? "" : ",", name.c_str(),
+                  static_cast<unsigned long long>(st.n), Num(st.Rate_hz(), "%.3f").c_str());
+      first = false;
+    }
+    std::printf("},\"gps_fix\":{\"n\":%llu,\"t0_s\":%s,\"t1_s\":%s,\"week\":%s},\"params\":{",
+                static_cast<unsigned long long>(s.gps_fix.n), Num(s.gps_fix.t0_s).c_str(), Num(s.gps_fix.t1_s).c_str(),
+                Num(s.gps_week).c_str());
+    first = true;
+    for (const char* p : kShown) {
+      const auto it = s.params.find(p);
+      if (it == s.params.end()) continue;
+      std::printf("%s\"%s\":%s", first ? "" : ",", p, Num(it->second, "%.9g").c_str());
+      first = false;
+    }
+    std::printf("},\"n_params\":%zu,\"messages\":{", s.params.size());
+    first = true;
+    for (const auto& [name, n] : s.message_counts) {
+      std::printf("%s%s:%llu", first ? "" : ",", JsonString(name).c_str(), static_cast<unsigned long long>(n));
+      first = false;
+    }
+    std::printf("},\"bytes\":%llu,\"messages_decoded\":%llu,\"skipped_bytes\":%llu,\"unknown_messages\":%llu,"
+                "\"bad_messages\":%llu,\"truncated\":%s,\"first_error\":%s}\n",
+                static_cast<unsigned long long>(r.bytes), static_cast<unsigned long long>(r.messages),
+                static_cast<unsigned long long>(r.skipped_bytes), static_cast<unsigned long long>(r.unknown_messages),
+                static_cast<unsigned long long>(r.bad_messages), r.truncated ? "true" : "false",
+                r.first_error.empty() ? "null" : JsonString(r.first_error).c_str());
+    return 0;
+  }
+  std::printf("flight log %s: %s, %llu bytes, %llu messages\n", path.c_str(), tn::flightlog::FormatName(r.format),
+              static_cast<unsigned long long>(r.bytes), static_cast<unsigned long long>(r.messages));
+  std::printf("  vehicle %s%s%s; firmware %s\n", s.vehicle.empty() ? "unknown" : s.vehicle.c_str(),
+              s.frame.empty() ? "" : ", frame ", s.frame.c_str(), s.firmware.empty() ? "unknown" : s.firmware.c_str());
+  std::printf("  time %.3f s .. %.3f s (%.1f s)\n", s.all.t0_s, s.all.t1_s, duration);
+  for (const auto& [name, m] : sensors) {
+    if (m->empty()) {
+      std::printf("  %-10s none\n", name);
+      continue;
+    }
+    for (const auto& [inst, st] : *m) {
+      std::printf("  %-10s #%d: %llu records, %.1f Hz, %.3f .. %.3f s\n", name, inst,
+                  static_cast<unsigned long long>(st.n), st.Rate_hz(), st.t0_s, st.t1_s);
+    }
+  }
+  for (const auto& [name, st] : s.onboard) {
+    std::printf("  onboard    %s: %llu records, %.1f Hz\n", name.c_str(), static_cast<unsigned long long>(st.n),
+                st.Rate_hz());
+  }
+  if (s.gps_fix.n == 0) {
+    std::printf("  GPS fix    none (no GPS record with status >= 3)\n");
+  } else {
+    std::printf("  GPS fix    %llu fixes (status >= 3), %.3f .. %.3f s, GPS week %s\n",
+                static_cast<unsigned long long>(s.gps_fix.n), s.gps_fix.t0_s, s.gps_fix.t1_s,
+                Num(s.gps_week, "%.0f").c_str());
+  }
+  std::printf("  parameters %zu", s.params.size());
+  for (const char* p : kShown) {
+    const auto it = s.params.find(p);
+    if (it != s.params.end()) std::printf(", %s %.6g", p, it->second);
+  }
+  std::printf("\n  messages  ");
+  int col = 0;
+  for (const auto& [name, n] : s.message_counts) {
+    if (name.find('[') != std::string::npos) continue;
+    std::printf("%s %s %llu", col++ % 6 == 0 && col > 1 ? "\n            " : (col > 1 ? "," : ""), name.c_str(),
+                static_cast<unsigned long long>(n));
+  }
+  std::printf("\n  damage     %s\n", DamageLine(r).c_str());
+  if (!r.first_error.empty()) std::printf("  first error %s\n", r.first_error.c_str());
+  return 0;
+}
+
+int Import(int argc, char** argv) {
+  long long imu = -1, mag = -1, baro = -1;
+  std::vector<std::string> files;
+  tn::host::tools::args::Parser args("tnav log");
+  args.Integer("--imu", &imu, 0, 255).Integer("--mag", &mag, 0, 255).Integer("--baro", &baro, 0, 255)
+      .Positional(&files, 2);
+  if (const int rc = args.Run(argc, argv, 2, [](std::FILE* out) { std::fputs(kUsage, out); }); rc >= 0) return rc;
+  if (files.size() != 2) return Error("import needs FLIGHT and OUTDIR", 2);
+  std::string err;
+  if (!tn::host::CheckOutputsAreNotInputs({files[0]}, tn::flightlog::ImportOutputs(files[1]), err)) return Error(err, 2);
+  tn::flightlog::ImportOptions o;
+  o.imu = static_cast<int>(imu);
+  o.mag = static_cast<int>(mag);
+  o.baro = static_cast<int>(baro);
+  tn::flightlog::ImportResult res;
+  if (!tn::flightlog::ImportFlightLog(files[0], files[1], o, &res, &err)) return Error(err, 1);
+  std::fprintf(stderr,
+               "tnav log: imported %s into %s: imu.txt %llu rows (IMU #%d%s), gnss.txt %llu, mag.txt %llu, baro.txt "
+               "%llu, airspeed.txt %llu, reference.nav %llu (%s)\n",
+               files[0].c_str(), files[1].c_str(), static_cast<unsigned long long>(res.imu_rows), res.imu,
+               res.imu_from_deltas ? ", delta messages" : "", static_cast<unsigned long long>(res.gnss_rows),
+               static_cast<unsigned long long>(res.mag_rows), static_cast<unsigned long long>(res.baro_rows),
+               static_cast<unsigned long long>(res.airspeed_rows), static_cast<unsigned long long>(res.reference_rows),
+               res.reference_source.empty() ? "no onboard solution" : res.reference_source.c_str());
+  const tn::flightlog::ReadReport& r = res.summary.report;
+  if (!r.first_error.empty()) {
+    std::fprintf(stderr, "tnav log: warning: %s (%s)\n", r.first_error.c_str(), DamageLine(r).c_str());
+  }
+  if (res.gnss_rows == 0) {
+    std::fprintf(stderr, "tnav log: warning: no GPS fix (status >= 3) in %s (read to byte %llu): gnss.txt is empty\n",
+                 files[0].c_str(), static_cast<unsigned long long>(r.bytes));
   }
   return 0;
 }
@@ -299,7 +476,7 @@ int RunLog(int argc, char** argv) {
     args.Flag("--json", &json).Positional(&files, 1);
     if (const int rc = args.Run(argc, argv, 2, usage); rc >= 0) return rc;
     if (files.empty()) return Error("info needs a FILE", 2);
-    return Info(files[0], json);
+    return IsFlightLog(files[0]) ? FlightInfo(files[0], json) : Info(files[0], json);
   }
   if (sub == "convert") {
     std::vector<std::string> files;
@@ -316,9 +493,10 @@ int RunLog(int argc, char** argv) {
     return EndsWith(in, ".csv") ? CsvToBinary(in, out) : BinaryToCsv(in, out);
   }
   if (sub == "synth") return Synth(argc, argv);
-  return Error("unknown subcommand '" + sub + "' (info, convert, synth)", 2);
+  if (sub == "import") return Import(argc, argv);
+  return Error("unknown subcommand '" + sub + "' (info, convert, synth, import)", 2);
 }
 
 }  // namespace
 
-TNAV_COMMAND(log, "recordings: info, convert between binary and CSV", RunLog);
+TNAV_COMMAND(log, "recordings: info, convert between binary and CSV; flight logs: info, import", RunLog);

@@ -1,0 +1,497 @@
+// Flight-log summary and import into the text set of `tnav ins` (flight_import.hpp; formats: docs/flight_logs.md).
+#include "host_sim/flightlog/flight_import.hpp"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "host_sim/host_io.hpp"
+#include "math/geodesy.hpp"
+#include "math/units.hpp"
+
+namespace tn::flightlog {
+namespace {
+
+constexpr const char* kReferencePreference[] = {"XKF1", "NKF1", "EKF1"};  // newest EKF first
+constexpr double kOriginSkip_s = 30.0;     // fixes this long after the first one fit the origin (EKF settled)
+constexpr double kOriginMatch_s = 0.2;     // a fix pairs with the EKF row at most this far from it
+constexpr double kGnssSigmaFloor_m = 0.5;  // the receiver's accuracies are floored (meta.json says so)
+constexpr double kGnssSigmaFloorV_m = 1.0;
+constexpr double kGnssSigmaFloor_mps = 0.1;
+constexpr double kHdopSigma_m = 1.5;       // without accuracies: sigH = max(1.5, 1.5 HDop), sigD = 2 sigH
+constexpr double kHdopSigma_mps = 0.3;
+
+double WrapDeg(double a) {
+  a = std::fmod(a + 180.0, 360.0);
+  if (a < 0) a += 360.0;
+  return a - 180.0;
+}
+
+bool Finite3(const double* v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
+
+// Metres north/east per degree at a latitude (WGS84 radii of curvature).
+void MetresPerDeg(double lat_deg, double h_m, double* north, double* east) {
+  const double sl = std::sin(lat_deg * tn::math::kRadPerDeg);
+  *north = (tn::math::MeridianRadiusFromSin_m<double>(sl) + h_m) * tn::math::kRadPerDeg;
+  *east = (tn::math::PrimeVerticalRadiusFromSin_m<double>(sl) + h_m) * tn::math::kRadPerDeg *
+          std::cos(lat_deg * tn::math::kRadPerDeg);
+}
+
+std::string VehicleOf(const std::string& firmware) {
+  for (const char* v : {"Copter", "Plane", "Rover", "Sub", "Tracker", "Blimp", "Heli"}) {
+    if (firmware.find(v) != std::string::npos) return v;
+  }
+  return "";
+}
+
+// Pass 1: counts, spans, instances, parameters, texts and the fitted EKF origin.
+class SummarySink : public FlightLogSink {
+ public:
+  explicit SummarySink(FlightSummary* s) : s_(s) {}
+  void OnImu(const ImuRecord& r) override { (r.has_delta && !r.has_rate ? s_->imu_delta : s_->imu)[r.instance].Add(r.t_s); }
+  void OnGps(const GpsRecord& r) override {
+    s_->gps[r.instance].Add(r.t_s);
+    if (r.fix_type < 3 || !std::isfinite(r.lat_deg) || !std::isfinite(r.lon_deg)) return;
+    s_->gps_fix.Add(r.t_s);
+    if (!std::isfinite(s_->gps_week) && std::isfinite(r.gps_week) && r.gps_week > 0) s_->gps_week = r.gps_week;
+    if (r.instance != 0 || r.t_s < s_->gps_fix.t0_s + kOriginSkip_s) return;
+    for (auto& [name, o] : origin_) {
+      if (!(std::fabs(r.t_s - o.t_s) <= kOriginMatch_s) || !Finite3(o.pos_ned_m) || !std::isfinite(r.alt_msl_m)) continue;
+      double mn = 0, me = 0;
+      MetresPerDeg(r.lat_deg, r.alt_msl_m, &mn, &me);
+      o.sum_lat += r.lat_deg - o.pos_ned_m[0] / mn;
+      o.sum_lon += r.lon_deg - o.pos_ned_m[1] / me;
+      o.sum_alt += r.alt_msl_m + o.pos_ned_m[2];
+      ++o.n;
+    }
+  }
+  void OnMag(const MagRecord& r) override { s_->mag[r.instance].Add(r.t_s); }
+  void OnBaro(const BaroRecord& r) override { s_->baro[r.instance].Add(r.t_s); }
+  void OnAirspeed(const AirspeedRecord& r) override { s_->airspeed[r.instance].Add(r.t_s); }
+  void OnOnboard(const OnboardRecord& r) override {
+    if (r.instance != 0) return;
+    if (std::strcmp(r.source, "ORGN") == 0) {
+      if (!s_->origin_logged && std::isfinite(r.lat_deg) && std::isfinite(r.lon_deg)) {
+        s_->origin_logged = s_->have_origin = true;
+        s_->origin_lat_deg = r.lat_deg;
+        s_->origin_lon_deg = r.lon_deg;
+        s_->origin_alt_m = r.alt_msl_m;
+      }
+      return;
+    }
+    s_->onboard[r.source].Add(r.t_s);
+    if (Finite3(r.pos_ned_m)) {
+      Origin& o = origin_[r.source];
+      o.t_s = r.t_s;
+      for (int k = 0; k < 3; ++k) o.pos_ned_m[k] = r.pos_ned_m[k];
+    }
+  }
+  void OnParam(double, const std::string& name, double value) override {
+    if (s_->params.size() < kMaxParams || s_->params.count(name)) s_->params[name] = value;
+  }
+  void OnInfo(const std::string& key, const std::string& value) override {
+    if (key == "firmware" && s_->firmware.empty()) s_->firmware = value;
+    if (key != "message") return;
+    if (s_->texts.size() < FlightSummary::kMaxTexts) s_->texts.push_back(value);
+    if (s_->firmware.empty() && (value.rfind("APM:", 0) == 0 || value.rfind("Ardu", 0) == 0)) s_->firmware = value;
+    if (s_->frame.empty() && value.rfind("Frame: ", 0) == 0) s_->frame = value.substr(7);
+  }
+  void OnMessage(const std::string& type, int instance, double t_s) override {
+    if (s_->message_counts.size() < kMaxTypes || s_->message_counts.count(type)) ++s_->message_counts[type];
+    if (instance > 0 && s_->message_counts.size() < kMaxTypes) ++s_->message_counts[type + "[" + std::to_string(instance) + "]"];
+    if (std::isfinite(t_s) && t_s > 0) s_->all.Add(t_s);
+  }
+  void Finish() {
+    if (s_->have_origin) return;
+    for (const char* name : kReferencePreference) {
+      const auto it = origin_.find(name);
+      if (it == origin_.end() || it->second.n == 0) continue;
+      const double n = static_cast<double>(it->second.n);
+      s_->have_origin = true;
+      s_->origin_lat_deg = it->second.sum_lat / n;
+      s_->origin_lon_deg = it->second.sum_lon / n;
+      s_->origin_alt_m = it->second.sum_alt / n;
+      s_->origin_pairs = it->second.n;
+      return;
+    }
+  }
+
+ private:
+  static constexpr std::size_t kMaxParams = 4096;  // ArduPilot has ~1,500; the bound keeps a damaged log small
+  static constexpr std::size_t kMaxTypes = 1024;
+  struct Origin {
+    double t_s = -1e300;
+    double pos_ned_m[3] = {kAbsent, kAbsent, kAbsent};
+    double sum_lat = 0, sum_lon = 0, sum_alt = 0;
+    std::uint64_t n = 0;
+  };
+  FlightSummary* s_;
+  std::map<std::string, Origin> origin_;  // by source message (at most the three EKF1 kinds)
+};
+
+int ChooseInstance(const std::map<int, StreamStats>& m, int wanted) {
+  if (wanted >= 0) return m.count(wanted) ? wanted : -2;
+  return m.empty() ? -1 : m.begin()->first;
+}
+
+std::string Instances(const std::map<int, StreamStats>& m) {
+  std::string s;
+  for (const auto& kv : m) s += (s.empty() ? "" : " ") + std::to_string(kv.first);
+  return s.empty() ? "none" : s;
+}
+
+// Pass 2: the text set.
+class ImportSink : public FlightLogSink {
+ public:
+  ImportSink(ImportResult* r, std::FILE* imu, std::FILE* gnss, std::FILE* mag, std::FILE* baro, std::FILE* air,
+             std::FILE* ref)
+      : r_(r), imu_(imu), gnss_(gnss), mag_(mag), baro_(baro), air_(air), ref_(ref) {
+    const FlightSummary& s = r->summary;
+    week_ = std::isfinite(s.gps_week) ? static_cast<int>(s.gps_week) : 0;
+  }
+
+  void OnImu(const ImuRecord& x) override {
+    if (x.instance != r_->imu) return;
+    if (r_->imu_from_deltas) {
+      if (!x.has_delta || x.has_rate) return;
+      if (!Increasing(&t_imu_, x.t_s)) return;
+      Row(imu_, x.t_s, x.dtheta_body_rad, x.dvel_body_mps);
+      ++r_->imu_rows;
+      return;
+    }
+    if (!x.has_rate) return;
+    if (!started_imu_) {
+      first_imu_ = x;  // its interval is the next one's: held until that sample arrives
+      started_imu_ = have_first_imu_ = true;
+      t_imu_ = x.t_s;
+      return;
+    }
+    if (!(x.t_s > t_imu_)) {
+      ++r_->dropped_rows;
+      return;
+    }
+    if (have_first_imu_) {
+      WriteRate(first_imu_, x.t_s - first_imu_.t_s);
+      have_first_imu_ = false;
+    }
+    WriteRate(x, x.t_s - t_imu_);
+    t_imu_ = x.t_s;
+  }
+
+  void OnGps(const GpsRecord& g) override {
+    if (g.instance != r_->gps || g.fix_type < 3 || !std::isfinite(g.lat_deg) || !std::isfinite(g.lon_deg) ||
+        !std::isfinite(g.alt_msl_m) || !Finite3(g.vel_ned_mps)) {
+      return;
+    }
+    if (!Increasing(&t_gps_, g.t_s)) return;
+    double sh, sv, ss;
+    if (std::isfinite(g.hacc_m) && std::isfinite(g.vacc_m) && std::isfinite(g.sacc_mps)) {
+      sh = std::max(g.hacc_m, kGnssSigmaFloor_m);
+      sv = std::max(g.vacc_m, kGnssSigmaFloorV_m);
+      ss = std::max(g.sacc_mps, kGnssSigmaFloor_mps);
+      ++gnss_with_acc_;
+    } else {
+      sh = std::max(kHdopSigma_m, kHdopSigma_m * (std::isfinite(g.hdop) ? g.hdop : 1.0));
+      sv = 2.0 * sh;
+      ss = kHdopSigma_mps;
+    }
+    std::fprintf(gnss_, "%.4f %.9f %.9f %.3f %.3f %.3f %.3f %.3f %.3f %.3f %.3f %.3f %.3f\n", g.t_s, g.lat_deg,
+                 g.lon_deg, g.alt_msl_m, sh, sh, sv, g.vel_ned_mps[0], g.vel_ned_mps[1], g.vel_ned_mps[2], ss, ss, ss);
+    ++r_->gnss_rows;
+  }
+  void OnMag(const MagRecord& m) override {
+    if (m.instance != r_->mag || !Finite3(m.field_body_ut) || !Increasing(&t_mag_, m.t_s)) return;
+    std::fprintf(mag_, "%.4f %.3f %.3f %.3f\n", m.t_s, m.field_body_ut[0], m.field_body_ut[1], m.field_body_ut[2]);
+    ++r_->mag_rows;
+  }
+  void OnBaro(const BaroRecord& b) override {
+    if (b.instance != r_->baro || !std::isfinite(b.alt_m) || !Increasing(&t_baro_, b.t_s)) return;
+    std::fprintf(baro_, "%.4f %.3f\n", b.t_s, b.alt_m);
+    ++r_->baro_rows;
+  }
+  void OnAirspeed(const AirspeedRecord& a) override {
+    if (a.instance != 0 || !std::isfinite(a.ias_mps) || !Increasing(&t_air_, a.t_s)) return;
+    std::fprintf(air_, "%.4f %.3f %.4f\n", a.t_s, a.ias_mps, std::isfinite(a.diff_pressure_pa) ? a.diff_pressure_pa : 0.0);
+    ++r_->airspeed_rows;
+  }
+  void OnOnboard(const OnboardRecord& o) override {
+    if (o.instance != 0 || r_->reference_source != o.source || !Increasing(&t_ref_, o.t_s)) return;
+    const FlightSummary& s = r_->summary;
+    double lat = kAbsent, lon = kAbsent, h = kAbsent;
+    if (std::isfinite(o.lat_deg)) {
+      lat = o.lat_deg;
+      lon = o.lon_deg;
+      h = o.alt_msl_m;
+    } else if (s.have_origin && Finite3(o.pos_ned_m)) {
+      double mn = 0, me = 0;
+      MetresPerDeg(s.origin_lat_deg, s.origin_alt_m, &mn, &me);
+      lat = s.origin_lat_deg + o.pos_ned_m[0] / mn;
+      lon = s.origin_lon_deg + o.pos_ned_m[1] / me;
+      h = s.origin_alt_m - o.pos_ned_m[2];
+    }
+    constexpr double kDeg = tn::math::kDegPerRad;
+    std::fprintf(ref_, "%d %.4f", week_, o.t_s);
+    Cell(lat, 9);
+    Cell(lon, 9);
+    Cell(h, 3);
+    for (int k = 0; k < 3; ++k) Cell(o.vel_ned_mps[k], 4);
+    Cell(o.roll_rad * kDeg, 4);
+    Cell(o.pitch_rad * kDeg, 4);
+    Cell(WrapDeg(o.yaw_rad * kDeg), 4);
+    std::fputc('\n', ref_);
+    ++r_->reference_rows;
+  }
+
+  std::uint64_t gnss_with_acc() const { return gnss_with_acc_; }
+
+ private:
+  bool Increasing(double* last, double t) {
+    if (std::isfinite(t) && t > *last) {
+      *last = t;
+      return true;
+    }
+    ++r_->dropped_rows;
+    return false;
+  }
+  void Cell(double v, int decimals) {
+    if (std::isfinite(v)) {
+      std::fprintf(ref_, " %.*f", decimals, v);
+    } else {
+      std::fputs(" nan", ref_);
+    }
+  }
+  void Row(std::FILE* f, double t, const double* a, const double* b) {
+    std::fprintf(f, "%.4f %.9e %.9e %.9e %.9e %.9e %.9e\n", t, a[0], a[1], a[2], b[0], b[1], b[2]);
+  }
+  // Rates and specific force sampled at t, held over the interval ending at t (the logs lose what happened
+  // between samples: coning and sculling).
+  void WriteRate(const ImuRecord& x, double dt) {
+    double da[3], dv[3];
+    for (int k = 0; k < 3; ++k) {
+      da[k] = x.gyro_body_radps[k] * dt;
+      dv[k] = x.accel_body_mps2[k] * dt;
+    }
+    if (!Finite3(da) || !Finite3(dv)) {
+      ++r_->dropped_rows;
+      return;
+    }
+    Row(imu_, x.t_s, da, dv);
+    ++r_->imu_rows;
+  }
+
+  ImportResult* r_;
+  std::FILE *imu_, *gnss_, *mag_, *baro_, *air_, *ref_;
+  int week_ = 0;
+  bool have_first_imu_ = false, started_imu_ = false;
+  ImuRecord first_imu_;
+  double t_imu_ = -1e300, t_gps_ = -1e300, t_mag_ = -1e300, t_baro_ = -1e300, t_air_ = -1e300, t_ref_ = -1e300;
+  std::uint64_t gnss_with_acc_ = 0;
+};
+
+std::string JsonEscape(const std::string& s) {
+  std::string o = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') {
+      o += '\\';
+      o += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+      o += b;
+    } else {
+      o += c;
+    }
+  }
+  return o + "\"";
+}
+
+std::string Num(double v) {
+  if (!std::isfinite(v)) return "null";
+  char b[40];
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
+
+std::string MetaJson(const std::string& path, const ImportResult& r, std::uint64_t gnss_with_acc) {
+  const FlightSummary& s = r.summary;
+  const auto stat = [](const std::map<int, StreamStats>& m, int inst) {
+    const auto it = m.find(inst);
+    return it == m.end() ? StreamStats{} : it->second;
+  };
+  const StreamStats imu = stat(r.imu_from_deltas ? s.imu_delta : s.imu, r.imu);
+  std::string j = "{\n";
+  j += " \"source\": {\"file\": " + JsonEscape(path) + ", \"format\": " + JsonEscape(FormatName(s.report.format)) +
+       ", \"firmware\": " + JsonEscape(s.firmware) + ", \"vehicle\": " + JsonEscape(s.vehicle) +
+       ", \"frame\": " + JsonEscape(s.frame) + "},\n";
+  j += " \"time_base\": \"t = log time, s since boot (TimeUS/1e6, or TimeMS/1e3 in older logs; GPS: its boot-time "
+       "field T or TimeUS)\",\n";
+  j += " \"imu\": {\"file\": \"imu.txt\", \"columns\": \"t dthx dthy dthz dvx dvy dvz (s, rad, m/s)\", \"instance\": " +
+       std::to_string(r.imu) + ", \"rows\": " + std::to_string(r.imu_rows) + ", \"rate_hz\": " + Num(imu.Rate_hz()) +
+       ", \"frame\": \"body FRD as logged (ArduPilot rotates by AHRS_ORIENTATION before logging)\", " +
+       (r.imu_from_deltas
+            ? "\"from\": \"IMT DelAX..Z (rad), DelVX..Z (m/s): the logged increments\""
+            : "\"from\": \"IMU GyrX..Z (rad/s), AccX..Z (m/s^2)\", \"conversion\": \"increment = value at t[k] x "
+              "(t[k] - t[k-1]); the first row x (t[1] - t[0])\"") +
+       "},\n";
+  j += " \"gnss\": {\"file\": \"gnss.txt\", \"columns\": \"t lat lon h sigN sigE sigD vN vE vD sigvN sigvE sigvD "
+       "(s, deg, deg, m, m, m/s)\", \"instance\": " + std::to_string(r.gps) + ", \"rows\": " +
+       std::to_string(r.gnss_rows) +
+       ", \"from\": \"GPS Status >= 3: Lat, Lng, Alt (MSL); vN = Spd cos(GCrs), vE = Spd sin(GCrs), vD = VZ "
+       "(down-positive)\", \"sigma\": \"with accuracies (GPA HAcc/VAcc/SAcc or UBX3 hAcc/vAcc/sAcc, the record "
+       "nearest in time): sigN = sigE = max(HAcc, 0.5) m, sigD = max(VAcc, 1.0) m, sig v = max(SAcc, 0.1) m/s; "
+       "without: sigN = sigE = max(1.5, 1.5 HDop) m, sigD = 2 sigN, sig v = 0.3 m/s\", \"rows_with_accuracies\": " +
+       std::to_string(gnss_with_acc) + ",\n  \"time\": \"log time: the time the fix was logged, which is later "
+       "than its epoch (about 0.2-0.3 s in ArduPilot logs); no latency is removed here (gnss_time_shift 0)\"},\n";
+  j += " \"gnss_time_shift\": {\"lag_s\": 0, \"rule\": \"gnss.txt t = logged time (not shifted)\"},\n";
+  j += " \"mag\": {\"file\": \"mag.txt\", \"columns\": \"t mx my mz (uT, body FRD)\", \"instance\": " +
+       std::to_string(r.mag) + ", \"rows\": " + std::to_string(r.mag_rows) +
+       ", \"from\": \"MAG MagX..Z as logged (offsets applied onboard); milligauss x 0.1, or Gauss x 100 where "
+       "FMTU says Gauss\"},\n";
+  j += " \"baro\": {\"file\": \"baro.txt\", \"columns\": \"t height_m\", \"instance\": " + std::to_string(r.baro) +
+       ", \"rows\": " + std::to_string(r.baro_rows) +
+       ", \"from\": \"BARO Alt: height relative to the ground calibration at boot, m\"},\n";
+  j += " \"airspeed\": {\"file\": \"airspeed.txt\", \"columns\": \"t ias_mps diff_pressure_pa\", \"instance\": 0, "
+       "\"rows\": " + std::to_string(r.airspeed_rows) + ", \"from\": \"ARSP Airspeed, DiffPress as logged\"},\n";
+  j += " \"reference\": {\"file\": \"reference.nav\", \"columns\": \"week t lat lon h vN vE vD roll pitch yaw (deg, "
+       "m, m/s, deg; nan = absent)\", \"source\": " + JsonEscape(r.reference_source) + ", \"rows\": " +
+       std::to_string(r.reference_rows) + ", \"origin\": ";
+  if (!s.have_origin) {
+    j += "null";
+  } else {
+    j += "{\"lat_deg\": " + Num(s.origin_lat_deg) + ", \"lon_deg\": " + Num(s.origin_lon_deg) + ", \"alt_m\": " +
+         Num(s.origin_alt_m) + ", \"from\": " +
+         (s.origin_logged ? std::string("\"ORGN (the EKF origin as logged)\"")
+                          : "\"fitted: mean of GNSS fix - EKF position (PN PE PD) over " +
+                                std::to_string(s.origin_pairs) +
+                                " fixes from 30 s after the first fix, each paired with the EKF row within 0.2 s\"") +
+         "}";
+  }
+  j += ", \"yaw\": \"wrapped to [-180, 180) deg\"},\n";
+  j += " \"dropped_rows\": " + std::to_string(r.dropped_rows) + ",\n";
+  j += " \"params\": {";
+  bool first = true;
+  for (const auto& [name, v] : s.params) {
+    j += std::string(first ? "" : ", ") + JsonEscape(name) + ": " + Num(v);
+    first = false;
+  }
+  j += "}\n}\n";
+  return j;
+}
+
+}  // namespace
+
+void StreamStats::Add(double t_s) {
+  ++n;
+  if (!std::isfinite(t_s)) return;
+  if (!std::isfinite(t0_s) || t_s < t0_s) t0_s = t_s;
+  if (!std::isfinite(t1_s) || t_s > t1_s) t1_s = t_s;
+}
+
+double StreamStats::Rate_hz() const {
+  if (n < 2 || !(t1_s > t0_s)) return 0.0;
+  return static_cast<double>(n - 1) / (t1_s - t0_s);
+}
+
+bool SummariseFlightLog(const std::string& path, FlightSummary* s) {
+  *s = FlightSummary{};
+  SummarySink sink(s);
+  ReadReport report;
+  const bool ok = ReadFlightLog(path, sink, report);
+  sink.Finish();
+  s->report = report;
+  s->vehicle = VehicleOf(s->firmware);
+  return ok;
+}
+
+std::vector<std::string> ImportOutputs(const std::string& outdir) {
+  std::vector<std::string> out;
+  for (const char* f : {"imu.txt", "gnss.txt", "mag.txt", "baro.txt", "airspeed.txt", "reference.nav", "meta.json"}) {
+    out.push_back(outdir + "/" + f);
+  }
+  return out;
+}
+
+bool ImportFlightLog(const std::string& path, const std::string& outdir, const ImportOptions& opts,
+                     ImportResult* result, std::string* err) {
+  *result = ImportResult{};
+  FlightSummary& s = result->summary;
+  if (!SummariseFlightLog(path, &s)) {
+    *err = s.report.first_error;
+    return false;
+  }
+  const bool deltas = !s.imu_delta.empty();
+  const auto& imu_streams = deltas ? s.imu_delta : s.imu;
+  result->imu_from_deltas = deltas;
+  result->imu = ChooseInstance(imu_streams, opts.imu);
+  result->mag = ChooseInstance(s.mag, opts.mag);
+  result->baro = ChooseInstance(s.baro, opts.baro);
+  result->gps = ChooseInstance(s.gps, -1);
+  if (result->imu == -1) {
+    *err = "'" + path + "' holds no IMU records (IMU or IMT messages): nothing to navigate with";
+    return false;
+  }
+  if (result->imu == -2) {
+    *err = "--imu " + std::to_string(opts.imu) + ": the log has IMU instances " + Instances(imu_streams);
+    return false;
+  }
+  if (result->mag == -2) {
+    *err = "--mag " + std::to_string(opts.mag) + ": the log has magnetometer instances " + Instances(s.mag);
+    return false;
+  }
+  if (result->baro == -2) {
+    *err = "--baro " + std::to_string(opts.baro) + ": the log has barometer instances " + Instances(s.baro);
+    return false;
+  }
+  for (const char* name : kReferencePreference) {
+    if (s.onboard.count(name)) {
+      result->reference_source = name;
+      break;
+    }
+  }
+  if (result->reference_source.empty() && s.onboard.count("ATT")) result->reference_source = "ATT";
+  struct stat st {};
+  if (::stat(outdir.c_str(), &st) != 0) {
+    if (errno != ENOENT || ::mkdir(outdir.c_str(), 0755) != 0) {
+      *err = "cannot create the directory '" + outdir + "': " + std::strerror(errno);
+      return false;
+    }
+  } else if (!S_ISDIR(st.st_mode)) {
+    *err = "'" + outdir + "' is not a directory";
+    return false;
+  }
+  const std::vector<std::string> names = ImportOutputs(outdir);
+  tn::host::OutputFile files[7];
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    if (!files[k].Open(names[k], *err)) return false;
+  }
+  std::fputs("# t dthx dthy dthz dvx dvy dvz  (s, rad, m/s; FRD; increment over the interval ending at t)\n", files[0].get());
+  std::fputs("# t lat lon h sigN sigE sigD vN vE vD sigvN sigvE sigvD  (s, deg, deg, m, m, m/s; log time)\n", files[1].get());
+  std::fputs("# t mx my mz (uT, body FRD; MAG as logged)\n", files[2].get());
+  std::fputs("# t height_m (BARO.Alt: altitude relative to the ground calibration at boot, m)\n", files[3].get());
+  std::fputs("# t ias_mps diff_pressure_pa (ARSP.Airspeed, ARSP.DiffPress as logged)\n", files[4].get());
+  std::fprintf(files[5].get(), "# week t lat lon h vN vE vD roll pitch yaw  (deg, m, m/s, deg; NaN = absent) | %s (onboard)\n",
+               result->reference_source.empty() ? "none" : result->reference_source.c_str());
+  ImportSink sink(result, files[0].get(), files[1].get(), files[2].get(), files[3].get(), files[4].get(),
+                  files[5].get());
+  ReadReport second;
+  if (!ReadFlightLog(path, sink, second)) {
+    *err = second.first_error;
+    return false;
+  }
+  if (result->imu_rows == 0) {
+    *err = "'" + path + "': no IMU row could be written (IMU instance " + std::to_string(result->imu) + ")";
+    return false;
+  }
+  const std::string meta = MetaJson(path, *result, sink.gnss_with_acc());
+  std::fputs(meta.c_str(), files[6].get());
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    if (!files[k].Commit(*err)) return false;
+  }
+  return true;
+}
+
+}  // namespace tn::flightlog
