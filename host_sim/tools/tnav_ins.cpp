@@ -16,6 +16,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "host_sim/flightlog/flight_import.hpp"
 #include "host_sim/host_io.hpp"
 #include "host_sim/tools/csv_util.hpp"
 #include "host_sim/tools/tnav_command.hpp"
@@ -55,6 +56,7 @@ void Usage(std::FILE* out) {
       "                [--scale-factors [--gyro-scale-init-std-ppm S] [--accel-scale-init-std-ppm S]]\n"
       "                [--smooth]\n"
       "                [--config FILE.json] [--json]\n"
+      "       tnav ins --log FLIGHT --out FILE.nav [options above but --imu/--gnss/--mag/--baro]\n"
       "       tnav ins score SOLUTION.nav TRUTH.nav [--skip-s S] [--outages FILE] [--json]\n"
       "\n"
       "Inputs (text, blanks or commas, '#' comments; times in s, strictly increasing):\n"
@@ -79,6 +81,9 @@ void Usage(std::FILE* out) {
       "score: rows from --skip-s (default 30) s after the solution's first row, truth interpolated at the\n"
       "solution's times; with --outages the max horizontal error inside each window and their RMS (a window\n"
       "without solution rows is \"no data\", null in --json, and left out of the RMS).\n"
+      "--log FLIGHT: an ArduPilot DataFlash log (.bin/.log) imported as `tnav log import` does (IMU, GNSS at log\n"
+      "time, baro; docs/flight_logs.md), run, the onboard solution written to FILE.nav.onboard.nav and the\n"
+      "solution scored against it as `ins score` does (with --json: the run's line, then the score's line).\n"
       "Exit status: 0 ok, 1 bad input data (file and line named), 2 bad arguments.\n");
 }
 
@@ -936,6 +941,9 @@ double WrapDeg(double a) {
   return a - 180.0;
 }
 
+int Score(const std::string& sol_path, const std::string& truth_path, double skip_s, const std::string& outages_path,
+          bool json);
+
 int RunScore(int argc, char** argv) {
   std::vector<std::string> pos;
   double skip_s = 30.0;
@@ -959,6 +967,13 @@ int RunScore(int argc, char** argv) {
     }
   }
   if (pos.size() != 2) return ArgError("ins score needs SOLUTION.nav TRUTH.nav");
+  return Score(pos[0], pos[1], skip_s, outages_path, json);
+}
+
+// The score of `sol_path` against `truth_path` (ins score, and tnav ins --log against the onboard solution).
+int Score(const std::string& sol_path, const std::string& truth_path, double skip_s, const std::string& outages_path,
+          bool json) {
+  const std::string pos[2] = {sol_path, truth_path};
   Outages outages;
   std::string err;
   if (!outages_path.empty() && !ReadOutages(outages_path, &outages, &err)) {
@@ -1100,6 +1115,87 @@ int RunScore(int argc, char** argv) {
   return 0;
 }
 
+// tnav ins --log FLIGHT: the flight log imported into a private directory (tn::flightlog::ImportFlightLog), run
+// as its text set, the onboard solution copied beside the output (OUT.onboard.nav) and scored as a truth.
+class LogRun {
+ public:
+  LogRun() = default;
+  LogRun(const LogRun&) = delete;
+  LogRun& operator=(const LogRun&) = delete;
+  ~LogRun() { Remove(); }
+  bool active() const { return !dir_.empty(); }
+
+  /// Imports `log` and points --imu/--gnss/--baro at the text set; 0, or the exit code.
+  int Import(const std::string& log, Options* o) {
+    const char* tmp = std::getenv("TMPDIR");
+    std::string tmpl = std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") + "/tnav_ins_log_XXXXXX";
+    if (::mkdtemp(&tmpl[0]) == nullptr) {
+      std::fprintf(stderr, "tnav ins: error: cannot create a scratch directory %s: %s\n", tmpl.c_str(),
+                   std::strerror(errno));
+      return 1;
+    }
+    dir_ = tmpl;
+    tn::flightlog::ImportResult res;
+    std::string err;
+    if (!tn::flightlog::ImportFlightLog(log, dir_, {}, &res, &err)) {
+      std::fprintf(stderr, "tnav ins: error: %s\n", err.c_str());
+      return 1;
+    }
+    if (res.gnss_rows == 0) {
+      std::fprintf(stderr, "tnav ins: error: '%s' holds no GPS fix (status >= 3): nothing to navigate against\n",
+                   log.c_str());
+      return 1;
+    }
+    (*o)["imu"] = dir_ + "/imu.txt";
+    (*o)["gnss"] = dir_ + "/gnss.txt";
+    if (res.baro_rows > 0) (*o)["baro"] = dir_ + "/baro.txt";
+    have_reference_ = res.reference_rows > 0;
+    std::fprintf(stderr, "tnav ins: %s: IMU #%d (%llu rows), GNSS %llu fixes, baro %llu rows, onboard %s\n", log.c_str(),
+                 res.imu, static_cast<unsigned long long>(res.imu_rows), static_cast<unsigned long long>(res.gnss_rows),
+                 static_cast<unsigned long long>(res.baro_rows),
+                 res.reference_source.empty() ? "none" : res.reference_source.c_str());
+    return 0;
+  }
+
+  /// Copies the onboard solution to OUT.onboard.nav and scores OUT against it; 0, or the exit code.
+  int Finish(const std::string& out, bool json) {
+    if (!have_reference_) {
+      std::fprintf(stderr, "tnav ins: warning: the log has no onboard solution: nothing to score against\n");
+      return 0;
+    }
+    const std::string ref = dir_ + "/reference.nav", copy = out + ".onboard.nav";
+    std::string err;
+    std::FILE* in = tn::host::OpenInput(ref, err);
+    tn::host::OutputFile file;
+    if (in == nullptr || !file.Open(copy, err)) {
+      tn::host::CloseInput(in);
+      std::fprintf(stderr, "tnav ins: error: %s\n", err.c_str());
+      return 1;
+    }
+    char buf[65536];
+    std::size_t n;
+    bool ok = true;
+    while (ok && (n = std::fread(buf, 1, sizeof buf, in)) > 0) ok = std::fwrite(buf, 1, n, file.get()) == n;
+    tn::host::CloseInput(in);
+    if (!ok || !file.Commit(err)) {
+      std::fprintf(stderr, "tnav ins: error: %s\n", err.empty() ? ("cannot write '" + copy + "'").c_str() : err.c_str());
+      return 1;
+    }
+    if (!json) std::printf("score against the onboard solution (%s):\n", copy.c_str());
+    return Score(out, copy, 30.0, "", json);
+  }
+
+ private:
+  void Remove() {
+    if (dir_.empty()) return;
+    for (const std::string& f : tn::flightlog::ImportOutputs(dir_)) ::unlink(f.c_str());
+    ::rmdir(dir_.c_str());
+    dir_.clear();
+  }
+  std::string dir_;
+  bool have_reference_ = false;
+};
+
 int RunIns(int argc, char** argv) {
 #ifdef TNAV_INS_HAVE_BROAD
   // The runner gets this subcommand's argv (argv[0] "ins"), the scorer its own (argv[0] "score": as
@@ -1141,6 +1237,20 @@ int RunIns(int argc, char** argv) {
   }
   for (const auto& kv : cli) cfg.opts[kv.first] = kv.second;
   Options& o = cfg.opts;
+  LogRun log_run;
+  if (o.count("log")) {
+    for (const char* flag : {"imu", "gnss", "mag", "baro", "imu-format", "imu-frame"}) {
+      if (o.count(flag)) return ArgError(std::string("--") + flag + " does not go with --log (the flight log holds the sensors)");
+    }
+    if (!o.count("out")) return ArgError("--out FILE.nav is required");
+    std::string err;
+    if (!tn::host::CheckOutputsAreNotInputs({o.at("log")}, {o.at("out"), o.at("out") + ".std", o.at("out") + ".err",
+                                                             o.at("out") + ".onboard.nav"},
+                                            err)) {
+      return ArgError(err);
+    }
+    if (const int rc = log_run.Import(o.at("log"), &o); rc != 0) return rc;
+  }
   if (!o.count("imu")) return ArgError("--imu FILE is required");
   if (!o.count("out")) return ArgError("--out FILE.nav is required");
   {
@@ -1201,10 +1311,14 @@ int RunIns(int argc, char** argv) {
   if (o.count("smooth") && o.count("float")) {
     return ArgError("--smooth runs in double (the post-processing smoother has no float build): drop --float");
   }
+  int rc = 0;
   if (o.count("scale-factors")) {
-    return o.count("float") ? Run<float, ins::kNumStatesScale>(cfg) : Run<double, ins::kNumStatesScale>(cfg);
+    rc = o.count("float") ? Run<float, ins::kNumStatesScale>(cfg) : Run<double, ins::kNumStatesScale>(cfg);
+  } else {
+    rc = o.count("float") ? Run<float>(cfg) : Run<double>(cfg);
   }
-  return o.count("float") ? Run<float>(cfg) : Run<double>(cfg);
+  if (rc != 0 || !log_run.active()) return rc;
+  return log_run.Finish(o.at("out"), cfg.json);
 }
 
 }  // namespace
