@@ -591,12 +591,15 @@ namespace {
 
 bool Is(const char* a, const char* b) { return std::strcmp(a, b) == 0; }
 
+// A logged number as an int (instances, fix types, satellite counts): 0 when it is not finite or does not fit.
+int ToInt(double v) { return std::isfinite(v) && std::fabs(v) < 1e9 ? static_cast<int>(v) : 0; }
+
 // The instance of a message: its I (sensor) or C (EKF core) field, else the digit of an older name (IMU2,
 // MAG3, BAR2, GPS2, ASP2, IMT2, GPA2: the second instance is 1).
 int InstanceOf(const DfMessage& m) {
   for (const char* col : {"I", "C", "Instance"}) {
     const double v = m.Get(col);
-    if (std::isfinite(v)) return static_cast<int>(v);
+    if (std::isfinite(v)) return ToInt(v);
   }
   const char* n = m.fmt->name;
   const std::size_t len = std::strlen(n);
@@ -699,7 +702,7 @@ class SinkAdapter : public DfVisitor {
       sink_.OnInfo("message", m.Text("Message"));
     } else if (Is(n, "VER")) {
       if (m.Has("FWS")) sink_.OnInfo("firmware", m.Text("FWS"));
-      if (m.Has("BU")) sink_.OnInfo("build_type", std::to_string(static_cast<long long>(m.Get("BU"))));
+      if (m.Has("BU")) sink_.OnInfo("build_type", std::to_string(ToInt(m.Get("BU"))));
     } else {
       Onboard(m, n, inst, t);
     }
@@ -754,8 +757,8 @@ class SinkAdapter : public DfVisitor {
     GpsRecord r;
     r.t_s = t;
     r.instance = inst;
-    r.fix_type = static_cast<int>(m.Get("Status"));
-    r.num_sats = static_cast<int>(First(m, {"NSats", "NSat"}));
+    r.fix_type = ToInt(m.Get("Status"));
+    r.num_sats = ToInt(First(m, {"NSats", "NSat"}));
     r.hdop = First(m, {"HDop", "HDp"}, true);
     r.lat_deg = m.Get("Lat");
     r.lon_deg = m.Get("Lng");

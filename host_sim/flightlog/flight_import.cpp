@@ -151,7 +151,7 @@ class ImportSink : public FlightLogSink {
              std::FILE* ref)
       : r_(r), imu_(imu), gnss_(gnss), mag_(mag), baro_(baro), air_(air), ref_(ref) {
     const FlightSummary& s = r->summary;
-    week_ = std::isfinite(s.gps_week) ? static_cast<int>(s.gps_week) : 0;
+    week_ = std::isfinite(s.gps_week) && s.gps_week > 0 && s.gps_week < 1e6 ? static_cast<int>(s.gps_week) : 0;
   }
 
   void OnImu(const ImuRecord& x) override {

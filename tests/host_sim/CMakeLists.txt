@@ -34,3 +34,11 @@ add_test(NAME host_sim.settings_fuzz
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run_fuzz_settings.sh ${CMAKE_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR}/fuzz_settings ${TETRANAV_SETTINGS_FUZZ_SECONDS})
 set_tests_properties(host_sim.settings_fuzz PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS once)
+# Bounded libFuzzer run of the ArduPilot DataFlash reader (tests/fuzz/fuzz_dataflash.cpp: binary and text logs,
+# the message layer and the record mapping; clang, fuzzer+address+undefined). Skipped (exit 77) without clang++ or
+# libFuzzer. TETRANAV_DATAFLASH_FUZZ_SECONDS sets the duration.
+set(TETRANAV_DATAFLASH_FUZZ_SECONDS 20 CACHE STRING "Duration of the bounded DataFlash fuzz run in ctest (s)")
+add_test(NAME host_sim.dataflash_fuzz
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run_fuzz_dataflash.sh ${CMAKE_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/fuzz_dataflash ${TETRANAV_DATAFLASH_FUZZ_SECONDS})
+set_tests_properties(host_sim.dataflash_fuzz PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS once)
