@@ -665,9 +665,9 @@ class SinkAdapter : public DfVisitor {
     }
     sink_.OnMessage(n, inst, t);
     if (Is(n, "IMU") || Is(n, "IMU2") || Is(n, "IMU3")) {
-      Imu(m, inst, t);
+      Inertial(m, inst, t, false);
     } else if (StartsWith(n, "IMT")) {
-      Delta(m, inst, t);
+      Inertial(m, inst, t, true);
     } else if (Is(n, "GPS") || Is(n, "GPS2")) {
       Gps(m, inst, t);
     } else if (Is(n, "GPA") || Is(n, "GPA2") || Is(n, "UBX3")) {
@@ -722,34 +722,27 @@ class SinkAdapter : public DfVisitor {
     return m.Get("T") * 1e-3;
   }
 
-  void Imu(const DfMessage& m, int inst, double t) {
+  // IMU: rates and specific force sampled at t (GyrX.. rad/s, AccX.. m/s^2). IMT: the delta angles and
+  // velocities the EKF integrates (DelAX.. rad, DelVX.. m/s over DelaT s).
+  void Inertial(const DfMessage& m, int inst, double t, bool delta) {
+    static const char* const kRate[2][3] = {{"GyrX", "GyrY", "GyrZ"}, {"AccX", "AccY", "AccZ"}};
+    static const char* const kDelta[2][3] = {{"DelAX", "DelAY", "DelAZ"}, {"DelVX", "DelVY", "DelVZ"}};
     ImuRecord r;
     r.t_s = t;
     r.instance = inst;
-    r.has_rate = true;
-    const char* g[3] = {"GyrX", "GyrY", "GyrZ"};
-    const char* a[3] = {"AccX", "AccY", "AccZ"};
+    r.has_rate = !delta;
+    r.has_delta = delta;
+    double* angle = delta ? r.dtheta_body_rad : r.gyro_body_radps;
+    double* vel = delta ? r.dvel_body_mps : r.accel_body_mps2;
     for (int k = 0; k < 3; ++k) {
-      r.gyro_body_radps[k] = RateRadps(m, g[k]);
-      r.accel_body_mps2[k] = m.GetScaled(a[k]);
+      angle[k] = delta ? m.GetScaled(kDelta[0][k]) : RateRadps(m, kRate[0][k]);
+      vel[k] = m.GetScaled((delta ? kDelta : kRate)[1][k]);
     }
-    r.temperature_c = First(m, {"Temp", "T"}, true);
-    sink_.OnImu(r);
-  }
-
-  // IMT: the delta angles and velocities the EKF integrates (DelAX.. rad, DelVX.. m/s over DelaT/DelvT s).
-  void Delta(const DfMessage& m, int inst, double t) {
-    ImuRecord r;
-    r.t_s = t;
-    r.instance = inst;
-    r.has_delta = true;
-    const char* da[3] = {"DelAX", "DelAY", "DelAZ"};
-    const char* dv[3] = {"DelVX", "DelVY", "DelVZ"};
-    for (int k = 0; k < 3; ++k) {
-      r.dtheta_body_rad[k] = m.GetScaled(da[k]);
-      r.dvel_body_mps[k] = m.GetScaled(dv[k]);
+    if (delta) {
+      r.dt_s = First(m, {"DelaT", "DelAT", "DelT"}, true);
+    } else {
+      r.temperature_c = First(m, {"Temp", "T"}, true);
     }
-    r.dt_s = First(m, {"DelaT", "DelAT", "DelT"}, true);
     sink_.OnImu(r);
   }
 

@@ -10,6 +10,7 @@
 #include <cstring>
 
 #include "host_sim/host_io.hpp"
+#include "host_sim/json_text.hpp"
 #include "math/geodesy.hpp"
 #include "math/units.hpp"
 
@@ -292,23 +293,6 @@ class ImportSink : public FlightLogSink {
   std::uint64_t gnss_with_acc_ = 0;
 };
 
-std::string JsonEscape(const std::string& s) {
-  std::string o = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') {
-      o += '\\';
-      o += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
-      o += b;
-    } else {
-      o += c;
-    }
-  }
-  return o + "\"";
-}
-
 std::string Num(double v) {
   if (!std::isfinite(v)) return "null";
   char b[40];
@@ -324,9 +308,9 @@ std::string MetaJson(const std::string& path, const ImportResult& r, std::uint64
   };
   const StreamStats imu = stat(r.imu_from_deltas ? s.imu_delta : s.imu, r.imu);
   std::string j = "{\n";
-  j += " \"source\": {\"file\": " + JsonEscape(path) + ", \"format\": " + JsonEscape(FormatName(s.report.format)) +
-       ", \"firmware\": " + JsonEscape(s.firmware) + ", \"vehicle\": " + JsonEscape(s.vehicle) +
-       ", \"frame\": " + JsonEscape(s.frame) + "},\n";
+  j += " \"source\": {\"file\": " + tn::host::JsonString(path) + ", \"format\": " + tn::host::JsonString(FormatName(s.report.format)) +
+       ", \"firmware\": " + tn::host::JsonString(s.firmware) + ", \"vehicle\": " + tn::host::JsonString(s.vehicle) +
+       ", \"frame\": " + tn::host::JsonString(s.frame) + "},\n";
   j += " \"time_base\": \"t = log time, s since boot (TimeUS/1e6, or TimeMS/1e3 in older logs; GPS: its boot-time "
        "field T or TimeUS)\",\n";
   j += " \"imu\": {\"file\": \"imu.txt\", \"columns\": \"t dthx dthy dthz dvx dvy dvz (s, rad, m/s)\", \"instance\": " +
@@ -357,7 +341,7 @@ std::string MetaJson(const std::string& path, const ImportResult& r, std::uint64
   j += " \"airspeed\": {\"file\": \"airspeed.txt\", \"columns\": \"t ias_mps diff_pressure_pa\", \"instance\": 0, "
        "\"rows\": " + std::to_string(r.airspeed_rows) + ", \"from\": \"ARSP Airspeed, DiffPress as logged\"},\n";
   j += " \"reference\": {\"file\": \"reference.nav\", \"columns\": \"week t lat lon h vN vE vD roll pitch yaw (deg, "
-       "m, m/s, deg; nan = absent)\", \"source\": " + JsonEscape(r.reference_source) + ", \"rows\": " +
+       "m, m/s, deg; nan = absent)\", \"source\": " + tn::host::JsonString(r.reference_source) + ", \"rows\": " +
        std::to_string(r.reference_rows) + ", \"origin\": ";
   if (!s.have_origin) {
     j += "null";
@@ -375,7 +359,7 @@ std::string MetaJson(const std::string& path, const ImportResult& r, std::uint64
   j += " \"params\": {";
   bool first = true;
   for (const auto& [name, v] : s.params) {
-    j += std::string(first ? "" : ", ") + JsonEscape(name) + ": " + Num(v);
+    j += std::string(first ? "" : ", ") + tn::host::JsonString(name) + ": " + Num(v);
     first = false;
   }
   j += "}\n}\n";

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "host_sim/flightlog/flight_import.hpp"
+#include "host_sim/json_text.hpp"
 #include "host_sim/recording_io.hpp"
 #include "host_sim/replay_feed.hpp"
 #include "host_sim/synth_recording.hpp"
@@ -49,22 +50,7 @@ int Error(const std::string& msg, int code) {
   return code;
 }
 
-std::string JsonString(const std::string& s) {
-  std::string o = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') {
-      o += '\\';
-      o += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
-      o += b;
-    } else {
-      o += c;
-    }
-  }
-  return o + "\"";
-}
+using tn::host::JsonString;
 
 // Where one recording in the file ends and the next begins (a further header, or a sensor's time going back).
 struct Boundary {
