@@ -415,7 +415,8 @@ bool ImportFlightLog(const std::string& path, const std::string& outdir, const I
   result->baro = ChooseInstance(s.baro, opts.baro);
   result->gps = ChooseInstance(s.gps, -1);
   if (result->imu == -1) {
-    *err = "'" + path + "' holds no IMU records (IMU or IMT messages): nothing to navigate with";
+    *err = "'" + path + "' holds no IMU records (no IMU or IMT message in its " + std::to_string(s.report.bytes) +
+           " bytes): nothing to navigate with";
     return false;
   }
   if (result->imu == -2) {
