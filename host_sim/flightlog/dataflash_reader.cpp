@@ -381,7 +381,7 @@ class Decoder {
   void RunText() {
     std::uint64_t at = 0;
     bool too_long = false;
-    if (buf_[0] == 0xEF && end_ >= 3) pos_ = 3;
+    if (end_ >= 3 && buf_[0] == 0xEF && buf_[1] == 0xBB && buf_[2] == 0xBF) pos_ = 3;  // UTF-8 byte-order mark
     // Messages by name: the last type found is kept, since a log's lines come in long runs of a few types.
     while (NextLine(&at, &too_long)) {
       if (too_long) {

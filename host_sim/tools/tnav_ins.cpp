@@ -1142,8 +1142,10 @@ class LogRun {
       return 1;
     }
     if (res.gnss_rows == 0) {
-      std::fprintf(stderr, "tnav ins: error: '%s' holds no GPS fix (status >= 3): nothing to navigate against\n",
-                   log.c_str());
+      std::fprintf(stderr,
+                   "tnav ins: error: '%s' holds no GPS fix (no GPS record with status >= 3 in its %llu bytes): nothing "
+                   "to navigate against\n",
+                   log.c_str(), static_cast<unsigned long long>(res.summary.report.bytes));
       return 1;
     }
     (*o)["imu"] = dir_ + "/imu.txt";
