@@ -276,8 +276,8 @@ class Decoder {
       }
       if (avail < fmt.length) {
         report_.truncated = true;
-        Error(at, "the file ends inside a " + std::string(fmt.name) + " message (" + std::to_string(avail) + " of " +
-                      std::to_string(fmt.length) + " bytes)");
+        Error(at, "the file ends inside a message of type " + std::string(fmt.name) + " (" + std::to_string(avail) +
+                      " of " + std::to_string(fmt.length) + " bytes)");
         report_.skipped_bytes += avail;
         pos_ = end_;
         break;
@@ -324,6 +324,7 @@ class Decoder {
   bool NextLine(std::uint64_t* at, bool* too_long) {
     line_len_ = 0;
     *too_long = false;
+    line_ended_ = false;
     if (pos_ >= end_) Fill();
     if (pos_ >= end_) return false;
     *at = base_ + pos_;
@@ -333,7 +334,10 @@ class Decoder {
         if (pos_ >= end_) break;
       }
       const char c = static_cast<char>(buf_[pos_++]);
-      if (c == '\n') break;
+      if (c == '\n') {
+        line_ended_ = true;
+        break;
+      }
       if (line_len_ < kMaxTextLine) {
         line_[line_len_++] = c;
       } else {
@@ -392,6 +396,13 @@ class Decoder {
       }
       if (line_len_ == 0) continue;
       const std::size_t raw_len = line_len_;
+      if (!line_ended_) {
+        // A last line without its line end may be cut anywhere, inside a number too: not decoded.
+        report_.truncated = true;
+        Error(at, "the file ends inside a line (no line end): the line is not decoded");
+        report_.skipped_bytes += raw_len;
+        break;
+      }
       const int n = SplitLine();
       if (std::strcmp(cell_[0], "FMT") == 0) {
         TextFmt(n, at);
@@ -533,6 +544,7 @@ class Decoder {
   std::int16_t array_[kDfMaxFields][kArrayLen] = {};
   char line_[kMaxTextLine + 1] = {};
   std::size_t line_len_ = 0;
+  bool line_ended_ = false;
   char* cell_[kMaxCells] = {};
   static constexpr int kRecent = 8;
   const DfFormat* recent_[kRecent] = {};

@@ -211,6 +211,23 @@ TEST(FlightLogDataFlash, TruncatedLogReadsToTheCutAndNamesIt) {
       << r.first_error;
 }
 
+// A text log cut inside its last line: the lines before it decode, the cut one does not (it may end inside a
+// number), and the cut is named by the offset of that line.
+TEST(FlightLogDataFlash, TruncatedTextLogDropsItsCutLine) {
+  const std::string text = tn::test::TempPath("cut.log");
+  ASSERT_EQ(tn::test::RunCommand(kReference + " '" + kExcerpt + "' --text '" + text + "'").exit_code, 0);
+  const std::string whole = Bytes(text);
+  const std::size_t last_line = whole.rfind('\n', whole.size() - 2) + 1;
+  Write(text, whole.substr(0, last_line + 9));
+  Collector c;
+  const ReadReport r = ReadMessages(text, &c);
+  EXPECT_TRUE(r.ok);
+  EXPECT_TRUE(r.truncated);
+  EXPECT_EQ(r.first_error_offset, last_line);
+  EXPECT_EQ(r.messages, Offsets().size() - 1);
+  EXPECT_NE(r.first_error.find("the file ends inside a line"), std::string::npos) << r.first_error;
+}
+
 TEST(FlightLogDataFlash, DamagedFmtIsCountedAndItsMessagesAreUnknown) {
   std::string bytes = Bytes(kExcerpt);
   // The FMT of IMU (type 131): its Format field starts 3 + 1 + 1 + 4 bytes into the message.
