@@ -22,6 +22,11 @@ target_link_libraries(tn_host_sim PUBLIC tn_host_models tn_app tn_drivers tn_cal
 target_include_directories(tn_host_sim SYSTEM PUBLIC ${GEOGRAPHICLIB_INCLUDE_DIR})
 tn_include_root(tn_host_sim host_sim)
 
+# tn_flightlog: the autopilots' flight-log readers (flightlog/flight_log.hpp: records and sink they share).
+add_library(tn_flightlog STATIC flightlog/ulog_reader.cpp)
+target_link_libraries(tn_flightlog PUBLIC tn_math tn_drivers PRIVATE tn_warnings)
+tn_include_root(tn_flightlog host_sim/flightlog)
+
 add_executable(tetranav-sim sim_main.cpp)
 target_link_libraries(tetranav-sim PRIVATE tn_host_sim tn_warnings)
 

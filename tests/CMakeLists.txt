@@ -14,7 +14,7 @@ set(TETRANAV_TEST_LIBS_math tn_math tn_ins)
 set(TETRANAV_TEST_LIBS_calib tn_calib tn_math)
 set(TETRANAV_TEST_LIBS_drivers tn_drivers tn_host_models)
 set(TETRANAV_TEST_LIBS_firmware tn_app tn_host_sim)
-set(TETRANAV_TEST_LIBS_host_sim tn_host_sim tn_ins)
+set(TETRANAV_TEST_LIBS_host_sim tn_host_sim tn_ins tn_flightlog)
 set(TETRANAV_TEST_LIBS_bench tn_math tn_ins tn_calib tn_drivers tn_app_task_rates)
 
 function(tn_add_test_dir dir)

@@ -28,6 +28,7 @@ struct ImuRecord {
   double dvel_body_mps[3] = {0, 0, 0};    // delta velocity over dt_s, body FRD
   double dt_s = kAbsent;                  // integration interval of the deltas
   double temperature_c = kAbsent;
+  const char* source = "";                // message or topic it came from (static storage)
 };
 
 /// One GNSS solution as the receiver reported it, stamped with the log time at which it was logged.
@@ -49,12 +50,14 @@ struct GpsRecord {
   double gps_tow_s = kAbsent;
   double time_utc_us = kAbsent;   // UTC microseconds since 1970 when logged (PX4)
   double latency_s = kAbsent;     // the log's own latency field when it has one
+  const char* source = "";        // message or topic it came from (static storage)
 };
 
 struct MagRecord {
   double t_s = 0;
   int instance = 0;
   double field_body_ut[3] = {0, 0, 0};  // magnetic field, body FRD, microtesla (offsets as logged)
+  const char* source = "";              // message or topic it came from (static storage)
 };
 
 struct BaroRecord {
@@ -63,6 +66,7 @@ struct BaroRecord {
   double pressure_pa = kAbsent;
   double temperature_c = kAbsent;
   double alt_m = kAbsent;  // the autopilot's barometric altitude (relative to its ground reference)
+  const char* source = "";  // message or topic it came from (static storage)
 };
 
 struct AirspeedRecord {
@@ -72,6 +76,7 @@ struct AirspeedRecord {
   double tas_mps = kAbsent;            // true airspeed when logged
   double diff_pressure_pa = kAbsent;   // pitot-static differential pressure
   double temperature_c = kAbsent;
+  const char* source = "";             // message or topic it came from (static storage)
 };
 
 /// The autopilot's onboard solution (ATT/EKF1/XKF1/POS, vehicle_attitude/global_position/local_position/wind).
@@ -117,6 +122,8 @@ struct ReadReport {
   std::uint64_t unknown_messages = 0;   // messages of a type with no definition
   std::uint64_t bad_messages = 0;    // messages whose definition is damaged or whose length does not fit
   bool truncated = false;            // the file ends inside a message
+  std::uint64_t dropouts = 0;        // gaps the logger itself recorded (ULog dropout messages)
+  double dropout_s = 0;              // their total length
   std::uint64_t first_error_offset = 0;
   std::string first_error;           // empty when the file read cleanly
 };
