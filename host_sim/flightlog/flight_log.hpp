@@ -82,6 +82,7 @@ struct AirspeedRecord {
 /// The autopilot's onboard solution (ATT/EKF1/XKF1/POS, vehicle_attitude/global_position/local_position/wind).
 struct OnboardRecord {
   double t_s = 0;
+  int instance = 0;                 // estimator instance (PX4 multi-instance topics; 0 = the primary)
   double roll_rad = kAbsent;
   double pitch_rad = kAbsent;
   double yaw_rad = kAbsent;         // from north, clockwise

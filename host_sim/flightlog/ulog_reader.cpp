@@ -295,8 +295,9 @@ class Reader {
     return ok;
   }
 
-  void Error(std::uint64_t offset, const std::string& what) {
-    if (!report_.first_error.empty()) return;
+  // Names the first damage; `fatal` (the reason the log is refused) replaces an earlier one.
+  void Error(std::uint64_t offset, const std::string& what, bool fatal = false) {
+    if (!report_.first_error.empty() && !fatal) return;
     report_.first_error_offset = offset;
     report_.first_error = what + " at byte " + std::to_string(offset);
   }
@@ -315,18 +316,31 @@ class Reader {
 
   static bool KnownType(std::uint8_t t) { return std::strchr("BFIMPQARDLCSO", t) != nullptr && t != 0; }
 
-  // A header that could start a message here (used to step over damage byte by byte).
-  bool Plausible(const std::uint8_t* h, std::size_t avail) const {
+  // A header that could start a message at h (avail bytes from h on, the end of the file after them when
+  // at_eof): a known type, a length that fits it, and, for data, a subscription whose size it has.
+  bool PlausibleHeader(const std::uint8_t* h, std::size_t avail) const {
+    if (avail < kMsgHeaderBytes) return false;
     const std::uint16_t size = le::GetLe16(h);
     const std::uint8_t type = h[2];
     if (!KnownType(type) || size == 0) return false;
     if (type == 'D') {
       if (avail < kMsgHeaderBytes + 2) return false;
       const auto it = subs_.find(le::GetLe16(h + kMsgHeaderBytes));
-      return it != subs_.end() && !it->second.broken && size - 2u >= it->second.size_min &&
+      return it != subs_.end() && !it->second.broken && size >= 2 && size - 2u >= it->second.size_min &&
              size - 2u <= it->second.size_full;
     }
     return true;
+  }
+
+  // While stepping over damage: a plausible header here, and another one right after its message (or the end
+  // of the file), so that a stray byte pair inside the damage is not taken for a message.
+  bool Plausible() {
+    std::size_t avail = in_.Need(kMsgHeaderBytes + 2);
+    if (!PlausibleHeader(in_.Data(), avail)) return false;
+    const std::size_t next = kMsgHeaderBytes + le::GetLe16(in_.Data());
+    avail = in_.Need(next + kMsgHeaderBytes + 2);
+    if (avail == next) return true;  // the file ends right after it
+    return avail > next && PlausibleHeader(in_.Data() + next, avail - next);
   }
 
   // Reads and handles one message; false at the end of the file.
@@ -361,7 +375,7 @@ class Reader {
       in_.Consume(kMsgHeaderBytes + size);
       return true;
     }
-    if (resyncing_ && !Plausible(in_.Data(), in_.Need(kMsgHeaderBytes + 2))) return StepOverDamage(at, type);
+    if (resyncing_ && !Plausible()) return StepOverDamage(at, type);
     avail = in_.Need(kMsgHeaderBytes + size);
     if (avail < kMsgHeaderBytes + size) return Truncated(at, kMsgHeaderBytes + size, avail);
     resyncing_ = false;
@@ -447,7 +461,7 @@ class Reader {
     bool unknown = (incompat[0] & ~kIncompatDataAppended) != 0;
     for (int k = 1; k < 8; ++k) unknown = unknown || incompat[k] != 0;
     if (unknown) {
-      Error(at, "unknown incompatible flag set in the flag-bits message: the log cannot be read");
+      Error(at, "unknown incompatible flag set in the flag-bits message: the log cannot be read", true);
       refused_ = true;
       return;
     }
@@ -730,6 +744,7 @@ class Reader {
       case Topic::kVehicleAttitude: {
         OnboardRecord r;
         r.t_s = ts;
+        r.instance = s.multi_id;
         r.source = "vehicle_attitude";
         // PX4's q is q_ned_from_body (Hamilton, w first), the project's convention.
         const math::Quat<double> q(g(kQ, 0), g(kQ, 1), g(kQ, 2), g(kQ, 3));
@@ -744,6 +759,7 @@ class Reader {
       case Topic::kVehicleGlobalPosition: {
         OnboardRecord r;
         r.t_s = ts;
+        r.instance = s.multi_id;
         r.source = "vehicle_global_position";
         r.lat_deg = g(kPosLat);
         r.lon_deg = g(kPosLon);
@@ -756,6 +772,7 @@ class Reader {
       case Topic::kVehicleLocalPosition: {
         OnboardRecord r;
         r.t_s = ts;
+        r.instance = s.multi_id;
         r.source = "vehicle_local_position";
         const bool xy = !s.slot[kVxyValid].present || g(kVxyValid) != 0;
         const bool z = !s.slot[kVzValid].present || g(kVzValid) != 0;
@@ -772,6 +789,7 @@ class Reader {
       case Topic::kWind: {
         OnboardRecord r;
         r.t_s = ts;
+        r.instance = s.multi_id;
         if (s.topic == Topic::kWind) {
           r.wind_ned_mps[0] = g(kWindN);
           r.wind_ned_mps[1] = g(kWindE);
