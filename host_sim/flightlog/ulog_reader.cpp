@@ -216,7 +216,7 @@ class ByteStream {
 
   // Bytes available at Data(), at least n unless the file ends first.
   std::size_t Need(std::size_t n) {
-    if (end_ - begin_ >= n) return end_ - begin_;
+    if (end_ - begin_ >= n || eof_) return end_ - begin_;
     if (begin_ > 0) {
       std::memmove(buf_.data(), buf_.data() + begin_, end_ - begin_);
       end_ -= begin_;

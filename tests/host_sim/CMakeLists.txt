@@ -34,3 +34,10 @@ add_test(NAME host_sim.settings_fuzz
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run_fuzz_settings.sh ${CMAKE_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR}/fuzz_settings ${TETRANAV_SETTINGS_FUZZ_SECONDS})
 set_tests_properties(host_sim.settings_fuzz PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS once)
+# Bounded libFuzzer run of the PX4 ULog reader (tests/fuzz/fuzz_ulog.cpp; clang, fuzzer+address+undefined).
+# Skipped (exit 77) without clang++ or its libFuzzer runtime. TETRANAV_ULOG_FUZZ_SECONDS sets the duration.
+set(TETRANAV_ULOG_FUZZ_SECONDS 15 CACHE STRING "Duration of the bounded ULog fuzz run in ctest (s)")
+add_test(NAME host_sim.ulog_fuzz
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run_fuzz_ulog.sh ${CMAKE_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/fuzz_ulog ${TETRANAV_ULOG_FUZZ_SECONDS})
+set_tests_properties(host_sim.ulog_fuzz PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS once)
