@@ -527,6 +527,88 @@ TEST(ULogReader, ExcerptEqualsIndependentReader) {
   EXPECT_EQ(r.report.format, fl::Format::kULog);
 }
 
+// --- bounded memory ----------------------------------------------------------------------------------------
+
+// A ULog stream made on the fly: the excerpt's definitions and subscriptions, then its data messages over and
+// over until `total` bytes (the reader sees one long log; nothing of it is ever held in memory here).
+struct GeneratedLog {
+  std::string head, data;
+  std::uint64_t total = 0, pos = 0;
+};
+
+ssize_t GeneratedRead(void* cookie, char* buf, std::size_t n) {
+  GeneratedLog& g = *static_cast<GeneratedLog*>(cookie);
+  std::size_t done = 0;
+  while (done < n && g.pos < g.total) {
+    const std::string& src = g.pos < g.head.size() ? g.head : g.data;
+    const std::uint64_t at = g.pos < g.head.size() ? g.pos : (g.pos - g.head.size()) % g.data.size();
+    std::size_t k = static_cast<std::size_t>(src.size() - at);
+    if (k > n - done) k = n - done;
+    if (k > g.total - g.pos) k = static_cast<std::size_t>(g.total - g.pos);
+    std::memcpy(buf + done, src.data() + at, k);
+    done += k;
+    g.pos += k;
+  }
+  return static_cast<ssize_t>(done);
+}
+
+long ResidentKb() {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  if (f == nullptr) return -1;
+  char line[256];
+  long kb = -1;
+  while (std::fgets(line, sizeof line, f)) {
+    if (std::strncmp(line, "VmRSS:", 6) == 0) kb = std::strtol(line + 6, nullptr, 10);
+  }
+  std::fclose(f);
+  return kb;
+}
+
+// Counts only, as a summary would.
+class CountSink : public fl::FlightLogSink {
+ public:
+  std::uint64_t imu = 0, data = 0;
+  void OnImu(const fl::ImuRecord&) override { ++imu; }
+  void OnMessage(const std::string&, int, double) override { ++data; }
+};
+
+TEST(ULogReader, MemoryStaysFlatOnALongLog) {
+  // GIVEN a generated log of TETRANAV_ULOG_STREAM_MB megabytes (32 unless set; 1024 for the 1 GB figure in
+  // docs/flight_logs.md) made of the excerpt's data messages repeated, whole messages only
+  const std::string full = ReadWholeFile(kExcerpt);
+  GeneratedLog g;
+  std::size_t first_data = 0;
+  for (const Msg& m : Messages(full)) {
+    if (m.type == 'D' && first_data == 0) first_data = m.offset;
+    if (m.type == 'D') g.data += full.substr(m.offset, 3u + m.size);
+  }
+  g.head = full.substr(0, first_data);
+  for (const Msg& m : Messages(full)) {
+    if (m.offset > first_data && m.type == 'A') g.head += full.substr(m.offset, 3u + m.size);
+  }
+  const char* env = std::getenv("TETRANAV_ULOG_STREAM_MB");
+  const std::uint64_t mb = env ? std::strtoull(env, nullptr, 10) : 32;
+  const std::uint64_t reps = (mb << 20) / g.data.size();
+  g.total = g.head.size() + reps * g.data.size();
+  cookie_io_functions_t io{};
+  io.read = GeneratedRead;
+  std::FILE* f = ::fopencookie(&g, "r", io);
+  ASSERT_NE(f, nullptr);
+  const long before_kb = ResidentKb();
+  CountSink sink;
+  fl::ReadReport rep;
+  EXPECT_TRUE(fl::ReadULog(f, sink, rep)) << rep.first_error;
+  const long after_kb = ResidentKb();
+  std::fclose(f);
+  // THEN every message is decoded and the process grew by less than 4 MB (the read window, the tables)
+  EXPECT_EQ(rep.bytes, g.total);
+  EXPECT_EQ(rep.first_error, "");
+  EXPECT_GT(sink.data, reps * 1000);
+  EXPECT_LT(after_kb - before_kb, 4096) << "resident " << before_kb << " kB -> " << after_kb << " kB";
+  std::printf("%llu MB read: resident %ld kB before, %ld kB after\n", static_cast<unsigned long long>(mb),
+              before_kb, after_kb);
+}
+
 // --- damaged input ---------------------------------------------------------------------------------------
 
 std::size_t TotalRecords(const Collect& c) {
