@@ -273,6 +273,15 @@ double ReadScalar(const std::uint8_t* p, Kind k) {
   return kAbsent;
 }
 
+// A record of type R at t_s from instance `instance` (the topic's multi_id).
+template <typename R>
+R Stamped(double t_s, int instance) {
+  R r;
+  r.t_s = t_s;
+  r.instance = instance;
+  return r;
+}
+
 class Reader {
  public:
   Reader(std::FILE* in, FlightLogSink& sink, ReadReport& report) : in_(in), sink_(sink), report_(report) {}
@@ -681,9 +690,7 @@ class Reader {
         if (Seen(Topic::kSensorCombined)) return;
         const Pending& p = accel_[s.multi_id & 0xff];
         if (!p.valid) return;
-        ImuRecord r;
-        r.t_s = ts;
-        r.instance = s.multi_id;
+        auto r = Stamped<ImuRecord>(ts, s.multi_id);
         r.has_rate = true;
         for (int k = 0; k < 3; ++k) {
           r.gyro_body_radps[k] = g(kX + k);
@@ -701,18 +708,14 @@ class Reader {
         if (Seen(Topic::kVehicleMagnetometer) || mag_in_combined_) return;
         [[fallthrough]];
       case Topic::kVehicleMagnetometer: {
-        MagRecord r;
-        r.t_s = ts;
-        r.instance = s.multi_id;
+        auto r = Stamped<MagRecord>(ts, s.multi_id);
         const bool ga = s.slot[kMagGa].present;
         for (int k = 0; k < 3; ++k) r.field_body_ut[k] = (ga ? g(kMagGa, k) : g(kX + k)) * kUtPerGauss;
         r.source = s.topic == Topic::kSensorMag ? "sensor_mag" : "vehicle_magnetometer";
         return sink_.OnMag(r);
       }
       case Topic::kVehicleAirData: {
-        BaroRecord r;
-        r.t_s = ts;
-        r.instance = s.multi_id;
+        auto r = Stamped<BaroRecord>(ts, s.multi_id);
         r.pressure_pa = g(kBaroPressure);
         r.temperature_c = g(kBaroTemp);
         r.alt_m = g(kBaroAlt);
@@ -723,9 +726,7 @@ class Reader {
         if (Seen(Topic::kAirspeed)) return;
         [[fallthrough]];
       case Topic::kAirspeed: {
-        AirspeedRecord r;
-        r.t_s = ts;
-        r.instance = s.multi_id;
+        auto r = Stamped<AirspeedRecord>(ts, s.multi_id);
         if (s.topic == Topic::kAirspeed) {
           r.ias_mps = g(kIas);
           r.tas_mps = g(kTas);
@@ -742,9 +743,7 @@ class Reader {
         return sink_.OnAirspeed(r);
       }
       case Topic::kVehicleAttitude: {
-        OnboardRecord r;
-        r.t_s = ts;
-        r.instance = s.multi_id;
+        auto r = Stamped<OnboardRecord>(ts, s.multi_id);
         r.source = "vehicle_attitude";
         // PX4's q is q_ned_from_body (Hamilton, w first), the project's convention.
         const math::Quat<double> q(g(kQ, 0), g(kQ, 1), g(kQ, 2), g(kQ, 3));
@@ -757,9 +756,7 @@ class Reader {
         return sink_.OnOnboard(r);
       }
       case Topic::kVehicleGlobalPosition: {
-        OnboardRecord r;
-        r.t_s = ts;
-        r.instance = s.multi_id;
+        auto r = Stamped<OnboardRecord>(ts, s.multi_id);
         r.source = "vehicle_global_position";
         r.lat_deg = g(kPosLat);
         r.lon_deg = g(kPosLon);
@@ -770,9 +767,7 @@ class Reader {
         return sink_.OnOnboard(r);
       }
       case Topic::kVehicleLocalPosition: {
-        OnboardRecord r;
-        r.t_s = ts;
-        r.instance = s.multi_id;
+        auto r = Stamped<OnboardRecord>(ts, s.multi_id);
         r.source = "vehicle_local_position";
         const bool xy = !s.slot[kVxyValid].present || g(kVxyValid) != 0;
         const bool z = !s.slot[kVzValid].present || g(kVzValid) != 0;
@@ -787,9 +782,7 @@ class Reader {
         if (Seen(Topic::kWind) || s.slot[kStates].count < kEkf2WindNorthState + 2) return;
         [[fallthrough]];
       case Topic::kWind: {
-        OnboardRecord r;
-        r.t_s = ts;
-        r.instance = s.multi_id;
+        auto r = Stamped<OnboardRecord>(ts, s.multi_id);
         if (s.topic == Topic::kWind) {
           r.wind_ned_mps[0] = g(kWindN);
           r.wind_ned_mps[1] = g(kWindE);
@@ -810,9 +803,7 @@ class Reader {
   // timestamp, the accelerometer's relative to it); older versions also carry the magnetometer and baro.
   void SensorCombined(const Subscription& s, const std::uint8_t* d, std::size_t n, double t_s) {
     const auto g = [&](int slot, std::uint32_t k = 0) { return Get(d, n, s.slot[slot], k); };
-    ImuRecord r;
-    r.t_s = t_s;
-    r.instance = s.multi_id;
+    auto r = Stamped<ImuRecord>(t_s, s.multi_id);
     r.has_rate = true;
     for (int k = 0; k < 3; ++k) {
       r.gyro_body_radps[k] = g(kGyro, static_cast<std::uint32_t>(k));
@@ -834,9 +825,7 @@ class Reader {
       mag_in_combined_ = true;
       const double rel = g(kMagRel);
       if (std::isfinite(rel) && rel != static_cast<double>(kRelativeTimestampInvalid)) {
-        MagRecord m;
-        m.t_s = t_s + rel * kSecondsPerMicro;
-        m.instance = s.multi_id;
+        auto m = Stamped<MagRecord>(t_s + rel * kSecondsPerMicro, s.multi_id);
         for (int k = 0; k < 3; ++k) m.field_body_ut[k] = g(kMagGa, static_cast<std::uint32_t>(k)) * kUtPerGauss;
         m.source = "sensor_combined";
         sink_.OnMag(m);
@@ -845,9 +834,7 @@ class Reader {
     if (s.slot[kBaroAlt].present && !Seen(Topic::kVehicleAirData)) {
       const double rel = g(kBaroRel);
       if (std::isfinite(rel) && rel != static_cast<double>(kRelativeTimestampInvalid)) {
-        BaroRecord b;
-        b.t_s = t_s + rel * kSecondsPerMicro;
-        b.instance = s.multi_id;
+        auto b = Stamped<BaroRecord>(t_s + rel * kSecondsPerMicro, s.multi_id);
         b.alt_m = g(kBaroAlt);
         b.temperature_c = g(kBaroTemp);
         b.source = "sensor_combined";
@@ -858,9 +845,7 @@ class Reader {
 
   void Gps(const Subscription& s, const std::uint8_t* d, std::size_t n, double t_s) {
     const auto g = [&](int slot, std::uint32_t k = 0) { return Get(d, n, s.slot[slot], k); };
-    GpsRecord r;
-    r.t_s = t_s;
-    r.instance = s.multi_id;
+    auto r = Stamped<GpsRecord>(t_s, s.multi_id);
     const double fix = g(kFixType), sats = g(kSats);
     r.fix_type = std::isfinite(fix) ? static_cast<int>(fix) : 0;
     r.num_sats = std::isfinite(sats) ? static_cast<int>(sats) : 0;

@@ -318,8 +318,7 @@ void CompareValues(const Collect& c, const Reference& ref, Checked* out) {
 }
 
 // Counts, timestamps, parameters, info and dropouts equal, then the values (CompareValues).
-void CompareWithReference(const std::string& path, const Read& r, Checked* n) {
-  const Reference ref = RunReference(path);
+void CompareWithReference(const Reference& ref, const Read& r, Checked* n) {
   EXPECT_TRUE(r.ok) << r.report.first_error;
   EXPECT_EQ(r.report.first_error, "");
   EXPECT_FALSE(r.report.truncated);
@@ -407,6 +406,16 @@ std::vector<Msg> Messages(const std::string& b) {
   return out;
 }
 
+// The IMU, GPS, magnetometer, baro, airspeed and attitude rows were all compared.
+void ExpectEverySensorCompared(const Checked& n) {
+  EXPECT_GT(n.imu, 0);
+  EXPECT_GT(n.gps, 0);
+  EXPECT_GT(n.mag, 0);
+  EXPECT_GT(n.baro, 0);
+  EXPECT_GT(n.air, 0);
+  EXPECT_GT(n.attitude, 0);
+}
+
 #define SKIP_WITHOUT(path) \
   if (!Exists(path)) GTEST_SKIP() << path << " is not here (../shared/data/flight/ulog): skipped"
 
@@ -416,13 +425,8 @@ TEST(ULogReader, SampleLogSmallEqualsIndependentReader) {
   SKIP_WITHOUT(path);
   const Read r = ReadPath(path);
   Checked n;
-  CompareWithReference(path, r, &n);
-  EXPECT_GT(n.imu, 0);
-  EXPECT_GT(n.gps, 0);
-  EXPECT_GT(n.mag, 0);
-  EXPECT_GT(n.baro, 0);
-  EXPECT_GT(n.air, 0);
-  EXPECT_GT(n.attitude, 0);
+  CompareWithReference(RunReference(path), r, &n);
+  ExpectEverySensorCompared(n);
   EXPECT_GT(n.velocity, 0);
   EXPECT_GT(n.wind, 0);
   // THEN the vehicle and the figures a pilot knows: sys_name, the board, a plausible position and pressure
@@ -448,7 +452,7 @@ TEST(ULogReader, SampleBenchLogEqualsIndependentReader) {
   SKIP_WITHOUT(path);
   const Read r = ReadPath(path);
   Checked n;
-  CompareWithReference(path, r, &n);
+  CompareWithReference(RunReference(path), r, &n);
   EXPECT_GT(n.imu, 0);
   EXPECT_GT(n.attitude, 0);
   EXPECT_GT(r.sink.mag.at({"sensor_combined", 0}).size(), 17000u);
@@ -465,7 +469,7 @@ TEST(ULogReader, AppendedDataIsRead) {
   const Reference ref = RunReference(path);
   ASSERT_EQ(ref.appended.size(), 3u);
   Checked n;
-  CompareWithReference(path, r, &n);
+  CompareWithReference(ref, r, &n);
   EXPECT_GT(n.wind, 0);
   // THEN each appended section's hardfault dump arrives whole (17,424-byte char values as declared)
   std::vector<std::size_t> dumps;
@@ -507,7 +511,7 @@ TEST(ULogReader, AppendedDataAfterAnUnfinishedMessageIsReadWhereItStarts) {
   const Read r = ReadBytes(log);
   const Read clean = ReadBytes(full);
   Checked n;
-  CompareWithReference(path, r, &n);
+  CompareWithReference(RunReference(path), r, &n);
   EXPECT_EQ(r.sink.data, clean.sink.data + 10);
   EXPECT_EQ(r.report.bytes, log.size());
 }
@@ -516,13 +520,8 @@ TEST(ULogReader, ExcerptEqualsIndependentReader) {
   // GIVEN the definitions and the first part of sample_log_small.ulg, cut at a message boundary (tests/data)
   const Read r = ReadPath(kExcerpt);
   Checked n;
-  CompareWithReference(kExcerpt, r, &n);
-  EXPECT_GT(n.imu, 0);
-  EXPECT_GT(n.gps, 0);
-  EXPECT_GT(n.mag, 0);
-  EXPECT_GT(n.baro, 0);
-  EXPECT_GT(n.air, 0);
-  EXPECT_GT(n.attitude, 0);
+  CompareWithReference(RunReference(kExcerpt), r, &n);
+  ExpectEverySensorCompared(n);
   EXPECT_GT(r.sink.params.size(), 900u);
   EXPECT_EQ(r.report.format, fl::Format::kULog);
 }
@@ -574,7 +573,7 @@ class CountSink : public fl::FlightLogSink {
 
 TEST(ULogReader, MemoryStaysFlatOnALongLog) {
   // GIVEN a generated log of TETRANAV_ULOG_STREAM_MB megabytes (32 unless set; 1024 for the 1 GB figure in
-  // docs/flight_logs.md) made of the excerpt's data messages repeated, whole messages only
+  // docs/performance.md) made of the excerpt's data messages repeated, whole messages only
   const std::string full = ReadWholeFile(kExcerpt);
   GeneratedLog g;
   std::size_t first_data = 0;
