@@ -526,6 +526,202 @@ TEST(ULogReader, ExcerptEqualsIndependentReader) {
   EXPECT_EQ(r.report.format, fl::Format::kULog);
 }
 
+// --- a log written here from the format description ---------------------------------------------------------
+
+// Builds a ULog byte by byte (little-endian, PX4's "ULog File Format"): the newer topic versions and the topics
+// that stand in when the primary ones are absent, which the shared logs do not have.
+class LogWriter {
+ public:
+  explicit LogWriter(std::uint64_t start_us) {
+    out_ = std::string("ULog\x01\x12\x35\x01", 8);
+    Put(start_us, 8);
+    Message('B', std::string(40, '\0'));
+  }
+  void Message(char type, const std::string& body) {
+    Put(body.size(), 2);
+    out_ += type;
+    out_ += body;
+  }
+  void Format(const std::string& def) { Message('F', def); }
+  void Subscribe(std::uint8_t multi, std::uint16_t id, const std::string& topic) {
+    Message('A', Le(multi, 1) + Le(id, 2) + topic);
+  }
+  void Data(std::uint16_t id, const std::string& payload) { Message('D', Le(id, 2) + payload); }
+  static std::string KeyValue(const std::string& type_key, const std::string& value) {
+    return Le(type_key.size(), 1) + type_key + value;
+  }
+  static std::string Le(std::uint64_t v, int n) {
+    std::string b;
+    for (int k = 0; k < n; ++k) b += static_cast<char>(v >> (8 * k));
+    return b;
+  }
+  static std::string F32(float f) {
+    std::uint32_t u;
+    std::memcpy(&u, &f, 4);
+    return Le(u, 4);
+  }
+  static std::string F64(double d) {
+    std::uint64_t u;
+    std::memcpy(&u, &d, 8);
+    return Le(u, 8);
+  }
+  const std::string& bytes() const { return out_; }
+
+ private:
+  void Put(std::uint64_t v, int n) { out_ += Le(v, n); }
+  std::string out_;
+};
+
+TEST(ULogReader, NewerVersionsFallbackTopicsAndEveryMessageType) {
+  using W = LogWriter;
+  W w(1000000);
+  // Info, parameters (initial), a default parameter, a multi-part info value.
+  w.Message('I', W::KeyValue("char[8] sys_name", "SynthPX4"));
+  w.Message('I', W::KeyValue("uint32_t ver_sw_release", W::Le(0x010E00FF, 4)));
+  w.Message('P', W::KeyValue("float ASPD_SCALE", W::F32(1.05f)));
+  w.Message('P', W::KeyValue("int32_t SYS_AUTOSTART", W::Le(4001, 4)));
+  w.Message('Q', W::Le(1, 1) + W::KeyValue("float ASPD_SCALE", W::F32(1.0f)));
+  w.Message('M', W::Le(0, 1) + W::KeyValue("char[5] boot", "hello"));
+  w.Message('M', W::Le(1, 1) + W::KeyValue("char[6] boot", " world"));
+  // Newer definitions: sensor_gps in double degrees and metres, the raw sensors, estimator_status's states,
+  // and a nested type with its own padding (20 bytes: 8 + 2 x (2 + 2 padding) + 4).
+  w.Format("sensor_gps:uint64_t timestamp;uint64_t timestamp_sample;double latitude_deg;double longitude_deg;"
+           "double altitude_msl_m;double altitude_ellipsoid_m;float eph;float epv;float s_variance_m_s;"
+           "float vel_n_m_s;float vel_e_m_s;float vel_d_m_s;bool vel_ned_valid;uint8_t fix_type;"
+           "uint8_t satellites_used;uint8_t[5] _padding0;");
+  w.Format("sensor_accel:uint64_t timestamp;uint64_t timestamp_sample;uint32_t device_id;float x;float y;float z;"
+           "float temperature;uint32_t error_count;uint8_t[4] _padding0;");
+  w.Format("sensor_gyro:uint64_t timestamp;uint64_t timestamp_sample;uint32_t device_id;float x;float y;float z;"
+           "float temperature;uint32_t error_count;");
+  w.Format("sensor_mag:uint64_t timestamp;uint64_t timestamp_sample;uint32_t device_id;float x;float y;float z;"
+           "float temperature;uint32_t error_count;bool is_external;uint8_t[7] _padding0;");
+  w.Format("differential_pressure:uint64_t timestamp;uint64_t timestamp_sample;uint32_t device_id;"
+           "float differential_pressure_pa;float temperature;uint32_t error_count;");
+  w.Format("estimator_status:uint64_t timestamp;float[24] states;");
+  w.Format("nest_outer:uint64_t timestamp;nest_inner[2] inner;float f;");
+  w.Format("nest_inner:uint16_t a;uint8_t[2] _padding0;");
+  w.Subscribe(0, 1, "sensor_gps");
+  w.Subscribe(0, 2, "sensor_accel");
+  w.Subscribe(1, 3, "sensor_accel");
+  w.Subscribe(0, 4, "sensor_gyro");
+  w.Subscribe(1, 5, "sensor_gyro");
+  w.Subscribe(0, 6, "sensor_mag");
+  w.Subscribe(0, 7, "differential_pressure");
+  w.Subscribe(0, 8, "estimator_status");
+  w.Subscribe(0, 9, "nest_outer");
+  const auto t = [](double s) { return W::Le(static_cast<std::uint64_t>(std::llround(s * 1e6)), 8); };
+  // GPS at 2.0 s (sampled at 1.9 s): 47.3977419 N, 8.5455938 E, 488.2 m AMSL, 535.6 m ellipsoidal.
+  w.Data(1, t(2.0) + t(1.9) + W::F64(47.3977419) + W::F64(8.5455938) + W::F64(488.2) + W::F64(535.6) +
+                W::F32(0.8f) + W::F32(1.2f) + W::F32(0.15f) + W::F32(3.5f) + W::F32(-1.25f) + W::F32(0.5f) +
+                W::Le(1, 1) + W::Le(6, 1) + W::Le(17, 1));  // trailing padding not written
+  // Accelerometers then gyros of two instances (the gyro takes its instance's latest accelerometer sample).
+  const auto xyz = [](float x, float y, float z) { return W::F32(x) + W::F32(y) + W::F32(z); };
+  w.Data(2, t(2.001) + t(2.0005) + W::Le(11, 4) + xyz(0.1f, -0.2f, -9.81f) + W::F32(35.5f) + W::Le(0, 4));
+  w.Data(3, t(2.001) + t(2.0006) + W::Le(12, 4) + xyz(0.3f, 0.4f, -9.7f) + W::F32(36.5f) + W::Le(0, 4));
+  w.Data(4, t(2.002) + t(2.0015) + W::Le(21, 4) + xyz(0.01f, 0.02f, -0.03f) + W::F32(40.0f) + W::Le(0, 4));
+  w.Data(5, t(2.002) + t(2.0016) + W::Le(22, 4) + xyz(-0.01f, 0.05f, 0.07f) + W::F32(41.0f) + W::Le(0, 4));
+  // Raw magnetometer (gauss), differential pressure, estimator states (wind north/east = states 22/23).
+  w.Data(6, t(2.003) + t(2.0025) + W::Le(31, 4) + xyz(0.21f, -0.02f, 0.43f) + W::F32(30.0f) + W::Le(0, 4) +
+                W::Le(1, 1));
+  w.Data(7, t(2.004) + t(2.0035) + W::Le(41, 4) + W::F32(123.5f) + W::F32(18.25f) + W::Le(0, 4));
+  std::string states;
+  for (int k = 0; k < 24; ++k) states += W::F32(k == 22 ? 4.5f : k == 23 ? -2.25f : 0.0f);
+  w.Data(8, t(2.005) + states);
+  w.Data(9, t(2.006) + W::Le(7, 2) + W::Le(0, 2) + W::Le(9, 2) + W::Le(0, 2) + W::F32(1.5f));
+  w.Data(9, t(2.007) + W::Le(7, 2) + W::Le(0, 2) + W::Le(9, 2) + W::Le(0, 2));  // 4 bytes short
+  // Logged strings, a dropout, a parameter change at 3.0 s, a removed subscription, a sync.
+  w.Message('L', W::Le('6', 1) + t(2.5) + "takeoff detected");
+  w.Message('C', W::Le('4', 1) + W::Le(3, 2) + t(2.6) + "tagged text");
+  w.Message('O', W::Le(250, 2));
+  w.Data(8, t(3.0) + states);
+  w.Message('P', W::KeyValue("float ASPD_SCALE", W::F32(1.10f)));
+  w.Message('R', W::Le(6, 2));
+  w.Data(6, t(3.1) + t(3.1) + W::Le(31, 4) + xyz(0, 0, 0) + W::F32(0) + W::Le(0, 4) + W::Le(0, 1));
+  w.Message('S', std::string("\x2F\x73\x13\x20\x25\x0C\xBB\x12", 8));
+
+  struct Sink : Collect {
+    std::vector<std::pair<double, std::string>> param_log;
+    void OnParam(double t_s, const std::string& name, double value) override {
+      Collect::OnParam(t_s, name, value);
+      param_log.emplace_back(t_s, name);
+    }
+  };
+  Sink c;
+  std::string copy = w.bytes();
+  std::FILE* f = ::fmemopen(&copy[0], copy.size(), "rb");
+  ASSERT_NE(f, nullptr);
+  fl::ReadReport rep;
+  ASSERT_TRUE(fl::ReadULog(f, c, rep)) << rep.first_error;
+  std::fclose(f);
+
+  // GPS in degrees and metres as written; time = timestamp_sample.
+  const auto& gps = c.gps.at({"sensor_gps", 0});
+  ASSERT_EQ(gps.size(), 1u);
+  EXPECT_EQ(gps[0].t_s, 1.9);
+  EXPECT_EQ(gps[0].lat_deg, 47.3977419);
+  EXPECT_EQ(gps[0].lon_deg, 8.5455938);
+  EXPECT_EQ(gps[0].alt_msl_m, 488.2);
+  EXPECT_EQ(gps[0].alt_ellipsoid_m, 535.6);
+  EXPECT_EQ(gps[0].hacc_m, 0.8f);
+  EXPECT_EQ(gps[0].vacc_m, 1.2f);
+  EXPECT_EQ(gps[0].sacc_mps, 0.15f);
+  EXPECT_EQ(gps[0].vel_ned_mps[0], 3.5f);
+  EXPECT_EQ(gps[0].vel_ned_mps[1], -1.25f);
+  EXPECT_EQ(gps[0].vel_ned_mps[2], 0.5f);
+  EXPECT_EQ(gps[0].fix_type, 6);
+  EXPECT_EQ(gps[0].num_sats, 17);
+  // One IMU record per gyro sample, with its instance's accelerometer.
+  ASSERT_EQ(c.imu.size(), 2u);
+  const auto& imu1 = c.imu.at({"sensor_gyro+sensor_accel", 1});
+  ASSERT_EQ(imu1.size(), 1u);
+  EXPECT_NEAR(imu1[0].t_s, 2.0016, 1e-12);
+  EXPECT_EQ(imu1[0].gyro_body_radps[1], 0.05f);
+  EXPECT_EQ(imu1[0].accel_body_mps2[2], -9.7f);
+  EXPECT_EQ(imu1[0].temperature_c, 41.0);
+  EXPECT_EQ(c.imu.at({"sensor_gyro+sensor_accel", 0})[0].accel_body_mps2[0], 0.1f);
+  // The raw magnetometer in microtesla (0.21 G = 21 uT); after its removal its data is unknown.
+  const auto& mag = c.mag.at({"sensor_mag", 0});
+  ASSERT_EQ(mag.size(), 1u);
+  EXPECT_NEAR(mag[0].field_body_ut[0], 21.0, 1e-5);
+  EXPECT_NEAR(mag[0].field_body_ut[2], 43.0, 1e-5);
+  EXPECT_EQ(rep.unknown_messages, 1u);
+  // Differential pressure without an airspeed topic.
+  const auto& air = c.air.at({"differential_pressure", 0});
+  ASSERT_EQ(air.size(), 1u);
+  EXPECT_EQ(air[0].diff_pressure_pa, 123.5);
+  EXPECT_EQ(air[0].temperature_c, 18.25);
+  EXPECT_TRUE(std::isnan(air[0].ias_mps));
+  // Wind from EKF2's states 22 and 23 without a wind topic.
+  const auto& wind = c.onboard.at({"estimator_status", 0});
+  ASSERT_EQ(wind.size(), 2u);
+  EXPECT_EQ(wind[0].wind_ned_mps[0], 4.5);
+  EXPECT_EQ(wind[0].wind_ned_mps[1], -2.25);
+  // Nested type: 20 bytes decoded, 16 bytes refused as short and named.
+  EXPECT_EQ(c.counts.at({"nest_outer", 0}).n, 1u);
+  EXPECT_EQ(rep.bad_messages, 1u);
+  EXPECT_NE(rep.first_error.find("'nest_outer' is 16 bytes, its definition 20"), std::string::npos)
+      << rep.first_error;
+  // Info: text as written, numbers in decimal, the multi-part value joined; logged strings under "log".
+  EXPECT_EQ(c.LastInfo("sys_name"), "SynthPX4");
+  EXPECT_EQ(c.LastInfo("ver_sw_release"), "17694975");
+  EXPECT_EQ(c.LastInfo("boot"), "hello world");
+  std::vector<std::string> logs;
+  for (const auto& kv : c.infos) {
+    if (kv.first == "log") logs.push_back(kv.second);
+  }
+  EXPECT_EQ(logs, (std::vector<std::string>{"takeoff detected", "tagged text"}));
+  // Parameters: the initial ones at the log's start, the change at the last data time before it; no default.
+  ASSERT_EQ(c.param_log.size(), 3u);
+  EXPECT_EQ(c.param_log[0].first, 1.0);
+  EXPECT_EQ(c.param_log[2].first, 3.0);
+  EXPECT_EQ(c.params.at("ASPD_SCALE"), 1.10f);
+  EXPECT_EQ(c.params.at("SYS_AUTOSTART"), 4001.0);
+  EXPECT_EQ(rep.dropouts, 1u);
+  EXPECT_DOUBLE_EQ(rep.dropout_s, 0.25);
+  EXPECT_FALSE(rep.truncated);
+  EXPECT_EQ(rep.bytes, w.bytes().size());
+}
+
 // --- bounded memory ----------------------------------------------------------------------------------------
 
 // A ULog stream made on the fly: the excerpt's definitions and subscriptions, then its data messages over and
