@@ -18,9 +18,9 @@ namespace le = tn::drivers;
 
 constexpr unsigned char kMagic[7] = {0x55, 0x4c, 0x6f, 0x67, 0x01, 0x12, 0x35};  // "ULog" 01 12 35
 constexpr unsigned char kSyncMagic[8] = {0x2F, 0x73, 0x13, 0x20, 0x25, 0x0C, 0xBB, 0x12};
-constexpr std::size_t kMsgHeaderBytes = 3;       // uint16 msg_size, uint8 msg_type
+constexpr std::size_t kMsgHeaderBytes = 3;             // uint16 msg_size, uint8 msg_type
 constexpr std::size_t kFlagBitsBytes = 8 + 8 + 3 * 8;  // compat[8], incompat[8], appended_offsets[3]
-constexpr std::uint8_t kIncompatDataAppended = 0x01;  // incompat_flags[0] bit 0
+constexpr std::uint8_t kIncompatDataAppended = 0x01;   // incompat_flags[0] bit 0
 // A message of an unknown type is skipped by its length only when that length is plausible (the format lets
 // new message types appear; a zero length or type 0 is damage).
 constexpr std::uint16_t kMaxUnknownMsgBytes = 10000;
@@ -35,7 +35,21 @@ constexpr double kMPerMm = 1e-3;
 constexpr int kEkf2WindNorthState = 22;
 constexpr std::size_t kReadChunk = 1u << 16;
 
-enum class Kind : std::uint8_t { kI8, kU8, kI16, kU16, kI32, kU32, kI64, kU64, kF32, kF64, kBool, kChar, kNested };
+enum class Kind : std::uint8_t {
+  kI8,
+  kU8,
+  kI16,
+  kU16,
+  kI32,
+  kU32,
+  kI64,
+  kU64,
+  kF32,
+  kF64,
+  kBool,
+  kChar,
+  kNested
+};
 
 struct BasicType {
   const char* name;
@@ -43,9 +57,10 @@ struct BasicType {
   std::uint8_t size;
 };
 constexpr BasicType kBasicTypes[] = {
-    {"int8_t", Kind::kI8, 1},   {"uint8_t", Kind::kU8, 1},   {"int16_t", Kind::kI16, 2}, {"uint16_t", Kind::kU16, 2},
-    {"int32_t", Kind::kI32, 4}, {"uint32_t", Kind::kU32, 4}, {"int64_t", Kind::kI64, 8}, {"uint64_t", Kind::kU64, 8},
-    {"float", Kind::kF32, 4},   {"double", Kind::kF64, 8},   {"bool", Kind::kBool, 1},   {"char", Kind::kChar, 1},
+    {"int8_t", Kind::kI8, 1},    {"uint8_t", Kind::kU8, 1},   {"int16_t", Kind::kI16, 2},
+    {"uint16_t", Kind::kU16, 2}, {"int32_t", Kind::kI32, 4},  {"uint32_t", Kind::kU32, 4},
+    {"int64_t", Kind::kI64, 8},  {"uint64_t", Kind::kU64, 8}, {"float", Kind::kF32, 4},
+    {"double", Kind::kF64, 8},   {"bool", Kind::kBool, 1},    {"char", Kind::kChar, 1},
 };
 
 const BasicType* FindBasic(const std::string& name) {
@@ -141,28 +156,60 @@ Topic TopicOf(const std::string& name) {
 // older PX4 versions spell some differently, so both spellings are listed where they changed.
 enum Slot : int {
   kTimestampSample,
-  kGyro,            // sensor_combined gyro_rad[3]
-  kGyroDt,          // gyro_integral_dt: float s (older) or uint32 us (newer)
-  kAccelRel,        // accelerometer_timestamp_relative
-  kAccel,           // accelerometer_m_s2[3]
+  kGyro,      // sensor_combined gyro_rad[3]
+  kGyroDt,    // gyro_integral_dt: float s (older) or uint32 us (newer)
+  kAccelRel,  // accelerometer_timestamp_relative
+  kAccel,     // accelerometer_m_s2[3]
   kAccelDt,
-  kMagRel,          // older sensor_combined: magnetometer_timestamp_relative, magnetometer_ga[3]
+  kMagRel,  // older sensor_combined: magnetometer_timestamp_relative, magnetometer_ga[3]
   kMagGa,
-  kBaroRel,         // older sensor_combined: baro_timestamp_relative, baro_alt_meter, baro_temp_celcius
+  kBaroRel,  // older sensor_combined: baro_timestamp_relative, baro_alt_meter, baro_temp_celcius
   kBaroAlt,
   kBaroTemp,
-  kBaroPressure,    // vehicle_air_data baro_pressure_pa
-  kX, kY, kZ,       // sensor_accel/gyro/mag
+  kBaroPressure,  // vehicle_air_data baro_pressure_pa
+  kX,
+  kY,
+  kZ,  // sensor_accel/gyro/mag
   kTemperature,
-  kLatE7, kLonE7, kAltMm, kAltEllMm,            // vehicle_gps_position (int32 1e-7 deg, mm)
-  kLatDeg, kLonDeg, kAltM, kAltEllM,            // sensor_gps newer (double deg, m)
-  kEph, kEpv, kSVariance, kHdop,
-  kVelN, kVelE, kVelD, kVelValid, kFixType, kSats, kTimeUtc,
-  kIas, kTas, kAirTemp, kDiffFiltered, kDiffRaw, kDiffPa,
+  kLatE7,
+  kLonE7,
+  kAltMm,
+  kAltEllMm,  // vehicle_gps_position (int32 1e-7 deg, mm)
+  kLatDeg,
+  kLonDeg,
+  kAltM,
+  kAltEllM,  // sensor_gps newer (double deg, m)
+  kEph,
+  kEpv,
+  kSVariance,
+  kHdop,
+  kVelN,
+  kVelE,
+  kVelD,
+  kVelValid,
+  kFixType,
+  kSats,
+  kTimeUtc,
+  kIas,
+  kTas,
+  kAirTemp,
+  kDiffFiltered,
+  kDiffRaw,
+  kDiffPa,
   kQ,
-  kPosLat, kPosLon, kPosAlt, kPosVelN, kPosVelE, kPosVelD,
-  kVx, kVy, kVz, kVxyValid, kVzValid,
-  kWindN, kWindE,
+  kPosLat,
+  kPosLon,
+  kPosAlt,
+  kPosVelN,
+  kPosVelE,
+  kPosVelD,
+  kVx,
+  kVy,
+  kVz,
+  kVxyValid,
+  kVzValid,
+  kWindN,
+  kWindE,
   kStates,
   kSlotCount
 };
@@ -174,26 +221,60 @@ struct SlotName {
 // Looked up in every mapped topic (a name that is not in the topic's definition is simply absent).
 constexpr SlotName kSlotNames[] = {
     {kTimestampSample, "timestamp_sample"},
-    {kGyro, "gyro_rad"}, {kGyroDt, "gyro_integral_dt"}, {kAccelRel, "accelerometer_timestamp_relative"},
-    {kAccel, "accelerometer_m_s2"}, {kAccelDt, "accelerometer_integral_dt"},
-    {kMagRel, "magnetometer_timestamp_relative"}, {kMagGa, "magnetometer_ga"},
-    {kBaroRel, "baro_timestamp_relative"}, {kBaroAlt, "baro_alt_meter"}, {kBaroTemp, "baro_temp_celcius"},
+    {kGyro, "gyro_rad"},
+    {kGyroDt, "gyro_integral_dt"},
+    {kAccelRel, "accelerometer_timestamp_relative"},
+    {kAccel, "accelerometer_m_s2"},
+    {kAccelDt, "accelerometer_integral_dt"},
+    {kMagRel, "magnetometer_timestamp_relative"},
+    {kMagGa, "magnetometer_ga"},
+    {kBaroRel, "baro_timestamp_relative"},
+    {kBaroAlt, "baro_alt_meter"},
+    {kBaroTemp, "baro_temp_celcius"},
     {kBaroPressure, "baro_pressure_pa"},
-    {kX, "x"}, {kY, "y"}, {kZ, "z"}, {kTemperature, "temperature"},
-    {kLatE7, "lat"}, {kLonE7, "lon"}, {kAltMm, "alt"}, {kAltEllMm, "alt_ellipsoid"},
-    {kLatDeg, "latitude_deg"}, {kLonDeg, "longitude_deg"}, {kAltM, "altitude_msl_m"},
+    {kX, "x"},
+    {kY, "y"},
+    {kZ, "z"},
+    {kTemperature, "temperature"},
+    {kLatE7, "lat"},
+    {kLonE7, "lon"},
+    {kAltMm, "alt"},
+    {kAltEllMm, "alt_ellipsoid"},
+    {kLatDeg, "latitude_deg"},
+    {kLonDeg, "longitude_deg"},
+    {kAltM, "altitude_msl_m"},
     {kAltEllM, "altitude_ellipsoid_m"},
-    {kEph, "eph"}, {kEpv, "epv"}, {kSVariance, "s_variance_m_s"}, {kHdop, "hdop"},
-    {kVelN, "vel_n_m_s"}, {kVelE, "vel_e_m_s"}, {kVelD, "vel_d_m_s"}, {kVelValid, "vel_ned_valid"},
-    {kFixType, "fix_type"}, {kSats, "satellites_used"}, {kTimeUtc, "time_utc_usec"},
-    {kIas, "indicated_airspeed_m_s"}, {kTas, "true_airspeed_m_s"}, {kAirTemp, "air_temperature_celsius"},
-    {kDiffFiltered, "differential_pressure_filtered_pa"}, {kDiffRaw, "differential_pressure_raw_pa"},
+    {kEph, "eph"},
+    {kEpv, "epv"},
+    {kSVariance, "s_variance_m_s"},
+    {kHdop, "hdop"},
+    {kVelN, "vel_n_m_s"},
+    {kVelE, "vel_e_m_s"},
+    {kVelD, "vel_d_m_s"},
+    {kVelValid, "vel_ned_valid"},
+    {kFixType, "fix_type"},
+    {kSats, "satellites_used"},
+    {kTimeUtc, "time_utc_usec"},
+    {kIas, "indicated_airspeed_m_s"},
+    {kTas, "true_airspeed_m_s"},
+    {kAirTemp, "air_temperature_celsius"},
+    {kDiffFiltered, "differential_pressure_filtered_pa"},
+    {kDiffRaw, "differential_pressure_raw_pa"},
     {kDiffPa, "differential_pressure_pa"},
     {kQ, "q"},
-    {kPosLat, "lat"}, {kPosLon, "lon"}, {kPosAlt, "alt"}, {kPosVelN, "vel_n"}, {kPosVelE, "vel_e"},
+    {kPosLat, "lat"},
+    {kPosLon, "lon"},
+    {kPosAlt, "alt"},
+    {kPosVelN, "vel_n"},
+    {kPosVelE, "vel_e"},
     {kPosVelD, "vel_d"},
-    {kVx, "vx"}, {kVy, "vy"}, {kVz, "vz"}, {kVxyValid, "v_xy_valid"}, {kVzValid, "v_z_valid"},
-    {kWindN, "windspeed_north"}, {kWindE, "windspeed_east"},
+    {kVx, "vx"},
+    {kVy, "vy"},
+    {kVz, "vz"},
+    {kVxyValid, "v_xy_valid"},
+    {kVzValid, "v_z_valid"},
+    {kWindN, "windspeed_north"},
+    {kWindE, "windspeed_east"},
     {kStates, "states"},
 };
 
@@ -251,24 +332,34 @@ class ByteStream {
 
 double ReadScalar(const std::uint8_t* p, Kind k) {
   switch (k) {
-    case Kind::kI8: return static_cast<double>(static_cast<std::int8_t>(p[0]));
+    case Kind::kI8:
+      return static_cast<double>(static_cast<std::int8_t>(p[0]));
     case Kind::kU8:
     case Kind::kBool:
-    case Kind::kChar: return static_cast<double>(p[0]);
-    case Kind::kI16: return static_cast<double>(static_cast<std::int16_t>(le::GetLe16(p)));
-    case Kind::kU16: return static_cast<double>(le::GetLe16(p));
-    case Kind::kI32: return static_cast<double>(static_cast<std::int32_t>(le::GetLe32(p)));
-    case Kind::kU32: return static_cast<double>(le::GetLe32(p));
-    case Kind::kI64: return static_cast<double>(static_cast<std::int64_t>(le::GetLe64(p)));
-    case Kind::kU64: return static_cast<double>(le::GetLe64(p));
-    case Kind::kF32: return static_cast<double>(le::GetLeF32(p));
+    case Kind::kChar:
+      return static_cast<double>(p[0]);
+    case Kind::kI16:
+      return static_cast<double>(static_cast<std::int16_t>(le::GetLe16(p)));
+    case Kind::kU16:
+      return static_cast<double>(le::GetLe16(p));
+    case Kind::kI32:
+      return static_cast<double>(static_cast<std::int32_t>(le::GetLe32(p)));
+    case Kind::kU32:
+      return static_cast<double>(le::GetLe32(p));
+    case Kind::kI64:
+      return static_cast<double>(static_cast<std::int64_t>(le::GetLe64(p)));
+    case Kind::kU64:
+      return static_cast<double>(le::GetLe64(p));
+    case Kind::kF32:
+      return static_cast<double>(le::GetLeF32(p));
     case Kind::kF64: {
       const std::uint64_t u = le::GetLe64(p);
       double d;
       std::memcpy(&d, &u, sizeof d);
       return d;
     }
-    case Kind::kNested: break;
+    case Kind::kNested:
+      break;
   }
   return kAbsent;
 }
@@ -314,7 +405,8 @@ class Reader {
   bool ReadHeader() {
     const std::size_t n = in_.Need(kULogHeaderBytes);
     if (n < kULogHeaderBytes || std::memcmp(in_.Data(), kMagic, sizeof kMagic) != 0) {
-      Error(0, n < kULogHeaderBytes ? "not a ULog file: shorter than its 16-byte header" : "not a ULog file: no ULog magic");
+      Error(0, n < kULogHeaderBytes ? "not a ULog file: shorter than its 16-byte header"
+                                    : "not a ULog file: no ULog magic");
       in_.Consume(n < kULogHeaderBytes ? n : 0);
       return false;
     }
@@ -433,21 +525,32 @@ class Reader {
 
   void Handle(std::uint8_t type, const std::uint8_t* b, std::uint16_t n, std::uint64_t at) {
     switch (type) {
-      case 'B': return FlagBits(b, n, at);
-      case 'F': return Definition(b, n, at);
-      case 'I': return Info(b, n, at, false, 0);
-      case 'M': return n < 1 ? Bad(at, "short info message") : Info(b + 1, n - 1u, at, true, b[0]);
-      case 'P': return Param(b, n, at);
-      case 'Q': ++report_.messages; return;  // default parameters: not the vehicle's settings
-      case 'A': return AddLogged(b, n, at);
+      case 'B':
+        return FlagBits(b, n, at);
+      case 'F':
+        return Definition(b, n, at);
+      case 'I':
+        return Info(b, n, at, false, 0);
+      case 'M':
+        return n < 1 ? Bad(at, "short info message") : Info(b + 1, n - 1u, at, true, b[0]);
+      case 'P':
+        return Param(b, n, at);
+      case 'Q':
+        ++report_.messages;
+        return;  // default parameters: not the vehicle's settings
+      case 'A':
+        return AddLogged(b, n, at);
       case 'R':
         if (n < 2) return Bad(at, "short remove message");
         subs_.erase(le::GetLe16(b));
         ++report_.messages;
         return;
-      case 'D': return Data(b, n, at);
-      case 'L': return n < 9 ? Bad(at, "short logging message") : LogText(b + 9, n - 9u);
-      case 'C': return n < 11 ? Bad(at, "short tagged logging message") : LogText(b + 11, n - 11u);
+      case 'D':
+        return Data(b, n, at);
+      case 'L':
+        return n < 9 ? Bad(at, "short logging message") : LogText(b + 9, n - 9u);
+      case 'C':
+        return n < 11 ? Bad(at, "short tagged logging message") : LogText(b + 11, n - 11u);
       case 'S':
         if (n < sizeof kSyncMagic || std::memcmp(b, kSyncMagic, sizeof kSyncMagic) != 0) {
           return Bad(at, "sync message without its magic");
@@ -460,7 +563,8 @@ class Reader {
         report_.dropout_s += le::GetLe16(b) * 1e-3;
         ++report_.messages;
         return;
-      default: return;
+      default:
+        return;
     }
   }
 
@@ -506,7 +610,8 @@ class Reader {
         return Bad(at, "broken definition of '" + name + "' (field '" + item + "')");
       }
       def.fields.push_back(f);
-      if (def.fields.size() > kMaxFieldsPerTopic) return Bad(at, "definition of '" + name + "' has too many fields");
+      if (def.fields.size() > kMaxFieldsPerTopic)
+        return Bad(at, "definition of '" + name + "' has too many fields");
     }
     if (formats_.count(name) == 0 && formats_.size() >= kMaxFormats) return Bad(at, "too many definitions");
     formats_[name] = std::move(def);
@@ -545,7 +650,8 @@ class Reader {
     return true;
   }
 
-  // Resolves `type` into leaves at `offset`; false (with why) on an undefined type, a loop or too many fields.
+  // Resolves `type` into leaves at `offset`; false (with why) on an undefined type, a loop or too many
+  // fields.
   bool Flatten(const std::string& type, const std::string& prefix, std::uint32_t* offset, int depth,
                std::vector<Leaf>* leaves, std::string* why) const {
     if (depth > kMaxNestingDepth) {
@@ -592,7 +698,8 @@ class Reader {
     const std::uint16_t msg_id = le::GetLe16(b + 1);
     s.topic_name.assign(reinterpret_cast<const char*>(b + 3), n - 3u);
     s.topic = TopicOf(s.topic_name);
-    if (subs_.count(msg_id) == 0 && subs_.size() >= kMaxSubscriptions) return Bad(at, "too many subscriptions");
+    if (subs_.count(msg_id) == 0 && subs_.size() >= kMaxSubscriptions)
+      return Bad(at, "too many subscriptions");
     std::vector<Leaf> leaves;
     std::string why;
     std::uint32_t size = 0;
@@ -647,8 +754,9 @@ class Reader {
     if (s.broken) return Bad(at, "data message of '" + s.topic_name + "', whose definition is broken");
     const std::size_t len = n - 2u;
     if (len < s.size_min || len > s.size_full) {
-      return Bad(at, "data message of '" + s.topic_name + "' is " + std::to_string(len) + " bytes, its definition " +
-                         std::to_string(s.size_min) + (s.size_min == s.size_full ? "" : "-" + std::to_string(s.size_full)));
+      return Bad(at, "data message of '" + s.topic_name + "' is " + std::to_string(len) +
+                         " bytes, its definition " + std::to_string(s.size_min) +
+                         (s.size_min == s.size_full ? "" : "-" + std::to_string(s.size_full)));
     }
     const std::uint8_t* d = b + 2;
     const double t_us = Get(d, len, s.timestamp);
@@ -662,7 +770,8 @@ class Reader {
 
   bool Seen(Topic t) const { return seen_[static_cast<int>(t)]; }
 
-  // The sample time: timestamp_sample where the topic has one (the time of the measurement, not of publishing).
+  // The sample time: timestamp_sample where the topic has one (the time of the measurement, not of
+  // publishing).
   static double SampleTime(const Subscription& s, const std::uint8_t* d, std::size_t n, double t_s) {
     const double ts = Get(d, n, s.slot[kTimestampSample]);
     return std::isfinite(ts) && ts > 0 ? ts * kSecondsPerMicro : t_s;
@@ -678,7 +787,8 @@ class Reader {
     const auto g = [&](int slot, std::uint32_t k = 0) { return Get(d, n, s.slot[slot], k); };
     const double ts = SampleTime(s, d, n, t_s);
     switch (s.topic) {
-      case Topic::kSensorCombined: return SensorCombined(s, d, n, t_s);
+      case Topic::kSensorCombined:
+        return SensorCombined(s, d, n, t_s);
       case Topic::kSensorAccel: {
         if (Seen(Topic::kSensorCombined)) return;
         Pending& p = accel_[s.multi_id & 0xff];
@@ -703,7 +813,8 @@ class Reader {
       case Topic::kSensorGps:
         if (Seen(Topic::kVehicleGpsPosition)) return;
         [[fallthrough]];
-      case Topic::kVehicleGpsPosition: return Gps(s, d, n, ts);
+      case Topic::kVehicleGpsPosition:
+        return Gps(s, d, n, ts);
       case Topic::kSensorMag:
         if (Seen(Topic::kVehicleMagnetometer) || mag_in_combined_) return;
         [[fallthrough]];
@@ -735,8 +846,9 @@ class Reader {
           r.source = "airspeed";
         } else {
           // The unfiltered reading where the version has one: the estimator does its own filtering.
-          r.diff_pressure_pa = s.slot[kDiffPa].present ? g(kDiffPa)
-                               : s.slot[kDiffRaw].present ? g(kDiffRaw) : g(kDiffFiltered);
+          r.diff_pressure_pa = s.slot[kDiffPa].present    ? g(kDiffPa)
+                               : s.slot[kDiffRaw].present ? g(kDiffRaw)
+                                                          : g(kDiffFiltered);
           r.temperature_c = g(kTemperature);
           r.source = "differential_pressure";
         }
@@ -795,7 +907,8 @@ class Reader {
         return sink_.OnOnboard(r);
       }
       case Topic::kOther:
-      case Topic::kCount: return;
+      case Topic::kCount:
+        return;
     }
   }
 
@@ -826,7 +939,8 @@ class Reader {
       const double rel = g(kMagRel);
       if (std::isfinite(rel) && rel != static_cast<double>(kRelativeTimestampInvalid)) {
         auto m = Stamped<MagRecord>(t_s + rel * kSecondsPerMicro, s.multi_id);
-        for (int k = 0; k < 3; ++k) m.field_body_ut[k] = g(kMagGa, static_cast<std::uint32_t>(k)) * kUtPerGauss;
+        for (int k = 0; k < 3; ++k)
+          m.field_body_ut[k] = g(kMagGa, static_cast<std::uint32_t>(k)) * kUtPerGauss;
         m.source = "sensor_combined";
         sink_.OnMag(m);
       }

@@ -15,12 +15,12 @@
 
 namespace tn::flightlog {
 
-inline constexpr std::size_t kULogHeaderBytes = 16;    // magic (7), version (1), start timestamp (8)
-inline constexpr std::size_t kMaxFormats = 4096;       // F definitions kept
-inline constexpr std::size_t kMaxSubscriptions = 4096;  // A subscriptions alive at once
+inline constexpr std::size_t kULogHeaderBytes = 16;      // magic (7), version (1), start timestamp (8)
+inline constexpr std::size_t kMaxFormats = 4096;         // F definitions kept
+inline constexpr std::size_t kMaxSubscriptions = 4096;   // A subscriptions alive at once
 inline constexpr std::size_t kMaxFieldsPerTopic = 8192;  // leaf fields of one topic after nesting is resolved
-inline constexpr int kMaxNestingDepth = 16;            // nested type levels in one topic
-inline constexpr std::size_t kMaxInfoBytes = 1u << 20;  // a multi-part (M) info value is cut beyond this
+inline constexpr int kMaxNestingDepth = 16;              // nested type levels in one topic
+inline constexpr std::size_t kMaxInfoBytes = 1u << 20;   // a multi-part (M) info value is cut beyond this
 
 /// Reads a ULog file from `in` (a stream: read front to back, never seeked) and hands every record to `sink`:
 ///   - every data message decoded: OnMessage(topic, multi_id, timestamp_s);
@@ -28,20 +28,21 @@ inline constexpr std::size_t kMaxInfoBytes = 1u << 20;  // a multi-part (M) info
 ///     solution (vehicle_attitude, vehicle_global_position, vehicle_local_position, wind/wind_estimate,
 ///     estimator_status): OnOnboard with its source topic;
 ///   - info messages (I, and M values joined over their continuations): OnInfo(key, value as text); logged
-///     strings (L, C): OnInfo("log", text); parameters (P, the initial set and every later change): OnParam at
-///     the time of the last data message before it (the log's start time for the initial set). Default
+///     strings (L, C): OnInfo("log", text); parameters (P, the initial set and every later change): OnParam
+///     at the time of the last data message before it (the log's start time for the initial set). Default
 ///     parameters (Q) are not the vehicle's settings and are not passed on.
-/// Appended data (the flag-bits message's appended offsets) is read where it starts; the bytes between the end
-/// of the last whole message and an appended offset are skipped, as the format requires. Dropouts are counted
-/// in report.dropouts and report.dropout_s.
+/// Appended data (the flag-bits message's appended offsets) is read where it starts; the bytes between the
+/// end of the last whole message and an appended offset are skipped, as the format requires. Dropouts are
+/// counted in report.dropouts and report.dropout_s.
 ///
 /// Damage is skipped, counted and the first one named with its byte offset (report.first_error_offset and, in
-/// words, report.first_error): a truncated file (report.truncated), a definition that does not parse or names a
-/// type that is not defined (report.bad_messages; its data messages are then counted bad too), a data message
-/// for a msg_id without subscription (report.unknown_messages), a data message shorter than its definition less
-/// the trailing padding or longer than the definition (report.bad_messages), an unknown message type
-/// (report.unknown_messages, skipped by its length) or a damaged message header (report.skipped_bytes: the
-/// reader steps one byte on until a plausible header follows). Whatever can be read is read.
+/// words, report.first_error): a truncated file (report.truncated), a definition that does not parse or names
+/// a type that is not defined (report.bad_messages; its data messages are then counted bad too), a data
+/// message for a msg_id without subscription (report.unknown_messages), a data message shorter than its
+/// definition less the trailing padding or longer than the definition (report.bad_messages), an unknown
+/// message type (report.unknown_messages, skipped by its length) or a damaged message header
+/// (report.skipped_bytes: the reader steps one byte on until a plausible header follows). Whatever can be
+/// read is read.
 ///
 /// Returns report.ok: false when the input is not a ULog file (shorter than the header, wrong magic), has an
 /// incompatible flag this reader does not know (the format requires refusing it), or cannot be read (I/O

@@ -1,9 +1,9 @@
-// libFuzzer target for the PX4 ULog reader (host_sim/flightlog/ulog_reader.hpp: definitions with nested types,
-// subscriptions, data, info, parameters, appended data, the stepping over damage). Built and run by
-// tests/fuzz/run_fuzz_ulog.sh (ctest host_sim.ulog_fuzz) with -fsanitize=fuzzer,address,undefined. Besides memory
-// safety it checks the reader's contract: it never reads past the input, a refused or damaged input names its
-// first damage with a byte offset inside the input, records carry finite instance numbers, and the same bytes
-// read twice give the same result (no state survives a call).
+// libFuzzer target for the PX4 ULog reader (host_sim/flightlog/ulog_reader.hpp: definitions with nested
+// types, subscriptions, data, info, parameters, appended data, the stepping over damage). Built and run by
+// tests/fuzz/run_fuzz_ulog.sh (ctest host_sim.ulog_fuzz) with -fsanitize=fuzzer,address,undefined. Besides
+// memory safety it checks the reader's contract: it never reads past the input, a refused or damaged input
+// names its first damage with a byte offset inside the input, records carry finite instance numbers, and the
+// same bytes read twice give the same result (no state survives a call).
 #include <cmath>
 #include <cstddef>
 #include <cstdint>

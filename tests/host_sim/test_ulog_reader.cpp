@@ -1,12 +1,12 @@
 // The PX4 ULog reader (host_sim/flightlog/ulog_reader.hpp) against a second, independent reader
-// (tests/host_sim/ulog_reference.py, written from PX4's format description with Python's struct module): every
-// topic's message count and first/last timestamps, every field of the mapped topics at three rows, the
-// parameters, the info values and the appended data, on the shared PX4 logs (../shared/data/flight/ulog, skipped
-// without them) and on an excerpt of sample_log_small.ulg in tests/data/flight (BSD-3-Clause, pyulog). Unit
-// conversions are checked against their definitions (1 G = 100 uT, 1e-7 deg, mm), the onboard attitude's
-// Euler angles against the closed form of the 3-2-1 sequence. Damaged input (cut at many offsets, a broken
-// definition, an undefined nested type, an unknown msg_id, a short data message, a damaged header, random
-// bytes) never crashes, names the byte offset and decodes what can be read.
+// (tests/host_sim/ulog_reference.py, written from PX4's format description with Python's struct module):
+// every topic's message count and first/last timestamps, every field of the mapped topics at three rows, the
+// parameters, the info values and the appended data, on the shared PX4 logs (../shared/data/flight/ulog,
+// skipped without them) and on an excerpt of sample_log_small.ulg in tests/data/flight (BSD-3-Clause,
+// pyulog). Unit conversions are checked against their definitions (1 G = 100 uT, 1e-7 deg, mm), the onboard
+// attitude's Euler angles against the closed form of the 3-2-1 sequence. Damaged input (cut at many offsets,
+// a broken definition, an undefined nested type, an unknown msg_id, a short data message, a damaged header,
+// random bytes) never crashes, names the byte offset and decodes what can be read.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -121,8 +121,8 @@ struct Reference {
 
 Reference RunReference(const std::string& path) {
   Reference ref;
-  const auto res = RunCommand("python3 '" + std::string(TETRANAV_SOURCE_DIR) + "/tests/host_sim/ulog_reference.py' '" +
-                              path + "'");
+  const auto res = RunCommand("python3 '" + std::string(TETRANAV_SOURCE_DIR) +
+                              "/tests/host_sim/ulog_reference.py' '" + path + "'");
   EXPECT_EQ(res.exit_code, 0) << res.err;
   std::istringstream in(res.out);
   std::string line;
@@ -219,7 +219,8 @@ void CompareValues(const Collect& c, const Reference& ref, Checked* out) {
         ASSERT_LT(i, it->second.size());
         const fl::ImuRecord& r = it->second[i];
         EXPECT_NEAR(r.t_s, V(row, "timestamp") * 1e-6, kTimeTol_s);
-        const double dtg = IntervalS(V(row, "gyro_integral_dt")), dta = IntervalS(V(row, "accelerometer_integral_dt"));
+        const double dtg = IntervalS(V(row, "gyro_integral_dt")),
+                     dta = IntervalS(V(row, "accelerometer_integral_dt"));
         EXPECT_TRUE(r.has_rate && r.has_delta);
         EXPECT_NEAR(r.dt_s, dtg, 1e-12);
         for (int k = 0; k < 3; ++k) {
@@ -258,7 +259,8 @@ void CompareValues(const Collect& c, const Reference& ref, Checked* out) {
         ASSERT_LT(i, recs.size());
         EXPECT_NEAR(recs[i].t_s, SampleTimeS(row), kTimeTol_s);
         for (int k = 0; k < 3; ++k) {
-          EXPECT_NEAR(recs[i].field_body_ut[k], V(row, "magnetometer_ga[" + std::to_string(k) + "]") * 100.0, 1e-9);
+          EXPECT_NEAR(recs[i].field_body_ut[k], V(row, "magnetometer_ga[" + std::to_string(k) + "]") * 100.0,
+                      1e-9);
         }
         ++n.mag;
       } else if (topic == "vehicle_air_data") {
@@ -438,7 +440,8 @@ TEST(ULogReader, SampleLogSmallEqualsIndependentReader) {
   EXPECT_TRUE(std::abs(gps.back().lat_deg) <= 90 && std::abs(gps.back().lon_deg) <= 180);
   const auto& baro = r.sink.baro.at({"vehicle_air_data", 0});
   EXPECT_NEAR(baro.back().pressure_pa, 101325.0, 15000.0);
-  // AND the raw sensor topics stand back for the primary ones (sensor_mag, differential_pressure, sensor_accel)
+  // AND the raw sensor topics stand back for the primary ones (sensor_mag, differential_pressure,
+  // sensor_accel)
   EXPECT_EQ(r.sink.mag.count({"sensor_mag", 0}), 0u);
   EXPECT_EQ(r.sink.air.count({"differential_pressure", 0}), 0u);
   EXPECT_EQ(r.sink.imu.size(), 1u);
@@ -481,8 +484,8 @@ TEST(ULogReader, AppendedDataIsRead) {
 }
 
 TEST(ULogReader, AppendedDataAfterAnUnfinishedMessageIsReadWhereItStarts) {
-  // GIVEN the excerpt flagged "data appended" (incompat_flags[0] bit 0), ending in a message the logger did not
-  // finish (its header claims 300 bytes, 40 follow), then an appended section: the excerpt's last 10 data
+  // GIVEN the excerpt flagged "data appended" (incompat_flags[0] bit 0), ending in a message the logger did
+  // not finish (its header claims 300 bytes, 40 follow), then an appended section: the excerpt's last 10 data
   // messages again, at the offset the flag-bits message gives
   const std::string full = ReadWholeFile(kExcerpt);
   ASSERT_EQ(full[16 + 2], 'B');
@@ -526,10 +529,11 @@ TEST(ULogReader, ExcerptEqualsIndependentReader) {
   EXPECT_EQ(r.report.format, fl::Format::kULog);
 }
 
-// --- a log written here from the format description ---------------------------------------------------------
+// --- a log written here from the format description
+// ---------------------------------------------------------
 
-// Builds a ULog byte by byte (little-endian, PX4's "ULog File Format"): the newer topic versions and the topics
-// that stand in when the primary ones are absent, which the shared logs do not have.
+// Builds a ULog byte by byte (little-endian, PX4's "ULog File Format"): the newer topic versions and the
+// topics that stand in when the primary ones are absent, which the shared logs do not have.
 class LogWriter {
  public:
   explicit LogWriter(std::uint64_t start_us) {
@@ -585,18 +589,23 @@ TEST(ULogReader, NewerVersionsFallbackTopicsAndEveryMessageType) {
   w.Message('M', W::Le(1, 1) + W::KeyValue("char[6] boot", " world"));
   // Newer definitions: sensor_gps in double degrees and metres, the raw sensors, estimator_status's states,
   // and a nested type with its own padding (20 bytes: 8 + 2 x (2 + 2 padding) + 4).
-  w.Format("sensor_gps:uint64_t timestamp;uint64_t timestamp_sample;double latitude_deg;double longitude_deg;"
-           "double altitude_msl_m;double altitude_ellipsoid_m;float eph;float epv;float s_variance_m_s;"
-           "float vel_n_m_s;float vel_e_m_s;float vel_d_m_s;bool vel_ned_valid;uint8_t fix_type;"
-           "uint8_t satellites_used;uint8_t[5] _padding0;");
-  w.Format("sensor_accel:uint64_t timestamp;uint64_t timestamp_sample;uint32_t device_id;float x;float y;float z;"
-           "float temperature;uint32_t error_count;uint8_t[4] _padding0;");
-  w.Format("sensor_gyro:uint64_t timestamp;uint64_t timestamp_sample;uint32_t device_id;float x;float y;float z;"
-           "float temperature;uint32_t error_count;");
-  w.Format("sensor_mag:uint64_t timestamp;uint64_t timestamp_sample;uint32_t device_id;float x;float y;float z;"
-           "float temperature;uint32_t error_count;bool is_external;uint8_t[7] _padding0;");
-  w.Format("differential_pressure:uint64_t timestamp;uint64_t timestamp_sample;uint32_t device_id;"
-           "float differential_pressure_pa;float temperature;uint32_t error_count;");
+  w.Format(
+      "sensor_gps:uint64_t timestamp;uint64_t timestamp_sample;double latitude_deg;double longitude_deg;"
+      "double altitude_msl_m;double altitude_ellipsoid_m;float eph;float epv;float s_variance_m_s;"
+      "float vel_n_m_s;float vel_e_m_s;float vel_d_m_s;bool vel_ned_valid;uint8_t fix_type;"
+      "uint8_t satellites_used;uint8_t[5] _padding0;");
+  w.Format(
+      "sensor_accel:uint64_t timestamp;uint64_t timestamp_sample;uint32_t device_id;float x;float y;float z;"
+      "float temperature;uint32_t error_count;uint8_t[4] _padding0;");
+  w.Format(
+      "sensor_gyro:uint64_t timestamp;uint64_t timestamp_sample;uint32_t device_id;float x;float y;float z;"
+      "float temperature;uint32_t error_count;");
+  w.Format(
+      "sensor_mag:uint64_t timestamp;uint64_t timestamp_sample;uint32_t device_id;float x;float y;float z;"
+      "float temperature;uint32_t error_count;bool is_external;uint8_t[7] _padding0;");
+  w.Format(
+      "differential_pressure:uint64_t timestamp;uint64_t timestamp_sample;uint32_t device_id;"
+      "float differential_pressure_pa;float temperature;uint32_t error_count;");
   w.Format("estimator_status:uint64_t timestamp;float[24] states;");
   w.Format("nest_outer:uint64_t timestamp;nest_inner[2] inner;float f;");
   w.Format("nest_inner:uint16_t a;uint8_t[2] _padding0;");
@@ -950,7 +959,8 @@ TEST(ULogReader, UnknownMsgIdAndShortDataMessageAreCountedAndNamed) {
     EXPECT_EQ(r.report.bad_messages, 1u);
     EXPECT_EQ(r.report.first_error_offset, at);
     EXPECT_NE(r.report.first_error.find("sensor_combined"), std::string::npos) << r.report.first_error;
-    EXPECT_EQ(r.sink.imu.at({"sensor_combined", 0}).size() + 1, clean.sink.imu.at({"sensor_combined", 0}).size());
+    EXPECT_EQ(r.sink.imu.at({"sensor_combined", 0}).size() + 1,
+              clean.sink.imu.at({"sensor_combined", 0}).size());
   }
 }
 
@@ -978,7 +988,8 @@ TEST(ULogReader, RandomBytesNeverCrash) {
     const std::size_t n = rng() % 8192;
     for (std::size_t k = 0; k < n; ++k) b.push_back(static_cast<char>(rng()));
     const Read r = ReadBytes(b);
-    EXPECT_EQ(r.ok, b.size() >= 16 && b.compare(0, 7, head, 0, 7) == 0 && r.report.first_error.find("incompatible") == std::string::npos);
+    EXPECT_EQ(r.ok, b.size() >= 16 && b.compare(0, 7, head, 0, 7) == 0 &&
+                        r.report.first_error.find("incompatible") == std::string::npos);
     if (!r.report.first_error.empty()) {
       EXPECT_TRUE(NamesOffset(r.report)) << r.report.first_error;
     }
