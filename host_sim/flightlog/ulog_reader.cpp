@@ -614,6 +614,9 @@ class Reader {
         return Bad(at, "definition of '" + name + "' has too many fields");
     }
     if (formats_.count(name) == 0 && formats_.size() >= kMaxFormats) return Bad(at, "too many definitions");
+    if (definition_bytes_ + n > kMaxDefinitionBytes)
+      return Bad(at, "definitions longer than the reader keeps");
+    definition_bytes_ += n;
     formats_[name] = std::move(def);
     ++report_.messages;
   }
@@ -1091,6 +1094,7 @@ class Reader {
   FlightLogSink& sink_;
   ReadReport& report_;
   std::map<std::string, FormatDef> formats_;
+  std::size_t definition_bytes_ = 0;  // text of the definitions read (a redefinition counts again)
   std::map<std::uint16_t, Subscription> subs_;
   bool seen_[static_cast<int>(Topic::kCount)] = {};
   bool mag_in_combined_ = false;

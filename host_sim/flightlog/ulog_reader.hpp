@@ -4,8 +4,8 @@
 // conversions, are in docs/flight_logs.md "PX4 ULog".
 //
 // Memory is bounded whatever the file's length: one read buffer, the definitions and subscriptions in bounded
-// tables (kMaxFormats, kMaxSubscriptions, kMaxFieldsPerTopic), one pending multi-part info value of at most
-// kMaxInfoBytes; data messages are decoded one at a time and never kept.
+// tables (kMaxFormats, kMaxDefinitionBytes, kMaxSubscriptions, kMaxFieldsPerTopic), one pending multi-part
+// info value of at most kMaxInfoBytes; data messages are decoded one at a time and never kept.
 #pragma once
 
 #include <cstddef>
@@ -15,9 +15,10 @@
 
 namespace tn::flightlog {
 
-inline constexpr std::size_t kULogHeaderBytes = 16;      // magic (7), version (1), start timestamp (8)
-inline constexpr std::size_t kMaxFormats = 4096;         // F definitions kept
-inline constexpr std::size_t kMaxSubscriptions = 4096;   // A subscriptions alive at once
+inline constexpr std::size_t kULogHeaderBytes = 16;           // magic (7), version (1), start timestamp (8)
+inline constexpr std::size_t kMaxFormats = 4096;              // F definitions kept
+inline constexpr std::size_t kMaxSubscriptions = 4096;        // A subscriptions alive at once
+inline constexpr std::size_t kMaxDefinitionBytes = 8u << 20;  // text of all F definitions kept together
 inline constexpr std::size_t kMaxFieldsPerTopic = 8192;  // leaf fields of one topic after nesting is resolved
 inline constexpr int kMaxNestingDepth = 16;              // nested type levels in one topic
 inline constexpr std::size_t kMaxInfoBytes = 1u << 20;   // a multi-part (M) info value is cut beyond this
