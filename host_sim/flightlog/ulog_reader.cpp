@@ -379,8 +379,8 @@ class Reader {
 
   bool Run() {
     report_ = ReadReport{};
-    report_.format = Format::kULog;
     if (!ReadHeader()) return Finish(false);
+    report_.format = Format::kULog;
     while (!refused_ && NextMessage()) {
     }
     FlushMultiInfo();
@@ -417,8 +417,8 @@ class Reader {
 
   static bool KnownType(std::uint8_t t) { return std::strchr("BFIMPQARDLCSO", t) != nullptr && t != 0; }
 
-  // A header that could start a message at h (avail bytes from h on, the end of the file after them when
-  // at_eof): a known type, a length that fits it, and, for data, a subscription whose size it has.
+  // A header that could start a message at h (avail bytes from h on): a known type, a length that is not 0,
+  // and, for data, a subscription whose size the length fits.
   bool PlausibleHeader(const std::uint8_t* h, std::size_t avail) const {
     if (avail < kMsgHeaderBytes) return false;
     const std::uint16_t size = le::GetLe16(h);

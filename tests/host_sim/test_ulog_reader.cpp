@@ -1001,6 +1001,7 @@ TEST(ULogReader, NotULogIsRefused) {
   const Read r = ReadBytes("FMT,128,89,FMT,BBnNZ,Type,Length,Name,Format,Columns\n");
   EXPECT_FALSE(r.ok);
   EXPECT_NE(r.report.first_error.find("not a ULog file"), std::string::npos);
+  EXPECT_EQ(r.report.format, fl::Format::kUnknown);
   EXPECT_EQ(r.sink.data, 0u);
 }
 
