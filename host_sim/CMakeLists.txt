@@ -22,10 +22,12 @@ target_link_libraries(tn_host_sim PUBLIC tn_host_models tn_app tn_drivers tn_cal
 target_include_directories(tn_host_sim SYSTEM PUBLIC ${GEOGRAPHICLIB_INCLUDE_DIR})
 tn_include_root(tn_host_sim host_sim)
 
-# tn_flightlog: the autopilots' flight logs (ArduPilot DataFlash .bin/.log; PX4 ULog) read as streams of records,
-# and the import into the text set of `tnav ins` (docs/flight_logs.md).
-add_library(tn_flightlog STATIC flightlog/dataflash_reader.cpp flightlog/flight_import.cpp flightlog/flight_log.cpp)
-target_link_libraries(tn_flightlog PUBLIC tn_math PRIVATE tn_warnings)
+# tn_flightlog: the autopilots' flight logs (ArduPilot DataFlash .bin/.log; PX4 ULog .ulg) read as streams of
+# records (flightlog/flight_log.hpp: the records and sink the readers share), and the import into the text set of
+# `tnav ins` (docs/flight_logs.md).
+add_library(tn_flightlog STATIC flightlog/dataflash_reader.cpp flightlog/flight_import.cpp flightlog/flight_log.cpp
+            flightlog/ulog_reader.cpp)
+target_link_libraries(tn_flightlog PUBLIC tn_math tn_drivers PRIVATE tn_warnings)
 tn_include_root(tn_flightlog host_sim)
 
 add_executable(tetranav-sim sim_main.cpp)

@@ -437,7 +437,10 @@ bool ImportFlightLog(const std::string& path, const std::string& outdir, const I
       break;
     }
   }
-  if (result->reference_source.empty() && s.onboard.count("ATT")) result->reference_source = "ATT";
+  // Attitude alone when no EKF solution is logged: ArduPilot's ATT, PX4's vehicle_attitude.
+  for (const char* name : {"ATT", "vehicle_attitude"}) {
+    if (result->reference_source.empty() && s.onboard.count(name)) result->reference_source = name;
+  }
   struct stat st {};
   if (::stat(outdir.c_str(), &st) != 0) {
     if (errno != ENOENT || ::mkdir(outdir.c_str(), 0755) != 0) {

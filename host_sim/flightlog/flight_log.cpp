@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "host_sim/flightlog/dataflash_reader.hpp"
+#include "host_sim/flightlog/ulog_reader.hpp"
 #include "host_sim/host_io.hpp"
 
 namespace tn::flightlog {
@@ -46,9 +47,7 @@ bool ReadFlightLog(const std::string& path, FlightLogSink& sink, ReadReport& rep
   } else if (format == Format::kDataFlashBinary || format == Format::kDataFlashText) {
     ok = ReadDataFlash(f, sink, report);
   } else if (format == Format::kULog) {
-    // ULog: dispatched by ReadULog
-    report.format = Format::kULog;
-    report.first_error = "'" + path + "' is a PX4 ULog: the ULog reader is not in this build";
+    ok = ReadULog(f, sink, report);
   } else {
     report.first_error = "'" + path +
                          "' is not a flight log (neither DataFlash, which starts 0xA3 0x95 or \"FMT,\", nor ULog)";
