@@ -67,6 +67,18 @@ if(TETRANAV_PLATFORM STREQUAL "stm32f405")
   target_compile_definitions(tn_app PUBLIC TETRANAV_HAS_CCM=1)
 endif()
 target_compile_definitions(tn_app PRIVATE TETRANAV_VERSION="${PROJECT_VERSION}")
+# -Os on the board for the application's code off the 200 Hz path: the console and its commands, the settings
+# and record stores, the stored-calibration record, and telemetry (sentences and frames at 1-50 Hz). The 200 Hz
+# path (tasks/acquisition, array_decoder, mechanization, front_end, nav/, calibration_set's ApplyImu, the
+# SELF_CALIBRATE session's sample intake, the recorder) and the scheduler keep -O2.
+# Not here although off that path: calibration_record.cpp and cmd_self_calibrate.cpp define out-of-line copies of
+# templates that the 200 Hz code calls too (a Vector3f copy, the normal gravity), so their copy could be the one
+# linked (toolchain/check_size_optimized.py).
+set(tn_app_size_srcs ${tn_cmd_srcs})
+list(FILTER tn_app_size_srcs EXCLUDE REGEX "/cmd_self_calibrate\\.cpp$")
+tn_size_optimized(tn_app ${tn_app_size_srcs} app/app.cpp app/console.cpp app/record_store.cpp app/settings_store.cpp
+  app/tasks/console_task.cpp app/tasks/telemetry.cpp app/telemetry/mavlink_writer.cpp app/telemetry/nmea_writer.cpp
+  app/telemetry/output.cpp app/telemetry/solution.cpp)
 
 # Two header-only parts of the application, each published alone (its include root holds only that file), for
 # code that must not link tn_app: the task rates (host benchmarks) and the unit's estimator tuning (tests/math).

@@ -3,6 +3,11 @@
 tn_add_pure_library(tn_math ${CMAKE_CURRENT_SOURCE_DIR} SOURCES
   accel_array.cpp air_data.cpp air_data_sensor.cpp atmosphere.cpp compass.cpp geodesy.cpp humidity.cpp imu6.cpp
   magnetic_model.cpp strapdown.cpp vertical_speed.cpp)
+# -Os on the board for the models of the slower sensors (air data 25 Hz, the WMM once a second at most); the
+# 200 Hz path (accel_array, imu6, strapdown, geodesy) keeps -O2, and compass.cpp too: it defines out-of-line
+# Vector3 norms that the 200 Hz code calls (toolchain/check_size_optimized.py).
+tn_size_optimized(tn_math air_data.cpp air_data_sensor.cpp atmosphere.cpp humidity.cpp magnetic_model.cpp
+  vertical_speed.cpp)
 add_subdirectory(ins)
 
 # Magnetic model coefficient tables, generated at build time from the published files in math/data/ (the .COF

@@ -6,7 +6,8 @@ Usage: toolchain/check_board_size.py [build/stm32f405/bin/tetranav.elf] [--size 
 
 Reads `arm-none-eabi-size -A` (section sizes and addresses):
   flash     = every allocated section in the flash (0x0800 0000 ..) plus .data (its initial values are in
-              flash): limit 256 KB (262,144 B)
+              flash): limit 90 % of the 256 KB board budget, 235,930 B, so that the features still to come
+              find room (docs/performance.md, "Flash and RAM by module")
   main SRAM = .data + .bss and anything else at 0x2000 0000 ..: limit 64 KB (65,536 B); the stack comes on
               top (the linker script keeps at least 8 KB for it)
   CCM       = sections at 0x1000 0000 .. (.ccmbss): reported, at most 64 KB by the linker script; this check
@@ -19,7 +20,8 @@ import os
 import subprocess
 import sys
 
-FLASH_LIMIT = 256 * 1024
+FLASH_BUDGET = 256 * 1024
+FLASH_LIMIT = (FLASH_BUDGET * 9 + 9) // 10  # 90 %, rounded up: 235,930 B
 SRAM_LIMIT = 64 * 1024
 CCM_SIZE = 64 * 1024
 CCM_FREE_MIN = 10 * 1024

@@ -11,8 +11,11 @@ for p in qemu stm32f405 host host-asan; do
   cmake --preset "$p" >/dev/null
   cmake --build --preset "$p" -j2
 done
-# The board-size limits: flash <= 256 KB, static main SRAM <= 64 KB, >= 10 KB CCM free.
+# The board-size limits: flash <= 90 % of 256 KB (235,930 B), static main SRAM <= 64 KB, >= 10 KB CCM free;
+# then that no -Os file of the board images can hand its copy of a template to the -O2 (200 Hz) code.
 python3 toolchain/check_board_size.py build/stm32f405/bin/tetranav.elf
+python3 toolchain/check_size_optimized.py build/stm32f405
+python3 toolchain/check_size_optimized.py build/qemu
 ctest --preset host -j2
 # Tests labelled `once` (the QEMU runs of the ARM image, the clang libFuzzer runs, the tests that drive real
 # external clients: gpsd, node, chromium) test code that the sanitizer build does not compile, or cost more

@@ -27,7 +27,7 @@ foreach(kind demo faults)
                        ENVIRONMENT "ASAN_OPTIONS=;UBSAN_OPTIONS=")
 endforeach()
 
-# The board-size limits on the board image (toolchain/check_board_size.py: flash <= 256 KB, static main
+# The board-size limits on the board image (toolchain/check_board_size.py: flash <= 235,930 B, static main
 # SRAM <= 64 KB, >= 10 KB of CCM free; arm-none-eabi-size -A). toolchain/test_all.sh also runs it right after
 # the builds; here it is skipped (77) when build/stm32f405 has not been built. The second test is the check's
 # own: the QEMU image (no CCM, everything in the main SRAM, ~100 KB) must be reported over the limit.
@@ -41,3 +41,13 @@ add_test(NAME firmware.board_size_check_sees_an_over_limit_image
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/toolchain/check_board_size.py ${TETRANAV_QEMU_ELF}
                  --expect-over)
 set_tests_properties(firmware.board_size_check_sees_an_over_limit_image PROPERTIES TIMEOUT 60 LABELS once)
+
+# No -Os object of the board images (tn_size_optimized: code off the 200 Hz path) may define a weak symbol that
+# an -O2 object defines too, or the linker could give the 200 Hz code the copy compiled for size
+# (toolchain/check_size_optimized.py); skipped (77) when the preset has not been configured.
+foreach(preset stm32f405 qemu)
+  add_test(NAME firmware.size_optimized_${preset}
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/toolchain/check_size_optimized.py
+                   ${CMAKE_SOURCE_DIR}/build/${preset} --skip-missing)
+  set_tests_properties(firmware.size_optimized_${preset} PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77 LABELS once)
+endforeach()

@@ -7,3 +7,13 @@ add_test(NAME toolchain.layering COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DI
 add_test(NAME toolchain.layering_rejects
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_layering_test.py)
 set_tests_properties(toolchain.layering toolchain.layering_rejects PROPERTIES TIMEOUT 60)
+
+# The board-size check's limits (toolchain/check_board_size.py: flash <= 90 % of 256 KB) and the -Os/-O2 weak
+# symbol check (toolchain/check_size_optimized.py), each on inputs made by its test: section tables through a
+# stand-in size tool, and two objects compiled by the host compiler. Both well under a second.
+add_test(NAME toolchain.board_size_limits
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_board_size_test.py)
+add_test(NAME toolchain.size_optimized_rejects_shared_templates
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_size_optimized_test.py)
+set_tests_properties(toolchain.board_size_limits toolchain.size_optimized_rejects_shared_templates
+                     PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)

@@ -70,3 +70,21 @@ function(tn_add_pure_library name dir)
   file(RELATIVE_PATH folder ${CMAKE_SOURCE_DIR} ${dir})
   tn_include_root(${name} ${folder})
 endfunction()
+
+# tn_size_optimized(target file...): on the target presets, compile these sources of `target` (relative to the
+# calling CMakeLists.txt, or absolute) with -Os instead of the preset's -O2; the host keeps -O2. For code off the 200 Hz path
+# only (console, commands, settings, telemetry sentences, the slower sensors' drivers and models): the board's
+# flash is the limit there, not the instruction count (docs/performance.md, "Flash and RAM by module"). Out-of-line
+# template instances are emitted once per object and the linker keeps one, so a header template that the 200 Hz
+# path calls must not be instantiated first in one of these files (the size table's symbol check).
+function(tn_size_optimized target)
+  if(NOT TETRANAV_IS_TARGET)
+    return()
+  endif()
+  set(files "")
+  foreach(f ${ARGN})
+    get_filename_component(abs ${f} ABSOLUTE BASE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+    list(APPEND files ${abs})
+  endforeach()
+  set_source_files_properties(${files} TARGET_DIRECTORY ${target} PROPERTIES COMPILE_OPTIONS -Os)
+endfunction()

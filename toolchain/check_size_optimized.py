@@ -1,0 +1,96 @@
+#!/usr/bin/env python3
+"""Fails when a file compiled for size (-Os) could supply code to the -O2 files (toolchain/test_all.sh, ctest).
+
+Usage: toolchain/check_size_optimized.py [build/stm32f405] [--nm arm-none-eabi-nm] [--skip-missing]
+
+The board presets compile the code off the 200 Hz path with -Os (tn_size_optimized in
+toolchain/cmake/TetranavCommon.cmake). Out-of-line copies of templates and inline functions (weak symbols in
+COMDAT groups: Eigen's small kernels, header templates) are emitted by every object that does not inline them,
+and the linker keeps the first copy it loads, whichever object that is. A weak function that an -Os object and
+an -O2 object both define can therefore reach the -O2 code compiled for size. This check reads the build's
+compile_commands.json, splits its objects by -Os, lists the weak symbols each defines (`nm --defined-only`) and
+reports every symbol that both kinds define, with the objects.
+Exit status 0 when there is none, 1 when there is one, 2 on a usage or read error (no compile_commands.json, an
+object missing, no nm); 77 (ctest's skip) with --skip-missing when the build directory has not been made.
+"""
+import json
+import os
+import shlex
+import subprocess
+import sys
+
+
+def objects(build_dir):
+    with open(os.path.join(build_dir, "compile_commands.json"), encoding="utf-8") as f:
+        entries = json.load(f)
+    size_objs, speed_objs = [], []
+    for e in entries:
+        args = e["arguments"] if "arguments" in e else shlex.split(e["command"])
+        if "-o" not in args:
+            continue
+        obj = args[args.index("-o") + 1]
+        obj = obj if os.path.isabs(obj) else os.path.join(e.get("directory", build_dir), obj)
+        # The last -O option is the one that counts (tn_size_optimized's -Os comes after the preset's -O2).
+        levels = [a for a in args if a.startswith("-O")]
+        (size_objs if levels and levels[-1] == "-Os" else speed_objs).append(obj)
+    return size_objs, speed_objs
+
+
+def weak_symbols(nm, obj):
+    out = subprocess.run([nm, "--defined-only", obj], capture_output=True, text=True, check=True).stdout
+    syms = set()
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) == 3 and parts[1] in ("W", "V"):
+            syms.add(parts[2])
+    return syms
+
+
+def main(argv):
+    build_dir = "build/stm32f405"
+    nm = "arm-none-eabi-nm"
+    skip_missing = False
+    args = list(argv)
+    while args:
+        a = args.pop(0)
+        if a == "--nm" and args:
+            nm = args.pop(0)
+        elif a == "--skip-missing":
+            skip_missing = True
+        elif a.startswith("-"):
+            print(__doc__, file=sys.stderr)
+            return 2
+        else:
+            build_dir = a
+    if skip_missing and not os.path.exists(os.path.join(build_dir, "compile_commands.json")):
+        print("check_size_optimized: %s not configured: skipped" % build_dir)
+        return 77
+    try:
+        size_objs, speed_objs = objects(build_dir)
+        size_syms = {o: weak_symbols(nm, o) for o in size_objs}
+        speed_owner = {}
+        for o in speed_objs:
+            for s in weak_symbols(nm, o):
+                speed_owner.setdefault(s, o)
+    except (OSError, ValueError, KeyError, subprocess.CalledProcessError) as e:
+        print("check_size_optimized: cannot read the objects of %s: %s" % (build_dir, e), file=sys.stderr)
+        return 2
+    shared = []
+    for o in sorted(size_syms):
+        for s in sorted(size_syms[o]):
+            if s in speed_owner:
+                shared.append((o, s, speed_owner[s]))
+    for o, s, other in shared:
+        print("%s (-Os) and %s (-O2) both define %s" % (os.path.relpath(o, build_dir),
+                                                         os.path.relpath(other, build_dir), s))
+    if shared:
+        print("check_size_optimized: %d weak symbol(s) shared by -Os and -O2 objects: compile those -Os files with "
+              "-O2 (tn_size_optimized)" % len(shared), file=sys.stderr)
+        return 1
+    print("check_size_optimized: %d -Os objects share no weak symbol with the %d -O2 objects" %
+          (len(size_objs), len(speed_objs)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
