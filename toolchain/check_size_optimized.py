@@ -9,7 +9,7 @@ COMDAT groups: Eigen's small kernels, header templates) are emitted by every obj
 and the linker keeps the first copy it loads, whichever object that is. A weak function that an -Os object and
 an -O2 object both define can therefore reach the -O2 code compiled for size. This check reads the build's
 compile_commands.json, splits its objects by -Os, lists the weak symbols each defines (`nm --defined-only`) and
-reports every symbol that both kinds define, with the objects.
+reports every symbol that both kinds define, with the objects (one nm run per kind).
 Exit status 0 when there is none, 1 when there is one, 2 on a usage or read error (no compile_commands.json, an
 object missing, no nm); 77 (ctest's skip) with --skip-missing when the build directory has not been made.
 """
@@ -36,13 +36,17 @@ def objects(build_dir):
     return size_objs, speed_objs
 
 
-def weak_symbols(nm, obj):
-    out = subprocess.run([nm, "--defined-only", obj], capture_output=True, text=True, check=True).stdout
-    syms = set()
+def weak_symbols(nm, objs):
+    """{object: set of the weak symbols it defines}, from one nm run over all of them (-A: file name per line)."""
+    syms = {o: set() for o in objs}
+    if not objs:
+        return syms
+    out = subprocess.run([nm, "-A", "--defined-only", *objs], capture_output=True, text=True, check=True).stdout
     for line in out.splitlines():
-        parts = line.split()
-        if len(parts) == 3 and parts[1] in ("W", "V"):
-            syms.add(parts[2])
+        head, _, rest = line.partition(":")  # "object:address type symbol" (mangled names have no ':')
+        parts = rest.split()
+        if head in syms and len(parts) == 3 and parts[1] in ("W", "V"):
+            syms[head].add(parts[2])
     return syms
 
 
@@ -67,10 +71,11 @@ def main(argv):
         return 77
     try:
         size_objs, speed_objs = objects(build_dir)
-        size_syms = {o: weak_symbols(nm, o) for o in size_objs}
+        size_syms = weak_symbols(nm, size_objs)
         speed_owner = {}
+        speed_syms = weak_symbols(nm, speed_objs)
         for o in speed_objs:
-            for s in weak_symbols(nm, o):
+            for s in speed_syms[o]:
                 speed_owner.setdefault(s, o)
     except (OSError, ValueError, KeyError, subprocess.CalledProcessError) as e:
         print("check_size_optimized: cannot read the objects of %s: %s" % (build_dir, e), file=sys.stderr)

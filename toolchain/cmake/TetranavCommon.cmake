@@ -17,6 +17,9 @@ if(TETRANAV_IS_TARGET)
   # No heap in Eigen on target; no exceptions, no RTTI (docs/architecture.md).
   target_compile_definitions(tn_common INTERFACE EIGEN_NO_MALLOC EIGEN_NO_IO TETRANAV_TARGET=1)
   target_compile_options(tn_common INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti -fno-threadsafe-statics>)
+  # Nothing on target reads errno, so sqrtf is the FPU's vsqrt alone: without this flag every call site also
+  # carries a branch to libm's sqrtf (for errno on a negative argument, same NaN result), ~1 KB of flash.
+  target_compile_options(tn_common INTERFACE -fno-math-errno)
 endif()
 
 # Strict warnings for project code (not for tests, whose gtest macros trip -Wconversion).
