@@ -13,6 +13,7 @@ reports every symbol that both kinds define, with the objects (one nm run per ki
 Exit status 0 when there is none, 1 when there is one, 2 on a usage or read error (no compile_commands.json, an
 object missing, no nm); 77 (ctest's skip) with --skip-missing when the build directory has not been made.
 """
+import argparse
 import json
 import os
 import shlex
@@ -51,22 +52,13 @@ def weak_symbols(nm, objs):
 
 
 def main(argv):
-    build_dir = "build/stm32f405"
-    nm = "arm-none-eabi-nm"
-    skip_missing = False
-    args = list(argv)
-    while args:
-        a = args.pop(0)
-        if a == "--nm" and args:
-            nm = args.pop(0)
-        elif a == "--skip-missing":
-            skip_missing = True
-        elif a.startswith("-"):
-            print(__doc__, file=sys.stderr)
-            return 2
-        else:
-            build_dir = a
-    if skip_missing and not os.path.exists(os.path.join(build_dir, "compile_commands.json")):
+    parser = argparse.ArgumentParser(prog="check_size_optimized.py", description=__doc__.split("\n")[0])
+    parser.add_argument("build_dir", nargs="?", default="build/stm32f405")
+    parser.add_argument("--nm", default="arm-none-eabi-nm")
+    parser.add_argument("--skip-missing", action="store_true")
+    opts = parser.parse_args(argv)  # exit status 2 on a usage error
+    build_dir, nm = opts.build_dir, opts.nm
+    if opts.skip_missing and not os.path.exists(os.path.join(build_dir, "compile_commands.json")):
         print("check_size_optimized: %s not configured: skipped" % build_dir)
         return 77
     try:
