@@ -73,9 +73,9 @@ target_compile_definitions(tn_app PRIVATE TETRANAV_VERSION="${PROJECT_VERSION}")
 # SELF_CALIBRATE session's sample intake, the recorder) and the scheduler keep -O2.
 # Not here although off that path: calibration_record.cpp and cmd_self_calibrate.cpp define out-of-line copies of
 # templates that the 200 Hz code calls too (a Vector3f copy, the normal gravity), so their copy could be the one
-# linked (toolchain/check_size_optimized.py).
+# linked (toolchain/check_size_optimized.py); cmd_cal.cpp is larger at -Os.
 set(tn_app_size_srcs ${tn_cmd_srcs})
-list(FILTER tn_app_size_srcs EXCLUDE REGEX "/cmd_self_calibrate\\.cpp$")
+list(FILTER tn_app_size_srcs EXCLUDE REGEX "/cmd_(self_calibrate|cal)\\.cpp$")
 tn_size_optimized(tn_app ${tn_app_size_srcs} app/app.cpp app/console.cpp app/record_store.cpp app/settings_store.cpp
   app/tasks/console_task.cpp app/tasks/telemetry.cpp app/telemetry/mavlink_writer.cpp app/telemetry/nmea_writer.cpp
   app/telemetry/output.cpp app/telemetry/solution.cpp)
