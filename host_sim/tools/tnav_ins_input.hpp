@@ -20,7 +20,7 @@ namespace tn::host::tools::ins_input {
 /// microsecond still resolves at this magnitude in double (ulp 2e-6 s).
 inline constexpr double kMaxAbsTime_s = 1e10;
 /// Longest interval between two IMU samples (s). A longer gap is bridged by the filter in 0.5 s predictions
-/// (math/ins/ins_filter.cpp FilterStep), so a time like 2e13 s would run practically forever; one hour is
+/// (math/ins/ins_filter_core_impl.hpp FilterStep), so a time like 2e13 s would run practically forever; one hour is
 /// 7200 predictions (milliseconds).
 inline constexpr double kMaxImuStep_s = 3600.0;
 /// Largest --config file (bytes): a config is a few dozen keys.

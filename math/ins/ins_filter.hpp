@@ -21,7 +21,7 @@
 // with lever arm, GNSS velocity, magnetometer heading, barometric height (with the bias state), zero velocity
 // and zero angular rate when still, optional non-holonomic constraint, and (only when called) the gyro-free
 // accelerometer array's omega omega^T products against the gyro rate minus bias (AddArrayRate). They are
-// fused with sequential scalar updates in Joseph form (see Fuse in ins_filter.cpp: the congruence
+// fused with sequential scalar updates in Joseph form (see FuseScalarJoseph in ins_update_impl.hpp: the congruence
 // (I-KH)P(I-KH)^T + K R K^T keeps P symmetric positive semi-definite even with a rounded gain, which matters in
 // float; a factored UD form would cost about twice the code for no measured gain at 16 states), and a health
 // check after every step resets the covariance (flag kCovarianceReset) instead of letting NaN through.
@@ -31,7 +31,8 @@
 // strapdown (the output predictor, PX4 EKF2's idea) integrates every IMU sample at "now" and is pulled onto the
 // delayed filter's state through a buffer of its own past states, so the output is always current.
 //
-// Templated on the scalar: float on target, double in host tools (instantiated for both in ins_filter.cpp).
+// Templated on the scalar: float on target, double in host tools (instantiated for both in
+// ins_filter_{float,double,scale}.cpp; docs/architecture.md maps which file does which job).
 // Positions that enter as latitude/longitude are double even in float: a float latitude quantises to 0.5 m.
 #pragma once
 
@@ -41,6 +42,8 @@
 
 #include "math/geodesy.hpp"
 #include "math/ins/ins_smoother.hpp"
+#include "math/ins/output_predictor.hpp"
+#include "math/ins/time_ring.hpp"
 #include "math/rotation.hpp"
 #include "math/strapdown.hpp"
 #include "math/units.hpp"
@@ -51,6 +54,8 @@ inline constexpr int kNumStates = 16;
 inline constexpr int kNumStatesScale = 22;  // + gyro and accelerometer scale factors (InsFilter's S)
 inline constexpr int kImuBufferSize = 42;   // default IMU samples held for the fusion delay (210 ms at 200 Hz)
 inline constexpr int kMeasBufferSize = 4;   // pending delayed samples per sensor
+inline constexpr uint64_t kLateHorizon_us = 200000;  // a delayed sample older than this before the filter time
+                                                     // is refused (kTooLate)
 inline constexpr int kMaxFilterStepsPerImu = 2;  // delayed filter steps per AddImu call (bounded work)
 // Plausibility bounds of one IMU sample (AddImu rejects and counts a sample beyond them): an angular rate of
 // 200 rad/s (11,500 deg/s, beyond any MEMS or FOG gyro's range; the LISY300AL reads +-300 deg/s) and a
@@ -429,20 +434,13 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
     int idx[8] = {};
     T val[8] = {};
   };
-  struct OutHist {
-    uint64_t t_us = 0;
-    T lat_hi = T(0), lat_lo = T(0);  // latitude = hi - lo (compensated pair, see SyncOutputToFilter)
-    T lon_hi = T(0), lon_lo = T(0);
-    T h_m = T(0);
-    Vec3<T> vel_ned_mps = Vec3<T>::Zero();
-    Quat<T> q = Quat<T>::Identity();
-  };
-
   struct StillSample {
     uint64_t t_us;
   };
-  template <typename Sample>
-  InsStatus Queue(Sample* buf, int* count, const Sample& sample);
+  // Queues a delayed sample in its ring (the oldest pending one is dropped when full) and fuses it at once
+  // when the filter has already reached its time of validity.
+  template <typename Ring, typename Sample>
+  InsStatus Queue(Ring* ring, const Sample& sample);
   void ResetCovariance();
   void FilterStep(const ImuSample<T>& s);
   void Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, T extra_att_var, T extra_vel_var);
@@ -459,7 +457,7 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
   void FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T, S>* dx);
   void Inject(const StateVec<T, S>& dx);
   // Scale-factor states: member templates called only under `if constexpr (kWithScale)`, so that the 16-state
-  // instantiations contain none of them (ins_filter.cpp, "Scale-factor states").
+  // instantiations contain none of them (ins_scale_states_impl.hpp).
   // The scale correction of bias-corrected increments (or rates), v / (1 + k) per axis, and its inverse (gap
   // bridging); without scale states the argument itself (a reference: the 16-state code is unchanged).
   // Which: 0 gyro, 1 accelerometer; Inverse: times (1 + k) (gap bridging) instead of divided by it.
@@ -489,27 +487,10 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
   void HealthCheck(bool full);
   // Smoother tap (double only; no-ops otherwise): take P before the first change of this step's node, mark
   // a cut in the chain, add an injected correction, emit the node, accumulate phi by (I + F dt).
-  void TapOpen() {
-    if constexpr (kWithTap) {
-      if (this->smoother_tap != nullptr && !this->smoother_tap->open) {
-        this->smoother_tap->open = true;
-        this->smoother_tap->node.p_prior = P_;
-      }
-    }
-  }
-  void TapCut() {
-    if constexpr (kWithTap) {
-      TapOpen();
-      if (this->smoother_tap != nullptr) this->smoother_tap->cut = true;
-    }
-  }
-  void TapEmit(uint64_t t_us) {
-    if constexpr (kWithTap) {
-      if (this->smoother_tap != nullptr && this->smoother_tap->open) TapEmitNode(t_us);
-    } else {
-      (void)t_us;
-    }
-  }
+  // (ins_smoother_tap_impl.hpp)
+  inline void TapOpen();
+  inline void TapCut();
+  inline void TapEmit(uint64_t t_us);
   template <bool W = kWithTap>
   void TapEmitNode(uint64_t t_us);  // never instantiated in float (the unit's image is unchanged)
   bool RecoverAfterRejections(int first, const Vec3<T>& nu, const T* r, T tol, Vec3<T>* last_nu, MeasStats* st);
@@ -544,17 +525,15 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
   void FuseArrayWindow(const ArrayWindow& w);
   void TryAlign(const ImuSample<T>& s);
   void FinishAlign(const Quat<T>& q, T tilt_std, T yaw_std);
+  // The output predictor's glue: advance it by an IMU sample, pull it onto the filter (SyncStep: at once or in
+  // a work slot).
   void UpdateOutput(const ImuSample<T>& s);
-  void PushOutputState(uint64_t t_us);
   void SyncOutputToFilter(bool correct = true);
   void SyncStep(bool spread);
-  static double HistLat(const OutHist& h) { return static_cast<double>(h.lat_hi) - static_cast<double>(h.lat_lo); }
-  static double HistLon(const OutHist& h) { return static_cast<double>(h.lon_hi) - static_cast<double>(h.lon_lo); }
-  Vec3<T> NedDelta(double lat_a, double lon_a, T h_a, double lat_b, double lon_b, T h_b) const;
 
   InsParams<T> params_;
   Strapdown<T> nav_;      // the delayed filter's nominal state
-  Strapdown<T> out_;      // output predictor at "now"
+  OutputPredictor<T, N> predictor_;  // the output at "now" (output_predictor.hpp)
   Vec3<T> bg_ = Vec3<T>::Zero(), ba_ = Vec3<T>::Zero();
   T bbaro_ = T(0);
   StateMat<T, S> P_ = StateMat<T, S>::Zero();
@@ -596,22 +575,14 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
   T mag_ref_strength_ = T(0);
   T mag_ref_dip_rad_ = T(0);
   bool mag_ref_dip_known_ = false;
-  // Buffers (rings).
-  ImuSample<T> imu_buf_[N];
-  int imu_head_ = 0, imu_count_ = 0;
-  OutHist out_hist_[N];
-  int hist_head_ = 0, hist_count_ = 0;
-  GnssSample<T> gnss_buf_[kMeasBufferSize];
-  int gnss_count_ = 0;
-  MagSample<T> mag_buf_[kMeasBufferSize];
-  int mag_count_ = 0;
-  BaroSample<T> baro_buf_[kMeasBufferSize];
-  int baro_count_ = 0;
-  StillSample still_buf_[kMeasBufferSize] = {};
-  int still_count_ = 0;
-  ArrayWindow arr_acc_;                       // the window being filled
-  ArrayWindow arr_ready_[kMeasBufferSize];    // closed windows waiting for the filter to reach them
-  int arr_ready_count_ = 0;
+  // Delay buffers (one ring template for every delayed source, oldest first).
+  TimeRing<ImuSample<T>, N> imu_buf_;               // IMU samples not yet filtered (the fusion delay)
+  TimeRing<GnssSample<T>, kMeasBufferSize> gnss_buf_;  // pending samples, each fused at its time of validity
+  TimeRing<MagSample<T>, kMeasBufferSize> mag_buf_;
+  TimeRing<BaroSample<T>, kMeasBufferSize> baro_buf_;
+  TimeRing<StillSample, kMeasBufferSize> still_buf_;
+  ArrayWindow arr_acc_;                                  // the window being filled
+  TimeRing<ArrayWindow, kMeasBufferSize> arr_ready_;     // closed windows waiting for the filter to reach them
   MeasStats stats_[kNumMeasKinds];
   // Spread GNSS fix (params_.spread_gnss_update): 0 none, 1 velocity then position pending, 2 position pending.
   int gnss_stage_ = 0;

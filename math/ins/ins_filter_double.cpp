@@ -1,4 +1,10 @@
-// The 16-state double instantiation of the error-state filter (InsFilter<double>, with the smoother tap): the
-// same definitions as ins_filter.cpp, instantiated in a translation unit of their own (see the end of that file).
-#define TN_INS_FILTER_DOUBLE_TU
-#include "math/ins/ins_filter.cpp"  // NOLINT(bugprone-suspicious-include): one set of definitions
+// The 16-state double instantiation of the error-state filter (tnav ins, tests), with its smoother tap: in a
+// translation unit of its own, so that the float code is compiled as without the tap (GCC's inliner budgets
+// are per translation unit).
+#include "math/ins/ins_filter_impl.hpp"
+
+namespace tn::math::ins {
+
+template class InsFilter<double>;
+
+}  // namespace tn::math::ins

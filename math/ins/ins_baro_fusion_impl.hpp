@@ -1,0 +1,40 @@
+// Barometer fusion: the barometric height against the height plus the barometer bias state.
+// Part of InsFilter (contract: math/ins/ins_filter.hpp); instantiated in ins_filter_{float,double,scale}.cpp
+// through ins_filter_impl.hpp.
+#pragma once
+
+#include "math/ins/ins_filter.hpp"
+
+namespace tn::math::ins {
+
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::FuseBaro(const BaroSample<T>& b) {
+  if (!baro_init_) {
+    bbaro_ = b.height_m - nav_.alt_m();
+    baro_init_ = true;
+    return;
+  }
+  MeasStats& st = stats_[kMeasBaro];
+  const T nu = b.height_m - (nav_.alt_m() + bbaro_);
+  Row row;
+  row.n = 2;
+  row.idx[0] = kPos + 2;
+  row.val[0] = T(-1);
+  row.idx[1] = kBaroBias;
+  row.val[1] = T(1);
+  const T r = params_.baro_std_m * params_.baro_std_m;
+  StateVec<T, S> dx;
+  if (FuseVector(1, &row, &nu, &r, params_.gate_chi2_1, kMeasBaro, &dx)) {
+    Inject(dx);
+    flags_ &= ~static_cast<uint32_t>(kFlagBaroRejected);
+    return;
+  }
+  flags_ |= kFlagBaroRejected;
+  if (st.consecutive_rejected >= static_cast<uint32_t>(params_.reset_after_rejections)) {
+    bbaro_ += nu;  // the barometer's datum moved (weather, a door): re-reference it
+    ++st.resets;
+    st.consecutive_rejected = 0;
+  }
+}
+
+}  // namespace tn::math::ins

@@ -1,0 +1,120 @@
+// The measurement update every source uses: the chi-square gate and the sequential scalar Joseph
+// updates (FuseVector, FuseScalarJoseph), the direct rows, and the recovery rule after consistent rejections.
+// Part of InsFilter (contract: math/ins/ins_filter.hpp); instantiated in ins_filter_{float,double,scale}.cpp
+// through ins_filter_impl.hpp.
+#pragma once
+
+#include "math/ins/ins_filter.hpp"
+
+namespace tn::math::ins {
+
+// One scalar update z = H x + v, var(v) = r, with H sparse (row.n entries). With h = P H^T, s = H h + r and
+// K = h / s, the Joseph form (I - K H) P (I - K H)^T + K r K^T expands, for ANY gain K, to
+//   P' = P - K h^T - h K^T + s K K^T = P + K u^T + u K^T,   u = (s / 2) K - h,
+// a symmetric rank-two update: one triangle (136 entries, two multiply-adds each) is computed and mirrored,
+// O(n^2) instead of the dense 16x16 products (about 8,000 -> 1,500 instructions per scalar on the M4F). It is
+// still the Joseph form, not P - K h^T: a rounding error dK in the float gain only adds dK s dK^T (second
+// order, positive semi-definite) where the short form would take it to first order, and P stays exactly
+// symmetric. The per-entry rounding left (a few ulp of each entry) is what the health check after every
+// update guards against (non-positive or non-finite variances reset P, correlations beyond +-1 are clamped).
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T, S>* dx) {
+  TapOpen();
+  StateVec<T, S> h = StateVec<T, S>::Zero();  // P H^T
+  for (int k = 0; k < row.n; ++k) h += P_.col(row.idx[k]) * row.val[k];
+  T s = r;
+  for (int k = 0; k < row.n; ++k) s += row.val[k] * h(row.idx[k]);
+  if (!(s > T(0)) || !std::isfinite(s)) return;
+  const StateVec<T, S> k_gain = h / s;
+  *dx += k_gain * innov_eff;
+  const StateVec<T, S> u = (T(0.5) * s) * k_gain - h;
+  for (int j = 0; j < S; ++j) {
+    const T kj = k_gain(j);
+    const T uj = u(j);
+    for (int i = 0; i <= j; ++i) {
+      const T pij = P_(i, j) + (k_gain(i) * uj + u(i) * kj);
+      P_(i, j) = pij;
+      P_(j, i) = pij;
+    }
+  }
+}
+
+template <typename T, int N, int S>
+bool InsFilter<T, N, S>::FuseVector(int m, const Row* rows, const T* innov, const T* r, T chi2_gate, MeasKind kind,
+                              StateVec<T, S>* dx_out) {
+  MeasStats& st = stats_[kind];
+  // Innovation covariance S = H P H^T + R, padded to 3x3 with identity (same NIS).
+  Mat3<T> s_mat = Mat3<T>::Identity();
+  Vec3<T> nu = Vec3<T>::Zero();
+  for (int i = 0; i < m; ++i) {
+    nu(i) = innov[i];
+    for (int j = 0; j < m; ++j) {
+      T sij = (i == j) ? r[i] : T(0);
+      for (int a = 0; a < rows[i].n; ++a) {
+        for (int b = 0; b < rows[j].n; ++b) sij += rows[i].val[a] * P_(rows[i].idx[a], rows[j].idx[b]) * rows[j].val[b];
+      }
+      s_mat(i, j) = sij;
+    }
+  }
+  const Eigen::LDLT<Mat3<T>> ldlt(s_mat);
+  T nis = (ldlt.info() == Eigen::Success) ? nu.dot(ldlt.solve(nu)) : T(1e30);
+  if (!std::isfinite(nis) || nis < T(0)) nis = T(1e30);
+  const T ratio = nis / chi2_gate;
+  st.test_ratio = static_cast<float>(ratio);
+  if (!(ratio <= T(1))) {
+    ++st.rejected;
+    ++st.consecutive_rejected;
+    return false;
+  }
+  ++st.used;
+  st.consecutive_rejected = 0;
+  StateVec<T, S> dx = StateVec<T, S>::Zero();
+  for (int i = 0; i < m; ++i) {
+    T hdx = T(0);
+    for (int a = 0; a < rows[i].n; ++a) hdx += rows[i].val[a] * dx(rows[i].idx[a]);
+    FuseScalarJoseph(rows[i], r[i], innov[i] - hdx, &dx);
+  }
+  HealthCheck(true);
+  if (dx_out != nullptr) *dx_out = dx;
+  return true;
+}
+
+// Recovery rule: a run of rejected samples whose innovations agree with each other within tol (the sensor, not
+// one bad sample, says the estimate is elsewhere, e.g. after a tunnel) resets the 3-state block at `first` to
+// the measurement, with the measurement's variance and no correlations. Returns true when it reset.
+template <typename T, int N, int S>
+bool InsFilter<T, N, S>::RecoverAfterRejections(int first, const Vec3<T>& nu, const T* r, T tol, Vec3<T>* last_nu,
+                                             MeasStats* st) {
+  if (st->consecutive_rejected > 1 && (nu - *last_nu).norm() > tol) st->consecutive_rejected = 1;
+  *last_nu = nu;
+  if (st->consecutive_rejected < static_cast<uint32_t>(params_.reset_after_rejections)) return false;
+  StateVec<T, S> dx_reset = StateVec<T, S>::Zero();
+  dx_reset.template segment<3>(first) = nu;
+  TapCut();
+  Inject(dx_reset);
+  ResetBlock3(first, r);
+  ++st->resets;
+  st->consecutive_rejected = 0;
+  return true;
+}
+
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::ResetBlock3(int first, const T* var) {
+  P_.template block<3, S>(first, 0).setZero();
+  P_.template block<S, 3>(0, first).setZero();
+  for (int i = 0; i < 3; ++i) P_(first + i, first + i) = var[i];
+}
+
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::DirectRows3(int first, const Vec3<T>& nu, const Vec3<T>& var, Row* rows, T* innov,
+                                     T* r) {
+  for (int i = 0; i < 3; ++i) {
+    rows[i].n = 1;
+    rows[i].idx[0] = first + i;
+    rows[i].val[0] = T(1);
+    innov[i] = nu(i);
+    r[i] = var(i);
+  }
+}
+
+}  // namespace tn::math::ins
