@@ -250,13 +250,13 @@ bool LoadReplayFile(const std::string& path, ReplayFeed& feed, std::string& erro
 void WriteNavCsvHeader(std::FILE* f) { std::fputs(app::nav::NavCsvHeader(), f); }
 
 void WriteNavCsvRow(std::FILE* f, double t_s, const app::nav::NavState& s) {
-  app::FixedTextOut<512> row;
+  app::FixedTextOut<2048> row;  // under 1,000 characters with every measurement kind
   app::nav::WriteNavCsvRow(row, t_s, s);
   std::fputs(row.c_str(), f);
 }
 
 std::string NavCounts(const app::nav::NavState& s) {
-  app::FixedTextOut<512> line;
+  app::FixedTextOut<2048> line;  // under 1,000 characters with every measurement kind
   app::nav::WriteNavCounts(line, s);
   return line.c_str();
 }

@@ -22,7 +22,10 @@ InsStatus InsFilter<T, N, S>::AddArrayRate(const ArrayRateSample<T>& s) {
   T dt;
   if (s.t_us <= filter_t_us_) {
     // In T (float on target: no software double in the array-sample path); the difference is a few intervals.
-    if (static_cast<T>(filter_t_us_ - s.t_us) >= last_dt_s_ * T(1e6)) return InsStatus::kTooLate;
+    if (static_cast<T>(filter_t_us_ - s.t_us) >= last_dt_s_ * T(1e6)) {
+      ++stats_[kMeasArray].too_late;
+      return InsStatus::kTooLate;
+    }
     g = last_gyro_radps_;
     dt = last_dt_s_;
   } else {
@@ -45,7 +48,11 @@ InsStatus InsFilter<T, N, S>::AddArrayRate(const ArrayRateSample<T>& s) {
   w.var_sum += s.w_std_radps2 * s.w_std_radps2;
   w.dt_sum += dt;
   if (++w.n < (params_.array_fuse_samples > 0 ? params_.array_fuse_samples : 1)) return InsStatus::kOk;
-  const InsStatus st = arr_ready_.PushDropOldest(w) ? InsStatus::kBufferFull : InsStatus::kOk;
+  InsStatus st = InsStatus::kOk;
+  if (arr_ready_.PushDropOldest(w)) {
+    ++stats_[kMeasArray].buffer_full;
+    st = InsStatus::kBufferFull;
+  }
   w.n = 0;
   if (arr_ready_.front().t_last_us <= filter_t_us_) {
     FuseDue(filter_t_us_);

@@ -78,9 +78,9 @@ enum class [[nodiscard]] InsStatus : uint8_t {
   kNotAligned,     // a measurement or step before the filter has an attitude
   kNonFinite,      // NaN or infinite input
   kBadTime,        // timestamp not after the previous one, or dt_s outside (0, 1] s
-  kTooLate,        // delayed sample too old to fuse (see Add*): refused, returned to the caller, counted nowhere
-  kBufferFull,     // more pending samples than kMeasBufferSize: the new one queued, the oldest dropped, not
-                   // counted (the caller sees this status only)
+  kTooLate,        // delayed sample too old to fuse (see Add*): refused, counted in its kind's MeasStats::too_late
+  kBufferFull,     // more pending samples than kMeasBufferSize: the new one queued, the oldest dropped, counted
+                   // in its kind's MeasStats::buffer_full
   kOutOfRange,     // value outside its physical range (sigma <= 0, latitude beyond 89.9 deg, ...)
 };
 
@@ -285,11 +285,43 @@ struct MeasStats {
   uint32_t rejected = 0;
   uint32_t consecutive_rejected = 0;
   uint32_t resets = 0;
+  uint32_t too_late = 0;     // samples refused by Add* as kTooLate (never fused)
+  uint32_t buffer_full = 0;  // Add* calls that returned kBufferFull (a pending sample was dropped)
 };
 
 enum MeasKind : int {
   kMeasGnssPos = 0, kMeasGnssVel, kMeasMag, kMeasBaro, kMeasStill, kMeasNhc, kMeasArray, kNumMeasKinds
 };
+
+/// What describes one measurement kind. The console's EKF, the navigation CSV and `tnav ins --json` loop
+/// over kMeasKindTable, so a new kind is one MeasKind value and one row here.
+struct MeasKindInfo {
+  MeasKind kind;
+  const char* name;       // the stem of its console words, CSV columns and JSON keys
+  int dim;                // dimension of one update (its chi-square gate's degrees of freedom)
+  uint32_t reject_flag;   // InsFlag set while its last update was rejected (0: none)
+  bool queued;            // its samples wait in a delay ring: too_late and buffer_full can count
+};
+
+/// One row per MeasKind, in MeasKind order. A GNSS fix's too_late and buffer_full count under gnss_pos (one
+/// queue holds the fix with its velocity); the still hint's two updates (zero velocity, zero rate) both
+/// count under still; the NHC is applied by the filter itself (never queued).
+inline constexpr MeasKindInfo kMeasKindTable[kNumMeasKinds] = {
+    {kMeasGnssPos, "gnss_pos", 3, kFlagGnssPosRejected, true},
+    {kMeasGnssVel, "gnss_vel", 3, kFlagGnssVelRejected, false},
+    {kMeasMag, "mag", 1, kFlagMagRejected, true},
+    {kMeasBaro, "baro", 1, kFlagBaroRejected, true},
+    {kMeasStill, "still", 3, kFlagStillRejected, true},
+    {kMeasNhc, "nhc", 2, kFlagNhcRejected, false},
+    {kMeasArray, "array", 6, kFlagArrayRejected, true},
+};
+constexpr bool MeasKindTableInOrder() {
+  for (int k = 0; k < kNumMeasKinds; ++k) {
+    if (kMeasKindTable[k].kind != static_cast<MeasKind>(k)) return false;
+  }
+  return true;
+}
+static_assert(MeasKindTableInOrder(), "kMeasKindTable: one row per MeasKind, in MeasKind order");
 
 /// The estimate at the newest IMU time ("now").
 template <typename T>
@@ -350,18 +382,18 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
   InsStatus AddImu(const ImuSample<T>& s);
   /// Queues a GNSS fix for fusion at its time of validity. Errors: kNonFinite, kOutOfRange (sigma <= 0 or
   /// latitude beyond 89.9 deg), kNotAligned, kTooLate (more than 0.2 s before the delayed filter's time:
-  /// refused), kBufferFull (queued, the oldest pending fix was dropped). Neither kTooLate nor kBufferFull is
-  /// counted by the filter: a caller that wants the count keeps it.
+  /// refused), kBufferFull (queued, the oldest pending fix was dropped); kTooLate and kBufferFull are counted
+  /// in stats(kMeasGnssPos).too_late / buffer_full.
   InsStatus AddGnss(const GnssSample<T>& s);
   /// Queues a magnetometer sample (heading update) like AddGnss. Errors: kNonFinite, kOutOfRange (zero field),
-  /// kNotAligned, kTooLate, kBufferFull (as AddGnss, not counted).
+  /// kNotAligned, kTooLate, kBufferFull (as AddGnss, counted in stats(kMeasMag)).
   InsStatus AddMag(const MagSample<T>& s);
   /// Queues a barometric height like AddGnss. Errors: kNonFinite, kNotAligned, kTooLate, kBufferFull (as
-  /// AddGnss, not counted).
+  /// AddGnss, counted in stats(kMeasBaro)).
   InsStatus AddBaro(const BaroSample<T>& s);
   /// The unit is known to be still at t_us (e.g. a detector or "parked" input): zero-velocity and
   /// zero-angular-rate updates at that time, gated like every other measurement. Errors: kNotAligned, kTooLate,
-  /// kBufferFull (as AddGnss, not counted).
+  /// kBufferFull (as AddGnss, counted in stats(kMeasStill)).
   InsStatus AddStill(uint64_t t_us);
   /// An accelerometer-array sample (see ArrayRateSample), paired with the raw gyro rate of the IMU interval
   /// covering its time of validity (add that IMU sample first: the pending delay buffer or the last filtered
@@ -369,8 +401,8 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
   /// the gyro bias, when the filter reaches the window's last sample (MeasKind kMeasArray, flag
   /// kFlagArrayRejected). Errors (nothing changes): kNotAligned, kNonFinite, kOutOfRange (w_std <= 0, an
   /// entry beyond 1e4 (rad/s)^2), kBadTime (after the newest IMU sample), kTooLate (before the last filtered
-  /// IMU interval); kBufferFull: more than kMeasBufferSize closed windows wait, the oldest was dropped. Neither
-  /// kTooLate nor kBufferFull is counted by the filter.
+  /// IMU interval); kBufferFull: more than kMeasBufferSize closed windows wait, the oldest was dropped. Both are
+  /// counted in stats(kMeasArray).too_late / buffer_full.
   InsStatus AddArrayRate(const ArrayRateSample<T>& s);
 
   /// Magnetic reference for the heading update, e.g. from a field model at the current position (the unit
@@ -439,8 +471,9 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
   };
   // Queues a delayed sample in its ring (the oldest pending one is dropped when full) and fuses it at once
   // when the filter has already reached its time of validity.
+  // kTooLate and kBufferFull are counted in stats_[kind].
   template <typename Ring, typename Sample>
-  InsStatus Queue(Ring* ring, const Sample& sample);
+  InsStatus Queue(Ring* ring, const Sample& sample, MeasKind kind);
   void ResetCovariance();
   void FilterStep(const ImuSample<T>& s);
   void Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, T extra_att_var, T extra_vel_var);

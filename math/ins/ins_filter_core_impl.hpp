@@ -214,12 +214,19 @@ void InsFilter<T, N, S>::FuseDue(uint64_t t_end_us) {
 // has already reached its time of validity.
 template <typename T, int N, int S>
 template <typename Ring, typename Sample>
-InsStatus InsFilter<T, N, S>::Queue(Ring* ring, const Sample& sample) {
+InsStatus InsFilter<T, N, S>::Queue(Ring* ring, const Sample& sample, MeasKind kind) {
   // The horizon: 0.2 s before the delayed filter's time.
   const uint64_t min_t_us = filter_t_us_ > kLateHorizon_us ? filter_t_us_ - kLateHorizon_us : 0u;
   const TimeRingPush pushed = ring->Push(sample, min_t_us);
-  if (pushed == TimeRingPush::kTooLate) return InsStatus::kTooLate;
-  const InsStatus st = pushed == TimeRingPush::kQueuedDroppedOldest ? InsStatus::kBufferFull : InsStatus::kOk;
+  if (pushed == TimeRingPush::kTooLate) {
+    ++stats_[kind].too_late;
+    return InsStatus::kTooLate;
+  }
+  InsStatus st = InsStatus::kOk;
+  if (pushed == TimeRingPush::kQueuedDroppedOldest) {
+    ++stats_[kind].buffer_full;
+    st = InsStatus::kBufferFull;
+  }
   if (sample.t_us <= filter_t_us_) {
     FuseDue(filter_t_us_);
     if (params_.fusion_delay_s > T(0)) SyncOutputToFilter();
@@ -240,7 +247,7 @@ InsStatus InsFilter<T, N, S>::AddGnss(const GnssSample<T>& s) {
   last_gnss_ = s;
   have_gnss_ = true;
   if (!aligned_) return InsStatus::kNotAligned;
-  return Queue(&gnss_buf_, s);
+  return Queue(&gnss_buf_, s, kMeasGnssPos);
 }
 
 template <typename T, int N, int S>
@@ -250,20 +257,20 @@ InsStatus InsFilter<T, N, S>::AddMag(const MagSample<T>& s) {
   last_mag_ = s.mag_body;
   have_mag_ = true;
   if (!aligned_) return InsStatus::kNotAligned;
-  return Queue(&mag_buf_, s);
+  return Queue(&mag_buf_, s, kMeasMag);
 }
 
 template <typename T, int N, int S>
 InsStatus InsFilter<T, N, S>::AddBaro(const BaroSample<T>& s) {
   if (!std::isfinite(s.height_m)) return InsStatus::kNonFinite;
   if (!aligned_) return InsStatus::kNotAligned;
-  return Queue(&baro_buf_, s);
+  return Queue(&baro_buf_, s, kMeasBaro);
 }
 
 template <typename T, int N, int S>
 InsStatus InsFilter<T, N, S>::AddStill(uint64_t t_us) {
   if (!aligned_) return InsStatus::kNotAligned;
-  return Queue(&still_buf_, StillSample{t_us});
+  return Queue(&still_buf_, StillSample{t_us}, kMeasStill);
 }
 
 template <typename T, int N, int S>

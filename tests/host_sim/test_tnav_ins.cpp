@@ -59,6 +59,29 @@ TEST(TnavIns, ExcerptRunsAndScores) {
   EXPECT_FALSE(tn::test::ReadWholeFile(out + ".err").empty());
 }
 
+// --json lists every measurement kind of the estimator's table with its counters: the excerpt's 5 Hz GNSS
+// (10 s: 50 fixes, the first taken, the rest gated) under gnss_pos and gnss_vel, none refused as late or full.
+TEST(TnavIns, JsonListsEveryMeasurementKind) {
+  const auto r = RunCommand(ExcerptRun() + " --out " + TempPath("kinds.nav") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::size_t meas = r.out.find("\"meas\": {");
+  ASSERT_NE(meas, std::string::npos) << r.out;
+  const std::string m = r.out.substr(meas);
+  for (const char* kind : {"gnss_pos", "gnss_vel", "mag", "baro", "still", "nhc", "array"}) {
+    const std::size_t at = m.find(std::string("\"") + kind + "\": {\"dim\": ");
+    ASSERT_NE(at, std::string::npos) << kind << "\n" << r.out;
+    const std::string one = m.substr(at, m.find('}', at) - at);
+    for (const char* key : {"ratio", "used", "rejected", "resets", "too_late", "buffer_full"}) {
+      EXPECT_NE(one.find(std::string("\"") + key + "\": "), std::string::npos) << kind << " " << key;
+    }
+    EXPECT_EQ(Num(one, "too_late"), 0) << kind;
+    EXPECT_EQ(Num(one, "buffer_full"), 0) << kind;
+  }
+  const std::string pos = m.substr(m.find("\"gnss_pos\""));
+  EXPECT_EQ(Num(pos, "used") + Num(pos, "rejected"), Num(r.out, "pos_used") + Num(r.out, "pos_rejected"));
+  EXPECT_GE(Num(pos, "used"), 45);
+}
+
 // The table of docs/estimator.md: KF-GINS 1.80 m / 3.6 deg / 156 m, NaveGo 0.45 m / 9.2 deg / 853 m
 // (peer_results.json). Goals: horizontal <= 0.35 m (not met: 0.41 m, see docs), yaw <= 1 deg, outages <= 60 m.
 TEST(TnavIns, NavegoDatasetAgainstPeers) {

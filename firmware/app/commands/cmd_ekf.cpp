@@ -1,5 +1,6 @@
 // EKF: what the navigation estimator (math/ins/ins_filter.hpp) knows: validity, standard deviations, bias
-// estimates, flags, and per measurement the last innovation test ratio with accepted/rejected counts.
+// estimates, flags, and per measurement kind (math::ins::kMeasKindTable) the last innovation test ratio with
+// accepted/rejected/reset counts and the samples refused as too late or dropped from a full delay buffer.
 #include "firmware/app/app.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/services.hpp"
@@ -48,12 +49,12 @@ tn::app::CommandResult RunEkf(const tn::app::CommandArgs& args, tn::app::Command
   ctx.out.Str(" accel_mps2");
   Three(ctx.out, s.accel_bias_mps2, 1.0f, 4);
   ctx.out.Str(" baro_m ").Fixed(s.baro_bias_m, 2).Line();
-  static const char* const kNames[] = {"gnss_pos", "gnss_vel", "mag", "baro", "still"};
-  for (int k = 0; k < 5; ++k) {
-    const tn::math::ins::MeasStats& m = s.ekf_meas[k];
-    ctx.out.Str("EKF ").Str(kNames[k]).Str(" ratio ").Fixed(m.test_ratio, 2);
+  for (const tn::math::ins::MeasKindInfo& k : tn::math::ins::kMeasKindTable) {
+    const tn::math::ins::MeasStats& m = s.ekf_meas[k.kind];
+    ctx.out.Str("EKF ").Str(k.name).Str(" ratio ").Fixed(m.test_ratio, 2);
     ctx.out.Str(" accepted ").Uint(m.used).Str(" rejected ").Uint(m.rejected);
-    ctx.out.Str(" resets ").Uint(m.resets).Line();
+    ctx.out.Str(" resets ").Uint(m.resets).Str(" too_late ").Uint(m.too_late).Str(" full ").Uint(m.buffer_full);
+    ctx.out.Line();
   }
   return tn::app::CommandResult::kOk;
 }

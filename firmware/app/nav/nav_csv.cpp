@@ -30,17 +30,39 @@ double Heading360Deg(float rad) {
   return d;
 }
 
-const char* NavCsvHeader() {
-  return "t_s,aligned,lat_deg,lon_deg,alt_m,vn_mps,ve_mps,vd_mps,roll_deg,pitch_deg,yaw_deg,true_heading_deg,"
+// The columns before the per-measurement ones (kMeasKindTable adds five per kind).
+constexpr const char kCsvFixedColumns[] =
+    "t_s,aligned,lat_deg,lon_deg,alt_m,vn_mps,ve_mps,vd_mps,roll_deg,pitch_deg,yaw_deg,true_heading_deg,"
          "mag_flags,gps_fix,gps_sats,gps_corrections,tas_mps,cas_mps,pressure_alt_m,vs_mps,oat_c,"
          "omega_gyro_z_dps,omega_array_z_dps,gps_lat_deg,gps_lon_deg,pos_innovation_m,gps_rejected,"
          "sensor_faults,array_excluded,"
          // Appended for the estimator (math/ins): existing columns keep their places.
          "position_valid,position_aided,gps_fix_age_s,pos_std_n_m,pos_std_e_m,pos_std_d_m,vel_std_n_mps,"
          "vel_std_e_mps,vel_std_d_mps,yaw_std_deg,gyro_bias_x_dps,gyro_bias_y_dps,gyro_bias_z_dps,"
-         "accel_bias_x_mps2,accel_bias_y_mps2,accel_bias_z_mps2,baro_bias_m,ekf_flags,"
-         "gnss_pos_ratio,gnss_pos_used,gnss_pos_rejected,gnss_vel_ratio,gnss_vel_used,gnss_vel_rejected,"
-         "mag_ratio,mag_used,mag_rejected,baro_ratio,baro_used,baro_rejected,still_used,still_rejected\n";
+         "accel_bias_x_mps2,accel_bias_y_mps2,accel_bias_z_mps2,baro_bias_m,ekf_flags";
+// Per measurement kind, in kMeasKindTable order: <name>_ratio, _used, _rejected, _too_late, _full.
+constexpr const char* kCsvMeasColumns[] = {"_ratio", "_used", "_rejected", "_too_late", "_full"};
+
+const char* NavCsvHeader() {
+  // Built once from the table (bounded: 22 characters per column at most).
+  static char header[sizeof kCsvFixedColumns + math::ins::kNumMeasKinds * 5 * 24];
+  if (header[0] == '\0') {
+    std::size_t n = 0;
+    auto put = [&](const char* s) {
+      while (*s != '\0' && n + 2 < sizeof header) header[n++] = *s++;
+    };
+    put(kCsvFixedColumns);
+    for (const math::ins::MeasKindInfo& k : math::ins::kMeasKindTable) {
+      for (const char* suffix : kCsvMeasColumns) {
+        put(",");
+        put(k.name);
+        put(suffix);
+      }
+    }
+    header[n++] = '\n';
+    header[n] = '\0';
+  }
+  return header;
 }
 
 std::size_t FormatFixedDouble(double value, unsigned decimals, char* out, std::size_t cap) {
@@ -135,14 +157,14 @@ void WriteNavCsvRow(TextOut& out, double t_s, const NavState& s) {
   for (int k = 0; k < 3; ++k) D(out, Deg(s.gyro_bias_radps[k]), 5);
   for (int k = 0; k < 3; ++k) F(out, s.accel_bias_mps2[k], 4);
   F(out, s.baro_bias_m, 2);
-  U(out, s.ekf_flags);
-  for (int k = math::ins::kMeasGnssPos; k <= math::ins::kMeasBaro; ++k) {
-    F(out, s.ekf_meas[k].test_ratio, 3);
-    U(out, s.ekf_meas[k].used);
-    U(out, s.ekf_meas[k].rejected);
+  out.Uint(s.ekf_flags);
+  for (const math::ins::MeasKindInfo& k : math::ins::kMeasKindTable) {
+    const math::ins::MeasStats& m = s.ekf_meas[k.kind];
+    out.Char(',').Fixed(m.test_ratio, 3);
+    out.Char(',').Uint(m.used).Char(',').Uint(m.rejected);
+    out.Char(',').Uint(m.too_late).Char(',').Uint(m.buffer_full);
   }
-  U(out, s.ekf_meas[math::ins::kMeasStill].used);
-  out.Uint(s.ekf_meas[math::ins::kMeasStill].rejected).Char('\n');
+  out.Char('\n');
 }
 
 void WriteNavCounts(TextOut& out, const NavState& s) {
@@ -154,10 +176,12 @@ void WriteNavCounts(TextOut& out, const NavState& s) {
   out.Str(" mech_errors=").Uint(s.mech_errors);
   out.Str(" decode_errors=").Uint(s.decode_errors);
   out.Str(" wmm_evaluations=").Uint(s.wmm_evaluations);
-  static const char* const kNames[] = {"gnss_pos", "gnss_vel", "mag", "baro", "still"};
-  for (int k = 0; k < 5; ++k) {
-    out.Str(" ").Str(kNames[k]).Str("_used=").Uint(s.ekf_meas[k].used);
-    out.Str(" ").Str(kNames[k]).Str("_rejected=").Uint(s.ekf_meas[k].rejected);
+  for (const math::ins::MeasKindInfo& k : math::ins::kMeasKindTable) {
+    const math::ins::MeasStats& m = s.ekf_meas[k.kind];
+    out.Str(" ").Str(k.name).Str("_used=").Uint(m.used);
+    out.Str(" ").Str(k.name).Str("_rejected=").Uint(m.rejected);
+    out.Str(" ").Str(k.name).Str("_too_late=").Uint(m.too_late);
+    out.Str(" ").Str(k.name).Str("_full=").Uint(m.buffer_full);
   }
   out.Str(" ekf_cov_resets=").Uint(s.ekf_cov_resets);
   out.Str(" ekf_imu_gaps=").Uint(s.ekf_imu_gaps);

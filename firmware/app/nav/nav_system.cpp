@@ -191,7 +191,7 @@ void NavSystem::UpdateStill(const ImuSample& sample) {
   const auto period_us = static_cast<std::uint64_t>(params_.still_period_s * 1e6f);
   if (last_still_us_ != 0 && sample.t_us < last_still_us_ + period_us) return;
   last_still_us_ = sample.t_us;
-  (void)ekf_.AddStill(sample.t_us);
+  (void)ekf_.AddStill(sample.t_us);  // too late / buffer full: counted by the filter (MeasStats)
 }
 
 void NavSystem::TryAlign(const ImuSample& sample) {
@@ -400,7 +400,8 @@ void NavSystem::HandleFix(const drivers::nmea::Fix& fix, std::uint64_t first_us,
                       static_cast<double>(out_.vel_ned_mps(1)) * back_s;
     state_.last_pos_innovation_m = static_cast<float>(std::sqrt(dn * dn + de * de));
   }
-  // kTooLate / kBufferFull are counted neither here nor in the filter; ekf_meas counts the fixes gated.
+  // The status needs no handling here: the filter counts kTooLate and kBufferFull per kind (MeasStats), and
+  // ekf_meas shows them.
   (void)ekf_.AddGnss(g);
   PublishIns();
 }
@@ -489,7 +490,7 @@ void NavSystem::UpdateCompass(const MagSample& m, std::uint64_t) {
     math::ins::MagSample<float> ms;
     ms.t_us = m.t_us;
     ms.mag_body = in.mag_body_nt;
-    (void)ekf_.AddMag(ms);
+    (void)ekf_.AddMag(ms);  // too late / buffer full: counted by the filter (MeasStats)
   }
 }
 
@@ -557,7 +558,7 @@ drivers::Status NavSystem::Air::Step(App& app, std::uint64_t now_us) {
       math::ins::BaroSample<float> b;
       b.t_us = a.t_us;
       b.height_m = out->pressure_alt_m;
-      (void)s.ekf_.AddBaro(b);
+      (void)s.ekf_.AddBaro(b);  // too late / buffer full: counted by the filter (MeasStats)
     }
   }
   return status;

@@ -1,0 +1,81 @@
+// The navigation CSV (firmware/app/nav/nav_csv.hpp): its header and rows list every measurement kind of the
+// estimator (math::ins::kMeasKindTable) with the same number of fields, read back by splitting on commas.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "firmware/app/format.hpp"
+#include "firmware/app/nav/nav_csv.hpp"
+#include "math/ins/ins_filter.hpp"
+
+namespace {
+
+std::vector<std::string> Fields(const std::string& line) {
+  std::vector<std::string> f(1);
+  for (char c : line) {
+    if (c == ',') {
+      f.emplace_back();
+    } else if (c != '\n') {
+      f.back() += c;
+    }
+  }
+  return f;
+}
+
+// GIVEN a state whose counters differ per kind WHEN the header and a row are written THEN the header has the
+// five columns of each of the seven kinds, the row as many fields, and each field holds its kind's counter.
+TEST(NavCsv, EveryMeasurementKindHasItsColumns) {
+  const std::vector<std::string> header = Fields(tn::app::nav::NavCsvHeader());
+  tn::app::nav::NavState s;
+  for (int k = 0; k < tn::math::ins::kNumMeasKinds; ++k) {
+    s.ekf_meas[k].used = 100u + static_cast<unsigned>(k);
+    s.ekf_meas[k].rejected = 200u + static_cast<unsigned>(k);
+    s.ekf_meas[k].too_late = 300u + static_cast<unsigned>(k);
+    s.ekf_meas[k].buffer_full = 400u + static_cast<unsigned>(k);
+  }
+  tn::app::FixedTextOut<8192> out;
+  tn::app::nav::WriteNavCsvRow(out, 12.5, s);
+  ASSERT_FALSE(out.truncated());
+  const std::vector<std::string> row = Fields(out.c_str());
+  ASSERT_EQ(row.size(), header.size());
+  const char* names[] = {"gnss_pos", "gnss_vel", "mag", "baro", "still", "nhc", "array"};
+  for (int k = 0; k < 7; ++k) {
+    const std::string n = names[k];
+    int found = 0;
+    for (std::size_t i = 0; i < header.size(); ++i) {
+      const unsigned add = static_cast<unsigned>(k);
+      const struct {
+        const char* suffix;
+        unsigned base;
+      } cols[] = {{"_used", 100u}, {"_rejected", 200u}, {"_too_late", 300u}, {"_full", 400u}};
+      for (const auto& c : cols) {
+        if (header[i] != n + c.suffix) continue;
+        EXPECT_EQ(row[i], std::to_string(c.base + add)) << header[i];
+        ++found;
+      }
+      if (header[i] == n + "_ratio") ++found;
+    }
+    EXPECT_EQ(found, 5) << n;
+  }
+  // The counts line of the replay summary lists every kind too, within 1,024 characters (the host's
+  // writer gives it 2,048: host_sim/replay_feed.cpp), as does the row with its largest counters.
+  tn::app::FixedTextOut<1024> counts;
+  tn::app::nav::WriteNavCounts(counts, s);
+  for (const char* n : names) {
+    EXPECT_NE(std::string(counts.c_str()).find(std::string(" ") + n + "_too_late="), std::string::npos) << n;
+  }
+  EXPECT_FALSE(counts.truncated());
+  for (auto& m : s.ekf_meas) {
+    m.test_ratio = 1e30f;
+    m.used = m.rejected = m.too_late = m.buffer_full = 4294967295u;
+  }
+  tn::app::FixedTextOut<1024> big;
+  tn::app::nav::WriteNavCsvRow(big, 1e6, s);
+  EXPECT_FALSE(big.truncated());
+  counts.clear();
+  tn::app::nav::WriteNavCounts(counts, s);
+  EXPECT_FALSE(counts.truncated());
+}
+
+}  // namespace
