@@ -59,7 +59,10 @@ class Uart {
     if (out == nullptr || max_len == 0) return 0;
     return DoRead(out, max_len);
   }
-  /// Changes the baud rate. Errors: kInvalidArgument for 0 or a rate the port cannot make.
+  /// Changes the baud rate.
+  /// Returns: kOk (the new rate is in force); kInvalidArgument (0, or a rate the port's clock cannot divide
+  /// to: the board's USART needs 16 <= BRR <= 0xFFFF); kUnavailable (a port without a settable rate). Any
+  /// error leaves the old rate in force.
   Status SetBaud(std::uint32_t baud) {
     if (baud == 0) return Status::kInvalidArgument;
     return DoSetBaud(baud);
@@ -97,6 +100,10 @@ class SpiDevice {
  public:
   virtual ~SpiDevice() = default;
   /// Full-duplex transfer of `len` bytes; `tx` or `rx` may be null (send zeros / discard).
+  /// Returns: kOk (all `len` bytes shifted); kInvalidArgument (len 0, or both buffers null: nothing is sent);
+  /// kTimeout (TXE/RXNE/BSY did not come within the implementation's spin limit: the transfer stopped part
+  /// way, `rx` holds only what arrived); kBusError (mode fault or receive overrun: same). Chip select is
+  /// released in every case.
   Status Transfer(const std::uint8_t* tx, std::uint8_t* rx, std::size_t len) {
     if (len == 0 || (tx == nullptr && rx == nullptr)) return Status::kInvalidArgument;
     return DoTransfer(tx, rx, len);
@@ -121,7 +128,9 @@ class AsyncSpiClient {
 class AsyncSpi {
  public:
   virtual ~AsyncSpi() = default;
-  /// Errors: kInvalidArgument (no buffers, len 0, bad device, null client), kBusy (a transfer runs).
+  /// Returns: kOk (started: OnTransferDone() follows); kInvalidArgument (no buffers, len 0 or over 65,535,
+  /// a device number the bus does not have, null client); kBusy (a transfer is running: nothing started,
+  /// the running one is not disturbed). On an error the client is never called.
   Status Begin(std::uint8_t device, const std::uint8_t* tx, std::uint8_t* rx, std::size_t len,
                AsyncSpiClient* client) {
     if (tx == nullptr || rx == nullptr || len == 0 || client == nullptr) return Status::kInvalidArgument;
@@ -141,6 +150,11 @@ class I2cBus {
  public:
   virtual ~I2cBus() = default;
   /// Writes `tx_len` bytes then (repeated start) reads `rx_len` bytes. Either length may be 0 (not both).
+  /// Returns: kOk (all bytes written and read); kInvalidArgument (address over 0x7F, both lengths 0, a null
+  /// buffer with a non-zero length: nothing on the bus); kNack (the address or a data byte was not
+  /// acknowledged: no such device, or the device refused; a stop is sent); kBusError (bus error, lost
+  /// arbitration or overrun); kTimeout (a bus event did not come within the implementation's limit: the
+  /// device holds SCL, or the bus is stuck). After an error `rx` is undefined.
   Status WriteRead(std::uint8_t addr7, const std::uint8_t* tx, std::size_t tx_len, std::uint8_t* rx,
                    std::size_t rx_len) {
     if (addr7 > 0x7F || (tx_len == 0 && rx_len == 0) || (tx_len && !tx) || (rx_len && !rx)) {
@@ -158,7 +172,9 @@ class I2cBus {
 class AdcChannel {
  public:
   virtual ~AdcChannel() = default;
-  /// One conversion into `counts` (0 .. 2^Bits()-1). Errors: kTimeout when the conversion does not finish.
+  /// One conversion into `counts` (0 .. 2^Bits()-1).
+  /// Returns: kOk; kTimeout (the end of conversion did not come: `counts` unchanged); kBusError (the ADC
+  /// reported an overrun: a result was lost, `counts` unchanged).
   Status Read(std::uint16_t& counts) { return DoRead(counts); }
   std::uint8_t Bits() const { return DoBits(); }
   float ReferenceV() const { return DoReferenceV(); }
@@ -174,19 +190,26 @@ class NvStorage {
  public:
   virtual ~NvStorage() = default;
   std::size_t Size() const { return DoSize(); }
-  /// Errors: kOutOfRange when [offset, offset+len) is outside the device.
+  /// Returns: kOk; kInvalidArgument (null buffer or len 0); kOutOfRange ([offset, offset+len) outside the
+  /// device); kUnavailable (the backing store could not be opened); kBusError (the device did not answer).
   Status Read(std::size_t offset, std::uint8_t* out, std::size_t len) {
     if (out == nullptr || len == 0) return Status::kInvalidArgument;
     if (offset > Size() || len > Size() - offset) return Status::kOutOfRange;
     return DoRead(offset, out, len);
   }
-  /// Writes into erased space. Errors: kOutOfRange, kBusError (program failure), kUnavailable (read-only).
+  /// Writes into erased space (programming can only clear bits).
+  /// Returns: kOk; kInvalidArgument (null buffer or len 0); kOutOfRange (outside the device); kBusError (a
+  /// byte was not erased or did not program: the bytes before it may be written, so a caller keeps a second
+  /// copy, as the settings records do); kTimeout (the flash controller stayed busy); kUnavailable (read-only
+  /// or no backing store).
   Status Write(std::size_t offset, const std::uint8_t* data, std::size_t len) {
     if (data == nullptr || len == 0) return Status::kInvalidArgument;
     if (offset > Size() || len > Size() - offset) return Status::kOutOfRange;
     return DoWrite(offset, data, len);
   }
   /// Erases the whole device (sets bytes to 0xFF).
+  /// Returns: kOk; kBusError (the erase failed or power was lost: contents undefined); kTimeout (the flash
+  /// controller stayed busy); kUnavailable (read-only or no backing store).
   Status Erase() { return DoErase(); }
 
  private:
