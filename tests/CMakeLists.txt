@@ -1,6 +1,7 @@
-# Host tests. Every tests/<dir>/test_*.cpp becomes one GoogleTest executable test_<dir>_<name>, linked with what
-# that dir tests (TETRANAV_TEST_LIBS_<dir> below; it sees only those libraries' include roots and tests/); new
-# test files need no CMake edits. Test data lives in tests/data (with licences).
+# Host tests. Every tests/<dir>/[<sub>/]test_*.cpp becomes one GoogleTest executable test_<dir>[_<sub>]_<name>
+# (tests/math/ins/test_filter.cpp -> test_math_ins_filter; ctest names keep the top folder: math.<Suite>.<Case>),
+# linked with what that dir tests (TETRANAV_TEST_LIBS_<dir> below; it sees only those libraries' include roots
+# and tests/); new test files need no CMake edits. Test data lives in tests/data (with licences).
 find_package(GTest REQUIRED)
 find_library(GEOGRAPHICLIB_LIBRARY GeographicLib REQUIRED)
 find_path(GEOGRAPHICLIB_INCLUDE_DIR GeographicLib/Geocentric.hpp REQUIRED)
@@ -18,12 +19,16 @@ set(TETRANAV_TEST_LIBS_host_sim tn_host_sim tn_ins)
 set(TETRANAV_TEST_LIBS_bench tn_math tn_ins tn_calib tn_drivers tn_app_task_rates)
 
 function(tn_add_test_dir dir)
-  file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
-  file(GLOB helpers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/support_*.cpp)
+  file(GLOB_RECURSE tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
+  file(GLOB_RECURSE helpers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/support_*.cpp)
   foreach(src ${tests})
+    # tests/math/ins/test_filter.cpp -> test_math_ins_filter (the folders below tests/ mirror the source tree).
+    file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR} ${src})
+    get_filename_component(sub ${rel} DIRECTORY)
     get_filename_component(stem ${src} NAME_WE)
     string(REGEX REPLACE "^test_" "" stem ${stem})
-    set(exe test_${dir}_${stem})
+    string(REPLACE "/" "_" sub ${sub})
+    set(exe test_${sub}_${stem})
     add_executable(${exe} ${src} ${helpers})
     target_link_libraries(${exe} PRIVATE ${TETRANAV_TEST_LIBS_${dir}} tn_test_root ${GEOGRAPHICLIB_LIBRARY}
                           GTest::gtest_main GTest::gmock tn_test_warnings)
