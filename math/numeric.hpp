@@ -1,0 +1,51 @@
+// Small numeric helpers, once for the whole codebase (target, host tools and tests): finiteness checks and the
+// one angle-wrapping convention. Constants and unit conversions are in math/units.hpp.
+//
+// Angle convention (docs/conventions.md "Angles"): an angle difference or heading wrapped to one turn lies in
+// (-pi, pi]: -pi itself is written +pi, so a heading due south is +180 deg everywhere.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+
+#include <Eigen/Core>
+
+#include "math/units.hpp"
+
+namespace tn::math {
+
+/// True when every argument is finite (neither NaN nor infinite); any mix of arithmetic types.
+template <typename... T>
+constexpr bool AllFinite(T... v) {
+  return (std::isfinite(v) && ...);
+}
+
+/// True when every coefficient of a fixed-size Eigen vector or matrix is finite.
+template <typename Derived>
+bool AllFinite(const Eigen::MatrixBase<Derived>& m) {
+  for (Eigen::Index i = 0; i < m.size(); ++i) {
+    if (!std::isfinite(m(i))) return false;
+  }
+  return true;
+}
+
+/// True when the first n entries of a plain array are finite.
+template <typename T>
+bool AllFiniteN(const T* v, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(v[i])) return false;
+  }
+  return true;
+}
+
+/// `a` wrapped to (-pi, pi] in the caller's precision (one exact std::remainder, so any finite input works in
+/// bounded time). NaN and infinities come back unchanged as NaN.
+template <typename T>
+T WrapPi(T a) {
+  const T two_pi = static_cast<T>(kTwoPi);
+  T r = std::remainder(a, two_pi);
+  if (r <= -static_cast<T>(kPi)) r += two_pi;
+  return r;
+}
+
+}  // namespace tn::math
