@@ -82,4 +82,47 @@ TEST(CalibStillBias, WanderingBiasIsAboveTheNoiseAndTooFewPosesAreRefused) {
   EXPECT_FALSE(r->usable);
 }
 
+TEST(CalibStillBias, GyroBiasLineRecoversATemperatureDriftWithin3StdErrors) {
+  // GIVEN 17 still poses from 10 to 42 C of a gyro whose bias is b(T) = b0 + b1 (T - 25 C) plus 1e-4 rad/s of
+  // white scatter per pose mean, and a stored model with a scale that a still pose cannot see
+  const Eigen::Vector3d b0(0.02, -0.013, 0.0071), b1(4e-4, -3e-4, 5e-4);  // rad/s, rad/s per C
+  std::mt19937 rng(11);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  PoseSet<double> poses;
+  for (int k = 0; k < 17; ++k) {
+    Pose<double> p;
+    p.temp_c = 10.0 + 2.0 * k;
+    p.has_temp = true;
+    p.raw = b0 + b1 * (p.temp_c - 25.0) + 1e-4 * Eigen::Vector3d(nd(rng), nd(rng), nd(rng));
+    p.ref_magnitude = 0.0;
+    ASSERT_TRUE(poses.Add(p));
+  }
+  tn::calib::SensorModel<double> stored;
+  stored.matrix = 1.01 * Eigen::Matrix3d::Identity();
+  auto r = std::make_unique<FitReport<double>>();
+  // WHEN the unit's gyro fit runs
+  tn::calib::FitGyroBiasLine(poses, stored, r.get());
+  // THEN the line is fitted (the span, 32 C, is over FitParams::min_temp_span_c) and recovered: the bias at the
+  // mean pose temperature (26 C) and the slope within 3 of their standard errors, which match the closed form
+  // of a straight-line fit (sigma sqrt(1/n + xm^2/Sxx), sigma / sqrt(Sxx)) within the scatter's own spread
+  ASSERT_TRUE(r->usable) << tn::calib::FitErrorText(r->error);
+  ASSERT_TRUE(r->temperature_fitted);
+  EXPECT_DOUBLE_EQ(r->model.t_cal_c, 26.0);
+  EXPECT_TRUE(r->model.matrix.isApprox(stored.matrix));  // kept from the stored model
+  const double sxx = 1632.0;  // sum of (T_k - 26)^2 for T = 10, 12, ..., 42
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(r->model.bias(i), b0(i) + b1(i) * (26.0 - 25.0), 3.0 * r->bias_std(i)) << "axis " << i;
+    EXPECT_NEAR(r->model.bias_drift_per_c(i), b1(i), 3.0 * r->bias_drift_std(i)) << "axis " << i;
+    EXPECT_NEAR(r->bias_drift_std(i), 1e-4 / std::sqrt(sxx), 0.5 * 1e-4 / std::sqrt(sxx)) << "axis " << i;
+  }
+  // Pose means scattering over 0.01 rad/s (one pose 0.17 rad/s off the line): the unit was not still.
+  Pose<double> moved = poses.at(8);
+  moved.raw += Eigen::Vector3d(0.1, -0.1, 0.1);
+  PoseSet<double> bad;
+  for (int k = 0; k < 17; ++k) ASSERT_TRUE(bad.Add(k == 8 ? moved : poses.at(k)));
+  tn::calib::FitGyroBiasLine(bad, stored, r.get());
+  EXPECT_EQ(r->error, FitError::kResidualTooLarge);
+  EXPECT_FALSE(r->usable);
+}
+
 }  // namespace

@@ -4,6 +4,7 @@
 #include <limits>
 #include <new>
 
+#include "calib/still_bias.hpp"
 #include "firmware/app/app.hpp"
 #include "firmware/app/services.hpp"
 #include "firmware/app/task_rates.hpp"
@@ -399,96 +400,8 @@ bool Session::Abort(App& app, TextOut& out) {
 }
 
 void Session::GyroBias(std::size_t ch) {
-  // Still poses of a rate gyro: the reference rate is zero (earth rate, 7.3e-5 rad/s, is below the LISY300's
-  // resolution), so the bias is the mean of the pose means; scale and misalignment need a turntable and are
-  // kept from the stored model. Temperature: when every pose has one and they span at least
-  // FitParams::min_temp_span_c, the bias drift is fitted too, b(T) = b0 + b1 (T - T_cal), a straight line per
-  // axis through the pose means (least squares); otherwise a stored drift is kept and b0 is referred to its
-  // T_cal. Standard errors: those of the line (or of the mean) from the scatter of the pose means.
-  Report& r = report_[ch];
-  r = Report{};
-  const SessionPoses& ps = poses_[ch];
-  const int n = ps.size();
-  r.n_poses_used = n;
-  r.parameters_determined = 3;
-  if (n < 2) {
-    r.error = calib::FitError::kTooFewPoses;
-    return;
-  }
-  r.model = Active(*app_).model[kGyro];
-  bool all_temp = true;
-  float t_min = 0.0f, t_max = 0.0f, t_sum = 0.0f;
-  for (int k = 0; k < n; ++k) {
-    if (!ps[k].has_temp) {
-      all_temp = false;
-      break;
-    }
-    t_min = k == 0 ? ps[k].temp_c : std::fmin(t_min, ps[k].temp_c);
-    t_max = k == 0 ? ps[k].temp_c : std::fmax(t_max, ps[k].temp_c);
-    t_sum += ps[k].temp_c;
-  }
-  const calib::FitParams<float> fp{};
-  const bool fit_drift = all_temp && n >= 3 && t_max - t_min >= fp.min_temp_span_c;
-  if (fit_drift || (all_temp && !r.model.has_temperature)) r.model.t_cal_c = t_sum / static_cast<float>(n);
-  const bool use_temp = all_temp && (fit_drift || r.model.has_temperature);
-  // x_k = T_k - T_cal (0 without temperature); y_k = pose mean, minus the kept drift when it is not fitted.
-  float xm = 0.0f;
-  for (int k = 0; k < n; ++k) xm += use_temp ? ps[k].temp_c - r.model.t_cal_c : 0.0f;
-  xm /= static_cast<float>(n);
-  const calib::Vec3<float> kept_drift =
-      !fit_drift && use_temp ? r.model.bias_drift_per_c : calib::Vec3<float>::Zero().eval();
-  calib::Vec3<float> ym = calib::Vec3<float>::Zero();
-  for (int k = 0; k < n; ++k) ym += ps[k].raw - kept_drift * (use_temp ? ps[k].temp_c - r.model.t_cal_c : 0.0f);
-  ym /= static_cast<float>(n);
-  calib::Vec3<float> slope = kept_drift;
-  float sxx = 0.0f;
-  if (fit_drift) {
-    calib::Vec3<float> sxy = calib::Vec3<float>::Zero();
-    for (int k = 0; k < n; ++k) {
-      const float dx = ps[k].temp_c - r.model.t_cal_c - xm;
-      sxx += dx * dx;
-      sxy += dx * (ps[k].raw - ym);
-    }
-    slope = sxy / sxx;
-  }
-  const calib::Vec3<float> b0 = ym - slope * xm;
-  calib::Vec3<float> sq = calib::Vec3<float>::Zero();
-  for (int k = 0; k < n; ++k) {
-    const float x = use_temp ? ps[k].temp_c - r.model.t_cal_c : 0.0f;
-    const calib::Vec3<float> e = ps[k].raw - b0 - slope * x;
-    sq += e.cwiseProduct(e);
-  }
-  const int dof = n - (fit_drift ? 2 : 1);
-  const calib::Vec3<float> var = sq / static_cast<float>(dof);
-  r.model.bias = b0;
-  if (fit_drift) {
-    r.model.bias_drift_per_c = slope;
-    r.model.has_temperature = true;
-    r.temperature_fitted = true;
-    r.bias_std = (var * (1.0f / static_cast<float>(n) + xm * xm / sxx)).cwiseSqrt();
-    r.bias_drift_std = (var / sxx).cwiseSqrt();
-  } else {
-    r.bias_std = (var / static_cast<float>(n)).cwiseSqrt();
-  }
-  r.residual_rms = std::sqrt(var.mean());
-  r.residual_sigma = r.residual_rms;
-  for (int k = 0; k < n; ++k) {
-    const float x = use_temp ? ps[k].temp_c - r.model.t_cal_c : 0.0f;
-    const float d = (ps[k].raw - b0 - slope * x).norm();
-    r.pose_residual[static_cast<std::size_t>(k)] = d;
-    if (r.residual_rms > 0.0f && d > 5.0f * r.residual_rms * 1.7320508f) {
-      r.outlier[static_cast<std::size_t>(k)] = true;
-      ++r.n_outliers;
-    }
-  }
-  constexpr float kMaxGyroScatter_radps = 0.01f;  // pose means disagreeing more: the unit was not still
-  if (r.residual_rms > kMaxGyroScatter_radps) {
-    r.error = calib::FitError::kResidualTooLarge;
-    return;
-  }
-  if (r.n_outliers > 0) r.warnings |= calib::kWarnOutliers;
-  r.error = calib::FitError::kNone;
-  r.usable = true;
+  // Still poses of a rate gyro: the bias (and its temperature line) alone (calib/still_bias.hpp).
+  calib::FitGyroBiasLine(poses_[ch], Active(*app_).model[kGyro], &report_[ch]);
 }
 
 bool Session::Step() {
