@@ -48,7 +48,7 @@ add_custom_target(tn_mavlink_messages DEPENDS ${tn_mav_hpp} ${tn_mav_json})
 set(tn_app_srcs
   app.cpp console.cpp format.cpp front_end.cpp record_store.cpp scheduler.cpp settings_store.cpp
   task_table.cpp
-  calibration/calibration_record.cpp calibration/calibration_set.cpp calibration/session.cpp
+  calibration/calibration_record.cpp calibration/calibration_set.cpp calibration/session.cpp calibration/session_report.cpp
   nav/nav_csv.cpp nav/nav_health.cpp nav/nav_system.cpp nav/recording_feed.cpp nav/stationary_feed.cpp
   nav/unit_ins_params.cpp
   recording/recorder.cpp

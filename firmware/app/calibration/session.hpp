@@ -30,6 +30,7 @@ namespace tn::app::calibration {
 
 enum class SensorKind : std::uint8_t { kAccel, kGyro, kMag };
 const char* KindName(SensorKind k);  ///< "ACCEL", "GYRO", "MAG"
+const char* UnitName(SensorKind k);  ///< the reference unit: "m/s^2", "rad/s", "nT"
 
 enum class SessionState : std::uint8_t { kIdle, kCollecting, kFitting };
 const char* StateName(SessionState s);
