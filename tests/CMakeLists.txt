@@ -1,6 +1,7 @@
-# Host tests. Every tests/<dir>/test_*.cpp becomes one GoogleTest executable test_<dir>_<name>, linked with what
-# that dir tests (TETRANAV_TEST_LIBS_<dir> below; it sees only those libraries' include roots and tests/); new
-# test files need no CMake edits. Test data lives in tests/data (with licences).
+# Host tests. Every tests/<dir>/[<sub>/]test_*.cpp becomes one GoogleTest executable test_<dir>[_<sub>]_<name>
+# (tests/math/ins/test_filter.cpp -> test_math_ins_filter; ctest names keep the top folder: math.<Suite>.<Case>),
+# linked with what that dir tests (TETRANAV_TEST_LIBS_<dir> below; it sees only those libraries' include roots
+# and tests/); new test files need no CMake edits. Test data lives in tests/data (with licences).
 find_package(GTest REQUIRED)
 find_library(GEOGRAPHICLIB_LIBRARY GeographicLib REQUIRED)
 find_path(GEOGRAPHICLIB_INCLUDE_DIR GeographicLib/Geocentric.hpp REQUIRED)
@@ -18,12 +19,23 @@ set(TETRANAV_TEST_LIBS_host_sim tn_host_sim tn_flightlog tn_ins)
 set(TETRANAV_TEST_LIBS_bench tn_math tn_ins tn_calib tn_drivers tn_app_task_rates)
 
 function(tn_add_test_dir dir)
-  file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
-  file(GLOB helpers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/support_*.cpp)
+  file(GLOB_RECURSE tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
+  file(GLOB_RECURSE helpers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/support_*.cpp)
   foreach(src ${tests})
+    # tests/math/ins/test_filter.cpp -> test_math_ins_filter (the folders below tests/ mirror the source tree).
+    file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR} ${src})
+    get_filename_component(sub ${rel} DIRECTORY)
     get_filename_component(stem ${src} NAME_WE)
     string(REGEX REPLACE "^test_" "" stem ${stem})
-    set(exe test_${dir}_${stem})
+    # The folder's name is not repeated: tests/drivers/h48c/test_h48c_spi.cpp -> test_drivers_h48c_spi.
+    get_filename_component(last ${sub} NAME)
+    string(REPLACE "/" "_" sub ${sub})
+    if(stem STREQUAL last)
+      set(exe test_${sub})
+    else()
+      string(REGEX REPLACE "^${last}_" "" stem ${stem})
+      set(exe test_${sub}_${stem})
+    endif()
     add_executable(${exe} ${src} ${helpers})
     target_link_libraries(${exe} PRIVATE ${TETRANAV_TEST_LIBS_${dir}} tn_test_root ${GEOGRAPHICLIB_LIBRARY}
                           GTest::gtest_main GTest::gmock tn_test_warnings)
@@ -44,6 +56,12 @@ endforeach()
 target_link_libraries(test_math_ins_array_aiding PRIVATE tn_drivers)
 # The gyro temperature study runs the unit's estimator tuning (header-only: firmware/app/nav/unit_ins_params.hpp).
 target_link_libraries(test_math_ins_gyro_temp PRIVATE tn_app_unit_ins_params)
+# The same study's full table for docs/estimator.md: a report command, not a test (tests/math/report_ins_gyro_temp.cpp).
+add_executable(report_ins_gyro_temp math/report_ins_gyro_temp.cpp)
+target_link_libraries(report_ins_gyro_temp PRIVATE tn_math tn_ins tn_app_unit_ins_params tn_test_root ${GEOGRAPHICLIB_LIBRARY}
+                      tn_test_warnings)
+target_include_directories(report_ins_gyro_temp SYSTEM PRIVATE ${GEOGRAPHICLIB_INCLUDE_DIR})
+set_target_properties(report_ins_gyro_temp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
 # Host benchmarks (Google Benchmark): tests/bench/bench_*.cpp -> build/<preset>/bin/tetranav-host-bench (the QEMU
 # image of firmware/bench/ is tetranav-bench.elf).

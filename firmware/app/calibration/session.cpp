@@ -4,6 +4,7 @@
 #include <limits>
 #include <new>
 
+#include "calib/still_bias.hpp"
 #include "firmware/app/app.hpp"
 #include "firmware/app/services.hpp"
 #include "firmware/app/task_rates.hpp"
@@ -19,19 +20,6 @@ constexpr std::uint64_t kSamplePeriodUs = kImuPeriod_us;  // one raw sample per 
 static_assert(sizeof(StoredPose) == 36, "StoredPose: 36 bytes");
 static_assert(sizeof(PoseMemory) == Session::kPoseMemoryBytes, "Session::kPoseMemoryBytes");
 static_assert(sizeof(calib::PoseSet<float>) <= sizeof(PoseMemory::still), "MAG cells fit the pose memory");
-
-void PrintVec(TextOut& out, const calib::Vec3<float>& v, unsigned dec) {
-  for (int i = 0; i < 3; ++i) out.Char(' ').Fixed(v(i), dec);
-}
-
-const char* Unit(SensorKind k) {
-  switch (k) {
-    case SensorKind::kAccel: return "m/s^2";
-    case SensorKind::kGyro: return "rad/s";
-    case SensorKind::kMag: return "nT";
-  }
-  return "";
-}
 
 }  // namespace
 
@@ -51,6 +39,15 @@ const calib::Pose<float>& SessionPoses::at(int k) const {
   p.first_sample = s.first_sample;
   p.last_sample = s.last_sample;
   return p;
+}
+
+const char* UnitName(SensorKind k) {
+  switch (k) {
+    case SensorKind::kAccel: return "m/s^2";
+    case SensorKind::kGyro: return "rad/s";
+    case SensorKind::kMag: return "nT";
+  }
+  return "";
 }
 
 const char* KindName(SensorKind k) {
@@ -155,7 +152,7 @@ drivers::Status Session::Start(App& app, const SessionConfig& cfg, TextOut& out)
   state_ = SessionState::kCollecting;
   SetBypass(app, true);
   out.Str("SELF_CALIBRATE ").Str(KindName(cfg.kind)).Str(" collecting: reference ")
-      .Fixed(cfg.ref_magnitude, cfg.kind == SensorKind::kMag ? 0 : 5).Char(' ').Str(Unit(cfg.kind));
+      .Fixed(cfg.ref_magnitude, cfg.kind == SensorKind::kMag ? 0 : 5).Char(' ').Str(UnitName(cfg.kind));
   if (cfg.kind == SensorKind::kMag) {
     out.Str(", turn the unit slowly through every direction (").Int(bins_.cells())
         .Str(" direction cells), then SELF_CALIBRATE DONE").Line();
@@ -177,20 +174,6 @@ int Session::poses(std::size_t ch) const {
   if (ch >= n_ch_) return 0;
   if (cfg_.kind == SensorKind::kMag && state_ == SessionState::kCollecting) return bins_.covered();
   return poses_[ch].size();
-}
-
-void Session::PrintCoverage(TextOut& out) const {
-  out.Str("SELF_CALIBRATE MAG coverage ").Int(static_cast<int>(100.0f * bins_.covered_fraction() + 0.5f))
-      .Str("% (").Int(bins_.covered()).Char('/').Int(bins_.cells()).Str(" cells)");
-  const int per_face = bins_.edge() * bins_.edge();
-  bool any = false;
-  for (int f = 0; f < 6; ++f) {
-    if (2 * bins_.face_covered(f) >= per_face) continue;
-    out.Str(any ? " " : " gaps:").Str(" field along ").Str(calib::FaceName(f));
-    any = true;
-  }
-  if (!any) out.Str(" no gaps");
-  out.Line();
 }
 
 void Session::Add(App& app, std::size_t ch, const float v[3], float temp_c) {
@@ -399,96 +382,8 @@ bool Session::Abort(App& app, TextOut& out) {
 }
 
 void Session::GyroBias(std::size_t ch) {
-  // Still poses of a rate gyro: the reference rate is zero (earth rate, 7.3e-5 rad/s, is below the LISY300's
-  // resolution), so the bias is the mean of the pose means; scale and misalignment need a turntable and are
-  // kept from the stored model. Temperature: when every pose has one and they span at least
-  // FitParams::min_temp_span_c, the bias drift is fitted too, b(T) = b0 + b1 (T - T_cal), a straight line per
-  // axis through the pose means (least squares); otherwise a stored drift is kept and b0 is referred to its
-  // T_cal. Standard errors: those of the line (or of the mean) from the scatter of the pose means.
-  Report& r = report_[ch];
-  r = Report{};
-  const SessionPoses& ps = poses_[ch];
-  const int n = ps.size();
-  r.n_poses_used = n;
-  r.parameters_determined = 3;
-  if (n < 2) {
-    r.error = calib::FitError::kTooFewPoses;
-    return;
-  }
-  r.model = Active(*app_).model[kGyro];
-  bool all_temp = true;
-  float t_min = 0.0f, t_max = 0.0f, t_sum = 0.0f;
-  for (int k = 0; k < n; ++k) {
-    if (!ps[k].has_temp) {
-      all_temp = false;
-      break;
-    }
-    t_min = k == 0 ? ps[k].temp_c : std::fmin(t_min, ps[k].temp_c);
-    t_max = k == 0 ? ps[k].temp_c : std::fmax(t_max, ps[k].temp_c);
-    t_sum += ps[k].temp_c;
-  }
-  const calib::FitParams<float> fp{};
-  const bool fit_drift = all_temp && n >= 3 && t_max - t_min >= fp.min_temp_span_c;
-  if (fit_drift || (all_temp && !r.model.has_temperature)) r.model.t_cal_c = t_sum / static_cast<float>(n);
-  const bool use_temp = all_temp && (fit_drift || r.model.has_temperature);
-  // x_k = T_k - T_cal (0 without temperature); y_k = pose mean, minus the kept drift when it is not fitted.
-  float xm = 0.0f;
-  for (int k = 0; k < n; ++k) xm += use_temp ? ps[k].temp_c - r.model.t_cal_c : 0.0f;
-  xm /= static_cast<float>(n);
-  const calib::Vec3<float> kept_drift =
-      !fit_drift && use_temp ? r.model.bias_drift_per_c : calib::Vec3<float>::Zero().eval();
-  calib::Vec3<float> ym = calib::Vec3<float>::Zero();
-  for (int k = 0; k < n; ++k) ym += ps[k].raw - kept_drift * (use_temp ? ps[k].temp_c - r.model.t_cal_c : 0.0f);
-  ym /= static_cast<float>(n);
-  calib::Vec3<float> slope = kept_drift;
-  float sxx = 0.0f;
-  if (fit_drift) {
-    calib::Vec3<float> sxy = calib::Vec3<float>::Zero();
-    for (int k = 0; k < n; ++k) {
-      const float dx = ps[k].temp_c - r.model.t_cal_c - xm;
-      sxx += dx * dx;
-      sxy += dx * (ps[k].raw - ym);
-    }
-    slope = sxy / sxx;
-  }
-  const calib::Vec3<float> b0 = ym - slope * xm;
-  calib::Vec3<float> sq = calib::Vec3<float>::Zero();
-  for (int k = 0; k < n; ++k) {
-    const float x = use_temp ? ps[k].temp_c - r.model.t_cal_c : 0.0f;
-    const calib::Vec3<float> e = ps[k].raw - b0 - slope * x;
-    sq += e.cwiseProduct(e);
-  }
-  const int dof = n - (fit_drift ? 2 : 1);
-  const calib::Vec3<float> var = sq / static_cast<float>(dof);
-  r.model.bias = b0;
-  if (fit_drift) {
-    r.model.bias_drift_per_c = slope;
-    r.model.has_temperature = true;
-    r.temperature_fitted = true;
-    r.bias_std = (var * (1.0f / static_cast<float>(n) + xm * xm / sxx)).cwiseSqrt();
-    r.bias_drift_std = (var / sxx).cwiseSqrt();
-  } else {
-    r.bias_std = (var / static_cast<float>(n)).cwiseSqrt();
-  }
-  r.residual_rms = std::sqrt(var.mean());
-  r.residual_sigma = r.residual_rms;
-  for (int k = 0; k < n; ++k) {
-    const float x = use_temp ? ps[k].temp_c - r.model.t_cal_c : 0.0f;
-    const float d = (ps[k].raw - b0 - slope * x).norm();
-    r.pose_residual[static_cast<std::size_t>(k)] = d;
-    if (r.residual_rms > 0.0f && d > 5.0f * r.residual_rms * 1.7320508f) {
-      r.outlier[static_cast<std::size_t>(k)] = true;
-      ++r.n_outliers;
-    }
-  }
-  constexpr float kMaxGyroScatter_radps = 0.01f;  // pose means disagreeing more: the unit was not still
-  if (r.residual_rms > kMaxGyroScatter_radps) {
-    r.error = calib::FitError::kResidualTooLarge;
-    return;
-  }
-  if (r.n_outliers > 0) r.warnings |= calib::kWarnOutliers;
-  r.error = calib::FitError::kNone;
-  r.usable = true;
+  // Still poses of a rate gyro: the bias (and its temperature line) alone (calib/still_bias.hpp).
+  calib::FitGyroBiasLine(poses_[ch], Active(*app_).model[kGyro], &report_[ch]);
 }
 
 bool Session::Step() {
@@ -514,73 +409,6 @@ bool Session::Step() {
   }
   FinishFit();
   return false;
-}
-
-void Session::PrintReport(std::size_t ch, TextOut& out) const {
-  const Report& r = report_[ch];
-  const char* unit = Unit(cfg_.kind);
-  const unsigned dec = cfg_.kind == SensorKind::kMag ? 1 : 5;
-  const bool few_dof = (r.warnings & calib::kWarnFewSpareDof) != 0;
-  out.Str(SlotName(slot0_ + ch)).Str(!r.usable ? " BAD" : (few_dof ? " USABLE" : " GOOD")).Str(" poses ")
-      .Int(poses_[ch].size())
-      .Str(" used ").Int(r.n_poses_used).Str(" params ").Int(r.parameters_determined).Str(" iter ").Int(r.iterations)
-      .Str(" residual_rms ").Fixed(r.residual_rms, dec + 1).Char(' ').Str(unit).Line();
-  if (!r.usable) out.Str("  reason: ").Str(calib::FitErrorText(r.error)).Line();
-  if (r.noise_source != calib::NoiseSource::kNone) {
-    out.Str("  noise ").Fixed(r.noise_out, dec + 1).Char(' ').Str(unit).Str(" floor ").Fixed(r.noise_floor, dec + 1)
-        .Str(" ratio ").Fixed(r.noise_ratio, 2).Str(r.noise_ratio > params_.max_noise_ratio ? " HIGH" : " ok").Line();
-  }
-  if (r.n_unknowns > 0) {
-    out.Str("  dof residuals ").Int(r.n_residuals).Str(" unknowns ").Int(r.n_unknowns).Str(few_dof ? " (GOOD needs " : " (")
-        .Int(static_cast<int>(params_.good_dof_factor) * r.n_unknowns).Str(few_dof ? ")" : " needed for GOOD)").Line();
-  }
-  if (cfg_.kind != SensorKind::kGyro) {
-    out.Str("  coverage axes ").Int(r.coverage.axes_covered).Str("/6 resultant ").Fixed(r.coverage.mean_resultant, 3)
-        .Str(" spread ").Fixed(r.coverage.min_spread, 3).Str(r.coverage.poor ? " POOR" : " ok").Line();
-  }
-  out.Str("  outliers ").Int(r.n_outliers);
-  int shown = 0;
-  for (int k = 0; k < poses_[ch].size() && shown < 8; ++k) {
-    if (r.outlier[static_cast<std::size_t>(k)]) {
-      out.Str(shown == 0 ? ": pose" : ",").Char(' ').Int(k);
-      ++shown;
-    }
-  }
-  out.Line();
-  if (r.warnings != 0) {
-    out.Str("  warnings:");
-    if ((r.warnings & calib::kWarnPoorCoverage) != 0) out.Str(" poor sphere coverage;");
-    if ((r.warnings & calib::kWarnOutliers) != 0) out.Str(" outlier poses;");
-    if ((r.warnings & calib::kWarnTemperatureSpread) != 0) out.Str(" temperature not stable;");
-    if (few_dof) out.Str(" few spare degrees of freedom;");
-    out.Line();
-  }
-  if (r.parameters_determined == 0) return;
-  out.Str("  bias");
-  PrintVec(out, r.model.bias, dec);
-  out.Str(" +-");
-  PrintVec(out, r.bias_std, dec);
-  out.Line();
-  if (r.temperature_fitted) {
-    out.Str("  temperature T_cal ").Fixed(r.model.t_cal_c, 2).Str(" C bias_drift");
-    PrintVec(out, r.model.bias_drift_per_c, dec + 2);
-    out.Str(" +-");
-    PrintVec(out, r.bias_drift_std, dec + 2);
-    out.Char(' ').Str(unit).Str("/C");
-    if (cfg_.kind != SensorKind::kGyro) {
-      out.Str(" scale_drift ").Fixed(r.model.scale_drift_per_c, 6).Str(" +- ").Fixed(r.scale_drift_std, 6)
-          .Str(" /C");
-    }
-    out.Line();
-  }
-  if (cfg_.kind == SensorKind::kGyro) return;
-  for (int row = 0; row < 3; ++row) {
-    out.Str("  matrix row ").Int(row);
-    PrintVec(out, r.model.matrix.row(row).transpose(), 6);
-    out.Str(" +-");
-    PrintVec(out, r.matrix_std.row(row).transpose(), 6);
-    out.Line();
-  }
 }
 
 void Session::FinishFit() {
@@ -624,30 +452,6 @@ void Session::FinishFit() {
   }
   out.Str(" slices ").Uint(slices_).Line();
   state_ = SessionState::kIdle;
-}
-
-void Session::PrintStatus(TextOut& out) const {
-  out.Str("SELF_CALIBRATE ").Str(StateName(state_));
-  if (state_ == SessionState::kIdle) {
-    if (result_.finished) {
-      out.Str(" last ").Str(KindName(result_.kind)).Str(result_.stored ? " stored" : " not stored");
-    } else if (result_.aborted) {
-      out.Str(" last aborted");
-    }
-    out.Line();
-    return;
-  }
-  out.Char(' ').Str(KindName(cfg_.kind)).Str(" poses");
-  for (std::size_t c = 0; c < n_ch_; ++c) out.Char(' ').Int(poses_[c].size());
-  out.Str(" samples ").Uint(samples_).Str(" gaps ").Uint(gaps_);
-  if (cfg_.kind == SensorKind::kAccel) out.Str(" labelled ").Int(labelled_poses(0));
-  if (cfg_.kind == SensorKind::kMag && state_ == SessionState::kCollecting) {
-    out.Str(" coverage ").Int(static_cast<int>(100.0f * bins_.covered_fraction() + 0.5f)).Str("% noise ")
-        .Fixed(noise_.Sigma(), 0).Str(" nT");
-  }
-  if (state_ == SessionState::kFitting) out.Str(" sensor ").Uint(cur_ch_).Str(" slices ").Uint(slices_);
-  if (cfg_.auto_poses > 0) out.Str(" auto_at ").Uint(cfg_.auto_poses);
-  out.Line();
 }
 
 }  // namespace tn::app::calibration
