@@ -1,8 +1,8 @@
 # Pure navigation math: no I/O, no clock, no heap. Builds for host and target.
 # math/ins/ is its own library (tn_ins, math/ins/CMakeLists.txt).
 tn_add_pure_library(tn_math ${CMAKE_CURRENT_SOURCE_DIR} SOURCES
-  accel_array.cpp air_data.cpp air_data_sensor.cpp atmosphere.cpp compass.cpp geodesy.cpp humidity.cpp imu6.cpp
-  magnetic_model.cpp strapdown.cpp vertical_speed.cpp)
+  accel_array.cpp array_filter.cpp air_data.cpp air_data_sensor.cpp atmosphere.cpp compass.cpp geodesy.cpp
+  humidity.cpp imu6.cpp magnetic_model.cpp strapdown.cpp vertical_speed.cpp)
 add_subdirectory(ins)
 
 # Magnetic model coefficient tables, generated at build time from the published files in math/data/ (the .COF
