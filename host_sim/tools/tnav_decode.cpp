@@ -16,6 +16,7 @@
 #include "host_sim/tools/csv_util.hpp"
 #include "host_sim/tools/tnav_command.hpp"
 #include "math/accel_array.hpp"
+#include "math/array_filter.hpp"
 #include "math/units.hpp"
 
 namespace {
@@ -31,6 +32,9 @@ void Usage(std::FILE* out) {
   std::fprintf(out,
                "usage: tnav decode --input FILE.csv [--cube-side-m S | --positions FILE.csv] [--output FILE.csv]\n"
                "                   [--float] [--omega-sq-floor X] [--rest-time S] [--reset-at T[,T...]] [--flags]\n"
+               "       tnav decode --filter --input FILE.csv [--cube-side-m S | --positions FILE.csv] [--gyros]\n"
+               "                   [--output FILE.csv] [--float] [--reset-at T[,T...]] [--accel-noise X] [--gyro-noise X]\n"
+               "                   [--alpha-walk X] [--alpha-tau S] [--accel-walk X] [--accel-limit X] [--gyro-limit X]\n"
                "       tnav decode --noise-study [--sigma-mg 5] [--cube-side-m 0.1] [--samples 20000] [--seed 1]\n"
                "\n"
                "Decodes N = 4..%d triaxial accelerometers (gyro-free IMU, Parsa, Angeles & Misra 2004) into the\n"
@@ -60,11 +64,26 @@ void Usage(std::FILE* out) {
                "restarts the reference from zero. Started while turning, the sign is a guess (sign_state 0) until\n"
                "the array comes to rest or a --reset-at time.\n"
                "\n"
+               "--filter: the array filter (math/array_filter.hpp): an extended Kalman filter with omega, alpha and\n"
+               "a_c as states, omega propagated by alpha, corrected by every reading through the full model; the sign\n"
+               "comes from the dynamics (starts at rest). Same output columns. N = 2..%d sensors, any layout:\n"
+               "  --gyros              the input also has gyro columns g1x_radps,g1y_radps,g1z_radps,...,gNz_radps\n"
+               "                       (one triaxial gyro per position, body axes, after the accelerometer columns)\n"
+               "                       and the filter fuses them\n"
+               "  --accel-noise X      1 sigma of one accelerometer axis per sample, m/s^2 (default 0.049: 5 mg)\n"
+               "  --gyro-noise X       1 sigma of one gyro axis per sample, rad/s (default 0.01)\n"
+               "  --alpha-walk X       angular-jerk density driving alpha, rad/s^2 per sqrt(s) (default 100)\n"
+               "  --alpha-tau S        Gauss-Markov time constant of alpha, s (default 0: random walk)\n"
+               "  --accel-walk X       centroid specific-force random walk, m/s^2 per sqrt(s) (default 50)\n"
+               "  --accel-limit X      skip a sensor for the sample when an axis reads |f| >= X, m/s^2 (saturation;\n"
+               "                       default 0: no limit); --gyro-limit X the same for the gyros, rad/s\n"
+               "  --reset-at T         the filter restarts at rest (omega = alpha = 0) at these times\n"
+               "\n"
                "--noise-study: white noise of sigma-mg per axis on every reading, steady rotation at a range of\n"
                "rates about z and about the body diagonal; prints a markdown table of sigma(alpha), sigma(omega)\n"
                "and the fraction of samples with a wrong overall sign (200 Hz stream started from the truth).\n"
                "\nExit: 0 ok, 2 bad arguments, 1 bad data.\n",
-               kMaxSensors);
+               kMaxSensors, kMaxSensors);
 }
 
 int ArgError(const char* msg, const char* arg = "") {
@@ -86,6 +105,9 @@ struct Options {
   double rest_time_s = -1.0;     // < 0: the decoder's default
   std::vector<double> reset_at_s;  // sorted ascending
   bool noise_study = false;
+  bool filter = false;
+  bool gyros = false;
+  tn::math::ArrayFilterParams<double> filter_params;
   double sigma_mg = 5.0;
   long samples = 20000;
   unsigned seed = 1;
@@ -100,7 +122,8 @@ struct Input {
   ~Input() { tn::host::CloseInput(f); }
 };
 
-int OpenInputCsv(const std::string& path, Input* in) {
+// min_sensors: 4 for the algebraic decoder (W from one sample needs a non-coplanar array), 2 for the filter.
+int OpenInputCsv(const std::string& path, bool gyros, int min_sensors, Input* in) {
   std::string err;
   in->f = tn::host::OpenInput(path, err);
   if (in->f == nullptr) return DataError("input: " + err);
@@ -111,22 +134,41 @@ int OpenInputCsv(const std::string& path, Input* in) {
   if (st == tn::host::LineReader::kEnd) return DataError("input '" + path + "' is empty (expected a header)");
   const auto head = SplitCsv(line);
   if (head.empty() || head[0] != "t_s") return DataError("input header must start with t_s");
-  if (head.size() < 13 || (head.size() - 1) % 3 != 0)
-    return DataError("input header needs t_s and 3 columns per sensor for at least 4 sensors (got " +
+  const size_t per_sensor = gyros ? 6 : 3;
+  if (head.size() < 1 + static_cast<size_t>(min_sensors) * per_sensor || (head.size() - 1) % per_sensor != 0)
+    return DataError(std::string("input header needs t_s and ") + (gyros ? "6 columns per sensor (3 accelerometer, 3 gyro)"
+                                                                         : "3 columns per sensor") +
+                     " for at least " + std::to_string(min_sensors) + " sensors (got " +
                      std::to_string(head.size()) + " columns)");
-  const int n = static_cast<int>((head.size() - 1) / 3);
+  const int n = static_cast<int>((head.size() - 1) / per_sensor);
   if (n > kMaxSensors) return DataError("at most " + std::to_string(kMaxSensors) + " sensors supported");
-  for (int i = 0; i < n; ++i) {
+  for (int c = 1; c < static_cast<int>(head.size()); ++c) {
     const char ax[3] = {'x', 'y', 'z'};
-    for (int k = 0; k < 3; ++k) {
-      const std::string want = "a" + std::to_string(i + 1) + ax[k] + "_mps2";
-      const std::string& got = head[static_cast<size_t>(1 + 3 * i + k)];
-      if (got != want) return DataError("input column " + std::to_string(2 + 3 * i + k) + " is '" + got +
-                                        "', expected '" + want + "'");
-    }
+    const int i = (c - 1) / 3 % n, k = (c - 1) % 3;
+    const bool gyro = c > 3 * n;
+    const std::string want = (gyro ? "g" : "a") + std::to_string(i + 1) + ax[k] + (gyro ? "_radps" : "_mps2");
+    const std::string& got = head[static_cast<size_t>(c)];
+    if (got != want)
+      return DataError("input column " + std::to_string(c + 1) + " is '" + got + "', expected '" + want + "'");
   }
   in->head = head;
   in->n = n;
+  return 0;
+}
+
+// One data row into v (all columns finite decimals, t_s after the previous sample's). 0 or the exit code.
+int ParseRow(const Input& in, const std::string& line, long row, long samples, double prev_t, std::vector<double>* v) {
+    const auto cells = SplitCsv(line);
+    if (cells.size() != in.head.size())
+      return DataError("line " + std::to_string(row) + ": " + std::to_string(cells.size()) + " columns, expected " +
+                       std::to_string(in.head.size()));
+    for (size_t c = 0; c < cells.size(); ++c) {
+      if (!ParseNumber(cells[c], &(*v)[c]))
+        return DataError("line " + std::to_string(row) + ": column '" + in.head[c] +
+                         "' is not a finite number (decimal only): '" + cells[c] + "'");
+    }
+    if (samples > 0 && !((*v)[0] > prev_t))
+      return DataError("line " + std::to_string(row) + ": t_s is not strictly increasing");
   return 0;
 }
 
@@ -153,17 +195,7 @@ int DecodeStream(Input& in, const std::vector<Eigen::Vector3d>& pos, const Optio
   while (ok && (st = in.lines->Next(line)) == tn::host::LineReader::kLine) {
     const long row = in.lines->line_no();
     if (line.empty()) continue;
-    const auto cells = SplitCsv(line);
-    if (cells.size() != in.head.size())
-      return DataError("line " + std::to_string(row) + ": " + std::to_string(cells.size()) + " columns, expected " +
-                       std::to_string(in.head.size()));
-    for (size_t c = 0; c < cells.size(); ++c) {
-      if (!ParseNumber(cells[c], &v[c]))
-        return DataError("line " + std::to_string(row) + ": column '" + in.head[c] +
-                         "' is not a finite number (decimal only): '" + cells[c] + "'");
-    }
-    if (samples > 0 && !(v[0] > prev_t))
-      return DataError("line " + std::to_string(row) + ": t_s is not strictly increasing");
+    if (const int rc = ParseRow(in, line, row, samples, prev_t, &v)) return rc;
     std::array<Eigen::Matrix<T, 3, 1>, N> f;
     for (size_t i = 0; i < static_cast<size_t>(N); ++i) {
       f[i] = Eigen::Vector3d(v[1 + 3 * i], v[2 + 3 * i], v[3 + 3 * i]).cast<T>();
@@ -198,6 +230,92 @@ int DecodeStream(Input& in, const std::vector<Eigen::Vector3d>& pos, const Optio
   if (st == tn::host::LineReader::kError) return DataError("input: " + in.lines->error());
   if (samples == 0) return DataError("input has a header but no samples");
   return 0;
+}
+
+// --filter: the array filter over the stream (same output columns as the algebraic decoder).
+template <typename T, int N>
+int FilterStream(Input& in, const std::vector<Eigen::Vector3d>& pos, const Options& opt, std::FILE* out) {
+  using F = tn::math::ArrayFilter<T, N>;
+  typename F::Positions r;
+  for (size_t i = 0; i < static_cast<size_t>(N); ++i) r[i] = pos[i].cast<T>();
+  const auto& pd = opt.filter_params;
+  tn::math::ArrayFilterParams<T> params;
+  params.accel_noise_mps2 = static_cast<T>(pd.accel_noise_mps2);
+  params.gyro_noise_radps = static_cast<T>(pd.gyro_noise_radps);
+  params.alpha_walk_radps2_per_rts = static_cast<T>(pd.alpha_walk_radps2_per_rts);
+  params.alpha_time_constant_s = static_cast<T>(pd.alpha_time_constant_s);
+  params.accel_walk_mps2_per_rts = static_cast<T>(pd.accel_walk_mps2_per_rts);
+  params.accel_limit_mps2 = static_cast<T>(pd.accel_limit_mps2);
+  params.gyro_limit_radps = static_cast<T>(pd.gyro_limit_radps);
+  auto filt = F::Create(r, nullptr, params);
+  if (!filt.ok()) return DataError(std::string("bad filter set-up: ") + tn::math::ArrayFilterErrorText(filt.error()));
+  bool ok = std::fprintf(out,
+                         "t_s,acx_mps2,acy_mps2,acz_mps2,alphax_radps2,alphay_radps2,alphaz_radps2,omegax_radps,"
+                         "omegay_radps,omegaz_radps\n") > 0;
+  std::string line;
+  std::vector<double> v(in.head.size());
+  double prev_t = 0.0;
+  long samples = 0;
+  std::size_t next_reset = 0;
+  tn::host::LineReader::Status st;
+  while (ok && (st = in.lines->Next(line)) == tn::host::LineReader::kLine) {
+    const long row = in.lines->line_no();
+    if (line.empty()) continue;
+    if (const int rc = ParseRow(in, line, row, samples, prev_t, &v)) return rc;
+    typename F::Readings f, g;
+    for (size_t i = 0; i < static_cast<size_t>(N); ++i) {
+      f[i] = Eigen::Vector3d(v[1 + 3 * i], v[2 + 3 * i], v[3 + 3 * i]).cast<T>();
+      if (opt.gyros) {
+        const size_t c = 1 + 3 * static_cast<size_t>(N) + 3 * i;
+        g[i] = Eigen::Vector3d(v[c], v[c + 1], v[c + 2]).cast<T>();
+      }
+    }
+    const double dt = samples == 0 ? 0.0 : v[0] - prev_t;
+    prev_t = v[0];
+    ++samples;
+    bool reset = false;
+    while (next_reset < opt.reset_at_s.size() && opt.reset_at_s[next_reset] <= v[0]) {
+      reset = true;
+      ++next_reset;
+    }
+    if (reset) filt.value().Reset();
+    auto m = filt.value().Update(f, opt.gyros ? &g : nullptr, static_cast<T>(dt));
+    if (!m.ok())
+      return DataError("sample " + std::to_string(samples) + ": " + tn::math::ArrayFilterErrorText(m.error()));
+    const auto& a = m->a_c_mps2;
+    const auto& al = m->alpha_radps2;
+    const auto& w = m->omega_radps;
+    ok = std::fprintf(out, "%.9g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", v[0],
+                      static_cast<double>(a.x()), static_cast<double>(a.y()), static_cast<double>(a.z()),
+                      static_cast<double>(al.x()), static_cast<double>(al.y()), static_cast<double>(al.z()),
+                      static_cast<double>(w.x()), static_cast<double>(w.y()), static_cast<double>(w.z())) > 0;
+  }
+  if (!ok) return DataError(std::string("write error: ") + std::strerror(errno ? errno : EIO));
+  if (st == tn::host::LineReader::kError) return DataError("input: " + in.lines->error());
+  if (samples == 0) return DataError("input has a header but no samples");
+  return 0;
+}
+
+template <typename T>
+int FilterAnyN(Input& in, const std::vector<Eigen::Vector3d>& pos, const Options& opt, std::FILE* out) {
+  switch (in.n) {
+    case 2:
+      return FilterStream<T, 2>(in, pos, opt, out);
+    case 3:
+      return FilterStream<T, 3>(in, pos, opt, out);
+    case 4:
+      return FilterStream<T, 4>(in, pos, opt, out);
+    case 5:
+      return FilterStream<T, 5>(in, pos, opt, out);
+    case 6:
+      return FilterStream<T, 6>(in, pos, opt, out);
+    case 7:
+      return FilterStream<T, 7>(in, pos, opt, out);
+    case 8:
+      return FilterStream<T, 8>(in, pos, opt, out);
+    default:
+      return DataError("unsupported number of sensors");
+  }
 }
 
 template <typename T>
@@ -318,10 +436,27 @@ int RunDecode(int argc, char** argv) {
       .Integer("--seed", &seed, 0, 4294967295LL)
       .Flag("--float", &opt.use_float)
       .Flag("--flags", &opt.flags)
-      .Flag("--noise-study", &opt.noise_study);
+      .Flag("--noise-study", &opt.noise_study)
+      .Flag("--filter", &opt.filter)
+      .Flag("--gyros", &opt.gyros)
+      .Number("--accel-noise", &opt.filter_params.accel_noise_mps2, 0.0, 1.0e6, nullptr, true)
+      .Number("--gyro-noise", &opt.filter_params.gyro_noise_radps, 0.0, 1.0e6, nullptr, true)
+      .Number("--alpha-walk", &opt.filter_params.alpha_walk_radps2_per_rts, 0.0, 1.0e9, nullptr, true)
+      .Number("--alpha-tau", &opt.filter_params.alpha_time_constant_s, 0.0, 1.0e9)
+      .Number("--accel-walk", &opt.filter_params.accel_walk_mps2_per_rts, 0.0, 1.0e9, nullptr, true)
+      .Number("--accel-limit", &opt.filter_params.accel_limit_mps2, 0.0, 1.0e9)
+      .Number("--gyro-limit", &opt.filter_params.gyro_limit_radps, 0.0, 1.0e9);
   if (const int rc = args.Run(argc, argv, 1, Usage); rc >= 0) return rc;
   opt.samples = static_cast<long>(samples);
   opt.seed = static_cast<unsigned>(seed);
+  const char* filter_only[] = {"--gyros",     "--accel-noise", "--gyro-noise", "--alpha-walk",
+                               "--alpha-tau", "--accel-walk",  "--accel-limit", "--gyro-limit"};
+  for (const char* name : filter_only) {
+    if (!opt.filter && args.Seen(name)) return ArgError(name, " applies to --filter only");
+  }
+  if (opt.filter && (opt.noise_study || opt.flags || args.Seen("--omega-sq-floor") || args.Seen("--rest-time")))
+    return ArgError("--noise-study, --flags, --omega-sq-floor and --rest-time apply to the algebraic decoder, "
+                    "not to --filter");
   if (opt.noise_study) {
     if (args.Seen("--reset-at") || args.Seen("--rest-time"))
       return ArgError("--reset-at and --rest-time apply to decoding, not to --noise-study");
@@ -333,7 +468,7 @@ int RunDecode(int argc, char** argv) {
   if (!tn::host::CheckOutputsAreNotInputs({opt.input, opt.positions}, {opt.output}, err)) return ArgError(err.c_str());
 
   Input in;
-  if (int rc = OpenInputCsv(opt.input, &in)) return rc;
+  if (int rc = OpenInputCsv(opt.input, opt.gyros, opt.filter ? 2 : 4, &in)) return rc;
   std::vector<Eigen::Vector3d> pos;
   if (!opt.positions.empty()) {
     const std::string perr = tn::host::tools::csv::ReadPositions(opt.positions, &pos);
@@ -348,7 +483,12 @@ int RunDecode(int argc, char** argv) {
   }
   tn::host::OutputFile out;
   if (!out.Open(opt.output.empty() ? "-" : opt.output, err)) return DataError(err);
-  const int rc = opt.use_float ? DecodeAnyN<float>(in, pos, opt, out.get()) : DecodeAnyN<double>(in, pos, opt, out.get());
+  int rc = 0;
+  if (opt.filter) {
+    rc = opt.use_float ? FilterAnyN<float>(in, pos, opt, out.get()) : FilterAnyN<double>(in, pos, opt, out.get());
+  } else {
+    rc = opt.use_float ? DecodeAnyN<float>(in, pos, opt, out.get()) : DecodeAnyN<double>(in, pos, opt, out.get());
+  }
   if (rc != 0) return rc;  // the output file (if any) is not written: OutputFile drops it
   if (!out.Commit(err)) return DataError(err);
   return 0;

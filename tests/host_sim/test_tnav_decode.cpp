@@ -473,3 +473,97 @@ TEST(TnavDecode, ResetAtAndRestTimeArguments) {
 }
 
 }  // namespace
+
+// --- The array filter (--filter) -----------------------------------------------------------------------------
+// Same independent trajectories (noise-free readings from the differentiated world positions), decoded by the
+// filter: it starts at rest like the trajectories, and its omega follows the truth with the sign of the motion.
+// Its error is the lag of the process model (alpha a random walk) with a small --accel-noise: bounded here at
+// 2 % of the rate plus 0.02 rad/s.
+TEST(TnavDecode, FilterTracksIndependentMotions) {
+  std::mt19937 rng(42);
+  const std::vector<Vec3> cube = {Vec3(-0.05, -0.05, 0.05), Vec3(0.05, 0.05, 0.05), Vec3(0.05, -0.05, -0.05),
+                                  Vec3(-0.05, 0.05, -0.05)};
+  for (int trial = 0; trial < 3; ++trial) {
+    const Trajectory tr = RandomTrajectory(rng);
+    const fs::path in = TempDir() / ("filter_" + std::to_string(trial) + ".csv");
+    const auto truth = WriteInput(tr, cube, 200.0, 400, in);
+    const ToolRun run = Exec("decode --filter --accel-noise 0.001 --alpha-walk 300 --input " + in.string());
+    ASSERT_EQ(run.status, 0) << run.out;
+    std::string header;
+    const auto rows = ReadOutput(run.out, &header);
+    EXPECT_EQ(header, kOutHeader);
+    ASSERT_EQ(rows.size(), truth.size());
+    double worst = 0;
+    for (size_t k = 0; k < rows.size(); ++k) {
+      const Vec3 w(rows[k][7], rows[k][8], rows[k][9]);
+      const double err = (w - truth[k].omega).norm() / (0.02 + 0.02 * truth[k].omega.norm());
+      worst = std::max(worst, err);
+    }
+    EXPECT_LT(worst, 1.0) << "trial " << trial;
+  }
+}
+
+// --gyros: a planar eight-sensor layout (the MIMU4444 board's, +-9.45 mm, +-1 mm) with a gyro at each position
+// reading the truth rate; the filter's omega then follows the gyros to 1e-3 rad/s.
+TEST(TnavDecode, FilterFusesGyroColumns) {
+  std::mt19937 rng(7);
+  const Trajectory tr = RandomTrajectory(rng);
+  std::vector<Vec3> board;
+  for (int i = 0; i < 8; ++i)
+    board.emplace_back((i & 4) ? 0.00945 : -0.00945, (i & 2) ? -0.00945 : 0.00945, (i & 1) ? -0.001 : 0.001);
+  const fs::path acc = TempDir() / "filter_gyros_acc.csv";
+  const auto truth = WriteInput(tr, board, 62.5, 150, acc);
+  // Append the gyro columns (the truth rate at every position) to each row.
+  std::ifstream src(acc);
+  const fs::path in = TempDir() / "filter_gyros.csv";
+  std::ofstream dst(in);
+  dst.precision(17);
+  std::string line;
+  std::getline(src, line);
+  dst << line;
+  for (int i = 1; i <= 8; ++i) dst << ",g" << i << "x_radps,g" << i << "y_radps,g" << i << "z_radps";
+  dst << "\n";
+  for (const Truth& t : truth) {
+    std::getline(src, line);
+    dst << line;
+    for (int i = 0; i < 8; ++i) dst << "," << t.omega.x() << "," << t.omega.y() << "," << t.omega.z();
+    dst << "\n";
+  }
+  dst.close();
+  WritePositions(board, TempDir() / "filter_board.csv");
+  const std::string pos = (TempDir() / "filter_board.csv").string();
+  ToolRun run = Exec("decode --filter --gyros --gyro-noise 0.001 --input " + in.string() + " --positions " + pos);
+  ASSERT_EQ(run.status, 0) << run.out;
+  std::string header;
+  const auto rows = ReadOutput(run.out, &header);
+  ASSERT_EQ(rows.size(), truth.size());
+  double worst = 0;
+  for (size_t k = 0; k < rows.size(); ++k)
+    worst = std::max(worst, (Vec3(rows[k][7], rows[k][8], rows[k][9]) - truth[k].omega).norm());
+  EXPECT_LT(worst, 1e-3);
+  // --gyros without --filter is an argument error; gyro columns without --gyros, or --gyros on a file without
+  // them, are column errors.
+  run = Exec("decode --gyros --input " + in.string() + " --positions " + pos);
+  EXPECT_EQ(run.status, 2) << run.out;
+  run = Exec("decode --filter --input " + in.string() + " --positions " + pos);
+  EXPECT_EQ(run.status, 1) << run.out;
+  EXPECT_NE(run.out.find("tnav decode: error:"), std::string::npos);
+  run = Exec("decode --filter --gyros --input " + acc.string() + " --positions " + pos);
+  EXPECT_EQ(run.status, 1) << run.out;
+  EXPECT_NE(run.out.find("expected 'g1x_radps'"), std::string::npos) << run.out;
+}
+
+TEST(TnavDecode, FilterArguments) {
+  const fs::path in = TempDir() / "filter_args.csv";
+  WriteText(in, kHeader4 + "0,0,0,9.81,0,0,9.81,0,0,9.81,0,0,9.81\n");
+  for (const char* bad : {"--filter --flags", "--filter --omega-sq-floor 1", "--filter --rest-time 1",
+                          "--filter --accel-noise 0", "--filter --alpha-walk -1", "--accel-noise 0.1",
+                          "--filter --noise-study"}) {
+    const ToolRun r = Exec(std::string("decode ") + bad + " --input " + in.string());
+    EXPECT_EQ(r.status, 2) << bad << ": " << r.out;
+    EXPECT_NE(r.out.find("tnav decode: error:"), std::string::npos) << bad;
+  }
+  const ToolRun ok = Exec("decode --filter --input " + in.string());
+  EXPECT_EQ(ok.status, 0) << ok.out;
+  EXPECT_NE(Exec("decode --help").out.find("--filter"), std::string::npos);
+}
