@@ -45,16 +45,22 @@ def run(cmd, check=True):
     return r.stdout
 
 
-def prepare(tnav, data, work, exp):
+def prepare(tnav, data, work, exp, align):
     """Calibrates the eight accelerometers and writes exp_N_array.csv (t_s, a1..a8 board frame) and
     exp_N_gyro.csv (t_s, mean gyro board frame, saturated flag). Returns i_dyn."""
     d = os.path.join(data, "exp_%d" % exp)
     seg = json.load(open(os.path.join(d, "segments.json")))
     wins = sorted(seg["windows"], key=lambda w: w["i0"])
     bias_g = seg["gyro_bias_board_radps"]
+    dirs = {}
+    with open(os.path.join(d, "consensus_directions.csv")) as cf:
+        cf.readline()
+        for line in cf:
+            c = line.strip().split(",")
+            dirs[int(c[0].lstrip("p"))] = tuple(float(x) for x in c[1:4])
     pose_files = [open(os.path.join(work, "exp_%d_chip%d_poses.csv" % (exp, i)), "w") for i in range(N)]
     for f in pose_files:
-        f.write("pose,x,y,z\n")
+        f.write("pose,x,y,z,ref_x,ref_y,ref_z\n" if align else "pose,x,y,z\n")
     with gzip.open(os.path.join(d, "decoded.csv.gz"), "rt") as f:
         f.readline()
         wi = 0
@@ -65,9 +71,13 @@ def prepare(tnav, data, work, exp):
                 break
             if i >= wins[wi]["i0"]:
                 c = line.rstrip("\n").split(",")
+                o = wins[wi]["orientation"]
                 for k in range(N):
                     b = 1 + 6 * k
-                    pose_files[k].write("%d,%s,%s,%s\n" % (wins[wi]["orientation"], c[b], c[b + 1], c[b + 2]))
+                    ref = ""
+                    if align:  # the pose's direction in this chip's frame
+                        ref = ",%.9f,%.9f,%.9f" % (rot_bottom(dirs[o]) if k in BOTTOM else dirs[o])
+                    pose_files[k].write("%d,%s,%s,%s%s\n" % (o, c[b], c[b + 1], c[b + 2], ref))
     for f in pose_files:
         f.close()
     cal = []
@@ -82,7 +92,7 @@ def prepare(tnav, data, work, exp):
     gyr = open(os.path.join(work, "exp_%d_gyro.csv" % exp), "w")
     arr.write("t_s," + ",".join("a%d%s_mps2" % (k + 1, a) for k in range(N) for a in "xyz") + "," +
               ",".join("g%d%s_radps" % (k + 1, a) for k in range(N) for a in "xyz") + "\n")
-    gyr.write("t_s,gyrox_radps,gyroy_radps,gyroz_radps,saturated\n")
+    gyr.write("t_s,omegax_radps,omegay_radps,omegaz_radps,saturated\n")
     with gzip.open(os.path.join(d, "decoded.csv.gz"), "rt") as f:
         f.readline()
         for line in f:
@@ -174,6 +184,7 @@ def main():
     ap.add_argument("--alpha-tau", type=float, default=0.0)
     ap.add_argument("--tune-on", type=int, default=None)
     ap.add_argument("--algebraic", action="store_true")
+    ap.add_argument("--align", action="store_true")
     ap.add_argument("--check", action="store_true")
     a = ap.parse_args()
     if not os.path.isfile(os.path.join(a.data, "exp_1", "decoded.csv.gz")):
@@ -185,7 +196,7 @@ def main():
     exps = [int(x) for x in a.experiments.split(",")]
     prepared = {}
     for e in exps:
-        i_dyn, cal = prepare(a.tnav, a.data, a.work, e)
+        i_dyn, cal = prepare(a.tnav, a.data, a.work, e, a.align)
         prepared[e] = i_dyn
         print("exp_%d: accelerometer fits %s, residual %s m/s^2" %
               (e, " ".join(c[2] for c in cal), " ".join("%.4f" % c[3] for c in cal)))

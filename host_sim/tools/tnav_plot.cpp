@@ -39,6 +39,7 @@ constexpr const char* kUsage =
     "usage: tnav plot calibration SESSION.csv [--sensor accel|mag] [--g-mps2 G | --field-nt F] [--out FILE]...\n"
     "       tnav plot replay NAV.csv [--out FILE]...\n"
     "       tnav plot ins SOLUTION.nav [TRUTH.nav] [--outages FILE] [--out FILE]...\n"
+    "       tnav plot decode DECODED.csv [REFERENCE.csv] [--from T] [--to T] [--out FILE]...\n"
     "       (each also [--size W,H])\n"
     "\n"
     "Draws with gnuplot (Debian gnuplot-nox). --out FILE.png or FILE.svg (repeat for both); default\n"
@@ -54,6 +55,10 @@ constexpr const char* kUsage =
     "               increasing): without TRUTH.nav the solution itself, with it the errors (solution minus\n"
     "               truth interpolated at the solution's times) in N/E/D position, velocity and attitude;\n"
     "               --outages FILE (lines 'start end', seconds in the .nav time) shades GNSS outages.\n"
+    "  decode       the CSV of tnav decode (t_s,...,omegax_radps,omegay_radps,omegaz_radps): omega per axis in\n"
+    "               deg/s; with REFERENCE.csv (t_s,omegax_radps,omegay_radps,omegaz_radps, e.g. the gyros; rows\n"
+    "               at the same times) the reference drawn under it and the vector RMS difference printed.\n"
+    "               --from/--to T: the time window, s (default: all).\n"
     "Prints a one-line summary. Exit: 0 written, 1 bad input or gnuplot failure, 2 bad arguments.\n";
 
 int ArgError(const std::string& msg) {
@@ -889,6 +894,118 @@ int PlotIns(int argc, char** argv) {
   return 0;
 }
 
+// The omega columns of a tnav decode output (or of a reference with the same names), one row at a time.
+struct OmegaRows {
+  CsvInput csv;
+  std::size_t c[4] = {0, 0, 0, 0};  // t_s, omegax, omegay, omegaz
+  long line_no = 1;
+  std::string Open(const std::string& path) {
+    std::string err = csv.Open(path);
+    if (!err.empty()) return err;
+    const char* names[4] = {"t_s", "omegax_radps", "omegay_radps", "omegaz_radps"};
+    for (int k = 0; k < 4; ++k) {
+      if (csv.col.count(names[k]) == 0) return "'" + path + "': missing column '" + names[k] + "'";
+      c[k] = csv.col[names[k]];
+    }
+    return "";
+  }
+  /// 1 a row (v: t_s and omega), 0 the end, -1 an error (err).
+  int Next(double v[4], std::string& err) {
+    std::string line;
+    while (csv.Line(line)) {
+      ++line_no;
+      if (line.empty()) continue;
+      const std::vector<std::string> f = SplitCsv(line);
+      if (f.size() != csv.head.size()) return err = "line " + std::to_string(line_no) + ": field count", -1;
+      for (int k = 0; k < 4; ++k) {
+        if (!ParseNumber(f[c[k]], &v[k]))
+          return err = "line " + std::to_string(line_no) + ": column '" + csv.head[c[k]] + "' is not a number", -1;
+      }
+      return 1;
+    }
+    if (!csv.error.empty()) return err = csv.error, -1;
+    return 0;
+  }
+};
+
+int PlotDecode(int argc, char** argv) {
+  std::string input, reference, err;
+  double from_s = -1e300, to_s = 1e300;
+  Outputs out;
+  for (int i = 2; i < argc; ++i) {
+    const int o = out.Option(argc, argv, i, err);
+    if (o < 0) return ArgError(err);
+    if (o > 0) continue;
+    const std::string a = argv[i];
+    if ((a == "--from" || a == "--to") && i + 1 < argc) {
+      if (!tn::host::tools::csv::ParseDecimal(argv[++i], a == "--from" ? &from_s : &to_s))
+        return ArgError(a + " needs a decimal time in seconds");
+    } else if (a[0] != '-' && input.empty()) {
+      input = a;
+    } else if (a[0] != '-' && reference.empty()) {
+      reference = a;
+    } else {
+      return ArgError("unknown or incomplete option '" + a + "'");
+    }
+  }
+  if (input.empty()) return ArgError("plot decode needs DECODED.csv (tnav decode --output)");
+  if (!(from_s < to_s)) return ArgError("--from must be before --to");
+  out.Default(input, "decode");
+  if (!tn::host::CheckOutputsAreNotInputs({input, reference}, out.files, err)) return ArgError(err);
+  OmegaRows dec, ref;
+  if (!(err = dec.Open(input)).empty()) return DataError(err);
+  if (!reference.empty() && !(err = ref.Open(reference)).empty()) return DataError(err);
+  Scratch scratch;
+  if (!scratch.ok()) return DataError("cannot create a scratch directory");
+  const std::string dat = scratch.File("omega.dat");
+  std::FILE* d = std::fopen(dat.c_str(), "w");
+  if (d == nullptr) return DataError("cannot write the scratch files");
+  constexpr double kDeg = 180.0 / 3.14159265358979323846;
+  double v[4], r[4] = {0, kNo, kNo, kNo}, sum_sq = 0;
+  long rows = 0;
+  int st = 0;
+  while ((st = dec.Next(v, err)) == 1) {
+    if (!reference.empty()) {
+      const int rs = ref.Next(r, err);
+      if (rs < 0) break;
+      if (rs == 0 || std::fabs(r[0] - v[0]) > 1e-6) {
+        err = "'" + reference + "': its rows must have the times of '" + input + "' (t_s " + Dat(v[0]) + ")";
+        st = -1;
+        break;
+      }
+    }
+    if (v[0] < from_s || v[0] > to_s) continue;
+    ++rows;
+    if (!reference.empty()) {
+      for (int k = 1; k < 4; ++k) sum_sq += (v[k] - r[k]) * (v[k] - r[k]);
+    }
+    std::fprintf(d, "%s %s %s %s %s %s %s\n", Dat(v[0]).c_str(), Dat(v[1] * kDeg).c_str(), Dat(v[2] * kDeg).c_str(),
+                 Dat(v[3] * kDeg).c_str(), Dat(r[1] * kDeg).c_str(), Dat(r[2] * kDeg).c_str(),
+                 Dat(r[3] * kDeg).c_str());
+  }
+  const bool wrote = std::fclose(d) == 0;
+  if (st < 0 || !err.empty()) return DataError(err);
+  if (!wrote) return DataError("cannot write the scratch files");
+  if (rows == 0) return DataError("no samples in the time window");
+  std::string body = "set multiplot layout 3,1\nset grid\nset key top right\nset xlabel 't (s)'\n";
+  const char* axis[3] = {"x", "y", "z"};
+  for (int k = 0; k < 3; ++k) {
+    body += std::string("set ylabel 'omega_") + axis[k] + " (deg/s)'\nplot ";
+    if (!reference.empty())
+      body += Quote(dat) + " using 1:" + std::to_string(5 + k) + " with lines lw 2 lc rgb '#999999' title 'reference', ";
+    body += Quote(dat) + " using 1:" + std::to_string(2 + k) + " with lines lw 1 lc rgb '#1f77b4' title 'decoded'\n";
+  }
+  body += "unset multiplot\n";
+  if (!RunGnuplot(scratch, body, 1100, 800, out, err)) return DataError(err);
+  if (reference.empty()) {
+    std::printf("decode plot: %ld samples; wrote %s\n", rows, Written(out).c_str());
+  } else {
+    std::printf("decode plot: %ld samples, omega vector RMS difference to the reference %.1f deg/s; wrote %s\n", rows,
+                std::sqrt(sum_sq / static_cast<double>(rows)) * kDeg, Written(out).c_str());
+  }
+  return 0;
+}
+
 int RunPlot(int argc, char** argv) {
   if (argc < 2) return ArgError(std::string("missing plot kind\n") + kUsage);
   const std::string kind = argv[1];
@@ -905,9 +1022,11 @@ int RunPlot(int argc, char** argv) {
   if (kind == "calibration") return PlotCalibration(argc, argv);
   if (kind == "replay") return PlotReplay(argc, argv);
   if (kind == "ins") return PlotIns(argc, argv);
-  return ArgError("unknown plot '" + kind + "' (calibration, replay or ins)");
+  if (kind == "decode") return PlotDecode(argc, argv);
+  return ArgError("unknown plot '" + kind + "' (calibration, replay, ins or decode)");
 }
 
 }  // namespace
 
-TNAV_COMMAND(plot, "PNG/SVG plots with gnuplot: calibration session, replay solution, INS errors", RunPlot);
+TNAV_COMMAND(plot, "PNG/SVG plots with gnuplot: calibration session, replay solution, INS errors, array decode",
+             RunPlot);

@@ -7,3 +7,20 @@ add_test(NAME toolchain.layering COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DI
 add_test(NAME toolchain.layering_rejects
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_layering_test.py)
 set_tests_properties(toolchain.layering toolchain.layering_rejects PROPERTIES TIMEOUT 60)
+
+# The array filter on the real MIMU4444BT experiments (../shared/data/array/mimu4444; skipped without them):
+# accelerometers calibrated per chip from the still poses, decoded by `tnav decode --filter` without the gyros,
+# against the mean of the eight gyros: sign right in >= 95 % of the samples above 500 deg/s, omega vector RMS
+# <= 480 deg/s. Each experiment is decoded with the noise parameters chosen on the other one
+# (docs/accel_array.md "The array filter on the MIMU4444 board"). About 10 s each.
+foreach(exp_params "1;0.1;300" "2;0.2;1000")
+  list(GET exp_params 0 exp)
+  list(GET exp_params 1 noise)
+  list(GET exp_params 2 walk)
+  add_test(NAME toolchain.mimu4444_filter_exp_${exp}
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/toolchain/mimu4444_decode.py --tnav $<TARGET_FILE:tnav>
+                   --data ${CMAKE_SOURCE_DIR}/../shared/data/array/mimu4444
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/mimu4444_exp_${exp} --experiments ${exp}
+                   --accel-noise ${noise} --alpha-walk ${walk} --check)
+  set_tests_properties(toolchain.mimu4444_filter_exp_${exp} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endforeach()
