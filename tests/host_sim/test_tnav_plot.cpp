@@ -420,3 +420,51 @@ TEST(TnavPlot, InsSelfAlignedRunIsPlotted) {
 }
 
 }  // namespace
+
+namespace {
+
+// GIVEN a decode output omega = (sin t, cos t, 0.5) rad/s and a reference offset by a known (0.1, -0.2, 0.2) rad/s
+// (vector RMS 0.3 rad/s = 17.19 deg/s); THEN the plot is a PNG and the summary prints that RMS over the window
+// (--from/--to select 201 of the 1001 rows); bad input is an error.
+TEST(TnavPlot, DecodeAgainstReference) {
+  const std::string dec = Tmp("plot_decode.csv"), ref = Tmp("plot_decode_ref.csv"), png = Tmp("plot_decode.png");
+  {
+    std::ofstream d(dec), r(ref);
+    d << "t_s,acx_mps2,acy_mps2,acz_mps2,alphax_radps2,alphay_radps2,alphaz_radps2,omegax_radps,omegay_radps,"
+         "omegaz_radps\n";
+    r << "t_s,omegax_radps,omegay_radps,omegaz_radps,saturated\n";
+    d.precision(12);
+    r.precision(12);
+    for (int k = 0; k <= 1000; ++k) {
+      const double t = 0.01 * k;
+      d << t << ",0,0,-9.8,0,0,0," << std::sin(t) << "," << std::cos(t) << ",0.5\n";
+      r << t << "," << std::sin(t) + 0.1 << "," << std::cos(t) - 0.2 << "," << 0.7 << ",0\n";
+    }
+  }
+  auto run = Tnav("plot decode " + dec + " " + ref + " --from 2 --to 4 --out " + png + " --size 900,600");
+  ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+  EXPECT_EQ(After(run.out, "decode plot: "), 201);
+  EXPECT_NEAR(After(run.out, "reference "), 0.3 * 180 / 3.14159265358979, 0.05);
+  ExpectPng(png, 900, 600);
+  run = Tnav("plot decode " + dec + " --out " + png);
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  const std::string no_omega = Tmp("plot_decode_no_omega.csv");
+  std::ofstream(no_omega) << "t_s,omegax_radps\n0,1\n";
+  run = Tnav("plot decode " + no_omega + " --out " + png);
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find("missing column 'omegay_radps'"), std::string::npos) << run.err;
+  run = Tnav("plot decode " + dec + " " + dec.substr(0, dec.size() - 4) + "_missing.csv --out " + png);
+  EXPECT_EQ(run.exit_code, 1);
+  run = Tnav("plot decode " + dec + " --from 5 --to 4");
+  EXPECT_EQ(run.exit_code, 2);
+  const std::string shifted = Tmp("plot_decode_shifted.csv");
+  {
+    std::ofstream s(shifted);
+    s << "t_s,omegax_radps,omegay_radps,omegaz_radps\n0.5,0,0,0\n";
+  }
+  run = Tnav("plot decode " + dec + " " + shifted + " --out " + png);
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find("must have the times"), std::string::npos) << run.err;
+}
+
+}  // namespace
