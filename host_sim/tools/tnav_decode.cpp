@@ -9,6 +9,7 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "host_sim/host_io.hpp"
@@ -172,6 +173,60 @@ int ParseRow(const Input& in, const std::string& line, long row, long samples, d
   return 0;
 }
 
+constexpr const char* kOutHeader =
+    "t_s,acx_mps2,acy_mps2,acz_mps2,alphax_radps2,alphay_radps2,alphaz_radps2,omegax_radps,omegay_radps,omegaz_radps";
+
+// The row loop both decoders share: every data row parsed (ParseRow), dt from the previous row, the --reset-at
+// times turned into a reset flag; step(v, dt, reset, row) decodes and writes one row (0, or the exit code).
+// Memory does not grow with the file.
+template <typename Step>
+int ForEachRow(Input& in, const Options& opt, Step&& step) {
+  std::string line;
+  std::vector<double> v(in.head.size());
+  double prev_t = 0.0;
+  long samples = 0;
+  std::size_t next_reset = 0;
+  tn::host::LineReader::Status st;
+  while ((st = in.lines->Next(line)) == tn::host::LineReader::kLine) {
+    const long row = in.lines->line_no();
+    if (line.empty()) continue;
+    if (const int rc = ParseRow(in, line, row, samples, prev_t, &v)) return rc;
+    const double dt = samples == 0 ? 0.0 : v[0] - prev_t;
+    prev_t = v[0];
+    ++samples;
+    bool reset = false;
+    while (next_reset < opt.reset_at_s.size() && opt.reset_at_s[next_reset] <= v[0]) {
+      reset = true;
+      ++next_reset;
+    }
+    if (const int rc = step(v, dt, reset, row, samples)) return rc;
+  }
+  if (st == tn::host::LineReader::kError) return DataError("input: " + in.lines->error());
+  if (samples == 0) return DataError("input has a header but no samples");
+  return 0;
+}
+
+int WriteError() { return DataError(std::string("write error: ") + std::strerror(errno ? errno : EIO)); }
+
+// t_s and the nine decoded values (without the line end); false on a write error.
+template <typename V>
+bool WriteMotion(std::FILE* out, double t_s, const V& a, const V& al, const V& w) {
+  return std::fprintf(out, "%.9g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g", t_s,
+                      static_cast<double>(a.x()), static_cast<double>(a.y()), static_cast<double>(a.z()),
+                      static_cast<double>(al.x()), static_cast<double>(al.y()), static_cast<double>(al.z()),
+                      static_cast<double>(w.x()), static_cast<double>(w.y()), static_cast<double>(w.z())) > 0;
+}
+
+template <typename T, int N>
+std::array<Eigen::Matrix<T, 3, 1>, N> Triads(const std::vector<double>& v, size_t first) {
+  std::array<Eigen::Matrix<T, 3, 1>, N> f;
+  for (size_t i = 0; i < static_cast<size_t>(N); ++i) {
+    const size_t c = first + 3 * i;
+    f[i] = Eigen::Vector3d(v[c], v[c + 1], v[c + 2]).cast<T>();
+  }
+  return f;
+}
+
 template <typename T, int N>
 int DecodeStream(Input& in, const std::vector<Eigen::Vector3d>& pos, const Options& opt, std::FILE* out) {
   using D = tn::math::AccelArrayDecoder<T, N>;
@@ -182,34 +237,11 @@ int DecodeStream(Input& in, const std::vector<Eigen::Vector3d>& pos, const Optio
   if (opt.rest_time_s >= 0) params.rest_time_s = static_cast<T>(opt.rest_time_s);
   auto dec = D::Create(r, nullptr, params);
   if (!dec.ok()) return DataError(std::string("bad sensor positions: ") + tn::math::AccelArrayErrorText(dec.error()));
-  bool ok = std::fprintf(out,
-                         "t_s,acx_mps2,acy_mps2,acz_mps2,alphax_radps2,alphay_radps2,alphaz_radps2,omegax_radps,"
-                         "omegay_radps,omegaz_radps%s\n",
-                         opt.flags ? ",resolvedx,resolvedy,resolvedz,sign_state" : "") > 0;
-  std::string line;
-  std::vector<double> v(in.head.size());
-  double prev_t = 0.0;
-  long samples = 0;
-  std::size_t next_reset = 0;
-  tn::host::LineReader::Status st;
-  while (ok && (st = in.lines->Next(line)) == tn::host::LineReader::kLine) {
-    const long row = in.lines->line_no();
-    if (line.empty()) continue;
-    if (const int rc = ParseRow(in, line, row, samples, prev_t, &v)) return rc;
-    std::array<Eigen::Matrix<T, 3, 1>, N> f;
-    for (size_t i = 0; i < static_cast<size_t>(N); ++i) {
-      f[i] = Eigen::Vector3d(v[1 + 3 * i], v[2 + 3 * i], v[3 + 3 * i]).cast<T>();
-    }
-    const double dt = samples == 0 ? 0.0 : v[0] - prev_t;
-    prev_t = v[0];
-    ++samples;
-    bool reset = false;
-    while (next_reset < opt.reset_at_s.size() && opt.reset_at_s[next_reset] <= v[0]) {
-      reset = true;
-      ++next_reset;
-    }
+  if (std::fprintf(out, "%s%s\n", kOutHeader, opt.flags ? ",resolvedx,resolvedy,resolvedz,sign_state" : "") < 0)
+    return WriteError();
+  return ForEachRow(in, opt, [&](const std::vector<double>& v, double dt, bool reset, long row, long samples) {
     if (reset) dec.value().Reset();
-    auto m = dec.value().Decode(f, static_cast<T>(dt));
+    auto m = dec.value().Decode(Triads<T, N>(v, 1), static_cast<T>(dt));
     if (!m.ok())
       return DataError("sample " + std::to_string(samples) + ": " + tn::math::AccelArrayErrorText(m.error()));
     const auto& a = m->a_c_mps2;
@@ -217,19 +249,12 @@ int DecodeStream(Input& in, const std::vector<Eigen::Vector3d>& pos, const Optio
     const auto& w = m->omega_radps;
     if (!tn::host::tools::csv::AllFinite(a.x(), a.y(), a.z(), al.x(), al.y(), al.z(), w.x(), w.y(), w.z()))
       return DataError("line " + std::to_string(row) + ": the readings give a non-finite result (out of range)");
-    ok = std::fprintf(out, "%.9g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g", v[0],
-                      static_cast<double>(a.x()), static_cast<double>(a.y()), static_cast<double>(a.z()),
-                      static_cast<double>(al.x()), static_cast<double>(al.y()), static_cast<double>(al.z()),
-                      static_cast<double>(w.x()), static_cast<double>(w.y()), static_cast<double>(w.z())) > 0;
+    bool ok = WriteMotion(out, v[0], a, al, w);
     if (ok && opt.flags)
       ok = std::fprintf(out, ",%d,%d,%d,%d", m->omega_resolved[0] ? 1 : 0, m->omega_resolved[1] ? 1 : 0,
                         m->omega_resolved[2] ? 1 : 0, static_cast<int>(m->sign)) > 0;
-    ok = ok && std::fputc('\n', out) != EOF;
-  }
-  if (!ok) return DataError(std::string("write error: ") + std::strerror(errno ? errno : EIO));
-  if (st == tn::host::LineReader::kError) return DataError("input: " + in.lines->error());
-  if (samples == 0) return DataError("input has a header but no samples");
-  return 0;
+    return ok && std::fputc('\n', out) != EOF ? 0 : WriteError();
+  });
 }
 
 // --filter: the array filter over the stream (same output columns as the algebraic decoder).
@@ -249,91 +274,41 @@ int FilterStream(Input& in, const std::vector<Eigen::Vector3d>& pos, const Optio
   params.gyro_limit_radps = static_cast<T>(pd.gyro_limit_radps);
   auto filt = F::Create(r, nullptr, params);
   if (!filt.ok()) return DataError(std::string("bad filter set-up: ") + tn::math::ArrayFilterErrorText(filt.error()));
-  bool ok = std::fprintf(out,
-                         "t_s,acx_mps2,acy_mps2,acz_mps2,alphax_radps2,alphay_radps2,alphaz_radps2,omegax_radps,"
-                         "omegay_radps,omegaz_radps\n") > 0;
-  std::string line;
-  std::vector<double> v(in.head.size());
-  double prev_t = 0.0;
-  long samples = 0;
-  std::size_t next_reset = 0;
-  tn::host::LineReader::Status st;
-  while (ok && (st = in.lines->Next(line)) == tn::host::LineReader::kLine) {
-    const long row = in.lines->line_no();
-    if (line.empty()) continue;
-    if (const int rc = ParseRow(in, line, row, samples, prev_t, &v)) return rc;
-    typename F::Readings f, g;
-    for (size_t i = 0; i < static_cast<size_t>(N); ++i) {
-      f[i] = Eigen::Vector3d(v[1 + 3 * i], v[2 + 3 * i], v[3 + 3 * i]).cast<T>();
-      if (opt.gyros) {
-        const size_t c = 1 + 3 * static_cast<size_t>(N) + 3 * i;
-        g[i] = Eigen::Vector3d(v[c], v[c + 1], v[c + 2]).cast<T>();
-      }
-    }
-    const double dt = samples == 0 ? 0.0 : v[0] - prev_t;
-    prev_t = v[0];
-    ++samples;
-    bool reset = false;
-    while (next_reset < opt.reset_at_s.size() && opt.reset_at_s[next_reset] <= v[0]) {
-      reset = true;
-      ++next_reset;
-    }
+  if (std::fprintf(out, "%s\n", kOutHeader) < 0) return WriteError();
+  return ForEachRow(in, opt, [&](const std::vector<double>& v, double dt, bool reset, long, long samples) {
     if (reset) filt.value().Reset();
-    auto m = filt.value().Update(f, opt.gyros ? &g : nullptr, static_cast<T>(dt));
+    const typename F::Readings g = opt.gyros ? Triads<T, N>(v, 1 + 3 * static_cast<size_t>(N)) : typename F::Readings{};
+    auto m = filt.value().Update(Triads<T, N>(v, 1), opt.gyros ? &g : nullptr, static_cast<T>(dt));
     if (!m.ok())
       return DataError("sample " + std::to_string(samples) + ": " + tn::math::ArrayFilterErrorText(m.error()));
-    const auto& a = m->a_c_mps2;
-    const auto& al = m->alpha_radps2;
-    const auto& w = m->omega_radps;
-    ok = std::fprintf(out, "%.9g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", v[0],
-                      static_cast<double>(a.x()), static_cast<double>(a.y()), static_cast<double>(a.z()),
-                      static_cast<double>(al.x()), static_cast<double>(al.y()), static_cast<double>(al.z()),
-                      static_cast<double>(w.x()), static_cast<double>(w.y()), static_cast<double>(w.z())) > 0;
+    const bool ok = WriteMotion(out, v[0], m->a_c_mps2, m->alpha_radps2, m->omega_radps);
+    return ok && std::fputc('\n', out) != EOF ? 0 : WriteError();
+  });
+}
+
+// Calls stream(std::integral_constant<int, N>) for the input's sensor count N in [lo, kMaxSensors]: one
+// instantiation per supported count.
+template <int N, typename Stream>
+int ForSensorCount(int n, int lo, Stream&& stream) {
+  if constexpr (N > kMaxSensors) {
+    (void)n;
+    (void)lo;
+    (void)stream;
+    return DataError("unsupported number of sensors");
+  } else {
+    if (n == N && n >= lo) return stream(std::integral_constant<int, N>{});
+    return ForSensorCount<N + 1>(n, lo, stream);
   }
-  if (!ok) return DataError(std::string("write error: ") + std::strerror(errno ? errno : EIO));
-  if (st == tn::host::LineReader::kError) return DataError("input: " + in.lines->error());
-  if (samples == 0) return DataError("input has a header but no samples");
-  return 0;
 }
 
 template <typename T>
 int FilterAnyN(Input& in, const std::vector<Eigen::Vector3d>& pos, const Options& opt, std::FILE* out) {
-  switch (in.n) {
-    case 2:
-      return FilterStream<T, 2>(in, pos, opt, out);
-    case 3:
-      return FilterStream<T, 3>(in, pos, opt, out);
-    case 4:
-      return FilterStream<T, 4>(in, pos, opt, out);
-    case 5:
-      return FilterStream<T, 5>(in, pos, opt, out);
-    case 6:
-      return FilterStream<T, 6>(in, pos, opt, out);
-    case 7:
-      return FilterStream<T, 7>(in, pos, opt, out);
-    case 8:
-      return FilterStream<T, 8>(in, pos, opt, out);
-    default:
-      return DataError("unsupported number of sensors");
-  }
+  return ForSensorCount<2>(in.n, 2, [&](auto n) { return FilterStream<T, decltype(n)::value>(in, pos, opt, out); });
 }
 
 template <typename T>
 int DecodeAnyN(Input& in, const std::vector<Eigen::Vector3d>& pos, const Options& opt, std::FILE* out) {
-  switch (in.n) {
-    case 4:
-      return DecodeStream<T, 4>(in, pos, opt, out);
-    case 5:
-      return DecodeStream<T, 5>(in, pos, opt, out);
-    case 6:
-      return DecodeStream<T, 6>(in, pos, opt, out);
-    case 7:
-      return DecodeStream<T, 7>(in, pos, opt, out);
-    case 8:
-      return DecodeStream<T, 8>(in, pos, opt, out);
-    default:
-      return DataError("unsupported number of sensors");
-  }
+  return ForSensorCount<4>(in.n, 4, [&](auto n) { return DecodeStream<T, decltype(n)::value>(in, pos, opt, out); });
 }
 
 // Monte Carlo: steady rotation (alpha = 0) at |omega| about a given axis, centroid at rest under gravity,

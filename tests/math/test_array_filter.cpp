@@ -98,6 +98,19 @@ ArrayFilterParams<double> MimuParams() {
   return p;
 }
 
+// The algebraic decoder (math/accel_array.hpp) with its documented floors (docs/accel_array.md "Parameters"):
+// 3 sigma of an entry of M, 3 sigma sqrt(sum_i P_ik^2) / sqrt(2), and that times dt for the prediction.
+template <int N>
+tn::math::AccelArrayDecoder<double, N> DocumentedDecoder(const std::array<Vec3d, N>& r, double sigma, double dt) {
+  auto d = tn::math::AccelArrayDecoder<double, N>::Create(r);
+  EXPECT_TRUE(d.ok());
+  auto dp = d->params();
+  dp.omega_sq_floor_radps2 = 3 * sigma * d->P().colwise().norm().maxCoeff() / std::sqrt(2.0);
+  dp.prediction_floor_radps = dp.omega_sq_floor_radps2 * dt;
+  d.value().set_params(dp);
+  return d.value();
+}
+
 // Closed-form motion: omega_k(t) = A_k sin(2 pi f_k t) (zero at t = 0: the filter starts at rest), alpha its
 // derivative; the centroid feels gravity plus a sinusoidal acceleration.
 struct Sines {
@@ -131,17 +144,7 @@ RunStats RunSines(const std::array<Vec3d, N>& r, const ArrayFilterParams<double>
   const auto rc = Centred<N>(r);
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> n01;
-  tn::math::AccelArrayDecoder<double, N> dec;
-  if (decoder != nullptr) {
-    tn::math::AccelArrayParams<double> dp;
-    auto d = tn::math::AccelArrayDecoder<double, N>::Create(r, nullptr, dp);
-    EXPECT_TRUE(d.ok());
-    dec = d.value();
-    // The documented floor rule: 3 sigma of an entry of M, 3 sigma sqrt(sum_i P_ik^2) / sqrt(2).
-    dp.omega_sq_floor_radps2 = 3 * sigma * dec.P().colwise().norm().maxCoeff() / std::sqrt(2.0);
-    dp.prediction_floor_radps = dp.omega_sq_floor_radps2 * dt;
-    dec.set_params(dp);
-  }
+  auto dec = DocumentedDecoder<N>(r, sigma, dt);
   RunStats s, sd;
   long n = 0, n_fast = 0, right = 0, right_dec = 0;
   const long steps = static_cast<long>(duration_s / dt);
@@ -374,11 +377,7 @@ TEST(ArrayFilter, SignThroughReversal) {
     double filt_right = 0, dec_right = 0;
     if (cube) {
       auto f = ArrayFilter<double, 4>::Create(Cube(), nullptr, CubeParams()).value();
-      auto d = tn::math::AccelArrayDecoder<double, 4>::Create(Cube()).value();
-      auto dp = d.params();
-      dp.omega_sq_floor_radps2 = 3 * sigma * d.P().colwise().norm().maxCoeff() / std::sqrt(2.0);
-      dp.prediction_floor_radps = dp.omega_sq_floor_radps2 * dt;
-      d.set_params(dp);
+      auto d = DocumentedDecoder<4>(Cube(), sigma, dt);
       auto first4 = [](const std::array<Vec3d, 8>& a) {
         return std::array<Vec3d, 4>{a[0], a[1], a[2], a[3]};
       };
@@ -392,11 +391,7 @@ TEST(ArrayFilter, SignThroughReversal) {
       auto mp = MimuParams();
       mp.alpha_walk_radps2_per_rts = kSlowAlphaWalk;  // a slow motion: the model says so
       auto f = ArrayFilter<double, 8>::Create(Mimu(), nullptr, mp).value();
-      auto d = tn::math::AccelArrayDecoder<double, 8>::Create(Mimu()).value();
-      auto dp = d.params();
-      dp.omega_sq_floor_radps2 = 3 * sigma * d.P().colwise().norm().maxCoeff() / std::sqrt(2.0);
-      dp.prediction_floor_radps = dp.omega_sq_floor_radps2 * dt;
-      d.set_params(dp);
+      auto d = DocumentedDecoder<8>(Mimu(), sigma, dt);
       filt_right = run(f, [&](auto& e, const std::array<Vec3d, 8>& a, double h) {
         return e.Update(a, nullptr, h)->omega_radps;
       });
@@ -414,11 +409,7 @@ TEST(ArrayFilter, SignThroughReversal) {
 // |omega| over the steady part is within 0.02 rad/s of the truth, and its bias is below a fifth of the decoder's.
 TEST(ArrayFilter, LowRateBiasBelowAlgebraicDecoder) {
   auto filt = ArrayFilter<double, 4>::Create(Cube(), nullptr, CubeParams()).value();
-  auto dec = tn::math::AccelArrayDecoder<double, 4>::Create(Cube()).value();
-  auto dp = dec.params();
-  dp.omega_sq_floor_radps2 = 3 * kCubeSigma_mps2 * dec.P().colwise().norm().maxCoeff() / std::sqrt(2.0);
-  dp.prediction_floor_radps = dp.omega_sq_floor_radps2 * kCubeDt_s;
-  dec.set_params(dp);
+  auto dec = DocumentedDecoder<4>(Cube(), kCubeSigma_mps2, kCubeDt_s);
   const auto rc = Centred<4>(Cube());
   const Vec3d axis = Vec3d(1, 2, 2) / 3.0;
   std::mt19937_64 rng(5);
