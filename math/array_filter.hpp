@@ -40,6 +40,7 @@
 #include <cstdint>
 
 #include <Eigen/Core>
+#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 
@@ -80,6 +81,10 @@ struct ArrayFilterParams {
   T accel_limit_mps2 = T(0);
   /// Same for the gyros, rad/s; 0: no limit.
   T gyro_limit_radps = T(0);
+  /// Measurement update: 1 corrects one sensor at a time (a 3 x 3 innovation each, relinearised after each
+  /// sensor: the cheapest form, for the unit); K > 1 runs K Gauss-Newton iterations of the whole update at once
+  /// (iterated EKF in information form, 9 x 9 solves; all sensors linearised at each iterate). 1..8.
+  int update_iterations = 1;
 };
 
 /// One filtered sample, body frame, with its 1-sigma uncertainties (square roots of the covariance diagonal).
@@ -142,6 +147,11 @@ class ArrayFilter {
   void Propagate(T dt_s);
   // Corrects with one 3-vector measurement z = h(x) + v, v ~ N(0, r_var I), Jacobian H (3 x 9).
   void Correct(const Vec3& innovation, const Eigen::Matrix<T, 3, kStates>& H, T r_var);
+  // Accelerometer i's body-frame reading model at x: h and its Jacobian.
+  void AccelModel(const VecX& x, int i, Vec3* h, Eigen::Matrix<T, 3, kStates>* H) const;
+  // The iterated update over all used sensors (update_iterations > 1). use[i]: accelerometer i not saturated.
+  void CorrectIterated(const Readings& f_body, const std::array<bool, N>& use, const Readings* g_body,
+                       const std::array<bool, N>& use_g);
   ArrayFilterOutput<T> Output() const;
 
   Positions r_{};
@@ -170,7 +180,7 @@ bool ArrayFilter<T, N>::ParamsOk(const ArrayFilterParams<T>& p) {
   for (T v : non_negative) {
     if (!(v >= T(0)) || !std::isfinite(v)) return false;
   }
-  return true;
+  return p.update_iterations >= 1 && p.update_iterations <= 8;
 }
 
 template <typename T, int N>
@@ -272,6 +282,57 @@ void ArrayFilter<T, N>::Correct(const Vec3& innovation, const Eigen::Matrix<T, 3
 }
 
 template <typename T, int N>
+void ArrayFilter<T, N>::AccelModel(const VecX& x, int i, Vec3* h, Eigen::Matrix<T, 3, kStates>* H) const {
+  const Vec3 w = x.template segment<3>(0);
+  const Vec3 al = x.template segment<3>(3);
+  const Vec3 ac = x.template segment<3>(6);
+  const Vec3& r = r_[static_cast<size_t>(i)];
+  *h = ac + al.cross(r) + w.cross(w.cross(r));
+  Mat3 r_skew;
+  r_skew << T(0), -r(2), r(1), r(2), T(0), -r(0), -r(1), r(0), T(0);
+  H->template block<3, 3>(0, 0) = w.dot(r) * Mat3::Identity() + w * r.transpose() - T(2) * r * w.transpose();
+  H->template block<3, 3>(0, 3) = -r_skew;
+  H->template block<3, 3>(0, 6).setIdentity();
+}
+
+template <typename T, int N>
+void ArrayFilter<T, N>::CorrectIterated(const Readings& f_body, const std::array<bool, N>& use,
+                                        const Readings* g_body, const std::array<bool, N>& use_g) {
+  // Gauss-Newton on the MAP cost |x - x0|^2_{P0^-1} + sum |z - h(x)|^2 / r (Bell & Cathey's iterated EKF):
+  // x <- x + A^-1 (H^T (z - h(x)) / r - P0^-1 (x - x0)), A = P0^-1 + H^T H / r; P = A^-1 at the last iterate.
+  const VecX x0 = x_;
+  const Eigen::LDLT<MatX> p0_ldlt(P_);
+  const MatX P0_inv = p0_ldlt.solve(MatX::Identity());
+  const T ra_inv = T(1) / (params_.accel_noise_mps2 * params_.accel_noise_mps2);
+  const T rg_inv = T(1) / (params_.gyro_noise_radps * params_.gyro_noise_radps);
+  VecX x = x0;
+  MatX A = P0_inv;
+  for (int it = 0; it < params_.update_iterations; ++it) {
+    A = P0_inv;
+    VecX b = -(P0_inv * (x - x0));
+    Eigen::Matrix<T, 3, kStates> H;
+    Vec3 h;
+    for (int i = 0; i < N; ++i) {
+      if (!use[static_cast<size_t>(i)]) continue;
+      AccelModel(x, i, &h, &H);
+      A.noalias() += ra_inv * H.transpose() * H;
+      b.noalias() += ra_inv * H.transpose() * (f_body[static_cast<size_t>(i)] - h);
+    }
+    if (g_body != nullptr) {
+      for (int i = 0; i < N; ++i) {
+        if (!use_g[static_cast<size_t>(i)]) continue;
+        A.template block<3, 3>(0, 0).diagonal().array() += rg_inv;
+        b.template segment<3>(0) += rg_inv * ((*g_body)[static_cast<size_t>(i)] - x.template segment<3>(0));
+      }
+    }
+    x += A.ldlt().solve(b);
+  }
+  x_ = x;
+  const MatX P = A.ldlt().solve(MatX::Identity());
+  P_ = T(0.5) * (P + P.transpose());
+}
+
+template <typename T, int N>
 ArrayFilterOutput<T> ArrayFilter<T, N>::Output() const {
   ArrayFilterOutput<T> out;
   out.omega_radps = x_.template segment<3>(0);
@@ -298,45 +359,50 @@ Result<ArrayFilterOutput<T>, ArrayFilterError> ArrayFilter<T, N>::Update(const R
   }
   Propagate(dt_s);
   uint8_t accels_used = 0, gyros_used = 0;
-  const T ra = params_.accel_noise_mps2 * params_.accel_noise_mps2;
-  const T rg = params_.gyro_noise_radps * params_.gyro_noise_radps;
-  Eigen::Matrix<T, 3, kStates> H;
-  // Gyros first: they are linear in omega, so the accelerometers' centripetal terms are then linearised at a
-  // rate that already carries the gyros' information.
-  if (gyro_radps != nullptr) {
-    H.setZero();
-    H.template block<3, 3>(0, 0).setIdentity();
-    for (int i = 0; i < N; ++i) {
-      const Vec3& g_raw = (*gyro_radps)[static_cast<size_t>(i)];
-      if (params_.gyro_limit_radps > T(0) && g_raw.cwiseAbs().maxCoeff() >= params_.gyro_limit_radps) {
-        ++saturated_count_;
-        continue;
-      }
-      const Vec3 g = has_rotations_ ? Vec3(rot_[static_cast<size_t>(i)] * g_raw) : g_raw;
-      Correct(g - x_.template segment<3>(0), H, rg);
-      ++gyros_used;
-    }
-  }
+  // Body-frame readings and which sensors count (not at their limits).
+  Readings f_body, g_body;
+  std::array<bool, N> use{}, use_g{};
   for (int i = 0; i < N; ++i) {
     const size_t k = static_cast<size_t>(i);
     const Vec3& f_raw = accel_mps2[k];
-    if (params_.accel_limit_mps2 > T(0) && f_raw.cwiseAbs().maxCoeff() >= params_.accel_limit_mps2) {
+    use[k] = !(params_.accel_limit_mps2 > T(0) && f_raw.cwiseAbs().maxCoeff() >= params_.accel_limit_mps2);
+    f_body[k] = has_rotations_ ? Vec3(rot_[k] * f_raw) : f_raw;
+    if (use[k]) {
+      ++accels_used;
+    } else {
       ++saturated_count_;
-      continue;
     }
-    const Vec3 f = has_rotations_ ? Vec3(rot_[k] * f_raw) : f_raw;
-    const Vec3 w = x_.template segment<3>(0);
-    const Vec3 al = x_.template segment<3>(3);
-    const Vec3 ac = x_.template segment<3>(6);
-    const Vec3& r = r_[k];
-    const Vec3 h = ac + al.cross(r) + w.cross(w.cross(r));
-    Mat3 r_skew;
-    r_skew << T(0), -r(2), r(1), r(2), T(0), -r(0), -r(1), r(0), T(0);
-    H.template block<3, 3>(0, 0) = w.dot(r) * Mat3::Identity() + w * r.transpose() - T(2) * r * w.transpose();
-    H.template block<3, 3>(0, 3) = -r_skew;
-    H.template block<3, 3>(0, 6).setIdentity();
-    Correct(f - h, H, ra);
-    ++accels_used;
+    if (gyro_radps == nullptr) continue;
+    const Vec3& g_raw = (*gyro_radps)[k];
+    use_g[k] = !(params_.gyro_limit_radps > T(0) && g_raw.cwiseAbs().maxCoeff() >= params_.gyro_limit_radps);
+    g_body[k] = has_rotations_ ? Vec3(rot_[k] * g_raw) : g_raw;
+    if (use_g[k]) {
+      ++gyros_used;
+    } else {
+      ++saturated_count_;
+    }
+  }
+  if (params_.update_iterations > 1) {
+    CorrectIterated(f_body, use, gyro_radps != nullptr ? &g_body : nullptr, use_g);
+  } else {
+    const T ra = params_.accel_noise_mps2 * params_.accel_noise_mps2;
+    const T rg = params_.gyro_noise_radps * params_.gyro_noise_radps;
+    Eigen::Matrix<T, 3, kStates> H;
+    // Gyros first: they are linear in omega, so the accelerometers' centripetal terms are then linearised at a
+    // rate that already carries the gyros' information.
+    if (gyro_radps != nullptr) {
+      H.setZero();
+      H.template block<3, 3>(0, 0).setIdentity();
+      for (int i = 0; i < N; ++i) {
+        if (use_g[static_cast<size_t>(i)]) Correct(g_body[static_cast<size_t>(i)] - x_.template segment<3>(0), H, rg);
+      }
+    }
+    for (int i = 0; i < N; ++i) {
+      if (!use[static_cast<size_t>(i)]) continue;
+      Vec3 h;
+      AccelModel(x_, i, &h, &H);
+      Correct(f_body[static_cast<size_t>(i)] - h, H, ra);
+    }
   }
   if (!x_.allFinite() || !P_.allFinite()) {
     Reset();

@@ -15,7 +15,8 @@ experiment are then reported with the value chosen there (and vice versa). `--ch
 hold on every experiment decoded (sign >= 95 %, RMS <= 480 deg/s); exit 77 when the data are absent (ctest skip).
 
 Usage: mimu4444_decode.py --tnav build/host/bin/tnav [--data DIR] --work DIR [--experiments 1,2]
-                          [--alpha-walk X] [--accel-noise X] [--tune-on N] [--algebraic] [--plot] [--check]
+                          [--alpha-walk X] [--accel-noise X] [--alpha-tau S] [--iterations K] [--tune-on N]
+                          [--algebraic] [--align] [--check]
 """
 import argparse
 import gzip
@@ -158,7 +159,7 @@ def evaluate(work, exp, decoded, i_dyn):
             "rms_unsat": math.sqrt(sq_ok / n_ok) * deg, "n_unsat": n_ok}
 
 
-def decode(tnav, work, exp, alpha_walk, accel_noise, tag, algebraic=False, alpha_tau=0.0, check=True):
+def decode(tnav, work, exp, alpha_walk, accel_noise, tag, algebraic=False, alpha_tau=0.0, check=True, iterations=1):
     out = os.path.join(work, "exp_%d_%s.csv" % (exp, tag))
     pos = os.path.join(work, "positions_m.csv")
     if algebraic:
@@ -167,7 +168,7 @@ def decode(tnav, work, exp, alpha_walk, accel_noise, tag, algebraic=False, alpha
     else:
         if run([tnav, "decode", "--filter", "--input", os.path.join(work, "exp_%d_accel.csv" % exp), "--positions", pos,
              "--accel-noise", str(accel_noise), "--alpha-walk", str(alpha_walk), "--alpha-tau", str(alpha_tau),
-             "--accel-limit", "156", "--output", out], check) is None:
+             "--accel-limit", "156", "--iterations", str(iterations), "--output", out], check) is None:
             return None
     return out
 
@@ -182,6 +183,7 @@ def main():
     ap.add_argument("--alpha-walk", type=float, default=None)
     ap.add_argument("--accel-noise", type=float, default=0.04)
     ap.add_argument("--alpha-tau", type=float, default=0.0)
+    ap.add_argument("--iterations", type=int, default=1)
     ap.add_argument("--tune-on", type=int, default=None)
     ap.add_argument("--algebraic", action="store_true")
     ap.add_argument("--align", action="store_true")
@@ -205,7 +207,8 @@ def main():
         for noise in (0.04, 0.1, 0.2):
             for tau in (0.0, 0.1):
                 for aw in (30, 100, 300, 1000):
-                    out = decode(a.tnav, a.work, a.tune_on, aw, noise, "tune", alpha_tau=tau, check=False)
+                    out = decode(a.tnav, a.work, a.tune_on, aw, noise, "tune", alpha_tau=tau, check=False,
+                                 iterations=a.iterations)
                     if out is None:
                         print("tune on exp_%d: --accel-noise %g --alpha-tau %g --alpha-walk %g: diverged" %
                               (a.tune_on, noise, tau, aw))
@@ -220,11 +223,11 @@ def main():
     ok = True
     for e in exps:
         aw = a.alpha_walk if a.alpha_walk is not None else 1000.0
-        r = evaluate(a.work, e, decode(a.tnav, a.work, e, aw, a.accel_noise, "filter", alpha_tau=a.alpha_tau),
-                     prepared[e])
-        print("exp_%d filter (--alpha-walk %g --accel-noise %g --alpha-tau %g): sign right %.2f %% of %d samples > 500 deg/s; "
+        r = evaluate(a.work, e, decode(a.tnav, a.work, e, aw, a.accel_noise, "filter", alpha_tau=a.alpha_tau,
+                                       iterations=a.iterations), prepared[e])
+        print("exp_%d filter (--alpha-walk %g --accel-noise %g --alpha-tau %g --iterations %d): sign right %.2f %% of %d samples > 500 deg/s; "
               "omega RMS %.0f deg/s (%d samples), %.0f deg/s without saturated gyros (%d)" %
-              (e, aw, a.accel_noise, a.alpha_tau, 100 * r["sign"], r["fast"], r["rms_all"], r["n_all"], r["rms_unsat"], r["n_unsat"]))
+              (e, aw, a.accel_noise, a.alpha_tau, a.iterations, 100 * r["sign"], r["fast"], r["rms_all"], r["n_all"], r["rms_unsat"], r["n_unsat"]))
         ok = ok and r["sign"] >= 0.95 and r["rms_all"] <= 480
         if a.algebraic:
             ra = evaluate(a.work, e, decode(a.tnav, a.work, e, 0, 0, "algebraic", algebraic=True), prepared[e])

@@ -36,6 +36,7 @@ void Usage(std::FILE* out) {
                "       tnav decode --filter --input FILE.csv [--cube-side-m S | --positions FILE.csv] [--gyros]\n"
                "                   [--output FILE.csv] [--float] [--reset-at T[,T...]] [--accel-noise X] [--gyro-noise X]\n"
                "                   [--alpha-walk X] [--alpha-tau S] [--accel-walk X] [--accel-limit X] [--gyro-limit X]\n"
+               "                   [--iterations K]\n"
                "       tnav decode --noise-study [--sigma-mg 5] [--cube-side-m 0.1] [--samples 20000] [--seed 1]\n"
                "\n"
                "Decodes N = 4..%d triaxial accelerometers (gyro-free IMU, Parsa, Angeles & Misra 2004) into the\n"
@@ -78,6 +79,8 @@ void Usage(std::FILE* out) {
                "  --accel-walk X       centroid specific-force random walk, m/s^2 per sqrt(s) (default 50)\n"
                "  --accel-limit X      skip a sensor for the sample when an axis reads |f| >= X, m/s^2 (saturation;\n"
                "                       default 0: no limit); --gyro-limit X the same for the gyros, rad/s\n"
+               "  --iterations K       1 (default): one sensor at a time; K = 2..8: K Gauss-Newton iterations of\n"
+               "                       the whole update (iterated EKF, all sensors relinearised at each)\n"
                "  --reset-at T         the filter restarts at rest (omega = alpha = 0) at these times\n"
                "\n"
                "--noise-study: white noise of sigma-mg per axis on every reading, steady rotation at a range of\n"
@@ -272,6 +275,7 @@ int FilterStream(Input& in, const std::vector<Eigen::Vector3d>& pos, const Optio
   params.accel_walk_mps2_per_rts = static_cast<T>(pd.accel_walk_mps2_per_rts);
   params.accel_limit_mps2 = static_cast<T>(pd.accel_limit_mps2);
   params.gyro_limit_radps = static_cast<T>(pd.gyro_limit_radps);
+  params.update_iterations = pd.update_iterations;
   auto filt = F::Create(r, nullptr, params);
   if (!filt.ok()) return DataError(std::string("bad filter set-up: ") + tn::math::ArrayFilterErrorText(filt.error()));
   if (std::fprintf(out, "%s\n", kOutHeader) < 0) return WriteError();
@@ -397,7 +401,7 @@ bool ParseTimes(const char* text, std::vector<double>* out, std::string& why) {
 
 int RunDecode(int argc, char** argv) {
   Options opt;
-  long long samples = opt.samples, seed = opt.seed;
+  long long samples = opt.samples, seed = opt.seed, iterations = 1;
   tn::host::tools::args::Parser args("tnav decode");
   args.Text("--input", &opt.input)
       .Text("--output", &opt.output)
@@ -420,12 +424,14 @@ int RunDecode(int argc, char** argv) {
       .Number("--alpha-tau", &opt.filter_params.alpha_time_constant_s, 0.0, 1.0e9)
       .Number("--accel-walk", &opt.filter_params.accel_walk_mps2_per_rts, 0.0, 1.0e9, nullptr, true)
       .Number("--accel-limit", &opt.filter_params.accel_limit_mps2, 0.0, 1.0e9)
-      .Number("--gyro-limit", &opt.filter_params.gyro_limit_radps, 0.0, 1.0e9);
+      .Number("--gyro-limit", &opt.filter_params.gyro_limit_radps, 0.0, 1.0e9)
+      .Integer("--iterations", &iterations, 1, 8);
   if (const int rc = args.Run(argc, argv, 1, Usage); rc >= 0) return rc;
   opt.samples = static_cast<long>(samples);
+  opt.filter_params.update_iterations = static_cast<int>(iterations);
   opt.seed = static_cast<unsigned>(seed);
-  const char* filter_only[] = {"--gyros",     "--accel-noise", "--gyro-noise", "--alpha-walk",
-                               "--alpha-tau", "--accel-walk",  "--accel-limit", "--gyro-limit"};
+  const char* filter_only[] = {"--gyros",      "--accel-noise", "--gyro-noise", "--alpha-walk", "--alpha-tau",
+                               "--accel-walk", "--accel-limit", "--gyro-limit", "--iterations"};
   for (const char* name : filter_only) {
     if (!opt.filter && args.Seen(name)) return ArgError(name, " applies to --filter only");
   }

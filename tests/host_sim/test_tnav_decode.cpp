@@ -487,7 +487,9 @@ TEST(TnavDecode, FilterTracksIndependentMotions) {
     const Trajectory tr = RandomTrajectory(rng);
     const fs::path in = TempDir() / ("filter_" + std::to_string(trial) + ".csv");
     const auto truth = WriteInput(tr, cube, 200.0, 400, in);
-    const ToolRun run = Exec("decode --filter --accel-noise 0.001 --alpha-walk 300 --input " + in.string());
+    // One sensor at a time on the first trials, the iterated update on the last.
+    const std::string form = trial < 2 ? "" : " --iterations 3";
+    const ToolRun run = Exec("decode --filter --accel-noise 0.001 --alpha-walk 300" + form + " --input " + in.string());
     ASSERT_EQ(run.status, 0) << run.out;
     std::string header;
     const auto rows = ReadOutput(run.out, &header);
@@ -558,7 +560,8 @@ TEST(TnavDecode, FilterArguments) {
   WriteText(in, kHeader4 + "0,0,0,9.81,0,0,9.81,0,0,9.81,0,0,9.81\n");
   for (const char* bad : {"--filter --flags", "--filter --omega-sq-floor 1", "--filter --rest-time 1",
                           "--filter --accel-noise 0", "--filter --alpha-walk -1", "--accel-noise 0.1",
-                          "--filter --noise-study"}) {
+                          "--filter --noise-study", "--filter --iterations 9", "--filter --iterations 0",
+                          "--iterations 2"}) {
     const ToolRun r = Exec(std::string("decode ") + bad + " --input " + in.string());
     EXPECT_EQ(r.status, 2) << bad << ": " << r.out;
     EXPECT_NE(r.out.find("tnav decode: error:"), std::string::npos) << bad;

@@ -323,6 +323,14 @@ TEST(ArrayFilter, MimuClosedFormMotion) {
               dec.rms_alpha_radps2);
   EXPECT_GE(s.sign_right, 0.995);
   EXPECT_LT(s.rms_omega_radps, 0.25 * dec.rms_omega_radps);
+  // The iterated update (4 Gauss-Newton iterations) on the same readings: no worse, and the sign as well kept.
+  auto params = MimuParams();
+  params.update_iterations = 4;
+  const RunStats it = RunSines<8>(Mimu(), params, m, kMimuDt_s, kMimuSigma_mps2, 20.0, 500 * kPi / 180, 2);
+  std::printf("mimu closed form, 4 iterations: omega RMS %.4f rad/s, sign right %.4f\n", it.rms_omega_radps,
+              it.sign_right);
+  EXPECT_GE(it.sign_right, 0.995);
+  EXPECT_LE(it.rms_omega_radps, 1.05 * s.rms_omega_radps);
 }
 
 // GIVEN a rotation about a fixed axis that reverses slowly through zero at constant alpha (+2 -> -2 rad/s in 16 s
@@ -446,22 +454,26 @@ TEST(ArrayFilter, WithinTwiceCramerRaoBound) {
   struct Case {
     const char* name;
     double alpha_walk;
+    int iterations;
   };
-  for (const Case& c : {Case{"cube", 30.0}, Case{"mimu", 10.0}, Case{"mimu", 100.0}, Case{"mimu", 300.0}}) {
+  for (const Case& c : {Case{"cube", 30.0, 1}, Case{"mimu", 10.0, 1}, Case{"mimu", 100.0, 1}, Case{"mimu", 300.0, 1},
+                        Case{"cube", 30.0, 4}, Case{"mimu", 300.0, 4}}) {
     const bool cube = c.name[0] == 'c';
     double rms = 0, crb = 0, pcrb = 0;
     if (cube) {
       auto p = CubeParams();
       p.alpha_walk_radps2_per_rts = c.alpha_walk;
+      p.update_iterations = c.iterations;
       FilterVersusPcrb<4>(Cube(), p, kCubeDt_s, 400, 40, 100, &rms, &crb, &pcrb);
     } else {
       auto p = MimuParams();
       p.alpha_walk_radps2_per_rts = c.alpha_walk;
+      p.update_iterations = c.iterations;
       FilterVersusPcrb<8>(Mimu(), p, kMimuDt_s, 150, 40, 30, &rms, &crb, &pcrb);
     }
-    std::printf("%s, alpha walk %g: filter omega RMS %.5f rad/s, CRB along the trajectories %.5f (ratio %.3f), "
-                "Bayesian CRB %.5f (ratio %.3f)\n",
-                c.name, c.alpha_walk, rms, crb, rms / crb, pcrb, rms / pcrb);
+    std::printf("%s, alpha walk %g, %d iteration(s): filter omega RMS %.5f rad/s, CRB along the trajectories %.5f "
+                "(ratio %.3f), Bayesian CRB %.5f (ratio %.3f)\n",
+                c.name, c.alpha_walk, c.iterations, rms, crb, rms / crb, pcrb, rms / pcrb);
     EXPECT_LT(rms, 2.0 * crb) << c.name << " " << c.alpha_walk;
     EXPECT_GT(rms, 0.8 * crb) << c.name << " " << c.alpha_walk;
     EXPECT_GT(rms, 0.8 * pcrb) << c.name << " " << c.alpha_walk;
@@ -579,6 +591,11 @@ TEST(ArrayFilter, RejectsBadInput) {
   q = p;
   q.alpha_time_constant_s = -1;
   EXPECT_EQ(Filter4::Create(Cube(), nullptr, q).error(), ArrayFilterError::kBadParams);
+  for (int iterations : {0, 9}) {
+    q = p;
+    q.update_iterations = iterations;
+    EXPECT_EQ(Filter4::Create(Cube(), nullptr, q).error(), ArrayFilterError::kBadParams);
+  }
   std::array<Vec3d, 4> same = {Vec3d(1, 1, 1), Vec3d(1, 1, 1), Vec3d(1, 1, 1), Vec3d(1, 1, 1)};
   EXPECT_EQ(Filter4::Create(same, nullptr, p).error(), ArrayFilterError::kDegenerateLayout);
   auto nanpos = Cube();

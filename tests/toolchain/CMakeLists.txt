@@ -21,6 +21,6 @@ foreach(exp_params "1;0.1;300" "2;0.2;1000")
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/toolchain/mimu4444_decode.py --tnav $<TARGET_FILE:tnav>
                    --data ${CMAKE_SOURCE_DIR}/../shared/data/array/mimu4444
                    --work ${CMAKE_CURRENT_BINARY_DIR}/mimu4444_exp_${exp} --experiments ${exp}
-                   --accel-noise ${noise} --alpha-walk ${walk} --check)
+                   --accel-noise ${noise} --alpha-walk ${walk} --iterations 4 --check)
   set_tests_properties(toolchain.mimu4444_filter_exp_${exp} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
