@@ -292,6 +292,32 @@ struct CsvInput {
   std::string path_;
 };
 
+/// The argument loop of a plot with up to two positional files: --out/--size (Outputs), then
+/// named(option, value) for an option that takes a value ("" when the option is not known: false, or false with
+/// err set), positionals in order into first and second. 0, or the exit code (an argument error).
+template <typename Named>
+int ParsePlotArgs(int argc, char** argv, Outputs& out, std::string* first, std::string* second, Named&& named) {
+  std::string err;
+  for (int i = 2; i < argc; ++i) {
+    const int o = out.Option(argc, argv, i, err);
+    if (o < 0) return ArgError(err);
+    if (o > 0) continue;
+    const std::string a = argv[i];
+    if (a[0] == '-' && i + 1 < argc && named(a, argv[i + 1], err)) {
+      ++i;
+    } else if (!err.empty()) {
+      return ArgError(err);
+    } else if (a[0] != '-' && first->empty()) {
+      *first = a;
+    } else if (a[0] != '-' && second != nullptr && second->empty()) {
+      *second = a;
+    } else {
+      return ArgError("unknown or incomplete option '" + a + "'");
+    }
+  }
+  return 0;
+}
+
 // ---- calibration -----------------------------------------------------------------------------------------
 
 int PlotCalibration(int argc, char** argv) {
@@ -735,21 +761,13 @@ double WrapDeg(double d) { return std::remainder(d, 360.0); }
 int PlotIns(int argc, char** argv) {
   std::string sol_path, truth_path, outages_path, err;
   Outputs out;
-  for (int i = 2; i < argc; ++i) {
-    const int o = out.Option(argc, argv, i, err);
-    if (o < 0) return ArgError(err);
-    if (o > 0) continue;
-    const std::string a = argv[i];
-    if (a == "--outages" && i + 1 < argc) {
-      outages_path = argv[++i];
-    } else if (a[0] != '-' && sol_path.empty()) {
-      sol_path = a;
-    } else if (a[0] != '-' && truth_path.empty()) {
-      truth_path = a;
-    } else {
-      return ArgError("unknown or incomplete option '" + a + "'");
-    }
-  }
+  if (const int arg_rc = ParsePlotArgs(argc, argv, out, &sol_path, &truth_path,
+                                       [&](const std::string& a, const char* v, std::string&) {
+                                         if (a != "--outages") return false;
+                                         outages_path = v;
+                                         return true;
+                                       }))
+    return arg_rc;
   if (sol_path.empty()) return ArgError("plot ins needs SOLUTION.nav");
   out.Default(sol_path, "ins");
   if (!tn::host::CheckOutputsAreNotInputs({sol_path, truth_path, outages_path}, out.files, err)) return ArgError(err);
@@ -932,22 +950,15 @@ int PlotDecode(int argc, char** argv) {
   std::string input, reference, err;
   double from_s = -1e300, to_s = 1e300;
   Outputs out;
-  for (int i = 2; i < argc; ++i) {
-    const int o = out.Option(argc, argv, i, err);
-    if (o < 0) return ArgError(err);
-    if (o > 0) continue;
-    const std::string a = argv[i];
-    if ((a == "--from" || a == "--to") && i + 1 < argc) {
-      if (!tn::host::tools::csv::ParseDecimal(argv[++i], a == "--from" ? &from_s : &to_s))
-        return ArgError(a + " needs a decimal time in seconds");
-    } else if (a[0] != '-' && input.empty()) {
-      input = a;
-    } else if (a[0] != '-' && reference.empty()) {
-      reference = a;
-    } else {
-      return ArgError("unknown or incomplete option '" + a + "'");
-    }
-  }
+  const int rc = ParsePlotArgs(argc, argv, out, &input, &reference,
+                               [&](const std::string& a, const char* v, std::string& why) {
+                                 if (a != "--from" && a != "--to") return false;
+                                 if (tn::host::tools::csv::ParseDecimal(v, a == "--from" ? &from_s : &to_s))
+                                   return true;
+                                 why = a + " needs a decimal time in seconds";
+                                 return false;
+                               });
+  if (rc != 0) return rc;
   if (input.empty()) return ArgError("plot decode needs DECODED.csv (tnav decode --output)");
   if (!(from_s < to_s)) return ArgError("--from must be before --to");
   out.Default(input, "decode");

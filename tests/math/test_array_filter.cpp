@@ -82,21 +82,16 @@ Mat3d BottomChip() {
   return R;
 }
 
-ArrayFilterParams<double> CubeParams() {
+// The filter told the sensors' noise and how fast alpha may change (rad/s^2 per sqrt(s)).
+ArrayFilterParams<double> Params(double sigma_mps2, double alpha_walk) {
   ArrayFilterParams<double> p;
-  p.accel_noise_mps2 = kCubeSigma_mps2;
-  p.alpha_walk_radps2_per_rts = 30.0;
+  p.accel_noise_mps2 = sigma_mps2;
+  p.alpha_walk_radps2_per_rts = alpha_walk;
   p.initial_alpha_sigma_radps2 = 10.0;
   return p;
 }
-
-ArrayFilterParams<double> MimuParams() {
-  ArrayFilterParams<double> p;
-  p.accel_noise_mps2 = kMimuSigma_mps2;
-  p.alpha_walk_radps2_per_rts = 300.0;
-  p.initial_alpha_sigma_radps2 = 10.0;
-  return p;
-}
+ArrayFilterParams<double> CubeParams() { return Params(kCubeSigma_mps2, 30.0); }
+ArrayFilterParams<double> MimuParams() { return Params(kMimuSigma_mps2, 300.0); }
 
 // The algebraic decoder (math/accel_array.hpp) with its documented floors (docs/accel_array.md "Parameters"):
 // 3 sigma of an entry of M, 3 sigma sqrt(sum_i P_ik^2) / sqrt(2), and that times dt for the prediction.
