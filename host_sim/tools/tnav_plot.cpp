@@ -292,9 +292,9 @@ struct CsvInput {
   std::string path_;
 };
 
-/// The argument loop of a plot with up to two positional files: --out/--size (Outputs), then
-/// named(option, value) for an option that takes a value ("" when the option is not known: false, or false with
-/// err set), positionals in order into first and second. 0, or the exit code (an argument error).
+/// The argument loop of every plot: --out/--size (Outputs); named(option, value, err) for an option followed
+/// by a value (true: taken; false: not this plot's option, or a bad value with err set); the rest are the
+/// positional files, in order into first and second (second may be null). 0, or the exit code of ArgError.
 template <typename Named>
 int ParsePlotArgs(int argc, char** argv, Outputs& out, std::string* first, std::string* second, Named&& named) {
   std::string err;
@@ -325,25 +325,22 @@ int PlotCalibration(int argc, char** argv) {
   double g = NAN, field = NAN;
   Outputs out;
   std::string err;
-  for (int i = 2; i < argc; ++i) {
-    const int o = out.Option(argc, argv, i, err);
-    if (o < 0) return ArgError(err);
-    if (o > 0) continue;
-    const std::string a = argv[i];
-    const bool has_v = i + 1 < argc;
-    if (a == "--sensor" && has_v) {
-      sensor = argv[++i];
-    } else if (a == "--g-mps2" && has_v) {
-      if (!ParseNumber(argv[++i], &g) || !(g >= 1 && g <= 100)) return ArgError("--g-mps2 must be in [1, 100] m/s^2");
-    } else if (a == "--field-nt" && has_v) {
-      if (!ParseNumber(argv[++i], &field) || !(field > 1000 && field < 100000))
-        return ArgError("--field-nt must be in (1000, 100000) nT");
-    } else if (a[0] != '-' && input.empty()) {
-      input = a;
-    } else {
-      return ArgError("unknown or incomplete option '" + a + "'");
-    }
-  }
+  if (const int arg_rc = ParsePlotArgs(argc, argv, out, &input, nullptr,
+                                       [&](const std::string& a, const char* v, std::string& why) {
+                                         if (a == "--sensor") {
+                                           sensor = v;
+                                         } else if (a == "--g-mps2") {
+                                           if (!ParseNumber(v, &g) || !(g >= 1 && g <= 100))
+                                             return why = "--g-mps2 must be in [1, 100] m/s^2", false;
+                                         } else if (a == "--field-nt") {
+                                           if (!ParseNumber(v, &field) || !(field > 1000 && field < 100000))
+                                             return why = "--field-nt must be in (1000, 100000) nT", false;
+                                         } else {
+                                           return false;
+                                         }
+                                         return true;
+                                       }))
+    return arg_rc;
   if (input.empty()) return ArgError("plot calibration needs SESSION.csv");
   if (sensor != "accel" && sensor != "mag") return ArgError("--sensor must be accel or mag");
   if (sensor == "accel" && !std::isnan(field)) return ArgError("--field-nt is for --sensor mag");
@@ -504,17 +501,9 @@ void EastNorth(double lat0_deg, double lon0_deg, double h_m, double lat_deg, dou
 int PlotReplay(int argc, char** argv) {
   std::string input, err;
   Outputs out;
-  for (int i = 2; i < argc; ++i) {
-    const int o = out.Option(argc, argv, i, err);
-    if (o < 0) return ArgError(err);
-    if (o > 0) continue;
-    const std::string a = argv[i];
-    if (a[0] != '-' && input.empty()) {
-      input = a;
-    } else {
-      return ArgError("unknown or incomplete option '" + a + "'");
-    }
-  }
+  if (const int arg_rc = ParsePlotArgs(argc, argv, out, &input, nullptr,
+                                       [](const std::string&, const char*, std::string&) { return false; }))
+    return arg_rc;
   if (input.empty()) return ArgError("plot replay needs NAV.csv (tetranav-sim --replay FILE --out NAV.csv)");
   out.Default(input, "replay");
   if (!tn::host::CheckOutputsAreNotInputs({input}, out.files, err)) return ArgError(err);
