@@ -123,6 +123,16 @@ struct Sines {
   static Vec3d Accel(double t) { return Vec3d(2 * std::sin(3 * t), -1.5 * std::cos(2 * t), -kG + std::sin(5 * t)); }
 };
 
+// The readings of the closed-form motion at t with white noise of sigma per axis.
+template <int N>
+std::array<Vec3d, N> NoisyReadings(const std::array<Vec3d, N>& rc, const Sines& m, double t, double sigma,
+                                   std::mt19937_64& rng) {
+  std::normal_distribution<double> n01;
+  auto f = Forward<N>(rc, Sines::Accel(t), m.Alpha(t), m.Omega(t));
+  for (auto& v : f) v += sigma * Vec3d(n01(rng), n01(rng), n01(rng));
+  return f;
+}
+
 struct RunStats {
   double rms_omega_radps = 0;  // vector RMS error
   double sign_right = 0;       // fraction of samples with |omega| > min_rate where omega_est . omega > 0
@@ -138,7 +148,6 @@ RunStats RunSines(const std::array<Vec3d, N>& r, const ArrayFilterParams<double>
   EXPECT_TRUE(filt.ok());
   const auto rc = Centred<N>(r);
   std::mt19937_64 rng(seed);
-  std::normal_distribution<double> n01;
   auto dec = DocumentedDecoder<N>(r, sigma, dt);
   RunStats s, sd;
   long n = 0, n_fast = 0, right = 0, right_dec = 0;
@@ -146,8 +155,7 @@ RunStats RunSines(const std::array<Vec3d, N>& r, const ArrayFilterParams<double>
   for (long k = 0; k <= steps; ++k) {
     const double t = static_cast<double>(k) * dt;
     const Vec3d w = m.Omega(t), al = m.Alpha(t);
-    auto f = Forward<N>(rc, Sines::Accel(t), al, w);
-    for (auto& v : f) v += sigma * Vec3d(n01(rng), n01(rng), n01(rng));
+    const auto f = NoisyReadings<N>(rc, m, t, sigma, rng);
     auto o = filt.value().Update(f, nullptr, k == 0 ? 0.0 : dt);
     EXPECT_TRUE(o.ok());
     s.rms_omega_radps += (o->omega_radps - w).squaredNorm();
@@ -486,12 +494,10 @@ TEST(ArrayFilter, RotatedSensorsDecodeAsAligned) {
   auto rotated = ArrayFilter<double, 8>::Create(r, &rot, MimuParams()).value();
   const Sines m{Vec3d(15.0, 12.0, 20.0), Vec3d(1.3, 2.1, 3.7)};
   std::mt19937_64 rng(3);
-  std::normal_distribution<double> n01;
   double worst = 0;
   for (int k = 0; k < 300; ++k) {
     const double t = k * kMimuDt_s;
-    auto f = Forward<8>(rc, Sines::Accel(t), m.Alpha(t), m.Omega(t));
-    for (auto& v : f) v += kMimuSigma_mps2 * Vec3d(n01(rng), n01(rng), n01(rng));
+    const auto f = NoisyReadings<8>(rc, m, t, kMimuSigma_mps2, rng);
     std::array<Vec3d, 8> g = f, fs = f, gs;
     for (int i = 0; i < 8; ++i) {
       const size_t j = static_cast<size_t>(i);
@@ -616,12 +622,10 @@ TEST(ArrayFilter, FloatFollowsDouble) {
   const Sines m{Vec3d(12.6, 8.0, 10.0), Vec3d(0.5, 0.7, 0.3)};
   const auto rc = Centred<4>(Cube());
   std::mt19937_64 rng(4);
-  std::normal_distribution<double> n01;
   double worst = 0;
   for (int k = 0; k < 2000; ++k) {
     const double t = k * kCubeDt_s;
-    auto f = Forward<4>(rc, Sines::Accel(t), m.Alpha(t), m.Omega(t));
-    for (auto& v : f) v += kCubeSigma_mps2 * Vec3d(n01(rng), n01(rng), n01(rng));
+    const auto f = NoisyReadings<4>(rc, m, t, kCubeSigma_mps2, rng);
     std::array<Eigen::Vector3f, 4> f32;
     for (int i = 0; i < 4; ++i) f32[static_cast<size_t>(i)] = f[static_cast<size_t>(i)].cast<float>();
     const double h = k == 0 ? 0.0 : kCubeDt_s;
