@@ -1,9 +1,11 @@
 #!/bin/sh
-# Regenerates the panel screenshot and the three example plots shown in docs/panel.md and docs/plots.md:
+# Regenerates the panel screenshot and the example plots shown in docs/panel.md and docs/plots.md:
 #   docs/images/panel.png             headless Chromium on `tnav panel --replay` (tests/host_sim/panel_browser_test.py)
 #   docs/images/plot_calibration.png  tnav plot calibration on the imucal session (tests/data/calib/imucal)
 #   docs/images/plot_replay.png       tnav plot replay on the 120 s demo drive with a 20 s GPS outage
 #   docs/images/plot_ins.png          tnav plot ins: that replay against the generator's truth, outage shaded
+#   docs/images/plot_decode.png       tnav plot decode: the array filter against the gyros on the MIMU4444 board
+#                                     (only when ../shared/data/array/mimu4444 is present)
 # Needs the host build (build/host/bin/tnav, tetranav-sim) and the packages of toolchain/setup.sh.
 set -eu
 cd "$(dirname "$0")/.."
@@ -35,4 +37,13 @@ awk -F, 'NR > 1 && $2 == 1 { print 0, $1, $3, $4, $5, $6, $7, $8, $9, $10, $11 }
 awk -F, 'NR > 1 { print 0, $1, $2, $3, $4, $5, $6, $7, $8, $9, $10 }' "$W/truth.csv" > "$W/truth.nav"
 echo "70 90" > "$W/outages.txt"
 $BIN/tnav plot ins "$W/solution.nav" "$W/truth.nav" --outages "$W/outages.txt" --size 860,760 --out "$OUT/plot_ins.png"
+
+# The MIMU4444 experiment 2 decoded from its accelerometers by the array filter (docs/accel_array.md).
+if /usr/bin/python3 toolchain/mimu4444_decode.py --tnav $BIN/tnav --work "$W/mimu" --experiments 2 \
+     --accel-noise 0.2 --alpha-walk 1000 --iterations 4 > /dev/null; then
+  $BIN/tnav plot decode "$W/mimu/exp_2_filter.csv" "$W/mimu/exp_2_gyro.csv" --from 540 --to 543 --size 1000,700 \
+    --out "$OUT/plot_decode.png"
+else
+  echo "make_doc_images: ../shared/data/array/mimu4444 absent: plot_decode.png kept"
+fi
 ls -l "$OUT"
