@@ -1,8 +1,8 @@
 # Pure navigation math: no I/O, no clock, no heap. Builds for host and target.
 # math/ins/ is its own library (tn_ins, math/ins/CMakeLists.txt).
 tn_add_pure_library(tn_math ${CMAKE_CURRENT_SOURCE_DIR} SOURCES
-  accel_array.cpp air_data.cpp air_data_sensor.cpp atmosphere.cpp compass.cpp geodesy.cpp humidity.cpp imu6.cpp
-  magnetic_model.cpp strapdown.cpp vertical_speed.cpp)
+  accel_array.cpp array_filter.cpp air_data.cpp air_data_sensor.cpp atmosphere.cpp compass.cpp geodesy.cpp
+  humidity.cpp imu6.cpp magnetic_model.cpp strapdown.cpp vertical_speed.cpp)
 # -Os on the board for the models of the slower sensors (air data 25 Hz, the WMM once a second at most); the
 # 200 Hz path (accel_array, imu6, strapdown, geodesy) keeps -O2, and compass.cpp too: it defines out-of-line
 # Vector3 norms that the 200 Hz code calls (toolchain/check_size_optimized.py).
