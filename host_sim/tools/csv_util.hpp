@@ -100,40 +100,4 @@ inline std::vector<std::string> SplitLoose(const std::string& line) {
   return out;
 }
 
-/// Reads a sensor positions file (header x_m,y_m,z_m, one row per sensor, metres) into *pos. Returns "" or the
-/// error message (tnav decode --positions, tnav calibrate array --positions).
-inline std::string ReadPositions(const std::string& path, std::vector<Eigen::Vector3d>* pos) {
-  std::string err;
-  std::FILE* f = tn::host::OpenInput(path, err);
-  if (f == nullptr) return "positions: " + err;
-  struct Closer {
-    std::FILE* f;
-    ~Closer() { tn::host::CloseInput(f); }
-  } closer{f};
-  tn::host::LineReader in(f);
-  std::string line;
-  auto st = in.Next(line);
-  if (st == tn::host::LineReader::kError) return "positions '" + path + "': " + in.error();
-  if (st == tn::host::LineReader::kEnd) return "positions file is empty (expected header x_m,y_m,z_m)";
-  const auto head = SplitCsv(line);
-  if (head.size() != 3 || head[0] != "x_m" || head[1] != "y_m" || head[2] != "z_m") {
-    return "positions header must be x_m,y_m,z_m";
-  }
-  while ((st = in.Next(line)) == tn::host::LineReader::kLine) {
-    const long row = in.line_no();
-    if (line.empty()) continue;
-    const auto cells = SplitCsv(line);
-    double v[3];
-    if (cells.size() != 3) return "positions line " + std::to_string(row) + ": expected 3 columns";
-    for (int k = 0; k < 3; ++k) {
-      if (!ParseNumber(cells[static_cast<std::size_t>(k)], &v[k])) {
-        return "positions line " + std::to_string(row) + ": not a finite number";
-      }
-    }
-    pos->emplace_back(v[0], v[1], v[2]);
-  }
-  if (st == tn::host::LineReader::kError) return "positions '" + path + "': " + in.error();
-  return "";
-}
-
 }  // namespace tn::host::tools::csv

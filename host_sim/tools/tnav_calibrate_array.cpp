@@ -17,6 +17,7 @@
 #include "calib/fit.hpp"
 #include "math/accel_array.hpp"
 #include "host_sim/host_io.hpp"
+#include "host_sim/tools/array_description.hpp"
 #include "host_sim/tools/csv_util.hpp"
 #include "host_sim/tools/tnav_calibrate.hpp"
 #include "math/units.hpp"
@@ -50,7 +51,10 @@ const char kArrayUsage[] =
     "                      temp_c             sensor temperature, degC\n"
     "  --cube-side-m S   nominal layout: alternate corners of a cube of side S (default 0.1; N = 4), as in\n"
     "                    tnav decode\n"
-    "  --positions FILE  nominal positions, header x_m,y_m,z_m, one row per sensor (as in tnav decode)\n"
+    "  --positions FILE  array description as in tnav decode: nominal positions x_m,y_m,z_m, one row per\n"
+    "                    sensor, optionally each sensor's rotation to the array frame (r11..r33 or\n"
+    "                    roll_deg,pitch_deg,yaw_deg): the readings are turned into the array frame before the\n"
+    "                    fits, and each reported matrix maps the sensor's raw axes to the body frame\n"
     "  --g-mps2 G, --lat-deg L [--alt-m H]  reference gravity (default 9.80665)\n"
     "  --json            one JSON object: per-sensor bias/matrix/std errors/residuals/verdict, P, P_nominal,\n"
     "                    rotation residuals with both, verdict\n"
@@ -274,8 +278,9 @@ int Report(const std::vector<Vec3>& positions, double g, const std::string& g_so
 }
 
 template <int N>
-int Calibrate(const Session& s, const std::vector<Vec3>& positions, double g, const std::string& g_source,
-              bool json) {
+int Calibrate(const Session& s, const tn::host::tools::HostArrayDescription& desc, double g,
+              const std::string& g_source, bool json) {
+  const std::vector<Vec3> positions = desc.Positions();
   using tn::calib::FitReport;
   using tn::calib::PoseSet;
   using tn::calib::SensorFitter;
@@ -286,6 +291,9 @@ int Calibrate(const Session& s, const std::vector<Vec3>& positions, double g, co
   if (!nominal.ok())
     return DataError(std::string("bad sensor positions: ") + tn::math::AccelArrayErrorText(nominal.error()));
 
+  std::array<Eigen::Matrix3d, N> C_array_from_sensor;
+  for (int i = 0; i < N; ++i)
+    C_array_from_sensor[static_cast<std::size_t>(i)] = desc.sensors[static_cast<std::size_t>(i)].C_array_from_sensor;
   std::vector<const ArrayPose*> still, rot;
   for (const auto& p : s.poses) (p.rate == 0.0 ? still : rot).push_back(&p);
   if (still.size() < 9)
@@ -308,7 +316,9 @@ int Calibrate(const Session& s, const std::vector<Vec3>& positions, double g, co
     auto poses = std::make_unique<PoseSet<double>>();
     for (const ArrayPose* ap : still) {
       tn::calib::Pose<double> p;
-      p.raw = ap->sum[static_cast<std::size_t>(i)] / ap->n;
+      // Readings turned into the array frame first: the fit then starts from the identity (and a 9-parameter
+      // fit, without reference directions, still comes out in the array frame).
+      p.raw = C_array_from_sensor[static_cast<std::size_t>(i)] * (ap->sum[static_cast<std::size_t>(i)] / ap->n);
       p.ref_magnitude = g;
       p.ref_dir = ap->ref;
       p.has_ref_dir = ap->has_ref;
@@ -334,6 +344,16 @@ int Calibrate(const Session& s, const std::vector<Vec3>& positions, double g, co
     if (r->n_outliers > 0)
       reasons.push_back("sensor " + std::to_string(i + 1) + ": " + std::to_string(r->n_outliers) + " outlier pose(s)");
     if (r->coverage.poor) reasons.push_back("sensor " + std::to_string(i + 1) + ": poses cover the sphere poorly");
+    // Back to raw sensor axes: Apply(m, raw) = k M' (C raw - b' - b1' dT) = k (M' C) (raw - C^T b' - C^T b1' dT).
+    const Eigen::Matrix3d& C = C_array_from_sensor[static_cast<std::size_t>(i)];
+    r->model.matrix = r->model.matrix * C;
+    r->model.bias = C.transpose() * r->model.bias;
+    r->model.bias_drift_per_c = C.transpose() * r->model.bias_drift_per_c;
+    // Standard errors carried along the same way, variances through C's squared entries (exact for the signed
+    // axis permutations of real boards; correlations between the fitted entries are not kept for others).
+    const Eigen::Matrix3d C2 = C.cwiseProduct(C);
+    r->bias_std = (C2.transpose() * r->bias_std.cwiseProduct(r->bias_std)).cwiseSqrt();
+    r->matrix_std = (r->matrix_std.cwiseProduct(r->matrix_std) * C2).cwiseSqrt();
     models[static_cast<std::size_t>(i)] = r->model;
     reports.push_back(std::move(r));
   }
@@ -428,19 +448,19 @@ int RunCalibrateArray(int argc, char** argv) {
   }
   Session s;
   if (int rc = ReadSession(input, &s)) return rc;
-  std::vector<Vec3> pos;
+  tn::host::tools::HostArrayDescription pos;
   if (!positions_path.empty()) {
-    const std::string perr = tn::host::tools::csv::ReadPositions(positions_path, &pos);
+    const std::string perr = tn::host::tools::ReadArrayDescription(positions_path, &pos);
     if (!perr.empty()) return DataError(perr);
-    if (static_cast<int>(pos.size()) != s.n_sensors)
-      return DataError("positions file has " + std::to_string(pos.size()) + " sensors, input has " +
+    if (static_cast<int>(pos.sensors.size()) != s.n_sensors)
+      return DataError("positions file has " + std::to_string(pos.sensors.size()) + " sensors, input has " +
                        std::to_string(s.n_sensors));
   } else {
     if (s.n_sensors != 4)
       return DataError("--cube-side-m describes 4 sensors; input has " + std::to_string(s.n_sensors) +
                        " (give --positions)");
     const auto c = tn::math::CubeArrayPositions<double>(cube);
-    for (const auto& r : c) pos.push_back(r);
+    pos = tn::host::tools::HostArrayDescription::FromPositions({c.begin(), c.end()});
   }
   switch (s.n_sensors) {
     case 4: return Calibrate<4>(s, pos, g, g_source, json);

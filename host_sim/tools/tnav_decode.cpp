@@ -13,9 +13,11 @@
 
 #include "host_sim/host_io.hpp"
 #include "host_sim/tools/args.hpp"
+#include "host_sim/tools/array_description.hpp"
 #include "host_sim/tools/csv_util.hpp"
 #include "host_sim/tools/tnav_command.hpp"
 #include "math/accel_array.hpp"
+#include "math/array_geometry.hpp"
 #include "math/units.hpp"
 
 namespace {
@@ -31,16 +33,22 @@ void Usage(std::FILE* out) {
   std::fprintf(out,
                "usage: tnav decode --input FILE.csv [--cube-side-m S | --positions FILE.csv] [--output FILE.csv]\n"
                "                   [--float] [--omega-sq-floor X] [--rest-time S] [--reset-at T[,T...]] [--flags]\n"
+               "       tnav decode --check [--cube-side-m S | --positions FILE.csv]\n"
                "       tnav decode --noise-study [--sigma-mg 5] [--cube-side-m 0.1] [--samples 20000] [--seed 1]\n"
                "\n"
                "Decodes N = 4..%d triaxial accelerometers (gyro-free IMU, Parsa, Angeles & Misra 2004) into the\n"
                "centroid specific force, angular acceleration and angular rate, body frame.\n"
                "\n"
                "  --input FILE.csv     header t_s,a1x_mps2,a1y_mps2,a1z_mps2,...,aNx_mps2,aNy_mps2,aNz_mps2\n"
-               "                       (sensor readings in body axes, m/s^2; t_s strictly increasing)\n"
+               "                       (sensor readings in each sensor's own axes, m/s^2; t_s strictly increasing)\n"
                "  --cube-side-m S      sensors on alternate corners of a cube of side S (default 0.1):\n"
                "                       r1=(-s,-s,s) r2=(s,s,s) r3=(s,-s,-s) r4=(-s,s,-s), s=S/2 (N = 4 only)\n"
-               "  --positions FILE     header x_m,y_m,z_m, one row per sensor (body frame, any origin)\n"
+               "  --positions FILE     array description, one row per sensor: header x_m,y_m,z_m (array frame,\n"
+               "                       any origin), optionally each sensor's rotation to the array frame as\n"
+               "                       r11..r33 (C_array_from_sensor, row-major) or roll_deg,pitch_deg,yaw_deg,\n"
+               "                       and has_gyro (docs/formats.md); without rotations the sensors are aligned\n"
+               "  --check              print the geometry check (per-term noise gain, weak and unobservable terms)\n"
+               "                       and exit: 0 observable, 1 refused\n"
                "  --output FILE        write here instead of stdout\n"
                "  --float              decode in single precision (as on the target); default double\n"
                "  --omega-sq-floor X   sign-resolution floor on omega_i*omega_j, (rad/s)^2 (default 1e-4; noise\n"
@@ -63,6 +71,9 @@ void Usage(std::FILE* out) {
                "--noise-study: white noise of sigma-mg per axis on every reading, steady rotation at a range of\n"
                "rates about z and about the body diagonal; prints a markdown table of sigma(alpha), sigma(omega)\n"
                "and the fraction of samples with a wrong overall sign (200 Hz stream started from the truth).\n"
+               "\n"
+               "Every decode runs the geometry check first: a layout that cannot observe a term the decoder needs\n"
+               "(alpha about an axis without spread, a coplanar array's out-of-plane terms) is refused with exit 1.\n"
                "\nExit: 0 ok, 2 bad arguments, 1 bad data.\n",
                kMaxSensors);
 }
@@ -82,6 +93,7 @@ struct Options {
   bool cube_given = false;
   bool use_float = false;
   bool flags = false;
+  bool check = false;
   double omega_sq_floor = -1.0;  // < 0: 1e-4 for decoding, 3 sigma of M's entries for the noise study
   double rest_time_s = -1.0;     // < 0: the decoder's default
   std::vector<double> reset_at_s;  // sorted ascending
@@ -131,14 +143,18 @@ int OpenInputCsv(const std::string& path, Input* in) {
 }
 
 template <typename T, int N>
-int DecodeStream(Input& in, const std::vector<Eigen::Vector3d>& pos, const Options& opt, std::FILE* out) {
+int DecodeStream(Input& in, const tn::host::tools::HostArrayDescription& desc, const Options& opt, std::FILE* out) {
   using D = tn::math::AccelArrayDecoder<T, N>;
   typename D::Positions r;
-  for (size_t i = 0; i < static_cast<size_t>(N); ++i) r[i] = pos[i].cast<T>();
+  typename D::Rotations rot;
+  for (size_t i = 0; i < static_cast<size_t>(N); ++i) {
+    r[i] = desc.sensors[i].r_array_m.cast<T>();
+    rot[i] = desc.sensors[i].C_array_from_sensor.cast<T>();
+  }
   tn::math::AccelArrayParams<T> params;
   params.omega_sq_floor_radps2 = static_cast<T>(opt.omega_sq_floor < 0 ? 1e-4 : opt.omega_sq_floor);
   if (opt.rest_time_s >= 0) params.rest_time_s = static_cast<T>(opt.rest_time_s);
-  auto dec = D::Create(r, nullptr, params);
+  auto dec = D::Create(r, desc.has_rotations ? &rot : nullptr, params);
   if (!dec.ok()) return DataError(std::string("bad sensor positions: ") + tn::math::AccelArrayErrorText(dec.error()));
   bool ok = std::fprintf(out,
                          "t_s,acx_mps2,acy_mps2,acz_mps2,alphax_radps2,alphay_radps2,alphaz_radps2,omegax_radps,"
@@ -201,7 +217,7 @@ int DecodeStream(Input& in, const std::vector<Eigen::Vector3d>& pos, const Optio
 }
 
 template <typename T>
-int DecodeAnyN(Input& in, const std::vector<Eigen::Vector3d>& pos, const Options& opt, std::FILE* out) {
+int DecodeAnyN(Input& in, const tn::host::tools::HostArrayDescription& pos, const Options& opt, std::FILE* out) {
   switch (in.n) {
     case 4:
       return DecodeStream<T, 4>(in, pos, opt, out);
@@ -284,6 +300,48 @@ int NoiseStudy(const Options& opt) {
   return 0;
 }
 
+// The array description: the --positions file, or the cube's four aligned sensors.
+int LoadDescription(const Options& opt, tn::host::tools::HostArrayDescription* desc) {
+  if (opt.positions.empty()) {
+    std::vector<Eigen::Vector3d> pos;
+    for (const auto& p : tn::math::CubeArrayPositions<double>(opt.cube_side_m)) pos.push_back(p);
+    *desc = tn::host::tools::HostArrayDescription::FromPositions(pos);
+    return 0;
+  }
+  const std::string perr = tn::host::tools::ReadArrayDescription(opt.positions, desc);
+  if (!perr.empty()) return DataError(perr);
+  if (desc->sensors.size() < 4 || desc->sensors.size() > static_cast<size_t>(kMaxSensors))
+    return DataError("positions file has " + std::to_string(desc->sensors.size()) + " sensors (4.." +
+                     std::to_string(kMaxSensors) + " supported)");
+  return 0;
+}
+
+// The geometry check of a 4..kMaxSensors description, every term asked (the decoder needs all of W).
+tn::math::ArrayGeometryReport GeometryOf(const tn::host::tools::HostArrayDescription& desc) {
+  std::array<Eigen::Vector3d, kMaxSensors> r{};
+  const int n = static_cast<int>(desc.sensors.size());
+  for (int i = 0; i < n && i < kMaxSensors; ++i) r[static_cast<size_t>(i)] = desc.sensors[static_cast<size_t>(i)].r_array_m;
+  switch (n) {
+    case 4: return tn::math::CheckArrayGeometry<double, 4>({r[0], r[1], r[2], r[3]});
+    case 5: return tn::math::CheckArrayGeometry<double, 5>({r[0], r[1], r[2], r[3], r[4]});
+    case 6: return tn::math::CheckArrayGeometry<double, 6>({r[0], r[1], r[2], r[3], r[4], r[5]});
+    case 7: return tn::math::CheckArrayGeometry<double, 7>({r[0], r[1], r[2], r[3], r[4], r[5], r[6]});
+    default: return tn::math::CheckArrayGeometry<double, 8>(r);
+  }
+}
+
+// tnav decode --check: the geometry report on stdout; exit 1 when a term the decoder needs is unobservable.
+int CheckGeometry(const Options& opt) {
+  tn::host::tools::HostArrayDescription desc;
+  if (int rc = LoadDescription(opt, &desc)) return rc;
+  const tn::math::ArrayGeometryReport rep = GeometryOf(desc);
+  std::fputs(tn::host::tools::GeometryTable(rep, static_cast<int>(desc.sensors.size())).c_str(), stdout);
+  if (std::fflush(stdout) != 0) return DataError("write error on stdout");
+  const std::string why = tn::host::tools::GeometryRefusal(rep);
+  if (!why.empty()) return DataError(why);
+  return 0;
+}
+
 // "T[,T...]": decimal seconds, any order (sorted here).
 bool ParseTimes(const char* text, std::vector<double>* out, std::string& why) {
   for (const std::string& cell : SplitCsv(text)) {
@@ -318,6 +376,7 @@ int RunDecode(int argc, char** argv) {
       .Integer("--seed", &seed, 0, 4294967295LL)
       .Flag("--float", &opt.use_float)
       .Flag("--flags", &opt.flags)
+      .Flag("--check", &opt.check)
       .Flag("--noise-study", &opt.noise_study);
   if (const int rc = args.Run(argc, argv, 1, Usage); rc >= 0) return rc;
   opt.samples = static_cast<long>(samples);
@@ -327,25 +386,27 @@ int RunDecode(int argc, char** argv) {
       return ArgError("--reset-at and --rest-time apply to decoding, not to --noise-study");
     return NoiseStudy(opt);
   }
-  if (opt.input.empty()) return ArgError("--input FILE.csv is required (see --help)");
   if (opt.cube_given && !opt.positions.empty()) return ArgError("give either --cube-side-m or --positions, not both");
+  if (opt.check) {
+    if (!opt.input.empty() || !opt.output.empty())
+      return ArgError("--check reads only the array description (--positions or --cube-side-m), not --input/--output");
+    return CheckGeometry(opt);
+  }
+  if (opt.input.empty()) return ArgError("--input FILE.csv is required (see --help)");
   std::string err;
   if (!tn::host::CheckOutputsAreNotInputs({opt.input, opt.positions}, {opt.output}, err)) return ArgError(err.c_str());
 
   Input in;
   if (int rc = OpenInputCsv(opt.input, &in)) return rc;
-  std::vector<Eigen::Vector3d> pos;
-  if (!opt.positions.empty()) {
-    const std::string perr = tn::host::tools::csv::ReadPositions(opt.positions, &pos);
-    if (!perr.empty()) return DataError(perr);
-    if (static_cast<int>(pos.size()) != in.n)
-      return DataError("positions file has " + std::to_string(pos.size()) + " sensors, input has " +
-                       std::to_string(in.n));
-  } else {
-    if (in.n != 4) return DataError("--cube-side-m describes 4 sensors; input has " + std::to_string(in.n) +
-                                    " (use --positions)");
-    for (const auto& p : tn::math::CubeArrayPositions<double>(opt.cube_side_m)) pos.push_back(p);
+  tn::host::tools::HostArrayDescription pos;
+  if (int rc = LoadDescription(opt, &pos)) return rc;
+  if (static_cast<int>(pos.sensors.size()) != in.n) {
+    if (opt.positions.empty())
+      return DataError("--cube-side-m describes 4 sensors; input has " + std::to_string(in.n) + " (use --positions)");
+    return DataError("positions file has " + std::to_string(pos.sensors.size()) + " sensors, input has " +
+                     std::to_string(in.n));
   }
+  if (const std::string why = tn::host::tools::GeometryRefusal(GeometryOf(pos)); !why.empty()) return DataError(why);
   tn::host::OutputFile out;
   if (!out.Open(opt.output.empty() ? "-" : opt.output, err)) return DataError(err);
   const int rc = opt.use_float ? DecodeAnyN<float>(in, pos, opt, out.get()) : DecodeAnyN<double>(in, pos, opt, out.get());
