@@ -88,7 +88,10 @@ class TnavCalibrateArray : public testing::Test {
 // "up", in body axes; ref_x..z given for the 6 face poses as from a vise), 60 samples each, then turntable
 // rotations (axis vertical, so gravity lies along the axis) about +-x, +-y, +-z and four diagonals at 3 and 6
 // rad/s, 100 samples each.
-void WriteSession(const Truth& t, const std::string& path, std::mt19937* rng) {
+// With `mount` (C_array_from_sensor per sensor) each sensor is physically turned: it reads C^T of what the aligned
+// sensor would, noise and errors included (the same random stream, so the two sessions differ by the turn only).
+void WriteSession(const Truth& t, const std::string& path, std::mt19937* rng,
+                  const std::array<Eigen::Matrix3d, kN>* mount = nullptr) {
   std::normal_distribution<double> nd(0.0, kNoise);
   std::ofstream o(path);
   o << "t_s,pose,rate_radps,axis_x,axis_y,axis_z,ref_x,ref_y,ref_z";
@@ -107,7 +110,8 @@ void WriteSession(const Truth& t, const std::string& path, std::mt19937* rng) {
       }
       for (int i = 0; i < kN; ++i) {
         const Eigen::Vector3d noisy = f[i] + Eigen::Vector3d(nd(*rng), nd(*rng), nd(*rng));
-        const Eigen::Vector3d raw = t.t_raw_from_body[i] * noisy + t.bias_raw[i];
+        Eigen::Vector3d raw = t.t_raw_from_body[i] * noisy + t.bias_raw[i];
+        if (mount != nullptr) raw = (*mount)[i].transpose() * raw;
         o << "," << raw.x() << "," << raw.y() << "," << raw.z();
       }
       o << "\n";
@@ -425,6 +429,55 @@ TEST_F(TnavCalibrateArray, PositionsFileGivesTheSameCalibrationAsTheCube) {
   ASSERT_EQ(vn.size(), 12u);
   for (int i = 0; i < kN; ++i)
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(vn[3 * i + c], t.r_nominal_m[i](c) / (4 * 0.05 * 0.05), 1e-9);
+}
+
+// GIVEN the same assembly with sensors 2 and 4 mounted upside down (half turns about x and about y) WHEN its
+// session is calibrated with a description carrying those rotations THEN P and the rotation residuals equal the
+// aligned session's, and each reported model maps the turned sensor's raw axes: matrix = M_aligned C,
+// bias = C^T b_aligned (so Apply gives the same body-frame reading).
+TEST_F(TnavCalibrateArray, RotatedSensorsWithTheirDescriptionCalibrateAsAligned) {
+  const Truth t = MakeTruth();
+  std::array<Eigen::Matrix3d, kN> mount;
+  for (auto& c : mount) c.setIdentity();
+  mount[1] = Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  mount[3] = Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  std::mt19937 rng_a(5), rng_b(5);
+  WriteSession(t, TempPath("aligned.csv"), &rng_a);
+  WriteSession(t, TempPath("turned.csv"), &rng_b, &mount);
+  WriteFile(TempPath("turned_pos.csv"),
+            "x_m,y_m,z_m,roll_deg,pitch_deg,yaw_deg\n-0.05,-0.05,0.05,0,0,0\n0.05,0.05,0.05,180,0,0\n"
+            "0.05,-0.05,-0.05,0,0,0\n-0.05,0.05,-0.05,0,180,0\n");
+  const RunResult a = RunTnav("array --input " + TempPath("aligned.csv") + " --json");
+  const RunResult b = RunTnav("array --input " + TempPath("turned.csv") + " --positions " + TempPath("turned_pos.csv") +
+                              " --json");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  for (const char* key : {"P", "rotation_residual_rms_radps2"}) {
+    std::size_t pa = 0, pb = 0;
+    const int n = std::string(key) == "P" ? 12 : 1;
+    const auto va = JsonNumbers(a.out, key, n, &pa), vb = JsonNumbers(b.out, key, n, &pb);
+    ASSERT_EQ(va.size(), static_cast<size_t>(n)) << key;
+    ASSERT_EQ(vb.size(), static_cast<size_t>(n)) << key;
+    for (int k = 0; k < n; ++k) EXPECT_NEAR(va[k], vb[k], 1e-7 * (1.0 + std::fabs(va[k]))) << key << k;
+  }
+  for (int i = 0; i < kN; ++i) {
+    // Each sensor's own object (its "bias" and "matrix" come before the std_errors' keys of the same names).
+    std::size_t pa = a.out.find("\"index\": " + std::to_string(i + 1) + ",");
+    std::size_t pb = b.out.find("\"index\": " + std::to_string(i + 1) + ",");
+    ASSERT_NE(pa, std::string::npos);
+    ASSERT_NE(pb, std::string::npos);
+    const auto ba = JsonNumbers(a.out, "bias", 3, &pa), ma = JsonNumbers(a.out, "matrix", 9, &pa);
+    const auto bb = JsonNumbers(b.out, "bias", 3, &pb), mb = JsonNumbers(b.out, "matrix", 9, &pb);
+    ASSERT_EQ(ba.size(), 3u);
+    ASSERT_EQ(mb.size(), 9u);
+    Eigen::Vector3d bias_a(ba[0], ba[1], ba[2]), bias_b(bb[0], bb[1], bb[2]);
+    Eigen::Matrix3d mat_a, mat_b;
+    for (int k = 0; k < 9; ++k) mat_a(k / 3, k % 3) = ma[k], mat_b(k / 3, k % 3) = mb[k];
+    EXPECT_LT((bias_b - mount[i].transpose() * bias_a).norm(), 1e-7) << i;
+    EXPECT_LT((mat_b - mat_a * mount[i]).norm(), 1e-7) << i;
+    // And against the truth: the aligned model inverts t_raw_from_body to within the noise (1%).
+    EXPECT_LT((mat_b * mount[i].transpose() * t.t_raw_from_body[i] - Eigen::Matrix3d::Identity()).norm(), 0.01) << i;
+  }
 }
 
 }  // namespace
