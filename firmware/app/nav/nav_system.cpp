@@ -40,7 +40,13 @@ drivers::Status NavSystem::Install(App& app) {
     return drivers::Status::kInvalidArgument;
   }
   const auto positions = math::CubeArrayPositions<float>(cfg.array_cube_side_m);
-  auto array = math::AccelArrayDecoder<float, 4>::Create(positions);
+  array_rotated_ = false;
+  for (int i = 0; i < 4; ++i) {
+    math::Mat3<float>& C = C_array_from_sensor_[static_cast<std::size_t>(i)];
+    if (!math::RotationFromSignedAxes(cfg.array_axes[i], &C)) return drivers::Status::kInvalidArgument;
+    if (!C.isIdentity(0.0f)) array_rotated_ = true;
+  }
+  auto array = math::AccelArrayDecoder<float, 4>::Create(positions, array_rotated_ ? &C_array_from_sensor_ : nullptr);
   if (!array.ok()) return drivers::Status::kInvalidArgument;
   // LISY300 sensitive axes along body x, y, z (docs/wiring.md); a calibration record may replace them.
   const std::array<Vec3f, 3> axes = {Vec3f(1, 0, 0), Vec3f(0, 1, 0), Vec3f(0, 0, 1)};
@@ -96,7 +102,13 @@ drivers::Status NavSystem::Decoder::Decode(const ImuRaw& raw, ImuSample& out) {
         Vec3f(raw.accel_sensor_mps2[i][0], raw.accel_sensor_mps2[i][1], raw.accel_sensor_mps2[i][2]);
   }
   const Vec3f g(raw.gyro_axis_radps[0], raw.gyro_axis_radps[1], raw.gyro_axis_radps[2]);
-  if (s.DegradedArray(raw.t_us)) return s.DecodeDegraded(raw, arr, g, out);  // nav_health.cpp
+  if (s.DegradedArray(raw.t_us)) {
+    // The degraded decoder (nav_health.cpp) takes readings in array axes; the full one turns them itself.
+    if (s.array_rotated_) {
+      for (std::size_t i = 0; i < 4; ++i) arr[i] = s.C_array_from_sensor_[i] * arr[i];
+    }
+    return s.DecodeDegraded(raw, arr, g, out);
+  }
   const auto r = s.gyro_array_.Update(arr, g, dt);
   if (!r.ok()) {
     ++s.state_.decode_errors;

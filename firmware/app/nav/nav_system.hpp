@@ -7,6 +7,7 @@
 // ("Application: alignment and GPS/INS correction") describes the algorithms.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <limits>
 
@@ -17,6 +18,7 @@
 #include "firmware/app/nav/sensor_feed.hpp"
 #include "firmware/app/nav/unit_ins_params.hpp"
 #include "math/air_data.hpp"
+#include "math/array_geometry.hpp"
 #include "math/compass.hpp"
 #include "math/imu6.hpp"
 #include "math/ins/ins_filter.hpp"
@@ -211,6 +213,8 @@ class NavSystem {
   Air air_{*this};
 
   math::GyroArrayImu<float, 4> gyro_array_{};
+  std::array<math::Mat3<float>, 4> C_array_from_sensor_{};  ///< array mountings (FeedConfig::array_axes)
+  bool array_rotated_ = false;                              ///< some mounting is not the identity
   math::Imu6<float> gyros_{};
   std::uint64_t last_decode_us_ = 0;
   bool have_decode_time_ = false;
