@@ -167,8 +167,10 @@ class AccelArrayDecoder {
   const MatR& R() const { return R_; }
   /// Centroid of the given positions, body frame, m (a_c refers to this point).
   const Vec3& centroid_body_m() const { return centroid_body_m_; }
-  /// Mounting rotations in use (identity when none were given).
+  /// Mounting rotations were given (otherwise every sensor is aligned with the body axes).
   bool has_rotations() const { return has_rotations_; }
+  /// Mounting rotations in use, C_body_from_sensor per sensor (identity when none were given).
+  const Rotations& rotations() const { return rot_; }
   const AccelArrayParams<T>& params() const { return params_; }
   void set_params(const AccelArrayParams<T>& params) { params_ = params; }
   /// Sign reference for the next sample (last resolved rate, or the alpha-propagated prediction), rad/s.

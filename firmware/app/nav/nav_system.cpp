@@ -40,13 +40,14 @@ drivers::Status NavSystem::Install(App& app) {
     return drivers::Status::kInvalidArgument;
   }
   const auto positions = math::CubeArrayPositions<float>(cfg.array_cube_side_m);
-  array_rotated_ = false;
-  for (int i = 0; i < 4; ++i) {
-    math::Mat3<float>& C = C_array_from_sensor_[static_cast<std::size_t>(i)];
-    if (!math::RotationFromSignedAxes(cfg.array_axes[i], &C)) return drivers::Status::kInvalidArgument;
-    if (!C.isIdentity(0.0f)) array_rotated_ = true;
+  // Mountings (FeedConfig::array_axes): the decoder keeps them; aligned sensors keep the rotation-free path.
+  math::AccelArrayDecoder<float, 4>::Rotations mount;
+  bool rotated = false;
+  for (std::size_t i = 0; i < 4; ++i) {
+    if (!math::RotationFromSignedAxes(cfg.array_axes[i], &mount[i])) return drivers::Status::kInvalidArgument;
+    rotated = rotated || !mount[i].isIdentity(0.0f);
   }
-  auto array = math::AccelArrayDecoder<float, 4>::Create(positions, array_rotated_ ? &C_array_from_sensor_ : nullptr);
+  auto array = math::AccelArrayDecoder<float, 4>::Create(positions, rotated ? &mount : nullptr);
   if (!array.ok()) return drivers::Status::kInvalidArgument;
   // LISY300 sensitive axes along body x, y, z (docs/wiring.md); a calibration record may replace them.
   const std::array<Vec3f, 3> axes = {Vec3f(1, 0, 0), Vec3f(0, 1, 0), Vec3f(0, 0, 1)};
@@ -104,8 +105,9 @@ drivers::Status NavSystem::Decoder::Decode(const ImuRaw& raw, ImuSample& out) {
   const Vec3f g(raw.gyro_axis_radps[0], raw.gyro_axis_radps[1], raw.gyro_axis_radps[2]);
   if (s.DegradedArray(raw.t_us)) {
     // The degraded decoder (nav_health.cpp) takes readings in array axes; the full one turns them itself.
-    if (s.array_rotated_) {
-      for (std::size_t i = 0; i < 4; ++i) arr[i] = s.C_array_from_sensor_[i] * arr[i];
+    const math::AccelArrayDecoder<float, 4>& dec = s.gyro_array_.array();
+    if (dec.has_rotations()) {
+      for (std::size_t i = 0; i < 4; ++i) arr[i] = dec.rotations()[i] * arr[i];
     }
     return s.DecodeDegraded(raw, arr, g, out);
   }

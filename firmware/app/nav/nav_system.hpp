@@ -213,8 +213,6 @@ class NavSystem {
   Air air_{*this};
 
   math::GyroArrayImu<float, 4> gyro_array_{};
-  std::array<math::Mat3<float>, 4> C_array_from_sensor_{};  ///< array mountings (FeedConfig::array_axes)
-  bool array_rotated_ = false;                              ///< some mounting is not the identity
   math::Imu6<float> gyros_{};
   std::uint64_t last_decode_us_ = 0;
   bool have_decode_time_ = false;
