@@ -100,17 +100,22 @@ bool IsProperRotation(const Eigen::Matrix<T, 3, 3>& C) {
 /// (det +1, no mirror).
 template <typename T>
 bool RotationFromSignedAxes(const std::int8_t axes[3], Eigen::Matrix<T, 3, 3>* C) {
-  Eigen::Matrix<T, 3, 3> c = Eigen::Matrix<T, 3, 3>::Zero();
+  int k[3];
+  int sign = 1;
   unsigned used = 0;
   for (int j = 0; j < 3; ++j) {
     const int a = axes[j];
-    const int k = (a < 0 ? -a : a) - 1;
-    if (k < 0 || k > 2 || (used & (1u << k)) != 0) return false;
-    used |= 1u << k;
-    c(k, j) = a < 0 ? T(-1) : T(1);
+    k[j] = (a < 0 ? -a : a) - 1;
+    if (k[j] < 0 || k[j] > 2 || (used & (1u << k[j])) != 0) return false;
+    used |= 1u << k[j];
+    if (a < 0) sign = -sign;
   }
-  if (!(c.determinant() > T(0))) return false;
-  *C = c;
+  // det = parity of the permutation (even: a cyclic shift of x, y, z) x the product of the signs; no Eigen
+  // determinant on the unit for a matrix of zeros and ones.
+  if ((k[1] - k[0] + 3) % 3 != 1) sign = -sign;
+  if (sign < 0) return false;
+  C->setZero();
+  for (int j = 0; j < 3; ++j) (*C)(k[j], j) = axes[j] < 0 ? T(-1) : T(1);
   return true;
 }
 
