@@ -50,6 +50,7 @@ unsigned BoardFeed::Init() {
 app::nav::FeedConfig BoardFeed::Config() const {
   app::nav::FeedConfig c;
   c.array_cube_side_m = 0.1f;  // the real 100 mm cube (docs/wiring.md); a calibration record may override it
+  // c.array_axes keeps its default: the four H48C modules are wired with their axes along the body's.
   c.start_unix_s = 0;          // no RTC: the date comes from the GPS
   return c;
 }
