@@ -151,19 +151,19 @@ struct ArrayGeometryReport {
   bool ok() const { return (unobservable & asked) == 0; }
 };
 
-/// Geometry check of positions r_array_m (any origin; the centroid is removed): see the file comment. Rotations
-/// do not enter (they turn readings, not lever arms). N >= 1; all positions coincident gives every term
-/// unobservable. Non-finite positions give every term unobservable with condition = NaN.
-template <typename T, int N>
-ArrayGeometryReport CheckArrayGeometry(const std::array<Eigen::Matrix<T, 3, 1>, N>& r_array_m,
+/// Geometry check of the n positions r_array_m[0..n) (any origin; the centroid is removed): see the file comment.
+/// Rotations do not enter (they turn readings, not lever arms). n < 1, all positions coincident: every term
+/// unobservable. Non-finite positions: every term unobservable with condition = NaN.
+template <typename T>
+ArrayGeometryReport CheckArrayGeometry(const Eigen::Matrix<T, 3, 1>* r_array_m, int n,
                                        ArrayTerms asked = kAllArrayTerms, const ArrayGeometryParams& params = {}) {
   ArrayGeometryReport rep;
   rep.asked = static_cast<ArrayTerms>(asked & kAllArrayTerms);
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  bool finite = true;
-  for (const auto& r : r_array_m) {
-    finite = finite && r.allFinite();
-    c += r.template cast<double>();
+  bool finite = r_array_m != nullptr && n >= 1;
+  for (int i = 0; finite && i < n; ++i) {
+    finite = r_array_m[i].allFinite();
+    c += r_array_m[i].template cast<double>();
   }
   if (!finite) {
     rep.condition = std::numeric_limits<double>::quiet_NaN();
@@ -171,10 +171,10 @@ ArrayGeometryReport CheckArrayGeometry(const std::array<Eigen::Matrix<T, 3, 1>, 
     rep.unobservable = kAllArrayTerms;
     return rep;
   }
-  c /= static_cast<double>(N);
+  c /= static_cast<double>(n);
   Eigen::Matrix3d rrt = Eigen::Matrix3d::Zero();
-  for (const auto& r : r_array_m) {
-    const Eigen::Vector3d d = r.template cast<double>() - c;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d d = r_array_m[i].template cast<double>() - c;
     rrt += d * d.transpose();
   }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(rrt);
@@ -227,6 +227,13 @@ ArrayGeometryReport CheckArrayGeometry(const std::array<Eigen::Matrix<T, 3, 1>, 
       rep.weak = static_cast<ArrayTerms>(rep.weak | (1u << t));
   }
   return rep;
+}
+
+/// The same for a fixed-size layout (as AccelArrayDecoder<T, N> takes it).
+template <typename T, int N>
+ArrayGeometryReport CheckArrayGeometry(const std::array<Eigen::Matrix<T, 3, 1>, N>& r_array_m,
+                                       ArrayTerms asked = kAllArrayTerms, const ArrayGeometryParams& params = {}) {
+  return CheckArrayGeometry<T>(r_array_m.data(), N, asked, params);
 }
 
 }  // namespace tn::math

@@ -316,18 +316,10 @@ int LoadDescription(const Options& opt, tn::host::tools::HostArrayDescription* d
   return 0;
 }
 
-// The geometry check of a 4..kMaxSensors description, every term asked (the decoder needs all of W).
+// The geometry check of a description, every term asked (the decoder needs all of W).
 tn::math::ArrayGeometryReport GeometryOf(const tn::host::tools::HostArrayDescription& desc) {
-  std::array<Eigen::Vector3d, kMaxSensors> r{};
-  const int n = static_cast<int>(desc.sensors.size());
-  for (int i = 0; i < n && i < kMaxSensors; ++i) r[static_cast<size_t>(i)] = desc.sensors[static_cast<size_t>(i)].r_array_m;
-  switch (n) {
-    case 4: return tn::math::CheckArrayGeometry<double, 4>({r[0], r[1], r[2], r[3]});
-    case 5: return tn::math::CheckArrayGeometry<double, 5>({r[0], r[1], r[2], r[3], r[4]});
-    case 6: return tn::math::CheckArrayGeometry<double, 6>({r[0], r[1], r[2], r[3], r[4], r[5]});
-    case 7: return tn::math::CheckArrayGeometry<double, 7>({r[0], r[1], r[2], r[3], r[4], r[5], r[6]});
-    default: return tn::math::CheckArrayGeometry<double, 8>(r);
-  }
+  const std::vector<Eigen::Vector3d> r = desc.Positions();
+  return tn::math::CheckArrayGeometry<double>(r.data(), static_cast<int>(r.size()));
 }
 
 // tnav decode --check: the geometry report on stdout; exit 1 when a term the decoder needs is unobservable.
