@@ -40,7 +40,14 @@ drivers::Status NavSystem::Install(App& app) {
     return drivers::Status::kInvalidArgument;
   }
   const auto positions = math::CubeArrayPositions<float>(cfg.array_cube_side_m);
-  auto array = math::AccelArrayDecoder<float, 4>::Create(positions);
+  // Mountings (FeedConfig::array_axes): the decoder keeps them; aligned sensors keep the rotation-free path.
+  math::AccelArrayDecoder<float, 4>::Rotations mount;
+  bool rotated = false;
+  for (std::size_t i = 0; i < 4; ++i) {
+    if (!math::RotationFromSignedAxes(cfg.array_axes[i], &mount[i])) return drivers::Status::kInvalidArgument;
+    rotated = rotated || !mount[i].isIdentity(0.0f);
+  }
+  auto array = math::AccelArrayDecoder<float, 4>::Create(positions, rotated ? &mount : nullptr);
   if (!array.ok()) return drivers::Status::kInvalidArgument;
   // LISY300 sensitive axes along body x, y, z (docs/wiring.md); a calibration record may replace them.
   const std::array<Vec3f, 3> axes = {Vec3f(1, 0, 0), Vec3f(0, 1, 0), Vec3f(0, 0, 1)};
@@ -96,7 +103,14 @@ drivers::Status NavSystem::Decoder::Decode(const ImuRaw& raw, ImuSample& out) {
         Vec3f(raw.accel_sensor_mps2[i][0], raw.accel_sensor_mps2[i][1], raw.accel_sensor_mps2[i][2]);
   }
   const Vec3f g(raw.gyro_axis_radps[0], raw.gyro_axis_radps[1], raw.gyro_axis_radps[2]);
-  if (s.DegradedArray(raw.t_us)) return s.DecodeDegraded(raw, arr, g, out);  // nav_health.cpp
+  if (s.DegradedArray(raw.t_us)) {
+    // The degraded decoder (nav_health.cpp) takes readings in array axes; the full one turns them itself.
+    const math::AccelArrayDecoder<float, 4>& dec = s.gyro_array_.array();
+    if (dec.has_rotations()) {
+      for (std::size_t i = 0; i < 4; ++i) arr[i] = dec.rotations()[i] * arr[i];
+    }
+    return s.DecodeDegraded(raw, arr, g, out);
+  }
   const auto r = s.gyro_array_.Update(arr, g, dt);
   if (!r.ok()) {
     ++s.state_.decode_errors;

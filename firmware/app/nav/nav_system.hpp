@@ -7,6 +7,7 @@
 // ("Application: alignment and GPS/INS correction") describes the algorithms.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <limits>
 
@@ -17,6 +18,7 @@
 #include "firmware/app/nav/sensor_feed.hpp"
 #include "firmware/app/nav/unit_ins_params.hpp"
 #include "math/air_data.hpp"
+#include "math/array_geometry.hpp"
 #include "math/compass.hpp"
 #include "math/imu6.hpp"
 #include "math/ins/ins_filter.hpp"
