@@ -70,3 +70,16 @@ TN_TARGET_BENCH(calib_fit_step_block32_256, 40) {
   const tn::calib::FitState s = g_block_begun ? g_block_fitter.Step() : tn::calib::FitState::kFailed;
   tn::bench::DoNotOptimize(&s);
 }
+
+namespace {
+tn::calib::SensorFitter<float> g_done_fitter;
+tn::calib::FitReport<float> g_report;
+// A fit run to its end during static initialisation: the case below is MakeReport() alone, the slice
+// SELF_CALIBRATE gives it after the fit's last Step() (standard errors, residuals, coverage, verdict).
+const bool g_done = (Fill(), g_done_fitter.Run(g_poses, BlockParams()) != tn::calib::FitState::kRunning);
+}  // namespace
+
+TN_TARGET_BENCH(calib_fit_report_256, 3) {
+  if (g_done) g_done_fitter.MakeReport(&g_report);
+  tn::bench::DoNotOptimize(&g_report.residual_rms);
+}

@@ -377,6 +377,8 @@ drivers::Status Session::Done(App& app, TextOut& out) {
   if (cfg_.kind == SensorKind::kMag) params_.noise_raw = noise_.Sigma();  // binned poses carry no noise
   cur_ch_ = 0;
   begun_ = false;
+  report_due_ = false;
+  printed_ = 0;
   state_ = SessionState::kFitting;
   app.hooks().calibration = this;
   out.Str("SELF_CALIBRATE ").Str(KindName(cfg_.kind)).Str(" fitting: poses");
@@ -494,23 +496,28 @@ void Session::GyroBias(std::size_t ch) {
 bool Session::Step() {
   if (state_ != SessionState::kFitting) return false;
   ++slices_;
+  // One bounded piece of work per slice: a gyro bias, the fitter's Begin(), one of its Step()s, its
+  // MakeReport(), one channel's printed report, then the verdict and the save (docs/performance.md).
   if (cur_ch_ < n_ch_) {
     if (cfg_.kind == SensorKind::kGyro) {
       GyroBias(cur_ch_);
       ++cur_ch_;
+    } else if (report_due_) {
+      fitter_.MakeReport(&report_[cur_ch_]);
+      report_due_ = false;
+      begun_ = false;
+      ++cur_ch_;
     } else if (!begun_) {
       begun_ = true;
-      if (fitter_.Begin(poses_[cur_ch_], params_) != calib::FitError::kNone) {
-        fitter_.MakeReport(&report_[cur_ch_]);
-        ++cur_ch_;
-        begun_ = false;
-      }
-    } else if (fitter_.Step() != calib::FitState::kRunning) {
-      fitter_.MakeReport(&report_[cur_ch_]);
-      ++cur_ch_;
-      begun_ = false;
+      report_due_ = fitter_.Begin(poses_[cur_ch_], params_) != calib::FitError::kNone;
+    } else {
+      report_due_ = fitter_.Step() != calib::FitState::kRunning;
     }
-    if (cur_ch_ < n_ch_) return true;
+    return true;
+  }
+  if (printed_ < n_ch_) {
+    PrintReport(printed_++, app_->out());
+    return true;
   }
   FinishFit();
   return false;
@@ -592,8 +599,7 @@ void Session::FinishFit() {
   result_.channels = n_ch_;
   CalibrationSet set = Active(app);
   bool all_usable = true;
-  for (std::size_t c = 0; c < n_ch_; ++c) {
-    PrintReport(c, out);
+  for (std::size_t c = 0; c < n_ch_; ++c) {  // the reports were printed by the slices before (Step)
     const Report& r = report_[c];
     if (!r.usable) {
       all_usable = false;

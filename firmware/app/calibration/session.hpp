@@ -205,6 +205,8 @@ class Session final : public SensorObserver, public BackgroundJob {
   calib::FitParams<float> params_;
   std::size_t cur_ch_ = 0;
   bool begun_ = false;
+  bool report_due_ = false;   ///< the fitter of channel cur_ch_ has finished: MakeReport() in the next slice
+  std::size_t printed_ = 0;   ///< channels whose report is printed (one per slice after the fits)
   bool full_ = false;
   std::uint32_t slices_ = 0;
   std::uint32_t samples_ = 0;
