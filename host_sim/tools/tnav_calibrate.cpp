@@ -14,6 +14,7 @@
 #include "calib/direction_bins.hpp"
 #include "calib/fit.hpp"
 #include "calib/noise_estimate.hpp"
+#include "calib/six_pose.hpp"
 #include "calib/still_bias.hpp"
 #include "calib/still_detector.hpp"
 #include "host_sim/tools/csv_util.hpp"
@@ -38,6 +39,7 @@ constexpr const char* kUsage =
     "usage: tnav calibrate accel|mag|gyro|array --input FILE.csv [--g-mps2 G | --lat-deg L --alt-m H |\n"
     "                      --field-nt F | --lat-deg L --lon-deg L [--alt-m H] [--year Y]] [--json]\n"
     "                      [--refit-without-outliers] [--no-temperature] [--dir-weight W]\n"
+    "                      [--method auto|six-pose|least-squares]\n"
     "                      [--max-poses N] [--noise-nt S | --noise-mps2 S | --noise-radps S]\n"
     "\n"
     "Fits calibrated = matrix (raw - bias) (with temperature terms when the poses span >= 5 degC) to the\n"
@@ -57,6 +59,10 @@ constexpr const char* kUsage =
     "estimated from the data (still windows, or second differences of consecutive samples). The fit is usable\n"
     "when its residual is within 3x the noise floor (or below 0.5% of the reference).\n"
     "--dir-weight W (0..1]: weight of the residual across a known direction vs along it (default 1).\n"
+    "--method: auto (default) fits the classic six poses (exactly six poses with known directions, one on each\n"
+    "of +x, -x, +y, -y, +z, -z) by the six-pose (Ferraris) method: the matrix from the +/- pair differences,\n"
+    "each axis's bias from its own pair; any other set of poses by least squares. six-pose refuses other sets;\n"
+    "least-squares fits six poses by least squares too.\n"
     "Exit: 0 usable fit, 1 bad data or unusable fit, 2 bad arguments.\n";
 
 using tn::host::tools::calibrate::ArgError;
@@ -388,6 +394,7 @@ struct Options {
   double g = NAN, lat = NAN, alt = NAN, field = NAN, dir_weight = 1.0, lon = NAN, year = NAN, max_poses = NAN;
   double noise = NAN;        // --noise-*: per-axis sample noise
   std::string noise_opt;     // which --noise-* option gave it
+  std::string method = "auto";  // --method: auto, six-pose or least-squares
 };
 
 /// Parses argv[2..] into *o (o->kind set) and checks the combination: -1 to go on, else the exit code.
@@ -415,6 +422,11 @@ int ParseOptions(int argc, char** argv, Options* o) {
       refit = true;
     } else if (a == "--dir-weight") {
       if (!need(&dir_weight) || !(dir_weight > 0.0 && dir_weight <= 1.0)) return ArgError("--dir-weight needs a number in (0, 1]");
+    } else if (a == "--method") {
+      if (i + 1 >= argc) return ArgError("--method needs auto, six-pose or least-squares");
+      o->method = argv[++i];
+      if (o->method != "auto" && o->method != "six-pose" && o->method != "least-squares")
+        return ArgError("--method needs auto, six-pose or least-squares, not '" + o->method + "'");
     } else if (a == "--no-temperature") {
       no_temp = true;
     } else if (a == "--g-mps2") {
@@ -452,6 +464,7 @@ int ParseOptions(int argc, char** argv, Options* o) {
   }
   if (!std::isnan(max_poses) && kind == "gyro") return ArgError("--max-poses is for accel or mag (a cloud of samples)");
   if (!std::isnan(field) && kind != "mag") return ArgError("--field-nt is for mag");
+  if (o->method == "six-pose" && kind == "gyro") return ArgError("--method six-pose is for accel or mag");
 
   return -1;
 }
@@ -720,6 +733,7 @@ struct Outcome {
   const char* noise_src;
   bool refitted;
   bool bias_only;  // still gyro poses: bias alone, matrix not estimated (calib/still_bias.hpp)
+  const char* method;  // how the model was fitted (MethodName)
   const SphereCoverage& cov;
   double cov_frac;
   const std::string& gaps_text;
@@ -746,6 +760,7 @@ std::string Outcome::Json() const {
        std::to_string(n_poses) + "},\n";
   o += "  \"bias\": " + Vec(r.model.bias) + ",\n  \"matrix\": " + Mat(r.model.matrix) + ",\n";
   o += "  \"estimated\": \"" + std::string(bias_only ? "bias only" : "bias and matrix") + "\",\n";
+  o += "  \"method\": \"" + std::string(method) + "\",\n";
   o += "  \"residual_rms\": " + Num(r.residual_rms) + ",\n  \"residual_sigma\": " + Num(r.residual_sigma) + ",\n";
   o += "  \"noise_estimate\": " + Num(r.noise_out) + ",\n  \"noise_source\": \"" + noise_src + "\",\n";
   o += "  \"noise_floor\": " + Num(r.noise_floor) + ",\n  \"noise_ratio\": " + Num(r.noise_ratio) + ",\n";
@@ -805,6 +820,7 @@ std::string Outcome::Text() const {
                 r.temperature_fitted ? " + temperature terms" : "", r.iterations);
   o += b;
   if (kind != "gyro") o += "reference         " + Num(ref.value) + " " + unit + " (" + ref.source + ")\n";
+  o += std::string("method            ") + method + "\n";
   o += "bias (raw)        " + Vec(r.model.bias) + " +- " + Vec(r.bias_std) + "\n";
   o += std::string("matrix (") + unit + "/raw) " + Mat(r.model.matrix) +
        (bias_only ? " (not estimated: still poses only)" : "") + "\n";
@@ -904,9 +920,20 @@ int Run(int argc, char** argv) {
   // Gyro poses all still (no rotation at a known rate): the bias alone (calib/still_bias.hpp).
   bool bias_only = kind == "gyro";
   for (int k = 0; k < n_poses && bias_only; ++k) bias_only = !(source.at(k).ref_magnitude > 0.0);
+  // The classic six poses: the six-pose (Ferraris) method (calib/six_pose.hpp), unless --method least-squares.
+  tn::calib::SixPoses six;
+  const bool six_pose = !bias_only && !cloud && opt.method != "least-squares" &&
+                        tn::calib::FindSixPoses<double>(source, &six);
+  if (opt.method == "six-pose" && !six_pose)
+    return DataError("--method six-pose needs exactly six poses with known directions, one on each of +x, -x, "
+                     "+y, -y, +z, -z (within 10 degrees)");
+  const char* method = bias_only ? "still-pose mean (bias only)"
+                       : six_pose ? "six-pose (Ferraris: matrix from the +/- pairs, each axis's bias from its own pair)"
+                                  : "least squares";
   auto report = std::make_unique<FitReport<double>>();
   auto fit = [&](const bool* exclude) {
     if (bias_only) return tn::calib::FitBiasFromStillPoses(source, params, report.get(), exclude);
+    if (six_pose) return tn::calib::FitSixPoses(source, six, params, report.get());
     auto fitter = std::make_unique<SensorFitter<double>>();
     fitter->Run(source, params, exclude);
     fitter->MakeReport(report.get());
@@ -960,8 +987,8 @@ int Run(int argc, char** argv) {
   for (std::size_t i = 0; i < cov.gaps.size(); ++i) gaps_text += (i ? ", " : "") + cov.gaps[i];
   const double cov_frac = cov.cells > 0 ? static_cast<double>(cov.covered) / cov.cells : 0.0;
 
-  const Outcome outcome{kind,     unit, ref,      wmm,       n_rows, mode,   n_poses, r,      params,    noise_src,
-                        refitted, bias_only, cov, cov_frac, gaps_text, source, labels, verdict, reasons};
+  const Outcome outcome{kind,      unit,   ref,      wmm,       n_rows, mode,   n_poses, r,       params,  noise_src,
+                        refitted,  bias_only, method, cov, cov_frac, gaps_text, source, labels, verdict, reasons};
   const std::string o = json ? outcome.Json() : outcome.Text();
   if (cloud && cloud->failed()) return DataError("'" + input + "' changed while it was read");
   if (WriteChecked(o) != 0) return 1;

@@ -154,31 +154,35 @@ TEST_F(TnavCalibrate, ImucalSixPosesAtLeastAsGoodAsTheShippedFerrarisCalibration
   EXPECT_LE(ours, ref);
 }
 
-// The classic six-position calibration straight from imucal's six poses (one label each, with
-// the known direction): 18 residuals for 12 unknowns is accepted (before: "only 6 poses, at least 9 needed"),
-// but with 6 spare degrees of freedom it is not GOOD (the rule: GOOD needs at least 2 residuals per unknown).
-TEST_F(TnavCalibrate, ImucalClassicSixPosesAreAcceptedButNotGood) {
+// The classic six poses of the imucal session as `tnav calibrate accel` input: every static sample one row,
+// labelled with its pose and that pose's known direction (pose,x,y,z,ref_x,ref_y,ref_z).
+void WriteImucalSixPoses(const std::string& path) {
   std::ifstream in(TETRANAV_TEST_DATA_DIR "/calib/imucal/annotated_session.csv");
   ASSERT_TRUE(in);
   const std::map<std::string, std::string> dirs = {{"x_p", "1,0,0"},  {"x_a", "-1,0,0"}, {"y_p", "0,1,0"},
                                                    {"y_a", "0,-1,0"}, {"z_p", "0,0,1"},  {"z_a", "0,0,-1"}};
-  const std::string path = TempPath("imucal6.csv");
-  {
-    std::ofstream o(path);
-    o << "pose,x,y,z,ref_x,ref_y,ref_z\n";
-    std::string line;
-    std::getline(in, line);
-    while (std::getline(in, line)) {
-      std::stringstream ss(line);
-      std::string part, f, x, y, z;
-      std::getline(ss, part, ',');
-      std::getline(ss, f, ',');
-      std::getline(ss, x, ',');
-      std::getline(ss, y, ',');
-      std::getline(ss, z, ',');
-      if (dirs.count(part)) o << part << "," << x << "," << y << "," << z << "," << dirs.at(part) << "\n";
-    }
+  std::ofstream o(path);
+  o << "pose,x,y,z,ref_x,ref_y,ref_z\n";
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string part, f, x, y, z;
+    std::getline(ss, part, ',');
+    std::getline(ss, f, ',');
+    std::getline(ss, x, ',');
+    std::getline(ss, y, ',');
+    std::getline(ss, z, ',');
+    if (dirs.count(part)) o << part << "," << x << "," << y << "," << z << "," << dirs.at(part) << "\n";
   }
+}
+
+// The classic six-position calibration straight from imucal's six poses (one label each, with
+// the known direction; the six-pose method): 18 residuals for 12 unknowns is accepted, but with 6 spare degrees
+// of freedom it is not GOOD (the rule: GOOD needs at least 2 residuals per unknown).
+TEST_F(TnavCalibrate, ImucalClassicSixPosesAreAcceptedButNotGood) {
+  const std::string path = TempPath("imucal6.csv");
+  WriteImucalSixPoses(path);
   const RunResult r = RunTnav("accel --input " + path + " --g-mps2 9.81 --json");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("\"poses\": 6}"), std::string::npos) << r.out;
@@ -212,6 +216,119 @@ TEST_F(TnavCalibrate, ImucalClassicSixPosesAreAcceptedButNotGood) {
   const RunResult r4 = RunTnav("accel --input " + p4 + " --g-mps2 9.81");
   EXPECT_EQ(r4.exit_code, 1) << r4.out;
   EXPECT_NE(r4.out.find("only 4 poses"), std::string::npos) << r4.out;
+}
+
+// The classic six poses by the six-pose (Ferraris) method, which `tnav calibrate` chooses for them: on the
+// poses themselves (each pose's mean, read here from annotated_session.csv) the calibrated magnitude within
+// 0.5 mg of g and the direction within 1 degree of the pose's, the level of imucal's own Ferraris result (its
+// file gives 0.15 mg and 0.72 deg); least squares on the same six poses misses the magnitude by 3.9 mg.
+TEST_F(TnavCalibrate, ImucalSixPosesBySixPoseMethodReachTheReferenceOnThePoses) {
+  const std::string path = TempPath("imucal6.csv");
+  WriteImucalSixPoses(path);
+  // Pose means, from the session file.
+  std::map<std::string, std::pair<Eigen::Vector3d, int>> sums;
+  {
+    std::ifstream in(TETRANAV_TEST_DATA_DIR "/calib/imucal/annotated_session.csv");
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      std::stringstream ss(line);
+      std::string part, f;
+      std::getline(ss, part, ',');
+      std::getline(ss, f, ',');
+      Eigen::Vector3d v;
+      for (int i = 0; i < 3; ++i) {
+        std::getline(ss, f, ',');
+        v(i) = std::stod(f);
+      }
+      if (part.find("_rot") != std::string::npos) continue;
+      auto& e = sums.emplace(part, std::make_pair(Eigen::Vector3d::Zero().eval(), 0)).first->second;
+      e.first += v;
+      ++e.second;
+    }
+  }
+  ASSERT_EQ(sums.size(), 6u);
+  const std::map<std::string, Eigen::Vector3d> dirs = {
+      {"x_p", Eigen::Vector3d::UnitX()}, {"x_a", -Eigen::Vector3d::UnitX()},
+      {"y_p", Eigen::Vector3d::UnitY()}, {"y_a", -Eigen::Vector3d::UnitY()},
+      {"z_p", Eigen::Vector3d::UnitZ()}, {"z_a", -Eigen::Vector3d::UnitZ()}};
+  // Worst magnitude error (mg) and direction error (deg) over the six pose means.
+  auto errors = [&](const Eigen::Matrix3d& m, const Eigen::Vector3d& b) {
+    std::pair<double, double> e{0.0, 0.0};
+    for (const auto& [label, sum] : sums) {
+      const Eigen::Vector3d a = m * (sum.first / sum.second - b);
+      e.first = std::max(e.first, std::abs(a.norm() - 9.81) / 9.81 * 1e3);
+      e.second =
+          std::max(e.second, std::acos(std::min(1.0, a.normalized().dot(dirs.at(label)))) * 180.0 / M_PI);
+    }
+    return e;
+  };
+  auto model_of = [](const std::string& json, Eigen::Matrix3d* m, Eigen::Vector3d* b) {
+    const auto bv = JsonNumbers(json, "bias", 3), mv = JsonNumbers(json, "matrix", 9);
+    ASSERT_EQ(bv.size(), 3u);
+    ASSERT_EQ(mv.size(), 9u);
+    *m = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(mv.data());
+    *b = Eigen::Vector3d(bv[0], bv[1], bv[2]);
+  };
+  // imucal's result file: its figures on these poses.
+  std::ifstream rf(TETRANAV_TEST_DATA_DIR "/calib/imucal/reference_ferraris_calibration.json");
+  std::stringstream rs;
+  rs << rf.rdbuf();
+  const auto k = JsonNumbers(rs.str(), "K_a", 9), rr = JsonNumbers(rs.str(), "R_a", 9),
+             bb = JsonNumbers(rs.str(), "b_a", 3);
+  ASSERT_EQ(k.size(), 9u);
+  ASSERT_EQ(rr.size(), 9u);
+  ASSERT_EQ(bb.size(), 3u);
+  const Eigen::Matrix3d ref_m =
+      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(rr.data()).inverse() *
+      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(k.data()).inverse();
+  const Eigen::Vector3d ref_b(bb[0], bb[1], bb[2]);
+  const auto ref_e = errors(ref_m, ref_b);
+
+  const RunResult r = RunTnav("accel --input " + path + " --g-mps2 9.81 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("\"method\": \"six-pose (Ferraris"), std::string::npos) << r.out;
+  Eigen::Matrix3d m;
+  Eigen::Vector3d b;
+  model_of(r.out, &m, &b);
+  const auto e = errors(m, b);
+  std::printf(
+      "imucal six poses, worst on the poses: six-pose %.3f mg %.3f deg, imucal Ferraris %.3f mg %.3f deg\n",
+      e.first, e.second, ref_e.first, ref_e.second);
+  EXPECT_LE(e.first, 0.5);
+  EXPECT_LE(e.second, 1.0);
+  EXPECT_LE(e.first, ref_e.first + 0.01);
+  EXPECT_LE(e.second, ref_e.second + 0.01);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(b(i), ref_b(i), 1e-6) << i;  // imucal's b_a, to the report's digits
+  EXPECT_LT((m - ref_m).norm(), 1e-9 * ref_m.norm());
+  // The text report says which method it used.
+  const RunResult t = RunTnav("accel --input " + path + " --g-mps2 9.81");
+  EXPECT_EQ(t.exit_code, 0);
+  EXPECT_NE(t.out.find("method            six-pose (Ferraris"), std::string::npos) << t.out;
+
+  // Least squares on the same six poses (the fit before the six-pose method): the magnitude misses.
+  const RunResult l = RunTnav("accel --input " + path + " --g-mps2 9.81 --json --method least-squares");
+  ASSERT_EQ(l.exit_code, 0) << l.out;
+  EXPECT_NE(l.out.find("\"method\": \"least squares\""), std::string::npos);
+  model_of(l.out, &m, &b);
+  const auto le = errors(m, b);
+  std::printf("least squares on the poses: %.3f mg %.3f deg\n", le.first, le.second);
+  EXPECT_GT(le.first, 3.0);
+
+  // --method six-pose on a set that is not the six poses: refused (exit 1); an unknown method: exit 2.
+  std::ifstream src(path);
+  std::string five, line;
+  while (std::getline(src, line))
+    if (line.rfind("z_a", 0) != 0) five += line + "\n";
+  const std::string p5 = TempPath("imucal5.csv");
+  std::ofstream(p5) << five;
+  const RunResult r5 = RunTnav("accel --input " + p5 + " --g-mps2 9.81 --method six-pose");
+  EXPECT_EQ(r5.exit_code, 1);
+  EXPECT_NE(r5.out.find("--method six-pose needs exactly six poses"), std::string::npos) << r5.out;
+  const RunResult a5 = RunTnav("accel --input " + p5 + " --g-mps2 9.81");  // auto: least squares
+  EXPECT_EQ(a5.exit_code, 0) << a5.out;
+  EXPECT_NE(a5.out.find("method            least squares"), std::string::npos) << a5.out;
+  EXPECT_EQ(RunTnav("accel --input " + path + " --method ferraris").exit_code, 2);
 }
 
 TEST_F(TnavCalibrate, GyroTurntableCsv) {
