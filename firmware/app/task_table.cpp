@@ -19,9 +19,9 @@ constexpr TaskSpec kTaskTable[] = {
     {"console", kConsoleRate_hz, 3000, &tasks::ConsoleTask},
     // telemetry: one NMEA set (8 sentences, ~600 B) or one group of MAVLink frames, then a non-blocking drain.
     {"telemetry", kTelemetryRate_hz, 400, &tasks::Telemetry},
-    // cal_optimizer: a SELF_CALIBRATE slice is one bounded calib fit step: pass one (at most ~105k instructions
-    // at 256 poses), the solve, or the cost over one block of 32 poses (~55k) (firmware/bench/bench_calib.cpp):
-    // ~0.6 ms at 168 MHz, so 1.5 ms leaves room for flash wait states on silicon.
+    // cal_optimizer: a SELF_CALIBRATE slice is one bounded piece of the fit: pass one (~132k instructions at 256
+    // poses), the solve, the cost over one block of 32 poses (~56k), the report (~189k), one printed report or
+    // the verdict (firmware/bench/bench_calib.cpp): at most 1.13 ms at 168 MHz, within the 1.5 ms budget.
     {"cal_optimizer", 0, 1500, &tasks::CalibrationOptimizer},
 };
 static_assert(RatesValid(kTaskTable, sizeof(kTaskTable) / sizeof(kTaskTable[0])),
