@@ -23,9 +23,9 @@ namespace {
 using namespace tn::selfcal_test;
 namespace cal = tn::app::calibration;
 
-// Models the target's execution time of one background slice: the calib bench measures up to ~105k
-// instructions per fit slice (pass one at 256 poses; a 32-pose block ~55k; firmware/bench/bench_calib.cpp),
-// ~0.6 ms at 168 MHz; modelled here as 1.2 ms (flash wait states on silicon), inside the 1.5 ms budget.
+// Models the target's execution time of one background slice: the calib bench measures up to ~189k
+// instructions per fit slice (MakeReport at 256 poses; pass one ~132k, a 32-pose block ~56k; bench_calib.cpp),
+// 1.13 ms at 168 MHz; modelled here as 1.2 ms, inside the 1.5 ms budget.
 class CostlyJob final : public tn::app::BackgroundJob {
  public:
   CostlyJob(tn::app::BackgroundJob* inner, StepClock* clock, std::uint32_t cost_us)
@@ -211,6 +211,63 @@ void ExpectBad(const std::vector<Eigen::Vector3d>& dirs, tn::calib::FitError exp
   // And it survives a reload from the slots.
   EXPECT_EQ(cal::Reload(r.app), tn::drivers::Status::kOk);
   EXPECT_EQ(cal::Active(r.app).poses[cal::kAccel0], 42);
+}
+
+// Watches the session's slices: which ones made a sensor's report (Session::Report filled by MakeReport).
+class SliceProbe final : public tn::app::BackgroundJob {
+ public:
+  explicit SliceProbe(cal::Session* s) : s_(s) {}
+  bool Step() override {
+    const int before = Reported();
+    const bool more = s_->Step();
+    const int after = Reported();
+    ++steps;
+    if (after != before) {
+      ++report_slices;
+      if (after - before > 1 || s_->state() != cal::SessionState::kFitting) ++crowded;  // more than the report
+      steps_after_last_report = 0;
+    } else if (Reported() == static_cast<int>(s_->channels())) {
+      ++steps_after_last_report;
+    }
+    return more;
+  }
+  int steps = 0, report_slices = 0, crowded = 0, steps_after_last_report = 0;
+
+ private:
+  int Reported() const {
+    int n = 0;
+    for (std::size_t c = 0; c < s_->channels(); ++c) n += s_->report(c).error != tn::calib::FitError::kNotStarted;
+    return n;
+  }
+  cal::Session* s_;
+};
+
+// Each background slice does one bounded piece of the fit (the cal_optimizer budget, docs/performance.md:
+// MakeReport alone is ~189k instructions at 256 poses): the slice that makes a sensor's report does nothing
+// else (neither the next sensor's fit nor the verdict), and the four printed reports and the verdict with the
+// save come in slices of their own after the last report (before: all in the last fit slice, 228k instructions
+// in the in-motion QEMU replay). The result is the one-go fit's (AccelSessionRecoversTruth...).
+TEST(SelfCal, TheReportsAndTheVerdictHaveSlicesOfTheirOwn) {
+  Rig r;
+  const std::vector<TruthAccel> truth = MakeArray();
+  ScriptedImu imu(truth, ViseDirections96(), Gravity45(), 2.0, 0.5, &r.clock, 100);
+  r.app.hooks().imu_source = &imu;
+  (void)r.Type("SELF_CALIBRATE ACCEL 45 0\r");
+  r.RunFor(static_cast<std::uint64_t>(imu.SessionSeconds() * 1e6));
+  cal::Session& s = r.app.services().session;
+  r.app.console().Execute("SELF_CALIBRATE DONE");
+  ASSERT_EQ(s.state(), cal::SessionState::kFitting);
+  SliceProbe probe(&s);
+  r.app.hooks().calibration = &probe;
+  RunUntilIdle(r, s, 60000000);
+  ASSERT_EQ(s.state(), cal::SessionState::kIdle);
+  EXPECT_EQ(probe.report_slices, 4);
+  EXPECT_EQ(probe.crowded, 0);
+  EXPECT_EQ(probe.steps_after_last_report, 5);  // four printed reports, then the verdict and the save
+  EXPECT_EQ(static_cast<std::uint32_t>(probe.steps), s.slices());
+  EXPECT_NE(r.uart.tx.find("SELF_CALIBRATE ACCEL verdict GOOD, stored"), std::string::npos) << r.uart.tx;
+  EXPECT_EQ(CountOf(r.uart.tx, " GOOD poses 96"), 4) << r.uart.tx;
+  EXPECT_LT(r.uart.tx.find(" GOOD poses 96"), r.uart.tx.find("verdict GOOD"));
 }
 
 TEST(SelfCal, TooFewPosesIsReportedAndNothingStored) {
