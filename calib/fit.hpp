@@ -19,6 +19,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 
@@ -153,6 +154,23 @@ bool CommitIfUsable(const FitReport<S, N>& report, SensorModel<S>* stored) {
   if (stored == nullptr || !report.usable) return false;
   *stored = report.model;
   return true;
+}
+
+/// Sets out->noise_source and out->noise_out as every fit states its noise: FitParams::noise_out (output unit)
+/// if given, else FitParams::noise_raw, else the poses' pooled scatter sqrt(pooled_sq / pooled_dof) (both raw
+/// units, converted with `scale`, output unit per raw unit); nothing when none is known.
+template <typename S, int N>
+void SetReportNoise(const FitParams<S>& params, S pooled_sq, S pooled_dof, S scale, FitReport<S, N>* out) {
+  if (params.noise_out > S(0)) {
+    out->noise_source = NoiseSource::kGiven;
+    out->noise_out = params.noise_out;
+  } else if (params.noise_raw > S(0)) {
+    out->noise_source = NoiseSource::kSamples;
+    out->noise_out = params.noise_raw * scale;
+  } else if (pooled_dof > S(0) && pooled_sq > S(0)) {
+    out->noise_source = NoiseSource::kPoses;
+    out->noise_out = std::sqrt(pooled_sq / pooled_dof) * scale;
+  }
 }
 
 enum class FitState : std::uint8_t { kIdle, kRunning, kConverged, kFailed };

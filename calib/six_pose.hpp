@@ -200,17 +200,7 @@ void FitSixPoses(const PoseSource<S>& poses, const SixPoses& six, const FitParam
   auto mid = absres.begin() + 9;
   std::nth_element(absres.begin(), mid, absres.end());
   r.residual_sigma = S(1.4826) * *mid;
-  const S scale = std::cbrt(std::abs(m.determinant()));
-  if (params.noise_out > S(0)) {
-    r.noise_source = NoiseSource::kGiven;
-    r.noise_out = params.noise_out;
-  } else if (params.noise_raw > S(0)) {
-    r.noise_source = NoiseSource::kSamples;
-    r.noise_out = params.noise_raw * scale;
-  } else if (pooled_dof > S(0) && pooled_sq > S(0)) {
-    r.noise_source = NoiseSource::kPoses;
-    r.noise_out = std::sqrt(pooled_sq / pooled_dof) * scale;
-  }
+  SetReportNoise(params, pooled_sq, pooled_dof, std::cbrt(std::abs(m.determinant())), &r);
   if (r.noise_source != NoiseSource::kNone) {
     r.noise_floor = r.noise_out * std::sqrt(floor_sum / S(18));
     if (r.noise_floor > S(0)) r.noise_ratio = r.residual_rms / r.noise_floor;

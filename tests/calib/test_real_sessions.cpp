@@ -16,6 +16,7 @@
 
 #include "calib/fit.hpp"
 #include "calib/still_detector.hpp"
+#include "tests/calib/imucal_session.hpp"
 #include "tests/json_numbers.hpp"
 
 namespace tn::calib {
@@ -25,34 +26,9 @@ namespace {
 // reference so both calibrations are judged against the same magnitude.
 constexpr double kImucalG = 9.81;
 
-struct Sample {
-  std::string part;
-  Eigen::Vector3d acc;
-  Eigen::Vector3d gyr;
-};
+using Sample = test::ImucalSample;
 
-std::vector<Sample> ReadImucal() {
-  std::ifstream in(TETRANAV_TEST_DATA_DIR "/calib/imucal/annotated_session.csv");
-  std::vector<Sample> out;
-  std::string line;
-  std::getline(in, line);  // part,samples,acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z
-  while (std::getline(in, line)) {
-    std::stringstream ss(line);
-    Sample s;
-    std::string f;
-    std::getline(ss, s.part, ',');
-    std::getline(ss, f, ',');
-    double v[6];
-    for (double& x : v) {
-      std::getline(ss, f, ',');
-      x = std::stod(f);
-    }
-    s.acc = Eigen::Vector3d(v[0], v[1], v[2]);
-    s.gyr = Eigen::Vector3d(v[3], v[4], v[5]);
-    out.push_back(s);
-  }
-  return out;
-}
+std::vector<Sample> ReadImucal() { return test::ReadImucalSession(); }
 
 using tn::test::JsonNumbers;
 
@@ -79,12 +55,7 @@ Ferraris ReadReference() {
 }
 
 // Known direction of the specific force (up) in the sensor frame for each labelled static pose: x_p = +x up.
-const std::map<std::string, Eigen::Vector3d>& PoseDirections() {
-  static const std::map<std::string, Eigen::Vector3d> d = {
-      {"x_p", Eigen::Vector3d::UnitX()},  {"x_a", -Eigen::Vector3d::UnitX()}, {"y_p", Eigen::Vector3d::UnitY()},
-      {"y_a", -Eigen::Vector3d::UnitY()}, {"z_p", Eigen::Vector3d::UnitZ()},  {"z_a", -Eigen::Vector3d::UnitZ()}};
-  return d;
-}
+const std::map<std::string, Eigen::Vector3d>& PoseDirections() { return test::ImucalPoseDirections(); }
 
 TEST(CalibRealSessions, ImucalSixPosesMatchOrBeatTheFerrarisReference) {
   const std::vector<Sample> data = ReadImucal();

@@ -6,18 +6,16 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <random>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "calib/fit.hpp"
 #include "calib/six_pose.hpp"
+#include "tests/calib/imucal_session.hpp"
 #include "tests/calib/synth_session.hpp"
-#include "tests/json_numbers.hpp"
 
 namespace tn::calib {
 namespace {
@@ -25,35 +23,17 @@ namespace {
 constexpr double kImucalG = 9.81;  // imucal FerrarisCalibration's expected_g
 constexpr double kDeg = 57.29577951308232;
 
-const std::map<std::string, Eigen::Vector3d>& Directions() {
-  static const std::map<std::string, Eigen::Vector3d> d = {
-      {"x_p", Eigen::Vector3d::UnitX()}, {"x_a", -Eigen::Vector3d::UnitX()},
-      {"y_p", Eigen::Vector3d::UnitY()}, {"y_a", -Eigen::Vector3d::UnitY()},
-      {"z_p", Eigen::Vector3d::UnitZ()}, {"z_a", -Eigen::Vector3d::UnitZ()}};
-  return d;
-}
+using test::ImucalPoseDirections;
 
 // The six labelled static poses of the imucal session: each label's samples averaged into one pose (mean, RMS
 // over axes of the per-axis sample standard deviation, count), in the file's order of appearance.
 std::vector<std::pair<std::string, Pose<double>>> ImucalSixPoses() {
-  std::ifstream in(TETRANAV_TEST_DATA_DIR "/calib/imucal/annotated_session.csv");
   std::map<std::string, std::vector<Eigen::Vector3d>> samples;
   std::vector<std::string> order;
-  std::string line;
-  std::getline(in, line);  // part,samples,acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z
-  while (std::getline(in, line)) {
-    std::stringstream ss(line);
-    std::string part, f;
-    std::getline(ss, part, ',');
-    std::getline(ss, f, ',');
-    Eigen::Vector3d v;
-    for (int i = 0; i < 3; ++i) {
-      std::getline(ss, f, ',');
-      v(i) = std::stod(f);
-    }
-    if (!Directions().count(part)) continue;
-    if (!samples.count(part)) order.push_back(part);
-    samples[part].push_back(v);
+  for (const auto& x : test::ReadImucalSession()) {
+    if (!ImucalPoseDirections().count(x.part)) continue;
+    if (!samples.count(x.part)) order.push_back(x.part);
+    samples[x.part].push_back(x.acc);
   }
   std::vector<std::pair<std::string, Pose<double>>> out;
   for (const auto& label : order) {
@@ -66,7 +46,7 @@ std::vector<std::pair<std::string, Pose<double>>> ImucalSixPoses() {
     p.raw = mean;
     p.raw_std = std::sqrt((sq / static_cast<double>(s.size() - 1)).mean());
     p.n_samples = static_cast<std::uint32_t>(s.size());
-    p.ref_dir = Directions().at(label);
+    p.ref_dir = ImucalPoseDirections().at(label);
     p.has_ref_dir = true;
     p.ref_magnitude = kImucalG;
     out.emplace_back(label, p);
@@ -91,32 +71,14 @@ PoseErrors ErrorsOnPoses(const std::vector<std::pair<std::string, Pose<double>>>
   return e;
 }
 
-struct Reference {
-  Eigen::Matrix3d matrix;  // R_a^-1 K_a^-1: m/s^2 per count
-  Eigen::Vector3d bias;    // b_a, counts
-};
-
-Reference ImucalReference() {
-  std::ifstream in(TETRANAV_TEST_DATA_DIR "/calib/imucal/reference_ferraris_calibration.json");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const auto k = tn::test::JsonNumbers(ss.str(), "K_a", 9), r = tn::test::JsonNumbers(ss.str(), "R_a", 9),
-             b = tn::test::JsonNumbers(ss.str(), "b_a", 3);
-  EXPECT_EQ(k.size(), 9u);
-  EXPECT_EQ(r.size(), 9u);
-  EXPECT_EQ(b.size(), 3u);
-  const Eigen::Matrix3d km = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(k.data());
-  const Eigen::Matrix3d rm = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(r.data());
-  return {rm.inverse() * km.inverse(), Eigen::Vector3d(b[0], b[1], b[2])};
-}
-
 TEST(CalibSixPose, ImucalSixPosesReachTheFerrarisReferenceOnThePoses) {
   // GIVEN the six labelled static poses of the real imucal session, one pose each
   const auto labelled = ImucalSixPoses();
   ASSERT_EQ(labelled.size(), 6u);
   auto poses = std::make_unique<PoseSet<double>>();
   for (const auto& lp : labelled) ASSERT_TRUE(poses->Add(lp.second));
-  const Reference ref = ImucalReference();
+  const test::ImucalFerraris ref = test::ReadImucalFerraris();
+  ASSERT_TRUE(ref.ok);
   const PoseErrors ref_err = ErrorsOnPoses(labelled, ref.matrix, ref.bias);
   std::printf("imucal Ferraris (reference file) on its poses: %.3f mg, %.3f deg\n", ref_err.max_magnitude_mg,
               ref_err.max_direction_deg);

@@ -17,6 +17,7 @@
 
 #include <Eigen/Dense>
 
+#include "../calib/imucal_session.hpp"
 #include "../calib/synth_session.hpp"
 #include "tests/host_sim/tool_run.hpp"
 #include "tests/json_numbers.hpp"
@@ -227,31 +228,14 @@ TEST_F(TnavCalibrate, ImucalSixPosesBySixPoseMethodReachTheReferenceOnThePoses) 
   WriteImucalSixPoses(path);
   // Pose means, from the session file.
   std::map<std::string, std::pair<Eigen::Vector3d, int>> sums;
-  {
-    std::ifstream in(TETRANAV_TEST_DATA_DIR "/calib/imucal/annotated_session.csv");
-    std::string line;
-    std::getline(in, line);
-    while (std::getline(in, line)) {
-      std::stringstream ss(line);
-      std::string part, f;
-      std::getline(ss, part, ',');
-      std::getline(ss, f, ',');
-      Eigen::Vector3d v;
-      for (int i = 0; i < 3; ++i) {
-        std::getline(ss, f, ',');
-        v(i) = std::stod(f);
-      }
-      if (part.find("_rot") != std::string::npos) continue;
-      auto& e = sums.emplace(part, std::make_pair(Eigen::Vector3d::Zero().eval(), 0)).first->second;
-      e.first += v;
-      ++e.second;
-    }
+  for (const auto& x : tn::calib::test::ReadImucalSession()) {
+    if (x.part.find("_rot") != std::string::npos) continue;
+    auto& e = sums.emplace(x.part, std::make_pair(Eigen::Vector3d::Zero().eval(), 0)).first->second;
+    e.first += x.acc;
+    ++e.second;
   }
   ASSERT_EQ(sums.size(), 6u);
-  const std::map<std::string, Eigen::Vector3d> dirs = {
-      {"x_p", Eigen::Vector3d::UnitX()}, {"x_a", -Eigen::Vector3d::UnitX()},
-      {"y_p", Eigen::Vector3d::UnitY()}, {"y_a", -Eigen::Vector3d::UnitY()},
-      {"z_p", Eigen::Vector3d::UnitZ()}, {"z_a", -Eigen::Vector3d::UnitZ()}};
+  const auto& dirs = tn::calib::test::ImucalPoseDirections();
   // Worst magnitude error (mg) and direction error (deg) over the six pose means.
   auto errors = [&](const Eigen::Matrix3d& m, const Eigen::Vector3d& b) {
     std::pair<double, double> e{0.0, 0.0};
@@ -271,18 +255,10 @@ TEST_F(TnavCalibrate, ImucalSixPosesBySixPoseMethodReachTheReferenceOnThePoses) 
     *b = Eigen::Vector3d(bv[0], bv[1], bv[2]);
   };
   // imucal's result file: its figures on these poses.
-  std::ifstream rf(TETRANAV_TEST_DATA_DIR "/calib/imucal/reference_ferraris_calibration.json");
-  std::stringstream rs;
-  rs << rf.rdbuf();
-  const auto k = JsonNumbers(rs.str(), "K_a", 9), rr = JsonNumbers(rs.str(), "R_a", 9),
-             bb = JsonNumbers(rs.str(), "b_a", 3);
-  ASSERT_EQ(k.size(), 9u);
-  ASSERT_EQ(rr.size(), 9u);
-  ASSERT_EQ(bb.size(), 3u);
-  const Eigen::Matrix3d ref_m =
-      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(rr.data()).inverse() *
-      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(k.data()).inverse();
-  const Eigen::Vector3d ref_b(bb[0], bb[1], bb[2]);
+  const tn::calib::test::ImucalFerraris ref = tn::calib::test::ReadImucalFerraris();
+  ASSERT_TRUE(ref.ok);
+  const Eigen::Matrix3d& ref_m = ref.matrix;
+  const Eigen::Vector3d& ref_b = ref.bias;
   const auto ref_e = errors(ref_m, ref_b);
 
   const RunResult r = RunTnav("accel --input " + path + " --g-mps2 9.81 --json");
