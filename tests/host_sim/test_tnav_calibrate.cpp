@@ -158,23 +158,15 @@ TEST_F(TnavCalibrate, ImucalSixPosesAtLeastAsGoodAsTheShippedFerrarisCalibration
 // The classic six poses of the imucal session as `tnav calibrate accel` input: every static sample one row,
 // labelled with its pose and that pose's known direction (pose,x,y,z,ref_x,ref_y,ref_z).
 void WriteImucalSixPoses(const std::string& path) {
-  std::ifstream in(TETRANAV_TEST_DATA_DIR "/calib/imucal/annotated_session.csv");
-  ASSERT_TRUE(in);
-  const std::map<std::string, std::string> dirs = {{"x_p", "1,0,0"},  {"x_a", "-1,0,0"}, {"y_p", "0,1,0"},
-                                                   {"y_a", "0,-1,0"}, {"z_p", "0,0,1"},  {"z_a", "0,0,-1"}};
+  const auto& dirs = tn::calib::test::ImucalPoseDirections();
   std::ofstream o(path);
+  o.precision(17);
   o << "pose,x,y,z,ref_x,ref_y,ref_z\n";
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    std::stringstream ss(line);
-    std::string part, f, x, y, z;
-    std::getline(ss, part, ',');
-    std::getline(ss, f, ',');
-    std::getline(ss, x, ',');
-    std::getline(ss, y, ',');
-    std::getline(ss, z, ',');
-    if (dirs.count(part)) o << part << "," << x << "," << y << "," << z << "," << dirs.at(part) << "\n";
+  for (const auto& x : tn::calib::test::ReadImucalSession()) {
+    if (!dirs.count(x.part)) continue;
+    const Eigen::Vector3d& d = dirs.at(x.part);
+    o << x.part << "," << x.acc.x() << "," << x.acc.y() << "," << x.acc.z() << "," << d.x() << "," << d.y() << ","
+      << d.z() << "\n";
   }
 }
 
