@@ -156,7 +156,8 @@ bool CommitIfUsable(const FitReport<S, N>& report, SensorModel<S>* stored) {
   return true;
 }
 
-/// Sets out->noise_source and out->noise_out as every fit states its noise: FitParams::noise_out (output unit)
+/// Sets out->noise_source and out->noise_out as every fit states its noise (SensorFitter::MakeReport keeps its
+/// own copy of these lines: calling this there costs the board image 192 B of flash): FitParams::noise_out (output unit)
 /// if given, else FitParams::noise_raw, else the poses' pooled scatter sqrt(pooled_sq / pooled_dof) (both raw
 /// units, converted with `scale`, output unit per raw unit); nothing when none is known.
 template <typename S, int N>

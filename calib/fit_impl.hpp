@@ -619,7 +619,17 @@ void SensorFitter<S, N>::MakeReport(FitReport<S, N>* out) const {
 
   // Noise: per-sample noise in the output unit (given, estimated from the samples in raw units, or pooled from
   // the poses' own scatter), converted with the fitted scale |det A|^(1/3) (output unit per raw unit).
-  SetReportNoise(params_, pooled_sq, pooled_dof, std::cbrt(std::abs(m.matrix.determinant())), &r);
+  const S scale = std::cbrt(std::abs(m.matrix.determinant()));
+  if (params_.noise_out > S(0)) {
+    r.noise_source = NoiseSource::kGiven;
+    r.noise_out = params_.noise_out;
+  } else if (params_.noise_raw > S(0)) {
+    r.noise_source = NoiseSource::kSamples;
+    r.noise_out = params_.noise_raw * scale;
+  } else if (pooled_dof > S(0) && pooled_sq > S(0)) {
+    r.noise_source = NoiseSource::kPoses;
+    r.noise_out = std::sqrt(pooled_sq / pooled_dof) * scale;
+  }
   if (r.noise_source != NoiseSource::kNone && cur_.n_res > 0) {
     r.noise_floor = r.noise_out * std::sqrt(floor_sum / static_cast<S>(cur_.n_res));
     if (r.noise_floor > S(0)) r.noise_ratio = r.residual_rms / r.noise_floor;
