@@ -23,7 +23,7 @@ InsStatus InsFilter<T, N, S>::AddArrayRate(const ArrayRateSample<T>& s) {
   if (s.t_us <= filter_t_us_) {
     // In T (float on target: no software double in the array-sample path); the difference is a few intervals.
     if (static_cast<T>(filter_t_us_ - s.t_us) >= last_dt_s_ * T(1e6)) {
-      ++stats_[kMeasArray].too_late;
+      CountSaturating(&stats_[kMeasArray].too_late);
       return InsStatus::kTooLate;
     }
     g = last_gyro_radps_;
@@ -50,7 +50,7 @@ InsStatus InsFilter<T, N, S>::AddArrayRate(const ArrayRateSample<T>& s) {
   if (++w.n < (params_.array_fuse_samples > 0 ? params_.array_fuse_samples : 1)) return InsStatus::kOk;
   InsStatus st = InsStatus::kOk;
   if (arr_ready_.PushDropOldest(w)) {
-    ++stats_[kMeasArray].buffer_full;
+    CountSaturating(&stats_[kMeasArray].buffer_full);
     st = InsStatus::kBufferFull;
   }
   w.n = 0;

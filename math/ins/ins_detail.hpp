@@ -12,28 +12,9 @@
 namespace tn::math::ins::detail {
 
 template <typename T>
-bool Finite3(const Vec3<T>& v) {
-  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
-}
-
-template <typename T>
 T Seconds(uint64_t later_us, uint64_t earlier_us) {
   const int64_t d = static_cast<int64_t>(later_us - earlier_us);
   return static_cast<T>(static_cast<double>(d) * 1e-6);
-}
-
-template <typename T>
-T WrapPi(T a) {
-  while (a > T(kPi)) a -= T(2 * kPi);
-  while (a <= T(-kPi)) a += T(2 * kPi);
-  return a;
-}
-
-// Driving-noise PSD of a first-order Gauss-Markov bias with steady-state std sigma and correlation time tau:
-// q = 2 sigma^2 / tau. tau <= 0 selects a random walk of sigma per sqrt(hour).
-template <typename T>
-T BiasPsd(T sigma, T tau) {
-  return tau > T(0) ? T(2) * sigma * sigma / tau : sigma * sigma / T(3600);
 }
 
 // The output history keeps latitude and longitude as a float pair value = hi - lo (the compensated sum of
@@ -72,5 +53,31 @@ Vec3<T> NedDelta(double lat_a, double lon_a, T h_a, double lat_b, double lon_b, 
   }
   return Vec3<T>(static_cast<T>(lat_b - lat_a) * rm, static_cast<T>(dlon) * (rn * std::cos(lat)), -(h_b - h_a));
 }
+
+// Used only by InsFilter's implementation files (each instantiation in one translation unit): internal
+// linkage, as they had beside the filter's code, so that the compiler inlines them the same way (the unit's
+// image depends on it). Unused templates generate nothing in the files that include this header.
+namespace {
+
+template <typename T>
+bool Finite3(const Vec3<T>& v) {
+  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
+}
+
+template <typename T>
+T WrapPi(T a) {
+  while (a > T(kPi)) a -= T(2 * kPi);
+  while (a <= T(-kPi)) a += T(2 * kPi);
+  return a;
+}
+
+// Driving-noise PSD of a first-order Gauss-Markov bias with steady-state std sigma and correlation time tau:
+// q = 2 sigma^2 / tau. tau <= 0 selects a random walk of sigma per sqrt(hour).
+template <typename T>
+T BiasPsd(T sigma, T tau) {
+  return tau > T(0) ? T(2) * sigma * sigma / tau : sigma * sigma / T(3600);
+}
+
+}  // namespace
 
 }  // namespace tn::math::ins::detail

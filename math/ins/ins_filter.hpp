@@ -285,9 +285,15 @@ struct MeasStats {
   uint32_t rejected = 0;
   uint32_t consecutive_rejected = 0;
   uint32_t resets = 0;
-  uint32_t too_late = 0;     // samples refused by Add* as kTooLate (never fused)
-  uint32_t buffer_full = 0;  // Add* calls that returned kBufferFull (a pending sample was dropped)
+  // 16-bit and saturating at 65,535: the unit keeps two copies of the seven kinds' stats in its short RAM (CCM).
+  uint16_t too_late = 0;     // samples refused by Add* as kTooLate (never fused)
+  uint16_t buffer_full = 0;  // Add* calls that returned kBufferFull (a pending sample was dropped)
 };
+
+/// Adds one to a 16-bit counter, holding at its maximum.
+inline void CountSaturating(uint16_t* c) {
+  if (*c != UINT16_MAX) ++*c;
+}
 
 enum MeasKind : int {
   kMeasGnssPos = 0, kMeasGnssVel, kMeasMag, kMeasBaro, kMeasStill, kMeasNhc, kMeasArray, kNumMeasKinds
@@ -467,7 +473,7 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
     T val[8] = {};
   };
   struct StillSample {
-    uint64_t t_us;
+    uint64_t t_us = 0;
   };
   // Queues a delayed sample in its ring (the oldest pending one is dropped when full) and fuses it at once
   // when the filter has already reached its time of validity.

@@ -219,12 +219,12 @@ InsStatus InsFilter<T, N, S>::Queue(Ring* ring, const Sample& sample, MeasKind k
   const uint64_t min_t_us = filter_t_us_ > kLateHorizon_us ? filter_t_us_ - kLateHorizon_us : 0u;
   const TimeRingPush pushed = ring->Push(sample, min_t_us);
   if (pushed == TimeRingPush::kTooLate) {
-    ++stats_[kind].too_late;
+    CountSaturating(&stats_[kind].too_late);
     return InsStatus::kTooLate;
   }
   InsStatus st = InsStatus::kOk;
   if (pushed == TimeRingPush::kQueuedDroppedOldest) {
-    ++stats_[kind].buffer_full;
+    CountSaturating(&stats_[kind].buffer_full);
     st = InsStatus::kBufferFull;
   }
   if (sample.t_us <= filter_t_us_) {

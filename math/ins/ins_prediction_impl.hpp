@@ -8,7 +8,8 @@
 
 namespace tn::math::ins {
 
-namespace detail {
+// Unnamed namespace in a header: the *_impl.hpp files are included only by the three instantiation files.
+namespace {
 
 // Caps of the variances the health check enforces (units of each state squared).
 template <typename T, int S = kNumStates>
@@ -24,7 +25,7 @@ T MaxVariance(int i) {
   return T(1e8);
 }
 
-}  // namespace detail
+}  // namespace
 
 template <typename T, int N, int S>
 void InsFilter<T, N, S>::ResetCovariance() {
@@ -161,10 +162,10 @@ void InsFilter<T, N, S>::HealthCheck(bool full) {
       bad = true;
       break;
     }
-    if (d > detail::MaxVariance<T, S>(i)) {
+    if (d > MaxVariance<T, S>(i)) {
       TapCut();
       // Scale the row and column so correlations are kept and the variance is capped.
-      const T s = std::sqrt(detail::MaxVariance<T, S>(i) / d);
+      const T s = std::sqrt(MaxVariance<T, S>(i) / d);
       P_.row(i) *= s;
       P_.col(i) *= s;
     }

@@ -56,14 +56,14 @@ class OutputPredictor {
 
 template <typename T, int N>
 void OutputPredictor<T, N>::PushState(uint64_t t_us) {
-  State h;
+  bool dropped = false;  // the oldest state is no longer needed once N newer ones exist
+  State& h = hist_.PushSlot(&dropped);
   h.t_us = t_us;
   detail::SplitCompensated<T>(out_.lat_rad_precise(), &h.lat_hi, &h.lat_lo);
   detail::SplitCompensated<T>(out_.lon_rad_precise(), &h.lon_hi, &h.lon_lo);
   h.h_m = out_.alt_m();
   h.vel_ned_mps = out_.vel_ned_mps();
   h.q = out_.q_ned_from_body();
-  (void)hist_.PushDropOldest(h);  // the oldest state is no longer needed once N newer ones exist
 }
 
 template <typename T, int N>

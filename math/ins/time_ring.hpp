@@ -35,20 +35,15 @@ class TimeRing {
     count_ = 0;
   }
   /// i-th item from the oldest (0 <= i < size()).
-  const Item& operator[](int i) const { return buf_[(head_ + i) % Capacity]; }
-  Item& operator[](int i) { return buf_[(head_ + i) % Capacity]; }
+  const Item& operator[](int i) const { return buf_[Slot(i)]; }
+  Item& operator[](int i) { return buf_[Slot(i)]; }
   const Item& front() const { return buf_[head_]; }  // the oldest (not empty)
   const Item& back() const { return (*this)[count_ - 1]; }  // the newest (not empty)
 
   /// Appends `item`, dropping the oldest item first when full. Returns true when an item was dropped.
   bool PushDropOldest(const Item& item) {
     bool dropped = false;
-    if (count_ == Capacity) {
-      PopFront();
-      dropped = true;
-    }
-    buf_[(head_ + count_) % Capacity] = item;
-    ++count_;
+    PushSlot(&dropped) = item;
     return dropped;
   }
   /// Appends `item` unless item.t_us < min_t_us (kTooLate: refused, nothing changed); a full ring drops its
@@ -57,9 +52,18 @@ class TimeRing {
     if (item.t_us < min_t_us) return TimeRingPush::kTooLate;
     return PushDropOldest(item) ? TimeRingPush::kQueuedDroppedOldest : TimeRingPush::kQueued;
   }
+  /// Makes room for a new newest item (dropping the oldest first when full) and returns it, to be filled in
+  /// place; *dropped says whether an item was dropped.
+  Item& PushSlot(bool* dropped) {
+    *dropped = count_ == Capacity;
+    if (*dropped) PopFront();
+    Item& slot = buf_[Slot(count_)];
+    ++count_;
+    return slot;
+  }
   /// Removes the oldest item (not empty).
   void PopFront() {
-    head_ = static_cast<int16_t>((head_ + 1) % Capacity);
+    head_ = static_cast<uint16_t>(Slot(1));
     --count_;
   }
   /// Removes every item with t_us <= t_end_us, oldest first, handing each to fuse(const Item&); the others keep
@@ -76,13 +80,16 @@ class TimeRing {
         ++keep;
       }
     }
-    count_ = static_cast<int16_t>(keep);
+    count_ = static_cast<uint16_t>(keep);
   }
 
  private:
-  Item buf_[Capacity] = {};
-  int16_t head_ = 0;  // 16-bit: the unit's filter holds seven rings in its short RAM (CCM)
-  int16_t count_ = 0;
+  // Unsigned: a power-of-two capacity (the filter's are) makes the modulo a mask.
+  unsigned Slot(int i) const { return (static_cast<unsigned>(head_) + static_cast<unsigned>(i)) % Capacity; }
+
+  Item buf_[Capacity];  // default-initialised: every slot is written before it is read
+  uint16_t head_ = 0;  // 16-bit: the unit's filter holds seven rings in its short RAM (CCM)
+  uint16_t count_ = 0;
 };
 
 }  // namespace tn::math::ins

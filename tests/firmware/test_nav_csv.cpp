@@ -2,6 +2,7 @@
 // estimator (math::ins::kMeasKindTable) with the same number of fields, read back by splitting on commas.
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -31,8 +32,8 @@ TEST(NavCsv, EveryMeasurementKindHasItsColumns) {
   for (int k = 0; k < tn::math::ins::kNumMeasKinds; ++k) {
     s.ekf_meas[k].used = 100u + static_cast<unsigned>(k);
     s.ekf_meas[k].rejected = 200u + static_cast<unsigned>(k);
-    s.ekf_meas[k].too_late = 300u + static_cast<unsigned>(k);
-    s.ekf_meas[k].buffer_full = 400u + static_cast<unsigned>(k);
+    s.ekf_meas[k].too_late = static_cast<uint16_t>(300 + k);
+    s.ekf_meas[k].buffer_full = static_cast<uint16_t>(400 + k);
   }
   tn::app::FixedTextOut<8192> out;
   tn::app::nav::WriteNavCsvRow(out, 12.5, s);
@@ -68,7 +69,8 @@ TEST(NavCsv, EveryMeasurementKindHasItsColumns) {
   EXPECT_FALSE(counts.truncated());
   for (auto& m : s.ekf_meas) {
     m.test_ratio = 1e30f;
-    m.used = m.rejected = m.too_late = m.buffer_full = 4294967295u;
+    m.used = m.rejected = UINT32_MAX;
+    m.too_late = m.buffer_full = UINT16_MAX;
   }
   tn::app::FixedTextOut<1024> big;
   tn::app::nav::WriteNavCsvRow(big, 1e6, s);

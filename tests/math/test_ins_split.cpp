@@ -287,8 +287,8 @@ TEST(InsSplit, TooLateAndBufferFullCountedPerKind) {
   const uint64_t now = f.filter_time_us();
   ASSERT_EQ(now, t0 + 500000u);
   for (const mi::MeasKindInfo& k : mi::kMeasKindTable) {
-    EXPECT_EQ(f.stats(k.kind).too_late, 0u) << k.name;
-    EXPECT_EQ(f.stats(k.kind).buffer_full, 0u) << k.name;
+    EXPECT_EQ(f.stats(k.kind).too_late, 0) << k.name;
+    EXPECT_EQ(f.stats(k.kind).buffer_full, 0) << k.name;
   }
   // Too late: 0.3 s before the filter time (the horizon is 0.2 s); at the horizon it is still taken.
   mi::GnssSample<double> g;
@@ -304,13 +304,13 @@ TEST(InsSplit, TooLateAndBufferFullCountedPerKind) {
   mi::ArrayRateSample<double> a;
   a.t_us = now - 20000u;  // two IMU intervals back: no longer covered by the last filtered interval
   EXPECT_EQ(f.AddArrayRate(a), mi::InsStatus::kTooLate);
-  EXPECT_EQ(f.stats(mi::kMeasGnssPos).too_late, 1u);
-  EXPECT_EQ(f.stats(mi::kMeasMag).too_late, 2u);
-  EXPECT_EQ(f.stats(mi::kMeasBaro).too_late, 1u);
-  EXPECT_EQ(f.stats(mi::kMeasStill).too_late, 1u);
-  EXPECT_EQ(f.stats(mi::kMeasArray).too_late, 1u);
-  EXPECT_EQ(f.stats(mi::kMeasGnssVel).too_late, 0u);  // a fix counts once, under gnss_pos
-  EXPECT_EQ(f.stats(mi::kMeasNhc).too_late, 0u);
+  EXPECT_EQ(f.stats(mi::kMeasGnssPos).too_late, 1);
+  EXPECT_EQ(f.stats(mi::kMeasMag).too_late, 2);
+  EXPECT_EQ(f.stats(mi::kMeasBaro).too_late, 1);
+  EXPECT_EQ(f.stats(mi::kMeasStill).too_late, 1);
+  EXPECT_EQ(f.stats(mi::kMeasArray).too_late, 1);
+  EXPECT_EQ(f.stats(mi::kMeasGnssVel).too_late, 0);  // a fix counts once, under gnss_pos
+  EXPECT_EQ(f.stats(mi::kMeasNhc).too_late, 0);
   EXPECT_EQ(f.stats(mi::kMeasGnssPos).used + f.stats(mi::kMeasGnssPos).rejected, 0u);  // refused: not fused
   // Full: samples for 1 s ahead wait; the fifth of each kind drops the oldest.
   for (int i = 0; i < mi::kMeasBufferSize; ++i) {
@@ -321,11 +321,11 @@ TEST(InsSplit, TooLateAndBufferFullCountedPerKind) {
   EXPECT_EQ(f.AddBaro({now + 1100000u, 100.0}), mi::InsStatus::kBufferFull);
   EXPECT_EQ(f.AddBaro({now + 1200000u, 100.0}), mi::InsStatus::kBufferFull);
   EXPECT_EQ(f.AddStill(now + 1100000u), mi::InsStatus::kBufferFull);
-  EXPECT_EQ(f.stats(mi::kMeasBaro).buffer_full, 2u);
-  EXPECT_EQ(f.stats(mi::kMeasStill).buffer_full, 1u);
-  EXPECT_EQ(f.stats(mi::kMeasGnssPos).buffer_full, 0u);
-  EXPECT_EQ(f.stats(mi::kMeasMag).buffer_full, 0u);
-  EXPECT_EQ(f.stats(mi::kMeasBaro).too_late, 1u);  // unchanged by the drops
+  EXPECT_EQ(f.stats(mi::kMeasBaro).buffer_full, 2);
+  EXPECT_EQ(f.stats(mi::kMeasStill).buffer_full, 1);
+  EXPECT_EQ(f.stats(mi::kMeasGnssPos).buffer_full, 0);
+  EXPECT_EQ(f.stats(mi::kMeasMag).buffer_full, 0);
+  EXPECT_EQ(f.stats(mi::kMeasBaro).too_late, 1);  // unchanged by the drops
 }
 
 // The table has one row per kind, in order, with the dimensions of the updates the filter makes.
