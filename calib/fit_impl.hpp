@@ -12,14 +12,11 @@
 #include <Eigen/SVD>
 
 #include "calib/fit.hpp"
+#include "math/numeric.hpp"
 
 namespace tn::calib {
 
 namespace {
-template <typename S>
-bool Finite3(const Vec3<S>& v) {
-  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
-}
 // Index of A(r, c) in the parameter vector (after the 3 bias entries).
 inline int AIndex(bool full, int r, int c) {
   if (full) return 3 + 3 * r + c;
@@ -276,8 +273,8 @@ FitError SensorFitter<S, N>::Begin(const PoseSource<S>& poses, const FitParams<S
   bool all_temp = true;
   for (int k = 0; k < np; ++k) {
     const Pose<S>& p = poses.at(k);
-    if (!Finite3(p.raw) || !std::isfinite(p.ref_magnitude) || p.ref_magnitude < S(0) ||
-        (p.has_ref_dir && !Finite3(p.ref_dir)) || (p.has_temp && !std::isfinite(p.temp_c))) {
+    if (!math::AllFinite(p.raw) || !std::isfinite(p.ref_magnitude) || p.ref_magnitude < S(0) ||
+        (p.has_ref_dir && !math::AllFinite(p.ref_dir)) || (p.has_temp && !std::isfinite(p.temp_c))) {
       return error_ = FitError::kNonFinite;
     }
     if (Excluded(k)) continue;

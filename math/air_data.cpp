@@ -4,6 +4,7 @@
 
 #include "math/atmosphere.hpp"
 #include "math/humidity.hpp"
+#include "math/numeric.hpp"
 
 namespace tn::math::air {
 namespace {
@@ -20,11 +21,6 @@ constexpr T kGOverGm1 = T(3.5);
 template <typename T>
 T PowMinusOne(T q, T exponent) {
   return std::expm1(exponent * std::log1p(q));
-}
-
-template <typename T>
-bool Finite(T x) {
-  return std::isfinite(x);
 }
 
 }  // namespace
@@ -59,7 +55,7 @@ template <typename T>
 bool ValidatePositionErrorTable(const PositionErrorTable<T>& table) {
   if (table.count > PositionErrorTable<T>::kMaxPoints) return false;
   for (size_t i = 0; i < table.count; ++i) {
-    if (!Finite(table.ias_mps[i]) || !Finite(table.delta_mps[i])) return false;
+    if (!AllFinite(table.ias_mps[i]) || !AllFinite(table.delta_mps[i])) return false;
     if (i > 0 && !(table.ias_mps[i] > table.ias_mps[i - 1])) return false;
   }
   return true;
@@ -88,11 +84,11 @@ T ApplyPositionError_mps(const PositionErrorTable<T>* table, T ias_mps, bool* cl
 
 template <typename T>
 Result<AirDataOutput<T>, AirDataError> ComputeAirData(const AirDataInput<T>& in, const AirDataParams<T>& params) {
-  if (!Finite(in.static_Pa) || !Finite(in.diff_Pa) || !Finite(in.temperature_K) || !Finite(in.qnh_Pa) ||
-      (in.has_rh && !Finite(in.rh_pct))) {
+  if (!AllFinite(in.static_Pa) || !AllFinite(in.diff_Pa) || !AllFinite(in.temperature_K) || !AllFinite(in.qnh_Pa) ||
+      (in.has_rh && !AllFinite(in.rh_pct))) {
     return AirDataError::kNotFinite;
   }
-  if (!Finite(params.min_qc_Pa) || !(params.min_qc_Pa >= T(0)) || !(params.recovery_factor >= T(0)) ||
+  if (!AllFinite(params.min_qc_Pa) || !(params.min_qc_Pa >= T(0)) || !(params.recovery_factor >= T(0)) ||
       !(params.recovery_factor <= T(1)) || !(params.max_mach > T(0)) || !(params.max_mach <= T(1))) {
     return AirDataError::kBadParams;
   }

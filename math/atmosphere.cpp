@@ -1,4 +1,5 @@
 #include "math/atmosphere.hpp"
+#include "math/numeric.hpp"
 
 #include <cmath>
 
@@ -27,11 +28,6 @@ constexpr Layer kLayers[kLayerCount] = {
 // Pressure at kMaxGeopotential_m and at kMinGeopotential_m (layer 0 extended downwards).
 constexpr double kPressureAtTop_Pa = 0.37338358997621530;
 
-template <typename T>
-bool Finite(T x) {
-  return std::isfinite(x);
-}
-
 // Layer index for a geopotential height inside the model range.
 template <typename T>
 int LayerFor(T h_m) {
@@ -59,7 +55,7 @@ T PressureInLayer(const Layer& l, T h_m, T t_K) {
 
 template <typename T>
 Result<AtmosphereState<T>, AtmosphereError> StandardAtmosphere(T h_geopotential_m) {
-  if (!Finite(h_geopotential_m)) return AtmosphereError::kNotFinite;
+  if (!AllFinite(h_geopotential_m)) return AtmosphereError::kNotFinite;
   if (h_geopotential_m < static_cast<T>(kMinGeopotential_m) || h_geopotential_m > static_cast<T>(kMaxGeopotential_m)) {
     return AtmosphereError::kOutOfRange;
   }
@@ -87,7 +83,7 @@ T GeometricFromGeopotential_m(T h_geopotential_m) {
 
 template <typename T>
 Result<T, AtmosphereError> PressureAltitude_m(T pressure_Pa) {
-  if (!Finite(pressure_Pa)) return AtmosphereError::kNotFinite;
+  if (!AllFinite(pressure_Pa)) return AtmosphereError::kNotFinite;
   if (!(pressure_Pa > T(0))) return AtmosphereError::kOutOfRange;
   // Pressure falls monotonically with height; find the layer whose base pressure is just above p.
   int i = 0;
@@ -119,7 +115,7 @@ Result<T, AtmosphereError> BaroAltitude_m(T pressure_Pa, T qnh_Pa) {
 
 template <typename T>
 Result<T, AtmosphereError> DensityAltitude_m(T density_kgpm3) {
-  if (!Finite(density_kgpm3)) return AtmosphereError::kNotFinite;
+  if (!AllFinite(density_kgpm3)) return AtmosphereError::kNotFinite;
   if (!(density_kgpm3 > T(0))) return AtmosphereError::kOutOfRange;
   const T r = static_cast<T>(kRAir_JpkgK);
   // Density also falls monotonically with height (in every layer the lapse rate is far below the autoconvective

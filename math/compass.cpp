@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "math/numeric.hpp"
 #include "math/units.hpp"
 
 namespace tn::math {
@@ -16,11 +17,6 @@ T Wrap2Pi(T a) {
   if (a < T(0)) a += two_pi;
   if (a >= two_pi) a -= two_pi;  // fmod of a tiny negative number plus 2 pi can round to 2 pi
   return a;
-}
-
-template <typename T>
-bool AllFinite(const Eigen::Matrix<T, 3, 1>& v) {
-  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
 }
 
 }  // namespace

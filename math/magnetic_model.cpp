@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "math/numeric.hpp"
 #include "math/units.hpp"
 #include "math/wgs84.hpp"
 
@@ -130,14 +131,6 @@ struct IgrfSource {
     *hd = T(sh);
   }
 };
-
-template <typename T>
-T WrapPi(T a) {
-  const T two_pi = T(2 * kPi);
-  while (a > T(kPi)) a -= two_pi;
-  while (a <= -T(kPi)) a += two_pi;
-  return a;
-}
 
 // Field and secular variation in geodetic NED from a coefficient source.
 template <typename T, typename Source>
@@ -386,8 +379,7 @@ template class MagneticFieldCache<double>;
 
 Result<double, MagneticError> MagneticFieldStrength_nT(double lat_deg, double lon_deg, double alt_km,
                                                        double decimal_year, MagneticModelId model) {
-  constexpr double kDeg = kRadPerDeg;
-  const auto r = EvaluateMagneticModel<double>(model, lat_deg * kDeg, lon_deg * kDeg, alt_km * 1000.0,
+  const auto r = EvaluateMagneticModel<double>(model, lat_deg * kRadPerDeg, lon_deg * kRadPerDeg, alt_km * 1000.0,
                                                decimal_year);
   if (!r.ok()) return r.error();
   return r->f_nt;

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -14,10 +15,11 @@
 
 namespace tn::math {
 
-/// True when every argument is finite (neither NaN nor infinite); any mix of arithmetic types.
-template <typename... T>
+/// True when every argument is finite (neither NaN nor infinite); any mix of arithmetic types (integers are
+/// always finite).
+template <typename... T, typename = std::enable_if_t<(std::is_arithmetic_v<T> && ...)>>
 constexpr bool AllFinite(T... v) {
-  return (std::isfinite(v) && ...);
+  return (std::isfinite(static_cast<double>(v)) && ...);
 }
 
 /// True when every coefficient of a fixed-size Eigen vector or matrix is finite.

@@ -3,15 +3,11 @@
 
 #include <cmath>
 
+#include "math/numeric.hpp"
 #include "math/units.hpp"
 
 namespace tn::math {
 namespace {
-
-template <typename T>
-bool Finite3(const Vec3<T>& v) {
-  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
-}
 
 // Kahan compensated addition: (hi, lo) += d.
 template <typename T>
@@ -29,7 +25,7 @@ template <typename T>
 StrapdownStatus Strapdown<T>::Init(const Geodetic<T>& pos, const Vec3<T>& vel_ned_mps,
                                    const Quat<T>& q_ned_from_body) {
   if (!std::isfinite(pos.lat_rad) || !std::isfinite(pos.lon_rad) || !std::isfinite(pos.h_m) ||
-      !Finite3<T>(vel_ned_mps) || !std::isfinite(q_ned_from_body.w()) || !Finite3<T>(q_ned_from_body.vec())) {
+      !AllFinite(vel_ned_mps) || !std::isfinite(q_ned_from_body.w()) || !AllFinite(q_ned_from_body.vec())) {
     return Fault(StrapdownStatus::kNonFinite);
   }
   const T qn = q_ned_from_body.norm();
@@ -117,8 +113,8 @@ template <typename T>
 StrapdownStatus Strapdown<T>::Step(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt,
                                    const Vec3<T>* coning_override) {
   if (!initialized_) return Fault(StrapdownStatus::kNotInitialized);
-  if (!Finite3<T>(dtheta) || !Finite3<T>(dv) || !std::isfinite(dt) ||
-      (coning_override != nullptr && !Finite3<T>(*coning_override))) {
+  if (!AllFinite(dtheta) || !AllFinite(dv) || !std::isfinite(dt) ||
+      (coning_override != nullptr && !AllFinite(*coning_override))) {
     return Fault(StrapdownStatus::kNonFinite);
   }
   if (!(dt > T(0)) || dt > T(kMaxTimeStep_s)) return Fault(StrapdownStatus::kBadTimeStep);
@@ -155,7 +151,7 @@ StrapdownStatus Strapdown<T>::Step(const Vec3<T>& dtheta, const Vec3<T>& dv, T d
   const T dlon = dt * v_avg.y() / (rn * cl);
   const T h_new = h_m_ - dt * v_avg.z();
   if (std::fabs(lat_hi_ + dlat) > T(kMaxLatitude_rad) || h_new < T(kMinNavHeight_m) ||
-      h_new > T(kMaxNavHeight_m) || !std::isfinite(h_new) || !Finite3<T>(v_new)) {
+      h_new > T(kMaxNavHeight_m) || !std::isfinite(h_new) || !AllFinite(v_new)) {
     return Fault(StrapdownStatus::kOutOfRange);
   }
 
@@ -208,7 +204,7 @@ template <typename T>
 StrapdownStatus Strapdown<T>::ApplyCorrection(const Vec3<T>& dpos_ned_m, const Vec3<T>& dvel_ned_mps,
                                               const Vec3<T>& dtheta_ned_rad) {
   if (!initialized_) return Fault(StrapdownStatus::kNotInitialized);
-  if (!Finite3<T>(dpos_ned_m) || !Finite3<T>(dvel_ned_mps) || !Finite3<T>(dtheta_ned_rad)) {
+  if (!AllFinite(dpos_ned_m) || !AllFinite(dvel_ned_mps) || !AllFinite(dtheta_ned_rad)) {
     return Fault(StrapdownStatus::kNonFinite);
   }
   const T sl = std::sin(lat_hi_), cl = std::cos(lat_hi_);

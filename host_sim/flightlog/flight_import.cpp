@@ -12,6 +12,7 @@
 #include "host_sim/host_io.hpp"
 #include "host_sim/json_text.hpp"
 #include "math/geodesy.hpp"
+#include "math/numeric.hpp"
 #include "math/units.hpp"
 
 namespace tn::flightlog {
@@ -32,7 +33,6 @@ double WrapDeg(double a) {
   return a - 180.0;
 }
 
-bool Finite3(const double* v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 
 // Metres north/east per degree at a latitude (WGS84 radii of curvature).
 void MetresPerDeg(double lat_deg, double h_m, double* north, double* east) {
@@ -61,7 +61,7 @@ class SummarySink : public FlightLogSink {
     if (!std::isfinite(s_->gps_week) && std::isfinite(r.gps_week) && r.gps_week > 0) s_->gps_week = r.gps_week;
     if (r.instance != 0 || r.t_s < s_->gps_fix.t0_s + kOriginSkip_s) return;
     for (auto& [name, o] : origin_) {
-      if (!(std::fabs(r.t_s - o.t_s) <= kOriginMatch_s) || !Finite3(o.pos_ned_m) || !std::isfinite(r.alt_msl_m)) continue;
+      if (!(std::fabs(r.t_s - o.t_s) <= kOriginMatch_s) || !tn::math::AllFiniteN(o.pos_ned_m, 3) || !std::isfinite(r.alt_msl_m)) continue;
       double mn = 0, me = 0;
       MetresPerDeg(r.lat_deg, r.alt_msl_m, &mn, &me);
       o.sum_lat += r.lat_deg - o.pos_ned_m[0] / mn;
@@ -85,7 +85,7 @@ class SummarySink : public FlightLogSink {
       return;
     }
     s_->onboard[r.source].Add(r.t_s);
-    if (Finite3(r.pos_ned_m)) {
+    if (tn::math::AllFiniteN(r.pos_ned_m, 3)) {
       Origin& o = origin_[r.source];
       o.t_s = r.t_s;
       for (int k = 0; k < 3; ++k) o.pos_ned_m[k] = r.pos_ned_m[k];
@@ -185,7 +185,7 @@ class ImportSink : public FlightLogSink {
 
   void OnGps(const GpsRecord& g) override {
     if (g.instance != r_->gps || g.fix_type < 3 || !std::isfinite(g.lat_deg) || !std::isfinite(g.lon_deg) ||
-        !std::isfinite(g.alt_msl_m) || !Finite3(g.vel_ned_mps)) {
+        !std::isfinite(g.alt_msl_m) || !tn::math::AllFiniteN(g.vel_ned_mps, 3)) {
       return;
     }
     if (!Increasing(&t_gps_, g.t_s)) return;
@@ -205,7 +205,7 @@ class ImportSink : public FlightLogSink {
     ++r_->gnss_rows;
   }
   void OnMag(const MagRecord& m) override {
-    if (m.instance != r_->mag || !Finite3(m.field_body_ut) || !Increasing(&t_mag_, m.t_s)) return;
+    if (m.instance != r_->mag || !tn::math::AllFiniteN(m.field_body_ut, 3) || !Increasing(&t_mag_, m.t_s)) return;
     std::fprintf(mag_, "%.4f %.3f %.3f %.3f\n", m.t_s, m.field_body_ut[0], m.field_body_ut[1], m.field_body_ut[2]);
     ++r_->mag_rows;
   }
@@ -227,22 +227,21 @@ class ImportSink : public FlightLogSink {
       lat = o.lat_deg;
       lon = o.lon_deg;
       h = o.alt_msl_m;
-    } else if (s.have_origin && Finite3(o.pos_ned_m)) {
+    } else if (s.have_origin && tn::math::AllFiniteN(o.pos_ned_m, 3)) {
       double mn = 0, me = 0;
       MetresPerDeg(s.origin_lat_deg, s.origin_alt_m, &mn, &me);
       lat = s.origin_lat_deg + o.pos_ned_m[0] / mn;
       lon = s.origin_lon_deg + o.pos_ned_m[1] / me;
       h = s.origin_alt_m - o.pos_ned_m[2];
     }
-    constexpr double kDeg = tn::math::kDegPerRad;
     std::fprintf(ref_, "%d %.4f", week_, o.t_s);
     Cell(lat, 9);
     Cell(lon, 9);
     Cell(h, 3);
     for (int k = 0; k < 3; ++k) Cell(o.vel_ned_mps[k], 4);
-    Cell(o.roll_rad * kDeg, 4);
-    Cell(o.pitch_rad * kDeg, 4);
-    Cell(WrapDeg(o.yaw_rad * kDeg), 4);
+    Cell(o.roll_rad * tn::math::kDegPerRad, 4);
+    Cell(o.pitch_rad * tn::math::kDegPerRad, 4);
+    Cell(WrapDeg(o.yaw_rad * tn::math::kDegPerRad), 4);
     std::fputc('\n', ref_);
     ++r_->reference_rows;
   }
@@ -276,7 +275,7 @@ class ImportSink : public FlightLogSink {
       da[k] = x.gyro_body_radps[k] * dt;
       dv[k] = x.accel_body_mps2[k] * dt;
     }
-    if (!Finite3(da) || !Finite3(dv)) {
+    if (!tn::math::AllFiniteN(da, 3) || !tn::math::AllFiniteN(dv, 3)) {
       ++r_->dropped_rows;
       return;
     }

@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include "host_sim/host_io.hpp"
+#include "math/numeric.hpp"
 
 namespace tn::host::tools::csv {
 
@@ -62,11 +63,8 @@ inline bool ParseNumber(const std::string& s, double* out) {
   return ParseDecimal(s.substr(b, e - b).c_str(), out);
 }
 
-/// Finite check for results: a tool prints no NaN or infinity as if it were a value.
-template <typename... T>
-inline bool AllFinite(T... v) {
-  return (std::isfinite(static_cast<double>(v)) && ...);
-}
+/// Finite check for results: a tool prints no NaN or infinity as if it were a value (math/numeric.hpp).
+using tn::math::AllFinite;
 
 /// Splits one CSV line at commas (no quoting), trimming blanks and CR; a trailing comma gives an empty cell.
 inline std::vector<std::string> SplitCsv(const std::string& line) {

@@ -18,7 +18,6 @@
 
 namespace {
 
-constexpr double kDeg = tn::math::kRadPerDeg;
 
 void Usage(std::FILE* out) {
   std::fprintf(out,
@@ -107,7 +106,7 @@ int RunGeodesy(int argc, char** argv) {
     first_data = false;
     if (mode == "lla2ecef") {
       if (v.size() != 3) return Error(1, "expected 3 numbers (lat_deg,lon_deg,h_m)%s", "", line_no);
-      const auto r = tn::math::EcefFromGeodetic<double>({v[0] * kDeg, v[1] * kDeg, v[2]});
+      const auto r = tn::math::EcefFromGeodetic<double>({v[0] * tn::math::kRadPerDeg, v[1] * tn::math::kRadPerDeg, v[2]});
       if (!r.ok()) return Error(1, "latitude outside [-90, 90] or height outside [-1e6, 1e9] m%s", "", line_no);
       if (!tn::host::tools::csv::AllFinite(r->x(), r->y(), r->z())) return Error(1, "result not finite%s", "", line_no);
       ++points;
@@ -121,7 +120,7 @@ int RunGeodesy(int argc, char** argv) {
                      line_no);
       }
       ++points;
-      std::printf("%.12f,%.12f,%.6f\n", g->lat_rad / kDeg, g->lon_rad / kDeg, g->h_m);
+      std::printf("%.12f,%.12f,%.6f\n", g->lat_rad / tn::math::kRadPerDeg, g->lon_rad / tn::math::kRadPerDeg, g->h_m);
     } else {
       if (v.size() != 2 && v.size() != 3) {
         return Error(1, "expected lat_deg,h_m or lat_deg,lon_deg,h_m%s", "", line_no);
@@ -130,8 +129,8 @@ int RunGeodesy(int argc, char** argv) {
       if (lat < -90.0 || lat > 90.0 || h < -1.0e6 || h > 1.0e9) {
         return Error(1, "latitude outside [-90, 90] or height outside [-1e6, 1e9] m%s", "", line_no);
       }
-      const Eigen::Vector3d g = tn::math::NormalGravityNed_mps2<double>(lat * kDeg, h);
-      const double g_simple = tn::math::wgs84::NormalGravitySimple_mps2<double>(lat * kDeg, h);
+      const Eigen::Vector3d g = tn::math::NormalGravityNed_mps2<double>(lat * tn::math::kRadPerDeg, h);
+      const double g_simple = tn::math::wgs84::NormalGravitySimple_mps2<double>(lat * tn::math::kRadPerDeg, h);
       if (!tn::host::tools::csv::AllFinite(g.x(), g.y(), g.z(), g_simple)) return Error(1, "result not finite%s", "", line_no);
       ++points;
       std::printf("%.10f,%.10f,%.10f,%.10f,%.10f\n", g.x(), g.y(), g.z(), g.norm(), g_simple);

@@ -430,12 +430,11 @@ int Synth(int argc, char** argv) {
     tn::host::OutputFile f;
     if (!f.Open(truth_path, err)) return Error(err, 1);
     bool ok = std::fputs("t_s,lat_deg,lon_deg,h_m,vn_mps,ve_mps,vd_mps,roll_deg,pitch_deg,yaw_deg\n", f.get()) >= 0;
-    constexpr double kDeg = tn::math::kDegPerRad;
     for (const auto& t : truth) {
       if (!ok) break;
       ok = std::fprintf(f.get(), "%.3f,%.9f,%.9f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n", t.t_s, t.lat_deg, t.lon_deg,
-                        t.h_m, t.vel_ned_mps[0], t.vel_ned_mps[1], t.vel_ned_mps[2], t.roll_rad * kDeg,
-                        t.pitch_rad * kDeg, t.yaw_rad * kDeg) > 0;
+                        t.h_m, t.vel_ned_mps[0], t.vel_ned_mps[1], t.vel_ned_mps[2], t.roll_rad * tn::math::kDegPerRad,
+                        t.pitch_rad * tn::math::kDegPerRad, t.yaw_rad * tn::math::kDegPerRad) > 0;
     }
     if (!ok) return Error("cannot write '" + truth_path + "': " + std::strerror(errno), 1);
     if (!f.Commit(err)) return Error(err, 1);

@@ -32,7 +32,6 @@ namespace {
 
 using tn::host::tools::csv::ParseNumber;
 using tn::host::tools::csv::SplitCsv;
-constexpr double kDeg2Rad = tn::math::kRadPerDeg;
 constexpr double kNo = std::numeric_limits<double>::quiet_NaN();
 
 constexpr const char* kUsage =
@@ -490,12 +489,12 @@ int PlotCalibration(int argc, char** argv) {
 
 /// East/north [m] of (lat, lon) from an origin, on the WGS84 ellipsoid's local radii (good to ~1e-4 over km).
 void EastNorth(double lat0_deg, double lon0_deg, double h_m, double lat_deg, double lon_deg, double& e, double& n) {
-  const double s = std::sin(lat0_deg * kDeg2Rad);
+  const double s = std::sin(lat0_deg * tn::math::kRadPerDeg);
   const double w = std::sqrt(1.0 - tn::math::wgs84::kEccentricitySquared * s * s);
   const double rn = tn::math::wgs84::kSemiMajorAxis_m / w;                                        // prime vertical
   const double rm = tn::math::wgs84::kSemiMajorAxis_m * (1.0 - tn::math::wgs84::kEccentricitySquared) / (w * w * w);  // meridian
-  n = (lat_deg - lat0_deg) * kDeg2Rad * (rm + h_m);
-  e = std::remainder(lon_deg - lon0_deg, 360.0) * kDeg2Rad * (rn + h_m) * std::cos(lat0_deg * kDeg2Rad);
+  n = (lat_deg - lat0_deg) * tn::math::kRadPerDeg * (rm + h_m);
+  e = std::remainder(lon_deg - lon0_deg, 360.0) * tn::math::kRadPerDeg * (rn + h_m) * std::cos(lat0_deg * tn::math::kRadPerDeg);
 }
 
 int PlotReplay(int argc, char** argv) {

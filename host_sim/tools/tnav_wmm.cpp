@@ -17,7 +17,6 @@ namespace {
 using tn::math::MagneticModelId;
 namespace warn = tn::math::magnetic_warning;
 
-constexpr double kDeg = tn::math::kRadPerDeg;
 
 void Usage(std::FILE* out) {
   std::fprintf(out,
@@ -106,7 +105,7 @@ int RunWmm(int argc, char** argv) {
   if (year < tn::math::kMinYearHard || year > tn::math::kMaxYearHard) {
     return Fail("--year must be within 1900..2100");
   }
-  const auto r = tn::math::EvaluateMagneticModel<double>(model, lat * kDeg, lon * kDeg, alt * 1000.0, year);
+  const auto r = tn::math::EvaluateMagneticModel<double>(model, lat * tn::math::kRadPerDeg, lon * tn::math::kRadPerDeg, alt * 1000.0, year);
   if (!r.ok()) return Fail("model evaluation rejected the input (error " + std::to_string(int(r.error())) + ")");
   const auto& e = *r;
   if (!tn::host::tools::csv::AllFinite(e.decl_rad, e.incl_rad, e.h_nt, e.x_nt, e.y_nt, e.z_nt, e.f_nt, e.decl_dot_radpy,
@@ -120,16 +119,16 @@ int RunWmm(int argc, char** argv) {
   if (json) {
     std::printf("{\"model\": \"%s\", \"lat_deg\": %.9g, \"lon_deg\": %.9g, \"alt_km\": %.9g, \"year\": %.9g, ",
                 info.name, lat, lon, alt, year);
-    std::printf("\"declination_deg\": %.8f, \"inclination_deg\": %.8f, ", e.decl_rad / kDeg, e.incl_rad / kDeg);
+    std::printf("\"declination_deg\": %.8f, \"inclination_deg\": %.8f, ", e.decl_rad / tn::math::kRadPerDeg, e.incl_rad / tn::math::kRadPerDeg);
     std::printf("\"h_nt\": %.6f, \"x_nt\": %.6f, \"y_nt\": %.6f, \"z_nt\": %.6f, \"f_nt\": %.6f, ", e.h_nt, e.x_nt,
                 e.y_nt, e.z_nt, e.f_nt);
     if (e.gv_defined) {
-      std::printf("\"gv_deg\": %.8f, ", e.gv_rad / kDeg);
+      std::printf("\"gv_deg\": %.8f, ", e.gv_rad / tn::math::kRadPerDeg);
     } else {
       std::printf("\"gv_deg\": null, ");
     }
     std::printf("\"declination_deg_per_year\": %.8f, \"inclination_deg_per_year\": %.8f, ",
-                e.decl_dot_radpy / kDeg, e.incl_dot_radpy / kDeg);
+                e.decl_dot_radpy / tn::math::kRadPerDeg, e.incl_dot_radpy / tn::math::kRadPerDeg);
     std::printf("\"h_nt_per_year\": %.6f, \"x_nt_per_year\": %.6f, \"y_nt_per_year\": %.6f, "
                 "\"z_nt_per_year\": %.6f, \"f_nt_per_year\": %.6f, ",
                 e.h_dot_ntpy, e.x_dot_ntpy, e.y_dot_ntpy, e.z_dot_ntpy, e.f_dot_ntpy);
@@ -141,14 +140,14 @@ int RunWmm(int argc, char** argv) {
   std::printf("Model: %s   lat %.6f deg  lon %.6f deg  height %.3f km  date %.4f\n\n", info.name, lat, lon, alt,
               year);
   std::printf("  %-22s %16s %16s\n", "element", "value", "change/year");
-  std::printf("  %-22s %12.4f deg %12.4f deg\n", "D declination", e.decl_rad / kDeg, e.decl_dot_radpy / kDeg);
-  std::printf("  %-22s %12.4f deg %12.4f deg\n", "I inclination", e.incl_rad / kDeg, e.incl_dot_radpy / kDeg);
+  std::printf("  %-22s %12.4f deg %12.4f deg\n", "D declination", e.decl_rad / tn::math::kRadPerDeg, e.decl_dot_radpy / tn::math::kRadPerDeg);
+  std::printf("  %-22s %12.4f deg %12.4f deg\n", "I inclination", e.incl_rad / tn::math::kRadPerDeg, e.incl_dot_radpy / tn::math::kRadPerDeg);
   std::printf("  %-22s %13.1f nT %13.1f nT\n", "H horizontal", e.h_nt, e.h_dot_ntpy);
   std::printf("  %-22s %13.1f nT %13.1f nT\n", "X north", e.x_nt, e.x_dot_ntpy);
   std::printf("  %-22s %13.1f nT %13.1f nT\n", "Y east", e.y_nt, e.y_dot_ntpy);
   std::printf("  %-22s %13.1f nT %13.1f nT\n", "Z down", e.z_nt, e.z_dot_ntpy);
   std::printf("  %-22s %13.1f nT %13.1f nT\n", "F total", e.f_nt, e.f_dot_ntpy);
-  if (e.gv_defined) std::printf("  %-22s %12.4f deg\n", "GV grid variation", e.gv_rad / kDeg);
+  if (e.gv_defined) std::printf("  %-22s %12.4f deg\n", "GV grid variation", e.gv_rad / tn::math::kRadPerDeg);
   for (const std::string& w : warnings) std::printf("warning: %s\n", w.c_str());
   return 0;
 }

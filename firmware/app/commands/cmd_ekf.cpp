@@ -4,10 +4,10 @@
 #include "firmware/app/app.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/services.hpp"
+#include "math/units.hpp"
 
 namespace {
 
-constexpr float kRad2Deg = 57.2957795f;
 
 void Three(tn::app::TextOut& out, const float v[3], float scale, unsigned decimals) {
   for (int k = 0; k < 3; ++k) out.Char(' ').Fixed(v[k] * scale, decimals);
@@ -42,10 +42,10 @@ tn::app::CommandResult RunEkf(const tn::app::CommandArgs& args, tn::app::Command
   ctx.out.Str(" vel_mps");
   Three(ctx.out, s.vel_std_ned_mps, 1.0f, 3);
   ctx.out.Str(" att_deg");
-  Three(ctx.out, s.att_std_rad, kRad2Deg, 3);
+  Three(ctx.out, s.att_std_rad, tn::math::kDegPerRadF, 3);
   ctx.out.Line();
   ctx.out.Str("EKF bias gyro_dps");
-  Three(ctx.out, s.gyro_bias_radps, kRad2Deg, 4);
+  Three(ctx.out, s.gyro_bias_radps, tn::math::kDegPerRadF, 4);
   ctx.out.Str(" accel_mps2");
   Three(ctx.out, s.accel_bias_mps2, 1.0f, 4);
   ctx.out.Str(" baro_m ").Fixed(s.baro_bias_m, 2).Line();
