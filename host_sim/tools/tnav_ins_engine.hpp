@@ -1,0 +1,672 @@
+// tnav ins, running: the engine loop. It reads the inputs (tnav_ins_io.hpp: text sets; tnav_ins_tnr.hpp: a
+// unit's recording), hands every IMU sample to the filter (math/ins/ins_filter.hpp) and the still detector,
+// every auxiliary sample valid up to that IMU time to the filter, and each row to the outputs
+// (tnav_ins_write.hpp). Included once, by tnav_ins.cpp (the engine is a template on precision and states).
+#pragma once
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <memory>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "host_sim/tools/tnav_ins_input.hpp"
+#include "host_sim/tools/tnav_ins_io.hpp"
+#include "host_sim/tools/tnav_ins_smooth.hpp"
+#include "host_sim/tools/tnav_ins_tnr.hpp"
+#include "host_sim/tools/tnav_ins_write.hpp"
+#include "math/geodesy.hpp"
+#include "math/ins/ins_filter.hpp"
+#include "math/rotation.hpp"
+#include "math/units.hpp"
+
+namespace tn::host::tools::ins_io {
+
+namespace ins = tn::math::ins;
+using tn::math::kRadPerDeg;
+using tn::math::kStandardGravity_mps2;
+
+// The filter's time of a sample: microseconds after t0, plus 1 s (the filter's time starts above zero).
+inline uint64_t Us(double t_s, double t0_s) {
+  return static_cast<uint64_t>(std::llround((t_s - t0_s) * 1e6)) + 1000000u;
+}
+
+// ------------------------------------------------------------------------------------------------ still hint
+// Still detector on the IMU stream (bias-corrected rates and specific force) for the filter's zero-velocity
+// and zero-rate updates (AddStill). Over a sliding window ending at each sample: the specific force's
+// magnitude within accel_tol of g, its per-axis standard deviation below accel_std, the mean rate below
+// rate_tol and the rate's per-axis standard deviation below rate_std, and the filter's own speed below
+// max_speed: a vehicle cruising on a smooth road looks still to the IMU alone, and in a GNSS outage the
+// filter's velocity variance has grown enough for the gate to accept a false zero-velocity update (on the
+// NaveGo set's outages the IMU-only rule stopped the car: 334 m instead of 74 m with ARW 4 deg/sqrt(h)).
+// While still, every `every`-th sample is handed to the filter, which gates it like any other measurement.
+// Bounded: the window is at most kMaxWindow samples.
+struct StillParams {
+  bool enabled = true;
+  double window_s = 0.5;
+  double accel_tol_mps2 = 0.3;   // ||f| - g|, as the unit's NavParams::still_accel_tol_mps2
+  double accel_std_mps2 = 0.2;
+  double rate_tol_radps = 0.05;  // |mean omega|, as NavParams::still_rate_tol_radps
+  double rate_std_radps = 0.02;
+  double max_speed_mps = 0.5;    // NaveGo's zupt_th
+  double accel_change_mps2 = 0.02;  // short mean of the specific force off its value when the still period began
+  double short_s = 0.1;
+  int every = 10;
+};
+
+class StillDetector {
+ public:
+  static constexpr int kMaxWindow = 1024;
+  explicit StillDetector(const StillParams& p) : p_(p) {}
+  // Returns true when this sample should be handed to the filter as still.
+  bool Add(const tn::math::Vec3<double>& w, const tn::math::Vec3<double>& f, double dt, double speed) {
+    if (!p_.enabled) return false;
+    const int want = std::max(2, std::min(kMaxWindow, static_cast<int>(std::lround(p_.window_s / dt))));
+    if (window_ == 0 || std::abs(want - window_) * 5 > window_) {  // first sample or the rate changed by > 20 %
+      // (jitter of a real recording's intervals keeps the window)
+      window_ = want;
+      n_ = head_ = 0;
+      sw_.setZero();
+      sw2_.setZero();
+      sf_.setZero();
+      sf2_.setZero();
+    }
+    if (n_ == window_) {
+      const Sample& old = ring_[head_];
+      sw_ -= old.w;
+      sw2_ -= old.w.cwiseProduct(old.w);
+      sf_ -= old.f;
+      sf2_ -= old.f.cwiseProduct(old.f);
+      head_ = (head_ + 1) % window_;
+      --n_;
+    }
+    ring_[(head_ + n_) % window_] = Sample{w, f};
+    ++n_;
+    sw_ += w;
+    sw2_ += w.cwiseProduct(w);
+    sf_ += f;
+    sf2_ += f.cwiseProduct(f);
+    if (n_ < window_) return false;
+    const double n = static_cast<double>(n_);
+    const tn::math::Vec3<double> mw = sw_ / n, mf = sf_ / n;
+    const tn::math::Vec3<double> vw = (sw2_ / n - mw.cwiseProduct(mw)).cwiseMax(0.0);
+    const tn::math::Vec3<double> vf = (sf2_ / n - mf.cwiseProduct(mf)).cwiseMax(0.0);
+    bool still = std::fabs(mf.norm() - kStandardGravity_mps2) < p_.accel_tol_mps2 &&
+                 vf.maxCoeff() < p_.accel_std_mps2 * p_.accel_std_mps2 && mw.norm() < p_.rate_tol_radps &&
+                 vw.maxCoeff() < p_.rate_std_radps * p_.rate_std_radps && speed < p_.max_speed_mps;
+    // A smooth start from rest keeps |f| and the variances small for a second or more (a 0.5 s mean lags the
+    // onset): the mean specific force of the last short_s must also agree with the window's mean (at the
+    // start of a still period) and then stay where that was, within accel_change or 4 sigma of its noise.
+    if (still) {
+      const int ns = std::max(1, std::min(n_, static_cast<int>(std::lround(p_.short_s / dt))));
+      tn::math::Vec3<double> fs = tn::math::Vec3<double>::Zero();
+      for (int k = n_ - ns; k < n_; ++k) fs += ring_[(head_ + k) % window_].f;
+      fs /= static_cast<double>(ns);
+      const double tol = std::max(p_.accel_change_mps2, 4.0 * std::sqrt(vf.maxCoeff() / static_cast<double>(ns)));
+      if ((fs - (in_still_ ? f_ref_ : mf)).norm() > tol) still = false;
+    }
+    if (!still) {
+      in_still_ = false;
+      count_ = 0;
+      return false;
+    }
+    if (!in_still_) f_ref_ = mf;
+    in_still_ = true;
+    return (count_++ % p_.every) == 0;
+  }
+
+ private:
+  struct Sample {
+    tn::math::Vec3<double> w, f;
+  };
+  StillParams p_;
+  Sample ring_[kMaxWindow];
+  int window_ = 0, n_ = 0, head_ = 0, count_ = 0;
+  bool in_still_ = false;
+  tn::math::Vec3<double> f_ref_ = tn::math::Vec3<double>::Zero();
+  tn::math::Vec3<double> sw_ = tn::math::Vec3<double>::Zero(), sw2_ = tn::math::Vec3<double>::Zero();
+  tn::math::Vec3<double> sf_ = tn::math::Vec3<double>::Zero(), sf2_ = tn::math::Vec3<double>::Zero();
+};
+
+
+// ------------------------------------------------------------------------------------------------ run
+struct RunConfig {
+  Options opts;
+  bool json = false;
+  bool flu = false;
+  double rate_hz = 0;
+  double start_s = -1e300, end_s = 1e300;
+  bool have_init = false;
+  double init_lla[3] = {}, init_vel[3] = {}, init_att[3] = {};
+  Outages outages;
+  bool tnr = false;  // --imu is a tetranav recording
+  StillParams still;
+};
+
+template <typename T>
+bool FillParams(const Options& o, ins::InsParams<T>* p, std::string* err) {
+  double v3[3];
+  auto get3 = [&](const char* k, bool scalar_ok) -> int {
+    auto it = o.find(k);
+    if (it == o.end()) return 0;
+    if (!ParseList(it->second, 3, v3, scalar_ok)) {
+      *err = std::string("--") + k + " needs " + (scalar_ok ? "1 or " : "") + "3 comma-separated numbers";
+      return -1;
+    }
+    return 1;
+  };
+  auto max3 = [&] { return std::max(v3[0], std::max(v3[1], v3[2])); };
+  int r;
+  if ((r = get3("arw-deg-rt-h", true)) < 0) return false;
+  if (r) p->arw_rad_rt_s = static_cast<T>(ins::ArwFromDegRtH(max3()));
+  if ((r = get3("vrw-mps-rt-h", true)) < 0) return false;
+  if (r) p->vrw_mps_rt_s = static_cast<T>(ins::VrwFromMpsRtH(max3()));
+  if ((r = get3("gyro-bias-std-deg-h", true)) < 0) return false;
+  if (r) p->gyro_bias_std_radps = static_cast<T>(ins::RadpsFromDegH(max3()));
+  if ((r = get3("accel-bias-std-mgal", true)) < 0) return false;
+  if (r) p->accel_bias_std_mps2 = static_cast<T>(ins::Mps2FromMgal(max3()));
+  if ((r = get3("bias-corr-time-s", true)) < 0) return false;
+  if (r) p->gyro_bias_tau_s = p->accel_bias_tau_s = static_cast<T>(max3());
+  if ((r = get3("gyro-bias-init-deg-h", false)) < 0) return false;
+  if (r) p->init_gyro_bias_radps = tn::math::Vec3<double>(v3[0], v3[1], v3[2]).cast<T>() * static_cast<T>(ins::RadpsFromDegH(1.0));
+  if ((r = get3("gyro-bias-init-std-deg-h", true)) < 0) return false;
+  if (r) p->init_gyro_bias_std_radps = static_cast<T>(ins::RadpsFromDegH(max3()));
+  if ((r = get3("accel-bias-init-mps2", false)) < 0) return false;
+  if (r) p->init_accel_bias_mps2 = tn::math::Vec3<double>(v3[0], v3[1], v3[2]).cast<T>();
+  if ((r = get3("accel-bias-init-std-mgal", true)) < 0) return false;
+  if (r) p->init_accel_bias_std_mps2 = static_cast<T>(ins::Mps2FromMgal(max3()));
+  if ((r = get3("lever-arm-m", false)) < 0) return false;
+  if (r) p->lever_arm_body_m = tn::math::Vec3<double>(v3[0], v3[1], v3[2]).cast<T>();
+  if (o.count("nhc")) p->use_nhc = true;
+  if (!(p->arw_rad_rt_s > T(0)) || !(p->vrw_mps_rt_s > T(0)) || !(p->gyro_bias_std_radps > T(0)) ||
+      !(p->accel_bias_std_mps2 > T(0)) || !(p->init_gyro_bias_std_radps > T(0)) ||
+      !(p->init_accel_bias_std_mps2 > T(0))) {
+    *err = "noise figures must be > 0";
+    return false;
+  }
+  return true;
+}
+
+// --scale-factors: the scale states' prior (random constants: tnav ins has no datasheet figure for their
+// instability; a run of minutes cannot tell a slow drift from a constant).
+template <typename T>
+bool FillScaleParams(const Options& o, ins::InsScaleParams<T>* p, std::string* err) {
+  p->gyro_scale_std = T(0);
+  p->accel_scale_std = T(0);
+  const char* keys[2] = {"gyro-scale-init-std-ppm", "accel-scale-init-std-ppm"};
+  T* dst[2] = {&p->init_gyro_scale_std, &p->init_accel_scale_std};
+  for (int k = 0; k < 2; ++k) {
+    auto it = o.find(keys[k]);
+    if (it == o.end()) continue;
+    double v;
+    if (!ParseDouble(it->second, &v) || !(v > 0) || v > 1e5) {
+      *err = std::string("--") + keys[k] + " needs a 1-sigma in (0, 100000] ppm";
+      return false;
+    }
+    *dst[k] = static_cast<T>(v * 1e-6);
+  }
+  return true;
+}
+
+/// One run of `tnav ins`: the filter, the still detector, the counters and the outputs.
+template <typename T, int S = ins::kNumStates>
+class InsEngine {
+ public:
+  static constexpr bool kScale = S > ins::kNumStates;
+  using Filter = ins::InsFilter<T, ins::kImuBufferSize, S>;
+
+  explicit InsEngine(const RunConfig& cfg) : cfg_(cfg), still_(cfg.still), pos_fixed_(cfg.have_init) {}
+
+  /// The whole run: exit status 0, 1 (bad input, failed write) or 2 (bad arguments); errors on stderr.
+  int Run();
+
+ private:
+  int Fail(const std::string& m) {
+    std::fprintf(stderr, "tnav ins: error: %s\n", m.c_str());
+    return 1;
+  }
+  int Setup();
+  int OpenAux();
+  std::string ProcessImu(double t, tn::math::Vec3<double> dth, tn::math::Vec3<double> dv, double dt, double progress);
+  void FillRow(InsRow* r, double t);
+  std::string FeedAux(double t);
+  int RunText();
+  int RunTnr();
+  int Finish();
+  void PrintJson(double cpu_s, double wall_s);
+
+  const RunConfig& cfg_;
+  ins::InsParams<T> params_;
+  ins::InsScaleParams<T> scale_params_;
+  TableReader imu_;
+  tn::host::TnrInsSource tnr_;
+  std::unique_ptr<Filter> filter_;
+  AuxStream gnss_, mag_, baro_;
+  InsOutputFiles out_;
+  InsSmoothing<S> smoothing_;
+  StillDetector still_;
+  bool smooth_ = false, tty_ = false, pos_source_ = false;
+  double t0_ = 0;
+  bool inited_ = false, overlap_ = false, pos_fixed_ = false;
+  long samples_ = 0, written_ = 0;
+  uint32_t gnss_fed_ = 0, gnss_dropped_outage_ = 0, mag_fed_ = 0, baro_fed_ = 0, still_fed_ = 0;
+  int last_pct_ = -1;
+};
+
+// The parameters from the options, the IMU input, the filter, the auxiliary inputs and the outputs.
+template <typename T, int S>
+int InsEngine<T, S>::Setup() {
+  const Options& o = cfg_.opts;
+  std::string err;
+  if (!FillParams<T>(o, &params_, &err)) return ArgError(err);
+  if (!FillScaleParams<T>(o, &scale_params_, &err)) return ArgError(err);
+  if (cfg_.have_init) {
+    // A reference start: the initial state is known to about its rounding.
+    params_.init_pos_std_m = T(0.1);
+    params_.init_vel_std_mps = T(0.05);
+    params_.init_tilt_std_rad = static_cast<T>(0.5 * kRadPerDeg);
+    params_.init_yaw_std_rad = static_cast<T>(1.0 * kRadPerDeg);
+  }
+  if (cfg_.tnr) {
+    std::string terr;
+    if (!tnr_.Open(o.at("imu"), terr)) return Fail(terr);
+    // The recording's own magnetometer reads magnetic north: the WMM2025 declination at its first fix.
+    if (tnr_.has_declination()) params_.mag_declination_rad = static_cast<T>(tnr_.declination_rad());
+  } else if (std::string ierr; !imu_.Open(o.at("imu"), "IMU", &ierr)) {
+    return Fail(ierr);
+  }
+  filter_.reset(new Filter(params_, scale_params_));
+  if (const int rc = OpenAux(); rc != 0) return rc;
+  if (std::string oerr; !out_.Open(o.at("out"), kScale, &oerr)) {
+    return Fail(oerr);  // a place that cannot be written, as a failed write (README's exit codes)
+  }
+  tty_ = isatty(2) != 0 && !cfg_.json;
+  pos_source_ = gnss_.open || cfg_.have_init || (cfg_.tnr && tnr_.has_gps());
+  // --smooth (double only, checked by RunIns): the filter's nodes and rows go to scratch files first.
+  smooth_ = o.count("smooth") != 0;
+  if (smooth_) {
+    if constexpr (std::is_same<T, double>::value) {
+      std::string serr;
+      if (!smoothing_.Open(&serr)) return Fail(serr);
+      filter_->SetSmootherTap(smoothing_.tap());
+    }
+  }
+  return 0;
+}
+
+template <typename T, int S>
+int InsEngine<T, S>::OpenAux() {
+  gnss_.cols_a = 7;
+  gnss_.cols_b = 13;
+  mag_.cols_a = mag_.cols_b = 4;
+  baro_.cols_a = baro_.cols_b = 2;
+  struct Src {
+    AuxStream* s;
+    const char* flag;
+  } srcs[] = {{&gnss_, "gnss"}, {&mag_, "mag"}, {&baro_, "baro"}};
+  for (Src& s : srcs) {
+    auto it = cfg_.opts.find(s.flag);
+    if (it == cfg_.opts.end()) continue;
+    if (std::string oerr; !s.s->reader.Open(it->second, s.flag, &oerr)) return Fail(oerr);
+    s.s->open = true;
+    if (!s.s->Advance()) return Fail(s.s->reader.error());
+  }
+  return 0;
+}
+
+// One IMU sample (increments over the interval ending at t, body FRD): the initial state (the first sample
+// with --init-*) or a filter step, the still detector, then the output rows. Returns an error or "".
+template <typename T, int S>
+std::string InsEngine<T, S>::ProcessImu(double t, tn::math::Vec3<double> dth, tn::math::Vec3<double> dv, double dt,
+                                        double progress) {
+  Filter& filter = *filter_;
+  if (cfg_.flu) {
+    dth = tn::math::Vec3<double>(dth.x(), -dth.y(), -dth.z());
+    dv = tn::math::Vec3<double>(dv.x(), -dv.y(), -dv.z());
+  }
+  if (cfg_.have_init && !inited_) {
+    tn::math::Geodetic<double> p{cfg_.init_lla[0] * kRadPerDeg, cfg_.init_lla[1] * kRadPerDeg, cfg_.init_lla[2]};
+    tn::math::Euler<T> e;
+    e.roll_rad = static_cast<T>(cfg_.init_att[0] * kRadPerDeg);
+    e.pitch_rad = static_cast<T>(cfg_.init_att[1] * kRadPerDeg);
+    e.yaw_rad = static_cast<T>(cfg_.init_att[2] * kRadPerDeg);
+    const ins::InsStatus st =
+        filter.Initialize(Us(t, t0_), p, tn::math::Vec3<double>(cfg_.init_vel[0], cfg_.init_vel[1], cfg_.init_vel[2]).cast<T>(),
+                          tn::math::QuatFromEuler<T>(e));
+    if (st != ins::InsStatus::kOk) return "--init-* state rejected by the filter (latitude or height out of range)";
+    inited_ = true;
+    // The row at the initial time is the initial state itself.
+  } else {
+    ins::ImuSample<T> s;
+    s.t_us = Us(t, t0_);
+    s.dtheta_body_rad = dth.cast<T>();
+    s.dv_body_mps = dv.cast<T>();
+    s.dt_s = static_cast<T>(dt);
+    const ins::InsStatus st = filter.AddImu(s);
+    // A non-finite or implausible increment (1e308 rad) is dropped and counted (filter.imu_rejected()).
+    if (st == ins::InsStatus::kNonFinite || st == ins::InsStatus::kOutOfRange) return "";
+    if (st != ins::InsStatus::kOk) return "IMU sample rejected (interval outside (0, 1] s)";
+    if (filter.aligned()) {
+      const ins::InsOutput<T> x = filter.Output();
+      if (still_.Add(dth / dt - x.gyro_bias_radps.template cast<double>(),
+                     dv / dt - x.accel_bias_mps2.template cast<double>(), dt,
+                     x.vel_ned_mps.template cast<double>().norm()) &&
+          filter.AddStill(s.t_us) == ins::InsStatus::kOk) {
+        ++still_fed_;
+      }
+    }
+  }
+  ++samples_;
+  InsRow r;
+  FillRow(&r, t);
+  if (smooth_) {
+    if (!smoothing_.AddRow(r)) return smoothing_.error();
+  } else {
+    out_.WriteRow(r);
+  }
+  ++written_;
+  if (tty_ && (samples_ & 1023) == 0) {
+    const int pct = static_cast<int>(100.0 * progress);
+    if (pct != last_pct_) {
+      last_pct_ = pct;
+      std::fprintf(stderr, "\rtnav ins: [%-50.*s] %3d%%", pct / 2, "##################################################", pct);
+    }
+  }
+  return std::string();
+}
+
+// The filter's output now as an output row.
+template <typename T, int S>
+void InsEngine<T, S>::FillRow(InsRow* row, double t) {
+  const Filter& filter = *filter_;
+  const ins::InsOutput<T> x = filter.Output();
+  InsRow& r = *row;
+  r.t_s = t;
+  r.t_us = Us(t, t0_);
+  r.aligned = filter.aligned();
+  if (!r.aligned) return;
+  // Position once a position source was fused (a recording's GPS may start late or be out; no invented
+  // latitude before its first fix).
+  if (x.flags & ins::kFlagPositionValid) pos_fixed_ = true;
+  r.pos_ok = pos_source_ && pos_fixed_;
+  r.lat_rad = x.lat_rad;
+  r.lon_rad = x.lon_rad;
+  r.h_m = static_cast<double>(x.h_m);
+  r.q_wxyz[0] = static_cast<double>(x.q_ned_from_body.w());
+  r.q_wxyz[1] = static_cast<double>(x.q_ned_from_body.x());
+  r.q_wxyz[2] = static_cast<double>(x.q_ned_from_body.y());
+  r.q_wxyz[3] = static_cast<double>(x.q_ned_from_body.z());
+  r.euler_rad[0] = static_cast<double>(x.euler.roll_rad);
+  r.euler_rad[1] = static_cast<double>(x.euler.pitch_rad);
+  r.euler_rad[2] = static_cast<double>(x.euler.yaw_rad);
+  for (int k = 0; k < 3; ++k) {
+    r.vel_ned_mps[k] = static_cast<double>(x.vel_ned_mps(k));
+    r.pos_std_m[k] = static_cast<double>(x.pos_std_ned_m(k));
+    r.vel_std_mps[k] = static_cast<double>(x.vel_std_ned_mps(k));
+    r.att_std_rad[k] = static_cast<double>(x.att_std_rad(k));
+    r.gyro_bias_radps[k] = static_cast<double>(x.gyro_bias_radps(k));
+    r.accel_bias_mps2[k] = static_cast<double>(x.accel_bias_mps2(k));
+  }
+  r.baro_bias_m = static_cast<double>(x.baro_bias_m);
+  if constexpr (kScale) {
+    const ins::InsScaleOutput<T> so = filter.ScaleOutput();
+    for (int k = 0; k < 3; ++k) {
+      r.gyro_scale[k] = static_cast<double>(so.gyro_scale(k));
+      r.accel_scale[k] = static_cast<double>(so.accel_scale(k));
+    }
+  }
+}
+
+// Feeds every auxiliary text sample valid up to the IMU time t. Returns an error or "".
+template <typename T, int S>
+std::string InsEngine<T, S>::FeedAux(double t) {
+  Filter& filter = *filter_;
+  for (AuxStream* ap : {&gnss_, &mag_, &baro_}) {
+    AuxStream& a = *ap;
+    while (a.open && a.have && a.row[0] <= t) {
+      const std::vector<double>& r = a.row;
+      if (r[0] >= cfg_.start_s) {
+        overlap_ = true;
+        if (&a == &gnss_) {
+          if (cfg_.outages.Inside(r[0])) {
+            ++gnss_dropped_outage_;
+          } else {
+            ins::GnssSample<T> g;
+            g.t_us = Us(r[0], t0_);
+            g.lat_rad = r[1] * kRadPerDeg;
+            g.lon_rad = r[2] * kRadPerDeg;
+            g.h_m = static_cast<T>(r[3]);
+            g.pos_std_ned_m = tn::math::Vec3<double>(r[4], r[5], r[6]).cast<T>();
+            if (r.size() == 13) {
+              g.has_vel = true;
+              g.vel_ned_mps = tn::math::Vec3<double>(r[7], r[8], r[9]).cast<T>();
+              g.vel_std_ned_mps = tn::math::Vec3<double>(r[10], r[11], r[12]).cast<T>();
+            }
+            const ins::InsStatus st = filter.AddGnss(g);
+            if (st == ins::InsStatus::kOutOfRange || st == ins::InsStatus::kNonFinite) {
+              a.reader.set_error("GNSS row out of range (|lat| > 89.9 deg or a sigma <= 0)");
+              return a.reader.error();
+            }
+            ++gnss_fed_;
+          }
+        } else if (&a == &mag_) {
+          ins::MagSample<T> m;
+          m.t_us = Us(r[0], t0_);
+          tn::math::Vec3<double> mb(r[1], r[2], r[3]);
+          if (cfg_.flu) mb = tn::math::Vec3<double>(mb.x(), -mb.y(), -mb.z());
+          m.mag_body = mb.cast<T>();
+          (void)filter.AddMag(m);
+          ++mag_fed_;
+        } else {
+          ins::BaroSample<T> b;
+          b.t_us = Us(r[0], t0_);
+          b.height_m = static_cast<T>(r[1]);
+          (void)filter.AddBaro(b);
+          ++baro_fed_;
+        }
+      }
+      if (!a.Advance()) return a.reader.error();
+    }
+  }
+  return std::string();
+}
+
+// The text sets: one IMU row at a time, the auxiliary rows up to its time first.
+template <typename T, int S>
+int InsEngine<T, S>::RunText() {
+  std::vector<double> row;
+  double t_prev = -1e300;
+  bool first = true;
+  while (imu_.Next(&row)) {
+    if (row.size() != 7) {
+      imu_.set_error("expected 7 columns (t dthx dthy dthz dvx dvy dvz), got " + std::to_string(row.size()));
+      return Fail(imu_.error());
+    }
+    const double t = row[0];
+    if (!(t > t_prev)) return Fail(imu_.Where() + (t == t_prev ? "repeated time" : "time goes backwards"));
+    // The filter bridges a gap in 0.5 s predictions: a step of years would run practically forever.
+    if (const std::string e = first ? std::string() : input::CheckImuStep(t_prev, t); !e.empty()) {
+      return Fail(imu_.Where() + e);
+    }
+    double dt = t - t_prev;
+    if (first) {
+      t0_ = t;
+      dt = cfg_.rate_hz > 0 ? 1.0 / cfg_.rate_hz : 0.005;
+    } else if (cfg_.rate_hz > 0 && dt > 1.5 / cfg_.rate_hz) {
+      dt = 1.0 / cfg_.rate_hz;  // a gap: the increments cover one nominal interval, the filter bridges the rest
+    } else if (cfg_.rate_hz <= 0 && dt > 0.1) {
+      dt = 0.005;
+    }
+    first = false;
+    t_prev = t;
+    if (t < cfg_.start_s) continue;
+    if (t > cfg_.end_s) break;
+    if (const std::string e = FeedAux(t); !e.empty()) return Fail(e);
+    const std::string e = ProcessImu(t, tn::math::Vec3<double>(row[1], row[2], row[3]),
+                                     tn::math::Vec3<double>(row[4], row[5], row[6]), dt, imu_.progress());
+    if (!e.empty()) return Fail(e.rfind("IMU", 0) == 0 ? imu_.Where() + e : e);
+  }
+  if (!imu_.error().empty()) return Fail(imu_.error());
+  return 0;
+}
+
+// The unit's recording: IMU, GPS, magnetometer and barometer from one file (tnav_ins_tnr.hpp).
+template <typename T, int S>
+int InsEngine<T, S>::RunTnr() {
+  Filter& filter = *filter_;
+  const std::string& path = cfg_.opts.at("imu");
+  tn::host::TnrEvent ev;
+  std::string terr;
+  t0_ = 0.0;
+  double t_prev_imu = 0.0;
+  bool have_imu = false;
+  while (tnr_.Next(&ev, &terr)) {
+    const double t = static_cast<double>(ev.t_us) * 1e-6;
+    if (t < cfg_.start_s) continue;
+    if (t > cfg_.end_s) break;
+    overlap_ = true;
+    if (ev.kind == tn::host::TnrEvent::kImu) {
+      // As for a text file: a frame whose time is far out would make the filter bridge it forever.
+      if (const std::string e = have_imu ? input::CheckImuStep(t_prev_imu, t) : std::string(); !e.empty()) {
+        return Fail(path + ": " + e);
+      }
+      t_prev_imu = t;
+      have_imu = true;
+      const std::string e = ProcessImu(t, tn::math::Vec3<double>(ev.dtheta_rad[0], ev.dtheta_rad[1], ev.dtheta_rad[2]),
+                                       tn::math::Vec3<double>(ev.dv_mps[0], ev.dv_mps[1], ev.dv_mps[2]), ev.dt_s,
+                                       tnr_.progress());
+      if (!e.empty()) return Fail(path + ": " + e);
+    } else if (ev.kind == tn::host::TnrEvent::kGnss) {
+      if (cfg_.outages.Inside(t)) {
+        ++gnss_dropped_outage_;
+        continue;
+      }
+      ins::GnssSample<T> g;
+      g.t_us = Us(t, t0_);
+      g.lat_rad = ev.lat_deg * kRadPerDeg;
+      g.lon_rad = ev.lon_deg * kRadPerDeg;
+      g.h_m = static_cast<T>(ev.h_m);
+      g.pos_std_ned_m = tn::math::Vec3<double>(ev.pos_std_m[0], ev.pos_std_m[1], ev.pos_std_m[2]).cast<T>();
+      g.has_vel = ev.has_vel;
+      g.vel_ned_mps = tn::math::Vec3<double>(ev.vel_ned_mps[0], ev.vel_ned_mps[1], ev.vel_ned_mps[2]).cast<T>();
+      g.vel_std_ned_mps = tn::math::Vec3<double>(ev.vel_std_mps[0], ev.vel_std_mps[1], ev.vel_std_mps[2]).cast<T>();
+      if (filter.AddGnss(g) != ins::InsStatus::kNonFinite) ++gnss_fed_;
+    } else if (ev.kind == tn::host::TnrEvent::kMag) {
+      ins::MagSample<T> m;
+      m.t_us = Us(t, t0_);
+      m.mag_body = tn::math::Vec3<double>(ev.mag_ut[0], ev.mag_ut[1], ev.mag_ut[2]).cast<T>();
+      (void)filter.AddMag(m);
+      ++mag_fed_;
+    } else {
+      ins::BaroSample<T> b;
+      b.t_us = Us(t, t0_);
+      b.height_m = static_cast<T>(ev.baro_h_m);
+      (void)filter.AddBaro(b);
+      ++baro_fed_;
+    }
+  }
+  if (!terr.empty()) return Fail(terr);
+  return 0;
+}
+
+// After the inputs: the smoothed rows, the checks on the whole run, the outputs into place.
+template <typename T, int S>
+int InsEngine<T, S>::Finish() {
+  if (tty_) std::fprintf(stderr, "\r%80s\r", "");
+  if (smooth_ && !smoothing_.Finish([this](const InsRow& r) { out_.WriteRow(r); })) return Fail(smoothing_.error());
+  if (samples_ == 0) return Fail(cfg_.opts.at("imu") + ": no IMU samples in the selected time range");
+  if ((gnss_.open || mag_.open || baro_.open) && !overlap_) {
+    return Fail("the GNSS/mag/baro files do not overlap the IMU file in time");
+  }
+  if (std::string oerr; !out_.Commit(&oerr)) return Fail(oerr);
+  if (filter_->imu_rejected() > 0 && !cfg_.json) {
+    std::fprintf(stderr, "tnav ins: warning: %u IMU samples rejected (non-finite, or beyond %.0f rad/s or %.0f m/s^2)\n",
+                 filter_->imu_rejected(), ins::kMaxImuRate_radps, ins::kMaxImuSpecificForce_mps2);
+  }
+  return 0;
+}
+
+template <typename T, int S>
+int InsEngine<T, S>::Run() {
+  if (const int rc = Setup(); rc != 0) return rc;
+  const auto wall0 = std::chrono::steady_clock::now();
+  const std::clock_t cpu0 = std::clock();
+  if (const int rc = cfg_.tnr ? RunTnr() : RunText(); rc != 0) return rc;
+  if (const int rc = Finish(); rc != 0) return rc;
+  const double cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  if (cfg_.json) PrintJson(cpu_s, wall_s);
+  return 0;
+}
+
+// The `--json` summary on stdout.
+template <typename T, int S>
+void InsEngine<T, S>::PrintJson(double cpu_s, double wall_s) {
+  const Filter& filter = *filter_;
+  const ins::MeasStats& gp = filter.stats(ins::kMeasGnssPos);
+  const ins::MeasStats& gv = filter.stats(ins::kMeasGnssVel);
+  const ins::MeasStats& mm = filter.stats(ins::kMeasMag);
+  const ins::MeasStats& bb = filter.stats(ins::kMeasBaro);
+  const ins::MeasStats& nh = filter.stats(ins::kMeasNhc);
+  std::string smooth_json;  // --smooth: the nodes of the backward pass and the cuts in their chain
+  if (smooth_) {
+    smooth_json = ",\n \"smoother\": {\"nodes\": " + std::to_string(smoothing_.nodes()) +
+                  ", \"cuts\": " + std::to_string(smoothing_.cuts()) + "}";
+  }
+  // Every measurement kind of the filter's table (math::ins::kMeasKindTable): a new kind shows here at once.
+  std::string meas_json = ",\n \"meas\": {";
+  for (const ins::MeasKindInfo& k : ins::kMeasKindTable) {
+    const ins::MeasStats& m = filter.stats(k.kind);
+    char b[320];
+    std::snprintf(b, sizeof b,
+                  "%s\"%s\": {\"dim\": %d, \"ratio\": %.3f, \"used\": %u, \"rejected\": %u, \"resets\": %u,"
+                  " \"too_late\": %u, \"buffer_full\": %u}",
+                  k.kind == 0 ? "" : ", ", k.name, k.dim, static_cast<double>(m.test_ratio), m.used, m.rejected,
+                  m.resets, m.too_late, m.buffer_full);
+    meas_json += b;
+  }
+  meas_json += "}";
+  std::string scale_json;  // --scale-factors: the final estimates and their 1-sigma
+  if constexpr (kScale) {
+    const ins::InsScaleOutput<T> so = filter.ScaleOutput();
+    char b[320];
+    auto d = [](T v) { return static_cast<double>(v) * 1e6; };
+    std::snprintf(b, sizeof b,
+                  ",\n \"scale_ppm\": {\"gyro\": [%.1f, %.1f, %.1f], \"gyro_std\": [%.1f, %.1f, %.1f],"
+                  " \"accel\": [%.1f, %.1f, %.1f], \"accel_std\": [%.1f, %.1f, %.1f]}",
+                  d(so.gyro_scale(0)), d(so.gyro_scale(1)), d(so.gyro_scale(2)), d(so.gyro_scale_std(0)),
+                  d(so.gyro_scale_std(1)), d(so.gyro_scale_std(2)), d(so.accel_scale(0)), d(so.accel_scale(1)),
+                  d(so.accel_scale(2)), d(so.accel_scale_std(0)), d(so.accel_scale_std(1)), d(so.accel_scale_std(2)));
+    scale_json = b;
+  }
+  std::printf(
+      "{\"samples\": %ld, \"rows\": %ld, \"precision\": \"%s\", \"aligned\": %s,\n"
+      " \"gnss\": {\"fed\": %u, \"outage_dropped\": %u, \"pos_used\": %u, \"pos_rejected\": %u, \"pos_resets\": %u,"
+      " \"vel_used\": %u, \"vel_rejected\": %u},\n"
+      " \"mag\": {\"fed\": %u, \"used\": %u, \"rejected\": %u, \"yaw_resets\": %u},\n"
+      " \"baro\": {\"fed\": %u, \"used\": %u, \"rejected\": %u},\n"
+      " \"nhc\": {\"used\": %u, \"rejected\": %u},\n"
+      " \"still\": {\"fed\": %u, \"used\": %u, \"rejected\": %u},\n"
+      " \"imu_gaps\": %u, \"imu_rejected\": %u, \"covariance_resets\": %u, \"cpu_s\": %.3f, \"wall_s\": %.3f%s%s%s}\n",
+      samples_, written_, sizeof(T) == 4 ? "float" : "double", filter.aligned() ? "true" : "false", gnss_fed_,
+      gnss_dropped_outage_, gp.used, gp.rejected, gp.resets, gv.used, gv.rejected, mag_fed_, mm.used, mm.rejected,
+      mm.resets, baro_fed_, bb.used, bb.rejected, nh.used, nh.rejected, still_fed_,
+      filter.stats(ins::kMeasStill).used, filter.stats(ins::kMeasStill).rejected, filter.imu_gaps(),
+      filter.imu_rejected(), filter.covariance_resets(), cpu_s, wall_s, meas_json.c_str(), scale_json.c_str(),
+      smooth_json.c_str());
+}
+
+template <typename T, int S = ins::kNumStates>
+int Run(const RunConfig& cfg) {
+  // On the heap: the filter and the still detector's window are tens of kilobytes.
+  std::unique_ptr<InsEngine<T, S>> engine(new InsEngine<T, S>(cfg));
+  return engine->Run();
+}
+
+}  // namespace tn::host::tools::ins_io
