@@ -15,7 +15,6 @@ namespace tn::app::nav {
 namespace {
 
 using Vec3f = math::Vec3<float>;
-float WrapPi(float a) { return std::remainder(a, 2.0f * math::kPiF); }
 
 bool Finite3(const float* v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 
@@ -25,7 +24,29 @@ bool IsLeap(int y) { return (y % 4 == 0 && y % 100 != 0) || y % 400 == 0; }
 
 }  // namespace
 
-NavSystem::NavSystem(SensorFeed& feed, const NavParams& params) : feed_(feed), params_(params) {}
+math::ins::FrontEndParams<float> UnitFrontEnd(const NavParams& p) {
+  math::ins::FrontEndParams<float> f = math::ins::UnitFrontEndParams<float>();
+  f.imu_dt_s = kImuDt_s;
+  f.align_s = p.align_s;
+  f.align_without_gps_s = p.align_without_gps_s;
+  f.still_accel_tol_mps2 = p.still_accel_tol_mps2;
+  f.still_rate_tol_radps = p.still_rate_tol_radps;
+  f.still_updates = p.still_updates;
+  f.still_min_s = p.still_min_s;
+  f.still_max_gps_speed_mps = p.still_max_gps_speed_mps;
+  f.still_period_s = p.still_period_s;
+  f.mag_period_s = p.mag_period_s;
+  f.mag_hold_s = p.mag_hold_s;
+  f.baro_period_s = p.baro_period_s;
+  return f;
+}
+
+NavSystem::NavSystem(SensorFeed& feed, const NavParams& params)
+    : feed_(feed),
+      params_(params),
+      aligner_(UnitFrontEnd(params)),
+      still_gate_(UnitFrontEnd(params)),
+      mag_gate_(UnitFrontEnd(params)) {}
 
 drivers::Status NavSystem::SetQnh(float qnh_pa) {
   if (!(qnh_pa >= kMinQnh_Pa && qnh_pa <= kMaxQnh_Pa)) return drivers::Status::kInvalidArgument;
@@ -171,65 +192,31 @@ drivers::Status NavSystem::Mechanize(const ImuSample& sample) {
   return status;
 }
 
-// The still hint: the per-sample stillness test (|f| near g, bias-corrected |omega| small) held for
-// still_min_s, and the GPS (when fresh) not moving; then one zero-velocity/zero-rate update per still_period_s.
+// The still hint (math/ins/front_end.hpp StillGate) with the bias-corrected rates and the latest fix.
 void NavSystem::UpdateStill(const ImuSample& sample) {
   const float* f = sample.specific_force_body_mps2;
-  float w2 = 0.0f;
-  for (int k = 0; k < 3; ++k) {
-    const float w = sample.omega_body_radps[k] - state_.gyro_bias_radps[k];
-    w2 += w * w;
-  }
-  const float fn = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
-  const bool still = std::fabs(fn - math::kStandardGravityF_mps2) < params_.still_accel_tol_mps2 &&
-                     w2 < params_.still_rate_tol_radps * params_.still_rate_tol_radps;
-  still_samples_ = still ? still_samples_ + 1 : 0;
-  if (!params_.still_updates) return;
+  const Vec3f w(sample.omega_body_radps[0] - state_.gyro_bias_radps[0],
+                sample.omega_body_radps[1] - state_.gyro_bias_radps[1],
+                sample.omega_body_radps[2] - state_.gyro_bias_radps[2]);
   const bool gps_fresh = state_.gps_fix_age_s >= 0.0f && state_.gps_fix_age_s < params_.gps_fix_timeout_s;
-  if (gps_fresh && !(state_.gps_speed_mps < params_.still_max_gps_speed_mps)) return;
-  if (static_cast<float>(still_samples_) * kImuDt_s < params_.still_min_s) return;
-  const auto period_us = static_cast<std::uint64_t>(params_.still_period_s * 1e6f);
-  if (last_still_us_ != 0 && sample.t_us < last_still_us_ + period_us) return;
-  last_still_us_ = sample.t_us;
-  (void)ekf_.AddStill(sample.t_us);  // too late / buffer full: counted by the filter (MeasStats)
+  if (still_gate_.Update(sample.t_us, Vec3f(f[0], f[1], f[2]), w, gps_fresh, state_.gps_speed_mps)) {
+    (void)ekf_.AddStill(sample.t_us);  // too late / buffer full: counted by the filter (MeasStats)
+  }
 }
 
+// Coarse alignment at rest (math/ins/front_end.hpp StaticAligner); the filter starts from its attitude.
 void NavSystem::TryAlign(const ImuSample& sample) {
   const float* f = sample.specific_force_body_mps2;
   const float* w = sample.omega_body_radps;
-  const float fn = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
-  const float wn = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
-  if (std::fabs(fn - math::kStandardGravityF_mps2) > params_.still_accel_tol_mps2 || wn > params_.still_rate_tol_radps) {
-    state_.align_samples = 0;  // moved: start the average again
-    for (int k = 0; k < 3; ++k) sum_f_[k] = sum_mag_[k] = 0.0;
-    mag_count_ = 0;
-    return;
-  }
-  for (int k = 0; k < 3; ++k) sum_f_[k] += static_cast<double>(f[k]);
-  ++state_.align_samples;
-  const auto needed = static_cast<std::uint32_t>(params_.align_s / kImuDt_s);
-  if (state_.align_samples < needed || mag_count_ == 0) return;
+  aligner_.AddImu(Vec3f(f[0], f[1], f[2]), Vec3f(w[0], w[1], w[2]));
+  state_.align_samples = aligner_.samples();
   // Without a 3D fix (indoors, on the bench) the attitude aligns after a longer still period; the position
   // follows at the first fix (HandleFix). Until then the heading is magnetic (no declination without a position).
-  const auto needed_no_gps = static_cast<std::uint32_t>(params_.align_without_gps_s / kImuDt_s);
-  if (!have_gps_pos_ && state_.align_samples < needed_no_gps) return;
+  if (aligner_.Ready(have_gps_pos_)) AlignFromMeans(sample);
+}
 
-  const double n = static_cast<double>(state_.align_samples);
-  const Vec3f f_mean(static_cast<float>(sum_f_[0] / n), static_cast<float>(sum_f_[1] / n),
-                     static_cast<float>(sum_f_[2] / n));
-  const double nm = static_cast<double>(mag_count_);
-  const Vec3f m_mean(static_cast<float>(sum_mag_[0] / nm), static_cast<float>(sum_mag_[1] / nm),
-                     static_cast<float>(sum_mag_[2] / nm));
-  // Coarse levelling: roll/pitch from the mean specific force (inclinometer); heading from the
-  // tilt-compensated magnetometer plus the WMM declination.
-  const math::RollPitch<float> rp = math::RollPitchFromGravity(f_mean);
-  const float decl = have_elements_ ? elements_.decl_rad : 0.0f;
-  const float heading = math::TiltCompensatedHeading(m_mean, rp.roll_rad, rp.pitch_rad) + decl;
-  math::Euler<float> e;
-  e.roll_rad = rp.roll_rad;
-  e.pitch_rad = rp.pitch_rad;
-  e.yaw_rad = WrapPi(heading);
-  const math::Quat<float> q = math::QuatFromEuler(e);
+void NavSystem::AlignFromMeans(const ImuSample& sample) {
+  const math::Quat<float> q = math::QuatFromEuler(aligner_.Attitude(have_elements_ ? elements_.decl_rad : 0.0f));
   math::Geodetic<double> pos;
   if (have_gps_pos_) {
     pos = math::Geodetic<double>{gps_lat_deg_ * math::kPi / 180.0, gps_lon_deg_ * math::kPi / 180.0,
@@ -457,10 +444,7 @@ drivers::Status NavSystem::Mag::Step(App& app, std::uint64_t now_us) {
 
 void NavSystem::UpdateCompass(const MagSample& m, std::uint64_t) {
   if (!Finite3(m.mag_body_nt)) return;
-  if (!state_.aligned && state_.align_samples > 0) {
-    for (int k = 0; k < 3; ++k) sum_mag_[k] += static_cast<double>(m.mag_body_nt[k]);
-    ++mag_count_;
-  }
+  if (!state_.aligned) aligner_.AddMag(Vec3f(m.mag_body_nt[0], m.mag_body_nt[1], m.mag_body_nt[2]));
   if (!have_elements_) return;
   math::CompassInput<float> in;
   in.specific_force_body_mps2 = Vec3f(last_f_[0], last_f_[1], last_f_[2]);
@@ -481,11 +465,10 @@ void NavSystem::UpdateCompass(const MagSample& m, std::uint64_t) {
   state_.mag_flags = out->flags;
   state_.mag_reliable = out->heading_reliable;
   state_.mag_field_nt = out->measured_field_nt;
-  // The estimator's heading update: a reliable compass reading (math/compass's field and dip checks; the
-  // estimator checks strength and dip against the WMM reference again), at most one per mag_period_s.
-  const auto period_us = static_cast<std::uint64_t>(params_.mag_period_s * 1e6f);
-  if (state_.aligned && out->heading_reliable && (last_mag_us_ == 0 || m.t_us >= last_mag_us_ + period_us)) {
-    last_mag_us_ = m.t_us;
+  // The estimator's heading update (math/ins/front_end.hpp MagGate): a reliable compass reading (math/compass's
+  // field and dip checks; the estimator checks strength and dip against the WMM reference again), none within
+  // mag_hold_s of an unreliable one, at most one per mag_period_s.
+  if (state_.aligned && mag_gate_.Accept(m.t_us, out->heading_reliable)) {
     (void)ekf_.SetMagReference(elements_.decl_rad, elements_.f_nt, elements_.incl_rad);
     math::ins::MagSample<float> ms;
     ms.t_us = m.t_us;

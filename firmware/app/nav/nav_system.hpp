@@ -19,6 +19,7 @@
 #include "math/air_data.hpp"
 #include "math/compass.hpp"
 #include "math/imu6.hpp"
+#include "math/ins/front_end.hpp"
 #include "math/ins/ins_filter.hpp"
 #include "math/magnetic_model.hpp"
 #include "math/strapdown.hpp"
@@ -43,8 +44,13 @@ struct NavParams {
   float still_max_gps_speed_mps = 0.5f;     ///< ... and the GPS ground speed (when fresh) below this [m/s]
   float still_period_s = 0.2f;              ///< one still update per this interval [s]
   float mag_period_s = 0.2f;                ///< one magnetometer heading update per this interval [s]
+  float mag_hold_s = 5.0f;                  ///< no heading update for this long after a disturbed field [s]
   float baro_period_s = 0.5f;               ///< one barometric height update per this interval [s]
 };
+
+/// The front end's parameters on the unit: UnitFrontEndParams (math/ins/front_end.hpp) with NavParams' values
+/// (the console and the tests set them there).
+math::ins::FrontEndParams<float> UnitFrontEnd(const NavParams& p);
 
 /// Everything the console commands and the CSV writer show. Angles in radians, positions geodetic.
 struct NavState {
@@ -195,6 +201,7 @@ class NavSystem {
   void HandleFix(const drivers::nmea::Fix& fix, std::uint64_t first_us, std::uint64_t now_us);
   void UpdateCompass(const MagSample& m, std::uint64_t now_us);
   void UpdateStill(const ImuSample& sample);
+  void AlignFromMeans(const ImuSample& sample);
   void PublishIns();
   float DecimalYear() const;
 
@@ -227,13 +234,13 @@ class NavSystem {
   math::ins::InsOutput<float> out_{};
   std::uint64_t last_mech_us_ = 0;
   bool have_mech_time_ = false;
-  std::uint32_t still_samples_ = 0;
-  std::uint64_t last_still_us_ = 0, last_mag_us_ = 0, last_baro_us_ = 0;
+  std::uint64_t last_baro_us_ = 0;
   std::uint8_t last_fix_mode_ = 0;
-  // Alignment accumulators (double: a 10 s mean of 2000 samples; init-time only).
-  double sum_f_[3] = {};
-  double sum_mag_[3] = {};
-  std::uint32_t mag_count_ = 0;
+  // The estimator's front end (math/ins/front_end.hpp): alignment, still hint, magnetometer gate, with the
+  // unit's set (UnitFrontEnd: NavParams' values).
+  math::ins::StaticAligner<float> aligner_;
+  math::ins::StillGate<float> still_gate_;
+  math::ins::MagGate<float> mag_gate_;
 
   // GPS.
   drivers::nmea::FixAssembler assembler_{};
