@@ -535,6 +535,18 @@ int RunIns(int argc, char** argv) {
   if (o.count("smooth") && o.count("float")) {
     return ArgError("--smooth runs in double (the post-processing smoother has no float build): drop --float");
   }
+  // The parameter set (docs/estimator.md, "The front end"): the unit's for a recording, so that the tool and
+  // `tetranav-sim --replay` run the same estimator; the consumer-MEMS set for text sets.
+  const std::string params = o.count("params") ? o.at("params") : (cfg.tnr ? "unit" : "consumer");
+  if (params != "unit" && params != "consumer") return ArgError("--params takes unit or consumer");
+  cfg.unit = params == "unit";
+  if (cfg.unit) {
+    if (!cfg.tnr) return ArgError("--params unit needs a .tnr recording (the unit's sensors)");
+    if (cfg.have_init || o.count("smooth") || o.count("scale-factors") || o.count("nhc")) {
+      return ArgError("--init-*, --smooth, --scale-factors and --nhc need --params consumer (the unit has none)");
+    }
+    return Run<float, ins::kNumStates, tn::app::nav::NavSystem::kEkfBuffer>(cfg);
+  }
   int rc = 0;
   if (o.count("scale-factors")) {
     rc = o.count("float") ? Run<float, ins::kNumStatesScale>(cfg) : Run<double, ins::kNumStatesScale>(cfg);

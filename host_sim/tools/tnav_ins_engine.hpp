@@ -16,12 +16,17 @@
 #include <type_traits>
 #include <vector>
 
+#include "firmware/app/nav/nav_system.hpp"
+#include "firmware/app/nav/unit_ins_params.hpp"
 #include "host_sim/tools/tnav_ins_input.hpp"
 #include "host_sim/tools/tnav_ins_io.hpp"
 #include "host_sim/tools/tnav_ins_smooth.hpp"
 #include "host_sim/tools/tnav_ins_tnr.hpp"
 #include "host_sim/tools/tnav_ins_write.hpp"
+#include "math/atmosphere.hpp"
+#include "math/compass.hpp"
 #include "math/geodesy.hpp"
+#include "math/ins/front_end.hpp"
 #include "math/ins/ins_filter.hpp"
 #include "math/rotation.hpp"
 #include "math/units.hpp"
@@ -146,6 +151,7 @@ struct RunConfig {
   double init_lla[3] = {}, init_vel[3] = {}, init_att[3] = {};
   Outages outages;
   bool tnr = false;  // --imu is a tetranav recording
+  bool unit = false;  // --params unit: the unit's estimator (float, UnitInsParams, its front end; .tnr only)
   StillParams still;
 };
 
@@ -215,13 +221,20 @@ bool FillScaleParams(const Options& o, ins::InsScaleParams<T>* p, std::string* e
 }
 
 /// One run of `tnav ins`: the filter, the still detector, the counters and the outputs.
-template <typename T, int S = ins::kNumStates>
+template <typename T, int S = ins::kNumStates, int N = ins::kImuBufferSize>
 class InsEngine {
  public:
   static constexpr bool kScale = S > ins::kNumStates;
-  using Filter = ins::InsFilter<T, ins::kImuBufferSize, S>;
+  using Filter = ins::InsFilter<T, N, S>;
 
-  explicit InsEngine(const RunConfig& cfg) : cfg_(cfg), still_(cfg.still), pos_fixed_(cfg.have_init) {}
+  explicit InsEngine(const RunConfig& cfg)
+      : cfg_(cfg),
+        still_(cfg.still),
+        pos_fixed_(cfg.have_init),
+        unit_fe_(UnitFrontEndFor()),
+        aligner_(unit_fe_),
+        still_gate_(unit_fe_),
+        mag_gate_(unit_fe_) {}
 
   /// The whole run: exit status 0, 1 (bad input, failed write) or 2 (bad arguments); errors on stderr.
   int Run();
@@ -231,6 +244,14 @@ class InsEngine {
     std::fprintf(stderr, "tnav ins: error: %s\n", m.c_str());
     return 1;
   }
+  // The unit's front-end set as NavSystem fills it (NavParams' values); in float, the unit's precision.
+  static ins::FrontEndParams<T> UnitFrontEndFor() {
+    if constexpr (std::is_same<T, float>::value) {
+      return tn::app::nav::UnitFrontEnd(tn::app::nav::NavParams{});
+    } else {
+      return ins::UnitFrontEndParams<T>();
+    }
+  }
   int Setup();
   int OpenAux();
   std::string ProcessImu(double t, tn::math::Vec3<double> dth, tn::math::Vec3<double> dv, double dt, double progress);
@@ -238,6 +259,10 @@ class InsEngine {
   std::string FeedAux(double t);
   int RunText();
   int RunTnr();
+  int RunTnrUnit();
+  std::string UnitImu(const tn::host::TnrEvent& ev);
+  void UnitGnss(const tn::host::TnrEvent& ev);
+  void UnitMag(const tn::host::TnrEvent& ev);
   int Finish();
   void PrintJson(double cpu_s, double wall_s);
 
@@ -257,13 +282,24 @@ class InsEngine {
   long samples_ = 0, written_ = 0;
   uint32_t gnss_fed_ = 0, gnss_dropped_outage_ = 0, mag_fed_ = 0, baro_fed_ = 0, still_fed_ = 0;
   int last_pct_ = -1;
+  // --params unit: NavSystem's glue around the same front end (math/ins/front_end.hpp).
+  ins::FrontEndParams<T> unit_fe_;
+  ins::StaticAligner<T> aligner_;
+  ins::StillGate<T> still_gate_;
+  ins::MagGate<T> mag_gate_;
+  bool have_gps_pos_ = false, have_unit_imu_ = false;
+  double gps_lat_deg_ = 0, gps_lon_deg_ = 0;
+  T gps_h_m_ = 0, gps_speed_mps_ = 0;
+  uint64_t gps_arrival_us_ = 0, last_unit_imu_us_ = 0, last_baro_us_ = 0;
+  tn::math::Vec3<T> last_f_ = tn::math::Vec3<T>(T(0), T(0), -static_cast<T>(kStandardGravity_mps2));
 };
 
 // The parameters from the options, the IMU input, the filter, the auxiliary inputs and the outputs.
-template <typename T, int S>
-int InsEngine<T, S>::Setup() {
+template <typename T, int S, int N>
+int InsEngine<T, S, N>::Setup() {
   const Options& o = cfg_.opts;
   std::string err;
+  if (cfg_.unit) params_ = tn::app::nav::UnitInsParams<T>();  // the unit's tuning; flags given still win
   if (!FillParams<T>(o, &params_, &err)) return ArgError(err);
   if (!FillScaleParams<T>(o, &scale_params_, &err)) return ArgError(err);
   if (cfg_.have_init) {
@@ -275,6 +311,7 @@ int InsEngine<T, S>::Setup() {
   }
   if (cfg_.tnr) {
     std::string terr;
+    tnr_.SetUnitMode(cfg_.unit);
     if (!tnr_.Open(o.at("imu"), terr)) return Fail(terr);
     // The recording's own magnetometer reads magnetic north: the WMM2025 declination at its first fix.
     if (tnr_.has_declination()) params_.mag_declination_rad = static_cast<T>(tnr_.declination_rad());
@@ -300,8 +337,8 @@ int InsEngine<T, S>::Setup() {
   return 0;
 }
 
-template <typename T, int S>
-int InsEngine<T, S>::OpenAux() {
+template <typename T, int S, int N>
+int InsEngine<T, S, N>::OpenAux() {
   gnss_.cols_a = 7;
   gnss_.cols_b = 13;
   mag_.cols_a = mag_.cols_b = 4;
@@ -322,8 +359,8 @@ int InsEngine<T, S>::OpenAux() {
 
 // One IMU sample (increments over the interval ending at t, body FRD): the initial state (the first sample
 // with --init-*) or a filter step, the still detector, then the output rows. Returns an error or "".
-template <typename T, int S>
-std::string InsEngine<T, S>::ProcessImu(double t, tn::math::Vec3<double> dth, tn::math::Vec3<double> dv, double dt,
+template <typename T, int S, int N>
+std::string InsEngine<T, S, N>::ProcessImu(double t, tn::math::Vec3<double> dth, tn::math::Vec3<double> dv, double dt,
                                         double progress) {
   Filter& filter = *filter_;
   if (cfg_.flu) {
@@ -382,8 +419,8 @@ std::string InsEngine<T, S>::ProcessImu(double t, tn::math::Vec3<double> dth, tn
 }
 
 // The filter's output now as an output row.
-template <typename T, int S>
-void InsEngine<T, S>::FillRow(InsRow* row, double t) {
+template <typename T, int S, int N>
+void InsEngine<T, S, N>::FillRow(InsRow* row, double t) {
   const Filter& filter = *filter_;
   const ins::InsOutput<T> x = filter.Output();
   InsRow& r = *row;
@@ -424,8 +461,8 @@ void InsEngine<T, S>::FillRow(InsRow* row, double t) {
 }
 
 // Feeds every auxiliary text sample valid up to the IMU time t. Returns an error or "".
-template <typename T, int S>
-std::string InsEngine<T, S>::FeedAux(double t) {
+template <typename T, int S, int N>
+std::string InsEngine<T, S, N>::FeedAux(double t) {
   Filter& filter = *filter_;
   for (AuxStream* ap : {&gnss_, &mag_, &baro_}) {
     AuxStream& a = *ap;
@@ -478,8 +515,8 @@ std::string InsEngine<T, S>::FeedAux(double t) {
 }
 
 // The text sets: one IMU row at a time, the auxiliary rows up to its time first.
-template <typename T, int S>
-int InsEngine<T, S>::RunText() {
+template <typename T, int S, int N>
+int InsEngine<T, S, N>::RunText() {
   std::vector<double> row;
   double t_prev = -1e300;
   bool first = true;
@@ -517,8 +554,8 @@ int InsEngine<T, S>::RunText() {
 }
 
 // The unit's recording: IMU, GPS, magnetometer and barometer from one file (tnav_ins_tnr.hpp).
-template <typename T, int S>
-int InsEngine<T, S>::RunTnr() {
+template <typename T, int S, int N>
+int InsEngine<T, S, N>::RunTnr() {
   Filter& filter = *filter_;
   const std::string& path = cfg_.opts.at("imu");
   tn::host::TnrEvent ev;
@@ -575,9 +612,155 @@ int InsEngine<T, S>::RunTnr() {
   return 0;
 }
 
+// --params unit on a recording: the unit's glue (firmware/app/nav/nav_system.cpp) around the same front end,
+// filter and parameters, in the unit's precision, so that the tool and `tetranav-sim --replay` agree.
+template <typename T, int S, int N>
+int InsEngine<T, S, N>::RunTnrUnit() {
+  Filter& filter = *filter_;
+  const std::string& path = cfg_.opts.at("imu");
+  tn::host::TnrEvent ev;
+  std::string terr;
+  t0_ = 0.0;
+  while (tnr_.Next(&ev, &terr)) {
+    const double t = static_cast<double>(ev.t_us) * 1e-6;
+    if (t < cfg_.start_s) continue;
+    if (t > cfg_.end_s) break;
+    overlap_ = true;
+    if (ev.kind == tn::host::TnrEvent::kImu) {
+      if (const std::string e = UnitImu(ev); !e.empty()) return Fail(path + ": " + e);
+    } else if (ev.kind == tn::host::TnrEvent::kGnss) {
+      if (cfg_.outages.Inside(t)) {
+        ++gnss_dropped_outage_;
+        continue;
+      }
+      UnitGnss(ev);
+    } else if (ev.kind == tn::host::TnrEvent::kMag) {
+      UnitMag(ev);
+    } else {
+      // NavSystem::Air: the pressure altitude at most once per baro_period_s, once aligned.
+      const auto period_us = static_cast<uint64_t>(unit_fe_.baro_period_s * T(1e6));
+      const auto h = tn::math::atmosphere::PressureAltitude_m<T>(static_cast<T>(ev.static_pa));
+      if (!h.ok() || !filter.aligned() || (last_baro_us_ != 0 && ev.t_us < last_baro_us_ + period_us)) continue;
+      last_baro_us_ = ev.t_us;
+      ins::BaroSample<T> b;
+      b.t_us = ev.t_us;
+      b.height_m = *h;
+      (void)filter.AddBaro(b);
+      ++baro_fed_;
+    }
+  }
+  if (!terr.empty()) return Fail(terr);
+  return 0;
+}
+
+// NavSystem::Mechanize: the alignment before, the filter step and the still hint after. An interval beyond
+// gap_s (an IMU dropout) covers one nominal interval; the filter bridges the rest (kFlagImuGap).
+template <typename T, int S, int N>
+std::string InsEngine<T, S, N>::UnitImu(const tn::host::TnrEvent& ev) {
+  Filter& filter = *filter_;
+  const tn::math::Vec3<T> f(ev.f_body_mps2[0], ev.f_body_mps2[1], ev.f_body_mps2[2]);
+  const tn::math::Vec3<T> w(ev.omega_body_radps[0], ev.omega_body_radps[1], ev.omega_body_radps[2]);
+  T dt = unit_fe_.imu_dt_s;
+  if (have_unit_imu_) {
+    if (ev.t_us <= last_unit_imu_us_) return "IMU time not increasing";
+    dt = static_cast<T>(ev.t_us - last_unit_imu_us_) * T(1e-6);
+  }
+  last_unit_imu_us_ = ev.t_us;
+  have_unit_imu_ = true;
+  last_f_ = f;
+  if (dt > unit_fe_.gap_s) dt = unit_fe_.imu_dt_s;
+  if (!filter.aligned()) {
+    aligner_.AddImu(f, w);
+    if (aligner_.Ready(have_gps_pos_)) {
+      const T decl = tnr_.has_declination() ? static_cast<T>(tnr_.declination_rad()) : T(0);
+      const tn::math::Quat<T> q = tn::math::QuatFromEuler<T>(aligner_.Attitude(decl));
+      tn::math::Geodetic<double> pos{gps_lat_deg_ * kRadPerDeg, gps_lon_deg_ * kRadPerDeg, static_cast<double>(gps_h_m_)};
+      if (!have_gps_pos_) pos = tn::math::Geodetic<double>{45.0 * kRadPerDeg, 0.0, 0.0};  // NavParams::no_gps_lat_deg
+      if (filter.Initialize(ev.t_us, pos, tn::math::Vec3<T>::Zero(), q, have_gps_pos_) == ins::InsStatus::kOk &&
+          tnr_.has_declination()) {
+        (void)filter.SetMagReference(static_cast<T>(tnr_.declination_rad()), static_cast<T>(tnr_.field_nt()),
+                                     static_cast<T>(tnr_.incl_rad()));
+      }
+    }
+  } else {
+    ins::ImuSample<T> s;
+    s.t_us = ev.t_us;
+    s.dt_s = dt;
+    s.dtheta_body_rad = w * dt;
+    s.dv_body_mps = f * dt;
+    if (filter.AddImu(s) != ins::InsStatus::kOk) return std::string();  // counted (imu_rejected)
+    const ins::InsOutput<T> x = filter.Output();
+    const double age_s = static_cast<double>(ev.t_us - std::min(ev.t_us, gps_arrival_us_)) * 1e-6;
+    const bool fresh = gps_arrival_us_ != 0 && age_s < 2.5;  // NavParams::gps_fix_timeout_s
+    if (still_gate_.Update(ev.t_us, f, w - x.gyro_bias_radps, fresh, gps_speed_mps_) &&
+        filter.AddStill(ev.t_us) == ins::InsStatus::kOk) {
+      ++still_fed_;
+    }
+  }
+  ++samples_;
+  InsRow r;
+  FillRow(&r, static_cast<double>(ev.t_us) * 1e-6);
+  out_.WriteRow(r);
+  ++written_;
+  return std::string();
+}
+
+// NavSystem::HandleFix: the position for the alignment; once aligned, the fix at its time of validity.
+template <typename T, int S, int N>
+void InsEngine<T, S, N>::UnitGnss(const tn::host::TnrEvent& ev) {
+  gps_lat_deg_ = ev.lat_deg;
+  gps_lon_deg_ = ev.lon_deg;
+  gps_h_m_ = static_cast<T>(ev.h_m);
+  have_gps_pos_ = true;
+  gps_arrival_us_ = ev.arrival_us;
+  gps_speed_mps_ = static_cast<T>(ev.speed_mps);
+  if (!filter_->aligned()) return;
+  ins::GnssSample<T> g;
+  g.t_us = ev.t_us;
+  g.lat_rad = ev.lat_deg * kRadPerDeg;
+  g.lon_rad = ev.lon_deg * kRadPerDeg;
+  g.h_m = static_cast<T>(ev.h_m);
+  g.pos_std_ned_m = tn::math::Vec3<double>(ev.pos_std_m[0], ev.pos_std_m[1], ev.pos_std_m[2]).cast<T>();
+  g.has_vel = ev.has_vel;
+  g.vel_ned_mps = tn::math::Vec3<double>(ev.vel_ned_mps[0], ev.vel_ned_mps[1], ev.vel_ned_mps[2]).cast<T>();
+  g.vel_std_ned_mps = tn::math::Vec3<double>(ev.vel_std_mps[0], ev.vel_std_mps[1], ev.vel_std_mps[2]).cast<T>();
+  if (filter_->AddGnss(g) != ins::InsStatus::kNonFinite) ++gnss_fed_;
+}
+
+// NavSystem::UpdateCompass: the alignment's mean field; once aligned, a heading update through the MagGate
+// when math/compass finds the field reliable against the WMM2025 field at the first fix.
+template <typename T, int S, int N>
+void InsEngine<T, S, N>::UnitMag(const tn::host::TnrEvent& ev) {
+  Filter& filter = *filter_;
+  const tn::math::Vec3<T> m(ev.mag_nt[0], ev.mag_nt[1], ev.mag_nt[2]);
+  if (!filter.aligned()) aligner_.AddMag(m);
+  if (!tnr_.has_declination()) return;
+  tn::math::MagneticElements<T> el{};
+  el.f_nt = static_cast<T>(tnr_.field_nt());
+  el.incl_rad = static_cast<T>(tnr_.incl_rad());
+  el.decl_rad = static_cast<T>(tnr_.declination_rad());
+  el.h_nt = el.f_nt * std::cos(el.incl_rad);
+  el.z_nt = el.f_nt * std::sin(el.incl_rad);
+  el.x_nt = el.h_nt * std::cos(el.decl_rad);
+  el.y_nt = el.h_nt * std::sin(el.decl_rad);
+  tn::math::CompassInput<T> in;
+  in.specific_force_body_mps2 = last_f_;
+  in.mag_body_nt = m;
+  in.ins_attitude_valid = filter.aligned();
+  in.moving = filter.aligned();
+  if (filter.aligned()) in.q_ned_from_body = filter.Output().q_ned_from_body;
+  const auto out = tn::math::ComputeCompass(in, tn::math::CompassReferenceFromModel(el));
+  if (!out.ok() || !filter.aligned() || !mag_gate_.Accept(ev.t_us, out->heading_reliable)) return;
+  ins::MagSample<T> ms;
+  ms.t_us = ev.t_us;
+  ms.mag_body = m;
+  (void)filter.AddMag(ms);
+  ++mag_fed_;
+}
+
 // After the inputs: the smoothed rows, the checks on the whole run, the outputs into place.
-template <typename T, int S>
-int InsEngine<T, S>::Finish() {
+template <typename T, int S, int N>
+int InsEngine<T, S, N>::Finish() {
   if (tty_) std::fprintf(stderr, "\r%80s\r", "");
   if (smooth_ && !smoothing_.Finish([this](const InsRow& r) { out_.WriteRow(r); })) return Fail(smoothing_.error());
   if (samples_ == 0) return Fail(cfg_.opts.at("imu") + ": no IMU samples in the selected time range");
@@ -592,12 +775,12 @@ int InsEngine<T, S>::Finish() {
   return 0;
 }
 
-template <typename T, int S>
-int InsEngine<T, S>::Run() {
+template <typename T, int S, int N>
+int InsEngine<T, S, N>::Run() {
   if (const int rc = Setup(); rc != 0) return rc;
   const auto wall0 = std::chrono::steady_clock::now();
   const std::clock_t cpu0 = std::clock();
-  if (const int rc = cfg_.tnr ? RunTnr() : RunText(); rc != 0) return rc;
+  if (const int rc = cfg_.tnr ? (cfg_.unit ? RunTnrUnit() : RunTnr()) : RunText(); rc != 0) return rc;
   if (const int rc = Finish(); rc != 0) return rc;
   const double cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -606,8 +789,8 @@ int InsEngine<T, S>::Run() {
 }
 
 // The `--json` summary on stdout.
-template <typename T, int S>
-void InsEngine<T, S>::PrintJson(double cpu_s, double wall_s) {
+template <typename T, int S, int N>
+void InsEngine<T, S, N>::PrintJson(double cpu_s, double wall_s) {
   const Filter& filter = *filter_;
   const ins::MeasStats& gp = filter.stats(ins::kMeasGnssPos);
   const ins::MeasStats& gv = filter.stats(ins::kMeasGnssVel);
@@ -662,10 +845,10 @@ void InsEngine<T, S>::PrintJson(double cpu_s, double wall_s) {
       smooth_json.c_str());
 }
 
-template <typename T, int S = ins::kNumStates>
+template <typename T, int S = ins::kNumStates, int N = ins::kImuBufferSize>
 int Run(const RunConfig& cfg) {
   // On the heap: the filter and the still detector's window are tens of kilobytes.
-  std::unique_ptr<InsEngine<T, S>> engine(new InsEngine<T, S>(cfg));
+  std::unique_ptr<InsEngine<T, S, N>> engine(new InsEngine<T, S, N>(cfg));
   return engine->Run();
 }
 

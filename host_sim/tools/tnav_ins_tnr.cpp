@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "drivers/gps/gps.hpp"
 #include "drivers/nmea/nmea.hpp"
 #include "drivers/recording/format.hpp"
 #include "host_sim/recording_io.hpp"
@@ -42,6 +43,10 @@ struct TnrInsSource::Impl {
   drivers::recording::FileHeader header;
   std::uint64_t file_size = 0;
   math::GyroArrayImu<double, 4> imu;
+  bool unit = false;                      // SetUnitMode: NavSystem's decode and rules
+  math::GyroArrayImu<float, 4> imu_unit;  // the unit's float decode
+  bool have_unit_decode = false;
+  std::uint64_t last_unit_decode_us = 0;
   // Array/gyro pairing.
   bool have_array = false;
   drivers::recording::Frame array{};
@@ -68,6 +73,8 @@ struct TnrInsSource::Impl {
     aux_q.insert(it, e);
   }
 
+  std::uint64_t arrival_us = 0;  // the frame time at which the cycle being emitted closed
+
   void EmitFix(const drivers::nmea::Fix& f, std::uint64_t first_us, TnrStats* st) {
     if (f.date.valid) last_date = f.date;
     if (!UsableFix(f)) {
@@ -75,7 +82,7 @@ struct TnrInsSource::Impl {
       return;
     }
     std::uint64_t t_us = first_us >= kGpsLagUs ? first_us - kGpsLagUs : 0;
-    if (f.time.valid && last_date.valid && header.start_unix_s != 0) {
+    if (!unit && f.time.valid && last_date.valid && header.start_unix_s != 0) {
       // The fix's own UTC on the recording clock, when it is consistent with the arrival (0..1 s before it).
       const std::int64_t unix_ms = math::DaysFromCivil(last_date.year, last_date.month, last_date.day) * 86400000 +
                                    static_cast<std::int64_t>(f.time.ms);
@@ -103,6 +110,18 @@ struct TnrInsSource::Impl {
       e.vel_std_mps[0] = e.vel_std_mps[1] = 0.2;
       e.vel_std_mps[2] = 5.0;  // RMC has no vertical speed: effectively unknown
     }
+    if (unit) {
+      // NavSystem::HandleFix: the velocity from drivers/gps in float, a looser vertical sigma.
+      float vn = 0.0f, ve = 0.0f;
+      e.has_vel = drivers::gps::VelocityNe(f, vn, ve);
+      e.vel_ned_mps[0] = static_cast<double>(vn);
+      e.vel_ned_mps[1] = static_cast<double>(ve);
+      e.vel_ned_mps[2] = 0.0;
+      e.vel_std_mps[0] = e.vel_std_mps[1] = 0.2;
+      e.vel_std_mps[2] = 10.0;
+      e.speed_mps = f.has_speed ? f.speed_mps : 0.0f;
+    }
+    e.arrival_us = arrival_us;
     ++st->gnss;
     PushAux(e);
   }
@@ -117,6 +136,7 @@ struct TnrInsSource::Impl {
       return;
     }
     drivers::nmea::Fix closed;
+    arrival_us = fr.t_us;
     if (fixes.Add(s, closed)) {
       EmitFix(closed, cycle_first_us, st);
       cycle_first_us = fr.t_us;
@@ -128,6 +148,7 @@ struct TnrInsSource::Impl {
 
   void CloseCycleIfQuiet(std::uint64_t now_us, TnrStats* st) {
     if (!cycle_open || now_us < last_nmea_us + kGpsCycleGapUs) return;
+    arrival_us = last_nmea_us + kGpsCycleGapUs;
     drivers::nmea::Fix closed;
     if (fixes.Flush(closed)) EmitFix(closed, cycle_first_us, st);
     cycle_open = false;
@@ -137,6 +158,10 @@ struct TnrInsSource::Impl {
   void DecodeArray(TnrStats* st) {
     have_array = false;
     if (!have_gyro) return;
+    if (unit) {
+      DecodeArrayUnit(st);
+      return;
+    }
     std::array<Vec3d, 4> arr;
     for (int i = 0; i < 4; ++i) {
       arr[static_cast<std::size_t>(i)] = Vec3d(array.values[3 * i], array.values[3 * i + 1], array.values[3 * i + 2]);
@@ -166,6 +191,36 @@ struct TnrInsSource::Impl {
     prev_t_us = array.t_us;
     prev_w = w;
     prev_f = f;
+  }
+
+  // NavSystem::Decoder: the float decode with the interval since the last decoded sample (the nominal one
+  // first); the event carries the point samples (the unit's mechanization takes rate x interval).
+  void DecodeArrayUnit(TnrStats* st) {
+    std::array<Eigen::Vector3f, 4> arr;
+    for (int i = 0; i < 4; ++i) {
+      arr[static_cast<std::size_t>(i)] = Eigen::Vector3f(array.values[3 * i], array.values[3 * i + 1], array.values[3 * i + 2]);
+    }
+    float dt = 0.005f;
+    if (have_unit_decode && array.t_us > last_unit_decode_us) {
+      dt = static_cast<float>(array.t_us - last_unit_decode_us) * 1e-6f;
+    }
+    const Eigen::Vector3f g(static_cast<float>(gyro[0]), static_cast<float>(gyro[1]), static_cast<float>(gyro[2]));
+    const auto r = imu_unit.Update(arr, g, dt);
+    if (!r.ok()) {
+      ++st->decode_errors;
+      return;
+    }
+    last_unit_decode_us = array.t_us;
+    have_unit_decode = true;
+    TnrEvent e;
+    e.kind = TnrEvent::kImu;
+    e.t_us = array.t_us;
+    for (int k = 0; k < 3; ++k) {
+      e.f_body_mps2[k] = r->a_c_mps2(k);
+      e.omega_body_radps[k] = r->omega_gyro_radps(k);
+    }
+    imu_q.push_back(e);
+    ++st->imu;
   }
 
   // Reads one frame; false at the end or on error.
@@ -214,6 +269,7 @@ struct TnrInsSource::Impl {
         e.kind = TnrEvent::kMag;
         e.t_us = fr.t_us;
         for (int k = 0; k < 3; ++k) e.mag_ut[k] = static_cast<double>(fr.values[k]) * 1e-3;
+        for (int k = 0; k < 3; ++k) e.mag_nt[k] = fr.values[k];
         ++st->mag;
         PushAux(e);
         break;
@@ -222,6 +278,7 @@ struct TnrInsSource::Impl {
         const auto h = math::atmosphere::PressureAltitude_m<double>(static_cast<double>(fr.values[0]));
         if (!h.ok()) break;
         TnrEvent e;
+        e.static_pa = fr.values[0];
         e.kind = TnrEvent::kBaro;
         e.t_us = fr.t_us;
         e.baro_h_m = *h;
@@ -289,6 +346,19 @@ bool TnrInsSource::Open(const std::string& path, std::string& error) {
     return false;
   }
   d.imu = math::GyroArrayImu<double, 4>(*gyros, *array);
+  d.unit = unit_;
+  if (unit_) {
+    const auto positions_f = math::CubeArrayPositions<float>(h.array_cube_side_m);
+    const auto array_f = math::AccelArrayDecoder<float, 4>::Create(positions_f);
+    const std::array<Eigen::Vector3f, 3> axes_f = {Eigen::Vector3f(1, 0, 0), Eigen::Vector3f(0, 1, 0),
+                                                     Eigen::Vector3f(0, 0, 1)};
+    const auto gyros_f = math::Imu6<float>::Create(axes_f);
+    if (!array_f.ok() || !gyros_f.ok()) {
+      error = path + ": cannot build the array decoder for this header";
+      return false;
+    }
+    d.imu_unit = math::GyroArrayImu<float, 4>(*gyros_f, *array_f);
+  }
   has_gps_ = (h.sensor_set & drivers::recording::kSensorGps) != 0;
   if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
     std::fseek(f, 0, SEEK_END);
@@ -326,6 +396,8 @@ bool TnrInsSource::Open(const std::string& path, std::string& error) {
     if (el.ok()) {
       has_decl_ = true;
       decl_rad_ = el->decl_rad;
+      field_nt_ = el->f_nt;
+      incl_rad_ = el->incl_rad;
     }
     break;
   }

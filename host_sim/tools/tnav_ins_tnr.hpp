@@ -35,6 +35,12 @@ struct TnrEvent {
   double vel_ned_mps[3] = {}, vel_std_mps[3] = {};
   double mag_ut[3] = {};    // kMag, body
   double baro_h_m = 0;      // kBaro, pressure altitude
+  // The unit's view (SetUnitMode): what NavSystem sees of the same frames, in its precision.
+  float f_body_mps2[3] = {}, omega_body_radps[3] = {};  // kImu: the float decode's point samples at t
+  float mag_nt[3] = {};                                  // kMag, body
+  float static_pa = 0;                                   // kBaro
+  std::uint64_t arrival_us = 0;                          // kGnss: when the fix's cycle closed
+  float speed_mps = 0;                                   // kGnss: RMC ground speed (0 without one)
 };
 
 struct TnrStats {
@@ -56,6 +62,13 @@ class TnrInsSource {
   /// (what the navigation needs). Makes one streaming pass for the first usable fix (position and date),
   /// where the WMM2025 declination is evaluated. False with `error` (names the file).
   bool Open(const std::string& path, std::string& error);
+  /// Before Open: the unit's view of the recording (NavSystem's rules): the float decode (kImu point samples
+  /// in f_body_mps2/omega_body_radps), the fix's time of validity as the first sentence of its cycle minus the
+  /// receiver's lag (not its UTC), the vertical velocity sigma 10 m/s, the raw field in nT and the static
+  /// pressure. The WMM2025 field at the first fix also gives its strength and dip (field_nt, incl_rad).
+  void SetUnitMode(bool unit) { unit_ = unit; }
+  double field_nt() const { return field_nt_; }
+  double incl_rad() const { return incl_rad_; }
   /// The next event in time order; false at the end (error empty) or on a read error / a recording that
   /// breaks the rules (error names the file and the frame's byte offset).
   bool Next(TnrEvent* e, std::string* error);
@@ -71,7 +84,8 @@ class TnrInsSource {
   std::unique_ptr<Impl> impl_;
   bool has_decl_ = false;
   bool has_gps_ = false;
-  double decl_rad_ = 0;
+  bool unit_ = false;
+  double decl_rad_ = 0, field_nt_ = 0, incl_rad_ = 0;
   TnrStats stats_;
 };
 

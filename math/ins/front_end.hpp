@@ -44,7 +44,7 @@ struct FrontEndParams {
   T still_period_s = T(0.2);           // one still update per this interval [s]
   T mag_period_s = T(0.2);             // one magnetometer heading update per this interval [s]
   T mag_hold_s = T(5);                 // no heading update for this long after a field failing the test [s]
-  T baro_period_s = T(0.1);            // one barometric height per this interval [s]
+  T baro_period_s = T(0.5);            // one barometric height per this interval [s]
 };
 
 /// The unit's set (LISY300 gyros, H48C array decode at 200 Hz, HMC magnetometer at 50 Hz, MPXA at 20 Hz).

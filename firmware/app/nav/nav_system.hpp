@@ -123,6 +123,8 @@ struct NavState {
 class NavSystem {
  public:
   explicit NavSystem(SensorFeed& feed, const NavParams& params = NavParams{});
+  /// The estimator's IMU buffer (its fusion delay, below); tnav ins --params unit builds the same filter.
+  static constexpr int kEkfBuffer = 64;
 
   /// Builds the decoder from the feed's configuration, installs the hooks and sets app.services().nav. Returns kInvalidArgument when
   /// the array or gyro geometry is rejected (the App then keeps its defaults).
@@ -229,7 +231,6 @@ class NavSystem {
   // receiver lag + the cycle-close gap of 150 ms + the 20 Hz GPS task's 50 ms), so the filter runs
   // fusion_delay_s behind the newest IMU sample: 0.31 s, set (and explained) in UnitInsParams
   // (unit_ins_params.hpp), through kEkfBuffer = 64 buffered samples (320 ms at 200 Hz).
-  static constexpr int kEkfBuffer = 64;
   math::ins::InsFilter<float, kEkfBuffer> ekf_{UnitInsParams<float>()};
   math::ins::InsOutput<float> out_{};
   std::uint64_t last_mech_us_ = 0;
