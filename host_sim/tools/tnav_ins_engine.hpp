@@ -140,6 +140,43 @@ class StillDetector {
 };
 
 
+// ------------------------------------------------------------------------------------------------ IMU rate
+// The IMU interval of a text set. Taken from the data by default: the shortest of the first kLearn intervals
+// (a 10 Hz file whose times are rounded to the microsecond has intervals of 0.099999 and 0.100001 s), and an
+// interval beyond kGapFactor of it is a gap (the filter bridges it). With --imu-rate-hz the nominal interval is
+// 1/rate and a gap is beyond 1.5 of it; when most of the first kLearn intervals disagree with that rate (half
+// of them or more beyond 1.5/rate or below 0.5/rate), the rate is wrong for the data: an error, not silent gaps.
+class ImuRate {
+ public:
+  static constexpr int kLearn = 20;
+  static constexpr double kGapFactor = 2.5;
+  explicit ImuRate(double rate_hz) : rate_hz_(rate_hz) {}
+  /// One interval (s) between consecutive rows; an error text when --imu-rate-hz does not fit the data.
+  std::string Add(double dt_s) {
+    if (n_ >= kLearn) return std::string();
+    ++n_;
+    min_s_ = std::min(min_s_, dt_s);
+    if (rate_hz_ > 0 && (dt_s > 1.5 / rate_hz_ || dt_s < 0.5 / rate_hz_)) ++off_;
+    if (rate_hz_ > 0 && n_ == kLearn && 2 * off_ >= kLearn) {
+      char b[220];
+      std::snprintf(b, sizeof b,
+                    "--imu-rate-hz %g does not match the data: %d of its first %d intervals are outside 0.5..1.5 x "
+                    "1/%g s (shortest %.6f s, about %.0f Hz); leave --imu-rate-hz out to take the rate from the data",
+                    rate_hz_, off_, kLearn, rate_hz_, min_s_, 1.0 / min_s_);
+      return b;
+    }
+    return std::string();
+  }
+  /// The nominal interval (s): 1/rate, or the data's shortest interval so far (5 ms before the first).
+  double nominal_s() const { return rate_hz_ > 0 ? 1.0 / rate_hz_ : (n_ > 0 ? min_s_ : 0.005); }
+  bool Gap(double dt_s) const { return dt_s > (rate_hz_ > 0 ? 1.5 : kGapFactor) * nominal_s(); }
+
+ private:
+  double rate_hz_;
+  double min_s_ = 1e300;
+  int n_ = 0, off_ = 0;
+};
+
 // ------------------------------------------------------------------------------------------------ run
 struct RunConfig {
   Options opts;
@@ -274,6 +311,7 @@ class InsEngine {
   std::unique_ptr<Filter> filter_;
   AuxStream gnss_, mag_, baro_;
   InsOutputFiles out_;
+  ImuRate rate_{cfg_.rate_hz};
   InsSmoothing<S> smoothing_;
   StillDetector still_;
   bool smooth_ = false, tty_ = false, pos_source_ = false;
@@ -535,10 +573,11 @@ int InsEngine<T, S, N>::RunText() {
     if (first) {
       t0_ = t;
       dt = cfg_.rate_hz > 0 ? 1.0 / cfg_.rate_hz : 0.005;
-    } else if (cfg_.rate_hz > 0 && dt > 1.5 / cfg_.rate_hz) {
-      dt = 1.0 / cfg_.rate_hz;  // a gap: the increments cover one nominal interval, the filter bridges the rest
-    } else if (cfg_.rate_hz <= 0 && dt > 0.1) {
-      dt = 0.005;
+    } else if (const std::string e = rate_.Add(dt); !e.empty()) {
+      std::fprintf(stderr, "tnav ins: error: %s%s\n", imu_.Where().c_str(), e.c_str());
+      return 2;
+    } else if (rate_.Gap(dt)) {
+      dt = rate_.nominal_s();  // a gap: the increments cover one nominal interval, the filter bridges the rest
     }
     first = false;
     t_prev = t;
@@ -561,7 +600,7 @@ int InsEngine<T, S, N>::RunTnr() {
   tn::host::TnrEvent ev;
   std::string terr;
   t0_ = 0.0;
-  double t_prev_imu = 0.0;
+  double t_prev_imu = 0.0, last_regular_dt = 0.005;
   bool have_imu = false;
   while (tnr_.Next(&ev, &terr)) {
     const double t = static_cast<double>(ev.t_us) * 1e-6;
@@ -575,9 +614,18 @@ int InsEngine<T, S, N>::RunTnr() {
       }
       t_prev_imu = t;
       have_imu = true;
-      const std::string e = ProcessImu(t, tn::math::Vec3<double>(ev.dtheta_rad[0], ev.dtheta_rad[1], ev.dtheta_rad[2]),
-                                       tn::math::Vec3<double>(ev.dv_mps[0], ev.dv_mps[1], ev.dv_mps[2]), ev.dt_s,
-                                       tnr_.progress());
+      // A dropout (an interval beyond 0.1 s, the unit's rule): the increments are scaled to one nominal
+      // interval (the last regular one) and the filter bridges the rest, as NavSystem does.
+      double dt = ev.dt_s, scale = 1.0;
+      if (dt > 0.1) {
+        scale = last_regular_dt / dt;
+        dt = last_regular_dt;
+      } else {
+        last_regular_dt = dt;
+      }
+      const std::string e =
+          ProcessImu(t, tn::math::Vec3<double>(ev.dtheta_rad[0], ev.dtheta_rad[1], ev.dtheta_rad[2]) * scale,
+                     tn::math::Vec3<double>(ev.dv_mps[0], ev.dv_mps[1], ev.dv_mps[2]) * scale, dt, tnr_.progress());
       if (!e.empty()) return Fail(path + ": " + e);
     } else if (ev.kind == tn::host::TnrEvent::kGnss) {
       if (cfg_.outages.Inside(t)) {
