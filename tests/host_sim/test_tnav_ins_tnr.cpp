@@ -102,7 +102,8 @@ TEST(TnavInsTnr, SyntheticDriveAgainstTruth) {
   EXPECT_LT(Num(s.out, "yaw_rms_deg"), 2.0) << s.out;
 }
 
-// The first 30 s are still; without GPS then (an outage over them), only the still hint holds the velocity.
+// The consumer set's windowed still detector (--params consumer; the unit's set has its own still hint):
+// the first 30 s are still; without GPS then (an outage over them), only the still hint holds the velocity.
 TEST(TnavInsTnr, StillDetectorKeepsVelocityAtZero) {
   tn::host::SynthParams p = Drive();
   p.duration_s = 35.0;
@@ -110,7 +111,7 @@ TEST(TnavInsTnr, StillDetectorKeepsVelocityAtZero) {
   p.gps_outage_end_s = 40.0;
   const std::string tnr = TempPath("still.tnr"), truth = TempPath("still_truth.nav"), out = TempPath("still.nav");
   WriteSynth(p, tnr, truth);
-  auto r = RunCommand(kTnav + " ins --imu " + tnr + " --out " + out + " --json --end-s 29.5");
+  auto r = RunCommand(kTnav + " ins --imu " + tnr + " --out " + out + " --params consumer --json --end-s 29.5");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto still_used = tn::test::JsonNumbers(r.out.substr(r.out.find("\"still\"")), "used", 1);
   ASSERT_FALSE(still_used.empty()) << r.out;
@@ -118,14 +119,14 @@ TEST(TnavInsTnr, StillDetectorKeepsVelocityAtZero) {
   const double v_still = MaxSpeed(out, 5.0, 29.5);
   EXPECT_LT(v_still, 0.05) << r.out;
   // Without the hint the same samples drift (levelling error and 5 mg noise integrated over 27 s).
-  r = RunCommand(kTnav + " ins --imu " + tnr + " --out " + out + " --json --end-s 29.5 --no-still");
+  r = RunCommand(kTnav + " ins --imu " + tnr + " --out " + out + " --params consumer --json --end-s 29.5 --no-still");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const double v_free = MaxSpeed(out, 5.0, 29.5);
   EXPECT_GT(v_free, 5 * v_still) << v_free << " vs " << v_still;
   EXPECT_GT(v_free, 0.1);
   // The same with +-0.3 ms of jitter on the sample instants: the detector keeps its window.
   WriteSynth(p, tnr, truth, 300);
-  r = RunCommand(kTnav + " ins --imu " + tnr + " --out " + out + " --json --end-s 29.5");
+  r = RunCommand(kTnav + " ins --imu " + tnr + " --out " + out + " --params consumer --json --end-s 29.5");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto jitter_used = tn::test::JsonNumbers(r.out.substr(r.out.find("\"still\"")), "used", 1);
   ASSERT_FALSE(jitter_used.empty()) << r.out;
@@ -146,7 +147,7 @@ TEST(TnavInsTnr, StillDetectorIgnoresACruiseInAnOutage) {
   p.gps_outage_end_s = 100.0;
   const std::string tnr = TempPath("cruise.tnr"), truth = TempPath("cruise_truth.nav"), out = TempPath("cruise.nav");
   WriteSynth(p, tnr, truth);
-  const auto r = RunCommand(kTnav + " ins --imu " + tnr + " --out " + out + " --json");
+  const auto r = RunCommand(kTnav + " ins --imu " + tnr + " --out " + out + " --params consumer --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto s = RunCommand(kTnav + " ins score " + out + " " + truth + " --skip-s 45 --json");
   ASSERT_EQ(s.exit_code, 0) << s.err;
