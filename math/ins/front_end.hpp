@@ -12,7 +12,8 @@
 //   MagGate        the magnetometer's heading updates: at most one per mag_period_s, none from a field that
 //                  fails the strength/dip test, nor within mag_hold_s after such a field (a disturbance's
 //                  edges pass the test while still biased: a heading taken there resets the yaw to it)
-//   StillDetector  the windowed still test of tnav ins on text sets (ConsumerMems set)
+//   StillDetector  the windowed still test of tnav ins on text sets and --params consumer (its own
+//                  parameters, StillDetectorParams; host only: its window is 1,024 samples)
 //
 // The alignment in motion (heading from the GNSS track) and the filter's own gates (chi-square, the field test
 // against the reference, the yaw recovery) are InsFilter's (math/ins/ins_alignment_impl.hpp,
@@ -22,6 +23,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 
 #include "math/compass.hpp"
 #include "math/rotation.hpp"
@@ -184,5 +186,105 @@ class MagGate {
   uint64_t last_us_ = 0, held_until_us_ = 0;
   uint32_t held_ = 0;
 };
+
+// Still detector on the IMU stream (bias-corrected rates and specific force) for the filter's zero-velocity
+// and zero-rate updates (AddStill). Over a sliding window ending at each sample: the specific force's
+// magnitude within accel_tol of g, its per-axis standard deviation below accel_std, the mean rate below
+// rate_tol and the rate's per-axis standard deviation below rate_std, and the filter's own speed below
+// max_speed: a vehicle cruising on a smooth road looks still to the IMU alone, and in a GNSS outage the
+// filter's velocity variance has grown enough for the gate to accept a false zero-velocity update (on the
+// NaveGo set's outages the IMU-only rule stopped the car: 334 m instead of 74 m with ARW 4 deg/sqrt(h)).
+// While still, every `every`-th sample is handed to the filter, which gates it like any other measurement.
+// Bounded: the window is at most kMaxWindow samples.
+template <typename T>
+struct StillDetectorParams {
+  bool enabled = true;
+  T window_s = T(0.5);
+  T accel_tol_mps2 = T(0.3);   // ||f| - g|, as the unit's NavParams::still_accel_tol_mps2
+  T accel_std_mps2 = T(0.2);
+  T rate_tol_radps = T(0.05);  // |mean omega|, as NavParams::still_rate_tol_radps
+  T rate_std_radps = T(0.02);
+  T max_speed_mps = T(0.5);    // NaveGo's zupt_th
+  T accel_change_mps2 = T(0.02);  // short mean of the specific force off its value when the still period began
+  T short_s = T(0.1);
+  int every = 10;
+};
+
+template <typename T>
+class StillDetector {
+ public:
+  static constexpr int kMaxWindow = 1024;
+  explicit StillDetector(const StillDetectorParams<T>& p) : p_(p) {}
+  // Returns true when this sample should be handed to the filter as still.
+  bool Add(const Vec3<T>& w, const Vec3<T>& f, T dt, T speed) {
+    if (!p_.enabled) return false;
+    const int want = std::max(2, std::min(kMaxWindow, static_cast<int>(std::lround(p_.window_s / dt))));
+    if (window_ == 0 || std::abs(want - window_) * 5 > window_) {  // first sample or the rate changed by > 20 %
+      // (jitter of a real recording's intervals keeps the window)
+      window_ = want;
+      n_ = head_ = 0;
+      sw_.setZero();
+      sw2_.setZero();
+      sf_.setZero();
+      sf2_.setZero();
+    }
+    if (n_ == window_) {
+      const Sample& old = ring_[head_];
+      sw_ -= old.w;
+      sw2_ -= old.w.cwiseProduct(old.w);
+      sf_ -= old.f;
+      sf2_ -= old.f.cwiseProduct(old.f);
+      head_ = (head_ + 1) % window_;
+      --n_;
+    }
+    ring_[(head_ + n_) % window_] = Sample{w, f};
+    ++n_;
+    sw_ += w;
+    sw2_ += w.cwiseProduct(w);
+    sf_ += f;
+    sf2_ += f.cwiseProduct(f);
+    if (n_ < window_) return false;
+    const T n = static_cast<T>(n_);
+    const Vec3<T> mw = sw_ / n, mf = sf_ / n;
+    const Vec3<T> vw = (sw2_ / n - mw.cwiseProduct(mw)).cwiseMax(T(0));
+    const Vec3<T> vf = (sf2_ / n - mf.cwiseProduct(mf)).cwiseMax(T(0));
+    bool still = std::fabs(mf.norm() - static_cast<T>(kStandardGravity_mps2)) < p_.accel_tol_mps2 &&
+                 vf.maxCoeff() < p_.accel_std_mps2 * p_.accel_std_mps2 && mw.norm() < p_.rate_tol_radps &&
+                 vw.maxCoeff() < p_.rate_std_radps * p_.rate_std_radps && speed < p_.max_speed_mps;
+    // A smooth start from rest keeps |f| and the variances small for a second or more (a 0.5 s mean lags the
+    // onset): the mean specific force of the last short_s must also agree with the window's mean (at the
+    // start of a still period) and then stay where that was, within accel_change or 4 sigma of its noise.
+    if (still) {
+      const int ns = std::max(1, std::min(n_, static_cast<int>(std::lround(p_.short_s / dt))));
+      Vec3<T> fs = Vec3<T>::Zero();
+      for (int k = n_ - ns; k < n_; ++k) fs += ring_[(head_ + k) % window_].f;
+      fs /= static_cast<T>(ns);
+      const T tol = std::max(p_.accel_change_mps2, T(4) * std::sqrt(vf.maxCoeff() / static_cast<T>(ns)));
+      if ((fs - (in_still_ ? f_ref_ : mf)).norm() > tol) still = false;
+    }
+    if (!still) {
+      in_still_ = false;
+      count_ = 0;
+      return false;
+    }
+    if (!in_still_) f_ref_ = mf;
+    in_still_ = true;
+    return (count_++ % p_.every) == 0;
+  }
+
+ private:
+  struct Sample {
+    Vec3<T> w, f;
+  };
+  StillDetectorParams<T> p_;
+  Sample ring_[kMaxWindow];
+  int window_ = 0, n_ = 0, head_ = 0, count_ = 0;
+  bool in_still_ = false;
+  Vec3<T> f_ref_ = Vec3<T>::Zero();
+  Vec3<T> sw_ = Vec3<T>::Zero(), sw2_ = Vec3<T>::Zero();
+  Vec3<T> sf_ = Vec3<T>::Zero(), sf2_ = Vec3<T>::Zero();
+};
+
+
 
 }  // namespace tn::math::ins
