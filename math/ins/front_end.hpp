@@ -77,6 +77,7 @@ bool StillSample(const FrontEndParams<T>& p, const Vec3<T>& f_body_mps2, const V
 template <typename T>
 class StaticAligner {
  public:
+  /// p is held by reference (one copy on the unit for the three objects): it must outlive this.
   explicit StaticAligner(const FrontEndParams<T>& p) : p_(p) {}
 
   /// One IMU sample (raw rates: the biases are not known before alignment). A moving sample restarts the mean.
@@ -125,7 +126,7 @@ class StaticAligner {
     mag_count_ = 0;
     for (int k = 0; k < 3; ++k) sum_f_[k] = sum_mag_[k] = 0.0;
   }
-  FrontEndParams<T> p_;
+  const FrontEndParams<T>& p_;
   double sum_f_[3] = {0, 0, 0}, sum_mag_[3] = {0, 0, 0};
   uint32_t samples_ = 0, mag_count_ = 0;
 };
@@ -134,6 +135,7 @@ class StaticAligner {
 template <typename T>
 class StillGate {
  public:
+  /// p is held by reference (one copy on the unit for the three objects): it must outlive this.
   explicit StillGate(const FrontEndParams<T>& p) : p_(p) {}
   /// One IMU sample with bias-corrected rates; gnss_fresh/gnss_speed_mps: the latest fix, if recent. True
   /// when a still update is due at t_us.
@@ -150,7 +152,7 @@ class StillGate {
   }
 
  private:
-  FrontEndParams<T> p_;
+  const FrontEndParams<T>& p_;
   uint32_t still_samples_ = 0;
   uint64_t last_us_ = 0;
 };
@@ -159,6 +161,7 @@ class StillGate {
 template <typename T>
 class MagGate {
  public:
+  /// p is held by reference (one copy on the unit for the three objects): it must outlive this.
   explicit MagGate(const FrontEndParams<T>& p) : p_(p) {}
   /// field_ok: the sample passed the strength/dip test (math/compass's heading_reliable on the unit,
   /// FieldOk in tnav ins). True when it is to be handed to the filter.
@@ -182,7 +185,7 @@ class MagGate {
   uint32_t held() const { return held_; }
 
  private:
-  FrontEndParams<T> p_;
+  const FrontEndParams<T>& p_;
   uint64_t last_us_ = 0, held_until_us_ = 0;
   uint32_t held_ = 0;
 };

@@ -44,9 +44,10 @@ math::ins::FrontEndParams<float> UnitFrontEnd(const NavParams& p) {
 NavSystem::NavSystem(SensorFeed& feed, const NavParams& params)
     : feed_(feed),
       params_(params),
-      aligner_(UnitFrontEnd(params)),
-      still_gate_(UnitFrontEnd(params)),
-      mag_gate_(UnitFrontEnd(params)) {}
+      fe_(UnitFrontEnd(params)),
+      aligner_(fe_),
+      still_gate_(fe_),
+      mag_gate_(fe_) {}
 
 drivers::Status NavSystem::SetQnh(float qnh_pa) {
   if (!(qnh_pa >= kMinQnh_Pa && qnh_pa <= kMaxQnh_Pa)) return drivers::Status::kInvalidArgument;

@@ -239,6 +239,7 @@ class NavSystem {
   std::uint8_t last_fix_mode_ = 0;
   // The estimator's front end (math/ins/front_end.hpp): alignment, still hint, magnetometer gate, with the
   // unit's set (UnitFrontEnd: NavParams' values).
+  math::ins::FrontEndParams<float> fe_;
   math::ins::StaticAligner<float> aligner_;
   math::ins::StillGate<float> still_gate_;
   math::ins::MagGate<float> mag_gate_;
