@@ -57,7 +57,7 @@ void Usage(std::FILE* out) {
       "                [--init-lla-deg-m LAT,LON,H --init-vel-ned-mps VN,VE,VD --init-att-deg ROLL,PITCH,YAW]\n"
       "                [--start-s T0] [--end-s T1] [--gnss-outages FILE] [--nhc] [--no-still] [--float]\n"
       "                [--scale-factors [--gyro-scale-init-std-ppm S] [--accel-scale-init-std-ppm S]]\n"
-      "                [--smooth]\n"
+      "                [--smooth] [--params unit|consumer]\n"
       "                [--config FILE.json] [--json]\n"
       "       tnav ins --log FLIGHT --out FILE.nav [options above but --imu/--gnss/--mag/--baro]\n"
       "       tnav ins score SOLUTION.nav TRUTH.nav [--skip-s S] [--outages FILE] [--json]\n"
@@ -87,6 +87,9 @@ void Usage(std::FILE* out) {
       "--log FLIGHT: an ArduPilot DataFlash log (.bin/.log) imported as `tnav log import` does (IMU, GNSS at log\n"
       "time, baro; docs/flight_logs.md), run, the onboard solution written to FILE.nav.onboard.nav and the\n"
       "solution scored against it as `ins score` does (with --json: the run's line, then the score's line).\n"
+      "--params: the parameter set (docs/estimator.md, \"The front end\"): unit (the default for a .tnr: the\n"
+      "unit's estimator, float, as tetranav-sim --replay) or consumer (text sets; double). Without\n"
+      "--imu-rate-hz the IMU rate is taken from the data; a rate the data contradicts is an error.\n"
       "Exit status: 0 ok, 1 bad input data (file and line named), 2 bad arguments.\n");
 }
 

@@ -195,6 +195,19 @@ class InsEngine {
       return ins::UnitFrontEndParams<T>();
     }
   }
+  // A recording's fix as the filter's sample, at t_us.
+  static ins::GnssSample<T> GnssFromEvent(const tn::host::TnrEvent& ev, uint64_t t_us) {
+    ins::GnssSample<T> g;
+    g.t_us = t_us;
+    g.lat_rad = ev.lat_deg * kRadPerDeg;
+    g.lon_rad = ev.lon_deg * kRadPerDeg;
+    g.h_m = static_cast<T>(ev.h_m);
+    g.pos_std_ned_m = tn::math::Vec3<double>(ev.pos_std_m[0], ev.pos_std_m[1], ev.pos_std_m[2]).cast<T>();
+    g.has_vel = ev.has_vel;
+    g.vel_ned_mps = tn::math::Vec3<double>(ev.vel_ned_mps[0], ev.vel_ned_mps[1], ev.vel_ned_mps[2]).cast<T>();
+    g.vel_std_ned_mps = tn::math::Vec3<double>(ev.vel_std_mps[0], ev.vel_std_mps[1], ev.vel_std_mps[2]).cast<T>();
+    return g;
+  }
   int Setup();
   int OpenAux();
   std::string ProcessImu(double t, tn::math::Vec3<double> dth, tn::math::Vec3<double> dv, double dt, double progress);
@@ -538,16 +551,7 @@ int InsEngine<T, S, N>::RunTnr() {
         ++gnss_dropped_outage_;
         continue;
       }
-      ins::GnssSample<T> g;
-      g.t_us = Us(t, t0_);
-      g.lat_rad = ev.lat_deg * kRadPerDeg;
-      g.lon_rad = ev.lon_deg * kRadPerDeg;
-      g.h_m = static_cast<T>(ev.h_m);
-      g.pos_std_ned_m = tn::math::Vec3<double>(ev.pos_std_m[0], ev.pos_std_m[1], ev.pos_std_m[2]).cast<T>();
-      g.has_vel = ev.has_vel;
-      g.vel_ned_mps = tn::math::Vec3<double>(ev.vel_ned_mps[0], ev.vel_ned_mps[1], ev.vel_ned_mps[2]).cast<T>();
-      g.vel_std_ned_mps = tn::math::Vec3<double>(ev.vel_std_mps[0], ev.vel_std_mps[1], ev.vel_std_mps[2]).cast<T>();
-      if (filter.AddGnss(g) != ins::InsStatus::kNonFinite) ++gnss_fed_;
+      if (filter.AddGnss(GnssFromEvent(ev, Us(t, t0_))) != ins::InsStatus::kNonFinite) ++gnss_fed_;
     } else if (ev.kind == tn::host::TnrEvent::kMag) {
       ins::MagSample<T> m;
       m.t_us = Us(t, t0_);
@@ -669,16 +673,7 @@ void InsEngine<T, S, N>::UnitGnss(const tn::host::TnrEvent& ev) {
   gps_arrival_us_ = ev.arrival_us;
   gps_speed_mps_ = static_cast<T>(ev.speed_mps);
   if (!filter_->aligned()) return;
-  ins::GnssSample<T> g;
-  g.t_us = ev.t_us;
-  g.lat_rad = ev.lat_deg * kRadPerDeg;
-  g.lon_rad = ev.lon_deg * kRadPerDeg;
-  g.h_m = static_cast<T>(ev.h_m);
-  g.pos_std_ned_m = tn::math::Vec3<double>(ev.pos_std_m[0], ev.pos_std_m[1], ev.pos_std_m[2]).cast<T>();
-  g.has_vel = ev.has_vel;
-  g.vel_ned_mps = tn::math::Vec3<double>(ev.vel_ned_mps[0], ev.vel_ned_mps[1], ev.vel_ned_mps[2]).cast<T>();
-  g.vel_std_ned_mps = tn::math::Vec3<double>(ev.vel_std_mps[0], ev.vel_std_mps[1], ev.vel_std_mps[2]).cast<T>();
-  if (filter_->AddGnss(g) != ins::InsStatus::kNonFinite) ++gnss_fed_;
+  if (filter_->AddGnss(GnssFromEvent(ev, ev.t_us)) != ins::InsStatus::kNonFinite) ++gnss_fed_;
 }
 
 // NavSystem::UpdateCompass: the alignment's mean field; once aligned, a heading update through the MagGate

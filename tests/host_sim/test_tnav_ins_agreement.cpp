@@ -110,6 +110,14 @@ Agreement Compare(const Track& unit, const Track& tool) {
   return g;
 }
 
+Agreement ExpectAgree(const Track& unit, const Track& tool) {
+  const Agreement g = Compare(unit, tool);
+  EXPECT_GT(g.rows, 2800u);
+  EXPECT_LE(g.pos_m, 0.05);
+  EXPECT_LE(g.att_deg, 0.05);
+  return g;
+}
+
 // Largest horizontal error against the truth between t0 and t1 (s).
 double MaxError_m(const Track& sol, const Track& truth, double t0, double t1) {
   double m = 0;
@@ -155,12 +163,9 @@ TEST_F(TnavInsAgreement, DemoDriveToolAndUnitAgree) {
   Track unit, tool;
   std::string json;
   ASSERT_NO_FATAL_FAILURE(RunBoth(demo_, "d", &unit, &tool, &json));
-  const Agreement g = Compare(unit, tool);
   // THEN every 0.1 s row of the unit (aligned from 10 s on) has the tool's row at the same instant, within
   // 0.05 m and 0.05 deg.
-  EXPECT_GT(g.rows, 2800u);
-  EXPECT_LE(g.pos_m, 0.05);
-  EXPECT_LE(g.att_deg, 0.05);
+  const Agreement g = ExpectAgree(unit, tool);
   std::printf("demo drive: %zu rows, max difference %.4f m, %.4f deg\n", g.rows, g.pos_m, g.att_deg);
 }
 
@@ -169,10 +174,7 @@ TEST_F(TnavInsAgreement, FaultsRecordingAgreesWithoutYawResetAndWithTheUnitsOuta
   Track unit, tool;
   std::string json;
   ASSERT_NO_FATAL_FAILURE(RunBoth(faults_, "f", &unit, &tool, &json));
-  const Agreement g = Compare(unit, tool);
-  EXPECT_GT(g.rows, 2800u);
-  EXPECT_LE(g.pos_m, 0.05);
-  EXPECT_LE(g.att_deg, 0.05);
+  const Agreement g = ExpectAgree(unit, tool);
   // No yaw reset from the disturbed field (200..210 s) nor after it.
   const auto resets = tn::test::JsonNumbers(json, "yaw_resets", 1);
   ASSERT_EQ(resets.size(), 1u) << json;

@@ -67,12 +67,10 @@ bool LastAttitude(const std::string& nav, double* roll, double* pitch) {
 
 const std::string kInit = " --init-lla-deg-m 45,0,0 --init-vel-ned-mps 0,0,0 --init-att-deg 0,10,0";
 
-// GIVEN 100 s of a resting IMU at 10 Hz (times rounded to the microsecond) and no --imu-rate-hz
-// WHEN tnav ins runs from the known start
-// THEN no interval is read as a gap and the attitude stays at roll 0, pitch 10 deg
-TEST(TnavInsRate, TenHertzWithoutRateIsNotReadAsGaps) {
-  const std::string imu = TempPath("rate10.txt"), nav = TempPath("rate10.nav");
-  ASSERT_NO_FATAL_FAILURE(WriteRestingImu(imu, 10.0, 100.0, 10.0));
+// tnav ins without --imu-rate-hz on `seconds` at rest at rate_hz: no IMU gap, roll 0 and pitch 10 deg at the end.
+void ExpectRestsWithoutGaps(double rate_hz, double seconds) {
+  const std::string imu = TempPath("rate_n.txt"), nav = TempPath("rate_n.nav");
+  ASSERT_NO_FATAL_FAILURE(WriteRestingImu(imu, rate_hz, seconds, 10.0));
   const auto r = RunCommand(kTnav + " ins --imu '" + imu + "' --out '" + nav + "'" + kInit + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("\"imu_gaps\": 0,"), std::string::npos) << r.out;
@@ -82,19 +80,16 @@ TEST(TnavInsRate, TenHertzWithoutRateIsNotReadAsGaps) {
   EXPECT_NEAR(pitch, 10.0, 0.2);
 }
 
+// GIVEN 100 s of a resting IMU at 10 Hz (times rounded to the microsecond) and no --imu-rate-hz
+// WHEN tnav ins runs from the known start
+// THEN no interval is read as a gap and the attitude stays at roll 0, pitch 10 deg
+TEST(TnavInsRate, TenHertzWithoutRateIsNotReadAsGaps) { ExpectRestsWithoutGaps(10.0, 100.0); }
+
 // The same data at 50, 100, 200 and 400 Hz (the rates flight logs record) without --imu-rate-hz.
 TEST(TnavInsRate, RestingAttitudeHoldsAtFlightLogRates) {
   for (double rate : {50.0, 100.0, 200.0, 400.0}) {
     SCOPED_TRACE(rate);
-    const std::string imu = TempPath("rate_n.txt"), nav = TempPath("rate_n.nav");
-    ASSERT_NO_FATAL_FAILURE(WriteRestingImu(imu, rate, 20.0, 10.0));
-    const auto r = RunCommand(kTnav + " ins --imu '" + imu + "' --out '" + nav + "'" + kInit + " --json");
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_NE(r.out.find("\"imu_gaps\": 0,"), std::string::npos) << r.out;
-    double roll = 0, pitch = 0;
-    ASSERT_TRUE(LastAttitude(nav, &roll, &pitch));
-    EXPECT_NEAR(roll, 0.0, 0.2);
-    EXPECT_NEAR(pitch, 10.0, 0.2);
+    ExpectRestsWithoutGaps(rate, 20.0);
   }
 }
 
