@@ -21,6 +21,7 @@ void InsFilter<T, N, S>::FinishAlign(const Quat<T>& q, T tilt_std, T yaw_std) {
     this->cov_rate_dt.setZero();
     this->cov_f_body_dt.setZero();
   }
+  if constexpr (kWithAir) StartAir();
   ResetCovariance();
   P_(kAtt, kAtt) = P_(kAtt + 1, kAtt + 1) = tilt_std * tilt_std;
   P_(kAtt + 2, kAtt + 2) = yaw_std * yaw_std;

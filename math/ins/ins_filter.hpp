@@ -16,6 +16,10 @@
 // Optionally (S = kNumStatesScale, a compile-time choice) 6 more: per-axis gyro and accelerometer scale factors
 //   dx += [ dkg(3)  dka(3) ]    omega_meas = (I + diag(kg)) omega_true + bg, f_meas = (I + diag(ka)) f_true + ba
 //   phi' += -C diag(omega_b) dkg    dv' += -C diag(f_b) dka    dk' = -dk / tau + w   (InsScaleParams)
+// Or (S = kNumStatesAir, ins_airspeed_fusion_impl.hpp) 3 more for fixed-wing air data: the horizontal wind and
+// the pitot's scale (TAS_meas = k |v_ned - w|), with true airspeed and an optional synthetic sideslip as
+// measurements (InsAirParams, AddAirspeed; docs/estimator.md, "Airspeed and wind")
+//   dx += [ dw_n  dw_e  dk ]    dw' = w (random walk, frozen while GNSS is lost)    dk' = w
 // discretised per IMU step as P += dt (F P + P F^T) + Q dt with F exploited block-sparse.
 // Measurements (each one chi-square gated on its innovation, with counters and fault flags): GNSS position
 // with lever arm, GNSS velocity, magnetometer heading, barometric height (with the bias state), zero velocity
@@ -52,6 +56,7 @@ namespace tn::math::ins {
 
 inline constexpr int kNumStates = 16;
 inline constexpr int kNumStatesScale = 22;  // + gyro and accelerometer scale factors (InsFilter's S)
+inline constexpr int kNumStatesAir = 19;    // + wind north, east and the airspeed scale (InsFilter's S)
 inline constexpr int kImuBufferSize = 42;   // default IMU samples held for the fusion delay (210 ms at 200 Hz)
 inline constexpr int kMeasBufferSize = 4;   // pending delayed samples per sensor
 inline constexpr uint64_t kLateHorizon_us = 200000;  // a delayed sample older than this before the filter time
@@ -65,7 +70,8 @@ inline constexpr double kMaxImuSpecificForce_mps2 = 1.0e4;
 
 enum StateIndex : int {
   kPos = 0, kVel = 3, kAtt = 6, kGyroBias = 9, kAccelBias = 12, kBaroBias = 15,
-  kGyroScale = 16, kAccelScale = 19  // only with S = kNumStatesScale
+  kGyroScale = 16, kAccelScale = 19,  // only with S = kNumStatesScale
+  kWindN = 16, kWindE = 17, kAirspeedScale = 18  // only with S = kNumStatesAir
 };
 
 template <typename T, int S = kNumStates>
@@ -101,6 +107,8 @@ enum InsFlag : uint32_t {
   kFlagYawReset = 1u << 12,          // heading re-acquired by the recovery rule (sticky)
   kFlagMechanizationFault = 1u << 13,
   kFlagArrayRejected = 1u << 14,     // the last accelerometer-array rate update failed its gate
+  kFlagAirspeedRejected = 1u << 15,  // the last true-airspeed update failed its gate (S = kNumStatesAir)
+  kFlagSideslipRejected = 1u << 16,  // the last synthetic-sideslip update failed its gate
 };
 
 /// Every tunable, with its unit. Defaults: a consumer MEMS IMU (docs/estimator.md, "Tuning").
@@ -216,6 +224,59 @@ struct InsScaleStore<T, true> {
   Vec3<T> cov_rate_dt = Vec3<T>::Zero(), cov_f_body_dt = Vec3<T>::Zero();
 };
 
+/// The optional air-data states of InsFilter<T, N, kNumStatesAir> (docs/estimator.md, "Airspeed and wind"):
+/// the horizontal wind w = (north, east) [m/s] the air mass moves with (towards, as a velocity) and the pitot's
+/// scale k, with TAS_meas = k |v_ned - (w_n, w_e, 0)|. Defaults: PX4 EKF2's (EKF2_WIND_NSD, EKF2_EAS_NOISE,
+/// EKF2_BETA_NOISE, EKF2_ARSP_THR). Kept out of InsParams like InsScaleParams (the 16-state unit is unchanged).
+template <typename T>
+struct InsAirParams {
+  T wind_psd_mps2_rt_hz = T(0.05);   // wind random walk, m/s^2/sqrt(Hz) (EKF2_WIND_NSD)
+  T init_wind_std_mps = T(5);        // initial wind uncertainty per axis (no wind known: a 10 kt breeze)
+  Vec3<T> init_wind_ned_mps = Vec3<T>::Zero();  // initial wind (z ignored)
+  // GNSS lost (no fix fused for this long): the wind is held, its process noise is zero (dead reckoning on
+  // airspeed and the held wind, as EKF3 and EKF2 do); it resumes with the next fused fix.
+  T wind_hold_after_s = T(1);
+  T tas_std_mps = T(1.4);            // default airspeed noise (a sample's own std when > 0) (EKF2_EAS_NOISE)
+  T min_tas_mps = T(5);              // below this measured TAS (on the ground, taxiing) nothing is fused
+  bool use_scale = false;            // learn the airspeed scale k (in-flight pitot calibration)
+  T init_scale = T(1);               // k at the start (e.g. a stored ratio), and its fixed value without use_scale
+  T init_scale_std = T(0.1);         // initial uncertainty of k (10 %)
+  T scale_rw_rt_s = T(1e-4);         // random walk of k per sqrt(s) (0.6 % per sqrt(h))
+  bool use_sideslip = false;         // fixed-wing: zero lateral airspeed in body axes with every airspeed sample
+  T sideslip_std_rad = T(0.3);       // sideslip angle noise (EKF2_BETA_NOISE); the row's std is this times TAS
+};
+
+/// One true-airspeed sample (from math/air_data.hpp's ComputeAirData: TAS from impact pressure, static pressure,
+/// temperature and humidity) at its time of validity.
+template <typename T>
+struct AirspeedSample {
+  uint64_t t_us = 0;
+  T tas_mps = T(0);   // measured true airspeed (the pitot's, k times the true one)
+  T tas_std_mps = T(0);  // 1-sigma; <= 0: InsAirParams::tas_std_mps
+};
+
+/// Estimated wind and airspeed scale with their 1-sigma (InsFilter::AirOutput; zero without air states).
+template <typename T>
+struct InsAirOutput {
+  T wind_n_mps = T(0), wind_e_mps = T(0);
+  T wind_n_std_mps = T(0), wind_e_std_mps = T(0);
+  T airspeed_scale = T(0), airspeed_scale_std = T(0);
+  bool wind_held = false;       // GNSS lost: the wind is held (no process noise)
+  uint32_t airspeed_invalid = 0;  // AddAirspeed samples refused as NaN, infinite or negative (never fused)
+};
+
+/// The air-data part of InsFilter's state: empty with 16 or 22 states.
+template <typename T, bool kWithAir>
+struct InsAirStore {};
+template <typename T>
+struct InsAirStore<T, true> {
+  InsAirParams<T> air_params;
+  Vec3<T> wind_ned = Vec3<T>::Zero();  // z always 0
+  T airspeed_k = T(1);
+  uint32_t airspeed_invalid = 0;
+  TimeRing<AirspeedSample<T>, kMeasBufferSize> air_buf;
+};
+
 /// The smoother tap of InsFilter (ins_smoother.hpp): a pointer in the double instantiations (host
 /// post-processing), nothing in float ones (the unit's filter does not grow by a byte).
 template <typename T, int S, bool kWithTap>
@@ -290,7 +351,8 @@ struct MeasStats {
 };
 
 enum MeasKind : int {
-  kMeasGnssPos = 0, kMeasGnssVel, kMeasMag, kMeasBaro, kMeasStill, kMeasNhc, kMeasArray, kNumMeasKinds
+  kMeasGnssPos = 0, kMeasGnssVel, kMeasMag, kMeasBaro, kMeasStill, kMeasNhc, kMeasArray, kMeasAirspeed,
+  kMeasSideslip, kNumMeasKinds
 };
 
 /// What describes one measurement kind. The console's EKF, the navigation CSV and `tnav ins --json` loop
@@ -314,6 +376,8 @@ inline constexpr MeasKindInfo kMeasKindTable[kNumMeasKinds] = {
     {kMeasStill, "still", 3, kFlagStillRejected, true},
     {kMeasNhc, "nhc", 2, kFlagNhcRejected, false},
     {kMeasArray, "array", 6, kFlagArrayRejected, true},
+    {kMeasAirspeed, "airspeed", 1, kFlagAirspeedRejected, true},
+    {kMeasSideslip, "sideslip", 1, kFlagSideslipRejected, false},  // with each airspeed sample (never queued)
 };
 constexpr bool MeasKindTableInOrder() {
   for (int k = 0; k < kNumMeasKinds; ++k) {
@@ -348,12 +412,15 @@ struct InsOutput {
 /// S: number of error states, kNumStates (16) or kNumStatesScale (22: + gyro and accelerometer scale factors,
 /// kGyroScale and kAccelScale; a compile-time choice, so the 16-state build has exactly its own cost and size).
 template <typename T, int N = kImuBufferSize, int S = kNumStates>
-class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
+class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
+                  private InsAirStore<T, S == kNumStatesAir>,
                   private InsTapStore<T, S, std::is_same<T, double>::value> {
-  static_assert(S == kNumStates || S == kNumStatesScale, "InsFilter: S is kNumStates or kNumStatesScale");
+  static_assert(S == kNumStates || S == kNumStatesScale || S == kNumStatesAir,
+                "InsFilter: S is kNumStates, kNumStatesScale or kNumStatesAir");
 
  public:
-  static constexpr bool kWithScale = S > kNumStates;
+  static constexpr bool kWithScale = S == kNumStatesScale;
+  static constexpr bool kWithAir = S == kNumStatesAir;
   static constexpr bool kWithTap = std::is_same<T, double>::value;  // SetSmootherTap (double only)
   explicit InsFilter(const InsParams<T>& params = InsParams<T>{});
   /// With scale states: their parameters too (without, `scale` is ignored). The scale-only members are member
@@ -365,6 +432,12 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
     } else {
       (void)scale;
     }
+  }
+
+  /// With air-data states: their parameters (member template: absent from the other instantiations).
+  template <bool W = kWithAir, typename = std::enable_if_t<W>>
+  InsFilter(const InsParams<T>& params, const InsAirParams<T>& air) : params_(params) {
+    this->air_params = air;
   }
 
   /// Starts from a known state (e.g. a reference): position of the IMU, NED velocity, attitude. Uses the
@@ -404,6 +477,13 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
   /// IMU interval); kBufferFull: more than kMeasBufferSize closed windows wait, the oldest was dropped. Both are
   /// counted in stats(kMeasArray).too_late / buffer_full.
   InsStatus AddArrayRate(const ArrayRateSample<T>& s);
+  /// Queues a true-airspeed sample like AddGnss (S = kNumStatesAir only), fused at its time of validity as
+  /// TAS = k |v_ned - w| (MeasKind kMeasAirspeed) and, with InsAirParams::use_sideslip, zero lateral airspeed
+  /// (kMeasSideslip); nothing below InsAirParams::min_tas_mps. Errors: kNonFinite or kOutOfRange (negative TAS
+  /// or std): refused, nothing changes but AirOutput().airspeed_invalid; kNotAligned, kTooLate, kBufferFull
+  /// (as AddGnss, counted in stats(kMeasAirspeed)).
+  template <bool W = kWithAir, typename = std::enable_if_t<W>>
+  InsStatus AddAirspeed(const AirspeedSample<T>& s);
 
   /// Magnetic reference for the heading update, e.g. from a field model at the current position (the unit
   /// evaluates WMM2025): declination [rad], expected strength (the samples' unit; <= 0 keeps the learned one)
@@ -451,6 +531,9 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
     }
     return o;
   }
+  /// The estimated wind and airspeed scale (S = kNumStatesAir only).
+  template <bool W = kWithAir, typename = std::enable_if_t<W>>
+  InsAirOutput<T> AirOutput() const;
   const StateMat<T, S>& covariance() const { return P_; }
   uint32_t flags() const { return flags_; }
   uint32_t covariance_resets() const { return cov_resets_; }
@@ -517,6 +600,21 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
   void AddScaleProcessNoise(T dt);
   template <bool W = kWithScale>
   void InjectScale(const StateVec<T, S>& dx);
+  // Air-data states: member templates called only under `if constexpr (kWithAir)` (ins_airspeed_fusion_impl.hpp).
+  template <bool W = kWithAir>
+  void ResetAirCovariance();
+  template <bool W = kWithAir>
+  void StartAir();
+  template <bool W = kWithAir>
+  void AddAirProcessNoise(T dt);
+  template <bool W = kWithAir>
+  void InjectAir(const StateVec<T, S>& dx);
+  template <bool W = kWithAir>
+  void FuseDueAir(uint64_t t_end_us);
+  template <bool W = kWithAir>
+  void FuseAirspeed(const AirspeedSample<T>& a);
+  template <bool W = kWithAir>
+  void FuseSideslip(T tas_mps);
   void HealthCheck(bool full);
   // Smoother tap (double only; no-ops otherwise): take P before the first change of this step's node, mark
   // a cut in the chain, add an injected correction, emit the node, accumulate phi by (I + F dt).
@@ -654,5 +752,6 @@ extern template class InsFilter<float, 64>;
 extern template class InsFilter<float, 1>;
 extern template class InsFilter<double, kImuBufferSize, kNumStatesScale>;  // tnav ins --scale-factors, tests
 extern template class InsFilter<float, kImuBufferSize, kNumStatesScale>;
+extern template class InsFilter<double, kImuBufferSize, kNumStatesAir>;  // tnav ins --airspeed, tests
 
 }  // namespace tn::math::ins

@@ -192,6 +192,7 @@ void InsFilter<T, N, S>::Inject(const StateVec<T, S>& dx) {
   ba_ += dx.template segment<3>(kAccelBias);
   bbaro_ += dx(kBaroBias);
   if constexpr (kWithScale) InjectScale(dx);
+  if constexpr (kWithAir) InjectAir(dx);
 }
 
 template <typename T, int N, int S>
@@ -202,6 +203,7 @@ void InsFilter<T, N, S>::FuseDue(uint64_t t_end_us) {
   bool still = false;
   still_buf_.DrainDue(t_end_us, [&still](const StillSample&) { still = true; });
   if (still) FuseStill();
+  if constexpr (kWithAir) FuseDueAir(t_end_us);
   // Closed array windows are fused in order up to the first one not yet due.
   while (!arr_ready_.empty() && arr_ready_.front().t_last_us <= t_end_us) {
     const ArrayWindow w = arr_ready_.front();

@@ -1,6 +1,6 @@
 // All of InsFilter's member definitions, one file per job (docs/architecture.md, "The estimator's files").
-// Included only by the explicit instantiation files ins_filter_float.cpp, ins_filter_double.cpp and
-// ins_filter_scale.cpp.
+// Included only by the explicit instantiation files ins_filter_float.cpp, ins_filter_double.cpp,
+// ins_filter_scale.cpp and ins_filter_air.cpp.
 #pragma once
 
 #include "math/ins/ins_filter.hpp"
@@ -17,3 +17,4 @@
 #include "math/ins/ins_nhc_fusion_impl.hpp"
 #include "math/ins/ins_array_fusion_impl.hpp"
 #include "math/ins/ins_scale_states_impl.hpp"
+#include "math/ins/ins_airspeed_fusion_impl.hpp"

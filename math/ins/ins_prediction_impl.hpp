@@ -13,8 +13,12 @@ namespace detail {
 // Caps of the variances the health check enforces (units of each state squared).
 template <typename T, int S = kNumStates>
 T MaxVariance(int i) {
-  if constexpr (S > kNumStates) {
+  if constexpr (S == kNumStatesScale) {
     if (i >= kNumStates) return T(1e-2);  // scale factors: 10 %
+  }
+  if constexpr (S == kNumStatesAir) {
+    if (i == kAirspeedScale) return T(1e-2);  // airspeed scale: 10 %
+    if (i >= kNumStates) return T(2500);      // wind: 50 m/s
   }
   if (i < kVel) return T(1e14);
   if (i < kAtt) return T(1e6);
@@ -39,6 +43,7 @@ void InsFilter<T, N, S>::ResetCovariance() {
   }
   P_(kBaroBias, kBaroBias) = p.init_baro_bias_std_m * p.init_baro_bias_std_m;
   if constexpr (kWithScale) ResetScaleCovariance();
+  if constexpr (kWithAir) ResetAirCovariance();
 }
 
 template <typename T, int N, int S>
@@ -116,8 +121,10 @@ void InsFilter<T, N, S>::PredictCovariance(T dt, const Vec3<T>& f_ned, const Mat
   StateMat<T, S> fp, fpf;
   apply_f(P_, &fp);
   if constexpr (kWithScale) ApplyScaleF(P_, c, dt, &fp);  // the scale states' terms of F (not in the lambda:
+  if constexpr (kWithAir) fp.template bottomRows<S - kNumStates>().setZero();  // wind, airspeed scale: F = 0
   apply_f(fp.transpose(), &fpf);                           // its captures would change the 16-state code)
   if constexpr (kWithScale) ApplyScaleF(fp.transpose(), c, dt, &fpf);
+  if constexpr (kWithAir) fpf.template bottomRows<S - kNumStates>().setZero();
   // Upper triangle only, mirrored: P stays exactly symmetric at half the cost of an average.
   for (int j = 0; j < S; ++j) {
     for (int i = 0; i <= j; ++i) {
@@ -132,6 +139,7 @@ void InsFilter<T, N, S>::PredictCovariance(T dt, const Vec3<T>& f_ned, const Mat
       StateMat<T, S>& phi = this->smoother_tap->node.phi;
       apply_f(phi, &fp);
       if constexpr (kWithScale) ApplyScaleF(phi, c, dt, &fp);
+      if constexpr (kWithAir) fp.template bottomRows<S - kNumStates>().setZero();
       phi += dt * fp;
     }
   }
@@ -148,6 +156,7 @@ void InsFilter<T, N, S>::PredictCovariance(T dt, const Vec3<T>& f_ned, const Mat
   }
   P_(kBaroBias, kBaroBias) += params_.baro_bias_rw_m_rt_s * params_.baro_bias_rw_m_rt_s * dt;
   if constexpr (kWithScale) AddScaleProcessNoise(dt);
+  if constexpr (kWithAir) AddAirProcessNoise(dt);
   // The diagonal is checked every step, the correlations every 16th (and after every update).
   HealthCheck((++predict_count_ & 15u) == 0);
 }

@@ -45,8 +45,10 @@ template <typename T, typename Filter = mi::InsFilter<T>>
 class Sim {
  public:
   Sim(const SimConfig& c, const mi::InsParams<T>& p) : c_(c), traj_(c.shape), filter_(p), rng_(c.seed) {}
-  Sim(const SimConfig& c, const mi::InsParams<T>& p, const mi::InsScaleParams<T>& sp)
-      : c_(c), traj_(c.shape), filter_(p, sp), rng_(c.seed) {}
+  // Extra: the filter's option parameters (InsScaleParams, InsAirParams).
+  template <typename Extra>
+  Sim(const SimConfig& c, const mi::InsParams<T>& p, const Extra& extra)
+      : c_(c), traj_(c.shape), filter_(p, extra), rng_(c.seed) {}
 
   // Runs to the end; calls `check(truth, filter)` after every IMU sample once aligned.
   // `imu_hook` (optional) may edit each IMU sample before AddImu (input glue under test).

@@ -330,8 +330,9 @@ TEST(InsSplit, TooLateAndBufferFullCountedPerKind) {
 
 // The table has one row per kind, in order, with the dimensions of the updates the filter makes.
 TEST(InsSplit, MeasKindTableDescribesEveryKind) {
-  const int dims[mi::kNumMeasKinds] = {3, 3, 1, 1, 3, 2, 6};
-  const char* names[mi::kNumMeasKinds] = {"gnss_pos", "gnss_vel", "mag", "baro", "still", "nhc", "array"};
+  const int dims[mi::kNumMeasKinds] = {3, 3, 1, 1, 3, 2, 6, 1, 1};
+  const char* names[mi::kNumMeasKinds] = {"gnss_pos", "gnss_vel", "mag", "baro", "still",
+                                          "nhc",      "array",    "airspeed", "sideslip"};
   for (int k = 0; k < mi::kNumMeasKinds; ++k) {
     EXPECT_EQ(mi::kMeasKindTable[k].kind, static_cast<mi::MeasKind>(k));
     EXPECT_STREQ(mi::kMeasKindTable[k].name, names[k]);
