@@ -23,6 +23,8 @@
 #include "host_sim/tools/tnav_ins_input.hpp"
 #include "host_sim/tools/tnav_ins_smooth.hpp"
 #include "host_sim/tools/tnav_ins_tnr.hpp"
+#include "math/air_data.hpp"
+#include "math/atmosphere.hpp"
 #include "math/geodesy.hpp"
 #include "math/ins/ins_filter.hpp"
 #include "math/rotation.hpp"
@@ -54,7 +56,7 @@ void Usage(std::FILE* out) {
       "                [--init-lla-deg-m LAT,LON,H --init-vel-ned-mps VN,VE,VD --init-att-deg ROLL,PITCH,YAW]\n"
       "                [--start-s T0] [--end-s T1] [--gnss-outages FILE] [--nhc] [--no-still] [--float]\n"
       "                [--scale-factors [--gyro-scale-init-std-ppm S] [--accel-scale-init-std-ppm S]]\n"
-      "                [--smooth]\n"
+      "                [--smooth] [--airspeed FILE [--airspeed-scale-state] [--sideslip]]\n"
       "                [--config FILE.json] [--json]\n"
       "       tnav ins --log FLIGHT --out FILE.nav [options above but --imu/--gnss/--mag/--baro]\n"
       "       tnav ins score SOLUTION.nav TRUTH.nav [--skip-s S] [--outages FILE] [--json]\n"
@@ -63,6 +65,7 @@ void Usage(std::FILE* out) {
       "  IMU   t dthx dthy dthz dvx dvy dvz   increments (rad, m/s) over the interval ending at t\n"
       "  GNSS  t lat lon h sigN sigE sigD [vN vE vD sigvN sigvE sigvD]   (deg, m, m/s; 7 or 13 columns)\n"
       "  mag   t mx my mz  (uT, body)        baro  t height_m\n"
+      "  airspeed  t ias_mps diff_pressure_pa   (tnav log import's airspeed.txt)\n"
       "  or --imu FILE.tnr: a tetranav recording (array + gyros decoded as on the unit, its GPS NMEA,\n"
       "  magnetometer and barometer; no --gnss/--mag/--baro then).\n"
       "Output FILE.nav, one row per IMU sample: week t lat_deg lon_deg h_m vN vE vD roll_deg pitch_deg yaw_deg\n"
@@ -71,6 +74,12 @@ void Usage(std::FILE* out) {
       "accel scale ppm xyz).\n"
       "--scale-factors: 22 error states, + per-axis gyro and accelerometer scale factors (measured =\n"
       "(1 + k) true + bias; random constants with a prior 1-sigma of 5000 ppm unless given; docs/estimator.md).\n"
+      "--airspeed: 19 error states, + wind north/east and the airspeed scale k; the IAS column taken as CAS and\n"
+      "turned into TAS by the air-data library with the static pressure and temperature of the standard\n"
+      "atmosphere at the barometric height (sea level without --baro); TAS = k |v - wind| fused above 5 m/s,\n"
+      "the wind held while GNSS is lost. --airspeed-scale-state learns k (else k = 1), --sideslip adds zero\n"
+      "lateral airspeed (fixed wing). FILE.nav.err then ends in wind_n_mps wind_e_mps airspeed_scale; double\n"
+      "only, not with --scale-factors, --smooth or a .tnr (docs/estimator.md, \"Airspeed and wind\").\n"
       "Noise defaults: a consumer MEMS IMU (docs/estimator.md). Without the three --init-* the filter aligns\n"
       "itself (static levelling + magnetometer heading, or GNSS track once moving). --config takes the same keys\n"
       "as JSON (flag names without the leading dashes, '-' or '_'); flags win. --float runs the target's float\n"
@@ -468,6 +477,27 @@ bool FillScaleParams(const Options& o, ins::InsScaleParams<T>* p, std::string* e
   return true;
 }
 
+// --airspeed: the true airspeed of one airspeed.txt row through the air-data library (math/air_data.hpp). The
+// logged IAS is taken as CAS (the autopilot's airspeed with its stored pitot ratio; no position-error table), the
+// static pressure and temperature are the standard atmosphere's at the barometric height (nothing better is in
+// the text set). *tas_mps = -1: below the air-data computer's minimum impact pressure (not fused). Returns "" or
+// why the row is refused.
+template <typename T>
+std::string TasFromIas(double ias_mps, double baro_h_m, T* tas_mps) {
+  namespace air = tn::math::air;
+  if (!(ias_mps >= 0.0) || ias_mps > 300.0) return "airspeed IAS outside [0, 300] m/s";
+  const auto atm = tn::math::atmosphere::StandardAtmosphere<double>(baro_h_m);
+  if (!atm.ok()) return "barometric height outside the standard atmosphere for the airspeed's static pressure";
+  air::AirDataInput<double> in{};
+  in.static_Pa = atm.value().pressure_Pa;
+  in.diff_Pa = air::QcFromCas_Pa<double>(ias_mps);
+  in.temperature_K = atm.value().temperature_K;
+  const auto out = air::ComputeAirData<double>(in, air::AirDataParams<double>{});
+  if (!out.ok()) return std::string("airspeed row: ") + air::AirDataErrorMessage(out.error());
+  *tas_mps = out.value().airspeed_valid ? static_cast<T>(out.value().tas_mps) : T(-1);
+  return "";
+}
+
 template <typename T, int S = ins::kNumStates>
 int Run(const RunConfig& cfg) {
   const Options& o = cfg.opts;
@@ -497,9 +527,21 @@ int Run(const RunConfig& cfg) {
     std::fprintf(stderr, "tnav ins: error: %s\n", ierr.c_str());
     return 1;
   }
-  ins::InsFilter<T, ins::kImuBufferSize, S> filter(params, scale_params);
-  constexpr bool kScale = S > ins::kNumStates;
-  AuxStream gnss, mag, baro;
+  constexpr bool kScale = S == ins::kNumStatesScale;
+  constexpr bool kAir = S == ins::kNumStatesAir;
+  ins::InsAirParams<T> air_params;
+  air_params.use_scale = o.count("airspeed-scale-state") != 0;
+  air_params.use_sideslip = o.count("sideslip") != 0;
+  using Extra = std::conditional_t<kAir, ins::InsAirParams<T>, ins::InsScaleParams<T>>;
+  const Extra* extra = nullptr;
+  if constexpr (kAir) {
+    extra = &air_params;
+  } else {
+    extra = &scale_params;
+  }
+  ins::InsFilter<T, ins::kImuBufferSize, S> filter(params, *extra);
+  AuxStream gnss, mag, baro, airspeed;
+  airspeed.cols_a = airspeed.cols_b = 3;
   gnss.cols_a = 7;
   gnss.cols_b = 13;
   mag.cols_a = mag.cols_b = 4;
@@ -507,7 +549,7 @@ int Run(const RunConfig& cfg) {
   struct Src {
     AuxStream* s;
     const char* flag;
-  } srcs[] = {{&gnss, "gnss"}, {&mag, "mag"}, {&baro, "baro"}};
+  } srcs[] = {{&gnss, "gnss"}, {&mag, "mag"}, {&baro, "baro"}, {&airspeed, "airspeed"}};
   for (Src& s : srcs) {
     auto it = o.find(s.flag);
     if (it == o.end()) continue;
@@ -543,7 +585,8 @@ int Run(const RunConfig& cfg) {
   std::fprintf(out, "# week t_s lat_deg lon_deg h_m vN_mps vE_mps vD_mps roll_deg pitch_deg yaw_deg\n");
   std::fprintf(out_std, "# week t_s sN_m sE_m sD_m svN_mps svE_mps svD_mps sroll_deg spitch_deg syaw_deg\n");
   std::fprintf(out_err, "# week t_s bgx_deg_h bgy_deg_h bgz_deg_h bax_mgal bay_mgal baz_mgal baro_bias_m%s\n",
-               kScale ? " sgx_ppm sgy_ppm sgz_ppm sax_ppm say_ppm saz_ppm" : "");
+               kScale ? " sgx_ppm sgy_ppm sgz_ppm sax_ppm say_ppm saz_ppm"
+                      : (kAir ? " wind_n_mps wind_e_mps airspeed_scale" : ""));
 
   const bool tty = isatty(2) != 0 && !cfg.json;
   const auto wall0 = std::chrono::steady_clock::now();
@@ -553,7 +596,8 @@ int Run(const RunConfig& cfg) {
   double t_prev = -1e300, t0 = 0;
   bool first = true, inited = false, overlap = false;
   long samples = 0, written = 0;
-  uint32_t gnss_fed = 0, gnss_dropped_outage = 0, mag_fed = 0, baro_fed = 0;
+  uint32_t gnss_fed = 0, gnss_dropped_outage = 0, mag_fed = 0, baro_fed = 0, airspeed_fed = 0, airspeed_skipped = 0;
+  double last_baro_h_m = 0.0;  // --airspeed: the static pressure's height (sea level until a baro row)
   int last_pct = -1;
   const bool pos_source = gnss.open || cfg.have_init || (cfg.tnr && tnr.has_gps());
   // One IMU sample (increments over the interval ending at t, body FRD): the initial state (the first sample
@@ -593,6 +637,11 @@ int Run(const RunConfig& cfg) {
     if constexpr (kScale) {
       for (int k = 0; k < 3; ++k) AppendFixed(&line, r.gyro_scale[k] * 1e6, 1);
       for (int k = 0; k < 3; ++k) AppendFixed(&line, r.accel_scale[k] * 1e6, 1);
+    }
+    if constexpr (kAir) {
+      AppendFixed(&line, r.wind_ne_mps[0], 3);
+      AppendFixed(&line, r.wind_ne_mps[1], 3);
+      AppendFixed(&line, r.airspeed_scale, 5);
     }
     line.push_back('\n');
     std::fputs(line.c_str(), out_err);
@@ -683,6 +732,12 @@ int Run(const RunConfig& cfg) {
           r.accel_scale[k] = static_cast<double>(so.accel_scale(k));
         }
       }
+      if constexpr (kAir) {
+        const ins::InsAirOutput<T> ao = filter.AirOutput();
+        r.wind_ne_mps[0] = static_cast<double>(ao.wind_n_mps);
+        r.wind_ne_mps[1] = static_cast<double>(ao.wind_e_mps);
+        r.airspeed_scale = static_cast<double>(ao.airspeed_scale);
+      }
     }
     if (smooth) {
       if (!smoothing.AddRow(r)) return smoothing.error();
@@ -761,12 +816,26 @@ int Run(const RunConfig& cfg) {
             m.mag_body = mb.cast<T>();
             (void)filter.AddMag(m);
             ++mag_fed;
-          } else {
+          } else if (&a == &baro) {
             ins::BaroSample<T> b;
             b.t_us = Us(r[0], t0);
             b.height_m = static_cast<T>(r[1]);
             (void)filter.AddBaro(b);
             ++baro_fed;
+            last_baro_h_m = r[1];
+          } else if constexpr (kAir) {
+            ins::AirspeedSample<T> as;
+            as.t_us = Us(r[0], t0);
+            if (const std::string e = TasFromIas(r[1], last_baro_h_m, &as.tas_mps); !e.empty()) {
+              a.reader.set_error(e);
+              return fail(a.reader.error());
+            }
+            if (as.tas_mps >= T(0)) {
+              (void)filter.AddAirspeed(as);  // refused samples are counted by the filter
+              ++airspeed_fed;
+            } else {
+              ++airspeed_skipped;  // below the air-data computer's minimum impact pressure
+            }
           }
         }
         if (!a.Advance()) return fail(a.reader.error());
@@ -834,8 +903,8 @@ int Run(const RunConfig& cfg) {
   if (tty) std::fprintf(stderr, "\r%80s\r", "");
   if (smooth && !smoothing.Finish(write_row)) return fail(smoothing.error());
   if (samples == 0) return fail(o.at("imu") + ": no IMU samples in the selected time range");
-  if ((gnss.open || mag.open || baro.open) && !overlap) {
-    return fail("the GNSS/mag/baro files do not overlap the IMU file in time");
+  if ((gnss.open || mag.open || baro.open || airspeed.open) && !overlap) {
+    return fail("the GNSS/mag/baro/airspeed files do not overlap the IMU file in time");
   }
   {
     std::string oerr;
@@ -884,6 +953,21 @@ int Run(const RunConfig& cfg) {
                     d(so.accel_scale(2)), d(so.accel_scale_std(0)), d(so.accel_scale_std(1)), d(so.accel_scale_std(2)));
       scale_json = b;
     }
+    std::string air_json;  // --airspeed: the final wind and scale with their 1-sigma
+    if constexpr (kAir) {
+      const ins::InsAirOutput<T> ao = filter.AirOutput();
+      char b[400];
+      std::snprintf(b, sizeof b,
+                    ",\n \"air\": {\"fed\": %u, \"below_min_qc\": %u, \"invalid\": %u, \"wind_n_mps\": %.3f,"
+                    " \"wind_e_mps\": %.3f, \"wind_n_std_mps\": %.3f, \"wind_e_std_mps\": %.3f,"
+                    " \"airspeed_scale\": %.5f, \"airspeed_scale_std\": %.5f, \"scale_state\": %s, \"sideslip\": %s}",
+                    airspeed_fed, airspeed_skipped, ao.airspeed_invalid, static_cast<double>(ao.wind_n_mps),
+                    static_cast<double>(ao.wind_e_mps), static_cast<double>(ao.wind_n_std_mps),
+                    static_cast<double>(ao.wind_e_std_mps), static_cast<double>(ao.airspeed_scale),
+                    static_cast<double>(ao.airspeed_scale_std), air_params.use_scale ? "true" : "false",
+                    air_params.use_sideslip ? "true" : "false");
+      air_json = b;
+    }
     std::printf(
         "{\"samples\": %ld, \"rows\": %ld, \"precision\": \"%s\", \"aligned\": %s,\n"
         " \"gnss\": {\"fed\": %u, \"outage_dropped\": %u, \"pos_used\": %u, \"pos_rejected\": %u, \"pos_resets\": %u,"
@@ -892,13 +976,13 @@ int Run(const RunConfig& cfg) {
         " \"baro\": {\"fed\": %u, \"used\": %u, \"rejected\": %u},\n"
         " \"nhc\": {\"used\": %u, \"rejected\": %u},\n"
         " \"still\": {\"fed\": %u, \"used\": %u, \"rejected\": %u},\n"
-        " \"imu_gaps\": %u, \"imu_rejected\": %u, \"covariance_resets\": %u, \"cpu_s\": %.3f, \"wall_s\": %.3f%s%s%s}\n",
+        " \"imu_gaps\": %u, \"imu_rejected\": %u, \"covariance_resets\": %u, \"cpu_s\": %.3f, \"wall_s\": %.3f%s%s%s%s}\n",
         samples, written, sizeof(T) == 4 ? "float" : "double", filter.aligned() ? "true" : "false", gnss_fed,
         gnss_dropped_outage, gp.used, gp.rejected, gp.resets, gv.used, gv.rejected, mag_fed, mm.used, mm.rejected,
         mm.resets, baro_fed, bb.used, bb.rejected, nh.used, nh.rejected, still_fed,
         filter.stats(ins::kMeasStill).used, filter.stats(ins::kMeasStill).rejected, filter.imu_gaps(),
         filter.imu_rejected(), filter.covariance_resets(), cpu_s, wall_s, meas_json.c_str(), scale_json.c_str(),
-        smooth_json.c_str());
+        air_json.c_str(), smooth_json.c_str());
   }
   return 0;
 }
@@ -1165,6 +1249,7 @@ class LogRun {
     (*o)["imu"] = dir_ + "/imu.txt";
     (*o)["gnss"] = dir_ + "/gnss.txt";
     if (res.baro_rows > 0) (*o)["baro"] = dir_ + "/baro.txt";
+    if (res.airspeed_rows > 0) (*o)["airspeed"] = dir_ + "/airspeed.txt";  // the pitot, when the log has one
     have_reference_ = res.reference_rows > 0;
     std::fprintf(stderr, "tnav ins: %s: IMU #%d (%llu rows), GNSS %llu fixes, baro %llu rows, onboard %s\n", log.c_str(),
                  res.imu, static_cast<unsigned long long>(res.imu_rows), static_cast<unsigned long long>(res.gnss_rows),
@@ -1255,7 +1340,7 @@ int RunIns(int argc, char** argv) {
   Options& o = cfg.opts;
   LogRun log_run;
   if (o.count("log")) {
-    for (const char* flag : {"imu", "gnss", "mag", "baro", "imu-format", "imu-frame"}) {
+    for (const char* flag : {"imu", "gnss", "mag", "baro", "airspeed", "imu-format", "imu-frame"}) {
       if (o.count(flag)) return ArgError(std::string("--") + flag + " does not go with --log (the flight log holds the sensors)");
     }
     if (!o.count("out")) return ArgError("--out FILE.nav is required");
@@ -1271,7 +1356,7 @@ int RunIns(int argc, char** argv) {
   if (!o.count("out")) return ArgError("--out FILE.nav is required");
   {
     std::vector<std::string> inputs;
-    for (const char* flag : {"imu", "gnss", "mag", "baro", "config", "gnss-outages"}) {
+    for (const char* flag : {"imu", "gnss", "mag", "baro", "airspeed", "config", "gnss-outages"}) {
       if (o.count(flag)) inputs.push_back(o.at(flag));
     }
     const std::string& out = o.at("out");
@@ -1316,7 +1401,7 @@ int RunIns(int argc, char** argv) {
     }
   }
   cfg.tnr = tn::host::IsTnrFile(o.at("imu"));
-  if (cfg.tnr && (o.count("gnss") || o.count("mag") || o.count("baro"))) {
+  if (cfg.tnr && (o.count("gnss") || o.count("mag") || o.count("baro") || o.count("airspeed"))) {
     return ArgError("--gnss/--mag/--baro do not go with a .tnr input (the recording holds its own GPS, magnetometer and barometer)");
   }
   cfg.still.enabled = o.count("no-still") == 0;
@@ -1327,8 +1412,18 @@ int RunIns(int argc, char** argv) {
   if (o.count("smooth") && o.count("float")) {
     return ArgError("--smooth runs in double (the post-processing smoother has no float build): drop --float");
   }
+  if (!o.count("airspeed") && (o.count("airspeed-scale-state") || o.count("sideslip"))) {
+    return ArgError("--airspeed-scale-state and --sideslip need --airspeed");
+  }
+  if (o.count("airspeed")) {
+    for (const char* flag : {"float", "scale-factors", "smooth"}) {
+      if (o.count(flag)) return ArgError(std::string("--airspeed does not go with --") + flag);
+    }
+  }
   int rc = 0;
-  if (o.count("scale-factors")) {
+  if (o.count("airspeed")) {
+    rc = Run<double, ins::kNumStatesAir>(cfg);
+  } else if (o.count("scale-factors")) {
     rc = o.count("float") ? Run<float, ins::kNumStatesScale>(cfg) : Run<double, ins::kNumStatesScale>(cfg);
   } else {
     rc = o.count("float") ? Run<float>(cfg) : Run<double>(cfg);

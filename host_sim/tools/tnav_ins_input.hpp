@@ -102,7 +102,8 @@ inline constexpr OptionSpec kOptions[] = {
     {"gnss-outages", Kind::kText}, {"config", Kind::kText}, {"json", Kind::kSwitch}, {"float", Kind::kSwitch},
     {"nhc", Kind::kSwitch}, {"no-still", Kind::kSwitch}, {"scale-factors", Kind::kSwitch},
     {"gyro-scale-init-std-ppm", Kind::kNumber}, {"accel-scale-init-std-ppm", Kind::kNumber},
-    {"smooth", Kind::kSwitch}, {"log", Kind::kText},
+    {"smooth", Kind::kSwitch}, {"log", Kind::kText}, {"airspeed", Kind::kText},
+    {"airspeed-scale-state", Kind::kSwitch}, {"sideslip", Kind::kSwitch},
 };
 
 inline const OptionSpec* FindOption(const std::string& name) {

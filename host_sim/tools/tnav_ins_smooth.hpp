@@ -33,6 +33,7 @@ struct InsRow {
   double pos_std_m[3] = {}, vel_std_mps[3] = {}, att_std_rad[3] = {};
   double gyro_bias_radps[3] = {}, accel_bias_mps2[3] = {}, baro_bias_m = 0;
   double gyro_scale[3] = {}, accel_scale[3] = {};
+  double wind_ne_mps[2] = {}, airspeed_scale = 0;  // --airspeed (S = kNumStatesAir)
 };
 
 /// The error state's correction (ins_filter.hpp conventions) applied to a row: position (NED metres at the
