@@ -1249,7 +1249,9 @@ class LogRun {
     (*o)["imu"] = dir_ + "/imu.txt";
     (*o)["gnss"] = dir_ + "/gnss.txt";
     if (res.baro_rows > 0) (*o)["baro"] = dir_ + "/baro.txt";
-    if (res.airspeed_rows > 0) (*o)["airspeed"] = dir_ + "/airspeed.txt";  // the pitot, when the log has one
+    // The pitot, when the log has one (the air-data filter is double, without scale factors or smoother).
+    const bool air_ok = !o->count("float") && !o->count("scale-factors") && !o->count("smooth");
+    if (res.airspeed_rows > 0 && air_ok) (*o)["airspeed"] = dir_ + "/airspeed.txt";
     have_reference_ = res.reference_rows > 0;
     std::fprintf(stderr, "tnav ins: %s: IMU #%d (%llu rows), GNSS %llu fixes, baro %llu rows, onboard %s\n", log.c_str(),
                  res.imu, static_cast<unsigned long long>(res.imu_rows), static_cast<unsigned long long>(res.gnss_rows),
