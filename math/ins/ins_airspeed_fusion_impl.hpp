@@ -105,14 +105,7 @@ void InsFilter<T, N, S>::FuseAirspeed(const AirspeedSample<T>& a) {
   row.val[5] = speed;
   const T nu = a.tas_mps - k * speed;
   const T sd = a.tas_std_mps > T(0) ? a.tas_std_mps : ap.tas_std_mps;
-  const T r = sd * sd;
-  StateVec<T, S> dx;
-  if (FuseVector(1, &row, &nu, &r, params_.gate_chi2_1, kMeasAirspeed, &dx)) {
-    Inject(dx);
-    flags_ &= ~static_cast<uint32_t>(kFlagAirspeedRejected);
-  } else {
-    flags_ |= kFlagAirspeedRejected;
-  }
+  FuseGatedScalar(row, nu, sd * sd, kMeasAirspeed);
   if (ap.use_sideslip) FuseSideslip(a.tas_mps);
 }
 
@@ -139,13 +132,20 @@ void InsFilter<T, N, S>::FuseSideslip(T tas_mps) {
   row.val[7] = -ey_ct(1);
   const T nu = -ey_ct.dot(v_rel);
   const T sd = ap.sideslip_std_rad * tas_mps;
-  const T r = sd * sd;
+  FuseGatedScalar(row, nu, sd * sd, kMeasSideslip);
+}
+
+template <typename T, int N, int S>
+template <bool W>
+void InsFilter<T, N, S>::FuseGatedScalar(const Row& row, T nu, T r, MeasKind kind) {
+  static_assert(W, "air states only");
+  const uint32_t flag = kMeasKindTable[kind].reject_flag;
   StateVec<T, S> dx;
-  if (FuseVector(1, &row, &nu, &r, params_.gate_chi2_1, kMeasSideslip, &dx)) {
+  if (FuseVector(1, &row, &nu, &r, params_.gate_chi2_1, kind, &dx)) {
     Inject(dx);
-    flags_ &= ~static_cast<uint32_t>(kFlagSideslipRejected);
+    flags_ &= ~flag;
   } else {
-    flags_ |= kFlagSideslipRejected;
+    flags_ |= flag;
   }
 }
 

@@ -516,7 +516,12 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   /// The position came from a GNSS fix or from Initialize with position_known (not a placeholder).
   bool position_known() const { return pos_known_; }
   InsOutput<T> Output() const;
-  const MeasStats& stats(MeasKind k) const { return stats_[k]; }
+  /// Statistics of kind k (all zero for a kind this instantiation never fuses: airspeed, sideslip without S =
+  /// kNumStatesAir).
+  const MeasStats& stats(MeasKind k) const {
+    static constexpr MeasStats kNone{};
+    return k < kNumOwnKinds ? stats_[k] : kNone;
+  }
   /// The estimated scale factors and their 1-sigma (all zero without scale states).
   template <bool W = kWithScale>
   InsScaleOutput<T> ScaleOutput() const {
@@ -615,6 +620,8 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   void FuseAirspeed(const AirspeedSample<T>& a);
   template <bool W = kWithAir>
   void FuseSideslip(T tas_mps);
+  template <bool W = kWithAir>
+  void FuseGatedScalar(const Row& row, T nu, T r, MeasKind kind);  // gate, inject, the kind's reject flag
   void HealthCheck(bool full);
   // Smoother tap (double only; no-ops otherwise): take P before the first change of this step's node, mark
   // a cut in the chain, add an injected correction, emit the node, accumulate phi by (I + F dt).
@@ -714,7 +721,9 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   TimeRing<StillSample, kMeasBufferSize> still_buf_;
   ArrayWindow arr_acc_;                                  // the window being filled
   TimeRing<ArrayWindow, kMeasBufferSize> arr_ready_;     // closed windows waiting for the filter to reach them
-  MeasStats stats_[kNumMeasKinds];
+  // The kinds this instantiation can fuse have statistics (the unit's 16-state filter holds none for the air data).
+  static constexpr int kNumOwnKinds = kWithAir ? kNumMeasKinds : kMeasAirspeed;
+  MeasStats stats_[kNumOwnKinds];
   // Spread GNSS fix (params_.spread_gnss_update): 0 none, 1 velocity then position pending, 2 position pending.
   int gnss_stage_ = 0;
   struct StagedGnss {  // what the two stages use of the fix (the RAM is short on the board: CCM)
