@@ -57,7 +57,7 @@ void Usage(std::FILE* out) {
       "                [--init-lla-deg-m LAT,LON,H --init-vel-ned-mps VN,VE,VD --init-att-deg ROLL,PITCH,YAW]\n"
       "                [--start-s T0] [--end-s T1] [--gnss-outages FILE] [--nhc] [--no-still] [--float]\n"
       "                [--scale-factors [--gyro-scale-init-std-ppm S] [--accel-scale-init-std-ppm S]]\n"
-      "                [--smooth] [--params unit|consumer]\n"
+      "                [--smooth] [--params unit|consumer] [--airspeed FILE [--airspeed-scale-state] [--sideslip]]\n"
       "                [--config FILE.json] [--json]\n"
       "       tnav ins --log FLIGHT --out FILE.nav [options above but --imu/--gnss/--mag/--baro]\n"
       "       tnav ins score SOLUTION.nav TRUTH.nav [--skip-s S] [--outages FILE] [--json]\n"
@@ -66,6 +66,7 @@ void Usage(std::FILE* out) {
       "  IMU   t dthx dthy dthz dvx dvy dvz   increments (rad, m/s) over the interval ending at t\n"
       "  GNSS  t lat lon h sigN sigE sigD [vN vE vD sigvN sigvE sigvD]   (deg, m, m/s; 7 or 13 columns)\n"
       "  mag   t mx my mz  (uT, body)        baro  t height_m\n"
+      "  airspeed  t ias_mps diff_pressure_pa   (tnav log import's airspeed.txt)\n"
       "  or --imu FILE.tnr: a tetranav recording (array + gyros decoded as on the unit, its GPS NMEA,\n"
       "  magnetometer and barometer; no --gnss/--mag/--baro then).\n"
       "Output FILE.nav, one row per IMU sample: week t lat_deg lon_deg h_m vN vE vD roll_deg pitch_deg yaw_deg\n"
@@ -74,6 +75,12 @@ void Usage(std::FILE* out) {
       "accel scale ppm xyz).\n"
       "--scale-factors: 22 error states, + per-axis gyro and accelerometer scale factors (measured =\n"
       "(1 + k) true + bias; random constants with a prior 1-sigma of 5000 ppm unless given; docs/estimator.md).\n"
+      "--airspeed: 19 error states, + wind north/east and the airspeed scale k; the IAS column taken as CAS and\n"
+      "turned into TAS by the air-data library with the static pressure and temperature of the standard\n"
+      "atmosphere at the barometric height (sea level without --baro); TAS = k |v - wind| fused above 5 m/s,\n"
+      "the wind held while GNSS is lost. --airspeed-scale-state learns k (else k = 1), --sideslip adds zero\n"
+      "lateral airspeed (fixed wing). FILE.nav.err then ends in wind_n_mps wind_e_mps airspeed_scale; double\n"
+      "only, not with --scale-factors, --smooth or a .tnr (docs/estimator.md, \"Airspeed and wind\").\n"
       "Noise defaults: a consumer MEMS IMU (docs/estimator.md). Without the three --init-* the filter aligns\n"
       "itself (static levelling + magnetometer heading, or GNSS track once moving). --config takes the same keys\n"
       "as JSON (flag names without the leading dashes, '-' or '_'); flags win. --float runs the target's float\n"
@@ -376,6 +383,9 @@ class LogRun {
     (*o)["imu"] = dir_ + "/imu.txt";
     (*o)["gnss"] = dir_ + "/gnss.txt";
     if (res.baro_rows > 0) (*o)["baro"] = dir_ + "/baro.txt";
+    // The pitot, when the log has one (the air-data filter is double, without scale factors or smoother).
+    const bool air_ok = !o->count("float") && !o->count("scale-factors") && !o->count("smooth");
+    if (res.airspeed_rows > 0 && air_ok) (*o)["airspeed"] = dir_ + "/airspeed.txt";
     have_reference_ = res.reference_rows > 0;
     std::fprintf(stderr, "tnav ins: %s: IMU #%d (%llu rows), GNSS %llu fixes, baro %llu rows, onboard %s\n", log.c_str(),
                  res.imu, static_cast<unsigned long long>(res.imu_rows), static_cast<unsigned long long>(res.gnss_rows),
@@ -466,7 +476,7 @@ int RunIns(int argc, char** argv) {
   Options& o = cfg.opts;
   LogRun log_run;
   if (o.count("log")) {
-    for (const char* flag : {"imu", "gnss", "mag", "baro", "imu-format", "imu-frame"}) {
+    for (const char* flag : {"imu", "gnss", "mag", "baro", "airspeed", "imu-format", "imu-frame"}) {
       if (o.count(flag)) return ArgError(std::string("--") + flag + " does not go with --log (the flight log holds the sensors)");
     }
     if (!o.count("out")) return ArgError("--out FILE.nav is required");
@@ -482,7 +492,7 @@ int RunIns(int argc, char** argv) {
   if (!o.count("out")) return ArgError("--out FILE.nav is required");
   {
     std::vector<std::string> inputs;
-    for (const char* flag : {"imu", "gnss", "mag", "baro", "config", "gnss-outages"}) {
+    for (const char* flag : {"imu", "gnss", "mag", "baro", "airspeed", "config", "gnss-outages"}) {
       if (o.count(flag)) inputs.push_back(o.at(flag));
     }
     const std::string& out = o.at("out");
@@ -527,7 +537,7 @@ int RunIns(int argc, char** argv) {
     }
   }
   cfg.tnr = tn::host::IsTnrFile(o.at("imu"));
-  if (cfg.tnr && (o.count("gnss") || o.count("mag") || o.count("baro"))) {
+  if (cfg.tnr && (o.count("gnss") || o.count("mag") || o.count("baro") || o.count("airspeed"))) {
     return ArgError("--gnss/--mag/--baro do not go with a .tnr input (the recording holds its own GPS, magnetometer and barometer)");
   }
   cfg.still.enabled = o.count("no-still") == 0;
@@ -551,7 +561,9 @@ int RunIns(int argc, char** argv) {
     return Run<float, ins::kNumStates, tn::app::nav::NavSystem::kEkfBuffer>(cfg);
   }
   int rc = 0;
-  if (o.count("scale-factors")) {
+  if (o.count("airspeed")) {
+    rc = Run<double, ins::kNumStatesAir>(cfg);
+  } else if (o.count("scale-factors")) {
     rc = o.count("float") ? Run<float, ins::kNumStatesScale>(cfg) : Run<double, ins::kNumStatesScale>(cfg);
   } else {
     rc = o.count("float") ? Run<float>(cfg) : Run<double>(cfg);

@@ -23,6 +23,7 @@
 #include "host_sim/tools/tnav_ins_smooth.hpp"
 #include "host_sim/tools/tnav_ins_tnr.hpp"
 #include "host_sim/tools/tnav_ins_write.hpp"
+#include "math/air_data.hpp"
 #include "math/atmosphere.hpp"
 #include "math/compass.hpp"
 #include "math/geodesy.hpp"
@@ -163,11 +164,33 @@ bool FillScaleParams(const Options& o, ins::InsScaleParams<T>* p, std::string* e
   return true;
 }
 
+// --airspeed: the true airspeed of one airspeed.txt row through the air-data library (math/air_data.hpp). The
+// logged IAS is taken as CAS (the autopilot's airspeed with its stored pitot ratio; no position-error table), the
+// static pressure and temperature are the standard atmosphere's at the barometric height (nothing better is in
+// the text set). *tas_mps = -1: below the air-data computer's minimum impact pressure (not fused). Returns "" or
+// why the row is refused.
+template <typename T>
+std::string TasFromIas(double ias_mps, double baro_h_m, T* tas_mps) {
+  namespace air = tn::math::air;
+  if (!(ias_mps >= 0.0) || ias_mps > 300.0) return "airspeed IAS outside [0, 300] m/s";
+  const auto atm = tn::math::atmosphere::StandardAtmosphere<double>(baro_h_m);
+  if (!atm.ok()) return "barometric height outside the standard atmosphere for the airspeed's static pressure";
+  air::AirDataInput<double> in{};
+  in.static_Pa = atm.value().pressure_Pa;
+  in.diff_Pa = air::QcFromCas_Pa<double>(ias_mps);
+  in.temperature_K = atm.value().temperature_K;
+  const auto out = air::ComputeAirData<double>(in, air::AirDataParams<double>{});
+  if (!out.ok()) return std::string("airspeed row: ") + air::AirDataErrorMessage(out.error());
+  *tas_mps = out.value().airspeed_valid ? static_cast<T>(out.value().tas_mps) : T(-1);
+  return "";
+}
+
 /// One run of `tnav ins`: the filter, the still detector, the counters and the outputs.
 template <typename T, int S = ins::kNumStates, int N = ins::kImuBufferSize>
 class InsEngine {
  public:
-  static constexpr bool kScale = S > ins::kNumStates;
+  static constexpr bool kScale = S == ins::kNumStatesScale;
+  static constexpr bool kAir = S == ins::kNumStatesAir;  // --airspeed: wind and airspeed scale states
   using Filter = ins::InsFilter<T, N, S>;
 
   explicit InsEngine(const RunConfig& cfg)
@@ -225,10 +248,11 @@ class InsEngine {
   const RunConfig& cfg_;
   ins::InsParams<T> params_;
   ins::InsScaleParams<T> scale_params_;
+  ins::InsAirParams<T> air_params_;
   TableReader imu_;
   tn::host::TnrInsSource tnr_;
   std::unique_ptr<Filter> filter_;
-  AuxStream gnss_, mag_, baro_;
+  AuxStream gnss_, mag_, baro_, airspeed_;
   InsOutputFiles out_;
   ImuRate rate_{cfg_.rate_hz};
   InsSmoothing<S> smoothing_;
@@ -238,6 +262,8 @@ class InsEngine {
   bool inited_ = false, overlap_ = false, pos_fixed_ = false;
   long samples_ = 0, written_ = 0;
   uint32_t gnss_fed_ = 0, gnss_dropped_outage_ = 0, mag_fed_ = 0, baro_fed_ = 0, still_fed_ = 0;
+  uint32_t airspeed_fed_ = 0, airspeed_skipped_ = 0;
+  double last_baro_h_m_ = 0.0;  // --airspeed: the static pressure's height (sea level until a baro row)
   int last_pct_ = -1;
   // --params unit: NavSystem's glue around the same front end (math/ins/front_end.hpp).
   ins::FrontEndParams<T> unit_fe_;
@@ -275,9 +301,15 @@ int InsEngine<T, S, N>::Setup() {
   } else if (std::string ierr; !imu_.Open(o.at("imu"), "IMU", &ierr)) {
     return Fail(ierr);
   }
-  filter_.reset(new Filter(params_, scale_params_));
+  air_params_.use_scale = o.count("airspeed-scale-state") != 0;
+  air_params_.use_sideslip = o.count("sideslip") != 0;
+  if constexpr (kAir) {
+    filter_.reset(new Filter(params_, air_params_));
+  } else {
+    filter_.reset(new Filter(params_, scale_params_));
+  }
   if (const int rc = OpenAux(); rc != 0) return rc;
-  if (std::string oerr; !out_.Open(o.at("out"), kScale, &oerr)) {
+  if (std::string oerr; !out_.Open(o.at("out"), kScale, kAir, &oerr)) {
     return Fail(oerr);  // a place that cannot be written, as a failed write (README's exit codes)
   }
   tty_ = isatty(2) != 0 && !cfg_.json;
@@ -300,10 +332,11 @@ int InsEngine<T, S, N>::OpenAux() {
   gnss_.cols_b = 13;
   mag_.cols_a = mag_.cols_b = 4;
   baro_.cols_a = baro_.cols_b = 2;
+  airspeed_.cols_a = airspeed_.cols_b = 3;
   struct Src {
     AuxStream* s;
     const char* flag;
-  } srcs[] = {{&gnss_, "gnss"}, {&mag_, "mag"}, {&baro_, "baro"}};
+  } srcs[] = {{&gnss_, "gnss"}, {&mag_, "mag"}, {&baro_, "baro"}, {&airspeed_, "airspeed"}};
   for (Src& s : srcs) {
     auto it = cfg_.opts.find(s.flag);
     if (it == cfg_.opts.end()) continue;
@@ -415,13 +448,19 @@ void InsEngine<T, S, N>::FillRow(InsRow* row, double t) {
       r.accel_scale[k] = static_cast<double>(so.accel_scale(k));
     }
   }
+  if constexpr (kAir) {
+    const ins::InsAirOutput<T> ao = filter.AirOutput();
+    r.wind_ne_mps[0] = static_cast<double>(ao.wind_n_mps);
+    r.wind_ne_mps[1] = static_cast<double>(ao.wind_e_mps);
+    r.airspeed_scale = static_cast<double>(ao.airspeed_scale);
+  }
 }
 
 // Feeds every auxiliary text sample valid up to the IMU time t. Returns an error or "".
 template <typename T, int S, int N>
 std::string InsEngine<T, S, N>::FeedAux(double t) {
   Filter& filter = *filter_;
-  for (AuxStream* ap : {&gnss_, &mag_, &baro_}) {
+  for (AuxStream* ap : {&gnss_, &mag_, &baro_, &airspeed_}) {
     AuxStream& a = *ap;
     while (a.open && a.have && a.row[0] <= t) {
       const std::vector<double>& r = a.row;
@@ -457,12 +496,26 @@ std::string InsEngine<T, S, N>::FeedAux(double t) {
           m.mag_body = mb.cast<T>();
           (void)filter.AddMag(m);
           ++mag_fed_;
-        } else {
+        } else if (&a == &baro_) {
           ins::BaroSample<T> b;
           b.t_us = Us(r[0], t0_);
           b.height_m = static_cast<T>(r[1]);
           (void)filter.AddBaro(b);
           ++baro_fed_;
+          last_baro_h_m_ = r[1];
+        } else if constexpr (kAir) {
+          ins::AirspeedSample<T> as;
+          as.t_us = Us(r[0], t0_);
+          if (const std::string e = TasFromIas(r[1], last_baro_h_m_, &as.tas_mps); !e.empty()) {
+            a.reader.set_error(e);
+            return a.reader.error();
+          }
+          if (as.tas_mps >= T(0)) {
+            (void)filter.AddAirspeed(as);  // refused samples are counted by the filter
+            ++airspeed_fed_;
+          } else {
+            ++airspeed_skipped_;  // below the air-data computer's minimum impact pressure
+          }
         }
       }
       if (!a.Advance()) return a.reader.error();
@@ -713,8 +766,8 @@ int InsEngine<T, S, N>::Finish() {
   if (tty_) std::fprintf(stderr, "\r%80s\r", "");
   if (smooth_ && !smoothing_.Finish([this](const InsRow& r) { out_.WriteRow(r); })) return Fail(smoothing_.error());
   if (samples_ == 0) return Fail(cfg_.opts.at("imu") + ": no IMU samples in the selected time range");
-  if ((gnss_.open || mag_.open || baro_.open) && !overlap_) {
-    return Fail("the GNSS/mag/baro files do not overlap the IMU file in time");
+  if ((gnss_.open || mag_.open || baro_.open || airspeed_.open) && !overlap_) {
+    return Fail("the GNSS/mag/baro/airspeed files do not overlap the IMU file in time");
   }
   if (std::string oerr; !out_.Commit(&oerr)) return Fail(oerr);
   if (filter_->imu_rejected() > 0 && !cfg_.json) {
@@ -777,6 +830,21 @@ void InsEngine<T, S, N>::PrintJson(double cpu_s, double wall_s) {
                   d(so.accel_scale(2)), d(so.accel_scale_std(0)), d(so.accel_scale_std(1)), d(so.accel_scale_std(2)));
     scale_json = b;
   }
+  std::string air_json;  // --airspeed: the final wind and scale with their 1-sigma
+  if constexpr (kAir) {
+    const ins::InsAirOutput<T> ao = filter.AirOutput();
+    char b[400];
+    std::snprintf(b, sizeof b,
+                  ",\n \"air\": {\"fed\": %u, \"below_min_qc\": %u, \"invalid\": %u, \"wind_n_mps\": %.3f,"
+                  " \"wind_e_mps\": %.3f, \"wind_n_std_mps\": %.3f, \"wind_e_std_mps\": %.3f,"
+                  " \"airspeed_scale\": %.5f, \"airspeed_scale_std\": %.5f, \"scale_state\": %s, \"sideslip\": %s}",
+                  airspeed_fed_, airspeed_skipped_, ao.airspeed_invalid, static_cast<double>(ao.wind_n_mps),
+                  static_cast<double>(ao.wind_e_mps), static_cast<double>(ao.wind_n_std_mps),
+                  static_cast<double>(ao.wind_e_std_mps), static_cast<double>(ao.airspeed_scale),
+                  static_cast<double>(ao.airspeed_scale_std), air_params_.use_scale ? "true" : "false",
+                  air_params_.use_sideslip ? "true" : "false");
+    air_json = b;
+  }
   std::printf(
       "{\"samples\": %ld, \"rows\": %ld, \"precision\": \"%s\", \"aligned\": %s,\n"
       " \"gnss\": {\"fed\": %u, \"outage_dropped\": %u, \"pos_used\": %u, \"pos_rejected\": %u, \"pos_resets\": %u,"
@@ -785,13 +853,13 @@ void InsEngine<T, S, N>::PrintJson(double cpu_s, double wall_s) {
       " \"baro\": {\"fed\": %u, \"used\": %u, \"rejected\": %u},\n"
       " \"nhc\": {\"used\": %u, \"rejected\": %u},\n"
       " \"still\": {\"fed\": %u, \"used\": %u, \"rejected\": %u},\n"
-      " \"imu_gaps\": %u, \"imu_rejected\": %u, \"covariance_resets\": %u, \"cpu_s\": %.3f, \"wall_s\": %.3f%s%s%s}\n",
+      " \"imu_gaps\": %u, \"imu_rejected\": %u, \"covariance_resets\": %u, \"cpu_s\": %.3f, \"wall_s\": %.3f%s%s%s%s}\n",
       samples_, written_, sizeof(T) == 4 ? "float" : "double", filter.aligned() ? "true" : "false", gnss_fed_,
       gnss_dropped_outage_, gp.used, gp.rejected, gp.resets, gv.used, gv.rejected, mag_fed_, mm.used, mm.rejected,
       mm.resets, baro_fed_, bb.used, bb.rejected, nh.used, nh.rejected, still_fed_,
       filter.stats(ins::kMeasStill).used, filter.stats(ins::kMeasStill).rejected, filter.imu_gaps(),
       filter.imu_rejected(), filter.covariance_resets(), cpu_s, wall_s, meas_json.c_str(), scale_json.c_str(),
-      smooth_json.c_str());
+      air_json.c_str(), smooth_json.c_str());
 }
 
 template <typename T, int S = ins::kNumStates, int N = ins::kImuBufferSize>

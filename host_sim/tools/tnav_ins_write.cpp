@@ -41,13 +41,15 @@ void AppendFixed(std::string* out, double v, int decimals) {
   out->append(p, static_cast<size_t>(buf + sizeof buf - p));
 }
 
-bool InsOutputFiles::Open(const std::string& path, bool scale, std::string* err) {
+bool InsOutputFiles::Open(const std::string& path, bool scale, bool air, std::string* err) {
   scale_ = scale;
+  air_ = air;
   if (!nav_.Open(path, *err) || !std_.Open(path + ".std", *err) || !err_.Open(path + ".err", *err)) return false;
   std::fprintf(nav_.get(), "# week t_s lat_deg lon_deg h_m vN_mps vE_mps vD_mps roll_deg pitch_deg yaw_deg\n");
   std::fprintf(std_.get(), "# week t_s sN_m sE_m sD_m svN_mps svE_mps svD_mps sroll_deg spitch_deg syaw_deg\n");
   std::fprintf(err_.get(), "# week t_s bgx_deg_h bgy_deg_h bgz_deg_h bax_mgal bay_mgal baz_mgal baro_bias_m%s\n",
-               scale ? " sgx_ppm sgy_ppm sgz_ppm sax_ppm say_ppm saz_ppm" : "");
+               scale ? " sgx_ppm sgy_ppm sgz_ppm sax_ppm say_ppm saz_ppm"
+                     : (air ? " wind_n_mps wind_e_mps airspeed_scale" : ""));
   return true;
 }
 
@@ -84,6 +86,11 @@ void InsOutputFiles::WriteRow(const InsRow& r) {
   if (scale_) {
     for (int k = 0; k < 3; ++k) AppendFixed(&line, r.gyro_scale[k] * 1e6, 1);
     for (int k = 0; k < 3; ++k) AppendFixed(&line, r.accel_scale[k] * 1e6, 1);
+  }
+  if (air_) {
+    AppendFixed(&line, r.wind_ne_mps[0], 3);
+    AppendFixed(&line, r.wind_ne_mps[1], 3);
+    AppendFixed(&line, r.airspeed_scale, 5);
   }
   line.push_back('\n');
   std::fputs(line.c_str(), err_.get());

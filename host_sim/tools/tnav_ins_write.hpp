@@ -18,8 +18,9 @@ void AppendFixed(std::string* out, double v, int decimals);
 class InsOutputFiles {
  public:
   /// Opens PATH, PATH.std and PATH.err (temporaries beside them) and writes their header lines; `scale` adds the
-  /// scale-factor columns to PATH.err. False with *err when a file cannot be created.
-  bool Open(const std::string& path, bool scale, std::string* err);
+  /// scale-factor columns to PATH.err, `air` the wind and airspeed-scale columns. False with *err when a file
+  /// cannot be created.
+  bool Open(const std::string& path, bool scale, bool air, std::string* err);
   /// One row in each file (an unaligned row: NaN states in PATH only, as before alignment).
   void WriteRow(const InsRow& r);
   /// Renames the three files into place; false with *err on a failed write.
@@ -27,7 +28,7 @@ class InsOutputFiles {
 
  private:
   tn::host::OutputFile nav_, std_, err_;
-  bool scale_ = false;
+  bool scale_ = false, air_ = false;
   std::string line_;
 };
 
