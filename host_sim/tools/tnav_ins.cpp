@@ -550,6 +550,14 @@ int RunIns(int argc, char** argv) {
   }
   // The parameter set (docs/estimator.md, "The front end"): the unit's for a recording, so that the tool and
   // `tetranav-sim --replay` run the same estimator; the consumer-MEMS set for text sets.
+  if (!o.count("airspeed") && (o.count("airspeed-scale-state") || o.count("sideslip"))) {
+    return ArgError("--airspeed-scale-state and --sideslip need --airspeed");
+  }
+  if (o.count("airspeed")) {
+    for (const char* flag : {"float", "scale-factors", "smooth"}) {
+      if (o.count(flag)) return ArgError(std::string("--airspeed does not go with --") + flag);
+    }
+  }
   const std::string params = o.count("params") ? o.at("params") : (cfg.tnr ? "unit" : "consumer");
   if (params != "unit" && params != "consumer") return ArgError("--params takes unit or consumer");
   cfg.unit = params == "unit";
