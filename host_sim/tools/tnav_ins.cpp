@@ -862,12 +862,14 @@ int Run(const RunConfig& cfg) {
     std::string meas_json = ",\n \"meas\": {";
     for (const ins::MeasKindInfo& k : ins::kMeasKindTable) {
       const ins::MeasStats& m = filter.stats(k.kind);
-      char b[320];
+      char b[400];
       std::snprintf(b, sizeof b,
                     "%s\"%s\": {\"dim\": %d, \"ratio\": %.3f, \"used\": %u, \"rejected\": %u, \"resets\": %u,"
-                    " \"too_late\": %u, \"buffer_full\": %u}",
+                    " \"too_late\": %u, \"buffer_full\": %u, \"nis\": %.3f, \"verdict\": \"%s\","
+                    " \"noise_scale\": %.3f, \"inconsistent\": %u}",
                     k.kind == 0 ? "" : ", ", k.name, k.dim, static_cast<double>(m.test_ratio), m.used, m.rejected,
-                    m.resets, m.too_late, m.buffer_full);
+                    m.resets, m.too_late, m.buffer_full, static_cast<double>(m.nis_mean),
+                    ins::MeasVerdictName(m.verdict), static_cast<double>(m.noise_scale), m.inconsistent);
       meas_json += b;
     }
     meas_json += "}";
@@ -892,12 +894,12 @@ int Run(const RunConfig& cfg) {
         " \"baro\": {\"fed\": %u, \"used\": %u, \"rejected\": %u},\n"
         " \"nhc\": {\"used\": %u, \"rejected\": %u},\n"
         " \"still\": {\"fed\": %u, \"used\": %u, \"rejected\": %u},\n"
-        " \"imu_gaps\": %u, \"imu_rejected\": %u, \"covariance_resets\": %u, \"cpu_s\": %.3f, \"wall_s\": %.3f%s%s%s}\n",
+        " \"imu_gaps\": %u, \"imu_rejected\": %u, \"covariance_resets\": %u, \"bias_holds\": %u, \"cpu_s\": %.3f, \"wall_s\": %.3f%s%s%s}\n",
         samples, written, sizeof(T) == 4 ? "float" : "double", filter.aligned() ? "true" : "false", gnss_fed,
         gnss_dropped_outage, gp.used, gp.rejected, gp.resets, gv.used, gv.rejected, mag_fed, mm.used, mm.rejected,
         mm.resets, baro_fed, bb.used, bb.rejected, nh.used, nh.rejected, still_fed,
         filter.stats(ins::kMeasStill).used, filter.stats(ins::kMeasStill).rejected, filter.imu_gaps(),
-        filter.imu_rejected(), filter.covariance_resets(), cpu_s, wall_s, meas_json.c_str(), scale_json.c_str(),
+        filter.imu_rejected(), filter.covariance_resets(), filter.bias_holds(), cpu_s, wall_s, meas_json.c_str(), scale_json.c_str(),
         smooth_json.c_str());
   }
   return 0;

@@ -100,13 +100,17 @@ void InsFilter<T, N, S>::FuseArrayWindow(const ArrayWindow& w) {
   }
   const Mat3<T> pbb = P_.template block<3, 3>(kGyroBias, kGyroBias);
   Eigen::Matrix<T, 6, 6> s_mat = h * pbb * h.transpose();
+  MeasStats& st = stats_[kMeasArray];
+  const T tr_hph = s_mat.trace();
+  const T tr_r = r.sum();
+  r *= static_cast<T>(st.noise_scale);  // the noise in force (ins_consistency.hpp)
   s_mat.diagonal() += r;
   const Eigen::LDLT<Eigen::Matrix<T, 6, 6>> ldlt(s_mat);
   T nis = (ldlt.info() == Eigen::Success) ? nu.dot(ldlt.solve(nu)) : T(1e30);
   if (!std::isfinite(nis) || nis < T(0)) nis = T(1e30);
-  MeasStats& st = stats_[kMeasArray];
   const T ratio = nis / params_.gate_chi2_6;
   st.test_ratio = static_cast<float>(ratio);
+  MonitorUpdate(&st, 6, nis, params_.gate_chi2_6, nu.squaredNorm(), tr_hph, tr_r);
   if (!(ratio <= T(1))) {
     ++st.rejected;
     ++st.consecutive_rejected;

@@ -12,6 +12,8 @@ void InsFilter<T, N, S>::FuseBaro(const BaroSample<T>& b) {
   if (!baro_init_) {
     bbaro_ = b.height_m - nav_.alt_m();
     baro_init_ = true;
+    baro_ref_m_ = bbaro_;
+    baro_ref_t_us_ = b.t_us;
     return;
   }
   MeasStats& st = stats_[kMeasBaro];
@@ -32,6 +34,8 @@ void InsFilter<T, N, S>::FuseBaro(const BaroSample<T>& b) {
   flags_ |= kFlagBaroRejected;
   if (st.consecutive_rejected >= static_cast<uint32_t>(params_.reset_after_rejections)) {
     bbaro_ += nu;  // the barometer's datum moved (weather, a door): re-reference it
+    baro_ref_m_ = bbaro_;
+    baro_ref_t_us_ = b.t_us;
     ++st.resets;
     st.consecutive_rejected = 0;
   }

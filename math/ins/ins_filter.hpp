@@ -41,6 +41,7 @@
 #include <type_traits>
 
 #include "math/geodesy.hpp"
+#include "math/ins/ins_consistency.hpp"
 #include "math/ins/ins_smoother.hpp"
 #include "math/ins/output_predictor.hpp"
 #include "math/ins/time_ring.hpp"
@@ -101,6 +102,9 @@ enum InsFlag : uint32_t {
   kFlagYawReset = 1u << 12,          // heading re-acquired by the recovery rule (sticky)
   kFlagMechanizationFault = 1u << 13,
   kFlagArrayRejected = 1u << 14,     // the last accelerometer-array rate update failed its gate
+  kFlagInconsistent = 1u << 15,      // some kind's windowed NIS is above its band (MeasStats::verdict)
+  kFlagNoiseAdapted = 1u << 16,      // some kind's noise scale in force is above 1 (MeasStats::noise_scale)
+  kFlagBiasHeld = 1u << 17,          // a bias estimate is held at its plausible bound (bias_holds())
 };
 
 /// Every tunable, with its unit. Defaults: a consumer MEMS IMU (docs/estimator.md, "Tuning").
@@ -133,6 +137,15 @@ struct InsParams {
   T gate_chi2_1 = T(25);   // 1 dof (5 sigma)
   T gate_chi2_2 = T(30);   // 2 dof
   T gate_chi2_3 = T(35);   // 3 dof
+  // Consistency (ins_consistency.hpp): the windowed NIS of each kind over this many updates against its
+  // chi-square band; adapt_noise: an overconfident source's noise is scaled (innovation-based, 1..noise_scale_max).
+  int nis_window = 100;
+  bool adapt_noise = true;
+  T noise_scale_max = T(10);
+  // Plausible biases: a gyro or accelerometer bias estimate further than bias_hold_sigmas * sqrt(init_std^2 +
+  // std^2) from its initial value, or a barometer bias further than bias_hold_sigmas * sqrt(init_baro_bias_std^2
+  // + baro_bias_rw^2 t) from its reference, is held at that bound (flag kFlagBiasHeld; <= 0: no bound).
+  T bias_hold_sigmas = T(5);
   // Magnetometer heading.
   T mag_heading_std_rad = T(3.0 * kPi / 180.0);
   T mag_declination_rad = T(0);
@@ -287,6 +300,16 @@ struct MeasStats {
   uint32_t resets = 0;
   uint32_t too_late = 0;     // samples refused by Add* as kTooLate (never fused)
   uint32_t buffer_full = 0;  // Add* calls that returned kBufferFull (a pending sample was dropped)
+  // Consistency monitor (ins_consistency.hpp): windowed NIS / dim (1: consistent), its band verdict
+  // (MeasVerdict), the noise scale in force (variance multiplier on the stated noise), updates judged high.
+  float nis_mean = 1.0f;
+  float noise_scale = 1.0f;
+  uint8_t verdict = 0;
+  uint32_t inconsistent = 0;
+  uint32_t updates = 0;       // accepted and rejected updates seen by the monitor
+  float innov_sq_mean = 0.0f; // windowed nu^T nu, trace(H P H^T), trace(R stated) (the noise estimate)
+  float hph_mean = 0.0f;
+  float r_mean = 0.0f;
 };
 
 enum MeasKind : int {
@@ -452,7 +475,17 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
     return o;
   }
   const StateMat<T, S>& covariance() const { return P_; }
-  uint32_t flags() const { return flags_; }
+  /// flags_ with the consistency monitor's kFlagInconsistent and kFlagNoiseAdapted (from stats()).
+  uint32_t flags() const {
+    uint32_t f = flags_;
+    for (const MeasStats& st : stats_) {
+      if (st.verdict == kVerdictHigh) f |= kFlagInconsistent;
+      if (st.noise_scale > 1.0f) f |= kFlagNoiseAdapted;
+    }
+    return f;
+  }
+  /// Bias components newly held at their plausible bound (InsParams::bias_hold_sigmas), counted.
+  uint32_t bias_holds() const { return bias_holds_; }
   uint32_t covariance_resets() const { return cov_resets_; }
   uint32_t imu_gaps() const { return imu_gaps_; }
   /// IMU samples AddImu refused as non-finite or implausible (kNonFinite, kOutOfRange).
@@ -488,6 +521,10 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
   bool FuseVector(int m, const Row* rows, const T* innov, const T* r, T chi2_gate, MeasKind kind,
                   StateVec<T, S>* dx_out);
   void FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T, S>* dx);
+  // The consistency monitor and noise adaptation of one update (ins_consistency.hpp).
+  void MonitorUpdate(MeasStats* st, int m, T nis, T gate, T innov_sq, T tr_hph, T tr_r);
+  // Holds bias estimates at their plausible bounds (InsParams::bias_hold_sigmas); after every injection.
+  void HoldBiases();
   void Inject(const StateVec<T, S>& dx);
   // Scale-factor states: member templates called only under `if constexpr (kWithScale)`, so that the 16-state
   // instantiations contain none of them (ins_scale_states_impl.hpp).
@@ -569,6 +606,10 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
   OutputPredictor<T, N> predictor_;  // the output at "now" (output_predictor.hpp)
   Vec3<T> bg_ = Vec3<T>::Zero(), ba_ = Vec3<T>::Zero();
   T bbaro_ = T(0);
+  T baro_ref_m_ = T(0);          // the barometer bias's reference (first sample or re-reference) and its time
+  uint64_t baro_ref_t_us_ = 0;
+  uint32_t bias_held_ = 0;       // bit i: bias state kGyroBias + i is held at its bound
+  uint32_t bias_holds_ = 0;
   StateMat<T, S> P_ = StateMat<T, S>::Zero();
   bool aligned_ = false;
   bool pos_known_ = false;

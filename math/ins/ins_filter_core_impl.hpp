@@ -192,6 +192,7 @@ void InsFilter<T, N, S>::Inject(const StateVec<T, S>& dx) {
   ba_ += dx.template segment<3>(kAccelBias);
   bbaro_ += dx(kBaroBias);
   if constexpr (kWithScale) InjectScale(dx);
+  HoldBiases();
 }
 
 template <typename T, int N, int S>
@@ -295,7 +296,7 @@ InsOutput<T> InsFilter<T, N, S>::Output() const {
     o.accel_bias_std_mps2(i) = std::sqrt(P_(kAccelBias + i, kAccelBias + i));
   }
   o.baro_bias_std_m = std::sqrt(P_(kBaroBias, kBaroBias));
-  o.flags = flags_;
+  o.flags = flags();
   if (aligned_ && pos_known_ && detail::Seconds<T>(filter_t_us_, last_gnss_fused_us_) < params_.gnss_timeout_s) {
     o.flags |= kFlagPositionValid;
   }

@@ -43,24 +43,35 @@ template <typename T, int N, int S>
 bool InsFilter<T, N, S>::FuseVector(int m, const Row* rows, const T* innov, const T* r, T chi2_gate, MeasKind kind,
                               StateVec<T, S>* dx_out) {
   MeasStats& st = stats_[kind];
+  // The noise in force: the stated noise times the kind's adapted scale (ins_consistency.hpp).
+  const T scale = static_cast<T>(st.noise_scale);
+  T rs[3] = {};
+  T tr_r = T(0);
+  for (int i = 0; i < m; ++i) {
+    rs[i] = r[i] * scale;
+    tr_r += r[i];
+  }
   // Innovation covariance S = H P H^T + R, padded to 3x3 with identity (same NIS).
   Mat3<T> s_mat = Mat3<T>::Identity();
   Vec3<T> nu = Vec3<T>::Zero();
+  T tr_s = T(0);
   for (int i = 0; i < m; ++i) {
     nu(i) = innov[i];
     for (int j = 0; j < m; ++j) {
-      T sij = (i == j) ? r[i] : T(0);
+      T sij = (i == j) ? rs[i] : T(0);
       for (int a = 0; a < rows[i].n; ++a) {
         for (int b = 0; b < rows[j].n; ++b) sij += rows[i].val[a] * P_(rows[i].idx[a], rows[j].idx[b]) * rows[j].val[b];
       }
       s_mat(i, j) = sij;
     }
+    tr_s += s_mat(i, i);
   }
   const Eigen::LDLT<Mat3<T>> ldlt(s_mat);
   T nis = (ldlt.info() == Eigen::Success) ? nu.dot(ldlt.solve(nu)) : T(1e30);
   if (!std::isfinite(nis) || nis < T(0)) nis = T(1e30);
   const T ratio = nis / chi2_gate;
   st.test_ratio = static_cast<float>(ratio);
+  MonitorUpdate(&st, m, nis, chi2_gate, nu.squaredNorm(), tr_s - scale * tr_r, tr_r);
   if (!(ratio <= T(1))) {
     ++st.rejected;
     ++st.consecutive_rejected;
@@ -72,11 +83,68 @@ bool InsFilter<T, N, S>::FuseVector(int m, const Row* rows, const T* innov, cons
   for (int i = 0; i < m; ++i) {
     T hdx = T(0);
     for (int a = 0; a < rows[i].n; ++a) hdx += rows[i].val[a] * dx(rows[i].idx[a]);
-    FuseScalarJoseph(rows[i], r[i], innov[i] - hdx, &dx);
+    FuseScalarJoseph(rows[i], rs[i], innov[i] - hdx, &dx);
   }
   HealthCheck(true);
   if (dx_out != nullptr) *dx_out = dx;
   return true;
+}
+
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::MonitorUpdate(MeasStats* st, int m, T nis, T gate, T innov_sq, T tr_hph, T tr_r) {
+  // A kind of another sensor (GNSS position and velocity are one receiver) judged high as well: a common cause.
+  const int kind = static_cast<int>(st - stats_);
+  const bool gnss = kind == kMeasGnssPos || kind == kMeasGnssVel;
+  bool other_high = false;
+  for (int k = 0; k < kNumMeasKinds; ++k) {
+    if (k == kind || (gnss && (k == kMeasGnssPos || k == kMeasGnssVel))) continue;
+    if (stats_[k].verdict == kVerdictHigh) other_high = true;
+  }
+  detail::UpdateConsistency(st, m, static_cast<float>(nis), static_cast<float>(gate), static_cast<float>(innov_sq),
+                            static_cast<float>(tr_hph), static_cast<float>(tr_r), params_.nis_window,
+                            static_cast<float>(params_.noise_scale_max), params_.adapt_noise, !other_high);
+}
+
+// Plausible biases (InsParams::bias_hold_sigmas): a component beyond its bound from its initial value (the
+// barometer's: from its reference) is set to the bound and its covariance row and column decoupled (the
+// variance kept), so that no update moves it further through a correlation; kFlagBiasHeld while any is held,
+// bias_holds() counts the components newly held.
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::HoldBiases() {
+  const T k = params_.bias_hold_sigmas;
+  if (!(k > T(0))) return;
+  const T bound_g = k * std::sqrt(params_.init_gyro_bias_std_radps * params_.init_gyro_bias_std_radps +
+                                  params_.gyro_bias_std_radps * params_.gyro_bias_std_radps);
+  const T bound_a = k * std::sqrt(params_.init_accel_bias_std_mps2 * params_.init_accel_bias_std_mps2 +
+                                  params_.accel_bias_std_mps2 * params_.accel_bias_std_mps2);
+  const T baro_t_s = detail::Seconds<T>(filter_t_us_, baro_ref_t_us_);
+  const T bound_b = k * std::sqrt(params_.init_baro_bias_std_m * params_.init_baro_bias_std_m +
+                                  params_.baro_bias_rw_m_rt_s * params_.baro_bias_rw_m_rt_s * baro_t_s);
+  auto hold = [this](T* b, T centre, T bound, int idx) {
+    const T d = *b - centre;
+    const uint32_t bit = 1u << (idx - kGyroBias);
+    if (std::fabs(d) > bound) {
+      *b = centre + (d > T(0) ? bound : -bound);
+      const T var = P_(idx, idx);
+      P_.row(idx).setZero();
+      P_.col(idx).setZero();
+      P_(idx, idx) = var;
+      if ((bias_held_ & bit) == 0u) ++bias_holds_;
+      bias_held_ |= bit;
+    } else if (std::fabs(d) < bound) {
+      bias_held_ &= ~bit;
+    }
+  };
+  for (int i = 0; i < 3; ++i) {
+    hold(&bg_(i), params_.init_gyro_bias_radps(i), bound_g, kGyroBias + i);
+    hold(&ba_(i), params_.init_accel_bias_mps2(i), bound_a, kAccelBias + i);
+  }
+  if (baro_init_) hold(&bbaro_, baro_ref_m_, bound_b, kBaroBias);
+  if (bias_held_ != 0u) {
+    flags_ |= kFlagBiasHeld;
+  } else {
+    flags_ &= ~static_cast<uint32_t>(kFlagBiasHeld);
+  }
 }
 
 // Recovery rule: a run of rejected samples whose innovations agree with each other within tol (the sensor, not

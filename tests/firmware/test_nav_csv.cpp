@@ -24,7 +24,7 @@ std::vector<std::string> Fields(const std::string& line) {
 }
 
 // GIVEN a state whose counters differ per kind WHEN the header and a row are written THEN the header has the
-// five columns of each of the seven kinds, the row as many fields, and each field holds its kind's counter.
+// eight columns of each of the seven kinds, the row as many fields, and each field holds its kind's counter.
 TEST(NavCsv, EveryMeasurementKindHasItsColumns) {
   const std::vector<std::string> header = Fields(tn::app::nav::NavCsvHeader());
   tn::app::nav::NavState s;
@@ -33,6 +33,7 @@ TEST(NavCsv, EveryMeasurementKindHasItsColumns) {
     s.ekf_meas[k].rejected = 200u + static_cast<unsigned>(k);
     s.ekf_meas[k].too_late = 300u + static_cast<unsigned>(k);
     s.ekf_meas[k].buffer_full = 400u + static_cast<unsigned>(k);
+    s.ekf_meas[k].verdict = static_cast<uint8_t>(k % 3);
   }
   tn::app::FixedTextOut<8192> out;
   tn::app::nav::WriteNavCsvRow(out, 12.5, s);
@@ -48,15 +49,16 @@ TEST(NavCsv, EveryMeasurementKindHasItsColumns) {
       const struct {
         const char* suffix;
         unsigned base;
-      } cols[] = {{"_used", 100u}, {"_rejected", 200u}, {"_too_late", 300u}, {"_full", 400u}};
+      } cols[] = {{"_used", 100u}, {"_rejected", 200u}, {"_too_late", 300u}, {"_full", 400u}, {"_verdict", 0u}};
       for (const auto& c : cols) {
         if (header[i] != n + c.suffix) continue;
-        EXPECT_EQ(row[i], std::to_string(c.base + add)) << header[i];
+        const unsigned want = c.base == 0u ? add % 3u : c.base + add;
+        EXPECT_EQ(row[i], std::to_string(want)) << header[i];
         ++found;
       }
-      if (header[i] == n + "_ratio") ++found;
+      if (header[i] == n + "_ratio" || header[i] == n + "_nis" || header[i] == n + "_scale") ++found;
     }
-    EXPECT_EQ(found, 5) << n;
+    EXPECT_EQ(found, 8) << n;
   }
   // The counts line of the replay summary lists every kind too, within 1,024 characters (the host's
   // writer gives it 2,048: host_sim/replay_feed.cpp), as does the row with its largest counters.
@@ -68,6 +70,8 @@ TEST(NavCsv, EveryMeasurementKindHasItsColumns) {
   EXPECT_FALSE(counts.truncated());
   for (auto& m : s.ekf_meas) {
     m.test_ratio = 1e30f;
+    m.nis_mean = 1e30f;
+    m.noise_scale = 1e30f;
     m.used = m.rejected = m.too_late = m.buffer_full = 4294967295u;
   }
   tn::app::FixedTextOut<1024> big;

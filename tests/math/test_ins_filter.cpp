@@ -95,6 +95,7 @@ TEST(InsFilter, MagnetDisturbanceKeptOutOfAttitude) {
       p.mag_strength_tol = 100;
       p.mag_dip_tol_rad = 10;
       p.gate_chi2_1 = 1e9;
+      p.adapt_noise = false;  // nor the noise adaptation of an inconsistent source
     }
     Sim<double> sim(c, p);
     double max_yaw = 0;

@@ -54,6 +54,8 @@ tn::app::CommandResult RunEkf(const tn::app::CommandArgs& args, tn::app::Command
     ctx.out.Str("EKF ").Str(k.name).Str(" ratio ").Fixed(m.test_ratio, 2);
     ctx.out.Str(" accepted ").Uint(m.used).Str(" rejected ").Uint(m.rejected);
     ctx.out.Str(" resets ").Uint(m.resets).Str(" too_late ").Uint(m.too_late).Str(" full ").Uint(m.buffer_full);
+    ctx.out.Str(" nis ").Fixed(m.nis_mean, 2).Str(" ").Str(tn::math::ins::MeasVerdictName(m.verdict));
+    ctx.out.Str(" scale ").Fixed(m.noise_scale, 2);
     ctx.out.Line();
   }
   return tn::app::CommandResult::kOk;

@@ -40,12 +40,15 @@ constexpr const char kCsvFixedColumns[] =
          "position_valid,position_aided,gps_fix_age_s,pos_std_n_m,pos_std_e_m,pos_std_d_m,vel_std_n_mps,"
          "vel_std_e_mps,vel_std_d_mps,yaw_std_deg,gyro_bias_x_dps,gyro_bias_y_dps,gyro_bias_z_dps,"
          "accel_bias_x_mps2,accel_bias_y_mps2,accel_bias_z_mps2,baro_bias_m,ekf_flags";
-// Per measurement kind, in kMeasKindTable order: <name>_ratio, _used, _rejected, _too_late, _full.
-constexpr const char* kCsvMeasColumns[] = {"_ratio", "_used", "_rejected", "_too_late", "_full"};
+// Per measurement kind, in kMeasKindTable order: <name>_ratio, _used, _rejected, _too_late, _full, and the
+// consistency monitor's _nis (windowed NIS / dim), _verdict (0 ok, 1 high, 2 low: MeasVerdict), _scale (noise
+// scale in force).
+constexpr const char* kCsvMeasColumns[] = {"_ratio", "_used", "_rejected", "_too_late", "_full",
+                                           "_nis", "_verdict", "_scale"};
 
 const char* NavCsvHeader() {
   // Built once from the table (bounded: 22 characters per column at most).
-  static char header[sizeof kCsvFixedColumns + math::ins::kNumMeasKinds * 5 * 24];
+  static char header[sizeof kCsvFixedColumns + math::ins::kNumMeasKinds * (sizeof kCsvMeasColumns / sizeof kCsvMeasColumns[0]) * 24];
   if (header[0] == '\0') {
     std::size_t n = 0;
     auto put = [&](const char* s) {
@@ -163,6 +166,7 @@ void WriteNavCsvRow(TextOut& out, double t_s, const NavState& s) {
     out.Char(',').Fixed(m.test_ratio, 3);
     out.Char(',').Uint(m.used).Char(',').Uint(m.rejected);
     out.Char(',').Uint(m.too_late).Char(',').Uint(m.buffer_full);
+    out.Char(',').Fixed(m.nis_mean, 3).Char(',').Uint(m.verdict).Char(',').Fixed(m.noise_scale, 2);
   }
   out.Char('\n');
 }
