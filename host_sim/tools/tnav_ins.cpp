@@ -866,10 +866,10 @@ int Run(const RunConfig& cfg) {
       std::snprintf(b, sizeof b,
                     "%s\"%s\": {\"dim\": %d, \"ratio\": %.3f, \"used\": %u, \"rejected\": %u, \"resets\": %u,"
                     " \"too_late\": %u, \"buffer_full\": %u, \"nis\": %.3f, \"verdict\": \"%s\","
-                    " \"noise_scale\": %.3f, \"inconsistent\": %u}",
+                    " \"noise_scale\": %.3f}",
                     k.kind == 0 ? "" : ", ", k.name, k.dim, static_cast<double>(m.test_ratio), m.used, m.rejected,
                     m.resets, m.too_late, m.buffer_full, static_cast<double>(m.nis_mean),
-                    ins::MeasVerdictName(m.verdict), static_cast<double>(m.noise_scale), m.inconsistent);
+                    ins::MeasVerdictName(m.verdict), static_cast<double>(m.noise_scale));
       meas_json += b;
     }
     meas_json += "}";

@@ -15,8 +15,8 @@
 //
 // Adaptation (Mohamed & Schwarz 1999, "Adaptive Kalman filtering for INS/GPS", J. Geodesy 73: the IAE
 // estimate R = C_nu - H P H^T, with C_nu the windowed innovation covariance; Mehra 1972 for the innovation
-// approach), reduced to one scale per kind on the stated noise: scale_est = (E[nu^T nu] - E[tr H P H^T]) /
-// E[tr R_stated], the three means exponentially weighted like nis_mean. The scale in force rises to the
+// approach), reduced to one scale per kind on the stated noise: scale_est = E[(nu^T nu - tr H P H^T) /
+// tr R_stated], the mean exponentially weighted like nis_mean. The scale in force rises to the
 // estimate only while the verdict is kVerdictHigh, and falls towards it (never below 1: a source is never
 // trusted beyond its stated noise) otherwise; bounded to [1, scale_max]. A common cause is not adapted away:
 // while a kind of another sensor is high too, the innovations of independent sensors share only the
@@ -66,12 +66,11 @@ void UpdateConsistency(Stats* st, int m, float nis, float gate, float innov_sq, 
   }
   const float w = 1.0f / static_cast<float>(window > 0 ? window : 1);
   st->nis_mean += w * (nis / static_cast<float>(m) - st->nis_mean);
-  st->innov_sq_mean += w * (innov_sq - st->innov_sq_mean);
-  st->hph_mean += w * (tr_hph - st->hph_mean);
-  st->r_mean += w * (tr_r - st->r_mean);
-  if (st->updates < 0xFFFFFFFFu) ++st->updates;
+  if (tr_r > 0.0f && std::isfinite(innov_sq) && std::isfinite(tr_hph)) {
+    st->scale_est += w * ((innov_sq - tr_hph) / tr_r - st->scale_est);
+  }
   uint8_t verdict = kVerdictConsistent;
-  if (st->updates >= static_cast<uint32_t>(window)) {
+  if (st->used + st->rejected >= static_cast<uint32_t>(window)) {
     float lo, hi;
     NisBand(m, window, &lo, &hi);
     if (st->nis_mean > hi) {
@@ -81,9 +80,8 @@ void UpdateConsistency(Stats* st, int m, float nis, float gate, float innov_sq, 
     }
   }
   st->verdict = verdict;
-  if (verdict == kVerdictHigh) ++st->inconsistent;
-  if (!adapt || !(st->r_mean > 0.0f)) return;
-  const float est = (st->innov_sq_mean - st->hph_mean) / st->r_mean;
+  if (!adapt) return;
+  const float est = st->scale_est;
   float scale = st->noise_scale;
   if (verdict == kVerdictHigh && may_raise) {
     if (est > scale) scale = est;

@@ -300,16 +300,13 @@ struct MeasStats {
   uint32_t resets = 0;
   uint32_t too_late = 0;     // samples refused by Add* as kTooLate (never fused)
   uint32_t buffer_full = 0;  // Add* calls that returned kBufferFull (a pending sample was dropped)
-  // Consistency monitor (ins_consistency.hpp): windowed NIS / dim (1: consistent), its band verdict
-  // (MeasVerdict), the noise scale in force (variance multiplier on the stated noise), updates judged high.
+  // Consistency monitor (ins_consistency.hpp): windowed NIS / dim (1: consistent), the windowed innovation-based
+  // estimate of the noise scale, the noise scale in force (variance multiplier on the stated noise) and the band
+  // verdict (MeasVerdict). (Few bytes: the unit holds these in its CCM twice, in the filter and in NavState.)
   float nis_mean = 1.0f;
+  float scale_est = 1.0f;
   float noise_scale = 1.0f;
   uint8_t verdict = 0;
-  uint32_t inconsistent = 0;
-  uint32_t updates = 0;       // accepted and rejected updates seen by the monitor
-  float innov_sq_mean = 0.0f; // windowed nu^T nu, trace(H P H^T), trace(R stated) (the noise estimate)
-  float hph_mean = 0.0f;
-  float r_mean = 0.0f;
 };
 
 enum MeasKind : int {
@@ -608,7 +605,7 @@ class InsFilter : private InsScaleStore<T, (S > kNumStates)>,
   T bbaro_ = T(0);
   T baro_ref_m_ = T(0);          // the barometer bias's reference (first sample or re-reference) and its time
   uint64_t baro_ref_t_us_ = 0;
-  uint32_t bias_held_ = 0;       // bit i: bias state kGyroBias + i is held at its bound
+  uint8_t bias_held_ = 0;        // bit i: bias state kGyroBias + i is held at its bound
   uint32_t bias_holds_ = 0;
   StateMat<T, S> P_ = StateMat<T, S>::Zero();
   bool aligned_ = false;

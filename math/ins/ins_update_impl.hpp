@@ -122,7 +122,7 @@ void InsFilter<T, N, S>::HoldBiases() {
                                   params_.baro_bias_rw_m_rt_s * params_.baro_bias_rw_m_rt_s * baro_t_s);
   auto hold = [this](T* b, T centre, T bound, int idx) {
     const T d = *b - centre;
-    const uint32_t bit = 1u << (idx - kGyroBias);
+    const uint8_t bit = static_cast<uint8_t>(1u << (idx - kGyroBias));
     if (std::fabs(d) > bound) {
       *b = centre + (d > T(0) ? bound : -bound);
       const T var = P_(idx, idx);
@@ -130,9 +130,9 @@ void InsFilter<T, N, S>::HoldBiases() {
       P_.col(idx).setZero();
       P_(idx, idx) = var;
       if ((bias_held_ & bit) == 0u) ++bias_holds_;
-      bias_held_ |= bit;
+      bias_held_ = static_cast<uint8_t>(bias_held_ | bit);
     } else if (std::fabs(d) < bound) {
-      bias_held_ &= ~bit;
+      bias_held_ = static_cast<uint8_t>(bias_held_ & ~bit);
     }
   };
   for (int i = 0; i < 3; ++i) {
