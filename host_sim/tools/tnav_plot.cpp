@@ -959,7 +959,6 @@ int PlotDecode(int argc, char** argv) {
   const std::string dat = scratch.File("omega.dat");
   std::FILE* d = std::fopen(dat.c_str(), "w");
   if (d == nullptr) return DataError("cannot write the scratch files");
-  constexpr double kDeg = 180.0 / 3.14159265358979323846;
   double v[4], r[4] = {0, kNo, kNo, kNo}, sum_sq = 0;
   long rows = 0;
   int st = 0;
@@ -978,9 +977,9 @@ int PlotDecode(int argc, char** argv) {
     if (!reference.empty()) {
       for (int k = 1; k < 4; ++k) sum_sq += (v[k] - r[k]) * (v[k] - r[k]);
     }
-    std::fprintf(d, "%s %s %s %s %s %s %s\n", Dat(v[0]).c_str(), Dat(v[1] * kDeg).c_str(), Dat(v[2] * kDeg).c_str(),
-                 Dat(v[3] * kDeg).c_str(), Dat(r[1] * kDeg).c_str(), Dat(r[2] * kDeg).c_str(),
-                 Dat(r[3] * kDeg).c_str());
+    std::fprintf(d, "%s %s %s %s %s %s %s\n", Dat(v[0]).c_str(), Dat(v[1] * tn::math::kDegPerRad).c_str(), Dat(v[2] * tn::math::kDegPerRad).c_str(),
+                 Dat(v[3] * tn::math::kDegPerRad).c_str(), Dat(r[1] * tn::math::kDegPerRad).c_str(), Dat(r[2] * tn::math::kDegPerRad).c_str(),
+                 Dat(r[3] * tn::math::kDegPerRad).c_str());
   }
   const bool wrote = std::fclose(d) == 0;
   if (st < 0 || !err.empty()) return DataError(err);
@@ -1000,7 +999,7 @@ int PlotDecode(int argc, char** argv) {
     std::printf("decode plot: %ld samples; wrote %s\n", rows, Written(out).c_str());
   } else {
     std::printf("decode plot: %ld samples, omega vector RMS difference to the reference %.1f deg/s; wrote %s\n", rows,
-                std::sqrt(sum_sq / static_cast<double>(rows)) * kDeg, Written(out).c_str());
+                std::sqrt(sum_sq / static_cast<double>(rows)) * tn::math::kDegPerRad, Written(out).c_str());
   }
   return 0;
 }

@@ -73,7 +73,7 @@ void InsFilter<T, N, S>::TryAlign(const ImuSample<T>& s) {
   } else if (still && have_mag_) {
     e.yaw_rad = T(0);
     const Vec3<T> m_lev = DcmFromEuler<T>(e) * last_mag_;
-    e.yaw_rad = detail::WrapPi<T>(params_.mag_declination_rad - std::atan2(m_lev.y(), m_lev.x()));
+    e.yaw_rad = tn::math::WrapPi<T>(params_.mag_declination_rad - std::atan2(m_lev.y(), m_lev.x()));
     yaw_std = params_.mag_heading_std_rad * T(2);
     mag_ref_strength_ = params_.mag_ref_strength > T(0) ? params_.mag_ref_strength : last_mag_.norm();
     mag_ref_dip_rad_ = std::atan2(m_lev.z(), std::sqrt(m_lev.x() * m_lev.x() + m_lev.y() * m_lev.y()));

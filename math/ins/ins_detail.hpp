@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "math/numeric.hpp"
 #include "math/geodesy.hpp"
 #include "math/rotation.hpp"
 #include "math/units.hpp"
@@ -58,18 +59,6 @@ Vec3<T> NedDelta(double lat_a, double lon_a, T h_a, double lat_b, double lon_b, 
 // linkage, as they had beside the filter's code, so that the compiler inlines them the same way (the unit's
 // image depends on it). Unused templates generate nothing in the files that include this header.
 namespace {
-
-template <typename T>
-bool Finite3(const Vec3<T>& v) {
-  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
-}
-
-template <typename T>
-T WrapPi(T a) {
-  while (a > T(kPi)) a -= T(2 * kPi);
-  while (a <= T(-kPi)) a += T(2 * kPi);
-  return a;
-}
 
 // Driving-noise PSD of a first-order Gauss-Markov bias with steady-state std sigma and correlation time tau:
 // q = 2 sigma^2 / tau. tau <= 0 selects a random walk of sigma per sqrt(hour).

@@ -47,7 +47,7 @@ InsStatus InsFilter<T, N, S>::Initialize(uint64_t t_us, const Geodetic<double>& 
 
 template <typename T, int N, int S>
 InsStatus InsFilter<T, N, S>::AddImu(const ImuSample<T>& s) {
-  if (!detail::Finite3<T>(s.dtheta_body_rad) || !detail::Finite3<T>(s.dv_body_mps) || !std::isfinite(s.dt_s)) {
+  if (!tn::math::AllFinite(s.dtheta_body_rad) || !tn::math::AllFinite(s.dv_body_mps) || !std::isfinite(s.dt_s)) {
     ++imu_rejected_;
     return InsStatus::kNonFinite;
   }
@@ -193,6 +193,7 @@ void InsFilter<T, N, S>::Inject(const StateVec<T, S>& dx) {
   bbaro_ += dx(kBaroBias);
   if constexpr (kWithScale) InjectScale(dx);
   if constexpr (kWithAir) InjectAir(dx);
+  HoldBiases();
 }
 
 template <typename T, int N, int S>
@@ -239,7 +240,7 @@ InsStatus InsFilter<T, N, S>::Queue(Ring* ring, const Sample& sample, MeasKind k
 template <typename T, int N, int S>
 InsStatus InsFilter<T, N, S>::AddGnss(const GnssSample<T>& s) {
   if (!std::isfinite(s.lat_rad) || !std::isfinite(s.lon_rad) || !std::isfinite(s.h_m) ||
-      !detail::Finite3<T>(s.pos_std_ned_m) || (s.has_vel && (!detail::Finite3<T>(s.vel_ned_mps) || !detail::Finite3<T>(s.vel_std_ned_mps)))) {
+      !tn::math::AllFinite(s.pos_std_ned_m) || (s.has_vel && (!tn::math::AllFinite(s.vel_ned_mps) || !tn::math::AllFinite(s.vel_std_ned_mps)))) {
     return InsStatus::kNonFinite;
   }
   if (std::fabs(s.lat_rad) > kMaxLatitude_rad || !(s.pos_std_ned_m.minCoeff() > T(0)) ||
@@ -254,7 +255,7 @@ InsStatus InsFilter<T, N, S>::AddGnss(const GnssSample<T>& s) {
 
 template <typename T, int N, int S>
 InsStatus InsFilter<T, N, S>::AddMag(const MagSample<T>& s) {
-  if (!detail::Finite3<T>(s.mag_body)) return InsStatus::kNonFinite;
+  if (!tn::math::AllFinite(s.mag_body)) return InsStatus::kNonFinite;
   if (!(s.mag_body.norm() > T(0))) return InsStatus::kOutOfRange;
   last_mag_ = s.mag_body;
   have_mag_ = true;
@@ -297,7 +298,7 @@ InsOutput<T> InsFilter<T, N, S>::Output() const {
     o.accel_bias_std_mps2(i) = std::sqrt(P_(kAccelBias + i, kAccelBias + i));
   }
   o.baro_bias_std_m = std::sqrt(P_(kBaroBias, kBaroBias));
-  o.flags = flags_;
+  o.flags = flags();
   if (aligned_ && pos_known_ && detail::Seconds<T>(filter_t_us_, last_gnss_fused_us_) < params_.gnss_timeout_s) {
     o.flags |= kFlagPositionValid;
   }

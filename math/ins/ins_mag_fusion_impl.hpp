@@ -32,7 +32,7 @@ void InsFilter<T, N, S>::FuseMag(const MagSample<T>& m) {
   flags_ &= ~static_cast<uint32_t>(kFlagMagDisturbed);
   // Heading measurement (not the 3-axis field): the magnetometer then cannot tilt the attitude, needs no
   // field model or body-bias states, and one scalar gate covers it (docs/estimator.md).
-  const T nu = detail::WrapPi<T>(params_.mag_declination_rad - std::atan2(m_ned.y(), m_ned.x()));
+  const T nu = tn::math::WrapPi<T>(params_.mag_declination_rad - std::atan2(m_ned.y(), m_ned.x()));
   const T d = c(0, 0) * c(0, 0) + c(1, 0) * c(1, 0);
   if (d < T(1e-3)) return;
   Row row;
@@ -74,7 +74,7 @@ void InsFilter<T, N, S>::FuseMag(const MagSample<T>& m) {
   flags_ |= kFlagMagRejected;
   // Recovery: the undisturbed compass consistently disagrees (the heading ran away, e.g. an unmodelled gyro
   // bias ramp): take its heading and reopen the yaw and z-gyro-bias uncertainty.
-  if (st.consecutive_rejected > 1 && std::fabs(detail::WrapPi<T>(nu - rej_yaw_innov_)) > T(5) * params_.mag_heading_std_rad) {
+  if (st.consecutive_rejected > 1 && std::fabs(tn::math::WrapPi<T>(nu - rej_yaw_innov_)) > T(5) * params_.mag_heading_std_rad) {
     st.consecutive_rejected = 1;
   }
   rej_yaw_innov_ = nu;

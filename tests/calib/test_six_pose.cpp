@@ -21,7 +21,7 @@ namespace tn::calib {
 namespace {
 
 constexpr double kImucalG = 9.81;  // imucal FerrarisCalibration's expected_g
-constexpr double kDeg = 57.29577951308232;
+constexpr double kDegPerRad = 57.29577951308232;
 
 using test::ImucalPoseDirections;
 
@@ -66,7 +66,7 @@ PoseErrors ErrorsOnPoses(const std::vector<std::pair<std::string, Pose<double>>>
     const Eigen::Vector3d a = m * (p.raw - b);
     e.max_magnitude_mg = std::max(e.max_magnitude_mg, std::abs(a.norm() - kImucalG) / kImucalG * 1e3);
     e.max_direction_deg =
-        std::max(e.max_direction_deg, std::acos(std::min(1.0, a.normalized().dot(p.ref_dir))) * kDeg);
+        std::max(e.max_direction_deg, std::acos(std::min(1.0, a.normalized().dot(p.ref_dir))) * kDegPerRad);
   }
   return e;
 }
@@ -156,7 +156,7 @@ TEST(CalibSixPose, ImucalSixPosesReachTheFerrarisReferenceOnThePoses) {
 TEST(CalibSixPose, LevellingErrorsGoToTheDirectionsNotTheMagnitude) {
   const test::TruthSensor truth = test::MakeAccel();
   std::mt19937 rng(7);
-  std::uniform_real_distribution<double> tilt(-0.4 / kDeg, 0.4 / kDeg);
+  std::uniform_real_distribution<double> tilt(-0.4 / kDegPerRad, 0.4 / kDegPerRad);
   const double noise = 3 * test::kMg;  // per sample per axis
   auto poses = std::make_unique<PoseSet<double>>();
   std::vector<Eigen::Vector3d> true_dirs;
@@ -183,7 +183,7 @@ TEST(CalibSixPose, LevellingErrorsGoToTheDirectionsNotTheMagnitude) {
   const double counts_per_mps2 = truth.t_raw_from_body.diagonal().mean();
   for (int i = 0; i < 3; ++i) {
     // Tilt share of the bias: g (1 - cos 0.7 deg) / 2 (two tilt angles of 0.4 deg).
-    const double tilt_share = 0.5 * test::kG * (1.0 - std::cos(0.7 / kDeg)) * counts_per_mps2;
+    const double tilt_share = 0.5 * test::kG * (1.0 - std::cos(0.7 / kDegPerRad)) * counts_per_mps2;
     EXPECT_LT(std::abs(r->model.bias(i) - truth.bias(i)), 3 * r->bias_std(i) + tilt_share) << i;
   }
   double worst_mag = 0, worst_dir_excess = 0;
@@ -195,7 +195,7 @@ TEST(CalibSixPose, LevellingErrorsGoToTheDirectionsNotTheMagnitude) {
     // Angle to the true direction (the one the fit never saw): at most the tilt of the pair's worse pose
     worst_dir_excess =
         std::max(worst_dir_excess,
-                 std::acos(std::min(1.0, a.normalized().dot(true_dirs[static_cast<std::size_t>(k)]))) * kDeg);
+                 std::acos(std::min(1.0, a.normalized().dot(true_dirs[static_cast<std::size_t>(k)]))) * kDegPerRad);
   }
   std::printf("forward model: worst magnitude %.3f mg, worst angle to the true direction %.3f deg\n",
               worst_mag, worst_dir_excess);

@@ -16,7 +16,7 @@
 
 namespace {
 
-constexpr double kDeg = 180.0 / 3.14159265358979323846;
+constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
 
 TEST(NavStationary, AlignsAtTheFixAndStaysPut) {
   tn::test::HostAppRig rig;
@@ -33,23 +33,23 @@ TEST(NavStationary, AlignsAtTheFixAndStaysPut) {
   ASSERT_TRUE(s.aligned);
   // 5230.97800 N, 01322.66200 E; height = 34.5 m MSL + 39.5 m geoid.
   const double lat = 52.0 + 30.978 / 60.0, lon = 13.0 + 22.662 / 60.0;
-  EXPECT_NEAR(s.lat_rad * kDeg, lat, 1.0 / 111000.0 * 2.0);  // 2 m
-  EXPECT_NEAR(s.lon_rad * kDeg, lon, 1.0 / 68000.0 * 2.0);
+  EXPECT_NEAR(s.lat_rad * kDegPerRad, lat, 1.0 / 111000.0 * 2.0);  // 2 m
+  EXPECT_NEAR(s.lon_rad * kDegPerRad, lon, 1.0 / 68000.0 * 2.0);
   EXPECT_NEAR(s.alt_m, 74.0, 1.0);
   for (float v : s.vel_ned_mps) EXPECT_NEAR(v, 0.0f, 0.05f);
-  EXPECT_NEAR(s.roll_rad * kDeg, 0.0, 0.05);
-  EXPECT_NEAR(s.pitch_rad * kDeg, 0.0, 0.05);
+  EXPECT_NEAR(s.roll_rad * kDegPerRad, 0.0, 0.05);
+  EXPECT_NEAR(s.pitch_rad * kDegPerRad, 0.0, 0.05);
   // Level, body x north: the field (18270, 1460, 46390) nT points atan2(1460, 18270) east of the nose, so the
   // magnetic heading is minus that angle, and the true heading adds the WMM declination.
-  const double mag_heading = std::remainder(-std::atan2(1460.0, 18270.0) * kDeg, 360.0);
-  EXPECT_NEAR(std::remainder(s.magnetic_heading_rad * kDeg - mag_heading, 360.0), 0.0, 0.05);
-  EXPECT_NEAR(std::remainder(s.true_heading_rad * kDeg - (mag_heading + s.decl_rad * kDeg), 360.0), 0.0,
+  const double mag_heading = std::remainder(-std::atan2(1460.0, 18270.0) * kDegPerRad, 360.0);
+  EXPECT_NEAR(std::remainder(s.magnetic_heading_rad * kDegPerRad - mag_heading, 360.0), 0.0, 0.05);
+  EXPECT_NEAR(std::remainder(s.true_heading_rad * kDegPerRad - (mag_heading + s.decl_rad * kDegPerRad), 360.0), 0.0,
               0.05);
   // Plausibility only (tests/math checks the model against NOAA's WMM2025 test values): the declination near
   // Berlin in 2026 is a few degrees east.
-  EXPECT_GT(s.decl_rad * kDeg, 3.0);
-  EXPECT_LT(s.decl_rad * kDeg, 7.0);
-  EXPECT_NEAR(std::remainder((s.yaw_rad - s.true_heading_rad) * kDeg, 360.0), 0.0, 0.3);
+  EXPECT_GT(s.decl_rad * kDegPerRad, 3.0);
+  EXPECT_LT(s.decl_rad * kDegPerRad, 7.0);
+  EXPECT_NEAR(std::remainder((s.yaw_rad - s.true_heading_rad) * kDegPerRad, 360.0), 0.0, 0.3);
   EXPECT_TRUE(s.mag_reliable);
   EXPECT_EQ(s.gps_mode, 3);
   EXPECT_GE(s.gps_fixes, 59u);
@@ -80,23 +80,23 @@ TEST(NavStationary, AlignsAttitudeWithoutGpsThenTakesThePositionFromTheFirstFix)
   const auto& s = nav.state();
   ASSERT_TRUE(s.aligned);
   EXPECT_FALSE(s.position_valid);
-  EXPECT_NEAR(s.roll_rad * kDeg, 0.0, 0.05);
-  EXPECT_NEAR(s.pitch_rad * kDeg, 0.0, 0.05);
+  EXPECT_NEAR(s.roll_rad * kDegPerRad, 0.0, 0.05);
+  EXPECT_NEAR(s.pitch_rad * kDegPerRad, 0.0, 0.05);
   // Level, body x north: the magnetic heading is -atan2(1460, 18270) (no declination without a position).
-  const double mag_heading = -std::atan2(1460.0, 18270.0) * kDeg;
-  EXPECT_NEAR(std::remainder(s.yaw_rad * kDeg - mag_heading, 360.0), 0.0, 0.1);
+  const double mag_heading = -std::atan2(1460.0, 18270.0) * kDegPerRad;
+  EXPECT_NEAR(std::remainder(s.yaw_rad * kDegPerRad - mag_heading, 360.0), 0.0, 0.1);
   const std::string pos = rig.Execute("POS");
   EXPECT_EQ(pos.rfind("POS aligned 1 position unknown", 0), 0u) << pos;
 
   rig.RunTo(60000000);
   ASSERT_TRUE(s.position_valid);
   const double lat = 52.0 + 30.978 / 60.0, lon = 13.0 + 22.662 / 60.0;
-  EXPECT_NEAR(s.lat_rad * kDeg, lat, 2.0 / 111000.0);
-  EXPECT_NEAR(s.lon_rad * kDeg, lon, 2.0 / 68000.0);
+  EXPECT_NEAR(s.lat_rad * kDegPerRad, lat, 2.0 / 111000.0);
+  EXPECT_NEAR(s.lon_rad * kDegPerRad, lon, 2.0 / 68000.0);
   EXPECT_NEAR(s.alt_m, 74.0, 1.0);
   for (float v : s.vel_ned_mps) EXPECT_NEAR(v, 0.0f, 0.05f);
-  EXPECT_NEAR(s.roll_rad * kDeg, 0.0, 0.05);
-  EXPECT_NEAR(s.pitch_rad * kDeg, 0.0, 0.05);
+  EXPECT_NEAR(s.roll_rad * kDegPerRad, 0.0, 0.05);
+  EXPECT_NEAR(s.pitch_rad * kDegPerRad, 0.0, 0.05);
   EXPECT_GT(s.gps_corrections, 5u);
   EXPECT_NE(rig.Execute("POS").find(" lat_deg 52.516"), std::string::npos);
 }
@@ -166,8 +166,8 @@ TEST(NavStationary, GyroBiasIsLearnedStandingStill) {
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(on.gyro_bias_radps[k], bias[k], 2e-5f) << k;  // Earth rate: 7.3e-5
   EXPECT_GT(on.ekf_meas[tn::math::ins::kMeasStill].used, 100u);
   EXPECT_EQ(off.ekf_meas[tn::math::ins::kMeasStill].used, 0u);
-  EXPECT_NEAR(on.roll_rad * kDeg, 0.0, 0.05);
-  EXPECT_NEAR(on.pitch_rad * kDeg, 0.0, 0.05);
+  EXPECT_NEAR(on.roll_rad * kDegPerRad, 0.0, 0.05);
+  EXPECT_NEAR(on.pitch_rad * kDegPerRad, 0.0, 0.05);
   for (float v : on.vel_ned_mps) EXPECT_NEAR(v, 0.0f, 0.05f);
   for (int k = 0; k < 2; ++k) {
     EXPECT_LE(std::fabs(on.gyro_bias_radps[k] - bias[k]), std::fabs(off.gyro_bias_radps[k] - bias[k]) + 2e-6f) << k;
@@ -177,13 +177,13 @@ TEST(NavStationary, GyroBiasIsLearnedStandingStill) {
   ASSERT_NE(at, std::string::npos) << att;
   double dx = 0, dy = 0, dz = 0;
   ASSERT_EQ(std::sscanf(att.c_str() + at, "DRIFT gyro_bias_dps %lf %lf %lf std_dps", &dx, &dy, &dz), 3) << att;
-  EXPECT_NEAR(dx, 0.0105 * kDeg, 2e-3);
-  EXPECT_NEAR(dy, -0.0087 * kDeg, 2e-3);
-  EXPECT_NEAR(dz, 0.0052 * kDeg, 2e-3);
+  EXPECT_NEAR(dx, 0.0105 * kDegPerRad, 2e-3);
+  EXPECT_NEAR(dy, -0.0087 * kDegPerRad, 2e-3);
+  EXPECT_NEAR(dz, 0.0052 * kDegPerRad, 2e-3);
   const std::size_t eb = ekf.find("EKF bias gyro_dps ");
   ASSERT_NE(eb, std::string::npos) << ekf;
   ASSERT_EQ(std::sscanf(ekf.c_str() + eb, "EKF bias gyro_dps %lf %lf %lf", &dx, &dy, &dz), 3) << ekf;
-  EXPECT_NEAR(dx, 0.0105 * kDeg, 2e-3);
+  EXPECT_NEAR(dx, 0.0105 * kDegPerRad, 2e-3);
   EXPECT_NE(ekf.find("EKF still ratio "), std::string::npos) << ekf;
 }
 

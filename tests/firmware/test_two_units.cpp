@@ -27,7 +27,7 @@ namespace {
 using namespace tn::selfcal_test;
 namespace cal = tn::app::calibration;
 
-constexpr double kDeg = 180.0 / 3.14159265358979323846;
+constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
 
 // Steps both rigs in turn, 10 ms each, until both clocks reach t_us.
 template <typename R>
@@ -157,16 +157,16 @@ TEST(TwoUnits, TwoNavSystemsNavigateIndependently) {
   const tn::app::nav::NavState& sb = nav_b.state();
   ASSERT_TRUE(sa.aligned);
   ASSERT_TRUE(sb.aligned);
-  const double heading = std::atan2(1460.0, 18270.0) * kDeg;
-  EXPECT_NEAR(std::remainder(sa.magnetic_heading_rad * kDeg + heading, 360.0), 0.0, 0.05);
+  const double heading = std::atan2(1460.0, 18270.0) * kDegPerRad;
+  EXPECT_NEAR(std::remainder(sa.magnetic_heading_rad * kDegPerRad + heading, 360.0), 0.0, 0.05);
   // B has no WMM elements without a fix: its heading is the aligned yaw (no declination without a position).
-  EXPECT_NEAR(std::remainder(sb.yaw_rad * kDeg - heading, 360.0), 0.0, 0.1);
+  EXPECT_NEAR(std::remainder(sb.yaw_rad * kDegPerRad - heading, 360.0), 0.0, 0.1);
   // A: the position written in the feed's NMEA fields (5230.97800 N, 01322.66200 E).
   EXPECT_TRUE(sa.position_valid);
   EXPECT_EQ(sa.gps_mode, 3);
   EXPECT_GE(sa.gps_fixes, 39u);
-  EXPECT_NEAR(sa.lat_rad * kDeg, 52.0 + 30.978 / 60.0, 2.0 / 111000.0);
-  EXPECT_NEAR(sa.lon_rad * kDeg, 13.0 + 22.662 / 60.0, 2.0 / 68000.0);
+  EXPECT_NEAR(sa.lat_rad * kDegPerRad, 52.0 + 30.978 / 60.0, 2.0 / 111000.0);
+  EXPECT_NEAR(sa.lon_rad * kDegPerRad, 13.0 + 22.662 / 60.0, 2.0 / 68000.0);
   // B: no fix yet, so no position and no GPS sentence counted.
   EXPECT_FALSE(sb.position_valid);
   EXPECT_EQ(sb.gps_fixes, 0u);

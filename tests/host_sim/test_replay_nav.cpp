@@ -36,7 +36,7 @@
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = 180.0 / kPi;
+constexpr double kDegPerRad = 180.0 / kPi;
 
 double WrapDeg(double d) { return std::remainder(d, 360.0); }
 
@@ -111,13 +111,13 @@ TEST_F(ReplayNav, AlignsDuringTheStillPeriodFromGpsAndCompass) {
   EXPECT_LT(static_cast<double>(first.t_us) * 1e-6, 12.0);
   const auto& t = TruthAt(first.t_us);
   double s12 = 0;
-  GeographicLib::Geodesic::WGS84().Inverse(t.lat_deg, t.lon_deg, first.lat_rad * kDeg, first.lon_rad * kDeg,
+  GeographicLib::Geodesic::WGS84().Inverse(t.lat_deg, t.lon_deg, first.lat_rad * kDegPerRad, first.lon_rad * kDegPerRad,
                                            s12);
   EXPECT_LT(s12, 1.0);
   EXPECT_NEAR(first.alt_m, t.h_m, 0.5);
-  EXPECT_NEAR(first.roll_rad * kDeg, t.roll_rad * kDeg, 0.2);
-  EXPECT_NEAR(first.pitch_rad * kDeg, t.pitch_rad * kDeg, 0.2);
-  EXPECT_NEAR(WrapDeg(first.yaw_rad * kDeg - t.yaw_rad * kDeg), 0.0, 2.0);
+  EXPECT_NEAR(first.roll_rad * kDegPerRad, t.roll_rad * kDegPerRad, 0.2);
+  EXPECT_NEAR(first.pitch_rad * kDegPerRad, t.pitch_rad * kDegPerRad, 0.2);
+  EXPECT_NEAR(WrapDeg(first.yaw_rad * kDegPerRad - t.yaw_rad * kDegPerRad), 0.0, 2.0);
 }
 
 TEST_F(ReplayNav, PositionStaysOnTheTrajectory) {
@@ -126,7 +126,7 @@ TEST_F(ReplayNav, PositionStaysOnTheTrajectory) {
   for (const auto& s : run_.states) {
     const auto& t = TruthAt(s.t_us);
     double d = 0;
-    GeographicLib::Geodesic::WGS84().Inverse(t.lat_deg, t.lon_deg, s.lat_rad * kDeg, s.lon_rad * kDeg, d);
+    GeographicLib::Geodesic::WGS84().Inverse(t.lat_deg, t.lon_deg, s.lat_rad * kDegPerRad, s.lon_rad * kDegPerRad, d);
     const double dh = static_cast<double>(s.alt_m) - t.h_m;
     const double e2 = d * d + dh * dh;
     sum2 += e2;
@@ -138,7 +138,7 @@ TEST_F(ReplayNav, PositionStaysOnTheTrajectory) {
   const auto& f = run_.final_state;
   const auto& t = TruthAt(f.t_us);
   double d_final = 0;
-  GeographicLib::Geodesic::WGS84().Inverse(t.lat_deg, t.lon_deg, f.lat_rad * kDeg, f.lon_rad * kDeg, d_final);
+  GeographicLib::Geodesic::WGS84().Inverse(t.lat_deg, t.lon_deg, f.lat_rad * kDegPerRad, f.lon_rad * kDegPerRad, d_final);
   const double rms_h = std::sqrt(sum2_h / static_cast<double>(run_.states.size()));
   std::printf("position error: rms %.3f m (horizontal %.3f m), worst %.3f m (vertical %.3f m), final horizontal "
               "%.3f m\n", rms, rms_h, worst, worst_h, d_final);
@@ -162,11 +162,11 @@ TEST_F(ReplayNav, VelocityAttitudeAndHeadingFollowTruth) {
     const auto& t = TruthAt(s.t_us);
     if (s.t_us < 15000000) continue;  // after the filter has settled
     for (int k = 0; k < 3; ++k) worst_v = std::max(worst_v, std::fabs(s.vel_ned_mps[k] - t.vel_ned_mps[k]));
-    worst_rp = std::max(worst_rp, std::fabs(s.roll_rad - t.roll_rad) * kDeg);
-    worst_rp = std::max(worst_rp, std::fabs(s.pitch_rad - t.pitch_rad) * kDeg);
-    worst_yaw = std::max(worst_yaw, std::fabs(WrapDeg((s.yaw_rad - t.yaw_rad) * kDeg)));
+    worst_rp = std::max(worst_rp, std::fabs(s.roll_rad - t.roll_rad) * kDegPerRad);
+    worst_rp = std::max(worst_rp, std::fabs(s.pitch_rad - t.pitch_rad) * kDegPerRad);
+    worst_yaw = std::max(worst_yaw, std::fabs(WrapDeg((s.yaw_rad - t.yaw_rad) * kDegPerRad)));
     if (s.heading_valid && s.mag_reliable) {
-      const double e = std::fabs(WrapDeg(s.true_heading_rad * kDeg - t.yaw_rad * kDeg));
+      const double e = std::fabs(WrapDeg(s.true_heading_rad * kDegPerRad - t.yaw_rad * kDegPerRad));
       worst_hdg = std::max(worst_hdg, e);
     }
   }
@@ -238,7 +238,7 @@ TEST(ReplayNavGyroDrift, SteadyTurnWindowsTeachTheBias) {
   for (const auto& st : run.states) {
     const auto& t = truth.at(std::min<std::size_t>(st.t_us / 5000, truth.size() - 1));
     double d = 0;
-    GeographicLib::Geodesic::WGS84().Inverse(t.lat_deg, t.lon_deg, st.lat_rad * kDeg, st.lon_rad * kDeg, d);
+    GeographicLib::Geodesic::WGS84().Inverse(t.lat_deg, t.lon_deg, st.lat_rad * kDegPerRad, st.lon_rad * kDegPerRad, d);
     sum2 += d * d;
   }
   EXPECT_LT(std::sqrt(sum2 / static_cast<double>(run.states.size())), 2.0);
@@ -318,8 +318,8 @@ TEST(ReplayNavBadData, NanFramesAreRejectedAndChangeNothing) {
   EXPECT_TRUE(std::isfinite(r.final_state.tas_mps));
   const auto& t = truth.at(static_cast<std::size_t>(r.final_state.t_us / 5000));
   double d = 0;
-  GeographicLib::Geodesic::WGS84().Inverse(t.lat_deg, t.lon_deg, r.final_state.lat_rad * kDeg,
-                                           r.final_state.lon_rad * kDeg, d);
+  GeographicLib::Geodesic::WGS84().Inverse(t.lat_deg, t.lon_deg, r.final_state.lat_rad * kDegPerRad,
+                                           r.final_state.lon_rad * kDegPerRad, d);
   EXPECT_LT(d, 5.0);
 }
 

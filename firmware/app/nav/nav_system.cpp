@@ -5,7 +5,9 @@
 
 #include "drivers/gps/gps.hpp"
 #include "firmware/app/services.hpp"
+#include "math/numeric.hpp"
 #include "firmware/app/task_rates.hpp"
+#include "math/numeric.hpp"
 #include "math/civil_time.hpp"
 #include "math/geodesy.hpp"
 #include "math/rotation.hpp"
@@ -16,7 +18,6 @@ namespace {
 
 using Vec3f = math::Vec3<float>;
 
-bool Finite3(const float* v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 
 using math::CivilFromDays;
 
@@ -163,7 +164,7 @@ drivers::Status NavSystem::Decoder::Decode(const ImuRaw& raw, ImuSample& out) {
 drivers::Status NavSystem::Mech::Update(const ImuSample& sample) { return s_.Mechanize(sample); }
 
 drivers::Status NavSystem::Mechanize(const ImuSample& sample) {
-  if (!Finite3(sample.specific_force_body_mps2) || !Finite3(sample.omega_body_radps)) {
+  if (!math::AllFiniteN(sample.specific_force_body_mps2, 3) || !math::AllFiniteN(sample.omega_body_radps, 3)) {
     ++state_.mech_errors;
     return drivers::Status::kCorrupt;
   }
@@ -458,7 +459,7 @@ drivers::Status NavSystem::Mag::Step(App& app, std::uint64_t now_us) {
 }
 
 void NavSystem::UpdateCompass(const MagSample& m, std::uint64_t) {
-  if (!Finite3(m.mag_body_nt)) return;
+  if (!math::AllFiniteN(m.mag_body_nt, 3)) return;
   if (!state_.aligned) aligner_.AddMag(Vec3f(m.mag_body_nt[0], m.mag_body_nt[1], m.mag_body_nt[2]));
   if (!have_elements_) return;
   math::CompassInput<float> in;

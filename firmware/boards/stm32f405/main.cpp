@@ -23,8 +23,8 @@ constexpr std::size_t kSettingsSlotBytes = 1024;  // slot A at 0x0000, slot B at
 int main() {
   tn::board::Init();
   // Constructed after Init (the platform objects exist); static storage, not stack, and no heap. This is the
-  // unit: the services (SELF_CALIBRATE, RECORD, calibration, telemetry, ...) in the main SRAM with their pose
-  // memory in CCM, the App and the NavSystem in CCM (docs/architecture.md "Who owns what").
+  // unit: the services (SELF_CALIBRATE, RECORD, calibration, telemetry, ...) and the App in the main SRAM, the
+  // SELF_CALIBRATE pose memory and the NavSystem in CCM (docs/architecture.md "Who owns what").
   TN_CCM_BSS static tn::app::calibration::PoseMemory pose_memory;
   static tn::app::Services services(pose_memory);
   services.stack_probe = tn::board::BoardStackProbe();
@@ -36,7 +36,7 @@ int main() {
   static tn::app::SettingsWriter settings(eeprom, kSettingsSlotBytes);
   std::uint8_t probe = 0;
   const bool have_eeprom = eeprom.Read(0, &probe, 1) == tn::drivers::Status::kOk;
-  TN_CCM_BSS static tn::app::App app(tn::app::Platform{
+  static tn::app::App app(tn::app::Platform{
       tn::board::PlatformName(), tn::board::SystemClock(), tn::board::Cycles(), tn::board::ConsoleUsart(),
       have_eeprom ? &settings.slot_a() : &tn::board::StorageSlot(0),
       have_eeprom ? &settings.slot_b() : &tn::board::StorageSlot(1), true, have_eeprom ? &settings : nullptr,
@@ -45,7 +45,7 @@ int main() {
   static_cast<void>(feed.Init());
 #else
   // QEMU: RAM slots (no stall, nothing survives a reset).
-  TN_CCM_BSS static tn::app::App app(tn::app::Platform{tn::board::PlatformName(), tn::board::SystemClock(),
+  static tn::app::App app(tn::app::Platform{tn::board::PlatformName(), tn::board::SystemClock(),
                                             tn::board::Cycles(), tn::board::ConsoleUsart(),
                                             &tn::board::StorageSlot(0), &tn::board::StorageSlot(1), true},
                                             services);
