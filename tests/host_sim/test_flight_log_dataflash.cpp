@@ -291,8 +291,11 @@ TEST(FlightLogDataFlash, NotALogAndEmptyFileAreClearErrors) {
   EXPECT_NE(r.first_error.find("cannot open"), std::string::npos);
   const std::string ulog = tn::test::TempPath("x.ulg");
   Write(ulog, std::string("ULog\x01\x12\x35\x01", 8) + std::string(100, '\0'));
-  EXPECT_FALSE(tn::flightlog::ReadFlightLog(ulog, s, r));
+  // A ULog header followed by zeros goes to the ULog reader, which reads the header and names the damage after it.
+  static_cast<void>(tn::flightlog::ReadFlightLog(ulog, s, r));
   EXPECT_EQ(r.format, tn::flightlog::Format::kULog);
+  EXPECT_EQ(r.messages, 0u);
+  EXPECT_FALSE(r.first_error.empty());
 }
 
 TEST(FlightLogDataFlash, DetectFormat) {
