@@ -153,7 +153,7 @@ struct InsParams {
   // Plausible biases: a gyro or accelerometer bias estimate further than bias_hold_sigmas * sqrt(init_std^2 +
   // std^2) from its initial value, or a barometer bias further than bias_hold_sigmas * sqrt(init_baro_bias_std^2
   // + baro_bias_rw^2 t) from its reference, is held at that bound (flag kFlagBiasHeld; <= 0: no bound).
-  T bias_hold_sigmas = T(5);
+  T bias_hold_sigmas = T(0);  // off by default (docs/estimator.md "Plausible biases": it hurt the shared flights)
   // Magnetometer heading.
   T mag_heading_std_rad = T(3.0 * kPi / 180.0);
   T mag_declination_rad = T(0);

@@ -201,13 +201,13 @@ TEST(NavStationary, EkfCommandShowsTheEstimator) {
   EXPECT_EQ(e.rfind("EKF aligned 1 position_valid 1 aided 1 fix_age_s ", 0), 0u) << e;
   for (const char* key : {"EKF std pos_m ", "EKF bias gyro_dps ", "EKF gnss_pos ratio ", "EKF gnss_vel ratio ",
                           "EKF mag ratio ", "EKF baro ratio ", "EKF still ratio ", "EKF nhc ratio ",
-                          "EKF array ratio "}) {
+                          "EKF array ratio ", "EKF airspeed ratio ", "EKF sideslip ratio "}) {
     EXPECT_NE(e.find(key), std::string::npos) << key << "\n" << e;
   }
   // Every kind's line also carries the samples refused as too late and dropped from a full delay buffer.
   unsigned kinds = 0;
   for (std::size_t at = e.find(" too_late "); at != std::string::npos; at = e.find(" too_late ", at + 1)) ++kinds;
-  EXPECT_EQ(kinds, 7u) << e;
+  EXPECT_EQ(kinds, 9u) << e;  // the nine kinds: the seven above the unit fuses, airspeed and sideslip
   // A stationary unit with its fixes at the true position: fixes accepted (about one a second since the
   // alignment at 10 s), none rejected.
   unsigned acc = 0, rej = 0;

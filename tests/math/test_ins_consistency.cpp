@@ -55,6 +55,8 @@ mi::InsParams<double> RoverParams(const SimConfig& c) {
   // A wheeled vehicle: the non-holonomic constraint (tnav ins --nhc) down to its driving speed.
   p.use_nhc = true;
   p.nhc_min_speed_mps = 0.2;
+  // The plausibility hold at 5 sigma (off by default: docs/estimator.md "Plausible biases").
+  p.bias_hold_sigmas = 5;
   return p;
 }
 
