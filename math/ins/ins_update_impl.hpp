@@ -96,7 +96,7 @@ void InsFilter<T, N, S>::MonitorUpdate(MeasStats* st, int m, T nis, T gate, T in
   const int kind = static_cast<int>(st - stats_);
   const bool gnss = kind == kMeasGnssPos || kind == kMeasGnssVel;
   bool other_high = false;
-  for (int k = 0; k < kNumMeasKinds; ++k) {
+  for (int k = 0; k < kNumOwnKinds; ++k) {  // the kinds this build keeps statistics for
     if (k == kind || (gnss && (k == kMeasGnssPos || k == kMeasGnssVel))) continue;
     if (stats_[k].verdict == kVerdictHigh) other_high = true;
   }
