@@ -235,6 +235,14 @@ class InsEngine {
   int OpenAux();
   std::string ProcessImu(double t, tn::math::Vec3<double> dth, tn::math::Vec3<double> dv, double dt, double progress);
   void FillRow(InsRow* r, double t);
+  // One barometric height to the filter, counted as fed (the filter counts what it refuses).
+  void FeedBaro(uint64_t t_us, T height_m) {
+    ins::BaroSample<T> b;
+    b.t_us = t_us;
+    b.height_m = height_m;
+    (void)filter_->AddBaro(b);
+    ++baro_fed_;
+  }
   std::string FeedAux(double t);
   int RunText();
   int RunTnr();
@@ -497,11 +505,7 @@ std::string InsEngine<T, S, N>::FeedAux(double t) {
           (void)filter.AddMag(m);
           ++mag_fed_;
         } else if (&a == &baro_) {
-          ins::BaroSample<T> b;
-          b.t_us = Us(r[0], t0_);
-          b.height_m = static_cast<T>(r[1]);
-          (void)filter.AddBaro(b);
-          ++baro_fed_;
+          FeedBaro(Us(r[0], t0_), static_cast<T>(r[1]));
           last_baro_h_m_ = r[1];
         } else if constexpr (kAir) {
           ins::AirspeedSample<T> as;
@@ -612,11 +616,7 @@ int InsEngine<T, S, N>::RunTnr() {
       (void)filter.AddMag(m);
       ++mag_fed_;
     } else {
-      ins::BaroSample<T> b;
-      b.t_us = Us(t, t0_);
-      b.height_m = static_cast<T>(ev.baro_h_m);
-      (void)filter.AddBaro(b);
-      ++baro_fed_;
+      FeedBaro(Us(t, t0_), static_cast<T>(ev.baro_h_m));
     }
   }
   if (!terr.empty()) return Fail(terr);
@@ -653,11 +653,7 @@ int InsEngine<T, S, N>::RunTnrUnit() {
       const auto h = tn::math::atmosphere::PressureAltitude_m<T>(static_cast<T>(ev.static_pa));
       if (!h.ok() || !filter.aligned() || (last_baro_us_ != 0 && ev.t_us < last_baro_us_ + period_us)) continue;
       last_baro_us_ = ev.t_us;
-      ins::BaroSample<T> b;
-      b.t_us = ev.t_us;
-      b.height_m = *h;
-      (void)filter.AddBaro(b);
-      ++baro_fed_;
+      FeedBaro(ev.t_us, *h);
     }
   }
   if (!terr.empty()) return Fail(terr);
