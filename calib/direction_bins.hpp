@@ -4,21 +4,21 @@
 // Cells: a cube projected on the sphere (equal-angle), 6 faces of k x k cells, 6 k^2 <= max cells (k = 6: 216
 // cells for 256). A sample goes to the cell of its direction from the current centre estimate (a running
 // least-squares sphere through the samples, |x|^2 = 2 c.x + d, refreshed every 8 samples; the midpoint of the
-// per-axis minimum and maximum until the sphere is determined; or a centre fixed by the caller); each cell keeps the running mean
-// and the scatter (Welford) of its samples in the pose storage itself. A sample further than two cell widths
-// from its cell's mean restarts the cell (the centre estimate moved since the cell was filled). Finish() turns
-// each filled cell into one pose: its mean, with Pose::spread2 (mean squared distance of its samples from the
-// mean, less the noise 3 sigma^2), which the fit adds to the magnitude so that averaging points of a curved
-// surface does not pull the pose inside it; empty cells are dropped. Coverage (cells with data, per cube face) is available at any time, for
-// the live feedback of SELF_CALIBRATE MAG and the host report.
+// per-axis minimum and maximum until the sphere is determined; or a centre fixed by the caller); each cell
+// keeps the running mean and the scatter (Welford) of its samples in the pose storage itself. A sample
+// further than two cell widths from its cell's mean restarts the cell (the centre estimate moved since the
+// cell was filled). Finish() turns each filled cell into one pose: its mean, with Pose::spread2 (mean squared
+// distance of its samples from the mean, less the noise 3 sigma^2), which the fit adds to the magnitude so
+// that averaging points of a curved surface does not pull the pose inside it; empty cells are dropped.
+// Coverage (cells with data, per cube face) is available at any time, for the live feedback of SELF_CALIBRATE
+// MAG and the host report.
 #pragma once
 
+#include <Eigen/Cholesky>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
-
-#include <Eigen/Cholesky>
 
 #include "calib/pose.hpp"
 

@@ -1,29 +1,32 @@
-// General Sensor Model fit: two-pass least squares of calibrated = k(T) A (raw - b(T)) to reference magnitudes
-// (and, for poses where it is known, reference directions), with the quality report the calibration needs.
+// General Sensor Model fit: two-pass least squares of calibrated = k(T) A (raw - b(T)) to reference
+// magnitudes (and, for poses where it is known, reference directions), with the quality report the
+// calibration needs.
 //
 // Pass one: axis-aligned ellipsoid (bias and per-axis scale) by linear least squares, or, when at least four
-// poses carry a known reference vector, the linear fit A raw + d = m dir. Pass two: Levenberg-Marquardt on the
-// residuals |k A (x_k - b)| - m_k (magnitude poses) and k A (x_k - b) - m_k dir_k (poses with a known direction).
+// poses carry a known reference vector, the linear fit A raw + d = m dir. Pass two: Levenberg-Marquardt on
+// the residuals |k A (x_k - b)| - m_k (magnitude poses) and k A (x_k - b) - m_k dir_k (poses with a known
+// direction).
 //
-// A magnitude-only fit cannot see a rotation of A: without known directions A is upper triangular (9 parameters
-// with b); with known directions of at least two non-parallel poses A is full (12 parameters). Temperature terms
-// (bias drift b1, scale drift c) are added when the poses span at least FitParams::min_temp_span_c.
+// A magnitude-only fit cannot see a rotation of A: without known directions A is upper triangular (9
+// parameters with b); with known directions of at least two non-parallel poses A is full (12 parameters).
+// Temperature terms (bias drift b1, scale drift c) are added when the poses span at least
+// FitParams::min_temp_span_c.
 //
-// Target use: SensorFitter keeps all state in itself (fixed size, no heap); Begin() once, then Step() performs
-// exactly one LM iteration per call (one pass over the poses and one 16x16 solve), so a background task can run
-// the fit a slice at a time; MakeReport() at the end. Precision: float on the target. The fit runs on
-// normalised coordinates (raw centred and scaled per axis to about +-1, output divided by the mean reference
-// magnitude), so the unknowns are O(1) near the identity and J^T J is well conditioned (condition number ~10-100
-// for a covered sphere); float's 6e-8 relative resolution then gives ~1e-6 relative parameter resolution, 50x
-// below the 5e-5 (0.05 mg) needed for 0.5 mg calibrated-magnitude accuracy. The host tools use double.
+// Target use: SensorFitter keeps all state in itself (fixed size, no heap); Begin() once, then Step()
+// performs exactly one LM iteration per call (one pass over the poses and one 16x16 solve), so a background
+// task can run the fit a slice at a time; MakeReport() at the end. Precision: float on the target. The fit
+// runs on normalised coordinates (raw centred and scaled per axis to about +-1, output divided by the mean
+// reference magnitude), so the unknowns are O(1) near the identity and J^T J is well conditioned (condition
+// number ~10-100 for a covered sphere); float's 6e-8 relative resolution then gives ~1e-6 relative parameter
+// resolution, 50x below the 5e-5 (0.05 mg) needed for 0.5 mg calibrated-magnitude accuracy. The host tools
+// use double.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
-
-#include <Eigen/Core>
 
 #include "calib/pose.hpp"
 #include "calib/sensor_model.hpp"
@@ -43,7 +46,7 @@ enum class FitError : std::uint8_t {
   kResidualTooLarge,  ///< no noise estimate: residual RMS above FitParams::max_residual_rel of the reference
   kNotStarted,        ///< MakeReport() before Begin() succeeded
   kAboveNoise,        ///< residual RMS more than FitParams::max_noise_ratio times the noise floor (and above
-                      ///< FitParams::residual_tolerance_rel): a disturbance during the capture or a wrong model
+                ///< FitParams::residual_tolerance_rel): a disturbance during the capture or a wrong model
 };
 
 /// Human-readable reason for an error (static string).
@@ -51,35 +54,37 @@ const char* FitErrorText(FitError e);
 
 /// Non-blocking findings, as bit flags in FitReport::warnings.
 enum FitWarning : std::uint32_t {
-  kWarnPoorCoverage = 1u << 0,      ///< poses cover the sphere poorly (e.g. one hemisphere)
-  kWarnOutliers = 1u << 1,          ///< at least one pose residual above outlier_sigma standard errors
-  kWarnTemperatureSpread = 1u << 2, ///< a pose more than max_temp_dev_c from the session mean, no temperature fit
-  kWarnFewSpareDof = 1u << 3,       ///< fewer residuals than FitParams::good_dof_factor x unknowns: the fit is
-                                    ///< determined, but its residual (and so the standard errors) means little
+  kWarnPoorCoverage = 1u << 0,  ///< poses cover the sphere poorly (e.g. one hemisphere)
+  kWarnOutliers = 1u << 1,      ///< at least one pose residual above outlier_sigma standard errors
+  kWarnTemperatureSpread =
+      1u << 2,                 ///< a pose more than max_temp_dev_c from the session mean, no temperature fit
+  kWarnFewSpareDof = 1u << 3,  ///< fewer residuals than FitParams::good_dof_factor x unknowns: the fit is
+                               ///< determined, but its residual (and so the standard errors) means little
 };
 
 /// Where FitReport::noise_out came from.
 enum class NoiseSource : std::uint8_t {
-  kNone = 0,   ///< no estimate: the verdict uses the fixed FitParams::max_residual_rel
-  kGiven,      ///< FitParams::noise_out (a datasheet value, e.g. tnav calibrate --noise-nt)
-  kSamples,    ///< FitParams::noise_raw (estimated from the samples by the caller, e.g. NoiseEstimator)
-  kPoses,      ///< pooled within-pose scatter (Pose::raw_std of poses averaged from several samples)
+  kNone = 0,  ///< no estimate: the verdict uses the fixed FitParams::max_residual_rel
+  kGiven,     ///< FitParams::noise_out (a datasheet value, e.g. tnav calibrate --noise-nt)
+  kSamples,   ///< FitParams::noise_raw (estimated from the samples by the caller, e.g. NoiseEstimator)
+  kPoses,     ///< pooled within-pose scatter (Pose::raw_std of poses averaged from several samples)
 };
 
 /// Tunables of the fit.
 template <typename S>
 struct FitParams {
-  int max_iterations = 100;      ///< LM iterations before kNotConverged
-  int min_poses = 0;             ///< fewer included poses -> kTooFewPoses (0: only the residuals-vs-unknowns rule)
-  S outlier_sigma = S(5);        ///< flag a pose whose residual exceeds this many residual standard errors
-  S min_temp_span_c = S(5);      ///< degC span of pose temperatures needed to fit temperature terms
-  bool fit_temperature = true;   ///< allow temperature terms when the span allows
-  bool use_ref_dirs = true;      ///< use known directions (12 parameters) when at least two are non-parallel
+  int max_iterations = 100;  ///< LM iterations before kNotConverged
+  int min_poses = 0;       ///< fewer included poses -> kTooFewPoses (0: only the residuals-vs-unknowns rule)
+  S outlier_sigma = S(5);  ///< flag a pose whose residual exceeds this many residual standard errors
+  S min_temp_span_c = S(5);     ///< degC span of pose temperatures needed to fit temperature terms
+  bool fit_temperature = true;  ///< allow temperature terms when the span allows
+  bool use_ref_dirs = true;     ///< use known directions (12 parameters) when at least two are non-parallel
   /// Without a noise estimate: residual RMS / mean reference magnitude above this -> kResidualTooLarge.
   S max_residual_rel = S(0.02);
   /// Per-sample noise (standard deviation per axis) in the output unit, e.g. a datasheet figure; 0: unknown.
   S noise_out = S(0);
-  /// Per-sample noise per axis in raw units estimated from the data (converted with the fitted scale); 0: unknown.
+  /// Per-sample noise per axis in raw units estimated from the data (converted with the fitted scale); 0:
+  /// unknown.
   S noise_raw = S(0);
   /// With a noise estimate: residual RMS above this many times the noise floor (the residual RMS that the
   /// noise alone gives: noise / sqrt(samples per pose)) and above residual_tolerance_rel -> kAboveNoise.
@@ -91,8 +96,8 @@ struct FitParams {
   /// kWarnFewSpareDof. 2: e.g. the classic six poses with known directions (18 residuals, 12 unknowns) are
   /// usable but not GOOD.
   S good_dof_factor = S(2);
-  S coplanar_ratio = S(1e-4);    ///< min/max eigenvalue of the raw scatter below this -> kCoplanar
-  S max_temp_dev_c = S(1);       ///< pose temperature further from the session mean -> warning (no temp fit)
+  S coplanar_ratio = S(1e-4);  ///< min/max eigenvalue of the raw scatter below this -> kCoplanar
+  S max_temp_dev_c = S(1);     ///< pose temperature further from the session mean -> warning (no temp fit)
   /// Weight of the component of a known-direction residual perpendicular to the reference direction, relative
   /// to the radial (magnitude) component. 1: plain vector residual. Below 1 when the poses' directions are
   /// known less well than the reference magnitude (a hand-levelled vise: ~1 degree, i.e. 17 mg tangential vs
@@ -107,43 +112,45 @@ struct FitParams {
 /// How well the poses cover the sphere of directions (computed from the calibrated pose directions).
 template <typename S>
 struct Coverage {
-  int axes_covered = 0;   ///< of the 6 body directions +-x, +-y, +-z, how many have a pose within 30 degrees
-  S mean_resultant = S(0);  ///< |mean of the unit pose directions|: ~0 for a full sphere, ~0.5 for a hemisphere
-  S min_spread = S(0);    ///< smallest eigenvalue of mean(u u^T): 1/3 isotropic, 0 when all poses in a plane
-  bool poor = true;       ///< axes_covered < 6, mean_resultant > 0.3 or min_spread < 0.05; true when not assessed
-                          ///< (no fit: a verdict without coverage is never "ok")
+  int axes_covered = 0;  ///< of the 6 body directions +-x, +-y, +-z, how many have a pose within 30 degrees
+  S mean_resultant =
+      S(0);             ///< |mean of the unit pose directions|: ~0 for a full sphere, ~0.5 for a hemisphere
+  S min_spread = S(0);  ///< smallest eigenvalue of mean(u u^T): 1/3 isotropic, 0 when all poses in a plane
+  bool poor = true;  ///< axes_covered < 6, mean_resultant > 0.3 or min_spread < 0.05; true when not assessed
+                     ///< (no fit: a verdict without coverage is never "ok")
 };
 
 /// Everything a fit determined and how much to trust it. Units: bias in raw units, matrix in output unit per
 /// raw unit (calibrated = matrix (raw - bias) at t_cal_c), residuals in the output unit.
 template <typename S, int N = kMaxPoses>
 struct FitReport {
-  SensorModel<S> model;               ///< the fitted model (valid numbers even when !usable, for diagnosis)
+  SensorModel<S> model;  ///< the fitted model (valid numbers even when !usable, for diagnosis)
   FitError error = FitError::kNotStarted;
-  bool usable = false;                ///< error == kNone; only a usable report may be committed
-  std::uint32_t warnings = 0;         ///< FitWarning bits
-  int parameters_determined = 0;      ///< 9 (A triangular) or 12 (A full), not counting temperature terms
-  int n_unknowns = 0;                 ///< parameters fitted, temperature terms included (the DOF rule's count)
-  bool temperature_fitted = false;    ///< bias_drift and scale_drift were fitted
+  bool usable = false;              ///< error == kNone; only a usable report may be committed
+  std::uint32_t warnings = 0;       ///< FitWarning bits
+  int parameters_determined = 0;    ///< 9 (A triangular) or 12 (A full), not counting temperature terms
+  int n_unknowns = 0;               ///< parameters fitted, temperature terms included (the DOF rule's count)
+  bool temperature_fitted = false;  ///< bias_drift and scale_drift were fitted
   int iterations = 0;
   int n_poses_used = 0;
   int n_residuals = 0;
-  S residual_rms = S(0);              ///< RMS over all residual components, output unit
-  S residual_sigma = S(0);            ///< robust residual standard error used for outlier flags, output unit
+  S residual_rms = S(0);    ///< RMS over all residual components, output unit
+  S residual_sigma = S(0);  ///< robust residual standard error used for outlier flags, output unit
   NoiseSource noise_source = NoiseSource::kNone;
-  S noise_out = S(0);                 ///< per-sample noise per axis, output unit (0 when unknown)
-  S noise_floor = S(0);               ///< residual RMS the noise alone gives for these poses, output unit
-  S noise_ratio = S(0);               ///< residual_rms / noise_floor (0 when the noise is unknown)
-  Vec3<S> bias_std = Vec3<S>::Zero(); ///< standard errors of model.bias, raw units
+  S noise_out = S(0);                    ///< per-sample noise per axis, output unit (0 when unknown)
+  S noise_floor = S(0);                  ///< residual RMS the noise alone gives for these poses, output unit
+  S noise_ratio = S(0);                  ///< residual_rms / noise_floor (0 when the noise is unknown)
+  Vec3<S> bias_std = Vec3<S>::Zero();    ///< standard errors of model.bias, raw units
   Mat3<S> matrix_std = Mat3<S>::Zero();  ///< standard errors of model.matrix, output unit per raw unit
   Vec3<S> bias_drift_std = Vec3<S>::Zero();
   S scale_drift_std = S(0);
   Coverage<S> coverage;
   // Per-pose arrays: the first N poses (a streamed PoseSource may hold more; counts cover all of them).
-  std::array<S, N> pose_residual{};   ///< per pose: magnitude residual, or the largest vector component (signed)
-  std::array<bool, N> outlier{};      ///< per pose: |residual| > outlier_sigma * residual_sigma
-  std::array<bool, N> excluded{};     ///< per pose: left out of this fit by the caller
-  std::array<bool, N> temp_off{};     ///< per pose: temperature more than max_temp_dev_c from the mean
+  std::array<S, N>
+      pose_residual{};             ///< per pose: magnitude residual, or the largest vector component (signed)
+  std::array<bool, N> outlier{};   ///< per pose: |residual| > outlier_sigma * residual_sigma
+  std::array<bool, N> excluded{};  ///< per pose: left out of this fit by the caller
+  std::array<bool, N> temp_off{};  ///< per pose: temperature more than max_temp_dev_c from the mean
   int n_outliers = 0;
 };
 
@@ -156,10 +163,11 @@ bool CommitIfUsable(const FitReport<S, N>& report, SensorModel<S>* stored) {
   return true;
 }
 
-/// Sets out->noise_source and out->noise_out as every fit states its noise (SensorFitter::MakeReport keeps its
-/// own copy of these lines: calling this there costs the board image 192 B of flash): FitParams::noise_out (output unit)
-/// if given, else FitParams::noise_raw, else the poses' pooled scatter sqrt(pooled_sq / pooled_dof) (both raw
-/// units, converted with `scale`, output unit per raw unit); nothing when none is known.
+/// Sets out->noise_source and out->noise_out as every fit states its noise (SensorFitter::MakeReport keeps
+/// its own copy of these lines: calling this there costs the board image 192 B of flash):
+/// FitParams::noise_out (output unit) if given, else FitParams::noise_raw, else the poses' pooled scatter
+/// sqrt(pooled_sq / pooled_dof) (both raw units, converted with `scale`, output unit per raw unit); nothing
+/// when none is known.
 template <typename S, int N>
 void SetReportNoise(const FitParams<S>& params, S pooled_sq, S pooled_dof, S scale, FitReport<S, N>* out) {
   if (params.noise_out > S(0)) {
@@ -176,8 +184,8 @@ void SetReportNoise(const FitParams<S>& params, S pooled_sq, S pooled_dof, S sca
 
 enum class FitState : std::uint8_t { kIdle, kRunning, kConverged, kFailed };
 
-/// Resumable General Sensor Model fitter (see file comment). Holds a pointer to the PoseSet passed to Begin():
-/// the poses must stay alive and unchanged until MakeReport().
+/// Resumable General Sensor Model fitter (see file comment). Holds a pointer to the PoseSet passed to
+/// Begin(): the poses must stay alive and unchanged until MakeReport().
 template <typename S, int N = kMaxPoses>
 class SensorFitter {
  public:
@@ -186,8 +194,8 @@ class SensorFitter {
   using MatP = Eigen::Matrix<S, kMaxParams, kMaxParams>;
 
   /// Validates the poses, chooses the model (9 or 12 parameters, temperature terms), runs pass one and
-  /// evaluates the cost (with FitParams::poses_per_step > 0 the evaluation is left to the first Step() calls).
-  /// `exclude` (optional, N entries, for the first N poses) leaves poses out (e.g. flagged outliers).
+  /// evaluates the cost (with FitParams::poses_per_step > 0 the evaluation is left to the first Step()
+  /// calls). `exclude` (optional, N entries, for the first N poses) leaves poses out (e.g. flagged outliers).
   /// Errors: kTooFewPoses, kNonFinite, kCoplanar, kNoReference, kSingular (pass one degenerate).
   [[nodiscard]] FitError Begin(const PoseSource<S>& poses, const FitParams<S>& params,
                                const bool* exclude = nullptr);
@@ -240,9 +248,9 @@ class SensorFitter {
   int ib1_ = 0;
   int ic_ = 0;
   int iterations_ = 0;
-  Vec3<S> offset_ = Vec3<S>::Zero();   // raw centre used for normalisation
-  Vec3<S> halfspan_ = Vec3<S>::Ones(); // raw half range used for normalisation
-  S mag_scale_ = S(1);                 // mean non-zero reference magnitude
+  Vec3<S> offset_ = Vec3<S>::Zero();    // raw centre used for normalisation
+  Vec3<S> halfspan_ = Vec3<S>::Ones();  // raw half range used for normalisation
+  S mag_scale_ = S(1);                  // mean non-zero reference magnitude
   S t_cal_c_ = S(0);
   S lambda_ = S(1e-3);
   VecP p_ = VecP::Zero();

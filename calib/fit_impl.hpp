@@ -1,15 +1,14 @@
 // General Sensor Model fit: template definitions of SensorFitter (see fit.hpp). Included only by the
-// instantiation files calib/fit_float.cpp (every build) and calib/fit_double.cpp (host only), which compile in
-// parallel; do not include it elsewhere (callers use the explicit instantiations through fit.hpp).
+// instantiation files calib/fit_float.cpp (every build) and calib/fit_double.cpp (host only), which compile
+// in parallel; do not include it elsewhere (callers use the explicit instantiations through fit.hpp).
 #pragma once
-
-#include <algorithm>
-#include <cmath>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
 
 #include "calib/fit.hpp"
 #include "math/numeric.hpp"
@@ -84,8 +83,8 @@ Vec3<S> SensorFitter<S, N>::Model(const VecP& p, const Pose<S>& pose,
   return k * y;
 }
 
-// RMS calibrated magnitude of a pose: |z|, or for a binned pose with a spread (Pose::spread2, the mean squared
-// distance of its samples from their mean, taken as spread evenly across the field direction)
+// RMS calibrated magnitude of a pose: |z|, or for a binned pose with a spread (Pose::spread2, the mean
+// squared distance of its samples from their mean, taken as spread evenly across the field direction)
 // sqrt(|z|^2 + tr(A S A^T)), S = spread2 / 2 (I - u u^T) in raw units, u the raw direction from the bias. The
 // spread term's own derivative is left out of the Jacobian (it is ~0.5% of |z|).
 template <typename S, int N>
@@ -124,7 +123,8 @@ bool SensorFitter<S, N>::EvaluateBlock(const VecP& p, Eval* e, int* next, int co
       Vec3<S> r = z - m * pose.ref_dir;
       if (m > S(0) && params_.tangential_weight != S(1)) {
         const Vec3<S> u = pose.ref_dir.normalized();
-        const Mat3<S> w = u * u.transpose() + params_.tangential_weight * (Mat3<S>::Identity() - u * u.transpose());
+        const Mat3<S> w =
+            u * u.transpose() + params_.tangential_weight * (Mat3<S>::Identity() - u * u.transpose());
         r = w.lazyProduct(r).eval();
         dz = w.lazyProduct(dz).eval();
       }
@@ -249,7 +249,8 @@ void SensorFitter<S, N>::AlignToReferences(VecP* p) const {
 }
 
 template <typename S, int N>
-FitError SensorFitter<S, N>::Begin(const PoseSource<S>& poses, const FitParams<S>& params, const bool* exclude) {
+FitError SensorFitter<S, N>::Begin(const PoseSource<S>& poses, const FitParams<S>& params,
+                                   const bool* exclude) {
   state_ = FitState::kFailed;
   error_ = FitError::kNotStarted;
   poses_ = &poses;
@@ -259,7 +260,8 @@ FitError SensorFitter<S, N>::Begin(const PoseSource<S>& poses, const FitParams<S
   lambda_ = S(1e-3);
   n_params_ = 0;
   const int np = poses.count();
-  for (int k = 0; k < N; ++k) excluded_[static_cast<std::size_t>(k)] = (exclude != nullptr && k < np && exclude[k]);
+  for (int k = 0; k < N; ++k)
+    excluded_[static_cast<std::size_t>(k)] = (exclude != nullptr && k < np && exclude[k]);
 
   // Validate and gather ranges.
   int n_used = 0;
@@ -319,7 +321,8 @@ FitError SensorFitter<S, N>::Begin(const PoseSource<S>& poses, const FitParams<S
       scatter.noalias() += d * d.transpose();
     }
     Eigen::SelfAdjointEigenSolver<Mat3<S>> es(scatter);
-    if (es.info() != Eigen::Success || !(es.eigenvalues()(0) > params_.coplanar_ratio * es.eigenvalues()(2))) {
+    if (es.info() != Eigen::Success ||
+        !(es.eigenvalues()(0) > params_.coplanar_ratio * es.eigenvalues()(2))) {
       return error_ = FitError::kCoplanar;
     }
   }
@@ -343,7 +346,8 @@ FitError SensorFitter<S, N>::Begin(const PoseSource<S>& poses, const FitParams<S
   temp_ = params_.fit_temperature && all_temp && (t_max - t_min) >= params_.min_temp_span_c;
   if (!temp_ && all_temp) {
     for (int k = 0; k < np; ++k) {
-      if (std::abs(poses.at(k).temp_c - t_cal_c_) > params_.max_temp_dev_c) warnings_ |= kWarnTemperatureSpread;
+      if (std::abs(poses.at(k).temp_c - t_cal_c_) > params_.max_temp_dev_c)
+        warnings_ |= kWarnTemperatureSpread;
     }
   }
   const int n_a = full12_ ? 9 : 6;
@@ -465,7 +469,8 @@ FitState SensorFitter<S, N>::Decide() {
 }
 
 template <typename S, int N>
-FitState SensorFitter<S, N>::Run(const PoseSource<S>& poses, const FitParams<S>& params, const bool* exclude) {
+FitState SensorFitter<S, N>::Run(const PoseSource<S>& poses, const FitParams<S>& params,
+                                 const bool* exclude) {
   if (Begin(poses, params, exclude) != FitError::kNone) return state_;
   while (Step() == FitState::kRunning) {
   }
@@ -479,8 +484,8 @@ void SensorFitter<S, N>::MakeReport(FitReport<S, N>* out) const {
   r.error = error_;
   r.iterations = iterations_;
   r.warnings = warnings_;
-  if (poses_ == nullptr || error_ == FitError::kNotStarted || (state_ != FitState::kConverged &&
-                                                                state_ != FitState::kFailed)) {
+  if (poses_ == nullptr || error_ == FitError::kNotStarted ||
+      (state_ != FitState::kConverged && state_ != FitState::kFailed)) {
     if (state_ == FitState::kRunning) r.error = FitError::kNotConverged;
     return;
   }
@@ -515,7 +520,8 @@ void SensorFitter<S, N>::MakeReport(FitReport<S, N>* out) const {
   for (int i = n_params_; i < kMaxParams; ++i) h(i, i) = S(1);
   // Jacobi-scale H so that the reciprocal condition estimate measures parameter determinacy, not units.
   VecP dscale;
-  for (int i = 0; i < kMaxParams; ++i) dscale(i) = S(1) / std::sqrt(std::max(h(i, i), std::numeric_limits<S>::min()));
+  for (int i = 0; i < kMaxParams; ++i)
+    dscale(i) = S(1) / std::sqrt(std::max(h(i, i), std::numeric_limits<S>::min()));
   const MatP hs = dscale.asDiagonal() * h * dscale.asDiagonal();
   const Eigen::LDLT<MatP> ldlt(hs);
   const bool singular = ldlt.info() != Eigen::Success || !ldlt.isPositive() ||
@@ -565,8 +571,8 @@ void SensorFitter<S, N>::MakeReport(FitReport<S, N>* out) const {
   int n_u = 0;
   static constexpr S kAxisCos = S(0.8660254);  // cos 30 deg
   std::array<bool, 6> axis_hit{};
-  S floor_sum = S(0);   // sum over residual components of 1 / samples of the pose (noise floor)
-  S pooled_sq = S(0);   // sum of (n - 1) raw_std^2 over averaged poses
+  S floor_sum = S(0);  // sum over residual components of 1 / samples of the pose (noise floor)
+  S pooled_sq = S(0);  // sum of (n - 1) raw_std^2 over averaged poses
   S pooled_dof = S(0);
   const S tw2 = params_.tangential_weight * params_.tangential_weight;
   for (int k = 0; k < np; ++k) {
@@ -575,8 +581,10 @@ void SensorFitter<S, N>::MakeReport(FitReport<S, N>* out) const {
     const S res = residual_of(pose, &z);
     const auto uk = static_cast<std::size_t>(k);
     if (k < N) r.pose_residual[uk] = res * mag_scale_;
-    if (!Excluded(k) && k % stride == 0 && n_abs < N) absres[static_cast<std::size_t>(n_abs++)] = std::abs(res);
-    if (k < N && std::abs(pose.temp_c - t_cal_c_) > params_.max_temp_dev_c && pose.has_temp) r.temp_off[uk] = true;
+    if (!Excluded(k) && k % stride == 0 && n_abs < N)
+      absres[static_cast<std::size_t>(n_abs++)] = std::abs(res);
+    if (k < N && std::abs(pose.temp_c - t_cal_c_) > params_.max_temp_dev_c && pose.has_temp)
+      r.temp_off[uk] = true;
     if (Excluded(k)) continue;
     const S ns = static_cast<S>(pose.n_samples > 0 ? pose.n_samples : 1u);
     floor_sum += (UsesVector(pose) ? S(1) + S(2) * tw2 : S(1)) / ns;
@@ -606,7 +614,8 @@ void SensorFitter<S, N>::MakeReport(FitReport<S, N>* out) const {
   sigma = std::max(sigma, S(1e-6));
   r.residual_sigma = sigma * mag_scale_;
   for (int k = 0; k < np; ++k) {
-    const S res = k < N ? r.pose_residual[static_cast<std::size_t>(k)] : residual_of(poses_->at(k), nullptr) * mag_scale_;
+    const S res = k < N ? r.pose_residual[static_cast<std::size_t>(k)]
+                        : residual_of(poses_->at(k), nullptr) * mag_scale_;
     if (std::abs(res) > params_.outlier_sigma * r.residual_sigma) {
       if (k < N) r.outlier[static_cast<std::size_t>(k)] = true;
       ++r.n_outliers;
@@ -614,8 +623,8 @@ void SensorFitter<S, N>::MakeReport(FitReport<S, N>* out) const {
   }
   if (r.n_outliers > 0) r.warnings |= kWarnOutliers;
 
-  // Noise: per-sample noise in the output unit (given, estimated from the samples in raw units, or pooled from
-  // the poses' own scatter), converted with the fitted scale |det A|^(1/3) (output unit per raw unit).
+  // Noise: per-sample noise in the output unit (given, estimated from the samples in raw units, or pooled
+  // from the poses' own scatter), converted with the fitted scale |det A|^(1/3) (output unit per raw unit).
   const S scale = std::cbrt(std::abs(m.matrix.determinant()));
   if (params_.noise_out > S(0)) {
     r.noise_source = NoiseSource::kGiven;
@@ -631,7 +640,8 @@ void SensorFitter<S, N>::MakeReport(FitReport<S, N>* out) const {
     r.noise_floor = r.noise_out * std::sqrt(floor_sum / static_cast<S>(cur_.n_res));
     if (r.noise_floor > S(0)) r.noise_ratio = r.residual_rms / r.noise_floor;
   }
-  if (static_cast<S>(cur_.n_res) < params_.good_dof_factor * static_cast<S>(n_params_)) r.warnings |= kWarnFewSpareDof;
+  if (static_cast<S>(cur_.n_res) < params_.good_dof_factor * static_cast<S>(n_params_))
+    r.warnings |= kWarnFewSpareDof;
   Coverage<S>& cov = r.coverage;
   for (bool hit : axis_hit) cov.axes_covered += hit ? 1 : 0;
   if (n_u > 0) {
@@ -647,7 +657,8 @@ void SensorFitter<S, N>::MakeReport(FitReport<S, N>* out) const {
     if (singular) {
       r.error = FitError::kSingular;
     } else if (r.noise_floor > S(0)) {
-      if (r.noise_ratio > params_.max_noise_ratio && r.residual_rms > params_.residual_tolerance_rel * mag_scale_)
+      if (r.noise_ratio > params_.max_noise_ratio &&
+          r.residual_rms > params_.residual_tolerance_rel * mag_scale_)
         r.error = FitError::kAboveNoise;
     } else if (r.residual_rms > params_.max_residual_rel * mag_scale_) {
       r.error = FitError::kResidualTooLarge;

@@ -1,10 +1,10 @@
 // Sensor noise from the samples themselves, in bounded memory: the second difference of consecutive samples,
 // d_k = x_k - 2 x_(k-1) + x_(k-2), removes a constant and a linearly changing reading (a unit turned slowly
-// between samples), so for white noise of standard deviation sigma per axis, Var(d) = 6 sigma^2. The median of
-// |d| over all axes (robust against a few jumps: a magnet passing by, a bump) gives sigma = 1.4826 median / sqrt(6).
-// Motion faster than the sample rate resolves adds to d: the estimate is then an upper bound on the noise.
-// The median comes from a logarithmic histogram (kPerOctave bins per factor two, linear interpolation inside a
-// bin: about 1% resolution), so memory does not grow with the number of samples.
+// between samples), so for white noise of standard deviation sigma per axis, Var(d) = 6 sigma^2. The median
+// of |d| over all axes (robust against a few jumps: a magnet passing by, a bump) gives sigma = 1.4826 median
+// / sqrt(6). Motion faster than the sample rate resolves adds to d: the estimate is then an upper bound on
+// the noise. The median comes from a logarithmic histogram (kPerOctave bins per factor two, linear
+// interpolation inside a bin: about 1% resolution), so memory does not grow with the number of samples.
 #pragma once
 
 #include <array>

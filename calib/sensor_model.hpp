@@ -1,9 +1,10 @@
-// General Sensor Model: the calibrated output of a 3-axis sensor as a function of its raw reading and temperature.
+// General Sensor Model: the calibrated output of a 3-axis sensor as a function of its raw reading and
+// temperature.
 //
 //   calibrated = k(T) A (raw - b(T)),   k(T) = 1 + c (T - T_cal),   b(T) = b0 + b1 (T - T_cal)
 //
-// A (3x3) carries per-axis scale, cross-axis coupling and the sensor-to-body rotation; b0 is the bias at T_cal;
-// c is the original design's first-order scalar scale-factor drift; b1 is the per-axis bias drift. The
+// A (3x3) carries per-axis scale, cross-axis coupling and the sensor-to-body rotation; b0 is the bias at
+// T_cal; c is the original design's first-order scalar scale-factor drift; b1 is the per-axis bias drift. The
 // quadratic bias term is not modelled: the H48C/LISY300/HMC5883L drifts over a bench session are first order,
 // and a quadratic needs poses at three well separated temperatures that no practical procedure provides.
 #pragma once
@@ -21,12 +22,12 @@ using Mat3 = Eigen::Matrix<S, 3, 3>;
 /// `bias*` are in raw units. Default: identity (raw passes through), no temperature terms.
 template <typename S>
 struct SensorModel {
-  Mat3<S> matrix = Mat3<S>::Identity();    ///< A: output unit per raw unit, sensor raw axes -> body frame
-  Vec3<S> bias = Vec3<S>::Zero();          ///< b0: raw units, at t_cal_c
+  Mat3<S> matrix = Mat3<S>::Identity();        ///< A: output unit per raw unit, sensor raw axes -> body frame
+  Vec3<S> bias = Vec3<S>::Zero();              ///< b0: raw units, at t_cal_c
   Vec3<S> bias_drift_per_c = Vec3<S>::Zero();  ///< b1: raw units per degC
-  S scale_drift_per_c = S(0);              ///< c: fractional scale change per degC
-  S t_cal_c = S(25);                       ///< T_cal: temperature the model is referenced to, degC
-  bool has_temperature = false;            ///< false: temperature terms are ignored (not fitted)
+  S scale_drift_per_c = S(0);                  ///< c: fractional scale change per degC
+  S t_cal_c = S(25);                           ///< T_cal: temperature the model is referenced to, degC
+  bool has_temperature = false;                ///< false: temperature terms are ignored (not fitted)
 
   /// The same model in another scalar type (e.g. a host double fit stored as float on the target).
   template <typename U>

@@ -1,13 +1,14 @@
-// Bias of a sensor from still poses alone (FitBiasFromStillPoses, the host tool's; FitGyroBiasLine, the unit's
-// SELF_CALIBRATE gyro fit with a temperature line, below): a gyro at rest reads its bias (plus the Earth's rotation, 7.3e-5 rad/s
-// at most, projected on each axis), whatever the orientation, so the bias is the per-axis mean of the poses and
-// its standard error the poses' scatter over sqrt(poses). Scale and misalignment need a non-zero reference (a
-// rotation at a known rate) and are not estimated: the model's matrix stays the identity.
+// Bias of a sensor from still poses alone (FitBiasFromStillPoses, the host tool's; FitGyroBiasLine, the
+// unit's SELF_CALIBRATE gyro fit with a temperature line, below): a gyro at rest reads its bias (plus the
+// Earth's rotation, 7.3e-5 rad/s at most, projected on each axis), whatever the orientation, so the bias is
+// the per-axis mean of the poses and its standard error the poses' scatter over sqrt(poses). Scale and
+// misalignment need a non-zero reference (a rotation at a known rate) and are not estimated: the model's
+// matrix stays the identity.
 //
-// The report is the SensorFitter's (calib/fit.hpp) with 3 unknowns, so callers show and commit both the same way;
-// the verdict compares the poses' scatter with the noise floor (the per-sample noise over sqrt(samples per pose)),
-// as the full fit compares its residual: a scatter above FitParams::max_noise_ratio times the floor means the
-// sensor was not still or its bias wandered during the capture (kAboveNoise).
+// The report is the SensorFitter's (calib/fit.hpp) with 3 unknowns, so callers show and commit both the same
+// way; the verdict compares the poses' scatter with the noise floor (the per-sample noise over sqrt(samples
+// per pose)), as the full fit compares its residual: a scatter above FitParams::max_noise_ratio times the
+// floor means the sensor was not still or its bias wandered during the capture (kAboveNoise).
 #pragma once
 
 #include <algorithm>
@@ -20,15 +21,15 @@
 
 namespace tn::calib {
 
-/// Bias-only fit (see file comment). Every pose of `poses` is taken as still (its ref_magnitude and ref_dir are
-/// not read: the caller routes poses with a reference to SensorFitter). `exclude` (optional, N entries for the
-/// first N poses) leaves poses out. Uses FitParams' noise (noise_out, noise_raw, else the poses' pooled raw_std;
-/// the output unit is the raw unit since the matrix is the identity), max_noise_ratio, outlier_sigma,
-/// good_dof_factor and max_temp_dev_c. Fills *out: model (bias, identity matrix, t_cal_c the mean pose
-/// temperature), bias_std, residuals (pose mean - bias), noise floor and ratio, outliers and the verdict.
-/// Errors: kTooFewPoses (fewer than 2 included poses: no scatter), kNonFinite (a pose holds NaN/Inf),
-/// kAboveNoise (see file comment). Coverage is not assessed (a bias needs none): coverage.poor stays true but
-/// kWarnPoorCoverage is not set.
+/// Bias-only fit (see file comment). Every pose of `poses` is taken as still (its ref_magnitude and ref_dir
+/// are not read: the caller routes poses with a reference to SensorFitter). `exclude` (optional, N entries
+/// for the first N poses) leaves poses out. Uses FitParams' noise (noise_out, noise_raw, else the poses'
+/// pooled raw_std; the output unit is the raw unit since the matrix is the identity), max_noise_ratio,
+/// outlier_sigma, good_dof_factor and max_temp_dev_c. Fills *out: model (bias, identity matrix, t_cal_c the
+/// mean pose temperature), bias_std, residuals (pose mean - bias), noise floor and ratio, outliers and the
+/// verdict. Errors: kTooFewPoses (fewer than 2 included poses: no scatter), kNonFinite (a pose holds
+/// NaN/Inf), kAboveNoise (see file comment). Coverage is not assessed (a bias needs none): coverage.poor
+/// stays true but kWarnPoorCoverage is not set.
 template <typename S, int N>
 void FitBiasFromStillPoses(const PoseSource<S>& poses, const FitParams<S>& params, FitReport<S, N>* out,
                            const bool* exclude = nullptr) {
@@ -87,7 +88,8 @@ void FitBiasFromStillPoses(const PoseSource<S>& poses, const FitParams<S>& param
     const auto uk = static_cast<std::size_t>(k);
     if (k < N) {
       r.pose_residual[uk] = d(i_max);
-      if (has_temp && p.has_temp && std::abs(p.temp_c - r.model.t_cal_c) > params.max_temp_dev_c) r.temp_off[uk] = true;
+      if (has_temp && p.has_temp && std::abs(p.temp_c - r.model.t_cal_c) > params.max_temp_dev_c)
+        r.temp_off[uk] = true;
     }
     if (excluded(k)) continue;
     sq += d.cwiseProduct(d);
@@ -105,7 +107,8 @@ void FitBiasFromStillPoses(const PoseSource<S>& poses, const FitParams<S>& param
   r.residual_sigma = sigma;
   for (int k = 0; k < np && sigma > S(0); ++k) {
     if (excluded(k)) continue;
-    const S res = k < N ? r.pose_residual[static_cast<std::size_t>(k)] : (poses.at(k).raw - bias).cwiseAbs().maxCoeff();
+    const S res =
+        k < N ? r.pose_residual[static_cast<std::size_t>(k)] : (poses.at(k).raw - bias).cwiseAbs().maxCoeff();
     if (std::abs(res) > params.outlier_sigma * sigma) {
       if (k < N) r.outlier[static_cast<std::size_t>(k)] = true;
       ++r.n_outliers;
@@ -130,21 +133,23 @@ void FitBiasFromStillPoses(const PoseSource<S>& poses, const FitParams<S>& param
     r.noise_floor = r.noise_out * std::sqrt(floor_sum / static_cast<S>(n));
     if (r.noise_floor > S(0)) r.noise_ratio = r.residual_rms / r.noise_floor;
   }
-  if (static_cast<S>(r.n_residuals) < params.good_dof_factor * static_cast<S>(r.n_unknowns)) r.warnings |= kWarnFewSpareDof;
-  r.error = r.noise_floor > S(0) && r.noise_ratio > params.max_noise_ratio ? FitError::kAboveNoise : FitError::kNone;
+  if (static_cast<S>(r.n_residuals) < params.good_dof_factor * static_cast<S>(r.n_unknowns))
+    r.warnings |= kWarnFewSpareDof;
+  r.error = r.noise_floor > S(0) && r.noise_ratio > params.max_noise_ratio ? FitError::kAboveNoise
+                                                                           : FitError::kNone;
   r.usable = r.error == FitError::kNone;
 }
 
-/// The unit's SELF_CALIBRATE gyro fit (firmware/app/calibration/session.cpp): the bias of a rate gyro from still
-/// poses, with its temperature drift when the poses span enough temperature. The reference rate is zero (earth
-/// rate, 7.3e-5 rad/s, is below the LISY300's resolution), so the bias is the mean of the pose means; scale and
-/// misalignment need a turntable and are kept from `stored` (the model in use). When every pose has a
-/// temperature and they span at least FitParams::min_temp_span_c (3 poses or more), the bias drift is fitted
-/// too, b(T) = b0 + b1 (T - T_cal), a least-squares straight line per axis through the pose means; otherwise a
-/// stored drift is kept and b0 is referred to its T_cal. Standard errors are those of the line (or of the mean)
-/// from the scatter of the pose means; a pose further than 5 sigma (3-axis) from the line is an outlier.
-/// Errors in out->error: kTooFewPoses (fewer than 2 poses), kResidualTooLarge (pose means scatter more than
-/// kMaxStillGyroScatter_radps: the unit was not still). Poses are read by index, several passes.
+/// The unit's SELF_CALIBRATE gyro fit (firmware/app/calibration/session.cpp): the bias of a rate gyro from
+/// still poses, with its temperature drift when the poses span enough temperature. The reference rate is zero
+/// (earth rate, 7.3e-5 rad/s, is below the LISY300's resolution), so the bias is the mean of the pose means;
+/// scale and misalignment need a turntable and are kept from `stored` (the model in use). When every pose has
+/// a temperature and they span at least FitParams::min_temp_span_c (3 poses or more), the bias drift is
+/// fitted too, b(T) = b0 + b1 (T - T_cal), a least-squares straight line per axis through the pose means;
+/// otherwise a stored drift is kept and b0 is referred to its T_cal. Standard errors are those of the line
+/// (or of the mean) from the scatter of the pose means; a pose further than 5 sigma (3-axis) from the line is
+/// an outlier. Errors in out->error: kTooFewPoses (fewer than 2 poses), kResidualTooLarge (pose means scatter
+/// more than kMaxStillGyroScatter_radps: the unit was not still). Poses are read by index, several passes.
 template <typename S>
 inline constexpr S kMaxStillGyroScatter_radps = static_cast<S>(0.01);
 

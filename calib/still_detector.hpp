@@ -1,6 +1,6 @@
 // Steady-pose detection: finds still intervals in a continuous 3-axis stream (windowed variance under a
-// threshold) and averages each into a Pose with its mean temperature. Pure and bounded: samples arrive one at a
-// time through Add(); poses go into a fixed-capacity PoseSet.
+// threshold) and averages each into a Pose with its mean temperature. Pure and bounded: samples arrive one at
+// a time through Add(); poses go into a fixed-capacity PoseSet.
 #pragma once
 
 #include <cmath>
@@ -12,11 +12,11 @@ namespace tn::calib {
 
 template <typename S>
 struct StillParams {
-  int window_samples = 50;   ///< samples per variance window (e.g. 0.25 s at 200 Hz)
-  S max_std_raw = S(10);     ///< a window is still when every axis' sample std is below this, raw units
-  int min_windows = 4;       ///< consecutive still windows needed to form a pose
-  int trim_windows = 1;      ///< still windows dropped at each end of an interval (settling), 0..kMaxTrimWindows
-  S max_temp_dev_c = S(1);   ///< pose temperature further than this from the session mean -> warning
+  int window_samples = 50;  ///< samples per variance window (e.g. 0.25 s at 200 Hz)
+  S max_std_raw = S(10);    ///< a window is still when every axis' sample std is below this, raw units
+  int min_windows = 4;      ///< consecutive still windows needed to form a pose
+  int trim_windows = 1;  ///< still windows dropped at each end of an interval (settling), 0..kMaxTrimWindows
+  S max_temp_dev_c = S(1);  ///< pose temperature further than this from the session mean -> warning
   /// Two consecutive still windows whose means differ by more than this on any axis are different poses (a
   /// step that falls on a window boundary leaves both windows still); <= 0: max_std_raw.
   S max_step_raw = S(0);
@@ -96,7 +96,8 @@ class StillDetector {
     if (n_t > 0) {
       mean_temp_c_ = t_sum / static_cast<S>(n_t);
       for (int k = 0; k < poses_.size(); ++k) {
-        if (poses_[k].has_temp && std::abs(poses_[k].temp_c - mean_temp_c_) > p_.max_temp_dev_c) ++temp_warnings_;
+        if (poses_[k].has_temp && std::abs(poses_[k].temp_c - mean_temp_c_) > p_.max_temp_dev_c)
+          ++temp_warnings_;
       }
     }
     return ok;

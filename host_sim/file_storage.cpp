@@ -1,7 +1,5 @@
 #include "host_sim/file_storage.hpp"
 
-#include "host_sim/host_io.hpp"
-
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -10,6 +8,8 @@
 #include <cstdio>
 #include <cstring>
 #include <utility>
+
+#include "host_sim/host_io.hpp"
 
 namespace tn::host {
 
@@ -26,8 +26,8 @@ FileStorage::FileStorage(std::string path, std::size_t size, std::size_t offset,
     struct stat st {};
     if (::fstat(::fileno(f), &st) == 0 && static_cast<std::size_t>(st.st_size) != file_size) {
       // A file of another size is not this device: it is neither used nor touched.
-      error_ = "'" + path_ + "' is " + std::to_string(st.st_size) + " bytes, not the " + std::to_string(file_size) +
-               " of a settings file (left untouched)";
+      error_ = "'" + path_ + "' is " + std::to_string(st.st_size) + " bytes, not the " +
+               std::to_string(file_size) + " of a settings file (left untouched)";
     } else if (std::fseek(f, static_cast<long>(offset_), SEEK_SET) != 0 ||
                std::fread(bytes_.data(), 1, bytes_.size(), f) != bytes_.size()) {
       error_ = "cannot read '" + path_ + "': " + std::strerror(errno ? errno : EIO);

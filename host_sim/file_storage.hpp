@@ -17,8 +17,8 @@ class FileStorage final : public drivers::NvStorage {
   /// One section [offset, offset + size) of a file of `file_size` bytes (several storages in one file, e.g.
   /// the two record slots of `tetranav-sim --settings FILE`); a missing file is created erased (0xFF) whole.
   /// ok() is false when the file has another size or cannot be read or written, or is not a regular file (a
-  /// directory, a FIFO, a device: refused without blocking); error() then names the cause. Only the section is
-  /// rewritten.
+  /// directory, a FIFO, a device: refused without blocking); error() then names the cause. Only the section
+  /// is rewritten.
   FileStorage(std::string path, std::size_t size, std::size_t offset, std::size_t file_size);
   bool ok() const { return ok_; }
   /// Why ok() is false ("'x' is a directory", "cannot create 'x': No such file or directory", "'x' is 100

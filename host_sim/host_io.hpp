@@ -1,5 +1,6 @@
 // File input and output for the host tools (tnav, tetranav-sim), with the same rules everywhere:
-//   - an input is a regular file or a pipe ("-" is stdin); a directory, a device or a socket is refused with a
+//   - an input is a regular file or a pipe ("-" is stdin); a directory, a device or a socket is refused with
+//   a
 //     one-line reason, and a read error (EIO from /proc/self/mem, a vanished disk) is an error, never a crash
 //     and never "empty";
 //   - lines are read one at a time with a bounded length (memory does not grow with the file);
@@ -42,9 +43,9 @@ inline bool IsKernelFile(int fd) {
 
 /// The temporary output names alive at this moment, removed by a handler of SIGINT, SIGTERM and SIGHUP that
 /// then re-raises the signal (the tool dies of it as before, without leaving `OUT.tmp.*` behind). Fixed slots
-/// and atomics only: the handler calls nothing but unlink(2) and raise(3), both async-signal-safe. The handlers
-/// are installed on the first Add(), for a signal whose disposition is still the default (a tool's own handler
-/// and an inherited "ignore", as nohup sets, are left alone).
+/// and atomics only: the handler calls nothing but unlink(2) and raise(3), both async-signal-safe. The
+/// handlers are installed on the first Add(), for a signal whose disposition is still the default (a tool's
+/// own handler and an inherited "ignore", as nohup sets, are left alone).
 class TempFileRegistry {
  public:
   static constexpr int kSlots = 16;
@@ -67,8 +68,8 @@ class TempFileRegistry {
   static void Remove(int k) {
     if (k >= 0 && k < kSlots) state_[k].store(kFree);
   }
-  /// Holds SIGINT, SIGTERM and SIGHUP back for its lifetime: a temporary created and Add()ed inside one is never
-  /// left behind by a signal arriving between the two (the signal is delivered when the guard ends).
+  /// Holds SIGINT, SIGTERM and SIGHUP back for its lifetime: a temporary created and Add()ed inside one is
+  /// never left behind by a signal arriving between the two (the signal is delivered when the guard ends).
   class SignalGuard {
    public:
     SignalGuard() {
@@ -98,7 +99,8 @@ class TempFileRegistry {
     if (installed.exchange(true)) return;
     for (const int sig : {SIGINT, SIGTERM, SIGHUP}) {
       struct sigaction old {};
-      if (::sigaction(sig, nullptr, &old) != 0 || (old.sa_flags & SA_SIGINFO) != 0 || old.sa_handler != SIG_DFL) {
+      if (::sigaction(sig, nullptr, &old) != 0 || (old.sa_flags & SA_SIGINFO) != 0 ||
+          old.sa_handler != SIG_DFL) {
         continue;
       }
       struct sigaction sa {};
@@ -113,8 +115,8 @@ class TempFileRegistry {
   static inline char paths_[kSlots][kMaxPath] = {};
 };
 
-/// Opens `path` for reading in binary mode ("-": stdin). Returns null with `error` ("'x' is a directory, not a
-/// file", "'x' is a device or socket, not a file", "'x' is a /proc or /sys file, not a data file", "cannot
+/// Opens `path` for reading in binary mode ("-": stdin). Returns null with `error` ("'x' is a directory, not
+/// a file", "'x' is a device or socket, not a file", "'x' is a /proc or /sys file, not a data file", "cannot
 /// open 'x': No such file or directory") when it cannot be read.
 inline std::FILE* OpenInput(const std::string& path, std::string& error) {
   std::FILE* f = path == "-" ? stdin : std::fopen(path.c_str(), "rb");
@@ -139,9 +141,9 @@ inline std::FILE* OpenInput(const std::string& path, std::string& error) {
 }
 
 /// Opens `path` for reading when it is a regular file: for an input read twice or by offset (a replay's two
-/// passes, a settings file). Opened with O_NONBLOCK, so a FIFO without a writer never blocks, and refused like
-/// a directory, device or socket ("'x' is a FIFO, not a regular file"); "-" (stdin) is refused. Null with
-/// `error` otherwise; a failed open() leaves its errno (ENOENT for a missing file).
+/// passes, a settings file). Opened with O_NONBLOCK, so a FIFO without a writer never blocks, and refused
+/// like a directory, device or socket ("'x' is a FIFO, not a regular file"); "-" (stdin) is refused. Null
+/// with `error` otherwise; a failed open() leaves its errno (ENOENT for a missing file).
 inline std::FILE* OpenRegularInput(const std::string& path, std::string& error) {
   if (path == "-") {
     error = "'-' (stdin) cannot be used here: a regular file is needed";
@@ -166,7 +168,8 @@ inline std::FILE* OpenRegularInput(const std::string& path, std::string& error) 
     error = "'" + path + "' is a FIFO, not a regular file";
   } else if (!S_ISREG(st.st_mode)) {
     error = "'" + path + "' is a device or socket, not a file";
-  } else if (::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK) != 0 || (f = ::fdopen(fd, "rb")) == nullptr) {
+  } else if (::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK) != 0 ||
+             (f = ::fdopen(fd, "rb")) == nullptr) {
     error = "cannot open '" + path + "': " + std::strerror(errno);
   } else {
     return f;
@@ -200,7 +203,8 @@ class LineReader {
       ++bytes_;
       if (c == '\n') break;
       if (line.size() >= max_len_) {
-        return Fail("line " + std::to_string(line_no_ + 1) + ": longer than " + std::to_string(max_len_) + " bytes");
+        return Fail("line " + std::to_string(line_no_ + 1) + ": longer than " + std::to_string(max_len_) +
+                    " bytes");
       }
       line.push_back(static_cast<char>(c));
     }
@@ -229,12 +233,14 @@ class LineReader {
 
 /// An output file that never replaces what is not its own (see the file comment). "-" is stdout.
 ///   - the final name absent or a regular file: written to a new temporary beside it (`<name>.tmp.XXXXXX`,
-///     created with O_EXCL|O_NOFOLLOW in the same directory, mode 0644 or the existing file's mode and owner),
-///     fsync'ed, and renamed over the final name by Commit(), which first checks again (lstat) that the final
-///     name is still a regular file or nothing; the directory is fsync'ed after the rename;
-///   - a character device or a FIFO (also behind a symbolic link: /dev/stdout, /dev/fd/N): written through, never
+///     created with O_EXCL|O_NOFOLLOW in the same directory, mode 0644 or the existing file's mode and
+///     owner), fsync'ed, and renamed over the final name by Commit(), which first checks again (lstat) that
+///     the final name is still a regular file or nothing; the directory is fsync'ed after the rename;
+///   - a character device or a FIFO (also behind a symbolic link: /dev/stdout, /dev/fd/N): written through,
+///   never
 ///     replaced; a FIFO nobody reads is refused rather than waited for;
-///   - anything else at the final name (a directory, a symbolic link to a file or to nothing, a block device, a
+///   - anything else at the final name (a directory, a symbolic link to a file or to nothing, a block device,
+///   a
 ///     socket) is refused: Open() fails and nothing is touched.
 /// Every write error (a full disk, /dev/full, EIO) makes Commit() fail, and then no file is replaced.
 class OutputFile {
@@ -269,7 +275,8 @@ class OutputFile {
       return fail("a symbolic link to nothing is not followed or replaced");
     }
     if (!S_ISCHR(st.st_mode) && !S_ISFIFO(st.st_mode)) {
-      if (S_ISLNK(lst.st_mode)) return fail("a symbolic link is not followed or replaced (name the file itself)");
+      if (S_ISLNK(lst.st_mode))
+        return fail("a symbolic link is not followed or replaced (name the file itself)");
       return fail("a block device or socket is not written");
     }
     // A terminal, /dev/null, /dev/full or a pipe: written through. O_NONBLOCK: a FIFO nobody reads fails with
@@ -347,8 +354,9 @@ class OutputFile {
   bool OpenTemporary(const struct stat* existing, const char* mode, std::string& error) {
     static const char kChars[] = "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789";
     static unsigned long long counter = 0;
-    unsigned long long x = static_cast<unsigned long long>(std::chrono::steady_clock::now().time_since_epoch().count()) ^
-                           (static_cast<unsigned long long>(::getpid()) << 32);
+    unsigned long long x =
+        static_cast<unsigned long long>(std::chrono::steady_clock::now().time_since_epoch().count()) ^
+        (static_cast<unsigned long long>(::getpid()) << 32);
     const mode_t perm = existing != nullptr ? (existing->st_mode & 07777) : 0644;
     int fd = -1;
     const TempFileRegistry::SignalGuard hold_signals;  // until the temporary's name is registered
@@ -357,8 +365,10 @@ class OutputFile {
       std::string name = path_ + ".tmp.";
       for (int i = 0; i < 6; ++i) name += kChars[(x >> (10 + 6 * i)) % (sizeof kChars - 1)];
       fd = ::open(name.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, perm);
-      if (fd >= 0) tmp_ = name;
-      else if (errno != EEXIST) break;
+      if (fd >= 0)
+        tmp_ = name;
+      else if (errno != EEXIST)
+        break;
     }
     if (fd < 0) {
       error = "cannot write '" + path_ + "': " + std::strerror(errno);
@@ -410,7 +420,9 @@ inline bool CheckOutputsAreNotInputs(const std::vector<std::string>& inputs,
     dev_t dev = 0;
     ino_t ino = 0;
     std::string name;  // non-empty: a name not created yet, in the directory (dev, ino)
-    bool operator==(const Id& o) const { return known && o.known && dev == o.dev && ino == o.ino && name == o.name; }
+    bool operator==(const Id& o) const {
+      return known && o.known && dev == o.dev && ino == o.ino && name == o.name;
+    }
   };
   const auto id_of = [](const std::string& path, int std_fd) {
     Id id;

@@ -118,7 +118,9 @@ Field D(const char* key, double lo, double hi, double* dst) { return Field{key, 
 Field B(const char* key, bool* dst) { return Field{key, 0, 1, nullptr, nullptr, nullptr, dst}; }
 Field U(const char* key, double hi, unsigned* dst) { return Field{key, 0, hi, nullptr, dst}; }
 Field U32(const char* key, std::uint32_t* dst) { return Field{key, 0, 4294967295.0, nullptr, nullptr, dst}; }
-Field I(const char* key, double hi, int* dst) { return Field{key, 0, hi, nullptr, nullptr, nullptr, nullptr, dst}; }
+Field I(const char* key, double hi, int* dst) {
+  return Field{key, 0, hi, nullptr, nullptr, nullptr, nullptr, dst};
+}
 
 constexpr double kBig = 1e9;
 
@@ -171,8 +173,10 @@ PanelState FromNavState(const app::nav::NavState& s) {
   if (s.gps_corrections > 0) p.innovation_m = s.last_pos_innovation_m;
   // The estimator's horizontal 1-sigma (NaN, shown "--", without a position).
   if (s.aligned && s.position_valid) {
-    p.pos_sigma_m = std::hypot(static_cast<double>(s.pos_std_ned_m[0]), static_cast<double>(s.pos_std_ned_m[1]));
-    p.vel_sigma_mps = std::hypot(static_cast<double>(s.vel_std_ned_mps[0]), static_cast<double>(s.vel_std_ned_mps[1]));
+    p.pos_sigma_m =
+        std::hypot(static_cast<double>(s.pos_std_ned_m[0]), static_cast<double>(s.pos_std_ned_m[1]));
+    p.vel_sigma_mps =
+        std::hypot(static_cast<double>(s.vel_std_ned_mps[0]), static_cast<double>(s.vel_std_ned_mps[1]));
   }
   return p;
 }
@@ -244,16 +248,19 @@ bool ParseConsoleLine(const char* line, PanelState& s) {
       n.lat_deg = n.lon_deg = n.alt_m = n.vn_mps = n.ve_mps = n.vd_mps = kNaN;
       ok = true;
     } else {
-      Field f[] = {D("lat_deg", -90, 90, &n.lat_deg),    D("lon_deg", -180, 180, &n.lon_deg),
-                   D("alt_m", -1e5, 1e6, &n.alt_m),     D("vn_mps", -1e4, 1e4, &n.vn_mps),
-                   D("ve_mps", -1e4, 1e4, &n.ve_mps),   D("vd_mps", -1e4, 1e4, &n.vd_mps)};
+      Field f[] = {D("lat_deg", -90, 90, &n.lat_deg), D("lon_deg", -180, 180, &n.lon_deg),
+                   D("alt_m", -1e5, 1e6, &n.alt_m),   D("vn_mps", -1e4, 1e4, &n.vn_mps),
+                   D("ve_mps", -1e4, 1e4, &n.ve_mps), D("vd_mps", -1e4, 1e4, &n.vd_mps)};
       ok = ApplyPairs(t, 3, f, 6, 6);
       n.position_valid = ok && n.aligned;
     }
   } else if (std::strcmp(tag, "GPS") == 0) {
-    Field f[] = {U("fix", 3, &n.gps_fix),          U("sats", 255, &n.gps_sats),
-                 D("hdop", 0, 100, &n.gps_hdop),   U32("fixes", &n.gps_fixes),
-                 U32("rejected", &n.gps_rejected), U32("corrections", &n.gps_corrections),
+    Field f[] = {U("fix", 3, &n.gps_fix),
+                 U("sats", 255, &n.gps_sats),
+                 D("hdop", 0, 100, &n.gps_hdop),
+                 U32("fixes", &n.gps_fixes),
+                 U32("rejected", &n.gps_rejected),
+                 U32("corrections", &n.gps_corrections),
                  D("innovation_m", 0, kBig, &n.innovation_m)};
     ok = ApplyPairs(t, 1, f, 7, 2);
   } else if (std::strcmp(tag, "ATT") == 0) {
@@ -669,9 +676,11 @@ HttpAnswer Answer(const HttpRequest& req, const ServerView& view) {
     return Plain(426, "426 Upgrade Required", "WebSocket version 13 only\n", "Sec-WebSocket-Version: 13\r\n");
   }
   const std::string accept = WebSocketAccept(req.ws_key);
-  return HttpAnswer{"HTTP/1.1 101 Switching Protocols\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
-                    "Sec-WebSocket-Accept: " + accept + "\r\n\r\n",
-                    true, 101};
+  return HttpAnswer{
+      "HTTP/1.1 101 Switching Protocols\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+      "Sec-WebSocket-Accept: " +
+          accept + "\r\n\r\n",
+      true, 101};
 }
 
 }  // namespace tn::host::panel

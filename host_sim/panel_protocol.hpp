@@ -31,7 +31,7 @@ struct PanelState {
   unsigned gps_fix = 0, gps_sats = 0;
   double gps_hdop = kNaN;
   std::uint32_t gps_fixes = 0, gps_rejected = 0, gps_corrections = 0;
-  double innovation_m = kNaN;              ///< horizontal innovation of the last GPS correction [m]
+  double innovation_m = kNaN;  ///< horizontal innovation of the last GPS correction [m]
   double gps_lat_deg = kNaN, gps_lon_deg = kNaN;
   double pos_sigma_m = kNaN, vel_sigma_mps = kNaN;  ///< filter 1-sigma, horizontal (NaN: not published)
   std::uint32_t mag_flags = 0;

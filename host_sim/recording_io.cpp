@@ -1,7 +1,6 @@
 #include "host_sim/recording_io.hpp"
 
 #include <algorithm>
-
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -40,7 +39,8 @@ std::vector<Group> MakeGroups(unsigned array_n) {
   return g;
 }
 
-// The column groups for 0..kMaxArraySensors array sensors, built once (CsvRow and the parser use them per row).
+// The column groups for 0..kMaxArraySensors array sensors, built once (CsvRow and the parser use them per
+// row).
 const std::vector<Group>& Groups(unsigned array_n) {
   static const std::vector<std::vector<Group>> all = [] {
     std::vector<std::vector<Group>> v;
@@ -105,7 +105,8 @@ bool ParseUnsigned(const std::string& s, unsigned long long max, unsigned long l
 // A decimal number (no hex, no nan/inf) that fits a float.
 bool ParseFloat(const std::string& s, float& v) {
   double d = 0.0;
-  if (!tn::host::tools::csv::ParseDecimal(s.c_str(), &d) || std::fabs(d) > 3.4028234663852886e38) return false;
+  if (!tn::host::tools::csv::ParseDecimal(s.c_str(), &d) || std::fabs(d) > 3.4028234663852886e38)
+    return false;
   v = static_cast<float>(d);
   return true;
 }
@@ -123,7 +124,7 @@ bool FrameTypeFromName(const std::string& name, FrameType& t) {
 }  // namespace
 
 drivers::recording::HeaderError DecodeOrRepairHeader(std::uint8_t* data, std::size_t len, FileHeader& h,
-                                            int& repaired_bits) {
+                                                     int& repaired_bits) {
   repaired_bits = 0;
   const drivers::recording::HeaderError he = drivers::recording::DecodeHeader(data, len, h);
   if (he == drivers::recording::HeaderError::kOk || he == drivers::recording::HeaderError::kTooShort)
@@ -386,21 +387,32 @@ bool CsvRecordingParser::Line(const std::string& line_in, Frame& f, bool* have_f
       if (!ParseFloat(val, fv) || !(fv >= 0.0f && fv < 10.0f)) return fail("bad array_cube_side_m");
       h.array_cube_side_m = fv;
     } else {
-      const bool is32 = key == "sensor_set" || key == "gps_baud" || key == "calibration_id" || key == "start_unix_s";
+      const bool is32 =
+          key == "sensor_set" || key == "gps_baud" || key == "calibration_id" || key == "start_unix_s";
       const unsigned long long max = key == "array_sensor_count" ? drivers::recording::kMaxArraySensors
                                      : is32                      ? 0xFFFFFFFFull
                                                                  : 0xFFFFull;
       if (!ParseUnsigned(val, max, u)) return fail("bad value for " + key);
-      if (key == "sensor_set") h.sensor_set = static_cast<std::uint32_t>(u);
-      else if (key == "array_sensor_count") h.array_sensor_count = static_cast<std::uint8_t>(u);
-      else if (key == "accel_rate_hz") h.accel_rate_hz = static_cast<std::uint16_t>(u);
-      else if (key == "gyro_rate_hz") h.gyro_rate_hz = static_cast<std::uint16_t>(u);
-      else if (key == "mag_rate_hz") h.mag_rate_hz = static_cast<std::uint16_t>(u);
-      else if (key == "air_rate_hz") h.air_rate_hz = static_cast<std::uint16_t>(u);
-      else if (key == "gps_baud") h.gps_baud = static_cast<std::uint32_t>(u);
-      else if (key == "calibration_id") h.calibration_id = static_cast<std::uint32_t>(u);
-      else if (key == "start_unix_s") h.start_unix_s = static_cast<std::uint32_t>(u);
-      else return fail("unknown metadata key '" + key + "'");
+      if (key == "sensor_set")
+        h.sensor_set = static_cast<std::uint32_t>(u);
+      else if (key == "array_sensor_count")
+        h.array_sensor_count = static_cast<std::uint8_t>(u);
+      else if (key == "accel_rate_hz")
+        h.accel_rate_hz = static_cast<std::uint16_t>(u);
+      else if (key == "gyro_rate_hz")
+        h.gyro_rate_hz = static_cast<std::uint16_t>(u);
+      else if (key == "mag_rate_hz")
+        h.mag_rate_hz = static_cast<std::uint16_t>(u);
+      else if (key == "air_rate_hz")
+        h.air_rate_hz = static_cast<std::uint16_t>(u);
+      else if (key == "gps_baud")
+        h.gps_baud = static_cast<std::uint32_t>(u);
+      else if (key == "calibration_id")
+        h.calibration_id = static_cast<std::uint32_t>(u);
+      else if (key == "start_unix_s")
+        h.start_unix_s = static_cast<std::uint32_t>(u);
+      else
+        return fail("unknown metadata key '" + key + "'");
     }
     return true;
   }

@@ -105,7 +105,8 @@ bool SerializeRecording(const Recording& rec, std::vector<std::uint8_t>& out, st
 bool WriteRecordingFile(const std::string& path, const Recording& rec, std::string& error);
 
 /// CSV form: '#' metadata lines carrying the header, a column-name line with units, one row per frame.
-/// Columns: t_s,sensor,a1x_mps2..aNz_mps2 (N = array sensors),g1_radps,g2_radps,g3_radps,ax_mps2,ay_mps2,az_mps2,
+/// Columns: t_s,sensor,a1x_mps2..aNz_mps2 (N = array
+/// sensors),g1_radps,g2_radps,g3_radps,ax_mps2,ay_mps2,az_mps2,
 /// mx_nt,my_nt,mz_nt,static_pa,diff_pa,static_temp_c,air_temp_c,rh_pct,imu_temp_c,text
 std::string RecordingToCsv(const Recording& rec);
 /// Parses the CSV form back. Returns false with `error` naming the line for malformed input.

@@ -1,13 +1,13 @@
 #include "host_sim/replay_feed.hpp"
 
-#include "firmware/app/nav/nav_csv.hpp"
-#include "math/units.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <memory>
+
+#include "firmware/app/nav/nav_csv.hpp"
+#include "math/units.hpp"
 
 namespace tn::host {
 namespace {
@@ -67,7 +67,8 @@ std::string ReplayTimeCheck::Problem() const {
     return b;
   }
   if (gap_us_ > kMaxReplayGapUs) {
-    std::snprintf(b, sizeof b, "no frame for %.3f s before %.3f s (a replay allows at most %.0f s without frames)",
+    std::snprintf(b, sizeof b,
+                  "no frame for %.3f s before %.3f s (a replay allows at most %.0f s without frames)",
                   static_cast<double>(gap_us_) * 1e-6, static_cast<double>(gap_end_us_) * 1e-6,
                   static_cast<double>(kMaxReplayGapUs) * 1e-6);
     return b;
@@ -102,8 +103,8 @@ bool ReplayFeed::Open(const std::string& path, std::string& error) {
   const bool ok = Start(counting, std::move(replay), h, error);
   const drivers::recording::ScanStats& st = first.reader().stats();
   if (st.segments > 1) {
-    error = "file holds " + std::to_string(st.segments) + " recordings, the first boundary at " + counting.where +
-            "; replay them one at a time (tnav log info lists the boundaries)";
+    error = "file holds " + std::to_string(st.segments) + " recordings, the first boundary at " +
+            counting.where + "; replay them one at a time (tnav log info lists the boundaries)";
     return false;
   }
   if (!ok) return false;
@@ -183,8 +184,9 @@ bool ReplayFeed::Start(FrameSource& first_pass, std::unique_ptr<FrameSource> rep
     return false;
   }
   if (lookahead_us_ > kMaxLookaheadUs) {
-    error = "frames come up to " + Seconds(lookahead_us_) + " after younger frames of other sensors (at most " +
-            Seconds(kMaxLookaheadUs) + "): not in the order the unit writes";
+    error = "frames come up to " + Seconds(lookahead_us_) +
+            " after younger frames of other sensors (at most " + Seconds(kMaxLookaheadUs) +
+            "): not in the order the unit writes";
     return false;
   }
   config_.array_cube_side_m = side;

@@ -17,11 +17,11 @@
 
 namespace tn::host {
 
-/// The time limits of a replay: the simulation steps from 0 to the last frame in 1 ms ticks, so a recording whose
-/// time runs implausibly far (a damaged or invented time stamp: a last frame 1,000 days out) would replay for
-/// days. Refused: a last frame beyond kMaxReplaySpanUs, or a stretch of more than kMaxReplayGapUs without any frame
-/// (the unit writes 200 inertial frames a second). tetranav-sim --replay refuses such a recording, tnav log info
-/// warns about it.
+/// The time limits of a replay: the simulation steps from 0 to the last frame in 1 ms ticks, so a recording
+/// whose time runs implausibly far (a damaged or invented time stamp: a last frame 1,000 days out) would
+/// replay for days. Refused: a last frame beyond kMaxReplaySpanUs, or a stretch of more than kMaxReplayGapUs
+/// without any frame (the unit writes 200 inertial frames a second). tetranav-sim --replay refuses such a
+/// recording, tnav log info warns about it.
 inline constexpr std::uint64_t kMaxReplaySpanUs = 30ull * 86400ull * 1000000ull;  // 30 days
 inline constexpr std::uint64_t kMaxReplayGapUs = 3600ull * 1000000ull;            // 1 hour
 class ReplayTimeCheck {
@@ -59,8 +59,8 @@ class ReplayFeed final : public app::nav::RecordingFeed {
   static constexpr std::uint64_t kMaxLookaheadUs = 10000000;
 
   /// Opens a recording file for replay. Returns false with `error` when it cannot be read, its header is bad,
-  /// it holds more than one recording (a further file header, or a sensor's time going back: `cat a.tnr b.tnr`
-  /// or a restarted capture; the message says where), or it cannot drive the navigation (see Load).
+  /// it holds more than one recording (a further file header, or a sensor's time going back: `cat a.tnr
+  /// b.tnr` or a restarted capture; the message says where), or it cannot drive the navigation (see Load).
   bool Open(const std::string& path, std::string& error);
   /// Replays an in-memory recording (tests). Returns false with `error` when the recording cannot drive the
   /// navigation: no accelerometer-array frames, an array of other than 4 sensors, no gyro frames, a
@@ -108,8 +108,9 @@ class ReplayFeed final : public app::nav::RecordingFeed {
 };
 
 /// Opens a recording file for replay into `feed` (ReplayFeed::Open): the start of every replay (tetranav-sim
-/// --replay, tnav panel --replay). `damaged_frames` counts the frames the tolerant reader skipped (CRC, length,
-/// truncation, unknown type). False with `error` when the file cannot be read or cannot drive the navigation.
+/// --replay, tnav panel --replay). `damaged_frames` counts the frames the tolerant reader skipped (CRC,
+/// length, truncation, unknown type). False with `error` when the file cannot be read or cannot drive the
+/// navigation.
 bool LoadReplayFile(const std::string& path, ReplayFeed& feed, std::string& error, unsigned& damaged_frames);
 
 /// The CSV written by `tetranav-sim --replay FILE --out NAV.csv` (one row per --csv-period; docs/formats.md).

@@ -10,8 +10,9 @@
 // (host_sim/replay_feed.hpp) until the recording ends (or --duration-s); --out NAV.csv writes the navigation
 // solution every --csv-period-s; at the end "where it was: ..." and the speed-up factor are printed.
 //
-// --telemetry FILE|PTY|udp:127.0.0.1:PORT is the board's telemetry UART (OUTPUT NMEA|MAVLINK, docs/telemetry.md,
-// host_sim/telemetry_port.hpp); with PTY the slave's path is printed on stderr ("telemetry: pty /dev/pts/N").
+// --telemetry FILE|PTY|udp:127.0.0.1:PORT is the board's telemetry UART (OUTPUT NMEA|MAVLINK,
+// docs/telemetry.md, host_sim/telemetry_port.hpp); with PTY the slave's path is printed on stderr
+// ("telemetry: pty /dev/pts/N").
 // --speed X paces the simulation at X simulated seconds per wall second (for live clients such as gpsd).
 #include <cerrno>
 #include <chrono>
@@ -25,13 +26,13 @@
 #include <vector>
 
 #include "firmware/app/app.hpp"
-#include "firmware/app/services.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/ram_storage.hpp"
+#include "firmware/app/services.hpp"
 #include "firmware/app/telemetry/output.hpp"
 #include "host_sim/file_storage.hpp"
-#include "host_sim/recording_io.hpp"
 #include "host_sim/host_io.hpp"
+#include "host_sim/recording_io.hpp"
 #include "host_sim/replay_feed.hpp"
 #include "host_sim/sim_platform.hpp"
 #include "host_sim/telemetry_port.hpp"
@@ -46,10 +47,10 @@ struct SimOptions {
   std::string replay_path;  ///< --replay FILE
   std::string out_path;     ///< --out NAV.csv
   double csv_period_s = 0.1;
-  std::string telemetry;           ///< --telemetry FILE|PTY|udp:127.0.0.1:PORT
-  double telemetry_wait_s = 0.0;   ///< PTY: wall seconds to wait for a reader before starting
-  double speed = 0.0;              ///< simulated seconds per wall second (0: as fast as possible)
-  std::string settings_path;  ///< --settings FILE (empty: settings in RAM, lost at exit)
+  std::string telemetry;          ///< --telemetry FILE|PTY|udp:127.0.0.1:PORT
+  double telemetry_wait_s = 0.0;  ///< PTY: wall seconds to wait for a reader before starting
+  double speed = 0.0;             ///< simulated seconds per wall second (0: as fast as possible)
+  std::string settings_path;      ///< --settings FILE (empty: settings in RAM, lost at exit)
 };
 
 void Usage(std::FILE* f) {
@@ -65,7 +66,8 @@ void Usage(std::FILE* f) {
       "                   ends with the recording unless --duration-s is given\n"
       "  --out NAV.csv    with --replay: write the navigation solution as CSV\n"
       "  --csv-period-s S with --out: simulated seconds between rows (default 0.1)\n"
-      "  --telemetry T    the telemetry UART (OUTPUT NMEA|MAVLINK): a file, PTY (a new pseudo-terminal, path\n"
+      "  --telemetry T    the telemetry UART (OUTPUT NMEA|MAVLINK): a file, PTY (a new pseudo-terminal, "
+      "path\n"
       "                   printed on stderr) or udp:127.0.0.1:PORT; 115200 baud line model\n"
       "  --telemetry-wait-s S  with PTY: wait up to S wall seconds for a reader to open it\n"
       "  --speed X        pace the run at X simulated seconds per wall second (default: flat out)\n"
@@ -116,10 +118,12 @@ int main(int argc, char** argv) {
     if (const int rc = args.Run(argc, argv, 1, Usage); rc >= 0) return rc;
     if (settings_given && opt.settings_path.empty()) return Fail("--settings needs a file", nullptr);
     // The settings file is read and written in place: an input no output may name, as is the recording.
-    const bool telemetry_file = !opt.telemetry.empty() && opt.telemetry != "PTY" && opt.telemetry.rfind("udp:", 0) != 0;
+    const bool telemetry_file =
+        !opt.telemetry.empty() && opt.telemetry != "PTY" && opt.telemetry.rfind("udp:", 0) != 0;
     std::string err;
     if (!tn::host::CheckOutputsAreNotInputs({opt.replay_path, opt.settings_path},
-                                            {opt.out_path, telemetry_file ? opt.telemetry : std::string()}, err)) {
+                                            {opt.out_path, telemetry_file ? opt.telemetry : std::string()},
+                                            err)) {
       return Fail(err.c_str(), nullptr);
     }
   }
@@ -133,14 +137,16 @@ int main(int argc, char** argv) {
   tn::drivers::NvStorage* slot_b = &ram_b;
   if (!opt.settings_path.empty() && !OpenSettingsFile(opt.settings_path, slot_a, slot_b)) return 1;
   static tn::app::OwnedServices services;  // the unit's services (static: 52 KB)
-  tn::app::App app(tn::app::Platform{"host-sim", clock, cycles, uart, slot_a, slot_b, opt.echo}, services.services);
+  tn::app::App app(tn::app::Platform{"host-sim", clock, cycles, uart, slot_a, slot_b, opt.echo},
+                   services.services);
 
   if (!opt.out_path.empty() && opt.replay_path.empty()) return Fail("--out needs --replay", nullptr);
   std::unique_ptr<tn::host::TelemetryPort> telemetry;
   if (!opt.telemetry.empty()) {
     std::string err;
     telemetry = tn::host::TelemetryPort::Open(opt.telemetry, clock, tn::app::telemetry::kBaud, err);
-    if (!telemetry) {  // a bad udp: address is a bad argument; a file or pty that cannot be made, a failed write
+    if (!telemetry) {  // a bad udp: address is a bad argument; a file or pty that cannot be made, a failed
+                       // write
       std::fprintf(stderr, "tetranav-sim: error: --telemetry: %s\n", err.c_str());
       return opt.telemetry.rfind("udp:", 0) == 0 ? 2 : 1;
     }
@@ -213,8 +219,9 @@ int main(int argc, char** argv) {
       clock.Advance(kTickUs);
       if (opt.speed > 0.0 && clock.NowUs() % 10000 == 0) {  // pace every 10 simulated ms
         std::this_thread::sleep_until(
-            wall_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                             std::chrono::duration<double>(static_cast<double>(clock.NowUs()) * 1e-6 / opt.speed)));
+            wall_start +
+            std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                std::chrono::duration<double>(static_cast<double>(clock.NowUs()) * 1e-6 / opt.speed)));
       }
     }
     while (app.Poll()) {
@@ -259,7 +266,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (nav != nullptr && feed.dropped() > 0) {
-    std::fprintf(stderr, "tetranav-sim: warning: %zu frames dropped (a stream read by no task)\n", feed.dropped());
+    std::fprintf(stderr, "tetranav-sim: warning: %zu frames dropped (a stream read by no task)\n",
+                 feed.dropped());
   }
   std::string out_err;
   if (telemetry != nullptr && !telemetry->Finish(out_err)) {

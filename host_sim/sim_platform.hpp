@@ -35,7 +35,8 @@ class StdioUart final : public drivers::Uart {
   explicit StdioUart(std::FILE* out) : out_(out) {}
   void Feed(const char* data, std::size_t len);
   /// Feeds the next line of `in` (up to and including its '\n', every byte as read: a NUL is a byte like any
-  /// other, so it cannot hide the line end), at most `max_len` bytes. Returns the bytes fed, 0 at end of input.
+  /// other, so it cannot hide the line end), at most `max_len` bytes. Returns the bytes fed, 0 at end of
+  /// input.
   std::size_t FeedLine(std::FILE* in, std::size_t max_len);
   std::size_t Pending() const { return rx_.size(); }
 

@@ -48,7 +48,8 @@ bool ShiftNmeaLatitude(std::string& s, double north_m, bool* at_pole) {
     a = c + 1;
   }
   const std::size_t lat_i = gga ? 2 : 3;  // GGA: time, lat; RMC: time, status, lat
-  if (f.size() <= lat_i + 1 || f[lat_i].size() < 4 || (f[lat_i + 1] != "N" && f[lat_i + 1] != "S")) return false;
+  if (f.size() <= lat_i + 1 || f[lat_i].size() < 4 || (f[lat_i + 1] != "N" && f[lat_i + 1] != "S"))
+    return false;
   char* end = nullptr;
   const double ddmm = std::strtod(f[lat_i].c_str(), &end);
   if (*end != '\0' || !std::isfinite(ddmm) || ddmm < 0.0 || ddmm > 9000.0) return false;
@@ -93,7 +94,8 @@ bool ApplyFaults(const FaultPlan& plan, drivers::recording::Frame& f, unsigned* 
       }
       return true;
     case FrameType::kGyro:
-    case FrameType::kAccelTriad: return !plan.imu_dropout.Contains(t_s);
+    case FrameType::kAccelTriad:
+      return !plan.imu_dropout.Contains(t_s);
     case FrameType::kMag:
       if (plan.mag_disturbance.Contains(t_s)) {
         for (int k = 0; k < 3; ++k) {
@@ -106,7 +108,8 @@ bool ApplyFaults(const FaultPlan& plan, drivers::recording::Frame& f, unsigned* 
       if (plan.gps_jump.Contains(t_s)) {
         std::string s(f.text, f.text_len);
         bool pole = false;
-        if (ShiftNmeaLatitude(s, plan.gps_jump_north_m, &pole) && s.size() <= drivers::recording::kMaxPayload) {
+        if (ShiftNmeaLatitude(s, plan.gps_jump_north_m, &pole) &&
+            s.size() <= drivers::recording::kMaxPayload) {
           std::memcpy(f.text, s.data(), s.size());
           f.text_len = static_cast<std::uint8_t>(s.size());
           if (pole && at_pole != nullptr) ++*at_pole;
@@ -114,7 +117,8 @@ bool ApplyFaults(const FaultPlan& plan, drivers::recording::Frame& f, unsigned* 
       }
       return true;
     }
-    default: return true;
+    default:
+      return true;
   }
 }
 

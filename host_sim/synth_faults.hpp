@@ -1,5 +1,6 @@
 // Faults injected into a recording (tnav faults): GPS position jump, GPS outage, IMU dropout, magnetic
-// disturbance, each over a time window. Applied frame by frame, so a tool can stream any recording through it.
+// disturbance, each over a time window. Applied frame by frame, so a tool can stream any recording through
+// it.
 #pragma once
 
 #include <string>
@@ -14,20 +15,22 @@ struct FaultWindow {
   bool Contains(double t_s) const { return active && t_s >= start_s && t_s < start_s + duration_s; }
 };
 
-/// Largest --gps-jump [m]: pole to pole along a meridian (180 deg x 60 arc-minutes x 1852 m, the nautical mile
-/// the shift uses). A larger jump is refused; a smaller one that would carry a fix past a pole stops at the pole.
+/// Largest --gps-jump [m]: pole to pole along a meridian (180 deg x 60 arc-minutes x 1852 m, the nautical
+/// mile the shift uses). A larger jump is refused; a smaller one that would carry a fix past a pole stops at
+/// the pole.
 inline constexpr double kMaxGpsJump_m = 180.0 * 60.0 * 1852.0;
 
 struct FaultPlan {
-  FaultWindow gps_jump;   ///< GGA/RMC latitudes moved north by gps_jump_north_m, |value| <= kMaxGpsJump_m
+  FaultWindow gps_jump;  ///< GGA/RMC latitudes moved north by gps_jump_north_m, |value| <= kMaxGpsJump_m
   double gps_jump_north_m = 0;
-  FaultWindow gps_outage;   ///< no NMEA sentences
-  FaultWindow imu_dropout;  ///< no accelerometer-array, gyro or triad frames
+  FaultWindow gps_outage;       ///< no NMEA sentences
+  FaultWindow imu_dropout;      ///< no accelerometer-array, gyro or triad frames
   FaultWindow mag_disturbance;  ///< mag_disturbance_nt added to every magnetometer frame
   double mag_disturbance_nt[3] = {0, 0, 0};
-  /// Bumps: inside the window, every bump_period_s a burst of bump_len_s during which each accelerometer-array
-  /// value gets a deterministic zero-mean vibration of amplitude bump_amp_mps2 (a 37 Hz sine with a phase per
-  /// value): it splits a still phase into many still intervals, i.e. SELF_CALIBRATE poses.
+  /// Bumps: inside the window, every bump_period_s a burst of bump_len_s during which each
+  /// accelerometer-array value gets a deterministic zero-mean vibration of amplitude bump_amp_mps2 (a 37 Hz
+  /// sine with a phase per value): it splits a still phase into many still intervals, i.e. SELF_CALIBRATE
+  /// poses.
   FaultWindow bumps;
   double bump_period_s = 0, bump_len_s = 0, bump_amp_mps2 = 0;
 };

@@ -8,7 +8,6 @@
 
 #include <GeographicLib/Constants.hpp>
 #include <GeographicLib/NormalGravity.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -112,7 +111,9 @@ Geo GeoRate(const Geo& g, V3 v) {
   return {v.x / (m + g.h_m), v.y / ((n + g.h_m) * std::cos(g.lat_rad)), -v.z};
 }
 
-V3 EarthRateNed(double lat) { return {kEarthRate_radps * std::cos(lat), 0, -kEarthRate_radps * std::sin(lat)}; }
+V3 EarthRateNed(double lat) {
+  return {kEarthRate_radps * std::cos(lat), 0, -kEarthRate_radps * std::sin(lat)};
+}
 V3 TransportRateNed(const Geo& g, V3 v) {
   double m, n;
   Radii(g.lat_rad, m, n);
@@ -152,7 +153,10 @@ std::string LatField(double lat_deg) {
   const double a = std::fabs(lat_deg);
   int d = static_cast<int>(a);
   double m = (a - d) * 60.0;
-  if (m >= 59.999995) { m = 0; ++d; }
+  if (m >= 59.999995) {
+    m = 0;
+    ++d;
+  }
   char b[40];
   std::snprintf(b, sizeof b, "%02d%08.5f,%c", d, m, lat_deg >= 0 ? 'N' : 'S');
   return b;
@@ -161,7 +165,10 @@ std::string LonField(double lon_deg) {
   const double a = std::fabs(lon_deg);
   int d = static_cast<int>(a);
   double m = (a - d) * 60.0;
-  if (m >= 59.999995) { m = 0; ++d; }
+  if (m >= 59.999995) {
+    m = 0;
+    ++d;
+  }
   char b[40];
   std::snprintf(b, sizeof b, "%03d%08.5f,%c", d, m, lon_deg >= 0 ? 'E' : 'W');
   return b;
@@ -211,16 +218,17 @@ std::uint8_t NmeaChecksum(const std::string& body) {
 
 bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<SynthTruth>& truth,
                             std::string& error) {
-  const double checks[] = {p.duration_s, p.still_s, p.accel_s, p.cruise_speed_mps, p.cube_side_m, p.lat0_deg,
-                           p.lon0_deg, p.h0_m};
+  const double checks[] = {p.duration_s,  p.still_s,  p.accel_s,  p.cruise_speed_mps,
+                           p.cube_side_m, p.lat0_deg, p.lon0_deg, p.h0_m};
   for (double c : checks) {
     if (!std::isfinite(c)) {
       error = "non-finite parameter";
       return false;
     }
   }
-  if (p.duration_s <= 0 || p.duration_s > kMaxSynthDuration_s || p.still_s < 0 || p.accel_s <= 0 || p.cube_side_m <= 0 ||
-      std::fabs(p.lat0_deg) > 80 || p.cruise_speed_mps < 0 || p.cruise_speed_mps > 100) {
+  if (p.duration_s <= 0 || p.duration_s > kMaxSynthDuration_s || p.still_s < 0 || p.accel_s <= 0 ||
+      p.cube_side_m <= 0 || std::fabs(p.lat0_deg) > 80 || p.cruise_speed_mps < 0 ||
+      p.cruise_speed_mps > 100) {
     error = "parameter out of range (duration 0..3600 s, |lat| <= 80 deg, speed 0..100 m/s, side > 0)";
     return false;
   }
@@ -248,8 +256,10 @@ bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<Sy
 
   const Trajectory tr(p);
   const double s = p.cube_side_m;
-  const V3 r_body_m[4] = {{-0.5 * s, -0.5 * s, 0.5 * s}, {0.5 * s, 0.5 * s, 0.5 * s},
-                          {0.5 * s, -0.5 * s, -0.5 * s}, {-0.5 * s, 0.5 * s, -0.5 * s}};
+  const V3 r_body_m[4] = {{-0.5 * s, -0.5 * s, 0.5 * s},
+                          {0.5 * s, 0.5 * s, 0.5 * s},
+                          {0.5 * s, -0.5 * s, -0.5 * s},
+                          {-0.5 * s, 0.5 * s, -0.5 * s}};
   const V3 mag_ned{p.mag_ned_nt[0], p.mag_ned_nt[1], p.mag_ned_nt[2]};
 
   Geo g{p.lat0_deg * math::kRadPerDeg, p.lon0_deg * math::kRadPerDeg, p.h0_m};
@@ -302,7 +312,8 @@ bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<Sy
     PushValues(rec, drivers::recording::FrameType::kAccelTriad, t_us, tri, 3);
     if (k % (kAccelHz / kMagHz) == 0) {
       const V3 m = c.MulT(mag_ned);
-      const double mv[3] = {m.x + noise(p.mag_noise_nt), m.y + noise(p.mag_noise_nt), m.z + noise(p.mag_noise_nt)};
+      const double mv[3] = {m.x + noise(p.mag_noise_nt), m.y + noise(p.mag_noise_nt),
+                            m.z + noise(p.mag_noise_nt)};
       PushValues(rec, drivers::recording::FrameType::kMag, t_us, mv, 3);
     }
     const double h_msl = g.h_m - p.geoid_sep_m;
@@ -338,26 +349,32 @@ bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<Sy
       double m_r, n_r;
       Radii(g.lat_rad, m_r, n_r);
       const double lat_deg = st.lat_deg + noise(p.gps_noise_m) / (m_r + g.h_m) / math::kRadPerDeg;
-      const double lon_deg = st.lon_deg + noise(p.gps_noise_m) / ((n_r + g.h_m) * std::cos(g.lat_rad)) / math::kRadPerDeg;
+      const double lon_deg =
+          st.lon_deg + noise(p.gps_noise_m) / ((n_r + g.h_m) * std::cos(g.lat_rad)) / math::kRadPerDeg;
       const double speed_kn = std::sqrt(v.x * v.x + v.y * v.y) / 0.514444;
       double track = std::atan2(v.y, v.x) / math::kRadPerDeg;
       if (track < 0) track += 360;
       const std::string lat = LatField(lat_deg), lon = LonField(lon_deg);
       const bool outage = t >= p.gps_outage_start_s && t < p.gps_outage_end_s;
-      if (!outage) PushText(rec, t_us + 100000,
-               Sentence("GPGGA," + std::string(tm) + "," + lat + "," + lon + ",1,08,0.9," + Fmt("%.1f", h_msl) +
-                        ",M," + Fmt("%.1f", p.geoid_sep_m) + ",M,,"));
-      if (!outage) PushText(rec, t_us + 120000,
-               Sentence("GPRMC," + std::string(tm) + ",A," + lat + "," + lon + "," + Fmt("%.2f", speed_kn) + "," +
-                        Fmt("%.1f", speed_kn > 0.05 ? track : 0.0) + "," + date + ",,,A"));
-      if (!outage) PushText(rec, t_us + 140000, Sentence("GPGSA,A,3,02,05,07,09,13,16,20,30,,,,,1.6,0.9,1.3"));
+      if (!outage)
+        PushText(rec, t_us + 100000,
+                 Sentence("GPGGA," + std::string(tm) + "," + lat + "," + lon + ",1,08,0.9," +
+                          Fmt("%.1f", h_msl) + ",M," + Fmt("%.1f", p.geoid_sep_m) + ",M,,"));
+      if (!outage)
+        PushText(rec, t_us + 120000,
+                 Sentence("GPRMC," + std::string(tm) + ",A," + lat + "," + lon + "," + Fmt("%.2f", speed_kn) +
+                          "," + Fmt("%.1f", speed_kn > 0.05 ? track : 0.0) + "," + date + ",,,A"));
+      if (!outage)
+        PushText(rec, t_us + 140000, Sentence("GPGSA,A,3,02,05,07,09,13,16,20,30,,,,,1.6,0.9,1.3"));
     }
     if (k == n) break;
     // RK4 step of the geodetic position over [t, t + dt] with the analytic velocity.
     const Geo k1 = GeoRate(g, tr.VelNed(t));
-    const Geo g2{g.lat_rad + 0.5 * dt * k1.lat_rad, g.lon_rad + 0.5 * dt * k1.lon_rad, g.h_m + 0.5 * dt * k1.h_m};
+    const Geo g2{g.lat_rad + 0.5 * dt * k1.lat_rad, g.lon_rad + 0.5 * dt * k1.lon_rad,
+                 g.h_m + 0.5 * dt * k1.h_m};
     const Geo k2 = GeoRate(g2, tr.VelNed(t + 0.5 * dt));
-    const Geo g3{g.lat_rad + 0.5 * dt * k2.lat_rad, g.lon_rad + 0.5 * dt * k2.lon_rad, g.h_m + 0.5 * dt * k2.h_m};
+    const Geo g3{g.lat_rad + 0.5 * dt * k2.lat_rad, g.lon_rad + 0.5 * dt * k2.lon_rad,
+                 g.h_m + 0.5 * dt * k2.h_m};
     const Geo k3 = GeoRate(g3, tr.VelNed(t + 0.5 * dt));
     const Geo g4{g.lat_rad + dt * k3.lat_rad, g.lon_rad + dt * k3.lon_rad, g.h_m + dt * k3.h_m};
     const Geo k4 = GeoRate(g4, tr.VelNed(t + dt));

@@ -155,7 +155,8 @@ std::size_t TelemetryPort::DoWrite(const std::uint8_t* data, std::size_t len) {
   credit_bytes_ += static_cast<double>(now - last_us_) * 1e-6 * static_cast<double>(baud_) / 10.0;
   last_us_ = now;
   if (credit_bytes_ > kFifoBytes + static_cast<double>(baud_) / 10.0 * 0.02) {
-    credit_bytes_ = kFifoBytes + static_cast<double>(baud_) / 10.0 * 0.02;  // at most one 50 Hz period's worth
+    credit_bytes_ =
+        kFifoBytes + static_cast<double>(baud_) / 10.0 * 0.02;  // at most one 50 Hz period's worth
   }
   std::size_t n = len;
   if (static_cast<double>(n) > credit_bytes_) n = static_cast<std::size_t>(credit_bytes_);

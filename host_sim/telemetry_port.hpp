@@ -19,10 +19,10 @@ class TelemetryPort final : public drivers::Uart {
  public:
   enum class Kind : std::uint8_t { kFile, kPty, kUdp };
 
-  /// Opens `spec`: "PTY" (a new pseudo-terminal; its slave path in path()), "udp:127.0.0.1:PORT" (datagrams to
-  /// a loopback address; other hosts are refused), or a file name: an OutputFile (host_sim/host_io.hpp), so a
-  /// regular file appears when Finish() succeeds and a terminal, FIFO or device is written through. nullptr
-  /// with `error`.
+  /// Opens `spec`: "PTY" (a new pseudo-terminal; its slave path in path()), "udp:127.0.0.1:PORT" (datagrams
+  /// to a loopback address; other hosts are refused), or a file name: an OutputFile (host_sim/host_io.hpp),
+  /// so a regular file appears when Finish() succeeds and a terminal, FIFO or device is written through.
+  /// nullptr with `error`.
   static std::unique_ptr<TelemetryPort> Open(const std::string& spec, const drivers::Clock& clock,
                                              std::uint32_t baud, std::string& error);
   ~TelemetryPort() override;
@@ -52,8 +52,9 @@ class TelemetryPort final : public drivers::Uart {
 
   Kind kind_;
   int fd_ = -1;
-  std::unique_ptr<OutputFile> file_;  // kFile; fd_ is its descriptor, written unbuffered so errors show at once
-  int write_errno_ = 0;               // kFile: the first write error
+  std::unique_ptr<OutputFile>
+      file_;             // kFile; fd_ is its descriptor, written unbuffered so errors show at once
+  int write_errno_ = 0;  // kFile: the first write error
   std::string path_;
   unsigned char addr_[16] = {};  // sockaddr_in for kUdp
   const drivers::Clock& clock_;

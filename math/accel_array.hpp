@@ -1,5 +1,5 @@
-// Gyro-free accelerometer-array decoder (Parsa, Angeles & Misra, "Rigid-body pose and twist estimation using an
-// accelerometer array", Archive of Applied Mechanics 74, 2004).
+// Gyro-free accelerometer-array decoder (Parsa, Angeles & Misra, "Rigid-body pose and twist estimation using
+// an accelerometer array", Archive of Applied Mechanics 74, 2004).
 //
 // N >= 4 triaxial accelerometers at non-coplanar body positions r_i sense, on a rigid body,
 //
@@ -13,22 +13,21 @@
 //   Ws = 0.5 (W + W^T) = omega omega^T - |omega|^2 I           (symmetric part)
 //   sp = 0.5 trace(Ws) = -|omega|^2,   |omega_k| = sqrt(Ws_kk - sp)
 //
-// The symmetric part is quadratic in omega, so one sample fixes omega only up to its overall sign. The decoder
-// takes the relative signs (and, for full float precision, the small components) from the off-diagonal terms
-// Ws_ij = omega_i omega_j of the dominant axis, and the overall sign from the previous estimate propagated by
-// alpha dt; a small state machine (AccelArraySign: resolved, held, unknown) says how far that sign can be
-// trusted. See docs/accel_array.md for the method, the state machine, the noise study and where sign
-// resolution fails.
+// The symmetric part is quadratic in omega, so one sample fixes omega only up to its overall sign. The
+// decoder takes the relative signs (and, for full float precision, the small components) from the
+// off-diagonal terms Ws_ij = omega_i omega_j of the dominant axis, and the overall sign from the previous
+// estimate propagated by alpha dt; a small state machine (AccelArraySign: resolved, held, unknown) says how
+// far that sign can be trusted. See docs/accel_array.md for the method, the state machine, the noise study
+// and where sign resolution fails.
 //
 // Pure math: no heap, no I/O, fixed-size Eigen; float on target, double on host as reference.
 #pragma once
 
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <array>
 #include <cmath>
 #include <cstdint>
-
-#include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 
 #include "math/result.hpp"
 
@@ -37,12 +36,13 @@ namespace tn::math {
 /// Errors from building or running an AccelArrayDecoder.
 enum class AccelArrayError : uint8_t {
   kNone = 0,
-  kNonFinitePosition,    ///< a position (or rotation) entry is NaN or infinite
-  kCoplanarLayout,       ///< positions are coplanar, collinear or coincident (R R^T singular or ill-conditioned)
-  kBadRotation,          ///< a mounting rotation is not orthonormal with det +1 (tolerance 1e-3)
-  kBadPseudoInverse,     ///< explicit P is non-finite, rank-deficient, or R P is far from I (max |R P - I| > 0.25)
-  kNonFiniteInput,       ///< a specific-force sample is NaN or infinite (decoder state unchanged)
-  kBadTimeStep,          ///< dt_s is negative or not finite (decoder state unchanged)
+  kNonFinitePosition,  ///< a position (or rotation) entry is NaN or infinite
+  kCoplanarLayout,    ///< positions are coplanar, collinear or coincident (R R^T singular or ill-conditioned)
+  kBadRotation,       ///< a mounting rotation is not orthonormal with det +1 (tolerance 1e-3)
+  kBadPseudoInverse,  ///< explicit P is non-finite, rank-deficient, or R P is far from I (max |R P - I| >
+                      ///< 0.25)
+  kNonFiniteInput,    ///< a specific-force sample is NaN or infinite (decoder state unchanged)
+  kBadTimeStep,       ///< dt_s is negative or not finite (decoder state unchanged)
 };
 
 /// Human-readable text for an AccelArrayError (static storage).
@@ -58,8 +58,10 @@ enum class AccelArraySign : uint8_t {
   /// resolved in this state.
   kUnknown = 0,
   /// The sign is known: either (turning) the rate along the trusted prediction is above the floor and the
-  /// decoded omega follows the prediction, or (at rest) the measured |omega|^2 stayed at or below the floor for
-  /// rest_time_s, so omega is indistinguishable from zero, its sign does not matter and the reference is set to
+  /// decoded omega follows the prediction, or (at rest) the measured |omega|^2 stayed at or below the floor
+  /// for
+  /// rest_time_s, so omega is indistinguishable from zero, its sign does not matter and the reference is set
+  /// to
   /// zero; it stays "resolved from rest" until a rate rises above the floor, which the alpha-propagated
   /// reference then tracks from zero. The decoder starts here (it assumes it is switched on at rest), and
   /// Reset() returns here.
@@ -74,21 +76,21 @@ enum class AccelArraySign : uint8_t {
 /// Tunables of the decoder's sign resolution.
 template <typename T>
 struct AccelArrayParams {
-  /// Noise floor of the entries of M = Ws - sp I = omega omega^T, (rad/s)^2. The overall sign is resolved when
-  /// the rate along the prediction satisfies (omega . u_hat)^2 > floor, and component k when, in addition,
-  /// omega_k^2 > floor. Rule of thumb: 3 sigma of one symmetric-part entry, about
-  /// 3 sigma_accel_mps2 * sqrt(sum_i P_ik^2) / sqrt(2); 5 mg per axis on the 100 mm cube gives about 1.0.
-  /// The default suits noise-free or float-rounding-only data.
+  /// Noise floor of the entries of M = Ws - sp I = omega omega^T, (rad/s)^2. The overall sign is resolved
+  /// when the rate along the prediction satisfies (omega . u_hat)^2 > floor, and component k when, in
+  /// addition, omega_k^2 > floor. Rule of thumb: 3 sigma of one symmetric-part entry, about 3
+  /// sigma_accel_mps2 * sqrt(sum_i P_ik^2) / sqrt(2); 5 mg per axis on the 100 mm cube gives about 1.0. The
+  /// default suits noise-free or float-rounding-only data.
   T omega_sq_floor_radps2 = T(1e-4);
   /// The prediction (previous rate + alpha dt) must be at least this long to fix the overall sign, rad/s:
   /// above the noise of the alpha dt increments (5 mg on the 100 mm cube at 200 Hz: about 3 x 0.35 x 0.005).
   /// The default only rejects a prediction made of rounding noise.
   T prediction_floor_radps = T(1e-6);
-  /// The measured |omega|^2 must stay at or below omega_sq_floor_radps2 this long, s, for the array to count as
-  /// at rest (AccelArraySign::kResolved from rest: the sign reference is set to zero, and set to zero again
-  /// after every further rest_time_s of rest). Longer than a pass through zero of a fast motion (2 sqrt(floor) /
-  /// |alpha|: 0.16 s at 12.6 rad/s^2 with the 5 mg floor), short enough that a rest is seen at once. 0: every
-  /// sample at or below the floor counts as rest.
+  /// The measured |omega|^2 must stay at or below omega_sq_floor_radps2 this long, s, for the array to count
+  /// as at rest (AccelArraySign::kResolved from rest: the sign reference is set to zero, and set to zero
+  /// again after every further rest_time_s of rest). Longer than a pass through zero of a fast motion (2
+  /// sqrt(floor) / |alpha|: 0.16 s at 12.6 rad/s^2 with the 5 mg floor), short enough that a rest is seen at
+  /// once. 0: every sample at or below the floor counts as rest.
   T rest_time_s = T(0.25);
 };
 
@@ -101,8 +103,9 @@ struct AccelArrayMotion {
   Vec3 alpha_radps2 = Vec3::Zero();     ///< angular acceleration, body frame, rad/s^2
   Vec3 omega_radps = Vec3::Zero();      ///< angular rate with resolved signs, body frame, rad/s
   Vec3 omega_abs_radps = Vec3::Zero();  ///< |omega_k| = sqrt(max(0, Ws_kk - sp)) (original formula), rad/s
-  /// M = Ws - sp I, the measured omega omega^T (rad/s)^2, diagonal NOT clamped: linear in the readings, so its
-  /// noise is zero-mean at every rate and it carries no sign ambiguity (the INS array-rate aiding uses it).
+  /// M = Ws - sp I, the measured omega omega^T (rad/s)^2, diagonal NOT clamped: linear in the readings, so
+  /// its noise is zero-mean at every rate and it carries no sign ambiguity (the INS array-rate aiding uses
+  /// it).
   Mat3 omega_outer_radps2 = Mat3::Zero();
   /// Per component: true when the sign of omega_k is determined (overall sign supported by the prediction
   /// above the floor, and omega_k^2 above the floor). False components are below the noise floor or carry a
@@ -122,17 +125,17 @@ class AccelArrayDecoder {
  public:
   using Vec3 = Eigen::Matrix<T, 3, 1>;
   using Mat3 = Eigen::Matrix<T, 3, 3>;
-  using MatP = Eigen::Matrix<T, N, 3>;   ///< pseudo-inverse P, N x 3
-  using MatR = Eigen::Matrix<T, 3, N>;   ///< positions R (columns r_i - centroid), 3 x N
+  using MatP = Eigen::Matrix<T, N, 3>;  ///< pseudo-inverse P, N x 3
+  using MatR = Eigen::Matrix<T, 3, N>;  ///< positions R (columns r_i - centroid), 3 x N
   using Positions = std::array<Vec3, N>;
   using Rotations = std::array<Mat3, N>;
 
   AccelArrayDecoder() = default;  ///< unusable placeholder (P = 0); build with Create / FromPseudoInverse
 
-  /// Builds a decoder from sensor positions r_body_m (body frame, metres, any origin: the centroid is removed)
-  /// and optional mounting rotations C_body_from_sensor (nullptr: every sensor is aligned with the body axes).
-  /// Computes P = pinv(R) once. Errors: kNonFinitePosition, kCoplanarLayout (smallest eigenvalue of R R^T below
-  /// 1e-6 of the largest, or all positions coincident), kBadRotation.
+  /// Builds a decoder from sensor positions r_body_m (body frame, metres, any origin: the centroid is
+  /// removed) and optional mounting rotations C_body_from_sensor (nullptr: every sensor is aligned with the
+  /// body axes). Computes P = pinv(R) once. Errors: kNonFinitePosition, kCoplanarLayout (smallest eigenvalue
+  /// of R R^T below 1e-6 of the largest, or all positions coincident), kBadRotation.
   static Result<AccelArrayDecoder, AccelArrayError> Create(const Positions& r_body_m,
                                                            const Rotations* r_body_from_sensor = nullptr,
                                                            const AccelArrayParams<T>& params = {});
@@ -141,9 +144,9 @@ class AccelArrayDecoder {
   /// positions). P is used as given apart from removing its component along (1,...,1), which multiplies the
   /// zero-sum relative readings by zero anyway (so A P = F P exactly). Errors: kNonFinitePosition,
   /// kCoplanarLayout, kBadRotation, kBadPseudoInverse (non-finite, or max |R P - I| > 0.25).
-  static Result<AccelArrayDecoder, AccelArrayError> FromPseudoInverse(const Positions& r_body_m, const MatP& P,
-                                                                      const Rotations* r_body_from_sensor = nullptr,
-                                                                      const AccelArrayParams<T>& params = {});
+  static Result<AccelArrayDecoder, AccelArrayError> FromPseudoInverse(
+      const Positions& r_body_m, const MatP& P, const Rotations* r_body_from_sensor = nullptr,
+      const AccelArrayParams<T>& params = {});
 
   /// Decodes one sample: specific_force_mps2[i] is sensor i's reading in its own frame (body frame when no
   /// rotations were given), m/s^2; dt_s is the time since the previous sample (0 allowed: no propagation).
@@ -192,19 +195,19 @@ class AccelArrayDecoder {
   AccelArrayParams<T> params_{};
   Vec3 omega_ref_radps_ = Vec3::Zero();  // starts at rest
   Vec3 alpha_prev_radps2_ = Vec3::Zero();
-  T rest_elapsed_s_ = T(0);  // time the measured |omega|^2 has stayed at or below the floor (since the last zeroing)
-  bool sign_known_ = true;   // the reference's sign is not a guess
-  bool at_rest_ = true;      // a rest was seen and no rate has risen above the floor since
+  T rest_elapsed_s_ =
+      T(0);  // time the measured |omega|^2 has stayed at or below the floor (since the last zeroing)
+  bool sign_known_ = true;  // the reference's sign is not a guess
+  bool at_rest_ = true;     // a rest was seen and no rate has risen above the floor since
   AccelArraySign sign_ = AccelArraySign::kResolved;
 };
 
 /// Forward model (for tools and tests of callers): sensor readings in body frame for a rigid-body motion,
 /// f_i = a_c + alpha x r_i + omega x (omega x r_i), with r_i relative to the centroid.
 template <typename T, int N>
-std::array<Eigen::Matrix<T, 3, 1>, N> AccelArrayForward(const std::array<Eigen::Matrix<T, 3, 1>, N>& r_centred_m,
-                                                         const Eigen::Matrix<T, 3, 1>& a_c_mps2,
-                                                         const Eigen::Matrix<T, 3, 1>& alpha_radps2,
-                                                         const Eigen::Matrix<T, 3, 1>& omega_radps) {
+std::array<Eigen::Matrix<T, 3, 1>, N> AccelArrayForward(
+    const std::array<Eigen::Matrix<T, 3, 1>, N>& r_centred_m, const Eigen::Matrix<T, 3, 1>& a_c_mps2,
+    const Eigen::Matrix<T, 3, 1>& alpha_radps2, const Eigen::Matrix<T, 3, 1>& omega_radps) {
   std::array<Eigen::Matrix<T, 3, 1>, N> f;
   for (int i = 0; i < N; ++i) {
     const auto& r = r_centred_m[static_cast<size_t>(i)];
@@ -223,7 +226,8 @@ std::array<Eigen::Matrix<T, 3, 1>, 4> CubeArrayPositions(T side_m) {
 }
 
 // ---------------------------------------------------------------------------------------------------------------
-// Implementation (header-only template; explicit instantiations for <float,4> and <double,4> in accel_array.cpp).
+// Implementation (header-only template; explicit instantiations for <float,4> and <double,4> in
+// accel_array.cpp).
 
 template <typename T, int N>
 AccelArrayError AccelArrayDecoder<T, N>::Prepare(const Positions& r_body_m, const Rotations* rot,
@@ -262,9 +266,8 @@ AccelArrayError AccelArrayDecoder<T, N>::Prepare(const Positions& r_body_m, cons
 }
 
 template <typename T, int N>
-Result<AccelArrayDecoder<T, N>, AccelArrayError> AccelArrayDecoder<T, N>::Create(const Positions& r_body_m,
-                                                                                 const Rotations* rot,
-                                                                                 const AccelArrayParams<T>& params) {
+Result<AccelArrayDecoder<T, N>, AccelArrayError> AccelArrayDecoder<T, N>::Create(
+    const Positions& r_body_m, const Rotations* rot, const AccelArrayParams<T>& params) {
   AccelArrayDecoder d;
   const AccelArrayError e = Prepare(r_body_m, rot, &d);
   if (e != AccelArrayError::kNone) return e;
@@ -304,7 +307,8 @@ Result<AccelArrayMotion<T>, AccelArrayError> AccelArrayDecoder<T, N>::Decode(
   T F[3][N];
   for (int i = 0; i < N; ++i) {
     const T* f = specific_force_mps2[static_cast<size_t>(i)].data();
-    if (!std::isfinite(f[0]) || !std::isfinite(f[1]) || !std::isfinite(f[2])) return AccelArrayError::kNonFiniteInput;
+    if (!std::isfinite(f[0]) || !std::isfinite(f[1]) || !std::isfinite(f[2]))
+      return AccelArrayError::kNonFiniteInput;
     if (has_rotations_) {
       const T* C = rot_[static_cast<size_t>(i)].data();  // column-major: C(j, c) = C[j + 3 c]
       for (int j = 0; j < 3; ++j) F[j][i] = C[j] * f[0] + C[j + 3] * f[1] + C[j + 6] * f[2];
@@ -403,9 +407,10 @@ Result<AccelArrayMotion<T>, AccelArrayError> AccelArrayDecoder<T, N>::Decode(
   out.omega_radps = v;
 
   // Sign state machine (AccelArraySign, docs/accel_array.md "Sign resolution"). Rest and "clear rate" are
-  // judged on the measured |omega|^2 = trace(M) = -sp, which is linear in the readings (zero-mean noise, unlike
-  // the clamped magnitudes) and independent of the prediction, so noise at rest can neither fake a clear rate
-  // (4 floor is about 10 sigma of -sp for the floor's 3-sigma rule) nor stop a rest from being seen.
+  // judged on the measured |omega|^2 = trace(M) = -sp, which is linear in the readings (zero-mean noise,
+  // unlike the clamped magnitudes) and independent of the prediction, so noise at rest can neither fake a
+  // clear rate (4 floor is about 10 sigma of -sp for the floor's 3-sigma rule) nor stop a rest from being
+  // seen.
   if (along) {
     // Turning, sign from the prediction: the decoded rate is the next reference.
     omega_ref_radps_ = v;
@@ -419,9 +424,9 @@ Result<AccelArrayMotion<T>, AccelArrayError> AccelArrayDecoder<T, N>::Decode(
     rest_elapsed_s_ = T(0);
   } else {
     // Below the floor: keep integrating alpha (a noisy sub-floor rate would randomise the reference). Once
-    // the rate has stayed at or below the floor for rest_time_s the array is at rest: omega is zero within the
-    // noise, so the reference restarts from zero (which also ends a guessed sign and bounds the random walk
-    // of integrated alpha noise over a long rest).
+    // the rate has stayed at or below the floor for rest_time_s the array is at rest: omega is zero within
+    // the noise, so the reference restarts from zero (which also ends a guessed sign and bounds the random
+    // walk of integrated alpha noise over a long rest).
     omega_ref_radps_ = Vec3(pred[0], pred[1], pred[2]);
     rest_elapsed_s_ = w2 > floor ? T(0) : rest_elapsed_s_ + dt_s;
     if (rest_elapsed_s_ >= params_.rest_time_s) {
@@ -440,7 +445,8 @@ Result<AccelArrayMotion<T>, AccelArrayError> AccelArrayDecoder<T, N>::Decode(
   }
   out.sign = sign_;
   const bool turning_resolved = along && sign_known_;
-  for (int k = 0; k < 3; ++k) out.omega_resolved[static_cast<size_t>(k)] = turning_resolved && v(k) * v(k) > floor;
+  for (int k = 0; k < 3; ++k)
+    out.omega_resolved[static_cast<size_t>(k)] = turning_resolved && v(k) * v(k) > floor;
   alpha_prev_radps2_ = out.alpha_radps2;
   return out;
 }

@@ -83,9 +83,10 @@ T ApplyPositionError_mps(const PositionErrorTable<T>* table, T ias_mps, bool* cl
 }
 
 template <typename T>
-Result<AirDataOutput<T>, AirDataError> ComputeAirData(const AirDataInput<T>& in, const AirDataParams<T>& params) {
-  if (!AllFinite(in.static_Pa) || !AllFinite(in.diff_Pa) || !AllFinite(in.temperature_K) || !AllFinite(in.qnh_Pa) ||
-      (in.has_rh && !AllFinite(in.rh_pct))) {
+Result<AirDataOutput<T>, AirDataError> ComputeAirData(const AirDataInput<T>& in,
+                                                      const AirDataParams<T>& params) {
+  if (!AllFinite(in.static_Pa) || !AllFinite(in.diff_Pa) || !AllFinite(in.temperature_K) ||
+      !AllFinite(in.qnh_Pa) || (in.has_rh && !AllFinite(in.rh_pct))) {
     return AirDataError::kNotFinite;
   }
   if (!AllFinite(params.min_qc_Pa) || !(params.min_qc_Pa >= T(0)) || !(params.recovery_factor >= T(0)) ||
@@ -95,7 +96,8 @@ Result<AirDataOutput<T>, AirDataError> ComputeAirData(const AirDataInput<T>& in,
   if (params.position_error != nullptr && !ValidatePositionErrorTable(*params.position_error)) {
     return AirDataError::kBadPositionErrorTable;
   }
-  if (!(in.temperature_K >= T(150)) || !(in.temperature_K <= T(350))) return AirDataError::kTemperatureOutOfRange;
+  if (!(in.temperature_K >= T(150)) || !(in.temperature_K <= T(350)))
+    return AirDataError::kTemperatureOutOfRange;
   if (in.has_rh && (!(in.rh_pct >= T(0)) || !(in.rh_pct <= T(100)))) return AirDataError::kHumidityOutOfRange;
   if (!(in.qnh_Pa >= T(80000)) || !(in.qnh_Pa <= T(110000))) return AirDataError::kQnhOutOfRange;
 
@@ -123,8 +125,8 @@ Result<AirDataOutput<T>, AirDataError> ComputeAirData(const AirDataInput<T>& in,
   }
   out.ias_mps = CasFromQc_mps(qc);
   bool clamped = false;
-  out.cas_mps = out.airspeed_valid ? ApplyPositionError_mps(params.position_error, out.ias_mps, &clamped)
-                                   : out.ias_mps;
+  out.cas_mps =
+      out.airspeed_valid ? ApplyPositionError_mps(params.position_error, out.ias_mps, &clamped) : out.ias_mps;
   if (clamped) out.warnings |= kWarnPositionErrorClamped;
   if (out.cas_mps < T(0)) out.cas_mps = T(0);
   const T qc_corrected = QcFromCas_Pa(out.cas_mps);
@@ -139,12 +141,15 @@ Result<AirDataOutput<T>, AirDataError> ComputeAirData(const AirDataInput<T>& in,
   out.rho_kgpm3 = rho_dry;
   out.virtual_temp_K = out.oat_K;
   if (in.has_rh) {
-    const Result<T, humidity::HumidityError> e = humidity::VapourPressure_Pa(in.static_Pa, out.oat_K, in.rh_pct);
+    const Result<T, humidity::HumidityError> e =
+        humidity::VapourPressure_Pa(in.static_Pa, out.oat_K, in.rh_pct);
     if (!e.ok()) {
-      return e.error() == humidity::HumidityError::kTemperatureOutOfRange ? AirDataError::kTemperatureOutOfRange
-                                                                          : AirDataError::kHumidityOutOfRange;
+      return e.error() == humidity::HumidityError::kTemperatureOutOfRange
+                 ? AirDataError::kTemperatureOutOfRange
+                 : AirDataError::kHumidityOutOfRange;
     }
-    const Result<T, humidity::HumidityError> rho = humidity::MoistAirDensity_kgpm3(in.static_Pa, out.oat_K, *e);
+    const Result<T, humidity::HumidityError> rho =
+        humidity::MoistAirDensity_kgpm3(in.static_Pa, out.oat_K, *e);
     const Result<T, humidity::HumidityError> tv = humidity::VirtualTemperature_K(in.static_Pa, out.oat_K, *e);
     if (!rho.ok() || !tv.ok()) return AirDataError::kHumidityOutOfRange;
     out.vapour_pressure_Pa = *e;
@@ -169,28 +174,36 @@ Result<AirDataOutput<T>, AirDataError> ComputeAirData(const AirDataInput<T>& in,
 
 const char* AirDataErrorMessage(AirDataError e) {
   switch (e) {
-    case AirDataError::kNotFinite: return "input is not a finite number";
+    case AirDataError::kNotFinite:
+      return "input is not a finite number";
     case AirDataError::kStaticPressureOutOfRange:
       return "static pressure must be positive and within the standard atmosphere (-5 km .. 84 km)";
-    case AirDataError::kTemperatureOutOfRange: return "temperature outside 150..350 K";
-    case AirDataError::kHumidityOutOfRange: return "relative humidity outside 0..100 % (or vapour pressure >= static)";
-    case AirDataError::kQnhOutOfRange: return "QNH outside 800..1100 hPa";
-    case AirDataError::kSupersonic: return "differential pressure implies supersonic flow (Mach >= max); not subsonic";
-    case AirDataError::kBadPositionErrorTable: return "position-error table not strictly increasing or not finite";
-    case AirDataError::kBadParams: return "bad air-data parameters";
+    case AirDataError::kTemperatureOutOfRange:
+      return "temperature outside 150..350 K";
+    case AirDataError::kHumidityOutOfRange:
+      return "relative humidity outside 0..100 % (or vapour pressure >= static)";
+    case AirDataError::kQnhOutOfRange:
+      return "QNH outside 800..1100 hPa";
+    case AirDataError::kSupersonic:
+      return "differential pressure implies supersonic flow (Mach >= max); not subsonic";
+    case AirDataError::kBadPositionErrorTable:
+      return "position-error table not strictly increasing or not finite";
+    case AirDataError::kBadParams:
+      return "bad air-data parameters";
   }
   return "unknown air-data error";
 }
 
-#define TN_AIR_INSTANTIATE(T)                                                                          \
-  template T MachFromQc<T>(T, T);                                                                      \
-  template T QcFromMach_Pa<T>(T, T);                                                                   \
-  template T CasFromQc_mps<T>(T);                                                                      \
-  template T QcFromCas_Pa<T>(T);                                                                       \
-  template T OatFromTat_K<T>(T, T, T);                                                                 \
-  template bool ValidatePositionErrorTable<T>(const PositionErrorTable<T>&);                          \
-  template T ApplyPositionError_mps<T>(const PositionErrorTable<T>*, T, bool*);                        \
-  template Result<AirDataOutput<T>, AirDataError> ComputeAirData<T>(const AirDataInput<T>&, const AirDataParams<T>&);
+#define TN_AIR_INSTANTIATE(T)                                                               \
+  template T MachFromQc<T>(T, T);                                                           \
+  template T QcFromMach_Pa<T>(T, T);                                                        \
+  template T CasFromQc_mps<T>(T);                                                           \
+  template T QcFromCas_Pa<T>(T);                                                            \
+  template T OatFromTat_K<T>(T, T, T);                                                      \
+  template bool ValidatePositionErrorTable<T>(const PositionErrorTable<T>&);                \
+  template T ApplyPositionError_mps<T>(const PositionErrorTable<T>*, T, bool*);             \
+  template Result<AirDataOutput<T>, AirDataError> ComputeAirData<T>(const AirDataInput<T>&, \
+                                                                    const AirDataParams<T>&);
 
 TN_AIR_INSTANTIATE(float)
 TN_AIR_INSTANTIATE(double)

@@ -68,14 +68,19 @@ template class ZeroOffsetCalibrator<double>;
 
 const char* ZeroCalErrorMessage(ZeroCalError e) {
   switch (e) {
-    case ZeroCalError::kNotFinite: return "differential sensor gave a non-finite sample";
-    case ZeroCalError::kNotEnoughSamples: return "airspeed zero not set: too few samples";
+    case ZeroCalError::kNotFinite:
+      return "differential sensor gave a non-finite sample";
+    case ZeroCalError::kNotEnoughSamples:
+      return "airspeed zero not set: too few samples";
     case ZeroCalError::kNotSteady:
-      return "airspeed zero not set: readings not steady (air moving over the pitot?); cover the pitot and retry";
-    case ZeroCalError::kDrifting: return "airspeed zero not set: reading drifting (sensor warming up?); retry";
+      return "airspeed zero not set: readings not steady (air moving over the pitot?); cover the pitot and "
+             "retry";
+    case ZeroCalError::kDrifting:
+      return "airspeed zero not set: reading drifting (sensor warming up?); retry";
     case ZeroCalError::kOffsetTooLarge:
       return "airspeed zero not set: offset beyond sensor spec (blocked or pressurised line, faulty sensor?)";
-    case ZeroCalError::kFull: return "zero calibration buffer full";
+    case ZeroCalError::kFull:
+      return "zero calibration buffer full";
   }
   return "unknown zero-calibration error";
 }
@@ -95,8 +100,8 @@ T CompensatePressure_Pa(const PressureTempComp<T>& comp, PressureCompHook<T> hoo
 
 template float ApplyTempComp_Pa<float>(const PressureTempComp<float>&, float, float);
 template double ApplyTempComp_Pa<double>(const PressureTempComp<double>&, double, double);
-template float CompensatePressure_Pa<float>(const PressureTempComp<float>&, PressureCompHook<float>, const void*,
-                                            float, float);
+template float CompensatePressure_Pa<float>(const PressureTempComp<float>&, PressureCompHook<float>,
+                                            const void*, float, float);
 template double CompensatePressure_Pa<double>(const PressureTempComp<double>&, PressureCompHook<double>,
                                               const void*, double, double);
 

@@ -1,6 +1,6 @@
-// Pressure-sensor handling for the air-data computer: zero-offset calibration of the differential (pitot-static)
-// sensor at power-up, and temperature-compensation hooks for the static and differential sensors.
-// Pure math: samples arrive as arguments, no clock, no bus.
+// Pressure-sensor handling for the air-data computer: zero-offset calibration of the differential
+// (pitot-static) sensor at power-up, and temperature-compensation hooks for the static and differential
+// sensors. Pure math: samples arrive as arguments, no clock, no bus.
 #pragma once
 
 #include <cstdint>
@@ -10,15 +10,15 @@
 namespace tn::math::air {
 
 enum class ZeroCalError : uint8_t {
-  kNotFinite = 1,        // a sample was NaN/inf (it is rejected; calibration continues)
-  kNotEnoughSamples = 2, // Finish() before min_samples were collected
-  kNotSteady = 3,        // standard deviation above max_std_Pa: air moving over the pitot (wind, prop wash,
-                         // taxiing) or a leaking line; zero not taken, cover the pitot and retry
-  kDrifting = 4,         // mean of the second half differs from the first half by more than max_drift_Pa
-                         // (sensor still warming up or a gust built up): retry later
-  kOffsetTooLarge = 5,   // |mean| above max_offset_Pa: beyond the sensor's offset specification, suspect a
-                         // blocked/pressurised line or a faulty sensor
-  kFull = 6,             // more than kMaxSamples offered; extra samples ignored (call Finish())
+  kNotFinite = 1,         // a sample was NaN/inf (it is rejected; calibration continues)
+  kNotEnoughSamples = 2,  // Finish() before min_samples were collected
+  kNotSteady = 3,         // standard deviation above max_std_Pa: air moving over the pitot (wind, prop wash,
+                          // taxiing) or a leaking line; zero not taken, cover the pitot and retry
+  kDrifting = 4,          // mean of the second half differs from the first half by more than max_drift_Pa
+                          // (sensor still warming up or a gust built up): retry later
+  kOffsetTooLarge = 5,    // |mean| above max_offset_Pa: beyond the sensor's offset specification, suspect a
+                          // blocked/pressurised line or a faulty sensor
+  kFull = 6,              // more than kMaxSamples offered; extra samples ignored (call Finish())
 };
 
 template <typename T>
@@ -32,14 +32,14 @@ struct ZeroCalParams {
 /// Result of a successful zero calibration.
 template <typename T>
 struct ZeroCalResult {
-  T offset_Pa;      // subtract from every raw differential reading
-  T std_Pa;         // sample standard deviation during calibration
+  T offset_Pa;  // subtract from every raw differential reading
+  T std_Pa;     // sample standard deviation during calibration
   uint32_t samples;
 };
 
-/// Power-up zero-offset calibration of the differential sensor with still air: averages readings (Welford), checks
-/// they were steady (standard deviation and first-half/second-half drift) and that the offset is plausible.
-/// Bounded: at most kMaxSamples samples are used; no heap.
+/// Power-up zero-offset calibration of the differential sensor with still air: averages readings (Welford),
+/// checks they were steady (standard deviation and first-half/second-half drift) and that the offset is
+/// plausible. Bounded: at most kMaxSamples samples are used; no heap.
 template <typename T>
 class ZeroOffsetCalibrator {
  public:
@@ -50,8 +50,9 @@ class ZeroOffsetCalibrator {
   /// Adds one raw differential-pressure sample (Pa). Errors: kNotFinite (sample ignored), kFull (ignored).
   [[nodiscard]] ZeroCalError AddSample(T raw_diff_Pa);
 
-  /// Finishes: offset on success; on error no offset is produced (keep the stored one). The drift check compares
-  /// the mean of the first half of the 64-sample blocks with that of the second half (needs >= 65 samples).
+  /// Finishes: offset on success; on error no offset is produced (keep the stored one). The drift check
+  /// compares the mean of the first half of the 64-sample blocks with that of the second half (needs >= 65
+  /// samples).
   Result<ZeroCalResult<T>, ZeroCalError> Finish() const;
 
   void Reset();
@@ -81,14 +82,14 @@ const char* ZeroCalErrorMessage(ZeroCalError e);
 /// The default is the identity. Fill it from a calibration run, or replace the whole model by a hook.
 template <typename T>
 struct PressureTempComp {
-  T ref_K = T(298.15);     // reference temperature of the calibration, K
-  T offset_Pa = T(0);      // offset at ref_K, Pa
-  T offset_tc_PapK = T(0); // offset temperature coefficient, Pa/K
-  T gain_tc_perK = T(0);   // span (gain) temperature coefficient, 1/K
+  T ref_K = T(298.15);      // reference temperature of the calibration, K
+  T offset_Pa = T(0);       // offset at ref_K, Pa
+  T offset_tc_PapK = T(0);  // offset temperature coefficient, Pa/K
+  T gain_tc_perK = T(0);    // span (gain) temperature coefficient, 1/K
 };
 
-/// Hook type for a user-supplied compensation model: returns compensated pressure from raw pressure and sensor
-/// temperature; `ctx` is the user's model state. Must be pure (no I/O).
+/// Hook type for a user-supplied compensation model: returns compensated pressure from raw pressure and
+/// sensor temperature; `ctx` is the user's model state. Must be pure (no I/O).
 template <typename T>
 using PressureCompHook = T (*)(T raw_Pa, T sensor_temp_K, const void* ctx);
 

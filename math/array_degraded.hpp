@@ -1,10 +1,10 @@
 // Degraded accelerometer-array decode: the rigid-body specific force at the array centroid, and the angular
 // acceleration, from the array's accelerometers with one left out, given the angular rate from the gyros.
-// On a rigid body each accelerometer at r_i (from the centroid) senses f_i = a_c + alpha x r_i + w x (w x r_i),
-// i.e. f_i - w x (w x r_i) = a_c - [r_i]x alpha: 3 equations per sensor for the 6 unknowns (a_c, alpha). Three
-// non-collinear sensors give 9 equations, solved by least squares (6x6 normal equations, LDLT). Without the
-// fourth sensor the array cannot give the angular rate itself (the gyro-free decode needs all four), so the
-// rate comes from the gyros. Pure, fixed size, no heap.
+// On a rigid body each accelerometer at r_i (from the centroid) senses f_i = a_c + alpha x r_i + w x (w x
+// r_i), i.e. f_i - w x (w x r_i) = a_c - [r_i]x alpha: 3 equations per sensor for the 6 unknowns (a_c,
+// alpha). Three non-collinear sensors give 9 equations, solved by least squares (6x6 normal equations, LDLT).
+// Without the fourth sensor the array cannot give the angular rate itself (the gyro-free decode needs all
+// four), so the rate comes from the gyros. Pure, fixed size, no heap.
 #pragma once
 
 #include <Eigen/Dense>
@@ -27,13 +27,13 @@ struct DegradedArraySample {
   Eigen::Matrix<T, 3, 1> alpha_radps2;  ///< angular acceleration, body frame, rad/s^2
 };
 
-/// `r_m`: positions relative to the full array's centroid (columns, body frame, m); `f_mps2`: body-frame readings
-/// of every sensor (the one at `skip` is ignored, it may be NaN); `omega_radps`: body rate from the gyros.
+/// `r_m`: positions relative to the full array's centroid (columns, body frame, m); `f_mps2`: body-frame
+/// readings of every sensor (the one at `skip` is ignored, it may be NaN); `omega_radps`: body rate from the
+/// gyros.
 template <typename T, int N>
-Result<DegradedArraySample<T>, DegradedArrayError> DecodeArrayWithout(const Eigen::Matrix<T, 3, N>& r_m,
-                                                                     const std::array<Eigen::Matrix<T, 3, 1>, N>& f_mps2,
-                                                                     int skip,
-                                                                     const Eigen::Matrix<T, 3, 1>& omega_radps) {
+Result<DegradedArraySample<T>, DegradedArrayError> DecodeArrayWithout(
+    const Eigen::Matrix<T, 3, N>& r_m, const std::array<Eigen::Matrix<T, 3, 1>, N>& f_mps2, int skip,
+    const Eigen::Matrix<T, 3, 1>& omega_radps) {
   using Vec3 = Eigen::Matrix<T, 3, 1>;
   using Mat3 = Eigen::Matrix<T, 3, 3>;
   if (skip < 0 || skip >= N) return DegradedArrayError::kBadIndex;
@@ -54,7 +54,8 @@ Result<DegradedArraySample<T>, DegradedArrayError> DecodeArrayWithout(const Eige
     atb += a.transpose() * b;
   }
   const Eigen::LDLT<Eigen::Matrix<T, 6, 6>> ldlt(ata);
-  if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || ldlt.vectorD().minCoeff() <= T(1e-9) * ata.trace()) {
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive() ||
+      ldlt.vectorD().minCoeff() <= T(1e-9) * ata.trace()) {
     return DegradedArrayError::kSingular;
   }
   const Eigen::Matrix<T, 6, 1> x = ldlt.solve(atb);

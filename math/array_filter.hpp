@@ -1,48 +1,49 @@
-// Accelerometer-array decoder that uses the dynamics: an extended Kalman filter with the angular rate omega, the
-// angular acceleration alpha and the centroid specific force a_c as states (Skog, Nilsson, Händel & Nehorai,
-// "Inertial sensor arrays, maximum likelihood, and Cramér-Rao bound", IEEE TSP 64(16), 2016, sections II-III:
-// the measurement model; Carlsson, Skog & Jaldén, "Self-calibration of inertial sensor arrays", IEEE Sensors
-// Journal 21(6), 2021: the state-space form with omega propagated by alpha).
+// Accelerometer-array decoder that uses the dynamics: an extended Kalman filter with the angular rate omega,
+// the angular acceleration alpha and the centroid specific force a_c as states (Skog, Nilsson, Händel &
+// Nehorai, "Inertial sensor arrays, maximum likelihood, and Cramér-Rao bound", IEEE TSP 64(16), 2016,
+// sections II-III: the measurement model; Carlsson, Skog & Jaldén, "Self-calibration of inertial sensor
+// arrays", IEEE Sensors Journal 21(6), 2021: the state-space form with omega propagated by alpha).
 //
 // State x = [omega (3), alpha (3), a_c (3)], body frame. Process model over a step dt:
 //
 //   omega <- omega + alpha dt,   alpha <- phi alpha + w_alpha,   a_c <- a_c + w_a,
 //
-// alpha a first-order Gauss-Markov process (phi = exp(-dt / tau); tau = 0: a random walk, phi = 1) driven by a
-// white angular jerk of density q_alpha = alpha_walk^2 ((rad/s^2)^2 / s), so the discrete noise of (omega, alpha)
-// per axis is q_alpha [dt^3/3, dt^2/2; dt^2/2, dt] (exact for the random walk, first order in dt / tau for the
-// Gauss-Markov case), plus an optional omega random walk; a_c is a random walk (q_a = accel_walk^2 dt).
+// alpha a first-order Gauss-Markov process (phi = exp(-dt / tau); tau = 0: a random walk, phi = 1) driven by
+// a white angular jerk of density q_alpha = alpha_walk^2 ((rad/s^2)^2 / s), so the discrete noise of (omega,
+// alpha) per axis is q_alpha [dt^3/3, dt^2/2; dt^2/2, dt] (exact for the random walk, first order in dt / tau
+// for the Gauss-Markov case), plus an optional omega random walk; a_c is a random walk (q_a = accel_walk^2
+// dt).
 //
 // Measurements: every triaxial accelerometer i (position r_i from the centroid of the positions) reads, after
 // its mounting rotation C_body_from_sensor,
 //
 //   f_i = a_c + alpha x r_i + omega x (omega x r_i),
-//   d f_i / d omega = (omega . r_i) I + omega r_i^T - 2 r_i omega^T,  d f_i / d alpha = -[r_i]x,  d f_i / d a_c = I,
+//   d f_i / d omega = (omega . r_i) I + omega r_i^T - 2 r_i omega^T,  d f_i / d alpha = -[r_i]x,  d f_i / d
+//   a_c = I,
 //
 // and, when the array carries gyros (one triaxial gyro per position, e.g. the MIMU4444 board), gyro i reads
-// omega (after the same rotation). All 3N accelerometer readings (and 3N gyro readings) correct the state, one
-// sensor (a 3 x 3 innovation) at a time, each relinearised at the latest estimate.
+// omega (after the same rotation). All 3N accelerometer readings (and 3N gyro readings) correct the state,
+// one sensor (a 3 x 3 innovation) at a time, each relinearised at the latest estimate.
 //
-// Why a filter: one sample's readings fix omega only through the centripetal products omega omega^T, i.e. up to
-// its sign and with a noise that grows as the rate falls (math/accel_array.hpp). Here omega is a state carried by
-// the measured angular acceleration, so its sign comes from the dynamics, and near zero rate the estimate is the
-// integral of alpha (zero-mean noise), not the square root of a noisy square (biased upward). The filter also
-// works on planar arrays (e.g. the 2 mm thick MIMU4444 board): there the readings alone cannot give all of W, but
-// with alpha = d omega / dt the state is observable while the array turns.
+// Why a filter: one sample's readings fix omega only through the centripetal products omega omega^T, i.e. up
+// to its sign and with a noise that grows as the rate falls (math/accel_array.hpp). Here omega is a state
+// carried by the measured angular acceleration, so its sign comes from the dynamics, and near zero rate the
+// estimate is the integral of alpha (zero-mean noise), not the square root of a noisy square (biased upward).
+// The filter also works on planar arrays (e.g. the 2 mm thick MIMU4444 board): there the readings alone
+// cannot give all of W, but with alpha = d omega / dt the state is observable while the array turns.
 //
-// Pure math: no heap, no I/O, fixed-size Eigen, bounded loops; float on the unit, double on the host (reference,
-// tnav decode --filter). See docs/accel_array.md "The array filter".
+// Pure math: no heap, no I/O, fixed-size Eigen, bounded loops; float on the unit, double on the host
+// (reference, tnav decode --filter). See docs/accel_array.md "The array filter".
 #pragma once
 
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <Eigen/LU>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
-
-#include <Eigen/Core>
-#include <Eigen/Cholesky>
-#include <Eigen/Geometry>
-#include <Eigen/LU>
 
 #include "math/result.hpp"
 
@@ -64,26 +65,27 @@ enum class ArrayFilterError : uint8_t {
 const char* ArrayFilterErrorText(ArrayFilterError e);
 
 /// Tunables: noise densities and initial uncertainty. Defaults suit the seed's 100 mm cube (5 mg per axis at
-/// 200 Hz, hand-held motion); docs/accel_array.md "The array filter" gives the values chosen for the MIMU4444 board.
+/// 200 Hz, hand-held motion); docs/accel_array.md "The array filter" gives the values chosen for the MIMU4444
+/// board.
 template <typename T>
 struct ArrayFilterParams {
-  T accel_noise_mps2 = T(0.049);           ///< white noise of one accelerometer axis, 1 sigma, m/s^2 per sample
-  T gyro_noise_radps = T(0.01);            ///< white noise of one gyro axis, 1 sigma, rad/s per sample
-  T alpha_walk_radps2_per_rts = T(100);    ///< angular jerk density sqrt(q_alpha), rad/s^2 per sqrt(s)
-  T alpha_time_constant_s = T(0);          ///< Gauss-Markov time constant of alpha, s (0: random walk)
-  T omega_walk_radps_per_rts = T(0);       ///< extra omega random walk (model error), rad/s per sqrt(s)
-  T accel_walk_mps2_per_rts = T(50);       ///< centroid specific-force random walk, m/s^2 per sqrt(s)
-  T initial_omega_sigma_radps = T(0.01);   ///< 1 sigma of omega at start and after Reset(), rad/s
-  T initial_alpha_sigma_radps2 = T(1);     ///< 1 sigma of alpha at start and after Reset(), rad/s^2
-  T initial_accel_sigma_mps2 = T(20);      ///< 1 sigma of a_c at start and after Reset(), m/s^2
+  T accel_noise_mps2 = T(0.049);         ///< white noise of one accelerometer axis, 1 sigma, m/s^2 per sample
+  T gyro_noise_radps = T(0.01);          ///< white noise of one gyro axis, 1 sigma, rad/s per sample
+  T alpha_walk_radps2_per_rts = T(100);  ///< angular jerk density sqrt(q_alpha), rad/s^2 per sqrt(s)
+  T alpha_time_constant_s = T(0);        ///< Gauss-Markov time constant of alpha, s (0: random walk)
+  T omega_walk_radps_per_rts = T(0);     ///< extra omega random walk (model error), rad/s per sqrt(s)
+  T accel_walk_mps2_per_rts = T(50);     ///< centroid specific-force random walk, m/s^2 per sqrt(s)
+  T initial_omega_sigma_radps = T(0.01);  ///< 1 sigma of omega at start and after Reset(), rad/s
+  T initial_alpha_sigma_radps2 = T(1);    ///< 1 sigma of alpha at start and after Reset(), rad/s^2
+  T initial_accel_sigma_mps2 = T(20);     ///< 1 sigma of a_c at start and after Reset(), m/s^2
   /// A sensor whose reading has an axis at or beyond this magnitude is skipped for the sample (saturation),
   /// m/s^2; 0: no limit.
   T accel_limit_mps2 = T(0);
   /// Same for the gyros, rad/s; 0: no limit.
   T gyro_limit_radps = T(0);
   /// Measurement update: 1 corrects one sensor at a time (a 3 x 3 innovation each, relinearised after each
-  /// sensor: the cheapest form, for the unit); K > 1 runs K Gauss-Newton iterations of the whole update at once
-  /// (iterated EKF in information form, 9 x 9 solves; all sensors linearised at each iterate). 1..8.
+  /// sensor: the cheapest form, for the unit); K > 1 runs K Gauss-Newton iterations of the whole update at
+  /// once (iterated EKF in information form, 9 x 9 solves; all sensors linearised at each iterate). 1..8.
   int update_iterations = 1;
 };
 
@@ -91,17 +93,17 @@ struct ArrayFilterParams {
 template <typename T>
 struct ArrayFilterOutput {
   using Vec3 = Eigen::Matrix<T, 3, 1>;
-  Vec3 a_c_mps2 = Vec3::Zero();              ///< specific force at the centroid of the positions, m/s^2
-  Vec3 alpha_radps2 = Vec3::Zero();          ///< angular acceleration, rad/s^2
-  Vec3 omega_radps = Vec3::Zero();           ///< angular rate, rad/s
-  Vec3 omega_sigma_radps = Vec3::Zero();     ///< 1 sigma of omega per axis, rad/s
-  Vec3 alpha_sigma_radps2 = Vec3::Zero();    ///< 1 sigma of alpha per axis, rad/s^2
-  uint8_t accels_used = 0;                   ///< accelerometers that corrected this sample (others saturated)
-  uint8_t gyros_used = 0;                    ///< gyros that corrected this sample
+  Vec3 a_c_mps2 = Vec3::Zero();            ///< specific force at the centroid of the positions, m/s^2
+  Vec3 alpha_radps2 = Vec3::Zero();        ///< angular acceleration, rad/s^2
+  Vec3 omega_radps = Vec3::Zero();         ///< angular rate, rad/s
+  Vec3 omega_sigma_radps = Vec3::Zero();   ///< 1 sigma of omega per axis, rad/s
+  Vec3 alpha_sigma_radps2 = Vec3::Zero();  ///< 1 sigma of alpha per axis, rad/s^2
+  uint8_t accels_used = 0;                 ///< accelerometers that corrected this sample (others saturated)
+  uint8_t gyros_used = 0;                  ///< gyros that corrected this sample
 };
 
-/// Extended Kalman filter for N triaxial accelerometers (and optionally N triaxial gyros at the same positions),
-/// N >= 2 fixed at compile time; no heap.
+/// Extended Kalman filter for N triaxial accelerometers (and optionally N triaxial gyros at the same
+/// positions), N >= 2 fixed at compile time; no heap.
 template <typename T, int N>
 class ArrayFilter {
   static_assert(N >= 2 && N <= 32, "an array filter needs 2..32 triaxial sensors");
@@ -118,20 +120,23 @@ class ArrayFilter {
 
   ArrayFilter() = default;  ///< unusable placeholder; build with Create
 
-  /// Builds a filter from the sensor positions r_body_m (body frame, m, any origin: a_c refers to their centroid)
-  /// and optional mounting rotations C_body_from_sensor (nullptr: aligned with the body axes; the gyro at
-  /// position i shares rotation i). Starts at rest (omega = alpha = 0, a_c unknown). Errors: kNonFinitePosition,
-  /// kDegenerateLayout, kBadRotation, kBadParams.
-  static Result<ArrayFilter, ArrayFilterError> Create(const Positions& r_body_m, const Rotations* c_body_from_sensor,
+  /// Builds a filter from the sensor positions r_body_m (body frame, m, any origin: a_c refers to their
+  /// centroid) and optional mounting rotations C_body_from_sensor (nullptr: aligned with the body axes; the
+  /// gyro at position i shares rotation i). Starts at rest (omega = alpha = 0, a_c unknown). Errors:
+  /// kNonFinitePosition, kDegenerateLayout, kBadRotation, kBadParams.
+  static Result<ArrayFilter, ArrayFilterError> Create(const Positions& r_body_m,
+                                                      const Rotations* c_body_from_sensor,
                                                       const ArrayFilterParams<T>& params);
 
-  /// One sample: propagates by dt_s (0 allowed: no propagation) and corrects with the N accelerometer readings
-  /// (sensor frames, m/s^2) and, when gyro_radps is not null, the N gyro readings (sensor frames, rad/s).
-  /// Errors: kNonFiniteInput, kBadTimeStep (state unchanged); kDiverged (the filter restarted at rest).
-  Result<ArrayFilterOutput<T>, ArrayFilterError> Update(const Readings& accel_mps2, const Readings* gyro_radps,
-                                                        T dt_s);
+  /// One sample: propagates by dt_s (0 allowed: no propagation) and corrects with the N accelerometer
+  /// readings (sensor frames, m/s^2) and, when gyro_radps is not null, the N gyro readings (sensor frames,
+  /// rad/s). Errors: kNonFiniteInput, kBadTimeStep (state unchanged); kDiverged (the filter restarted at
+  /// rest).
+  Result<ArrayFilterOutput<T>, ArrayFilterError> Update(const Readings& accel_mps2,
+                                                        const Readings* gyro_radps, T dt_s);
 
-  /// Restarts at a known rate (at rest: zero; or a gyro reading) with the initial uncertainties of the params.
+  /// Restarts at a known rate (at rest: zero; or a gyro reading) with the initial uncertainties of the
+  /// params.
   void Reset(const Vec3& omega_radps = Vec3::Zero());
 
   const VecX& state() const { return x_; }
@@ -169,8 +174,8 @@ class ArrayFilter {
 
 template <typename T, int N>
 bool ArrayFilter<T, N>::ParamsOk(const ArrayFilterParams<T>& p) {
-  const T positive[] = {p.accel_noise_mps2,          p.gyro_noise_radps,           p.alpha_walk_radps2_per_rts,
-                        p.accel_walk_mps2_per_rts,   p.initial_omega_sigma_radps, p.initial_alpha_sigma_radps2,
+  const T positive[] = {p.accel_noise_mps2,        p.gyro_noise_radps,          p.alpha_walk_radps2_per_rts,
+                        p.accel_walk_mps2_per_rts, p.initial_omega_sigma_radps, p.initial_alpha_sigma_radps2,
                         p.initial_accel_sigma_mps2};
   for (T v : positive) {
     if (!(v > T(0)) || !std::isfinite(v)) return false;
@@ -238,7 +243,8 @@ template <typename T, int N>
 void ArrayFilter<T, N>::Propagate(T dt_s) {
   if (!(dt_s > T(0))) return;
   const T phi = params_.alpha_time_constant_s > T(0) ? std::exp(-dt_s / params_.alpha_time_constant_s) : T(1);
-  // x <- F x with F = [I dt I 0; 0 phi I 0; 0 0 I]; P <- F P F^T + Q, written out per 3x3 block (F is sparse).
+  // x <- F x with F = [I dt I 0; 0 phi I 0; 0 0 I]; P <- F P F^T + Q, written out per 3x3 block (F is
+  // sparse).
   x_.template segment<3>(0) += dt_s * x_.template segment<3>(3);
   x_.template segment<3>(3) *= phi;
   // Rows: omega rows += dt * alpha rows; alpha rows *= phi. Then the same on the columns.
@@ -272,7 +278,8 @@ void ArrayFilter<T, N>::Correct(const Vec3& innovation, const Eigen::Matrix<T, 3
   const Eigen::Matrix<T, kStates, 3> PHt = P_ * H.transpose();
   Mat3 S = H * PHt;
   for (int k = 0; k < 3; ++k) S(k, k) += r_var;
-  const Mat3 S_inv = S.inverse();  // 3 x 3, symmetric positive definite (r_var > 0): closed-form cofactor inverse
+  const Mat3 S_inv =
+      S.inverse();  // 3 x 3, symmetric positive definite (r_var > 0): closed-form cofactor inverse
   const Eigen::Matrix<T, kStates, 3> K = PHt * S_inv;
   x_ += K * innovation;
   // P <- P - K H P = P - K (P H^T)^T; symmetrised to keep float rounding from making it asymmetric.
@@ -388,13 +395,14 @@ Result<ArrayFilterOutput<T>, ArrayFilterError> ArrayFilter<T, N>::Update(const R
     const T ra = params_.accel_noise_mps2 * params_.accel_noise_mps2;
     const T rg = params_.gyro_noise_radps * params_.gyro_noise_radps;
     Eigen::Matrix<T, 3, kStates> H;
-    // Gyros first: they are linear in omega, so the accelerometers' centripetal terms are then linearised at a
-    // rate that already carries the gyros' information.
+    // Gyros first: they are linear in omega, so the accelerometers' centripetal terms are then linearised at
+    // a rate that already carries the gyros' information.
     if (gyro_radps != nullptr) {
       H.setZero();
       H.template block<3, 3>(0, 0).setIdentity();
       for (int i = 0; i < N; ++i) {
-        if (use_g[static_cast<size_t>(i)]) Correct(g_body[static_cast<size_t>(i)] - x_.template segment<3>(0), H, rg);
+        if (use_g[static_cast<size_t>(i)])
+          Correct(g_body[static_cast<size_t>(i)] - x_.template segment<3>(0), H, rg);
       }
     }
     for (int i = 0; i < N; ++i) {

@@ -1,9 +1,9 @@
-// Accelerometer-array description (where each sensor sits and how it is turned) and the geometry check: which of
-// the terms the decoder recovers (math/accel_array.hpp) a given layout can observe, and how much sensor noise each
-// one picks up.
+// Accelerometer-array description (where each sensor sits and how it is turned) and the geometry check: which
+// of the terms the decoder recovers (math/accel_array.hpp) a given layout can observe, and how much sensor
+// noise each one picks up.
 //
-// Decoding gives W = A P with P = pinv(R) (R: positions about the centroid, 3 x N). Every decoded term is linear
-// in W, t = sum_jk C_jk W_jk:
+// Decoding gives W = A P with P = pinv(R) (R: positions about the centroid, 3 x N). Every decoded term is
+// linear in W, t = sum_jk C_jk W_jk:
 //
 //   alpha_x = (W_zy - W_yz) / 2, alpha_y = (W_xz - W_zx) / 2, alpha_z = (W_yx - W_xy) / 2,
 //   omega_j omega_k = (W_jk + W_kj) / 2 (j != k),   omega_k^2 = W_kk - trace(W) / 2.
@@ -13,22 +13,21 @@
 //
 //   sigma(t) = sigma * sqrt(trace(C (R R^T)^-1 C^T)) = sigma * sqrt(sum_m |C v_m|^2 / lambda_m),
 //
-// (lambda_m, v_m) the eigenpairs of R R^T: the spread of the positions along v_m. A term that needs a direction
-// without spread (|C v_m| > 0 with lambda_m ~ 0) cannot be observed at all: alpha about an axis with no spread
-// around it, the omega products that need a lever arm along an axis the array does not extend along, every
-// out-of-plane term of a coplanar layout. The gain g(t) = sigma(t) / sigma (1/m) is what the check reports per
-// term; a term is weak when its gain exceeds weak_gain_ratio times the best asked term's.
+// (lambda_m, v_m) the eigenpairs of R R^T: the spread of the positions along v_m. A term that needs a
+// direction without spread (|C v_m| > 0 with lambda_m ~ 0) cannot be observed at all: alpha about an axis
+// with no spread around it, the omega products that need a lever arm along an axis the array does not extend
+// along, every out-of-plane term of a coplanar layout. The gain g(t) = sigma(t) / sigma (1/m) is what the
+// check reports per term; a term is weak when its gain exceeds weak_gain_ratio times the best asked term's.
 //
 // Pure math: no heap, no I/O; init-time only (double inside, whatever the decoder's scalar type).
 #pragma once
 
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
-
-#include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 
 #include "math/rotation.hpp"
 
@@ -47,29 +46,32 @@ enum class ArrayTerm : std::uint8_t {
   kOmegaYZ,
 };
 inline constexpr int kArrayTermCount = 9;
-using ArrayTerms = std::uint16_t;  ///< bit mask over ArrayTerm
+using ArrayTerms = std::uint16_t;                    ///< bit mask over ArrayTerm
 inline constexpr ArrayTerms kAllArrayTerms = 0x1FF;  ///< what AccelArrayDecoder needs: every term of W
-inline constexpr ArrayTerms ArrayTermBit(ArrayTerm t) { return static_cast<ArrayTerms>(1u << static_cast<unsigned>(t)); }
+inline constexpr ArrayTerms ArrayTermBit(ArrayTerm t) {
+  return static_cast<ArrayTerms>(1u << static_cast<unsigned>(t));
+}
 
-/// Name of term k (0..8) as printed by the tools: "alpha_x" ... "omega_x^2" ... "omega_x*omega_y" (static storage).
+/// Name of term k (0..8) as printed by the tools: "alpha_x" ... "omega_x^2" ... "omega_x*omega_y" (static
+/// storage).
 inline const char* ArrayTermName(int k) {
-  static const char* const kNames[kArrayTermCount] = {"alpha_x",   "alpha_y",   "alpha_z",
-                                                      "omega_x^2", "omega_y^2", "omega_z^2",
-                                                      "omega_x*omega_y", "omega_x*omega_z", "omega_y*omega_z"};
+  static const char* const kNames[kArrayTermCount] = {
+      "alpha_x",   "alpha_y",         "alpha_z",         "omega_x^2",      "omega_y^2",
+      "omega_z^2", "omega_x*omega_y", "omega_x*omega_z", "omega_y*omega_z"};
   return k >= 0 && k < kArrayTermCount ? kNames[k] : "?";
 }
 
 /// What an array is: for each position i, the accelerometer's position and its axes in the array frame, and
-/// (boards such as the MIMU4444, one accelerometer + gyro chip per position) whether a gyro sits there and its
-/// axes. Readings in sensor axes map to the array frame as v_array = C_array_from_sensor[i] v_sensor.
+/// (boards such as the MIMU4444, one accelerometer + gyro chip per position) whether a gyro sits there and
+/// its axes. Readings in sensor axes map to the array frame as v_array = C_array_from_sensor[i] v_sensor.
 template <typename T, int N>
 struct ArrayDescription {
   using Vec3 = Eigen::Matrix<T, 3, 1>;
   using Mat3 = Eigen::Matrix<T, 3, 3>;
-  std::array<Vec3, N> r_array_m{};             ///< accelerometer position, array frame, m (any origin)
-  std::array<Mat3, N> C_array_from_sensor{};   ///< accelerometer axes -> array frame (proper rotation)
-  std::array<bool, N> has_gyro{};              ///< a gyro triad sits at this position
-  std::array<Mat3, N> C_array_from_gyro{};     ///< gyro axes -> array frame (meaningful where has_gyro)
+  std::array<Vec3, N> r_array_m{};            ///< accelerometer position, array frame, m (any origin)
+  std::array<Mat3, N> C_array_from_sensor{};  ///< accelerometer axes -> array frame (proper rotation)
+  std::array<bool, N> has_gyro{};             ///< a gyro triad sits at this position
+  std::array<Mat3, N> C_array_from_gyro{};    ///< gyro axes -> array frame (meaningful where has_gyro)
 
   /// Every sensor aligned with the array axes, no gyros.
   static ArrayDescription Aligned(const std::array<Vec3, N>& r_array_m) {
@@ -119,8 +121,8 @@ bool RotationFromSignedAxes(const std::int8_t axes[3], Eigen::Matrix<T, 3, 3>* C
   return true;
 }
 
-/// C_array_from_sensor from roll, pitch, yaw (rad) of the aerospace 3-2-1 sequence: Rz(yaw) Ry(pitch) Rx(roll),
-/// the convention of DcmFromEuler (math/rotation.hpp) with the array frame in place of NED.
+/// C_array_from_sensor from roll, pitch, yaw (rad) of the aerospace 3-2-1 sequence: Rz(yaw) Ry(pitch)
+/// Rx(roll), the convention of DcmFromEuler (math/rotation.hpp) with the array frame in place of NED.
 template <typename T>
 Eigen::Matrix<T, 3, 3> RotationFromRollPitchYaw(T roll_rad, T pitch_rad, T yaw_rad) {
   return DcmFromEuler(Euler<T>{roll_rad, pitch_rad, yaw_rad});
@@ -128,8 +130,8 @@ Eigen::Matrix<T, 3, 3> RotationFromRollPitchYaw(T roll_rad, T pitch_rad, T yaw_r
 
 /// Thresholds of the geometry check.
 struct ArrayGeometryParams {
-  /// A direction with lambda_m below this fraction of the largest eigenvalue of R R^T has no spread: the terms
-  /// that need it are unobservable (the decoder's own kCoplanarLayout test uses the same 1e-6).
+  /// A direction with lambda_m below this fraction of the largest eigenvalue of R R^T has no spread: the
+  /// terms that need it are unobservable (the decoder's own kCoplanarLayout test uses the same 1e-6).
   double no_spread_ratio = 1e-6;
   /// A term is weak when its noise gain exceeds this many times the best asked term's gain.
   double weak_gain_ratio = 3.0;
@@ -137,8 +139,10 @@ struct ArrayGeometryParams {
 
 /// The geometry check's answer for one layout.
 struct ArrayGeometryReport {
-  Eigen::Vector3d spread_m2 = Eigen::Vector3d::Zero();  ///< eigenvalues of R R^T, ascending, m^2 (array frame)
-  Eigen::Matrix3d spread_axes = Eigen::Matrix3d::Identity();  ///< their unit eigenvectors (columns), array frame
+  Eigen::Vector3d spread_m2 =
+      Eigen::Vector3d::Zero();  ///< eigenvalues of R R^T, ascending, m^2 (array frame)
+  Eigen::Matrix3d spread_axes =
+      Eigen::Matrix3d::Identity();  ///< their unit eigenvectors (columns), array frame
   /// Condition number of R, sqrt(lambda_max / lambda_min) (infinity when an axis has no spread).
   double condition = 0.0;
   /// Per term (ArrayTerm order): standard deviation of the decoded term per 1 m/s^2 of white noise on every
@@ -151,12 +155,13 @@ struct ArrayGeometryReport {
   bool ok() const { return (unobservable & asked) == 0; }
 };
 
-/// Geometry check of the n positions r_array_m[0..n) (any origin; the centroid is removed): see the file comment.
-/// Rotations do not enter (they turn readings, not lever arms). n < 1, all positions coincident: every term
-/// unobservable. Non-finite positions: every term unobservable with condition = NaN.
+/// Geometry check of the n positions r_array_m[0..n) (any origin; the centroid is removed): see the file
+/// comment. Rotations do not enter (they turn readings, not lever arms). n < 1, all positions coincident:
+/// every term unobservable. Non-finite positions: every term unobservable with condition = NaN.
 template <typename T>
 ArrayGeometryReport CheckArrayGeometry(const Eigen::Matrix<T, 3, 1>* r_array_m, int n,
-                                       ArrayTerms asked = kAllArrayTerms, const ArrayGeometryParams& params = {}) {
+                                       ArrayTerms asked = kAllArrayTerms,
+                                       const ArrayGeometryParams& params = {}) {
   ArrayGeometryReport rep;
   rep.asked = static_cast<ArrayTerms>(asked & kAllArrayTerms);
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
@@ -183,7 +188,7 @@ ArrayGeometryReport CheckArrayGeometry(const Eigen::Matrix<T, 3, 1>* r_array_m, 
   const double lmax = rep.spread_m2(2);
   const double floor = params.no_spread_ratio * lmax;
   rep.condition = lmax > 0.0 && rep.spread_m2(0) > floor ? std::sqrt(lmax / rep.spread_m2(0))
-                                                          : std::numeric_limits<double>::infinity();
+                                                         : std::numeric_limits<double>::infinity();
   // Coefficient matrices C (t = sum_jk C_jk W_jk) in ArrayTerm order.
   std::array<Eigen::Matrix3d, kArrayTermCount> coef;
   for (auto& m : coef) m.setZero();
@@ -219,7 +224,8 @@ ArrayGeometryReport CheckArrayGeometry(const Eigen::Matrix<T, 3, 1>* r_array_m, 
   }
   double best = std::numeric_limits<double>::infinity();
   for (int t = 0; t < kArrayTermCount; ++t) {
-    if ((rep.asked & (1u << t)) != 0) best = std::fmin(best, rep.noise_gain_per_m[static_cast<std::size_t>(t)]);
+    if ((rep.asked & (1u << t)) != 0)
+      best = std::fmin(best, rep.noise_gain_per_m[static_cast<std::size_t>(t)]);
   }
   for (int t = 0; t < kArrayTermCount; ++t) {
     const double g = rep.noise_gain_per_m[static_cast<std::size_t>(t)];
@@ -232,7 +238,8 @@ ArrayGeometryReport CheckArrayGeometry(const Eigen::Matrix<T, 3, 1>* r_array_m, 
 /// The same for a fixed-size layout (as AccelArrayDecoder<T, N> takes it).
 template <typename T, int N>
 ArrayGeometryReport CheckArrayGeometry(const std::array<Eigen::Matrix<T, 3, 1>, N>& r_array_m,
-                                       ArrayTerms asked = kAllArrayTerms, const ArrayGeometryParams& params = {}) {
+                                       ArrayTerms asked = kAllArrayTerms,
+                                       const ArrayGeometryParams& params = {}) {
   return CheckArrayGeometry<T>(r_array_m.data(), N, asked, params);
 }
 

@@ -1,14 +1,15 @@
 #include "math/atmosphere.hpp"
-#include "math/numeric.hpp"
 
 #include <cmath>
+
+#include "math/numeric.hpp"
 
 namespace tn::math::atmosphere {
 namespace {
 
-// 1976 model Table 4: base geopotential height, lapse rate and base temperature of the seven layers, and the base
-// pressures that follow from eq. 33a/33b with the constants above (they match the document's Table 4 values
-// 101325, 22632.06, 5474.889, 868.0187, 110.9063, 66.93887, 3.956420 Pa).
+// 1976 model Table 4: base geopotential height, lapse rate and base temperature of the seven layers, and the
+// base pressures that follow from eq. 33a/33b with the constants above (they match the document's Table 4
+// values 101325, 22632.06, 5474.889, 868.0187, 110.9063, 66.93887, 3.956420 Pa).
 struct Layer {
   double h_base_m;
   double lapse_Kpm;
@@ -56,7 +57,8 @@ T PressureInLayer(const Layer& l, T h_m, T t_K) {
 template <typename T>
 Result<AtmosphereState<T>, AtmosphereError> StandardAtmosphere(T h_geopotential_m) {
   if (!AllFinite(h_geopotential_m)) return AtmosphereError::kNotFinite;
-  if (h_geopotential_m < static_cast<T>(kMinGeopotential_m) || h_geopotential_m > static_cast<T>(kMaxGeopotential_m)) {
+  if (h_geopotential_m < static_cast<T>(kMinGeopotential_m) ||
+      h_geopotential_m > static_cast<T>(kMaxGeopotential_m)) {
     return AtmosphereError::kOutOfRange;
   }
   const Layer& l = kLayers[LayerFor(h_geopotential_m)];
@@ -89,13 +91,15 @@ Result<T, AtmosphereError> PressureAltitude_m(T pressure_Pa) {
   int i = 0;
   while (i + 1 < kLayerCount && pressure_Pa <= static_cast<T>(kLayers[i + 1].p_base_Pa)) ++i;
   const Layer& l = kLayers[i];
-  if (i == kLayerCount - 1 && pressure_Pa < static_cast<T>(kPressureAtTop_Pa)) return AtmosphereError::kOutOfRange;
+  if (i == kLayerCount - 1 && pressure_Pa < static_cast<T>(kPressureAtTop_Pa))
+    return AtmosphereError::kOutOfRange;
   const T ratio = pressure_Pa / static_cast<T>(l.p_base_Pa);
   T h_m;
   if (l.lapse_Kpm == 0.0) {
     h_m = static_cast<T>(l.h_base_m) - static_cast<T>(l.t_base_K) / GOverR<T>() * std::log(ratio);
   } else {
-    // T/Tb = ratio^(-L R / g0)  =>  H = Hb + Tb/L ((p/pb)^(-L R/g0) - 1); expm1/log form keeps float precision.
+    // T/Tb = ratio^(-L R / g0)  =>  H = Hb + Tb/L ((p/pb)^(-L R/g0) - 1); expm1/log form keeps float
+    // precision.
     const T k = -static_cast<T>(l.lapse_Kpm) / GOverR<T>();
     h_m = static_cast<T>(l.h_base_m) +
           static_cast<T>(l.t_base_K) / static_cast<T>(l.lapse_Kpm) * std::expm1(k * std::log(ratio));
@@ -118,11 +122,11 @@ Result<T, AtmosphereError> DensityAltitude_m(T density_kgpm3) {
   if (!AllFinite(density_kgpm3)) return AtmosphereError::kNotFinite;
   if (!(density_kgpm3 > T(0))) return AtmosphereError::kOutOfRange;
   const T r = static_cast<T>(kRAir_JpkgK);
-  // Density also falls monotonically with height (in every layer the lapse rate is far below the autoconvective
-  // limit g0/R), so the same layer search works on the base densities.
+  // Density also falls monotonically with height (in every layer the lapse rate is far below the
+  // autoconvective limit g0/R), so the same layer search works on the base densities.
   int i = 0;
-  while (i + 1 < kLayerCount &&
-         density_kgpm3 <= static_cast<T>(kLayers[i + 1].p_base_Pa / (kRAir_JpkgK * kLayers[i + 1].t_base_K))) {
+  while (i + 1 < kLayerCount && density_kgpm3 <= static_cast<T>(kLayers[i + 1].p_base_Pa /
+                                                                (kRAir_JpkgK * kLayers[i + 1].t_base_K))) {
     ++i;
   }
   const Layer& l = kLayers[i];
@@ -143,12 +147,12 @@ Result<T, AtmosphereError> DensityAltitude_m(T density_kgpm3) {
   return h_m;
 }
 
-#define TN_ATMOSPHERE_INSTANTIATE(T)                                                        \
-  template Result<AtmosphereState<T>, AtmosphereError> StandardAtmosphere<T>(T);            \
-  template T GeopotentialFromGeometric_m<T>(T);                                             \
-  template T GeometricFromGeopotential_m<T>(T);                                             \
-  template Result<T, AtmosphereError> PressureAltitude_m<T>(T);                             \
-  template Result<T, AtmosphereError> BaroAltitude_m<T>(T, T);                              \
+#define TN_ATMOSPHERE_INSTANTIATE(T)                                             \
+  template Result<AtmosphereState<T>, AtmosphereError> StandardAtmosphere<T>(T); \
+  template T GeopotentialFromGeometric_m<T>(T);                                  \
+  template T GeometricFromGeopotential_m<T>(T);                                  \
+  template Result<T, AtmosphereError> PressureAltitude_m<T>(T);                  \
+  template Result<T, AtmosphereError> BaroAltitude_m<T>(T, T);                   \
   template Result<T, AtmosphereError> DensityAltitude_m<T>(T);
 
 TN_ATMOSPHERE_INSTANTIATE(float)

@@ -9,7 +9,6 @@
 namespace tn::math {
 namespace {
 
-
 template <typename T>
 T Wrap2Pi(T a) {
   const T two_pi = T(2 * kPi);
@@ -60,13 +59,14 @@ T TiltCompensatedHeading(const Eigen::Matrix<T, 3, 1>& mag_body_nt, T roll_rad, 
 }
 
 template <typename T>
-Result<CompassOutput<T>, CompassError> ComputeCompass(const CompassInput<T>& in, const CompassReference<T>& ref,
+Result<CompassOutput<T>, CompassError> ComputeCompass(const CompassInput<T>& in,
+                                                      const CompassReference<T>& ref,
                                                       const CompassParams<T>& params) {
   const auto& qc = in.q_ned_from_body.coeffs();
   if (!AllFinite(in.specific_force_body_mps2) || !AllFinite(in.mag_body_nt) || !std::isfinite(ref.decl_rad) ||
       !std::isfinite(ref.incl_rad) || !std::isfinite(ref.f_nt) || !std::isfinite(ref.h_nt) ||
-      (in.ins_attitude_valid && !(std::isfinite(qc.x()) && std::isfinite(qc.y()) && std::isfinite(qc.z()) &&
-                                  std::isfinite(qc.w())))) {
+      (in.ins_attitude_valid &&
+       !(std::isfinite(qc.x()) && std::isfinite(qc.y()) && std::isfinite(qc.z()) && std::isfinite(qc.w())))) {
     return CompassError::kNonFiniteInput;
   }
   if (!(ref.f_nt > T(0))) return CompassError::kInvalidReference;
@@ -113,14 +113,13 @@ Result<CompassOutput<T>, CompassError> ComputeCompass(const CompassInput<T>& in,
   return out;
 }
 
-#define TN_COMPASS_INSTANTIATE(T)                                                                             \
-  template RollPitch<T> RollPitchFromGravity<T>(const Eigen::Matrix<T, 3, 1>&);                              \
-  template RollPitch<T> RollPitchFromQuaternion<T>(const Eigen::Quaternion<T>&);                             \
-  template Eigen::Matrix<T, 3, 1> LevelMagneticField<T>(const Eigen::Matrix<T, 3, 1>&, T, T);                \
-  template T TiltCompensatedHeading<T>(const Eigen::Matrix<T, 3, 1>&, T, T);                                 \
-  template Result<CompassOutput<T>, CompassError> ComputeCompass<T>(const CompassInput<T>&,                  \
-                                                                    const CompassReference<T>&,              \
-                                                                    const CompassParams<T>&);
+#define TN_COMPASS_INSTANTIATE(T)                                                             \
+  template RollPitch<T> RollPitchFromGravity<T>(const Eigen::Matrix<T, 3, 1>&);               \
+  template RollPitch<T> RollPitchFromQuaternion<T>(const Eigen::Quaternion<T>&);              \
+  template Eigen::Matrix<T, 3, 1> LevelMagneticField<T>(const Eigen::Matrix<T, 3, 1>&, T, T); \
+  template T TiltCompensatedHeading<T>(const Eigen::Matrix<T, 3, 1>&, T, T);                  \
+  template Result<CompassOutput<T>, CompassError> ComputeCompass<T>(                          \
+      const CompassInput<T>&, const CompassReference<T>&, const CompassParams<T>&);
 TN_COMPASS_INSTANTIATE(float)
 TN_COMPASS_INSTANTIATE(double)
 #undef TN_COMPASS_INSTANTIATE

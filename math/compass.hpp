@@ -1,15 +1,15 @@
 // Inclinometer and tilt-compensated magnetic compass with interference detection.
 //
-// Frames (docs/conventions.md): body FRD, earth NED, attitude q_ned_from_body, Euler 3-2-1 (yaw, pitch, roll).
-// Accelerometers measure specific force f = a - g, so a unit at rest and level reads (0, 0, -g).
+// Frames (docs/conventions.md): body FRD, earth NED, attitude q_ned_from_body, Euler 3-2-1 (yaw, pitch,
+// roll). Accelerometers measure specific force f = a - g, so a unit at rest and level reads (0, 0, -g).
 //
-// Roll and pitch come from the gravity vector when the unit is unaccelerated (|f| close to g and the caller does
-// not report motion), from the INS attitude when it is moving. The magnetometer vector is then levelled with
-// roll and pitch: m_level = Ry(pitch) Rx(roll) m_body, and magnetic heading = atan2(-m_level.y, m_level.x).
-// True heading = magnetic heading + declination D of the magnetic model at the current position.
+// Roll and pitch come from the gravity vector when the unit is unaccelerated (|f| close to g and the caller
+// does not report motion), from the INS attitude when it is moving. The magnetometer vector is then levelled
+// with roll and pitch: m_level = Ry(pitch) Rx(roll) m_body, and magnetic heading = atan2(-m_level.y,
+// m_level.x). True heading = magnetic heading + declination D of the magnetic model at the current position.
 //
-// Interference: the measured |m| and dip atan2(m_level.z, |m_level.xy|) are compared with the model's F and I;
-// a named flag is raised when they differ by more than CompassParams thresholds, and the heading is marked
+// Interference: the measured |m| and dip atan2(m_level.z, |m_level.xy|) are compared with the model's F and
+// I; a named flag is raised when they differ by more than CompassParams thresholds, and the heading is marked
 // unreliable.
 #pragma once
 
@@ -45,18 +45,18 @@ inline constexpr uint32_t kWeakHorizontalField = 1u << 4;
 inline constexpr uint32_t kNoHorizontalField = 1u << 5;
 }  // namespace compass_flag
 
-/// Tunables. Defaults: accelerometer magnitude within 0.3 m/s^2 of g counts as unaccelerated (about 1.7 deg of
-/// tilt error at most); 10 % field strength and 5 deg dip: larger than the WMM's own global error (about
+/// Tunables. Defaults: accelerometer magnitude within 0.3 m/s^2 of g counts as unaccelerated (about 1.7 deg
+/// of tilt error at most); 10 % field strength and 5 deg dip: larger than the WMM's own global error (about
 /// 150 nT in F, 0.2 deg in I, WMM2025 report section 4) plus a calibrated HMC5883L's residual, smaller than a
 /// steel object a few tens of centimetres away.
 template <typename T>
 struct CompassParams {
   T gravity_mps2 = T(kStandardGravity_mps2);  /// magnitude of g used for the unaccelerated test (m/s^2)
-  T accel_tolerance_mps2 = T(0.3);        ///< ||f| - g| below this: unaccelerated (m/s^2)
-  T field_tolerance_fraction = T(0.10);   ///< allowed | |m| - F | / F
-  T dip_tolerance_rad = T(0.0872664626);  ///< allowed |dip - I| (rad), 5 deg
-  T max_abs_pitch_rad = T(1.4835298642);  ///< heading computed up to this |pitch| (rad), 85 deg
-  T min_horizontal_nt = T(2000);          ///< model H below this: unreliable (nT), WMM blackout zone
+  T accel_tolerance_mps2 = T(0.3);            ///< ||f| - g| below this: unaccelerated (m/s^2)
+  T field_tolerance_fraction = T(0.10);       ///< allowed | |m| - F | / F
+  T dip_tolerance_rad = T(0.0872664626);      ///< allowed |dip - I| (rad), 5 deg
+  T max_abs_pitch_rad = T(1.4835298642);      ///< heading computed up to this |pitch| (rad), 85 deg
+  T min_horizontal_nt = T(2000);              ///< model H below this: unreliable (nT), WMM blackout zone
 };
 
 /// The model field at the current position and date.
@@ -83,8 +83,8 @@ struct CompassInput {
 
 template <typename T>
 struct CompassOutput {
-  T roll_rad{};                  ///< roll used for tilt compensation (rad), (-pi, pi]
-  T pitch_rad{};                 ///< pitch used (rad), [-pi/2, pi/2]
+  T roll_rad{};   ///< roll used for tilt compensation (rad), (-pi, pi]
+  T pitch_rad{};  ///< pitch used (rad), [-pi/2, pi/2]
   AttitudeSource source{AttitudeSource::kGravity};
   T magnetic_heading_rad{};      ///< heading of the body x axis from magnetic north (rad), [0, 2 pi)
   T true_heading_rad{};          ///< magnetic heading + D (rad), [0, 2 pi)
@@ -116,8 +116,8 @@ RollPitch<T> RollPitchFromGravity(const Eigen::Matrix<T, 3, 1>& specific_force_b
 template <typename T>
 RollPitch<T> RollPitchFromQuaternion(const Eigen::Quaternion<T>& q_ned_from_body);
 
-/// Magnetometer vector levelled by roll and pitch: Ry(pitch) Rx(roll) m_body, i.e. the field in the frame that
-/// has the body heading but no tilt (x horizontal along the nose, z down).
+/// Magnetometer vector levelled by roll and pitch: Ry(pitch) Rx(roll) m_body, i.e. the field in the frame
+/// that has the body heading but no tilt (x horizontal along the nose, z down).
 template <typename T>
 Eigen::Matrix<T, 3, 1> LevelMagneticField(const Eigen::Matrix<T, 3, 1>& mag_body_nt, T roll_rad, T pitch_rad);
 

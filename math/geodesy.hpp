@@ -12,9 +12,9 @@
 namespace tn::math {
 
 enum class GeodesyError {
-  kNonFinite,    // an input is NaN or infinite
-  kOutOfRange,   // latitude outside [-pi/2, pi/2] or height outside [kMinHeight_m, kMaxHeight_m]
-  kNearCenter,   // ECEF point closer than kMinRadius_m to the Earth's centre: geodetic latitude ill-defined
+  kNonFinite,   // an input is NaN or infinite
+  kOutOfRange,  // latitude outside [-pi/2, pi/2] or height outside [kMinHeight_m, kMaxHeight_m]
+  kNearCenter,  // ECEF point closer than kMinRadius_m to the Earth's centre: geodetic latitude ill-defined
 };
 
 /// Geodetic position on the WGS84 ellipsoid.
@@ -25,9 +25,9 @@ struct Geodetic {
   T h_m{};      // height above the ellipsoid
 };
 
-inline constexpr double kMinHeight_m = -1.0e6;   // accepted by EcefFromGeodetic
+inline constexpr double kMinHeight_m = -1.0e6;  // accepted by EcefFromGeodetic
 inline constexpr double kMaxHeight_m = 1.0e9;
-inline constexpr double kMinRadius_m = 1.0e6;    // GeodeticFromEcef rejects points closer to the centre
+inline constexpr double kMinRadius_m = 1.0e6;  // GeodeticFromEcef rejects points closer to the centre
 inline constexpr double kSecondEccentricitySquared =
     wgs84::kEccentricitySquared / (1.0 - wgs84::kEccentricitySquared);
 
@@ -128,7 +128,7 @@ Mat3<T> DcmNedFromEcef(T lat_rad, T lon_rad) {
   const T so = std::sin(lon_rad), co = std::cos(lon_rad);
   Mat3<T> c;
   c << -sl * co, -sl * so, cl,  //
-      -so, co, T(0),             //
+      -so, co, T(0),            //
       -cl * co, -cl * so, -sl;
   return c;
 }
@@ -153,7 +153,8 @@ Vec3<T> EarthRateNed_radps(T lat_rad) {
 /// at latitude (sin, cos given) and height h_m; radii r_n_m = N + h, r_m_m = M + h precomputed by the caller.
 /// Singular at the poles (cos_lat = 0), like every latitude/longitude mechanization.
 template <typename T>
-Vec3<T> TransportRateNed_radps(T sin_lat, T cos_lat, T rn_plus_h_m, T rm_plus_h_m, const Vec3<T>& vel_ned_mps) {
+Vec3<T> TransportRateNed_radps(T sin_lat, T cos_lat, T rn_plus_h_m, T rm_plus_h_m,
+                               const Vec3<T>& vel_ned_mps) {
   const T ve_over_rn = vel_ned_mps.y() / rn_plus_h_m;
   return Vec3<T>(ve_over_rn, -vel_ned_mps.x() / rm_plus_h_m, -ve_over_rn * sin_lat / cos_lat);
 }

@@ -32,8 +32,8 @@ void NormalGravityMeridian_mps2(T p_m, T z_m, T* g_p, T* g_z) {
   using namespace gravity_detail;
   const T r2 = p_m * p_m + z_m * z_m;
   const T inv_r = T(1) / std::sqrt(r2);
-  const T t = z_m * inv_r;    // sin of geocentric latitude
-  const T c = p_m * inv_r;    // cos of geocentric latitude
+  const T t = z_m * inv_r;  // sin of geocentric latitude
+  const T c = p_m * inv_r;  // cos of geocentric latitude
   const T q = T(wgs84::kSemiMajorAxis_m) * inv_r;
   const T q2 = q * q, q4 = q2 * q2, q6 = q4 * q2, q8 = q4 * q4;
   const T t2 = t * t, t4 = t2 * t2, t6 = t4 * t2, t8 = t4 * t4;

@@ -1,26 +1,25 @@
-// In-mission gyro drift self-compensation (the brief's system item 6). The gyro bias is re-estimated in flight
-// whenever the true body rate is known:
+// In-mission gyro drift self-compensation (the brief's system item 6). The gyro bias is re-estimated in
+// flight whenever the true body rate is known:
 //   - the vehicle stands still: the true rate is the Earth rate (7.3e-5 rad/s, passed in by the caller, body
 //     axes), and the accelerometers confirm it (specific force steady and |f| = g);
 //   - it moves steadily in a straight line, or turns steadily: the true rate is the GPS track rate about the
 //     local vertical rotated into the body (the caller derives it from consecutive fixes and the attitude).
 // Each such window (window_samples gyro samples, 1 s at 200 Hz) gives one bias sample b_w = mean(omega_meas -
-// omega_ref). It is used only when the gyro was steady inside the window (per-axis std below max_rate_std), when
-// it agrees with the previous window (a steady rate stays steady from one window to the next) and, once an
-// estimate exists, when it lies within `gate_radps` of it (slow drift is what is estimated; a rejected window
-// changes nothing and is counted).
+// omega_ref). It is used only when the gyro was steady inside the window (per-axis std below max_rate_std),
+// when it agrees with the previous window (a steady rate stays steady from one window to the next) and, once
+// an estimate exists, when it lies within `gate_radps` of it (slow drift is what is estimated; a rejected
+// window changes nothing and is counted).
 //
 // Temperature: bias samples are kept in 1 C bins of the plate temperature (DS1620), each a running mean; when
-// the populated bins span at least min_temp_span_c the bias is a least-squares line b(T) = b0 + b1 (T - T_ref)
-// over the bins, otherwise their weighted mean. Bias(T) evaluates it, clamped to the span seen plus 5 C.
-// Pure and bounded: no heap, O(kBins) work per closed window, O(1) per sample.
+// the populated bins span at least min_temp_span_c the bias is a least-squares line b(T) = b0 + b1 (T -
+// T_ref) over the bins, otherwise their weighted mean. Bias(T) evaluates it, clamped to the span seen plus 5
+// C. Pure and bounded: no heap, O(kBins) work per closed window, O(1) per sample.
 #pragma once
 
+#include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
 #include <limits>
-
-#include <Eigen/Core>
 
 #include "math/units.hpp"
 
@@ -28,16 +27,16 @@ namespace tn::math {
 
 template <typename T>
 struct GyroDriftParams {
-  int window_samples = 200;         ///< samples per window (1 s at 200 Hz)
-  T max_rate_std_radps = T(0.03);   ///< per-axis std of omega_meas - omega_ref inside a window
-  T still_accel_std_mps2 = T(0.05); ///< still: per-axis std of the specific force inside the window
-  T still_g_tol_mps2 = T(0.3);      ///< still: ||f| - g| of the window mean
+  int window_samples = 200;             ///< samples per window (1 s at 200 Hz)
+  T max_rate_std_radps = T(0.03);       ///< per-axis std of omega_meas - omega_ref inside a window
+  T still_accel_std_mps2 = T(0.05);     ///< still: per-axis std of the specific force inside the window
+  T still_g_tol_mps2 = T(0.3);          ///< still: ||f| - g| of the window mean
   T g_mps2 = T(kStandardGravity_mps2);  /// gravity magnitude for the still test [m/s^2]
-  T window_agree_radps = T(0.006);  ///< consecutive bias samples must agree within this (per axis)
-  T gate_radps = T(0.02);           ///< a bias sample further than this from the estimate is rejected
-  T max_bias_radps = T(0.3);        ///< a bias sample larger than this is rejected (not a bias)
-  int max_per_bin = 30;             ///< running-mean memory of a bin (windows): older samples fade
-  T min_temp_span_c = T(3);         ///< span of populated bins needed to fit the temperature line
+  T window_agree_radps = T(0.006);      ///< consecutive bias samples must agree within this (per axis)
+  T gate_radps = T(0.02);               ///< a bias sample further than this from the estimate is rejected
+  T max_bias_radps = T(0.3);            ///< a bias sample larger than this is rejected (not a bias)
+  int max_per_bin = 30;                 ///< running-mean memory of a bin (windows): older samples fade
+  T min_temp_span_c = T(3);             ///< span of populated bins needed to fit the temperature line
 };
 
 /// What the caller knows about the body rate during a sample.
@@ -57,11 +56,12 @@ class GyroDriftEstimator {
   explicit GyroDriftEstimator(const GyroDriftParams<T>& p = GyroDriftParams<T>{}) : p_(p) {}
 
   /// One gyro sample. `omega_meas_radps`: gyro rate (body, after the stored calibration); `omega_ref_radps`:
-  /// the known true rate for `ref` (ignored for kNone); `f_body_mps2`: specific force (body) for the still test;
-  /// `temp_c`: plate temperature (NaN: unknown). Non-finite rates or forces end the window unused.
-  void Add(const Vec3& omega_meas_radps, RateReference ref, const Vec3& omega_ref_radps, const Vec3& f_body_mps2,
-           T temp_c) {
-    const bool finite = omega_meas_radps.allFinite() && omega_ref_radps.allFinite() && f_body_mps2.allFinite();
+  /// the known true rate for `ref` (ignored for kNone); `f_body_mps2`: specific force (body) for the still
+  /// test; `temp_c`: plate temperature (NaN: unknown). Non-finite rates or forces end the window unused.
+  void Add(const Vec3& omega_meas_radps, RateReference ref, const Vec3& omega_ref_radps,
+           const Vec3& f_body_mps2, T temp_c) {
+    const bool finite =
+        omega_meas_radps.allFinite() && omega_ref_radps.allFinite() && f_body_mps2.allFinite();
     if (!finite || ref == RateReference::kNone || (n_ > 0 && ref != win_ref_)) {
       if (!finite) ++rejected_;
       ResetWindow();

@@ -50,10 +50,10 @@ Result<T, HumidityError> VirtualTemperature_K(T p_Pa, T t_K, T e_Pa) {
   return t_K / (T(1) - e_Pa / p_Pa * (T(1) - static_cast<T>(kEpsilon)));
 }
 
-#define TN_HUMIDITY_INSTANTIATE(T)                                              \
-  template Result<T, HumidityError> SaturationVapourPressure_Pa<T>(T);          \
-  template Result<T, HumidityError> VapourPressure_Pa<T>(T, T, T);              \
-  template Result<T, HumidityError> MoistAirDensity_kgpm3<T>(T, T, T);          \
+#define TN_HUMIDITY_INSTANTIATE(T)                                     \
+  template Result<T, HumidityError> SaturationVapourPressure_Pa<T>(T); \
+  template Result<T, HumidityError> VapourPressure_Pa<T>(T, T, T);     \
+  template Result<T, HumidityError> MoistAirDensity_kgpm3<T>(T, T, T); \
   template Result<T, HumidityError> VirtualTemperature_K<T>(T, T, T);
 
 TN_HUMIDITY_INSTANTIATE(float)

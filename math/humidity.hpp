@@ -7,7 +7,8 @@
 // (A. L. Buck, "New equations for computing vapor pressure and enhancement factor", J. Appl. Meteorol. 20,
 // 1527-1532, 1981). Accuracy: within 0.05% of IAPWS-IF97 and of published tables from 0 to 50 C (measured in
 // tests/math/test_humidity.cpp, which asserts 0.1%); below 0 C it is not tested here. Relative
-// humidity is taken with respect to liquid water, also below 0 C (WMO convention, and what SHT1x sensors report).
+// humidity is taken with respect to liquid water, also below 0 C (WMO convention, and what SHT1x sensors
+// report).
 #pragma once
 
 #include <cstdint>
@@ -16,28 +17,29 @@
 
 namespace tn::math::humidity {
 
-inline constexpr double kRDry_JpkgK = 287.05307;   // dry air, US-1976 (R* / M0)
-inline constexpr double kRVapour_JpkgK = 461.52;   // water vapour, R* / 18.01528
+inline constexpr double kRDry_JpkgK = 287.05307;                  // dry air, US-1976 (R* / M0)
+inline constexpr double kRVapour_JpkgK = 461.52;                  // water vapour, R* / 18.01528
 inline constexpr double kEpsilon = kRDry_JpkgK / kRVapour_JpkgK;  // 0.62197 = Mv / Md
 
-inline constexpr double kMinTemperature_K = 273.15 - 80.0;  // Buck's fit range over water: -80 .. +50 C (we allow
+inline constexpr double kMinTemperature_K =
+    273.15 - 80.0;  // Buck's fit range over water: -80 .. +50 C (we allow
 inline constexpr double kMaxTemperature_K = 273.15 + 60.0;  // to 60 C, where it is still within 0.1%)
 
 enum class HumidityError : uint8_t {
   kNotFinite = 1,
-  kTemperatureOutOfRange = 2,   // outside kMinTemperature_K..kMaxTemperature_K
-  kHumidityOutOfRange = 3,      // RH outside 0..100 %
-  kPressureOutOfRange = 4,      // pressure not positive, or vapour pressure not below total pressure
+  kTemperatureOutOfRange = 2,  // outside kMinTemperature_K..kMaxTemperature_K
+  kHumidityOutOfRange = 3,     // RH outside 0..100 %
+  kPressureOutOfRange = 4,     // pressure not positive, or vapour pressure not below total pressure
 };
 
-/// Saturation vapour pressure over liquid water (Pa) at temperature `t_K`, pure water vapour (no enhancement).
-/// Errors: kNotFinite, kTemperatureOutOfRange.
+/// Saturation vapour pressure over liquid water (Pa) at temperature `t_K`, pure water vapour (no
+/// enhancement). Errors: kNotFinite, kTemperatureOutOfRange.
 template <typename T>
 Result<T, HumidityError> SaturationVapourPressure_Pa(T t_K);
 
-/// Water-vapour partial pressure (Pa) in moist air at total pressure `p_Pa`, temperature `t_K` and relative humidity
-/// `rh_pct` (0..100, with respect to water): e = rh/100 * f(p) * e_w(T).
-/// Errors: kNotFinite, kTemperatureOutOfRange, kHumidityOutOfRange, kPressureOutOfRange.
+/// Water-vapour partial pressure (Pa) in moist air at total pressure `p_Pa`, temperature `t_K` and relative
+/// humidity `rh_pct` (0..100, with respect to water): e = rh/100 * f(p) * e_w(T). Errors: kNotFinite,
+/// kTemperatureOutOfRange, kHumidityOutOfRange, kPressureOutOfRange.
 template <typename T>
 Result<T, HumidityError> VapourPressure_Pa(T p_Pa, T t_K, T rh_pct);
 

@@ -10,12 +10,11 @@
 // Pure math: no heap, no I/O, fixed-size Eigen; float on target, double on host.
 #pragma once
 
+#include <Eigen/Core>
+#include <Eigen/SVD>
 #include <array>
 #include <cmath>
 #include <cstdint>
-
-#include <Eigen/Core>
-#include <Eigen/SVD>
 
 #include "math/accel_array.hpp"
 #include "math/result.hpp"
@@ -24,12 +23,12 @@ namespace tn::math {
 
 enum class Imu6Error : uint8_t {
   kNone = 0,
-  kNonFiniteConfig,   ///< an axis vector or the accelerometer rotation holds NaN or infinity
-  kZeroAxis,          ///< a gyro sensitive-axis vector has (near) zero length (< 1e-6)
-  kDegenerateAxes,    ///< the three axes are coplanar or nearly so (smallest/largest singular value < 1e-3)
-  kBadRotation,       ///< C_body_from_accel is not a proper rotation (orthonormality tolerance 1e-3, det > 0)
-  kNonFiniteInput,    ///< a reading is NaN or infinite
-  kArray,             ///< the accelerometer array rejected its input (see array_error)
+  kNonFiniteConfig,  ///< an axis vector or the accelerometer rotation holds NaN or infinity
+  kZeroAxis,         ///< a gyro sensitive-axis vector has (near) zero length (< 1e-6)
+  kDegenerateAxes,   ///< the three axes are coplanar or nearly so (smallest/largest singular value < 1e-3)
+  kBadRotation,      ///< C_body_from_accel is not a proper rotation (orthonormality tolerance 1e-3, det > 0)
+  kNonFiniteInput,   ///< a reading is NaN or infinite
+  kArray,            ///< the accelerometer array rejected its input (see array_error)
 };
 
 /// Human-readable text for an Imu6Error (static storage).
@@ -52,15 +51,16 @@ class Imu6 {
 
   Imu6() = default;  ///< unusable placeholder; build with Create
 
-  /// gyro_axis_body[k]: sensitive-axis vector of gyro k in body axes (length = scale factor, 1 if calibrated).
-  /// C_body_from_accel: mounting rotation of the accelerometer triad (nullptr: aligned with the body).
-  /// Errors: kNonFiniteConfig, kZeroAxis, kDegenerateAxes, kBadRotation.
+  /// gyro_axis_body[k]: sensitive-axis vector of gyro k in body axes (length = scale factor, 1 if
+  /// calibrated). C_body_from_accel: mounting rotation of the accelerometer triad (nullptr: aligned with the
+  /// body). Errors: kNonFiniteConfig, kZeroAxis, kDegenerateAxes, kBadRotation.
   static Result<Imu6, Imu6Error> Create(const std::array<Vec3, 3>& gyro_axis_body,
                                         const Mat3* C_body_from_accel = nullptr);
 
   /// Body-frame specific force and rate from one accelerometer reading (its own axes, m/s^2) and the three
   /// gyro readings (rad/s, in the order of the axes given to Create). Error: kNonFiniteInput.
-  Result<Imu6Sample<T>, Imu6Error> Combine(const Vec3& accel_sensor_mps2, const Vec3& gyro_readings_radps) const;
+  Result<Imu6Sample<T>, Imu6Error> Combine(const Vec3& accel_sensor_mps2,
+                                           const Vec3& gyro_readings_radps) const;
 
   /// Rate only, from the three gyro readings (rad/s). Error: kNonFiniteInput.
   Result<Vec3, Imu6Error> Rate(const Vec3& gyro_readings_radps) const;
@@ -80,8 +80,8 @@ class Imu6 {
 template <typename T>
 struct GyroArraySample {
   using Vec3 = Eigen::Matrix<T, 3, 1>;
-  Vec3 omega_gyro_radps = Vec3::Zero();    ///< from the three rate gyros, body frame, rad/s
-  Vec3 omega_array_radps = Vec3::Zero();   ///< from the accelerometer array, body frame, rad/s
+  Vec3 omega_gyro_radps = Vec3::Zero();   ///< from the three rate gyros, body frame, rad/s
+  Vec3 omega_array_radps = Vec3::Zero();  ///< from the accelerometer array, body frame, rad/s
   std::array<bool, 3> omega_array_resolved = {false, false, false};  ///< array's per-component sign flags
   Vec3 alpha_array_radps2 = Vec3::Zero();  ///< angular acceleration from the array, rad/s^2
   Vec3 a_c_mps2 = Vec3::Zero();            ///< specific force at the array centroid, body frame, m/s^2
@@ -107,8 +107,8 @@ class GyroArrayImu {
 
   /// One sample: the array's N readings (sensor frames, m/s^2), the three gyro readings (rad/s) and dt (s).
   /// Errors (nothing updated): kNonFiniteInput for the gyros, kArray (array_error() tells why).
-  Result<GyroArraySample<T>, Imu6Error> Update(const std::array<Vec3, N>& array_mps2, const Vec3& gyro_readings_radps,
-                                               T dt_s) {
+  Result<GyroArraySample<T>, Imu6Error> Update(const std::array<Vec3, N>& array_mps2,
+                                               const Vec3& gyro_readings_radps, T dt_s) {
     const auto w = gyros_.Rate(gyro_readings_radps);
     if (!w.ok()) return w.error();
     AccelArrayDecoder<T, N> trial = array_;  // decode on a copy: a rejected sample changes nothing
@@ -144,7 +144,8 @@ class GyroArrayImu {
 // ---------------------------------------------------------------------------------------------------------------
 
 template <typename T>
-Result<Imu6<T>, Imu6Error> Imu6<T>::Create(const std::array<Vec3, 3>& gyro_axis_body, const Mat3* C_body_from_accel) {
+Result<Imu6<T>, Imu6Error> Imu6<T>::Create(const std::array<Vec3, 3>& gyro_axis_body,
+                                           const Mat3* C_body_from_accel) {
   Imu6 imu;
   for (int k = 0; k < 3; ++k) {
     const Vec3& s = gyro_axis_body[static_cast<size_t>(k)];

@@ -14,7 +14,8 @@ constexpr int kMaxDegree = 13;
 // Geomagnetic reference radius a = 6371.2 km (WMM report eq. 4; IGRF uses the same).
 constexpr double kReferenceRadius_km = 6371.2;
 
-// --- Coefficient tables (generated at build time from math/data/*.COF/*.SHC) --------------------------------
+// --- Coefficient tables (generated at build time from math/data/*.COF/*.SHC)
+// --------------------------------
 template <typename T>
 struct WmmRow {
   T g, h, gd, hd;
@@ -113,7 +114,7 @@ struct WmmSource {
 
 template <typename T>
 struct IgrfSource {
-  int i;       // lower epoch index 0..25
+  int i;        // lower epoch index 0..25
   double frac;  // years past epoch i (may be < 0 or > 5 when extrapolating)
   void Get(int n, int m, T* g, T* h, T* gd, T* hd) const {
     const double* vg = kIgrf14[IgrfGIndex(n, m)].v;
@@ -288,7 +289,8 @@ bool CheckInputs(T* lat_rad, T lon_rad, T height_m, T decimal_year, MagneticErro
 }
 
 template <typename T>
-void AddValidityWarnings(MagneticElements<T>* e, T height_m, T decimal_year, double valid_from, double valid_to) {
+void AddValidityWarnings(MagneticElements<T>* e, T height_m, T decimal_year, double valid_from,
+                         double valid_to) {
   if (double(decimal_year) < valid_from || double(decimal_year) > valid_to) {
     e->warnings |= magnetic_warning::kDateOutsideValidity;
   }
@@ -335,9 +337,9 @@ Result<MagneticElements<T>, MagneticError> EvaluateMagneticModel(MagneticModelId
   return MagneticError::kUnknownModel;
 }
 
-#define TN_MAG_INSTANTIATE(T)                                                                                  \
-  template Result<MagneticElements<T>, MagneticError> EvaluateWmm2025<T>(T, T, T, T);                          \
-  template Result<MagneticElements<T>, MagneticError> EvaluateIgrf14<T>(T, T, T, T);                           \
+#define TN_MAG_INSTANTIATE(T)                                                         \
+  template Result<MagneticElements<T>, MagneticError> EvaluateWmm2025<T>(T, T, T, T); \
+  template Result<MagneticElements<T>, MagneticError> EvaluateIgrf14<T>(T, T, T, T);  \
   template Result<MagneticElements<T>, MagneticError> EvaluateMagneticModel<T>(MagneticModelId, T, T, T, T);
 TN_MAG_INSTANTIATE(float)
 TN_MAG_INSTANTIATE(double)
@@ -379,8 +381,8 @@ template class MagneticFieldCache<double>;
 
 Result<double, MagneticError> MagneticFieldStrength_nT(double lat_deg, double lon_deg, double alt_km,
                                                        double decimal_year, MagneticModelId model) {
-  const auto r = EvaluateMagneticModel<double>(model, lat_deg * kRadPerDeg, lon_deg * kRadPerDeg, alt_km * 1000.0,
-                                               decimal_year);
+  const auto r = EvaluateMagneticModel<double>(model, lat_deg * kRadPerDeg, lon_deg * kRadPerDeg,
+                                               alt_km * 1000.0, decimal_year);
   if (!r.ok()) return r.error();
   return r->f_nt;
 }

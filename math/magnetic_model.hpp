@@ -1,16 +1,16 @@
 // Geomagnetic main-field models: the World Magnetic Model 2025 (NOAA/NCEI + BGS, epoch 2025.0, valid
-// 2025.0-2030.0, degree 12) and the International Geomagnetic Reference Field, 14th generation (IAGA, 1900-2030,
-// degree 13). Spherical-harmonic synthesis as in "The US/UK World Magnetic Model for 2025-2030: Technical Report"
-// (NOAA NCEI, 2024), section 1.2, equations 7-19.
+// 2025.0-2030.0, degree 12) and the International Geomagnetic Reference Field, 14th generation (IAGA,
+// 1900-2030, degree 13). Spherical-harmonic synthesis as in "The US/UK World Magnetic Model for 2025-2030:
+// Technical Report" (NOAA NCEI, 2024), section 1.2, equations 7-19.
 //
-// Frames and units: geodetic WGS84 latitude/longitude (rad) and height above the ellipsoid (m) in; field in the
-// local geodetic north-east-down frame (X north, Y east, Z down) in nanotesla out; rates per year.
+// Frames and units: geodetic WGS84 latitude/longitude (rad) and height above the ellipsoid (m) in; field in
+// the local geodetic north-east-down frame (X north, Y east, Z down) in nanotesla out; rates per year.
 //
 // Target use: `EvaluateWmm2025<float>(...)` runs without heap, with a stack of a
-// few hundred bytes (no arrays proportional to the number of coefficients: the Legendre functions are produced
-// column by column) and reads its coefficients from a const table in flash (90 rows x 4 floats = 1440 bytes).
-// The IGRF table (195 rows x 27 epochs, doubles, 43 KB) is meant for host tools; it is linked only if
-// EvaluateIgrf14() or EvaluateMagneticModel() is called.
+// few hundred bytes (no arrays proportional to the number of coefficients: the Legendre functions are
+// produced column by column) and reads its coefficients from a const table in flash (90 rows x 4 floats =
+// 1440 bytes). The IGRF table (195 rows x 27 epochs, doubles, 43 KB) is meant for host tools; it is linked
+// only if EvaluateIgrf14() or EvaluateMagneticModel() is called.
 #pragma once
 
 #include <cstdint>
@@ -26,12 +26,12 @@ enum class MagneticModelId : uint8_t {
 };
 
 enum class MagneticError : uint8_t {
-  kNonFiniteInput,      ///< latitude, longitude, height or date is NaN or infinite.
-  kLatitudeOutOfRange,  ///< |latitude| > 90 degrees.
-  kLongitudeOutOfRange, ///< |longitude| > 360 degrees.
-  kHeightOutOfRange,    ///< height outside kMinHeightHard_m..kMaxHeightHard_m (the model means nothing there).
-  kDateOutOfRange,      ///< decimal year outside kMinYearHard..kMaxYearHard.
-  kUnknownModel,        ///< MagneticModelId value not in the enum.
+  kNonFiniteInput,       ///< latitude, longitude, height or date is NaN or infinite.
+  kLatitudeOutOfRange,   ///< |latitude| > 90 degrees.
+  kLongitudeOutOfRange,  ///< |longitude| > 360 degrees.
+  kHeightOutOfRange,  ///< height outside kMinHeightHard_m..kMaxHeightHard_m (the model means nothing there).
+  kDateOutOfRange,    ///< decimal year outside kMinYearHard..kMaxYearHard.
+  kUnknownModel,      ///< MagneticModelId value not in the enum.
 };
 
 /// Warning bits in MagneticElements::warnings. The field is still computed when any of them is set.
@@ -51,8 +51,8 @@ inline constexpr double kIgrfValidFromYear = 1900.0;
 inline constexpr double kIgrfValidToYear = 2030.0;
 inline constexpr double kMinHeightValid_m = -1000.0;
 inline constexpr double kMaxHeightValid_m = 850000.0;
-inline constexpr double kMinHeightHard_m = -1000000.0;   // 1000 km below the ellipsoid
-inline constexpr double kMaxHeightHard_m = 40000000.0;   // beyond geostationary orbit
+inline constexpr double kMinHeightHard_m = -1000000.0;  // 1000 km below the ellipsoid
+inline constexpr double kMaxHeightHard_m = 40000000.0;  // beyond geostationary orbit
 inline constexpr double kMinYearHard = 1900.0;
 inline constexpr double kMaxYearHard = 2100.0;
 /// Grid variation is defined poleward of 55 degrees (polar stereographic grid, WMM report 1.2 eq. 19 and the
@@ -65,25 +65,26 @@ inline constexpr double kCautionH_nt = 6000.0;
 /// The seven field elements, the grid variation and their secular variation at one point and date.
 template <typename T>
 struct MagneticElements {
-  T x_nt{};          ///< north component, geodetic NED (nT)
-  T y_nt{};          ///< east component (nT)
-  T z_nt{};          ///< down component (nT)
-  T h_nt{};          ///< horizontal intensity sqrt(X^2+Y^2) (nT)
-  T f_nt{};          ///< total intensity (nT)
-  T incl_rad{};      ///< inclination (dip) I = atan2(Z, H), positive down (rad)
-  T decl_rad{};      ///< declination D = atan2(Y, X), positive east of true north, (-pi, pi] (rad)
+  T x_nt{};      ///< north component, geodetic NED (nT)
+  T y_nt{};      ///< east component (nT)
+  T z_nt{};      ///< down component (nT)
+  T h_nt{};      ///< horizontal intensity sqrt(X^2+Y^2) (nT)
+  T f_nt{};      ///< total intensity (nT)
+  T incl_rad{};  ///< inclination (dip) I = atan2(Z, H), positive down (rad)
+  T decl_rad{};  ///< declination D = atan2(Y, X), positive east of true north, (-pi, pi] (rad)
   /// Grid variation: D - lon north of +55 deg, D + lon south of -55 deg, wrapped to (-pi, pi] (rad). At the
-  /// geographic poles D itself depends on the longitude given (the meridian that defines "north"); GV does not.
+  /// geographic poles D itself depends on the longitude given (the meridian that defines "north"); GV does
+  /// not.
   T gv_rad{};
   bool gv_defined{false};  ///< |lat| >= 55 deg; elsewhere gv_rad is 0 and meaningless.
-  T x_dot_ntpy{};      ///< dX/dt (nT/yr)
-  T y_dot_ntpy{};      ///< dY/dt (nT/yr)
-  T z_dot_ntpy{};      ///< dZ/dt (nT/yr)
-  T h_dot_ntpy{};      ///< dH/dt (nT/yr)
-  T f_dot_ntpy{};      ///< dF/dt (nT/yr)
-  T incl_dot_radpy{};  ///< dI/dt (rad/yr)
-  T decl_dot_radpy{};  ///< dD/dt (rad/yr); 0 where H = 0
-  uint32_t warnings{0};  ///< magnetic_warning bits
+  T x_dot_ntpy{};          ///< dX/dt (nT/yr)
+  T y_dot_ntpy{};          ///< dY/dt (nT/yr)
+  T z_dot_ntpy{};          ///< dZ/dt (nT/yr)
+  T h_dot_ntpy{};          ///< dH/dt (nT/yr)
+  T f_dot_ntpy{};          ///< dF/dt (nT/yr)
+  T incl_dot_radpy{};      ///< dI/dt (rad/yr)
+  T decl_dot_radpy{};      ///< dD/dt (rad/yr); 0 where H = 0
+  uint32_t warnings{0};    ///< magnetic_warning bits
 };
 
 /// Evaluates a model at geodetic WGS84 `lat_rad`, `lon_rad`, height `height_m` above the ellipsoid and
@@ -93,12 +94,13 @@ struct MagneticElements {
 /// (|lon| > 2 pi), kHeightOutOfRange, kDateOutOfRange, kUnknownModel. Warnings (result still valid): see
 /// magnetic_warning.
 template <typename T>
-[[nodiscard]] Result<MagneticElements<T>, MagneticError> EvaluateMagneticModel(MagneticModelId model, T lat_rad,
-                                                                               T lon_rad, T height_m,
-                                                                               T decimal_year);
+[[nodiscard]] Result<MagneticElements<T>, MagneticError> EvaluateMagneticModel(MagneticModelId model,
+                                                                               T lat_rad, T lon_rad,
+                                                                               T height_m, T decimal_year);
 
 /// WMM2025 only: the entry point for the board. EvaluateMagneticModel() also references the 43 KB IGRF table,
-/// so calling it on the target links that table into flash; EvaluateWmm2025() links only the 1.4 KB WMM table.
+/// so calling it on the target links that table into flash; EvaluateWmm2025() links only the 1.4 KB WMM
+/// table.
 template <typename T>
 [[nodiscard]] Result<MagneticElements<T>, MagneticError> EvaluateWmm2025(T lat_rad, T lon_rad, T height_m,
                                                                          T decimal_year);
@@ -108,8 +110,8 @@ template <typename T>
 [[nodiscard]] Result<MagneticElements<T>, MagneticError> EvaluateIgrf14(T lat_rad, T lon_rad, T height_m,
                                                                         T decimal_year);
 
-/// Total field strength F (nT) at geodetic latitude/longitude in degrees, height above the WGS84 ellipsoid in km
-/// and decimal year: the reference field for magnetometer calibration (the user gives only the position).
+/// Total field strength F (nT) at geodetic latitude/longitude in degrees, height above the WGS84 ellipsoid in
+/// km and decimal year: the reference field for magnetometer calibration (the user gives only the position).
 /// Same errors as EvaluateMagneticModel; warnings are dropped (call EvaluateMagneticModel to see them).
 [[nodiscard]] Result<double, MagneticError> MagneticFieldStrength_nT(
     double lat_deg, double lon_deg, double alt_km, double decimal_year,
@@ -169,8 +171,8 @@ struct GaussCoefficient {
 };
 /// WMM2025 coefficient of degree n (1..12) and order m (0..n). Returns false if out of range.
 [[nodiscard]] bool Wmm2025Coefficient(int n, int m, GaussCoefficient* out);
-/// IGRF-14 coefficient at epoch 1900 + 5 * epoch_index (0..26) (g_dot/h_dot: slope to the next epoch, 0 for the
-/// last). Returns false if out of range.
+/// IGRF-14 coefficient at epoch 1900 + 5 * epoch_index (0..26) (g_dot/h_dot: slope to the next epoch, 0 for
+/// the last). Returns false if out of range.
 [[nodiscard]] bool Igrf14Coefficient(int n, int m, int epoch_index, GaussCoefficient* out);
 
 }  // namespace tn::math

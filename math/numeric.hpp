@@ -1,18 +1,17 @@
-// Small numeric helpers, once for the whole codebase (target, host tools and tests): finiteness checks and the
-// one angle-wrapping convention. Constants and unit conversions are in math/units.hpp.
+// Small numeric helpers, once for the whole codebase (target, host tools and tests): finiteness checks and
+// the one angle-wrapping convention. Constants and unit conversions are in math/units.hpp.
 //
-// The helpers are always inlined: they are a few instructions, and no out-of-line copy can then be shared between
-// objects built at different optimisation levels (toolchain/check_size_optimized.py).
+// The helpers are always inlined: they are a few instructions, and no out-of-line copy can then be shared
+// between objects built at different optimisation levels (toolchain/check_size_optimized.py).
 //
 // Angle convention (docs/conventions.md "Angles"): an angle difference or heading wrapped to one turn lies in
 // (-pi, pi]: -pi itself is written +pi, so a heading due south is +180 deg everywhere.
 #pragma once
 
+#include <Eigen/Core>
 #include <cmath>
 #include <cstddef>
 #include <type_traits>
-
-#include <Eigen/Core>
 
 #include "math/units.hpp"
 

@@ -5,10 +5,9 @@
 // Everything is templated on the scalar type (float on target, double on host); no heap, no I/O.
 #pragma once
 
-#include <cmath>
-
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
 
 namespace tn::math {
 

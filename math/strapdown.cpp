@@ -18,7 +18,6 @@ void CompensatedAdd(T* hi, T* lo, T d) {
   *hi = t;
 }
 
-
 }  // namespace
 
 template <typename T>
@@ -78,15 +77,16 @@ StrapdownStatus Strapdown<T>::UpdateRates(const Vec3<T>& omega_body_radps, const
 }
 
 template <typename T>
-StrapdownStatus Strapdown<T>::UpdateOmegaAlpha(const Vec3<T>& omega_body_radps, const Vec3<T>& alpha_body_radps2,
+StrapdownStatus Strapdown<T>::UpdateOmegaAlpha(const Vec3<T>& omega_body_radps,
+                                               const Vec3<T>& alpha_body_radps2,
                                                const Vec3<T>& accel_body_mps2, T dt_s) {
   // NaN/inf in any input reaches dtheta, the coning term or dv, which Step() checks first.
   Vec3<T> dtheta, dv, coning;
   if (have_prev_oa_) {
     // Cubic Hermite quadrature of omega over the interval (exact for a cubic rate profile) ...
     const T h = dt_s;
-    dtheta = (T(0.5) * h) * (omega_prev_ + omega_body_radps) +
-             (h * h / T(12)) * (alpha_prev_ - alpha_body_radps2);
+    dtheta =
+        (T(0.5) * h) * (omega_prev_ + omega_body_radps) + (h * h / T(12)) * (alpha_prev_ - alpha_body_radps2);
     // ... and the coning term (h^3/12) omega x alpha evaluated at mid-interval.
     const Vec3<T> omega_mid =
         T(0.5) * (omega_prev_ + omega_body_radps) + (h / T(8)) * (alpha_prev_ - alpha_body_radps2);

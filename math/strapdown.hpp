@@ -30,12 +30,12 @@
 
 namespace tn::math {
 
-enum class [[nodiscard]] StrapdownStatus : uint8_t {
-  kOk,
-  kNotInitialized,  // Update before Init
-  kNonFinite,       // NaN or infinite input
-  kBadTimeStep,     // dt_s outside (0, kMaxTimeStep_s]
-  kOutOfRange,      // latitude beyond kMaxLatitude_rad or height outside [-1e4 m, 1e6 m], or |q| not ~1
+enum class [[nodiscard]] StrapdownStatus : uint8_t{
+    kOk,
+    kNotInitialized,  // Update before Init
+    kNonFinite,       // NaN or infinite input
+    kBadTimeStep,     // dt_s outside (0, kMaxTimeStep_s]
+    kOutOfRange,      // latitude beyond kMaxLatitude_rad or height outside [-1e4 m, 1e6 m], or |q| not ~1
 };
 
 inline constexpr double kMaxLatitude_rad = 89.9 * kPi / 180.0;
@@ -51,13 +51,13 @@ struct StrapdownParams {
 /// Navigation solution, everything derived from the state at one instant.
 template <typename T>
 struct NavOutput {
-  T lat_rad{};             // geodetic latitude
-  T lon_rad{};             // longitude, (-pi, pi]
-  T alt_m{};               // height above the WGS84 ellipsoid
-  Vec3<T> pos_ecef_m;      // ECEF position (float: quantized to ~0.5 m by the format)
-  Vec3<T> vel_ned_mps;     // velocity relative to the Earth in NED
+  T lat_rad{};          // geodetic latitude
+  T lon_rad{};          // longitude, (-pi, pi]
+  T alt_m{};            // height above the WGS84 ellipsoid
+  Vec3<T> pos_ecef_m;   // ECEF position (float: quantized to ~0.5 m by the format)
+  Vec3<T> vel_ned_mps;  // velocity relative to the Earth in NED
   Quat<T> q_ned_from_body;
-  Euler<T> euler;          // roll, pitch, yaw (rad) of q_ned_from_body
+  Euler<T> euler;  // roll, pitch, yaw (rad) of q_ned_from_body
 };
 
 template <typename T>
@@ -70,21 +70,22 @@ class Strapdown {
   StrapdownStatus Init(const Geodetic<T>& pos, const Vec3<T>& vel_ned_mps, const Quat<T>& q_ned_from_body);
 
   /// One IMU interval of length dt_s: integrated angular rate dtheta_body_rad (rad) and integrated specific
-  /// force dv_body_mps (m/s), both in the body frame (what an integrating IMU outputs). Errors: kNotInitialized,
-  /// kNonFinite, kBadTimeStep, kOutOfRange (the step would cross kMaxLatitude_rad or the height limits); on error
-  /// the state is unchanged and fault_count() increments.
+  /// force dv_body_mps (m/s), both in the body frame (what an integrating IMU outputs). Errors:
+  /// kNotInitialized, kNonFinite, kBadTimeStep, kOutOfRange (the step would cross kMaxLatitude_rad or the
+  /// height limits); on error the state is unchanged and fault_count() increments.
   StrapdownStatus UpdateIncrements(const Vec3<T>& dtheta_body_rad, const Vec3<T>& dv_body_mps, T dt_s);
 
   /// Rates sampled at the end of each interval: angular rate omega_body_radps and specific force
-  /// accel_body_mps2 (FRD). Integrated by the trapezoid rule with the previous sample (rectangle on the first).
+  /// accel_body_mps2 (FRD). Integrated by the trapezoid rule with the previous sample (rectangle on the
+  /// first).
   StrapdownStatus UpdateRates(const Vec3<T>& omega_body_radps, const Vec3<T>& accel_body_mps2, T dt_s);
 
-  /// Gyro-free accelerometer array: angular rate omega and angular acceleration alpha measured directly at the
-  /// end of the interval, plus the specific force at the reference point. alpha supplies the higher-order
+  /// Gyro-free accelerometer array: angular rate omega and angular acceleration alpha measured directly at
+  /// the end of the interval, plus the specific force at the reference point. alpha supplies the higher-order
   /// attitude terms: with the previous sample, dtheta is the cubic Hermite integral
-  /// h/2 (w0 + w1) + h^2/12 (a0 - a1) and the coning term is (h^3/12) omega_mid x alpha_mid (exact for a linear
-  /// rate, where it equals the Bortz integral 1/2 int theta x omega); on the first sample
-  /// dtheta = omega h - alpha h^2 / 2 and the term is (h^3/12) omega x alpha. dv is the trapezoid of accel.
+  /// h/2 (w0 + w1) + h^2/12 (a0 - a1) and the coning term is (h^3/12) omega_mid x alpha_mid (exact for a
+  /// linear rate, where it equals the Bortz integral 1/2 int theta x omega); on the first sample dtheta =
+  /// omega h - alpha h^2 / 2 and the term is (h^3/12) omega x alpha. dv is the trapezoid of accel.
   StrapdownStatus UpdateOmegaAlpha(const Vec3<T>& omega_body_radps, const Vec3<T>& alpha_body_radps2,
                                    const Vec3<T>& accel_body_mps2, T dt_s);
 
@@ -94,7 +95,8 @@ class Strapdown {
   /// error-state filter corrects the mechanization in place instead of re-initialising it): position by
   /// dpos_ned_m (north, east, down metres, converted with the local radii into the compensated
   /// latitude/longitude sums), velocity by dvel_ned_mps, attitude by the small NED rotation dtheta_ned_rad
-  /// (q <- exp(dtheta) q). Errors: kNotInitialized, kNonFinite, kOutOfRange (as Init); on error nothing changes.
+  /// (q <- exp(dtheta) q). Errors: kNotInitialized, kNonFinite, kOutOfRange (as Init); on error nothing
+  /// changes.
   StrapdownStatus ApplyCorrection(const Vec3<T>& dpos_ned_m, const Vec3<T>& dvel_ned_mps,
                                   const Vec3<T>& dtheta_ned_rad);
 

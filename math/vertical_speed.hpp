@@ -29,7 +29,7 @@ struct VerticalSpeedParams {
 
 template <typename T>
 struct VerticalSpeedOutput {
-  T alt_m;             // filtered pressure altitude, m (geopotential, standard atmosphere)
+  T alt_m;               // filtered pressure altitude, m (geopotential, standard atmosphere)
   T vertical_speed_mps;  // positive up, m/s
 };
 

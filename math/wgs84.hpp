@@ -14,8 +14,8 @@ inline constexpr double kEccentricitySquared = kFlattening * (2.0 - kFlattening)
 inline constexpr double kEarthRate_radps = 7.292115e-5;                            // omega_ie
 inline constexpr double kGM_m3ps2 = 3.986004418e14;
 
-// Somigliana closed form as the original design states it: g = g0 (1 + g1 sin^2 lat) / sqrt(1 - e^2 sin^2 lat),
-// with the simple free-air correction g(h) = g (1 - 2h/r), r = 6371 km.
+// Somigliana closed form as the original design states it: g = g0 (1 + g1 sin^2 lat) / sqrt(1 - e^2 sin^2
+// lat), with the simple free-air correction g(h) = g (1 - 2h/r), r = 6371 km.
 inline constexpr double kSomiglianaG0_mps2 = 9.7803267714;
 inline constexpr double kSomiglianaG1 = 1.93185139e-3;
 inline constexpr double kSomiglianaE2 = 6.694378e-3;
@@ -28,8 +28,8 @@ template <typename T>
 T NormalGravitySimple_mps2(T lat_rad, T h_m) {
   const T s = std::sin(lat_rad);
   const T s2 = s * s;
-  const T g_surface = T(kSomiglianaG0_mps2) * (T(1) + T(kSomiglianaG1) * s2) /
-                      std::sqrt(T(1) - T(kSomiglianaE2) * s2);
+  const T g_surface =
+      T(kSomiglianaG0_mps2) * (T(1) + T(kSomiglianaG1) * s2) / std::sqrt(T(1) - T(kSomiglianaE2) * s2);
   return g_surface * (T(1) - T(2) * h_m / T(kMeanRadius_m));
 }
 

@@ -1,5 +1,5 @@
-// The numbers of one key in the JSON the tools print (and in the reference files beside the test data): enough
-// of a reader for flat objects and nested arrays of numbers, so the tests need no JSON library.
+// The numbers of one key in the JSON the tools print (and in the reference files beside the test data):
+// enough of a reader for flat objects and nested arrays of numbers, so the tests need no JSON library.
 #pragma once
 
 #include <cstddef>

@@ -1,5 +1,5 @@
-// Small hardware interfaces every driver is written against (Pigweed facade style: a public non-virtual method
-// checks arguments, a private virtual Do*() does the work). Board implementations live in
+// Small hardware interfaces every driver is written against (Pigweed facade style: a public non-virtual
+// method checks arguments, a private virtual Do*() does the work). Board implementations live in
 // firmware/boards/<board>/, host implementations (simulation, replay, device models) in host_sim/.
 #pragma once
 
@@ -40,8 +40,8 @@ class CycleCounter {
 
 /// Receive errors of a Uart by kind, counted since start-up.
 struct UartRxErrors {
-  std::uint32_t overruns = 0;      ///< bytes lost in the hardware (overrun: a byte arrived before DR was read)
-  std::uint32_t line_errors = 0;   ///< framing, noise or parity errors (the byte is discarded)
+  std::uint32_t overruns = 0;     ///< bytes lost in the hardware (overrun: a byte arrived before DR was read)
+  std::uint32_t line_errors = 0;  ///< framing, noise or parity errors (the byte is discarded)
   std::uint32_t ring_dropped = 0;  ///< bytes received but lost because the software receive ring was full
 };
 
@@ -124,7 +124,8 @@ class AsyncSpiClient {
 
 /// A full-duplex SPI master that shifts a transfer in the background (SPI + DMA on the board), for one of a
 /// few devices on their own chip selects. Begin() selects the device and starts; when the last byte has been
-/// received the bus calls client->OnTransferDone(); End() then deselects. tx and rx must stay valid until then.
+/// received the bus calls client->OnTransferDone(); End() then deselects. tx and rx must stay valid until
+/// then.
 class AsyncSpi {
  public:
   virtual ~AsyncSpi() = default;

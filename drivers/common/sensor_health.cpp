@@ -83,7 +83,8 @@ void SignalMonitor::Sample(const float* v, std::size_t n, std::uint64_t t_us) {
   }
   if (have_ && !same) varied_ = true;
   repeats_ = same ? static_cast<std::uint16_t>(repeats_ < 0xFFFF ? repeats_ + 1 : repeats_) : 0;
-  if (s == SensorState::kOk && varied_ && limits_.stuck_samples != 0 && repeats_ + 1u >= limits_.stuck_samples) {
+  if (s == SensorState::kOk && varied_ && limits_.stuck_samples != 0 &&
+      repeats_ + 1u >= limits_.stuck_samples) {
     s = SensorState::kStuck;
   }
   if (s != sample_state_) {
@@ -101,7 +102,8 @@ void SignalMonitor::Sample(const float* v, std::size_t n, std::uint64_t t_us) {
 SensorState SignalMonitor::State(std::uint64_t now_us) const {
   if (!have_) return SensorState::kUninitialised;
   if (sample_state_ != SensorState::kOk) return sample_state_;
-  if (limits_.silent_us != 0 && now_us > last_us_ && now_us - last_us_ > limits_.silent_us) return SensorState::kStale;
+  if (limits_.silent_us != 0 && now_us > last_us_ && now_us - last_us_ > limits_.silent_us)
+    return SensorState::kStale;
   return SensorState::kOk;
 }
 

@@ -79,12 +79,13 @@ namespace tn::drivers {
 /// What one sensor's readings say about it (pure: fed timestamped samples, no clock of its own):
 /// - kCorrupt: the last sample had a non-finite value;
 /// - kSaturated: the last sample reached the full scale on an axis (|v| >= saturation);
-/// - kStuck: `stuck_samples` consecutive samples identical on every axis, after the signal had changed at least
+/// - kStuck: `stuck_samples` consecutive samples identical on every axis, after the signal had changed at
+/// least
 ///   once (a real sensor's noise changes its output every few samples; a constant synthetic feed, which never
 ///   changes, is not flagged, and a part dead from power-up is caught by its driver's identity/self-test);
-/// - kStale (silent): no sample for more than `silent_us` after a first one (a sensor never seen is kUninitialised).
-/// `SinceUs()` is when the current condition began: the first sample of the saturated/stuck/corrupt run, or the
-/// last sample received for a silent sensor.
+/// - kStale (silent): no sample for more than `silent_us` after a first one (a sensor never seen is
+/// kUninitialised). `SinceUs()` is when the current condition began: the first sample of the
+/// saturated/stuck/corrupt run, or the last sample received for a silent sensor.
 struct SignalLimits {
   float saturation = 0.0f;          ///< full-scale magnitude per axis (0: not checked)
   std::uint16_t stuck_samples = 0;  ///< identical consecutive samples that mean stuck (0: not checked)

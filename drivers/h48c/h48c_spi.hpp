@@ -4,18 +4,17 @@
 // it has been shifted.
 //
 // Wire protocol: the MCP3204 in 8-bit segments, SPI mode 0,0 (DS21298E section 6.1, figure 6-1): bytes
-// 0000 01 SGL D2 / D1 D0 xxxxxx / xxxxxxxx out (the x sent as 1s, see below), ??? 0 B11..B8 / B7..B0 back. The H48C ties the MCP3204's DIN
-// and DOUT to one DIO pin (Parallax #28026): MISO goes straight to DIO and MOSI through a series resistor
-// (docs/wiring.md: 4.7 kOhm), so DIO follows MOSI while the ADC's output is high-impedance (start bit to D0:
-// the received bits there echo the command and are ignored) and the ADC's output wins from the null bit on
-// (the resistor limits the current to 0.7 mA at 3.3 V, inside the 1 mA of the DOUT level specification).
-// The don't-care bits go out as 1s, so a unit that does not answer leaves DIO high at the null bit (kCorrupt)
-// rather than reading MOSI's zeros as code 0.
-// SPI's bidirectional mode does not fit: the line turns round inside the second byte, at a bit a byte-wide
-// peripheral cannot switch at.
+// 0000 01 SGL D2 / D1 D0 xxxxxx / xxxxxxxx out (the x sent as 1s, see below), ??? 0 B11..B8 / B7..B0 back.
+// The H48C ties the MCP3204's DIN and DOUT to one DIO pin (Parallax #28026): MISO goes straight to DIO and
+// MOSI through a series resistor (docs/wiring.md: 4.7 kOhm), so DIO follows MOSI while the ADC's output is
+// high-impedance (start bit to D0: the received bits there echo the command and are ignored) and the ADC's
+// output wins from the null bit on (the resistor limits the current to 0.7 mA at 3.3 V, inside the 1 mA of
+// the DOUT level specification). The don't-care bits go out as 1s, so a unit that does not answer leaves DIO
+// high at the null bit (kCorrupt) rather than reading MOSI's zeros as code 0. SPI's bidirectional mode does
+// not fit: the line turns round inside the second byte, at a bit a byte-wide peripheral cannot switch at.
 //
-// A set: Vref, X, Y, Z of every unit (kH48cChannelOrder, units interleaved, as H48cArray), 16 conversions with
-// the chip select raised between them (the MCP3204 needs CS high between conversions, t_CSH 500 ns). The
+// A set: Vref, X, Y, Z of every unit (kH48cChannelOrder, units interleaved, as H48cArray), 16 conversions
+// with the chip select raised between them (the MCP3204 needs CS high between conversions, t_CSH 500 ns). The
 // checks are H48cSetChecker's, the same as the bit-banged array's.
 #pragma once
 

@@ -26,12 +26,16 @@ std::size_t FixedPayloadSize(FrameType type) {
     case FrameType::kGyro:
     case FrameType::kAccelTriad:
     case FrameType::kMag:
-    case FrameType::kAir: return 12;
-    case FrameType::kHumidity: return 8;
-    case FrameType::kImuTemp: return 4;
+    case FrameType::kAir:
+      return 12;
+    case FrameType::kHumidity:
+      return 8;
+    case FrameType::kImuTemp:
+      return 4;
     case FrameType::kAccelArray:
     case FrameType::kGpsNmea:
-    case FrameType::kEvent: return 0;
+    case FrameType::kEvent:
+      return 0;
   }
   return 0;
 }
@@ -40,27 +44,42 @@ bool IsKnownType(std::uint8_t type) { return type >= 1 && type <= 9; }
 
 const char* TypeName(FrameType type) {
   switch (type) {
-    case FrameType::kAccelArray: return "accel_array";
-    case FrameType::kGyro: return "gyro";
-    case FrameType::kAccelTriad: return "accel";
-    case FrameType::kMag: return "mag";
-    case FrameType::kGpsNmea: return "nmea";
-    case FrameType::kAir: return "air";
-    case FrameType::kHumidity: return "humidity";
-    case FrameType::kImuTemp: return "imu_temp";
-    case FrameType::kEvent: return "event";
+    case FrameType::kAccelArray:
+      return "accel_array";
+    case FrameType::kGyro:
+      return "gyro";
+    case FrameType::kAccelTriad:
+      return "accel";
+    case FrameType::kMag:
+      return "mag";
+    case FrameType::kGpsNmea:
+      return "nmea";
+    case FrameType::kAir:
+      return "air";
+    case FrameType::kHumidity:
+      return "humidity";
+    case FrameType::kImuTemp:
+      return "imu_temp";
+    case FrameType::kEvent:
+      return "event";
   }
   return "unknown";
 }
 
 const char* ToString(HeaderError e) {
   switch (e) {
-    case HeaderError::kOk: return "ok";
-    case HeaderError::kTooShort: return "file shorter than the 64-byte header";
-    case HeaderError::kBadMagic: return "not a tetranav recording (bad magic)";
-    case HeaderError::kUnsupportedVersion: return "unsupported format version";
-    case HeaderError::kBadCrc: return "header CRC mismatch";
-    case HeaderError::kBadField: return "header field out of range";
+    case HeaderError::kOk:
+      return "ok";
+    case HeaderError::kTooShort:
+      return "file shorter than the 64-byte header";
+    case HeaderError::kBadMagic:
+      return "not a tetranav recording (bad magic)";
+    case HeaderError::kUnsupportedVersion:
+      return "unsupported format version";
+    case HeaderError::kBadCrc:
+      return "header CRC mismatch";
+    case HeaderError::kBadField:
+      return "header field out of range";
   }
   return "unknown";
 }
@@ -159,7 +178,8 @@ int RepairHeader(std::uint8_t* data) {
   std::uint8_t fixed[kHeaderSize];
   std::memcpy(fixed, data, kHeaderSize);
   fixed[found_i / 8] = static_cast<std::uint8_t>(fixed[found_i / 8] ^ (1u << (found_i % 8)));
-  if (singles == 0) fixed[found_j / 8] = static_cast<std::uint8_t>(fixed[found_j / 8] ^ (1u << (found_j % 8)));
+  if (singles == 0)
+    fixed[found_j / 8] = static_cast<std::uint8_t>(fixed[found_j / 8] ^ (1u << (found_j % 8)));
   FileHeader h;
   if (DecodeHeader(fixed, kHeaderSize, h) != HeaderError::kOk) return 0;
   std::memcpy(data, fixed, kHeaderSize);
@@ -270,7 +290,8 @@ bool NextFrame(const std::uint8_t* data, std::size_t len, std::size_t& pos, bool
       }
       if (shape_ok) {
         out.value_count = static_cast<std::uint8_t>(payload / 4);
-        for (std::size_t i = 0; i < out.value_count; ++i) out.values[i] = GetLeF32(p + kFrameHeadSize + 4 * i);
+        for (std::size_t i = 0; i < out.value_count; ++i)
+          out.values[i] = GetLeF32(p + kFrameHeadSize + 4 * i);
         out.text_len = 0;
       }
     }

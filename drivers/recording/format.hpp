@@ -31,16 +31,16 @@ enum SensorBit : std::uint32_t {
 
 struct FileHeader {
   std::uint16_t version = kFormatVersion;
-  std::uint32_t sensor_set = 0;            ///< SensorBit mask
-  std::uint8_t array_sensor_count = 0;     ///< accelerometers in the array (0 without an array)
-  float array_cube_side_m = 0.0f;          ///< side of the cube the tetrahedral array is inscribed in [m]
-  std::uint16_t accel_rate_hz = 0;         ///< array / triad sample rate [Hz]
-  std::uint16_t gyro_rate_hz = 0;          ///< rate-gyro sample rate [Hz]
-  std::uint16_t mag_rate_hz = 0;           ///< magnetometer sample rate [Hz]
-  std::uint16_t air_rate_hz = 0;           ///< air-data sample rate [Hz]
-  std::uint32_t gps_baud = 0;              ///< GPS serial rate [baud]
-  std::uint32_t calibration_id = 0;        ///< CRC-32 of the calibration record applied (0: none, raw SI)
-  std::uint32_t start_unix_s = 0;          ///< UTC start time, seconds since 1970 (0: unknown)
+  std::uint32_t sensor_set = 0;             ///< SensorBit mask
+  std::uint8_t array_sensor_count = 0;      ///< accelerometers in the array (0 without an array)
+  float array_cube_side_m = 0.0f;           ///< side of the cube the tetrahedral array is inscribed in [m]
+  std::uint16_t accel_rate_hz = 0;          ///< array / triad sample rate [Hz]
+  std::uint16_t gyro_rate_hz = 0;           ///< rate-gyro sample rate [Hz]
+  std::uint16_t mag_rate_hz = 0;            ///< magnetometer sample rate [Hz]
+  std::uint16_t air_rate_hz = 0;            ///< air-data sample rate [Hz]
+  std::uint32_t gps_baud = 0;               ///< GPS serial rate [baud]
+  std::uint32_t calibration_id = 0;         ///< CRC-32 of the calibration record applied (0: none, raw SI)
+  std::uint32_t start_unix_s = 0;           ///< UTC start time, seconds since 1970 (0: unknown)
   char description[kDescriptionSize] = {};  ///< free text, NUL padded
 };
 
@@ -68,11 +68,11 @@ inline constexpr std::size_t kMaxFrameSize = kFrameHeadSize + kMaxPayload + kFra
 /// One decoded frame. Numeric payloads are in `values` (count `value_count`); text payloads in `text`.
 struct Frame {
   FrameType type = FrameType::kEvent;
-  std::uint64_t t_us = 0;                     ///< time since recording start [us]
+  std::uint64_t t_us = 0;  ///< time since recording start [us]
   std::uint8_t value_count = 0;
   float values[kMaxArraySensors * 3] = {};  ///< SI values, layout per FrameType
   std::uint8_t text_len = 0;
-  char text[kMaxPayload] = {};              ///< not NUL terminated; text_len bytes
+  char text[kMaxPayload] = {};  ///< not NUL terminated; text_len bytes
 };
 
 /// Payload length a numeric frame type must have, or 0 for variable/text types.
@@ -91,8 +91,8 @@ const char* ToString(HeaderError e);
 /// Parses and checks a header (magic, version, CRC, field ranges). `h` is written only on kOk.
 [[nodiscard]] HeaderError DecodeHeader(const std::uint8_t* data, std::size_t len, FileHeader& h);
 
-/// Repairs a header (exactly kHeaderSize bytes, changed in place) that fails its CRC by up to two flipped bits
-/// anywhere in its 64 bytes (magic, fields or the CRC itself). CRC-32 has a Hamming distance of 5 over a
+/// Repairs a header (exactly kHeaderSize bytes, changed in place) that fails its CRC by up to two flipped
+/// bits anywhere in its 64 bytes (magic, fields or the CRC itself). CRC-32 has a Hamming distance of 5 over a
 /// 480-bit message (Koopman), so an error of at most two bits has exactly one correction; the search also
 /// counts the candidates and repairs only when there is exactly one. Returns the number of bits corrected
 /// (1 or 2), or 0 when the header is intact or cannot be repaired (then `data` is unchanged).
@@ -107,10 +107,10 @@ int MagicDistance(const std::uint8_t* data);
 /// Counters of what a tolerant scan met.
 struct ScanStats {
   std::uint32_t frames_ok = 0;
-  std::uint32_t crc_errors = 0;          ///< frames whose CRC did not match (skipped)
-  std::uint32_t bad_length = 0;          ///< sync followed by an impossible length (skipped)
-  std::uint32_t unknown_type = 0;        ///< CRC-valid frames of a type this version does not know (skipped)
-  std::uint32_t truncated = 0;           ///< a frame cut off by the end of the data
+  std::uint32_t crc_errors = 0;    ///< frames whose CRC did not match (skipped)
+  std::uint32_t bad_length = 0;    ///< sync followed by an impossible length (skipped)
+  std::uint32_t unknown_type = 0;  ///< CRC-valid frames of a type this version does not know (skipped)
+  std::uint32_t truncated = 0;     ///< a frame cut off by the end of the data
   /// Valid frames older than the previous valid frame of any type (kept). Normal in a healthy recording:
   /// the streams interleave (a GPS sentence is stamped with the fix epoch but written when it has arrived,
   /// after the 200 Hz frames of the next 100-140 ms).
@@ -122,11 +122,12 @@ struct ScanStats {
   std::uint32_t headers = 0;
   /// Recordings met so far: 1 with the first frame, +1 after each further header and at each stream reversal.
   std::uint32_t segments = 0;
-  std::uint64_t bytes_skipped = 0;       ///< bytes not part of any valid frame (headers included)
+  std::uint64_t bytes_skipped = 0;  ///< bytes not part of any valid frame (headers included)
   std::uint64_t last_t_us = 0;
-  std::uint64_t last_t_by_type_us[10] = {};  ///< per FrameType (index = type), valid when bit set in seen_types
+  std::uint64_t last_t_by_type_us[10] =
+      {};  ///< per FrameType (index = type), valid when bit set in seen_types
   std::uint16_t seen_types = 0;
-  bool header_pending = false;           ///< a further header was met; the next frame starts a segment
+  bool header_pending = false;  ///< a further header was met; the next frame starts a segment
 };
 
 /// Tolerant frame scanner over a byte buffer (a whole file on the host, a block on the target).

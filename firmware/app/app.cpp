@@ -52,10 +52,17 @@ void App::PrintStatus(TextOut& out) const {
   const auto to_us = [hz](std::uint64_t counts) {
     return hz == 0 ? 0.0f : static_cast<float>(counts) * (1.0e6f / static_cast<float>(hz));
   };
-  out.Str("uptime_us ").Uint(s.UptimeUs()).Str(" counter_us ").Uint(s.CountsToUs(s.CounterTotal()))
-      .Str(" cpu_load_pct ").Fixed(static_cast<float>(s.LoadPermille()) * 0.1f, 1)
-      .Str(" tx_dropped ").Uint(out_.Dropped()).Line();
-  out.Left("task", 14).Str(" rate_hz meas_hz budget_us       runs   misses overruns  worst_us   mean_us load_pct")
+  out.Str("uptime_us ")
+      .Uint(s.UptimeUs())
+      .Str(" counter_us ")
+      .Uint(s.CountsToUs(s.CounterTotal()))
+      .Str(" cpu_load_pct ")
+      .Fixed(static_cast<float>(s.LoadPermille()) * 0.1f, 1)
+      .Str(" tx_dropped ")
+      .Uint(out_.Dropped())
+      .Line();
+  out.Left("task", 14)
+      .Str(" rate_hz meas_hz budget_us       runs   misses overruns  worst_us   mean_us load_pct")
       .Line();
   for (std::size_t i = 0; i < s.TaskCount(); ++i) {
     const TaskSpec& t = s.Spec(i);
@@ -66,8 +73,13 @@ void App::PrintStatus(TextOut& out) const {
     } else {
       out.Uint(t.rate_hz, 8);
     }
-    out.Uint(st.window_runs, 8).Uint(t.budget_us, 10).Uint(st.runs, 11).Uint(st.misses, 9).Uint(st.overruns, 9)
-        .Fixed(to_us(st.worst_counts), 2, 10).Fixed(to_us(s.MeanCounts(i)), 2, 10)
+    out.Uint(st.window_runs, 8)
+        .Uint(t.budget_us, 10)
+        .Uint(st.runs, 11)
+        .Uint(st.misses, 9)
+        .Uint(st.overruns, 9)
+        .Fixed(to_us(st.worst_counts), 2, 10)
+        .Fixed(to_us(s.MeanCounts(i)), 2, 10)
         .Fixed(static_cast<float>(st.load_permille) * 0.1f, 1, 9)
         .Line();
   }

@@ -19,13 +19,13 @@ struct Services;
 
 /// Interfaces and facts one platform provides (all references outlive the App).
 struct Platform {
-  const char* name;                     ///< "stm32f405", "qemu-netduinoplus2", "host-sim"
-  drivers::Clock& clock;                ///< release times
-  drivers::CycleCounter& cycles;        ///< execution times
-  drivers::Uart& console_uart;          ///< console byte stream
-  drivers::NvStorage* storage_a;        ///< record slot A (may be null)
-  drivers::NvStorage* storage_b;        ///< record slot B (may be null)
-  bool console_echo;                    ///< echo typed characters (interactive terminals)
+  const char* name;               ///< "stm32f405", "qemu-netduinoplus2", "host-sim"
+  drivers::Clock& clock;          ///< release times
+  drivers::CycleCounter& cycles;  ///< execution times
+  drivers::Uart& console_uart;    ///< console byte stream
+  drivers::NvStorage* storage_a;  ///< record slot A (may be null)
+  drivers::NvStorage* storage_b;  ///< record slot B (may be null)
+  bool console_echo;              ///< echo typed characters (interactive terminals)
   /// Settings on an EEPROM (firmware/app/settings_store.hpp): saves run in the background and storage_a/b are
   /// its read views. Null: storage_a/b are written directly.
   SettingsWriter* settings_writer = nullptr;
@@ -56,7 +56,8 @@ const char* VersionString();
 
 class App {
  public:
-  /// `services`: the unit's services (firmware/app/services.hpp), built by the same owner and outliving the App.
+  /// `services`: the unit's services (firmware/app/services.hpp), built by the same owner and outliving the
+  /// App.
   App(const Platform& platform, Services& services);
 
   /// Prints the banner and task table, starts the scheduler, then prints READY.

@@ -13,7 +13,7 @@ class App;
 struct Services;
 
 /// Outcome of one command. kBadArgs makes the console print "ERROR bad arguments: usage: <usage>".
-enum class [[nodiscard]] CommandResult : std::uint8_t { kOk, kBadArgs, kFailed };
+enum class [[nodiscard]] CommandResult : std::uint8_t{kOk, kBadArgs, kFailed};
 
 /// Arguments of one command line. argv[0] is the command name as typed; words are split on spaces and tabs.
 struct CommandArgs {
@@ -65,7 +65,8 @@ bool ParseFloat(const char* s, float& out);
 /// - CR, LF or CR LF end a line (the LF of a CR LF pair is swallowed); empty lines are ignored;
 /// - BS (0x08) and DEL (0x7F) delete the last character; Ctrl-C (0x03) abandons the line;
 /// - a tab counts as a space; any other control or non-ASCII byte makes the line invalid;
-/// - ANSI/VT100 escape sequences as terminals send them for cursor and editing keys (CSI "ESC [ params final",
+/// - ANSI/VT100 escape sequences as terminals send them for cursor and editing keys (CSI "ESC [ params
+/// final",
 ///   e.g. arrows ESC [ A..D, Home ESC [ H / ESC [ 1 ~, End ESC [ F / ESC [ 4 ~, Delete ESC [ 3 ~; SS3
 ///   "ESC O final", e.g. ESC O H; and two-byte "ESC x") are consumed whole and ignored: nothing is echoed,
 ///   the line is unchanged, so the echoed line is always the executed one and backspace keeps working. A
@@ -127,6 +128,6 @@ class Console {
 /// Defines console command `id` (must equal the file's cmd_<id>.cpp stem). Example:
 ///   static tn::app::CommandResult RunVersion(const tn::app::CommandArgs&, tn::app::CommandContext&);
 ///   TN_CONSOLE_COMMAND(version, "VERSION", "VERSION", "firmware name, version and platform", RunVersion);
-#define TN_CONSOLE_COMMAND(id, name, usage, help, fn) \
-  extern const ::tn::app::ConsoleCommand tn_console_cmd_##id;  \
+#define TN_CONSOLE_COMMAND(id, name, usage, help, fn)         \
+  extern const ::tn::app::ConsoleCommand tn_console_cmd_##id; \
   const ::tn::app::ConsoleCommand tn_console_cmd_##id = {name, usage, help, fn}

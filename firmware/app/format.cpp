@@ -60,8 +60,8 @@ std::size_t FormatFixed(float value, unsigned decimals, char* out, std::size_t c
   if (std::isinf(value)) return Emit(negative, "inf", 3, out, cap);
 
   static constexpr double kPow10[kMaxFixedDecimals + 1] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6};
-  // Double on purpose: float * 10^d (d <= 6) is exact in double, so rint() rounds the true value (ties to even,
-  // the default FE_TONEAREST mode) exactly like glibc's printf. Console output only, never a hot path.
+  // Double on purpose: float * 10^d (d <= 6) is exact in double, so rint() rounds the true value (ties to
+  // even, the default FE_TONEAREST mode) exactly like glibc's printf. Console output only, never a hot path.
   const double scaled = std::rint(std::fabs(static_cast<double>(value)) * kPow10[decimals]);
   if (scaled >= 9.2233720368547758e18) return Emit(false, "ovf", 3, out, cap);
   const auto units = static_cast<std::uint64_t>(scaled);

@@ -1,5 +1,6 @@
 // Number formatting without printf: the target links newlib-nano, whose printf has no %f (and pulling in the
-// full printf costs ~20 KB of flash and heap). Shared by host and board so the host tests cover the target code.
+// full printf costs ~20 KB of flash and heap). Shared by host and board so the host tests cover the target
+// code.
 #pragma once
 
 #include <cstddef>

@@ -1,6 +1,6 @@
-// NvStorage in RAM with flash semantics (erase sets 0xFF, a write can only clear bits). Used by the QEMU image
-// (QEMU 7.2's STM32F405 model cannot program its flash, so settings there last until power-off only) and by
-// host tests of the record store.
+// NvStorage in RAM with flash semantics (erase sets 0xFF, a write can only clear bits). Used by the QEMU
+// image (QEMU 7.2's STM32F405 model cannot program its flash, so settings there last until power-off only)
+// and by host tests of the record store.
 #pragma once
 
 #include <cstddef>

@@ -70,7 +70,8 @@ drivers::Status RecordStore::Load(std::uint8_t* out, std::size_t cap, std::size_
   LoadReport rep;
   Header h[2]{};
   const bool valid[2] = {Valid(0, h[0]), Valid(1, h[1])};
-  const bool b_first = valid[1] && (!valid[0] || static_cast<std::int32_t>(h[1].sequence - h[0].sequence) > 0);
+  const bool b_first =
+      valid[1] && (!valid[0] || static_cast<std::int32_t>(h[1].sequence - h[0].sequence) > 0);
   const int order[2] = {b_first ? 1 : 0, b_first ? 0 : 1};
   drivers::Status result = drivers::Status::kUnavailable;
   for (const int i : order) {
@@ -115,7 +116,8 @@ void RecordStore::MakeHeader(std::uint32_t sequence, const std::uint8_t* data, s
 }
 
 drivers::Status RecordStore::Save(const std::uint8_t* data, std::size_t len, int keep_slot) {
-  if (data == nullptr || len == 0 || keep_slot < -1 || keep_slot > 1) return drivers::Status::kInvalidArgument;
+  if (data == nullptr || len == 0 || keep_slot < -1 || keep_slot > 1)
+    return drivers::Status::kInvalidArgument;
   std::size_t target = 0;
   std::uint32_t seq = 0;
   SaveTarget(keep_slot, target, seq);

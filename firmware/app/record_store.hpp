@@ -20,9 +20,9 @@ inline std::uint32_t Crc32(const std::uint8_t* data, std::size_t len, std::uint3
 /// What Load() found: the slot and sequence it used, and a newer record it passed over because it passes its
 /// CRC but the caller's check rejected it (e.g. an older or newer record version) or it did not fit.
 struct LoadReport {
-  int slot = -1;                    ///< slot loaded (0 = A, 1 = B), -1 none
-  std::uint32_t sequence = 0;       ///< its sequence number
-  int rejected_slot = -1;           ///< newer CRC-valid record passed over, -1 none
+  int slot = -1;               ///< slot loaded (0 = A, 1 = B), -1 none
+  std::uint32_t sequence = 0;  ///< its sequence number
+  int rejected_slot = -1;      ///< newer CRC-valid record passed over, -1 none
   std::uint32_t rejected_sequence = 0;
 };
 
@@ -48,14 +48,15 @@ class RecordStore {
                        LoadReport* report) const;
   /// Saves `len` bytes as the new newest record. Errors: kInvalidArgument (null/empty), kOutOfRange (does not
   /// fit the slot), kBusError/kCorrupt (program or read-back failure; the previous record stays loadable).
-  /// `keep_slot` (0/1) is a slot that must not be written, e.g. the one Load() accepted while the other holds a
-  /// newer record this firmware cannot decode: the new record then replaces the undecodable one, and its
+  /// `keep_slot` (0/1) is a slot that must not be written, e.g. the one Load() accepted while the other holds
+  /// a newer record this firmware cannot decode: the new record then replaces the undecodable one, and its
   /// sequence number is above both. -1: the slot not holding the newest record.
   drivers::Status Save(const std::uint8_t* data, std::size_t len, int keep_slot = -1);
   /// Sequence number of the newest valid record (0 when none).
   std::uint32_t NewestSequence() const;
 
-  /// Where Save(…, keep_slot) writes and the sequence number it gives (for writers that store asynchronously).
+  /// Where Save(…, keep_slot) writes and the sequence number it gives (for writers that store
+  /// asynchronously).
   void SaveTarget(int keep_slot, std::size_t& target, std::uint32_t& sequence) const;
   /// The header of a record (magic, sequence, length, CRC over sequence, length and payload).
   static void MakeHeader(std::uint32_t sequence, const std::uint8_t* data, std::size_t len,

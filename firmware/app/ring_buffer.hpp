@@ -63,7 +63,8 @@ class RingBuffer {
 
   /// Bytes queued (a snapshot; either side may call it).
   std::size_t Size() const {
-    return static_cast<std::size_t>(head_.load(std::memory_order_acquire) - tail_.load(std::memory_order_acquire));
+    return static_cast<std::size_t>(head_.load(std::memory_order_acquire) -
+                                    tail_.load(std::memory_order_acquire));
   }
   bool Empty() const { return Size() == 0; }
   std::size_t Free() const { return N - Size(); }

@@ -6,7 +6,8 @@ Scheduler::Scheduler(const TaskSpec* tasks, std::size_t count, const drivers::Cl
                      const drivers::CycleCounter& counter, void* ctx)
     : tasks_(tasks), count_(0), clock_(clock), counter_(counter), ctx_(ctx) {
   const std::size_t n = count > kMaxTasks ? kMaxTasks : count;
-  while (tasks != nullptr && count_ < n && tasks[count_].run != nullptr && tasks[count_].name != nullptr) ++count_;
+  while (tasks != nullptr && count_ < n && tasks[count_].run != nullptr && tasks[count_].name != nullptr)
+    ++count_;
 }
 
 void Scheduler::Start() {
@@ -24,7 +25,8 @@ void Scheduler::Start() {
     stats_[i] = TaskStats{};
     bg_idle_[i] = false;
     stats_[i].next_release_us = start_us_;
-    const std::uint64_t budget = static_cast<std::uint64_t>(tasks_[i].budget_us) * counter_.HzValue() / 1000000u;
+    const std::uint64_t budget =
+        static_cast<std::uint64_t>(tasks_[i].budget_us) * counter_.HzValue() / 1000000u;
     budget_counts_[i] = budget > UINT32_MAX ? UINT32_MAX : static_cast<std::uint32_t>(budget);
   }
   UpdateEarliest();

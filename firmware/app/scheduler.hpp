@@ -1,5 +1,5 @@
-// Cooperative rate-monotonic scheduler with per-task timing accounting (ArduPilot AP_Scheduler style: one const
-// task table, run-to-completion task functions, no preemption between tasks).
+// Cooperative rate-monotonic scheduler with per-task timing accounting (ArduPilot AP_Scheduler style: one
+// const task table, run-to-completion task functions, no preemption between tasks).
 #pragma once
 
 #include <cstddef>
@@ -15,24 +15,25 @@ using TaskFn = bool (*)(void* ctx);
 
 /// One row of the const task table.
 struct TaskSpec {
-  const char* name;        ///< short name shown by STATUS
-  std::uint32_t rate_hz;   ///< release rate; must divide 1,000,000 us evenly; 0 = background (idle-time slices)
-  std::uint32_t budget_us; ///< periodic: expected worst execution time; background: the maximum slice length
+  const char* name;  ///< short name shown by STATUS
+  std::uint32_t
+      rate_hz;  ///< release rate; must divide 1,000,000 us evenly; 0 = background (idle-time slices)
+  std::uint32_t budget_us;  ///< periodic: expected worst execution time; background: the maximum slice length
   TaskFn run;
 };
 
 /// Accounting of one task (all counters since start-up unless said otherwise).
 struct TaskStats {
-  std::uint32_t runs = 0;           ///< completed executions (slices for a background task)
-  std::uint32_t misses = 0;         ///< releases whose job did not finish before the next release (incl. skipped)
-  std::uint32_t overruns = 0;       ///< executions longer than budget_us
-  std::uint32_t worst_counts = 0;   ///< longest execution [cycle-counter counts]
-  std::uint64_t total_counts = 0;   ///< sum of execution times [counts]
+  std::uint32_t runs = 0;      ///< completed executions (slices for a background task)
+  std::uint32_t misses = 0;    ///< releases whose job did not finish before the next release (incl. skipped)
+  std::uint32_t overruns = 0;  ///< executions longer than budget_us
+  std::uint32_t worst_counts = 0;      ///< longest execution [cycle-counter counts]
+  std::uint64_t total_counts = 0;      ///< sum of execution times [counts]
   std::uint32_t worst_latency_us = 0;  ///< longest release-to-start delay [us] (periodic tasks)
-  std::uint32_t window_runs = 0;    ///< runs in the last completed load window
-  std::uint32_t load_permille = 0;  ///< share of the CPU in the last completed load window [1/1000]
-  // Private bookkeeping (kept here so the scheduler needs no heap and no second array; window_run_count before
-  // the 64-bit fields: no padding, 56 B a row).
+  std::uint32_t window_runs = 0;       ///< runs in the last completed load window
+  std::uint32_t load_permille = 0;     ///< share of the CPU in the last completed load window [1/1000]
+  // Private bookkeeping (kept here so the scheduler needs no heap and no second array; window_run_count
+  // before the 64-bit fields: no padding, 56 B a row).
   std::uint32_t window_run_count = 0;
   std::uint64_t next_release_us = 0;
   std::uint64_t window_counts = 0;
@@ -43,15 +44,15 @@ struct TaskStats {
 /// that ran for it. A cycle closes when all of them have run for the release, or (a task missed it) when one
 /// of them runs for a later release.
 struct CycleStats {
-  std::uint32_t rate_hz = 0;        ///< the highest periodic rate in the table (0: no periodic task)
-  std::uint32_t tasks = 0;          ///< tasks at that rate
-  std::uint32_t cycles = 0;         ///< closed cycles
-  std::uint32_t short_cycles = 0;   ///< closed with fewer than `tasks` runs (a task missed that release)
-  std::uint32_t worst_counts = 0;   ///< longest cycle [counter counts]
-  std::uint32_t open_counts = 0;    ///< private: the open cycle's sum so far
-  std::uint64_t total_counts = 0;   ///< sum over the closed cycles [counts]
+  std::uint32_t rate_hz = 0;          ///< the highest periodic rate in the table (0: no periodic task)
+  std::uint32_t tasks = 0;            ///< tasks at that rate
+  std::uint32_t cycles = 0;           ///< closed cycles
+  std::uint32_t short_cycles = 0;     ///< closed with fewer than `tasks` runs (a task missed that release)
+  std::uint32_t worst_counts = 0;     ///< longest cycle [counter counts]
+  std::uint32_t open_counts = 0;      ///< private: the open cycle's sum so far
+  std::uint64_t total_counts = 0;     ///< sum over the closed cycles [counts]
   std::uint64_t open_release_us = 0;  ///< private: the open cycle's release
-  std::uint32_t open_runs = 0;      ///< private: runs in the open cycle (0: none open)
+  std::uint32_t open_runs = 0;        ///< private: runs in the open cycle (0: none open)
 };
 
 /// Runs the task table against a Clock (release times) and a CycleCounter (execution times).
@@ -128,7 +129,7 @@ class Scheduler {
   // idle background task costs one call per tick, not one per poll.
   bool bg_idle_[kMaxTasks] = {};
   std::uint64_t earliest_release_us_ = 0;  // min next_release_us over periodic tasks (fast idle check)
-  void UpdateEarliest();  // budget_us in counter counts (saturated), set by Start()
+  void UpdateEarliest();                   // budget_us in counter counts (saturated), set by Start()
 };
 
 /// Period of a task in microseconds (0 for background tasks).
@@ -138,7 +139,8 @@ constexpr std::uint32_t PeriodUs(const TaskSpec& t) { return t.rate_hz == 0 ? 0u
 /// the app's table, so a bad rate is a compile error).
 constexpr bool RatesValid(const TaskSpec* tasks, std::size_t count) {
   for (std::size_t i = 0; i < count; ++i) {
-    if (tasks[i].rate_hz != 0 && (tasks[i].rate_hz > 1000000u || 1000000u % tasks[i].rate_hz != 0)) return false;
+    if (tasks[i].rate_hz != 0 && (tasks[i].rate_hz > 1000000u || 1000000u % tasks[i].rate_hz != 0))
+      return false;
   }
   return count <= 16;
 }

@@ -24,13 +24,13 @@ struct Services {
   Services(const Services&) = delete;
   Services& operator=(const Services&) = delete;
 
-  nav::NavSystem* nav = nullptr;            ///< set by NavSystem::Install (null: no navigation installed)
+  nav::NavSystem* nav = nullptr;                ///< set by NavSystem::Install (null: no navigation installed)
   calibration::CalibrationRuntime calibration;  ///< the calibration in use (calibration_set.hpp)
-  SensorFrontEnd front_end;                 ///< every sensor sample: observers, calibration (front_end.hpp)
-  calibration::Session session;             ///< SELF_CALIBRATE (session.hpp)
-  recording::Recorder recorder;             ///< RECORD (recording/recorder.hpp)
-  telemetry::OutputRuntime telemetry;       ///< OUTPUT and its port (telemetry/output.hpp)
-  StackProbe stack_probe;                   ///< STATUS's stack line (the board images set it; none on the host)
+  SensorFrontEnd front_end;            ///< every sensor sample: observers, calibration (front_end.hpp)
+  calibration::Session session;        ///< SELF_CALIBRATE (session.hpp)
+  recording::Recorder recorder;        ///< RECORD (recording/recorder.hpp)
+  telemetry::OutputRuntime telemetry;  ///< OUTPUT and its port (telemetry/output.hpp)
+  StackProbe stack_probe;              ///< STATUS's stack line (the board images set it; none on the host)
 };
 
 /// Services together with their pose memory, for the platforms that have no CCM to place it in (QEMU's

@@ -6,9 +6,9 @@ namespace tn::app {
 
 drivers::Status SettingsWriter::BeginSave(const std::uint8_t* data, std::size_t len, int keep_slot,
                                           std::uint32_t& sequence) {
-  if (data == nullptr || len == 0 || keep_slot < -1 || keep_slot > 1) return drivers::Status::kInvalidArgument;
-  if (len > kMaxRecord || RecordStore::kHeaderSize + len > slot_bytes_ ||
-      2 * slot_bytes_ > eeprom_.Size()) {
+  if (data == nullptr || len == 0 || keep_slot < -1 || keep_slot > 1)
+    return drivers::Status::kInvalidArgument;
+  if (len > kMaxRecord || RecordStore::kHeaderSize + len > slot_bytes_ || 2 * slot_bytes_ > eeprom_.Size()) {
     return drivers::Status::kOutOfRange;
   }
   if (Busy()) return drivers::Status::kBusy;

@@ -1,9 +1,9 @@
 // The settings store on an I2C EEPROM (drivers/eeprom24): the two RecordStore slots are two windows of the
-// EEPROM, read through NvStorage views (RecordStore::Load works unchanged), and a save runs as a background job
-// that never stalls the CPU: BeginSave() copies the record and returns, Step() (called from the cal_optimizer
-// background task) does one bus transaction: one page write, one ACK poll or one 64-byte read-back. The order
-// keeps the previous record loadable after a power cut at any point: the payload of the target slot (never the
-// slot holding the newest good record) first, its header last, then a read-back check.
+// EEPROM, read through NvStorage views (RecordStore::Load works unchanged), and a save runs as a background
+// job that never stalls the CPU: BeginSave() copies the record and returns, Step() (called from the
+// cal_optimizer background task) does one bus transaction: one page write, one ACK poll or one 64-byte
+// read-back. The order keeps the previous record loadable after a power cut at any point: the payload of the
+// target slot (never the slot holding the newest good record) first, its header last, then a read-back check.
 #pragma once
 
 #include <cstddef>
@@ -41,27 +41,32 @@ class SettingsWriter final : public BackgroundJob {
   static constexpr std::size_t kMaxRecord = 1024;  ///< largest payload [bytes]
   static constexpr std::size_t kVerifyChunk = 64;  ///< read-back bytes per step
 
-  /// Slot A at EEPROM address 0, slot B at `slot_bytes` (a multiple of the page size, so the header is one page
-  /// write; at least kHeaderSize + the largest record).
+  /// Slot A at EEPROM address 0, slot B at `slot_bytes` (a multiple of the page size, so the header is one
+  /// page write; at least kHeaderSize + the largest record).
   SettingsWriter(drivers::Eeprom24& eeprom, std::size_t slot_bytes)
-      : eeprom_(eeprom), slot_bytes_(slot_bytes), a_(eeprom, 0, slot_bytes), b_(eeprom, slot_bytes, slot_bytes) {}
+      : eeprom_(eeprom),
+        slot_bytes_(slot_bytes),
+        a_(eeprom, 0, slot_bytes),
+        b_(eeprom, slot_bytes, slot_bytes) {}
 
   drivers::NvStorage& slot_a() { return a_; }
   drivers::NvStorage& slot_b() { return b_; }
 
-  /// Starts saving `len` bytes (copied) as the next record; `keep_slot` as RecordStore::Save. Returns kOk when
-  /// started (the sequence it will get in `sequence`), kBusy while a save runs, kInvalidArgument/kOutOfRange.
-  drivers::Status BeginSave(const std::uint8_t* data, std::size_t len, int keep_slot, std::uint32_t& sequence);
+  /// Starts saving `len` bytes (copied) as the next record; `keep_slot` as RecordStore::Save. Returns kOk
+  /// when started (the sequence it will get in `sequence`), kBusy while a save runs,
+  /// kInvalidArgument/kOutOfRange.
+  drivers::Status BeginSave(const std::uint8_t* data, std::size_t len, int keep_slot,
+                            std::uint32_t& sequence);
   /// BackgroundJob: one step; true while the save runs.
   bool Step() override;
   bool Busy() const { return phase_ != Phase::kIdle; }
   /// Outcome of the last finished save (kOk, kCorrupt: read-back differs, or the EEPROM's error).
   drivers::Status LastResult() const { return last_; }
   std::uint32_t PendingSequence() const { return Busy() ? sequence_ : 0u; }
-  std::uint32_t LastSequence() const { return sequence_; }  ///< sequence of the running or last save
+  std::uint32_t LastSequence() const { return sequence_; }        ///< sequence of the running or last save
   std::size_t TargetSlot() const { return base_ / slot_bytes_; }  ///< slot of the running or last save
-  std::uint32_t Saves() const { return saves_; }        ///< saves completed since start-up
-  std::uint32_t Failures() const { return failures_; }  ///< saves failed since start-up
+  std::uint32_t Saves() const { return saves_; }                  ///< saves completed since start-up
+  std::uint32_t Failures() const { return failures_; }            ///< saves failed since start-up
   const drivers::Eeprom24& eeprom() const { return eeprom_; }
   /// Cuts a running save short (power-loss tests).
   void Abandon() {

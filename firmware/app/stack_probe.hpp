@@ -1,6 +1,6 @@
 // Stack high-water mark for STATUS: the board images paint the free stack at start-up
-// (firmware/boards/stm32f405/stack_paint.*) and put a probe into Services::stack_probe; STATUS prints its line
-// when one is set (the host has none: its stack is the OS's).
+// (firmware/boards/stm32f405/stack_paint.*) and put a probe into Services::stack_probe; STATUS prints its
+// line when one is set (the host has none: its stack is the OS's).
 #pragma once
 
 #include <cstdint>

@@ -7,14 +7,14 @@
 
 namespace tn::app {
 
-inline constexpr std::uint32_t kImuRate_hz = 200;   ///< accel_gyro -> array_decoder -> mechanization chain
-inline constexpr std::uint32_t kMagRate_hz = 50;    ///< magnetometer task
-inline constexpr std::uint32_t kGpsRate_hz = 20;    ///< gps task (NMEA sentences from the feed)
-inline constexpr std::uint32_t kAirRate_hz = 25;    ///< air_data task
+inline constexpr std::uint32_t kImuRate_hz = 200;  ///< accel_gyro -> array_decoder -> mechanization chain
+inline constexpr std::uint32_t kMagRate_hz = 50;   ///< magnetometer task
+inline constexpr std::uint32_t kGpsRate_hz = 20;   ///< gps task (NMEA sentences from the feed)
+inline constexpr std::uint32_t kAirRate_hz = 25;   ///< air_data task
 inline constexpr std::uint32_t kConsoleRate_hz = 50;
 inline constexpr std::uint32_t kTelemetryRate_hz = 50;
 
-inline constexpr std::uint32_t kImuPeriod_us = 1000000u / kImuRate_hz;  ///< 5000 us
+inline constexpr std::uint32_t kImuPeriod_us = 1000000u / kImuRate_hz;     ///< 5000 us
 inline constexpr float kImuDt_s = 1.0f / static_cast<float>(kImuRate_hz);  ///< nominal IMU step, 0.005 s
 
 /// The nominal IMU step in the caller's precision (1 / kImuRate_hz rounded once; kImuDt_s for float).

@@ -17,11 +17,13 @@ constexpr TaskSpec kTaskTable[] = {
     {"gps", kGpsRate_hz, 500, &tasks::PeriodicSensor<&AppHooks::gps>},
     {"air_data", kAirRate_hz, 500, &tasks::PeriodicSensor<&AppHooks::air_data>},
     {"console", kConsoleRate_hz, 3000, &tasks::ConsoleTask},
-    // telemetry: one NMEA set (8 sentences, ~600 B) or one group of MAVLink frames, then a non-blocking drain.
+    // telemetry: one NMEA set (8 sentences, ~600 B) or one group of MAVLink frames, then a non-blocking
+    // drain.
     {"telemetry", kTelemetryRate_hz, 400, &tasks::Telemetry},
-    // cal_optimizer: a SELF_CALIBRATE slice is one bounded piece of the fit: pass one (~132k instructions at 256
-    // poses), the solve, the cost over one block of 32 poses (~56k), the report (~189k), one printed report or
-    // the verdict (firmware/bench/bench_calib.cpp): at most 1.13 ms at 168 MHz, within the 1.5 ms budget.
+    // cal_optimizer: a SELF_CALIBRATE slice is one bounded piece of the fit: pass one (~132k instructions at
+    // 256 poses), the solve, the cost over one block of 32 poses (~56k), the report (~189k), one printed
+    // report or the verdict (firmware/bench/bench_calib.cpp): at most 1.13 ms at 168 MHz, within the 1.5 ms
+    // budget.
     {"cal_optimizer", 0, 1500, &tasks::CalibrationOptimizer},
 };
 static_assert(RatesValid(kTaskTable, sizeof(kTaskTable) / sizeof(kTaskTable[0])),

@@ -1,6 +1,6 @@
-// Target instruction counts for the array filter (math/array_filter.hpp; float, N = 4, the tetranav cube): one
-// 200 Hz update, one sensor at a time (the unit's form) and with 4 iterations. Figures for docs/performance.md,
-// not tests.
+// Target instruction counts for the array filter (math/array_filter.hpp; float, N = 4, the tetranav cube):
+// one 200 Hz update, one sensor at a time (the unit's form) and with 4 iterations. Figures for
+// docs/performance.md, not tests.
 #include "firmware/app/task_rates.hpp"
 #include "firmware/bench/target_bench.hpp"
 #include "math/accel_array.hpp"
@@ -30,7 +30,8 @@ struct FilterFixture {
   }
 };
 
-// Built during static initialisation (before main), so no measured call pays for Create() and the forward model.
+// Built during static initialisation (before main), so no measured call pays for Create() and the forward
+// model.
 FilterFixture g_filter_fixture;
 
 }  // namespace

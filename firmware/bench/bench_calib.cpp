@@ -1,5 +1,5 @@
-// Target instruction counts of the calibration fit (float, the firmware's precision), 256 poses (the maximum).
-// calib_fit_begin_256: pass one (validation, normalisation, ellipsoid, first cost evaluation).
+// Target instruction counts of the calibration fit (float, the firmware's precision), 256 poses (the
+// maximum). calib_fit_begin_256: pass one (validation, normalisation, ellipsoid, first cost evaluation).
 // calib_fit_begin_step_256: the same plus exactly one Levenberg-Marquardt iteration; the cost of one
 // background-task call is the difference of the two.
 #include <cmath>
@@ -61,9 +61,11 @@ tn::calib::FitParams<float> BlockParams() {
   p.poses_per_step = 32;
   return p;
 }
-// Begun during static initialisation: the repeats below are consecutive Step() calls of one fit (8 initial-cost
-// blocks, then per iteration the solve and 8 trial-cost blocks); max is the slice a background task must fit.
-const bool g_block_begun = (Fill(), g_block_fitter.Begin(g_poses, BlockParams()) == tn::calib::FitError::kNone);
+// Begun during static initialisation: the repeats below are consecutive Step() calls of one fit (8
+// initial-cost blocks, then per iteration the solve and 8 trial-cost blocks); max is the slice a background
+// task must fit.
+const bool g_block_begun =
+    (Fill(), g_block_fitter.Begin(g_poses, BlockParams()) == tn::calib::FitError::kNone);
 }  // namespace
 
 TN_TARGET_BENCH(calib_fit_step_block32_256, 40) {

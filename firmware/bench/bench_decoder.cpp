@@ -29,7 +29,8 @@ struct DecoderFixture {
   }
 };
 
-// Built during static initialisation (before main), so no measured call pays for Create() and the forward model.
+// Built during static initialisation (before main), so no measured call pays for Create() and the forward
+// model.
 DecoderFixture g_fixture;
 DecoderFixture& Fixture() { return g_fixture; }
 

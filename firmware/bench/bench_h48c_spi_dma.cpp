@@ -1,8 +1,9 @@
 // CPU work of one H48C array set on SPI3 + DMA (drivers/h48c/h48c_spi.* on firmware/boards/stm32f405/
 // h48c_spi_dma.*): arming the 16 conversions, the 16 transfer-complete interrupts and the set's decode and
-// checks. QEMU's netduinoplus2 has no DMA model (its DMA1 registers read 0 and ignore writes), so the interrupt
-// handler is called directly here: the count is the CPU's share; on the board the bytes move while the CPU
-// runs other tasks. Interrupt entry and exit (12 cycles each on the Cortex-M4, tail-chaining 6) are not counted.
+// checks. QEMU's netduinoplus2 has no DMA model (its DMA1 registers read 0 and ignore writes), so the
+// interrupt handler is called directly here: the count is the CPU's share; on the board the bytes move while
+// the CPU runs other tasks. Interrupt entry and exit (12 cycles each on the Cortex-M4, tail-chaining 6) are
+// not counted.
 #include "drivers/h48c/h48c_spi.hpp"
 #include "firmware/app/task_rates.hpp"
 #include "firmware/bench/target_bench.hpp"

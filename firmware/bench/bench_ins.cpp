@@ -11,7 +11,8 @@ using V = tn::math::Vec3<float>;
 
 // A filter moving north-east at 20 m/s, aligned, with a populated covariance (a few seconds of GNSS).
 struct BenchFilter {
-  mi::InsFilter<float, 1> f;  // no fusion delay (the buffers are then unused; the bench image is short of RAM)
+  mi::InsFilter<float, 1>
+      f;  // no fusion delay (the buffers are then unused; the bench image is short of RAM)
   uint64_t t_us = 1000000;
   BenchFilter() {
     (void)f.Initialize(t_us, {0.7, 0.1, 300.0}, V(14.0f, 14.0f, 0.0f), tn::math::Quat<float>::Identity());

@@ -1,6 +1,6 @@
 // Target bench image (build/qemu/bin/tetranav-bench.elf): runs every TN_TARGET_BENCH case, prints
-// "BENCH <name> <min> <mean> <max>" in cycle-counter counts per call (instructions under QEMU -icount shift=0,
-// where TIM2 counts one per instruction) with the empty-call overhead subtracted, then exits through
+// "BENCH <name> <min> <mean> <max>" in cycle-counter counts per call (instructions under QEMU -icount
+// shift=0, where TIM2 counts one per instruction) with the empty-call overhead subtracted, then exits through
 // semihosting. Run it with toolchain/run_target_bench.sh.
 #include <cstddef>
 #include <cstdint>
@@ -64,8 +64,13 @@ int main() {
     const std::uint32_t d = bench::TimeOne(&bench::EmptyCase);
     if (d < overhead) overhead = d;
   }
-  out.Str("BENCH_BEGIN cases ").Uint(bench::g_count).Str(" overhead ").Uint(overhead).Str(" counter_hz ")
-      .Uint(board::Cycles().HzValue()).Line();
+  out.Str("BENCH_BEGIN cases ")
+      .Uint(bench::g_count)
+      .Str(" overhead ")
+      .Uint(overhead)
+      .Str(" counter_hz ")
+      .Uint(board::Cycles().HzValue())
+      .Line();
   for (std::size_t i = 0; i < bench::g_count; ++i) {
     const bench::Case& c = bench::g_cases[i];
     std::uint32_t lo = UINT32_MAX;
@@ -78,7 +83,15 @@ int main() {
       if (d > hi) hi = d;
       sum += d;
     }
-    out.Str("BENCH ").Str(c.name).Char(' ').Uint(lo).Char(' ').Uint(sum / c.repeats).Char(' ').Uint(hi).Line();
+    out.Str("BENCH ")
+        .Str(c.name)
+        .Char(' ')
+        .Uint(lo)
+        .Char(' ')
+        .Uint(sum / c.repeats)
+        .Char(' ')
+        .Uint(hi)
+        .Line();
   }
   out.Str("BENCH_END dropped ").Uint(bench::g_dropped).Line();
   board::ConsoleUsart().Flush();

@@ -3,8 +3,8 @@
 #include "firmware/app/task_rates.hpp"
 #include "firmware/bench/target_bench.hpp"
 #include "math/geodesy.hpp"
-#include "math/gyro_drift.hpp"
 #include "math/gravity.hpp"
+#include "math/gyro_drift.hpp"
 #include "math/strapdown.hpp"
 
 namespace {
@@ -63,8 +63,8 @@ TN_TARGET_BENCH(normal_gravity_ned_float, 10) {
   tn::bench::DoNotOptimize(&g);
 }
 
-// In-mission gyro drift estimator, one 200 Hz sample: min = an ordinary sample, max = the sample that closes a
-// 1 s window and refits the temperature line over the bins (400 runs cover two windows).
+// In-mission gyro drift estimator, one 200 Hz sample: min = an ordinary sample, max = the sample that closes
+// a 1 s window and refits the temperature line over the bins (400 runs cover two windows).
 TN_TARGET_BENCH(gyro_drift_add_float, 400) {
   static tn::math::GyroDriftEstimator<float> est;
   static std::uint32_t i = 0;

@@ -1,7 +1,7 @@
 // Scheduler overhead per 1 ms tick, with the application's task table shape (same rates, empty bodies), so
-// the figure is the scheduler's own cost: min = a tick where nothing is due, max = a tick where all 7 periodic
-// tasks are due, mean = average over one simulated second (1000 ticks). Each call advances a fake clock by
-// one tick and polls until idle, as the board's main loop does after each SysTick wake-up.
+// the figure is the scheduler's own cost: min = a tick where nothing is due, max = a tick where all 7
+// periodic tasks are due, mean = average over one simulated second (1000 ticks). Each call advances a fake
+// clock by one tick and polls until idle, as the board's main loop does after each SysTick wake-up.
 #include "firmware/app/app.hpp"
 #include "firmware/app/scheduler.hpp"
 #include "firmware/app/task_rates.hpp"
@@ -28,15 +28,16 @@ using tn::app::kImuRate_hz;
 using tn::app::kMagRate_hz;
 
 constexpr tn::app::TaskSpec kShape[] = {
-    {"a", kImuRate_hz, 400, &Empty}, {"b", kImuRate_hz, 300, &Empty}, {"c", kImuRate_hz, 500, &Empty},
-    {"d", kMagRate_hz, 300, &Empty}, {"e", kGpsRate_hz, 500, &Empty}, {"f", kAirRate_hz, 500, &Empty},
+    {"a", kImuRate_hz, 400, &Empty},      {"b", kImuRate_hz, 300, &Empty}, {"c", kImuRate_hz, 500, &Empty},
+    {"d", kMagRate_hz, 300, &Empty},      {"e", kGpsRate_hz, 500, &Empty}, {"f", kAirRate_hz, 500, &Empty},
     {"g", kConsoleRate_hz, 3000, &Empty}, {"h", 0, 1000, &Empty},
 };
 
 FakeClock g_clock;
 
 tn::app::Scheduler& Sched() {
-  static tn::app::Scheduler s(kShape, sizeof(kShape) / sizeof(kShape[0]), g_clock, tn::board::Cycles(), nullptr);
+  static tn::app::Scheduler s(kShape, sizeof(kShape) / sizeof(kShape[0]), g_clock, tn::board::Cycles(),
+                              nullptr);
   static bool started = false;
   if (!started) {
     s.Start();

@@ -1,8 +1,8 @@
 // Target instruction counts of SELF_CALIBRATE (float, the firmware's precision):
-//  selfcal_collect_sample: what the session adds to one 200 Hz acquisition cycle (four steady-pose detectors).
-//  selfcal_apply_imu: the acquisition path's calibration of the four accelerometers and the gyro triad.
-//  selfcal_fit_begin_96 / selfcal_fit_begin_step_96: one sensor's fit on the original procedure's 96 poses;
-//  a background slice is either pass one (begin) or one LM iteration (the difference of the two).
+//  selfcal_collect_sample: what the session adds to one 200 Hz acquisition cycle (four steady-pose
+//  detectors). selfcal_apply_imu: the acquisition path's calibration of the four accelerometers and the gyro
+//  triad. selfcal_fit_begin_96 / selfcal_fit_begin_step_96: one sensor's fit on the original procedure's 96
+//  poses; a background slice is either pass one (begin) or one LM iteration (the difference of the two).
 #include <cmath>
 
 #include "calib/fit.hpp"
@@ -34,8 +34,8 @@ void Fill96() {
 }
 
 // One detector fed the four sensors' samples in turn: the same four Add calls per 200 Hz sample as the unit's
-// four detectors, in a quarter of the RAM (a detector holds its pose store: four no longer fit the bench image
-// beside the other cases).
+// four detectors, in a quarter of the RAM (a detector holds its pose store: four no longer fit the bench
+// image beside the other cases).
 tn::calib::StillDetector<float> g_det(tn::calib::StillParams<float>{});
 float g_phase = 0.0f;
 
@@ -44,7 +44,8 @@ float g_phase = 0.0f;
 TN_TARGET_BENCH(selfcal_collect_sample, 200) {
   g_phase += 0.001f;
   for (int s = 0; s < 4; ++s) {
-    const bool ok = g_det.Add(tn::calib::Vec3<float>(0.01f * g_phase, -9.8f + g_phase * 0.001f, 0.2f), 0.0f, false);
+    const bool ok =
+        g_det.Add(tn::calib::Vec3<float>(0.01f * g_phase, -9.8f + g_phase * 0.001f, 0.2f), 0.0f, false);
     tn::bench::DoNotOptimize(&ok);
   }
 }

@@ -1,5 +1,5 @@
-// Target instruction counts of the telemetry encoders (firmware/app/telemetry): the adapter from NavState, the
-// NMEA set of one OUTPUT NMEA epoch (8 sentences), and the MAVLink frames of one fast step (ATTITUDE,
+// Target instruction counts of the telemetry encoders (firmware/app/telemetry): the adapter from NavState,
+// the NMEA set of one OUTPUT NMEA epoch (8 sentences), and the MAVLink frames of one fast step (ATTITUDE,
 // ATTITUDE_QUATERNION, HIGHRES_IMU) and of the 1 Hz step (HEARTBEAT, SYS_STATUS, GPS_RAW_INT).
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/telemetry/mavlink_writer.hpp"

@@ -5,15 +5,14 @@
 #include "math/magnetic_model.hpp"
 
 namespace {
-volatile float g_lat_rad = 0.6984f;   // Boulder, CO
+volatile float g_lat_rad = 0.6984f;  // Boulder, CO
 volatile float g_lon_rad = -1.8373f;
 volatile float g_height_m = 1655.0f;
 volatile float g_year = 2026.5f;
 }  // namespace
 
 TN_TARGET_BENCH(wmm_evaluate_float, 10) {
-  const auto r = tn::math::EvaluateWmm2025<float>(g_lat_rad, g_lon_rad,
-                                                  g_height_m, g_year);
+  const auto r = tn::math::EvaluateWmm2025<float>(g_lat_rad, g_lon_rad, g_height_m, g_year);
   tn::bench::DoNotOptimize(&r);
 }
 

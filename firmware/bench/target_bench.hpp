@@ -37,7 +37,7 @@ inline void DoNotOptimize(const void* p) { asm volatile("" : : "r"(p) : "memory"
 
 }  // namespace tn::bench
 
-#define TN_TARGET_BENCH(name, repeats)                                                   \
-  static void tn_bench_fn_##name();                                                      \
+#define TN_TARGET_BENCH(name, repeats)                                                          \
+  static void tn_bench_fn_##name();                                                             \
   static const ::tn::bench::Registrar tn_bench_reg_##name(#name, &tn_bench_fn_##name, repeats); \
   static void tn_bench_fn_##name()

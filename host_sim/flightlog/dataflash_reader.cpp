@@ -1,8 +1,6 @@
-// ArduPilot DataFlash reader (dataflash_reader.hpp): the message layer (binary and text) and the mapping of the
-// sensor and onboard-solution messages to flight-log records.
+// ArduPilot DataFlash reader (dataflash_reader.hpp): the message layer (binary and text) and the mapping of
+// the sensor and onboard-solution messages to flight-log records.
 #include "host_sim/flightlog/dataflash_reader.hpp"
-
-#include "math/units.hpp"
 
 #include <cerrno>
 #include <charconv>
@@ -10,6 +8,8 @@
 #include <cstring>
 #include <memory>
 #include <string>
+
+#include "math/units.hpp"
 
 namespace tn::flightlog {
 namespace {
@@ -24,23 +24,50 @@ constexpr int kArrayLen = 32;  // 'a': int16[32]
 // Stored size of one format character (0: not a format character).
 int CharSize(char c) {
   switch (c) {
-    case 'b': case 'B': case 'M': return 1;
-    case 'h': case 'H': case 'c': case 'C': return 2;
-    case 'i': case 'I': case 'f': case 'e': case 'E': case 'L': case 'n': return 4;
-    case 'd': case 'q': case 'Q': return 8;
-    case 'N': return 16;
-    case 'Z': return 64;
-    case 'a': return 2 * kArrayLen;
-    default: return 0;
+    case 'b':
+    case 'B':
+    case 'M':
+      return 1;
+    case 'h':
+    case 'H':
+    case 'c':
+    case 'C':
+      return 2;
+    case 'i':
+    case 'I':
+    case 'f':
+    case 'e':
+    case 'E':
+    case 'L':
+    case 'n':
+      return 4;
+    case 'd':
+    case 'q':
+    case 'Q':
+      return 8;
+    case 'N':
+      return 16;
+    case 'Z':
+      return 64;
+    case 'a':
+      return 2 * kArrayLen;
+    default:
+      return 0;
   }
 }
 
 // The scale a format character carries itself (c C e E: hundredths, L: 1e-7 degrees); 0 when none.
 double CharScale(char c) {
   switch (c) {
-    case 'c': case 'C': case 'e': case 'E': return 0.01;
-    case 'L': return 1e-7;
-    default: return 0.0;
+    case 'c':
+    case 'C':
+    case 'e':
+    case 'E':
+      return 0.01;
+    case 'L':
+      return 1e-7;
+    default:
+      return 0.0;
   }
 }
 
@@ -54,14 +81,28 @@ std::uint64_t Le(const std::uint8_t* p, int n) {
 
 double DecodeNumber(char c, const std::uint8_t* p) {
   switch (c) {
-    case 'b': return static_cast<double>(static_cast<std::int8_t>(p[0]));
-    case 'B': case 'M': return static_cast<double>(p[0]);
-    case 'h': case 'c': return static_cast<double>(static_cast<std::int16_t>(Le(p, 2)));
-    case 'H': case 'C': return static_cast<double>(static_cast<std::uint16_t>(Le(p, 2)));
-    case 'i': case 'e': case 'L': return static_cast<double>(static_cast<std::int32_t>(Le(p, 4)));
-    case 'I': case 'E': return static_cast<double>(static_cast<std::uint32_t>(Le(p, 4)));
-    case 'q': return static_cast<double>(static_cast<std::int64_t>(Le(p, 8)));
-    case 'Q': return static_cast<double>(Le(p, 8));
+    case 'b':
+      return static_cast<double>(static_cast<std::int8_t>(p[0]));
+    case 'B':
+    case 'M':
+      return static_cast<double>(p[0]);
+    case 'h':
+    case 'c':
+      return static_cast<double>(static_cast<std::int16_t>(Le(p, 2)));
+    case 'H':
+    case 'C':
+      return static_cast<double>(static_cast<std::uint16_t>(Le(p, 2)));
+    case 'i':
+    case 'e':
+    case 'L':
+      return static_cast<double>(static_cast<std::int32_t>(Le(p, 4)));
+    case 'I':
+    case 'E':
+      return static_cast<double>(static_cast<std::uint32_t>(Le(p, 4)));
+    case 'q':
+      return static_cast<double>(static_cast<std::int64_t>(Le(p, 8)));
+    case 'Q':
+      return static_cast<double>(Le(p, 8));
     case 'f': {
       const std::uint32_t u = static_cast<std::uint32_t>(Le(p, 4));
       float v;
@@ -74,11 +115,13 @@ double DecodeNumber(char c, const std::uint8_t* p) {
       std::memcpy(&v, &u, sizeof v);
       return v;
     }
-    default: return kAbsent;
+    default:
+      return kAbsent;
   }
 }
 
-// Copies at most n bytes of a fixed-width text field and terminates it (fields are NUL padded, not terminated).
+// Copies at most n bytes of a fixed-width text field and terminates it (fields are NUL padded, not
+// terminated).
 void CopyText(char* dst, const char* src, std::size_t n) {
   std::size_t k = 0;
   while (k < n && src[k] != '\0') {
@@ -141,7 +184,8 @@ class Decoder {
       end_ += got;
       if (got == 0) {
         eof_ = true;
-        if (std::ferror(f_)) Error(base_ + end_, std::string("read error: ") + std::strerror(errno ? errno : EIO));
+        if (std::ferror(f_))
+          Error(base_ + end_, std::string("read error: ") + std::strerror(errno ? errno : EIO));
       }
     }
   }
@@ -208,8 +252,8 @@ class Decoder {
           !Define(formats_[static_cast<int>(type)], static_cast<int>(type), static_cast<int>(length),
                   m.text_value[2], m.text_value[3], m.text_value[4], &why)) {
         ++report_.bad_messages;
-        Error(at, "damaged FMT (type " + std::to_string(static_cast<long long>(type)) + "): " +
-                      (why.empty() ? "length out of range" : why));
+        Error(at, "damaged FMT (type " + std::to_string(static_cast<long long>(type)) +
+                      "): " + (why.empty() ? "length out of range" : why));
       }
     } else if (std::strcmp(name, "FMTU") == 0) {
       const double type = m.Get("FmtType");
@@ -226,10 +270,12 @@ class Decoder {
       }
     } else if (std::strcmp(name, "UNIT") == 0) {
       const double id = m.Get("Id");
-      if (id >= -128 && id <= 255) CopyText(unit_labels_[static_cast<std::uint8_t>(static_cast<int>(id))], m.Text("Label"), 64);
+      if (id >= -128 && id <= 255)
+        CopyText(unit_labels_[static_cast<std::uint8_t>(static_cast<int>(id))], m.Text("Label"), 64);
     } else if (std::strcmp(name, "MULT") == 0) {
       const double id = m.Get("Id");
-      if (id >= -128 && id <= 255) multipliers_[static_cast<std::uint8_t>(static_cast<int>(id))] = m.Get("Mult");
+      if (id >= -128 && id <= 255)
+        multipliers_[static_cast<std::uint8_t>(static_cast<int>(id))] = m.Get("Mult");
     }
   }
 
@@ -268,7 +314,8 @@ class Decoder {
       const DfFormat& fmt = formats_[p[2]];
       if (!fmt.defined) {
         ++report_.unknown_messages;
-        Error(at, "message type " + std::to_string(p[2]) + " has no FMT definition: skipped to the next message");
+        Error(at,
+              "message type " + std::to_string(p[2]) + " has no FMT definition: skipped to the next message");
         report_.skipped_bytes += 3;
         pos_ += 3;
         resyncing = true;
@@ -276,14 +323,16 @@ class Decoder {
       }
       if (avail < fmt.length) {
         report_.truncated = true;
-        Error(at, "the file ends inside a message of type " + std::string(fmt.name) + " (" + std::to_string(avail) +
-                      " of " + std::to_string(fmt.length) + " bytes)");
+        Error(at, "the file ends inside a message of type " + std::string(fmt.name) + " (" +
+                      std::to_string(avail) + " of " + std::to_string(fmt.length) + " bytes)");
         report_.skipped_bytes += avail;
         pos_ = end_;
         break;
       }
-      // Inside garbage a head can be a coincidence: there the message counts only when the next one follows it.
-      if (resyncing && avail >= fmt.length + 2u && !(p[fmt.length] == kHead0 && p[fmt.length + 1] == kHead1)) {
+      // Inside garbage a head can be a coincidence: there the message counts only when the next one follows
+      // it.
+      if (resyncing && avail >= fmt.length + 2u &&
+          !(p[fmt.length] == kHead0 && p[fmt.length + 1] == kHead1)) {
         ++report_.skipped_bytes;
         ++pos_;
         continue;
@@ -385,7 +434,8 @@ class Decoder {
   void RunText() {
     std::uint64_t at = 0;
     bool too_long = false;
-    if (end_ >= 3 && buf_[0] == 0xEF && buf_[1] == 0xBB && buf_[2] == 0xBF) pos_ = 3;  // UTF-8 byte-order mark
+    if (end_ >= 3 && buf_[0] == 0xEF && buf_[1] == 0xBB && buf_[2] == 0xBF)
+      pos_ = 3;  // UTF-8 byte-order mark
     // Messages by name: the last type found is kept, since a log's lines come in long runs of a few types.
     while (NextLine(&at, &too_long)) {
       if (too_long) {
@@ -443,8 +493,9 @@ class Decoder {
   // "FMT, type, length, NAME, format, col1,col2,..." (the columns hold commas: everything after the format).
   void TextFmt(int n, std::uint64_t at) {
     double type = 0, length = 0;
-    if (n < 5 || !ParseCell(cell_[1], &type) || !ParseCell(cell_[2], &length) || !(type >= 0 && type <= 255) ||
-        !(length >= 3 && length <= 255) || type != std::floor(type) || length != std::floor(length)) {
+    if (n < 5 || !ParseCell(cell_[1], &type) || !ParseCell(cell_[2], &length) ||
+        !(type >= 0 && type <= 255) || !(length >= 3 && length <= 255) || type != std::floor(type) ||
+        length != std::floor(length)) {
       ++report_.bad_messages;
       Error(at, "damaged FMT line");
       return;
@@ -466,7 +517,8 @@ class Decoder {
     if (!why.empty() || std::strlen(cell_[3]) > 4 || std::strlen(cell_[4]) > 16 ||
         !Define(formats_[t], t, static_cast<int>(length), cell_[3], cell_[4], columns, &why)) {
       ++report_.bad_messages;
-      Error(at, "damaged FMT (type " + std::to_string(t) + "): " + (why.empty() ? "name or format too long" : why));
+      Error(at, "damaged FMT (type " + std::to_string(t) +
+                    "): " + (why.empty() ? "name or format too long" : why));
       return;
     }
     for (const DfFormat*& d : recent_) d = nullptr;  // a redefinition may rename a type
@@ -492,7 +544,8 @@ class Decoder {
 
   bool DecodeText(const DfFormat& fmt, int n, DfMessage& m, std::string* why) {
     // A text field last may hold commas of its own: the cells beyond the count are joined back into it.
-    if (n - 1 < fmt.n_fields || (n - 1 > fmt.n_fields && !(fmt.n_fields > 0 && IsText(fmt.format[fmt.n_fields - 1])))) {
+    if (n - 1 < fmt.n_fields ||
+        (n - 1 > fmt.n_fields && !(fmt.n_fields > 0 && IsText(fmt.format[fmt.n_fields - 1])))) {
       *why = std::to_string(n - 1) + " values for " + std::to_string(fmt.n_fields) + " fields";
       return false;
     }
@@ -524,13 +577,13 @@ class Decoder {
         m.array_value[k] = array_[k];
         m.value[k] = kAbsent;
       } else if (!ParseCell(cell, &m.value[k]) || !std::isfinite(m.value[k])) {
-        *why = "field " + std::string(fmt.field[k]) + " '" + std::string(cell).substr(0, 24) + "' is not a number";
+        *why = "field " + std::string(fmt.field[k]) + " '" + std::string(cell).substr(0, 24) +
+               "' is not a number";
         return false;
       }
     }
     return true;
   }
-
 
   std::FILE* f_;
   DfVisitor& visitor_;
@@ -603,7 +656,8 @@ namespace {
 
 bool Is(const char* a, const char* b) { return std::strcmp(a, b) == 0; }
 
-// A logged number as an int (instances, fix types, satellite counts): 0 when it is not finite or does not fit.
+// A logged number as an int (instances, fix types, satellite counts): 0 when it is not finite or does not
+// fit.
 int ToInt(double v) { return std::isfinite(v) && std::fabs(v) < 1e9 ? static_cast<int>(v) : 0; }
 
 // The instance of a message: its I (sensor) or C (EKF core) field, else the digit of an older name (IMU2,
@@ -779,7 +833,8 @@ class SinkAdapter : public DfVisitor {
       sink_.OnGps(r);
       return;
     }
-    // The accuracies come in their own message (GPA after GPS, UBX3 before it): the fix waits for the next one.
+    // The accuracies come in their own message (GPA after GPS, UBX3 before it): the fix waits for the next
+    // one.
     FlushGps(inst, false);
     held_[inst] = r;
     have_held_[inst] = true;
@@ -795,7 +850,8 @@ class SinkAdapter : public DfVisitor {
     a.valid = true;
     if (have_held_[inst]) {
       const Acc& prev = acc_[inst];
-      const bool use_new = !prev.valid || std::fabs(a.t_s - held_[inst].t_s) <= std::fabs(prev.t_s - held_[inst].t_s);
+      const bool use_new =
+          !prev.valid || std::fabs(a.t_s - held_[inst].t_s) <= std::fabs(prev.t_s - held_[inst].t_s);
       Emit(inst, use_new ? a : prev);
     }
     acc_[inst] = a;

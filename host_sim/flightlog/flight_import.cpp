@@ -1,4 +1,5 @@
-// Flight-log summary and import into the text set of `tnav ins` (flight_import.hpp; formats: docs/flight_logs.md).
+// Flight-log summary and import into the text set of `tnav ins` (flight_import.hpp; formats:
+// docs/flight_logs.md).
 #include "host_sim/flightlog/flight_import.hpp"
 
 #include <sys/stat.h>
@@ -24,7 +25,7 @@ constexpr double kOriginMatch_s = 0.2;     // a fix pairs with the EKF row at mo
 constexpr double kGnssSigmaFloor_m = 0.5;  // the receiver's accuracies are floored (meta.json says so)
 constexpr double kGnssSigmaFloorV_m = 1.0;
 constexpr double kGnssSigmaFloor_mps = 0.1;
-constexpr double kHdopSigma_m = 1.5;       // without accuracies: sigH = max(1.5, 1.5 HDop), sigD = 2 sigH
+constexpr double kHdopSigma_m = 1.5;  // without accuracies: sigH = max(1.5, 1.5 HDop), sigD = 2 sigH
 constexpr double kHdopSigma_mps = 0.3;
 
 double WrapDeg(double a) {
@@ -32,7 +33,6 @@ double WrapDeg(double a) {
   if (a < 0) a += 360.0;
   return a - 180.0;
 }
-
 
 // Metres north/east per degree at a latitude (WGS84 radii of curvature).
 void MetresPerDeg(double lat_deg, double h_m, double* north, double* east) {
@@ -53,15 +53,20 @@ std::string VehicleOf(const std::string& firmware) {
 class SummarySink : public FlightLogSink {
  public:
   explicit SummarySink(FlightSummary* s) : s_(s) {}
-  void OnImu(const ImuRecord& r) override { (r.has_delta && !r.has_rate ? s_->imu_delta : s_->imu)[r.instance].Add(r.t_s); }
+  void OnImu(const ImuRecord& r) override {
+    (r.has_delta && !r.has_rate ? s_->imu_delta : s_->imu)[r.instance].Add(r.t_s);
+  }
   void OnGps(const GpsRecord& r) override {
     s_->gps[r.instance].Add(r.t_s);
     if (r.fix_type < 3 || !std::isfinite(r.lat_deg) || !std::isfinite(r.lon_deg)) return;
     s_->gps_fix.Add(r.t_s);
-    if (!std::isfinite(s_->gps_week) && std::isfinite(r.gps_week) && r.gps_week > 0) s_->gps_week = r.gps_week;
+    if (!std::isfinite(s_->gps_week) && std::isfinite(r.gps_week) && r.gps_week > 0)
+      s_->gps_week = r.gps_week;
     if (r.instance != 0 || r.t_s < s_->gps_fix.t0_s + kOriginSkip_s) return;
     for (auto& [name, o] : origin_) {
-      if (!(std::fabs(r.t_s - o.t_s) <= kOriginMatch_s) || !tn::math::AllFiniteN(o.pos_ned_m, 3) || !std::isfinite(r.alt_msl_m)) continue;
+      if (!(std::fabs(r.t_s - o.t_s) <= kOriginMatch_s) || !tn::math::AllFiniteN(o.pos_ned_m, 3) ||
+          !std::isfinite(r.alt_msl_m))
+        continue;
       double mn = 0, me = 0;
       MetresPerDeg(r.lat_deg, r.alt_msl_m, &mn, &me);
       o.sum_lat += r.lat_deg - o.pos_ned_m[0] / mn;
@@ -98,12 +103,14 @@ class SummarySink : public FlightLogSink {
     if (key == "firmware" && s_->firmware.empty()) s_->firmware = value;
     if (key != "message") return;
     if (s_->texts.size() < FlightSummary::kMaxTexts) s_->texts.push_back(value);
-    if (s_->firmware.empty() && (value.rfind("APM:", 0) == 0 || value.rfind("Ardu", 0) == 0)) s_->firmware = value;
+    if (s_->firmware.empty() && (value.rfind("APM:", 0) == 0 || value.rfind("Ardu", 0) == 0))
+      s_->firmware = value;
     if (s_->frame.empty() && value.rfind("Frame: ", 0) == 0) s_->frame = value.substr(7);
   }
   void OnMessage(const std::string& type, int instance, double t_s) override {
     if (s_->message_counts.size() < kMaxTypes || s_->message_counts.count(type)) ++s_->message_counts[type];
-    if (instance > 0 && s_->message_counts.size() < kMaxTypes) ++s_->message_counts[type + "[" + std::to_string(instance) + "]"];
+    if (instance > 0 && s_->message_counts.size() < kMaxTypes)
+      ++s_->message_counts[type + "[" + std::to_string(instance) + "]"];
     if (std::isfinite(t_s) && t_s > 0) s_->all.Add(t_s);
   }
   void Finish() {
@@ -122,7 +129,8 @@ class SummarySink : public FlightLogSink {
   }
 
  private:
-  static constexpr std::size_t kMaxParams = 4096;  // ArduPilot has ~1,500; the bound keeps a damaged log small
+  static constexpr std::size_t kMaxParams =
+      4096;  // ArduPilot has ~1,500; the bound keeps a damaged log small
   static constexpr std::size_t kMaxTypes = 1024;
   struct Origin {
     double t_s = -1e300;
@@ -148,11 +156,12 @@ std::string Instances(const std::map<int, StreamStats>& m) {
 // Pass 2: the text set.
 class ImportSink : public FlightLogSink {
  public:
-  ImportSink(ImportResult* r, std::FILE* imu, std::FILE* gnss, std::FILE* mag, std::FILE* baro, std::FILE* air,
-             std::FILE* ref)
+  ImportSink(ImportResult* r, std::FILE* imu, std::FILE* gnss, std::FILE* mag, std::FILE* baro,
+             std::FILE* air, std::FILE* ref)
       : r_(r), imu_(imu), gnss_(gnss), mag_(mag), baro_(baro), air_(air), ref_(ref) {
     const FlightSummary& s = r->summary;
-    week_ = std::isfinite(s.gps_week) && s.gps_week > 0 && s.gps_week < 1e6 ? static_cast<int>(s.gps_week) : 0;
+    week_ =
+        std::isfinite(s.gps_week) && s.gps_week > 0 && s.gps_week < 1e6 ? static_cast<int>(s.gps_week) : 0;
   }
 
   void OnImu(const ImuRecord& x) override {
@@ -200,13 +209,16 @@ class ImportSink : public FlightLogSink {
       sv = 2.0 * sh;
       ss = kHdopSigma_mps;
     }
-    std::fprintf(gnss_, "%.4f %.9f %.9f %.3f %.3f %.3f %.3f %.3f %.3f %.3f %.3f %.3f %.3f\n", g.t_s, g.lat_deg,
-                 g.lon_deg, g.alt_msl_m, sh, sh, sv, g.vel_ned_mps[0], g.vel_ned_mps[1], g.vel_ned_mps[2], ss, ss, ss);
+    std::fprintf(gnss_, "%.4f %.9f %.9f %.3f %.3f %.3f %.3f %.3f %.3f %.3f %.3f %.3f %.3f\n", g.t_s,
+                 g.lat_deg, g.lon_deg, g.alt_msl_m, sh, sh, sv, g.vel_ned_mps[0], g.vel_ned_mps[1],
+                 g.vel_ned_mps[2], ss, ss, ss);
     ++r_->gnss_rows;
   }
   void OnMag(const MagRecord& m) override {
-    if (m.instance != r_->mag || !tn::math::AllFiniteN(m.field_body_ut, 3) || !Increasing(&t_mag_, m.t_s)) return;
-    std::fprintf(mag_, "%.4f %.3f %.3f %.3f\n", m.t_s, m.field_body_ut[0], m.field_body_ut[1], m.field_body_ut[2]);
+    if (m.instance != r_->mag || !tn::math::AllFiniteN(m.field_body_ut, 3) || !Increasing(&t_mag_, m.t_s))
+      return;
+    std::fprintf(mag_, "%.4f %.3f %.3f %.3f\n", m.t_s, m.field_body_ut[0], m.field_body_ut[1],
+                 m.field_body_ut[2]);
     ++r_->mag_rows;
   }
   void OnBaro(const BaroRecord& b) override {
@@ -216,7 +228,8 @@ class ImportSink : public FlightLogSink {
   }
   void OnAirspeed(const AirspeedRecord& a) override {
     if (a.instance != 0 || !std::isfinite(a.ias_mps) || !Increasing(&t_air_, a.t_s)) return;
-    std::fprintf(air_, "%.4f %.3f %.4f\n", a.t_s, a.ias_mps, std::isfinite(a.diff_pressure_pa) ? a.diff_pressure_pa : 0.0);
+    std::fprintf(air_, "%.4f %.3f %.4f\n", a.t_s, a.ias_mps,
+                 std::isfinite(a.diff_pressure_pa) ? a.diff_pressure_pa : 0.0);
     ++r_->airspeed_rows;
   }
   void OnOnboard(const OnboardRecord& o) override {
@@ -288,7 +301,8 @@ class ImportSink : public FlightLogSink {
   int week_ = 0;
   bool have_first_imu_ = false, started_imu_ = false;
   ImuRecord first_imu_;
-  double t_imu_ = -1e300, t_gps_ = -1e300, t_mag_ = -1e300, t_baro_ = -1e300, t_air_ = -1e300, t_ref_ = -1e300;
+  double t_imu_ = -1e300, t_gps_ = -1e300, t_mag_ = -1e300, t_baro_ = -1e300, t_air_ = -1e300,
+         t_ref_ = -1e300;
   std::uint64_t gnss_with_acc_ = 0;
 };
 
@@ -307,51 +321,68 @@ std::string MetaJson(const std::string& path, const ImportResult& r, std::uint64
   };
   const StreamStats imu = stat(r.imu_from_deltas ? s.imu_delta : s.imu, r.imu);
   std::string j = "{\n";
-  j += " \"source\": {\"file\": " + tn::host::JsonString(path) + ", \"format\": " + tn::host::JsonString(FormatName(s.report.format)) +
-       ", \"firmware\": " + tn::host::JsonString(s.firmware) + ", \"vehicle\": " + tn::host::JsonString(s.vehicle) +
-       ", \"frame\": " + tn::host::JsonString(s.frame) + "},\n";
-  j += " \"time_base\": \"t = log time, s since boot (TimeUS/1e6, or TimeMS/1e3 in older logs; GPS: its boot-time "
-       "field T or TimeUS)\",\n";
-  j += " \"imu\": {\"file\": \"imu.txt\", \"columns\": \"t dthx dthy dthz dvx dvy dvz (s, rad, m/s)\", \"instance\": " +
-       std::to_string(r.imu) + ", \"rows\": " + std::to_string(r.imu_rows) + ", \"rate_hz\": " + Num(imu.Rate_hz()) +
-       ", \"frame\": \"body FRD as logged (ArduPilot rotates by AHRS_ORIENTATION before logging)\", " +
-       (r.imu_from_deltas
-            ? "\"from\": \"IMT DelAX..Z (rad), DelVX..Z (m/s): the logged increments\""
-            : "\"from\": \"IMU GyrX..Z (rad/s), AccX..Z (m/s^2)\", \"conversion\": \"increment = value at t[k] x "
-              "(t[k] - t[k-1]); the first row x (t[1] - t[0])\"") +
+  j += " \"source\": {\"file\": " + tn::host::JsonString(path) +
+       ", \"format\": " + tn::host::JsonString(FormatName(s.report.format)) +
+       ", \"firmware\": " + tn::host::JsonString(s.firmware) +
+       ", \"vehicle\": " + tn::host::JsonString(s.vehicle) + ", \"frame\": " + tn::host::JsonString(s.frame) +
        "},\n";
-  j += " \"gnss\": {\"file\": \"gnss.txt\", \"columns\": \"t lat lon h sigN sigE sigD vN vE vD sigvN sigvE sigvD "
-       "(s, deg, deg, m, m, m/s)\", \"instance\": " + std::to_string(r.gps) + ", \"rows\": " +
-       std::to_string(r.gnss_rows) +
+  j += " \"time_base\": \"t = log time, s since boot (TimeUS/1e6, or TimeMS/1e3 in older logs; GPS: its "
+       "boot-time "
+       "field T or TimeUS)\",\n";
+  j += " \"imu\": {\"file\": \"imu.txt\", \"columns\": \"t dthx dthy dthz dvx dvy dvz (s, rad, m/s)\", "
+       "\"instance\": " +
+       std::to_string(r.imu) + ", \"rows\": " + std::to_string(r.imu_rows) +
+       ", \"rate_hz\": " + Num(imu.Rate_hz()) +
+       ", \"frame\": \"body FRD as logged (ArduPilot rotates by AHRS_ORIENTATION before logging)\", " +
+       (r.imu_from_deltas ? "\"from\": \"IMT DelAX..Z (rad), DelVX..Z (m/s): the logged increments\""
+                          : "\"from\": \"IMU GyrX..Z (rad/s), AccX..Z (m/s^2)\", \"conversion\": \"increment "
+                            "= value at t[k] x "
+                            "(t[k] - t[k-1]); the first row x (t[1] - t[0])\"") +
+       "},\n";
+  j += " \"gnss\": {\"file\": \"gnss.txt\", \"columns\": \"t lat lon h sigN sigE sigD vN vE vD sigvN sigvE "
+       "sigvD "
+       "(s, deg, deg, m, m, m/s)\", \"instance\": " +
+       std::to_string(r.gps) + ", \"rows\": " + std::to_string(r.gnss_rows) +
        ", \"from\": \"GPS Status >= 3: Lat, Lng, Alt (MSL); vN = Spd cos(GCrs), vE = Spd sin(GCrs), vD = VZ "
-       "(down-positive)\", \"sigma\": \"with accuracies (GPA HAcc/VAcc/SAcc or UBX3 hAcc/vAcc/sAcc, the record "
-       "nearest in time): sigN = sigE = max(HAcc, 0.5) m, sigD = max(VAcc, 1.0) m, sig v = max(SAcc, 0.1) m/s; "
-       "without: sigN = sigE = max(1.5, 1.5 HDop) m, sigD = 2 sigN, sig v = 0.3 m/s\", \"rows_with_accuracies\": " +
-       std::to_string(gnss_with_acc) + ",\n  \"time\": \"log time: the time the fix was logged, which is later "
-       "than its epoch (about 0.2-0.3 s in ArduPilot logs); no latency is removed here (gnss_time_shift 0)\"},\n";
+       "(down-positive)\", \"sigma\": \"with accuracies (GPA HAcc/VAcc/SAcc or UBX3 hAcc/vAcc/sAcc, the "
+       "record "
+       "nearest in time): sigN = sigE = max(HAcc, 0.5) m, sigD = max(VAcc, 1.0) m, sig v = max(SAcc, 0.1) "
+       "m/s; "
+       "without: sigN = sigE = max(1.5, 1.5 HDop) m, sigD = 2 sigN, sig v = 0.3 m/s\", "
+       "\"rows_with_accuracies\": " +
+       std::to_string(gnss_with_acc) +
+       ",\n  \"time\": \"log time: the time the fix was logged, which is later "
+       "than its epoch (about 0.2-0.3 s in ArduPilot logs); no latency is removed here (gnss_time_shift "
+       "0)\"},\n";
   j += " \"gnss_time_shift\": {\"lag_s\": 0, \"rule\": \"gnss.txt t = logged time (not shifted)\"},\n";
-  j += " \"mag\": {\"file\": \"mag.txt\", \"columns\": \"t mx my mz (uT, body FRD)\", \"instance\": " +
-       std::to_string(r.mag) + ", \"rows\": " + std::to_string(r.mag_rows) +
-       ", \"from\": \"MAG MagX..Z as logged (offsets applied onboard); milligauss x 0.1, or Gauss x 100 where "
-       "FMTU says Gauss\"},\n";
-  j += " \"baro\": {\"file\": \"baro.txt\", \"columns\": \"t height_m\", \"instance\": " + std::to_string(r.baro) +
-       ", \"rows\": " + std::to_string(r.baro_rows) +
+  j +=
+      " \"mag\": {\"file\": \"mag.txt\", \"columns\": \"t mx my mz (uT, body FRD)\", \"instance\": " +
+      std::to_string(r.mag) + ", \"rows\": " + std::to_string(r.mag_rows) +
+      ", \"from\": \"MAG MagX..Z as logged (offsets applied onboard); milligauss x 0.1, or Gauss x 100 where "
+      "FMTU says Gauss\"},\n";
+  j += " \"baro\": {\"file\": \"baro.txt\", \"columns\": \"t height_m\", \"instance\": " +
+       std::to_string(r.baro) + ", \"rows\": " + std::to_string(r.baro_rows) +
        ", \"from\": \"BARO Alt: height relative to the ground calibration at boot, m\"},\n";
-  j += " \"airspeed\": {\"file\": \"airspeed.txt\", \"columns\": \"t ias_mps diff_pressure_pa\", \"instance\": 0, "
-       "\"rows\": " + std::to_string(r.airspeed_rows) + ", \"from\": \"ARSP Airspeed, DiffPress as logged\"},\n";
-  j += " \"reference\": {\"file\": \"reference.nav\", \"columns\": \"week t lat lon h vN vE vD roll pitch yaw (deg, "
-       "m, m/s, deg; nan = absent)\", \"source\": " + tn::host::JsonString(r.reference_source) + ", \"rows\": " +
-       std::to_string(r.reference_rows) + ", \"origin\": ";
+  j += " \"airspeed\": {\"file\": \"airspeed.txt\", \"columns\": \"t ias_mps diff_pressure_pa\", "
+       "\"instance\": 0, "
+       "\"rows\": " +
+       std::to_string(r.airspeed_rows) + ", \"from\": \"ARSP Airspeed, DiffPress as logged\"},\n";
+  j += " \"reference\": {\"file\": \"reference.nav\", \"columns\": \"week t lat lon h vN vE vD roll pitch "
+       "yaw (deg, "
+       "m, m/s, deg; nan = absent)\", \"source\": " +
+       tn::host::JsonString(r.reference_source) + ", \"rows\": " + std::to_string(r.reference_rows) +
+       ", \"origin\": ";
   if (!s.have_origin) {
     j += "null";
   } else {
-    j += "{\"lat_deg\": " + Num(s.origin_lat_deg) + ", \"lon_deg\": " + Num(s.origin_lon_deg) + ", \"alt_m\": " +
-         Num(s.origin_alt_m) + ", \"from\": " +
-         (s.origin_logged ? std::string("\"ORGN (the EKF origin as logged)\"")
-                          : "\"fitted: mean of GNSS fix - EKF position (PN PE PD) over " +
-                                std::to_string(s.origin_pairs) +
-                                " fixes from 30 s after the first fix, each paired with the EKF row within 0.2 s\"") +
-         "}";
+    j +=
+        "{\"lat_deg\": " + Num(s.origin_lat_deg) + ", \"lon_deg\": " + Num(s.origin_lon_deg) +
+        ", \"alt_m\": " + Num(s.origin_alt_m) + ", \"from\": " +
+        (s.origin_logged
+             ? std::string("\"ORGN (the EKF origin as logged)\"")
+             : "\"fitted: mean of GNSS fix - EKF position (PN PE PD) over " + std::to_string(s.origin_pairs) +
+                   " fixes from 30 s after the first fix, each paired with the EKF row within 0.2 s\"") +
+        "}";
   }
   j += ", \"yaw\": \"wrapped to [-180, 180) deg\"},\n";
   j += " \"dropped_rows\": " + std::to_string(r.dropped_rows) + ",\n";
@@ -392,7 +423,8 @@ bool SummariseFlightLog(const std::string& path, FlightSummary* s) {
 
 std::vector<std::string> ImportOutputs(const std::string& outdir) {
   std::vector<std::string> out;
-  for (const char* f : {"imu.txt", "gnss.txt", "mag.txt", "baro.txt", "airspeed.txt", "reference.nav", "meta.json"}) {
+  for (const char* f :
+       {"imu.txt", "gnss.txt", "mag.txt", "baro.txt", "airspeed.txt", "reference.nav", "meta.json"}) {
     out.push_back(outdir + "/" + f);
   }
   return out;
@@ -414,8 +446,8 @@ bool ImportFlightLog(const std::string& path, const std::string& outdir, const I
   result->baro = ChooseInstance(s.baro, opts.baro);
   result->gps = ChooseInstance(s.gps, -1);
   if (result->imu == -1) {
-    *err = "'" + path + "' holds no IMU records (no IMU or IMT message in its " + std::to_string(s.report.bytes) +
-           " bytes): nothing to navigate with";
+    *err = "'" + path + "' holds no IMU records (no IMU or IMT message in its " +
+           std::to_string(s.report.bytes) + " bytes): nothing to navigate with";
     return false;
   }
   if (result->imu == -2) {
@@ -455,13 +487,18 @@ bool ImportFlightLog(const std::string& path, const std::string& outdir, const I
   for (std::size_t k = 0; k < names.size(); ++k) {
     if (!files[k].Open(names[k], *err)) return false;
   }
-  std::fputs("# t dthx dthy dthz dvx dvy dvz  (s, rad, m/s; FRD; increment over the interval ending at t)\n", files[0].get());
-  std::fputs("# t lat lon h sigN sigE sigD vN vE vD sigvN sigvE sigvD  (s, deg, deg, m, m, m/s; log time)\n", files[1].get());
+  std::fputs("# t dthx dthy dthz dvx dvy dvz  (s, rad, m/s; FRD; increment over the interval ending at t)\n",
+             files[0].get());
+  std::fputs("# t lat lon h sigN sigE sigD vN vE vD sigvN sigvE sigvD  (s, deg, deg, m, m, m/s; log time)\n",
+             files[1].get());
   std::fputs("# t mx my mz (uT, body FRD; MAG as logged)\n", files[2].get());
-  std::fputs("# t height_m (BARO.Alt: altitude relative to the ground calibration at boot, m)\n", files[3].get());
+  std::fputs("# t height_m (BARO.Alt: altitude relative to the ground calibration at boot, m)\n",
+             files[3].get());
   std::fputs("# t ias_mps diff_pressure_pa (ARSP.Airspeed, ARSP.DiffPress as logged)\n", files[4].get());
-  std::fprintf(files[5].get(), "# week t lat lon h vN vE vD roll pitch yaw  (deg, m, m/s, deg; NaN = absent) | %s (onboard)\n",
-               result->reference_source.empty() ? "none" : result->reference_source.c_str());
+  std::fprintf(
+      files[5].get(),
+      "# week t lat lon h vN vE vD roll pitch yaw  (deg, m, m/s, deg; NaN = absent) | %s (onboard)\n",
+      result->reference_source.empty() ? "none" : result->reference_source.c_str());
   ImportSink sink(result, files[0].get(), files[1].get(), files[2].get(), files[3].get(), files[4].get(),
                   files[5].get());
   ReadReport second;

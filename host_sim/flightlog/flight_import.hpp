@@ -1,7 +1,7 @@
-// A flight log summarised (`tnav log info`) and imported into the text set `tnav ins` reads (`tnav log import`,
-// `tnav ins --log`): imu.txt gnss.txt mag.txt baro.txt airspeed.txt reference.nav meta.json, in the formats of
-// docs/flight_logs.md. Both stream the log (the import reads it twice: once to choose instances and fit the
-// onboard solution's origin, once to write); memory does not grow with the log's length.
+// A flight log summarised (`tnav log info`) and imported into the text set `tnav ins` reads (`tnav log
+// import`, `tnav ins --log`): imu.txt gnss.txt mag.txt baro.txt airspeed.txt reference.nav meta.json, in the
+// formats of docs/flight_logs.md. Both stream the log (the import reads it twice: once to choose instances
+// and fit the onboard solution's origin, once to write); memory does not grow with the log's length.
 #pragma once
 
 #include <cstdint>
@@ -26,29 +26,29 @@ struct StreamStats {
 /// What `tnav log info` shows, and what the import chooses from.
 struct FlightSummary {
   ReadReport report;
-  std::string firmware;  // "APM:Copter V3.3-dev (ae3192b8)", VER's FWS, PX4's ver_sw
-  std::string vehicle;   // Copter, Plane, Rover, Sub, ... (from the firmware string)
-  std::string frame;     // "QUAD" from "Frame: QUAD"
+  std::string firmware;            // "APM:Copter V3.3-dev (ae3192b8)", VER's FWS, PX4's ver_sw
+  std::string vehicle;             // Copter, Plane, Rover, Sub, ... (from the firmware string)
+  std::string frame;               // "QUAD" from "Frame: QUAD"
   std::vector<std::string> texts;  // the first kMaxTexts MSG texts
   static constexpr std::size_t kMaxTexts = 16;
-  StreamStats all;                                 // every message with a time
+  StreamStats all;                                                      // every message with a time
   std::map<int, StreamStats> imu, imu_delta, gps, mag, baro, airspeed;  // by instance
-  std::map<std::string, StreamStats> onboard;      // by source message (core 0)
-  StreamStats gps_fix;                             // fixes with status >= 3 (any instance)
-  double gps_week = kAbsent;                       // of the first fix with a week
-  std::map<std::string, double> params;            // last value of each parameter
+  std::map<std::string, StreamStats> onboard;                           // by source message (core 0)
+  StreamStats gps_fix;                                  // fixes with status >= 3 (any instance)
+  double gps_week = kAbsent;                            // of the first fix with a week
+  std::map<std::string, double> params;                 // last value of each parameter
   std::map<std::string, std::uint64_t> message_counts;  // "IMU", "IMU[1]" for instance 1, ...
-  bool have_origin = false;                        // EKF origin (ORGN logged, or fitted to the GNSS fixes)
+  bool have_origin = false;  // EKF origin (ORGN logged, or fitted to the GNSS fixes)
   bool origin_logged = false;
   double origin_lat_deg = kAbsent, origin_lon_deg = kAbsent, origin_alt_m = kAbsent;
-  std::uint64_t origin_pairs = 0;                  // GNSS fixes the fitted origin averages
+  std::uint64_t origin_pairs = 0;  // GNSS fixes the fitted origin averages
 };
 
 /// Reads the whole log once into *s. Returns s->report.ok (false: s->report.first_error says why).
 bool SummariseFlightLog(const std::string& path, FlightSummary* s);
 
 struct ImportOptions {
-  int imu = -1;   // IMU instance; -1: the lowest one logged
+  int imu = -1;  // IMU instance; -1: the lowest one logged
   int mag = -1;
   int baro = -1;
 };
@@ -56,10 +56,11 @@ struct ImportOptions {
 struct ImportResult {
   FlightSummary summary;
   int imu = -1, mag = -1, baro = -1, gps = -1;  // instances written (-1: none in the log)
-  bool imu_from_deltas = false;                  // imu.txt from IMT delta angles/velocities
-  std::string reference_source;                  // EKF1, NKF1, XKF1 or ATT
-  std::uint64_t imu_rows = 0, gnss_rows = 0, mag_rows = 0, baro_rows = 0, airspeed_rows = 0, reference_rows = 0;
-  std::uint64_t dropped_rows = 0;                // records whose time did not increase
+  bool imu_from_deltas = false;                 // imu.txt from IMT delta angles/velocities
+  std::string reference_source;                 // EKF1, NKF1, XKF1 or ATT
+  std::uint64_t imu_rows = 0, gnss_rows = 0, mag_rows = 0, baro_rows = 0, airspeed_rows = 0,
+                reference_rows = 0;
+  std::uint64_t dropped_rows = 0;  // records whose time did not increase
 };
 
 /// The names of the files the import writes into `outdir`.

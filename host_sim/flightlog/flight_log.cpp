@@ -22,10 +22,14 @@ Format DetectFormat(const unsigned char* head, std::size_t n) {
 
 const char* FormatName(Format f) {
   switch (f) {
-    case Format::kDataFlashBinary: return "DataFlash binary";
-    case Format::kDataFlashText: return "DataFlash text";
-    case Format::kULog: return "ULog";
-    case Format::kUnknown: break;
+    case Format::kDataFlashBinary:
+      return "DataFlash binary";
+    case Format::kDataFlashText:
+      return "DataFlash text";
+    case Format::kULog:
+      return "ULog";
+    case Format::kUnknown:
+      break;
   }
   return "unknown";
 }
@@ -49,8 +53,9 @@ bool ReadFlightLog(const std::string& path, FlightLogSink& sink, ReadReport& rep
   } else if (format == Format::kULog) {
     ok = ReadULog(f, sink, report);
   } else {
-    report.first_error = "'" + path +
-                         "' is not a flight log (neither DataFlash, which starts 0xA3 0x95 or \"FMT,\", nor ULog)";
+    report.first_error =
+        "'" + path +
+        "' is not a flight log (neither DataFlash, which starts 0xA3 0x95 or \"FMT,\", nor ULog)";
   }
   tn::host::CloseInput(f);
   return ok;

@@ -34,14 +34,18 @@ drivers::Status Eeprom24Model::DoWriteRead(std::uint8_t addr7, const std::uint8_
       return drivers::Status::kOk;
     }
     const std::size_t addr = (static_cast<std::size_t>(tx[0]) << 8) | tx[1];
-    if (addr >= mem.size()) violations.push_back("word address " + std::to_string(addr) + " beyond the array");
+    if (addr >= mem.size())
+      violations.push_back("word address " + std::to_string(addr) + " beyond the array");
     ptr_ = addr % mem.size();
     const std::size_t n = tx_len - 2;
     if (n > 0) {
       if (rx_len > 0) violations.push_back("data bytes then a repeated start: the page write never starts");
       const std::size_t page_start = ptr_ - ptr_ % page_;
-      if (n > page_) violations.push_back("page write of " + std::to_string(n) + " bytes (page " + std::to_string(page_) + ")");
-      if (ptr_ % page_ + n > page_) violations.push_back("page write crosses the page boundary at " + std::to_string(page_start + page_));
+      if (n > page_)
+        violations.push_back("page write of " + std::to_string(n) + " bytes (page " + std::to_string(page_) +
+                             ")");
+      if (ptr_ % page_ + n > page_)
+        violations.push_back("page write crosses the page boundary at " + std::to_string(page_start + page_));
       // Bytes go into the page buffer; the address counter's low bits wrap inside the page.
       std::vector<std::size_t> at;
       std::vector<std::uint8_t> val;

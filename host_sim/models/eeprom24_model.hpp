@@ -27,15 +27,19 @@ namespace tn::host {
 
 class Eeprom24Model : public drivers::I2cBus {
  public:
-  Eeprom24Model(ModelClock& clock, std::size_t size_bytes, std::size_t page_bytes, std::uint8_t chip_select = 0,
-                std::uint32_t scl_hz = 400000)
-      : mem(size_bytes, 0xFF), page_cycles(size_bytes / page_bytes, 0), clock_(clock), page_(page_bytes),
-        addr7_(static_cast<std::uint8_t>(0x50 | (chip_select & 7u))), scl_hz_(scl_hz) {}
+  Eeprom24Model(ModelClock& clock, std::size_t size_bytes, std::size_t page_bytes,
+                std::uint8_t chip_select = 0, std::uint32_t scl_hz = 400000)
+      : mem(size_bytes, 0xFF),
+        page_cycles(size_bytes / page_bytes, 0),
+        clock_(clock),
+        page_(page_bytes),
+        addr7_(static_cast<std::uint8_t>(0x50 | (chip_select & 7u))),
+        scl_hz_(scl_hz) {}
 
-  std::vector<std::uint8_t> mem;            ///< the array (factory state 0xFF)
-  std::vector<std::uint32_t> page_cycles;   ///< write cycles per page
+  std::vector<std::uint8_t> mem;           ///< the array (factory state 0xFF)
+  std::vector<std::uint32_t> page_cycles;  ///< write cycles per page
   std::vector<std::string> violations;
-  std::uint64_t t_wc_ns = 5000000;          ///< write-cycle time (datasheet max 5 ms)
+  std::uint64_t t_wc_ns = 5000000;  ///< write-cycle time (datasheet max 5 ms)
   std::uint32_t nacked_while_busy = 0;
 
   void PowerCutAfter(std::uint64_t events) { cut_after_ = events; }
@@ -45,8 +49,8 @@ class Eeprom24Model : public drivers::I2cBus {
   std::uint64_t events() const { return events_; }
 
  private:
-  drivers::Status DoWriteRead(std::uint8_t addr7, const std::uint8_t* tx, std::size_t tx_len, std::uint8_t* rx,
-                              std::size_t rx_len) override;
+  drivers::Status DoWriteRead(std::uint8_t addr7, const std::uint8_t* tx, std::size_t tx_len,
+                              std::uint8_t* rx, std::size_t rx_len) override;
   bool Event();  // counts one event; false when the power is cut by it
   void BusTime(std::size_t bytes) {
     clock_.AdvanceNs(static_cast<std::uint64_t>((9 * bytes + 2) * 1000000000ull / scl_hz_));

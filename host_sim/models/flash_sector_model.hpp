@@ -1,11 +1,11 @@
 // Model of one STM32F405 flash sector (RM0090 3.6) as NvStorage for power-loss tests of the record store:
-// erase sets every byte to 0xFF; programming can only clear bits (a byte that needs a 0 -> 1 change fails with
-// kBusError, as PGSERR/PGPERR would); erase and program operations are counted (endurance: 10,000 erase cycles
-// per sector, DS8626 table "Flash memory endurance and data retention").
-// Power loss: PowerCutAfter(n) cuts the supply after n more events, an event being one byte programmed or one
-// sector erase. A cut during an erase leaves the sector half erased: the first half 0xFF, the second half with
-// its bits partly cleared (an interrupted erase leaves undefined contents). After a cut every operation fails
-// (kBusError) until PowerOn().
+// erase sets every byte to 0xFF; programming can only clear bits (a byte that needs a 0 -> 1 change fails
+// with kBusError, as PGSERR/PGPERR would); erase and program operations are counted (endurance: 10,000 erase
+// cycles per sector, DS8626 table "Flash memory endurance and data retention"). Power loss: PowerCutAfter(n)
+// cuts the supply after n more events, an event being one byte programmed or one sector erase. A cut during
+// an erase leaves the sector half erased: the first half 0xFF, the second half with its bits partly cleared
+// (an interrupted erase leaves undefined contents). After a cut every operation fails (kBusError) until
+// PowerOn().
 #pragma once
 
 #include <cstddef>
@@ -22,7 +22,7 @@ class FlashSectorModel final : public drivers::NvStorage {
   explicit FlashSectorModel(std::size_t size) : bytes(size, 0xFF) {}
 
   std::vector<std::uint8_t> bytes;
-  std::uint32_t erase_cycles = 0;     ///< erases started (an interrupted one counts)
+  std::uint32_t erase_cycles = 0;  ///< erases started (an interrupted one counts)
   std::uint32_t bytes_programmed = 0;
 
   void PowerCutAfter(std::uint64_t events) { cut_after_ = events; }

@@ -35,7 +35,8 @@ class Parser {
     });
   }
   /// A number in [lo, hi] (inclusive; `lo_open`: lo itself excluded). `given` (optional) is set when present.
-  Parser& Number(const char* name, double* out, double lo, double hi, bool* given = nullptr, bool lo_open = false) {
+  Parser& Number(const char* name, double* out, double lo, double hi, bool* given = nullptr,
+                 bool lo_open = false) {
     return Add(name, true, [=](const char* v, std::string& why) {
       double x = 0;
       if (!tn::host::tools::csv::ParseDecimal(v, &x)) {

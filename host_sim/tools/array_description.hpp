@@ -7,14 +7,13 @@
 // A file with x_m,y_m,z_m alone is the plain positions file (every sensor aligned with the array axes).
 #pragma once
 
+#include <Eigen/Core>
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
 #include <map>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "host_sim/host_io.hpp"
 #include "host_sim/tools/csv_util.hpp"
@@ -25,9 +24,9 @@ namespace tn::host::tools {
 
 /// One row of the description file.
 struct ArraySensorDescription {
-  Eigen::Vector3d r_array_m = Eigen::Vector3d::Zero();                  ///< position, array frame, m
+  Eigen::Vector3d r_array_m = Eigen::Vector3d::Zero();                ///< position, array frame, m
   Eigen::Matrix3d C_array_from_sensor = Eigen::Matrix3d::Identity();  ///< accelerometer axes -> array frame
-  bool has_gyro = false;                                                ///< a gyro triad at this position
+  bool has_gyro = false;                                              ///< a gyro triad at this position
   Eigen::Matrix3d C_array_from_gyro = Eigen::Matrix3d::Identity();    ///< gyro axes -> array frame
 };
 
@@ -72,8 +71,8 @@ inline const char* const kGyroMatrixCols[9] = {"g11", "g12", "g13", "g21", "g22"
 inline const char* const kEulerCols[3] = {"roll_deg", "pitch_deg", "yaw_deg"};
 inline const char* const kGyroEulerCols[3] = {"gyro_roll_deg", "gyro_pitch_deg", "gyro_yaw_deg"};
 
-// Column indices of one rotation given either as nine matrix columns or three Euler columns. Returns "" or the
-// header error.
+// Column indices of one rotation given either as nine matrix columns or three Euler columns. Returns "" or
+// the header error.
 struct RotationCols {
   int matrix[9] = {-1, -1, -1, -1, -1, -1, -1, -1, -1};
   int euler[3] = {-1, -1, -1};
@@ -95,7 +94,8 @@ inline std::string FindRotationCols(const std::map<std::string, int>& col, const
   const std::string enames = std::string(eul[0]) + "," + eul[1] + "," + eul[2];
   if (n_mat != 0 && n_mat != 9) return "positions header has some of " + names + " but not all nine";
   if (n_eul != 0 && n_eul != 3) return "positions header has some of " + enames + " but not all three";
-  if (n_mat != 0 && n_eul != 0) return "positions header gives both " + names + " and " + enames + " (one of them)";
+  if (n_mat != 0 && n_eul != 0)
+    return "positions header gives both " + names + " and " + enames + " (one of them)";
   return "";
 }
 
@@ -112,7 +112,8 @@ inline std::string RowRotation(const RotationCols& rc, const std::vector<double>
   }
   if (!tn::math::IsProperRotation(*C))
     return std::string(what) +
-           " is not a proper rotation (rows must be orthonormal within 1e-3 and the determinant +1, no mirror)";
+           " is not a proper rotation (rows must be orthonormal within 1e-3 and the determinant +1, no "
+           "mirror)";
   return "";
 }
 
@@ -141,19 +142,23 @@ inline std::string ReadArrayDescription(const std::string& path, HostArrayDescri
     return "positions header must start with x_m,y_m,z_m";
   std::map<std::string, int> col;
   for (std::size_t c = 0; c < head.size(); ++c) {
-    if (!col.emplace(head[c], static_cast<int>(c)).second) return "positions header repeats column '" + head[c] + "'";
+    if (!col.emplace(head[c], static_cast<int>(c)).second)
+      return "positions header repeats column '" + head[c] + "'";
   }
   detail::RotationCols acc, gyro;
-  if (std::string e = detail::FindRotationCols(col, detail::kMatrixCols, detail::kEulerCols, &acc); !e.empty())
+  if (std::string e = detail::FindRotationCols(col, detail::kMatrixCols, detail::kEulerCols, &acc);
+      !e.empty())
     return e;
   if (std::string e = detail::FindRotationCols(col, detail::kGyroMatrixCols, detail::kGyroEulerCols, &gyro);
       !e.empty())
     return e;
   const auto gyro_col = col.find("has_gyro");
   const int has_gyro_col = gyro_col == col.end() ? -1 : gyro_col->second;
-  // Every column must be one of the known ones: a misspelt rotation column would otherwise be ignored silently.
-  std::size_t known = 3 + (acc.matrix[0] >= 0 ? 9 : 0) + (acc.euler[0] >= 0 ? 3 : 0) + (gyro.matrix[0] >= 0 ? 9 : 0) +
-                      (gyro.euler[0] >= 0 ? 3 : 0) + (has_gyro_col >= 0 ? 1 : 0);
+  // Every column must be one of the known ones: a misspelt rotation column would otherwise be ignored
+  // silently.
+  std::size_t known = 3 + (acc.matrix[0] >= 0 ? 9 : 0) + (acc.euler[0] >= 0 ? 3 : 0) +
+                      (gyro.matrix[0] >= 0 ? 9 : 0) + (gyro.euler[0] >= 0 ? 3 : 0) +
+                      (has_gyro_col >= 0 ? 1 : 0);
   if (known != head.size()) {
     for (const std::string& h : head) {
       bool ok = h == "x_m" || h == "y_m" || h == "z_m" || h == "has_gyro";
@@ -161,7 +166,8 @@ inline std::string ReadArrayDescription(const std::string& path, HostArrayDescri
       for (int k = 0; k < 3 && !ok; ++k) ok = h == detail::kEulerCols[k] || h == detail::kGyroEulerCols[k];
       if (!ok)
         return "positions header: unknown column '" + h +
-               "' (x_m,y_m,z_m, then optionally r11..r33 or roll_deg,pitch_deg,yaw_deg, has_gyro, g11..g33 or "
+               "' (x_m,y_m,z_m, then optionally r11..r33 or roll_deg,pitch_deg,yaw_deg, has_gyro, g11..g33 "
+               "or "
                "gyro_roll_deg,gyro_pitch_deg,gyro_yaw_deg)";
     }
   }
@@ -179,8 +185,8 @@ inline std::string ReadArrayDescription(const std::string& path, HostArrayDescri
     ArraySensorDescription s;
     s.r_array_m = Eigen::Vector3d(v[0], v[1], v[2]);
     if (acc.given()) {
-      if (std::string e = detail::RowRotation(acc, v, acc.matrix[0] >= 0 ? "r11..r33" : "roll_deg,pitch_deg,yaw_deg",
-                                              &s.C_array_from_sensor);
+      if (std::string e = detail::RowRotation(
+              acc, v, acc.matrix[0] >= 0 ? "r11..r33" : "roll_deg,pitch_deg,yaw_deg", &s.C_array_from_sensor);
           !e.empty())
         return at + e;
     }
@@ -216,8 +222,8 @@ inline std::string GeometryRefusal(const tn::math::ArrayGeometryReport& rep) {
   int flat = 0;
   for (int m = 0; m < 3; ++m) flat += rep.spread_m2(m) > 1e-6 * lmax ? 0 : 1;
   const char* why = !(lmax > 0.0) || flat >= 3 ? "the positions coincide"
-                    : flat == 2               ? "the positions are collinear"
-                                              : "the positions are coplanar";
+                    : flat == 2                ? "the positions are collinear"
+                                               : "the positions are coplanar";
   char axis[96];
   const Eigen::Vector3d n = rep.spread_axes.col(0);
   std::snprintf(axis, sizeof axis, " (no spread along %.3g,%.3g,%.3g)", n.x(), n.y(), n.z());
@@ -229,9 +235,10 @@ inline std::string GeometryRefusal(const tn::math::ArrayGeometryReport& rep) {
 inline std::string GeometryTable(const tn::math::ArrayGeometryReport& rep, int n_sensors) {
   std::string o;
   char b[256];
-  std::snprintf(b, sizeof b, "array geometry: %d sensors, spread (eigenvalues of R R^T) %.4g %.4g %.4g m^2, "
-                "condition of R %.4g\n", n_sensors, rep.spread_m2(0), rep.spread_m2(1), rep.spread_m2(2),
-                rep.condition);
+  std::snprintf(b, sizeof b,
+                "array geometry: %d sensors, spread (eigenvalues of R R^T) %.4g %.4g %.4g m^2, "
+                "condition of R %.4g\n",
+                n_sensors, rep.spread_m2(0), rep.spread_m2(1), rep.spread_m2(2), rep.condition);
   o += b;
   o += "term,noise_gain_per_m,status\n";
   for (int t = 0; t < tn::math::kArrayTermCount; ++t) {
@@ -250,7 +257,8 @@ inline std::string GeometryTable(const tn::math::ArrayGeometryReport& rep, int n
   }
   std::string weak;
   for (int t = 0; t < tn::math::kArrayTermCount; ++t) {
-    if ((rep.weak & (1u << t)) != 0) weak += (weak.empty() ? "" : ", ") + std::string(tn::math::ArrayTermName(t));
+    if ((rep.weak & (1u << t)) != 0)
+      weak += (weak.empty() ? "" : ", ") + std::string(tn::math::ArrayTermName(t));
   }
   const std::string refusal = GeometryRefusal(rep);
   o += "verdict: " + (refusal.empty() ? std::string("observable") : "refused: " + refusal) +

@@ -1,6 +1,8 @@
-// Number and CSV helpers shared by every tnav subcommand and tetranav-sim (arguments: host_sim/tools/args.hpp).
+// Number and CSV helpers shared by every tnav subcommand and tetranav-sim (arguments:
+// host_sim/tools/args.hpp).
 #pragma once
 
+#include <Eigen/Core>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -9,8 +11,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "host_sim/host_io.hpp"
 #include "math/numeric.hpp"

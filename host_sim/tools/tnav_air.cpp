@@ -16,24 +16,25 @@ namespace {
 constexpr double kKtPerMps = 3600.0 / 1852.0;
 
 void Usage(std::FILE* out) {
-  std::fprintf(out,
-               "usage: tnav air --static-pa P --diff-pa Q --oat-c T [--rh-pct RH] [--qnh-hpa QNH] [--tat]\n"
-               "                [--recovery R] [--min-qc-pa Q] [--pec IAS:DELTA,...] [--json]\n"
-               "\n"
-               "  --static-pa P   static pressure, Pa (> 0)\n"
-               "  --diff-pa Q     pitot-static differential (impact) pressure, Pa, zero-corrected\n"
-               "  --oat-c T       outside air temperature, deg C (total temperature with --tat)\n"
-               "  --rh-pct RH     relative humidity 0..100 %% (default: dry air)\n"
-               "  --qnh-hpa QNH   altimeter setting for baro_alt_m, hPa (default 1013.25)\n"
-               "  --tat           --oat-c is a total-temperature probe reading; OAT from recovery factor\n"
-               "  --recovery R    probe recovery factor 0..1 (default 1)\n"
-               "  --min-qc-pa Q   minimum impact pressure for a valid airspeed, Pa (default 10)\n"
-               "  --pec TABLE     position-error table, IAS:CAS-IAS pairs in m/s, increasing IAS\n"
-               "  --json          one JSON object instead of text\n"
-               "\n"
-               "Compressible subsonic (Saint-Venant) relations, US-1976 standard atmosphere; see docs/air_data.md.\n"
-               "Numbers are decimal (no hex, nan or inf); an option given twice is an error.\n"
-               "Exit status: 0 ok, 2 bad arguments, 1 input rejected (e.g. supersonic, RH out of range).\n");
+  std::fprintf(
+      out,
+      "usage: tnav air --static-pa P --diff-pa Q --oat-c T [--rh-pct RH] [--qnh-hpa QNH] [--tat]\n"
+      "                [--recovery R] [--min-qc-pa Q] [--pec IAS:DELTA,...] [--json]\n"
+      "\n"
+      "  --static-pa P   static pressure, Pa (> 0)\n"
+      "  --diff-pa Q     pitot-static differential (impact) pressure, Pa, zero-corrected\n"
+      "  --oat-c T       outside air temperature, deg C (total temperature with --tat)\n"
+      "  --rh-pct RH     relative humidity 0..100 %% (default: dry air)\n"
+      "  --qnh-hpa QNH   altimeter setting for baro_alt_m, hPa (default 1013.25)\n"
+      "  --tat           --oat-c is a total-temperature probe reading; OAT from recovery factor\n"
+      "  --recovery R    probe recovery factor 0..1 (default 1)\n"
+      "  --min-qc-pa Q   minimum impact pressure for a valid airspeed, Pa (default 10)\n"
+      "  --pec TABLE     position-error table, IAS:CAS-IAS pairs in m/s, increasing IAS\n"
+      "  --json          one JSON object instead of text\n"
+      "\n"
+      "Compressible subsonic (Saint-Venant) relations, US-1976 standard atmosphere; see docs/air_data.md.\n"
+      "Numbers are decimal (no hex, nan or inf); an option given twice is an error.\n"
+      "Exit status: 0 ok, 2 bad arguments, 1 input rejected (e.g. supersonic, RH out of range).\n");
 }
 
 bool ParseDouble(const char* s, double* v) { return tn::host::tools::csv::ParseDecimal(s, v); }
@@ -47,7 +48,8 @@ bool ParsePec(const char* s, tn::math::air::PositionErrorTable<double>* t) {
     if (comma == std::string::npos) comma = str.size();
     const std::string pair = str.substr(pos, comma - pos);
     const size_t colon = pair.find(':');
-    if (colon == std::string::npos || t->count >= tn::math::air::PositionErrorTable<double>::kMaxPoints) return false;
+    if (colon == std::string::npos || t->count >= tn::math::air::PositionErrorTable<double>::kMaxPoints)
+      return false;
     if (!ParseDouble(pair.substr(0, colon).c_str(), &t->ias_mps[t->count]) ||
         !ParseDouble(pair.substr(colon + 1).c_str(), &t->delta_mps[t->count])) {
       return false;
@@ -110,7 +112,8 @@ int RunAir(int argc, char** argv) {
   in.has_rh = have_rh;
   in.qnh_Pa = qnh_hpa * 100.0;
   if (!have_p || !have_q || !have_t) {
-    std::fprintf(stderr, "tnav air: error: --static-pa, --diff-pa and --oat-c are required (see tnav air --help)\n");
+    std::fprintf(stderr,
+                 "tnav air: error: --static-pa, --diff-pa and --oat-c are required (see tnav air --help)\n");
     return 2;
   }
   // Clear messages for the common mistakes before the library's own checks.
@@ -125,15 +128,16 @@ int RunAir(int argc, char** argv) {
     return 1;
   }
   const tn::math::air::AirDataOutput<double>& o = *r;
-  if (!tn::host::tools::csv::AllFinite(o.pressure_alt_m, o.baro_alt_m, o.density_alt_m, o.density_alt_dry_m, o.ias_mps,
-                            o.cas_mps, o.eas_mps, o.tas_mps, o.mach, o.rho_kgpm3, o.oat_K, o.vapour_pressure_Pa,
-                            o.virtual_temp_K)) {
+  if (!tn::host::tools::csv::AllFinite(o.pressure_alt_m, o.baro_alt_m, o.density_alt_m, o.density_alt_dry_m,
+                                       o.ias_mps, o.cas_mps, o.eas_mps, o.tas_mps, o.mach, o.rho_kgpm3,
+                                       o.oat_K, o.vapour_pressure_Pa, o.virtual_temp_K)) {
     std::fprintf(stderr, "tnav air: error: the inputs give a non-finite result (out of the model's range)\n");
     return 1;
   }
   if (json) {
     std::printf(
-        "{\"pressure_alt_m\": %.4f, \"baro_alt_m\": %.4f, \"density_alt_m\": %.4f, \"density_alt_dry_m\": %.4f, "
+        "{\"pressure_alt_m\": %.4f, \"baro_alt_m\": %.4f, \"density_alt_m\": %.4f, \"density_alt_dry_m\": "
+        "%.4f, "
         "\"ias_mps\": %.5f, \"cas_mps\": %.5f, \"eas_mps\": %.5f, \"tas_mps\": %.5f, \"mach\": %.6f, "
         "\"rho_kgpm3\": %.9g, \"oat_c\": %.4f, \"vapour_pressure_pa\": %.3f, \"virtual_temp_c\": %.4f, "
         "\"airspeed_valid\": %s, \"warnings\": [",
@@ -167,4 +171,5 @@ int RunAir(int argc, char** argv) {
 
 }  // namespace
 
-TNAV_COMMAND(air, "air data: altitudes and airspeeds from static/differential pressure and temperature", RunAir);
+TNAV_COMMAND(air, "air data: altitudes and airspeeds from static/differential pressure and temperature",
+             RunAir);

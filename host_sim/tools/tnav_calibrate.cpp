@@ -1,5 +1,8 @@
-// tnav calibrate: General Sensor Model calibration of a 3-axis accelerometer, magnetometer or gyro triad from a
-// CSV session (see docs/calibration.md). Host side of calib/fit.hpp: the same fitter the firmware runs, in double.
+// tnav calibrate: General Sensor Model calibration of a 3-axis accelerometer, magnetometer or gyro triad from
+// a CSV session (see docs/calibration.md). Host side of calib/fit.hpp: the same fitter the firmware runs, in
+// double.
+#include "host_sim/tools/tnav_calibrate.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -18,7 +21,6 @@
 #include "calib/still_bias.hpp"
 #include "calib/still_detector.hpp"
 #include "host_sim/tools/csv_util.hpp"
-#include "host_sim/tools/tnav_calibrate.hpp"
 #include "host_sim/tools/tnav_command.hpp"
 #include "math/magnetic_model.hpp"
 #include "math/units.hpp"
@@ -26,13 +28,13 @@
 
 namespace {
 
-using tn::host::tools::csv::ParseNumber;
 using tn::calib::FitError;
 using tn::calib::FitParams;
 using tn::calib::FitReport;
 using tn::calib::Pose;
 using tn::calib::PoseSet;
 using tn::calib::SensorFitter;
+using tn::host::tools::csv::ParseNumber;
 using Vec3 = tn::calib::Vec3<double>;
 
 constexpr const char* kUsage =
@@ -45,23 +47,33 @@ constexpr const char* kUsage =
     "Fits calibrated = matrix (raw - bias) (with temperature terms when the poses span >= 5 degC) to the\n"
     "reference magnitude: gravity for accel (--g-mps2, or normal gravity at --lat-deg/--alt-m; default\n"
     "9.80665), field strength for mag (--field-nt, or the WMM2025 F at\n"
-    "--lat-deg/--lon-deg (deg), --alt-m (above the ellipsoid, default 0) and --year (decimal, default today;\n"
+    "--lat-deg/--lon-deg (deg), --alt-m (above the ellipsoid, default 0) and --year (decimal, default "
+    "today;\n"
     "2025.0-2030.0)), the turntable rate for gyro (rate_radps column). A gyro session of still poses only\n"
-    "(rate_radps 0 everywhere; no axis columns needed) gives the bias alone: the per-axis mean of the poses;\n"
+    "(rate_radps 0 everywhere; no axis columns needed) gives the bias alone: the per-axis mean of the "
+    "poses;\n"
     "the matrix stays the identity (not estimated).\n"
     "CSV header: x,y,z required; optional t_s (a stream: still poses are detected), temp_c, pose (rows with\n"
     "the same label are averaged), ref_x,ref_y,ref_z (known direction of the reference vector, body frame),\n"
-    "rate_radps and axis_x,axis_y,axis_z (gyro turntable: rate about the body axis). At most 256 labelled or\n"
-    "still poses. Without t_s and pose the rows are a cloud of single samples, any number (streamed, as Magneto\n"
-    "and MotionCal take them); a file without a header, three numbers per line (space or comma separated), is\n"
+    "rate_radps and axis_x,axis_y,axis_z (gyro turntable: rate about the body axis). At most 256 labelled "
+    "or\n"
+    "still poses. Without t_s and pose the rows are a cloud of single samples, any number (streamed, as "
+    "Magneto\n"
+    "and MotionCal take them); a file without a header, three numbers per line (space or comma separated), "
+    "is\n"
     "such a cloud of x y z. --max-poses N (24..256): bin a cloud by direction into at most N poses.\n"
-    "Noise: --noise-nt/--noise-mps2/--noise-radps give the per-axis sample noise (datasheet); otherwise it is\n"
-    "estimated from the data (still windows, or second differences of consecutive samples). The fit is usable\n"
+    "Noise: --noise-nt/--noise-mps2/--noise-radps give the per-axis sample noise (datasheet); otherwise it "
+    "is\n"
+    "estimated from the data (still windows, or second differences of consecutive samples). The fit is "
+    "usable\n"
     "when its residual is within 3x the noise floor (or below 0.5% of the reference).\n"
     "--dir-weight W (0..1]: weight of the residual across a known direction vs along it (default 1).\n"
-    "--method: auto (default) fits the classic six poses (exactly six poses with known directions, one on each\n"
-    "of +x, -x, +y, -y, +z, -z) by the six-pose (Ferraris) method: the matrix from the +/- pair differences,\n"
-    "each axis's bias from its own pair; any other set of poses by least squares. six-pose refuses other sets;\n"
+    "--method: auto (default) fits the classic six poses (exactly six poses with known directions, one on "
+    "each\n"
+    "of +x, -x, +y, -y, +z, -z) by the six-pose (Ferraris) method: the matrix from the +/- pair "
+    "differences,\n"
+    "each axis's bias from its own pair; any other set of poses by least squares. six-pose refuses other "
+    "sets;\n"
     "least-squares fits six poses by least squares too.\n"
     "Exit: 0 usable fit, 1 bad data or unusable fit, 2 bad arguments.\n";
 
@@ -71,8 +83,8 @@ using tn::host::tools::calibrate::DataError;
 /// Where the reference magnitude comes from. One small function per source so a model-based source (the WMM
 /// field strength at --lat-deg/--lon-deg/--year) can be swapped in for magnetometers.
 struct ReferenceMagnitude {
-  double value = 0.0;      // output unit
-  std::string source;      // for the report
+  double value = 0.0;  // output unit
+  std::string source;  // for the report
 };
 
 bool AccelReference(double g_arg, double lat_deg, double alt_m, ReferenceMagnitude* out, std::string* err) {
@@ -110,7 +122,8 @@ double TodayDecimalYear() {
 
 bool MagReference(double field_nt, WmmPoint* wmm, ReferenceMagnitude* out, std::string* err) {
   if (wmm->used) {
-    if (!std::isnan(field_nt)) return *err = "give either --field-nt or --lat-deg/--lon-deg/--year, not both", false;
+    if (!std::isnan(field_nt))
+      return *err = "give either --field-nt or --lat-deg/--lon-deg/--year, not both", false;
     if (std::isnan(wmm->lat_deg)) return *err = "the WMM reference needs --lat-deg L (and --lon-deg)", false;
     if (std::isnan(wmm->lon_deg)) return *err = "the WMM reference needs --lon-deg L (and --lat-deg)", false;
     if (std::abs(wmm->lat_deg) > 90.0) return *err = "--lat-deg must be within [-90, 90]", false;
@@ -123,23 +136,25 @@ bool MagReference(double field_nt, WmmPoint* wmm, ReferenceMagnitude* out, std::
     }
     if (wmm->year < tn::math::kWmmValidFromYear || wmm->year > tn::math::kWmmValidToYear)
       return *err = "--year " + std::to_string(wmm->year) + " is outside WMM2025's validity 2025.0-2030.0" +
-                    " (give --field-nt F instead)", false;
-    const auto f = tn::math::MagneticFieldStrength_nT(wmm->lat_deg, wmm->lon_deg, wmm->alt_m / 1000.0, wmm->year);
+                    " (give --field-nt F instead)",
+             false;
+    const auto f =
+        tn::math::MagneticFieldStrength_nT(wmm->lat_deg, wmm->lon_deg, wmm->alt_m / 1000.0, wmm->year);
     if (!f.ok()) return *err = "the WMM2025 model rejected the position/date", false;
     char src[160];
-    std::snprintf(src, sizeof src, "WMM2025 F at %.6f deg, %.6f deg, %.1f m, %.4f", wmm->lat_deg, wmm->lon_deg,
-                  wmm->alt_m, wmm->year);
+    std::snprintf(src, sizeof src, "WMM2025 F at %.6f deg, %.6f deg, %.1f m, %.4f", wmm->lat_deg,
+                  wmm->lon_deg, wmm->alt_m, wmm->year);
     *out = {*f, src};
     return true;
   }
   if (std::isnan(field_nt))
     return *err = "mag needs --field-nt F (nT) or --lat-deg L --lon-deg L [--alt-m H] [--year Y] (WMM2025)",
            false;
-  if (!(field_nt > 1000.0 && field_nt < 100000.0)) return *err = "--field-nt must be in (1000, 100000) nT", false;
+  if (!(field_nt > 1000.0 && field_nt < 100000.0))
+    return *err = "--field-nt must be in (1000, 100000) nT", false;
   *out = {field_nt, "--field-nt"};
   return true;
 }
-
 
 /// One CSV row, parsed.
 struct Row {
@@ -157,8 +172,8 @@ std::string Num(double v) {
 }
 std::string Vec(const Vec3& v) { return "[" + Num(v.x()) + ", " + Num(v.y()) + ", " + Num(v.z()) + "]"; }
 std::string Mat(const tn::calib::Mat3<double>& m) {
-  return "[" + Vec(m.row(0).transpose()) + ", " + Vec(m.row(1).transpose()) + ", " + Vec(m.row(2).transpose()) +
-         "]";
+  return "[" + Vec(m.row(0).transpose()) + ", " + Vec(m.row(1).transpose()) + ", " +
+         Vec(m.row(2).transpose()) + "]";
 }
 
 /// Streams the rows of a session file (CSV with a header, or headerless x y z lines); Rewind() starts again,
@@ -195,8 +210,8 @@ class RowReader {
         const auto it = col_.find(header[i]);
         if (header[i].empty()) return "header column " + std::to_string(i + 1) + " has no name";
         if (it != col_.end())
-          return "duplicate column '" + header[i] + "' in the header (columns " + std::to_string(it->second + 1) +
-                 " and " + std::to_string(i + 1) + ")";
+          return "duplicate column '" + header[i] + "' in the header (columns " +
+                 std::to_string(it->second + 1) + " and " + std::to_string(i + 1) + ")";
         col_[header[i]] = static_cast<int>(i);
       }
       n_cols_ = header.size();
@@ -208,8 +223,9 @@ class RowReader {
       const std::string gx = std::string(g) + "_x", gy = std::string(g) + "_y", gz = std::string(g) + "_z";
       const int k = (Has(gx) ? 1 : 0) + (Has(gy) ? 1 : 0) + (Has(gz) ? 1 : 0);
       if (k != 0 && k != 3)
-        return "columns " + gx + "," + gy + "," + gz + " go together (a direction has three components); the header has " +
-               std::to_string(k) + " of them";
+        return "columns " + gx + "," + gy + "," + gz +
+               " go together (a direction has three components); the header has " + std::to_string(k) +
+               " of them";
     }
     has_ref_ = Has("ref_x");
     has_axis_ = Has("axis_x");
@@ -238,7 +254,8 @@ class RowReader {
     while ((st = lines_.Next(line)) == tn::host::LineReader::kLine) {
       ++line_no_;
       if (line.empty()) continue;
-      const std::vector<std::string> f = headerless_ ? tn::host::tools::csv::SplitLoose(line) : tn::host::tools::csv::SplitCsv(line);
+      const std::vector<std::string> f =
+          headerless_ ? tn::host::tools::csv::SplitLoose(line) : tn::host::tools::csv::SplitCsv(line);
       if (f.size() != n_cols_) {
         *err = "line " + std::to_string(line_no_) + ": " + std::to_string(f.size()) + " fields, " +
                (headerless_ ? std::string("expected 3 (x y z)") : "header has " + std::to_string(n_cols_));
@@ -265,10 +282,12 @@ class RowReader {
         const bool empty = f[static_cast<std::size_t>(col_.at("ref_x"))].empty() &&
                            f[static_cast<std::size_t>(col_.at("ref_y"))].empty() &&
                            f[static_cast<std::size_t>(col_.at("ref_z"))].empty();
-        if (!empty && (!get("ref_x", &r->ref.x()) || !get("ref_y", &r->ref.y()) || !get("ref_z", &r->ref.z())))
+        if (!empty &&
+            (!get("ref_x", &r->ref.x()) || !get("ref_y", &r->ref.y()) || !get("ref_z", &r->ref.z())))
           return -1;
       }
-      if (has_axis_ && (!get("axis_x", &r->axis.x()) || !get("axis_y", &r->axis.y()) || !get("axis_z", &r->axis.z())))
+      if (has_axis_ &&
+          (!get("axis_x", &r->axis.x()) || !get("axis_y", &r->axis.y()) || !get("axis_z", &r->axis.z())))
         return -1;
       if (has_pose_) r->label = f[static_cast<std::size_t>(col_.at("pose"))];
       return 1;
@@ -310,7 +329,9 @@ struct PoseMaker {
     if (kind == "gyro") {
       const Vec3 ax = has_axis ? r0.axis : r0.ref;
       if (rate != 0.0 && !(ax.norm() > 0.5))
-        return *err = "gyro pose with a rate but no axis (axis_x,axis_y,axis_z: the rotation axis, body frame)", false;
+        return *err =
+                   "gyro pose with a rate but no axis (axis_x,axis_y,axis_z: the rotation axis, body frame)",
+               false;
       p->ref_magnitude = std::abs(rate);
       p->ref_dir = rate == 0.0 ? Vec3::UnitZ() : Vec3((rate < 0 ? -1.0 : 1.0) * ax.normalized());
       p->has_ref_dir = true;
@@ -367,7 +388,8 @@ class FileCloud final : public tn::calib::PoseSource<double> {
   mutable bool failed_ = false;
 };
 
-/// Writes the whole report and checks every write and the final flush (a full disk or closed pipe is an error).
+/// Writes the whole report and checks every write and the final flush (a full disk or closed pipe is an
+/// error).
 int WriteChecked(const std::string& text) {
   errno = 0;
   const std::size_t n = std::fwrite(text.data(), 1, text.size(), stdout);
@@ -392,8 +414,8 @@ struct Options {
   std::string kind, input;
   bool json = false, refit = false, no_temp = false;
   double g = NAN, lat = NAN, alt = NAN, field = NAN, dir_weight = 1.0, lon = NAN, year = NAN, max_poses = NAN;
-  double noise = NAN;        // --noise-*: per-axis sample noise
-  std::string noise_opt;     // which --noise-* option gave it
+  double noise = NAN;           // --noise-*: per-axis sample noise
+  std::string noise_opt;        // which --noise-* option gave it
   std::string method = "auto";  // --method: auto, six-pose or least-squares
 };
 
@@ -402,8 +424,8 @@ int ParseOptions(int argc, char** argv, Options* o) {
   const std::string& kind = o->kind;
   std::string& input = o->input;
   bool &json = o->json, &refit = o->refit, &no_temp = o->no_temp;
-  double &g = o->g, &lat = o->lat, &alt = o->alt, &field = o->field, &dir_weight = o->dir_weight, &lon = o->lon,
-         &year = o->year, &max_poses = o->max_poses, &noise = o->noise;
+  double &g = o->g, &lat = o->lat, &alt = o->alt, &field = o->field, &dir_weight = o->dir_weight,
+         &lon = o->lon, &year = o->year, &max_poses = o->max_poses, &noise = o->noise;
   std::string& noise_opt = o->noise_opt;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
@@ -421,7 +443,8 @@ int ParseOptions(int argc, char** argv, Options* o) {
     } else if (a == "--refit-without-outliers") {
       refit = true;
     } else if (a == "--dir-weight") {
-      if (!need(&dir_weight) || !(dir_weight > 0.0 && dir_weight <= 1.0)) return ArgError("--dir-weight needs a number in (0, 1]");
+      if (!need(&dir_weight) || !(dir_weight > 0.0 && dir_weight <= 1.0))
+        return ArgError("--dir-weight needs a number in (0, 1]");
     } else if (a == "--method") {
       if (i + 1 >= argc) return ArgError("--method needs auto, six-pose or least-squares");
       o->method = argv[++i];
@@ -442,18 +465,21 @@ int ParseOptions(int argc, char** argv, Options* o) {
     } else if (a == "--field-nt") {
       if (!need(&field)) return ArgError("--field-nt needs a number");
     } else if (a == "--max-poses") {
-      if (!need(&max_poses) || max_poses != std::floor(max_poses) || max_poses < 24 || max_poses > tn::calib::kMaxPoses)
+      if (!need(&max_poses) || max_poses != std::floor(max_poses) || max_poses < 24 ||
+          max_poses > tn::calib::kMaxPoses)
         return ArgError("--max-poses needs a whole number in [24, 256]");
     } else if (a == "--noise-nt" || a == "--noise-mps2" || a == "--noise-radps") {
       if (!noise_opt.empty()) return ArgError("give one noise option, not both " + noise_opt + " and " + a);
       noise_opt = a;
-      if (!need(&noise) || !(noise > 0.0)) return ArgError(a + " needs a positive number (per-axis sample noise)");
+      if (!need(&noise) || !(noise > 0.0))
+        return ArgError(a + " needs a positive number (per-axis sample noise)");
     } else {
       return ArgError("unknown or incomplete option '" + a + "'");
     }
   }
   if (input.empty()) return ArgError("--input FILE.csv is required");
-  if (!std::isnan(g) && !std::isnan(lat)) return ArgError("give either --g-mps2 or --lat-deg/--alt-m, not both");
+  if (!std::isnan(g) && !std::isnan(lat))
+    return ArgError("give either --g-mps2 or --lat-deg/--alt-m, not both");
   if (!std::isnan(g) && kind != "accel") return ArgError("--g-mps2 is for accel");
   if (!std::isnan(lat) && kind != "accel" && kind != "mag") return ArgError("--lat-deg is for accel or mag");
   if ((!std::isnan(lon) || !std::isnan(year)) && kind != "mag")
@@ -462,7 +488,8 @@ int ParseOptions(int argc, char** argv, Options* o) {
     const char* want = kind == "mag" ? "--noise-nt" : (kind == "accel" ? "--noise-mps2" : "--noise-radps");
     if (noise_opt != want) return ArgError(noise_opt + " is not for " + kind + " (use " + want + ")");
   }
-  if (!std::isnan(max_poses) && kind == "gyro") return ArgError("--max-poses is for accel or mag (a cloud of samples)");
+  if (!std::isnan(max_poses) && kind == "gyro")
+    return ArgError("--max-poses is for accel or mag (a cloud of samples)");
   if (!std::isnan(field) && kind != "mag") return ArgError("--field-nt is for mag");
   if (o->method == "six-pose" && kind == "gyro") return ArgError("--method six-pose is for accel or mag");
 
@@ -472,7 +499,8 @@ int ParseOptions(int argc, char** argv, Options* o) {
 /// The WMM point of a mag session, when --lat-deg/--lon-deg/--year/--alt-m ask for the WMM2025 reference.
 WmmPoint WmmPointOf(const Options& o) {
   WmmPoint wmm;
-  if (o.kind == "mag" && (!std::isnan(o.lat) || !std::isnan(o.lon) || !std::isnan(o.year) || !std::isnan(o.alt))) {
+  if (o.kind == "mag" &&
+      (!std::isnan(o.lat) || !std::isnan(o.lon) || !std::isnan(o.year) || !std::isnan(o.alt))) {
     wmm.used = true;
     wmm.lat_deg = o.lat;
     wmm.lon_deg = o.lon;
@@ -484,11 +512,11 @@ WmmPoint WmmPointOf(const Options& o) {
 
 /// The poses the fitter sees, gathered from the session file in the mode its columns call for.
 struct Gathered {
-  std::string mode;                     // for the report
+  std::string mode;  // for the report
   std::unique_ptr<PoseSet<double>> poses = std::make_unique<PoseSet<double>>();
-  std::vector<std::string> labels;      // one per pose (not for a cloud of single samples)
-  std::unique_ptr<FileCloud> cloud;     // a cloud of single samples, read again on every pass
-  SphereCoverage bin_cov;               // the direction binning's own coverage (binned clouds)
+  std::vector<std::string> labels;   // one per pose (not for a cloud of single samples)
+  std::unique_ptr<FileCloud> cloud;  // a cloud of single samples, read again on every pass
+  SphereCoverage bin_cov;            // the direction binning's own coverage (binned clouds)
   bool binned = false;
 };
 
@@ -540,7 +568,8 @@ int PoseGatherer::Labelled(const PoseMaker& maker) {
     auto it = index.find(row.label);
     if (it == index.end()) {
       if (acc.size() >= static_cast<std::size_t>(tn::calib::kMaxPoses))
-        return DataError("more than 256 pose labels (at most 256 poses; a cloud without a pose column has no limit)");
+        return DataError(
+            "more than 256 pose labels (at most 256 poses; a cloud without a pose column has no limit)");
       it = index.emplace(row.label, acc.size()).first;
       acc.emplace_back();
       acc.back().first = row;
@@ -636,7 +665,8 @@ int PoseGatherer::Stream(const FirstPass& first, double ref_value) {
   }
   for (int k = 0; k < det->poses().size(); ++k) {
     (void)poses->Add(det->poses()[k]);
-    labels.push_back("t=" + Num(t0[static_cast<std::size_t>(k)]) + ".." + Num(t1[static_cast<std::size_t>(k)]));
+    labels.push_back("t=" + Num(t0[static_cast<std::size_t>(k)]) + ".." +
+                     Num(t1[static_cast<std::size_t>(k)]));
   }
   return -1;
 }
@@ -682,7 +712,8 @@ int GatherPoses(RowReader& reader, const PoseMaker& maker, const Options& o, con
 
 int PoseGatherer::Cloud(const PoseMaker& maker, long n_rows) {
   mode = "cloud of single samples";
-  if (n_rows > 100000000L) return DataError("more than 1e8 samples in a cloud: give --max-poses N to bin them");
+  if (n_rows > 100000000L)
+    return DataError("more than 1e8 samples in a cloud: give --max-poses N to bin them");
   if (!Rewind()) return DataError(err);
   out.cloud = std::make_unique<FileCloud>(&reader, &maker, static_cast<int>(n_rows));
   return -1;
@@ -732,7 +763,7 @@ struct Outcome {
   const FitParams<double>& params;
   const char* noise_src;
   bool refitted;
-  bool bias_only;  // still gyro poses: bias alone, matrix not estimated (calib/still_bias.hpp)
+  bool bias_only;      // still gyro poses: bias alone, matrix not estimated (calib/still_bias.hpp)
   const char* method;  // how the model was fitted (MethodName)
   const SphereCoverage& cov;
   double cov_frac;
@@ -753,23 +784,24 @@ std::string Outcome::Json() const {
   o += "  \"reference_magnitude\": " + (kind == "gyro" ? std::string("null") : Num(ref.value)) +
        ",\n  \"reference_source\": \"" + ref.source + "\",\n";
   if (wmm.used)
-    o += "  \"reference_field\": {\"lat_deg\": " + Num(wmm.lat_deg) + ", \"lon_deg\": " +
-         Num(wmm.lon_deg) + ", \"alt_m\": " + Num(wmm.alt_m) + ", \"year\": " + Num(wmm.year) + ", \"f_nt\": " +
-         Num(ref.value) + ", \"model\": \"WMM2025\"},\n";
-  o += "  \"input\": {\"rows\": " + std::to_string(n_rows) + ", \"mode\": \"" + mode + "\", \"poses\": " +
-       std::to_string(n_poses) + "},\n";
+    o += "  \"reference_field\": {\"lat_deg\": " + Num(wmm.lat_deg) + ", \"lon_deg\": " + Num(wmm.lon_deg) +
+         ", \"alt_m\": " + Num(wmm.alt_m) + ", \"year\": " + Num(wmm.year) + ", \"f_nt\": " + Num(ref.value) +
+         ", \"model\": \"WMM2025\"},\n";
+  o += "  \"input\": {\"rows\": " + std::to_string(n_rows) + ", \"mode\": \"" + mode +
+       "\", \"poses\": " + std::to_string(n_poses) + "},\n";
   o += "  \"bias\": " + Vec(r.model.bias) + ",\n  \"matrix\": " + Mat(r.model.matrix) + ",\n";
   o += "  \"estimated\": \"" + std::string(bias_only ? "bias only" : "bias and matrix") + "\",\n";
   o += "  \"method\": \"" + std::string(method) + "\",\n";
-  o += "  \"residual_rms\": " + Num(r.residual_rms) + ",\n  \"residual_sigma\": " + Num(r.residual_sigma) + ",\n";
+  o += "  \"residual_rms\": " + Num(r.residual_rms) + ",\n  \"residual_sigma\": " + Num(r.residual_sigma) +
+       ",\n";
   o += "  \"noise_estimate\": " + Num(r.noise_out) + ",\n  \"noise_source\": \"" + noise_src + "\",\n";
   o += "  \"noise_floor\": " + Num(r.noise_floor) + ",\n  \"noise_ratio\": " + Num(r.noise_ratio) + ",\n";
-  o += "  \"degrees_of_freedom\": {\"residuals\": " + std::to_string(r.n_residuals) + ", \"unknowns\": " +
-       std::to_string(r.n_unknowns) + ", \"good_needs_residuals\": " +
+  o += "  \"degrees_of_freedom\": {\"residuals\": " + std::to_string(r.n_residuals) +
+       ", \"unknowns\": " + std::to_string(r.n_unknowns) + ", \"good_needs_residuals\": " +
        std::to_string(static_cast<int>(params.good_dof_factor) * r.n_unknowns) + "},\n";
   o += "  \"std_errors\": {\"bias\": " + Vec(r.bias_std) + ", \"matrix\": " + Mat(r.matrix_std) +
-       ", \"bias_drift_per_c\": " + Vec(r.bias_drift_std) + ", \"scale_drift_per_c\": " + Num(r.scale_drift_std) +
-       "},\n";
+       ", \"bias_drift_per_c\": " + Vec(r.bias_drift_std) +
+       ", \"scale_drift_per_c\": " + Num(r.scale_drift_std) + "},\n";
   o += "  \"outliers\": [";
   bool first = true;
   for (int k = 0; k < std::min(n_poses, tn::calib::kMaxPoses); ++k) {
@@ -781,12 +813,15 @@ std::string Outcome::Json() const {
   o += "  \"refitted_without_outliers\": " + std::string(refitted ? "true" : "false") + ",\n";
   o += "  \"parameters_determined\": " + std::to_string(r.parameters_determined) + ",\n";
   o += "  \"coverage\": {\"axes_covered\": " + std::to_string(r.coverage.axes_covered) +
-       ", \"mean_resultant\": " + Num(r.coverage.mean_resultant) + ", \"min_spread\": " +
-       Num(r.coverage.min_spread) + ", \"poor\": " + (r.coverage.poor ? "true" : "false") + "},\n";
-  o += "  \"sphere_coverage\": {\"cells\": " + std::to_string(cov.cells) + ", \"covered\": " +
-       std::to_string(cov.covered) + ", \"fraction\": " + Num(cov_frac) + ", \"faces\": {";
+       ", \"mean_resultant\": " + Num(r.coverage.mean_resultant) +
+       ", \"min_spread\": " + Num(r.coverage.min_spread) +
+       ", \"poor\": " + (r.coverage.poor ? "true" : "false") + "},\n";
+  o += "  \"sphere_coverage\": {\"cells\": " + std::to_string(cov.cells) +
+       ", \"covered\": " + std::to_string(cov.covered) + ", \"fraction\": " + Num(cov_frac) +
+       ", \"faces\": {";
   for (int f = 0; f < 6; ++f)
-    o += std::string(f ? ", " : "") + "\"" + tn::calib::FaceName(f) + "\": " + Num(cov.per_face ? static_cast<double>(cov.face[f]) / cov.per_face : 0.0);
+    o += std::string(f ? ", " : "") + "\"" + tn::calib::FaceName(f) +
+         "\": " + Num(cov.per_face ? static_cast<double>(cov.face[f]) / cov.per_face : 0.0);
   o += "}, \"gaps\": [";
   for (std::size_t i = 0; i < cov.gaps.size(); ++i) o += (i ? ", \"" : "\"") + cov.gaps[i] + "\"";
   o += "]},\n";
@@ -799,14 +834,16 @@ std::string Outcome::Json() const {
   for (int k = 0; k < listed; ++k) {
     const auto uk = static_cast<std::size_t>(k);
     const Pose<double>& p = source.at(k);
-    const std::string label = k < static_cast<int>(labels.size()) ? labels[uk] : "row " + std::to_string(k + 1);
-    o += std::string(k ? ",\n    " : "\n    ") + "{\"index\": " + std::to_string(k) + ", \"label\": \"" + label +
-         "\", \"samples\": " + std::to_string(p.n_samples) + ", \"residual\": " + Num(r.pose_residual[uk]) +
-         ", \"outlier\": " + (r.outlier[uk] ? "true" : "false") + ", \"excluded\": " +
-         (r.excluded[uk] ? "true" : "false") + ", \"temp_c\": " + Num(p.temp_c) + "}";
+    const std::string label =
+        k < static_cast<int>(labels.size()) ? labels[uk] : "row " + std::to_string(k + 1);
+    o += std::string(k ? ",\n    " : "\n    ") + "{\"index\": " + std::to_string(k) + ", \"label\": \"" +
+         label + "\", \"samples\": " + std::to_string(p.n_samples) +
+         ", \"residual\": " + Num(r.pose_residual[uk]) +
+         ", \"outlier\": " + (r.outlier[uk] ? "true" : "false") +
+         ", \"excluded\": " + (r.excluded[uk] ? "true" : "false") + ", \"temp_c\": " + Num(p.temp_c) + "}";
   }
-  o += "],\n  \"verdict\": {\"usable\": " + std::string(r.usable ? "true" : "false") + ", \"text\": \"" + verdict +
-       "\", \"reasons\": [";
+  o += "],\n  \"verdict\": {\"usable\": " + std::string(r.usable ? "true" : "false") + ", \"text\": \"" +
+       verdict + "\", \"reasons\": [";
   for (std::size_t i = 0; i < reasons.size(); ++i) o += (i ? ", \"" : "\"") + reasons[i] + "\"";
   o += "]}\n}\n";
   return o;
@@ -815,7 +852,8 @@ std::string Outcome::Json() const {
 std::string Outcome::Text() const {
   std::string o;
   char b[512];
-  std::snprintf(b, sizeof b, "tnav calibrate %s: %ld rows, %s, %d poses, %d parameters determined%s, %d iterations\n",
+  std::snprintf(b, sizeof b,
+                "tnav calibrate %s: %ld rows, %s, %d poses, %d parameters determined%s, %d iterations\n",
                 kind.c_str(), n_rows, mode.c_str(), r.n_poses_used, r.parameters_determined,
                 r.temperature_fitted ? " + temperature terms" : "", r.iterations);
   o += b;
@@ -824,30 +862,35 @@ std::string Outcome::Text() const {
   o += "bias (raw)        " + Vec(r.model.bias) + " +- " + Vec(r.bias_std) + "\n";
   o += std::string("matrix (") + unit + "/raw) " + Mat(r.model.matrix) +
        (bias_only ? " (not estimated: still poses only)" : "") + "\n";
-  o += std::string("residual rms      ") + Num(r.residual_rms) + " " + unit + " (robust sigma " + Num(r.residual_sigma) + ")\n";
+  o += std::string("residual rms      ") + Num(r.residual_rms) + " " + unit + " (robust sigma " +
+       Num(r.residual_sigma) + ")\n";
   if (r.noise_source != tn::calib::NoiseSource::kNone) {
-    std::snprintf(b, sizeof b, "noise             %.4g %s per sample (%s); noise floor %.4g %s, residual/floor %.2f\n",
+    std::snprintf(b, sizeof b,
+                  "noise             %.4g %s per sample (%s); noise floor %.4g %s, residual/floor %.2f\n",
                   r.noise_out, unit, noise_src, r.noise_floor, unit, r.noise_ratio);
   } else if (bias_only) {
-    std::snprintf(b, sizeof b, "noise             unknown (single samples without --noise-radps): no check against it\n");
+    std::snprintf(b, sizeof b,
+                  "noise             unknown (single samples without --noise-radps): no check against it\n");
   } else {
-    std::snprintf(b, sizeof b, "noise             unknown (single samples without --noise-*): fixed %.1f%% limit\n",
+    std::snprintf(b, sizeof b,
+                  "noise             unknown (single samples without --noise-*): fixed %.1f%% limit\n",
                   100.0 * params.max_residual_rel);
   }
   o += b;
-  std::snprintf(b, sizeof b, "dof               %d residuals for %d unknowns (GOOD needs >= %d)\n", r.n_residuals,
-                r.n_unknowns, static_cast<int>(params.good_dof_factor) * r.n_unknowns);
+  std::snprintf(b, sizeof b, "dof               %d residuals for %d unknowns (GOOD needs >= %d)\n",
+                r.n_residuals, r.n_unknowns, static_cast<int>(params.good_dof_factor) * r.n_unknowns);
   o += b;
   if (bias_only) {
     // A bias needs no coverage of directions.
-    o += "estimated         bias only (still poses): scale and misalignment not estimated, matrix left identity\n"
+    o += "estimated         bias only (still poses): scale and misalignment not estimated, matrix left "
+         "identity\n"
          "                  (rotations at known rates give them)\n";
   } else {
-    std::snprintf(b, sizeof b, "coverage          %d/6 axes, mean resultant %.3f%s\n", r.coverage.axes_covered,
-                  r.coverage.mean_resultant, r.coverage.poor ? " (POOR)" : "");
+    std::snprintf(b, sizeof b, "coverage          %d/6 axes, mean resultant %.3f%s\n",
+                  r.coverage.axes_covered, r.coverage.mean_resultant, r.coverage.poor ? " (POOR)" : "");
     o += b;
-    std::snprintf(b, sizeof b, "sphere            %.0f%% of %d direction cells covered%s%s%s\n", 100.0 * cov_frac,
-                  cov.cells, cov.gaps.empty() ? "" : "; gaps: ", gaps_text.c_str(),
+    std::snprintf(b, sizeof b, "sphere            %.0f%% of %d direction cells covered%s%s%s\n",
+                  100.0 * cov_frac, cov.cells, cov.gaps.empty() ? "" : "; gaps: ", gaps_text.c_str(),
                   cov.gaps.empty() ? "" : " (turn the unit so the reference points along these sensor axes)");
     o += b;
   }
@@ -862,7 +905,8 @@ int Run(int argc, char** argv) {
   if (kind == "--help" || kind == "-h") return WriteChecked(kUsage);
   if (kind != "accel" && kind != "mag" && kind != "gyro" && kind != "array")
     return ArgError("unknown sensor kind '" + kind + "' (accel, mag, gyro or array)");
-  if (kind == "array") return tn::host::tools::RunCalibrateArray(argc, argv);  // host_sim/tools/tnav_calibrate_array.cpp
+  if (kind == "array")
+    return tn::host::tools::RunCalibrateArray(argc, argv);  // host_sim/tools/tnav_calibrate_array.cpp
   Options opt;
   opt.kind = kind;
   if (const int rc = ParseOptions(argc, argv, &opt); rc >= 0) return rc;
@@ -920,16 +964,19 @@ int Run(int argc, char** argv) {
   // Gyro poses all still (no rotation at a known rate): the bias alone (calib/still_bias.hpp).
   bool bias_only = kind == "gyro";
   for (int k = 0; k < n_poses && bias_only; ++k) bias_only = !(source.at(k).ref_magnitude > 0.0);
-  // The classic six poses: the six-pose (Ferraris) method (calib/six_pose.hpp), unless --method least-squares.
+  // The classic six poses: the six-pose (Ferraris) method (calib/six_pose.hpp), unless --method
+  // least-squares.
   tn::calib::SixPoses six;
-  const bool six_pose = !bias_only && !cloud && opt.method != "least-squares" &&
-                        tn::calib::FindSixPoses<double>(source, &six);
+  const bool six_pose =
+      !bias_only && !cloud && opt.method != "least-squares" && tn::calib::FindSixPoses<double>(source, &six);
   if (opt.method == "six-pose" && !six_pose)
-    return DataError("--method six-pose needs exactly six poses with known directions, one on each of +x, -x, "
-                     "+y, -y, +z, -z (within 10 degrees)");
-  const char* method = bias_only ? "still-pose mean (bias only)"
-                       : six_pose ? "six-pose (Ferraris: matrix from the +/- pairs, each axis's bias from its own pair)"
-                                  : "least squares";
+    return DataError(
+        "--method six-pose needs exactly six poses with known directions, one on each of +x, -x, "
+        "+y, -y, +z, -z (within 10 degrees)");
+  const char* method =
+      bias_only  ? "still-pose mean (bias only)"
+      : six_pose ? "six-pose (Ferraris: matrix from the +/- pairs, each axis's bias from its own pair)"
+                 : "least squares";
   auto report = std::make_unique<FitReport<double>>();
   auto fit = [&](const bool* exclude) {
     if (bias_only) return tn::calib::FitBiasFromStillPoses(source, params, report.get(), exclude);
@@ -950,25 +997,28 @@ int Run(int argc, char** argv) {
   const FitReport<double>& r = *report;
   if (r.error == FitError::kTooFewPoses) {
     const int unknowns = bias_only ? 3 : (kind == "gyro" || reader.has_ref() ? 12 : 9);
-    return DataError("only " + std::to_string(n_poses) + " poses: " + tn::calib::FitErrorText(r.error) + " (" +
-                     std::to_string(unknowns) + " unknowns; a pose gives 1 residual, 3 with a known direction)");
+    return DataError("only " + std::to_string(n_poses) + " poses: " + tn::calib::FitErrorText(r.error) +
+                     " (" + std::to_string(unknowns) +
+                     " unknowns; a pose gives 1 residual, 3 with a known direction)");
   }
-  if (r.error == FitError::kCoplanar || r.error == FitError::kNonFinite) return DataError(tn::calib::FitErrorText(r.error));
+  if (r.error == FitError::kCoplanar || r.error == FitError::kNonFinite)
+    return DataError(tn::calib::FitErrorText(r.error));
 
   const SphereCoverage cov = CalibratedCoverage(source, r, gathered);
 
   const char* unit = kind == "accel" ? "m/s^2" : (kind == "mag" ? "nT" : "rad/s");
-  const char* noise_src = r.noise_source == tn::calib::NoiseSource::kGiven     ? "given"
-                          : r.noise_source == tn::calib::NoiseSource::kSamples ? "second differences of consecutive samples"
-                          : r.noise_source == tn::calib::NoiseSource::kPoses   ? "scatter within the poses (still windows)"
-                                                                               : "none";
+  const char* noise_src =
+      r.noise_source == tn::calib::NoiseSource::kGiven     ? "given"
+      : r.noise_source == tn::calib::NoiseSource::kSamples ? "second differences of consecutive samples"
+      : r.noise_source == tn::calib::NoiseSource::kPoses   ? "scatter within the poses (still windows)"
+                                                           : "none";
   std::vector<std::string> reasons;
   if (!r.usable) {
     std::string why = tn::calib::FitErrorText(r.error);
     if (r.error == FitError::kAboveNoise) {
       char b[160];
-      std::snprintf(b, sizeof b, " (residual %.3g %s is %.1fx the noise floor %.3g %s; limit %.0fx)", r.residual_rms,
-                    unit, r.noise_ratio, r.noise_floor, unit, params.max_noise_ratio);
+      std::snprintf(b, sizeof b, " (residual %.3g %s is %.1fx the noise floor %.3g %s; limit %.0fx)",
+                    r.residual_rms, unit, r.noise_ratio, r.noise_floor, unit, params.max_noise_ratio);
       why += b;
     }
     reasons.push_back(why);
@@ -979,7 +1029,8 @@ int Run(int argc, char** argv) {
                       std::to_string(static_cast<int>(params.good_dof_factor) * r.n_unknowns) + ")");
   if (r.warnings & tn::calib::kWarnPoorCoverage) reasons.push_back("poses cover the sphere poorly");
 
-  if (r.warnings & tn::calib::kWarnOutliers) reasons.push_back(std::to_string(r.n_outliers) + " outlier pose(s)");
+  if (r.warnings & tn::calib::kWarnOutliers)
+    reasons.push_back(std::to_string(r.n_outliers) + " outlier pose(s)");
   if (r.warnings & tn::calib::kWarnTemperatureSpread)
     reasons.push_back("pose temperatures spread more than 1 degC (no temperature terms fitted)");
   const std::string verdict = !r.usable ? "unusable" : (reasons.empty() ? "good" : "usable with warnings");
@@ -987,8 +1038,9 @@ int Run(int argc, char** argv) {
   for (std::size_t i = 0; i < cov.gaps.size(); ++i) gaps_text += (i ? ", " : "") + cov.gaps[i];
   const double cov_frac = cov.cells > 0 ? static_cast<double>(cov.covered) / cov.cells : 0.0;
 
-  const Outcome outcome{kind,      unit,   ref,      wmm,       n_rows, mode,   n_poses, r,       params,  noise_src,
-                        refitted,  bias_only, method, cov, cov_frac, gaps_text, source, labels, verdict, reasons};
+  const Outcome outcome{kind,     unit,      ref,       wmm,      n_rows,    mode,   n_poses,
+                        r,        params,    noise_src, refitted, bias_only, method, cov,
+                        cov_frac, gaps_text, source,    labels,   verdict,   reasons};
   const std::string o = json ? outcome.Json() : outcome.Text();
   if (cloud && cloud->failed()) return DataError("'" + input + "' changed while it was read");
   if (WriteChecked(o) != 0) return 1;

@@ -28,7 +28,8 @@ inline int DataError(const std::string& msg) {
 /// converter (8.4e6), and small enough that the fit's sums of squares stay finite and meaningful (a 1e308 row
 /// would otherwise leave only non-finite sums: "readings lie in one plane").
 inline constexpr double kMaxAbsCell = 1e9;
-/// "" or why a session cell's value is refused: "column 'x' value 1e+308 is implausible (|value| above 1e+09)".
+/// "" or why a session cell's value is refused: "column 'x' value 1e+308 is implausible (|value| above
+/// 1e+09)".
 inline std::string ImplausibleCell(const std::string& column, double v) {
   if (std::fabs(v) <= kMaxAbsCell) return "";
   char b[64];

@@ -1,6 +1,8 @@
 // tnav calibrate array: calibration of the gyro-free accelerometer array as a whole from a CSV
-// session: each sensor's General Sensor Model from the still poses (calib/fit.hpp), then the decoder's P matrix
-// from uniform rotations at known rates (calib/array_calib.hpp). Called from tnav_calibrate.cpp's dispatch.
+// session: each sensor's General Sensor Model from the still poses (calib/fit.hpp), then the decoder's P
+// matrix from uniform rotations at known rates (calib/array_calib.hpp). Called from tnav_calibrate.cpp's
+// dispatch.
+#include <Eigen/Eigenvalues>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -11,15 +13,13 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Eigenvalues>
-
 #include "calib/array_calib.hpp"
 #include "calib/fit.hpp"
-#include "math/accel_array.hpp"
 #include "host_sim/host_io.hpp"
 #include "host_sim/tools/array_description.hpp"
 #include "host_sim/tools/csv_util.hpp"
 #include "host_sim/tools/tnav_calibrate.hpp"
+#include "math/accel_array.hpp"
 #include "math/units.hpp"
 #include "math/wgs84.hpp"
 
@@ -36,29 +36,39 @@ const char kArrayUsage[] =
     "                            [--g-mps2 G | --lat-deg L --alt-m H] [--json]\n"
     "\n"
     "Calibrates N = 4..8 triaxial accelerometers mounted as a gyro-free array: each sensor's bias and full\n"
-    "3x3 matrix (raw -> body frame, m/s^2) from the still poses, then the decoder's pseudo-inverse P (N x 3,\n"
-    "1/m) from uniform rotations at known rates, absorbing position errors of the assembly. Still poses only\n"
-    "(no rotation poses; rate_radps 0 or absent) calibrate the sensors and keep the nominal P (not estimated).\n"
+    "3x3 matrix (raw -> body frame, m/s^2) from the still poses, then the decoder's pseudo-inverse P (N x "
+    "3,\n"
+    "1/m) from uniform rotations at known rates, absorbing position errors of the assembly. Still poses "
+    "only\n"
+    "(no rotation poses; rate_radps 0 or absent) calibrate the sensors and keep the nominal P (not "
+    "estimated).\n"
     "\n"
-    "  --input FILE.csv  header t_s,a1x_mps2,a1y_mps2,a1z_mps2,...,aNx_mps2,aNy_mps2,aNz_mps2 (raw readings,\n"
+    "  --input FILE.csv  header t_s,a1x_mps2,a1y_mps2,a1z_mps2,...,aNx_mps2,aNy_mps2,aNz_mps2 (raw "
+    "readings,\n"
     "                    sensor axes, nominally m/s^2) plus optional columns:\n"
-    "                      pose               rows with the same label are averaged into one pose (without it\n"
+    "                      pose               rows with the same label are averaged into one pose (without "
+    "it\n"
     "                                         every row is one pose)\n"
     "                      ref_x,ref_y,ref_z  still poses: known direction of the specific force (up), body\n"
     "                                         frame; needed for the 12-parameter per-sensor models\n"
-    "                      rate_radps         0 (or empty column) for still poses; the turntable rate otherwise\n"
-    "                      axis_x,axis_y,axis_z  rotation axis, body frame (needed only with non-zero rates)\n"
+    "                      rate_radps         0 (or empty column) for still poses; the turntable rate "
+    "otherwise\n"
+    "                      axis_x,axis_y,axis_z  rotation axis, body frame (needed only with non-zero "
+    "rates)\n"
     "                      temp_c             sensor temperature, degC\n"
     "  --cube-side-m S   nominal layout: alternate corners of a cube of side S (default 0.1; N = 4), as in\n"
     "                    tnav decode\n"
     "  --positions FILE  array description as in tnav decode: nominal positions x_m,y_m,z_m, one row per\n"
     "                    sensor, optionally each sensor's rotation to the array frame (r11..r33 or\n"
-    "                    roll_deg,pitch_deg,yaw_deg): the readings are turned into the array frame before the\n"
+    "                    roll_deg,pitch_deg,yaw_deg): the readings are turned into the array frame before "
+    "the\n"
     "                    fits, and each reported matrix maps the sensor's raw axes to the body frame\n"
     "  --g-mps2 G, --lat-deg L [--alt-m H]  reference gravity (default 9.80665)\n"
-    "  --json            one JSON object: per-sensor bias/matrix/std errors/residuals/verdict, P, P_nominal,\n"
+    "  --json            one JSON object: per-sensor bias/matrix/std errors/residuals/verdict, P, "
+    "P_nominal,\n"
     "                    rotation residuals with both, verdict\n"
-    "At least 9 still poses (with ref_x..z for 12 parameters) and, for P, 3 rotation poses spanning all axes.\n"
+    "At least 9 still poses (with ref_x..z for 12 parameters) and, for P, 3 rotation poses spanning all "
+    "axes.\n"
     "Exit: 0 usable, 1 bad data or unusable calibration, 2 bad arguments.\n";
 
 using tn::host::tools::calibrate::ArgError;
@@ -71,8 +81,8 @@ std::string Num(double v) {
 }
 std::string Vec(const Vec3& v) { return "[" + Num(v.x()) + ", " + Num(v.y()) + ", " + Num(v.z()) + "]"; }
 std::string Mat(const Eigen::Matrix3d& m) {
-  return "[" + Vec(m.row(0).transpose()) + ", " + Vec(m.row(1).transpose()) + ", " + Vec(m.row(2).transpose()) +
-         "]";
+  return "[" + Vec(m.row(0).transpose()) + ", " + Vec(m.row(1).transpose()) + ", " +
+         Vec(m.row(2).transpose()) + "]";
 }
 template <int N>
 std::string MatN3(const Eigen::Matrix<double, N, 3>& p) {
@@ -155,8 +165,8 @@ int ReadSession(const std::string& path, Session* s) {
     std::vector<Vec3> f(static_cast<std::size_t>(n));
     for (int i = 0; i < 3 * n; ++i) {
       if (!num(acol[static_cast<std::size_t>(i)], &f[static_cast<std::size_t>(i / 3)](i % 3)))
-        return DataError("line " + std::to_string(line_no) + ": column '" + head[acol[static_cast<std::size_t>(i)]] +
-                         "' is not a finite number");
+        return DataError("line " + std::to_string(line_no) + ": column '" +
+                         head[acol[static_cast<std::size_t>(i)]] + "' is not a finite number");
     }
     double rate = 0, temp = 0;
     Vec3 axis = Vec3::Zero(), ref = Vec3::Zero();
@@ -168,7 +178,8 @@ int ReadSession(const std::string& path, Session* s) {
       if (!rx.empty()) {
         if (!num(col["ref_x"], &ref.x()) || !num(col["ref_y"], &ref.y()) || !num(col["ref_z"], &ref.z()) ||
             !(ref.norm() > 0.5))
-          return DataError("line " + std::to_string(line_no) + ": ref_x,ref_y,ref_z must be a finite non-zero vector");
+          return DataError("line " + std::to_string(line_no) +
+                           ": ref_x,ref_y,ref_z must be a finite non-zero vector");
         ref.normalize();
         row_ref = true;
       }
@@ -177,14 +188,16 @@ int ReadSession(const std::string& path, Session* s) {
       if (!has_axis)
         return DataError("line " + std::to_string(line_no) +
                          ": a non-zero rate_radps needs axis_x,axis_y,axis_z columns (rotation axis)");
-      if (!num(col["axis_x"], &axis.x()) || !num(col["axis_y"], &axis.y()) || !num(col["axis_z"], &axis.z()) ||
-          !(axis.norm() > 0.5))
-        return DataError("line " + std::to_string(line_no) + ": axis_x,axis_y,axis_z must be a finite non-zero vector");
+      if (!num(col["axis_x"], &axis.x()) || !num(col["axis_y"], &axis.y()) ||
+          !num(col["axis_z"], &axis.z()) || !(axis.norm() > 0.5))
+        return DataError("line " + std::to_string(line_no) +
+                         ": axis_x,axis_y,axis_z must be a finite non-zero vector");
       axis.normalize();
     }
     if (s->has_temp && !num(col["temp_c"], &temp))
       return DataError("line " + std::to_string(line_no) + ": temp_c is not a finite number");
-    const std::string label = has_pose ? cells[static_cast<std::size_t>(col["pose"])] : std::to_string(line_no);
+    const std::string label =
+        has_pose ? cells[static_cast<std::size_t>(col["pose"])] : std::to_string(line_no);
     auto it = by_label.find(label);
     if (it == by_label.end()) {
       ArrayPose p;
@@ -218,20 +231,23 @@ int ReadSession(const std::string& path, Session* s) {
 template <int N>
 int Report(const std::vector<Vec3>& positions, double g, const std::string& g_source, bool json,
            const std::vector<std::unique_ptr<tn::calib::FitReport<double>>>& reports, std::size_t n_still,
-           std::size_t n_rot, const Eigen::Matrix<double, N, 3>& p_out, const Eigen::Matrix<double, N, 3>& p_nominal,
-           const tn::calib::ArrayPFit<double, N>* pfit, bool all_usable, const std::vector<std::string>& reasons) {
+           std::size_t n_rot, const Eigen::Matrix<double, N, 3>& p_out,
+           const Eigen::Matrix<double, N, 3>& p_nominal, const tn::calib::ArrayPFit<double, N>* pfit,
+           bool all_usable, const std::vector<std::string>& reasons) {
   const std::string verdict = !all_usable ? "unusable" : (reasons.empty() ? "good" : "usable with warnings");
 
   if (json) {
-    std::string o = "{\n  \"sensor\": \"array\",\n  \"unit\": \"m/s^2\",\n  \"n_sensors\": " + std::to_string(N) +
-                    ",\n  \"reference_magnitude\": " + Num(g) + ",\n  \"reference_source\": \"" + g_source +
-                    "\",\n  \"n_still_poses\": " + std::to_string(n_still) +
-                    ",\n  \"n_rotation_poses\": " + std::to_string(n_rot) + ",\n  \"sensors\": [";
+    std::string o =
+        "{\n  \"sensor\": \"array\",\n  \"unit\": \"m/s^2\",\n  \"n_sensors\": " + std::to_string(N) +
+        ",\n  \"reference_magnitude\": " + Num(g) + ",\n  \"reference_source\": \"" + g_source +
+        "\",\n  \"n_still_poses\": " + std::to_string(n_still) +
+        ",\n  \"n_rotation_poses\": " + std::to_string(n_rot) + ",\n  \"sensors\": [";
     for (int i = 0; i < N; ++i) {
       const tn::calib::FitReport<double>& r = *reports[static_cast<std::size_t>(i)];
-      o += std::string(i ? "," : "") + "\n    {\"index\": " + std::to_string(i + 1) + ", \"bias\": " +
-           Vec(r.model.bias) + ", \"matrix\": " + Mat(r.model.matrix) + ", \"residual_rms\": " + Num(r.residual_rms) +
-           ", \"std_errors\": {\"bias\": " + Vec(r.bias_std) + ", \"matrix\": " + Mat(r.matrix_std) +
+      o += std::string(i ? "," : "") + "\n    {\"index\": " + std::to_string(i + 1) +
+           ", \"bias\": " + Vec(r.model.bias) + ", \"matrix\": " + Mat(r.model.matrix) +
+           ", \"residual_rms\": " + Num(r.residual_rms) + ", \"std_errors\": {\"bias\": " + Vec(r.bias_std) +
+           ", \"matrix\": " + Mat(r.matrix_std) +
            "}, \"parameters_determined\": " + std::to_string(r.parameters_determined) + ", \"outliers\": [";
       bool first = true;
       for (std::size_t k = 0; k < n_still; ++k) {
@@ -249,14 +265,13 @@ int Report(const std::vector<Vec3>& positions, double g, const std::string& g_so
     o += "  \"rotation_residual_rms_radps2\": " + (pfit ? Num(pfit->residual_rms_radps2) : "null") +
          ",\n  \"rotation_residual_rms_nominal_radps2\": " + (pfit ? Num(pfit->nominal_rms_radps2) : "null") +
          ",\n";
-    o += "  \"verdict\": {\"usable\": " + std::string(all_usable ? "true" : "false") + ", \"text\": \"" + verdict +
-         "\", \"reasons\": [";
+    o += "  \"verdict\": {\"usable\": " + std::string(all_usable ? "true" : "false") + ", \"text\": \"" +
+         verdict + "\", \"reasons\": [";
     for (std::size_t i = 0; i < reasons.size(); ++i) o += (i ? ", \"" : "\"") + reasons[i] + "\"";
     o += "]}\n}\n";
     std::fputs(o.c_str(), stdout);
   } else {
-    std::printf("tnav calibrate array: %d sensors, %zu still poses, %zu rotation poses\n", N, n_still,
-                n_rot);
+    std::printf("tnav calibrate array: %d sensors, %zu still poses, %zu rotation poses\n", N, n_still, n_rot);
     for (int i = 0; i < N; ++i) {
       const tn::calib::FitReport<double>& r = *reports[static_cast<std::size_t>(i)];
       std::printf("sensor %d: %d parameters, residual rms %s m/s^2, %s\n  bias %s\n  matrix %s\n", i + 1,
@@ -293,7 +308,8 @@ int Calibrate(const Session& s, const tn::host::tools::HostArrayDescription& des
 
   std::array<Eigen::Matrix3d, N> C_array_from_sensor;
   for (int i = 0; i < N; ++i)
-    C_array_from_sensor[static_cast<std::size_t>(i)] = desc.sensors[static_cast<std::size_t>(i)].C_array_from_sensor;
+    C_array_from_sensor[static_cast<std::size_t>(i)] =
+        desc.sensors[static_cast<std::size_t>(i)].C_array_from_sensor;
   std::vector<const ArrayPose*> still, rot;
   for (const auto& p : s.poses) (p.rate == 0.0 ? still : rot).push_back(&p);
   if (still.size() < 9)
@@ -318,7 +334,8 @@ int Calibrate(const Session& s, const tn::host::tools::HostArrayDescription& des
       tn::calib::Pose<double> p;
       // Readings turned into the array frame first: the fit then starts from the identity (and a 9-parameter
       // fit, without reference directions, still comes out in the array frame).
-      p.raw = C_array_from_sensor[static_cast<std::size_t>(i)] * (ap->sum[static_cast<std::size_t>(i)] / ap->n);
+      p.raw =
+          C_array_from_sensor[static_cast<std::size_t>(i)] * (ap->sum[static_cast<std::size_t>(i)] / ap->n);
       p.ref_magnitude = g;
       p.ref_dir = ap->ref;
       p.has_ref_dir = ap->has_ref;
@@ -342,9 +359,12 @@ int Calibrate(const Session& s, const tn::host::tools::HostArrayDescription& des
                         ": no reference directions, sensor-to-body alignment not determined (9 parameters)");
     }
     if (r->n_outliers > 0)
-      reasons.push_back("sensor " + std::to_string(i + 1) + ": " + std::to_string(r->n_outliers) + " outlier pose(s)");
-    if (r->coverage.poor) reasons.push_back("sensor " + std::to_string(i + 1) + ": poses cover the sphere poorly");
-    // Back to raw sensor axes: Apply(m, raw) = k M' (C raw - b' - b1' dT) = k (M' C) (raw - C^T b' - C^T b1' dT).
+      reasons.push_back("sensor " + std::to_string(i + 1) + ": " + std::to_string(r->n_outliers) +
+                        " outlier pose(s)");
+    if (r->coverage.poor)
+      reasons.push_back("sensor " + std::to_string(i + 1) + ": poses cover the sphere poorly");
+    // Back to raw sensor axes: Apply(m, raw) = k M' (C raw - b' - b1' dT) = k (M' C) (raw - C^T b' - C^T b1'
+    // dT).
     const Eigen::Matrix3d& C = C_array_from_sensor[static_cast<std::size_t>(i)];
     r->model.matrix = r->model.matrix * C;
     r->model.bias = C.transpose() * r->model.bias;
@@ -360,14 +380,16 @@ int Calibrate(const Session& s, const tn::host::tools::HostArrayDescription& des
 
   // Stage 2: P from the rotations.
   if (still_only) {
-    reasons.push_back("still poses only: P not estimated (the nominal positions' pseudo-inverse is kept; rotations "
-                      "at known rates give it)");
-    return Report<N>(positions, g, g_source, json, reports, still.size(), 0, nominal->P(), nominal->P(), nullptr,
-                     all_usable, reasons);
+    reasons.push_back(
+        "still poses only: P not estimated (the nominal positions' pseudo-inverse is kept; rotations "
+        "at known rates give it)");
+    return Report<N>(positions, g, g_source, json, reports, still.size(), 0, nominal->P(), nominal->P(),
+                     nullptr, all_usable, reasons);
   }
   std::vector<tn::calib::ArrayRotationPose<double, N>> rp(rot.size());
   for (std::size_t k = 0; k < rot.size(); ++k) {
-    for (int i = 0; i < N; ++i) rp[k].raw[static_cast<std::size_t>(i)] = rot[k]->sum[static_cast<std::size_t>(i)] / rot[k]->n;
+    for (int i = 0; i < N; ++i)
+      rp[k].raw[static_cast<std::size_t>(i)] = rot[k]->sum[static_cast<std::size_t>(i)] / rot[k]->n;
     rp[k].omega_body_radps = rot[k]->rate * rot[k]->axis;
     rp[k].temp_c = s.has_temp ? rot[k]->temp_sum / rot[k]->n : models[0].t_cal_c;
   }
@@ -380,20 +402,22 @@ int Calibrate(const Session& s, const tn::host::tools::HostArrayDescription& des
     if (!(ev(1) > 0.05 * ev(2)))
       return DataError("the rotations do not determine P (rotate about at least two non-parallel axes)");
   }
-  const auto pfit = tn::calib::FitArrayPseudoInverse<double, N>(models, rp.data(), static_cast<int>(rp.size()),
-                                                               nominal->P());
+  const auto pfit = tn::calib::FitArrayPseudoInverse<double, N>(models, rp.data(),
+                                                                static_cast<int>(rp.size()), nominal->P());
   if (pfit.error == tn::calib::ArrayCalibError::kSingular)
     return DataError("the rotations do not determine P (rotate about more, non-parallel axes)");
-  if (pfit.error != tn::calib::ArrayCalibError::kNone) return DataError("rotation poses: non-finite readings");
+  if (pfit.error != tn::calib::ArrayCalibError::kNone)
+    return DataError("rotation poses: non-finite readings");
   auto calibrated = tn::math::AccelArrayDecoder<double, N>::FromPseudoInverse(pos, pfit.P);
   if (!calibrated.ok()) {
     all_usable = false;
     reasons.push_back(std::string("calibrated P rejected by the decoder: ") +
                       tn::math::AccelArrayErrorText(calibrated.error()));
   }
-  const Eigen::Matrix<double, N, 3> p_out = calibrated.ok() ? Eigen::Matrix<double, N, 3>(calibrated->P()) : pfit.P;
-  return Report<N>(positions, g, g_source, json, reports, still.size(), rot.size(), p_out, nominal->P(), &pfit,
-                   all_usable, reasons);
+  const Eigen::Matrix<double, N, 3> p_out =
+      calibrated.ok() ? Eigen::Matrix<double, N, 3>(calibrated->P()) : pfit.P;
+  return Report<N>(positions, g, g_source, json, reports, still.size(), rot.size(), p_out, nominal->P(),
+                   &pfit, all_usable, reasons);
 }
 
 }  // namespace
@@ -420,7 +444,8 @@ int RunCalibrateArray(int argc, char** argv) {
     } else if (a == "--positions" && i + 1 < argc) {
       positions_path = argv[++i];
     } else if (a == "--cube-side-m") {
-      if (!need(&cube) || !(cube > 0.0 && cube < 10.0)) return ArgError("--cube-side-m needs a length in (0, 10) m");
+      if (!need(&cube) || !(cube > 0.0 && cube < 10.0))
+        return ArgError("--cube-side-m needs a length in (0, 10) m");
       cube_given = true;
     } else if (a == "--json") {
       json = true;
@@ -435,8 +460,10 @@ int RunCalibrateArray(int argc, char** argv) {
     }
   }
   if (input.empty()) return ArgError("--input FILE.csv is required");
-  if (cube_given && !positions_path.empty()) return ArgError("give either --cube-side-m or --positions, not both");
-  if (!std::isnan(g) && !std::isnan(lat)) return ArgError("give either --g-mps2 or --lat-deg/--alt-m, not both");
+  if (cube_given && !positions_path.empty())
+    return ArgError("give either --cube-side-m or --positions, not both");
+  if (!std::isnan(g) && !std::isnan(lat))
+    return ArgError("give either --g-mps2 or --lat-deg/--alt-m, not both");
   std::string g_source = "standard gravity (default)";
   if (!std::isnan(g)) {
     g_source = "--g-mps2";
@@ -463,11 +490,16 @@ int RunCalibrateArray(int argc, char** argv) {
     pos = tn::host::tools::HostArrayDescription::FromPositions({c.begin(), c.end()});
   }
   switch (s.n_sensors) {
-    case 4: return Calibrate<4>(s, pos, g, g_source, json);
-    case 5: return Calibrate<5>(s, pos, g, g_source, json);
-    case 6: return Calibrate<6>(s, pos, g, g_source, json);
-    case 7: return Calibrate<7>(s, pos, g, g_source, json);
-    default: return Calibrate<8>(s, pos, g, g_source, json);
+    case 4:
+      return Calibrate<4>(s, pos, g, g_source, json);
+    case 5:
+      return Calibrate<5>(s, pos, g, g_source, json);
+    case 6:
+      return Calibrate<6>(s, pos, g, g_source, json);
+    case 7:
+      return Calibrate<7>(s, pos, g, g_source, json);
+    default:
+      return Calibrate<8>(s, pos, g, g_source, json);
   }
 }
 

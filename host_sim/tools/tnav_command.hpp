@@ -4,7 +4,8 @@
 //   TNAV_COMMAND(air, "air data: airspeeds and altitudes from pressures", RunAir);
 //
 // Conventions for every subcommand: `--help` prints usage to stdout and returns 0; errors go to stderr as one
-// line starting with "tnav <name>: error: " and return a non-zero code (2 for bad arguments, 1 for bad input data).
+// line starting with "tnav <name>: error: " and return a non-zero code (2 for bad arguments, 1 for bad input
+// data).
 #pragma once
 
 namespace tn::host::tools {

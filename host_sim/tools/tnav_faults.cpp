@@ -18,7 +18,8 @@ constexpr const char* kUsage =
     "                   [--imu-dropout T,DUR] [--mag-disturbance T,DUR,X_NT,Y_NT,Z_NT]\n"
     "                   [--bumps T,DUR,PERIOD_S,LEN_S,AMP_MPS2]\n"
     "  Copies IN to OUT with faults in the windows [T, T+DUR) (seconds of recording time):\n"
-    "  --gps-jump         GGA/RMC latitudes moved NORTH_M metres north (|NORTH_M| <= 20001600, pole to pole;\n"
+    "  --gps-jump         GGA/RMC latitudes moved NORTH_M metres north (|NORTH_M| <= 20001600, pole to "
+    "pole;\n"
     "                     a fix the jump would carry past a pole stays at the pole)\n"
     "  --gps-outage       no NMEA sentences\n"
     "  --imu-dropout      no accelerometer-array, gyro or triad frames\n"
@@ -50,15 +51,18 @@ int RunFaults(int argc, char** argv) {
       if (a == "--gps-jump") {
         ok = tn::host::ParseFaultWindow(v, 1, plan.gps_jump, &plan.gps_jump_north_m);
         if (ok && std::fabs(plan.gps_jump_north_m) > tn::host::kMaxGpsJump_m) {
-          return Error("bad --gps-jump value '" + v + "': NORTH_M beyond pole to pole (|NORTH_M| <= 20001600 m)", 2);
+          return Error(
+              "bad --gps-jump value '" + v + "': NORTH_M beyond pole to pole (|NORTH_M| <= 20001600 m)", 2);
         }
       }
       if (a == "--gps-outage") ok = tn::host::ParseFaultWindow(v, 0, plan.gps_outage, nullptr);
       if (a == "--imu-dropout") ok = tn::host::ParseFaultWindow(v, 0, plan.imu_dropout, nullptr);
-      if (a == "--mag-disturbance") ok = tn::host::ParseFaultWindow(v, 3, plan.mag_disturbance, plan.mag_disturbance_nt);
+      if (a == "--mag-disturbance")
+        ok = tn::host::ParseFaultWindow(v, 3, plan.mag_disturbance, plan.mag_disturbance_nt);
       if (a == "--bumps") {
         double b[3] = {0, 0, 0};
-        ok = tn::host::ParseFaultWindow(v, 3, plan.bumps, b) && b[0] > 0 && b[1] > 0 && b[1] < b[0] && b[2] > 0;
+        ok = tn::host::ParseFaultWindow(v, 3, plan.bumps, b) && b[0] > 0 && b[1] > 0 && b[1] < b[0] &&
+             b[2] > 0;
         plan.bump_period_s = b[0];
         plan.bump_len_s = b[1];
         plan.bump_amp_mps2 = b[2];
@@ -128,15 +132,19 @@ int RunFaults(int argc, char** argv) {
   if (!written) return Error("cannot write '" + out + "': " + std::strerror(errno ? errno : EIO), 1);
   if (!o.Commit(err)) return Error(err, 1);
   const unsigned damaged = stats.crc_errors + stats.bad_length + stats.truncated + stats.unknown_type;
-  std::fprintf(stderr, "tnav faults: wrote %zu frames to %s (%zu removed by faults, %u damaged input frames)\n",
-               kept, out.c_str(), dropped, damaged);
+  std::fprintf(stderr,
+               "tnav faults: wrote %zu frames to %s (%zu removed by faults, %u damaged input frames)\n", kept,
+               out.c_str(), dropped, damaged);
   if (at_pole > 0) {
-    std::fprintf(stderr, "tnav faults: %u GPS sentences stopped at a pole (the jump would have carried them past it)\n",
-                 at_pole);
+    std::fprintf(
+        stderr,
+        "tnav faults: %u GPS sentences stopped at a pole (the jump would have carried them past it)\n",
+        at_pole);
   }
   return 0;
 }
 
 }  // namespace
 
-TNAV_COMMAND(faults, "copy a recording with GPS jump/outage, IMU dropout, magnetic disturbance injected", RunFaults);
+TNAV_COMMAND(faults, "copy a recording with GPS jump/outage, IMU dropout, magnetic disturbance injected",
+             RunFaults);

@@ -18,21 +18,21 @@
 
 namespace {
 
-
 void Usage(std::FILE* out) {
-  std::fprintf(out,
-               "usage: tnav geodesy lla2ecef|ecef2lla|gravity [--no-header] < points\n"
-               "\n"
-               "Reads one point per line from stdin (numbers separated by commas and/or blanks; empty lines,\n"
-               "'#' comments and a leading header line are skipped) and writes CSV to stdout. Degrees, metres.\n"
-               "  lla2ecef  in: lat_deg,lon_deg,h_m   out: x_m,y_m,z_m (WGS84 ECEF)\n"
-               "  ecef2lla  in: x_m,y_m,z_m           out: lat_deg,lon_deg,h_m (geodetic, ellipsoidal height)\n"
-               "  gravity   in: lat_deg,h_m  or  lat_deg,lon_deg,h_m\n"
-               "            out: g_north_mps2,g_east_mps2,g_down_mps2,g_mps2,g_simple_mps2\n"
-               "            (normal gravity vector in NED with height; g_simple is the Somigliana formula with\n"
-               "             the 1 - 2h/r height term of the original design)\n"
-               "Numbers are decimal (no hex, nan or inf); a result that is not finite is an error, never printed.\n"
-               "Exit status: 0 ok, 1 bad input data (message names the line) or no point at all, 2 bad arguments.\n");
+  std::fprintf(
+      out,
+      "usage: tnav geodesy lla2ecef|ecef2lla|gravity [--no-header] < points\n"
+      "\n"
+      "Reads one point per line from stdin (numbers separated by commas and/or blanks; empty lines,\n"
+      "'#' comments and a leading header line are skipped) and writes CSV to stdout. Degrees, metres.\n"
+      "  lla2ecef  in: lat_deg,lon_deg,h_m   out: x_m,y_m,z_m (WGS84 ECEF)\n"
+      "  ecef2lla  in: x_m,y_m,z_m           out: lat_deg,lon_deg,h_m (geodetic, ellipsoidal height)\n"
+      "  gravity   in: lat_deg,h_m  or  lat_deg,lon_deg,h_m\n"
+      "            out: g_north_mps2,g_east_mps2,g_down_mps2,g_mps2,g_simple_mps2\n"
+      "            (normal gravity vector in NED with height; g_simple is the Somigliana formula with\n"
+      "             the 1 - 2h/r height term of the original design)\n"
+      "Numbers are decimal (no hex, nan or inf); a result that is not finite is an error, never printed.\n"
+      "Exit status: 0 ok, 1 bad input data (message names the line) or no point at all, 2 bad arguments.\n");
 }
 
 int Error(int code, const char* fmt, const char* a = "", long line = 0) {
@@ -106,9 +106,12 @@ int RunGeodesy(int argc, char** argv) {
     first_data = false;
     if (mode == "lla2ecef") {
       if (v.size() != 3) return Error(1, "expected 3 numbers (lat_deg,lon_deg,h_m)%s", "", line_no);
-      const auto r = tn::math::EcefFromGeodetic<double>({v[0] * tn::math::kRadPerDeg, v[1] * tn::math::kRadPerDeg, v[2]});
-      if (!r.ok()) return Error(1, "latitude outside [-90, 90] or height outside [-1e6, 1e9] m%s", "", line_no);
-      if (!tn::host::tools::csv::AllFinite(r->x(), r->y(), r->z())) return Error(1, "result not finite%s", "", line_no);
+      const auto r = tn::math::EcefFromGeodetic<double>(
+          {v[0] * tn::math::kRadPerDeg, v[1] * tn::math::kRadPerDeg, v[2]});
+      if (!r.ok())
+        return Error(1, "latitude outside [-90, 90] or height outside [-1e6, 1e9] m%s", "", line_no);
+      if (!tn::host::tools::csv::AllFinite(r->x(), r->y(), r->z()))
+        return Error(1, "result not finite%s", "", line_no);
       ++points;
       std::printf("%.6f,%.6f,%.6f\n", r->x(), r->y(), r->z());
     } else if (mode == "ecef2lla") {
@@ -116,11 +119,12 @@ int RunGeodesy(int argc, char** argv) {
       const auto g = tn::math::GeodeticFromEcef<double>(Eigen::Vector3d(v[0], v[1], v[2]));
       if (!g.ok()) return Error(1, "point within 1000 km of the Earth's centre%s", "", line_no);
       if (!tn::host::tools::csv::AllFinite(g->lat_rad, g->lon_rad, g->h_m)) {
-        return Error(1, "point too far from the Earth (|x|,|y|,|z| up to 1e9 m): the result is not finite%s", "",
-                     line_no);
+        return Error(1, "point too far from the Earth (|x|,|y|,|z| up to 1e9 m): the result is not finite%s",
+                     "", line_no);
       }
       ++points;
-      std::printf("%.12f,%.12f,%.6f\n", g->lat_rad / tn::math::kRadPerDeg, g->lon_rad / tn::math::kRadPerDeg, g->h_m);
+      std::printf("%.12f,%.12f,%.6f\n", g->lat_rad / tn::math::kRadPerDeg, g->lon_rad / tn::math::kRadPerDeg,
+                  g->h_m);
     } else {
       if (v.size() != 2 && v.size() != 3) {
         return Error(1, "expected lat_deg,h_m or lat_deg,lon_deg,h_m%s", "", line_no);
@@ -130,8 +134,10 @@ int RunGeodesy(int argc, char** argv) {
         return Error(1, "latitude outside [-90, 90] or height outside [-1e6, 1e9] m%s", "", line_no);
       }
       const Eigen::Vector3d g = tn::math::NormalGravityNed_mps2<double>(lat * tn::math::kRadPerDeg, h);
-      const double g_simple = tn::math::wgs84::NormalGravitySimple_mps2<double>(lat * tn::math::kRadPerDeg, h);
-      if (!tn::host::tools::csv::AllFinite(g.x(), g.y(), g.z(), g_simple)) return Error(1, "result not finite%s", "", line_no);
+      const double g_simple =
+          tn::math::wgs84::NormalGravitySimple_mps2<double>(lat * tn::math::kRadPerDeg, h);
+      if (!tn::host::tools::csv::AllFinite(g.x(), g.y(), g.z(), g_simple))
+        return Error(1, "result not finite%s", "", line_no);
       ++points;
       std::printf("%.10f,%.10f,%.10f,%.10f,%.10f\n", g.x(), g.y(), g.z(), g.norm(), g_simple);
     }

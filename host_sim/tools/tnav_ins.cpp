@@ -1,6 +1,6 @@
-// tnav ins: GNSS/INS post-processing with the unit's estimator (math/ins), and `tnav ins score` against a truth.
-// Inputs stream line by line (memory does not grow with the files); every bad line stops the run with the file
-// and line named. This file holds the command line and the score; loading is tnav_ins_io.hpp (and
+// tnav ins: GNSS/INS post-processing with the unit's estimator (math/ins), and `tnav ins score` against a
+// truth. Inputs stream line by line (memory does not grow with the files); every bad line stops the run with
+// the file and line named. This file holds the command line and the score; loading is tnav_ins_io.hpp (and
 // tnav_ins_tnr.hpp for a recording), running tnav_ins_engine.hpp, writing tnav_ins_write.hpp.
 #include <unistd.h>
 
@@ -31,8 +31,8 @@
 #include "math/rotation.hpp"
 #include "math/units.hpp"
 
-// The attitude-only path on the BROAD trials lives in tnav_ins_broad.{hpp,cpp} (written separately); until that
-// file exists `--imu-format broad` and `ins score --broad` are reported as unsupported.
+// The attitude-only path on the BROAD trials lives in tnav_ins_broad.{hpp,cpp} (written separately); until
+// that file exists `--imu-format broad` and `ins score --broad` are reported as unsupported.
 #if __has_include("tnav_ins_broad.hpp")
 #include "tnav_ins_broad.hpp"
 #define TNAV_INS_HAVE_BROAD 1
@@ -41,9 +41,9 @@
 namespace {
 
 namespace ins = tn::math::ins;
+using tn::host::tools::InsRow;
 using tn::math::kRadPerDeg;
 using tn::math::kStandardGravity_mps2;
-using tn::host::tools::InsRow;
 namespace input = tn::host::tools::ins_input;
 
 void Usage(std::FILE* out) {
@@ -51,13 +51,16 @@ void Usage(std::FILE* out) {
       out,
       "usage: tnav ins --imu FILE [--gnss FILE] [--mag FILE] [--baro FILE] --out FILE.nav\n"
       "                [--imu-format i2nav|broad] [--imu-frame frd|flu] [--imu-rate-hz HZ]\n"
-      "                [--arw-deg-rt-h A] [--vrw-mps-rt-h V] [--gyro-bias-std-deg-h G] [--accel-bias-std-mgal B]\n"
+      "                [--arw-deg-rt-h A] [--vrw-mps-rt-h V] [--gyro-bias-std-deg-h G] "
+      "[--accel-bias-std-mgal B]\n"
       "                [--bias-corr-time-s T] [--gyro-bias-init-deg-h X,Y,Z] [--gyro-bias-init-std-deg-h S]\n"
       "                [--accel-bias-init-mps2 X,Y,Z] [--accel-bias-init-std-mgal S] [--lever-arm-m X,Y,Z]\n"
-      "                [--init-lla-deg-m LAT,LON,H --init-vel-ned-mps VN,VE,VD --init-att-deg ROLL,PITCH,YAW]\n"
+      "                [--init-lla-deg-m LAT,LON,H --init-vel-ned-mps VN,VE,VD --init-att-deg "
+      "ROLL,PITCH,YAW]\n"
       "                [--start-s T0] [--end-s T1] [--gnss-outages FILE] [--nhc] [--no-still] [--float]\n"
       "                [--scale-factors [--gyro-scale-init-std-ppm S] [--accel-scale-init-std-ppm S]]\n"
-      "                [--smooth] [--params unit|consumer] [--airspeed FILE [--airspeed-scale-state] [--sideslip]]\n"
+      "                [--smooth] [--params unit|consumer] [--airspeed FILE [--airspeed-scale-state] "
+      "[--sideslip]]\n"
       "                [--config FILE.json] [--json]\n"
       "       tnav ins --log FLIGHT --out FILE.nav [options above but --imu/--gnss/--mag/--baro]\n"
       "       tnav ins score SOLUTION.nav TRUTH.nav [--skip-s S] [--outages FILE] [--json]\n"
@@ -69,32 +72,45 @@ void Usage(std::FILE* out) {
       "  airspeed  t ias_mps diff_pressure_pa   (tnav log import's airspeed.txt)\n"
       "  or --imu FILE.tnr: a tetranav recording (array + gyros decoded as on the unit, its GPS NMEA,\n"
       "  magnetometer and barometer; no --gnss/--mag/--baro then).\n"
-      "Output FILE.nav, one row per IMU sample: week t lat_deg lon_deg h_m vN vE vD roll_deg pitch_deg yaw_deg\n"
-      "(NaN while unknown), FILE.nav.std (1-sigma: N E D m, vN vE vD m/s, roll pitch yaw deg) and FILE.nav.err\n"
-      "(gyro bias deg/h xyz, accel bias mGal xyz, baro bias m; with --scale-factors then gyro scale ppm xyz and\n"
+      "Output FILE.nav, one row per IMU sample: week t lat_deg lon_deg h_m vN vE vD roll_deg pitch_deg "
+      "yaw_deg\n"
+      "(NaN while unknown), FILE.nav.std (1-sigma: N E D m, vN vE vD m/s, roll pitch yaw deg) and "
+      "FILE.nav.err\n"
+      "(gyro bias deg/h xyz, accel bias mGal xyz, baro bias m; with --scale-factors then gyro scale ppm xyz "
+      "and\n"
       "accel scale ppm xyz).\n"
       "--scale-factors: 22 error states, + per-axis gyro and accelerometer scale factors (measured =\n"
-      "(1 + k) true + bias; random constants with a prior 1-sigma of 5000 ppm unless given; docs/estimator.md).\n"
-      "--airspeed: 19 error states, + wind north/east and the airspeed scale k; the IAS column taken as CAS and\n"
+      "(1 + k) true + bias; random constants with a prior 1-sigma of 5000 ppm unless given; "
+      "docs/estimator.md).\n"
+      "--airspeed: 19 error states, + wind north/east and the airspeed scale k; the IAS column taken as CAS "
+      "and\n"
       "turned into TAS by the air-data library with the static pressure and temperature of the standard\n"
-      "atmosphere at the barometric height (sea level without --baro); TAS = k |v - wind| fused above 5 m/s,\n"
+      "atmosphere at the barometric height (sea level without --baro); TAS = k |v - wind| fused above 5 "
+      "m/s,\n"
       "the wind held while GNSS is lost. --airspeed-scale-state learns k (else k = 1), --sideslip adds zero\n"
-      "lateral airspeed (fixed wing). FILE.nav.err then ends in wind_n_mps wind_e_mps airspeed_scale; double\n"
+      "lateral airspeed (fixed wing). FILE.nav.err then ends in wind_n_mps wind_e_mps airspeed_scale; "
+      "double\n"
       "only, not with --scale-factors, --smooth or a .tnr (docs/estimator.md, \"Airspeed and wind\").\n"
-      "Noise defaults: a consumer MEMS IMU (docs/estimator.md). Without the three --init-* the filter aligns\n"
-      "itself (static levelling + magnetometer heading, or GNSS track once moving). --config takes the same keys\n"
-      "as JSON (flag names without the leading dashes, '-' or '_'); flags win. --float runs the target's float\n"
+      "Noise defaults: a consumer MEMS IMU (docs/estimator.md). Without the three --init-* the filter "
+      "aligns\n"
+      "itself (static levelling + magnetometer heading, or GNSS track once moving). --config takes the same "
+      "keys\n"
+      "as JSON (flag names without the leading dashes, '-' or '_'); flags win. --float runs the target's "
+      "float\n"
       "build of the filter. --imu-format broad: see the attitude-only tool (docs/estimator.md).\n"
       "A still detector on the IMU stream feeds zero-velocity/zero-rate updates; --no-still turns it off.\n"
       "--smooth: forward filter, then a Rauch-Tung-Striebel backward pass over the whole file (double only;\n"
-      "scratch files in $TMPDIR or /tmp, about 7 kB per measurement epoch): every row then uses past and future data.\n"
+      "scratch files in $TMPDIR or /tmp, about 7 kB per measurement epoch): every row then uses past and "
+      "future data.\n"
       "score: rows from --skip-s (default 30) s after the solution's first row, truth interpolated at the\n"
       "solution's times; with --outages the max horizontal error inside each window and their RMS (a window\n"
       "without solution rows is \"no data\", null in --json, and left out of the RMS).\n"
-      "--log FLIGHT: an ArduPilot DataFlash log (.bin/.log) imported as `tnav log import` does (IMU, GNSS at log\n"
+      "--log FLIGHT: an ArduPilot DataFlash log (.bin/.log) imported as `tnav log import` does (IMU, GNSS at "
+      "log\n"
       "time, baro; docs/flight_logs.md), run, the onboard solution written to FILE.nav.onboard.nav and the\n"
       "solution scored against it as `ins score` does (with --json: the run's line, then the score's line).\n"
-      "--params: the parameter set (docs/estimator.md, \"The front end\"): unit (the default for a .tnr: the\n"
+      "--params: the parameter set (docs/estimator.md, \"The front end\"): unit (the default for a .tnr: "
+      "the\n"
       "unit's estimator, float, as tetranav-sim --replay) or consumer (text sets; double). Without\n"
       "--imu-rate-hz the IMU rate is taken from the data; a rate the data contradicts is an error.\n"
       "Exit status: 0 ok, 1 bad input data (file and line named), 2 bad arguments.\n");
@@ -173,8 +189,8 @@ double WrapDeg(double a) {
   return a - 180.0;
 }
 
-int Score(const std::string& sol_path, const std::string& truth_path, double skip_s, const std::string& outages_path,
-          bool json);
+int Score(const std::string& sol_path, const std::string& truth_path, double skip_s,
+          const std::string& outages_path, bool json);
 
 int RunScore(int argc, char** argv) {
   std::vector<std::string> pos;
@@ -203,8 +219,8 @@ int RunScore(int argc, char** argv) {
 }
 
 // The score of `sol_path` against `truth_path` (ins score, and tnav ins --log against the onboard solution).
-int Score(const std::string& sol_path, const std::string& truth_path, double skip_s, const std::string& outages_path,
-          bool json) {
+int Score(const std::string& sol_path, const std::string& truth_path, double skip_s,
+          const std::string& outages_path, bool json) {
   const std::string pos[2] = {sol_path, truth_path};
   Outages outages;
   std::string err;
@@ -286,11 +302,13 @@ int Score(const std::string& sol_path, const std::string& truth_path, double ski
   if (!err.empty()) return bad(err);
   if (n == 0) return bad("no solution rows overlap the truth after --skip-s");
   const double dn_ = static_cast<double>(n);
-  const char* names[] = {"pos_h_rms_m", "pos_h_max_m", "pos_v_rms_m", "vel_n_rms_mps", "vel_e_rms_mps",
+  const char* names[] = {"pos_h_rms_m",   "pos_h_max_m",  "pos_v_rms_m",   "vel_n_rms_mps", "vel_e_rms_mps",
                          "vel_d_rms_mps", "roll_rms_deg", "pitch_rms_deg", "yaw_rms_deg"};
-  const double vals[] = {std::sqrt(sum_h2 / dn_), max_h, std::sqrt(sum_v2 / dn_), std::sqrt(sum_vel2[0] / dn_),
-                         std::sqrt(sum_vel2[1] / dn_), std::sqrt(sum_vel2[2] / dn_), std::sqrt(sum_att2[0] / dn_),
-                         std::sqrt(sum_att2[1] / dn_), std::sqrt(sum_att2[2] / dn_)};
+  const double vals[] = {std::sqrt(sum_h2 / dn_),      max_h,
+                         std::sqrt(sum_v2 / dn_),      std::sqrt(sum_vel2[0] / dn_),
+                         std::sqrt(sum_vel2[1] / dn_), std::sqrt(sum_vel2[2] / dn_),
+                         std::sqrt(sum_att2[0] / dn_), std::sqrt(sum_att2[1] / dn_),
+                         std::sqrt(sum_att2[2] / dn_)};
   double rms_max_h = 0, rms_max_v = 0;
   long nw = 0;
   for (size_t k = 0; k < outages.windows.size(); ++k) {
@@ -330,15 +348,16 @@ int Score(const std::string& sol_path, const std::string& truth_path, double ski
     if (!outages.windows.empty()) {
       for (size_t k = 0; k < outages.windows.size(); ++k) {
         if (win_n[k] == 0) {
-          std::printf("outage %.1f-%.1f s no data (no solution row in the window)\n", outages.windows[k].first,
-                      outages.windows[k].second);
+          std::printf("outage %.1f-%.1f s no data (no solution row in the window)\n",
+                      outages.windows[k].first, outages.windows[k].second);
           continue;
         }
         std::printf("outage %.1f-%.1f s h_max_m %.4f v_max_m %.4f\n", outages.windows[k].first,
                     outages.windows[k].second, win_max_h[k], win_max_v[k]);
       }
       if (nw > 0) {
-        std::printf("%-22s %.4f\n%-22s %.4f\n", "outage_h_rms_of_max_m", rms_max_h, "outage_v_rms_of_max_m", rms_max_v);
+        std::printf("%-22s %.4f\n%-22s %.4f\n", "outage_h_rms_of_max_m", rms_max_h, "outage_v_rms_of_max_m",
+                    rms_max_v);
       } else {
         std::printf("%-22s no data\n%-22s no data\n", "outage_h_rms_of_max_m", "outage_v_rms_of_max_m");
       }
@@ -347,8 +366,8 @@ int Score(const std::string& sol_path, const std::string& truth_path, double ski
   return 0;
 }
 
-// tnav ins --log FLIGHT: the flight log imported into a private directory (tn::flightlog::ImportFlightLog), run
-// as its text set, the onboard solution copied beside the output (OUT.onboard.nav) and scored as a truth.
+// tnav ins --log FLIGHT: the flight log imported into a private directory (tn::flightlog::ImportFlightLog),
+// run as its text set, the onboard solution copied beside the output (OUT.onboard.nav) and scored as a truth.
 class LogRun {
  public:
   LogRun() = default;
@@ -375,7 +394,8 @@ class LogRun {
     }
     if (res.gnss_rows == 0) {
       std::fprintf(stderr,
-                   "tnav ins: error: '%s' holds no GPS fix (no GPS record with status >= 3 in its %llu bytes): nothing "
+                   "tnav ins: error: '%s' holds no GPS fix (no GPS record with status >= 3 in its %llu "
+                   "bytes): nothing "
                    "to navigate against\n",
                    log.c_str(), static_cast<unsigned long long>(res.summary.report.bytes));
       return 1;
@@ -387,8 +407,9 @@ class LogRun {
     const bool air_ok = !o->count("float") && !o->count("scale-factors") && !o->count("smooth");
     if (res.airspeed_rows > 0 && air_ok) (*o)["airspeed"] = dir_ + "/airspeed.txt";
     have_reference_ = res.reference_rows > 0;
-    std::fprintf(stderr, "tnav ins: %s: IMU #%d (%llu rows), GNSS %llu fixes, baro %llu rows, onboard %s\n", log.c_str(),
-                 res.imu, static_cast<unsigned long long>(res.imu_rows), static_cast<unsigned long long>(res.gnss_rows),
+    std::fprintf(stderr, "tnav ins: %s: IMU #%d (%llu rows), GNSS %llu fixes, baro %llu rows, onboard %s\n",
+                 log.c_str(), res.imu, static_cast<unsigned long long>(res.imu_rows),
+                 static_cast<unsigned long long>(res.gnss_rows),
                  static_cast<unsigned long long>(res.baro_rows),
                  res.reference_source.empty() ? "none" : res.reference_source.c_str());
     return 0;
@@ -415,7 +436,8 @@ class LogRun {
     while (ok && (n = std::fread(buf, 1, sizeof buf, in)) > 0) ok = std::fwrite(buf, 1, n, file.get()) == n;
     tn::host::CloseInput(in);
     if (!ok || !file.Commit(err)) {
-      std::fprintf(stderr, "tnav ins: error: %s\n", err.empty() ? ("cannot write '" + copy + "'").c_str() : err.c_str());
+      std::fprintf(stderr, "tnav ins: error: %s\n",
+                   err.empty() ? ("cannot write '" + copy + "'").c_str() : err.c_str());
       return 1;
     }
     if (!json) std::printf("score against the onboard solution (%s):\n", copy.c_str());
@@ -439,7 +461,8 @@ int RunIns(int argc, char** argv) {
   // RunInsScoreBroad parses from argv[1] and its tests call it).
   const bool is_score = argc >= 2 && std::strcmp(argv[1], "score") == 0;
   for (int i = 1; i < argc; ++i) {
-    if (is_score && std::strcmp(argv[i], "--broad") == 0) return tn::host::RunInsScoreBroad(argc - 1, argv + 1);
+    if (is_score && std::strcmp(argv[i], "--broad") == 0)
+      return tn::host::RunInsScoreBroad(argc - 1, argv + 1);
     if (!is_score && std::strcmp(argv[i], "--imu-format") == 0 && i + 1 < argc &&
         std::strcmp(argv[i + 1], "broad") == 0) {
       return tn::host::RunInsBroad(argc, argv);
@@ -477,13 +500,15 @@ int RunIns(int argc, char** argv) {
   LogRun log_run;
   if (o.count("log")) {
     for (const char* flag : {"imu", "gnss", "mag", "baro", "airspeed", "imu-format", "imu-frame"}) {
-      if (o.count(flag)) return ArgError(std::string("--") + flag + " does not go with --log (the flight log holds the sensors)");
+      if (o.count(flag))
+        return ArgError(std::string("--") + flag +
+                        " does not go with --log (the flight log holds the sensors)");
     }
     if (!o.count("out")) return ArgError("--out FILE.nav is required");
     std::string err;
-    if (!tn::host::CheckOutputsAreNotInputs({o.at("log")}, {o.at("out"), o.at("out") + ".std", o.at("out") + ".err",
-                                                             o.at("out") + ".onboard.nav"},
-                                            err)) {
+    if (!tn::host::CheckOutputsAreNotInputs(
+            {o.at("log")},
+            {o.at("out"), o.at("out") + ".std", o.at("out") + ".err", o.at("out") + ".onboard.nav"}, err)) {
       return ArgError(err);
     }
     if (const int rc = log_run.Import(o.at("log"), &o); rc != 0) return rc;
@@ -497,7 +522,8 @@ int RunIns(int argc, char** argv) {
     }
     const std::string& out = o.at("out");
     std::string err;
-    if (!tn::host::CheckOutputsAreNotInputs(inputs, {out, out + ".std", out + ".err"}, err)) return ArgError(err);
+    if (!tn::host::CheckOutputsAreNotInputs(inputs, {out, out + ".std", out + ".err"}, err))
+      return ArgError(err);
   }
   if (o.count("imu-format") && o.at("imu-format") != "i2nav") {
     return ArgError("--imu-format '" + o.at("imu-format") + "' not supported by this build (i2nav)");
@@ -509,21 +535,26 @@ int RunIns(int argc, char** argv) {
       return ArgError("--imu-frame must be frd or flu");
     }
   }
-  if (o.count("imu-rate-hz") && (!ParseDouble(o.at("imu-rate-hz"), &cfg.rate_hz) || cfg.rate_hz <= 0 || cfg.rate_hz > 10000)) {
+  if (o.count("imu-rate-hz") &&
+      (!ParseDouble(o.at("imu-rate-hz"), &cfg.rate_hz) || cfg.rate_hz <= 0 || cfg.rate_hz > 10000)) {
     return ArgError("--imu-rate-hz needs a rate in (0, 10000]");
   }
-  if (o.count("start-s") && !ParseDouble(o.at("start-s"), &cfg.start_s)) return ArgError("--start-s needs a number");
+  if (o.count("start-s") && !ParseDouble(o.at("start-s"), &cfg.start_s))
+    return ArgError("--start-s needs a number");
   if (o.count("end-s") && !ParseDouble(o.at("end-s"), &cfg.end_s)) return ArgError("--end-s needs a number");
   if (!(cfg.end_s > cfg.start_s)) return ArgError("--end-s must be after --start-s");
-  const int n_init = static_cast<int>(o.count("init-lla-deg-m") + o.count("init-vel-ned-mps") + o.count("init-att-deg"));
+  const int n_init =
+      static_cast<int>(o.count("init-lla-deg-m") + o.count("init-vel-ned-mps") + o.count("init-att-deg"));
   if (n_init != 0 && n_init != 3) {
-    return ArgError("--init-lla-deg-m, --init-vel-ned-mps and --init-att-deg go together (got " + std::to_string(n_init) + " of 3)");
+    return ArgError("--init-lla-deg-m, --init-vel-ned-mps and --init-att-deg go together (got " +
+                    std::to_string(n_init) + " of 3)");
   }
   if (n_init == 3) {
     if (!ParseList(o.at("init-lla-deg-m"), 3, cfg.init_lla, false) || std::fabs(cfg.init_lla[0]) > 89.9) {
       return ArgError("--init-lla-deg-m needs LAT,LON,H with |LAT| <= 89.9");
     }
-    if (!ParseList(o.at("init-vel-ned-mps"), 3, cfg.init_vel, false)) return ArgError("--init-vel-ned-mps needs VN,VE,VD");
+    if (!ParseList(o.at("init-vel-ned-mps"), 3, cfg.init_vel, false))
+      return ArgError("--init-vel-ned-mps needs VN,VE,VD");
     if (!ParseList(o.at("init-att-deg"), 3, cfg.init_att, false) || std::fabs(cfg.init_att[1]) > 90.0) {
       return ArgError("--init-att-deg needs ROLL,PITCH,YAW with |PITCH| <= 90");
     }
@@ -538,15 +569,19 @@ int RunIns(int argc, char** argv) {
   }
   cfg.tnr = tn::host::IsTnrFile(o.at("imu"));
   if (cfg.tnr && (o.count("gnss") || o.count("mag") || o.count("baro") || o.count("airspeed"))) {
-    return ArgError("--gnss/--mag/--baro do not go with a .tnr input (the recording holds its own GPS, magnetometer and barometer)");
+    return ArgError(
+        "--gnss/--mag/--baro do not go with a .tnr input (the recording holds its own GPS, magnetometer and "
+        "barometer)");
   }
   cfg.still.enabled = o.count("no-still") == 0;
   cfg.json = o.count("json") != 0;
-  if (!o.count("scale-factors") && (o.count("gyro-scale-init-std-ppm") || o.count("accel-scale-init-std-ppm"))) {
+  if (!o.count("scale-factors") &&
+      (o.count("gyro-scale-init-std-ppm") || o.count("accel-scale-init-std-ppm"))) {
     return ArgError("--gyro-scale-init-std-ppm and --accel-scale-init-std-ppm need --scale-factors");
   }
   if (o.count("smooth") && o.count("float")) {
-    return ArgError("--smooth runs in double (the post-processing smoother has no float build): drop --float");
+    return ArgError(
+        "--smooth runs in double (the post-processing smoother has no float build): drop --float");
   }
   // The parameter set (docs/estimator.md, "The front end"): the unit's for a recording, so that the tool and
   // `tetranav-sim --replay` run the same estimator; the consumer-MEMS set for text sets.
@@ -564,7 +599,8 @@ int RunIns(int argc, char** argv) {
   if (cfg.unit) {
     if (!cfg.tnr) return ArgError("--params unit needs a .tnr recording (the unit's sensors)");
     if (cfg.have_init || o.count("smooth") || o.count("scale-factors") || o.count("nhc")) {
-      return ArgError("--init-*, --smooth, --scale-factors and --nhc need --params consumer (the unit has none)");
+      return ArgError(
+          "--init-*, --smooth, --scale-factors and --nhc need --params consumer (the unit has none)");
     }
     return Run<float, ins::kNumStates, tn::app::nav::NavSystem::kEkfBuffer>(cfg);
   }

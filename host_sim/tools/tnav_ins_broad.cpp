@@ -45,17 +45,19 @@ bool ParseCell(const char* b, const char* e, double* out) {
 }
 
 int Usage(std::FILE* out, int code) {
-  std::fprintf(out,
-               "usage: tnav ins --imu TRIAL.csv --imu-format broad --out FILE.nav [--imu-frame flu|frd]\n"
-               "                [--arw-deg-rt-h A] [--gyro-bias-std-deg-h G] [--bias-corr-time-s T]\n"
-               "                [--gyro-bias-init-deg-h X,Y,Z] [--gyro-bias-init-std-deg-h S]\n"
-               "                [--init-att-deg ROLL,PITCH,YAW] [--start-s T0] [--end-s T1] [--float]\n"
-               "                [--config FILE.json] [--json]\n"
-               "       tnav ins score SOLUTION.nav TRIAL.csv --broad [--json]\n"
-               "Attitude and heading reference (no GNSS): one row per IMU sample, week t lat lon h vN vE vD roll pitch\n"
-               "yaw (deg), NaN position and velocity, body FRD w.r.t. NED with x = magnetic north. BROAD files are\n"
-               "in the FLU sensor frame (the default --imu-frame for this format). Accelerometer flags\n"
-               "(--vrw-mps-rt-h, --accel-bias-*) are accepted and unused. docs/estimator_attitude.md.\n");
+  std::fprintf(
+      out,
+      "usage: tnav ins --imu TRIAL.csv --imu-format broad --out FILE.nav [--imu-frame flu|frd]\n"
+      "                [--arw-deg-rt-h A] [--gyro-bias-std-deg-h G] [--bias-corr-time-s T]\n"
+      "                [--gyro-bias-init-deg-h X,Y,Z] [--gyro-bias-init-std-deg-h S]\n"
+      "                [--init-att-deg ROLL,PITCH,YAW] [--start-s T0] [--end-s T1] [--float]\n"
+      "                [--config FILE.json] [--json]\n"
+      "       tnav ins score SOLUTION.nav TRIAL.csv --broad [--json]\n"
+      "Attitude and heading reference (no GNSS): one row per IMU sample, week t lat lon h vN vE vD roll "
+      "pitch\n"
+      "yaw (deg), NaN position and velocity, body FRD w.r.t. NED with x = magnetic north. BROAD files are\n"
+      "in the FLU sensor frame (the default --imu-frame for this format). Accelerometer flags\n"
+      "(--vrw-mps-rt-h, --accel-bias-*) are accepted and unused. docs/estimator_attitude.md.\n");
   return code;
 }
 
@@ -144,9 +146,11 @@ std::string ApplyOption(Options* o, std::string key, const std::string& val) {
   } else if (key == "accel-bias-init-mps2") {
     double unused[3];
     if (!ParseTriple(val, unused)) return "--accel-bias-init-mps2 needs X,Y,Z (m/s^2)";
-  } else if (key == "gnss" || key == "mag" || key == "baro" || key == "gnss-outages" || key == "lever-arm-m" ||
-             key == "init-lla-deg-m" || key == "init-vel-ned-mps" || key == "imu-rate-hz") {
-    return "--" + key + " does not apply to --imu-format broad (attitude only; the file carries its own time "
+  } else if (key == "gnss" || key == "mag" || key == "baro" || key == "gnss-outages" ||
+             key == "lever-arm-m" || key == "init-lla-deg-m" || key == "init-vel-ned-mps" ||
+             key == "imu-rate-hz") {
+    return "--" + key +
+           " does not apply to --imu-format broad (attitude only; the file carries its own time "
            "and magnetometer)";
   } else {
     return "unknown option '--" + key + "'";
@@ -164,7 +168,8 @@ std::string ReadConfig(const std::string& path, Options* o) {
     if (e.flag == "json" || e.flag == "float") {
       (e.flag == "json" ? o->json : o->use_float) = e.value == "true";
     } else if (e.flag == "smooth" || e.flag == "nhc" || e.flag == "no-still" || e.flag == "scale-factors") {
-      if (e.value == "true") return path + ": '" + e.key + "' does not apply to --imu-format broad (attitude only)";
+      if (e.value == "true")
+        return path + ": '" + e.key + "' does not apply to --imu-format broad (attitude only)";
     } else {
       const std::string a = ApplyOption(o, e.flag, e.value);
       if (!a.empty()) return path + ": " + a;
@@ -222,7 +227,8 @@ int RunFilter(const Options& o, BroadReader* reader, std::FILE* out) {
     }
     last_t = r.t_s;
     ++rows;
-    const math::Euler<double> e = math::EulerFromQuat<double>(filter.q_ned_from_body().template cast<double>());
+    const math::Euler<double> e =
+        math::EulerFromQuat<double>(filter.q_ned_from_body().template cast<double>());
     std::fprintf(out, "0 %.6f nan nan nan nan nan nan %.6f %.6f %.6f\n", r.t_s, e.roll_rad / kRadPerDeg,
                  e.pitch_rad / kRadPerDeg, e.yaw_rad / kRadPerDeg);
   }
@@ -239,7 +245,8 @@ int RunFilter(const Options& o, BroadReader* reader, std::FILE* out) {
   const V3 b = filter.gyro_bias_body_radps();
   if (o.json) {
     std::printf(
-        "{\"samples\": %ld, \"acc_updates\": %u, \"acc_rejected\": %u, \"mag_updates\": %u, \"mag_rejected\": %u, "
+        "{\"samples\": %ld, \"acc_updates\": %u, \"acc_rejected\": %u, \"mag_updates\": %u, "
+        "\"mag_rejected\": %u, "
         "\"mag_disturbed\": %u, \"mag_new_fields\": %u, \"rest_updates\": %u, \"covariance_resets\": %u, "
         "\"gyro_bias_body_deg_h\": [%.3f, %.3f, %.3f], \"precision\": \"%s\", \"run_time_s\": %.3f}\n",
         rows, s.acc_updates, s.acc_rejected, s.mag_updates, s.mag_rejected, s.mag_disturbed, s.mag_new_fields,
@@ -247,8 +254,9 @@ int RunFilter(const Options& o, BroadReader* reader, std::FILE* out) {
         static_cast<double>(b.y()) / kRadPerDeg * 3600.0, static_cast<double>(b.z()) / kRadPerDeg * 3600.0,
         o.use_float ? "float" : "double", run_s);
   } else {
-    std::printf("samples %ld  acc updates %u rejected %u  mag updates %u rejected %u disturbed %u  rest %u\n", rows,
-                s.acc_updates, s.acc_rejected, s.mag_updates, s.mag_rejected, s.mag_disturbed, s.rest_updates);
+    std::printf("samples %ld  acc updates %u rejected %u  mag updates %u rejected %u disturbed %u  rest %u\n",
+                rows, s.acc_updates, s.acc_rejected, s.mag_updates, s.mag_rejected, s.mag_disturbed,
+                s.rest_updates);
   }
   return 0;
 }
@@ -371,7 +379,8 @@ int BroadReader::Next(BroadRow* row) {
     return fail(buf);
   }
   if (have_last_) {
-    if (const std::string e = tn::host::tools::ins_input::CheckImuStep(last_t_, row->t_s); !e.empty()) return fail(e);
+    if (const std::string e = tn::host::tools::ins_input::CheckImuStep(last_t_, row->t_s); !e.empty())
+      return fail(e);
   }
   last_t_ = row->t_s;
   have_last_ = true;
@@ -447,7 +456,8 @@ int RunInsBroad(int argc, char** argv) {
     std::fprintf(stderr, "tnav ins: error: %s\n", err.c_str());
     return 1;
   }
-  const int rc = o.use_float ? RunFilter<float>(o, &reader, out.get()) : RunFilter<double>(o, &reader, out.get());
+  const int rc =
+      o.use_float ? RunFilter<float>(o, &reader, out.get()) : RunFilter<double>(o, &reader, out.get());
   if (rc != 0) return rc;
   if (!out.Commit(err)) {
     std::fprintf(stderr, "tnav ins: error: %s\n", err.c_str());
@@ -466,7 +476,8 @@ int RunInsScoreBroad(int argc, char** argv) {
       json = true;
     } else if (a == "--broad") {
     } else if (a.rfind("--", 0) == 0) {
-      return ArgError("ins score", "unknown option '" + a + "' (with --broad: SOLUTION.nav TRIAL.csv [--json])");
+      return ArgError("ins score",
+                      "unknown option '" + a + "' (with --broad: SOLUTION.nav TRIAL.csv [--json])");
     } else if (sol.empty()) {
       sol = a;
     } else if (trial.empty()) {
@@ -552,8 +563,10 @@ int RunInsScoreBroad(int argc, char** argv) {
     while (!nav_eof && (!nav_have || nav_t < r.t_s - 1e-6)) {
       const int k = next_nav();
       if (k < 0) return 1;
-      if (k == 0) nav_eof = true;
-      else nav_have = true;
+      if (k == 0)
+        nav_eof = true;
+      else
+        nav_have = true;
     }
     if (!nav_have || std::fabs(nav_t - r.t_s) > 1e-6) continue;
     if (!r.movement || !r.has_truth || !nav_valid) continue;
@@ -569,17 +582,20 @@ int RunInsScoreBroad(int argc, char** argv) {
     return 1;
   }
   if (n == 0) {
-    std::fprintf(stderr,
-                 "tnav ins score: error: no movement sample of %s with truth has a solution row at its time in %s\n",
-                 trial.c_str(), sol.c_str());
+    std::fprintf(
+        stderr,
+        "tnav ins score: error: no movement sample of %s with truth has a solution row at its time in %s\n",
+        trial.c_str(), sol.c_str());
     return 1;
   }
   const double total = std::sqrt(sum_t / static_cast<double>(n)) / kRadPerDeg;
   const double heading = std::sqrt(sum_h / static_cast<double>(n)) / kRadPerDeg;
   const double incl = std::sqrt(sum_i / static_cast<double>(n)) / kRadPerDeg;
   if (json) {
-    std::printf("{\"samples\": %ld, \"total_rms_deg\": %.4f, \"heading_rms_deg\": %.4f, \"inclination_rms_deg\": %.4f}\n",
-                n, total, heading, incl);
+    std::printf(
+        "{\"samples\": %ld, \"total_rms_deg\": %.4f, \"heading_rms_deg\": %.4f, \"inclination_rms_deg\": "
+        "%.4f}\n",
+        n, total, heading, incl);
   } else {
     std::printf("samples %ld  total_rms_deg %.4f  heading_rms_deg %.4f  inclination_rms_deg %.4f\n", n, total,
                 heading, incl);

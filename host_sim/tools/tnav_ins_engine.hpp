@@ -50,9 +50,10 @@ using StillDetector = ins::StillDetector<double>;
 // ------------------------------------------------------------------------------------------------ IMU rate
 // The IMU interval of a text set. Taken from the data by default: the shortest of the first kLearn intervals
 // (a 10 Hz file whose times are rounded to the microsecond has intervals of 0.099999 and 0.100001 s), and an
-// interval beyond kGapFactor of it is a gap (the filter bridges it). With --imu-rate-hz the nominal interval is
-// 1/rate and a gap is beyond 1.5 of it; when most of the first kLearn intervals disagree with that rate (half
-// of them or more beyond 1.5/rate or below 0.5/rate), the rate is wrong for the data: an error, not silent gaps.
+// interval beyond kGapFactor of it is a gap (the filter bridges it). With --imu-rate-hz the nominal interval
+// is 1/rate and a gap is beyond 1.5 of it; when most of the first kLearn intervals disagree with that rate
+// (half of them or more beyond 1.5/rate or below 0.5/rate), the rate is wrong for the data: an error, not
+// silent gaps.
 class ImuRate {
  public:
   static constexpr int kLearn = 20;
@@ -66,10 +67,11 @@ class ImuRate {
     if (rate_hz_ > 0 && (dt_s > 1.5 / rate_hz_ || dt_s < 0.5 / rate_hz_)) ++off_;
     if (rate_hz_ > 0 && n_ == kLearn && 2 * off_ >= kLearn) {
       char b[220];
-      std::snprintf(b, sizeof b,
-                    "--imu-rate-hz %g does not match the data: %d of its first %d intervals are outside 0.5..1.5 x "
-                    "1/%g s (shortest %.6f s, about %.0f Hz); leave --imu-rate-hz out to take the rate from the data",
-                    rate_hz_, off_, kLearn, rate_hz_, min_s_, 1.0 / min_s_);
+      std::snprintf(
+          b, sizeof b,
+          "--imu-rate-hz %g does not match the data: %d of its first %d intervals are outside 0.5..1.5 x "
+          "1/%g s (shortest %.6f s, about %.0f Hz); leave --imu-rate-hz out to take the rate from the data",
+          rate_hz_, off_, kLearn, rate_hz_, min_s_, 1.0 / min_s_);
       return b;
     }
     return std::string();
@@ -94,7 +96,7 @@ struct RunConfig {
   bool have_init = false;
   double init_lla[3] = {}, init_vel[3] = {}, init_att[3] = {};
   Outages outages;
-  bool tnr = false;  // --imu is a tetranav recording
+  bool tnr = false;   // --imu is a tetranav recording
   bool unit = false;  // --params unit: the unit's estimator (float, UnitInsParams, its front end; .tnr only)
   StillParams still;
 };
@@ -124,7 +126,9 @@ bool FillParams(const Options& o, ins::InsParams<T>* p, std::string* err) {
   if ((r = get3("bias-corr-time-s", true)) < 0) return false;
   if (r) p->gyro_bias_tau_s = p->accel_bias_tau_s = static_cast<T>(max3());
   if ((r = get3("gyro-bias-init-deg-h", false)) < 0) return false;
-  if (r) p->init_gyro_bias_radps = tn::math::Vec3<double>(v3[0], v3[1], v3[2]).cast<T>() * static_cast<T>(ins::RadpsFromDegH(1.0));
+  if (r)
+    p->init_gyro_bias_radps =
+        tn::math::Vec3<double>(v3[0], v3[1], v3[2]).cast<T>() * static_cast<T>(ins::RadpsFromDegH(1.0));
   if ((r = get3("gyro-bias-init-std-deg-h", true)) < 0) return false;
   if (r) p->init_gyro_bias_std_radps = static_cast<T>(ins::RadpsFromDegH(max3()));
   if ((r = get3("accel-bias-init-mps2", false)) < 0) return false;
@@ -165,16 +169,17 @@ bool FillScaleParams(const Options& o, ins::InsScaleParams<T>* p, std::string* e
 }
 
 // --airspeed: the true airspeed of one airspeed.txt row through the air-data library (math/air_data.hpp). The
-// logged IAS is taken as CAS (the autopilot's airspeed with its stored pitot ratio; no position-error table), the
-// static pressure and temperature are the standard atmosphere's at the barometric height (nothing better is in
-// the text set). *tas_mps = -1: below the air-data computer's minimum impact pressure (not fused). Returns "" or
-// why the row is refused.
+// logged IAS is taken as CAS (the autopilot's airspeed with its stored pitot ratio; no position-error table),
+// the static pressure and temperature are the standard atmosphere's at the barometric height (nothing better
+// is in the text set). *tas_mps = -1: below the air-data computer's minimum impact pressure (not fused).
+// Returns "" or why the row is refused.
 template <typename T>
 std::string TasFromIas(double ias_mps, double baro_h_m, T* tas_mps) {
   namespace air = tn::math::air;
   if (!(ias_mps >= 0.0) || ias_mps > 300.0) return "airspeed IAS outside [0, 300] m/s";
   const auto atm = tn::math::atmosphere::StandardAtmosphere<double>(baro_h_m);
-  if (!atm.ok()) return "barometric height outside the standard atmosphere for the airspeed's static pressure";
+  if (!atm.ok())
+    return "barometric height outside the standard atmosphere for the airspeed's static pressure";
   air::AirDataInput<double> in{};
   in.static_Pa = atm.value().pressure_Pa;
   in.diff_Pa = air::QcFromCas_Pa<double>(ias_mps);
@@ -228,12 +233,14 @@ class InsEngine {
     g.pos_std_ned_m = tn::math::Vec3<double>(ev.pos_std_m[0], ev.pos_std_m[1], ev.pos_std_m[2]).cast<T>();
     g.has_vel = ev.has_vel;
     g.vel_ned_mps = tn::math::Vec3<double>(ev.vel_ned_mps[0], ev.vel_ned_mps[1], ev.vel_ned_mps[2]).cast<T>();
-    g.vel_std_ned_mps = tn::math::Vec3<double>(ev.vel_std_mps[0], ev.vel_std_mps[1], ev.vel_std_mps[2]).cast<T>();
+    g.vel_std_ned_mps =
+        tn::math::Vec3<double>(ev.vel_std_mps[0], ev.vel_std_mps[1], ev.vel_std_mps[2]).cast<T>();
     return g;
   }
   int Setup();
   int OpenAux();
-  std::string ProcessImu(double t, tn::math::Vec3<double> dth, tn::math::Vec3<double> dv, double dt, double progress);
+  std::string ProcessImu(double t, tn::math::Vec3<double> dth, tn::math::Vec3<double> dv, double dt,
+                         double progress);
   void FillRow(InsRow* r, double t);
   // One barometric height to the filter, counted as fed (the filter counts what it refuses).
   void FeedBaro(uint64_t t_us, T height_m) {
@@ -358,23 +365,25 @@ int InsEngine<T, S, N>::OpenAux() {
 // One IMU sample (increments over the interval ending at t, body FRD): the initial state (the first sample
 // with --init-*) or a filter step, the still detector, then the output rows. Returns an error or "".
 template <typename T, int S, int N>
-std::string InsEngine<T, S, N>::ProcessImu(double t, tn::math::Vec3<double> dth, tn::math::Vec3<double> dv, double dt,
-                                        double progress) {
+std::string InsEngine<T, S, N>::ProcessImu(double t, tn::math::Vec3<double> dth, tn::math::Vec3<double> dv,
+                                           double dt, double progress) {
   Filter& filter = *filter_;
   if (cfg_.flu) {
     dth = tn::math::Vec3<double>(dth.x(), -dth.y(), -dth.z());
     dv = tn::math::Vec3<double>(dv.x(), -dv.y(), -dv.z());
   }
   if (cfg_.have_init && !inited_) {
-    tn::math::Geodetic<double> p{cfg_.init_lla[0] * kRadPerDeg, cfg_.init_lla[1] * kRadPerDeg, cfg_.init_lla[2]};
+    tn::math::Geodetic<double> p{cfg_.init_lla[0] * kRadPerDeg, cfg_.init_lla[1] * kRadPerDeg,
+                                 cfg_.init_lla[2]};
     tn::math::Euler<T> e;
     e.roll_rad = static_cast<T>(cfg_.init_att[0] * kRadPerDeg);
     e.pitch_rad = static_cast<T>(cfg_.init_att[1] * kRadPerDeg);
     e.yaw_rad = static_cast<T>(cfg_.init_att[2] * kRadPerDeg);
-    const ins::InsStatus st =
-        filter.Initialize(Us(t, t0_), p, tn::math::Vec3<double>(cfg_.init_vel[0], cfg_.init_vel[1], cfg_.init_vel[2]).cast<T>(),
-                          tn::math::QuatFromEuler<T>(e));
-    if (st != ins::InsStatus::kOk) return "--init-* state rejected by the filter (latitude or height out of range)";
+    const ins::InsStatus st = filter.Initialize(
+        Us(t, t0_), p, tn::math::Vec3<double>(cfg_.init_vel[0], cfg_.init_vel[1], cfg_.init_vel[2]).cast<T>(),
+        tn::math::QuatFromEuler<T>(e));
+    if (st != ins::InsStatus::kOk)
+      return "--init-* state rejected by the filter (latitude or height out of range)";
     inited_ = true;
     // The row at the initial time is the initial state itself.
   } else {
@@ -410,7 +419,8 @@ std::string InsEngine<T, S, N>::ProcessImu(double t, tn::math::Vec3<double> dth,
     const int pct = static_cast<int>(100.0 * progress);
     if (pct != last_pct_) {
       last_pct_ = pct;
-      std::fprintf(stderr, "\rtnav ins: [%-50.*s] %3d%%", pct / 2, "##################################################", pct);
+      std::fprintf(stderr, "\rtnav ins: [%-50.*s] %3d%%", pct / 2,
+                   "##################################################", pct);
     }
   }
   return std::string();
@@ -553,7 +563,8 @@ int InsEngine<T, S, N>::RunText() {
       std::fprintf(stderr, "tnav ins: error: %s%s\n", imu_.Where().c_str(), e.c_str());
       return 2;
     } else if (rate_.Gap(dt)) {
-      dt = rate_.nominal_s();  // a gap: the increments cover one nominal interval, the filter bridges the rest
+      dt =
+          rate_.nominal_s();  // a gap: the increments cover one nominal interval, the filter bridges the rest
     }
     first = false;
     t_prev = t;
@@ -599,9 +610,9 @@ int InsEngine<T, S, N>::RunTnr() {
       } else {
         last_regular_dt = dt;
       }
-      const std::string e =
-          ProcessImu(t, tn::math::Vec3<double>(ev.dtheta_rad[0], ev.dtheta_rad[1], ev.dtheta_rad[2]) * scale,
-                     tn::math::Vec3<double>(ev.dv_mps[0], ev.dv_mps[1], ev.dv_mps[2]) * scale, dt, tnr_.progress());
+      const std::string e = ProcessImu(
+          t, tn::math::Vec3<double>(ev.dtheta_rad[0], ev.dtheta_rad[1], ev.dtheta_rad[2]) * scale,
+          tn::math::Vec3<double>(ev.dv_mps[0], ev.dv_mps[1], ev.dv_mps[2]) * scale, dt, tnr_.progress());
       if (!e.empty()) return Fail(path + ": " + e);
     } else if (ev.kind == tn::host::TnrEvent::kGnss) {
       if (cfg_.outages.Inside(t)) {
@@ -651,7 +662,8 @@ int InsEngine<T, S, N>::RunTnrUnit() {
       // NavSystem::Air: the pressure altitude at most once per baro_period_s, once aligned.
       const auto period_us = static_cast<uint64_t>(unit_fe_.baro_period_s * T(1e6));
       const auto h = tn::math::atmosphere::PressureAltitude_m<T>(static_cast<T>(ev.static_pa));
-      if (!h.ok() || !filter.aligned() || (last_baro_us_ != 0 && ev.t_us < last_baro_us_ + period_us)) continue;
+      if (!h.ok() || !filter.aligned() || (last_baro_us_ != 0 && ev.t_us < last_baro_us_ + period_us))
+        continue;
       last_baro_us_ = ev.t_us;
       FeedBaro(ev.t_us, *h);
     }
@@ -681,9 +693,12 @@ std::string InsEngine<T, S, N>::UnitImu(const tn::host::TnrEvent& ev) {
     if (aligner_.Ready(have_gps_pos_)) {
       const T decl = tnr_.has_declination() ? static_cast<T>(tnr_.declination_rad()) : T(0);
       const tn::math::Quat<T> q = tn::math::QuatFromEuler<T>(aligner_.Attitude(decl));
-      tn::math::Geodetic<double> pos{gps_lat_deg_ * kRadPerDeg, gps_lon_deg_ * kRadPerDeg, static_cast<double>(gps_h_m_)};
-      if (!have_gps_pos_) pos = tn::math::Geodetic<double>{45.0 * kRadPerDeg, 0.0, 0.0};  // NavParams::no_gps_lat_deg
-      if (filter.Initialize(ev.t_us, pos, tn::math::Vec3<T>::Zero(), q, have_gps_pos_) == ins::InsStatus::kOk &&
+      tn::math::Geodetic<double> pos{gps_lat_deg_ * kRadPerDeg, gps_lon_deg_ * kRadPerDeg,
+                                     static_cast<double>(gps_h_m_)};
+      if (!have_gps_pos_)
+        pos = tn::math::Geodetic<double>{45.0 * kRadPerDeg, 0.0, 0.0};  // NavParams::no_gps_lat_deg
+      if (filter.Initialize(ev.t_us, pos, tn::math::Vec3<T>::Zero(), q, have_gps_pos_) ==
+              ins::InsStatus::kOk &&
           tnr_.has_declination()) {
         (void)filter.SetMagReference(static_cast<T>(tnr_.declination_rad()), static_cast<T>(tnr_.field_nt()),
                                      static_cast<T>(tnr_.incl_rad()));
@@ -760,15 +775,18 @@ void InsEngine<T, S, N>::UnitMag(const tn::host::TnrEvent& ev) {
 template <typename T, int S, int N>
 int InsEngine<T, S, N>::Finish() {
   if (tty_) std::fprintf(stderr, "\r%80s\r", "");
-  if (smooth_ && !smoothing_.Finish([this](const InsRow& r) { out_.WriteRow(r); })) return Fail(smoothing_.error());
+  if (smooth_ && !smoothing_.Finish([this](const InsRow& r) { out_.WriteRow(r); }))
+    return Fail(smoothing_.error());
   if (samples_ == 0) return Fail(cfg_.opts.at("imu") + ": no IMU samples in the selected time range");
   if ((gnss_.open || mag_.open || baro_.open || airspeed_.open) && !overlap_) {
     return Fail("the GNSS/mag/baro/airspeed files do not overlap the IMU file in time");
   }
   if (std::string oerr; !out_.Commit(&oerr)) return Fail(oerr);
   if (filter_->imu_rejected() > 0 && !cfg_.json) {
-    std::fprintf(stderr, "tnav ins: warning: %u IMU samples rejected (non-finite, or beyond %.0f rad/s or %.0f m/s^2)\n",
-                 filter_->imu_rejected(), ins::kMaxImuRate_radps, ins::kMaxImuSpecificForce_mps2);
+    std::fprintf(
+        stderr,
+        "tnav ins: warning: %u IMU samples rejected (non-finite, or beyond %.0f rad/s or %.0f m/s^2)\n",
+        filter_->imu_rejected(), ins::kMaxImuRate_radps, ins::kMaxImuSpecificForce_mps2);
   }
   return 0;
 }
@@ -809,8 +827,8 @@ void InsEngine<T, S, N>::PrintJson(double cpu_s, double wall_s) {
                   "%s\"%s\": {\"dim\": %d, \"ratio\": %.3f, \"used\": %u, \"rejected\": %u, \"resets\": %u,"
                   " \"too_late\": %u, \"buffer_full\": %u, \"nis\": %.3f, \"verdict\": \"%s\","
                   " \"noise_scale\": %.3f}",
-                  k.kind == 0 ? "" : ", ", k.name, k.dim, static_cast<double>(m.test_ratio), m.used, m.rejected,
-                  m.resets, m.too_late, m.buffer_full, static_cast<double>(m.nis_mean),
+                  k.kind == 0 ? "" : ", ", k.name, k.dim, static_cast<double>(m.test_ratio), m.used,
+                  m.rejected, m.resets, m.too_late, m.buffer_full, static_cast<double>(m.nis_mean),
                   ins::MeasVerdictName(m.verdict), static_cast<double>(m.noise_scale));
     meas_json += b;
   }
@@ -824,40 +842,44 @@ void InsEngine<T, S, N>::PrintJson(double cpu_s, double wall_s) {
                   ",\n \"scale_ppm\": {\"gyro\": [%.1f, %.1f, %.1f], \"gyro_std\": [%.1f, %.1f, %.1f],"
                   " \"accel\": [%.1f, %.1f, %.1f], \"accel_std\": [%.1f, %.1f, %.1f]}",
                   d(so.gyro_scale(0)), d(so.gyro_scale(1)), d(so.gyro_scale(2)), d(so.gyro_scale_std(0)),
-                  d(so.gyro_scale_std(1)), d(so.gyro_scale_std(2)), d(so.accel_scale(0)), d(so.accel_scale(1)),
-                  d(so.accel_scale(2)), d(so.accel_scale_std(0)), d(so.accel_scale_std(1)), d(so.accel_scale_std(2)));
+                  d(so.gyro_scale_std(1)), d(so.gyro_scale_std(2)), d(so.accel_scale(0)),
+                  d(so.accel_scale(1)), d(so.accel_scale(2)), d(so.accel_scale_std(0)),
+                  d(so.accel_scale_std(1)), d(so.accel_scale_std(2)));
     scale_json = b;
   }
   std::string air_json;  // --airspeed: the final wind and scale with their 1-sigma
   if constexpr (kAir) {
     const ins::InsAirOutput<T> ao = filter.AirOutput();
     char b[400];
-    std::snprintf(b, sizeof b,
-                  ",\n \"air\": {\"fed\": %u, \"below_min_qc\": %u, \"invalid\": %u, \"wind_n_mps\": %.3f,"
-                  " \"wind_e_mps\": %.3f, \"wind_n_std_mps\": %.3f, \"wind_e_std_mps\": %.3f,"
-                  " \"airspeed_scale\": %.5f, \"airspeed_scale_std\": %.5f, \"scale_state\": %s, \"sideslip\": %s}",
-                  airspeed_fed_, airspeed_skipped_, ao.airspeed_invalid, static_cast<double>(ao.wind_n_mps),
-                  static_cast<double>(ao.wind_e_mps), static_cast<double>(ao.wind_n_std_mps),
-                  static_cast<double>(ao.wind_e_std_mps), static_cast<double>(ao.airspeed_scale),
-                  static_cast<double>(ao.airspeed_scale_std), air_params_.use_scale ? "true" : "false",
-                  air_params_.use_sideslip ? "true" : "false");
+    std::snprintf(
+        b, sizeof b,
+        ",\n \"air\": {\"fed\": %u, \"below_min_qc\": %u, \"invalid\": %u, \"wind_n_mps\": %.3f,"
+        " \"wind_e_mps\": %.3f, \"wind_n_std_mps\": %.3f, \"wind_e_std_mps\": %.3f,"
+        " \"airspeed_scale\": %.5f, \"airspeed_scale_std\": %.5f, \"scale_state\": %s, \"sideslip\": %s}",
+        airspeed_fed_, airspeed_skipped_, ao.airspeed_invalid, static_cast<double>(ao.wind_n_mps),
+        static_cast<double>(ao.wind_e_mps), static_cast<double>(ao.wind_n_std_mps),
+        static_cast<double>(ao.wind_e_std_mps), static_cast<double>(ao.airspeed_scale),
+        static_cast<double>(ao.airspeed_scale_std), air_params_.use_scale ? "true" : "false",
+        air_params_.use_sideslip ? "true" : "false");
     air_json = b;
   }
   std::printf(
       "{\"samples\": %ld, \"rows\": %ld, \"precision\": \"%s\", \"aligned\": %s,\n"
-      " \"gnss\": {\"fed\": %u, \"outage_dropped\": %u, \"pos_used\": %u, \"pos_rejected\": %u, \"pos_resets\": %u,"
+      " \"gnss\": {\"fed\": %u, \"outage_dropped\": %u, \"pos_used\": %u, \"pos_rejected\": %u, "
+      "\"pos_resets\": %u,"
       " \"vel_used\": %u, \"vel_rejected\": %u},\n"
       " \"mag\": {\"fed\": %u, \"used\": %u, \"rejected\": %u, \"yaw_resets\": %u},\n"
       " \"baro\": {\"fed\": %u, \"used\": %u, \"rejected\": %u},\n"
       " \"nhc\": {\"used\": %u, \"rejected\": %u},\n"
       " \"still\": {\"fed\": %u, \"used\": %u, \"rejected\": %u},\n"
-      " \"imu_gaps\": %u, \"imu_rejected\": %u, \"covariance_resets\": %u, \"bias_holds\": %u, \"cpu_s\": %.3f, \"wall_s\": %.3f%s%s%s%s}\n",
+      " \"imu_gaps\": %u, \"imu_rejected\": %u, \"covariance_resets\": %u, \"bias_holds\": %u, \"cpu_s\": "
+      "%.3f, \"wall_s\": %.3f%s%s%s%s}\n",
       samples_, written_, sizeof(T) == 4 ? "float" : "double", filter.aligned() ? "true" : "false", gnss_fed_,
-      gnss_dropped_outage_, gp.used, gp.rejected, gp.resets, gv.used, gv.rejected, mag_fed_, mm.used, mm.rejected,
-      mm.resets, baro_fed_, bb.used, bb.rejected, nh.used, nh.rejected, still_fed_,
+      gnss_dropped_outage_, gp.used, gp.rejected, gp.resets, gv.used, gv.rejected, mag_fed_, mm.used,
+      mm.rejected, mm.resets, baro_fed_, bb.used, bb.rejected, nh.used, nh.rejected, still_fed_,
       filter.stats(ins::kMeasStill).used, filter.stats(ins::kMeasStill).rejected, filter.imu_gaps(),
-      filter.imu_rejected(), filter.covariance_resets(), filter.bias_holds(), cpu_s, wall_s, meas_json.c_str(), scale_json.c_str(),
-      air_json.c_str(), smooth_json.c_str());
+      filter.imu_rejected(), filter.covariance_resets(), filter.bias_holds(), cpu_s, wall_s,
+      meas_json.c_str(), scale_json.c_str(), air_json.c_str(), smooth_json.c_str());
 }
 
 template <typename T, int S = ins::kNumStates, int N = ins::kImuBufferSize>

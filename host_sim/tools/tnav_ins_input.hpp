@@ -1,6 +1,6 @@
 // The text inputs of `tnav ins` (tnav_ins.cpp, tnav_ins_broad.cpp): the numeric row parser of the IMU, GNSS,
-// magnetometer, barometer, outage and solution files, the time limits every row is held to, and the strict JSON
-// reader of --config with the type of every key. Kept apart from the tool so that the fuzzer
+// magnetometer, barometer, outage and solution files, the time limits every row is held to, and the strict
+// JSON reader of --config with the type of every key. Kept apart from the tool so that the fuzzer
 // (tests/fuzz/fuzz_csv.cpp) compiles it alone. Numbers follow the one rule of every tnav tool
 // (csv::ParseDecimal: no hex, no inf or nan, nothing after the number).
 #pragma once
@@ -20,8 +20,8 @@ namespace tn::host::tools::ins_input {
 /// microsecond still resolves at this magnitude in double (ulp 2e-6 s).
 inline constexpr double kMaxAbsTime_s = 1e10;
 /// Longest interval between two IMU samples (s). A longer gap is bridged by the filter in 0.5 s predictions
-/// (math/ins/ins_filter_core_impl.hpp FilterStep), so a time like 2e13 s would run practically forever; one hour is
-/// 7200 predictions (milliseconds).
+/// (math/ins/ins_filter_core_impl.hpp FilterStep), so a time like 2e13 s would run practically forever; one
+/// hour is 7200 predictions (milliseconds).
 inline constexpr double kMaxImuStep_s = 3600.0;
 /// Largest --config file (bytes): a config is a few dozen keys.
 inline constexpr std::size_t kMaxConfigBytes = 1u << 20;
@@ -32,8 +32,11 @@ enum class RowStatus { kData, kSkip, kBad };
 /// One line of a numeric text file: cells separated by blanks or commas; a blank line or a '#' or '%' comment
 /// is kSkip. kData fills *v with every cell; kBad sets *why ("not a finite number 'x'"). With `allow_nan` a
 /// cell "nan", "NaN" or "-nan" (a solution row before alignment) is read as NaN.
-inline RowStatus ParseRow(const std::string& line, std::vector<double>* v, std::string* why, bool allow_nan = false) {
-  const auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f'; };
+inline RowStatus ParseRow(const std::string& line, std::vector<double>* v, std::string* why,
+                          bool allow_nan = false) {
+  const auto blank = [](char c) {
+    return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f';
+  };
   std::size_t i = 0;
   while (i < line.size() && blank(line[i])) ++i;
   if (i == line.size() || line[i] == '#' || line[i] == '%') return RowStatus::kSkip;
@@ -66,7 +69,8 @@ inline std::string CheckTime(double t_s) {
   return b;
 }
 
-/// The check of one IMU interval: "" or why the step from `t_prev_s` to `t_s` is refused (above kMaxImuStep_s).
+/// The check of one IMU interval: "" or why the step from `t_prev_s` to `t_s` is refused (above
+/// kMaxImuStep_s).
 inline std::string CheckImuStep(double t_prev_s, double t_s) {
   if (t_s - t_prev_s <= kMaxImuStep_s) return "";
   char b[160];
@@ -91,19 +95,44 @@ struct OptionSpec {
 };
 
 inline constexpr OptionSpec kOptions[] = {
-    {"imu", Kind::kText}, {"gnss", Kind::kText}, {"mag", Kind::kText}, {"baro", Kind::kText}, {"out", Kind::kText},
-    {"imu-format", Kind::kText}, {"imu-frame", Kind::kText}, {"imu-rate-hz", Kind::kNumber},
-    {"arw-deg-rt-h", Kind::kNumbers}, {"vrw-mps-rt-h", Kind::kNumbers}, {"gyro-bias-std-deg-h", Kind::kNumbers},
-    {"accel-bias-std-mgal", Kind::kNumbers}, {"bias-corr-time-s", Kind::kNumbers},
-    {"gyro-bias-init-deg-h", Kind::kTriple}, {"gyro-bias-init-std-deg-h", Kind::kNumbers},
-    {"accel-bias-init-mps2", Kind::kTriple}, {"accel-bias-init-std-mgal", Kind::kNumbers},
-    {"lever-arm-m", Kind::kTriple}, {"init-lla-deg-m", Kind::kTriple}, {"init-vel-ned-mps", Kind::kTriple},
-    {"init-att-deg", Kind::kTriple}, {"start-s", Kind::kNumber}, {"end-s", Kind::kNumber},
-    {"gnss-outages", Kind::kText}, {"config", Kind::kText}, {"json", Kind::kSwitch}, {"float", Kind::kSwitch},
-    {"nhc", Kind::kSwitch}, {"no-still", Kind::kSwitch}, {"scale-factors", Kind::kSwitch},
-    {"gyro-scale-init-std-ppm", Kind::kNumber}, {"accel-scale-init-std-ppm", Kind::kNumber},
-    {"smooth", Kind::kSwitch}, {"log", Kind::kText}, {"params", Kind::kText}, {"airspeed", Kind::kText},
-    {"airspeed-scale-state", Kind::kSwitch}, {"sideslip", Kind::kSwitch},
+    {"imu", Kind::kText},
+    {"gnss", Kind::kText},
+    {"mag", Kind::kText},
+    {"baro", Kind::kText},
+    {"out", Kind::kText},
+    {"imu-format", Kind::kText},
+    {"imu-frame", Kind::kText},
+    {"imu-rate-hz", Kind::kNumber},
+    {"arw-deg-rt-h", Kind::kNumbers},
+    {"vrw-mps-rt-h", Kind::kNumbers},
+    {"gyro-bias-std-deg-h", Kind::kNumbers},
+    {"accel-bias-std-mgal", Kind::kNumbers},
+    {"bias-corr-time-s", Kind::kNumbers},
+    {"gyro-bias-init-deg-h", Kind::kTriple},
+    {"gyro-bias-init-std-deg-h", Kind::kNumbers},
+    {"accel-bias-init-mps2", Kind::kTriple},
+    {"accel-bias-init-std-mgal", Kind::kNumbers},
+    {"lever-arm-m", Kind::kTriple},
+    {"init-lla-deg-m", Kind::kTriple},
+    {"init-vel-ned-mps", Kind::kTriple},
+    {"init-att-deg", Kind::kTriple},
+    {"start-s", Kind::kNumber},
+    {"end-s", Kind::kNumber},
+    {"gnss-outages", Kind::kText},
+    {"config", Kind::kText},
+    {"json", Kind::kSwitch},
+    {"float", Kind::kSwitch},
+    {"nhc", Kind::kSwitch},
+    {"no-still", Kind::kSwitch},
+    {"scale-factors", Kind::kSwitch},
+    {"gyro-scale-init-std-ppm", Kind::kNumber},
+    {"accel-scale-init-std-ppm", Kind::kNumber},
+    {"smooth", Kind::kSwitch},
+    {"log", Kind::kText},
+    {"params", Kind::kText},
+    {"airspeed", Kind::kText},
+    {"airspeed-scale-state", Kind::kSwitch},
+    {"sideslip", Kind::kSwitch},
 };
 
 inline const OptionSpec* FindOption(const std::string& name) {
@@ -116,7 +145,7 @@ inline const OptionSpec* FindOption(const std::string& name) {
 /// One key of a --config file: `flag` is the option's name ('_' written as '-'), `value` its command-line
 /// spelling (a number as written, three numbers as "a,b,c", a string's text, a switch "true" or "false").
 struct ConfigEntry {
-  std::string key;   // as written in the file
+  std::string key;  // as written in the file
   std::string flag;
   std::string value;
 };
@@ -147,7 +176,8 @@ class JsonReader {
         if (e.flag == "config") return Fail("'config': a config cannot name another config");
         for (const ConfigEntry& prev : *out) {
           if (prev.flag == e.flag) {
-            return Fail("duplicate key '" + e.key + "'" + (prev.key != e.key ? " (also given as '" + prev.key + "')" : ""));
+            return Fail("duplicate key '" + e.key + "'" +
+                        (prev.key != e.key ? " (also given as '" + prev.key + "')" : ""));
           }
         }
         Skip();
@@ -216,14 +246,30 @@ class JsonReader {
       }
       const char e = i_ < s_.size() ? s_[i_++] : '\0';
       switch (e) {
-        case '"': out->push_back('"'); break;
-        case '\\': out->push_back('\\'); break;
-        case '/': out->push_back('/'); break;
-        case 'b': out->push_back('\b'); break;
-        case 'f': out->push_back('\f'); break;
-        case 'n': out->push_back('\n'); break;
-        case 'r': out->push_back('\r'); break;
-        case 't': out->push_back('\t'); break;
+        case '"':
+          out->push_back('"');
+          break;
+        case '\\':
+          out->push_back('\\');
+          break;
+        case '/':
+          out->push_back('/');
+          break;
+        case 'b':
+          out->push_back('\b');
+          break;
+        case 'f':
+          out->push_back('\f');
+          break;
+        case 'n':
+          out->push_back('\n');
+          break;
+        case 'r':
+          out->push_back('\r');
+          break;
+        case 't':
+          out->push_back('\t');
+          break;
         case 'u': {
           unsigned u = 0;
           if (!Hex4(&u)) return Fail("bad \\u escape in a string");
@@ -281,7 +327,8 @@ class JsonReader {
     }
     out->assign(s_, b, i_ - b);
     double x = 0;
-    if (!csv::ParseDecimal(out->c_str(), &x)) return Fail("'" + key + "': number " + *out + " is out of range");
+    if (!csv::ParseDecimal(out->c_str(), &x))
+      return Fail("'" + key + "': number " + *out + " is out of range");
     const char n = Peek();
     if (n != ',' && n != '}' && n != ']' && n != ' ' && n != '\t' && n != '\n' && n != '\r' && n != '\0') {
       return Fail("'" + key + "': not a JSON number");
@@ -291,16 +338,31 @@ class JsonReader {
   // What the value at i_ is, for messages.
   std::string WhatIsHere() const {
     switch (Peek()) {
-      case '"': return "a string";
-      case '[': return "an array";
-      case '{': return "an object";
+      case '"':
+        return "a string";
+      case '[':
+        return "an array";
+      case '{':
+        return "an object";
       case 't':
-      case 'f': return "a boolean";
-      case 'n': return "null";
+      case 'f':
+        return "a boolean";
+      case 'n':
+        return "null";
       case '-':
-      case '0': case '1': case '2': case '3': case '4': case '5': case '6': case '7': case '8': case '9':
+      case '0':
+      case '1':
+      case '2':
+      case '3':
+      case '4':
+      case '5':
+      case '6':
+      case '7':
+      case '8':
+      case '9':
         return "a number";
-      default: return "a JSON value";
+      default:
+        return "a JSON value";
     }
   }
   bool Literal(const char* word) {
@@ -348,7 +410,8 @@ class JsonReader {
           Skip();
           std::string x;
           if (!(Peek() == '-' || (Peek() >= '0' && Peek() <= '9'))) {
-            return Fail("'" + key + "' takes " + want + "; element " + std::to_string(n + 1) + " is " + WhatIsHere());
+            return Fail("'" + key + "' takes " + want + "; element " + std::to_string(n + 1) + " is " +
+                        WhatIsHere());
           }
           if (!Number(key, &x)) return false;
           if (n++ > 0) out->push_back(',');
@@ -389,7 +452,8 @@ inline bool ParseConfig(const std::string& text, const std::string& path, std::v
 }
 
 /// Reads and parses a --config file (at most kMaxConfigBytes, lines of at most 64 KiB; host_io.hpp's input
-/// rules). False with *err ("config: cannot open 'x': No such file or directory", "x:3: duplicate key 'nhc'").
+/// rules). False with *err ("config: cannot open 'x': No such file or directory", "x:3: duplicate key
+/// 'nhc'").
 inline bool ReadConfigFile(const std::string& path, std::vector<ConfigEntry>* out, std::string* err) {
   std::string e;
   std::FILE* f = OpenInput(path, e);

@@ -1,6 +1,6 @@
 // tnav ins, loading: the option values and the text readers (IMU, GNSS, magnetometer, barometer, outage
-// windows). Streaming: one row at a time, bounded lines (host_sim/host_io.hpp); every bad row names its file and
-// line. The engine (tnav_ins_engine.hpp) reads through these; the outputs are tnav_ins_write.hpp's.
+// windows). Streaming: one row at a time, bounded lines (host_sim/host_io.hpp); every bad row names its file
+// and line. The engine (tnav_ins_engine.hpp) reads through these; the outputs are tnav_ins_write.hpp's.
 #pragma once
 
 #include <sys/stat.h>
@@ -54,7 +54,6 @@ inline bool ParseList(const std::string& s, int n, double* out, bool allow_scala
   return false;
 }
 
-
 // ------------------------------------------------------------------------------------------------ text input
 // Streams a whitespace/comma separated numeric text file (host_io.hpp's input rules and bounded lines),
 // checking column counts and finiteness (input::ParseRow) and each row's time (input::CheckTime).
@@ -64,8 +63,8 @@ class TableReader {
   TableReader(const TableReader&) = delete;
   TableReader& operator=(const TableReader&) = delete;
   ~TableReader() { tn::host::CloseInput(f_); }
-  /// Opens `path`; false with *err ("IMU: cannot open 'x': No such file or directory", "IMU: 'x' is a directory,
-  /// not a file").
+  /// Opens `path`; false with *err ("IMU: cannot open 'x': No such file or directory", "IMU: 'x' is a
+  /// directory, not a file").
   bool Open(const std::string& path, const char* what, std::string* err, bool allow_nan = false) {
     path_ = path;
     what_ = what;
@@ -104,9 +103,7 @@ class TableReader {
   std::string Where() const { return path_ + ":" + std::to_string(lines_.line_no()) + ": "; }
   const std::string& error() const { return error_; }
   void set_error(const std::string& e) { error_ = Where() + e; }
-  double progress() const {
-    return size_ > 0 ? static_cast<double>(lines_.bytes()) / size_ : 0.0;
-  }
+  double progress() const { return size_ > 0 ? static_cast<double>(lines_.bytes()) / size_ : 0.0; }
   const char* what() const { return what_; }
 
  private:
@@ -132,8 +129,8 @@ struct AuxStream {
     if (!reader.Next(&row)) return reader.error().empty();
     if (static_cast<int>(row.size()) != cols_a && static_cast<int>(row.size()) != cols_b) {
       reader.set_error("expected " + std::to_string(cols_a) +
-                       (cols_b != cols_a ? " or " + std::to_string(cols_b) : std::string()) + " columns, got " +
-                       std::to_string(row.size()));
+                       (cols_b != cols_a ? " or " + std::to_string(cols_b) : std::string()) +
+                       " columns, got " + std::to_string(row.size()));
       return false;
     }
     if (!(row[0] > last_t)) {
@@ -173,6 +170,5 @@ inline bool ReadOutages(const std::string& path, Outages* o, std::string* err) {
   }
   return true;
 }
-
 
 }  // namespace tn::host::tools::ins_io

@@ -1,8 +1,9 @@
 // tnav ins --smooth: the forward filter's rows and smoother nodes kept in scratch files, the backward
 // Rauch-Tung-Striebel pass over the nodes (math/ins/ins_smoother.hpp), then the rows corrected in time order
 // (docs/estimator.md, "Smoother"). Memory does not grow with the file's length: two nodes and one row at a
-// time; the scratch files (in $TMPDIR, else /tmp; unlinked as soon as they are open, so nothing is left behind
-// even after a crash) take about 6.7 kB per node (12.4 kB with --scale-factors) and 304 bytes per IMU sample.
+// time; the scratch files (in $TMPDIR, else /tmp; unlinked as soon as they are open, so nothing is left
+// behind even after a crash) take about 6.7 kB per node (12.4 kB with --scale-factors) and 304 bytes per IMU
+// sample.
 #pragma once
 
 #include <stdlib.h>  // mkstemp
@@ -108,7 +109,8 @@ class RecordFile {
     return true;
   }
   bool Read(uint64_t i, Rec* r) {
-    if (f_ == nullptr || i >= count_ || std::fseek(f_, static_cast<long>(i * sizeof(Rec)), SEEK_SET) != 0) return false;
+    if (f_ == nullptr || i >= count_ || std::fseek(f_, static_cast<long>(i * sizeof(Rec)), SEEK_SET) != 0)
+      return false;
     return std::fread(r, sizeof(Rec), 1, f_) == 1;
   }
   bool Rewind() { return f_ != nullptr && std::fseek(f_, 0, SEEK_SET) == 0; }
@@ -141,12 +143,15 @@ class InsSmoothing {
     return true;
   }
   tn::math::ins::SmootherTap<double, S>* tap() { return &tap_; }
-  bool AddRow(const InsRow& r) { return rows_.Append(r) || Fail("--smooth: cannot write the scratch file (disk full?)"); }
+  bool AddRow(const InsRow& r) {
+    return rows_.Append(r) || Fail("--smooth: cannot write the scratch file (disk full?)");
+  }
   uint64_t nodes() const { return nodes_.count(); }
   uint64_t cuts() const { return cuts_; }
   const std::string& error() const { return err_; }
 
-  /// Backward pass, then the rows in order through write(const InsRow&). False (error()) on a scratch I/O error.
+  /// Backward pass, then the rows in order through write(const InsRow&). False (error()) on a scratch I/O
+  /// error.
   template <typename Write>
   bool Finish(Write&& write) {
     if (!err_.empty()) return false;
@@ -156,12 +161,14 @@ class InsSmoothing {
       Smoothed s_next;
       if (!nodes_.Read(n - 1, &next)) return Fail("--smooth: cannot read the scratch file");
       s_next = tn::math::ins::RtsEnd(next);
-      if (!smoothed_.Write(n - 1, tn::math::ins::PointOf(s_next))) return Fail("--smooth: cannot write the scratch file");
+      if (!smoothed_.Write(n - 1, tn::math::ins::PointOf(s_next)))
+        return Fail("--smooth: cannot write the scratch file");
       for (uint64_t i = n - 1; i-- > 0;) {
         if (!nodes_.Read(i, &cur)) return Fail("--smooth: cannot read the scratch file");
         Smoothed s_cur;
         if (!tn::math::ins::RtsStep(cur, next, s_next, &s_cur)) ++cuts_;
-        if (!smoothed_.Write(i, tn::math::ins::PointOf(s_cur))) return Fail("--smooth: cannot write the scratch file");
+        if (!smoothed_.Write(i, tn::math::ins::PointOf(s_cur)))
+          return Fail("--smooth: cannot write the scratch file");
         next = cur;
         s_next = s_cur;
       }

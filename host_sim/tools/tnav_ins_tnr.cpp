@@ -28,7 +28,9 @@ constexpr std::uint64_t kGpsCycleGapUs = 150000;  // NavParams::gps_cycle_gap_us
 using Vec3d = Eigen::Vector3d;
 
 // Horizontal/vertical 1-sigma of a fix as the unit's filter takes it (nav_system.cpp).
-double SigmaH(const drivers::nmea::Fix& f) { return 1.5 * (f.has_hdop && f.hdop > 0.5f ? static_cast<double>(f.hdop) : 1.5); }
+double SigmaH(const drivers::nmea::Fix& f) {
+  return 1.5 * (f.has_hdop && f.hdop > 0.5f ? static_cast<double>(f.hdop) : 1.5);
+}
 
 bool UsableFix(const drivers::nmea::Fix& f) {
   return f.has_position && f.has_alt &&
@@ -84,8 +86,9 @@ struct TnrInsSource::Impl {
     std::uint64_t t_us = first_us >= kGpsLagUs ? first_us - kGpsLagUs : 0;
     if (!unit && f.time.valid && last_date.valid && header.start_unix_s != 0) {
       // The fix's own UTC on the recording clock, when it is consistent with the arrival (0..1 s before it).
-      const std::int64_t unix_ms = math::DaysFromCivil(last_date.year, last_date.month, last_date.day) * 86400000 +
-                                   static_cast<std::int64_t>(f.time.ms);
+      const std::int64_t unix_ms =
+          math::DaysFromCivil(last_date.year, last_date.month, last_date.day) * 86400000 +
+          static_cast<std::int64_t>(f.time.ms);
       const std::int64_t rel_us = (unix_ms - static_cast<std::int64_t>(header.start_unix_s) * 1000) * 1000;
       if (rel_us >= 0 && static_cast<std::uint64_t>(rel_us) <= first_us &&
           first_us - static_cast<std::uint64_t>(rel_us) <= 1000000) {
@@ -164,10 +167,12 @@ struct TnrInsSource::Impl {
     }
     std::array<Vec3d, 4> arr;
     for (int i = 0; i < 4; ++i) {
-      arr[static_cast<std::size_t>(i)] = Vec3d(array.values[3 * i], array.values[3 * i + 1], array.values[3 * i + 2]);
+      arr[static_cast<std::size_t>(i)] =
+          Vec3d(array.values[3 * i], array.values[3 * i + 1], array.values[3 * i + 2]);
     }
-    const double dt = have_prev && array.t_us > prev_t_us ? static_cast<double>(array.t_us - prev_t_us) * 1e-6
-                                                          : (header.accel_rate_hz > 0 ? 1.0 / header.accel_rate_hz : 0.005);
+    const double dt = have_prev && array.t_us > prev_t_us
+                          ? static_cast<double>(array.t_us - prev_t_us) * 1e-6
+                          : (header.accel_rate_hz > 0 ? 1.0 / header.accel_rate_hz : 0.005);
     const auto r = imu.Update(arr, Vec3d(gyro[0], gyro[1], gyro[2]), dt);
     if (!r.ok()) {
       ++st->decode_errors;
@@ -198,13 +203,15 @@ struct TnrInsSource::Impl {
   void DecodeArrayUnit(TnrStats* st) {
     std::array<Eigen::Vector3f, 4> arr;
     for (int i = 0; i < 4; ++i) {
-      arr[static_cast<std::size_t>(i)] = Eigen::Vector3f(array.values[3 * i], array.values[3 * i + 1], array.values[3 * i + 2]);
+      arr[static_cast<std::size_t>(i)] =
+          Eigen::Vector3f(array.values[3 * i], array.values[3 * i + 1], array.values[3 * i + 2]);
     }
     float dt = 0.005f;
     if (have_unit_decode && array.t_us > last_unit_decode_us) {
       dt = static_cast<float>(array.t_us - last_unit_decode_us) * 1e-6f;
     }
-    const Eigen::Vector3f g(static_cast<float>(gyro[0]), static_cast<float>(gyro[1]), static_cast<float>(gyro[2]));
+    const Eigen::Vector3f g(static_cast<float>(gyro[0]), static_cast<float>(gyro[1]),
+                            static_cast<float>(gyro[2]));
     const auto r = imu_unit.Update(arr, g, dt);
     if (!r.ok()) {
       ++st->decode_errors;
@@ -246,7 +253,8 @@ struct TnrInsSource::Impl {
     if (reader.stats().segments > 1) {
       char buf[64];
       std::snprintf(buf, sizeof buf, " (byte %llu)", static_cast<unsigned long long>(reader.frame_offset()));
-      error = path + buf + ": a second recording starts here (a further header or a sensor's time going back)";
+      error =
+          path + buf + ": a second recording starts here (a further header or a sensor's time going back)";
       return false;
     }
     if (fr.t_us > horizon_us) horizon_us = fr.t_us;
@@ -351,7 +359,7 @@ bool TnrInsSource::Open(const std::string& path, std::string& error) {
     const auto positions_f = math::CubeArrayPositions<float>(h.array_cube_side_m);
     const auto array_f = math::AccelArrayDecoder<float, 4>::Create(positions_f);
     const std::array<Eigen::Vector3f, 3> axes_f = {Eigen::Vector3f(1, 0, 0), Eigen::Vector3f(0, 1, 0),
-                                                     Eigen::Vector3f(0, 0, 1)};
+                                                   Eigen::Vector3f(0, 0, 1)};
     const auto gyros_f = math::Imu6<float>::Create(axes_f);
     if (!array_f.ok() || !gyros_f.ok()) {
       error = path + ": cannot build the array decoder for this header";
@@ -426,7 +434,8 @@ bool TnrInsSource::Next(TnrEvent* e, std::string* error) {
     }
     if (d.eof) {
       if (d.imu_q.empty() && d.aux_q.empty()) {
-        stats_.damaged_frames = d.reader.stats().crc_errors + d.reader.stats().bad_length + d.reader.stats().truncated;
+        stats_.damaged_frames =
+            d.reader.stats().crc_errors + d.reader.stats().bad_length + d.reader.stats().truncated;
         error->clear();
         return false;
       }
@@ -442,8 +451,9 @@ bool TnrInsSource::Next(TnrEvent* e, std::string* error) {
 }
 
 double TnrInsSource::progress() const {
-  return impl_->file_size > 0 ? static_cast<double>(impl_->reader.frame_offset()) / static_cast<double>(impl_->file_size)
-                              : 0.0;
+  return impl_->file_size > 0
+             ? static_cast<double>(impl_->reader.frame_offset()) / static_cast<double>(impl_->file_size)
+             : 0.0;
 }
 
 }  // namespace tn::host

@@ -27,28 +27,28 @@ namespace tn::host {
 
 struct TnrEvent {
   enum Kind { kImu, kGnss, kMag, kBaro } kind = kImu;
-  std::uint64_t t_us = 0;   // time of validity, recording clock
+  std::uint64_t t_us = 0;                               // time of validity, recording clock
   double dtheta_rad[3] = {}, dv_mps[3] = {}, dt_s = 0;  // kImu: increments over (t - dt, t], body FRD
-  double lat_deg = 0, lon_deg = 0, h_m = 0;              // kGnss: antenna, ellipsoidal height
+  double lat_deg = 0, lon_deg = 0, h_m = 0;             // kGnss: antenna, ellipsoidal height
   double pos_std_m[3] = {};
   bool has_vel = false;
   double vel_ned_mps[3] = {}, vel_std_mps[3] = {};
-  double mag_ut[3] = {};    // kMag, body
-  double baro_h_m = 0;      // kBaro, pressure altitude
+  double mag_ut[3] = {};  // kMag, body
+  double baro_h_m = 0;    // kBaro, pressure altitude
   // The unit's view (SetUnitMode): what NavSystem sees of the same frames, in its precision.
   float f_body_mps2[3] = {}, omega_body_radps[3] = {};  // kImu: the float decode's point samples at t
-  float mag_nt[3] = {};                                  // kMag, body
-  float static_pa = 0;                                   // kBaro
-  std::uint64_t arrival_us = 0;                          // kGnss: when the fix's cycle closed
-  float speed_mps = 0;                                   // kGnss: RMC ground speed (0 without one)
+  float mag_nt[3] = {};                                 // kMag, body
+  float static_pa = 0;                                  // kBaro
+  std::uint64_t arrival_us = 0;                         // kGnss: when the fix's cycle closed
+  float speed_mps = 0;                                  // kGnss: RMC ground speed (0 without one)
 };
 
 struct TnrStats {
   std::uint64_t imu = 0, gnss = 0, mag = 0, baro = 0;
-  std::uint64_t nmea_bad = 0;       // sentences drivers/nmea refused (checksum, fields)
-  std::uint64_t no_fix_cycles = 0;  // cycles without a usable 2D/3D position
-  std::uint64_t decode_errors = 0;  // array samples the decoder refused
-  std::uint32_t damaged_frames = 0; // skipped by the tolerant reader (CRC, length, truncation)
+  std::uint64_t nmea_bad = 0;        // sentences drivers/nmea refused (checksum, fields)
+  std::uint64_t no_fix_cycles = 0;   // cycles without a usable 2D/3D position
+  std::uint64_t decode_errors = 0;   // array samples the decoder refused
+  std::uint32_t damaged_frames = 0;  // skipped by the tolerant reader (CRC, length, truncation)
 };
 
 class TnrInsSource {
@@ -63,8 +63,8 @@ class TnrInsSource {
   /// where the WMM2025 declination is evaluated. False with `error` (names the file).
   bool Open(const std::string& path, std::string& error);
   /// Before Open: the unit's view of the recording (NavSystem's rules): the float decode (kImu point samples
-  /// in f_body_mps2/omega_body_radps), the fix's time of validity as the first sentence of its cycle minus the
-  /// receiver's lag (not its UTC), the vertical velocity sigma 10 m/s, the raw field in nT and the static
+  /// in f_body_mps2/omega_body_radps), the fix's time of validity as the first sentence of its cycle minus
+  /// the receiver's lag (not its UTC), the vertical velocity sigma 10 m/s, the raw field in nT and the static
   /// pressure. The WMM2025 field at the first fix also gives its strength and dip (field_nt, incl_rad).
   void SetUnitMode(bool unit) { unit_ = unit; }
   double field_nt() const { return field_nt_; }

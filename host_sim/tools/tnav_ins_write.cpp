@@ -44,10 +44,14 @@ void AppendFixed(std::string* out, double v, int decimals) {
 bool InsOutputFiles::Open(const std::string& path, bool scale, bool air, std::string* err) {
   scale_ = scale;
   air_ = air;
-  if (!nav_.Open(path, *err) || !std_.Open(path + ".std", *err) || !err_.Open(path + ".err", *err)) return false;
-  std::fprintf(nav_.get(), "# week t_s lat_deg lon_deg h_m vN_mps vE_mps vD_mps roll_deg pitch_deg yaw_deg\n");
-  std::fprintf(std_.get(), "# week t_s sN_m sE_m sD_m svN_mps svE_mps svD_mps sroll_deg spitch_deg syaw_deg\n");
-  std::fprintf(err_.get(), "# week t_s bgx_deg_h bgy_deg_h bgz_deg_h bax_mgal bay_mgal baz_mgal baro_bias_m%s\n",
+  if (!nav_.Open(path, *err) || !std_.Open(path + ".std", *err) || !err_.Open(path + ".err", *err))
+    return false;
+  std::fprintf(nav_.get(),
+               "# week t_s lat_deg lon_deg h_m vN_mps vE_mps vD_mps roll_deg pitch_deg yaw_deg\n");
+  std::fprintf(std_.get(),
+               "# week t_s sN_m sE_m sD_m svN_mps svE_mps svD_mps sroll_deg spitch_deg syaw_deg\n");
+  std::fprintf(err_.get(),
+               "# week t_s bgx_deg_h bgy_deg_h bgz_deg_h bax_mgal bay_mgal baz_mgal baro_bias_m%s\n",
                scale ? " sgx_ppm sgy_ppm sgz_ppm sax_ppm say_ppm saz_ppm"
                      : (air ? " wind_n_mps wind_e_mps airspeed_scale" : ""));
   return true;
@@ -96,6 +100,8 @@ void InsOutputFiles::WriteRow(const InsRow& r) {
   std::fputs(line.c_str(), err_.get());
 }
 
-bool InsOutputFiles::Commit(std::string* err) { return nav_.Commit(*err) && std_.Commit(*err) && err_.Commit(*err); }
+bool InsOutputFiles::Commit(std::string* err) {
+  return nav_.Commit(*err) && std_.Commit(*err) && err_.Commit(*err);
+}
 
 }  // namespace tn::host::tools::ins_io

@@ -1,6 +1,6 @@
-// tnav ins, writing: the solution files (FILE.nav, FILE.nav.std, FILE.nav.err), written beside their names and
-// renamed into place only when the whole run succeeded (host_sim/host_io.hpp OutputFile): bad input never leaves
-// a partial solution over a good one. The `--json` summary is the engine's (tnav_ins_engine.hpp).
+// tnav ins, writing: the solution files (FILE.nav, FILE.nav.std, FILE.nav.err), written beside their names
+// and renamed into place only when the whole run succeeded (host_sim/host_io.hpp OutputFile): bad input never
+// leaves a partial solution over a good one. The `--json` summary is the engine's (tnav_ins_engine.hpp).
 #pragma once
 
 #include <cstdio>
@@ -17,9 +17,9 @@ void AppendFixed(std::string* out, double v, int decimals);
 /// The three output files of one run.
 class InsOutputFiles {
  public:
-  /// Opens PATH, PATH.std and PATH.err (temporaries beside them) and writes their header lines; `scale` adds the
-  /// scale-factor columns to PATH.err, `air` the wind and airspeed-scale columns. False with *err when a file
-  /// cannot be created.
+  /// Opens PATH, PATH.std and PATH.err (temporaries beside them) and writes their header lines; `scale` adds
+  /// the scale-factor columns to PATH.err, `air` the wind and airspeed-scale columns. False with *err when a
+  /// file cannot be created.
   bool Open(const std::string& path, bool scale, bool air, std::string* err);
   /// One row in each file (an unaligned row: NaN states in PATH only, as before alignment).
   void WriteRow(const InsRow& r);

@@ -25,15 +25,18 @@ constexpr const char* kUsage =
     "usage: tnav log info FILE.tnr|FLIGHT [--json]\n"
     "       tnav log import FLIGHT OUTDIR [--imu N] [--mag N] [--baro N]\n"
     "                                    (an ArduPilot DataFlash .bin/.log -> the text set of tnav ins:\n"
-    "                                    imu.txt gnss.txt mag.txt baro.txt airspeed.txt reference.nav meta.json)\n"
+    "                                    imu.txt gnss.txt mag.txt baro.txt airspeed.txt reference.nav "
+    "meta.json)\n"
     "       tnav log convert IN OUT      (IN .tnr -> OUT .csv, or IN .csv -> OUT .tnr)\n"
     "       tnav log synth OUT.tnr [--duration-s S (0 < S <= 3600)] [--seed N] [--truth TRUTH.csv]\n"
     "                      [--gps-noise-m M]\n"
     "                      [--gps-outage-s START END]\n"
     "                                    (synthetic demo recording from a closed-form trajectory; no GPS\n"
     "                                    sentences from START to END s: an outage)\n"
-    "Reads tetranav recordings (docs/formats.md) as a stream; damaged frames are skipped and counted, a header\n"
-    "with one or two flipped bits is repaired, a file holding several recordings is shown (info) and refused\n"
+    "Reads tetranav recordings (docs/formats.md) as a stream; damaged frames are skipped and counted, a "
+    "header\n"
+    "with one or two flipped bits is repaired, a file holding several recordings is shown (info) and "
+    "refused\n"
     "by tetranav-sim --replay (as is one whose time runs beyond 30 days or stops for over an hour: info\n"
     "warns). A bad CSV is rejected at its first bad line (the output is not written).\n"
     "A flight log (FLIGHT) is told by its content, not its name; damaged parts are skipped, counted and the\n"
@@ -90,26 +93,29 @@ int Info(const std::string& path, bool json) {
   const auto& s = reader.stats();
   const std::string desc(h.description, strnlen(h.description, sizeof h.description));
   if (json) {
-    std::printf("{\"version\":%u,\"sensor_set\":%u,\"array_sensor_count\":%u,\"array_cube_side_m\":%.6g,"
-                "\"accel_rate_hz\":%u,\"gyro_rate_hz\":%u,\"mag_rate_hz\":%u,\"air_rate_hz\":%u,\"gps_baud\":%u,"
-                "\"calibration_id\":%u,\"description\":%s,\"header_bits_repaired\":%d,\"t_start_s\":%.6f,"
-                "\"t_end_s\":%.6f,\"frames\":{",
-                h.version, h.sensor_set, h.array_sensor_count, static_cast<double>(h.array_cube_side_m),
-                h.accel_rate_hz, h.gyro_rate_hz, h.mag_rate_hz, h.air_rate_hz, h.gps_baud, h.calibration_id,
-                JsonString(desc).c_str(), reader.header_bits_repaired(), t0, t1);
+    std::printf(
+        "{\"version\":%u,\"sensor_set\":%u,\"array_sensor_count\":%u,\"array_cube_side_m\":%.6g,"
+        "\"accel_rate_hz\":%u,\"gyro_rate_hz\":%u,\"mag_rate_hz\":%u,\"air_rate_hz\":%u,\"gps_baud\":%u,"
+        "\"calibration_id\":%u,\"description\":%s,\"header_bits_repaired\":%d,\"t_start_s\":%.6f,"
+        "\"t_end_s\":%.6f,\"frames\":{",
+        h.version, h.sensor_set, h.array_sensor_count, static_cast<double>(h.array_cube_side_m),
+        h.accel_rate_hz, h.gyro_rate_hz, h.mag_rate_hz, h.air_rate_hz, h.gps_baud, h.calibration_id,
+        JsonString(desc).c_str(), reader.header_bits_repaired(), t0, t1);
     bool first = true;
     for (const auto& [name, n] : counts) {
       std::printf("%s\"%s\":%zu", first ? "" : ",", name.c_str(), n);
       first = false;
     }
-    std::printf("},\"frames_ok\":%u,\"crc_errors\":%u,\"bad_length\":%u,\"unknown_type\":%u,\"truncated\":%u,"
-                "\"time_reversals\":%u,\"stream_reversals\":%u,\"headers\":%u,\"segments\":%u,"
-                "\"bytes_skipped\":%llu,\"boundaries\":[",
-                s.frames_ok, s.crc_errors, s.bad_length, s.unknown_type, s.truncated, s.time_reversals,
-                s.stream_reversals, s.headers, s.segments, static_cast<unsigned long long>(s.bytes_skipped));
+    std::printf(
+        "},\"frames_ok\":%u,\"crc_errors\":%u,\"bad_length\":%u,\"unknown_type\":%u,\"truncated\":%u,"
+        "\"time_reversals\":%u,\"stream_reversals\":%u,\"headers\":%u,\"segments\":%u,"
+        "\"bytes_skipped\":%llu,\"boundaries\":[",
+        s.frames_ok, s.crc_errors, s.bad_length, s.unknown_type, s.truncated, s.time_reversals,
+        s.stream_reversals, s.headers, s.segments, static_cast<unsigned long long>(s.bytes_skipped));
     for (std::size_t i = 0; i < boundaries.size(); ++i) {
       std::printf("%s{\"byte\":%llu,\"t_s\":%.6f,\"cause\":\"%s\"}", i ? "," : "",
-                  static_cast<unsigned long long>(boundaries[i].offset), static_cast<double>(boundaries[i].t_us) * 1e-6,
+                  static_cast<unsigned long long>(boundaries[i].offset),
+                  static_cast<double>(boundaries[i].t_us) * 1e-6,
                   boundaries[i].header ? "header" : "time_back");
     }
     const std::string why = times.Problem();
@@ -121,29 +127,33 @@ int Info(const std::string& path, bool json) {
     std::printf("  header: CRC mismatch, %d flipped bit%s repaired\n", reader.header_bits_repaired(),
                 reader.header_bits_repaired() > 1 ? "s" : "");
   }
-  std::printf("  array: %u accelerometers, cube side %.4g m, %u Hz; gyro %u Hz; mag %u Hz; air %u Hz; GPS %u baud\n",
-              h.array_sensor_count, static_cast<double>(h.array_cube_side_m), h.accel_rate_hz, h.gyro_rate_hz,
-              h.mag_rate_hz, h.air_rate_hz, h.gps_baud);
+  std::printf(
+      "  array: %u accelerometers, cube side %.4g m, %u Hz; gyro %u Hz; mag %u Hz; air %u Hz; GPS %u baud\n",
+      h.array_sensor_count, static_cast<double>(h.array_cube_side_m), h.accel_rate_hz, h.gyro_rate_hz,
+      h.mag_rate_hz, h.air_rate_hz, h.gps_baud);
   std::printf("  calibration id 0x%08x; time %.6f s .. %.6f s\n", h.calibration_id, t0, t1);
   for (const auto& [name, n] : counts) std::printf("  %-12s %zu frames\n", name.c_str(), n);
   std::printf("  valid %u, CRC errors %u, bad length %u, unknown type %u, truncated %u, bytes skipped %llu\n",
               s.frames_ok, s.crc_errors, s.bad_length, s.unknown_type, s.truncated,
               static_cast<unsigned long long>(s.bytes_skipped));
-  std::printf("  time reversals %u: frames older than the frame before them; normal, the sensor streams\n"
-              "    interleave (a GPS sentence is stamped at its fix and written after later IMU frames)\n",
-              s.time_reversals);
+  std::printf(
+      "  time reversals %u: frames older than the frame before them; normal, the sensor streams\n"
+      "    interleave (a GPS sentence is stamped at its fix and written after later IMU frames)\n",
+      s.time_reversals);
   std::printf("  stream reversals %u: a sensor's own time going back (never in a healthy recording)\n",
               s.stream_reversals);
   if (const std::string why = times.Problem(); !why.empty()) {
     std::printf("  WARNING: implausible time span, tetranav-sim --replay refuses it: %s\n", why.c_str());
   }
   if (s.segments > 1) {
-    std::printf("  WARNING: %u recordings in this file (%u further headers); tetranav-sim --replay refuses it:\n",
-                s.segments, s.headers);
+    std::printf(
+        "  WARNING: %u recordings in this file (%u further headers); tetranav-sim --replay refuses it:\n",
+        s.segments, s.headers);
     for (const Boundary& b : boundaries) {
-      std::printf("    new recording at byte %llu, t %.6f s: %s\n", static_cast<unsigned long long>(b.offset),
-                  static_cast<double>(b.t_us) * 1e-6,
-                  b.header ? "a further file header (concatenated files)" : "time goes back (restarted capture)");
+      std::printf(
+          "    new recording at byte %llu, t %.6f s: %s\n", static_cast<unsigned long long>(b.offset),
+          static_cast<double>(b.t_us) * 1e-6,
+          b.header ? "a further file header (concatenated files)" : "time goes back (restarted capture)");
     }
   }
   return 0;
@@ -166,7 +176,8 @@ bool IsFlightLog(const std::string& path) {
 std::string DamageLine(const tn::flightlog::ReadReport& r) {
   char b[256];
   std::snprintf(b, sizeof b, "%llu bytes skipped, %llu messages of unknown type, %llu bad messages%s",
-                static_cast<unsigned long long>(r.skipped_bytes), static_cast<unsigned long long>(r.unknown_messages),
+                static_cast<unsigned long long>(r.skipped_bytes),
+                static_cast<unsigned long long>(r.unknown_messages),
                 static_cast<unsigned long long>(r.bad_messages), r.truncated ? ", truncated" : "");
   return b;
 }
@@ -184,27 +195,29 @@ int FlightInfo(const std::string& path, bool json) {
   const tn::flightlog::ReadReport& r = s.report;
   const double duration = std::isfinite(s.all.t1_s) ? s.all.t1_s - s.all.t0_s : 0.0;
   // The parameters every user of the import asks about; all of them are in meta.json.
-  static const char* kShown[] = {"ARSPD_RATIO", "ARSPD_USE", "ARSPD_AUTOCAL", "AHRS_ORIENTATION", "AHRS_EKF_TYPE",
-                                 "COMPASS_DEC", "COMPASS_PRIMARY", "INS_ACCEL_FILTER", "INS_GYRO_FILTER",
-                                 "EK2_ENABLE", "EK3_ENABLE", "GPS_TYPE", "GPS_DELAY_MS", "FRAME_CLASS"};
+  static const char* kShown[] = {"ARSPD_RATIO",     "ARSPD_USE",   "ARSPD_AUTOCAL",   "AHRS_ORIENTATION",
+                                 "AHRS_EKF_TYPE",   "COMPASS_DEC", "COMPASS_PRIMARY", "INS_ACCEL_FILTER",
+                                 "INS_GYRO_FILTER", "EK2_ENABLE",  "EK3_ENABLE",      "GPS_TYPE",
+                                 "GPS_DELAY_MS",    "FRAME_CLASS"};
   const std::pair<const char*, const std::map<int, tn::flightlog::StreamStats>*> sensors[] = {
-      {"imu", &s.imu}, {"imu_delta", &s.imu_delta}, {"gps", &s.gps}, {"mag", &s.mag}, {"baro", &s.baro},
-      {"airspeed", &s.airspeed}};
+      {"imu", &s.imu}, {"imu_delta", &s.imu_delta}, {"gps", &s.gps},
+      {"mag", &s.mag}, {"baro", &s.baro},           {"airspeed", &s.airspeed}};
   if (json) {
-    std::printf("{\"format\":%s,\"vehicle\":%s,\"firmware\":%s,\"frame\":%s,\"t_start_s\":%s,\"t_end_s\":%s,"
-                "\"duration_s\":%s,\"sensors\":{",
-                JsonString(tn::flightlog::FormatName(r.format)).c_str(), JsonString(s.vehicle).c_str(),
-                JsonString(s.firmware).c_str(), JsonString(s.frame).c_str(), Num(s.all.t0_s).c_str(),
-                Num(s.all.t1_s).c_str(), Num(duration).c_str());
+    std::printf(
+        "{\"format\":%s,\"vehicle\":%s,\"firmware\":%s,\"frame\":%s,\"t_start_s\":%s,\"t_end_s\":%s,"
+        "\"duration_s\":%s,\"sensors\":{",
+        JsonString(tn::flightlog::FormatName(r.format)).c_str(), JsonString(s.vehicle).c_str(),
+        JsonString(s.firmware).c_str(), JsonString(s.frame).c_str(), Num(s.all.t0_s).c_str(),
+        Num(s.all.t1_s).c_str(), Num(duration).c_str());
     bool first = true;
     for (const auto& [name, m] : sensors) {
       std::printf("%s\"%s\":[", first ? "" : ",", name);
       first = false;
       bool f2 = true;
       for (const auto& [inst, st] : *m) {
-        std::printf("%s{\"instance\":%d,\"n\":%llu,\"rate_hz\":%s,\"t0_s\":%s,\"t1_s\":%s}", f2 ? "" : ",", inst,
-                    static_cast<unsigned long long>(st.n), Num(st.Rate_hz(), "%.3f").c_str(), Num(st.t0_s).c_str(),
-                    Num(st.t1_s).c_str());
+        std::printf("%s{\"instance\":%d,\"n\":%llu,\"rate_hz\":%s,\"t0_s\":%s,\"t1_s\":%s}", f2 ? "" : ",",
+                    inst, static_cast<unsigned long long>(st.n), Num(st.Rate_hz(), "%.3f").c_str(),
+                    Num(st.t0_s).c_str(), Num(st.t1_s).c_str());
         f2 = false;
       }
       std::printf("]");
@@ -217,8 +230,8 @@ int FlightInfo(const std::string& path, bool json) {
       first = false;
     }
     std::printf("},\"gps_fix\":{\"n\":%llu,\"t0_s\":%s,\"t1_s\":%s,\"week\":%s},\"params\":{",
-                static_cast<unsigned long long>(s.gps_fix.n), Num(s.gps_fix.t0_s).c_str(), Num(s.gps_fix.t1_s).c_str(),
-                Num(s.gps_week).c_str());
+                static_cast<unsigned long long>(s.gps_fix.n), Num(s.gps_fix.t0_s).c_str(),
+                Num(s.gps_fix.t1_s).c_str(), Num(s.gps_week).c_str());
     first = true;
     for (const char* p : kShown) {
       const auto it = s.params.find(p);
@@ -229,21 +242,25 @@ int FlightInfo(const std::string& path, bool json) {
     std::printf("},\"n_params\":%zu,\"messages\":{", s.params.size());
     first = true;
     for (const auto& [name, n] : s.message_counts) {
-      std::printf("%s%s:%llu", first ? "" : ",", JsonString(name).c_str(), static_cast<unsigned long long>(n));
+      std::printf("%s%s:%llu", first ? "" : ",", JsonString(name).c_str(),
+                  static_cast<unsigned long long>(n));
       first = false;
     }
-    std::printf("},\"bytes\":%llu,\"messages_decoded\":%llu,\"skipped_bytes\":%llu,\"unknown_messages\":%llu,"
-                "\"bad_messages\":%llu,\"truncated\":%s,\"first_error\":%s}\n",
-                static_cast<unsigned long long>(r.bytes), static_cast<unsigned long long>(r.messages),
-                static_cast<unsigned long long>(r.skipped_bytes), static_cast<unsigned long long>(r.unknown_messages),
-                static_cast<unsigned long long>(r.bad_messages), r.truncated ? "true" : "false",
-                r.first_error.empty() ? "null" : JsonString(r.first_error).c_str());
+    std::printf(
+        "},\"bytes\":%llu,\"messages_decoded\":%llu,\"skipped_bytes\":%llu,\"unknown_messages\":%llu,"
+        "\"bad_messages\":%llu,\"truncated\":%s,\"first_error\":%s}\n",
+        static_cast<unsigned long long>(r.bytes), static_cast<unsigned long long>(r.messages),
+        static_cast<unsigned long long>(r.skipped_bytes), static_cast<unsigned long long>(r.unknown_messages),
+        static_cast<unsigned long long>(r.bad_messages), r.truncated ? "true" : "false",
+        r.first_error.empty() ? "null" : JsonString(r.first_error).c_str());
     return 0;
   }
-  std::printf("flight log %s: %s, %llu bytes, %llu messages\n", path.c_str(), tn::flightlog::FormatName(r.format),
-              static_cast<unsigned long long>(r.bytes), static_cast<unsigned long long>(r.messages));
+  std::printf("flight log %s: %s, %llu bytes, %llu messages\n", path.c_str(),
+              tn::flightlog::FormatName(r.format), static_cast<unsigned long long>(r.bytes),
+              static_cast<unsigned long long>(r.messages));
   std::printf("  vehicle %s%s%s; firmware %s\n", s.vehicle.empty() ? "unknown" : s.vehicle.c_str(),
-              s.frame.empty() ? "" : ", frame ", s.frame.c_str(), s.firmware.empty() ? "unknown" : s.firmware.c_str());
+              s.frame.empty() ? "" : ", frame ", s.frame.c_str(),
+              s.firmware.empty() ? "unknown" : s.firmware.c_str());
   std::printf("  time %.3f s .. %.3f s (%.1f s)\n", s.all.t0_s, s.all.t1_s, duration);
   for (const auto& [name, m] : sensors) {
     if (m->empty()) {
@@ -256,8 +273,8 @@ int FlightInfo(const std::string& path, bool json) {
     }
   }
   for (const auto& [name, st] : s.onboard) {
-    std::printf("  onboard    %s: %llu records, %.1f Hz\n", name.c_str(), static_cast<unsigned long long>(st.n),
-                st.Rate_hz());
+    std::printf("  onboard    %s: %llu records, %.1f Hz\n", name.c_str(),
+                static_cast<unsigned long long>(st.n), st.Rate_hz());
   }
   if (s.gps_fix.n == 0) {
     std::printf("  GPS fix    none (no GPS record with status >= 3)\n");
@@ -275,8 +292,8 @@ int FlightInfo(const std::string& path, bool json) {
   int col = 0;
   for (const auto& [name, n] : s.message_counts) {
     if (name.find('[') != std::string::npos) continue;
-    std::printf("%s %s %llu", col++ % 6 == 0 && col > 1 ? "\n            " : (col > 1 ? "," : ""), name.c_str(),
-                static_cast<unsigned long long>(n));
+    std::printf("%s %s %llu", col++ % 6 == 0 && col > 1 ? "\n            " : (col > 1 ? "," : ""),
+                name.c_str(), static_cast<unsigned long long>(n));
   }
   std::printf("\n  damage     %s\n", DamageLine(r).c_str());
   if (!r.first_error.empty()) std::printf("  first error %s\n", r.first_error.c_str());
@@ -287,32 +304,38 @@ int Import(int argc, char** argv) {
   long long imu = -1, mag = -1, baro = -1;
   std::vector<std::string> files;
   tn::host::tools::args::Parser args("tnav log");
-  args.Integer("--imu", &imu, 0, 255).Integer("--mag", &mag, 0, 255).Integer("--baro", &baro, 0, 255)
+  args.Integer("--imu", &imu, 0, 255)
+      .Integer("--mag", &mag, 0, 255)
+      .Integer("--baro", &baro, 0, 255)
       .Positional(&files, 2);
-  if (const int rc = args.Run(argc, argv, 2, [](std::FILE* out) { std::fputs(kUsage, out); }); rc >= 0) return rc;
+  if (const int rc = args.Run(argc, argv, 2, [](std::FILE* out) { std::fputs(kUsage, out); }); rc >= 0)
+    return rc;
   if (files.size() != 2) return Error("import needs FLIGHT and OUTDIR", 2);
   std::string err;
-  if (!tn::host::CheckOutputsAreNotInputs({files[0]}, tn::flightlog::ImportOutputs(files[1]), err)) return Error(err, 2);
+  if (!tn::host::CheckOutputsAreNotInputs({files[0]}, tn::flightlog::ImportOutputs(files[1]), err))
+    return Error(err, 2);
   tn::flightlog::ImportOptions o;
   o.imu = static_cast<int>(imu);
   o.mag = static_cast<int>(mag);
   o.baro = static_cast<int>(baro);
   tn::flightlog::ImportResult res;
   if (!tn::flightlog::ImportFlightLog(files[0], files[1], o, &res, &err)) return Error(err, 1);
-  std::fprintf(stderr,
-               "tnav log: imported %s into %s: imu.txt %llu rows (IMU #%d%s), gnss.txt %llu, mag.txt %llu, baro.txt "
-               "%llu, airspeed.txt %llu, reference.nav %llu (%s)\n",
-               files[0].c_str(), files[1].c_str(), static_cast<unsigned long long>(res.imu_rows), res.imu,
-               res.imu_from_deltas ? ", delta messages" : "", static_cast<unsigned long long>(res.gnss_rows),
-               static_cast<unsigned long long>(res.mag_rows), static_cast<unsigned long long>(res.baro_rows),
-               static_cast<unsigned long long>(res.airspeed_rows), static_cast<unsigned long long>(res.reference_rows),
-               res.reference_source.empty() ? "no onboard solution" : res.reference_source.c_str());
+  std::fprintf(
+      stderr,
+      "tnav log: imported %s into %s: imu.txt %llu rows (IMU #%d%s), gnss.txt %llu, mag.txt %llu, baro.txt "
+      "%llu, airspeed.txt %llu, reference.nav %llu (%s)\n",
+      files[0].c_str(), files[1].c_str(), static_cast<unsigned long long>(res.imu_rows), res.imu,
+      res.imu_from_deltas ? ", delta messages" : "", static_cast<unsigned long long>(res.gnss_rows),
+      static_cast<unsigned long long>(res.mag_rows), static_cast<unsigned long long>(res.baro_rows),
+      static_cast<unsigned long long>(res.airspeed_rows), static_cast<unsigned long long>(res.reference_rows),
+      res.reference_source.empty() ? "no onboard solution" : res.reference_source.c_str());
   const tn::flightlog::ReadReport& r = res.summary.report;
   if (!r.first_error.empty()) {
     std::fprintf(stderr, "tnav log: warning: %s (%s)\n", r.first_error.c_str(), DamageLine(r).c_str());
   }
   if (res.gnss_rows == 0) {
-    std::fprintf(stderr, "tnav log: warning: no GPS fix (status >= 3) in %s (read to byte %llu): gnss.txt is empty\n",
+    std::fprintf(stderr,
+                 "tnav log: warning: no GPS fix (status >= 3) in %s (read to byte %llu): gnss.txt is empty\n",
                  files[0].c_str(), static_cast<unsigned long long>(r.bytes));
   }
   return 0;
@@ -376,10 +399,12 @@ int BinaryToCsv(const std::string& in, const std::string& out) {
   if (st == tn::host::RecordingReader::kError) return Error(reader.error(), 1);
   if (!file.Commit(err)) return Error(err, 1);
   const auto& s = reader.stats();
-  std::fprintf(stderr, "tnav log: wrote %zu frames to %s (skipped: %u CRC errors, %u bad length, %u truncated)\n",
+  std::fprintf(stderr,
+               "tnav log: wrote %zu frames to %s (skipped: %u CRC errors, %u bad length, %u truncated)\n",
                frames, out.c_str(), s.crc_errors, s.bad_length, s.truncated);
   if (s.segments > 1) {
-    std::fprintf(stderr, "tnav log: warning: %s holds %u recordings (see tnav log info)\n", in.c_str(), s.segments);
+    std::fprintf(stderr, "tnav log: warning: %s holds %u recordings (see tnav log info)\n", in.c_str(),
+                 s.segments);
   }
   return 0;
 }
@@ -397,8 +422,8 @@ int Synth(int argc, char** argv) {
       continue;
     }
     double a = 0, b = 0;
-    if (i + 2 >= argc || !tn::host::tools::csv::ParseDecimal(argv[i + 1], &a) || !tn::host::tools::csv::ParseDecimal(argv[i + 2], &b) ||
-        a < 0 || b <= a) {
+    if (i + 2 >= argc || !tn::host::tools::csv::ParseDecimal(argv[i + 1], &a) ||
+        !tn::host::tools::csv::ParseDecimal(argv[i + 2], &b) || a < 0 || b <= a) {
       return Error("--gps-outage-s needs START END seconds with 0 <= START < END", 2);
     }
     p.gps_outage_start_s = a;
@@ -429,17 +454,20 @@ int Synth(int argc, char** argv) {
   if (!truth_path.empty()) {
     tn::host::OutputFile f;
     if (!f.Open(truth_path, err)) return Error(err, 1);
-    bool ok = std::fputs("t_s,lat_deg,lon_deg,h_m,vn_mps,ve_mps,vd_mps,roll_deg,pitch_deg,yaw_deg\n", f.get()) >= 0;
+    bool ok =
+        std::fputs("t_s,lat_deg,lon_deg,h_m,vn_mps,ve_mps,vd_mps,roll_deg,pitch_deg,yaw_deg\n", f.get()) >= 0;
     for (const auto& t : truth) {
       if (!ok) break;
-      ok = std::fprintf(f.get(), "%.3f,%.9f,%.9f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n", t.t_s, t.lat_deg, t.lon_deg,
-                        t.h_m, t.vel_ned_mps[0], t.vel_ned_mps[1], t.vel_ned_mps[2], t.roll_rad * tn::math::kDegPerRad,
-                        t.pitch_rad * tn::math::kDegPerRad, t.yaw_rad * tn::math::kDegPerRad) > 0;
+      ok = std::fprintf(f.get(), "%.3f,%.9f,%.9f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n", t.t_s, t.lat_deg,
+                        t.lon_deg, t.h_m, t.vel_ned_mps[0], t.vel_ned_mps[1], t.vel_ned_mps[2],
+                        t.roll_rad * tn::math::kDegPerRad, t.pitch_rad * tn::math::kDegPerRad,
+                        t.yaw_rad * tn::math::kDegPerRad) > 0;
     }
     if (!ok) return Error("cannot write '" + truth_path + "': " + std::strerror(errno), 1);
     if (!f.Commit(err)) return Error(err, 1);
   }
-  std::fprintf(stderr, "tnav log: wrote %zu frames (%.1f s) to %s\n", rec.frames.size(), p.duration_s, out.c_str());
+  std::fprintf(stderr, "tnav log: wrote %zu frames (%.1f s) to %s\n", rec.frames.size(), p.duration_s,
+               out.c_str());
   return 0;
 }
 
@@ -471,7 +499,8 @@ int RunLog(int argc, char** argv) {
     if (files.size() != 2) return Error("convert needs IN and OUT", 2);
     const std::string& in = files[0];
     const std::string& out = files[1];
-    const bool ok = (EndsWith(in, ".csv") && !EndsWith(out, ".csv")) || (!EndsWith(in, ".csv") && EndsWith(out, ".csv"));
+    const bool ok =
+        (EndsWith(in, ".csv") && !EndsWith(out, ".csv")) || (!EndsWith(in, ".csv") && EndsWith(out, ".csv"));
     if (!ok) return Error("one of IN and OUT must end in .csv and the other not", 2);
     std::string err;
     if (!tn::host::CheckOutputsAreNotInputs({in}, {out}, err)) return Error(err, 2);

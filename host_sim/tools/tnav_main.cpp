@@ -6,7 +6,6 @@
 #include <vector>
 
 #include "host_sim/host_io.hpp"
-
 #include "host_sim/tools/tnav_command.hpp"
 
 namespace tn::host::tools {
@@ -31,7 +30,8 @@ constexpr Form kForms[] = {
     {"decode", "decode --input FILE.csv [--output FILE.csv]   |   decode --noise-study"},
     {"geodesy", "geodesy lla2ecef|ecef2lla|gravity < points"},
     {"ins", "ins ...   (strapdown navigation on a recording; tnav ins --help)"},
-    {"ins", "ins --log FLIGHT --out FILE.nav [options]   (a flight log, scored against its onboard solution)"},
+    {"ins",
+     "ins --log FLIGHT --out FILE.nav [options]   (a flight log, scored against its onboard solution)"},
     {"log", "log info FILE.tnr|FLIGHT [--json]   (FLIGHT: an ArduPilot .bin/.log, told by its content)"},
     {"log", "log import FLIGHT OUTDIR [--imu N] [--mag N] [--baro N]"},
     {"log", "log convert IN.tnr OUT.csv   |   log convert IN.csv OUT.tnr"},
@@ -53,9 +53,10 @@ void PrintUsage(std::FILE* out) {
       if (std::strcmp(f.command, c.name) == 0) std::fprintf(out, "               tnav %s\n", f.synopsis);
     }
   }
-  std::fprintf(out,
-               "\nExit status of every command: 0 ok, 1 bad or unreadable input data (or a write error), 2 bad\n"
-               "arguments. Errors are one line on stderr: \"tnav <command>: error: ...\".\n");
+  std::fprintf(
+      out,
+      "\nExit status of every command: 0 ok, 1 bad or unreadable input data (or a write error), 2 bad\n"
+      "arguments. Errors are one line on stderr: \"tnav <command>: error: ...\".\n");
 }
 }  // namespace
 

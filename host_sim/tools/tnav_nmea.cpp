@@ -97,7 +97,8 @@ int RunNmea(int argc, char** argv) {
   std::vector<std::string> files;
   tn::host::tools::args::Parser args("tnav nmea");
   args.Flag("--json", &json).Positional(&files, 1);
-  if (const int rc = args.Run(argc, argv, 1, [](std::FILE* out) { std::fputs(kUsage, out); }); rc >= 0) return rc;
+  if (const int rc = args.Run(argc, argv, 1, [](std::FILE* out) { std::fputs(kUsage, out); }); rc >= 0)
+    return rc;
   if (files.empty()) {
     std::fprintf(stderr, "tnav nmea: error: no FILE given (see tnav nmea --help)\n");
     return 2;
@@ -154,7 +155,8 @@ int RunNmea(int argc, char** argv) {
   }
   tn::host::CloseInput(in);
   if (read_error) {
-    std::fprintf(stderr, "tnav nmea: error: cannot read '%s': %s\n", path, std::strerror(read_errno ? read_errno : EIO));
+    std::fprintf(stderr, "tnav nmea: error: cannot read '%s': %s\n", path,
+                 std::strerror(read_errno ? read_errno : EIO));
     return 1;
   }
   if (fixes.Flush(fix)) emit(fix);

@@ -16,10 +16,10 @@
 #include <string>
 
 #include "firmware/app/app.hpp"
-#include "firmware/app/services.hpp"
 #include "firmware/app/calibration/calibration_set.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/ram_storage.hpp"
+#include "firmware/app/services.hpp"
 #include "host_sim/panel_protocol.hpp"
 #include "host_sim/replay_feed.hpp"
 #include "host_sim/sim_platform.hpp"
@@ -97,7 +97,8 @@ int RunReplay(const Options& opt, tn::host::tools::panel::PanelServer& server) {
   if (!tn::host::LoadReplayFile(opt.replay, feed, err, damaged)) {
     return DataError("cannot replay " + opt.replay + ": " + err);
   }
-  if (damaged > 0) std::fprintf(stderr, "tnav panel: warning: %s: skipped %u damaged frames\n", opt.replay.c_str(), damaged);
+  if (damaged > 0)
+    std::fprintf(stderr, "tnav panel: warning: %s: skipped %u damaged frames\n", opt.replay.c_str(), damaged);
   tn::host::SimClock clock;
   tn::host::HostCycleCounter cycles;
   std::FILE* sink = std::fopen("/dev/null", "w");  // the application's console output is not shown
@@ -106,14 +107,15 @@ int RunReplay(const Options& opt, tn::host::tools::panel::PanelServer& server) {
   static tn::app::RamStorage<4096> slot_a;
   static tn::app::RamStorage<4096> slot_b;
   static tn::app::OwnedServices services;
-  tn::app::App app(tn::app::Platform{"host-sim", clock, cycles, uart, &slot_a, &slot_b, false}, services.services);
+  tn::app::App app(tn::app::Platform{"host-sim", clock, cycles, uart, &slot_a, &slot_b, false},
+                   services.services);
   static tn::app::nav::NavSystem nav(feed);
   if (nav.Install(app) != tn::drivers::Status::kOk) {
     std::fclose(sink);
     return DataError("cannot replay " + opt.replay + ": sensor geometry rejected");
   }
-  const std::uint64_t end_us = opt.duration_s >= 0.0 ? static_cast<std::uint64_t>(std::llround(opt.duration_s * 1e6))
-                                                     : feed.EndUs();
+  const std::uint64_t end_us =
+      opt.duration_s >= 0.0 ? static_cast<std::uint64_t>(std::llround(opt.duration_s * 1e6)) : feed.EndUs();
   const double rate = opt.rate_hz > 0 ? opt.rate_hz : 20.0;
   const auto period_us = static_cast<std::uint64_t>(std::llround(1e6 / rate));
   char what[64];
@@ -172,15 +174,24 @@ int RunReplay(const Options& opt, tn::host::tools::panel::PanelServer& server) {
 
 speed_t BaudConstant(double baud) {
   switch (static_cast<long>(baud)) {
-    case 9600: return B9600;
-    case 19200: return B19200;
-    case 38400: return B38400;
-    case 57600: return B57600;
-    case 115200: return B115200;
-    case 230400: return B230400;
-    case 460800: return B460800;
-    case 921600: return B921600;
-    default: return 0;
+    case 9600:
+      return B9600;
+    case 19200:
+      return B19200;
+    case 38400:
+      return B38400;
+    case 57600:
+      return B57600;
+    case 115200:
+      return B115200;
+    case 230400:
+      return B230400;
+    case 460800:
+      return B460800;
+    case 921600:
+      return B921600;
+    default:
+      return 0;
   }
 }
 
@@ -211,7 +222,8 @@ int OpenSerial(const std::string& path, speed_t baud, std::string& err) {
 
 int RunSerial(const Options& opt, tn::host::tools::panel::PanelServer& server) {
   const speed_t baud = BaudConstant(opt.baud);
-  if (baud == 0) return ArgError("bad --baud value (9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600)");
+  if (baud == 0)
+    return ArgError("bad --baud value (9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600)");
   std::string err;
   int fd = OpenSerial(opt.serial, baud, err);
   if (fd < 0) return DataError("cannot open " + opt.serial + ": " + err);
@@ -331,7 +343,8 @@ int RunPanel(int argc, char** argv) {
       return ArgError("unknown or incomplete option '" + a + "'");
     }
   }
-  if (opt.replay.empty() == opt.serial.empty()) return ArgError("give exactly one of --replay FILE and --serial DEV");
+  if (opt.replay.empty() == opt.serial.empty())
+    return ArgError("give exactly one of --replay FILE and --serial DEV");
   if (!opt.serial.empty() && opt.rate_hz > 10) return ArgError("bad --rate-hz value for --serial (1..10)");
   // Without SA_RESTART, so a signal also ends a blocking call (EINTR) and the loops see g_stop at once.
   struct sigaction sa {};

@@ -35,7 +35,8 @@ using tn::host::tools::csv::SplitCsv;
 constexpr double kNo = std::numeric_limits<double>::quiet_NaN();
 
 constexpr const char* kUsage =
-    "usage: tnav plot calibration SESSION.csv [--sensor accel|mag] [--g-mps2 G | --field-nt F] [--out FILE]...\n"
+    "usage: tnav plot calibration SESSION.csv [--sensor accel|mag] [--g-mps2 G | --field-nt F] [--out "
+    "FILE]...\n"
     "       tnav plot replay NAV.csv [--out FILE]...\n"
     "       tnav plot ins SOLUTION.nav [TRUTH.nav] [--outages FILE] [--out FILE]...\n"
     "       tnav plot decode DECODED.csv [REFERENCE.csv] [--from T] [--to T] [--out FILE]...\n"
@@ -43,19 +44,26 @@ constexpr const char* kUsage =
     "\n"
     "Draws with gnuplot (Debian gnuplot-nox). --out FILE.png or FILE.svg (repeat for both); default\n"
     "<input without extension>_<plot>.png. --size W,H sets the size in pixels (default per plot).\n"
-    "  calibration  the session CSV of tnav calibrate (x,y,z; optional pose, temp_c, ref_x,ref_y,ref_z; rows\n"
+    "  calibration  the session CSV of tnav calibrate (x,y,z; optional pose, temp_c, ref_x,ref_y,ref_z; "
+    "rows\n"
     "               with the same pose label are averaged, else each row is a pose; at most 256): fits the\n"
-    "               General Sensor Model (calib/fit.hpp) to gravity (--g-mps2, default 9.80665) or the field\n"
-    "               strength (--sensor mag --field-nt F) and plots the calibrated magnitude per pose and the\n"
+    "               General Sensor Model (calib/fit.hpp) to gravity (--g-mps2, default 9.80665) or the "
+    "field\n"
+    "               strength (--sensor mag --field-nt F) and plots the calibrated magnitude per pose and "
+    "the\n"
     "               calibrated directions on the reference sphere coloured by residual.\n"
     "  replay       the CSV of tetranav-sim --replay --out: track (east/north from the first aligned\n"
-    "               position) against the GPS fixes, roll/pitch/yaw/compass, innovations, speed and altitude.\n"
-    "  ins          .nav files (week t lat lon h vN vE vD roll pitch yaw; degrees, metres, m/s, seconds; time\n"
+    "               position) against the GPS fixes, roll/pitch/yaw/compass, innovations, speed and "
+    "altitude.\n"
+    "  ins          .nav files (week t lat lon h vN vE vD roll pitch yaw; degrees, metres, m/s, seconds; "
+    "time\n"
     "               increasing): without TRUTH.nav the solution itself, with it the errors (solution minus\n"
     "               truth interpolated at the solution's times) in N/E/D position, velocity and attitude;\n"
     "               --outages FILE (lines 'start end', seconds in the .nav time) shades GNSS outages.\n"
-    "  decode       the CSV of tnav decode (t_s,...,omegax_radps,omegay_radps,omegaz_radps): omega per axis in\n"
-    "               deg/s; with REFERENCE.csv (t_s,omegax_radps,omegay_radps,omegaz_radps, e.g. the gyros; rows\n"
+    "  decode       the CSV of tnav decode (t_s,...,omegax_radps,omegay_radps,omegaz_radps): omega per axis "
+    "in\n"
+    "               deg/s; with REFERENCE.csv (t_s,omegax_radps,omegay_radps,omegaz_radps, e.g. the gyros; "
+    "rows\n"
     "               at the same times) the reference drawn under it and the vector RMS difference printed.\n"
     "               --from/--to T: the time window, s (default: all).\n"
     "Prints a one-line summary. Exit: 0 written, 1 bad input or gnuplot failure, 2 bad arguments.\n";
@@ -105,10 +113,12 @@ struct Outputs {
   std::vector<std::string> files;
   int width = 0, height = 0;  ///< --size W,H (0: the plot's default)
   bool SetSize(const char* s, std::string& err) {
-    // Two whole numbers by the one number rule (csv::ParseDecimal: no blanks, signs only as numbers have them).
+    // Two whole numbers by the one number rule (csv::ParseDecimal: no blanks, signs only as numbers have
+    // them).
     const char* comma = s == nullptr ? nullptr : std::strchr(s, ',');
     double wd = 0, hd = 0;
-    const bool parsed = comma != nullptr && std::strspn(s, "0123456789") == static_cast<std::size_t>(comma - s) &&
+    const bool parsed = comma != nullptr &&
+                        std::strspn(s, "0123456789") == static_cast<std::size_t>(comma - s) &&
                         std::strspn(comma + 1, "0123456789") == std::strlen(comma + 1) &&
                         tn::host::tools::csv::ParseDecimal(std::string(s, comma).c_str(), &wd) &&
                         tn::host::tools::csv::ParseDecimal(comma + 1, &hd);
@@ -175,18 +185,23 @@ bool RunGnuplot(Scratch& scratch, const std::string& body, int width, int height
     if (pid < 0) return err = std::string("fork: ") + std::strerror(errno), false;
     if (pid == 0) {
       ::execlp("gnuplot", "gnuplot", script_path.c_str(), static_cast<char*>(nullptr));
-      std::fprintf(stderr, "tnav plot: error: cannot run gnuplot (%s): install Debian's gnuplot-nox "
-                   "(toolchain/setup.sh does)\n", std::strerror(errno));
+      std::fprintf(stderr,
+                   "tnav plot: error: cannot run gnuplot (%s): install Debian's gnuplot-nox "
+                   "(toolchain/setup.sh does)\n",
+                   std::strerror(errno));
       ::_exit(127);
     }
     int st = 0;
     while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {
     }
     if (!WIFEXITED(st) || WEXITSTATUS(st) != 0) {
-      return err = WIFEXITED(st) && WEXITSTATUS(st) == 127 ? "gnuplot not found" : "gnuplot failed on " + file, false;
+      return err =
+                 WIFEXITED(st) && WEXITSTATUS(st) == 127 ? "gnuplot not found" : "gnuplot failed on " + file,
+             false;
     }
     struct stat sb {};
-    if (::stat(drawn.c_str(), &sb) != 0 || sb.st_size == 0) return err = "gnuplot wrote nothing for " + file, false;
+    if (::stat(drawn.c_str(), &sb) != 0 || sb.st_size == 0)
+      return err = "gnuplot wrote nothing for " + file, false;
     // Replace `file` only with a complete plot, and only if it is a regular file or nothing (host_io.hpp).
     tn::host::OutputFile dst;
     if (!dst.Open(file, err, true)) return false;
@@ -195,7 +210,8 @@ bool RunGnuplot(Scratch& scratch, const std::string& body, int width, int height
     char buf[65536];
     std::size_t n = 0;
     bool copied = true;
-    while (copied && (n = std::fread(buf, 1, sizeof buf, src)) > 0) copied = std::fwrite(buf, 1, n, dst.get()) == n;
+    while (copied && (n = std::fread(buf, 1, sizeof buf, src)) > 0)
+      copied = std::fwrite(buf, 1, n, dst.get()) == n;
     copied = copied && !std::ferror(src);
     std::fclose(src);
     if (!copied) return err = "cannot write '" + file + "': " + std::strerror(errno ? errno : EIO), false;
@@ -250,8 +266,8 @@ std::string OutageRects(const std::vector<std::pair<double, double>>& o) {
   std::string s;
   int k = 1;
   for (const auto& iv : o) {
-    s += "set object " + std::to_string(k++) + " rect from " + Dat(iv.first) + ", graph 0 to " + Dat(iv.second) +
-         ", graph 1 behind fc rgb '#ffd8d0' fs solid 1.0 noborder\n";
+    s += "set object " + std::to_string(k++) + " rect from " + Dat(iv.first) + ", graph 0 to " +
+         Dat(iv.second) + ", graph 1 behind fc rgb '#ffd8d0' fs solid 1.0 noborder\n";
   }
   return s;
 }
@@ -295,7 +311,8 @@ struct CsvInput {
 /// by a value (true: taken; false: not this plot's option, or a bad value with err set); the rest are the
 /// positional files, in order into first and second (second may be null). 0, or the exit code of ArgError.
 template <typename Named>
-int ParsePlotArgs(int argc, char** argv, Outputs& out, std::string* first, std::string* second, Named&& named) {
+int ParsePlotArgs(int argc, char** argv, Outputs& out, std::string* first, std::string* second,
+                  Named&& named) {
   std::string err;
   for (int i = 2; i < argc; ++i) {
     const int o = out.Option(argc, argv, i, err);
@@ -355,7 +372,8 @@ int PlotCalibration(int argc, char** argv) {
   if (!err.empty()) return DataError(err);
   std::string line;
   for (const char* c : {"x", "y", "z"})
-    if (csv.col.count(c) == 0) return DataError(std::string("missing column '") + c + "' (header needs x,y,z)");
+    if (csv.col.count(c) == 0)
+      return DataError(std::string("missing column '") + c + "' (header needs x,y,z)");
   const bool has_pose = csv.col.count("pose") > 0, has_temp = csv.col.count("temp_c") > 0;
   const bool has_ref = csv.col.count("ref_x") && csv.col.count("ref_y") && csv.col.count("ref_z");
   // Per pose sums (bounded by the 256 poses of the fit).
@@ -374,17 +392,20 @@ int PlotCalibration(int argc, char** argv) {
     const std::vector<std::string> f = SplitCsv(line);
     const std::string where = "line " + std::to_string(line_no) + ": ";
     if (f.size() != csv.head.size())
-      return DataError(where + std::to_string(f.size()) + " fields, header has " + std::to_string(csv.head.size()));
+      return DataError(where + std::to_string(f.size()) + " fields, header has " +
+                       std::to_string(csv.head.size()));
     double v[3], t = 0, r[3] = {0, 0, 0};
     for (int k = 0; k < 3; ++k) {
       if (!ParseNumber(f[csv.col[std::string(1, static_cast<char>('x' + k))]], &v[k]))
         return DataError(where + "x, y and z must be finite numbers");
     }
-    if (has_temp && !ParseNumber(f[csv.col["temp_c"]], &t)) return DataError(where + "temp_c is not a finite number");
+    if (has_temp && !ParseNumber(f[csv.col["temp_c"]], &t))
+      return DataError(where + "temp_c is not a finite number");
     if (has_ref) {
       const char* names[] = {"ref_x", "ref_y", "ref_z"};
       for (int k = 0; k < 3; ++k) {
-        if (!ParseNumber(f[csv.col[names[k]]], &r[k])) return DataError(where + "ref_x..z must be finite numbers");
+        if (!ParseNumber(f[csv.col[names[k]]], &r[k]))
+          return DataError(where + "ref_x..z must be finite numbers");
       }
     }
     const std::string label = has_pose ? f[csv.col["pose"]] : std::to_string(line_no);
@@ -422,7 +443,8 @@ int PlotCalibration(int argc, char** argv) {
     }
     (void)poses->Add(p);  // at most kMaxPoses by construction
   }
-  if (poses->size() < 9) return DataError("only " + std::to_string(poses->size()) + " poses, at least 9 needed");
+  if (poses->size() < 9)
+    return DataError("only " + std::to_string(poses->size()) + " poses, at least 9 needed");
   tn::calib::FitParams<double> params;
   params.fit_temperature = has_temp;
   auto fitter = std::make_unique<tn::calib::SensorFitter<double>>();
@@ -431,7 +453,8 @@ int PlotCalibration(int argc, char** argv) {
   fitter->MakeReport(report.get());
   const tn::calib::FitReport<double>& rep = *report;
   using tn::calib::FitError;
-  if (rep.error == FitError::kTooFewPoses || rep.error == FitError::kCoplanar || rep.error == FitError::kNonFinite)
+  if (rep.error == FitError::kTooFewPoses || rep.error == FitError::kCoplanar ||
+      rep.error == FitError::kNonFinite)
     return DataError(std::string("cannot fit: ") + tn::calib::FitErrorText(rep.error));
 
   Scratch scratch;
@@ -452,49 +475,55 @@ int PlotCalibration(int argc, char** argv) {
     const double res = rep.pose_residual[static_cast<std::size_t>(k)];
     res_max = std::max(res_max, std::fabs(res));
     const tn::calib::Vec3<double> u = c / ref;
-    std::fprintf(d, "%d %s %s %s %s %s %s %d\n", k, Dat(m).c_str(), Dat(p.raw.norm() * ref / raw_mean).c_str(),
-                 Dat(res).c_str(), Dat(u.x()).c_str(), Dat(u.y()).c_str(), Dat(u.z()).c_str(),
-                 rep.outlier[static_cast<std::size_t>(k)] ? 1 : 0);
+    std::fprintf(d, "%d %s %s %s %s %s %s %d\n", k, Dat(m).c_str(),
+                 Dat(p.raw.norm() * ref / raw_mean).c_str(), Dat(res).c_str(), Dat(u.x()).c_str(),
+                 Dat(u.y()).c_str(), Dat(u.z()).c_str(), rep.outlier[static_cast<std::size_t>(k)] ? 1 : 0);
   }
   if (std::fclose(d) != 0) return DataError("cannot write " + dat);
   const std::string verdict =
       rep.usable ? "usable fit" : std::string("UNUSABLE: ") + tn::calib::FitErrorText(rep.error);
   std::string b;
   b += "set multiplot layout 1,2 title " +
-       Quote("tnav plot calibration: " + sensor + ", " + std::to_string(poses->size()) + " poses, residual rms " +
-             Fmt("%.4g", rep.residual_rms) + " " + unit + " (" + verdict + ")") + "\n";
+       Quote("tnav plot calibration: " + sensor + ", " + std::to_string(poses->size()) +
+             " poses, residual rms " + Fmt("%.4g", rep.residual_rms) + " " + unit + " (" + verdict + ")") +
+       "\n";
   b += "set grid\nset xlabel 'pose'\nset ylabel " + Quote(std::string("magnitude [") + unit + "]") + "\n";
   b += "set key bottom right box opaque\n";
-  b += "plot " + Quote(dat) + " using 1:3 with points pt 6 lc rgb '#999999' title 'raw, scaled to the mean', " +
-       Quote(dat) + " using 1:2 with linespoints pt 7 ps 0.6 lc rgb '#1060c0' title 'calibrated', " +
-       Dat(ref) + " with lines lw 2 lc rgb '#c03020' title " + Quote("reference " + Fmt("%.6g", ref)) + "\n";
+  b += "plot " + Quote(dat) +
+       " using 1:3 with points pt 6 lc rgb '#999999' title 'raw, scaled to the mean', " + Quote(dat) +
+       " using 1:2 with linespoints pt 7 ps 0.6 lc rgb '#1060c0' title 'calibrated', " + Dat(ref) +
+       " with lines lw 2 lc rgb '#c03020' title " + Quote("reference " + Fmt("%.6g", ref)) + "\n";
   b += "unset xlabel\nunset ylabel\nset view equal xyz\nset view 60,30\nset xyplane 0\nunset key\n";
   b += "set xlabel 'x'\nset ylabel 'y'\nset zlabel 'z'\nset xrange [-1.2:1.2]\nset yrange [-1.2:1.2]\n"
        "set zrange [-1.2:1.2]\nset ticslevel 0\nset parametric\nset isosamples 13,9\nset urange [0:2*pi]\n"
        "set vrange [-pi/2:pi/2]\nset palette defined (0 '#2060ff', 1 '#20c040', 2 '#ff2020')\n";
-  b += "set cblabel " + Quote(std::string("|residual| [") + unit + "]") + "\nset cbrange [0:" +
-       Dat(std::max(res_max, 1e-12)) + "]\n";
+  b += "set cblabel " + Quote(std::string("|residual| [") + unit + "]") +
+       "\nset cbrange [0:" + Dat(std::max(res_max, 1e-12)) + "]\n";
   b += "set title 'calibrated directions on the reference sphere'\n";
   b += "splot cos(u)*cos(v),sin(u)*cos(v),sin(v) with lines lc rgb '#dddddd', " + Quote(dat) +
        " using 5:6:7:(abs($4)) with points pt 7 ps 1.2 lc palette\n";
   b += "unset multiplot\n";
   if (!RunGnuplot(scratch, b, 1100, 480, out, err)) return DataError(err);
-  std::printf("tnav plot calibration: %d poses, residual_rms %.6g %s, calibrated magnitude %.6g..%.6g (reference "
-              "%.6g), %s; wrote %s\n",
-              poses->size(), rep.residual_rms, unit, mag_min, mag_max, ref, verdict.c_str(), Written(out).c_str());
+  std::printf(
+      "tnav plot calibration: %d poses, residual_rms %.6g %s, calibrated magnitude %.6g..%.6g (reference "
+      "%.6g), %s; wrote %s\n",
+      poses->size(), rep.residual_rms, unit, mag_min, mag_max, ref, verdict.c_str(), Written(out).c_str());
   return 0;
 }
 
 // ---- replay ----------------------------------------------------------------------------------------------
 
 /// East/north [m] of (lat, lon) from an origin, on the WGS84 ellipsoid's local radii (good to ~1e-4 over km).
-void EastNorth(double lat0_deg, double lon0_deg, double h_m, double lat_deg, double lon_deg, double& e, double& n) {
+void EastNorth(double lat0_deg, double lon0_deg, double h_m, double lat_deg, double lon_deg, double& e,
+               double& n) {
   const double s = std::sin(lat0_deg * tn::math::kRadPerDeg);
   const double w = std::sqrt(1.0 - tn::math::wgs84::kEccentricitySquared * s * s);
-  const double rn = tn::math::wgs84::kSemiMajorAxis_m / w;                                        // prime vertical
-  const double rm = tn::math::wgs84::kSemiMajorAxis_m * (1.0 - tn::math::wgs84::kEccentricitySquared) / (w * w * w);  // meridian
+  const double rn = tn::math::wgs84::kSemiMajorAxis_m / w;  // prime vertical
+  const double rm = tn::math::wgs84::kSemiMajorAxis_m * (1.0 - tn::math::wgs84::kEccentricitySquared) /
+                    (w * w * w);  // meridian
   n = (lat_deg - lat0_deg) * tn::math::kRadPerDeg * (rm + h_m);
-  e = std::remainder(lon_deg - lon0_deg, 360.0) * tn::math::kRadPerDeg * (rn + h_m) * std::cos(lat0_deg * tn::math::kRadPerDeg);
+  e = std::remainder(lon_deg - lon0_deg, 360.0) * tn::math::kRadPerDeg * (rn + h_m) *
+      std::cos(lat0_deg * tn::math::kRadPerDeg);
 }
 
 int PlotReplay(int argc, char** argv) {
@@ -510,13 +539,14 @@ int PlotReplay(int argc, char** argv) {
   err = csv.Open(input);
   if (!err.empty()) return DataError(err);
   std::string line;
-  const char* required[] = {"t_s", "aligned", "lat_deg", "lon_deg", "alt_m", "vn_mps", "ve_mps",
-                            "roll_deg", "pitch_deg", "yaw_deg"};
+  const char* required[] = {"t_s",    "aligned", "lat_deg",  "lon_deg",   "alt_m",
+                            "vn_mps", "ve_mps",  "roll_deg", "pitch_deg", "yaw_deg"};
   for (const char* c : required) {
-    if (csv.col.count(c) == 0) return DataError(std::string("missing column '") + c + "' (not a tetranav-sim --out CSV)");
+    if (csv.col.count(c) == 0)
+      return DataError(std::string("missing column '") + c + "' (not a tetranav-sim --out CSV)");
   }
-  const char* optional[] = {"true_heading_deg", "tas_mps", "pressure_alt_m", "gps_lat_deg", "gps_lon_deg",
-                            "pos_innovation_m"};
+  const char* optional[] = {"true_heading_deg", "tas_mps",     "pressure_alt_m",
+                            "gps_lat_deg",      "gps_lon_deg", "pos_innovation_m"};
   Scratch scratch;
   if (!scratch.ok()) return DataError("cannot create a scratch directory");
   const std::string nav_dat = scratch.File("nav.dat"), gps_dat = scratch.File("gps.dat");
@@ -596,7 +626,8 @@ int PlotReplay(int argc, char** argv) {
                  Dat(aligned ? std::hypot(v["vn_mps"], v["ve_mps"]) : kNo).c_str(), Dat(v["tas_mps"]).c_str(),
                  Dat(v["pressure_alt_m"]).c_str());
     const double glat = v["gps_lat_deg"], glon = v["gps_lon_deg"];
-    if (have_origin && std::isfinite(glat) && std::isfinite(glon) && (glat != last_gps_lat || glon != last_gps_lon)) {
+    if (have_origin && std::isfinite(glat) && std::isfinite(glon) &&
+        (glat != last_gps_lat || glon != last_gps_lon)) {
       double ge = 0, gn = 0;
       EastNorth(lat0, lon0, h0, glat, glon, ge, gn);
       std::fprintf(gd, "%s %s %s\n", Dat(v["t_s"]).c_str(), Dat(ge).c_str(), Dat(gn).c_str());
@@ -613,7 +644,8 @@ int PlotReplay(int argc, char** argv) {
   std::string b;
   b += "set multiplot layout 2,2 title " +
        Quote("tnav plot replay: " + std::to_string(rows) + " rows, path " + Fmt("%.0f", path_m) + " m, " +
-             std::to_string(gps_points) + " GPS fixes") + "\n";
+             std::to_string(gps_points) + " GPS fixes") +
+       "\n";
   b += "set grid\nset key top left box opaque\n";
   b += "set title 'track (from the first aligned position)'\nset size ratio -1\nset xlabel 'east [m]'\n"
        "set ylabel 'north [m]'\n";
@@ -621,23 +653,26 @@ int PlotReplay(int argc, char** argv) {
        Quote(nav_dat) + " using 2:3 with lines lw 2 lc rgb '#1060c0' title 'solution'\n";
   b += "set size noratio\nset xlabel 't [s]'\nset title 'attitude'\nset ylabel 'roll, pitch [deg]'\n"
        "set y2label 'yaw, compass [deg]'\nset y2range [0:360]\nset y2tics 0,90,360\nset ytics nomirror\n";
-  b += "plot " + Quote(nav_dat) + " using 1:8 axes x1y2 with points pt 7 ps 0.15 lc rgb '#a0a0a0' title 'compass', " +
-       Quote(nav_dat) + " using 1:7 axes x1y2 with lines lc rgb '#1060c0' title 'yaw (INS)', " + Quote(nav_dat) +
+  b += "plot " + Quote(nav_dat) +
+       " using 1:8 axes x1y2 with points pt 7 ps 0.15 lc rgb '#a0a0a0' title 'compass', " + Quote(nav_dat) +
+       " using 1:7 axes x1y2 with lines lc rgb '#1060c0' title 'yaw (INS)', " + Quote(nav_dat) +
        " using 1:5 with lines lc rgb '#c03020' title 'roll', " + Quote(nav_dat) +
        " using 1:6 with lines lc rgb '#20a040' title 'pitch'\n";
   b += "unset y2label\nunset y2tics\nset y2range [*:*]\nset ytics mirror\n";
   b += "set title 'GPS/INS innovations'\nset ylabel 'horizontal innovation [m]'\n";
-  b += "plot " + Quote(nav_dat) + " using 1:9 with steps lc rgb '#8030a0' title 'INS - GPS at each correction'\n";
-  b += "set title 'speed and altitude'\nset ylabel 'speed [m/s]'\nset y2label 'altitude [m]'\nset y2tics autofreq\n"
+  b += "plot " + Quote(nav_dat) +
+       " using 1:9 with steps lc rgb '#8030a0' title 'INS - GPS at each correction'\n";
+  b += "set title 'speed and altitude'\nset ylabel 'speed [m/s]'\nset y2label 'altitude [m]'\nset y2tics "
+       "autofreq\n"
        "set ytics nomirror\n";
-  b += "plot " + Quote(nav_dat) + " using 1:10 with lines lc rgb '#1060c0' title 'ground speed', " + Quote(nav_dat) +
-       " using 1:11 with lines lc rgb '#20a040' title 'TAS', " + Quote(nav_dat) +
+  b += "plot " + Quote(nav_dat) + " using 1:10 with lines lc rgb '#1060c0' title 'ground speed', " +
+       Quote(nav_dat) + " using 1:11 with lines lc rgb '#20a040' title 'TAS', " + Quote(nav_dat) +
        " using 1:4 axes x1y2 with lines lc rgb '#c03020' title 'altitude (ellipsoid)', " + Quote(nav_dat) +
        " using 1:12 axes x1y2 with lines dt 2 lc rgb '#c07070' title 'pressure altitude'\n";
   b += "unset multiplot\n";
   if (!RunGnuplot(scratch, b, 1200, 860, out, err)) return DataError(err);
-  std::printf("tnav plot replay: %ld rows, %ld GPS fixes, path %.1f m, max innovation %.3f m; wrote %s\n", rows,
-              gps_points, path_m, max_innov, Written(out).c_str());
+  std::printf("tnav plot replay: %ld rows, %ld GPS fixes, path %.1f m, max innovation %.3f m; wrote %s\n",
+              rows, gps_points, path_m, max_innov, Written(out).c_str());
   return 0;
 }
 
@@ -689,11 +724,14 @@ class NavReader {
         ++n;
       }
       if (n == 0) continue;
-      if (n != 11) return Bad(err, "expected 11 numbers (week t lat lon h vN vE vD roll pitch yaw), got " + std::to_string(n));
+      if (n != 11)
+        return Bad(
+            err, "expected 11 numbers (week t lat lon h vN vE vD roll pitch yaw), got " + std::to_string(n));
       // tnav ins's own rows without a solution: all nine states "nan" (before alignment) or the position (no
       // position source yet). Skipped, counted; any other NaN is an error.
       constexpr unsigned kNoSolution = 0x7FCu, kNoPosition = 0x1Cu;
-      if (nan_cells != 0 && nan_cells != kNoSolution && nan_cells != kNoPosition) return Bad(err, "not a finite number");
+      if (nan_cells != 0 && nan_cells != kNoSolution && nan_cells != kNoPosition)
+        return Bad(err, "not a finite number");
       if (!have_week_) {
         week0_ = f[0];
         have_week_ = true;
@@ -758,7 +796,8 @@ int PlotIns(int argc, char** argv) {
     return arg_rc;
   if (sol_path.empty()) return ArgError("plot ins needs SOLUTION.nav");
   out.Default(sol_path, "ins");
-  if (!tn::host::CheckOutputsAreNotInputs({sol_path, truth_path, outages_path}, out.files, err)) return ArgError(err);
+  if (!tn::host::CheckOutputsAreNotInputs({sol_path, truth_path, outages_path}, out.files, err))
+    return ArgError(err);
   std::vector<std::pair<double, double>> outages;
   if (!outages_path.empty() && !ReadOutages(outages_path, outages, err)) return DataError(err);
   NavReader sol, truth;
@@ -790,8 +829,8 @@ int PlotIns(int argc, char** argv) {
       EastNorth(lat0, lon0, h0, s.lat, s.lon, e, n);
       std::fprintf(d, "%s %s %s %s %s %s %s %s %s %s %s\n", Dat(s.t).c_str(), Dat(n).c_str(), Dat(e).c_str(),
                    Dat(s.h).c_str(), Dat(s.v[0]).c_str(), Dat(s.v[1]).c_str(), Dat(s.v[2]).c_str(),
-                   Dat(s.att[0]).c_str(), Dat(s.att[1]).c_str(), Dat(std::fmod(s.att[2] + 360.0, 360.0)).c_str(),
-                   Dat(std::hypot(s.v[0], s.v[1])).c_str());
+                   Dat(s.att[0]).c_str(), Dat(s.att[1]).c_str(),
+                   Dat(std::fmod(s.att[2] + 360.0, 360.0)).c_str(), Dat(std::hypot(s.v[0], s.v[1])).c_str());
       continue;
     }
     // Advance the truth pair so that ta.t <= s.t <= tb.t (both files in time order).
@@ -820,14 +859,16 @@ int PlotIns(int argc, char** argv) {
     }
     const double w = tb.t > ta.t ? (s.t - ta.t) / (tb.t - ta.t) : 0.0;
     const auto lerp = [w](double a, double b) { return a + w * (b - a); };
-    const double lat = lerp(ta.lat, tb.lat), lon = ta.lon + w * WrapDeg(tb.lon - ta.lon), h = lerp(ta.h, tb.h);
+    const double lat = lerp(ta.lat, tb.lat), lon = ta.lon + w * WrapDeg(tb.lon - ta.lon),
+                 h = lerp(ta.h, tb.h);
     double e = 0, n = 0;
     EastNorth(lat, lon, h, s.lat, s.lon, e, n);
     // Errors: north, east, up [m] (position of the solution seen from the truth), vN vE vD [m/s], roll pitch
     // yaw [deg] (wrapped to +-180).
     double err9[9] = {n, e, s.h - h};
     for (int k = 0; k < 3; ++k) err9[3 + k] = s.v[k] - lerp(ta.v[k], tb.v[k]);
-    for (int k = 0; k < 3; ++k) err9[6 + k] = WrapDeg(s.att[k] - (ta.att[k] + w * WrapDeg(tb.att[k] - ta.att[k])));
+    for (int k = 0; k < 3; ++k)
+      err9[6 + k] = WrapDeg(s.att[k] - (ta.att[k] + w * WrapDeg(tb.att[k] - ta.att[k])));
     const double hz = std::hypot(n, e);
     const bool in_outage = InOutage(outages, s.t);
     sum_h2 += hz * hz;
@@ -860,43 +901,55 @@ int PlotIns(int argc, char** argv) {
   if (with_truth) {
     b += "set multiplot layout 3,1 title " +
          Quote("tnav plot ins: solution minus truth, " + std::to_string(compared) + " epochs" +
-               (outages.empty() ? std::string() : ", GNSS outages shaded")) + "\n";
-    b += "set ylabel 'position error [m]'\nplot " + Quote(dat) + " using 1:2 with lines lc rgb '#c03020' title 'north', " +
-         Quote(dat) + " using 1:3 with lines lc rgb '#20a040' title 'east', " + Quote(dat) +
+               (outages.empty() ? std::string() : ", GNSS outages shaded")) +
+         "\n";
+    b += "set ylabel 'position error [m]'\nplot " + Quote(dat) +
+         " using 1:2 with lines lc rgb '#c03020' title 'north', " + Quote(dat) +
+         " using 1:3 with lines lc rgb '#20a040' title 'east', " + Quote(dat) +
          " using 1:4 with lines lc rgb '#1060c0' title 'up', " + Quote(dat) +
          " using 1:11 with lines lw 2 lc rgb '#000000' title 'horizontal'\n";
-    b += "set ylabel 'velocity error [m/s]'\nplot " + Quote(dat) + " using 1:5 with lines lc rgb '#c03020' title 'north', " +
-         Quote(dat) + " using 1:6 with lines lc rgb '#20a040' title 'east', " + Quote(dat) +
+    b += "set ylabel 'velocity error [m/s]'\nplot " + Quote(dat) +
+         " using 1:5 with lines lc rgb '#c03020' title 'north', " + Quote(dat) +
+         " using 1:6 with lines lc rgb '#20a040' title 'east', " + Quote(dat) +
          " using 1:7 with lines lc rgb '#1060c0' title 'down'\n";
-    b += "set ylabel 'attitude error [deg]'\nplot " + Quote(dat) + " using 1:8 with lines lc rgb '#c03020' title 'roll', " +
-         Quote(dat) + " using 1:9 with lines lc rgb '#20a040' title 'pitch', " + Quote(dat) +
+    b += "set ylabel 'attitude error [deg]'\nplot " + Quote(dat) +
+         " using 1:8 with lines lc rgb '#c03020' title 'roll', " + Quote(dat) +
+         " using 1:9 with lines lc rgb '#20a040' title 'pitch', " + Quote(dat) +
          " using 1:10 with lines lc rgb '#1060c0' title 'yaw'\n";
   } else {
-    b += "set multiplot layout 2,2 title " + Quote("tnav plot ins: " + std::to_string(epochs) + " epochs") + "\n";
-    b += "set title 'track'\nset size ratio -1\nset xlabel 'east [m]'\nset ylabel 'north [m]'\nplot " + Quote(dat) +
-         " using 3:2 with lines lw 2 lc rgb '#1060c0' notitle\nset size noratio\nset xlabel 't [s]'\nset title ''\n";
+    b += "set multiplot layout 2,2 title " + Quote("tnav plot ins: " + std::to_string(epochs) + " epochs") +
+         "\n";
+    b += "set title 'track'\nset size ratio -1\nset xlabel 'east [m]'\nset ylabel 'north [m]'\nplot " +
+         Quote(dat) +
+         " using 3:2 with lines lw 2 lc rgb '#1060c0' notitle\nset size noratio\nset xlabel 't [s]'\nset "
+         "title ''\n";
     b += "set ylabel 'height [m]'\nplot " + Quote(dat) + " using 1:4 with lines lc rgb '#c03020' notitle\n";
-    b += "set ylabel 'speed [m/s]'\nplot " + Quote(dat) + " using 1:11 with lines lc rgb '#20a040' title 'ground', " +
-         Quote(dat) + " using 1:7 with lines lc rgb '#1060c0' title 'down'\n";
-    b += "set ylabel 'attitude [deg]'\nplot " + Quote(dat) + " using 1:8 with lines title 'roll', " + Quote(dat) +
-         " using 1:9 with lines title 'pitch', " + Quote(dat) + " using 1:10 with lines title 'yaw'\n";
+    b += "set ylabel 'speed [m/s]'\nplot " + Quote(dat) +
+         " using 1:11 with lines lc rgb '#20a040' title 'ground', " + Quote(dat) +
+         " using 1:7 with lines lc rgb '#1060c0' title 'down'\n";
+    b += "set ylabel 'attitude [deg]'\nplot " + Quote(dat) + " using 1:8 with lines title 'roll', " +
+         Quote(dat) + " using 1:9 with lines title 'pitch', " + Quote(dat) +
+         " using 1:10 with lines title 'yaw'\n";
   }
   b += "unset multiplot\n";
   if (!RunGnuplot(scratch, b, 1000, with_truth ? 900 : 760, out, err)) return DataError(err);
   if (!with_truth) {
-    std::printf("tnav plot ins: %ld epochs (no truth), %ld rows without a solution skipped; wrote %s\n", epochs,
-                sol.no_solution(), Written(out).c_str());
+    std::printf("tnav plot ins: %ld epochs (no truth), %ld rows without a solution skipped; wrote %s\n",
+                epochs, sol.no_solution(), Written(out).c_str());
     return 0;
   }
   const double c = static_cast<double>(compared);
-  std::printf("tnav plot ins: %ld epochs compared, %ld outside the truth skipped, %ld without a solution skipped; "
-              "horizontal error rms %.3f m "
-              "(outside outages %.3f m over %ld, during outages %.3f m over %ld, max %.3f m), max %.3f m; "
-              "mean error north %.4f east %.4f up %.4f m, vN %.4f vE %.4f vD %.4f m/s, roll %.4f pitch %.4f yaw "
-              "%.4f deg; wrote %s\n",
-              compared, skipped, sol.no_solution(), std::sqrt(sum_h2 / c), n_out ? std::sqrt(sum_h2_out / static_cast<double>(n_out)) : 0.0, n_out,
-              n_in ? std::sqrt(sum_h2_in / static_cast<double>(n_in)) : 0.0, n_in, max_h_in, max_h, sum[0] / c, sum[1] / c, sum[2] / c,
-              sum[3] / c, sum[4] / c, sum[5] / c, sum[6] / c, sum[7] / c, sum[8] / c, Written(out).c_str());
+  std::printf(
+      "tnav plot ins: %ld epochs compared, %ld outside the truth skipped, %ld without a solution skipped; "
+      "horizontal error rms %.3f m "
+      "(outside outages %.3f m over %ld, during outages %.3f m over %ld, max %.3f m), max %.3f m; "
+      "mean error north %.4f east %.4f up %.4f m, vN %.4f vE %.4f vD %.4f m/s, roll %.4f pitch %.4f yaw "
+      "%.4f deg; wrote %s\n",
+      compared, skipped, sol.no_solution(), std::sqrt(sum_h2 / c),
+      n_out ? std::sqrt(sum_h2_out / static_cast<double>(n_out)) : 0.0, n_out,
+      n_in ? std::sqrt(sum_h2_in / static_cast<double>(n_in)) : 0.0, n_in, max_h_in, max_h, sum[0] / c,
+      sum[1] / c, sum[2] / c, sum[3] / c, sum[4] / c, sum[5] / c, sum[6] / c, sum[7] / c, sum[8] / c,
+      Written(out).c_str());
   return 0;
 }
 
@@ -925,7 +978,9 @@ struct OmegaRows {
       if (f.size() != csv.head.size()) return err = "line " + std::to_string(line_no) + ": field count", -1;
       for (int k = 0; k < 4; ++k) {
         if (!ParseNumber(f[c[k]], &v[k]))
-          return err = "line " + std::to_string(line_no) + ": column '" + csv.head[c[k]] + "' is not a number", -1;
+          return err =
+                     "line " + std::to_string(line_no) + ": column '" + csv.head[c[k]] + "' is not a number",
+                 -1;
       }
       return 1;
     }
@@ -977,8 +1032,9 @@ int PlotDecode(int argc, char** argv) {
     if (!reference.empty()) {
       for (int k = 1; k < 4; ++k) sum_sq += (v[k] - r[k]) * (v[k] - r[k]);
     }
-    std::fprintf(d, "%s %s %s %s %s %s %s\n", Dat(v[0]).c_str(), Dat(v[1] * tn::math::kDegPerRad).c_str(), Dat(v[2] * tn::math::kDegPerRad).c_str(),
-                 Dat(v[3] * tn::math::kDegPerRad).c_str(), Dat(r[1] * tn::math::kDegPerRad).c_str(), Dat(r[2] * tn::math::kDegPerRad).c_str(),
+    std::fprintf(d, "%s %s %s %s %s %s %s\n", Dat(v[0]).c_str(), Dat(v[1] * tn::math::kDegPerRad).c_str(),
+                 Dat(v[2] * tn::math::kDegPerRad).c_str(), Dat(v[3] * tn::math::kDegPerRad).c_str(),
+                 Dat(r[1] * tn::math::kDegPerRad).c_str(), Dat(r[2] * tn::math::kDegPerRad).c_str(),
                  Dat(r[3] * tn::math::kDegPerRad).c_str());
   }
   const bool wrote = std::fclose(d) == 0;
@@ -990,16 +1046,19 @@ int PlotDecode(int argc, char** argv) {
   for (int k = 0; k < 3; ++k) {
     body += std::string("set ylabel 'omega_") + axis[k] + " (deg/s)'\nplot ";
     if (!reference.empty())
-      body += Quote(dat) + " using 1:" + std::to_string(5 + k) + " with lines lw 2 lc rgb '#999999' title 'reference', ";
-    body += Quote(dat) + " using 1:" + std::to_string(2 + k) + " with lines lw 1 lc rgb '#1f77b4' title 'decoded'\n";
+      body += Quote(dat) + " using 1:" + std::to_string(5 + k) +
+              " with lines lw 2 lc rgb '#999999' title 'reference', ";
+    body += Quote(dat) + " using 1:" + std::to_string(2 + k) +
+            " with lines lw 1 lc rgb '#1f77b4' title 'decoded'\n";
   }
   body += "unset multiplot\n";
   if (!RunGnuplot(scratch, body, 1100, 800, out, err)) return DataError(err);
   if (reference.empty()) {
     std::printf("decode plot: %ld samples; wrote %s\n", rows, Written(out).c_str());
   } else {
-    std::printf("decode plot: %ld samples, omega vector RMS difference to the reference %.1f deg/s; wrote %s\n", rows,
-                std::sqrt(sum_sq / static_cast<double>(rows)) * tn::math::kDegPerRad, Written(out).c_str());
+    std::printf(
+        "decode plot: %ld samples, omega vector RMS difference to the reference %.1f deg/s; wrote %s\n", rows,
+        std::sqrt(sum_sq / static_cast<double>(rows)) * tn::math::kDegPerRad, Written(out).c_str());
   }
   return 0;
 }
@@ -1026,5 +1085,6 @@ int RunPlot(int argc, char** argv) {
 
 }  // namespace
 
-TNAV_COMMAND(plot, "PNG/SVG plots with gnuplot: calibration session, replay solution, INS errors, array decode",
+TNAV_COMMAND(plot,
+             "PNG/SVG plots with gnuplot: calibration session, replay solution, INS errors, array decode",
              RunPlot);

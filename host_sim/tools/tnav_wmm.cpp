@@ -17,20 +17,20 @@ namespace {
 using tn::math::MagneticModelId;
 namespace warn = tn::math::magnetic_warning;
 
-
 void Usage(std::FILE* out) {
-  std::fprintf(out,
-               "usage: tnav wmm --lat-deg L --lon-deg L --alt-km H --year Y [--model wmm2025|igrf14] [--json]\n"
-               "\n"
-               "Geomagnetic field at geodetic latitude/longitude (degrees, WGS84), height above the ellipsoid (km)\n"
-               "and date (decimal year such as 2026.25, or YYYY-MM-DD).\n"
-               "  --model wmm2025  World Magnetic Model 2025, valid 2025.0-2030.0 (default)\n"
-               "  --model igrf14   IGRF-14, 1900.0-2030.0 (for old recordings)\n"
-               "  --json           one JSON object: declination_deg, inclination_deg, h_nt, x_nt, y_nt, z_nt,\n"
-               "                   f_nt, gv_deg (null where grid variation is not defined, |lat| < 55 deg), the\n"
-               "                   rates <name>_per_year, and warnings (array of strings)\n"
-               "Dates outside the model's validity and heights outside -1..850 km still compute, with a warning.\n"
-               "Exit status: 0 ok, 1 a non-finite result (never printed), 2 bad arguments.\n");
+  std::fprintf(
+      out,
+      "usage: tnav wmm --lat-deg L --lon-deg L --alt-km H --year Y [--model wmm2025|igrf14] [--json]\n"
+      "\n"
+      "Geomagnetic field at geodetic latitude/longitude (degrees, WGS84), height above the ellipsoid (km)\n"
+      "and date (decimal year such as 2026.25, or YYYY-MM-DD).\n"
+      "  --model wmm2025  World Magnetic Model 2025, valid 2025.0-2030.0 (default)\n"
+      "  --model igrf14   IGRF-14, 1900.0-2030.0 (for old recordings)\n"
+      "  --json           one JSON object: declination_deg, inclination_deg, h_nt, x_nt, y_nt, z_nt,\n"
+      "                   f_nt, gv_deg (null where grid variation is not defined, |lat| < 55 deg), the\n"
+      "                   rates <name>_per_year, and warnings (array of strings)\n"
+      "Dates outside the model's validity and heights outside -1..850 km still compute, with a warning.\n"
+      "Exit status: 0 ok, 1 a non-finite result (never printed), 2 bad arguments.\n");
 }
 
 int Fail(const std::string& msg) {
@@ -74,14 +74,15 @@ int RunWmm(int argc, char** argv) {
       .Number("--lat-deg", &lat, -1e300, 1e300, &have_lat)  // ranges checked below, with their own messages
       .Number("--lon-deg", &lon, -1e300, 1e300, &have_lon)
       .Number("--alt-km", &alt, -1e300, 1e300, &have_alt)
-      .Custom("--year", [&](const char* v, std::string& why) {
-        if (!ParseYear(v, &year)) {
-          why = std::string("cannot parse '") + v + "' (decimal year or YYYY-MM-DD)";
-          return false;
-        }
-        have_year = true;
-        return true;
-      })
+      .Custom("--year",
+              [&](const char* v, std::string& why) {
+                if (!ParseYear(v, &year)) {
+                  why = std::string("cannot parse '") + v + "' (decimal year or YYYY-MM-DD)";
+                  return false;
+                }
+                have_year = true;
+                return true;
+              })
       .Custom("--model", [&](const char* v, std::string& why) {
         if (std::strcmp(v, "wmm2025") == 0) {
           model = MagneticModelId::kWmm2025;
@@ -105,11 +106,14 @@ int RunWmm(int argc, char** argv) {
   if (year < tn::math::kMinYearHard || year > tn::math::kMaxYearHard) {
     return Fail("--year must be within 1900..2100");
   }
-  const auto r = tn::math::EvaluateMagneticModel<double>(model, lat * tn::math::kRadPerDeg, lon * tn::math::kRadPerDeg, alt * 1000.0, year);
-  if (!r.ok()) return Fail("model evaluation rejected the input (error " + std::to_string(int(r.error())) + ")");
+  const auto r = tn::math::EvaluateMagneticModel<double>(model, lat * tn::math::kRadPerDeg,
+                                                         lon * tn::math::kRadPerDeg, alt * 1000.0, year);
+  if (!r.ok())
+    return Fail("model evaluation rejected the input (error " + std::to_string(int(r.error())) + ")");
   const auto& e = *r;
-  if (!tn::host::tools::csv::AllFinite(e.decl_rad, e.incl_rad, e.h_nt, e.x_nt, e.y_nt, e.z_nt, e.f_nt, e.decl_dot_radpy,
-                            e.incl_dot_radpy, e.h_dot_ntpy, e.x_dot_ntpy, e.y_dot_ntpy, e.z_dot_ntpy, e.f_dot_ntpy)) {
+  if (!tn::host::tools::csv::AllFinite(e.decl_rad, e.incl_rad, e.h_nt, e.x_nt, e.y_nt, e.z_nt, e.f_nt,
+                                       e.decl_dot_radpy, e.incl_dot_radpy, e.h_dot_ntpy, e.x_dot_ntpy,
+                                       e.y_dot_ntpy, e.z_dot_ntpy, e.f_dot_ntpy)) {
     std::fprintf(stderr, "tnav wmm: error: the model gives a non-finite result at this point\n");
     return 1;
   }
@@ -117,11 +121,13 @@ int RunWmm(int argc, char** argv) {
   const std::vector<std::string> warnings = WarningNames(e.warnings);
 
   if (json) {
-    std::printf("{\"model\": \"%s\", \"lat_deg\": %.9g, \"lon_deg\": %.9g, \"alt_km\": %.9g, \"year\": %.9g, ",
-                info.name, lat, lon, alt, year);
-    std::printf("\"declination_deg\": %.8f, \"inclination_deg\": %.8f, ", e.decl_rad / tn::math::kRadPerDeg, e.incl_rad / tn::math::kRadPerDeg);
-    std::printf("\"h_nt\": %.6f, \"x_nt\": %.6f, \"y_nt\": %.6f, \"z_nt\": %.6f, \"f_nt\": %.6f, ", e.h_nt, e.x_nt,
-                e.y_nt, e.z_nt, e.f_nt);
+    std::printf(
+        "{\"model\": \"%s\", \"lat_deg\": %.9g, \"lon_deg\": %.9g, \"alt_km\": %.9g, \"year\": %.9g, ",
+        info.name, lat, lon, alt, year);
+    std::printf("\"declination_deg\": %.8f, \"inclination_deg\": %.8f, ", e.decl_rad / tn::math::kRadPerDeg,
+                e.incl_rad / tn::math::kRadPerDeg);
+    std::printf("\"h_nt\": %.6f, \"x_nt\": %.6f, \"y_nt\": %.6f, \"z_nt\": %.6f, \"f_nt\": %.6f, ", e.h_nt,
+                e.x_nt, e.y_nt, e.z_nt, e.f_nt);
     if (e.gv_defined) {
       std::printf("\"gv_deg\": %.8f, ", e.gv_rad / tn::math::kRadPerDeg);
     } else {
@@ -129,19 +135,22 @@ int RunWmm(int argc, char** argv) {
     }
     std::printf("\"declination_deg_per_year\": %.8f, \"inclination_deg_per_year\": %.8f, ",
                 e.decl_dot_radpy / tn::math::kRadPerDeg, e.incl_dot_radpy / tn::math::kRadPerDeg);
-    std::printf("\"h_nt_per_year\": %.6f, \"x_nt_per_year\": %.6f, \"y_nt_per_year\": %.6f, "
-                "\"z_nt_per_year\": %.6f, \"f_nt_per_year\": %.6f, ",
-                e.h_dot_ntpy, e.x_dot_ntpy, e.y_dot_ntpy, e.z_dot_ntpy, e.f_dot_ntpy);
+    std::printf(
+        "\"h_nt_per_year\": %.6f, \"x_nt_per_year\": %.6f, \"y_nt_per_year\": %.6f, "
+        "\"z_nt_per_year\": %.6f, \"f_nt_per_year\": %.6f, ",
+        e.h_dot_ntpy, e.x_dot_ntpy, e.y_dot_ntpy, e.z_dot_ntpy, e.f_dot_ntpy);
     std::printf("\"warnings\": [");
     for (size_t i = 0; i < warnings.size(); ++i) std::printf("%s\"%s\"", i ? ", " : "", warnings[i].c_str());
     std::printf("]}\n");
     return 0;
   }
-  std::printf("Model: %s   lat %.6f deg  lon %.6f deg  height %.3f km  date %.4f\n\n", info.name, lat, lon, alt,
-              year);
+  std::printf("Model: %s   lat %.6f deg  lon %.6f deg  height %.3f km  date %.4f\n\n", info.name, lat, lon,
+              alt, year);
   std::printf("  %-22s %16s %16s\n", "element", "value", "change/year");
-  std::printf("  %-22s %12.4f deg %12.4f deg\n", "D declination", e.decl_rad / tn::math::kRadPerDeg, e.decl_dot_radpy / tn::math::kRadPerDeg);
-  std::printf("  %-22s %12.4f deg %12.4f deg\n", "I inclination", e.incl_rad / tn::math::kRadPerDeg, e.incl_dot_radpy / tn::math::kRadPerDeg);
+  std::printf("  %-22s %12.4f deg %12.4f deg\n", "D declination", e.decl_rad / tn::math::kRadPerDeg,
+              e.decl_dot_radpy / tn::math::kRadPerDeg);
+  std::printf("  %-22s %12.4f deg %12.4f deg\n", "I inclination", e.incl_rad / tn::math::kRadPerDeg,
+              e.incl_dot_radpy / tn::math::kRadPerDeg);
   std::printf("  %-22s %13.1f nT %13.1f nT\n", "H horizontal", e.h_nt, e.h_dot_ntpy);
   std::printf("  %-22s %13.1f nT %13.1f nT\n", "X north", e.x_nt, e.x_dot_ntpy);
   std::printf("  %-22s %13.1f nT %13.1f nT\n", "Y east", e.y_nt, e.y_dot_ntpy);

@@ -1,11 +1,12 @@
-// Attitude and heading reference: an error-state Kalman filter of attitude error and gyro bias (6 states) fed by
-// a 3-axis gyro, accelerometer and magnetometer. Pure: no clock, no I/O, no heap; templated on the scalar type
-// (float on the target, double in host tools). docs/estimator_attitude.md describes it and its results on BROAD.
+// Attitude and heading reference: an error-state Kalman filter of attitude error and gyro bias (6 states) fed
+// by a 3-axis gyro, accelerometer and magnetometer. Pure: no clock, no I/O, no heap; templated on the scalar
+// type (float on the target, double in host tools). docs/estimator_attitude.md describes it and its results
+// on BROAD.
 //
 // Frames (docs/conventions.md): earth NED (x magnetic north when there is no declination, z down), body FRD,
-// attitude q_ned_from_body (Hamilton, v_ned = q * v_body). Gyro in rad/s, specific force in m/s^2 (at rest and
-// level the accelerometer reads (0, 0, -g)), magnetic field in any unit (only its direction, norm ratio and dip
-// are used; uT in the host tools).
+// attitude q_ned_from_body (Hamilton, v_ned = q * v_body). Gyro in rad/s, specific force in m/s^2 (at rest
+// and level the accelerometer reads (0, 0, -g)), magnetic field in any unit (only its direction, norm ratio
+// and dip are used; uT in the host tools).
 //
 // States and conventions (the GNSS/INS filter's, restricted to attitude):
 //   nominal  q_ned_from_body, gyro bias b_body_radps (the gyro reads omega_true + b + noise);
@@ -15,40 +16,44 @@
 //   Covariance in Joseph form after every update (kept symmetric; 6x6 is cheap, float keeps it positive).
 //
 // Measurements (each gated by its normalised innovation; each rejection is counted):
-//   * Inclination (after Laidig & Seel 2023, VQF): the accelerometer rotated into the estimated earth frame is
-//     low-passed there with time constant acc_tau_s. Linear acceleration integrates to a velocity change, which is
-//     bounded for a hand-held or body-worn sensor, so its low-passed mean in an (almost) inertial frame is small
-//     while gravity stays: the filtered direction observes dtheta_x, dtheta_y (H = Skew(-e_down)). Every
-//     correction of the attitude also rotates the low-pass state, so it always lives in the current earth frame.
-//     The measurement noise grows with the energy of the high-passed acceleration (adaptive noise), and a gate on
-//     the normalised innovation rejects what is left; after acc_recovery_s of continuous rejections the
-//     measurement is accepted again with a widened noise so a wrong attitude cannot lock itself out.
-//   * Heading: the magnetometer rotated into the estimated earth frame and low-passed (mag_tau_s); its horizontal
+//   * Inclination (after Laidig & Seel 2023, VQF): the accelerometer rotated into the estimated earth frame
+//   is
+//     low-passed there with time constant acc_tau_s. Linear acceleration integrates to a velocity change,
+//     which is bounded for a hand-held or body-worn sensor, so its low-passed mean in an (almost) inertial
+//     frame is small while gravity stays: the filtered direction observes dtheta_x, dtheta_y (H =
+//     Skew(-e_down)). Every correction of the attitude also rotates the low-pass state, so it always lives in
+//     the current earth frame. The measurement noise grows with the energy of the high-passed acceleration
+//     (adaptive noise), and a gate on the normalised innovation rejects what is left; after acc_recovery_s of
+//     continuous rejections the measurement is accepted again with a widened noise so a wrong attitude cannot
+//     lock itself out.
+//   * Heading: the magnetometer rotated into the estimated earth frame and low-passed (mag_tau_s); its
+//   horizontal
 //     direction is the heading measurement psi = atan2(m_e, m_n) (0 when the estimate is right). Its Jacobian
-//     includes the tilt coupling (a dipping field seen through a tilt error shifts the heading), so the innovation
-//     covariance accounts for the tilt uncertainty, but the gain on the tilt states is set to zero (a Schmidt or
-//     "consider" update, Joseph form): the magnetometer never changes roll and pitch.
+//     includes the tilt coupling (a dipping field seen through a tilt error shifts the heading), so the
+//     innovation covariance accounts for the tilt uncertainty, but the gain on the tilt states is set to zero
+//     (a Schmidt or "consider" update, Joseph form): the magnetometer never changes roll and pitch.
 //   * Magnetic disturbance rejection: a reference field norm and dip angle are learned while the field is
-//     undisturbed; a sample whose short-low-passed norm differs by more than mag_norm_rel_th (relative) or whose
-//     dip differs by more than mag_dip_th_rad is disturbed and the heading update is skipped (gyro-only heading,
-//     bias held by the filter). A new homogeneous field (norm and dip steady for mag_new_field_s while the sensor
-//     turns by at least mag_new_field_min_rot_rad) becomes the new reference; a field attached to the sensor
-//     (a magnet on the housing) changes norm and dip as the sensor turns and is never accepted.
+//     undisturbed; a sample whose short-low-passed norm differs by more than mag_norm_rel_th (relative) or
+//     whose dip differs by more than mag_dip_th_rad is disturbed and the heading update is skipped (gyro-only
+//     heading, bias held by the filter). A new homogeneous field (norm and dip steady for mag_new_field_s
+//     while the sensor turns by at least mag_new_field_min_rot_rad) becomes the new reference; a field
+//     attached to the sensor (a magnet on the housing) changes norm and dip as the sensor turns and is never
+//     accepted.
 //   * Rest: when gyro and accelerometer stay within rest_gyro_th_radps / rest_acc_th_mps2 of their short mean
 //     for rest_min_s, the low-passed gyro is a direct measurement of the bias (zero angular rate update).
 //
 // Alignment: the first accelerometer and magnetometer samples give roll, pitch (gravity) and magnetic yaw
 // (levelled field); the covariance starts at init_att_std_rad / gyro_bias_init_std_radps.
 //
-// Inputs: Update() takes one sample at a time with its own dt_s; samples with a non-finite value or dt_s outside
-// (0, max_dt_s] are rejected (counted, the state is unchanged). Missing magnetometer: pass has_mag = false.
+// Inputs: Update() takes one sample at a time with its own dt_s; samples with a non-finite value or dt_s
+// outside (0, max_dt_s] are rejected (counted, the state is unchanged). Missing magnetometer: pass has_mag =
+// false.
 #pragma once
-
-#include <cmath>
-#include <cstdint>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
+#include <cstdint>
 
 #include "math/rotation.hpp"
 #include "math/units.hpp"
@@ -58,52 +63,52 @@ namespace tn::math::ins {
 /// Tunables (one set for all runs). Defaults are the documented consumer-MEMS set used on BROAD.
 template <typename T>
 struct AttitudeFilterParams {
-  T gyro_arw_radps_rthz = T(0.003);         // gyro white noise density (rad/s/sqrt(Hz)), 10.3 deg/sqrt(h)
-  T gyro_bias_std_radps = T(0.003);         // in-run bias Gauss-Markov std (rad/s), 0.17 deg/s
-  T gyro_bias_corr_time_s = T(200);         // bias correlation time (s)
-  T gyro_bias_init_std_radps = T(0.0087);   // turn-on bias std (rad/s), 0.5 deg/s
-  T init_att_std_rad = T(0.1);              // attitude std after the coarse alignment (rad)
+  T gyro_arw_radps_rthz = T(0.003);           // gyro white noise density (rad/s/sqrt(Hz)), 10.3 deg/sqrt(h)
+  T gyro_bias_std_radps = T(0.003);           // in-run bias Gauss-Markov std (rad/s), 0.17 deg/s
+  T gyro_bias_corr_time_s = T(200);           // bias correlation time (s)
+  T gyro_bias_init_std_radps = T(0.0087);     // turn-on bias std (rad/s), 0.5 deg/s
+  T init_att_std_rad = T(0.1);                // attitude std after the coarse alignment (rad)
   T gravity_mps2 = T(kStandardGravity_mps2);  // only its ratio to |a| is used (rest detection)
-  T acc_tau_s = T(3);                       // low-pass time constant of the earth-frame accelerometer (s)
-  T acc_std_rad = T(0.01);                  // noise of the low-passed gravity direction (rad) per update
-  T acc_dyn_gain = T(0.3);                  // added noise (rad) per g of RMS high-passed acceleration
-  T acc_gate = T(4);                        // gate on the normalised innovation (sigma)
-  T acc_recovery_s = T(10);                 // rejections for this long force an update with widened noise (s)
-  T mag_tau_s = T(1);                       // low-pass time constant of the earth-frame magnetometer (s)
-  T mag_std_rad = T(0.25);                  // heading noise of the low-passed field (rad) per update
-  T mag_gate = T(4);                        // gate on the normalised heading innovation (sigma)
-  T mag_norm_rel_th = T(0.1);               // disturbed when | |m| - ref | > th * ref
-  T mag_dip_th_rad = T(0.1745);             // disturbed when |dip - ref| > th (10 deg)
-  T mag_dist_tau_s = T(0.5);                // low-pass of norm and dip for the disturbance test (s)
-  T mag_ref_tau_s = T(60);                  // learning time constant of the reference norm and dip (s)
-  T mag_min_undisturbed_s = T(0.5);         // the field must pass the test this long before it is used (s)
-  T mag_recovery_s = T(20);                 // gate rejections this long force an update with widened noise (s)
-  T mag_new_field_s = T(20);                // a steady new field is accepted after this long (s)
-  T mag_new_field_min_rot_rad = T(1);       // ... and this much rotation (rad) seen in it
-  T rest_gyro_th_radps = T(0.035);          // rest: |gyro - mean| below this (2 deg/s)
-  T rest_acc_th_mps2 = T(0.5);              // rest: |acc - mean| below this
-  T rest_min_s = T(1.5);                    // rest declared after this long quiet (s)
-  T rest_tau_s = T(0.5);                    // low-pass of gyro and accelerometer for rest detection (s)
-  T rest_bias_std_radps = T(0.0005);        // noise of the rest bias measurement (rad/s) per update
-  T update_period_s = T(0.02);              // accelerometer, magnetometer and rest updates run at this period
-  T max_dt_s = T(0.5);                      // a sample with a larger dt_s is rejected
+  T acc_tau_s = T(3);                         // low-pass time constant of the earth-frame accelerometer (s)
+  T acc_std_rad = T(0.01);                    // noise of the low-passed gravity direction (rad) per update
+  T acc_dyn_gain = T(0.3);                    // added noise (rad) per g of RMS high-passed acceleration
+  T acc_gate = T(4);                          // gate on the normalised innovation (sigma)
+  T acc_recovery_s = T(10);            // rejections for this long force an update with widened noise (s)
+  T mag_tau_s = T(1);                  // low-pass time constant of the earth-frame magnetometer (s)
+  T mag_std_rad = T(0.25);             // heading noise of the low-passed field (rad) per update
+  T mag_gate = T(4);                   // gate on the normalised heading innovation (sigma)
+  T mag_norm_rel_th = T(0.1);          // disturbed when | |m| - ref | > th * ref
+  T mag_dip_th_rad = T(0.1745);        // disturbed when |dip - ref| > th (10 deg)
+  T mag_dist_tau_s = T(0.5);           // low-pass of norm and dip for the disturbance test (s)
+  T mag_ref_tau_s = T(60);             // learning time constant of the reference norm and dip (s)
+  T mag_min_undisturbed_s = T(0.5);    // the field must pass the test this long before it is used (s)
+  T mag_recovery_s = T(20);            // gate rejections this long force an update with widened noise (s)
+  T mag_new_field_s = T(20);           // a steady new field is accepted after this long (s)
+  T mag_new_field_min_rot_rad = T(1);  // ... and this much rotation (rad) seen in it
+  T rest_gyro_th_radps = T(0.035);     // rest: |gyro - mean| below this (2 deg/s)
+  T rest_acc_th_mps2 = T(0.5);         // rest: |acc - mean| below this
+  T rest_min_s = T(1.5);               // rest declared after this long quiet (s)
+  T rest_tau_s = T(0.5);               // low-pass of gyro and accelerometer for rest detection (s)
+  T rest_bias_std_radps = T(0.0005);   // noise of the rest bias measurement (rad/s) per update
+  T update_period_s = T(0.02);         // accelerometer, magnetometer and rest updates run at this period
+  T max_dt_s = T(0.5);                 // a sample with a larger dt_s is rejected
 };
 
 /// Counters and flags, for logs and tests.
 struct AttitudeFilterStatus {
-  uint32_t samples = 0;           // accepted samples
-  uint32_t bad_samples = 0;       // rejected: non-finite value or dt out of range
-  uint32_t acc_updates = 0;       // inclination updates used
-  uint32_t acc_rejected = 0;      // inclination updates rejected by the gate
-  uint32_t mag_updates = 0;       // heading updates used
-  uint32_t mag_rejected = 0;      // heading updates rejected by the gate
-  uint32_t mag_disturbed = 0;     // heading updates skipped because the field was disturbed
-  uint32_t mag_new_fields = 0;    // new reference fields accepted
-  uint32_t rest_updates = 0;      // zero-rate bias updates
-  uint32_t covariance_resets = 0; // health check found a non-finite or non-positive covariance and reset it
-  bool aligned = false;           // coarse alignment done
-  bool at_rest = false;           // rest detected at the last sample
-  bool mag_disturbed_now = false; // the field was disturbed at the last sample
+  uint32_t samples = 0;            // accepted samples
+  uint32_t bad_samples = 0;        // rejected: non-finite value or dt out of range
+  uint32_t acc_updates = 0;        // inclination updates used
+  uint32_t acc_rejected = 0;       // inclination updates rejected by the gate
+  uint32_t mag_updates = 0;        // heading updates used
+  uint32_t mag_rejected = 0;       // heading updates rejected by the gate
+  uint32_t mag_disturbed = 0;      // heading updates skipped because the field was disturbed
+  uint32_t mag_new_fields = 0;     // new reference fields accepted
+  uint32_t rest_updates = 0;       // zero-rate bias updates
+  uint32_t covariance_resets = 0;  // health check found a non-finite or non-positive covariance and reset it
+  bool aligned = false;            // coarse alignment done
+  bool at_rest = false;            // rest detected at the last sample
+  bool mag_disturbed_now = false;  // the field was disturbed at the last sample
 };
 
 template <typename T>
@@ -145,8 +150,8 @@ class AttitudeFilter {
   /// bad_samples counted) for a non-finite input or dt_s outside (0, max_dt_s]; the first call only aligns.
   bool Update(T dt_s, const Vec3T& omega_body_radps, const Vec3T& accel_body_mps2, const Vec3T& mag_body,
               bool has_mag) {
-    if (!(dt_s > T(0)) || !(dt_s <= p_.max_dt_s) || !omega_body_radps.allFinite() || !accel_body_mps2.allFinite() ||
-        (has_mag && !mag_body.allFinite())) {
+    if (!(dt_s > T(0)) || !(dt_s <= p_.max_dt_s) || !omega_body_radps.allFinite() ||
+        !accel_body_mps2.allFinite() || (has_mag && !mag_body.allFinite())) {
       ++st_.bad_samples;
       return false;
     }
@@ -202,7 +207,8 @@ class AttitudeFilter {
     st_.aligned = true;
     return true;
   }
-  /// Sets the gyro bias estimate (rad/s, body), e.g. from a datasheet or an earlier run; its std is unchanged.
+  /// Sets the gyro bias estimate (rad/s, body), e.g. from a datasheet or an earlier run; its std is
+  /// unchanged.
   bool SetGyroBias(const Vec3T& b_body_radps) {
     if (!b_body_radps.allFinite()) return false;
     bias_ = b_body_radps;
@@ -274,7 +280,8 @@ class AttitudeFilter {
     const Mat3T Pab = P.template topRightCorner<3, 3>();
     const Mat3T Pbb = P.template bottomRightCorner<3, 3>();
     const Mat3T Pab_new = (Pab + G * Pbb) * phi;
-    P_.template topLeftCorner<3, 3>() = Paa + G * Pab.transpose() + Pab * G.transpose() + G * Pbb * G.transpose();
+    P_.template topLeftCorner<3, 3>() =
+        Paa + G * Pab.transpose() + Pab * G.transpose() + G * Pbb * G.transpose();
     P_.template topRightCorner<3, 3>() = Pab_new;
     P_.template bottomLeftCorner<3, 3>() = Pab_new.transpose();
     P_.template bottomRightCorner<3, 3>() = Pbb * (phi * phi);
@@ -287,8 +294,8 @@ class AttitudeFilter {
   // Joseph-form update with an optional mask on the gain (Schmidt update of "consider" states). Returns the
   // normalised innovation squared (NIS) per measurement dimension, or -1 when rejected by the gate.
   template <int M>
-  T KalmanUpdate(const Eigen::Matrix<T, M, 1>& y, const Eigen::Matrix<T, M, 6>& H, const Eigen::Matrix<T, M, M>& R,
-                 T gate, const Vec6& gain_mask, bool force) {
+  T KalmanUpdate(const Eigen::Matrix<T, M, 1>& y, const Eigen::Matrix<T, M, 6>& H,
+                 const Eigen::Matrix<T, M, M>& R, T gate, const Vec6& gain_mask, bool force) {
     const Eigen::Matrix<T, M, M> S = H * P_ * H.transpose() + R;
     const Eigen::Matrix<T, M, M> S_inv = S.inverse();
     const T nis = (y.transpose() * S_inv * y)(0, 0);
@@ -372,7 +379,8 @@ class AttitudeFilter {
     // z = mean gyro = b_true; residual z - b_est = db.
     H.template rightCols<3>().setIdentity();
     const Vec3T y = rest_gyro_lp_ - bias_;
-    const Eigen::Matrix<T, 3, 3> R = Eigen::Matrix<T, 3, 3>::Identity() * (p_.rest_bias_std_radps * p_.rest_bias_std_radps);
+    const Eigen::Matrix<T, 3, 3> R =
+        Eigen::Matrix<T, 3, 3>::Identity() * (p_.rest_bias_std_radps * p_.rest_bias_std_radps);
     Vec6 mask = Vec6::Ones();
     if (KalmanUpdate<3>(y, H, R, T(1e9), mask, true) >= T(0)) ++st_.rest_updates;
   }
@@ -427,7 +435,8 @@ class AttitudeFilter {
     if (!st_.mag_disturbed_now) ++st_.mag_disturbed;
     st_.mag_disturbed_now = true;
     // Candidate new reference: steady norm and dip while the sensor turns.
-    const bool steady = cand_t_ > T(0) && std::fabs(norm_lp_ - cand_norm_) < T(0.5) * p_.mag_norm_rel_th * cand_norm_ &&
+    const bool steady = cand_t_ > T(0) &&
+                        std::fabs(norm_lp_ - cand_norm_) < T(0.5) * p_.mag_norm_rel_th * cand_norm_ &&
                         std::fabs(dip_lp_ - cand_dip_) < T(0.5) * p_.mag_dip_th_rad;
     if (!steady) {
       cand_norm_ = norm_lp_;

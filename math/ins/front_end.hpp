@@ -1,8 +1,8 @@
 // The estimator's front end: what decides which samples reach InsFilter and when it starts (pure library: no
-// clock, no I/O, no heap; time arrives in the samples). One copy for the unit (firmware/app/nav/nav_system.cpp)
-// and for `tnav ins` (host_sim/tools/tnav_ins_engine.hpp), each with a named parameter set
-// (UnitFrontEndParams: the unit's LISY300/H48C; ConsumerMemsFrontEndParams: tnav ins on text sets), whose
-// differences docs/estimator.md ("The front end") lists.
+// clock, no I/O, no heap; time arrives in the samples). One copy for the unit
+// (firmware/app/nav/nav_system.cpp) and for `tnav ins` (host_sim/tools/tnav_ins_engine.hpp), each with a
+// named parameter set (UnitFrontEndParams: the unit's LISY300/H48C; ConsumerMemsFrontEndParams: tnav ins on
+// text sets), whose differences docs/estimator.md ("The front end") lists.
 //
 //   StaticAligner  coarse alignment at rest: the mean specific force (roll, pitch) and the mean field of the
 //                  magnetometer (tilt-compensated heading plus declination) over align_s of still samples
@@ -15,8 +15,8 @@
 //   StillDetector  the windowed still test of tnav ins on text sets and --params consumer (its own
 //                  parameters, StillDetectorParams; host only: its window is 1,024 samples)
 //
-// The alignment in motion (heading from the GNSS track) and the filter's own gates (chi-square, the field test
-// against the reference, the yaw recovery) are InsFilter's (math/ins/ins_alignment_impl.hpp,
+// The alignment in motion (heading from the GNSS track) and the filter's own gates (chi-square, the field
+// test against the reference, the yaw recovery) are InsFilter's (math/ins/ins_alignment_impl.hpp,
 // ins_mag_fusion_impl.hpp). Templated on the scalar: float on the unit, double in the studies.
 #pragma once
 
@@ -34,14 +34,14 @@ namespace tn::math::ins {
 /// The front end's tunables (units in the names). The defaults are the unit's; see the named sets below.
 template <typename T>
 struct FrontEndParams {
-  T imu_dt_s = T(0.005);               // nominal IMU interval (a gap covers one of them) [s]
-  T gap_s = T(0.1);                    // an IMU interval beyond this is a gap: one nominal interval, then bridged [s]
-  T align_s = T(10);                   // still time averaged for the coarse alignment [s]
-  T align_without_gps_s = T(30);       // still time after which the attitude aligns without a 3D fix [s]
-  T still_accel_tol_mps2 = T(0.3);     // ||f| - g| below this counts as still [m/s^2]
-  T still_rate_tol_radps = T(0.05);    // |omega| (bias-corrected for the still hint) below this: still [rad/s]
-  bool still_updates = true;           // zero-velocity/zero-rate updates when the stillness test holds
-  T still_min_s = T(1);                // the stillness test must hold this long first [s]
+  T imu_dt_s = T(0.005);  // nominal IMU interval (a gap covers one of them) [s]
+  T gap_s = T(0.1);       // an IMU interval beyond this is a gap: one nominal interval, then bridged [s]
+  T align_s = T(10);      // still time averaged for the coarse alignment [s]
+  T align_without_gps_s = T(30);     // still time after which the attitude aligns without a 3D fix [s]
+  T still_accel_tol_mps2 = T(0.3);   // ||f| - g| below this counts as still [m/s^2]
+  T still_rate_tol_radps = T(0.05);  // |omega| (bias-corrected for the still hint) below this: still [rad/s]
+  bool still_updates = true;         // zero-velocity/zero-rate updates when the stillness test holds
+  T still_min_s = T(1);              // the stillness test must hold this long first [s]
   T still_max_gps_speed_mps = T(0.5);  // ... and the GNSS ground speed (when fresh) below this [m/s]
   T still_period_s = T(0.2);           // one still update per this interval [s]
   T mag_period_s = T(0.2);             // one magnetometer heading update per this interval [s]
@@ -65,7 +65,8 @@ FrontEndParams<T> ConsumerMemsFrontEndParams() {
   return p;
 }
 
-/// The per-sample stillness test: |f| within still_accel_tol_mps2 of g and |omega| below still_rate_tol_radps.
+/// The per-sample stillness test: |f| within still_accel_tol_mps2 of g and |omega| below
+/// still_rate_tol_radps.
 template <typename T>
 bool StillSample(const FrontEndParams<T>& p, const Vec3<T>& f_body_mps2, const Vec3<T>& omega_body_radps) {
   return std::fabs(f_body_mps2.norm() - static_cast<T>(kStandardGravity_mps2)) < p.still_accel_tol_mps2 &&
@@ -80,7 +81,8 @@ class StaticAligner {
   /// p is held by reference (one copy on the unit for the three objects): it must outlive this.
   explicit StaticAligner(const FrontEndParams<T>& p) : p_(p) {}
 
-  /// One IMU sample (raw rates: the biases are not known before alignment). A moving sample restarts the mean.
+  /// One IMU sample (raw rates: the biases are not known before alignment). A moving sample restarts the
+  /// mean.
   void AddImu(const Vec3<T>& f_body_mps2, const Vec3<T>& omega_body_radps) {
     if (!StillSample(p_, f_body_mps2, omega_body_radps)) {
       Restart();
@@ -105,7 +107,8 @@ class StaticAligner {
   /// plus decl_rad. Only after Ready().
   Euler<T> Attitude(T decl_rad) const {
     const double n = static_cast<double>(samples_);
-    const Vec3<T> f_mean(static_cast<T>(sum_f_[0] / n), static_cast<T>(sum_f_[1] / n), static_cast<T>(sum_f_[2] / n));
+    const Vec3<T> f_mean(static_cast<T>(sum_f_[0] / n), static_cast<T>(sum_f_[1] / n),
+                         static_cast<T>(sum_f_[2] / n));
     const double nm = static_cast<double>(mag_count_);
     const Vec3<T> m_mean(static_cast<T>(sum_mag_[0] / nm), static_cast<T>(sum_mag_[1] / nm),
                          static_cast<T>(sum_mag_[2] / nm));
@@ -139,8 +142,8 @@ class StillGate {
   explicit StillGate(const FrontEndParams<T>& p) : p_(p) {}
   /// One IMU sample with bias-corrected rates; gnss_fresh/gnss_speed_mps: the latest fix, if recent. True
   /// when a still update is due at t_us.
-  bool Update(uint64_t t_us, const Vec3<T>& f_body_mps2, const Vec3<T>& omega_corrected_radps, bool gnss_fresh,
-              T gnss_speed_mps) {
+  bool Update(uint64_t t_us, const Vec3<T>& f_body_mps2, const Vec3<T>& omega_corrected_radps,
+              bool gnss_fresh, T gnss_speed_mps) {
     still_samples_ = StillSample(p_, f_body_mps2, omega_corrected_radps) ? still_samples_ + 1 : 0;
     if (!p_.still_updates) return false;
     if (gnss_fresh && !(gnss_speed_mps < p_.still_max_gps_speed_mps)) return false;
@@ -203,12 +206,13 @@ template <typename T>
 struct StillDetectorParams {
   bool enabled = true;
   T window_s = T(0.5);
-  T accel_tol_mps2 = T(0.3);   // ||f| - g|, as the unit's NavParams::still_accel_tol_mps2
+  T accel_tol_mps2 = T(0.3);  // ||f| - g|, as the unit's NavParams::still_accel_tol_mps2
   T accel_std_mps2 = T(0.2);
   T rate_tol_radps = T(0.05);  // |mean omega|, as NavParams::still_rate_tol_radps
   T rate_std_radps = T(0.02);
-  T max_speed_mps = T(0.5);    // NaveGo's zupt_th
-  T accel_change_mps2 = T(0.02);  // short mean of the specific force off its value when the still period began
+  T max_speed_mps = T(0.5);  // NaveGo's zupt_th
+  T accel_change_mps2 =
+      T(0.02);  // short mean of the specific force off its value when the still period began
   T short_s = T(0.1);
   int every = 10;
 };
@@ -222,7 +226,8 @@ class StillDetector {
   bool Add(const Vec3<T>& w, const Vec3<T>& f, T dt, T speed) {
     if (!p_.enabled) return false;
     const int want = std::max(2, std::min(kMaxWindow, static_cast<int>(std::lround(p_.window_s / dt))));
-    if (window_ == 0 || std::abs(want - window_) * 5 > window_) {  // first sample or the rate changed by > 20 %
+    if (window_ == 0 ||
+        std::abs(want - window_) * 5 > window_) {  // first sample or the rate changed by > 20 %
       // (jitter of a real recording's intervals keeps the window)
       window_ = want;
       n_ = head_ = 0;
@@ -287,7 +292,5 @@ class StillDetector {
   Vec3<T> sw_ = Vec3<T>::Zero(), sw2_ = Vec3<T>::Zero();
   Vec3<T> sf_ = Vec3<T>::Zero(), sf2_ = Vec3<T>::Zero();
 };
-
-
 
 }  // namespace tn::math::ins

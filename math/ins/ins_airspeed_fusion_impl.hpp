@@ -116,7 +116,7 @@ void InsFilter<T, N, S>::FuseSideslip(T tas_mps) {
   const InsAirParams<T>& ap = this->air_params;
   const Vec3<T> v_rel = nav_.vel_ned_mps() - this->wind_ned;
   const Mat3<T> ct = nav_.q_ned_from_body().toRotationMatrix().transpose();
-  const Vec3<T> ey_ct = ct.row(1).transpose();             // e_y^T C^T, as a column
+  const Vec3<T> ey_ct = ct.row(1).transpose();                     // e_y^T C^T, as a column
   const Vec3<T> h_att = (ct * Skew<T>(v_rel)).row(1).transpose();  // e_y^T C^T [v_rel x]
   Row row;
   row.n = 8;
@@ -159,7 +159,8 @@ InsAirOutput<T> InsFilter<T, N, S>::AirOutput() const {
   o.wind_e_std_mps = std::sqrt(P_(kWindE, kWindE));
   o.airspeed_scale = this->airspeed_k;
   o.airspeed_scale_std = std::sqrt(P_(kAirspeedScale, kAirspeedScale));
-  o.wind_held = aligned_ && detail::Seconds<T>(filter_t_us_, last_gnss_fused_us_) > this->air_params.wind_hold_after_s;
+  o.wind_held =
+      aligned_ && detail::Seconds<T>(filter_t_us_, last_gnss_fused_us_) > this->air_params.wind_hold_after_s;
   o.airspeed_invalid = this->airspeed_invalid;
   return o;
 }

@@ -92,8 +92,8 @@ void InsFilter<T, N, S>::TryAlign(const ImuSample<T>& s) {
   const Quat<T> q = QuatFromEuler<T>(e);
   if (nav_.Init(pos, vel, q) != StrapdownStatus::kOk) return;
   if (have_gnss_) {
-    const Vec3<T> dpos = detail::NedDelta<T>(nav_.lat_rad_precise(), nav_.lon_rad_precise(), nav_.alt_m(), last_gnss_.lat_rad,
-                                  last_gnss_.lon_rad, nav_.alt_m());
+    const Vec3<T> dpos = detail::NedDelta<T>(nav_.lat_rad_precise(), nav_.lon_rad_precise(), nav_.alt_m(),
+                                             last_gnss_.lat_rad, last_gnss_.lon_rad, nav_.alt_m());
     (void)nav_.ApplyCorrection(dpos, Vec3<T>::Zero(), Vec3<T>::Zero());
     pos_known_ = true;
     last_gnss_fused_us_ = s.t_us;

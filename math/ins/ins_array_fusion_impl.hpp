@@ -37,7 +37,9 @@ InsStatus InsFilter<T, N, S>::AddArrayRate(const ArrayRateSample<T>& s) {
     dt = imu.dt_s;
   }
   ArrayWindow& w = arr_acc_;
-  if (w.n > 0 && (detail::Seconds<T>(s.t_us, w.t_first_us) > T(1) || detail::Seconds<T>(w.t_first_us, s.t_us) > T(1))) w.n = 0;
+  if (w.n > 0 &&
+      (detail::Seconds<T>(s.t_us, w.t_first_us) > T(1) || detail::Seconds<T>(w.t_first_us, s.t_us) > T(1)))
+    w.n = 0;
   if (w.n == 0) w = ArrayWindow{};
   if (w.n == 0 || s.t_us < w.t_first_us) w.t_first_us = s.t_us;
   if (s.t_us > w.t_last_us) w.t_last_us = s.t_us;
@@ -67,8 +69,8 @@ InsStatus InsFilter<T, N, S>::AddArrayRate(const ArrayRateSample<T>& s) {
 // the gyro bias, so Ws depends on b quadratically and on the sign of omega not at all. Over a window of n
 // samples the mean prediction is exact in b: mean((g - b)(g - b)^T) = mean(g g^T) - mean(g) b^T - b mean(g)^T
 // + b b^T (minus the gyro white-noise variance on the diagonal), so the window is fused once, with
-// d(mean Ws)/d(dbg) from w_m = mean(g) - b:  diagonal k: +2 w_m,i (i != k);  off-diagonal jk: -w_m,k at i = j,
-// -w_m,j at i = k. Noise of the means: var(W)/n on the diagonal, var(W)/(2n) off it, plus the gyro noise
+// d(mean Ws)/d(dbg) from w_m = mean(g) - b:  diagonal k: +2 w_m,i (i != k);  off-diagonal jk: -w_m,k at i =
+// j, -w_m,j at i = k. Noise of the means: var(W)/n on the diagonal, var(W)/(2n) off it, plus the gyro noise
 // through H. One 6-dof chi-square gate (gate_chi2_6).
 template <typename T, int N, int S>
 void InsFilter<T, N, S>::FuseArrayWindow(const ArrayWindow& w) {

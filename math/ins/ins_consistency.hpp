@@ -20,9 +20,9 @@
 // estimate only while the verdict is kVerdictHigh, and falls towards it (never below 1: a source is never
 // trusted beyond its stated noise) otherwise; bounded to [1, scale_max]. A common cause is not adapted away:
 // while a kind of another sensor is high too, the innovations of independent sensors share only the
-// prediction (an overconfident INS, unmodelled IMU errors), not a wrong measurement noise: no scale rises, and
-// a raised one returns towards 1 over about a window. The estimate does not depend on the
-// scale in force (only through P), so the scale settles where the NIS is back in its band.
+// prediction (an overconfident INS, unmodelled IMU errors), not a wrong measurement noise: no scale rises,
+// and a raised one returns towards 1 over about a window. The estimate does not depend on the scale in force
+// (only through P), so the scale settles where the NIS is back in its band.
 #pragma once
 
 #include <cmath>
@@ -56,10 +56,11 @@ inline void NisBand(int m, int window, float* lo, float* hi) {
 
 // One update of kind statistics `st` (MeasStats): nis with the noise in force, the gate it was tested on,
 // nu^T nu, trace(H P H^T) and trace of the stated noise R. adapt false: monitor only (scale stays 1).
-// may_raise false: the scale returns towards 1 (another sensor is high as well: see InsFilter::MonitorUpdate).
+// may_raise false: the scale returns towards 1 (another sensor is high as well: see
+// InsFilter::MonitorUpdate).
 template <typename Stats>
-void UpdateConsistency(Stats* st, int m, float nis, float gate, float innov_sq, float tr_hph, float tr_r, int window,
-                       float scale_max, bool adapt, bool may_raise) {
+void UpdateConsistency(Stats* st, int m, float nis, float gate, float innov_sq, float tr_hph, float tr_r,
+                       int window, float scale_max, bool adapt, bool may_raise) {
   if (!(nis >= 0.0f) || !std::isfinite(nis)) nis = gate;
   if (nis > gate) {
     innov_sq *= gate / nis;  // a rejected update weighs as one at the gate

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <cstdint>
 
-#include "math/numeric.hpp"
 #include "math/geodesy.hpp"
+#include "math/numeric.hpp"
 #include "math/rotation.hpp"
 #include "math/units.hpp"
 
@@ -35,8 +35,8 @@ void AddCompensated(T* hi, T* lo, T delta) {
   *hi = t;
 }
 
-// NED difference from point a to point b (north, east, down metres). Small differences only (fixes against the
-// estimate): flat-Earth with the radii at a. The angle differences are formed in double (a float latitude
+// NED difference from point a to point b (north, east, down metres). Small differences only (fixes against
+// the estimate): flat-Earth with the radii at a. The angle differences are formed in double (a float latitude
 // quantises to 0.5 m); the radii and cos(lat) in T: their relative rounding in float (6e-8) is micrometres on
 // the metres these differences are, and on the M4F a double sin/cos/sqrt is software (thousands of
 // instructions each). In double this is the same computation as ever.
@@ -52,7 +52,8 @@ Vec3<T> NedDelta(double lat_a, double lon_a, T h_a, double lat_b, double lon_b, 
   } else if (dlon < -kPi) {
     dlon += 2 * kPi;
   }
-  return Vec3<T>(static_cast<T>(lat_b - lat_a) * rm, static_cast<T>(dlon) * (rn * std::cos(lat)), -(h_b - h_a));
+  return Vec3<T>(static_cast<T>(lat_b - lat_a) * rm, static_cast<T>(dlon) * (rn * std::cos(lat)),
+                 -(h_b - h_a));
 }
 
 // Used only by InsFilter's implementation files (each instantiation in one translation unit): internal

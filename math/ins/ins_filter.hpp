@@ -7,17 +7,20 @@
 // with the conventions (docs/estimator.md):
 //   p_true - p_est = dp (north, east, down metres)     v_true = v_est + dv
 //   C_true = (I + [phi x]) C_est  (q_true = exp(phi) q_est, a small rotation in NED)
-//   b_true = b_est + db  (gyro: omega_meas = omega_true + bg; accel: f_meas = f_true + ba; baro: h_baro = h + b)
-// Error dynamics (Titterton & Weston ch. 12, psi-angle form, the same terms as math/strapdown's mechanization):
+//   b_true = b_est + db  (gyro: omega_meas = omega_true + bg; accel: f_meas = f_true + ba; baro: h_baro = h +
+//   b)
+// Error dynamics (Titterton & Weston ch. 12, psi-angle form, the same terms as math/strapdown's
+// mechanization):
 //   dp'   = dv
 //   dv'   = phi x f_ned - C dba - (2 w_ie + w_en) x dv + v x (dw_en/dv) dv + (2 g / R) dp_down e_down
 //   phi'  = -(w_ie + w_en) x phi - (dw_en/dv) dv - C dbg
 //   db'   = -db / tau + w       (first-order Gauss-Markov; tau <= 0 gives a random walk)
-// Optionally (S = kNumStatesScale, a compile-time choice) 6 more: per-axis gyro and accelerometer scale factors
-//   dx += [ dkg(3)  dka(3) ]    omega_meas = (I + diag(kg)) omega_true + bg, f_meas = (I + diag(ka)) f_true + ba
-//   phi' += -C diag(omega_b) dkg    dv' += -C diag(f_b) dka    dk' = -dk / tau + w   (InsScaleParams)
-// Or (S = kNumStatesAir, ins_airspeed_fusion_impl.hpp) 3 more for fixed-wing air data: the horizontal wind and
-// the pitot's scale (TAS_meas = k |v_ned - w|), with true airspeed and an optional synthetic sideslip as
+// Optionally (S = kNumStatesScale, a compile-time choice) 6 more: per-axis gyro and accelerometer scale
+// factors
+//   dx += [ dkg(3)  dka(3) ]    omega_meas = (I + diag(kg)) omega_true + bg, f_meas = (I + diag(ka)) f_true +
+//   ba phi' += -C diag(omega_b) dkg    dv' += -C diag(f_b) dka    dk' = -dk / tau + w   (InsScaleParams)
+// Or (S = kNumStatesAir, ins_airspeed_fusion_impl.hpp) 3 more for fixed-wing air data: the horizontal wind
+// and the pitot's scale (TAS_meas = k |v_ned - w|), with true airspeed and an optional synthetic sideslip as
 // measurements (InsAirParams, AddAirspeed; docs/estimator.md, "Airspeed and wind")
 //   dx += [ dw_n  dw_e  dk ]    dw' = w (random walk, frozen while GNSS is lost)    dk' = w
 // discretised per IMU step as P += dt (F P + P F^T) + Q dt with F exploited block-sparse.
@@ -25,15 +28,16 @@
 // with lever arm, GNSS velocity, magnetometer heading, barometric height (with the bias state), zero velocity
 // and zero angular rate when still, optional non-holonomic constraint, and (only when called) the gyro-free
 // accelerometer array's omega omega^T products against the gyro rate minus bias (AddArrayRate). They are
-// fused with sequential scalar updates in Joseph form (see FuseScalarJoseph in ins_update_impl.hpp: the congruence
-// (I-KH)P(I-KH)^T + K R K^T keeps P symmetric positive semi-definite even with a rounded gain, which matters in
-// float; a factored UD form would cost about twice the code for no measured gain at 16 states), and a health
-// check after every step resets the covariance (flag kCovarianceReset) instead of letting NaN through.
+// fused with sequential scalar updates in Joseph form (see FuseScalarJoseph in ins_update_impl.hpp: the
+// congruence (I-KH)P(I-KH)^T + K R K^T keeps P symmetric positive semi-definite even with a rounded gain,
+// which matters in float; a factored UD form would cost about twice the code for no measured gain at 16
+// states), and a health check after every step resets the covariance (flag kCovarianceReset) instead of
+// letting NaN through.
 //
 // Delayed measurements: IMU samples go into a bounded buffer and the filter runs `fusion_delay_s` behind the
 // newest IMU sample, so a GNSS fix that arrives up to that late is fused at its time of validity. A second
-// strapdown (the output predictor, PX4 EKF2's idea) integrates every IMU sample at "now" and is pulled onto the
-// delayed filter's state through a buffer of its own past states, so the output is always current.
+// strapdown (the output predictor, PX4 EKF2's idea) integrates every IMU sample at "now" and is pulled onto
+// the delayed filter's state through a buffer of its own past states, so the output is always current.
 //
 // Templated on the scalar: float on target, double in host tools (instantiated for both in
 // ins_filter_{float,double,scale}.cpp; docs/architecture.md maps which file does which job).
@@ -58,10 +62,10 @@ namespace tn::math::ins {
 inline constexpr int kNumStates = 16;
 inline constexpr int kNumStatesScale = 22;  // + gyro and accelerometer scale factors (InsFilter's S)
 inline constexpr int kNumStatesAir = 19;    // + wind north, east and the airspeed scale (InsFilter's S)
-inline constexpr int kImuBufferSize = 42;   // default IMU samples held for the fusion delay (210 ms at 200 Hz)
-inline constexpr int kMeasBufferSize = 4;   // pending delayed samples per sensor
-inline constexpr uint64_t kLateHorizon_us = 200000;  // a delayed sample older than this before the filter time
-                                                     // is refused (kTooLate)
+inline constexpr int kImuBufferSize = 42;  // default IMU samples held for the fusion delay (210 ms at 200 Hz)
+inline constexpr int kMeasBufferSize = 4;  // pending delayed samples per sensor
+inline constexpr uint64_t kLateHorizon_us = 200000;  // a delayed sample older than this before the filter
+                                                     // time is refused (kTooLate)
 inline constexpr int kMaxFilterStepsPerImu = 2;  // delayed filter steps per AddImu call (bounded work)
 // Plausibility bounds of one IMU sample (AddImu rejects and counts a sample beyond them): an angular rate of
 // 200 rad/s (11,500 deg/s, beyond any MEMS or FOG gyro's range; the LISY300AL reads +-300 deg/s) and a
@@ -70,9 +74,17 @@ inline constexpr double kMaxImuRate_radps = 200.0;
 inline constexpr double kMaxImuSpecificForce_mps2 = 1.0e4;
 
 enum StateIndex : int {
-  kPos = 0, kVel = 3, kAtt = 6, kGyroBias = 9, kAccelBias = 12, kBaroBias = 15,
-  kGyroScale = 16, kAccelScale = 19,  // only with S = kNumStatesScale
-  kWindN = 16, kWindE = 17, kAirspeedScale = 18  // only with S = kNumStatesAir
+  kPos = 0,
+  kVel = 3,
+  kAtt = 6,
+  kGyroBias = 9,
+  kAccelBias = 12,
+  kBaroBias = 15,
+  kGyroScale = 16,
+  kAccelScale = 19,  // only with S = kNumStatesScale
+  kWindN = 16,
+  kWindE = 17,
+  kAirspeedScale = 18  // only with S = kNumStatesAir
 };
 
 template <typename T, int S = kNumStates>
@@ -80,32 +92,33 @@ using StateVec = Eigen::Matrix<T, S, 1>;
 template <typename T, int S = kNumStates>
 using StateMat = Eigen::Matrix<T, S, S>;
 
-enum class [[nodiscard]] InsStatus : uint8_t {
-  kOk,
-  kNotAligned,     // a measurement or step before the filter has an attitude
-  kNonFinite,      // NaN or infinite input
-  kBadTime,        // timestamp not after the previous one, or dt_s outside (0, 1] s
-  kTooLate,        // delayed sample too old to fuse (see Add*): refused, counted in its kind's MeasStats::too_late
-  kBufferFull,     // more pending samples than kMeasBufferSize: the new one queued, the oldest dropped, counted
-                   // in its kind's MeasStats::buffer_full
-  kOutOfRange,     // value outside its physical range (sigma <= 0, latitude beyond 89.9 deg, ...)
+enum class [[nodiscard]] InsStatus : uint8_t{
+    kOk,
+    kNotAligned,  // a measurement or step before the filter has an attitude
+    kNonFinite,   // NaN or infinite input
+    kBadTime,     // timestamp not after the previous one, or dt_s outside (0, 1] s
+    kTooLate,     // delayed sample too old to fuse (see Add*): refused, counted in its kind's
+                  // MeasStats::too_late
+    kBufferFull,  // more pending samples than kMeasBufferSize: the new one queued, the oldest dropped,
+                  // counted in its kind's MeasStats::buffer_full
+    kOutOfRange,  // value outside its physical range (sigma <= 0, latitude beyond 89.9 deg, ...)
 };
 
 /// Fault and status flags (bit mask in InsOutput::flags).
 enum InsFlag : uint32_t {
-  kFlagAligned = 1u << 0,            // attitude known
-  kFlagPositionValid = 1u << 1,      // position from GNSS (or --init) and not older than gnss_timeout_s
-  kFlagGnssPosRejected = 1u << 2,    // the last GNSS position failed its gate
+  kFlagAligned = 1u << 0,          // attitude known
+  kFlagPositionValid = 1u << 1,    // position from GNSS (or --init) and not older than gnss_timeout_s
+  kFlagGnssPosRejected = 1u << 2,  // the last GNSS position failed its gate
   kFlagGnssVelRejected = 1u << 3,
-  kFlagMagRejected = 1u << 4,        // failed the gate
-  kFlagMagDisturbed = 1u << 5,       // field strength or dip off the reference: not used
+  kFlagMagRejected = 1u << 4,   // failed the gate
+  kFlagMagDisturbed = 1u << 5,  // field strength or dip off the reference: not used
   kFlagBaroRejected = 1u << 6,
-  kFlagStillRejected = 1u << 7,      // zero-velocity/zero-rate update refused (the unit is not still)
+  kFlagStillRejected = 1u << 7,  // zero-velocity/zero-rate update refused (the unit is not still)
   kFlagNhcRejected = 1u << 8,
-  kFlagCovarianceReset = 1u << 9,    // the health check reset P (sticky)
-  kFlagImuGap = 1u << 10,            // an IMU gap was bridged (sticky)
-  kFlagGnssPosReset = 1u << 11,      // position re-acquired by the recovery rule (sticky)
-  kFlagYawReset = 1u << 12,          // heading re-acquired by the recovery rule (sticky)
+  kFlagCovarianceReset = 1u << 9,  // the health check reset P (sticky)
+  kFlagImuGap = 1u << 10,          // an IMU gap was bridged (sticky)
+  kFlagGnssPosReset = 1u << 11,    // position re-acquired by the recovery rule (sticky)
+  kFlagYawReset = 1u << 12,        // heading re-acquired by the recovery rule (sticky)
   kFlagMechanizationFault = 1u << 13,
   kFlagArrayRejected = 1u << 14,     // the last accelerometer-array rate update failed its gate
   kFlagAirspeedRejected = 1u << 15,  // the last true-airspeed update failed its gate (S = kNumStatesAir)
@@ -119,11 +132,11 @@ enum InsFlag : uint32_t {
 template <typename T>
 struct InsParams {
   // IMU noise (datasheet figures, converted by the helpers below).
-  T arw_rad_rt_s = T(0.3 * kPi / 180.0 / 60.0);  // angle random walk, rad/sqrt(s)
-  T vrw_mps_rt_s = T(0.1 / 60.0);                                    // velocity random walk, m/s/sqrt(s)
+  T arw_rad_rt_s = T(0.3 * kPi / 180.0 / 60.0);   // angle random walk, rad/sqrt(s)
+  T vrw_mps_rt_s = T(0.1 / 60.0);                 // velocity random walk, m/s/sqrt(s)
   T gyro_bias_std_radps = T(0.05 * kPi / 180.0);  // bias instability (180 deg/h)
   T accel_bias_std_mps2 = T(0.5e-3 * kStandardGravity_mps2);
-  T gyro_bias_tau_s = T(100);   // Gauss-Markov correlation time; <= 0: random walk
+  T gyro_bias_tau_s = T(100);  // Gauss-Markov correlation time; <= 0: random walk
   T accel_bias_tau_s = T(300);
   T baro_bias_rw_m_rt_s = T(0.02);  // barometer bias random walk
   // Initial uncertainties (Initialize / alignment).
@@ -138,22 +151,25 @@ struct InsParams {
   Vec3<T> init_accel_bias_mps2 = Vec3<T>::Zero();
   // GNSS.
   Vec3<T> lever_arm_body_m = Vec3<T>::Zero();  // IMU to antenna, body FRD
-  T gnss_timeout_s = T(5);       // position_valid drops when no fix was fused for this long
+  T gnss_timeout_s = T(5);                     // position_valid drops when no fix was fused for this long
   int reset_after_rejections = 5;  // recovery: this many consecutive, mutually consistent rejected fixes ...
   T reset_consistency_m = T(20);   // ... whose innovations agree within this (plus 3 sigma), reset position
   // Gates: chi-square thresholds on the normalised innovation squared (nu^T S^-1 nu) of each measurement.
-  T gate_chi2_1 = T(25);   // 1 dof (5 sigma)
-  T gate_chi2_2 = T(30);   // 2 dof
-  T gate_chi2_3 = T(35);   // 3 dof
+  T gate_chi2_1 = T(25);  // 1 dof (5 sigma)
+  T gate_chi2_2 = T(30);  // 2 dof
+  T gate_chi2_3 = T(35);  // 3 dof
   // Consistency (ins_consistency.hpp): the windowed NIS of each kind over this many updates against its
-  // chi-square band; adapt_noise: an overconfident source's noise is scaled (innovation-based, 1..noise_scale_max).
+  // chi-square band; adapt_noise: an overconfident source's noise is scaled
+  // (innovation-based, 1..noise_scale_max).
   int nis_window = 100;
   bool adapt_noise = true;
   T noise_scale_max = T(10);
   // Plausible biases: a gyro or accelerometer bias estimate further than bias_hold_sigmas * sqrt(init_std^2 +
-  // std^2) from its initial value, or a barometer bias further than bias_hold_sigmas * sqrt(init_baro_bias_std^2
+  // std^2) from its initial value, or a barometer bias further than bias_hold_sigmas *
+  // sqrt(init_baro_bias_std^2
   // + baro_bias_rw^2 t) from its reference, is held at that bound (flag kFlagBiasHeld; <= 0: no bound).
-  T bias_hold_sigmas = T(0);  // off by default (docs/estimator.md "Plausible biases": it hurt the shared flights)
+  T bias_hold_sigmas =
+      T(0);  // off by default (docs/estimator.md "Plausible biases": it hurt the shared flights)
   // Magnetometer heading.
   T mag_heading_std_rad = T(3.0 * kPi / 180.0);
   T mag_declination_rad = T(0);
@@ -169,17 +185,17 @@ struct InsParams {
   T nhc_std_mps = T(0.3);
   T nhc_min_speed_mps = T(2);
   // Alignment.
-  T align_time_s = T(2);             // static levelling window
-  T motion_align_speed_mps = T(3);   // in-motion alignment: yaw from GNSS track above this speed
+  T align_time_s = T(2);            // static levelling window
+  T motion_align_speed_mps = T(3);  // in-motion alignment: yaw from GNSS track above this speed
   // Delayed fusion and IMU gaps.
-  T fusion_delay_s = T(0);           // <= kImuBufferSize IMU intervals; 0.2 s covers a 200 ms GNSS latency
-  T gap_threshold_s = T(0.05);       // an IMU interval longer than this is a gap: bridged, P inflated
-  T gap_rate_psd = T(0.05);          // attitude process noise (rad^2/s) per second of gap
-  T gap_accel_psd = T(1.0);          // velocity process noise (m^2/s^3) per second of gap
+  T fusion_delay_s = T(0);      // <= kImuBufferSize IMU intervals; 0.2 s covers a 200 ms GNSS latency
+  T gap_threshold_s = T(0.05);  // an IMU interval longer than this is a gap: bridged, P inflated
+  T gap_rate_psd = T(0.05);     // attitude process noise (rad^2/s) per second of gap
+  T gap_accel_psd = T(1.0);     // velocity process noise (m^2/s^3) per second of gap
   // Accelerometer-array rate aiding (AddArrayRate; used only when called). The array samples are averaged
   // over this many samples (exactly, see FuseArrayWindow) before one 6-dof update of the gyro bias.
-  int array_fuse_samples = 10;       // 20 Hz updates from a 200 Hz array
-  T gate_chi2_6 = T(40);             // 6 dof (tail 3e-6, about 4.7 sigma)
+  int array_fuse_samples = 10;  // 20 Hz updates from a 200 Hz array
+  T gate_chi2_6 = T(40);        // 6 dof (tail 3e-6, about 4.7 sigma)
   // Cost: the covariance prediction runs every this many IMU steps over their summed interval (1: every step;
   // the unit uses 2 at 200 Hz, firmware/app/nav/nav_system.cpp). The mechanization runs every step.
   int cov_predict_every = 1;
@@ -195,7 +211,8 @@ struct InsParams {
   // the velocity and gyro rate of the step the hint is due (staged), the zero-rate one only after the
   // zero-velocity one was accepted. false: both in the step the hint is due. With either spread flag, a step
   // in which a due update (magnetometer, barometer, array window) was fused has no work slot, unless it
-  // bridged an IMU gap (its staged GNSS innovation is fused there: docs/performance.md, "200 Hz cycle in motion").
+  // bridged an IMU gap (its staged GNSS innovation is fused there: docs/performance.md, "200 Hz cycle in
+  // motion").
   bool spread_still_update = false;
 };
 
@@ -206,9 +223,9 @@ struct InsParams {
 /// of InsParams so that the unit's 16-state filter, which holds its InsParams, does not grow by a byte.
 template <typename T>
 struct InsScaleParams {
-  T gyro_scale_std = T(1000e-6);       // instability: steady-state std (or random walk per sqrt(h))
+  T gyro_scale_std = T(1000e-6);  // instability: steady-state std (or random walk per sqrt(h))
   T accel_scale_std = T(1000e-6);
-  T gyro_scale_tau_s = T(3600);        // correlation time; <= 0: random walk
+  T gyro_scale_tau_s = T(3600);  // correlation time; <= 0: random walk
   T accel_scale_tau_s = T(3600);
   T init_gyro_scale_std = T(5000e-6);  // initial uncertainty (Initialize / alignment)
   T init_accel_scale_std = T(5000e-6);
@@ -238,33 +255,34 @@ struct InsScaleStore<T, true> {
 };
 
 /// The optional air-data states of InsFilter<T, N, kNumStatesAir> (docs/estimator.md, "Airspeed and wind"):
-/// the horizontal wind w = (north, east) [m/s] the air mass moves with (towards, as a velocity) and the pitot's
-/// scale k, with TAS_meas = k |v_ned - (w_n, w_e, 0)|. Defaults: PX4 EKF2's (EKF2_WIND_NSD, EKF2_EAS_NOISE,
-/// EKF2_BETA_NOISE, EKF2_ARSP_THR). Kept out of InsParams like InsScaleParams (the 16-state unit is unchanged).
+/// the horizontal wind w = (north, east) [m/s] the air mass moves with (towards, as a velocity) and the
+/// pitot's scale k, with TAS_meas = k |v_ned - (w_n, w_e, 0)|. Defaults: PX4 EKF2's (EKF2_WIND_NSD,
+/// EKF2_EAS_NOISE, EKF2_BETA_NOISE, EKF2_ARSP_THR). Kept out of InsParams like InsScaleParams (the 16-state
+/// unit is unchanged).
 template <typename T>
 struct InsAirParams {
-  T wind_psd_mps2_rt_hz = T(0.05);   // wind random walk, m/s^2/sqrt(Hz) (EKF2_WIND_NSD)
-  T init_wind_std_mps = T(5);        // initial wind uncertainty per axis (no wind known: a 10 kt breeze)
+  T wind_psd_mps2_rt_hz = T(0.05);  // wind random walk, m/s^2/sqrt(Hz) (EKF2_WIND_NSD)
+  T init_wind_std_mps = T(5);       // initial wind uncertainty per axis (no wind known: a 10 kt breeze)
   Vec3<T> init_wind_ned_mps = Vec3<T>::Zero();  // initial wind (z ignored)
   // GNSS lost (no fix fused for this long): the wind is held, its process noise is zero (dead reckoning on
   // airspeed and the held wind, as EKF3 and EKF2 do); it resumes with the next fused fix.
   T wind_hold_after_s = T(1);
-  T tas_std_mps = T(1.4);            // default airspeed noise (a sample's own std when > 0) (EKF2_EAS_NOISE)
-  T min_tas_mps = T(5);              // below this measured TAS (on the ground, taxiing) nothing is fused
-  bool use_scale = false;            // learn the airspeed scale k (in-flight pitot calibration)
-  T init_scale = T(1);               // k at the start (e.g. a stored ratio), and its fixed value without use_scale
-  T init_scale_std = T(0.1);         // initial uncertainty of k (10 %)
-  T scale_rw_rt_s = T(1e-4);         // random walk of k per sqrt(s) (0.6 % per sqrt(h))
-  bool use_sideslip = false;         // fixed-wing: zero lateral airspeed in body axes with every airspeed sample
-  T sideslip_std_rad = T(0.3);       // sideslip angle noise (EKF2_BETA_NOISE); the row's std is this times TAS
+  T tas_std_mps = T(1.4);       // default airspeed noise (a sample's own std when > 0) (EKF2_EAS_NOISE)
+  T min_tas_mps = T(5);         // below this measured TAS (on the ground, taxiing) nothing is fused
+  bool use_scale = false;       // learn the airspeed scale k (in-flight pitot calibration)
+  T init_scale = T(1);          // k at the start (e.g. a stored ratio), and its fixed value without use_scale
+  T init_scale_std = T(0.1);    // initial uncertainty of k (10 %)
+  T scale_rw_rt_s = T(1e-4);    // random walk of k per sqrt(s) (0.6 % per sqrt(h))
+  bool use_sideslip = false;    // fixed-wing: zero lateral airspeed in body axes with every airspeed sample
+  T sideslip_std_rad = T(0.3);  // sideslip angle noise (EKF2_BETA_NOISE); the row's std is this times TAS
 };
 
-/// One true-airspeed sample (from math/air_data.hpp's ComputeAirData: TAS from impact pressure, static pressure,
-/// temperature and humidity) at its time of validity.
+/// One true-airspeed sample (from math/air_data.hpp's ComputeAirData: TAS from impact pressure, static
+/// pressure, temperature and humidity) at its time of validity.
 template <typename T>
 struct AirspeedSample {
   uint64_t t_us = 0;
-  T tas_mps = T(0);   // measured true airspeed (the pitot's, k times the true one)
+  T tas_mps = T(0);      // measured true airspeed (the pitot's, k times the true one)
   T tas_std_mps = T(0);  // 1-sigma; <= 0: InsAirParams::tas_std_mps
 };
 
@@ -274,7 +292,7 @@ struct InsAirOutput {
   T wind_n_mps = T(0), wind_e_mps = T(0);
   T wind_n_std_mps = T(0), wind_e_std_mps = T(0);
   T airspeed_scale = T(0), airspeed_scale_std = T(0);
-  bool wind_held = false;       // GNSS lost: the wind is held (no process noise)
+  bool wind_held = false;         // GNSS lost: the wind is held (no process noise)
   uint32_t airspeed_invalid = 0;  // AddAirspeed samples refused as NaN, infinite or negative (never fused)
 };
 
@@ -299,8 +317,8 @@ struct InsTapStore<T, S, true> {
   SmootherTap<T, S>* smoother_tap = nullptr;
 };
 
-/// Converts datasheet figures: ARW deg/sqrt(h) -> rad/sqrt(s), VRW m/s/sqrt(h) -> m/s/sqrt(s), deg/h -> rad/s,
-/// mGal -> m/s^2.
+/// Converts datasheet figures: ARW deg/sqrt(h) -> rad/sqrt(s), VRW m/s/sqrt(h) -> m/s/sqrt(s), deg/h ->
+/// rad/s, mGal -> m/s^2.
 inline constexpr double ArwFromDegRtH(double deg_rt_h) { return deg_rt_h * kPi / 180.0 / 60.0; }
 inline constexpr double VrwFromMpsRtH(double mps_rt_h) { return mps_rt_h / 60.0; }
 inline constexpr double RadpsFromDegH(double deg_h) { return deg_h * kPi / 180.0 / 3600.0; }
@@ -309,18 +327,18 @@ inline constexpr double Mps2FromMgal(double mgal) { return mgal * 1e-5; }
 /// One IMU interval: increments over (t_us - dt_s, t_us], body FRD.
 template <typename T>
 struct ImuSample {
-  uint64_t t_us = 0;               // end of the interval
+  uint64_t t_us = 0;  // end of the interval
   Vec3<T> dtheta_body_rad = Vec3<T>::Zero();
   Vec3<T> dv_body_mps = Vec3<T>::Zero();
-  T dt_s = T(0);                   // interval the increments cover, (0, 1] s
+  T dt_s = T(0);  // interval the increments cover, (0, 1] s
 };
 
 /// GNSS fix at its time of validity (the antenna position). Velocity optional.
 template <typename T>
 struct GnssSample {
-  uint64_t t_us = 0;               // time of validity (arrival time minus latency)
-  double lat_rad = 0, lon_rad = 0; // geodetic, double (see header comment)
-  T h_m = T(0);                    // ellipsoidal height
+  uint64_t t_us = 0;                // time of validity (arrival time minus latency)
+  double lat_rad = 0, lon_rad = 0;  // geodetic, double (see header comment)
+  T h_m = T(0);                     // ellipsoidal height
   Vec3<T> pos_std_ned_m = Vec3<T>::Constant(T(5));
   bool has_vel = false;
   Vec3<T> vel_ned_mps = Vec3<T>::Zero();
@@ -359,12 +377,14 @@ struct MeasStats {
   uint32_t rejected = 0;
   uint32_t consecutive_rejected = 0;
   uint32_t resets = 0;
-  // 16-bit and saturating at 65,535: the unit keeps two copies of the seven kinds' stats in its short RAM (CCM).
+  // 16-bit and saturating at 65,535: the unit keeps two copies of the seven kinds' stats in its short RAM
+  // (CCM).
   uint16_t too_late = 0;     // samples refused by Add* as kTooLate (never fused)
   uint16_t buffer_full = 0;  // Add* calls that returned kBufferFull (a pending sample was dropped)
-  // Consistency monitor (ins_consistency.hpp): windowed NIS / dim (1: consistent), the windowed innovation-based
-  // estimate of the noise scale, the noise scale in force (variance multiplier on the stated noise) and the band
-  // verdict (MeasVerdict). (Few bytes: the unit holds these in its CCM twice, in the filter and in NavState.)
+  // Consistency monitor (ins_consistency.hpp): windowed NIS / dim (1: consistent), the windowed
+  // innovation-based estimate of the noise scale, the noise scale in force (variance multiplier on the stated
+  // noise) and the band verdict (MeasVerdict). (Few bytes: the unit holds these in its CCM twice, in the
+  // filter and in NavState.)
   float nis_mean = 1.0f;
   float scale_est = 1.0f;
   float noise_scale = 1.0f;
@@ -377,18 +397,26 @@ inline void CountSaturating(uint16_t* c) {
 }
 
 enum MeasKind : int {
-  kMeasGnssPos = 0, kMeasGnssVel, kMeasMag, kMeasBaro, kMeasStill, kMeasNhc, kMeasArray, kMeasAirspeed,
-  kMeasSideslip, kNumMeasKinds
+  kMeasGnssPos = 0,
+  kMeasGnssVel,
+  kMeasMag,
+  kMeasBaro,
+  kMeasStill,
+  kMeasNhc,
+  kMeasArray,
+  kMeasAirspeed,
+  kMeasSideslip,
+  kNumMeasKinds
 };
 
 /// What describes one measurement kind. The console's EKF, the navigation CSV and `tnav ins --json` loop
 /// over kMeasKindTable, so a new kind is one MeasKind value and one row here.
 struct MeasKindInfo {
   MeasKind kind;
-  const char* name;       // the stem of its console words, CSV columns and JSON keys
-  int dim;                // dimension of one update (its chi-square gate's degrees of freedom)
-  uint32_t reject_flag;   // InsFlag set while its last update was rejected (0: none)
-  bool queued;            // its samples wait in a delay ring: too_late and buffer_full can count
+  const char* name;      // the stem of its console words, CSV columns and JSON keys
+  int dim;               // dimension of one update (its chi-square gate's degrees of freedom)
+  uint32_t reject_flag;  // InsFlag set while its last update was rejected (0: none)
+  bool queued;           // its samples wait in a delay ring: too_late and buffer_full can count
 };
 
 /// One row per MeasKind, in MeasKind order. A GNSS fix's too_late and buffer_full count under gnss_pos (one
@@ -425,18 +453,19 @@ struct InsOutput {
   Vec3<T> gyro_bias_radps = Vec3<T>::Zero();
   Vec3<T> accel_bias_mps2 = Vec3<T>::Zero();
   T baro_bias_m = T(0);
-  Vec3<T> pos_std_ned_m = Vec3<T>::Zero();   // 1-sigma of the delayed filter state
+  Vec3<T> pos_std_ned_m = Vec3<T>::Zero();  // 1-sigma of the delayed filter state
   Vec3<T> vel_std_ned_mps = Vec3<T>::Zero();
-  Vec3<T> att_std_rad = Vec3<T>::Zero();     // of phi (NED x, y, z: z is the yaw uncertainty)
+  Vec3<T> att_std_rad = Vec3<T>::Zero();  // of phi (NED x, y, z: z is the yaw uncertainty)
   Vec3<T> gyro_bias_std_radps = Vec3<T>::Zero();
   Vec3<T> accel_bias_std_mps2 = Vec3<T>::Zero();
   T baro_bias_std_m = T(0);
-  uint32_t flags = 0;                        // InsFlag bits
+  uint32_t flags = 0;  // InsFlag bits
 };
 
 /// N: capacity of the delay buffers in IMU samples (fusion_delay_s must fit: N * IMU interval).
 /// S: number of error states, kNumStates (16) or kNumStatesScale (22: + gyro and accelerometer scale factors,
-/// kGyroScale and kAccelScale; a compile-time choice, so the 16-state build has exactly its own cost and size).
+/// kGyroScale and kAccelScale; a compile-time choice, so the 16-state build has exactly its own cost and
+/// size).
 template <typename T, int N = kImuBufferSize, int S = kNumStates>
 class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
                   private InsAirStore<T, S == kNumStatesAir>,
@@ -450,7 +479,8 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   static constexpr bool kWithTap = std::is_same<T, double>::value;  // SetSmootherTap (double only)
   explicit InsFilter(const InsParams<T>& params = InsParams<T>{});
   /// With scale states: their parameters too (without, `scale` is ignored). The scale-only members are member
-  /// templates: the 16-state instantiations do not contain them (the unit's image is unchanged by this option).
+  /// templates: the 16-state instantiations do not contain them (the unit's image is unchanged by this
+  /// option).
   template <bool W = kWithScale>
   InsFilter(const InsParams<T>& params, const InsScaleParams<T>& scale) : params_(params) {
     if constexpr (W) {
@@ -468,31 +498,31 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
 
   /// Starts from a known state (e.g. a reference): position of the IMU, NED velocity, attitude. Uses the
   /// params' initial uncertainties and biases. position_known false: `pos` is a placeholder (an attitude-only
-  /// start: its latitude serves gravity and the Earth rate); the position is not valid, and the first GNSS fix
-  /// is then taken as the position and velocity (no gate) while the attitude, the biases and their covariance
-  /// are kept. Errors: kNonFinite, kOutOfRange (Strapdown::Init's ranges).
+  /// start: its latitude serves gravity and the Earth rate); the position is not valid, and the first GNSS
+  /// fix is then taken as the position and velocity (no gate) while the attitude, the biases and their
+  /// covariance are kept. Errors: kNonFinite, kOutOfRange (Strapdown::Init's ranges).
   InsStatus Initialize(uint64_t t_us, const Geodetic<double>& pos, const Vec3<T>& vel_ned_mps,
                        const Quat<T>& q_ned_from_body, bool position_known = true);
 
   /// Adds one IMU sample. Before initialisation it feeds the alignment (static levelling over align_time_s,
-  /// heading from the magnetometer, else from the GNSS track once moving). Errors: kNonFinite, kOutOfRange (an
-  /// increment beyond kMaxImuRate_radps or kMaxImuSpecificForce_mps2 times dt_s), kBadTime; on error nothing
-  /// changes but imu_rejected(), which counts the kNonFinite and kOutOfRange samples.
+  /// heading from the magnetometer, else from the GNSS track once moving). Errors: kNonFinite, kOutOfRange
+  /// (an increment beyond kMaxImuRate_radps or kMaxImuSpecificForce_mps2 times dt_s), kBadTime; on error
+  /// nothing changes but imu_rejected(), which counts the kNonFinite and kOutOfRange samples.
   InsStatus AddImu(const ImuSample<T>& s);
   /// Queues a GNSS fix for fusion at its time of validity. Errors: kNonFinite, kOutOfRange (sigma <= 0 or
   /// latitude beyond 89.9 deg), kNotAligned, kTooLate (more than 0.2 s before the delayed filter's time:
   /// refused), kBufferFull (queued, the oldest pending fix was dropped); kTooLate and kBufferFull are counted
   /// in stats(kMeasGnssPos).too_late / buffer_full.
   InsStatus AddGnss(const GnssSample<T>& s);
-  /// Queues a magnetometer sample (heading update) like AddGnss. Errors: kNonFinite, kOutOfRange (zero field),
-  /// kNotAligned, kTooLate, kBufferFull (as AddGnss, counted in stats(kMeasMag)).
+  /// Queues a magnetometer sample (heading update) like AddGnss. Errors: kNonFinite, kOutOfRange (zero
+  /// field), kNotAligned, kTooLate, kBufferFull (as AddGnss, counted in stats(kMeasMag)).
   InsStatus AddMag(const MagSample<T>& s);
   /// Queues a barometric height like AddGnss. Errors: kNonFinite, kNotAligned, kTooLate, kBufferFull (as
   /// AddGnss, counted in stats(kMeasBaro)).
   InsStatus AddBaro(const BaroSample<T>& s);
   /// The unit is known to be still at t_us (e.g. a detector or "parked" input): zero-velocity and
-  /// zero-angular-rate updates at that time, gated like every other measurement. Errors: kNotAligned, kTooLate,
-  /// kBufferFull (as AddGnss, counted in stats(kMeasStill)).
+  /// zero-angular-rate updates at that time, gated like every other measurement. Errors: kNotAligned,
+  /// kTooLate, kBufferFull (as AddGnss, counted in stats(kMeasStill)).
   InsStatus AddStill(uint64_t t_us);
   /// An accelerometer-array sample (see ArrayRateSample), paired with the raw gyro rate of the IMU interval
   /// covering its time of validity (add that IMU sample first: the pending delay buffer or the last filtered
@@ -500,14 +530,14 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   /// the gyro bias, when the filter reaches the window's last sample (MeasKind kMeasArray, flag
   /// kFlagArrayRejected). Errors (nothing changes): kNotAligned, kNonFinite, kOutOfRange (w_std <= 0, an
   /// entry beyond 1e4 (rad/s)^2), kBadTime (after the newest IMU sample), kTooLate (before the last filtered
-  /// IMU interval); kBufferFull: more than kMeasBufferSize closed windows wait, the oldest was dropped. Both are
-  /// counted in stats(kMeasArray).too_late / buffer_full.
+  /// IMU interval); kBufferFull: more than kMeasBufferSize closed windows wait, the oldest was dropped. Both
+  /// are counted in stats(kMeasArray).too_late / buffer_full.
   InsStatus AddArrayRate(const ArrayRateSample<T>& s);
   /// Queues a true-airspeed sample like AddGnss (S = kNumStatesAir only), fused at its time of validity as
   /// TAS = k |v_ned - w| (MeasKind kMeasAirspeed) and, with InsAirParams::use_sideslip, zero lateral airspeed
-  /// (kMeasSideslip); nothing below InsAirParams::min_tas_mps. Errors: kNonFinite or kOutOfRange (negative TAS
-  /// or std): refused, nothing changes but AirOutput().airspeed_invalid; kNotAligned, kTooLate, kBufferFull
-  /// (as AddGnss, counted in stats(kMeasAirspeed)).
+  /// (kMeasSideslip); nothing below InsAirParams::min_tas_mps. Errors: kNonFinite or kOutOfRange (negative
+  /// TAS or std): refused, nothing changes but AirOutput().airspeed_invalid; kNotAligned, kTooLate,
+  /// kBufferFull (as AddGnss, counted in stats(kMeasAirspeed)).
   template <bool W = kWithAir, typename = std::enable_if_t<W>>
   InsStatus AddAirspeed(const AirspeedSample<T>& s);
 
@@ -530,8 +560,8 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
 
   /// Attaches (or, with nullptr, detaches) a smoother tap: from then on every filter step that changed the
   /// state by a measurement, and the start (alignment or Initialize), hands a SmootherNode to tap->sink
-  /// (ins_smoother.hpp). Attach before the first sample. Double instantiations only; the estimates are the same
-  /// with and without a tap (it only copies and multiplies matrices beside the filter).
+  /// (ins_smoother.hpp). Attach before the first sample. Double instantiations only; the estimates are the
+  /// same with and without a tap (it only copies and multiplies matrices beside the filter).
   template <bool W = kWithTap>
   void SetSmootherTap(SmootherTap<T, S>* tap) {
     static_assert(W, "SetSmootherTap: double instantiations only");
@@ -601,8 +631,8 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   void ResetCovariance();
   void FilterStep(const ImuSample<T>& s);
   void Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, T extra_att_var, T extra_vel_var);
-  void PredictCovariance(T dt, const Vec3<T>& f_ned, const Mat3<T>& c, T lat, T h, const Vec3<T>& v, T extra_att_var,
-                         T extra_vel_var);
+  void PredictCovariance(T dt, const Vec3<T>& f_ned, const Mat3<T>& c, T lat, T h, const Vec3<T>& v,
+                         T extra_att_var, T extra_vel_var);
   void FuseDue(uint64_t t_end_us);
   // Gates and fuses an m-dimensional measurement (m <= 3) with diagonal noise r. Returns true if accepted.
   // Three rows that each measure one state of a 3-state block directly (H = I from `first`), with their
@@ -645,7 +675,8 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   void AddScaleProcessNoise(T dt);
   template <bool W = kWithScale>
   void InjectScale(const StateVec<T, S>& dx);
-  // Air-data states: member templates called only under `if constexpr (kWithAir)` (ins_airspeed_fusion_impl.hpp).
+  // Air-data states: member templates called only under `if constexpr (kWithAir)`
+  // (ins_airspeed_fusion_impl.hpp).
   template <bool W = kWithAir>
   void ResetAirCovariance();
   template <bool W = kWithAir>
@@ -671,7 +702,8 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   inline void TapEmit(uint64_t t_us);
   template <bool W = kWithTap>
   void TapEmitNode(uint64_t t_us);  // never instantiated in float (the unit's image is unchanged)
-  bool RecoverAfterRejections(int first, const Vec3<T>& nu, const T* r, T tol, Vec3<T>* last_nu, MeasStats* st);
+  bool RecoverAfterRejections(int first, const Vec3<T>& nu, const T* r, T tol, Vec3<T>* last_nu,
+                              MeasStats* st);
   // The 3-state block at `first` set to `var` with no correlations (after a reset of those states).
   void ResetBlock3(int first, const T* var);
   // No position yet (an attitude-only start): the fix is taken as the position (and its velocity).
@@ -681,9 +713,7 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   void FuseGnssPos(const GnssSample<T>& g, T elapsed_s);
   Vec3<T> GnssVelInnovation(const GnssSample<T>& g) const;
   void RunGnssStage();
-  bool SlotAvailable() const {
-    return slot_free_ && !(params_.cov_predict_every > 1 && cov_count_ == 0);
-  }
+  bool SlotAvailable() const { return slot_free_ && !(params_.cov_predict_every > 1 && cov_count_ == 0); }
   void FuseMag(const MagSample<T>& m);
   void FuseBaro(const BaroSample<T>& b);
   void FuseStill();
@@ -703,20 +733,20 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   void FuseArrayWindow(const ArrayWindow& w);
   void TryAlign(const ImuSample<T>& s);
   void FinishAlign(const Quat<T>& q, T tilt_std, T yaw_std);
-  // The output predictor's glue: advance it by an IMU sample, pull it onto the filter (SyncStep: at once or in
-  // a work slot).
+  // The output predictor's glue: advance it by an IMU sample, pull it onto the filter (SyncStep: at once or
+  // in a work slot).
   void UpdateOutput(const ImuSample<T>& s);
   void SyncOutputToFilter(bool correct = true);
   void SyncStep(bool spread);
 
   InsParams<T> params_;
-  Strapdown<T> nav_;      // the delayed filter's nominal state
+  Strapdown<T> nav_;                 // the delayed filter's nominal state
   OutputPredictor<T, N> predictor_;  // the output at "now" (output_predictor.hpp)
   Vec3<T> bg_ = Vec3<T>::Zero(), ba_ = Vec3<T>::Zero();
   T bbaro_ = T(0);
-  T baro_ref_m_ = T(0);          // the barometer bias's reference (first sample or re-reference) and its time
+  T baro_ref_m_ = T(0);  // the barometer bias's reference (first sample or re-reference) and its time
   uint64_t baro_ref_t_us_ = 0;
-  uint8_t bias_held_ = 0;        // bit i: bias state kGyroBias + i is held at its bound
+  uint8_t bias_held_ = 0;  // bit i: bias state kGyroBias + i is held at its bound
   uint32_t bias_holds_ = 0;
   StateMat<T, S> P_ = StateMat<T, S>::Zero();
   bool aligned_ = false;
@@ -730,15 +760,15 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   uint64_t filter_t_us_ = 0;    // time of the delayed filter state
   uint64_t last_imu_t_us_ = 0;  // newest IMU sample
   bool have_imu_ = false;
-  bool sync_pending_ = false;   // the filter state changed by more than the common IMU integration
-  int cov_count_ = 0;           // steps accumulated for the next covariance prediction
+  bool sync_pending_ = false;  // the filter state changed by more than the common IMU integration
+  int cov_count_ = 0;          // steps accumulated for the next covariance prediction
   T cov_dt_ = T(0), cov_extra_att_ = T(0), cov_extra_vel_ = T(0);
   Vec3<T> cov_f_dt_ = Vec3<T>::Zero();
   uint64_t last_gnss_fused_us_ = 0;
-  Vec3<T> last_rate_radps_ = Vec3<T>::Zero();   // of the last filtered IMU step (ZARU, gaps)
+  Vec3<T> last_rate_radps_ = Vec3<T>::Zero();  // of the last filtered IMU step (ZARU, gaps)
   Vec3<T> last_accel_mps2_ = Vec3<T>::Zero();
   Vec3<T> last_f_ned_mps2_ = Vec3<T>::Zero();
-  Vec3<T> last_gyro_radps_ = Vec3<T>::Zero();   // raw gyro rate (bias not removed) of the last step
+  Vec3<T> last_gyro_radps_ = Vec3<T>::Zero();  // raw gyro rate (bias not removed) of the last step
   T last_dt_s_ = T(0.005);
   // Recovery rule state.
   Vec3<T> rej_pos_innov_ = Vec3<T>::Zero();
@@ -758,17 +788,19 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   T mag_ref_dip_rad_ = T(0);
   bool mag_ref_dip_known_ = false;
   // Delay buffers (one ring template for every delayed source, oldest first).
-  TimeRing<ImuSample<T>, N> imu_buf_;               // IMU samples not yet filtered (the fusion delay)
+  TimeRing<ImuSample<T>, N> imu_buf_;                  // IMU samples not yet filtered (the fusion delay)
   TimeRing<GnssSample<T>, kMeasBufferSize> gnss_buf_;  // pending samples, each fused at its time of validity
   TimeRing<MagSample<T>, kMeasBufferSize> mag_buf_;
   TimeRing<BaroSample<T>, kMeasBufferSize> baro_buf_;
   TimeRing<StillSample, kMeasBufferSize> still_buf_;
-  ArrayWindow arr_acc_;                                  // the window being filled
-  TimeRing<ArrayWindow, kMeasBufferSize> arr_ready_;     // closed windows waiting for the filter to reach them
-  // The kinds this instantiation can fuse have statistics (the unit's 16-state filter holds none for the air data).
+  ArrayWindow arr_acc_;                               // the window being filled
+  TimeRing<ArrayWindow, kMeasBufferSize> arr_ready_;  // closed windows waiting for the filter to reach them
+  // The kinds this instantiation can fuse have statistics (the unit's 16-state filter holds none for the air
+  // data).
   static constexpr int kNumOwnKinds = kWithAir ? kNumMeasKinds : kMeasAirspeed;
   MeasStats stats_[kNumOwnKinds];
-  // Spread GNSS fix (params_.spread_gnss_update): 0 none, 1 velocity then position pending, 2 position pending.
+  // Spread GNSS fix (params_.spread_gnss_update): 0 none, 1 velocity then position pending, 2 position
+  // pending.
   int gnss_stage_ = 0;
   struct StagedGnss {  // what the two stages use of the fix (the RAM is short on the board: CCM)
     uint64_t t_us = 0;
@@ -790,10 +822,10 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   }
   Vec3<T> gnss_stage_vel_nu_ = Vec3<T>::Zero();  // velocity innovation when the fix was due
   Vec3<T> gnss_stage_dv_ = Vec3<T>::Zero();      // velocity injected by other updates since then
-  bool slot_free_ = true;    // the work slot of the current AddImu call is unused
-  bool step_fused_ = false;  // the current filter step injected an update
-  // Spread still hint (params_.spread_still_update): 0 none, 1 zero velocity pending, 2 zero rate pending; the
-  // velocity at the hint's step (plus what was injected since) and that step's raw gyro rate.
+  bool slot_free_ = true;                        // the work slot of the current AddImu call is unused
+  bool step_fused_ = false;                      // the current filter step injected an update
+  // Spread still hint (params_.spread_still_update): 0 none, 1 zero velocity pending, 2 zero rate pending;
+  // the velocity at the hint's step (plus what was injected since) and that step's raw gyro rate.
   uint8_t still_stage_ = 0;
   Vec3<T> still_stage_v_ = Vec3<T>::Zero();
   Vec3<T> still_stage_gyro_ = Vec3<T>::Zero();

@@ -13,8 +13,9 @@ template <typename T, int N, int S>
 InsFilter<T, N, S>::InsFilter(const InsParams<T>& params) : params_(params) {}
 
 template <typename T, int N, int S>
-InsStatus InsFilter<T, N, S>::Initialize(uint64_t t_us, const Geodetic<double>& pos, const Vec3<T>& vel_ned_mps,
-                                   const Quat<T>& q_ned_from_body, bool position_known) {
+InsStatus InsFilter<T, N, S>::Initialize(uint64_t t_us, const Geodetic<double>& pos,
+                                         const Vec3<T>& vel_ned_mps, const Quat<T>& q_ned_from_body,
+                                         bool position_known) {
   Geodetic<T> g;
   g.lat_rad = static_cast<T>(pos.lat_rad);
   g.lon_rad = static_cast<T>(pos.lon_rad);
@@ -47,7 +48,8 @@ InsStatus InsFilter<T, N, S>::Initialize(uint64_t t_us, const Geodetic<double>& 
 
 template <typename T, int N, int S>
 InsStatus InsFilter<T, N, S>::AddImu(const ImuSample<T>& s) {
-  if (!tn::math::AllFinite(s.dtheta_body_rad) || !tn::math::AllFinite(s.dv_body_mps) || !std::isfinite(s.dt_s)) {
+  if (!tn::math::AllFinite(s.dtheta_body_rad) || !tn::math::AllFinite(s.dv_body_mps) ||
+      !std::isfinite(s.dt_s)) {
     ++imu_rejected_;
     return InsStatus::kNonFinite;
   }
@@ -129,16 +131,17 @@ void InsFilter<T, N, S>::FilterStep(const ImuSample<T>& s) {
   const T interval = detail::Seconds<T>(s.t_us, filter_t_us_);
   const T gap = interval - s.dt_s;
   if (gap > params_.gap_threshold_s) {
-    // Samples were lost: hold the last rates over the gap (in steps the mechanization accepts) and inflate the
-    // attitude and velocity uncertainty by what the unseen motion could have done.
+    // Samples were lost: hold the last rates over the gap (in steps the mechanization accepts) and inflate
+    // the attitude and velocity uncertainty by what the unseen motion could have done.
     ++imu_gaps_;
     flags_ |= kFlagImuGap;
     sync_pending_ = true;  // the predictor bridged the gap with its own last rates
     T left = gap;
     while (left > T(0)) {
       const T h = left > T(0.5) ? T(0.5) : left;
-      Predict(Scaled<0, true>(last_rate_radps_) * h + bg_ * h, Scaled<1, true>(last_accel_mps2_) * h + ba_ * h, h,
-              params_.gap_rate_psd * h, params_.gap_accel_psd * h);
+      Predict(Scaled<0, true>(last_rate_radps_) * h + bg_ * h,
+              Scaled<1, true>(last_accel_mps2_) * h + ba_ * h, h, params_.gap_rate_psd * h,
+              params_.gap_accel_psd * h);
       left -= h;
     }
   }
@@ -164,7 +167,8 @@ void InsFilter<T, N, S>::FilterStep(const ImuSample<T>& s) {
   }
   if (params_.use_nhc) {
     const uint64_t period_us = 100000;
-    if (s.t_us / period_us != (s.t_us - static_cast<uint64_t>(static_cast<double>(s.dt_s) * 1e6)) / period_us) {
+    if (s.t_us / period_us !=
+        (s.t_us - static_cast<uint64_t>(static_cast<double>(s.dt_s) * 1e6)) / period_us) {
       FuseNhc();
     }
   }
@@ -240,7 +244,8 @@ InsStatus InsFilter<T, N, S>::Queue(Ring* ring, const Sample& sample, MeasKind k
 template <typename T, int N, int S>
 InsStatus InsFilter<T, N, S>::AddGnss(const GnssSample<T>& s) {
   if (!std::isfinite(s.lat_rad) || !std::isfinite(s.lon_rad) || !std::isfinite(s.h_m) ||
-      !tn::math::AllFinite(s.pos_std_ned_m) || (s.has_vel && (!tn::math::AllFinite(s.vel_ned_mps) || !tn::math::AllFinite(s.vel_std_ned_mps)))) {
+      !tn::math::AllFinite(s.pos_std_ned_m) ||
+      (s.has_vel && (!tn::math::AllFinite(s.vel_ned_mps) || !tn::math::AllFinite(s.vel_std_ned_mps)))) {
     return InsStatus::kNonFinite;
   }
   if (std::fabs(s.lat_rad) > kMaxLatitude_rad || !(s.pos_std_ned_m.minCoeff() > T(0)) ||
@@ -299,7 +304,8 @@ InsOutput<T> InsFilter<T, N, S>::Output() const {
   }
   o.baro_bias_std_m = std::sqrt(P_(kBaroBias, kBaroBias));
   o.flags = flags();
-  if (aligned_ && pos_known_ && detail::Seconds<T>(filter_t_us_, last_gnss_fused_us_) < params_.gnss_timeout_s) {
+  if (aligned_ && pos_known_ &&
+      detail::Seconds<T>(filter_t_us_, last_gnss_fused_us_) < params_.gnss_timeout_s) {
     o.flags |= kFlagPositionValid;
   }
   return o;

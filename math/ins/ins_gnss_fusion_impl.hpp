@@ -12,8 +12,9 @@ template <typename T, int N, int S>
 void InsFilter<T, N, S>::TakeFirstFix(const GnssSample<T>& g) {
   const Vec3<T> lever_ned = nav_.q_ned_from_body().toRotationMatrix() * params_.lever_arm_body_m;
   StateVec<T, S> dx = StateVec<T, S>::Zero();
-  dx.template segment<3>(kPos) =
-      detail::NedDelta<T>(nav_.lat_rad_precise(), nav_.lon_rad_precise(), nav_.alt_m(), g.lat_rad, g.lon_rad, g.h_m) - lever_ned;
+  dx.template segment<3>(kPos) = detail::NedDelta<T>(nav_.lat_rad_precise(), nav_.lon_rad_precise(),
+                                                     nav_.alt_m(), g.lat_rad, g.lon_rad, g.h_m) -
+                                 lever_ned;
   if (g.has_vel) dx.template segment<3>(kVel) = GnssVelInnovation(g);
   TapCut();
   Inject(dx);
@@ -101,8 +102,9 @@ template <typename T, int N, int S>
 void InsFilter<T, N, S>::FuseGnssPos(const GnssSample<T>& g, T elapsed_s) {
   const Mat3<T> c = nav_.q_ned_from_body().toRotationMatrix();
   const Vec3<T> lever_ned = c * params_.lever_arm_body_m;
-  const Vec3<T> nu = detail::NedDelta<T>(nav_.lat_rad_precise(), nav_.lon_rad_precise(), nav_.alt_m(), g.lat_rad, g.lon_rad,
-                              g.h_m) - lever_ned + nav_.vel_ned_mps() * elapsed_s;
+  const Vec3<T> nu = detail::NedDelta<T>(nav_.lat_rad_precise(), nav_.lon_rad_precise(), nav_.alt_m(),
+                                         g.lat_rad, g.lon_rad, g.h_m) -
+                     lever_ned + nav_.vel_ned_mps() * elapsed_s;
   const Mat3<T> h_att = -Skew<T>(lever_ned);  // d(C l) = phi x (C l)
   Row rows[3];
   T innov[3], r[3];

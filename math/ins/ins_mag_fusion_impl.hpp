@@ -16,7 +16,8 @@ void InsFilter<T, N, S>::FuseMag(const MagSample<T>& m) {
   const T strength = m.mag_body.norm();
   const T horiz = std::sqrt(m_ned.x() * m_ned.x() + m_ned.y() * m_ned.y());
   const T dip = std::atan2(m_ned.z(), horiz);
-  if (!(mag_ref_strength_ > T(0))) mag_ref_strength_ = params_.mag_ref_strength > T(0) ? params_.mag_ref_strength : strength;
+  if (!(mag_ref_strength_ > T(0)))
+    mag_ref_strength_ = params_.mag_ref_strength > T(0) ? params_.mag_ref_strength : strength;
   if (!mag_ref_dip_known_) {
     mag_ref_dip_rad_ = dip;
     mag_ref_dip_known_ = true;
@@ -44,9 +45,10 @@ void InsFilter<T, N, S>::FuseMag(const MagSample<T>& m) {
   row.idx[2] = kAtt + 2;
   row.val[2] = T(1);
   const T r = params_.mag_heading_std_rad * params_.mag_heading_std_rad;
-  // Innovation monitor: heading innovations that keep one sign (their 40-sample low-pass beyond 0.6 sigma, 3.7 sigma of that low-pass for white innovations) mean the
-  // z-gyro bias moves faster than its process noise allows (a temperature ramp): reopen its variance by 20%
-  // per sample until the innovations are white again.
+  // Innovation monitor: heading innovations that keep one sign (their 40-sample low-pass beyond 0.6
+  // sigma, 3.7 sigma of that low-pass for white innovations) mean the z-gyro bias moves faster than its
+  // process noise allows (a temperature ramp): reopen its variance by 20% per sample until the innovations
+  // are white again.
   T s_yaw = r;
   for (int a = 0; a < 3; ++a) {
     for (int b = 0; b < 3; ++b) s_yaw += row.val[a] * P_(row.idx[a], row.idx[b]) * row.val[b];
@@ -74,7 +76,8 @@ void InsFilter<T, N, S>::FuseMag(const MagSample<T>& m) {
   flags_ |= kFlagMagRejected;
   // Recovery: the undisturbed compass consistently disagrees (the heading ran away, e.g. an unmodelled gyro
   // bias ramp): take its heading and reopen the yaw and z-gyro-bias uncertainty.
-  if (st.consecutive_rejected > 1 && std::fabs(tn::math::WrapPi<T>(nu - rej_yaw_innov_)) > T(5) * params_.mag_heading_std_rad) {
+  if (st.consecutive_rejected > 1 &&
+      std::fabs(tn::math::WrapPi<T>(nu - rej_yaw_innov_)) > T(5) * params_.mag_heading_std_rad) {
     st.consecutive_rejected = 1;
   }
   rej_yaw_innov_ = nu;

@@ -38,7 +38,8 @@ void InsFilter<T, N, S>::ResetCovariance() {
   for (int i = 0; i < 3; ++i) {
     P_(kPos + i, kPos + i) = p.init_pos_std_m * p.init_pos_std_m;
     P_(kVel + i, kVel + i) = p.init_vel_std_mps * p.init_vel_std_mps;
-    P_(kAtt + i, kAtt + i) = (i < 2 ? p.init_tilt_std_rad * p.init_tilt_std_rad : p.init_yaw_std_rad * p.init_yaw_std_rad);
+    P_(kAtt + i, kAtt + i) =
+        (i < 2 ? p.init_tilt_std_rad * p.init_tilt_std_rad : p.init_yaw_std_rad * p.init_yaw_std_rad);
     P_(kGyroBias + i, kGyroBias + i) = p.init_gyro_bias_std_radps * p.init_gyro_bias_std_radps;
     P_(kAccelBias + i, kAccelBias + i) = p.init_accel_bias_std_mps2 * p.init_accel_bias_std_mps2;
   }
@@ -48,7 +49,8 @@ void InsFilter<T, N, S>::ResetCovariance() {
 }
 
 template <typename T, int N, int S>
-void InsFilter<T, N, S>::Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, T extra_att_var, T extra_vel_var) {
+void InsFilter<T, N, S>::Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, T extra_att_var,
+                                 T extra_vel_var) {
   const Vec3<T> dth = dtheta - bg_ * dt;
   const Vec3<T> dvc = dv - ba_ * dt;
   last_gyro_radps_ = dtheta / dt;
@@ -84,8 +86,8 @@ void InsFilter<T, N, S>::Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt,
 }
 
 template <typename T, int N, int S>
-void InsFilter<T, N, S>::PredictCovariance(T dt, const Vec3<T>& f_ned, const Mat3<T>& c, T lat, T h, const Vec3<T>& v,
-                                        T extra_att_var, T extra_vel_var) {
+void InsFilter<T, N, S>::PredictCovariance(T dt, const Vec3<T>& f_ned, const Mat3<T>& c, T lat, T h,
+                                           const Vec3<T>& v, T extra_att_var, T extra_vel_var) {
   // --- Error dynamics F (block-sparse), P += dt (F P + P F^T) + Q dt.
   const T sl = std::sin(lat), cl = std::cos(lat);
   const T rn = PrimeVerticalRadiusFromSin_m<T>(sl) + h;
@@ -99,31 +101,32 @@ void InsFilter<T, N, S>::PredictCovariance(T dt, const Vec3<T>& f_ned, const Mat
   const Mat3<T> f_vv = -Skew<T>(T(2) * w_ie + w_en) + Skew<T>(v) * dwen_dv;
   const Mat3<T> f_va = -Skew<T>(f_ned);
   const Mat3<T> f_aa = -Skew<T>(w_ie + w_en);
-  const T g_over_r = T(2) * T(kStandardGravity_mps2) / rm;  // d(g_down)/d(dp_down): the vertical channel's instability
+  const T g_over_r =
+      T(2) * T(kStandardGravity_mps2) / rm;  // d(g_down)/d(dp_down): the vertical channel's instability
 
   const T kg = params_.gyro_bias_tau_s > T(0) ? T(-1) / params_.gyro_bias_tau_s : T(0);
   const T ka = params_.accel_bias_tau_s > T(0) ? T(-1) / params_.accel_bias_tau_s : T(0);
   // F X for the block-sparse F (rows: position, velocity, attitude, biases).
   auto apply_f = [&](const StateMat<T, S>& x, StateMat<T, S>* fx) {
     fx->template block<3, S>(kPos, 0) = x.template block<3, S>(kVel, 0);
-    fx->template block<3, S>(kVel, 0).noalias() =
-        f_vv * x.template block<3, S>(kVel, 0) + f_va * x.template block<3, S>(kAtt, 0) -
-        c * x.template block<3, S>(kAccelBias, 0);
+    fx->template block<3, S>(kVel, 0).noalias() = f_vv * x.template block<3, S>(kVel, 0) +
+                                                  f_va * x.template block<3, S>(kAtt, 0) -
+                                                  c * x.template block<3, S>(kAccelBias, 0);
     fx->row(kVel + 2) += g_over_r * x.row(kPos + 2);
-    fx->template block<3, S>(kAtt, 0).noalias() =
-        f_aa * x.template block<3, S>(kAtt, 0) - dwen_dv * x.template block<3, S>(kVel, 0) -
-        c * x.template block<3, S>(kGyroBias, 0);
+    fx->template block<3, S>(kAtt, 0).noalias() = f_aa * x.template block<3, S>(kAtt, 0) -
+                                                  dwen_dv * x.template block<3, S>(kVel, 0) -
+                                                  c * x.template block<3, S>(kGyroBias, 0);
     fx->template block<3, S>(kGyroBias, 0) = kg * x.template block<3, S>(kGyroBias, 0);
     fx->template block<3, S>(kAccelBias, 0) = ka * x.template block<3, S>(kAccelBias, 0);
     fx->row(kBaroBias).setZero();
   };
-  // Phi P Phi^T with Phi = I + F dt, expanded: P + dt (F P + (F P)^T) + dt^2 F (F P)^T. The dt^2 term is kept:
-  // without it a nearly singular P (a tightly known initial state) turns indefinite within seconds.
+  // Phi P Phi^T with Phi = I + F dt, expanded: P + dt (F P + (F P)^T) + dt^2 F (F P)^T. The dt^2 term is
+  // kept: without it a nearly singular P (a tightly known initial state) turns indefinite within seconds.
   StateMat<T, S> fp, fpf;
   apply_f(P_, &fp);
   if constexpr (kWithScale) ApplyScaleF(P_, c, dt, &fp);  // the scale states' terms of F (not in the lambda:
   if constexpr (kWithAir) fp.template bottomRows<S - kNumStates>().setZero();  // wind, airspeed scale: F = 0
-  apply_f(fp.transpose(), &fpf);                           // its captures would change the 16-state code)
+  apply_f(fp.transpose(), &fpf);  // its captures would change the 16-state code)
   if constexpr (kWithScale) ApplyScaleF(fp.transpose(), c, dt, &fpf);
   if constexpr (kWithAir) fpf.template bottomRows<S - kNumStates>().setZero();
   // Upper triangle only, mirrored: P stays exactly symmetric at half the cost of an average.

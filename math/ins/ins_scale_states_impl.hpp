@@ -33,11 +33,12 @@ void InsFilter<T, N, S>::AccumulateScaleInputs(const Vec3<T>& rate_body, const V
   this->cov_f_body_dt += f_body * dt;
 }
 
-// The scale rows and columns of F X (see PredictCovariance), with the mean body rate and specific force of the
-// steps this prediction covers (dt: their summed interval).
+// The scale rows and columns of F X (see PredictCovariance), with the mean body rate and specific force of
+// the steps this prediction covers (dt: their summed interval).
 template <typename T, int N, int S>
 template <bool W>
-void InsFilter<T, N, S>::ApplyScaleF(const StateMat<T, S>& x, const Mat3<T>& c, T dt, StateMat<T, S>* fx) const {
+void InsFilter<T, N, S>::ApplyScaleF(const StateMat<T, S>& x, const Mat3<T>& c, T dt,
+                                     StateMat<T, S>* fx) const {
   static_assert(W, "scale states only");
   const Mat3<T> c_rate = c * (this->cov_rate_dt / dt).asDiagonal();
   const Mat3<T> c_f = c * (this->cov_f_body_dt / dt).asDiagonal();

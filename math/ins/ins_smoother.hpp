@@ -1,17 +1,20 @@
-// Rauch-Tung-Striebel smoothing of InsFilter's error state (pure: no I/O, no clock, no heap; docs/estimator.md,
-// "Smoother").
+// Rauch-Tung-Striebel smoothing of InsFilter's error state (pure: no I/O, no clock, no heap;
+// docs/estimator.md, "Smoother").
 //
-// The forward filter hands out one SmootherNode per filter step that changed its state by a measurement (every
-// GNSS epoch, magnetometer, barometer, still or NHC update), plus one where it starts (alignment or
+// The forward filter hands out one SmootherNode per filter step that changed its state by a measurement
+// (every GNSS epoch, magnetometer, barometer, still or NHC update), plus one where it starts (alignment or
 // Initialize). A node holds what the backward pass needs of that step:
 //   phi      the error-state transition from the previous node's a-posteriori state to this node's a-priori
 //            state: the product of the (I + F dt) of every covariance prediction in between (the same F as
-//            the covariance prediction, so P_prior = phi P_post(prev) phi^T + Q exactly in the filter's terms);
+//            the covariance prediction, so P_prior = phi P_post(prev) phi^T + Q exactly in the filter's
+//            terms);
 //   p_prior  P before this node's updates, p_post after them;
 //   dx       the error state injected into the nominal state by this node's updates (the filter resets its
-//            error state to zero after each update, so the a-posteriori estimate is the nominal state itself);
+//            error state to zero after each update, so the a-posteriori estimate is the nominal state
+//            itself);
 //   linked   false where the chain is cut: the first node, a covariance reset, a position or heading reset by
-//            a recovery rule, a capped variance (the relation P_prior = phi P_post phi^T + Q no longer holds).
+//            a recovery rule, a capped variance (the relation P_prior = phi P_post phi^T + Q no longer
+//            holds).
 // The backward pass runs over nodes newest first, holding two of them at a time (RtsStep): a caller keeps the
 // nodes wherever it likes (tnav ins: a scratch file, so memory does not grow with the file's length).
 //
@@ -25,10 +28,9 @@
 // linearly from ds_k (just after node k) to ds_{k+1} + dx_{k+1} (just before node k+1): CorrectionAt.
 #pragma once
 
+#include <Eigen/Cholesky>
 #include <cmath>
 #include <cstdint>
-
-#include <Eigen/Cholesky>
 
 #include "math/rotation.hpp"
 
@@ -63,8 +65,8 @@ template <typename T, int S>
 struct SmoothedNode {
   uint64_t t_us = 0;
   bool linked = false;  // the node's `linked`: interpolation from the previous node applies
-  Eigen::Matrix<T, S, 1> ds = Eigen::Matrix<T, S, 1>::Zero();       // correction after the node's updates
-  Eigen::Matrix<T, S, 1> ds_prior = Eigen::Matrix<T, S, 1>::Zero(); // ds + dx: w.r.t. the state before them
+  Eigen::Matrix<T, S, 1> ds = Eigen::Matrix<T, S, 1>::Zero();        // correction after the node's updates
+  Eigen::Matrix<T, S, 1> ds_prior = Eigen::Matrix<T, S, 1>::Zero();  // ds + dx: w.r.t. the state before them
   Eigen::Matrix<T, S, S> ps = Eigen::Matrix<T, S, S>::Zero();
 };
 
@@ -134,7 +136,8 @@ bool RtsStep(const SmootherNode<T, S>& k, const SmootherNode<T, S>& next, const 
 /// The correction at time t_us between two smoothed nodes a (older) and b (newer) of one chain: linear from
 /// a.ds to b.ds_prior. Before a, after b, or when b is null or starts a new chain (not linked): a.ds held.
 template <typename T, int S>
-Eigen::Matrix<T, S, 1> CorrectionAt(uint64_t t_us, const SmoothedPoint<T, S>& a, const SmoothedPoint<T, S>* b) {
+Eigen::Matrix<T, S, 1> CorrectionAt(uint64_t t_us, const SmoothedPoint<T, S>& a,
+                                    const SmoothedPoint<T, S>* b) {
   if (b == nullptr || !b->linked || t_us <= a.t_us || b->t_us <= a.t_us) return a.ds;
   if (t_us >= b->t_us) return b->ds;
   const T w = static_cast<T>(static_cast<double>(t_us - a.t_us) / static_cast<double>(b->t_us - a.t_us));

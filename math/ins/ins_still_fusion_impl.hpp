@@ -8,8 +8,8 @@
 namespace tn::math::ins {
 
 // The still hint at the step it is due: both updates there, or (spread) what they need of that step staged:
-// the velocity (plus what other updates inject before the zero-velocity one is fused) and the raw gyro rate of
-// that IMU interval, so that the updates in later work slots still measure the unit at the hint's time (a
+// the velocity (plus what other updates inject before the zero-velocity one is fused) and the raw gyro rate
+// of that IMU interval, so that the updates in later work slots still measure the unit at the hint's time (a
 // later interval is not covered by the hint, and is another noise sample: the zero-rate update of one 5 ms
 // interval carries the gyro's white noise, which would then differ from the unspread filter's).
 template <typename T, int N, int S>
@@ -38,7 +38,8 @@ template <typename T, int N, int S>
 bool InsFilter<T, N, S>::FuseZeroVelocity(const Vec3<T>& v_ned_mps) {
   Row rows[3];
   T innov[3], r[3];
-  DirectRows3(kVel, -v_ned_mps, Vec3<T>::Constant(params_.zupt_std_mps * params_.zupt_std_mps), rows, innov, r);
+  DirectRows3(kVel, -v_ned_mps, Vec3<T>::Constant(params_.zupt_std_mps * params_.zupt_std_mps), rows, innov,
+              r);
   StateVec<T, S> dx;
   if (!FuseVector(3, rows, innov, r, params_.gate_chi2_3, kMeasStill, &dx)) {
     flags_ |= kFlagStillRejected;
@@ -58,8 +59,8 @@ void InsFilter<T, N, S>::FuseZeroRate(const Vec3<T>& rate_body_radps) {
   const Mat3<T> c = nav_.q_ned_from_body().toRotationMatrix();
   const Vec3<T> w_ie_body = c.transpose() * EarthRateNed_radps<T>(nav_.lat_rad());
   const Vec3<T> nu_w = rate_body_radps - w_ie_body;
-  DirectRows3(kGyroBias, nu_w, Vec3<T>::Constant(params_.zaru_std_radps * params_.zaru_std_radps), rows, innov,
-              r);
+  DirectRows3(kGyroBias, nu_w, Vec3<T>::Constant(params_.zaru_std_radps * params_.zaru_std_radps), rows,
+              innov, r);
   StateVec<T, S> dx;
   if (FuseVector(3, rows, innov, r, params_.gate_chi2_3, kMeasStill, &dx)) Inject(dx);
 }

@@ -40,8 +40,8 @@ void InsFilter<T, N, S>::FuseScalarJoseph(const Row& row, T r, T innov_eff, Stat
 }
 
 template <typename T, int N, int S>
-bool InsFilter<T, N, S>::FuseVector(int m, const Row* rows, const T* innov, const T* r, T chi2_gate, MeasKind kind,
-                              StateVec<T, S>* dx_out) {
+bool InsFilter<T, N, S>::FuseVector(int m, const Row* rows, const T* innov, const T* r, T chi2_gate,
+                                    MeasKind kind, StateVec<T, S>* dx_out) {
   MeasStats& st = stats_[kind];
   // The noise in force: the stated noise times the kind's adapted scale (ins_consistency.hpp).
   const T scale = static_cast<T>(st.noise_scale);
@@ -60,7 +60,8 @@ bool InsFilter<T, N, S>::FuseVector(int m, const Row* rows, const T* innov, cons
     for (int j = 0; j < m; ++j) {
       T sij = (i == j) ? rs[i] : T(0);
       for (int a = 0; a < rows[i].n; ++a) {
-        for (int b = 0; b < rows[j].n; ++b) sij += rows[i].val[a] * P_(rows[i].idx[a], rows[j].idx[b]) * rows[j].val[b];
+        for (int b = 0; b < rows[j].n; ++b)
+          sij += rows[i].val[a] * P_(rows[i].idx[a], rows[j].idx[b]) * rows[j].val[b];
       }
       s_mat(i, j) = sij;
     }
@@ -92,7 +93,8 @@ bool InsFilter<T, N, S>::FuseVector(int m, const Row* rows, const T* innov, cons
 
 template <typename T, int N, int S>
 void InsFilter<T, N, S>::MonitorUpdate(MeasStats* st, int m, T nis, T gate, T innov_sq, T tr_hph, T tr_r) {
-  // A kind of another sensor (GNSS position and velocity are one receiver) judged high as well: a common cause.
+  // A kind of another sensor (GNSS position and velocity are one receiver) judged high as well: a common
+  // cause.
   const int kind = static_cast<int>(st - stats_);
   const bool gnss = kind == kMeasGnssPos || kind == kMeasGnssVel;
   bool other_high = false;
@@ -100,8 +102,9 @@ void InsFilter<T, N, S>::MonitorUpdate(MeasStats* st, int m, T nis, T gate, T in
     if (k == kind || (gnss && (k == kMeasGnssPos || k == kMeasGnssVel))) continue;
     if (stats_[k].verdict == kVerdictHigh) other_high = true;
   }
-  detail::UpdateConsistency(st, m, static_cast<float>(nis), static_cast<float>(gate), static_cast<float>(innov_sq),
-                            static_cast<float>(tr_hph), static_cast<float>(tr_r), params_.nis_window,
+  detail::UpdateConsistency(st, m, static_cast<float>(nis), static_cast<float>(gate),
+                            static_cast<float>(innov_sq), static_cast<float>(tr_hph),
+                            static_cast<float>(tr_r), params_.nis_window,
                             static_cast<float>(params_.noise_scale_max), params_.adapt_noise, !other_high);
 }
 
@@ -147,12 +150,13 @@ void InsFilter<T, N, S>::HoldBiases() {
   }
 }
 
-// Recovery rule: a run of rejected samples whose innovations agree with each other within tol (the sensor, not
-// one bad sample, says the estimate is elsewhere, e.g. after a tunnel) resets the 3-state block at `first` to
-// the measurement, with the measurement's variance and no correlations. Returns true when it reset.
+// Recovery rule: a run of rejected samples whose innovations agree with each other within tol (the sensor,
+// not one bad sample, says the estimate is elsewhere, e.g. after a tunnel) resets the 3-state block at
+// `first` to the measurement, with the measurement's variance and no correlations. Returns true when it
+// reset.
 template <typename T, int N, int S>
-bool InsFilter<T, N, S>::RecoverAfterRejections(int first, const Vec3<T>& nu, const T* r, T tol, Vec3<T>* last_nu,
-                                             MeasStats* st) {
+bool InsFilter<T, N, S>::RecoverAfterRejections(int first, const Vec3<T>& nu, const T* r, T tol,
+                                                Vec3<T>* last_nu, MeasStats* st) {
   if (st->consecutive_rejected > 1 && (nu - *last_nu).norm() > tol) st->consecutive_rejected = 1;
   *last_nu = nu;
   if (st->consecutive_rejected < static_cast<uint32_t>(params_.reset_after_rejections)) return false;

@@ -28,12 +28,13 @@ class OutputPredictor {
   /// Integrates one IMU interval ending at t_us (bias- and scale-corrected increments over dt_s). An interval
   /// that starts more than gap_threshold_s (and less than 1 s) after the newest history entry is first
   /// bridged with the held rates hold_rate_radps and hold_accel_mps2; then the state is pushed.
-  void Advance(uint64_t t_us, T dt_s, const Vec3<T>& dtheta_rad, const Vec3<T>& dv_mps, const Vec3<T>& hold_rate_radps,
-               const Vec3<T>& hold_accel_mps2, T gap_threshold_s);
+  void Advance(uint64_t t_us, T dt_s, const Vec3<T>& dtheta_rad, const Vec3<T>& dv_mps,
+               const Vec3<T>& hold_rate_radps, const Vec3<T>& hold_accel_mps2, T gap_threshold_s);
   /// Pulls the predictor onto the delayed filter's state `nav` at filter_t_us: drops older history entries;
-  /// with *pending (the filter's state changed by more than the common IMU integration) and `correct`, applies
-  /// the difference to the predictor (extrapolated to now_us by the velocity difference) and to every buffered
-  /// state, and clears *pending. With no history entry at filter_t_us (lost track), restarts from `nav`.
+  /// with *pending (the filter's state changed by more than the common IMU integration) and `correct`,
+  /// applies the difference to the predictor (extrapolated to now_us by the velocity difference) and to every
+  /// buffered state, and clears *pending. With no history entry at filter_t_us (lost track), restarts from
+  /// `nav`.
   void Sync(uint64_t filter_t_us, const Strapdown<T>& nav, uint64_t now_us, bool correct, bool* pending);
 
   const Strapdown<T>& nav() const { return out_; }
@@ -50,8 +51,8 @@ class OutputPredictor {
   static double Lat(const State& h) { return static_cast<double>(h.lat_hi) - static_cast<double>(h.lat_lo); }
   static double Lon(const State& h) { return static_cast<double>(h.lon_hi) - static_cast<double>(h.lon_lo); }
 
-  Strapdown<T> out_;            // the predictor at "now"
-  TimeRing<State, N> hist_;     // its past states, oldest first
+  Strapdown<T> out_;         // the predictor at "now"
+  TimeRing<State, N> hist_;  // its past states, oldest first
 };
 
 template <typename T, int N>

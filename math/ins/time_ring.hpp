@@ -2,9 +2,10 @@
 // EKF2's RingBuffer: the IMU delay buffer, the output predictor's history and the pending GNSS, magnetometer,
 // barometer, still and array-window samples all use it.
 //
-// Items are kept in the order they were pushed (oldest first); every source feeds its samples in time order, so
-// that is time order. A push into a full ring drops the oldest item (the newest data wins, as in PX4's ring); a
-// push of an item older than the caller's horizon is refused (TimeRingPush::kTooLate) and changes nothing.
+// Items are kept in the order they were pushed (oldest first); every source feeds its samples in time order,
+// so that is time order. A push into a full ring drops the oldest item (the newest data wins, as in PX4's
+// ring); a push of an item older than the caller's horizon is refused (TimeRingPush::kTooLate) and changes
+// nothing.
 #pragma once
 
 #include <cstdint>
@@ -13,9 +14,9 @@ namespace tn::math::ins {
 
 /// What Push did with the item.
 enum class TimeRingPush : uint8_t {
-  kQueued,                // stored
-  kQueuedDroppedOldest,   // stored; the ring was full and its oldest item was dropped
-  kTooLate,               // refused: its time is before the horizon given (nothing changed)
+  kQueued,               // stored
+  kQueuedDroppedOldest,  // stored; the ring was full and its oldest item was dropped
+  kTooLate,              // refused: its time is before the horizon given (nothing changed)
 };
 
 /// Item: any copyable struct (Push and DrainDue read its `t_us`, the time of validity in microseconds).
@@ -37,7 +38,7 @@ class TimeRing {
   /// i-th item from the oldest (0 <= i < size()).
   const Item& operator[](int i) const { return buf_[Slot(i)]; }
   Item& operator[](int i) { return buf_[Slot(i)]; }
-  const Item& front() const { return buf_[head_]; }  // the oldest (not empty)
+  const Item& front() const { return buf_[head_]; }         // the oldest (not empty)
   const Item& back() const { return (*this)[count_ - 1]; }  // the newest (not empty)
 
   /// Appends `item`, dropping the oldest item first when full. Returns true when an item was dropped.
@@ -66,8 +67,8 @@ class TimeRing {
     head_ = static_cast<uint16_t>(Slot(1));
     --count_;
   }
-  /// Removes every item with t_us <= t_end_us, oldest first, handing each to fuse(const Item&); the others keep
-  /// their order.
+  /// Removes every item with t_us <= t_end_us, oldest first, handing each to fuse(const Item&); the others
+  /// keep their order.
   template <typename F>
   void DrainDue(uint64_t t_end_us, F&& fuse) {
     int keep = 0;
@@ -88,7 +89,7 @@ class TimeRing {
   unsigned Slot(int i) const { return (static_cast<unsigned>(head_) + static_cast<unsigned>(i)) % Capacity; }
 
   Item buf_[Capacity];  // default-initialised: every slot is written before it is read
-  uint16_t head_ = 0;  // 16-bit: the unit's filter holds seven rings in its short RAM (CCM)
+  uint16_t head_ = 0;   // 16-bit: the unit's filter holds seven rings in its short RAM (CCM)
   uint16_t count_ = 0;
 };
 

@@ -1,5 +1,6 @@
 // Host benchmarks of the General Sensor Model fit: a whole 96-pose fit (double, what tnav calibrate runs) and
-// one resumable iteration over a full 256-pose set (float, what the firmware's background task runs per call).
+// one resumable iteration over a full 256-pose set (float, what the firmware's background task runs per
+// call).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -19,8 +20,8 @@ void FillSession(PoseSet<S>* set, int n) {
     const double zc = 1.0 - (2.0 * k + 1.0) / n;
     const double r = std::sqrt(1.0 - zc * zc), a = 2.399963 * k;
     tn::calib::Pose<S> p;
-    p.raw = tn::calib::Vec3<S>(static_cast<S>(300 + 1100 * r * std::cos(a)), static_cast<S>(-200 + 950 * r * std::sin(a)),
-                               static_cast<S>(100 + 1020 * zc));
+    p.raw = tn::calib::Vec3<S>(static_cast<S>(300 + 1100 * r * std::cos(a)),
+                               static_cast<S>(-200 + 950 * r * std::sin(a)), static_cast<S>(100 + 1020 * zc));
     p.ref_magnitude = S(9.80665);
     (void)set->Add(p);
   }

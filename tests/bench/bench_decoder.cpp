@@ -23,8 +23,7 @@ void BM_AccelArrayDecode(benchmark::State& state) {
     return;
   }
   const V w(T(0.3), T(-0.4), T(6.28));
-  auto f = tn::math::AccelArrayForward<T, N>(r, V(T(0.1), T(-0.2), T(-9.8)),
-                                             V(T(0.5), T(-1), T(2)), w);
+  auto f = tn::math::AccelArrayForward<T, N>(r, V(T(0.1), T(-0.2), T(-9.8)), V(T(0.5), T(-1), T(2)), w);
   d.value().Reset(w);
   for (auto _ : state) {
     auto m = d.value().Decode(f, tn::app::ImuDt_s<T>());

@@ -12,7 +12,8 @@ namespace {
 
 // Initialises the filter at t = 1 s with the given NED velocity; false (benchmark skipped) on error.
 template <typename T>
-bool StartFilter(benchmark::State& state, tn::math::ins::InsFilter<T>* f, const tn::math::Vec3<T>& vel_ned_mps) {
+bool StartFilter(benchmark::State& state, tn::math::ins::InsFilter<T>* f,
+                 const tn::math::Vec3<T>& vel_ned_mps) {
   if (f->Initialize(1000000, {0.7, 0.1, 300.0}, vel_ned_mps, tn::math::Quat<T>::Identity()) !=
       tn::math::ins::InsStatus::kOk) {
     state.SkipWithError("init");

@@ -1,6 +1,6 @@
-// Host benchmark of the attitude filter (math/ins/attitude_filter.hpp): one IMU sample (prediction; every fourth
-// sample also the gravity, heading and rest updates at the default 0.02 s update period and 200 Hz), float and
-// double.
+// Host benchmark of the attitude filter (math/ins/attitude_filter.hpp): one IMU sample (prediction; every
+// fourth sample also the gravity, heading and rest updates at the default 0.02 s update period and 200 Hz),
+// float and double.
 #include <benchmark/benchmark.h>
 
 #include <cmath>

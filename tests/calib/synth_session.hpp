@@ -1,12 +1,11 @@
-// Independent forward model for the calibration tests: a sensor with known bias, scale, cross-axis coupling and
-// misalignment produces raw readings of known reference vectors; poses average noisy samples.
+// Independent forward model for the calibration tests: a sensor with known bias, scale, cross-axis coupling
+// and misalignment produces raw readings of known reference vectors; poses average noisy samples.
 #pragma once
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <random>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "calib/pose.hpp"
 
@@ -15,8 +14,8 @@ namespace tn::calib::test {
 inline constexpr double kG = 9.80665;  // standard gravity, m/s^2 (CGPM 1901)
 inline constexpr double kMg = kG * 1e-3;
 
-/// raw = T_raw_from_body ref + bias (+ temperature terms): the sensor's forward model, written independently of
-/// calib/sensor_model.hpp. truth A = T^-1.
+/// raw = T_raw_from_body ref + bias (+ temperature terms): the sensor's forward model, written independently
+/// of calib/sensor_model.hpp. truth A = T^-1.
 struct TruthSensor {
   Eigen::Matrix3d t_raw_from_body = Eigen::Matrix3d::Identity();  // raw units per output unit
   Eigen::Vector3d bias = Eigen::Vector3d::Zero();                 // raw units at t_cal

@@ -1,7 +1,7 @@
 // Array calibration: a synthetic 4-sensor array with +-0.5 mm position errors and 1 degree
-// sensor misalignments (plus bias and scale errors), calibrated from still poses and uniform rotations at known
-// rates, then decoding fresh motions within noise. The forward model (rigid-body specific force
-// f_i = a_c + alpha x r_i + omega x (omega x r_i) at the TRUE positions, seen through each sensor's true
+// sensor misalignments (plus bias and scale errors), calibrated from still poses and uniform rotations at
+// known rates, then decoding fresh motions within noise. The forward model (rigid-body specific force f_i =
+// a_c + alpha x r_i + omega x (omega x r_i) at the TRUE positions, seen through each sensor's true
 // misalignment, scale and bias) is written here, independently of calib/ and math/accel_array.hpp.
 #include <gtest/gtest.h>
 
@@ -25,7 +25,8 @@ constexpr double kNoise = 5.0 * kMg;  // per sample, per axis
 struct ArrayTruth {
   std::array<Eigen::Vector3d, kN> r_nominal_m;
   std::array<Eigen::Vector3d, kN> r_true_m;
-  std::array<test::TruthSensor, kN> sensor;  // raw = T (body-frame specific force) + b; T includes misalignment
+  std::array<test::TruthSensor, kN>
+      sensor;  // raw = T (body-frame specific force) + b; T includes misalignment
 };
 
 ArrayTruth MakeArray() {
@@ -60,7 +61,9 @@ TEST(CalibArray, CalibratedArrayDecodesFreshMotionsWithinNoise) {
   const ArrayTruth truth = MakeArray();
   std::mt19937 rng(7);
   std::normal_distribution<double> nd(0.0, kNoise);
-  auto noisy = [&](const Eigen::Vector3d& v) { return Eigen::Vector3d(v + Eigen::Vector3d(nd(rng), nd(rng), nd(rng))); };
+  auto noisy = [&](const Eigen::Vector3d& v) {
+    return Eigen::Vector3d(v + Eigen::Vector3d(nd(rng), nd(rng), nd(rng)));
+  };
 
   // Stage 1: each sensor from the 96 still procedure poses (vise directions known), 100 samples per pose.
   std::array<SensorModel<double>, kN> models;
@@ -85,12 +88,16 @@ TEST(CalibArray, CalibratedArrayDecodesFreshMotionsWithinNoise) {
     models[i] = r.model;
   }
 
-  // Stage 2: uniform rotations on a turntable (axis vertical, so gravity lies along the axis), at 3 and 6 rad/s
-  // about +-x, +-y, +-z and four diagonals, 200 samples each.
+  // Stage 2: uniform rotations on a turntable (axis vertical, so gravity lies along the axis), at 3 and 6
+  // rad/s about +-x, +-y, +-z and four diagonals, 200 samples each.
   std::vector<ArrayRotationPose<double, kN>> rot;
-  std::vector<Eigen::Vector3d> axes = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(),
-                                       Eigen::Vector3d(1, 1, 1).normalized(), Eigen::Vector3d(1, -1, 1).normalized(),
-                                       Eigen::Vector3d(-1, 1, 1).normalized(), Eigen::Vector3d(1, 1, -1).normalized()};
+  std::vector<Eigen::Vector3d> axes = {Eigen::Vector3d::UnitX(),
+                                       Eigen::Vector3d::UnitY(),
+                                       Eigen::Vector3d::UnitZ(),
+                                       Eigen::Vector3d(1, 1, 1).normalized(),
+                                       Eigen::Vector3d(1, -1, 1).normalized(),
+                                       Eigen::Vector3d(-1, 1, 1).normalized(),
+                                       Eigen::Vector3d(1, 1, -1).normalized()};
   for (const auto& ax : axes) {
     for (double sign : {1.0, -1.0}) {
       for (double rate : {3.0, 6.0}) {
@@ -172,7 +179,8 @@ TEST(CalibArray, DegenerateRotationsAreRejected) {
   std::array<SensorModel<double>, kN> models{};
   std::vector<ArrayRotationPose<double, kN>> rot(2);
   Eigen::Matrix<double, kN, 3> p = Eigen::Matrix<double, kN, 3>::Zero();
-  EXPECT_EQ((FitArrayPseudoInverse<double, kN>(models, rot.data(), 2, p).error), ArrayCalibError::kTooFewRotations);
+  EXPECT_EQ((FitArrayPseudoInverse<double, kN>(models, rot.data(), 2, p).error),
+            ArrayCalibError::kTooFewRotations);
   rot.resize(5);  // all readings zero: nothing determined
   EXPECT_EQ((FitArrayPseudoInverse<double, kN>(models, rot.data(), 5, p).error), ArrayCalibError::kSingular);
   rot[0].raw[1].x() = NAN;

@@ -1,6 +1,7 @@
-// Direction binning (calib/direction_bins.hpp) and the noise estimate from the samples (calib/noise_estimate.hpp),
-// checked on an independent forward model (tests/calib/synth_session.hpp): a magnetometer with known hard and
-// soft iron, turned smoothly through the sphere, with white noise of known sigma.
+// Direction binning (calib/direction_bins.hpp) and the noise estimate from the samples
+// (calib/noise_estimate.hpp), checked on an independent forward model (tests/calib/synth_session.hpp): a
+// magnetometer with known hard and soft iron, turned smoothly through the sphere, with white noise of known
+// sigma.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -135,7 +136,8 @@ TEST(CalibDirectionBins, FiveThousandSinglePosesStreamedRecoverTheTruth) {
   const Eigen::Matrix3d u = test::TriangularPart(truth.A());
   for (int i = 0; i < 3; ++i) {
     EXPECT_LT(std::abs(r->model.bias(i) - truth.bias(i)), 3.0 * r->bias_std(i)) << i;
-    for (int j = i; j < 3; ++j) EXPECT_LT(std::abs(r->model.matrix(i, j) - u(i, j)), 3.0 * r->matrix_std(i, j)) << i << j;
+    for (int j = i; j < 3; ++j)
+      EXPECT_LT(std::abs(r->model.matrix(i, j) - u(i, j)), 3.0 * r->matrix_std(i, j)) << i << j;
   }
 }
 

@@ -2,9 +2,8 @@
 // readings come from the independent forward model in synth_session.hpp.
 #include <gtest/gtest.h>
 
-#include <limits>
-
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <random>
 
@@ -138,8 +137,8 @@ TEST(CalibFit, ResumableOneIterationPerCallMatchesRun) {
 }
 
 // FitParams::poses_per_step spreads each cost evaluation over several Step() calls (the target's slices): the
-// result must be bit-identical to the unblocked fit, every call must touch at most one block, and the call count
-// follows from the pose count: ceil(96 / 7) = 14 calls for the first cost, then 1 + 14 per iteration.
+// result must be bit-identical to the unblocked fit, every call must touch at most one block, and the call
+// count follows from the pose count: ceil(96 / 7) = 14 calls for the first cost, then 1 + 14 per iteration.
 TEST(CalibFit, BlockwiseStepsGiveTheSameFitAsWholeIterations) {
   const test::TruthSensor truth = test::MakeAccel();
   auto poses = ProcedureSession<float>(truth, 1, 0);
@@ -154,7 +153,8 @@ TEST(CalibFit, BlockwiseStepsGiveTheSameFitAsWholeIterations) {
   while (blocks.Step() == FitState::kRunning) ++calls;
   ASSERT_EQ(blocks.state(), FitState::kConverged);
   EXPECT_EQ(blocks.iterations(), whole.iterations());
-  EXPECT_EQ(calls + 1, 14 + blocks.iterations() * 15);  // the last call (the final decision) returns kConverged
+  EXPECT_EQ(calls + 1,
+            14 + blocks.iterations() * 15);  // the last call (the final decision) returns kConverged
   FitReport<float> a, b;
   blocks.MakeReport(&a);
   whole.MakeReport(&b);
@@ -318,13 +318,15 @@ TEST(CalibFit, GyroTurntableRecoversBiasScaleAndMisalignment) {
   std::mt19937 rng(31);
   const double noise = 0.05 * M_PI / 180.0;  // per-sample rate noise
   for (int i = 0; i < 4; ++i)
-    ASSERT_TRUE(poses.Add(test::MakePose<double>(truth, Eigen::Vector3d::UnitZ(), 0.0, noise, 400, 25, rng, 1, 0)));
+    ASSERT_TRUE(
+        poses.Add(test::MakePose<double>(truth, Eigen::Vector3d::UnitZ(), 0.0, noise, 400, 25, rng, 1, 0)));
   for (double rate_dps : {1.0, 10.0, 90.0, 360.0, 720.0}) {
     for (int axis = 0; axis < 3; ++axis) {
       for (double sign : {1.0, -1.0}) {
         Eigen::Vector3d a = Eigen::Vector3d::Zero();
         a(axis) = sign;
-        ASSERT_TRUE(poses.Add(test::MakePose<double>(truth, a, rate_dps * M_PI / 180.0, noise, 400, 25, rng, 1, 0)));
+        ASSERT_TRUE(
+            poses.Add(test::MakePose<double>(truth, a, rate_dps * M_PI / 180.0, noise, 400, 25, rng, 1, 0)));
       }
     }
   }

@@ -1,7 +1,9 @@
 // Real sessions: the imucal accelerometer session against imucal's own Ferraris calibration
-// shipped beside it, and the ellipsoid_fit_python magnetometer sample against an independent general-quadric fit.
+// shipped beside it, and the ellipsoid_fit_python magnetometer sample against an independent general-quadric
+// fit.
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -12,8 +14,6 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Dense>
-
 #include "calib/fit.hpp"
 #include "calib/still_detector.hpp"
 #include "tests/calib/imucal_session.hpp"
@@ -22,8 +22,8 @@
 namespace tn::calib {
 namespace {
 
-// imucal's Ferraris calibration uses expected_g = 9.81 m/s^2 (imucal FerrarisCalibration default); use the same
-// reference so both calibrations are judged against the same magnitude.
+// imucal's Ferraris calibration uses expected_g = 9.81 m/s^2 (imucal FerrarisCalibration default); use the
+// same reference so both calibrations are judged against the same magnitude.
 constexpr double kImucalG = 9.81;
 
 using Sample = test::ImucalSample;
@@ -84,8 +84,8 @@ TEST(CalibRealSessions, ImucalSixPosesMatchOrBeatTheFerrarisReference) {
     }
   }
   // Still samples of the rotation segments, by an outside criterion (not either calibration): the raw gyro
-  // within 25 counts (~1.5 deg/s) of its mean over the static poses, and the raw accel within 25 counts of its
-  // 0.25 s running mean.
+  // within 25 counts (~1.5 deg/s) of its mean over the static poses, and the raw accel within 25 counts of
+  // its 0.25 s running mean.
   Eigen::Vector3d gyr_still = Eigen::Vector3d::Zero();
   int n_static = 0;
   for (const auto& x : data) {
@@ -131,7 +131,8 @@ TEST(CalibRealSessions, ImucalSixPosesMatchOrBeatTheFerrarisReference) {
     }
   }
 
-  // A hand-levelled pose's direction is known to about a degree (17 mg tangential), the magnitude to the noise
+  // A hand-levelled pose's direction is known to about a degree (17 mg tangential), the magnitude to the
+  // noise
   // (~3 mg): weight the tangential residual accordingly. Print the plain vector fit too, for the docs.
   FitParams<double> params;
   params.tangential_weight = 0.1;
@@ -186,13 +187,13 @@ TEST(CalibRealSessions, ImucalSixPosesMatchOrBeatTheFerrarisReference) {
   }
   ours_rot = std::sqrt(ours_rot / static_cast<double>(rot_still.size()));
   ref_rot = std::sqrt(ref_rot / static_cast<double>(rot_still.size()));
-  std::printf("imucal: %d static samples, %zu rotation-still samples, %d rotation poses\n", n, rot_still.size(),
-              n_rot_poses);
+  std::printf("imucal: %d static samples, %zu rotation-still samples, %d rotation poses\n", n,
+              rot_still.size(), n_rot_poses);
   std::printf("static vector RMS    ours %.5f  ferraris %.5f m/s^2\n", ours_vec, ref_vec);
   std::printf("static magnitude RMS ours %.5f  ferraris %.5f m/s^2\n", ours_mag, ref_mag);
   std::printf("rot-still magn. RMS  ours %.5f  ferraris %.5f m/s^2\n", ours_rot, ref_rot);
-  std::printf("bias %.3f %.3f %.3f  residual_rms %.5f\n", r.model.bias.x(), r.model.bias.y(), r.model.bias.z(),
-              r.residual_rms);
+  std::printf("bias %.3f %.3f %.3f  residual_rms %.5f\n", r.model.bias.x(), r.model.bias.y(),
+              r.model.bias.z(), r.residual_rms);
   EXPECT_LE(ours_vec, ref_vec);
   // On the magnitude both sit at the sensor's noise floor (0.0325 m/s^2 per sample); "at least as well" is
   // checked to 1e-4 relative (0.3 micro-g), the two agree to 1e-6 m/s^2.
@@ -227,9 +228,10 @@ TEST(CalibRealSessions, MagnetometerSampleAgreesWithGeneralQuadricFit) {
   std::printf("mag sample: residual rms %.4f of the field, %d outliers\n", r.residual_rms, r.n_outliers);
   ASSERT_TRUE(r.usable) << FitErrorText(r.error);
 
-  // Independent oracle: the general quadric a x^2 + b y^2 + c z^2 + 2d xy + 2e xz + 2f yz + 2g x + 2h y + 2i z = 1
-  // by linear least squares (the method of ellipsoid_fit_python, where the sample comes from); centre
-  // -M^-1 [g h i]. Both fits see the same data, so the hard-iron centres agree to a small fraction of the radius.
+  // Independent oracle: the general quadric a x^2 + b y^2 + c z^2 + 2d xy + 2e xz + 2f yz + 2g x + 2h y + 2i
+  // z = 1 by linear least squares (the method of ellipsoid_fit_python, where the sample comes from); centre
+  // -M^-1 [g h i]. Both fits see the same data, so the hard-iron centres agree to a small fraction of the
+  // radius.
   Eigen::MatrixXd d(static_cast<Eigen::Index>(raw.size()), 9);
   for (std::size_t i = 0; i < raw.size(); ++i) {
     const auto& v = raw[i];
@@ -244,7 +246,8 @@ TEST(CalibRealSessions, MagnetometerSampleAgreesWithGeneralQuadricFit) {
   for (const auto& v : raw) radius += (v - centre).norm();
   radius /= static_cast<double>(raw.size());
   // The algebraic quadric fit is biased by noise, the geometric fit is not: agree to 5% of the radius.
-  EXPECT_LT((r.model.bias - centre).norm(), 0.05 * radius) << centre.transpose() << " vs " << r.model.bias.transpose();
+  EXPECT_LT((r.model.bias - centre).norm(), 0.05 * radius)
+      << centre.transpose() << " vs " << r.model.bias.transpose();
   // Calibration shrinks the spread of the field strength over all 347 readings (raw: tens of percent).
   double raw_spread = 0, cal_spread = 0;
   for (const auto& v : raw) {
@@ -254,8 +257,19 @@ TEST(CalibRealSessions, MagnetometerSampleAgreesWithGeneralQuadricFit) {
   raw_spread = std::sqrt(raw_spread / static_cast<double>(raw.size()));
   cal_spread = std::sqrt(cal_spread / static_cast<double>(raw.size()));
   std::printf("mag sample: centre ours %s, quadric %s; |B| spread raw %.4f calibrated %.4f\n",
-              ([&] { std::ostringstream o; o << r.model.bias.transpose(); return o.str(); })().c_str(),
-              ([&] { std::ostringstream o; o << centre.transpose(); return o.str(); })().c_str(), raw_spread, cal_spread);
+              ([&] {
+                std::ostringstream o;
+                o << r.model.bias.transpose();
+                return o.str();
+              })()
+                  .c_str(),
+              ([&] {
+                std::ostringstream o;
+                o << centre.transpose();
+                return o.str();
+              })()
+                  .c_str(),
+              raw_spread, cal_spread);
   EXPECT_LT(cal_spread, 0.5 * raw_spread);
   EXPECT_LT(cal_spread, 0.05);
 }

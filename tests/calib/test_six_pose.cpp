@@ -193,9 +193,9 @@ TEST(CalibSixPose, LevellingErrorsGoToTheDirectionsNotTheMagnitude) {
     const Eigen::Vector3d a = r->model.matrix * (raw - r->model.bias);
     worst_mag = std::max(worst_mag, std::abs(a.norm() - test::kG) / test::kMg);
     // Angle to the true direction (the one the fit never saw): at most the tilt of the pair's worse pose
-    worst_dir_excess =
-        std::max(worst_dir_excess,
-                 std::acos(std::min(1.0, a.normalized().dot(true_dirs[static_cast<std::size_t>(k)]))) * kDegPerRad);
+    worst_dir_excess = std::max(
+        worst_dir_excess,
+        std::acos(std::min(1.0, a.normalized().dot(true_dirs[static_cast<std::size_t>(k)]))) * kDegPerRad);
   }
   std::printf("forward model: worst magnitude %.3f mg, worst angle to the true direction %.3f deg\n",
               worst_mag, worst_dir_excess);

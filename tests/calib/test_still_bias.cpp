@@ -1,6 +1,7 @@
 // Bias-only fit from still poses (calib/still_bias.hpp): poses generated here with a known bias and seeded
-// white noise; the recovered bias must lie within 3 standard errors of the truth, the standard error must match
-// the one the noise implies (sigma / sqrt(samples per pose x poses)), and a wandering bias must be refused.
+// white noise; the recovered bias must lie within 3 standard errors of the truth, the standard error must
+// match the one the noise implies (sigma / sqrt(samples per pose x poses)), and a wandering bias must be
+// refused.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -20,8 +21,8 @@ using tn::calib::PoseSet;
 
 // n_poses still poses of n_samples each: raw = bias + white noise (sigma per axis) + a per-pose offset of
 // standard deviation wander (a bias that moves between poses).
-std::unique_ptr<PoseSet<double>> StillPoses(const Eigen::Vector3d& bias, double sigma, double wander, int n_poses,
-                                            int n_samples, unsigned seed) {
+std::unique_ptr<PoseSet<double>> StillPoses(const Eigen::Vector3d& bias, double sigma, double wander,
+                                            int n_poses, int n_samples, unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> nd(0.0, 1.0);
   auto set = std::make_unique<PoseSet<double>>();
@@ -45,7 +46,8 @@ std::unique_ptr<PoseSet<double>> StillPoses(const Eigen::Vector3d& bias, double 
 }
 
 TEST(CalibStillBias, StillPosesRecoverTheBiasWithin3StdErrors) {
-  // GIVEN 12 still poses of 200 samples of a gyro with bias (0.02, -0.013, 0.0071) rad/s and 0.005 rad/s noise
+  // GIVEN 12 still poses of 200 samples of a gyro with bias (0.02, -0.013, 0.0071) rad/s and 0.005 rad/s
+  // noise
   const Eigen::Vector3d bias(0.02, -0.013, 0.0071);
   const double sigma = 0.005;
   const int n_poses = 12, n_samples = 200;
@@ -102,14 +104,15 @@ TEST(CalibStillBias, GyroBiasLineRecoversATemperatureDriftWithin3StdErrors) {
   auto r = std::make_unique<FitReport<double>>();
   // WHEN the unit's gyro fit runs
   tn::calib::FitGyroBiasLine(poses, stored, r.get());
-  // THEN the line is fitted (the span, 32 C, is over FitParams::min_temp_span_c) and recovered: the bias at the
-  // mean pose temperature (26 C) and the slope within 3 of their standard errors, which match the closed form
-  // of a straight-line fit (sigma sqrt(1/n + xm^2/Sxx), sigma / sqrt(Sxx)) within the scatter's own spread
+  // THEN the line is fitted (the span, 32 C, is over FitParams::min_temp_span_c) and recovered: the bias at
+  // the mean pose temperature (26 C) and the slope within 3 of their standard errors, which match the closed
+  // form of a straight-line fit (sigma sqrt(1/n + xm^2/Sxx), sigma / sqrt(Sxx)) within the scatter's own
+  // spread
   ASSERT_TRUE(r->usable) << tn::calib::FitErrorText(r->error);
   ASSERT_TRUE(r->temperature_fitted);
   EXPECT_DOUBLE_EQ(r->model.t_cal_c, 26.0);
   EXPECT_TRUE(r->model.matrix.isApprox(stored.matrix));  // kept from the stored model
-  const double sxx = 1632.0;  // sum of (T_k - 26)^2 for T = 10, 12, ..., 42
+  const double sxx = 1632.0;                             // sum of (T_k - 26)^2 for T = 10, 12, ..., 42
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(r->model.bias(i), b0(i) + b1(i) * (26.0 - 25.0), 3.0 * r->bias_std(i)) << "axis " << i;
     EXPECT_NEAR(r->model.bias_drift_per_c(i), b1(i), 3.0 * r->bias_drift_std(i)) << "axis " << i;

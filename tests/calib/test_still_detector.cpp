@@ -20,7 +20,8 @@ TEST(CalibStillDetector, FindsEachStillSegmentAndAveragesIt) {
   p.max_std_raw = 15.0;
   auto det = std::make_unique<StillDetector<double>>(p);
   std::vector<Eigen::Vector3d> means;
-  for (int s = 0; s < 8; ++s) means.emplace_back(1000 * std::cos(s), 1000 * std::sin(s), 300.0 * (s % 3) - 300);
+  for (int s = 0; s < 8; ++s)
+    means.emplace_back(1000 * std::cos(s), 1000 * std::sin(s), 300.0 * (s % 3) - 300);
   for (int s = 0; s < 8; ++s) {
     const double temp = s == 5 ? 27.5 : 25.0;
     for (int i = 0; i < 400; ++i)
@@ -85,8 +86,10 @@ TEST(CalibStillDetector, StepOnAWindowBoundaryGivesTwoPoses) {
   std::mt19937 rng(11);
   std::normal_distribution<double> nd(0.0, 5.0);
   const Eigen::Vector3d a(1000.0, 0.0, 0.0), b(0.0, 1000.0, 0.0);
-  for (int i = 0; i < 10 * 50; ++i) ASSERT_TRUE(det->Add(a + Eigen::Vector3d(nd(rng), nd(rng), nd(rng)), 0, false));
-  for (int i = 0; i < 10 * 50; ++i) ASSERT_TRUE(det->Add(b + Eigen::Vector3d(nd(rng), nd(rng), nd(rng)), 0, false));
+  for (int i = 0; i < 10 * 50; ++i)
+    ASSERT_TRUE(det->Add(a + Eigen::Vector3d(nd(rng), nd(rng), nd(rng)), 0, false));
+  for (int i = 0; i < 10 * 50; ++i)
+    ASSERT_TRUE(det->Add(b + Eigen::Vector3d(nd(rng), nd(rng), nd(rng)), 0, false));
   ASSERT_TRUE(det->Finish());
   ASSERT_EQ(det->poses().size(), 2);
   EXPECT_LT((det->poses()[0].raw - a).norm(), 5.0);

@@ -50,8 +50,8 @@ TEST(Eeprom24, WriteSplitsAtPageBoundariesAndPollsForTheAck) {
   for (std::size_t i = 0; i < data.size(); ++i) ASSERT_EQ(model.mem[1000 + i], data[i]) << i;
   EXPECT_EQ(model.mem[999], 0xFF);
   EXPECT_EQ(model.mem[1300], 0xFF);
-  // ACK polling: a NACKed poll is start + control byte (9 bits) + stop = 11 bit times = 27.5 us at 400 kHz, so
-  // a 5 ms cycle takes 5 ms / 27.5 us = 181.8 polls (181 or 182 per page).
+  // ACK polling: a NACKed poll is start + control byte (9 bits) + stop = 11 bit times = 27.5 us at 400 kHz,
+  // so a 5 ms cycle takes 5 ms / 27.5 us = 181.8 polls (181 or 182 per page).
   EXPECT_NEAR(static_cast<double>(e.AckPolls()) / 6.0, 5000.0 / 27.5, 1.0);
   EXPECT_EQ(model.nacked_while_busy, e.AckPolls());
   EXPECT_EQ(steps + 1, static_cast<int>(6 + 6 + e.AckPolls()));  // one transaction per step
@@ -122,7 +122,8 @@ TEST(Eeprom24Model, FlagsPageCrossingAndShortAddress) {
   for (int i = 2; i < 70; ++i) tx[i] = static_cast<std::uint8_t>(i);
   ASSERT_EQ(model.WriteRead(0x50, tx, 2 + 8, nullptr, 0), Status::kOk);  // 60..67 crosses 64
   ASSERT_EQ(model.violations.size(), 1u);
-  EXPECT_EQ(model.mem[0], 6);  // wrapped to the page start: byte 5 of the data (index 2 + 4) went to address 0
+  EXPECT_EQ(model.mem[0],
+            6);  // wrapped to the page start: byte 5 of the data (index 2 + 4) went to address 0
   EXPECT_EQ(model.WriteRead(0x50, tx, 2, nullptr, 0), Status::kNack);  // write cycle running
   clock.AdvanceUs(5000);
   EXPECT_EQ(model.WriteRead(0x50, tx, 1, nullptr, 0), Status::kOk);

@@ -1,10 +1,10 @@
 // The H48C array on hardware SPI with background transfers (drivers/h48c/h48c_spi.*), against four pin-level
 // MCP3204 models (host_sim/models/mcp3204_model.*, DS21298E) on the wiring of docs/wiring.md "H48C array on
-// SPI3": SCK to every module's CLK, MISO straight to the shared DIO, MOSI through a series resistor to DIO. The
-// fake bus below plays the SPI master in mode 0,0 bit by bit on that net; the resistor is modelled as a master
-// drive of DIO that gives way the instant a module drives DIO (the module's push-pull output wins against
-// 4.7 kOhm). Completion interrupts are delivered by the test (Complete()), as the DMA interrupt would.
-// Expected codes: the H48C forward model (Vref + a/g x 0.3663 V, Parallax 28026) through equation 4-1
+// SPI3": SCK to every module's CLK, MISO straight to the shared DIO, MOSI through a series resistor to DIO.
+// The fake bus below plays the SPI master in mode 0,0 bit by bit on that net; the resistor is modelled as a
+// master drive of DIO that gives way the instant a module drives DIO (the module's push-pull output wins
+// against 4.7 kOhm). Completion interrupts are delivered by the test (Complete()), as the DMA interrupt
+// would. Expected codes: the H48C forward model (Vref + a/g x 0.3663 V, Parallax 28026) through equation 4-1
 // (code = floor(4096 VIN / VREF)), and the same analog inputs read by the bit-banged H48cArray.
 #include <gtest/gtest.h>
 
@@ -119,16 +119,16 @@ struct Rig {
   PinNet net{clock};
   int sck = net.AddLine("SCK", Pull::kDown);
   int dio = net.AddLine("DIO", Pull::kUp);
-  std::vector<int> cs{net.AddLine("CS0", Pull::kUp), net.AddLine("CS1", Pull::kUp), net.AddLine("CS2", Pull::kUp),
-                      net.AddLine("CS3", Pull::kUp)};
+  std::vector<int> cs{net.AddLine("CS0", Pull::kUp), net.AddLine("CS1", Pull::kUp),
+                      net.AddLine("CS2", Pull::kUp), net.AddLine("CS3", Pull::kUp)};
   std::unique_ptr<Mcp3204Model> adc[4];
   PinAsyncSpi spi{net, sck, dio, cs, 656'250};  // SPI3 at 42 MHz / 64
   H48cSpiArray array{spi, 4};
 
   Rig() {
     for (int i = 0; i < 4; ++i) {
-      adc[i] = std::make_unique<Mcp3204Model>(net, "H48C#" + std::to_string(i), cs[static_cast<std::size_t>(i)],
-                                              sck, dio, dio, 3.3, 3.3);
+      adc[i] = std::make_unique<Mcp3204Model>(net, "H48C#" + std::to_string(i),
+                                              cs[static_cast<std::size_t>(i)], sck, dio, dio, 3.3, 3.3);
       SetAccelG(i, 0, 0, 0);
     }
   }
@@ -203,8 +203,8 @@ TEST(H48cSpiArray, SameCodesAsTheBitBangedArray) {
   PinNet net{clock};
   const int clk = net.AddLine("CLK", Pull::kDown);
   const int dio = net.AddLine("DIO", Pull::kUp);
-  const int cs[4] = {net.AddLine("CS0", Pull::kUp), net.AddLine("CS1", Pull::kUp), net.AddLine("CS2", Pull::kUp),
-                     net.AddLine("CS3", Pull::kUp)};
+  const int cs[4] = {net.AddLine("CS0", Pull::kUp), net.AddLine("CS1", Pull::kUp),
+                     net.AddLine("CS2", Pull::kUp), net.AddLine("CS3", Pull::kUp)};
   SimGpioPin clk_pin{net, clk}, dio_pin{net, dio};
   SimGpioPin cs_pin[4] = {{net, cs[0]}, {net, cs[1]}, {net, cs[2]}, {net, cs[3]}};
   std::unique_ptr<Mcp3204Model> adc[4];

@@ -173,8 +173,8 @@ TEST(RecordingFormat, ReaderSkipsAndCountsDamage) {
   for (int i = 0; i < 10; ++i) frames.push_back(ArrayFrame(5000u * static_cast<unsigned>(i), float(i)));
   auto bytes = Encode(frames);
   const std::size_t frame_size = 12 + 48 + 4;
-  // GIVEN a payload bit flipped in frame 2, garbage with a false sync and an impossible length before frame 5,
-  // and the last frame cut short
+  // GIVEN a payload bit flipped in frame 2, garbage with a false sync and an impossible length before frame
+  // 5, and the last frame cut short
   bytes[2 * frame_size + 20] ^= 0x04;
   const std::vector<std::uint8_t> garbage = {0x00, 0xA5, 0x5A, 0x01, 0xFF, 0x13, 0x37};
   bytes.insert(bytes.begin() + 5 * static_cast<long>(frame_size), garbage.begin(), garbage.end());

@@ -1,5 +1,5 @@
-// SignalMonitor (drivers/common/sensor_health.hpp): the conditions a sensor's own readings reveal, with the time
-// each began. Thresholds are the caller's (here round numbers); the times are those of the fed samples.
+// SignalMonitor (drivers/common/sensor_health.hpp): the conditions a sensor's own readings reveal, with the
+// time each began. Thresholds are the caller's (here round numbers); the times are those of the fed samples.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,14 +1,14 @@
 // Test rig for SELF_CALIBRATE / RECORD: the whole App (real task table and scheduler) on a stepped clock, a
-// capturing UART, two RAM record slots (tests/support/app_rig.hpp), and an independent forward model of the sensors.
+// capturing UART, two RAM record slots (tests/support/app_rig.hpp), and an independent forward model of the
+// sensors.
 #pragma once
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <cstdint>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "firmware/app/app.hpp"
 #include "firmware/app/services.hpp"
@@ -17,7 +17,7 @@
 
 namespace tn::selfcal_test {
 
-inline constexpr double kG0 = 9.80665;          // standard gravity [m/s^2] (CGPM 1901)
+inline constexpr double kG0 = 9.80665;             // standard gravity [m/s^2] (CGPM 1901)
 inline constexpr double kNoise_mps2 = 5e-3 * kG0;  // 5 mg per axis
 
 // The App rig and its clock, UART and cycle counter are the shared ones (tests/support/app_rig.hpp); this rig
@@ -34,15 +34,17 @@ struct Rig : tn::test::AppRig<1024> {
 };
 
 struct TruthAccel {
-  Eigen::Matrix3d a = Eigen::Matrix3d::Identity();          // calibrated = a (raw - bias), sensor frame
-  Eigen::Vector3d bias = Eigen::Vector3d::Zero();           // b0 [m/s^2] at t_ref_c
-  Eigen::Vector3d bias_drift = Eigen::Vector3d::Zero();     // b1 [m/s^2 per C]
-  double scale_drift = 0.0;                                 // c [1/C]
+  Eigen::Matrix3d a = Eigen::Matrix3d::Identity();       // calibrated = a (raw - bias), sensor frame
+  Eigen::Vector3d bias = Eigen::Vector3d::Zero();        // b0 [m/s^2] at t_ref_c
+  Eigen::Vector3d bias_drift = Eigen::Vector3d::Zero();  // b1 [m/s^2 per C]
+  double scale_drift = 0.0;                              // c [1/C]
   double t_ref_c = 25.0;
   Eigen::Matrix3d r_sensor_from_body = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d Raw(const Eigen::Vector3d& f_body, const Eigen::Vector3d& noise, double temp_c = 25.0) const {
+  Eigen::Vector3d Raw(const Eigen::Vector3d& f_body, const Eigen::Vector3d& noise,
+                      double temp_c = 25.0) const {
     const double dt = temp_c - t_ref_c;
-    return a.inverse() * (r_sensor_from_body * f_body + noise) / (1.0 + scale_drift * dt) + bias + bias_drift * dt;
+    return a.inverse() * (r_sensor_from_body * f_body + noise) / (1.0 + scale_drift * dt) + bias +
+           bias_drift * dt;
   }
 };
 
@@ -50,8 +52,10 @@ struct TruthAccel {
 // cross-axis coupling 2%, 1 degree misalignment, each mounted in its own orientation.
 inline std::vector<TruthAccel> MakeArray() {
   std::vector<TruthAccel> s(4);
-  const double scales[4][3] = {{1.10, 0.92, 1.05}, {0.95, 1.07, 0.97}, {1.03, 0.94, 1.09}, {0.91, 1.02, 1.04}};
-  const double biases[4][3] = {{0.29, -0.24, 0.18}, {-0.12, 0.21, -0.27}, {0.05, -0.09, 0.25}, {-0.22, 0.13, 0.08}};
+  const double scales[4][3] = {
+      {1.10, 0.92, 1.05}, {0.95, 1.07, 0.97}, {1.03, 0.94, 1.09}, {0.91, 1.02, 1.04}};
+  const double biases[4][3] = {
+      {0.29, -0.24, 0.18}, {-0.12, 0.21, -0.27}, {0.05, -0.09, 0.25}, {-0.22, 0.13, 0.08}};
   for (int i = 0; i < 4; ++i) {
     Eigen::Matrix3d cross;
     cross << 1.0, 0.02, -0.015, -0.018, 1.0, 0.02, 0.012, -0.02, 1.0;
@@ -64,11 +68,12 @@ inline std::vector<TruthAccel> MakeArray() {
   return s;
 }
 
-// The original procedure's 96 poses (tests/calib/synth_session.hpp): 32 steps of 11.25 degrees about each body
-// axis, three great circles that include the six vise poses X, Y, Z up and down.
+// The original procedure's 96 poses (tests/calib/synth_session.hpp): 32 steps of 11.25 degrees about each
+// body axis, three great circles that include the six vise poses X, Y, Z up and down.
 inline std::vector<Eigen::Vector3d> ViseDirections96() { return tn::calib::test::ProcedureDirections96(); }
 
-// Upper-triangular U (positive diagonal) with A = Q U: what a magnitude-only fit can determine (|A x| = |U x|).
+// Upper-triangular U (positive diagonal) with A = Q U: what a magnitude-only fit can determine (|A x| = |U
+// x|).
 inline Eigen::Matrix3d TriangularPart(const Eigen::Matrix3d& a) {
   Eigen::HouseholderQR<Eigen::Matrix3d> qr(a);
   Eigen::Matrix3d u = qr.matrixQR().triangularView<Eigen::Upper>();
@@ -78,14 +83,20 @@ inline Eigen::Matrix3d TriangularPart(const Eigen::Matrix3d& a) {
   return u;
 }
 
-// Scripted acquisition: a session of still poses (specific force g * dir in body FRD, held `still_s`) joined by
-// `move_s` of rotation, 200 Hz, 5 mg noise, gyros at rest (noise 0.002 rad/s, bias `gyro_bias`).
+// Scripted acquisition: a session of still poses (specific force g * dir in body FRD, held `still_s`) joined
+// by `move_s` of rotation, 200 Hz, 5 mg noise, gyros at rest (noise 0.002 rad/s, bias `gyro_bias`).
 class ScriptedImu final : public app::ImuSource {
  public:
   ScriptedImu(std::vector<TruthAccel> sensors, std::vector<Eigen::Vector3d> dirs, double g, double still_s,
               double move_s, StepClock* clock, std::uint32_t cost_us, unsigned seed = 7)
-      : sensors_(std::move(sensors)), dirs_(std::move(dirs)), g_(g), still_s_(still_s), move_s_(move_s),
-        clock_(clock), cost_us_(cost_us), rng_(seed) {}
+      : sensors_(std::move(sensors)),
+        dirs_(std::move(dirs)),
+        g_(g),
+        still_s_(still_s),
+        move_s_(move_s),
+        clock_(clock),
+        cost_us_(cost_us),
+        rng_(seed) {}
 
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();
   Eigen::Vector3d gyro_bias_drift = Eigen::Vector3d::Zero();  // [rad/s per C] about the sensors' t_ref_c
@@ -130,7 +141,8 @@ class ScriptedImu final : public app::ImuSource {
     out.t_us = t_us;
     out.imu_temp_c = static_cast<float>(temp_c);
     for (std::size_t s = 0; s < 4; ++s) {
-      const Eigen::Vector3d raw = sensors_[s].Raw(f, Eigen::Vector3d(nd(rng_), nd(rng_), nd(rng_)), model_temp_c);
+      const Eigen::Vector3d raw =
+          sensors_[s].Raw(f, Eigen::Vector3d(nd(rng_), nd(rng_), nd(rng_)), model_temp_c);
       for (int i = 0; i < 3; ++i) out.accel_sensor_mps2[s][i] = static_cast<float>(raw(i));
     }
     std::normal_distribution<double> ng(0.0, 0.002);

@@ -40,7 +40,8 @@ TEST(Console, BootPrintsBannerTaskTableAndReady) {
   r.app.Start();
   const std::string& out = r.uart.tx;
   EXPECT_NE(out.find("tetranav " + ProjectVersion() + " on test-rig"), std::string::npos);
-  for (std::size_t i = 0; i < tn::app::kTaskCount; ++i) EXPECT_NE(out.find(tn::app::kTaskTable[i].name), std::string::npos);
+  for (std::size_t i = 0; i < tn::app::kTaskCount; ++i)
+    EXPECT_NE(out.find(tn::app::kTaskTable[i].name), std::string::npos);
   EXPECT_NE(out.find("READY\r\n"), std::string::npos);
   EXPECT_GT(out.find("READY"), out.find("cal_optimizer"));  // READY comes last
 }
@@ -95,7 +96,8 @@ TEST(Console, StatusShowsEveryTaskWithRunsMatchingElapsedTime) {
   for (const char* col : {"rate_hz", "meas_hz", "runs", "misses", "worst_us", "mean_us", "load_pct"}) {
     EXPECT_NE(out.find(col), std::string::npos) << col;
   }
-  for (std::size_t i = 0; i < tn::app::kTaskCount; ++i) EXPECT_NE(out.find(tn::app::kTaskTable[i].name), std::string::npos);
+  for (std::size_t i = 0; i < tn::app::kTaskCount; ++i)
+    EXPECT_NE(out.find(tn::app::kTaskTable[i].name), std::string::npos);
   EXPECT_EQ(r.Type("STATUS x\r"), "ERROR bad arguments, usage: STATUS\r\n");
 }
 
@@ -126,7 +128,7 @@ TEST(ConsoleInput, BackspaceDeleteAndCtrlC) {
   Bare b;
   EXPECT_EQ(b.Feed("VERX\bSION\r"), kVersionLine);
   EXPECT_EQ(b.Feed("VERSIONN\x7F\r"), kVersionLine);
-  EXPECT_EQ(b.Feed("\b\b\x7FVERSION\r"), kVersionLine);  // backspace on an empty line is harmless
+  EXPECT_EQ(b.Feed("\b\b\x7FVERSION\r"), kVersionLine);    // backspace on an empty line is harmless
   EXPECT_EQ(b.Feed("STATUS\x03VERSION\r"), kVersionLine);  // Ctrl-C abandons the partial line
   EXPECT_EQ(b.Feed("HELP\tVERSION\r").rfind("usage: VERSION", 0), 0u);  // tab separates like a space
 }
@@ -145,7 +147,8 @@ TEST(ConsoleInput, OverlongLineIsDiscardedNotTruncated) {
   const std::string fits = "VERSION" + std::string(Console::kMaxLine - 7, ' ');
   EXPECT_EQ(b.Feed(fits + "\r"), kVersionLine);
   // ... one more is rejected whole, even though its first kMaxLine characters would be a valid command.
-  const std::string err = "ERROR line too long (max " + std::to_string(Console::kMaxLine) + " characters), discarded\r\n";
+  const std::string err =
+      "ERROR line too long (max " + std::to_string(Console::kMaxLine) + " characters), discarded\r\n";
   EXPECT_EQ(b.Feed(fits + " \r"), err);
   EXPECT_EQ(b.Feed(std::string(500, 'A') + "\r"), err);
   // Backspace after the overflow cannot rescue the line.
@@ -163,19 +166,20 @@ TEST(ConsoleInput, ControlAndNonAsciiBytesInvalidateTheLine) {
   EXPECT_EQ(b.c.LinesExecuted(), 0u);
 }
 
-// Key sequences as xterm sends them (XFree86/xterm "ctlseqs", PC-Style Function Keys): cursor keys CSI A..D in
-// normal mode, SS3 A..D in application mode; Home/End CSI H/F, SS3 H/F, and the VT220 forms CSI 1 ~ / CSI 4 ~;
-// Delete CSI 3 ~, Page Up CSI 5 ~, F5 CSI 15 ~, modified arrows (Shift-Up) CSI 1 ; 2 A.
-const char* const kTerminalKeys[] = {"\x1B[A", "\x1B[B", "\x1B[C", "\x1B[D", "\x1BOA", "\x1BOB", "\x1BOC",
-                                     "\x1BOD", "\x1B[H", "\x1B[F", "\x1BOH", "\x1BOF", "\x1B[1~", "\x1B[4~",
-                                     "\x1B[3~", "\x1B[5~", "\x1B[15~", "\x1B[1;2A"};
+// Key sequences as xterm sends them (XFree86/xterm "ctlseqs", PC-Style Function Keys): cursor keys CSI A..D
+// in normal mode, SS3 A..D in application mode; Home/End CSI H/F, SS3 H/F, and the VT220 forms CSI 1 ~ / CSI
+// 4 ~; Delete CSI 3 ~, Page Up CSI 5 ~, F5 CSI 15 ~, modified arrows (Shift-Up) CSI 1 ; 2 A.
+const char* const kTerminalKeys[] = {"\x1B[A",  "\x1B[B",  "\x1B[C",  "\x1B[D",  "\x1BOA",   "\x1BOB",
+                                     "\x1BOC",  "\x1BOD",  "\x1B[H",  "\x1B[F",  "\x1BOH",   "\x1BOF",
+                                     "\x1B[1~", "\x1B[4~", "\x1B[3~", "\x1B[5~", "\x1B[15~", "\x1B[1;2A"};
 
 TEST(ConsoleInput, TerminalKeySequencesAreIgnoredWhole) {
   Bare b;
   for (const char* key : kTerminalKeys) {
     EXPECT_EQ(b.Feed(std::string(key) + "VERSION\r"), kVersionLine) << key + 1;
     EXPECT_EQ(b.Feed(std::string("VER") + key + "SION\r"), kVersionLine) << key + 1;
-    EXPECT_EQ(b.Feed(std::string("VERSIONX") + key + "\b\r"), kVersionLine) << key + 1;  // backspace still works
+    EXPECT_EQ(b.Feed(std::string("VERSIONX") + key + "\b\r"), kVersionLine)
+        << key + 1;  // backspace still works
   }
   EXPECT_EQ(b.c.Errors(), 0u);
   EXPECT_EQ(b.c.EscapesIgnored(), 3u * (sizeof(kTerminalKeys) / sizeof(kTerminalKeys[0])));
@@ -183,10 +187,10 @@ TEST(ConsoleInput, TerminalKeySequencesAreIgnoredWhole) {
 
 TEST(ConsoleInput, ControlByteEndsAnEscapeSequence) {
   Bare b;
-  EXPECT_EQ(b.Feed("VERSION\x1B\r"), kVersionLine);     // lone ESC, then the line end still counts
-  EXPECT_EQ(b.Feed("VERSION\x1B[12\r"), kVersionLine);  // CSI cut by CR
-  EXPECT_EQ(b.Feed("VERSION\x1BO\n"), kVersionLine);    // SS3 cut by LF
-  EXPECT_EQ(b.Feed("VERSIONX\x1B[\b\r"), kVersionLine);  // BS inside a CSI aborts it and deletes
+  EXPECT_EQ(b.Feed("VERSION\x1B\r"), kVersionLine);        // lone ESC, then the line end still counts
+  EXPECT_EQ(b.Feed("VERSION\x1B[12\r"), kVersionLine);     // CSI cut by CR
+  EXPECT_EQ(b.Feed("VERSION\x1BO\n"), kVersionLine);       // SS3 cut by LF
+  EXPECT_EQ(b.Feed("VERSIONX\x1B[\b\r"), kVersionLine);    // BS inside a CSI aborts it and deletes
   EXPECT_EQ(b.Feed("VERSION\x1B\x1B[A\r"), kVersionLine);  // ESC ESC [ A: the second ESC starts a sequence
   EXPECT_EQ(b.Feed("VERS\x1B[A\x03VERSION\r"), kVersionLine);  // Ctrl-C still abandons the line
 }
@@ -238,15 +242,16 @@ TEST(ConsoleInput, TooManyArguments) {
 TEST(ConsoleInput, AirQnhArgumentCheckedWithoutNavigation) {
   Bare b;
   const std::string arg_error = "ERROR AIR QNH: give hPa between 870 and 1085\r\n";
-  for (const char* bad : {"AIR QNH abc\r", "AIR QNH nan\r", "AIR QNH 869.9\r", "AIR QNH 1085.1\r", "AIR QNH 1e3x\r"}) {
+  for (const char* bad :
+       {"AIR QNH abc\r", "AIR QNH nan\r", "AIR QNH 869.9\r", "AIR QNH 1085.1\r", "AIR QNH 1e3x\r"}) {
     EXPECT_EQ(b.Feed(bad), arg_error) << bad;
   }
   EXPECT_EQ(b.Feed("AIR QNH 1013.25\r"), "AIR no navigation installed\r\n");  // a good value: nothing to set
   EXPECT_EQ(b.Feed("AIR\r"), "AIR no navigation installed\r\n");
 }
 
-// Execute() (scripts, tests) applies the typed-input character rule (found by tests/fuzz/fuzz_console.cpp: a CR
-// inside an Execute()d line reached the command as part of its last word).
+// Execute() (scripts, tests) applies the typed-input character rule (found by tests/fuzz/fuzz_console.cpp: a
+// CR inside an Execute()d line reached the command as part of its last word).
 TEST(ConsoleInput, ExecuteRejectsControlBytesLikeTypedInput) {
   Bare b;
   b.out.clear();

@@ -47,7 +47,8 @@ TEST(Format, FixedTiesAndEdges) {
 
 TEST(Format, IntegersMatchPrintfAndSmallBuffersFailCleanly) {
   char buf[32];
-  for (std::int64_t v : {INT64_MIN, INT64_MIN + 1, std::int64_t{-1}, std::int64_t{0}, std::int64_t{42}, INT64_MAX}) {
+  for (std::int64_t v :
+       {INT64_MIN, INT64_MIN + 1, std::int64_t{-1}, std::int64_t{0}, std::int64_t{42}, INT64_MAX}) {
     char ref[32];
     std::snprintf(ref, sizeof(ref), "%" PRId64, v);
     ASSERT_EQ(tn::app::FormatInt(v, buf, sizeof(buf)), std::string(ref).size());

@@ -1,8 +1,8 @@
 // The unit's array configuration takes each accelerometer's mounting (FeedConfig::array_axes, signed axes): a
-// unit whose sensors 2 and 4 are mounted upside down, told so, decodes and navigates exactly as the aligned unit
-// on the same (stationary) motion; told nothing, its array solution is wrong; a mirrored mounting is refused at
-// installation. The turned readings are made here from the aligned feed's: C^T f for C = diag(1,-1,-1) (a half
-// turn about x) and diag(-1,1,-1) (about y).
+// unit whose sensors 2 and 4 are mounted upside down, told so, decodes and navigates exactly as the aligned
+// unit on the same (stationary) motion; told nothing, its array solution is wrong; a mirrored mounting is
+// refused at installation. The turned readings are made here from the aligned feed's: C^T f for C =
+// diag(1,-1,-1) (a half turn about x) and diag(-1,1,-1) (about y).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -38,15 +38,21 @@ class TurnedFeed final : public tn::app::nav::SensorFeed {
     }
     return true;
   }
-  bool ReadMag(std::uint64_t now_us, tn::app::nav::MagFrame& out) override { return inner_.ReadMag(now_us, out); }
+  bool ReadMag(std::uint64_t now_us, tn::app::nav::MagFrame& out) override {
+    return inner_.ReadMag(now_us, out);
+  }
   std::size_t ReadNmea(std::uint64_t now_us, char* line, std::size_t cap, std::uint64_t& t_us) override {
     return inner_.ReadNmea(now_us, line, cap, t_us);
   }
-  bool ReadAir(std::uint64_t now_us, tn::app::nav::AirFrame& out) override { return inner_.ReadAir(now_us, out); }
+  bool ReadAir(std::uint64_t now_us, tn::app::nav::AirFrame& out) override {
+    return inner_.ReadAir(now_us, out);
+  }
   bool ReadHumidity(std::uint64_t now_us, tn::app::nav::HumidityFrame& out) override {
     return inner_.ReadHumidity(now_us, out);
   }
-  bool ReadImuTemp(std::uint64_t now_us, float& temp_c) override { return inner_.ReadImuTemp(now_us, temp_c); }
+  bool ReadImuTemp(std::uint64_t now_us, float& temp_c) override {
+    return inner_.ReadImuTemp(now_us, temp_c);
+  }
 
  private:
   tn::app::nav::StationaryFeed inner_;
@@ -81,7 +87,7 @@ TEST(NavArrayMounting, TurnedSensorsWithTheirMountingsNavigateAsAligned) {
               std::fabs(b.omega_array_radps[k] - a.omega_array_radps[k]);
     d_untold += std::fabs(c.alpha_array_radps2[k] - a.alpha_array_radps2[k]);
   }
-  EXPECT_LT(d_told, 1e-4);  // float rounding of the turn (exact sign flips: in fact 0)
+  EXPECT_LT(d_told, 1e-4);    // float rounding of the turn (exact sign flips: in fact 0)
   EXPECT_GT(d_untold, 10.0);  // gravity read the wrong way up by two sensors: W of order g / 0.05 m
   EXPECT_NEAR(b.roll_rad, a.roll_rad, 1e-6);
   EXPECT_NEAR(b.pitch_rad, a.pitch_rad, 1e-6);

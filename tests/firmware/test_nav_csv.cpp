@@ -50,7 +50,8 @@ TEST(NavCsv, EveryMeasurementKindHasItsColumns) {
       const struct {
         const char* suffix;
         unsigned base;
-      } cols[] = {{"_used", 100u}, {"_rejected", 200u}, {"_too_late", 300u}, {"_full", 400u}, {"_verdict", 0u}};
+      } cols[] = {
+          {"_used", 100u}, {"_rejected", 200u}, {"_too_late", 300u}, {"_full", 400u}, {"_verdict", 0u}};
       for (const auto& c : cols) {
         if (header[i] != n + c.suffix) continue;
         const unsigned want = c.base == 0u ? add % 3u : c.base + add;

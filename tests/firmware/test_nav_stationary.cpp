@@ -43,8 +43,9 @@ TEST(NavStationary, AlignsAtTheFixAndStaysPut) {
   // magnetic heading is minus that angle, and the true heading adds the WMM declination.
   const double mag_heading = std::remainder(-std::atan2(1460.0, 18270.0) * kDegPerRad, 360.0);
   EXPECT_NEAR(std::remainder(s.magnetic_heading_rad * kDegPerRad - mag_heading, 360.0), 0.0, 0.05);
-  EXPECT_NEAR(std::remainder(s.true_heading_rad * kDegPerRad - (mag_heading + s.decl_rad * kDegPerRad), 360.0), 0.0,
-              0.05);
+  EXPECT_NEAR(
+      std::remainder(s.true_heading_rad * kDegPerRad - (mag_heading + s.decl_rad * kDegPerRad), 360.0), 0.0,
+      0.05);
   // Plausibility only (tests/math checks the model against NOAA's WMM2025 test values): the declination near
   // Berlin in 2026 is a few degrees east.
   EXPECT_GT(s.decl_rad * kDegPerRad, 3.0);
@@ -103,7 +104,8 @@ TEST(NavStationary, AlignsAttitudeWithoutGpsThenTakesThePositionFromTheFirstFix)
 
 // AIR QNH: the altimeter setting. Set to the station's own pressure (QFE) the barometric altitude is zero by
 // definition; at 1020 hPa it follows the ICAO standard-atmosphere relation h = T0/L (1 - (p/QNH)^(R L/g0)),
-// T0 = 288.15 K, L = 0.0065 K/m, R L/g0 = 0.190263 (ICAO Doc 7488). Bad settings are refused and change nothing.
+// T0 = 288.15 K, L = 0.0065 K/m, R L/g0 = 0.190263 (ICAO Doc 7488). Bad settings are refused and change
+// nothing.
 TEST(NavStationary, QnhSetsTheBarometricAltitude) {
   tn::test::HostAppRig rig;
   tn::app::nav::StationaryFeed feed;
@@ -133,11 +135,11 @@ TEST(NavStationary, QnhSetsTheBarometricAltitude) {
   EXPECT_FLOAT_EQ(nav.state().qnh_pa, 102000.0f);
 }
 
-// Gyro bias learned standing still: LISY300 biases of 0.6, -0.5 and 0.3 deg/s (typical zero-rate offsets) would
-// tilt the solution by a radian within two minutes; the estimator's gyro-bias states learn them from the
-// zero-rate updates of the still hint (reference: the Earth rate) and the attitude holds. Without the still
-// hint (NavParams::still_updates off) only the GPS position/velocity updates observe the tilt: the same bias is
-// learned more slowly, and the run with the hint is at least as close.
+// Gyro bias learned standing still: LISY300 biases of 0.6, -0.5 and 0.3 deg/s (typical zero-rate offsets)
+// would tilt the solution by a radian within two minutes; the estimator's gyro-bias states learn them from
+// the zero-rate updates of the still hint (reference: the Earth rate) and the attitude holds. Without the
+// still hint (NavParams::still_updates off) only the GPS position/velocity updates observe the tilt: the same
+// bias is learned more slowly, and the run with the hint is at least as close.
 TEST(NavStationary, GyroBiasIsLearnedStandingStill) {
   const float bias[3] = {0.0105f, -0.0087f, 0.0052f};
   std::string att, ekf;  // the ATT and EKF console replies of the run with still updates
@@ -170,13 +172,15 @@ TEST(NavStationary, GyroBiasIsLearnedStandingStill) {
   EXPECT_NEAR(on.pitch_rad * kDegPerRad, 0.0, 0.05);
   for (float v : on.vel_ned_mps) EXPECT_NEAR(v, 0.0f, 0.05f);
   for (int k = 0; k < 2; ++k) {
-    EXPECT_LE(std::fabs(on.gyro_bias_radps[k] - bias[k]), std::fabs(off.gyro_bias_radps[k] - bias[k]) + 2e-6f) << k;
+    EXPECT_LE(std::fabs(on.gyro_bias_radps[k] - bias[k]), std::fabs(off.gyro_bias_radps[k] - bias[k]) + 2e-6f)
+        << k;
   }
   // The console shows it: DRIFT gyro_bias_dps x y z std_dps ... (deg/s = rad/s * 57.2958).
   const std::size_t at = att.find("DRIFT gyro_bias_dps ");
   ASSERT_NE(at, std::string::npos) << att;
   double dx = 0, dy = 0, dz = 0;
-  ASSERT_EQ(std::sscanf(att.c_str() + at, "DRIFT gyro_bias_dps %lf %lf %lf std_dps", &dx, &dy, &dz), 3) << att;
+  ASSERT_EQ(std::sscanf(att.c_str() + at, "DRIFT gyro_bias_dps %lf %lf %lf std_dps", &dx, &dy, &dz), 3)
+      << att;
   EXPECT_NEAR(dx, 0.0105 * kDegPerRad, 2e-3);
   EXPECT_NEAR(dy, -0.0087 * kDegPerRad, 2e-3);
   EXPECT_NEAR(dz, 0.0052 * kDegPerRad, 2e-3);
@@ -199,14 +203,16 @@ TEST(NavStationary, EkfCommandShowsTheEstimator) {
   rig.RunTo(40000000);
   const std::string e = rig.Execute("EKF");
   EXPECT_EQ(e.rfind("EKF aligned 1 position_valid 1 aided 1 fix_age_s ", 0), 0u) << e;
-  for (const char* key : {"EKF std pos_m ", "EKF bias gyro_dps ", "EKF gnss_pos ratio ", "EKF gnss_vel ratio ",
-                          "EKF mag ratio ", "EKF baro ratio ", "EKF still ratio ", "EKF nhc ratio ",
-                          "EKF array ratio ", "EKF airspeed ratio ", "EKF sideslip ratio "}) {
+  for (const char* key :
+       {"EKF std pos_m ", "EKF bias gyro_dps ", "EKF gnss_pos ratio ", "EKF gnss_vel ratio ",
+        "EKF mag ratio ", "EKF baro ratio ", "EKF still ratio ", "EKF nhc ratio ", "EKF array ratio ",
+        "EKF airspeed ratio ", "EKF sideslip ratio "}) {
     EXPECT_NE(e.find(key), std::string::npos) << key << "\n" << e;
   }
   // Every kind's line also carries the samples refused as too late and dropped from a full delay buffer.
   unsigned kinds = 0;
-  for (std::size_t at = e.find(" too_late "); at != std::string::npos; at = e.find(" too_late ", at + 1)) ++kinds;
+  for (std::size_t at = e.find(" too_late "); at != std::string::npos; at = e.find(" too_late ", at + 1))
+    ++kinds;
   EXPECT_EQ(kinds, 9u) << e;  // the nine kinds: the seven above the unit fuses, airspeed and sideslip
   // A stationary unit with its fixes at the true position: fixes accepted (about one a second since the
   // alignment at 10 s), none rejected.

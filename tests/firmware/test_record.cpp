@@ -8,8 +8,8 @@
 
 #include "drivers/recording/format.hpp"
 #include "firmware/app/recording/recorder.hpp"
-#include "tests/firmware/selfcal_rig.hpp"
 #include "firmware/app/services.hpp"
+#include "tests/firmware/selfcal_rig.hpp"
 
 namespace {
 
@@ -29,7 +29,8 @@ class SequenceImu final : public tn::app::ImuSource {
     const float k = static_cast<float>(log.size());
     out.t_us = t_us;
     for (int s = 0; s < 4; ++s)
-      for (int i = 0; i < 3; ++i) out.accel_sensor_mps2[s][i] = 0.001f * k + static_cast<float>(s) - 0.25f * i;
+      for (int i = 0; i < 3; ++i)
+        out.accel_sensor_mps2[s][i] = 0.001f * k + static_cast<float>(s) - 0.25f * i;
     for (int i = 0; i < 3; ++i) out.gyro_axis_radps[i] = -0.0005f * k + 0.1f * i;
     out.imu_temp_c = 25.0f + 0.001f * k;  // a warming plate
     out.valid = true;
@@ -112,14 +113,16 @@ TEST(Record, StreamReproducesTheInputAnd200HzTasksKeepRunning) {
   ASSERT_EQ(gyr.size(), 401u);
   // The first recorded sample is the first one after the command: find its offset in the log.
   std::size_t first = log0;
-  while (first < imu.log.size() && !(imu.log[first].raw.accel_sensor_mps2[0][0] == arr[0]->values[0])) ++first;
+  while (first < imu.log.size() && !(imu.log[first].raw.accel_sensor_mps2[0][0] == arr[0]->values[0]))
+    ++first;
   ASSERT_LT(first, imu.log.size());
   t0 = imu.log[first].t_us;
   for (std::size_t k = 0; k < arr.size(); ++k) {
     const Sample& s = imu.log[first + k];
     EXPECT_EQ(arr[k]->t_us, s.t_us - t0) << k;
     EXPECT_EQ(arr[k]->value_count, 12);
-    for (int j = 0; j < 12; ++j) EXPECT_EQ(arr[k]->values[j], s.raw.accel_sensor_mps2[j / 3][j % 3]) << k << " " << j;
+    for (int j = 0; j < 12; ++j)
+      EXPECT_EQ(arr[k]->values[j], s.raw.accel_sensor_mps2[j / 3][j % 3]) << k << " " << j;
     EXPECT_EQ(gyr[k]->t_us, s.t_us - t0);
     for (int j = 0; j < 3; ++j) EXPECT_EQ(gyr[k]->values[j], s.raw.gyro_axis_radps[j]) << k;
   }
@@ -162,7 +165,8 @@ TEST(Record, StreamReproducesTheInputAnd200HzTasksKeepRunning) {
   EXPECT_EQ(r.app.hooks().imu_source, &imu);
 
   // 200 Hz chain: every release ran, no misses.
-  EXPECT_EQ(r.Stats("accel_gyro").misses + r.Stats("array_decoder").misses + r.Stats("mechanization").misses, 0u);
+  EXPECT_EQ(r.Stats("accel_gyro").misses + r.Stats("array_decoder").misses + r.Stats("mechanization").misses,
+            0u);
   EXPECT_EQ(r.Stats("accel_gyro").runs, imu.log.size());
   EXPECT_NEAR(static_cast<double>(imu.log.size() - log0), 3.0 * 200, 2.0);  // Type() ran 3 s
 
@@ -193,9 +197,9 @@ TEST(Record, StopSequenceEndsTheStream) {
   EXPECT_LT(sum.duration_us, 800000u);
   // Decimation 2 by default: 100 Hz.
   EXPECT_EQ(p.header.accel_rate_hz, 100);
-  EXPECT_EQ(p.frames[1].t_us - p.frames[0].t_us, 0u);        // array + gyro of one cycle
-  EXPECT_EQ(p.frames[2].type, rec::FrameType::kImuTemp);     // and the first plate temperature
-  EXPECT_EQ(p.frames[3].t_us - p.frames[0].t_us, 10000u);    // every second cycle
+  EXPECT_EQ(p.frames[1].t_us - p.frames[0].t_us, 0u);      // array + gyro of one cycle
+  EXPECT_EQ(p.frames[2].type, rec::FrameType::kImuTemp);   // and the first plate temperature
+  EXPECT_EQ(p.frames[3].t_us - p.frames[0].t_us, 10000u);  // every second cycle
   EXPECT_NE(r.Type("VERSION\r").find("tetranav "), std::string::npos);
 }
 

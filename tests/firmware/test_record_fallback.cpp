@@ -1,6 +1,6 @@
-// A stored record that passes its CRC but does not decode (here: a record of a later record version, as a newer
-// firmware would leave it) must not silently reset the calibration to identity: the other slot is tried, and
-// the boot banner and CAL SHOW say so.
+// A stored record that passes its CRC but does not decode (here: a record of a later record version, as a
+// newer firmware would leave it) must not silently reset the calibration to identity: the other slot is
+// tried, and the boot banner and CAL SHOW say so.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -41,9 +41,10 @@ TEST(RecordFallback, UndecodableNewerRecordFallsBackToTheOtherSlot) {
 
   r.app.Start();
   const std::string boot = r.uart.tx;
-  EXPECT_NE(boot.find("CAL store record 2 (slot B) passes its CRC but cannot be decoded (record version 2, this "
-                      "firmware reads 1): using record 1 (slot A)\r\n"),
-            std::string::npos)
+  EXPECT_NE(
+      boot.find("CAL store record 2 (slot B) passes its CRC but cannot be decoded (record version 2, this "
+                "firmware reads 1): using record 1 (slot A)\r\n"),
+      std::string::npos)
       << boot;
   EXPECT_EQ(cal::Active(r.app).valid_mask, 1u << cal::kGyro);
   EXPECT_FLOAT_EQ(cal::Active(r.app).model[cal::kGyro].bias.x(), 0.01f);
@@ -64,9 +65,10 @@ TEST(RecordFallback, NoDecodableRecordSaysSoAndKeepsIdentity) {
   tn::app::RecordStore store(r.a, r.b);
   StoreWithVersion(store, GyroSet(0.02f), 7);
   r.app.Start();
-  EXPECT_NE(r.uart.tx.find("CAL store record 1 (slot A) passes its CRC but cannot be decoded (record version 7, "
-                           "this firmware reads 1): no usable record, identity calibration\r\n"),
-            std::string::npos)
+  EXPECT_NE(
+      r.uart.tx.find("CAL store record 1 (slot A) passes its CRC but cannot be decoded (record version 7, "
+                     "this firmware reads 1): no usable record, identity calibration\r\n"),
+      std::string::npos)
       << r.uart.tx;
   EXPECT_EQ(cal::Active(r.app).valid_mask, 0u);
   // The later-version record is kept when this firmware stores its own (slot B).
@@ -79,7 +81,8 @@ TEST(RecordFallback, NoDecodableRecordSaysSoAndKeepsIdentity) {
 TEST(RecordFallback, NormalBootNamesTheRecordInUse) {
   Rig r;
   r.app.Start();
-  EXPECT_NE(r.uart.tx.find("CAL store no record stored, identity calibration\r\n"), std::string::npos) << r.uart.tx;
+  EXPECT_NE(r.uart.tx.find("CAL store no record stored, identity calibration\r\n"), std::string::npos)
+      << r.uart.tx;
   ASSERT_EQ(cal::SaveAndActivate(r.app, GyroSet(0.01f)), Status::kOk);
   EXPECT_NE(r.Execute("CAL SHOW").find("CAL store using record 1 (slot A)\r\n"), std::string::npos);
 }

@@ -1,7 +1,7 @@
 // The streamed recording feed of the QEMU replay image (app::nav::StreamedRecordingFeed: bounded queues fed
-// block by block) against the host replay's in-memory feed (host::ReplayFeed): for the same calls on a synthetic
-// drive (host_sim/synth_recording, an independent forward model) both serve the same samples, byte for byte,
-// whatever the block boundaries; bad headers are refused with a reason.
+// block by block) against the host replay's in-memory feed (host::ReplayFeed): for the same calls on a
+// synthetic drive (host_sim/synth_recording, an independent forward model) both serve the same samples, byte
+// for byte, whatever the block boundaries; bad headers are refused with a reason.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -91,7 +91,8 @@ void ExpectSameSamples(std::size_t chunk) {
       for (;;) {
         char la[200], lb[200];
         std::uint64_t ta = 0, tb = 0;
-        const std::size_t na = host.ReadNmea(now, la, sizeof la, ta), nb = target.ReadNmea(now, lb, sizeof lb, tb);
+        const std::size_t na = host.ReadNmea(now, la, sizeof la, ta),
+                          nb = target.ReadNmea(now, lb, sizeof lb, tb);
         ASSERT_EQ(na, nb) << now;
         if (na == 0) break;
         ++nmea;

@@ -42,7 +42,7 @@ struct Behaviour {
   std::uint32_t cost_us = 0;
   std::uint32_t long_run_index = UINT32_MAX;  // which run (0-based) takes long_cost_us
   std::uint32_t long_cost_us = 0;
-  std::uint32_t work = 0;                     // background: slices still to do
+  std::uint32_t work = 0;  // background: slices still to do
   std::uint32_t calls = 0;
   bool background = false;
 };
@@ -81,7 +81,8 @@ struct Fixture {
 
 TEST(Scheduler, PeriodicTasksRunAtTheirRates) {
   Fixture f;
-  const TaskSpec table[] = {{"fast", 200, 100, &TaskBody<0>}, {"mid", 50, 100, &TaskBody<1>}, {"slow", 20, 100, &TaskBody<2>}};
+  const TaskSpec table[] = {
+      {"fast", 200, 100, &TaskBody<0>}, {"mid", 50, 100, &TaskBody<1>}, {"slow", 20, 100, &TaskBody<2>}};
   Scheduler s(table, 3, f.clock, f.counter, &f.ctx);
   s.Start();
   RunUntil(s, f.ctx.world, 10000000);  // releases at k*period for k*period <= 10 s (t = 10 s included)
@@ -97,7 +98,7 @@ TEST(Scheduler, PeriodicTasksRunAtTheirRates) {
 
 TEST(Scheduler, RatesMustDivideOneSecond) {
   const TaskSpec good[] = {{"a", 200, 1, &TaskBody<0>}, {"b", 0, 1, &TaskBody<1>}};
-  const TaskSpec bad3[] = {{"a", 3, 1, &TaskBody<0>}};    // 333333.3 us
+  const TaskSpec bad3[] = {{"a", 3, 1, &TaskBody<0>}};  // 333333.3 us
   const TaskSpec bad7[] = {{"a", 7, 1, &TaskBody<0>}};
   EXPECT_TRUE(tn::app::RatesValid(good, 2));
   EXPECT_FALSE(tn::app::RatesValid(bad3, 1));
@@ -106,7 +107,8 @@ TEST(Scheduler, RatesMustDivideOneSecond) {
 }
 
 TEST(Scheduler, LongJobCountsMissedDeadlinesAndOverrun) {
-  // GIVEN a 100 Hz task (deadline = next release) with a 5 ms budget whose 3rd job (release 20 ms) takes 25 ms
+  // GIVEN a 100 Hz task (deadline = next release) with a 5 ms budget whose 3rd job (release 20 ms) takes 25
+  // ms
   Fixture f;
   f.ctx.b[0].long_run_index = 2;
   f.ctx.b[0].long_cost_us = 25000;
@@ -216,9 +218,9 @@ void SetCosts(Behaviour& b, std::uint32_t cost_us, std::uint32_t long_run_index 
 }  // namespace
 
 TEST(Scheduler, CycleSumsTheFastestTasksOfOneRelease) {
-  // GIVEN the unit's shape: three 200 Hz tasks costing 400, 200 and 900 us, whose 8th (release 35 ms) and 21st
-  // (release 100 ms) runs take 1200 us (the second task) and 2000 us (the third) instead, a 50 Hz task of
-  // 1500 us and a background job of 500 us slices: neither of the last two is part of the 200 Hz cycle.
+  // GIVEN the unit's shape: three 200 Hz tasks costing 400, 200 and 900 us, whose 8th (release 35 ms) and
+  // 21st (release 100 ms) runs take 1200 us (the second task) and 2000 us (the third) instead, a 50 Hz task
+  // of 1500 us and a background job of 500 us slices: neither of the last two is part of the 200 Hz cycle.
   Fixture f;
   SetCosts(f.ctx.b[0], 400);
   SetCosts(f.ctx.b[1], 200, 7, 1200);
@@ -234,8 +236,9 @@ TEST(Scheduler, CycleSumsTheFastestTasksOfOneRelease) {
   Scheduler s(table, 5, f.clock, f.counter, &f.ctx);
   s.Start();
   RunUntil(s, f.ctx.world, 1004000);  // the release at 1 s runs to its end; the next (1.005 s) does not start
-  // THEN 201 releases (0 .. 1 s), every one a full cycle of 1,500 us except 35 ms (400 + 1200 + 900 = 2,500) and
-  // 100 ms (400 + 200 + 2000 = 2,600): the worst cycle is 2,600 us, not the sum of the worst runs (3,600).
+  // THEN 201 releases (0 .. 1 s), every one a full cycle of 1,500 us except 35 ms (400 + 1200 + 900 = 2,500)
+  // and 100 ms (400 + 200 + 2000 = 2,600): the worst cycle is 2,600 us, not the sum of the worst runs
+  // (3,600).
   const tn::app::CycleStats& c = s.Cycle();
   EXPECT_EQ(c.rate_hz, 200u);
   EXPECT_EQ(c.tasks, 3u);

@@ -1,22 +1,21 @@
 // SELF_CALIBRATE on the whole App: a scripted acquisition source plays a synthetic calibration session (an
-// independent forward model with known bias, scale, cross-axis coupling and misalignment, the original design's
-// 96 vise poses, 5 mg noise); the stored result must recover the truth within 3 reported standard errors.
-// The reference gravity comes from GeographicLib (NormalGravity::WGS84), the magnetometer reference from NOAA's
-// WMM2025 test values (tests/data/wmm/WMM2025_TEST_VALUES.txt).
+// independent forward model with known bias, scale, cross-axis coupling and misalignment, the original
+// design's 96 vise poses, 5 mg noise); the stored result must recover the truth within 3 reported standard
+// errors. The reference gravity comes from GeographicLib (NormalGravity::WGS84), the magnetometer reference
+// from NOAA's WMM2025 test values (tests/data/wmm/WMM2025_TEST_VALUES.txt).
 #include <gtest/gtest.h>
 
+#include <GeographicLib/NormalGravity.hpp>
 #include <cstdio>
 #include <cstdlib>
-
-#include <GeographicLib/NormalGravity.hpp>
 
 #include "calib/fit.hpp"
 #include "firmware/app/calibration/apply.hpp"
 #include "firmware/app/calibration/calibration_set.hpp"
 #include "firmware/app/calibration/session.hpp"
 #include "firmware/app/record_store.hpp"
-#include "tests/firmware/selfcal_rig.hpp"
 #include "firmware/app/services.hpp"
+#include "tests/firmware/selfcal_rig.hpp"
 
 namespace {
 
@@ -24,8 +23,8 @@ using namespace tn::selfcal_test;
 namespace cal = tn::app::calibration;
 
 // Models the target's execution time of one background slice: the calib bench measures up to ~189k
-// instructions per fit slice (MakeReport at 256 poses; pass one ~132k, a 32-pose block ~56k; bench_calib.cpp),
-// 1.13 ms at 168 MHz; modelled here as 1.2 ms, inside the 1.5 ms budget.
+// instructions per fit slice (MakeReport at 256 poses; pass one ~132k, a 32-pose block ~56k;
+// bench_calib.cpp), 1.13 ms at 168 MHz; modelled here as 1.2 ms, inside the 1.5 ms budget.
 class CostlyJob final : public tn::app::BackgroundJob {
  public:
   CostlyJob(tn::app::BackgroundJob* inner, StepClock* clock, std::uint32_t cost_us)
@@ -90,15 +89,16 @@ TEST(SelfCal, AccelSessionRecoversTruthWithoutDelaying200HzTasks) {
   ASSERT_EQ(r.app.hooks().calibration, &s);
   CostlyJob costly(&s, &r.clock, 1200);
   r.app.hooks().calibration = &costly;
-  const std::uint32_t misses_before = r.Stats("accel_gyro").misses + r.Stats("array_decoder").misses +
-                                      r.Stats("mechanization").misses;
+  const std::uint32_t misses_before =
+      r.Stats("accel_gyro").misses + r.Stats("array_decoder").misses + r.Stats("mechanization").misses;
   const std::uint32_t runs_before = r.Stats("accel_gyro").runs;
   const std::uint64_t t_fit0 = r.clock.now_us;
   RunUntilIdle(r, s, 60000000);
   ASSERT_EQ(s.state(), cal::SessionState::kIdle);
   const std::uint64_t fit_us = r.clock.now_us - t_fit0;
   out = r.uart.tx;
-  if (std::getenv("SELFCAL_PRINT") != nullptr) std::fputs(out.c_str(), stdout);  // docs/calibration.md example
+  if (std::getenv("SELFCAL_PRINT") != nullptr)
+    std::fputs(out.c_str(), stdout);  // docs/calibration.md example
 
   // The optimizer ran in many slices while the 200 Hz chain kept every deadline.
   EXPECT_GT(costly.steps, 8);
@@ -126,7 +126,8 @@ TEST(SelfCal, AccelSessionRecoversTruthWithoutDelaying200HzTasks) {
     for (int i = 0; i < 3; ++i) {
       EXPECT_NEAR(rep.model.bias(i), truth[c].bias(i), 3.0 * rep.bias_std(i) + 1e-5) << c << " bias " << i;
       for (int j = 0; j < 3; ++j) {
-        EXPECT_NEAR(rep.model.matrix(i, j), u(i, j), 3.0 * rep.matrix_std(i, j) + 2e-6) << c << " A " << i << j;
+        EXPECT_NEAR(rep.model.matrix(i, j), u(i, j), 3.0 * rep.matrix_std(i, j) + 2e-6)
+            << c << " A " << i << j;
       }
       EXPECT_GT(rep.bias_std(i), 0.0f);
       EXPECT_LT(rep.bias_std(i), 1e-3f * 9.81f);  // well determined: < 1 mg
@@ -164,7 +165,8 @@ TEST(SelfCal, AccelSessionRecoversTruthWithoutDelaying200HzTasks) {
     cal::ApplyImu(r.app, raw);
     for (int c = 0; c < 4; ++c) {
       const double m = Eigen::Vector3d(raw.accel_sensor_mps2[c][0], raw.accel_sensor_mps2[c][1],
-                                       raw.accel_sensor_mps2[c][2]).norm();
+                                       raw.accel_sensor_mps2[c][2])
+                           .norm();
       sq += (m - g) * (m - g);
       ++n;
     }
@@ -224,7 +226,8 @@ class SliceProbe final : public tn::app::BackgroundJob {
     ++steps;
     if (after != before) {
       ++report_slices;
-      if (after - before > 1 || s_->state() != cal::SessionState::kFitting) ++crowded;  // more than the report
+      if (after - before > 1 || s_->state() != cal::SessionState::kFitting)
+        ++crowded;  // more than the report
       steps_after_last_report = 0;
     } else if (Reported() == static_cast<int>(s_->channels())) {
       ++steps_after_last_report;
@@ -236,7 +239,8 @@ class SliceProbe final : public tn::app::BackgroundJob {
  private:
   int Reported() const {
     int n = 0;
-    for (std::size_t c = 0; c < s_->channels(); ++c) n += s_->report(c).error != tn::calib::FitError::kNotStarted;
+    for (std::size_t c = 0; c < s_->channels(); ++c)
+      n += s_->report(c).error != tn::calib::FitError::kNotStarted;
     return n;
   }
   cal::Session* s_;
@@ -245,8 +249,8 @@ class SliceProbe final : public tn::app::BackgroundJob {
 // Each background slice does one bounded piece of the fit (the cal_optimizer budget, docs/performance.md:
 // MakeReport alone is ~189k instructions at 256 poses): the slice that makes a sensor's report does nothing
 // else (neither the next sensor's fit nor the verdict), and the four printed reports and the verdict with the
-// save come in slices of their own after the last report (before: all in the last fit slice, 228k instructions
-// in the in-motion QEMU replay). The result is the one-go fit's (AccelSessionRecoversTruth...).
+// save come in slices of their own after the last report (before: all in the last fit slice, 228k
+// instructions in the in-motion QEMU replay). The result is the one-go fit's (AccelSessionRecoversTruth...).
 TEST(SelfCal, TheReportsAndTheVerdictHaveSlicesOfTheirOwn) {
   Rig r;
   const std::vector<TruthAccel> truth = MakeArray();
@@ -271,8 +275,9 @@ TEST(SelfCal, TheReportsAndTheVerdictHaveSlicesOfTheirOwn) {
 }
 
 TEST(SelfCal, TooFewPosesIsReportedAndNothingStored) {
-  std::vector<Eigen::Vector3d> dirs = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(),
-                                       -Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitY()};
+  std::vector<Eigen::Vector3d> dirs = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                                       Eigen::Vector3d::UnitZ(), -Eigen::Vector3d::UnitX(),
+                                       -Eigen::Vector3d::UnitY()};
   ExpectBad(dirs, tn::calib::FitError::kTooFewPoses);
 }
 
@@ -333,7 +338,8 @@ TEST(SelfCal, AutomaticFitAtRequestedPoseCount) {
   Rig r;
   ScriptedImu imu(MakeArray(), ViseDirections96(), Gravity45(), 2.0, 0.5, &r.clock, 100);
   r.app.hooks().imu_source = &imu;
-  r.Type("SELF_CALIBRATE ACCEL 45 0 70\r");  // 70: into the third great circle (fewer are coplanar or singular)
+  r.Type(
+      "SELF_CALIBRATE ACCEL 45 0 70\r");  // 70: into the third great circle (fewer are coplanar or singular)
   cal::Session& s = r.app.services().session;
   RunUntilIdle(r, s, 200000000);
   EXPECT_EQ(s.state(), cal::SessionState::kIdle);
@@ -365,8 +371,8 @@ TEST(SelfCal, GyroBiasFromStillPoses) {
 }
 
 // A unit warming from 20 C to 32 C during the session (DS1620 plate temperature in every sample): bias drift
-// 0.6..1.2 mg/C per axis and scale drift 2..5e-4 /C per sensor. Above FitParams::min_temp_span_c (5 C) the fit
-// adds the temperature terms; they must match the truth within 3 reported standard errors, be stored, and
+// 0.6..1.2 mg/C per axis and scale drift 2..5e-4 /C per sensor. Above FitParams::min_temp_span_c (5 C) the
+// fit adds the temperature terms; they must match the truth within 3 reported standard errors, be stored, and
 // correct the output at both ends of the span (without them the error is several mg).
 TEST(SelfCal, WarmingUnitGetsTemperatureTermsThatCorrectTheDrift) {
   Rig r;
@@ -389,7 +395,8 @@ TEST(SelfCal, WarmingUnitGetsTemperatureTermsThatCorrectTheDrift) {
   r.app.console().Execute("SELF_CALIBRATE DONE");
   RunUntilIdle(r, s, 60000000);
   const std::string out = r.uart.tx;
-  if (std::getenv("SELFCAL_PRINT") != nullptr) std::fputs(out.c_str(), stdout);  // docs/calibration.md example
+  if (std::getenv("SELFCAL_PRINT") != nullptr)
+    std::fputs(out.c_str(), stdout);  // docs/calibration.md example
   ASSERT_TRUE(s.last_result().stored) << out;
   EXPECT_EQ(CountOf(out, "  temperature T_cal "), 4) << out;
 
@@ -404,7 +411,8 @@ TEST(SelfCal, WarmingUnitGetsTemperatureTermsThatCorrectTheDrift) {
     EXPECT_NEAR(m.t_cal_c, 26.0, 0.5) << c;  // mean pose temperature of the ramp
     const double dt_cal = m.t_cal_c - truth[c].t_ref_c;
     for (int i = 0; i < 3; ++i) {
-      EXPECT_NEAR(m.bias_drift_per_c(i), truth[c].bias_drift(i), 3.0 * rep.bias_drift_std(i) + 1e-6) << c << i;
+      EXPECT_NEAR(m.bias_drift_per_c(i), truth[c].bias_drift(i), 3.0 * rep.bias_drift_std(i) + 1e-6)
+          << c << i;
       // Truth referred to the fit's T_cal: b(T_cal) = b0 + b1 (T_cal - T_ref).
       EXPECT_NEAR(m.bias(i), truth[c].bias(i) + truth[c].bias_drift(i) * dt_cal, 3.0 * rep.bias_std(i) + 1e-5)
           << c << i;
@@ -437,7 +445,8 @@ TEST(SelfCal, WarmingUnitGetsTemperatureTermsThatCorrectTheDrift) {
       cal::ApplyImu(r.app, raw_no_temp);  // temperature unknown: the model at T_cal
       for (int c = 0; c < 4; ++c) {
         const auto mag = [&](const tn::app::ImuRaw& v) {
-          return Eigen::Vector3d(v.accel_sensor_mps2[c][0], v.accel_sensor_mps2[c][1], v.accel_sensor_mps2[c][2])
+          return Eigen::Vector3d(v.accel_sensor_mps2[c][0], v.accel_sensor_mps2[c][1],
+                                 v.accel_sensor_mps2[c][2])
               .norm();
         };
         sq += (mag(raw) - g) * (mag(raw) - g);
@@ -486,9 +495,9 @@ TEST(SelfCal, WarmingUnitGetsTemperatureTermsThatCorrectTheDrift) {
   const tn::app::ImuRaw& seen = capture.raw;
   ASSERT_TRUE(seen.valid);
   for (int c = 0; c < 4; ++c) {
-    const double m =
-        Eigen::Vector3d(seen.accel_sensor_mps2[c][0], seen.accel_sensor_mps2[c][1], seen.accel_sensor_mps2[c][2])
-            .norm();
+    const double m = Eigen::Vector3d(seen.accel_sensor_mps2[c][0], seen.accel_sensor_mps2[c][1],
+                                     seen.accel_sensor_mps2[c][2])
+                         .norm();
     EXPECT_NEAR(m, g, 1e-3 * kG0) << c;
   }
 }
@@ -519,7 +528,8 @@ TEST(SelfCal, GyroBiasDriftFromStillPosesOfAWarmingUnit) {
   for (const double temp_c : {23.0, 31.0}) {
     tn::app::ImuRaw raw;
     for (int i = 0; i < 3; ++i) {
-      raw.gyro_axis_radps[i] = static_cast<float>(imu.gyro_bias(i) + imu.gyro_bias_drift(i) * (temp_c - 25.0));
+      raw.gyro_axis_radps[i] =
+          static_cast<float>(imu.gyro_bias(i) + imu.gyro_bias_drift(i) * (temp_c - 25.0));
     }
     cal::ApplyImu(r.app, raw, static_cast<float>(temp_c));
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(raw.gyro_axis_radps[i], 0.0f, 2e-4f) << temp_c << " C axis " << i;
@@ -527,15 +537,16 @@ TEST(SelfCal, GyroBiasDriftFromStillPosesOfAWarmingUnit) {
 }
 
 // The original design's vise poses from the terminal: while holding each of the six axis poses the user types
-// SELF_CALIBRATE POSE <axis up>; two non-parallel labels make the sensor-to-body rotation observable, so the fit
-// determines all 12 parameters and the calibrated output is the specific force in the body frame (1 degree
-// misalignments, invisible to the 9-parameter fit, are removed). One typing slip (the opposite axis) must be
-// refused, not used.
+// SELF_CALIBRATE POSE <axis up>; two non-parallel labels make the sensor-to-body rotation observable, so the
+// fit determines all 12 parameters and the calibrated output is the specific force in the body frame (1
+// degree misalignments, invisible to the 9-parameter fit, are removed). One typing slip (the opposite axis)
+// must be refused, not used.
 TEST(SelfCal, VisePoseLabelsGiveTheFull12ParameterModel) {
   Rig r;
   const double g = Gravity45();
   std::vector<TruthAccel> truth = MakeArray();
-  for (auto& t : truth) t.r_sensor_from_body.setIdentity();  // sensor axes along the body axes (docs/wiring.md)
+  for (auto& t : truth)
+    t.r_sensor_from_body.setIdentity();  // sensor axes along the body axes (docs/wiring.md)
   const std::vector<Eigen::Vector3d> dirs = ViseDirections96();
   ScriptedImu imu(truth, dirs, g, 2.0, 0.5, &r.clock, 100);
   r.app.hooks().imu_source = &imu;
@@ -564,7 +575,8 @@ TEST(SelfCal, VisePoseLabelsGiveTheFull12ParameterModel) {
   cal::Session& s = r.app.services().session;
   ASSERT_EQ(s.state(), cal::SessionState::kCollecting);
   std::string out = r.uart.tx;
-  if (std::getenv("SELFCAL_PRINT") != nullptr) std::fputs(out.c_str(), stdout);  // docs/calibration.md example
+  if (std::getenv("SELFCAL_PRINT") != nullptr)
+    std::fputs(out.c_str(), stdout);  // docs/calibration.md example
   EXPECT_EQ(CountOf(out, " labelled\r\n"), 6) << out;
   EXPECT_EQ(CountOf(out, " deg away;"), 4) << out;  // the slip, refused on every sensor
   for (int c = 0; c < 4; ++c) EXPECT_EQ(s.labelled_poses(c), 6) << c;
@@ -582,7 +594,8 @@ TEST(SelfCal, VisePoseLabelsGiveTheFull12ParameterModel) {
     for (int i = 0; i < 3; ++i) {
       EXPECT_NEAR(rep.model.bias(i), truth[c].bias(i), 3.0 * rep.bias_std(i) + 1e-5) << c << " bias " << i;
       for (int j = 0; j < 3; ++j) {
-        EXPECT_NEAR(rep.model.matrix(i, j), truth[c].a(i, j), 3.0 * rep.matrix_std(i, j) + 2e-6) << c << i << j;
+        EXPECT_NEAR(rep.model.matrix(i, j), truth[c].a(i, j), 3.0 * rep.matrix_std(i, j) + 2e-6)
+            << c << i << j;
       }
     }
   }
@@ -607,7 +620,8 @@ TEST(SelfCal, VisePoseLabelsGiveTheFull12ParameterModel) {
       }
     }
   }
-  if (std::getenv("SELFCAL_PRINT") != nullptr) std::printf("per-component RMS %.4f mg\n", std::sqrt(sq / n) / kG0 * 1e3);
+  if (std::getenv("SELFCAL_PRINT") != nullptr)
+    std::printf("per-component RMS %.4f mg\n", std::sqrt(sq / n) / kG0 * 1e3);
   EXPECT_LT(std::sqrt(sq / n), 1e-3 * kG0);  // 1 degree of misalignment alone is up to 17 mg
 }
 
@@ -648,7 +662,8 @@ TEST(SelfCal, ImpossiblePlateTemperatureCountsAsUnknown) {
   EXPECT_EQ(r.uart.tx.find("temperature"), std::string::npos) << r.uart.tx;
 }
 
-// Magnetometer: readings published by a magnetometer task hook (FeedMag: the sensor front end) at 50 Hz, hard and soft iron.
+// Magnetometer: readings published by a magnetometer task hook (FeedMag: the sensor front end) at 50 Hz, hard
+// and soft iron.
 class ScriptedMag final : public tn::app::PeriodicHook {
  public:
   ScriptedMag(double field_nt, std::vector<Eigen::Vector3d> dirs) : f_(field_nt), dirs_(std::move(dirs)) {
@@ -710,9 +725,9 @@ TEST(SelfCal, MagnetometerAgainstWmmFieldStrength) {
 }
 
 // A hand-rotated capture of 5,000 magnetometer readings (the forward model of tests/calib: known hard
-// and soft iron, 250 nT noise, one reading per magnetometer task run) through SELF_CALIBRATE MAG. The unit keeps
-// collecting while it is turned, bins into at most 256 direction cells of the same pose memory, shows the
-// coverage as it grows, and the stored model recovers the truth within 3 reported standard errors.
+// and soft iron, 250 nT noise, one reading per magnetometer task run) through SELF_CALIBRATE MAG. The unit
+// keeps collecting while it is turned, bins into at most 256 direction cells of the same pose memory, shows
+// the coverage as it grows, and the stored model recovers the truth within 3 reported standard errors.
 class CaptureMag final : public tn::app::PeriodicHook {
  public:
   CaptureMag(const tn::calib::test::TruthSensor& truth, int n, double field_nt, double sigma_nt)
@@ -764,7 +779,8 @@ TEST(SelfCal, MagnetometerHandRotated5000ReadingsBinnedRecoverTheTruth) {
   CaptureMag mag(truth, 5000, kF_nt, 250.0);
   std::string out = r.Type("SELF_CALIBRATE MAG -50 -103 3000 2025.0\r");
   r.app.hooks().magnetometer = &mag;  // the user starts turning the unit
-  ASSERT_NE(out.find("turn the unit slowly through every direction (216 direction cells)"), std::string::npos) << out;
+  ASSERT_NE(out.find("turn the unit slowly through every direction (216 direction cells)"), std::string::npos)
+      << out;
   const std::uint64_t end = r.clock.now_us + 400000000ull;
   while (mag.sent() < mag.total() && r.clock.now_us < end) r.RunFor(100000);
   ASSERT_EQ(mag.sent(), mag.total());
@@ -783,7 +799,8 @@ TEST(SelfCal, MagnetometerHandRotated5000ReadingsBinnedRecoverTheTruth) {
   r.app.console().Execute("SELF_CALIBRATE DONE");
   RunUntilIdle(r, s, 60000000);
   out = r.uart.tx;
-  if (std::getenv("SELFCAL_PRINT") != nullptr) std::fputs(out.c_str(), stdout);  // docs/calibration.md example
+  if (std::getenv("SELFCAL_PRINT") != nullptr)
+    std::fputs(out.c_str(), stdout);  // docs/calibration.md example
   ASSERT_TRUE(s.last_result().stored) << out;
   EXPECT_NE(out.find("mag GOOD poses "), std::string::npos) << out;
   EXPECT_NE(out.find("  noise "), std::string::npos) << out;
@@ -794,7 +811,8 @@ TEST(SelfCal, MagnetometerHandRotated5000ReadingsBinnedRecoverTheTruth) {
   const Eigen::Matrix3d u = tn::calib::test::TriangularPart(truth.A() * (kF_nt / kF_nt));
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(rep.model.bias(i), truth.bias(i), 3.0 * rep.bias_std(i)) << i;
-    for (int j = i; j < 3; ++j) EXPECT_NEAR(rep.model.matrix(i, j), u(i, j), 3.0 * rep.matrix_std(i, j) + 1e-6) << i << j;
+    for (int j = i; j < 3; ++j)
+      EXPECT_NEAR(rep.model.matrix(i, j), u(i, j), 3.0 * rep.matrix_std(i, j) + 1e-6) << i << j;
   }
 }
 
@@ -836,7 +854,8 @@ TEST(SelfCal, SixLabelledVisePosesAreAcceptedAsUsable) {
   for (int c = 0; c < 4; ++c) {
     const cal::Session::Report& rep = s.report(c);
     // With 6 spare degrees of freedom the standard errors themselves are uncertain (+-30%), which is why the
-    // fit is not GOOD; the bias is still within 1 mg (5 mg noise over ~300 samples per pose: 0.3 mg per pose).
+    // fit is not GOOD; the bias is still within 1 mg (5 mg noise over ~300 samples per pose: 0.3 mg per
+    // pose).
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(rep.model.bias(i), truth[c].bias(i), 1e-3 * kG0) << c << i;
   }
 }
@@ -854,8 +873,8 @@ TEST(SelfCal, BadArgumentsAreOneLineErrorsAndChangeNothing) {
        {"SELF_CALIBRATE", "SELF_CALIBRATE FOO", "SELF_CALIBRATE ACCEL 91", "SELF_CALIBRATE ACCEL nan",
         "SELF_CALIBRATE ACCEL 45 0 5", "SELF_CALIBRATE ACCEL 45 0 9999", "SELF_CALIBRATE ACCEL 45 1e9",
         "SELF_CALIBRATE ACCEL 45 0 20 1", "SELF_CALIBRATE MAG 45 7", "SELF_CALIBRATE MAG 45 7 0 2019.0",
-        "SELF_CALIBRATE MAG 95 7 0 2026", "SELF_CALIBRATE GYRO x", "SELF_CALIBRATE DONE", "SELF_CALIBRATE ABORT",
-        "SELF_CALIBRATE STATUS now", "CAL", "CAL FOO", "CAL SHOW x"}) {
+        "SELF_CALIBRATE MAG 95 7 0 2026", "SELF_CALIBRATE GYRO x", "SELF_CALIBRATE DONE",
+        "SELF_CALIBRATE ABORT", "SELF_CALIBRATE STATUS now", "CAL", "CAL FOO", "CAL SHOW x"}) {
     const std::string out = r.Type(std::string(line) + "\r");
     EXPECT_EQ(CountOf(out, "\r\n"), 1) << line << ": " << out;
     EXPECT_EQ(out.rfind("ERROR", 0), 0u) << line << ": " << out;

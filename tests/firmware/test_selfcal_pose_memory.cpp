@@ -13,9 +13,9 @@
 #include "firmware/app/calibration/apply.hpp"
 #include "firmware/app/calibration/session.hpp"
 #include "firmware/app/front_end.hpp"
+#include "firmware/app/services.hpp"
 #include "firmware/app/tasks/hooks.hpp"
 #include "tests/firmware/selfcal_rig.hpp"
-#include "firmware/app/services.hpp"
 
 namespace {
 
@@ -26,14 +26,17 @@ namespace cal = tn::app::calibration;
 class ReferenceDetectors final : public tn::app::SensorObserver {
  public:
   ReferenceDetectors()
-      : det_{Det(cal::DefaultConfig(cal::SensorKind::kAccel).still), Det(cal::DefaultConfig(cal::SensorKind::kAccel).still),
-             Det(cal::DefaultConfig(cal::SensorKind::kAccel).still), Det(cal::DefaultConfig(cal::SensorKind::kAccel).still)} {}
+      : det_{Det(cal::DefaultConfig(cal::SensorKind::kAccel).still),
+             Det(cal::DefaultConfig(cal::SensorKind::kAccel).still),
+             Det(cal::DefaultConfig(cal::SensorKind::kAccel).still),
+             Det(cal::DefaultConfig(cal::SensorKind::kAccel).still)} {}
   void OnImu(tn::app::App& app, const tn::app::ImuRaw& raw) override {
     if (!cal::SessionActive(app) || app.services().session.state() != cal::SessionState::kCollecting) return;
     const bool has_temp = tn::app::ImuTempUsable(raw.imu_temp_c);
     for (int c = 0; c < 4; ++c) {
       const float* v = raw.accel_sensor_mps2[c];
-      EXPECT_TRUE(det_[c].Add(tn::calib::Vec3<float>(v[0], v[1], v[2]), has_temp ? raw.imu_temp_c : 0.0f, has_temp));
+      EXPECT_TRUE(
+          det_[c].Add(tn::calib::Vec3<float>(v[0], v[1], v[2]), has_temp ? raw.imu_temp_c : 0.0f, has_temp));
     }
   }
   tn::calib::PoseSet<float>& Finish(int c, float ref_magnitude) {
@@ -117,7 +120,8 @@ TEST(SelfCalPoseMemory, StoredPosesAndFitsAreTheLibraryDetectorsBitForBit) {
     EXPECT_TRUE(SameBits(rep.residual_rms, lib_rep.residual_rms)) << c;
     EXPECT_TRUE(SameBits(rep.matrix_std, lib_rep.matrix_std)) << c;
     EXPECT_TRUE(SameBits(rep.noise_ratio, lib_rep.noise_ratio)) << c;
-    for (int k = 0; k < want.size(); ++k) EXPECT_TRUE(SameBits(rep.pose_residual[k], lib_rep.pose_residual[k]));
+    for (int k = 0; k < want.size(); ++k)
+      EXPECT_TRUE(SameBits(rep.pose_residual[k], lib_rep.pose_residual[k]));
   }
 }
 

@@ -32,8 +32,8 @@ struct EepromRig {
   tn::app::App app;
   explicit EepromRig(tn::host::Eeprom24Model& m)
       : chip(m),
-        app(tn::app::Platform{"test-rig", clock, counter, uart, &writer.slot_a(), &writer.slot_b(), false, &writer,
-                              false},
+        app(tn::app::Platform{"test-rig", clock, counter, uart, &writer.slot_a(), &writer.slot_b(), false,
+                              &writer, false},
             owned.services) {}
   void RunFor(std::uint64_t us) {
     const std::uint64_t end = clock.now_us + us;
@@ -65,7 +65,7 @@ TEST(SettingsEepromApp, SaveRunsInTheBackgroundAndSurvivesARestart) {
     EXPECT_NE(r.uart.tx.find("CAL store no record stored"), std::string::npos) << r.uart.tx;
     ASSERT_EQ(cal::SaveAndActivate(r.app, GyroSet(0.05f)), Status::kOk);  // returns at once
     EXPECT_TRUE(r.writer.Busy());
-    EXPECT_EQ(chip.page_cycles[0], 0u);       // nothing written yet: the caller did not wait for the bus
+    EXPECT_EQ(chip.page_cycles[0], 0u);         // nothing written yet: the caller did not wait for the bus
     EXPECT_EQ(cal::StoredSequence(r.app), 1u);  // the record being written
     EXPECT_FLOAT_EQ(cal::Active(r.app).model[cal::kGyro].bias.x(), 0.05f);
     r.uart.tx.clear();
@@ -77,9 +77,10 @@ TEST(SettingsEepromApp, SaveRunsInTheBackgroundAndSurvivesARestart) {
         << r.uart.tx;
     const std::string show = r.Run("CAL SHOW");
     EXPECT_NE(show.find("CAL store using record 1 (slot A)"), std::string::npos) << show;
-    EXPECT_NE(show.find("CAL wear eeprom: saves 1 -> 1 write cycles per slot page of 1000000 (0.0001 %); since "
-                        "start-up: page writes 9"),
-              std::string::npos)
+    EXPECT_NE(
+        show.find("CAL wear eeprom: saves 1 -> 1 write cycles per slot page of 1000000 (0.0001 %); since "
+                  "start-up: page writes 9"),
+        std::string::npos)
         << show;
     EXPECT_TRUE(chip.violations.empty());
   }
@@ -95,7 +96,8 @@ TEST(SettingsFlashFallback, NotWrittenWhileNavigating) {
   tn::test::CaptureUart uart;
   tn::app::RamStorage<1024> a, b;
   tn::app::OwnedServices owned;
-  tn::app::App app{tn::app::Platform{"test-rig", clock, counter, uart, &a, &b, false, nullptr, true}, owned.services};
+  tn::app::App app{tn::app::Platform{"test-rig", clock, counter, uart, &a, &b, false, nullptr, true},
+                   owned.services};
   tn::app::nav::StationaryFeed feed;
   tn::app::nav::NavSystem nav(feed);
   ASSERT_EQ(nav.Install(app), Status::kOk);

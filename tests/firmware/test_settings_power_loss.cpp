@@ -1,8 +1,9 @@
 // Power loss while the settings are saved: a real-size calibration record (all six sensors calibrated, 492
 // bytes + the 16-byte store header) saved over two older records, with the power cut after every single event
-// of the save, on the EEPROM model (each byte latched into the page buffer, each page's write cycle) and on the
-// flash model (each byte programmed, the sector erase). After every cut the unit powers up again and loads:
-// it must get the previous record or the new one, byte for byte, never none and never a mix (0 lost records).
+// of the save, on the EEPROM model (each byte latched into the page buffer, each page's write cycle) and on
+// the flash model (each byte programmed, the sector erase). After every cut the unit powers up again and
+// loads: it must get the previous record or the new one, byte for byte, never none and never a mix (0 lost
+// records).
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -23,7 +24,8 @@ namespace {
 std::vector<std::uint8_t> Record(float k) {
   cal::CalibrationSet set;
   for (std::size_t s = 0; s < cal::kSlotCount; ++s) {
-    set.model[s].matrix = tn::calib::Mat3<float>::Identity() * (1.0f + 0.01f * k + 0.001f * static_cast<float>(s));
+    set.model[s].matrix =
+        tn::calib::Mat3<float>::Identity() * (1.0f + 0.01f * k + 0.001f * static_cast<float>(s));
     set.model[s].bias = tn::calib::Vec3<float>(0.1f * k, -0.2f * k, 0.3f + static_cast<float>(s));
     set.residual_rms[s] = 0.002f * k;
     set.poses[s] = static_cast<std::uint16_t>(90 + s);
@@ -74,8 +76,9 @@ TEST(SettingsPowerLoss, EepromEveryByteAndPage) {
     RunEepromSave(w, r0);
     RunEepromSave(w, r1);
   }
-  // A complete save of r2 (to slot A at address 0), to count its events: the payload at 16..507 is 48 bytes of
-  // page 0, six full pages and 60 bytes of page 7 (8 page writes), then the 16-byte header in page 0: 9 cycles.
+  // A complete save of r2 (to slot A at address 0), to count its events: the payload at 16..507 is 48 bytes
+  // of page 0, six full pages and 60 bytes of page 7 (8 page writes), then the 16-byte header in page 0: 9
+  // cycles.
   std::uint64_t total_events = 0;
   {
     tn::host::Eeprom24Model m = base;

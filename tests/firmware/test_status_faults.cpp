@@ -16,8 +16,9 @@
 
 namespace {
 
-// The stationary unit, but every 10th inertial frame carries a NaN gyro reading (no usable sample: the decoder
-// must reject it), and every 4th magnetometer read fails (counted as a read error, as the board feed does).
+// The stationary unit, but every 10th inertial frame carries a NaN gyro reading (no usable sample: the
+// decoder must reject it), and every 4th magnetometer read fails (counted as a read error, as the board feed
+// does).
 class FaultyFeed final : public tn::app::nav::SensorFeed {
  public:
   std::uint32_t nan_frames = 0, failed_reads = 0;
@@ -42,11 +43,15 @@ class FaultyFeed final : public tn::app::nav::SensorFeed {
   std::size_t ReadNmea(std::uint64_t now_us, char* line, std::size_t cap, std::uint64_t& t_us) override {
     return inner_.ReadNmea(now_us, line, cap, t_us);
   }
-  bool ReadAir(std::uint64_t now_us, tn::app::nav::AirFrame& out) override { return inner_.ReadAir(now_us, out); }
+  bool ReadAir(std::uint64_t now_us, tn::app::nav::AirFrame& out) override {
+    return inner_.ReadAir(now_us, out);
+  }
   bool ReadHumidity(std::uint64_t now_us, tn::app::nav::HumidityFrame& out) override {
     return inner_.ReadHumidity(now_us, out);
   }
-  bool ReadImuTemp(std::uint64_t now_us, float& temp_c) override { return inner_.ReadImuTemp(now_us, temp_c); }
+  bool ReadImuTemp(std::uint64_t now_us, float& temp_c) override {
+    return inner_.ReadImuTemp(now_us, temp_c);
+  }
   std::uint32_t ReadErrors() const override { return failed_reads; }
 
  private:
@@ -94,9 +99,10 @@ TEST(StatusFaults, WithoutNavigationTheNavCountersAreDashes) {
   r.uart.rx_errors.ring_dropped = 1;
   r.RunTo(100000);
   const std::string out = r.Status();
-  EXPECT_NE(out.find("faults task_errors 0 decode_errors - mech_errors - feed_read_errors - console_rx_overruns 0 "
-                     "console_rx_line_errors 0 console_rx_dropped 1\r\n"),
-            std::string::npos)
+  EXPECT_NE(
+      out.find("faults task_errors 0 decode_errors - mech_errors - feed_read_errors - console_rx_overruns 0 "
+               "console_rx_line_errors 0 console_rx_dropped 1\r\n"),
+      std::string::npos)
       << out;
 }
 

@@ -1,9 +1,9 @@
 // NMEA 0183 writers (firmware/app/telemetry/nmea_writer.hpp) on hand-built solutions. Expected values come
 // from outside the writer: the classic GGA example of the NMEA 0183 literature ("$GPGGA,123519,4807.038,N,
 // 01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47": 48 deg 07.038' N, 11 deg 31.000' E), Unix times computed with
-// Python's datetime (2026-06-01T10:00:40.020Z = 1780308040020 ms, 2024-02-29T23:59:59.999Z = 1709251199999 ms),
-// and the project's independent NMEA parser (drivers/nmea, itself checked against gpsd's regression captures)
-// reading every sentence back.
+// Python's datetime (2026-06-01T10:00:40.020Z = 1780308040020 ms, 2024-02-29T23:59:59.999Z = 1709251199999
+// ms), and the project's independent NMEA parser (drivers/nmea, itself checked against gpsd's regression
+// captures) reading every sentence back.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -130,8 +130,8 @@ TEST(TelemetryNmea, RmcVtgSpeedsAndCourses) {
 
 TEST(TelemetryNmea, HemispheresAndRoundingCarry) {
   tel::Solution s = Munich();
-  s.lat_deg = -(33.0 + 51.408 / 60.0);    // Sydney Opera House, 33 deg 51.408' S
-  s.lon_deg = -(151.0 + 12.918 / 60.0);   // written as W to test the sign (151 deg 12.918' W)
+  s.lat_deg = -(33.0 + 51.408 / 60.0);   // Sydney Opera House, 33 deg 51.408' S
+  s.lon_deg = -(151.0 + 12.918 / 60.0);  // written as W to test the sign (151 deg 12.918' W)
   std::string gga = Write(&wr::Gga, s);
   EXPECT_NE(gga.find(",3351.408000,S,15112.918000,W,"), std::string::npos) << gga;
   const parse::Sentence p = ParseBack(gga);
@@ -177,7 +177,8 @@ TEST(TelemetryNmea, HeadingsTransducersAndAirData) {
   s.attitude_valid = false;
   EXPECT_EQ(Write(&wr::Pov, s), "");  // nothing known: no sentence
   const std::string xdr_none = Write(&wr::Xdr, s);
-  EXPECT_EQ(xdr_none.substr(0, xdr_none.find('*')), "$INXDR,A,,D,ROLL,A,,D,PTCH,P,,B,BARO,C,,C,AIRT,H,,P,HUMI");
+  EXPECT_EQ(xdr_none.substr(0, xdr_none.find('*')),
+            "$INXDR,A,,D,ROLL,A,,D,PTCH,P,,B,BARO,C,,C,AIRT,H,,P,HUMI");
   EXPECT_EQ(Write(&wr::Hdt, s).substr(0, 9), "$INHDT,,T");
 }
 
@@ -209,6 +210,7 @@ TEST(TelemetryNmea, SmallBuffersAndExtremeValues) {
     const std::string line(buf, n);
     parse::Sentence p;
     const parse::ParseError e = parse::ParseSentence(buf, n - 2, p);
-    EXPECT_TRUE(e == parse::ParseError::kOk || e == parse::ParseError::kUnsupported) << parse::ToString(e) << ": " << line;
+    EXPECT_TRUE(e == parse::ParseError::kOk || e == parse::ParseError::kUnsupported)
+        << parse::ToString(e) << ": " << line;
   }
 }

@@ -45,7 +45,7 @@ TEST(TelemetryOutput, CommandValidatesAndStores) {
   EXPECT_NE(rig.Execute("OUTPUT SERIAL").find("ERROR"), std::string::npos);
   EXPECT_NE(rig.Execute("OUTPUT OFF 5").find("ERROR"), std::string::npos);
   EXPECT_EQ(tel::OutputFor(rig.app).settings().profile, tel::Profile::kOff);  // nothing changed
-  EXPECT_EQ(tn::app::calibration::StoredSequence(rig.app), 0u);              // nothing stored
+  EXPECT_EQ(tn::app::calibration::StoredSequence(rig.app), 0u);               // nothing stored
   EXPECT_NE(rig.Execute("output mavlink").find("OUTPUT MAVLINK 10 Hz stored"), std::string::npos);
   EXPECT_NE(rig.Execute("OUTPUT NMEA 2").find("OUTPUT NMEA 2 Hz stored"), std::string::npos);
   EXPECT_NE(rig.Execute("STATUS").find("telemetry NMEA 2 Hz port none"), std::string::npos);
@@ -74,8 +74,8 @@ TEST(TelemetryOutput, UndecodableRecordNeverReplacesTheRecordInUse) {
   tn::test::HostAppRig rig;
   rig.app.Start();
   ASSERT_NE(rig.Execute("OUTPUT NMEA 5").find("stored"), std::string::npos);
-  // GIVEN a newer record behind a valid CRC that this firmware cannot decode (a wrong version), written to the
-  // other slot: the NMEA record stays the one in use (docs/formats.md, stored settings).
+  // GIVEN a newer record behind a valid CRC that this firmware cannot decode (a wrong version), written to
+  // the other slot: the NMEA record stays the one in use (docs/formats.md, stored settings).
   std::uint8_t bad[tn::app::calibration::kRecordSize] = {};
   bad[0] = 'T';
   tn::app::RecordStore store(rig.a, rig.b);
@@ -123,5 +123,6 @@ TEST(TelemetryOutput, BoundedQueueKeepsSentencesWhole) {
   const std::string status = rig.Execute("STATUS");
   EXPECT_NE(status.find("dropped_bytes " + std::to_string(c.dropped_bytes)), std::string::npos) << status;
   // The 200 Hz chain never missed a deadline while the line was saturated.
-  for (std::size_t i = 0; i < rig.app.scheduler().TaskCount(); ++i) EXPECT_EQ(rig.app.scheduler().Stats(i).misses, 0u);
+  for (std::size_t i = 0; i < rig.app.scheduler().TaskCount(); ++i)
+    EXPECT_EQ(rig.app.scheduler().Stats(i).misses, 0u);
 }

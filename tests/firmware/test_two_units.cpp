@@ -1,16 +1,15 @@
 // Two units in one process share nothing: each builds its own Services (SELF_CALIBRATE
-// session, recorder, calibration in use, sensor taps, telemetry output) next to its App and NavSystem, and the
-// two are stepped in alternation, 10 ms at a time, on their own clocks. Before, these lived in static
+// session, recorder, calibration in use, sensor taps, telemetry output) next to its App and NavSystem, and
+// the two are stepped in alternation, 10 ms at a time, on their own clocks. Before, these lived in static
 // registries keyed by the App: starting a session in the second unit rebuilt the first unit's session, and
 // the NavSystem table kept only the last four Apps.
 #include <gtest/gtest.h>
 
+#include <GeographicLib/NormalGravity.hpp>
 #include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
-
-#include <GeographicLib/NormalGravity.hpp>
 
 #include "firmware/app/calibration/calibration_set.hpp"
 #include "firmware/app/calibration/session.hpp"
@@ -53,7 +52,8 @@ std::vector<Eigen::Vector3d> SixPoses() {
 
 // Two SELF_CALIBRATE ACCEL sessions at the same time, one per unit, on different sensors (B's biases are A's
 // negated and scaled by 0.6): each unit's stored model recovers its own sensors' biases (the forward model's
-// truth) within 1 mg, as tests/firmware/test_selfcal.cpp SixLabelledVisePosesAreAcceptedAsUsable does for one.
+// truth) within 1 mg, as tests/firmware/test_selfcal.cpp SixLabelledVisePosesAreAcceptedAsUsable does for
+// one.
 TEST(TwoUnits, SelfCalibrationSessionsAreEachUnitsOwn) {
   Rig a, b;
   const double g = GeographicLib::NormalGravity::WGS84().SurfaceGravity(45.0);
@@ -95,8 +95,8 @@ TEST(TwoUnits, SelfCalibrationSessionsAreEachUnitsOwn) {
   b.uart.tx.clear();
   a.app.console().Execute("SELF_CALIBRATE DONE");
   b.app.console().Execute("SELF_CALIBRATE DONE");
-  for (int i = 0; i < 12000 && (sa.state() != cal::SessionState::kIdle || sb.state() != cal::SessionState::kIdle);
-       ++i) {
+  for (int i = 0;
+       i < 12000 && (sa.state() != cal::SessionState::kIdle || sb.state() != cal::SessionState::kIdle); ++i) {
     RunBothTo(a, b, a.clock.NowUs() + 5000);
   }
   ASSERT_TRUE(sa.last_result().stored) << a.uart.tx;
@@ -136,7 +136,8 @@ TEST(TwoUnits, RecordingInOneUnitLeavesTheOtherAlone) {
 // Two NavSystems, one per unit, on stationary feeds that differ in the magnetic field (mirrored about the
 // nose) and in the GPS (B's receiver is silent until 45 s): at 40 s A navigates at the fix's position with
 // magnetic heading -atan2(1460, 18270), B has aligned its attitude without a fix (after 30 s still) with
-// yaw +atan2(1460, 18270) and no position: the closed forms of tests/firmware/test_nav_stationary.cpp, per unit.
+// yaw +atan2(1460, 18270) and no position: the closed forms of tests/firmware/test_nav_stationary.cpp, per
+// unit.
 TEST(TwoUnits, TwoNavSystemsNavigateIndependently) {
   tn::test::HostAppRig a, b;
   tn::app::nav::StationaryFeed feed_a;

@@ -1,6 +1,6 @@
-// libFuzzer target for the console line editor (firmware/app/console.cpp): raw bytes as a terminal or a script
-// sends them (escape sequences, BS/DEL, Ctrl-C, CR/LF mixes, control and non-ASCII bytes, overlong lines).
-// Built and run by tests/fuzz/run_fuzz_console.sh (ctest firmware.console_fuzz) with
+// libFuzzer target for the console line editor (firmware/app/console.cpp): raw bytes as a terminal or a
+// script sends them (escape sequences, BS/DEL, Ctrl-C, CR/LF mixes, control and non-ASCII bytes, overlong
+// lines). Built and run by tests/fuzz/run_fuzz_console.sh (ctest firmware.console_fuzz) with
 // -fsanitize=fuzzer,address,undefined. Besides memory safety it checks the editor's contract:
 // - what a terminal shows of the echo (BS moves left, characters overwrite) is, word for word, the line the
 //   command receives (echoed == executed);

@@ -1,6 +1,6 @@
-// libFuzzer target for the CSV readers of tnav: the bounded line reader (host_sim/host_io.hpp), the number and
-// cell rules every tool shares (host_sim/tools/csv_util.hpp), the recording CSV parser behind
-// `tnav log convert IN.csv OUT.tnr` (host_sim/recording_io.hpp), and `tnav ins`'s text inputs
+// libFuzzer target for the CSV readers of tnav: the bounded line reader (host_sim/host_io.hpp), the number
+// and cell rules every tool shares (host_sim/tools/csv_util.hpp), the recording CSV parser behind `tnav log
+// convert IN.csv OUT.tnr` (host_sim/recording_io.hpp), and `tnav ins`'s text inputs
 // (host_sim/tools/tnav_ins_input.hpp: the IMU/GNSS/mag/baro/outage/solution row parser and the strict JSON of
 // --config, the whole input taken as one config file). Built and run by tests/fuzz/run_fuzz_csv.sh
 // (ctest host_sim.csv_fuzz) with -fsanitize=fuzzer,address,undefined. Besides memory safety it checks the
@@ -78,11 +78,21 @@ void CheckConfig(const std::string& text) {
       b = c + 1;
     }
     switch (spec->kind) {
-      case ins_input::Kind::kSwitch: Check(v == "true" || v == "false"); break;
-      case ins_input::Kind::kNumber: Check(numbers_ok && nums.size() == 1); break;
-      case ins_input::Kind::kNumbers: Check(numbers_ok && (nums.size() == 1 || nums.size() == 3)); break;
-      case ins_input::Kind::kTriple: Check(numbers_ok && nums.size() == 3); break;
-      case ins_input::Kind::kText: Check(!v.empty()); break;
+      case ins_input::Kind::kSwitch:
+        Check(v == "true" || v == "false");
+        break;
+      case ins_input::Kind::kNumber:
+        Check(numbers_ok && nums.size() == 1);
+        break;
+      case ins_input::Kind::kNumbers:
+        Check(numbers_ok && (nums.size() == 1 || nums.size() == 3));
+        break;
+      case ins_input::Kind::kTriple:
+        Check(numbers_ok && nums.size() == 3);
+        break;
+      case ins_input::Kind::kText:
+        Check(!v.empty());
+        break;
     }
   }
 }
@@ -126,7 +136,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         Check(std::isfinite(v));
         Check(cell.find('x') == std::string::npos && cell.find('X') == std::string::npos);
       }
-      if (tn::host::tools::csv::ParseDecimal(cell.c_str(), &v)) Check(v == std::strtod(cell.c_str(), nullptr));
+      if (tn::host::tools::csv::ParseDecimal(cell.c_str(), &v))
+        Check(v == std::strtod(cell.c_str(), nullptr));
     }
     // The recording CSV parser stops at its first error, as tnav log convert does.
     if (!parser_ok) continue;

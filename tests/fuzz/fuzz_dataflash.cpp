@@ -1,8 +1,8 @@
-// libFuzzer target for the ArduPilot DataFlash reader (host_sim/flightlog/dataflash_reader.hpp), binary and text,
-// message layer and record mapping. Built and run by tests/fuzz/run_fuzz_dataflash.sh (ctest
+// libFuzzer target for the ArduPilot DataFlash reader (host_sim/flightlog/dataflash_reader.hpp), binary and
+// text, message layer and record mapping. Built and run by tests/fuzz/run_fuzz_dataflash.sh (ctest
 // host_sim.dataflash_fuzz) with -fsanitize=fuzzer,address,undefined. Besides memory safety it checks the
-// report's contracts: the counts fit in the bytes read, the first error lies inside the file, ok means a message
-// was decoded, every decoded message lies inside the file and the offsets increase.
+// report's contracts: the counts fit in the bytes read, the first error lies inside the file, ok means a
+// message was decoded, every decoded message lies inside the file and the offsets increase.
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -42,14 +42,20 @@ class Visitor : public tn::flightlog::DfVisitor {
 class Sink : public tn::flightlog::FlightLogSink {
  public:
   double sum = 0;
-  void OnImu(const tn::flightlog::ImuRecord& r) override { sum += r.t_s + r.gyro_body_radps[0] + r.dvel_body_mps[2]; }
+  void OnImu(const tn::flightlog::ImuRecord& r) override {
+    sum += r.t_s + r.gyro_body_radps[0] + r.dvel_body_mps[2];
+  }
   void OnGps(const tn::flightlog::GpsRecord& r) override { sum += r.lat_deg + r.vel_ned_mps[2] + r.hacc_m; }
   void OnMag(const tn::flightlog::MagRecord& r) override { sum += r.field_body_ut[1]; }
   void OnBaro(const tn::flightlog::BaroRecord& r) override { sum += r.pressure_pa; }
   void OnAirspeed(const tn::flightlog::AirspeedRecord& r) override { sum += r.ias_mps; }
   void OnOnboard(const tn::flightlog::OnboardRecord& r) override { sum += r.yaw_rad + r.source[0]; }
-  void OnParam(double, const std::string& name, double value) override { sum += value + static_cast<double>(name.size()); }
-  void OnInfo(const std::string& k, const std::string& v) override { sum += static_cast<double>(k.size() + v.size()); }
+  void OnParam(double, const std::string& name, double value) override {
+    sum += value + static_cast<double>(name.size());
+  }
+  void OnInfo(const std::string& k, const std::string& v) override {
+    sum += static_cast<double>(k.size() + v.size());
+  }
 };
 
 }  // namespace

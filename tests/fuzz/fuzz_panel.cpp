@@ -1,7 +1,7 @@
 // libFuzzer target for the parsers behind `tnav panel` (host_sim/panel_protocol.hpp): the HTTP request-head
 // parser with the access rules (Host, Origin, token), and the WebSocket client-frame reader with its session
-// (ping, close, fragmentation, RFC 6455 protocol errors). Built and run by tests/fuzz/run_fuzz_panel.sh (ctest
-// host_sim.panel_fuzz) with -fsanitize=fuzzer,address,undefined. Besides memory safety it checks the
+// (ping, close, fragmentation, RFC 6455 protocol errors). Built and run by tests/fuzz/run_fuzz_panel.sh
+// (ctest host_sim.panel_fuzz) with -fsanitize=fuzzer,address,undefined. Besides memory safety it checks the
 // contracts: what is consumed lies within the input; an answer is the status it says, the position only goes
 // out to a request that passed every check, and a 101 only to one that also carried the token; the session
 // answers a byte stream the same whether it arrives whole or in pieces (TCP may cut it anywhere), and sends
@@ -46,8 +46,8 @@ void CheckServerFrames(const std::string& out) {
 }
 
 /// Feeds `data` to a session in pieces whose sizes come from `cuts`, keeping what it did not consume.
-std::string FeedInPieces(const std::uint8_t* data, std::size_t len, const std::uint8_t* cuts, std::size_t ncuts,
-                         bool& closed) {
+std::string FeedInPieces(const std::uint8_t* data, std::size_t len, const std::uint8_t* cuts,
+                         std::size_t ncuts, bool& closed) {
   panel::WebSocketSession ws(kMaxPayload);
   std::string pending, out;
   std::size_t pos = 0, k = 0;

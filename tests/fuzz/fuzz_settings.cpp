@@ -1,15 +1,16 @@
-// libFuzzer target for the stored settings record: the power-fail-safe RecordStore (firmware/app/record_store.hpp)
-// loading two flash slots of arbitrary bytes, and the calibration record decoder behind it
-// (firmware/app/calibration/calibration_record.cpp: DecodeRecord, with the settings tail the unit accepts after
-// the record). Built and run by tests/fuzz/run_fuzz_settings.sh (ctest host_sim.settings_fuzz) with
-// -fsanitize=fuzzer,address,undefined, without exceptions or RTTI as on the target. Besides memory safety it
-// checks the contracts: Load returns kOk only with a length within the capacity and a slot that holds it; a
-// decoded record is finite and encodes and decodes back to the same set; bytes saved load back identical.
+// libFuzzer target for the stored settings record: the power-fail-safe RecordStore
+// (firmware/app/record_store.hpp) loading two flash slots of arbitrary bytes, and the calibration record
+// decoder behind it (firmware/app/calibration/calibration_record.cpp: DecodeRecord, with the settings tail
+// the unit accepts after the record). Built and run by tests/fuzz/run_fuzz_settings.sh (ctest
+// host_sim.settings_fuzz) with -fsanitize=fuzzer,address,undefined, without exceptions or RTTI as on the
+// target. Besides memory safety it checks the contracts: Load returns kOk only with a length within the
+// capacity and a slot that holds it; a decoded record is finite and encodes and decodes back to the same set;
+// bytes saved load back identical.
 //
 // Input: byte 0 is a mode (bit 0: give slot A a valid header around its payload, bit 1: the same for slot B,
-// bit 2: B's sequence number after A's); the rest is split into the two slots' payloads (without a valid header
-// the bytes go into the slot as they are, header included), so the fuzzer reaches the decoder without having to
-// forge a CRC-32.
+// bit 2: B's sequence number after A's); the rest is split into the two slots' payloads (without a valid
+// header the bytes go into the slot as they are, header included), so the fuzzer reaches the decoder without
+// having to forge a CRC-32.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -36,7 +37,8 @@ bool Finite(const cal::CalibrationSet& s) {
   for (std::size_t k = 0; k < cal::kSlotCount; ++k) {
     const auto& m = s.model[k];
     if (!m.matrix.allFinite() || !m.bias.allFinite() || !m.bias_drift_per_c.allFinite() ||
-        !std::isfinite(m.scale_drift_per_c) || !std::isfinite(m.t_cal_c) || !std::isfinite(s.residual_rms[k])) {
+        !std::isfinite(m.scale_drift_per_c) || !std::isfinite(m.t_cal_c) ||
+        !std::isfinite(s.residual_rms[k])) {
       return false;
     }
   }
@@ -59,7 +61,8 @@ void CheckDecoded(const cal::CalibrationSet& set) {
   Check(Same(set, back));
 }
 
-// As the unit loads its calibration (calibration_set.cpp's AcceptRecord): the record, a settings tail may follow.
+// As the unit loads its calibration (calibration_set.cpp's AcceptRecord): the record, a settings tail may
+// follow.
 bool Accept(const std::uint8_t* data, std::size_t len, void* ctx) {
   cal::CalibrationSet& set = *static_cast<cal::CalibrationSet*>(ctx);
   return cal::DecodeRecord(data, len > cal::kRecordSize ? cal::kRecordSize : len, set);

@@ -1,6 +1,7 @@
 // The DataFlash reader against an independent reader (tests/host_sim/dataflash_reference.py: Python's struct
 // module, written from the format description) on the shared ArduCopter log and on its excerpt in tests/data;
-// the text form of the same log; damaged logs (truncated, damaged FMT, unknown type, garbage, no GPS, no IMU).
+// the text form of the same log; damaged logs (truncated, damaged FMT, unknown type, garbage, no GPS, no
+// IMU).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -86,7 +87,8 @@ void ExpectSame(const Expected& want, const Expected& got) {
   for (const auto& [key, v] : want.sum) {
     ASSERT_TRUE(got.sum.count(key)) << key;
     EXPECT_NEAR(got.sum.at(key), v, 1e-9 * std::max(1.0, std::fabs(v))) << key;
-    EXPECT_NEAR(got.first.at(key), want.first.at(key), 1e-9 * std::max(1.0, std::fabs(want.first.at(key)))) << key;
+    EXPECT_NEAR(got.first.at(key), want.first.at(key), 1e-9 * std::max(1.0, std::fabs(want.first.at(key))))
+        << key;
   }
 }
 
@@ -126,7 +128,8 @@ TEST(FlightLogDataFlash, SharedLogMatchesTheIndependentReader) {
 // decoded) gives the same counts and values as the binary.
 TEST(FlightLogDataFlash, TextLogDecodesAsTheBinary) {
   const std::string text = tn::test::TempPath("log171_head.log");
-  const tn::test::ToolResult w = tn::test::RunCommand(kReference + " '" + kExcerpt + "' --text '" + text + "'");
+  const tn::test::ToolResult w =
+      tn::test::RunCommand(kReference + " '" + kExcerpt + "' --text '" + text + "'");
   ASSERT_EQ(w.exit_code, 0) << w.err;
   const Expected want = RunReference(kExcerpt);
   Collector c;
@@ -179,16 +182,18 @@ TEST(FlightLogDataFlash, RecordsOfTextAndBinaryAgree) {
   EXPECT_EQ(a.n["param"], want.count.at("PARM"));
   // Units: MAG milligauss -> microtesla (x 0.1); EKF1 roll centidegrees -> radians.
   EXPECT_NEAR(a.mag_sum, 0.1 * want.sum.at("MAG.MagX"), 1e-6);
-  EXPECT_NEAR(a.imu_sum, want.sum.at("IMU.GyrX") + want.sum.at("IMU.AccZ") + want.sum.at("IMU2.GyrX") +
-                             want.sum.at("IMU2.AccZ") + want.sum.at("IMU3.GyrX") + want.sum.at("IMU3.AccZ"),
+  EXPECT_NEAR(a.imu_sum,
+              want.sum.at("IMU.GyrX") + want.sum.at("IMU.AccZ") + want.sum.at("IMU2.GyrX") +
+                  want.sum.at("IMU2.AccZ") + want.sum.at("IMU3.GyrX") + want.sum.at("IMU3.AccZ"),
               1e-6);
   EXPECT_NEAR(a.imu_sum, b.imu_sum, 1e-9 * std::fabs(a.imu_sum));
   EXPECT_NEAR(a.baro_sum, b.baro_sum, 1e-6 * std::fabs(a.baro_sum));
   EXPECT_NEAR(a.att_sum, b.att_sum, 1e-9);
 }
 
-// ---- damaged logs ------------------------------------------------------------------------------------------
-// Offsets of the excerpt's messages by the independent layout (every message starts 0xA3 0x95).
+// ---- damaged logs
+// ------------------------------------------------------------------------------------------ Offsets of the
+// excerpt's messages by the independent layout (every message starts 0xA3 0x95).
 std::vector<std::uint64_t> Offsets() {
   Collector c;
   (void)ReadMessages(kExcerpt, &c);
@@ -207,7 +212,8 @@ TEST(FlightLogDataFlash, TruncatedLogReadsToTheCutAndNamesIt) {
   EXPECT_TRUE(r.truncated);
   EXPECT_EQ(r.messages, off.size() / 2);
   EXPECT_EQ(r.first_error_offset, cut_msg);
-  EXPECT_NE(r.first_error.find("byte " + std::to_string(cut_msg) + ": the file ends inside"), std::string::npos)
+  EXPECT_NE(r.first_error.find("byte " + std::to_string(cut_msg) + ": the file ends inside"),
+            std::string::npos)
       << r.first_error;
 }
 
@@ -260,7 +266,7 @@ TEST(FlightLogDataFlash, UnknownTypeAndGarbageAreSkippedAndNamed) {
   const std::vector<std::uint64_t> off = Offsets();
   const std::uint64_t a = off[1000], b = off[3000];
   std::string garbage;
-  for (int i = 0; i < 1000; ++i) garbage += static_cast<char>((i * 37 + 11) % 251);  // no 0xA3 0x95 in it
+  for (int i = 0; i < 1000; ++i) garbage += static_cast<char>((i * 37 + 11) % 251);      // no 0xA3 0x95 in it
   const std::string unknown = std::string("\xA3\x95\xFA", 3) + std::string(20, '\x01');  // type 250: no FMT
   const std::string path = tn::test::TempPath("garbage.bin");
   Write(path, bytes.substr(0, a) + unknown + bytes.substr(a, b - a) + garbage + bytes.substr(b));
@@ -286,12 +292,14 @@ TEST(FlightLogDataFlash, NotALogAndEmptyFileAreClearErrors) {
   Write(heads, std::string("\xA3\x95\x07\xA3\x95", 5) + std::string(100, '\0'));
   EXPECT_FALSE(tn::flightlog::ReadFlightLog(heads, s, r));
   EXPECT_EQ(r.first_error_offset, 0u);
-  EXPECT_NE(r.first_error.find("byte 0: message type 7 has no FMT definition"), std::string::npos) << r.first_error;
+  EXPECT_NE(r.first_error.find("byte 0: message type 7 has no FMT definition"), std::string::npos)
+      << r.first_error;
   EXPECT_FALSE(tn::flightlog::ReadFlightLog(tn::test::TempPath("missing.bin"), s, r));
   EXPECT_NE(r.first_error.find("cannot open"), std::string::npos);
   const std::string ulog = tn::test::TempPath("x.ulg");
   Write(ulog, std::string("ULog\x01\x12\x35\x01", 8) + std::string(100, '\0'));
-  // A ULog header followed by zeros goes to the ULog reader, which reads the header and names the damage after it.
+  // A ULog header followed by zeros goes to the ULog reader, which reads the header and names the damage
+  // after it.
   static_cast<void>(tn::flightlog::ReadFlightLog(ulog, s, r));
   EXPECT_EQ(r.format, tn::flightlog::Format::kULog);
   EXPECT_EQ(r.messages, 0u);
@@ -329,7 +337,8 @@ TEST(FlightLogDataFlash, ImportWithoutImuOrGps) {
   std::string err;
   EXPECT_FALSE(tn::flightlog::ImportFlightLog(path, tn::test::TempPath("no_imu_out"), {}, &res, &err));
   EXPECT_NE(err.find("holds no IMU records"), std::string::npos) << err;
-  ASSERT_TRUE(tn::flightlog::ImportFlightLog(kExcerpt, tn::test::TempPath("head_out"), {}, &res, &err)) << err;
+  ASSERT_TRUE(tn::flightlog::ImportFlightLog(kExcerpt, tn::test::TempPath("head_out"), {}, &res, &err))
+      << err;
   EXPECT_EQ(res.gnss_rows, 0u);
   EXPECT_GT(res.imu_rows, 700u);
   tn::flightlog::ImportOptions bad;

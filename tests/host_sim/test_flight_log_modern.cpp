@@ -1,7 +1,7 @@
 // The DataFlash reader on the layout of newer ArduPilot firmware: a log written by tests/host_sim/
-// dataflash_modern.py (TimeUS, I and C instance fields, FMTU units and multipliers with UNIT and MULT, GPA, IMT,
-// XKF1/XKF2, ORGN, and every format character), whose records must come out as the physical values the script
-// encoded; the same log as text; and its import (increments from IMT, the onboard position from ORGN).
+// dataflash_modern.py (TimeUS, I and C instance fields, FMTU units and multipliers with UNIT and MULT, GPA,
+// IMT, XKF1/XKF2, ORGN, and every format character), whose records must come out as the physical values the
+// script encoded; the same log as text; and its import (increments from IMT, the onboard position from ORGN).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -57,11 +57,21 @@ struct LastRecords : fl::FlightLogSink {
   }
   void OnGps(const fl::GpsRecord& r) override {
     const std::string k = "gps" + std::to_string(r.instance) + ".";
-    const std::pair<const char*, double> v[] = {
-        {"t_s", r.t_s}, {"fix_type", r.fix_type}, {"num_sats", r.num_sats}, {"hdop", r.hdop},
-        {"lat_deg", r.lat_deg}, {"lon_deg", r.lon_deg}, {"alt_msl_m", r.alt_msl_m}, {"vel_n", r.vel_ned_mps[0]},
-        {"vel_e", r.vel_ned_mps[1]}, {"vel_d", r.vel_ned_mps[2]}, {"week", r.gps_week}, {"tow_s", r.gps_tow_s},
-        {"hacc_m", r.hacc_m}, {"vacc_m", r.vacc_m}, {"sacc_mps", r.sacc_mps}};
+    const std::pair<const char*, double> v[] = {{"t_s", r.t_s},
+                                                {"fix_type", r.fix_type},
+                                                {"num_sats", r.num_sats},
+                                                {"hdop", r.hdop},
+                                                {"lat_deg", r.lat_deg},
+                                                {"lon_deg", r.lon_deg},
+                                                {"alt_msl_m", r.alt_msl_m},
+                                                {"vel_n", r.vel_ned_mps[0]},
+                                                {"vel_e", r.vel_ned_mps[1]},
+                                                {"vel_d", r.vel_ned_mps[2]},
+                                                {"week", r.gps_week},
+                                                {"tow_s", r.gps_tow_s},
+                                                {"hacc_m", r.hacc_m},
+                                                {"vacc_m", r.vacc_m},
+                                                {"sacc_mps", r.sacc_mps}};
     for (const auto& [name, x] : v) got[k + name] = x;
   }
   void OnMag(const fl::MagRecord& r) override {
@@ -129,7 +139,9 @@ TEST(FlightLogModern, RecordsAreThePhysicalValuesEncoded) {
 TEST(FlightLogModern, TextFormOfTheModernLogGivesTheSameRecords) {
   const std::string bin = tn::test::TempPath("modern_t.bin"), text = tn::test::TempPath("modern_t.log");
   const std::map<std::string, double> want = Generate(bin);
-  ASSERT_EQ(tn::test::RunCommand(kPython + "dataflash_reference.py '" + bin + "' --text '" + text + "'").exit_code, 0);
+  ASSERT_EQ(
+      tn::test::RunCommand(kPython + "dataflash_reference.py '" + bin + "' --text '" + text + "'").exit_code,
+      0);
   LastRecords s;
   fl::ReadReport r;
   ASSERT_TRUE(fl::ReadFlightLog(text, s, r)) << r.first_error;
@@ -220,13 +232,16 @@ TEST(FlightLogModern, ImportUsesDeltasAndTheLoggedOrigin) {
   EXPECT_NEAR(h, h0 + 3.5, 1e-3);
   const std::string imu = tn::test::ReadWholeFile(dir + "/imu.txt");
   // The last IMT as stored (float32 of 4e-4, 2e-4, -3e-4, 0.002, -0.001, -0.1962), not rate x interval.
-  EXPECT_NE(imu.find("10.0800 3.999999899e-04 1.999999949e-04 -3.000000142e-04 2.000000095e-03 -1.000000047e-03 "
-                     "-1.961999983e-01"),
-            std::string::npos)
+  EXPECT_NE(
+      imu.find("10.0800 3.999999899e-04 1.999999949e-04 -3.000000142e-04 2.000000095e-03 -1.000000047e-03 "
+               "-1.961999983e-01"),
+      std::string::npos)
       << imu;
   const std::string gnss = tn::test::ReadWholeFile(dir + "/gnss.txt");
-  EXPECT_NE(gnss.find("10.0500 -35.362000100 149.165000200 591.230 0.830 0.830 1.400 0.000 12.500 -1.250 0.250"),
-            std::string::npos) << gnss;
+  EXPECT_NE(
+      gnss.find("10.0500 -35.362000100 149.165000200 591.230 0.830 0.830 1.400 0.000 12.500 -1.250 0.250"),
+      std::string::npos)
+      << gnss;
 }
 
 }  // namespace

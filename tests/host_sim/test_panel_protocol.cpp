@@ -2,8 +2,6 @@
 // against RFC 4648's vectors, the handshake and frames against RFC 6455's worked examples; the console-line
 // parser against the real application's POS/ATT/AIR/CAL/STATUS output during a replay, compared with the
 // solution tetranav-sim writes for the same instants; bad lines change nothing.
-#include "host_sim/panel_protocol.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "host_sim/panel_protocol.hpp"
 #include "tests/host_sim/tool_run.hpp"
 
 namespace {
@@ -339,7 +338,8 @@ TEST(PanelState, FromNavStateConvertsUnits) {
 TEST(PanelConsole, BadLinesChangeNothing) {
   panel::PanelState s;
   ASSERT_TRUE(panel::ParseConsoleLine(
-      "POS aligned 1 lat_deg 52.516300 lon_deg 13.377700 alt_m 74.00 vn_mps 0.00 ve_mps 0.00 vd_mps 0.00", s));
+      "POS aligned 1 lat_deg 52.516300 lon_deg 13.377700 alt_m 74.00 vn_mps 0.00 ve_mps 0.00 vd_mps 0.00",
+      s));
   const std::string before = panel::ToJson(s, "serial");
   const char* bad[] = {
       "POS aligned 1 lat_deg nan lon_deg 13.4 alt_m 1 vn_mps 0 ve_mps 0 vd_mps 0",
@@ -383,7 +383,8 @@ std::vector<std::map<std::string, double>> ParseCsv(const std::string& text) {
     std::istringstream l(line);
     std::string v;
     std::map<std::string, double> row;
-    for (std::size_t i = 0; std::getline(l, v, ',') && i < names.size(); ++i) row[names[i]] = std::atof(v.c_str());
+    for (std::size_t i = 0; std::getline(l, v, ',') && i < names.size(); ++i)
+      row[names[i]] = std::atof(v.c_str());
     rows.push_back(row);
   }
   return rows;
@@ -393,17 +394,19 @@ class PanelConsoleReplay : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     rec_ = tn::test::TempPath("drive.tnr");
-    ok_ = tn::test::RunShell(kTnav + " log synth " + rec_ + " --duration-s 50 --seed 9 >/dev/null 2>&1").exit_code == 0;
+    ok_ = tn::test::RunShell(kTnav + " log synth " + rec_ + " --duration-s 50 --seed 9 >/dev/null 2>&1")
+              .exit_code == 0;
     const std::string csv = tn::test::TempPath("nav.csv");
-    ok_ = ok_ && tn::test::RunShell(kSim + " --replay " + rec_ + " --duration-s 46 --csv-period-s 0.005 --out " + csv +
-                                    " </dev/null >/dev/null 2>&1")
-                         .exit_code == 0;
+    ok_ = ok_ &&
+          tn::test::RunShell(kSim + " --replay " + rec_ + " --duration-s 46 --csv-period-s 0.005 --out " +
+                             csv + " </dev/null >/dev/null 2>&1")
+                  .exit_code == 0;
     rows_ = ParseCsv(tn::test::ReadWholeFile(csv));
   }
   /// The console's answer to `command` typed at t = 45 s of the replay, parsed line by line into `s`.
   static int Ask(const std::string& command, panel::PanelState& s) {
-    const tn::test::ToolResult r = tn::test::RunShell("printf '" + command + "\\n' | " + kSim + " --replay " + rec_ +
-                                                      " --line-gap-s 45 --duration-s 46 2>/dev/null");
+    const tn::test::ToolResult r = tn::test::RunShell("printf '" + command + "\\n' | " + kSim + " --replay " +
+                                                      rec_ + " --line-gap-s 45 --duration-s 46 2>/dev/null");
     EXPECT_EQ(r.exit_code, 0);
     std::istringstream in(r.out);
     std::string line;

@@ -1,6 +1,6 @@
 // The recording is read as a stream (memory bounded by design, a bad CSV rejected
-// at its first line without reading the rest), a concatenated or restarted recording is detected and refused by
-// the replay, and a header with one or two flipped bits is repaired instead of rejecting the whole file.
+// at its first line without reading the rest), a concatenated or restarted recording is detected and refused
+// by the replay, and a header with one or two flipped bits is repaired instead of rejecting the whole file.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -49,7 +49,8 @@ void WriteBytes(const std::string& path, const std::vector<std::uint8_t>& b) {
       .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
 }
 
-// --- item 10: header repair ---------------------------------------------------------------------------------
+// --- item 10: header repair
+// ---------------------------------------------------------------------------------
 
 TEST(HeaderRepair, EverySingleBitFlipIsRepaired) {
   rec::FileHeader h;
@@ -118,7 +119,8 @@ TEST(HeaderRepair, ToolsReadAFileWithAFlippedHeaderBit) {
   EXPECT_NE(r.out.find("where it was: t_s=40.000"), std::string::npos) << r.out;
 }
 
-// --- item 5: concatenated and restarted recordings -----------------------------------------------------------
+// --- item 5: concatenated and restarted recordings
+// -----------------------------------------------------------
 
 TEST(Segments, ConcatenatedFilesAreDetectedAndRefusedByTheReplay) {
   const auto a = Bytes(Synth(3.0));
@@ -131,7 +133,8 @@ TEST(Segments, ConcatenatedFilesAreDetectedAndRefusedByTheReplay) {
   EXPECT_NE(r.out.find("\"segments\":2"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"headers\":1"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"stream_reversals\":0"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("{\"byte\":" + std::to_string(a.size() + rec::kHeaderSize) + ",\"t_s\":0.000000,\"cause\":\"header\"}"),
+  EXPECT_NE(r.out.find("{\"byte\":" + std::to_string(a.size() + rec::kHeaderSize) +
+                       ",\"t_s\":0.000000,\"cause\":\"header\"}"),
             std::string::npos)
       << r.out;
   r = tn::test::RunCommand(kSim + " --replay " + path + " < /dev/null");
@@ -168,17 +171,19 @@ TEST(Segments, InfoExplainsTimeReversals) {
   const std::string path = tn::test::TempPath("healthy.tnr");
   WriteBytes(path, Bytes(Synth(2.0)));
   const tn::test::ToolResult r = tn::test::RunCommand(kTnav + " log info " + path);
-  EXPECT_NE(r.out.find("time reversals 0: frames older than the frame before them; normal"), std::string::npos)
+  EXPECT_NE(r.out.find("time reversals 0: frames older than the frame before them; normal"),
+            std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("stream reversals 0"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("WARNING"), std::string::npos) << r.out;
 }
 
-// --- item 4: streaming ----------------------------------------------------------------------------------------
+// --- item 4: streaming
+// ----------------------------------------------------------------------------------------
 
 // A GPS sentence written 140 ms after its stamp (as the unit's RECORD does when the sentence arrives after
-// later IMU frames): the replay reads ahead by exactly that much and still hands the sentence out at its time,
-// and the streams it holds stay bounded whatever the length.
+// later IMU frames): the replay reads ahead by exactly that much and still hands the sentence out at its
+// time, and the streams it holds stay bounded whatever the length.
 TEST(ReplayStream, ReadsAheadOnlyAsFarAsTheStreamsInterleave) {
   tn::host::Recording r = Synth(60.0);
   // Move every NMEA frame 140 ms later in the file order (its t_us unchanged).
@@ -189,8 +194,10 @@ TEST(ReplayStream, ReadsAheadOnlyAsFarAsTheStreamsInterleave) {
       moved.push_back(nmea.front());
       nmea.erase(nmea.begin());
     }
-    if (f.type == rec::FrameType::kGpsNmea) nmea.push_back(f);
-    else moved.push_back(f);
+    if (f.type == rec::FrameType::kGpsNmea)
+      nmea.push_back(f);
+    else
+      moved.push_back(f);
   }
   moved.insert(moved.end(), nmea.begin(), nmea.end());
   r.frames = moved;

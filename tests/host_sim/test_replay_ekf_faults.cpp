@@ -4,8 +4,10 @@
 //  - one GPS fix moved 1 km north: rejected by the gate (gnss_pos_rejected 1), the solution stays within 3 m;
 //  - a magnetic disturbance of (5000, -3000, 2000) nT for 10 s: the heading stays within 3 deg of truth;
 //  - a 1 s IMU dropout: bridged, tilt within 1 deg and heading within 3 deg of truth from 5 s after it;
-//  - a z-gyro bias ramping from 0 to 2 deg/s: the compass keeps the heading within 5 deg (old filter: 37 deg);
-//  - a 65 s GPS outage: the GPS mode shown is 1 (no fix), not 3, sixty seconds into it; the receiver that comes
+//  - a z-gyro bias ramping from 0 to 2 deg/s: the compass keeps the heading within 5 deg (old filter: 37
+//  deg);
+//  - a 65 s GPS outage: the GPS mode shown is 1 (no fix), not 3, sixty seconds into it; the receiver that
+//  comes
 //    back 1 km away is accepted (the solution follows it within 10 m);
 //  - no GPS for the first 45 s: attitude-only rows carry no latitude (empty CSV cells), POS says so.
 #include <gtest/gtest.h>
@@ -76,8 +78,8 @@ struct SimRun {
 
 // Generates the drive, applies `plan` (and `edit` to every frame), replays it through tetranav-sim.
 template <typename Edit>
-SimRun Replay(double duration_s, const tn::host::FaultPlan& plan, Edit edit, const std::string& console_script,
-           double line_gap_s) {
+SimRun Replay(double duration_s, const tn::host::FaultPlan& plan, Edit edit,
+              const std::string& console_script, double line_gap_s) {
   SimRun run;
   tn::host::SynthParams p;
   p.duration_s = duration_s;
@@ -95,8 +97,9 @@ SimRun Replay(double duration_s, const tn::host::FaultPlan& plan, Edit edit, con
   EXPECT_TRUE(tn::host::WriteRecordingFile(tnr, out, err)) << err;
   char gap[32];
   std::snprintf(gap, sizeof gap, "%.1f", line_gap_s);
-  const tn::test::ToolResult r = tn::test::RunCommand("printf '" + console_script + "' | " + kSim + " --replay '" +
-                                                      tnr + "' --line-gap-s " + gap + " --out '" + csv + "'");
+  const tn::test::ToolResult r =
+      tn::test::RunCommand("printf '" + console_script + "' | " + kSim + " --replay '" + tnr +
+                           "' --line-gap-s " + gap + " --out '" + csv + "'");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   run.console = r.out;
   std::ifstream in(csv);
@@ -139,9 +142,12 @@ TEST(ReplayEkfFaults, JumpMagDisturbanceAndImuDropout) {
     }
   }
   const auto& last = run.rows.back();
-  std::printf("jump: worst position error %.2f m, gnss_pos rejected %.0f at 66 s (%.0f at the end); mag disturbance: worst yaw error %.2f deg; "
-              "after the IMU dropout: tilt %.2f deg, yaw %.2f deg\n",
-              worst_jump, rejected_at_66, run.Num(last, "gnss_pos_rejected"), worst_mag_yaw, worst_after_tilt, worst_after_yaw);
+  std::printf(
+      "jump: worst position error %.2f m, gnss_pos rejected %.0f at 66 s (%.0f at the end); mag disturbance: "
+      "worst yaw error %.2f deg; "
+      "after the IMU dropout: tilt %.2f deg, yaw %.2f deg\n",
+      worst_jump, rejected_at_66, run.Num(last, "gnss_pos_rejected"), worst_mag_yaw, worst_after_tilt,
+      worst_after_yaw);
   EXPECT_EQ(rejected_at_66, 1.0);  // the jumped fix, and only it
   EXPECT_LT(worst_jump, 3.0);
   EXPECT_LT(worst_mag_yaw, 3.0);
@@ -164,8 +170,9 @@ TEST(ReplayEkfFaults, GyroBiasRampKeepsTheHeading) {
   for (const auto& r : run.rows) {
     if (run.Num(r, "t_s") >= 15.0 && run.Num(r, "aligned") == 1.0) worst = std::max(worst, run.YawErrDeg(r));
   }
-  std::printf("2 deg/s z-gyro bias ramp: worst heading error %.2f deg, z bias estimate at the end %.3f deg/s\n", worst,
-              run.Num(run.rows.back(), "gyro_bias_z_dps"));
+  std::printf(
+      "2 deg/s z-gyro bias ramp: worst heading error %.2f deg, z bias estimate at the end %.3f deg/s\n",
+      worst, run.Num(run.rows.back(), "gyro_bias_z_dps"));
   EXPECT_LT(worst, 5.0);
   EXPECT_NEAR(run.Num(run.rows.back(), "gyro_bias_z_dps"), 2.0, 0.3);
 }
@@ -192,10 +199,12 @@ TEST(ReplayEkfFaults, OutageFixModeAndReacquisitionOneKilometreAway) {
   // Truth moved 1000 m north (1 arc-minute = 1852 m): the receiver's position the solution must follow.
   const auto& tr = run.TruthAt(t);
   double d = 0;
-  GeographicLib::Geodesic::WGS84().Inverse(tr.lat_deg + 1000.0 / 1852.0 / 60.0, tr.lon_deg, run.Num(last, "lat_deg"),
-                                           run.Num(last, "lon_deg"), d);
-  std::printf("re-acquisition 1 km away: %.2f m from the receiver's fix at %.1f s, gnss_pos used %.0f rejected %.0f\n",
-              d, t, run.Num(last, "gnss_pos_used"), run.Num(last, "gnss_pos_rejected"));
+  GeographicLib::Geodesic::WGS84().Inverse(tr.lat_deg + 1000.0 / 1852.0 / 60.0, tr.lon_deg,
+                                           run.Num(last, "lat_deg"), run.Num(last, "lon_deg"), d);
+  std::printf(
+      "re-acquisition 1 km away: %.2f m from the receiver's fix at %.1f s, gnss_pos used %.0f rejected "
+      "%.0f\n",
+      d, t, run.Num(last, "gnss_pos_used"), run.Num(last, "gnss_pos_rejected"));
   EXPECT_LT(d, 10.0);
   EXPECT_EQ(run.Num(last, "gps_fix"), 3.0);
   EXPECT_EQ(run.Num(last, "position_aided"), 1.0);
@@ -225,8 +234,9 @@ TEST(ReplayEkfFaults, AttitudeOnlyShowsNoLatitude) {
   EXPECT_EQ(run.Num(run.rows.back(), "position_valid"), 1.0);
   EXPECT_LT(run.PosErr(run.rows.back()), 5.0);
   // The first fix is taken as the position and velocity; the attitude and the gyro biases learned while
-  // attitude-only are kept (the drive's gyros have no bias: the estimates stay near 0). Restarting the estimator
-  // there instead (as before) gave biases up to 1.6 deg/s within 5 s and a heading RMS of 4.4 deg over 45-60 s.
+  // attitude-only are kept (the drive's gyros have no bias: the estimates stay near 0). Restarting the
+  // estimator there instead (as before) gave biases up to 1.6 deg/s within 5 s and a heading RMS of 4.4 deg
+  // over 45-60 s.
   double worst_bias_dps = 0, yaw_sq = 0;
   int n = 0;
   for (const auto& r : run.rows) {
@@ -239,8 +249,8 @@ TEST(ReplayEkfFaults, AttitudeOnlyShowsNoLatitude) {
   }
   ASSERT_GT(n, 100);
   const double yaw_rms = std::sqrt(yaw_sq / n);
-  std::printf("after the first fix: worst gyro bias estimate %.3f deg/s, heading RMS %.2f deg\n", worst_bias_dps,
-              yaw_rms);
+  std::printf("after the first fix: worst gyro bias estimate %.3f deg/s, heading RMS %.2f deg\n",
+              worst_bias_dps, yaw_rms);
   EXPECT_LT(worst_bias_dps, 0.3);
   EXPECT_LT(yaw_rms, 2.5);
 }

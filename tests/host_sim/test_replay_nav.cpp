@@ -27,11 +27,11 @@
 #include "firmware/app/app.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/ram_storage.hpp"
+#include "firmware/app/services.hpp"
 #include "host_sim/replay_feed.hpp"
 #include "host_sim/sim_platform.hpp"
 #include "host_sim/synth_recording.hpp"
 #include "tests/support/host_app_rig.hpp"
-#include "firmware/app/services.hpp"
 
 namespace {
 
@@ -111,8 +111,8 @@ TEST_F(ReplayNav, AlignsDuringTheStillPeriodFromGpsAndCompass) {
   EXPECT_LT(static_cast<double>(first.t_us) * 1e-6, 12.0);
   const auto& t = TruthAt(first.t_us);
   double s12 = 0;
-  GeographicLib::Geodesic::WGS84().Inverse(t.lat_deg, t.lon_deg, first.lat_rad * kDegPerRad, first.lon_rad * kDegPerRad,
-                                           s12);
+  GeographicLib::Geodesic::WGS84().Inverse(t.lat_deg, t.lon_deg, first.lat_rad * kDegPerRad,
+                                           first.lon_rad * kDegPerRad, s12);
   EXPECT_LT(s12, 1.0);
   EXPECT_NEAR(first.alt_m, t.h_m, 0.5);
   EXPECT_NEAR(first.roll_rad * kDegPerRad, t.roll_rad * kDegPerRad, 0.2);
@@ -126,7 +126,8 @@ TEST_F(ReplayNav, PositionStaysOnTheTrajectory) {
   for (const auto& s : run_.states) {
     const auto& t = TruthAt(s.t_us);
     double d = 0;
-    GeographicLib::Geodesic::WGS84().Inverse(t.lat_deg, t.lon_deg, s.lat_rad * kDegPerRad, s.lon_rad * kDegPerRad, d);
+    GeographicLib::Geodesic::WGS84().Inverse(t.lat_deg, t.lon_deg, s.lat_rad * kDegPerRad,
+                                             s.lon_rad * kDegPerRad, d);
     const double dh = static_cast<double>(s.alt_m) - t.h_m;
     const double e2 = d * d + dh * dh;
     sum2 += e2;
@@ -138,10 +139,13 @@ TEST_F(ReplayNav, PositionStaysOnTheTrajectory) {
   const auto& f = run_.final_state;
   const auto& t = TruthAt(f.t_us);
   double d_final = 0;
-  GeographicLib::Geodesic::WGS84().Inverse(t.lat_deg, t.lon_deg, f.lat_rad * kDegPerRad, f.lon_rad * kDegPerRad, d_final);
+  GeographicLib::Geodesic::WGS84().Inverse(t.lat_deg, t.lon_deg, f.lat_rad * kDegPerRad,
+                                           f.lon_rad * kDegPerRad, d_final);
   const double rms_h = std::sqrt(sum2_h / static_cast<double>(run_.states.size()));
-  std::printf("position error: rms %.3f m (horizontal %.3f m), worst %.3f m (vertical %.3f m), final horizontal "
-              "%.3f m\n", rms, rms_h, worst, worst_h, d_final);
+  std::printf(
+      "position error: rms %.3f m (horizontal %.3f m), worst %.3f m (vertical %.3f m), final horizontal "
+      "%.3f m\n",
+      rms, rms_h, worst, worst_h, d_final);
   EXPECT_LT(rms, 2.0);
   // The old unit filter (three 2-state filters and a 64-entry history) gave 0.21 m horizontal RMS here: the
   // estimator must be at least as good.
@@ -231,14 +235,15 @@ TEST(ReplayNavGyroDrift, SteadyTurnWindowsTeachTheBias) {
               s.ekf_meas[tn::math::ins::kMeasStill].used, s.ekf_meas[tn::math::ins::kMeasGnssVel].used,
               s.gyro_bias_radps[0] - bias[0], s.gyro_bias_radps[1] - bias[1], s.gyro_bias_radps[2] - bias[2]);
   EXPECT_GT(s.ekf_meas[tn::math::ins::kMeasGnssVel].used, 90u);  // ~108 fixes after the alignment
-  EXPECT_LE(s.ekf_meas[tn::math::ins::kMeasStill].used, 60u);   // a 12 s still phase gives at most ~55
+  EXPECT_LE(s.ekf_meas[tn::math::ins::kMeasStill].used, 60u);    // a 12 s still phase gives at most ~55
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(s.gyro_bias_radps[k], bias[k], 5e-4) << k;
   // And the drive stays on the trajectory (the bound of PositionStaysOnTheTrajectory).
   double sum2 = 0;
   for (const auto& st : run.states) {
     const auto& t = truth.at(std::min<std::size_t>(st.t_us / 5000, truth.size() - 1));
     double d = 0;
-    GeographicLib::Geodesic::WGS84().Inverse(t.lat_deg, t.lon_deg, st.lat_rad * kDegPerRad, st.lon_rad * kDegPerRad, d);
+    GeographicLib::Geodesic::WGS84().Inverse(t.lat_deg, t.lon_deg, st.lat_rad * kDegPerRad,
+                                             st.lon_rad * kDegPerRad, d);
     sum2 += d * d;
   }
   EXPECT_LT(std::sqrt(sum2 / static_cast<double>(run.states.size())), 2.0);
@@ -298,9 +303,9 @@ TEST(ReplayNavBadData, NanFramesAreRejectedAndChangeNothing) {
   std::string err;
   ASSERT_TRUE(tn::host::GenerateSynthRecording(p, rec, truth, err)) << err;
   tn::host::Recording bad = rec;
-  // Poison the array samples between 15 and 16 s and a magnetometer and air frame: the solution must not become
-  // NaN. A NaN in one H48C (values[0] is sensor 1's x) leaves three good ones: those samples are decoded in the
-  // degraded array mode instead of being rejected, all 200 of them (15.000 .. 15.995 s).
+  // Poison the array samples between 15 and 16 s and a magnetometer and air frame: the solution must not
+  // become NaN. A NaN in one H48C (values[0] is sensor 1's x) leaves three good ones: those samples are
+  // decoded in the degraded array mode instead of being rejected, all 200 of them (15.000 .. 15.995 s).
   for (auto& f : bad.frames) {
     if (f.t_us >= 15000000 && f.t_us < 16000000 &&
         (f.type == tn::drivers::recording::FrameType::kAccelArray ||

@@ -53,7 +53,8 @@ TEST(ReplaySensorFaults, StuckH48cIsNamedAndLeftOut) {
   const tn::test::ToolResult r = tn::test::RunCommand("printf 'STATUS\\n' | " + kSim + " --replay '" + tnr +
                                                       "' --line-gap-s 60 --out '" + csv + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("sensors h48c2 stuck since 50.000 s; array degraded (h48c2 out"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("sensors h48c2 stuck since 50.000 s; array degraded (h48c2 out"), std::string::npos)
+      << r.out;
 
   std::ifstream in(csv);
   std::string line;

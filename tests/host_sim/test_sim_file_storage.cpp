@@ -1,9 +1,9 @@
 // Host file-backed NvStorage: flash semantics, persistence across re-open, and the record store on top.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <string>
-#include <unistd.h>
 
 #include "firmware/app/record_store.hpp"
 #include "host_sim/file_storage.hpp"

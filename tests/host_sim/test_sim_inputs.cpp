@@ -1,7 +1,7 @@
-// tetranav-sim's file inputs (--settings FILE, --replay FILE) name the real cause when they cannot be used, never
-// block on a FIFO, and a replay refuses a recording whose time runs implausibly far (which it would simulate for
-// days); tnav log info warns about such a recording. Every run is bounded by `timeout 10`: a tool that blocks
-// or runs on fails with timeout's exit status 124.
+// tetranav-sim's file inputs (--settings FILE, --replay FILE) name the real cause when they cannot be used,
+// never block on a FIFO, and a replay refuses a recording whose time runs implausibly far (which it would
+// simulate for days); tnav log info warns about such a recording. Every run is bounded by `timeout 10`: a
+// tool that blocks or runs on fails with timeout's exit status 124.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -23,15 +23,16 @@ using tn::test::TempPath;
 
 std::string Q(const std::string& s) { return "'" + s + "'"; }
 
-// A recording of `seconds` of 200 Hz array and gyro frames at rest, then (when last_t_s > 0) one more gyro frame
-// at last_t_s. Returns the .tnr path.
+// A recording of `seconds` of 200 Hz array and gyro frames at rest, then (when last_t_s > 0) one more gyro
+// frame at last_t_s. Returns the .tnr path.
 std::string Recording(const std::string& name, double seconds, double last_t_s) {
   const std::string csv = TempPath(name + ".csv"), tnr = TempPath(name + ".tnr");
   std::ofstream f(csv);
   f << "# tetranav recording, format version 1\n# sensor_set=3\n# array_sensor_count=4\n"
        "# array_cube_side_m=0.100000001\n# accel_rate_hz=200\n# gyro_rate_hz=200\n# description=inputs\n"
        "t_s,sensor,a1x_mps2,a1y_mps2,a1z_mps2,a2x_mps2,a2y_mps2,a2z_mps2,a3x_mps2,a3y_mps2,a3z_mps2,a4x_mps2,"
-       "a4y_mps2,a4z_mps2,g1_radps,g2_radps,g3_radps,ax_mps2,ay_mps2,az_mps2,mx_nt,my_nt,mz_nt,static_pa,diff_pa,"
+       "a4y_mps2,a4z_mps2,g1_radps,g2_radps,g3_radps,ax_mps2,ay_mps2,az_mps2,mx_nt,my_nt,mz_nt,static_pa,"
+       "diff_pa,"
        "static_temp_c,air_temp_c,rh_pct,imu_temp_c,text\n";
   char row[512];
   const auto gyro = [&](double t) {
@@ -41,8 +42,8 @@ std::string Recording(const std::string& name, double seconds, double last_t_s) 
   };
   for (int k = 0; k < static_cast<int>(seconds * 200); ++k) {
     const double t = k / 200.0;
-    std::snprintf(row, sizeof row, "%.6f,accel_array,0,0,-9.80665,0,0,-9.80665,0,0,-9.80665,0,0,-9.80665%s\n", t,
-                  std::string(16, ',').c_str());
+    std::snprintf(row, sizeof row, "%.6f,accel_array,0,0,-9.80665,0,0,-9.80665,0,0,-9.80665,0,0,-9.80665%s\n",
+                  t, std::string(16, ',').c_str());
     f << row;
     gyro(t);
   }
@@ -101,8 +102,8 @@ TEST(SimInputs, ReplayOfAFifoIsRefusedWithoutBlocking) {
   EXPECT_NE(r.err.find("is a FIFO, not a regular file"), std::string::npos) << r.err;
   EXPECT_LT(wall_s, 5.0);
   // The writer (bounded itself, its output away from the captured pipe) is in place before the replay opens.
-  r = Bounded("sh -c " + Q("(timeout 5 sh -c \"cat " + rec + " > " + fifo + "\" >/dev/null 2>&1 &); sleep 0.3; " +
-                           kSim + " --replay " + fifo + " </dev/null"),
+  r = Bounded("sh -c " + Q("(timeout 5 sh -c \"cat " + rec + " > " + fifo +
+                           "\" >/dev/null 2>&1 &); sleep 0.3; " + kSim + " --replay " + fifo + " </dev/null"),
               &wall_s);
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("is a FIFO, not a regular file"), std::string::npos) << r.err;
@@ -113,15 +114,16 @@ TEST(SimInputs, ReplayOfAFifoIsRefusedWithoutBlocking) {
   EXPECT_EQ(r.exit_code, 0) << r.err;
 }
 
-// A last frame 1,000 days out (86,400,000 s), or an hour and a half without any frame: refused at once with the
-// cause, and tnav log info warns. Before: the replay simulated every millisecond up to it (timeout, 124).
+// A last frame 1,000 days out (86,400,000 s), or an hour and a half without any frame: refused at once with
+// the cause, and tnav log info warns. Before: the replay simulated every millisecond up to it (timeout, 124).
 TEST(SimInputs, ImplausibleTimeSpanIsRefusedQuickly) {
   const std::string far = Recording("far", 1.0, 86400000.0), gap = Recording("gap", 1.0, 5400.0);
   double wall_s = 0;
   auto r = Bounded(kSim + " --replay " + Q(far) + " </dev/null", &wall_s);
   EXPECT_EQ(r.exit_code, 1) << r.err;
-  EXPECT_NE(r.err.find("implausible time span: last frame at 86400000.000 s (1000.0 days): beyond the 30 days"),
-            std::string::npos)
+  EXPECT_NE(
+      r.err.find("implausible time span: last frame at 86400000.000 s (1000.0 days): beyond the 30 days"),
+      std::string::npos)
       << r.err;
   EXPECT_LT(wall_s, 5.0);
   r = Bounded(kSim + " --replay " + Q(gap) + " </dev/null", &wall_s);

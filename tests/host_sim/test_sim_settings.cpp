@@ -1,10 +1,10 @@
 // tetranav-sim --settings FILE: the settings (calibration records) survive between runs; a NUL byte in the
 // console input does not swallow its line end.
 //
-// The calibration run replays a recording built here from a forward model: a unit at rest on 12 still poses of
-// 3 s, separated by 1 s turns, whose three gyros read a constant bias b = (0.0123, -0.0071, 0.0042) rad/s on
-// top of the true rate (no Earth rate: the reference of SELF_CALIBRATE GYRO is 0 rad/s). The gyro fit's bias is
-// then b, which the next run shows in CAL SHOW.
+// The calibration run replays a recording built here from a forward model: a unit at rest on 12 still poses
+// of 3 s, separated by 1 s turns, whose three gyros read a constant bias b = (0.0123, -0.0071, 0.0042) rad/s
+// on top of the true rate (no Earth rate: the reference of SELF_CALIBRATE GYRO is 0 rad/s). The gyro fit's
+// bias is then b, which the next run shows in CAL SHOW.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -22,14 +22,16 @@ const std::string kTnav = TETRANAV_BIN_DIR "/tnav";
 constexpr double kBias[3] = {0.0123, -0.0071, 0.0042};
 constexpr int kPoses = 12;
 
-// 200 Hz array + gyro frames: still for 3 s, then a 1 s turn of 1 rad/s peak about an axis that changes per pose.
+// 200 Hz array + gyro frames: still for 3 s, then a 1 s turn of 1 rad/s peak about an axis that changes per
+// pose.
 void WriteCalibrationRecordingCsv(const std::string& path) {
   std::ofstream f(path);
   f << "# tetranav recording, format version 1\n# sensor_set=3\n# array_sensor_count=4\n"
        "# array_cube_side_m=0.100000001\n# accel_rate_hz=200\n# gyro_rate_hz=200\n# mag_rate_hz=0\n"
        "# air_rate_hz=0\n# gps_baud=0\n# calibration_id=0\n# start_unix_s=0\n# description=gyro poses\n"
        "t_s,sensor,a1x_mps2,a1y_mps2,a1z_mps2,a2x_mps2,a2y_mps2,a2z_mps2,a3x_mps2,a3y_mps2,a3z_mps2,a4x_mps2,"
-       "a4y_mps2,a4z_mps2,g1_radps,g2_radps,g3_radps,ax_mps2,ay_mps2,az_mps2,mx_nt,my_nt,mz_nt,static_pa,diff_pa,"
+       "a4y_mps2,a4z_mps2,g1_radps,g2_radps,g3_radps,ax_mps2,ay_mps2,az_mps2,mx_nt,my_nt,mz_nt,static_pa,"
+       "diff_pa,"
        "static_temp_c,air_temp_c,rh_pct,imu_temp_c,text\n";
   const int samples = (kPoses * 4 + 2) * 200;
   char row[512];
@@ -39,8 +41,8 @@ void WriteCalibrationRecordingCsv(const std::string& path) {
     const int pose = static_cast<int>(t / 4.0);
     double w[3] = {0, 0, 0};
     if (phase >= 3.0) w[pose % 3] = std::sin(M_PI * (phase - 3.0));  // the turn between two poses
-    std::snprintf(row, sizeof row, "%.6f,accel_array,0,0,-9.80665,0,0,-9.80665,0,0,-9.80665,0,0,-9.80665%s\n", t,
-                  std::string(16, ',').c_str());
+    std::snprintf(row, sizeof row, "%.6f,accel_array,0,0,-9.80665,0,0,-9.80665,0,0,-9.80665,0,0,-9.80665%s\n",
+                  t, std::string(16, ',').c_str());
     f << row;
     std::snprintf(row, sizeof row, "%.6f,gyro,%s%.9g,%.9g,%.9g%s\n", t, std::string(12, ',').c_str(),
                   w[0] + kBias[0], w[1] + kBias[1], w[2] + kBias[2], std::string(13, ',').c_str());
@@ -55,8 +57,9 @@ TEST(SimSettings, CalibrationSurvivesBetweenRuns) {
   ASSERT_EQ(tn::test::RunCommand(kTnav + " log convert '" + csv + "' '" + tnr + "'").exit_code, 0);
 
   // Run 1: calibrate on the replay; the fit starts by itself at 10 poses and stores record 1.
-  const tn::test::ToolResult cal = tn::test::RunCommand("printf 'SELF_CALIBRATE GYRO 10\\n' | " + kSim +
-                                                        " --settings '" + settings + "' --replay '" + tnr + "'");
+  const tn::test::ToolResult cal =
+      tn::test::RunCommand("printf 'SELF_CALIBRATE GYRO 10\\n' | " + kSim + " --settings '" + settings +
+                           "' --replay '" + tnr + "'");
   ASSERT_EQ(cal.exit_code, 0) << cal.err;
   ASSERT_NE(cal.out.find("verdict GOOD, stored (record 1)"), std::string::npos) << cal.out;
 
@@ -67,7 +70,8 @@ TEST(SimSettings, CalibrationSurvivesBetweenRuns) {
   EXPECT_NE(show.out.find("CAL record 1 valid_mask 16"), std::string::npos) << show.out;  // bit 4: gyro
   std::smatch m;
   const std::string out = show.out;
-  ASSERT_TRUE(std::regex_search(out, m, std::regex(R"(gyro calibrated poses (\d+)[^\n]*\n  bias (\S+) (\S+) (\S+))")))
+  ASSERT_TRUE(
+      std::regex_search(out, m, std::regex(R"(gyro calibrated poses (\d+)[^\n]*\n  bias (\S+) (\S+) (\S+))")))
       << out;
   EXPECT_EQ(m[1], "10");
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(std::stod(m[2 + i]), kBias[i], 2e-5) << i;
@@ -92,7 +96,8 @@ TEST(SimSettings, WrongSizedFileIsRefusedAndLeftUntouched) {
 TEST(SimInput, NulByteDoesNotSwallowTheLineEnd) {
   const tn::test::ToolResult r = tn::test::RunCommand("printf 'VER\\000SION\\nVERSION\\n' | " + kSim);
   ASSERT_EQ(r.exit_code, 0);
-  EXPECT_NE(r.out.find("ERROR invalid character 0x00 in line, discarded\r\ntetranav "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("ERROR invalid character 0x00 in line, discarded\r\ntetranav "), std::string::npos)
+      << r.out;
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
-// tnav faults' frame transforms (host_sim/synth_faults.hpp). The latitude shift is checked with the firmware's
-// own NMEA parser (checksum and field decoding) against the nautical-mile definition: 1852 m per arc-minute.
+// tnav faults' frame transforms (host_sim/synth_faults.hpp). The latitude shift is checked with the
+// firmware's own NMEA parser (checksum and field decoding) against the nautical-mile definition: 1852 m per
+// arc-minute.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,14 +12,15 @@
 
 namespace {
 
-using tn::host::FaultPlan;
-using tn::host::FaultWindow;
 using tn::drivers::recording::Frame;
 using tn::drivers::recording::FrameType;
+using tn::host::FaultPlan;
+using tn::host::FaultWindow;
 
 double ParsedLat(const std::string& s) {
   tn::drivers::nmea::Sentence out;
-  EXPECT_EQ(tn::drivers::nmea::ParseSentence(s.c_str(), s.size(), out), tn::drivers::nmea::ParseError::kOk) << s;
+  EXPECT_EQ(tn::drivers::nmea::ParseSentence(s.c_str(), s.size(), out), tn::drivers::nmea::ParseError::kOk)
+      << s;
   return out.type == tn::drivers::nmea::SentenceType::kGga ? out.gga.lat_deg : out.rmc.lat_deg;
 }
 
@@ -75,8 +77,8 @@ TEST(SynthFaults, BadWindowTextIsRejectedAndChangesNothing) {
   }
 }
 
-// The written latitude is always a latitude: a shift past a pole stops at it (flagged), minutes never print as
-// 60 (47 deg 59.999996' is 48 deg 00.00000', not "4760.00000" as %08.5f of the remainder gave), and a
+// The written latitude is always a latitude: a shift past a pole stops at it (flagged), minutes never print
+// as 60 (47 deg 59.999996' is 48 deg 00.00000', not "4760.00000" as %08.5f of the remainder gave), and a
 // non-finite or beyond-pole-to-pole shift is refused.
 TEST(SynthFaults, ShiftStopsAtThePoleAndWritesValidMinutes) {
   const std::string gga = "$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47";

@@ -1,11 +1,10 @@
 // The synthetic demo recording checked against outside references: GeographicLib's geodesic distance for the
-// path, the WGS84 Earth rate for the still gyros, GeographicLib's normal gravity for the still accelerometers,
-// and an independently computed NMEA checksum and coordinate parse.
+// path, the WGS84 Earth rate for the still gyros, GeographicLib's normal gravity for the still
+// accelerometers, and an independently computed NMEA checksum and coordinate parse.
 #include <gtest/gtest.h>
 
 #include <GeographicLib/Geodesic.hpp>
 #include <GeographicLib/NormalGravity.hpp>
-
 #include <cmath>
 #include <cstdlib>
 #include <string>
@@ -14,9 +13,9 @@
 
 namespace {
 
+using tn::drivers::recording::FrameType;
 using tn::host::SynthParams;
 using tn::host::SynthTruth;
-using tn::drivers::recording::FrameType;
 
 struct Generated {
   tn::host::Recording rec;
@@ -63,7 +62,8 @@ TEST(SynthRecording, StillSensorsSeeEarthRateAndNormalGravity) {
   int gyros = 0, arrays = 0;
   for (const auto& f : g.rec.frames) {
     if (f.type == FrameType::kGyro) {
-      const double w = std::sqrt(f.values[0] * f.values[0] + f.values[1] * f.values[1] + f.values[2] * f.values[2]);
+      const double w =
+          std::sqrt(f.values[0] * f.values[0] + f.values[1] * f.values[1] + f.values[2] * f.values[2]);
       EXPECT_NEAR(w, 7.292115e-5, 1e-9);
       // Level body: z is down, so the body z rate is -Omega sin(lat).
       EXPECT_NEAR(f.values[2], -7.292115e-5 * std::sin(lat), 1e-9);

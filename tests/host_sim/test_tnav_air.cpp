@@ -1,18 +1,20 @@
 // End-to-end: `tnav air` against published tables (see tests/math/test_air_data.cpp for the full citations).
-//  [ISEN]  Isentropic flow table, gamma 1.4, M vs p/p0 and T/T0: Matthews, "Aeronautical Engineer's Data Book",
+//  [ISEN]  Isentropic flow table, gamma 1.4, M vs p/p0 and T/T0: Matthews, "Aeronautical Engineer's Data
+//  Book",
 //          Appendix 4, Table A4.1 (same digits as NACA TN 1592 and textbook Table A.1).
 //  [US76]  U.S. Standard Atmosphere 1976 rows, tests/data/atmosphere/us1976_table.csv.
-//  [RP1046] ASI calibration table, knots vs mm H2O with NASA RP-1046 constants (p0 = 10350.8 mm H2O), K. Horton.
+//  [RP1046] ASI calibration table, knots vs mm H2O with NASA RP-1046 constants (p0 = 10350.8 mm H2O), K.
+//  Horton.
 // Must show: CAS and TAS within 0.1 kt, Mach within 0.001, pressure altitude within 0.5 m.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
 
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <sys/stat.h>
-#include <sys/wait.h>
 #include <vector>
 
 #include "tests/host_sim/tool_run.hpp"
@@ -67,8 +69,8 @@ constexpr IsenRow kIsen[] = {{0.50, 0.8430, 0.9524}, {0.56, 0.8082, 0.9410}, {0.
 TEST_F(TnavAir, JsonHasAllKeys) {
   const ToolRun r = RunTnav("--static-pa 101325 --diff-pa 1000 --oat-c 15 --json");
   ASSERT_EQ(r.status, 0) << r.out;
-  for (const char* k : {"pressure_alt_m", "baro_alt_m", "density_alt_m", "ias_mps", "cas_mps", "eas_mps", "tas_mps",
-                        "mach", "rho_kgpm3", "oat_c"}) {
+  for (const char* k : {"pressure_alt_m", "baro_alt_m", "density_alt_m", "ias_mps", "cas_mps", "eas_mps",
+                        "tas_mps", "mach", "rho_kgpm3", "oat_c"}) {
     EXPECT_FALSE(std::isnan(Field(r.out, k))) << k << " in " << r.out;
   }
   EXPECT_NE(r.out.find("\"warnings\": ["), std::string::npos);
@@ -87,11 +89,13 @@ TEST_F(TnavAir, SeaLevelCasTasMachMatchIsentropicTable) {
 }
 
 TEST_F(TnavAir, TasMachAndTatAt11kmMatchTables) {
-  // [US76] 11 km geopotential: 22632.0 Pa, -56.5 C, a = 295.069 m/s. OAT given as total temperature T / (T/T0).
+  // [US76] 11 km geopotential: 22632.0 Pa, -56.5 C, a = 295.069 m/s. OAT given as total temperature T /
+  // (T/T0).
   for (const IsenRow& row : kIsen) {
     const double qc = 22632.0 * (1.0 / row.p_over_p0 - 1.0);
     const double tat_c = 216.65 / row.t_over_t0 - 273.15;
-    const ToolRun r = RunTnav("--static-pa 22632 --diff-pa " + Num(qc) + " --oat-c " + Num(tat_c) + " --tat --json");
+    const ToolRun r =
+        RunTnav("--static-pa 22632 --diff-pa " + Num(qc) + " --oat-c " + Num(tat_c) + " --tat --json");
     ASSERT_EQ(r.status, 0) << r.out;
     EXPECT_NEAR(Field(r.out, "tas_mps") * kKtPerMps, row.mach * 295.069 * kKtPerMps, 0.1) << row.mach;
     EXPECT_NEAR(Field(r.out, "mach"), row.mach, 0.001);
@@ -178,7 +182,8 @@ TEST_F(TnavAir, BadInputGivesClearErrorAndNonZeroExit) {
 TEST_F(TnavAir, PositionErrorTableAndQnh) {
   // [RP1046] 50 kt row (41.5 mm H2O) as IAS; a flat +1.5 m/s position error gives CAS = IAS + 1.5 m/s.
   const double qc = 41.5 / 10350.8 * 101325.0;
-  const ToolRun r = RunTnav("--static-pa 101325 --diff-pa " + Num(qc) + " --oat-c 15 --pec 10:1.5,80:1.5 --json");
+  const ToolRun r =
+      RunTnav("--static-pa 101325 --diff-pa " + Num(qc) + " --oat-c 15 --pec 10:1.5,80:1.5 --json");
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NEAR(Field(r.out, "ias_mps") * kKtPerMps, 50.0, 0.1);
   EXPECT_NEAR(Field(r.out, "cas_mps") - Field(r.out, "ias_mps"), 1.5, 1e-4);

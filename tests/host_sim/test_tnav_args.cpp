@@ -45,7 +45,10 @@ TEST(ArgsLayer, OptionRules) {
   bool flag = false, x_given = false;
   std::vector<std::string> pos;
   auto make = [&](Parser& p) {
-    p.Number("--x", &x, -10, 10, &x_given).Number("--y", &y, 0, 1, nullptr, true).Flag("--f", &flag).Positional(&pos, 1);
+    p.Number("--x", &x, -10, 10, &x_given)
+        .Number("--y", &y, 0, 1, nullptr, true)
+        .Flag("--f", &flag)
+        .Positional(&pos, 1);
   };
   {
     Parser p("t");
@@ -60,14 +63,14 @@ TEST(ArgsLayer, OptionRules) {
   const std::vector<std::vector<std::string>> bad = {
       {"--x", "1", "--x", "2"},  // duplicate: an error, not "the last wins"
       {"--f", "--f"},
-      {"--x"},                  // missing value
+      {"--x"},  // missing value
       {"--x", "nan"},
       {"--x", "abc"},
       {"--x", "0x5"},
-      {"--x", "11"},            // out of range
-      {"--y", "0"},             // open lower bound
-      {"--z", "1"},             // unknown
-      {"a", "b"},               // too many positionals
+      {"--x", "11"},  // out of range
+      {"--y", "0"},   // open lower bound
+      {"--z", "1"},   // unknown
+      {"a", "b"},     // too many positionals
   };
   for (const auto& args : bad) {
     pos.clear();
@@ -112,14 +115,16 @@ TEST(ArgsLayer, ToolsFollowTheRules) {
   EXPECT_EQ(Exit(kSim + " --duration-s nan"), 2);
 }
 
-// The subcommands with their own option parsing (calibrate, calibrate array, ins, plot, panel, faults) follow the
-// same duplicate rule, checked once in tnav_main before any of them runs; plot's --out is meant to repeat.
+// The subcommands with their own option parsing (calibrate, calibrate array, ins, plot, panel, faults) follow
+// the same duplicate rule, checked once in tnav_main before any of them runs; plot's --out is meant to
+// repeat.
 TEST(ArgsLayer, AnOptionGivenTwiceIsAnErrorInEverySubcommand) {
-  for (const char* cmd : {"calibrate mag --input a.csv --input b.csv --field-nt 50000",
-                          "calibrate array --input a.csv --input b.csv",
-                          "ins --imu a.txt --imu b.txt --out x.nav", "ins score a.nav b.nav --json --json",
-                          "panel --replay a.tnr --replay b.tnr", "faults a.tnr b.tnr --gps-outage 1,2 --gps-outage 3,4",
-                          "plot replay a.csv --out a.png --size 640,480 --size 800,600"}) {
+  for (const char* cmd :
+       {"calibrate mag --input a.csv --input b.csv --field-nt 50000",
+        "calibrate array --input a.csv --input b.csv", "ins --imu a.txt --imu b.txt --out x.nav",
+        "ins score a.nav b.nav --json --json", "panel --replay a.tnr --replay b.tnr",
+        "faults a.tnr b.tnr --gps-outage 1,2 --gps-outage 3,4",
+        "plot replay a.csv --out a.png --size 640,480 --size 800,600"}) {
     const tn::test::ToolResult r = tn::test::RunCommand(kTnav + " " + cmd + " < /dev/null");
     EXPECT_EQ(r.exit_code, 2) << cmd;
     EXPECT_NE(r.err.find("given twice"), std::string::npos) << cmd << ": " << r.err;
@@ -145,8 +150,9 @@ TEST(ArgsLayer, LogConvertOfAHeaderFollowedByGarbageFails) {
   const std::size_t names_end = text.find('\n', text.find("t_s,sensor")) + 1;
   const std::string head = text.substr(0, names_end);
   const std::string bad = tn::test::TempPath("bad.csv"), out = tn::test::TempPath("bad.tnr");
-  for (const std::string& garbage : {std::string("#garbage\n#more\n"), std::string("\n\n\n"),
-                                     std::string("# x\n"), std::string("hello\n"), std::string("\x01\x02\n")}) {
+  for (const std::string& garbage :
+       {std::string("#garbage\n#more\n"), std::string("\n\n\n"), std::string("# x\n"), std::string("hello\n"),
+        std::string("\x01\x02\n")}) {
     std::ofstream(bad, std::ios::binary | std::ios::trunc) << head << garbage;
     const tn::test::ToolResult r = tn::test::RunCommand(kTnav + " log convert " + bad + " " + out);
     EXPECT_EQ(r.exit_code, 1) << "garbage '" << garbage << "': " << r.err;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -14,8 +15,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "../calib/imucal_session.hpp"
 #include "../calib/synth_session.hpp"
@@ -89,7 +88,8 @@ TEST_F(TnavCalibrate, SyntheticAccelSessionRecoversTruthWithin3StdErrors) {
   const Eigen::Matrix3d a = truth.A();
   for (int i = 0; i < 3; ++i) {
     EXPECT_LT(std::abs(bias[i] - truth.bias(i)), 3 * bias_se[i]) << i;
-    for (int j = 0; j < 3; ++j) EXPECT_LT(std::abs(matrix[3 * i + j] - a(i, j)), 3 * matrix_se[3 * i + j]) << i << j;
+    for (int j = 0; j < 3; ++j)
+      EXPECT_LT(std::abs(matrix[3 * i + j] - a(i, j)), 3 * matrix_se[3 * i + j]) << i << j;
   }
 }
 
@@ -97,8 +97,9 @@ TEST_F(TnavCalibrate, ImucalSixPosesAtLeastAsGoodAsTheShippedFerrarisCalibration
   std::ifstream in(TETRANAV_TEST_DATA_DIR "/calib/imucal/annotated_session.csv");
   ASSERT_TRUE(in);
   const std::map<std::string, Eigen::Vector3d> dirs = {
-      {"x_p", Eigen::Vector3d::UnitX()},  {"x_a", -Eigen::Vector3d::UnitX()}, {"y_p", Eigen::Vector3d::UnitY()},
-      {"y_a", -Eigen::Vector3d::UnitY()}, {"z_p", Eigen::Vector3d::UnitZ()},  {"z_a", -Eigen::Vector3d::UnitZ()}};
+      {"x_p", Eigen::Vector3d::UnitX()}, {"x_a", -Eigen::Vector3d::UnitX()},
+      {"y_p", Eigen::Vector3d::UnitY()}, {"y_a", -Eigen::Vector3d::UnitY()},
+      {"z_p", Eigen::Vector3d::UnitZ()}, {"z_a", -Eigen::Vector3d::UnitZ()}};
   std::vector<std::pair<std::string, Eigen::Vector3d>> samples;
   std::string line;
   std::getline(in, line);
@@ -138,7 +139,8 @@ TEST_F(TnavCalibrate, ImucalSixPosesAtLeastAsGoodAsTheShippedFerrarisCalibration
   std::ifstream rf(TETRANAV_TEST_DATA_DIR "/calib/imucal/reference_ferraris_calibration.json");
   std::stringstream rs;
   rs << rf.rdbuf();
-  const auto k = JsonNumbers(rs.str(), "K_a", 9), rr = JsonNumbers(rs.str(), "R_a", 9), bb = JsonNumbers(rs.str(), "b_a", 3);
+  const auto k = JsonNumbers(rs.str(), "K_a", 9), rr = JsonNumbers(rs.str(), "R_a", 9),
+             bb = JsonNumbers(rs.str(), "b_a", 3);
   ASSERT_EQ(k.size(), 9u);
   const Eigen::Matrix3d km = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(k.data());
   const Eigen::Matrix3d rm = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(rr.data());
@@ -165,14 +167,14 @@ void WriteImucalSixPoses(const std::string& path) {
   for (const auto& x : tn::calib::test::ReadImucalSession()) {
     if (!dirs.count(x.part)) continue;
     const Eigen::Vector3d& d = dirs.at(x.part);
-    o << x.part << "," << x.acc.x() << "," << x.acc.y() << "," << x.acc.z() << "," << d.x() << "," << d.y() << ","
-      << d.z() << "\n";
+    o << x.part << "," << x.acc.x() << "," << x.acc.y() << "," << x.acc.z() << "," << d.x() << "," << d.y()
+      << "," << d.z() << "\n";
   }
 }
 
 // The classic six-position calibration straight from imucal's six poses (one label each, with
-// the known direction; the six-pose method): 18 residuals for 12 unknowns is accepted, but with 6 spare degrees
-// of freedom it is not GOOD (the rule: GOOD needs at least 2 residuals per unknown).
+// the known direction; the six-pose method): 18 residuals for 12 unknowns is accepted, but with 6 spare
+// degrees of freedom it is not GOOD (the rule: GOOD needs at least 2 residuals per unknown).
 TEST_F(TnavCalibrate, ImucalClassicSixPosesAreAcceptedButNotGood) {
   const std::string path = TempPath("imucal6.csv");
   WriteImucalSixPoses(path);
@@ -180,7 +182,9 @@ TEST_F(TnavCalibrate, ImucalClassicSixPosesAreAcceptedButNotGood) {
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("\"poses\": 6}"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"parameters_determined\": 12"), std::string::npos);
-  EXPECT_NE(r.out.find("\"residuals\": 18, \"unknowns\": 12, \"good_needs_residuals\": 24"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"residuals\": 18, \"unknowns\": 12, \"good_needs_residuals\": 24"),
+            std::string::npos)
+      << r.out;
   EXPECT_NE(r.out.find("\"text\": \"usable with warnings\""), std::string::npos);
   EXPECT_NE(r.out.find("few spare degrees of freedom: 18 residuals for 12 unknowns (GOOD needs at least 24)"),
             std::string::npos);
@@ -192,8 +196,8 @@ TEST_F(TnavCalibrate, ImucalClassicSixPosesAreAcceptedButNotGood) {
   const auto b = JsonNumbers(r.out, "bias", 3), m = JsonNumbers(r.out, "matrix", 9);
   ASSERT_EQ(k.size(), 9u);
   for (int i = 0; i < 3; ++i) {
-    std::printf("imucal six poses: bias %d %.3f (Ferraris %.3f), scale %.7f (Ferraris %.7f)\n", i, b[i], bb[i],
-                m[4 * i], 1.0 / k[4 * i]);
+    std::printf("imucal six poses: bias %d %.3f (Ferraris %.3f), scale %.7f (Ferraris %.7f)\n", i, b[i],
+                bb[i], m[4 * i], 1.0 / k[4 * i]);
     EXPECT_NEAR(b[i], bb[i], 10.0) << i;
     EXPECT_NEAR(m[4 * i], 1.0 / k[4 * i], 0.005 / k[4 * i]) << i;
   }
@@ -314,8 +318,8 @@ TEST_F(TnavCalibrate, GyroTurntableCsv) {
         Eigen::Vector3d u = Eigen::Vector3d::Zero();
         u(ax) = 1;
         const Eigen::Vector3d raw = truth.Raw(rate * u, 25);
-        o << "g" << k << "," << raw.x() + 0.01 * (k % 3) << "," << raw.y() - 0.01 * (k % 2) << "," << raw.z() << ","
-          << rate << "," << u.x() << "," << u.y() << "," << u.z() << "\n";
+        o << "g" << k << "," << raw.x() + 0.01 * (k % 3) << "," << raw.y() - 0.01 * (k % 2) << "," << raw.z()
+          << "," << rate << "," << u.x() << "," << u.y() << "," << u.z() << "\n";
         ++k;
       }
     }
@@ -328,12 +332,12 @@ TEST_F(TnavCalibrate, GyroTurntableCsv) {
   EXPECT_NE(r.out.find("\"unit\": \"rad/s\""), std::string::npos);
 }
 
-// Still poses alone (rate_radps 0, no axis columns): the bias, the per-axis mean of the poses, within 3 of its
-// standard errors of the generated truth; the matrix is reported as not estimated. With rotation segments as
-// well the full fit runs (GyroTurntableCsv).
+// Still poses alone (rate_radps 0, no axis columns): the bias, the per-axis mean of the poses, within 3 of
+// its standard errors of the generated truth; the matrix is reported as not estimated. With rotation segments
+// as well the full fit runs (GyroTurntableCsv).
 TEST_F(TnavCalibrate, GyroStillPosesGiveTheBiasAlone) {
   const Eigen::Vector3d bias(0.021, -0.0134, 0.0068);  // rad/s
-  const double sigma = 0.004;                           // rad/s per sample per axis
+  const double sigma = 0.004;                          // rad/s per sample per axis
   std::mt19937 rng(23);
   std::normal_distribution<double> nd(0.0, sigma);
   const std::string path = TempPath("gyro_still.csv");
@@ -343,7 +347,8 @@ TEST_F(TnavCalibrate, GyroStillPosesGiveTheBiasAlone) {
     o << "pose,x,y,z,rate_radps\n";
     for (int k = 0; k < 10; ++k)
       for (int s = 0; s < 150; ++s)
-        o << "p" << k << "," << bias.x() + nd(rng) << "," << bias.y() + nd(rng) << "," << bias.z() + nd(rng) << ",0\n";
+        o << "p" << k << "," << bias.x() + nd(rng) << "," << bias.y() + nd(rng) << "," << bias.z() + nd(rng)
+          << ",0\n";
   }
   const RunResult r = RunTnav("gyro --input " + path + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.out;
@@ -380,7 +385,8 @@ std::string SphereRows(int n, bool coplanar) {
     const double zc = coplanar ? 0.0 : 1.0 - (2.0 * i + 1.0) / n;
     const double rr = std::sqrt(1 - zc * zc), a = 2.399963 * i;
     char b[128];
-    std::snprintf(b, sizeof b, "%.3f,%.3f,%.3f\n", 100 + 1000 * rr * std::cos(a), 1000 * rr * std::sin(a), 1000 * zc);
+    std::snprintf(b, sizeof b, "%.3f,%.3f,%.3f\n", 100 + 1000 * rr * std::cos(a), 1000 * rr * std::sin(a),
+                  1000 * zc);
     s += b;
   }
   return s;
@@ -397,10 +403,12 @@ TEST_F(TnavCalibrate, BadFilesGiveClearErrorsAndNonZeroExit) {
   const std::vector<Case> cases = {
       {"nocol.csv", "x,y\n1,2\n", "accel", 1, "missing column 'z'"},
       {"nan.csv", "x,y,z\n" + SphereRows(20, false) + "1,nan,3\n", "accel", 1, "not a finite number"},
-      {"few.csv", "x,y,z\n" + SphereRows(8, false), "accel", 1, "only 8 poses: too few poses (the residuals must outnumber the unknowns)"},
+      {"few.csv", "x,y,z\n" + SphereRows(8, false), "accel", 1,
+       "only 8 poses: too few poses (the residuals must outnumber the unknowns)"},
       // A duplicate header column is named as such (before: "one plane", the two x columns
       // read the same cells); a lone ref_x is an error (before: silently ignored).
-      {"dup.csv", "x,y,x\n" + SphereRows(20, false), "accel", 1, "duplicate column 'x' in the header (columns 1 and 3)"},
+      {"dup.csv", "x,y,x\n" + SphereRows(20, false), "accel", 1,
+       "duplicate column 'x' in the header (columns 1 and 3)"},
       {"lone_ref.csv", "x,y,z,ref_x\n1,2,3,1\n", "accel", 1, "columns ref_x,ref_y,ref_z go together"},
       {"empty_name.csv", "x,y,z,\n1,2,3,4\n", "accel", 1, "header column 4 has no name"},
       {"plane.csv", "x,y,z\n" + SphereRows(40, true), "accel", 1, "one plane"},

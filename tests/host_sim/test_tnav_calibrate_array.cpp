@@ -1,12 +1,14 @@
 // End-to-end test of `tnav calibrate array`: a synthetic array session
 // written here from an independent forward model (rigid-body specific force f_i = a_o + alpha x r_i +
 // omega x (omega x r_i) at the TRUE sensor positions, nominal cube + up to 0.5 mm errors, seen through each
-// sensor's 1 degree misalignment, scale/cross-axis errors and bias, 5 mg white noise per sample), calibrated by the
-// tool from still poses and uniform rotations at known rates; the tool's JSON (per-sensor models and P) then
-// decodes fresh motions with the library decoder within noise. Bad files give a clear error and a non-zero exit.
+// sensor's 1 degree misalignment, scale/cross-axis errors and bias, 5 mg white noise per sample), calibrated
+// by the tool from still poses and uniform rotations at known rates; the tool's JSON (per-sensor models and
+// P) then decodes fresh motions with the library decoder within noise. Bad files give a clear error and a
+// non-zero exit.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <Eigen/Dense>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -15,8 +17,6 @@
 #include <random>
 #include <string>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "math/accel_array.hpp"
 #include "tests/host_sim/tool_run.hpp"
@@ -69,8 +69,8 @@ Truth MakeTruth() {
   return t;
 }
 
-std::array<Eigen::Vector3d, kN> BodyForces(const Truth& t, const Eigen::Vector3d& a_o, const Eigen::Vector3d& alpha,
-                                           const Eigen::Vector3d& w) {
+std::array<Eigen::Vector3d, kN> BodyForces(const Truth& t, const Eigen::Vector3d& a_o,
+                                           const Eigen::Vector3d& alpha, const Eigen::Vector3d& w) {
   std::array<Eigen::Vector3d, kN> f;
   for (int i = 0; i < kN; ++i) f[i] = a_o + alpha.cross(t.r_true_m[i]) + w.cross(w.cross(t.r_true_m[i]));
   return f;
@@ -84,12 +84,12 @@ class TnavCalibrateArray : public testing::Test {
   }
 };
 
-// Writes the session: 26 still poses (faces, edges and corners of a cube: the direction of the specific force,
-// "up", in body axes; ref_x..z given for the 6 face poses as from a vise), 60 samples each, then turntable
-// rotations (axis vertical, so gravity lies along the axis) about +-x, +-y, +-z and four diagonals at 3 and 6
-// rad/s, 100 samples each.
-// With `mount` (C_array_from_sensor per sensor) each sensor is physically turned: it reads C^T of what the aligned
-// sensor would, noise and errors included (the same random stream, so the two sessions differ by the turn only).
+// Writes the session: 26 still poses (faces, edges and corners of a cube: the direction of the specific
+// force, "up", in body axes; ref_x..z given for the 6 face poses as from a vise), 60 samples each, then
+// turntable rotations (axis vertical, so gravity lies along the axis) about +-x, +-y, +-z and four diagonals
+// at 3 and 6 rad/s, 100 samples each. With `mount` (C_array_from_sensor per sensor) each sensor is physically
+// turned: it reads C^T of what the aligned sensor would, noise and errors included (the same random stream,
+// so the two sessions differ by the turn only).
 void WriteSession(const Truth& t, const std::string& path, std::mt19937* rng,
                   const std::array<Eigen::Matrix3d, kN>* mount = nullptr) {
   std::normal_distribution<double> nd(0.0, kNoise);
@@ -99,8 +99,8 @@ void WriteSession(const Truth& t, const std::string& path, std::mt19937* rng,
   o << "\n";
   o.precision(10);
   double time_s = 0.0;
-  auto emit = [&](const std::string& label, double rate, const Eigen::Vector3d& axis, const Eigen::Vector3d* ref,
-                  const std::array<Eigen::Vector3d, kN>& f, int samples) {
+  auto emit = [&](const std::string& label, double rate, const Eigen::Vector3d& axis,
+                  const Eigen::Vector3d* ref, const std::array<Eigen::Vector3d, kN>& f, int samples) {
     for (int s = 0; s < samples; ++s) {
       o << time_s << "," << label << "," << rate << "," << axis.x() << "," << axis.y() << "," << axis.z();
       if (ref != nullptr) {
@@ -125,17 +125,22 @@ void WriteSession(const Truth& t, const std::string& path, std::mt19937* rng,
         if (x == 0 && y == 0 && z == 0) continue;
         const Eigen::Vector3d up = Eigen::Vector3d(x, y, z).normalized();
         const bool face = std::abs(x) + std::abs(y) + std::abs(z) == 1;
-        const std::array<Eigen::Vector3d, kN> f = BodyForces(t, kG * up, Eigen::Vector3d::Zero(),
-                                                             Eigen::Vector3d::Zero());
+        const std::array<Eigen::Vector3d, kN> f =
+            BodyForces(t, kG * up, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
         emit("still" + std::to_string(k++), 0.0, Eigen::Vector3d::UnitZ(), face ? &up : nullptr, f, 60);
       }
     }
   }
-  const std::vector<Eigen::Vector3d> axes = {
-      Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), -Eigen::Vector3d::UnitY(),
-      Eigen::Vector3d::UnitZ(), -Eigen::Vector3d::UnitZ(), Eigen::Vector3d(1, 1, 1).normalized(),
-      Eigen::Vector3d(1, -1, 1).normalized(), Eigen::Vector3d(-1, 1, 1).normalized(),
-      Eigen::Vector3d(1, 1, -1).normalized()};
+  const std::vector<Eigen::Vector3d> axes = {Eigen::Vector3d::UnitX(),
+                                             -Eigen::Vector3d::UnitX(),
+                                             Eigen::Vector3d::UnitY(),
+                                             -Eigen::Vector3d::UnitY(),
+                                             Eigen::Vector3d::UnitZ(),
+                                             -Eigen::Vector3d::UnitZ(),
+                                             Eigen::Vector3d(1, 1, 1).normalized(),
+                                             Eigen::Vector3d(1, -1, 1).normalized(),
+                                             Eigen::Vector3d(-1, 1, 1).normalized(),
+                                             Eigen::Vector3d(1, 1, -1).normalized()};
   k = 0;
   for (const auto& ax : axes) {
     for (double rate : {3.0, -6.0}) {
@@ -171,7 +176,8 @@ TEST_F(TnavCalibrateArray, CalibratedArrayDecodesFreshMotionsWithinNoise) {
     const auto pd = JsonNumbers(r.out, "parameters_determined", 1, &pos);
     ASSERT_EQ(pd.size(), 1u);
     EXPECT_EQ(pd[0], 12.0) << "sensor " << i + 1;
-    // 5 mg noise averaged over 26 x 60 samples: a few 0.1 mg; 1 mg (0.0098 m/s^2) and 1e-3 are generous bounds.
+    // 5 mg noise averaged over 26 x 60 samples: a few 0.1 mg; 1 mg (0.0098 m/s^2) and 1e-3 are generous
+    // bounds.
     EXPECT_LT((b[i] - t.bias_raw[i]).norm(), 0.01) << "sensor " << i + 1;
     EXPECT_LT((m[i] * t.t_raw_from_body[i] - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-3)
         << "sensor " << i + 1;
@@ -226,10 +232,11 @@ TEST_F(TnavCalibrateArray, CalibratedArrayDecodesFreshMotionsWithinNoise) {
     e_ideal_a += (mi->a_c_mps2 - a_c_true).squaredNorm();
   }
   auto rms = [&](double s) { return std::sqrt(s / n_fresh); };
-  std::printf("tool-calibrated array: alpha RMS %.4f (noise-only %.4f, nominal P %.4f) rad/s^2, |omega| RMS %.4f "
-              "(noise-only %.4f) rad/s, a_c RMS %.5f (noise-only %.5f) m/s^2\n",
-              rms(e_cal_alpha), rms(e_ideal_alpha), rms(e_nom_alpha), rms(e_cal_w), rms(e_ideal_w), rms(e_cal_a),
-              rms(e_ideal_a));
+  std::printf(
+      "tool-calibrated array: alpha RMS %.4f (noise-only %.4f, nominal P %.4f) rad/s^2, |omega| RMS %.4f "
+      "(noise-only %.4f) rad/s, a_c RMS %.5f (noise-only %.5f) m/s^2\n",
+      rms(e_cal_alpha), rms(e_ideal_alpha), rms(e_nom_alpha), rms(e_cal_w), rms(e_ideal_w), rms(e_cal_a),
+      rms(e_ideal_a));
   EXPECT_LT(rms(e_cal_alpha), 1.2 * rms(e_ideal_alpha));
   EXPECT_LT(rms(e_cal_w), 1.2 * rms(e_ideal_w));
   EXPECT_LT(rms(e_cal_a), 1.2 * rms(e_ideal_a) + 0.5 * kMg);
@@ -242,8 +249,9 @@ void WriteFile(const std::string& path, const std::string& text) {
   o << text;
 }
 
-// Still poses only, with an all-zero rate_radps column and no axis columns: each sensor's model from the still
-// poses (its bias within 3 standard errors of the generated truth) and the nominal P, said to be not estimated.
+// Still poses only, with an all-zero rate_radps column and no axis columns: each sensor's model from the
+// still poses (its bias within 3 standard errors of the generated truth) and the nominal P, said to be not
+// estimated.
 TEST_F(TnavCalibrateArray, StillOnlySessionCalibratesTheSensorsAndKeepsTheNominalP) {
   const Truth t = MakeTruth();
   std::mt19937 rng(7);
@@ -309,8 +317,9 @@ TEST_F(TnavCalibrateArray, BadInputGivesClearErrorAndNonZeroExit) {
   WriteSession(t, good, &rng);
 
   // Only 3 sensors in the header.
-  WriteFile(TempPath("three.csv"), "t_s,a1x_mps2,a1y_mps2,a1z_mps2,a2x_mps2,a2y_mps2,a2z_mps2,a3x_mps2,a3y_mps2,"
-                                   "a3z_mps2\n0,1,2,3,4,5,6,7,8,9\n");
+  WriteFile(TempPath("three.csv"),
+            "t_s,a1x_mps2,a1y_mps2,a1z_mps2,a2x_mps2,a2y_mps2,a2z_mps2,a3x_mps2,a3y_mps2,"
+            "a3z_mps2\n0,1,2,3,4,5,6,7,8,9\n");
   RunResult r = RunTnav("array --input " + TempPath("three.csv"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("tnav calibrate: error: header needs"), std::string::npos) << r.err;
@@ -352,8 +361,8 @@ TEST_F(TnavCalibrateArray, BadInputGivesClearErrorAndNonZeroExit) {
     while (std::getline(in, line)) {
       const bool rot = line.find(",rot") != std::string::npos;
       const bool keep = !rot || line.find(",rot0,") != std::string::npos ||
-                        line.find(",rot1,") != std::string::npos || line.find(",rot2,") != std::string::npos ||
-                        line.find(",rot3,") != std::string::npos;
+                        line.find(",rot1,") != std::string::npos ||
+                        line.find(",rot2,") != std::string::npos || line.find(",rot3,") != std::string::npos;
       // rot0..rot3 are about +-x only.
       if (keep) o << line << "\n";
     }
@@ -413,7 +422,8 @@ TEST_F(TnavCalibrateArray, PositionsFileGivesTheSameCalibrationAsTheCube) {
   std::mt19937 rng(11);
   const std::string path = TempPath("session_pos.csv");
   WriteSession(t, path, &rng);
-  WriteFile(TempPath("pos.csv"), "x_m,y_m,z_m\n-0.05,-0.05,0.05\n0.05,0.05,0.05\n0.05,-0.05,-0.05\n-0.05,0.05,-0.05\n");
+  WriteFile(TempPath("pos.csv"),
+            "x_m,y_m,z_m\n-0.05,-0.05,0.05\n0.05,0.05,0.05\n0.05,-0.05,-0.05\n-0.05,0.05,-0.05\n");
   const RunResult a = RunTnav("array --input " + path + " --json");
   const RunResult b = RunTnav("array --input " + path + " --positions " + TempPath("pos.csv") + " --json");
   ASSERT_EQ(a.exit_code, 0) << a.err;
@@ -432,8 +442,8 @@ TEST_F(TnavCalibrateArray, PositionsFileGivesTheSameCalibrationAsTheCube) {
 }
 
 // GIVEN the same assembly with sensors 2 and 4 mounted upside down (half turns about x and about y) WHEN its
-// session is calibrated with a description carrying those rotations THEN P and the rotation residuals equal the
-// aligned session's, and each reported model maps the turned sensor's raw axes: matrix = M_aligned C,
+// session is calibrated with a description carrying those rotations THEN P and the rotation residuals equal
+// the aligned session's, and each reported model maps the turned sensor's raw axes: matrix = M_aligned C,
 // bias = C^T b_aligned (so Apply gives the same body-frame reading).
 TEST_F(TnavCalibrateArray, RotatedSensorsWithTheirDescriptionCalibrateAsAligned) {
   const Truth t = MakeTruth();
@@ -448,8 +458,8 @@ TEST_F(TnavCalibrateArray, RotatedSensorsWithTheirDescriptionCalibrateAsAligned)
             "x_m,y_m,z_m,roll_deg,pitch_deg,yaw_deg\n-0.05,-0.05,0.05,0,0,0\n0.05,0.05,0.05,180,0,0\n"
             "0.05,-0.05,-0.05,0,0,0\n-0.05,0.05,-0.05,0,180,0\n");
   const RunResult a = RunTnav("array --input " + TempPath("aligned.csv") + " --json");
-  const RunResult b = RunTnav("array --input " + TempPath("turned.csv") + " --positions " + TempPath("turned_pos.csv") +
-                              " --json");
+  const RunResult b = RunTnav("array --input " + TempPath("turned.csv") + " --positions " +
+                              TempPath("turned_pos.csv") + " --json");
   ASSERT_EQ(a.exit_code, 0) << a.err;
   ASSERT_EQ(b.exit_code, 0) << b.err;
   for (const char* key : {"P", "rotation_residual_rms_radps2"}) {
@@ -476,7 +486,9 @@ TEST_F(TnavCalibrateArray, RotatedSensorsWithTheirDescriptionCalibrateAsAligned)
     EXPECT_LT((bias_b - mount[i].transpose() * bias_a).norm(), 1e-7) << i;
     EXPECT_LT((mat_b - mat_a * mount[i]).norm(), 1e-7) << i;
     // And against the truth: the aligned model inverts t_raw_from_body to within the noise (1%).
-    EXPECT_LT((mat_b * mount[i].transpose() * t.t_raw_from_body[i] - Eigen::Matrix3d::Identity()).norm(), 0.01) << i;
+    EXPECT_LT((mat_b * mount[i].transpose() * t.t_raw_from_body[i] - Eigen::Matrix3d::Identity()).norm(),
+              0.01)
+        << i;
   }
 }
 

@@ -5,14 +5,13 @@
 // tests/calib/synth_session.hpp (known hard and soft iron, white noise of known sigma).
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "../calib/synth_session.hpp"
 #include "tests/host_sim/tool_run.hpp"
@@ -48,7 +47,8 @@ Model FromJson(const std::string& out) {
 // Magneto (Merayo / Li & Griffiths 2004, as Magneto 1.2 publishes it): general quadric
 // a x^2 + b y^2 + c z^2 + 2f yz + 2g xz + 2h xy + 2p x + 2q y + 2r z + d = 0 under the ellipsoid constraint
 // 4J - I^2 = 1 (k = 4) by the generalised eigenproblem; then centre b = -M^-1 [p q r] and
-// A^-1 = F / sqrt([p q r] M^-1 [p q r]^T - d) sqrt(M) (the symmetric square root), calibrated = A^-1 (raw - b).
+// A^-1 = F / sqrt([p q r] M^-1 [p q r]^T - d) sqrt(M) (the symmetric square root), calibrated = A^-1 (raw -
+// b).
 Model Magneto(const std::vector<Eigen::Vector3d>& raw, double field) {
   Eigen::MatrixXd d(10, static_cast<Eigen::Index>(raw.size()));
   for (std::size_t i = 0; i < raw.size(); ++i) {
@@ -146,8 +146,8 @@ TEST(TnavCalibrateMag, SharedSampleIsUsableAtItsNoiseFloorAndNoWorseThanMagneto)
   const Model ours = FromJson(r.out);
   const Model mag = Magneto(raw, kF_nt);
   const double e_ours = RelRms(ours, raw, kF_nt), e_mag = RelRms(mag, raw, kF_nt);
-  std::printf("mag_out.txt: calibrated |B| relative RMS tnav %.5f, Magneto %.5f; noise %.0f nT, ratio %.2f\n", e_ours,
-              e_mag, noise, ratio);
+  std::printf("mag_out.txt: calibrated |B| relative RMS tnav %.5f, Magneto %.5f; noise %.0f nT, ratio %.2f\n",
+              e_ours, e_mag, noise, ratio);
   EXPECT_LE(e_ours, e_mag);
   // The figure for this file: about 2.1%.
   EXPECT_LT(e_ours, 0.022);
@@ -181,12 +181,14 @@ TEST(TnavCalibrateMag, FiveThousandSampleCaptureRecoversTheTruthSingleAndBinned)
     for (int i = 0; i < 3; ++i) {
       EXPECT_LT(std::abs(ours.b(i) - truth.bias(i)), 3 * b_se.at(static_cast<std::size_t>(i))) << extra << i;
       for (int j = i; j < 3; ++j)
-        EXPECT_LT(std::abs(ours.a(i, j) - u(i, j)), 3 * m_se.at(static_cast<std::size_t>(3 * i + j))) << extra << i << j;
+        EXPECT_LT(std::abs(ours.a(i, j) - u(i, j)), 3 * m_se.at(static_cast<std::size_t>(3 * i + j)))
+            << extra << i << j;
     }
     const double e_ours = RelRms(ours, raw, kF_nt), e_mag = RelRms(mag, raw, kF_nt);
-    std::printf("capture 5000%s: |B| relative RMS tnav %.6f, Magneto %.6f (noise %.4f of F)\n", extra, e_ours, e_mag,
-                sigma / kF_nt);
-    EXPECT_LE(e_ours, e_mag * 1.001) << extra;  // binned: within 0.1% of Magneto's figure on all 5,000 samples
+    std::printf("capture 5000%s: |B| relative RMS tnav %.6f, Magneto %.6f (noise %.4f of F)\n", extra, e_ours,
+                e_mag, sigma / kF_nt);
+    EXPECT_LE(e_ours, e_mag * 1.001)
+        << extra;  // binned: within 0.1% of Magneto's figure on all 5,000 samples
     if (std::string(extra).empty()) {
       EXPECT_LE(e_ours, e_mag);
     }
@@ -201,14 +203,16 @@ TEST(TnavCalibrateMag, NoWorseThanMagnetoAtEveryNoiseLevel) {
     const std::string path = WriteCsv("noise.csv", raw);
     const tn::test::ToolResult r = Calibrate("--input " + path + " --field-nt 50000 --json");
     ASSERT_EQ(r.exit_code, 0) << rel << r.out << r.err;
-    const double e_ours = RelRms(FromJson(r.out), raw, kF_nt), e_mag = RelRms(Magneto(raw, kF_nt), raw, kF_nt);
+    const double e_ours = RelRms(FromJson(r.out), raw, kF_nt),
+                 e_mag = RelRms(Magneto(raw, kF_nt), raw, kF_nt);
     std::printf("capture 2000 at %.3f noise: |B| relative RMS tnav %.6f, Magneto %.6f\n", rel, e_ours, e_mag);
     EXPECT_LE(e_ours, e_mag) << rel;
   }
 }
 
-// A magnet passing by (a 15,000 nT bump over 10% of the capture, 30% of the field: a small magnet ~10 cm away) at 0.5% noise: refused with
-// the reason; the same capture without the magnet is usable. With the datasheet noise given it is refused too.
+// A magnet passing by (a 15,000 nT bump over 10% of the capture, 30% of the field: a small magnet ~10 cm
+// away) at 0.5% noise: refused with the reason; the same capture without the magnet is usable. With the
+// datasheet noise given it is refused too.
 TEST(TnavCalibrateMag, MagnetPassingByIsRefusedWithTheReason) {
   const std::string quiet = WriteCsv("quiet.csv", Capture(3000, 250.0, 9));
   const std::string magnet = WriteCsv("magnet.csv", Capture(3000, 250.0, 9, 15000.0));
@@ -216,7 +220,8 @@ TEST(TnavCalibrateMag, MagnetPassingByIsRefusedWithTheReason) {
   EXPECT_EQ(ok.exit_code, 0) << ok.out;
   EXPECT_NE(ok.out.find("verdict           good"), std::string::npos) << ok.out;
   for (const char* extra : {"", " --noise-nt 250", " --max-poses 200"}) {
-    const tn::test::ToolResult bad = Calibrate("--input " + magnet + " --field-nt 50000" + std::string(extra));
+    const tn::test::ToolResult bad =
+        Calibrate("--input " + magnet + " --field-nt 50000" + std::string(extra));
     EXPECT_EQ(bad.exit_code, 1) << extra << bad.out;
     EXPECT_NE(bad.out.find("verdict           unusable"), std::string::npos) << extra << bad.out;
     EXPECT_NE(bad.out.find("residual far above the sensor noise"), std::string::npos) << extra << bad.out;
@@ -226,8 +231,8 @@ TEST(TnavCalibrateMag, MagnetPassingByIsRefusedWithTheReason) {
 
 TEST(TnavCalibrateMag, BadOptions) {
   const std::string path = TETRANAV_TEST_DATA_DIR "/calib/mag/mag_out.txt";
-  for (const char* a : {"--max-poses 10", "--max-poses 300", "--max-poses 30.5", "--noise-nt -1", "--noise-nt nan",
-                        "--noise-mps2 0.01", "--noise-nt 5 --noise-nt 6"}) {
+  for (const char* a : {"--max-poses 10", "--max-poses 300", "--max-poses 30.5", "--noise-nt -1",
+                        "--noise-nt nan", "--noise-mps2 0.01", "--noise-nt 5 --noise-nt 6"}) {
     const tn::test::ToolResult r = Calibrate("--input " + path + " --field-nt 50000 " + a);
     EXPECT_EQ(r.exit_code, 2) << a << r.out;
     EXPECT_NE(r.err.find("tnav calibrate: error: "), std::string::npos) << a;

@@ -1,14 +1,15 @@
 // End-to-end test of `tnav calibrate mag --lat-deg L --lon-deg L [--alt-m H] --year Y`: the reference field
 // strength comes from the WMM2025 model at the given position and date instead of a user-typed --field-nt.
-// Oracle: the official NOAA WMM2025 test table (tests/data/wmm/WMM2025_TEST_VALUES.txt, field 11 = F). The test
-// writes a synthetic magnetometer session from a field vector of exactly that magnitude, rotated through many
-// orientations and distorted by a hard-iron offset, a soft-iron matrix and white noise (forward model written
-// here), runs the tool, and checks that the calibrated magnitudes |M (raw - b)| match the table F within the
-// noise, that the hard-iron offset is recovered, and that the JSON reports the WMM reference it used.
-// Bad positions and dates must give a clear error (exit 2) and no fit.
+// Oracle: the official NOAA WMM2025 test table (tests/data/wmm/WMM2025_TEST_VALUES.txt, field 11 = F). The
+// test writes a synthetic magnetometer session from a field vector of exactly that magnitude, rotated through
+// many orientations and distorted by a hard-iron offset, a soft-iron matrix and white noise (forward model
+// written here), runs the tool, and checks that the calibrated magnitudes |M (raw - b)| match the table F
+// within the noise, that the hard-iron offset is recovered, and that the JSON reports the WMM reference it
+// used. Bad positions and dates must give a clear error (exit 2) and no fit.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -17,8 +18,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "tests/host_sim/tool_run.hpp"
 #include "tests/json_numbers.hpp"
@@ -57,8 +56,9 @@ std::vector<TableRow> ReadWmmTable() {
 Eigen::Matrix3d RandomRotation(std::mt19937& rng) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const double u1 = u(rng), u2 = u(rng), u3 = u(rng);
-  const Eigen::Quaterniond q(std::sqrt(u1) * std::cos(2 * M_PI * u3), std::sqrt(1 - u1) * std::sin(2 * M_PI * u2),
-                             std::sqrt(1 - u1) * std::cos(2 * M_PI * u2), std::sqrt(u1) * std::sin(2 * M_PI * u3));
+  const Eigen::Quaterniond q(
+      std::sqrt(u1) * std::cos(2 * M_PI * u3), std::sqrt(1 - u1) * std::sin(2 * M_PI * u2),
+      std::sqrt(1 - u1) * std::cos(2 * M_PI * u2), std::sqrt(u1) * std::sin(2 * M_PI * u3));
   return q.normalized().toRotationMatrix();
 }
 
@@ -73,7 +73,7 @@ Distortion MakeDistortion() {
   // ~1.09 counts/uT-ish gain (HMC5883L at 1.3 Ga: 1090 LSB/G = 0.109 LSB/nT), axis gains differing by a few
   // per cent, and symmetric soft-iron coupling.
   d.raw_from_nt << 0.1090, 0.0040, -0.0025,  //
-      0.0040, 0.1035, 0.0030,               //
+      0.0040, 0.1035, 0.0030,                //
       -0.0025, 0.0030, 0.1150;
   d.bias_raw = Eigen::Vector3d(35.0, -60.0, 22.0);
   return d;
@@ -90,7 +90,8 @@ void WriteSession(const std::string& path, const Eigen::Vector3d& field_ned_nt, 
     const Eigen::Matrix3d r_body_from_ned = RandomRotation(rng);
     const Eigen::Vector3d m_body = r_body_from_ned * field_ned_nt;
     for (int s = 0; s < samples; ++s) {
-      const Eigen::Vector3d raw = d.raw_from_nt * m_body + d.bias_raw + Eigen::Vector3d(nd(rng), nd(rng), nd(rng));
+      const Eigen::Vector3d raw =
+          d.raw_from_nt * m_body + d.bias_raw + Eigen::Vector3d(nd(rng), nd(rng), nd(rng));
       char line[160];
       std::snprintf(line, sizeof line, "p%d,%.3f,%.3f,%.3f\n", k, raw.x(), raw.y(), raw.z());
       o << line;
@@ -123,7 +124,8 @@ TEST_F(TnavCalibrateWmm, CalibratedMagnitudesMatchOfficialWmmFieldStrength) {
     WriteSession(path, field_ned_nt, d, noise_raw, 40, 20, 100u + static_cast<unsigned>(idx));
 
     char args[512];
-    std::snprintf(args, sizeof args, "mag --input %s --lat-deg %.6f --lon-deg %.6f --alt-m %.1f --year %.6f --json",
+    std::snprintf(args, sizeof args,
+                  "mag --input %s --lat-deg %.6f --lon-deg %.6f --alt-m %.1f --year %.6f --json",
                   path.c_str(), t.lat_deg, t.lon_deg, t.alt_km * 1000.0, t.year);
     const RunResult r = RunTnav(args);
     ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
@@ -149,12 +151,13 @@ TEST_F(TnavCalibrateWmm, CalibratedMagnitudesMatchOfficialWmmFieldStrength) {
     const Eigen::Vector3d bias(b[0], b[1], b[2]);
     Eigen::Matrix3d mat;
     mat << m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8];
-    // Hard iron: the pose means average 20 samples of 0.5 counts noise; 40 poses fix the centre to ~0.1 count.
+    // Hard iron: the pose means average 20 samples of 0.5 counts noise; 40 poses fix the centre to ~0.1
+    // count.
     EXPECT_LT((bias - d.bias_raw).norm(), 1.0) << "bias " << bias.transpose();
 
     // Fresh orientations (not the fitted ones): calibrated magnitude vs the table F. Per-sample noise is
-    // ~4.6 nT per axis, so the noise-free magnitude error must stay well below that: allow 0.1 % of F (~40 nT)
-    // per point and 0.02 % (~8 nT) on the mean.
+    // ~4.6 nT per axis, so the noise-free magnitude error must stay well below that: allow 0.1 % of F (~40
+    // nT) per point and 0.02 % (~8 nT) on the mean.
     std::mt19937 rng(999u + static_cast<unsigned>(idx));
     double sum_err = 0.0;
     const int n_check = 200;
@@ -165,7 +168,6 @@ TEST_F(TnavCalibrateWmm, CalibratedMagnitudesMatchOfficialWmmFieldStrength) {
       sum_err += f_cal - t.f_nt;
     }
     EXPECT_LT(std::abs(sum_err / n_check), 2e-4 * t.f_nt);
-
   }
 }
 
@@ -176,8 +178,8 @@ TEST_F(TnavCalibrateWmm, DefaultAltitudeIsSeaLevel) {
   const std::string path = TempPath("session_alt.csv");
   WriteSession(path, Eigen::Vector3d(t.x_nt, t.y_nt, t.z_nt), MakeDistortion(), 0.5, 30, 10, 7u);
   char args[512];
-  std::snprintf(args, sizeof args, "mag --input %s --lat-deg %.6f --lon-deg %.6f --year %.6f --json", path.c_str(),
-                t.lat_deg, t.lon_deg, t.year);
+  std::snprintf(args, sizeof args, "mag --input %s --lat-deg %.6f --lon-deg %.6f --year %.6f --json",
+                path.c_str(), t.lat_deg, t.lon_deg, t.year);
   const RunResult r = RunTnav(args);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   const std::vector<double> rf = JsonNumbers(r.out, "reference_field", 5);

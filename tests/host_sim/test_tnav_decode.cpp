@@ -4,8 +4,8 @@
 // trajectory built from Eigen's AngleAxis exponentials (attitude) and a smooth centroid path (position), the
 // world position of every sensor point x_i(t) = p(t) + C(t) r_i differentiated twice numerically (8th-order
 // central differences), rotated into the body frame and with gravity added. Truth omega and alpha come from
-// numerical differentiation of C(t) (omega_body = vee(C^T dC/dt)) and of omega_body itself. No cross products,
-// no W = [alpha]x + [omega]x^2 anywhere in this file.
+// numerical differentiation of C(t) (omega_body = vee(C^T dC/dt)) and of omega_body itself. No cross
+// products, no W = [alpha]x + [omega]x^2 anywhere in this file.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -50,9 +50,9 @@ fs::path TempDir() {
 }
 
 // --- Independent trajectory --------------------------------------------------------------------------------
-// Attitude C_world_from_body(t) = Rz(a0(t)) Ry(a1(t)) Rx(a2(t)) (Eigen AngleAxis), a_k(t) = A_k (1 - cos(w_k t)),
-// so the body starts at rest (zero rate at t = 0) with non-zero angular acceleration. Peak rates up to about
-// 720 deg/s. Centroid p(t): smooth, metres.
+// Attitude C_world_from_body(t) = Rz(a0(t)) Ry(a1(t)) Rx(a2(t)) (Eigen AngleAxis), a_k(t) = A_k (1 - cos(w_k
+// t)), so the body starts at rest (zero rate at t = 0) with non-zero angular acceleration. Peak rates up to
+// about 720 deg/s. Centroid p(t): smooth, metres.
 struct Trajectory {
   double A[3], w[3];
   double pa[3], pw[3];
@@ -63,7 +63,8 @@ struct Trajectory {
         .toRotationMatrix();
   }
   Vec3 p(double t) const {
-    return Vec3(pa[0] * std::sin(pw[0] * t), pa[1] * (1 - std::cos(pw[1] * t)), pa[2] * std::sin(pw[2] * t) * t);
+    return Vec3(pa[0] * std::sin(pw[0] * t), pa[1] * (1 - std::cos(pw[1] * t)),
+                pa[2] * std::sin(pw[2] * t) * t);
   }
   Vec3 X(double t, const Vec3& r_body) const { return p(t) + C(t) * r_body; }
 };
@@ -104,7 +105,8 @@ std::vector<Truth> WriteInput(const Trajectory& tr, const std::vector<Vec3>& r, 
                               const fs::path& file) {
   std::ofstream o(file);
   o << "t_s";
-  for (size_t i = 0; i < r.size(); ++i) o << ",a" << i + 1 << "x_mps2,a" << i + 1 << "y_mps2,a" << i + 1 << "z_mps2";
+  for (size_t i = 0; i < r.size(); ++i)
+    o << ",a" << i + 1 << "x_mps2,a" << i + 1 << "y_mps2,a" << i + 1 << "z_mps2";
   o << "\n";
   o.precision(17);
   Vec3 c = Vec3::Zero();
@@ -155,7 +157,8 @@ std::vector<std::vector<double>> ReadOutput(const std::string& text, std::string
 }
 
 const char* kOutHeader =
-    "t_s,acx_mps2,acy_mps2,acz_mps2,alphax_radps2,alphay_radps2,alphaz_radps2,omegax_radps,omegay_radps,omegaz_radps";
+    "t_s,acx_mps2,acy_mps2,acz_mps2,alphax_radps2,alphay_radps2,alphaz_radps2,omegax_radps,omegay_radps,"
+    "omegaz_radps";
 
 Trajectory RandomTrajectory(std::mt19937& rng) {
   std::uniform_real_distribution<double> u(0, 1);
@@ -203,8 +206,9 @@ Errors Compare(const std::vector<Truth>& truth, const std::string& out, double e
 // Error budget (double decode): the 8th-order differences have truncation error ~ (w h)^8 |x| (w <= 5 rad/s:
 // ~1e-16 relative) and rounding ~ 1e-16 |x| / h^2 * sum|coef| ~ 1e-9 m/s^2 for |x| ~ 3 m; the CSV carries 17
 // digits. Through P (|P| column norm ~ 1 / 0.05 m) that is ~1e-8 rad/s^2 in W; we allow e_w = 1e-7 (alpha
-// within 1e-7, omega within e_w / |omega|, or sqrt(e_w) = 3e-4 rad/s near zero rate); the truth rates (one and
-// two differentiations of C) are better than 1e-9. a_c sees the rounding without P: 1e-8, allowed 1e-7 m/s^2.
+// within 1e-7, omega within e_w / |omega|, or sqrt(e_w) = 3e-4 rad/s near zero rate); the truth rates (one
+// and two differentiations of C) are better than 1e-9. a_c sees the rounding without P: 1e-8, allowed 1e-7
+// m/s^2.
 TEST(TnavDecode, RecoversIndependentRandomMotionsCube100mm) {
   std::mt19937 rng(2024);
   for (int trial = 0; trial < 3; ++trial) {
@@ -216,9 +220,10 @@ TEST(TnavDecode, RecoversIndependentRandomMotionsCube100mm) {
     const ToolRun run = Exec("decode --input " + in.string() + " --cube-side-m 0.1");
     ASSERT_EQ(run.status, 0) << run.out;
     const Errors e = Compare(truth, run.out, 1e-7);
-    std::printf("cube trial %d: peak %.0f deg/s; max err a_c %.2g m/s^2, alpha %.2g rad/s^2, "
-                "omega ratio %.2g, omega rel (>1 rad/s) %.2g\n",
-                trial, e.peak_rate * 180 / M_PI, e.a_c, e.alpha, e.omega_weighted, e.omega_fast);
+    std::printf(
+        "cube trial %d: peak %.0f deg/s; max err a_c %.2g m/s^2, alpha %.2g rad/s^2, "
+        "omega ratio %.2g, omega rel (>1 rad/s) %.2g\n",
+        trial, e.peak_rate * 180 / M_PI, e.a_c, e.alpha, e.omega_weighted, e.omega_fast);
     EXPECT_GT(e.peak_rate, 6.0);
     EXPECT_LT(e.a_c, 1e-7);
     EXPECT_LT(e.alpha, 1e-7);
@@ -276,7 +281,8 @@ TEST(TnavDecode, FloatModeWithinFloatRounding) {
 void WriteText(const fs::path& f, const std::string& s) { std::ofstream(f) << s; }
 
 const std::string kHeader4 =
-    "t_s,a1x_mps2,a1y_mps2,a1z_mps2,a2x_mps2,a2y_mps2,a2z_mps2,a3x_mps2,a3y_mps2,a3z_mps2,a4x_mps2,a4y_mps2,a4z_mps2\n";
+    "t_s,a1x_mps2,a1y_mps2,a1z_mps2,a2x_mps2,a2y_mps2,a2z_mps2,a3x_mps2,a3y_mps2,a3z_mps2,a4x_mps2,a4y_mps2,"
+    "a4z_mps2\n";
 
 TEST(TnavDecode, HelpAndBadArguments) {
   ToolRun r = Exec("decode --help");
@@ -302,11 +308,14 @@ TEST(TnavDecode, BadDataGivesClearErrors) {
   };
   const std::string row = "0,0,0,9.81,0,0,9.81,0,0,9.81,0,0,9.81\n";
   const std::vector<Case> cases = {
-      {"missing_column", "t_s,a1x_mps2,a1y_mps2,a1z_mps2,a2x_mps2,a2y_mps2,a2z_mps2,a3x_mps2,a3y_mps2,a3z_mps2,a4x_mps2,"
-                         "a4y_mps2\n0,0,0,9.81,0,0,9.81,0,0,9.81,0,0\n",
+      {"missing_column",
+       "t_s,a1x_mps2,a1y_mps2,a1z_mps2,a2x_mps2,a2y_mps2,a2z_mps2,a3x_mps2,a3y_mps2,a3z_mps2,a4x_mps2,"
+       "a4y_mps2\n0,0,0,9.81,0,0,9.81,0,0,9.81,0,0\n",
        "3 columns per sensor"},
-      {"wrong_name", "t_s,a1x_mps2,a1y_mps2,a1z_mps2,a2x_mps2,a2y_mps2,a2z_mps2,a3x_mps2,a3y_mps2,a3z_mps2,a4x_mps2,"
-                     "a4y_mps2,a4w_mps2\n" + row,
+      {"wrong_name",
+       "t_s,a1x_mps2,a1y_mps2,a1z_mps2,a2x_mps2,a2y_mps2,a2z_mps2,a3x_mps2,a3y_mps2,a3z_mps2,a4x_mps2,"
+       "a4y_mps2,a4w_mps2\n" +
+           row,
        "expected 'a4z_mps2'"},
       {"nan", kHeader4 + row + "0.005,0,0,9.81,0,nan,9.81,0,0,9.81,0,0,9.81\n", "not a finite number"},
       {"text", kHeader4 + "0,0,0,9.81,0,0,9.81,x,0,9.81,0,0,9.81\n", "not a finite number"},
@@ -388,10 +397,10 @@ std::vector<std::vector<double>> DecodeFlags(const std::string& args) {
   return rows;
 }
 
-// GIVEN the array already turning at -3 rad/s about z when the decoder starts (it assumes rest, so the sign is a
-// guess: sign_state 0, nothing flagged), the rate then passing through zero at t = 1 s and 3 s
-// (omega_z = -3 cos(pi t / 2)) WHEN --reset-at 1 says it is at rest at 1 s THEN from there the sign is
-// resolved (sign_state 1, z flagged) and right; without the reset it stays a guess (no rest lasts rest_time_s).
+// GIVEN the array already turning at -3 rad/s about z when the decoder starts (it assumes rest, so the sign
+// is a guess: sign_state 0, nothing flagged), the rate then passing through zero at t = 1 s and 3 s (omega_z
+// = -3 cos(pi t / 2)) WHEN --reset-at 1 says it is at rest at 1 s THEN from there the sign is resolved
+// (sign_state 1, z flagged) and right; without the reset it stays a guess (no rest lasts rest_time_s).
 TEST(TnavDecode, ResetAtForgetsAGuessedSign) {
   const double kW = -3.0, kW_radps2 = 3.14159265358979 / 2.0;
   const ZSpin z{[=](double t) { return kW / kW_radps2 * std::sin(kW_radps2 * t); },
@@ -424,9 +433,10 @@ TEST(TnavDecode, ResetAtForgetsAGuessedSign) {
 }
 
 // The case through the tool: 5 mg noise (seeded) on the 100 mm cube, 2 s at rest, then a spin-up to
-// 720 deg/s about z (omega_z = W (1 - cos(pi (t - 2) / 1 s)) / 2, then W); --omega-sq-floor 1.04 (3 sigma of an
-// entry of omega omega^T, docs/accel_array.md). THEN the fast rows (|omega| > 1.02 rad/s, the floor's rate) are
-// flagged resolved with the right sign in >= 95 % of rows, and the rest rows are sign_state 1 (at rest) or 2.
+// 720 deg/s about z (omega_z = W (1 - cos(pi (t - 2) / 1 s)) / 2, then W); --omega-sq-floor 1.04 (3 sigma of
+// an entry of omega omega^T, docs/accel_array.md). THEN the fast rows (|omega| > 1.02 rad/s, the floor's
+// rate) are flagged resolved with the right sign in >= 95 % of rows, and the rest rows are sign_state 1 (at
+// rest) or 2.
 TEST(TnavDecode, NoisyRestThenSpinIsResolved) {
   const double kW = 4.0 * 3.14159265358979, kT = 1.0, kPi_ = 3.14159265358979;
   const auto rate = [=](double t) {
@@ -459,8 +469,8 @@ TEST(TnavDecode, NoisyRestThenSpinIsResolved) {
 TEST(TnavDecode, ResetAtAndRestTimeArguments) {
   const std::string in = tn::test::TempPath("rest_args.csv");
   WriteText(in, kHeader4 + "0,0,0,9.81,0,0,9.81,0,0,9.81,0,0,9.81\n");
-  for (const char* bad : {"--reset-at x", "--reset-at 1,,2", "--reset-at 1,nan", "--reset-at ,", "--rest-time -1",
-                          "--rest-time abc"}) {
+  for (const char* bad : {"--reset-at x", "--reset-at 1,,2", "--reset-at 1,nan", "--reset-at ,",
+                          "--rest-time -1", "--rest-time abc"}) {
     const ToolRun r = Exec("decode --input " + in + " " + bad);
     EXPECT_EQ(r.status, 2) << bad << ": " << r.out;
     EXPECT_NE(r.out.find("tnav decode: error:"), std::string::npos) << bad;
@@ -474,11 +484,12 @@ TEST(TnavDecode, ResetAtAndRestTimeArguments) {
 
 }  // namespace
 
-// --- The array filter (--filter) -----------------------------------------------------------------------------
-// Same independent trajectories (noise-free readings from the differentiated world positions), decoded by the
-// filter: it starts at rest like the trajectories, and its omega follows the truth with the sign of the motion.
-// Its error is the lag of the process model (alpha a random walk) with a small --accel-noise: bounded here at
-// 2 % of the rate plus 0.02 rad/s.
+// --- The array filter (--filter)
+// ----------------------------------------------------------------------------- Same independent trajectories
+// (noise-free readings from the differentiated world positions), decoded by the filter: it starts at rest
+// like the trajectories, and its omega follows the truth with the sign of the motion. Its error is the lag of
+// the process model (alpha a random walk) with a small --accel-noise: bounded here at 2 % of the rate plus
+// 0.02 rad/s.
 TEST(TnavDecode, FilterTracksIndependentMotions) {
   std::mt19937 rng(42);
   const std::vector<Vec3> cube = {Vec3(-0.05, -0.05, 0.05), Vec3(0.05, 0.05, 0.05), Vec3(0.05, -0.05, -0.05),
@@ -489,7 +500,8 @@ TEST(TnavDecode, FilterTracksIndependentMotions) {
     const auto truth = WriteInput(tr, cube, 200.0, 400, in);
     // One sensor at a time on the first trials, the iterated update on the last.
     const std::string form = trial < 2 ? "" : " --iterations 3";
-    const ToolRun run = Exec("decode --filter --accel-noise 0.001 --alpha-walk 300" + form + " --input " + in.string());
+    const ToolRun run =
+        Exec("decode --filter --accel-noise 0.001 --alpha-walk 300" + form + " --input " + in.string());
     ASSERT_EQ(run.status, 0) << run.out;
     std::string header;
     const auto rows = ReadOutput(run.out, &header);
@@ -505,8 +517,8 @@ TEST(TnavDecode, FilterTracksIndependentMotions) {
   }
 }
 
-// --gyros: a planar eight-sensor layout (the MIMU4444 board's, +-9.45 mm, +-1 mm) with a gyro at each position
-// reading the truth rate; the filter's omega then follows the gyros to 1e-3 rad/s.
+// --gyros: a planar eight-sensor layout (the MIMU4444 board's, +-9.45 mm, +-1 mm) with a gyro at each
+// position reading the truth rate; the filter's omega then follows the gyros to 1e-3 rad/s.
 TEST(TnavDecode, FilterFusesGyroColumns) {
   std::mt19937 rng(7);
   const Trajectory tr = RandomTrajectory(rng);
@@ -534,7 +546,8 @@ TEST(TnavDecode, FilterFusesGyroColumns) {
   dst.close();
   WritePositions(board, TempDir() / "filter_board.csv");
   const std::string pos = (TempDir() / "filter_board.csv").string();
-  ToolRun run = Exec("decode --filter --gyros --gyro-noise 0.001 --input " + in.string() + " --positions " + pos);
+  ToolRun run =
+      Exec("decode --filter --gyros --gyro-noise 0.001 --input " + in.string() + " --positions " + pos);
   ASSERT_EQ(run.status, 0) << run.out;
   std::string header;
   const auto rows = ReadOutput(run.out, &header);
@@ -558,10 +571,10 @@ TEST(TnavDecode, FilterFusesGyroColumns) {
 TEST(TnavDecode, FilterArguments) {
   const fs::path in = TempDir() / "filter_args.csv";
   WriteText(in, kHeader4 + "0,0,0,9.81,0,0,9.81,0,0,9.81,0,0,9.81\n");
-  for (const char* bad : {"--filter --flags", "--filter --omega-sq-floor 1", "--filter --rest-time 1",
-                          "--filter --accel-noise 0", "--filter --alpha-walk -1", "--accel-noise 0.1",
-                          "--filter --noise-study", "--filter --iterations 9", "--filter --iterations 0",
-                          "--iterations 2"}) {
+  for (const char* bad :
+       {"--filter --flags", "--filter --omega-sq-floor 1", "--filter --rest-time 1",
+        "--filter --accel-noise 0", "--filter --alpha-walk -1", "--accel-noise 0.1", "--filter --noise-study",
+        "--filter --iterations 9", "--filter --iterations 0", "--iterations 2"}) {
     const ToolRun r = Exec(std::string("decode ") + bad + " --input " + in.string());
     EXPECT_EQ(r.status, 2) << bad << ": " << r.out;
     EXPECT_NE(r.out.find("tnav decode: error:"), std::string::npos) << bad;

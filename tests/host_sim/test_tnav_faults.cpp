@@ -2,7 +2,6 @@
 // Expected counts from the recording's rates (200 Hz array/gyro/triad, GPS cycle of 3 sentences a second):
 // a 0.2 s IMU dropout removes 40 samples of each of the 3 inertial streams, a 5 s GPS outage 5 cycles of 3.
 #include <gtest/gtest.h>
-
 #include <sys/stat.h>
 
 #include <cstdio>
@@ -12,7 +11,6 @@
 #include <vector>
 
 #include "drivers/nmea/nmea.hpp"
-
 #include "tests/host_sim/tool_run.hpp"
 
 namespace {
@@ -30,8 +28,9 @@ TEST(TnavFaults, RemovesExactlyTheFramesInTheWindows) {
   if (!HaveTools()) FAIL() << "build tnav first (cmake --build --preset host --target tnav)";
   const std::string in = tn::test::TempPath("faults_in.tnr"), out = tn::test::TempPath("faults_out.tnr");
   ASSERT_EQ(tn::test::RunCommand(kTnav + " log synth '" + in + "' --duration-s 20").exit_code, 0);
-  const auto r = tn::test::RunCommand(kTnav + " faults '" + in + "' '" + out +
-                                      "' --imu-dropout 10,0.2 --gps-outage 12,5 --mag-disturbance 3,1,100,0,0");
+  const auto r =
+      tn::test::RunCommand(kTnav + " faults '" + in + "' '" + out +
+                           "' --imu-dropout 10,0.2 --gps-outage 12,5 --mag-disturbance 3,1,100,0,0");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("(135 removed by faults, 0 damaged input frames)"), std::string::npos) << r.err;
   const auto info = tn::test::RunCommand(kTnav + " log info '" + out + "'");
@@ -44,7 +43,8 @@ TEST(TnavFaults, BadArgumentsGiveAClearErrorAndWriteNothing) {
   if (!HaveTools()) FAIL() << "build tnav first (cmake --build --preset host --target tnav)";
   const std::string in = tn::test::TempPath("faults_in2.tnr"), out = tn::test::TempPath("faults_out2.tnr");
   ASSERT_EQ(tn::test::RunCommand(kTnav + " log synth '" + in + "' --duration-s 2").exit_code, 0);
-  for (const char* bad : {"--gps-jump 1,0,5", "--imu-dropout nan,1", "--bumps 1,5,1,2,0.5", "--frobnicate 1"}) {
+  for (const char* bad :
+       {"--gps-jump 1,0,5", "--imu-dropout nan,1", "--bumps 1,5,1,2,0.5", "--frobnicate 1"}) {
     const auto r = tn::test::RunCommand(kTnav + " faults '" + in + "' '" + out + "' " + bad);
     EXPECT_EQ(r.exit_code, 2) << bad;
     EXPECT_EQ(r.err.rfind("tnav faults: error: ", 0), 0u) << r.err;
@@ -89,10 +89,10 @@ std::vector<std::string> NmeaSentences(const std::string& tnr) {
   return out;
 }
 
-// A jump of 1e7 m north from 52.5 deg N (synth's start) passes the North Pole: every moved fix stays at the pole,
-// written 9000.00000,N (the NMEA field DDMM.MMMMM: degrees <= 90, minutes < 60), with valid checksums that the
-// unit's own parser accepts. Before: "14230.54603,N". A jump beyond pole to pole (1e30 m: an out-of-range
-// float-to-int conversion before) is a bad argument.
+// A jump of 1e7 m north from 52.5 deg N (synth's start) passes the North Pole: every moved fix stays at the
+// pole, written 9000.00000,N (the NMEA field DDMM.MMMMM: degrees <= 90, minutes < 60), with valid checksums
+// that the unit's own parser accepts. Before: "14230.54603,N". A jump beyond pole to pole (1e30 m: an
+// out-of-range float-to-int conversion before) is a bad argument.
 TEST(TnavFaults, GpsJumpNeverWritesALatitudeOffTheGlobe) {
   const std::string in = tn::test::TempPath("jump_in.tnr"), out = tn::test::TempPath("jump_out.tnr");
   ASSERT_EQ(tn::test::RunCommand(kTnav + " log synth '" + in + "' --duration-s 4").exit_code, 0);
@@ -102,7 +102,9 @@ TEST(TnavFaults, GpsJumpNeverWritesALatitudeOffTheGlobe) {
   int moved = 0;
   for (const std::string& s : NmeaSentences(out)) {
     tn::drivers::nmea::Sentence parsed;
-    ASSERT_EQ(tn::drivers::nmea::ParseSentence(s.c_str(), s.size(), parsed), tn::drivers::nmea::ParseError::kOk) << s;
+    ASSERT_EQ(tn::drivers::nmea::ParseSentence(s.c_str(), s.size(), parsed),
+              tn::drivers::nmea::ParseError::kOk)
+        << s;
     if (parsed.type == tn::drivers::nmea::SentenceType::kGga) {
       if (!parsed.gga.has_position) continue;
       EXPECT_NE(s.find(",9000.00000,N,"), std::string::npos) << s;

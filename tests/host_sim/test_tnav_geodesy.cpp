@@ -1,17 +1,16 @@
 // End-to-end: `tnav geodesy` run as a process, outputs checked against GeographicLib.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <GeographicLib/Geocentric.hpp>
+#include <GeographicLib/NormalGravity.hpp>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
-#include <unistd.h>
 #include <vector>
-
-#include <GeographicLib/Geocentric.hpp>
-#include <GeographicLib/NormalGravity.hpp>
 
 #include "tests/host_sim/tool_run.hpp"
 

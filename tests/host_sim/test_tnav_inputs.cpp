@@ -2,7 +2,9 @@
 // reader with a 64 KiB line limit (a 2 GB file of one line stops at once, in bounded memory), devices, /proc
 // files and directories refused with their cause, FIFOs read, implausible times and readings refused with the
 // line named, temporary outputs removed when a signal ends the run, the one decimal number rule for options,
-// and a strict JSON --config. Every tool is run as a child process whose memory and run time are bounded here.
+// and a strict JSON --config. Every tool is run as a child process whose memory and run time are bounded
+// here.
+#include <dirent.h>
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -15,7 +17,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
-#include <dirent.h>
 #include <fstream>
 #include <string>
 #include <thread>
@@ -71,9 +72,9 @@ long RssKb(pid_t pid) {
   return 0;
 }
 
-// Runs tnav with `args` in a forked child (stdout to /dev/null, stderr captured). The child is killed when its
-// resident set passes `max_rss_kb` or it runs longer than `max_s`: the old readers grew to gigabytes and spun
-// forever, and a test must not take the machine with them.
+// Runs tnav with `args` in a forked child (stdout to /dev/null, stderr captured). The child is killed when
+// its resident set passes `max_rss_kb` or it runs longer than `max_s`: the old readers grew to gigabytes and
+// spun forever, and a test must not take the machine with them.
 Child RunTnav(const std::vector<std::string>& args, long max_rss_kb = 200 * 1024, double max_s = 20.0) {
   static int call = 0;
   const std::string err_path = TempPath("inputs_stderr_" + std::to_string(++call) + ".txt");
@@ -131,9 +132,10 @@ std::string SparseFile(const std::string& name, off_t bytes) {
   return path;
 }
 
-// ------------------------------------------------------------------------------------------------ bounded lines
-// GIVEN a 2 GB sparse file (one line of NUL bytes) WHEN each tool reads it THEN it stops at the 64 KiB line limit
-// with exit 1, naming the line, and its peak memory stays far below the file (the old readers reached 1 GB in 5 s).
+// ------------------------------------------------------------------------------------------------ bounded
+// lines GIVEN a 2 GB sparse file (one line of NUL bytes) WHEN each tool reads it THEN it stops at the 64 KiB
+// line limit with exit 1, naming the line, and its peak memory stays far below the file (the old readers
+// reached 1 GB in 5 s).
 TEST(TnavInputs, TwoGigabyteLineIsRefusedInBoundedMemory) {
   const std::string big = SparseFile("giant_line.csv", off_t{2} << 30);
   const std::string out = TempPath("giant.nav");
@@ -156,7 +158,8 @@ TEST(TnavInputs, TwoGigabyteLineIsRefusedInBoundedMemory) {
   }
 }
 
-// ------------------------------------------------------------------------------------------------ what a file is
+// ------------------------------------------------------------------------------------------------ what a
+// file is
 TEST(TnavInputs, DevicesProcFilesAndDirectoriesAreRefusedWithTheirCause) {
   const std::string out = TempPath("kind.nav");
   const std::string dir = TempPath("a_dir");
@@ -256,7 +259,7 @@ TEST(TnavInputs, ImplausibleImuTimesAreRefusedNamingTheLine) {
   WriteFile(far, StillImu() + AfterJump(2e13));
   WriteFile(jump, StillImu() + AfterJump(1e6));
   const std::vector<std::string> init = {"--init-lla-deg-m", "30,114,20", "--init-vel-ned-mps", "0,0,0",
-                                         "--init-att-deg", "0,0,0"};
+                                         "--init-att-deg",   "0,0,0"};
   std::vector<std::string> args = {"ins", "--imu", far, "--out", out};
   args.insert(args.end(), init.begin(), init.end());
   const Child a = RunTnav(args);
@@ -281,8 +284,8 @@ bool HasTempOutput(const std::string& dir, const std::string& prefix) {
   return found;
 }
 
-// GIVEN tnav ins writing its outputs (waiting on a FIFO for more IMU rows) WHEN SIGTERM, SIGINT or SIGHUP ends it
-// THEN it dies of that signal and no OUT.nav.tmp.* file is left (they were left before).
+// GIVEN tnav ins writing its outputs (waiting on a FIFO for more IMU rows) WHEN SIGTERM, SIGINT or SIGHUP
+// ends it THEN it dies of that signal and no OUT.nav.tmp.* file is left (they were left before).
 TEST(TnavInputs, SignalRemovesTemporaryOutputs) {
   for (const int sig : {SIGTERM, SIGINT, SIGHUP}) {
     const std::string dir = TempPath("sig_" + std::to_string(sig));
@@ -345,8 +348,8 @@ TEST(TnavInputs, HexNumbersAreRefused) {
 }
 
 // ------------------------------------------------------------------------------------------------ --config
-// Strict JSON with typed keys: each case ran before (exit 0), taking the last duplicate, ignoring what followed
-// the object or the wrong type.
+// Strict JSON with typed keys: each case ran before (exit 0), taking the last duplicate, ignoring what
+// followed the object or the wrong type.
 TEST(TnavInputs, ConfigIsStrictJsonWithTypedKeys) {
   struct Case {
     const char* name;
@@ -364,7 +367,8 @@ TEST(TnavInputs, ConfigIsStrictJsonWithTypedKeys) {
        ":1: 'arw_deg_rt_h' takes a number or an array of 3 numbers, not a string"},
       {"array of one", "{\"arw_deg_rt_h\": [2]}",
        ":1: 'arw_deg_rt_h' takes a number or an array of 3 numbers, not an array of 1"},
-      {"vector as a number", "{\"lever_arm_m\": 1}", ":1: 'lever_arm_m' takes an array of 3 numbers, not a number"},
+      {"vector as a number", "{\"lever_arm_m\": 1}",
+       ":1: 'lever_arm_m' takes an array of 3 numbers, not a number"},
       {"hex number", "{\"start_s\": 0x10}", ":1: 'start_s': not a JSON number"},
       {"leading plus", "{\"start_s\": +1}", ":1: 'start_s' takes a number, not a JSON value"},
       {"file as a number", "{\"gnss\": 5}", ":1: 'gnss' takes a string, not a number"},
@@ -383,14 +387,16 @@ TEST(TnavInputs, ConfigIsStrictJsonWithTypedKeys) {
   }
   // A well-formed config still runs (escapes decoded, arrays of 3 for vectors, false switches off).
   const std::string cfg = TempPath("good.json");
-  WriteFile(cfg, "{\"arw_deg_rt_h\": [0.3, 0.3, 0.3], \"lever_arm_m\": [0, 0, 0.1], \"nhc\": false,\n"
-                 " \"imu_frame\": \"fr\\u0064\", \"end_s\": 1E1}\n");
+  WriteFile(cfg,
+            "{\"arw_deg_rt_h\": [0.3, 0.3, 0.3], \"lever_arm_m\": [0, 0, 0.1], \"nhc\": false,\n"
+            " \"imu_frame\": \"fr\\u0064\", \"end_s\": 1E1}\n");
   const Child r = RunTnav({"ins", "--imu", StillImuFile(), "--out", out, "--config", cfg});
   EXPECT_EQ(r.exit_code, 0) << r.err;
 }
 
 // ------------------------------------------------------------------------------------------------ calibrate
-// One 1e308 reading used to leave only non-finite sums ("readings lie in one plane"): refused, naming the line.
+// One 1e308 reading used to leave only non-finite sums ("readings lie in one plane"): refused, naming the
+// line.
 TEST(TnavInputs, CalibrateRefusesAnImplausibleReadingNamingTheLine) {
   std::string csv = "x,y,z\n";
   const double g = 9.80665;

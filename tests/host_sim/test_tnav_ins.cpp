@@ -20,9 +20,11 @@ const std::string kTnav = TETRANAV_BIN_DIR "/tnav";
 const std::string kData = TETRANAV_TEST_DATA_DIR "/ins/";
 const std::string kShared = TETRANAV_SOURCE_DIR "/../shared/data/ins/navego-synth-adis16405/";
 
-// meta.json of the dataset: ADIS16405 noise, static biases, truth initial state (as KF-GINS and NaveGo were run).
+// meta.json of the dataset: ADIS16405 noise, static biases, truth initial state (as KF-GINS and NaveGo were
+// run).
 const std::string kNavegoFlags =
-    " --imu-rate-hz 200 --arw-deg-rt-h 2 --vrw-mps-rt-h 0.2 --gyro-bias-std-deg-h 25.2 --accel-bias-std-mgal 196.133"
+    " --imu-rate-hz 200 --arw-deg-rt-h 2 --vrw-mps-rt-h 0.2 --gyro-bias-std-deg-h 25.2 --accel-bias-std-mgal "
+    "196.133"
     " --bias-corr-time-s 100 --gyro-bias-init-deg-h 10800,10800,10800 --gyro-bias-init-std-deg-h 623.5"
     " --accel-bias-init-mps2 0.4903325,0.4903325,0.4903325 --accel-bias-init-std-mgal 2831"
     " --init-lla-deg-m -32.830773999564556,-68.7927820001382,700.0000000009271"
@@ -30,7 +32,8 @@ const std::string kNavegoFlags =
 
 // tnav ins on the NaveGo excerpt with the dataset's flags (append --out and options).
 std::string ExcerptRun() {
-  return kTnav + " ins --imu " + kData + "navego_imu_10s.txt --gnss " + kData + "navego_gnss_10s.txt" + kNavegoFlags;
+  return kTnav + " ins --imu " + kData + "navego_imu_10s.txt --gnss " + kData + "navego_gnss_10s.txt" +
+         kNavegoFlags;
 }
 
 double Num(const std::string& json, const std::string& key) {
@@ -47,7 +50,8 @@ TEST(TnavIns, ExcerptRunsAndScores) {
                               "navego_gnss_10s.txt --out " + out + kNavegoFlags + prec + " --json");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(Num(r.out, "samples"), 2001);
-    const auto s = RunCommand(kTnav + " ins score " + out + " " + kData + "navego_truth_10s.nav --skip-s 1 --json");
+    const auto s =
+        RunCommand(kTnav + " ins score " + out + " " + kData + "navego_truth_10s.nav --skip-s 1 --json");
     ASSERT_EQ(s.exit_code, 0) << s.err;
     // Started on the truth with 5 m GNSS: within a metre and a degree over the first 10 s.
     EXPECT_LT(Num(s.out, "pos_h_rms_m"), 1.0) << prec;
@@ -60,7 +64,8 @@ TEST(TnavIns, ExcerptRunsAndScores) {
 }
 
 // --json lists every measurement kind of the estimator's table with its counters: the excerpt's 5 Hz GNSS
-// (10 s: 50 fixes, the first taken, the rest gated) under gnss_pos and gnss_vel, none refused as late or full.
+// (10 s: 50 fixes, the first taken, the rest gated) under gnss_pos and gnss_vel, none refused as late or
+// full.
 TEST(TnavIns, JsonListsEveryMeasurementKind) {
   const auto r = RunCommand(ExcerptRun() + " --out " + TempPath("kinds.nav") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -83,52 +88,59 @@ TEST(TnavIns, JsonListsEveryMeasurementKind) {
 }
 
 // The table of docs/estimator.md: KF-GINS 1.80 m / 3.6 deg / 156 m, NaveGo 0.45 m / 9.2 deg / 853 m
-// (peer_results.json). Goals: horizontal <= 0.35 m (not met: 0.41 m, see docs), yaw <= 1 deg, outages <= 60 m.
+// (peer_results.json). Goals: horizontal <= 0.35 m (not met: 0.41 m, see docs), yaw <= 1 deg, outages <= 60
+// m.
 TEST(TnavIns, NavegoDatasetAgainstPeers) {
   if (!std::ifstream(kShared + "imu.txt")) GTEST_SKIP() << "no " << kShared << " (needs the shared data)";
   const std::string out = TempPath("navego.nav");
-  auto r = RunCommand(kTnav + " ins --imu " + kShared + "imu.txt --gnss " + kShared + "gnss.txt --out " + out + kNavegoFlags);
+  auto r = RunCommand(kTnav + " ins --imu " + kShared + "imu.txt --gnss " + kShared + "gnss.txt --out " +
+                      out + kNavegoFlags);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto s = RunCommand(kTnav + " ins score " + out + " " + kShared + "truth.nav --json");
   ASSERT_EQ(s.exit_code, 0) << s.err;
   EXPECT_LE(Num(s.out, "pos_h_rms_m"), 0.45);  // at least NaveGo's 0.448
   EXPECT_LE(Num(s.out, "yaw_rms_deg"), 1.0);
-  r = RunCommand(kTnav + " ins --imu " + kShared + "imu.txt --gnss " + kShared + "gnss_outage.txt --out " + out + kNavegoFlags);
+  r = RunCommand(kTnav + " ins --imu " + kShared + "imu.txt --gnss " + kShared + "gnss_outage.txt --out " +
+                 out + kNavegoFlags);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  s = RunCommand(kTnav + " ins score " + out + " " + kShared + "truth.nav --outages " + kShared + "outages.txt --json");
+  s = RunCommand(kTnav + " ins score " + out + " " + kShared + "truth.nav --outages " + kShared +
+                 "outages.txt --json");
   ASSERT_EQ(s.exit_code, 0) << s.err;
   EXPECT_LE(Num(s.out, "outage_h_rms_of_max_m"), 60.0);
 }
 
-// --smooth (forward filter, then the RTS backward pass) on the full NaveGo set: the goals of docs/estimator.md's
-// table met by the smoothed solution (0.217 m, 0.24 deg, 15.3 m in the outages; forward 0.410 m / 0.41 deg /
-// 57.5 m). A smoother uses the whole file: the peers' figures are forward filters (the docs label it so).
+// --smooth (forward filter, then the RTS backward pass) on the full NaveGo set: the goals of
+// docs/estimator.md's table met by the smoothed solution (0.217 m, 0.24 deg, 15.3 m in the outages; forward
+// 0.410 m / 0.41 deg / 57.5 m). A smoother uses the whole file: the peers' figures are forward filters (the
+// docs label it so).
 TEST(TnavIns, NavegoDatasetSmoothed) {
   if (!std::ifstream(kShared + "imu.txt")) GTEST_SKIP() << "no " << kShared << " (needs the shared data)";
   const std::string out = TempPath("navego_smooth.nav");
-  auto r = RunCommand(kTnav + " ins --imu " + kShared + "imu.txt --gnss " + kShared + "gnss.txt --out " + out +
-                      kNavegoFlags + " --smooth --json");
+  auto r = RunCommand(kTnav + " ins --imu " + kShared + "imu.txt --gnss " + kShared + "gnss.txt --out " +
+                      out + kNavegoFlags + " --smooth --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(Num(r.out, "cuts"), 0) << r.out;
   auto s = RunCommand(kTnav + " ins score " + out + " " + kShared + "truth.nav --json");
   ASSERT_EQ(s.exit_code, 0) << s.err;
   EXPECT_LE(Num(s.out, "pos_h_rms_m"), 0.35);
   EXPECT_LE(Num(s.out, "yaw_rms_deg"), 1.0);
-  r = RunCommand(kTnav + " ins --imu " + kShared + "imu.txt --gnss " + kShared + "gnss_outage.txt --out " + out +
-                 kNavegoFlags + " --smooth");
+  r = RunCommand(kTnav + " ins --imu " + kShared + "imu.txt --gnss " + kShared + "gnss_outage.txt --out " +
+                 out + kNavegoFlags + " --smooth");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  s = RunCommand(kTnav + " ins score " + out + " " + kShared + "truth.nav --outages " + kShared + "outages.txt --json");
+  s = RunCommand(kTnav + " ins score " + out + " " + kShared + "truth.nav --outages " + kShared +
+                 "outages.txt --json");
   ASSERT_EQ(s.exit_code, 0) << s.err;
   EXPECT_LE(Num(s.out, "outage_h_rms_of_max_m"), 30.0);  // the forward filter's 57.5 m bridged from both ends
 }
 
 // --scale-factors (22 states) on the full NaveGo set, which has no scale error: the all-GNSS figures stay
-// within the same bounds (docs/estimator.md, "Scale factors": 0.410 m, 0.425 deg; outages 68.5 m, not asserted).
+// within the same bounds (docs/estimator.md, "Scale factors": 0.410 m, 0.425 deg; outages 68.5 m, not
+// asserted).
 TEST(TnavIns, NavegoDatasetWithScaleFactors) {
   if (!std::ifstream(kShared + "imu.txt")) GTEST_SKIP() << "no " << kShared << " (needs the shared data)";
   const std::string out = TempPath("navego_sf.nav");
-  auto r = RunCommand(kTnav + " ins --imu " + kShared + "imu.txt --gnss " + kShared + "gnss.txt --out " + out +
-                      kNavegoFlags + " --scale-factors --json");
+  auto r = RunCommand(kTnav + " ins --imu " + kShared + "imu.txt --gnss " + kShared + "gnss.txt --out " +
+                      out + kNavegoFlags + " --scale-factors --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(tn::test::JsonNumbers(r.out, "gyro", 3).size(), 3u) << r.out;
   auto s = RunCommand(kTnav + " ins score " + out + " " + kShared + "truth.nav --json");
@@ -193,8 +205,8 @@ TEST(TnavIns, SmoothExcerptConfigAndErrors) {
   EXPECT_EQ(tn::test::ReadWholeFile(smc), tn::test::ReadWholeFile(sm));
 }
 
-// --scale-factors adds six columns (ppm) to FILE.nav.err and the estimates to --json; the config file takes the
-// same keys; its prior flags need the option and a positive value, and bad values change nothing.
+// --scale-factors adds six columns (ppm) to FILE.nav.err and the estimates to --json; the config file takes
+// the same keys; its prior flags need the option and a positive value, and bad values change nothing.
 TEST(TnavIns, ScaleFactorsFlagsConfigAndErrors) {
   const std::string base = ExcerptRun();
   const std::string out16 = TempPath("sf16.nav"), out22 = TempPath("sf22.nav"), outc = TempPath("sfc.nav");
@@ -206,7 +218,8 @@ TEST(TnavIns, ScaleFactorsFlagsConfigAndErrors) {
   const std::vector<double> gstd = tn::test::JsonNumbers(r.out, "gyro_std", 3);
   ASSERT_EQ(gstd.size(), 3u) << r.out;
   for (double v : gstd) EXPECT_LE(v, 2000.0);  // from its 2000 ppm prior, never wider
-  const std::string err16 = tn::test::ReadWholeFile(out16 + ".err"), err22 = tn::test::ReadWholeFile(out22 + ".err");
+  const std::string err16 = tn::test::ReadWholeFile(out16 + ".err"),
+                    err22 = tn::test::ReadWholeFile(out22 + ".err");
   EXPECT_EQ(FirstRowColumns(err16), 9u);
   EXPECT_EQ(FirstRowColumns(err22), 15u);
   EXPECT_NE(err22.find("sgz_ppm"), std::string::npos);
@@ -221,7 +234,8 @@ TEST(TnavIns, ScaleFactorsFlagsConfigAndErrors) {
   // Bad: the prior without the option, a non-positive or non-numeric prior. The good solution stays.
   const std::pair<std::string, std::string> bad[] = {
       {" --gyro-scale-init-std-ppm 1000", "need --scale-factors"},
-      {" --scale-factors --accel-scale-init-std-ppm 0", "--accel-scale-init-std-ppm needs a 1-sigma in (0, 100000] ppm"},
+      {" --scale-factors --accel-scale-init-std-ppm 0",
+       "--accel-scale-init-std-ppm needs a 1-sigma in (0, 100000] ppm"},
       {" --scale-factors --gyro-scale-init-std-ppm -5", "--gyro-scale-init-std-ppm needs a 1-sigma"},
       {" --scale-factors --gyro-scale-init-std-ppm abc", "--gyro-scale-init-std-ppm needs a 1-sigma"},
   };
@@ -269,11 +283,12 @@ TEST(TnavIns, BadInputNamesFileAndLine) {
   WriteFile(gcols, "0.2 -32.83 -68.79 700 5 5 10 1 2\n");
   WriteFile(cfg, "{\n  \"arw_deg_rt_h\": 2,\n  \"vrw_typo\": 0.2\n}\n");
   // The same rules for every input file (GNSS, magnetometer, barometer, outages, config values).
-  const std::string gunsorted = TempPath("gunsorted.txt"), gnan = TempPath("gnan.txt"), mrep = TempPath("mrep.txt"),
-                    mcols = TempPath("mcols.txt"), bcols = TempPath("bcols.txt"), bnan = TempPath("bnan.txt"),
-                    win = TempPath("win.txt"), cfgval = TempPath("cfgval.json");
+  const std::string gunsorted = TempPath("gunsorted.txt"), gnan = TempPath("gnan.txt"),
+                    mrep = TempPath("mrep.txt"), mcols = TempPath("mcols.txt"), bcols = TempPath("bcols.txt"),
+                    bnan = TempPath("bnan.txt"), win = TempPath("win.txt"), cfgval = TempPath("cfgval.json");
   const std::pair<std::string, const char*> files[] = {
-      {gunsorted, "0.2 -32.83 -68.79 700 5 5 10\n0.4 -32.83 -68.79 700 5 5 10\n0.3 -32.83 -68.79 700 5 5 10\n"},
+      {gunsorted,
+       "0.2 -32.83 -68.79 700 5 5 10\n0.4 -32.83 -68.79 700 5 5 10\n0.3 -32.83 -68.79 700 5 5 10\n"},
       {gnan, "0.2 -32.83 -68.79 700 5 5 10\n0.4 -32.83 NaN 700 5 5 10\n"},
       {mrep, "0.1 20 0 40\n0.1 20 0 40\n"},
       {mcols, "# mag\n0.1 20 0\n"},
@@ -291,7 +306,8 @@ TEST(TnavIns, BadInputNamesFileAndLine) {
       {"gnss columns", imu_ok, gcols, "", 1, gcols + ":1: expected 7 or 13 columns"},
       {"no overlap", imu_ok, late, "", 1, "do not overlap"},
       {"config key", imu_ok, "", " --config " + cfg, 1, cfg + ":3: unknown config key 'vrw_typo'"},
-      {"partial init", imu_ok, "", " --init-lla-deg-m 1,2,3 --init-att-deg 0,0,0", 2, "go together (got 2 of 3)"},
+      {"partial init", imu_ok, "", " --init-lla-deg-m 1,2,3 --init-att-deg 0,0,0", 2,
+       "go together (got 2 of 3)"},
       {"unknown flag", imu_ok, "", " --frobnicate", 2, "unknown option '--frobnicate'"},
       {"gnss unsorted", imu_ok, gunsorted, "", 1, gunsorted + ":3: time goes backwards"},
       {"gnss nan", imu_ok, gnan, "", 1, gnan + ":2: not a finite number 'NaN'"},
@@ -299,14 +315,16 @@ TEST(TnavIns, BadInputNamesFileAndLine) {
       {"mag columns", imu_ok, "", " --mag " + mcols, 1, mcols + ":2: expected 4 columns, got 3"},
       {"baro columns", imu_ok, "", " --baro " + bcols, 1, bcols + ":1: expected 2 columns, got 3"},
       {"baro inf", imu_ok, "", " --baro " + bnan, 1, bnan + ":2: not a finite number 'inf'"},
-      {"outage window", imu_ok, "", " --gnss-outages " + win, 1, win + ":2: expected 'start_s end_s' with end > start"},
-      {"config value", imu_ok, "", " --config " + cfgval, 1, cfgval + ":2: 'vrw_mps_rt_h' takes a number or an array of 3 numbers, not a JSON value"},
+      {"outage window", imu_ok, "", " --gnss-outages " + win, 1,
+       win + ":2: expected 'start_s end_s' with end > start"},
+      {"config value", imu_ok, "", " --config " + cfgval, 1,
+       cfgval + ":2: 'vrw_mps_rt_h' takes a number or an array of 3 numbers, not a JSON value"},
   };
   // A good solution already at --out: no bad input may replace it.
   WriteFile(out, "good\n");
   for (const Case& c : cases) {
-    const auto r = RunCommand(kTnav + " ins --imu " + c.imu + (c.gnss.empty() ? "" : " --gnss " + c.gnss) + " --out " +
-                              out + c.extra);
+    const auto r = RunCommand(kTnav + " ins --imu " + c.imu + (c.gnss.empty() ? "" : " --gnss " + c.gnss) +
+                              " --out " + out + c.extra);
     EXPECT_EQ(tn::test::ReadWholeFile(out), "good\n") << c.name;
     EXPECT_EQ(r.exit_code, c.code) << c.name << ": " << r.err;
     EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.name << ": " << r.err;
@@ -326,7 +344,8 @@ TEST(TnavIns, BadInputNamesFileAndLine) {
 }
 
 TEST(TnavIns, ScoreOutageMetricIsRmsOfWindowMaxima) {
-  // Truth at rest on the equator; the solution is off north by 0..10 m: max 4 m in [1, 4] and 10 m in [6, 10].
+  // Truth at rest on the equator; the solution is off north by 0..10 m: max 4 m in [1, 4] and 10 m in [6,
+  // 10].
   const std::string truth = TempPath("t.nav"), sol = TempPath("s.nav"), win = TempPath("w.txt");
   std::string t, s;
   for (int k = 0; k <= 10; ++k) {
@@ -339,7 +358,8 @@ TEST(TnavIns, ScoreOutageMetricIsRmsOfWindowMaxima) {
   WriteFile(truth, t);
   WriteFile(sol, s);
   WriteFile(win, "1 4\n6 10\n");
-  const auto r = RunCommand(kTnav + " ins score " + sol + " " + truth + " --skip-s 0 --outages " + win + " --json");
+  const auto r =
+      RunCommand(kTnav + " ins score " + sol + " " + truth + " --skip-s 0 --outages " + win + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NEAR(Num(r.out, "pos_h_max_m"), 10.0, 0.01);
   EXPECT_NEAR(Num(r.out, "outage_h_rms_of_max_m"), std::sqrt((16.0 + 100.0) / 2.0), 0.01);
@@ -380,8 +400,8 @@ TEST(TnavIns, ScoreWindowWithoutRowsSaysNoData) {
 }
 
 // One IMU row with a 1e308 rad increment (finite in double, infinite in float) is dropped and counted in
-// --json "imu_rejected" (and warned about without --json), in both precisions; the run goes on. Before: double
-// lost it silently (no count), float stopped with "interval outside (0, 1] s".
+// --json "imu_rejected" (and warned about without --json), in both precisions; the run goes on. Before:
+// double lost it silently (no count), float stopped with "interval outside (0, 1] s".
 TEST(TnavIns, ImplausibleIncrementIsCounted) {
   const std::string imu = TempPath("imu_1e308.txt"), out = TempPath("imu_1e308.nav");
   {
@@ -397,13 +417,13 @@ TEST(TnavIns, ImplausibleIncrementIsCounted) {
     }
   }
   for (const char* prec : {"", " --float"}) {
-    auto r = RunCommand(kTnav + " ins --imu " + imu + " --gnss " + kData + "navego_gnss_10s.txt --out " + out +
-                        kNavegoFlags + prec + " --json");
+    auto r = RunCommand(kTnav + " ins --imu " + imu + " --gnss " + kData + "navego_gnss_10s.txt --out " +
+                        out + kNavegoFlags + prec + " --json");
     ASSERT_EQ(r.exit_code, 0) << prec << r.err;
     EXPECT_EQ(Num(r.out, "imu_rejected"), 1) << prec << r.out;
     EXPECT_EQ(Num(r.out, "samples"), 2000) << prec << r.out;  // 2001 rows, one dropped
-    r = RunCommand(kTnav + " ins --imu " + imu + " --gnss " + kData + "navego_gnss_10s.txt --out " + out + kNavegoFlags +
-                   prec);
+    r = RunCommand(kTnav + " ins --imu " + imu + " --gnss " + kData + "navego_gnss_10s.txt --out " + out +
+                   kNavegoFlags + prec);
     ASSERT_EQ(r.exit_code, 0) << prec << r.err;
     EXPECT_NE(r.err.find("warning: 1 IMU samples rejected"), std::string::npos) << prec << r.err;
   }

@@ -1,9 +1,9 @@
-// `tnav ins --imu X.tnr` (the unit's parameter set, its default for a recording) against `tetranav-sim --replay
-// X.tnr` (NavSystem itself) on the demo drive and on a recording with faults, as toolchain/qemu_agreement.sh
-// compares the QEMU image with the host replay: both must run the same estimator. The faults recording is also
-// scored against the truth of host_sim's independent forward model (`tnav log synth --truth`): no yaw reset
-// from the magnetometer disturbance, and the GNSS outage's drift within 1.5x the unit's. And IMU dropouts of
-// 1 s and 5 s in a recording are bridged as the unit bridges them.
+// `tnav ins --imu X.tnr` (the unit's parameter set, its default for a recording) against `tetranav-sim
+// --replay X.tnr` (NavSystem itself) on the demo drive and on a recording with faults, as
+// toolchain/qemu_agreement.sh compares the QEMU image with the host replay: both must run the same estimator.
+// The faults recording is also scored against the truth of host_sim's independent forward model (`tnav log
+// synth --truth`): no yaw reset from the magnetometer disturbance, and the GNSS outage's drift within 1.5x
+// the unit's. And IMU dropouts of 1 s and 5 s in a recording are bridged as the unit bridges them.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -63,7 +63,8 @@ Track ReadCsv(const std::string& path, const char* lat, const char* lon, const c
     const std::vector<std::string> v = Split(line, ',');
     if (v.size() != head.size() || v[cla].empty()) continue;
     if (ca < head.size() && v[ca] != "1") continue;
-    Pose p{std::stod(v[cla]), std::stod(v[clo]), std::stod(v[ch]), std::stod(v[cr]), std::stod(v[cp]), std::stod(v[cy])};
+    Pose p{std::stod(v[cla]), std::stod(v[clo]), std::stod(v[ch]),
+           std::stod(v[cr]),  std::stod(v[cp]),  std::stod(v[cy])};
     tr[Ms(std::stod(v[ct]))] = p;
   }
   return tr;
@@ -104,8 +105,8 @@ Agreement Compare(const Track& unit, const Track& tool) {
     const Pose& p = it->second;
     ++g.rows;
     g.pos_m = std::max({g.pos_m, Horizontal_m(u, p), std::fabs(u.h_m - p.h_m)});
-    g.att_deg = std::max({g.att_deg, AngleDiff_deg(u.roll_deg, p.roll_deg), AngleDiff_deg(u.pitch_deg, p.pitch_deg),
-                          AngleDiff_deg(u.yaw_deg, p.yaw_deg)});
+    g.att_deg = std::max({g.att_deg, AngleDiff_deg(u.roll_deg, p.roll_deg),
+                          AngleDiff_deg(u.pitch_deg, p.pitch_deg), AngleDiff_deg(u.yaw_deg, p.yaw_deg)});
   }
   return g;
 }
@@ -135,15 +136,19 @@ class TnavInsAgreement : public testing::Test {
     demo_ = TempPath("agree_d.tnr");
     faults_ = TempPath("agree_f.tnr");
     truth_ = TempPath("agree_truth.csv");
-    const auto s = RunCommand(kTnav + " log synth '" + demo_ + "' --duration-s 300 --seed 5 --truth '" + truth_ + "'");
-    const auto f = RunCommand(kTnav + " faults '" + demo_ + "' '" + faults_ +
-                              "' --gps-jump 100,3,300 --imu-dropout 150,0.5 --mag-disturbance 200,10,8000,-5000,3000"
-                              " --gps-outage 220,30");
+    const auto s =
+        RunCommand(kTnav + " log synth '" + demo_ + "' --duration-s 300 --seed 5 --truth '" + truth_ + "'");
+    const auto f =
+        RunCommand(kTnav + " faults '" + demo_ + "' '" + faults_ +
+                   "' --gps-jump 100,3,300 --imu-dropout 150,0.5 --mag-disturbance 200,10,8000,-5000,3000"
+                   " --gps-outage 220,30");
     ok_ = s.exit_code == 0 && f.exit_code == 0;
   }
   // Runs both on `tnr`; the tool's --json in *json.
-  static void RunBoth(const std::string& tnr, const std::string& tag, Track* unit, Track* tool, std::string* json) {
-    const std::string csv = TempPath("agree_unit_" + tag + ".csv"), nav = TempPath("agree_tool_" + tag + ".nav");
+  static void RunBoth(const std::string& tnr, const std::string& tag, Track* unit, Track* tool,
+                      std::string* json) {
+    const std::string csv = TempPath("agree_unit_" + tag + ".csv"),
+                      nav = TempPath("agree_tool_" + tag + ".nav");
     const auto u = RunCommand(kSim + " --replay '" + tnr + "' --out '" + csv + "'");
     ASSERT_EQ(u.exit_code, 0) << u.err;
     const auto t = RunCommand(kTnav + " ins --imu '" + tnr + "' --out '" + nav + "' --json");
@@ -191,9 +196,10 @@ TEST_F(TnavInsAgreement, FaultsRecordingAgreesWithoutYawResetAndWithTheUnitsOuta
   EXPECT_LT(yaw_err, 2.0);
   const double drift_unit = MaxError_m(unit, truth, 220, 250), drift_tool = MaxError_m(tool, truth, 220, 250);
   EXPECT_LE(drift_tool, 1.5 * drift_unit);
-  std::printf("faults: %zu rows, max difference %.4f m, %.4f deg; yaw error after 200 s %.2f deg; outage drift tool "
-              "%.2f m, unit %.2f m\n",
-              g.rows, g.pos_m, g.att_deg, yaw_err, drift_tool, drift_unit);
+  std::printf(
+      "faults: %zu rows, max difference %.4f m, %.4f deg; yaw error after 200 s %.2f deg; outage drift tool "
+      "%.2f m, unit %.2f m\n",
+      g.rows, g.pos_m, g.att_deg, yaw_err, drift_tool, drift_unit);
 }
 
 // GIVEN the demo drive with one IMU dropout of 1 s or 5 s at 50 s (tnav faults --imu-dropout)
@@ -217,7 +223,8 @@ TEST_F(TnavInsAgreement, BridgesOneAndFiveSecondImuDropouts) {
     const Track tool = ReadNav(nav);
     EXPECT_LT(MaxError_m(tool, truth, 60, 300), 5.0);
     // The consumer path of a recording bridges it too.
-    const auto c = RunCommand(kTnav + " ins --imu '" + tnr + "' --out '" + nav + "' --params consumer --json");
+    const auto c =
+        RunCommand(kTnav + " ins --imu '" + tnr + "' --out '" + nav + "' --params consumer --json");
     EXPECT_EQ(c.exit_code, 0) << c.err;
   }
 }

@@ -1,7 +1,7 @@
 // tnav ins --airspeed end to end: the flags' rules, a bad airspeed row, and the shared ArduPlane text set
-// (../shared/data/flight/autoflpy, which looks simulated; skipped without ../shared) with and without airspeed
-// through its three 30 s GNSS outages, scored here by an independent reader of the solution and the withheld
-// fixes (the largest horizontal distance inside each window, RMS over the windows).
+// (../shared/data/flight/autoflpy, which looks simulated; skipped without ../shared) with and without
+// airspeed through its three 30 s GNSS outages, scored here by an independent reader of the solution and the
+// withheld fixes (the largest horizontal distance inside each window, RMS over the windows).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -68,8 +68,10 @@ std::vector<Pos> ReadNav(const std::string& path) {
   return v;
 }
 
-// RMS over the windows of the largest horizontal distance between the solution (linear in time) and the fixes.
-double OutageDrift(const std::vector<Pos>& sol, const std::vector<Pos>& fixes, std::vector<double>* per_window) {
+// RMS over the windows of the largest horizontal distance between the solution (linear in time) and the
+// fixes.
+double OutageDrift(const std::vector<Pos>& sol, const std::vector<Pos>& fixes,
+                   std::vector<double>* per_window) {
   const std::pair<double, double> windows[] = {{95, 125}, {154, 184}, {209, 239}};  // outages.txt
   double sum2 = 0;
   for (const auto& w : windows) {
@@ -95,12 +97,13 @@ double OutageDrift(const std::vector<Pos>& sol, const std::vector<Pos>& fixes, s
 TEST(TnavInsAirspeed, ArduPlaneOutagesHalvedWithAirspeedAndSideslip) {
   if (!std::ifstream(kPlane + "imu.txt")) GTEST_SKIP() << "no " << kPlane << " (needs the shared data)";
   // The set's noise figures and initial state (peer_results.json: as the peers were run).
-  const std::string run = kTnav + " ins --imu " + kPlane + "imu.txt --gnss " + kPlane + "gnss_outage.txt --baro " +
-                          kPlane + "baro.txt --imu-rate-hz 50 --arw-deg-rt-h 0.9 --vrw-mps-rt-h 0.2"
-                          " --gyro-bias-std-deg-h 30 --accel-bias-std-mgal 10000 --bias-corr-time-s 3600"
-                          " --gyro-bias-init-std-deg-h 30 --accel-bias-init-std-mgal 10000"
-                          " --init-lla-deg-m 49.954879317,-6.368830100,13.850 --init-vel-ned-mps 25.4161,-0.0612,-5.0141"
-                          " --init-att-deg -0.5300,7.5400,0.2900 --start-s 34.2338 --json";
+  const std::string run =
+      kTnav + " ins --imu " + kPlane + "imu.txt --gnss " + kPlane + "gnss_outage.txt --baro " + kPlane +
+      "baro.txt --imu-rate-hz 50 --arw-deg-rt-h 0.9 --vrw-mps-rt-h 0.2"
+      " --gyro-bias-std-deg-h 30 --accel-bias-std-mgal 10000 --bias-corr-time-s 3600"
+      " --gyro-bias-init-std-deg-h 30 --accel-bias-init-std-mgal 10000"
+      " --init-lla-deg-m 49.954879317,-6.368830100,13.850 --init-vel-ned-mps 25.4161,-0.0612,-5.0141"
+      " --init-att-deg -0.5300,7.5400,0.2900 --start-s 34.2338 --json";
   const std::string plain = TempPath("plane_plain.nav"), air = TempPath("plane_air.nav");
   ASSERT_EQ(RunCommand(run + " --out " + plain).exit_code, 0);
   const auto r = RunCommand(run + " --out " + air + " --airspeed " + kPlane +
@@ -110,9 +113,9 @@ TEST(TnavInsAirspeed, ArduPlaneOutagesHalvedWithAirspeedAndSideslip) {
   std::vector<double> w_plain, w_air;
   const double d_plain = OutageDrift(ReadNav(plain), fixes, &w_plain);
   const double d_air = OutageDrift(ReadNav(air), fixes, &w_air);
-  std::printf("ArduPlane outages: %.1f m (%.1f %.1f %.1f) without airspeed, %.1f m (%.1f %.1f %.1f) with\n", d_plain,
-              w_plain[0], w_plain[1], w_plain[2], d_air, w_air[0], w_air[1], w_air[2]);
-  EXPECT_GT(d_plain, 60.0);  // 89.6 m
+  std::printf("ArduPlane outages: %.1f m (%.1f %.1f %.1f) without airspeed, %.1f m (%.1f %.1f %.1f) with\n",
+              d_plain, w_plain[0], w_plain[1], w_plain[2], d_air, w_air[0], w_air[1], w_air[2]);
+  EXPECT_GT(d_plain, 60.0);         // 89.6 m
   EXPECT_LE(d_air, 0.5 * d_plain);  // 35.7 m
   // The run's JSON: the air block and the new kinds of the measurement table.
   const std::vector<double> k = tn::test::JsonNumbers(r.out, "airspeed_scale", 1);
@@ -120,7 +123,8 @@ TEST(TnavInsAirspeed, ArduPlaneOutagesHalvedWithAirspeedAndSideslip) {
   EXPECT_NEAR(k[0], 1.0, 0.02);  // the set's IAS is the autopilot's calibrated airspeed (SITL)
   EXPECT_NE(r.out.find("\"airspeed\": {\"dim\": 1"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"sideslip\": {\"dim\": 1"), std::string::npos) << r.out;
-  const std::vector<double> used = tn::test::JsonNumbers(r.out.substr(r.out.find("\"airspeed\": {\"dim\"")), "used", 1);
+  const std::vector<double> used =
+      tn::test::JsonNumbers(r.out.substr(r.out.find("\"airspeed\": {\"dim\"")), "used", 1);
   ASSERT_EQ(used.size(), 1u);
   EXPECT_GT(used[0], 1500.0);
   // The side file ends in the wind and the scale.

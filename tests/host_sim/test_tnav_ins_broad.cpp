@@ -1,7 +1,7 @@
 // `tnav ins --imu-format broad` and `tnav ins score --broad` (host_sim/tools/tnav_ins_broad.cpp), called as
 // functions: the BROAD reader on an excerpt of a real trial (tests/data/imu), its errors on broken files, the
-// scorer on closed-form quaternions, and the attitude filter on all nine shared BROAD trials against the peers'
-// published numbers (../shared/data/imu/broad/peer_results.json; skipped when that folder is absent).
+// scorer on closed-form quaternions, and the attitude filter on all nine shared BROAD trials against the
+// peers' published numbers (../shared/data/imu/broad/peer_results.json; skipped when that folder is absent).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -53,10 +53,11 @@ void Write(const std::string& path, const std::string& text) {
 }
 
 // A sensor row at rest (FLU: +g on z) at time t with the given truth cells and movement flag.
-std::string Row(double t, const std::string& q = "1,0,0,0", int movement = 1, const std::string& gx = "0.001") {
+std::string Row(double t, const std::string& q = "1,0,0,0", int movement = 1,
+                const std::string& gx = "0.001") {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "%.6f,%s,0,0,0.05,0.02,9.81,16,0,-42,%s,0,0,1,%d\n", t, gx.c_str(), q.c_str(),
-                movement);
+  std::snprintf(buf, sizeof buf, "%.6f,%s,0,0,0.05,0.02,9.81,16,0,-42,%s,0,0,1,%d\n", t, gx.c_str(),
+                q.c_str(), movement);
   return buf;
 }
 
@@ -99,8 +100,10 @@ TEST(TnavInsBroad, ReaderNamesTheBadLine) {
       {"nan_gyro", Row(0.0) + Row(0.0035, "1,0,0,0", 1, "nan"), "line 3: non-finite"},
       {"text", Row(0.0) + Row(0.0035) + Row(0.007, "1,0,0,0", 1, "abc"), "line 4: column 2 is not a number"},
       {"short", Row(0.0) + "0.0035,1,2,3\n", "line 3: 4 columns, the header has 18"},
-      {"long", Row(0.0) + "0.0035,0,0,0,0,0,9.8,16,0,-42,1,0,0,0,0,0,1,1,7\n", "line 3: more than the header's 18"},
-      {"unsorted", Row(0.0) + Row(0.007) + Row(0.0035), "line 4: time 0.003500 s is not after the previous row's"},
+      {"long", Row(0.0) + "0.0035,0,0,0,0,0,9.8,16,0,-42,1,0,0,0,0,0,1,1,7\n",
+       "line 3: more than the header's 18"},
+      {"unsorted", Row(0.0) + Row(0.007) + Row(0.0035),
+       "line 4: time 0.003500 s is not after the previous row's"},
       {"repeated", Row(0.0) + Row(0.0), "line 3: time 0.000000 s is not after"},
   };
   for (const Case& c : cases) {
@@ -130,7 +133,8 @@ TEST(TnavInsBroad, BadInputLeavesTheOutputAlone) {
   Write(bad, kHeader + Row(0.0) + Row(0.0035) + Row(0.0035));
   const std::string out = TempPath("keep.nav");
   Write(out, "good solution\n");
-  const CallResult r = Call(tn::host::RunInsBroad, {"ins", "--imu", bad, "--imu-format", "broad", "--out", out});
+  const CallResult r =
+      Call(tn::host::RunInsBroad, {"ins", "--imu", bad, "--imu-format", "broad", "--out", out});
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.err.find("tnav ins: error: " + bad + " line 4:"), std::string::npos) << r.err;
   EXPECT_EQ(ReadWholeFile(out), "good solution\n");
@@ -147,18 +151,26 @@ TEST(TnavInsBroad, ArgumentErrors) {
     const char* expect;
   };
   const std::vector<Case> cases = {
-      {{"ins", "--imu", kExcerpt, "--imu-format", "broad", "--out", out, "--frobnicate", "1"}, "unknown option"},
-      {{"ins", "--imu", kExcerpt, "--imu-format", "broad", "--out", out, "--gnss", "g.txt"}, "does not apply"},
+      {{"ins", "--imu", kExcerpt, "--imu-format", "broad", "--out", out, "--frobnicate", "1"},
+       "unknown option"},
+      {{"ins", "--imu", kExcerpt, "--imu-format", "broad", "--out", out, "--gnss", "g.txt"},
+       "does not apply"},
       {{"ins", "--imu", kExcerpt, "--imu-format", "broad"}, "--out FILE.nav is required"},
-      {{"ins", "--imu", kExcerpt, "--imu-format", "broad", "--out", out, "--arw-deg-rt-h", "nan"}, "not a finite"},
-      {{"ins", "--imu", kExcerpt, "--imu-format", "broad", "--out", out, "--arw-deg-rt-h", "-1"}, "must be > 0"},
+      {{"ins", "--imu", kExcerpt, "--imu-format", "broad", "--out", out, "--arw-deg-rt-h", "nan"},
+       "not a finite"},
+      {{"ins", "--imu", kExcerpt, "--imu-format", "broad", "--out", out, "--arw-deg-rt-h", "-1"},
+       "must be > 0"},
       {{"ins", "--imu", kExcerpt, "--imu-format", "broad", "--out", out, "--imu-frame", "enu"}, "flu or frd"},
-      {{"ins", "--imu", kExcerpt, "--imu-format", "broad", "--out", out, "--init-att-deg", "1,2"}, "ROLL,PITCH,YAW"},
+      {{"ins", "--imu", kExcerpt, "--imu-format", "broad", "--out", out, "--init-att-deg", "1,2"},
+       "ROLL,PITCH,YAW"},
       {{"ins", "--imu", kExcerpt, "--imu-format", "broad", "--out", out, "--start-s", "5", "--end-s", "4"},
        "--end-s must be after"},
-      {{"ins", "--imu", kExcerpt, "--imu-format", "broad", "--out", out, "--json", "--start-s"}, "needs a value"},
-      {{"ins", "--imu", kExcerpt, "--imu-format", "broad", "--out", out, "--smooth"}, "--smooth does not apply"},
-      {{"ins", "--imu", kExcerpt, "--imu-format", "broad", "--smooth", "--out", out}, "--smooth does not apply"},
+      {{"ins", "--imu", kExcerpt, "--imu-format", "broad", "--out", out, "--json", "--start-s"},
+       "needs a value"},
+      {{"ins", "--imu", kExcerpt, "--imu-format", "broad", "--out", out, "--smooth"},
+       "--smooth does not apply"},
+      {{"ins", "--imu", kExcerpt, "--imu-format", "broad", "--smooth", "--out", out},
+       "--smooth does not apply"},
   };
   for (const Case& c : cases) {
     const CallResult r = Call(tn::host::RunInsBroad, c.args);
@@ -168,8 +180,8 @@ TEST(TnavInsBroad, ArgumentErrors) {
   // A config key that does not exist is an error too, naming the file.
   const std::string cfg = TempPath("bad_config.json");
   Write(cfg, "{\"arw_deg_rt_h\": 10, \"no_such_key\": 1}");
-  const CallResult r = Call(tn::host::RunInsBroad,
-                     {"ins", "--imu", kExcerpt, "--imu-format", "broad", "--out", out, "--config", cfg});
+  const CallResult r = Call(tn::host::RunInsBroad, {"ins", "--imu", kExcerpt, "--imu-format", "broad",
+                                                    "--out", out, "--config", cfg});
   EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.err.find(cfg), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("unknown config key 'no_such_key'"), std::string::npos) << r.err;
@@ -178,8 +190,8 @@ TEST(TnavInsBroad, ArgumentErrors) {
 // The scorer against hand-made truth: the estimate differs from the optical quaternion by known rotations, so
 // BROAD's three errors are known in closed form. The truth is the identity (sensor FLU = ENU: facing east,
 // level), which in NED/FRD is roll 0, pitch 0, yaw 90 deg. An estimate turned 3 deg about ENU up faces 3 deg
-// north of east (yaw 87); one turned 4 deg about ENU east drops the right (south) side (roll +4); one turned 4
-// deg about ENU north drops the nose (pitch -4).
+// north of east (yaw 87); one turned 4 deg about ENU east drops the right (south) side (roll +4); one turned
+// 4 deg about ENU north drops the nose (pitch -4).
 TEST(TnavInsBroad, ScorerOnClosedFormQuaternions) {
   const std::string trial = TempPath("score_trial.csv");
   const std::string nav = TempPath("score.nav");
@@ -233,14 +245,14 @@ TEST(TnavInsBroad, ScorerErrors) {
   EXPECT_EQ(r.rc, 2);
 }
 
-// The filter on the real excerpt: it aligns on the first (still) sample and follows the first 0.9 s of motion.
-// The optical truth is independent of the IMU; the bounds are what an aligned AHRS must meet at rest (tilt from
-// gravity within half a degree, heading from a calibrated magnetometer within a few degrees).
+// The filter on the real excerpt: it aligns on the first (still) sample and follows the first 0.9 s of
+// motion. The optical truth is independent of the IMU; the bounds are what an aligned AHRS must meet at rest
+// (tilt from gravity within half a degree, heading from a calibrated magnetometer within a few degrees).
 TEST(TnavInsBroad, ExcerptRunAndScore) {
   const std::string nav = TempPath("excerpt.nav");
   for (const char* precision : {"--json", "--float"}) {
-    const CallResult r = Call(tn::host::RunInsBroad, {"ins", "--imu", kExcerpt, "--imu-format", "broad", "--out", nav,
-                                               "--json", precision});
+    const CallResult r = Call(tn::host::RunInsBroad, {"ins", "--imu", kExcerpt, "--imu-format", "broad",
+                                                      "--out", nav, "--json", precision});
     ASSERT_EQ(r.rc, 0) << r.err;
     EXPECT_EQ(JsonNumbers(r.out, "samples", 1).at(0), 1000);
     const std::string text = ReadWholeFile(nav);
@@ -275,7 +287,8 @@ TEST(TnavInsBroad, AllNineTrialsBeatVqf) {
   for (const char* t : trials) {
     const std::string csv = kBroadDir + "/" + t + ".csv";
     const std::string nav = TempPath(std::string(t) + ".nav");
-    const CallResult r = Call(tn::host::RunInsBroad, {"ins", "--imu", csv, "--imu-format", "broad", "--out", nav});
+    const CallResult r =
+        Call(tn::host::RunInsBroad, {"ins", "--imu", csv, "--imu-format", "broad", "--out", nav});
     ASSERT_EQ(r.rc, 0) << r.err;
     const CallResult s = Call(tn::host::RunInsScoreBroad, {"score", nav, csv, "--broad", "--json"});
     ASSERT_EQ(s.rc, 0) << s.err;

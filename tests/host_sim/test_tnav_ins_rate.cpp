@@ -1,7 +1,7 @@
 // tnav ins takes the IMU rate of a text set from the data: a 10 Hz file whose times are rounded to the
-// microsecond is not read as gaps, and an --imu-rate-hz that does not fit the data is an error, not silent gaps.
-// The IMU is at rest with a known attitude (closed form: the specific force is gravity's reaction and the rate
-// the Earth's, rotated into the body), so the attitude must stay where it started.
+// microsecond is not read as gaps, and an --imu-rate-hz that does not fit the data is an error, not silent
+// gaps. The IMU is at rest with a known attitude (closed form: the specific force is gravity's reaction and
+// the rate the Earth's, rotated into the body), so the attitude must stay where it started.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -19,7 +19,7 @@ using tn::test::TempPath;
 
 const std::string kTnav = TETRANAV_BIN_DIR "/tnav";
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kG = 9.80665;              // |f| at rest (the filter's normal gravity at 45 deg differs by 0.01 %)
+constexpr double kG = 9.80665;  // |f| at rest (the filter's normal gravity at 45 deg differs by 0.01 %)
 constexpr double kEarthRate_radps = 7.292115e-5;  // WGS84
 
 // Writes `seconds` of a resting IMU at roll 0, pitch pitch_deg, yaw 0, latitude 45 deg, rate_hz: increments
@@ -42,8 +42,8 @@ void WriteRestingImu(const std::string& path, double rate_hz, double seconds, do
     std::snprintf(tb, sizeof tb, "%.6f", t);
     const double dt = std::stod(tb) - t_prev;  // the interval the file says
     t_prev = std::stod(tb);
-    std::fprintf(f, "%s %.12e %.12e %.12e %.12e %.12e %.12e\n", tb, w_b[0] * dt, w_b[1] * dt, w_b[2] * dt, f_b[0] * dt,
-                 f_b[1] * dt, f_b[2] * dt);
+    std::fprintf(f, "%s %.12e %.12e %.12e %.12e %.12e %.12e\n", tb, w_b[0] * dt, w_b[1] * dt, w_b[2] * dt,
+                 f_b[0] * dt, f_b[1] * dt, f_b[2] * dt);
   }
   std::fclose(f);
 }
@@ -67,7 +67,8 @@ bool LastAttitude(const std::string& nav, double* roll, double* pitch) {
 
 const std::string kInit = " --init-lla-deg-m 45,0,0 --init-vel-ned-mps 0,0,0 --init-att-deg 0,10,0";
 
-// tnav ins without --imu-rate-hz on `seconds` at rest at rate_hz: no IMU gap, roll 0 and pitch 10 deg at the end.
+// tnav ins without --imu-rate-hz on `seconds` at rest at rate_hz: no IMU gap, roll 0 and pitch 10 deg at the
+// end.
 void ExpectRestsWithoutGaps(double rate_hz, double seconds) {
   const std::string imu = TempPath("rate_n.txt"), nav = TempPath("rate_n.nav");
   ASSERT_NO_FATAL_FAILURE(WriteRestingImu(imu, rate_hz, seconds, 10.0));
@@ -98,12 +99,14 @@ TEST(TnavInsRate, RestingAttitudeHoldsAtFlightLogRates) {
 TEST(TnavInsRate, MismatchedRateIsAnError) {
   const std::string imu = TempPath("rate10m.txt"), nav = TempPath("rate10m.nav");
   ASSERT_NO_FATAL_FAILURE(WriteRestingImu(imu, 10.0, 10.0, 10.0));
-  const auto r = RunCommand(kTnav + " ins --imu '" + imu + "' --out '" + nav + "'" + kInit + " --imu-rate-hz 200");
+  const auto r =
+      RunCommand(kTnav + " ins --imu '" + imu + "' --out '" + nav + "'" + kInit + " --imu-rate-hz 200");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--imu-rate-hz 200 does not match the data"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("about 10 Hz"), std::string::npos) << r.err;
   // The matching rate is accepted.
-  const auto ok = RunCommand(kTnav + " ins --imu '" + imu + "' --out '" + nav + "'" + kInit + " --imu-rate-hz 10");
+  const auto ok =
+      RunCommand(kTnav + " ins --imu '" + imu + "' --out '" + nav + "'" + kInit + " --imu-rate-hz 10");
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
 }
 

@@ -42,17 +42,19 @@ void WriteSynth(const tn::host::SynthParams& p, const std::string& tnr, const st
   if (jitter_us > 0) {
     for (auto& f : rec.frames) {
       const std::uint64_t slot = f.t_us / 5000;
-      const int j = static_cast<int>((slot * 2654435761u) % static_cast<std::uint64_t>(2 * jitter_us + 1)) - jitter_us;
-      if (f.t_us % 5000 == 0 && slot > 0) f.t_us = static_cast<std::uint64_t>(static_cast<std::int64_t>(f.t_us) + j);
+      const int j =
+          static_cast<int>((slot * 2654435761u) % static_cast<std::uint64_t>(2 * jitter_us + 1)) - jitter_us;
+      if (f.t_us % 5000 == 0 && slot > 0)
+        f.t_us = static_cast<std::uint64_t>(static_cast<std::int64_t>(f.t_us) + j);
     }
   }
   ASSERT_TRUE(tn::host::WriteRecordingFile(tnr, rec, err)) << err;
   std::FILE* f = std::fopen(truth_nav.c_str(), "w");
   ASSERT_NE(f, nullptr);
   for (const auto& t : truth) {
-    std::fprintf(f, "0 %.6f %.11f %.11f %.4f %.5f %.5f %.5f %.6f %.6f %.6f\n", t.t_s, t.lat_deg, t.lon_deg, t.h_m,
-                 t.vel_ned_mps[0], t.vel_ned_mps[1], t.vel_ned_mps[2], t.roll_rad * 180 / kPi, t.pitch_rad * 180 / kPi,
-                 t.yaw_rad * 180 / kPi);
+    std::fprintf(f, "0 %.6f %.11f %.11f %.4f %.5f %.5f %.5f %.6f %.6f %.6f\n", t.t_s, t.lat_deg, t.lon_deg,
+                 t.h_m, t.vel_ned_mps[0], t.vel_ned_mps[1], t.vel_ned_mps[2], t.roll_rad * 180 / kPi,
+                 t.pitch_rad * 180 / kPi, t.yaw_rad * 180 / kPi);
   }
   std::fclose(f);
 }
@@ -82,7 +84,8 @@ double MaxSpeed(const std::string& nav, double t0, double t1) {
 }
 
 TEST(TnavInsTnr, SyntheticDriveAgainstTruth) {
-  const std::string tnr = TempPath("drive.tnr"), truth = TempPath("drive_truth.nav"), out = TempPath("drive.nav");
+  const std::string tnr = TempPath("drive.tnr"), truth = TempPath("drive_truth.nav"),
+                    out = TempPath("drive.nav");
   WriteSynth(Drive(), tnr, truth);
   const auto r = RunCommand(kTnav + " ins --imu " + tnr + " --out " + out + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -109,9 +112,11 @@ TEST(TnavInsTnr, StillDetectorKeepsVelocityAtZero) {
   p.duration_s = 35.0;
   p.gps_outage_start_s = 0.0;
   p.gps_outage_end_s = 40.0;
-  const std::string tnr = TempPath("still.tnr"), truth = TempPath("still_truth.nav"), out = TempPath("still.nav");
+  const std::string tnr = TempPath("still.tnr"), truth = TempPath("still_truth.nav"),
+                    out = TempPath("still.nav");
   WriteSynth(p, tnr, truth);
-  auto r = RunCommand(kTnav + " ins --imu " + tnr + " --out " + out + " --params consumer --json --end-s 29.5");
+  auto r =
+      RunCommand(kTnav + " ins --imu " + tnr + " --out " + out + " --params consumer --json --end-s 29.5");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto still_used = tn::test::JsonNumbers(r.out.substr(r.out.find("\"still\"")), "used", 1);
   ASSERT_FALSE(still_used.empty()) << r.out;
@@ -119,7 +124,8 @@ TEST(TnavInsTnr, StillDetectorKeepsVelocityAtZero) {
   const double v_still = MaxSpeed(out, 5.0, 29.5);
   EXPECT_LT(v_still, 0.05) << r.out;
   // Without the hint the same samples drift (levelling error and 5 mg noise integrated over 27 s).
-  r = RunCommand(kTnav + " ins --imu " + tnr + " --out " + out + " --params consumer --json --end-s 29.5 --no-still");
+  r = RunCommand(kTnav + " ins --imu " + tnr + " --out " + out +
+                 " --params consumer --json --end-s 29.5 --no-still");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const double v_free = MaxSpeed(out, 5.0, 29.5);
   EXPECT_GT(v_free, 5 * v_still) << v_free << " vs " << v_still;
@@ -145,7 +151,8 @@ TEST(TnavInsTnr, StillDetectorIgnoresACruiseInAnOutage) {
   p.roll_amp_rad = 0.0;
   p.gps_outage_start_s = 50.0;
   p.gps_outage_end_s = 100.0;
-  const std::string tnr = TempPath("cruise.tnr"), truth = TempPath("cruise_truth.nav"), out = TempPath("cruise.nav");
+  const std::string tnr = TempPath("cruise.tnr"), truth = TempPath("cruise_truth.nav"),
+                    out = TempPath("cruise.nav");
   WriteSynth(p, tnr, truth);
   const auto r = RunCommand(kTnav + " ins --imu " + tnr + " --out " + out + " --params consumer --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -159,8 +166,9 @@ TEST(TnavInsTnr, StillDetectorIgnoresACruiseInAnOutage) {
 }
 
 TEST(TnavInsTnr, CorruptOrEmptyRecordingIsAnError) {
-  const std::string empty = TempPath("empty.tnr"), garbage = TempPath("garbage.tnr"), out = TempPath("bad.nav"),
-                    headonly = TempPath("headonly.tnr"), noarray = TempPath("noarray.tnr");
+  const std::string empty = TempPath("empty.tnr"), garbage = TempPath("garbage.tnr"),
+                    out = TempPath("bad.nav"), headonly = TempPath("headonly.tnr"),
+                    noarray = TempPath("noarray.tnr");
   { std::ofstream(empty, std::ios::binary); }
   {
     std::ofstream g(garbage, std::ios::binary);

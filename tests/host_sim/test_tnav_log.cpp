@@ -60,7 +60,8 @@ TEST(TnavLog, DamagedFramesAreSkippedAndCounted) {
   // Flip one byte in the payload of three frames far apart, and cut the file in the middle of a frame.
   for (std::size_t off : {1000u, 20000u, 40000u}) bytes[off] = static_cast<char>(bytes[off] ^ 0x40);
   bytes.resize(bytes.size() - 7);
-  std::ofstream(bin, std::ios::binary | std::ios::trunc).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  std::ofstream(bin, std::ios::binary | std::ios::trunc)
+      .write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   const ToolRun info = Tnav("log info " + bin + " --json");
   ASSERT_EQ(info.code, 0) << info.out;
   EXPECT_NE(info.out.find("\"crc_errors\":3"), std::string::npos) << info.out;
@@ -72,7 +73,8 @@ TEST(TnavLog, BadInputGivesClearErrors) {
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.out.find("tnav log: error:"), std::string::npos) << r.out;
   const std::string junk = Tmp("junk.tnr");
-  std::ofstream(junk) << "this is not a recording at all, just text that is long enough to hold a header......";
+  std::ofstream(junk)
+      << "this is not a recording at all, just text that is long enough to hold a header......";
   r = Tnav("log info " + junk);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.out.find("magic"), std::string::npos) << r.out;

@@ -1,10 +1,10 @@
 // Outputs never replace what is not theirs, an input is never an output, and telemetry write errors are seen
 // (host_sim/host_io.hpp OutputFile and CheckOutputsAreNotInputs; README "Using the unit"). Every tool that
-// writes a file is run against what may sit at its output name, all made by the test in its private directory:
-// character devices made with mknod (the kernel's null and full devices, major 1, minors 3 and 7 in
-// Documentation/admin-guide/devices.txt), a FIFO nobody reads, a symbolic link to a precious file, a planted
-// `OUT.part` link. What must hold comes from the rule itself: the node is still the same node, the precious
-// file is byte for byte as it was, the exit code is README's (1: a failed write, 2: bad arguments).
+// writes a file is run against what may sit at its output name, all made by the test in its private
+// directory: character devices made with mknod (the kernel's null and full devices, major 1, minors 3 and 7
+// in Documentation/admin-guide/devices.txt), a FIFO nobody reads, a symbolic link to a precious file, a
+// planted `OUT.part` link. What must hold comes from the rule itself: the node is still the same node, the
+// precious file is byte for byte as it was, the exit code is README's (1: a failed write, 2: bad arguments).
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
@@ -79,14 +79,17 @@ const Inputs& In() {
     std::string imu, gnss, broad, decode;
     for (int k = 1; k <= 400; ++k) imu += std::to_string(k * 0.005) + " 0 0 0 0 0 -0.04903325\n";
     for (int k = 0; k < 3; ++k) gnss += std::to_string(k) + " 52 13 100 1 1 1\n";
-    broad = "t_s,gyr_x_radps,gyr_y_radps,gyr_z_radps,acc_x_mps2,acc_y_mps2,acc_z_mps2,mag_x_ut,mag_y_ut,mag_z_ut\n";
+    broad =
+        "t_s,gyr_x_radps,gyr_y_radps,gyr_z_radps,acc_x_mps2,acc_y_mps2,acc_z_mps2,mag_x_ut,mag_y_ut,mag_z_"
+        "ut\n";
     for (int k = 0; k < 200; ++k) broad += std::to_string(k * 0.005) + ",0.001,0,0,0.05,0.02,9.81,16,0,-42\n";
     decode = "t_s";
     for (int s = 1; s <= 4; ++s) {
       for (const char* ax : {"x", "y", "z"}) decode += ",a" + std::to_string(s) + ax + "_mps2";
     }
     decode += "\n";
-    for (int k = 0; k < 3; ++k) decode += std::to_string(0.005 * k) + ",0,0,-9.80665,0,0,-9.80665,0,0,-9.80665,0,0,-9.80665\n";
+    for (int k = 0; k < 3; ++k)
+      decode += std::to_string(0.005 * k) + ",0,0,-9.80665,0,0,-9.80665,0,0,-9.80665,0,0,-9.80665\n";
     i.imu = Tmp("in_imu.txt");
     i.gnss = Tmp("in_gnss.txt");
     i.config = Tmp("in_config.json");
@@ -104,10 +107,11 @@ const Inputs& In() {
     i.nmea_status = Tmp("in_nmea_status.txt");
     WriteFile(i.nmea_on, "OUTPUT NMEA 10\n");
     WriteFile(i.nmea_status, "OUTPUT NMEA 10\nSTATUS\n");
-    EXPECT_EQ(tn::test::RunCommand(kTnav + " ins --imu " + i.imu + " --gnss " + i.gnss + " --out " + i.nav +
-                                   " --init-lla-deg-m 52,13,100 --init-vel-ned-mps 0,0,0 --init-att-deg 0,0,0")
-                  .exit_code,
-              0);
+    EXPECT_EQ(
+        tn::test::RunCommand(kTnav + " ins --imu " + i.imu + " --gnss " + i.gnss + " --out " + i.nav +
+                             " --init-lla-deg-m 52,13,100 --init-vel-ned-mps 0,0,0 --init-att-deg 0,0,0")
+            .exit_code,
+        0);
     return i;
   }();
   return in;
@@ -126,17 +130,28 @@ const std::vector<Tool>& Tools() {
   static const std::vector<Tool> tools = {
       {"faults", ".tnr", [](const std::string& o) { return kTnav + " faults " + In().rec + " " + o; }},
       {"ins", ".nav",
-       [](const std::string& o) { return kTnav + " ins --imu " + In().imu + " --gnss " + In().gnss + kInit + " --out " + o; }},
+       [](const std::string& o) {
+         return kTnav + " ins --imu " + In().imu + " --gnss " + In().gnss + kInit + " --out " + o;
+       }},
       {"ins broad", ".nav",
-       [](const std::string& o) { return kTnav + " ins --imu " + In().broad + " --imu-format broad --out " + o; }},
-      {"decode", ".csv", [](const std::string& o) { return kTnav + " decode --input " + In().decode + " --output " + o; }},
-      {"log convert", ".csv", [](const std::string& o) { return kTnav + " log convert " + In().rec + " " + o; }},
-      {"log synth", ".tnr", [](const std::string& o) { return kTnav + " log synth " + o + " --duration-s 1"; }},
+       [](const std::string& o) {
+         return kTnav + " ins --imu " + In().broad + " --imu-format broad --out " + o;
+       }},
+      {"decode", ".csv",
+       [](const std::string& o) { return kTnav + " decode --input " + In().decode + " --output " + o; }},
+      {"log convert", ".csv",
+       [](const std::string& o) { return kTnav + " log convert " + In().rec + " " + o; }},
+      {"log synth", ".tnr",
+       [](const std::string& o) { return kTnav + " log synth " + o + " --duration-s 1"; }},
       {"log synth --truth", ".csv",
-       [](const std::string& o) { return kTnav + " log synth " + Tmp("synth_side.tnr") + " --duration-s 1 --truth " + o; }},
+       [](const std::string& o) {
+         return kTnav + " log synth " + Tmp("synth_side.tnr") + " --duration-s 1 --truth " + o;
+       }},
       {"plot", ".png", [](const std::string& o) { return kTnav + " plot ins " + In().nav + " --out " + o; }},
       {"sim --out", ".csv",
-       [](const std::string& o) { return kSim + " --replay " + In().rec + " --out " + o + " < " + In().empty; }},
+       [](const std::string& o) {
+         return kSim + " --replay " + In().rec + " --out " + o + " < " + In().empty;
+       }},
       {"sim --telemetry", ".nmea",
        [](const std::string& o) {
          return kSim + " --replay " + In().rec + " --telemetry " + o + " < " + In().nmea_on;
@@ -212,7 +227,8 @@ TEST(ToolOutputs, ASymlinkAtTheNameIsNeitherFollowedNorReplaced) {
     EXPECT_NE(r.err.find("symbolic link"), std::string::npos) << t.name << ": " << r.err;
     EXPECT_EQ(tn::test::ReadWholeFile(precious), kPrecious) << t.name << " wrote through the link";
     EXPECT_EQ(LinkTarget(link), precious) << t.name << " replaced the link";
-    EXPECT_EQ(CountStartingWith(dir, "link" + std::string(t.suffix) + ".tmp."), 0) << t.name << ": a temporary left";
+    EXPECT_EQ(CountStartingWith(dir, "link" + std::string(t.suffix) + ".tmp."), 0)
+        << t.name << ": a temporary left";
   }
 }
 
@@ -223,7 +239,8 @@ TEST(ToolOutputs, APlantedPartLinkIsNotFollowed) {
     ASSERT_EQ(::symlink(precious.c_str(), (out + ".part").c_str()), 0);
     const tn::test::ToolResult r = RunTool(t.cmd(out));
     EXPECT_EQ(r.exit_code, 0) << t.name << ": " << r.err;
-    EXPECT_EQ(tn::test::ReadWholeFile(precious), kPrecious) << t.name << " followed the planted " << out << ".part";
+    EXPECT_EQ(tn::test::ReadWholeFile(precious), kPrecious)
+        << t.name << " followed the planted " << out << ".part";
     EXPECT_TRUE(IsRegular(out)) << t.name;
     EXPECT_EQ(LinkTarget(out + ".part"), precious) << t.name;
   }
@@ -236,13 +253,15 @@ TEST(ToolOutputs, AReplacedFileKeepsItsModeAndANewOneIs0644) {
     ASSERT_EQ(::chmod(kept.c_str(), 0640), 0);
     EXPECT_EQ(RunTool(t.cmd(kept)).exit_code, 0) << t.name;
     EXPECT_EQ(RunTool(t.cmd(fresh)).exit_code, 0) << t.name;
-    struct stat a {}, b {};
+    struct stat a {
+    }, b{};
     ASSERT_EQ(::stat(kept.c_str(), &a), 0);
     ASSERT_EQ(::stat(fresh.c_str(), &b), 0);
     EXPECT_NE(tn::test::ReadWholeFile(kept), "old\n") << t.name << " did not write " << kept;
     EXPECT_EQ(a.st_mode & 07777, 0640u) << t.name;
     EXPECT_EQ(b.st_mode & 07777, 0644u) << t.name;
-    EXPECT_EQ(CountStartingWith(dir, "kept" + std::string(t.suffix) + ".tmp."), 0) << t.name << ": a temporary left";
+    EXPECT_EQ(CountStartingWith(dir, "kept" + std::string(t.suffix) + ".tmp."), 0)
+        << t.name << ": a temporary left";
   }
 }
 
@@ -266,7 +285,8 @@ TEST(ToolOutputs, AnInputIsNeverAnOutput) {
       {kSim + " --replay " + in.rec + " --settings " + settings + " --telemetry " + settings, settings},
       {kTnav + " ins --imu " + in.imu + " --gnss " + in.gnss + kInit + " --out " + in.imu, in.imu},
       {kTnav + " ins --imu " + in.imu + " --gnss " + in.gnss + kInit + " --out " + in.gnss, in.gnss},
-      {kTnav + " ins --imu " + in.imu + " --gnss " + in.gnss + " --config " + in.config + kInit + " --out " + in.config,
+      {kTnav + " ins --imu " + in.imu + " --gnss " + in.gnss + " --config " + in.config + kInit + " --out " +
+           in.config,
        in.config},
       {kTnav + " ins --imu " + in.broad + " --imu-format broad --out " + in.broad, in.broad},
       {kTnav + " decode --input " + in.decode + " --output " + in.decode, in.decode},
@@ -274,7 +294,8 @@ TEST(ToolOutputs, AnInputIsNeverAnOutput) {
       {kTnav + " log convert " + in.rec + " " + rec_alias_csv, in.rec},
       {kTnav + " plot ins " + nav_png + " --out " + nav_png, nav_png},
   };
-  std::map<std::string, std::string> pristine;  // each case starts from the input as made (in place: links stay)
+  std::map<std::string, std::string>
+      pristine;  // each case starts from the input as made (in place: links stay)
   for (const Case& c : cases) pristine.emplace(c.input, tn::test::ReadWholeFile(c.input));
   for (const Case& c : cases) {
     const std::string& before = pristine.at(c.input);
@@ -297,7 +318,8 @@ TEST(ToolOutputs, TwoOutputsNamingOneFileAreRefused) {
   EXPECT_FALSE(IsRegular(s)) << "nothing is written when the arguments are refused";
   // The same directory and name written two ways is one file.
   const std::string rel = "cd '" + tn::test::ProcessTempDir() + "' && ";
-  r = RunTool("sh -c \"" + rel + kTnav + " plot ins " + In().nav + " --out two_outputs.png --out ./two_outputs.png\"");
+  r = RunTool("sh -c \"" + rel + kTnav + " plot ins " + In().nav +
+              " --out two_outputs.png --out ./two_outputs.png\"");
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("is named as two outputs"), std::string::npos) << r.err;
 }
@@ -311,10 +333,11 @@ TEST(ToolOutputs, TelemetryWriteFailuresAreSeen) {
   const std::string node = Tmp("telemetry_full.nmea");
   if (MakeNode(node, 7)) targets.push_back(node);
   for (const std::string& target : targets) {
-    const tn::test::ToolResult r =
-        RunTool(kSim + " --replay " + In().rec + " --line-gap-s 2 --telemetry " + target + " < " + In().nmea_status);
+    const tn::test::ToolResult r = RunTool(kSim + " --replay " + In().rec + " --line-gap-s 2 --telemetry " +
+                                           target + " < " + In().nmea_status);
     EXPECT_EQ(r.exit_code, 1) << target << ": " << r.err;
-    EXPECT_EQ(r.err, "tetranav-sim: error: cannot write telemetry to '" + target + "': No space left on device\n");
+    EXPECT_EQ(r.err,
+              "tetranav-sim: error: cannot write telemetry to '" + target + "': No space left on device\n");
     const std::size_t at = r.out.find("\ntelemetry NMEA 10 Hz");
     ASSERT_NE(at, std::string::npos) << r.out;
     const std::string line = r.out.substr(at + 1, r.out.find('\n', at + 1) - at - 1);

@@ -61,7 +61,8 @@ TEST(TnavPanel, BadArguments) {
     const auto r = tn::test::RunCommand("TNAV_PANEL_TOKEN='" + std::string(token) + "' " + kTnav +
                                         " panel --replay a.tnr --port 0");
     EXPECT_EQ(r.exit_code, 2) << token;
-    EXPECT_NE(r.err.find("tnav panel: error: bad TNAV_PANEL_TOKEN"), std::string::npos) << token << ": " << r.err;
+    EXPECT_NE(r.err.find("tnav panel: error: bad TNAV_PANEL_TOKEN"), std::string::npos)
+        << token << ": " << r.err;
   }
 }
 
@@ -106,7 +107,8 @@ TEST(TnavPanel, ReplayRefusesAFifo) {
   const auto r = TnavBounded("panel --replay " + fifo + " --port 0", 3);
   const double took_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(r.exit_code, 1) << r.err;
-  EXPECT_NE(r.err.find("tnav panel: error: cannot replay " + fifo + ": '" + fifo + "' is a FIFO, not a regular file"),
+  EXPECT_NE(r.err.find("tnav panel: error: cannot replay " + fifo + ": '" + fifo +
+                       "' is a FIFO, not a regular file"),
             std::string::npos)
       << r.err;
   EXPECT_LT(took_s, 2.5);
@@ -117,7 +119,8 @@ class PanelServer : public ::testing::Test {
  protected:
   void SetUp() override {
     const std::string rec = tn::test::TempPath("drive.tnr");
-    ASSERT_EQ(tn::test::RunShell(kTnav + " log synth " + rec + " --duration-s 20 >/dev/null 2>&1").exit_code, 0);
+    ASSERT_EQ(tn::test::RunShell(kTnav + " log synth " + rec + " --duration-s 20 >/dev/null 2>&1").exit_code,
+              0);
     std::vector<std::string> args = {"tnav", "panel", "--replay", rec, "--speed", "4", "--port", "0"};
     args.insert(args.end(), extra_args_.begin(), extra_args_.end());
     std::vector<char*> argv;
@@ -164,7 +167,8 @@ class PanelServer : public ::testing::Test {
   std::string Exchange(int fd, const std::string& request, std::size_t want = SIZE_MAX,
                        int wait_ms = 2000) const {
     if (!request.empty()) {
-      EXPECT_EQ(::send(fd, request.data(), request.size(), MSG_NOSIGNAL), static_cast<ssize_t>(request.size()));
+      EXPECT_EQ(::send(fd, request.data(), request.size(), MSG_NOSIGNAL),
+                static_cast<ssize_t>(request.size()));
     }
     std::string got;
     const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(wait_ms);
@@ -249,7 +253,7 @@ TEST_F(PanelServer, HttpAndWebSocket) {
   EXPECT_NE(hs.find("Sec-WebSocket-Accept: s3pPLMBiTxaQ9kYGzzhZRbK+xOo=\r\n"), std::string::npos) << hs;
   const std::size_t body = hs.find("\r\n\r\n") + 4;
   ASSERT_GT(hs.size(), body + 4);
-  EXPECT_EQ(static_cast<unsigned char>(hs[body]), 0x81u);  // FIN + text
+  EXPECT_EQ(static_cast<unsigned char>(hs[body]), 0x81u);     // FIN + text
   EXPECT_EQ(static_cast<unsigned char>(hs[body + 1]), 126u);  // 16-bit length: ~700-byte JSON
   EXPECT_EQ(hs.substr(body + 4, 19), "{\"source\":\"replay\",");
   // A masked ping is answered with a pong carrying its payload (sections 5.5.2, 5.5.3).

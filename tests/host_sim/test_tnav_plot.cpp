@@ -1,13 +1,14 @@
-// End-to-end tests of `tnav plot calibration|replay|ins` (docs/plots.md): every plot is a valid, non-empty PNG
-// (signature and IHDR size) or an SVG that parses; the printed figures are checked against forward models
+// End-to-end tests of `tnav plot calibration|replay|ins` (docs/plots.md): every plot is a valid, non-empty
+// PNG (signature and IHDR size) or an SVG that parses; the printed figures are checked against forward models
 // (a sensor model applied to known directions; a truth trajectory displaced by known errors, with
 // GeographicLib's LocalCartesian), against `tnav calibrate` on the real imucal session and against
 // GeographicLib's geodesic path length of the replay solution; bad input gives a clear error and leaves an
 // existing plot untouched.
-#include <GeographicLib/Geodesic.hpp>
-#include <GeographicLib/LocalCartesian.hpp>
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
+#include <GeographicLib/Geodesic.hpp>
+#include <GeographicLib/LocalCartesian.hpp>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -15,8 +16,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "tests/host_sim/tool_run.hpp"
 #include "tests/json_numbers.hpp"
@@ -61,7 +60,8 @@ void ExpectSvg(const std::string& path) {
   ASSERT_GT(b.size(), 2000u) << path;
   const tn::test::ToolResult r = tn::test::RunShell(
       "python3 -c \"import sys, xml.etree.ElementTree as E; t = E.parse(sys.argv[1]).getroot(); "
-      "print(t.tag.endswith('svg'), sum(1 for e in t.iter() if e.tag.endswith('path')))\" '" + path + "' 2>&1");
+      "print(t.tag.endswith('svg'), sum(1 for e in t.iter() if e.tag.endswith('path')))\" '" +
+      path + "' 2>&1");
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_EQ(r.out.substr(0, 4), "True") << r.out;
   EXPECT_GT(After(r.out, "True "), 10.0) << r.out;
@@ -75,8 +75,8 @@ TEST(TnavPlot, Help) {
 
 // ---- calibration --------------------------------------------------------------------------------------
 
-// Forward model: raw = A^-1 (g dir) + b for 26 directions (faces, edges, corners of a cube), A upper triangular
-// (what a magnitude-only fit determines). The fit must find it: calibrated magnitudes equal g.
+// Forward model: raw = A^-1 (g dir) + b for 26 directions (faces, edges, corners of a cube), A upper
+// triangular (what a magnitude-only fit determines). The fit must find it: calibrated magnitudes equal g.
 TEST(TnavPlot, CalibrationForwardModel) {
   const std::string csv = Tmp("cal.csv"), png = Tmp("cal.png"), svg = Tmp("cal.svg");
   Eigen::Matrix3d a;
@@ -92,7 +92,8 @@ TEST(TnavPlot, CalibrationForwardModel) {
       for (int k = -1; k <= 1; ++k) {
         if (i == 0 && j == 0 && k == 0) continue;
         const Eigen::Vector3d raw = a.inverse() * (g * Eigen::Vector3d(i, j, k).normalized()) + bias;
-        for (int s = 0; s < 3; ++s) o << "p" << n << "," << raw.x() << "," << raw.y() << "," << raw.z() << "\n";
+        for (int s = 0; s < 3; ++s)
+          o << "p" << n << "," << raw.x() << "," << raw.y() << "," << raw.z() << "\n";
         ++n;
       }
     }
@@ -112,7 +113,8 @@ TEST(TnavPlot, CalibrationForwardModel) {
   EXPECT_EQ(Tnav("plot calibration " + csv + " --size 64x30 --out " + png).exit_code, 2);
 }
 
-// The real imucal session (6 static poses with known directions, 4 chunks each): the same fit as tnav calibrate.
+// The real imucal session (6 static poses with known directions, 4 chunks each): the same fit as tnav
+// calibrate.
 TEST(TnavPlot, CalibrationImucalMatchesTnavCalibrate) {
   std::ifstream in(kData + "/calib/imucal/annotated_session.csv");
   ASSERT_TRUE(in.good());
@@ -157,7 +159,8 @@ TEST(TnavPlot, CalibrationImucalMatchesTnavCalibrate) {
 TEST(TnavPlot, CalibrationBadInput) {
   const std::string keep = Tmp("keep.png");
   std::ofstream(keep) << "previous plot";
-  const std::string few = Tmp("few.csv"), nan = Tmp("nan.csv"), nocol = Tmp("nocol.csv"), many = Tmp("many.csv");
+  const std::string few = Tmp("few.csv"), nan = Tmp("nan.csv"), nocol = Tmp("nocol.csv"),
+                    many = Tmp("many.csv");
   std::ofstream(few) << "x,y,z\n1,0,0\n0,1,0\n0,0,1\n";
   std::ofstream(nan) << "x,y,z\n1,0,0\nnan,1,0\n";
   std::ofstream(nocol) << "a,b,c\n1,2,3\n";
@@ -167,8 +170,11 @@ TEST(TnavPlot, CalibrationBadInput) {
     for (int i = 0; i < 300; ++i) m << std::cos(i) << "," << std::sin(i) << "," << std::cos(3 * i) << "\n";
   }
   const std::pair<std::string, std::string> cases[] = {
-      {few, "at least 9"},         {nan, "line 3"},     {nocol, "missing column 'x'"},
-      {many, "more than 256"},     {Tmp("none.csv"), "cannot open"},
+      {few, "at least 9"},
+      {nan, "line 3"},
+      {nocol, "missing column 'x'"},
+      {many, "more than 256"},
+      {Tmp("none.csv"), "cannot open"},
   };
   for (const auto& c : cases) {
     const auto r = Tnav("plot calibration " + c.first + " --out " + keep);
@@ -186,9 +192,12 @@ TEST(TnavPlot, CalibrationBadInput) {
 // ---- replay --------------------------------------------------------------------------------------------
 
 TEST(TnavPlot, ReplayPathMatchesGeodesic) {
-  const std::string rec = Tmp("drive.tnr"), nav = Tmp("nav.csv"), png = Tmp("replay.png"), svg = Tmp("replay.svg");
+  const std::string rec = Tmp("drive.tnr"), nav = Tmp("nav.csv"), png = Tmp("replay.png"),
+                    svg = Tmp("replay.svg");
   ASSERT_EQ(Tnav("log synth " + rec + " --duration-s 60 --seed 4").exit_code, 0);
-  ASSERT_EQ(tn::test::RunShell(kSim + " --replay " + rec + " --out " + nav + " </dev/null >/dev/null").exit_code, 0);
+  ASSERT_EQ(
+      tn::test::RunShell(kSim + " --replay " + rec + " --out " + nav + " </dev/null >/dev/null").exit_code,
+      0);
   const auto r = Tnav("plot replay " + nav + " --out " + png + " --out " + svg);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // Path length of the aligned rows by GeographicLib's geodesic (the tool uses local radii).
@@ -232,7 +241,8 @@ TEST(TnavPlot, ReplayPathMatchesGeodesic) {
 
 TEST(TnavPlot, ReplayBadInput) {
   const std::string bad = Tmp("bad_nav.csv"), back = Tmp("back_nav.csv");
-  const std::string head = "t_s,aligned,lat_deg,lon_deg,alt_m,vn_mps,ve_mps,vd_mps,roll_deg,pitch_deg,yaw_deg\n";
+  const std::string head =
+      "t_s,aligned,lat_deg,lon_deg,alt_m,vn_mps,ve_mps,vd_mps,roll_deg,pitch_deg,yaw_deg\n";
   std::ofstream(bad) << head << "0.1,1,45,7,100,0,0,0,0,0,10\n0.2,1,45,7,100,x,0,0,0,0,10\n";
   std::ofstream(back) << head << "0.2,1,45,7,100,0,0,0,0,0,10\n0.1,1,45,7,100,0,0,0,0,0,10\n";
   auto r = Tnav("plot replay " + bad + " --out " + Tmp("r.png"));
@@ -249,7 +259,8 @@ TEST(TnavPlot, ReplayBadInput) {
   // No gnuplot on PATH: a clear error, exit 1.
   const std::string good = Tmp("good_nav.csv");
   std::ofstream(good) << head << "0.1,1,45,7,100,0,0,0,0,0,10\n0.2,1,45,7,100,0,0,0,0,0,10\n";
-  const tn::test::ToolResult g = tn::test::RunCommand("env PATH=/nonexistent " + kTnav + " plot replay " + good);
+  const tn::test::ToolResult g =
+      tn::test::RunCommand("env PATH=/nonexistent " + kTnav + " plot replay " + good);
   EXPECT_EQ(g.exit_code, 1);
   EXPECT_NE(g.err.find("gnuplot"), std::string::npos) << g.err;
 }
@@ -285,8 +296,8 @@ TEST(TnavPlot, InsErrorsAgainstClosedFormTruth) {
       const double t = i * 0.01;
       double lat, lon, h, v[3], att[3];
       Circle::At(t, lat, lon, h, v, att);
-      std::fprintf(f, "2300 %.4f %.10f %.10f %.4f %.5f %.5f %.5f %.6f %.6f %.6f\n", 100.0 + t, lat, lon, h, v[0], v[1],
-                   v[2], att[0], att[1], att[2]);
+      std::fprintf(f, "2300 %.4f %.10f %.10f %.4f %.5f %.5f %.5f %.6f %.6f %.6f\n", 100.0 + t, lat, lon, h,
+                   v[0], v[1], v[2], att[0], att[1], att[2]);
     }
     std::fclose(f);
   }
@@ -302,14 +313,15 @@ TEST(TnavPlot, InsErrorsAgainstClosedFormTruth) {
       lc.Reverse(-2.0, 3.0, 1.0, lat, lon, h);
       double yaw = att[2] + 1.5;
       if (yaw > 180.0) yaw -= 360.0;  // solution in (-180, 180], truth in [0, 360)
-      std::fprintf(f, "2300 %.4f %.10f %.10f %.4f %.5f %.5f %.5f %.6f %.6f %.6f\n", 100.0 + t, lat, lon, h, v[0] + 0.1,
-                   v[1] - 0.2, v[2] + 0.05, att[0] + 0.3, att[1] - 0.2, yaw);
+      std::fprintf(f, "2300 %.4f %.10f %.10f %.4f %.5f %.5f %.5f %.6f %.6f %.6f\n", 100.0 + t, lat, lon, h,
+                   v[0] + 0.1, v[1] - 0.2, v[2] + 0.05, att[0] + 0.3, att[1] - 0.2, yaw);
       ++epochs;
       if (100.0 + t >= 130.0 && 100.0 + t <= 160.0) ++in_outage;
     }
     std::fclose(f);
   }
-  const auto r = Tnav("plot ins " + sol + " " + truth + " --outages " + outages + " --out " + png + " --out " + svg);
+  const auto r =
+      Tnav("plot ins " + sol + " " + truth + " --outages " + outages + " --out " + png + " --out " + svg);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(After(r.out, "ins: "), epochs) << r.out;
   EXPECT_NEAR(After(r.out, "mean error north "), 3.0, 0.005) << r.out;
@@ -381,14 +393,16 @@ TEST(TnavPlot, InsBadInput) {
   EXPECT_NE(r.err.find("no solution epoch lies within the truth's time span"), std::string::npos) << r.err;
 }
 
-// A self-aligned tnav ins run (no --init-*): its rows before alignment are "nan" in every state column. They are
-// skipped and counted, the rest is plotted (before, the first such row was "not a finite number" and no
+// A self-aligned tnav ins run (no --init-*): its rows before alignment are "nan" in every state column. They
+// are skipped and counted, the rest is plotted (before, the first such row was "not a finite number" and no
 // self-aligned run could be plotted).
 TEST(TnavPlot, InsSelfAlignedRunIsPlotted) {
   const std::string ins = std::string(TETRANAV_TEST_DATA_DIR) + "/ins/";
   const std::string sol = Tmp("self.nav");
-  const auto run = Tnav("ins --imu " + ins + "navego_imu_10s.txt --gnss " + ins + "navego_gnss_10s.txt --imu-rate-hz 200"
-                        " --out " + sol);
+  const auto run = Tnav("ins --imu " + ins + "navego_imu_10s.txt --gnss " + ins +
+                        "navego_gnss_10s.txt --imu-rate-hz 200"
+                        " --out " +
+                        sol);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   long rows = 0, without = 0;
   {
@@ -413,7 +427,8 @@ TEST(TnavPlot, InsSelfAlignedRunIsPlotted) {
   ExpectPng(Tmp("self_only.png"), 1000, 760);
   // Only rows without a solution: nothing to plot, said so.
   const std::string none = Tmp("none.nav");
-  std::ofstream(none) << "0 1.0 nan nan nan nan nan nan nan nan nan\n0 1.1 nan nan nan nan nan nan nan nan nan\n";
+  std::ofstream(none)
+      << "0 1.0 nan nan nan nan nan nan nan nan nan\n0 1.1 nan nan nan nan nan nan nan nan nan\n";
   r = Tnav("plot ins " + none + " --out " + Tmp("none.png"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("no rows with a solution (2 without)"), std::string::npos) << r.err;
@@ -423,11 +438,13 @@ TEST(TnavPlot, InsSelfAlignedRunIsPlotted) {
 
 namespace {
 
-// GIVEN a decode output omega = (sin t, cos t, 0.5) rad/s and a reference offset by a known (0.1, -0.2, 0.2) rad/s
-// (vector RMS 0.3 rad/s = 17.19 deg/s); THEN the plot is a PNG and the summary prints that RMS over the window
+// GIVEN a decode output omega = (sin t, cos t, 0.5) rad/s and a reference offset by a known (0.1, -0.2, 0.2)
+// rad/s (vector RMS 0.3 rad/s = 17.19 deg/s); THEN the plot is a PNG and the summary prints that RMS over the
+// window
 // (--from/--to select 201 of the 1001 rows); bad input is an error.
 TEST(TnavPlot, DecodeAgainstReference) {
-  const std::string dec = Tmp("plot_decode.csv"), ref = Tmp("plot_decode_ref.csv"), png = Tmp("plot_decode.png");
+  const std::string dec = Tmp("plot_decode.csv"), ref = Tmp("plot_decode_ref.csv"),
+                    png = Tmp("plot_decode.png");
   {
     std::ofstream d(dec), r(ref);
     d << "t_s,acx_mps2,acy_mps2,acz_mps2,alphax_radps2,alphay_radps2,alphaz_radps2,omegax_radps,omegay_radps,"

@@ -1,7 +1,8 @@
 // Every host tool and subcommand on inputs that are not readable files (a directory, a
-// missing path, a path under a regular file, a device, /proc/self/mem, an empty file) gives one error line and
-// its documented exit code (1: bad input data), never a crash (an uncaught std::ios_base::failure aborted with
-// 134 before); every write is checked (stdout or --output on /dev/full exits non-zero); no tool prints NaN.
+// missing path, a path under a regular file, a device, /proc/self/mem, an empty file) gives one error line
+// and its documented exit code (1: bad input data), never a crash (an uncaught std::ios_base::failure aborted
+// with 134 before); every write is checked (stdout or --output on /dev/full exits non-zero); no tool prints
+// NaN.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -55,7 +56,8 @@ const std::vector<BadPath>& BadPaths() {
     WriteFile(Tmp("plain"), "x\n");
     p.push_back({"path under a regular file", Tmp("plain/x.tnr"), Tmp("plain/x.csv")});
     for (const char* dev : {"null", "zero"}) {
-      const std::string tnr = Tmp(std::string("dev_") + dev + ".tnr"), csv = Tmp(std::string("dev_") + dev + ".csv");
+      const std::string tnr = Tmp(std::string("dev_") + dev + ".tnr"),
+                        csv = Tmp(std::string("dev_") + dev + ".csv");
       EXPECT_EQ(::symlink((std::string("/dev/") + dev).c_str(), tnr.c_str()), 0);
       EXPECT_EQ(::symlink((std::string("/dev/") + dev).c_str(), csv.c_str()), 0);
       p.push_back({dev[0] == 'n' ? "device /dev/null" : "device /dev/zero", tnr, csv});
@@ -78,7 +80,8 @@ void ExpectOneLineError(const std::string& cmd, const std::string& prefix, const
   EXPECT_EQ(r.exit_code, 1) << what << ": " << cmd << "\nstderr: " << r.err;
   std::string err = r.err;
   if (!err.empty() && err.back() == '\n') err.pop_back();
-  EXPECT_EQ(err.find('\n'), std::string::npos) << what << ": more than one line from " << cmd << ":\n" << r.err;
+  EXPECT_EQ(err.find('\n'), std::string::npos) << what << ": more than one line from " << cmd << ":\n"
+                                               << r.err;
   EXPECT_EQ(err.rfind(prefix, 0), 0u) << what << ": " << cmd << "\nstderr: " << r.err;
   EXPECT_EQ(r.out.find("nan"), std::string::npos) << cmd << ": " << r.out;
 }
@@ -115,12 +118,14 @@ TEST(ToolRobustness, EveryToolAndSubcommandOnUnreadableInputs) {
   // Outputs that cannot be written: a directory, a path under a regular file.
   for (const std::string& out : {Tmp("dir.csv"), Tmp("plain/o.csv")}) {
     ExpectOneLineError(kTnav + " log convert " + good_tnr + " " + out, "tnav log: error: ", "output " + out);
-    ExpectOneLineError(kTnav + " decode --input " + good_csv + " --output " + out, "tnav decode: error: ", out);
-    ExpectOneLineError(kTnav + " log synth " + good_tnr + " --duration-s 1 --truth " + out, "tnav log: error: ",
-                       out);
+    ExpectOneLineError(kTnav + " decode --input " + good_csv + " --output " + out,
+                       "tnav decode: error: ", out);
+    ExpectOneLineError(kTnav + " log synth " + good_tnr + " --duration-s 1 --truth " + out,
+                       "tnav log: error: ", out);
     ExpectOneLineError(kSim + " --replay " + good_tnr + " --out " + out, "tetranav-sim: error: ", out);
   }
-  ExpectOneLineError(kTnav + " log synth " + Tmp("dir.tnr") + " --duration-s 1", "tnav log: error: ", "synth dir");
+  ExpectOneLineError(kTnav + " log synth " + Tmp("dir.tnr") + " --duration-s 1",
+                     "tnav log: error: ", "synth dir");
 }
 
 // Item 2: a full disk is an error, not a success.

@@ -1,6 +1,6 @@
 // End-to-end: `tnav wmm` against an independent implementation (GeographicLib::MagneticModel fed with the
-// published coefficient files, tests/math/test_wmm_geographiclib.hpp) at random points and dates drawn at test
-// time (seed printed; TETRANAV_TEST_SEED replays), NOAA's official table, and bad arguments.
+// published coefficient files, tests/math/test_wmm_geographiclib.hpp) at random points and dates drawn at
+// test time (seed printed; TETRANAV_TEST_SEED replays), NOAA's official table, and bad arguments.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -15,8 +15,8 @@
 #include <sstream>
 #include <string>
 
-#include "tests/math/test_wmm_geographiclib.hpp"
 #include "tests/host_sim/tool_run.hpp"
+#include "tests/math/test_wmm_geographiclib.hpp"
 
 namespace {
 
@@ -83,22 +83,25 @@ std::string TempDir(const char* tag) {
 class TnavWmm : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!std::filesystem::exists(kTnav)) FAIL() << kTnav << " not built (cmake --build --preset host --target tnav)";
+    if (!std::filesystem::exists(kTnav))
+      FAIL() << kTnav << " not built (cmake --build --preset host --target tnav)";
   }
 };
 
 void CheckAgainstOracle(const GeographicLib::MagneticModel& mm, const char* model, double lat, double lon,
                         double alt_km, double year) {
   char args[256];
-  std::snprintf(args, sizeof(args), "--lat-deg %.10f --lon-deg %.10f --alt-km %.10f --year %.10f --model %s --json",
-                lat, lon, alt_km, year, model);
+  std::snprintf(args, sizeof(args),
+                "--lat-deg %.10f --lon-deg %.10f --alt-km %.10f --year %.10f --model %s --json", lat, lon,
+                alt_km, year, model);
   SCOPED_TRACE(args);
   const RunResult r = RunTnav(args);
   ASSERT_EQ(r.status, 0) << r.out;
   const auto kv = ParseFlatJson(r.out);
   const auto o = tn_test::EvalOracle(mm, year, lat, lon, alt_km * 1000.0);
   double H, F, D, I, Ht, Ft, Dt, It;
-  GeographicLib::MagneticModel::FieldComponents(o.y, o.x, -o.z, o.yd, o.xd, -o.zd, H, F, D, I, Ht, Ft, Dt, It);
+  GeographicLib::MagneticModel::FieldComponents(o.y, o.x, -o.z, o.yd, o.xd, -o.zd, H, F, D, I, Ht, Ft, Dt,
+                                                It);
   // tnav prints 6 decimals of nT and 8 of degrees.
   EXPECT_NEAR(Num(kv, "x_nt"), o.x, 1e-5);
   EXPECT_NEAR(Num(kv, "y_nt"), o.y, 1e-5);
@@ -158,7 +161,8 @@ TEST_F(TnavWmm, ReproducesTheOfficialTable) {
     double year, alt, lat, lon, d, inc, h, x, y, z, f;
     ss >> year >> alt >> lat >> lon >> d >> inc >> h >> x >> y >> z >> f;
     std::ostringstream args;
-    args << "--lat-deg " << lat << " --lon-deg " << lon << " --alt-km " << alt << " --year " << year << " --json";
+    args << "--lat-deg " << lat << " --lon-deg " << lon << " --alt-km " << alt << " --year " << year
+         << " --json";
     const RunResult r = RunTnav(args.str());
     ASSERT_EQ(r.status, 0) << r.out;
     const auto kv = ParseFlatJson(r.out);

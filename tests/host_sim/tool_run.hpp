@@ -1,8 +1,8 @@
 // Running the host tools (tnav, tetranav-sim) from tests, and scratch files for them.
 //
-// ctest runs every GoogleTest case as its own process, two or more at a time (`ctest -j2`), so a fixed scratch
-// name such as /tmp/stderr.txt is shared by tests running side by side: one test then reads what another wrote.
-// Everything here lives in a directory that belongs to this process only (ProcessTempDir()).
+// ctest runs every GoogleTest case as its own process, two or more at a time (`ctest -j2`), so a fixed
+// scratch name such as /tmp/stderr.txt is shared by tests running side by side: one test then reads what
+// another wrote. Everything here lives in a directory that belongs to this process only (ProcessTempDir()).
 #pragma once
 
 #include <gtest/gtest.h>
@@ -52,9 +52,10 @@ inline std::string ReadWholeFile(const std::string& path) {
 }
 
 struct ToolResult {
-  int exit_code = -1;  // the process's exit status, -1 if it did not exit normally (signal) or could not start
-  std::string out;     // stdout
-  std::string err;     // stderr
+  int exit_code =
+      -1;           // the process's exit status, -1 if it did not exit normally (signal) or could not start
+  std::string out;  // stdout
+  std::string err;  // stderr
 };
 
 // Runs `command_line` with /bin/sh (popen) as written, capturing stdout; stderr goes where the command line
@@ -71,8 +72,8 @@ inline ToolResult RunShell(const std::string& command_line) {
   return r;
 }
 
-// Runs `command_line` with /bin/sh, capturing stdout and stderr separately (the command line must not redirect
-// stderr itself). stderr goes through a file private to this process and to this call.
+// Runs `command_line` with /bin/sh, capturing stdout and stderr separately (the command line must not
+// redirect stderr itself). stderr goes through a file private to this process and to this call.
 inline ToolResult RunCommand(const std::string& command_line) {
   static int call = 0;
   const std::string err_path = TempPath("stderr_" + std::to_string(++call) + ".txt");

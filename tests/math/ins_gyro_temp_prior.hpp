@@ -1,12 +1,13 @@
 // The temperature priors of the gyro bias measured in test_ins_gyro_temp.cpp (docs/estimator.md, "Gyro bias
-// and the plate temperature"). Not used by the unit: the prior that helps, the calibration's temperature line,
-// is already applied at every sample by calib/ (ApplyImu with the DS1620 plate temperature), and the on-line
-// learned slope learned spurious slopes on the unit's replay (the measurement commit b8a6ae7 on branch ds1620).
+// and the plate temperature"). Not used by the unit: the prior that helps, the calibration's temperature
+// line, is already applied at every sample by calib/ (ApplyImu with the DS1620 plate temperature), and the
+// on-line learned slope learned spurious slopes on the unit's replay (the measurement commit b8a6ae7 on
+// branch ds1620).
 //
 // Glue at the estimator's input: between two plate readings c += k (T_new - T_old), and every IMU increment
 // gets dtheta -= c dt before InsFilter::AddImu. The filter's bias state then estimates b_true - c, and the
-// total bias is b_est + c. Only temperature *changes* move c, so a constant offset stays with the filter and a
-// change of k does not step the input.
+// total bias is b_est + c. Only temperature *changes* move c, so a constant offset stays with the filter and
+// a change of k does not step the input.
 //
 // k per axis [rad/s/degC]: given (the calibration's line) or learned on line (`Learn`): an exponentially
 // weighted least-squares line of the filter's total bias (b_est + c) against the plate temperature, over the
@@ -20,10 +21,10 @@
 
 namespace tn::test::ins {
 
+using tn::math::Vec3;
 using tn::math::ins::ImuSample;
 using tn::math::ins::InsOutput;
 using tn::math::ins::kFlagPositionValid;
-using tn::math::Vec3;
 
 template <typename T>
 struct GyroTempPriorParams {
@@ -31,7 +32,7 @@ struct GyroTempPriorParams {
   bool learn = false;                       ///< learn k from the filter's bias estimates (Learn)
   T forget_s = T(900);                      ///< memory of the learned line [s of Learn samples at 1 Hz]
   T min_temp_std_c = T(1.0);                ///< weighted temperature spread needed before k is learned
-  T max_k_radps_per_c = T(0.2 * 3.14159265358979323846 / 180.0);  ///< |k| bound (physical)
+  T max_k_radps_per_c = T(0.2 * 3.14159265358979323846 / 180.0);    ///< |k| bound (physical)
   T max_bias_std_radps = T(0.05 * 3.14159265358979323846 / 180.0);  ///< learn only a well-known bias
 };
 

@@ -1,7 +1,7 @@
-// The gyro-temperature study's scenario (the header comment of test_ins_gyro_temp.cpp says what it models): one
-// generated run per plate-temperature profile and prior variant, with known truth. Shared by the ctest
-// (tests/math/test_ins_gyro_temp.cpp, the rows its assertions need) and the report that prints the whole table
-// for docs/estimator.md (tests/math/report_ins_gyro_temp.cpp, a documented command, not a test).
+// The gyro-temperature study's scenario (the header comment of test_ins_gyro_temp.cpp says what it models):
+// one generated run per plate-temperature profile and prior variant, with known truth. Shared by the ctest
+// (tests/math/test_ins_gyro_temp.cpp, the rows its assertions need) and the report that prints the whole
+// table for docs/estimator.md (tests/math/report_ins_gyro_temp.cpp, a documented command, not a test).
 #pragma once
 
 #include <algorithm>
@@ -24,21 +24,31 @@ enum class Variant { kNone, kCalK, kCalK70, kLearned, kCalKLearned };
 
 inline const char* Name(Profile p) {
   switch (p) {
-    case Profile::kHold: return "thermostat holds 38-40 C";
-    case Profile::kWarmUp: return "warm-up from 5 C";
-    case Profile::kHot: return "hot, ambient 55 C";
-    case Profile::kCold: return "cold, ambient -30 C";
-    case Profile::kWarmUpFlat: return "warm-up from 5 C, bias independent of temperature";
+    case Profile::kHold:
+      return "thermostat holds 38-40 C";
+    case Profile::kWarmUp:
+      return "warm-up from 5 C";
+    case Profile::kHot:
+      return "hot, ambient 55 C";
+    case Profile::kCold:
+      return "cold, ambient -30 C";
+    case Profile::kWarmUpFlat:
+      return "warm-up from 5 C, bias independent of temperature";
   }
   return "";
 }
 inline const char* Name(Variant v) {
   switch (v) {
-    case Variant::kNone: return "none";
-    case Variant::kCalK: return "calibration k";
-    case Variant::kCalK70: return "calibration k -30 %";
-    case Variant::kLearned: return "learned on line";
-    case Variant::kCalKLearned: return "calibration k, then learned";
+    case Variant::kNone:
+      return "none";
+    case Variant::kCalK:
+      return "calibration k";
+    case Variant::kCalK70:
+      return "calibration k -30 %";
+    case Variant::kLearned:
+      return "learned on line";
+    case Variant::kCalKLearned:
+      return "calibration k, then learned";
   }
   return "";
 }
@@ -53,11 +63,24 @@ class PlateTemperature {
     double amb = 20, t_c = 39;
     bool heater = false;
     switch (p) {
-      case Profile::kHold: amb = 20; t_c = 39; break;
+      case Profile::kHold:
+        amb = 20;
+        t_c = 39;
+        break;
       case Profile::kWarmUp:
-      case Profile::kWarmUpFlat: amb = 5; t_c = 5; heater = true; break;
-      case Profile::kHot: amb = 55; t_c = 39; break;
-      case Profile::kCold: amb = -30; t_c = 39; break;
+      case Profile::kWarmUpFlat:
+        amb = 5;
+        t_c = 5;
+        heater = true;
+        break;
+      case Profile::kHot:
+        amb = 55;
+        t_c = 39;
+        break;
+      case Profile::kCold:
+        amb = -30;
+        t_c = 39;
+        break;
     }
     const int n = static_cast<int>(duration_s / kStep) + 2;
     temp_.resize(n);
@@ -83,8 +106,8 @@ class PlateTemperature {
 
 struct Result {
   double yaw_max_outage_deg = 0, tilt_max_outage_deg = 0;
-  double yaw_rms_deg = 0;       // after 60 s, outside the outage
-  double bias_rms_dps = 0;      // norm of the total bias error, after 60 s
+  double yaw_rms_deg = 0;   // after 60 s, outside the outage
+  double bias_rms_dps = 0;  // norm of the total bias error, after 60 s
   double bias_end_outage_dps = 0;
   double temp_min = 1e9, temp_max = -1e9;
   Eigen::Vector3d k_end = Eigen::Vector3d::Zero();
@@ -136,7 +159,8 @@ inline Result RunCase(Profile prof, Variant var, bool outage, double duration_s 
         const Errors e = ErrorsOf(s, o, sim.trajectory());
         const double t = s.t;
         const Eigen::Vector3d b_true = kBias0 + k_true * (plate.At(t) - 25.0);
-        const Eigen::Vector3d b_est = o.gyro_bias_radps + (use_prior ? prior.correction_radps() : Eigen::Vector3d::Zero());
+        const Eigen::Vector3d b_est =
+            o.gyro_bias_radps + (use_prior ? prior.correction_radps() : Eigen::Vector3d::Zero());
         const double berr = (b_true - b_est).norm() / kDeg;
         const bool in_out = t >= c.outage_start && t <= c.outage_end;
         if (in_out) {
@@ -175,7 +199,7 @@ inline Result RunCase(Profile prof, Variant var, bool outage, double duration_s 
 inline void PrintRow(Profile p, Variant v, bool outage, const Result& r) {
   std::printf("| %s (%.1f-%.1f C) | %s | %s | %.2f | %.2f | %.3f | %.4f | %.4f | %.3f %.3f %.3f |\n", Name(p),
               r.temp_min, r.temp_max, outage ? "60 s outage at 300 s" : "all", Name(v), r.yaw_max_outage_deg,
-              r.tilt_max_outage_deg, r.yaw_rms_deg, r.bias_rms_dps, r.bias_end_outage_dps, r.k_end.x(), r.k_end.y(),
-              r.k_end.z());
+              r.tilt_max_outage_deg, r.yaw_rms_deg, r.bias_rms_dps, r.bias_end_outage_dps, r.k_end.x(),
+              r.k_end.y(), r.k_end.z());
 }
 }  // namespace tn::test::gyro_temp

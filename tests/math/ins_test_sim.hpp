@@ -20,13 +20,13 @@ struct SimConfig {
   TrajectoryShape shape;
   double duration_s = 120;
   double imu_dt = 0.01;
-  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();   // rad/s
-  double gyro_ramp_z_radps2 = 0, gyro_ramp_end_s = 1e9;  // z bias += ramp * t until ramp_end
+  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();       // rad/s
+  double gyro_ramp_z_radps2 = 0, gyro_ramp_end_s = 1e9;      // z bias += ramp * t until ramp_end
   std::function<Eigen::Vector3d(double t)> gyro_bias_extra;  // added to the bias (rad/s), e.g. temperature
-  Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();  // m/s^2
+  Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();      // m/s^2
   // Scale errors (dimensionless): measured = (I + diag(k)) true + bias, per axis.
   Eigen::Vector3d gyro_scale = Eigen::Vector3d::Zero(), accel_scale = Eigen::Vector3d::Zero();
-  double arw = 0.3 * kDeg / 60, vrw = 0.1 / 60;          // white noise, rad/sqrt(s), m/s/sqrt(s)
+  double arw = 0.3 * kDeg / 60, vrw = 0.1 / 60;  // white noise, rad/sqrt(s), m/s/sqrt(s)
   bool gnss = true;
   double gnss_period_s = 0.2, gnss_pos_std = 2.0, gnss_vel_std = 0.1, gnss_latency_s = 0;
   double outage_start = -1, outage_end = -1;
@@ -207,12 +207,12 @@ inline std::string NeesInconsistency(const std::vector<double>& nees_sum, int ru
     avgs += " " + std::to_string(avg);
   }
   if (inside >= static_cast<int>(nees_sum.size()) - 2 && mean > 0.6 * dof && mean < 1.5 * dof) return "";
-  return "NEES averages" + avgs + " (mean " + std::to_string(mean) + "), 99% interval [" + std::to_string(lo) +
-         ", " + std::to_string(hi) + "], " + std::to_string(inside) + " inside";
+  return "NEES averages" + avgs + " (mean " + std::to_string(mean) + "), 99% interval [" +
+         std::to_string(lo) + ", " + std::to_string(hi) + "], " + std::to_string(inside) + " inside";
 }
 
-// Draws the simulated (constant) gyro and accelerometer biases from the filter's initial sigmas, per axis gyro
-// then accelerometer (the Monte-Carlo NEES runs).
+// Draws the simulated (constant) gyro and accelerometer biases from the filter's initial sigmas, per axis
+// gyro then accelerometer (the Monte-Carlo NEES runs).
 inline void DrawBiasesFromPrior(const mi::InsParams<double>& p, std::mt19937* draw, SimConfig* c) {
   std::normal_distribution<double> n01(0.0, 1.0);
   for (int i = 0; i < 3; ++i) {

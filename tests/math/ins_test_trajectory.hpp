@@ -1,21 +1,19 @@
 // Independent forward model for the estimator tests: a closed-form vehicle trajectory on the WGS84 Earth
-// (speed, heading, climb, roll and pitch as sine functions of time), turned into what an ideal integrating IMU
-// would output by the inverse of the navigation equations,
+// (speed, heading, climb, roll and pitch as sine functions of time), turned into what an ideal integrating
+// IMU would output by the inverse of the navigation equations,
 //   f_ned = dv/dt + (2 w_ie + w_en) x v - g      (g: GeographicLib::NormalGravity, not math/gravity)
 //   w_ib_body = C_bn (w_ie + w_en) + E(euler) d(euler)/dt,
-// integrated over each IMU interval by composite Simpson quadrature (8 panels); latitude, longitude and height
-// are integrated by RK4 at 1 ms from the closed-form velocity with GeographicLib's radii of curvature. Nothing
-// here calls math/strapdown or math/ins. Sensor errors (biases, ramps, white noise) and GNSS noise are added
-// by the tests.
+// integrated over each IMU interval by composite Simpson quadrature (8 panels); latitude, longitude and
+// height are integrated by RK4 at 1 ms from the closed-form velocity with GeographicLib's radii of curvature.
+// Nothing here calls math/strapdown or math/ins. Sensor errors (biases, ramps, white noise) and GNSS noise
+// are added by the tests.
 #pragma once
 
+#include <Eigen/Core>
 #include <GeographicLib/Constants.hpp>
 #include <GeographicLib/NormalGravity.hpp>
-
 #include <cmath>
 #include <random>
-
-#include <Eigen/Core>
 
 namespace tn::test::ins {
 
@@ -68,14 +66,17 @@ class Trajectory {
     const double vd = -s_.climb_amp_mps * std::sin(b * t);
     const double vdd = -s_.climb_amp_mps * b * std::cos(b * t);
     *v = Eigen::Vector3d(u * std::cos(psi), u * std::sin(psi), vd);
-    *vdot = Eigen::Vector3d(ud * std::cos(psi) - u * std::sin(psi) * psid, ud * std::sin(psi) + u * std::cos(psi) * psid, vdd);
+    *vdot = Eigen::Vector3d(ud * std::cos(psi) - u * std::sin(psi) * psid,
+                            ud * std::sin(psi) + u * std::cos(psi) * psid, vdd);
     const double cr = w / s_.roll_period_s, cp = w / s_.pitch_period_s;
     *eul = Eigen::Vector3d(s_.roll_amp_rad * std::sin(cr * t), s_.pitch_amp_rad * std::sin(cp * t), psi);
-    *euldot = Eigen::Vector3d(s_.roll_amp_rad * cr * std::cos(cr * t), s_.pitch_amp_rad * cp * std::cos(cp * t), psid);
+    *euldot = Eigen::Vector3d(s_.roll_amp_rad * cr * std::cos(cr * t),
+                              s_.pitch_amp_rad * cp * std::cos(cp * t), psid);
   }
 
   static Eigen::Matrix3d Dcm(const Eigen::Vector3d& e) {
-    return (Eigen::AngleAxisd(e.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(e.y(), Eigen::Vector3d::UnitY()) *
+    return (Eigen::AngleAxisd(e.z(), Eigen::Vector3d::UnitZ()) *
+            Eigen::AngleAxisd(e.y(), Eigen::Vector3d::UnitY()) *
             Eigen::AngleAxisd(e.x(), Eigen::Vector3d::UnitX()))
         .toRotationMatrix();
   }
@@ -102,7 +103,8 @@ class Trajectory {
     const Eigen::Matrix3d c = Dcm(e);
     *f_b = c.transpose() * (vdot + (2 * w_ie + w_en).cross(v) - g);
     const double sr = std::sin(e.x()), cr = std::cos(e.x()), sp = std::sin(e.y()), cp = std::cos(e.y());
-    const Eigen::Vector3d w_nb(ed.x() - ed.z() * sp, ed.y() * cr + ed.z() * sr * cp, -ed.y() * sr + ed.z() * cr * cp);
+    const Eigen::Vector3d w_nb(ed.x() - ed.z() * sp, ed.y() * cr + ed.z() * sr * cp,
+                               -ed.y() * sr + ed.z() * cr * cp);
     *w_b = c.transpose() * (w_ie + w_en) + w_nb;
   }
 

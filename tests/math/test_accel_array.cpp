@@ -1,13 +1,13 @@
 // Tests of the gyro-free accelerometer-array decoder (math/accel_array.hpp) against numbers from outside it:
-// the original design's worked examples on the unit cube (hand-computed there; repeated by hand below), closed
-// form motions, and an independently written forward model for random layouts and motions.
-#include "math/accel_array.hpp"
-
+// the original design's worked examples on the unit cube (hand-computed there; repeated by hand below),
+// closed form motions, and an independently written forward model for random layouts and motions.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
 #include <random>
+
+#include "math/accel_array.hpp"
 
 namespace {
 
@@ -24,7 +24,8 @@ constexpr double kDeg = kPi / 180.0;
 // acceleration of a point at r from the centroid, a = a_c + alpha x r + omega x (omega x r), where
 // omega x (omega x r) = omega (omega . r) - r |omega|^2.
 template <int N>
-std::array<Vec3d, N> Forward(const std::array<Vec3d, N>& r, const Vec3d& a_c, const Vec3d& alpha, const Vec3d& w) {
+std::array<Vec3d, N> Forward(const std::array<Vec3d, N>& r, const Vec3d& a_c, const Vec3d& alpha,
+                             const Vec3d& w) {
   std::array<Vec3d, N> f;
   for (int i = 0; i < N; ++i) {
     const Vec3d& p = r[static_cast<size_t>(i)];
@@ -36,9 +37,9 @@ std::array<Vec3d, N> Forward(const std::array<Vec3d, N>& r, const Vec3d& a_c, co
 }
 
 // --- The original design's worked examples on the unit cube -----------------------------------------------
-// Positions r1 = (-0.5,-0.5,0.5), r2 = (0.5,0.5,0.5), r3 = (0.5,-0.5,-0.5), r4 = (-0.5,0.5,-0.5). The original
-// design's readings carry gravity as +9.81 on z (its sign convention); the decoder is indifferent because a
-// common a_c cancels from A.
+// Positions r1 = (-0.5,-0.5,0.5), r2 = (0.5,0.5,0.5), r3 = (0.5,-0.5,-0.5), r4 = (-0.5,0.5,-0.5). The
+// original design's readings carry gravity as +9.81 on z (its sign convention); the decoder is indifferent
+// because a common a_c cancels from A.
 std::array<Vec3d, 4> UnitCube() {
   return {Vec3d(-0.5, -0.5, 0.5), Vec3d(0.5, 0.5, 0.5), Vec3d(0.5, -0.5, -0.5), Vec3d(-0.5, 0.5, -0.5)};
 }
@@ -48,7 +49,8 @@ TEST(AccelArrayWorkedExample, PseudoInverseOfUnitCube) {
   ASSERT_TRUE(d.ok());
   // R R^T = diag(4 * 0.25) = I for the unit cube, so P = R^T: row i of P is r_i.
   const Eigen::Matrix<double, 4, 3> P_expected =
-      (Eigen::Matrix<double, 4, 3>() << -0.5, -0.5, 0.5, 0.5, 0.5, 0.5, 0.5, -0.5, -0.5, -0.5, 0.5, -0.5).finished();
+      (Eigen::Matrix<double, 4, 3>() << -0.5, -0.5, 0.5, 0.5, 0.5, 0.5, 0.5, -0.5, -0.5, -0.5, 0.5, -0.5)
+          .finished();
   EXPECT_LT((d->P() - P_expected).cwiseAbs().maxCoeff(), 1e-15);
   EXPECT_LT((d->R() * d->P() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-15);
   EXPECT_LT(d->centroid_body_m().norm(), 1e-15);
@@ -97,8 +99,8 @@ TEST(AccelArrayWorkedExample, SpinningAboutZWhileAccelerating) {
   auto d = AccelArrayDecoder<double, 4>::Create(UnitCube());
   ASSERT_TRUE(d.ok());
   // The original design's readings for alpha = (0,0,0.5), omega = (0,0,2), a_c = (1,0,9.81).
-  const std::array<Vec3d, 4> f = {Vec3d(3.25, 1.75, 9.81), Vec3d(-1.25, -1.75, 9.81), Vec3d(-0.75, 2.25, 9.81),
-                                  Vec3d(2.75, -2.25, 9.81)};
+  const std::array<Vec3d, 4> f = {Vec3d(3.25, 1.75, 9.81), Vec3d(-1.25, -1.75, 9.81),
+                                  Vec3d(-0.75, 2.25, 9.81), Vec3d(2.75, -2.25, 9.81)};
   // Spun up from rest: the prior 0 + alpha dt is along +z, which fixes the sign.
   auto m = d.value().Decode(f, 0.01);
   ASSERT_TRUE(m.ok());
@@ -124,8 +126,8 @@ TEST(AccelArrayCube100mm, PseudoInverseAndMotion) {
   // R R^T = 4 * 0.05^2 I = 0.01 I, so P = 100 R^T: entries +-5 1/m.
   for (int i = 0; i < 4; ++i)
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(d->P()(i, k), 100.0 * r[static_cast<size_t>(i)](k), 1e-12);
-  // A closed-form case: spin at 360 deg/s about body z at constant rate, centroid at rest (reaction to gravity
-  // (0,0,-9.80665) in FRD). Centripetal acceleration at corner (0.05, 0.05, z) is -w^2 (x, y, 0).
+  // A closed-form case: spin at 360 deg/s about body z at constant rate, centroid at rest (reaction to
+  // gravity (0,0,-9.80665) in FRD). Centripetal acceleration at corner (0.05, 0.05, z) is -w^2 (x, y, 0).
   const double w = 2.0 * kPi;
   const Vec3d g(0, 0, -9.80665);
   std::array<Vec3d, 4> f;
@@ -158,7 +160,8 @@ TEST(AccelArrayRejects, CoplanarCollinearCoincidentAndNaN) {
   using D = AccelArrayDecoder<double, 4>;
   const std::array<Vec3d, 4> plane = {Vec3d(0, 0, 0), Vec3d(1, 0, 0), Vec3d(0, 1, 0), Vec3d(1, 1, 0)};
   EXPECT_EQ(D::Create(plane).error(), AccelArrayError::kCoplanarLayout);
-  const std::array<Vec3d, 4> tilted = {Vec3d(0, 0, 0), Vec3d(1, 0, 1), Vec3d(0, 1, 1), Vec3d(1, 1, 2)};  // z=x+y
+  const std::array<Vec3d, 4> tilted = {Vec3d(0, 0, 0), Vec3d(1, 0, 1), Vec3d(0, 1, 1),
+                                       Vec3d(1, 1, 2)};  // z=x+y
   EXPECT_EQ(D::Create(tilted).error(), AccelArrayError::kCoplanarLayout);
   const std::array<Vec3d, 4> line = {Vec3d(0, 0, 0), Vec3d(1, 1, 1), Vec3d(2, 2, 2), Vec3d(3, 3, 3)};
   EXPECT_EQ(D::Create(line).error(), AccelArrayError::kCoplanarLayout);
@@ -256,7 +259,8 @@ Vec3d RandomUnit(std::mt19937& rng) {
   return v.normalized();
 }
 
-// Random non-coplanar layout: positions in a +-0.15 m box, condition of R R^T at most 20 (a well-built array).
+// Random non-coplanar layout: positions in a +-0.15 m box, condition of R R^T at most 20 (a well-built
+// array).
 template <int N>
 std::array<Vec3d, N> RandomLayout(std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-0.15, 0.15);
@@ -280,9 +284,9 @@ std::array<Vec3d, N> RandomLayout(std::mt19937& rng) {
 
 // Float round trips: readings from the double forward model rounded to float (what a float pipeline sees).
 // Tolerance 1e-5 relative: omega error relative to |omega|; alpha error relative to |alpha| + |omega|^2 (the
-// size of W, which is what P recovers: the float rounding of the readings bounds alpha's absolute error by the
-// scale of W, not of alpha). Rates 90..720 deg/s; below ~90 deg/s the float rounding of the gravity term (1 ulp
-// of 9.8 m/s^2 is 1e-6 m/s^2) alone gives |omega| errors above 1e-5 relative (see LowRateFloatBound).
+// size of W, which is what P recovers: the float rounding of the readings bounds alpha's absolute error by
+// the scale of W, not of alpha). Rates 90..720 deg/s; below ~90 deg/s the float rounding of the gravity term
+// (1 ulp of 9.8 m/s^2 is 1e-6 m/s^2) alone gives |omega| errors above 1e-5 relative (see LowRateFloatBound).
 template <int N>
 void RoundTripFloat(uint32_t seed, int trials) {
   std::mt19937 rng(seed);
@@ -307,10 +311,12 @@ void RoundTripFloat(uint32_t seed, int trials) {
     auto m = d.value().Decode(ff, 0.0f);
     ASSERT_TRUE(m.ok());
     const double ew = (m->omega_radps.template cast<double>() - w).norm() / w.norm();
-    const double ea = (m->alpha_radps2.template cast<double>() - alpha).norm() / (alpha.norm() + w.squaredNorm());
+    const double ea =
+        (m->alpha_radps2.template cast<double>() - alpha).norm() / (alpha.norm() + w.squaredNorm());
     worst_w = std::max(worst_w, ew);
     worst_a = std::max(worst_a, ea);
-    ASSERT_LT(ew, 1e-5) << "trial " << t << " omega " << w.transpose() << " got " << m->omega_radps.transpose();
+    ASSERT_LT(ew, 1e-5) << "trial " << t << " omega " << w.transpose() << " got "
+                        << m->omega_radps.transpose();
     ASSERT_LT(ea, 1e-5) << "trial " << t;
     ASSERT_TRUE(m->omega_resolved[0] || m->omega_resolved[1] || m->omega_resolved[2]);
   }
@@ -367,8 +373,8 @@ TEST(AccelArrayRoundTrip, LowRateFloatBound) {
 }
 
 // --- Sign resolution along trajectories -------------------------------------------------------------------
-// Spin up from rest with constant alpha to 720 deg/s, then reverse through zero to -720 deg/s: omega(t) is known
-// in closed form; the decoder sees only the readings and dt (prior: at rest at t = 0).
+// Spin up from rest with constant alpha to 720 deg/s, then reverse through zero to -720 deg/s: omega(t) is
+// known in closed form; the decoder sees only the readings and dt (prior: at rest at t = 0).
 TEST(AccelArraySigns, SpinUpAndReverseThroughZero) {
   std::mt19937 rng(17);
   for (int trial = 0; trial < 50; ++trial) {

@@ -1,14 +1,14 @@
 // Sign resolution of the accelerometer-array decoder (math/accel_array.hpp) on noisy generated motions: the
 // seed's geometry (four sensors on alternate corners of the 100 mm cube, CubeArrayPositions) and noise (5 mg
 // white noise per axis on every reading, seeded generator), readings from the closed-form forward model
-// AccelArrayForward. The motions are closed form too: the rate follows piecewise-linear ramps about fixed axes
-// (alpha constant within a ramp), so omega(t) and alpha(t) are known exactly; the decoder sees only the noisy
-// readings and dt.
+// AccelArrayForward. The motions are closed form too: the rate follows piecewise-linear ramps about fixed
+// axes (alpha constant within a ramp), so omega(t) and alpha(t) are known exactly; the decoder sees only the
+// noisy readings and dt.
 //
 // The floors are the documented rule of thumb (docs/accel_array.md "Parameters"), worked out here by hand for
-// this array: P = 100 R^T has column norms sqrt(4 x 5^2) = 10 1/m, so one entry of M = omega omega^T has noise
-// 0.0490 m/s^2 x 10 / sqrt(2) = 0.347 (rad/s)^2; the floor is 3 of those, 1.04 (rad/s)^2 (a rate of 1.02 rad/s,
-// 58 deg/s), and the prediction floor 3 x 0.347 x 0.005 s = 0.0052 rad/s.
+// this array: P = 100 R^T has column norms sqrt(4 x 5^2) = 10 1/m, so one entry of M = omega omega^T has
+// noise 0.0490 m/s^2 x 10 / sqrt(2) = 0.347 (rad/s)^2; the floor is 3 of those, 1.04 (rad/s)^2 (a rate
+// of 1.02 rad/s, 58 deg/s), and the prediction floor 3 x 0.347 x 0.005 s = 0.0052 rad/s.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -28,11 +28,11 @@ using tn::math::AccelArraySign;
 using tn::math::CubeArrayPositions;
 using Vec3d = Eigen::Vector3d;
 
-constexpr double kDt_s = 0.005;                          // 200 Hz, the unit's array rate
-constexpr double kSigma_mps2 = 5e-3 * 9.80665;           // 5 mg per axis
-constexpr double kFloor_radps2 = 1.04;                   // 3 x 0.347 (rad/s)^2, see the file comment
-constexpr double kPredictionFloor_radps = 0.0052;        // 3 x 0.347 x 0.005
-constexpr double kFloorRate_radps = 1.0198;              // sqrt(1.04): the floor's rate
+constexpr double kDt_s = 0.005;                    // 200 Hz, the unit's array rate
+constexpr double kSigma_mps2 = 5e-3 * 9.80665;     // 5 mg per axis
+constexpr double kFloor_radps2 = 1.04;             // 3 x 0.347 (rad/s)^2, see the file comment
+constexpr double kPredictionFloor_radps = 0.0052;  // 3 x 0.347 x 0.005
+constexpr double kFloorRate_radps = 1.0198;        // sqrt(1.04): the floor's rate
 constexpr double kFast_radps = 720.0 * 3.14159265358979 / 180.0;
 
 // One piece of a motion: the rate goes linearly from s0 to s1 (rad/s, signed, along `axis`) in duration_s.
@@ -95,16 +95,18 @@ std::array<Eigen::Matrix<T, 3, 1>, 4> NoisyReadings(const Sample& m, std::mt1993
 
 // What the decoder made of one motion, counted over the samples whose true rate is above the floor's rate.
 struct Score {
-  long fast = 0;             // samples with |omega_true| > the floor's rate
-  long right = 0;            // ... of which omega_est . omega_true > 0
-  long resolved_right = 0;   // ... of which the state is kResolved and the sign is right
-  long flagged_right = 0;    // ... of which a component is flagged resolved and the sign is right
-  long wrong_flagged = 0;    // samples (any rate) with a component flagged resolved and of the wrong sign
+  long fast = 0;            // samples with |omega_true| > the floor's rate
+  long right = 0;           // ... of which omega_est . omega_true > 0
+  long resolved_right = 0;  // ... of which the state is kResolved and the sign is right
+  long flagged_right = 0;   // ... of which a component is flagged resolved and the sign is right
+  long wrong_flagged = 0;   // samples (any rate) with a component flagged resolved and of the wrong sign
   double right_frac() const { return fast ? static_cast<double>(right) / static_cast<double>(fast) : 0.0; }
   double resolved_frac() const {
     return fast ? static_cast<double>(resolved_right) / static_cast<double>(fast) : 0.0;
   }
-  double flagged_frac() const { return fast ? static_cast<double>(flagged_right) / static_cast<double>(fast) : 0.0; }
+  double flagged_frac() const {
+    return fast ? static_cast<double>(flagged_right) / static_cast<double>(fast) : 0.0;
+  }
 };
 
 // Runs the decoder (scalar T, as on the unit for float) over the motion with 5 mg noise from `seed`, counting
@@ -158,74 +160,85 @@ void ExpectTracked(const char* name, MakeMotion make, int trials) {
       EXPECT_GE(s->flagged_frac(), 0.85) << name << " trial " << trial << " " << prec;
       EXPECT_LE(s->wrong_flagged, s->fast / 100) << name << " trial " << trial << " " << prec;
     }
-    std::printf("%s trial %d: sign right %.1f %%, resolved and right %.1f %%, flagged and right %.1f %% (float; "
-                "double %.1f %%, %.1f %%, %.1f %%)\n",
-                name, trial, 100 * sf.right_frac(), 100 * sf.resolved_frac(), 100 * sf.flagged_frac(),
-                100 * sd.right_frac(), 100 * sd.resolved_frac(), 100 * sd.flagged_frac());
+    std::printf(
+        "%s trial %d: sign right %.1f %%, resolved and right %.1f %%, flagged and right %.1f %% (float; "
+        "double %.1f %%, %.1f %%, %.1f %%)\n",
+        name, trial, 100 * sf.right_frac(), 100 * sf.resolved_frac(), 100 * sf.flagged_frac(),
+        100 * sd.right_frac(), 100 * sd.resolved_frac(), 100 * sd.flagged_frac());
   }
 }
 
 // GIVEN the array at rest with 5 mg noise for 3 s WHEN it spins up to 720 deg/s (12.6 rad/s^2) and holds
 // THEN the fast samples are resolved with the right sign (the case: 0 % resolved before).
 TEST(AccelArraySignNoisy, RestThenFastSpin) {
-  ExpectTracked("rest then fast spin",
-                [](std::mt19937_64& rng) {
-                  const Vec3d a = RandomAxis(rng);
-                  return std::vector<Ramp>{{3.0, 0, 0, Rest()}, {1.0, 0, kFast_radps, a}, {1.0, kFast_radps,
-                                                                                           kFast_radps, a}};
-                },
-                8);
+  ExpectTracked(
+      "rest then fast spin",
+      [](std::mt19937_64& rng) {
+        const Vec3d a = RandomAxis(rng);
+        return std::vector<Ramp>{
+            {3.0, 0, 0, Rest()}, {1.0, 0, kFast_radps, a}, {1.0, kFast_radps, kFast_radps, a}};
+      },
+      8);
 }
 
 // GIVEN fast motions about different axes and of both signs, each ending at rest, with noisy rests of 1-2 s
 // between them THEN every motion is tracked.
 TEST(AccelArraySignNoisy, RestsBetweenFastMotions) {
-  ExpectTracked("rests between fast motions",
-                [](std::mt19937_64& rng) {
-                  const Vec3d a1 = RandomAxis(rng), a2 = RandomAxis(rng), a3 = RandomAxis(rng);
-                  return std::vector<Ramp>{{1.0, 0, 0, Rest()},   {0.5, 0, 8, a1},    {0.5, 8, 8, a1},
-                                           {0.5, 8, 0, a1},       {2.0, 0, 0, Rest()}, {0.4, 0, -10, a2},
-                                           {0.5, -10, -10, a2},   {0.4, -10, 0, a2},  {1.5, 0, 0, Rest()},
-                                           {0.3, 0, 6, a3},       {0.3, 6, 0, a3},    {1.0, 0, 0, Rest()},
-                                           {0.6, 0, 12, a1},      {0.5, 12, 12, a1}};
-                },
-                6);
+  ExpectTracked(
+      "rests between fast motions",
+      [](std::mt19937_64& rng) {
+        const Vec3d a1 = RandomAxis(rng), a2 = RandomAxis(rng), a3 = RandomAxis(rng);
+        return std::vector<Ramp>{{1.0, 0, 0, Rest()}, {0.5, 0, 8, a1},     {0.5, 8, 8, a1},
+                                 {0.5, 8, 0, a1},     {2.0, 0, 0, Rest()}, {0.4, 0, -10, a2},
+                                 {0.5, -10, -10, a2}, {0.4, -10, 0, a2},   {1.5, 0, 0, Rest()},
+                                 {0.3, 0, 6, a3},     {0.3, 6, 0, a3},     {1.0, 0, 0, Rest()},
+                                 {0.6, 0, 12, a1},    {0.5, 12, 12, a1}};
+      },
+      6);
 }
 
 // GIVEN a resolved rate of 4 rad/s WHEN it reverses slowly (0.5 and 0.25 rad/s^2: 4 and 8 s below the floor's
 // rate, where one sample cannot tell the sign) THEN after the reversal the new sign is tracked.
 TEST(AccelArraySignNoisy, SlowReversal) {
   for (const double alpha_radps2 : {0.5, 0.25}) {
-    ExpectTracked(alpha_radps2 > 0.4 ? "slow reversal 0.5 rad/s^2" : "slow reversal 0.25 rad/s^2",
-                  [alpha_radps2](std::mt19937_64& rng) {
-                    const Vec3d a = RandomAxis(rng);
-                    return std::vector<Ramp>{{0.5, 0, 0, Rest()}, {0.5, 0, 4, a}, {0.5, 4, 4, a},
-                                             {8.0 / alpha_radps2, 4, -4, a}, {0.5, -4, -4, a}};
-                  },
-                  4);
+    ExpectTracked(
+        alpha_radps2 > 0.4 ? "slow reversal 0.5 rad/s^2" : "slow reversal 0.25 rad/s^2",
+        [alpha_radps2](std::mt19937_64& rng) {
+          const Vec3d a = RandomAxis(rng);
+          return std::vector<Ramp>{{0.5, 0, 0, Rest()},
+                                   {0.5, 0, 4, a},
+                                   {0.5, 4, 4, a},
+                                   {8.0 / alpha_radps2, 4, -4, a},
+                                   {0.5, -4, -4, a}};
+        },
+        4);
   }
 }
 
 // GIVEN 720 deg/s WHEN the rate flips through zero at 12.6 rad/s^2 to -720 deg/s THEN the sign follows it.
 TEST(AccelArraySignNoisy, FastFlipThroughZero) {
-  ExpectTracked("fast flip through zero",
-                [](std::mt19937_64& rng) {
-                  const Vec3d a = RandomAxis(rng);
-                  return std::vector<Ramp>{{0.5, 0, 0, Rest()}, {1.0, 0, kFast_radps, a},
-                                           {2.0, kFast_radps, -kFast_radps, a}, {0.5, -kFast_radps, -kFast_radps, a}};
-                },
-                8);
+  ExpectTracked(
+      "fast flip through zero",
+      [](std::mt19937_64& rng) {
+        const Vec3d a = RandomAxis(rng);
+        return std::vector<Ramp>{{0.5, 0, 0, Rest()},
+                                 {1.0, 0, kFast_radps, a},
+                                 {2.0, kFast_radps, -kFast_radps, a},
+                                 {0.5, -kFast_radps, -kFast_radps, a}};
+      },
+      8);
 }
 
 // GIVEN the decoder switched on while the array already turns at 8 rad/s (it assumes rest: the sign it
-// adopts is a guess) THEN nothing is flagged resolved while that motion lasts; WHEN the array comes to rest and
-// spins up again THEN the new motion is resolved with the right sign.
+// adopts is a guess) THEN nothing is flagged resolved while that motion lasts; WHEN the array comes to rest
+// and spins up again THEN the new motion is resolved with the right sign.
 TEST(AccelArraySignNoisy, StartedWhileTurningRecoversAtRest) {
   for (int trial = 0; trial < 6; ++trial) {
     std::mt19937_64 rng(500 + static_cast<uint64_t>(trial));
     const Vec3d a = RandomAxis(rng), b = RandomAxis(rng);
     const std::vector<Ramp> first = {{1.0, 8, 8, a}, {1.0, 8, 0, a}};
-    const std::vector<Ramp> all = {first[0], first[1], {1.0, 0, 0, Rest()}, {0.5, 0, -8, b}, {1.0, -8, -8, b}};
+    const std::vector<Ramp> all = {
+        first[0], first[1], {1.0, 0, 0, Rest()}, {0.5, 0, -8, b}, {1.0, -8, -8, b}};
     const std::size_t n_first = Generate(first).size();
     const std::vector<Sample> motion = Generate(all);
     const uint64_t seed = 31 + static_cast<uint64_t>(trial);
@@ -233,17 +246,18 @@ TEST(AccelArraySignNoisy, StartedWhileTurningRecoversAtRest) {
     const Score second = RunDecoder<float>(motion, seed, n_first);
     const long fast_first = whole.fast - second.fast;
     const long resolved_first = whole.resolved_right - second.resolved_right;
-    EXPECT_EQ(resolved_first, 0) << "trial " << trial << ": " << fast_first << " fast samples in the first motion";
+    EXPECT_EQ(resolved_first, 0) << "trial " << trial << ": " << fast_first
+                                 << " fast samples in the first motion";
     EXPECT_EQ(whole.wrong_flagged, 0) << "trial " << trial;
     EXPECT_GE(second.resolved_frac(), 0.95) << "trial " << trial;
     EXPECT_GE(second.right_frac(), 0.95) << "trial " << trial;
   }
 }
 
-// The states themselves (AccelArraySign) along one noisy motion: switched on at rest (resolved), a noisy 100 s
-// rest (stays resolved: noise at rest must not turn the sign into a guess), a fast spin (resolved), a fast flip
-// through zero (held only while the rate is below the floor's rate, never unknown), a stop (resolved from rest
-// once the rate has stayed below the floor for rest_time_s, with the reference back at zero).
+// The states themselves (AccelArraySign) along one noisy motion: switched on at rest (resolved), a noisy 100
+// s rest (stays resolved: noise at rest must not turn the sign into a guess), a fast spin (resolved), a fast
+// flip through zero (held only while the rate is below the floor's rate, never unknown), a stop (resolved
+// from rest once the rate has stayed below the floor for rest_time_s, with the reference back at zero).
 TEST(AccelArraySignStates, RestSpinFlipStop) {
   std::mt19937_64 rng(9);
   const Vec3d a = RandomAxis(rng);
@@ -274,10 +288,12 @@ TEST(AccelArraySignStates, RestSpinFlipStop) {
     if (held) last_held = k;
     if (k < rest_end) {
       if (held) ++held_at_rest;
-      if (k > 100) max_ref_at_rest = std::max(max_ref_at_rest, static_cast<double>(d.omega_ref_radps().norm()));
+      if (k > 100)
+        max_ref_at_rest = std::max(max_ref_at_rest, static_cast<double>(d.omega_ref_radps().norm()));
     } else if (k < stop_at) {
       const double w = m.omega_radps.norm();
-      if (k >= flip_from && k < flip_to && w < 0.5 * kFloorRate_radps) {  // the flip, deep below the floor's rate
+      if (k >= flip_from && k < flip_to &&
+          w < 0.5 * kFloorRate_radps) {  // the flip, deep below the floor's rate
         ++slow;
         if (held) ++held_slow;
       }
@@ -289,11 +305,11 @@ TEST(AccelArraySignStates, RestSpinFlipStop) {
   // floor (about 0.7 % of rest samples: the measured |omega|^2 has a noise of 0.42 (rad/s)^2).
   EXPECT_LT(held_at_rest, 100);
   // The reference restarts from zero at every rest: it does not random-walk away over 100 s (integrated alpha
-  // noise walks 0.35 rad/s^2 x 0.005 s x sqrt(200 Hz) = 0.025 rad/s per sqrt(s) per axis: 0.43 rad/s over 100 s
-  // in three axes, against about 0.02 over a rest_time_s of 0.25 s).
+  // noise walks 0.35 rad/s^2 x 0.005 s x sqrt(200 Hz) = 0.025 rad/s per sqrt(s) per axis: 0.43 rad/s over 100
+  // s in three axes, against about 0.02 over a rest_time_s of 0.25 s).
   std::printf("max |reference| at rest %.3g rad/s\n", max_ref_at_rest);
   EXPECT_LT(max_ref_at_rest, 0.1);
-  EXPECT_GT(slow, 10);  // 0.5 x 1.02 rad/s each side of zero at 12.6 rad/s^2: 16 samples
+  EXPECT_GT(slow, 10);         // 0.5 x 1.02 rad/s each side of zero at 12.6 rad/s^2: 16 samples
   EXPECT_EQ(held_slow, slow);  // the flip through zero (0.16 s below the floor's rate) is held, not a rest
   EXPECT_EQ(held_fast, 0);
   // After the stop the array is at rest again within about rest_time_s: resolved, reference at zero.

@@ -1,16 +1,20 @@
 // Air-data computer against published tables, not against its own formulas.
 //
 // Sources:
-//  [ISEN] Isentropic (Saint-Venant) flow table for gamma = 1.4, M vs p/p0 (static over total pressure) and T/T0:
+//  [ISEN] Isentropic (Saint-Venant) flow table for gamma = 1.4, M vs p/p0 (static over total pressure) and
+//  T/T0:
 //         C. Matthews, "Aeronautical Engineer's Data Book", Butterworth-Heinemann, Appendix 4, Table A4.1
-//         "Subsonic flow (isentropic flow, gamma = 7/5)". Rows 0.50..0.64 and 0.82..0.90 agree digit for digit
-//         with the "Compressible Flow Tables for an Ideal Gas with k = 1.4", Table A.1 of a fluid-mechanics
-//         textbook appendix, and with NACA TN 1592 (Burcher, "Compressible flow tables for air", 1948). Values are
-//         rounded to 4 decimals, which limits the reference Mach to +-0.5e-4 / |d(p/p0)/dM| (<= 1e-4 for M >= 0.5).
-//  [US76] U.S. Standard Atmosphere 1976 rows (tests/data/atmosphere/us1976_table.csv): p, T, a at 0 and 11 km.
-//  [RP1046] Kevin Horton's ASI calibration table (vansairforce.net thread "Errors in Kitplanes 'How fast is fast'",
-//         2007), CAS in knots vs water-manometer height in mm H2O, computed with the constants of NASA RP-1046
-//         (Gracey 1980) Tables A19/A27: p0 = 10350.8 mm H2O (20 C water), a0 = 661.48 kt. Heights rounded to 0.1 mm.
+//         "Subsonic flow (isentropic flow, gamma = 7/5)". Rows 0.50..0.64 and 0.82..0.90 agree digit for
+//         digit with the "Compressible Flow Tables for an Ideal Gas with k = 1.4", Table A.1 of a
+//         fluid-mechanics textbook appendix, and with NACA TN 1592 (Burcher, "Compressible flow tables for
+//         air", 1948). Values are rounded to 4 decimals, which limits the reference Mach to +-0.5e-4 /
+//         |d(p/p0)/dM| (<= 1e-4 for M >= 0.5).
+//  [US76] U.S. Standard Atmosphere 1976 rows (tests/data/atmosphere/us1976_table.csv): p, T, a at 0 and 11
+//  km. [RP1046] Kevin Horton's ASI calibration table (vansairforce.net thread "Errors in Kitplanes 'How fast
+//  is fast'",
+//         2007), CAS in knots vs water-manometer height in mm H2O, computed with the constants of NASA
+//         RP-1046 (Gracey 1980) Tables A19/A27: p0 = 10350.8 mm H2O (20 C water), a0 = 661.48 kt. Heights
+//         rounded to 0.1 mm.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -101,9 +105,9 @@ TEST(AirData, TasAndMachAt11kmMatchTables) {
 
 TEST(AirData, LowSpeedCasMatchesManometerTable) {
   // [RP1046] rows: knots, mm H2O.
-  const double rows[][2] = {{30, 14.9}, {35, 20.3}, {40, 26.5}, {45, 33.6}, {50, 41.5}, {55, 50.2},
-                            {60, 59.7}, {65, 70.1}, {70, 81.4}, {75, 93.4}, {80, 106.4}, {85, 120.1},
-                            {90, 134.8}, {95, 150.2}};
+  const double rows[][2] = {{30, 14.9},  {35, 20.3},  {40, 26.5},  {45, 33.6}, {50, 41.5},
+                            {55, 50.2},  {60, 59.7},  {65, 70.1},  {70, 81.4}, {75, 93.4},
+                            {80, 106.4}, {85, 120.1}, {90, 134.8}, {95, 150.2}};
   for (const auto& r : rows) {
     const double qc = r[1] / 10350.8 * kP0_Pa;
     EXPECT_NEAR(air::CasFromQc_mps(qc) * kKtPerMps, r[0], 0.1) << r[0] << " kt";
@@ -156,7 +160,8 @@ TEST(AirData, AltitudesFromStandardAtmosphere) {
   const auto out2 = air::ComputeAirData(in, air::AirDataParams<double>{});
   ASSERT_TRUE(out2.ok());
   EXPECT_NEAR(out2->baro_alt_m, 6356766.0 * 2000.0 / (6356766.0 + 2000.0) - h_1000, 0.5);
-  // Hot day: at the 1000 m pressure but 30 K warmer the density altitude is higher than the pressure altitude.
+  // Hot day: at the 1000 m pressure but 30 K warmer the density altitude is higher than the pressure
+  // altitude.
   const auto hot = air::ComputeAirData(Input(89876.3, 0.0, 311.651), air::AirDataParams<double>{});
   ASSERT_TRUE(hot.ok());
   EXPECT_GT(hot->density_alt_m, hot->pressure_alt_m + 900.0);
@@ -193,7 +198,8 @@ TEST(AirData, RejectsSupersonicQc) {
   EXPECT_EQ(sonic.error(), air::AirDataError::kSupersonic);
   // M 0.98 passes with the default max_mach 0.99.
   EXPECT_TRUE(air::ComputeAirData(Input(kP11_Pa, kP11_Pa * (1.0 / 0.5407 - 1.0), kT11_K),
-                                  air::AirDataParams<double>{}).ok());
+                                  air::AirDataParams<double>{})
+                  .ok());
 }
 
 TEST(AirData, RejectsBadInput) {
@@ -202,9 +208,12 @@ TEST(AirData, RejectsBadInput) {
   EXPECT_EQ(air::ComputeAirData(Input(nan, 100, 288), params).error(), air::AirDataError::kNotFinite);
   EXPECT_EQ(air::ComputeAirData(Input(kP0_Pa, nan, 288), params).error(), air::AirDataError::kNotFinite);
   EXPECT_EQ(air::ComputeAirData(Input(kP0_Pa, 100, nan), params).error(), air::AirDataError::kNotFinite);
-  EXPECT_EQ(air::ComputeAirData(Input(0.0, 100, 288), params).error(), air::AirDataError::kStaticPressureOutOfRange);
-  EXPECT_EQ(air::ComputeAirData(Input(-5.0, 100, 288), params).error(), air::AirDataError::kStaticPressureOutOfRange);
-  EXPECT_EQ(air::ComputeAirData(Input(kP0_Pa, 100, 20.0), params).error(), air::AirDataError::kTemperatureOutOfRange);
+  EXPECT_EQ(air::ComputeAirData(Input(0.0, 100, 288), params).error(),
+            air::AirDataError::kStaticPressureOutOfRange);
+  EXPECT_EQ(air::ComputeAirData(Input(-5.0, 100, 288), params).error(),
+            air::AirDataError::kStaticPressureOutOfRange);
+  EXPECT_EQ(air::ComputeAirData(Input(kP0_Pa, 100, 20.0), params).error(),
+            air::AirDataError::kTemperatureOutOfRange);
   air::AirDataInput<double> in = Input(kP0_Pa, 100, 288);
   in.has_rh = true;
   in.rh_pct = 101.0;
@@ -225,7 +234,8 @@ TEST(AirData, RejectsBadInput) {
   table.ias_mps[1] = 40.0;  // not increasing
   bad = air::AirDataParams<double>{};
   bad.position_error = &table;
-  EXPECT_EQ(air::ComputeAirData(Input(kP0_Pa, 100, 288), bad).error(), air::AirDataError::kBadPositionErrorTable);
+  EXPECT_EQ(air::ComputeAirData(Input(kP0_Pa, 100, 288), bad).error(),
+            air::AirDataError::kBadPositionErrorTable);
   for (int e = 1; e <= 8; ++e) {
     EXPECT_GT(std::string(air::AirDataErrorMessage(static_cast<air::AirDataError>(e))).size(), 10u);
   }
@@ -260,9 +270,10 @@ TEST(AirData, PositionErrorTableCorrectsIasToCas) {
 }
 
 TEST(AirData, FloatBuildWithinStatedToleranceOfDouble) {
-  // Stated tolerance of the float (target) build against the double (host) build, over 0..20 km, Mach 0.02..0.95,
-  // with and without humidity: airspeeds 1e-3 m/s, Mach 2e-6, pressure and baro altitude 0.01 m, density altitude
-  // 0.02 m, density 2e-6 relative, OAT 5e-4 K (about 10x the largest difference measured on a finer grid).
+  // Stated tolerance of the float (target) build against the double (host) build, over 0..20 km, Mach
+  // 0.02..0.95, with and without humidity: airspeeds 1e-3 m/s, Mach 2e-6, pressure and baro altitude 0.01 m,
+  // density altitude 0.02 m, density 2e-6 relative, OAT 5e-4 K (about 10x the largest difference measured on
+  // a finer grid).
   int n = 0;
   for (double h = 0.0; h <= 20000.0; h += 1000.0) {
     const auto s = tn::math::atmosphere::StandardAtmosphere(h);

@@ -42,7 +42,8 @@ TEST(VerticalSpeed, ConstantRateClimbThroughTropopause) {
 }
 
 TEST(VerticalSpeed, LagMatchesStatedValue) {
-  // GIVEN a constant vertical acceleration, the indicated rate trails the true rate by a * lag (lag 2 s here).
+  // GIVEN a constant vertical acceleration, the indicated rate trails the true rate by a * lag (lag 2 s
+  // here).
   for (double lag : {0.5, 2.0}) {
     air::VerticalSpeedFilter<double> f(air::VerticalSpeedParams<double>{lag});
     const double dt = 0.01, acc = 0.5;
@@ -84,7 +85,8 @@ TEST(VerticalSpeed, RejectsBadInputAndKeepsState) {
   ASSERT_TRUE(f.Update(89990.0, 0.02).ok());
   const auto before = f.Update(89980.0, 0.02);
   ASSERT_TRUE(before.ok());
-  EXPECT_EQ(f.Update(std::numeric_limits<double>::quiet_NaN(), 0.02).error(), air::VerticalSpeedError::kNotFinite);
+  EXPECT_EQ(f.Update(std::numeric_limits<double>::quiet_NaN(), 0.02).error(),
+            air::VerticalSpeedError::kNotFinite);
   EXPECT_EQ(f.Update(-1.0, 0.02).error(), air::VerticalSpeedError::kPressureOutOfRange);
   EXPECT_EQ(f.Update(89970.0, 0.0).error(), air::VerticalSpeedError::kBadDt);
   EXPECT_EQ(f.Update(89970.0, 0.5).error(), air::VerticalSpeedError::kBadDt);  // > lag/10
@@ -103,9 +105,11 @@ TEST(VerticalSpeed, RejectsBadInputAndKeepsState) {
 
 TEST(ZeroOffset, StillAirGivesOffset) {
   std::mt19937 rng(42);
-  std::normal_distribution<double> noise(0.0, 1.0);  // MPXV7002DP-class noise about 1 Pa rms after averaging ADC
+  std::normal_distribution<double> noise(0.0,
+                                         1.0);  // MPXV7002DP-class noise about 1 Pa rms after averaging ADC
   air::ZeroOffsetCalibrator<float> cal;
-  for (int i = 0; i < 500; ++i) EXPECT_EQ(cal.AddSample(static_cast<float>(37.0 + noise(rng))), air::ZeroCalError{});
+  for (int i = 0; i < 500; ++i)
+    EXPECT_EQ(cal.AddSample(static_cast<float>(37.0 + noise(rng))), air::ZeroCalError{});
   const auto r = cal.Finish();
   ASSERT_TRUE(r.ok());
   EXPECT_NEAR(r->offset_Pa, 37.0f, 0.15f);  // 4.5 sigma of the mean of 500 samples
@@ -174,6 +178,7 @@ TEST(TempComp, LinearModelInvertsForwardSensorModel) {
   EXPECT_DOUBLE_EQ(air::ApplyTempComp_Pa(air::PressureTempComp<double>{}, 5000.0, 250.0), 5000.0);
   // A user hook replaces the model.
   const QuadraticModel m{3.0, 0.01};
-  EXPECT_NEAR(air::CompensatePressure_Pa<double>(comp, &QuadraticHook, &m, 100.0 + 3.0 + 0.01 * 100.0, 308.15),
-              100.0, 1e-9);
+  EXPECT_NEAR(
+      air::CompensatePressure_Pa<double>(comp, &QuadraticHook, &m, 100.0 + 3.0 + 0.01 * 100.0, 308.15), 100.0,
+      1e-9);
 }

@@ -1,6 +1,6 @@
 // Degraded array decode (math/array_degraded.hpp) against the rigid-body forward model
-// f_i = a + alpha x r_i + w x (w x r_i) at the tetrahedral positions of a 100 mm cube: every choice of the left-out
-// sensor recovers a and alpha to rounding, and a collinear remainder is reported singular.
+// f_i = a + alpha x r_i + w x (w x r_i) at the tetrahedral positions of a 100 mm cube: every choice of the
+// left-out sensor recovers a and alpha to rounding, and a collinear remainder is reported singular.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -42,7 +42,9 @@ TEST(ArrayDegraded, CollinearOrBadInputIsAnError) {
   r.col(2) = V(0.2, 0, 0);
   r.col(3) = V(0, 0.1, 0);
   const std::array<V, 4> f = {V(0, 0, -9.8), V(0, 0, -9.8), V(0, 0, -9.8), V(0, 0, -9.8)};
-  const auto decode = [&](int skip, const V& w) { return tn::math::DecodeArrayWithout<double, 4>(r, f, skip, w); };
+  const auto decode = [&](int skip, const V& w) {
+    return tn::math::DecodeArrayWithout<double, 4>(r, f, skip, w);
+  };
   EXPECT_EQ(decode(3, V::Zero()).error(), tn::math::DegradedArrayError::kSingular);
   EXPECT_TRUE(decode(0, V::Zero()).ok());
   EXPECT_EQ(decode(4, V::Zero()).error(), tn::math::DegradedArrayError::kBadIndex);

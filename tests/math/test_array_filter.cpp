@@ -1,15 +1,18 @@
 // The array filter (math/array_filter.hpp) on generated data whose truth the filter never sees:
-//  - closed-form motions (each rate component a sine, so omega(t) and alpha(t) = d omega / dt are known exactly;
-//    a constant-alpha reversal through zero; a slow spin-up to a steady low rate), readings from the forward model
-//    f_i = a_c + alpha x r_i + omega x (omega x r_i) written out here, plus seeded white noise;
-//  - random motions drawn from the filter's own state-space model, where the posterior Cramér-Rao bound (Tichavsky,
-//    Muravchik & Nehorai, IEEE TSP 46(5), 1998, eq. 21-22 for linear-Gaussian dynamics) is computed in this file
-//    from the Fisher information of the measurement model (Skog et al., IEEE TSP 2016, eq. 14: sum_i H_i^T H_i /
-//    sigma^2 at the true state) and the dynamics, in information form, independently of the filter's covariance
-//    code.
-// Geometries: the seed's 100 mm cube (four sensors, 5 mg per axis at 200 Hz) and the MIMU4444 board (eight sensors
-// at +-9.45 mm, +-1 mm; tests/data/array/mimu4444_positions_m.csv from Carlsson et al.'s repository, MIT; 62.5 Hz;
-// 0.02 m/s^2 per axis, the still-pose scatter of ../shared/data/array/mimu4444 segments.json "acc_std_max").
+//  - closed-form motions (each rate component a sine, so omega(t) and alpha(t) = d omega / dt are known
+//  exactly;
+//    a constant-alpha reversal through zero; a slow spin-up to a steady low rate), readings from the forward
+//    model f_i = a_c + alpha x r_i + omega x (omega x r_i) written out here, plus seeded white noise;
+//  - random motions drawn from the filter's own state-space model, where the posterior Cramér-Rao bound
+//  (Tichavsky,
+//    Muravchik & Nehorai, IEEE TSP 46(5), 1998, eq. 21-22 for linear-Gaussian dynamics) is computed in this
+//    file from the Fisher information of the measurement model (Skog et al., IEEE TSP 2016, eq. 14: sum_i
+//    H_i^T H_i / sigma^2 at the true state) and the dynamics, in information form, independently of the
+//    filter's covariance code.
+// Geometries: the seed's 100 mm cube (four sensors, 5 mg per axis at 200 Hz) and the MIMU4444 board (eight
+// sensors at +-9.45 mm, +-1 mm; tests/data/array/mimu4444_positions_m.csv from Carlsson et al.'s repository,
+// MIT; 62.5 Hz; 0.02 m/s^2 per axis, the still-pose scatter of ../shared/data/array/mimu4444 segments.json
+// "acc_std_max").
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -34,13 +37,14 @@ using Filter4 = ArrayFilter<double, 4>;
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kG = 9.80665;
-constexpr double kCubeDt_s = 0.005;           // 200 Hz
+constexpr double kCubeDt_s = 0.005;            // 200 Hz
 constexpr double kCubeSigma_mps2 = 5e-3 * kG;  // 5 mg per axis
-constexpr double kMimuDt_s = 0.016;           // 62.5 Hz
+constexpr double kMimuDt_s = 0.016;            // 62.5 Hz
 constexpr double kMimuSigma_mps2 = 0.02;
 
 template <int N>
-std::array<Vec3d, N> Forward(const std::array<Vec3d, N>& r, const Vec3d& a, const Vec3d& alpha, const Vec3d& w) {
+std::array<Vec3d, N> Forward(const std::array<Vec3d, N>& r, const Vec3d& a, const Vec3d& alpha,
+                             const Vec3d& w) {
   std::array<Vec3d, N> f;
   for (int i = 0; i < N; ++i) {
     const Vec3d& ri = r[static_cast<size_t>(i)];
@@ -96,7 +100,8 @@ ArrayFilterParams<double> MimuParams() { return Params(kMimuSigma_mps2, 300.0); 
 // The algebraic decoder (math/accel_array.hpp) with its documented floors (docs/accel_array.md "Parameters"):
 // 3 sigma of an entry of M, 3 sigma sqrt(sum_i P_ik^2) / sqrt(2), and that times dt for the prediction.
 template <int N>
-tn::math::AccelArrayDecoder<double, N> DocumentedDecoder(const std::array<Vec3d, N>& r, double sigma, double dt) {
+tn::math::AccelArrayDecoder<double, N> DocumentedDecoder(const std::array<Vec3d, N>& r, double sigma,
+                                                         double dt) {
   auto d = tn::math::AccelArrayDecoder<double, N>::Create(r);
   EXPECT_TRUE(d.ok());
   auto dp = d->params();
@@ -117,10 +122,13 @@ struct Sines {
   }
   Vec3d Alpha(double t) const {
     Vec3d a;
-    for (int k = 0; k < 3; ++k) a(k) = amp_radps(k) * 2 * kPi * freq_hz(k) * std::cos(2 * kPi * freq_hz(k) * t);
+    for (int k = 0; k < 3; ++k)
+      a(k) = amp_radps(k) * 2 * kPi * freq_hz(k) * std::cos(2 * kPi * freq_hz(k) * t);
     return a;
   }
-  static Vec3d Accel(double t) { return Vec3d(2 * std::sin(3 * t), -1.5 * std::cos(2 * t), -kG + std::sin(5 * t)); }
+  static Vec3d Accel(double t) {
+    return Vec3d(2 * std::sin(3 * t), -1.5 * std::cos(2 * t), -kG + std::sin(5 * t));
+  }
 };
 
 // The readings of the closed-form motion at t with white noise of sigma per axis.
@@ -141,8 +149,8 @@ struct RunStats {
 
 // Runs the filter (and, when given, the algebraic decoder on the same readings) over a closed-form motion.
 template <int N>
-RunStats RunSines(const std::array<Vec3d, N>& r, const ArrayFilterParams<double>& params, const Sines& m, double dt,
-                  double sigma, double duration_s, double min_rate_radps, unsigned seed,
+RunStats RunSines(const std::array<Vec3d, N>& r, const ArrayFilterParams<double>& params, const Sines& m,
+                  double dt, double sigma, double duration_s, double min_rate_radps, unsigned seed,
                   RunStats* decoder = nullptr) {
   auto filt = ArrayFilter<double, N>::Create(r, nullptr, params);
   EXPECT_TRUE(filt.ok());
@@ -187,12 +195,13 @@ RunStats RunSines(const std::array<Vec3d, N>& r, const ArrayFilterParams<double>
   return s;
 }
 
-// Measurement Fisher information of one sample (Skog et al. 2016): sum over sensors of H_i^T H_i / sigma^2 at the
-// true state, H_i = d f_i / d(omega, alpha, a_c), derived here by central differences of the forward model (not
-// the filter's analytic Jacobian), plus the gyros' I / sigma_g^2 on omega.
+// Measurement Fisher information of one sample (Skog et al. 2016): sum over sensors of H_i^T H_i / sigma^2 at
+// the true state, H_i = d f_i / d(omega, alpha, a_c), derived here by central differences of the forward
+// model (not the filter's analytic Jacobian), plus the gyros' I / sigma_g^2 on omega.
 template <int N>
 Eigen::Matrix<double, 9, 9> FisherInformation(const std::array<Vec3d, N>& rc, const Vec3d& w, const Vec3d& al,
-                                              const Vec3d& a, double sigma, int gyros = 0, double sigma_g = 1) {
+                                              const Vec3d& a, double sigma, int gyros = 0,
+                                              double sigma_g = 1) {
   Eigen::Matrix<double, 9, 9> J = Eigen::Matrix<double, 9, 9>::Zero();
   Eigen::Matrix<double, 9, 1> x;
   x << w, al, a;
@@ -214,26 +223,29 @@ Eigen::Matrix<double, 9, 9> FisherInformation(const std::array<Vec3d, N>& rc, co
   return J;
 }
 
-// Motion drawn from the filter's state-space model (alpha and a_c random walks, exact discrete noise), M runs;
-// returns the filter's omega RMS error (vector, averaged over runs and time) and the posterior CRB of the same
-// quantity (square root of the mean trace of the omega block of J^-1), both over t >= t_from_s.
+// Motion drawn from the filter's state-space model (alpha and a_c random walks, exact discrete noise), M
+// runs; returns the filter's omega RMS error (vector, averaged over runs and time) and the posterior CRB of
+// the same quantity (square root of the mean trace of the omega block of J^-1), both over t >= t_from_s.
 template <int N>
-void FilterVersusPcrb(const std::array<Vec3d, N>& r, const ArrayFilterParams<double>& p, double dt, int steps, int runs,
-                      int from_step, double* rms, double* crb, double* pcrb) {
+void FilterVersusPcrb(const std::array<Vec3d, N>& r, const ArrayFilterParams<double>& p, double dt, int steps,
+                      int runs, int from_step, double* rms, double* crb, double* pcrb) {
   const auto rc = Centred<N>(r);
   std::mt19937_64 rng(7);
   std::normal_distribution<double> n01;
   const double qa = p.alpha_walk_radps2_per_rts * p.alpha_walk_radps2_per_rts;
   const double qf = p.accel_walk_mps2_per_rts * p.accel_walk_mps2_per_rts;
-  // Per axis, the (omega, alpha) noise over a step is q [dt^3/3, dt^2/2; dt^2/2, dt]: drawn with its Cholesky factor.
+  // Per axis, the (omega, alpha) noise over a step is q [dt^3/3, dt^2/2; dt^2/2, dt]: drawn with its Cholesky
+  // factor.
   Eigen::Matrix2d Q2;
   Q2 << qa * dt * dt * dt / 3, qa * dt * dt / 2, qa * dt * dt / 2, qa * dt;
   const Eigen::Matrix2d L = Q2.llt().matrixL();
-  std::vector<Eigen::Matrix<double, 9, 9>> mean_info(static_cast<size_t>(steps), Eigen::Matrix<double, 9, 9>::Zero());
+  std::vector<Eigen::Matrix<double, 9, 9>> mean_info(static_cast<size_t>(steps),
+                                                     Eigen::Matrix<double, 9, 9>::Zero());
   double sq = 0;
   long n = 0;
   // Dynamics of the bound: F and Q as in the model, prior information J_0 = P_0^-1.
-  Eigen::Matrix<double, 9, 9> F = Eigen::Matrix<double, 9, 9>::Identity(), Q = Eigen::Matrix<double, 9, 9>::Zero(),
+  Eigen::Matrix<double, 9, 9> F = Eigen::Matrix<double, 9, 9>::Identity(),
+                              Q = Eigen::Matrix<double, 9, 9>::Zero(),
                               J0 = Eigen::Matrix<double, 9, 9>::Zero();
   for (int k = 0; k < 3; ++k) {
     F(k, 3 + k) = dt;
@@ -250,8 +262,9 @@ void FilterVersusPcrb(const std::array<Vec3d, N>& r, const ArrayFilterParams<dou
     Eigen::Matrix<double, 9, 9> Jr = J0;
     auto filt = ArrayFilter<double, N>::Create(r, nullptr, p);
     ASSERT_TRUE(filt.ok());
-    // Initial truth from the filter's prior: omega ~ N(0, s_w^2 I), alpha ~ N(0, s_a^2 I), a_c ~ (0,0,-g) +- s_f
-    // (the filter's prior mean for a_c is 0: start it with the truth's mean by a first update at dt = 0 below).
+    // Initial truth from the filter's prior: omega ~ N(0, s_w^2 I), alpha ~ N(0, s_a^2 I), a_c ~ (0,0,-g) +-
+    // s_f (the filter's prior mean for a_c is 0: start it with the truth's mean by a first update at dt = 0
+    // below).
     Vec3d w, al, a;
     for (int k = 0; k < 3; ++k) {
       w(k) = p.initial_omega_sigma_radps * n01(rng);
@@ -296,37 +309,40 @@ void FilterVersusPcrb(const std::array<Vec3d, N>& r, const ArrayFilterParams<dou
   *pcrb = std::sqrt(bound / (steps - from_step));
 }
 
-// GIVEN the 100 mm cube, 5 mg, 200 Hz, a closed-form three-axis motion up to 720 deg/s that passes through zero
-// on every axis; THEN the filter tracks omega with the right sign (also where the algebraic decoder, with its
-// documented floors, flips or is unresolved) and a smaller error than the algebraic decoder.
+// GIVEN the 100 mm cube, 5 mg, 200 Hz, a closed-form three-axis motion up to 720 deg/s that passes through
+// zero on every axis; THEN the filter tracks omega with the right sign (also where the algebraic decoder,
+// with its documented floors, flips or is unresolved) and a smaller error than the algebraic decoder.
 TEST(ArrayFilter, CubeClosedFormMotion) {
   const Sines m{Vec3d(12.6, 8.0, 10.0), Vec3d(0.5, 0.7, 0.3)};
   RunStats dec;
   const RunStats s = RunSines<4>(Cube(), CubeParams(), m, kCubeDt_s, kCubeSigma_mps2, 10.0, 0.1, 1, &dec);
-  std::printf("cube closed form: filter omega RMS %.4f rad/s, sign right %.4f, alpha RMS %.3f; decoder %.4f, %.4f, "
-              "%.3f\n",
-              s.rms_omega_radps, s.sign_right, s.rms_alpha_radps2, dec.rms_omega_radps, dec.sign_right,
-              dec.rms_alpha_radps2);
+  std::printf(
+      "cube closed form: filter omega RMS %.4f rad/s, sign right %.4f, alpha RMS %.3f; decoder %.4f, %.4f, "
+      "%.3f\n",
+      s.rms_omega_radps, s.sign_right, s.rms_alpha_radps2, dec.rms_omega_radps, dec.sign_right,
+      dec.rms_alpha_radps2);
   EXPECT_GE(s.sign_right, 0.999);
   EXPECT_LT(s.rms_omega_radps, 0.5 * dec.rms_omega_radps);
   EXPECT_LT(s.rms_alpha_radps2, dec.rms_alpha_radps2);
 }
 
-// GIVEN the MIMU4444 geometry (planar within 2 mm) and its noise at 62.5 Hz, a hand-like motion (up to 23 rad/s,
-// 1,300 deg/s, 1-4 Hz); THEN the filter keeps the sign where the rate exceeds 500 deg/s in >= 99.5 % of the
-// samples, with a vector RMS error far below the algebraic decoder's.
+// GIVEN the MIMU4444 geometry (planar within 2 mm) and its noise at 62.5 Hz, a hand-like motion (up to 23
+// rad/s, 1,300 deg/s, 1-4 Hz); THEN the filter keeps the sign where the rate exceeds 500 deg/s in >= 99.5 %
+// of the samples, with a vector RMS error far below the algebraic decoder's.
 TEST(ArrayFilter, MimuClosedFormMotion) {
   const Sines m{Vec3d(15.0, 12.0, 20.0), Vec3d(1.3, 2.1, 3.7)};
   RunStats dec;
   const RunStats s =
       RunSines<8>(Mimu(), MimuParams(), m, kMimuDt_s, kMimuSigma_mps2, 20.0, 500 * kPi / 180, 2, &dec);
-  std::printf("mimu closed form: filter omega RMS %.4f rad/s, sign right %.4f, alpha RMS %.3f; decoder %.4f, %.4f, "
-              "%.3f\n",
-              s.rms_omega_radps, s.sign_right, s.rms_alpha_radps2, dec.rms_omega_radps, dec.sign_right,
-              dec.rms_alpha_radps2);
+  std::printf(
+      "mimu closed form: filter omega RMS %.4f rad/s, sign right %.4f, alpha RMS %.3f; decoder %.4f, %.4f, "
+      "%.3f\n",
+      s.rms_omega_radps, s.sign_right, s.rms_alpha_radps2, dec.rms_omega_radps, dec.sign_right,
+      dec.rms_alpha_radps2);
   EXPECT_GE(s.sign_right, 0.995);
   EXPECT_LT(s.rms_omega_radps, 0.25 * dec.rms_omega_radps);
-  // The iterated update (4 Gauss-Newton iterations) on the same readings: no worse, and the sign as well kept.
+  // The iterated update (4 Gauss-Newton iterations) on the same readings: no worse, and the sign as well
+  // kept.
   auto params = MimuParams();
   params.update_iterations = 4;
   const RunStats it = RunSines<8>(Mimu(), params, m, kMimuDt_s, kMimuSigma_mps2, 20.0, 500 * kPi / 180, 2);
@@ -336,10 +352,10 @@ TEST(ArrayFilter, MimuClosedFormMotion) {
   EXPECT_LE(it.rms_omega_radps, 1.05 * s.rms_omega_radps);
 }
 
-// GIVEN a rotation about a fixed axis that reverses slowly through zero at constant alpha (+2 -> -2 rad/s in 16 s
-// on the cube; +3 -> -3 rad/s in 12 s on the MIMU board), started at rest with a spin-up; THEN the filter's sign is
-// right in every sample with |omega| > 0.3 rad/s after the reversal, and the algebraic decoder (documented
-// floors) loses it in 2 % (cube) and over 20 % (MIMU: 36 %) of them.
+// GIVEN a rotation about a fixed axis that reverses slowly through zero at constant alpha (+2 -> -2 rad/s in
+// 16 s on the cube; +3 -> -3 rad/s in 12 s on the MIMU board), started at rest with a spin-up; THEN the
+// filter's sign is right in every sample with |omega| > 0.3 rad/s after the reversal, and the algebraic
+// decoder (documented floors) loses it in 2 % (cube) and over 20 % (MIMU: 36 %) of them.
 TEST(ArrayFilter, SignThroughReversal) {
   constexpr double kSlowAlphaWalk = 10.0;  // rad/s^2 per sqrt(s): the MIMU filter told the motion is slow
   constexpr double kMinRate = 0.3;         // rad/s: samples counted
@@ -406,7 +422,8 @@ TEST(ArrayFilter, SignThroughReversal) {
       filt_right = run(f, [&](auto& e, const std::array<Vec3d, 8>& a, double h) {
         return e.Update(a, nullptr, h)->omega_radps;
       });
-      dec_right = run(d, [&](auto& e, const std::array<Vec3d, 8>& a, double h) { return e.Decode(a, h)->omega_radps; });
+      dec_right = run(
+          d, [&](auto& e, const std::array<Vec3d, 8>& a, double h) { return e.Decode(a, h)->omega_radps; });
     }
     std::printf("%s reversal: sign right after the reversal: filter %.4f, algebraic decoder %.4f\n",
                 cube ? "cube" : "mimu", filt_right, dec_right);
@@ -416,8 +433,9 @@ TEST(ArrayFilter, SignThroughReversal) {
 }
 
 // GIVEN a slow spin-up (0.05 rad/s^2) to a steady 0.2 rad/s (11.5 deg/s, below the algebraic decoder's noise
-// floor on the cube: it reads ~+50 deg/s of bias there, docs/accel_array.md "Noise study"); THEN the filter's mean
-// |omega| over the steady part is within 0.02 rad/s of the truth, and its bias is below a fifth of the decoder's.
+// floor on the cube: it reads ~+50 deg/s of bias there, docs/accel_array.md "Noise study"); THEN the filter's
+// mean |omega| over the steady part is within 0.02 rad/s of the truth, and its bias is below a fifth of the
+// decoder's.
 TEST(ArrayFilter, LowRateBiasBelowAlgebraicDecoder) {
   auto filt = ArrayFilter<double, 4>::Create(Cube(), nullptr, CubeParams()).value();
   auto dec = DocumentedDecoder<4>(Cube(), kCubeSigma_mps2, kCubeDt_s);
@@ -444,23 +462,23 @@ TEST(ArrayFilter, LowRateBiasBelowAlgebraicDecoder) {
     }
   }
   const double bias_f = sum_f / static_cast<double>(n) - rate, bias_d = sum_d / static_cast<double>(n) - rate;
-  std::printf("low rate 0.2 rad/s: mean |omega| bias: filter %+.4f rad/s, algebraic decoder %+.4f rad/s\n", bias_f,
-              bias_d);
+  std::printf("low rate 0.2 rad/s: mean |omega| bias: filter %+.4f rad/s, algebraic decoder %+.4f rad/s\n",
+              bias_f, bias_d);
   EXPECT_LT(std::fabs(bias_f), 0.02);
   EXPECT_LT(std::fabs(bias_f), 0.2 * std::fabs(bias_d));
 }
 
-// GIVEN motions drawn from the filter's own model (so that the posterior CRB is a true lower bound of the mean
-// square error); THEN the filter's omega RMS error lies between the bound (less Monte-Carlo scatter) and twice it,
-// on the cube and on the MIMU4444 geometry.
+// GIVEN motions drawn from the filter's own model (so that the posterior CRB is a true lower bound of the
+// mean square error); THEN the filter's omega RMS error lies between the bound (less Monte-Carlo scatter) and
+// twice it, on the cube and on the MIMU4444 geometry.
 TEST(ArrayFilter, WithinTwiceCramerRaoBound) {
   struct Case {
     const char* name;
     double alpha_walk;
     int iterations;
   };
-  for (const Case& c : {Case{"cube", 30.0, 1}, Case{"mimu", 10.0, 1}, Case{"mimu", 100.0, 1}, Case{"mimu", 300.0, 1},
-                        Case{"cube", 30.0, 4}, Case{"mimu", 300.0, 4}}) {
+  for (const Case& c : {Case{"cube", 30.0, 1}, Case{"mimu", 10.0, 1}, Case{"mimu", 100.0, 1},
+                        Case{"mimu", 300.0, 1}, Case{"cube", 30.0, 4}, Case{"mimu", 300.0, 4}}) {
     const bool cube = c.name[0] == 'c';
     double rms = 0, crb = 0, pcrb = 0;
     if (cube) {
@@ -474,22 +492,25 @@ TEST(ArrayFilter, WithinTwiceCramerRaoBound) {
       p.update_iterations = c.iterations;
       FilterVersusPcrb<8>(Mimu(), p, kMimuDt_s, 150, 40, 30, &rms, &crb, &pcrb);
     }
-    std::printf("%s, alpha walk %g, %d iteration(s): filter omega RMS %.5f rad/s, CRB along the trajectories %.5f "
-                "(ratio %.3f), Bayesian CRB %.5f (ratio %.3f)\n",
-                c.name, c.alpha_walk, c.iterations, rms, crb, rms / crb, pcrb, rms / pcrb);
+    std::printf(
+        "%s, alpha walk %g, %d iteration(s): filter omega RMS %.5f rad/s, CRB along the trajectories %.5f "
+        "(ratio %.3f), Bayesian CRB %.5f (ratio %.3f)\n",
+        c.name, c.alpha_walk, c.iterations, rms, crb, rms / crb, pcrb, rms / pcrb);
     EXPECT_LT(rms, 2.0 * crb) << c.name << " " << c.alpha_walk;
     EXPECT_GT(rms, 0.8 * crb) << c.name << " " << c.alpha_walk;
     EXPECT_GT(rms, 0.8 * pcrb) << c.name << " " << c.alpha_walk;
   }
 }
 
-// GIVEN the MIMU4444 array with the four bottom chips rotated (they read R v, the board's layout); THEN the filter
-// built with C_body_from_sensor = R^T for them decodes the rotated readings exactly as the aligned array.
+// GIVEN the MIMU4444 array with the four bottom chips rotated (they read R v, the board's layout); THEN the
+// filter built with C_body_from_sensor = R^T for them decodes the rotated readings exactly as the aligned
+// array.
 TEST(ArrayFilter, RotatedSensorsDecodeAsAligned) {
   const auto r = Mimu();
   const auto rc = Centred<8>(r);
   ArrayFilter<double, 8>::Rotations rot;
-  for (int i = 0; i < 8; ++i) rot[static_cast<size_t>(i)] = (i % 2 == 1) ? Mat3d(BottomChip().transpose()) : Mat3d::Identity();
+  for (int i = 0; i < 8; ++i)
+    rot[static_cast<size_t>(i)] = (i % 2 == 1) ? Mat3d(BottomChip().transpose()) : Mat3d::Identity();
   auto aligned = ArrayFilter<double, 8>::Create(r, nullptr, MimuParams()).value();
   auto rotated = ArrayFilter<double, 8>::Create(r, &rot, MimuParams()).value();
   const Sines m{Vec3d(15.0, 12.0, 20.0), Vec3d(1.3, 2.1, 3.7)};
@@ -509,22 +530,24 @@ TEST(ArrayFilter, RotatedSensorsDecodeAsAligned) {
     const auto a = aligned.Update(f, &g, h);
     const auto b = rotated.Update(fs, &gs, h);
     ASSERT_TRUE(a.ok() && b.ok());
-    worst = std::max(worst, (a->omega_radps - b->omega_radps).norm() + (a->alpha_radps2 - b->alpha_radps2).norm());
+    worst = std::max(worst,
+                     (a->omega_radps - b->omega_radps).norm() + (a->alpha_radps2 - b->alpha_radps2).norm());
   }
   EXPECT_LT(worst, 1e-9);
 }
 
-// GIVEN the MIMU4444 array with a gyro at each of the eight positions (0.1 deg/s noise each) and a slow motion
-// (0.1 rad/s: the centripetal terms, 1e-4 m/s^2, are far below the accelerometer noise, so the rate comes from
-// the gyros); THEN the filter fusing all eight gyros is sqrt(8) = 2.83 times less noisy than with one gyro (within
-// 15 %), and the fused error matches the filter's own 1-sigma.
+// GIVEN the MIMU4444 array with a gyro at each of the eight positions (0.1 deg/s noise each) and a slow
+// motion (0.1 rad/s: the centripetal terms, 1e-4 m/s^2, are far below the accelerometer noise, so the rate
+// comes from the gyros); THEN the filter fusing all eight gyros is sqrt(8) = 2.83 times less noisy than with
+// one gyro (within 15 %), and the fused error matches the filter's own 1-sigma.
 TEST(ArrayFilter, GyrosAddUpAsSqrtN) {
   const auto r = Mimu();
   const auto rc = Centred<8>(r);
   const double sigma_g = 0.1 * kPi / 180;
   auto params = MimuParams();
   params.gyro_noise_radps = sigma_g;
-  params.alpha_walk_radps2_per_rts = 2000.0;  // a loose model: each sample's rate rests on that sample's gyros
+  params.alpha_walk_radps2_per_rts =
+      2000.0;  // a loose model: each sample's rate rests on that sample's gyros
   double rms[2] = {0, 0}, sigma_reported = 0;
   for (int variant = 0; variant < 2; ++variant) {
     const int gyros = variant == 0 ? 1 : 8;
@@ -538,7 +561,8 @@ TEST(ArrayFilter, GyrosAddUpAsSqrtN) {
     long n = 0;
     for (int k = 0; k < 3000; ++k) {
       const double t = k * kMimuDt_s;
-      const Vec3d w(0.1 * std::sin(t), 0.1 * std::cos(0.7 * t), 0.05), al(0.1 * std::cos(t), -0.07 * std::sin(0.7 * t), 0);
+      const Vec3d w(0.1 * std::sin(t), 0.1 * std::cos(0.7 * t), 0.05),
+          al(0.1 * std::cos(t), -0.07 * std::sin(0.7 * t), 0);
       auto f = Forward<8>(rc, Vec3d(0, 0, -kG), al, w);
       std::array<Vec3d, 8> g;
       for (int i = 0; i < 8; ++i) {
@@ -559,9 +583,10 @@ TEST(ArrayFilter, GyrosAddUpAsSqrtN) {
     rms[variant] = std::sqrt(sq / static_cast<double>(n));
     if (gyros == 8) sigma_reported = std::sqrt(sigma_reported / static_cast<double>(n));
   }
-  std::printf("gyros: per-axis RMS with one gyro %.5f rad/s, with eight %.5f rad/s, ratio %.3f (sqrt 8 = 2.828); "
-              "reported sigma %.5f\n",
-              rms[0], rms[1], rms[0] / rms[1], sigma_reported);
+  std::printf(
+      "gyros: per-axis RMS with one gyro %.5f rad/s, with eight %.5f rad/s, ratio %.3f (sqrt 8 = 2.828); "
+      "reported sigma %.5f\n",
+      rms[0], rms[1], rms[0] / rms[1], sigma_reported);
   EXPECT_NEAR(rms[0] / rms[1], std::sqrt(8.0), 0.15 * std::sqrt(8.0));
   EXPECT_NEAR(sigma_reported / rms[1], 1.0, 0.15);
 }
@@ -571,7 +596,8 @@ TEST(ArrayFilter, GyrosAddUpAsSqrtN) {
 TEST(ArrayFilter, RejectsBadInput) {
   auto p = CubeParams();
   auto f = ArrayFilter<double, 4>::Create(Cube(), nullptr, p).value();
-  std::array<Vec3d, 4> good = Forward<4>(Centred<4>(Cube()), Vec3d(0, 0, -kG), Vec3d(1, 0, 0), Vec3d(0, 0, 0));
+  std::array<Vec3d, 4> good =
+      Forward<4>(Centred<4>(Cube()), Vec3d(0, 0, -kG), Vec3d(1, 0, 0), Vec3d(0, 0, 0));
   ASSERT_TRUE(f.Update(good, nullptr, 0.0).ok());
   const auto x0 = f.state();
   const auto P0 = f.covariance();

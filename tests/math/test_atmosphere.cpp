@@ -35,8 +35,8 @@ std::vector<Row> LoadTable() {
   return rows;
 }
 
-// Each table row is given at a round geometric or a round geopotential height; the other one is rounded to 1 m.
-// Use the exact one: round geopotential as is, round geometric through the code's conversion.
+// Each table row is given at a round geometric or a round geopotential height; the other one is rounded to 1
+// m. Use the exact one: round geopotential as is, round geometric through the code's conversion.
 bool GeopotentialIsExact(const Row& r) { return std::fmod(std::fabs(r.h_m), 1000.0) == 0.0; }
 
 }  // namespace
@@ -91,16 +91,16 @@ TEST(Atmosphere, BaroAltitudeShiftsByQnh) {
   const auto std_set = atm::BaroAltitude_m(89876.3, 101325.0);
   ASSERT_TRUE(std_set.ok());
   EXPECT_NEAR(*std_set, 1000.0, 0.5);
-  // With QNH equal to the table's pressure at -2500 m (135205 Pa... outside settings) use the 1000 m row as QNH:
-  // a static pressure equal to the 2000 m row reads 2000 - 1000 (geopotential) m.
+  // With QNH equal to the table's pressure at -2500 m (135205 Pa... outside settings) use the 1000 m row as
+  // QNH: a static pressure equal to the 2000 m row reads 2000 - 1000 (geopotential) m.
   const auto shifted = atm::BaroAltitude_m(79501.4, 89876.3);
   ASSERT_TRUE(shifted.ok());
   EXPECT_NEAR(*shifted, atm::GeopotentialFromGeometric_m(2000.0) - 1000.0, 0.5);
 }
 
 TEST(Atmosphere, FloatInstantiationWithinStatedTolerance) {
-  // Stated float tolerance: T, p, rho, a within 2e-6 relative; pressure altitude within 0.05 m up to 20 km and
-  // within 0.5 m up to 84 km.
+  // Stated float tolerance: T, p, rho, a within 2e-6 relative; pressure altitude within 0.05 m up to 20 km
+  // and within 0.5 m up to 84 km.
   for (double h = -5000.0; h <= 84000.0; h += 250.0) {
     const auto d = atm::StandardAtmosphere(h);
     const auto f = atm::StandardAtmosphere(static_cast<float>(h));
@@ -125,7 +125,7 @@ TEST(Atmosphere, RejectsBadInput) {
   EXPECT_EQ(atm::PressureAltitude_m(nan).error(), atm::AtmosphereError::kNotFinite);
   EXPECT_EQ(atm::PressureAltitude_m(0.0).error(), atm::AtmosphereError::kOutOfRange);
   EXPECT_EQ(atm::PressureAltitude_m(-100.0).error(), atm::AtmosphereError::kOutOfRange);
-  EXPECT_EQ(atm::PressureAltitude_m(0.3).error(), atm::AtmosphereError::kOutOfRange);     // above 84.852 km
+  EXPECT_EQ(atm::PressureAltitude_m(0.3).error(), atm::AtmosphereError::kOutOfRange);       // above 84.852 km
   EXPECT_EQ(atm::PressureAltitude_m(200000.0).error(), atm::AtmosphereError::kOutOfRange);  // below -5 km
   EXPECT_EQ(atm::DensityAltitude_m(0.0).error(), atm::AtmosphereError::kOutOfRange);
   EXPECT_EQ(atm::DensityAltitude_m(nan).error(), atm::AtmosphereError::kNotFinite);

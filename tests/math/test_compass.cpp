@@ -1,6 +1,7 @@
-// Compass and inclinometer against an independent forward model written here: a known NED field and gravity are
-// rotated into the body frame with a DCM built from yaw, pitch and roll by elementary rotations (aerospace 3-2-1,
-// C_ned_from_body = Rz(yaw) Ry(pitch) Rx(roll)); the compass must recover the heading the test chose.
+// Compass and inclinometer against an independent forward model written here: a known NED field and gravity
+// are rotated into the body frame with a DCM built from yaw, pitch and roll by elementary rotations
+// (aerospace 3-2-1, C_ned_from_body = Rz(yaw) Ry(pitch) Rx(roll)); the compass must recover the heading the
+// test chose.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -55,9 +56,9 @@ struct Scenario {
 // Fields with the declination in all four quadrants and both signs of dip (north and south hemispheres, near
 // the magnetic equator, high latitudes with large declination).
 const std::vector<Scenario> kFields = {
-    {8.0, 65.0, 51000},     {-12.0, 70.0, 50000}, {12.8, -64.5, 57000}, {-25.0, -65.0, 26000},
-    {0.0, 0.0, 33000},      {95.0, 82.0, 57000},  {-100.0, 84.0, 56000}, {175.0, -75.0, 60000},
-    {-170.0, 80.0, 57500},  {2.0, -8.0, 30000},
+    {8.0, 65.0, 51000},    {-12.0, 70.0, 50000}, {12.8, -64.5, 57000},  {-25.0, -65.0, 26000},
+    {0.0, 0.0, 33000},     {95.0, 82.0, 57000},  {-100.0, 84.0, 56000}, {175.0, -75.0, 60000},
+    {-170.0, 80.0, 57500}, {2.0, -8.0, 30000},
 };
 
 TEST(Compass, EveryQuadrantEveryAxisSignManyTilts) {
@@ -66,7 +67,7 @@ TEST(Compass, EveryQuadrantEveryAxisSignManyTilts) {
     const V3 b_ned = FieldNed(s.decl_deg * kDeg, s.incl_deg * kDeg, s.f_nt);
     const CompassReference<double> ref{s.decl_deg * kDeg, s.incl_deg * kDeg, s.f_nt,
                                        s.f_nt * std::cos(s.incl_deg * kDeg)};
-    for (double yaw_deg = 0; yaw_deg < 360; yaw_deg += 15) {       // 0, 90, 180, 270 exactly included
+    for (double yaw_deg = 0; yaw_deg < 360; yaw_deg += 15) {  // 0, 90, 180, 270 exactly included
       for (double pitch_deg : {-84.0, -60.0, -30.0, -5.0, 0.0, 5.0, 30.0, 60.0, 84.0}) {
         for (double roll_deg : {-179.0, -135.0, -90.0, -45.0, -10.0, 0.0, 10.0, 45.0, 90.0, 135.0, 180.0}) {
           const M3 c = CNedFromBody(yaw_deg * kDeg, pitch_deg * kDeg, roll_deg * kDeg);
@@ -135,7 +136,8 @@ TEST(Compass, MovingUsesInsAttitudeNotTheAcceleratedGravityVector) {
   // GIVEN a turning, accelerating vehicle: specific force = C^T (a - g) with a = 3 m/s^2 sideways.
   const Scenario s{-7.0, 66.0, 49000};
   const V3 b_ned = FieldNed(s.decl_deg * kDeg, s.incl_deg * kDeg, s.f_nt);
-  const CompassReference<double> ref{s.decl_deg * kDeg, s.incl_deg * kDeg, s.f_nt, s.f_nt * std::cos(66 * kDeg)};
+  const CompassReference<double> ref{s.decl_deg * kDeg, s.incl_deg * kDeg, s.f_nt,
+                                     s.f_nt * std::cos(66 * kDeg)};
   const double yaw = 237 * kDeg, pitch = 8 * kDeg, roll = 25 * kDeg;
   const M3 c = CNedFromBody(yaw, pitch, roll);
   CompassInput<double> in;

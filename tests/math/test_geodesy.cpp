@@ -1,13 +1,12 @@
 // WGS84 geodesy against GeographicLib (Geocentric, Ellipsoid, NormalGravity).
 #include <gtest/gtest.h>
 
+#include <GeographicLib/Ellipsoid.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <random>
-
-#include <GeographicLib/Ellipsoid.hpp>
 
 #include "math/geodesy.hpp"
 #include "math/gravity.hpp"
@@ -15,8 +14,8 @@
 
 namespace {
 
-using tn::math::Geodetic;
 using tn::math::GeodesyError;
+using tn::math::Geodetic;
 using tn::test::kDeg;
 
 const double kHeights_m[] = {-1000.0, 0.0, 100.0, 1.0e4, 1.0e5, 1.0e6, 2.0e7, 3.6e7};
@@ -43,7 +42,8 @@ void Report(const char* name, double value) {
 
 double AngleDiff(double a, double b) { return std::remainder(a - b, 2.0 * M_PI); }
 
-// GIVEN the whole globe (poles, antimeridian, -1 km .. 36,000 km) THEN ECEF matches GeographicLib within 1 mm.
+// GIVEN the whole globe (poles, antimeridian, -1 km .. 36,000 km) THEN ECEF matches GeographicLib within 1
+// mm.
 TEST(Geodesy, EcefFromGeodeticMatchesGeographicLibDouble) {
   double worst = 0.0;
   for (double h : kHeights_m)
@@ -72,7 +72,8 @@ TEST(Geodesy, GeodeticFromEcefMatchesGeographicLibDouble) {
         ASSERT_TRUE(g.ok());
         const double dlat = std::fabs(g->lat_rad - lat_ref * kDeg);
         // Longitude is undefined at the poles; compare it where the parallel has a radius.
-        const double dlon = std::fabs(lat_ref) < 90.0 ? std::fabs(AngleDiff(g->lon_rad, lon_ref * kDeg)) : 0.0;
+        const double dlon =
+            std::fabs(lat_ref) < 90.0 ? std::fabs(AngleDiff(g->lon_rad, lon_ref * kDeg)) : 0.0;
         const double dh = std::fabs(g->h_m - h_ref);
         worst_ang = std::max({worst_ang, dlat, dlon});
         worst_h = std::max(worst_h, dh);
@@ -114,7 +115,8 @@ TEST(Geodesy, GeodeticFromEcefRandomShell) {
 
 // Float bounds (docs/navigation.md): ECEF within 2.5e-7 |r|; latitude/longitude within 4e-7 rad (pole
 // longitude excluded), height within 2.5e-7 |r| + 0.5 m. These follow from float's 6e-8 relative rounding on
-// 6.4e6..4.2e7 m coordinates (a few roundings each), not from the algorithm (which is exact to 1e-11 in double).
+// 6.4e6..4.2e7 m coordinates (a few roundings each), not from the algorithm (which is exact to 1e-11 in
+// double).
 TEST(Geodesy, FloatErrorBounds) {
   const GeographicLib::Geocentric& geo = GeographicLib::Geocentric::WGS84();
   double worst_rel = 0.0, worst_ang = 0.0, worst_h_rel = 0.0;
@@ -168,14 +170,16 @@ TEST(Geodesy, BadInputsRejected) {
   EXPECT_EQ(tn::math::GeodeticFromEcef<double>(Eigen::Vector3d(nan, 0, 0)).error(), GeodesyError::kNonFinite);
   EXPECT_EQ(tn::math::GeodeticFromEcef<double>(Eigen::Vector3d(0, 0, inf)).error(), GeodesyError::kNonFinite);
   EXPECT_EQ(tn::math::GeodeticFromEcef<double>(Eigen::Vector3d(0, 0, 0)).error(), GeodesyError::kNearCenter);
-  EXPECT_EQ(tn::math::GeodeticFromEcef<float>(Eigen::Vector3f(1e5f, 0, 1e5f)).error(), GeodesyError::kNearCenter);
+  EXPECT_EQ(tn::math::GeodeticFromEcef<float>(Eigen::Vector3f(1e5f, 0, 1e5f)).error(),
+            GeodesyError::kNearCenter);
 }
 
 TEST(Geodesy, RadiiOfCurvatureMatchGeographicLib) {
   const GeographicLib::Ellipsoid& ell = GeographicLib::Ellipsoid::WGS84();
   for (double lat = -90.0; lat <= 90.0; lat += 1.0) {
     EXPECT_NEAR(tn::math::MeridianRadius_m<double>(lat * kDeg), ell.MeridionalCurvatureRadius(lat), 1e-6);
-    EXPECT_NEAR(tn::math::PrimeVerticalRadius_m<double>(lat * kDeg), ell.TransverseCurvatureRadius(lat), 1e-6);
+    EXPECT_NEAR(tn::math::PrimeVerticalRadius_m<double>(lat * kDeg), ell.TransverseCurvatureRadius(lat),
+                1e-6);
     EXPECT_NEAR(tn::math::MeridianRadius_m<float>(static_cast<float>(lat * kDeg)),
                 ell.MeridionalCurvatureRadius(lat), 2.0);
   }
@@ -202,8 +206,9 @@ TEST(Geodesy, EarthRateNed) {
   }
 }
 
-// Transport rate: move a point along v_ned with GeographicLib (ECEF forward/back), differentiate the NED frame
-// numerically (central difference) and read omega_en from C_ned_from_ecef(t) dC_ecef_from_ned/dt = [w_en x].
+// Transport rate: move a point along v_ned with GeographicLib (ECEF forward/back), differentiate the NED
+// frame numerically (central difference) and read omega_en from C_ned_from_ecef(t) dC_ecef_from_ned/dt =
+// [w_en x].
 TEST(Geodesy, TransportRateMatchesNumericalFrameRotation) {
   const GeographicLib::Geocentric& geo = GeographicLib::Geocentric::WGS84();
   const double dt = 0.5;
@@ -224,8 +229,8 @@ TEST(Geodesy, TransportRateMatchesNumericalFrameRotation) {
       const Eigen::Vector3d ref(0.5 * (skew(2, 1) - skew(1, 2)), 0.5 * (skew(0, 2) - skew(2, 0)),
                                 0.5 * (skew(1, 0) - skew(0, 1)));
       const Eigen::Vector3d w = tn::math::TransportRateNed_radps<double>(lat * kDeg, h, v_ned);
-      EXPECT_LT((w - ref).norm(), 1e-4 * ref.norm() + 1e-12) << lat << " " << h << " " << w.transpose()
-                                                              << " vs " << ref.transpose();
+      EXPECT_LT((w - ref).norm(), 1e-4 * ref.norm() + 1e-12)
+          << lat << " " << h << " " << w.transpose() << " vs " << ref.transpose();
     }
 }
 
@@ -237,9 +242,10 @@ TEST(Gravity, NormalGravityNedMatchesGeographicLib) {
       const Eigen::Vector3d ref = tn::test::RefGravityNed(lat, h);
       const Eigen::Vector3d g = tn::math::NormalGravityNed_mps2<double>(lat * kDeg, h);
       worst = std::max(worst, (g - ref).norm());
-      EXPECT_LT((g - ref).norm(), 1e-8) << lat << " " << h << " " << g.transpose() << " vs " << ref.transpose();
-      const Eigen::Vector3f gf = tn::math::NormalGravityNed_mps2<float>(static_cast<float>(lat * kDeg),
-                                                                       static_cast<float>(h));
+      EXPECT_LT((g - ref).norm(), 1e-8)
+          << lat << " " << h << " " << g.transpose() << " vs " << ref.transpose();
+      const Eigen::Vector3f gf =
+          tn::math::NormalGravityNed_mps2<float>(static_cast<float>(lat * kDeg), static_cast<float>(h));
       EXPECT_LT((gf.cast<double>() - ref).norm(), 2e-5) << lat << " " << h;
     }
   std::printf("gravity NED worst double error %.3g m/s^2\n", worst);
@@ -264,7 +270,8 @@ TEST(Gravity, SimpleFormulaWithHeightWithinStatedAccuracy) {
       EXPECT_NEAR(tn::math::wgs84::NormalGravitySimple_mps2<double>(lat * kDeg, h), ref, 1e-4 * ref);
     }
   const double ref = tn::test::RefGravityNed(45.0, 1.0e6).norm();
-  EXPECT_GT(std::fabs(tn::math::wgs84::NormalGravitySimple_mps2<double>(45.0 * kDeg, 1.0e6) - ref), 1e-2 * ref);
+  EXPECT_GT(std::fabs(tn::math::wgs84::NormalGravitySimple_mps2<double>(45.0 * kDeg, 1.0e6) - ref),
+            1e-2 * ref);
 }
 
 }  // namespace

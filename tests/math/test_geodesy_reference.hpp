@@ -1,12 +1,11 @@
 // Reference helpers for the navigation tests, built only on GeographicLib (not on the code under test).
 #pragma once
 
-#include <cmath>
-#include <vector>
-
 #include <Eigen/Core>
 #include <GeographicLib/Geocentric.hpp>
 #include <GeographicLib/NormalGravity.hpp>
+#include <cmath>
+#include <vector>
 
 namespace tn::test {
 

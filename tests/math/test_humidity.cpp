@@ -2,9 +2,11 @@
 //  [IF97]  IAPWS-IF97 (IAPWS R7-97, 2007), Table 35, verification value of the saturation-pressure equation:
 //          T = 300 K -> ps = 0.353658941e-2 MPa. Triple point of water (IAPWS): 611.657 Pa at 273.16 K.
 //  [WPVT]  Table "Vapour pressure of water" (Wikipedia, values in kPa at 0..50 C, 4-5 significant digits).
-//  [CIPM]  CIPM-2007 equation for the density of moist air (Picard, Davis, Glaeser, Fujii, Metrologia 45 (2008)
-//          149-155; constants of CIPM-81/91), written out independently below as the forward model; it includes
-//          the compressibility factor Z (about 0.9996), so the ideal-gas mixture agrees to about 0.05%.
+//  [CIPM]  CIPM-2007 equation for the density of moist air (Picard, Davis, Glaeser, Fujii, Metrologia 45
+//  (2008)
+//          149-155; constants of CIPM-81/91), written out independently below as the forward model; it
+//          includes the compressibility factor Z (about 0.9996), so the ideal-gas mixture agrees to about
+//          0.05%.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -72,7 +74,8 @@ TEST(Humidity, MoistDensityMatchesCipm2007) {
         ASSERT_TRUE(e.ok());
         const auto rho = hum::MoistAirDensity_kgpm3(p, t_K, *e);
         ASSERT_TRUE(rho.ok());
-        EXPECT_NEAR(*rho / CipmDensity(p, t_K, rh / 100.0) - 1.0, 0.0, 6e-4) << t_c << " C " << rh << " % " << p;
+        EXPECT_NEAR(*rho / CipmDensity(p, t_K, rh / 100.0) - 1.0, 0.0, 6e-4)
+            << t_c << " C " << rh << " % " << p;
       }
     }
   }
@@ -105,8 +108,8 @@ TEST(Humidity, AirDataUsesHumidDensity) {
   in.rh_pct = 90.0;
   const auto wet = tn::math::air::ComputeAirData(in, tn::math::air::AirDataParams<double>{});
   ASSERT_TRUE(dry.ok() && wet.ok());
-  EXPECT_NEAR(wet->tas_mps / dry->tas_mps, std::sqrt(CipmDensity(101325.0, 308.15, 0.0) / CipmDensity(101325.0, 308.15, 0.9)),
-              3e-4);
+  EXPECT_NEAR(wet->tas_mps / dry->tas_mps,
+              std::sqrt(CipmDensity(101325.0, 308.15, 0.0) / CipmDensity(101325.0, 308.15, 0.9)), 3e-4);
   EXPECT_NEAR(wet->rho_kgpm3 / CipmDensity(101325.0, 308.15, 0.9) - 1.0, 0.0, 6e-4);
   EXPECT_GT(wet->density_alt_m, dry->density_alt_m + 100.0);  // humid air is lighter: higher density altitude
   EXPECT_NEAR(wet->density_alt_dry_m, dry->density_alt_m, 1e-9);
@@ -126,7 +129,9 @@ TEST(Humidity, RejectsBadInput) {
   EXPECT_EQ(hum::VapourPressure_Pa(0.0, 300.0, 50.0).error(), hum::HumidityError::kPressureOutOfRange);
   // Saturated at 60 C needs p > 20 kPa: at 10 kPa the "air" would be boiling.
   EXPECT_EQ(hum::VapourPressure_Pa(10000.0, 333.15, 100.0).error(), hum::HumidityError::kPressureOutOfRange);
-  EXPECT_EQ(hum::MoistAirDensity_kgpm3(1000.0, 300.0, 2000.0).error(), hum::HumidityError::kPressureOutOfRange);
-  EXPECT_EQ(hum::MoistAirDensity_kgpm3(1000.0, -3.0, 20.0).error(), hum::HumidityError::kTemperatureOutOfRange);
+  EXPECT_EQ(hum::MoistAirDensity_kgpm3(1000.0, 300.0, 2000.0).error(),
+            hum::HumidityError::kPressureOutOfRange);
+  EXPECT_EQ(hum::MoistAirDensity_kgpm3(1000.0, -3.0, 20.0).error(),
+            hum::HumidityError::kTemperatureOutOfRange);
   EXPECT_EQ(hum::VirtualTemperature_K(1000.0, 300.0, -1.0).error(), hum::HumidityError::kPressureOutOfRange);
 }

@@ -2,12 +2,12 @@
 // an accelerometer triad with a mounting rotation, and gyros beside the accelerometer array. Readings come
 // from the definition of each sensor written out in the test (a single-axis gyro reads s . omega; a rotated
 // triad reads C^T f), and attitudes from Eigen's AngleAxis.
-#include "math/imu6.hpp"
-
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <random>
+
+#include "math/imu6.hpp"
 
 namespace {
 
@@ -48,7 +48,8 @@ TEST(Imu6, SkewedAxesAndScaleFactors) {
   std::array<Vec3d, 3> axes;
   for (int k = 0; k < 3; ++k) {
     const double az = 2.0 * M_PI * k / 3.0;
-    axes[static_cast<size_t>(k)] = Vec3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), -std::sin(el));
+    axes[static_cast<size_t>(k)] =
+        Vec3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), -std::sin(el));
   }
   axes[1] *= 1.05;  // a gyro 5% too sensitive: its axis vector carries the scale factor
   auto imu = Imu6<double>::Create(axes);
@@ -88,8 +89,9 @@ TEST(Imu6, RandomAxesFloatRoundTrip) {
 }
 
 TEST(Imu6, AccelerometerMountingRotation) {
-  const Mat3d C = (Eigen::AngleAxisd(0.3, Vec3d::UnitZ()) * Eigen::AngleAxisd(-1.2, Vec3d(1, 1, 0).normalized()))
-                      .toRotationMatrix();
+  const Mat3d C =
+      (Eigen::AngleAxisd(0.3, Vec3d::UnitZ()) * Eigen::AngleAxisd(-1.2, Vec3d(1, 1, 0).normalized()))
+          .toRotationMatrix();
   auto imu = Imu6<double>::Create({Vec3d::UnitX(), Vec3d::UnitY(), Vec3d::UnitZ()}, &C);
   ASSERT_TRUE(imu.ok());
   const Vec3d f_body(0.5, -1.0, -9.80665);
@@ -109,7 +111,8 @@ TEST(Imu6, RejectsDegenerateAxesAndBadInput) {
             Imu6Error::kNonFiniteConfig);
   Mat3d refl = Mat3d::Identity();
   refl(2, 2) = -1;
-  EXPECT_EQ(I::Create({Vec3d::UnitX(), Vec3d::UnitY(), Vec3d::UnitZ()}, &refl).error(), Imu6Error::kBadRotation);
+  EXPECT_EQ(I::Create({Vec3d::UnitX(), Vec3d::UnitY(), Vec3d::UnitZ()}, &refl).error(),
+            Imu6Error::kBadRotation);
   auto imu = I::Create({Vec3d::UnitX(), Vec3d::UnitY(), Vec3d::UnitZ()});
   ASSERT_TRUE(imu.ok());
   EXPECT_EQ(imu->Rate(Vec3d(0, std::nan(""), 0)).error(), Imu6Error::kNonFiniteInput);

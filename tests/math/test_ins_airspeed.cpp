@@ -22,8 +22,8 @@ using AirFilter = mi::InsFilter<double, mi::kImuBufferSize, mi::kNumStatesAir>;
 
 // Wind 6 m/s from 240 deg (the meteorological "from"): the air moves towards 60 deg.
 constexpr double kWindSpeed = 6.0, kWindFromDeg = 240.0;
-const Eigen::Vector3d kWindNed(kWindSpeed * std::cos((kWindFromDeg - 180.0) * kDeg),
-                               kWindSpeed * std::sin((kWindFromDeg - 180.0) * kDeg), 0.0);
+const Eigen::Vector3d kWindNed(kWindSpeed* std::cos((kWindFromDeg - 180.0) * kDeg),
+                               kWindSpeed* std::sin((kWindFromDeg - 180.0) * kDeg), 0.0);
 constexpr double kTrueScale = 1.07;  // the pitot reads 7 % high
 constexpr double kTasNoise = 0.3;    // m/s, 1-sigma
 
@@ -69,11 +69,13 @@ TEST(InsAirspeed, WindAndScaleRecoveredOnCircuit) {
   Sim<double, AirFilter> sim(c, Params(c), ap);
   Pitot pitot;
   sim.Run([](const TruthState&, const AirFilter&) {},
-          [&](double t, mi::ImuSample<double>*) { pitot.Feed(t, sim.trajectory().Truth(), &sim.mutable_filter()); });
+          [&](double t, mi::ImuSample<double>*) {
+            pitot.Feed(t, sim.trajectory().Truth(), &sim.mutable_filter());
+          });
   const AirFilter& f = sim.filter();
   const mi::InsAirOutput<double> o = f.AirOutput();
-  std::printf("wind N %.3f E %.3f m/s (truth %.3f %.3f), scale %.4f (truth %.2f)\n", o.wind_n_mps, o.wind_e_mps,
-              kWindNed.x(), kWindNed.y(), o.airspeed_scale, kTrueScale);
+  std::printf("wind N %.3f E %.3f m/s (truth %.3f %.3f), scale %.4f (truth %.2f)\n", o.wind_n_mps,
+              o.wind_e_mps, kWindNed.x(), kWindNed.y(), o.airspeed_scale, kTrueScale);
   EXPECT_NEAR(o.wind_n_mps, kWindNed.x(), 0.5);  // 3.00 m/s
   EXPECT_NEAR(o.wind_e_mps, kWindNed.y(), 0.5);  // 5.20 m/s
   EXPECT_NEAR(o.airspeed_scale, kTrueScale, 0.01 * kTrueScale);
@@ -158,7 +160,8 @@ TEST(InsAirspeed, NanOrNegativeAirspeedRejectedAndCounted) {
 }
 
 // Synthetic sideslip (fixed wing, off by default): in still air the circuit's nose points along its track, so
-// the lateral body airspeed is zero up to the roll times the climb rate (0.05 m/s), and the rows are accepted.
+// the lateral body airspeed is zero up to the roll times the climb rate (0.05 m/s), and the rows are
+// accepted.
 TEST(InsAirspeed, SideslipInStillAirAccepted) {
   SimConfig c = Circuit();
   c.duration_s = 60.0;

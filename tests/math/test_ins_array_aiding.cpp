@@ -1,8 +1,9 @@
 // The gyro-free accelerometer array as an aiding source of math/ins (InsFilter::AddArrayRate), on a generated
 // trajectory with known truth. Forward model (written here, nothing from math/ins or math/strapdown):
 //  - a unit standing at one place (45 N, 7 E, 300 m) that turns and rolls about body-fixed axes in smooth
-//    segments, omega(t) = W sin^2(pi t / T) e (so the attitude is closed form, C_nb = C_0 exp(theta(t) [e]x)),
-//    with still periods between them; specific force -g_ned from GeographicLib's WGS84 normal gravity;
+//    segments, omega(t) = W sin^2(pi t / T) e (so the attitude is closed form, C_nb = C_0 exp(theta(t)
+//    [e]x)), with still periods between them; specific force -g_ned from GeographicLib's WGS84 normal
+//    gravity;
 //  - four H48C at alternate corners of the 100 mm cube, a_i = a_c + alpha x r_i + omega x (omega x r_i), 5 mg
 //    white noise per axis (the project's H48C figure, docs/accel_array.md) and the 12-bit quantisation of the
 //    module (drivers/h48c: (code - vref) / 4095 * 3.3 V / 0.3663 V/g, 2.2 mg per code);
@@ -10,21 +11,19 @@
 //    0.017 rad/s white noise per 200 Hz sample (the project's LISY300 figure, docs/navigation.md), and the
 //    10-bit ADC (drivers/lisy300al: 0.977 deg/s per code, saturating at 300 deg/s).
 // The four readings go through the project's decoder (AccelArrayDecoder<double, 4>); its a_c is the INS's
-// specific force (as on the unit), its M = omega omega^T the array-rate measurement. Runs with and without GPS,
-// with and without the array, at the full rates (1-4.5 rad/s) and scaled down to what a car sees; the table
-// printed by `ArrayAidingTable` is the one in docs/estimator.md.
+// specific force (as on the unit), its M = omega omega^T the array-rate measurement. Runs with and without
+// GPS, with and without the array, at the full rates (1-4.5 rad/s) and scaled down to what a car sees; the
+// table printed by `ArrayAidingTable` is the one in docs/estimator.md.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <GeographicLib/NormalGravity.hpp>
-
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "drivers/h48c/h48c.hpp"
 #include "drivers/lisy300al/lisy300al.hpp"
@@ -39,30 +38,30 @@ using Eigen::Vector3d;
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
-constexpr double kDt = 0.005;                 // 200 Hz, as the unit
+constexpr double kDt = 0.005;  // 200 Hz, as the unit
 constexpr double kLat = 45.0 * kDeg, kLon = 7.0 * kDeg, kH = 300.0;
-constexpr double kOmegaEarth = 7.292115e-5;   // rad/s (WGS84)
+constexpr double kOmegaEarth = 7.292115e-5;     // rad/s (WGS84)
 constexpr double kAccelNoise = 5e-3 * 9.80665;  // 5 mg per axis
-constexpr double kGyroNoise = 0.017;           // rad/s per sample
+constexpr double kGyroNoise = 0.017;            // rad/s per sample
 constexpr double kCubeSide = 0.1;
 
 struct Segment {
   double dur_s;
-  Vector3d axis;     // body-fixed (normalised below)
-  double peak_radps; // 0: still
+  Vector3d axis;      // body-fixed (normalised below)
+  double peak_radps;  // 0: still
 };
 
 // 120 s: 10 s still, then turns and rolls about the three axes and diagonals, both senses, 1 to 4.5 rad/s
 // peaks (the gyro's 300 deg/s = 5.2 rad/s full scale bounds them), with 3-5 s still periods between them.
 std::vector<Segment> Profile() {
-  return {{10, Vector3d::UnitZ(), 0},     {6, Vector3d::UnitZ(), 3.0},   {3, Vector3d::UnitZ(), 0},
-          {5, Vector3d::UnitX(), 4.0},    {3, Vector3d::UnitZ(), 0},     {6, Vector3d::UnitY(), 2.0},
-          {3, Vector3d::UnitZ(), 0},      {5, Vector3d(1, 1, 1), 4.5},   {3, Vector3d::UnitZ(), 0},
-          {6, Vector3d::UnitZ(), -2.0},   {3, Vector3d::UnitZ(), 0},     {8, Vector3d::UnitX(), -1.0},
-          {3, Vector3d::UnitZ(), 0},      {6, Vector3d(1, -1, 0), 3.0},  {4, Vector3d::UnitZ(), 0},
-          {5, Vector3d::UnitY(), -4.0},   {4, Vector3d::UnitZ(), 0},     {10, Vector3d::UnitZ(), 1.0},
-          {5, Vector3d::UnitZ(), 0},      {6, Vector3d(0, 1, 1), -3.0},  {4, Vector3d::UnitZ(), 0},
-          {6, Vector3d::UnitX(), 2.0},    {6, Vector3d::UnitZ(), 0}};
+  return {{10, Vector3d::UnitZ(), 0},   {6, Vector3d::UnitZ(), 3.0},  {3, Vector3d::UnitZ(), 0},
+          {5, Vector3d::UnitX(), 4.0},  {3, Vector3d::UnitZ(), 0},    {6, Vector3d::UnitY(), 2.0},
+          {3, Vector3d::UnitZ(), 0},    {5, Vector3d(1, 1, 1), 4.5},  {3, Vector3d::UnitZ(), 0},
+          {6, Vector3d::UnitZ(), -2.0}, {3, Vector3d::UnitZ(), 0},    {8, Vector3d::UnitX(), -1.0},
+          {3, Vector3d::UnitZ(), 0},    {6, Vector3d(1, -1, 0), 3.0}, {4, Vector3d::UnitZ(), 0},
+          {5, Vector3d::UnitY(), -4.0}, {4, Vector3d::UnitZ(), 0},    {10, Vector3d::UnitZ(), 1.0},
+          {5, Vector3d::UnitZ(), 0},    {6, Vector3d(0, 1, 1), -3.0}, {4, Vector3d::UnitZ(), 0},
+          {6, Vector3d::UnitX(), 2.0},  {6, Vector3d::UnitZ(), 0}};
 }
 
 // Closed-form angular motion: within segment j (start t_j, length T, axis e, peak W),
@@ -122,13 +121,13 @@ struct RunConfig {
   bool gps = false;
   bool array = false;
   Vector3d gyro_bias_radps = Vector3d(1.5, -2.0, 2.5) * kDeg;
-  double array_latency_s = 0;   // array samples handed to the filter this late (delayed fusion)
+  double array_latency_s = 0;  // array samples handed to the filter this late (delayed fusion)
   double fusion_delay_s = 0;
-  double w_offset_radps2 = 0;   // a fault: constant error added to every entry of the array's M
-  bool still_hints = false;     // AddStill every 0.1 s in the still periods (zero velocity and zero rate)
-  double accel_bias_mg = 0;     // residual (after calibration) bias of each H48C axis, 1-sigma, drawn per run
+  double w_offset_radps2 = 0;  // a fault: constant error added to every entry of the array's M
+  bool still_hints = false;    // AddStill every 0.1 s in the still periods (zero velocity and zero rate)
+  double accel_bias_mg = 0;    // residual (after calibration) bias of each H48C axis, 1-sigma, drawn per run
   bool zero_array_at_rest = false;  // the caller subtracts the mean M of the first still period (10 s)
-  double end_s = 1e9;           // stop the profile early
+  double end_s = 1e9;               // stop the profile early
   unsigned seed = 3;
 };
 
@@ -138,7 +137,8 @@ struct RunResult {
   double bias_err_30_dps = 0, bias_err_end_dps = 0;  // |bias error| at 30 s and at the end
   Vector3d bias_err_end = Vector3d::Zero(), bias_std_end = Vector3d::Zero();  // per axis, rad/s
   double att_err_end_deg = 0, att_err_max_deg = 0;
-  double att_drift_late_deg = 0;  // rotation of the attitude error from 60 s to the end (the drift once learned)
+  double att_drift_late_deg =
+      0;  // rotation of the attitude error from 60 s to the end (the drift once learned)
   uint32_t array_used = 0, array_rejected = 0;
   uint32_t flags = 0;
   int beyond_3_5_sigma = 0;  // bias axes whose final error exceeds 3.5 sigma (over all seeds of a mean)
@@ -167,11 +167,12 @@ RunResult Simulate(const RunConfig& rc) {
   tn::math::AccelArrayParams<T> ap;
   ap.omega_sq_floor_radps2 = 1.04;
   ap.prediction_floor_radps = 0.005;
-  auto dec = tn::math::AccelArrayDecoder<T, 4>::Create(tn::math::CubeArrayPositions<T>(T(kCubeSide)), nullptr, ap);
+  auto dec =
+      tn::math::AccelArrayDecoder<T, 4>::Create(tn::math::CubeArrayPositions<T>(T(kCubeSide)), nullptr, ap);
   EXPECT_TRUE(dec.ok());
   tn::math::AccelArrayDecoder<T, 4> decoder = *dec;
-  // 1-sigma of one entry of W = A P: sigma_a sqrt((P^T P)_kk), P^T P = (R R^T)^-1 = 1 / (4 s^2) I for this layout;
-  // sigma_a includes the quantisation (LSB^2 / 12).
+  // 1-sigma of one entry of W = A P: sigma_a sqrt((P^T P)_kk), P^T P = (R R^T)^-1 = 1 / (4 s^2) I for this
+  // layout; sigma_a includes the quantisation (LSB^2 / 12).
   const double sigma_a = std::sqrt(kAccelNoise * kAccelNoise + accel_lsb * accel_lsb / 12);
   const double w_std = sigma_a / (2 * s);
   const double sigma_g = std::sqrt(kGyroNoise * kGyroNoise + gyro_lsb * gyro_lsb / 12);
@@ -215,7 +216,8 @@ RunResult Simulate(const RunConfig& rc) {
     for (int i = 0; i < 3; ++i) {
       const double rate = dth_true(i) / kDt + rc.gyro_bias_radps(i) + kGyroNoise * n01(rng);
       const long code = std::lround(lisy.zero_rate_code + rate / gyro_lsb);
-      gyro(i) = tn::drivers::Lisy300RateRadps(static_cast<uint16_t>(std::min(1023L, std::max(0L, code))), lisy);
+      gyro(i) =
+          tn::drivers::Lisy300RateRadps(static_cast<uint16_t>(std::min(1023L, std::max(0L, code))), lisy);
     }
     // Array at the interval's mid-time: rigid-body readings, noise, 12-bit codes, the project's decoder.
     const Vector3d w_ib = w_nb + c_mid.transpose() * w_ie_ned;
@@ -225,8 +227,8 @@ RunResult Simulate(const RunConfig& rc) {
       const Vector3d a = f_c + alpha.cross(r[i]) + w_ib.cross(w_ib.cross(r[i])) + accel_bias[i];
       for (int j = 0; j < 3; ++j) {
         const long code = std::lround(h48c.vref_nominal_code + (a(j) + kAccelNoise * n01(rng)) / accel_lsb);
-        readings[i](j) = tn::drivers::H48cAccelMps2(static_cast<uint16_t>(std::min(4095L, std::max(0L, code))),
-                                                    h48c.vref_nominal_code, h48c);
+        readings[i](j) = tn::drivers::H48cAccelMps2(
+            static_cast<uint16_t>(std::min(4095L, std::max(0L, code))), h48c.vref_nominal_code, h48c);
       }
     }
     const auto m = decoder.Decode(readings, T(kDt));
@@ -249,7 +251,8 @@ RunResult Simulate(const RunConfig& rc) {
       if (m_zero_n > 0) a.omega_outer_radps2 -= m_zero_sum / T(m_zero_n);
       a.w_std_radps2 = T(w_std);
       pending.push_back(a);
-      while (!pending.empty() && pending.front().t_us + static_cast<uint64_t>(rc.array_latency_s * 1e6) <= us(t)) {
+      while (!pending.empty() &&
+             pending.front().t_us + static_cast<uint64_t>(rc.array_latency_s * 1e6) <= us(t)) {
         const mi::InsStatus st = f.AddArrayRate(pending.front());
         EXPECT_TRUE(st == mi::InsStatus::kOk || st == mi::InsStatus::kBufferFull);
         pending.erase(pending.begin());
@@ -258,7 +261,8 @@ RunResult Simulate(const RunConfig& rc) {
     if (rc.gps && k % 40 == 0) {  // 5 Hz, the unit at rest: 2 m / 0.1 m/s noise
       mi::GnssSample<T> g;
       g.t_us = us(t);
-      const double rm = 6378137.0 * (1 - 0.00669438) / std::pow(1 - 0.00669438 * std::sin(kLat) * std::sin(kLat), 1.5);
+      const double rm =
+          6378137.0 * (1 - 0.00669438) / std::pow(1 - 0.00669438 * std::sin(kLat) * std::sin(kLat), 1.5);
       const double rn = 6378137.0 / std::sqrt(1 - 0.00669438 * std::sin(kLat) * std::sin(kLat));
       g.lat_rad = kLat + 2.0 * n01(rng) / (rm + kH);
       g.lon_rad = kLon + 2.0 * n01(rng) / ((rn + kH) * std::cos(kLat));
@@ -282,7 +286,9 @@ RunResult Simulate(const RunConfig& rc) {
     out.att_drift_late_deg = Eigen::AngleAxisd(err * err_60.transpose()).angle() / kDeg;
     out.att_err_max_deg = std::max(out.att_err_max_deg, att_deg);
     out.att_err_end_deg = att_deg;
-    if (out.t_sigma_below_s < 0 && static_cast<double>(o.gyro_bias_std_radps.maxCoeff()) < kThresholdDps * kDeg) out.t_sigma_below_s = t;
+    if (out.t_sigma_below_s < 0 &&
+        static_cast<double>(o.gyro_bias_std_radps.maxCoeff()) < kThresholdDps * kDeg)
+      out.t_sigma_below_s = t;
     if (berr_dps >= kThresholdDps) {
       out.t_error_below_s = -1;
     } else if (out.t_error_below_s < 0) {
@@ -309,8 +315,11 @@ RunResult Averaged(RunConfig rc, int seeds) {
   for (int k = 0; k < seeds; ++k) {
     rc.seed = 3u + static_cast<unsigned>(k);
     const RunResult r = Simulate<T>(rc);
-    m.t_sigma_below_s = (r.t_sigma_below_s < 0 || m.t_sigma_below_s < 0) ? -1 : m.t_sigma_below_s + r.t_sigma_below_s / seeds;
-    m.t_error_below_s = (r.t_error_below_s < 0 || m.t_error_below_s < 0) ? -1 : std::max(m.t_error_below_s, r.t_error_below_s);
+    m.t_sigma_below_s =
+        (r.t_sigma_below_s < 0 || m.t_sigma_below_s < 0) ? -1 : m.t_sigma_below_s + r.t_sigma_below_s / seeds;
+    m.t_error_below_s = (r.t_error_below_s < 0 || m.t_error_below_s < 0)
+                            ? -1
+                            : std::max(m.t_error_below_s, r.t_error_below_s);
     m.bias_err_30_dps += r.bias_err_30_dps * r.bias_err_30_dps / seeds;
     m.bias_err_end_dps += r.bias_err_end_dps * r.bias_err_end_dps / seeds;
     m.att_err_end_deg += r.att_err_end_deg / seeds;
@@ -319,7 +328,8 @@ RunResult Averaged(RunConfig rc, int seeds) {
     m.array_used += r.array_used;
     m.array_rejected += r.array_rejected;
     m.flags |= r.flags;
-    for (int i = 0; i < 3; ++i) m.beyond_3_5_sigma += std::fabs(r.bias_err_end(i)) > 3.5 * r.bias_std_end(i) ? 1 : 0;
+    for (int i = 0; i < 3; ++i)
+      m.beyond_3_5_sigma += std::fabs(r.bias_err_end(i)) > 3.5 * r.bias_std_end(i) ? 1 : 0;
   }
   m.bias_err_30_dps = std::sqrt(m.bias_err_30_dps);
   m.bias_err_end_dps = std::sqrt(m.bias_err_end_dps);
@@ -363,8 +373,10 @@ TEST(InsArrayAiding, ArrayAidingTable) {
   const int seeds = full ? Seeds() : 1;
   std::printf("%d noise realisations per row (TN_ARRAY_AIDING_SEEDS)%s\n", seeds,
               full ? "" : "; unset: only the rows the assertions need");
-  std::printf("| peak rates | GPS | array | 1-sigma < 0.2 deg/s | error < 0.2 deg/s from | bias error 30 s (deg/s) | "
-              "bias error 120 s (deg/s) | attitude error 120 s (deg) | max (deg) | drift 60-120 s (deg) | array updates used/rejected |\n");
+  std::printf(
+      "| peak rates | GPS | array | 1-sigma < 0.2 deg/s | error < 0.2 deg/s from | bias error 30 s (deg/s) | "
+      "bias error 120 s (deg/s) | attitude error 120 s (deg) | max (deg) | drift 60-120 s (deg) | array "
+      "updates used/rejected |\n");
   std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
   for (int si = 0; si < 3; ++si) {
     for (int g = 0; g < 2; ++g) {
@@ -388,7 +400,8 @@ TEST(InsArrayAiding, ArrayAidingTable) {
     cal05.accel_bias_mg = 0.5;
     cal2.accel_bias_mg = cal2z.accel_bias_mg = 2.0;
     cal2z.zero_array_at_rest = true;
-    const RunResult r_still = Averaged<double>(still, seeds), r_still_arr = Averaged<double>(still_arr, seeds);
+    const RunResult r_still = Averaged<double>(still, seeds),
+                    r_still_arr = Averaged<double>(still_arr, seeds);
     const RunResult r_cal05 = Averaged<double>(cal05, seeds), r_cal2 = Averaged<double>(cal2, seeds);
     const RunResult r_cal2z = Averaged<double>(cal2z, seeds);
     PrintRow("1-4.5 rad/s", "none, still hints", "no", r_still);
@@ -467,8 +480,8 @@ TEST(InsArrayAiding, DelayedArraySamplesAreFusedAtTheirTime) {
   EXPECT_EQ(b.array_rejected, 0u);
 }
 
-// A faulty array (every entry of M off by 2 (rad/s)^2, e.g. a sensor that lost its calibration) fails the gate
-// instead of pulling the bias: the flag and the rejection counter say so.
+// A faulty array (every entry of M off by 2 (rad/s)^2, e.g. a sensor that lost its calibration) fails the
+// gate instead of pulling the bias: the flag and the rejection counter say so.
 TEST(InsArrayAiding, FaultyArrayIsRejected) {
   RunConfig rc;
   rc.array = true;
@@ -484,7 +497,8 @@ TEST(InsArrayAiding, BadSamplesChangeNothing) {
   mi::ArrayRateSample<float> a;
   a.t_us = 1000000;
   EXPECT_EQ(f.AddArrayRate(a), mi::InsStatus::kNotAligned);
-  ASSERT_EQ(f.Initialize(1000000, {0.7, 0.1, 300.0}, tn::math::Vec3<float>::Zero(), tn::math::Quat<float>::Identity()),
+  ASSERT_EQ(f.Initialize(1000000, {0.7, 0.1, 300.0}, tn::math::Vec3<float>::Zero(),
+                         tn::math::Quat<float>::Identity()),
             mi::InsStatus::kOk);
   const auto p0 = f.covariance();
   a.omega_outer_radps2(1, 2) = std::nanf("");

@@ -1,8 +1,8 @@
-// Attitude filter (math/ins/attitude_filter.hpp) on generated motion with known truth. The forward model here is
-// independent of the filter: the true attitude advances by Eigen::AngleAxis rotations at piecewise-constant body
-// rates (exact for constant rates), the sensors are the true body rate + bias + white noise, the specific force
-// C_body_from_ned (a_ned - g_ned) + noise and the field C_body_from_ned m_ned + disturbance + noise, with a fixed
-// pseudo-random seed.
+// Attitude filter (math/ins/attitude_filter.hpp) on generated motion with known truth. The forward model here
+// is independent of the filter: the true attitude advances by Eigen::AngleAxis rotations at
+// piecewise-constant body rates (exact for constant rates), the sensors are the true body rate + bias + white
+// noise, the specific force C_body_from_ned (a_ned - g_ned) + noise and the field C_body_from_ned m_ned +
+// disturbance + noise, with a fixed pseudo-random seed.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -27,8 +27,8 @@ constexpr double kDt = 0.005;  // 200 Hz
 const V3 kMagNed(49.0 * std::cos(68 * kDeg), 0.0, 49.0 * std::sin(68 * kDeg));
 
 struct Motion {
-  std::function<V3(double)> omega_body_radps;   // true body rate at time t (held over each step)
-  std::function<V3(double)> accel_ned_mps2;     // true kinematic acceleration (NED) at t
+  std::function<V3(double)> omega_body_radps;    // true body rate at time t (held over each step)
+  std::function<V3(double)> accel_ned_mps2;      // true kinematic acceleration (NED) at t
   std::function<V3(double, const Q&)> mag_dist;  // disturbance added to the body field at t (given q truth)
   V3 gyro_bias_radps = V3::Zero();
   double gyro_noise_radps = 0.002;  // per sample
@@ -52,7 +52,8 @@ void SplitError(const Q& q_est, const Q& q_true, double* heading, double* incl) 
 
 // Runs the filter over [0, t_end] s; errors are taken after t_score_s.
 template <typename T>
-Errors Simulate(const Motion& m, double t_end, double t_score_s, AttitudeFilter<T>* f, Q* q_true_out = nullptr) {
+Errors Simulate(const Motion& m, double t_end, double t_score_s, AttitudeFilter<T>* f,
+                Q* q_true_out = nullptr) {
   std::mt19937 rng(12345);
   std::normal_distribution<double> n01(0.0, 1.0);
   auto noise = [&](double s) { return V3(s * n01(rng), s * n01(rng), s * n01(rng)); };
@@ -182,8 +183,8 @@ TEST(InsAttitudeFilter, InclinationUnderLinearAccelerationBursts) {
   };
   AttitudeFilter<double> f;
   const Errors e = Simulate(m, 100.0, 20.0, &f);
-  // THEN the low-passed earth-frame gravity keeps the inclination error near a degree at worst (measured 1.13,
-  // RMS 0.66) against the 17 deg of an inclinometer, and the heading is untouched
+  // THEN the low-passed earth-frame gravity keeps the inclination error near a degree at worst
+  // (measured 1.13, RMS 0.66) against the 17 deg of an inclinometer, and the heading is untouched
   EXPECT_LT(e.max_incl_rad, 1.5 * kDeg);
   EXPECT_LT(e.rms_incl_rad, 0.8 * kDeg);
   EXPECT_LT(e.max_heading_rad, 1.0 * kDeg);
@@ -209,7 +210,9 @@ TEST(InsAttitudeFilter, MagneticDisturbanceKeptOutOfHeading) {
   // GIVEN a magnet next to the sensor between 50 and 80 s: a body-fixed 25 uT offset (half the field) while
   // the sensor keeps turning, with a gyro bias learned before
   Motion m = Turning(V3(0.2, -0.1, 0.3) * kDeg);
-  m.mag_dist = [](double t, const Q&) { return (t >= 50 && t < 80) ? V3(15.0, -12.0, 16.0) : V3(V3::Zero()); };
+  m.mag_dist = [](double t, const Q&) {
+    return (t >= 50 && t < 80) ? V3(15.0, -12.0, 16.0) : V3(V3::Zero());
+  };
   AttitudeFilter<double> f;
   const Errors e = Simulate(m, 120.0, 20.0, &f);
   // THEN the disturbance is detected and the heading stays within 2 deg (gyro-only while disturbed)
@@ -240,7 +243,8 @@ TEST(InsAttitudeFilter, NewHomogeneousFieldIsAccepted) {
   };
   AttitudeFilter<double> f;
   const Errors e = Simulate(m, 140.0, 20.0, &f);
-  // THEN it is accepted as the new reference after mag_new_field_s and the heading is magnetometer-aided again
+  // THEN it is accepted as the new reference after mag_new_field_s and the heading is magnetometer-aided
+  // again
   EXPECT_EQ(f.status().mag_new_fields, 1u);
   EXPECT_NEAR(f.mag_ref_norm(), 49.0 * s, 1.0);
   EXPECT_NEAR(f.mag_ref_dip_rad(), 76 * kDeg, 1.0 * kDeg);

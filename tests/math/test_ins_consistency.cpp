@@ -1,6 +1,7 @@
 // math/ins consistency monitor (windowed NIS against its chi-square band, innovation-based noise adaptation:
 // math/ins/ins_consistency.hpp) and plausible biases, on generated trajectories with known truth (the forward
-// model of tests/math/ins_test_trajectory.hpp; the sensor errors added here are the inputs, not the filter's).
+// model of tests/math/ins_test_trajectory.hpp; the sensor errors added here are the inputs, not the
+// filter's).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -33,8 +34,8 @@ SimConfig Rover(unsigned seed) {
   c.shape.pitch_amp_rad = 0.01;
   c.duration_s = 90;
   c.imu_dt = 0.005;
-  c.arw = 0.3 * kDeg / 60;   // 0.3 deg/sqrt(h)
-  c.vrw = 0.1 / 60;          // 0.1 m/s/sqrt(h)
+  c.arw = 0.3 * kDeg / 60;                                   // 0.3 deg/sqrt(h)
+  c.vrw = 0.1 / 60;                                          // 0.1 m/s/sqrt(h)
   c.gyro_bias = Eigen::Vector3d(20, -15, 10) * kDeg / 3600;  // deg/h
   c.accel_bias = Eigen::Vector3d(1, -1.5, 2) * kMg;
   c.gnss_period_s = 0.05;
@@ -62,8 +63,8 @@ mi::InsParams<double> RoverParams(const SimConfig& c) {
 
 // GNSS velocity errors: first-order Gauss-Markov with std sigma and correlation time tau, stepped per fix of
 // period `period` (x_k = a x_k-1 + sigma sqrt(1 - a^2) w, a = exp(-period / tau)), added to each fix.
-std::function<void(double, mi::GnssSample<double>*)> GaussMarkovVelocity(double sigma, double tau, double period,
-                                                                          unsigned seed) {
+std::function<void(double, mi::GnssSample<double>*)> GaussMarkovVelocity(double sigma, double tau,
+                                                                         double period, unsigned seed) {
   struct State {
     std::mt19937 rng;
     Eigen::Vector3d x = Eigen::Vector3d::Zero();
@@ -75,7 +76,8 @@ std::function<void(double, mi::GnssSample<double>*)> GaussMarkovVelocity(double 
     std::normal_distribution<double> n01(0.0, 1.0);
     const double a = std::exp(-period / tau);
     for (int i = 0; i < 3; ++i) {
-      st->x(i) = st->first ? sigma * n01(st->rng) : a * st->x(i) + sigma * std::sqrt(1 - a * a) * n01(st->rng);
+      st->x(i) =
+          st->first ? sigma * n01(st->rng) : a * st->x(i) + sigma * std::sqrt(1 - a * a) * n01(st->rng);
     }
     st->first = false;
     g->vel_ned_mps += st->x;
@@ -83,12 +85,12 @@ std::function<void(double, mi::GnssSample<double>*)> GaussMarkovVelocity(double 
 }
 
 struct RoverResult {
-  double scale_at_s = -1;          // first time the velocity noise scale exceeded 1.5
-  double first_high_s = -1;        // first time the velocity verdict was "high"
+  double scale_at_s = -1;                      // first time the velocity noise scale exceeded 1.5
+  double first_high_s = -1;                    // first time the velocity verdict was "high"
   int vel_high_steps = 0, pos_high_steps = 0;  // IMU steps with the verdict "high"
   double max_yaw_deg_after_10s = 0;
   double max_yaw_deg_after_30s = 0;
-  double max_accel_bias_dev = 0;   // max |b_a - b_a,init| over the run (m/s^2)
+  double max_accel_bias_dev = 0;  // max |b_a - b_a,init| over the run (m/s^2)
   double max_gyro_bias_dev = 0;
   double max_scale[mi::kNumMeasKinds] = {};
   mi::MeasStats vel, pos;
@@ -103,15 +105,18 @@ RoverResult RunRover(const SimConfig& c, const mi::InsParams<double>& p) {
     const Errors e = ErrorsOf(s, o, sim.trajectory());
     if (s.t > 10) r.max_yaw_deg_after_10s = std::max(r.max_yaw_deg_after_10s, e.yaw_deg);
     if (s.t > 30) r.max_yaw_deg_after_30s = std::max(r.max_yaw_deg_after_30s, e.yaw_deg);
-    r.max_accel_bias_dev = std::max(r.max_accel_bias_dev, (o.accel_bias_mps2 - p.init_accel_bias_mps2).cwiseAbs().maxCoeff());
-    r.max_gyro_bias_dev = std::max(r.max_gyro_bias_dev, (o.gyro_bias_radps - p.init_gyro_bias_radps).cwiseAbs().maxCoeff());
+    r.max_accel_bias_dev =
+        std::max(r.max_accel_bias_dev, (o.accel_bias_mps2 - p.init_accel_bias_mps2).cwiseAbs().maxCoeff());
+    r.max_gyro_bias_dev =
+        std::max(r.max_gyro_bias_dev, (o.gyro_bias_radps - p.init_gyro_bias_radps).cwiseAbs().maxCoeff());
     const mi::MeasStats& v = f.stats(mi::kMeasGnssVel);
     if (r.first_high_s < 0 && v.verdict == mi::kVerdictHigh) r.first_high_s = s.t;
     if (v.verdict == mi::kVerdictHigh) ++r.vel_high_steps;
     if (f.stats(mi::kMeasGnssPos).verdict == mi::kVerdictHigh) ++r.pos_high_steps;
     if (r.scale_at_s < 0 && v.noise_scale > 1.5f) r.scale_at_s = s.t;
     for (int k = 0; k < mi::kNumMeasKinds; ++k) {
-      r.max_scale[k] = std::max(r.max_scale[k], static_cast<double>(f.stats(static_cast<mi::MeasKind>(k)).noise_scale));
+      r.max_scale[k] =
+          std::max(r.max_scale[k], static_cast<double>(f.stats(static_cast<mi::MeasKind>(k)).noise_scale));
     }
     r.flags_seen |= o.flags;
   });
@@ -120,13 +125,15 @@ RoverResult RunRover(const SimConfig& c, const mi::InsParams<double>& p) {
   return r;
 }
 
-double BiasBound(double init_std, double std, double k) { return k * std::sqrt(init_std * init_std + std * std); }
+double BiasBound(double init_std, double std, double k) {
+  return k * std::sqrt(init_std * init_std + std * std);
+}
 
 // GIVEN the rover with GNSS velocity whose errors are twice the stated sigma and correlated over 1 s
 // WHEN the filter runs THEN the monitor reports the velocity source as inconsistent (verdict high, flag
 // kFlagInconsistent) and adapts its noise (scale > 1.5 within 30 s, flag kFlagNoiseAdapted), the bias
-// estimates stay inside their plausible range (5 sigma of the stated figures) and the yaw within 10 deg of the
-// track after 30 s.
+// estimates stay inside their plausible range (5 sigma of the stated figures) and the yaw within 10 deg of
+// the track after 30 s.
 TEST(InsConsistency, RoverVelocityTwiceItsSigmaIsAdapted) {
   SimConfig c = Rover(7);
   const double stated = c.gnss_vel_std;
@@ -155,15 +162,17 @@ TEST(InsConsistency, RoverVelocityTwiceItsSigmaIsAdapted) {
   off.adapt_noise = false;
   off.bias_hold_sigmas = 0;
   const RoverResult o = RunRover(c, off);
-  std::printf("rover GM x2, no adaptation: yaw max %.2f / %.2f deg (after 10 / 30 s), accel bias dev %.2f mg, gyro "
-              "bias dev %.1f deg/h; adapted: yaw max after 30 s %.2f\n", o.max_yaw_deg_after_10s,
-              o.max_yaw_deg_after_30s, o.max_accel_bias_dev / kMg, o.max_gyro_bias_dev / kDeg * 3600,
-              r.max_yaw_deg_after_30s);
-  std::printf("rover GM x2: high at %.1f s, scale > 1.5 at %.1f s, final scale %.2f nis %.2f, high for %d steps, "
-              "yaw max %.2f deg, accel bias dev %.2f mg, gyro bias dev %.1f deg/h, vel rejected %u of %u\n",
-              r.first_high_s, r.scale_at_s, r.vel.noise_scale, r.vel.nis_mean, r.vel_high_steps,
-              r.max_yaw_deg_after_10s, r.max_accel_bias_dev / kMg, r.max_gyro_bias_dev / kDeg * 3600,
-              r.vel.rejected, r.vel.rejected + r.vel.used);
+  std::printf(
+      "rover GM x2, no adaptation: yaw max %.2f / %.2f deg (after 10 / 30 s), accel bias dev %.2f mg, gyro "
+      "bias dev %.1f deg/h; adapted: yaw max after 30 s %.2f\n",
+      o.max_yaw_deg_after_10s, o.max_yaw_deg_after_30s, o.max_accel_bias_dev / kMg,
+      o.max_gyro_bias_dev / kDeg * 3600, r.max_yaw_deg_after_30s);
+  std::printf(
+      "rover GM x2: high at %.1f s, scale > 1.5 at %.1f s, final scale %.2f nis %.2f, high for %d steps, "
+      "yaw max %.2f deg, accel bias dev %.2f mg, gyro bias dev %.1f deg/h, vel rejected %u of %u\n",
+      r.first_high_s, r.scale_at_s, r.vel.noise_scale, r.vel.nis_mean, r.vel_high_steps,
+      r.max_yaw_deg_after_10s, r.max_accel_bias_dev / kMg, r.max_gyro_bias_dev / kDeg * 3600, r.vel.rejected,
+      r.vel.rejected + r.vel.used);
 }
 
 // GIVEN the same rover with GNSS noise exactly as stated (white) WHEN the filter runs THEN no false alarm: no
@@ -205,9 +214,10 @@ TEST(InsConsistency, RejectedUpdatesCountAsInconsistent) {
   EXPECT_EQ(m.vel.noise_scale, 1.0f);
   EXPECT_EQ(m.vel.verdict, mi::kVerdictHigh);
   EXPECT_GT(m.vel.rejected, m.vel.used / 10);
-  std::printf("10x sigma: adapted scale %.2f (rejected %u of %u); monitor only: nis %.2f, rejected %u of %u\n",
-              r.vel.noise_scale, r.vel.rejected, r.vel.rejected + r.vel.used, m.vel.nis_mean, m.vel.rejected,
-              m.vel.rejected + m.vel.used);
+  std::printf(
+      "10x sigma: adapted scale %.2f (rejected %u of %u); monitor only: nis %.2f, rejected %u of %u\n",
+      r.vel.noise_scale, r.vel.rejected, r.vel.rejected + r.vel.used, m.vel.nis_mean, m.vel.rejected,
+      m.vel.rejected + m.vel.used);
 }
 
 // GIVEN a car whose accelerometer has a 30 mg x bias while the stated figures (2 mg stability and initial
@@ -237,7 +247,8 @@ TEST(InsConsistency, ImplausibleAccelBiasIsHeld) {
   mi::InsParams<double> free = p;
   free.bias_hold_sigmas = 0;  // no bound
   run(free, &dev_free, &flags_free, &holds_free);
-  EXPECT_GT(dev_free, bound) << "the unbounded filter follows the implausible bias beyond " << bound / kMg << " mg";
+  EXPECT_GT(dev_free, bound) << "the unbounded filter follows the implausible bias beyond " << bound / kMg
+                             << " mg";
   EXPECT_LE(dev, bound * (1 + 1e-9));
   EXPECT_NE(flags & mi::kFlagBiasHeld, 0u);
   EXPECT_GE(holds, 1u);

@@ -147,10 +147,10 @@ TEST(InsFilter, ZeroVelocityAndRateUpdates) {
 }
 
 // GIVEN a still unit whose gyro reads 0.004 rad/s more in z in the four 10 ms intervals after each still hint
-// (the hint covers its own interval only: e.g. the unit starts to move, or a glitch) WHEN the still hint's two
-// updates are spread over later work slots (spread_still_update, as the unit does) THEN they still measure the
-// hint's own interval: the z-gyro bias converges to the forward model's bias (not to it plus the later
-// intervals' 0.004 rad/s = 0.23 deg/s), as it does unspread.
+// (the hint covers its own interval only: e.g. the unit starts to move, or a glitch) WHEN the still hint's
+// two updates are spread over later work slots (spread_still_update, as the unit does) THEN they still
+// measure the hint's own interval: the z-gyro bias converges to the forward model's bias (not to it plus the
+// later intervals' 0.004 rad/s = 0.23 deg/s), as it does unspread.
 TEST(InsFilter, SpreadStillHintMeasuresTheHintsInterval) {
   auto run = [](bool spread) {
     SimConfig c;
@@ -244,7 +244,8 @@ TEST(InsFilter, ImuDropoutSurvived) {
 }
 
 // GIVEN GNSS with 150 ms latency WHEN the filter runs 200 ms behind with its buffers THEN fixes are fused at
-// their time of validity (error as without latency); fused on arrival instead, they bias the track by v * 0.15 s.
+// their time of validity (error as without latency); fused on arrival instead, they bias the track by v *
+// 0.15 s.
 TEST(InsFilter, DelayedGnssFusedAtTimeOfValidity) {
   auto run = [](double delay) {
     SimConfig c;
@@ -301,7 +302,8 @@ TEST(InsFilter, FloatNumericalHealthOneHour) {
       const Eigen::Matrix<double, 16, 1> d = p.diagonal().cwiseSqrt().cwiseInverse();
       const Eigen::Matrix<double, 16, 16> corr = d.asDiagonal() * p * d.asDiagonal();
       EXPECT_LT((p - p.transpose()).cwiseAbs().maxCoeff(), 1e-12);
-      min_eig_rel = std::min(min_eig_rel, Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 16, 16>>(corr).eigenvalues()(0));
+      min_eig_rel = std::min(
+          min_eig_rel, Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 16, 16>>(corr).eigenvalues()(0));
     }
   });
   EXPECT_TRUE(finite);
@@ -313,8 +315,8 @@ TEST(InsFilter, FloatNumericalHealthOneHour) {
 // Bad input changes nothing.
 // GIVEN an attitude-only start (Initialize with a placeholder position, position_known false) and 20 s still
 // with still hints (the gyro biases become known) WHEN the first fix arrives 50 km from the placeholder
-// THEN it is taken at once (no gate, no recovery run of rejections) as the position and velocity, the position
-// becomes valid, and the attitude, the biases and their covariance are what they were before it.
+// THEN it is taken at once (no gate, no recovery run of rejections) as the position and velocity, the
+// position becomes valid, and the attitude, the biases and their covariance are what they were before it.
 TEST(InsFilter, AttitudeOnlyStartTakesTheFirstFix) {
   mi::InsFilter<double> f;
   const double lat0 = 0.7, lon0 = 0.1;
@@ -326,7 +328,8 @@ TEST(InsFilter, AttitudeOnlyStartTakesTheFirstFix) {
   // Still and level at lat0: the gyros read the Earth rate (plus a bias), the accelerometers -g (WGS84 normal
   // gravity at lat0, Somigliana's closed form).
   const double we = 7.292115e-5, sl = std::sin(lat0), cl = std::cos(lat0);
-  const double g = 9.7803253359 * (1 + 0.00193185265241 * sl * sl) / std::sqrt(1 - 0.00669437999013 * sl * sl);
+  const double g =
+      9.7803253359 * (1 + 0.00193185265241 * sl * sl) / std::sqrt(1 - 0.00669437999013 * sl * sl);
   const tn::math::Vec3<double> bias(0.002, -0.001, 0.0015);
   uint64_t t = 1000000;
   auto still_sample = [&](uint64_t t_us) {
@@ -369,8 +372,10 @@ TEST(InsFilter, AttitudeOnlyStartTakesTheFirstFix) {
   EXPECT_EQ(f.stats(mi::kMeasGnssPos).rejected, 0u);
   EXPECT_EQ(f.stats(mi::kMeasGnssPos).resets, 0u);
   EXPECT_LT((after.gyro_bias_radps - before.gyro_bias_radps).norm(), 1e-7);
-  EXPECT_LT(tn::math::RotationVectorFromQuat<double>(after.q_ned_from_body * before.q_ned_from_body.conjugate()).norm(),
-            1e-6);
+  EXPECT_LT(
+      tn::math::RotationVectorFromQuat<double>(after.q_ned_from_body * before.q_ned_from_body.conjugate())
+          .norm(),
+      1e-6);
   EXPECT_LT((f.covariance().block<6, 6>(mi::kGyroBias, mi::kGyroBias) - p_bias).cwiseAbs().maxCoeff(),
             1e-3 * p_bias.diagonal().maxCoeff());
   // A second fix 20 m away is an ordinary, gated measurement again.
@@ -384,7 +389,8 @@ TEST(InsFilter, AttitudeOnlyStartTakesTheFirstFix) {
 
 TEST(InsFilter, BadInputRejected) {
   mi::InsFilter<float> f;
-  ASSERT_EQ(f.Initialize(1000000, {0.7, 0.1, 100.0}, tn::math::Vec3<float>::Zero(), tn::math::Quat<float>::Identity()),
+  ASSERT_EQ(f.Initialize(1000000, {0.7, 0.1, 100.0}, tn::math::Vec3<float>::Zero(),
+                         tn::math::Quat<float>::Identity()),
             mi::InsStatus::kOk);
   mi::ImuSample<float> s;
   s.t_us = 1010000;
@@ -414,12 +420,14 @@ TEST(InsFilter, BadInputRejected) {
   EXPECT_EQ(f.stats(mi::kMeasGnssPos).used + f.stats(mi::kMeasGnssPos).rejected, 0u);
 }
 
-// An increment far beyond any sensor (1e308 rad in one 5 ms interval, finite in double) is refused and counted,
-// like a non-finite one, and changes nothing; before it passed the checks and was silently lost in the
-// mechanization (kFlagMechanizationFault, no count). At the bounds (200 rad/s, 1e4 m/s^2) a sample is accepted.
+// An increment far beyond any sensor (1e308 rad in one 5 ms interval, finite in double) is refused and
+// counted, like a non-finite one, and changes nothing; before it passed the checks and was silently lost in
+// the mechanization (kFlagMechanizationFault, no count). At the bounds (200 rad/s, 1e4 m/s^2) a sample is
+// accepted.
 TEST(InsFilter, ImplausibleIncrementRejectedAndCounted) {
   mi::InsFilter<double> f;
-  ASSERT_EQ(f.Initialize(1000000, {0.7, 0.1, 100.0}, tn::math::Vec3<double>::Zero(), tn::math::Quat<double>::Identity()),
+  ASSERT_EQ(f.Initialize(1000000, {0.7, 0.1, 100.0}, tn::math::Vec3<double>::Zero(),
+                         tn::math::Quat<double>::Identity()),
             mi::InsStatus::kOk);
   mi::ImuSample<double> s;
   s.t_us = 1005000;

@@ -70,7 +70,8 @@ struct Accum {
     if (s.t >= c.outage_start && s.t <= c.outage_end + 1) outage_max = std::max(outage_max, e.horiz_m);
   }
   RunErrors Result() const {
-    return RunErrors{std::sqrt(yaw2 / static_cast<double>(n)), std::sqrt(h2 / static_cast<double>(n)), outage_max};
+    return RunErrors{std::sqrt(yaw2 / static_cast<double>(n)), std::sqrt(h2 / static_cast<double>(n)),
+                     outage_max};
   }
 };
 
@@ -96,21 +97,23 @@ TEST(InsScaleFactors, LearnedAndBetterThanBiasOnly) {
   });
   const mi::InsScaleOutput<double> so = sim.filter().ScaleOutput();
   const RunErrors e16 = acc16.Result(), e22 = acc22.Result();
-  std::printf("16 states: yaw rms %.3f deg, horiz rms %.3f m, outage max %.2f m\n", e16.yaw_rms_deg, e16.horiz_rms_m,
-              e16.outage_max_m);
-  std::printf("22 states: yaw rms %.3f deg, horiz rms %.3f m, outage max %.2f m\n", e22.yaw_rms_deg, e22.horiz_rms_m,
-              e22.outage_max_m);
+  std::printf("16 states: yaw rms %.3f deg, horiz rms %.3f m, outage max %.2f m\n", e16.yaw_rms_deg,
+              e16.horiz_rms_m, e16.outage_max_m);
+  std::printf("22 states: yaw rms %.3f deg, horiz rms %.3f m, outage max %.2f m\n", e22.yaw_rms_deg,
+              e22.horiz_rms_m, e22.outage_max_m);
   for (int i = 0; i < 3; ++i) {
-    std::printf("axis %d: gyro scale %.0f +- %.0f ppm (truth %.0f), accel scale %.0f +- %.0f ppm (truth %.0f)\n", i,
-                so.gyro_scale(i) / kPpm, so.gyro_scale_std(i) / kPpm, c.gyro_scale(i) / kPpm, so.accel_scale(i) / kPpm,
-                so.accel_scale_std(i) / kPpm, c.accel_scale(i) / kPpm);
+    std::printf(
+        "axis %d: gyro scale %.0f +- %.0f ppm (truth %.0f), accel scale %.0f +- %.0f ppm (truth %.0f)\n", i,
+        so.gyro_scale(i) / kPpm, so.gyro_scale_std(i) / kPpm, c.gyro_scale(i) / kPpm,
+        so.accel_scale(i) / kPpm, so.accel_scale_std(i) / kPpm, c.accel_scale(i) / kPpm);
   }
   // Gyro scale (all axes) and the horizontal accelerometer scale within 3 of the filter's own sigmas.
   for (int i = 0; i < 3; ++i) {
     EXPECT_LT(std::fabs(so.gyro_scale(i) - c.gyro_scale(i)), 3 * so.gyro_scale_std(i)) << "gyro axis " << i;
   }
   for (int i = 0; i < 2; ++i) {
-    EXPECT_LT(std::fabs(so.accel_scale(i) - c.accel_scale(i)), 3 * so.accel_scale_std(i)) << "accel axis " << i;
+    EXPECT_LT(std::fabs(so.accel_scale(i) - c.accel_scale(i)), 3 * so.accel_scale_std(i))
+        << "accel axis " << i;
   }
   // The well-excited ones: the z gyro (sustained turns) to a fifth of the truth, and the filter knows it to
   // that; the lateral (y) accelerometer to 40 %, its sigma below a quarter of the truth.
@@ -124,9 +127,9 @@ TEST(InsScaleFactors, LearnedAndBetterThanBiasOnly) {
   EXPECT_LE(e22.horiz_rms_m, e16.horiz_rms_m);
 }
 
-// GIVEN M independent runs with biases and scale factors drawn from the filter's own prior (gyro scale 1-sigma
-// 5,000 ppm, accelerometer 1,000 ppm) and matched noise, on a drive turning at up to 0.3 rad/s
-// THEN the run-averaged NEES of the whole extended error state except the unused baro bias (21 dof: position,
+// GIVEN M independent runs with biases and scale factors drawn from the filter's own prior (gyro scale
+// 1-sigma 5,000 ppm, accelerometer 1,000 ppm) and matched noise, on a drive turning at up to 0.3 rad/s THEN
+// the run-averaged NEES of the whole extended error state except the unused baro bias (21 dof: position,
 // velocity, attitude, gyro and accel bias, gyro and accel scale) stays inside the chi-square 99% interval at
 // most checkpoints, and its mean is near 21. (With a 5,000 ppm accelerometer prior the z accelerometer
 // scale/bias pair grows overconfident, NEES 45 at 120 s: docs/estimator.md, "Scale factors".)
@@ -188,7 +191,8 @@ TEST(InsScaleFactors, FloatNumericalHealthOneHour) {
   c.outage_start = c.outage_end = -1;
   c.mag = true;
   c.mag_period_s = 0.5;
-  Sim<float, ScaleFilter<float>> sim(c, MatchedParams<float>(c), ConstantScaleParams<float>(10000 * kPpm, 3000 * kPpm));
+  Sim<float, ScaleFilter<float>> sim(c, MatchedParams<float>(c),
+                                     ConstantScaleParams<float>(10000 * kPpm, 3000 * kPpm));
   double max_h = 0, min_eig_rel = 1;
   bool finite = true;
   long k = 0;

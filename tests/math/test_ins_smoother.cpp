@@ -1,6 +1,6 @@
-// math/ins Rauch-Tung-Striebel smoother (ins_smoother.hpp): against a batch least-squares solution of the same
-// linear-Gaussian problem (the independent oracle: the smoother is that solution computed recursively), and on
-// the error-state filter over generated drives with known truth (tests/math/ins_test_sim.hpp).
+// math/ins Rauch-Tung-Striebel smoother (ins_smoother.hpp): against a batch least-squares solution of the
+// same linear-Gaussian problem (the independent oracle: the smoother is that solution computed recursively),
+// and on the error-state filter over generated drives with known truth (tests/math/ins_test_sim.hpp).
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
@@ -123,7 +123,8 @@ TEST(InsSmoother, RtsEqualsBatchLeastSquares) {
     const Vec xs = nominal[static_cast<size_t>(k)] + sm[static_cast<size_t>(k)].ds;
     worst_x = std::max(worst_x, (xs - xb.segment(k * kS, kS)).cwiseAbs().maxCoeff());
     const Vec pd = cov.block(k * kS, k * kS, kS, kS).diagonal();
-    worst_p = std::max(worst_p, ((sm[static_cast<size_t>(k)].ps.diagonal() - pd).cwiseQuotient(pd)).cwiseAbs().maxCoeff());
+    worst_p = std::max(
+        worst_p, ((sm[static_cast<size_t>(k)].ps.diagonal() - pd).cwiseQuotient(pd)).cwiseAbs().maxCoeff());
   }
   EXPECT_LT(worst_x, 1e-8);
   EXPECT_LT(worst_p, 1e-8);
@@ -208,8 +209,8 @@ std::vector<Eigen::Matrix<double, 9, 1>> SmoothedErrors(const SmoothedDrive& d) 
 }
 
 // GIVEN M drives with biases drawn from the filter's prior, matched noise and a 30 s GNSS outage
-// THEN the smoothed NEES (position, velocity, attitude at the first GNSS epoch after t = 20, 30, ..., 110 s) is
-// inside the chi-square 99% interval, the smoothed position error is below the forward one, and inside the
+// THEN the smoothed NEES (position, velocity, attitude at the first GNSS epoch after t = 20, 30, ..., 110 s)
+// is inside the chi-square 99% interval, the smoothed position error is below the forward one, and inside the
 // outage the smoothed drift is a fraction of the forward drift (both ends of the outage constrain it).
 TEST(InsSmoother, SmoothedDrivesConsistentAndBetter) {
   const int runs = 6, checkpoints = 10;
@@ -267,8 +268,8 @@ TEST(InsSmoother, SmoothedDrivesConsistentAndBetter) {
   EXPECT_EQ(NeesInconsistency(nees_sum, runs, 9), "");
   const double fwd_rms = std::sqrt(fwd_sq / static_cast<double>(n_sq));
   const double sm_rms = std::sqrt(sm_sq / static_cast<double>(n_sq));
-  std::printf("horizontal RMS forward %.3f m smoothed %.3f m; outage max forward %.2f m smoothed %.2f m\n", fwd_rms,
-              sm_rms, fwd_outage, sm_outage);
+  std::printf("horizontal RMS forward %.3f m smoothed %.3f m; outage max forward %.2f m smoothed %.2f m\n",
+              fwd_rms, sm_rms, fwd_outage, sm_outage);
   EXPECT_LT(sm_rms, 0.8 * fwd_rms);
   EXPECT_LT(sm_outage, 0.5 * fwd_outage);
 }

@@ -1,7 +1,7 @@
 // math/ins after the split by job: the hand-derived error dynamics (ins_prediction_impl.hpp) against finite
 // differences of two strapdown runs, the barometer and non-holonomic updates against closed-form Kalman
-// updates, and the delay ring (time_ring.hpp). Expected numbers come from the test's own WGS84 radii, Somigliana
-// gravity, Eigen rotations and 2x2 Kalman algebra, not from the filter.
+// updates, and the delay ring (time_ring.hpp). Expected numbers come from the test's own WGS84 radii,
+// Somigliana gravity, Eigen rotations and 2x2 Kalman algebra, not from the filter.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -127,11 +127,13 @@ TEST(InsSplit, TransitionMatrixMatchesFiniteDifferencesOfStrapdown) {
     }
     // b_true = b_est + db: the truth's corrected increments are the estimate's minus db dt.
     for (int k = 1; k <= steps; ++k) {
-      EXPECT_EQ(nav.UpdateIncrements((rate_body - dbg) * dt, (f_body - dba) * dt, dt), tn::math::StrapdownStatus::kOk);
+      EXPECT_EQ(nav.UpdateIncrements((rate_body - dbg) * dt, (f_body - dba) * dt, dt),
+                tn::math::StrapdownStatus::kOk);
     }
     return nav;
   };
-  const double eps[15] = {1.0, 1.0, 1.0, 0.01, 0.01, 0.01, 1e-5, 1e-5, 1e-5, 1e-6, 1e-6, 1e-6, 1e-4, 1e-4, 1e-4};
+  const double eps[15] = {1.0,  1.0,  1.0,  0.01, 0.01, 0.01, 1e-5, 1e-5,
+                          1e-5, 1e-6, 1e-6, 1e-6, 1e-4, 1e-4, 1e-4};
   for (int j = 0; j < 15; ++j) {
     const Strapdown<double> plus = run(j, eps[j]);
     const Strapdown<double> minus = run(j, -eps[j]);
@@ -153,7 +155,8 @@ TEST(InsSplit, TransitionMatrixMatchesFiniteDifferencesOfStrapdown) {
   EXPECT_GT(std::fabs(cap.phi(mi::kAtt + 2, mi::kGyroBias + 2)), 0.5);
 }
 
-// GIVEN an initialised filter (prior: position sigma init_pos_std_m, barometer-bias sigma init_baro_bias_std_m,
+// GIVEN an initialised filter (prior: position sigma init_pos_std_m, barometer-bias sigma
+// init_baro_bias_std_m,
 //       uncorrelated) and a barometer whose datum is 37.5 m off (the first sample references the bias)
 // WHEN the datum then moves by 2 m and four samples say so (fused on arrival: no prediction between them)
 // THEN the estimates and the bias variance are those of the batch Kalman update of the 2-state marginal
@@ -166,7 +169,8 @@ TEST(InsSplit, FuseBaroLearnsOffsetWithThePredictedVariance) {
   mi::InsFilter<double> f(p);
   const uint64_t t0 = 2000000;
   const double h0 = 321.0;
-  ASSERT_EQ(f.Initialize(t0, {0.6, -1.2, h0}, Vec3<double>::Zero(), Quat<double>::Identity()), mi::InsStatus::kOk);
+  ASSERT_EQ(f.Initialize(t0, {0.6, -1.2, h0}, Vec3<double>::Zero(), Quat<double>::Identity()),
+            mi::InsStatus::kOk);
   ASSERT_EQ(f.AddBaro({t0, h0 + 37.5}), mi::InsStatus::kOk);
   EXPECT_DOUBLE_EQ(f.Output().baro_bias_m, 37.5);
   EXPECT_EQ(f.stats(mi::kMeasBaro).used, 0u);  // referencing is not an update
@@ -235,7 +239,8 @@ TEST(InsSplit, TimeRingOrderCapacityTooLateFull) {
   mi::TimeRing<Item, 4> r;
   EXPECT_TRUE(r.empty());
   EXPECT_EQ(r.kCapacity, 4);
-  for (int i = 0; i < 4; ++i) EXPECT_EQ(r.Push({100u + 10u * static_cast<uint64_t>(i), i}, 0), mi::TimeRingPush::kQueued);
+  for (int i = 0; i < 4; ++i)
+    EXPECT_EQ(r.Push({100u + 10u * static_cast<uint64_t>(i), i}, 0), mi::TimeRingPush::kQueued);
   EXPECT_TRUE(r.full());
   EXPECT_EQ(r.front().id, 0);
   EXPECT_EQ(r.back().id, 3);
@@ -276,7 +281,8 @@ TEST(InsSplit, TimeRingOrderCapacityTooLateFull) {
 TEST(InsSplit, TooLateAndBufferFullCountedPerKind) {
   mi::InsFilter<double> f;
   const uint64_t t0 = 5000000;
-  ASSERT_EQ(f.Initialize(t0, {0.7, 0.1, 100.0}, Vec3<double>::Zero(), Quat<double>::Identity()), mi::InsStatus::kOk);
+  ASSERT_EQ(f.Initialize(t0, {0.7, 0.1, 100.0}, Vec3<double>::Zero(), Quat<double>::Identity()),
+            mi::InsStatus::kOk);
   mi::ImuSample<double> s;
   s.dt_s = 0.01;
   s.dv_body_mps = Vec3<double>(0, 0, -SomiglianaGravity(0.7, 100.0) * s.dt_s);
@@ -331,7 +337,7 @@ TEST(InsSplit, TooLateAndBufferFullCountedPerKind) {
 // The table has one row per kind, in order, with the dimensions of the updates the filter makes.
 TEST(InsSplit, MeasKindTableDescribesEveryKind) {
   const int dims[mi::kNumMeasKinds] = {3, 3, 1, 1, 3, 2, 6, 1, 1};
-  const char* names[mi::kNumMeasKinds] = {"gnss_pos", "gnss_vel", "mag", "baro", "still",
+  const char* names[mi::kNumMeasKinds] = {"gnss_pos", "gnss_vel", "mag",      "baro",    "still",
                                           "nhc",      "array",    "airspeed", "sideslip"};
   for (int k = 0; k < mi::kNumMeasKinds; ++k) {
     EXPECT_EQ(mi::kMeasKindTable[k].kind, static_cast<mi::MeasKind>(k));

@@ -34,10 +34,12 @@ TEST(StrapdownCorrection, FloatCompensatedSumKeepsCentimetres) {
   EXPECT_NEAR((static_cast<double>(nav.lat_rad()) - lat_start) * rm, 1.0, 0.5);  // float: within its spacing
 }
 
-// Velocity and attitude corrections: v += dv, q <- exp(dtheta) q; the mechanization keeps its state otherwise.
+// Velocity and attitude corrections: v += dv, q <- exp(dtheta) q; the mechanization keeps its state
+// otherwise.
 TEST(StrapdownCorrection, VelocityAndAttitude) {
   Strapdown<double> nav;
-  ASSERT_EQ(nav.Init({0.5, 0.1, 10.0}, Vec3<double>(1, 2, 3), Quat<double>::Identity()), StrapdownStatus::kOk);
+  ASSERT_EQ(nav.Init({0.5, 0.1, 10.0}, Vec3<double>(1, 2, 3), Quat<double>::Identity()),
+            StrapdownStatus::kOk);
   ASSERT_EQ(nav.ApplyCorrection(Vec3<double>::Zero(), Vec3<double>(0.5, -1, 0.25), Vec3<double>(0, 0, 0.1)),
             StrapdownStatus::kOk);
   EXPECT_NEAR(nav.vel_ned_mps().x(), 1.5, 1e-12);

@@ -15,13 +15,13 @@
 
 namespace {
 
+using Eigen::Matrix3d;
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
 using tn::math::Geodetic;
 using tn::math::Strapdown;
 using tn::math::StrapdownStatus;
 using tn::test::kDeg;
-using Eigen::Matrix3d;
-using Eigen::Quaterniond;
-using Eigen::Vector3d;
 
 constexpr double kOmegaEarth = 7.292115e-5;  // rad/s, WGS84
 
@@ -102,16 +102,15 @@ StationaryRun<T> RunStationary(double lat_deg, double lon_deg, double h, double 
     if (record_vn) run.vn.push_back(double(nav.vel_ned_mps().x()));
     if (i % 500 == 0 || i == steps - 1 || record_vn) {
       double hz, vt;
-      const Vector3d d_ned =
-          PositionError(double(nav.lat_rad()), double(nav.lon_rad()), double(nav.alt_m()), lat_deg * kDeg,
-                        lon_deg * kDeg, h, &hz, &vt);
+      const Vector3d d_ned = PositionError(double(nav.lat_rad()), double(nav.lon_rad()), double(nav.alt_m()),
+                                           lat_deg * kDeg, lon_deg * kDeg, h, &hz, &vt);
       run.max_horiz_m = std::max(run.max_horiz_m, hz);
       run.max_vert_m = std::max(run.max_vert_m, vt);
       run.min_north_m = std::min(run.min_north_m, d_ned.x());
       run.max_north_m = std::max(run.max_north_m, d_ned.x());
-      run.max_att_rad = std::max(
-          run.max_att_rad, tn::math::QuatAngleBetween<double>(nav.q_ned_from_body().template cast<double>(),
-                                                              Quaterniond(c_nb)));
+      run.max_att_rad =
+          std::max(run.max_att_rad, tn::math::QuatAngleBetween<double>(
+                                        nav.q_ned_from_body().template cast<double>(), Quaterniond(c_nb)));
     }
   }
   return run;
@@ -153,19 +152,21 @@ TEST(Strapdown, SchulerOscillation) {
     }
   }
   ASSERT_EQ(crossings.size(), 3u);
-  const double period_min = 2.0 * (crossings.back() - crossings.front()) / double(crossings.size() - 1) / 60.0;
+  const double period_min =
+      2.0 * (crossings.back() - crossings.front()) / double(crossings.size() - 1) / 60.0;
   const double amp_m = 0.5 * (run.max_north_m - run.min_north_m);
   std::printf("Schuler period %.3f min from %zu crossings (first at %.2f min); north amplitude %.2f m\n",
               period_min, crossings.size(), crossings.front() / 60.0, amp_m);
   EXPECT_NEAR(period_min, 84.4, 0.01 * 84.4);
   EXPECT_NEAR(crossings.front() / 60.0, 84.4 / 4.0, 0.01 * 84.4);
-  // Amplitude: v0 / omega_s = 0.1 * 84.4 * 60 / (2 pi) = 80.6 m (within 5 %; Foucault rotation is small here).
+  // Amplitude: v0 / omega_s = 0.1 * 84.4 * 60 / (2 pi) = 80.6 m (within 5 %; Foucault rotation is small
+  // here).
   EXPECT_NEAR(amp_m, 0.1 * 84.4 * 60.0 / (2.0 * M_PI), 0.05 * 80.6);
 }
 
-// Coning: body attitude relative to NED q_cone(t) = [cos(a/2), sin(a/2) cos(W t), sin(a/2) sin(W t), 0] on top of a
-// stationary attitude at 45 deg N. The body rate is 2 vec(q_cone^* dq_cone/dt) plus Earth rate; the true
-// attitude is known in closed form, so the drift of each algorithm variant is measured exactly.
+// Coning: body attitude relative to NED q_cone(t) = [cos(a/2), sin(a/2) cos(W t), sin(a/2) sin(W t), 0] on
+// top of a stationary attitude at 45 deg N. The body rate is 2 vec(q_cone^* dq_cone/dt) plus Earth rate; the
+// true attitude is known in closed form, so the drift of each algorithm variant is measured exactly.
 struct ConingResult {
   double att_err_rad;
 };
@@ -237,10 +238,11 @@ TEST(Strapdown, OmegaAlphaHigherOrderTermCutsAttitudeDrift) {
   EXPECT_LT(on, 0.2 * off);
 }
 
-// Sculling: roll oscillation theta_x = A sin(W t) in phase with a body-y acceleration B sin(W t) on top of the
-// stationary IMU. The NED velocity then rectifies at ~A B / 2 = 0.05 m/s^2; its truth is integrated here on a
-// 100 kHz grid from v' = C_nb(t) (0, B sin W t, 0) - 2 omega_ie x v + (dg/dh) dh (Coriolis and the gravity
-// gradient from GeographicLib matter at the 1e-4 m/s level over 10 s; transport rate is below 1e-6 m/s).
+// Sculling: roll oscillation theta_x = A sin(W t) in phase with a body-y acceleration B sin(W t) on top of
+// the stationary IMU. The NED velocity then rectifies at ~A B / 2 = 0.05 m/s^2; its truth is integrated here
+// on a 100 kHz grid from v' = C_nb(t) (0, B sin W t, 0) - 2 omega_ie x v + (dg/dh) dh (Coriolis and the
+// gravity gradient from GeographicLib matter at the 1e-4 m/s level over 10 s; transport rate is below 1e-6
+// m/s).
 template <typename T>
 double RunSculling(bool sculling_on) {
   const double lat = 45.0, lon = 10.0, h = 0.0;
@@ -249,7 +251,9 @@ double RunSculling(bool sculling_on) {
   const Matrix3d c0 = Dcm321(0.0, 0.0, 40.0 * kDeg);
   const Vector3d w_ie_n = tn::test::RefEcefFromNed(lat, lon).transpose() * Vector3d(0, 0, kOmegaEarth);
   const Vector3d g_n = tn::test::RefGravityNed(lat, h);
-  auto c_nb = [&](double t) { return Matrix3d(c0 * Eigen::AngleAxisd(amp * std::sin(big_w * t), Vector3d::UnitX())); };
+  auto c_nb = [&](double t) {
+    return Matrix3d(c0 * Eigen::AngleAxisd(amp * std::sin(big_w * t), Vector3d::UnitX()));
+  };
   auto a_extra_b = [&](double t) { return Vector3d(0.0, b * std::sin(big_w * t), 0.0); };
   auto truth = [&](double t) {
     const Matrix3d c = c_nb(t);
@@ -267,7 +271,8 @@ double RunSculling(bool sculling_on) {
     const Increment inc = Integrate(truth, (i - 1) * dt, i * dt);
     EXPECT_EQ(nav.UpdateIncrements(inc.dtheta.cast<T>(), inc.dv.cast<T>(), T(dt)), StrapdownStatus::kOk);
   }
-  const Vector3d dg_dh = 0.5 * (tn::test::RefGravityNed(lat, h + 1.0) - tn::test::RefGravityNed(lat, h - 1.0));
+  const Vector3d dg_dh =
+      0.5 * (tn::test::RefGravityNed(lat, h + 1.0) - tn::test::RefGravityNed(lat, h - 1.0));
   Vector3d v_true = Vector3d::Zero();
   double dh = 0.0;
   const long n_fine = steps * 1000;
@@ -285,13 +290,14 @@ double RunSculling(bool sculling_on) {
 TEST(Strapdown, ScullingCorrectionCutsVelocityDrift) {
   const double off = RunSculling<double>(false);
   const double on = RunSculling<double>(true);
-  std::printf("sculling 10 s: velocity error without rotation+sculling terms %.3g m/s, with %.3g m/s\n", off, on);
+  std::printf("sculling 10 s: velocity error without rotation+sculling terms %.3g m/s, with %.3g m/s\n", off,
+              on);
   EXPECT_GT(off, 5e-3);
   EXPECT_LT(on, 0.03 * off);
 }
 
-// Closed-form trajectory: a climbing constant-rate turn defined in a local tangent plane fixed to the Earth at
-// the start point (speed 60 m/s, turn rate 3 deg/s, climb 5 m/s, bank 15 deg, pitch 4.8 deg, 120 s). ECEF
+// Closed-form trajectory: a climbing constant-rate turn defined in a local tangent plane fixed to the Earth
+// at the start point (speed 60 m/s, turn rate 3 deg/s, climb 5 m/s, bank 15 deg, pitch 4.8 deg, 120 s). ECEF
 // position r(t) = r0 + M p(t) with M from GeographicLib; specific force f = a_e + 2 W x v_e - gamma(r) with
 // gamma from GeographicLib::NormalGravity::U; the truth lat/lon/h from GeographicLib::Geocentric::Reverse.
 struct TurnTruth {
@@ -357,8 +363,8 @@ TrajErrors RunTurn(bool use_rates) {
       tr.Nav(t1, &lat, &lon, &h, &v, &q);
       const auto out = nav.Output();
       const Vector3d pos_ref = tn::test::RefEcef(lat, lon, h);
-      const Vector3d pos = tn::test::RefEcef(double(out.lat_rad) / kDeg, double(out.lon_rad) / kDeg,
-                                             double(out.alt_m));
+      const Vector3d pos =
+          tn::test::RefEcef(double(out.lat_rad) / kDeg, double(out.lon_rad) / kDeg, double(out.alt_m));
       err.pos_m = std::max(err.pos_m, (pos - pos_ref).norm());
       err.vel_mps = std::max(err.vel_mps, (out.vel_ned_mps.template cast<double>() - v).norm());
       err.att_rad = std::max(
@@ -397,7 +403,8 @@ TEST(Strapdown, FollowsClosedFormClimbingTurnFloat) {
 
 TEST(Strapdown, FollowsClosedFormClimbingTurnRates) {
   const TrajErrors e = RunTurn<double>(true);
-  std::printf("turn 120 s double rates: pos %.3g m, vel %.3g m/s, att %.3g rad\n", e.pos_m, e.vel_mps, e.att_rad);
+  std::printf("turn 120 s double rates: pos %.3g m, vel %.3g m/s, att %.3g rad\n", e.pos_m, e.vel_mps,
+              e.att_rad);
   EXPECT_LT(e.pos_m, 1.0);
   EXPECT_LT(e.vel_mps, 0.02);
   EXPECT_LT(e.att_rad, 1e-5);

@@ -1,5 +1,5 @@
-// MagneticFieldCache: the model runs at most at the configured rate, only when the unit has moved or the value
-// is old, returns exactly what EvaluateWmm2025 returns, and keeps its state on bad input.
+// MagneticFieldCache: the model runs at most at the configured rate, only when the unit has moved or the
+// value is old, returns exactly what EvaluateWmm2025 returns, and keeps its state on bad input.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -44,8 +44,10 @@ TEST(WmmCache, BadInputKeepsTheLastGoodValue) {
   ASSERT_TRUE(cache.Update(0.5, 0.1, 0.0, 2026.0, 0.0).ok());
   const double f0 = cache.Update(0.5, 0.1, 0.0, 2026.0, 0.5)->f_nt;
   EXPECT_EQ(cache.Update(2.0, 0.1, 0.0, 2026.0, 5.0).error(), tn::math::MagneticError::kLatitudeOutOfRange);
-  EXPECT_EQ(cache.Update(0.5, std::nan(""), 0.0, 2026.0, 5.0).error(), tn::math::MagneticError::kNonFiniteInput);
-  EXPECT_EQ(cache.Update(1.6, 0.1, 0.0, 2026.0, 0.6).error(), tn::math::MagneticError::kLatitudeOutOfRange);  // not due, still checked
+  EXPECT_EQ(cache.Update(0.5, std::nan(""), 0.0, 2026.0, 5.0).error(),
+            tn::math::MagneticError::kNonFiniteInput);
+  EXPECT_EQ(cache.Update(1.6, 0.1, 0.0, 2026.0, 0.6).error(),
+            tn::math::MagneticError::kLatitudeOutOfRange);  // not due, still checked
   EXPECT_EQ(cache.Update(0.5, 0.1, 0.0, 2026.0, INFINITY).error(), tn::math::MagneticError::kNonFiniteInput);
   EXPECT_EQ(cache.evaluations(), 1u);
   const auto r = cache.Update(0.5, 0.1, 0.0, 2026.0, 5.0);

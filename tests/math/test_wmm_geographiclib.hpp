@@ -3,14 +3,13 @@
 // rotation to the local frame). GeographicLib ships without model data here, so this parses the published
 // WMM2025.COF / IGRF14.SHC files itself (not via the project's generator) and writes them in GeographicLib's
 // magnetic-model format: a text metadata file `<name>.wmm` ("WMMF-2", "key value" lines: Name, Epoch,
-// DeltaEpoch, NumModels, NumConstants, Radius, Normalization, ID) and a binary `<name>.wmm.cof` (8-byte ID, then NumModels+1 coefficient
-// sets, each: int32 N, int32 M, then the cosine coefficients C(n,m) and the sine coefficients S(n,m), m >= 1, as
-// little-endian doubles in column-major order m = 0..M, n = m..N). See GeographicLib's manual, "Magnetic models",
-// and SphericalEngine::coeff::readcoeffs.
+// DeltaEpoch, NumModels, NumConstants, Radius, Normalization, ID) and a binary `<name>.wmm.cof` (8-byte ID,
+// then NumModels+1 coefficient sets, each: int32 N, int32 M, then the cosine coefficients C(n,m) and the sine
+// coefficients S(n,m), m >= 1, as little-endian doubles in column-major order m = 0..M, n = m..N). See
+// GeographicLib's manual, "Magnetic models", and SphericalEngine::coeff::readcoeffs.
 #pragma once
 
 #include <GeographicLib/MagneticModel.hpp>
-
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
@@ -41,9 +40,9 @@ inline bool WriteModel(const std::string& dir, const std::string& name, const st
   {
     std::ofstream meta(dir + "/" + name + ".wmm");
     meta << "WMMF-2\nName " << name << "\nDescription test conversion\nReleaseDate 2024-11-13\n"
-         << "Radius 6371200\nType Linear\nEpoch " << epoch << "\nDeltaEpoch " << delta_epoch
-         << "\nNumModels " << (sets.size() - 1) << "\nNumConstants 0\nNormalization Schmidt\nByteOrder Little\nID "
-         << id8 << "\n";
+         << "Radius 6371200\nType Linear\nEpoch " << epoch << "\nDeltaEpoch " << delta_epoch << "\nNumModels "
+         << (sets.size() - 1) << "\nNumConstants 0\nNormalization Schmidt\nByteOrder Little\nID " << id8
+         << "\n";
     if (!meta.good()) return false;
   }
   std::ofstream cof(dir + "/" + name + ".wmm.cof", std::ios::binary);
@@ -129,8 +128,8 @@ inline std::unique_ptr<GeographicLib::MagneticModel> MakeIgrfOracle(const std::s
 struct OracleField {
   double x, y, z, xd, yd, zd;
 };
-inline OracleField EvalOracle(const GeographicLib::MagneticModel& mm, double year, double lat_deg, double lon_deg,
-                              double h_m) {
+inline OracleField EvalOracle(const GeographicLib::MagneticModel& mm, double year, double lat_deg,
+                              double lon_deg, double h_m) {
   double be, bn, bu, bet, bnt, but;
   mm(year, lat_deg, lon_deg, h_m, be, bn, bu, bet, bnt, but);
   return {bn, be, -bu, bnt, bet, -but};

@@ -1,5 +1,5 @@
-// WMM2025 against NOAA's official test values (tests/data/wmm/WMM2025_TEST_VALUES.txt, public domain, from the
-// WMM2025 release by NOAA NCEI / BGS; see tests/data/wmm/README.md): all 100 rows.
+// WMM2025 against NOAA's official test values (tests/data/wmm/WMM2025_TEST_VALUES.txt, public domain, from
+// the WMM2025 release by NOAA NCEI / BGS; see tests/data/wmm/README.md): all 100 rows.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -30,8 +30,8 @@ std::vector<Row> LoadRows() {
     if (line.empty() || line[0] == '#') continue;
     std::istringstream ss(line);
     Row r{};
-    ss >> r.year >> r.alt_km >> r.lat_deg >> r.lon_deg >> r.d_deg >> r.i_deg >> r.h >> r.x >> r.y >> r.z >> r.f >>
-        r.dd >> r.di >> r.dh >> r.dx >> r.dy >> r.dz >> r.df;
+    ss >> r.year >> r.alt_km >> r.lat_deg >> r.lon_deg >> r.d_deg >> r.i_deg >> r.h >> r.x >> r.y >> r.z >>
+        r.f >> r.dd >> r.di >> r.dh >> r.dx >> r.dy >> r.dz >> r.df;
     if (ss.fail()) ADD_FAILURE() << "malformed row: " << line;
     rows.push_back(r);
   }
@@ -45,10 +45,10 @@ TEST(WmmOfficial, TableHasAllHundredRows) { EXPECT_EQ(LoadRows().size(), 100u); 
 TEST(WmmOfficial, DoubleMatchesEveryRow) {
   int n = 0;
   for (const Row& r : LoadRows()) {
-    SCOPED_TRACE(::testing::Message() << "row " << n << ": " << r.year << " " << r.alt_km << " km " << r.lat_deg
-                                      << " " << r.lon_deg);
-    const auto res = EvaluateMagneticModel<double>(MagneticModelId::kWmm2025, r.lat_deg * kDeg, r.lon_deg * kDeg,
-                                                   r.alt_km * 1000.0, r.year);
+    SCOPED_TRACE(::testing::Message() << "row " << n << ": " << r.year << " " << r.alt_km << " km "
+                                      << r.lat_deg << " " << r.lon_deg);
+    const auto res = EvaluateMagneticModel<double>(MagneticModelId::kWmm2025, r.lat_deg * kDeg,
+                                                   r.lon_deg * kDeg, r.alt_km * 1000.0, r.year);
     ASSERT_TRUE(res.ok());
     const auto& e = *res;
     EXPECT_NEAR(e.x_nt, r.x, 0.1);
@@ -81,10 +81,11 @@ TEST(WmmOfficial, DoubleMatchesEveryRow) {
 TEST(WmmOfficial, FloatMatchesEveryRow) {
   double worst_nt = 0.0, worst_deg = 0.0;
   for (const Row& r : LoadRows()) {
-    SCOPED_TRACE(::testing::Message() << r.year << " " << r.alt_km << " km " << r.lat_deg << " " << r.lon_deg);
-    const auto res = EvaluateMagneticModel<float>(MagneticModelId::kWmm2025, float(r.lat_deg * kDeg),
-                                                  float(r.lon_deg * kDeg), float(r.alt_km * 1000.0),
-                                                  float(r.year));
+    SCOPED_TRACE(::testing::Message()
+                 << r.year << " " << r.alt_km << " km " << r.lat_deg << " " << r.lon_deg);
+    const auto res =
+        EvaluateMagneticModel<float>(MagneticModelId::kWmm2025, float(r.lat_deg * kDeg),
+                                     float(r.lon_deg * kDeg), float(r.alt_km * 1000.0), float(r.year));
     ASSERT_TRUE(res.ok());
     const auto& e = *res;
     const double dn[] = {e.x_nt - r.x, e.y_nt - r.y, e.z_nt - r.z, e.h_nt - r.h, e.f_nt - r.f};

@@ -1,12 +1,10 @@
-// WMM2025 and IGRF-14 against an independent implementation (GeographicLib::MagneticModel fed with the published
-// coefficient files, see test_wmm_geographiclib.hpp) at random points and dates drawn at test time, the
-// geographic poles, the antimeridian, validity warnings and bad input.
+// WMM2025 and IGRF-14 against an independent implementation (GeographicLib::MagneticModel fed with the
+// published coefficient files, see test_wmm_geographiclib.hpp) at random points and dates drawn at test time,
+// the geographic poles, the antimeridian, validity warnings and bad input.
 #include <gtest/gtest.h>
-
-#include <GeographicLib/Utility.hpp>
-
 #include <unistd.h>
 
+#include <GeographicLib/Utility.hpp>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -93,7 +91,8 @@ TEST_F(WmmOracle, RandomPointsAndDatesDoubleAndFloat) {
     SCOPED_TRACE(::testing::Message() << "seed " << seed << " i " << i << ": " << year << " " << lat << " "
                                       << lon << " " << h_m << " m");
     const auto o = tn_test::EvalOracle(*wmm_, year, lat, lon, h_m);
-    const auto r = EvaluateMagneticModel<double>(MagneticModelId::kWmm2025, lat * kDeg, lon * kDeg, h_m, year);
+    const auto r =
+        EvaluateMagneticModel<double>(MagneticModelId::kWmm2025, lat * kDeg, lon * kDeg, h_m, year);
     ASSERT_TRUE(r.ok());
     EXPECT_NEAR(r->x_nt, o.x, 1e-6);
     EXPECT_NEAR(r->y_nt, o.y, 1e-6);
@@ -101,10 +100,12 @@ TEST_F(WmmOracle, RandomPointsAndDatesDoubleAndFloat) {
     EXPECT_NEAR(r->x_dot_ntpy, o.xd, 1e-7);
     EXPECT_NEAR(r->y_dot_ntpy, o.yd, 1e-7);
     EXPECT_NEAR(r->z_dot_ntpy, o.zd, 1e-7);
-    worst_d = std::max({worst_d, std::fabs(r->x_nt - o.x), std::fabs(r->y_nt - o.y), std::fabs(r->z_nt - o.z)});
+    worst_d =
+        std::max({worst_d, std::fabs(r->x_nt - o.x), std::fabs(r->y_nt - o.y), std::fabs(r->z_nt - o.z)});
     // GeographicLib's own derived elements.
     double H, F, D, I, Ht, Ft, Dt, It;
-    GeographicLib::MagneticModel::FieldComponents(o.y, o.x, -o.z, o.yd, o.xd, -o.zd, H, F, D, I, Ht, Ft, Dt, It);
+    GeographicLib::MagneticModel::FieldComponents(o.y, o.x, -o.z, o.yd, o.xd, -o.zd, H, F, D, I, Ht, Ft, Dt,
+                                                  It);
     EXPECT_NEAR(r->h_nt, H, 1e-6);
     EXPECT_NEAR(r->f_nt, F, 1e-6);
     EXPECT_NEAR(r->h_dot_ntpy, Ht, 1e-6);
@@ -117,21 +118,28 @@ TEST_F(WmmOracle, RandomPointsAndDatesDoubleAndFloat) {
       EXPECT_NEAR(r->decl_dot_radpy / kDeg, Dt, 1e-6);
     }
     // Blackout/caution flags follow the oracle's H (away from the thresholds by more than rounding).
-    if (std::fabs(H - 2000.0) > 1e-3) { EXPECT_EQ((r->warnings & warn::kHorizontalFieldBlackout) != 0, H < 2000.0); }
-    if (std::fabs(H - 6000.0) > 1e-3) { EXPECT_EQ((r->warnings & warn::kHorizontalFieldWeak) != 0, H < 6000.0); }
+    if (std::fabs(H - 2000.0) > 1e-3) {
+      EXPECT_EQ((r->warnings & warn::kHorizontalFieldBlackout) != 0, H < 2000.0);
+    }
+    if (std::fabs(H - 6000.0) > 1e-3) {
+      EXPECT_EQ((r->warnings & warn::kHorizontalFieldWeak) != 0, H < 6000.0);
+    }
     EXPECT_EQ(r->warnings & (warn::kDateOutsideValidity | warn::kHeightOutsideValidity), 0u);
 
     // The board's float instantiation: within 5 nT and 0.02 deg (D only where a compass means anything).
-    const auto f = EvaluateMagneticModel<float>(MagneticModelId::kWmm2025, float(lat * kDeg), float(lon * kDeg),
-                                                float(h_m), float(year));
+    const auto f = EvaluateMagneticModel<float>(MagneticModelId::kWmm2025, float(lat * kDeg),
+                                                float(lon * kDeg), float(h_m), float(year));
     ASSERT_TRUE(f.ok());
     EXPECT_NEAR(f->x_nt, o.x, 5.0);
     EXPECT_NEAR(f->y_nt, o.y, 5.0);
     EXPECT_NEAR(f->z_nt, o.z, 5.0);
     EXPECT_NEAR(f->f_nt, F, 5.0);
     EXPECT_NEAR(f->incl_rad / kDeg, I, 0.02);
-    if (H > 2000.0) { EXPECT_NEAR(AngleDiffDeg(f->decl_rad / kDeg, D), 0.0, 0.02); }
-    worst_f = std::max({worst_f, std::fabs(f->x_nt - o.x), std::fabs(f->y_nt - o.y), std::fabs(f->z_nt - o.z)});
+    if (H > 2000.0) {
+      EXPECT_NEAR(AngleDiffDeg(f->decl_rad / kDeg, D), 0.0, 0.02);
+    }
+    worst_f =
+        std::max({worst_f, std::fabs(f->x_nt - o.x), std::fabs(f->y_nt - o.y), std::fabs(f->z_nt - o.z)});
   }
   std::printf("WMM vs GeographicLib over 3000 random points: double worst %.3g nT, float worst %.3g nT\n",
               worst_d, worst_f);
@@ -160,8 +168,8 @@ TEST_F(WmmOracle, Igrf14RandomDatesSince1900) {
     EXPECT_NEAR(r->y_dot_ntpy, o.yd, 1e-7);
     EXPECT_NEAR(r->z_dot_ntpy, o.zd, 1e-7);
     EXPECT_EQ(r->warnings & warn::kDateOutsideValidity, 0u);
-    const auto f = EvaluateMagneticModel<float>(MagneticModelId::kIgrf14, float(lat * kDeg), float(lon * kDeg),
-                                                float(h_m), float(year));
+    const auto f = EvaluateMagneticModel<float>(MagneticModelId::kIgrf14, float(lat * kDeg),
+                                                float(lon * kDeg), float(h_m), float(year));
     ASSERT_TRUE(f.ok());
     // float(year) rounds the date by up to 1e-4 yr: at most ~0.02 nT of secular change.
     EXPECT_NEAR(f->x_nt, o.x, 5.0);
@@ -175,8 +183,10 @@ TEST_F(WmmOracle, Igrf14AndWmm2025AgreeAtTheCommonEpoch) {
   // reports). A gross table or indexing error would be thousands of nT.
   for (double lat = -80; lat <= 80; lat += 20)
     for (double lon = -180; lon < 180; lon += 45) {
-      const auto w = EvaluateMagneticModel<double>(MagneticModelId::kWmm2025, lat * kDeg, lon * kDeg, 0.0, 2025.0);
-      const auto g = EvaluateMagneticModel<double>(MagneticModelId::kIgrf14, lat * kDeg, lon * kDeg, 0.0, 2025.0);
+      const auto w =
+          EvaluateMagneticModel<double>(MagneticModelId::kWmm2025, lat * kDeg, lon * kDeg, 0.0, 2025.0);
+      const auto g =
+          EvaluateMagneticModel<double>(MagneticModelId::kIgrf14, lat * kDeg, lon * kDeg, 0.0, 2025.0);
       ASSERT_TRUE(w.ok() && g.ok());
       EXPECT_NEAR(w->x_nt, g->x_nt, 150.0);
       EXPECT_NEAR(w->y_nt, g->y_nt, 150.0);
@@ -191,7 +201,8 @@ TEST_F(WmmOracle, GeographicPolesAreFiniteAndMatchTheOracle) {
     bool first = true;
     for (double lon = -180.0; lon <= 180.0; lon += 22.5) {
       SCOPED_TRACE(::testing::Message() << "pole " << pole << " lon " << lon);
-      const auto r = EvaluateMagneticModel<double>(MagneticModelId::kWmm2025, pole * kDeg, lon * kDeg, 0.0, 2027.0);
+      const auto r =
+          EvaluateMagneticModel<double>(MagneticModelId::kWmm2025, pole * kDeg, lon * kDeg, 0.0, 2027.0);
       ASSERT_TRUE(r.ok());
       for (double v : {r->x_nt, r->y_nt, r->z_nt, r->h_nt, r->f_nt, r->decl_rad, r->incl_rad, r->gv_rad,
                        r->x_dot_ntpy, r->y_dot_ntpy, r->decl_dot_radpy, r->incl_dot_radpy}) {
@@ -217,7 +228,8 @@ TEST_F(WmmOracle, GeographicPolesAreFiniteAndMatchTheOracle) {
       EXPECT_NEAR(AngleDiffDeg(r->gv_rad / kDeg, r->decl_rad / kDeg - (pole > 0 ? lon : -lon)), 0.0, 1e-9);
       // Float at float(pi/2), which is a hair beyond the pole.
       const float lat_f = pole > 0 ? float(kPi / 2) : -float(kPi / 2);
-      const auto f = EvaluateMagneticModel<float>(MagneticModelId::kWmm2025, lat_f, float(lon * kDeg), 0.0f, 2027.0f);
+      const auto f =
+          EvaluateMagneticModel<float>(MagneticModelId::kWmm2025, lat_f, float(lon * kDeg), 0.0f, 2027.0f);
       ASSERT_TRUE(f.ok());
       EXPECT_NEAR(f->x_nt, o.x, 5.0);
       EXPECT_NEAR(f->y_nt, o.y, 5.0);
@@ -226,7 +238,8 @@ TEST_F(WmmOracle, GeographicPolesAreFiniteAndMatchTheOracle) {
     // Continuity: a millionth of a degree off the pole gives the same field.
     const double lat_near = pole > 0 ? pole - 1e-6 : pole + 1e-6;
     const auto a = EvaluateMagneticModel<double>(MagneticModelId::kWmm2025, pole * kDeg, 0.3, 0.0, 2027.0);
-    const auto b = EvaluateMagneticModel<double>(MagneticModelId::kWmm2025, lat_near * kDeg, 0.3, 0.0, 2027.0);
+    const auto b =
+        EvaluateMagneticModel<double>(MagneticModelId::kWmm2025, lat_near * kDeg, 0.3, 0.0, 2027.0);
     ASSERT_TRUE(a.ok() && b.ok());
     EXPECT_NEAR(a->x_nt, b->x_nt, 0.01);
     EXPECT_NEAR(a->y_nt, b->y_nt, 0.01);
@@ -238,12 +251,18 @@ TEST_F(WmmOracle, AntimeridianIsContinuous) {
   ASSERT_NE(wmm_, nullptr);
   for (double lat : {-70.0, -10.0, 0.0, 35.0, 65.0}) {
     SCOPED_TRACE(lat);
-    const auto east = EvaluateMagneticModel<double>(MagneticModelId::kWmm2025, lat * kDeg, 180.0 * kDeg, 5e3, 2026.0);
-    const auto west = EvaluateMagneticModel<double>(MagneticModelId::kWmm2025, lat * kDeg, -180.0 * kDeg, 5e3, 2026.0);
-    const auto just_e = EvaluateMagneticModel<double>(MagneticModelId::kWmm2025, lat * kDeg, 179.9999999 * kDeg, 5e3, 2026.0);
-    const auto just_w = EvaluateMagneticModel<double>(MagneticModelId::kWmm2025, lat * kDeg, -179.9999999 * kDeg, 5e3, 2026.0);
-    const auto wrapped = EvaluateMagneticModel<double>(MagneticModelId::kWmm2025, lat * kDeg, 200.0 * kDeg, 5e3, 2026.0);
-    const auto minus160 = EvaluateMagneticModel<double>(MagneticModelId::kWmm2025, lat * kDeg, -160.0 * kDeg, 5e3, 2026.0);
+    const auto east =
+        EvaluateMagneticModel<double>(MagneticModelId::kWmm2025, lat * kDeg, 180.0 * kDeg, 5e3, 2026.0);
+    const auto west =
+        EvaluateMagneticModel<double>(MagneticModelId::kWmm2025, lat * kDeg, -180.0 * kDeg, 5e3, 2026.0);
+    const auto just_e =
+        EvaluateMagneticModel<double>(MagneticModelId::kWmm2025, lat * kDeg, 179.9999999 * kDeg, 5e3, 2026.0);
+    const auto just_w = EvaluateMagneticModel<double>(MagneticModelId::kWmm2025, lat * kDeg,
+                                                      -179.9999999 * kDeg, 5e3, 2026.0);
+    const auto wrapped =
+        EvaluateMagneticModel<double>(MagneticModelId::kWmm2025, lat * kDeg, 200.0 * kDeg, 5e3, 2026.0);
+    const auto minus160 =
+        EvaluateMagneticModel<double>(MagneticModelId::kWmm2025, lat * kDeg, -160.0 * kDeg, 5e3, 2026.0);
     ASSERT_TRUE(east.ok() && west.ok() && just_e.ok() && just_w.ok() && wrapped.ok() && minus160.ok());
     EXPECT_NEAR(east->x_nt, west->x_nt, 1e-8);
     EXPECT_NEAR(east->y_nt, west->y_nt, 1e-8);
@@ -313,7 +332,8 @@ TEST(WmmWarnings, BadInputIsAnErrorNotAField) {
 
 TEST_F(WmmOracle, FieldStrengthForCalibration) {
   // The reference |B| the magnetometer calibration uses, against GeographicLib's F.
-  for (auto p : {std::array<double, 4>{47.37, 8.54, 0.4, 2026.2}, {-33.9, 151.2, 0.0, 2025.0},
+  for (auto p : {std::array<double, 4>{47.37, 8.54, 0.4, 2026.2},
+                 {-33.9, 151.2, 0.0, 2025.0},
                  {64.1, -21.9, 1.2, 2029.9}}) {
     const auto f = tn::math::MagneticFieldStrength_nT(p[0], p[1], p[2], p[3]);
     ASSERT_TRUE(f.ok());

@@ -61,7 +61,8 @@ class UsCounter final : public drivers::CycleCounter {
   const StepClock& c_;
 };
 
-/// The App on a StepClock; not started (call app.Start(), or use a rig that does). kSlotBytes: each record slot.
+/// The App on a StepClock; not started (call app.Start(), or use a rig that does). kSlotBytes: each record
+/// slot.
 template <std::size_t kSlotBytes = 1024>
 struct AppRig {
   StepClock clock;
@@ -75,7 +76,8 @@ struct AppRig {
   AppRig(const AppRig&) = delete;
   AppRig& operator=(const AppRig&) = delete;
 
-  /// Types `text` and lets the console task pick it up (runs the scheduler for run_us); returns what was sent.
+  /// Types `text` and lets the console task pick it up (runs the scheduler for run_us); returns what was
+  /// sent.
   std::string Type(const std::string& text, std::uint64_t run_us = 40000) {
     uart.tx.clear();
     uart.rx += text;

@@ -1,5 +1,5 @@
-// The stored calibration record (calibration_set.hpp "Record layout"): encoding and the decoder that validates
-// what the record store loads. Pure (no App, no storage), so the settings-record fuzz target
+// The stored calibration record (calibration_set.hpp "Record layout"): encoding and the decoder that
+// validates what the record store loads. Pure (no App, no storage), so the settings-record fuzz target
 // (tests/fuzz/fuzz_settings.cpp) builds it on its own.
 #include <cmath>
 

@@ -46,11 +46,12 @@ struct DecodeCtx {
   std::uint16_t rejected_version = 0;
   bool rejected = false;
 };
-// RecordAccept: a record that passes the store's CRC but does not decode (another record version, another slot
-// count, non-finite numbers) is rejected, so the store tries the other slot.
+// RecordAccept: a record that passes the store's CRC but does not decode (another record version, another
+// slot count, non-finite numbers) is rejected, so the store tries the other slot.
 bool AcceptRecord(const std::uint8_t* data, std::size_t len, void* ctx) {
   DecodeCtx& c = *static_cast<DecodeCtx*>(ctx);
-  if (DecodeRecord(data, len > kRecordSize ? kRecordSize : len, c.set)) return true;  // a settings tail may follow
+  if (DecodeRecord(data, len > kRecordSize ? kRecordSize : len, c.set))
+    return true;  // a settings tail may follow
   if (!c.rejected) {
     c.rejected = true;
     const bool ours = len >= 6 && GetLe32(data) == kRecordMagic;
@@ -91,7 +92,10 @@ void PrintStoreReport(App& app, TextOut& out) {
     return;
   }
   if (rt.load.rejected_slot >= 0) {
-    out.Str("record ").Uint(rt.load.rejected_sequence).Str(" (slot ").Char(kSlot[rt.load.rejected_slot & 1])
+    out.Str("record ")
+        .Uint(rt.load.rejected_sequence)
+        .Str(" (slot ")
+        .Char(kSlot[rt.load.rejected_slot & 1])
         .Str(") passes its CRC but cannot be decoded (");
     if (rt.rejected_version != 0 && rt.rejected_version != kRecordVersion) {
       out.Str("record version ").Uint(rt.rejected_version).Str(", this firmware reads ").Uint(kRecordVersion);
@@ -101,7 +105,12 @@ void PrintStoreReport(App& app, TextOut& out) {
     out.Str("): ");
   }
   if (rt.load.slot >= 0) {
-    out.Str("using record ").Uint(rt.load.sequence).Str(" (slot ").Char(kSlot[rt.load.slot & 1]).Str(")").Line();
+    out.Str("using record ")
+        .Uint(rt.load.sequence)
+        .Str(" (slot ")
+        .Char(kSlot[rt.load.slot & 1])
+        .Str(")")
+        .Line();
   } else if (rt.load.rejected_slot >= 0) {
     out.Str("no usable record, identity calibration").Line();
   } else {
@@ -160,11 +169,21 @@ void OnStoreFinished(App& app) {
     }
     rt.load.slot = slot;
     rt.load.sequence = w->LastSequence();
-    app.out().Str("CAL store record ").Uint(w->LastSequence()).Str(" written (EEPROM, ")
-        .Uint(w->eeprom().PageWrites()).Str(" page writes since start-up)").Line();
+    app.out()
+        .Str("CAL store record ")
+        .Uint(w->LastSequence())
+        .Str(" written (EEPROM, ")
+        .Uint(w->eeprom().PageWrites())
+        .Str(" page writes since start-up)")
+        .Line();
   } else {
-    app.out().Str("ERROR CAL store record ").Uint(w->LastSequence()).Str(": ").Str(drivers::ToString(w->LastResult()))
-        .Str("; the previous record is loaded at the next start").Line();
+    app.out()
+        .Str("ERROR CAL store record ")
+        .Uint(w->LastSequence())
+        .Str(": ")
+        .Str(drivers::ToString(w->LastResult()))
+        .Str("; the previous record is loaded at the next start")
+        .Line();
   }
 }
 
@@ -174,17 +193,38 @@ void PrintWear(App& app, TextOut& out) {
   const std::uint32_t seq = StoredSequence(app);
   const std::uint32_t per_slot = (seq + 1u) / 2u;
   if (const SettingsWriter* w = app.platform().settings_writer) {
-    out.Str("CAL wear eeprom: saves ").Uint(seq).Str(" -> ").Uint(per_slot).Str(" write cycles per slot page of ")
-        .Uint(drivers::Eeprom24::kEndurancePerPage).Str(" (")
-        .Fixed(100.0f * static_cast<float>(per_slot) / static_cast<float>(drivers::Eeprom24::kEndurancePerPage), 4)
-        .Str(" %); since start-up: page writes ").Uint(w->eeprom().PageWrites()).Str(" ack polls ")
-        .Uint(w->eeprom().AckPolls()).Str(" saves ").Uint(w->Saves()).Str(" failed ").Uint(w->Failures()).Line();
+    out.Str("CAL wear eeprom: saves ")
+        .Uint(seq)
+        .Str(" -> ")
+        .Uint(per_slot)
+        .Str(" write cycles per slot page of ")
+        .Uint(drivers::Eeprom24::kEndurancePerPage)
+        .Str(" (")
+        .Fixed(
+            100.0f * static_cast<float>(per_slot) / static_cast<float>(drivers::Eeprom24::kEndurancePerPage),
+            4)
+        .Str(" %); since start-up: page writes ")
+        .Uint(w->eeprom().PageWrites())
+        .Str(" ack polls ")
+        .Uint(w->eeprom().AckPolls())
+        .Str(" saves ")
+        .Uint(w->Saves())
+        .Str(" failed ")
+        .Uint(w->Failures())
+        .Line();
     return;
   }
   if (!HaveStorage(app)) return;
   constexpr std::uint32_t kFlashEndurance = 10000;  // erase cycles per sector (STM32F405 datasheet DS8626)
-  out.Str("CAL wear flash: saves ").Uint(seq).Str(" -> ").Uint(per_slot).Str(" erase cycles per sector of ")
-      .Uint(kFlashEndurance).Str(" (").Fixed(100.0f * static_cast<float>(per_slot) / kFlashEndurance, 2).Str(" %)")
+  out.Str("CAL wear flash: saves ")
+      .Uint(seq)
+      .Str(" -> ")
+      .Uint(per_slot)
+      .Str(" erase cycles per sector of ")
+      .Uint(kFlashEndurance)
+      .Str(" (")
+      .Fixed(100.0f * static_cast<float>(per_slot) / kFlashEndurance, 2)
+      .Str(" %)")
       .Line();
 }
 
@@ -230,7 +270,8 @@ drivers::Status SaveTail(App& app, const std::uint8_t* tail, std::size_t len) {
     return drivers::Status::kCorrupt;
   }
   for (std::size_t i = 0; i < len; ++i) buf[kRecordSize + i] = tail[i];
-  // As SaveAndActivate: the record in use survives while the other slot holds one this firmware cannot decode.
+  // As SaveAndActivate: the record in use survives while the other slot holds one this firmware cannot
+  // decode.
   const int keep = report.rejected_slot < 0 ? -1 : report.slot >= 0 ? report.slot : report.rejected_slot;
   if (SettingsWriter* w = app.platform().settings_writer) {  // EEPROM: in the background, as SaveAndActivate
     std::uint32_t seq = 0;

@@ -13,7 +13,7 @@
 namespace tn::app {
 class App;
 class TextOut;
-}
+}  // namespace tn::app
 
 namespace tn::app::calibration {
 
@@ -30,9 +30,10 @@ struct CalibrationSet {
   std::uint8_t parameters[kSlotCount] = {};     ///< parameters determined (9, 12; 3 for a gyro bias)
 };
 
-/// Record layout (little endian): "TNCA" magic u32, version u16, slot count u16, valid_mask u32, then per slot
-/// 9 matrix (row major) + 3 bias + 3 bias drift + scale drift + T_cal + has_temperature + residual_rms floats
-/// (19 floats), poses u16, parameters u8, pad u8. The RecordStore adds its own CRC and sequence number.
+/// Record layout (little endian): "TNCA" magic u32, version u16, slot count u16, valid_mask u32, then per
+/// slot 9 matrix (row major) + 3 bias + 3 bias drift + scale drift + T_cal + has_temperature + residual_rms
+/// floats (19 floats), poses u16, parameters u8, pad u8. The RecordStore adds its own CRC and sequence
+/// number.
 inline constexpr std::uint32_t kRecordMagic = 0x41434E54u;  // "TNCA"
 inline constexpr std::uint16_t kRecordVersion = 1;
 inline constexpr std::size_t kSlotBytes = 19 * 4 + 4;
@@ -46,7 +47,7 @@ inline constexpr std::size_t kRecordSize = 12 + kSlotCount * kSlotBytes;
 /// The calibration a unit holds in RAM (Services::calibration, firmware/app/services.hpp): loaded from the
 /// unit's record store on first use.
 struct CalibrationRuntime {
-  bool loaded = false;                 ///< Reload ran once (the first use loads)
+  bool loaded = false;  ///< Reload ran once (the first use loads)
   CalibrationSet active;
   bool bypass = false;
   LoadReport load;                     ///< what the last Reload found in the store
@@ -69,7 +70,8 @@ drivers::Status Reload(App& app);
 /// Sequence number of the newest stored record (0: none).
 std::uint32_t StoredSequence(App& app);
 /// One line "CAL store ...": the record in use and its slot, a newer record passed over because it passes its
-/// CRC but does not decode (e.g. another record version), or that there is none. Printed at boot and by CAL SHOW.
+/// CRC but does not decode (e.g. another record version), or that there is none. Printed at boot and by CAL
+/// SHOW.
 void PrintStoreReport(App& app, TextOut& out);
 /// One line "CAL wear ...": saves so far and the erase/write cycles they cost per slot against the medium's
 /// endurance, and (EEPROM) the page writes since start-up.
@@ -79,14 +81,15 @@ void PrintWear(App& app, TextOut& out);
 void OnStoreFinished(App& app);
 
 /// Other settings stored after the calibration in the same record (the "tail", e.g. the telemetry output
-/// profile, firmware/app/telemetry/output.hpp): at most kMaxTailSize bytes, kept unchanged when the calibration
-/// is saved; records without a tail (older firmware) load as before.
+/// profile, firmware/app/telemetry/output.hpp): at most kMaxTailSize bytes, kept unchanged when the
+/// calibration is saved; records without a tail (older firmware) load as before.
 inline constexpr std::size_t kMaxTailSize = 32;
-/// The stored tail (len 0 when the record has none). Errors: kUnavailable (no storage or no record), kCorrupt.
+/// The stored tail (len 0 when the record has none). Errors: kUnavailable (no storage or no record),
+/// kCorrupt.
 drivers::Status LoadTail(App& app, std::uint8_t* out, std::size_t cap, std::size_t& len);
 /// Stores `tail` with the stored calibration (identity when none is stored); the active calibration is not
-/// changed. Errors: kInvalidArgument (too long), kUnavailable (no storage), kCorrupt (the stored record is not
-/// readable: it is not overwritten), the store's error.
+/// changed. Errors: kInvalidArgument (too long), kUnavailable (no storage), kCorrupt (the stored record is
+/// not readable: it is not overwritten), the store's error.
 drivers::Status SaveTail(App& app, const std::uint8_t* tail, std::size_t len);
 
 }  // namespace tn::app::calibration

@@ -43,27 +43,36 @@ const calib::Pose<float>& SessionPoses::at(int k) const {
 
 const char* UnitName(SensorKind k) {
   switch (k) {
-    case SensorKind::kAccel: return "m/s^2";
-    case SensorKind::kGyro: return "rad/s";
-    case SensorKind::kMag: return "nT";
+    case SensorKind::kAccel:
+      return "m/s^2";
+    case SensorKind::kGyro:
+      return "rad/s";
+    case SensorKind::kMag:
+      return "nT";
   }
   return "";
 }
 
 const char* KindName(SensorKind k) {
   switch (k) {
-    case SensorKind::kAccel: return "ACCEL";
-    case SensorKind::kGyro: return "GYRO";
-    case SensorKind::kMag: return "MAG";
+    case SensorKind::kAccel:
+      return "ACCEL";
+    case SensorKind::kGyro:
+      return "GYRO";
+    case SensorKind::kMag:
+      return "MAG";
   }
   return "?";
 }
 
 const char* StateName(SessionState s) {
   switch (s) {
-    case SessionState::kIdle: return "idle";
-    case SessionState::kCollecting: return "collecting";
-    case SessionState::kFitting: return "fitting";
+    case SessionState::kIdle:
+      return "idle";
+    case SessionState::kCollecting:
+      return "collecting";
+    case SessionState::kFitting:
+      return "fitting";
   }
   return "?";
 }
@@ -72,7 +81,7 @@ SessionConfig DefaultConfig(SensorKind kind) {
   SessionConfig c;
   c.kind = kind;
   c.still.window_samples = static_cast<int>(kImuRate_hz / 4);  // 0.25 s of IMU samples
-  c.still.min_windows = 6;      // >= 1.5 s still (1 s after trimming one window at each end)
+  c.still.min_windows = 6;  // >= 1.5 s still (1 s after trimming one window at each end)
   c.still.trim_windows = 1;
   switch (kind) {
     case SensorKind::kAccel:
@@ -86,7 +95,7 @@ SessionConfig DefaultConfig(SensorKind kind) {
     case SensorKind::kMag:
       c.ref_magnitude = 50000.0f;
       c.still.window_samples = static_cast<int>(kMagRate_hz / 4);  // 12: 0.24 s at 50 Hz
-      c.still.max_std_raw = 800.0f;  // nT
+      c.still.max_std_raw = 800.0f;                                // nT
       break;
   }
   return c;
@@ -95,7 +104,7 @@ SessionConfig DefaultConfig(SensorKind kind) {
 Session::Session(PoseMemory& pose_memory)
     : pose_memory_(pose_memory),
       det_{Det(calib::StillParams<float>{}), Det(calib::StillParams<float>{}),
-                          Det(calib::StillParams<float>{}), Det(calib::StillParams<float>{})} {}
+           Det(calib::StillParams<float>{}), Det(calib::StillParams<float>{})} {}
 
 bool SessionActive(App& app) { return app.services().session.state() != SessionState::kIdle; }
 
@@ -151,16 +160,24 @@ drivers::Status Session::Start(App& app, const SessionConfig& cfg, TextOut& out)
   result_ = SessionResult{};
   state_ = SessionState::kCollecting;
   SetBypass(app, true);
-  out.Str("SELF_CALIBRATE ").Str(KindName(cfg.kind)).Str(" collecting: reference ")
-      .Fixed(cfg.ref_magnitude, cfg.kind == SensorKind::kMag ? 0 : 5).Char(' ').Str(UnitName(cfg.kind));
+  out.Str("SELF_CALIBRATE ")
+      .Str(KindName(cfg.kind))
+      .Str(" collecting: reference ")
+      .Fixed(cfg.ref_magnitude, cfg.kind == SensorKind::kMag ? 0 : 5)
+      .Char(' ')
+      .Str(UnitName(cfg.kind));
   if (cfg.kind == SensorKind::kMag) {
-    out.Str(", turn the unit slowly through every direction (").Int(bins_.cells())
-        .Str(" direction cells), then SELF_CALIBRATE DONE").Line();
+    out.Str(", turn the unit slowly through every direction (")
+        .Int(bins_.cells())
+        .Str(" direction cells), then SELF_CALIBRATE DONE")
+        .Line();
   } else {
     out.Str(", hold each pose still >= ")
         .Fixed(static_cast<float>(cfg.still.window_samples * cfg.still.min_windows) /
-                   static_cast<float>(kImuRate_hz), 2)
-        .Str(" s, then SELF_CALIBRATE DONE").Line();
+                   static_cast<float>(kImuRate_hz),
+               2)
+        .Str(" s, then SELF_CALIBRATE DONE")
+        .Line();
   }
   return drivers::Status::kOk;
 }
@@ -207,7 +224,8 @@ void Session::Drain(std::size_t ch) {
 }
 
 drivers::Status Session::LabelPose(const float up_body[3], const char* name, TextOut& out) {
-  if (state_ != SessionState::kCollecting || cfg_.kind != SensorKind::kAccel) return drivers::Status::kUnavailable;
+  if (state_ != SessionState::kCollecting || cfg_.kind != SensorKind::kAccel)
+    return drivers::Status::kUnavailable;
   const calib::Vec3<float> up(up_body[0], up_body[1], up_body[2]);
   if (!up.allFinite() || !(up.norm() > 0.5f)) return drivers::Status::kInvalidArgument;
   const calib::Vec3<float> dir = up.normalized();
@@ -227,7 +245,10 @@ drivers::Status Session::LabelPose(const float up_body[3], const char* name, Tex
   }
   label_.sample = samples_;
   for (std::size_t c = 0; c < n_ch_; ++c) label_.next[c] = poses_[c].size();
-  out.Str("SELF_CALIBRATE POSE ").Str(label_.name).Str(": keep the unit still; labelled when the pose ends").Line();
+  out.Str("SELF_CALIBRATE POSE ")
+      .Str(label_.name)
+      .Str(": keep the unit still; labelled when the pose ends")
+      .Line();
   return drivers::Status::kOk;
 }
 
@@ -446,8 +467,11 @@ void Session::FinishFit() {
     result_.stored = result_.save_status == drivers::Status::kOk;
   }
   bool few_dof = false;
-  for (std::size_t c = 0; c < n_ch_; ++c) few_dof = few_dof || (report_[c].warnings & calib::kWarnFewSpareDof) != 0;
-  out.Str("SELF_CALIBRATE ").Str(KindName(cfg_.kind)).Str(" verdict ")
+  for (std::size_t c = 0; c < n_ch_; ++c)
+    few_dof = few_dof || (report_[c].warnings & calib::kWarnFewSpareDof) != 0;
+  out.Str("SELF_CALIBRATE ")
+      .Str(KindName(cfg_.kind))
+      .Str(" verdict ")
       .Str(!all_usable ? "BAD" : (few_dof ? "USABLE (few spare degrees of freedom)" : "GOOD"));
   if (result_.stored) {
     out.Str(", stored (record ").Uint(StoredSequence(app)).Str(")");

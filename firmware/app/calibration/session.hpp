@@ -1,16 +1,16 @@
 // SELF_CALIBRATE: an on-unit calibration session. Collecting: every raw accelerometer/gyro sample (an
 // observer of the sensor front end's kStreamImu, firmware/app/front_end.hpp) goes through calib's
-// steady-pose detector, one per sensor (the array's four accelerometers for ACCEL, the gyro triad for GYRO); still intervals become averaged poses (at
-// most calib::kMaxPoses = 256 per sensor), kept in a compact record (StoredPose, 36 B instead of
-// calib::Pose<float>'s 56: the values the fit reads, bit for bit) in a pose memory outside the Session object
-// (PoseMemory, built by main and handed to Services), which the board places in CCM (TN_CCM_BSS;
-// docs/performance.md "Memory"). MAG: every magnetometer reading (the front end's kStreamMag) is binned by
-// direction (calib/direction_bins.hpp, 216
-// cells of a calib::PoseSet in the same pose memory), however long the user keeps turning the unit, with the noise estimated from
-// second differences (calib/noise_estimate.hpp); the console shows the coverage as it grows. DONE (or the
-// requested pose count) starts the fit as the background job AppHooks::calibration: one slice = one bounded
-// step (a Levenberg-Marquardt iteration, or pass one) of one sensor's calib::SensorFitter, so the scheduler
-// fits it into idle time and the 200 Hz chain never waits. At the end the verdict is printed and the models are
+// steady-pose detector, one per sensor (the array's four accelerometers for ACCEL, the gyro triad for GYRO);
+// still intervals become averaged poses (at most calib::kMaxPoses = 256 per sensor), kept in a compact record
+// (StoredPose, 36 B instead of calib::Pose<float>'s 56: the values the fit reads, bit for bit) in a pose
+// memory outside the Session object (PoseMemory, built by main and handed to Services), which the board
+// places in CCM (TN_CCM_BSS; docs/performance.md "Memory"). MAG: every magnetometer reading (the front end's
+// kStreamMag) is binned by direction (calib/direction_bins.hpp, 216 cells of a calib::PoseSet in the same
+// pose memory), however long the user keeps turning the unit, with the noise estimated from second
+// differences (calib/noise_estimate.hpp); the console shows the coverage as it grows. DONE (or the requested
+// pose count) starts the fit as the background job AppHooks::calibration: one slice = one bounded step (a
+// Levenberg-Marquardt iteration, or pass one) of one sensor's calib::SensorFitter, so the scheduler fits it
+// into idle time and the 200 Hz chain never waits. At the end the verdict is printed and the models are
 // stored in the record store only if every sensor's fit is usable; otherwise nothing changes.
 #pragma once
 
@@ -46,8 +46,8 @@ struct SessionConfig {
 SessionConfig DefaultConfig(SensorKind kind);
 
 /// Outcome of the last finished session (kept for STATUS and tests).
-/// One still pose as the session stores it: 36 B instead of calib::Pose<float>'s 56. Dropped against Pose: the
-/// reference magnitude (the session's own, one for all poses), the known direction (an index into the
+/// One still pose as the session stores it: 36 B instead of calib::Pose<float>'s 56. Dropped against Pose:
+/// the reference magnitude (the session's own, one for all poses), the known direction (an index into the
 /// session's few label directions), spread2 (0 for still poses; MAG's binned poses stay full calib::Poses).
 /// The kept fields are the detector's float values unchanged, so the fit sees the same poses bit for bit.
 struct StoredPose {
@@ -62,17 +62,17 @@ struct StoredPose {
 };
 
 /// The session's pose memory (docs/performance.md "Memory"): kMaxPoses StoredPose records per channel for
-/// ACCEL/GYRO, or the MAG session's direction cells (a full calib::PoseSet, which is smaller than the records).
-/// Outside the Session object so that the board can place it in CCM (no DMA touches it; TN_CCM_BSS in
-/// firmware/boards/stm32f405/main.cpp); QEMU and the host have no CCM and keep it in .bss.
+/// ACCEL/GYRO, or the MAG session's direction cells (a full calib::PoseSet, which is smaller than the
+/// records). Outside the Session object so that the board can place it in CCM (no DMA touches it; TN_CCM_BSS
+/// in firmware/boards/stm32f405/main.cpp); QEMU and the host have no CCM and keep it in .bss.
 union PoseMemory {
   StoredPose still[4 * static_cast<std::size_t>(calib::kMaxPoses)];
   alignas(calib::PoseSet<float>) unsigned char cells[sizeof(calib::PoseSet<float>)];
 };
 
 /// The poses of one session channel as the fitter reads them (calib::PoseSource): StoredPose records decoded
-/// into calib::Pose<float> one at a time (at(k) is valid until the next at(), as PoseSource allows), or, for a
-/// MAG session, the direction cells' calib::PoseSet directly.
+/// into calib::Pose<float> one at a time (at(k) is valid until the next at(), as PoseSource allows), or, for
+/// a MAG session, the direction cells' calib::PoseSet directly.
 class SessionPoses final : public calib::PoseSource<float> {
  public:
   int count() const override { return cells_ != nullptr ? cells_->size() : n_; }
@@ -82,21 +82,21 @@ class SessionPoses final : public calib::PoseSource<float> {
 
  private:
   friend class Session;
-  calib::PoseSet<float>* cells_ = nullptr;        ///< MAG: the direction cells
-  StoredPose* store_ = nullptr;                   ///< ACCEL/GYRO: calib::kMaxPoses records
+  calib::PoseSet<float>* cells_ = nullptr;  ///< MAG: the direction cells
+  StoredPose* store_ = nullptr;             ///< ACCEL/GYRO: calib::kMaxPoses records
   int n_ = 0;
-  const calib::Vec3<float>* dirs_ = nullptr;      ///< label directions (StoredPose::label - 1)
-  float ref_magnitude_ = 1.0f;                    ///< calib::Pose's default until DONE sets the session's
+  const calib::Vec3<float>* dirs_ = nullptr;  ///< label directions (StoredPose::label - 1)
+  float ref_magnitude_ = 1.0f;                ///< calib::Pose's default until DONE sets the session's
   mutable calib::Pose<float> scratch_;
 };
 
 struct SessionResult {
   bool finished = false;
-  bool stored = false;           ///< the new models were saved (all fits usable and the save succeeded)
+  bool stored = false;  ///< the new models were saved (all fits usable and the save succeeded)
   bool aborted = false;
   SensorKind kind = SensorKind::kAccel;
   std::size_t channels = 0;
-  CalibrationSet candidate;      ///< the set that was (or would have been) stored
+  CalibrationSet candidate;  ///< the set that was (or would have been) stored
   drivers::Status save_status = drivers::Status::kOk;
 };
 
@@ -134,8 +134,8 @@ class Session final : public SensorObserver, public BackgroundJob {
   /// whose raw mean points more than 30 degrees away is not labelled (a typing slip must not spoil the fit).
   /// The outcome is printed when the pose ends. Two non-parallel labels give the full 12-parameter model with
   /// the sensor-to-body alignment (the sensors' axes are taken to be the body axes, docs/wiring.md).
-  /// Errors (nothing changed): kUnavailable (no ACCEL session collecting), kInvalidArgument (zero vector, or a
-  /// direction beyond the kMaxLabelDirs distinct ones of this session).
+  /// Errors (nothing changed): kUnavailable (no ACCEL session collecting), kInvalidArgument (zero vector, or
+  /// a direction beyond the kMaxLabelDirs distinct ones of this session).
   drivers::Status LabelPose(const float up_body[3], const char* name, TextOut& out);
   /// Poses of channel `ch` that carry a label.
   int labelled_poses(std::size_t ch) const;
@@ -167,7 +167,8 @@ class Session final : public SensorObserver, public BackgroundJob {
 
  private:
   void Add(App& app, std::size_t ch, const float v[3], float temp_c);  ///< temp_c NaN: unknown
-  void Drain(std::size_t ch);  ///< moves the detector's new pose (if any) into the channel's StoredPose records
+  void Drain(
+      std::size_t ch);  ///< moves the detector's new pose (if any) into the channel's StoredPose records
   void AfterSample(App& app);
   void Detach(App& app);
   void FinishFit();
@@ -178,12 +179,12 @@ class Session final : public SensorObserver, public BackgroundJob {
   struct Label {
     bool active = false;
     calib::Vec3<float> up_body = calib::Vec3<float>::Zero();
-    std::uint8_t dir = 0;              ///< index of up_body in label_dirs_
+    std::uint8_t dir = 0;  ///< index of up_body in label_dirs_
     char name[4] = {};
-    std::uint32_t sample = 0;          ///< samples_ when the command arrived
-    int next[kMaxChannels] = {};       ///< first pose index per channel that may take the label
+    std::uint32_t sample = 0;     ///< samples_ when the command arrived
+    int next[kMaxChannels] = {};  ///< first pose index per channel that may take the label
     bool resolved[kMaxChannels] = {};
-    int pose[kMaxChannels] = {};       ///< labelled pose index; -1 no still pose at the command; -2 direction off
+    int pose[kMaxChannels] = {};  ///< labelled pose index; -1 no still pose at the command; -2 direction off
     float off_deg[kMaxChannels] = {};  ///< angle between the pose's raw mean and the label [deg]
   };
 
@@ -193,21 +194,22 @@ class Session final : public SensorObserver, public BackgroundJob {
   SessionState state_ = SessionState::kIdle;
   std::size_t n_ch_ = 0;
   std::size_t slot0_ = 0;
-  /// Detectors with room for one pose: each Add() closes at most one interval, and Drain() empties it at once.
+  /// Detectors with room for one pose: each Add() closes at most one interval, and Drain() empties it at
+  /// once.
   calib::StillDetector<float, 1> det_[kMaxChannels];
   SessionPoses poses_[kMaxChannels];
   calib::Vec3<float> label_dirs_[kMaxLabelDirs];
   int n_label_dirs_ = 0;
-  calib::DirectionBinner<float> bins_;           ///< MAG: bins into the pose memory's cells
-  calib::NoiseEstimator<float, 24> noise_{1.0f}; ///< MAG: 1 nT .. 16.8 mT second differences
-  int shown_coverage_ = 0;                       ///< MAG: last coverage step printed (10% steps)
+  calib::DirectionBinner<float> bins_;            ///< MAG: bins into the pose memory's cells
+  calib::NoiseEstimator<float, 24> noise_{1.0f};  ///< MAG: 1 nT .. 16.8 mT second differences
+  int shown_coverage_ = 0;                        ///< MAG: last coverage step printed (10% steps)
   calib::SensorFitter<float> fitter_;
   Report report_[kMaxChannels];
   calib::FitParams<float> params_;
   std::size_t cur_ch_ = 0;
   bool begun_ = false;
-  bool report_due_ = false;   ///< the fitter of channel cur_ch_ has finished: MakeReport() in the next slice
-  std::size_t printed_ = 0;   ///< channels whose report is printed (one per slice after the fits)
+  bool report_due_ = false;  ///< the fitter of channel cur_ch_ has finished: MakeReport() in the next slice
+  std::size_t printed_ = 0;  ///< channels whose report is printed (one per slice after the fits)
   bool full_ = false;
   std::uint32_t slices_ = 0;
   std::uint32_t samples_ = 0;

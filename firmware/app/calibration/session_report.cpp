@@ -1,5 +1,5 @@
-// The SELF_CALIBRATE session's console reports (CAL/SELF_CALIBRATE lines: docs/console.md): the fit report per
-// channel, the magnetometer coverage and the session status. The state machine is in session.cpp.
+// The SELF_CALIBRATE session's console reports (CAL/SELF_CALIBRATE lines: docs/console.md): the fit report
+// per channel, the magnetometer coverage and the session status. The state machine is in session.cpp.
 #include <cmath>
 
 #include "firmware/app/calibration/session.hpp"
@@ -14,8 +14,13 @@ void PrintVec(TextOut& out, const calib::Vec3<float>& v, unsigned dec) {
 }  // namespace
 
 void Session::PrintCoverage(TextOut& out) const {
-  out.Str("SELF_CALIBRATE MAG coverage ").Int(static_cast<int>(100.0f * bins_.covered_fraction() + 0.5f))
-      .Str("% (").Int(bins_.covered()).Char('/').Int(bins_.cells()).Str(" cells)");
+  out.Str("SELF_CALIBRATE MAG coverage ")
+      .Int(static_cast<int>(100.0f * bins_.covered_fraction() + 0.5f))
+      .Str("% (")
+      .Int(bins_.covered())
+      .Char('/')
+      .Int(bins_.cells())
+      .Str(" cells)");
   const int per_face = bins_.edge() * bins_.edge();
   bool any = false;
   for (int f = 0; f < 6; ++f) {
@@ -32,22 +37,53 @@ void Session::PrintReport(std::size_t ch, TextOut& out) const {
   const char* unit = UnitName(cfg_.kind);
   const unsigned dec = cfg_.kind == SensorKind::kMag ? 1 : 5;
   const bool few_dof = (r.warnings & calib::kWarnFewSpareDof) != 0;
-  out.Str(SlotName(slot0_ + ch)).Str(!r.usable ? " BAD" : (few_dof ? " USABLE" : " GOOD")).Str(" poses ")
+  out.Str(SlotName(slot0_ + ch))
+      .Str(!r.usable ? " BAD" : (few_dof ? " USABLE" : " GOOD"))
+      .Str(" poses ")
       .Int(poses_[ch].size())
-      .Str(" used ").Int(r.n_poses_used).Str(" params ").Int(r.parameters_determined).Str(" iter ").Int(r.iterations)
-      .Str(" residual_rms ").Fixed(r.residual_rms, dec + 1).Char(' ').Str(unit).Line();
+      .Str(" used ")
+      .Int(r.n_poses_used)
+      .Str(" params ")
+      .Int(r.parameters_determined)
+      .Str(" iter ")
+      .Int(r.iterations)
+      .Str(" residual_rms ")
+      .Fixed(r.residual_rms, dec + 1)
+      .Char(' ')
+      .Str(unit)
+      .Line();
   if (!r.usable) out.Str("  reason: ").Str(calib::FitErrorText(r.error)).Line();
   if (r.noise_source != calib::NoiseSource::kNone) {
-    out.Str("  noise ").Fixed(r.noise_out, dec + 1).Char(' ').Str(unit).Str(" floor ").Fixed(r.noise_floor, dec + 1)
-        .Str(" ratio ").Fixed(r.noise_ratio, 2).Str(r.noise_ratio > params_.max_noise_ratio ? " HIGH" : " ok").Line();
+    out.Str("  noise ")
+        .Fixed(r.noise_out, dec + 1)
+        .Char(' ')
+        .Str(unit)
+        .Str(" floor ")
+        .Fixed(r.noise_floor, dec + 1)
+        .Str(" ratio ")
+        .Fixed(r.noise_ratio, 2)
+        .Str(r.noise_ratio > params_.max_noise_ratio ? " HIGH" : " ok")
+        .Line();
   }
   if (r.n_unknowns > 0) {
-    out.Str("  dof residuals ").Int(r.n_residuals).Str(" unknowns ").Int(r.n_unknowns).Str(few_dof ? " (GOOD needs " : " (")
-        .Int(static_cast<int>(params_.good_dof_factor) * r.n_unknowns).Str(few_dof ? ")" : " needed for GOOD)").Line();
+    out.Str("  dof residuals ")
+        .Int(r.n_residuals)
+        .Str(" unknowns ")
+        .Int(r.n_unknowns)
+        .Str(few_dof ? " (GOOD needs " : " (")
+        .Int(static_cast<int>(params_.good_dof_factor) * r.n_unknowns)
+        .Str(few_dof ? ")" : " needed for GOOD)")
+        .Line();
   }
   if (cfg_.kind != SensorKind::kGyro) {
-    out.Str("  coverage axes ").Int(r.coverage.axes_covered).Str("/6 resultant ").Fixed(r.coverage.mean_resultant, 3)
-        .Str(" spread ").Fixed(r.coverage.min_spread, 3).Str(r.coverage.poor ? " POOR" : " ok").Line();
+    out.Str("  coverage axes ")
+        .Int(r.coverage.axes_covered)
+        .Str("/6 resultant ")
+        .Fixed(r.coverage.mean_resultant, 3)
+        .Str(" spread ")
+        .Fixed(r.coverage.min_spread, 3)
+        .Str(r.coverage.poor ? " POOR" : " ok")
+        .Line();
   }
   out.Str("  outliers ").Int(r.n_outliers);
   int shown = 0;
@@ -79,7 +115,10 @@ void Session::PrintReport(std::size_t ch, TextOut& out) const {
     PrintVec(out, r.bias_drift_std, dec + 2);
     out.Char(' ').Str(unit).Str("/C");
     if (cfg_.kind != SensorKind::kGyro) {
-      out.Str(" scale_drift ").Fixed(r.model.scale_drift_per_c, 6).Str(" +- ").Fixed(r.scale_drift_std, 6)
+      out.Str(" scale_drift ")
+          .Fixed(r.model.scale_drift_per_c, 6)
+          .Str(" +- ")
+          .Fixed(r.scale_drift_std, 6)
           .Str(" /C");
     }
     out.Line();
@@ -110,8 +149,11 @@ void Session::PrintStatus(TextOut& out) const {
   out.Str(" samples ").Uint(samples_).Str(" gaps ").Uint(gaps_);
   if (cfg_.kind == SensorKind::kAccel) out.Str(" labelled ").Int(labelled_poses(0));
   if (cfg_.kind == SensorKind::kMag && state_ == SessionState::kCollecting) {
-    out.Str(" coverage ").Int(static_cast<int>(100.0f * bins_.covered_fraction() + 0.5f)).Str("% noise ")
-        .Fixed(noise_.Sigma(), 0).Str(" nT");
+    out.Str(" coverage ")
+        .Int(static_cast<int>(100.0f * bins_.covered_fraction() + 0.5f))
+        .Str("% noise ")
+        .Fixed(noise_.Sigma(), 0)
+        .Str(" nT");
   }
   if (state_ == SessionState::kFitting) out.Str(" sensor ").Uint(cur_ch_).Str(" slices ").Uint(slices_);
   if (cfg_.auto_poses > 0) out.Str(" auto_at ").Uint(cfg_.auto_poses);

@@ -62,5 +62,5 @@ tn::app::CommandResult RunAir(const tn::app::CommandArgs& args, tn::app::Command
 
 }  // namespace
 
-TN_CONSOLE_COMMAND(air, "AIR", "AIR [QNH hPa]", "air data: pressure/baro altitude, CAS/TAS, vertical speed; set QNH",
-                   RunAir);
+TN_CONSOLE_COMMAND(air, "AIR", "AIR [QNH hPa]",
+                   "air data: pressure/baro altitude, CAS/TAS, vertical speed; set QNH", RunAir);

@@ -69,4 +69,5 @@ tn::app::CommandResult RunAtt(const tn::app::CommandArgs& args, tn::app::Command
 
 }  // namespace
 
-TN_CONSOLE_COMMAND(att, "ATT", "ATT", "roll/pitch/yaw, compass heading, magnetometer flags, rates, gyro bias", RunAtt);
+TN_CONSOLE_COMMAND(att, "ATT", "ATT", "roll/pitch/yaw, compass heading, magnetometer flags, rates, gyro bias",
+                   RunAtt);

@@ -1,6 +1,6 @@
-// CAL SHOW: the stored calibration (per sensor: fitted or identity, matrix, bias, temperature terms when fitted,
-// residual, poses).
-// CAL CLEAR: stores an empty calibration (every sensor back to identity: raw readings pass through).
+// CAL SHOW: the stored calibration (per sensor: fitted or identity, matrix, bias, temperature terms when
+// fitted, residual, poses). CAL CLEAR: stores an empty calibration (every sensor back to identity: raw
+// readings pass through).
 #include "firmware/app/app.hpp"
 #include "firmware/app/calibration/calibration_set.hpp"
 #include "firmware/app/calibration/session.hpp"
@@ -24,8 +24,13 @@ void Show(tn::app::App& app, tn::app::TextOut& out) {
       continue;
     }
     const unsigned dec = s == cal::kMag ? 1 : 5;
-    out.Str(" poses ").Uint(set.poses[s]).Str(" params ").Uint(set.parameters[s]).Str(" residual_rms ")
-        .Fixed(set.residual_rms[s], dec + 1).Line();
+    out.Str(" poses ")
+        .Uint(set.poses[s])
+        .Str(" params ")
+        .Uint(set.parameters[s])
+        .Str(" residual_rms ")
+        .Fixed(set.residual_rms[s], dec + 1)
+        .Line();
     out.Str("  bias");
     for (int i = 0; i < 3; ++i) out.Char(' ').Fixed(m.bias(i), dec);
     out.Line();

@@ -8,7 +8,6 @@
 
 namespace {
 
-
 void Three(tn::app::TextOut& out, const float v[3], float scale, unsigned decimals) {
   for (int k = 0; k < 3; ++k) out.Char(' ').Fixed(v[k] * scale, decimals);
 }
@@ -53,7 +52,12 @@ tn::app::CommandResult RunEkf(const tn::app::CommandArgs& args, tn::app::Command
     const tn::math::ins::MeasStats& m = s.ekf_meas[k.kind];
     ctx.out.Str("EKF ").Str(k.name).Str(" ratio ").Fixed(m.test_ratio, 2);
     ctx.out.Str(" accepted ").Uint(m.used).Str(" rejected ").Uint(m.rejected);
-    ctx.out.Str(" resets ").Uint(m.resets).Str(" too_late ").Uint(m.too_late).Str(" full ").Uint(m.buffer_full);
+    ctx.out.Str(" resets ")
+        .Uint(m.resets)
+        .Str(" too_late ")
+        .Uint(m.too_late)
+        .Str(" full ")
+        .Uint(m.buffer_full);
     ctx.out.Str(" nis ").Fixed(m.nis_mean, 2).Str(" ").Str(tn::math::ins::MeasVerdictName(m.verdict));
     ctx.out.Str(" scale ").Fixed(m.noise_scale, 2);
     ctx.out.Line();
@@ -64,4 +68,5 @@ tn::app::CommandResult RunEkf(const tn::app::CommandArgs& args, tn::app::Command
 }  // namespace
 
 TN_CONSOLE_COMMAND(ekf, "EKF", "EKF",
-                   "navigation estimator: validity, sigmas, biases, test ratios, accepted/rejected counts", RunEkf);
+                   "navigation estimator: validity, sigmas, biases, test ratios, accepted/rejected counts",
+                   RunEkf);

@@ -1,5 +1,6 @@
-// RECORD [seconds [decimation]]: binary raw-frame stream on the console UART (firmware/app/recording/recorder.hpp,
-// docs/formats.md "Recording from the unit"). Stop early with three Ctrl-C (0x03 0x03 0x03).
+// RECORD [seconds [decimation]]: binary raw-frame stream on the console UART
+// (firmware/app/recording/recorder.hpp, docs/formats.md "Recording from the unit"). Stop early with three
+// Ctrl-C (0x03 0x03 0x03).
 #include "firmware/app/app.hpp"
 #include "firmware/app/calibration/session.hpp"
 #include "firmware/app/recording/recorder.hpp"
@@ -14,7 +15,8 @@ namespace rec = tn::app::recording;
 CommandResult Run(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx) {
   if (args.argc > 3) return CommandResult::kBadArgs;
   rec::RecordConfig cfg;
-  if (args.argc > 1 && (!tn::app::ParseUint(args.argv[1], rec::kMaxSeconds, cfg.seconds) || cfg.seconds == 0)) {
+  if (args.argc > 1 &&
+      (!tn::app::ParseUint(args.argv[1], rec::kMaxSeconds, cfg.seconds) || cfg.seconds == 0)) {
     return CommandResult::kBadArgs;
   }
   if (args.argc > 2 &&
@@ -32,13 +34,18 @@ CommandResult Run(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx
   }
   const tn::drivers::Status s = ctx.services->recorder.Start(app, cfg);
   if (s != tn::drivers::Status::kOk) {
-    ctx.out.Str("ERROR RECORD: ").Str(s == tn::drivers::Status::kBusy ? "already recording" : tn::drivers::ToString(s))
+    ctx.out.Str("ERROR RECORD: ")
+        .Str(s == tn::drivers::Status::kBusy ? "already recording" : tn::drivers::ToString(s))
         .Line();
     return CommandResult::kFailed;
   }
   // The rate the recording's header states (accel_rate_hz, recorder.cpp).
-  ctx.out.Str("RECORD ").Uint(cfg.seconds).Str(" s at ").Uint(tn::app::kImuRate_hz / cfg.decimation)
-      .Str(" Hz: binary stream follows, stop with Ctrl-C x3").Line();
+  ctx.out.Str("RECORD ")
+      .Uint(cfg.seconds)
+      .Str(" s at ")
+      .Uint(tn::app::kImuRate_hz / cfg.decimation)
+      .Str(" Hz: binary stream follows, stop with Ctrl-C x3")
+      .Line();
   return CommandResult::kOk;
 }
 

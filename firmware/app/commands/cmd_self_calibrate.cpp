@@ -1,9 +1,10 @@
-// SELF_CALIBRATE: calibrate the accelerometer array, the gyros or the magnetometer on the unit from still poses
-// (firmware/app/calibration/session.hpp; user guide: docs/calibration.md, "Calibrating from the serial terminal").
-//   SELF_CALIBRATE ACCEL [lat_deg [height_m [poses]]]   reference: WGS84 normal gravity there (default 45 deg, 0 m)
-//   SELF_CALIBRATE MAG lat_deg lon_deg height_m year [poses]   reference: WMM2025 total field there and then
-//   SELF_CALIBRATE GYRO [poses]                          still poses: gyro bias
-//   SELF_CALIBRATE POSE +X|-X|+Y|-Y|+Z|-Z                 while an ACCEL session collects: the body axis that
+// SELF_CALIBRATE: calibrate the accelerometer array, the gyros or the magnetometer on the unit from still
+// poses (firmware/app/calibration/session.hpp; user guide: docs/calibration.md, "Calibrating from the serial
+// terminal").
+//   SELF_CALIBRATE ACCEL [lat_deg [height_m [poses]]]   reference: WGS84 normal gravity there (default 45
+//   deg, 0 m) SELF_CALIBRATE MAG lat_deg lon_deg height_m year [poses]   reference: WMM2025 total field there
+//   and then SELF_CALIBRATE GYRO [poses]                          still poses: gyro bias SELF_CALIBRATE POSE
+//   +X|-X|+Y|-Y|+Z|-Z                 while an ACCEL session collects: the body axis that
 //                                                        points up in the pose held now (the vise poses)
 //   SELF_CALIBRATE DONE | STATUS | ABORT
 // `poses`: start the fit automatically once every sensor has this many poses (0 or absent: wait for DONE).
@@ -77,7 +78,8 @@ CommandResult Start(const tn::app::CommandArgs& args, tn::app::CommandContext& c
     const auto field = tn::math::EvaluateWmm2025<float>(lat_deg * tn::math::kRadPerDegF,
                                                         lon_deg * tn::math::kRadPerDegF, h_m, year);
     if (!field.ok()) {
-      ctx.out.Str("ERROR SELF_CALIBRATE MAG: position or date outside the WMM2025 model (2025.0-2030.0)").Line();
+      ctx.out.Str("ERROR SELF_CALIBRATE MAG: position or date outside the WMM2025 model (2025.0-2030.0)")
+          .Line();
       return CommandResult::kFailed;
     }
     cfg.ref_magnitude = field.value().f_nt;
@@ -132,8 +134,9 @@ CommandResult Run(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx
   if (tn::app::EqualsIgnoreCase(sub, "DONE")) {
     const tn::drivers::Status s = session.Done(app, ctx.out);
     if (s == tn::drivers::Status::kOk) return CommandResult::kOk;
-    ctx.out.Str(s == tn::drivers::Status::kBusy ? "ERROR SELF_CALIBRATE DONE: background job busy"
-                                                : "ERROR SELF_CALIBRATE DONE: not collecting")
+    ctx.out
+        .Str(s == tn::drivers::Status::kBusy ? "ERROR SELF_CALIBRATE DONE: background job busy"
+                                             : "ERROR SELF_CALIBRATE DONE: not collecting")
         .Line();
     return CommandResult::kFailed;
   }
@@ -142,6 +145,7 @@ CommandResult Run(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx
 
 }  // namespace
 
-TN_CONSOLE_COMMAND(self_calibrate, "SELF_CALIBRATE",
-                   "SELF_CALIBRATE ACCEL [lat h [n]]|MAG lat lon h year [n]|GYRO [n]|POSE +X..-Z|DONE|STATUS|ABORT",
-                   "calibrate from still poses; stores the result only if the fit is good", Run);
+TN_CONSOLE_COMMAND(
+    self_calibrate, "SELF_CALIBRATE",
+    "SELF_CALIBRATE ACCEL [lat h [n]]|MAG lat lon h year [n]|GYRO [n]|POSE +X..-Z|DONE|STATUS|ABORT",
+    "calibrate from still poses; stores the result only if the fit is good", Run);

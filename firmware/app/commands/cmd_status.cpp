@@ -3,8 +3,8 @@
 // then the fault counters.
 #include "firmware/app/app.hpp"
 #include "firmware/app/nav/nav_system.hpp"
-#include "firmware/app/telemetry/output.hpp"
 #include "firmware/app/services.hpp"
+#include "firmware/app/telemetry/output.hpp"
 
 namespace {
 
@@ -15,12 +15,13 @@ void PrintStackHighWater(const tn::app::Services& services, tn::app::TextOut& ou
   const std::uint32_t used = probe.used_bytes();
   const std::uint32_t size = probe.size_bytes;
   out.Str("stack_used_bytes ").Uint(used).Str(" of ").Uint(size);
-  if (size > 0) out.Str(" (").Fixed(100.0f * static_cast<float>(used) / static_cast<float>(size), 1).Str(" %)");
+  if (size > 0)
+    out.Str(" (").Fixed(100.0f * static_cast<float>(used) / static_cast<float>(size), 1).Str(" %)");
   out.Line();
 }
 
-// "cycle200 tasks 3 cycles N short N worst_us X mean_us Y": the fastest rate's tasks summed per release (the 200 Hz
-// chain acquisition + decode + estimator step; Scheduler::Cycle).
+// "cycle200 tasks 3 cycles N short N worst_us X mean_us Y": the fastest rate's tasks summed per release (the
+// 200 Hz chain acquisition + decode + estimator step; Scheduler::Cycle).
 void PrintCycle(const tn::app::App& app, tn::app::TextOut& out) {
   const tn::app::Scheduler& s = app.scheduler();
   const tn::app::CycleStats& c = s.Cycle();
@@ -29,29 +30,51 @@ void PrintCycle(const tn::app::App& app, tn::app::TextOut& out) {
   const auto to_us = [hz](std::uint32_t counts) {
     return hz == 0 ? 0.0f : static_cast<float>(counts) * (1.0e6f / static_cast<float>(hz));
   };
-  out.Str("cycle").Uint(c.rate_hz).Str(" tasks ").Uint(c.tasks).Str(" cycles ").Uint(c.cycles).Str(" short ")
-      .Uint(c.short_cycles).Str(" worst_us ").Fixed(to_us(c.worst_counts), 2).Str(" mean_us ")
-      .Fixed(to_us(s.CycleMeanCounts()), 2).Line();
+  out.Str("cycle")
+      .Uint(c.rate_hz)
+      .Str(" tasks ")
+      .Uint(c.tasks)
+      .Str(" cycles ")
+      .Uint(c.cycles)
+      .Str(" short ")
+      .Uint(c.short_cycles)
+      .Str(" worst_us ")
+      .Fixed(to_us(c.worst_counts), 2)
+      .Str(" mean_us ")
+      .Fixed(to_us(s.CycleMeanCounts()), 2)
+      .Line();
 }
 
 // The telemetry output's line (profile, queue, dropped bytes).
-void PrintTelemetry(tn::app::App& app, tn::app::TextOut& out) { tn::app::telemetry::PrintStatusLine(app, out); }
+void PrintTelemetry(tn::app::App& app, tn::app::TextOut& out) {
+  tn::app::telemetry::PrintStatusLine(app, out);
+}
 
 // Every counted fault on one line, so a fault is never only counted: hook calls that returned
-// an error, array-decoder and mechanization rejections, failed sensor reads of the feed, and the console UART's
-// receive losses (hardware overruns, framing/noise/parity errors, bytes dropped because the RX ring was full).
+// an error, array-decoder and mechanization rejections, failed sensor reads of the feed, and the console
+// UART's receive losses (hardware overruns, framing/noise/parity errors, bytes dropped because the RX ring
+// was full).
 void PrintFaultCounters(tn::app::App& app, tn::app::TextOut& out) {
   const tn::app::nav::NavSystem* nav = app.services().nav;
   const tn::drivers::UartRxErrors rx = app.platform().console_uart.RxErrors();
   out.Str("faults task_errors ").Uint(app.data().task_errors);
   if (nav != nullptr) {
-    out.Str(" decode_errors ").Uint(nav->state().decode_errors).Str(" mech_errors ").Uint(nav->state().mech_errors)
-        .Str(" feed_read_errors ").Uint(nav->feed().ReadErrors());
+    out.Str(" decode_errors ")
+        .Uint(nav->state().decode_errors)
+        .Str(" mech_errors ")
+        .Uint(nav->state().mech_errors)
+        .Str(" feed_read_errors ")
+        .Uint(nav->feed().ReadErrors());
   } else {
     out.Str(" decode_errors - mech_errors - feed_read_errors -");  // no navigation installed
   }
-  out.Str(" console_rx_overruns ").Uint(rx.overruns).Str(" console_rx_line_errors ").Uint(rx.line_errors)
-      .Str(" console_rx_dropped ").Uint(rx.ring_dropped).Line();
+  out.Str(" console_rx_overruns ")
+      .Uint(rx.overruns)
+      .Str(" console_rx_line_errors ")
+      .Uint(rx.line_errors)
+      .Str(" console_rx_dropped ")
+      .Uint(rx.ring_dropped)
+      .Line();
 }
 
 // Which sensor is stuck, saturated, corrupt or silent, since when, and the array mode (nav_health.hpp).
@@ -78,5 +101,5 @@ tn::app::CommandResult RunStatus(const tn::app::CommandArgs& args, tn::app::Comm
 
 }  // namespace
 
-TN_CONSOLE_COMMAND(status, "STATUS", "STATUS", "per-task rate, runs, misses, worst/mean time, CPU load; fault counters",
-                   RunStatus);
+TN_CONSOLE_COMMAND(status, "STATUS", "STATUS",
+                   "per-task rate, runs, misses, worst/mean time, CPU load; fault counters", RunStatus);

@@ -33,22 +33,23 @@ double Heading360Deg(float rad) {
 // The columns before the per-measurement ones (kMeasKindTable adds five per kind).
 constexpr const char kCsvFixedColumns[] =
     "t_s,aligned,lat_deg,lon_deg,alt_m,vn_mps,ve_mps,vd_mps,roll_deg,pitch_deg,yaw_deg,true_heading_deg,"
-         "mag_flags,gps_fix,gps_sats,gps_corrections,tas_mps,cas_mps,pressure_alt_m,vs_mps,oat_c,"
-         "omega_gyro_z_dps,omega_array_z_dps,gps_lat_deg,gps_lon_deg,pos_innovation_m,gps_rejected,"
-         "sensor_faults,array_excluded,"
-         // Appended for the estimator (math/ins): existing columns keep their places.
-         "position_valid,position_aided,gps_fix_age_s,pos_std_n_m,pos_std_e_m,pos_std_d_m,vel_std_n_mps,"
-         "vel_std_e_mps,vel_std_d_mps,yaw_std_deg,gyro_bias_x_dps,gyro_bias_y_dps,gyro_bias_z_dps,"
-         "accel_bias_x_mps2,accel_bias_y_mps2,accel_bias_z_mps2,baro_bias_m,ekf_flags";
+    "mag_flags,gps_fix,gps_sats,gps_corrections,tas_mps,cas_mps,pressure_alt_m,vs_mps,oat_c,"
+    "omega_gyro_z_dps,omega_array_z_dps,gps_lat_deg,gps_lon_deg,pos_innovation_m,gps_rejected,"
+    "sensor_faults,array_excluded,"
+    // Appended for the estimator (math/ins): existing columns keep their places.
+    "position_valid,position_aided,gps_fix_age_s,pos_std_n_m,pos_std_e_m,pos_std_d_m,vel_std_n_mps,"
+    "vel_std_e_mps,vel_std_d_mps,yaw_std_deg,gyro_bias_x_dps,gyro_bias_y_dps,gyro_bias_z_dps,"
+    "accel_bias_x_mps2,accel_bias_y_mps2,accel_bias_z_mps2,baro_bias_m,ekf_flags";
 // Per measurement kind, in kMeasKindTable order: <name>_ratio, _used, _rejected, _too_late, _full, and the
 // consistency monitor's _nis (windowed NIS / dim), _verdict (0 ok, 1 high, 2 low: MeasVerdict), _scale (noise
 // scale in force).
-constexpr const char* kCsvMeasColumns[] = {"_ratio", "_used", "_rejected", "_too_late", "_full",
-                                           "_nis", "_verdict", "_scale"};
+constexpr const char* kCsvMeasColumns[] = {"_ratio", "_used", "_rejected", "_too_late",
+                                           "_full",  "_nis",  "_verdict",  "_scale"};
 
 const char* NavCsvHeader() {
   // Built once from the table (bounded: 22 characters per column at most).
-  static char header[sizeof kCsvFixedColumns + math::ins::kNumMeasKinds * (sizeof kCsvMeasColumns / sizeof kCsvMeasColumns[0]) * 24];
+  static char header[sizeof kCsvFixedColumns +
+                     math::ins::kNumMeasKinds * (sizeof kCsvMeasColumns / sizeof kCsvMeasColumns[0]) * 24];
   if (header[0] == '\0') {
     std::size_t n = 0;
     auto put = [&](const char* s) {

@@ -1,7 +1,7 @@
-// The navigation CSV (docs/formats.md, "Replay"): one row of NavState per --csv-period. One formatter for both
-// writers, `tetranav-sim --replay REC --out NAV.csv` (host) and the QEMU replay image tetranav-replay.elf
-// (through semihosting), so the two files differ only where the navigation differs. No printf: the target's
-// newlib-nano has no %f.
+// The navigation CSV (docs/formats.md, "Replay"): one row of NavState per --csv-period. One formatter for
+// both writers, `tetranav-sim --replay REC --out NAV.csv` (host) and the QEMU replay image
+// tetranav-replay.elf (through semihosting), so the two files differ only where the navigation differs. No
+// printf: the target's newlib-nano has no %f.
 #pragma once
 
 #include <cstddef>

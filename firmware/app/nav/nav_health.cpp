@@ -2,7 +2,6 @@
 
 #include "drivers/hmc5883l/hmc5883l.hpp"
 #include "drivers/scp1000/scp1000.hpp"
-
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/task_rates.hpp"
 #include "math/array_degraded.hpp"
@@ -97,17 +96,22 @@ void NavHealth::Print(const HealthSnapshot& s, TextOut& out) {
   for (std::size_t i = 0; i < kHealthSensorCount; ++i) {
     const auto st = static_cast<drivers::SensorState>(s.state[i]);
     if (!Faulty(st)) continue;
-    out.Str(any ? ", " : " ").Str(HealthSensorName(i)).Char(' ')
-        .Str(st == drivers::SensorState::kStale ? "silent" : drivers::ToString(st)).Str(" since ")
+    out.Str(any ? ", " : " ")
+        .Str(HealthSensorName(i))
+        .Char(' ')
+        .Str(st == drivers::SensorState::kStale ? "silent" : drivers::ToString(st))
+        .Str(" since ")
         // Via double: a 64-bit microsecond count goes to seconds exactly before float's 24-bit rounding
         // (once per STATUS line, not in a 200 Hz path).
-        .Fixed(static_cast<float>(static_cast<double>(s.since_us[i]) * 1e-6), 3).Str(" s");
+        .Fixed(static_cast<float>(static_cast<double>(s.since_us[i]) * 1e-6), 3)
+        .Str(" s");
     any = true;
   }
   if (!any) out.Str(" ok");
   const int ex = ArrayExclusion(s);
   if (ex >= 0 && ex < 4) {
-    out.Str("; array degraded (").Str(HealthSensorName(static_cast<std::size_t>(ex)))
+    out.Str("; array degraded (")
+        .Str(HealthSensorName(static_cast<std::size_t>(ex)))
         .Str(" out: specific force from the other three and the gyros, no array rate)");
   } else if (ex == 4) {
     out.Str("; array unusable (more than one H48C faulty)");
@@ -121,11 +125,14 @@ std::size_t NavHealth::FormatCsv(const HealthSnapshot& s, char* out, std::size_t
     const auto st = static_cast<drivers::SensorState>(s.state[i]);
     if (!Faulty(st)) continue;
     if (t.size() > 0) t.Char(';');
-    t.Str(HealthSensorName(i)).Char(':').Str(st == drivers::SensorState::kStale ? "silent"
-                                             : st == drivers::SensorState::kOutOfRange ? "out_of_range"
-                                             : st == drivers::SensorState::kNoAnswer ? "no_answer"
-                                                                                      : drivers::ToString(st))
-        .Char('@').Fixed(static_cast<float>(static_cast<double>(s.since_us[i]) * 1e-6), 3);
+    t.Str(HealthSensorName(i))
+        .Char(':')
+        .Str(st == drivers::SensorState::kStale        ? "silent"
+             : st == drivers::SensorState::kOutOfRange ? "out_of_range"
+             : st == drivers::SensorState::kNoAnswer   ? "no_answer"
+                                                       : drivers::ToString(st))
+        .Char('@')
+        .Fixed(static_cast<float>(static_cast<double>(s.since_us[i]) * 1e-6), 3);
   }
   if (t.size() == 0) t.Str("none");
   if (cap == 0) return 0;
@@ -152,7 +159,8 @@ drivers::Status NavSystem::DecodeDegraded(const ImuRaw& raw, const std::array<ma
     ++state_.decode_errors;
     return drivers::Status::kCorrupt;
   }
-  const auto m = math::DecodeArrayWithout<float, 4>(gyro_array_.array().R(), arr, state_.health.array_excluded, *w);
+  const auto m =
+      math::DecodeArrayWithout<float, 4>(gyro_array_.array().R(), arr, state_.health.array_excluded, *w);
   if (!m.ok()) {
     ++state_.decode_errors;
     return drivers::Status::kCorrupt;

@@ -13,15 +13,24 @@
 
 namespace tn::app::nav {
 
-enum HealthSensor : std::uint8_t { kH48c0 = 0, kH48c1, kH48c2, kH48c3, kGyros, kMagnetometer, kBarometer, kGpsLink,
-                                   kHealthSensorCount };
+enum HealthSensor : std::uint8_t {
+  kH48c0 = 0,
+  kH48c1,
+  kH48c2,
+  kH48c3,
+  kGyros,
+  kMagnetometer,
+  kBarometer,
+  kGpsLink,
+  kHealthSensorCount
+};
 const char* HealthSensorName(std::size_t i);  ///< "h48c0".."h48c3", "gyro", "mag", "baro", "gps"
 
 /// The state and since-time of every monitored sensor at one instant (plain data, for NavState and the CSV).
 struct HealthSnapshot {
-  std::uint8_t state[kHealthSensorCount] = {};        ///< drivers::SensorState values
-  std::uint64_t since_us[kHealthSensorCount] = {};    ///< when that condition began [us]
-  std::int8_t array_excluded = -1;                    ///< H48C left out of the array solution, -1 none
+  std::uint8_t state[kHealthSensorCount] = {};      ///< drivers::SensorState values
+  std::uint64_t since_us[kHealthSensorCount] = {};  ///< when that condition began [us]
+  std::int8_t array_excluded = -1;                  ///< H48C left out of the array solution, -1 none
 };
 
 /// True for a condition that makes the sensor's readings unusable (not kOk, not merely never seen).
@@ -42,7 +51,8 @@ class NavHealth {
   /// is faulty (no array solution then).
   static int ArrayExclusion(const HealthSnapshot& s);
 
-  /// "sensors ok" or "sensors h48c2 stuck since 12.345 s, gps silent since 3.000 s; array degraded (h48c2 out)".
+  /// "sensors ok" or "sensors h48c2 stuck since 12.345 s, gps silent since 3.000 s; array degraded (h48c2
+  /// out)".
   static void Print(const HealthSnapshot& s, TextOut& out);
   /// CSV cell: "none" or "h48c2:stuck@12.345;gps:stale@3.000" (no commas).
   static std::size_t FormatCsv(const HealthSnapshot& s, char* out, std::size_t cap);

@@ -5,11 +5,10 @@
 
 #include "drivers/gps/gps.hpp"
 #include "firmware/app/services.hpp"
-#include "math/numeric.hpp"
 #include "firmware/app/task_rates.hpp"
-#include "math/numeric.hpp"
 #include "math/civil_time.hpp"
 #include "math/geodesy.hpp"
+#include "math/numeric.hpp"
 #include "math/rotation.hpp"
 #include "math/units.hpp"
 
@@ -17,7 +16,6 @@ namespace tn::app::nav {
 namespace {
 
 using Vec3f = math::Vec3<float>;
-
 
 using math::CivilFromDays;
 
@@ -103,7 +101,7 @@ drivers::Status NavSystem::Imu::Read(std::uint64_t t_us, ImuRaw& out) {
     for (int k = 0; k < 3; ++k) out.accel_sensor_mps2[i][k] = f.array_mps2[i][k];
   }
   for (int k = 0; k < 3; ++k) out.gyro_axis_radps[k] = f.gyro_radps[k];  // raw readings; Imu6 maps them
-  out.imu_temp_c = s_.imu_temp_c_;  // NaN until the first DS1620 reading
+  out.imu_temp_c = s_.imu_temp_c_;                                       // NaN until the first DS1620 reading
   if (f.has_triad) {
     for (int k = 0; k < 3; ++k) s_.triad_[k] = f.triad_mps2[k];
   }
@@ -142,7 +140,8 @@ drivers::Status NavSystem::Decoder::Decode(const ImuRaw& raw, ImuSample& out) {
   s.last_decode_us_ = raw.t_us;
   s.have_decode_time_ = true;
   const math::GyroArraySample<float>& m = *r;
-  // The gyro bias is the estimator's state: the mechanization takes raw rates; the state shows them corrected.
+  // The gyro bias is the estimator's state: the mechanization takes raw rates; the state shows them
+  // corrected.
   const Vec3f w_gyro = m.omega_gyro_radps;
   for (int k = 0; k < 3; ++k) {
     out.specific_force_body_mps2[k] = m.a_c_mps2(k);
@@ -164,7 +163,8 @@ drivers::Status NavSystem::Decoder::Decode(const ImuRaw& raw, ImuSample& out) {
 drivers::Status NavSystem::Mech::Update(const ImuSample& sample) { return s_.Mechanize(sample); }
 
 drivers::Status NavSystem::Mechanize(const ImuSample& sample) {
-  if (!math::AllFiniteN(sample.specific_force_body_mps2, 3) || !math::AllFiniteN(sample.omega_body_radps, 3)) {
+  if (!math::AllFiniteN(sample.specific_force_body_mps2, 3) ||
+      !math::AllFiniteN(sample.omega_body_radps, 3)) {
     ++state_.mech_errors;
     return drivers::Status::kCorrupt;
   }
@@ -227,12 +227,14 @@ void NavSystem::TryAlign(const ImuSample& sample) {
   aligner_.AddImu(Vec3f(f[0], f[1], f[2]), Vec3f(w[0], w[1], w[2]));
   state_.align_samples = aligner_.samples();
   // Without a 3D fix (indoors, on the bench) the attitude aligns after a longer still period; the position
-  // follows at the first fix (HandleFix). Until then the heading is magnetic (no declination without a position).
+  // follows at the first fix (HandleFix). Until then the heading is magnetic (no declination without a
+  // position).
   if (aligner_.Ready(have_gps_pos_)) AlignFromMeans(sample);
 }
 
 void NavSystem::AlignFromMeans(const ImuSample& sample) {
-  const math::Quat<float> q = math::QuatFromEuler(aligner_.Attitude(have_elements_ ? elements_.decl_rad : 0.0f));
+  const math::Quat<float> q =
+      math::QuatFromEuler(aligner_.Attitude(have_elements_ ? elements_.decl_rad : 0.0f));
   math::Geodetic<double> pos;
   if (have_gps_pos_) {
     pos = math::Geodetic<double>{gps_lat_deg_ * math::kPi / 180.0, gps_lon_deg_ * math::kPi / 180.0,
@@ -395,12 +397,15 @@ void NavSystem::HandleFix(const drivers::nmea::Fix& fix, std::uint64_t first_us,
   // with the current velocity (the estimator's own gate test ratio is in EKF); none against a placeholder.
   if (ekf_.position_known()) {
     const double sl = std::sin(out_.lat_rad);
-    const double rm = static_cast<double>(math::MeridianRadiusFromSin_m<double>(sl)) + static_cast<double>(out_.h_m);
-    const double rn = static_cast<double>(math::PrimeVerticalRadiusFromSin_m<double>(sl)) + static_cast<double>(out_.h_m);
+    const double rm =
+        static_cast<double>(math::MeridianRadiusFromSin_m<double>(sl)) + static_cast<double>(out_.h_m);
+    const double rn =
+        static_cast<double>(math::PrimeVerticalRadiusFromSin_m<double>(sl)) + static_cast<double>(out_.h_m);
     const double back_s = static_cast<double>(state_.t_us > tov_us ? state_.t_us - tov_us : 0) * 1e-6;
     const double dn = (g.lat_rad - out_.lat_rad) * rm + static_cast<double>(out_.vel_ned_mps(0)) * back_s;
-    const double de = std::remainder(g.lon_rad - out_.lon_rad, 2.0 * math::kPi) * rn * std::cos(out_.lat_rad) +
-                      static_cast<double>(out_.vel_ned_mps(1)) * back_s;
+    const double de =
+        std::remainder(g.lon_rad - out_.lon_rad, 2.0 * math::kPi) * rn * std::cos(out_.lat_rad) +
+        static_cast<double>(out_.vel_ned_mps(1)) * back_s;
     state_.last_pos_innovation_m = static_cast<float>(std::sqrt(dn * dn + de * de));
   }
   // The status needs no handling here: the filter counts kTooLate and kBufferFull per kind (MeasStats), and
@@ -438,8 +443,10 @@ drivers::Status NavSystem::Mag::Step(App& app, std::uint64_t now_us) {
   // after 200 m of movement.
   if (s.have_gps_pos_) {  // no field model without a position (an attitude-only unit shows magnetic heading)
     const bool ins = s.state_.aligned && s.state_.position_valid;
-    const float lat = ins ? static_cast<float>(s.state_.lat_rad) : static_cast<float>(s.gps_lat_deg_ * math::kPi / 180.0);
-    const float lon = ins ? static_cast<float>(s.state_.lon_rad) : static_cast<float>(s.gps_lon_deg_ * math::kPi / 180.0);
+    const float lat =
+        ins ? static_cast<float>(s.state_.lat_rad) : static_cast<float>(s.gps_lat_deg_ * math::kPi / 180.0);
+    const float lon =
+        ins ? static_cast<float>(s.state_.lon_rad) : static_cast<float>(s.gps_lon_deg_ * math::kPi / 180.0);
     const float h = ins ? s.state_.alt_m : s.gps_h_m_;
     const auto e = s.field_.Update(lat, lon, h, s.DecimalYear(), static_cast<float>(now_us) * 1e-6f);
     if (e.ok()) {
@@ -481,9 +488,9 @@ void NavSystem::UpdateCompass(const MagSample& m, std::uint64_t) {
   state_.mag_flags = out->flags;
   state_.mag_reliable = out->heading_reliable;
   state_.mag_field_nt = out->measured_field_nt;
-  // The estimator's heading update (math/ins/front_end.hpp MagGate): a reliable compass reading (math/compass's
-  // field and dip checks; the estimator checks strength and dip against the WMM reference again), none within
-  // mag_hold_s of an unreliable one, at most one per mag_period_s.
+  // The estimator's heading update (math/ins/front_end.hpp MagGate): a reliable compass reading
+  // (math/compass's field and dip checks; the estimator checks strength and dip against the WMM reference
+  // again), none within mag_hold_s of an unreliable one, at most one per mag_period_s.
   if (state_.aligned && mag_gate_.Accept(m.t_us, out->heading_reliable)) {
     (void)ekf_.SetMagReference(elements_.decl_rad, elements_.f_nt, elements_.incl_rad);
     math::ins::MagSample<float> ms;

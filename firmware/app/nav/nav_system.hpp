@@ -1,9 +1,9 @@
 // The navigation application behind the task hooks (firmware/app/tasks/hooks.hpp): one NavSystem owns the
 // array decoder, the coarse alignment, the error-state GNSS/INS/magnetometer/barometer estimator
-// (math/ins/ins_filter.hpp, float, delayed fusion: see ekf_ below), the compass with the WMM2025 field cache and the
-// air-data computer, and installs six small hook objects into the App. NavSystem is glue: it feeds the
-// estimator timestamped samples and copies its output into NavState.
-// Shared by the board, the QEMU image and tetranav-sim. Float, allocation-free; docs/navigation.md
+// (math/ins/ins_filter.hpp, float, delayed fusion: see ekf_ below), the compass with the WMM2025 field cache
+// and the air-data computer, and installs six small hook objects into the App. NavSystem is glue: it feeds
+// the estimator timestamped samples and copies its output into NavState. Shared by the board, the QEMU image
+// and tetranav-sim. Float, allocation-free; docs/navigation.md
 // ("Application: alignment and GPS/INS correction") describes the algorithms.
 #pragma once
 
@@ -31,23 +31,23 @@
 namespace tn::app::nav {
 
 struct NavParams {
-  float align_s = 10.0f;                    ///< still time averaged for the coarse alignment [s]
-  float align_without_gps_s = 30.0f;        ///< still time after which the attitude aligns without a 3D fix [s]
-  float no_gps_lat_deg = 45.0f;             ///< latitude the INS uses until the first 3D fix (gravity model) [deg]
-  float still_accel_tol_mps2 = 0.3f;        ///< ||f| - g| below this counts as still [m/s^2]
-  float still_rate_tol_radps = 0.05f;       ///< |omega| below this counts as still [rad/s]
+  float align_s = 10.0f;               ///< still time averaged for the coarse alignment [s]
+  float align_without_gps_s = 30.0f;   ///< still time after which the attitude aligns without a 3D fix [s]
+  float no_gps_lat_deg = 45.0f;        ///< latitude the INS uses until the first 3D fix (gravity model) [deg]
+  float still_accel_tol_mps2 = 0.3f;   ///< ||f| - g| below this counts as still [m/s^2]
+  float still_rate_tol_radps = 0.05f;  ///< |omega| below this counts as still [rad/s]
   float gps_first_sentence_lag_s = 0.1f;    ///< fix epoch to first sentence of the cycle (SiRF III ~0.1 s)
   std::uint32_t gps_cycle_gap_us = 150000;  ///< no sentence for this long closes the NMEA cycle
-  float gps_uere_m = 1.5f;                  ///< GPS horizontal sigma = this x HDOP (HDOP 1.5 when missing) [m]
-  float gps_vel_std_mps = 0.2f;             ///< RMC speed/track sigma per horizontal axis [m/s]
-  float gps_fix_timeout_s = 2.5f;           ///< the GPS mode shown drops to 1 (no fix) after this fix age [s]
-  bool still_updates = true;                ///< zero-velocity/zero-rate updates when the stillness test holds
-  float still_min_s = 1.0f;                 ///< the stillness test must hold this long first [s]
-  float still_max_gps_speed_mps = 0.5f;     ///< ... and the GPS ground speed (when fresh) below this [m/s]
-  float still_period_s = 0.2f;              ///< one still update per this interval [s]
-  float mag_period_s = 0.2f;                ///< one magnetometer heading update per this interval [s]
-  float mag_hold_s = 5.0f;                  ///< no heading update for this long after a disturbed field [s]
-  float baro_period_s = 0.5f;               ///< one barometric height update per this interval [s]
+  float gps_uere_m = 1.5f;               ///< GPS horizontal sigma = this x HDOP (HDOP 1.5 when missing) [m]
+  float gps_vel_std_mps = 0.2f;          ///< RMC speed/track sigma per horizontal axis [m/s]
+  float gps_fix_timeout_s = 2.5f;        ///< the GPS mode shown drops to 1 (no fix) after this fix age [s]
+  bool still_updates = true;             ///< zero-velocity/zero-rate updates when the stillness test holds
+  float still_min_s = 1.0f;              ///< the stillness test must hold this long first [s]
+  float still_max_gps_speed_mps = 0.5f;  ///< ... and the GPS ground speed (when fresh) below this [m/s]
+  float still_period_s = 0.2f;           ///< one still update per this interval [s]
+  float mag_period_s = 0.2f;             ///< one magnetometer heading update per this interval [s]
+  float mag_hold_s = 5.0f;               ///< no heading update for this long after a disturbed field [s]
+  float baro_period_s = 0.5f;            ///< one barometric height update per this interval [s]
 };
 
 /// The front end's parameters on the unit: UnitFrontEndParams (math/ins/front_end.hpp) with NavParams' values
@@ -57,10 +57,10 @@ math::ins::FrontEndParams<float> UnitFrontEnd(const NavParams& p);
 /// Everything the console commands and the CSV writer show. Angles in radians, positions geodetic.
 struct NavState {
   // Inertial / alignment.
-  bool aligned = false;          ///< attitude (and heading) initialised
-  bool position_valid = false;   ///< position and velocity from a 3D GPS fix (false: attitude only)
+  bool aligned = false;         ///< attitude (and heading) initialised
+  bool position_valid = false;  ///< position and velocity from a 3D GPS fix (false: attitude only)
   std::uint32_t align_samples = 0;
-  std::uint64_t t_us = 0;  ///< time of the last inertial sample integrated (or averaged)
+  std::uint64_t t_us = 0;           ///< time of the last inertial sample integrated (or averaged)
   double lat_rad = 0, lon_rad = 0;  ///< double: a float latitude quantises to 0.4 m
   float alt_m = 0;
   float vel_ned_mps[3] = {};
@@ -81,10 +81,10 @@ struct NavState {
   float gps_alt_m = 0;  ///< ellipsoidal [m]
   float gps_speed_mps = 0, gps_track_deg = 0, gps_hdop = 0;
   std::uint8_t gps_sats = 0;
-  float last_pos_innovation_m = 0;  ///< horizontal innovation of the last correction [m]
-  float gps_geoid_sep_m = 0;       ///< geoid above the ellipsoid from the last GGA [m]
-  std::uint64_t gps_fix_t_us = 0;  ///< unit time the last usable fix was handled (0: none yet)
-  bool utc_valid = false;          ///< utc_ref_* hold a GPS time (telemetry time stamps)
+  float last_pos_innovation_m = 0;   ///< horizontal innovation of the last correction [m]
+  float gps_geoid_sep_m = 0;         ///< geoid above the ellipsoid from the last GGA [m]
+  std::uint64_t gps_fix_t_us = 0;    ///< unit time the last usable fix was handled (0: none yet)
+  bool utc_valid = false;            ///< utc_ref_* hold a GPS time (telemetry time stamps)
   std::int64_t utc_ref_unix_ms = 0;  ///< UTC (ms since 1970-01-01) at unit time utc_ref_t_us
   std::uint64_t utc_ref_t_us = 0;
   // Magnetometer / compass.
@@ -101,21 +101,21 @@ struct NavState {
   float rh_pct = 0, imu_temp_c = 0;
   float static_pa = 0, diff_pa = 0;  ///< last static and pitot-static differential pressure [Pa]
   // Estimator (math/ins/ins_filter.hpp): standard deviations of the delayed filter state, biases, gating.
-  bool position_aided = false;            ///< a GPS position was fused within the estimator's gnss_timeout_s
-  float gps_fix_age_s = -1.0f;            ///< age of the last usable fix at t_us (-1: none yet) [s]
-  float pos_std_ned_m[3] = {};            ///< 1-sigma position [m]
-  float vel_std_ned_mps[3] = {};          ///< 1-sigma velocity [m/s]
-  float att_std_rad[3] = {};              ///< 1-sigma attitude error about N, E, D (D: heading) [rad]
-  float gyro_bias_radps[3] = {};          ///< estimated gyro bias (removed from omega_gyro_radps) [rad/s]
+  bool position_aided = false;    ///< a GPS position was fused within the estimator's gnss_timeout_s
+  float gps_fix_age_s = -1.0f;    ///< age of the last usable fix at t_us (-1: none yet) [s]
+  float pos_std_ned_m[3] = {};    ///< 1-sigma position [m]
+  float vel_std_ned_mps[3] = {};  ///< 1-sigma velocity [m/s]
+  float att_std_rad[3] = {};      ///< 1-sigma attitude error about N, E, D (D: heading) [rad]
+  float gyro_bias_radps[3] = {};  ///< estimated gyro bias (removed from omega_gyro_radps) [rad/s]
   float gyro_bias_std_radps[3] = {};
-  float accel_bias_mps2[3] = {};          ///< estimated accelerometer (array decode) bias [m/s^2]
-  float baro_bias_m = 0;                  ///< barometric height minus ellipsoidal height [m]
-  std::uint32_t ekf_flags = 0;            ///< math::ins::InsFlag bits
+  float accel_bias_mps2[3] = {};  ///< estimated accelerometer (array decode) bias [m/s^2]
+  float baro_bias_m = 0;          ///< barometric height minus ellipsoidal height [m]
+  std::uint32_t ekf_flags = 0;    ///< math::ins::InsFlag bits
   std::uint32_t ekf_cov_resets = 0, ekf_imu_gaps = 0;
   /// Per measurement (math::ins::MeasKind order: gnss_pos, gnss_vel, mag, baro, still, nhc, array): last test
-  /// ratio (innovation NIS / gate, > 1 rejected), accepted and rejected counts, recovery resets. The unit feeds
-  /// neither the non-holonomic constraint nor AddArrayRate: their two entries stay zero (EKF and the CSV show
-  /// the first five).
+  /// ratio (innovation NIS / gate, > 1 rejected), accepted and rejected counts, recovery resets. The unit
+  /// feeds neither the non-holonomic constraint nor AddArrayRate: their two entries stay zero (EKF and the
+  /// CSV show the first five).
   math::ins::MeasStats ekf_meas[math::ins::kNumMeasKinds] = {};
   // Sensor health at the last inertial sample (firmware/app/nav/nav_health.hpp).
   HealthSnapshot health;
@@ -128,8 +128,8 @@ class NavSystem {
   /// The estimator's IMU buffer (its fusion delay, below); tnav ins --params unit builds the same filter.
   static constexpr int kEkfBuffer = 64;
 
-  /// Builds the decoder from the feed's configuration, installs the hooks and sets app.services().nav. Returns kInvalidArgument when
-  /// the array or gyro geometry is rejected (the App then keeps its defaults).
+  /// Builds the decoder from the feed's configuration, installs the hooks and sets app.services().nav.
+  /// Returns kInvalidArgument when the array or gyro geometry is rejected (the App then keeps its defaults).
   drivers::Status Install(App& app);
 
   const NavState& state() const { return state_; }
@@ -198,8 +198,7 @@ class NavSystem {
   // Degraded array mode (nav_health.cpp): refreshes state_.health; true when exactly one H48C is faulty.
   bool DegradedArray(std::uint64_t t_us);
   drivers::Status DecodeDegraded(const ImuRaw& raw, const std::array<math::Vec3<float>, 4>& arr,
-                                 const math::Vec3<float>& gyro_readings,
-                                 ImuSample& out);
+                                 const math::Vec3<float>& gyro_readings, ImuSample& out);
   NavHealth health_{};
   void TryAlign(const ImuSample& sample);
   void HandleFix(const drivers::nmea::Fix& fix, std::uint64_t first_us, std::uint64_t now_us);
@@ -226,7 +225,8 @@ class NavSystem {
   std::uint64_t last_decode_us_ = 0;
   bool have_decode_time_ = false;
   float triad_[3] = {};
-  /// Last decoded specific force, body FRD [m/s^2] (compass levelling; level at rest before the first sample).
+  /// Last decoded specific force, body FRD [m/s^2] (compass levelling; level at rest before the first
+  /// sample).
   float last_f_[3] = {0.0f, 0.0f, -math::kStandardGravityF_mps2};
 
   // The estimator. Delayed fusion: a fix reaches HandleFix up to 0.3 s after its time of validity (0.1 s

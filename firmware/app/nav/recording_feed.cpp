@@ -10,15 +10,24 @@ using drivers::recording::FrameType;
 
 int FeedStreamIndex(FrameType type) {
   switch (type) {
-    case FrameType::kAccelArray: return 0;
-    case FrameType::kGyro: return 1;
-    case FrameType::kAccelTriad: return 2;
-    case FrameType::kMag: return 3;
-    case FrameType::kAir: return 4;
-    case FrameType::kHumidity: return 5;
-    case FrameType::kImuTemp: return 6;
-    case FrameType::kGpsNmea: return 7;
-    case FrameType::kEvent: return -1;
+    case FrameType::kAccelArray:
+      return 0;
+    case FrameType::kGyro:
+      return 1;
+    case FrameType::kAccelTriad:
+      return 2;
+    case FrameType::kMag:
+      return 3;
+    case FrameType::kAir:
+      return 4;
+    case FrameType::kHumidity:
+      return 5;
+    case FrameType::kImuTemp:
+      return 6;
+    case FrameType::kGpsNmea:
+      return 7;
+    case FrameType::kEvent:
+      return -1;
   }
   return -1;
 }

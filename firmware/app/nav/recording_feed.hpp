@@ -1,8 +1,9 @@
 // A SensorFeed that serves recorded frames (drivers/recording/format.hpp) by time: the frame-to-sample logic
 // shared by the host replay (host_sim/replay_feed.*: the whole recording in memory, tetranav-sim --replay)
-// and the QEMU replay image (firmware/boards/stm32f405/replay_main.cpp: the file streamed from the host through
-// semihosting into StreamedRecordingFeed's bounded queues). Both serve exactly the same samples for the same
-// calls, so the host and the target run the navigation on the same inputs (docs/formats.md, "Replay").
+// and the QEMU replay image (firmware/boards/stm32f405/replay_main.cpp: the file streamed from the host
+// through semihosting into StreamedRecordingFeed's bounded queues). Both serve exactly the same samples for
+// the same calls, so the host and the target run the navigation on the same inputs (docs/formats.md,
+// "Replay").
 #pragma once
 
 #include <cstddef>
@@ -67,8 +68,8 @@ struct StreamStats {
 class StreamedRecordingFeed final : public RecordingFeed {
  public:
   static constexpr std::size_t kBlockBytes = 1024;
-  static constexpr std::size_t kQueueDepth = 8;   ///< per sensor type (200 Hz: 40 ms of backlog)
-  static constexpr std::size_t kNmeaDepth = 16;   ///< NMEA sentences (a GPS cycle has 3..8)
+  static constexpr std::size_t kQueueDepth = 8;  ///< per sensor type (200 Hz: 40 ms of backlog)
+  static constexpr std::size_t kNmeaDepth = 16;  ///< NMEA sentences (a GPS cycle has 3..8)
 
   /// Reads and checks the header. Errors: kCorrupt (bad or missing header, or a recording that cannot drive
   /// the navigation: no 4-sensor array, no gyros, no cube side), `error` says which.

@@ -30,7 +30,7 @@ struct MagFrame {
 };
 
 struct AirFrame {
-  std::uint64_t t_us = 0;  ///< sample time [us since start]
+  std::uint64_t t_us = 0;   ///< sample time [us since start]
   float static_pa = 0;      ///< SCP1000 static pressure [Pa]
   float diff_pa = 0;        ///< pitot - static (impact pressure), zero-offset corrected [Pa]
   float static_temp_c = 0;  ///< SCP1000 die temperature [C]
@@ -38,16 +38,16 @@ struct AirFrame {
 
 struct HumidityFrame {
   std::uint64_t t_us = 0;  ///< sample time [us since start]
-  float air_temp_c = 0;  ///< SHT11 temperature [C]
-  float rh_pct = 0;      ///< SHT11 relative humidity [%]
+  float air_temp_c = 0;    ///< SHT11 temperature [C]
+  float rh_pct = 0;        ///< SHT11 relative humidity [%]
 };
 
 /// What the feed knows about the installation.
 struct FeedConfig {
   float array_cube_side_m = 0.1f;  ///< tetrahedral array inscribed in a cube of this side [m]
-  /// Mounting of each array accelerometer as signed axes (math::RotationFromSignedAxes): axes[i][j] = +-1..3 says
-  /// sensor i's axis j points along array (body) axis x, y, z with that sign. {1, 2, 3}: aligned (the H48C
-  /// cube's wiring); {1, -2, -3}: upside down. A table, not a parsed file: 12 bytes on the unit.
+  /// Mounting of each array accelerometer as signed axes (math::RotationFromSignedAxes): axes[i][j] = +-1..3
+  /// says sensor i's axis j points along array (body) axis x, y, z with that sign. {1, 2, 3}: aligned (the
+  /// H48C cube's wiring); {1, -2, -3}: upside down. A table, not a parsed file: 12 bytes on the unit.
   std::int8_t array_axes[4][3] = {{1, 2, 3}, {1, 2, 3}, {1, 2, 3}, {1, 2, 3}};
   std::uint32_t start_unix_s = 0;  ///< UTC at t = 0 (0: unknown; the GPS date is used)
 };

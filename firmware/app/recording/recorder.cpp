@@ -19,7 +19,8 @@ bool Active(App& app) { return app.services().recorder.active(); }
 
 drivers::Status Recorder::Start(App& app, const RecordConfig& cfg) {
   if (state_ != State::kIdle) return drivers::Status::kBusy;
-  if (cfg.seconds == 0 || cfg.seconds > kMaxSeconds || cfg.decimation == 0 || cfg.decimation > kMaxDecimation) {
+  if (cfg.seconds == 0 || cfg.seconds > kMaxSeconds || cfg.decimation == 0 ||
+      cfg.decimation > kMaxDecimation) {
     return drivers::Status::kInvalidArgument;
   }
   if (!app.services().front_end.Attach(this, kStreamAll)) return drivers::Status::kUnavailable;
@@ -97,10 +98,18 @@ void Recorder::OnImu(App& app, const ImuRaw& raw) {
     if (len_ == 0) {
       state_ = State::kIdle;
       app.services().front_end.Detach(this);
-      app.out().Line().Str("RECORD done frames ").Uint(summary_.frames).Str(" dropped ").Uint(summary_.dropped)
-          .Str(" bytes ").Uint(summary_.bytes).Str(" seconds ")
+      app.out()
+          .Line()
+          .Str("RECORD done frames ")
+          .Uint(summary_.frames)
+          .Str(" dropped ")
+          .Uint(summary_.dropped)
+          .Str(" bytes ")
+          .Uint(summary_.bytes)
+          .Str(" seconds ")
           .Fixed(static_cast<float>(summary_.duration_us) * 1e-6f, 3)
-          .Str(summary_.reason == StopReason::kStopSequence ? " stopped by host" : " time elapsed").Line();
+          .Str(summary_.reason == StopReason::kStopSequence ? " stopped by host" : " time elapsed")
+          .Line();
     }
     return;
   }
@@ -108,8 +117,8 @@ void Recorder::OnImu(App& app, const ImuRaw& raw) {
     header_sent_ = true;
     t0_us_ = raw.t_us;
     rec::FileHeader h;
-    h.sensor_set = rec::kSensorAccelArray | rec::kSensorGyro | rec::kSensorMag | rec::kSensorAir | rec::kSensorGps |
-                   rec::kSensorImuTemp;
+    h.sensor_set = rec::kSensorAccelArray | rec::kSensorGyro | rec::kSensorMag | rec::kSensorAir |
+                   rec::kSensorGps | rec::kSensorImuTemp;
     h.array_sensor_count = 4;
     h.array_cube_side_m = kArrayCubeSide_m;
     h.accel_rate_hz = static_cast<std::uint16_t>(kImuRate_hz / cfg_.decimation);
@@ -151,7 +160,8 @@ void Recorder::OnImu(App& app, const ImuRaw& raw) {
     next_temp_us_ = raw.t_us + 1000000u;
   }
   PollStop(app);
-  if (state_ == State::kStreaming && summary_.duration_us >= static_cast<std::uint64_t>(cfg_.seconds) * 1000000u) {
+  if (state_ == State::kStreaming &&
+      summary_.duration_us >= static_cast<std::uint64_t>(cfg_.seconds) * 1000000u) {
     Stop(app, StopReason::kTime);
   }
   Drain(app);

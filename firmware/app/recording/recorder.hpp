@@ -2,9 +2,10 @@
 // unit"): the 64-byte file header, then from every acquisition cycle (every `decimation`-th) one accel-array
 // frame (four sensors, m/s^2, sensor frames) and one gyro frame (rad/s, each gyro about its axis), plus
 // magnetometer/air/GPS frames as they arrive: the recorder observes every stream of the sensor front end
-// (firmware/app/front_end.hpp). Readings are raw (before calibration; the header's calibration_id is 0). The stream ends after the given time or when the host sends the stop
-// sequence (three Ctrl-C bytes 0x03 0x03 0x03 in a row); a final event frame "RECORD end ..." closes it and the
-// console prints one summary line in text mode.
+// (firmware/app/front_end.hpp). Readings are raw (before calibration; the header's calibration_id is 0). The
+// stream ends after the given time or when the host sends the stop sequence (three Ctrl-C bytes 0x03 0x03
+// 0x03 in a row); a final event frame "RECORD end ..." closes it and the console prints one summary line in
+// text mode.
 //
 // Bounded: frames go into a 2 KB buffer that drains into the UART as fast as it accepts bytes; a frame that
 // does not fit is dropped whole (never sent cut) and counted. At 115200 baud the link carries ~11.5 KB/s;
@@ -34,16 +35,17 @@ struct RecordConfig {
 enum class StopReason : std::uint8_t { kNone, kTime, kStopSequence };
 
 struct RecordSummary {
-  std::uint32_t frames = 0;    ///< frames sent (header not counted)
-  std::uint32_t dropped = 0;   ///< frames dropped because the link was too slow
-  std::uint64_t bytes = 0;     ///< bytes handed to the UART (header included)
+  std::uint32_t frames = 0;   ///< frames sent (header not counted)
+  std::uint32_t dropped = 0;  ///< frames dropped because the link was too slow
+  std::uint64_t bytes = 0;    ///< bytes handed to the UART (header included)
   std::uint64_t duration_us = 0;
   StopReason reason = StopReason::kNone;
 };
 
 class Recorder final : public SensorObserver {
  public:
-  /// Starts streaming. Errors: kBusy (already recording), kInvalidArgument, kUnavailable (the front end's observer table is full).
+  /// Starts streaming. Errors: kBusy (already recording), kInvalidArgument, kUnavailable (the front end's
+  /// observer table is full).
   drivers::Status Start(App& app, const RecordConfig& cfg);
   bool active() const { return state_ != State::kIdle; }
   const RecordSummary& summary() const { return summary_; }
@@ -66,7 +68,7 @@ class Recorder final : public SensorObserver {
   RecordConfig cfg_;
   RecordSummary summary_;
   bool header_sent_ = false;
-  bool temp_sent_ = false;         ///< an imu_temp frame went out in this recording
+  bool temp_sent_ = false;          ///< an imu_temp frame went out in this recording
   std::uint64_t next_temp_us_ = 0;  ///< next imu_temp frame due (1 Hz)
   std::uint64_t t0_us_ = 0;
   std::uint32_t cycle_ = 0;
@@ -75,7 +77,8 @@ class Recorder final : public SensorObserver {
   std::size_t len_ = 0;
 };
 
-/// True while `app` is streaming (app.services().recorder) (the console must then leave the UART's input to the recorder).
+/// True while `app` is streaming (app.services().recorder) (the console must then leave the UART's input to
+/// the recorder).
 bool Active(App& app);
 /// Console task: true when it must not read the console UART (the recorder owns it).
 inline bool ConsoleCaptured(App& app) { return Active(app); }

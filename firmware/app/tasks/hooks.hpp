@@ -18,7 +18,7 @@ class App;
 /// calibration in place, so AppData::imu_raw holds it calibrated (when a calibration is stored and no
 /// SELF_CALIBRATE session is collecting).
 struct ImuRaw {
-  std::uint64_t t_us = 0;            ///< sample time [us since start-up]
+  std::uint64_t t_us = 0;              ///< sample time [us since start-up]
   float accel_sensor_mps2[4][3] = {};  ///< specific force of each H48C, in its own sensor frame [m/s^2]
   /// Each LISY300's rate about its own sensitive axis [rad/s] (gyro k's axis is mounted along body axis k;
   /// math::Imu6 maps the three readings to the body rate with the stored axes).
@@ -35,9 +35,9 @@ inline bool ImuTempUsable(float temp_c) { return temp_c >= -55.0f && temp_c <= 1
 
 /// Decoded rigid-body inertial sample (output of the array decoder).
 struct ImuSample {
-  std::uint64_t t_us = 0;             ///< [us since start-up]
+  std::uint64_t t_us = 0;                  ///< [us since start-up]
   float specific_force_body_mps2[3] = {};  ///< body FRD [m/s^2]
-  float omega_body_radps[3] = {};     ///< body FRD [rad/s]
+  float omega_body_radps[3] = {};          ///< body FRD [rad/s]
   bool valid = false;
 };
 
@@ -95,10 +95,10 @@ struct AppHooks {
 struct AppData {
   ImuRaw imu_raw;  ///< the last acquisition's readings after the front end (calibrated, see ImuRaw)
   ImuSample imu;
-  std::uint32_t raw_samples = 0;       ///< acquisition cycles that produced data (through the front end)
-  std::uint32_t decoded_samples = 0;   ///< samples decoded
+  std::uint32_t raw_samples = 0;         ///< acquisition cycles that produced data (through the front end)
+  std::uint32_t decoded_samples = 0;     ///< samples decoded
   std::uint32_t mechanized_samples = 0;  ///< samples consumed by mechanization
-  std::uint32_t task_errors = 0;       ///< hook calls that returned an error status
+  std::uint32_t task_errors = 0;         ///< hook calls that returned an error status
   std::uint32_t calibration_slices = 0;  ///< background slices run
 };
 

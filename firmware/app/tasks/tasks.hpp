@@ -7,8 +7,8 @@
 namespace tn::app::tasks {
 
 bool AccelGyroAcquisition(void* ctx);  ///< tasks/acquisition.cpp   (Propeller: H48C/LISY300 sampling COG)
-bool ArrayDecoder(void* ctx);          ///< tasks/array_decoder.cpp (Propeller: accelerometer-array decoder COG)
-bool Mechanization(void* ctx);         ///< tasks/mechanization.cpp (Propeller: strapdown mechanization COG)
+bool ArrayDecoder(void* ctx);   ///< tasks/array_decoder.cpp (Propeller: accelerometer-array decoder COG)
+bool Mechanization(void* ctx);  ///< tasks/mechanization.cpp (Propeller: strapdown mechanization COG)
 /// tasks/sensor_task.cpp: the magnetometer, gps and air_data tasks, one body running the AppHooks member
 /// `kHook` (Propeller: the HMC5883L, PMB-648 NMEA and SCP1000/MPXV7002DP/SHT11 COGs).
 template <PeriodicHook* AppHooks::*kHook>

@@ -10,17 +10,17 @@ namespace {
 
 // Enum values of the common dialect used below (named as in the XML; checked by tests/clients against
 // mavlink-mappings' enums).
-constexpr std::uint8_t kMavTypeGeneric = 0;            // MAV_TYPE_GENERIC
-constexpr std::uint8_t kMavAutopilotGeneric = 0;       // MAV_AUTOPILOT_GENERIC
-constexpr std::uint8_t kMavStateCalibrating = 2;       // MAV_STATE_CALIBRATING (aligning)
-constexpr std::uint8_t kMavStateActive = 4;            // MAV_STATE_ACTIVE
-constexpr std::uint32_t kSensorGyro = 1u << 0;         // MAV_SYS_STATUS_SENSOR_3D_GYRO
-constexpr std::uint32_t kSensorAccel = 1u << 1;        // MAV_SYS_STATUS_SENSOR_3D_ACCEL
-constexpr std::uint32_t kSensorMag = 1u << 2;          // MAV_SYS_STATUS_SENSOR_3D_MAG
-constexpr std::uint32_t kSensorAbsPressure = 1u << 3;  // MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE
-constexpr std::uint32_t kSensorDiffPressure = 1u << 4; // MAV_SYS_STATUS_SENSOR_DIFFERENTIAL_PRESSURE
-constexpr std::uint32_t kSensorGps = 1u << 5;          // MAV_SYS_STATUS_SENSOR_GPS
-constexpr std::uint32_t kSensorAhrs = 1u << 21;        // MAV_SYS_STATUS_AHRS
+constexpr std::uint8_t kMavTypeGeneric = 0;             // MAV_TYPE_GENERIC
+constexpr std::uint8_t kMavAutopilotGeneric = 0;        // MAV_AUTOPILOT_GENERIC
+constexpr std::uint8_t kMavStateCalibrating = 2;        // MAV_STATE_CALIBRATING (aligning)
+constexpr std::uint8_t kMavStateActive = 4;             // MAV_STATE_ACTIVE
+constexpr std::uint32_t kSensorGyro = 1u << 0;          // MAV_SYS_STATUS_SENSOR_3D_GYRO
+constexpr std::uint32_t kSensorAccel = 1u << 1;         // MAV_SYS_STATUS_SENSOR_3D_ACCEL
+constexpr std::uint32_t kSensorMag = 1u << 2;           // MAV_SYS_STATUS_SENSOR_3D_MAG
+constexpr std::uint32_t kSensorAbsPressure = 1u << 3;   // MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE
+constexpr std::uint32_t kSensorDiffPressure = 1u << 4;  // MAV_SYS_STATUS_SENSOR_DIFFERENTIAL_PRESSURE
+constexpr std::uint32_t kSensorGps = 1u << 5;           // MAV_SYS_STATUS_SENSOR_GPS
+constexpr std::uint32_t kSensorAhrs = 1u << 21;         // MAV_SYS_STATUS_AHRS
 
 std::int32_t DegE7(double deg) { return static_cast<std::int32_t>(std::llround(deg * 1e7)); }
 std::int32_t Mm(float m) { return static_cast<std::int32_t>(std::lround(m * 1000.0f)); }
@@ -48,8 +48,8 @@ std::uint16_t Crc16(const std::uint8_t* data, std::size_t len, std::uint16_t crc
   return crc;
 }
 
-std::size_t FramePayload(std::uint32_t msg_id, std::uint8_t crc_extra, const std::uint8_t* payload, std::size_t len,
-                         std::uint8_t seq, std::uint8_t* out, std::size_t cap) {
+std::size_t FramePayload(std::uint32_t msg_id, std::uint8_t crc_extra, const std::uint8_t* payload,
+                         std::size_t len, std::uint8_t seq, std::uint8_t* out, std::size_t cap) {
   if (payload == nullptr || out == nullptr || len == 0 || len > 255) return 0;
   while (len > 1 && payload[len - 1] == 0) --len;  // MAVLink 2 payload truncation (the first byte stays)
   if (cap < kHeaderLen + len + 2) return 0;
@@ -83,8 +83,8 @@ Heartbeat MakeHeartbeat(const Solution& s) {
 
 SysStatus MakeSysStatus(const Solution& s, const UnitStatus& u) {
   SysStatus m;
-  const std::uint32_t present =
-      kSensorGyro | kSensorAccel | kSensorMag | kSensorAbsPressure | kSensorDiffPressure | kSensorGps | kSensorAhrs;
+  const std::uint32_t present = kSensorGyro | kSensorAccel | kSensorMag | kSensorAbsPressure |
+                                kSensorDiffPressure | kSensorGps | kSensorAhrs;
   m.onboard_control_sensors_present = present;
   m.onboard_control_sensors_enabled = present;
   std::uint32_t health = kSensorGyro | kSensorAccel | kSensorMag;
@@ -98,7 +98,8 @@ SysStatus MakeSysStatus(const Solution& s, const UnitStatus& u) {
   m.current_battery = -1;
   m.battery_remaining = -1;
   const std::uint64_t total = static_cast<std::uint64_t>(u.sent_bytes) + u.dropped_bytes;
-  m.drop_rate_comm = static_cast<std::uint16_t>(total == 0 ? 0 : (10000u * static_cast<std::uint64_t>(u.dropped_bytes)) / total);
+  m.drop_rate_comm = static_cast<std::uint16_t>(
+      total == 0 ? 0 : (10000u * static_cast<std::uint64_t>(u.dropped_bytes)) / total);
   m.errors_comm = static_cast<std::uint16_t>(u.dropped_bytes > 65535u ? 65535u : u.dropped_bytes);
   m.errors_count1 = static_cast<std::uint16_t>(s.gps_rejected > 65535u ? 65535u : s.gps_rejected);
   m.errors_count2 = static_cast<std::uint16_t>(s.errors > 65535u ? 65535u : s.errors);

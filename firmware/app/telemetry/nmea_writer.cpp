@@ -76,8 +76,10 @@ void Time(Sentence& w, const Solution& s) {
     return;
   }
   const UtcTime u = ToUtc(s.unix_ms);
-  w.Padded(static_cast<std::uint32_t>(u.hour), 2).Padded(static_cast<std::uint32_t>(u.minute), 2, false)
-      .Padded(static_cast<std::uint32_t>(u.second), 2, false).Str(".")
+  w.Padded(static_cast<std::uint32_t>(u.hour), 2)
+      .Padded(static_cast<std::uint32_t>(u.minute), 2, false)
+      .Padded(static_cast<std::uint32_t>(u.second), 2, false)
+      .Str(".")
       .Padded(static_cast<std::uint32_t>(u.millisecond), 3, false);
 }
 
@@ -91,7 +93,9 @@ void LatLon(Sentence& w, double deg, bool is_lat) {
   const auto umin = static_cast<std::uint64_t>(std::llround(std::fabs(deg) * 60.0e6));
   const auto d = static_cast<std::uint32_t>(umin / 60000000u);
   const std::uint64_t rem = umin % 60000000u;
-  w.Padded(d, is_lat ? 2 : 3).Padded(static_cast<std::uint32_t>(rem / 1000000u), 2, false).Str(".")
+  w.Padded(d, is_lat ? 2 : 3)
+      .Padded(static_cast<std::uint32_t>(rem / 1000000u), 2, false)
+      .Str(".")
       .Padded(static_cast<std::uint32_t>(rem % 1000000u), 6, false);
   w.F(is_lat ? (deg < 0 ? "S" : "N") : (deg < 0 ? "W" : "E"));
 }
@@ -157,7 +161,8 @@ std::size_t Rmc(const Solution& s, char* out, std::size_t cap) {
   }
   if (s.utc_valid) {
     const UtcTime u = ToUtc(s.unix_ms);
-    w.Padded(static_cast<std::uint32_t>(u.day), 2).Padded(static_cast<std::uint32_t>(u.month), 2, false)
+    w.Padded(static_cast<std::uint32_t>(u.day), 2)
+        .Padded(static_cast<std::uint32_t>(u.month), 2, false)
         .Padded(static_cast<std::uint32_t>(u.year % 100), 2, false);
   } else {
     w.Empty();
@@ -177,7 +182,11 @@ std::size_t Vtg(const Solution& s, char* out, std::size_t cap) {
     } else {
       w.Empty();
     }
-    w.F("M").Fixed(s.ground_speed_mps * kKnotsPerMps, 3).F("N").Fixed(s.ground_speed_mps * kKmhPerMps, 3).F("K");
+    w.F("M")
+        .Fixed(s.ground_speed_mps * kKnotsPerMps, 3)
+        .F("N")
+        .Fixed(s.ground_speed_mps * kKmhPerMps, 3)
+        .F("K");
   } else {
     w.Empty().F("T").Empty().F("M").Empty().F("N").Empty().F("K");
   }
@@ -190,8 +199,11 @@ std::size_t Zda(const Solution& s, char* out, std::size_t cap) {
   Time(w, s);
   if (s.utc_valid) {
     const UtcTime u = ToUtc(s.unix_ms);
-    w.Padded(static_cast<std::uint32_t>(u.day), 2).Padded(static_cast<std::uint32_t>(u.month), 2)
-        .Padded(static_cast<std::uint32_t>(u.year), 4).F("00").F("00");
+    w.Padded(static_cast<std::uint32_t>(u.day), 2)
+        .Padded(static_cast<std::uint32_t>(u.month), 2)
+        .Padded(static_cast<std::uint32_t>(u.year), 4)
+        .F("00")
+        .F("00");
   } else {
     w.Empty().Empty().Empty().Empty().Empty();
   }

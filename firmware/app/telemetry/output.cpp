@@ -38,7 +38,9 @@ Solution Current(App& app) {
 }
 
 // Next release on the grid of `period_us` after `now_us`.
-std::uint64_t NextOnGrid(std::uint64_t now_us, std::uint64_t period_us) { return (now_us / period_us + 1) * period_us; }
+std::uint64_t NextOnGrid(std::uint64_t now_us, std::uint64_t period_us) {
+  return (now_us / period_us + 1) * period_us;
+}
 
 bool Due(std::uint64_t& next_us, std::uint64_t now_us, std::uint32_t rate_hz) {
   if (rate_hz == 0 || now_us < next_us) return false;
@@ -69,7 +71,8 @@ drivers::Status Validate(const OutputSettings& s) {
     case Profile::kOff:
       return s.rate_hz == 0 ? drivers::Status::kOk : drivers::Status::kInvalidArgument;
     case Profile::kNmea:
-      return s.rate_hz >= 1 && s.rate_hz <= kMaxNmeaHz ? drivers::Status::kOk : drivers::Status::kInvalidArgument;
+      return s.rate_hz >= 1 && s.rate_hz <= kMaxNmeaHz ? drivers::Status::kOk
+                                                       : drivers::Status::kInvalidArgument;
     case Profile::kMavlink:
       return s.rate_hz >= 1 && s.rate_hz <= kMaxMavlinkHz ? drivers::Status::kOk
                                                           : drivers::Status::kInvalidArgument;
@@ -146,8 +149,8 @@ void Output::StepNmea(App& app, std::uint64_t now_us) {
   if (!Due(next_nmea_us_, now_us, settings_.rate_hz)) return;
   const Solution s = Current(app);
   using Writer = std::size_t (*)(const Solution&, char*, std::size_t);
-  static constexpr Writer kWriters[] = {&nmea::Gga, &nmea::Rmc, &nmea::Vtg, &nmea::Zda, &nmea::Hdt,
-                                        &nmea::Hdg, &nmea::Xdr, &nmea::Pov};
+  static constexpr Writer kWriters[] = {&nmea::Gga, &nmea::Rmc, &nmea::Vtg, &nmea::Zda,
+                                        &nmea::Hdt, &nmea::Hdg, &nmea::Xdr, &nmea::Pov};
   char line[nmea::kMaxSentence];
   for (Writer w : kWriters) {
     const std::size_t n = w(s, line, sizeof line);
@@ -190,7 +193,8 @@ void Output::StepMavlink(App& app, std::uint64_t now_us) {
   if (due[2]) send(mavlink::Frame(mavlink::MakeHighresImu(s), mav_seq_, frame, sizeof frame));
   if (due[3]) {
     if (s.attitude_valid) send(mavlink::Frame(mavlink::MakeVfrHud(s), mav_seq_, frame, sizeof frame));
-    if (s.position_valid) send(mavlink::Frame(mavlink::MakeGlobalPositionInt(s), mav_seq_, frame, sizeof frame));
+    if (s.position_valid)
+      send(mavlink::Frame(mavlink::MakeGlobalPositionInt(s), mav_seq_, frame, sizeof frame));
   }
   if (due[4]) {
     send(mavlink::Frame(mavlink::MakeGpsRawInt(s), mav_seq_, frame, sizeof frame));
@@ -223,10 +227,20 @@ void PrintStatusLine(App& app, TextOut& out) {
   Runtime& rt = Bind(app);
   const OutputCounters& c = rt.output.counters();
   out.Str("telemetry ").Str(ToString(rt.output.settings().profile));
-  if (rt.output.settings().profile != Profile::kOff) out.Char(' ').Uint(rt.output.settings().rate_hz).Str(" Hz");
-  out.Str(rt.port != nullptr ? " port yes" : " port none").Str(" messages ").Uint(c.messages)
-      .Str(" sent_bytes ").Uint(c.sent_bytes).Str(" queued_bytes ").Uint(rt.output.Queued())
-      .Str(" dropped_bytes ").Uint(c.dropped_bytes).Str(" dropped_messages ").Uint(c.dropped_messages).Line();
+  if (rt.output.settings().profile != Profile::kOff)
+    out.Char(' ').Uint(rt.output.settings().rate_hz).Str(" Hz");
+  out.Str(rt.port != nullptr ? " port yes" : " port none")
+      .Str(" messages ")
+      .Uint(c.messages)
+      .Str(" sent_bytes ")
+      .Uint(c.sent_bytes)
+      .Str(" queued_bytes ")
+      .Uint(rt.output.Queued())
+      .Str(" dropped_bytes ")
+      .Uint(c.dropped_bytes)
+      .Str(" dropped_messages ")
+      .Uint(c.dropped_messages)
+      .Line();
 }
 
 }  // namespace tn::app::telemetry

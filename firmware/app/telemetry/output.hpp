@@ -26,7 +26,7 @@ enum class Profile : std::uint8_t { kOff = 0, kNmea = 1, kMavlink = 2 };
 const char* ToString(Profile p);  ///< "OFF", "NMEA", "MAVLINK"
 
 inline constexpr std::uint32_t kDefaultNmeaHz = 5;
-inline constexpr std::uint32_t kMaxNmeaHz = 10;      ///< the whole set is ~600 B: 10 Hz is 6 KB/s of 11.5
+inline constexpr std::uint32_t kMaxNmeaHz = 10;  ///< the whole set is ~600 B: 10 Hz is 6 KB/s of 11.5
 inline constexpr std::uint32_t kDefaultMavlinkHz = 10;
 inline constexpr std::uint32_t kMaxMavlinkHz = 50;
 inline constexpr std::size_t kQueueBytes = 2048;
@@ -50,7 +50,7 @@ struct OutputCounters {
   std::uint32_t messages = 0;          ///< sentences/frames queued
   std::uint32_t dropped_messages = 0;  ///< sentences/frames that did not fit the queue
   std::uint32_t dropped_bytes = 0;
-  std::uint64_t sent_bytes = 0;        ///< bytes the port accepted
+  std::uint64_t sent_bytes = 0;  ///< bytes the port accepted
 };
 
 class Output {

@@ -25,7 +25,8 @@ Solution FromNavState(const nav::NavState& s) {
   o.t_us = s.t_us;
   if (s.utc_valid) {
     o.utc_valid = true;
-    o.unix_ms = s.utc_ref_unix_ms + (static_cast<std::int64_t>(s.t_us) - static_cast<std::int64_t>(s.utc_ref_t_us)) / 1000;
+    o.unix_ms = s.utc_ref_unix_ms +
+                (static_cast<std::int64_t>(s.t_us) - static_cast<std::int64_t>(s.utc_ref_t_us)) / 1000;
   }
   o.attitude_valid = s.aligned;
   o.position_valid = s.aligned && s.position_valid;
@@ -41,7 +42,9 @@ Solution FromNavState(const nav::NavState& s) {
     o.accel_body_mps2[i] = s.triad_mps2[i];
   }
   o.ground_speed_mps = std::hypot(s.vel_ned_mps[0], s.vel_ned_mps[1]);
-  o.track_deg = o.ground_speed_mps > 0.05f ? Heading360(std::atan2(s.vel_ned_mps[1], s.vel_ned_mps[0]) * kDegPerRad) : 0.0f;
+  o.track_deg = o.ground_speed_mps > 0.05f
+                    ? Heading360(std::atan2(s.vel_ned_mps[1], s.vel_ned_mps[0]) * kDegPerRad)
+                    : 0.0f;
   o.roll_rad = s.roll_rad;
   o.pitch_rad = s.pitch_rad;
   o.yaw_rad = s.yaw_rad;

@@ -20,28 +20,28 @@ struct Solution {
   bool utc_valid = false;
   std::int64_t unix_ms = 0;  ///< UTC of the solution, ms since 1970-01-01
   // Position and velocity.
-  bool attitude_valid = false;   ///< aligned
-  bool position_valid = false;   ///< the INS position is initialised (from a 3D GPS fix)
-  bool dead_reckoning = false;   ///< position_valid, but no usable GPS fix for kDeadReckoningAfter_us
+  bool attitude_valid = false;      ///< aligned
+  bool position_valid = false;      ///< the INS position is initialised (from a 3D GPS fix)
+  bool dead_reckoning = false;      ///< position_valid, but no usable GPS fix for kDeadReckoningAfter_us
   double lat_deg = 0, lon_deg = 0;  ///< WGS84 geodetic (double: 1e-8 deg formatting)
-  float alt_hae_m = 0;           ///< height above the ellipsoid [m]
-  float geoid_sep_m = 0;         ///< geoid above the ellipsoid (from the receiver's GGA) [m]
+  float alt_hae_m = 0;              ///< height above the ellipsoid [m]
+  float geoid_sep_m = 0;            ///< geoid above the ellipsoid (from the receiver's GGA) [m]
   float vel_ned_mps[3] = {};
   float ground_speed_mps = 0;
-  float track_deg = 0;           ///< course over ground, true, 0..360 (0 when not moving)
+  float track_deg = 0;  ///< course over ground, true, 0..360 (0 when not moving)
   // Attitude (aerospace 3-2-1 Euler, radians; quaternion q_ned_from_body, w x y z).
   float roll_rad = 0, pitch_rad = 0, yaw_rad = 0;
   float q_ned_from_body[4] = {1, 0, 0, 0};
-  float true_heading_deg = 0;    ///< the unit's (INS) heading, 0..360
-  bool variation_valid = false;  ///< WMM declination known (a position and a field evaluation)
-  float variation_deg = 0;       ///< magnetic declination, east positive [deg]
+  float true_heading_deg = 0;      ///< the unit's (INS) heading, 0..360
+  bool variation_valid = false;    ///< WMM declination known (a position and a field evaluation)
+  float variation_deg = 0;         ///< magnetic declination, east positive [deg]
   float magnetic_heading_deg = 0;  ///< true_heading_deg - variation_deg, 0..360
   // Inertial sensors (body FRD).
   float omega_body_radps[3] = {};
   float accel_body_mps2[3] = {};  ///< specific force
   // GPS receiver (the last fix as received).
-  bool gps_fresh = false;         ///< a usable fix within kDeadReckoningAfter_us
-  std::uint8_t gps_mode = 0;      ///< 0 none, 1 no fix, 2 2D, 3 3D (of the last fix)
+  bool gps_fresh = false;     ///< a usable fix within kDeadReckoningAfter_us
+  std::uint8_t gps_mode = 0;  ///< 0 none, 1 no fix, 2 2D, 3 3D (of the last fix)
   std::uint8_t gps_sats = 0;
   float gps_hdop = 0;
   double gps_lat_deg = 0, gps_lon_deg = 0;

@@ -48,7 +48,8 @@ std::uint32_t StartClocks() {
   rcc.CR |= regs::kRccCrPllOn;
   if (!WaitBit(rcc.CR, regs::kRccCrPllRdy, regs::kRccCrPllRdy)) return kHsiHz;
   // 5 wait states at 168 MHz and 2.7-3.6 V (RM0090 table 10), plus prefetch and caches.
-  regs::FLASH().ACR = regs::FlashAcrLatency(5) | regs::kFlashAcrPrften | regs::kFlashAcrIcen | regs::kFlashAcrDcen;
+  regs::FLASH().ACR =
+      regs::FlashAcrLatency(5) | regs::kFlashAcrPrften | regs::kFlashAcrIcen | regs::kFlashAcrDcen;
   rcc.CFGR = kCfgrPrescalers;
   rcc.CFGR = kCfgrPrescalers | kCfgrSwPll;
   if (!WaitBit(rcc.CFGR, kCfgrSwsMask, kCfgrSwsPll)) return kHsiHz;

@@ -3,8 +3,8 @@
 // and TXDMAEN in CR2, 28.3.9), DMA section 10 (DMA1 request mapping table 42: SPI3_RX stream 0 channel 0,
 // SPI3_TX stream 5 channel 0; peripheral-to-memory and memory-to-peripheral, direct mode, NDTR bytes, the
 // stream disabled by hardware at transfer complete, flags cleared through LIFCR/HIFCR). One transfer: the
-// device's chip select (a GPIOC pin) low, the RX stream armed first (transfer-complete interrupt), then the TX
-// stream, whose first request starts the clock (RM0090 28.3.9: enable RX DMA before TX). The RX stream's
+// device's chip select (a GPIOC pin) low, the RX stream armed first (transfer-complete interrupt), then the
+// TX stream, whose first request starts the clock (RM0090 28.3.9: enable RX DMA before TX). The RX stream's
 // transfer-complete interrupt (DMA1_Stream0_IRQHandler) tells the client. Wiring: SCK PC10, MISO PC11 to the
 // modules' DIO, MOSI PC12 through 4.7 kOhm to DIO. CCM is not reachable by DMA: the client's buffers must be
 // in the main SRAM.

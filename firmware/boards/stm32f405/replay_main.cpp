@@ -17,11 +17,11 @@
 #include <cstring>
 
 #include "firmware/app/app.hpp"
-#include "firmware/app/services.hpp"
 #include "firmware/app/console.hpp"
 #include "firmware/app/nav/nav_csv.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/nav/recording_feed.hpp"
+#include "firmware/app/services.hpp"
 #include "firmware/boards/stm32f405/board.hpp"
 #include "firmware/boards/stm32f405/semihosting.hpp"
 #include "firmware/boards/stm32f405/stack_paint.hpp"
@@ -219,7 +219,8 @@ int main() {
     if (flen < 0 || static_cast<unsigned long>(flen) >= sizeof text) Fail(2, "script too long", args.argv[4]);
     const std::size_t n = sh::Read(h, text, static_cast<std::size_t>(flen));
     static_cast<void>(sh::Close(h));
-    if (!g_script.Parse(text, n)) Fail(2, "bad script line (T_S|end COMMAND, at most 16 lines)", args.argv[4]);
+    if (!g_script.Parse(text, n))
+      Fail(2, "bad script line (T_S|end COMMAND, at most 16 lines)", args.argv[4]);
   } else {
     g_script.Parse("end STATUS\n", 11);
   }
@@ -258,7 +259,8 @@ int main() {
     if (!ended) {
       if (now >= next_row_us) {
         const std::uint64_t t = nav.state().t_us;
-        if (t != last_row_us || rows == 0) app::nav::WriteNavCsvRow(csv, static_cast<double>(t) * 1e-6, nav.state());
+        if (t != last_row_us || rows == 0)
+          app::nav::WriteNavCsvRow(csv, static_cast<double>(t) * 1e-6, nav.state());
         last_row_us = t;
         ++rows;
         next_row_us += kCsvPeriodUs;
@@ -283,8 +285,16 @@ int main() {
   out.Line();
   const app::nav::StreamStats& st = feed.stream_stats();
   const drivers::recording::ScanStats& sc = feed.scan_stats();
-  out.Str("replay: frames ").Uint(st.served).Str(" dropped ").Uint(st.dropped).Str(" damaged ")
-      .Uint(sc.crc_errors + sc.bad_length + sc.truncated + sc.unknown_type).Str(" end_us ").Uint(end_us)
-      .Str(" stack_used_bytes ").Uint(board::StackHighWaterBytes()).Line();
+  out.Str("replay: frames ")
+      .Uint(st.served)
+      .Str(" dropped ")
+      .Uint(st.dropped)
+      .Str(" damaged ")
+      .Uint(sc.crc_errors + sc.bad_length + sc.truncated + sc.unknown_type)
+      .Str(" end_us ")
+      .Uint(end_us)
+      .Str(" stack_used_bytes ")
+      .Uint(board::StackHighWaterBytes())
+      .Line();
   sh::Exit(st.dropped > 0 ? 3u : 0u);
 }

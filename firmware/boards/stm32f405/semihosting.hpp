@@ -1,5 +1,6 @@
-// ARM semihosting (ARM DUI 0471, "Semihosting operations"; QEMU: -semihosting-config enable=on,target=native).
-// Only for the QEMU bench, replay and test images: on a board without a debugger attached BKPT 0xAB faults.
+// ARM semihosting (ARM DUI 0471, "Semihosting operations"; QEMU: -semihosting-config
+// enable=on,target=native). Only for the QEMU bench, replay and test images: on a board without a debugger
+// attached BKPT 0xAB faults.
 #pragma once
 
 #include <cstddef>
@@ -22,7 +23,8 @@ inline void Write0(const char* s) { static_cast<void>(Call(0x04u, s)); }
 inline int Open(const char* name, std::uint32_t mode) {
   std::size_t len = 0;
   while (name[len] != '\0') ++len;
-  const std::uint32_t block[3] = {reinterpret_cast<std::uint32_t>(name), mode, static_cast<std::uint32_t>(len)};
+  const std::uint32_t block[3] = {reinterpret_cast<std::uint32_t>(name), mode,
+                                  static_cast<std::uint32_t>(len)};
   return static_cast<int>(Call(0x01u, block));
 }
 /// SYS_CLOSE (0x02). Returns 0 on success.
@@ -36,7 +38,8 @@ inline std::size_t Write(int handle, const void* data, std::size_t len) {
                                   static_cast<std::uint32_t>(len)};
   return Call(0x05u, block);
 }
-/// SYS_READ (0x06): reads up to `cap` bytes; returns how many were read (0 at the end of the file or on error).
+/// SYS_READ (0x06): reads up to `cap` bytes; returns how many were read (0 at the end of the file or on
+/// error).
 inline std::size_t Read(int handle, void* out, std::size_t cap) {
   const std::uint32_t block[3] = {static_cast<std::uint32_t>(handle), reinterpret_cast<std::uint32_t>(out),
                                   static_cast<std::uint32_t>(cap)};

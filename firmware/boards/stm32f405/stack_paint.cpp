@@ -22,7 +22,8 @@ std::uint32_t StackHighWaterBytes() {
   const volatile std::uint32_t* p = &_ebss;
   const volatile std::uint32_t* const top = &_estack;
   while (p < top && *p == kPaint) ++p;
-  return static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(top) - reinterpret_cast<std::uintptr_t>(p));
+  return static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(top) -
+                                    reinterpret_cast<std::uintptr_t>(p));
 }
 
 std::uint32_t StackSizeBytes() {

@@ -48,13 +48,13 @@ struct VectorTable {
 constexpr VectorTable MakeTable() {
   VectorTable t{&_estack,
                 {Reset_Handler, NMI_Handler, HardFault_Handler, MemManage_Handler, BusFault_Handler,
-                 UsageFault_Handler, nullptr, nullptr, nullptr, nullptr, SVC_Handler, DebugMon_Handler, nullptr,
-                 PendSV_Handler, SysTick_Handler},
+                 UsageFault_Handler, nullptr, nullptr, nullptr, nullptr, SVC_Handler, DebugMon_Handler,
+                 nullptr, PendSV_Handler, SysTick_Handler},
                 {}};
   for (auto& h : t.irq) h = Default_Handler;
   t.irq[11] = DMA1_Stream0_IRQHandler;  // position 11 (the H48C array on SPI3: h48c_spi_dma.cpp)
-  t.irq[28] = TIM2_IRQHandler;    // RM0090 table 61 position 28
-  t.irq[37] = USART1_IRQHandler;  // position 37
+  t.irq[28] = TIM2_IRQHandler;          // RM0090 table 61 position 28
+  t.irq[37] = USART1_IRQHandler;        // position 37
   t.irq[38] = USART2_IRQHandler;
   t.irq[39] = USART3_IRQHandler;
   return t;

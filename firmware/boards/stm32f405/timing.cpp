@@ -31,8 +31,8 @@ std::uint64_t SysTickClock::DoNowUs() const {
     val = regs::SYSTICK().CVR;
   } while (t != Ticks());
   const std::uint32_t elapsed = reload_ - (val > reload_ ? reload_ : val);  // counts since the last reload
-  return t * (1000000u / kTickHz) +
-         static_cast<std::uint64_t>(elapsed) * (1000000u / kTickHz) / (static_cast<std::uint64_t>(reload_) + 1u);
+  return t * (1000000u / kTickHz) + static_cast<std::uint64_t>(elapsed) * (1000000u / kTickHz) /
+                                        (static_cast<std::uint64_t>(reload_) + 1u);
 }
 
 void SysTickClock::DoDelayUs(std::uint32_t us) {

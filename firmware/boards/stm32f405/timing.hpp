@@ -27,9 +27,9 @@ class SysTickClock final : public drivers::Clock {
 };
 
 /// Clock from a free-running 32-bit counter at `hz` (TIM2 under QEMU), extended to 64 bits. Update() must run
-/// at least once per counter wrap (4.29 s at 1 GHz): the SysTick handler calls it every millisecond. Used under
-/// QEMU 7.2, whose SysTick loses ticks against virtual time (measured: 16 % fewer ticks than TIM2 counts), so
-/// release times there come from the same virtual-time counter the execution times use.
+/// at least once per counter wrap (4.29 s at 1 GHz): the SysTick handler calls it every millisecond. Used
+/// under QEMU 7.2, whose SysTick loses ticks against virtual time (measured: 16 % fewer ticks than TIM2
+/// counts), so release times there come from the same virtual-time counter the execution times use.
 class CounterClock final : public drivers::Clock {
  public:
   explicit CounterClock(const drivers::CycleCounter& counter) : counter_(counter) {}

@@ -30,7 +30,8 @@ drivers::Status UsartPort::DoSetBaud(std::uint32_t baud) {
 void UsartPort::OnInterrupt() {
   regs::Usart& u = Port(base_);
   const std::uint32_t sr = u.SR;
-  if ((sr & (regs::kUsartSrRxne | regs::kUsartSrOre | regs::kUsartSrFe | regs::kUsartSrNf | regs::kUsartSrPe)) != 0) {
+  if ((sr & (regs::kUsartSrRxne | regs::kUsartSrOre | regs::kUsartSrFe | regs::kUsartSrNf |
+             regs::kUsartSrPe)) != 0) {
     // Reading SR then DR clears RXNE and the error flags (RM0090 30.6.1).
     const auto byte = static_cast<std::uint8_t>(u.DR & 0xFFu);
     if ((sr & regs::kUsartSrOre) != 0) {

@@ -1,5 +1,5 @@
-// Interrupt-driven USART driver, generic over the port (USART1 console, USART2 GPS, USART3): RX interrupt into
-// a ring buffer, buffered TX drained by the TXE interrupt.
+// Interrupt-driven USART driver, generic over the port (USART1 console, USART2 GPS, USART3): RX interrupt
+// into a ring buffer, buffered TX drained by the TXE interrupt.
 #pragma once
 
 #include <cstdint>
@@ -15,7 +15,8 @@ class UsartPort final : public drivers::Uart {
   static constexpr std::size_t kTxSize = 4096;
 
   /// `base`: regs::kUsart{1,2,3}Base; `irq`: its NVIC number; `pclk_hz`: its APB clock.
-  UsartPort(std::uintptr_t base, unsigned irq, std::uint32_t pclk_hz) : base_(base), irq_(irq), pclk_hz_(pclk_hz) {}
+  UsartPort(std::uintptr_t base, unsigned irq, std::uint32_t pclk_hz)
+      : base_(base), irq_(irq), pclk_hz_(pclk_hz) {}
 
   /// Configures 8N1 at `baud`, enables RX interrupt, transmitter and receiver. The port's RCC clock and pins
   /// must already be enabled (board Init). Bytes received before this call are lost (QEMU drops them too).

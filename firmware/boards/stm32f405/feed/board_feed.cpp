@@ -30,7 +30,8 @@ unsigned BoardFeed::Init() {
   using drivers::Status;
 #if defined(TETRANAV_H48C_SPI_DMA)
   s_.h48c_spi3.Init();
-  array_ok_ = s_.accel_dma.Init(clock_.NowUs()) == Status::kOk;  // the first sets' Vref checks: the identity check
+  array_ok_ =
+      s_.accel_dma.Init(clock_.NowUs()) == Status::kOk;  // the first sets' Vref checks: the identity check
 #else
   array_ok_ = s_.accel_array.Init() == Status::kOk;
 #endif
@@ -51,7 +52,7 @@ app::nav::FeedConfig BoardFeed::Config() const {
   app::nav::FeedConfig c;
   c.array_cube_side_m = 0.1f;  // the real 100 mm cube (docs/wiring.md); a calibration record may override it
   // c.array_axes keeps its default: the four H48C modules are wired with their axes along the body's.
-  c.start_unix_s = 0;          // no RTC: the date comes from the GPS
+  c.start_unix_s = 0;  // no RTC: the date comes from the GPS
   return c;
 }
 

@@ -38,7 +38,9 @@ inline void NvicDisable(unsigned irq) {
 // DWT cycle counter (ARMv7-M C1.8): DWT_CTRL 0xE0001000 (CYCCNTENA bit 0), DWT_CYCCNT 0xE0001004;
 // needs DEMCR.TRCENA (0xE000EDFC bit 24).
 inline volatile std::uint32_t& DWT_CTRL() { return *reinterpret_cast<volatile std::uint32_t*>(0xE0001000u); }
-inline volatile std::uint32_t& DWT_CYCCNT() { return *reinterpret_cast<volatile std::uint32_t*>(0xE0001004u); }
+inline volatile std::uint32_t& DWT_CYCCNT() {
+  return *reinterpret_cast<volatile std::uint32_t*>(0xE0001004u);
+}
 inline volatile std::uint32_t& DEMCR() { return *reinterpret_cast<volatile std::uint32_t*>(0xE000EDFCu); }
 inline constexpr std::uint32_t kDemcrTrcena = 1u << 24;
 inline constexpr std::uint32_t kDwtCtrlCyccntena = 1u << 0;

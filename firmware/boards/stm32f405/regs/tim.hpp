@@ -1,5 +1,5 @@
-// STM32F405 general-purpose timer TIM2 (32-bit). Source: RM0090 rev 19, section 18.4 (TIM2 to TIM5 registers),
-// register map table 92. Base address: RM0090 table 1 (TIM2 0x4000 0000).
+// STM32F405 general-purpose timer TIM2 (32-bit). Source: RM0090 rev 19, section 18.4 (TIM2 to TIM5
+// registers), register map table 92. Base address: RM0090 table 1 (TIM2 0x4000 0000).
 #pragma once
 
 #include <cstddef>

@@ -1,5 +1,6 @@
 // STM32F405 USART registers. Source: RM0090 rev 19, section 30.6 (USART registers), register map table 149.
-// Base addresses: RM0090 table 1 (USART1 0x4001 1000 on APB2, USART2 0x4000 4400 and USART3 0x4000 4800 on APB1).
+// Base addresses: RM0090 table 1 (USART1 0x4001 1000 on APB2, USART2 0x4000 4400 and USART3 0x4000 4800 on
+// APB1).
 #pragma once
 
 #include <cstddef>
@@ -50,6 +51,7 @@ inline constexpr unsigned kIrqUsart6 = 71;
 constexpr std::uint32_t UsartBrr(std::uint32_t pclk_hz, std::uint32_t baud) {
   return (pclk_hz + baud / 2u) / baud;  // = 16 * USARTDIV rounded: mantissa<<4 | fraction
 }
-static_assert(UsartBrr(84000000u, 115200u) == 729u, "RM0090 table 136 style check: 84 MHz / 115200 = 45.5625");
+static_assert(UsartBrr(84000000u, 115200u) == 729u,
+              "RM0090 table 136 style check: 84 MHz / 115200 = 45.5625");
 
 }  // namespace tn::board::regs
