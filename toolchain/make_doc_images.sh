@@ -1,6 +1,6 @@
 #!/bin/sh
 # Regenerates the panel screenshot and the example plots shown in docs/panel.md and docs/plots.md:
-#   docs/images/panel.png             headless Chromium on `tnav panel --replay` (tests/host_sim/panel_browser_test.py)
+#   docs/images/panel.png             headless Chromium on `tnav panel --replay` (tests/host_sim/tools/panel_browser_test.py)
 #   docs/images/plot_calibration.png  tnav plot calibration on the imucal session (tests/data/calib/imucal)
 #   docs/images/plot_replay.png       tnav plot replay on the 120 s demo drive with a 20 s GPS outage
 #   docs/images/plot_ins.png          tnav plot ins: that replay against the generator's truth, outage shaded
@@ -15,7 +15,7 @@ mkdir -p "$OUT"
 W=$(mktemp -d)
 trap 'rm -rf "$W"' EXIT
 
-/usr/bin/python3 tests/host_sim/panel_browser_test.py --tnav $BIN/tnav --sim $BIN/tetranav-sim --only replay \
+/usr/bin/python3 tests/host_sim/tools/panel_browser_test.py --tnav $BIN/tnav --sim $BIN/tetranav-sim --only replay \
   --screenshot "$OUT/panel.png"
 
 # The imucal session: the six static poses with their known directions, each split into 4 chunks (docs/calibration.md).

@@ -1,7 +1,7 @@
 // The services of one unit, owned in one place: the board's main, the QEMU images, tetranav-sim and the test
 // rigs build one Services (next to the App and the NavSystem they build) and hand it to the App, which hands
 // it to the console commands (CommandContext::services) and the tasks (App::services()). Nothing is kept in
-// static storage, so two units in one process share nothing (tests/firmware/test_two_units.cpp).
+// static storage, so two units in one process share nothing (tests/firmware/app/test_two_units.cpp).
 // docs/architecture.md ("Who owns what").
 #pragma once
 

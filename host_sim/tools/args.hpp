@@ -1,5 +1,5 @@
 // Command-line parsing for every tnav subcommand and tetranav-sim, with one set of rules (tested once, in
-// tests/host_sim/test_tnav_args.cpp):
+// tests/host_sim/tools/test_tnav_args.cpp):
 //   - `--help` / `-h` anywhere: Parse() returns kHelp (the caller prints its usage to stdout and exits 0);
 //   - an unknown option, a missing value, an option given twice, a value that is not a strict decimal number
 //     (csv::ParseDecimal: no hex, no nan/inf, no trailing text) or is out of its range: one line

@@ -4,7 +4,7 @@
 find_program(TETRANAV_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(TETRANAV_DEBIAN_PYTHON AND TARGET tnav AND TARGET tetranav-sim)
   add_test(NAME host_sim.panel_browser
-           COMMAND ${TETRANAV_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/panel_browser_test.py
+           COMMAND ${TETRANAV_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/panel_browser_test.py
                    --tnav $<TARGET_FILE:tnav> --sim $<TARGET_FILE:tetranav-sim>
                    --screenshot ${CMAKE_BINARY_DIR}/panel.png)
   set_tests_properties(host_sim.panel_browser PROPERTIES TIMEOUT 300 LABELS once
@@ -12,7 +12,7 @@ if(TETRANAV_DEBIAN_PYTHON AND TARGET tnav AND TARGET tetranav-sim)
 endif()
 # Tests that call a tnav subcommand's functions directly link that subcommand's source (the tnav executable's
 # sources are not in a library).
-target_sources(test_host_sim_tnav_ins_broad PRIVATE ${CMAKE_SOURCE_DIR}/host_sim/tools/tnav_ins_broad.cpp)
+target_sources(test_host_sim_tools_tnav_ins_broad PRIVATE ${CMAKE_SOURCE_DIR}/host_sim/tools/tnav_ins_broad.cpp)
 # Bounded libFuzzer run of the CSV readers of tnav (tests/fuzz/fuzz_csv.cpp; clang, fuzzer+address+undefined).
 # Skipped (exit 77) when clang++ or its libFuzzer runtime is missing. TETRANAV_CSV_FUZZ_SECONDS sets the duration.
 set(TETRANAV_CSV_FUZZ_SECONDS 20 CACHE STRING "Duration of the bounded CSV fuzz run in ctest (s)")

@@ -1,6 +1,6 @@
 // The App on the host's simulated clock with its output in a temporary file, for tests that install the
-// navigation system (tests/firmware/test_nav_stationary.cpp, tests/host_sim/test_replay_nav.cpp); the App on
-// a stepped clock with a capturing UART is tests/support/app_rig.hpp.
+// navigation system (tests/firmware/app/nav/test_nav_stationary.cpp, tests/host_sim/test_replay_nav.cpp); the
+// App on a stepped clock with a capturing UART is tests/support/app_rig.hpp.
 #pragma once
 
 #include <cstdint>

@@ -1,7 +1,7 @@
 // The gyro-temperature study's scenario (the header comment of test_ins_gyro_temp.cpp says what it models):
 // one generated run per plate-temperature profile and prior variant, with known truth. Shared by the ctest
-// (tests/math/test_ins_gyro_temp.cpp, the rows its assertions need) and the report that prints the whole
-// table for docs/estimator.md (tests/math/report_ins_gyro_temp.cpp, a documented command, not a test).
+// (tests/math/ins/test_ins_gyro_temp.cpp, the rows its assertions need) and the report that prints the whole
+// table for docs/estimator.md (tests/math/ins/report_ins_gyro_temp.cpp, a documented command, not a test).
 #pragma once
 
 #include <algorithm>
@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "firmware/app/nav/unit_ins_params.hpp"
-#include "tests/math/ins_gyro_temp_prior.hpp"
-#include "tests/math/ins_test_sim.hpp"
+#include "tests/math/ins/ins_gyro_temp_prior.hpp"
+#include "tests/math/ins/ins_test_sim.hpp"
 
 namespace tn::test::gyro_temp {
 

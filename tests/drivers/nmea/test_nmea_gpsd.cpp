@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "drivers/nmea/nmea.hpp"
-#include "tests/drivers/test_nmea_gpsd_reference.hpp"
+#include "tests/drivers/nmea/test_nmea_gpsd_reference.hpp"
 
 namespace nmea = tn::drivers::nmea;
 namespace fs = std::filesystem;

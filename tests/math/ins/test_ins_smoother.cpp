@@ -1,6 +1,6 @@
 // math/ins Rauch-Tung-Striebel smoother (ins_smoother.hpp): against a batch least-squares solution of the
 // same linear-Gaussian problem (the independent oracle: the smoother is that solution computed recursively),
-// and on the error-state filter over generated drives with known truth (tests/math/ins_test_sim.hpp).
+// and on the error-state filter over generated drives with known truth (tests/math/ins/ins_test_sim.hpp).
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
@@ -12,7 +12,7 @@
 
 #include "math/ins/ins_filter.hpp"
 #include "math/ins/ins_smoother.hpp"
-#include "tests/math/ins_test_sim.hpp"
+#include "tests/math/ins/ins_test_sim.hpp"
 
 namespace {
 

@@ -1,7 +1,7 @@
-// gpsd reference reader and fix comparison shared by the parser test (tests/drivers/test_nmea_gpsd.cpp) and
-// the `tnav nmea` end-to-end test (tests/host_sim/test_tnav_nmea.cpp). Independent of the code under test: it
-// reads gpsd's own decoded output (.chk: the capture's lines interleaved with gpsd's JSON reports) and
-// compares.
+// gpsd reference reader and fix comparison shared by the parser test (tests/drivers/nmea/test_nmea_gpsd.cpp)
+// and the `tnav nmea` end-to-end test (tests/host_sim/tools/test_tnav_nmea.cpp). Independent of the code
+// under test: it reads gpsd's own decoded output (.chk: the capture's lines interleaved with gpsd's JSON
+// reports) and compares.
 //
 // How gpsd reports (gpsd 3.2x driver_nmea0183.c + libgpsd_core.c): it merges the sentences of a reporting
 // cycle into one fix and emits a TPV when it believes the cycle ended; with an unknown cycle end it may emit

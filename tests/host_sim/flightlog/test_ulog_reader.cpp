@@ -1,12 +1,13 @@
 // The PX4 ULog reader (host_sim/flightlog/ulog_reader.hpp) against a second, independent reader
-// (tests/host_sim/ulog_reference.py, written from PX4's format description with Python's struct module):
-// every topic's message count and first/last timestamps, every field of the mapped topics at three rows, the
-// parameters, the info values and the appended data, on the shared PX4 logs (../shared/data/flight/ulog,
-// skipped without them) and on an excerpt of sample_log_small.ulg in tests/data/flight (BSD-3-Clause,
-// pyulog). Unit conversions are checked against their definitions (1 G = 100 uT, 1e-7 deg, mm), the onboard
-// attitude's Euler angles against the closed form of the 3-2-1 sequence. Damaged input (cut at many offsets,
-// a broken definition, an undefined nested type, an unknown msg_id, a short data message, a damaged header,
-// random bytes) never crashes, names the byte offset and decodes what can be read.
+// (tests/host_sim/flightlog/ulog_reference.py, written from PX4's format description with Python's struct
+// module): every topic's message count and first/last timestamps, every field of the mapped topics at three
+// rows, the parameters, the info values and the appended data, on the shared PX4 logs
+// (../shared/data/flight/ulog, skipped without them) and on an excerpt of sample_log_small.ulg in
+// tests/data/flight (BSD-3-Clause, pyulog). Unit conversions are checked against their definitions (1 G = 100
+// uT, 1e-7 deg, mm), the onboard attitude's Euler angles against the closed form of the 3-2-1 sequence.
+// Damaged input (cut at many offsets, a broken definition, an undefined nested type, an unknown msg_id, a
+// short data message, a damaged header, random bytes) never crashes, names the byte offset and decodes what
+// can be read.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -122,7 +123,7 @@ struct Reference {
 Reference RunReference(const std::string& path) {
   Reference ref;
   const auto res = RunCommand("python3 '" + std::string(TETRANAV_SOURCE_DIR) +
-                              "/tests/host_sim/ulog_reference.py' '" + path + "'");
+                              "/tests/host_sim/flightlog/ulog_reference.py' '" + path + "'");
   EXPECT_EQ(res.exit_code, 0) << res.err;
   std::istringstream in(res.out);
   std::string line;

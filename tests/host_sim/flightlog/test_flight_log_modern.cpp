@@ -20,7 +20,7 @@ namespace {
 
 namespace fl = tn::flightlog;
 
-const std::string kPython = "python3 " TETRANAV_SOURCE_DIR "/tests/host_sim/";
+const std::string kPython = "python3 " TETRANAV_SOURCE_DIR "/tests/host_sim/flightlog/";
 constexpr double kDeg = tn::math::kRadPerDeg;
 
 // "<record> <field> <value>" lines of the generator.

@@ -1,6 +1,6 @@
 // math/ins consistency monitor (windowed NIS against its chi-square band, innovation-based noise adaptation:
 // math/ins/ins_consistency.hpp) and plausible biases, on generated trajectories with known truth (the forward
-// model of tests/math/ins_test_trajectory.hpp; the sensor errors added here are the inputs, not the
+// model of tests/math/ins/ins_test_trajectory.hpp; the sensor errors added here are the inputs, not the
 // filter's).
 #include <gtest/gtest.h>
 
@@ -11,7 +11,7 @@
 #include <random>
 
 #include "math/ins/ins_filter.hpp"
-#include "tests/math/ins_test_sim.hpp"
+#include "tests/math/ins/ins_test_sim.hpp"
 
 namespace {
 

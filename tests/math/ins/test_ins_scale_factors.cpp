@@ -1,6 +1,6 @@
 // math/ins's optional scale-factor states (InsFilter<T, N, kNumStatesScale>, 22 states) on generated
-// trajectories with known truth (the independent forward model of tests/math/ins_test_trajectory.hpp; the
-// scale and bias errors are applied to its ideal increments by tests/math/ins_test_sim.hpp).
+// trajectories with known truth (the independent forward model of tests/math/ins/ins_test_trajectory.hpp; the
+// scale and bias errors are applied to its ideal increments by tests/math/ins/ins_test_sim.hpp).
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "math/ins/ins_filter.hpp"
-#include "tests/math/ins_test_sim.hpp"
+#include "tests/math/ins/ins_test_sim.hpp"
 
 namespace {
 

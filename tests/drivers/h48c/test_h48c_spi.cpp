@@ -198,7 +198,7 @@ TEST(H48cSpiArray, SameCodesAsTheBitBangedArray) {
   H48cSet spi_set;
   ASSERT_EQ(ReadTableSet(r, spi_set), Status::kOk);
 
-  // The original wiring: CLK and DIO bit-banged (tests/drivers/test_h48c.cpp's rig), same analog inputs.
+  // The original wiring: CLK and DIO bit-banged (tests/drivers/h48c/test_h48c.cpp's rig), same analog inputs.
   ModelClock clock;
   PinNet net{clock};
   const int clk = net.AddLine("CLK", Pull::kDown);

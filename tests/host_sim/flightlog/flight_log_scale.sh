@@ -4,7 +4,7 @@
 #      times over, FMT block included, so every copy decodes) keep the peak RSS they have on log171.bin itself;
 #   2. speed: `tnav log import` of a 10-minute flight (log171.bin's messages three times over with the log times
 #      shifted so that they keep increasing: 729 s) in under 2 s.
-# Usage: tests/host_sim/flight_log_scale.sh BUILD_DIR [SHARED_DIR]   (needs /usr/bin/time and about 1.1 GB in $TMPDIR)
+# Usage: tests/host_sim/flightlog/flight_log_scale.sh BUILD_DIR [SHARED_DIR]   (needs /usr/bin/time and about 1.1 GB in $TMPDIR)
 # Exit 0 when both hold, 1 otherwise.
 set -euo pipefail
 build=${1:?build dir, e.g. build/host}

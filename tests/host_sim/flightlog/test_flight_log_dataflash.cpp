@@ -1,7 +1,7 @@
-// The DataFlash reader against an independent reader (tests/host_sim/dataflash_reference.py: Python's struct
-// module, written from the format description) on the shared ArduCopter log and on its excerpt in tests/data;
-// the text form of the same log; damaged logs (truncated, damaged FMT, unknown type, garbage, no GPS, no
-// IMU).
+// The DataFlash reader against an independent reader (tests/host_sim/flightlog/dataflash_reference.py:
+// Python's struct module, written from the format description) on the shared ArduCopter log and on its
+// excerpt in tests/data; the text form of the same log; damaged logs (truncated, damaged FMT, unknown type,
+// garbage, no GPS, no IMU).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -25,7 +25,8 @@ using tn::flightlog::ReadReport;
 const std::string kExcerpt = TETRANAV_TEST_DATA_DIR "/flight/log171_head.bin";
 const std::string kSharedDir = TETRANAV_SOURCE_DIR "/../shared/data/flight/log171/";
 const std::string kShared = kSharedDir + "log171.bin";
-const std::string kReference = "python3 " TETRANAV_SOURCE_DIR "/tests/host_sim/dataflash_reference.py";
+const std::string kReference =
+    "python3 " TETRANAV_SOURCE_DIR "/tests/host_sim/flightlog/dataflash_reference.py";
 
 bool Exists(const std::string& p) { return static_cast<bool>(std::ifstream(p)); }
 

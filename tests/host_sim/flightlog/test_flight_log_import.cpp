@@ -20,7 +20,8 @@ const std::string kTnav = TETRANAV_BIN_DIR "/tnav";
 const std::string kExcerpt = TETRANAV_TEST_DATA_DIR "/flight/log171_head.bin";
 const std::string kSharedDir = TETRANAV_SOURCE_DIR "/../shared/data/flight/log171/";
 const std::string kShared = kSharedDir + "log171.bin";
-const std::string kReference = "python3 " TETRANAV_SOURCE_DIR "/tests/host_sim/dataflash_reference.py";
+const std::string kReference =
+    "python3 " TETRANAV_SOURCE_DIR "/tests/host_sim/flightlog/dataflash_reference.py";
 
 bool Exists(const std::string& p) { return static_cast<bool>(std::ifstream(p)); }
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "tests/drivers/test_nmea_gpsd_reference.hpp"
+#include "tests/drivers/nmea/test_nmea_gpsd_reference.hpp"
 #include "tests/host_sim/tool_run.hpp"
 
 namespace fs = std::filesystem;

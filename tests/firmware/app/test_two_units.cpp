@@ -52,8 +52,8 @@ std::vector<Eigen::Vector3d> SixPoses() {
 
 // Two SELF_CALIBRATE ACCEL sessions at the same time, one per unit, on different sensors (B's biases are A's
 // negated and scaled by 0.6): each unit's stored model recovers its own sensors' biases (the forward model's
-// truth) within 1 mg, as tests/firmware/test_selfcal.cpp SixLabelledVisePosesAreAcceptedAsUsable does for
-// one.
+// truth) within 1 mg, as tests/firmware/app/calibration/test_selfcal.cpp
+// SixLabelledVisePosesAreAcceptedAsUsable does for one.
 TEST(TwoUnits, SelfCalibrationSessionsAreEachUnitsOwn) {
   Rig a, b;
   const double g = GeographicLib::NormalGravity::WGS84().SurfaceGravity(45.0);
@@ -136,8 +136,8 @@ TEST(TwoUnits, RecordingInOneUnitLeavesTheOtherAlone) {
 // Two NavSystems, one per unit, on stationary feeds that differ in the magnetic field (mirrored about the
 // nose) and in the GPS (B's receiver is silent until 45 s): at 40 s A navigates at the fix's position with
 // magnetic heading -atan2(1460, 18270), B has aligned its attitude without a fix (after 30 s still) with
-// yaw +atan2(1460, 18270) and no position: the closed forms of tests/firmware/test_nav_stationary.cpp, per
-// unit.
+// yaw +atan2(1460, 18270) and no position: the closed forms of
+// tests/firmware/app/nav/test_nav_stationary.cpp, per unit.
 TEST(TwoUnits, TwoNavSystemsNavigateIndependently) {
   tn::test::HostAppRig a, b;
   tn::app::nav::StationaryFeed feed_a;

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes a short DataFlash log in the layout of newer ArduPilot firmware (4.x: TimeUS, instance fields I and C,
 FMTU units and multipliers with their UNIT and MULT tables, GPA accuracies, IMT increments, XKF1/XKF2, ORGN), and
-prints the physical values it encoded, for tests/host_sim/test_flight_log_modern.cpp (struct module only; the
+prints the physical values it encoded, for tests/host_sim/flightlog/test_flight_log_modern.cpp (struct module only; the
 layouts follow ArduPilot's libraries/AP_Logger/LogStructure.h and AP_*_Logging message tables).
 
   dataflash_modern.py OUT.bin      prints lines "<record> <field> <value>" (SI: s, rad/s, m/s^2, deg, m, m/s,

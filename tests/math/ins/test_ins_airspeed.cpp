@@ -11,7 +11,7 @@
 #include <string>
 
 #include "math/ins/ins_filter.hpp"
-#include "tests/math/ins_test_sim.hpp"
+#include "tests/math/ins/ins_test_sim.hpp"
 
 namespace {
 

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "math/ins/ins_filter.hpp"
-#include "tests/math/ins_test_trajectory.hpp"
+#include "tests/math/ins/ins_test_trajectory.hpp"
 
 namespace tn::test::ins {
 

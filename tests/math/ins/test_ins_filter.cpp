@@ -1,5 +1,5 @@
 // math/ins error-state filter on generated trajectories with known truth (independent forward model with
-// GeographicLib gravity: tests/math/ins_test_trajectory.hpp).
+// GeographicLib gravity: tests/math/ins/ins_test_trajectory.hpp).
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -8,7 +8,7 @@
 #include <limits>
 
 #include "math/ins/ins_filter.hpp"
-#include "tests/math/ins_test_sim.hpp"
+#include "tests/math/ins/ins_test_sim.hpp"
 
 namespace {
 

@@ -1,6 +1,7 @@
 // The gyro-temperature study's full table for docs/estimator.md ("Gyro bias and the plate temperature"):
 // every plate-temperature profile, with and without a 60 s GNSS outage, for every prior variant. A report,
-// not a test (it asserts nothing; tests/math/test_ins_gyro_temp.cpp asserts the rows the decision rests on).
+// not a test (it asserts nothing; tests/math/ins/test_ins_gyro_temp.cpp asserts the rows the decision rests
+// on).
 //
 // usage: report_ins_gyro_temp [PROFILE]    PROFILE 0..4 limits it to one profile (hold, warm-up, hot, cold,
 //                                          no dependence); prints a Markdown table on stdout.
@@ -8,7 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "tests/math/ins_gyro_temp_study.hpp"
+#include "tests/math/ins/ins_gyro_temp_study.hpp"
 
 int main(int argc, char** argv) {
   using namespace tn::test::gyro_temp;

@@ -20,12 +20,12 @@
 // learned on line from the filter's own bias estimates.
 //
 // ctest runs the rows the assertions need; build/<preset>/tests/report_ins_gyro_temp prints the full table of
-// docs/estimator.md (tests/math/report_ins_gyro_temp.cpp).
+// docs/estimator.md (tests/math/ins/report_ins_gyro_temp.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "tests/math/ins_gyro_temp_study.hpp"
+#include "tests/math/ins/ins_gyro_temp_study.hpp"
 
 namespace {
 

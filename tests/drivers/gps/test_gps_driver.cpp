@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "drivers/gps/gps.hpp"
-#include "tests/drivers/test_nmea_gpsd_reference.hpp"
+#include "tests/drivers/nmea/test_nmea_gpsd_reference.hpp"
 
 namespace gps = tn::drivers::gps;
 namespace nmea = tn::drivers::nmea;
