@@ -1,10 +1,27 @@
 # Firmware: the application (tn_app: scheduler, console, commands, tasks; platform independent, built for the
 # host too so tetranav-sim and the tests run the same code) and the board images.
 
-# Console command registry: every app/commands/cmd_<id>.cpp defines TN_CONSOLE_COMMAND(<id>, ...); this
-# generated file lists them (sorted), so adding a command never edits a central table.
-file(GLOB tn_cmd_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/commands/cmd_*.cpp)
-list(SORT tn_cmd_srcs)
+# Console command registry: every app/commands/cmd_<id>.cpp defines TN_CONSOLE_COMMAND(<id>, ...); the list
+# below names them (a new command is its file plus one line here) and the generated file registers them, so the
+# console's table is never edited by hand.
+set(tn_cmd_files
+  cmd_air.cpp
+  cmd_att.cpp
+  cmd_cal.cpp
+  cmd_ekf.cpp
+  cmd_help.cpp
+  cmd_output.cpp
+  cmd_pos.cpp
+  cmd_record.cpp
+  cmd_self_calibrate.cpp
+  cmd_status.cpp
+  cmd_version.cpp
+)
+list(SORT tn_cmd_files)
+set(tn_cmd_srcs "")
+foreach(f ${tn_cmd_files})
+  list(APPEND tn_cmd_srcs ${CMAKE_CURRENT_SOURCE_DIR}/app/commands/${f})
+endforeach()
 set(tn_cmd_decls "")
 set(tn_cmd_ptrs "")
 foreach(src ${tn_cmd_srcs})

@@ -1,7 +1,7 @@
 #!/bin/sh
 # Installs, idempotently, every Debian 12 package the build and the tests need. Run as root or with sudo.
 set -eu
-PKGS="cmake ninja-build g++ clang libclang-rt-14-dev gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib
+PKGS="cmake ninja-build g++ clang clang-format libclang-rt-14-dev gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib
 qemu-system-arm libeigen3-dev libgeographiclib-dev libgtest-dev libgmock-dev libbenchmark-dev python3 git
 gpsd gpsd-clients
 chromium chromium-driver python3-selenium gnuplot-nox"

@@ -7,6 +7,8 @@ cd "$(dirname "$0")/.."
 if [ "$(id -u)" -eq 0 ]; then sh toolchain/setup.sh; else sudo sh toolchain/setup.sh; fi
 # The include graph against docs/architecture.md's dependency rules first: it needs no build (also a ctest).
 python3 toolchain/check_layering.py
+# Every C++ file against .clang-format (Debian's clang-format 14; also a ctest, toolchain.format): no build needed.
+python3 toolchain/check_format.py
 for p in qemu stm32f405 host host-asan; do
   cmake --preset "$p" >/dev/null
   cmake --build --preset "$p" -j2

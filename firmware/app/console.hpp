@@ -34,8 +34,8 @@ struct CommandContext {
 using CommandFn = CommandResult (*)(const CommandArgs& args, CommandContext& ctx);
 
 /// One console command. Each lives in firmware/app/commands/cmd_<id>.cpp and is defined with
-/// TN_CONSOLE_COMMAND(<id>, ...); the build collects every such file into the sorted registry (no central
-/// switch to edit). Names are matched case-insensitively.
+/// TN_CONSOLE_COMMAND(<id>, ...) and named in firmware/CMakeLists.txt (`tn_cmd_files`); the build generates
+/// the sorted registry from that list (no central switch to edit). Names are matched case-insensitively.
 struct ConsoleCommand {
   const char* name;   ///< e.g. "STATUS"
   const char* usage;  ///< e.g. "STATUS" or "HELP [command]"

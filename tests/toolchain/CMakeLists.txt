@@ -33,3 +33,11 @@ foreach(exp_params "1;0.1;300" "2;0.2;1000")
                    --accel-noise ${noise} --alpha-walk ${walk} --iterations 4 --check)
   set_tests_properties(toolchain.mimu4444_filter_exp_${exp} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
+# The format check (toolchain/check_format.py: every C++ file of the tree against .clang-format, Debian's
+# clang-format 14) over this tree, and its own test on temporary trees with a deliberately unformatted file.
+# A few seconds; skipped (77) where clang-format is missing.
+add_test(NAME toolchain.format COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/toolchain/check_format.py
+                                       --root ${CMAKE_SOURCE_DIR})
+add_test(NAME toolchain.format_rejects_unformatted
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_format_test.py)
+set_tests_properties(toolchain.format toolchain.format_rejects_unformatted PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
