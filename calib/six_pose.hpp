@@ -33,6 +33,7 @@
 
 #include "calib/fit.hpp"
 #include "calib/pose.hpp"
+#include "math/units.hpp"
 
 namespace tn::calib {
 
@@ -49,7 +50,7 @@ struct SixPoses {
 template <typename S, int N = kMaxPoses>
 bool FindSixPoses(const PoseSource<S>& poses, SixPoses* out, const bool* exclude = nullptr,
                   S max_tilt_deg = S(10)) {
-  const S cos_max = std::cos(max_tilt_deg * S(0.017453292519943295));
+  const S cos_max = std::cos(max_tilt_deg * static_cast<S>(math::kRadPerDeg));
   SixPoses six;
   six.pose.fill(-1);
   const int np = poses.count();

@@ -52,4 +52,22 @@ template <typename T>
   return r;
 }
 
+/// `a_deg` wrapped to (-180, 180] degrees (the same rule as WrapPi, for angles kept in degrees: host tools'
+/// differences of headings and longitudes). NaN comes back as NaN.
+template <typename T>
+[[gnu::always_inline]] inline T Wrap180Deg(T a_deg) {
+  T r = std::remainder(a_deg, static_cast<T>(360));
+  if (r <= static_cast<T>(-180)) r += static_cast<T>(360);
+  return r;
+}
+
+/// `a_deg` wrapped to [0, 360) degrees (compass headings and tracks as NMEA and MAVLink print them).
+template <typename T>
+[[gnu::always_inline]] inline T Wrap360Deg(T a_deg) {
+  T h = std::fmod(a_deg, static_cast<T>(360));
+  if (h < static_cast<T>(0)) h += static_cast<T>(360);
+  if (h >= static_cast<T>(360)) h -= static_cast<T>(360);  // a tiny negative h rounds up to 360 above
+  return h;
+}
+
 }  // namespace tn::math

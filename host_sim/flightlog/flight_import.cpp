@@ -28,12 +28,6 @@ constexpr double kGnssSigmaFloor_mps = 0.1;
 constexpr double kHdopSigma_m = 1.5;  // without accuracies: sigH = max(1.5, 1.5 HDop), sigD = 2 sigH
 constexpr double kHdopSigma_mps = 0.3;
 
-double WrapDeg(double a) {
-  a = std::fmod(a + 180.0, 360.0);
-  if (a < 0) a += 360.0;
-  return a - 180.0;
-}
-
 // Metres north/east per degree at a latitude (WGS84 radii of curvature).
 void MetresPerDeg(double lat_deg, double h_m, double* north, double* east) {
   const double sl = std::sin(lat_deg * tn::math::kRadPerDeg);
@@ -254,7 +248,7 @@ class ImportSink : public FlightLogSink {
     for (int k = 0; k < 3; ++k) Cell(o.vel_ned_mps[k], 4);
     Cell(o.roll_rad * tn::math::kDegPerRad, 4);
     Cell(o.pitch_rad * tn::math::kDegPerRad, 4);
-    Cell(WrapDeg(o.yaw_rad * tn::math::kDegPerRad), 4);
+    Cell(tn::math::Wrap180Deg(o.yaw_rad * tn::math::kDegPerRad), 4);
     std::fputc('\n', ref_);
     ++r_->reference_rows;
   }

@@ -28,6 +28,7 @@
 #include "host_sim/tools/tnav_ins_tnr.hpp"
 #include "math/geodesy.hpp"
 #include "math/ins/ins_filter.hpp"
+#include "math/numeric.hpp"
 #include "math/rotation.hpp"
 #include "math/units.hpp"
 
@@ -183,11 +184,7 @@ class NavReader {
   double last_t_ = -1e300;
 };
 
-double WrapDeg(double a) {
-  a = std::fmod(a + 180.0, 360.0);
-  if (a < 0) a += 360.0;
-  return a - 180.0;
-}
+using tn::math::Wrap180Deg;
 
 int Score(const std::string& sol_path, const std::string& truth_path, double skip_s,
           const std::string& outages_path, bool json);
@@ -277,7 +274,7 @@ int Score(const std::string& sol_path, const std::string& truth_path, double ski
     const double rm = tn::math::MeridianRadiusFromSin_m<double>(sl) + h;
     const double rn = tn::math::PrimeVerticalRadiusFromSin_m<double>(sl) + h;
     const double dn = (s.lat - lat) * kRadPerDeg * rm,
-                 de = WrapDeg(s.lon - lon) * kRadPerDeg * rn * std::cos(lat * kRadPerDeg);
+                 de = Wrap180Deg(s.lon - lon) * kRadPerDeg * rn * std::cos(lat * kRadPerDeg);
     const double dh = s.h - h;
     const double eh = std::sqrt(dn * dn + de * de);
     sum_h2 += eh * eh;
@@ -286,8 +283,8 @@ int Score(const std::string& sol_path, const std::string& truth_path, double ski
     for (int k = 0; k < 3; ++k) {
       const double dv = s.v[k] - lerp(a.v[k], b.v[k]);
       sum_vel2[k] += dv * dv;
-      const double at = a.att[k] + w * WrapDeg(b.att[k] - a.att[k]);
-      const double da = WrapDeg(s.att[k] - at);
+      const double at = a.att[k] + w * Wrap180Deg(b.att[k] - a.att[k]);
+      const double da = Wrap180Deg(s.att[k] - at);
       sum_att2[k] += da * da;
     }
     ++n;

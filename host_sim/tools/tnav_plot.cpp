@@ -25,6 +25,7 @@
 #include "host_sim/host_io.hpp"
 #include "host_sim/tools/csv_util.hpp"
 #include "host_sim/tools/tnav_command.hpp"
+#include "math/numeric.hpp"
 #include "math/units.hpp"
 #include "math/wgs84.hpp"
 
@@ -782,7 +783,7 @@ class NavReader {
   bool have_week_ = false;
 };
 
-double WrapDeg(double d) { return std::remainder(d, 360.0); }
+using tn::math::Wrap180Deg;
 
 int PlotIns(int argc, char** argv) {
   std::string sol_path, truth_path, outages_path, err;
@@ -859,7 +860,7 @@ int PlotIns(int argc, char** argv) {
     }
     const double w = tb.t > ta.t ? (s.t - ta.t) / (tb.t - ta.t) : 0.0;
     const auto lerp = [w](double a, double b) { return a + w * (b - a); };
-    const double lat = lerp(ta.lat, tb.lat), lon = ta.lon + w * WrapDeg(tb.lon - ta.lon),
+    const double lat = lerp(ta.lat, tb.lat), lon = ta.lon + w * Wrap180Deg(tb.lon - ta.lon),
                  h = lerp(ta.h, tb.h);
     double e = 0, n = 0;
     EastNorth(lat, lon, h, s.lat, s.lon, e, n);
@@ -868,7 +869,7 @@ int PlotIns(int argc, char** argv) {
     double err9[9] = {n, e, s.h - h};
     for (int k = 0; k < 3; ++k) err9[3 + k] = s.v[k] - lerp(ta.v[k], tb.v[k]);
     for (int k = 0; k < 3; ++k)
-      err9[6 + k] = WrapDeg(s.att[k] - (ta.att[k] + w * WrapDeg(tb.att[k] - ta.att[k])));
+      err9[6 + k] = Wrap180Deg(s.att[k] - (ta.att[k] + w * Wrap180Deg(tb.att[k] - ta.att[k])));
     const double hz = std::hypot(n, e);
     const bool in_outage = InOutage(outages, s.t);
     sum_h2 += hz * hz;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "math/numeric.hpp"
 #include "math/units.hpp"
 
 namespace tn::app::telemetry::mavlink {
@@ -111,7 +112,7 @@ Attitude MakeAttitude(const Solution& s) {
   m.time_boot_ms = BootMs(s);
   m.roll = s.roll_rad;
   m.pitch = s.pitch_rad;
-  m.yaw = std::remainder(s.yaw_rad, 2.0f * math::kPiF);
+  m.yaw = math::WrapPi(s.yaw_rad);
   m.rollspeed = s.omega_body_radps[0];
   m.pitchspeed = s.omega_body_radps[1];
   m.yawspeed = s.omega_body_radps[2];

@@ -4,6 +4,7 @@
 #include <cstdint>
 
 #include "firmware/app/format.hpp"
+#include "math/numeric.hpp"
 #include "math/units.hpp"
 
 namespace tn::app::telemetry::nmea {
@@ -177,7 +178,7 @@ std::size_t Vtg(const Solution& s, char* out, std::size_t cap) {
   if (s.position_valid) {
     w.Fixed(s.track_deg, 2).F("T");
     if (s.variation_valid) {
-      float m = std::fmod(s.track_deg - s.variation_deg + 360.0f, 360.0f);
+      float m = math::Wrap360Deg(s.track_deg - s.variation_deg);
       w.Fixed(m, 2);
     } else {
       w.Empty();

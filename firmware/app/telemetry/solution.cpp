@@ -4,6 +4,7 @@
 
 #include "firmware/app/nav/nav_system.hpp"
 #include "math/civil_time.hpp"
+#include "math/numeric.hpp"
 #include "math/units.hpp"
 
 namespace tn::app::telemetry {
@@ -11,12 +12,7 @@ namespace {
 
 constexpr float kDegPerRad = math::kDegPerRadF;
 
-float Heading360(float deg) {
-  float h = std::fmod(deg, 360.0f);
-  if (h < 0.0f) h += 360.0f;
-  if (h >= 360.0f) h -= 360.0f;
-  return h;
-}
+using math::Wrap360Deg;
 
 }  // namespace
 
@@ -43,7 +39,7 @@ Solution FromNavState(const nav::NavState& s) {
   }
   o.ground_speed_mps = std::hypot(s.vel_ned_mps[0], s.vel_ned_mps[1]);
   o.track_deg = o.ground_speed_mps > 0.05f
-                    ? Heading360(std::atan2(s.vel_ned_mps[1], s.vel_ned_mps[0]) * kDegPerRad)
+                    ? Wrap360Deg(std::atan2(s.vel_ned_mps[1], s.vel_ned_mps[0]) * kDegPerRad)
                     : 0.0f;
   o.roll_rad = s.roll_rad;
   o.pitch_rad = s.pitch_rad;
@@ -56,10 +52,10 @@ Solution FromNavState(const nav::NavState& s) {
   o.q_ned_from_body[1] = sr * cp * cy - cr * sp * sy;
   o.q_ned_from_body[2] = cr * sp * cy + sr * cp * sy;
   o.q_ned_from_body[3] = cr * cp * sy - sr * sp * cy;
-  o.true_heading_deg = Heading360(s.yaw_rad * kDegPerRad);
+  o.true_heading_deg = Wrap360Deg(s.yaw_rad * kDegPerRad);
   o.variation_valid = s.wmm_evaluations > 0 && std::isfinite(s.decl_rad);
   o.variation_deg = o.variation_valid ? s.decl_rad * kDegPerRad : 0.0f;
-  o.magnetic_heading_deg = Heading360(o.true_heading_deg - o.variation_deg);
+  o.magnetic_heading_deg = Wrap360Deg(o.true_heading_deg - o.variation_deg);
   o.gps_mode = s.gps_mode;
   o.gps_sats = s.gps_sats;
   o.gps_hdop = s.gps_hdop;
