@@ -18,6 +18,30 @@ set(TETRANAV_TEST_LIBS_firmware tn_app tn_host_sim)
 set(TETRANAV_TEST_LIBS_host_sim tn_host_sim tn_flightlog tn_ins)
 set(TETRANAV_TEST_LIBS_bench tn_math tn_ins tn_calib tn_drivers tn_app_task_rates)
 
+# One precompiled header for every test executable (GoogleTest, Eigen and the standard headers most tests include:
+# about 2.5 CPU-s of parsing per test file, docs/performance.md "The test command's time"), built once by
+# tn_test_pch and reused by each test (REUSE_FROM: the same compiler flags everywhere; CMake's -Winvalid-pch with -Werror turns
+# a PCH the compiler cannot use into an error instead of a silent slowdown). Off by default under a compiler cache
+# (ccache does not cache compiles that use a PCH unless its sloppiness allows it): -DTETRANAV_TEST_PCH=ON|OFF.
+set(tn_test_pch_default ON)
+if(CMAKE_CXX_COMPILER_LAUNCHER MATCHES "ccache")
+  set(tn_test_pch_default OFF)
+endif()
+option(TETRANAV_TEST_PCH "Precompiled header (GoogleTest, Eigen, std) for the test executables" ${tn_test_pch_default})
+set(tn_test_definitions
+    TETRANAV_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    TETRANAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    TETRANAV_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+if(TETRANAV_TEST_PCH)
+  file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/tn_test_pch.cpp CONTENT "// The donor of the tests' precompiled header.\n")
+  add_library(tn_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/tn_test_pch.cpp)
+  target_link_libraries(tn_test_pch PRIVATE tn_common GTest::gtest GTest::gmock tn_test_warnings)
+  target_compile_definitions(tn_test_pch PRIVATE ${tn_test_definitions})
+  target_precompile_headers(tn_test_pch PRIVATE
+    <gtest/gtest.h> <Eigen/Dense> <algorithm> <array> <cmath> <cstdint> <cstdio> <cstdlib> <cstring> <fstream>
+    <limits> <map> <memory> <random> <sstream> <string> <vector>)
+endif()
+
 function(tn_add_test_dir dir)
   file(GLOB_RECURSE tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
   file(GLOB_RECURSE helpers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/support_*.cpp)
@@ -40,10 +64,10 @@ function(tn_add_test_dir dir)
     target_link_libraries(${exe} PRIVATE ${TETRANAV_TEST_LIBS_${dir}} tn_test_root ${GEOGRAPHICLIB_LIBRARY}
                           GTest::gtest_main GTest::gmock tn_test_warnings)
     target_include_directories(${exe} SYSTEM PRIVATE ${GEOGRAPHICLIB_INCLUDE_DIR})
-    target_compile_definitions(${exe} PRIVATE
-      TETRANAV_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-      TETRANAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-      TETRANAV_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+    target_compile_definitions(${exe} PRIVATE ${tn_test_definitions})
+    if(TETRANAV_TEST_PCH)
+      target_precompile_headers(${exe} REUSE_FROM tn_test_pch)
+    endif()
     set_target_properties(${exe} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
     gtest_discover_tests(${exe} TEST_PREFIX "${dir}." DISCOVERY_TIMEOUT 60)
   endforeach()
@@ -57,11 +81,15 @@ target_link_libraries(test_math_ins_array_aiding PRIVATE tn_drivers)
 # The gyro temperature study runs the unit's estimator tuning (header-only: firmware/app/nav/unit_ins_params.hpp).
 target_link_libraries(test_math_ins_gyro_temp PRIVATE tn_app_unit_ins_params)
 # The same study's full table for docs/estimator.md: a report command, not a test (tests/math/report_ins_gyro_temp.cpp).
-add_executable(report_ins_gyro_temp math/report_ins_gyro_temp.cpp)
-target_link_libraries(report_ins_gyro_temp PRIVATE tn_math tn_ins tn_app_unit_ins_params tn_test_root ${GEOGRAPHICLIB_LIBRARY}
-                      tn_test_warnings)
-target_include_directories(report_ins_gyro_temp SYSTEM PRIVATE ${GEOGRAPHICLIB_INCLUDE_DIR})
-set_target_properties(report_ins_gyro_temp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+# No test runs it: the sanitizer preset does not build it (TETRANAV_REPORTS=OFF).
+option(TETRANAV_REPORTS "Build the report commands (tests/*/report_*.cpp)" ON)
+if(TETRANAV_REPORTS)
+  add_executable(report_ins_gyro_temp math/report_ins_gyro_temp.cpp)
+  target_link_libraries(report_ins_gyro_temp PRIVATE tn_math tn_ins tn_app_unit_ins_params tn_test_root
+                        ${GEOGRAPHICLIB_LIBRARY} tn_test_warnings)
+  target_include_directories(report_ins_gyro_temp SYSTEM PRIVATE ${GEOGRAPHICLIB_INCLUDE_DIR})
+  set_target_properties(report_ins_gyro_temp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+endif()
 
 # Host benchmarks (Google Benchmark): tests/bench/bench_*.cpp -> build/<preset>/bin/tetranav-host-bench (the QEMU
 # image of firmware/bench/ is tetranav-bench.elf).
@@ -75,6 +103,9 @@ if(TETRANAV_BENCHMARKS AND bench_srcs)
 endif()
 
 # Further test registrations (QEMU boot test, tool end-to-end tests, clients) live in tests/<dir>/CMakeLists.txt.
+# The long ones (QEMU runs, fuzz runs, real clients, the browser, the MIMU4444 decodes) carry a COST of about their
+# seconds: in a fresh build tree (no Testing/Temporary/CTestCostData.txt yet, as in CI) ctest -j2 then starts them
+# first instead of last (they are registered after the GoogleTest cases), so the run does not end on one core.
 foreach(dir math calib drivers firmware host_sim clients toolchain)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})

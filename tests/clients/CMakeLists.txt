@@ -7,13 +7,13 @@ find_program(TETRANAV_NODE NAMES node nodejs)
 set(tn_clients ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME clients.gpsd_nmea
          COMMAND ${Python3_EXECUTABLE} ${tn_clients}/gpsd_client_test.py --bin ${CMAKE_BINARY_DIR}/bin)
-set_tests_properties(clients.gpsd_nmea PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS once
+set_tests_properties(clients.gpsd_nmea PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS once COST 17
                      ENVIRONMENT "ASAN_OPTIONS=;UBSAN_OPTIONS=")
 if(TETRANAV_NODE)
   add_test(NAME clients.node_mavlink
            COMMAND ${TETRANAV_NODE} ${tn_clients}/mavlink_client_test.js --bin ${CMAKE_BINARY_DIR}/bin
                    --table ${CMAKE_BINARY_DIR}/firmware/generated/mavlink_messages.json)
-  set_tests_properties(clients.node_mavlink PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS once)
+  set_tests_properties(clients.node_mavlink PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS once COST 17)
 endif()
 add_test(NAME clients.bad_clients
          COMMAND ${Python3_EXECUTABLE} ${tn_clients}/bad_clients_test.py --bin ${CMAKE_BINARY_DIR}/bin)

@@ -4,4 +4,5 @@ set(TETRANAV_FUZZ_SECONDS 25 CACHE STRING "Duration of the bounded NMEA fuzz run
 add_test(NAME drivers.nmea_fuzz
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run_fuzz.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/fuzz_nmea
                  ${TETRANAV_FUZZ_SECONDS})
-set_tests_properties(drivers.nmea_fuzz PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS once)
+set_tests_properties(drivers.nmea_fuzz PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS once
+                     COST ${TETRANAV_FUZZ_SECONDS})

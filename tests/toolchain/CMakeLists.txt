@@ -31,5 +31,5 @@ foreach(exp_params "1;0.1;300" "2;0.2;1000")
                    --data ${CMAKE_SOURCE_DIR}/../shared/data/array/mimu4444
                    --work ${CMAKE_CURRENT_BINARY_DIR}/mimu4444_exp_${exp} --experiments ${exp}
                    --accel-noise ${noise} --alpha-walk ${walk} --iterations 4 --check)
-  set_tests_properties(toolchain.mimu4444_filter_exp_${exp} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  set_tests_properties(toolchain.mimu4444_filter_exp_${exp} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 COST 10)
 endforeach()
