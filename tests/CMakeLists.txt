@@ -19,10 +19,11 @@ set(TETRANAV_TEST_LIBS_host_sim tn_host_sim tn_flightlog tn_ins)
 set(TETRANAV_TEST_LIBS_bench tn_math tn_ins tn_calib tn_drivers tn_app_task_rates)
 
 # One precompiled header for every test executable (GoogleTest, Eigen and the standard headers most tests include:
-# about 2.5 CPU-s of parsing per test file, docs/performance.md "The test command's time"), built once by
-# tn_test_pch and reused by each test (REUSE_FROM: the same compiler flags everywhere; CMake's -Winvalid-pch with -Werror turns
-# a PCH the compiler cannot use into an error instead of a silent slowdown). Off by default under a compiler cache
-# (ccache does not cache compiles that use a PCH unless its sloppiness allows it): -DTETRANAV_TEST_PCH=ON|OFF.
+# their parsing was about a quarter of a test source's compile, docs/performance.md "The test command's time:
+# where it goes"), built once by tn_test_pch and reused by each test (REUSE_FROM: the same compiler flags
+# everywhere; CMake's -Winvalid-pch with -Werror makes a PCH the compiler cannot use an error, not a silent
+# slowdown). Off by default under a compiler cache (ccache does not cache compiles that use a PCH unless its
+# sloppiness allows it): -DTETRANAV_TEST_PCH=ON|OFF.
 set(tn_test_pch_default ON)
 if(CMAKE_CXX_COMPILER_LAUNCHER MATCHES "ccache")
   set(tn_test_pch_default OFF)
@@ -33,7 +34,8 @@ set(tn_test_definitions
     TETRANAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     TETRANAV_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 if(TETRANAV_TEST_PCH)
-  file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/tn_test_pch.cpp CONTENT "// The donor of the tests' precompiled header.\n")
+  file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/tn_test_pch.cpp
+       CONTENT "// The donor of the tests' precompiled header.\n")
   add_library(tn_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/tn_test_pch.cpp)
   target_link_libraries(tn_test_pch PRIVATE tn_common GTest::gtest GTest::gmock tn_test_warnings)
   target_compile_definitions(tn_test_pch PRIVATE ${tn_test_definitions})
