@@ -31,7 +31,7 @@ foreach(exp_params "1;0.1;300" "2;0.2;1000")
                    --data ${CMAKE_SOURCE_DIR}/../shared/data/array/mimu4444
                    --work ${CMAKE_CURRENT_BINARY_DIR}/mimu4444_exp_${exp} --experiments ${exp}
                    --accel-noise ${noise} --alpha-walk ${walk} --iterations 4 --check)
-  set_tests_properties(toolchain.mimu4444_filter_exp_${exp} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  set_tests_properties(toolchain.mimu4444_filter_exp_${exp} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 COST 10)
 endforeach()
 # The format check (toolchain/check_format.py: every C++ file of the tree against .clang-format, Debian's
 # clang-format 14) over this tree, and its own test on temporary trees with a deliberately unformatted file.
