@@ -30,4 +30,7 @@ constexpr void CivilFromDays(std::int64_t z, int& y, int& m, int& d) {
   y = static_cast<int>(yoe + era * 400 + (m <= 2 ? 1 : 0));
 }
 
+/// Days since 1970-01-01 of the first day (Sunday) of GPS week `week` (week 0 began on 1980-01-06).
+constexpr std::int64_t DaysFromGpsWeek(std::int64_t week) { return DaysFromCivil(1980, 1, 6) + 7 * week; }
+
 }  // namespace tn::math

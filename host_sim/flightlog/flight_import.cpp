@@ -7,11 +7,13 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 
 #include "host_sim/host_io.hpp"
 #include "host_sim/json_text.hpp"
+#include "math/civil_time.hpp"
 #include "math/geodesy.hpp"
 #include "math/numeric.hpp"
 #include "math/units.hpp"
@@ -62,6 +64,9 @@ class SummarySink : public FlightLogSink {
     s_->gps_fix.Add(r.t_s);
     if (!std::isfinite(s_->gps_week) && std::isfinite(r.gps_week) && r.gps_week > 0)
       s_->gps_week = r.gps_week;
+    // PX4 logs UTC instead: GPS time = UTC + 18 s (the leap seconds since 2017) from 1980-01-06.
+    if (!std::isfinite(s_->gps_week) && std::isfinite(r.time_utc_us) && r.time_utc_us > 1e15)
+      s_->gps_week = std::floor((r.time_utc_us * 1e-6 - 315964800.0 + 18.0) / 604800.0);
     if (r.instance != 0 || r.t_s < s_->gps_fix.t0_s + kOriginSkip_s) return;
     for (auto& [name, o] : origin_) {
       if (!(std::fabs(r.t_s - o.t_s) <= kOriginMatch_s) || !tn::math::AllFiniteN(o.pos_ned_m, 3) ||
@@ -329,6 +334,18 @@ std::string MetaJson(const std::string& path, const ImportResult& r, std::uint64
   j += " \"time_base\": \"t = log time, s since boot (TimeUS/1e6, or TimeMS/1e3 in older logs; GPS: its "
        "boot-time "
        "field T or TimeUS)\",\n";
+  // The flight's date for the field model (`tnav ins --mag`): the first day of the first fix's GPS week.
+  if (std::isfinite(s.gps_week) && s.gps_week > 0 && s.gps_week < 20000) {
+    int y = 0, mo = 0, d = 0;
+    tn::math::CivilFromDays(tn::math::DaysFromGpsWeek(static_cast<std::int64_t>(s.gps_week)), y, mo, d);
+    char b[160];
+    std::snprintf(
+        b, sizeof b,
+        " \"gps_week\": %.0f, \"date\": \"%04d-%02d-%02d\", \"date_rule\": \"the first day of the first "
+        "fix's GPS week\",\n",
+        s.gps_week, y, mo, d);
+    j += b;
+  }
   j += " \"imu\": {\"file\": \"imu.txt\", \"columns\": \"t dthx dthy dthz dvx dvy dvz (s, rad, m/s)\", "
        "\"instance\": " +
        std::to_string(r.imu) + ", \"rows\": " + std::to_string(r.imu_rows) +

@@ -61,8 +61,9 @@ void Usage(std::FILE* out) {
       "                [--scale-factors [--gyro-scale-init-std-ppm S] [--accel-scale-init-std-ppm S]]\n"
       "                [--smooth] [--params unit|consumer] [--airspeed FILE [--airspeed-scale-state] "
       "[--sideslip]]\n"
+      "                [--date YYYY-MM-DD] [--declination-deg D] [--gnss-latency-s S|auto]\n"
       "                [--config FILE.json] [--json]\n"
-      "       tnav ins --log FLIGHT --out FILE.nav [options above but --imu/--gnss/--mag/--baro]\n"
+      "       tnav ins --log FLIGHT --out FILE.nav [--no-mag] [options above but --imu/--gnss/--mag/--baro]\n"
       "       tnav ins score SOLUTION.nav TRUTH.nav [--skip-s S] [--outages FILE] [--json]\n"
       "\n"
       "Inputs (text, blanks or commas, '#' comments; times in s, strictly increasing):\n"
@@ -113,6 +114,21 @@ void Usage(std::FILE* out) {
       "the\n"
       "unit's estimator, float, as tetranav-sim --replay) or consumer (text sets; double). Without\n"
       "--imu-rate-hz the IMU rate is taken from the data; a rate the data contradicts is an error.\n"
+      "--mag on a text set: the heading is referred to true north by the field model (WMM2025, IGRF-14 "
+      "before\n"
+      "2025) at the first GNSS fix on the flight's date (--date, else the date or GPS week in the meta.json\n"
+      "beside the GNSS file, else the week column of the reference.nav there, else the model's epoch "
+      "2025.0);\n"
+      "--declination-deg replaces the model's declination. Once aligned, a sample steers the heading only "
+      "when\n"
+      "its strength is within 10 %% and its dip within 5 deg of the model's (none for 5 s after one that is "
+      "not).\n"
+      "--gnss-latency-s: the GNSS stamps are late by S s (auto: estimated from the data in a first pass, "
+      "the\n"
+      "GNSS velocity's changes against the IMU's over lags 0..0.6 s); each fix is fused at its time of\n"
+      "validity (docs/estimator.md, \"GNSS latency\"). --log uses the log's magnetometer (--no-mag: not) "
+      "and\n"
+      "auto. Without --json both are reported on stderr after the run.\n"
       "Exit status: 0 ok, 1 bad input data (file and line named), 2 bad arguments.\n");
 }
 
@@ -140,12 +156,16 @@ bool ReadConfig(const std::string& path, Options* opts, std::string* err) {
 // ------------------------------------------------------------------------------------------------ score
 struct NavRow {
   double t = 0, lat = 0, lon = 0, h = 0, v[3] = {}, att[3] = {};
+  bool has_pos = true, has_vel = true, has_att = true;  // the column groups that are finite
 };
 
-// A solution reader that skips rows with NaN (before alignment).
+// A .nav reader. A solution's rows with NaN (before alignment) are skipped; a truth's row is kept when any
+// of its column groups (position, velocity, attitude) is finite, and says which (a truth of GNSS fixes has
+// no attitude).
 class NavReader {
  public:
-  bool Open(const std::string& path, const char* what, std::string* err) {
+  bool Open(const std::string& path, const char* what, std::string* err, bool groups = false) {
+    groups_ = groups;
     return in_.Open(path, what, err, /*allow_nan=*/true);
   }
   bool Next(NavRow* row, std::string* err) {
@@ -161,9 +181,17 @@ class NavReader {
         return false;
       }
       last_t_ = v[1];
-      bool has_nan = false;
-      for (double x : v) has_nan = has_nan || std::isnan(x);
-      if (has_nan) continue;
+      auto finite = [&](int from, int n) {
+        for (int k = from; k < from + n; ++k) {
+          if (std::isnan(v[static_cast<size_t>(k)])) return false;
+        }
+        return true;
+      };
+      row->has_pos = finite(2, 3);
+      row->has_vel = finite(5, 3);
+      row->has_att = finite(8, 3);
+      const bool all = row->has_pos && row->has_vel && row->has_att;
+      if (!(groups_ ? row->has_pos || row->has_vel || row->has_att : all)) continue;
       row->t = v[1];
       row->lat = v[2];
       row->lon = v[3];
@@ -181,6 +209,7 @@ class NavReader {
  private:
   TableReader in_;
   double last_t_ = -1e300;
+  bool groups_ = false;
 };
 
 double WrapDeg(double a) {
@@ -229,7 +258,7 @@ int Score(const std::string& sol_path, const std::string& truth_path, double ski
     return 1;
   }
   NavReader sol, truth;
-  if (!sol.Open(pos[0], "solution", &err) || !truth.Open(pos[1], "truth", &err)) {
+  if (!sol.Open(pos[0], "solution", &err) || !truth.Open(pos[1], "truth", &err, /*groups=*/true)) {
     std::fprintf(stderr, "tnav ins: error: %s\n", err.c_str());
     return 1;
   }
@@ -246,7 +275,7 @@ int Score(const std::string& sol_path, const std::string& truth_path, double ski
     return bad(err);
   }
   double sum_h2 = 0, max_h = 0, sum_v2 = 0, sum_vel2[3] = {}, sum_att2[3] = {};
-  long n = 0;
+  long n = 0, n_pos = 0, n_vel = 0, n_att = 0;  // rows scored, and per column group
   std::vector<double> win_max_h(outages.windows.size(), 0.0), win_max_v(outages.windows.size(), 0.0);
   std::vector<long> win_n(outages.windows.size(), 0);
   bool first = true;
@@ -272,6 +301,24 @@ int Score(const std::string& sol_path, const std::string& truth_path, double ski
     if (have_b && b.t > a.t) w = (s.t - a.t) / (b.t - a.t);
     if (w < 0) w = 0;
     auto lerp = [&](double x, double y) { return x + w * (y - x); };
+    // A column group is scored where both truth rows around the solution's time have it.
+    const bool use_pos = a.has_pos && (w == 0 || b.has_pos), use_vel = a.has_vel && (w == 0 || b.has_vel),
+               use_att = a.has_att && (w == 0 || b.has_att);
+    if (!use_pos && !use_vel && !use_att) continue;
+    ++n;
+    for (int k = 0; k < 3 && use_vel; ++k) {
+      const double dv = s.v[k] - lerp(a.v[k], b.v[k]);
+      sum_vel2[k] += dv * dv;
+    }
+    for (int k = 0; k < 3 && use_att; ++k) {
+      const double at = a.att[k] + w * WrapDeg(b.att[k] - a.att[k]);
+      const double da = WrapDeg(s.att[k] - at);
+      sum_att2[k] += da * da;
+    }
+    n_vel += use_vel ? 1 : 0;
+    n_att += use_att ? 1 : 0;
+    if (!use_pos) continue;
+    ++n_pos;
     const double lat = lerp(a.lat, b.lat), lon = lerp(a.lon, b.lon), h = lerp(a.h, b.h);
     const double sl = std::sin(lat * kRadPerDeg);
     const double rm = tn::math::MeridianRadiusFromSin_m<double>(sl) + h;
@@ -283,14 +330,6 @@ int Score(const std::string& sol_path, const std::string& truth_path, double ski
     sum_h2 += eh * eh;
     max_h = std::max(max_h, eh);
     sum_v2 += dh * dh;
-    for (int k = 0; k < 3; ++k) {
-      const double dv = s.v[k] - lerp(a.v[k], b.v[k]);
-      sum_vel2[k] += dv * dv;
-      const double at = a.att[k] + w * WrapDeg(b.att[k] - a.att[k]);
-      const double da = WrapDeg(s.att[k] - at);
-      sum_att2[k] += da * da;
-    }
-    ++n;
     for (size_t k = 0; k < outages.windows.size(); ++k) {
       if (s.t >= outages.windows[k].first && s.t <= outages.windows[k].second) {
         win_max_h[k] = std::max(win_max_h[k], eh);
@@ -301,14 +340,21 @@ int Score(const std::string& sol_path, const std::string& truth_path, double ski
   }
   if (!err.empty()) return bad(err);
   if (n == 0) return bad("no solution rows overlap the truth after --skip-s");
-  const double dn_ = static_cast<double>(n);
+  const auto rms = [](double sum2, long rows) {
+    return rows > 0 ? std::sqrt(sum2 / static_cast<double>(rows)) : 0.0;
+  };
   const char* names[] = {"pos_h_rms_m",   "pos_h_max_m",  "pos_v_rms_m",   "vel_n_rms_mps", "vel_e_rms_mps",
                          "vel_d_rms_mps", "roll_rms_deg", "pitch_rms_deg", "yaw_rms_deg"};
-  const double vals[] = {std::sqrt(sum_h2 / dn_),      max_h,
-                         std::sqrt(sum_v2 / dn_),      std::sqrt(sum_vel2[0] / dn_),
-                         std::sqrt(sum_vel2[1] / dn_), std::sqrt(sum_vel2[2] / dn_),
-                         std::sqrt(sum_att2[0] / dn_), std::sqrt(sum_att2[1] / dn_),
-                         std::sqrt(sum_att2[2] / dn_)};
+  const double vals[] = {rms(sum_h2, n_pos),      max_h,
+                         rms(sum_v2, n_pos),      rms(sum_vel2[0], n_vel),
+                         rms(sum_vel2[1], n_vel), rms(sum_vel2[2], n_vel),
+                         rms(sum_att2[0], n_att), rms(sum_att2[1], n_att),
+                         rms(sum_att2[2], n_att)};
+  // A figure whose columns the truth does not have (GNSS fixes as truth: no attitude) is not scored.
+  const long group_rows[] = {n_pos, n_pos, n_pos, n_vel, n_vel, n_vel, n_att, n_att, n_att};
+  const char* group_name[] = {"position", "position", "position", "velocity", "velocity",
+                              "velocity", "attitude", "attitude", "attitude"};
+  const bool all_scored = n_pos == n && n_vel == n && n_att == n;
   double rms_max_h = 0, rms_max_v = 0;
   long nw = 0;
   for (size_t k = 0; k < outages.windows.size(); ++k) {
@@ -330,7 +376,12 @@ int Score(const std::string& sol_path, const std::string& truth_path, double ski
   };
   if (json) {
     std::printf("{\"rows\": %ld", n);
-    for (int k = 0; k < 9; ++k) std::printf(", \"%s\": %.4f", names[k], vals[k]);
+    for (int k = 0; k < 9; ++k)
+      std::printf(", \"%s\": %s", names[k], json_num(group_rows[k] > 0, vals[k]).c_str());
+    if (!all_scored) {
+      std::printf(", \"scored_rows\": {\"position\": %ld, \"velocity\": %ld, \"attitude\": %ld}", n_pos,
+                  n_vel, n_att);
+    }
     if (!outages.windows.empty()) {
       std::printf(", \"outage_h_max_m\": [");
       for (size_t k = 0; k < outages.windows.size(); ++k) {
@@ -344,7 +395,17 @@ int Score(const std::string& sol_path, const std::string& truth_path, double ski
     std::printf("}\n");
   } else {
     std::printf("rows %ld\n", n);
-    for (int k = 0; k < 9; ++k) std::printf("%-22s %.4f\n", names[k], vals[k]);
+    if (!all_scored) {
+      std::printf("scored rows: position %ld, velocity %ld, attitude %ld (the truth's finite columns)\n",
+                  n_pos, n_vel, n_att);
+    }
+    for (int k = 0; k < 9; ++k) {
+      if (group_rows[k] > 0) {
+        std::printf("%-22s %.4f\n", names[k], vals[k]);
+      } else {
+        std::printf("%-22s not scored (the truth has no %s)\n", names[k], group_name[k]);
+      }
+    }
     if (!outages.windows.empty()) {
       for (size_t k = 0; k < outages.windows.size(); ++k) {
         if (win_n[k] == 0) {
@@ -403,15 +464,23 @@ class LogRun {
     (*o)["imu"] = dir_ + "/imu.txt";
     (*o)["gnss"] = dir_ + "/gnss.txt";
     if (res.baro_rows > 0) (*o)["baro"] = dir_ + "/baro.txt";
+    // The magnetometer (with the field model at the first fix on the log's date) unless --no-mag.
+    if (res.mag_rows > 0 && !o->count("no-mag")) (*o)["mag"] = dir_ + "/mag.txt";
+    log_latency_field_ = LogLatencyField(res.summary.params);
     // The pitot, when the log has one (the air-data filter is double, without scale factors or smoother).
     const bool air_ok = !o->count("float") && !o->count("scale-factors") && !o->count("smooth");
     if (res.airspeed_rows > 0 && air_ok) (*o)["airspeed"] = dir_ + "/airspeed.txt";
     have_reference_ = res.reference_rows > 0;
-    std::fprintf(stderr, "tnav ins: %s: IMU #%d (%llu rows), GNSS %llu fixes, baro %llu rows, onboard %s\n",
-                 log.c_str(), res.imu, static_cast<unsigned long long>(res.imu_rows),
-                 static_cast<unsigned long long>(res.gnss_rows),
-                 static_cast<unsigned long long>(res.baro_rows),
-                 res.reference_source.empty() ? "none" : res.reference_source.c_str());
+    std::fprintf(
+        stderr,
+        "tnav ins: %s: IMU #%d (%llu rows), GNSS %llu fixes, magnetometer %s, baro %llu rows, onboard %s\n",
+        log.c_str(), res.imu, static_cast<unsigned long long>(res.imu_rows),
+        static_cast<unsigned long long>(res.gnss_rows),
+        o->count("mag")
+            ? ("#" + std::to_string(res.mag) + " (" + std::to_string(res.mag_rows) + " rows)").c_str()
+            : (res.mag_rows > 0 ? "left out (--no-mag)" : "none"),
+        static_cast<unsigned long long>(res.baro_rows),
+        res.reference_source.empty() ? "none" : res.reference_source.c_str());
     return 0;
   }
 
@@ -451,9 +520,96 @@ class LogRun {
     ::rmdir(dir_.c_str());
     dir_.clear();
   }
+  // The log's own GNSS latency parameter, as text ("EKF_POS_DELAY 200 ms"); "" when the log has none.
+  static std::string LogLatencyField(const std::map<std::string, double>& params) {
+    // ArduPilot: GPS_DELAY_MS (the receiver's lag; 0 = the driver's default), older EKFs' EKF_POS_DELAY and
+    // EK2_GPS_DELAY; PX4: EKF2_GPS_DELAY. All in milliseconds.
+    for (const char* k : {"GPS_DELAY_MS", "EK2_GPS_DELAY", "EKF_POS_DELAY", "EKF2_GPS_DELAY"}) {
+      const auto it = params.find(k);
+      if (it == params.end() || !std::isfinite(it->second)) continue;
+      char b[80];
+      std::snprintf(b, sizeof b, "%s %.0f ms", k, it->second);
+      return b;
+    }
+    return std::string();
+  }
   std::string dir_;
   bool have_reference_ = false;
+  std::string log_latency_field_;
+
+ public:
+  const std::string& log_latency_field() const { return log_latency_field_; }
 };
+
+// Flights (tnav_ins_flight.hpp): the field model for a text set's magnetometer (--date, --declination-deg)
+// and the GNSS latency (--gnss-latency-s S|auto; --log: auto unless given). 0, or the exit code.
+int PrepareFlight(RunConfig* cfg, bool from_log) {
+  const Options& o = cfg->opts;
+  if (o.count("date")) {
+    FlightDate d;
+    if (!ParseIsoDate(o.at("date"), &d))
+      return ArgError("--date needs a calendar date YYYY-MM-DD (1900..2100)");
+  }
+  double decl_deg = 0;
+  const bool decl_given = o.count("declination-deg") != 0;
+  if (decl_given && (!ParseDouble(o.at("declination-deg"), &decl_deg) || std::fabs(decl_deg) > 180.0)) {
+    return ArgError("--declination-deg needs a number in [-180, 180]");
+  }
+  if (cfg->tnr && (o.count("date") || decl_given || o.count("gnss-latency-s"))) {
+    return ArgError(
+        "--date, --declination-deg and --gnss-latency-s are for text sets (a recording has its own GPS date "
+        "and "
+        "time of validity)");
+  }
+  if (o.count("gnss-latency-s") && !o.count("gnss")) return ArgError("--gnss-latency-s needs --gnss");
+  if (o.count("no-mag") && !from_log) return ArgError("--no-mag goes with --log (otherwise leave --mag out)");
+  if (!cfg->tnr && o.count("mag")) {
+    // The site: the first GNSS fix, else the initial position.
+    MagReference& mr = cfg->mag_ref;
+    bool have_pos = false;
+    double lat = 0, lon = 0, h = 0;
+    if (o.count("gnss")) {
+      TableReader g;
+      std::vector<double> row;
+      std::string err;
+      if (g.Open(o.at("gnss"), "GNSS", &err) && g.Next(&row) && row.size() >= 7) {
+        lat = row[1];
+        lon = row[2];
+        h = row[3];
+        have_pos = true;
+      }
+    }
+    if (!have_pos && cfg->have_init) {
+      lat = cfg->init_lla[0];
+      lon = cfg->init_lla[1];
+      h = cfg->init_lla[2];
+      have_pos = true;
+    }
+    const std::string date_text = o.count("date") ? o.at("date") : std::string();
+    if (have_pos) {
+      mr = MagReferenceAt(lat, lon, h,
+                          ResolveFlightDate(date_text, DirOf(o.count("gnss") ? o.at("gnss") : o.at("mag"))));
+    } else {
+      mr.note = "no GNSS fix and no --init-lla-deg-m: no site for the field model";
+    }
+    if (decl_given) {
+      mr.decl_rad = decl_deg * kRadPerDeg;
+      mr.declination_given = true;
+    }
+  }
+  GnssLatency& l = cfg->latency;
+  const std::string lat_opt = o.count("gnss-latency-s") ? o.at("gnss-latency-s") : (from_log ? "auto" : "");
+  if (lat_opt.empty()) return 0;
+  if (lat_opt != "auto") {
+    if (!ParseDouble(lat_opt, &l.applied_s) || l.applied_s < 0 || l.applied_s > 0.6) {
+      return ArgError("--gnss-latency-s needs auto or a latency in [0, 0.6] s");
+    }
+    l.source = "given";
+    return 0;
+  }
+  l.source = "estimated";
+  return 0;
+}
 
 int RunIns(int argc, char** argv) {
 #ifdef TNAV_INS_HAVE_BROAD
@@ -593,6 +749,8 @@ int RunIns(int argc, char** argv) {
       if (o.count(flag)) return ArgError(std::string("--airspeed does not go with --") + flag);
     }
   }
+  if (const int rc = PrepareFlight(&cfg, log_run.active()); rc != 0) return rc;
+  cfg.latency.log_field = log_run.log_latency_field();
   const std::string params = o.count("params") ? o.at("params") : (cfg.tnr ? "unit" : "consumer");
   if (params != "unit" && params != "consumer") return ArgError("--params takes unit or consumer");
   cfg.unit = params == "unit";
@@ -604,14 +762,28 @@ int RunIns(int argc, char** argv) {
     }
     return Run<float, ins::kNumStates, tn::app::nav::NavSystem::kEkfBuffer>(cfg);
   }
-  int rc = 0;
-  if (o.count("airspeed")) {
-    rc = Run<double, ins::kNumStatesAir>(cfg);
-  } else if (o.count("scale-factors")) {
-    rc = o.count("float") ? Run<float, ins::kNumStatesScale>(cfg) : Run<double, ins::kNumStatesScale>(cfg);
-  } else {
-    rc = o.count("float") ? Run<float>(cfg) : Run<double>(cfg);
+  const auto run = [&o](const RunConfig& c) {
+    if (o.count("airspeed")) return Run<double, ins::kNumStatesAir>(c);
+    if (o.count("scale-factors")) {
+      return o.count("float") ? Run<float, ins::kNumStatesScale>(c) : Run<double, ins::kNumStatesScale>(c);
+    }
+    return o.count("float") ? Run<float>(c) : Run<double>(c);
+  };
+  if (std::strcmp(cfg.latency.source, "estimated") == 0) {
+    // --gnss-latency-s auto: a first pass with the stamps as they are, scanning the lag (no outputs).
+    LatencyScan scan;
+    RunConfig pre = cfg;
+    pre.scan = &scan;
+    pre.scan_only = true;
+    pre.json = true;  // its warnings come with the second pass
+    if (const int prc = run(pre); prc != 0) return prc;
+    GnssLatency& l = cfg.latency;
+    l.pairs = scan.pairs();
+    l.estimated = scan.Estimate(&l.estimate_s, &l.at_edge, &l.rms_at_estimate_mps, &l.rms_at_zero_mps);
+    l.applied_s = l.estimated ? std::max(0.0, l.estimate_s) : 0.0;
+    if (!l.estimated) l.source = "none (too few GNSS fix pairs with velocity to estimate it)";
   }
+  const int rc = run(cfg);
   if (rc != 0 || !log_run.active()) return rc;
   return log_run.Finish(o.at("out"), cfg.json);
 }

@@ -18,6 +18,7 @@
 
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/nav/unit_ins_params.hpp"
+#include "host_sim/tools/tnav_ins_flight.hpp"
 #include "host_sim/tools/tnav_ins_input.hpp"
 #include "host_sim/tools/tnav_ins_io.hpp"
 #include "host_sim/tools/tnav_ins_smooth.hpp"
@@ -99,7 +100,17 @@ struct RunConfig {
   bool tnr = false;   // --imu is a tetranav recording
   bool unit = false;  // --params unit: the unit's estimator (float, UnitInsParams, its front end; .tnr only)
   StillParams still;
+  // Flights (tnav_ins_flight.hpp): the field model of a text set's magnetometer, the GNSS latency applied,
+  // and the latency scan (the pre-pass of --gnss-latency-s auto, which writes no outputs).
+  MagReference mag_ref;
+  GnssLatency latency;
+  LatencyScan* scan = nullptr;
+  bool scan_only = false;
 };
+
+// The fusion delay beyond the GNSS latency: a fix is read at the first IMU sample after its stamp, up to one
+// IMU interval later (20 ms at 50 Hz).
+inline constexpr double kLatencyMargin_s = 0.02;
 
 template <typename T>
 bool FillParams(const Options& o, ins::InsParams<T>* p, std::string* err) {
@@ -257,6 +268,7 @@ class InsEngine {
   std::string UnitImu(const tn::host::TnrEvent& ev);
   void UnitGnss(const tn::host::TnrEvent& ev);
   void UnitMag(const tn::host::TnrEvent& ev);
+  bool TextMagAccepted(const ins::MagSample<T>& m);
   int Finish();
   void PrintJson(double cpu_s, double wall_s);
 
@@ -290,6 +302,11 @@ class InsEngine {
   T gps_h_m_ = 0, gps_speed_mps_ = 0;
   uint64_t gps_arrival_us_ = 0, last_unit_imu_us_ = 0, last_baro_us_ = 0;
   tn::math::Vec3<T> last_f_ = tn::math::Vec3<T>(T(0), T(0), -static_cast<T>(kStandardGravity_mps2));
+  // Text sets with a field model (cfg_.mag_ref): the consumer front end's MagGate behind the unit's field
+  // test.
+  ins::FrontEndParams<T> text_fe_ = ins::ConsumerMemsFrontEndParams<T>();
+  ins::MagGate<T> text_mag_gate_{text_fe_};
+  bool mag_ref_set_ = false;
 };
 
 // The parameters from the options, the IMU input, the filter, the auxiliary inputs and the outputs.
@@ -300,6 +317,13 @@ int InsEngine<T, S, N>::Setup() {
   if (cfg_.unit) params_ = tn::app::nav::UnitInsParams<T>();  // the unit's tuning; flags given still win
   if (!FillParams<T>(o, &params_, &err)) return ArgError(err);
   if (!FillScaleParams<T>(o, &scale_params_, &err)) return ArgError(err);
+  // A late GNSS stamp: the filter runs that far behind now and fuses each fix at its time of validity.
+  if (cfg_.latency.applied_s > 0) {
+    params_.fusion_delay_s =
+        std::max(params_.fusion_delay_s, static_cast<T>(cfg_.latency.applied_s + kLatencyMargin_s));
+  }
+  // A text set's magnetometer reads magnetic north: the field model's declination at the first fix.
+  if (!cfg_.tnr && cfg_.mag_ref.ok) params_.mag_declination_rad = static_cast<T>(cfg_.mag_ref.decl_rad);
   if (cfg_.have_init) {
     // A reference start: the initial state is known to about its rounding.
     params_.init_pos_std_m = T(0.1);
@@ -324,13 +348,13 @@ int InsEngine<T, S, N>::Setup() {
     filter_.reset(new Filter(params_, scale_params_));
   }
   if (const int rc = OpenAux(); rc != 0) return rc;
-  if (std::string oerr; !out_.Open(o.at("out"), kScale, kAir, &oerr)) {
+  if (std::string oerr; !cfg_.scan_only && !out_.Open(o.at("out"), kScale, kAir, &oerr)) {
     return Fail(oerr);  // a place that cannot be written, as a failed write (README's exit codes)
   }
-  tty_ = isatty(2) != 0 && !cfg_.json;
+  tty_ = isatty(2) != 0 && !cfg_.json && !cfg_.scan_only;
   pos_source_ = gnss_.open || cfg_.have_init || (cfg_.tnr && tnr_.has_gps());
   // --smooth (double only, checked by RunIns): the filter's nodes and rows go to scratch files first.
-  smooth_ = o.count("smooth") != 0;
+  smooth_ = o.count("smooth") != 0 && !cfg_.scan_only;
   if (smooth_) {
     if constexpr (std::is_same<T, double>::value) {
       std::string serr;
@@ -396,8 +420,14 @@ std::string InsEngine<T, S, N>::ProcessImu(double t, tn::math::Vec3<double> dth,
     // A non-finite or implausible increment (1e308 rad) is dropped and counted (filter.imu_rejected()).
     if (st == ins::InsStatus::kNonFinite || st == ins::InsStatus::kOutOfRange) return "";
     if (st != ins::InsStatus::kOk) return "IMU sample rejected (interval outside (0, 1] s)";
+    last_f_ = (dv / dt).template cast<T>();
     if (filter.aligned()) {
       const ins::InsOutput<T> x = filter.Output();
+      if (cfg_.scan != nullptr) {
+        const tn::math::Vec3<double> dv_ned =
+            x.q_ned_from_body.template cast<double>() * (dv - x.accel_bias_mps2.template cast<double>() * dt);
+        cfg_.scan->AddImu(t, dv_ned.x(), dv_ned.y());
+      }
       if (still_.Add(dth / dt - x.gyro_bias_radps.template cast<double>(),
                      dv / dt - x.accel_bias_mps2.template cast<double>(), dt,
                      x.vel_ned_mps.template cast<double>().norm()) &&
@@ -411,7 +441,7 @@ std::string InsEngine<T, S, N>::ProcessImu(double t, tn::math::Vec3<double> dth,
   FillRow(&r, t);
   if (smooth_) {
     if (!smoothing_.AddRow(r)) return smoothing_.error();
-  } else {
+  } else if (!cfg_.scan_only) {
     out_.WriteRow(r);
   }
   ++written_;
@@ -489,7 +519,7 @@ std::string InsEngine<T, S, N>::FeedAux(double t) {
             ++gnss_dropped_outage_;
           } else {
             ins::GnssSample<T> g;
-            g.t_us = Us(r[0], t0_);
+            g.t_us = Us(std::max(r[0] - cfg_.latency.applied_s, t0_), t0_);  // its time of validity
             g.lat_rad = r[1] * kRadPerDeg;
             g.lon_rad = r[2] * kRadPerDeg;
             g.h_m = static_cast<T>(r[3]);
@@ -505,6 +535,7 @@ std::string InsEngine<T, S, N>::FeedAux(double t) {
               return a.reader.error();
             }
             ++gnss_fed_;
+            if (cfg_.scan != nullptr && r.size() == 13) cfg_.scan->AddFix(r[0], r[7], r[8]);
           }
         } else if (&a == &mag_) {
           ins::MagSample<T> m;
@@ -512,8 +543,10 @@ std::string InsEngine<T, S, N>::FeedAux(double t) {
           tn::math::Vec3<double> mb(r[1], r[2], r[3]);
           if (cfg_.flu) mb = tn::math::Vec3<double>(mb.x(), -mb.y(), -mb.z());
           m.mag_body = mb.cast<T>();
-          (void)filter.AddMag(m);
-          ++mag_fed_;
+          if (TextMagAccepted(m)) {
+            (void)filter.AddMag(m);
+            ++mag_fed_;
+          }
         } else if (&a == &baro_) {
           FeedBaro(Us(r[0], t0_), static_cast<T>(r[1]));
           last_baro_h_m_ = r[1];
@@ -748,27 +781,37 @@ void InsEngine<T, S, N>::UnitMag(const tn::host::TnrEvent& ev) {
   const tn::math::Vec3<T> m(ev.mag_nt[0], ev.mag_nt[1], ev.mag_nt[2]);
   if (!filter.aligned()) aligner_.AddMag(m);
   if (!tnr_.has_declination()) return;
-  tn::math::MagneticElements<T> el{};
-  el.f_nt = static_cast<T>(tnr_.field_nt());
-  el.incl_rad = static_cast<T>(tnr_.incl_rad());
-  el.decl_rad = static_cast<T>(tnr_.declination_rad());
-  el.h_nt = el.f_nt * std::cos(el.incl_rad);
-  el.z_nt = el.f_nt * std::sin(el.incl_rad);
-  el.x_nt = el.h_nt * std::cos(el.decl_rad);
-  el.y_nt = el.h_nt * std::sin(el.decl_rad);
-  tn::math::CompassInput<T> in;
-  in.specific_force_body_mps2 = last_f_;
-  in.mag_body_nt = m;
-  in.ins_attitude_valid = filter.aligned();
-  in.moving = filter.aligned();
-  if (filter.aligned()) in.q_ned_from_body = filter.Output().q_ned_from_body;
-  const auto out = tn::math::ComputeCompass(in, tn::math::CompassReferenceFromModel(el));
-  if (!out.ok() || !filter.aligned() || !mag_gate_.Accept(ev.t_us, out->heading_reliable)) return;
+  const tn::math::CompassReference<T> ref =
+      CompassReferenceOf<T>(tnr_.declination_rad(), tnr_.incl_rad(), tnr_.field_nt());
+  const std::optional<bool> field_ok =
+      CompassFieldOk<T>(ref, last_f_, m, filter.aligned(),
+                        filter.aligned() ? filter.Output().q_ned_from_body : tn::math::Quat<T>::Identity());
+  if (!field_ok || !filter.aligned() || !mag_gate_.Accept(ev.t_us, *field_ok)) return;
   ins::MagSample<T> ms;
   ms.t_us = ev.t_us;
   ms.mag_body = m;
   (void)filter.AddMag(ms);
   ++mag_fed_;
+}
+
+// A text set's magnetometer sample with a field model (cfg_.mag_ref): before alignment every sample (the
+// alignment's heading); once aligned, the model's reference in the filter and the unit's field test (strength
+// and dip against the model, math/compass) behind the MagGate's hold, as on the unit. True: to the filter.
+template <typename T, int S, int N>
+bool InsEngine<T, S, N>::TextMagAccepted(const ins::MagSample<T>& m) {
+  Filter& filter = *filter_;
+  const MagReference& mr = cfg_.mag_ref;
+  if (!mr.ok || !filter.aligned()) return true;
+  if (!mag_ref_set_) {
+    // The text sets' field is in uT, the model's in nT.
+    (void)filter.SetMagReference(static_cast<T>(mr.decl_rad), static_cast<T>(mr.f_nt * 1e-3),
+                                 static_cast<T>(mr.incl_rad));
+    mag_ref_set_ = true;
+  }
+  const std::optional<bool> field_ok =
+      CompassFieldOk<T>(CompassReferenceOf<T>(mr.decl_rad, mr.incl_rad, mr.f_nt), last_f_,
+                        m.mag_body * T(1000), true, filter.Output().q_ned_from_body);
+  return field_ok && text_mag_gate_.Accept(m.t_us, *field_ok);
 }
 
 // After the inputs: the smoothed rows, the checks on the whole run, the outputs into place.
@@ -781,6 +824,7 @@ int InsEngine<T, S, N>::Finish() {
   if ((gnss_.open || mag_.open || baro_.open || airspeed_.open) && !overlap_) {
     return Fail("the GNSS/mag/baro/airspeed files do not overlap the IMU file in time");
   }
+  if (cfg_.scan_only) return 0;
   if (std::string oerr; !out_.Commit(&oerr)) return Fail(oerr);
   if (filter_->imu_rejected() > 0 && !cfg_.json) {
     std::fprintf(
@@ -800,7 +844,8 @@ int InsEngine<T, S, N>::Run() {
   if (const int rc = Finish(); rc != 0) return rc;
   const double cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  if (cfg_.json) PrintJson(cpu_s, wall_s);
+  if (cfg_.json && !cfg_.scan_only) PrintJson(cpu_s, wall_s);
+  if (!cfg_.json && !cfg_.scan_only) PrintFlightNotes(cfg_.mag_ref, mag_.open && !cfg_.tnr, cfg_.latency);
   return 0;
 }
 
@@ -863,6 +908,8 @@ void InsEngine<T, S, N>::PrintJson(double cpu_s, double wall_s) {
         air_params_.use_sideslip ? "true" : "false");
     air_json = b;
   }
+  const std::string flight_json =
+      FlightJson(cfg_.mag_ref, mag_.open && !cfg_.tnr, text_mag_gate_.held(), cfg_.latency);
   std::printf(
       "{\"samples\": %ld, \"rows\": %ld, \"precision\": \"%s\", \"aligned\": %s,\n"
       " \"gnss\": {\"fed\": %u, \"outage_dropped\": %u, \"pos_used\": %u, \"pos_rejected\": %u, "
@@ -873,13 +920,13 @@ void InsEngine<T, S, N>::PrintJson(double cpu_s, double wall_s) {
       " \"nhc\": {\"used\": %u, \"rejected\": %u},\n"
       " \"still\": {\"fed\": %u, \"used\": %u, \"rejected\": %u},\n"
       " \"imu_gaps\": %u, \"imu_rejected\": %u, \"covariance_resets\": %u, \"bias_holds\": %u, \"cpu_s\": "
-      "%.3f, \"wall_s\": %.3f%s%s%s%s}\n",
+      "%.3f, \"wall_s\": %.3f%s%s%s%s%s}\n",
       samples_, written_, sizeof(T) == 4 ? "float" : "double", filter.aligned() ? "true" : "false", gnss_fed_,
       gnss_dropped_outage_, gp.used, gp.rejected, gp.resets, gv.used, gv.rejected, mag_fed_, mm.used,
       mm.rejected, mm.resets, baro_fed_, bb.used, bb.rejected, nh.used, nh.rejected, still_fed_,
       filter.stats(ins::kMeasStill).used, filter.stats(ins::kMeasStill).rejected, filter.imu_gaps(),
       filter.imu_rejected(), filter.covariance_resets(), filter.bias_holds(), cpu_s, wall_s,
-      meas_json.c_str(), scale_json.c_str(), air_json.c_str(), smooth_json.c_str());
+      meas_json.c_str(), scale_json.c_str(), air_json.c_str(), smooth_json.c_str(), flight_json.c_str());
 }
 
 template <typename T, int S = ins::kNumStates, int N = ins::kImuBufferSize>

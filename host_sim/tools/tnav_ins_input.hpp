@@ -133,6 +133,10 @@ inline constexpr OptionSpec kOptions[] = {
     {"airspeed", Kind::kText},
     {"airspeed-scale-state", Kind::kSwitch},
     {"sideslip", Kind::kSwitch},
+    {"date", Kind::kText},
+    {"declination-deg", Kind::kNumber},
+    {"gnss-latency-s", Kind::kText},
+    {"no-mag", Kind::kSwitch},
 };
 
 inline const OptionSpec* FindOption(const std::string& name) {
