@@ -323,7 +323,14 @@ int InsEngine<T, S, N>::Setup() {
         std::max(params_.fusion_delay_s, static_cast<T>(cfg_.latency.applied_s + kLatencyMargin_s));
   }
   // A text set's magnetometer reads magnetic north: the field model's declination at the first fix.
-  if (!cfg_.tnr && cfg_.mag_ref.ok) params_.mag_declination_rad = static_cast<T>(cfg_.mag_ref.decl_rad);
+  if (!cfg_.tnr && (cfg_.mag_ref.ok || cfg_.mag_ref.declination_given))
+    params_.mag_declination_rad = static_cast<T>(cfg_.mag_ref.decl_rad);
+  if (o.count("mag-heading-std-deg")) {
+    double v = 0;
+    if (!ParseDouble(o.at("mag-heading-std-deg"), &v) || !(v > 0) || v > 90)
+      return ArgError("--mag-heading-std-deg needs a 1-sigma in (0, 90] deg");
+    params_.mag_heading_std_rad = static_cast<T>(v * kRadPerDeg);
+  }
   if (cfg_.have_init) {
     // A reference start: the initial state is known to about its rounding.
     params_.init_pos_std_m = T(0.1);

@@ -227,33 +227,15 @@ class LatencyScan {
       head_ = (head_ + 1) % kRing;
     }
     last_ = c;
+    // A fix is read before the IMU sample that passes its stamp: its pair is evaluated once the ring has it.
+    if (have_pending_ && t_s >= pending_.t) Evaluate();
   }
 
   /// One GNSS fix with velocity, at the time it is stamped with (t_s) (m/s, NED).
   void AddFix(double t_s, double vn_mps, double ve_mps) {
-    if (have_prev_ && t_s > prev_t_ && t_s - prev_t_ <= kMaxPairGap_s) {
-      const double obs_n = vn_mps - prev_vn_, obs_e = ve_mps - prev_ve_;
-      double pred[kLags][2];
-      bool ok = true;
-      for (int k = 0; k < kLags && ok; ++k) {
-        const double lag = k * kLagStep_s;
-        double a_n = 0, a_e = 0, b_n = 0, b_e = 0;
-        ok = At(prev_t_ - lag, &a_n, &a_e) && At(t_s - lag, &b_n, &b_e);
-        pred[k][0] = b_n - a_n;
-        pred[k][1] = b_e - a_e;
-      }
-      if (ok) {
-        for (int k = 0; k < kLags; ++k) {
-          const double rn = obs_n - pred[k][0], re = obs_e - pred[k][1];
-          sse_[k] += rn * rn + re * re;
-        }
-        ++pairs_;
-      }
-    }
-    have_prev_ = true;
-    prev_t_ = t_s;
-    prev_vn_ = vn_mps;
-    prev_ve_ = ve_mps;
+    if (have_pending_) Evaluate();
+    pending_ = Fix{t_s, vn_mps, ve_mps};
+    have_pending_ = true;
   }
 
   long pairs() const { return pairs_; }
@@ -281,6 +263,35 @@ class LatencyScan {
   }
 
  private:
+  struct Fix {
+    double t = 0, vn = 0, ve = 0;  // stamp (s), horizontal velocity (m/s)
+  };
+  // The pair (previous fix, pending fix): its residual at every candidate lag.
+  void Evaluate() {
+    have_pending_ = false;
+    const Fix f = pending_;
+    if (have_prev_ && f.t > prev_.t && f.t - prev_.t <= kMaxPairGap_s) {
+      const double obs_n = f.vn - prev_.vn, obs_e = f.ve - prev_.ve;
+      double pred[kLags][2];
+      bool ok = true;
+      for (int k = 0; k < kLags && ok; ++k) {
+        const double lag = k * kLagStep_s;
+        double a_n = 0, a_e = 0, b_n = 0, b_e = 0;
+        ok = At(prev_.t - lag, &a_n, &a_e) && At(f.t - lag, &b_n, &b_e);
+        pred[k][0] = b_n - a_n;
+        pred[k][1] = b_e - a_e;
+      }
+      if (ok) {
+        for (int k = 0; k < kLags; ++k) {
+          const double rn = obs_n - pred[k][0], re = obs_e - pred[k][1];
+          sse_[k] += rn * rn + re * re;
+        }
+        ++pairs_;
+      }
+    }
+    have_prev_ = true;
+    prev_ = f;
+  }
   struct Cum {
     double t = 0, n = 0, e = 0;  // time (s) and the cumulative horizontal increments from the first (m/s)
   };
@@ -306,8 +317,8 @@ class LatencyScan {
   Cum last_;
   double sse_[kLags] = {};
   long pairs_ = 0;
-  bool have_prev_ = false;
-  double prev_t_ = 0, prev_vn_ = 0, prev_ve_ = 0;
+  bool have_prev_ = false, have_pending_ = false;
+  Fix prev_, pending_;
 };
 
 /// The GNSS latency of a run: how it was chosen and what the scan found.

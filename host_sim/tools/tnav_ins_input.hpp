@@ -137,6 +137,7 @@ inline constexpr OptionSpec kOptions[] = {
     {"declination-deg", Kind::kNumber},
     {"gnss-latency-s", Kind::kText},
     {"no-mag", Kind::kSwitch},
+    {"mag-heading-std-deg", Kind::kNumber},
 };
 
 inline const OptionSpec* FindOption(const std::string& name) {

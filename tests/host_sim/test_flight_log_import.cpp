@@ -210,7 +210,8 @@ TEST(FlightLogImport, InsLogRunsAndScoresAgainstTheOnboardSolution) {
   const tn::test::ToolResult r =
       tn::test::RunCommand(kTnav + " ins --log '" + kShared + "' --out '" + out + "' --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("IMU #0 (11916 rows), GNSS 1038 fixes, baro 2383 rows, onboard EKF1"),
+  EXPECT_NE(r.err.find("IMU #0 (11916 rows), GNSS 1038 fixes, magnetometer #0 (2384 rows), baro 2383 rows, "
+                       "onboard EKF1"),
             std::string::npos)
       << r.err;
   const std::size_t at = r.out.find("\"pos_h_rms_m\": ");
