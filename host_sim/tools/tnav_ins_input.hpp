@@ -133,6 +133,11 @@ inline constexpr OptionSpec kOptions[] = {
     {"airspeed", Kind::kText},
     {"airspeed-scale-state", Kind::kSwitch},
     {"sideslip", Kind::kSwitch},
+    {"date", Kind::kText},
+    {"declination-deg", Kind::kNumber},
+    {"gnss-latency-s", Kind::kText},
+    {"no-mag", Kind::kSwitch},
+    {"mag-heading-std-deg", Kind::kNumber},
 };
 
 inline const OptionSpec* FindOption(const std::string& name) {
