@@ -16,7 +16,7 @@ target_link_libraries(tn_host_models PUBLIC tn_host_models_root)
 # tn_host_sim: host implementations of the other interfaces (simulated platform, storage, replay, recordings).
 add_library(tn_host_sim STATIC
   file_storage.cpp panel_protocol.cpp recording_io.cpp replay_feed.cpp sim_platform.cpp synth_faults.cpp
-  synth_recording.cpp telemetry_port.cpp)
+  sensor_encode.cpp synth_recording.cpp telemetry_port.cpp)
 target_link_libraries(tn_host_sim PUBLIC tn_host_models tn_app tn_drivers tn_calib tn_math ${GEOGRAPHICLIB_LIBRARY}
                       PRIVATE tn_warnings)
 target_include_directories(tn_host_sim SYSTEM PUBLIC ${GEOGRAPHICLIB_INCLUDE_DIR})
@@ -26,8 +26,9 @@ tn_include_root(tn_host_sim host_sim)
 # records (flightlog/flight_log.hpp: the records and sink the readers share), and the import into the text set of
 # `tnav ins` (docs/flight_logs.md).
 add_library(tn_flightlog STATIC flightlog/dataflash_reader.cpp flightlog/flight_import.cpp flightlog/flight_log.cpp
+            flightlog/flight_tnr.cpp
             flightlog/ulog_reader.cpp)
-target_link_libraries(tn_flightlog PUBLIC tn_math tn_drivers PRIVATE tn_warnings)
+target_link_libraries(tn_flightlog PUBLIC tn_host_sim tn_math tn_drivers PRIVATE tn_warnings)
 tn_include_root(tn_flightlog host_sim)
 
 add_executable(tetranav-sim sim_main.cpp)

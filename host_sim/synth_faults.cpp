@@ -70,9 +70,7 @@ bool ShiftNmeaLatitude(std::string& s, double north_m, bool* at_pole) {
   f[lat_i + 1] = std::string(1, hemi);
   body.clear();
   for (std::size_t i = 0; i < f.size(); ++i) body += (i ? "," : "") + f[i];
-  char cs[8];
-  std::snprintf(cs, sizeof cs, "*%02X", NmeaChecksum(body));
-  s = "$" + body + cs;
+  s = NmeaSentence(body);
   return true;
 }
 

@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <random>
 
+#include "host_sim/sensor_encode.hpp"
 #include "math/units.hpp"
 
 namespace tn::host {
@@ -142,72 +143,7 @@ V3 GravityNed(const Geo& g) {
   return {gy, 0.0, -gz};
 }
 
-std::string Fmt(const char* f, double a) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, a);
-  return b;
-}
-
-std::string LatField(double lat_deg) {
-  const double a = std::fabs(lat_deg);
-  int d = static_cast<int>(a);
-  double m = (a - d) * 60.0;
-  if (m >= 59.999995) { m = 0; ++d; }
-  char b[40];
-  std::snprintf(b, sizeof b, "%02d%08.5f,%c", d, m, lat_deg >= 0 ? 'N' : 'S');
-  return b;
-}
-std::string LonField(double lon_deg) {
-  const double a = std::fabs(lon_deg);
-  int d = static_cast<int>(a);
-  double m = (a - d) * 60.0;
-  if (m >= 59.999995) { m = 0; ++d; }
-  char b[40];
-  std::snprintf(b, sizeof b, "%03d%08.5f,%c", d, m, lon_deg >= 0 ? 'E' : 'W');
-  return b;
-}
-
-std::string Sentence(const std::string& body) {
-  char cs[8];
-  std::snprintf(cs, sizeof cs, "*%02X", NmeaChecksum(body));
-  return "$" + body + cs;
-}
-
-// US Standard Atmosphere 1976 troposphere (0-11 km geopotential), written out here so that the generator does
-// not depend on math/atmosphere.
-void Troposphere(double h_msl_m, double& p_pa, double& t_k) {
-  constexpr double kR0 = 6356766.0;
-  const double hg = kR0 * h_msl_m / (kR0 + h_msl_m);
-  t_k = 288.15 - 0.0065 * hg;
-  p_pa = 101325.0 * std::pow(t_k / 288.15, math::kStandardGravity_mps2 * 0.0289644 / (8.31432 * 0.0065));
-}
-
-void PushValues(Recording& rec, drivers::recording::FrameType type, std::uint64_t t_us, const double* v,
-                int n) {
-  drivers::recording::Frame f;
-  f.type = type;
-  f.t_us = t_us;
-  f.value_count = static_cast<std::uint8_t>(n);
-  for (int i = 0; i < n; ++i) f.values[i] = static_cast<float>(v[i]);
-  rec.frames.push_back(f);
-}
-
-void PushText(Recording& rec, std::uint64_t t_us, const std::string& s) {
-  drivers::recording::Frame f;
-  f.type = drivers::recording::FrameType::kGpsNmea;
-  f.t_us = t_us;
-  f.text_len = static_cast<std::uint8_t>(std::min<std::size_t>(s.size(), drivers::recording::kMaxPayload));
-  std::copy(s.begin(), s.begin() + f.text_len, f.text);
-  rec.frames.push_back(f);
-}
-
 }  // namespace
-
-std::uint8_t NmeaChecksum(const std::string& body) {
-  std::uint8_t c = 0;
-  for (char ch : body) c = static_cast<std::uint8_t>(c ^ static_cast<std::uint8_t>(ch));
-  return c;
-}
 
 bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<SynthTruth>& truth,
                             std::string& error) {
@@ -248,8 +184,8 @@ bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<Sy
 
   const Trajectory tr(p);
   const double s = p.cube_side_m;
-  const V3 r_body_m[4] = {{-0.5 * s, -0.5 * s, 0.5 * s}, {0.5 * s, 0.5 * s, 0.5 * s},
-                          {0.5 * s, -0.5 * s, -0.5 * s}, {-0.5 * s, 0.5 * s, -0.5 * s}};
+  double r_body_m[4][3];
+  TetrahedronPositions(s, r_body_m);
   const V3 mag_ned{p.mag_ned_nt[0], p.mag_ned_nt[1], p.mag_ned_nt[2]};
 
   Geo g{p.lat0_deg * math::kRadPerDeg, p.lon0_deg * math::kRadPerDeg, p.h0_m};
@@ -286,12 +222,9 @@ bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<Sy
 
     // Accelerometer array (sensor frames aligned with the body), gyros, triad.
     double arr[12];
-    for (int i = 0; i < 4; ++i) {
-      const V3 a = f_b + Cross(alpha, r_body_m[i]) + Cross(w, Cross(w, r_body_m[i]));
-      arr[3 * i + 0] = a.x + noise(p.accel_noise_mps2);
-      arr[3 * i + 1] = a.y + noise(p.accel_noise_mps2);
-      arr[3 * i + 2] = a.z + noise(p.accel_noise_mps2);
-    }
+    const double f3[3] = {f_b.x, f_b.y, f_b.z}, w3[3] = {w.x, w.y, w.z}, al3[3] = {alpha.x, alpha.y, alpha.z};
+    ArraySpecificForce(f3, w3, al3, r_body_m, arr);
+    for (double& a : arr) a += noise(p.accel_noise_mps2);
     PushValues(rec, drivers::recording::FrameType::kAccelArray, t_us, arr, 12);
     const double gy[3] = {w.x + p.gyro_bias_radps[0] + noise(p.gyro_noise_radps),
                           w.y + p.gyro_bias_radps[1] + noise(p.gyro_noise_radps),
@@ -324,33 +257,24 @@ bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<Sy
       PushValues(rec, drivers::recording::FrameType::kImuTemp, t_us, &imu_t, 1);
       // GPS: the fix of this whole second, sent 100-140 ms later as GGA, RMC, GSA (as a SiRF III does).
       const std::uint64_t utc = p.start_unix_s + static_cast<std::uint64_t>(k / kAccelHz);
-      const std::uint64_t sod = utc % 86400, days = utc / 86400;
-      // Civil date from days since 1970-01-01 (Howard Hinnant's algorithm).
-      const long z = static_cast<long>(days) + 719468, era = z / 146097, doe = z - era * 146097;
-      const long yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
-      const long doy = doe - (365 * yoe + yoe / 4 - yoe / 100), mp = (5 * doy + 2) / 153;
-      const long dd = doy - (153 * mp + 2) / 5 + 1, mm = mp < 10 ? mp + 3 : mp - 9;
-      const long yy = yoe + era * 400 + (mm <= 2 ? 1 : 0);
-      char tm[32], date[48];
-      std::snprintf(tm, sizeof tm, "%02u%02u%02u.00", static_cast<unsigned>(sod / 3600),
-                    static_cast<unsigned>(sod / 60 % 60), static_cast<unsigned>(sod % 60));
-      std::snprintf(date, sizeof date, "%02ld%02ld%02ld", dd, mm, yy % 100);
+      NmeaFix fix;
+      fix.unix_s = static_cast<double>(utc);
       double m_r, n_r;
       Radii(g.lat_rad, m_r, n_r);
-      const double lat_deg = st.lat_deg + noise(p.gps_noise_m) / (m_r + g.h_m) / math::kRadPerDeg;
-      const double lon_deg = st.lon_deg + noise(p.gps_noise_m) / ((n_r + g.h_m) * std::cos(g.lat_rad)) / math::kRadPerDeg;
-      const double speed_kn = std::sqrt(v.x * v.x + v.y * v.y) / 0.514444;
-      double track = std::atan2(v.y, v.x) / math::kRadPerDeg;
-      if (track < 0) track += 360;
-      const std::string lat = LatField(lat_deg), lon = LonField(lon_deg);
+      fix.lat_deg = st.lat_deg + noise(p.gps_noise_m) / (m_r + g.h_m) / math::kRadPerDeg;
+      fix.lon_deg = st.lon_deg + noise(p.gps_noise_m) / ((n_r + g.h_m) * std::cos(g.lat_rad)) / math::kRadPerDeg;
+      fix.alt_msl_m = h_msl;
+      fix.geoid_sep_m = p.geoid_sep_m;
+      fix.vel_north_mps = v.x;
+      fix.vel_east_mps = v.y;
+      std::string gga, rmc, gsa;
+      NmeaFixSentences(fix, gga, rmc, gsa);
       const bool outage = t >= p.gps_outage_start_s && t < p.gps_outage_end_s;
-      if (!outage) PushText(rec, t_us + 100000,
-               Sentence("GPGGA," + std::string(tm) + "," + lat + "," + lon + ",1,08,0.9," + Fmt("%.1f", h_msl) +
-                        ",M," + Fmt("%.1f", p.geoid_sep_m) + ",M,,"));
-      if (!outage) PushText(rec, t_us + 120000,
-               Sentence("GPRMC," + std::string(tm) + ",A," + lat + "," + lon + "," + Fmt("%.2f", speed_kn) + "," +
-                        Fmt("%.1f", speed_kn > 0.05 ? track : 0.0) + "," + date + ",,,A"));
-      if (!outage) PushText(rec, t_us + 140000, Sentence("GPGSA,A,3,02,05,07,09,13,16,20,30,,,,,1.6,0.9,1.3"));
+      if (!outage) {
+        PushText(rec, t_us + 100000, gga);
+        PushText(rec, t_us + 120000, rmc);
+        PushText(rec, t_us + 140000, gsa);
+      }
     }
     if (k == n) break;
     // RK4 step of the geodetic position over [t, t + dt] with the analytic velocity.

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "host_sim/recording_io.hpp"
+#include "host_sim/sensor_encode.hpp"  // NmeaChecksum, which the synthetic recordings' users share
 
 namespace tn::host {
 
@@ -60,7 +61,5 @@ struct SynthTruth {
 bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<SynthTruth>& truth,
                             std::string& error);
 
-/// NMEA 0183 checksum (XOR of the bytes between '$' and '*').
-std::uint8_t NmeaChecksum(const std::string& body);
 
 }  // namespace tn::host

@@ -399,8 +399,8 @@ std::vector<std::string> ImportOutputs(const std::string& outdir) {
   return out;
 }
 
-bool ImportFlightLog(const std::string& path, const std::string& outdir, const ImportOptions& opts,
-                     ImportResult* result, std::string* err) {
+bool ChooseImportSources(const std::string& path, const ImportOptions& opts, ImportResult* result,
+                         std::string* err) {
   *result = ImportResult{};
   FlightSummary& s = result->summary;
   if (!SummariseFlightLog(path, &s)) {
@@ -441,6 +441,12 @@ bool ImportFlightLog(const std::string& path, const std::string& outdir, const I
   for (const char* name : {"ATT", "vehicle_attitude"}) {
     if (result->reference_source.empty() && s.onboard.count(name)) result->reference_source = name;
   }
+  return true;
+}
+
+bool ImportFlightLog(const std::string& path, const std::string& outdir, const ImportOptions& opts,
+                     ImportResult* result, std::string* err) {
+  if (!ChooseImportSources(path, opts, result, err)) return false;
   struct stat st {};
   if (::stat(outdir.c_str(), &st) != 0) {
     if (errno != ENOENT || ::mkdir(outdir.c_str(), 0755) != 0) {

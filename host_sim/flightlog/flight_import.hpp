@@ -65,6 +65,11 @@ struct ImportResult {
 /// The names of the files the import writes into `outdir`.
 std::vector<std::string> ImportOutputs(const std::string& outdir);
 
+/// Reads the log at `path` once and chooses what an import takes from it (IMU, magnetometer, barometer and GPS
+/// instances, the onboard solution's source) into *result (summary included). False with *err: unreadable
+/// log, no IMU records, an instance option the log does not have (the message lists the instances logged).
+bool ChooseImportSources(const std::string& path, const ImportOptions& opts, ImportResult* result,
+                         std::string* err);
 /// Imports the log at `path` into `outdir` (created when missing). False with *err ("no IMU records in 'x'",
 /// "--imu 2: the log has IMU instances 0 1", a read or write error) and nothing replaced in `outdir`
 /// when it fails before writing; every file is written through tn::host::OutputFile.

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "host_sim/flightlog/flight_import.hpp"
+#include "host_sim/flightlog/flight_tnr.hpp"
 #include "host_sim/json_text.hpp"
 #include "host_sim/recording_io.hpp"
 #include "host_sim/replay_feed.hpp"
@@ -24,6 +25,8 @@ namespace {
 constexpr const char* kUsage =
     "usage: tnav log info FILE.tnr|FLIGHT [--json]\n"
     "       tnav log import FLIGHT OUTDIR [--imu N] [--mag N] [--baro N]\n"
+    "       tnav log import FLIGHT --tnr OUT.tnr [--imu N] [--mag N] [--baro N]\n"
+    "                                    (the flight re-encoded as the unit's recording: docs/formats.md)\n"
     "                                    (an ArduPilot DataFlash .bin/.log -> the text set of tnav ins:\n"
     "                                    imu.txt gnss.txt mag.txt baro.txt airspeed.txt reference.nav meta.json)\n"
     "       tnav log convert IN OUT      (IN .tnr -> OUT .csv, or IN .csv -> OUT .tnr)\n"
@@ -283,20 +286,55 @@ int FlightInfo(const std::string& path, bool json) {
   return 0;
 }
 
+void PrintClips(const char* name, const tn::host::SensorQuantiser& q) {
+  std::fprintf(stderr, " %s %llu/%llu", name, static_cast<unsigned long long>(q.clipped),
+               static_cast<unsigned long long>(q.values));
+}
+
+int ImportTnr(const std::string& flight, const std::string& out, const tn::flightlog::ImportOptions& o) {
+  tn::flightlog::TnrResult res;
+  std::string err;
+  if (!tn::flightlog::ExportFlightTnr(flight, out, o, &res, &err)) return Error(err, 1);
+  const auto& src = res.sources;
+  std::fprintf(stderr,
+               "tnav log: encoded %s into %s: %.2f s, %llu IMU sets at %d Hz (IMU #%d, linear interpolation%s), "
+               "%llu magnetometer (#%d), %llu GPS fixes (#%d), %llu air-data (baro #%d)\n",
+               flight.c_str(), out.c_str(), res.t1_s - res.t0_s, static_cast<unsigned long long>(res.imu_samples),
+               tn::flightlog::kTnrImuRate_hz, src.imu, src.imu_from_deltas ? ", from increments" : "",
+               static_cast<unsigned long long>(res.mag_frames), src.mag, static_cast<unsigned long long>(res.gps_fixes),
+               src.gps, static_cast<unsigned long long>(res.air_frames), src.baro);
+  std::fputs("tnav log: clipped at the sensors' range (clipped/values):", stderr);
+  PrintClips("H48C", res.h48c);
+  PrintClips("LISY300", res.lisy300);
+  PrintClips("HMC5883L", res.hmc5883l);
+  PrintClips("SCP1000", res.scp1000);
+  PrintClips("MPXV7002DP", res.mpxv7002);
+  std::fprintf(stderr, "; IMU gaps > 0.05 s: %llu\n", static_cast<unsigned long long>(res.imu_gaps));
+  if (res.gps_fixes == 0) std::fprintf(stderr, "tnav log: warning: no GPS fix (status >= 3) in %s\n", flight.c_str());
+  return 0;
+}
+
 int Import(int argc, char** argv) {
   long long imu = -1, mag = -1, baro = -1;
   std::vector<std::string> files;
+  std::string tnr;
+  bool have_tnr = false;
   tn::host::tools::args::Parser args("tnav log");
   args.Integer("--imu", &imu, 0, 255).Integer("--mag", &mag, 0, 255).Integer("--baro", &baro, 0, 255)
-      .Positional(&files, 2);
+      .Text("--tnr", &tnr, &have_tnr).Positional(&files, 2);
   if (const int rc = args.Run(argc, argv, 2, [](std::FILE* out) { std::fputs(kUsage, out); }); rc >= 0) return rc;
-  if (files.size() != 2) return Error("import needs FLIGHT and OUTDIR", 2);
-  std::string err;
-  if (!tn::host::CheckOutputsAreNotInputs({files[0]}, tn::flightlog::ImportOutputs(files[1]), err)) return Error(err, 2);
   tn::flightlog::ImportOptions o;
   o.imu = static_cast<int>(imu);
   o.mag = static_cast<int>(mag);
   o.baro = static_cast<int>(baro);
+  std::string err;
+  if (have_tnr) {
+    if (files.size() != 1) return Error("import --tnr OUT.tnr needs FLIGHT only", 2);
+    if (!tn::host::CheckOutputsAreNotInputs({files[0]}, {tnr}, err)) return Error(err, 2);
+    return ImportTnr(files[0], tnr, o);
+  }
+  if (files.size() != 2) return Error("import needs FLIGHT and OUTDIR (or FLIGHT --tnr OUT.tnr)", 2);
+  if (!tn::host::CheckOutputsAreNotInputs({files[0]}, tn::flightlog::ImportOutputs(files[1]), err)) return Error(err, 2);
   tn::flightlog::ImportResult res;
   if (!tn::flightlog::ImportFlightLog(files[0], files[1], o, &res, &err)) return Error(err, 1);
   std::fprintf(stderr,
