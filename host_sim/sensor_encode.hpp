@@ -68,7 +68,7 @@ struct SensorQuantiser {
   double Scp1000Pressure(double p_pa);
   /// SCP1000 temperature (14-bit, 0.05 C; -20..70 C) -> Scp1000TemperatureC [C].
   double Scp1000Temperature(double t_c);
-  /// MPXV7002DP output code at the nominal 5 V supply (code 3102 through the 1:2 divider; +-2 kPa) ->
+  /// MPXV7002DP output code at the nominal 5 V supply (code 3103 through the 1:2 divider; +-2 kPa) ->
   /// Mpxv7002DifferentialPa [Pa].
   double Mpxv7002(double diff_pa);
 };
