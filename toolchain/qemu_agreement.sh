@@ -6,17 +6,29 @@
 #   demo    60 s synthetic drive (tnav log synth --duration-s 60: 30 s still, then the acceleration and turn)
 #   faults  the same drive with a 100 m GPS jump (40-43 s), a 0.2 s IMU dropout (45 s), a magnetic disturbance
 #           of (5000, -3000, 2000) nT (48-52 s) and a 5 s GPS outage (52-57 s): tnav faults
+#   flight  the first 110 s of the shared ArduCopter flight (../shared/data/flight/log171/log171.bin: alignment on
+#           the ground, GPS, take-off at 74 s), re-encoded by tnav log import --tnr; exit 77 (skip) without it.
+#           TETRANAV_FLIGHT_LOG=FILE and TETRANAV_FLIGHT_S=S choose another log and length.
 set -eu
 here=$(cd "$(dirname "$0")/.." && pwd)
-[ $# -eq 3 ] || { echo "usage: qemu_agreement.sh demo|faults BUILD_HOST_BIN QEMU_ELF" >&2; exit 2; }
+[ $# -eq 3 ] || { echo "usage: qemu_agreement.sh demo|faults|flight BUILD_HOST_BIN QEMU_ELF" >&2; exit 2; }
 kind=$1; bin=$2; elf=$3
 [ -f "$elf" ] || { echo "qemu_agreement: error: $elf missing (build the qemu preset first)" >&2; exit 1; }
+flight_log=${TETRANAV_FLIGHT_LOG:-$here/../shared/data/flight/log171/log171.bin}
+if [ "$kind" = flight ] && [ ! -f "$flight_log" ]; then
+  echo "qemu_agreement: skipped: no $flight_log (needs ../shared)"
+  exit 77
+fi
 work=$(mktemp -d "${TMPDIR:-/tmp}/qemu_agreement.XXXXXX")
 trap 'rm -rf "$work"' EXIT INT TERM
-"$bin/tnav" log synth "$work/drive.tnr" --duration-s 60
+if [ "$kind" = flight ]; then
+  "$bin/tnav" log import "$flight_log" --tnr "$work/drive.tnr" --duration-s "${TETRANAV_FLIGHT_S:-110}"
+else
+  "$bin/tnav" log synth "$work/drive.tnr" --duration-s 60
+fi
 rec=$work/drive.tnr
 case $kind in
-  demo) ;;
+  demo|flight) ;;
   faults)
     "$bin/tnav" faults "$work/drive.tnr" "$work/faults.tnr" --gps-jump 40,3,100 --imu-dropout 45,0.2 \
       --mag-disturbance 48,4,5000,-3000,2000 --gps-outage 52,5

@@ -23,7 +23,8 @@ constexpr double kRho0_kgpm3 = 1.225;
 
 class TnrSink : public FlightLogSink {
  public:
-  TnrSink(TnrResult* r, tn::host::RecordingWriter* w) : r_(r), w_(w) {}
+  TnrSink(TnrResult* r, tn::host::RecordingWriter* w, double max_duration_s)
+      : r_(r), w_(w), max_duration_s_(max_duration_s > 0 ? max_duration_s : 1e300) {}
 
   void OnImu(const ImuRecord& x) override {
     if (x.instance != r_->sources.imu || !ok_) return;
@@ -49,7 +50,7 @@ class TnrSink : public FlightLogSink {
     // Linear interpolation between the two logged samples around each 200 Hz instant.
     for (;;) {
       const double tg = r_->t0_s + static_cast<double>(next_k_) / kTnrImuRate_hz;
-      if (tg > x.t_s) break;
+      if (tg > x.t_s || tg - r_->t0_s > max_duration_s_) break;
       const double a = (tg - prev_.t) / (x.t_s - prev_.t);
       double wg[3], fg[3];
       for (int k = 0; k < 3; ++k) {
@@ -138,7 +139,9 @@ class TnrSink : public FlightLogSink {
     s.t = t;
     for (int k = 0; k < 3; ++k) s.w[k] = w[k], s.f[k] = f[k];
   }
-  bool Started(double t_s) const { return have_prev_ && t_s >= r_->t0_s; }
+  bool Started(double t_s) const {
+    return have_prev_ && t_s >= r_->t0_s && t_s - r_->t0_s <= max_duration_s_;
+  }
   static bool Later(double* last, double t) {
     if (!(t > *last)) return false;
     *last = t;
@@ -180,6 +183,7 @@ class TnrSink : public FlightLogSink {
 
   TnrResult* r_;
   tn::host::RecordingWriter* w_;
+  double max_duration_s_;
   bool ok_ = true;
   std::string error_;
   bool have_prev_ = false, have_w_ = false;
@@ -193,7 +197,7 @@ class TnrSink : public FlightLogSink {
 }  // namespace
 
 bool ExportFlightTnr(const std::string& path, const std::string& out_tnr, const ImportOptions& opts,
-                     TnrResult* result, std::string* err) {
+                     double max_duration_s, TnrResult* result, std::string* err) {
   *result = TnrResult{};
   if (!ChooseImportSources(path, opts, &result->sources, err)) return false;
   const ImportResult& src = result->sources;
@@ -228,7 +232,7 @@ bool ExportFlightTnr(const std::string& path, const std::string& out_tnr, const 
     *err = e;
     return false;
   }
-  TnrSink sink(result, &w);
+  TnrSink sink(result, &w, max_duration_s);
   ReadReport second;
   if (!ReadFlightLog(path, sink, second)) {
     *err = second.first_error;

@@ -31,9 +31,10 @@ struct TnrResult {
 };
 
 /// Re-encodes the log at `path` into the recording `out_tnr` (written through tn::host::OutputFile: it appears
-/// only when complete). False with *err: the errors of ChooseImportSources (no IMU, a bad --imu/--mag/--baro),
+/// only when complete). `max_duration_s` > 0 keeps only the first that many seconds from the first IMU record
+/// (0: the whole log). False with *err: the errors of ChooseImportSources (no IMU, a bad --imu/--mag/--baro),
 /// an IMU instance without rates or increments, a write error.
 bool ExportFlightTnr(const std::string& path, const std::string& out_tnr, const ImportOptions& opts,
-                     TnrResult* result, std::string* err);
+                     double max_duration_s, TnrResult* result, std::string* err);
 
 }  // namespace tn::flightlog

@@ -25,7 +25,7 @@ namespace {
 constexpr const char* kUsage =
     "usage: tnav log info FILE.tnr|FLIGHT [--json]\n"
     "       tnav log import FLIGHT OUTDIR [--imu N] [--mag N] [--baro N]\n"
-    "       tnav log import FLIGHT --tnr OUT.tnr [--imu N] [--mag N] [--baro N]\n"
+    "       tnav log import FLIGHT --tnr OUT.tnr [--imu N] [--mag N] [--baro N] [--duration-s S]\n"
     "                                    (the flight re-encoded as the unit's recording: docs/formats.md)\n"
     "                                    (an ArduPilot DataFlash .bin/.log -> the text set of tnav ins:\n"
     "                                    imu.txt gnss.txt mag.txt baro.txt airspeed.txt reference.nav meta.json)\n"
@@ -291,15 +291,16 @@ void PrintClips(const char* name, const tn::host::SensorQuantiser& q) {
                static_cast<unsigned long long>(q.values));
 }
 
-int ImportTnr(const std::string& flight, const std::string& out, const tn::flightlog::ImportOptions& o) {
+int ImportTnr(const std::string& flight, const std::string& out, const tn::flightlog::ImportOptions& o,
+              double duration_s) {
   tn::flightlog::TnrResult res;
   std::string err;
-  if (!tn::flightlog::ExportFlightTnr(flight, out, o, &res, &err)) return Error(err, 1);
+  if (!tn::flightlog::ExportFlightTnr(flight, out, o, duration_s, &res, &err)) return Error(err, 1);
   const auto& src = res.sources;
   std::fprintf(stderr,
-               "tnav log: encoded %s into %s: %.2f s, %llu IMU sets at %d Hz (IMU #%d, linear interpolation%s), "
+               "tnav log: encoded %s into %s: %.2f s from log time %.3f s (t = 0), %llu IMU sets at %d Hz (IMU #%d, linear interpolation%s), "
                "%llu magnetometer (#%d), %llu GPS fixes (#%d), %llu air-data (baro #%d)\n",
-               flight.c_str(), out.c_str(), res.t1_s - res.t0_s, static_cast<unsigned long long>(res.imu_samples),
+               flight.c_str(), out.c_str(), res.t1_s - res.t0_s, res.t0_s, static_cast<unsigned long long>(res.imu_samples),
                tn::flightlog::kTnrImuRate_hz, src.imu, src.imu_from_deltas ? ", from increments" : "",
                static_cast<unsigned long long>(res.mag_frames), src.mag, static_cast<unsigned long long>(res.gps_fixes),
                src.gps, static_cast<unsigned long long>(res.air_frames), src.baro);
@@ -318,10 +319,12 @@ int Import(int argc, char** argv) {
   long long imu = -1, mag = -1, baro = -1;
   std::vector<std::string> files;
   std::string tnr;
-  bool have_tnr = false;
+  bool have_tnr = false, have_duration = false;
+  double duration_s = 0;
   tn::host::tools::args::Parser args("tnav log");
   args.Integer("--imu", &imu, 0, 255).Integer("--mag", &mag, 0, 255).Integer("--baro", &baro, 0, 255)
-      .Text("--tnr", &tnr, &have_tnr).Positional(&files, 2);
+      .Text("--tnr", &tnr, &have_tnr).Number("--duration-s", &duration_s, 0, 1e7, &have_duration, true)
+      .Positional(&files, 2);
   if (const int rc = args.Run(argc, argv, 2, [](std::FILE* out) { std::fputs(kUsage, out); }); rc >= 0) return rc;
   tn::flightlog::ImportOptions o;
   o.imu = static_cast<int>(imu);
@@ -331,8 +334,9 @@ int Import(int argc, char** argv) {
   if (have_tnr) {
     if (files.size() != 1) return Error("import --tnr OUT.tnr needs FLIGHT only", 2);
     if (!tn::host::CheckOutputsAreNotInputs({files[0]}, {tnr}, err)) return Error(err, 2);
-    return ImportTnr(files[0], tnr, o);
+    return ImportTnr(files[0], tnr, o, duration_s);
   }
+  if (have_duration) return Error("import: --duration-s goes with --tnr", 2);
   if (files.size() != 2) return Error("import needs FLIGHT and OUTDIR (or FLIGHT --tnr OUT.tnr)", 2);
   if (!tn::host::CheckOutputsAreNotInputs({files[0]}, tn::flightlog::ImportOutputs(files[1]), err)) return Error(err, 2);
   tn::flightlog::ImportResult res;

@@ -26,6 +26,13 @@ foreach(kind demo faults)
   set_tests_properties(firmware.qemu_agreement_${kind} PROPERTIES TIMEOUT 600 LABELS once
                        ENVIRONMENT "ASAN_OPTIONS=;UBSAN_OPTIONS=")
 endforeach()
+# The same agreement on a real flight: the first 110 s of the shared ArduCopter log re-encoded as the unit's
+# recording (tnav log import --tnr; about 45 s). Skipped (77) without ../shared.
+add_test(NAME firmware.qemu_agreement_flight
+         COMMAND sh ${CMAKE_SOURCE_DIR}/toolchain/qemu_agreement.sh flight ${CMAKE_BINARY_DIR}/bin
+                 ${TETRANAV_QEMU_REPLAY_ELF})
+set_tests_properties(firmware.qemu_agreement_flight PROPERTIES TIMEOUT 600 LABELS once SKIP_RETURN_CODE 77
+                     ENVIRONMENT "ASAN_OPTIONS=;UBSAN_OPTIONS=")
 
 # The board-size limits on the board image (toolchain/check_board_size.py: flash <= 235,930 B, static main
 # SRAM <= 64 KB, >= 10 KB of CCM free; arm-none-eabi-size -A). toolchain/test_all.sh also runs it right after
