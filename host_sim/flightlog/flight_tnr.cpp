@@ -2,9 +2,12 @@
 // "A flight as a recording"; the sensor inverses are host_sim/sensor_encode.hpp.
 #include "host_sim/flightlog/flight_tnr.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <deque>
 #include <cstdio>
 
+#include "firmware/app/task_rates.hpp"
 #include "host_sim/recording_io.hpp"
 #include "math/units.hpp"
 
@@ -46,7 +49,14 @@ class TnrSink : public FlightLogSink {
       return;
     }
     if (!(x.t_s > prev_.t)) return;
-    if (x.t_s - prev_.t > kMaxImuGap_s) ++r_->imu_gaps;
+    if (x.t_s - prev_.t > kMaxImuGap_s) {
+      // A gap in the log is a gap for the unit too (an IMU dropout), not a straight line across it: the sets
+      // resume at the first 200 Hz instant at or after this record, and the angular acceleration restarts.
+      ++r_->imu_gaps;
+      const double k = std::ceil((x.t_s - r_->t0_s) * kTnrImuRate_hz - 1e-9);
+      next_k_ = std::max(next_k_, static_cast<std::uint64_t>(k));
+      have_w_ = false;
+    }
     // Linear interpolation between the two logged samples around each 200 Hz instant.
     for (;;) {
       const double tg = r_->t0_s + static_cast<double>(next_k_) / kTnrImuRate_hz;
@@ -67,7 +77,7 @@ class TnrSink : public FlightLogSink {
     if (m.instance != r_->sources.mag || !Started(m.t_s) || !Later(&t_mag_, m.t_s)) return;
     double v[3];
     for (int k = 0; k < 3; ++k) v[k] = r_->hmc5883l.Hmc5883l(m.field_body_ut[k] * 1000.0);
-    Write(tn::host::ValuesFrame(rec::FrameType::kMag, Us(m.t_s), v, 3));
+    Hold(tn::host::ValuesFrame(rec::FrameType::kMag, Us(m.t_s, tn::app::kMagRate_hz), v, 3));
     ++r_->mag_frames;
   }
 
@@ -96,10 +106,10 @@ class TnrSink : public FlightLogSink {
     fix.hdop = std::isfinite(g.hdop) ? g.hdop : 1.0;
     std::string gga, rmc, gsa;
     tn::host::NmeaFixSentences(fix, gga, rmc, gsa);
-    const std::uint64_t t_us = Us(g.t_s);
-    Write(tn::host::TextFrame(t_us, gga));
-    Write(tn::host::TextFrame(t_us, rmc));
-    Write(tn::host::TextFrame(t_us, gsa));
+    const std::uint64_t t_us = Us(g.t_s, tn::app::kGpsRate_hz);
+    Hold(tn::host::TextFrame(t_us, gga));
+    Hold(tn::host::TextFrame(t_us, rmc));
+    Hold(tn::host::TextFrame(t_us, gsa));
     ++r_->gps_fixes;
   }
 
@@ -124,10 +134,16 @@ class TnrSink : public FlightLogSink {
     const double t_c = std::isfinite(b.temperature_c) ? b.temperature_c : t_k - 273.15;
     const double v[3] = {r_->scp1000.Scp1000Pressure(p_pa), r_->mpxv7002.Mpxv7002(diff_pa_),
                          r_->scp1000.Scp1000Temperature(t_c)};
-    Write(tn::host::ValuesFrame(rec::FrameType::kAir, Us(b.t_s), v, 3));
+    Hold(tn::host::ValuesFrame(rec::FrameType::kAir, Us(b.t_s, tn::app::kAirRate_hz), v, 3));
     ++r_->air_frames;
   }
 
+  /// Writes what is still held at the end of the log, up to the last set: the recording ends with its last
+  /// 200 Hz set (what follows it would be read by one replay and not by another).
+  void Flush() {
+    Release(last_set_us_ + 1);
+    held_.clear();
+  }
   bool ok() const { return ok_; }
   const std::string& error() const { return error_; }
 
@@ -147,10 +163,41 @@ class TnrSink : public FlightLogSink {
     *last = t;
     return true;
   }
-  std::uint64_t Us(double t_s) const { return static_cast<std::uint64_t>(std::llround((t_s - r_->t0_s) * 1e6)); }
+  // A sensor record's time on the recording: the first release, at or after its log time, of the unit's task
+  // that reads that sensor (task_rates.hpp: magnetometer 50 Hz, air data 25 Hz, GPS 20 Hz). A stamp between two
+  // releases would be taken by a task that runs on time and missed by one that starts a few milliseconds late
+  // (behind the 200 Hz chain on the board), so host and target replays would part; on a release both take it.
+  std::uint64_t Us(double t_s, std::uint32_t task_rate_hz) const {
+    const std::uint64_t period_us = 1000000u / task_rate_hz;
+    // A record logged after IMU samples younger than it (ArduPilot stamps GPS with its own boot-time field)
+    // goes after the sets already written: the target's feed reads frames in file order, so an older frame
+    // behind younger sets would reach it later than the host's look-ahead reader delivers it.
+    const auto us = std::max(static_cast<std::uint64_t>(std::llround((t_s - r_->t0_s) * 1e6)), last_set_us_);
+    return (us + period_us - 1) / period_us * period_us;
+  }
   void Write(const rec::Frame& f) {
     if (ok_ && !w_->Write(f, error_)) ok_ = false;
   }
+  // The other sensors' frames wait until the 200 Hz sets before them are written (the sets lag the log by one
+  // logged IMU interval, as they are interpolated): the file is then in time order, as the unit writes it and
+  // as the target's replay feed, which serves frames in file order, needs it. Bounded: a backlog beyond
+  // kMaxHeld (an IMU silent for minutes) is written as it is.
+  void Hold(const rec::Frame& f) {
+    // In time order (the task grids differ, so a later record can have an earlier stamp); equal stamps keep
+    // their arrival order (a fix's GGA, RMC, GSA).
+    const auto at = std::upper_bound(held_.begin(), held_.end(), f.t_us,
+                                     [](std::uint64_t t, const rec::Frame& h) { return t < h.t_us; });
+    held_.insert(at, f);
+    if (held_.size() > kMaxHeld) Release(~std::uint64_t{0}, 1);
+  }
+  // Frames stamped exactly at a set's instant follow the set (as in the synthetic recording).
+  void Release(std::uint64_t before_us, std::size_t at_most = ~std::size_t{0}) {
+    while (!held_.empty() && held_.front().t_us < before_us && at_most-- > 0) {
+      Write(held_.front());
+      held_.pop_front();
+    }
+  }
+  static constexpr std::size_t kMaxHeld = 4096;
 
   // One 200 Hz set: the array at its tetrahedron positions, the three gyros, the triad.
   void Emit(double tg, const double w[3], const double f[3]) {
@@ -173,6 +220,8 @@ class TnrSink : public FlightLogSink {
       tri[k] = r_->h48c.H48c(f[k]);
     }
     const std::uint64_t t_us = static_cast<std::uint64_t>(next_k_) * 1000000u / kTnrImuRate_hz;
+    Release(t_us);
+    last_set_us_ = t_us;
     Write(tn::host::ValuesFrame(rec::FrameType::kAccelArray, t_us, arr, 12));
     Write(tn::host::ValuesFrame(rec::FrameType::kGyro, t_us, gy, 3));
     Write(tn::host::ValuesFrame(rec::FrameType::kAccelTriad, t_us, tri, 3));
@@ -192,6 +241,8 @@ class TnrSink : public FlightLogSink {
   double w_last_[3] = {0, 0, 0}, alpha_[3] = {0, 0, 0};
   double t_mag_ = -1e300, t_gps_ = -1e300, t_baro_ = -1e300;
   double diff_pa_ = 0;
+  std::deque<rec::Frame> held_;
+  std::uint64_t last_set_us_ = 0;
 };
 
 }  // namespace
@@ -238,6 +289,7 @@ bool ExportFlightTnr(const std::string& path, const std::string& out_tnr, const 
     *err = second.first_error;
     return false;
   }
+  sink.Flush();
   if (!sink.ok()) {
     *err = sink.error();
     return false;

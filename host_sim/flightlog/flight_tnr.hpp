@@ -7,13 +7,14 @@
 #include <cstdint>
 #include <string>
 
+#include "firmware/app/task_rates.hpp"
 #include "host_sim/flightlog/flight_import.hpp"
 #include "host_sim/sensor_encode.hpp"
 
 namespace tn::flightlog {
 
 /// The unit's acquisition rate, to which the logged IMU is interpolated [Hz] (firmware/app/task_rates.hpp).
-inline constexpr int kTnrImuRate_hz = 200;
+inline constexpr int kTnrImuRate_hz = static_cast<int>(tn::app::kImuRate_hz);
 /// Cut-off of the first-order low-pass on the differenced logged rate that gives the angular acceleration of
 /// the array's lever-arm term [Hz].
 inline constexpr double kTnrAlphaCutoff_hz = 10.0;

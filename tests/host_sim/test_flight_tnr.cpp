@@ -152,19 +152,23 @@ TEST(FlightTnr, ExcerptDecodesThroughTheDrivers) {
         ++n_triad;
         break;
       case rec::FrameType::kMag: {
-        while (mag_i < log.mag.size() && std::llround((log.mag[mag_i].t_s - t0) * 1e6) < static_cast<long long>(f.t_us)) ++mag_i;
+        // The k-th frame is the k-th record, stamped at the first 20 ms magnetometer-task release after it.
         ASSERT_LT(mag_i, log.mag.size());
+        EXPECT_GE(static_cast<double>(f.t_us) * 1e-6 + 1e-6, log.mag[mag_i].t_s - t0);
+        EXPECT_LT(static_cast<double>(f.t_us) * 1e-6, log.mag[mag_i].t_s - t0 + 0.020);
         for (int k = 0; k < 3; ++k) {
           const long counts = std::lround(f.values[k] / kHmcStep_nt);
           ASSERT_EQ(tn::drivers::Hmc5883lFieldNt(static_cast<std::int16_t>(counts), 1), f.values[k]);
           ASSERT_NEAR(f.values[k], log.mag[mag_i].field_body_ut[k] * 1000.0, 0.5 * kHmcStep_nt + 1e-3);
         }
+        ++mag_i;
         ++n_mag;
         break;
       }
       case rec::FrameType::kAir: {
-        while (baro_i < log.baro.size() && std::llround((log.baro[baro_i].t_s - t0) * 1e6) < static_cast<long long>(f.t_us)) ++baro_i;
         ASSERT_LT(baro_i, log.baro.size());
+        EXPECT_GE(static_cast<double>(f.t_us) * 1e-6 + 1e-6, log.baro[baro_i].t_s - t0);
+        EXPECT_LT(static_cast<double>(f.t_us) * 1e-6, log.baro[baro_i].t_s - t0 + 0.040);
         const long raw = std::lround(f.values[0] / 0.25);
         ASSERT_EQ(tn::drivers::Scp1000PressurePa(static_cast<std::uint8_t>(raw >> 16), static_cast<std::uint16_t>(raw & 0xFFFF)),
                   f.values[0]);
@@ -173,6 +177,7 @@ TEST(FlightTnr, ExcerptDecodesThroughTheDrivers) {
         // No airspeed sensor on the quad: the MPXV7002DP reads zero within half its step (1000 Pa / 0.2 / the
         // supply code 3103 = 5 V x 0.5 / 3.3 V x 4096).
         EXPECT_LE(std::fabs(f.values[1]), 0.5 * 1000.0 / 0.2 / 3103.0 + 1e-4);
+        ++baro_i;
         ++n_air;
         break;
       }
@@ -284,12 +289,14 @@ TEST(FlightTnr, WholeFlightReplaysToTheEnd) {
     ASSERT_EQ(tn::drivers::nmea::ParseSentence(f.text, f.text_len, s), tn::drivers::nmea::ParseError::kOk)
         << std::string(f.text, f.text_len);
     if (s.type != tn::drivers::nmea::SentenceType::kGga) continue;
-    while (gi < log.gps.size() && std::llround((log.gps[gi].t_s - t0) * 1e6) < static_cast<long long>(f.t_us)) ++gi;
     ASSERT_LT(gi, log.gps.size());
+    EXPECT_GE(static_cast<double>(f.t_us) * 1e-6 + 1e-6, log.gps[gi].t_s - t0);
+    EXPECT_LT(static_cast<double>(f.t_us) * 1e-6, log.gps[gi].t_s - t0 + 0.050);
     // 1e-5 minute of arc (the sentence's last digit): 1.9 mm; half of it.
     EXPECT_NEAR(s.gga.lat_deg, log.gps[gi].lat_deg, 0.5e-5 / 60 + 1e-9);
     EXPECT_NEAR(s.gga.lon_deg, log.gps[gi].lon_deg, 0.5e-5 / 60 + 1e-9);
     EXPECT_NEAR(s.gga.alt_msl_m, log.gps[gi].alt_msl_m, 0.05 + 1e-3);
+    ++gi;
     ++gga;
   }
   EXPECT_EQ(gga, log.gps.size());
