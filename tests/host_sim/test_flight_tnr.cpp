@@ -102,6 +102,15 @@ void Interp(const std::vector<tn::flightlog::ImuRecord>& imu, double t, double w
   }
 }
 
+// True when log time t falls strictly inside an interval of more than 0.05 s between logged IMU samples (the
+// encoder leaves such a gap empty, as a dropout).
+bool InGap(const std::vector<tn::flightlog::ImuRecord>& imu, double t) {
+  for (std::size_t k = 1; k < imu.size(); ++k) {
+    if (imu[k].t_s - imu[k - 1].t_s > 0.05 && t > imu[k - 1].t_s && t < imu[k].t_s - 1e-9) return true;
+  }
+  return false;
+}
+
 // GIVEN the 16 s excerpt of the shared ArduCopter log WHEN it is re-encoded THEN every recorded IMU value sits
 // on its sensor's code grid and within half a step of the logged value interpolated to its 200 Hz instant; the
 // mean of the four array accelerometers is the specific force (the lever-arm terms cancel over a tetrahedron
@@ -121,7 +130,8 @@ TEST(FlightTnr, ExcerptDecodesThroughTheDrivers) {
     switch (f.type) {
       case rec::FrameType::kAccelArray:
         EXPECT_EQ(f.t_us % 5000, 0u);
-        EXPECT_TRUE(n_array == 0 || f.t_us == last_t_us + 5000) << f.t_us;
+        EXPECT_TRUE(n_array == 0 || f.t_us > last_t_us) << f.t_us;
+        EXPECT_FALSE(InGap(log.imu, t)) << t;
         last_t_us = f.t_us;
         Interp(log.imu, t, w, sf);
         for (int k = 0; k < 3; ++k) {
@@ -152,10 +162,11 @@ TEST(FlightTnr, ExcerptDecodesThroughTheDrivers) {
         ++n_triad;
         break;
       case rec::FrameType::kMag: {
-        // The k-th frame is the k-th record, stamped at the first 20 ms magnetometer-task release after it.
+        // The k-th frame is the k-th record, stamped at the first 20 ms magnetometer-task release after it
+        // (and after the sets already written: at most one logged IMU interval, 20-25 ms, on).
         ASSERT_LT(mag_i, log.mag.size());
         EXPECT_GE(static_cast<double>(f.t_us) * 1e-6 + 1e-6, log.mag[mag_i].t_s - t0);
-        EXPECT_LT(static_cast<double>(f.t_us) * 1e-6, log.mag[mag_i].t_s - t0 + 0.020);
+        EXPECT_LT(static_cast<double>(f.t_us) * 1e-6, log.mag[mag_i].t_s - t0 + 0.020 + 0.025);
         for (int k = 0; k < 3; ++k) {
           const long counts = std::lround(f.values[k] / kHmcStep_nt);
           ASSERT_EQ(tn::drivers::Hmc5883lFieldNt(static_cast<std::int16_t>(counts), 1), f.values[k]);
@@ -168,7 +179,7 @@ TEST(FlightTnr, ExcerptDecodesThroughTheDrivers) {
       case rec::FrameType::kAir: {
         ASSERT_LT(baro_i, log.baro.size());
         EXPECT_GE(static_cast<double>(f.t_us) * 1e-6 + 1e-6, log.baro[baro_i].t_s - t0);
-        EXPECT_LT(static_cast<double>(f.t_us) * 1e-6, log.baro[baro_i].t_s - t0 + 0.040);
+        EXPECT_LT(static_cast<double>(f.t_us) * 1e-6, log.baro[baro_i].t_s - t0 + 0.040 + 0.025);
         const long raw = std::lround(f.values[0] / 0.25);
         ASSERT_EQ(tn::drivers::Scp1000PressurePa(static_cast<std::uint8_t>(raw >> 16), static_cast<std::uint16_t>(raw & 0xFFFF)),
                   f.values[0]);
@@ -188,7 +199,13 @@ TEST(FlightTnr, ExcerptDecodesThroughTheDrivers) {
   // 14.9 s of IMU at 200 Hz; the magnetometer and barometer records at their logged rate (146 each).
   EXPECT_EQ(n_array, n_gyro);
   EXPECT_EQ(n_array, n_triad);
-  EXPECT_NEAR(static_cast<double>(n_array), (log.imu.back().t_s - t0) * 200.0 + 1, 1.0);
+  // Every 5 ms instant from the first to the last logged sample, but those inside a logged gap (> 0.05 s).
+  std::size_t want = 0;
+  for (long k = 0; t0 + static_cast<double>(k) / 200.0 <= log.imu.back().t_s; ++k) {
+    want += !InGap(log.imu, t0 + static_cast<double>(k) / 200.0);
+  }
+  EXPECT_GT(want, 2900u);
+  EXPECT_EQ(n_array, want);
   EXPECT_EQ(n_mag, log.mag.size());
   EXPECT_EQ(n_air, log.baro.size());
 }
@@ -291,7 +308,9 @@ TEST(FlightTnr, WholeFlightReplaysToTheEnd) {
     if (s.type != tn::drivers::nmea::SentenceType::kGga) continue;
     ASSERT_LT(gi, log.gps.size());
     EXPECT_GE(static_cast<double>(f.t_us) * 1e-6 + 1e-6, log.gps[gi].t_s - t0);
-    EXPECT_LT(static_cast<double>(f.t_us) * 1e-6, log.gps[gi].t_s - t0 + 0.050);
+    // The GPS task's next 50 ms release after the sets already written: ArduPilot writes a GPS message 0.1-0.15 s
+    // after its own time field, behind the IMU samples of that time.
+    EXPECT_LT(static_cast<double>(f.t_us) * 1e-6, log.gps[gi].t_s - t0 + 0.25);
     // 1e-5 minute of arc (the sentence's last digit): 1.9 mm; half of it.
     EXPECT_NEAR(s.gga.lat_deg, log.gps[gi].lat_deg, 0.5e-5 / 60 + 1e-9);
     EXPECT_NEAR(s.gga.lon_deg, log.gps[gi].lon_deg, 0.5e-5 / 60 + 1e-9);
