@@ -318,7 +318,9 @@ TEST(FlightTnr, WholeFlightReplaysToTheEnd) {
     ++gi;
     ++gga;
   }
-  EXPECT_EQ(gga, log.gps.size());
+  // Every fix in order (matched one by one above) but the last: logged after the last IMU sample, it lies beyond
+  // the recording's last set, where the recording ends.
+  EXPECT_EQ(gga + 1, log.gps.size());
   const std::string csv = tn::test::TempPath("log171_host.csv");
   const tn::test::ToolResult sim = tn::test::RunShell(kSim + " --replay '" + tn::test::TempPath("log171.tnr") +
                                                       "' --out '" + csv + "' </dev/null");
