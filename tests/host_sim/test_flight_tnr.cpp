@@ -146,21 +146,18 @@ TEST(FlightTnr, ExcerptDecodesThroughTheDrivers) {
         ++n_array;
         break;
       case rec::FrameType::kGyro:
+      case rec::FrameType::kAccelTriad: {
+        // Each axis on its sensor's code grid and within half a step of the interpolated logged value.
+        const bool gyro = f.type == rec::FrameType::kGyro;
         Interp(log.imu, t, w, sf);
         for (int k = 0; k < 3; ++k) {
-          ExpectLisyCode(f.values[k]);
-          ASSERT_NEAR(f.values[k], w[k], 0.5 * kLisyStep_radps + 1e-6) << "t " << t;
+          gyro ? ExpectLisyCode(f.values[k]) : ExpectH48cCode(f.values[k]);
+          ASSERT_NEAR(f.values[k], gyro ? w[k] : sf[k], gyro ? 0.5 * kLisyStep_radps + 1e-6 : 0.5 * kH48cStep_mps2 + 1e-5)
+              << "t " << t;
         }
-        ++n_gyro;
+        ++(gyro ? n_gyro : n_triad);
         break;
-      case rec::FrameType::kAccelTriad:
-        Interp(log.imu, t, w, sf);
-        for (int k = 0; k < 3; ++k) {
-          ExpectH48cCode(f.values[k]);
-          ASSERT_NEAR(f.values[k], sf[k], 0.5 * kH48cStep_mps2 + 1e-5) << "t " << t;
-        }
-        ++n_triad;
-        break;
+      }
       case rec::FrameType::kMag: {
         // The k-th frame is the k-th record, stamped at the first 20 ms magnetometer-task release after it
         // (and after the sets already written: at most one logged IMU interval, 20-25 ms, on).
