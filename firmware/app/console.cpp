@@ -11,6 +11,16 @@ namespace {
 char Upper(char c) { return (c >= 'a' && c <= 'z') ? static_cast<char>(c - 'a' + 'A') : c; }
 bool IsDigit(char c) { return c >= '0' && c <= '9'; }
 
+// 10^n (n >= 0) by repeated multiplication: exact up to 10^22 (5^22 < 2^53), beyond that within a few double
+// ulps (far below a float's resolution), infinity past 10^308 (where the loop stops). Instead of libm's
+// double pow, whose code (3.6 KB with its scalbn) the console's number parser was the only user of on the
+// unit.
+double PowerOfTen(int n) {
+  double p = 1.0;
+  for (int i = 0; i < n && p <= 1.7976931348623157e308; ++i) p *= 10.0;
+  return p;
+}
+
 }  // namespace
 
 bool EqualsIgnoreCase(const char* a, const char* b) {
@@ -94,7 +104,8 @@ bool ParseFloat(const char* s, float& out) {
     }
     if (exp10 > 0) return false;  // overflow
   }
-  const double value = mantissa * std::pow(10.0, exp10);
+  // One rounding for |exp10| <= 22 (the power is exact): a negative exponent divides by 10^-exp10.
+  const double value = exp10 < 0 ? mantissa / PowerOfTen(-exp10) : mantissa * PowerOfTen(exp10);
   if (!std::isfinite(value) || std::fabs(value) > 3.4028234663852886e38) return false;
   out = static_cast<float>(negative ? -value : value);
   return true;

@@ -2,7 +2,10 @@
 // contract (firmware/app/console.hpp); the version comes from the top-level CMakeLists.txt.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdlib>
 #include <fstream>
+#include <random>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -304,6 +307,41 @@ TEST(ConsoleParse, UintAndFloat) {
   EXPECT_EQ(f, 3.0f);
   EXPECT_TRUE(tn::app::EqualsIgnoreCase("Status", "STATUS"));
   EXPECT_FALSE(tn::app::EqualsIgnoreCase("STATU", "STATUS"));
+}
+
+// The parser against the C library's strtof (an independent, correctly rounding reader): decimal words of up
+// to 9 significant digits with exponents across the float range, fixed-point words like the console's
+// arguments, and the underflow and large-exponent ends.
+TEST(ConsoleParse, FloatAgreesWithStrtof) {
+  std::mt19937 rng(25);
+  std::uniform_int_distribution<int> digit(0, 9), ndigits(1, 9), point(0, 9), exp10(-44, 38);
+  int compared = 0;
+  for (int k = 0; k < 20000; ++k) {
+    std::string w = (k % 3 == 0) ? "-" : "";
+    const int n = ndigits(rng), dot = point(rng);
+    for (int i = 0; i < n; ++i) {
+      if (i == dot) w += '.';
+      w += static_cast<char>('0' + digit(rng));
+    }
+    if (k % 2 == 0) w += "e" + std::to_string(exp10(rng));
+    const float ref = std::strtof(w.c_str(), nullptr);
+    float f = 0.0f;
+    if (!std::isfinite(ref)) {
+      EXPECT_FALSE(tn::app::ParseFloat(w.c_str(), f)) << w;
+      continue;
+    }
+    ASSERT_TRUE(tn::app::ParseFloat(w.c_str(), f)) << w;
+    EXPECT_EQ(f, ref) << w;
+    ++compared;
+  }
+  EXPECT_GT(compared, 19000);
+  for (const char* w :
+       {"1e-60", "1e-9999", "123456789e-50", "0.000001e-40", "0e999", "3.4028234e38", "1.17549435e-38",
+        "12345678901234567890", "0.1", "9.80665", "-273.15", "1e22", "1e23"}) {
+    float f = 0.0f;
+    ASSERT_TRUE(tn::app::ParseFloat(w, f)) << w;
+    EXPECT_EQ(f, std::strtof(w, nullptr)) << w;
+  }
 }
 
 }  // namespace
