@@ -8,6 +8,8 @@ library (tn_math, tn_calib, tn_drivers, tn_app), the image's own objects (board,
 toolchain (libgcc soft-float/division helpers, newlib libc/libm, libstdc++). Flash = .text/.rodata/.data
 (initial values) and the vector table; SRAM = .data/.bss in the main SRAM, CCM = .ccmbss (TN_CCM_BSS, the
 board's core-coupled RAM; 0 in the QEMU images). --by-object splits libraries into their object files.
+A link-time optimised image (-DTETRANAV_LTO=ON) has its modules merged into the link's
+partitions: configure with -DTETRANAV_LTO=OFF for the per-module table.
 """
 import re
 import sys
@@ -21,6 +23,8 @@ CCM_PREFIXES = (".ccm",)
 
 def owner(path, by_object):
     path = path.strip()
+    if ".ltrans" in path:  # link-time optimisation: the link's partitions mix every module
+        return "lto partitions (all modules)"
     m = re.search(r"lib(tn_[a-z_]+)\.a\(([^)]+)\)", path)
     if m:
         return m.group(1) + ("/" + m.group(2).replace(".cpp.obj", "") if by_object else "")
@@ -88,6 +92,9 @@ def main():
             ccm[who] += size
         elif name.startswith(RAM_PREFIXES):
             ram[who] += size
+    if "lto partitions (all modules)" in flash:
+        print("map_sizes: a link-time optimised image: its modules are merged into the link's partitions "
+              "(configure with -DTETRANAV_LTO=OFF for the per-module table)", file=sys.stderr)
     keys = sorted(set(flash) | set(ram) | set(ccm), key=lambda k: -(flash[k] + ram[k] + ccm[k]))
     print("%-44s %10s %10s %10s" % ("module", "flash_B", "sram_B", "ccm_B"))
     for k in keys:

@@ -7,6 +7,17 @@ if(NOT TETRANAV_PLATFORM STREQUAL "host")
   set(TETRANAV_IS_TARGET ON)
 endif()
 
+# Link-time optimisation of the target images (-DTETRANAV_LTO=ON; docs/performance.md, "Board flash: the console's
+# pow, link-time optimisation"): about 13 KB less flash in an earlier measurement, not the default until the
+# 200 Hz cycle and the host/target agreement are measured with it. GCC keeps each function's -O level through
+# the link, so tn_size_optimized's -Os files stay -Os, and toolchain/check_size_optimized.py then reads the
+# linked images. The per-module size table (toolchain/map_sizes.py) needs it OFF: with it the map's input
+# sections are the link's partitions.
+option(TETRANAV_LTO "Link-time optimisation of the target images" OFF)
+if(TETRANAV_LTO AND TETRANAV_IS_TARGET)
+  set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
+endif()
+
 # Interface target every tetranav library and executable links: Eigen, language level, target flags. It gives
 # no include root: each library publishes its own (tn_include_root below).
 add_library(tn_common INTERFACE)
