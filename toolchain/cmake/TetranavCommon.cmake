@@ -8,11 +8,11 @@ if(NOT TETRANAV_PLATFORM STREQUAL "host")
 endif()
 
 # Link-time optimisation of the target images (-DTETRANAV_LTO=ON; docs/performance.md, "Board flash: the console's
-# pow, link-time optimisation"): about 13 KB less flash in an earlier measurement, not the default until the
-# 200 Hz cycle and the host/target agreement are measured with it. GCC keeps each function's -O level through
-# the link, so tn_size_optimized's -Os files stay -Os, and toolchain/check_size_optimized.py then reads the
-# linked images. The per-module size table (toolchain/map_sizes.py) needs it OFF: with it the map's input
-# sections are the link's partitions.
+# number parser without pow; link-time optimisation as an option"): 11,240 B less board flash. Not the default
+# until toolchain/check_size_optimized.py passes on it (it reads the linked images then: GCC keeps each
+# function's -O level through the link, but an out-of-line copy takes the level of the copy the linker keeps)
+# and the 200 Hz cycle and the host/target agreement are measured with it. The per-module size table
+# (toolchain/map_sizes.py) needs it OFF: with it the map's input sections are the link's partitions.
 option(TETRANAV_LTO "Link-time optimisation of the target images" OFF)
 if(TETRANAV_LTO AND TETRANAV_IS_TARGET)
   set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
