@@ -31,8 +31,8 @@ template <typename T, int N, int S>
 template <bool W>
 void InsFilter<T, N, S>::StartAir() {
   static_assert(W, "air states only");
-  this->wind_ned = this->air_params.init_wind_ned_mps;
-  this->wind_ned(2) = T(0);
+  this->wind_ned_mps = this->air_params.init_wind_ned_mps;
+  this->wind_ned_mps(2) = T(0);
   this->airspeed_k = this->air_params.init_scale;
 }
 
@@ -54,8 +54,8 @@ template <typename T, int N, int S>
 template <bool W>
 void InsFilter<T, N, S>::InjectAir(const StateVec<T, S>& dx) {
   static_assert(W, "air states only");
-  this->wind_ned(0) += dx(kWindN);
-  this->wind_ned(1) += dx(kWindE);
+  this->wind_ned_mps(0) += dx(kWindN);
+  this->wind_ned_mps(1) += dx(kWindE);
   if (this->air_params.use_scale) this->airspeed_k += dx(kAirspeedScale);
 }
 
@@ -87,7 +87,7 @@ void InsFilter<T, N, S>::FuseAirspeed(const AirspeedSample<T>& a) {
   static_assert(W, "air states only");
   const InsAirParams<T>& ap = this->air_params;
   if (a.tas_mps < ap.min_tas_mps) return;
-  const Vec3<T> v_rel = nav_.vel_ned_mps() - this->wind_ned;
+  const Vec3<T> v_rel = nav_.vel_ned_mps() - this->wind_ned_mps;
   const T speed = v_rel.norm();
   if (!(speed > T(1))) return;  // the direction of v_rel (the row) is undefined near zero
   const T k = this->airspeed_k;
@@ -114,7 +114,7 @@ template <bool W>
 void InsFilter<T, N, S>::FuseSideslip(T tas_mps) {
   static_assert(W, "air states only");
   const InsAirParams<T>& ap = this->air_params;
-  const Vec3<T> v_rel = nav_.vel_ned_mps() - this->wind_ned;
+  const Vec3<T> v_rel = nav_.vel_ned_mps() - this->wind_ned_mps;
   const Mat3<T> ct = nav_.q_ned_from_body().toRotationMatrix().transpose();
   const Vec3<T> ey_ct = ct.row(1).transpose();                     // e_y^T C^T, as a column
   const Vec3<T> h_att = (ct * Skew<T>(v_rel)).row(1).transpose();  // e_y^T C^T [v_rel x]
@@ -153,8 +153,8 @@ template <typename T, int N, int S>
 template <bool W, typename>
 InsAirOutput<T> InsFilter<T, N, S>::AirOutput() const {
   InsAirOutput<T> o;
-  o.wind_n_mps = this->wind_ned(0);
-  o.wind_e_mps = this->wind_ned(1);
+  o.wind_n_mps = this->wind_ned_mps(0);
+  o.wind_e_mps = this->wind_ned_mps(1);
   o.wind_n_std_mps = std::sqrt(P_(kWindN, kWindN));
   o.wind_e_std_mps = std::sqrt(P_(kWindE, kWindE));
   o.airspeed_scale = this->airspeed_k;

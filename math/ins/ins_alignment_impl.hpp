@@ -11,15 +11,15 @@ namespace tn::math::ins {
 template <typename T, int N, int S>
 void InsFilter<T, N, S>::FinishAlign(const Quat<T>& q, T tilt_std, T yaw_std) {
   (void)q;
-  bg_ = params_.init_gyro_bias_radps;
-  ba_ = params_.init_accel_bias_mps2;
-  bbaro_ = T(0);
+  gyro_bias_radps_ = params_.init_gyro_bias_radps;
+  accel_bias_mps2_ = params_.init_accel_bias_mps2;
+  baro_bias_m_ = T(0);
   baro_init_ = false;
   if constexpr (kWithScale) {
     this->scale_g = this->scale_params.init_gyro_scale;
     this->scale_a = this->scale_params.init_accel_scale;
-    this->cov_rate_dt.setZero();
-    this->cov_f_body_dt.setZero();
+    this->cov_dtheta_body_rad.setZero();
+    this->cov_dv_body_mps.setZero();
   }
   if constexpr (kWithAir) StartAir();
   ResetCovariance();
@@ -43,21 +43,21 @@ void InsFilter<T, N, S>::FinishAlign(const Quat<T>& q, T tilt_std, T yaw_std) {
 template <typename T, int N, int S>
 void InsFilter<T, N, S>::TryAlign(const ImuSample<T>& s) {
   const Vec3<T> f = s.dv_body_mps / s.dt_s;
-  align_f_sum_ += f * s.dt_s;
-  align_w_sum_ += s.dtheta_body_rad;
-  align_f2_sum_ += f.squaredNorm() * s.dt_s;
-  align_time_ += s.dt_s;
-  if (align_time_ < params_.align_time_s) return;
-  const Vec3<T> f_mean = align_f_sum_ / align_time_;
-  const T f_var = align_f2_sum_ / align_time_ - f_mean.squaredNorm();
+  align_f_sum_body_mps2_ += f * s.dt_s;
+  align_w_sum_body_radps_ += s.dtheta_body_rad;
+  align_f2_sum_m2ps4_ += f.squaredNorm() * s.dt_s;
+  align_time_s_ += s.dt_s;
+  if (align_time_s_ < params_.align_time_s) return;
+  const Vec3<T> f_mean = align_f_sum_body_mps2_ / align_time_s_;
+  const T f_var = align_f2_sum_m2ps4_ / align_time_s_ - f_mean.squaredNorm();
   const bool level_ok = f_mean.norm() > T(8) && f_mean.norm() < T(11.6);
   const bool still = f_var < T(0.04);
   const T speed = have_gnss_ && last_gnss_.has_vel ? last_gnss_.vel_ned_mps.template head<2>().norm() : T(0);
   const bool moving = have_gnss_ && last_gnss_.has_vel && speed > params_.motion_align_speed_mps;
-  align_f_sum_.setZero();
-  align_w_sum_.setZero();
-  align_f2_sum_ = T(0);
-  align_time_ = T(0);
+  align_f_sum_body_mps2_.setZero();
+  align_w_sum_body_radps_.setZero();
+  align_f2_sum_m2ps4_ = T(0);
+  align_time_s_ = T(0);
   if (!level_ok) return;
   // Levelling: the mean specific force is -g in the body frame (f = (0, 0, -g) level).
   Euler<T> e;
@@ -72,10 +72,11 @@ void InsFilter<T, N, S>::TryAlign(const ImuSample<T>& s) {
     yaw_std = T(0.1) + last_gnss_.vel_std_ned_mps.norm() / speed;
   } else if (still && have_mag_) {
     e.yaw_rad = T(0);
-    const Vec3<T> m_lev = DcmFromEuler<T>(e) * last_mag_;
+    const Vec3<T> m_lev = DcmFromEuler<T>(e) * last_mag_body_nt_;
     e.yaw_rad = tn::math::WrapPi<T>(params_.mag_declination_rad - std::atan2(m_lev.y(), m_lev.x()));
     yaw_std = params_.mag_heading_std_rad * T(2);
-    mag_ref_strength_ = params_.mag_ref_strength > T(0) ? params_.mag_ref_strength : last_mag_.norm();
+    mag_ref_strength_nt_ =
+        params_.mag_ref_strength_nt > T(0) ? params_.mag_ref_strength_nt : last_mag_body_nt_.norm();
     mag_ref_dip_rad_ = std::atan2(m_lev.z(), std::sqrt(m_lev.x() * m_lev.x() + m_lev.y() * m_lev.y()));
     mag_ref_dip_known_ = true;
   } else {

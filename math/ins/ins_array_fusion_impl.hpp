@@ -76,10 +76,10 @@ template <typename T, int N, int S>
 void InsFilter<T, N, S>::FuseArrayWindow(const ArrayWindow& w) {
   const T n = static_cast<T>(w.n);
   const Vec3<T> gm = w.g_sum / n;
-  const Vec3<T> wm = gm - bg_;
+  const Vec3<T> wm = gm - gyro_bias_radps_;
   const T var_g = params_.arw_rad_rt_s * params_.arw_rad_rt_s * n / w.dt_sum;
-  const Mat3<T> q = w.gg_sum / n - gm * bg_.transpose() - bg_ * gm.transpose() + bg_ * bg_.transpose() -
-                    var_g * Mat3<T>::Identity();
+  const Mat3<T> q = w.gg_sum / n - gm * gyro_bias_radps_.transpose() - gyro_bias_radps_ * gm.transpose() +
+                    gyro_bias_radps_ * gyro_bias_radps_.transpose() - var_g * Mat3<T>::Identity();
   const Mat3<T> ws_pred = q - q.trace() * Mat3<T>::Identity();
   const Mat3<T> ws_meas = w.ws_sum / n;
   const T var_w = w.var_sum / n;

@@ -10,14 +10,14 @@ namespace tn::math::ins {
 template <typename T, int N, int S>
 void InsFilter<T, N, S>::FuseBaro(const BaroSample<T>& b) {
   if (!baro_init_) {
-    bbaro_ = b.height_m - nav_.alt_m();
+    baro_bias_m_ = b.height_m - nav_.alt_m();
     baro_init_ = true;
-    baro_ref_m_ = bbaro_;
+    baro_ref_m_ = baro_bias_m_;
     baro_ref_t_us_ = b.t_us;
     return;
   }
   MeasStats& st = stats_[kMeasBaro];
-  const T nu = b.height_m - (nav_.alt_m() + bbaro_);
+  const T nu = b.height_m - (nav_.alt_m() + baro_bias_m_);
   Row row;
   row.n = 2;
   row.idx[0] = kPos + 2;
@@ -33,8 +33,8 @@ void InsFilter<T, N, S>::FuseBaro(const BaroSample<T>& b) {
   }
   flags_ |= kFlagBaroRejected;
   if (st.consecutive_rejected >= static_cast<uint32_t>(params_.reset_after_rejections)) {
-    bbaro_ += nu;  // the barometer's datum moved (weather, a door): re-reference it
-    baro_ref_m_ = bbaro_;
+    baro_bias_m_ += nu;  // the barometer's datum moved (weather, a door): re-reference it
+    baro_ref_m_ = baro_bias_m_;
     baro_ref_t_us_ = b.t_us;
     ++st.resets;
     st.consecutive_rejected = 0;

@@ -66,7 +66,7 @@ inline constexpr int kImuBufferSize = 42;  // default IMU samples held for the f
 inline constexpr int kMeasBufferSize = 4;  // pending delayed samples per sensor
 inline constexpr uint64_t kLateHorizon_us = 200000;  // a delayed sample older than this before the filter
                                                      // time is refused (kTooLate)
-inline constexpr int kMaxFilterStepsPerImu = 2;  // delayed filter steps per AddImu call (bounded work)
+inline constexpr int kMaxFilterStepsPerImu = 2;      // delayed filter steps per AddImu call (bounded work)
 // Plausibility bounds of one IMU sample (AddImu rejects and counts a sample beyond them): an angular rate of
 // 200 rad/s (11,500 deg/s, beyond any MEMS or FOG gyro's range; the LISY300AL reads +-300 deg/s) and a
 // specific force of 1e4 m/s^2 (about 1,000 g, beyond navigation accelerometers' +-200 g at most).
@@ -173,7 +173,7 @@ struct InsParams {
   // Magnetometer heading.
   T mag_heading_std_rad = T(3.0 * kPi / 180.0);
   T mag_declination_rad = T(0);
-  T mag_ref_strength = T(0);     // expected |B| (any unit, as the samples); 0: learned at alignment
+  T mag_ref_strength_nt = T(0);  // expected |B| (any unit, as the samples); 0: learned at alignment
   T mag_strength_tol = T(0.15);  // relative
   T mag_dip_tol_rad = T(8.0 * kPi / 180.0);
   // Barometer.
@@ -188,10 +188,10 @@ struct InsParams {
   T align_time_s = T(2);            // static levelling window
   T motion_align_speed_mps = T(3);  // in-motion alignment: yaw from GNSS track above this speed
   // Delayed fusion and IMU gaps.
-  T fusion_delay_s = T(0);      // <= kImuBufferSize IMU intervals; 0.2 s covers a 200 ms GNSS latency
-  T gap_threshold_s = T(0.05);  // an IMU interval longer than this is a gap: bridged, P inflated
-  T gap_rate_psd = T(0.05);     // attitude process noise (rad^2/s) per second of gap
-  T gap_accel_psd = T(1.0);     // velocity process noise (m^2/s^3) per second of gap
+  T fusion_delay_s = T(0);          // <= kImuBufferSize IMU intervals; 0.2 s covers a 200 ms GNSS latency
+  T gap_threshold_s = T(0.05);      // an IMU interval longer than this is a gap: bridged, P inflated
+  T gap_rate_psd_rad2ps = T(0.05);  // attitude process noise (rad^2/s) per second of gap
+  T gap_accel_psd_m2ps3 = T(1.0);   // velocity process noise (m^2/s^3) per second of gap
   // Accelerometer-array rate aiding (AddArrayRate; used only when called). The array samples are averaged
   // over this many samples (exactly, see FuseArrayWindow) before one 6-dof update of the gyro bias.
   int array_fuse_samples = 10;  // 20 Hz updates from a 200 Hz array
@@ -251,7 +251,7 @@ struct InsScaleStore<T, true> {
   InsScaleParams<T> scale_params;
   Vec3<T> scale_g = Vec3<T>::Zero(), scale_a = Vec3<T>::Zero();  // estimated gyro and accelerometer scale
   // Corrected body rate and specific force times dt, summed over the steps of the next covariance prediction.
-  Vec3<T> cov_rate_dt = Vec3<T>::Zero(), cov_f_body_dt = Vec3<T>::Zero();
+  Vec3<T> cov_dtheta_body_rad = Vec3<T>::Zero(), cov_dv_body_mps = Vec3<T>::Zero();
 };
 
 /// The optional air-data states of InsFilter<T, N, kNumStatesAir> (docs/estimator.md, "Airspeed and wind"):
@@ -302,7 +302,7 @@ struct InsAirStore {};
 template <typename T>
 struct InsAirStore<T, true> {
   InsAirParams<T> air_params;
-  Vec3<T> wind_ned = Vec3<T>::Zero();  // z always 0
+  Vec3<T> wind_ned_mps = Vec3<T>::Zero();  // z always 0
   T airspeed_k = T(1);
   uint32_t airspeed_invalid = 0;
   TimeRing<AirspeedSample<T>, kMeasBufferSize> air_buf;
@@ -550,8 +550,8 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
     }
     params_.mag_declination_rad = declination_rad;
     if (strength > T(0)) {
-      params_.mag_ref_strength = strength;
-      mag_ref_strength_ = strength;
+      params_.mag_ref_strength_nt = strength;
+      mag_ref_strength_nt_ = strength;
     }
     mag_ref_dip_rad_ = dip_rad;
     mag_ref_dip_known_ = true;
@@ -742,8 +742,8 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   InsParams<T> params_;
   Strapdown<T> nav_;                 // the delayed filter's nominal state
   OutputPredictor<T, N> predictor_;  // the output at "now" (output_predictor.hpp)
-  Vec3<T> bg_ = Vec3<T>::Zero(), ba_ = Vec3<T>::Zero();
-  T bbaro_ = T(0);
+  Vec3<T> gyro_bias_radps_ = Vec3<T>::Zero(), accel_bias_mps2_ = Vec3<T>::Zero();
+  T baro_bias_m_ = T(0);
   T baro_ref_m_ = T(0);  // the barometer bias's reference (first sample or re-reference) and its time
   uint64_t baro_ref_t_us_ = 0;
   uint8_t bias_held_ = 0;  // bit i: bias state kGyroBias + i is held at its bound
@@ -762,8 +762,8 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   bool have_imu_ = false;
   bool sync_pending_ = false;  // the filter state changed by more than the common IMU integration
   int cov_count_ = 0;          // steps accumulated for the next covariance prediction
-  T cov_dt_ = T(0), cov_extra_att_ = T(0), cov_extra_vel_ = T(0);
-  Vec3<T> cov_f_dt_ = Vec3<T>::Zero();
+  T cov_dt_s_ = T(0), cov_extra_att_var_rad2_ = T(0), cov_extra_vel_var_m2ps2_ = T(0);
+  Vec3<T> cov_f_dt_ned_mps_ = Vec3<T>::Zero();
   uint64_t last_gnss_fused_us_ = 0;
   Vec3<T> last_rate_radps_ = Vec3<T>::Zero();  // of the last filtered IMU step (ZARU, gaps)
   Vec3<T> last_accel_mps2_ = Vec3<T>::Zero();
@@ -771,20 +771,20 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   Vec3<T> last_gyro_radps_ = Vec3<T>::Zero();  // raw gyro rate (bias not removed) of the last step
   T last_dt_s_ = T(0.005);
   // Recovery rule state.
-  Vec3<T> rej_pos_innov_ = Vec3<T>::Zero();
-  Vec3<T> rej_vel_innov_ = Vec3<T>::Zero();
-  T rej_yaw_innov_ = T(0);
+  Vec3<T> rej_pos_innov_ned_m_ = Vec3<T>::Zero();
+  Vec3<T> rej_vel_innov_ned_mps_ = Vec3<T>::Zero();
+  T rej_yaw_innov_rad_ = T(0);
   T yaw_innov_lp_ = T(0);  // low-pass of the normalised heading innovation (bias monitor)
   // Alignment accumulators.
-  Vec3<T> align_f_sum_ = Vec3<T>::Zero();
-  Vec3<T> align_w_sum_ = Vec3<T>::Zero();
-  T align_time_ = T(0);
-  T align_f2_sum_ = T(0);
+  Vec3<T> align_f_sum_body_mps2_ = Vec3<T>::Zero();
+  Vec3<T> align_w_sum_body_radps_ = Vec3<T>::Zero();
+  T align_time_s_ = T(0);
+  T align_f2_sum_m2ps4_ = T(0);
   bool have_mag_ = false;
-  Vec3<T> last_mag_ = Vec3<T>::Zero();
+  Vec3<T> last_mag_body_nt_ = Vec3<T>::Zero();
   bool have_gnss_ = false;
   GnssSample<T> last_gnss_;
-  T mag_ref_strength_ = T(0);
+  T mag_ref_strength_nt_ = T(0);
   T mag_ref_dip_rad_ = T(0);
   bool mag_ref_dip_known_ = false;
   // Delay buffers (one ring template for every delayed source, oldest first).
@@ -820,15 +820,15 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
     g.vel_std_ned_mps = gnss_stage_fix_.vel_std_ned_mps;
     return g;
   }
-  Vec3<T> gnss_stage_vel_nu_ = Vec3<T>::Zero();  // velocity innovation when the fix was due
-  Vec3<T> gnss_stage_dv_ = Vec3<T>::Zero();      // velocity injected by other updates since then
-  bool slot_free_ = true;                        // the work slot of the current AddImu call is unused
-  bool step_fused_ = false;                      // the current filter step injected an update
+  Vec3<T> gnss_stage_vel_nu_ned_mps_ = Vec3<T>::Zero();  // velocity innovation when the fix was due
+  Vec3<T> gnss_stage_dv_ned_mps_ = Vec3<T>::Zero();      // velocity injected by other updates since then
+  bool slot_free_ = true;                                // the work slot of the current AddImu call is unused
+  bool step_fused_ = false;                              // the current filter step injected an update
   // Spread still hint (params_.spread_still_update): 0 none, 1 zero velocity pending, 2 zero rate pending;
   // the velocity at the hint's step (plus what was injected since) and that step's raw gyro rate.
   uint8_t still_stage_ = 0;
-  Vec3<T> still_stage_v_ = Vec3<T>::Zero();
-  Vec3<T> still_stage_gyro_ = Vec3<T>::Zero();
+  Vec3<T> still_stage_vel_ned_mps_ = Vec3<T>::Zero();
+  Vec3<T> still_stage_gyro_radps_ = Vec3<T>::Zero();
 };
 
 extern template class InsFilter<float>;

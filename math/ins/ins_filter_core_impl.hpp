@@ -114,8 +114,8 @@ void InsFilter<T, N, S>::SyncStep(bool spread) {
 
 template <typename T, int N, int S>
 void InsFilter<T, N, S>::UpdateOutput(const ImuSample<T>& s) {
-  const Vec3<T> dth = s.dtheta_body_rad - bg_ * s.dt_s;
-  const Vec3<T> dv = s.dv_body_mps - ba_ * s.dt_s;
+  const Vec3<T> dth = s.dtheta_body_rad - gyro_bias_radps_ * s.dt_s;
+  const Vec3<T> dv = s.dv_body_mps - accel_bias_mps2_ * s.dt_s;
   predictor_.Advance(s.t_us, s.dt_s, Scaled<0>(dth), Scaled<1>(dv), last_rate_radps_, last_accel_mps2_,
                      params_.gap_threshold_s);
 }
@@ -139,9 +139,9 @@ void InsFilter<T, N, S>::FilterStep(const ImuSample<T>& s) {
     T left = gap;
     while (left > T(0)) {
       const T h = left > T(0.5) ? T(0.5) : left;
-      Predict(Scaled<0, true>(last_rate_radps_) * h + bg_ * h,
-              Scaled<1, true>(last_accel_mps2_) * h + ba_ * h, h, params_.gap_rate_psd * h,
-              params_.gap_accel_psd * h);
+      Predict(Scaled<0, true>(last_rate_radps_) * h + gyro_bias_radps_ * h,
+              Scaled<1, true>(last_accel_mps2_) * h + accel_bias_mps2_ * h, h,
+              params_.gap_rate_psd_rad2ps * h, params_.gap_accel_psd_m2ps3 * h);
       left -= h;
     }
   }
@@ -185,16 +185,16 @@ void InsFilter<T, N, S>::Inject(const StateVec<T, S>& dx) {
   }
   sync_pending_ = true;
   step_fused_ = true;
-  if (gnss_stage_ == 1) gnss_stage_dv_ += dx.template segment<3>(kVel);
-  if (still_stage_ == 1) still_stage_v_ += dx.template segment<3>(kVel);
+  if (gnss_stage_ == 1) gnss_stage_dv_ned_mps_ += dx.template segment<3>(kVel);
+  if (still_stage_ == 1) still_stage_vel_ned_mps_ += dx.template segment<3>(kVel);
   if (nav_.ApplyCorrection(dx.template segment<3>(kPos), dx.template segment<3>(kVel),
                            dx.template segment<3>(kAtt)) != StrapdownStatus::kOk) {
     flags_ |= kFlagMechanizationFault;
     return;
   }
-  bg_ += dx.template segment<3>(kGyroBias);
-  ba_ += dx.template segment<3>(kAccelBias);
-  bbaro_ += dx(kBaroBias);
+  gyro_bias_radps_ += dx.template segment<3>(kGyroBias);
+  accel_bias_mps2_ += dx.template segment<3>(kAccelBias);
+  baro_bias_m_ += dx(kBaroBias);
   if constexpr (kWithScale) InjectScale(dx);
   if constexpr (kWithAir) InjectAir(dx);
   HoldBiases();
@@ -262,7 +262,7 @@ template <typename T, int N, int S>
 InsStatus InsFilter<T, N, S>::AddMag(const MagSample<T>& s) {
   if (!tn::math::AllFinite(s.mag_body)) return InsStatus::kNonFinite;
   if (!(s.mag_body.norm() > T(0))) return InsStatus::kOutOfRange;
-  last_mag_ = s.mag_body;
+  last_mag_body_nt_ = s.mag_body;
   have_mag_ = true;
   if (!aligned_) return InsStatus::kNotAligned;
   return Queue(&mag_buf_, s, kMeasMag);
@@ -292,9 +292,9 @@ InsOutput<T> InsFilter<T, N, S>::Output() const {
   o.vel_ned_mps = n.vel_ned_mps();
   o.q_ned_from_body = n.q_ned_from_body();
   o.euler = EulerFromQuat<T>(o.q_ned_from_body);
-  o.gyro_bias_radps = bg_;
-  o.accel_bias_mps2 = ba_;
-  o.baro_bias_m = bbaro_;
+  o.gyro_bias_radps = gyro_bias_radps_;
+  o.accel_bias_mps2 = accel_bias_mps2_;
+  o.baro_bias_m = baro_bias_m_;
   for (int i = 0; i < 3; ++i) {
     o.pos_std_ned_m(i) = std::sqrt(P_(kPos + i, kPos + i));
     o.vel_std_ned_mps(i) = std::sqrt(P_(kVel + i, kVel + i));

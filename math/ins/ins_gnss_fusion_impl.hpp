@@ -59,8 +59,8 @@ void InsFilter<T, N, S>::FuseGnss(const GnssSample<T>& g) {
   gnss_stage_fix_.pos_std_ned_m = g.pos_std_ned_m;
   gnss_stage_fix_.vel_std_ned_mps = g.vel_std_ned_mps;
   if (g.has_vel) {
-    gnss_stage_vel_nu_ = GnssVelInnovation(g);
-    gnss_stage_dv_.setZero();
+    gnss_stage_vel_nu_ned_mps_ = GnssVelInnovation(g);
+    gnss_stage_dv_ned_mps_.setZero();
     gnss_stage_ = 1;
   } else {
     gnss_stage_ = 2;
@@ -71,7 +71,7 @@ template <typename T, int N, int S>
 void InsFilter<T, N, S>::RunGnssStage() {
   if (gnss_stage_ == 1) {
     gnss_stage_ = 0;  // before fusing: Inject must not count this update's own correction
-    FuseGnssVel(StagedFix(), gnss_stage_vel_nu_ - gnss_stage_dv_);
+    FuseGnssVel(StagedFix(), gnss_stage_vel_nu_ned_mps_ - gnss_stage_dv_ned_mps_);
     gnss_stage_ = 2;
   } else if (gnss_stage_ == 2) {
     gnss_stage_ = 0;
@@ -92,7 +92,7 @@ void InsFilter<T, N, S>::FuseGnssVel(const GnssSample<T>& g, const Vec3<T>& nu) 
   } else {
     flags_ |= kFlagGnssVelRejected;
     const T tol = params_.reset_consistency_m * T(0.1) + T(3) * g.vel_std_ned_mps.norm();
-    (void)RecoverAfterRejections(kVel, nu, r, tol, &rej_vel_innov_, &st);
+    (void)RecoverAfterRejections(kVel, nu, r, tol, &rej_vel_innov_ned_mps_, &st);
   }
 }
 
@@ -127,7 +127,7 @@ void InsFilter<T, N, S>::FuseGnssPos(const GnssSample<T>& g, T elapsed_s) {
   }
   flags_ |= kFlagGnssPosRejected;
   const T tol = params_.reset_consistency_m + T(3) * g.pos_std_ned_m.norm();
-  if (RecoverAfterRejections(kPos, nu, r, tol, &rej_pos_innov_, &st)) {
+  if (RecoverAfterRejections(kPos, nu, r, tol, &rej_pos_innov_ned_m_, &st)) {
     last_gnss_fused_us_ = g.t_us;
     pos_known_ = true;
     flags_ |= kFlagGnssPosReset;

@@ -16,14 +16,14 @@ void InsFilter<T, N, S>::FuseMag(const MagSample<T>& m) {
   const T strength = m.mag_body.norm();
   const T horiz = std::sqrt(m_ned.x() * m_ned.x() + m_ned.y() * m_ned.y());
   const T dip = std::atan2(m_ned.z(), horiz);
-  if (!(mag_ref_strength_ > T(0)))
-    mag_ref_strength_ = params_.mag_ref_strength > T(0) ? params_.mag_ref_strength : strength;
+  if (!(mag_ref_strength_nt_ > T(0)))
+    mag_ref_strength_nt_ = params_.mag_ref_strength_nt > T(0) ? params_.mag_ref_strength_nt : strength;
   if (!mag_ref_dip_known_) {
     mag_ref_dip_rad_ = dip;
     mag_ref_dip_known_ = true;
   }
   // A magnet or steel nearby changes the field's strength and dip: such a sample never reaches the attitude.
-  if (std::fabs(strength / mag_ref_strength_ - T(1)) > params_.mag_strength_tol ||
+  if (std::fabs(strength / mag_ref_strength_nt_ - T(1)) > params_.mag_strength_tol ||
       std::fabs(dip - mag_ref_dip_rad_) > params_.mag_dip_tol_rad || horiz < T(0.05) * strength) {
     flags_ |= kFlagMagDisturbed;
     ++st.rejected;
@@ -77,10 +77,10 @@ void InsFilter<T, N, S>::FuseMag(const MagSample<T>& m) {
   // Recovery: the undisturbed compass consistently disagrees (the heading ran away, e.g. an unmodelled gyro
   // bias ramp): take its heading and reopen the yaw and z-gyro-bias uncertainty.
   if (st.consecutive_rejected > 1 &&
-      std::fabs(tn::math::WrapPi<T>(nu - rej_yaw_innov_)) > T(5) * params_.mag_heading_std_rad) {
+      std::fabs(tn::math::WrapPi<T>(nu - rej_yaw_innov_rad_)) > T(5) * params_.mag_heading_std_rad) {
     st.consecutive_rejected = 1;
   }
-  rej_yaw_innov_ = nu;
+  rej_yaw_innov_rad_ = nu;
   if (st.consecutive_rejected >= static_cast<uint32_t>(params_.reset_after_rejections)) {
     StateVec<T, S> dx_reset = StateVec<T, S>::Zero();
     dx_reset(kAtt + 2) = nu;

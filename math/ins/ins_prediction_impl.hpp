@@ -51,8 +51,8 @@ void InsFilter<T, N, S>::ResetCovariance() {
 template <typename T, int N, int S>
 void InsFilter<T, N, S>::Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, T extra_att_var,
                                  T extra_vel_var) {
-  const Vec3<T> dth = dtheta - bg_ * dt;
-  const Vec3<T> dvc = dv - ba_ * dt;
+  const Vec3<T> dth = dtheta - gyro_bias_radps_ * dt;
+  const Vec3<T> dvc = dv - accel_bias_mps2_ * dt;
   last_gyro_radps_ = dtheta / dt;
   last_dt_s_ = dt;
   last_rate_radps_ = Scaled<0>(dth) / dt;
@@ -70,16 +70,17 @@ void InsFilter<T, N, S>::Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt,
   // Covariance prediction every cov_predict_every-th step over the steps' summed interval, with their mean
   // specific force (the error dynamics change little in 10 ms; the mechanization above runs every step).
   if (params_.cov_predict_every > 1) {
-    cov_dt_ += dt;
-    cov_f_dt_ += f_ned * dt;
-    cov_extra_att_ += extra_att_var;
-    cov_extra_vel_ += extra_vel_var;
+    cov_dt_s_ += dt;
+    cov_f_dt_ned_mps_ += f_ned * dt;
+    cov_extra_att_var_rad2_ += extra_att_var;
+    cov_extra_vel_var_m2ps2_ += extra_vel_var;
     if (++cov_count_ < params_.cov_predict_every) return;
-    PredictCovariance(cov_dt_, cov_f_dt_ / cov_dt_, c, lat, h, v, cov_extra_att_, cov_extra_vel_);
+    PredictCovariance(cov_dt_s_, cov_f_dt_ned_mps_ / cov_dt_s_, c, lat, h, v, cov_extra_att_var_rad2_,
+                      cov_extra_vel_var_m2ps2_);
     cov_count_ = 0;
-    cov_dt_ = T(0);
-    cov_f_dt_.setZero();
-    cov_extra_att_ = cov_extra_vel_ = T(0);
+    cov_dt_s_ = T(0);
+    cov_f_dt_ned_mps_.setZero();
+    cov_extra_att_var_rad2_ = cov_extra_vel_var_m2ps2_ = T(0);
     return;
   }
   PredictCovariance(dt, f_ned, c, lat, h, v, extra_att_var, extra_vel_var);

@@ -29,8 +29,8 @@ template <typename T, int N, int S>
 template <bool W>
 void InsFilter<T, N, S>::AccumulateScaleInputs(const Vec3<T>& rate_body, const Vec3<T>& f_body, T dt) {
   static_assert(W, "scale states only");
-  this->cov_rate_dt += rate_body * dt;
-  this->cov_f_body_dt += f_body * dt;
+  this->cov_dtheta_body_rad += rate_body * dt;
+  this->cov_dv_body_mps += f_body * dt;
 }
 
 // The scale rows and columns of F X (see PredictCovariance), with the mean body rate and specific force of
@@ -40,8 +40,8 @@ template <bool W>
 void InsFilter<T, N, S>::ApplyScaleF(const StateMat<T, S>& x, const Mat3<T>& c, T dt,
                                      StateMat<T, S>* fx) const {
   static_assert(W, "scale states only");
-  const Mat3<T> c_rate = c * (this->cov_rate_dt / dt).asDiagonal();
-  const Mat3<T> c_f = c * (this->cov_f_body_dt / dt).asDiagonal();
+  const Mat3<T> c_rate = c * (this->cov_dtheta_body_rad / dt).asDiagonal();
+  const Mat3<T> c_f = c * (this->cov_dv_body_mps / dt).asDiagonal();
   fx->template block<3, S>(kVel, 0).noalias() -= c_f * x.template block<3, S>(kAccelScale, 0);
   fx->template block<3, S>(kAtt, 0).noalias() -= c_rate * x.template block<3, S>(kGyroScale, 0);
   const InsScaleParams<T>& sp = this->scale_params;
@@ -62,8 +62,8 @@ void InsFilter<T, N, S>::AddScaleProcessNoise(T dt) {
     P_(kGyroScale + i, kGyroScale + i) += q_kg;
     P_(kAccelScale + i, kAccelScale + i) += q_ka;
   }
-  this->cov_rate_dt.setZero();  // consumed by this prediction
-  this->cov_f_body_dt.setZero();
+  this->cov_dtheta_body_rad.setZero();  // consumed by this prediction
+  this->cov_dv_body_mps.setZero();
 }
 
 template <typename T, int N, int S>

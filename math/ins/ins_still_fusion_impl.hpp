@@ -18,8 +18,8 @@ void InsFilter<T, N, S>::FuseStill() {
     if (FuseZeroVelocity(nav_.vel_ned_mps())) FuseZeroRate(last_rate_radps_);
     return;
   }
-  still_stage_v_ = nav_.vel_ned_mps();
-  still_stage_gyro_ = last_gyro_radps_;
+  still_stage_vel_ned_mps_ = nav_.vel_ned_mps();
+  still_stage_gyro_radps_ = last_gyro_radps_;
   still_stage_ = 1;  // a pending hint is replaced by this newer one
 }
 
@@ -27,10 +27,11 @@ template <typename T, int N, int S>
 void InsFilter<T, N, S>::RunStillStage() {
   if (still_stage_ == 1) {
     still_stage_ = 0;  // before fusing: Inject must not count this update's own correction
-    if (FuseZeroVelocity(still_stage_v_)) still_stage_ = 2;
+    if (FuseZeroVelocity(still_stage_vel_ned_mps_)) still_stage_ = 2;
   } else if (still_stage_ == 2) {
     still_stage_ = 0;
-    FuseZeroRate(still_stage_gyro_ - bg_);  // the bias as corrected since (the unspread step's rate)
+    FuseZeroRate(still_stage_gyro_radps_ -
+                 gyro_bias_radps_);  // the bias as corrected since (the unspread step's rate)
   }
 }
 

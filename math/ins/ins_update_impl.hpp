@@ -139,10 +139,10 @@ void InsFilter<T, N, S>::HoldBiases() {
     }
   };
   for (int i = 0; i < 3; ++i) {
-    hold(&bg_(i), params_.init_gyro_bias_radps(i), bound_g, kGyroBias + i);
-    hold(&ba_(i), params_.init_accel_bias_mps2(i), bound_a, kAccelBias + i);
+    hold(&gyro_bias_radps_(i), params_.init_gyro_bias_radps(i), bound_g, kGyroBias + i);
+    hold(&accel_bias_mps2_(i), params_.init_accel_bias_mps2(i), bound_a, kAccelBias + i);
   }
-  if (baro_init_) hold(&bbaro_, baro_ref_m_, bound_b, kBaroBias);
+  if (baro_init_) hold(&baro_bias_m_, baro_ref_m_, bound_b, kBaroBias);
   if (bias_held_ != 0u) {
     flags_ |= kFlagBiasHeld;
   } else {
