@@ -78,7 +78,7 @@ TN_TARGET_BENCH(ins_mag_update_float, 5) {
   mi::MagSample<float> m;
   m.t_us = b.t_us;
   const tn::math::Mat3<float> c = b.f.Output().q_ned_from_body.toRotationMatrix();
-  m.mag_body = c.transpose() * V(22.0f, 0.5f, 42.0f);
+  m.mag_body_nt = c.transpose() * V(22000.0f, 500.0f, 42000.0f);
   const mi::InsStatus st = b.f.AddMag(m);
   tn::bench::DoNotOptimize(&st);
 }

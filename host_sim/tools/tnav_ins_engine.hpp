@@ -37,6 +37,7 @@ namespace tn::host::tools::ins_io {
 namespace ins = tn::math::ins;
 using tn::math::kRadPerDeg;
 using tn::math::kStandardGravity_mps2;
+inline constexpr double kNtPerUt = 1e3;  // a text set's magnetometer column is in uT, the filter takes nT
 
 // The filter's time of a sample: microseconds after t0, plus 1 s (the filter's time starts above zero).
 inline uint64_t Us(double t_s, double t0_s) {
@@ -511,7 +512,7 @@ std::string InsEngine<T, S, N>::FeedAux(double t) {
           m.t_us = Us(r[0], t0_);
           tn::math::Vec3<double> mb(r[1], r[2], r[3]);
           if (cfg_.flu) mb = tn::math::Vec3<double>(mb.x(), -mb.y(), -mb.z());
-          m.mag_body = mb.cast<T>();
+          m.mag_body_nt = (mb * kNtPerUt).cast<T>();
           (void)filter.AddMag(m);
           ++mag_fed_;
         } else if (&a == &baro_) {
@@ -623,7 +624,7 @@ int InsEngine<T, S, N>::RunTnr() {
     } else if (ev.kind == tn::host::TnrEvent::kMag) {
       ins::MagSample<T> m;
       m.t_us = Us(t, t0_);
-      m.mag_body = tn::math::Vec3<double>(ev.mag_ut[0], ev.mag_ut[1], ev.mag_ut[2]).cast<T>();
+      m.mag_body_nt = tn::math::Vec3<float>(ev.mag_nt[0], ev.mag_nt[1], ev.mag_nt[2]).cast<T>();
       (void)filter.AddMag(m);
       ++mag_fed_;
     } else {
@@ -766,7 +767,7 @@ void InsEngine<T, S, N>::UnitMag(const tn::host::TnrEvent& ev) {
   if (!out.ok() || !filter.aligned() || !mag_gate_.Accept(ev.t_us, out->heading_reliable)) return;
   ins::MagSample<T> ms;
   ms.t_us = ev.t_us;
-  ms.mag_body = m;
+  ms.mag_body_nt = m;
   (void)filter.AddMag(ms);
   ++mag_fed_;
 }

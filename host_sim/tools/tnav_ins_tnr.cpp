@@ -276,7 +276,6 @@ struct TnrInsSource::Impl {
         TnrEvent e;
         e.kind = TnrEvent::kMag;
         e.t_us = fr.t_us;
-        for (int k = 0; k < 3; ++k) e.mag_ut[k] = static_cast<double>(fr.values[k]) * 1e-3;
         for (int k = 0; k < 3; ++k) e.mag_nt[k] = fr.values[k];
         ++st->mag;
         PushAux(e);

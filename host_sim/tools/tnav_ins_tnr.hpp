@@ -10,8 +10,8 @@
 // fix per reporting cycle, closed by the next cycle or a 150 ms silence, NavSystem's rule); the time of
 // validity is the UTC of the fix when the header knows the start time, else the first sentence of the cycle
 // minus the receiver's 0.1 s output lag (NavParams::gps_first_sentence_lag_s). Sigmas as the unit: 1.5 m x
-// HDOP horizontal, twice that vertical; RMC speed/track as horizontal velocity (0.2 m/s). Magnetometer nT ->
-// uT (body); static pressure -> pressure altitude (the filter's baro bias absorbs the datum).
+// HDOP horizontal, twice that vertical; RMC speed/track as horizontal velocity (0.2 m/s). Magnetometer in nT
+// (body, as recorded); static pressure -> pressure altitude (the filter's baro bias absorbs the datum).
 //
 // Events come out in time of validity: the source reads kLookaheadUs ahead of the IMU sample it releases,
 // so a GPS fix whose sentences arrive up to that late is delivered before the IMU sample following its epoch.
@@ -33,11 +33,10 @@ struct TnrEvent {
   double pos_std_m[3] = {};
   bool has_vel = false;
   double vel_ned_mps[3] = {}, vel_std_mps[3] = {};
-  double mag_ut[3] = {};  // kMag, body
-  double baro_h_m = 0;    // kBaro, pressure altitude
+  double baro_h_m = 0;  // kBaro, pressure altitude
   // The unit's view (SetUnitMode): what NavSystem sees of the same frames, in its precision.
   float f_body_mps2[3] = {}, omega_body_radps[3] = {};  // kImu: the float decode's point samples at t
-  float mag_nt[3] = {};                                 // kMag, body
+  float mag_nt[3] = {};                                 // kMag, body [nT] (both views)
   float static_pa = 0;                                  // kBaro
   std::uint64_t arrival_us = 0;                         // kGnss: when the fix's cycle closed
   float speed_mps = 0;                                  // kGnss: RMC ground speed (0 without one)

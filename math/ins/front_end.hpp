@@ -91,10 +91,10 @@ class StaticAligner {
     for (int k = 0; k < 3; ++k) sum_f_[k] += static_cast<double>(f_body_mps2(k));
     ++samples_;
   }
-  /// One magnetometer sample (any unit): counted while a still period is being averaged.
-  void AddMag(const Vec3<T>& mag_body) {
+  /// One magnetometer sample (body FRD [nT]): counted while a still period is being averaged.
+  void AddMag(const Vec3<T>& mag_body_nt) {
     if (samples_ == 0) return;
-    for (int k = 0; k < 3; ++k) sum_mag_[k] += static_cast<double>(mag_body(k));
+    for (int k = 0; k < 3; ++k) sum_mag_[k] += static_cast<double>(mag_body_nt(k));
     ++mag_count_;
   }
   /// True when align_s of still samples with a magnetometer reading are averaged (align_without_gps_s

@@ -173,7 +173,7 @@ struct InsParams {
   // Magnetometer heading.
   T mag_heading_std_rad = T(3.0 * kPi / 180.0);
   T mag_declination_rad = T(0);
-  T mag_ref_strength_nt = T(0);  // expected |B| (any unit, as the samples); 0: learned at alignment
+  T mag_ref_strength_nt = T(0);  // expected |B| [nT]; 0: learned at alignment
   T mag_strength_tol = T(0.15);  // relative
   T mag_dip_tol_rad = T(8.0 * kPi / 180.0);
   // Barometer.
@@ -361,7 +361,7 @@ struct ArrayRateSample {
 template <typename T>
 struct MagSample {
   uint64_t t_us = 0;
-  Vec3<T> mag_body = Vec3<T>::Zero();  // calibrated field in body FRD, any unit (uT in tnav ins)
+  Vec3<T> mag_body_nt = Vec3<T>::Zero();  // calibrated flux density, body FRD [nT]
 };
 
 template <typename T>
@@ -542,16 +542,16 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   InsStatus AddAirspeed(const AirspeedSample<T>& s);
 
   /// Magnetic reference for the heading update, e.g. from a field model at the current position (the unit
-  /// evaluates WMM2025): declination [rad], expected strength (the samples' unit; <= 0 keeps the learned one)
+  /// evaluates WMM2025): declination [rad], expected strength [nT] (<= 0 keeps the learned one)
   /// and dip [rad]. Errors: kNonFinite (nothing changed).
-  InsStatus SetMagReference(T declination_rad, T strength, T dip_rad) {
-    if (!std::isfinite(declination_rad) || !std::isfinite(strength) || !std::isfinite(dip_rad)) {
+  InsStatus SetMagReference(T declination_rad, T strength_nt, T dip_rad) {
+    if (!std::isfinite(declination_rad) || !std::isfinite(strength_nt) || !std::isfinite(dip_rad)) {
       return InsStatus::kNonFinite;
     }
     params_.mag_declination_rad = declination_rad;
-    if (strength > T(0)) {
-      params_.mag_ref_strength_nt = strength;
-      mag_ref_strength_nt_ = strength;
+    if (strength_nt > T(0)) {
+      params_.mag_ref_strength_nt = strength_nt;
+      mag_ref_strength_nt_ = strength_nt;
     }
     mag_ref_dip_rad_ = dip_rad;
     mag_ref_dip_known_ = true;

@@ -260,9 +260,9 @@ InsStatus InsFilter<T, N, S>::AddGnss(const GnssSample<T>& s) {
 
 template <typename T, int N, int S>
 InsStatus InsFilter<T, N, S>::AddMag(const MagSample<T>& s) {
-  if (!tn::math::AllFinite(s.mag_body)) return InsStatus::kNonFinite;
-  if (!(s.mag_body.norm() > T(0))) return InsStatus::kOutOfRange;
-  last_mag_body_nt_ = s.mag_body;
+  if (!tn::math::AllFinite(s.mag_body_nt)) return InsStatus::kNonFinite;
+  if (!(s.mag_body_nt.norm() > T(0))) return InsStatus::kOutOfRange;
+  last_mag_body_nt_ = s.mag_body_nt;
   have_mag_ = true;
   if (!aligned_) return InsStatus::kNotAligned;
   return Queue(&mag_buf_, s, kMeasMag);

@@ -12,8 +12,8 @@ template <typename T, int N, int S>
 void InsFilter<T, N, S>::FuseMag(const MagSample<T>& m) {
   MeasStats& st = stats_[kMeasMag];
   const Mat3<T> c = nav_.q_ned_from_body().toRotationMatrix();
-  const Vec3<T> m_ned = c * m.mag_body;
-  const T strength = m.mag_body.norm();
+  const Vec3<T> m_ned = c * m.mag_body_nt;
+  const T strength = m.mag_body_nt.norm();
   const T horiz = std::sqrt(m_ned.x() * m_ned.x() + m_ned.y() * m_ned.y());
   const T dip = std::atan2(m_ned.z(), horiz);
   if (!(mag_ref_strength_nt_ > T(0)))

@@ -128,7 +128,7 @@ class Sim {
         if (c_.mag_disturbance_body) m += c_.mag_disturbance_body(t);
         mi::MagSample<T> ms;
         ms.t_us = us(t);
-        ms.mag_body = m.cast<T>();
+        ms.mag_body_nt = (m * 1e3).cast<T>();  // the trajectory's field and the noise are in uT
         (void)filter_.AddMag(ms);
       }
       if (c_.still_hints && t + 1e-9 >= next_still) {

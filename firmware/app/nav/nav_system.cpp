@@ -495,7 +495,7 @@ void NavSystem::UpdateCompass(const MagSample& m, std::uint64_t) {
     (void)ekf_.SetMagReference(elements_.decl_rad, elements_.f_nt, elements_.incl_rad);
     math::ins::MagSample<float> ms;
     ms.t_us = m.t_us;
-    ms.mag_body = in.mag_body_nt;
+    ms.mag_body_nt = in.mag_body_nt;
     (void)ekf_.AddMag(ms);  // too late / buffer full: counted by the filter (MeasStats)
   }
 }
