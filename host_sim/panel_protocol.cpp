@@ -139,7 +139,7 @@ PanelState FromNavState(const app::nav::NavState& s) {
   if (s.aligned && s.position_valid) {
     p.lat_deg = Deg(s.lat_rad);
     p.lon_deg = Deg(s.lon_rad);
-    p.alt_m = s.alt_m;
+    p.alt_m = s.alt_hae_m;
     p.vn_mps = s.vel_ned_mps[0];
     p.ve_mps = s.vel_ned_mps[1];
     p.vd_mps = s.vel_ned_mps[2];

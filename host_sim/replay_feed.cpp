@@ -269,7 +269,7 @@ std::string WhereItWas(double t_s, const app::nav::NavState& s) {
                 "where it was: t_s=%.3f aligned=%d lat_deg=%.7f lon_deg=%.7f alt_m=%.2f heading_deg=%.2f "
                 "true_heading_deg=%.2f speed_mps=%.2f gps_fix=%u gps_corrections=%u tas_mps=%.2f "
                 "pressure_alt_m=%.1f",
-                t_s, s.aligned ? 1 : 0, Deg(s.lat_rad), Deg(s.lon_rad), static_cast<double>(s.alt_m),
+                t_s, s.aligned ? 1 : 0, Deg(s.lat_rad), Deg(s.lon_rad), static_cast<double>(s.alt_hae_m),
                 Heading360(s.yaw_rad), s.heading_valid ? Heading360(s.true_heading_rad) : -1.0,
                 std::hypot(static_cast<double>(s.vel_ned_mps[0]), static_cast<double>(s.vel_ned_mps[1])),
                 static_cast<unsigned>(s.gps_mode), static_cast<unsigned>(s.gps_corrections),

@@ -15,7 +15,7 @@ tn::app::nav::NavState State() {
   s.t_us = 40020000;
   s.lat_rad = 0.9166f;
   s.lon_rad = 0.2335f;
-  s.alt_m = 74.0f;
+  s.alt_hae_m = 74.0f;
   s.vel_ned_mps[0] = 8.66f;
   s.vel_ned_mps[1] = 5.0f;
   s.roll_rad = 0.02f;

@@ -35,7 +35,7 @@ TEST(NavStationary, AlignsAtTheFixAndStaysPut) {
   const double lat = 52.0 + 30.978 / 60.0, lon = 13.0 + 22.662 / 60.0;
   EXPECT_NEAR(s.lat_rad * kDegPerRad, lat, 1.0 / 111000.0 * 2.0);  // 2 m
   EXPECT_NEAR(s.lon_rad * kDegPerRad, lon, 1.0 / 68000.0 * 2.0);
-  EXPECT_NEAR(s.alt_m, 74.0, 1.0);
+  EXPECT_NEAR(s.alt_hae_m, 74.0, 1.0);
   for (float v : s.vel_ned_mps) EXPECT_NEAR(v, 0.0f, 0.05f);
   EXPECT_NEAR(s.roll_rad * kDegPerRad, 0.0, 0.05);
   EXPECT_NEAR(s.pitch_rad * kDegPerRad, 0.0, 0.05);
@@ -94,7 +94,7 @@ TEST(NavStationary, AlignsAttitudeWithoutGpsThenTakesThePositionFromTheFirstFix)
   const double lat = 52.0 + 30.978 / 60.0, lon = 13.0 + 22.662 / 60.0;
   EXPECT_NEAR(s.lat_rad * kDegPerRad, lat, 2.0 / 111000.0);
   EXPECT_NEAR(s.lon_rad * kDegPerRad, lon, 2.0 / 68000.0);
-  EXPECT_NEAR(s.alt_m, 74.0, 1.0);
+  EXPECT_NEAR(s.alt_hae_m, 74.0, 1.0);
   for (float v : s.vel_ned_mps) EXPECT_NEAR(v, 0.0f, 0.05f);
   EXPECT_NEAR(s.roll_rad * kDegPerRad, 0.0, 0.05);
   EXPECT_NEAR(s.pitch_rad * kDegPerRad, 0.0, 0.05);

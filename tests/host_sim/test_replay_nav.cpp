@@ -114,7 +114,7 @@ TEST_F(ReplayNav, AlignsDuringTheStillPeriodFromGpsAndCompass) {
   GeographicLib::Geodesic::WGS84().Inverse(t.lat_deg, t.lon_deg, first.lat_rad * kDegPerRad,
                                            first.lon_rad * kDegPerRad, s12);
   EXPECT_LT(s12, 1.0);
-  EXPECT_NEAR(first.alt_m, t.h_m, 0.5);
+  EXPECT_NEAR(first.alt_hae_m, t.h_m, 0.5);
   EXPECT_NEAR(first.roll_rad * kDegPerRad, t.roll_rad * kDegPerRad, 0.2);
   EXPECT_NEAR(first.pitch_rad * kDegPerRad, t.pitch_rad * kDegPerRad, 0.2);
   EXPECT_NEAR(WrapDeg(first.yaw_rad * kDegPerRad - t.yaw_rad * kDegPerRad), 0.0, 2.0);
@@ -128,7 +128,7 @@ TEST_F(ReplayNav, PositionStaysOnTheTrajectory) {
     double d = 0;
     GeographicLib::Geodesic::WGS84().Inverse(t.lat_deg, t.lon_deg, s.lat_rad * kDegPerRad,
                                              s.lon_rad * kDegPerRad, d);
-    const double dh = static_cast<double>(s.alt_m) - t.h_m;
+    const double dh = static_cast<double>(s.alt_hae_m) - t.h_m;
     const double e2 = d * d + dh * dh;
     sum2 += e2;
     sum2_h += d * d;
@@ -152,7 +152,7 @@ TEST_F(ReplayNav, PositionStaysOnTheTrajectory) {
   EXPECT_LE(rms_h, 0.21);
   EXPECT_LT(worst, 4.0);
   EXPECT_LT(d_final, 3.0);
-  EXPECT_NEAR(f.alt_m, t.h_m, 3.0);
+  EXPECT_NEAR(f.alt_hae_m, t.h_m, 3.0);
   // The unit really moved: ~900 m of track, so staying within metres is not a stationary accident.
   double travelled = 0;
   GeographicLib::Geodesic::WGS84().Inverse(truth_.front().lat_deg, truth_.front().lon_deg, t.lat_deg,
@@ -263,7 +263,7 @@ TEST(ReplayNavDeterminism, TwoRunsAreIdentical) {
     ASSERT_EQ(a.states[i].t_us, b.states[i].t_us);
     ASSERT_EQ(a.states[i].lat_rad, b.states[i].lat_rad) << i;
     ASSERT_EQ(a.states[i].lon_rad, b.states[i].lon_rad) << i;
-    ASSERT_EQ(a.states[i].alt_m, b.states[i].alt_m) << i;
+    ASSERT_EQ(a.states[i].alt_hae_m, b.states[i].alt_hae_m) << i;
     ASSERT_EQ(a.states[i].yaw_rad, b.states[i].yaw_rad) << i;
   }
 }

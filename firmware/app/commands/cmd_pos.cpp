@@ -23,7 +23,7 @@ tn::app::CommandResult RunPos(const tn::app::CommandArgs& args, tn::app::Command
         .Str(" lon_deg ")
         .Fixed(static_cast<float>(s.lon_rad) * tn::math::kDegPerRadF, 6)
         .Str(" alt_m ")
-        .Fixed(s.alt_m, 2)
+        .Fixed(s.alt_hae_m, 2)
         .Str(" vn_mps ")
         .Fixed(s.vel_ned_mps[0], 2)
         .Str(" ve_mps ")

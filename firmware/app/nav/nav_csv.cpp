@@ -114,7 +114,7 @@ void WriteNavCsvRow(TextOut& out, double t_s, const NavState& s) {
   if (pos) {
     D(out, Deg(s.lat_rad), 8);
     D(out, Deg(s.lon_rad), 8);
-    F(out, s.alt_m, 3);
+    F(out, s.alt_hae_m, 3);
     for (int k = 0; k < 3; ++k) F(out, s.vel_ned_mps[k], 4);
   } else {
     out.Str(",,,,,,");

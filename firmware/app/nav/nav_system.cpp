@@ -261,7 +261,7 @@ void NavSystem::PublishIns() {
   const math::ins::InsOutput<float>& o = out_;
   state_.lat_rad = o.lat_rad;
   state_.lon_rad = o.lon_rad;
-  state_.alt_m = o.h_m;
+  state_.alt_hae_m = o.h_m;
   for (int k = 0; k < 3; ++k) {
     state_.vel_ned_mps[k] = o.vel_ned_mps(k);
     state_.pos_std_ned_m[k] = o.pos_std_ned_m(k);
@@ -363,7 +363,7 @@ void NavSystem::HandleFix(const drivers::nmea::Fix& fix, std::uint64_t first_us,
   have_gps_pos_ = have_gps_pos_ || has_h;  // the first fix must carry a height (3D) to start the INS
   state_.gps_lat_deg = fix.lat_deg;
   state_.gps_lon_deg = fix.lon_deg;
-  state_.gps_alt_m = h;
+  state_.gps_alt_hae_m = h;
   state_.gps_speed_mps = fix.has_speed ? fix.speed_mps : 0.0f;
   state_.gps_track_deg = fix.has_track ? fix.track_deg : 0.0f;
   state_.gps_hdop = fix.has_hdop ? fix.hdop : 0.0f;
@@ -447,7 +447,7 @@ drivers::Status NavSystem::Mag::Step(App& app, std::uint64_t now_us) {
         ins ? static_cast<float>(s.state_.lat_rad) : static_cast<float>(s.gps_lat_deg_ * math::kPi / 180.0);
     const float lon =
         ins ? static_cast<float>(s.state_.lon_rad) : static_cast<float>(s.gps_lon_deg_ * math::kPi / 180.0);
-    const float h = ins ? s.state_.alt_m : s.gps_h_m_;
+    const float h = ins ? s.state_.alt_hae_m : s.gps_h_m_;
     const auto e = s.field_.Update(lat, lon, h, s.DecimalYear(), static_cast<float>(now_us) * 1e-6f);
     if (e.ok()) {
       s.elements_ = *e;

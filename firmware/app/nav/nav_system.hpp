@@ -62,7 +62,7 @@ struct NavState {
   std::uint32_t align_samples = 0;
   std::uint64_t t_us = 0;           ///< time of the last inertial sample integrated (or averaged)
   double lat_rad = 0, lon_rad = 0;  ///< double: a float latitude quantises to 0.4 m
-  float alt_m = 0;
+  float alt_hae_m = 0;              ///< height above the WGS84 ellipsoid [m]
   float vel_ned_mps[3] = {};
   float roll_rad = 0, pitch_rad = 0, yaw_rad = 0;
   float omega_gyro_radps[3] = {};    ///< LISY300 rate (used for attitude)
@@ -78,7 +78,7 @@ struct NavState {
   std::uint32_t gps_rejected = 0;
   std::uint32_t gps_corrections = 0;
   double gps_lat_deg = 0, gps_lon_deg = 0;
-  float gps_alt_m = 0;  ///< ellipsoidal [m]
+  float gps_alt_hae_m = 0;  ///< height above the WGS84 ellipsoid [m]
   float gps_speed_mps = 0, gps_track_deg = 0, gps_hdop = 0;
   std::uint8_t gps_sats = 0;
   float last_pos_innovation_m = 0;   ///< horizontal innovation of the last correction [m]

@@ -34,7 +34,7 @@ Solution FromNavState(const nav::NavState& s) {
   o.dead_reckoning = o.position_valid && !o.gps_fresh;
   o.lat_deg = static_cast<double>(s.lat_rad) * math::kDegPerRad;
   o.lon_deg = static_cast<double>(s.lon_rad) * math::kDegPerRad;
-  o.alt_hae_m = s.alt_m;
+  o.alt_hae_m = s.alt_hae_m;
   o.geoid_sep_m = s.gps_geoid_sep_m;
   for (int i = 0; i < 3; ++i) {
     o.vel_ned_mps[i] = s.vel_ned_mps[i];
@@ -65,7 +65,7 @@ Solution FromNavState(const nav::NavState& s) {
   o.gps_hdop = s.gps_hdop;
   o.gps_lat_deg = s.gps_lat_deg;
   o.gps_lon_deg = s.gps_lon_deg;
-  o.gps_alt_hae_m = s.gps_alt_m;
+  o.gps_alt_hae_m = s.gps_alt_hae_m;
   o.gps_speed_mps = s.gps_speed_mps;
   o.gps_track_deg = s.gps_track_deg;
   o.gps_rejected = s.gps_rejected;
