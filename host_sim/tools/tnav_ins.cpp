@@ -156,11 +156,11 @@ class NavReader {
                std::to_string(v.size());
         return false;
       }
-      if (!(v[1] > last_t_)) {
+      if (!(v[1] > last_t_s_)) {
         *err = in_.Where() + "time not increasing";
         return false;
       }
-      last_t_ = v[1];
+      last_t_s_ = v[1];
       bool has_nan = false;
       for (double x : v) has_nan = has_nan || std::isnan(x);
       if (has_nan) continue;
@@ -180,7 +180,7 @@ class NavReader {
 
  private:
   TableReader in_;
-  double last_t_ = -1e300;
+  double last_t_s_ = -1e300;
 };
 
 double WrapDeg(double a) {

@@ -373,16 +373,16 @@ int BroadReader::Next(BroadRow* row) {
   if (!row->gyr_radps.allFinite() || !row->acc_mps2.allFinite() || !row->mag_ut.allFinite()) {
     return fail("non-finite gyroscope, accelerometer or magnetometer value");
   }
-  if (have_last_ && !(row->t_s > last_t_)) {
+  if (have_last_ && !(row->t_s > last_t_s_)) {
     char buf[128];
-    std::snprintf(buf, sizeof buf, "time %.6f s is not after the previous row's %.6f s", row->t_s, last_t_);
+    std::snprintf(buf, sizeof buf, "time %.6f s is not after the previous row's %.6f s", row->t_s, last_t_s_);
     return fail(buf);
   }
   if (have_last_) {
-    if (const std::string e = tn::host::tools::ins_input::CheckImuStep(last_t_, row->t_s); !e.empty())
+    if (const std::string e = tn::host::tools::ins_input::CheckImuStep(last_t_s_, row->t_s); !e.empty())
       return fail(e);
   }
-  last_t_ = row->t_s;
+  last_t_s_ = row->t_s;
   have_last_ = true;
   row->has_truth = false;
   if (col_qw_ >= 0) {

@@ -61,7 +61,7 @@ class BroadReader {
   int ncols_ = 0;
   int col_t_ = -1, col_g_[3] = {-1, -1, -1}, col_a_[3] = {-1, -1, -1}, col_m_[3] = {-1, -1, -1};
   int col_qw_ = -1, col_q_[3] = {-1, -1, -1}, col_mv_ = -1;
-  double last_t_ = 0;
+  double last_t_s_ = 0;
   bool have_last_ = false;
 };
 

@@ -274,7 +274,7 @@ class InsEngine {
   InsSmoothing<S> smoothing_;
   StillDetector still_;
   bool smooth_ = false, tty_ = false, pos_source_ = false;
-  double t0_ = 0;
+  double t0_s_ = 0;
   bool inited_ = false, overlap_ = false, pos_fixed_ = false;
   long samples_ = 0, written_ = 0;
   uint32_t gnss_fed_ = 0, gnss_dropped_outage_ = 0, mag_fed_ = 0, baro_fed_ = 0, still_fed_ = 0;
@@ -381,7 +381,8 @@ std::string InsEngine<T, S, N>::ProcessImu(double t, tn::math::Vec3<double> dth,
     e.pitch_rad = static_cast<T>(cfg_.init_att[1] * kRadPerDeg);
     e.yaw_rad = static_cast<T>(cfg_.init_att[2] * kRadPerDeg);
     const ins::InsStatus st = filter.Initialize(
-        Us(t, t0_), p, tn::math::Vec3<double>(cfg_.init_vel[0], cfg_.init_vel[1], cfg_.init_vel[2]).cast<T>(),
+        Us(t, t0_s_), p,
+        tn::math::Vec3<double>(cfg_.init_vel[0], cfg_.init_vel[1], cfg_.init_vel[2]).cast<T>(),
         tn::math::QuatFromEuler<T>(e));
     if (st != ins::InsStatus::kOk)
       return "--init-* state rejected by the filter (latitude or height out of range)";
@@ -389,7 +390,7 @@ std::string InsEngine<T, S, N>::ProcessImu(double t, tn::math::Vec3<double> dth,
     // The row at the initial time is the initial state itself.
   } else {
     ins::ImuSample<T> s;
-    s.t_us = Us(t, t0_);
+    s.t_us = Us(t, t0_s_);
     s.dtheta_body_rad = dth.cast<T>();
     s.dv_body_mps = dv.cast<T>();
     s.dt_s = static_cast<T>(dt);
@@ -434,7 +435,7 @@ void InsEngine<T, S, N>::FillRow(InsRow* row, double t) {
   const ins::InsOutput<T> x = filter.Output();
   InsRow& r = *row;
   r.t_s = t;
-  r.t_us = Us(t, t0_);
+  r.t_us = Us(t, t0_s_);
   r.aligned = filter.aligned();
   if (!r.aligned) return;
   // Position once a position source was fused (a recording's GPS may start late or be out; no invented
@@ -490,7 +491,7 @@ std::string InsEngine<T, S, N>::FeedAux(double t) {
             ++gnss_dropped_outage_;
           } else {
             ins::GnssSample<T> g;
-            g.t_us = Us(r[0], t0_);
+            g.t_us = Us(r[0], t0_s_);
             g.lat_rad = r[1] * kRadPerDeg;
             g.lon_rad = r[2] * kRadPerDeg;
             g.h_m = static_cast<T>(r[3]);
@@ -509,18 +510,18 @@ std::string InsEngine<T, S, N>::FeedAux(double t) {
           }
         } else if (&a == &mag_) {
           ins::MagSample<T> m;
-          m.t_us = Us(r[0], t0_);
+          m.t_us = Us(r[0], t0_s_);
           tn::math::Vec3<double> mb(r[1], r[2], r[3]);
           if (cfg_.flu) mb = tn::math::Vec3<double>(mb.x(), -mb.y(), -mb.z());
           m.mag_body_nt = (mb * kNtPerUt).cast<T>();
           (void)filter.AddMag(m);
           ++mag_fed_;
         } else if (&a == &baro_) {
-          FeedBaro(Us(r[0], t0_), static_cast<T>(r[1]));
+          FeedBaro(Us(r[0], t0_s_), static_cast<T>(r[1]));
           last_baro_h_m_ = r[1];
         } else if constexpr (kAir) {
           ins::AirspeedSample<T> as;
-          as.t_us = Us(r[0], t0_);
+          as.t_us = Us(r[0], t0_s_);
           if (const std::string e = TasFromIas(r[1], last_baro_h_m_, &as.tas_mps); !e.empty()) {
             a.reader.set_error(e);
             return a.reader.error();
@@ -543,7 +544,7 @@ std::string InsEngine<T, S, N>::FeedAux(double t) {
 template <typename T, int S, int N>
 int InsEngine<T, S, N>::RunText() {
   std::vector<double> row;
-  double t_prev = -1e300;
+  double t_prev_s = -1e300;
   bool first = true;
   while (imu_.Next(&row)) {
     if (row.size() != 7) {
@@ -551,14 +552,15 @@ int InsEngine<T, S, N>::RunText() {
       return Fail(imu_.error());
     }
     const double t = row[0];
-    if (!(t > t_prev)) return Fail(imu_.Where() + (t == t_prev ? "repeated time" : "time goes backwards"));
+    if (!(t > t_prev_s))
+      return Fail(imu_.Where() + (t == t_prev_s ? "repeated time" : "time goes backwards"));
     // The filter bridges a gap in 0.5 s predictions: a step of years would run practically forever.
-    if (const std::string e = first ? std::string() : input::CheckImuStep(t_prev, t); !e.empty()) {
+    if (const std::string e = first ? std::string() : input::CheckImuStep(t_prev_s, t); !e.empty()) {
       return Fail(imu_.Where() + e);
     }
-    double dt = t - t_prev;
+    double dt = t - t_prev_s;
     if (first) {
-      t0_ = t;
+      t0_s_ = t;
       dt = cfg_.rate_hz > 0 ? 1.0 / cfg_.rate_hz : 0.005;
     } else if (const std::string e = rate_.Add(dt); !e.empty()) {
       std::fprintf(stderr, "tnav ins: error: %s%s\n", imu_.Where().c_str(), e.c_str());
@@ -568,7 +570,7 @@ int InsEngine<T, S, N>::RunText() {
           rate_.nominal_s();  // a gap: the increments cover one nominal interval, the filter bridges the rest
     }
     first = false;
-    t_prev = t;
+    t_prev_s = t;
     if (t < cfg_.start_s) continue;
     if (t > cfg_.end_s) break;
     if (const std::string e = FeedAux(t); !e.empty()) return Fail(e);
@@ -587,8 +589,8 @@ int InsEngine<T, S, N>::RunTnr() {
   const std::string& path = cfg_.opts.at("imu");
   tn::host::TnrEvent ev;
   std::string terr;
-  t0_ = 0.0;
-  double t_prev_imu = 0.0, last_regular_dt = 0.005;
+  t0_s_ = 0.0;
+  double t_prev_imu_s = 0.0, last_regular_dt_s = 0.005;
   bool have_imu = false;
   while (tnr_.Next(&ev, &terr)) {
     const double t = static_cast<double>(ev.t_us) * 1e-6;
@@ -597,19 +599,19 @@ int InsEngine<T, S, N>::RunTnr() {
     overlap_ = true;
     if (ev.kind == tn::host::TnrEvent::kImu) {
       // As for a text file: a frame whose time is far out would make the filter bridge it forever.
-      if (const std::string e = have_imu ? input::CheckImuStep(t_prev_imu, t) : std::string(); !e.empty()) {
+      if (const std::string e = have_imu ? input::CheckImuStep(t_prev_imu_s, t) : std::string(); !e.empty()) {
         return Fail(path + ": " + e);
       }
-      t_prev_imu = t;
+      t_prev_imu_s = t;
       have_imu = true;
       // A dropout (an interval beyond 0.1 s, the unit's rule): the increments are scaled to one nominal
       // interval (the last regular one) and the filter bridges the rest, as NavSystem does.
       double dt = ev.dt_s, scale = 1.0;
       if (dt > 0.1) {
-        scale = last_regular_dt / dt;
-        dt = last_regular_dt;
+        scale = last_regular_dt_s / dt;
+        dt = last_regular_dt_s;
       } else {
-        last_regular_dt = dt;
+        last_regular_dt_s = dt;
       }
       const std::string e = ProcessImu(
           t, tn::math::Vec3<double>(ev.dtheta_rad[0], ev.dtheta_rad[1], ev.dtheta_rad[2]) * scale,
@@ -620,15 +622,15 @@ int InsEngine<T, S, N>::RunTnr() {
         ++gnss_dropped_outage_;
         continue;
       }
-      if (filter.AddGnss(GnssFromEvent(ev, Us(t, t0_))) != ins::InsStatus::kNonFinite) ++gnss_fed_;
+      if (filter.AddGnss(GnssFromEvent(ev, Us(t, t0_s_))) != ins::InsStatus::kNonFinite) ++gnss_fed_;
     } else if (ev.kind == tn::host::TnrEvent::kMag) {
       ins::MagSample<T> m;
-      m.t_us = Us(t, t0_);
+      m.t_us = Us(t, t0_s_);
       m.mag_body_nt = tn::math::Vec3<float>(ev.mag_nt[0], ev.mag_nt[1], ev.mag_nt[2]).cast<T>();
       (void)filter.AddMag(m);
       ++mag_fed_;
     } else {
-      FeedBaro(Us(t, t0_), static_cast<T>(ev.baro_h_m));
+      FeedBaro(Us(t, t0_s_), static_cast<T>(ev.baro_h_m));
     }
   }
   if (!terr.empty()) return Fail(terr);
@@ -643,7 +645,7 @@ int InsEngine<T, S, N>::RunTnrUnit() {
   const std::string& path = cfg_.opts.at("imu");
   tn::host::TnrEvent ev;
   std::string terr;
-  t0_ = 0.0;
+  t0_s_ = 0.0;
   while (tnr_.Next(&ev, &terr)) {
     const double t = static_cast<double>(ev.t_us) * 1e-6;
     if (t < cfg_.start_s) continue;

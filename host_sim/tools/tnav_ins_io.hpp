@@ -76,7 +76,7 @@ class TableReader {
       return false;
     }
     struct stat st {};
-    if (::fstat(::fileno(f_), &st) == 0 && S_ISREG(st.st_mode)) size_ = static_cast<double>(st.st_size);
+    if (::fstat(::fileno(f_), &st) == 0 && S_ISREG(st.st_mode)) size_bytes_ = static_cast<double>(st.st_size);
     lines_ = tn::host::LineReader(f_);
     return true;
   }
@@ -103,7 +103,9 @@ class TableReader {
   std::string Where() const { return path_ + ":" + std::to_string(lines_.line_no()) + ": "; }
   const std::string& error() const { return error_; }
   void set_error(const std::string& e) { error_ = Where() + e; }
-  double progress() const { return size_ > 0 ? static_cast<double>(lines_.bytes()) / size_ : 0.0; }
+  double progress() const {
+    return size_bytes_ > 0 ? static_cast<double>(lines_.bytes()) / size_bytes_ : 0.0;
+  }
   const char* what() const { return what_; }
 
  private:
@@ -113,7 +115,7 @@ class TableReader {
   const char* what_ = "";
   bool allow_nan_ = false;
   std::string error_;
-  double size_ = 0;
+  double size_bytes_ = 0;
 };
 
 // One auxiliary stream (GNSS, mag, baro) with one row of look-ahead and its checks.
@@ -122,7 +124,7 @@ struct AuxStream {
   bool open = false;
   bool have = false;
   std::vector<double> row;
-  double last_t = -1e300;
+  double last_t_s = -1e300;
   int cols_a = 0, cols_b = 0;  // accepted column counts
   bool Advance() {
     have = false;
@@ -133,11 +135,11 @@ struct AuxStream {
                        " columns, got " + std::to_string(row.size()));
       return false;
     }
-    if (!(row[0] > last_t)) {
-      reader.set_error(row[0] == last_t ? "repeated time " : "time goes backwards ");
+    if (!(row[0] > last_t_s)) {
+      reader.set_error(row[0] == last_t_s ? "repeated time " : "time goes backwards ");
       return false;
     }
-    last_t = row[0];
+    last_t_s = row[0];
     have = true;
     return true;
   }
