@@ -254,10 +254,11 @@ class InsEngine {
   std::string FeedAux(double t);
   int RunText();
   int RunTnr();
-  int RunTnrUnit();
+  std::string TnrImu(const tn::host::TnrEvent& ev, double t);
   std::string UnitImu(const tn::host::TnrEvent& ev);
   void UnitGnss(const tn::host::TnrEvent& ev);
   void UnitMag(const tn::host::TnrEvent& ev);
+  void UnitBaro(const tn::host::TnrEvent& ev);
   int Finish();
   void PrintJson(double cpu_s, double wall_s);
 
@@ -281,6 +282,9 @@ class InsEngine {
   uint32_t airspeed_fed_ = 0, airspeed_skipped_ = 0;
   double last_baro_h_m_ = 0.0;  // --airspeed: the static pressure's height (sea level until a baro row)
   int last_pct_ = -1;
+  // A recording on the consumer path: the last IMU time and regular interval (TnrImu).
+  bool tnr_have_imu_ = false;
+  double tnr_t_prev_imu_s_ = 0.0, tnr_last_regular_dt_s_ = 0.005;
   // --params unit: NavSystem's glue around the same front end (math/ins/front_end.hpp).
   ins::FrontEndParams<T> unit_fe_;
   ins::StaticAligner<T> aligner_;
@@ -582,53 +586,44 @@ int InsEngine<T, S, N>::RunText() {
   return 0;
 }
 
-// The unit's recording: IMU, GPS, magnetometer and barometer from one file (tnav_ins_tnr.hpp).
+// The unit's recording: IMU, GPS, magnetometer and barometer from one file (tnav_ins_tnr.hpp), in the
+// consumer path (Tnr*) or, with --params unit, through the unit's glue (firmware/app/nav/nav_system.cpp,
+// Unit*) around the same front end, filter and parameters, in the unit's precision, so that the tool and
+// `tetranav-sim --replay` agree.
 template <typename T, int S, int N>
 int InsEngine<T, S, N>::RunTnr() {
-  Filter& filter = *filter_;
   const std::string& path = cfg_.opts.at("imu");
   tn::host::TnrEvent ev;
   std::string terr;
   t0_s_ = 0.0;
-  double t_prev_imu_s = 0.0, last_regular_dt_s = 0.005;
-  bool have_imu = false;
   while (tnr_.Next(&ev, &terr)) {
     const double t = static_cast<double>(ev.t_us) * 1e-6;
     if (t < cfg_.start_s) continue;
     if (t > cfg_.end_s) break;
     overlap_ = true;
     if (ev.kind == tn::host::TnrEvent::kImu) {
-      // As for a text file: a frame whose time is far out would make the filter bridge it forever.
-      if (const std::string e = have_imu ? input::CheckImuStep(t_prev_imu_s, t) : std::string(); !e.empty()) {
+      if (const std::string e = cfg_.unit ? UnitImu(ev) : TnrImu(ev, t); !e.empty())
         return Fail(path + ": " + e);
-      }
-      t_prev_imu_s = t;
-      have_imu = true;
-      // A dropout (an interval beyond 0.1 s, the unit's rule): the increments are scaled to one nominal
-      // interval (the last regular one) and the filter bridges the rest, as NavSystem does.
-      double dt = ev.dt_s, scale = 1.0;
-      if (dt > 0.1) {
-        scale = last_regular_dt_s / dt;
-        dt = last_regular_dt_s;
-      } else {
-        last_regular_dt_s = dt;
-      }
-      const std::string e = ProcessImu(
-          t, tn::math::Vec3<double>(ev.dtheta_rad[0], ev.dtheta_rad[1], ev.dtheta_rad[2]) * scale,
-          tn::math::Vec3<double>(ev.dv_mps[0], ev.dv_mps[1], ev.dv_mps[2]) * scale, dt, tnr_.progress());
-      if (!e.empty()) return Fail(path + ": " + e);
     } else if (ev.kind == tn::host::TnrEvent::kGnss) {
       if (cfg_.outages.Inside(t)) {
         ++gnss_dropped_outage_;
-        continue;
+      } else if (cfg_.unit) {
+        UnitGnss(ev);
+      } else if (filter_->AddGnss(GnssFromEvent(ev, Us(t, t0_s_))) != ins::InsStatus::kNonFinite) {
+        ++gnss_fed_;
       }
-      if (filter.AddGnss(GnssFromEvent(ev, Us(t, t0_s_))) != ins::InsStatus::kNonFinite) ++gnss_fed_;
     } else if (ev.kind == tn::host::TnrEvent::kMag) {
-      ins::MagSample<T> m;
-      m.t_us = Us(t, t0_s_);
-      m.mag_body_nt = tn::math::Vec3<float>(ev.mag_nt[0], ev.mag_nt[1], ev.mag_nt[2]).cast<T>();
-      (void)filter.AddMag(m);
-      ++mag_fed_;
+      if (cfg_.unit) {
+        UnitMag(ev);
+      } else {
+        ins::MagSample<T> m;
+        m.t_us = Us(t, t0_s_);
+        m.mag_body_nt = tn::math::Vec3<float>(ev.mag_nt[0], ev.mag_nt[1], ev.mag_nt[2]).cast<T>();
+        (void)filter_->AddMag(m);
+        ++mag_fed_;
+      }
+    } else if (cfg_.unit) {
+      UnitBaro(ev);
     } else {
       FeedBaro(Us(t, t0_s_), static_cast<T>(ev.baro_h_m));
     }
@@ -637,42 +632,38 @@ int InsEngine<T, S, N>::RunTnr() {
   return 0;
 }
 
-// --params unit on a recording: the unit's glue (firmware/app/nav/nav_system.cpp) around the same front end,
-// filter and parameters, in the unit's precision, so that the tool and `tetranav-sim --replay` agree.
+// The consumer path's IMU step from a recording: its time checked as for a text file (a frame whose time is
+// far out would make the filter bridge it forever); a dropout (an interval beyond 0.1 s, the unit's rule)
+// has its increments scaled to one nominal interval (the last regular one) and the filter bridges the rest,
+// as NavSystem does.
 template <typename T, int S, int N>
-int InsEngine<T, S, N>::RunTnrUnit() {
-  Filter& filter = *filter_;
-  const std::string& path = cfg_.opts.at("imu");
-  tn::host::TnrEvent ev;
-  std::string terr;
-  t0_s_ = 0.0;
-  while (tnr_.Next(&ev, &terr)) {
-    const double t = static_cast<double>(ev.t_us) * 1e-6;
-    if (t < cfg_.start_s) continue;
-    if (t > cfg_.end_s) break;
-    overlap_ = true;
-    if (ev.kind == tn::host::TnrEvent::kImu) {
-      if (const std::string e = UnitImu(ev); !e.empty()) return Fail(path + ": " + e);
-    } else if (ev.kind == tn::host::TnrEvent::kGnss) {
-      if (cfg_.outages.Inside(t)) {
-        ++gnss_dropped_outage_;
-        continue;
-      }
-      UnitGnss(ev);
-    } else if (ev.kind == tn::host::TnrEvent::kMag) {
-      UnitMag(ev);
-    } else {
-      // NavSystem::Air: the pressure altitude at most once per baro_period_s, once aligned.
-      const auto period_us = static_cast<uint64_t>(unit_fe_.baro_period_s * T(1e6));
-      const auto h = tn::math::atmosphere::PressureAltitude_m<T>(static_cast<T>(ev.static_pa));
-      if (!h.ok() || !filter.aligned() || (last_baro_us_ != 0 && ev.t_us < last_baro_us_ + period_us))
-        continue;
-      last_baro_us_ = ev.t_us;
-      FeedBaro(ev.t_us, *h);
-    }
+std::string InsEngine<T, S, N>::TnrImu(const tn::host::TnrEvent& ev, double t) {
+  if (const std::string e = tnr_have_imu_ ? input::CheckImuStep(tnr_t_prev_imu_s_, t) : std::string();
+      !e.empty()) {
+    return e;
   }
-  if (!terr.empty()) return Fail(terr);
-  return 0;
+  tnr_t_prev_imu_s_ = t;
+  tnr_have_imu_ = true;
+  double dt = ev.dt_s, scale = 1.0;
+  if (dt > 0.1) {
+    scale = tnr_last_regular_dt_s_ / dt;
+    dt = tnr_last_regular_dt_s_;
+  } else {
+    tnr_last_regular_dt_s_ = dt;
+  }
+  return ProcessImu(t, tn::math::Vec3<double>(ev.dtheta_rad[0], ev.dtheta_rad[1], ev.dtheta_rad[2]) * scale,
+                    tn::math::Vec3<double>(ev.dv_mps[0], ev.dv_mps[1], ev.dv_mps[2]) * scale, dt,
+                    tnr_.progress());
+}
+
+// NavSystem::Air: the pressure altitude at most once per baro_period_s, once aligned.
+template <typename T, int S, int N>
+void InsEngine<T, S, N>::UnitBaro(const tn::host::TnrEvent& ev) {
+  const auto period_us = static_cast<uint64_t>(unit_fe_.baro_period_s * T(1e6));
+  const auto h = tn::math::atmosphere::PressureAltitude_m<T>(static_cast<T>(ev.static_pa));
+  if (!h.ok() || !filter_->aligned() || (last_baro_us_ != 0 && ev.t_us < last_baro_us_ + period_us)) return;
+  last_baro_us_ = ev.t_us;
+  FeedBaro(ev.t_us, *h);
 }
 
 // NavSystem::Mechanize: the alignment before, the filter step and the still hint after. An interval beyond
@@ -799,7 +790,7 @@ int InsEngine<T, S, N>::Run() {
   if (const int rc = Setup(); rc != 0) return rc;
   const auto wall0 = std::chrono::steady_clock::now();
   const std::clock_t cpu0 = std::clock();
-  if (const int rc = cfg_.tnr ? (cfg_.unit ? RunTnrUnit() : RunTnr()) : RunText(); rc != 0) return rc;
+  if (const int rc = cfg_.tnr ? RunTnr() : RunText(); rc != 0) return rc;
   if (const int rc = Finish(); rc != 0) return rc;
   const double cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
