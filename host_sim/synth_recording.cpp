@@ -216,26 +216,26 @@ std::uint8_t NmeaChecksum(const std::string& body) {
   return c;
 }
 
-bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<SynthTruth>& truth,
-                            std::string& error) {
+namespace {
+
+constexpr int kAccelHz = 200, kMagHz = 50, kAirHz = 20;
+
+// "" or why the parameters cannot make a recording.
+const char* SynthParamsError(const SynthParams& p) {
   const double checks[] = {p.duration_s,  p.still_s,  p.accel_s,  p.cruise_speed_mps,
                            p.cube_side_m, p.lat0_deg, p.lon0_deg, p.h0_m};
   for (double c : checks) {
-    if (!std::isfinite(c)) {
-      error = "non-finite parameter";
-      return false;
-    }
+    if (!std::isfinite(c)) return "non-finite parameter";
   }
   if (p.duration_s <= 0 || p.duration_s > kMaxSynthDuration_s || p.still_s < 0 || p.accel_s <= 0 ||
       p.cube_side_m <= 0 || std::fabs(p.lat0_deg) > 80 || p.cruise_speed_mps < 0 ||
       p.cruise_speed_mps > 100) {
-    error = "parameter out of range (duration 0..3600 s, |lat| <= 80 deg, speed 0..100 m/s, side > 0)";
-    return false;
+    return "parameter out of range (duration 0..3600 s, |lat| <= 80 deg, speed 0..100 m/s, side > 0)";
   }
-  constexpr int kAccelHz = 200, kMagHz = 50, kAirHz = 20;
-  rec = Recording{};
-  truth.clear();
-  auto& h = rec.header;
+  return "";
+}
+
+void FillSynthHeader(const SynthParams& p, drivers::recording::FileHeader& h) {
   h.sensor_set = drivers::recording::kSensorAccelArray | drivers::recording::kSensorGyro |
                  drivers::recording::kSensorAccelTriad | drivers::recording::kSensorMag |
                  drivers::recording::kSensorGps | drivers::recording::kSensorAir |
@@ -249,10 +249,114 @@ bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<Sy
   h.gps_baud = 4800;
   h.start_unix_s = p.start_unix_s;
   std::snprintf(h.description, sizeof h.description, "synthetic demo");
+}
 
-  std::mt19937 rng(p.seed);
-  std::normal_distribution<double> unit(0.0, 1.0);
-  auto noise = [&](double sigma) { return p.seed == 0 ? 0.0 : sigma * unit(rng); };
+// Gaussian noise of the recording's seed (none at all for seed 0), drawn in the order the samples are made.
+class SynthNoise {
+ public:
+  explicit SynthNoise(std::uint32_t seed) : seed_(seed), rng_(seed) {}
+  double operator()(double sigma) { return seed_ == 0 ? 0.0 : sigma * unit_(rng_); }
+
+ private:
+  std::uint32_t seed_;
+  std::mt19937 rng_;
+  std::normal_distribution<double> unit_{0.0, 1.0};
+};
+
+// The GPS fix of the whole second at sample k (time t_us), sent 100-140 ms later as GGA, RMC, GSA (as a
+// SiRF III does), unless t falls in the outage.
+void PushGpsSecond(const SynthParams& p, long k, double t, std::uint64_t t_us, const SynthTruth& st,
+                   const Geo& g, const V3& v, double h_msl, SynthNoise& noise, Recording& rec) {
+  const std::uint64_t utc = p.start_unix_s + static_cast<std::uint64_t>(k / kAccelHz);
+  const std::uint64_t sod = utc % 86400, days = utc / 86400;
+  // Civil date from days since 1970-01-01 (Howard Hinnant's algorithm).
+  const long z = static_cast<long>(days) + 719468, era = z / 146097, doe = z - era * 146097;
+  const long yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
+  const long doy = doe - (365 * yoe + yoe / 4 - yoe / 100), mp = (5 * doy + 2) / 153;
+  const long dd = doy - (153 * mp + 2) / 5 + 1, mm = mp < 10 ? mp + 3 : mp - 9;
+  const long yy = yoe + era * 400 + (mm <= 2 ? 1 : 0);
+  char tm[32], date[48];
+  std::snprintf(tm, sizeof tm, "%02u%02u%02u.00", static_cast<unsigned>(sod / 3600),
+                static_cast<unsigned>(sod / 60 % 60), static_cast<unsigned>(sod % 60));
+  std::snprintf(date, sizeof date, "%02ld%02ld%02ld", dd, mm, yy % 100);
+  double m_r, n_r;
+  Radii(g.lat_rad, m_r, n_r);
+  const double lat_deg = st.lat_deg + noise(p.gps_noise_m) / (m_r + g.h_m) / math::kRadPerDeg;
+  const double lon_deg =
+      st.lon_deg + noise(p.gps_noise_m) / ((n_r + g.h_m) * std::cos(g.lat_rad)) / math::kRadPerDeg;
+  const double speed_kn = std::sqrt(v.x * v.x + v.y * v.y) / 0.514444;
+  double track = std::atan2(v.y, v.x) / math::kRadPerDeg;
+  if (track < 0) track += 360;
+  const std::string lat = LatField(lat_deg), lon = LonField(lon_deg);
+  const bool outage = t >= p.gps_outage_start_s && t < p.gps_outage_end_s;
+  if (!outage)
+    PushText(rec, t_us + 100000,
+             Sentence("GPGGA," + std::string(tm) + "," + lat + "," + lon + ",1,08,0.9," + Fmt("%.1f", h_msl) +
+                      ",M," + Fmt("%.1f", p.geoid_sep_m) + ",M,,"));
+  if (!outage)
+    PushText(rec, t_us + 120000,
+             Sentence("GPRMC," + std::string(tm) + ",A," + lat + "," + lon + "," + Fmt("%.2f", speed_kn) +
+                      "," + Fmt("%.1f", speed_kn > 0.05 ? track : 0.0) + "," + date + ",,,A"));
+  if (!outage) PushText(rec, t_us + 140000, Sentence("GPGSA,A,3,02,05,07,09,13,16,20,30,,,,,1.6,0.9,1.3"));
+}
+
+// The air-data frame at t_us: static pressure, Saint-Venant impact pressure for the airspeed (still air:
+// airspeed = ground speed) and the air temperature.
+void PushAirSample(const SynthParams& p, std::uint64_t t_us, const V3& v, double p_pa, double t_k,
+                   SynthNoise& noise, Recording& rec) {
+  const double tas = std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
+  const double a_sound = std::sqrt(1.4 * 287.05287 * t_k);
+  const double mach = tas / a_sound;
+  const double qc = p_pa * (std::pow(1 + 0.2 * mach * mach, 3.5) - 1);
+  const double air[3] = {p_pa + noise(p.static_noise_pa), qc + noise(p.diff_noise_pa), t_k - 273.15};
+  PushValues(rec, drivers::recording::FrameType::kAir, t_us, air, 3);
+}
+
+// The generator's truth at time t.
+SynthTruth TruthRow(double t, const Geo& g, const V3& v, double roll, double pitch, double yaw, const V3& w,
+                    const V3& f_b) {
+  SynthTruth st;
+  st.t_s = t;
+  st.lat_deg = g.lat_rad / math::kRadPerDeg;
+  st.lon_deg = g.lon_rad / math::kRadPerDeg;
+  st.h_m = g.h_m;
+  st.vel_ned_mps[0] = v.x, st.vel_ned_mps[1] = v.y, st.vel_ned_mps[2] = v.z;
+  st.roll_rad = roll, st.pitch_rad = pitch, st.yaw_rad = yaw;
+  st.omega_ib_body_radps[0] = w.x, st.omega_ib_body_radps[1] = w.y, st.omega_ib_body_radps[2] = w.z;
+  st.f_body_mps2[0] = f_b.x, st.f_body_mps2[1] = f_b.y, st.f_body_mps2[2] = f_b.z;
+  return st;
+}
+
+// RK4 step of the geodetic position over [t, t + dt] with the analytic velocity.
+Geo Rk4Step(const Geo& g, const Trajectory& tr, double t, double dt) {
+  const Geo k1 = GeoRate(g, tr.VelNed(t));
+  const Geo g2{g.lat_rad + 0.5 * dt * k1.lat_rad, g.lon_rad + 0.5 * dt * k1.lon_rad,
+               g.h_m + 0.5 * dt * k1.h_m};
+  const Geo k2 = GeoRate(g2, tr.VelNed(t + 0.5 * dt));
+  const Geo g3{g.lat_rad + 0.5 * dt * k2.lat_rad, g.lon_rad + 0.5 * dt * k2.lon_rad,
+               g.h_m + 0.5 * dt * k2.h_m};
+  const Geo k3 = GeoRate(g3, tr.VelNed(t + 0.5 * dt));
+  const Geo g4{g.lat_rad + dt * k3.lat_rad, g.lon_rad + dt * k3.lon_rad, g.h_m + dt * k3.h_m};
+  const Geo k4 = GeoRate(g4, tr.VelNed(t + dt));
+  Geo out = g;
+  out.lat_rad += dt / 6 * (k1.lat_rad + 2 * k2.lat_rad + 2 * k3.lat_rad + k4.lat_rad);
+  out.lon_rad += dt / 6 * (k1.lon_rad + 2 * k2.lon_rad + 2 * k3.lon_rad + k4.lon_rad);
+  out.h_m += dt / 6 * (k1.h_m + 2 * k2.h_m + 2 * k3.h_m + k4.h_m);
+  return out;
+}
+
+}  // namespace
+
+bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<SynthTruth>& truth,
+                            std::string& error) {
+  if (const char* e = SynthParamsError(p); *e != '\0') {
+    error = e;
+    return false;
+  }
+  rec = Recording{};
+  truth.clear();
+  FillSynthHeader(p, rec.header);
+  SynthNoise noise(p.seed);
 
   const Trajectory tr(p);
   const double s = p.cube_side_m;
@@ -283,15 +387,7 @@ bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<Sy
     const Geo gm{g.lat_rad - ha * rate.lat_rad, g.lon_rad - ha * rate.lon_rad, g.h_m - ha * rate.h_m};
     const V3 alpha = (1.0 / (2 * ha)) * (OmegaIbBody(tr, t + ha, gp) - OmegaIbBody(tr, t - ha, gm));
 
-    SynthTruth st;
-    st.t_s = t;
-    st.lat_deg = g.lat_rad / math::kRadPerDeg;
-    st.lon_deg = g.lon_rad / math::kRadPerDeg;
-    st.h_m = g.h_m;
-    st.vel_ned_mps[0] = v.x, st.vel_ned_mps[1] = v.y, st.vel_ned_mps[2] = v.z;
-    st.roll_rad = roll, st.pitch_rad = pitch, st.yaw_rad = yaw;
-    st.omega_ib_body_radps[0] = w.x, st.omega_ib_body_radps[1] = w.y, st.omega_ib_body_radps[2] = w.z;
-    st.f_body_mps2[0] = f_b.x, st.f_body_mps2[1] = f_b.y, st.f_body_mps2[2] = f_b.z;
+    const SynthTruth st = TruthRow(t, g, v, roll, pitch, yaw, w, f_b);
     truth.push_back(st);
 
     // Accelerometer array (sensor frames aligned with the body), gyros, triad.
@@ -319,68 +415,16 @@ bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<Sy
     const double h_msl = g.h_m - p.geoid_sep_m;
     double p_pa, t_k;
     Troposphere(h_msl, p_pa, t_k);
-    if (k % (kAccelHz / kAirHz) == 0) {
-      // Saint-Venant impact pressure for the airspeed (still air: airspeed = ground speed).
-      const double tas = std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
-      const double a_sound = std::sqrt(1.4 * 287.05287 * t_k);
-      const double mach = tas / a_sound;
-      const double qc = p_pa * (std::pow(1 + 0.2 * mach * mach, 3.5) - 1);
-      const double air[3] = {p_pa + noise(p.static_noise_pa), qc + noise(p.diff_noise_pa), t_k - 273.15};
-      PushValues(rec, drivers::recording::FrameType::kAir, t_us, air, 3);
-    }
+    if (k % (kAccelHz / kAirHz) == 0) PushAirSample(p, t_us, v, p_pa, t_k, noise, rec);
     if (k % kAccelHz == 0) {
       const double hum[2] = {t_k - 273.15, p.rh_pct};
       PushValues(rec, drivers::recording::FrameType::kHumidity, t_us, hum, 2);
       const double imu_t = 30.0;
       PushValues(rec, drivers::recording::FrameType::kImuTemp, t_us, &imu_t, 1);
-      // GPS: the fix of this whole second, sent 100-140 ms later as GGA, RMC, GSA (as a SiRF III does).
-      const std::uint64_t utc = p.start_unix_s + static_cast<std::uint64_t>(k / kAccelHz);
-      const std::uint64_t sod = utc % 86400, days = utc / 86400;
-      // Civil date from days since 1970-01-01 (Howard Hinnant's algorithm).
-      const long z = static_cast<long>(days) + 719468, era = z / 146097, doe = z - era * 146097;
-      const long yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
-      const long doy = doe - (365 * yoe + yoe / 4 - yoe / 100), mp = (5 * doy + 2) / 153;
-      const long dd = doy - (153 * mp + 2) / 5 + 1, mm = mp < 10 ? mp + 3 : mp - 9;
-      const long yy = yoe + era * 400 + (mm <= 2 ? 1 : 0);
-      char tm[32], date[48];
-      std::snprintf(tm, sizeof tm, "%02u%02u%02u.00", static_cast<unsigned>(sod / 3600),
-                    static_cast<unsigned>(sod / 60 % 60), static_cast<unsigned>(sod % 60));
-      std::snprintf(date, sizeof date, "%02ld%02ld%02ld", dd, mm, yy % 100);
-      double m_r, n_r;
-      Radii(g.lat_rad, m_r, n_r);
-      const double lat_deg = st.lat_deg + noise(p.gps_noise_m) / (m_r + g.h_m) / math::kRadPerDeg;
-      const double lon_deg =
-          st.lon_deg + noise(p.gps_noise_m) / ((n_r + g.h_m) * std::cos(g.lat_rad)) / math::kRadPerDeg;
-      const double speed_kn = std::sqrt(v.x * v.x + v.y * v.y) / 0.514444;
-      double track = std::atan2(v.y, v.x) / math::kRadPerDeg;
-      if (track < 0) track += 360;
-      const std::string lat = LatField(lat_deg), lon = LonField(lon_deg);
-      const bool outage = t >= p.gps_outage_start_s && t < p.gps_outage_end_s;
-      if (!outage)
-        PushText(rec, t_us + 100000,
-                 Sentence("GPGGA," + std::string(tm) + "," + lat + "," + lon + ",1,08,0.9," +
-                          Fmt("%.1f", h_msl) + ",M," + Fmt("%.1f", p.geoid_sep_m) + ",M,,"));
-      if (!outage)
-        PushText(rec, t_us + 120000,
-                 Sentence("GPRMC," + std::string(tm) + ",A," + lat + "," + lon + "," + Fmt("%.2f", speed_kn) +
-                          "," + Fmt("%.1f", speed_kn > 0.05 ? track : 0.0) + "," + date + ",,,A"));
-      if (!outage)
-        PushText(rec, t_us + 140000, Sentence("GPGSA,A,3,02,05,07,09,13,16,20,30,,,,,1.6,0.9,1.3"));
+      PushGpsSecond(p, k, t, t_us, st, g, v, h_msl, noise, rec);
     }
     if (k == n) break;
-    // RK4 step of the geodetic position over [t, t + dt] with the analytic velocity.
-    const Geo k1 = GeoRate(g, tr.VelNed(t));
-    const Geo g2{g.lat_rad + 0.5 * dt * k1.lat_rad, g.lon_rad + 0.5 * dt * k1.lon_rad,
-                 g.h_m + 0.5 * dt * k1.h_m};
-    const Geo k2 = GeoRate(g2, tr.VelNed(t + 0.5 * dt));
-    const Geo g3{g.lat_rad + 0.5 * dt * k2.lat_rad, g.lon_rad + 0.5 * dt * k2.lon_rad,
-                 g.h_m + 0.5 * dt * k2.h_m};
-    const Geo k3 = GeoRate(g3, tr.VelNed(t + 0.5 * dt));
-    const Geo g4{g.lat_rad + dt * k3.lat_rad, g.lon_rad + dt * k3.lon_rad, g.h_m + dt * k3.h_m};
-    const Geo k4 = GeoRate(g4, tr.VelNed(t + dt));
-    g.lat_rad += dt / 6 * (k1.lat_rad + 2 * k2.lat_rad + 2 * k3.lat_rad + k4.lat_rad);
-    g.lon_rad += dt / 6 * (k1.lon_rad + 2 * k2.lon_rad + 2 * k3.lon_rad + k4.lon_rad);
-    g.h_m += dt / 6 * (k1.h_m + 2 * k2.h_m + 2 * k3.h_m + k4.h_m);
+    g = Rk4Step(g, tr, t, dt);
   }
   std::stable_sort(
       rec.frames.begin(), rec.frames.end(),

@@ -218,37 +218,64 @@ int RunScore(int argc, char** argv) {
   return Score(pos[0], pos[1], skip_s, outages_path, json);
 }
 
-// The score of `sol_path` against `truth_path` (ins score, and tnav ins --log against the onboard solution).
-int Score(const std::string& sol_path, const std::string& truth_path, double skip_s,
-          const std::string& outages_path, bool json) {
-  const std::string pos[2] = {sol_path, truth_path};
-  Outages outages;
+// The sums of the score: the solution rows' errors against the truth interpolated to their times, over the
+// whole run and inside each GNSS outage window.
+struct ScoreSums {
+  explicit ScoreSums(size_t windows) : win_max_h(windows, 0.0), win_max_v(windows, 0.0), win_n(windows, 0) {}
+  double sum_h2 = 0, max_h = 0, sum_v2 = 0, sum_vel2[3] = {}, sum_att2[3] = {};
+  long n = 0;
+  std::vector<double> win_max_h, win_max_v;
+  std::vector<long> win_n;
+};
+
+// One solution row `s` against the truth between rows `a` and `b` (only `a` when !have_b).
+void AddScoreRow(const NavRow& s, const NavRow& a, const NavRow& b, bool have_b, const Outages& outages,
+                 ScoreSums* sums) {
+  ScoreSums& z = *sums;
+  double w = 0;
+  if (have_b && b.t > a.t) w = (s.t - a.t) / (b.t - a.t);
+  if (w < 0) w = 0;
+  auto lerp = [&](double x, double y) { return x + w * (y - x); };
+  const double lat = lerp(a.lat, b.lat), lon = lerp(a.lon, b.lon), h = lerp(a.h, b.h);
+  const double sl = std::sin(lat * kRadPerDeg);
+  const double rm = tn::math::MeridianRadiusFromSin_m<double>(sl) + h;
+  const double rn = tn::math::PrimeVerticalRadiusFromSin_m<double>(sl) + h;
+  const double dn = (s.lat - lat) * kRadPerDeg * rm,
+               de = WrapDeg(s.lon - lon) * kRadPerDeg * rn * std::cos(lat * kRadPerDeg);
+  const double dh = s.h - h;
+  const double eh = std::sqrt(dn * dn + de * de);
+  z.sum_h2 += eh * eh;
+  z.max_h = std::max(z.max_h, eh);
+  z.sum_v2 += dh * dh;
+  for (int k = 0; k < 3; ++k) {
+    const double dv = s.v[k] - lerp(a.v[k], b.v[k]);
+    z.sum_vel2[k] += dv * dv;
+    const double at = a.att[k] + w * WrapDeg(b.att[k] - a.att[k]);
+    const double da = WrapDeg(s.att[k] - at);
+    z.sum_att2[k] += da * da;
+  }
+  ++z.n;
+  for (size_t k = 0; k < outages.windows.size(); ++k) {
+    if (s.t >= outages.windows[k].first && s.t <= outages.windows[k].second) {
+      z.win_max_h[k] = std::max(z.win_max_h[k], eh);
+      z.win_max_v[k] = std::max(z.win_max_v[k], std::fabs(dh));
+      ++z.win_n[k];
+    }
+  }
+}
+
+// Reads both files in step (the truth two rows at a time around each solution row). Returns "" or the error.
+std::string ScoreRows(NavReader& sol, NavReader& truth, const std::string& truth_path, double skip_s,
+                      const Outages& outages, ScoreSums* sums) {
   std::string err;
-  if (!outages_path.empty() && !ReadOutages(outages_path, &outages, &err)) {
-    std::fprintf(stderr, "tnav ins: error: %s\n", err.c_str());
-    return 1;
-  }
-  NavReader sol, truth;
-  if (!sol.Open(pos[0], "solution", &err) || !truth.Open(pos[1], "truth", &err)) {
-    std::fprintf(stderr, "tnav ins: error: %s\n", err.c_str());
-    return 1;
-  }
   NavRow s, a, b;
   bool have_b = false;
-  auto bad = [&](const std::string& m) {
-    std::fprintf(stderr, "tnav ins: error: %s\n", m.c_str());
-    return 1;
-  };
-  if (!truth.Next(&a, &err)) return bad(err.empty() ? pos[1] + ": no truth rows" : err);
+  if (!truth.Next(&a, &err)) return err.empty() ? truth_path + ": no truth rows" : err;
   if (truth.Next(&b, &err)) {
     have_b = true;
   } else if (!err.empty()) {
-    return bad(err);
+    return err;
   }
-  double sum_h2 = 0, max_h = 0, sum_v2 = 0, sum_vel2[3] = {}, sum_att2[3] = {};
-  long n = 0;
-  std::vector<double> win_max_h(outages.windows.size(), 0.0), win_max_v(outages.windows.size(), 0.0);
-  std::vector<long> win_n(outages.windows.size(), 0);
   bool first = true;
   double t_first = 0;
   while (sol.Next(&s, &err)) {
@@ -263,58 +290,34 @@ int Score(const std::string& sol_path, const std::string& truth_path, double ski
       if (truth.Next(&next, &err)) {
         b = next;
       } else {
-        if (!err.empty()) return bad(err);
+        if (!err.empty()) return err;
         have_b = false;
       }
     }
     if (s.t < a.t || (!have_b && s.t > a.t)) continue;  // outside the truth's time span
-    double w = 0;
-    if (have_b && b.t > a.t) w = (s.t - a.t) / (b.t - a.t);
-    if (w < 0) w = 0;
-    auto lerp = [&](double x, double y) { return x + w * (y - x); };
-    const double lat = lerp(a.lat, b.lat), lon = lerp(a.lon, b.lon), h = lerp(a.h, b.h);
-    const double sl = std::sin(lat * kRadPerDeg);
-    const double rm = tn::math::MeridianRadiusFromSin_m<double>(sl) + h;
-    const double rn = tn::math::PrimeVerticalRadiusFromSin_m<double>(sl) + h;
-    const double dn = (s.lat - lat) * kRadPerDeg * rm,
-                 de = WrapDeg(s.lon - lon) * kRadPerDeg * rn * std::cos(lat * kRadPerDeg);
-    const double dh = s.h - h;
-    const double eh = std::sqrt(dn * dn + de * de);
-    sum_h2 += eh * eh;
-    max_h = std::max(max_h, eh);
-    sum_v2 += dh * dh;
-    for (int k = 0; k < 3; ++k) {
-      const double dv = s.v[k] - lerp(a.v[k], b.v[k]);
-      sum_vel2[k] += dv * dv;
-      const double at = a.att[k] + w * WrapDeg(b.att[k] - a.att[k]);
-      const double da = WrapDeg(s.att[k] - at);
-      sum_att2[k] += da * da;
-    }
-    ++n;
-    for (size_t k = 0; k < outages.windows.size(); ++k) {
-      if (s.t >= outages.windows[k].first && s.t <= outages.windows[k].second) {
-        win_max_h[k] = std::max(win_max_h[k], eh);
-        win_max_v[k] = std::max(win_max_v[k], std::fabs(dh));
-        ++win_n[k];
-      }
-    }
+    AddScoreRow(s, a, b, have_b, outages, sums);
   }
-  if (!err.empty()) return bad(err);
-  if (n == 0) return bad("no solution rows overlap the truth after --skip-s");
-  const double dn_ = static_cast<double>(n);
+  if (!err.empty()) return err;
+  if (sums->n == 0) return "no solution rows overlap the truth after --skip-s";
+  return std::string();
+}
+
+// Prints the score (text or one JSON object) from its sums.
+void PrintScore(const ScoreSums& z, const Outages& outages, bool json) {
+  const double dn_ = static_cast<double>(z.n);
   const char* names[] = {"pos_h_rms_m",   "pos_h_max_m",  "pos_v_rms_m",   "vel_n_rms_mps", "vel_e_rms_mps",
                          "vel_d_rms_mps", "roll_rms_deg", "pitch_rms_deg", "yaw_rms_deg"};
-  const double vals[] = {std::sqrt(sum_h2 / dn_),      max_h,
-                         std::sqrt(sum_v2 / dn_),      std::sqrt(sum_vel2[0] / dn_),
-                         std::sqrt(sum_vel2[1] / dn_), std::sqrt(sum_vel2[2] / dn_),
-                         std::sqrt(sum_att2[0] / dn_), std::sqrt(sum_att2[1] / dn_),
-                         std::sqrt(sum_att2[2] / dn_)};
+  const double vals[] = {std::sqrt(z.sum_h2 / dn_),      z.max_h,
+                         std::sqrt(z.sum_v2 / dn_),      std::sqrt(z.sum_vel2[0] / dn_),
+                         std::sqrt(z.sum_vel2[1] / dn_), std::sqrt(z.sum_vel2[2] / dn_),
+                         std::sqrt(z.sum_att2[0] / dn_), std::sqrt(z.sum_att2[1] / dn_),
+                         std::sqrt(z.sum_att2[2] / dn_)};
   double rms_max_h = 0, rms_max_v = 0;
   long nw = 0;
   for (size_t k = 0; k < outages.windows.size(); ++k) {
-    if (win_n[k] == 0) continue;
-    rms_max_h += win_max_h[k] * win_max_h[k];
-    rms_max_v += win_max_v[k] * win_max_v[k];
+    if (z.win_n[k] == 0) continue;
+    rms_max_h += z.win_max_h[k] * z.win_max_h[k];
+    rms_max_v += z.win_max_v[k] * z.win_max_v[k];
     ++nw;
   }
   if (nw > 0) {
@@ -329,40 +332,59 @@ int Score(const std::string& sol_path, const std::string& truth_path, double ski
     return have ? std::string(num) : std::string("null");
   };
   if (json) {
-    std::printf("{\"rows\": %ld", n);
+    std::printf("{\"rows\": %ld", z.n);
     for (int k = 0; k < 9; ++k) std::printf(", \"%s\": %.4f", names[k], vals[k]);
     if (!outages.windows.empty()) {
       std::printf(", \"outage_h_max_m\": [");
       for (size_t k = 0; k < outages.windows.size(); ++k) {
-        std::printf("%s%s", k ? ", " : "", json_num(win_n[k] > 0, win_max_h[k]).c_str());
+        std::printf("%s%s", k ? ", " : "", json_num(z.win_n[k] > 0, z.win_max_h[k]).c_str());
       }
       std::printf("], \"outage_rows\": [");
-      for (size_t k = 0; k < outages.windows.size(); ++k) std::printf("%s%ld", k ? ", " : "", win_n[k]);
+      for (size_t k = 0; k < outages.windows.size(); ++k) std::printf("%s%ld", k ? ", " : "", z.win_n[k]);
       std::printf("], \"outage_h_rms_of_max_m\": %s, \"outage_v_rms_of_max_m\": %s",
                   json_num(nw > 0, rms_max_h).c_str(), json_num(nw > 0, rms_max_v).c_str());
     }
     std::printf("}\n");
-  } else {
-    std::printf("rows %ld\n", n);
-    for (int k = 0; k < 9; ++k) std::printf("%-22s %.4f\n", names[k], vals[k]);
-    if (!outages.windows.empty()) {
-      for (size_t k = 0; k < outages.windows.size(); ++k) {
-        if (win_n[k] == 0) {
-          std::printf("outage %.1f-%.1f s no data (no solution row in the window)\n",
-                      outages.windows[k].first, outages.windows[k].second);
-          continue;
-        }
-        std::printf("outage %.1f-%.1f s h_max_m %.4f v_max_m %.4f\n", outages.windows[k].first,
-                    outages.windows[k].second, win_max_h[k], win_max_v[k]);
-      }
-      if (nw > 0) {
-        std::printf("%-22s %.4f\n%-22s %.4f\n", "outage_h_rms_of_max_m", rms_max_h, "outage_v_rms_of_max_m",
-                    rms_max_v);
-      } else {
-        std::printf("%-22s no data\n%-22s no data\n", "outage_h_rms_of_max_m", "outage_v_rms_of_max_m");
-      }
-    }
+    return;
   }
+  std::printf("rows %ld\n", z.n);
+  for (int k = 0; k < 9; ++k) std::printf("%-22s %.4f\n", names[k], vals[k]);
+  if (outages.windows.empty()) return;
+  for (size_t k = 0; k < outages.windows.size(); ++k) {
+    if (z.win_n[k] == 0) {
+      std::printf("outage %.1f-%.1f s no data (no solution row in the window)\n", outages.windows[k].first,
+                  outages.windows[k].second);
+      continue;
+    }
+    std::printf("outage %.1f-%.1f s h_max_m %.4f v_max_m %.4f\n", outages.windows[k].first,
+                outages.windows[k].second, z.win_max_h[k], z.win_max_v[k]);
+  }
+  if (nw > 0) {
+    std::printf("%-22s %.4f\n%-22s %.4f\n", "outage_h_rms_of_max_m", rms_max_h, "outage_v_rms_of_max_m",
+                rms_max_v);
+  } else {
+    std::printf("%-22s no data\n%-22s no data\n", "outage_h_rms_of_max_m", "outage_v_rms_of_max_m");
+  }
+}
+
+// The score of `sol_path` against `truth_path` (ins score, and tnav ins --log against the onboard solution).
+int Score(const std::string& sol_path, const std::string& truth_path, double skip_s,
+          const std::string& outages_path, bool json) {
+  Outages outages;
+  std::string err;
+  NavReader sol, truth;
+  if ((!outages_path.empty() && !ReadOutages(outages_path, &outages, &err)) ||
+      !sol.Open(sol_path, "solution", &err) || !truth.Open(truth_path, "truth", &err)) {
+    std::fprintf(stderr, "tnav ins: error: %s\n", err.c_str());
+    return 1;
+  }
+  ScoreSums sums(outages.windows.size());
+  err = ScoreRows(sol, truth, truth_path, skip_s, outages, &sums);
+  if (!err.empty()) {
+    std::fprintf(stderr, "tnav ins: error: %s\n", err.c_str());
+    return 1;
+  }
+  PrintScore(sums, outages, json);
   return 0;
 }
 
@@ -455,22 +477,8 @@ class LogRun {
   bool have_reference_ = false;
 };
 
-int RunIns(int argc, char** argv) {
-#ifdef TNAV_INS_HAVE_BROAD
-  // The runner gets this subcommand's argv (argv[0] "ins"), the scorer its own (argv[0] "score": as
-  // RunInsScoreBroad parses from argv[1] and its tests call it).
-  const bool is_score = argc >= 2 && std::strcmp(argv[1], "score") == 0;
-  for (int i = 1; i < argc; ++i) {
-    if (is_score && std::strcmp(argv[i], "--broad") == 0)
-      return tn::host::RunInsScoreBroad(argc - 1, argv + 1);
-    if (!is_score && std::strcmp(argv[i], "--imu-format") == 0 && i + 1 < argc &&
-        std::strcmp(argv[i + 1], "broad") == 0) {
-      return tn::host::RunInsBroad(argc, argv);
-    }
-  }
-#endif
-  if (argc >= 2 && std::strcmp(argv[1], "score") == 0) return RunScore(argc, argv);
-  RunConfig cfg;
+// The options of the command line over those of --config FILE. Returns -1 to go on, else the exit code.
+int ReadOptions(int argc, char** argv, Options* opts) {
   Options cli;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -490,14 +498,18 @@ int RunIns(int argc, char** argv) {
   }
   if (cli.count("config")) {
     std::string err;
-    if (!ReadConfig(cli.at("config"), &cfg.opts, &err)) {
+    if (!ReadConfig(cli.at("config"), opts, &err)) {
       std::fprintf(stderr, "tnav ins: error: %s\n", err.c_str());
       return 1;
     }
   }
-  for (const auto& kv : cli) cfg.opts[kv.first] = kv.second;
-  Options& o = cfg.opts;
-  LogRun log_run;
+  for (const auto& kv : cli) (*opts)[kv.first] = kv.second;
+  return -1;
+}
+
+// --log FLIGHT: the flight log imported as a text set whose files become the options. Returns -1 to go on,
+// else the exit code.
+int ImportLog(Options& o, LogRun* log_run) {
   if (o.count("log")) {
     for (const char* flag : {"imu", "gnss", "mag", "baro", "airspeed", "imu-format", "imu-frame"}) {
       if (o.count(flag))
@@ -511,8 +523,15 @@ int RunIns(int argc, char** argv) {
             {o.at("out"), o.at("out") + ".std", o.at("out") + ".err", o.at("out") + ".onboard.nav"}, err)) {
       return ArgError(err);
     }
-    if (const int rc = log_run.Import(o.at("log"), &o); rc != 0) return rc;
+    if (const int rc = log_run->Import(o.at("log"), &o); rc != 0) return rc;
   }
+  return -1;
+}
+
+// The run's inputs from its options (files, frames, rate, time range, initial state, outages): exit 2 on a
+// missing, bad or conflicting option, 1 on an unreadable outage file. Returns -1 to go on.
+int InputsFromOptions(RunConfig* cfg) {
+  Options& o = cfg->opts;
   if (!o.count("imu")) return ArgError("--imu FILE is required");
   if (!o.count("out")) return ArgError("--out FILE.nav is required");
   {
@@ -530,19 +549,19 @@ int RunIns(int argc, char** argv) {
   }
   if (o.count("imu-frame")) {
     if (o.at("imu-frame") == "flu") {
-      cfg.flu = true;
+      cfg->flu = true;
     } else if (o.at("imu-frame") != "frd") {
       return ArgError("--imu-frame must be frd or flu");
     }
   }
   if (o.count("imu-rate-hz") &&
-      (!ParseDouble(o.at("imu-rate-hz"), &cfg.rate_hz) || cfg.rate_hz <= 0 || cfg.rate_hz > 10000)) {
+      (!ParseDouble(o.at("imu-rate-hz"), &cfg->rate_hz) || cfg->rate_hz <= 0 || cfg->rate_hz > 10000)) {
     return ArgError("--imu-rate-hz needs a rate in (0, 10000]");
   }
-  if (o.count("start-s") && !ParseDouble(o.at("start-s"), &cfg.start_s))
+  if (o.count("start-s") && !ParseDouble(o.at("start-s"), &cfg->start_s))
     return ArgError("--start-s needs a number");
-  if (o.count("end-s") && !ParseDouble(o.at("end-s"), &cfg.end_s)) return ArgError("--end-s needs a number");
-  if (!(cfg.end_s > cfg.start_s)) return ArgError("--end-s must be after --start-s");
+  if (o.count("end-s") && !ParseDouble(o.at("end-s"), &cfg->end_s)) return ArgError("--end-s needs a number");
+  if (!(cfg->end_s > cfg->start_s)) return ArgError("--end-s must be after --start-s");
   const int n_init =
       static_cast<int>(o.count("init-lla-deg-m") + o.count("init-vel-ned-mps") + o.count("init-att-deg"));
   if (n_init != 0 && n_init != 3) {
@@ -550,31 +569,38 @@ int RunIns(int argc, char** argv) {
                     std::to_string(n_init) + " of 3)");
   }
   if (n_init == 3) {
-    if (!ParseList(o.at("init-lla-deg-m"), 3, cfg.init_lla, false) || std::fabs(cfg.init_lla[0]) > 89.9) {
+    if (!ParseList(o.at("init-lla-deg-m"), 3, cfg->init_lla, false) || std::fabs(cfg->init_lla[0]) > 89.9) {
       return ArgError("--init-lla-deg-m needs LAT,LON,H with |LAT| <= 89.9");
     }
-    if (!ParseList(o.at("init-vel-ned-mps"), 3, cfg.init_vel, false))
+    if (!ParseList(o.at("init-vel-ned-mps"), 3, cfg->init_vel, false))
       return ArgError("--init-vel-ned-mps needs VN,VE,VD");
-    if (!ParseList(o.at("init-att-deg"), 3, cfg.init_att, false) || std::fabs(cfg.init_att[1]) > 90.0) {
+    if (!ParseList(o.at("init-att-deg"), 3, cfg->init_att, false) || std::fabs(cfg->init_att[1]) > 90.0) {
       return ArgError("--init-att-deg needs ROLL,PITCH,YAW with |PITCH| <= 90");
     }
-    cfg.have_init = true;
+    cfg->have_init = true;
   }
   if (o.count("gnss-outages")) {
     std::string err;
-    if (!ReadOutages(o.at("gnss-outages"), &cfg.outages, &err)) {
+    if (!ReadOutages(o.at("gnss-outages"), &cfg->outages, &err)) {
       std::fprintf(stderr, "tnav ins: error: %s\n", err.c_str());
       return 1;
     }
   }
-  cfg.tnr = tn::host::IsTnrFile(o.at("imu"));
-  if (cfg.tnr && (o.count("gnss") || o.count("mag") || o.count("baro") || o.count("airspeed"))) {
+  cfg->tnr = tn::host::IsTnrFile(o.at("imu"));
+  if (cfg->tnr && (o.count("gnss") || o.count("mag") || o.count("baro") || o.count("airspeed"))) {
     return ArgError(
         "--gnss/--mag/--baro do not go with a .tnr input (the recording holds its own GPS, magnetometer and "
         "barometer)");
   }
-  cfg.still.enabled = o.count("no-still") == 0;
-  cfg.json = o.count("json") != 0;
+  return -1;
+}
+
+// The run's modes from its options (still detector, JSON, scale factors, smoother, air data, parameter set):
+// exit 2 on a conflicting one. Returns -1 to go on.
+int ModesFromOptions(RunConfig* cfg) {
+  const Options& o = cfg->opts;
+  cfg->still.enabled = o.count("no-still") == 0;
+  cfg->json = o.count("json") != 0;
   if (!o.count("scale-factors") &&
       (o.count("gyro-scale-init-std-ppm") || o.count("accel-scale-init-std-ppm"))) {
     return ArgError("--gyro-scale-init-std-ppm and --accel-scale-init-std-ppm need --scale-factors");
@@ -593,17 +619,24 @@ int RunIns(int argc, char** argv) {
       if (o.count(flag)) return ArgError(std::string("--airspeed does not go with --") + flag);
     }
   }
-  const std::string params = o.count("params") ? o.at("params") : (cfg.tnr ? "unit" : "consumer");
+  const std::string params = o.count("params") ? o.at("params") : (cfg->tnr ? "unit" : "consumer");
   if (params != "unit" && params != "consumer") return ArgError("--params takes unit or consumer");
-  cfg.unit = params == "unit";
-  if (cfg.unit) {
-    if (!cfg.tnr) return ArgError("--params unit needs a .tnr recording (the unit's sensors)");
-    if (cfg.have_init || o.count("smooth") || o.count("scale-factors") || o.count("nhc")) {
+  cfg->unit = params == "unit";
+  if (cfg->unit) {
+    if (!cfg->tnr) return ArgError("--params unit needs a .tnr recording (the unit's sensors)");
+    if (cfg->have_init || o.count("smooth") || o.count("scale-factors") || o.count("nhc")) {
       return ArgError(
           "--init-*, --smooth, --scale-factors and --nhc need --params consumer (the unit has none)");
     }
-    return Run<float, ins::kNumStates, tn::app::nav::NavSystem::kEkfBuffer>(cfg);
   }
+  return -1;
+}
+
+// The estimator the configuration chooses: the unit's for --params unit, else the consumer set in double (or
+// float), with scale-factor or air-data states.
+int RunChosenFilter(const RunConfig& cfg) {
+  const Options& o = cfg.opts;
+  if (cfg.unit) return Run<float, ins::kNumStates, tn::app::nav::NavSystem::kEkfBuffer>(cfg);
   int rc = 0;
   if (o.count("airspeed")) {
     rc = Run<double, ins::kNumStatesAir>(cfg);
@@ -612,8 +645,33 @@ int RunIns(int argc, char** argv) {
   } else {
     rc = o.count("float") ? Run<float>(cfg) : Run<double>(cfg);
   }
+  return rc;
+}
+
+int RunIns(int argc, char** argv) {
+#ifdef TNAV_INS_HAVE_BROAD
+  // The runner gets this subcommand's argv (argv[0] "ins"), the scorer its own (argv[0] "score": as
+  // RunInsScoreBroad parses from argv[1] and its tests call it).
+  const bool is_score = argc >= 2 && std::strcmp(argv[1], "score") == 0;
+  for (int i = 1; i < argc; ++i) {
+    if (is_score && std::strcmp(argv[i], "--broad") == 0)
+      return tn::host::RunInsScoreBroad(argc - 1, argv + 1);
+    if (!is_score && std::strcmp(argv[i], "--imu-format") == 0 && i + 1 < argc &&
+        std::strcmp(argv[i + 1], "broad") == 0) {
+      return tn::host::RunInsBroad(argc, argv);
+    }
+  }
+#endif
+  if (argc >= 2 && std::strcmp(argv[1], "score") == 0) return RunScore(argc, argv);
+  RunConfig cfg;
+  if (const int rc = ReadOptions(argc, argv, &cfg.opts); rc >= 0) return rc;
+  LogRun log_run;
+  if (const int rc = ImportLog(cfg.opts, &log_run); rc >= 0) return rc;
+  if (const int rc = InputsFromOptions(&cfg); rc >= 0) return rc;
+  if (const int rc = ModesFromOptions(&cfg); rc >= 0) return rc;
+  const int rc = RunChosenFilter(cfg);
   if (rc != 0 || !log_run.active()) return rc;
-  return log_run.Finish(o.at("out"), cfg.json);
+  return log_run.Finish(cfg.opts.at("out"), cfg.json);
 }
 
 }  // namespace

@@ -336,6 +336,185 @@ int ParsePlotArgs(int argc, char** argv, Outputs& out, std::string* first, std::
 
 // ---- calibration -----------------------------------------------------------------------------------------
 
+// The gnuplot script of `tnav plot calibration`: magnitudes per pose, and the calibrated directions on the
+// reference sphere coloured by their residual.
+std::string CalibrationScript(const std::string& dat, const std::string& sensor, std::size_t poses,
+                              double residual_rms, const char* unit, const std::string& verdict, double ref,
+                              double res_max) {
+  std::string b;
+  b += "set multiplot layout 1,2 title " +
+       Quote("tnav plot calibration: " + sensor + ", " + std::to_string(poses) + " poses, residual rms " +
+             Fmt("%.4g", residual_rms) + " " + unit + " (" + verdict + ")") +
+       "\n";
+  b += "set grid\nset xlabel 'pose'\nset ylabel " + Quote(std::string("magnitude [") + unit + "]") + "\n";
+  b += "set key bottom right box opaque\n";
+  b += "plot " + Quote(dat) +
+       " using 1:3 with points pt 6 lc rgb '#999999' title 'raw, scaled to the mean', " + Quote(dat) +
+       " using 1:2 with linespoints pt 7 ps 0.6 lc rgb '#1060c0' title 'calibrated', " + Dat(ref) +
+       " with lines lw 2 lc rgb '#c03020' title " + Quote("reference " + Fmt("%.6g", ref)) + "\n";
+  b += "unset xlabel\nunset ylabel\nset view equal xyz\nset view 60,30\nset xyplane 0\nunset key\n";
+  b += "set xlabel 'x'\nset ylabel 'y'\nset zlabel 'z'\nset xrange [-1.2:1.2]\nset yrange [-1.2:1.2]\n"
+       "set zrange [-1.2:1.2]\nset ticslevel 0\nset parametric\nset isosamples 13,9\nset urange [0:2*pi]\n"
+       "set vrange [-pi/2:pi/2]\nset palette defined (0 '#2060ff', 1 '#20c040', 2 '#ff2020')\n";
+  b += "set cblabel " + Quote(std::string("|residual| [") + unit + "]") +
+       "\nset cbrange [0:" + Dat(std::max(res_max, 1e-12)) + "]\n";
+  b += "set title 'calibrated directions on the reference sphere'\n";
+  b += "splot cos(u)*cos(v),sin(u)*cos(v),sin(v) with lines lc rgb '#dddddd', " + Quote(dat) +
+       " using 5:6:7:(abs($4)) with points pt 7 ps 1.2 lc palette\n";
+  b += "unset multiplot\n";
+  return b;
+}
+
+// The gnuplot script of `tnav plot replay`: track, attitude, innovations, speed and altitude.
+std::string ReplayScript(const std::string& nav_dat, const std::string& gps_dat, long rows, double path_m,
+                         long gps_points) {
+  std::string b;
+  b += "set multiplot layout 2,2 title " +
+       Quote("tnav plot replay: " + std::to_string(rows) + " rows, path " + Fmt("%.0f", path_m) + " m, " +
+             std::to_string(gps_points) + " GPS fixes") +
+       "\n";
+  b += "set grid\nset key top left box opaque\n";
+  b += "set title 'track (from the first aligned position)'\nset size ratio -1\nset xlabel 'east [m]'\n"
+       "set ylabel 'north [m]'\n";
+  b += "plot " + Quote(gps_dat) + " using 2:3 with points pt 6 ps 0.7 lc rgb '#d07020' title 'GPS fix', " +
+       Quote(nav_dat) + " using 2:3 with lines lw 2 lc rgb '#1060c0' title 'solution'\n";
+  b += "set size noratio\nset xlabel 't [s]'\nset title 'attitude'\nset ylabel 'roll, pitch [deg]'\n"
+       "set y2label 'yaw, compass [deg]'\nset y2range [0:360]\nset y2tics 0,90,360\nset ytics nomirror\n";
+  b += "plot " + Quote(nav_dat) +
+       " using 1:8 axes x1y2 with points pt 7 ps 0.15 lc rgb '#a0a0a0' title 'compass', " + Quote(nav_dat) +
+       " using 1:7 axes x1y2 with lines lc rgb '#1060c0' title 'yaw (INS)', " + Quote(nav_dat) +
+       " using 1:5 with lines lc rgb '#c03020' title 'roll', " + Quote(nav_dat) +
+       " using 1:6 with lines lc rgb '#20a040' title 'pitch'\n";
+  b += "unset y2label\nunset y2tics\nset y2range [*:*]\nset ytics mirror\n";
+  b += "set title 'GPS/INS innovations'\nset ylabel 'horizontal innovation [m]'\n";
+  b += "plot " + Quote(nav_dat) +
+       " using 1:9 with steps lc rgb '#8030a0' title 'INS - GPS at each correction'\n";
+  b += "set title 'speed and altitude'\nset ylabel 'speed [m/s]'\nset y2label 'altitude [m]'\nset y2tics "
+       "autofreq\n"
+       "set ytics nomirror\n";
+  b += "plot " + Quote(nav_dat) + " using 1:10 with lines lc rgb '#1060c0' title 'ground speed', " +
+       Quote(nav_dat) + " using 1:11 with lines lc rgb '#20a040' title 'TAS', " + Quote(nav_dat) +
+       " using 1:4 axes x1y2 with lines lc rgb '#c03020' title 'altitude (ellipsoid)', " + Quote(nav_dat) +
+       " using 1:12 axes x1y2 with lines dt 2 lc rgb '#c07070' title 'pressure altitude'\n";
+  b += "unset multiplot\n";
+  return b;
+}
+
+// The gnuplot script of `tnav plot ins`: the errors against a truth, or the solution alone.
+std::string InsScript(const std::string& dat, const std::vector<std::pair<double, double>>& outages,
+                      bool with_truth, long compared, long epochs) {
+  std::string b = OutageRects(outages);
+  b += "set grid\nset key top left box opaque horizontal\nset xlabel 't [s]'\n";
+  if (with_truth) {
+    b += "set multiplot layout 3,1 title " +
+         Quote("tnav plot ins: solution minus truth, " + std::to_string(compared) + " epochs" +
+               (outages.empty() ? std::string() : ", GNSS outages shaded")) +
+         "\n";
+    b += "set ylabel 'position error [m]'\nplot " + Quote(dat) +
+         " using 1:2 with lines lc rgb '#c03020' title 'north', " + Quote(dat) +
+         " using 1:3 with lines lc rgb '#20a040' title 'east', " + Quote(dat) +
+         " using 1:4 with lines lc rgb '#1060c0' title 'up', " + Quote(dat) +
+         " using 1:11 with lines lw 2 lc rgb '#000000' title 'horizontal'\n";
+    b += "set ylabel 'velocity error [m/s]'\nplot " + Quote(dat) +
+         " using 1:5 with lines lc rgb '#c03020' title 'north', " + Quote(dat) +
+         " using 1:6 with lines lc rgb '#20a040' title 'east', " + Quote(dat) +
+         " using 1:7 with lines lc rgb '#1060c0' title 'down'\n";
+    b += "set ylabel 'attitude error [deg]'\nplot " + Quote(dat) +
+         " using 1:8 with lines lc rgb '#c03020' title 'roll', " + Quote(dat) +
+         " using 1:9 with lines lc rgb '#20a040' title 'pitch', " + Quote(dat) +
+         " using 1:10 with lines lc rgb '#1060c0' title 'yaw'\n";
+  } else {
+    b += "set multiplot layout 2,2 title " + Quote("tnav plot ins: " + std::to_string(epochs) + " epochs") +
+         "\n";
+    b += "set title 'track'\nset size ratio -1\nset xlabel 'east [m]'\nset ylabel 'north [m]'\nplot " +
+         Quote(dat) +
+         " using 3:2 with lines lw 2 lc rgb '#1060c0' notitle\nset size noratio\nset xlabel 't [s]'\nset "
+         "title ''\n";
+    b += "set ylabel 'height [m]'\nplot " + Quote(dat) + " using 1:4 with lines lc rgb '#c03020' notitle\n";
+    b += "set ylabel 'speed [m/s]'\nplot " + Quote(dat) +
+         " using 1:11 with lines lc rgb '#20a040' title 'ground', " + Quote(dat) +
+         " using 1:7 with lines lc rgb '#1060c0' title 'down'\n";
+    b += "set ylabel 'attitude [deg]'\nplot " + Quote(dat) + " using 1:8 with lines title 'roll', " +
+         Quote(dat) + " using 1:9 with lines title 'pitch', " + Quote(dat) +
+         " using 1:10 with lines title 'yaw'\n";
+  }
+  b += "unset multiplot\n";
+  return b;
+}
+
+// The session's rows averaged per pose (rows with the same `pose` label are one pose; without the column
+// each row is one) into `poses`, each with the reference magnitude `ref` and, given ref_x..z, its reference
+// direction. Returns "" or the error.
+std::string ReadCalibrationPoses(CsvInput& csv, double ref, tn::calib::PoseSet<double>* poses) {
+  std::string line;
+  const bool has_pose = csv.col.count("pose") > 0, has_temp = csv.col.count("temp_c") > 0;
+  const bool has_ref = csv.col.count("ref_x") && csv.col.count("ref_y") && csv.col.count("ref_z");
+  // Per pose sums (bounded by the 256 poses of the fit).
+  struct Acc {
+    tn::calib::Vec3<double> sum = tn::calib::Vec3<double>::Zero(), sq = tn::calib::Vec3<double>::Zero(),
+                            ref = tn::calib::Vec3<double>::Zero();
+    double temp = 0;
+    std::uint32_t n = 0;
+  };
+  std::vector<Acc> acc;
+  std::map<std::string, std::size_t> index;
+  long line_no = 1;
+  while (csv.Line(line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    const std::vector<std::string> f = SplitCsv(line);
+    const std::string where = "line " + std::to_string(line_no) + ": ";
+    if (f.size() != csv.head.size())
+      return where + std::to_string(f.size()) + " fields, header has " + std::to_string(csv.head.size());
+    double v[3], t = 0, r[3] = {0, 0, 0};
+    for (int k = 0; k < 3; ++k) {
+      if (!ParseNumber(f[csv.col[std::string(1, static_cast<char>('x' + k))]], &v[k]))
+        return where + "x, y and z must be finite numbers";
+    }
+    if (has_temp && !ParseNumber(f[csv.col["temp_c"]], &t)) return where + "temp_c is not a finite number";
+    if (has_ref) {
+      const char* names[] = {"ref_x", "ref_y", "ref_z"};
+      for (int k = 0; k < 3; ++k) {
+        if (!ParseNumber(f[csv.col[names[k]]], &r[k])) return where + "ref_x..z must be finite numbers";
+      }
+    }
+    const std::string label = has_pose ? f[csv.col["pose"]] : std::to_string(line_no);
+    auto it = index.find(label);
+    if (it == index.end()) {
+      if (acc.size() >= static_cast<std::size_t>(tn::calib::kMaxPoses))
+        return where + "more than " + std::to_string(tn::calib::kMaxPoses) +
+               " poses (label the rows of one pose with a pose column)";
+      it = index.emplace(label, acc.size()).first;
+      acc.emplace_back();
+      acc.back().ref = tn::calib::Vec3<double>(r[0], r[1], r[2]);
+    }
+    Acc& a = acc[it->second];
+    const tn::calib::Vec3<double> x(v[0], v[1], v[2]);
+    a.sum += x;
+    a.sq += x.cwiseProduct(x);
+    a.temp += t;
+    ++a.n;
+  }
+  if (!csv.error.empty()) return csv.error;
+  for (const Acc& a : acc) {
+    tn::calib::Pose<double> p;
+    const double n = a.n;
+    p.raw = a.sum / n;
+    const tn::calib::Vec3<double> var = (a.sq / n - p.raw.cwiseProduct(p.raw)).cwiseMax(0.0);
+    p.raw_std = a.n > 1 ? std::sqrt(var.sum() / 3.0 * n / (n - 1)) : 0.0;
+    p.temp_c = a.temp / n;
+    p.has_temp = has_temp;
+    p.n_samples = a.n;
+    p.ref_magnitude = ref;
+    if (a.ref.norm() > 0.5) {
+      p.ref_dir = a.ref.normalized();
+      p.has_ref_dir = true;
+    }
+    (void)poses->Add(p);  // at most kMaxPoses by construction
+  }
+  return std::string();
+}
+
 int PlotCalibration(int argc, char** argv) {
   std::string input, sensor = "accel";
   double g = NAN, field = NAN;
@@ -370,79 +549,13 @@ int PlotCalibration(int argc, char** argv) {
   CsvInput csv;
   err = csv.Open(input);
   if (!err.empty()) return DataError(err);
-  std::string line;
   for (const char* c : {"x", "y", "z"})
     if (csv.col.count(c) == 0)
       return DataError(std::string("missing column '") + c + "' (header needs x,y,z)");
-  const bool has_pose = csv.col.count("pose") > 0, has_temp = csv.col.count("temp_c") > 0;
-  const bool has_ref = csv.col.count("ref_x") && csv.col.count("ref_y") && csv.col.count("ref_z");
-  // Per pose sums (bounded by the 256 poses of the fit).
-  struct Acc {
-    tn::calib::Vec3<double> sum = tn::calib::Vec3<double>::Zero(), sq = tn::calib::Vec3<double>::Zero(),
-                            ref = tn::calib::Vec3<double>::Zero();
-    double temp = 0;
-    std::uint32_t n = 0;
-  };
-  std::vector<Acc> acc;
-  std::map<std::string, std::size_t> index;
-  long line_no = 1;
-  while (csv.Line(line)) {
-    ++line_no;
-    if (line.empty()) continue;
-    const std::vector<std::string> f = SplitCsv(line);
-    const std::string where = "line " + std::to_string(line_no) + ": ";
-    if (f.size() != csv.head.size())
-      return DataError(where + std::to_string(f.size()) + " fields, header has " +
-                       std::to_string(csv.head.size()));
-    double v[3], t = 0, r[3] = {0, 0, 0};
-    for (int k = 0; k < 3; ++k) {
-      if (!ParseNumber(f[csv.col[std::string(1, static_cast<char>('x' + k))]], &v[k]))
-        return DataError(where + "x, y and z must be finite numbers");
-    }
-    if (has_temp && !ParseNumber(f[csv.col["temp_c"]], &t))
-      return DataError(where + "temp_c is not a finite number");
-    if (has_ref) {
-      const char* names[] = {"ref_x", "ref_y", "ref_z"};
-      for (int k = 0; k < 3; ++k) {
-        if (!ParseNumber(f[csv.col[names[k]]], &r[k]))
-          return DataError(where + "ref_x..z must be finite numbers");
-      }
-    }
-    const std::string label = has_pose ? f[csv.col["pose"]] : std::to_string(line_no);
-    auto it = index.find(label);
-    if (it == index.end()) {
-      if (acc.size() >= static_cast<std::size_t>(tn::calib::kMaxPoses))
-        return DataError(where + "more than " + std::to_string(tn::calib::kMaxPoses) +
-                         " poses (label the rows of one pose with a pose column)");
-      it = index.emplace(label, acc.size()).first;
-      acc.emplace_back();
-      acc.back().ref = tn::calib::Vec3<double>(r[0], r[1], r[2]);
-    }
-    Acc& a = acc[it->second];
-    const tn::calib::Vec3<double> x(v[0], v[1], v[2]);
-    a.sum += x;
-    a.sq += x.cwiseProduct(x);
-    a.temp += t;
-    ++a.n;
-  }
-  if (!csv.error.empty()) return DataError(csv.error);
+  const bool has_temp = csv.col.count("temp_c") > 0;
   auto poses = std::make_unique<tn::calib::PoseSet<double>>();
-  for (const Acc& a : acc) {
-    tn::calib::Pose<double> p;
-    const double n = a.n;
-    p.raw = a.sum / n;
-    const tn::calib::Vec3<double> var = (a.sq / n - p.raw.cwiseProduct(p.raw)).cwiseMax(0.0);
-    p.raw_std = a.n > 1 ? std::sqrt(var.sum() / 3.0 * n / (n - 1)) : 0.0;
-    p.temp_c = a.temp / n;
-    p.has_temp = has_temp;
-    p.n_samples = a.n;
-    p.ref_magnitude = ref;
-    if (a.ref.norm() > 0.5) {
-      p.ref_dir = a.ref.normalized();
-      p.has_ref_dir = true;
-    }
-    (void)poses->Add(p);  // at most kMaxPoses by construction
-  }
+  err = ReadCalibrationPoses(csv, ref, poses.get());
+  if (!err.empty()) return DataError(err);
   if (poses->size() < 9)
     return DataError("only " + std::to_string(poses->size()) + " poses, at least 9 needed");
   tn::calib::FitParams<double> params;
@@ -482,27 +595,8 @@ int PlotCalibration(int argc, char** argv) {
   if (std::fclose(d) != 0) return DataError("cannot write " + dat);
   const std::string verdict =
       rep.usable ? "usable fit" : std::string("UNUSABLE: ") + tn::calib::FitErrorText(rep.error);
-  std::string b;
-  b += "set multiplot layout 1,2 title " +
-       Quote("tnav plot calibration: " + sensor + ", " + std::to_string(poses->size()) +
-             " poses, residual rms " + Fmt("%.4g", rep.residual_rms) + " " + unit + " (" + verdict + ")") +
-       "\n";
-  b += "set grid\nset xlabel 'pose'\nset ylabel " + Quote(std::string("magnitude [") + unit + "]") + "\n";
-  b += "set key bottom right box opaque\n";
-  b += "plot " + Quote(dat) +
-       " using 1:3 with points pt 6 lc rgb '#999999' title 'raw, scaled to the mean', " + Quote(dat) +
-       " using 1:2 with linespoints pt 7 ps 0.6 lc rgb '#1060c0' title 'calibrated', " + Dat(ref) +
-       " with lines lw 2 lc rgb '#c03020' title " + Quote("reference " + Fmt("%.6g", ref)) + "\n";
-  b += "unset xlabel\nunset ylabel\nset view equal xyz\nset view 60,30\nset xyplane 0\nunset key\n";
-  b += "set xlabel 'x'\nset ylabel 'y'\nset zlabel 'z'\nset xrange [-1.2:1.2]\nset yrange [-1.2:1.2]\n"
-       "set zrange [-1.2:1.2]\nset ticslevel 0\nset parametric\nset isosamples 13,9\nset urange [0:2*pi]\n"
-       "set vrange [-pi/2:pi/2]\nset palette defined (0 '#2060ff', 1 '#20c040', 2 '#ff2020')\n";
-  b += "set cblabel " + Quote(std::string("|residual| [") + unit + "]") +
-       "\nset cbrange [0:" + Dat(std::max(res_max, 1e-12)) + "]\n";
-  b += "set title 'calibrated directions on the reference sphere'\n";
-  b += "splot cos(u)*cos(v),sin(u)*cos(v),sin(v) with lines lc rgb '#dddddd', " + Quote(dat) +
-       " using 5:6:7:(abs($4)) with points pt 7 ps 1.2 lc palette\n";
-  b += "unset multiplot\n";
+  const std::string b =
+      CalibrationScript(dat, sensor, poses->size(), rep.residual_rms, unit, verdict, ref, res_max);
   if (!RunGnuplot(scratch, b, 1100, 480, out, err)) return DataError(err);
   std::printf(
       "tnav plot calibration: %d poses, residual_rms %.6g %s, calibrated magnitude %.6g..%.6g (reference "
@@ -526,6 +620,38 @@ void EastNorth(double lat0_deg, double lon0_deg, double h_m, double lat_deg, dou
       std::cos(lat0_deg * tn::math::kRadPerDeg);
 }
 
+// The columns `tnav plot replay` reads from a tetranav-sim --out CSV.
+const char* const kReplayRequired[] = {"t_s",    "aligned", "lat_deg",  "lon_deg",   "alt_m",
+                                       "vn_mps", "ve_mps",  "roll_deg", "pitch_deg", "yaw_deg"};
+const char* const kReplayOptional[] = {"true_heading_deg", "tas_mps",     "pressure_alt_m",
+                                       "gps_lat_deg",      "gps_lon_deg", "pos_innovation_m"};
+
+// The replay CSV's columns of one row (the required ones, then the optional ones: NaN when absent or empty).
+// Returns "" or the row's error (`where` names the line).
+std::string ReplayRowValues(CsvInput& csv, const std::vector<std::string>& f, const std::string& where,
+                            std::map<std::string, double>* v) {
+  std::string error;
+  for (const char* c : kReplayRequired) {
+    // The position and velocity cells are empty when the unit has no position (attitude only): NaN here.
+    const std::string cell = f[csv.col[c]];
+    const bool may_be_empty = std::strcmp(c, "t_s") != 0 && std::strcmp(c, "aligned") != 0 &&
+                              std::strncmp(c, "roll", 4) != 0 && std::strncmp(c, "pitch", 5) != 0 &&
+                              std::strncmp(c, "yaw", 3) != 0;
+    if (may_be_empty && cell.empty()) {
+      (*v)[c] = NAN;
+    } else if (!ParseNumber(cell, &(*v)[c])) {
+      error = where + "column '" + c + "' is not a finite number";
+    }
+  }
+  for (const char* c : kReplayOptional) {
+    double x = NAN;
+    if (csv.col.count(c) && !f[csv.col[c]].empty() && !ParseNumber(f[csv.col[c]], &x))
+      error = where + "column '" + c + "' is not a finite number";
+    (*v)[c] = x;
+  }
+  return error;
+}
+
 int PlotReplay(int argc, char** argv) {
   std::string input, err;
   Outputs out;
@@ -539,14 +665,10 @@ int PlotReplay(int argc, char** argv) {
   err = csv.Open(input);
   if (!err.empty()) return DataError(err);
   std::string line;
-  const char* required[] = {"t_s",    "aligned", "lat_deg",  "lon_deg",   "alt_m",
-                            "vn_mps", "ve_mps",  "roll_deg", "pitch_deg", "yaw_deg"};
-  for (const char* c : required) {
+  for (const char* c : kReplayRequired) {
     if (csv.col.count(c) == 0)
       return DataError(std::string("missing column '") + c + "' (not a tetranav-sim --out CSV)");
   }
-  const char* optional[] = {"true_heading_deg", "tas_mps",     "pressure_alt_m",
-                            "gps_lat_deg",      "gps_lon_deg", "pos_innovation_m"};
   Scratch scratch;
   if (!scratch.ok()) return DataError("cannot create a scratch directory");
   const std::string nav_dat = scratch.File("nav.dat"), gps_dat = scratch.File("gps.dat");
@@ -572,24 +694,7 @@ int PlotReplay(int argc, char** argv) {
       break;
     }
     std::map<std::string, double> v;
-    for (const char* c : required) {
-      // The position and velocity cells are empty when the unit has no position (attitude only): NaN here.
-      const std::string cell = f[csv.col[c]];
-      const bool may_be_empty = std::strcmp(c, "t_s") != 0 && std::strcmp(c, "aligned") != 0 &&
-                                std::strncmp(c, "roll", 4) != 0 && std::strncmp(c, "pitch", 5) != 0 &&
-                                std::strncmp(c, "yaw", 3) != 0;
-      if (may_be_empty && cell.empty()) {
-        v[c] = NAN;
-      } else if (!ParseNumber(cell, &v[c])) {
-        error = where + "column '" + c + "' is not a finite number";
-      }
-    }
-    for (const char* c : optional) {
-      double x = NAN;
-      if (csv.col.count(c) && !f[csv.col[c]].empty() && !ParseNumber(f[csv.col[c]], &x))
-        error = where + "column '" + c + "' is not a finite number";
-      v[c] = x;
-    }
+    error = ReplayRowValues(csv, f, where, &v);
     if (!error.empty()) break;
     if (!(v["t_s"] > last_t)) {
       error = where + "t_s must increase";
@@ -641,35 +746,7 @@ int PlotReplay(int argc, char** argv) {
   if (!error.empty()) return DataError(input + ": " + error);
   if (!closed) return DataError("cannot write the scratch files");
   if (rows == 0 || !have_origin) return DataError(input + ": no aligned rows to plot");
-  std::string b;
-  b += "set multiplot layout 2,2 title " +
-       Quote("tnav plot replay: " + std::to_string(rows) + " rows, path " + Fmt("%.0f", path_m) + " m, " +
-             std::to_string(gps_points) + " GPS fixes") +
-       "\n";
-  b += "set grid\nset key top left box opaque\n";
-  b += "set title 'track (from the first aligned position)'\nset size ratio -1\nset xlabel 'east [m]'\n"
-       "set ylabel 'north [m]'\n";
-  b += "plot " + Quote(gps_dat) + " using 2:3 with points pt 6 ps 0.7 lc rgb '#d07020' title 'GPS fix', " +
-       Quote(nav_dat) + " using 2:3 with lines lw 2 lc rgb '#1060c0' title 'solution'\n";
-  b += "set size noratio\nset xlabel 't [s]'\nset title 'attitude'\nset ylabel 'roll, pitch [deg]'\n"
-       "set y2label 'yaw, compass [deg]'\nset y2range [0:360]\nset y2tics 0,90,360\nset ytics nomirror\n";
-  b += "plot " + Quote(nav_dat) +
-       " using 1:8 axes x1y2 with points pt 7 ps 0.15 lc rgb '#a0a0a0' title 'compass', " + Quote(nav_dat) +
-       " using 1:7 axes x1y2 with lines lc rgb '#1060c0' title 'yaw (INS)', " + Quote(nav_dat) +
-       " using 1:5 with lines lc rgb '#c03020' title 'roll', " + Quote(nav_dat) +
-       " using 1:6 with lines lc rgb '#20a040' title 'pitch'\n";
-  b += "unset y2label\nunset y2tics\nset y2range [*:*]\nset ytics mirror\n";
-  b += "set title 'GPS/INS innovations'\nset ylabel 'horizontal innovation [m]'\n";
-  b += "plot " + Quote(nav_dat) +
-       " using 1:9 with steps lc rgb '#8030a0' title 'INS - GPS at each correction'\n";
-  b += "set title 'speed and altitude'\nset ylabel 'speed [m/s]'\nset y2label 'altitude [m]'\nset y2tics "
-       "autofreq\n"
-       "set ytics nomirror\n";
-  b += "plot " + Quote(nav_dat) + " using 1:10 with lines lc rgb '#1060c0' title 'ground speed', " +
-       Quote(nav_dat) + " using 1:11 with lines lc rgb '#20a040' title 'TAS', " + Quote(nav_dat) +
-       " using 1:4 axes x1y2 with lines lc rgb '#c03020' title 'altitude (ellipsoid)', " + Quote(nav_dat) +
-       " using 1:12 axes x1y2 with lines dt 2 lc rgb '#c07070' title 'pressure altitude'\n";
-  b += "unset multiplot\n";
+  const std::string b = ReplayScript(nav_dat, gps_dat, rows, path_m, gps_points);
   if (!RunGnuplot(scratch, b, 1200, 860, out, err)) return DataError(err);
   std::printf("tnav plot replay: %ld rows, %ld GPS fixes, path %.1f m, max innovation %.3f m; wrote %s\n",
               rows, gps_points, path_m, max_innov, Written(out).c_str());
@@ -896,42 +973,7 @@ int PlotIns(int argc, char** argv) {
                                                        : ": no rows"));
   }
   if (with_truth && compared == 0) return DataError("no solution epoch lies within the truth's time span");
-  std::string b = OutageRects(outages);
-  b += "set grid\nset key top left box opaque horizontal\nset xlabel 't [s]'\n";
-  if (with_truth) {
-    b += "set multiplot layout 3,1 title " +
-         Quote("tnav plot ins: solution minus truth, " + std::to_string(compared) + " epochs" +
-               (outages.empty() ? std::string() : ", GNSS outages shaded")) +
-         "\n";
-    b += "set ylabel 'position error [m]'\nplot " + Quote(dat) +
-         " using 1:2 with lines lc rgb '#c03020' title 'north', " + Quote(dat) +
-         " using 1:3 with lines lc rgb '#20a040' title 'east', " + Quote(dat) +
-         " using 1:4 with lines lc rgb '#1060c0' title 'up', " + Quote(dat) +
-         " using 1:11 with lines lw 2 lc rgb '#000000' title 'horizontal'\n";
-    b += "set ylabel 'velocity error [m/s]'\nplot " + Quote(dat) +
-         " using 1:5 with lines lc rgb '#c03020' title 'north', " + Quote(dat) +
-         " using 1:6 with lines lc rgb '#20a040' title 'east', " + Quote(dat) +
-         " using 1:7 with lines lc rgb '#1060c0' title 'down'\n";
-    b += "set ylabel 'attitude error [deg]'\nplot " + Quote(dat) +
-         " using 1:8 with lines lc rgb '#c03020' title 'roll', " + Quote(dat) +
-         " using 1:9 with lines lc rgb '#20a040' title 'pitch', " + Quote(dat) +
-         " using 1:10 with lines lc rgb '#1060c0' title 'yaw'\n";
-  } else {
-    b += "set multiplot layout 2,2 title " + Quote("tnav plot ins: " + std::to_string(epochs) + " epochs") +
-         "\n";
-    b += "set title 'track'\nset size ratio -1\nset xlabel 'east [m]'\nset ylabel 'north [m]'\nplot " +
-         Quote(dat) +
-         " using 3:2 with lines lw 2 lc rgb '#1060c0' notitle\nset size noratio\nset xlabel 't [s]'\nset "
-         "title ''\n";
-    b += "set ylabel 'height [m]'\nplot " + Quote(dat) + " using 1:4 with lines lc rgb '#c03020' notitle\n";
-    b += "set ylabel 'speed [m/s]'\nplot " + Quote(dat) +
-         " using 1:11 with lines lc rgb '#20a040' title 'ground', " + Quote(dat) +
-         " using 1:7 with lines lc rgb '#1060c0' title 'down'\n";
-    b += "set ylabel 'attitude [deg]'\nplot " + Quote(dat) + " using 1:8 with lines title 'roll', " +
-         Quote(dat) + " using 1:9 with lines title 'pitch', " + Quote(dat) +
-         " using 1:10 with lines title 'yaw'\n";
-  }
-  b += "unset multiplot\n";
+  const std::string b = InsScript(dat, outages, with_truth, compared, epochs);
   if (!RunGnuplot(scratch, b, 1000, with_truth ? 900 : 760, out, err)) return DataError(err);
   if (!with_truth) {
     std::printf("tnav plot ins: %ld epochs (no truth), %ld rows without a solution skipped; wrote %s\n",
