@@ -899,6 +899,54 @@ std::string Outcome::Text() const {
   return o;
 }
 
+// Pass 1 (every mode): validate every row, count, time span, noise from second differences. Returns -1 to
+// go on, else the exit code.
+int ReadFirstPass(RowReader& reader, const PoseMaker& maker, const std::string& kind, FirstPass* pass1) {
+  std::string err;
+  Row row;
+  long& n_rows = pass1->n_rows;
+  for (int got; (got = reader.Next(&row, &err)) != 0;) {
+    if (got < 0) return DataError(err);
+    if (Pose<double> scratch; kind == "gyro" && !maker.Reference(row, row.rate, &scratch, &err))
+      return DataError("data row " + std::to_string(n_rows + 1) + ": " + err);
+    if (n_rows == 0) pass1->t_first = row.t_s;
+    pass1->t_last = row.t_s;
+    pass1->noise_est.Add(row.raw);
+    ++n_rows;
+    if (n_rows > 2000000000L) return DataError("more than 2e9 rows");
+  }
+  if (n_rows == 0) return DataError("no data rows");
+  return -1;
+}
+
+// Why a fit is not simply good: unusable (with the residual against the noise floor), few spare degrees of
+// freedom, poor coverage, outliers, a temperature spread.
+std::vector<std::string> VerdictReasons(const FitReport<double>& r, const FitParams<double>& params,
+                                        const char* unit) {
+  std::vector<std::string> reasons;
+  if (!r.usable) {
+    std::string why = tn::calib::FitErrorText(r.error);
+    if (r.error == FitError::kAboveNoise) {
+      char b[160];
+      std::snprintf(b, sizeof b, " (residual %.3g %s is %.1fx the noise floor %.3g %s; limit %.0fx)",
+                    r.residual_rms, unit, r.noise_ratio, r.noise_floor, unit, params.max_noise_ratio);
+      why += b;
+    }
+    reasons.push_back(why);
+  }
+  if (r.warnings & tn::calib::kWarnFewSpareDof)
+    reasons.push_back("few spare degrees of freedom: " + std::to_string(r.n_residuals) + " residuals for " +
+                      std::to_string(r.n_unknowns) + " unknowns (GOOD needs at least " +
+                      std::to_string(static_cast<int>(params.good_dof_factor) * r.n_unknowns) + ")");
+  if (r.warnings & tn::calib::kWarnPoorCoverage) reasons.push_back("poses cover the sphere poorly");
+
+  if (r.warnings & tn::calib::kWarnOutliers)
+    reasons.push_back(std::to_string(r.n_outliers) + " outlier pose(s)");
+  if (r.warnings & tn::calib::kWarnTemperatureSpread)
+    reasons.push_back("pose temperatures spread more than 1 degC (no temperature terms fitted)");
+  return reasons;
+}
+
 int Run(int argc, char** argv) {
   if (argc < 2) return ArgError(std::string("missing sensor kind\n") + kUsage);
   const std::string kind = argv[1];
@@ -925,22 +973,10 @@ int Run(int argc, char** argv) {
   if (!err.empty()) return DataError(err);
   PoseMaker maker{kind, ref.value, reader.has_ref(), reader.has_axis(), reader.has_temp()};
 
-  // Pass 1 (every mode): validate every row, count, time span, noise from second differences.
-  Row row;
   FirstPass pass1;
-  long& n_rows = pass1.n_rows;
+  if (const int rc = ReadFirstPass(reader, maker, kind, &pass1); rc >= 0) return rc;
+  const long n_rows = pass1.n_rows;
   tn::calib::NoiseEstimator<double>& noise_est = pass1.noise_est;
-  for (int got; (got = reader.Next(&row, &err)) != 0;) {
-    if (got < 0) return DataError(err);
-    if (Pose<double> scratch; kind == "gyro" && !maker.Reference(row, row.rate, &scratch, &err))
-      return DataError("data row " + std::to_string(n_rows + 1) + ": " + err);
-    if (n_rows == 0) pass1.t_first = row.t_s;
-    pass1.t_last = row.t_s;
-    noise_est.Add(row.raw);
-    ++n_rows;
-    if (n_rows > 2000000000L) return DataError("more than 2e9 rows");
-  }
-  if (n_rows == 0) return DataError("no data rows");
 
   Gathered gathered;
   if (const int rc = GatherPoses(reader, maker, opt, pass1, ref.value, &gathered); rc >= 0) return rc;
@@ -1012,27 +1048,7 @@ int Run(int argc, char** argv) {
       : r.noise_source == tn::calib::NoiseSource::kSamples ? "second differences of consecutive samples"
       : r.noise_source == tn::calib::NoiseSource::kPoses   ? "scatter within the poses (still windows)"
                                                            : "none";
-  std::vector<std::string> reasons;
-  if (!r.usable) {
-    std::string why = tn::calib::FitErrorText(r.error);
-    if (r.error == FitError::kAboveNoise) {
-      char b[160];
-      std::snprintf(b, sizeof b, " (residual %.3g %s is %.1fx the noise floor %.3g %s; limit %.0fx)",
-                    r.residual_rms, unit, r.noise_ratio, r.noise_floor, unit, params.max_noise_ratio);
-      why += b;
-    }
-    reasons.push_back(why);
-  }
-  if (r.warnings & tn::calib::kWarnFewSpareDof)
-    reasons.push_back("few spare degrees of freedom: " + std::to_string(r.n_residuals) + " residuals for " +
-                      std::to_string(r.n_unknowns) + " unknowns (GOOD needs at least " +
-                      std::to_string(static_cast<int>(params.good_dof_factor) * r.n_unknowns) + ")");
-  if (r.warnings & tn::calib::kWarnPoorCoverage) reasons.push_back("poses cover the sphere poorly");
-
-  if (r.warnings & tn::calib::kWarnOutliers)
-    reasons.push_back(std::to_string(r.n_outliers) + " outlier pose(s)");
-  if (r.warnings & tn::calib::kWarnTemperatureSpread)
-    reasons.push_back("pose temperatures spread more than 1 degC (no temperature terms fitted)");
+  const std::vector<std::string> reasons = VerdictReasons(r, params, unit);
   const std::string verdict = !r.usable ? "unusable" : (reasons.empty() ? "good" : "usable with warnings");
   std::string gaps_text;
   for (std::size_t i = 0; i < cov.gaps.size(); ++i) gaps_text += (i ? ", " : "") + cov.gaps[i];
