@@ -33,13 +33,8 @@ int Error(const std::string& msg, int code) {
   return code;
 }
 
-int RunFaults(int argc, char** argv) {
-  if (argc >= 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
-    std::fputs(kUsage, stdout);
-    return 0;
-  }
-  tn::host::FaultPlan plan;
-  std::string in, out;
+// The fault options into `plan` and the two paths. Returns -1 to go on, else the exit code (2).
+int ParseFaultArgs(int argc, char** argv, tn::host::FaultPlan* plan, std::string* in, std::string* out) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has_value = i + 1 < argc;
@@ -49,36 +44,47 @@ int RunFaults(int argc, char** argv) {
       const std::string v = argv[++i];
       bool ok = false;
       if (a == "--gps-jump") {
-        ok = tn::host::ParseFaultWindow(v, 1, plan.gps_jump, &plan.gps_jump_north_m);
-        if (ok && std::fabs(plan.gps_jump_north_m) > tn::host::kMaxGpsJump_m) {
+        ok = tn::host::ParseFaultWindow(v, 1, plan->gps_jump, &plan->gps_jump_north_m);
+        if (ok && std::fabs(plan->gps_jump_north_m) > tn::host::kMaxGpsJump_m) {
           return Error(
               "bad --gps-jump value '" + v + "': NORTH_M beyond pole to pole (|NORTH_M| <= 20001600 m)", 2);
         }
       }
-      if (a == "--gps-outage") ok = tn::host::ParseFaultWindow(v, 0, plan.gps_outage, nullptr);
-      if (a == "--imu-dropout") ok = tn::host::ParseFaultWindow(v, 0, plan.imu_dropout, nullptr);
+      if (a == "--gps-outage") ok = tn::host::ParseFaultWindow(v, 0, plan->gps_outage, nullptr);
+      if (a == "--imu-dropout") ok = tn::host::ParseFaultWindow(v, 0, plan->imu_dropout, nullptr);
       if (a == "--mag-disturbance")
-        ok = tn::host::ParseFaultWindow(v, 3, plan.mag_disturbance, plan.mag_disturbance_nt);
+        ok = tn::host::ParseFaultWindow(v, 3, plan->mag_disturbance, plan->mag_disturbance_nt);
       if (a == "--bumps") {
         double b[3] = {0, 0, 0};
-        ok = tn::host::ParseFaultWindow(v, 3, plan.bumps, b) && b[0] > 0 && b[1] > 0 && b[1] < b[0] &&
+        ok = tn::host::ParseFaultWindow(v, 3, plan->bumps, b) && b[0] > 0 && b[1] > 0 && b[1] < b[0] &&
              b[2] > 0;
-        plan.bump_period_s = b[0];
-        plan.bump_len_s = b[1];
-        plan.bump_amp_mps2 = b[2];
+        plan->bump_period_s = b[0];
+        plan->bump_len_s = b[1];
+        plan->bump_amp_mps2 = b[2];
       }
       if (!ok) return Error("bad " + a + " value '" + v + "' (T >= 0, DUR > 0, finite numbers)", 2);
     } else if (!a.empty() && a[0] == '-') {
       return Error("unknown option " + a, 2);
-    } else if (in.empty()) {
-      in = a;
-    } else if (out.empty()) {
-      out = a;
+    } else if (in->empty()) {
+      *in = a;
+    } else if (out->empty()) {
+      *out = a;
     } else {
       return Error("faults takes IN and OUT", 2);
     }
   }
-  if (in.empty() || out.empty()) return Error("faults needs IN and OUT", 2);
+  if (in->empty() || out->empty()) return Error("faults needs IN and OUT", 2);
+  return -1;
+}
+
+int RunFaults(int argc, char** argv) {
+  if (argc >= 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
+  tn::host::FaultPlan plan;
+  std::string in, out;
+  if (const int rc = ParseFaultArgs(argc, argv, &plan, &in, &out); rc >= 0) return rc;
   std::string err;
   if (!tn::host::CheckOutputsAreNotInputs({in}, {out}, err)) return Error(err, 2);
   std::FILE* f = tn::host::OpenInput(in, err);
