@@ -300,6 +300,27 @@ void PushGpsSecond(const SynthParams& p, long k, double t, std::uint64_t t_us, c
   if (!outage) PushText(rec, t_us + 140000, Sentence("GPGSA,A,3,02,05,07,09,13,16,20,30,,,,,1.6,0.9,1.3"));
 }
 
+// The inertial frames at t_us: the accelerometer array (sensor frames aligned with the body, at r_body_m
+// from the centre), the gyros (with their bias) and the triad.
+void PushImuSample(const SynthParams& p, std::uint64_t t_us, const V3& f_b, const V3& w, const V3& alpha,
+                   const V3 (&r_body_m)[4], SynthNoise& noise, Recording& rec) {
+  double arr[12];
+  for (int i = 0; i < 4; ++i) {
+    const V3 a = f_b + Cross(alpha, r_body_m[i]) + Cross(w, Cross(w, r_body_m[i]));
+    arr[3 * i + 0] = a.x + noise(p.accel_noise_mps2);
+    arr[3 * i + 1] = a.y + noise(p.accel_noise_mps2);
+    arr[3 * i + 2] = a.z + noise(p.accel_noise_mps2);
+  }
+  PushValues(rec, drivers::recording::FrameType::kAccelArray, t_us, arr, 12);
+  const double gy[3] = {w.x + p.gyro_bias_radps[0] + noise(p.gyro_noise_radps),
+                        w.y + p.gyro_bias_radps[1] + noise(p.gyro_noise_radps),
+                        w.z + p.gyro_bias_radps[2] + noise(p.gyro_noise_radps)};
+  PushValues(rec, drivers::recording::FrameType::kGyro, t_us, gy, 3);
+  const double tri[3] = {f_b.x + noise(p.accel_noise_mps2), f_b.y + noise(p.accel_noise_mps2),
+                         f_b.z + noise(p.accel_noise_mps2)};
+  PushValues(rec, drivers::recording::FrameType::kAccelTriad, t_us, tri, 3);
+}
+
 // The air-data frame at t_us: static pressure, Saint-Venant impact pressure for the airspeed (still air:
 // airspeed = ground speed) and the air temperature.
 void PushAirSample(const SynthParams& p, std::uint64_t t_us, const V3& v, double p_pa, double t_k,
@@ -390,22 +411,7 @@ bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<Sy
     const SynthTruth st = TruthRow(t, g, v, roll, pitch, yaw, w, f_b);
     truth.push_back(st);
 
-    // Accelerometer array (sensor frames aligned with the body), gyros, triad.
-    double arr[12];
-    for (int i = 0; i < 4; ++i) {
-      const V3 a = f_b + Cross(alpha, r_body_m[i]) + Cross(w, Cross(w, r_body_m[i]));
-      arr[3 * i + 0] = a.x + noise(p.accel_noise_mps2);
-      arr[3 * i + 1] = a.y + noise(p.accel_noise_mps2);
-      arr[3 * i + 2] = a.z + noise(p.accel_noise_mps2);
-    }
-    PushValues(rec, drivers::recording::FrameType::kAccelArray, t_us, arr, 12);
-    const double gy[3] = {w.x + p.gyro_bias_radps[0] + noise(p.gyro_noise_radps),
-                          w.y + p.gyro_bias_radps[1] + noise(p.gyro_noise_radps),
-                          w.z + p.gyro_bias_radps[2] + noise(p.gyro_noise_radps)};
-    PushValues(rec, drivers::recording::FrameType::kGyro, t_us, gy, 3);
-    const double tri[3] = {f_b.x + noise(p.accel_noise_mps2), f_b.y + noise(p.accel_noise_mps2),
-                           f_b.z + noise(p.accel_noise_mps2)};
-    PushValues(rec, drivers::recording::FrameType::kAccelTriad, t_us, tri, 3);
+    PushImuSample(p, t_us, f_b, w, alpha, r_body_m, noise, rec);
     if (k % (kAccelHz / kMagHz) == 0) {
       const V3 m = c.MulT(mag_ned);
       const double mv[3] = {m.x + noise(p.mag_noise_nt), m.y + noise(p.mag_noise_nt),
