@@ -515,15 +515,16 @@ std::string ReadCalibrationPoses(CsvInput& csv, double ref, tn::calib::PoseSet<d
   return std::string();
 }
 
-int PlotCalibration(int argc, char** argv) {
-  std::string input, sensor = "accel";
+// The options of `tnav plot calibration`: the session, the sensor and its reference magnitude (g or the
+// field). Returns -1 to go on, else the exit code.
+int CalibrationArgs(int argc, char** argv, Outputs& out, std::string* input, std::string* sensor,
+                    double* ref) {
+  *sensor = "accel";
   double g = NAN, field = NAN;
-  Outputs out;
-  std::string err;
-  if (const int arg_rc = ParsePlotArgs(argc, argv, out, &input, nullptr,
+  if (const int arg_rc = ParsePlotArgs(argc, argv, out, input, nullptr,
                                        [&](const std::string& a, const char* v, std::string& why) {
                                          if (a == "--sensor") {
-                                           sensor = v;
+                                           *sensor = v;
                                          } else if (a == "--g-mps2") {
                                            if (!ParseNumber(v, &g) || !(g >= 1 && g <= 100))
                                              return why = "--g-mps2 must be in [1, 100] m/s^2", false;
@@ -536,12 +537,20 @@ int PlotCalibration(int argc, char** argv) {
                                          return true;
                                        }))
     return arg_rc;
-  if (input.empty()) return ArgError("plot calibration needs SESSION.csv");
-  if (sensor != "accel" && sensor != "mag") return ArgError("--sensor must be accel or mag");
-  if (sensor == "accel" && !std::isnan(field)) return ArgError("--field-nt is for --sensor mag");
-  if (sensor == "mag" && !std::isnan(g)) return ArgError("--g-mps2 is for --sensor accel");
-  if (sensor == "mag" && std::isnan(field)) return ArgError("--sensor mag needs --field-nt F (nT)");
-  const double ref = sensor == "mag" ? field : (std::isnan(g) ? tn::math::kStandardGravity_mps2 : g);
+  if (input->empty()) return ArgError("plot calibration needs SESSION.csv");
+  if (*sensor != "accel" && *sensor != "mag") return ArgError("--sensor must be accel or mag");
+  if (*sensor == "accel" && !std::isnan(field)) return ArgError("--field-nt is for --sensor mag");
+  if (*sensor == "mag" && !std::isnan(g)) return ArgError("--g-mps2 is for --sensor accel");
+  if (*sensor == "mag" && std::isnan(field)) return ArgError("--sensor mag needs --field-nt F (nT)");
+  *ref = *sensor == "mag" ? field : (std::isnan(g) ? tn::math::kStandardGravity_mps2 : g);
+  return -1;
+}
+
+int PlotCalibration(int argc, char** argv) {
+  std::string input, sensor, err;
+  double ref = 0;
+  Outputs out;
+  if (const int rc = CalibrationArgs(argc, argv, out, &input, &sensor, &ref); rc >= 0) return rc;
   const char* unit = sensor == "mag" ? "nT" : "m/s^2";
   out.Default(input, "calibration");
   if (!tn::host::CheckOutputsAreNotInputs({input}, out.files, err)) return ArgError(err);
