@@ -177,11 +177,11 @@ class NavReader {
                std::to_string(v.size());
         return false;
       }
-      if (!(v[1] > last_t_)) {
+      if (!(v[1] > last_t_s_)) {
         *err = in_.Where() + "time not increasing";
         return false;
       }
-      last_t_ = v[1];
+      last_t_s_ = v[1];
       auto finite = [&](int from, int n) {
         for (int k = from; k < from + n; ++k) {
           if (std::isnan(v[static_cast<size_t>(k)])) return false;
@@ -209,7 +209,7 @@ class NavReader {
 
  private:
   TableReader in_;
-  double last_t_ = -1e300;
+  double last_t_s_ = -1e300;
   bool groups_ = false;
 };
 

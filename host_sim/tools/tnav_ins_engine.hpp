@@ -38,6 +38,7 @@ namespace tn::host::tools::ins_io {
 namespace ins = tn::math::ins;
 using tn::math::kRadPerDeg;
 using tn::math::kStandardGravity_mps2;
+inline constexpr double kNtPerUt = 1e3;  // a text set's magnetometer column is in uT, the filter takes nT
 
 // The filter's time of a sample: microseconds after t0, plus 1 s (the filter's time starts above zero).
 inline uint64_t Us(double t_s, double t0_s) {
@@ -264,11 +265,12 @@ class InsEngine {
   std::string FeedAux(double t);
   int RunText();
   int RunTnr();
-  int RunTnrUnit();
+  std::string TnrImu(const tn::host::TnrEvent& ev, double t);
   std::string UnitImu(const tn::host::TnrEvent& ev);
   void UnitGnss(const tn::host::TnrEvent& ev);
   void UnitMag(const tn::host::TnrEvent& ev);
   bool TextMagAccepted(const ins::MagSample<T>& m);
+  void UnitBaro(const tn::host::TnrEvent& ev);
   int Finish();
   void PrintJson(double cpu_s, double wall_s);
 
@@ -285,13 +287,16 @@ class InsEngine {
   InsSmoothing<S> smoothing_;
   StillDetector still_;
   bool smooth_ = false, tty_ = false, pos_source_ = false;
-  double t0_ = 0;
+  double t0_s_ = 0;
   bool inited_ = false, overlap_ = false, pos_fixed_ = false;
   long samples_ = 0, written_ = 0;
   uint32_t gnss_fed_ = 0, gnss_dropped_outage_ = 0, mag_fed_ = 0, baro_fed_ = 0, still_fed_ = 0;
   uint32_t airspeed_fed_ = 0, airspeed_skipped_ = 0;
   double last_baro_h_m_ = 0.0;  // --airspeed: the static pressure's height (sea level until a baro row)
   int last_pct_ = -1;
+  // A recording on the consumer path: the last IMU time and regular interval (TnrImu).
+  bool tnr_have_imu_ = false;
+  double tnr_t_prev_imu_s_ = 0.0, tnr_last_regular_dt_s_ = 0.005;
   // --params unit: NavSystem's glue around the same front end (math/ins/front_end.hpp).
   ins::FrontEndParams<T> unit_fe_;
   ins::StaticAligner<T> aligner_;
@@ -411,7 +416,8 @@ std::string InsEngine<T, S, N>::ProcessImu(double t, tn::math::Vec3<double> dth,
     e.pitch_rad = static_cast<T>(cfg_.init_att[1] * kRadPerDeg);
     e.yaw_rad = static_cast<T>(cfg_.init_att[2] * kRadPerDeg);
     const ins::InsStatus st = filter.Initialize(
-        Us(t, t0_), p, tn::math::Vec3<double>(cfg_.init_vel[0], cfg_.init_vel[1], cfg_.init_vel[2]).cast<T>(),
+        Us(t, t0_s_), p,
+        tn::math::Vec3<double>(cfg_.init_vel[0], cfg_.init_vel[1], cfg_.init_vel[2]).cast<T>(),
         tn::math::QuatFromEuler<T>(e));
     if (st != ins::InsStatus::kOk)
       return "--init-* state rejected by the filter (latitude or height out of range)";
@@ -419,7 +425,7 @@ std::string InsEngine<T, S, N>::ProcessImu(double t, tn::math::Vec3<double> dth,
     // The row at the initial time is the initial state itself.
   } else {
     ins::ImuSample<T> s;
-    s.t_us = Us(t, t0_);
+    s.t_us = Us(t, t0_s_);
     s.dtheta_body_rad = dth.cast<T>();
     s.dv_body_mps = dv.cast<T>();
     s.dt_s = static_cast<T>(dt);
@@ -470,7 +476,7 @@ void InsEngine<T, S, N>::FillRow(InsRow* row, double t) {
   const ins::InsOutput<T> x = filter.Output();
   InsRow& r = *row;
   r.t_s = t;
-  r.t_us = Us(t, t0_);
+  r.t_us = Us(t, t0_s_);
   r.aligned = filter.aligned();
   if (!r.aligned) return;
   // Position once a position source was fused (a recording's GPS may start late or be out; no invented
@@ -526,7 +532,7 @@ std::string InsEngine<T, S, N>::FeedAux(double t) {
             ++gnss_dropped_outage_;
           } else {
             ins::GnssSample<T> g;
-            g.t_us = Us(std::max(r[0] - cfg_.latency.applied_s, t0_), t0_);  // its time of validity
+            g.t_us = Us(std::max(r[0] - cfg_.latency.applied_s, t0_s_), t0_s_);  // its time of validity
             g.lat_rad = r[1] * kRadPerDeg;
             g.lon_rad = r[2] * kRadPerDeg;
             g.h_m = static_cast<T>(r[3]);
@@ -546,20 +552,20 @@ std::string InsEngine<T, S, N>::FeedAux(double t) {
           }
         } else if (&a == &mag_) {
           ins::MagSample<T> m;
-          m.t_us = Us(r[0], t0_);
+          m.t_us = Us(r[0], t0_s_);
           tn::math::Vec3<double> mb(r[1], r[2], r[3]);
           if (cfg_.flu) mb = tn::math::Vec3<double>(mb.x(), -mb.y(), -mb.z());
-          m.mag_body = mb.cast<T>();
+          m.mag_body_nt = (mb * kNtPerUt).cast<T>();
           if (TextMagAccepted(m)) {
             (void)filter.AddMag(m);
             ++mag_fed_;
           }
         } else if (&a == &baro_) {
-          FeedBaro(Us(r[0], t0_), static_cast<T>(r[1]));
+          FeedBaro(Us(r[0], t0_s_), static_cast<T>(r[1]));
           last_baro_h_m_ = r[1];
         } else if constexpr (kAir) {
           ins::AirspeedSample<T> as;
-          as.t_us = Us(r[0], t0_);
+          as.t_us = Us(r[0], t0_s_);
           if (const std::string e = TasFromIas(r[1], last_baro_h_m_, &as.tas_mps); !e.empty()) {
             a.reader.set_error(e);
             return a.reader.error();
@@ -582,7 +588,7 @@ std::string InsEngine<T, S, N>::FeedAux(double t) {
 template <typename T, int S, int N>
 int InsEngine<T, S, N>::RunText() {
   std::vector<double> row;
-  double t_prev = -1e300;
+  double t_prev_s = -1e300;
   bool first = true;
   while (imu_.Next(&row)) {
     if (row.size() != 7) {
@@ -590,14 +596,15 @@ int InsEngine<T, S, N>::RunText() {
       return Fail(imu_.error());
     }
     const double t = row[0];
-    if (!(t > t_prev)) return Fail(imu_.Where() + (t == t_prev ? "repeated time" : "time goes backwards"));
+    if (!(t > t_prev_s))
+      return Fail(imu_.Where() + (t == t_prev_s ? "repeated time" : "time goes backwards"));
     // The filter bridges a gap in 0.5 s predictions: a step of years would run practically forever.
-    if (const std::string e = first ? std::string() : input::CheckImuStep(t_prev, t); !e.empty()) {
+    if (const std::string e = first ? std::string() : input::CheckImuStep(t_prev_s, t); !e.empty()) {
       return Fail(imu_.Where() + e);
     }
-    double dt = t - t_prev;
+    double dt = t - t_prev_s;
     if (first) {
-      t0_ = t;
+      t0_s_ = t;
       dt = cfg_.rate_hz > 0 ? 1.0 / cfg_.rate_hz : 0.005;
     } else if (const std::string e = rate_.Add(dt); !e.empty()) {
       std::fprintf(stderr, "tnav ins: error: %s%s\n", imu_.Where().c_str(), e.c_str());
@@ -607,7 +614,7 @@ int InsEngine<T, S, N>::RunText() {
           rate_.nominal_s();  // a gap: the increments cover one nominal interval, the filter bridges the rest
     }
     first = false;
-    t_prev = t;
+    t_prev_s = t;
     if (t < cfg_.start_s) continue;
     if (t > cfg_.end_s) break;
     if (const std::string e = FeedAux(t); !e.empty()) return Fail(e);
@@ -619,97 +626,84 @@ int InsEngine<T, S, N>::RunText() {
   return 0;
 }
 
-// The unit's recording: IMU, GPS, magnetometer and barometer from one file (tnav_ins_tnr.hpp).
+// The unit's recording: IMU, GPS, magnetometer and barometer from one file (tnav_ins_tnr.hpp), in the
+// consumer path (Tnr*) or, with --params unit, through the unit's glue (firmware/app/nav/nav_system.cpp,
+// Unit*) around the same front end, filter and parameters, in the unit's precision, so that the tool and
+// `tetranav-sim --replay` agree.
 template <typename T, int S, int N>
 int InsEngine<T, S, N>::RunTnr() {
-  Filter& filter = *filter_;
   const std::string& path = cfg_.opts.at("imu");
   tn::host::TnrEvent ev;
   std::string terr;
-  t0_ = 0.0;
-  double t_prev_imu = 0.0, last_regular_dt = 0.005;
-  bool have_imu = false;
+  t0_s_ = 0.0;
   while (tnr_.Next(&ev, &terr)) {
     const double t = static_cast<double>(ev.t_us) * 1e-6;
     if (t < cfg_.start_s) continue;
     if (t > cfg_.end_s) break;
     overlap_ = true;
     if (ev.kind == tn::host::TnrEvent::kImu) {
-      // As for a text file: a frame whose time is far out would make the filter bridge it forever.
-      if (const std::string e = have_imu ? input::CheckImuStep(t_prev_imu, t) : std::string(); !e.empty()) {
+      if (const std::string e = cfg_.unit ? UnitImu(ev) : TnrImu(ev, t); !e.empty())
         return Fail(path + ": " + e);
-      }
-      t_prev_imu = t;
-      have_imu = true;
-      // A dropout (an interval beyond 0.1 s, the unit's rule): the increments are scaled to one nominal
-      // interval (the last regular one) and the filter bridges the rest, as NavSystem does.
-      double dt = ev.dt_s, scale = 1.0;
-      if (dt > 0.1) {
-        scale = last_regular_dt / dt;
-        dt = last_regular_dt;
-      } else {
-        last_regular_dt = dt;
-      }
-      const std::string e = ProcessImu(
-          t, tn::math::Vec3<double>(ev.dtheta_rad[0], ev.dtheta_rad[1], ev.dtheta_rad[2]) * scale,
-          tn::math::Vec3<double>(ev.dv_mps[0], ev.dv_mps[1], ev.dv_mps[2]) * scale, dt, tnr_.progress());
-      if (!e.empty()) return Fail(path + ": " + e);
     } else if (ev.kind == tn::host::TnrEvent::kGnss) {
       if (cfg_.outages.Inside(t)) {
         ++gnss_dropped_outage_;
-        continue;
+      } else if (cfg_.unit) {
+        UnitGnss(ev);
+      } else if (filter_->AddGnss(GnssFromEvent(ev, Us(t, t0_s_))) != ins::InsStatus::kNonFinite) {
+        ++gnss_fed_;
       }
-      if (filter.AddGnss(GnssFromEvent(ev, Us(t, t0_))) != ins::InsStatus::kNonFinite) ++gnss_fed_;
     } else if (ev.kind == tn::host::TnrEvent::kMag) {
-      ins::MagSample<T> m;
-      m.t_us = Us(t, t0_);
-      m.mag_body = tn::math::Vec3<double>(ev.mag_ut[0], ev.mag_ut[1], ev.mag_ut[2]).cast<T>();
-      (void)filter.AddMag(m);
-      ++mag_fed_;
+      if (cfg_.unit) {
+        UnitMag(ev);
+      } else {
+        ins::MagSample<T> m;
+        m.t_us = Us(t, t0_s_);
+        m.mag_body_nt = tn::math::Vec3<float>(ev.mag_nt[0], ev.mag_nt[1], ev.mag_nt[2]).cast<T>();
+        (void)filter_->AddMag(m);
+        ++mag_fed_;
+      }
+    } else if (cfg_.unit) {
+      UnitBaro(ev);
     } else {
-      FeedBaro(Us(t, t0_), static_cast<T>(ev.baro_h_m));
+      FeedBaro(Us(t, t0_s_), static_cast<T>(ev.baro_h_m));
     }
   }
   if (!terr.empty()) return Fail(terr);
   return 0;
 }
 
-// --params unit on a recording: the unit's glue (firmware/app/nav/nav_system.cpp) around the same front end,
-// filter and parameters, in the unit's precision, so that the tool and `tetranav-sim --replay` agree.
+// The consumer path's IMU step from a recording: its time checked as for a text file (a frame whose time is
+// far out would make the filter bridge it forever); a dropout (an interval beyond 0.1 s, the unit's rule)
+// has its increments scaled to one nominal interval (the last regular one) and the filter bridges the rest,
+// as NavSystem does.
 template <typename T, int S, int N>
-int InsEngine<T, S, N>::RunTnrUnit() {
-  Filter& filter = *filter_;
-  const std::string& path = cfg_.opts.at("imu");
-  tn::host::TnrEvent ev;
-  std::string terr;
-  t0_ = 0.0;
-  while (tnr_.Next(&ev, &terr)) {
-    const double t = static_cast<double>(ev.t_us) * 1e-6;
-    if (t < cfg_.start_s) continue;
-    if (t > cfg_.end_s) break;
-    overlap_ = true;
-    if (ev.kind == tn::host::TnrEvent::kImu) {
-      if (const std::string e = UnitImu(ev); !e.empty()) return Fail(path + ": " + e);
-    } else if (ev.kind == tn::host::TnrEvent::kGnss) {
-      if (cfg_.outages.Inside(t)) {
-        ++gnss_dropped_outage_;
-        continue;
-      }
-      UnitGnss(ev);
-    } else if (ev.kind == tn::host::TnrEvent::kMag) {
-      UnitMag(ev);
-    } else {
-      // NavSystem::Air: the pressure altitude at most once per baro_period_s, once aligned.
-      const auto period_us = static_cast<uint64_t>(unit_fe_.baro_period_s * T(1e6));
-      const auto h = tn::math::atmosphere::PressureAltitude_m<T>(static_cast<T>(ev.static_pa));
-      if (!h.ok() || !filter.aligned() || (last_baro_us_ != 0 && ev.t_us < last_baro_us_ + period_us))
-        continue;
-      last_baro_us_ = ev.t_us;
-      FeedBaro(ev.t_us, *h);
-    }
+std::string InsEngine<T, S, N>::TnrImu(const tn::host::TnrEvent& ev, double t) {
+  if (const std::string e = tnr_have_imu_ ? input::CheckImuStep(tnr_t_prev_imu_s_, t) : std::string();
+      !e.empty()) {
+    return e;
   }
-  if (!terr.empty()) return Fail(terr);
-  return 0;
+  tnr_t_prev_imu_s_ = t;
+  tnr_have_imu_ = true;
+  double dt = ev.dt_s, scale = 1.0;
+  if (dt > 0.1) {
+    scale = tnr_last_regular_dt_s_ / dt;
+    dt = tnr_last_regular_dt_s_;
+  } else {
+    tnr_last_regular_dt_s_ = dt;
+  }
+  return ProcessImu(t, tn::math::Vec3<double>(ev.dtheta_rad[0], ev.dtheta_rad[1], ev.dtheta_rad[2]) * scale,
+                    tn::math::Vec3<double>(ev.dv_mps[0], ev.dv_mps[1], ev.dv_mps[2]) * scale, dt,
+                    tnr_.progress());
+}
+
+// NavSystem::Air: the pressure altitude at most once per baro_period_s, once aligned.
+template <typename T, int S, int N>
+void InsEngine<T, S, N>::UnitBaro(const tn::host::TnrEvent& ev) {
+  const auto period_us = static_cast<uint64_t>(unit_fe_.baro_period_s * T(1e6));
+  const auto h = tn::math::atmosphere::PressureAltitude_m<T>(static_cast<T>(ev.static_pa));
+  if (!h.ok() || !filter_->aligned() || (last_baro_us_ != 0 && ev.t_us < last_baro_us_ + period_us)) return;
+  last_baro_us_ = ev.t_us;
+  FeedBaro(ev.t_us, *h);
 }
 
 // NavSystem::Mechanize: the alignment before, the filter step and the still hint after. An interval beyond
@@ -796,7 +790,7 @@ void InsEngine<T, S, N>::UnitMag(const tn::host::TnrEvent& ev) {
   if (!field_ok || !filter.aligned() || !mag_gate_.Accept(ev.t_us, *field_ok)) return;
   ins::MagSample<T> ms;
   ms.t_us = ev.t_us;
-  ms.mag_body = m;
+  ms.mag_body_nt = m;
   (void)filter.AddMag(ms);
   ++mag_fed_;
 }
@@ -810,14 +804,14 @@ bool InsEngine<T, S, N>::TextMagAccepted(const ins::MagSample<T>& m) {
   const MagReference& mr = cfg_.mag_ref;
   if (!mr.ok || !filter.aligned()) return true;
   if (!mag_ref_set_) {
-    // The text sets' field is in uT, the model's in nT.
-    (void)filter.SetMagReference(static_cast<T>(mr.decl_rad), static_cast<T>(mr.f_nt * 1e-3),
+    // The text sets' field is read in uT and fed in nT (kNtPerUt), as the model's.
+    (void)filter.SetMagReference(static_cast<T>(mr.decl_rad), static_cast<T>(mr.f_nt),
                                  static_cast<T>(mr.incl_rad));
     mag_ref_set_ = true;
   }
   const std::optional<bool> field_ok =
       CompassFieldOk<T>(CompassReferenceOf<T>(mr.decl_rad, mr.incl_rad, mr.f_nt), last_f_,
-                        m.mag_body * T(1000), true, filter.Output().q_ned_from_body);
+                        m.mag_body_nt, true, filter.Output().q_ned_from_body);
   return field_ok && text_mag_gate_.Accept(m.t_us, *field_ok);
 }
 
@@ -847,7 +841,7 @@ int InsEngine<T, S, N>::Run() {
   if (const int rc = Setup(); rc != 0) return rc;
   const auto wall0 = std::chrono::steady_clock::now();
   const std::clock_t cpu0 = std::clock();
-  if (const int rc = cfg_.tnr ? (cfg_.unit ? RunTnrUnit() : RunTnr()) : RunText(); rc != 0) return rc;
+  if (const int rc = cfg_.tnr ? RunTnr() : RunText(); rc != 0) return rc;
   if (const int rc = Finish(); rc != 0) return rc;
   const double cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
