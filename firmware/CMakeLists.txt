@@ -36,7 +36,7 @@ set(tn_mav_dir ${CMAKE_CURRENT_SOURCE_DIR}/app/telemetry/mavlink)
 set(tn_mav_hpp ${CMAKE_CURRENT_BINARY_DIR}/generated/mavlink_messages.hpp)
 set(tn_mav_json ${CMAKE_CURRENT_BINARY_DIR}/generated/mavlink_messages.json)
 set(tn_mav_msgs HEARTBEAT SYS_STATUS ATTITUDE ATTITUDE_QUATERNION GLOBAL_POSITION_INT GPS_RAW_INT VFR_HUD
-                SCALED_PRESSURE HIGHRES_IMU)
+                SCALED_PRESSURE HIGHRES_IMU WIND_COV)
 add_custom_command(OUTPUT ${tn_mav_hpp} ${tn_mav_json}
   COMMAND ${Python3_EXECUTABLE} ${tn_mav_dir}/gen_mavlink.py ${tn_mav_dir}/common.xml ${tn_mav_hpp} ${tn_mav_json}
           ${tn_mav_msgs}
@@ -49,7 +49,7 @@ set(tn_app_srcs
   app.cpp console.cpp format.cpp front_end.cpp record_store.cpp scheduler.cpp settings_store.cpp
   task_table.cpp
   calibration/calibration_record.cpp calibration/calibration_set.cpp calibration/session.cpp calibration/session_report.cpp
-  nav/nav_csv.cpp nav/nav_health.cpp nav/nav_system.cpp nav/recording_feed.cpp nav/stationary_feed.cpp
+  nav/air_fusion.cpp nav/nav_csv.cpp nav/nav_health.cpp nav/nav_system.cpp nav/recording_feed.cpp nav/stationary_feed.cpp
   nav/unit_ins_params.cpp
   recording/recorder.cpp
   tasks/acquisition.cpp tasks/array_decoder.cpp tasks/calibration.cpp tasks/console_task.cpp
@@ -78,7 +78,7 @@ target_compile_definitions(tn_app PRIVATE TETRANAV_VERSION="${PROJECT_VERSION}")
 set(tn_app_size_srcs ${tn_cmd_srcs})
 list(FILTER tn_app_size_srcs EXCLUDE REGEX "/cmd_(self_calibrate|cal|ekf)\\.cpp$")
 tn_size_optimized(tn_app ${tn_app_size_srcs} app/app.cpp app/console.cpp app/record_store.cpp app/settings_store.cpp
-  app/tasks/console_task.cpp app/tasks/telemetry.cpp app/telemetry/mavlink_writer.cpp app/telemetry/nmea_writer.cpp
+  app/nav/air_fusion.cpp app/tasks/console_task.cpp app/tasks/telemetry.cpp app/telemetry/mavlink_writer.cpp app/telemetry/nmea_writer.cpp
   app/telemetry/output.cpp app/telemetry/solution.cpp)
 
 # Two header-only parts of the application, each published alone (its include root holds only that file), for

@@ -249,11 +249,11 @@ bool LoadReplayFile(const std::string& path, ReplayFeed& feed, std::string& erro
   return true;
 }
 
-void WriteNavCsvHeader(std::FILE* f) { std::fputs(app::nav::NavCsvHeader(), f); }
+void WriteNavCsvHeader(std::FILE* f, bool with_air) { std::fputs(app::nav::NavCsvHeader(with_air), f); }
 
-void WriteNavCsvRow(std::FILE* f, double t_s, const app::nav::NavState& s) {
-  app::FixedTextOut<2048> row;  // under 1,000 characters with every measurement kind
-  app::nav::WriteNavCsvRow(row, t_s, s);
+void WriteNavCsvRow(std::FILE* f, double t_s, const app::nav::NavState& s, bool with_air) {
+  app::FixedTextOut<2048> row;  // under 1,100 characters with every measurement kind and the wind
+  app::nav::WriteNavCsvRow(row, t_s, s, with_air);
   std::fputs(row.c_str(), f);
 }
 

@@ -114,8 +114,8 @@ class ReplayFeed final : public app::nav::RecordingFeed {
 bool LoadReplayFile(const std::string& path, ReplayFeed& feed, std::string& error, unsigned& damaged_frames);
 
 /// The CSV written by `tetranav-sim --replay FILE --out NAV.csv` (one row per --csv-period; docs/formats.md).
-void WriteNavCsvHeader(std::FILE* f);
-void WriteNavCsvRow(std::FILE* f, double t_s, const app::nav::NavState& s);
+void WriteNavCsvHeader(std::FILE* f, bool with_air = false);
+void WriteNavCsvRow(std::FILE* f, double t_s, const app::nav::NavState& s, bool with_air = false);
 /// "counts: align_samples=... gps_fixes=..." (app::nav::WriteNavCounts, without the newline).
 std::string NavCounts(const app::nav::NavState& s);
 /// "where it was: t_s=... lat_deg=... lon_deg=... alt_m=... heading_deg=... ..." (one line, no newline).

@@ -162,6 +162,7 @@ int main(int argc, char** argv) {
   static tn::host::ReplayFeed feed;
   static tn::app::nav::NavSystem* nav = nullptr;
   std::FILE* csv = nullptr;
+  bool csv_air = false;
   tn::host::OutputFile csv_file;
   if (!opt.replay_path.empty()) {
     std::string err;
@@ -190,7 +191,8 @@ int main(int argc, char** argv) {
         return 1;
       }
       csv = csv_file.get();
-      tn::host::WriteNavCsvHeader(csv);
+      csv_air = nav->air_fusion().enabled;  // the stored AIR FUSION setting: the wind columns
+      tn::host::WriteNavCsvHeader(csv, csv_air);
     }
   }
   const auto wall_start = std::chrono::steady_clock::now();
@@ -210,7 +212,7 @@ int main(int argc, char** argv) {
       if (csv != nullptr && clock.NowUs() >= next_row_us) {
         const std::uint64_t t = nav->state().t_us;
         if (t != last_row_us || rows == 0) {
-          tn::host::WriteNavCsvRow(csv, static_cast<double>(t) * 1e-6, nav->state());
+          tn::host::WriteNavCsvRow(csv, static_cast<double>(t) * 1e-6, nav->state(), csv_air);
         }
         last_row_us = t;
         ++rows;
@@ -249,7 +251,7 @@ int main(int argc, char** argv) {
     const double sim_s = static_cast<double>(clock.NowUs()) * 1e-6;
     const double nav_s = static_cast<double>(nav->state().t_us) * 1e-6;
     if (csv != nullptr) {
-      if (nav->state().t_us != last_row_us) tn::host::WriteNavCsvRow(csv, nav_s, nav->state());
+      if (nav->state().t_us != last_row_us) tn::host::WriteNavCsvRow(csv, nav_s, nav->state(), csv_air);
       std::string err;
       if (!csv_file.Commit(err)) {
         std::fprintf(stderr, "tetranav-sim: error: %s\n", err.c_str());

@@ -320,8 +320,10 @@ bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<Sy
     double p_pa, t_k;
     Troposphere(h_msl, p_pa, t_k);
     if (k % (kAccelHz / kAirHz) == 0) {
-      // Saint-Venant impact pressure for the airspeed (still air: airspeed = ground speed).
-      const double tas = std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
+      // Saint-Venant impact pressure for the airspeed the pitot reads: pitot_scale times the true airspeed
+      // |v - w| in a steady horizontal wind w (still air: airspeed = ground speed).
+      const double ax = v.x - p.wind_ned_mps[0], ay = v.y - p.wind_ned_mps[1];
+      const double tas = p.pitot_scale * std::sqrt(ax * ax + ay * ay + v.z * v.z);
       const double a_sound = std::sqrt(1.4 * 287.05287 * t_k);
       const double mach = tas / a_sound;
       const double qc = p_pa * (std::pow(1 + 0.2 * mach * mach, 3.5) - 1);

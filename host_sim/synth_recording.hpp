@@ -44,6 +44,8 @@ struct SynthParams {
   double rh_pct = 45.0;                   ///< relative humidity [%]
   double gps_outage_start_s = 0.0;        ///< no GPS sentences for fixes in [start, end) (an outage) [s]
   double gps_outage_end_s = 0.0;          ///< end of the outage (equal to start: none) [s]
+  double wind_ned_mps[2] = {0.0, 0.0};    ///< steady horizontal wind, air mass velocity north, east [m/s]
+  double pitot_scale = 1.0;               ///< the pitot reads this times the true airspeed (its error)
 };
 
 /// Truth at one instant (what the recording's sensors were generated from).

@@ -56,6 +56,8 @@ endforeach()
 target_link_libraries(test_math_ins_array_aiding PRIVATE tn_drivers)
 # The gyro temperature study runs the unit's estimator tuning (header-only: firmware/app/nav/unit_ins_params.hpp).
 target_link_libraries(test_math_ins_gyro_temp PRIVATE tn_app_unit_ins_params)
+# The air-data build against the 16-state build, both with the unit's tuning.
+target_link_libraries(test_math_ins_air_build PRIVATE tn_app_unit_ins_params)
 # The same study's full table for docs/estimator.md: a report command, not a test (tests/math/report_ins_gyro_temp.cpp).
 add_executable(report_ins_gyro_temp math/report_ins_gyro_temp.cpp)
 target_link_libraries(report_ins_gyro_temp PRIVATE tn_math tn_ins tn_app_unit_ins_params tn_test_root ${GEOGRAPHICLIB_LIBRARY}

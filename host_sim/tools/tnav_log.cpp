@@ -30,9 +30,11 @@ constexpr const char* kUsage =
     "       tnav log convert IN OUT      (IN .tnr -> OUT .csv, or IN .csv -> OUT .tnr)\n"
     "       tnav log synth OUT.tnr [--duration-s S (0 < S <= 3600)] [--seed N] [--truth TRUTH.csv]\n"
     "                      [--gps-noise-m M]\n"
-    "                      [--gps-outage-s START END]\n"
+    "                      [--gps-outage-s START END] [--wind-ned-mps N E] [--pitot-scale K]\n"
     "                                    (synthetic demo recording from a closed-form trajectory; no GPS\n"
-    "                                    sentences from START to END s: an outage)\n"
+    "                                    sentences from START to END s: an outage; a steady wind N, E\n"
+    "                                    m/s (the air mass velocity) and a pitot reading K x the true\n"
+    "                                    airspeed in the air-data frames)\n"
     "Reads tetranav recordings (docs/formats.md) as a stream; damaged frames are skipped and counted, a "
     "header\n"
     "with one or two flipped bits is repaired, a file holding several recordings is shown (info) and "
@@ -414,9 +416,22 @@ int Synth(int argc, char** argv) {
   std::string truth_path;
   std::vector<std::string> files;
   long long seed = p.seed;
-  // --gps-outage-s takes two values (START END): taken out here, the rest goes through the one args layer.
+  // --gps-outage-s and --wind-ned-mps take two values: taken out here, the rest goes through the one args
+  // layer.
   std::vector<char*> rest(argv, argv + 2);
   for (int i = 2; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--wind-ned-mps") == 0) {
+      double n = 0, e = 0;
+      if (i + 2 >= argc || !tn::host::tools::csv::ParseDecimal(argv[i + 1], &n) ||
+          !tn::host::tools::csv::ParseDecimal(argv[i + 2], &e) || std::fabs(n) > 50.0 ||
+          std::fabs(e) > 50.0) {
+        return Error("--wind-ned-mps needs N E in m/s, each within +-50", 2);
+      }
+      p.wind_ned_mps[0] = n;
+      p.wind_ned_mps[1] = e;
+      i += 2;
+      continue;
+    }
     if (std::strcmp(argv[i], "--gps-outage-s") != 0) {
       rest.push_back(argv[i]);
       continue;
@@ -435,6 +450,7 @@ int Synth(int argc, char** argv) {
   args.Number("--duration-s", &p.duration_s, 0.0, tn::host::kMaxSynthDuration_s, nullptr, true)
       .Integer("--seed", &seed, 0, 4294967295LL)
       .Number("--gps-noise-m", &p.gps_noise_m, 0.0, 1.0e4)
+      .Number("--pitot-scale", &p.pitot_scale, 0.5, 2.0)
       .Text("--truth", &truth_path)
       .Positional(&files, 1);
   if (const int rc = args.Run(static_cast<int>(rest.size()) - 1, rest.data(), 2,

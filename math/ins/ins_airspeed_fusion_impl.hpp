@@ -151,6 +151,16 @@ void InsFilter<T, N, S>::FuseGatedScalar(const Row& row, T nu, T r, MeasKind kin
 
 template <typename T, int N, int S>
 template <bool W, typename>
+void InsFilter<T, N, S>::SetAirParams(const InsAirParams<T>& air) {
+  this->air_params = air;
+  P_.template bottomRows<S - kNumStates>().setZero();
+  P_.template rightCols<S - kNumStates>().setZero();
+  ResetAirCovariance();
+  StartAir();
+}
+
+template <typename T, int N, int S>
+template <bool W, typename>
 InsAirOutput<T> InsFilter<T, N, S>::AirOutput() const {
   InsAirOutput<T> o;
   o.wind_n_mps = this->wind_ned(0);

@@ -66,7 +66,7 @@ inline constexpr int kImuBufferSize = 42;  // default IMU samples held for the f
 inline constexpr int kMeasBufferSize = 4;  // pending delayed samples per sensor
 inline constexpr uint64_t kLateHorizon_us = 200000;  // a delayed sample older than this before the filter
                                                      // time is refused (kTooLate)
-inline constexpr int kMaxFilterStepsPerImu = 2;  // delayed filter steps per AddImu call (bounded work)
+inline constexpr int kMaxFilterStepsPerImu = 2;      // delayed filter steps per AddImu call (bounded work)
 // Plausibility bounds of one IMU sample (AddImu rejects and counts a sample beyond them): an angular rate of
 // 200 rad/s (11,500 deg/s, beyond any MEMS or FOG gyro's range; the LISY300AL reads +-300 deg/s) and a
 // specific force of 1e4 m/s^2 (about 1,000 g, beyond navigation accelerometers' +-200 g at most).
@@ -495,6 +495,11 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   InsFilter(const InsParams<T>& params, const InsAirParams<T>& air) : params_(params) {
     this->air_params = air;
   }
+  /// With air-data states: replaces their parameters at run time (the unit's AIR FUSION setting). The air
+  /// states start again from the new initial wind and scale with their initial uncertainty, decoupled from
+  /// the others (their rows and columns of P cleared); the other states and their covariance are untouched.
+  template <bool W = kWithAir, typename = std::enable_if_t<W>>
+  void SetAirParams(const InsAirParams<T>& air);
 
   /// Starts from a known state (e.g. a reference): position of the IMU, NED velocity, attitude. Uses the
   /// params' initial uncertainties and biases. position_known false: `pos` is a placeholder (an attitude-only

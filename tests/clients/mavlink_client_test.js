@@ -7,7 +7,10 @@
 // 2. tnav log synth writes a 120 s drive with a GPS outage (70-100 s); tetranav-sim replays it with
 //    OUTPUT MAVLINK 20 on --telemetry udp:127.0.0.1:PORT (this script's socket). Every frame must pass
 //    node-mavlink's CRC check (no invalid, no unknown message), and the decoded fields must equal the
-//    unit's solution (tetranav-sim --out, every 5 ms row) at the frame's time.
+//    unit's solution (tetranav-sim --out, every 5 ms row) at the frame's time. The drive has a steady wind
+//    (tnav log synth --wind-ned-mps, in the air-data frames) and the unit's airspeed update on (AIR FUSION
+//    ON SCALE, stored in a settings file by a first short run): WIND_COV must carry the CSV's wind, and
+//    near the end the generator's wind within 1 m/s.
 // Skips (exit 77) when the npm packages are missing (toolchain/setup.sh runs `npm ci` here).
 'use strict';
 const fs = require('fs');
@@ -30,6 +33,7 @@ const OUTAGE = [70.0, 100.0];
 const DR_AFTER_S = 2.5;    // firmware/app/telemetry/solution.hpp kDeadReckoningAfter_us
 const GEOID_SEP_M = 39.5;  // tnav log synth's GGA geoid separation (host_sim/synth_recording.hpp)
 const RATE_HZ = 20;
+const WIND_NE = [3.0, -2.0];  // tnav log synth --wind-ned-mps (the air mass velocity north, east, m/s)
 
 function arg(name) {
   const i = process.argv.indexOf(name);
@@ -67,9 +71,18 @@ const bin = arg('--bin');
 const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'tn_mavlink_'));
 const rec = path.join(tmp, 'drive.tnr');
 const csvPath = path.join(tmp, 'nav.csv');
-const synth = spawnSync(path.join(bin, 'tnav'), ['log', 'synth', rec, '--gps-outage-s', String(OUTAGE[0]), String(OUTAGE[1])]);
+const settings = path.join(tmp, 'settings.bin');
+const synth = spawnSync(path.join(bin, 'tnav'), ['log', 'synth', rec, '--gps-outage-s', String(OUTAGE[0]), String(OUTAGE[1]),
+  '--wind-ned-mps', String(WIND_NE[0]), String(WIND_NE[1])]);
 if (synth.status !== 0) {
   console.log('FAIL: tnav log synth: ' + synth.stderr);
+  process.exit(1);
+}
+// The airspeed update is a stored setting: a first short run stores it, the replay below starts with it.
+const store = spawnSync(path.join(bin, 'tetranav-sim'), ['--replay', rec, '--settings', settings, '--duration-s', '1'],
+  { input: 'AIR FUSION ON SCALE\n' });
+if (store.status !== 0 || !/AIR fusion ON scale 1 sideslip 0 stored/.test(String(store.stdout))) {
+  console.log('FAIL: AIR FUSION ON SCALE not stored: ' + store.stdout + store.stderr);
   process.exit(1);
 }
 
@@ -83,7 +96,7 @@ sock.on('listening', () => { try { sock.setRecvBufferSize(1 << 22); } catch (e) 
 sock.bind(0, '127.0.0.1', () => {
   const port = sock.address().port;
   const sim = spawn(path.join(bin, 'tetranav-sim'), ['--replay', rec, '--telemetry', `udp:127.0.0.1:${port}`,
-    '--out', csvPath, '--csv-period-s', '0.005', '--speed', '8'], { stdio: ['pipe', 'pipe', 'inherit'] });
+    '--out', csvPath, '--csv-period-s', '0.005', '--speed', '8', '--settings', settings], { stdio: ['pipe', 'pipe', 'inherit'] });
   let simOut = '';
   sim.stdout.on('data', (d) => { simOut += d; });
   sim.stdin.end(`OUTPUT MAVLINK ${RATE_HZ}\n`);
@@ -202,6 +215,24 @@ function evaluate(code, simOut) {
       upd('press_hpa', Math.abs(m.pressAbs - pIsa));
       check(Math.abs(m.pressAbs - pIsa) < 0.01, `SCALED_PRESSURE ${m.pressAbs} hPa vs ISA(${r.pressure_alt_m} m) ${pIsa}`);
       check(Math.abs(m.temperature - r.oat_c * 100) <= 1, `SCALED_PRESSURE temperature ${m.temperature} vs ${r.oat_c}`);
+    } else if (name === 'WIND_COV') {
+      const ms = Math.round(Number(m.timeUsec) / 1000);
+      const r = rowAt(ms);
+      if (!r) continue;
+      const e = Math.max(Math.abs(m.windX - r.wind_n_mps), Math.abs(m.windY - r.wind_e_mps));
+      upd('wind_mps', e);
+      check(e < 1e-3, `WIND_COV at ${ms} ms: ${m.windX},${m.windY} vs ${r.wind_n_mps},${r.wind_e_mps}`);
+      check(m.windZ === 0 && Number.isNaN(m.varHoriz) && Number.isNaN(m.varVert) && m.vertAccuracy === 0,
+        `WIND_COV z/variability/vertical accuracy ${m.windZ},${m.varHoriz},${m.varVert},${m.vertAccuracy}`);
+      const acc = Math.sqrt((r.wind_std_n_mps ** 2 + r.wind_std_e_mps ** 2) / 2);
+      check(Math.abs(m.horizAccuracy - acc) < 2e-3, `WIND_COV horiz_accuracy ${m.horizAccuracy} vs ${acc}`);
+      check(Math.abs(m.windAlt - (r.alt_m - GEOID_SEP_M)) < 2e-3, `WIND_COV wind_alt ${m.windAlt} vs ${r.alt_m}`);
+      if (ms > 110000) {  // after a circle and a half of the turn: the generator's wind
+        const w = Math.hypot(m.windX - WIND_NE[0], m.windY - WIND_NE[1]);
+        upd('wind_vs_truth_mps', w);
+        check(w < 1.0, `WIND_COV at ${ms} ms: ${m.windX},${m.windY} vs the generator's ${WIND_NE}`);
+        counts.WIND_COV_late = (counts.WIND_COV_late || 0) + 1;
+      }
     } else if (name === 'HIGHRES_IMU') {
       const r = rowAt(Math.round(Number(m.timeUsec) / 1000));
       if (!r) continue;
@@ -215,6 +246,8 @@ function evaluate(code, simOut) {
   check((counts.ATTITUDE || 0) >= 0.9 * RATE_HZ * (secs - 12), `only ${counts.ATTITUDE} ATTITUDE frames`);
   check((counts.HEARTBEAT || 0) >= secs - 2, `only ${counts.HEARTBEAT} HEARTBEAT frames`);
   check((counts.VFR_HUD_checked || 0) > 500, 'VFR_HUD not checked');
+  check((counts.WIND_COV || 0) >= 5 * (secs - 15), `only ${counts.WIND_COV} WIND_COV frames`);
+  check((counts.WIND_COV_late || 0) >= 40, 'WIND_COV not checked against the generator');
   check(seqGaps === 0, `${seqGaps} sequence gaps (frames dropped)`);
   console.log(`node-mavlink: ${packets.length} frames, valid ${splitter.validPackages}, invalid ${splitter.invalidPackages}, ` +
     `unknown ${splitter.unknownPackagesCount}; ${JSON.stringify(counts)}; worst ${JSON.stringify(worst)}`);

@@ -8,8 +8,10 @@
 
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "drivers/nmea/nmea.hpp"
+#include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/telemetry/nmea_writer.hpp"
 
 namespace tel = tn::app::telemetry;
@@ -213,4 +215,85 @@ TEST(TelemetryNmea, SmallBuffersAndExtremeValues) {
     EXPECT_TRUE(e == parse::ParseError::kOk || e == parse::ParseError::kUnsupported)
         << parse::ToString(e) << ": " << line;
   }
+}
+
+namespace {
+
+// An independent MWV reader for the test (not drivers/nmea, which does not decode MWV): NMEA 0183's frame
+// "$" address "," fields "*" two hex digits CR LF, the checksum recomputed here byte by byte, then the fields
+// split on ','.
+std::vector<std::string> ReadMwv(const std::string& line) {
+  std::vector<std::string> fields;
+  EXPECT_GE(line.size(), 11u);
+  if (line.size() < 11 || line[0] != '$' || line.substr(line.size() - 2) != "\r\n") return fields;
+  const std::size_t star = line.rfind('*');
+  EXPECT_EQ(star, line.size() - 5) << line;
+  unsigned sum = 0;
+  for (std::size_t i = 1; i < star; ++i) sum ^= static_cast<unsigned char>(line[i]);
+  EXPECT_EQ(std::stoul(line.substr(star + 1, 2), nullptr, 16), sum) << line;
+  std::string f;
+  for (std::size_t i = 1; i < star; ++i) {
+    if (line[i] == ',') {
+      fields.push_back(f);
+      f.clear();
+    } else {
+      f += line[i];
+    }
+  }
+  fields.push_back(f);
+  return fields;
+}
+
+}  // namespace
+
+TEST(TelemetryNmea, MwvTrueWindRelativeToTheHeading) {
+  // GIVEN a wind from 240 deg true at 6.5 m/s (NMEA 0183 MWV: the angle the wind comes from, clockwise from
+  // the bow) and a heading of 359.5 deg: 240 - 359.5 = -119.5 -> 240.5 deg relative.
+  tel::Solution s = Munich();
+  s.air_fusion = true;
+  s.wind_valid = true;
+  s.wind_from_deg = 240.0f;
+  s.wind_angle_deg = 240.5f;
+  s.wind_speed_mps = 6.5f;
+  const std::vector<std::string> f = ReadMwv(Write(&wr::Mwv, s));
+  ASSERT_EQ(f.size(), 6u);
+  EXPECT_EQ(f[0], "INMWV");
+  EXPECT_EQ(f[1], "240.5");
+  EXPECT_EQ(f[2], "T");  // true (theoretical) wind, not the apparent one
+  EXPECT_EQ(f[3], "6.5");
+  EXPECT_EQ(f[4], "M");  // m/s
+  EXPECT_EQ(f[5], "A");
+  // An angle that would round up to 360.0 is written as 0.0 (the field is 0 .. 359.9).
+  s.wind_angle_deg = 359.97f;
+  EXPECT_EQ(ReadMwv(Write(&wr::Mwv, s))[1], "0.0");
+  // Not aligned yet: null fields, status V.
+  s.wind_valid = false;
+  const std::vector<std::string> v = ReadMwv(Write(&wr::Mwv, s));
+  ASSERT_EQ(v.size(), 6u);
+  EXPECT_EQ(v[1], "");
+  EXPECT_EQ(v[3], "");
+  EXPECT_EQ(v[5], "V");
+  // Without the airspeed update there is no wind estimate and no sentence at all.
+  s.air_fusion = false;
+  EXPECT_EQ(Write(&wr::Mwv, s), "");
+}
+
+TEST(TelemetryNmea, MwvAngleFromTheNavigationState) {
+  // The adapter: air mass moving towards north-east at (3, 4) m/s blows from 233.13 deg (atan2(-4, -3)),
+  // speed 5 m/s; heading 90 deg (yaw pi/2): 143.13 deg relative.
+  tn::app::nav::NavState n;
+  n.aligned = true;
+  n.air_fusion = true;
+  n.wind_ned_mps[0] = 3.0f;
+  n.wind_ned_mps[1] = 4.0f;
+  n.yaw_rad = 1.5707963f;
+  const tel::Solution s = tel::FromNavState(n);
+  ASSERT_TRUE(s.wind_valid);
+  EXPECT_NEAR(s.wind_speed_mps, 5.0f, 1e-5f);
+  EXPECT_NEAR(s.wind_from_deg, 233.1301f, 1e-3f);
+  EXPECT_NEAR(s.wind_angle_deg, 143.1301f, 1e-3f);
+  const std::vector<std::string> f = ReadMwv(Write(&wr::Mwv, s));
+  ASSERT_EQ(f.size(), 6u);
+  EXPECT_EQ(f[1], "143.1");
+  EXPECT_EQ(f[3], "5.0");
 }

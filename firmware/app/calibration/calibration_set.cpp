@@ -283,6 +283,43 @@ drivers::Status SaveTail(App& app, const std::uint8_t* tail, std::size_t len) {
   return store.Save(buf, kRecordSize + len, keep);
 }
 
+namespace {
+std::uint32_t BlockMagic(const std::uint8_t* b) {
+  std::uint32_t m = 0;
+  for (int i = 0; i < 4; ++i) m |= static_cast<std::uint32_t>(b[i]) << (8 * i);
+  return m;
+}
+}  // namespace
+
+drivers::Status LoadTailBlock(App& app, std::uint32_t magic, std::uint8_t* out) {
+  std::uint8_t tail[kMaxTailSize];
+  std::size_t len = 0;
+  const drivers::Status s = LoadTail(app, tail, sizeof tail, len);
+  if (s != drivers::Status::kOk) return s;
+  for (std::size_t off = 0; off + kTailBlockBytes <= len; off += kTailBlockBytes) {
+    if (BlockMagic(tail + off) != magic) continue;
+    for (std::size_t i = 0; i < kTailBlockBytes; ++i) out[i] = tail[off + i];
+    return drivers::Status::kOk;
+  }
+  return drivers::Status::kUnavailable;
+}
+
+drivers::Status SaveTailBlock(App& app, const std::uint8_t* block) {
+  if (block == nullptr) return drivers::Status::kInvalidArgument;
+  std::uint8_t tail[kMaxTailSize];
+  std::size_t len = 0;
+  if (LoadTail(app, tail, sizeof tail, len) != drivers::Status::kOk) len = 0;
+  len -= len % kTailBlockBytes;  // whole blocks only
+  std::size_t at = len;
+  for (std::size_t off = 0; off + kTailBlockBytes <= len; off += kTailBlockBytes) {
+    if (BlockMagic(tail + off) == BlockMagic(block)) at = off;
+  }
+  if (at + kTailBlockBytes > kMaxTailSize) return drivers::Status::kInvalidArgument;
+  for (std::size_t i = 0; i < kTailBlockBytes; ++i) tail[at + i] = block[i];
+  if (at == len) len += kTailBlockBytes;
+  return SaveTail(app, tail, len);
+}
+
 // ---- apply.hpp ----
 
 namespace {

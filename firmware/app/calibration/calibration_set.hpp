@@ -92,4 +92,16 @@ drivers::Status LoadTail(App& app, std::uint8_t* out, std::size_t cap, std::size
 /// not readable: it is not overwritten), the store's error.
 drivers::Status SaveTail(App& app, const std::uint8_t* tail, std::size_t len);
 
+/// The tail is a row of kTailBlockBytes blocks, each opening with its owner's 4-byte little-endian magic
+/// (the telemetry output's "TNOS", the airspeed update's "TNAS", firmware/app/nav/air_fusion.hpp); a tail of
+/// one block is what older firmware stored. A block is found by its magic wherever it is.
+inline constexpr std::size_t kTailBlockBytes = 8;
+/// Copies the stored block of `magic` into `out`. Errors: those of LoadTail, and kUnavailable when the
+/// tail holds no such block.
+drivers::Status LoadTailBlock(App& app, std::uint32_t magic, std::uint8_t* out);
+/// Stores `block` (kTailBlockBytes, its magic first) in place of the stored block with the same magic, or
+/// after the others; the other blocks are kept byte for byte. Errors: kInvalidArgument (no room in
+/// kMaxTailSize), those of SaveTail.
+drivers::Status SaveTailBlock(App& app, const std::uint8_t* block);
+
 }  // namespace tn::app::calibration

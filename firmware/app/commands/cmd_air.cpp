@@ -1,18 +1,65 @@
 // AIR: air-data computer output (firmware/app/nav). AIR QNH hPa sets the altimeter setting for baro_alt_m.
+// AIR FUSION [ON [SCALE] [SIDESLIP] | OFF] shows or sets the estimator's airspeed update (stored with the
+// settings, firmware/app/nav/air_fusion.hpp); while it is on, AIR adds a line with the wind and airspeed
+// scale.
 #include "firmware/app/app.hpp"
+#include "firmware/app/nav/air_fusion.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/services.hpp"
 
 namespace {
 
+using tn::app::CommandResult;
+using tn::app::EqualsIgnoreCase;
+
+void PrintFusion(tn::app::TextOut& out, const tn::app::nav::AirFusionSettings& f) {
+  out.Str("AIR fusion ").Str(f.enabled ? "ON" : "OFF");
+  if (f.enabled) out.Str(" scale ").Uint(f.learn_scale ? 1 : 0).Str(" sideslip ").Uint(f.sideslip ? 1 : 0);
+}
+
+CommandResult RunFusion(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx,
+                        tn::app::nav::NavSystem& nav) {
+  if (args.argc == 2) {
+    PrintFusion(ctx.out, nav.air_fusion());
+    ctx.out.Line();
+    return CommandResult::kOk;
+  }
+  tn::app::nav::AirFusionSettings f;
+  if (EqualsIgnoreCase(args.argv[2], "ON")) {
+    f.enabled = true;
+    for (std::size_t i = 3; i < args.argc; ++i) {
+      if (EqualsIgnoreCase(args.argv[i], "SCALE")) {
+        f.learn_scale = true;
+      } else if (EqualsIgnoreCase(args.argv[i], "SIDESLIP")) {
+        f.sideslip = true;
+      } else {
+        return CommandResult::kBadArgs;
+      }
+    }
+  } else if (!EqualsIgnoreCase(args.argv[2], "OFF") || args.argc != 3) {
+    return CommandResult::kBadArgs;
+  }
+  nav.SetAirFusion(f);
+  PrintFusion(ctx.out, f);
+  const tn::drivers::Status st =
+      ctx.app != nullptr ? tn::app::nav::StoreAirFusion(*ctx.app, f) : tn::drivers::Status::kUnavailable;
+  if (st != tn::drivers::Status::kOk) {
+    ctx.out.Str(" (active, not stored: ").Str(tn::drivers::ToString(st)).Str(")").Line();
+    return CommandResult::kOk;
+  }
+  ctx.out.Str(" stored").Line();
+  return CommandResult::kOk;
+}
+
 tn::app::CommandResult RunAir(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx) {
-  if (args.argc != 1 && !(args.argc == 3 && tn::app::EqualsIgnoreCase(args.argv[1], "QNH"))) {
+  const bool fusion = args.argc >= 2 && EqualsIgnoreCase(args.argv[1], "FUSION") && args.argc <= 5;
+  if (args.argc != 1 && !fusion && !(args.argc == 3 && EqualsIgnoreCase(args.argv[1], "QNH"))) {
     return tn::app::CommandResult::kBadArgs;
   }
   // The argument is checked before anything else, so a bad value gets the same answer with or without a
   // navigation system.
   float hpa = 0.0f;
-  if (args.argc == 3 &&
+  if (args.argc == 3 && !fusion &&
       (!tn::app::ParseFloat(args.argv[2], hpa) || !(hpa * 100.0f >= tn::app::nav::NavSystem::kMinQnh_Pa) ||
        !(hpa * 100.0f <= tn::app::nav::NavSystem::kMaxQnh_Pa))) {
     ctx.out.Str("ERROR AIR QNH: give hPa between 870 and 1085").Line();
@@ -23,6 +70,7 @@ tn::app::CommandResult RunAir(const tn::app::CommandArgs& args, tn::app::Command
     ctx.out.Str("AIR no navigation installed").Line();
     return tn::app::CommandResult::kFailed;
   }
+  if (fusion) return RunFusion(args, ctx, *nav);
   if (args.argc == 3) {
     if (nav->SetQnh(hpa * 100.0f) != tn::drivers::Status::kOk) {
       ctx.out.Str("ERROR AIR QNH: give hPa between 870 and 1085").Line();
@@ -57,10 +105,16 @@ tn::app::CommandResult RunAir(const tn::app::CommandArgs& args, tn::app::Command
       .Str(" imu_temp_c ")
       .Fixed(s.imu_temp_c, 1)
       .Line();
+  if (s.air_fusion) {
+    ctx.out.Str("AIR");
+    tn::app::nav::WriteWind(ctx.out, s);
+    ctx.out.Line();
+  }
   return tn::app::CommandResult::kOk;
 }
 
 }  // namespace
 
-TN_CONSOLE_COMMAND(air, "AIR", "AIR [QNH hPa]",
-                   "air data: pressure/baro altitude, CAS/TAS, vertical speed; set QNH", RunAir);
+TN_CONSOLE_COMMAND(
+    air, "AIR", "AIR [QNH hPa | FUSION [ON [SCALE] [SIDESLIP] | OFF]]",
+    "air data: pressure/baro altitude, CAS/TAS, vertical speed, wind; set QNH, airspeed update", RunAir);

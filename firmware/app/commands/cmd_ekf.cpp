@@ -2,6 +2,7 @@
 // estimates, flags, and per measurement kind (math::ins::kMeasKindTable) the last innovation test ratio with
 // accepted/rejected/reset counts and the samples refused as too late or dropped from a full delay buffer.
 #include "firmware/app/app.hpp"
+#include "firmware/app/nav/air_fusion.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/services.hpp"
 #include "math/units.hpp"
@@ -48,6 +49,11 @@ tn::app::CommandResult RunEkf(const tn::app::CommandArgs& args, tn::app::Command
   ctx.out.Str(" accel_mps2");
   Three(ctx.out, s.accel_bias_mps2, 1.0f, 4);
   ctx.out.Str(" baro_m ").Fixed(s.baro_bias_m, 2).Line();
+  if (s.air_fusion) {  // the air states (AIR FUSION on)
+    ctx.out.Str("EKF air");
+    tn::app::nav::WriteWind(ctx.out, s);
+    ctx.out.Line();
+  }
   for (const tn::math::ins::MeasKindInfo& k : tn::math::ins::kMeasKindTable) {
     const tn::math::ins::MeasStats& m = s.ekf_meas[k.kind];
     ctx.out.Str("EKF ").Str(k.name).Str(" ratio ").Fixed(m.test_ratio, 2);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "firmware/app/nav/air_fusion.hpp"
 #include "math/units.hpp"
 
 namespace tn::app::nav {
@@ -46,7 +47,12 @@ constexpr const char kCsvFixedColumns[] =
 constexpr const char* kCsvMeasColumns[] = {"_ratio", "_used", "_rejected", "_too_late",
                                            "_full",  "_nis",  "_verdict",  "_scale"};
 
-const char* NavCsvHeader() {
+// The air states (AIR FUSION): appended after the per-measurement columns when the airspeed update is on.
+constexpr const char kCsvAirColumns[] =
+    ",wind_n_mps,wind_e_mps,wind_speed_mps,wind_from_deg,wind_std_n_mps,wind_std_e_mps,airspeed_scale,"
+    "airspeed_scale_std,wind_held\n";
+
+const char* NavCsvHeader(bool with_air) {
   // Built once from the table (bounded: 22 characters per column at most).
   static char header[sizeof kCsvFixedColumns +
                      math::ins::kNumMeasKinds * (sizeof kCsvMeasColumns / sizeof kCsvMeasColumns[0]) * 24];
@@ -66,7 +72,15 @@ const char* NavCsvHeader() {
     header[n++] = '\n';
     header[n] = '\0';
   }
-  return header;
+  if (!with_air) return header;
+  static char air_header[sizeof header + sizeof kCsvAirColumns];
+  if (air_header[0] == '\0') {
+    std::size_t n = 0;
+    for (const char* p = header; *p != '\n'; ++p) air_header[n++] = *p;
+    for (const char* p = kCsvAirColumns; *p != '\0'; ++p) air_header[n++] = *p;
+    air_header[n] = '\0';
+  }
+  return air_header;
 }
 
 std::size_t FormatFixedDouble(double value, unsigned decimals, char* out, std::size_t cap) {
@@ -106,7 +120,7 @@ std::size_t FormatFixedDouble(double value, unsigned decimals, char* out, std::s
   return put(b);
 }
 
-void WriteNavCsvRow(TextOut& out, double t_s, const NavState& s) {
+void WriteNavCsvRow(TextOut& out, double t_s, const NavState& s, bool with_air) {
   D(out, t_s, 3);
   U(out, s.aligned ? 1u : 0u);
   // No invented position: empty cells until the estimator has a position from GPS (attitude-only mode).
@@ -168,6 +182,18 @@ void WriteNavCsvRow(TextOut& out, double t_s, const NavState& s) {
     out.Char(',').Uint(m.used).Char(',').Uint(m.rejected);
     out.Char(',').Uint(m.too_late).Char(',').Uint(m.buffer_full);
     out.Char(',').Fixed(m.nis_mean, 3).Char(',').Uint(m.verdict).Char(',').Fixed(m.noise_scale, 2);
+  }
+  if (with_air) {
+    out.Char(',');
+    F(out, s.wind_ned_mps[0], 3);
+    F(out, s.wind_ned_mps[1], 3);
+    F(out, WindSpeed_mps(s), 3);
+    F(out, WindFromDeg(s), 2);
+    F(out, s.wind_std_ned_mps[0], 3);
+    F(out, s.wind_std_ned_mps[1], 3);
+    F(out, s.airspeed_scale, 5);
+    F(out, s.airspeed_scale_std, 5);
+    out.Uint(s.wind_held ? 1u : 0u);
   }
   out.Char('\n');
 }

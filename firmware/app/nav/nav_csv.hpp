@@ -17,13 +17,15 @@ double DegreesOf(float rad);
 /// A heading in [0, 360) degrees.
 double Heading360Deg(float rad);
 
-/// The column-name line, with its '\n'.
-const char* NavCsvHeader();
+/// The column-name line, with its '\n'. with_air (the airspeed update on, AIR FUSION, when the file starts):
+/// the wind columns appended (wind_n_mps .. wind_held); without, the columns are those of a unit without it.
+const char* NavCsvHeader(bool with_air = false);
 
-/// One row (t_s, then NavState in the header's order), ending in '\n'. Degrees and t_s are formatted from
-/// double like printf("%.*f"): the digits are the same except when the value lies within ~1e-15 (relative)
-/// of a rounding tie of the last decimal (the scaled value is rounded in double arithmetic).
-void WriteNavCsvRow(TextOut& out, double t_s, const NavState& s);
+/// One row (t_s, then NavState in the header's order; with_air as NavCsvHeader), ending in '\n'. Degrees and
+/// t_s are formatted from double like printf("%.*f"): the digits are the same except when the value lies
+/// within ~1e-15 (relative) of a rounding tie of the last decimal (the scaled value is rounded in double
+/// arithmetic).
+void WriteNavCsvRow(TextOut& out, double t_s, const NavState& s, bool with_air = false);
 
 /// "counts: align_samples=N gps_fixes=N ..." : the run's event counters (alignment, GPS sentences, fixes,
 /// rejected sentences, corrections, mechanization/decoder errors, WMM evaluations, gyro drift windows) on one

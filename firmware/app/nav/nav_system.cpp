@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "drivers/gps/gps.hpp"
+#include "firmware/app/nav/air_fusion.hpp"
 #include "firmware/app/services.hpp"
 #include "firmware/app/task_rates.hpp"
 #include "math/civil_time.hpp"
@@ -55,6 +56,19 @@ drivers::Status NavSystem::SetQnh(float qnh_pa) {
   return drivers::Status::kOk;
 }
 
+void NavSystem::SetAirFusion(const AirFusionSettings& s) {
+  const bool changed = s.enabled != air_fusion_.enabled || s.learn_scale != air_fusion_.learn_scale ||
+                       s.sideslip != air_fusion_.sideslip;
+  air_fusion_ = s;
+  state_.air_fusion = s.enabled;
+  if (!changed) return;  // off and never switched: the filter is untouched
+  math::ins::InsAirParams<float> air;
+  air.use_scale = s.learn_scale;
+  air.use_sideslip = s.sideslip;
+  ekf_.SetAirParams(air);
+  last_airspeed_us_ = 0;
+}
+
 drivers::Status NavSystem::Install(App& app) {
   const FeedConfig cfg = feed_.Config();
   if (!(cfg.array_cube_side_m > 0.0f) || !std::isfinite(cfg.array_cube_side_m)) {
@@ -85,6 +99,7 @@ drivers::Status NavSystem::Install(App& app) {
   h.air_data = &air_;
   app.services().nav = this;  // the commands and the telemetry reach it through the unit's services
   installed_ = true;
+  SetAirFusion(LoadAirFusion(app));  // the stored AIR FUSION setting (off when none is stored)
   return drivers::Status::kOk;
 }
 
@@ -280,6 +295,16 @@ void NavSystem::PublishIns() {
   state_.ekf_imu_gaps = ekf_.imu_gaps();
   for (int k = 0; k < math::ins::kNumMeasKinds; ++k) {
     state_.ekf_meas[k] = ekf_.stats(static_cast<math::ins::MeasKind>(k));
+  }
+  if (air_fusion_.enabled) {
+    const math::ins::InsAirOutput<float> a = ekf_.AirOutput();
+    state_.wind_ned_mps[0] = a.wind_n_mps;
+    state_.wind_ned_mps[1] = a.wind_e_mps;
+    state_.wind_std_ned_mps[0] = a.wind_n_std_mps;
+    state_.wind_std_ned_mps[1] = a.wind_e_std_mps;
+    state_.airspeed_scale = a.airspeed_scale;
+    state_.airspeed_scale_std = a.airspeed_scale_std;
+    state_.wind_held = a.wind_held;
   }
   state_.position_valid = ekf_.position_known();
   state_.position_aided = (o.flags & math::ins::kFlagPositionValid) != 0;
@@ -565,6 +590,17 @@ drivers::Status NavSystem::Air::Step(App& app, std::uint64_t now_us) {
       b.t_us = a.t_us;
       b.height_m = out->pressure_alt_m;
       (void)s.ekf_.AddBaro(b);  // too late / buffer full: counted by the filter (MeasStats)
+    }
+    // True airspeed (AIR FUSION): the air-data library's TAS (pressure, temperature, humidity when known),
+    // at most one per airspeed_period_s; the estimator refuses it below its minimum airspeed (on the ground).
+    const auto aspd_period_us = static_cast<std::uint64_t>(s.params_.airspeed_period_s * 1e6f);
+    if (s.air_fusion_.enabled && s.state_.aligned && out->airspeed_valid &&
+        (s.last_airspeed_us_ == 0 || a.t_us >= s.last_airspeed_us_ + aspd_period_us)) {
+      s.last_airspeed_us_ = a.t_us;
+      math::ins::AirspeedSample<float> as;
+      as.t_us = a.t_us;
+      as.tas_mps = out->tas_mps;
+      (void)s.ekf_.AddAirspeed(as);  // too late / buffer full / below the minimum: counted by the filter
     }
   }
   return status;

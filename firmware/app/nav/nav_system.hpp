@@ -48,6 +48,15 @@ struct NavParams {
   float mag_period_s = 0.2f;             ///< one magnetometer heading update per this interval [s]
   float mag_hold_s = 5.0f;               ///< no heading update for this long after a disturbed field [s]
   float baro_period_s = 0.5f;            ///< one barometric height update per this interval [s]
+  float airspeed_period_s = 0.2f;        ///< one true-airspeed update per this interval (AIR FUSION) [s]
+};
+
+/// The unit's airspeed update (AIR FUSION, stored with the settings: firmware/app/nav/air_fusion.hpp). Off by
+/// default (ground vehicles): the estimator then fuses no airspeed and its wind states stay unused.
+struct AirFusionSettings {
+  bool enabled = false;      ///< fuse the pitot's true airspeed (wind north/east states)
+  bool learn_scale = false;  ///< learn the airspeed scale (in-flight pitot calibration)
+  bool sideslip = false;     ///< fixed wing: synthetic zero-sideslip update with each airspeed sample
 };
 
 /// The front end's parameters on the unit: UnitFrontEndParams (math/ins/front_end.hpp) with NavParams' values
@@ -100,6 +109,13 @@ struct NavState {
   float qnh_pa = 101325.0f;  ///< altimeter setting used for baro_alt_m [Pa]
   float rh_pct = 0, imu_temp_c = 0;
   float static_pa = 0, diff_pa = 0;  ///< last static and pitot-static differential pressure [Pa]
+  // Wind and airspeed scale (the estimator's air states; zero unless air_fusion).
+  bool air_fusion = false;         ///< the airspeed update is on (AIR FUSION)
+  bool wind_held = false;          ///< GNSS lost: the wind is held for dead reckoning
+  float wind_ned_mps[2] = {};      ///< air mass velocity north, east (the direction it blows towards) [m/s]
+  float wind_std_ned_mps[2] = {};  ///< 1-sigma of wind_ned_mps [m/s]
+  float airspeed_scale = 0;        ///< pitot scale k (measured TAS = k x true TAS); 1 unless learned
+  float airspeed_scale_std = 0;    ///< 1-sigma of airspeed_scale
   // Estimator (math/ins/ins_filter.hpp): standard deviations of the delayed filter state, biases, gating.
   bool position_aided = false;    ///< a GPS position was fused within the estimator's gnss_timeout_s
   float gps_fix_age_s = -1.0f;    ///< age of the last usable fix at t_us (-1: none yet) [s]
@@ -141,6 +157,10 @@ class NavSystem {
   /// Altimeter setting for the barometric altitude (AIR QNH): kInvalidArgument outside 870-1085 hPa (the
   /// recorded sea-level extremes), nothing changed then. Default 1013.25 hPa; not stored across resets.
   drivers::Status SetQnh(float qnh_pa);
+  /// The airspeed update (AIR FUSION; not stored here: air_fusion.hpp's StoreAirFusion stores it). A change
+  /// restarts the wind and scale states from their initial values; the navigation states are untouched.
+  void SetAirFusion(const AirFusionSettings& s);
+  const AirFusionSettings& air_fusion() const { return air_fusion_; }
   static constexpr float kMinQnh_Pa = 87000.0f;
   static constexpr float kMaxQnh_Pa = 108500.0f;
 
@@ -229,11 +249,17 @@ class NavSystem {
   /// sample).
   float last_f_[3] = {0.0f, 0.0f, -math::kStandardGravityF_mps2};
 
-  // The estimator. Delayed fusion: a fix reaches HandleFix up to 0.3 s after its time of validity (0.1 s
+  // The estimator: always the air-data build (math::ins::kNumStatesAir: 16 navigation states + wind north,
+  // east and the airspeed scale), so that AIR FUSION needs no second filter in flash or RAM; without airspeed
+  // samples its navigation states evolve bit for bit as the 16-state build's (docs/estimator.md, "The unit's
+  // airspeed update"). Delayed fusion: a fix reaches HandleFix up to 0.3 s after its time of validity (0.1 s
   // receiver lag + the cycle-close gap of 150 ms + the 20 Hz GPS task's 50 ms), so the filter runs
   // fusion_delay_s behind the newest IMU sample: 0.31 s, set (and explained) in UnitInsParams
   // (unit_ins_params.hpp), through kEkfBuffer = 64 buffered samples (320 ms at 200 Hz).
-  math::ins::InsFilter<float, kEkfBuffer> ekf_{UnitInsParams<float>()};
+  math::ins::InsFilter<float, kEkfBuffer, math::ins::kNumStatesAir> ekf_{UnitInsParams<float>(),
+                                                                         math::ins::InsAirParams<float>{}};
+  AirFusionSettings air_fusion_{};
+  std::uint64_t last_airspeed_us_ = 0;
   math::ins::InsOutput<float> out_{};
   std::uint64_t last_mech_us_ = 0;
   bool have_mech_time_ = false;

@@ -187,6 +187,21 @@ ScaledPressure MakeScaledPressure(const Solution& s) {
   return m;
 }
 
+WindCov MakeWindCov(const Solution& s) {
+  WindCov m;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  m.time_usec = s.t_us;
+  m.wind_x = s.wind_ned_mps[0];
+  m.wind_y = s.wind_ned_mps[1];
+  m.wind_z = 0.0f;
+  m.var_horiz = nan;  // no 1 Hz low-passed variability is kept
+  m.var_vert = nan;
+  m.wind_alt = s.position_valid ? s.alt_hae_m - s.geoid_sep_m : nan;
+  m.horiz_accuracy = s.wind_std_mps;
+  m.vert_accuracy = 0.0f;  // unknown
+  return m;
+}
+
 HighresImu MakeHighresImu(const Solution& s) {
   HighresImu m;
   m.time_usec = s.t_us;

@@ -50,5 +50,9 @@ GpsRawInt MakeGpsRawInt(const Solution& s);
 VfrHud MakeVfrHud(const Solution& s);
 ScaledPressure MakeScaledPressure(const Solution& s);
 HighresImu MakeHighresImu(const Solution& s);
+/// WIND_COV (231): the estimated wind (air mass velocity north, east; down 0: the estimator has no vertical
+/// wind), horizontal accuracy = its 1-sigma, variability unknown (NaN), altitude MSL. Send only when
+/// s.wind_valid (AIR FUSION on, aligned).
+WindCov MakeWindCov(const Solution& s);
 
 }  // namespace tn::app::telemetry::mavlink

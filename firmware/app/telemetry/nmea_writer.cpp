@@ -221,6 +221,25 @@ std::size_t Hdt(const Solution& s, char* out, std::size_t cap) {
   return w.Finish();
 }
 
+std::size_t Mwv(const Solution& s, char* out, std::size_t cap) {
+  if (!s.air_fusion) {
+    if (out != nullptr && cap > 0) out[0] = '\0';
+    return 0;
+  }
+  Sentence w(out, cap, "INMWV");
+  if (s.wind_valid) {
+    // 359.95 and above would print as 360.0: the angle field is 0..359.9.
+    w.Fixed(s.wind_angle_deg >= 359.95f ? 0.0f : s.wind_angle_deg, 1)
+        .F("T")
+        .Fixed(s.wind_speed_mps, 1)
+        .F("M")
+        .F("A");
+  } else {
+    w.Empty().F("T").Empty().F("M").F("V");
+  }
+  return w.Finish();
+}
+
 std::size_t Hdg(const Solution& s, char* out, std::size_t cap) {
   Sentence w(out, cap, "INHDG");
   if (s.attitude_valid && s.variation_valid) {

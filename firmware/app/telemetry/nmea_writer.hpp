@@ -40,5 +40,9 @@ std::size_t Xdr(const Solution& s, char* out, std::size_t cap);
 /// OpenVario $POV air data: P static pressure hPa, Q dynamic pressure Pa, E vario m/s, T temperature C,
 /// H humidity %, S true airspeed km/h; unknown pairs are left out (the OpenVario parser reads pairs).
 std::size_t Pov(const Solution& s, char* out, std::size_t cap);
+/// MWV wind speed and angle: the estimated (true, "T": not the apparent wind) wind's direction from,
+/// relative to the heading (0..360, clockwise from the bow), its speed in m/s (unit "M"), status A; empty
+/// fields and status V before alignment. Only with the airspeed update on (AIR FUSION): 0 without.
+std::size_t Mwv(const Solution& s, char* out, std::size_t cap);
 
 }  // namespace tn::app::telemetry::nmea

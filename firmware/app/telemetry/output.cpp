@@ -13,6 +13,7 @@ namespace {
 
 constexpr std::uint32_t kSettingsMagic = 0x534F4E54u;  // "TNOS"
 constexpr std::uint8_t kSettingsVersion = 1;
+static_assert(kSettingsBytes == calibration::kTailBlockBytes, "the output settings are one tail block");
 
 using Runtime = OutputRuntime;
 
@@ -21,11 +22,10 @@ Runtime& Bind(App& app) {
   Runtime& rt = app.services().telemetry;
   if (!rt.loaded) {
     rt.loaded = true;
-    std::uint8_t tail[calibration::kMaxTailSize];
-    std::size_t len = 0;
+    std::uint8_t block[calibration::kTailBlockBytes];
     OutputSettings stored;
-    if (calibration::LoadTail(app, tail, sizeof tail, len) == drivers::Status::kOk &&
-        DecodeSettings(tail, len, stored)) {
+    if (calibration::LoadTailBlock(app, kSettingsMagic, block) == drivers::Status::kOk &&
+        DecodeSettings(block, sizeof block, stored)) {
       static_cast<void>(rt.output.Configure(stored, app.platform().clock.NowUs()));
     }
   }
@@ -116,7 +116,7 @@ drivers::Status Output::ConfigureAndStore(App& app, const OutputSettings& s) {
   if (!EncodeSettings(s, block, sizeof block)) return drivers::Status::kInvalidArgument;
   const drivers::Status st = Configure(s, app.platform().clock.NowUs());
   if (st != drivers::Status::kOk) return st;
-  return calibration::SaveTail(app, block, sizeof block);
+  return calibration::SaveTailBlock(app, block);
 }
 
 bool Output::Queue(const std::uint8_t* data, std::size_t len) {
@@ -149,8 +149,9 @@ void Output::StepNmea(App& app, std::uint64_t now_us) {
   if (!Due(next_nmea_us_, now_us, settings_.rate_hz)) return;
   const Solution s = Current(app);
   using Writer = std::size_t (*)(const Solution&, char*, std::size_t);
-  static constexpr Writer kWriters[] = {&nmea::Gga, &nmea::Rmc, &nmea::Vtg, &nmea::Zda,
-                                        &nmea::Hdt, &nmea::Hdg, &nmea::Xdr, &nmea::Pov};
+  static constexpr Writer kWriters[] = {
+      &nmea::Gga, &nmea::Rmc, &nmea::Vtg, &nmea::Zda, &nmea::Hdt,
+      &nmea::Hdg, &nmea::Xdr, &nmea::Pov, &nmea::Mwv};  // MWV: only with AIR FUSION
   char line[nmea::kMaxSentence];
   for (Writer w : kWriters) {
     const std::size_t n = w(s, line, sizeof line);
@@ -160,7 +161,8 @@ void Output::StepNmea(App& app, std::uint64_t now_us) {
 
 void Output::StepMavlink(App& app, std::uint64_t now_us) {
   // Groups: 0 HEARTBEAT + SYS_STATUS at 1 Hz; 1 ATTITUDE + ATTITUDE_QUATERNION and 2 HIGHRES_IMU at the rate;
-  // 3 VFR_HUD + GLOBAL_POSITION_INT at up to 10 Hz; 4 GPS_RAW_INT + SCALED_PRESSURE at up to 5 Hz.
+  // 3 VFR_HUD + GLOBAL_POSITION_INT at up to 10 Hz; 4 GPS_RAW_INT + SCALED_PRESSURE (+ WIND_COV with AIR
+  // FUSION) at up to 5 Hz.
   const std::uint32_t r = settings_.rate_hz;
   const std::uint32_t rates[kMavGroups] = {1, r, r, Min(r, 10), Min(r, 5)};
   bool due[kMavGroups];
@@ -199,6 +201,7 @@ void Output::StepMavlink(App& app, std::uint64_t now_us) {
   if (due[4]) {
     send(mavlink::Frame(mavlink::MakeGpsRawInt(s), mav_seq_, frame, sizeof frame));
     if (s.air_valid) send(mavlink::Frame(mavlink::MakeScaledPressure(s), mav_seq_, frame, sizeof frame));
+    if (s.wind_valid) send(mavlink::Frame(mavlink::MakeWindCov(s), mav_seq_, frame, sizeof frame));
   }
 }
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "firmware/app/nav/air_fusion.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "math/civil_time.hpp"
 #include "math/units.hpp"
@@ -82,6 +83,18 @@ Solution FromNavState(const nav::NavState& s) {
   o.humidity_valid = s.air_valid && s.rh_pct > 0.0f;
   o.rh_pct = s.rh_pct;
   o.imu_temp_c = s.imu_temp_c;
+  o.air_fusion = s.air_fusion;
+  o.wind_valid = s.air_fusion && s.aligned;
+  if (o.wind_valid) {
+    o.wind_ned_mps[0] = s.wind_ned_mps[0];
+    o.wind_ned_mps[1] = s.wind_ned_mps[1];
+    o.wind_std_mps = std::sqrt(0.5f * (s.wind_std_ned_mps[0] * s.wind_std_ned_mps[0] +
+                                       s.wind_std_ned_mps[1] * s.wind_std_ned_mps[1]));
+    o.wind_speed_mps = nav::WindSpeed_mps(s);
+    o.wind_from_deg = nav::WindFromDeg(s);
+    o.wind_angle_deg = Heading360(o.wind_from_deg - o.true_heading_deg);
+    o.airspeed_scale = s.airspeed_scale;
+  }
   o.errors = s.mech_errors + s.decode_errors;
   return o;
 }

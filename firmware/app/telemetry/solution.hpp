@@ -56,6 +56,15 @@ struct Solution {
   bool humidity_valid = false;
   float rh_pct = 0;
   float imu_temp_c = 0;
+  // Wind (the estimator's air states, AIR FUSION): only with air_fusion; wind_valid once aligned.
+  bool air_fusion = false;     ///< the airspeed update is on (MWV and WIND_COV are sent)
+  bool wind_valid = false;     ///< air_fusion and the estimator is aligned
+  float wind_ned_mps[2] = {};  ///< air mass velocity north, east (towards) [m/s]
+  float wind_std_mps = 0;      ///< horizontal 1-sigma (RMS of the north and east sigmas) [m/s]
+  float wind_speed_mps = 0;
+  float wind_from_deg = 0;   ///< true direction the wind blows from, 0..360
+  float wind_angle_deg = 0;  ///< the same relative to the heading (true_heading_deg), 0..360 (MWV)
+  float airspeed_scale = 0;  ///< pitot scale (measured TAS / true TAS)
   std::uint32_t errors = 0;  ///< mechanization + decode errors
 };
 
