@@ -79,7 +79,7 @@ if (synth.status !== 0) {
   process.exit(1);
 }
 // The airspeed update is a stored setting: a first short run stores it, the replay below starts with it.
-const store = spawnSync(path.join(bin, 'tetranav-sim'), ['--replay', rec, '--settings', settings, '--duration-s', '1'],
+const store = spawnSync(path.join(bin, 'tetranav-sim'), ['--replay', rec, '--settings', settings, '--duration-s', '3'],
   { input: 'AIR FUSION ON SCALE\n' });
 if (store.status !== 0 || !/AIR fusion ON scale 1 sideslip 0 stored/.test(String(store.stdout))) {
   console.log('FAIL: AIR FUSION ON SCALE not stored: ' + store.stdout + store.stderr);
