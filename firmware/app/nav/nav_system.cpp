@@ -592,9 +592,11 @@ drivers::Status NavSystem::Air::Step(App& app, std::uint64_t now_us) {
       (void)s.ekf_.AddBaro(b);  // too late / buffer full: counted by the filter (MeasStats)
     }
     // True airspeed (AIR FUSION): the air-data library's TAS (pressure, temperature, humidity when known),
-    // at most one per airspeed_period_s; the estimator refuses it below its minimum airspeed (on the ground).
+    // at most one per airspeed_period_s, once the estimator has a position and velocity from a fix (aligned
+    // without GPS its velocity is a placeholder: airspeed against it would only make up a wind); the
+    // estimator refuses it below its minimum airspeed (on the ground).
     const auto aspd_period_us = static_cast<std::uint64_t>(s.params_.airspeed_period_s * 1e6f);
-    if (s.air_fusion_.enabled && s.state_.aligned && out->airspeed_valid &&
+    if (s.air_fusion_.enabled && s.state_.aligned && s.ekf_.position_known() && out->airspeed_valid &&
         (s.last_airspeed_us_ == 0 || a.t_us >= s.last_airspeed_us_ + aspd_period_us)) {
       s.last_airspeed_us_ = a.t_us;
       math::ins::AirspeedSample<float> as;
