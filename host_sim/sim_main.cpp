@@ -51,6 +51,7 @@ struct SimOptions {
   double telemetry_wait_s = 0.0;  ///< PTY: wall seconds to wait for a reader before starting
   double speed = 0.0;             ///< simulated seconds per wall second (0: as fast as possible)
   std::string settings_path;      ///< --settings FILE (empty: settings in RAM, lost at exit)
+  bool csv_air = false;           ///< the CSV's wind columns: the AIR FUSION setting stored at the start
 };
 
 void Usage(std::FILE* f) {
@@ -179,7 +180,8 @@ int StartReplay(SimOptions* opt, tn::app::App& app, tn::host::ReplayFeed& feed, 
       std::fprintf(stderr, "tetranav-sim: error: %s\n", out_open_err.c_str());
       return 1;
     }
-    tn::host::WriteNavCsvHeader(csv_file->get());
+    opt->csv_air = system.air_fusion().enabled;  // the stored AIR FUSION setting: the wind columns
+    tn::host::WriteNavCsvHeader(csv_file->get(), opt->csv_air);
   }
   return -1;
 }
@@ -216,7 +218,7 @@ class SimLoop {
       if (csv_ != nullptr && clock_.NowUs() >= next_row_us_) {
         const std::uint64_t t = nav_->state().t_us;
         if (t != last_row_us_ || rows_ == 0) {
-          tn::host::WriteNavCsvRow(csv_, static_cast<double>(t) * 1e-6, nav_->state());
+          tn::host::WriteNavCsvRow(csv_, static_cast<double>(t) * 1e-6, nav_->state(), opt_.csv_air);
         }
         last_row_us_ = t;
         ++rows_;
@@ -267,13 +269,14 @@ class SimLoop {
 // After a replay: the CSV's last row and its commit, "where it was", the counts and the speed-up, the feed's
 // error or dropped frames. Returns -1 to go on, else the exit code.
 int FinishReplay(const SimLoop& loop, const tn::host::SimClock& clock, const tn::app::nav::NavSystem& nav,
-                 const tn::host::ReplayFeed& feed, tn::host::OutputFile* csv_file) {
+                 const tn::host::ReplayFeed& feed, tn::host::OutputFile* csv_file, bool csv_air) {
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - loop.wall_start()).count();
   const double sim_s = static_cast<double>(clock.NowUs()) * 1e-6;
   const double nav_s = static_cast<double>(nav.state().t_us) * 1e-6;
   if (csv_file->get() != nullptr) {
-    if (nav.state().t_us != loop.last_row_us()) tn::host::WriteNavCsvRow(csv_file->get(), nav_s, nav.state());
+    if (nav.state().t_us != loop.last_row_us())
+      tn::host::WriteNavCsvRow(csv_file->get(), nav_s, nav.state(), csv_air);
     std::string err;
     if (!csv_file->Commit(err)) {
       std::fprintf(stderr, "tetranav-sim: error: %s\n", err.c_str());
@@ -328,7 +331,7 @@ int main(int argc, char** argv) {
   app.Start();
   loop.RunSession(uart);
   if (nav != nullptr) {
-    if (const int rc = FinishReplay(loop, clock, *nav, feed, &csv_file); rc >= 0) return rc;
+    if (const int rc = FinishReplay(loop, clock, *nav, feed, &csv_file, opt.csv_air); rc >= 0) return rc;
   }
   std::string out_err;
   if (telemetry != nullptr && !telemetry->Finish(out_err)) {

@@ -495,6 +495,11 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   InsFilter(const InsParams<T>& params, const InsAirParams<T>& air) : params_(params) {
     this->air_params = air;
   }
+  /// With air-data states: replaces their parameters at run time (the unit's AIR FUSION setting). The air
+  /// states start again from the new initial wind and scale with their initial uncertainty, decoupled from
+  /// the others (their rows and columns of P cleared); the other states and their covariance are untouched.
+  template <bool W = kWithAir, typename = std::enable_if_t<W>>
+  void SetAirParams(const InsAirParams<T>& air);
 
   /// Starts from a known state (e.g. a reference): position of the IMU, NED velocity, attitude. Uses the
   /// params' initial uncertainties and biases. position_known false: `pos` is a placeholder (an attitude-only
