@@ -1,6 +1,7 @@
 #include "firmware/app/app.hpp"
 
 #include "firmware/app/calibration/calibration_set.hpp"
+#include "firmware/app/services.hpp"
 
 namespace tn::app {
 
@@ -20,8 +21,18 @@ App::App(const Platform& platform, Services& services)
     : platform_(platform),
       out_(platform.console_uart),
       scheduler_(kTaskTable, kTaskCount, platform.clock, platform.cycles, this),
-      console_(out_, BuiltinCommands(), this, platform.console_echo),
-      services_(services) {}
+      console_(out_, BuiltinCommands(), this, &services, platform.console_echo),
+      services_(services),
+      unit_{platform_,
+            out_,
+            hooks_,
+            scheduler_,
+            services.front_end,
+            services.calibration,
+            services.session,
+            services.recorder,
+            services.telemetry,
+            services.nav} {}
 
 void App::Start() {
   out_.Line().Str("tetranav ").Str(VersionString()).Str(" on ").Str(platform_.name).Line();

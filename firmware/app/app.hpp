@@ -1,6 +1,10 @@
 // The application shared by the board image, the QEMU image and tetranav-sim: one task table, one scheduler,
 // one console. A platform (board main, host_sim) builds the Platform with its interface implementations and
-// calls App::Start() then App::Poll() from its main loop.
+// calls App::Start() then App::Poll() from its main loop. The App is the composition root of the unit, as
+// `main` owns the Platform and the Services: it hands its parts (navigation, calibration, recording,
+// telemetry, the front end) the UnitContext (unit_context.hpp) and none of them includes this header; the
+// task bodies and the console commands, which wire the parts together, sit above it (docs/architecture.md,
+// "Inside firmware/app").
 #pragma once
 
 #include <cstddef>
@@ -9,30 +13,14 @@
 #include "drivers/bus/interfaces.hpp"
 #include "firmware/app/console.hpp"
 #include "firmware/app/format.hpp"
+#include "firmware/app/hooks.hpp"
+#include "firmware/app/platform.hpp"
 #include "firmware/app/scheduler.hpp"
-#include "firmware/app/tasks/hooks.hpp"
+#include "firmware/app/unit_context.hpp"
 
 namespace tn::app {
 
-class SettingsWriter;
 struct Services;
-
-/// Interfaces and facts one platform provides (all references outlive the App).
-struct Platform {
-  const char* name;               ///< "stm32f405", "qemu-netduinoplus2", "host-sim"
-  drivers::Clock& clock;          ///< release times
-  drivers::CycleCounter& cycles;  ///< execution times
-  drivers::Uart& console_uart;    ///< console byte stream
-  drivers::NvStorage* storage_a;  ///< record slot A (may be null)
-  drivers::NvStorage* storage_b;  ///< record slot B (may be null)
-  bool console_echo;              ///< echo typed characters (interactive terminals)
-  /// Settings on an EEPROM (firmware/app/settings_store.hpp): saves run in the background and storage_a/b are
-  /// its read views. Null: storage_a/b are written directly.
-  SettingsWriter* settings_writer = nullptr;
-  /// Writing storage_a/b stalls the CPU (the board's internal flash: 1-2 s per sector erase): they are then
-  /// written only while the unit is not navigating (docs/calibration.md "Where the calibration is stored").
-  bool storage_stalls_cpu = false;
-};
 
 /// TextOut into a Uart. Bytes that do not fit the transmit buffer are dropped and counted (a console task
 /// never blocks the 200 Hz chain waiting for the line).
@@ -59,6 +47,8 @@ class App {
   /// `services`: the unit's services (firmware/app/services.hpp), built by the same owner and outliving the
   /// App.
   App(const Platform& platform, Services& services);
+  App(const App&) = delete;
+  App& operator=(const App&) = delete;
 
   /// Prints the banner and task table, starts the scheduler, then prints READY.
   void Start();
@@ -76,6 +66,10 @@ class App {
   /// The services of this unit (SELF_CALIBRATE session, recorder, ...): the commands reach them through here.
   Services& services() { return services_; }
   const Services& services() const { return services_; }
+  /// The context the parts take (unit_context.hpp). An App stands for its unit wherever a part asks for the
+  /// context (the commands, the tasks and the tests pass the App).
+  UnitContext& unit() { return unit_; }
+  operator UnitContext&() { return unit_; }  // NOLINT(google-explicit-constructor): the App is its unit
 
   /// Prints the task table (name, rate, budget) as shown at boot.
   void PrintTaskTable(TextOut& out) const;
@@ -90,6 +84,7 @@ class App {
   AppHooks hooks_;
   AppData data_;
   Services& services_;
+  UnitContext unit_;  ///< references into the members above and services_ (declared last: built last)
 };
 
 }  // namespace tn::app

@@ -3,8 +3,6 @@
 #include <cmath>
 #include <cstring>
 
-#include "firmware/app/app.hpp"
-
 namespace tn::app {
 namespace {
 
@@ -100,8 +98,8 @@ bool ParseFloat(const char* s, float& out) {
   return true;
 }
 
-Console::Console(TextOut& out, const CommandRegistry& registry, App* app, bool echo)
-    : out_(out), registry_(registry), app_(app), echo_(echo) {}
+Console::Console(TextOut& out, const CommandRegistry& registry, App* app, Services* services, bool echo)
+    : out_(out), registry_(registry), app_(app), services_(services), echo_(echo) {}
 
 void Console::PrintReady() { out_.Str("READY").Line(); }
 
@@ -265,7 +263,7 @@ void Console::Dispatch(char* line) {
     return;
   }
   ++lines_executed_;
-  CommandContext ctx{out_, app_, app_ != nullptr ? &app_->services() : nullptr};
+  CommandContext ctx{out_, app_, services_};
   switch (cmd->run(args, ctx)) {
     case CommandResult::kOk:
       break;

@@ -78,8 +78,9 @@ class Console {
  public:
   static constexpr std::size_t kMaxLine = 96;
 
-  /// `echo`: send typed characters back (for terminals; off for scripted pipes).
-  Console(TextOut& out, const CommandRegistry& registry, App* app, bool echo);
+  /// `app`, `services`: handed to every command (CommandContext); the console itself does not use them (both
+  /// null in console-only tests). `echo`: send typed characters back (for terminals; off for scripted pipes).
+  Console(TextOut& out, const CommandRegistry& registry, App* app, Services* services, bool echo);
 
   /// Prints "READY" (call once input can be received).
   void PrintReady();
@@ -110,6 +111,7 @@ class Console {
   TextOut& out_;
   const CommandRegistry& registry_;
   App* app_;
+  Services* services_;
   bool echo_;
   char line_[kMaxLine + 1] = {};
   std::size_t len_ = 0;

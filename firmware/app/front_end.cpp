@@ -46,40 +46,40 @@ std::size_t SensorFrontEnd::ObserverCount(SensorStream stream) const {
 }
 
 // Each loop re-reads the slot: an observer may detach itself (or another) from inside its call.
-void SensorFrontEnd::Imu(App& app, ImuRaw& raw) {
+void SensorFrontEnd::Imu(UnitContext& unit, ImuRaw& raw) {
   if ((any_ & kStreamImu) != 0) {
     for (std::size_t i = 0; i < kMaxObservers; ++i) {
-      if ((streams_[i] & kStreamImu) != 0) observers_[i]->OnImu(app, raw);
+      if ((streams_[i] & kStreamImu) != 0) observers_[i]->OnImu(unit, raw);
     }
   }
   // Stored SELF_CALIBRATE result at the plate temperature; raw while a session collects poses.
-  calibration::ApplyImu(app, raw, ImuTempUsable(raw.imu_temp_c) ? raw.imu_temp_c : NAN);
+  calibration::ApplyImu(unit, raw, ImuTempUsable(raw.imu_temp_c) ? raw.imu_temp_c : NAN);
 }
 
-MagSample SensorFrontEnd::Mag(App& app, const nav::MagFrame& raw) {
+MagSample SensorFrontEnd::Mag(UnitContext& unit, const nav::MagFrame& raw) {
   if ((any_ & kStreamMag) != 0) {
     for (std::size_t i = 0; i < kMaxObservers; ++i) {
-      if ((streams_[i] & kStreamMag) != 0) observers_[i]->OnMag(app, raw);
+      if ((streams_[i] & kStreamMag) != 0) observers_[i]->OnMag(unit, raw);
     }
   }
   MagSample s;
   s.t_us = raw.t_us;
   for (int k = 0; k < 3; ++k) s.mag_body_nt[k] = raw.mag_sensor_nt[k];
-  calibration::ApplyMag(app, s.mag_body_nt);  // pass-through when none is stored
+  calibration::ApplyMag(unit, s.mag_body_nt);  // pass-through when none is stored
   return s;
 }
 
-void SensorFrontEnd::Air(App& app, const nav::AirFrame& air) {
+void SensorFrontEnd::Air(UnitContext& unit, const nav::AirFrame& air) {
   if ((any_ & kStreamAir) == 0) return;
   for (std::size_t i = 0; i < kMaxObservers; ++i) {
-    if ((streams_[i] & kStreamAir) != 0) observers_[i]->OnAir(app, air);
+    if ((streams_[i] & kStreamAir) != 0) observers_[i]->OnAir(unit, air);
   }
 }
 
-void SensorFrontEnd::Nmea(App& app, std::uint64_t t_us, const char* sentence, std::size_t len) {
+void SensorFrontEnd::Nmea(UnitContext& unit, std::uint64_t t_us, const char* sentence, std::size_t len) {
   if ((any_ & kStreamNmea) == 0 || sentence == nullptr || len == 0) return;
   for (std::size_t i = 0; i < kMaxObservers; ++i) {
-    if ((streams_[i] & kStreamNmea) != 0) observers_[i]->OnNmea(app, t_us, sentence, len);
+    if ((streams_[i] & kStreamNmea) != 0) observers_[i]->OnNmea(unit, t_us, sentence, len);
   }
 }
 

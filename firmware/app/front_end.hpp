@@ -15,8 +15,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "firmware/app/hooks.hpp"
 #include "firmware/app/nav/sensor_feed.hpp"
-#include "firmware/app/tasks/hooks.hpp"
 
 namespace tn::app {
 
@@ -35,13 +35,14 @@ class SensorObserver {
  public:
   virtual ~SensorObserver() = default;
   /// Accelerometer array and gyros as read (sensor frames, before calibration), with the plate temperature.
-  virtual void OnImu(App& /*app*/, const ImuRaw& /*raw*/) {}
+  virtual void OnImu(UnitContext& /*unit*/, const ImuRaw& /*raw*/) {}
   /// Magnetic flux density as read, sensor frame [nT], before calibration.
-  virtual void OnMag(App& /*app*/, const nav::MagFrame& /*raw*/) {}
+  virtual void OnMag(UnitContext& /*unit*/, const nav::MagFrame& /*raw*/) {}
   /// Static and differential pressure [Pa], static-sensor temperature [C].
-  virtual void OnAir(App& /*app*/, const nav::AirFrame& /*air*/) {}
+  virtual void OnAir(UnitContext& /*unit*/, const nav::AirFrame& /*air*/) {}
   /// One NMEA sentence without CR LF, received at t_us.
-  virtual void OnNmea(App& /*app*/, std::uint64_t /*t_us*/, const char* /*sentence*/, std::size_t /*len*/) {}
+  virtual void OnNmea(UnitContext& /*unit*/, std::uint64_t /*t_us*/, const char* /*sentence*/,
+                      std::size_t /*len*/) {}
 };
 
 /// A calibrated magnetometer sample, what the estimator and the compass take.
@@ -65,14 +66,14 @@ class SensorFrontEnd {
   std::size_t ObserverCount(SensorStream stream) const;
 
   /// An accelerometer/gyro sample read by the acquisition task: hands it to the kStreamImu observers, then
-  /// applies `app`'s calibration in place, at the plate temperature when it is usable (raw.imu_temp_c).
-  void Imu(App& app, ImuRaw& raw);
+  /// applies `unit`'s calibration in place, at the plate temperature when it is usable (raw.imu_temp_c).
+  void Imu(UnitContext& unit, ImuRaw& raw);
   /// A magnetometer reading from the feed: hands it to the kStreamMag observers, returns it calibrated.
-  MagSample Mag(App& app, const nav::MagFrame& raw);
+  MagSample Mag(UnitContext& unit, const nav::MagFrame& raw);
   /// An air-data reading from the feed (no calibration of its own: the zero offsets are the driver's).
-  void Air(App& app, const nav::AirFrame& air);
+  void Air(UnitContext& unit, const nav::AirFrame& air);
   /// An NMEA sentence from the feed.
-  void Nmea(App& app, std::uint64_t t_us, const char* sentence, std::size_t len);
+  void Nmea(UnitContext& unit, std::uint64_t t_us, const char* sentence, std::size_t len);
 
  private:
   SensorObserver* observers_[kMaxObservers] = {};

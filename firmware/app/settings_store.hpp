@@ -11,8 +11,8 @@
 
 #include "drivers/bus/interfaces.hpp"
 #include "drivers/eeprom24/eeprom24.hpp"
+#include "firmware/app/hooks.hpp"
 #include "firmware/app/record_store.hpp"
-#include "firmware/app/tasks/hooks.hpp"
 
 namespace tn::app {
 

@@ -169,11 +169,11 @@ inline int CountOf(const std::string& hay, const std::string& needle) {
 
 /// A magnetometer reading from a test's magnetometer hook, handed to the unit's sensor front end as
 /// NavSystem's hook does with a feed reading (the observers see it raw; the calibrated result is not needed).
-inline void FeedMag(app::App& app, std::uint64_t t_us, const float mag_nt[3]) {
+inline void FeedMag(app::UnitContext& unit, std::uint64_t t_us, const float mag_nt[3]) {
   app::nav::MagFrame m;
   m.t_us = t_us;
   for (int k = 0; k < 3; ++k) m.mag_sensor_nt[k] = mag_nt[k];
-  static_cast<void>(app.services().front_end.Mag(app, m));
+  static_cast<void>(unit.front_end.Mag(unit, m));
 }
 
 }  // namespace tn::selfcal_test

@@ -104,7 +104,7 @@ TEST(Console, StatusShowsEveryTaskWithRunsMatchingElapsedTime) {
 // Console alone (no App): line editing and error paths.
 struct Bare {
   tn::app::FixedTextOut<8192> out;
-  Console c{out, tn::app::BuiltinCommands(), nullptr, false};
+  Console c{out, tn::app::BuiltinCommands(), nullptr, nullptr, false};
   std::string Feed(const std::string& s) {
     out.clear();
     c.Feed(reinterpret_cast<const std::uint8_t*>(s.data()), s.size());

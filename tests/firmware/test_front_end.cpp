@@ -24,13 +24,13 @@ class Log final : public tn::app::SensorObserver {
   std::vector<MagFrame> mag;
   int air = 0, nmea = 0;
   bool detach_on_imu = false;
-  void OnImu(tn::app::App& app, const ImuRaw& raw) override {
+  void OnImu(tn::app::UnitContext& unit, const ImuRaw& raw) override {
     imu.push_back(raw);
-    if (detach_on_imu) app.services().front_end.Detach(this);
+    if (detach_on_imu) unit.front_end.Detach(this);
   }
-  void OnMag(tn::app::App&, const MagFrame& raw) override { mag.push_back(raw); }
-  void OnAir(tn::app::App&, const tn::app::nav::AirFrame&) override { ++air; }
-  void OnNmea(tn::app::App&, std::uint64_t, const char*, std::size_t) override { ++nmea; }
+  void OnMag(tn::app::UnitContext&, const MagFrame& raw) override { mag.push_back(raw); }
+  void OnAir(tn::app::UnitContext&, const tn::app::nav::AirFrame&) override { ++air; }
+  void OnNmea(tn::app::UnitContext&, std::uint64_t, const char*, std::size_t) override { ++nmea; }
 };
 
 ImuRaw GyroSample(std::uint64_t t_us) {

@@ -42,10 +42,10 @@ class SequenceImu final : public tn::app::ImuSource {
 class SequenceMag final : public tn::app::PeriodicHook {
  public:
   std::vector<std::pair<std::uint64_t, std::array<float, 3>>> log;
-  tn::drivers::Status Step(tn::app::App& app, std::uint64_t now_us) override {
+  tn::drivers::Status Step(tn::app::UnitContext& unit, std::uint64_t now_us) override {
     const float k = static_cast<float>(log.size());
     const std::array<float, 3> m = {20000.0f + k, -3000.0f - k, 41000.5f};
-    FeedMag(app, now_us, m.data());
+    FeedMag(unit, now_us, m.data());
     log.push_back({now_us, m});
     return tn::drivers::Status::kOk;
   }

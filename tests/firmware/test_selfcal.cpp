@@ -673,7 +673,7 @@ class ScriptedMag final : public tn::app::PeriodicHook {
   Eigen::Vector3d Raw(const Eigen::Vector3d& dir, const Eigen::Vector3d& noise) const {
     return soft_ * (f_ * dir + noise) + hard_;
   }
-  tn::drivers::Status Step(tn::app::App& app, std::uint64_t now_us) override {
+  tn::drivers::Status Step(tn::app::UnitContext& unit, std::uint64_t now_us) override {
     const double t = static_cast<double>(now_us) * 1e-6;
     const std::size_t k = static_cast<std::size_t>(t / 2.5);
     const bool moving = std::fmod(t, 2.5) >= 2.0 || k >= dirs_.size();
@@ -682,7 +682,7 @@ class ScriptedMag final : public tn::app::PeriodicHook {
     std::normal_distribution<double> nd(0.0, 100.0);
     const Eigen::Vector3d m = Raw(dir, Eigen::Vector3d(nd(rng_), nd(rng_), nd(rng_)));
     const float mag_nt[3] = {static_cast<float>(m(0)), static_cast<float>(m(1)), static_cast<float>(m(2))};
-    FeedMag(app, now_us, mag_nt);
+    FeedMag(unit, now_us, mag_nt);
     return tn::drivers::Status::kOk;
   }
   double SessionSeconds() const { return 2.5 * static_cast<double>(dirs_.size()); }
@@ -732,12 +732,12 @@ class CaptureMag final : public tn::app::PeriodicHook {
  public:
   CaptureMag(const tn::calib::test::TruthSensor& truth, int n, double field_nt, double sigma_nt)
       : truth_(truth), dirs_(tn::calib::test::HandRotatedDirections(n)), f_(field_nt), nd_(0.0, sigma_nt) {}
-  tn::drivers::Status Step(tn::app::App& app, std::uint64_t now_us) override {
+  tn::drivers::Status Step(tn::app::UnitContext& unit, std::uint64_t now_us) override {
     if (next_ >= dirs_.size()) return tn::drivers::Status::kOk;
     const Eigen::Vector3d m =
         truth_.Raw(f_ * dirs_[next_++], 25.0) + Eigen::Vector3d(nd_(rng_), nd_(rng_), nd_(rng_));
     const float mag_nt[3] = {static_cast<float>(m(0)), static_cast<float>(m(1)), static_cast<float>(m(2))};
-    FeedMag(app, now_us, mag_nt);
+    FeedMag(unit, now_us, mag_nt);
     return tn::drivers::Status::kOk;
   }
   std::size_t sent() const { return next_; }

@@ -13,8 +13,8 @@
 #include "firmware/app/calibration/apply.hpp"
 #include "firmware/app/calibration/session.hpp"
 #include "firmware/app/front_end.hpp"
+#include "firmware/app/hooks.hpp"
 #include "firmware/app/services.hpp"
-#include "firmware/app/tasks/hooks.hpp"
 #include "tests/firmware/selfcal_rig.hpp"
 
 namespace {
@@ -30,8 +30,8 @@ class ReferenceDetectors final : public tn::app::SensorObserver {
              Det(cal::DefaultConfig(cal::SensorKind::kAccel).still),
              Det(cal::DefaultConfig(cal::SensorKind::kAccel).still),
              Det(cal::DefaultConfig(cal::SensorKind::kAccel).still)} {}
-  void OnImu(tn::app::App& app, const tn::app::ImuRaw& raw) override {
-    if (!cal::SessionActive(app) || app.services().session.state() != cal::SessionState::kCollecting) return;
+  void OnImu(tn::app::UnitContext& unit, const tn::app::ImuRaw& raw) override {
+    if (!cal::SessionActive(unit) || unit.session.state() != cal::SessionState::kCollecting) return;
     const bool has_temp = tn::app::ImuTempUsable(raw.imu_temp_c);
     for (int c = 0; c < 4; ++c) {
       const float* v = raw.accel_sensor_mps2[c];

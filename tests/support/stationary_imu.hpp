@@ -5,7 +5,7 @@
 
 #include <cstdint>
 
-#include "firmware/app/tasks/hooks.hpp"
+#include "firmware/app/hooks.hpp"
 #include "math/units.hpp"
 
 namespace tn::test {

@@ -2,7 +2,9 @@
 """Feeds toolchain/check_layering.py temporary trees under the repository's own rules (docs/architecture.md):
 a clean tree passes; a math/ header that includes firmware/ (by root spelling and by a relative path), a driver
 that includes calib/ and firmware/ code that includes host_sim/ each fail with their file:line and the rule;
-a rules table without its markers is a usage error (2). Exit 0 when every case behaves so."""
+inside firmware/app, includes down the layer order pass, an include of a higher layer (by root spelling, by a
+relative path, and from a file whose longer entry puts it below the rest of its folder) and a file in no layer
+fail; a rules file without either marked list is a usage error (2). Exit 0 when every case behaves so."""
 import os
 import subprocess
 import sys
@@ -40,6 +42,11 @@ def clean_tree(root):
     write(root, 'drivers/gps/gps.hpp', '#pragma once\n#include "drivers/bus/status.hpp"\n#include "math/rotation.hpp"\n')
     write(root, 'firmware/app/app.hpp', '#pragma once\n#include "calib/fit.hpp"\n#include "drivers/gps/gps.hpp"\n'
           '#include "generated/mavlink_messages.hpp"\n')
+    write(root, 'firmware/app/hooks.hpp', '#pragma once\n#include "drivers/bus/status.hpp"\n')
+    write(root, 'firmware/app/nav/sensor_feed.hpp', '#pragma once\n#include "firmware/app/hooks.hpp"\n')
+    write(root, 'firmware/app/front_end.hpp', '#pragma once\n#include "nav/sensor_feed.hpp"\n')
+    write(root, 'firmware/app/nav/nav.hpp', '#pragma once\n#include "firmware/app/front_end.hpp"\n')
+    write(root, 'firmware/app/tasks/task.cpp', '#include "firmware/app/app.hpp"\n#include "../nav/nav.hpp"\n')
     write(root, 'host_sim/sim.cpp', '#include "firmware/app/app.hpp"\n#include "math/ins/filter.hpp"\n')
     write(root, 'tests/math/test_rotation.cpp', '#include "math/rotation.hpp"\n#include "host_sim/sim.cpp"\n')
 
@@ -59,8 +66,23 @@ with tempfile.TemporaryDirectory() as root:
          'math/wrong_ins.hpp:1: includes math/ins/filter.hpp (math/ins/): math/ may include only'),
         ('drivers/ includes calib/', 'drivers/gps/wrong.cpp', '#include "drivers/gps/gps.hpp"\n#include "calib/fit.hpp"\n',
          'drivers/gps/wrong.cpp:2: includes calib/fit.hpp (calib/): drivers/ may include only drivers/ drivers/bus/ math/'),
-        ('firmware/ includes host_sim/', 'firmware/app/wrong.cpp', '#include "host_sim/sim.cpp"\n',
-         'firmware/app/wrong.cpp:1: includes host_sim/sim.cpp (host_sim/): firmware/app/ may include only'),
+        ('firmware/ includes host_sim/', 'firmware/app/nav/wrong.cpp', '#include "host_sim/sim.cpp"\n',
+         'firmware/app/nav/wrong.cpp:1: includes host_sim/sim.cpp (host_sim/): firmware/app/ may include only'),
+        ('firmware/app: the navigation includes the App', 'firmware/app/nav/wrong.hpp',
+         '#pragma once\n#include "firmware/app/app.hpp"\n',
+         'firmware/app/nav/wrong.hpp:2: includes firmware/app/app.hpp: layer "navigation" (nav/) may not include '
+         'layer "app" (app), which is above it'),
+        ('firmware/app: support includes the navigation by a relative path', 'firmware/app/format.cpp',
+         '#include "nav/nav.hpp"\n',
+         'firmware/app/format.cpp:1: includes nav/nav.hpp: layer "support" (format) may not include layer '
+         '"navigation" (nav/)'),
+        ('firmware/app: the longer entry nav/sensor_feed is below nav/', 'firmware/app/nav/sensor_feed.cpp',
+         '#include "firmware/app/nav/nav.hpp"\n',
+         'firmware/app/nav/sensor_feed.cpp:1: includes firmware/app/nav/nav.hpp: layer "support" (nav/sensor_feed) '
+         'may not include layer "navigation" (nav/)'),
+        ('firmware/app: the App includes a task body', 'firmware/app/app.cpp', '#include "tasks/task.cpp"\n',
+         'firmware/app/app.cpp:1: includes tasks/task.cpp: layer "app" (app) may not include layer "wiring" '
+         '(tasks/)'),
         ('drivers/bus/ includes a driver', 'drivers/bus/wrong.hpp', '#include "drivers/gps/gps.hpp"\n',
          'drivers/bus/wrong.hpp:1: includes drivers/gps/gps.hpp (drivers/): drivers/bus/ may include only drivers/bus/'),
     ]
@@ -70,12 +92,24 @@ with tempfile.TemporaryDirectory() as root:
         expect(name, rc == 1 and message in out and '1 include(s) break the dependency rules' in out, out)
         os.remove(os.path.join(root, rel))
 
+    write(root, 'firmware/app/new_part.cpp', '#include "firmware/app/hooks.hpp"\n')
+    rc, out = run(root)
+    expect('a firmware/app file in no layer', rc == 1 and 'firmware/app/new_part.cpp: in no layer of firmware/app'
+           in out, out)
+    os.remove(os.path.join(root, 'firmware/app/new_part.cpp'))
+
     rc, out = run(root)
     expect('clean again after removing the mistakes', rc == 0, out)
 
     write(root, 'docs/no_rules.md', '# no table here\n')
     rc, out = run(root, os.path.join(root, 'docs/no_rules.md'))
     expect('rules file without markers is a usage error', rc == 2 and 'no <!-- layering-rules:begin -->' in out, out)
+
+    rules_only = open(rules).read().replace('<!-- app-layers:begin -->', '')
+    write(root, 'docs/no_layers.md', rules_only)
+    rc, out = run(root, os.path.join(root, 'docs/no_layers.md'))
+    expect('rules file without the firmware/app layers is a usage error',
+           rc == 2 and 'no <!-- app-layers:begin -->' in out, out)
 
 for f in failures:
     print('FAIL', f, file=sys.stderr)

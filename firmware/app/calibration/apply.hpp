@@ -8,7 +8,7 @@
 #include <cmath>
 
 #include "firmware/app/calibration/calibration_set.hpp"
-#include "firmware/app/tasks/hooks.hpp"
+#include "firmware/app/hooks.hpp"
 
 namespace tn::app::calibration {
 
@@ -18,8 +18,8 @@ void ApplyImu(const CalibrationSet& set, ImuRaw& raw, float temp_c = NAN);
 /// Pure form for the magnetometer (nT, in place).
 void ApplyMag(const CalibrationSet& set, float mag_nt[3], float temp_c = NAN);
 
-/// The same with `app`'s active calibration (no-op while bypassed).
-void ApplyImu(App& app, ImuRaw& raw, float temp_c = NAN);
-void ApplyMag(App& app, float mag_nt[3], float temp_c = NAN);
+/// The same with `unit`'s active calibration (no-op while bypassed).
+void ApplyImu(UnitContext& unit, ImuRaw& raw, float temp_c = NAN);
+void ApplyMag(UnitContext& unit, float mag_nt[3], float temp_c = NAN);
 
 }  // namespace tn::app::calibration

@@ -4,12 +4,11 @@
 #include <cstring>
 
 #include "drivers/common/little_endian.hpp"
-#include "firmware/app/app.hpp"
 #include "firmware/app/calibration/apply.hpp"
-#include "firmware/app/nav/nav_system.hpp"
+#include "firmware/app/format.hpp"
 #include "firmware/app/record_store.hpp"
-#include "firmware/app/services.hpp"
 #include "firmware/app/settings_store.hpp"
+#include "firmware/app/unit_context.hpp"
 
 namespace tn::app::calibration {
 namespace {
@@ -19,14 +18,14 @@ using drivers::GetLe32;
 using Runtime = CalibrationRuntime;
 
 // The unit's runtime, loaded from the record store on first use.
-Runtime& Bind(App& app) {
-  Runtime& rt = app.services().calibration;
-  if (!rt.loaded) static_cast<void>(Reload(app));
+Runtime& Bind(UnitContext& unit) {
+  Runtime& rt = unit.calibration;
+  if (!rt.loaded) static_cast<void>(Reload(unit));
   return rt;
 }
 
-bool HaveStorage(App& app) {
-  return app.platform().storage_a != nullptr && app.platform().storage_b != nullptr;
+bool HaveStorage(UnitContext& unit) {
+  return unit.platform.storage_a != nullptr && unit.platform.storage_b != nullptr;
 }
 
 }  // namespace
@@ -36,9 +35,9 @@ const char* SlotName(std::size_t slot) {
   return slot < kSlotCount ? kNames[slot] : "?";
 }
 
-const CalibrationSet& Active(App& app) { return Bind(app).active; }
-bool Bypassed(App& app) { return Bind(app).bypass; }
-void SetBypass(App& app, bool bypass) { Bind(app).bypass = bypass; }
+const CalibrationSet& Active(UnitContext& unit) { return Bind(unit).active; }
+bool Bypassed(UnitContext& unit) { return Bind(unit).bypass; }
+void SetBypass(UnitContext& unit, bool bypass) { Bind(unit).bypass = bypass; }
 
 namespace {
 struct DecodeCtx {
@@ -61,8 +60,8 @@ bool AcceptRecord(const std::uint8_t* data, std::size_t len, void* ctx) {
 }
 }  // namespace
 
-drivers::Status Reload(App& app) {
-  Runtime& rt = app.services().calibration;
+drivers::Status Reload(UnitContext& unit) {
+  Runtime& rt = unit.calibration;
   if (!rt.loaded) {
     rt.loaded = true;
     rt.bypass = false;
@@ -70,9 +69,9 @@ drivers::Status Reload(App& app) {
   rt.active = CalibrationSet{};
   rt.load = LoadReport{};
   rt.rejected_version = 0;
-  rt.have_storage = HaveStorage(app);
+  rt.have_storage = HaveStorage(unit);
   if (!rt.have_storage) return drivers::Status::kUnavailable;
-  RecordStore store(*app.platform().storage_a, *app.platform().storage_b);
+  RecordStore store(*unit.platform.storage_a, *unit.platform.storage_b);
   std::uint8_t buf[kRecordSize + kMaxTailSize];
   std::size_t len = 0;
   DecodeCtx ctx;
@@ -83,9 +82,9 @@ drivers::Status Reload(App& app) {
   return drivers::Status::kOk;
 }
 
-void PrintStoreReport(App& app, TextOut& out) {
+void PrintStoreReport(UnitContext& unit, TextOut& out) {
   static constexpr char kSlot[2] = {'A', 'B'};
-  const Runtime& rt = Bind(app);
+  const Runtime& rt = Bind(unit);
   out.Str("CAL store ");
   if (!rt.have_storage) {
     out.Str("none: identity calibration").Line();
@@ -121,32 +120,32 @@ void PrintStoreReport(App& app, TextOut& out) {
 namespace {
 // A stalling store (internal flash) is written only while the unit is not navigating: not aligned, or no
 // navigation installed.
-bool Navigating(App& app) {
-  const nav::NavSystem* nav = app.services().nav;
-  return nav != nullptr && nav->state().aligned;
+bool Navigating(UnitContext& unit) {
+  const NavStatus* nav = unit.hooks.nav_status;
+  return nav != nullptr && nav->Aligned();
 }
 }  // namespace
 
-drivers::Status SaveAndActivate(App& app, const CalibrationSet& set) {
-  Runtime& rt = Bind(app);
-  if (!HaveStorage(app)) return drivers::Status::kUnavailable;
+drivers::Status SaveAndActivate(UnitContext& unit, const CalibrationSet& set) {
+  Runtime& rt = Bind(unit);
+  if (!HaveStorage(unit)) return drivers::Status::kUnavailable;
   std::uint8_t buf[kRecordSize + kMaxTailSize];
   if (!EncodeRecord(set, buf, sizeof(buf))) return drivers::Status::kInvalidArgument;
   std::size_t tail = 0;  // the other settings stored after the calibration (telemetry profile) are kept
-  if (LoadTail(app, buf + kRecordSize, kMaxTailSize, tail) != drivers::Status::kOk) tail = 0;
+  if (LoadTail(unit, buf + kRecordSize, kMaxTailSize, tail) != drivers::Status::kOk) tail = 0;
   // While the other slot holds a record this firmware cannot decode, the record in use is never overwritten.
   const int keep = rt.load.rejected_slot < 0 ? -1 : rt.load.slot >= 0 ? rt.load.slot : rt.load.rejected_slot;
-  if (SettingsWriter* w = app.platform().settings_writer) {
+  if (SettingsWriter* w = unit.platform.settings_writer) {
     // EEPROM: the save runs in the background (cal_optimizer task); the new set is active at once.
     std::uint32_t seq = 0;
     const drivers::Status st = w->BeginSave(buf, kRecordSize + tail, keep, seq);
     if (st != drivers::Status::kOk) return st;
-    app.hooks().settings_store = w;
+    unit.hooks.settings_store = w;
     rt.active = set;
     return drivers::Status::kOk;
   }
-  if (app.platform().storage_stalls_cpu && Navigating(app)) return drivers::Status::kBusy;
-  RecordStore store(*app.platform().storage_a, *app.platform().storage_b);
+  if (unit.platform.storage_stalls_cpu && Navigating(unit)) return drivers::Status::kBusy;
+  RecordStore store(*unit.platform.storage_a, *unit.platform.storage_b);
   const drivers::Status s = store.Save(buf, kRecordSize + tail, keep);
   if (s != drivers::Status::kOk) return s;
   DecodeCtx ctx;
@@ -157,9 +156,9 @@ drivers::Status SaveAndActivate(App& app, const CalibrationSet& set) {
   return drivers::Status::kOk;
 }
 
-void OnStoreFinished(App& app) {
-  Runtime& rt = Bind(app);
-  const SettingsWriter* w = app.platform().settings_writer;
+void OnStoreFinished(UnitContext& unit) {
+  Runtime& rt = Bind(unit);
+  const SettingsWriter* w = unit.platform.settings_writer;
   if (w == nullptr) return;
   if (w->LastResult() == drivers::Status::kOk) {
     const int slot = static_cast<int>(w->TargetSlot());
@@ -169,16 +168,14 @@ void OnStoreFinished(App& app) {
     }
     rt.load.slot = slot;
     rt.load.sequence = w->LastSequence();
-    app.out()
-        .Str("CAL store record ")
+    unit.out.Str("CAL store record ")
         .Uint(w->LastSequence())
         .Str(" written (EEPROM, ")
         .Uint(w->eeprom().PageWrites())
         .Str(" page writes since start-up)")
         .Line();
   } else {
-    app.out()
-        .Str("ERROR CAL store record ")
+    unit.out.Str("ERROR CAL store record ")
         .Uint(w->LastSequence())
         .Str(": ")
         .Str(drivers::ToString(w->LastResult()))
@@ -187,12 +184,12 @@ void OnStoreFinished(App& app) {
   }
 }
 
-void PrintWear(App& app, TextOut& out) {
+void PrintWear(UnitContext& unit, TextOut& out) {
   // Lifetime wear from the record sequence number (it counts every save since the store was new; saves
   // alternate between the two slots, so each slot's pages or sector went through about half of them).
-  const std::uint32_t seq = StoredSequence(app);
+  const std::uint32_t seq = StoredSequence(unit);
   const std::uint32_t per_slot = (seq + 1u) / 2u;
-  if (const SettingsWriter* w = app.platform().settings_writer) {
+  if (const SettingsWriter* w = unit.platform.settings_writer) {
     out.Str("CAL wear eeprom: saves ")
         .Uint(seq)
         .Str(" -> ")
@@ -214,7 +211,7 @@ void PrintWear(App& app, TextOut& out) {
         .Line();
     return;
   }
-  if (!HaveStorage(app)) return;
+  if (!HaveStorage(unit)) return;
   constexpr std::uint32_t kFlashEndurance = 10000;  // erase cycles per sector (STM32F405 datasheet DS8626)
   out.Str("CAL wear flash: saves ")
       .Uint(seq)
@@ -228,23 +225,23 @@ void PrintWear(App& app, TextOut& out) {
       .Line();
 }
 
-std::uint32_t StoredSequence(App& app) {
-  if (const SettingsWriter* w = app.platform().settings_writer) {
+std::uint32_t StoredSequence(UnitContext& unit) {
+  if (const SettingsWriter* w = unit.platform.settings_writer) {
     if (w->Busy()) return w->PendingSequence();  // the save running now
   }
   // From the load report kept up to date by Reload and every save (reading both slots again would cost ~23 ms
   // of I2C traffic on the EEPROM).
-  const Runtime& rt = Bind(app);
+  const Runtime& rt = Bind(unit);
   const std::uint32_t used = rt.load.slot >= 0 ? rt.load.sequence : 0u;
   const std::uint32_t passed_over = rt.load.rejected_slot >= 0 ? rt.load.rejected_sequence : 0u;
   return static_cast<std::int32_t>(passed_over - used) > 0 ? passed_over : used;
 }
 
-drivers::Status LoadTail(App& app, std::uint8_t* out, std::size_t cap, std::size_t& len) {
+drivers::Status LoadTail(UnitContext& unit, std::uint8_t* out, std::size_t cap, std::size_t& len) {
   std::uint8_t buf[kRecordSize + kMaxTailSize];
   std::size_t n = 0;
-  if (!HaveStorage(app)) return drivers::Status::kUnavailable;
-  RecordStore store(*app.platform().storage_a, *app.platform().storage_b);
+  if (!HaveStorage(unit)) return drivers::Status::kUnavailable;
+  RecordStore store(*unit.platform.storage_a, *unit.platform.storage_b);
   DecodeCtx ctx;
   const drivers::Status s = store.Load(buf, sizeof(buf), n, AcceptRecord, &ctx, nullptr);
   if (s != drivers::Status::kOk) return s == drivers::Status::kOutOfRange ? drivers::Status::kCorrupt : s;
@@ -255,12 +252,12 @@ drivers::Status LoadTail(App& app, std::uint8_t* out, std::size_t cap, std::size
   return drivers::Status::kOk;
 }
 
-drivers::Status SaveTail(App& app, const std::uint8_t* tail, std::size_t len) {
+drivers::Status SaveTail(UnitContext& unit, const std::uint8_t* tail, std::size_t len) {
   if (len > kMaxTailSize || (len > 0 && tail == nullptr)) return drivers::Status::kInvalidArgument;
-  if (!HaveStorage(app)) return drivers::Status::kUnavailable;
+  if (!HaveStorage(unit)) return drivers::Status::kUnavailable;
   std::uint8_t buf[kRecordSize + kMaxTailSize];
   std::size_t n = 0;
-  RecordStore store(*app.platform().storage_a, *app.platform().storage_b);
+  RecordStore store(*unit.platform.storage_a, *unit.platform.storage_b);
   DecodeCtx ctx;
   LoadReport report;
   const drivers::Status s = store.Load(buf, sizeof(buf), n, AcceptRecord, &ctx, &report);
@@ -273,13 +270,13 @@ drivers::Status SaveTail(App& app, const std::uint8_t* tail, std::size_t len) {
   // As SaveAndActivate: the record in use survives while the other slot holds one this firmware cannot
   // decode.
   const int keep = report.rejected_slot < 0 ? -1 : report.slot >= 0 ? report.slot : report.rejected_slot;
-  if (SettingsWriter* w = app.platform().settings_writer) {  // EEPROM: in the background, as SaveAndActivate
+  if (SettingsWriter* w = unit.platform.settings_writer) {  // EEPROM: in the background, as SaveAndActivate
     std::uint32_t seq = 0;
     const drivers::Status st = w->BeginSave(buf, kRecordSize + len, keep, seq);
-    if (st == drivers::Status::kOk) app.hooks().settings_store = w;
+    if (st == drivers::Status::kOk) unit.hooks.settings_store = w;
     return st;
   }
-  if (app.platform().storage_stalls_cpu && Navigating(app)) return drivers::Status::kBusy;
+  if (unit.platform.storage_stalls_cpu && Navigating(unit)) return drivers::Status::kBusy;
   return store.Save(buf, kRecordSize + len, keep);
 }
 
@@ -306,13 +303,13 @@ void ApplyMag(const CalibrationSet& set, float mag_nt[3], float temp_c) {
   if (mag_nt != nullptr && (set.valid_mask & (1u << kMag)) != 0) Apply3(set.model[kMag], mag_nt, temp_c);
 }
 
-void ApplyImu(App& app, ImuRaw& raw, float temp_c) {
-  Runtime& rt = Bind(app);
+void ApplyImu(UnitContext& unit, ImuRaw& raw, float temp_c) {
+  Runtime& rt = Bind(unit);
   if (!rt.bypass) ApplyImu(rt.active, raw, temp_c);
 }
 
-void ApplyMag(App& app, float mag_nt[3], float temp_c) {
-  Runtime& rt = Bind(app);
+void ApplyMag(UnitContext& unit, float mag_nt[3], float temp_c) {
+  Runtime& rt = Bind(unit);
   if (!rt.bypass) ApplyMag(rt.active, mag_nt, temp_c);
 }
 

@@ -11,7 +11,7 @@
 #include "firmware/app/record_store.hpp"
 
 namespace tn::app {
-class App;
+struct UnitContext;
 class TextOut;
 }  // namespace tn::app
 
@@ -55,30 +55,30 @@ struct CalibrationRuntime {
   bool have_storage = false;
 };
 
-/// The calibration in RAM for `app` (app.services().calibration, loaded from its record store on first use;
+/// The calibration in RAM for `unit` (unit.calibration, loaded from its record store on first use;
 /// identity when there is no valid record or no storage).
-const CalibrationSet& Active(App& app);
+const CalibrationSet& Active(UnitContext& unit);
 /// True while a SELF_CALIBRATE session collects: Apply*() then pass readings through unchanged.
-bool Bypassed(App& app);
-void SetBypass(App& app, bool bypass);
+bool Bypassed(UnitContext& unit);
+void SetBypass(UnitContext& unit, bool bypass);
 
 /// Saves `set` as the new record and makes it active. Errors: kUnavailable (no storage), the store's error
 /// (the RAM copy and the previous record stay unchanged on any error).
-drivers::Status SaveAndActivate(App& app, const CalibrationSet& set);
+drivers::Status SaveAndActivate(UnitContext& unit, const CalibrationSet& set);
 /// Reloads the RAM copy from the record store; kUnavailable when there is no valid record (identity active).
-drivers::Status Reload(App& app);
+drivers::Status Reload(UnitContext& unit);
 /// Sequence number of the newest stored record (0: none).
-std::uint32_t StoredSequence(App& app);
+std::uint32_t StoredSequence(UnitContext& unit);
 /// One line "CAL store ...": the record in use and its slot, a newer record passed over because it passes its
 /// CRC but does not decode (e.g. another record version), or that there is none. Printed at boot and by CAL
 /// SHOW.
-void PrintStoreReport(App& app, TextOut& out);
+void PrintStoreReport(UnitContext& unit, TextOut& out);
 /// One line "CAL wear ...": saves so far and the erase/write cycles they cost per slot against the medium's
 /// endurance, and (EEPROM) the page writes since start-up.
-void PrintWear(App& app, TextOut& out);
+void PrintWear(UnitContext& unit, TextOut& out);
 /// Called by the cal_optimizer task when a background (EEPROM) save ends: reports it and updates the record
 /// the store report names.
-void OnStoreFinished(App& app);
+void OnStoreFinished(UnitContext& unit);
 
 /// Other settings stored after the calibration in the same record (the "tail", e.g. the telemetry output
 /// profile, firmware/app/telemetry/output.hpp): at most kMaxTailSize bytes, kept unchanged when the
@@ -86,10 +86,10 @@ void OnStoreFinished(App& app);
 inline constexpr std::size_t kMaxTailSize = 32;
 /// The stored tail (len 0 when the record has none). Errors: kUnavailable (no storage or no record),
 /// kCorrupt.
-drivers::Status LoadTail(App& app, std::uint8_t* out, std::size_t cap, std::size_t& len);
+drivers::Status LoadTail(UnitContext& unit, std::uint8_t* out, std::size_t cap, std::size_t& len);
 /// Stores `tail` with the stored calibration (identity when none is stored); the active calibration is not
 /// changed. Errors: kInvalidArgument (too long), kUnavailable (no storage), kCorrupt (the stored record is
 /// not readable: it is not overwritten), the store's error.
-drivers::Status SaveTail(App& app, const std::uint8_t* tail, std::size_t len);
+drivers::Status SaveTail(UnitContext& unit, const std::uint8_t* tail, std::size_t len);
 
 }  // namespace tn::app::calibration

@@ -5,9 +5,8 @@
 #include <new>
 
 #include "calib/still_bias.hpp"
-#include "firmware/app/app.hpp"
-#include "firmware/app/services.hpp"
 #include "firmware/app/task_rates.hpp"
+#include "firmware/app/unit_context.hpp"
 #include "math/units.hpp"
 
 namespace tn::app::calibration {
@@ -106,17 +105,17 @@ Session::Session(PoseMemory& pose_memory)
       det_{Det(calib::StillParams<float>{}), Det(calib::StillParams<float>{}),
            Det(calib::StillParams<float>{}), Det(calib::StillParams<float>{})} {}
 
-bool SessionActive(App& app) { return app.services().session.state() != SessionState::kIdle; }
+bool SessionActive(UnitContext& unit) { return unit.session.state() != SessionState::kIdle; }
 
-drivers::Status Session::Start(App& app, const SessionConfig& cfg, TextOut& out) {
+drivers::Status Session::Start(UnitContext& unit, const SessionConfig& cfg, TextOut& out) {
   if (state_ != SessionState::kIdle) return drivers::Status::kBusy;
-  if (app.hooks().calibration != nullptr) return drivers::Status::kBusy;
+  if (unit.hooks.calibration != nullptr) return drivers::Status::kBusy;
   if (!std::isfinite(cfg.ref_magnitude) || cfg.ref_magnitude < 0.0f ||
       (cfg.kind != SensorKind::kGyro && cfg.ref_magnitude <= 0.0f) || cfg.still.window_samples < 2 ||
       cfg.still.min_windows < 1 || cfg.auto_poses > static_cast<std::uint32_t>(calib::kMaxPoses)) {
     return drivers::Status::kInvalidArgument;
   }
-  app_ = &app;
+  unit_ = &unit;
   cfg_ = cfg;
   switch (cfg.kind) {
     case SensorKind::kAccel:
@@ -150,7 +149,7 @@ drivers::Status Session::Start(App& app, const SessionConfig& cfg, TextOut& out)
     poses_[0].cells_ = cells;
   }
   const std::uint8_t stream = cfg.kind == SensorKind::kMag ? kStreamMag : kStreamImu;
-  if (!app.services().front_end.Attach(this, stream)) return drivers::Status::kUnavailable;
+  if (!unit.front_end.Attach(this, stream)) return drivers::Status::kUnavailable;
   samples_ = 0;
   gaps_ = 0;
   last_t_us_ = 0;
@@ -159,7 +158,7 @@ drivers::Status Session::Start(App& app, const SessionConfig& cfg, TextOut& out)
   label_ = Label{};
   result_ = SessionResult{};
   state_ = SessionState::kCollecting;
-  SetBypass(app, true);
+  SetBypass(unit, true);
   out.Str("SELF_CALIBRATE ")
       .Str(KindName(cfg.kind))
       .Str(" collecting: reference ")
@@ -182,9 +181,9 @@ drivers::Status Session::Start(App& app, const SessionConfig& cfg, TextOut& out)
   return drivers::Status::kOk;
 }
 
-void Session::Detach(App& app) {
-  app.services().front_end.Detach(this);
-  SetBypass(app, false);
+void Session::Detach(UnitContext& unit) {
+  unit.front_end.Detach(this);
+  SetBypass(unit, false);
 }
 
 int Session::poses(std::size_t ch) const {
@@ -193,12 +192,12 @@ int Session::poses(std::size_t ch) const {
   return poses_[ch].size();
 }
 
-void Session::Add(App& app, std::size_t ch, const float v[3], float temp_c) {
+void Session::Add(UnitContext& unit, std::size_t ch, const float v[3], float temp_c) {
   const bool has_temp = ImuTempUsable(temp_c);
   if (!det_[ch].Add(calib::Vec3<float>(v[0], v[1], v[2]), has_temp ? temp_c : 0.0f, has_temp)) full_ = true;
   Drain(ch);
   if (label_.active) ResolveLabel(ch, false);
-  static_cast<void>(app);
+  static_cast<void>(unit);
 }
 
 void Session::Drain(std::size_t ch) {
@@ -297,7 +296,7 @@ void Session::ResolveLabel(std::size_t ch, bool finishing) {
     if (!label_.resolved[c]) return;
   }
   // Every channel has its outcome: one line.
-  TextOut& out = app_->out();
+  TextOut& out = unit_->out;
   out.Str("SELF_CALIBRATE POSE ").Str(label_.name).Char(':');
   bool all = true;
   for (std::size_t c = 0; c < n_ch_; ++c) all = all && label_.pose[c] >= 0;
@@ -319,28 +318,28 @@ void Session::ResolveLabel(std::size_t ch, bool finishing) {
   label_.active = false;
 }
 
-void Session::AfterSample(App& app) {
+void Session::AfterSample(UnitContext& unit) {
   ++samples_;
   int min_poses = calib::kMaxPoses;
   for (std::size_t c = 0; c < n_ch_; ++c) min_poses = poses(c) < min_poses ? poses(c) : min_poses;
   if (full_ || (cfg_.auto_poses > 0 && static_cast<std::uint32_t>(min_poses) >= cfg_.auto_poses)) {
-    static_cast<void>(Done(app, app.out()));
+    static_cast<void>(Done(unit, unit.out));
   }
 }
 
-void Session::OnImu(App& app, const ImuRaw& raw) {
+void Session::OnImu(UnitContext& unit, const ImuRaw& raw) {
   if (state_ != SessionState::kCollecting) return;
   if (samples_ > 0 && raw.t_us > last_t_us_ + kSamplePeriodUs + kSamplePeriodUs / 2) ++gaps_;
   last_t_us_ = raw.t_us;
   if (cfg_.kind == SensorKind::kAccel) {
-    for (std::size_t c = 0; c < 4; ++c) Add(app, c, raw.accel_sensor_mps2[c], raw.imu_temp_c);
+    for (std::size_t c = 0; c < 4; ++c) Add(unit, c, raw.accel_sensor_mps2[c], raw.imu_temp_c);
   } else if (cfg_.kind == SensorKind::kGyro) {
-    Add(app, 0, raw.gyro_axis_radps, raw.imu_temp_c);
+    Add(unit, 0, raw.gyro_axis_radps, raw.imu_temp_c);
   }
-  AfterSample(app);
+  AfterSample(unit);
 }
 
-void Session::OnMag(App& app, const nav::MagFrame& raw) {
+void Session::OnMag(UnitContext& unit, const nav::MagFrame& raw) {
   if (state_ != SessionState::kCollecting || cfg_.kind != SensorKind::kMag) return;
   last_t_us_ = raw.t_us;
   const calib::Vec3<float> x(raw.mag_sensor_nt[0], raw.mag_sensor_nt[1], raw.mag_sensor_nt[2]);
@@ -350,15 +349,15 @@ void Session::OnMag(App& app, const nav::MagFrame& raw) {
   const int step = static_cast<int>(10.0f * bins_.covered_fraction());
   if (step > shown_coverage_) {
     shown_coverage_ = step;
-    PrintCoverage(app.out());
+    PrintCoverage(unit.out);
   }
-  AfterSample(app);
+  AfterSample(unit);
 }
 
-drivers::Status Session::Done(App& app, TextOut& out) {
+drivers::Status Session::Done(UnitContext& unit, TextOut& out) {
   if (state_ != SessionState::kCollecting) return drivers::Status::kUnavailable;
-  if (app.hooks().calibration != nullptr && app.hooks().calibration != this) return drivers::Status::kBusy;
-  Detach(app);
+  if (unit.hooks.calibration != nullptr && unit.hooks.calibration != this) return drivers::Status::kBusy;
+  Detach(unit);
   if (cfg_.kind == SensorKind::kMag) {
     PrintCoverage(out);
     static_cast<void>(bins_.Finish(noise_.Sigma()));
@@ -384,17 +383,17 @@ drivers::Status Session::Done(App& app, TextOut& out) {
   report_due_ = false;
   printed_ = 0;
   state_ = SessionState::kFitting;
-  app.hooks().calibration = this;
+  unit.hooks.calibration = this;
   out.Str("SELF_CALIBRATE ").Str(KindName(cfg_.kind)).Str(" fitting: poses");
   for (std::size_t c = 0; c < n_ch_; ++c) out.Char(' ').Int(poses_[c].size());
   out.Str(" samples ").Uint(samples_).Str(" gaps ").Uint(gaps_).Line();
   return drivers::Status::kOk;
 }
 
-bool Session::Abort(App& app, TextOut& out) {
+bool Session::Abort(UnitContext& unit, TextOut& out) {
   if (state_ == SessionState::kIdle) return false;
-  if (state_ == SessionState::kCollecting) Detach(app);
-  if (app.hooks().calibration == this) app.hooks().calibration = nullptr;
+  if (state_ == SessionState::kCollecting) Detach(unit);
+  if (unit.hooks.calibration == this) unit.hooks.calibration = nullptr;
   state_ = SessionState::kIdle;
   label_.active = false;
   result_ = SessionResult{};
@@ -406,7 +405,7 @@ bool Session::Abort(App& app, TextOut& out) {
 
 void Session::GyroBias(std::size_t ch) {
   // Still poses of a rate gyro: the bias (and its temperature line) alone (calib/still_bias.hpp).
-  calib::FitGyroBiasLine(poses_[ch], Active(*app_).model[kGyro], &report_[ch]);
+  calib::FitGyroBiasLine(poses_[ch], Active(*unit_).model[kGyro], &report_[ch]);
 }
 
 bool Session::Step() {
@@ -432,7 +431,7 @@ bool Session::Step() {
     return true;
   }
   if (printed_ < n_ch_) {
-    PrintReport(printed_++, app_->out());
+    PrintReport(printed_++, unit_->out);
     return true;
   }
   FinishFit();
@@ -440,13 +439,13 @@ bool Session::Step() {
 }
 
 void Session::FinishFit() {
-  App& app = *app_;
-  TextOut& out = app.out();
+  UnitContext& unit = *unit_;
+  TextOut& out = unit.out;
   result_ = SessionResult{};
   result_.finished = true;
   result_.kind = cfg_.kind;
   result_.channels = n_ch_;
-  CalibrationSet set = Active(app);
+  CalibrationSet set = Active(unit);
   bool all_usable = true;
   for (std::size_t c = 0; c < n_ch_; ++c) {  // the reports were printed by the slices before (Step)
     const Report& r = report_[c];
@@ -463,7 +462,7 @@ void Session::FinishFit() {
   }
   result_.candidate = set;
   if (all_usable) {
-    result_.save_status = SaveAndActivate(app, set);
+    result_.save_status = SaveAndActivate(unit, set);
     result_.stored = result_.save_status == drivers::Status::kOk;
   }
   bool few_dof = false;
@@ -474,7 +473,7 @@ void Session::FinishFit() {
       .Str(" verdict ")
       .Str(!all_usable ? "BAD" : (few_dof ? "USABLE (few spare degrees of freedom)" : "GOOD"));
   if (result_.stored) {
-    out.Str(", stored (record ").Uint(StoredSequence(app)).Str(")");
+    out.Str(", stored (record ").Uint(StoredSequence(unit)).Str(")");
   } else if (all_usable) {
     out.Str(", NOT stored: save failed (").Str(drivers::ToString(result_.save_status)).Str(")");
   } else {

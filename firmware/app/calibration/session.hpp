@@ -122,12 +122,12 @@ class Session final : public SensorObserver, public BackgroundJob {
 
   /// Starts collecting. Errors (nothing changed): kBusy (a session is running, or AppHooks::calibration holds
   /// another job), kInvalidArgument (bad config), kUnavailable (the front end's observer table is full).
-  drivers::Status Start(App& app, const SessionConfig& cfg, TextOut& out);
+  drivers::Status Start(UnitContext& unit, const SessionConfig& cfg, TextOut& out);
   /// Ends collecting and starts the background fit. Errors: kUnavailable (not collecting), kBusy
   /// (AppHooks::calibration taken).
-  drivers::Status Done(App& app, TextOut& out);
+  drivers::Status Done(UnitContext& unit, TextOut& out);
   /// Stops collecting or fitting; nothing is stored. false when there was nothing to abort.
-  bool Abort(App& app, TextOut& out);
+  bool Abort(UnitContext& unit, TextOut& out);
   /// SELF_CALIBRATE POSE: labels the still pose held now (ACCEL sessions) with the body direction that points
   /// up, i.e. the direction of the specific force in the body frame (`name` e.g. "+X", for messages). The
   /// label goes to the still interval that contains the command, or one starting within 2 s after it; a pose
@@ -157,8 +157,8 @@ class Session final : public SensorObserver, public BackgroundJob {
   float mag_noise_nt() const { return noise_.Sigma(); }
 
   // Sensor front end observer (raw samples).
-  void OnImu(App& app, const ImuRaw& raw) override;
-  void OnMag(App& app, const nav::MagFrame& raw) override;
+  void OnImu(UnitContext& unit, const ImuRaw& raw) override;
+  void OnMag(UnitContext& unit, const nav::MagFrame& raw) override;
   // BackgroundJob: one bounded slice of the fit.
   bool Step() override;
 
@@ -166,11 +166,11 @@ class Session final : public SensorObserver, public BackgroundJob {
   void PrintReport(std::size_t ch, TextOut& out) const;
 
  private:
-  void Add(App& app, std::size_t ch, const float v[3], float temp_c);  ///< temp_c NaN: unknown
+  void Add(UnitContext& unit, std::size_t ch, const float v[3], float temp_c);  ///< temp_c NaN: unknown
   void Drain(
       std::size_t ch);  ///< moves the detector's new pose (if any) into the channel's StoredPose records
-  void AfterSample(App& app);
-  void Detach(App& app);
+  void AfterSample(UnitContext& unit);
+  void Detach(UnitContext& unit);
   void FinishFit();
   void GyroBias(std::size_t ch);
   void ResolveLabel(std::size_t ch, bool finishing);
@@ -189,7 +189,7 @@ class Session final : public SensorObserver, public BackgroundJob {
   };
 
   PoseMemory& pose_memory_;
-  App* app_ = nullptr;
+  UnitContext* unit_ = nullptr;
   SessionConfig cfg_;
   SessionState state_ = SessionState::kIdle;
   std::size_t n_ch_ = 0;
@@ -219,7 +219,7 @@ class Session final : public SensorObserver, public BackgroundJob {
   SessionResult result_;
 };
 
-/// True while `app` has a session collecting or fitting (app.services().session).
-bool SessionActive(App& app);
+/// True while `unit` has a session collecting or fitting (unit.session).
+bool SessionActive(UnitContext& unit);
 
 }  // namespace tn::app::calibration

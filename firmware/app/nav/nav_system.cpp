@@ -4,8 +4,8 @@
 #include <cmath>
 
 #include "drivers/gps/gps.hpp"
-#include "firmware/app/services.hpp"
 #include "firmware/app/task_rates.hpp"
+#include "firmware/app/unit_context.hpp"
 #include "math/civil_time.hpp"
 #include "math/geodesy.hpp"
 #include "math/numeric.hpp"
@@ -55,7 +55,7 @@ drivers::Status NavSystem::SetQnh(float qnh_pa) {
   return drivers::Status::kOk;
 }
 
-drivers::Status NavSystem::Install(App& app) {
+drivers::Status NavSystem::Install(UnitContext& unit) {
   const FeedConfig cfg = feed_.Config();
   if (!(cfg.array_cube_side_m > 0.0f) || !std::isfinite(cfg.array_cube_side_m)) {
     return drivers::Status::kInvalidArgument;
@@ -76,14 +76,15 @@ drivers::Status NavSystem::Install(App& app) {
   if (!gyros.ok()) return drivers::Status::kInvalidArgument;
   gyros_ = *gyros;
   gyro_array_ = math::GyroArrayImu<float, 4>(gyros_, *array);
-  AppHooks& h = app.hooks();
+  AppHooks& h = unit.hooks;
   h.imu_source = &imu_;
   h.array_decoder = &decoder_;
   h.mechanizer = &mech_;
   h.magnetometer = &mag_;
   h.gps = &gps_;
   h.air_data = &air_;
-  app.services().nav = this;  // the commands and the telemetry reach it through the unit's services
+  h.nav_status = &status_;
+  unit.nav = this;  // the commands and the telemetry reach it through the unit's services
   installed_ = true;
   return drivers::Status::kOk;
 }
@@ -297,7 +298,7 @@ void NavSystem::PublishIns() {
 // ---- GPS
 // -----------------------------------------------------------------------------------------------------
 
-drivers::Status NavSystem::Gps::Step(App& app, std::uint64_t now_us) {
+drivers::Status NavSystem::Gps::Step(UnitContext& unit, std::uint64_t now_us) {
   NavSystem& s = s_;
   char line[drivers::nmea::kMaxSentenceChars + 1];
   std::uint64_t t_us = 0;
@@ -307,7 +308,7 @@ drivers::Status NavSystem::Gps::Step(App& app, std::uint64_t now_us) {
     const std::size_t len = s.feed_.ReadNmea(now_us, line, sizeof line, t_us);
     if (len == 0) break;
     s.health_.OnNmea(t_us, len);
-    app.services().front_end.Nmea(app, t_us, line, len);  // RECORD sees every sentence as received
+    unit.front_end.Nmea(unit, t_us, line, len);  // RECORD sees every sentence as received
     const drivers::nmea::ParseError pe = drivers::nmea::ParseSentence(line, len, sentence);
     if (pe == drivers::nmea::ParseError::kUnsupported) continue;
     if (pe != drivers::nmea::ParseError::kOk) {
@@ -437,7 +438,7 @@ float NavSystem::DecimalYear() const {
   return static_cast<float>(*dy) + tod_s / 86400.0f / days;
 }
 
-drivers::Status NavSystem::Mag::Step(App& app, std::uint64_t now_us) {
+drivers::Status NavSystem::Mag::Step(UnitContext& unit, std::uint64_t now_us) {
   NavSystem& s = s_;
   // Field model at the current position: MagneticFieldCache re-evaluates WMM2025 at most once a second, or
   // after 200 m of movement.
@@ -460,7 +461,7 @@ drivers::Status NavSystem::Mag::Step(App& app, std::uint64_t now_us) {
   for (int guard = 0; guard < 8 && s.feed_.ReadMag(now_us, raw); ++guard) {
     s.health_.OnMag(raw);
     // The front end: the raw reading to SELF_CALIBRATE MAG and RECORD, then the stored calibration.
-    s.UpdateCompass(app.services().front_end.Mag(app, raw), now_us);
+    s.UpdateCompass(unit.front_end.Mag(unit, raw), now_us);
   }
   return drivers::Status::kOk;
 }
@@ -503,7 +504,7 @@ void NavSystem::UpdateCompass(const MagSample& m, std::uint64_t) {
 // ---- air data
 // ------------------------------------------------------------------------------------------------
 
-drivers::Status NavSystem::Air::Step(App& app, std::uint64_t now_us) {
+drivers::Status NavSystem::Air::Step(UnitContext& unit, std::uint64_t now_us) {
   NavSystem& s = s_;
   HumidityFrame hf;
   while (s.feed_.ReadHumidity(now_us, hf)) {
@@ -525,7 +526,7 @@ drivers::Status NavSystem::Air::Step(App& app, std::uint64_t now_us) {
   drivers::Status status = drivers::Status::kOk;
   for (int guard = 0; guard < 8 && s.feed_.ReadAir(now_us, a); ++guard) {
     s.health_.OnAir(a);
-    app.services().front_end.Air(app, a);
+    unit.front_end.Air(unit, a);
     math::air::AirDataInput<float> in{};
     in.static_Pa = a.static_pa;
     in.diff_Pa = a.diff_pa;

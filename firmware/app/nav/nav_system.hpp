@@ -1,9 +1,9 @@
-// The navigation application behind the task hooks (firmware/app/tasks/hooks.hpp): one NavSystem owns the
+// The navigation application behind the task hooks (firmware/app/hooks.hpp): one NavSystem owns the
 // array decoder, the coarse alignment, the error-state GNSS/INS/magnetometer/barometer estimator
 // (math/ins/ins_filter.hpp, float, delayed fusion: see ekf_ below), the compass with the WMM2025 field cache
-// and the air-data computer, and installs six small hook objects into the App. NavSystem is glue: it feeds
-// the estimator timestamped samples and copies its output into NavState. Shared by the board, the QEMU image
-// and tetranav-sim. Float, allocation-free; docs/navigation.md
+// and the air-data computer, and installs seven small hook objects into the unit's AppHooks. NavSystem is
+// glue: it feeds the estimator timestamped samples and copies its output into NavState. Shared by the board,
+// the QEMU image and tetranav-sim. Float, allocation-free; docs/navigation.md
 // ("Application: alignment and GPS/INS correction") describes the algorithms.
 #pragma once
 
@@ -12,7 +12,6 @@
 #include <limits>
 
 #include "drivers/nmea/nmea.hpp"
-#include "firmware/app/app.hpp"
 #include "firmware/app/front_end.hpp"
 #include "firmware/app/nav/nav_health.hpp"
 #include "firmware/app/nav/sensor_feed.hpp"
@@ -128,9 +127,10 @@ class NavSystem {
   /// The estimator's IMU buffer (its fusion delay, below); tnav ins --params unit builds the same filter.
   static constexpr int kEkfBuffer = 64;
 
-  /// Builds the decoder from the feed's configuration, installs the hooks and sets app.services().nav.
+  /// Builds the decoder from the feed's configuration, installs the hooks and sets unit.nav (the unit's
+  /// Services::nav).
   /// Returns kInvalidArgument when the array or gyro geometry is rejected (the App then keeps its defaults).
-  drivers::Status Install(App& app);
+  drivers::Status Install(UnitContext& unit);
 
   const NavState& state() const { return state_; }
   const SensorFeed& feed() const { return feed_; }
@@ -172,7 +172,7 @@ class NavSystem {
   class Mag final : public PeriodicHook {
    public:
     explicit Mag(NavSystem& s) : s_(s) {}
-    drivers::Status Step(App& app, std::uint64_t now_us) override;
+    drivers::Status Step(UnitContext& unit, std::uint64_t now_us) override;
 
    private:
     NavSystem& s_;
@@ -180,7 +180,7 @@ class NavSystem {
   class Gps final : public PeriodicHook {
    public:
     explicit Gps(NavSystem& s) : s_(s) {}
-    drivers::Status Step(App& app, std::uint64_t now_us) override;
+    drivers::Status Step(UnitContext& unit, std::uint64_t now_us) override;
 
    private:
     NavSystem& s_;
@@ -188,7 +188,15 @@ class NavSystem {
   class Air final : public PeriodicHook {
    public:
     explicit Air(NavSystem& s) : s_(s) {}
-    drivers::Status Step(App& app, std::uint64_t now_us) override;
+    drivers::Status Step(UnitContext& unit, std::uint64_t now_us) override;
+
+   private:
+    NavSystem& s_;
+  };
+  class Status final : public NavStatus {
+   public:
+    explicit Status(NavSystem& s) : s_(s) {}
+    bool Aligned() const override { return s_.state_.aligned; }
 
    private:
     NavSystem& s_;
@@ -219,6 +227,7 @@ class NavSystem {
   Mag mag_{*this};
   Gps gps_{*this};
   Air air_{*this};
+  Status status_{*this};
 
   math::GyroArrayImu<float, 4> gyro_array_{};
   math::Imu6<float> gyros_{};

@@ -2,9 +2,8 @@
 
 #include <cstring>
 
-#include "firmware/app/app.hpp"
-#include "firmware/app/services.hpp"
 #include "firmware/app/task_rates.hpp"
+#include "firmware/app/unit_context.hpp"
 
 namespace tn::app::recording {
 namespace {
@@ -15,15 +14,15 @@ constexpr float kArrayCubeSide_m = 0.1f;  // the original design's 100 mm cube (
 
 }  // namespace
 
-bool Active(App& app) { return app.services().recorder.active(); }
+bool Active(UnitContext& unit) { return unit.recorder.active(); }
 
-drivers::Status Recorder::Start(App& app, const RecordConfig& cfg) {
+drivers::Status Recorder::Start(UnitContext& unit, const RecordConfig& cfg) {
   if (state_ != State::kIdle) return drivers::Status::kBusy;
   if (cfg.seconds == 0 || cfg.seconds > kMaxSeconds || cfg.decimation == 0 ||
       cfg.decimation > kMaxDecimation) {
     return drivers::Status::kInvalidArgument;
   }
-  if (!app.services().front_end.Attach(this, kStreamAll)) return drivers::Status::kUnavailable;
+  if (!unit.front_end.Attach(this, kStreamAll)) return drivers::Status::kUnavailable;
   cfg_ = cfg;
   summary_ = RecordSummary{};
   header_sent_ = false;
@@ -54,9 +53,9 @@ void Recorder::QueueFrame(const rec::Frame& f) {
   }
 }
 
-void Recorder::Drain(App& app) {
+void Recorder::Drain(UnitContext& unit) {
   if (len_ == 0) return;
-  const std::size_t n = app.platform().console_uart.Write(buf_, len_);
+  const std::size_t n = unit.platform.console_uart.Write(buf_, len_);
   summary_.bytes += n;
   if (n > 0) {
     std::memmove(buf_, buf_ + n, len_ - n);
@@ -64,19 +63,19 @@ void Recorder::Drain(App& app) {
   }
 }
 
-void Recorder::PollStop(App& app) {
+void Recorder::PollStop(UnitContext& unit) {
   std::uint8_t rx[64];
   for (int chunk = 0; chunk < 4; ++chunk) {  // bounded: 256 bytes per cycle
-    const std::size_t n = app.platform().console_uart.Read(rx, sizeof(rx));
+    const std::size_t n = unit.platform.console_uart.Read(rx, sizeof(rx));
     for (std::size_t i = 0; i < n; ++i) {
       stop_run_ = rx[i] == kStopByte ? stop_run_ + 1 : 0;
-      if (stop_run_ >= kStopCount && state_ == State::kStreaming) Stop(app, StopReason::kStopSequence);
+      if (stop_run_ >= kStopCount && state_ == State::kStreaming) Stop(unit, StopReason::kStopSequence);
     }
     if (n < sizeof(rx)) break;
   }
 }
 
-void Recorder::Stop(App& app, StopReason reason) {
+void Recorder::Stop(UnitContext& unit, StopReason reason) {
   summary_.reason = reason;
   rec::Frame ev;
   ev.type = rec::FrameType::kEvent;
@@ -87,19 +86,18 @@ void Recorder::Stop(App& app, StopReason reason) {
   std::memcpy(ev.text, text.c_str(), text.size());
   QueueFrame(ev);
   state_ = State::kDraining;
-  Drain(app);
+  Drain(unit);
 }
 
-void Recorder::OnImu(App& app, const ImuRaw& raw) {
+void Recorder::OnImu(UnitContext& unit, const ImuRaw& raw) {
   if (state_ == State::kIdle) return;
   if (state_ == State::kDraining) {
-    PollStop(app);
-    Drain(app);
+    PollStop(unit);
+    Drain(unit);
     if (len_ == 0) {
       state_ = State::kIdle;
-      app.services().front_end.Detach(this);
-      app.out()
-          .Line()
+      unit.front_end.Detach(this);
+      unit.out.Line()
           .Str("RECORD done frames ")
           .Uint(summary_.frames)
           .Str(" dropped ")
@@ -159,15 +157,15 @@ void Recorder::OnImu(App& app, const ImuRaw& raw) {
     temp_sent_ = true;
     next_temp_us_ = raw.t_us + 1000000u;
   }
-  PollStop(app);
+  PollStop(unit);
   if (state_ == State::kStreaming &&
       summary_.duration_us >= static_cast<std::uint64_t>(cfg_.seconds) * 1000000u) {
-    Stop(app, StopReason::kTime);
+    Stop(unit, StopReason::kTime);
   }
-  Drain(app);
+  Drain(unit);
 }
 
-void Recorder::OnMag(App&, const nav::MagFrame& raw) {
+void Recorder::OnMag(UnitContext&, const nav::MagFrame& raw) {
   if (state_ != State::kStreaming || !header_sent_) return;
   rec::Frame f;
   f.type = rec::FrameType::kMag;
@@ -177,7 +175,7 @@ void Recorder::OnMag(App&, const nav::MagFrame& raw) {
   QueueFrame(f);
 }
 
-void Recorder::OnAir(App&, const nav::AirFrame& air) {
+void Recorder::OnAir(UnitContext&, const nav::AirFrame& air) {
   if (state_ != State::kStreaming || !header_sent_) return;
   rec::Frame f;
   f.type = rec::FrameType::kAir;
@@ -189,7 +187,7 @@ void Recorder::OnAir(App&, const nav::AirFrame& air) {
   QueueFrame(f);
 }
 
-void Recorder::OnNmea(App&, std::uint64_t t_us, const char* sentence, std::size_t len) {
+void Recorder::OnNmea(UnitContext&, std::uint64_t t_us, const char* sentence, std::size_t len) {
   if (state_ != State::kStreaming || !header_sent_ || len > rec::kMaxPayload) return;
   rec::Frame f;
   f.type = rec::FrameType::kGpsNmea;

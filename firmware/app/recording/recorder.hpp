@@ -46,22 +46,22 @@ class Recorder final : public SensorObserver {
  public:
   /// Starts streaming. Errors: kBusy (already recording), kInvalidArgument, kUnavailable (the front end's
   /// observer table is full).
-  drivers::Status Start(App& app, const RecordConfig& cfg);
+  drivers::Status Start(UnitContext& unit, const RecordConfig& cfg);
   bool active() const { return state_ != State::kIdle; }
   const RecordSummary& summary() const { return summary_; }
 
-  void OnImu(App& app, const ImuRaw& raw) override;
-  void OnMag(App& app, const nav::MagFrame& raw) override;
-  void OnAir(App& app, const nav::AirFrame& air) override;
-  void OnNmea(App& app, std::uint64_t t_us, const char* sentence, std::size_t len) override;
+  void OnImu(UnitContext& unit, const ImuRaw& raw) override;
+  void OnMag(UnitContext& unit, const nav::MagFrame& raw) override;
+  void OnAir(UnitContext& unit, const nav::AirFrame& air) override;
+  void OnNmea(UnitContext& unit, std::uint64_t t_us, const char* sentence, std::size_t len) override;
 
  private:
   enum class State : std::uint8_t { kIdle, kStreaming, kDraining };
   bool Queue(const std::uint8_t* data, std::size_t len);
   void QueueFrame(const tn::drivers::recording::Frame& f);
-  void Drain(App& app);
-  void PollStop(App& app);
-  void Stop(App& app, StopReason reason);
+  void Drain(UnitContext& unit);
+  void PollStop(UnitContext& unit);
+  void Stop(UnitContext& unit, StopReason reason);
   std::uint64_t Rel(std::uint64_t t_us) const { return t_us >= t0_us_ ? t_us - t0_us_ : 0; }
 
   State state_ = State::kIdle;
@@ -77,10 +77,10 @@ class Recorder final : public SensorObserver {
   std::size_t len_ = 0;
 };
 
-/// True while `app` is streaming (app.services().recorder) (the console must then leave the UART's input to
+/// True while `unit` is streaming (unit.recorder) (the console must then leave the UART's input to
 /// the recorder).
-bool Active(App& app);
+bool Active(UnitContext& unit);
 /// Console task: true when it must not read the console UART (the recorder owns it).
-inline bool ConsoleCaptured(App& app) { return Active(app); }
+inline bool ConsoleCaptured(UnitContext& unit) { return Active(unit); }
 
 }  // namespace tn::app::recording

@@ -2,7 +2,7 @@
 // Periodic tasks return false; the background calibration task returns true while work remains.
 #pragma once
 
-#include "firmware/app/tasks/hooks.hpp"
+#include "firmware/app/hooks.hpp"
 
 namespace tn::app::tasks {
 

@@ -1,12 +1,12 @@
 #include "firmware/app/telemetry/output.hpp"
 
-#include "firmware/app/app.hpp"
 #include "firmware/app/calibration/calibration_set.hpp"
 #include "firmware/app/nav/nav_system.hpp"
-#include "firmware/app/services.hpp"
+#include "firmware/app/scheduler.hpp"
 #include "firmware/app/telemetry/mavlink_writer.hpp"
 #include "firmware/app/telemetry/nmea_writer.hpp"
 #include "firmware/app/telemetry/solution.hpp"
+#include "firmware/app/unit_context.hpp"
 
 namespace tn::app::telemetry {
 namespace {
@@ -17,23 +17,23 @@ constexpr std::uint8_t kSettingsVersion = 1;
 using Runtime = OutputRuntime;
 
 // The unit's output, loading the stored settings on first use.
-Runtime& Bind(App& app) {
-  Runtime& rt = app.services().telemetry;
+Runtime& Bind(UnitContext& unit) {
+  Runtime& rt = unit.telemetry;
   if (!rt.loaded) {
     rt.loaded = true;
     std::uint8_t tail[calibration::kMaxTailSize];
     std::size_t len = 0;
     OutputSettings stored;
-    if (calibration::LoadTail(app, tail, sizeof tail, len) == drivers::Status::kOk &&
+    if (calibration::LoadTail(unit, tail, sizeof tail, len) == drivers::Status::kOk &&
         DecodeSettings(tail, len, stored)) {
-      static_cast<void>(rt.output.Configure(stored, app.platform().clock.NowUs()));
+      static_cast<void>(rt.output.Configure(stored, unit.platform.clock.NowUs()));
     }
   }
   return rt;
 }
 
-Solution Current(App& app) {
-  const nav::NavSystem* nav = app.services().nav;
+Solution Current(UnitContext& unit) {
+  const nav::NavSystem* nav = unit.nav;
   return FromNavState(nav != nullptr ? nav->state() : nav::NavState{});
 }
 
@@ -111,12 +111,12 @@ drivers::Status Output::Configure(const OutputSettings& s, std::uint64_t now_us)
   return drivers::Status::kOk;
 }
 
-drivers::Status Output::ConfigureAndStore(App& app, const OutputSettings& s) {
+drivers::Status Output::ConfigureAndStore(UnitContext& unit, const OutputSettings& s) {
   std::uint8_t block[kSettingsBytes];
   if (!EncodeSettings(s, block, sizeof block)) return drivers::Status::kInvalidArgument;
-  const drivers::Status st = Configure(s, app.platform().clock.NowUs());
+  const drivers::Status st = Configure(s, unit.platform.clock.NowUs());
   if (st != drivers::Status::kOk) return st;
-  return calibration::SaveTail(app, block, sizeof block);
+  return calibration::SaveTail(unit, block, sizeof block);
 }
 
 bool Output::Queue(const std::uint8_t* data, std::size_t len) {
@@ -145,9 +145,9 @@ void Output::Drain(drivers::Uart& port) {
   }
 }
 
-void Output::StepNmea(App& app, std::uint64_t now_us) {
+void Output::StepNmea(UnitContext& unit, std::uint64_t now_us) {
   if (!Due(next_nmea_us_, now_us, settings_.rate_hz)) return;
-  const Solution s = Current(app);
+  const Solution s = Current(unit);
   using Writer = std::size_t (*)(const Solution&, char*, std::size_t);
   static constexpr Writer kWriters[] = {&nmea::Gga, &nmea::Rmc, &nmea::Vtg, &nmea::Zda,
                                         &nmea::Hdt, &nmea::Hdg, &nmea::Xdr, &nmea::Pov};
@@ -158,7 +158,7 @@ void Output::StepNmea(App& app, std::uint64_t now_us) {
   }
 }
 
-void Output::StepMavlink(App& app, std::uint64_t now_us) {
+void Output::StepMavlink(UnitContext& unit, std::uint64_t now_us) {
   // Groups: 0 HEARTBEAT + SYS_STATUS at 1 Hz; 1 ATTITUDE + ATTITUDE_QUATERNION and 2 HIGHRES_IMU at the rate;
   // 3 VFR_HUD + GLOBAL_POSITION_INT at up to 10 Hz; 4 GPS_RAW_INT + SCALED_PRESSURE at up to 5 Hz.
   const std::uint32_t r = settings_.rate_hz;
@@ -170,7 +170,7 @@ void Output::StepMavlink(App& app, std::uint64_t now_us) {
     any = any || due[g];
   }
   if (!any) return;
-  const Solution s = Current(app);
+  const Solution s = Current(unit);
   std::uint8_t frame[mavlink::kMaxFrame];
   const auto send = [&](std::size_t n) {
     if (n > 0) {
@@ -180,7 +180,7 @@ void Output::StepMavlink(App& app, std::uint64_t now_us) {
   };
   if (due[0]) {
     mavlink::UnitStatus u;
-    u.load_permille = static_cast<std::uint16_t>(app.scheduler().LoadPermille());
+    u.load_permille = static_cast<std::uint16_t>(unit.scheduler.LoadPermille());
     u.dropped_bytes = counters_.dropped_bytes;
     u.sent_bytes = static_cast<std::uint32_t>(counters_.sent_bytes);
     send(mavlink::Frame(mavlink::MakeHeartbeat(s), mav_seq_, frame, sizeof frame));
@@ -202,9 +202,9 @@ void Output::StepMavlink(App& app, std::uint64_t now_us) {
   }
 }
 
-void Output::Step(App& app, drivers::Uart* port, std::uint64_t now_us) {
-  if (settings_.profile == Profile::kNmea) StepNmea(app, now_us);
-  if (settings_.profile == Profile::kMavlink) StepMavlink(app, now_us);
+void Output::Step(UnitContext& unit, drivers::Uart* port, std::uint64_t now_us) {
+  if (settings_.profile == Profile::kNmea) StepNmea(unit, now_us);
+  if (settings_.profile == Profile::kMavlink) StepMavlink(unit, now_us);
   if (port != nullptr) {
     Drain(*port);
   } else if (!queue_.Empty()) {  // no port: nothing can leave
@@ -214,17 +214,17 @@ void Output::Step(App& app, drivers::Uart* port, std::uint64_t now_us) {
   }
 }
 
-Output& OutputFor(App& app) { return Bind(app).output; }
-void SetPort(App& app, drivers::Uart* port) { Bind(app).port = port; }
-drivers::Uart* PortOf(App& app) { return Bind(app).port; }
+Output& OutputFor(UnitContext& unit) { return Bind(unit).output; }
+void SetPort(UnitContext& unit, drivers::Uart* port) { Bind(unit).port = port; }
+drivers::Uart* PortOf(UnitContext& unit) { return Bind(unit).port; }
 
-void Step(App& app, std::uint64_t now_us) {
-  Runtime& rt = Bind(app);
-  rt.output.Step(app, rt.port, now_us);
+void Step(UnitContext& unit, std::uint64_t now_us) {
+  Runtime& rt = Bind(unit);
+  rt.output.Step(unit, rt.port, now_us);
 }
 
-void PrintStatusLine(App& app, TextOut& out) {
-  Runtime& rt = Bind(app);
+void PrintStatusLine(UnitContext& unit, TextOut& out) {
+  Runtime& rt = Bind(unit);
   const OutputCounters& c = rt.output.counters();
   out.Str("telemetry ").Str(ToString(rt.output.settings().profile));
   if (rt.output.settings().profile != Profile::kOff)

@@ -17,7 +17,7 @@
 #include "firmware/app/ring_buffer.hpp"
 
 namespace tn::app {
-class App;
+struct UnitContext;
 }
 
 namespace tn::app::telemetry {
@@ -58,14 +58,14 @@ class Output {
   /// Applies `s` now (not stored). kInvalidArgument (nothing changed) for bad settings.
   drivers::Status Configure(const OutputSettings& s, std::uint64_t now_us);
   /// Configure + store. On a storage error the new settings stay active and the error is returned.
-  drivers::Status ConfigureAndStore(App& app, const OutputSettings& s);
+  drivers::Status ConfigureAndStore(UnitContext& unit, const OutputSettings& s);
   const OutputSettings& settings() const { return settings_; }
   const OutputCounters& counters() const { return counters_; }
   std::size_t Queued() const { return queue_.Size() + (pending_len_ - pending_off_); }
 
   /// The task body: encodes what is due at `now_us`, then drains the queue into `port` (null: no port; the
   /// queue is emptied and nothing is sent, STATUS shows "port none").
-  void Step(App& app, drivers::Uart* port, std::uint64_t now_us);
+  void Step(UnitContext& unit, drivers::Uart* port, std::uint64_t now_us);
 
   /// Queues `len` bytes whole or drops them (counted). Exposed for tests.
   bool Queue(const std::uint8_t* data, std::size_t len);
@@ -73,8 +73,8 @@ class Output {
   void Drain(drivers::Uart& port);
 
  private:
-  void StepNmea(App& app, std::uint64_t now_us);
-  void StepMavlink(App& app, std::uint64_t now_us);
+  void StepNmea(UnitContext& unit, std::uint64_t now_us);
+  void StepMavlink(UnitContext& unit, std::uint64_t now_us);
 
   OutputSettings settings_;
   OutputCounters counters_;
@@ -94,14 +94,14 @@ struct OutputRuntime {
   Output output;
 };
 
-/// The output of `app` (app.services().telemetry; the stored settings are loaded on first use).
-Output& OutputFor(App& app);
+/// The output of `unit` (unit.telemetry; the stored settings are loaded on first use).
+Output& OutputFor(UnitContext& unit);
 /// The platform's telemetry port (null: none; tetranav-sim without --telemetry).
-void SetPort(App& app, drivers::Uart* port);
-drivers::Uart* PortOf(App& app);
-/// The telemetry task's body (firmware/app/tasks/telemetry.cpp, 50 Hz): OutputFor(app).Step on the port.
-void Step(App& app, std::uint64_t now_us);
+void SetPort(UnitContext& unit, drivers::Uart* port);
+drivers::Uart* PortOf(UnitContext& unit);
+/// The telemetry task's body (firmware/app/tasks/telemetry.cpp, 50 Hz): OutputFor(unit).Step on the port.
+void Step(UnitContext& unit, std::uint64_t now_us);
 /// One STATUS line: profile, rate, queued, sent and dropped bytes.
-void PrintStatusLine(App& app, TextOut& out);
+void PrintStatusLine(UnitContext& unit, TextOut& out);
 
 }  // namespace tn::app::telemetry

@@ -10,7 +10,7 @@
 
 namespace tn::app {
 
-class App;
+struct UnitContext;
 
 /// The per-sensor readings of one acquisition cycle (not yet decoded to the body): the four 3-axis
 /// accelerometers of the gyro-free array and the three single-axis gyros. The source fills it raw; the sensor
@@ -64,11 +64,12 @@ class Mechanizer {
   virtual drivers::Status Update(const ImuSample& sample) = 0;
 };
 
-/// Hook of a periodic sensor task (magnetometer, GPS, air data): one bounded step at the task's rate.
+/// Hook of a periodic sensor task (magnetometer, GPS, air data): one bounded step at the task's rate, with
+/// the unit's context (firmware/app/unit_context.hpp: its front end, console, ...).
 class PeriodicHook {
  public:
   virtual ~PeriodicHook() = default;
-  virtual drivers::Status Step(App& app, std::uint64_t now_us) = 0;
+  virtual drivers::Status Step(UnitContext& unit, std::uint64_t now_us) = 0;
 };
 
 /// Background work (calibration optimizer): Step() does one bounded slice (shorter than the task's budget)
@@ -77,6 +78,17 @@ class BackgroundJob {
  public:
   virtual ~BackgroundJob() = default;
   virtual bool Step() = 0;
+};
+
+/// The navigation's state as the parts below it read it (the calibration store: a write that stalls the CPU
+/// waits while the unit navigates). NavSystem::Install installs its own.
+class NavStatus {
+ public:
+  /// True once the attitude is initialised (NavState::aligned).
+  virtual bool Aligned() const = 0;
+
+ protected:
+  ~NavStatus() = default;
 };
 
 /// The installed hooks (NavSystem::Install sets the sensor ones); null: the task only runs and is accounted.
@@ -89,6 +101,7 @@ struct AppHooks {
   PeriodicHook* air_data = nullptr;
   BackgroundJob* calibration = nullptr;
   BackgroundJob* settings_store = nullptr;  ///< a settings save in progress (firmware/app/settings_store.hpp)
+  const NavStatus* nav_status = nullptr;    ///< the navigation installed (null: none)
 };
 
 /// Data passed between tasks and counters shown by diagnostics.
