@@ -80,17 +80,6 @@ class BackgroundJob {
   virtual bool Step() = 0;
 };
 
-/// The navigation's state as the parts below it read it (the calibration store: a write that stalls the CPU
-/// waits while the unit navigates). NavSystem::Install installs its own.
-class NavStatus {
- public:
-  /// True once the attitude is initialised (NavState::aligned).
-  virtual bool Aligned() const = 0;
-
- protected:
-  ~NavStatus() = default;
-};
-
 /// The installed hooks (NavSystem::Install sets the sensor ones); null: the task only runs and is accounted.
 struct AppHooks {
   ImuSource* imu_source = nullptr;
@@ -101,7 +90,9 @@ struct AppHooks {
   PeriodicHook* air_data = nullptr;
   BackgroundJob* calibration = nullptr;
   BackgroundJob* settings_store = nullptr;  ///< a settings save in progress (firmware/app/settings_store.hpp)
-  const NavStatus* nav_status = nullptr;    ///< the navigation installed (null: none)
+  /// NavState::aligned of the navigation installed (null: none): the calibration storage below the navigation
+  /// reads it (a write that stalls the CPU waits while the unit navigates).
+  const bool* nav_aligned = nullptr;
 };
 
 /// Data passed between tasks and counters shown by diagnostics.

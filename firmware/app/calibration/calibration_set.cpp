@@ -121,8 +121,8 @@ namespace {
 // A stalling store (internal flash) is written only while the unit is not navigating: not aligned, or no
 // navigation installed.
 bool Navigating(UnitContext& unit) {
-  const NavStatus* nav = unit.hooks.nav_status;
-  return nav != nullptr && nav->Aligned();
+  const bool* aligned = unit.hooks.nav_aligned;
+  return aligned != nullptr && *aligned;
 }
 }  // namespace
 

@@ -83,7 +83,7 @@ drivers::Status NavSystem::Install(UnitContext& unit) {
   h.magnetometer = &mag_;
   h.gps = &gps_;
   h.air_data = &air_;
-  h.nav_status = &status_;
+  h.nav_aligned = &state_.aligned;
   unit.nav = this;  // the commands and the telemetry reach it through the unit's services
   installed_ = true;
   return drivers::Status::kOk;

@@ -1,7 +1,7 @@
 // The navigation application behind the task hooks (firmware/app/hooks.hpp): one NavSystem owns the
 // array decoder, the coarse alignment, the error-state GNSS/INS/magnetometer/barometer estimator
 // (math/ins/ins_filter.hpp, float, delayed fusion: see ekf_ below), the compass with the WMM2025 field cache
-// and the air-data computer, and installs seven small hook objects into the unit's AppHooks. NavSystem is
+// and the air-data computer, and installs six small hook objects into the unit's AppHooks. NavSystem is
 // glue: it feeds the estimator timestamped samples and copies its output into NavState. Shared by the board,
 // the QEMU image and tetranav-sim. Float, allocation-free; docs/navigation.md
 // ("Application: alignment and GPS/INS correction") describes the algorithms.
@@ -193,14 +193,6 @@ class NavSystem {
    private:
     NavSystem& s_;
   };
-  class Status final : public NavStatus {
-   public:
-    explicit Status(NavSystem& s) : s_(s) {}
-    bool Aligned() const override { return s_.state_.aligned; }
-
-   private:
-    NavSystem& s_;
-  };
 
   drivers::Status Mechanize(const ImuSample& sample);
   // Degraded array mode (nav_health.cpp): refreshes state_.health; true when exactly one H48C is faulty.
@@ -227,7 +219,6 @@ class NavSystem {
   Mag mag_{*this};
   Gps gps_{*this};
   Air air_{*this};
-  Status status_{*this};
 
   math::GyroArrayImu<float, 4> gyro_array_{};
   math::Imu6<float> gyros_{};
