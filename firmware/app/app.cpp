@@ -18,12 +18,7 @@ void UartTextOut::DoWrite(const char* data, std::size_t len) {
 }
 
 App::App(const Platform& platform, Services& services)
-    : platform_(platform),
-      out_(platform.console_uart),
-      scheduler_(kTaskTable, kTaskCount, platform.clock, platform.cycles, this),
-      console_(out_, BuiltinCommands(), this, &services, platform.console_echo),
-      services_(services),
-      unit_{platform_,
+    : unit_{platform,
             out_,
             hooks_,
             scheduler_,
@@ -32,11 +27,15 @@ App::App(const Platform& platform, Services& services)
             services.session,
             services.recorder,
             services.telemetry,
-            services.nav} {}
+            services.nav},
+      out_(platform.console_uart),
+      scheduler_(kTaskTable, kTaskCount, platform.clock, platform.cycles, this),
+      console_(out_, BuiltinCommands(), this, &services, platform.console_echo),
+      services_(services) {}
 
 void App::Start() {
-  out_.Line().Str("tetranav ").Str(VersionString()).Str(" on ").Str(platform_.name).Line();
-  out_.Str("cycle counter ").Uint(platform_.cycles.HzValue()).Str(" Hz").Line();
+  out_.Line().Str("tetranav ").Str(VersionString()).Str(" on ").Str(unit_.platform.name).Line();
+  out_.Str("cycle counter ").Uint(unit_.platform.cycles.HzValue()).Str(" Hz").Line();
   PrintTaskTable(out_);
   calibration::PrintStoreReport(*this, out_);  // which stored calibration is in use, or why none
   scheduler_.Start();
@@ -59,7 +58,7 @@ void App::PrintTaskTable(TextOut& out) const {
 
 void App::PrintStatus(TextOut& out) const {
   const Scheduler& s = scheduler_;
-  const std::uint32_t hz = platform_.cycles.HzValue();
+  const std::uint32_t hz = unit_.platform.cycles.HzValue();
   const auto to_us = [hz](std::uint64_t counts) {
     return hz == 0 ? 0.0f : static_cast<float>(counts) * (1.0e6f / static_cast<float>(hz));
   };

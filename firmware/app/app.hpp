@@ -55,7 +55,7 @@ class App {
   /// One scheduler step (see Scheduler::Poll); false when idle.
   bool Poll() { return scheduler_.Poll(); }
 
-  const Platform& platform() const { return platform_; }
+  const Platform& platform() const { return unit_.platform; }
   Scheduler& scheduler() { return scheduler_; }
   const Scheduler& scheduler() const { return scheduler_; }
   Console& console() { return console_; }
@@ -77,14 +77,15 @@ class App {
   void PrintStatus(TextOut& out) const;
 
  private:
-  Platform platform_;
+  /// The context the parts take: the Platform (by value) and references into the members below and
+  /// services_ (bound before those are built; nothing reads them until Start).
+  UnitContext unit_;
   UartTextOut out_;
   Scheduler scheduler_;
   Console console_;
   AppHooks hooks_;
   AppData data_;
   Services& services_;
-  UnitContext unit_;  ///< references into the members above and services_ (declared last: built last)
 };
 
 }  // namespace tn::app
