@@ -39,19 +39,19 @@ bool DecodeAirFusion(const std::uint8_t* data, std::size_t len, AirFusionSetting
   return true;
 }
 
-AirFusionSettings LoadAirFusion(App& app) {
+AirFusionSettings LoadAirFusion(UnitContext& unit) {
   AirFusionSettings s;
   std::uint8_t block[calibration::kTailBlockBytes];
-  if (calibration::LoadTailBlock(app, kAirFusionMagic, block) == drivers::Status::kOk) {
+  if (calibration::LoadTailBlock(unit, kAirFusionMagic, block) == drivers::Status::kOk) {
     static_cast<void>(DecodeAirFusion(block, sizeof block, s));
   }
   return s;
 }
 
-drivers::Status StoreAirFusion(App& app, const AirFusionSettings& s) {
+drivers::Status StoreAirFusion(UnitContext& unit, const AirFusionSettings& s) {
   std::uint8_t block[calibration::kTailBlockBytes];
   if (!EncodeAirFusion(s, block, sizeof block)) return drivers::Status::kInvalidArgument;
-  return calibration::SaveTailBlock(app, block);
+  return calibration::SaveTailBlock(unit, block);
 }
 
 float WindFromDeg(const NavState& s) {

@@ -11,7 +11,7 @@
 #include "firmware/app/nav/nav_system.hpp"
 
 namespace tn::app {
-class App;
+struct UnitContext;
 }
 
 namespace tn::app::nav {
@@ -24,9 +24,9 @@ inline constexpr std::uint32_t kAirFusionMagic = 0x53414E54u;  // "TNAS"
 [[nodiscard]] bool DecodeAirFusion(const std::uint8_t* data, std::size_t len, AirFusionSettings& out);
 
 /// The stored setting (the defaults when none is stored or the storage is unavailable).
-AirFusionSettings LoadAirFusion(App& app);
+AirFusionSettings LoadAirFusion(UnitContext& unit);
 /// Stores `s` (the other settings of the tail kept). Errors: those of calibration::SaveTailBlock.
-drivers::Status StoreAirFusion(App& app, const AirFusionSettings& s);
+drivers::Status StoreAirFusion(UnitContext& unit, const AirFusionSettings& s);
 
 /// The direction the wind blows from (true, meteorological: opposite to the air mass velocity
 /// wind_ned_mps), [0, 360) deg, and its speed [m/s].

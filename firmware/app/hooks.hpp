@@ -10,7 +10,7 @@
 
 namespace tn::app {
 
-class App;
+struct UnitContext;
 
 /// The per-sensor readings of one acquisition cycle (not yet decoded to the body): the four 3-axis
 /// accelerometers of the gyro-free array and the three single-axis gyros. The source fills it raw; the sensor
@@ -64,11 +64,12 @@ class Mechanizer {
   virtual drivers::Status Update(const ImuSample& sample) = 0;
 };
 
-/// Hook of a periodic sensor task (magnetometer, GPS, air data): one bounded step at the task's rate.
+/// Hook of a periodic sensor task (magnetometer, GPS, air data): one bounded step at the task's rate, with
+/// the unit's context (firmware/app/unit_context.hpp: its front end, console, ...).
 class PeriodicHook {
  public:
   virtual ~PeriodicHook() = default;
-  virtual drivers::Status Step(App& app, std::uint64_t now_us) = 0;
+  virtual drivers::Status Step(UnitContext& unit, std::uint64_t now_us) = 0;
 };
 
 /// Background work (calibration optimizer): Step() does one bounded slice (shorter than the task's budget)
@@ -89,6 +90,9 @@ struct AppHooks {
   PeriodicHook* air_data = nullptr;
   BackgroundJob* calibration = nullptr;
   BackgroundJob* settings_store = nullptr;  ///< a settings save in progress (firmware/app/settings_store.hpp)
+  /// NavState::aligned of the navigation installed (null: none): the calibration storage below the navigation
+  /// reads it (a write that stalls the CPU waits while the unit navigates).
+  const bool* nav_aligned = nullptr;
 };
 
 /// Data passed between tasks and counters shown by diagnostics.
