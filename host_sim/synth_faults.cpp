@@ -32,6 +32,28 @@ bool ParseFaultWindow(const std::string& text, int values, FaultWindow& w, doubl
   return true;
 }
 
+bool ParseH48cStuck(const std::string& text, FaultPlan& plan) {
+  const std::size_t c = text.find(',');
+  if (c == std::string::npos) return false;
+  const std::string who = text.substr(0, c), rest = text.substr(c + 1);
+  unsigned mask = 0;
+  if (who == "all") {
+    mask = 0xFu;
+  } else if (who.size() == 1 && who[0] >= '0' && who[0] <= '3') {
+    mask = 1u << static_cast<unsigned>(who[0] - '0');
+  } else {
+    return false;
+  }
+  double value = 0;
+  FaultWindow w;
+  if (!ParseFaultWindow(rest, 1, w, &value) && !ParseFaultWindow(rest, 0, w, nullptr)) return false;
+  if (!std::isfinite(value)) return false;
+  plan.h48c_stuck = w;
+  plan.h48c_stuck_mask = mask;
+  plan.h48c_stuck_value_mps2 = value;
+  return true;
+}
+
 bool ShiftNmeaLatitude(std::string& s, double north_m, bool* at_pole) {
   if (at_pole != nullptr) *at_pole = false;
   const bool gga = s.rfind("$GPGGA,", 0) == 0, rmc = s.rfind("$GPRMC,", 0) == 0;
@@ -83,6 +105,12 @@ bool ApplyFaults(const FaultPlan& plan, drivers::recording::Frame& f, unsigned* 
   switch (f.type) {
     case FrameType::kAccelArray:
       if (plan.imu_dropout.Contains(t_s)) return false;
+      if (plan.h48c_stuck.Contains(t_s)) {
+        for (std::size_t k = 0; k < f.value_count && k < 12; ++k) {
+          if ((plan.h48c_stuck_mask >> (k / 3)) & 1u)
+            f.values[k] = static_cast<float>(plan.h48c_stuck_value_mps2);
+        }
+      }
       if (plan.bumps.Contains(t_s) && plan.bump_period_s > 0 &&
           std::fmod(t_s - plan.bumps.start_s, plan.bump_period_s) < plan.bump_len_s) {
         constexpr double kTwoPi = 6.283185307179586;

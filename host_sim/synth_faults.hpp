@@ -1,6 +1,6 @@
 // Faults injected into a recording (tnav faults): GPS position jump, GPS outage, IMU dropout, magnetic
-// disturbance, each over a time window. Applied frame by frame, so a tool can stream any recording through
-// it.
+// disturbance, bumps, stuck accelerometers, each over a time window. Applied frame by frame, so a tool can
+// stream any recording through it.
 #pragma once
 
 #include <string>
@@ -33,7 +33,16 @@ struct FaultPlan {
   /// poses.
   FaultWindow bumps;
   double bump_period_s = 0, bump_len_s = 0, bump_amp_mps2 = 0;
+  /// Stuck H48Cs: inside the window the raw channels (x, y, z, m/s^2 in sensor axes) of every H48C whose bit
+  /// is set in h48c_stuck_mask (bit i: sensor i, 0..3) read h48c_stuck_value.
+  FaultWindow h48c_stuck;
+  unsigned h48c_stuck_mask = 0;
+  double h48c_stuck_value_mps2 = 0;
 };
+
+/// Parses the --h48c-stuck value "SENSOR|all,T,DUR[,VALUE]" (SENSOR 0..3; VALUE in m/s^2, default 0) into
+/// plan.h48c_stuck*. False for an unknown sensor or a malformed window (ParseFaultWindow's rules).
+bool ParseH48cStuck(const std::string& text, FaultPlan& plan);
 
 /// Parses "T,DUR[,V...]" with exactly `values` extra numbers into `w` (and `v`). False for malformed text,
 /// NaN, a negative start or a non-positive duration.

@@ -16,7 +16,7 @@ namespace {
 constexpr const char* kUsage =
     "usage: tnav faults IN.tnr OUT.tnr [--gps-jump T,DUR,NORTH_M] [--gps-outage T,DUR]\n"
     "                   [--imu-dropout T,DUR] [--mag-disturbance T,DUR,X_NT,Y_NT,Z_NT]\n"
-    "                   [--bumps T,DUR,PERIOD_S,LEN_S,AMP_MPS2]\n"
+    "                   [--bumps T,DUR,PERIOD_S,LEN_S,AMP_MPS2] [--h48c-stuck SENSOR|all,T,DUR[,VALUE]]\n"
     "  Copies IN to OUT with faults in the windows [T, T+DUR) (seconds of recording time):\n"
     "  --gps-jump         GGA/RMC latitudes moved NORTH_M metres north (|NORTH_M| <= 20001600, pole to "
     "pole;\n"
@@ -26,6 +26,8 @@ constexpr const char* kUsage =
     "  --mag-disturbance  (X,Y,Z) nT added to the magnetometer frames\n"
     "  --bumps            every PERIOD_S a LEN_S burst of AMP_MPS2 vibration on the accelerometer array\n"
     "                     (splits a still phase into separate still poses for SELF_CALIBRATE)\n"
+    "  --h48c-stuck       the raw x, y, z channels of H48C SENSOR (0..3) or of all four held at VALUE\n"
+    "                     (m/s^2, default 0): a stuck accelerometer\n"
     "  Damaged input frames are dropped and counted.\n";
 
 int Error(const std::string& msg, int code) {
@@ -44,7 +46,7 @@ int RunFaults(int argc, char** argv) {
     const std::string a = argv[i];
     const bool has_value = i + 1 < argc;
     if (a == "--gps-jump" || a == "--gps-outage" || a == "--imu-dropout" || a == "--mag-disturbance" ||
-        a == "--bumps") {
+        a == "--bumps" || a == "--h48c-stuck") {
       if (!has_value) return Error(a + " needs T,DUR[,...]", 2);
       const std::string v = argv[++i];
       bool ok = false;
@@ -59,6 +61,10 @@ int RunFaults(int argc, char** argv) {
       if (a == "--imu-dropout") ok = tn::host::ParseFaultWindow(v, 0, plan.imu_dropout, nullptr);
       if (a == "--mag-disturbance")
         ok = tn::host::ParseFaultWindow(v, 3, plan.mag_disturbance, plan.mag_disturbance_nt);
+      if (a == "--h48c-stuck") {
+        ok = tn::host::ParseH48cStuck(v, plan);
+        if (!ok) return Error("bad --h48c-stuck value '" + v + "' (SENSOR 0..3 or all, T >= 0, DUR > 0)", 2);
+      }
       if (a == "--bumps") {
         double b[3] = {0, 0, 0};
         ok = tn::host::ParseFaultWindow(v, 3, plan.bumps, b) && b[0] > 0 && b[1] > 0 && b[1] < b[0] &&
@@ -146,5 +152,6 @@ int RunFaults(int argc, char** argv) {
 
 }  // namespace
 
-TNAV_COMMAND(faults, "copy a recording with GPS jump/outage, IMU dropout, magnetic disturbance injected",
+TNAV_COMMAND(faults,
+             "copy a recording with GPS jump/outage, IMU dropout, magnetic disturbance, stuck H48Cs injected",
              RunFaults);

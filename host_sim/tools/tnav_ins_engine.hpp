@@ -687,6 +687,10 @@ std::string InsEngine<T, S, N>::UnitImu(const tn::host::TnrEvent& ev) {
   last_unit_imu_us_ = ev.t_us;
   have_unit_imu_ = true;
   last_f_ = f;
+  if (ev.unmodelled_accel_mps2 > 0.0f) {  // NavSystem::DecodeDegraded: a newly named stuck H48C
+    (void)filter.AddUnmodelledAccel(static_cast<T>(ev.unmodelled_accel_mps2),
+                                    static_cast<T>(ev.unmodelled_s));
+  }
   if (dt > unit_fe_.gap_s) dt = unit_fe_.imu_dt_s;
   if (!filter.aligned()) {
     aligner_.AddImu(f, w);
@@ -872,14 +876,15 @@ void InsEngine<T, S, N>::PrintJson(double cpu_s, double wall_s) {
       " \"baro\": {\"fed\": %u, \"used\": %u, \"rejected\": %u},\n"
       " \"nhc\": {\"used\": %u, \"rejected\": %u},\n"
       " \"still\": {\"fed\": %u, \"used\": %u, \"rejected\": %u},\n"
-      " \"imu_gaps\": %u, \"imu_rejected\": %u, \"covariance_resets\": %u, \"bias_holds\": %u, \"cpu_s\": "
+      " \"imu_gaps\": %u, \"imu_rejected\": %u, \"covariance_resets\": %u, \"state_resets\": %u,"
+      " \"bias_holds\": %u, \"cpu_s\": "
       "%.3f, \"wall_s\": %.3f%s%s%s%s}\n",
       samples_, written_, sizeof(T) == 4 ? "float" : "double", filter.aligned() ? "true" : "false", gnss_fed_,
       gnss_dropped_outage_, gp.used, gp.rejected, gp.resets, gv.used, gv.rejected, mag_fed_, mm.used,
       mm.rejected, mm.resets, baro_fed_, bb.used, bb.rejected, nh.used, nh.rejected, still_fed_,
       filter.stats(ins::kMeasStill).used, filter.stats(ins::kMeasStill).rejected, filter.imu_gaps(),
-      filter.imu_rejected(), filter.covariance_resets(), filter.bias_holds(), cpu_s, wall_s,
-      meas_json.c_str(), scale_json.c_str(), air_json.c_str(), smooth_json.c_str());
+      filter.imu_rejected(), filter.covariance_resets(), filter.state_resets(), filter.bias_holds(), cpu_s,
+      wall_s, meas_json.c_str(), scale_json.c_str(), air_json.c_str(), smooth_json.c_str());
 }
 
 template <typename T, int S = ins::kNumStates, int N = ins::kImuBufferSize>

@@ -11,8 +11,10 @@
 #include "drivers/gps/gps.hpp"
 #include "drivers/nmea/nmea.hpp"
 #include "drivers/recording/format.hpp"
+#include "firmware/app/nav/nav_health.hpp"
 #include "host_sim/recording_io.hpp"
 #include "math/accel_array.hpp"
+#include "math/array_degraded.hpp"
 #include "math/atmosphere.hpp"
 #include "math/civil_time.hpp"
 #include "math/imu6.hpp"
@@ -49,6 +51,8 @@ struct TnrInsSource::Impl {
   math::GyroArrayImu<float, 4> imu_unit;  // the unit's float decode
   bool have_unit_decode = false;
   std::uint64_t last_unit_decode_us = 0;
+  app::nav::NavHealth health;  // the unit's sensor health monitor: a faulty H48C is left out, as NavSystem
+  std::int8_t inflated_for = -1;
   // Array/gyro pairing.
   bool have_array = false;
   drivers::recording::Frame array{};
@@ -212,20 +216,57 @@ struct TnrInsSource::Impl {
     }
     const Eigen::Vector3f g(static_cast<float>(gyro[0]), static_cast<float>(gyro[1]),
                             static_cast<float>(gyro[2]));
-    const auto r = imu_unit.Update(arr, g, dt);
-    if (!r.ok()) {
-      ++st->decode_errors;
-      return;
-    }
-    last_unit_decode_us = array.t_us;
-    have_unit_decode = true;
+    app::nav::InertialFrame hf;
+    hf.t_us = array.t_us;
+    hf.has_array = hf.has_gyro = true;
+    for (int i = 0; i < 12; ++i) hf.array_mps2[i / 3][i % 3] = array.values[i];
+    for (int k = 0; k < 3; ++k) hf.gyro_radps[k] = static_cast<float>(gyro[k]);
+    health.OnInertial(hf);
+    const app::nav::HealthSnapshot snap = health.Snapshot(array.t_us);
     TnrEvent e;
     e.kind = TnrEvent::kImu;
     e.t_us = array.t_us;
-    for (int k = 0; k < 3; ++k) {
-      e.f_body_mps2[k] = r->a_c_mps2(k);
-      e.omega_body_radps[k] = r->omega_gyro_radps(k);
+    if (snap.array_excluded < 0) {
+      inflated_for = -1;
+      const auto r = imu_unit.Update(arr, g, dt);
+      if (!r.ok()) {
+        ++st->decode_errors;
+        return;
+      }
+      for (int k = 0; k < 3; ++k) {
+        e.f_body_mps2[k] = r->a_c_mps2(k);
+        e.omega_body_radps[k] = r->omega_gyro_radps(k);
+      }
+    } else {
+      // NavSystem::DecodeDegraded: the other three and the gyro rate (math/array_degraded.hpp).
+      const math::AccelArrayDecoder<float, 4>& dec = imu_unit.array();
+      if (dec.has_rotations()) {
+        for (std::size_t i = 0; i < 4; ++i) arr[i] = dec.rotations()[i] * arr[i];
+      }
+      const auto w = imu_unit.gyros().Rate(g);
+      if (!w.ok()) {
+        ++st->decode_errors;
+        return;
+      }
+      const auto m = math::DecodeArrayWithout<float, 4>(dec.R(), arr, snap.array_excluded, *w);
+      if (!m.ok()) {
+        ++st->decode_errors;
+        return;
+      }
+      if (snap.array_excluded != inflated_for) {
+        inflated_for = snap.array_excluded;
+        const std::uint64_t since_us =
+            snap.since_us[app::nav::kH48c0 + static_cast<std::size_t>(inflated_for)];
+        e.unmodelled_accel_mps2 = app::nav::FullDecodeError_mps2(arr, m->a_c_mps2);
+        e.unmodelled_s = array.t_us > since_us ? static_cast<float>(array.t_us - since_us) * 1e-6f : 0.0f;
+      }
+      for (int k = 0; k < 3; ++k) {
+        e.f_body_mps2[k] = m->a_c_mps2(k);
+        e.omega_body_radps[k] = (*w)(k);
+      }
     }
+    last_unit_decode_us = array.t_us;
+    have_unit_decode = true;
     imu_q.push_back(e);
     ++st->imu;
   }

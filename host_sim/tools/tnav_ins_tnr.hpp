@@ -41,6 +41,9 @@ struct TnrEvent {
   float static_pa = 0;                                  // kBaro
   std::uint64_t arrival_us = 0;                         // kGnss: when the fix's cycle closed
   float speed_mps = 0;                                  // kGnss: RMC ground speed (0 without one)
+  // kImu, unit view: an H48C the unit's health monitor has just named faulty, integrated wrong by up to
+  // unmodelled_accel_mps2 for unmodelled_s before (InsFilter::AddUnmodelledAccel); 0: none.
+  float unmodelled_accel_mps2 = 0, unmodelled_s = 0;
 };
 
 struct TnrStats {

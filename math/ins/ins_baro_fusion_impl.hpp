@@ -32,6 +32,15 @@ void InsFilter<T, N, S>::FuseBaro(const BaroSample<T>& b) {
     return;
   }
   flags_ |= kFlagBaroRejected;
+  NoteRejection(kMeasBaro, b.t_us, Vec3<T>(T(0), T(0), nu));
+  // The overconfidence rule (ins_recovery_impl.hpp): a GNSS height that agrees with the barometer says the
+  // state moved; while it does, or the GNSS position is rejected too, no re-reference.
+  const int vote = GnssHeightVote(b.t_us, nu);
+  if (st.consecutive_rejected >= static_cast<uint32_t>(params_.common_cause_rejections) && vote > 0) {
+    ResetHeightToBaro(nu);
+    return;
+  }
+  if (vote > 0 || (RejectingToo(kMeasGnssPos, b.t_us, 1u) && params_.common_cause_rejections > 0)) return;
   if (st.consecutive_rejected >= static_cast<uint32_t>(params_.reset_after_rejections)) {
     bbaro_ += nu;  // the barometer's datum moved (weather, a door): re-reference it
     baro_ref_m_ = bbaro_;

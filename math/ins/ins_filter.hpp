@@ -66,7 +66,7 @@ inline constexpr int kImuBufferSize = 42;  // default IMU samples held for the f
 inline constexpr int kMeasBufferSize = 4;  // pending delayed samples per sensor
 inline constexpr uint64_t kLateHorizon_us = 200000;  // a delayed sample older than this before the filter
                                                      // time is refused (kTooLate)
-inline constexpr int kMaxFilterStepsPerImu = 2;  // delayed filter steps per AddImu call (bounded work)
+inline constexpr int kMaxFilterStepsPerImu = 2;      // delayed filter steps per AddImu call (bounded work)
 // Plausibility bounds of one IMU sample (AddImu rejects and counts a sample beyond them): an angular rate of
 // 200 rad/s (11,500 deg/s, beyond any MEMS or FOG gyro's range; the LISY300AL reads +-300 deg/s) and a
 // specific force of 1e4 m/s^2 (about 1,000 g, beyond navigation accelerometers' +-200 g at most).
@@ -126,6 +126,7 @@ enum InsFlag : uint32_t {
   kFlagInconsistent = 1u << 17,      // some kind's windowed NIS is above its band (MeasStats::verdict)
   kFlagNoiseAdapted = 1u << 18,      // some kind's noise scale in force is above 1 (MeasStats::noise_scale)
   kFlagBiasHeld = 1u << 19,          // a bias estimate is held at its plausible bound (bias_holds())
+  kFlagStateReset = 1u << 20,        // overconfidence: position and velocity reset to GNSS and baro (sticky)
 };
 
 /// Every tunable, with its unit. Defaults: a consumer MEMS IMU (docs/estimator.md, "Tuning").
@@ -154,6 +155,12 @@ struct InsParams {
   T gnss_timeout_s = T(5);                     // position_valid drops when no fix was fused for this long
   int reset_after_rejections = 5;  // recovery: this many consecutive, mutually consistent rejected fixes ...
   T reset_consistency_m = T(20);   // ... whose innovations agree within this (plus 3 sigma), reset position
+  // Overconfidence (ins_recovery_impl.hpp): GNSS position and barometer, two independent sources, each
+  // rejected this many times in a row at once mean a wrong state, not wrong sources: position reset to the
+  // fix, the velocity variance inflated (to recover_vel_std_mps plus the innovations' drift rate), counted in
+  // state_resets() (kFlagStateReset). 0: off.
+  int common_cause_rejections = 3;
+  T recover_vel_std_mps = T(1);
   // Gates: chi-square thresholds on the normalised innovation squared (nu^T S^-1 nu) of each measurement.
   T gate_chi2_1 = T(25);  // 1 dof (5 sigma)
   T gate_chi2_2 = T(30);  // 2 dof
@@ -608,6 +615,13 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   /// Bias components newly held at their plausible bound (InsParams::bias_hold_sigmas), counted.
   uint32_t bias_holds() const { return bias_holds_; }
   uint32_t covariance_resets() const { return cov_resets_; }
+  /// Resets by the overconfidence rule (InsParams::common_cause_rejections, kFlagStateReset).
+  uint32_t state_resets() const { return state_resets_; }
+  /// An interval of `duration_s` whose specific force was wrong by up to `accel_err_mps2` per axis (a stuck
+  /// accelerometer found only after it had been integrated): the velocity variance grows by (err dt)^2 and
+  /// the position variance by (err dt^2 / 2)^2, so the next GNSS and baro updates are weighed against an
+  /// honest uncertainty. kNotAligned before alignment, kOutOfRange for a negative or non-finite argument.
+  InsStatus AddUnmodelledAccel(T accel_err_mps2, T duration_s);
   uint32_t imu_gaps() const { return imu_gaps_; }
   /// IMU samples AddImu refused as non-finite or implausible (kNonFinite, kOutOfRange).
   uint32_t imu_rejected() const { return imu_rejected_; }
@@ -704,6 +718,22 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   void TapEmitNode(uint64_t t_us);  // never instantiated in float (the unit's image is unchanged)
   bool RecoverAfterRejections(int first, const Vec3<T>& nu, const T* r, T tol, Vec3<T>* last_nu,
                               MeasStats* st);
+  // The overconfidence rule (ins_recovery_impl.hpp): true while the other source of the pair (GNSS
+  // position, barometer) is in a run of at least `count` rejections, its last one within 2 s of t_us.
+  bool RejectingToo(MeasKind other, uint64_t t_us, uint32_t count) const;
+  // Notes a rejected GNSS position (nu) or baro (nu in z) innovation for the run's drift rate.
+  void NoteRejection(MeasKind kind, uint64_t t_us, const Vec3<T>& nu);
+  // Position to the fix (innovation nu, variance r), velocity variance inflated; counted.
+  void ResetOverconfident(uint64_t t_us, const Vec3<T>& nu, const T* r);
+  // The last GNSS height (within 2 s of t_us) against a rejected barometer innovation nu: +1 it agrees with
+  // the barometer (its innovation closer to nu than to 0: the state moved), -1 with the state (the datum
+  // moved), 0 no recent GNSS height.
+  int GnssHeightVote(uint64_t t_us, T nu) const;
+  // Height to the barometer (innovation nu), vertical velocity variance inflated; counted.
+  void ResetHeightToBaro(T nu);
+  // The velocity variance of axis i raised to recover_vel_std_mps^2 + drift^2 (no correlations after).
+  T RecoveredVelVar(int i, T drift_mps) const;
+  void CountStateReset();
   // The 3-state block at `first` set to `var` with no correlations (after a reset of those states).
   void ResetBlock3(int first, const T* var);
   // No position yet (an attitude-only start): the fix is taken as the position (and its velocity).
@@ -754,6 +784,7 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   bool baro_init_ = false;
   uint32_t flags_ = 0;
   uint32_t cov_resets_ = 0;
+  uint32_t state_resets_ = 0;
   uint32_t imu_gaps_ = 0;
   uint32_t imu_rejected_ = 0;
   uint32_t predict_count_ = 0;
@@ -774,7 +805,14 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   Vec3<T> rej_pos_innov_ = Vec3<T>::Zero();
   Vec3<T> rej_vel_innov_ = Vec3<T>::Zero();
   T rej_yaw_innov_ = T(0);
-  T yaw_innov_lp_ = T(0);  // low-pass of the normalised heading innovation (bias monitor)
+  struct RejectionRun {  // the current run of rejections of GNSS position or baro (overconfidence rule)
+    uint64_t first_us = 0, last_us = 0;
+    Vec3<T> first_nu = Vec3<T>::Zero(), last_nu = Vec3<T>::Zero();
+  };
+  RejectionRun run_gnss_, run_baro_;
+  T gnss_up_nu_ = T(0);         // the last GNSS height innovation (up) [m]
+  uint64_t gnss_up_nu_us_ = 0;  // its fix
+  T yaw_innov_lp_ = T(0);       // low-pass of the normalised heading innovation (bias monitor)
   // Alignment accumulators.
   Vec3<T> align_f_sum_ = Vec3<T>::Zero();
   Vec3<T> align_w_sum_ = Vec3<T>::Zero();

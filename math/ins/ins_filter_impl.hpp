@@ -13,6 +13,7 @@
 #include "math/ins/ins_mag_fusion_impl.hpp"
 #include "math/ins/ins_nhc_fusion_impl.hpp"
 #include "math/ins/ins_prediction_impl.hpp"
+#include "math/ins/ins_recovery_impl.hpp"
 #include "math/ins/ins_scale_states_impl.hpp"
 #include "math/ins/ins_smoother_tap_impl.hpp"
 #include "math/ins/ins_still_fusion_impl.hpp"

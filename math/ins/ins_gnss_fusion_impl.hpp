@@ -116,6 +116,12 @@ void InsFilter<T, N, S>::FuseGnssPos(const GnssSample<T>& g, T elapsed_s) {
       rows[i].val[1 + j] = h_att(i, j);
     }
   }
+  // The height innovation for the overconfidence rule's barometer test (ins_recovery_impl.hpp); a 2D fix's
+  // placeholder height (a huge sigma) says nothing.
+  if (g.pos_std_ned_m(2) < T(100)) {
+    gnss_up_nu_ = -nu(2);
+    gnss_up_nu_us_ = g.t_us;
+  }
   StateVec<T, S> dx;
   MeasStats& st = stats_[kMeasGnssPos];
   if (FuseVector(3, rows, innov, r, params_.gate_chi2_3, kMeasGnssPos, &dx)) {
@@ -126,6 +132,13 @@ void InsFilter<T, N, S>::FuseGnssPos(const GnssSample<T>& g, T elapsed_s) {
     return;
   }
   flags_ |= kFlagGnssPosRejected;
+  NoteRejection(kMeasGnssPos, g.t_us, nu);
+  const auto n_common = static_cast<uint32_t>(params_.common_cause_rejections);
+  if (st.consecutive_rejected >= n_common && RejectingToo(kMeasBaro, g.t_us, n_common)) {
+    ResetOverconfident(g.t_us, nu, r);  // ins_recovery_impl.hpp
+    flags_ |= kFlagGnssPosReset;
+    return;
+  }
   const T tol = params_.reset_consistency_m + T(3) * g.pos_std_ned_m.norm();
   if (RecoverAfterRejections(kPos, nu, r, tol, &rej_pos_innov_, &st)) {
     last_gnss_fused_us_ = g.t_us;

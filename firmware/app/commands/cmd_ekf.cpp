@@ -30,7 +30,7 @@ tn::app::CommandResult RunEkf(const tn::app::CommandArgs& args, tn::app::Command
     ctx.out.Str("--");
   }
   ctx.out.Str(" flags ").Uint(s.ekf_flags).Str(" cov_resets ").Uint(s.ekf_cov_resets);
-  ctx.out.Str(" imu_gaps ").Uint(s.ekf_imu_gaps).Line();
+  ctx.out.Str(" imu_gaps ").Uint(s.ekf_imu_gaps).Str(" state_resets ").Uint(s.ekf_state_resets).Line();
   if (!s.aligned) return tn::app::CommandResult::kOk;
   ctx.out.Str("EKF std pos_m");
   if (s.position_valid) {

@@ -190,6 +190,7 @@ void WriteNavCounts(TextOut& out, const NavState& s) {
   }
   out.Str(" ekf_cov_resets=").Uint(s.ekf_cov_resets);
   out.Str(" ekf_imu_gaps=").Uint(s.ekf_imu_gaps);
+  out.Str(" ekf_state_resets=").Uint(s.ekf_state_resets);
 }
 
 }  // namespace tn::app::nav

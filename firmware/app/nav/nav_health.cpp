@@ -39,6 +39,12 @@ constexpr drivers::SignalLimits kLimits[kHealthSensorCount] = {
 
 }  // namespace
 
+float FullDecodeError_mps2(const std::array<math::Vec3<float>, 4>& arr_mps2,
+                           const math::Vec3<float>& a_c_without_mps2) {
+  const math::Vec3<float> mean = (arr_mps2[0] + arr_mps2[1] + arr_mps2[2] + arr_mps2[3]) * 0.25f;
+  return (mean - a_c_without_mps2).cwiseAbs().maxCoeff();
+}
+
 const char* HealthSensorName(std::size_t i) {
   static const char* const kNames[kHealthSensorCount] = {"h48c0", "h48c1", "h48c2", "h48c3",
                                                          "gyro",  "mag",   "baro",  "gps"};
@@ -146,6 +152,7 @@ std::size_t NavHealth::FormatCsv(const HealthSnapshot& s, char* out, std::size_t
 
 bool NavSystem::DegradedArray(std::uint64_t t_us) {
   state_.health = health_.Snapshot(t_us);
+  if (state_.health.array_excluded < 0) inflated_for_ = -1;
   return state_.health.array_excluded >= 0;
 }
 
@@ -164,6 +171,17 @@ drivers::Status NavSystem::DecodeDegraded(const ImuRaw& raw, const std::array<ma
   if (!m.ok()) {
     ++state_.decode_errors;
     return drivers::Status::kCorrupt;
+  }
+  // The monitor names a stuck sensor only after its run of identical readings (1 s): until then the full
+  // decode integrated it, with the error it has now against the decode without the sensor. The estimator's
+  // covariance is widened by that error over that interval (InsFilter::AddUnmodelledAccel), not left
+  // claiming centimetres per second.
+  const std::int8_t ex = state_.health.array_excluded;
+  if (ex != inflated_for_) {
+    inflated_for_ = ex;
+    const std::uint64_t since_us = state_.health.since_us[kH48c0 + static_cast<std::size_t>(ex)];
+    const float dt_s = raw.t_us > since_us ? static_cast<float>(raw.t_us - since_us) * 1e-6f : 0.0f;
+    (void)ekf_.AddUnmodelledAccel(FullDecodeError_mps2(arr, m->a_c_mps2), dt_s);  // kNotAligned: none due
   }
   last_decode_us_ = raw.t_us;
   have_decode_time_ = true;

@@ -4,12 +4,14 @@
 // degraded array mode (one bad H48C left out, docs/navigation.md "Degraded array mode").
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 
 #include "drivers/common/sensor_health.hpp"
 #include "firmware/app/format.hpp"
 #include "firmware/app/nav/sensor_feed.hpp"
+#include "math/rotation.hpp"
 
 namespace tn::app::nav {
 
@@ -37,6 +39,12 @@ struct HealthSnapshot {
 inline bool Faulty(drivers::SensorState s) {
   return s != drivers::SensorState::kOk && s != drivers::SensorState::kUninitialised;
 }
+
+/// The error in the full decode's centroid specific force while one H48C reads wrong [m/s^2, largest axis]:
+/// the full decode's centroid force is the mean of the four readings (array axes; the cube's lever-arm terms
+/// cancel), `a_c_without_mps2` the decode without the faulty one (math/array_degraded.hpp).
+float FullDecodeError_mps2(const std::array<math::Vec3<float>, 4>& arr_mps2,
+                           const math::Vec3<float>& a_c_without_mps2);
 
 class NavHealth {
  public:

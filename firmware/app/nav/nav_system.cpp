@@ -277,6 +277,7 @@ void NavSystem::PublishIns() {
   state_.yaw_rad = o.euler.yaw_rad;
   state_.ekf_flags = o.flags;
   state_.ekf_cov_resets = ekf_.covariance_resets();
+  state_.ekf_state_resets = ekf_.state_resets();
   state_.ekf_imu_gaps = ekf_.imu_gaps();
   for (int k = 0; k < math::ins::kNumMeasKinds; ++k) {
     state_.ekf_meas[k] = ekf_.stats(static_cast<math::ins::MeasKind>(k));

@@ -112,6 +112,7 @@ struct NavState {
   float baro_bias_m = 0;          ///< barometric height minus ellipsoidal height [m]
   std::uint32_t ekf_flags = 0;    ///< math::ins::InsFlag bits
   std::uint32_t ekf_cov_resets = 0, ekf_imu_gaps = 0;
+  std::uint32_t ekf_state_resets = 0;  ///< overconfidence resets (InsFilter::state_resets, kFlagStateReset)
   /// Per measurement (math::ins::MeasKind order: gnss_pos, gnss_vel, mag, baro, still, nhc, array): last test
   /// ratio (innovation NIS / gate, > 1 rejected), accepted and rejected counts, recovery resets. The unit
   /// feeds neither the non-holonomic constraint nor AddArrayRate: their two entries stay zero (EKF and the
@@ -200,6 +201,7 @@ class NavSystem {
   drivers::Status DecodeDegraded(const ImuRaw& raw, const std::array<math::Vec3<float>, 4>& arr,
                                  const math::Vec3<float>& gyro_readings, ImuSample& out);
   NavHealth health_{};
+  std::int8_t inflated_for_ = -1;  ///< the H48C whose integrated stuck interval was last added to P (-1 none)
   void TryAlign(const ImuSample& sample);
   void HandleFix(const drivers::nmea::Fix& fix, std::uint64_t first_us, std::uint64_t now_us);
   void UpdateCompass(const MagSample& m, std::uint64_t now_us);
