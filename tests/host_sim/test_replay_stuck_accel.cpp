@@ -45,17 +45,7 @@ using Track = std::map<long, Row>;  // key: time in ms
 
 long Ms(double t_s) { return std::lround(t_s * 1000.0); }
 
-std::vector<std::string> Split(const std::string& line, char sep) {
-  std::vector<std::string> v;
-  std::stringstream ss(line);
-  std::string cell;
-  if (sep == ' ') {
-    while (ss >> cell) v.push_back(cell);
-  } else {
-    while (std::getline(ss, cell, sep)) v.push_back(cell);
-  }
-  return v;
-}
+std::vector<std::string> Split(const std::string& line, char sep) { return tn::test::SplitCells(line, sep); }
 
 // A CSV with a header naming its columns (tetranav-sim --out, tnav log synth --truth); the counters only
 // where the file has them.
@@ -65,9 +55,7 @@ Track ReadCsv(const std::string& path, const char* h_col) {
   Track tr;
   if (!std::getline(in, line)) return tr;
   const std::vector<std::string> head = Split(line, ',');
-  auto col = [&](const char* name) {
-    return static_cast<std::size_t>(std::find(head.begin(), head.end(), name) - head.begin());
-  };
+  auto col = [&](const char* name) { return tn::test::ColumnOf(head, name); };
   const std::size_t ct = col("t_s"), ca = col("aligned"), ch = col(h_col), cv = col("vd_mps");
   const std::size_t cgu = col("gnss_pos_used"), cgr = col("gnss_pos_rejected"), cbu = col("baro_used"),
                     cbr = col("baro_rejected"), cf = col("ekf_flags"), cs = col("sensor_faults");
@@ -94,18 +82,13 @@ Track ReadCsv(const std::string& path, const char* h_col) {
 
 // tnav ins's FILE.nav: week t lat lon h vN vE vD roll pitch yaw (nan before alignment).
 Track ReadNav(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
   Track tr;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    const std::vector<std::string> v = Split(line, ' ');
-    if (v.size() != 11 || v[2] == "nan") continue;
+  tn::test::ForEachNavRow(path, [&](const std::vector<std::string>& v) {
     Row r;
     r.h_m = std::stod(v[4]);
     r.vd_mps = std::stod(v[7]);
     tr[Ms(std::stod(v[1]))] = r;
-  }
+  });
   return tr;
 }
 

@@ -35,17 +35,7 @@ using Track = std::map<long, Pose>;  // key: time in ms
 
 long Ms(double t_s) { return std::lround(t_s * 1000.0); }
 
-std::vector<std::string> Split(const std::string& line, char sep) {
-  std::vector<std::string> v;
-  std::stringstream ss(line);
-  std::string cell;
-  if (sep == ' ') {
-    while (ss >> cell) v.push_back(cell);
-  } else {
-    while (std::getline(ss, cell, sep)) v.push_back(cell);
-  }
-  return v;
-}
+std::vector<std::string> Split(const std::string& line, char sep) { return tn::test::SplitCells(line, sep); }
 
 // A CSV with a header naming its columns (tetranav-sim --out; tnav log synth --truth): rows with a position.
 Track ReadCsv(const std::string& path, const char* lat, const char* lon, const char* h) {
@@ -54,9 +44,7 @@ Track ReadCsv(const std::string& path, const char* lat, const char* lon, const c
   Track tr;
   if (!std::getline(in, line)) return tr;
   const std::vector<std::string> head = Split(line, ',');
-  auto col = [&](const char* name) {
-    return static_cast<std::size_t>(std::find(head.begin(), head.end(), name) - head.begin());
-  };
+  auto col = [&](const char* name) { return tn::test::ColumnOf(head, name); };
   const std::size_t ct = col("t_s"), ca = col("aligned"), cla = col(lat), clo = col(lon), ch = col(h);
   const std::size_t cr = col("roll_deg"), cp = col("pitch_deg"), cy = col("yaw_deg");
   while (std::getline(in, line)) {
@@ -72,16 +60,11 @@ Track ReadCsv(const std::string& path, const char* lat, const char* lon, const c
 
 // tnav ins's FILE.nav: week t lat lon h vN vE vD roll pitch yaw (nan before alignment).
 Track ReadNav(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
   Track tr;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    const std::vector<std::string> v = Split(line, ' ');
-    if (v.size() != 11 || v[2] == "nan") continue;
+  tn::test::ForEachNavRow(path, [&](const std::vector<std::string>& v) {
     tr[Ms(std::stod(v[1]))] = Pose{std::stod(v[2]), std::stod(v[3]), std::stod(v[4]),
                                    std::stod(v[8]), std::stod(v[9]), std::stod(v[10])};
-  }
+  });
   return tr;
 }
 

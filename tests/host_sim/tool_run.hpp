@@ -14,8 +14,10 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <string>
 #include <system_error>
+#include <vector>
 
 namespace tn::test {
 
@@ -81,6 +83,40 @@ inline ToolResult RunCommand(const std::string& command_line) {
   r.err = ReadWholeFile(err_path);
   std::remove(err_path.c_str());
   return r;
+}
+
+// The cells of one line of a tool's output: split at `sep`, or at runs of blanks for ' ' (.nav files).
+inline std::vector<std::string> SplitCells(const std::string& line, char sep) {
+  std::vector<std::string> v;
+  std::stringstream ss(line);
+  std::string cell;
+  if (sep == ' ') {
+    while (ss >> cell) v.push_back(cell);
+  } else {
+    while (std::getline(ss, cell, sep)) v.push_back(cell);
+  }
+  return v;
+}
+
+// The index of column `name` in a CSV header's cells (head.size() when absent).
+inline std::size_t ColumnOf(const std::vector<std::string>& head, const char* name) {
+  std::size_t i = 0;
+  while (i < head.size() && head[i] != name) ++i;
+  return i;
+}
+
+// Calls row(cells) for each aligned row of tnav ins's FILE.nav (week t lat lon h vN vE vD roll pitch yaw;
+// nan before alignment).
+template <typename F>
+void ForEachNavRow(const std::string& path, F row) {
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const std::vector<std::string> v = SplitCells(line, ' ');
+    if (v.size() != 11 || v[2] == "nan") continue;
+    row(v);
+  }
 }
 
 }  // namespace tn::test
