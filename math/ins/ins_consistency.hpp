@@ -23,6 +23,19 @@
 // prediction (an overconfident INS, unmodelled IMU errors), not a wrong measurement noise: no scale rises,
 // and a raised one returns towards 1 over about a window. The estimate does not depend on the scale in force
 // (only through P), so the scale settles where the NIS is back in its band.
+//
+// Persistence: the scale rises only after the verdict has been high for adapt_after updates in a row
+// (MeasStats::high_run): a source that is high for less than that (the start of a common cause whose other
+// sensor has not crossed its own band yet, a manoeuvre) is monitored, not adapted.
+//
+// Time-correlated errors (InnovCorrelation): an error that is correlated from one update to the next (a
+// receiver's velocity filtered over a second, at 20 Hz) is worth far fewer independent updates than the
+// filter counts: over n updates with lag-one correlation rho, an AR(1) error's mean has the variance of n
+// white errors of variance sigma^2 (1 + rho) / (1 - rho) (Box, Jenkins & Reinsel, "Time Series Analysis",
+// the variance of the mean of an AR(1) process; the effective sample size of Bayley & Hammersley 1946). The
+// estimate of the scale is multiplied by that factor, rho the windowed lag-one correlation of the kind's
+// innovations over their stated sigma (the whiteness test of Mehra 1970, "On the identification of variances
+// and adaptive Kalman filtering", IEEE Trans. Automatic Control 15), clamped to [0, rho_max].
 #pragma once
 
 #include <cmath>
@@ -41,7 +54,39 @@ inline const char* MeasVerdictName(uint8_t v) {
   return v == kVerdictHigh ? "high" : (v == kVerdictLow ? "low" : "ok");
 }
 
+/// Lag-one correlation of one kind's innovations (InsFilter keeps one per kind beside its MeasStats).
+struct InnovCorrelation {
+  float prev[3] = {0.0f, 0.0f, 0.0f};  // the last update's innovation over its stated sigma, per axis
+  float cross = 0.0f;                  // windowed mean of z_k . z_(k-1)
+  float power = 0.0f;                  // windowed mean of z_k . z_k
+  bool have_prev = false;
+};
+
 namespace detail {
+
+// One update of `c` with z, the innovation over the stated sigma (its first min(m, 3) components; z null:
+// the kind is not tracked, factor 1). Returns the white-equivalent variance factor (1 + rho) / (1 - rho),
+// rho the windowed lag-one correlation clamped to [0, rho_max].
+inline float UpdateCorrelation(InnovCorrelation* c, int m, const float* z, int window, float rho_max) {
+  if (z == nullptr || !(rho_max > 0.0f)) return 1.0f;
+  const int n = m < 3 ? m : 3;
+  float zz = 0.0f, zp = 0.0f;
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(z[i])) return 1.0f;
+    zz += z[i] * z[i];
+    zp += z[i] * c->prev[i];
+  }
+  for (int i = 0; i < n; ++i) c->prev[i] = z[i];
+  const float w = 1.0f / static_cast<float>(window > 0 ? window : 1);
+  if (c->have_prev) c->cross += w * (zp - c->cross);
+  c->power += w * (zz - c->power);
+  c->have_prev = true;
+  if (!(c->power > 0.0f)) return 1.0f;
+  float rho = c->cross / c->power;
+  if (!(rho > 0.0f)) rho = 0.0f;
+  if (rho > rho_max) rho = rho_max;
+  return (1.0f + rho) / (1.0f - rho);
+}
 
 // The band of nis_mean for dimension m over `window` updates: lower and upper bound on NIS / m.
 inline void NisBand(int m, int window, float* lo, float* hi) {
@@ -57,10 +102,12 @@ inline void NisBand(int m, int window, float* lo, float* hi) {
 // One update of kind statistics `st` (MeasStats): nis with the noise in force, the gate it was tested on,
 // nu^T nu, trace(H P H^T) and trace of the stated noise R. adapt false: monitor only (scale stays 1).
 // may_raise false: the scale returns towards 1 (another sensor is high as well: see
-// InsFilter::MonitorUpdate).
+// InsFilter::MonitorUpdate). corr: the white-equivalent factor of UpdateCorrelation; adapt_after: the
+// updates in a row judged high before the scale may rise.
 template <typename Stats>
 void UpdateConsistency(Stats* st, int m, float nis, float gate, float innov_sq, float tr_hph, float tr_r,
-                       int window, float scale_max, bool adapt, bool may_raise) {
+                       int window, float scale_max, bool adapt, bool may_raise, float corr = 1.0f,
+                       int adapt_after = 0) {
   if (!(nis >= 0.0f) || !std::isfinite(nis)) nis = gate;
   if (nis > gate) {
     innov_sq *= gate / nis;  // a rejected update weighs as one at the gate
@@ -82,13 +129,18 @@ void UpdateConsistency(Stats* st, int m, float nis, float gate, float innov_sq, 
     }
   }
   st->verdict = verdict;
+  if (verdict != kVerdictHigh) {
+    st->high_run = 0;
+  } else if (st->high_run != UINT16_MAX) {
+    ++st->high_run;
+  }
   if (!adapt) return;
-  const float est = st->scale_est;
+  const float est = st->scale_est * corr;
   float scale = st->noise_scale;
   if (!may_raise) {
     scale += w * (1.0f - scale);  // a common cause: back towards the stated noise over about a window
   } else if (verdict == kVerdictHigh) {
-    if (est > scale) scale = est;
+    if (est > scale && st->high_run >= static_cast<uint32_t>(adapt_after)) scale = est;
   } else if (est < scale) {
     scale = est;
   }

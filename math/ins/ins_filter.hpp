@@ -66,7 +66,7 @@ inline constexpr int kImuBufferSize = 42;  // default IMU samples held for the f
 inline constexpr int kMeasBufferSize = 4;  // pending delayed samples per sensor
 inline constexpr uint64_t kLateHorizon_us = 200000;  // a delayed sample older than this before the filter
                                                      // time is refused (kTooLate)
-inline constexpr int kMaxFilterStepsPerImu = 2;  // delayed filter steps per AddImu call (bounded work)
+inline constexpr int kMaxFilterStepsPerImu = 2;      // delayed filter steps per AddImu call (bounded work)
 // Plausibility bounds of one IMU sample (AddImu rejects and counts a sample beyond them): an angular rate of
 // 200 rad/s (11,500 deg/s, beyond any MEMS or FOG gyro's range; the LISY300AL reads +-300 deg/s) and a
 // specific force of 1e4 m/s^2 (about 1,000 g, beyond navigation accelerometers' +-200 g at most).
@@ -163,13 +163,20 @@ struct InsParams {
   // (innovation-based, 1..noise_scale_max).
   int nis_window = 100;
   bool adapt_noise = true;
-  T noise_scale_max = T(10);
+  T noise_scale_max = T(30);  // a sigma inflated at most 5.5 times
+  int adapt_after = 300;      // updates in a row judged high before the scale may rise (persistence)
+  // Time-correlated errors: the innovations' lag-one correlation is counted up to this (<= 0: off).
+  T adapt_rho_max = T(0.95);
   // Plausible biases: a gyro or accelerometer bias estimate further than bias_hold_sigmas * sqrt(init_std^2 +
   // std^2) from its initial value, or a barometer bias further than bias_hold_sigmas *
   // sqrt(init_baro_bias_std^2
   // + baro_bias_rw^2 t) from its reference, is held at that bound (flag kFlagBiasHeld; <= 0: no bound).
   T bias_hold_sigmas =
       T(0);  // off by default (docs/estimator.md "Plausible biases": it hurt the shared flights)
+  // How a component beyond its bound is held: true, the estimate is projected onto the bound along its
+  // covariance (every correlated state moves with it, P kept: Simon 2010); false, it is set to the bound and
+  // its covariance row and column decoupled.
+  bool bias_hold_project = true;
   // Magnetometer heading.
   T mag_heading_std_rad = T(3.0 * kPi / 180.0);
   T mag_declination_rad = T(0);
@@ -389,6 +396,7 @@ struct MeasStats {
   float scale_est = 1.0f;
   float noise_scale = 1.0f;
   uint8_t verdict = 0;
+  uint16_t high_run = 0;  // updates in a row judged high (saturating; in the struct's padding)
 };
 
 /// Adds one to a 16-bit counter, holding at its maximum.
@@ -643,7 +651,9 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
                   StateVec<T, S>* dx_out);
   void FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T, S>* dx);
   // The consistency monitor and noise adaptation of one update (ins_consistency.hpp).
-  void MonitorUpdate(MeasStats* st, int m, T nis, T gate, T innov_sq, T tr_hph, T tr_r);
+  // z: the innovation over its stated sigma (m <= 3 components; null: no correlation tracked).
+  void MonitorUpdate(MeasStats* st, int m, T nis, T gate, T innov_sq, T tr_hph, T tr_r,
+                     const float* z = nullptr);
   // Holds bias estimates at their plausible bounds (InsParams::bias_hold_sigmas); after every injection.
   void HoldBiases();
   void Inject(const StateVec<T, S>& dx);
@@ -747,6 +757,7 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   T baro_ref_m_ = T(0);  // the barometer bias's reference (first sample or re-reference) and its time
   uint64_t baro_ref_t_us_ = 0;
   uint8_t bias_held_ = 0;  // bit i: bias state kGyroBias + i is held at its bound
+  bool in_hold_ = false;   // HoldBiases is injecting its own projection
   uint32_t bias_holds_ = 0;
   StateMat<T, S> P_ = StateMat<T, S>::Zero();
   bool aligned_ = false;
@@ -799,6 +810,7 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   // data).
   static constexpr int kNumOwnKinds = kWithAir ? kNumMeasKinds : kMeasAirspeed;
   MeasStats stats_[kNumOwnKinds];
+  InnovCorrelation innov_corr_[kNumOwnKinds];  // the consistency monitor's lag-one correlation per kind
   // Spread GNSS fix (params_.spread_gnss_update): 0 none, 1 velocity then position pending, 2 position
   // pending.
   int gnss_stage_ = 0;

@@ -72,7 +72,9 @@ bool InsFilter<T, N, S>::FuseVector(int m, const Row* rows, const T* innov, cons
   if (!std::isfinite(nis) || nis < T(0)) nis = T(1e30);
   const T ratio = nis / chi2_gate;
   st.test_ratio = static_cast<float>(ratio);
-  MonitorUpdate(&st, m, nis, chi2_gate, nu.squaredNorm(), tr_s - scale * tr_r, tr_r);
+  float z[3] = {0.0f, 0.0f, 0.0f};
+  for (int i = 0; i < m; ++i) z[i] = static_cast<float>(innov[i] / std::sqrt(r[i]));
+  MonitorUpdate(&st, m, nis, chi2_gate, nu.squaredNorm(), tr_s - scale * tr_r, tr_r, z);
   if (!(ratio <= T(1))) {
     ++st.rejected;
     ++st.consecutive_rejected;
@@ -92,20 +94,33 @@ bool InsFilter<T, N, S>::FuseVector(int m, const Row* rows, const T* innov, cons
 }
 
 template <typename T, int N, int S>
-void InsFilter<T, N, S>::MonitorUpdate(MeasStats* st, int m, T nis, T gate, T innov_sq, T tr_hph, T tr_r) {
+void InsFilter<T, N, S>::MonitorUpdate(MeasStats* st, int m, T nis, T gate, T innov_sq, T tr_hph, T tr_r,
+                                       const float* z) {
   // A kind of another sensor (GNSS position and velocity are one receiver) judged high as well: a common
-  // cause.
+  // cause. The constraints (still, NHC) are no other sensor: their innovation is the filter's own velocity,
+  // which an overconfident source drags with it.
   const int kind = static_cast<int>(st - stats_);
   const bool gnss = kind == kMeasGnssPos || kind == kMeasGnssVel;
   bool other_high = false;
   for (int k = 0; k < kNumOwnKinds; ++k) {  // the kinds this build keeps statistics for
-    if (k == kind || (gnss && (k == kMeasGnssPos || k == kMeasGnssVel))) continue;
+    if (k == kind || k == kMeasStill || k == kMeasNhc) continue;
+    if (gnss && (k == kMeasGnssPos || k == kMeasGnssVel)) continue;
     if (stats_[k].verdict == kVerdictHigh) other_high = true;
   }
+  // A rejected update enters at the gate (ins_consistency.hpp): its innovation scaled like innov_sq.
+  float zs[3] = {0.0f, 0.0f, 0.0f};
+  if (z != nullptr) {
+    const float shrink = (nis > gate && std::isfinite(nis)) ? std::sqrt(static_cast<float>(gate / nis))
+                                                            : (nis > gate ? 0.0f : 1.0f);
+    for (int i = 0; i < m && i < 3; ++i) zs[i] = z[i] * shrink;
+  }
+  const float corr = detail::UpdateCorrelation(&innov_corr_[kind], m, z != nullptr ? zs : nullptr,
+                                               params_.nis_window, static_cast<float>(params_.adapt_rho_max));
   detail::UpdateConsistency(st, m, static_cast<float>(nis), static_cast<float>(gate),
                             static_cast<float>(innov_sq), static_cast<float>(tr_hph),
                             static_cast<float>(tr_r), params_.nis_window,
-                            static_cast<float>(params_.noise_scale_max), params_.adapt_noise, !other_high);
+                            static_cast<float>(params_.noise_scale_max), params_.adapt_noise, !other_high,
+                            corr, params_.adapt_after);
 }
 
 // Plausible biases (InsParams::bias_hold_sigmas): a component beyond its bound from its initial value (the
@@ -115,7 +130,7 @@ void InsFilter<T, N, S>::MonitorUpdate(MeasStats* st, int m, T nis, T gate, T in
 template <typename T, int N, int S>
 void InsFilter<T, N, S>::HoldBiases() {
   const T k = params_.bias_hold_sigmas;
-  if (!(k > T(0))) return;
+  if (!(k > T(0)) || in_hold_) return;
   const T bound_g = k * std::sqrt(params_.init_gyro_bias_std_radps * params_.init_gyro_bias_std_radps +
                                   params_.gyro_bias_std_radps * params_.gyro_bias_std_radps);
   const T bound_a = k * std::sqrt(params_.init_accel_bias_std_mps2 * params_.init_accel_bias_std_mps2 +
@@ -127,11 +142,23 @@ void InsFilter<T, N, S>::HoldBiases() {
     const T d = *b - centre;
     const uint8_t bit = static_cast<uint8_t>(1u << (idx - kGyroBias));
     if (std::fabs(d) > bound) {
-      *b = centre + (d > T(0) ? bound : -bound);
+      const T excess = d - (d > T(0) ? bound : -bound);
       const T var = P_(idx, idx);
-      P_.row(idx).setZero();
-      P_.col(idx).setZero();
-      P_(idx, idx) = var;
+      if (params_.bias_hold_project && var > T(0)) {
+        // The constrained estimate closest in the metric of P^-1 (estimate projection, Simon 2010, "Kalman
+        // filtering with state constraints: a survey of linear and nonlinear algorithms", IET Control Theory
+        // & Applications 4(8), with W = P^-1): x - P e_i (x_i - bound) / P_ii. P is kept.
+        const StateVec<T, S> dx = P_.col(idx) * (-excess / var);
+        in_hold_ = true;
+        Inject(dx);
+        in_hold_ = false;
+        *b = centre + (d > T(0) ? bound : -bound);  // exactly at the bound (the rounding of the projection)
+      } else {
+        *b = centre + (d > T(0) ? bound : -bound);
+        P_.row(idx).setZero();
+        P_.col(idx).setZero();
+        P_(idx, idx) = var;
+      }
       if ((bias_held_ & bit) == 0u) ++bias_holds_;
       bias_held_ = static_cast<uint8_t>(bias_held_ | bit);
     } else if (std::fabs(d) < bound) {

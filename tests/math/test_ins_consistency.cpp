@@ -132,7 +132,7 @@ double BiasBound(double init_std, double std, double k) {
 // GIVEN the rover with GNSS velocity whose errors are twice the stated sigma and correlated over 1 s
 // WHEN the filter runs THEN the monitor reports the velocity source as inconsistent (verdict high, flag
 // kFlagInconsistent) and adapts its noise (scale > 1.5 within 30 s, flag kFlagNoiseAdapted), the bias
-// estimates stay inside their plausible range (5 sigma of the stated figures) and the yaw within 10 deg of
+// estimates stay inside their plausible range (5 sigma of the stated figures) and the yaw within 5 deg of
 // the track after 30 s.
 TEST(InsConsistency, RoverVelocityTwiceItsSigmaIsAdapted) {
   SimConfig c = Rover(7);
@@ -155,9 +155,10 @@ TEST(InsConsistency, RoverVelocityTwiceItsSigmaIsAdapted) {
   EXPECT_NE(r.flags_seen & mi::kFlagNoiseAdapted, 0u);
   EXPECT_LT(r.max_accel_bias_dev, BiasBound(p.init_accel_bias_std_mps2, p.accel_bias_std_mps2, 5));
   EXPECT_LT(r.max_gyro_bias_dev, BiasBound(p.init_gyro_bias_std_radps, p.gyro_bias_std_radps, 5));
-  // The yaw: within 10 deg of the track after 30 s (measured 8.2 deg; 7.8 without adaptation). At 0.4 m/s the
-  // GNSS track and the NHC hold the heading only loosely; 5 deg needs the heading work of the front end.
-  EXPECT_LT(r.max_yaw_deg_after_30s, 10.0);
+  // The yaw: within 5 deg of the track after 30 s. At 0.4 m/s a 0.1 m/s velocity error is 14 deg of track:
+  // the NHC holds the heading to the velocity estimate, which follows the receiver's correlated error unless
+  // its noise is scaled for the correlation (ins_consistency.hpp).
+  EXPECT_LT(r.max_yaw_deg_after_30s, 5.0);
   mi::InsParams<double> off = p;
   off.adapt_noise = false;
   off.bias_hold_sigmas = 0;
@@ -206,8 +207,9 @@ TEST(InsConsistency, RejectedUpdatesCountAsInconsistent) {
   mi::InsParams<double> p = RoverParams(c);
   const RoverResult r = RunRover(c, p);
   EXPECT_GE(r.first_high_s, 0.0);
-  EXPECT_GT(r.vel.noise_scale, 5.0f);  // true variance 100x the stated: the scale sits at or near its bound
-  EXPECT_LE(r.vel.noise_scale, 10.0f);
+  // True variance 100x the stated (white): the scale rises to its bound (30).
+  EXPECT_GT(r.vel.noise_scale, 20.0f);
+  EXPECT_LE(r.vel.noise_scale, p.noise_scale_max);
   // Without adaptation the same source is still reported (monitor only) and the scale stays 1.
   p.adapt_noise = false;
   const RoverResult m = RunRover(c, p);
@@ -269,6 +271,43 @@ TEST(InsConsistency, BandIsTheChiSquareInterval) {
       EXPECT_NEAR(lo, Chi2Quantile(k, -3.09) / k, 1e-4) << m << " " << n;
     }
   }
+}
+
+// The white-equivalent factor of time-correlated innovations (ins_consistency.hpp, UpdateCorrelation) on
+// generated AR(1) sequences of known lag-one correlation rho: (1 + rho) / (1 - rho) (the variance of the
+// sample mean of an AR(1) process), within the window's sampling error; white innovations give 1.
+TEST(InsConsistency, CorrelationFactorOfAnAr1Sequence) {
+  struct Case {
+    double rho;
+    double tol;  // relative
+  };
+  for (const Case& k : {Case{0.0, 0.15}, Case{0.5, 0.15}, Case{0.8, 0.2}, Case{0.95, 0.35}}) {
+    std::mt19937 rng(3);
+    std::normal_distribution<double> n01(0.0, 1.0);
+    mi::InnovCorrelation c;
+    double x[3] = {0, 0, 0};
+    double sum = 0;
+    int n = 0;
+    for (int i = 0; i < 20000; ++i) {
+      float z[3];
+      for (int a = 0; a < 3; ++a) {
+        x[a] = k.rho * x[a] + std::sqrt(1 - k.rho * k.rho) * n01(rng);
+        z[a] = static_cast<float>(x[a]);
+      }
+      const float f = mi::detail::UpdateCorrelation(&c, 3, z, 100, 0.95f);
+      if (i >= 2000) {
+        sum += f;
+        ++n;
+      }
+    }
+    const double expect = (1 + k.rho) / (1 - k.rho);
+    EXPECT_NEAR(sum / n, expect, k.tol * expect) << "rho " << k.rho;
+  }
+  // Not tracked (no innovations given) or turned off: 1.
+  mi::InnovCorrelation c;
+  const float z[3] = {1, 1, 1};
+  EXPECT_EQ(mi::detail::UpdateCorrelation(&c, 3, nullptr, 100, 0.95f), 1.0f);
+  EXPECT_EQ(mi::detail::UpdateCorrelation(&c, 3, z, 100, 0.0f), 1.0f);
 }
 
 }  // namespace
