@@ -34,6 +34,8 @@ struct SimConfig {
   bool mag = false;
   double mag_period_s = 0.1, mag_noise_ut = 0.2;
   std::function<Eigen::Vector3d(double t)> mag_disturbance_body;  // added field, uT body
+  // The glue in front of AddMag (e.g. math/ins/front_end.hpp's MagGate): false, the sample is not offered.
+  std::function<bool(double t, const TruthState& truth, const Eigen::Vector3d& mag_body_ut)> mag_accept;
   bool still_hints = false;
   double gap_start = -1, gap_len = 0;
   bool init_from_truth = true;
@@ -126,10 +128,12 @@ class Sim {
         Eigen::Vector3d m = truth.c_nb.transpose() * Trajectory::MagNed();
         for (int i = 0; i < 3; ++i) m(i) += c_.mag_noise_ut * n01(rng_);
         if (c_.mag_disturbance_body) m += c_.mag_disturbance_body(t);
-        mi::MagSample<T> ms;
-        ms.t_us = us(t);
-        ms.mag_body = m.cast<T>();
-        (void)filter_.AddMag(ms);
+        if (!c_.mag_accept || c_.mag_accept(t, truth, m)) {
+          mi::MagSample<T> ms;
+          ms.t_us = us(t);
+          ms.mag_body = m.cast<T>();
+          (void)filter_.AddMag(ms);
+        }
       }
       if (c_.still_hints && t + 1e-9 >= next_still) {
         next_still += 0.1;
