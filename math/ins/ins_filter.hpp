@@ -170,13 +170,20 @@ struct InsParams {
   // (innovation-based, 1..noise_scale_max).
   int nis_window = 100;
   bool adapt_noise = true;
-  T noise_scale_max = T(10);
+  T noise_scale_max = T(30);  // a sigma inflated at most 5.5 times
+  int adapt_after = 300;      // updates in a row judged high before the scale may rise (persistence)
+  // Time-correlated errors: the innovations' lag-one correlation is counted up to this (<= 0: off).
+  T adapt_rho_max = T(0.95);
   // Plausible biases: a gyro or accelerometer bias estimate further than bias_hold_sigmas * sqrt(init_std^2 +
   // std^2) from its initial value, or a barometer bias further than bias_hold_sigmas *
   // sqrt(init_baro_bias_std^2
   // + baro_bias_rw^2 t) from its reference, is held at that bound (flag kFlagBiasHeld; <= 0: no bound).
   T bias_hold_sigmas =
       T(0);  // off by default (docs/estimator.md "Plausible biases": it hurt the shared flights)
+  // How a component beyond its bound is held: true, the estimate is projected onto the bound along its
+  // covariance (every correlated state moves with it, P kept: Simon 2010); false, it is set to the bound and
+  // its covariance row and column decoupled.
+  bool bias_hold_project = true;
   // Magnetometer heading.
   T mag_heading_std_rad = T(3.0 * kPi / 180.0);
   T mag_declination_rad = T(0);
@@ -396,6 +403,7 @@ struct MeasStats {
   float scale_est = 1.0f;
   float noise_scale = 1.0f;
   uint8_t verdict = 0;
+  uint16_t high_run = 0;  // updates in a row judged high (saturating; in the struct's padding)
 };
 
 /// Adds one to a 16-bit counter, holding at its maximum.
@@ -662,7 +670,9 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
                   StateVec<T, S>* dx_out);
   void FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T, S>* dx);
   // The consistency monitor and noise adaptation of one update (ins_consistency.hpp).
-  void MonitorUpdate(MeasStats* st, int m, T nis, T gate, T innov_sq, T tr_hph, T tr_r);
+  // z: the innovation over its stated sigma (m <= 3 components; null: no correlation tracked).
+  void MonitorUpdate(MeasStats* st, int m, T nis, T gate, T innov_sq, T tr_hph, T tr_r,
+                     const float* z = nullptr);
   // Holds bias estimates at their plausible bounds (InsParams::bias_hold_sigmas); after every injection.
   void HoldBiases();
   void Inject(const StateVec<T, S>& dx);
@@ -782,6 +792,7 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   T baro_ref_m_ = T(0);  // the barometer bias's reference (first sample or re-reference) and its time
   uint64_t baro_ref_t_us_ = 0;
   uint8_t bias_held_ = 0;  // bit i: bias state kGyroBias + i is held at its bound
+  bool in_hold_ = false;   // HoldBiases is injecting its own projection
   uint32_t bias_holds_ = 0;
   StateMat<T, S> P_ = StateMat<T, S>::Zero();
   bool aligned_ = false;
@@ -842,6 +853,7 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   // data).
   static constexpr int kNumOwnKinds = kWithAir ? kNumMeasKinds : kMeasAirspeed;
   MeasStats stats_[kNumOwnKinds];
+  InnovCorrelation innov_corr_[kNumOwnKinds];  // the consistency monitor's lag-one correlation per kind
   // Spread GNSS fix (params_.spread_gnss_update): 0 none, 1 velocity then position pending, 2 position
   // pending.
   int gnss_stage_ = 0;

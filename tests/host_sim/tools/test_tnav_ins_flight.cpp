@@ -1,7 +1,7 @@
 // tnav ins on flights: the magnetometer's declination from the field model at the first fix and the flight's
 // date, its field test, the GNSS latency estimated and applied, scoring against GNSS fixes (a truth without
 // attitude), and the magnetometer on the shared ArduCopter flight (never worse with it).
-// The generated sets come from the independent forward model tests/math/ins_test_trajectory.hpp
+// The generated sets come from the independent forward model tests/math/ins/ins_test_trajectory.hpp
 // (GeographicLib gravity and radii); the field is NOAA's published WMM2025 test value at 13 S 59 W on 2027.5
 // (tests/data/wmm/WMM2025_TEST_VALUES.txt: D = -17.49 deg, I = -15.26 deg); every figure is checked by the
 // test's own reader of the solution files.
@@ -18,7 +18,7 @@
 
 #include "tests/host_sim/tool_run.hpp"
 #include "tests/json_numbers.hpp"
-#include "tests/math/ins_test_trajectory.hpp"
+#include "tests/math/ins/ins_test_trajectory.hpp"
 
 namespace {
 
