@@ -49,7 +49,9 @@ SensorState StateFromStatus(Status s);
 class StuckDetector {
  public:
   explicit StuckDetector(std::uint16_t limit) : limit_(limit) {}
-  bool Update(std::uint64_t raw) {
+  /// Always inlined: the 200 Hz H48C path (-O2) and the slower drivers (-Os) both call it, and the
+  /// link-time optimised image must not hand one of them the other's out-of-line copy.
+  [[gnu::always_inline]] bool Update(std::uint64_t raw) {
     if (have_ && raw == last_) {
       if (repeats_ < 0xFFFF) ++repeats_;
     } else {

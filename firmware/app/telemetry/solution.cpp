@@ -88,7 +88,7 @@ Solution FromNavState(const nav::NavState& s) {
                                        s.wind_std_ned_mps[1] * s.wind_std_ned_mps[1]));
     o.wind_speed_mps = nav::WindSpeed_mps(s);
     o.wind_from_deg = nav::WindFromDeg(s);
-    o.wind_angle_deg = Heading360(o.wind_from_deg - o.true_heading_deg);
+    o.wind_angle_deg = Wrap360Deg(o.wind_from_deg - o.true_heading_deg);
     o.airspeed_scale = s.airspeed_scale;
   }
   o.errors = s.mech_errors + s.decode_errors;
