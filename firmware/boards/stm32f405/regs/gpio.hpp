@@ -38,7 +38,8 @@ inline constexpr std::uint32_t kGpioModeAnalog = 3u;
 /// Sets pin `pin` (0..15) of `g` to `mode` (kGpioMode*), and for alternate mode to function `af` (0..15).
 /// Always inlined: set-up code in -O2 and -Os files alike, so no out-of-line copy of one level can serve the
 /// other in the link-time optimised image (toolchain/check_size_optimized.py).
-[[gnu::always_inline]] inline void GpioConfigure(Gpio& g, unsigned pin, std::uint32_t mode, std::uint32_t af = 0) {
+[[gnu::always_inline]] inline void GpioConfigure(Gpio& g, unsigned pin, std::uint32_t mode,
+                                                 std::uint32_t af = 0) {
   g.MODER = (g.MODER & ~(3u << (2 * pin))) | (mode << (2 * pin));
   if (mode == kGpioModeAlternate) {
     volatile std::uint32_t& afr = g.AFR[pin / 8];
