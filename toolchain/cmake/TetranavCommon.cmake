@@ -7,12 +7,12 @@ if(NOT TETRANAV_PLATFORM STREQUAL "host")
   set(TETRANAV_IS_TARGET ON)
 endif()
 
-# Link-time optimisation of the target images (-DTETRANAV_LTO=ON; docs/performance.md, "Board flash: the console's
-# number parser without pow; link-time optimisation as an option"): 11,240 B less board flash. Not the default
-# until toolchain/check_size_optimized.py passes on it (it reads the linked images then: GCC keeps each
-# function's -O level through the link, but an out-of-line copy takes the level of the copy the linker keeps)
-# and the 200 Hz cycle and the host/target agreement are measured with it. The per-module size table
-# (toolchain/map_sizes.py) needs it OFF: with it the map's input sections are the link's partitions.
+# Link-time optimisation of the target images (ON in the stm32f405 and qemu presets; docs/performance.md,
+# "Board flash: link-time optimisation by default"): about 14 KB less board flash. GCC keeps each function's -O
+# level through the link; toolchain/check_size_optimized.py reads the linked images then (an out-of-line copy
+# takes the level of the copy the linker keeps, so a header function both -Os and -O2 files call is always
+# inlined). The per-module size table (toolchain/map_sizes.py) needs it OFF: with it the map's input sections
+# are the link's partitions.
 option(TETRANAV_LTO "Link-time optimisation of the target images" OFF)
 if(TETRANAV_LTO AND TETRANAV_IS_TARGET)
   set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
