@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "../calib/imucal_session.hpp"
-#include "../calib/synth_session.hpp"
+#include "tests/calib/imucal_session.hpp"
+#include "tests/calib/synth_session.hpp"
 #include "tests/host_sim/tool_run.hpp"
 #include "tests/json_numbers.hpp"
 

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "../calib/synth_session.hpp"
+#include "tests/calib/synth_session.hpp"
 #include "tests/host_sim/tool_run.hpp"
 #include "tests/json_numbers.hpp"
 
