@@ -91,9 +91,11 @@ target_compile_definitions(tn_app PRIVATE TETRANAV_VERSION="${PROJECT_VERSION}")
 # Not here although off that path: calibration_record.cpp and cmd_self_calibrate.cpp define out-of-line copies of
 # templates that the 200 Hz code calls too (a Vector3f copy, the normal gravity), so their copy could be the one
 # linked (toolchain/check_size_optimized.py); cmd_cal.cpp is larger at -Os; cmd_ekf.cpp shares the estimator's
-# measurement-kind table (an inline constexpr array) with nav/nav_csv.cpp.
+# measurement-kind table (an inline constexpr array) with nav/nav_csv.cpp; cmd_status.cpp calls the feeds' and the
+# UART's virtual error counters whose header defaults the -O2 replay feed and drivers use too (with link-time
+# optimisation the image keeps one out-of-line copy of each).
 set(tn_app_size_srcs ${tn_cmd_srcs})
-list(FILTER tn_app_size_srcs EXCLUDE REGEX "/cmd_(self_calibrate|cal|ekf)\\.cpp$")
+list(FILTER tn_app_size_srcs EXCLUDE REGEX "/cmd_(self_calibrate|cal|ekf|status)\\.cpp$")
 tn_size_optimized(tn_app ${tn_app_size_srcs} app/app.cpp app/console.cpp app/record_store.cpp app/settings_store.cpp
   app/nav/air_fusion.cpp app/tasks/console_task.cpp app/tasks/telemetry.cpp app/telemetry/mavlink_writer.cpp app/telemetry/nmea_writer.cpp
   app/telemetry/output.cpp app/telemetry/solution.cpp)
@@ -169,5 +171,8 @@ endif()
 if(TETRANAV_PLATFORM STREQUAL "qemu")
   file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_*.cpp)
   tn_add_image(tetranav-bench SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_main.cpp ${bench_srcs} LIBS tn_ins)
+  # The telemetry cases measure the -Os telemetry code of the unit: their file is -Os too, so that the MAVLink
+  # field writers they instantiate are the unit's (toolchain/check_size_optimized.py).
+  tn_size_optimized(tetranav-bench bench/bench_telemetry.cpp)
   tn_include_root(tetranav-bench firmware/bench)
 endif()

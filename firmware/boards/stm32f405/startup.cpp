@@ -87,7 +87,8 @@ extern "C" void Default_Handler() {
 // No heap after start-up (docs/architecture.md): _sbrk always fails, so malloc returns null; operator new is
 // not defined at all, so any use fails to link. The delete operators exist only because virtual destructors
 // reference them; nothing is ever heap-allocated, so reaching one is a programming error.
-extern "C" void* _sbrk(std::ptrdiff_t) { return reinterpret_cast<void*>(-1); }
+// `used`: with link-time optimisation only libc (linked after the LTO step) refers to it.
+extern "C" [[gnu::used]] void* _sbrk(std::ptrdiff_t) { return reinterpret_cast<void*>(-1); }
 void operator delete(void*) noexcept { Default_Handler(); }
 void operator delete(void*, std::size_t) noexcept { Default_Handler(); }
 // The firmware never exits, so destructors of statics are never registered (avoids newlib's atexit tables).
