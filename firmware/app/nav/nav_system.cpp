@@ -422,6 +422,7 @@ void NavSystem::HandleFix(const drivers::nmea::Fix& fix, std::uint64_t first_us,
   if (!ekf_.position_known() && !has_h) return;
   // Horizontal innovation shown in POS: the fix against the output position carried back to the fix epoch
   // with the current velocity (the estimator's own gate test ratio is in EKF); none against a placeholder.
+  // Double on purpose, once per fix: a float latitude resolves only about 0.5 m at the Earth's radius.
   if (ekf_.position_known()) {
     const double sl = std::sin(out_.lat_rad);
     const double rm =
