@@ -144,10 +144,9 @@ V3 GravityNed(const Geo& g) {
   return {gy, 0.0, -gz};
 }
 
-}  // namespace
+constexpr int kAccelHz = 200, kMagHz = 50, kAirHz = 20;
 
-bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<SynthTruth>& truth,
-                            std::string& error) {
+bool CheckSynthParams(const SynthParams& p, std::string& error) {
   const double checks[] = {p.duration_s,  p.still_s,  p.accel_s,  p.cruise_speed_mps,
                            p.cube_side_m, p.lat0_deg, p.lon0_deg, p.h0_m};
   for (double c : checks) {
@@ -162,10 +161,10 @@ bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<Sy
     error = "parameter out of range (duration 0..3600 s, |lat| <= 80 deg, speed 0..100 m/s, side > 0)";
     return false;
   }
-  constexpr int kAccelHz = 200, kMagHz = 50, kAirHz = 20;
-  rec = Recording{};
-  truth.clear();
-  auto& h = rec.header;
+  return true;
+}
+
+void FillSynthHeader(const SynthParams& p, drivers::recording::FileHeader& h) {
   h.sensor_set = drivers::recording::kSensorAccelArray | drivers::recording::kSensorGyro |
                  drivers::recording::kSensorAccelTriad | drivers::recording::kSensorMag |
                  drivers::recording::kSensorGps | drivers::recording::kSensorAir |
@@ -179,123 +178,185 @@ bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<Sy
   h.gps_baud = 4800;
   h.start_unix_s = p.start_unix_s;
   std::snprintf(h.description, sizeof h.description, "synthetic demo");
+}
 
-  std::mt19937 rng(p.seed);
-  std::normal_distribution<double> unit(0.0, 1.0);
-  auto noise = [&](double sigma) { return p.seed == 0 ? 0.0 : sigma * unit(rng); };
+// Gaussian sensor noise from one seeded generator; seed 0 gives ideal sensors. The draws happen in the order
+// the frames are written, so a seed always gives the same recording.
+class SensorNoise {
+ public:
+  explicit SensorNoise(std::uint32_t seed) : off_(seed == 0), rng_(seed) {}
+  double operator()(double sigma) { return off_ ? 0.0 : sigma * unit_(rng_); }
 
+ private:
+  bool off_;
+  std::mt19937 rng_;
+  std::normal_distribution<double> unit_{0.0, 1.0};
+};
+
+// The true motion at one accelerometer epoch: what every sensor frame of the epoch is made from.
+struct SynthEpoch {
+  long k;                // epoch index at kAccelHz
+  double t_s;            // time since the start
+  std::uint64_t t_us;    // the frames' time stamp
+  V3 vel_ned_mps;        // velocity over the Earth
+  M3 c_ned_from_body;    // attitude
+  V3 f_body_mps2;        // specific force
+  V3 omega_body_radps;   // inertial rate
+  V3 alpha_body_radps2;  // angular acceleration
+};
+
+SynthEpoch Kinematics(const Trajectory& tr, const Geo& g, long k) {
+  SynthEpoch e;
+  e.k = k;
+  const double t = static_cast<double>(k) * (1.0 / kAccelHz);  // as the RK4 steps of dt = 1 / kAccelHz
+  e.t_s = t;
+  e.t_us = static_cast<std::uint64_t>(k) * 1000000u / kAccelHz;
+  const V3 v = tr.VelNed(t);
+  e.vel_ned_mps = v;
+  constexpr double hd = 1e-5;
+  const V3 dv = (1.0 / (2 * hd)) * (tr.VelNed(t + hd) - tr.VelNed(t - hd));
+  const V3 f_ned = dv + Cross(2.0 * EarthRateNed(g.lat_rad) + TransportRateNed(g, v), v) - GravityNed(g);
+  e.c_ned_from_body = NedFromBody(tr.Roll(t), tr.Pitch(t), tr.Yaw(t));
+  e.f_body_mps2 = e.c_ned_from_body.MulT(f_ned);
+  e.omega_body_radps = OmegaIbBody(tr, t, g);
+  constexpr double ha = 1e-4;
+  const Geo rate = GeoRate(g, v);
+  const Geo gp{g.lat_rad + ha * rate.lat_rad, g.lon_rad + ha * rate.lon_rad, g.h_m + ha * rate.h_m};
+  const Geo gm{g.lat_rad - ha * rate.lat_rad, g.lon_rad - ha * rate.lon_rad, g.h_m - ha * rate.h_m};
+  e.alpha_body_radps2 = (1.0 / (2 * ha)) * (OmegaIbBody(tr, t + ha, gp) - OmegaIbBody(tr, t - ha, gm));
+  return e;
+}
+
+SynthTruth TruthOf(const Trajectory& tr, const Geo& g, const SynthEpoch& e) {
+  SynthTruth st;
+  st.t_s = e.t_s;
+  st.lat_deg = g.lat_rad / math::kRadPerDeg;
+  st.lon_deg = g.lon_rad / math::kRadPerDeg;
+  st.h_m = g.h_m;
+  const V3 v = e.vel_ned_mps, w = e.omega_body_radps, f_b = e.f_body_mps2;
+  st.vel_ned_mps[0] = v.x, st.vel_ned_mps[1] = v.y, st.vel_ned_mps[2] = v.z;
+  st.roll_rad = tr.Roll(e.t_s), st.pitch_rad = tr.Pitch(e.t_s), st.yaw_rad = tr.Yaw(e.t_s);
+  st.omega_ib_body_radps[0] = w.x, st.omega_ib_body_radps[1] = w.y, st.omega_ib_body_radps[2] = w.z;
+  st.f_body_mps2[0] = f_b.x, st.f_body_mps2[1] = f_b.y, st.f_body_mps2[2] = f_b.z;
+  return st;
+}
+
+// Accelerometer array (sensor frames aligned with the body), gyros, triad and, at kMagHz, the magnetometer.
+void PushInertialFrames(const SynthParams& p, const SynthEpoch& e, const double (&r_body_m)[4][3],
+                        SensorNoise& noise, Recording& rec) {
+  const V3 f_b = e.f_body_mps2, w = e.omega_body_radps, alpha = e.alpha_body_radps2;
+  double arr[12];
+  const double f3[3] = {f_b.x, f_b.y, f_b.z}, w3[3] = {w.x, w.y, w.z}, al3[3] = {alpha.x, alpha.y, alpha.z};
+  ArraySpecificForce(f3, w3, al3, r_body_m, arr);
+  for (double& a : arr) a += noise(p.accel_noise_mps2);
+  PushValues(rec, drivers::recording::FrameType::kAccelArray, e.t_us, arr, 12);
+  const double gy[3] = {w.x + p.gyro_bias_radps[0] + noise(p.gyro_noise_radps),
+                        w.y + p.gyro_bias_radps[1] + noise(p.gyro_noise_radps),
+                        w.z + p.gyro_bias_radps[2] + noise(p.gyro_noise_radps)};
+  PushValues(rec, drivers::recording::FrameType::kGyro, e.t_us, gy, 3);
+  const double tri[3] = {f_b.x + noise(p.accel_noise_mps2), f_b.y + noise(p.accel_noise_mps2),
+                         f_b.z + noise(p.accel_noise_mps2)};
+  PushValues(rec, drivers::recording::FrameType::kAccelTriad, e.t_us, tri, 3);
+  if (e.k % (kAccelHz / kMagHz) == 0) {
+    const V3 mag_ned{p.mag_ned_nt[0], p.mag_ned_nt[1], p.mag_ned_nt[2]};
+    const V3 m = e.c_ned_from_body.MulT(mag_ned);
+    const double mv[3] = {m.x + noise(p.mag_noise_nt), m.y + noise(p.mag_noise_nt),
+                          m.z + noise(p.mag_noise_nt)};
+    PushValues(rec, drivers::recording::FrameType::kMag, e.t_us, mv, 3);
+  }
+}
+
+// Air data at kAirHz: static pressure, the impact pressure of the airspeed the pitot reads, temperature.
+void PushAirFrame(const SynthParams& p, const SynthEpoch& e, double p_pa, double t_k, SensorNoise& noise,
+                  Recording& rec) {
+  // Saint-Venant impact pressure for the airspeed the pitot reads: pitot_scale times the true airspeed
+  // |v - w| in a steady horizontal wind w (still air: airspeed = ground speed).
+  const V3 v = e.vel_ned_mps;
+  const double ax = v.x - p.wind_ned_mps[0], ay = v.y - p.wind_ned_mps[1];
+  const double tas = p.pitot_scale * std::sqrt(ax * ax + ay * ay + v.z * v.z);
+  const double a_sound = std::sqrt(1.4 * 287.05287 * t_k);
+  const double mach = tas / a_sound;
+  const double qc = p_pa * (std::pow(1 + 0.2 * mach * mach, 3.5) - 1);
+  const double air[3] = {p_pa + noise(p.static_noise_pa), qc + noise(p.diff_noise_pa), t_k - 273.15};
+  PushValues(rec, drivers::recording::FrameType::kAir, e.t_us, air, 3);
+}
+
+// Once a second: humidity, IMU temperature and the GPS fix of this whole second, sent 100-140 ms later as
+// GGA, RMC, GSA (as a SiRF III does), unless the second falls in the outage.
+void PushSecondFrames(const SynthParams& p, const SynthEpoch& e, const Geo& g, double h_msl, double t_k,
+                      SensorNoise& noise, Recording& rec) {
+  const double hum[2] = {t_k - 273.15, p.rh_pct};
+  PushValues(rec, drivers::recording::FrameType::kHumidity, e.t_us, hum, 2);
+  const double imu_t = 30.0;
+  PushValues(rec, drivers::recording::FrameType::kImuTemp, e.t_us, &imu_t, 1);
+  const std::uint64_t utc = p.start_unix_s + static_cast<std::uint64_t>(e.k / kAccelHz);
+  NmeaFix fix;
+  fix.unix_s = static_cast<double>(utc);
+  double m_r, n_r;
+  Radii(g.lat_rad, m_r, n_r);
+  const double lat_deg = g.lat_rad / math::kRadPerDeg, lon_deg = g.lon_rad / math::kRadPerDeg;
+  fix.lat_deg = lat_deg + noise(p.gps_noise_m) / (m_r + g.h_m) / math::kRadPerDeg;
+  fix.lon_deg = lon_deg + noise(p.gps_noise_m) / ((n_r + g.h_m) * std::cos(g.lat_rad)) / math::kRadPerDeg;
+  fix.alt_msl_m = h_msl;
+  fix.geoid_sep_m = p.geoid_sep_m;
+  fix.vel_north_mps = e.vel_ned_mps.x;
+  fix.vel_east_mps = e.vel_ned_mps.y;
+  std::string gga, rmc, gsa;
+  NmeaFixSentences(fix, gga, rmc, gsa);
+  const bool outage = e.t_s >= p.gps_outage_start_s && e.t_s < p.gps_outage_end_s;
+  if (!outage) {
+    PushText(rec, e.t_us + 100000, gga);
+    PushText(rec, e.t_us + 120000, rmc);
+    PushText(rec, e.t_us + 140000, gsa);
+  }
+}
+
+// RK4 step of the geodetic position over [t, t + dt] with the analytic velocity.
+Geo Rk4Step(const Trajectory& tr, const Geo& g, double t, double dt) {
+  const Geo k1 = GeoRate(g, tr.VelNed(t));
+  const Geo g2{g.lat_rad + 0.5 * dt * k1.lat_rad, g.lon_rad + 0.5 * dt * k1.lon_rad,
+               g.h_m + 0.5 * dt * k1.h_m};
+  const Geo k2 = GeoRate(g2, tr.VelNed(t + 0.5 * dt));
+  const Geo g3{g.lat_rad + 0.5 * dt * k2.lat_rad, g.lon_rad + 0.5 * dt * k2.lon_rad,
+               g.h_m + 0.5 * dt * k2.h_m};
+  const Geo k3 = GeoRate(g3, tr.VelNed(t + 0.5 * dt));
+  const Geo g4{g.lat_rad + dt * k3.lat_rad, g.lon_rad + dt * k3.lon_rad, g.h_m + dt * k3.h_m};
+  const Geo k4 = GeoRate(g4, tr.VelNed(t + dt));
+  Geo next = g;
+  next.lat_rad += dt / 6 * (k1.lat_rad + 2 * k2.lat_rad + 2 * k3.lat_rad + k4.lat_rad);
+  next.lon_rad += dt / 6 * (k1.lon_rad + 2 * k2.lon_rad + 2 * k3.lon_rad + k4.lon_rad);
+  next.h_m += dt / 6 * (k1.h_m + 2 * k2.h_m + 2 * k3.h_m + k4.h_m);
+  return next;
+}
+
+}  // namespace
+
+bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<SynthTruth>& truth,
+                            std::string& error) {
+  if (!CheckSynthParams(p, error)) return false;
+  rec = Recording{};
+  truth.clear();
+  FillSynthHeader(p, rec.header);
+  SensorNoise noise(p.seed);
   const Trajectory tr(p);
-  const double s = p.cube_side_m;
   double r_body_m[4][3];
-  TetrahedronPositions(s, r_body_m);
-  const V3 mag_ned{p.mag_ned_nt[0], p.mag_ned_nt[1], p.mag_ned_nt[2]};
+  TetrahedronPositions(p.cube_side_m, r_body_m);
 
   Geo g{p.lat0_deg * math::kRadPerDeg, p.lon0_deg * math::kRadPerDeg, p.h0_m};
   const double dt = 1.0 / kAccelHz;
   const long n = static_cast<long>(std::floor(p.duration_s * kAccelHz + 0.5));
   rec.frames.reserve(static_cast<std::size_t>(n) * 3 + 64);
   for (long k = 0; k <= n; ++k) {
-    const double t = static_cast<double>(k) * dt;
-    const std::uint64_t t_us = static_cast<std::uint64_t>(k) * 1000000u / kAccelHz;
-    const V3 v = tr.VelNed(t);
-    constexpr double hd = 1e-5;
-    const V3 dv = (1.0 / (2 * hd)) * (tr.VelNed(t + hd) - tr.VelNed(t - hd));
-    const V3 f_ned = dv + Cross(2.0 * EarthRateNed(g.lat_rad) + TransportRateNed(g, v), v) - GravityNed(g);
-    const double roll = tr.Roll(t), pitch = tr.Pitch(t), yaw = tr.Yaw(t);
-    const M3 c = NedFromBody(roll, pitch, yaw);
-    const V3 f_b = c.MulT(f_ned);
-    const V3 w = OmegaIbBody(tr, t, g);
-    constexpr double ha = 1e-4;
-    const Geo rate = GeoRate(g, v);
-    const Geo gp{g.lat_rad + ha * rate.lat_rad, g.lon_rad + ha * rate.lon_rad, g.h_m + ha * rate.h_m};
-    const Geo gm{g.lat_rad - ha * rate.lat_rad, g.lon_rad - ha * rate.lon_rad, g.h_m - ha * rate.h_m};
-    const V3 alpha = (1.0 / (2 * ha)) * (OmegaIbBody(tr, t + ha, gp) - OmegaIbBody(tr, t - ha, gm));
-
-    SynthTruth st;
-    st.t_s = t;
-    st.lat_deg = g.lat_rad / math::kRadPerDeg;
-    st.lon_deg = g.lon_rad / math::kRadPerDeg;
-    st.h_m = g.h_m;
-    st.vel_ned_mps[0] = v.x, st.vel_ned_mps[1] = v.y, st.vel_ned_mps[2] = v.z;
-    st.roll_rad = roll, st.pitch_rad = pitch, st.yaw_rad = yaw;
-    st.omega_ib_body_radps[0] = w.x, st.omega_ib_body_radps[1] = w.y, st.omega_ib_body_radps[2] = w.z;
-    st.f_body_mps2[0] = f_b.x, st.f_body_mps2[1] = f_b.y, st.f_body_mps2[2] = f_b.z;
-    truth.push_back(st);
-
-    // Accelerometer array (sensor frames aligned with the body), gyros, triad.
-    double arr[12];
-    const double f3[3] = {f_b.x, f_b.y, f_b.z}, w3[3] = {w.x, w.y, w.z}, al3[3] = {alpha.x, alpha.y, alpha.z};
-    ArraySpecificForce(f3, w3, al3, r_body_m, arr);
-    for (double& a : arr) a += noise(p.accel_noise_mps2);
-    PushValues(rec, drivers::recording::FrameType::kAccelArray, t_us, arr, 12);
-    const double gy[3] = {w.x + p.gyro_bias_radps[0] + noise(p.gyro_noise_radps),
-                          w.y + p.gyro_bias_radps[1] + noise(p.gyro_noise_radps),
-                          w.z + p.gyro_bias_radps[2] + noise(p.gyro_noise_radps)};
-    PushValues(rec, drivers::recording::FrameType::kGyro, t_us, gy, 3);
-    const double tri[3] = {f_b.x + noise(p.accel_noise_mps2), f_b.y + noise(p.accel_noise_mps2),
-                           f_b.z + noise(p.accel_noise_mps2)};
-    PushValues(rec, drivers::recording::FrameType::kAccelTriad, t_us, tri, 3);
-    if (k % (kAccelHz / kMagHz) == 0) {
-      const V3 m = c.MulT(mag_ned);
-      const double mv[3] = {m.x + noise(p.mag_noise_nt), m.y + noise(p.mag_noise_nt),
-                            m.z + noise(p.mag_noise_nt)};
-      PushValues(rec, drivers::recording::FrameType::kMag, t_us, mv, 3);
-    }
+    const SynthEpoch e = Kinematics(tr, g, k);
+    truth.push_back(TruthOf(tr, g, e));
+    PushInertialFrames(p, e, r_body_m, noise, rec);
     const double h_msl = g.h_m - p.geoid_sep_m;
     double p_pa, t_k;
     Troposphere(h_msl, p_pa, t_k);
-    if (k % (kAccelHz / kAirHz) == 0) {
-      // Saint-Venant impact pressure for the airspeed the pitot reads: pitot_scale times the true airspeed
-      // |v - w| in a steady horizontal wind w (still air: airspeed = ground speed).
-      const double ax = v.x - p.wind_ned_mps[0], ay = v.y - p.wind_ned_mps[1];
-      const double tas = p.pitot_scale * std::sqrt(ax * ax + ay * ay + v.z * v.z);
-      const double a_sound = std::sqrt(1.4 * 287.05287 * t_k);
-      const double mach = tas / a_sound;
-      const double qc = p_pa * (std::pow(1 + 0.2 * mach * mach, 3.5) - 1);
-      const double air[3] = {p_pa + noise(p.static_noise_pa), qc + noise(p.diff_noise_pa), t_k - 273.15};
-      PushValues(rec, drivers::recording::FrameType::kAir, t_us, air, 3);
-    }
-    if (k % kAccelHz == 0) {
-      const double hum[2] = {t_k - 273.15, p.rh_pct};
-      PushValues(rec, drivers::recording::FrameType::kHumidity, t_us, hum, 2);
-      const double imu_t = 30.0;
-      PushValues(rec, drivers::recording::FrameType::kImuTemp, t_us, &imu_t, 1);
-      // GPS: the fix of this whole second, sent 100-140 ms later as GGA, RMC, GSA (as a SiRF III does).
-      const std::uint64_t utc = p.start_unix_s + static_cast<std::uint64_t>(k / kAccelHz);
-      NmeaFix fix;
-      fix.unix_s = static_cast<double>(utc);
-      double m_r, n_r;
-      Radii(g.lat_rad, m_r, n_r);
-      fix.lat_deg = st.lat_deg + noise(p.gps_noise_m) / (m_r + g.h_m) / math::kRadPerDeg;
-      fix.lon_deg =
-          st.lon_deg + noise(p.gps_noise_m) / ((n_r + g.h_m) * std::cos(g.lat_rad)) / math::kRadPerDeg;
-      fix.alt_msl_m = h_msl;
-      fix.geoid_sep_m = p.geoid_sep_m;
-      fix.vel_north_mps = v.x;
-      fix.vel_east_mps = v.y;
-      std::string gga, rmc, gsa;
-      NmeaFixSentences(fix, gga, rmc, gsa);
-      const bool outage = t >= p.gps_outage_start_s && t < p.gps_outage_end_s;
-      if (!outage) {
-        PushText(rec, t_us + 100000, gga);
-        PushText(rec, t_us + 120000, rmc);
-        PushText(rec, t_us + 140000, gsa);
-      }
-    }
+    if (k % (kAccelHz / kAirHz) == 0) PushAirFrame(p, e, p_pa, t_k, noise, rec);
+    if (k % kAccelHz == 0) PushSecondFrames(p, e, g, h_msl, t_k, noise, rec);
     if (k == n) break;
-    // RK4 step of the geodetic position over [t, t + dt] with the analytic velocity.
-    const Geo k1 = GeoRate(g, tr.VelNed(t));
-    const Geo g2{g.lat_rad + 0.5 * dt * k1.lat_rad, g.lon_rad + 0.5 * dt * k1.lon_rad,
-                 g.h_m + 0.5 * dt * k1.h_m};
-    const Geo k2 = GeoRate(g2, tr.VelNed(t + 0.5 * dt));
-    const Geo g3{g.lat_rad + 0.5 * dt * k2.lat_rad, g.lon_rad + 0.5 * dt * k2.lon_rad,
-                 g.h_m + 0.5 * dt * k2.h_m};
-    const Geo k3 = GeoRate(g3, tr.VelNed(t + 0.5 * dt));
-    const Geo g4{g.lat_rad + dt * k3.lat_rad, g.lon_rad + dt * k3.lon_rad, g.h_m + dt * k3.h_m};
-    const Geo k4 = GeoRate(g4, tr.VelNed(t + dt));
-    g.lat_rad += dt / 6 * (k1.lat_rad + 2 * k2.lat_rad + 2 * k3.lat_rad + k4.lat_rad);
-    g.lon_rad += dt / 6 * (k1.lon_rad + 2 * k2.lon_rad + 2 * k3.lon_rad + k4.lon_rad);
-    g.h_m += dt / 6 * (k1.h_m + 2 * k2.h_m + 2 * k3.h_m + k4.h_m);
+    g = Rk4Step(tr, g, e.t_s, dt);
   }
   std::stable_sort(
       rec.frames.begin(), rec.frames.end(),

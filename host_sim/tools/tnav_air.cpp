@@ -83,15 +83,26 @@ void PrintWarnings(std::FILE* out, uint32_t w, bool json) {
   if (!json && first) std::fprintf(out, "none");
 }
 
-int RunAir(int argc, char** argv) {
+// The computation the arguments ask for. params.position_error points into pec: not copied.
+struct AirQuery {
   tn::math::air::AirDataInput<double> in{};
   tn::math::air::AirDataParams<double> params;
   tn::math::air::PositionErrorTable<double> pec{};
-  bool have_p = false, have_q = false, have_t = false, json = false, have_rh = false;
-  double oat_c = 0.0, qnh_hpa = in.qnh_Pa / 100.0;
+  double oat_c = 0.0;  // --oat-c as given, deg C
+  bool json = false;
+};
+
+// Parses the arguments into q. Returns -1 to go on, else the exit status.
+int ParseAirArgs(int argc, char** argv, AirQuery& q) {
+  tn::math::air::AirDataInput<double>& in = q.in;
+  tn::math::air::AirDataParams<double>& params = q.params;
+  tn::math::air::PositionErrorTable<double>& pec = q.pec;
+  bool have_p = false, have_q = false, have_t = false, have_rh = false;
+  double& oat_c = q.oat_c;
+  double qnh_hpa = in.qnh_Pa / 100.0;
   constexpr double kBig = 1.0e12;  // the physical ranges are checked by ComputeAirData (exit 1)
   tn::host::tools::args::Parser args("tnav air");
-  args.Flag("--json", &json)
+  args.Flag("--json", &q.json)
       .Flag("--tat", &in.temperature_is_total)
       .Number("--static-pa", &in.static_Pa, -kBig, kBig, &have_p)
       .Number("--diff-pa", &in.diff_Pa, -kBig, kBig, &have_q)
@@ -116,38 +127,26 @@ int RunAir(int argc, char** argv) {
                  "tnav air: error: --static-pa, --diff-pa and --oat-c are required (see tnav air --help)\n");
     return 2;
   }
-  // Clear messages for the common mistakes before the library's own checks.
-  if (std::isfinite(in.static_Pa) && !(in.static_Pa > 0.0)) {
-    std::fprintf(stderr, "tnav air: error: static pressure must be positive, got %g Pa\n", in.static_Pa);
-    return 1;
-  }
-  in.temperature_K = oat_c + tn::math::atmosphere::kZeroCelsius_K;
-  const auto r = tn::math::air::ComputeAirData(in, params);
-  if (!r.ok()) {
-    std::fprintf(stderr, "tnav air: error: %s\n", tn::math::air::AirDataErrorMessage(r.error()));
-    return 1;
-  }
-  const tn::math::air::AirDataOutput<double>& o = *r;
-  if (!tn::host::tools::csv::AllFinite(o.pressure_alt_m, o.baro_alt_m, o.density_alt_m, o.density_alt_dry_m,
-                                       o.ias_mps, o.cas_mps, o.eas_mps, o.tas_mps, o.mach, o.rho_kgpm3,
-                                       o.oat_K, o.vapour_pressure_Pa, o.virtual_temp_K)) {
-    std::fprintf(stderr, "tnav air: error: the inputs give a non-finite result (out of the model's range)\n");
-    return 1;
-  }
-  if (json) {
-    std::printf(
-        "{\"pressure_alt_m\": %.4f, \"baro_alt_m\": %.4f, \"density_alt_m\": %.4f, \"density_alt_dry_m\": "
-        "%.4f, "
-        "\"ias_mps\": %.5f, \"cas_mps\": %.5f, \"eas_mps\": %.5f, \"tas_mps\": %.5f, \"mach\": %.6f, "
-        "\"rho_kgpm3\": %.9g, \"oat_c\": %.4f, \"vapour_pressure_pa\": %.3f, \"virtual_temp_c\": %.4f, "
-        "\"airspeed_valid\": %s, \"warnings\": [",
-        o.pressure_alt_m, o.baro_alt_m, o.density_alt_m, o.density_alt_dry_m, o.ias_mps, o.cas_mps, o.eas_mps,
-        o.tas_mps, o.mach, o.rho_kgpm3, o.oat_K - tn::math::atmosphere::kZeroCelsius_K, o.vapour_pressure_Pa,
-        o.virtual_temp_K - tn::math::atmosphere::kZeroCelsius_K, o.airspeed_valid ? "true" : "false");
-    PrintWarnings(stdout, o.warnings, true);
-    std::printf("]}\n");
-    return 0;
-  }
+  return -1;
+}
+
+using AirOutput = tn::math::air::AirDataOutput<double>;
+
+void PrintAirJson(const AirOutput& o) {
+  std::printf(
+      "{\"pressure_alt_m\": %.4f, \"baro_alt_m\": %.4f, \"density_alt_m\": %.4f, \"density_alt_dry_m\": "
+      "%.4f, "
+      "\"ias_mps\": %.5f, \"cas_mps\": %.5f, \"eas_mps\": %.5f, \"tas_mps\": %.5f, \"mach\": %.6f, "
+      "\"rho_kgpm3\": %.9g, \"oat_c\": %.4f, \"vapour_pressure_pa\": %.3f, \"virtual_temp_c\": %.4f, "
+      "\"airspeed_valid\": %s, \"warnings\": [",
+      o.pressure_alt_m, o.baro_alt_m, o.density_alt_m, o.density_alt_dry_m, o.ias_mps, o.cas_mps, o.eas_mps,
+      o.tas_mps, o.mach, o.rho_kgpm3, o.oat_K - tn::math::atmosphere::kZeroCelsius_K, o.vapour_pressure_Pa,
+      o.virtual_temp_K - tn::math::atmosphere::kZeroCelsius_K, o.airspeed_valid ? "true" : "false");
+  PrintWarnings(stdout, o.warnings, true);
+  std::printf("]}\n");
+}
+
+void PrintAirText(const tn::math::air::AirDataInput<double>& in, const AirOutput& o) {
   std::printf("pressure altitude  %10.2f m   (%.0f ft)\n", o.pressure_alt_m, o.pressure_alt_m / 0.3048);
   std::printf("baro altitude      %10.2f m   (QNH %.2f hPa)\n", o.baro_alt_m, in.qnh_Pa / 100.0);
   std::printf("density altitude   %10.2f m   (dry air: %.2f m)\n", o.density_alt_m, o.density_alt_dry_m);
@@ -166,6 +165,35 @@ int RunAir(int argc, char** argv) {
   std::printf("warnings           ");
   PrintWarnings(stdout, o.warnings, false);
   std::printf("\n");
+}
+
+int RunAir(int argc, char** argv) {
+  AirQuery q;
+  if (const int rc = ParseAirArgs(argc, argv, q); rc >= 0) return rc;
+  tn::math::air::AirDataInput<double>& in = q.in;
+  // Clear messages for the common mistakes before the library's own checks.
+  if (std::isfinite(in.static_Pa) && !(in.static_Pa > 0.0)) {
+    std::fprintf(stderr, "tnav air: error: static pressure must be positive, got %g Pa\n", in.static_Pa);
+    return 1;
+  }
+  in.temperature_K = q.oat_c + tn::math::atmosphere::kZeroCelsius_K;
+  const auto r = tn::math::air::ComputeAirData(in, q.params);
+  if (!r.ok()) {
+    std::fprintf(stderr, "tnav air: error: %s\n", tn::math::air::AirDataErrorMessage(r.error()));
+    return 1;
+  }
+  const tn::math::air::AirDataOutput<double>& o = *r;
+  if (!tn::host::tools::csv::AllFinite(o.pressure_alt_m, o.baro_alt_m, o.density_alt_m, o.density_alt_dry_m,
+                                       o.ias_mps, o.cas_mps, o.eas_mps, o.tas_mps, o.mach, o.rho_kgpm3,
+                                       o.oat_K, o.vapour_pressure_Pa, o.virtual_temp_K)) {
+    std::fprintf(stderr, "tnav air: error: the inputs give a non-finite result (out of the model's range)\n");
+    return 1;
+  }
+  if (q.json) {
+    PrintAirJson(o);
+  } else {
+    PrintAirText(in, o);
+  }
   return 0;
 }
 

@@ -61,6 +61,47 @@ bool ParseNumbers(const std::string& line, std::vector<double>* out) {
   return true;
 }
 
+// One point of each mode: prints its CSV row and returns -1, or returns Error's exit status.
+int Lla2Ecef(const std::vector<double>& v, long line_no) {
+  if (v.size() != 3) return Error(1, "expected 3 numbers (lat_deg,lon_deg,h_m)%s", "", line_no);
+  const auto r =
+      tn::math::EcefFromGeodetic<double>({v[0] * tn::math::kRadPerDeg, v[1] * tn::math::kRadPerDeg, v[2]});
+  if (!r.ok()) return Error(1, "latitude outside [-90, 90] or height outside [-1e6, 1e9] m%s", "", line_no);
+  if (!tn::host::tools::csv::AllFinite(r->x(), r->y(), r->z()))
+    return Error(1, "result not finite%s", "", line_no);
+  std::printf("%.6f,%.6f,%.6f\n", r->x(), r->y(), r->z());
+  return -1;
+}
+
+int Ecef2Lla(const std::vector<double>& v, long line_no) {
+  if (v.size() != 3) return Error(1, "expected 3 numbers (x_m,y_m,z_m)%s", "", line_no);
+  const auto g = tn::math::GeodeticFromEcef<double>(Eigen::Vector3d(v[0], v[1], v[2]));
+  if (!g.ok()) return Error(1, "point within 1000 km of the Earth's centre%s", "", line_no);
+  if (!tn::host::tools::csv::AllFinite(g->lat_rad, g->lon_rad, g->h_m)) {
+    return Error(1, "point too far from the Earth (|x|,|y|,|z| up to 1e9 m): the result is not finite%s", "",
+                 line_no);
+  }
+  std::printf("%.12f,%.12f,%.6f\n", g->lat_rad / tn::math::kRadPerDeg, g->lon_rad / tn::math::kRadPerDeg,
+              g->h_m);
+  return -1;
+}
+
+int Gravity(const std::vector<double>& v, long line_no) {
+  if (v.size() != 2 && v.size() != 3) {
+    return Error(1, "expected lat_deg,h_m or lat_deg,lon_deg,h_m%s", "", line_no);
+  }
+  const double lat = v[0], h = v.back();
+  if (lat < -90.0 || lat > 90.0 || h < -1.0e6 || h > 1.0e9) {
+    return Error(1, "latitude outside [-90, 90] or height outside [-1e6, 1e9] m%s", "", line_no);
+  }
+  const Eigen::Vector3d g = tn::math::NormalGravityNed_mps2<double>(lat * tn::math::kRadPerDeg, h);
+  const double g_simple = tn::math::wgs84::NormalGravitySimple_mps2<double>(lat * tn::math::kRadPerDeg, h);
+  if (!tn::host::tools::csv::AllFinite(g.x(), g.y(), g.z(), g_simple))
+    return Error(1, "result not finite%s", "", line_no);
+  std::printf("%.10f,%.10f,%.10f,%.10f,%.10f\n", g.x(), g.y(), g.z(), g.norm(), g_simple);
+  return -1;
+}
+
 int RunGeodesy(int argc, char** argv) {
   std::string mode;
   bool no_header = false;
@@ -104,43 +145,11 @@ int RunGeodesy(int argc, char** argv) {
       return Error(1, "not a list of finite numbers: '%s'", line.c_str(), line_no);
     }
     first_data = false;
-    if (mode == "lla2ecef") {
-      if (v.size() != 3) return Error(1, "expected 3 numbers (lat_deg,lon_deg,h_m)%s", "", line_no);
-      const auto r = tn::math::EcefFromGeodetic<double>(
-          {v[0] * tn::math::kRadPerDeg, v[1] * tn::math::kRadPerDeg, v[2]});
-      if (!r.ok())
-        return Error(1, "latitude outside [-90, 90] or height outside [-1e6, 1e9] m%s", "", line_no);
-      if (!tn::host::tools::csv::AllFinite(r->x(), r->y(), r->z()))
-        return Error(1, "result not finite%s", "", line_no);
-      ++points;
-      std::printf("%.6f,%.6f,%.6f\n", r->x(), r->y(), r->z());
-    } else if (mode == "ecef2lla") {
-      if (v.size() != 3) return Error(1, "expected 3 numbers (x_m,y_m,z_m)%s", "", line_no);
-      const auto g = tn::math::GeodeticFromEcef<double>(Eigen::Vector3d(v[0], v[1], v[2]));
-      if (!g.ok()) return Error(1, "point within 1000 km of the Earth's centre%s", "", line_no);
-      if (!tn::host::tools::csv::AllFinite(g->lat_rad, g->lon_rad, g->h_m)) {
-        return Error(1, "point too far from the Earth (|x|,|y|,|z| up to 1e9 m): the result is not finite%s",
-                     "", line_no);
-      }
-      ++points;
-      std::printf("%.12f,%.12f,%.6f\n", g->lat_rad / tn::math::kRadPerDeg, g->lon_rad / tn::math::kRadPerDeg,
-                  g->h_m);
-    } else {
-      if (v.size() != 2 && v.size() != 3) {
-        return Error(1, "expected lat_deg,h_m or lat_deg,lon_deg,h_m%s", "", line_no);
-      }
-      const double lat = v[0], h = v.back();
-      if (lat < -90.0 || lat > 90.0 || h < -1.0e6 || h > 1.0e9) {
-        return Error(1, "latitude outside [-90, 90] or height outside [-1e6, 1e9] m%s", "", line_no);
-      }
-      const Eigen::Vector3d g = tn::math::NormalGravityNed_mps2<double>(lat * tn::math::kRadPerDeg, h);
-      const double g_simple =
-          tn::math::wgs84::NormalGravitySimple_mps2<double>(lat * tn::math::kRadPerDeg, h);
-      if (!tn::host::tools::csv::AllFinite(g.x(), g.y(), g.z(), g_simple))
-        return Error(1, "result not finite%s", "", line_no);
-      ++points;
-      std::printf("%.10f,%.10f,%.10f,%.10f,%.10f\n", g.x(), g.y(), g.z(), g.norm(), g_simple);
-    }
+    const int rc = mode == "lla2ecef"   ? Lla2Ecef(v, line_no)
+                   : mode == "ecef2lla" ? Ecef2Lla(v, line_no)
+                                        : Gravity(v, line_no);
+    if (rc >= 0) return rc;
+    ++points;
   }
   if (st == tn::host::LineReader::kError) return Error(1, "stdin: %s", reader.error().c_str());
   if (points == 0) return Error(1, "no points on stdin%s");

@@ -1,6 +1,7 @@
 // tnav log info|convert|synth|import: inspect recordings and convert between the binary format and CSV
 // (docs/formats.md); summarise and import autopilot flight logs (docs/flight_logs.md).
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -67,66 +68,78 @@ struct Boundary {
   bool header;
 };
 
-int Info(const std::string& path, bool json) {
-  tn::host::RecordingReader reader;
-  std::string err;
-  if (!reader.Open(path, err)) return Error(err, 1);
+// What one pass over a recording finds: frames per type, time span, where further recordings begin.
+struct RecordingScan {
   std::map<std::string, std::size_t> counts;
   std::uint64_t t_min = UINT64_MAX, t_max = 0;
   std::vector<Boundary> boundaries;  // the first kMaxListed only (memory stays bounded)
+  tn::host::ReplayTimeCheck times;
+  double T0_s() const { return static_cast<double>(t_min) * 1e-6; }
+  double T1_s() const { return static_cast<double>(t_max) * 1e-6; }
+};
+
+// Reads every frame. False with the reader's error.
+bool ScanRecording(tn::host::RecordingReader& reader, RecordingScan& scan) {
   constexpr std::size_t kMaxListed = 20;
   std::uint32_t segments = 0, headers = 0;
   tn::drivers::recording::Frame f;
   tn::host::RecordingReader::Status st;
-  tn::host::ReplayTimeCheck times;
   while ((st = reader.Next(f)) == tn::host::RecordingReader::kFrame) {
-    ++counts[tn::drivers::recording::TypeName(f.type)];
-    if (f.type != tn::drivers::recording::FrameType::kEvent) times.Add(f.t_us);
-    t_min = std::min(t_min, f.t_us);
-    t_max = std::max(t_max, f.t_us);
+    ++scan.counts[tn::drivers::recording::TypeName(f.type)];
+    if (f.type != tn::drivers::recording::FrameType::kEvent) scan.times.Add(f.t_us);
+    scan.t_min = std::min(scan.t_min, f.t_us);
+    scan.t_max = std::max(scan.t_max, f.t_us);
     const auto& s = reader.stats();
-    if (s.segments > 1 && s.segments != segments && boundaries.size() < kMaxListed) {
-      boundaries.push_back({reader.frame_offset(), f.t_us, s.headers != headers});
+    if (s.segments > 1 && s.segments != segments && scan.boundaries.size() < kMaxListed) {
+      scan.boundaries.push_back({reader.frame_offset(), f.t_us, s.headers != headers});
     }
     segments = s.segments;
     headers = s.headers;
   }
-  if (st == tn::host::RecordingReader::kError) return Error(reader.error(), 1);
-  if (t_min == UINT64_MAX) t_min = 0;
-  const double t0 = static_cast<double>(t_min) * 1e-6, t1 = static_cast<double>(t_max) * 1e-6;
+  if (scan.t_min == UINT64_MAX) scan.t_min = 0;
+  return st != tn::host::RecordingReader::kError;
+}
+
+void PrintRecordingJson(const tn::host::RecordingReader& reader, const RecordingScan& scan) {
   const auto& h = reader.header();
   const auto& s = reader.stats();
+  const double t0 = scan.T0_s(), t1 = scan.T1_s();
   const std::string desc(h.description, strnlen(h.description, sizeof h.description));
-  if (json) {
-    std::printf(
-        "{\"version\":%u,\"sensor_set\":%u,\"array_sensor_count\":%u,\"array_cube_side_m\":%.6g,"
-        "\"accel_rate_hz\":%u,\"gyro_rate_hz\":%u,\"mag_rate_hz\":%u,\"air_rate_hz\":%u,\"gps_baud\":%u,"
-        "\"calibration_id\":%u,\"description\":%s,\"header_bits_repaired\":%d,\"t_start_s\":%.6f,"
-        "\"t_end_s\":%.6f,\"frames\":{",
-        h.version, h.sensor_set, h.array_sensor_count, static_cast<double>(h.array_cube_side_m),
-        h.accel_rate_hz, h.gyro_rate_hz, h.mag_rate_hz, h.air_rate_hz, h.gps_baud, h.calibration_id,
-        JsonString(desc).c_str(), reader.header_bits_repaired(), t0, t1);
-    bool first = true;
-    for (const auto& [name, n] : counts) {
-      std::printf("%s\"%s\":%zu", first ? "" : ",", name.c_str(), n);
-      first = false;
-    }
-    std::printf(
-        "},\"frames_ok\":%u,\"crc_errors\":%u,\"bad_length\":%u,\"unknown_type\":%u,\"truncated\":%u,"
-        "\"time_reversals\":%u,\"stream_reversals\":%u,\"headers\":%u,\"segments\":%u,"
-        "\"bytes_skipped\":%llu,\"boundaries\":[",
-        s.frames_ok, s.crc_errors, s.bad_length, s.unknown_type, s.truncated, s.time_reversals,
-        s.stream_reversals, s.headers, s.segments, static_cast<unsigned long long>(s.bytes_skipped));
-    for (std::size_t i = 0; i < boundaries.size(); ++i) {
-      std::printf("%s{\"byte\":%llu,\"t_s\":%.6f,\"cause\":\"%s\"}", i ? "," : "",
-                  static_cast<unsigned long long>(boundaries[i].offset),
-                  static_cast<double>(boundaries[i].t_us) * 1e-6,
-                  boundaries[i].header ? "header" : "time_back");
-    }
-    const std::string why = times.Problem();
-    std::printf("],\"replay_time_problem\":%s}\n", why.empty() ? "null" : JsonString(why).c_str());
-    return 0;
+  std::printf(
+      "{\"version\":%u,\"sensor_set\":%u,\"array_sensor_count\":%u,\"array_cube_side_m\":%.6g,"
+      "\"accel_rate_hz\":%u,\"gyro_rate_hz\":%u,\"mag_rate_hz\":%u,\"air_rate_hz\":%u,\"gps_baud\":%u,"
+      "\"calibration_id\":%u,\"description\":%s,\"header_bits_repaired\":%d,\"t_start_s\":%.6f,"
+      "\"t_end_s\":%.6f,\"frames\":{",
+      h.version, h.sensor_set, h.array_sensor_count, static_cast<double>(h.array_cube_side_m),
+      h.accel_rate_hz, h.gyro_rate_hz, h.mag_rate_hz, h.air_rate_hz, h.gps_baud, h.calibration_id,
+      JsonString(desc).c_str(), reader.header_bits_repaired(), t0, t1);
+  bool first = true;
+  for (const auto& [name, n] : scan.counts) {
+    std::printf("%s\"%s\":%zu", first ? "" : ",", name.c_str(), n);
+    first = false;
   }
+  std::printf(
+      "},\"frames_ok\":%u,\"crc_errors\":%u,\"bad_length\":%u,\"unknown_type\":%u,\"truncated\":%u,"
+      "\"time_reversals\":%u,\"stream_reversals\":%u,\"headers\":%u,\"segments\":%u,"
+      "\"bytes_skipped\":%llu,\"boundaries\":[",
+      s.frames_ok, s.crc_errors, s.bad_length, s.unknown_type, s.truncated, s.time_reversals,
+      s.stream_reversals, s.headers, s.segments, static_cast<unsigned long long>(s.bytes_skipped));
+  for (std::size_t i = 0; i < scan.boundaries.size(); ++i) {
+    std::printf("%s{\"byte\":%llu,\"t_s\":%.6f,\"cause\":\"%s\"}", i ? "," : "",
+                static_cast<unsigned long long>(scan.boundaries[i].offset),
+                static_cast<double>(scan.boundaries[i].t_us) * 1e-6,
+                scan.boundaries[i].header ? "header" : "time_back");
+  }
+  const std::string why = scan.times.Problem();
+  std::printf("],\"replay_time_problem\":%s}\n", why.empty() ? "null" : JsonString(why).c_str());
+}
+
+void PrintRecordingText(const std::string& path, const tn::host::RecordingReader& reader,
+                        const RecordingScan& scan) {
+  const auto& h = reader.header();
+  const auto& s = reader.stats();
+  const double t0 = scan.T0_s(), t1 = scan.T1_s();
+  const std::string desc(h.description, strnlen(h.description, sizeof h.description));
   std::printf("recording %s: format v%u, \"%s\"\n", path.c_str(), h.version, desc.c_str());
   if (reader.header_bits_repaired() > 0) {
     std::printf("  header: CRC mismatch, %d flipped bit%s repaired\n", reader.header_bits_repaired(),
@@ -137,7 +150,7 @@ int Info(const std::string& path, bool json) {
       h.array_sensor_count, static_cast<double>(h.array_cube_side_m), h.accel_rate_hz, h.gyro_rate_hz,
       h.mag_rate_hz, h.air_rate_hz, h.gps_baud);
   std::printf("  calibration id 0x%08x; time %.6f s .. %.6f s\n", h.calibration_id, t0, t1);
-  for (const auto& [name, n] : counts) std::printf("  %-12s %zu frames\n", name.c_str(), n);
+  for (const auto& [name, n] : scan.counts) std::printf("  %-12s %zu frames\n", name.c_str(), n);
   std::printf("  valid %u, CRC errors %u, bad length %u, unknown type %u, truncated %u, bytes skipped %llu\n",
               s.frames_ok, s.crc_errors, s.bad_length, s.unknown_type, s.truncated,
               static_cast<unsigned long long>(s.bytes_skipped));
@@ -147,19 +160,32 @@ int Info(const std::string& path, bool json) {
       s.time_reversals);
   std::printf("  stream reversals %u: a sensor's own time going back (never in a healthy recording)\n",
               s.stream_reversals);
-  if (const std::string why = times.Problem(); !why.empty()) {
+  if (const std::string why = scan.times.Problem(); !why.empty()) {
     std::printf("  WARNING: implausible time span, tetranav-sim --replay refuses it: %s\n", why.c_str());
   }
   if (s.segments > 1) {
     std::printf(
         "  WARNING: %u recordings in this file (%u further headers); tetranav-sim --replay refuses it:\n",
         s.segments, s.headers);
-    for (const Boundary& b : boundaries) {
+    for (const Boundary& b : scan.boundaries) {
       std::printf(
           "    new recording at byte %llu, t %.6f s: %s\n", static_cast<unsigned long long>(b.offset),
           static_cast<double>(b.t_us) * 1e-6,
           b.header ? "a further file header (concatenated files)" : "time goes back (restarted capture)");
     }
+  }
+}
+
+int Info(const std::string& path, bool json) {
+  tn::host::RecordingReader reader;
+  std::string err;
+  if (!reader.Open(path, err)) return Error(err, 1);
+  RecordingScan scan;
+  if (!ScanRecording(reader, scan)) return Error(reader.error(), 1);
+  if (json) {
+    PrintRecordingJson(reader, scan);
+  } else {
+    PrintRecordingText(path, reader, scan);
   }
   return 0;
 }
@@ -194,72 +220,82 @@ std::string Num(double v, const char* fmt = "%.6g") {
   return b;
 }
 
-int FlightInfo(const std::string& path, bool json) {
-  tn::flightlog::FlightSummary s;
-  if (!tn::flightlog::SummariseFlightLog(path, &s)) return Error(s.report.first_error, 1);
+// The parameters every user of the import asks about; all of them are in meta.json.
+constexpr const char* kShownParams[] = {
+    "ARSPD_RATIO", "ARSPD_USE",       "ARSPD_AUTOCAL",    "AHRS_ORIENTATION", "AHRS_EKF_TYPE",
+    "COMPASS_DEC", "COMPASS_PRIMARY", "INS_ACCEL_FILTER", "INS_GYRO_FILTER",  "EK2_ENABLE",
+    "EK3_ENABLE",  "GPS_TYPE",        "GPS_DELAY_MS",     "FRAME_CLASS"};
+
+// The sensor streams of a flight log by name, in the order they are shown.
+using SensorStreams = std::array<std::pair<const char*, const std::map<int, tn::flightlog::StreamStats>*>, 6>;
+SensorStreams Sensors(const tn::flightlog::FlightSummary& s) {
+  return {{{"imu", &s.imu},
+           {"imu_delta", &s.imu_delta},
+           {"gps", &s.gps},
+           {"mag", &s.mag},
+           {"baro", &s.baro},
+           {"airspeed", &s.airspeed}}};
+}
+
+void PrintFlightJson(const tn::flightlog::FlightSummary& s) {
   const tn::flightlog::ReadReport& r = s.report;
   const double duration = std::isfinite(s.all.t1_s) ? s.all.t1_s - s.all.t0_s : 0.0;
-  // The parameters every user of the import asks about; all of them are in meta.json.
-  static const char* kShown[] = {"ARSPD_RATIO",     "ARSPD_USE",   "ARSPD_AUTOCAL",   "AHRS_ORIENTATION",
-                                 "AHRS_EKF_TYPE",   "COMPASS_DEC", "COMPASS_PRIMARY", "INS_ACCEL_FILTER",
-                                 "INS_GYRO_FILTER", "EK2_ENABLE",  "EK3_ENABLE",      "GPS_TYPE",
-                                 "GPS_DELAY_MS",    "FRAME_CLASS"};
-  const std::pair<const char*, const std::map<int, tn::flightlog::StreamStats>*> sensors[] = {
-      {"imu", &s.imu}, {"imu_delta", &s.imu_delta}, {"gps", &s.gps},
-      {"mag", &s.mag}, {"baro", &s.baro},           {"airspeed", &s.airspeed}};
-  if (json) {
-    std::printf(
-        "{\"format\":%s,\"vehicle\":%s,\"firmware\":%s,\"frame\":%s,\"t_start_s\":%s,\"t_end_s\":%s,"
-        "\"duration_s\":%s,\"sensors\":{",
-        JsonString(tn::flightlog::FormatName(r.format)).c_str(), JsonString(s.vehicle).c_str(),
-        JsonString(s.firmware).c_str(), JsonString(s.frame).c_str(), Num(s.all.t0_s).c_str(),
-        Num(s.all.t1_s).c_str(), Num(duration).c_str());
-    bool first = true;
-    for (const auto& [name, m] : sensors) {
-      std::printf("%s\"%s\":[", first ? "" : ",", name);
-      first = false;
-      bool f2 = true;
-      for (const auto& [inst, st] : *m) {
-        std::printf("%s{\"instance\":%d,\"n\":%llu,\"rate_hz\":%s,\"t0_s\":%s,\"t1_s\":%s}", f2 ? "" : ",",
-                    inst, static_cast<unsigned long long>(st.n), Num(st.Rate_hz(), "%.3f").c_str(),
-                    Num(st.t0_s).c_str(), Num(st.t1_s).c_str());
-        f2 = false;
-      }
-      std::printf("]");
+  const SensorStreams sensors = Sensors(s);
+  std::printf(
+      "{\"format\":%s,\"vehicle\":%s,\"firmware\":%s,\"frame\":%s,\"t_start_s\":%s,\"t_end_s\":%s,"
+      "\"duration_s\":%s,\"sensors\":{",
+      JsonString(tn::flightlog::FormatName(r.format)).c_str(), JsonString(s.vehicle).c_str(),
+      JsonString(s.firmware).c_str(), JsonString(s.frame).c_str(), Num(s.all.t0_s).c_str(),
+      Num(s.all.t1_s).c_str(), Num(duration).c_str());
+  bool first = true;
+  for (const auto& [name, m] : sensors) {
+    std::printf("%s\"%s\":[", first ? "" : ",", name);
+    first = false;
+    bool f2 = true;
+    for (const auto& [inst, st] : *m) {
+      std::printf("%s{\"instance\":%d,\"n\":%llu,\"rate_hz\":%s,\"t0_s\":%s,\"t1_s\":%s}", f2 ? "" : ",",
+                  inst, static_cast<unsigned long long>(st.n), Num(st.Rate_hz(), "%.3f").c_str(),
+                  Num(st.t0_s).c_str(), Num(st.t1_s).c_str());
+      f2 = false;
     }
-    std::printf("},\"onboard\":{");
-    first = true;
-    for (const auto& [name, st] : s.onboard) {
-      std::printf("%s\"%s\":{\"n\":%llu,\"rate_hz\":%s}", first ? "" : ",", name.c_str(),
-                  static_cast<unsigned long long>(st.n), Num(st.Rate_hz(), "%.3f").c_str());
-      first = false;
-    }
-    std::printf("},\"gps_fix\":{\"n\":%llu,\"t0_s\":%s,\"t1_s\":%s,\"week\":%s},\"params\":{",
-                static_cast<unsigned long long>(s.gps_fix.n), Num(s.gps_fix.t0_s).c_str(),
-                Num(s.gps_fix.t1_s).c_str(), Num(s.gps_week).c_str());
-    first = true;
-    for (const char* p : kShown) {
-      const auto it = s.params.find(p);
-      if (it == s.params.end()) continue;
-      std::printf("%s\"%s\":%s", first ? "" : ",", p, Num(it->second, "%.9g").c_str());
-      first = false;
-    }
-    std::printf("},\"n_params\":%zu,\"messages\":{", s.params.size());
-    first = true;
-    for (const auto& [name, n] : s.message_counts) {
-      std::printf("%s%s:%llu", first ? "" : ",", JsonString(name).c_str(),
-                  static_cast<unsigned long long>(n));
-      first = false;
-    }
-    std::printf(
-        "},\"bytes\":%llu,\"messages_decoded\":%llu,\"skipped_bytes\":%llu,\"unknown_messages\":%llu,"
-        "\"bad_messages\":%llu,\"truncated\":%s,\"first_error\":%s}\n",
-        static_cast<unsigned long long>(r.bytes), static_cast<unsigned long long>(r.messages),
-        static_cast<unsigned long long>(r.skipped_bytes), static_cast<unsigned long long>(r.unknown_messages),
-        static_cast<unsigned long long>(r.bad_messages), r.truncated ? "true" : "false",
-        r.first_error.empty() ? "null" : JsonString(r.first_error).c_str());
-    return 0;
+    std::printf("]");
   }
+  std::printf("},\"onboard\":{");
+  first = true;
+  for (const auto& [name, st] : s.onboard) {
+    std::printf("%s\"%s\":{\"n\":%llu,\"rate_hz\":%s}", first ? "" : ",", name.c_str(),
+                static_cast<unsigned long long>(st.n), Num(st.Rate_hz(), "%.3f").c_str());
+    first = false;
+  }
+  std::printf("},\"gps_fix\":{\"n\":%llu,\"t0_s\":%s,\"t1_s\":%s,\"week\":%s},\"params\":{",
+              static_cast<unsigned long long>(s.gps_fix.n), Num(s.gps_fix.t0_s).c_str(),
+              Num(s.gps_fix.t1_s).c_str(), Num(s.gps_week).c_str());
+  first = true;
+  for (const char* p : kShownParams) {
+    const auto it = s.params.find(p);
+    if (it == s.params.end()) continue;
+    std::printf("%s\"%s\":%s", first ? "" : ",", p, Num(it->second, "%.9g").c_str());
+    first = false;
+  }
+  std::printf("},\"n_params\":%zu,\"messages\":{", s.params.size());
+  first = true;
+  for (const auto& [name, n] : s.message_counts) {
+    std::printf("%s%s:%llu", first ? "" : ",", JsonString(name).c_str(), static_cast<unsigned long long>(n));
+    first = false;
+  }
+  std::printf(
+      "},\"bytes\":%llu,\"messages_decoded\":%llu,\"skipped_bytes\":%llu,\"unknown_messages\":%llu,"
+      "\"bad_messages\":%llu,\"truncated\":%s,\"first_error\":%s}\n",
+      static_cast<unsigned long long>(r.bytes), static_cast<unsigned long long>(r.messages),
+      static_cast<unsigned long long>(r.skipped_bytes), static_cast<unsigned long long>(r.unknown_messages),
+      static_cast<unsigned long long>(r.bad_messages), r.truncated ? "true" : "false",
+      r.first_error.empty() ? "null" : JsonString(r.first_error).c_str());
+}
+
+void PrintFlightText(const std::string& path, const tn::flightlog::FlightSummary& s) {
+  const tn::flightlog::ReadReport& r = s.report;
+  const double duration = std::isfinite(s.all.t1_s) ? s.all.t1_s - s.all.t0_s : 0.0;
+  const SensorStreams sensors = Sensors(s);
   std::printf("flight log %s: %s, %llu bytes, %llu messages\n", path.c_str(),
               tn::flightlog::FormatName(r.format), static_cast<unsigned long long>(r.bytes),
               static_cast<unsigned long long>(r.messages));
@@ -289,7 +325,7 @@ int FlightInfo(const std::string& path, bool json) {
                 Num(s.gps_week, "%.0f").c_str());
   }
   std::printf("  parameters %zu", s.params.size());
-  for (const char* p : kShown) {
+  for (const char* p : kShownParams) {
     const auto it = s.params.find(p);
     if (it != s.params.end()) std::printf(", %s %.6g", p, it->second);
   }
@@ -302,6 +338,16 @@ int FlightInfo(const std::string& path, bool json) {
   }
   std::printf("\n  damage     %s\n", DamageLine(r).c_str());
   if (!r.first_error.empty()) std::printf("  first error %s\n", r.first_error.c_str());
+}
+
+int FlightInfo(const std::string& path, bool json) {
+  tn::flightlog::FlightSummary s;
+  if (!tn::flightlog::SummariseFlightLog(path, &s)) return Error(s.report.first_error, 1);
+  if (json) {
+    PrintFlightJson(s);
+  } else {
+    PrintFlightText(path, s);
+  }
   return 0;
 }
 

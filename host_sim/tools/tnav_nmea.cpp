@@ -92,6 +92,90 @@ void PrintText(const nmea::Fix& f) {
   std::printf("\n");
 }
 
+// What the decoder saw in one capture.
+struct NmeaCounts {
+  std::uint32_t read = 0, decoded = 0, unsupported = 0, rejected = 0, fix_count = 0;
+  std::uint32_t by_type[7] = {};
+  std::uint32_t by_error[nmea::kParseErrorCount] = {};
+};
+
+// Decodes the whole stream, printing each fix as it completes. False on a read error (errno in *read_errno).
+bool DecodeCapture(std::FILE* in, bool json, nmea::LineAssembler& lines, NmeaCounts& c, int* read_errno) {
+  nmea::FixAssembler fixes;
+  nmea::Sentence sentence;
+  nmea::Fix fix;
+  auto emit = [&](const nmea::Fix& f) {
+    ++c.fix_count;
+    if (json) {
+      PrintJson(f);
+    } else {
+      PrintText(f);
+    }
+  };
+  std::uint8_t buf[4096];
+  bool read_error = false;
+  for (;;) {
+    errno = 0;
+    const std::size_t n = std::fread(buf, 1, sizeof buf, in);
+    *read_errno = errno;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!lines.Push(buf[i])) continue;
+      ++c.read;
+      const nmea::ParseError e = nmea::ParseSentence(lines.Line(), lines.Length(), sentence);
+      if (e == nmea::ParseError::kOk) {
+        ++c.decoded;
+        ++c.by_type[static_cast<int>(sentence.type)];
+        if (fixes.Add(sentence, fix)) emit(fix);
+      } else if (e == nmea::ParseError::kUnsupported) {
+        ++c.unsupported;
+      } else {
+        ++c.rejected;
+        ++c.by_error[static_cast<int>(e)];
+      }
+    }
+    if (n < sizeof buf) {
+      read_error = std::ferror(in) != 0;
+      break;
+    }
+  }
+  if (read_error) return false;
+  if (fixes.Flush(fix)) emit(fix);
+  return true;
+}
+
+void PrintSummaryJson(const NmeaCounts& c, const nmea::LineAssembler& lines) {
+  std::printf(
+      "{\"class\":\"SUMMARY\",\"lines\":%u,\"decoded\":%u,\"unsupported\":%u,\"rejected\":%u,\"fixes\":%u",
+      c.read, c.decoded, c.unsupported, c.rejected, c.fix_count);
+  std::printf(",\"by_type\":{");
+  for (int t = 0; t < 6; ++t) {
+    std::printf("%s\"%s\":%u", t ? "," : "", nmea::ToString(static_cast<nmea::SentenceType>(t)),
+                c.by_type[t]);
+  }
+  std::printf("},\"rejected_by_reason\":{");
+  bool first = true;
+  for (std::size_t e = 2; e < nmea::kParseErrorCount; ++e) {
+    if (c.by_error[e] == 0) continue;
+    std::printf("%s\"%s\":%u", first ? "" : ",", nmea::ToString(static_cast<nmea::ParseError>(e)),
+                c.by_error[e]);
+    first = false;
+  }
+  std::printf("},\"garbage_bytes\":%u,\"overlong_lines\":%u,\"truncated_lines\":%u}\n", lines.GarbageBytes(),
+              lines.OverlongLines(), lines.TruncatedLines());
+}
+
+void PrintSummaryText(const NmeaCounts& c, const nmea::LineAssembler& lines) {
+  std::printf("summary: %u lines, %u decoded, %u unsupported, %u rejected, %u fixes\n", c.read, c.decoded,
+              c.unsupported, c.rejected, c.fix_count);
+  for (std::size_t e = 2; e < nmea::kParseErrorCount; ++e) {
+    if (c.by_error[e] != 0) {
+      std::printf("  rejected %u: %s\n", c.by_error[e], nmea::ToString(static_cast<nmea::ParseError>(e)));
+    }
+  }
+  std::printf("  garbage bytes %u, overlong lines %u, truncated lines %u\n", lines.GarbageBytes(),
+              lines.OverlongLines(), lines.TruncatedLines());
+}
+
 int RunNmea(int argc, char** argv) {
   bool json = false;
   std::vector<std::string> files;
@@ -110,90 +194,24 @@ int RunNmea(int argc, char** argv) {
     std::fprintf(stderr, "tnav nmea: error: %s\n", open_error.c_str());
     return 1;
   }
-
   nmea::LineAssembler lines;
-  nmea::FixAssembler fixes;
-  nmea::Sentence sentence;
-  nmea::Fix fix;
-  std::uint32_t read = 0, decoded = 0, unsupported = 0, rejected = 0, fix_count = 0;
-  std::uint32_t by_type[7] = {};
-  std::uint32_t by_error[nmea::kParseErrorCount] = {};
-  auto emit = [&](const nmea::Fix& f) {
-    ++fix_count;
-    if (json) {
-      PrintJson(f);
-    } else {
-      PrintText(f);
-    }
-  };
-  std::uint8_t buf[4096];
-  bool read_error = false;
+  NmeaCounts c;
   int read_errno = 0;
-  for (;;) {
-    errno = 0;
-    const std::size_t n = std::fread(buf, 1, sizeof buf, in);
-    read_errno = errno;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!lines.Push(buf[i])) continue;
-      ++read;
-      const nmea::ParseError e = nmea::ParseSentence(lines.Line(), lines.Length(), sentence);
-      if (e == nmea::ParseError::kOk) {
-        ++decoded;
-        ++by_type[static_cast<int>(sentence.type)];
-        if (fixes.Add(sentence, fix)) emit(fix);
-      } else if (e == nmea::ParseError::kUnsupported) {
-        ++unsupported;
-      } else {
-        ++rejected;
-        ++by_error[static_cast<int>(e)];
-      }
-    }
-    if (n < sizeof buf) {
-      read_error = std::ferror(in) != 0;
-      break;
-    }
-  }
+  const bool read_ok = DecodeCapture(in, json, lines, c, &read_errno);
   tn::host::CloseInput(in);
-  if (read_error) {
+  if (!read_ok) {
     std::fprintf(stderr, "tnav nmea: error: cannot read '%s': %s\n", path,
                  std::strerror(read_errno ? read_errno : EIO));
     return 1;
   }
-  if (fixes.Flush(fix)) emit(fix);
-
   if (json) {
-    std::printf(
-        "{\"class\":\"SUMMARY\",\"lines\":%u,\"decoded\":%u,\"unsupported\":%u,\"rejected\":%u,\"fixes\":%u",
-        read, decoded, unsupported, rejected, fix_count);
-    std::printf(",\"by_type\":{");
-    for (int t = 0; t < 6; ++t) {
-      std::printf("%s\"%s\":%u", t ? "," : "", nmea::ToString(static_cast<nmea::SentenceType>(t)),
-                  by_type[t]);
-    }
-    std::printf("},\"rejected_by_reason\":{");
-    bool first = true;
-    for (std::size_t e = 2; e < nmea::kParseErrorCount; ++e) {
-      if (by_error[e] == 0) continue;
-      std::printf("%s\"%s\":%u", first ? "" : ",", nmea::ToString(static_cast<nmea::ParseError>(e)),
-                  by_error[e]);
-      first = false;
-    }
-    std::printf("},\"garbage_bytes\":%u,\"overlong_lines\":%u,\"truncated_lines\":%u}\n",
-                lines.GarbageBytes(), lines.OverlongLines(), lines.TruncatedLines());
+    PrintSummaryJson(c, lines);
   } else {
-    std::printf("summary: %u lines, %u decoded, %u unsupported, %u rejected, %u fixes\n", read, decoded,
-                unsupported, rejected, fix_count);
-    for (std::size_t e = 2; e < nmea::kParseErrorCount; ++e) {
-      if (by_error[e] != 0) {
-        std::printf("  rejected %u: %s\n", by_error[e], nmea::ToString(static_cast<nmea::ParseError>(e)));
-      }
-    }
-    std::printf("  garbage bytes %u, overlong lines %u, truncated lines %u\n", lines.GarbageBytes(),
-                lines.OverlongLines(), lines.TruncatedLines());
+    PrintSummaryText(c, lines);
   }
-  if (decoded == 0) {
+  if (c.decoded == 0) {
     std::fprintf(stderr, "tnav nmea: error: '%s' holds no valid NMEA sentence (%u lines, %u rejected)\n",
-                 path, read, rejected);
+                 path, c.read, c.rejected);
     return 1;
   }
   return 0;

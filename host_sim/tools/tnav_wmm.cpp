@@ -65,12 +65,23 @@ std::vector<std::string> WarningNames(uint32_t w) {
   return names;
 }
 
-int RunWmm(int argc, char** argv) {
-  double lat = NAN, lon = NAN, alt = NAN, year = NAN;
-  bool have_lat = false, have_lon = false, have_alt = false, have_year = false, json = false;
+// One point and date, as the arguments give them.
+struct WmmQuery {
+  double lat_deg = NAN, lon_deg = NAN, alt_km = NAN, year = NAN;
   MagneticModelId model = MagneticModelId::kWmm2025;
+  bool json = false;
+};
+
+// Parses and range-checks the arguments. Returns -1 to go on, else the exit status.
+int ParseWmmArgs(int argc, char** argv, WmmQuery& q) {
+  double& lat = q.lat_deg;
+  double& lon = q.lon_deg;
+  double& alt = q.alt_km;
+  double& year = q.year;
+  MagneticModelId& model = q.model;
+  bool have_lat = false, have_lon = false, have_alt = false, have_year = false;
   tn::host::tools::args::Parser args("tnav wmm");
-  args.Flag("--json", &json)
+  args.Flag("--json", &q.json)
       .Number("--lat-deg", &lat, -1e300, 1e300, &have_lat)  // ranges checked below, with their own messages
       .Number("--lon-deg", &lon, -1e300, 1e300, &have_lon)
       .Number("--alt-km", &alt, -1e300, 1e300, &have_alt)
@@ -106,44 +117,39 @@ int RunWmm(int argc, char** argv) {
   if (year < tn::math::kMinYearHard || year > tn::math::kMaxYearHard) {
     return Fail("--year must be within 1900..2100");
   }
-  const auto r = tn::math::EvaluateMagneticModel<double>(model, lat * tn::math::kRadPerDeg,
-                                                         lon * tn::math::kRadPerDeg, alt * 1000.0, year);
-  if (!r.ok())
-    return Fail("model evaluation rejected the input (error " + std::to_string(int(r.error())) + ")");
-  const auto& e = *r;
-  if (!tn::host::tools::csv::AllFinite(e.decl_rad, e.incl_rad, e.h_nt, e.x_nt, e.y_nt, e.z_nt, e.f_nt,
-                                       e.decl_dot_radpy, e.incl_dot_radpy, e.h_dot_ntpy, e.x_dot_ntpy,
-                                       e.y_dot_ntpy, e.z_dot_ntpy, e.f_dot_ntpy)) {
-    std::fprintf(stderr, "tnav wmm: error: the model gives a non-finite result at this point\n");
-    return 1;
-  }
-  const auto info = tn::math::GetMagneticModelInfo(model);
-  const std::vector<std::string> warnings = WarningNames(e.warnings);
+  return -1;
+}
 
-  if (json) {
-    std::printf(
-        "{\"model\": \"%s\", \"lat_deg\": %.9g, \"lon_deg\": %.9g, \"alt_km\": %.9g, \"year\": %.9g, ",
-        info.name, lat, lon, alt, year);
-    std::printf("\"declination_deg\": %.8f, \"inclination_deg\": %.8f, ", e.decl_rad / tn::math::kRadPerDeg,
-                e.incl_rad / tn::math::kRadPerDeg);
-    std::printf("\"h_nt\": %.6f, \"x_nt\": %.6f, \"y_nt\": %.6f, \"z_nt\": %.6f, \"f_nt\": %.6f, ", e.h_nt,
-                e.x_nt, e.y_nt, e.z_nt, e.f_nt);
-    if (e.gv_defined) {
-      std::printf("\"gv_deg\": %.8f, ", e.gv_rad / tn::math::kRadPerDeg);
-    } else {
-      std::printf("\"gv_deg\": null, ");
-    }
-    std::printf("\"declination_deg_per_year\": %.8f, \"inclination_deg_per_year\": %.8f, ",
-                e.decl_dot_radpy / tn::math::kRadPerDeg, e.incl_dot_radpy / tn::math::kRadPerDeg);
-    std::printf(
-        "\"h_nt_per_year\": %.6f, \"x_nt_per_year\": %.6f, \"y_nt_per_year\": %.6f, "
-        "\"z_nt_per_year\": %.6f, \"f_nt_per_year\": %.6f, ",
-        e.h_dot_ntpy, e.x_dot_ntpy, e.y_dot_ntpy, e.z_dot_ntpy, e.f_dot_ntpy);
-    std::printf("\"warnings\": [");
-    for (size_t i = 0; i < warnings.size(); ++i) std::printf("%s\"%s\"", i ? ", " : "", warnings[i].c_str());
-    std::printf("]}\n");
-    return 0;
+using Elements = tn::math::MagneticElements<double>;
+
+void PrintWmmJson(const WmmQuery& q, const Elements& e, const std::vector<std::string>& warnings) {
+  const auto info = tn::math::GetMagneticModelInfo(q.model);
+  const double lat = q.lat_deg, lon = q.lon_deg, alt = q.alt_km, year = q.year;
+  std::printf("{\"model\": \"%s\", \"lat_deg\": %.9g, \"lon_deg\": %.9g, \"alt_km\": %.9g, \"year\": %.9g, ",
+              info.name, lat, lon, alt, year);
+  std::printf("\"declination_deg\": %.8f, \"inclination_deg\": %.8f, ", e.decl_rad / tn::math::kRadPerDeg,
+              e.incl_rad / tn::math::kRadPerDeg);
+  std::printf("\"h_nt\": %.6f, \"x_nt\": %.6f, \"y_nt\": %.6f, \"z_nt\": %.6f, \"f_nt\": %.6f, ", e.h_nt,
+              e.x_nt, e.y_nt, e.z_nt, e.f_nt);
+  if (e.gv_defined) {
+    std::printf("\"gv_deg\": %.8f, ", e.gv_rad / tn::math::kRadPerDeg);
+  } else {
+    std::printf("\"gv_deg\": null, ");
   }
+  std::printf("\"declination_deg_per_year\": %.8f, \"inclination_deg_per_year\": %.8f, ",
+              e.decl_dot_radpy / tn::math::kRadPerDeg, e.incl_dot_radpy / tn::math::kRadPerDeg);
+  std::printf(
+      "\"h_nt_per_year\": %.6f, \"x_nt_per_year\": %.6f, \"y_nt_per_year\": %.6f, "
+      "\"z_nt_per_year\": %.6f, \"f_nt_per_year\": %.6f, ",
+      e.h_dot_ntpy, e.x_dot_ntpy, e.y_dot_ntpy, e.z_dot_ntpy, e.f_dot_ntpy);
+  std::printf("\"warnings\": [");
+  for (size_t i = 0; i < warnings.size(); ++i) std::printf("%s\"%s\"", i ? ", " : "", warnings[i].c_str());
+  std::printf("]}\n");
+}
+
+void PrintWmmText(const WmmQuery& q, const Elements& e, const std::vector<std::string>& warnings) {
+  const auto info = tn::math::GetMagneticModelInfo(q.model);
+  const double lat = q.lat_deg, lon = q.lon_deg, alt = q.alt_km, year = q.year;
   std::printf("Model: %s   lat %.6f deg  lon %.6f deg  height %.3f km  date %.4f\n\n", info.name, lat, lon,
               alt, year);
   std::printf("  %-22s %16s %16s\n", "element", "value", "change/year");
@@ -158,6 +164,28 @@ int RunWmm(int argc, char** argv) {
   std::printf("  %-22s %13.1f nT %13.1f nT\n", "F total", e.f_nt, e.f_dot_ntpy);
   if (e.gv_defined) std::printf("  %-22s %12.4f deg\n", "GV grid variation", e.gv_rad / tn::math::kRadPerDeg);
   for (const std::string& w : warnings) std::printf("warning: %s\n", w.c_str());
+}
+
+int RunWmm(int argc, char** argv) {
+  WmmQuery q;
+  if (const int rc = ParseWmmArgs(argc, argv, q); rc >= 0) return rc;
+  const auto r = tn::math::EvaluateMagneticModel<double>(
+      q.model, q.lat_deg * tn::math::kRadPerDeg, q.lon_deg * tn::math::kRadPerDeg, q.alt_km * 1000.0, q.year);
+  if (!r.ok())
+    return Fail("model evaluation rejected the input (error " + std::to_string(int(r.error())) + ")");
+  const auto& e = *r;
+  if (!tn::host::tools::csv::AllFinite(e.decl_rad, e.incl_rad, e.h_nt, e.x_nt, e.y_nt, e.z_nt, e.f_nt,
+                                       e.decl_dot_radpy, e.incl_dot_radpy, e.h_dot_ntpy, e.x_dot_ntpy,
+                                       e.y_dot_ntpy, e.z_dot_ntpy, e.f_dot_ntpy)) {
+    std::fprintf(stderr, "tnav wmm: error: the model gives a non-finite result at this point\n");
+    return 1;
+  }
+  const std::vector<std::string> warnings = WarningNames(e.warnings);
+  if (q.json) {
+    PrintWmmJson(q, e, warnings);
+  } else {
+    PrintWmmText(q, e, warnings);
+  }
   return 0;
 }
 
