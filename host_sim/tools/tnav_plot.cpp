@@ -17,6 +17,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -547,6 +548,60 @@ int CalibrationArgs(int argc, char** argv, Outputs& out, std::string* input, std
   return -1;
 }
 
+// Reads the session's poses and fits the sensor model to them. "" or the error.
+std::string FitSession(const std::string& input, double ref, tn::calib::PoseSet<double>* poses,
+                       tn::calib::FitReport<double>* report) {
+  CsvInput csv;
+  std::string err = csv.Open(input);
+  if (!err.empty()) return err;
+  for (const char* c : {"x", "y", "z"})
+    if (csv.col.count(c) == 0) return std::string("missing column '") + c + "' (header needs x,y,z)";
+  const bool has_temp = csv.col.count("temp_c") > 0;
+  err = ReadCalibrationPoses(csv, ref, poses);
+  if (!err.empty()) return err;
+  if (poses->size() < 9) return "only " + std::to_string(poses->size()) + " poses, at least 9 needed";
+  tn::calib::FitParams<double> params;
+  params.fit_temperature = has_temp;
+  auto fitter = std::make_unique<tn::calib::SensorFitter<double>>();
+  fitter->Run(*poses, params);
+  fitter->MakeReport(report);
+  using tn::calib::FitError;
+  if (report->error == FitError::kTooFewPoses || report->error == FitError::kCoplanar ||
+      report->error == FitError::kNonFinite)
+    return std::string("cannot fit: ") + tn::calib::FitErrorText(report->error);
+  return std::string();
+}
+
+// The calibrated magnitudes' range and the largest residual, for the plot and the summary line.
+struct PoseFigures {
+  double mag_min = 1e300, mag_max = -1e300, res_max = 0;
+};
+
+// One row per pose into the data file `dat`: calibrated and raw magnitude, residual, calibrated direction on
+// the unit sphere, outlier flag. False if it cannot be written.
+bool WritePoseData(const std::string& dat, const tn::calib::PoseSet<double>& poses,
+                   const tn::calib::FitReport<double>& rep, double ref, PoseFigures* fig) {
+  std::FILE* d = std::fopen(dat.c_str(), "w");
+  if (d == nullptr) return false;
+  double raw_mean = 0;
+  for (int k = 0; k < poses.size(); ++k) raw_mean += poses[k].raw.norm();
+  raw_mean /= poses.size();
+  for (int k = 0; k < poses.size(); ++k) {
+    const tn::calib::Pose<double>& p = poses[k];
+    const tn::calib::Vec3<double> c = tn::calib::Apply(rep.model, p.raw, p.temp_c);
+    const double m = c.norm();
+    fig->mag_min = std::min(fig->mag_min, m);
+    fig->mag_max = std::max(fig->mag_max, m);
+    const double res = rep.pose_residual[static_cast<std::size_t>(k)];
+    fig->res_max = std::max(fig->res_max, std::fabs(res));
+    const tn::calib::Vec3<double> u = c / ref;
+    std::fprintf(d, "%d %s %s %s %s %s %s %d\n", k, Dat(m).c_str(),
+                 Dat(p.raw.norm() * ref / raw_mean).c_str(), Dat(res).c_str(), Dat(u.x()).c_str(),
+                 Dat(u.y()).c_str(), Dat(u.z()).c_str(), rep.outlier[static_cast<std::size_t>(k)] ? 1 : 0);
+  }
+  return std::fclose(d) == 0;
+}
+
 int PlotCalibration(int argc, char** argv) {
   std::string input, sensor, err;
   double ref = 0;
@@ -555,63 +610,27 @@ int PlotCalibration(int argc, char** argv) {
   const char* unit = sensor == "mag" ? "nT" : "m/s^2";
   out.Default(input, "calibration");
   if (!tn::host::CheckOutputsAreNotInputs({input}, out.files, err)) return ArgError(err);
-
-  CsvInput csv;
-  err = csv.Open(input);
-  if (!err.empty()) return DataError(err);
-  for (const char* c : {"x", "y", "z"})
-    if (csv.col.count(c) == 0)
-      return DataError(std::string("missing column '") + c + "' (header needs x,y,z)");
-  const bool has_temp = csv.col.count("temp_c") > 0;
   auto poses = std::make_unique<tn::calib::PoseSet<double>>();
-  err = ReadCalibrationPoses(csv, ref, poses.get());
-  if (!err.empty()) return DataError(err);
-  if (poses->size() < 9)
-    return DataError("only " + std::to_string(poses->size()) + " poses, at least 9 needed");
-  tn::calib::FitParams<double> params;
-  params.fit_temperature = has_temp;
-  auto fitter = std::make_unique<tn::calib::SensorFitter<double>>();
-  fitter->Run(*poses, params);
   auto report = std::make_unique<tn::calib::FitReport<double>>();
-  fitter->MakeReport(report.get());
+  err = FitSession(input, ref, poses.get(), report.get());
+  if (!err.empty()) return DataError(err);
   const tn::calib::FitReport<double>& rep = *report;
-  using tn::calib::FitError;
-  if (rep.error == FitError::kTooFewPoses || rep.error == FitError::kCoplanar ||
-      rep.error == FitError::kNonFinite)
-    return DataError(std::string("cannot fit: ") + tn::calib::FitErrorText(rep.error));
 
   Scratch scratch;
   if (!scratch.ok()) return DataError("cannot create a scratch directory");
   const std::string dat = scratch.File("poses.dat");
-  std::FILE* d = std::fopen(dat.c_str(), "w");
-  if (d == nullptr) return DataError("cannot write " + dat);
-  double raw_mean = 0;
-  for (int k = 0; k < poses->size(); ++k) raw_mean += (*poses)[k].raw.norm();
-  raw_mean /= poses->size();
-  double mag_min = 1e300, mag_max = -1e300, res_max = 0;
-  for (int k = 0; k < poses->size(); ++k) {
-    const tn::calib::Pose<double>& p = (*poses)[k];
-    const tn::calib::Vec3<double> c = tn::calib::Apply(rep.model, p.raw, p.temp_c);
-    const double m = c.norm();
-    mag_min = std::min(mag_min, m);
-    mag_max = std::max(mag_max, m);
-    const double res = rep.pose_residual[static_cast<std::size_t>(k)];
-    res_max = std::max(res_max, std::fabs(res));
-    const tn::calib::Vec3<double> u = c / ref;
-    std::fprintf(d, "%d %s %s %s %s %s %s %d\n", k, Dat(m).c_str(),
-                 Dat(p.raw.norm() * ref / raw_mean).c_str(), Dat(res).c_str(), Dat(u.x()).c_str(),
-                 Dat(u.y()).c_str(), Dat(u.z()).c_str(), rep.outlier[static_cast<std::size_t>(k)] ? 1 : 0);
-  }
-  if (std::fclose(d) != 0) return DataError("cannot write " + dat);
+  PoseFigures fig;
+  if (!WritePoseData(dat, *poses, rep, ref, &fig)) return DataError("cannot write " + dat);
   const std::string verdict =
       rep.usable ? "usable fit" : std::string("UNUSABLE: ") + tn::calib::FitErrorText(rep.error);
   const std::string b =
-      CalibrationScript(dat, sensor, poses->size(), rep.residual_rms, unit, verdict, ref, res_max);
+      CalibrationScript(dat, sensor, poses->size(), rep.residual_rms, unit, verdict, ref, fig.res_max);
   if (!RunGnuplot(scratch, b, 1100, 480, out, err)) return DataError(err);
   std::printf(
       "tnav plot calibration: %d poses, residual_rms %.6g %s, calibrated magnitude %.6g..%.6g (reference "
       "%.6g), %s; wrote %s\n",
-      poses->size(), rep.residual_rms, unit, mag_min, mag_max, ref, verdict.c_str(), Written(out).c_str());
+      poses->size(), rep.residual_rms, unit, fig.mag_min, fig.mag_max, ref, verdict.c_str(),
+      Written(out).c_str());
   return 0;
 }
 
@@ -871,6 +890,149 @@ class NavReader {
 
 using tn::math::Wrap180Deg;
 
+// The truth rows around a solution epoch, read forward as the solution advances (both files in time order).
+class TruthBracket {
+ public:
+  explicit TruthBracket(NavReader& truth) : truth_(truth) {}
+  /// 1: ta().t <= t <= tb().t; 0: t lies outside the truth's span; -1: a read error (in err).
+  int Around(double t, std::string& err) {
+    while (!done_ && (!have_b_ || tb_.t < t)) {
+      ta_ = tb_;
+      have_a_ = have_b_;
+      const int r = truth_.Next(tb_, err);
+      if (r < 0) return -1;
+      if (r == 0) {
+        done_ = true;
+        have_b_ = false;
+      } else {
+        have_b_ = true;
+      }
+    }
+    if (have_b_ && tb_.t == t) {
+      ta_ = tb_;  // an exact truth epoch
+      have_a_ = true;
+    }
+    return have_a_ && have_b_ && t >= ta_.t && t <= tb_.t ? 1 : 0;
+  }
+  const NavRow& ta() const { return ta_; }
+  const NavRow& tb() const { return tb_; }
+
+ private:
+  NavReader& truth_;
+  NavRow ta_, tb_;
+  bool have_a_ = false, have_b_ = false, done_ = false;
+};
+
+// The errors of one solution epoch against the truth interpolated at its time: north, east, up [m] (position
+// of the solution seen from the truth), vN vE vD [m/s], roll pitch yaw [deg] (wrapped to +-180).
+void InsErrors(const NavRow& s, const NavRow& ta, const NavRow& tb, double (&err9)[9]) {
+  const double w = tb.t > ta.t ? (s.t - ta.t) / (tb.t - ta.t) : 0.0;
+  const auto lerp = [w](double a, double b) { return a + w * (b - a); };
+  const double lat = lerp(ta.lat, tb.lat), lon = ta.lon + w * Wrap180Deg(tb.lon - ta.lon),
+               h = lerp(ta.h, tb.h);
+  double e = 0, n = 0;
+  EastNorth(lat, lon, h, s.lat, s.lon, e, n);
+  err9[0] = n;
+  err9[1] = e;
+  err9[2] = s.h - h;
+  for (int k = 0; k < 3; ++k) err9[3 + k] = s.v[k] - lerp(ta.v[k], tb.v[k]);
+  for (int k = 0; k < 3; ++k)
+    err9[6 + k] = Wrap180Deg(s.att[k] - (ta.att[k] + w * Wrap180Deg(tb.att[k] - ta.att[k])));
+}
+
+// Sums over the compared epochs for the summary line.
+struct InsErrorStats {
+  long compared = 0, skipped = 0, epochs = 0;
+  double sum_h2 = 0, sum_h2_out = 0, sum_h2_in = 0, max_h_in = 0, max_h = 0;
+  long n_out = 0, n_in = 0;
+  double sum[9] = {};
+  void Add(const double (&err9)[9], double hz, bool in_outage) {
+    sum_h2 += hz * hz;
+    max_h = std::max(max_h, hz);
+    if (in_outage) {
+      sum_h2_in += hz * hz;
+      ++n_in;
+      max_h_in = std::max(max_h_in, hz);
+    } else {
+      sum_h2_out += hz * hz;
+      ++n_out;
+    }
+    for (int k = 0; k < 9; ++k) sum[k] += err9[k];
+    ++compared;
+  }
+};
+
+// The solution itself (no truth): east/north from its first position, height, velocity, attitude, speed.
+struct SolutionRows {
+  double lat0 = NAN, lon0 = NAN, h0 = 0;
+  void Write(std::FILE* d, const NavRow& s) {
+    if (std::isnan(lat0)) {
+      lat0 = s.lat;
+      lon0 = s.lon;
+      h0 = s.h;
+    }
+    double e = 0, n = 0;
+    EastNorth(lat0, lon0, h0, s.lat, s.lon, e, n);
+    std::fprintf(d, "%s %s %s %s %s %s %s %s %s %s %s\n", Dat(s.t).c_str(), Dat(n).c_str(), Dat(e).c_str(),
+                 Dat(s.h).c_str(), Dat(s.v[0]).c_str(), Dat(s.v[1]).c_str(), Dat(s.v[2]).c_str(),
+                 Dat(s.att[0]).c_str(), Dat(s.att[1]).c_str(),
+                 Dat(std::fmod(s.att[2] + 360.0, 360.0)).c_str(), Dat(std::hypot(s.v[0], s.v[1])).c_str());
+  }
+};
+
+// The solution's rows into the data file d: as they are, or their errors against the truth. 1 ok, -1 a read
+// error (in err).
+int WriteInsData(NavReader& sol, NavReader* truth, const std::vector<std::pair<double, double>>& outages,
+                 std::FILE* d, InsErrorStats& st, std::string& err) {
+  NavRow s;
+  SolutionRows plain;
+  std::optional<TruthBracket> bracket;
+  if (truth != nullptr) bracket.emplace(*truth);
+  int rc = 0;
+  while ((rc = sol.Next(s, err)) == 1) {
+    ++st.epochs;
+    if (!bracket) {
+      plain.Write(d, s);
+      continue;
+    }
+    const int r = bracket->Around(s.t, err);
+    if (r < 0) return -1;
+    if (r == 0) {
+      ++st.skipped;  // outside the truth's span
+      continue;
+    }
+    double err9[9];
+    InsErrors(s, bracket->ta(), bracket->tb(), err9);
+    const double hz = std::hypot(err9[0], err9[1]);
+    st.Add(err9, hz, InOutage(outages, s.t));
+    std::fprintf(d, "%s", Dat(s.t).c_str());
+    for (double x : err9) std::fprintf(d, " %s", Dat(x).c_str());
+    std::fprintf(d, " %s\n", Dat(hz).c_str());
+  }
+  return rc < 0 ? -1 : 1;
+}
+
+void PrintInsSummary(const InsErrorStats& st, const NavReader& sol, bool with_truth, const Outputs& out) {
+  if (!with_truth) {
+    std::printf("tnav plot ins: %ld epochs (no truth), %ld rows without a solution skipped; wrote %s\n",
+                st.epochs, sol.no_solution(), Written(out).c_str());
+    return;
+  }
+  const double c = static_cast<double>(st.compared);
+  const double* sum = st.sum;
+  std::printf(
+      "tnav plot ins: %ld epochs compared, %ld outside the truth skipped, %ld without a solution skipped; "
+      "horizontal error rms %.3f m "
+      "(outside outages %.3f m over %ld, during outages %.3f m over %ld, max %.3f m), max %.3f m; "
+      "mean error north %.4f east %.4f up %.4f m, vN %.4f vE %.4f vD %.4f m/s, roll %.4f pitch %.4f yaw "
+      "%.4f deg; wrote %s\n",
+      st.compared, st.skipped, sol.no_solution(), std::sqrt(st.sum_h2 / c),
+      st.n_out ? std::sqrt(st.sum_h2_out / static_cast<double>(st.n_out)) : 0.0, st.n_out,
+      st.n_in ? std::sqrt(st.sum_h2_in / static_cast<double>(st.n_in)) : 0.0, st.n_in, st.max_h_in, st.max_h,
+      sum[0] / c, sum[1] / c, sum[2] / c, sum[3] / c, sum[4] / c, sum[5] / c, sum[6] / c, sum[7] / c,
+      sum[8] / c, Written(out).c_str());
+}
+
 int PlotIns(int argc, char** argv) {
   std::string sol_path, truth_path, outages_path, err;
   Outputs out;
@@ -896,112 +1058,20 @@ int PlotIns(int argc, char** argv) {
   const std::string dat = scratch.File("ins.dat");
   std::FILE* d = std::fopen(dat.c_str(), "w");
   if (d == nullptr) return DataError("cannot write " + dat);
-  NavRow s, ta, tb;
-  bool have_a = false, have_b = false, truth_done = false;
-  long compared = 0, skipped = 0, epochs = 0;
-  double sum_h2 = 0, sum_h2_out = 0, sum_h2_in = 0, max_h_in = 0, max_h = 0;
-  long n_out = 0, n_in = 0;
-  double sum[9] = {};
-  double lat0 = NAN, lon0 = NAN, h0 = 0;
-  int rc = 0;
-  while ((rc = sol.Next(s, err)) == 1) {
-    ++epochs;
-    if (!with_truth) {
-      if (std::isnan(lat0)) {
-        lat0 = s.lat;
-        lon0 = s.lon;
-        h0 = s.h;
-      }
-      double e = 0, n = 0;
-      EastNorth(lat0, lon0, h0, s.lat, s.lon, e, n);
-      std::fprintf(d, "%s %s %s %s %s %s %s %s %s %s %s\n", Dat(s.t).c_str(), Dat(n).c_str(), Dat(e).c_str(),
-                   Dat(s.h).c_str(), Dat(s.v[0]).c_str(), Dat(s.v[1]).c_str(), Dat(s.v[2]).c_str(),
-                   Dat(s.att[0]).c_str(), Dat(s.att[1]).c_str(),
-                   Dat(std::fmod(s.att[2] + 360.0, 360.0)).c_str(), Dat(std::hypot(s.v[0], s.v[1])).c_str());
-      continue;
-    }
-    // Advance the truth pair so that ta.t <= s.t <= tb.t (both files in time order).
-    while (!truth_done && (!have_b || tb.t < s.t)) {
-      ta = tb;
-      have_a = have_b;
-      const int r = truth.Next(tb, err);
-      if (r < 0) {
-        std::fclose(d);
-        return DataError(err);
-      }
-      if (r == 0) {
-        truth_done = true;
-        have_b = false;
-      } else {
-        have_b = true;
-      }
-    }
-    if (have_b && tb.t == s.t) {
-      ta = tb;  // an exact truth epoch
-      have_a = true;
-    }
-    if (!have_a || !have_b || s.t < ta.t || s.t > tb.t) {
-      ++skipped;  // outside the truth's span
-      continue;
-    }
-    const double w = tb.t > ta.t ? (s.t - ta.t) / (tb.t - ta.t) : 0.0;
-    const auto lerp = [w](double a, double b) { return a + w * (b - a); };
-    const double lat = lerp(ta.lat, tb.lat), lon = ta.lon + w * Wrap180Deg(tb.lon - ta.lon),
-                 h = lerp(ta.h, tb.h);
-    double e = 0, n = 0;
-    EastNorth(lat, lon, h, s.lat, s.lon, e, n);
-    // Errors: north, east, up [m] (position of the solution seen from the truth), vN vE vD [m/s], roll pitch
-    // yaw [deg] (wrapped to +-180).
-    double err9[9] = {n, e, s.h - h};
-    for (int k = 0; k < 3; ++k) err9[3 + k] = s.v[k] - lerp(ta.v[k], tb.v[k]);
-    for (int k = 0; k < 3; ++k)
-      err9[6 + k] = Wrap180Deg(s.att[k] - (ta.att[k] + w * Wrap180Deg(tb.att[k] - ta.att[k])));
-    const double hz = std::hypot(n, e);
-    const bool in_outage = InOutage(outages, s.t);
-    sum_h2 += hz * hz;
-    max_h = std::max(max_h, hz);
-    if (in_outage) {
-      sum_h2_in += hz * hz;
-      ++n_in;
-      max_h_in = std::max(max_h_in, hz);
-    } else {
-      sum_h2_out += hz * hz;
-      ++n_out;
-    }
-    for (int k = 0; k < 9; ++k) sum[k] += err9[k];
-    ++compared;
-    std::fprintf(d, "%s", Dat(s.t).c_str());
-    for (double x : err9) std::fprintf(d, " %s", Dat(x).c_str());
-    std::fprintf(d, " %s\n", Dat(hz).c_str());
-  }
+  InsErrorStats st;
+  const int rc = WriteInsData(sol, with_truth ? &truth : nullptr, outages, d, st, err);
   const bool closed = std::fclose(d) == 0;
   if (rc < 0) return DataError(err);
   if (!closed) return DataError("cannot write " + dat);
-  if (epochs == 0) {
+  if (st.epochs == 0) {
     return DataError(sol_path + (sol.no_solution() > 0 ? ": no rows with a solution (" +
                                                              std::to_string(sol.no_solution()) + " without)"
                                                        : ": no rows"));
   }
-  if (with_truth && compared == 0) return DataError("no solution epoch lies within the truth's time span");
-  const std::string b = InsScript(dat, outages, with_truth, compared, epochs);
+  if (with_truth && st.compared == 0) return DataError("no solution epoch lies within the truth's time span");
+  const std::string b = InsScript(dat, outages, with_truth, st.compared, st.epochs);
   if (!RunGnuplot(scratch, b, 1000, with_truth ? 900 : 760, out, err)) return DataError(err);
-  if (!with_truth) {
-    std::printf("tnav plot ins: %ld epochs (no truth), %ld rows without a solution skipped; wrote %s\n",
-                epochs, sol.no_solution(), Written(out).c_str());
-    return 0;
-  }
-  const double c = static_cast<double>(compared);
-  std::printf(
-      "tnav plot ins: %ld epochs compared, %ld outside the truth skipped, %ld without a solution skipped; "
-      "horizontal error rms %.3f m "
-      "(outside outages %.3f m over %ld, during outages %.3f m over %ld, max %.3f m), max %.3f m; "
-      "mean error north %.4f east %.4f up %.4f m, vN %.4f vE %.4f vD %.4f m/s, roll %.4f pitch %.4f yaw "
-      "%.4f deg; wrote %s\n",
-      compared, skipped, sol.no_solution(), std::sqrt(sum_h2 / c),
-      n_out ? std::sqrt(sum_h2_out / static_cast<double>(n_out)) : 0.0, n_out,
-      n_in ? std::sqrt(sum_h2_in / static_cast<double>(n_in)) : 0.0, n_in, max_h_in, max_h, sum[0] / c,
-      sum[1] / c, sum[2] / c, sum[3] / c, sum[4] / c, sum[5] / c, sum[6] / c, sum[7] / c, sum[8] / c,
-      Written(out).c_str());
+  PrintInsSummary(st, sol, with_truth, out);
   return 0;
 }
 
