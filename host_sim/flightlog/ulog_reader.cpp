@@ -786,33 +786,28 @@ class Reader {
     return r.present && !IsFloatKind(r.kind) ? v * kSecondsPerMicro : v;
   }
 
+  // One message's fields by slot (NaN where the version lacks the field).
+  struct Fields {
+    const Subscription& s;
+    const std::uint8_t* d;
+    std::size_t n;
+    double operator()(int slot, std::uint32_t k = 0) const { return Get(d, n, s.slot[slot], k); }
+    bool Has(int slot) const { return s.slot[slot].present; }
+  };
+
+  // The topics the import reads; where two carry the same quantity, the preferred one wins once seen.
   void Decode(const Subscription& s, const std::uint8_t* d, std::size_t n, double t_s) {
-    const auto g = [&](int slot, std::uint32_t k = 0) { return Get(d, n, s.slot[slot], k); };
+    const Fields g{s, d, n};
     const double ts = SampleTime(s, d, n, t_s);
     switch (s.topic) {
       case Topic::kSensorCombined:
         return SensorCombined(s, d, n, t_s);
-      case Topic::kSensorAccel: {
-        if (Seen(Topic::kSensorCombined)) return;
-        Pending& p = accel_[s.multi_id & 0xff];
-        p.valid = true;
-        for (int k = 0; k < 3; ++k) p.v[k] = g(kX + k);
+      case Topic::kSensorAccel:
+        if (!Seen(Topic::kSensorCombined)) SensorAccel(g);
         return;
-      }
-      case Topic::kSensorGyro: {
-        if (Seen(Topic::kSensorCombined)) return;
-        const Pending& p = accel_[s.multi_id & 0xff];
-        if (!p.valid) return;
-        auto r = Stamped<ImuRecord>(ts, s.multi_id);
-        r.has_rate = true;
-        for (int k = 0; k < 3; ++k) {
-          r.gyro_body_radps[k] = g(kX + k);
-          r.accel_body_mps2[k] = p.v[k];
-        }
-        r.temperature_c = g(kTemperature);
-        r.source = "sensor_gyro+sensor_accel";
-        return sink_.OnImu(r);
-      }
+      case Topic::kSensorGyro:
+        if (!Seen(Topic::kSensorCombined)) SensorGyro(g, ts);
+        return;
       case Topic::kSensorGps:
         if (Seen(Topic::kVehicleGpsPosition)) return;
         [[fallthrough]];
@@ -821,104 +816,145 @@ class Reader {
       case Topic::kSensorMag:
         if (Seen(Topic::kVehicleMagnetometer) || mag_in_combined_) return;
         [[fallthrough]];
-      case Topic::kVehicleMagnetometer: {
-        auto r = Stamped<MagRecord>(ts, s.multi_id);
-        const bool ga = s.slot[kMagGa].present;
-        for (int k = 0; k < 3; ++k) r.field_body_ut[k] = (ga ? g(kMagGa, k) : g(kX + k)) * kUtPerGauss;
-        r.source = s.topic == Topic::kSensorMag ? "sensor_mag" : "vehicle_magnetometer";
-        return sink_.OnMag(r);
-      }
-      case Topic::kVehicleAirData: {
-        auto r = Stamped<BaroRecord>(ts, s.multi_id);
-        r.pressure_pa = g(kBaroPressure);
-        r.temperature_c = g(kBaroTemp);
-        r.alt_m = g(kBaroAlt);
-        r.source = "vehicle_air_data";
-        return sink_.OnBaro(r);
-      }
+      case Topic::kVehicleMagnetometer:
+        return Mag(g, ts);
+      case Topic::kVehicleAirData:
+        return AirData(g, ts);
       case Topic::kDifferentialPressure:
         if (Seen(Topic::kAirspeed)) return;
         [[fallthrough]];
-      case Topic::kAirspeed: {
-        auto r = Stamped<AirspeedRecord>(ts, s.multi_id);
-        if (s.topic == Topic::kAirspeed) {
-          r.ias_mps = g(kIas);
-          r.tas_mps = g(kTas);
-          r.temperature_c = g(kAirTemp);
-          r.diff_pressure_pa = g(kDiffFiltered);
-          r.source = "airspeed";
-        } else {
-          // The unfiltered reading where the version has one: the estimator does its own filtering.
-          r.diff_pressure_pa = s.slot[kDiffPa].present    ? g(kDiffPa)
-                               : s.slot[kDiffRaw].present ? g(kDiffRaw)
-                                                          : g(kDiffFiltered);
-          r.temperature_c = g(kTemperature);
-          r.source = "differential_pressure";
-        }
-        return sink_.OnAirspeed(r);
-      }
-      case Topic::kVehicleAttitude: {
-        auto r = Stamped<OnboardRecord>(ts, s.multi_id);
-        r.source = "vehicle_attitude";
-        // PX4's q is q_ned_from_body (Hamilton, w first), the project's convention.
-        const math::Quat<double> q(g(kQ, 0), g(kQ, 1), g(kQ, 2), g(kQ, 3));
-        if (q.coeffs().allFinite() && q.norm() > 0.5) {
-          const math::Euler<double> e = math::EulerFromQuat<double>(q);
-          r.roll_rad = e.roll_rad;
-          r.pitch_rad = e.pitch_rad;
-          r.yaw_rad = e.yaw_rad;
-        }
-        return sink_.OnOnboard(r);
-      }
-      case Topic::kVehicleGlobalPosition: {
-        auto r = Stamped<OnboardRecord>(ts, s.multi_id);
-        r.source = "vehicle_global_position";
-        r.lat_deg = g(kPosLat);
-        r.lon_deg = g(kPosLon);
-        r.alt_msl_m = g(kPosAlt);
-        r.vel_ned_mps[0] = g(kPosVelN);
-        r.vel_ned_mps[1] = g(kPosVelE);
-        r.vel_ned_mps[2] = g(kPosVelD);
-        return sink_.OnOnboard(r);
-      }
-      case Topic::kVehicleLocalPosition: {
-        auto r = Stamped<OnboardRecord>(ts, s.multi_id);
-        r.source = "vehicle_local_position";
-        const bool xy = !s.slot[kVxyValid].present || g(kVxyValid) != 0;
-        const bool z = !s.slot[kVzValid].present || g(kVzValid) != 0;
-        if (xy) {
-          r.vel_ned_mps[0] = g(kVx);
-          r.vel_ned_mps[1] = g(kVy);
-        }
-        if (z) r.vel_ned_mps[2] = g(kVz);
-        return sink_.OnOnboard(r);
-      }
+      case Topic::kAirspeed:
+        return Airspeed(g, ts);
+      case Topic::kVehicleAttitude:
+        return Attitude(g, ts);
+      case Topic::kVehicleGlobalPosition:
+        return GlobalPosition(g, ts);
+      case Topic::kVehicleLocalPosition:
+        return LocalPosition(g, ts);
       case Topic::kEstimatorStatus:
         if (Seen(Topic::kWind) || s.slot[kStates].count < kEkf2WindNorthState + 2) return;
         [[fallthrough]];
-      case Topic::kWind: {
-        auto r = Stamped<OnboardRecord>(ts, s.multi_id);
-        if (s.topic == Topic::kWind) {
-          r.wind_ned_mps[0] = g(kWindN);
-          r.wind_ned_mps[1] = g(kWindE);
-          r.source = "wind";
-        } else {
-          r.wind_ned_mps[0] = g(kStates, kEkf2WindNorthState);
-          r.wind_ned_mps[1] = g(kStates, kEkf2WindNorthState + 1);
-          r.source = "estimator_status";
-        }
-        return sink_.OnOnboard(r);
-      }
+      case Topic::kWind:
+        return Wind(g, ts);
       case Topic::kOther:
       case Topic::kCount:
         return;
     }
   }
 
+  // sensor_accel and sensor_gyro (no sensor_combined): the accelerometer is held until its instance's gyro.
+  void SensorAccel(const Fields& g) {
+    Pending& p = accel_[g.s.multi_id & 0xff];
+    p.valid = true;
+    for (int k = 0; k < 3; ++k) p.v[k] = g(kX + k);
+  }
+
+  void SensorGyro(const Fields& g, double ts) {
+    const Pending& p = accel_[g.s.multi_id & 0xff];
+    if (!p.valid) return;
+    auto r = Stamped<ImuRecord>(ts, g.s.multi_id);
+    r.has_rate = true;
+    for (int k = 0; k < 3; ++k) {
+      r.gyro_body_radps[k] = g(kX + k);
+      r.accel_body_mps2[k] = p.v[k];
+    }
+    r.temperature_c = g(kTemperature);
+    r.source = "sensor_gyro+sensor_accel";
+    sink_.OnImu(r);
+  }
+
+  void Mag(const Fields& g, double ts) {
+    auto r = Stamped<MagRecord>(ts, g.s.multi_id);
+    const bool ga = g.Has(kMagGa);
+    for (int k = 0; k < 3; ++k) r.field_body_ut[k] = (ga ? g(kMagGa, k) : g(kX + k)) * kUtPerGauss;
+    r.source = g.s.topic == Topic::kSensorMag ? "sensor_mag" : "vehicle_magnetometer";
+    sink_.OnMag(r);
+  }
+
+  void AirData(const Fields& g, double ts) {
+    auto r = Stamped<BaroRecord>(ts, g.s.multi_id);
+    r.pressure_pa = g(kBaroPressure);
+    r.temperature_c = g(kBaroTemp);
+    r.alt_m = g(kBaroAlt);
+    r.source = "vehicle_air_data";
+    sink_.OnBaro(r);
+  }
+
+  void Airspeed(const Fields& g, double ts) {
+    auto r = Stamped<AirspeedRecord>(ts, g.s.multi_id);
+    if (g.s.topic == Topic::kAirspeed) {
+      r.ias_mps = g(kIas);
+      r.tas_mps = g(kTas);
+      r.temperature_c = g(kAirTemp);
+      r.diff_pressure_pa = g(kDiffFiltered);
+      r.source = "airspeed";
+    } else {
+      // The unfiltered reading where the version has one: the estimator does its own filtering.
+      r.diff_pressure_pa = g.Has(kDiffPa) ? g(kDiffPa) : g.Has(kDiffRaw) ? g(kDiffRaw) : g(kDiffFiltered);
+      r.temperature_c = g(kTemperature);
+      r.source = "differential_pressure";
+    }
+    sink_.OnAirspeed(r);
+  }
+
+  void Attitude(const Fields& g, double ts) {
+    auto r = Stamped<OnboardRecord>(ts, g.s.multi_id);
+    r.source = "vehicle_attitude";
+    // PX4's q is q_ned_from_body (Hamilton, w first), the project's convention.
+    const math::Quat<double> q(g(kQ, 0), g(kQ, 1), g(kQ, 2), g(kQ, 3));
+    if (q.coeffs().allFinite() && q.norm() > 0.5) {
+      const math::Euler<double> e = math::EulerFromQuat<double>(q);
+      r.roll_rad = e.roll_rad;
+      r.pitch_rad = e.pitch_rad;
+      r.yaw_rad = e.yaw_rad;
+    }
+    sink_.OnOnboard(r);
+  }
+
+  void GlobalPosition(const Fields& g, double ts) {
+    auto r = Stamped<OnboardRecord>(ts, g.s.multi_id);
+    r.source = "vehicle_global_position";
+    r.lat_deg = g(kPosLat);
+    r.lon_deg = g(kPosLon);
+    r.alt_msl_m = g(kPosAlt);
+    r.vel_ned_mps[0] = g(kPosVelN);
+    r.vel_ned_mps[1] = g(kPosVelE);
+    r.vel_ned_mps[2] = g(kPosVelD);
+    sink_.OnOnboard(r);
+  }
+
+  void LocalPosition(const Fields& g, double ts) {
+    auto r = Stamped<OnboardRecord>(ts, g.s.multi_id);
+    r.source = "vehicle_local_position";
+    const bool xy = !g.Has(kVxyValid) || g(kVxyValid) != 0;
+    const bool z = !g.Has(kVzValid) || g(kVzValid) != 0;
+    if (xy) {
+      r.vel_ned_mps[0] = g(kVx);
+      r.vel_ned_mps[1] = g(kVy);
+    }
+    if (z) r.vel_ned_mps[2] = g(kVz);
+    sink_.OnOnboard(r);
+  }
+
+  // wind, or the wind states of EKF2's estimator_status in versions without the wind topic.
+  void Wind(const Fields& g, double ts) {
+    auto r = Stamped<OnboardRecord>(ts, g.s.multi_id);
+    if (g.s.topic == Topic::kWind) {
+      r.wind_ned_mps[0] = g(kWindN);
+      r.wind_ned_mps[1] = g(kWindE);
+      r.source = "wind";
+    } else {
+      r.wind_ned_mps[0] = g(kStates, kEkf2WindNorthState);
+      r.wind_ned_mps[1] = g(kStates, kEkf2WindNorthState + 1);
+      r.source = "estimator_status";
+    }
+    sink_.OnOnboard(r);
+  }
+
   // sensor_combined: the gyro and accelerometer averages over their integration intervals (t = the gyro's
   // timestamp, the accelerometer's relative to it); older versions also carry the magnetometer and baro.
   void SensorCombined(const Subscription& s, const std::uint8_t* d, std::size_t n, double t_s) {
-    const auto g = [&](int slot, std::uint32_t k = 0) { return Get(d, n, s.slot[slot], k); };
+    const Fields g{s, d, n};
     auto r = Stamped<ImuRecord>(t_s, s.multi_id);
     r.has_rate = true;
     for (int k = 0; k < 3; ++k) {
@@ -961,7 +997,7 @@ class Reader {
   }
 
   void Gps(const Subscription& s, const std::uint8_t* d, std::size_t n, double t_s) {
-    const auto g = [&](int slot, std::uint32_t k = 0) { return Get(d, n, s.slot[slot], k); };
+    const Fields g{s, d, n};
     auto r = Stamped<GpsRecord>(t_s, s.multi_id);
     const double fix = g(kFixType), sats = g(kSats);
     r.fix_type = std::isfinite(fix) ? static_cast<int>(fix) : 0;
