@@ -359,6 +359,107 @@ std::string RecordingToCsv(const Recording& rec) {
   return out;
 }
 
+namespace {
+
+// One "# key=value" line into the header. "" or why it is refused.
+std::string ApplyMetadata(const std::string& line, FileHeader& h) {
+  const std::size_t eq = line.find('=');
+  if (eq == std::string::npos) return std::string();  // a comment, such as the first line
+  if (line.size() < 2 || line[1] != ' ' || eq < 2) return "metadata must read '# key=value'";
+  const std::string key = line.substr(2, eq - 2);
+  const std::string val = line.substr(eq + 1);
+  unsigned long long u = 0;
+  float fv = 0.0f;
+  if (key == "description") {
+    std::memset(h.description, 0, sizeof h.description);
+    std::memcpy(h.description, val.data(), std::min(val.size(), sizeof h.description - 1));
+    return std::string();
+  }
+  if (key == "array_cube_side_m") {
+    if (!ParseFloat(val, fv) || !(fv >= 0.0f && fv < 10.0f)) return "bad array_cube_side_m";
+    h.array_cube_side_m = fv;
+    return std::string();
+  }
+  const bool is32 =
+      key == "sensor_set" || key == "gps_baud" || key == "calibration_id" || key == "start_unix_s";
+  const unsigned long long max = key == "array_sensor_count" ? drivers::recording::kMaxArraySensors
+                                 : is32                      ? 0xFFFFFFFFull
+                                                             : 0xFFFFull;
+  if (!ParseUnsigned(val, max, u)) return "bad value for " + key;
+  if (key == "sensor_set")
+    h.sensor_set = static_cast<std::uint32_t>(u);
+  else if (key == "array_sensor_count")
+    h.array_sensor_count = static_cast<std::uint8_t>(u);
+  else if (key == "accel_rate_hz")
+    h.accel_rate_hz = static_cast<std::uint16_t>(u);
+  else if (key == "gyro_rate_hz")
+    h.gyro_rate_hz = static_cast<std::uint16_t>(u);
+  else if (key == "mag_rate_hz")
+    h.mag_rate_hz = static_cast<std::uint16_t>(u);
+  else if (key == "air_rate_hz")
+    h.air_rate_hz = static_cast<std::uint16_t>(u);
+  else if (key == "gps_baud")
+    h.gps_baud = static_cast<std::uint32_t>(u);
+  else if (key == "calibration_id")
+    h.calibration_id = static_cast<std::uint32_t>(u);
+  else if (key == "start_unix_s")
+    h.start_unix_s = static_cast<std::uint32_t>(u);
+  else
+    return "unknown metadata key '" + key + "'";
+  return std::string();
+}
+
+// The column names of format version 1 for a header's array size.
+std::vector<std::string> ExpectedColumns(unsigned array_sensor_count) {
+  std::vector<std::string> expected{"t_s", "sensor"};
+  for (const Group& g : Groups(array_sensor_count)) {
+    expected.insert(expected.end(), g.columns.begin(), g.columns.end());
+  }
+  expected.push_back("text");
+  return expected;
+}
+
+// Time: seconds with up to 6 decimals, parsed exactly as integer microseconds. False if malformed.
+bool ParseTimeUs(const std::string& ts, std::uint64_t* t_us) {
+  const std::size_t dot = ts.find('.');
+  unsigned long long sec = 0, frac = 0;
+  std::string frac_s = dot == std::string::npos ? "0" : ts.substr(dot + 1);
+  if (frac_s.empty() || frac_s.size() > 6) return false;
+  while (frac_s.size() < 6) frac_s += '0';
+  if (!ParseUnsigned(ts.substr(0, dot), 18446744073709ull, sec) || !ParseUnsigned(frac_s, 999999, frac)) {
+    return false;
+  }
+  *t_us = sec * 1000000ull + frac;
+  return true;
+}
+
+// One data row's cells (as many as the column names) into a frame. "" or why it is refused.
+std::string FrameFromCells(const std::vector<std::string>& cells, unsigned array_sensor_count, Frame& f) {
+  f = Frame{};
+  if (!ParseTimeUs(cells[0], &f.t_us)) return "bad t_s";
+  if (!FrameTypeFromName(cells[1], f.type)) return "unknown sensor '" + cells[1] + "'";
+  std::size_t col = 2;
+  for (const Group& g : Groups(array_sensor_count)) {
+    for (std::size_t c = 0; c < g.columns.size(); ++c, ++col) {
+      if (cells[col].empty()) continue;
+      if (g.type != f.type) return "value in column " + g.columns[c] + " for a " + cells[1] + " row";
+      float v = 0.0f;
+      if (!ParseFloat(cells[col], v)) return "bad number in column " + g.columns[c];
+      if (c != f.value_count) return "missing value before column " + g.columns[c];
+      f.values[f.value_count++] = v;
+    }
+  }
+  const std::string& text = cells[col];
+  if (text.size() > drivers::recording::kMaxPayload) return "text longer than 128 bytes";
+  f.text_len = static_cast<std::uint8_t>(text.size());
+  std::memcpy(f.text, text.data(), text.size());
+  std::uint8_t probe[drivers::recording::kMaxFrameSize];
+  if (drivers::recording::EncodeFrame(f, probe, sizeof probe) == 0) return "row does not form a valid frame";
+  return std::string();
+}
+
+}  // namespace
+
 bool CsvRecordingParser::Line(const std::string& line_in, Frame& f, bool* have_frame, std::string& error) {
   ++line_no_;
   *have_frame = false;
@@ -372,94 +473,20 @@ bool CsvRecordingParser::Line(const std::string& line_in, Frame& f, bool* have_f
   if (line.find('\0') != std::string::npos) return fail("NUL byte (not a text CSV)");
   if (line[0] == '#') {
     if (have_names_) return fail("'#' line after the column names");
-    const std::size_t eq = line.find('=');
-    if (eq == std::string::npos) return true;  // a comment, such as the first line
-    if (line.size() < 2 || line[1] != ' ' || eq < 2) return fail("metadata must read '# key=value'");
-    const std::string key = line.substr(2, eq - 2);
-    const std::string val = line.substr(eq + 1);
-    unsigned long long u = 0;
-    float fv = 0.0f;
-    FileHeader& h = header_;
-    if (key == "description") {
-      std::memset(h.description, 0, sizeof h.description);
-      std::memcpy(h.description, val.data(), std::min(val.size(), sizeof h.description - 1));
-    } else if (key == "array_cube_side_m") {
-      if (!ParseFloat(val, fv) || !(fv >= 0.0f && fv < 10.0f)) return fail("bad array_cube_side_m");
-      h.array_cube_side_m = fv;
-    } else {
-      const bool is32 =
-          key == "sensor_set" || key == "gps_baud" || key == "calibration_id" || key == "start_unix_s";
-      const unsigned long long max = key == "array_sensor_count" ? drivers::recording::kMaxArraySensors
-                                     : is32                      ? 0xFFFFFFFFull
-                                                                 : 0xFFFFull;
-      if (!ParseUnsigned(val, max, u)) return fail("bad value for " + key);
-      if (key == "sensor_set")
-        h.sensor_set = static_cast<std::uint32_t>(u);
-      else if (key == "array_sensor_count")
-        h.array_sensor_count = static_cast<std::uint8_t>(u);
-      else if (key == "accel_rate_hz")
-        h.accel_rate_hz = static_cast<std::uint16_t>(u);
-      else if (key == "gyro_rate_hz")
-        h.gyro_rate_hz = static_cast<std::uint16_t>(u);
-      else if (key == "mag_rate_hz")
-        h.mag_rate_hz = static_cast<std::uint16_t>(u);
-      else if (key == "air_rate_hz")
-        h.air_rate_hz = static_cast<std::uint16_t>(u);
-      else if (key == "gps_baud")
-        h.gps_baud = static_cast<std::uint32_t>(u);
-      else if (key == "calibration_id")
-        h.calibration_id = static_cast<std::uint32_t>(u);
-      else if (key == "start_unix_s")
-        h.start_unix_s = static_cast<std::uint32_t>(u);
-      else
-        return fail("unknown metadata key '" + key + "'");
-    }
-    return true;
+    const std::string why = ApplyMetadata(line, header_);
+    return why.empty() || fail(why);
   }
   if (!SplitCsv(line, cells_)) return fail("unterminated quote");
   if (!have_names_) {
     names_ = cells_;
-    std::vector<std::string> expected{"t_s", "sensor"};
-    for (const Group& g : Groups(header_.array_sensor_count)) {
-      expected.insert(expected.end(), g.columns.begin(), g.columns.end());
-    }
-    expected.push_back("text");
-    if (names_ != expected) return fail("column names do not match format version 1 for this header");
+    if (names_ != ExpectedColumns(header_.array_sensor_count))
+      return fail("column names do not match format version 1 for this header");
     have_names_ = true;
     return true;
   }
   if (cells_.size() != names_.size()) return fail("expected " + std::to_string(names_.size()) + " cells");
-  f = Frame{};
-  // Time: seconds with up to 6 decimals, parsed exactly as integer microseconds.
-  const std::string& ts = cells_[0];
-  const std::size_t dot = ts.find('.');
-  unsigned long long sec = 0, frac = 0;
-  std::string frac_s = dot == std::string::npos ? "0" : ts.substr(dot + 1);
-  if (frac_s.empty() || frac_s.size() > 6) return fail("bad t_s");
-  while (frac_s.size() < 6) frac_s += '0';
-  if (!ParseUnsigned(ts.substr(0, dot), 18446744073709ull, sec) || !ParseUnsigned(frac_s, 999999, frac)) {
-    return fail("bad t_s");
-  }
-  f.t_us = sec * 1000000ull + frac;
-  if (!FrameTypeFromName(cells_[1], f.type)) return fail("unknown sensor '" + cells_[1] + "'");
-  std::size_t col = 2;
-  for (const Group& g : Groups(header_.array_sensor_count)) {
-    for (std::size_t c = 0; c < g.columns.size(); ++c, ++col) {
-      if (cells_[col].empty()) continue;
-      if (g.type != f.type) return fail("value in column " + g.columns[c] + " for a " + cells_[1] + " row");
-      float v = 0.0f;
-      if (!ParseFloat(cells_[col], v)) return fail("bad number in column " + g.columns[c]);
-      if (c != f.value_count) return fail("missing value before column " + g.columns[c]);
-      f.values[f.value_count++] = v;
-    }
-  }
-  const std::string& text = cells_[col];
-  if (text.size() > drivers::recording::kMaxPayload) return fail("text longer than 128 bytes");
-  f.text_len = static_cast<std::uint8_t>(text.size());
-  std::memcpy(f.text, text.data(), text.size());
-  std::uint8_t probe[drivers::recording::kMaxFrameSize];
-  if (drivers::recording::EncodeFrame(f, probe, sizeof probe) == 0)
-    return fail("row does not form a valid frame");
+  const std::string why = FrameFromCells(cells_, header_.array_sensor_count, f);
+  if (!why.empty()) return fail(why);
   *have_frame = true;
   return true;
 }
