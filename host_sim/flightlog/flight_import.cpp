@@ -312,14 +312,9 @@ std::string Num(double v) {
   return b;
 }
 
-std::string MetaJson(const std::string& path, const ImportResult& r, std::uint64_t gnss_with_acc) {
-  const FlightSummary& s = r.summary;
-  const auto stat = [](const std::map<int, StreamStats>& m, int inst) {
-    const auto it = m.find(inst);
-    return it == m.end() ? StreamStats{} : it->second;
-  };
-  const StreamStats imu = stat(r.imu_from_deltas ? s.imu_delta : s.imu, r.imu);
-  std::string j = "{\n";
+// meta.json, part by part: where the data came from and the time base, the flight's date.
+std::string MetaSource(const std::string& path, const FlightSummary& s) {
+  std::string j;
   j += " \"source\": {\"file\": " + tn::host::JsonString(path) +
        ", \"format\": " + tn::host::JsonString(FormatName(s.report.format)) +
        ", \"firmware\": " + tn::host::JsonString(s.firmware) +
@@ -340,6 +335,18 @@ std::string MetaJson(const std::string& path, const ImportResult& r, std::uint64
         s.gps_week, y, mo, d);
     j += b;
   }
+  return j;
+}
+
+// The IMU and GNSS files: columns, instance, rows, what they were made from.
+std::string MetaImuGnss(const ImportResult& r, std::uint64_t gnss_with_acc) {
+  const FlightSummary& s = r.summary;
+  const auto stat = [](const std::map<int, StreamStats>& m, int inst) {
+    const auto it = m.find(inst);
+    return it == m.end() ? StreamStats{} : it->second;
+  };
+  const StreamStats imu = stat(r.imu_from_deltas ? s.imu_delta : s.imu, r.imu);
+  std::string j;
   j += " \"imu\": {\"file\": \"imu.txt\", \"columns\": \"t dthx dthy dthz dvx dvy dvz (s, rad, m/s)\", "
        "\"instance\": " +
        std::to_string(r.imu) + ", \"rows\": " + std::to_string(r.imu_rows) +
@@ -366,6 +373,12 @@ std::string MetaJson(const std::string& path, const ImportResult& r, std::uint64
        "than its epoch (about 0.2-0.3 s in ArduPilot logs); no latency is removed here (gnss_time_shift "
        "0)\"},\n";
   j += " \"gnss_time_shift\": {\"lag_s\": 0, \"rule\": \"gnss.txt t = logged time (not shifted)\"},\n";
+  return j;
+}
+
+// The magnetometer, baro and airspeed files.
+std::string MetaOtherSensors(const ImportResult& r) {
+  std::string j;
   j +=
       " \"mag\": {\"file\": \"mag.txt\", \"columns\": \"t mx my mz (uT, body FRD)\", \"instance\": " +
       std::to_string(r.mag) + ", \"rows\": " + std::to_string(r.mag_rows) +
@@ -378,6 +391,13 @@ std::string MetaJson(const std::string& path, const ImportResult& r, std::uint64
        "\"instance\": 0, "
        "\"rows\": " +
        std::to_string(r.airspeed_rows) + ", \"from\": \"ARSP Airspeed, DiffPress as logged\"},\n";
+  return j;
+}
+
+// The onboard solution (reference.nav) and its origin.
+std::string MetaReference(const ImportResult& r) {
+  const FlightSummary& s = r.summary;
+  std::string j;
   j += " \"reference\": {\"file\": \"reference.nav\", \"columns\": \"week t lat lon h vN vE vD roll pitch "
        "yaw (deg, "
        "m, m/s, deg; nan = absent)\", \"source\": " +
@@ -396,6 +416,16 @@ std::string MetaJson(const std::string& path, const ImportResult& r, std::uint64
         "}";
   }
   j += ", \"yaw\": \"wrapped to [-180, 180) deg\"},\n";
+  return j;
+}
+
+std::string MetaJson(const std::string& path, const ImportResult& r, std::uint64_t gnss_with_acc) {
+  const FlightSummary& s = r.summary;
+  std::string j = "{\n";
+  j += MetaSource(path, s);
+  j += MetaImuGnss(r, gnss_with_acc);
+  j += MetaOtherSensors(r);
+  j += MetaReference(r);
   j += " \"dropped_rows\": " + std::to_string(r.dropped_rows) + ",\n";
   j += " \"params\": {";
   bool first = true;
@@ -486,9 +516,10 @@ bool ChooseImportSources(const std::string& path, const ImportOptions& opts, Imp
   return true;
 }
 
-bool ImportFlightLog(const std::string& path, const std::string& outdir, const ImportOptions& opts,
-                     ImportResult* result, std::string* err) {
-  if (!ChooseImportSources(path, opts, result, err)) return false;
+namespace {
+
+// The output directory: made if missing; an existing non-directory is refused.
+bool MakeOutputDirectory(const std::string& outdir, std::string* err) {
   struct stat st {};
   if (::stat(outdir.c_str(), &st) != 0) {
     if (errno != ENOENT || ::mkdir(outdir.c_str(), 0755) != 0) {
@@ -499,11 +530,11 @@ bool ImportFlightLog(const std::string& path, const std::string& outdir, const I
     *err = "'" + outdir + "' is not a directory";
     return false;
   }
-  const std::vector<std::string> names = ImportOutputs(outdir);
-  tn::host::OutputFile files[7];
-  for (std::size_t k = 0; k < names.size(); ++k) {
-    if (!files[k].Open(names[k], *err)) return false;
-  }
+  return true;
+}
+
+// The comment line naming the columns at the top of each text file.
+void WriteColumnLines(tn::host::OutputFile (&files)[7], const std::string& reference_source) {
   std::fputs("# t dthx dthy dthz dvx dvy dvz  (s, rad, m/s; FRD; increment over the interval ending at t)\n",
              files[0].get());
   std::fputs("# t lat lon h sigN sigE sigD vN vE vD sigvN sigvE sigvD  (s, deg, deg, m, m, m/s; log time)\n",
@@ -515,7 +546,21 @@ bool ImportFlightLog(const std::string& path, const std::string& outdir, const I
   std::fprintf(
       files[5].get(),
       "# week t lat lon h vN vE vD roll pitch yaw  (deg, m, m/s, deg; NaN = absent) | %s (onboard)\n",
-      result->reference_source.empty() ? "none" : result->reference_source.c_str());
+      reference_source.empty() ? "none" : reference_source.c_str());
+}
+
+}  // namespace
+
+bool ImportFlightLog(const std::string& path, const std::string& outdir, const ImportOptions& opts,
+                     ImportResult* result, std::string* err) {
+  if (!ChooseImportSources(path, opts, result, err)) return false;
+  if (!MakeOutputDirectory(outdir, err)) return false;
+  const std::vector<std::string> names = ImportOutputs(outdir);
+  tn::host::OutputFile files[7];
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    if (!files[k].Open(names[k], *err)) return false;
+  }
+  WriteColumnLines(files, result->reference_source);
   ImportSink sink(result, files[0].get(), files[1].get(), files[2].get(), files[3].get(), files[4].get(),
                   files[5].get());
   ReadReport second;
