@@ -366,65 +366,49 @@ bool IsTnrFile(const std::string& path) {
   return n == 8 && std::memcmp(m, drivers::recording::kMagic, 8) == 0;
 }
 
-bool TnrInsSource::Open(const std::string& path, std::string& error) {
-  Impl& d = *impl_;
-  d.path = path;
-  std::string err;
-  if (!d.reader.Open(path, err)) {
-    error = path + ": not a readable tetranav recording: " + err;
-    return false;
-  }
-  d.header = d.reader.header();
-  const drivers::recording::FileHeader& h = d.header;
+namespace {
+
+// "" if the header describes what the replay needs (a 4-sensor array on a cube, rate gyros), else why not.
+std::string CheckTnrHeader(const drivers::recording::FileHeader& h) {
   if (!(h.sensor_set & drivers::recording::kSensorAccelArray) || h.array_sensor_count != 4 ||
       !(h.array_cube_side_m > 0.0f) || !std::isfinite(h.array_cube_side_m)) {
-    error = path + ": the recording has no 4-sensor accelerometer array with a cube side (header)";
-    return false;
+    return "the recording has no 4-sensor accelerometer array with a cube side (header)";
   }
-  if (!(h.sensor_set & drivers::recording::kSensorGyro)) {
-    error = path + ": the recording has no rate gyros (header)";
-    return false;
-  }
-  const auto positions = math::CubeArrayPositions<double>(static_cast<double>(h.array_cube_side_m));
-  const auto array = math::AccelArrayDecoder<double, 4>::Create(positions);
-  const std::array<Vec3d, 3> axes = {Vec3d(1, 0, 0), Vec3d(0, 1, 0), Vec3d(0, 0, 1)};
-  const auto gyros = math::Imu6<double>::Create(axes);
-  if (!array.ok() || !gyros.ok()) {
-    error = path + ": cannot build the array decoder for this header";
-    return false;
-  }
-  d.imu = math::GyroArrayImu<double, 4>(*gyros, *array);
-  d.unit = unit_;
-  if (unit_) {
-    const auto positions_f = math::CubeArrayPositions<float>(h.array_cube_side_m);
-    const auto array_f = math::AccelArrayDecoder<float, 4>::Create(positions_f);
-    const std::array<Eigen::Vector3f, 3> axes_f = {Eigen::Vector3f(1, 0, 0), Eigen::Vector3f(0, 1, 0),
-                                                   Eigen::Vector3f(0, 0, 1)};
-    const auto gyros_f = math::Imu6<float>::Create(axes_f);
-    if (!array_f.ok() || !gyros_f.ok()) {
-      error = path + ": cannot build the array decoder for this header";
-      return false;
-    }
-    d.imu_unit = math::GyroArrayImu<float, 4>(*gyros_f, *array_f);
-  }
-  has_gps_ = (h.sensor_set & drivers::recording::kSensorGps) != 0;
-  if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
-    std::fseek(f, 0, SEEK_END);
-    d.file_size = static_cast<std::uint64_t>(std::ftell(f));
-    std::fclose(f);
-  }
-  // First pass (streaming, GPS only): the first usable fix and its date give the magnetic declination.
+  if (!(h.sensor_set & drivers::recording::kSensorGyro)) return "the recording has no rate gyros (header)";
+  return std::string();
+}
+
+// The gyro-plus-array IMU of the header's cube (sensors on alternate corners, gyros on the body axes), in
+// scalar T. False if the geometry does not decode.
+template <typename T>
+bool MakeCubeImu(float cube_side_m, math::GyroArrayImu<T, 4>* imu) {
+  using V = Eigen::Matrix<T, 3, 1>;
+  const auto positions = math::CubeArrayPositions<T>(static_cast<T>(cube_side_m));
+  const auto array = math::AccelArrayDecoder<T, 4>::Create(positions);
+  const std::array<V, 3> axes = {V(1, 0, 0), V(0, 1, 0), V(0, 0, 1)};
+  const auto gyros = math::Imu6<T>::Create(axes);
+  if (!array.ok() || !gyros.ok()) return false;
+  *imu = math::GyroArrayImu<T, 4>(*gyros, *array);
+  return true;
+}
+
+// The field at the first usable GPS fix (WMM2025 on its date, or the header's start date).
+struct FirstFixField {
+  bool frames = false;  // the recording holds at least one valid frame
+  bool valid = false;   // a fix and a date were found and the model evaluated
+  double decl_rad = 0, f_nt = 0, incl_rad = 0;
+};
+
+// First pass (streaming, GPS only): the first usable fix and its date give the magnetic declination.
+bool ScanFirstFix(const std::string& path, const drivers::recording::FileHeader& h, FirstFixField* out,
+                  std::string& err) {
   RecordingReader pre;
-  if (!pre.Open(path, err)) {
-    error = path + ": " + err;
-    return false;
-  }
+  if (!pre.Open(path, err)) return false;
   drivers::nmea::FixAssembler fa;
   drivers::recording::Frame fr;
-  bool frames = false;
   drivers::nmea::Date date{};
   while (pre.Next(fr) == RecordingReader::kFrame) {
-    frames = true;
+    out->frames = true;
     if (fr.type != drivers::recording::FrameType::kGpsNmea) continue;
     drivers::nmea::Sentence s;
     if (drivers::nmea::ParseSentence(fr.text, fr.text_len, s) != drivers::nmea::ParseError::kOk) continue;
@@ -442,14 +426,56 @@ bool TnrInsSource::Open(const std::string& path, std::string& error) {
     const auto el = math::EvaluateWmm2025<double>(closed.lat_deg * kPi / 180.0, closed.lon_deg * kPi / 180.0,
                                                   static_cast<double>(closed.alt_msl_m), *dy);
     if (el.ok()) {
-      has_decl_ = true;
-      decl_rad_ = el->decl_rad;
-      field_nt_ = el->f_nt;
-      incl_rad_ = el->incl_rad;
+      out->valid = true;
+      out->decl_rad = el->decl_rad;
+      out->f_nt = el->f_nt;
+      out->incl_rad = el->incl_rad;
     }
     break;
   }
-  if (!frames) {
+  return true;
+}
+
+}  // namespace
+
+bool TnrInsSource::Open(const std::string& path, std::string& error) {
+  Impl& d = *impl_;
+  d.path = path;
+  std::string err;
+  if (!d.reader.Open(path, err)) {
+    error = path + ": not a readable tetranav recording: " + err;
+    return false;
+  }
+  d.header = d.reader.header();
+  const drivers::recording::FileHeader& h = d.header;
+  if (const std::string why = CheckTnrHeader(h); !why.empty()) {
+    error = path + ": " + why;
+    return false;
+  }
+  if (!MakeCubeImu<double>(h.array_cube_side_m, &d.imu) ||
+      (unit_ && !MakeCubeImu<float>(h.array_cube_side_m, &d.imu_unit))) {
+    error = path + ": cannot build the array decoder for this header";
+    return false;
+  }
+  d.unit = unit_;
+  has_gps_ = (h.sensor_set & drivers::recording::kSensorGps) != 0;
+  if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
+    std::fseek(f, 0, SEEK_END);
+    d.file_size = static_cast<std::uint64_t>(std::ftell(f));
+    std::fclose(f);
+  }
+  FirstFixField field;
+  if (!ScanFirstFix(path, h, &field, err)) {
+    error = path + ": " + err;
+    return false;
+  }
+  if (field.valid) {
+    has_decl_ = true;
+    decl_rad_ = field.decl_rad;
+    field_nt_ = field.f_nt;
+    incl_rad_ = field.incl_rad;
+  }
+  if (!field.frames) {
     error = path + ": the recording holds no valid frames";
     return false;
   }
