@@ -486,67 +486,59 @@ bool ParseTimes(const char* text, std::vector<double>* out, std::string& why) {
   return true;
 }
 
-int RunDecode(int argc, char** argv) {
-  Options opt;
-  long long samples = opt.samples, seed = opt.seed, iterations = 1;
+// Parses the options and checks that they fit together. -1 to go on, else the exit status.
+int ParseDecodeOptions(int argc, char** argv, Options* opt) {
+  long long samples = opt->samples, seed = opt->seed, iterations = 1;
   tn::host::tools::args::Parser args("tnav decode");
-  args.Text("--input", &opt.input)
-      .Text("--output", &opt.output)
-      .Text("--positions", &opt.positions)
-      .Number("--cube-side-m", &opt.cube_side_m, 0.0, 1.0e3, &opt.cube_given, true)
-      .Number("--omega-sq-floor", &opt.omega_sq_floor, 0.0, 1.0e12)
-      .Number("--rest-time", &opt.rest_time_s, 0.0, 1.0e6)
+  args.Text("--input", &opt->input)
+      .Text("--output", &opt->output)
+      .Text("--positions", &opt->positions)
+      .Number("--cube-side-m", &opt->cube_side_m, 0.0, 1.0e3, &opt->cube_given, true)
+      .Number("--omega-sq-floor", &opt->omega_sq_floor, 0.0, 1.0e12)
+      .Number("--rest-time", &opt->rest_time_s, 0.0, 1.0e6)
       .Custom("--reset-at",
-              [&opt](const char* v, std::string& why) { return ParseTimes(v, &opt.reset_at_s, why); })
-      .Number("--sigma-mg", &opt.sigma_mg, 0.0, 1.0e6)
+              [opt](const char* v, std::string& why) { return ParseTimes(v, &opt->reset_at_s, why); })
+      .Number("--sigma-mg", &opt->sigma_mg, 0.0, 1.0e6)
       .Integer("--samples", &samples, 1, 100000000)
       .Integer("--seed", &seed, 0, 4294967295LL)
-      .Flag("--float", &opt.use_float)
-      .Flag("--flags", &opt.flags)
-      .Flag("--noise-study", &opt.noise_study)
-      .Flag("--filter", &opt.filter)
-      .Flag("--gyros", &opt.gyros)
-      .Number("--accel-noise", &opt.filter_params.accel_noise_mps2, 0.0, 1.0e6, nullptr, true)
-      .Number("--gyro-noise", &opt.filter_params.gyro_noise_radps, 0.0, 1.0e6, nullptr, true)
-      .Number("--alpha-walk", &opt.filter_params.alpha_walk_radps2_per_rts, 0.0, 1.0e9, nullptr, true)
-      .Number("--alpha-tau", &opt.filter_params.alpha_time_constant_s, 0.0, 1.0e9)
-      .Number("--accel-walk", &opt.filter_params.accel_walk_mps2_per_rts, 0.0, 1.0e9, nullptr, true)
-      .Number("--accel-limit", &opt.filter_params.accel_limit_mps2, 0.0, 1.0e9)
-      .Number("--gyro-limit", &opt.filter_params.gyro_limit_radps, 0.0, 1.0e9)
+      .Flag("--float", &opt->use_float)
+      .Flag("--flags", &opt->flags)
+      .Flag("--noise-study", &opt->noise_study)
+      .Flag("--filter", &opt->filter)
+      .Flag("--gyros", &opt->gyros)
+      .Number("--accel-noise", &opt->filter_params.accel_noise_mps2, 0.0, 1.0e6, nullptr, true)
+      .Number("--gyro-noise", &opt->filter_params.gyro_noise_radps, 0.0, 1.0e6, nullptr, true)
+      .Number("--alpha-walk", &opt->filter_params.alpha_walk_radps2_per_rts, 0.0, 1.0e9, nullptr, true)
+      .Number("--alpha-tau", &opt->filter_params.alpha_time_constant_s, 0.0, 1.0e9)
+      .Number("--accel-walk", &opt->filter_params.accel_walk_mps2_per_rts, 0.0, 1.0e9, nullptr, true)
+      .Number("--accel-limit", &opt->filter_params.accel_limit_mps2, 0.0, 1.0e9)
+      .Number("--gyro-limit", &opt->filter_params.gyro_limit_radps, 0.0, 1.0e9)
       .Integer("--iterations", &iterations, 1, 8)
-      .Flag("--check", &opt.check);
+      .Flag("--check", &opt->check);
   if (const int rc = args.Run(argc, argv, 1, Usage); rc >= 0) return rc;
-  opt.samples = static_cast<long>(samples);
-  opt.filter_params.update_iterations = static_cast<int>(iterations);
-  opt.seed = static_cast<unsigned>(seed);
+  opt->samples = static_cast<long>(samples);
+  opt->filter_params.update_iterations = static_cast<int>(iterations);
+  opt->seed = static_cast<unsigned>(seed);
   const char* filter_only[] = {"--gyros",      "--accel-noise", "--gyro-noise", "--alpha-walk", "--alpha-tau",
                                "--accel-walk", "--accel-limit", "--gyro-limit", "--iterations"};
   for (const char* name : filter_only) {
-    if (!opt.filter && args.Seen(name)) return ArgError(name, " applies to --filter only");
+    if (!opt->filter && args.Seen(name)) return ArgError(name, " applies to --filter only");
   }
-  if (opt.filter &&
-      (opt.noise_study || opt.flags || args.Seen("--omega-sq-floor") || args.Seen("--rest-time")))
+  if (opt->filter &&
+      (opt->noise_study || opt->flags || args.Seen("--omega-sq-floor") || args.Seen("--rest-time")))
     return ArgError(
         "--noise-study, --flags, --omega-sq-floor and --rest-time apply to the algebraic decoder, "
         "not to --filter");
-  if (opt.noise_study) {
-    if (args.Seen("--reset-at") || args.Seen("--rest-time"))
-      return ArgError("--reset-at and --rest-time apply to decoding, not to --noise-study");
-    return NoiseStudy(opt);
-  }
-  if (opt.cube_given && !opt.positions.empty())
-    return ArgError("give either --cube-side-m or --positions, not both");
-  if (opt.check) {
-    if (!opt.input.empty() || !opt.output.empty())
-      return ArgError(
-          "--check reads only the array description (--positions or --cube-side-m), not --input/--output");
-    return CheckGeometry(opt);
-  }
-  if (opt.input.empty()) return ArgError("--input FILE.csv is required (see --help)");
+  if (opt->noise_study && (args.Seen("--reset-at") || args.Seen("--rest-time")))
+    return ArgError("--reset-at and --rest-time apply to decoding, not to --noise-study");
+  return -1;
+}
+
+// Decodes (or filters) the input file with the array description into the output.
+int DecodeFile(const Options& opt) {
   std::string err;
   if (!tn::host::CheckOutputsAreNotInputs({opt.input, opt.positions}, {opt.output}, err))
     return ArgError(err.c_str());
-
   Input in;
   if (int rc = OpenInputCsv(opt.input, opt.gyros, opt.filter ? 2 : 4, &in)) return rc;
   tn::host::tools::HostArrayDescription pos;
@@ -573,6 +565,22 @@ int RunDecode(int argc, char** argv) {
   if (rc != 0) return rc;  // the output file (if any) is not written: OutputFile drops it
   if (!out.Commit(err)) return DataError(err);
   return 0;
+}
+
+int RunDecode(int argc, char** argv) {
+  Options opt;
+  if (const int rc = ParseDecodeOptions(argc, argv, &opt); rc >= 0) return rc;
+  if (opt.noise_study) return NoiseStudy(opt);
+  if (opt.cube_given && !opt.positions.empty())
+    return ArgError("give either --cube-side-m or --positions, not both");
+  if (opt.check) {
+    if (!opt.input.empty() || !opt.output.empty())
+      return ArgError(
+          "--check reads only the array description (--positions or --cube-side-m), not --input/--output");
+    return CheckGeometry(opt);
+  }
+  if (opt.input.empty()) return ArgError("--input FILE.csv is required (see --help)");
+  return DecodeFile(opt);
 }
 
 }  // namespace
