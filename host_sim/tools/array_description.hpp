@@ -117,6 +117,79 @@ inline std::string RowRotation(const RotationCols& rc, const std::vector<double>
   return "";
 }
 
+// The columns of a description's header: which hold the accelerometers' and gyros' rotations and has_gyro.
+struct DescriptionColumns {
+  std::vector<std::string> head;
+  RotationCols acc, gyro;
+  int has_gyro_col = -1;
+};
+
+// Checks the header line and finds its columns. "" or the error.
+inline std::string ReadDescriptionHeader(const std::string& line, DescriptionColumns* cols) {
+  const auto head = csv::SplitCsv(line);
+  cols->head = head;
+  if (head.size() < 3 || head[0] != "x_m" || head[1] != "y_m" || head[2] != "z_m")
+    return "positions header must start with x_m,y_m,z_m";
+  std::map<std::string, int> col;
+  for (std::size_t c = 0; c < head.size(); ++c) {
+    if (!col.emplace(head[c], static_cast<int>(c)).second)
+      return "positions header repeats column '" + head[c] + "'";
+  }
+  RotationCols& acc = cols->acc;
+  RotationCols& gyro = cols->gyro;
+  if (std::string e = FindRotationCols(col, kMatrixCols, kEulerCols, &acc); !e.empty()) return e;
+  if (std::string e = FindRotationCols(col, kGyroMatrixCols, kGyroEulerCols, &gyro); !e.empty()) return e;
+  const auto gyro_col = col.find("has_gyro");
+  const int has_gyro_col = gyro_col == col.end() ? -1 : gyro_col->second;
+  cols->has_gyro_col = has_gyro_col;
+  // Every column must be one of the known ones: a misspelt rotation column would otherwise be ignored
+  // silently.
+  std::size_t known = 3 + (acc.matrix[0] >= 0 ? 9 : 0) + (acc.euler[0] >= 0 ? 3 : 0) +
+                      (gyro.matrix[0] >= 0 ? 9 : 0) + (gyro.euler[0] >= 0 ? 3 : 0) +
+                      (has_gyro_col >= 0 ? 1 : 0);
+  if (known != head.size()) {
+    for (const std::string& h : head) {
+      bool ok = h == "x_m" || h == "y_m" || h == "z_m" || h == "has_gyro";
+      for (int k = 0; k < 9 && !ok; ++k) ok = h == kMatrixCols[k] || h == kGyroMatrixCols[k];
+      for (int k = 0; k < 3 && !ok; ++k) ok = h == kEulerCols[k] || h == kGyroEulerCols[k];
+      if (!ok)
+        return "positions header: unknown column '" + h +
+               "' (x_m,y_m,z_m, then optionally r11..r33 or roll_deg,pitch_deg,yaw_deg, has_gyro, g11..g33 "
+               "or "
+               "gyro_roll_deg,gyro_pitch_deg,gyro_yaw_deg)";
+    }
+  }
+  return "";
+}
+
+// One sensor from a row's numbers v (one per header column). "" or the error (without the line prefix).
+inline std::string SensorFromRow(const DescriptionColumns& cols, const std::vector<double>& v,
+                                 ArraySensorDescription* s) {
+  const RotationCols& acc = cols.acc;
+  const RotationCols& gyro = cols.gyro;
+  s->r_array_m = Eigen::Vector3d(v[0], v[1], v[2]);
+  if (acc.given()) {
+    if (std::string e = RowRotation(acc, v, acc.matrix[0] >= 0 ? "r11..r33" : "roll_deg,pitch_deg,yaw_deg",
+                                    &s->C_array_from_sensor);
+        !e.empty())
+      return e;
+  }
+  if (cols.has_gyro_col >= 0) {
+    const double g = v[static_cast<std::size_t>(cols.has_gyro_col)];
+    if (g != 0.0 && g != 1.0) return "has_gyro must be 0 or 1";
+    s->has_gyro = g == 1.0;
+  }
+  s->C_array_from_gyro = s->C_array_from_sensor;
+  if (gyro.given()) {
+    if (std::string e = RowRotation(
+            gyro, v, gyro.matrix[0] >= 0 ? "g11..g33" : "gyro_roll_deg,gyro_pitch_deg,gyro_yaw_deg",
+            &s->C_array_from_gyro);
+        !e.empty())
+      return e;
+  }
+  return "";
+}
+
 }  // namespace array_description_detail
 
 /// Reads an array description file (see the file comment) into *out. Returns "" or the error message, which
@@ -137,41 +210,10 @@ inline std::string ReadArrayDescription(const std::string& path, HostArrayDescri
   auto st = in.Next(line);
   if (st == tn::host::LineReader::kError) return "positions '" + path + "': " + in.error();
   if (st == tn::host::LineReader::kEnd) return "positions file is empty (expected header x_m,y_m,z_m)";
-  const auto head = SplitCsv(line);
-  if (head.size() < 3 || head[0] != "x_m" || head[1] != "y_m" || head[2] != "z_m")
-    return "positions header must start with x_m,y_m,z_m";
-  std::map<std::string, int> col;
-  for (std::size_t c = 0; c < head.size(); ++c) {
-    if (!col.emplace(head[c], static_cast<int>(c)).second)
-      return "positions header repeats column '" + head[c] + "'";
-  }
-  detail::RotationCols acc, gyro;
-  if (std::string e = detail::FindRotationCols(col, detail::kMatrixCols, detail::kEulerCols, &acc);
-      !e.empty())
-    return e;
-  if (std::string e = detail::FindRotationCols(col, detail::kGyroMatrixCols, detail::kGyroEulerCols, &gyro);
-      !e.empty())
-    return e;
-  const auto gyro_col = col.find("has_gyro");
-  const int has_gyro_col = gyro_col == col.end() ? -1 : gyro_col->second;
-  // Every column must be one of the known ones: a misspelt rotation column would otherwise be ignored
-  // silently.
-  std::size_t known = 3 + (acc.matrix[0] >= 0 ? 9 : 0) + (acc.euler[0] >= 0 ? 3 : 0) +
-                      (gyro.matrix[0] >= 0 ? 9 : 0) + (gyro.euler[0] >= 0 ? 3 : 0) +
-                      (has_gyro_col >= 0 ? 1 : 0);
-  if (known != head.size()) {
-    for (const std::string& h : head) {
-      bool ok = h == "x_m" || h == "y_m" || h == "z_m" || h == "has_gyro";
-      for (int k = 0; k < 9 && !ok; ++k) ok = h == detail::kMatrixCols[k] || h == detail::kGyroMatrixCols[k];
-      for (int k = 0; k < 3 && !ok; ++k) ok = h == detail::kEulerCols[k] || h == detail::kGyroEulerCols[k];
-      if (!ok)
-        return "positions header: unknown column '" + h +
-               "' (x_m,y_m,z_m, then optionally r11..r33 or roll_deg,pitch_deg,yaw_deg, has_gyro, g11..g33 "
-               "or "
-               "gyro_roll_deg,gyro_pitch_deg,gyro_yaw_deg)";
-    }
-  }
-  out->has_rotations = acc.given() || gyro.given();
+  detail::DescriptionColumns cols;
+  if (std::string e = detail::ReadDescriptionHeader(line, &cols); !e.empty()) return e;
+  const std::vector<std::string>& head = cols.head;
+  out->has_rotations = cols.acc.given() || cols.gyro.given();
   std::vector<double> v(head.size());
   while ((st = in.Next(line)) == tn::host::LineReader::kLine) {
     const std::string at = "positions line " + std::to_string(in.line_no()) + ": ";
@@ -183,26 +225,7 @@ inline std::string ReadArrayDescription(const std::string& path, HostArrayDescri
       if (!ParseNumber(cells[c], &v[c])) return at + "column '" + head[c] + "' is not a finite number";
     }
     ArraySensorDescription s;
-    s.r_array_m = Eigen::Vector3d(v[0], v[1], v[2]);
-    if (acc.given()) {
-      if (std::string e = detail::RowRotation(
-              acc, v, acc.matrix[0] >= 0 ? "r11..r33" : "roll_deg,pitch_deg,yaw_deg", &s.C_array_from_sensor);
-          !e.empty())
-        return at + e;
-    }
-    if (has_gyro_col >= 0) {
-      const double g = v[static_cast<std::size_t>(has_gyro_col)];
-      if (g != 0.0 && g != 1.0) return at + "has_gyro must be 0 or 1";
-      s.has_gyro = g == 1.0;
-    }
-    s.C_array_from_gyro = s.C_array_from_sensor;
-    if (gyro.given()) {
-      if (std::string e = detail::RowRotation(
-              gyro, v, gyro.matrix[0] >= 0 ? "g11..g33" : "gyro_roll_deg,gyro_pitch_deg,gyro_yaw_deg",
-              &s.C_array_from_gyro);
-          !e.empty())
-        return at + e;
-    }
+    if (std::string e = detail::SensorFromRow(cols, v, &s); !e.empty()) return at + e;
     out->sensors.push_back(s);
   }
   if (st == tn::host::LineReader::kError) return "positions '" + path + "': " + in.error();
