@@ -31,6 +31,9 @@ class Ds1620Model : public PinListener {
  private:
   enum class St : std::uint8_t { kIdle, kCmd, kRead, kWrite, kDone };
   void Update();
+  void OnReset(bool level, std::uint64_t now);
+  void OnClockRise(std::uint64_t now);
+  void StartCommand(std::uint64_t now);
   void V(const std::string& w) { net_.Violation("DS1620", w); }
   void Out() {
     if (fault == Fault::kNoAnswer) return;

@@ -57,26 +57,41 @@ drivers::Status Scp1000Model::DoTransfer(const std::uint8_t* tx, std::uint8_t* r
       V("write to read-only register " + std::to_string(reg));
       return drivers::Status::kOk;
     }
-    const std::uint8_t v = len > 1 ? tx[1] : 0;
-    if (reg == 0x03) {
-      static constexpr std::uint8_t kOps[] = {0x00, 0x01, 0x02, 0x05, 0x06, 0x07,
-                                              0x09, 0x0A, 0x0B, 0x0C, 0x0F};
-      bool ok = false;
-      for (std::uint8_t o : kOps) ok |= o == v;
-      if (!ok) V("OPERATION value not in table 13");
-      if (StartupRunning()) V("OPERATION written during start-up");
-      if (v != 0 && operation != 0 && v != operation) V("mode change without OPERATION 0x00 first");
-      operation = v;
-      next_ns_ = clock_.NowNs() + (v == 0x09 ? 111'111'111ull : 555'555'556ull);
-    } else if (reg == 0x06 && (v & 0x01)) {
-      reset_ns_ = clock_.NowNs();
-      operation = 0;
-      drdy_ = false;
-      measured_ = false;
-    }
+    WriteRegister(reg, len > 1 ? tx[1] : 0);
     return drivers::Status::kOk;
   }
   if (!rx) return drivers::Status::kOk;
+  const std::uint16_t value = ReadRegister(reg);
+  if (wide && len >= 3) {
+    rx[1] = static_cast<std::uint8_t>(value >> 8);
+    rx[2] = static_cast<std::uint8_t>(value);
+  } else if (len >= 2) {
+    rx[1] = static_cast<std::uint8_t>(value);
+  }
+  return drivers::Status::kOk;
+}
+
+// A write to OPERATION (0x03) or RSTR (0x06); the other writable registers are not modelled.
+void Scp1000Model::WriteRegister(std::uint8_t reg, std::uint8_t v) {
+  if (reg == 0x03) {
+    static constexpr std::uint8_t kOps[] = {0x00, 0x01, 0x02, 0x05, 0x06, 0x07, 0x09, 0x0A, 0x0B, 0x0C, 0x0F};
+    bool ok = false;
+    for (std::uint8_t o : kOps) ok |= o == v;
+    if (!ok) V("OPERATION value not in table 13");
+    if (StartupRunning()) V("OPERATION written during start-up");
+    if (v != 0 && operation != 0 && v != operation) V("mode change without OPERATION 0x00 first");
+    operation = v;
+    next_ns_ = clock_.NowNs() + (v == 0x09 ? 111'111'111ull : 555'555'556ull);
+  } else if (reg == 0x06 && (v & 0x01)) {
+    reset_ns_ = clock_.NowNs();
+    operation = 0;
+    drdy_ = false;
+    measured_ = false;
+  }
+}
+
+// A register's value as read; reading STATUS clears RTERR, reading DATARD16 clears DRDY.
+std::uint16_t Scp1000Model::ReadRegister(std::uint8_t reg) {
   std::uint16_t value = 0;
   switch (reg) {
     case 0x00:
@@ -104,13 +119,7 @@ drivers::Status Scp1000Model::DoTransfer(const std::uint8_t* tx, std::uint8_t* r
     default:
       break;
   }
-  if (wide && len >= 3) {
-    rx[1] = static_cast<std::uint8_t>(value >> 8);
-    rx[2] = static_cast<std::uint8_t>(value);
-  } else if (len >= 2) {
-    rx[1] = static_cast<std::uint8_t>(value);
-  }
-  return drivers::Status::kOk;
+  return value;
 }
 
 }  // namespace tn::host

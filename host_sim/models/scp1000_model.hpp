@@ -29,6 +29,8 @@ class Scp1000Model : public drivers::SpiDevice {
  private:
   drivers::Status DoTransfer(const std::uint8_t* tx, std::uint8_t* rx, std::size_t len) override;
   void Advance();
+  void WriteRegister(std::uint8_t reg, std::uint8_t v);
+  std::uint16_t ReadRegister(std::uint8_t reg);
   bool StartupRunning() const;
   void V(const std::string& w) { violations.push_back(w); }
   ModelClock& clock_;

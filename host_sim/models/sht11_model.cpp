@@ -57,63 +57,16 @@ void Sht11Model::OnEdge(int line, bool level) {
     net_.Violation("SHT11", "SCK toggled while a measurement runs");
     return;
   }
-  // Transmission Start detection (figure 9) from idle or after a finished exchange.
   if (st_ == St::kIdle || st_ == St::kS1 || st_ == St::kS2 || st_ == St::kS3 || st_ == St::kS4) {
-    if (line == data_ && !level && sck) {
-      st_ = St::kS1;
-    } else if (st_ == St::kS1 && line == sck_ && !level) {
-      st_ = St::kS2;
-    } else if (st_ == St::kS2 && line == sck_ && level) {
-      st_ = St::kS3;
-    } else if (st_ == St::kS3 && line == data_ && level && sck) {
-      st_ = St::kS4;
-    } else if (st_ == St::kS4 && line == sck_ && !level) {
-      st_ = St::kCmd;
-      bits_ = 0;
-      cmd_ = 0;
-    } else if (st_ != St::kIdle) {
-      st_ = St::kIdle;
-    }
-    return;
+    return DetectStart(line, level, sck);
   }
   if (line != sck_) return;
   switch (st_) {
     case St::kCmd:
-      if (level) {
-        cmd_ = static_cast<std::uint8_t>((cmd_ << 1) | (net_.Level(data_) ? 1u : 0u));
-        ++bits_;
-      } else if (bits_ == 8) {
-        const bool known = cmd_ == 0x03 || cmd_ == 0x05 || cmd_ == 0x07 || cmd_ == 0x1E;
-        if (cmd_ & 0xE0) net_.Violation("SHT11", "address bits must be 000");
-        if (!known) net_.Violation("SHT11", "unknown command " + std::to_string(cmd_));
-        if (!known || fault == Fault::kNoAnswer) {
-          st_ = St::kIdle;
-          return;
-        }
-        Drive(true);  // ACK
-        st_ = St::kCmdAck;
-      }
-      break;
+      return CommandClock(level);
     case St::kCmdAck:
-      if (!level) {
-        Drive(false);
-        if (cmd_ == 0x03 || cmd_ == 0x05) {
-          st_ = St::kMeasuring;
-          done_ns_ = net_.clock().NowNs() + (cmd_ == 0x03 ? t_measure_ns : rh_measure_ns);
-        } else if (cmd_ == 0x07) {
-          const std::uint8_t s = fault == Fault::kHeaterOn ? 0x04 : status_;
-          out_ = {s, Sht11ModelCrc({0x07, s}, static_cast<std::uint8_t>(s & 0x0F))};
-          if (fault == Fault::kBadCrc) out_[1] ^= 0x01;
-          out_i_ = 0;
-          bits_ = 0;
-          st_ = St::kSend;
-          PresentBit();
-        } else {
-          status_ = 0;  // soft reset
-          st_ = St::kIdle;
-        }
-      }
-      break;
+      if (!level) CommandAcknowledged();
+      return;
     case St::kSend:
       if (level) {
         ++bits_;
@@ -123,7 +76,7 @@ void Sht11Model::OnEdge(int line, bool level) {
         Drive(false);  // release for the controller's ACK
         st_ = St::kSendAck;
       }
-      break;
+      return;
     case St::kSendAck:
       if (level) {
         ack_ = !net_.Level(data_);
@@ -135,9 +88,66 @@ void Sht11Model::OnEdge(int line, bool level) {
       } else {
         st_ = St::kIdle;
       }
-      break;
+      return;
     default:
-      break;
+      return;
+  }
+}
+
+// Transmission Start detection (figure 9) from idle or after a finished exchange.
+void Sht11Model::DetectStart(int line, bool level, bool sck) {
+  if (line == data_ && !level && sck) {
+    st_ = St::kS1;
+  } else if (st_ == St::kS1 && line == sck_ && !level) {
+    st_ = St::kS2;
+  } else if (st_ == St::kS2 && line == sck_ && level) {
+    st_ = St::kS3;
+  } else if (st_ == St::kS3 && line == data_ && level && sck) {
+    st_ = St::kS4;
+  } else if (st_ == St::kS4 && line == sck_ && !level) {
+    st_ = St::kCmd;
+    bits_ = 0;
+    cmd_ = 0;
+  } else if (st_ != St::kIdle) {
+    st_ = St::kIdle;
+  }
+}
+
+// The command byte, MSB first on rising SCK; after the eighth bit the ACK for a known command.
+void Sht11Model::CommandClock(bool level) {
+  if (level) {
+    cmd_ = static_cast<std::uint8_t>((cmd_ << 1) | (net_.Level(data_) ? 1u : 0u));
+    ++bits_;
+  } else if (bits_ == 8) {
+    const bool known = cmd_ == 0x03 || cmd_ == 0x05 || cmd_ == 0x07 || cmd_ == 0x1E;
+    if (cmd_ & 0xE0) net_.Violation("SHT11", "address bits must be 000");
+    if (!known) net_.Violation("SHT11", "unknown command " + std::to_string(cmd_));
+    if (!known || fault == Fault::kNoAnswer) {
+      st_ = St::kIdle;
+      return;
+    }
+    Drive(true);  // ACK
+    st_ = St::kCmdAck;
+  }
+}
+
+// The ACK's falling SCK: start a measurement, send the status register, or soft reset.
+void Sht11Model::CommandAcknowledged() {
+  Drive(false);
+  if (cmd_ == 0x03 || cmd_ == 0x05) {
+    st_ = St::kMeasuring;
+    done_ns_ = net_.clock().NowNs() + (cmd_ == 0x03 ? t_measure_ns : rh_measure_ns);
+  } else if (cmd_ == 0x07) {
+    const std::uint8_t s = fault == Fault::kHeaterOn ? 0x04 : status_;
+    out_ = {s, Sht11ModelCrc({0x07, s}, static_cast<std::uint8_t>(s & 0x0F))};
+    if (fault == Fault::kBadCrc) out_[1] ^= 0x01;
+    out_i_ = 0;
+    bits_ = 0;
+    st_ = St::kSend;
+    PresentBit();
+  } else {
+    status_ = 0;  // soft reset
+    st_ = St::kIdle;
   }
 }
 

@@ -37,6 +37,9 @@ class Sht11Model : public PinListener {
   enum class St : std::uint8_t { kIdle, kS1, kS2, kS3, kS4, kCmd, kCmdAck, kMeasuring, kSend, kSendAck };
   void Drive(bool low) { net_.SetDrive(data_, slot_, low ? host::Drive::kLow : host::Drive::kZ); }
   void PresentBit();
+  void DetectStart(int line, bool level, bool sck);
+  void CommandClock(bool level);
+  void CommandAcknowledged();
   PinNet& net_;
   int sck_, data_, slot_;
   St st_ = St::kIdle;
