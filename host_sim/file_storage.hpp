@@ -39,6 +39,20 @@ class FileStorage final : public drivers::NvStorage {
   std::string error_;
 };
 
+/// The unit's settings in one host file (tetranav-sim --settings, tnav panel --settings): the two record
+/// slots (firmware/app/record_store.hpp), each kSettingsSlotBytes, back to back; a missing file is created
+/// erased.
+inline constexpr std::size_t kSettingsSlotBytes = 4096;
+struct SettingsFile {
+  explicit SettingsFile(const std::string& path)
+      : slot_a(path, kSettingsSlotBytes, 0, 2 * kSettingsSlotBytes),
+        slot_b(path, kSettingsSlotBytes, kSettingsSlotBytes, 2 * kSettingsSlotBytes) {}
+  bool ok() const { return slot_a.ok() && slot_b.ok(); }
+  /// Why ok() is false (FileStorage::error()), empty when ok.
+  const std::string& error() const { return slot_a.ok() ? slot_b.error() : slot_a.error(); }
+  FileStorage slot_a, slot_b;
+};
+
 /// A GPIO pin in simulation: remembers its level and direction; an input reads `input_level`.
 class SimGpioPin final : public drivers::GpioPin {
  public:

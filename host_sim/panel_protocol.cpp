@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "firmware/app/nav/air_fusion.hpp"
 #include "math/units.hpp"
 
 namespace tn::host::panel {
@@ -171,6 +172,14 @@ PanelState FromNavState(const app::nav::NavState& s) {
     p.gps_lon_deg = s.gps_lon_deg;
   }
   if (s.gps_corrections > 0) p.innovation_m = s.last_pos_innovation_m;
+  p.wind_valid = s.air_fusion && s.aligned;
+  if (p.wind_valid) {  // the figures AIR's wind line prints (firmware/app/nav/air_fusion.hpp)
+    p.wind_n_mps = s.wind_ned_mps[0];
+    p.wind_e_mps = s.wind_ned_mps[1];
+    p.wind_speed_mps = app::nav::WindSpeed_mps(s);
+    p.wind_from_deg = app::nav::WindFromDeg(s);
+    p.wind_held = s.wind_held;
+  }
   // The estimator's horizontal 1-sigma (NaN, shown "--", without a position).
   if (s.aligned && s.position_valid) {
     p.pos_sigma_m =
@@ -226,15 +235,64 @@ std::string ToJson(const PanelState& s, const char* source) {
     o += ",\"cal_valid_mask\":null";
   }
   Num(o, "cpu_load_pct", s.cpu_load_pct, 1);
+  Bool(o, "wind_valid", s.wind_valid);
+  Num(o, "wind_n_mps", s.wind_n_mps, 3);
+  Num(o, "wind_e_mps", s.wind_e_mps, 3);
+  Num(o, "wind_speed_mps", s.wind_speed_mps, 3);
+  Num(o, "wind_from_deg", s.wind_from_deg, 2);
+  Bool(o, "wind_held", s.wind_held);
+  Uint(o, "bad_lines", s.bad_lines);
   o += "}";
   return o;
 }
 
-bool ParseConsoleLine(const char* line, PanelState& s) {
-  if (line == nullptr) return false;
-  Tokens t;
-  if (!Tokenise(line, t) || t.n < 3) return false;
-  PanelState n = s;
+namespace {
+
+/// True if the line's first word is the tag of a record the panel reads ("CAL" only as "CAL record").
+bool IsRecordTag(const char* line) {
+  const char* p = line + std::strspn(line, " \t");
+  const std::size_t len = std::strcspn(p, " \t\r\n");
+  const auto is = [&](const char* tag) { return std::strlen(tag) == len && std::strncmp(p, tag, len) == 0; };
+  if (is("CAL")) {
+    const char* q = p + len + std::strspn(p + len, " \t");
+    return std::strncmp(q, "record", 6) == 0 && (q[6] == '\0' || q[6] == ' ' || q[6] == '\t');
+  }
+  return is("POS") || is("GPS") || is("ATT") || is("MAG") || is("AIR") || is("uptime_us");
+}
+
+/// AIR's wind line (firmware/app/nav/air_fusion.hpp WriteWind): "AIR wind_n_mps N wind_e_mps E
+/// wind_speed_mps S wind_from_deg D wind_std_mps SN SE airspeed_scale K scale_std SK held 0|1", every key in
+/// its place (wind_std_mps has two values), then possibly further pairs of a newer firmware.
+bool ParseWind(const Tokens& t, PanelState& n) {
+  constexpr int kWindTokens = 18;
+  if (t.n < kWindTokens || (t.n - kWindTokens) % 2 != 0) return false;
+  const char* keys[] = {"wind_n_mps", "wind_e_mps", "wind_speed_mps", "wind_from_deg", "wind_std_mps"};
+  for (int k = 0; k < 5; ++k) {
+    if (std::strcmp(t.tok[1 + 2 * k], keys[k]) != 0) return false;
+  }
+  if (std::strcmp(t.tok[12], "airspeed_scale") != 0 || std::strcmp(t.tok[14], "scale_std") != 0 ||
+      std::strcmp(t.tok[16], "held") != 0) {
+    return false;
+  }
+  double wn = 0, we = 0, speed = 0, from = 0, sn = 0, se = 0, k = 0, sk = 0, held = 0;
+  const bool ok = ParseDouble(t.tok[2], -200, 200, wn) && ParseDouble(t.tok[4], -200, 200, we) &&
+                  ParseDouble(t.tok[6], 0, 300, speed) && ParseDouble(t.tok[8], 0, 360, from) &&
+                  ParseDouble(t.tok[10], 0, kBig, sn) && ParseDouble(t.tok[11], 0, kBig, se) &&
+                  ParseDouble(t.tok[13], 0, 10, k) && ParseDouble(t.tok[15], 0, kBig, sk) &&
+                  ParseDouble(t.tok[17], 0, 1, held) && held == std::floor(held);
+  // The three figures are printed to 0.01 m/s each: the speed is their length within their rounding.
+  if (!ok || std::fabs(speed - std::hypot(wn, we)) > 0.015) return false;
+  n.wind_valid = true;
+  n.wind_n_mps = wn;
+  n.wind_e_mps = we;
+  n.wind_speed_mps = speed;
+  n.wind_from_deg = from >= 360.0 ? 0.0 : from;
+  n.wind_held = held != 0.0;
+  return true;
+}
+
+/// The record in `t` into `n`; false when it is malformed.
+bool ParseRecord(const Tokens& t, PanelState& n) {
   const char* tag = t.tok[0];
   bool ok = false;
   if (std::strcmp(tag, "POS") == 0) {
@@ -272,6 +330,8 @@ bool ParseConsoleLine(const char* line, PanelState& s) {
                  U32("flags", &n.mag_flags), B("reliable", &n.mag_reliable)};
     ok = ApplyPairs(t, 1, f, 4, 2);
     if (ok && !n.heading_valid) n.true_heading_deg = kNaN;
+  } else if (std::strcmp(tag, "AIR") == 0 && std::strcmp(t.tok[1], "wind_n_mps") == 0) {
+    ok = ParseWind(t, n);
   } else if (std::strcmp(tag, "AIR") == 0) {
     Field f[] = {B("valid", &n.air_valid),
                  D("pressure_alt_m", -2e4, 1e5, &n.pressure_alt_m),
@@ -292,9 +352,22 @@ bool ParseConsoleLine(const char* line, PanelState& s) {
     Field f[] = {D("cpu_load_pct", 0, 100, &n.cpu_load_pct)};
     ok = ApplyPairs(t, 2, f, 1, 0);
   }
-  if (!ok) return false;
+  return ok;
+}
+
+}  // namespace
+
+ConsoleLine ReadConsoleLine(const char* line, PanelState& s) {
+  if (line == nullptr || !IsRecordTag(line)) return ConsoleLine::kOther;
+  Tokens t;
+  PanelState n = s;
+  if (!Tokenise(line, t) || t.n < 3 || !ParseRecord(t, n)) return ConsoleLine::kMalformed;
   s = n;
-  return true;
+  return ConsoleLine::kApplied;
+}
+
+bool ParseConsoleLine(const char* line, PanelState& s) {
+  return ReadConsoleLine(line, s) == ConsoleLine::kApplied;
 }
 
 // ---- RFC 6455 -------------------------------------------------------------------------------------------

@@ -37,6 +37,12 @@ struct PanelState {
   std::uint32_t mag_flags = 0;
   int cal_valid_mask = -1;  ///< bits of calibration::Slot (accel0..3, gyro, mag); -1 unknown
   double cpu_load_pct = kNaN;
+  // Wind: the estimator's air states while the airspeed update is on (AIR FUSION) and the unit is aligned.
+  bool wind_valid = false, wind_held = false;   ///< held: GNSS lost, the wind is kept for dead reckoning
+  double wind_n_mps = kNaN, wind_e_mps = kNaN;  ///< air mass velocity north, east (it blows towards) [m/s]
+  double wind_speed_mps = kNaN;                 ///< |wind| [m/s]
+  double wind_from_deg = kNaN;  ///< true direction the wind blows FROM (as MWV and aviation), [0, 360)
+  std::uint32_t bad_lines = 0;  ///< serial: console records that failed to parse and changed nothing
 };
 
 /// The one place the panel reads the navigation solution (NavState may gain fields: add them here).
@@ -45,9 +51,18 @@ PanelState FromNavState(const app::nav::NavState& s);
 /// {"t_s":..., ...} on one line; `source` is "replay" or "serial". NaN -> null.
 std::string ToJson(const PanelState& s, const char* source);
 
-/// Updates `s` from one console line of the unit (POS, GPS, ATT, MAG, AIR, CAL record, STATUS's uptime line;
-/// firmware/app/commands/). Returns false and leaves `s` unchanged for any other line, a malformed one or a
-/// non-finite / out-of-range value.
+/// What one console line was to the panel.
+enum class ConsoleLine {
+  kApplied,    ///< a record the panel reads, parsed: `s` updated
+  kOther,      ///< not a record the panel reads (a banner, another command's answer, an empty line)
+  kMalformed,  ///< a record's tag (POS, GPS, ATT, MAG, AIR, CAL record, uptime_us) with a malformed body
+};
+/// Updates `s` from one console line of the unit (POS, GPS, ATT, MAG, AIR and AIR's wind line, CAL record,
+/// STATUS's uptime line; firmware/app/commands/). Leaves `s` unchanged unless kApplied: for any other line,
+/// a malformed one, a non-finite / out-of-range value or, in the wind line, a speed that is not the length
+/// of its north/east components (to their printed 0.01 m/s).
+ConsoleLine ReadConsoleLine(const char* line, PanelState& s);
+/// ReadConsoleLine(line, s) == ConsoleLine::kApplied.
 bool ParseConsoleLine(const char* line, PanelState& s);
 
 /// SHA-1 (FIPS 180-4) of `len` bytes.

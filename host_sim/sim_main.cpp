@@ -81,19 +81,14 @@ int Fail(const char* msg, const char* arg) {
   return 2;
 }
 
-// The two record slots (firmware/app/record_store.hpp), each kSettingsSlotBytes, back to back in one file.
-constexpr std::size_t kSettingsSlotBytes = 4096;
-
 bool OpenSettingsFile(const std::string& path, tn::drivers::NvStorage*& a, tn::drivers::NvStorage*& b) {
-  static tn::host::FileStorage file_a(path, kSettingsSlotBytes, 0, 2 * kSettingsSlotBytes);
-  static tn::host::FileStorage file_b(path, kSettingsSlotBytes, kSettingsSlotBytes, 2 * kSettingsSlotBytes);
-  if (!file_a.ok() || !file_b.ok()) {
-    std::fprintf(stderr, "tetranav-sim: error: --settings: %s\n",
-                 (!file_a.ok() ? file_a.error() : file_b.error()).c_str());
+  static tn::host::SettingsFile file(path);
+  if (!file.ok()) {
+    std::fprintf(stderr, "tetranav-sim: error: --settings: %s\n", file.error().c_str());
     return false;
   }
-  a = &file_a;
-  b = &file_b;
+  a = &file.slot_a;
+  b = &file.slot_b;
   return true;
 }
 
@@ -307,8 +302,8 @@ int main(int argc, char** argv) {
   tn::host::SimClock clock;
   tn::host::HostCycleCounter cycles;
   tn::host::StdioUart uart(stdout);
-  static tn::app::RamStorage<kSettingsSlotBytes> ram_a;
-  static tn::app::RamStorage<kSettingsSlotBytes> ram_b;
+  static tn::app::RamStorage<tn::host::kSettingsSlotBytes> ram_a;
+  static tn::app::RamStorage<tn::host::kSettingsSlotBytes> ram_b;
   tn::drivers::NvStorage* slot_a = &ram_a;
   tn::drivers::NvStorage* slot_b = &ram_b;
   if (!opt.settings_path.empty() && !OpenSettingsFile(opt.settings_path, slot_a, slot_b)) return 1;

@@ -14,22 +14,30 @@ header b{color:#fff;font-size:15px}
 #feed{padding:2px 8px;border-radius:3px;background:#555}
 #feed[data-state=live]{background:#2a6}#feed[data-state=ended]{background:#468}
 #feed[data-state=lost],#feed[data-state=disconnected]{background:#a33}
-main{display:grid;grid-template-columns:90px 260px 90px 60px 316px;grid-template-rows:262px auto;gap:8px;padding:8px}
+main{display:grid;grid-template-columns:80px 260px 80px 60px 110px 296px;grid-template-rows:262px auto;gap:8px;padding:8px}
 canvas{background:#000;border:1px solid #333}
 .box{border:1px solid #333;padding:6px}
 .box h3{margin:0 0 4px;font-size:12px;color:#8cf}
 table{border-collapse:collapse}td{padding:0 8px 0 0;white-space:nowrap}td.k{color:#999}
-#status{grid-column:1/5;grid-row:2}#track-box{grid-column:5;grid-row:1/3}
+#status{grid-column:1/6;grid-row:2}#track-box{grid-column:6;grid-row:1/3}
+#wind-box{grid-column:5;grid-row:1;padding:4px}#wind-box td{padding:0 4px 0 0}#wind-box p{margin:2px 0;color:#999;font-size:10px}
 </style></head><body>
 <header><b>tetranav</b><span id="feed" data-state="connecting">connecting</span>
 <span>t <span id="t_s" data-value="">--</span> s</span><span>source <span id="source">--</span></span>
 <span>messages <span id="messages" data-value="0">0</span></span></header>
 <main>
-<canvas id="asi" width="90" height="260" title="airspeed tape (TAS, m/s)"></canvas>
+<canvas id="asi" width="80" height="260" title="airspeed tape (TAS, m/s)"></canvas>
 <canvas id="adi" width="260" height="260" title="attitude"></canvas>
-<canvas id="alt-tape" width="90" height="260" title="altitude tape (m)"></canvas>
+<canvas id="alt-tape" width="80" height="260" title="altitude tape (m)"></canvas>
 <canvas id="vsi" width="60" height="260" title="vertical speed (m/s)"></canvas>
-<div class="box" id="track-box"><h3>track (to scale, north up)</h3><canvas id="track" width="300" height="300"></canvas>
+<div class="box" id="wind-box"><h3>wind</h3><canvas id="wind" width="100" height="100" title="north up; the arrow comes from where the wind blows from; white line: heading"></canvas>
+<p>from: deg true (as MWV and aviation)</p><table>
+<tr><td class="k">from</td><td id="wind_from" data-value="">--</td></tr>
+<tr><td class="k">m/s</td><td id="wind_speed" data-value="">--</td></tr>
+<tr><td class="k">to N</td><td id="wind_n" data-value="">--</td></tr>
+<tr><td class="k">to E</td><td id="wind_e" data-value="">--</td></tr>
+</table><p id="wind_state" data-value="">--</p></div>
+<div class="box" id="track-box"><h3>track (to scale, north up)</h3><canvas id="track" width="280" height="280"></canvas>
 <table>
 <tr><td class="k">lat</td><td id="lat" data-value="">--</td><td class="k">lon</td><td id="lon" data-value="">--</td></tr>
 <tr><td class="k">alt m</td><td id="alt" data-value="">--</td><td class="k">ground m/s</td><td id="gs" data-value="">--</td></tr>
@@ -47,8 +55,9 @@ table{border-collapse:collapse}td{padding:0 8px 0 0;white-space:nowrap}td.k{colo
 <td class="k">innov. m</td><td id="innovation" data-value="">--</td><td class="k">aligned</td><td id="aligned" data-value="">--</td></tr>
 <tr><td class="k">sigma pos m</td><td id="pos_sigma" data-value="">--</td><td class="k">sigma vel</td><td id="vel_sigma" data-value="">--</td>
 <td class="k">mag flags</td><td id="mag_flags" data-value="">--</td><td class="k">cpu %</td><td id="cpu" data-value="">--</td></tr>
-<tr><td class="k">calibration</td><td id="cal" data-value="" colspan="7">--</td></tr>
+<tr><td class="k">calibration</td><td id="cal" data-value="" colspan="5">--</td><td class="k">bad lines</td><td id="bad_lines" data-value="0">0</td></tr>
 </table></div>
+
 </main>
 <script>
 "use strict";
@@ -82,6 +91,19 @@ function drawRose(g,w,h){ // compass rose in the lower part of the attitude indi
     if(a%30===0)g.fillText({0:"N",90:"E",180:"S",270:"W"}[a]||String(a/10),0,-r+23);g.restore();}
   g.restore();g.fillStyle="#fc0";g.beginPath();g.moveTo(cx,h-48);g.lineTo(cx-6,h-38);g.lineTo(cx+6,h-38);g.fill();
   g.fillStyle="#fff";g.font="bold 12px monospace";g.textAlign="center";g.fillText(heading===null?"---":fmt(heading,0).padStart(3,"0"),cx,h-4);g.textAlign="left";
+}
+function drawWind(m){ // north-up compass: the arrow starts at the rim where the wind blows from, points downwind
+  const c=$("wind"),g=c.getContext("2d"),w=c.width,h=c.height,cx=w/2,cy=h/2,r=w/2-13;
+  g.clearRect(0,0,w,h);g.strokeStyle="#fff";g.fillStyle="#fff";g.lineWidth=1;g.font="11px monospace";g.textAlign="center";
+  g.beginPath();g.arc(cx,cy,r,0,2*Math.PI);g.stroke();
+  for(let a=0;a<360;a+=30){const s=Math.sin(a*D2R),k=-Math.cos(a*D2R);g.beginPath();g.moveTo(cx+r*s,cy+r*k);g.lineTo(cx+(r-6)*s,cy+(r-6)*k);g.stroke();}
+  for(const [a,l] of[[0,"N"],[90,"E"],[180,"S"],[270,"W"]])g.fillText(l,cx+(r+9)*Math.sin(a*D2R),cy-(r+9)*Math.cos(a*D2R)+4);
+  if(heading!==null){const s=Math.sin(heading*D2R),k=-Math.cos(heading*D2R);g.beginPath();g.moveTo(cx,cy);g.lineTo(cx+0.5*r*s,cy+0.5*r*k);g.stroke();}
+  const ok=m&&m.wind_valid&&m.wind_from_deg!==null&&m.wind_speed_mps!==null;c.dataset.fromDeg=ok?String(m.wind_from_deg):"";
+  if(ok){const s=Math.sin(m.wind_from_deg*D2R),k=-Math.cos(m.wind_from_deg*D2R),len=Math.min(r-8,14+4*m.wind_speed_mps);
+    const x0=cx+r*s,y0=cy+r*k,x1=x0-len*s,y1=y0-len*k;g.strokeStyle="#0ff";g.fillStyle="#0ff";g.lineWidth=3;
+    g.beginPath();g.moveTo(x0,y0);g.lineTo(x1,y1);g.stroke();g.beginPath();g.moveTo(x1-6*s,y1-6*k);g.lineTo(x1+5*k,y1-5*s);g.lineTo(x1-5*k,y1+5*s);g.fill();g.lineWidth=1;}
+  g.textAlign="left";
 }
 function drawTape(id,v,step,unit){
   const c=$(id),g=c.getContext("2d"),w=c.width,h=c.height,ppu=60/step;
@@ -139,7 +161,10 @@ function update(m){
     show("path",pathM,0);}
   if(origin&&m.gps_lat_deg!==null&&m.gps_lon_deg!==null){const p=enu(m.gps_lat_deg,m.gps_lon_deg);const l=gpsTrack[gpsTrack.length-1];
     if(!l||l[0]!==p[0]||l[1]!==p[1]){gpsTrack.push(p);if(gpsTrack.length>5000)gpsTrack.splice(0,2500);}}
-  heading=m.yaw_deg;drawAdi(m.roll_deg,m.pitch_deg===null?0:m.pitch_deg);
+  show("wind_from",m.wind_from_deg,0);show("wind_speed",m.wind_speed_mps,1);show("wind_n",m.wind_n_mps,2);show("wind_e",m.wind_e_mps,2);
+  show("wind_state",m.wind_valid?1:0,0,m.wind_valid?(m.wind_held?"held (GNSS lost)":"estimated"):"no estimate (airspeed update off)");
+  show("bad_lines",m.bad_lines,0);
+  heading=m.yaw_deg;drawWind(m);drawAdi(m.roll_deg,m.pitch_deg===null?0:m.pitch_deg);
   drawTape("asi",m.tas_mps!==null?m.tas_mps:gs,10,m.tas_mps!==null?"TAS m/s":"GS m/s");
   drawTape("alt-tape",m.alt_m!==null?m.alt_m:m.baro_alt_m,20,m.alt_m!==null?"ALT m":"BARO m");drawVsi(m.vs_mps);drawTrack();
 }
@@ -151,7 +176,7 @@ function connect(){
   ws.onclose=()=>{$("feed").dataset.state="disconnected";$("feed").textContent="disconnected: reconnecting";if(!retry)retry=setTimeout(connect,1000);};
   ws.onerror=()=>{try{ws.close();}catch(e){}};
 }
-drawAdi(null,0);drawTape("asi",null,10,"TAS m/s");drawTape("alt-tape",null,20,"ALT m");drawVsi(null);
+drawAdi(null,0);drawWind(null);drawTape("asi",null,10,"TAS m/s");drawTape("alt-tape",null,20,"ALT m");drawVsi(null);
 if(token){connect();}else{$("feed").dataset.state="no-token";$("feed").textContent="no token: open the address tnav panel printed";}
 </script></body></html>
 )PANEL";

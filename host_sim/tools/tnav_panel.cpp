@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
 
 #include "firmware/app/app.hpp"
@@ -20,6 +21,7 @@
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/ram_storage.hpp"
 #include "firmware/app/services.hpp"
+#include "host_sim/file_storage.hpp"
 #include "host_sim/panel_protocol.hpp"
 #include "host_sim/replay_feed.hpp"
 #include "host_sim/sim_platform.hpp"
@@ -34,7 +36,7 @@ using Clock = std::chrono::steady_clock;
 
 constexpr const char* kUsage =
     "usage: tnav panel --replay FILE.tnr [--speed X] [--duration-s T] [--port P] [--rate-hz R]\n"
-    "                  [--request-timeout-s S]\n"
+    "                  [--request-timeout-s S] [--settings FILE]\n"
     "       tnav panel --serial DEVICE [--baud B] [--port P] [--rate-hz R] [--request-timeout-s S]\n"
     "\n"
     "Serves a live instrument panel on 127.0.0.1 port P (default 8080; 0 picks a free one) and prints\n"
@@ -47,7 +49,9 @@ constexpr const char* kUsage =
     "                  --speed X times real time (default 1; 0: as fast as possible) and publishes the\n"
     "                  navigation state --rate-hz times per simulated second (default 20, 1..50). At\n"
     "                  the end of the recording (or at --duration-s T) the last state stays on the page.\n"
-    "                  FILE must be a regular file (a FIFO or a device is refused).\n"
+    "                  FILE must be a regular file (a FIFO or a device is refused). --settings FILE:\n"
+    "                  the unit's stored settings (calibration, AIR FUSION) from tetranav-sim --settings\n"
+    "                  FILE (default: none stored).\n"
     "  --serial DEV    polls a unit's console (POS, ATT, AIR at --rate-hz, default 5 (1..10); STATUS each\n"
     "                  second; CAL SHOW every 10 s) at --baud B (default 115200, 8N1) and publishes what\n"
     "                  it parses; reopens the device when it goes away. DEV must be a terminal (a serial\n"
@@ -75,7 +79,7 @@ bool ParseNumber(const char* s, double lo, double hi, double& out) {
 }
 
 struct Options {
-  std::string replay, serial;
+  std::string replay, serial, settings;
   double speed = 1.0, duration_s = -1.0, rate_hz = -1.0, baud = 115200, port = 8080, request_timeout_s = 5.0;
 };
 
@@ -89,8 +93,32 @@ void Announce(const tn::host::tools::panel::PanelServer& server, const std::stri
   std::fflush(stdout);
 }
 
-int RunReplay(const Options& opt, tn::host::tools::panel::PanelServer& server) {
-  static tn::host::ReplayFeed feed;
+/// The application on one recording, built as tetranav-sim --replay builds it (settings in RAM, or in
+/// --settings FILE so a stored AIR FUSION or calibration applies). Heap-allocated once: it is large.
+class ReplayUnit {
+ public:
+  ReplayUnit(std::FILE* sink, tn::drivers::NvStorage* slot_a, tn::drivers::NvStorage* slot_b,
+             tn::host::ReplayFeed& feed)
+      : uart_(sink),
+        app_(tn::app::Platform{"host-sim", clock_, cycles_, uart_, slot_a, slot_b, false},
+             services_.services),
+        nav_(feed) {}
+  tn::host::SimClock& clock() { return clock_; }
+  tn::app::App& app() { return app_; }
+  tn::app::nav::NavSystem& nav() { return nav_; }
+
+ private:
+  tn::host::SimClock clock_;
+  tn::host::HostCycleCounter cycles_;
+  tn::host::StdioUart uart_;
+  tn::app::OwnedServices services_;
+  tn::app::App app_;
+  tn::app::nav::NavSystem nav_;
+};
+
+/// Loads the recording and builds the unit on it; 0 on success, else the exit code (error printed).
+int StartReplayUnit(const Options& opt, std::FILE* sink, tn::host::ReplayFeed& feed,
+                    std::unique_ptr<ReplayUnit>& unit) {
   std::string err;
   unsigned damaged = 0;
   // LoadReplayFile takes a regular file only and never blocks on a FIFO (host_io.hpp's OpenRegularInput).
@@ -99,20 +127,58 @@ int RunReplay(const Options& opt, tn::host::tools::panel::PanelServer& server) {
   }
   if (damaged > 0)
     std::fprintf(stderr, "tnav panel: warning: %s: skipped %u damaged frames\n", opt.replay.c_str(), damaged);
-  tn::host::SimClock clock;
-  tn::host::HostCycleCounter cycles;
+  static tn::app::RamStorage<tn::host::kSettingsSlotBytes> ram_a;
+  static tn::app::RamStorage<tn::host::kSettingsSlotBytes> ram_b;
+  tn::drivers::NvStorage* slot_a = &ram_a;
+  tn::drivers::NvStorage* slot_b = &ram_b;
+  static std::unique_ptr<tn::host::SettingsFile> settings;
+  if (!opt.settings.empty()) {
+    settings = std::make_unique<tn::host::SettingsFile>(opt.settings);
+    if (!settings->ok()) return DataError("--settings: " + settings->error());
+    slot_a = &settings->slot_a;
+    slot_b = &settings->slot_b;
+  }
+  unit = std::make_unique<ReplayUnit>(sink, slot_a, slot_b, feed);
+  if (unit->nav().Install(unit->app()) != tn::drivers::Status::kOk) {
+    return DataError("cannot replay " + opt.replay + ": sensor geometry rejected");
+  }
+  return 0;
+}
+
+/// Publishes the unit's state (the page's "live" feed) and returns its JSON.
+std::string PublishReplay(ReplayUnit& unit, tn::host::tools::panel::PanelServer& server) {
+  proto::PanelState s = proto::FromNavState(unit.nav().state());
+  s.cal_valid_mask = static_cast<int>(tn::app::calibration::Active(unit.app()).valid_mask);
+  std::string json = proto::ToJson(s, "replay");
+  server.Broadcast(WithFeed(json, "live"));
+  return json;
+}
+
+/// Runs the unit one SysTick at a time up to `target_us`, publishing every `period_us` of simulated time (at
+/// the point of the tick where tetranav-sim writes its --out rows).
+void AdvanceReplay(ReplayUnit& unit, tn::host::tools::panel::PanelServer& server, std::uint64_t target_us,
+                   std::uint64_t period_us, std::uint64_t& next_pub_us, std::string& last) {
+  constexpr std::uint64_t kTickUs = 1000;  // one SysTick, as tetranav-sim
+  tn::host::SimClock& clock = unit.clock();
+  while (clock.NowUs() < target_us) {
+    while (unit.app().Poll()) {
+    }
+    if (clock.NowUs() >= next_pub_us) {
+      last = PublishReplay(unit, server);
+      next_pub_us += period_us;
+    }
+    clock.Advance(kTickUs);
+  }
+}
+
+int RunReplay(const Options& opt, tn::host::tools::panel::PanelServer& server) {
+  static tn::host::ReplayFeed feed;
   std::FILE* sink = std::fopen("/dev/null", "w");  // the application's console output is not shown
   if (sink == nullptr) return DataError("cannot open /dev/null");
-  tn::host::StdioUart uart(sink);
-  static tn::app::RamStorage<4096> slot_a;
-  static tn::app::RamStorage<4096> slot_b;
-  static tn::app::OwnedServices services;
-  tn::app::App app(tn::app::Platform{"host-sim", clock, cycles, uart, &slot_a, &slot_b, false},
-                   services.services);
-  static tn::app::nav::NavSystem nav(feed);
-  if (nav.Install(app) != tn::drivers::Status::kOk) {
+  std::unique_ptr<ReplayUnit> unit;
+  if (const int rc = StartReplayUnit(opt, sink, feed, unit); rc != 0) {
     std::fclose(sink);
-    return DataError("cannot replay " + opt.replay + ": sensor geometry rejected");
+    return rc;
   }
   const std::uint64_t end_us =
       opt.duration_s >= 0.0 ? static_cast<std::uint64_t>(std::llround(opt.duration_s * 1e6)) : feed.EndUs();
@@ -121,45 +187,29 @@ int RunReplay(const Options& opt, tn::host::tools::panel::PanelServer& server) {
   char what[64];
   std::snprintf(what, sizeof what, "replay at %gx", opt.speed);
   Announce(server, what);
-
-  app.Start();
-  constexpr std::uint64_t kTickUs = 1000;  // one SysTick, as tetranav-sim
+  unit->app().Start();
   std::uint64_t next_pub_us = 0;
   std::string last;
-  const auto publish = [&]() {
-    proto::PanelState s = proto::FromNavState(nav.state());
-    s.cal_valid_mask = static_cast<int>(tn::app::calibration::Active(app).valid_mask);
-    last = proto::ToJson(s, "replay");
-    server.Broadcast(WithFeed(last, "live"));
-  };
   const Clock::time_point wall_start = Clock::now();
   Clock::time_point last_resend = wall_start;
   bool ended = false;
   while (g_stop == 0) {
     if (!ended) {
       // Simulated time the wall clock allows now (at most 0.2 s of it per round, so the server stays quick).
-      std::uint64_t target_us = clock.NowUs() + 200000;
+      std::uint64_t target_us = unit->clock().NowUs() + 200000;
       if (opt.speed > 0.0) {
         const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
         target_us = std::min<std::uint64_t>(target_us, static_cast<std::uint64_t>(wall_s * opt.speed * 1e6));
       }
-      target_us = std::min(target_us, end_us);
-      while (clock.NowUs() < target_us) {
-        while (app.Poll()) {
+      AdvanceReplay(*unit, server, std::min(target_us, end_us), period_us, next_pub_us, last);
+      if (unit->clock().NowUs() >= end_us) {
+        while (unit->app().Poll()) {
         }
-        if (clock.NowUs() >= next_pub_us) {  // same point of the tick as tetranav-sim's --out rows
-          publish();
-          next_pub_us += period_us;
-        }
-        clock.Advance(kTickUs);
-      }
-      if (clock.NowUs() >= end_us) {
-        while (app.Poll()) {
-        }
-        publish();
+        last = PublishReplay(*unit, server);
         server.Broadcast(WithFeed(last, "ended"));
         ended = true;
-        std::printf("panel: replay ended at t_s=%.3f\n", static_cast<double>(nav.state().t_us) * 1e-6);
+        std::printf("panel: replay ended at t_s=%.3f\n",
+                    static_cast<double>(unit->nav().state().t_us) * 1e-6);
         std::fflush(stdout);
       }
     } else if (Clock::now() - last_resend > std::chrono::seconds(1)) {
@@ -220,6 +270,27 @@ int OpenSerial(const std::string& path, speed_t baud, std::string& err) {
   return fd;
 }
 
+/// Splits the unit's bytes into lines and reads each into `state`; a malformed record (ReadConsoleLine's
+/// kMalformed) changes nothing but the bad-line count. True if `state` changed.
+bool ConsumeConsole(const char* buf, std::size_t n, std::string& line, proto::PanelState& state) {
+  bool changed = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    const char ch = buf[i];
+    if (ch == '\n' || ch == '\r') {
+      const proto::ConsoleLine what =
+          line.empty() ? proto::ConsoleLine::kOther : proto::ReadConsoleLine(line.c_str(), state);
+      if (what == proto::ConsoleLine::kMalformed) ++state.bad_lines;
+      changed = changed || what != proto::ConsoleLine::kOther;
+      line.clear();
+    } else if (line.size() < 511) {
+      line += ch;
+    } else {
+      line.clear();  // an over-long line is dropped whole
+    }
+  }
+  return changed;
+}
+
 int RunSerial(const Options& opt, tn::host::tools::panel::PanelServer& server) {
   const speed_t baud = BaudConstant(opt.baud);
   if (baud == 0)
@@ -267,17 +338,7 @@ int RunSerial(const Options& opt, tn::host::tools::panel::PanelServer& server) {
       const ssize_t n = ::read(fd, buf, sizeof buf);
       if (n > 0) {
         last_rx = now;
-        for (ssize_t i = 0; i < n; ++i) {
-          const char ch = buf[i];
-          if (ch == '\n' || ch == '\r') {
-            if (!line.empty() && proto::ParseConsoleLine(line.c_str(), state)) changed = true;
-            line.clear();
-          } else if (line.size() < 511) {
-            line += ch;
-          } else {
-            line.clear();  // an over-long line is dropped whole
-          }
-        }
+        changed = ConsumeConsole(buf, static_cast<std::size_t>(n), line, state);
       } else if (n == 0 || (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) {
         ::close(fd);  // the device went away (USB unplugged, pty closed): reopen every second
         fd = -1;
@@ -316,6 +377,8 @@ int RunPanel(int argc, char** argv) {
       opt.replay = argv[++i];
     } else if (a == "--serial" && v != nullptr) {
       opt.serial = argv[++i];
+    } else if (a == "--settings" && v != nullptr) {
+      opt.settings = argv[++i];
     } else if (a == "--speed") {
       if (!ParseNumber(v, 0, 1e6, opt.speed)) return ArgError("bad --speed value (0..1e6)");
       ++i;
@@ -345,6 +408,7 @@ int RunPanel(int argc, char** argv) {
   }
   if (opt.replay.empty() == opt.serial.empty())
     return ArgError("give exactly one of --replay FILE and --serial DEV");
+  if (!opt.settings.empty() && opt.replay.empty()) return ArgError("--settings needs --replay");
   if (!opt.serial.empty() && opt.rate_hz > 10) return ArgError("bad --rate-hz value for --serial (1..10)");
   // Without SA_RESTART, so a signal also ends a blocking call (EINTR) and the loops see g_stop at once.
   struct sigaction sa {};

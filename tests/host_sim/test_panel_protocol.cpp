@@ -366,6 +366,69 @@ TEST(PanelConsole, BadLinesChangeNothing) {
   EXPECT_EQ(panel::ToJson(s, "serial"), before);
 }
 
+// AIR's wind line (firmware/app/nav/air_fusion.cpp WriteWind): the figures of a wind of 3 m/s towards the
+// north and 2 m/s towards the west: speed sqrt(13) = 3.61 m/s, from atan2(2, -3) = 146.3 deg (the
+// south-east).
+constexpr const char* kWindLine =
+    "AIR wind_n_mps 3.00 wind_e_mps -2.00 wind_speed_mps 3.61 wind_from_deg 146.3 wind_std_mps 0.20 0.21 "
+    "airspeed_scale 1.0400 scale_std 0.0060 held 0";
+
+TEST(PanelConsole, WindLineIsReadStrictly) {
+  panel::PanelState s;
+  EXPECT_EQ(panel::ReadConsoleLine(kWindLine, s), panel::ConsoleLine::kApplied);
+  EXPECT_TRUE(s.wind_valid);
+  EXPECT_FALSE(s.wind_held);
+  EXPECT_DOUBLE_EQ(s.wind_n_mps, 3.0);
+  EXPECT_DOUBLE_EQ(s.wind_e_mps, -2.0);
+  EXPECT_DOUBLE_EQ(s.wind_speed_mps, 3.61);
+  EXPECT_DOUBLE_EQ(s.wind_from_deg, 146.3);
+  const std::string json = panel::ToJson(s, "serial");
+  EXPECT_NE(json.find("\"wind_from_deg\":146.30"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"wind_speed_mps\":3.610"), std::string::npos) << json;
+  const std::string good = kWindLine;
+  const std::string bad[] = {
+      "AIR wind_n_mps 3.00 wind_e_mps -2.00 wind_speed_mps 9.99 wind_from_deg 146.3 wind_std_mps 0.20 0.21 "
+      "airspeed_scale 1.0400 scale_std 0.0060 held 0",  // speed is not |(n, e)|
+      "AIR wind_n_mps 3.00 wind_e_mps -2.00 wind_speed_mps 3.61 wind_from_deg 400 wind_std_mps 0.20 0.21 "
+      "airspeed_scale 1.0400 scale_std 0.0060 held 0",  // direction out of range
+      "AIR wind_n_mps 3.00 wind_e_mps -2.00 wind_speed_mps 3.61 wind_from_deg 146.3 wind_std_mps 0.20 "
+      "airspeed_scale 1.0400 scale_std 0.0060 held 0",  // one sigma missing
+      good.substr(0, good.size() - 2),                  // truncated
+      good.substr(0, good.size() - 1) + "2",            // held 2
+      "AIR wind_e_mps -2.00 wind_n_mps 3.00 wind_speed_mps 3.61 wind_from_deg 146.3 wind_std_mps 0.20 0.21 "
+      "airspeed_scale 1.0400 scale_std 0.0060 held 0",  // keys out of place
+      "AIR wind_n_mps nan wind_e_mps -2.00 wind_speed_mps 3.61 wind_from_deg 146.3 wind_std_mps 0.20 0.21 "
+      "airspeed_scale 1.0400 scale_std 0.0060 held 0",
+      "AIR wind_n_mps",
+  };
+  const std::string before = panel::ToJson(s, "serial");
+  for (const std::string& line : bad) {
+    EXPECT_EQ(panel::ReadConsoleLine(line.c_str(), s), panel::ConsoleLine::kMalformed) << line;
+    EXPECT_EQ(panel::ToJson(s, "serial"), before) << line;
+  }
+  // Lines that are no record of the panel's are neither applied nor malformed.
+  for (const char* other : {"CAL store no record stored, identity calibration", "READY", "", "AIRSPEED 3",
+                            "ERROR unknown command 'PSO'"}) {
+    EXPECT_EQ(panel::ReadConsoleLine(other, s), panel::ConsoleLine::kOther) << other;
+  }
+  EXPECT_EQ(panel::ReadConsoleLine("CAL record 1 valid_mask 64", s), panel::ConsoleLine::kMalformed);
+  // A newer firmware's extra pair is skipped.
+  EXPECT_EQ(panel::ReadConsoleLine((good + " gust_mps 1.2").c_str(), s), panel::ConsoleLine::kApplied);
+}
+
+TEST(PanelState, FromNavStateGivesTheWindFromWhereItBlows) {
+  tn::app::nav::NavState s;
+  s.aligned = true;
+  s.wind_ned_mps[0] = 3.0f;  // air mass velocity: 3 m/s towards the north, 2 m/s towards the west
+  s.wind_ned_mps[1] = -2.0f;
+  EXPECT_FALSE(panel::FromNavState(s).wind_valid);  // airspeed update off: no wind
+  s.air_fusion = true;
+  const panel::PanelState p = panel::FromNavState(s);
+  EXPECT_TRUE(p.wind_valid);
+  EXPECT_NEAR(p.wind_speed_mps, std::sqrt(13.0), 1e-6);
+  EXPECT_NEAR(p.wind_from_deg, std::atan2(2.0, -3.0) * 180.0 / M_PI, 1e-4);  // 146.31: from the south-east
+}
+
 // ---- against the real console --------------------------------------------------------------------------
 
 const std::string kTnav = std::string(TETRANAV_BIN_DIR) + "/tnav";

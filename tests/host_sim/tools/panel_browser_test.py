@@ -12,14 +12,22 @@ values from the DOM; they must equal the solution `tetranav-sim --replay --out` 
            token it shows "no-token" and receives nothing
   serial   `tnav panel --serial` on a pty whose other end is tetranav-sim's console: the page shows what the
            unit's POS/ATT/AIR/CAL lines say, and "lost" once the unit goes away
+  wind     a circuit flown in a known steady wind (tnav log synth --wind-ned-mps 3 -2 --pitot-scale 1.04, the
+           generator of host_sim.ReplayWind) with AIR FUSION ON stored: `tnav panel --replay --settings` and
+           `tnav panel --serial` on tetranav-sim's console show the wind's speed and the direction it blows from
+           (numbers, and the arrow read from the canvas's pixels) within the stated tolerances of the generator's
+           wind; a scripted unit on a pty whose AIR wind lines are good, then malformed (counted as bad lines,
+           nothing else changes), then good again
 
 Run by ctest (label once): panel_browser_test.py --tnav build/host/bin/tnav --sim build/host/bin/tetranav-sim
 """
 import argparse
 import csv
+import math
 import os
 import pty
 import secrets
+import select
 import shutil
 import signal
 import subprocess
@@ -64,7 +72,25 @@ out.feed = document.getElementById('feed').dataset.state;
 out.messages = Number(document.getElementById('messages').dataset.value);
 return out;
 """
-IDS = list(FIELDS) + ["yaw", "true_heading", "cal", "aligned", "source", "path", "gs"]
+WIND_IDS = ["wind_from", "wind_speed", "wind_n", "wind_e", "wind_state", "bad_lines"]
+IDS = list(FIELDS) + ["yaw", "true_heading", "cal", "aligned", "source", "path", "gs"] + WIND_IDS
+# The wind arrow as drawn: the centroid of its colour (#0ff) on the wind canvas, relative to the centre.
+ARROW_JS = """
+const c = document.getElementById('wind'), w = c.width, h = c.height;
+const d = c.getContext('2d').getImageData(0, 0, w, h).data;
+let sx = 0, sy = 0, n = 0;
+for (let y = 0; y < h; ++y) for (let x = 0; x < w; ++x) { const i = 4 * (y * w + x);
+  if (d[i] < 90 && d[i + 1] > 180 && d[i + 2] > 180) { sx += x + 0.5; sy += y + 0.5; ++n; } }
+return {n: n, dx: n ? sx / n - w / 2 : 0, dy: n ? sy / n - h / 2 : 0};
+"""
+# The generator's wind (the air mass velocity north, east) and what it means on the panel.
+WIND_N, WIND_E = 3.0, -2.0
+WIND_SPEED = math.hypot(WIND_N, WIND_E)  # 3.61 m/s
+WIND_FROM_DEG = math.degrees(math.atan2(-WIND_E, -WIND_N)) % 360.0  # 146.3 deg: from the south-east
+# Tolerances (host_sim.ReplayWind's bounds): the estimator's wind within 1 m/s per component after three
+# circles (measured there: 0.05 m/s), so the speed within 1 m/s and the direction within asin(1/3.6) ~ 16 deg,
+# taken as 15; the arrow's pixels (a 3 px line of anti-aliased canvas) within 4 deg of the number shown.
+WIND_SPEED_TOL, WIND_DIR_TOL, ARROW_TOL = 1.0, 15.0, 4.0
 failures = []
 
 
@@ -177,7 +203,7 @@ def main():
     ap.add_argument("--tnav", required=True)
     ap.add_argument("--sim", required=True)
     ap.add_argument("--screenshot", help="PNG to save the panel to (docs/images/panel.png for the docs)")
-    ap.add_argument("--only", choices=["replay", "serial"], help="run one part only")
+    ap.add_argument("--only", choices=["replay", "serial", "wind"], help="run one part only")
     a = ap.parse_args()
     work = tempfile.mkdtemp(prefix="tetranav_panel_")
     procs = []
@@ -210,6 +236,9 @@ def main():
             check(abs(float(v["t_s"]["value"]) - DURATION_S) < 1e-6, "end t_s %s" % v["t_s"]["value"])
             compare(v, rows, "ended")
             check(float(v["path"]["value"]) > 100, "track path length %s m" % v["path"]["value"])
+            arrow = driver.execute_script(ARROW_JS)
+            check(v["wind_from"]["text"] == "--" and "no estimate" in v["wind_state"]["text"] and arrow["n"] == 0,
+                  "without the airspeed update no wind is shown: %s %s" % (v["wind_state"], arrow))
             if a.screenshot:
                 os.makedirs(os.path.dirname(os.path.abspath(a.screenshot)), exist_ok=True)
                 driver.save_screenshot(a.screenshot)
@@ -230,6 +259,8 @@ def main():
 
         if a.only in (None, "serial"):
             serial_part(a, driver, rows, procs, rec)
+        if a.only in (None, "wind"):
+            wind_part(a, driver, procs, work)
     finally:
         if driver is not None:
             driver.quit()
@@ -276,6 +307,132 @@ def serial_part(a, driver, rows, procs, rec):
     print("serial: unit gone -> feed lost", flush=True)
     stop(p)
     os.close(slave)
+
+
+def angle_diff(a, b):
+    return abs((a - b + 180.0) % 360.0 - 180.0)
+
+
+def check_wind(driver, v, label, want_from, want_speed, dir_tol, speed_tol):
+    """The wind numbers and arrow on the page against the expected wind."""
+    if v["wind_from"]["value"] in ("", None) or v["wind_speed"]["value"] in ("", None):
+        check(False, "%s: no wind shown (%s)" % (label, v["wind_state"]))
+        return
+    shown_from, shown_speed = float(v["wind_from"]["value"]), float(v["wind_speed"]["value"])
+    check(angle_diff(shown_from, want_from) <= dir_tol,
+          "%s wind from %.1f deg, expected %.1f +- %.1f" % (label, shown_from, want_from, dir_tol))
+    check(abs(shown_speed - want_speed) <= speed_tol,
+          "%s wind speed %.2f m/s, expected %.2f +- %.2f" % (label, shown_speed, want_speed, speed_tol))
+    check(abs(float(v["wind_from"]["text"]) - shown_from) <= 0.5 + 1e-9 and
+          abs(float(v["wind_speed"]["text"]) - shown_speed) <= 0.05 + 1e-9, "%s wind text %s" % (label, v))
+    arrow = driver.execute_script(ARROW_JS)
+    arrow_from = math.degrees(math.atan2(arrow["dx"], -arrow["dy"])) % 360.0  # screen y grows down
+    check(arrow["n"] > 30, "%s: no wind arrow drawn (%s)" % (label, arrow))
+    check(angle_diff(arrow_from, shown_from) <= ARROW_TOL,
+          "%s arrow drawn from %.1f deg, number %.1f" % (label, arrow_from, shown_from))
+    check(angle_diff(arrow_from, want_from) <= dir_tol + ARROW_TOL,
+          "%s arrow drawn from %.1f deg, expected %.1f" % (label, arrow_from, want_from))
+    print("%s: wind from %s deg at %s m/s (arrow from %.1f deg, %d px); expected %.1f deg at %.2f m/s" %
+          (label, v["wind_from"]["text"], v["wind_speed"]["text"], arrow_from, arrow["n"], want_from, want_speed),
+          flush=True)
+
+
+def wind_part(a, driver, procs, work):
+    """The panel's wind on a circuit in a known wind: replay, the real unit's console, a scripted unit."""
+    rec = os.path.join(work, "wind.tnr")
+    settings = os.path.join(work, "settings.bin")
+    run([a.tnav, "log", "synth", rec, "--duration-s", "240", "--seed", "11", "--wind-ned-mps", str(WIND_N),
+         str(WIND_E), "--pitot-scale", "1.04"])
+    r = run([a.sim, "--replay", rec, "--settings", settings, "--duration-s", "2"], input="AIR FUSION ON SCALE\n")
+    check("AIR fusion ON scale 1 sideslip 0 stored" in r.stdout, "AIR FUSION stored: %r" % r.stdout[-200:])
+    p, _, url = start_panel(a.tnav, ["--replay", rec, "--settings", settings, "--speed", "0", "--port", "0"])
+    procs.append(p)
+    driver.get(url)
+    v = wait_for(driver, lambda v: v["feed"] == "ended", 120, "the end of the windy replay")
+    check(v["wind_state"]["text"] == "estimated", "replay wind state %r" % v["wind_state"]["text"])
+    check_wind(driver, v, "wind replay", WIND_FROM_DEG, WIND_SPEED, WIND_DIR_TOL, WIND_SPEED_TOL)
+    if a.screenshot:
+        driver.save_screenshot(a.screenshot.replace(".png", "_wind.png"))
+    stop(p)
+
+    # The real unit's console (tetranav-sim with the same stored setting): AIR's wind line.
+    master, slave = pty.openpty()
+    tty.setraw(slave)
+    sim = subprocess.Popen([a.sim, "--replay", rec, "--settings", settings, "--line-gap-s", "2"], stdin=master,
+                           stdout=master, stderr=subprocess.DEVNULL)
+    procs.append(sim)
+    p, _, url = start_panel(a.tnav, ["--serial", os.ttyname(slave), "--port", "0", "--rate-hz", "5"])
+    procs.append(p)
+    driver.get(url)
+    v = wait_for(driver, lambda v: v["feed"] == "live" and v["t_s"]["value"] not in ("", None) and
+                 float(v["t_s"]["value"]) >= 200 and v["wind_from"]["value"] not in ("", None), 120,
+                 "the unit's AIR wind line after three circles")
+    check(v["bad_lines"]["value"] == "0", "the unit's own lines all parse: bad lines %s" % v["bad_lines"]["value"])
+    check_wind(driver, v, "wind serial (unit)", WIND_FROM_DEG, WIND_SPEED, WIND_DIR_TOL, WIND_SPEED_TOL)
+    stop(sim)
+    stop(p)
+    os.close(master)
+    os.close(slave)
+    scripted_wind_part(a, driver, procs)
+
+
+def wind_line(n, e, speed=None, from_deg=None):
+    """AIR's wind line as the unit prints it (firmware/app/nav/air_fusion.cpp WriteWind)."""
+    speed = math.hypot(n, e) if speed is None else speed
+    from_deg = math.degrees(math.atan2(-e, -n)) % 360.0 if from_deg is None else from_deg
+    return ("AIR wind_n_mps %.2f wind_e_mps %.2f wind_speed_mps %.2f wind_from_deg %.1f wind_std_mps 0.20 0.21 "
+            "airspeed_scale 1.0400 scale_std 0.0060 held 0" % (n, e, speed, from_deg))
+
+
+def scripted_wind_part(a, driver, procs):
+    """A scripted unit on a pty answers the panel's polls; its AIR wind line is good, then malformed (three
+    kinds), then good with another wind."""
+    master, slave = pty.openpty()
+    tty.setraw(slave)
+    p, _, url = start_panel(a.tnav, ["--serial", os.ttyname(slave), "--port", "0", "--rate-hz", "5"])
+    procs.append(p)
+    driver.get(url)
+    bad = [wind_line(3, -2, speed=9.99),                        # speed not the length of its components
+           wind_line(3, -2, from_deg=400),                      # direction out of range
+           wind_line(3, -2).replace(" held 0", " held")]        # truncated
+    phases = [(wind_line(3, -2), 0), (bad[0], 1), (bad[1], 2), (bad[2], 3), (wind_line(-4, 0), 3)]
+    pending = b""
+    for line, want_bad in phases:
+        pending = answer_air_poll(master, pending, line)
+        if line in bad:  # counted once, and nothing else changes
+            v = wait_for(driver, lambda v: v["bad_lines"]["value"] == str(want_bad), 10,
+                         "bad lines %d after %r" % (want_bad, line))
+            check(v["wind_n"]["value"] == "3" and v["wind_from"]["value"] == "146.3",
+                  "a malformed wind line changed the wind: %s" % v)
+            continue
+        n, e = (3.0, -2.0) if want_bad == 0 else (-4.0, 0.0)
+        v = wait_for(driver, lambda v: v["wind_n"]["value"] not in ("", None) and
+                     abs(float(v["wind_n"]["value"]) - n) < 1e-6, 10, "the scripted wind %g %g" % (n, e))
+        check(v["bad_lines"]["value"] == str(want_bad), "bad lines %s, expected %d" % (v["bad_lines"]["value"], want_bad))
+        # The line prints 0.01 m/s and 0.1 deg: the expectation is the wind the line was made from.
+        check_wind(driver, v, "wind serial (scripted %g, %g)" % (n, e), math.degrees(math.atan2(-e, -n)) % 360.0,
+                   math.hypot(n, e), 0.06, 0.006)
+    print("serial: malformed AIR wind lines counted (%s), nothing else changed" % v["bad_lines"]["value"],
+          flush=True)
+    stop(p)
+    os.close(master)
+    os.close(slave)
+
+
+def answer_air_poll(master, pending, line):
+    """Waits (up to 10 s) for the panel's next AIR poll on the pty and answers it with AIR's first line and
+    `line`; the panel's other polls get no answer. Returns the unread rest of what the panel typed."""
+    t0 = time.time()
+    while b"AIR\r\n" not in pending:
+        if time.time() - t0 > 10:
+            sys.exit("panel_browser_test: error: no AIR poll from tnav panel --serial")
+        if select.select([master], [], [], 0.05)[0]:
+            pending += os.read(master, 4096)
+    pending = pending.split(b"AIR\r\n", 1)[1]
+    os.write(master, ("AIR valid 1 pressure_alt_m 65.7 baro_alt_m 65.7 qnh_hpa 1013.25 vs_mps 0.50 airspeed_valid 1 "
+                      "cas_mps 9.21 tas_mps 9.25 mach 0.027 oat_c 14.6 rh_pct 45.0 imu_temp_c 30.0\r\n" + line +
+                      "\r\n").encode())
+    return pending
 
 
 if __name__ == "__main__":

@@ -81,6 +81,27 @@ TEST(TnavPanel, BadFiles) {
   EXPECT_NE(r.err.find("cannot open /nonexistent/ttyUSB9"), std::string::npos) << r.err;
 }
 
+// --settings (the unit's stored settings, as tetranav-sim --settings) goes with --replay only; a file that
+// cannot hold them (a directory, one of another size) is refused with exit 1 and left as it was.
+TEST(TnavPanel, SettingsNeedAReplayAndAUsableFile) {
+  auto r = Tnav("panel --serial /dev/null --settings x.bin --port 0");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("tnav panel: error: --settings needs --replay"), std::string::npos) << r.err;
+  const std::string rec = tn::test::TempPath("settings_drive.tnr");
+  ASSERT_EQ(tn::test::RunShell(kTnav + " log synth " + rec + " --duration-s 2 >/dev/null 2>&1").exit_code, 0);
+  const std::string small = tn::test::TempPath("small_settings.bin");
+  std::FILE* f = std::fopen(small.c_str(), "w");
+  std::fputs("100 bytes are not two 4 KB slots", f);
+  std::fclose(f);
+  r = TnavBounded("panel --replay " + rec + " --settings " + small + " --port 0", 3);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("tnav panel: error: --settings: "), std::string::npos) << r.err;
+  EXPECT_EQ(tn::test::ReadWholeFile(small), "100 bytes are not two 4 KB slots");
+  r = TnavBounded("panel --replay " + rec + " --settings " + tn::test::ProcessTempDir() + " --port 0", 3);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("is a directory"), std::string::npos) << r.err;
+}
+
 // The panel types console commands into --serial: an ordinary file (here a recording's copy) or a device that
 // is not a terminal is refused and left as it was. `timeout` bounds the run should the file be taken.
 TEST(TnavPanel, SerialRefusesWhatIsNotATerminal) {
