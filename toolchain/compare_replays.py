@@ -2,12 +2,13 @@
 """Host/target agreement of two navigation CSVs (tetranav-sim --replay vs the QEMU image tetranav-replay.elf).
 
 Usage: compare_replays.py HOST.csv TARGET.csv [--counts HOST_COUNTS TARGET_COUNTS]
-       [--pos-tol-m 0.05] [--att-tol-deg 0.05]
+       [--pos-tol-m 0.05] [--att-tol-deg 0.05] [--wind-tol-mps 0.05]
 
 Rows are joined on t_s (both writers put a row on the same 0.1 s grid, stamped with the last inertial sample).
 The columns are taken from the header, whatever NavSystem writes:
   * lat_deg/lon_deg/alt_m: position difference (north/east from the WGS84 radii, and up) <= --pos-tol-m;
   * roll/pitch/yaw and *heading* columns: angle difference (wrapped) <= --att-tol-deg;
+  * wind_n_mps/wind_e_mps/wind_speed_mps (present with the airspeed update on): difference <= --wind-tol-mps;
   * columns whose values are all integers (flags, fix, counts): identical on every row;
   * the first row with aligned=1: the same t_s;
   * every other column: the largest difference is printed (not checked).
@@ -44,6 +45,9 @@ def counts(line):
     return dict(kv.split("=", 1) for kv in line[len("counts:"):].split())
 
 
+WIND_COLUMNS = ("wind_n_mps", "wind_e_mps", "wind_speed_mps")
+
+
 def is_angle(name):
     return name.endswith("_deg") and name not in ("lat_deg", "lon_deg") and (
         name.startswith(("roll", "pitch", "yaw")) or "heading" in name)
@@ -51,7 +55,7 @@ def is_angle(name):
 
 def main(argv):
     args = argv[1:]
-    pos_tol, att_tol, count_lines = 0.05, 0.05, None
+    pos_tol, att_tol, wind_tol, count_lines = 0.05, 0.05, 0.05, None
     files = []
     i = 0
     while i < len(args):
@@ -60,6 +64,8 @@ def main(argv):
             pos_tol = float(args[i + 1]); i += 2
         elif a == "--att-tol-deg":
             att_tol = float(args[i + 1]); i += 2
+        elif a == "--wind-tol-mps":
+            wind_tol = float(args[i + 1]); i += 2
         elif a == "--counts":
             count_lines = (args[i + 1], args[i + 2]); i += 3
         else:
@@ -149,6 +155,10 @@ def main(argv):
                 limit = f"{att_tol}"
                 if d > att_tol:
                     fails.append(f"{key} differs by {d:.4f} deg at t_s={t} (limit {att_tol} deg)")
+            elif key in WIND_COLUMNS:
+                limit = f"{wind_tol}"
+                if d > wind_tol:
+                    fails.append(f"{key} differs by {d:.4f} m/s at t_s={t} (limit {wind_tol} m/s)")
             elif key.endswith("(rows differing)"):
                 limit = "0"
                 if d > 0:

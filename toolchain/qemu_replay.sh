@@ -6,7 +6,9 @@
 # follow on stdout (semihosting).
 #
 # Usage: toolchain/qemu_replay.sh REC.tnr OUT.csv [--script FILE] [--shift N] [--console FILE] [--elf ELF]
-#   --script FILE  console input: "T_S COMMAND" or "end COMMAND" lines (default: STATUS at the end)
+#   --script FILE  console input: "T_S COMMAND", "end COMMAND" or "start COMMAND" (before the first sample, as a
+#                  stored setting: "start AIR FUSION ON" gives the CSV its wind columns) lines (default: STATUS
+#                  at the end)
 #   --shift N      QEMU -icount shift=N: one instruction takes 2^N ns of emulated time (default 5: 31 MIPS,
 #                  about 2.5 emulated seconds per host second; instruction counts in STATUS do not depend on N,
 #                  TIM2 is prescaled by 2^N; see docs/performance.md)

@@ -17,11 +17,12 @@ add_test(NAME firmware.console_fuzz
 set_tests_properties(firmware.console_fuzz PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS once
                      COST ${TETRANAV_CONSOLE_FUZZ_SECONDS})
 
-# Host/target agreement: the demo drive and a drive with injected faults through tetranav-sim and through the
-# QEMU replay image (toolchain/qemu_agreement.sh; about 20 s each). A missing image FAILS the test.
+# Host/target agreement: the demo drive, a drive with injected faults and a windy circuit with the airspeed
+# update on (its wind columns compared) through tetranav-sim and through the QEMU replay image
+# (toolchain/qemu_agreement.sh; about 20 s each, the wind run 40-60 s). A missing image FAILS the test.
 set(TETRANAV_QEMU_REPLAY_ELF ${CMAKE_SOURCE_DIR}/build/qemu/bin/tetranav-replay.elf CACHE FILEPATH
     "QEMU replay image for the agreement tests")
-foreach(kind demo faults)
+foreach(kind demo faults wind)
   add_test(NAME firmware.qemu_agreement_${kind}
            COMMAND sh ${CMAKE_SOURCE_DIR}/toolchain/qemu_agreement.sh ${kind} ${CMAKE_BINARY_DIR}/bin
                    ${TETRANAV_QEMU_REPLAY_ELF})

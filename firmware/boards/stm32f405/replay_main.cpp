@@ -10,8 +10,11 @@
 // Command line (semihosting SYS_GET_CMDLINE, QEMU -semihosting-config arg=...):
 //   tetranav-replay REC.tnr OUT.csv ICOUNT_SHIFT [SCRIPT]
 // ICOUNT_SHIFT is QEMU's -icount shift=N (TIM2 is divided by 2^N so task times stay instruction counts).
-// SCRIPT: console input, one "T_S COMMAND" per line (T_S in seconds of recording time, or "end": once the
-// recording has ended); without a script, STATUS runs at the end. The console is USART1 (QEMU -serial).
+// SCRIPT: console input, one "T_S COMMAND" per line (T_S in seconds of recording time, "end": once the
+// recording has ended, or "start": run before the first sample, as a setting stored beforehand would be, e.g.
+// "start AIR FUSION ON SCALE" for `tetranav-sim --settings FILE` with that setting stored); without a script,
+// STATUS runs at the end. The console is USART1 (QEMU -serial). The CSV has the wind columns when the
+// airspeed update is on at the first sample (as tetranav-sim's: app::nav::NavCsvHeader(true)).
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -122,6 +125,7 @@ struct Script {
   static constexpr std::size_t kMaxLines = 16;
   static constexpr std::size_t kMaxText = 96;
   struct Line {
+    bool at_start = false;
     bool at_end = false;
     std::uint64_t t_us = 0;
     char text[kMaxText + 1] = {};
@@ -150,6 +154,8 @@ struct Script {
       Line& l = lines[count];
       if (std::strcmp(when, "end") == 0) {
         l.at_end = true;
+      } else if (std::strcmp(when, "start") == 0) {
+        l.at_start = true;
       } else {
         float t_s = 0;
         if (!app::ParseFloat(when, t_s) || !(t_s >= 0.0f) || t_s > 1.0e6f) return false;
@@ -161,11 +167,19 @@ struct Script {
     }
     return true;
   }
+  /// Executes the "start" lines at once (their answers go to the console).
+  void RunAtStart(app::Console& console) {
+    for (std::size_t i = 0; i < count; ++i) {
+      if (!lines[i].at_start) continue;
+      console.Execute(lines[i].text);
+      lines[i].done = true;
+    }
+  }
   /// Types every line that is due.
   void Release(ScriptedConsole& console, std::uint64_t now_us, bool ended) {
     for (std::size_t i = 0; i < count; ++i) {
       Line& l = lines[i];
-      if (l.done || (l.at_end ? !ended : now_us < l.t_us)) continue;
+      if (l.done || l.at_start || (l.at_end ? !ended : now_us < l.t_us)) continue;
       if (console.Type(l.text, l.len)) l.done = true;
     }
   }
@@ -220,7 +234,7 @@ int main() {
     const std::size_t n = sh::Read(h, text, static_cast<std::size_t>(flen));
     static_cast<void>(sh::Close(h));
     if (!g_script.Parse(text, n))
-      Fail(2, "bad script line (T_S|end COMMAND, at most 16 lines)", args.argv[4]);
+      Fail(2, "bad script line (T_S|start|end COMMAND, at most 16 lines)", args.argv[4]);
   } else {
     g_script.Parse("end STATUS\n", 11);
   }
@@ -244,9 +258,11 @@ int main() {
                       services.services);
   static app::nav::NavSystem nav(feed);
   if (nav.Install(app) != drivers::Status::kOk) Fail(1, "cannot replay", "sensor geometry rejected");
-  csv.Str(app::nav::NavCsvHeader());
 
   app.Start();
+  g_script.RunAtStart(app.console());
+  const bool csv_air = nav.air_fusion().enabled;  // the wind columns, as tetranav-sim --settings writes them
+  csv.Str(app::nav::NavCsvHeader(csv_air));
   std::uint64_t next_row_us = 0, last_row_us = 0, rows = 0, end_us = 0;
   bool ended = false;
   static app::nav::NavState at_end;  // the counts when the recording ended (tetranav-sim stops there)
@@ -260,7 +276,7 @@ int main() {
       if (now >= next_row_us) {
         const std::uint64_t t = nav.state().t_us;
         if (t != last_row_us || rows == 0)
-          app::nav::WriteNavCsvRow(csv, static_cast<double>(t) * 1e-6, nav.state());
+          app::nav::WriteNavCsvRow(csv, static_cast<double>(t) * 1e-6, nav.state(), csv_air);
         last_row_us = t;
         ++rows;
         next_row_us += kCsvPeriodUs;
@@ -270,7 +286,7 @@ int main() {
         end_us = now;
         at_end = nav.state();
         if (nav.state().t_us != last_row_us) {
-          app::nav::WriteNavCsvRow(csv, static_cast<double>(nav.state().t_us) * 1e-6, nav.state());
+          app::nav::WriteNavCsvRow(csv, static_cast<double>(nav.state().t_us) * 1e-6, nav.state(), csv_air);
         }
         if (!csv.Flush() || sh::Close(csv_handle) != 0) Fail(1, "cannot write", args.argv[2]);
       }
