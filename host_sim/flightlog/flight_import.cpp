@@ -30,6 +30,83 @@ constexpr double kGnssSigmaFloor_mps = 0.1;
 constexpr double kHdopSigma_m = 1.5;  // without accuracies: sigH = max(1.5, 1.5 HDop), sigD = 2 sigH
 constexpr double kHdopSigma_mps = 0.3;
 
+// Physically impossible rows: skipped, counted and reported (meta.json "skipped_rows", the tools' stderr),
+// the rest of the log used. The bounds lie beyond what any sensor in these logs can report, so a real reading
+// is never lost: gyros range to 2,000 deg/s, accelerometers to 16-32 g, magnetometers saturate by 8-16 G, a
+// GPS receiver stops above 515 m/s (its export limit), and the Earth's field is 22-67 uT.
+constexpr double kMaxRate_radps = 70.0;                      // 4,000 deg/s
+constexpr double kMaxSpecificForce_mps2 = 490.0;             // 50 g
+constexpr double kMinField_ut = 1.0, kMaxField_ut = 2000.0;  // 20 G
+constexpr double kMaxGnssSpeed_mps = 1000.0;
+constexpr double kMinAlt_m = -1000.0,
+                 kMaxAlt_m = 80000.0;       // GNSS MSL and baro heights (1976 atmosphere: 86 km)
+constexpr double kMaxStatic_Pa = 120000.0;  // sea-level record 108.4 kPa
+constexpr double kMaxIas_mps = 300.0;       // tnav ins --airspeed's range
+
+std::string Fmt(const char* format, double a, double b = 0.0) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, format, a, b);
+  return buf;
+}
+
+double Norm3(const double* v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+
+/// Why an IMU rate row cannot be (empty: it can).
+std::string ImpossibleImu(const ImuRecord& x) {
+  if (!tn::math::AllFiniteN(x.gyro_body_radps, 3) || !tn::math::AllFiniteN(x.accel_body_mps2, 3))
+    return "non-finite rate or specific force";
+  if (Norm3(x.gyro_body_radps) > kMaxRate_radps)
+    return Fmt("angular rate %.0f deg/s > %.0f", Norm3(x.gyro_body_radps) * tn::math::kDegPerRad,
+               kMaxRate_radps * tn::math::kDegPerRad);
+  if (Norm3(x.accel_body_mps2) > kMaxSpecificForce_mps2)
+    return Fmt("specific force %.0f m/s^2 > %.0f", Norm3(x.accel_body_mps2), kMaxSpecificForce_mps2);
+  return "";
+}
+
+std::string ImpossibleDelta(const ImuRecord& x) {
+  if (!tn::math::AllFiniteN(x.dtheta_body_rad, 3) || !tn::math::AllFiniteN(x.dvel_body_mps, 3))
+    return "non-finite delta angle or velocity";
+  return "";
+}
+
+std::string ImpossibleGps(const GpsRecord& g) {
+  if (!std::isfinite(g.lat_deg) || !std::isfinite(g.lon_deg) || !std::isfinite(g.alt_msl_m) ||
+      !tn::math::AllFiniteN(g.vel_ned_mps, 3))
+    return "non-finite position or velocity in a 3D fix";
+  if (std::fabs(g.lat_deg) > 90.0 || std::fabs(g.lon_deg) > 180.0)
+    return Fmt("latitude %.6f / longitude %.6f deg beyond +-90 / +-180", g.lat_deg, g.lon_deg);
+  if (g.alt_msl_m < kMinAlt_m || g.alt_msl_m > kMaxAlt_m)
+    return Fmt("height %.1f m outside [%.0f, 80000]", g.alt_msl_m, kMinAlt_m);
+  if (Norm3(g.vel_ned_mps) > kMaxGnssSpeed_mps)
+    return Fmt("speed %.1f m/s > %.0f", Norm3(g.vel_ned_mps), 1000);
+  return "";
+}
+
+std::string ImpossibleMag(const MagRecord& m) {
+  if (!tn::math::AllFiniteN(m.field_body_ut, 3)) return "non-finite field";
+  const double b = Norm3(m.field_body_ut);
+  if (b < kMinField_ut || b > kMaxField_ut) return Fmt("field %.2f uT outside [%.0f, 2000]", b, kMinField_ut);
+  return "";
+}
+
+std::string ImpossibleBaro(const BaroRecord& b) {
+  if (!std::isfinite(b.alt_m)) return "non-finite height";
+  if (b.alt_m < kMinAlt_m || b.alt_m > kMaxAlt_m)
+    return Fmt("height %.1f m outside [%.0f, 80000]", b.alt_m, kMinAlt_m);
+  if (std::isfinite(b.pressure_pa) && !(b.pressure_pa > 0.0 && b.pressure_pa <= kMaxStatic_Pa))
+    return Fmt("static pressure %.1f Pa outside (0, %.0f]", b.pressure_pa, kMaxStatic_Pa);
+  return "";
+}
+
+/// A record without IAS but with a differential pressure (PX4's differential_pressure topic) is no airspeed
+/// row, not an impossible one: the caller leaves it out uncounted.
+std::string ImpossibleAirspeed(const AirspeedRecord& a) {
+  if (!std::isfinite(a.ias_mps)) return std::isfinite(a.diff_pressure_pa) ? "" : "non-finite IAS";
+  if (a.ias_mps < 0.0) return Fmt("IAS %.2f m/s < 0", a.ias_mps);
+  if (a.ias_mps > kMaxIas_mps) return Fmt("IAS %.1f m/s > %.0f", a.ias_mps, kMaxIas_mps);
+  return "";
+}
+
 // Metres north/east per degree at a latitude (WGS84 radii of curvature).
 void MetresPerDeg(double lat_deg, double h_m, double* north, double* east) {
   const double sl = std::sin(lat_deg * tn::math::kRadPerDeg);
@@ -167,12 +244,12 @@ class ImportSink : public FlightLogSink {
     if (x.instance != r_->imu) return;
     if (r_->imu_from_deltas) {
       if (!x.has_delta || x.has_rate) return;
-      if (!Increasing(&t_imu_, x.t_s)) return;
+      if (Skip("imu", x.t_s, ImpossibleDelta(x)) || !Increasing(&t_imu_, x.t_s)) return;
       Row(imu_, x.t_s, x.dtheta_body_rad, x.dvel_body_mps);
       ++r_->imu_rows;
       return;
     }
-    if (!x.has_rate) return;
+    if (!x.has_rate || Skip("imu", x.t_s, ImpossibleImu(x))) return;
     if (!started_imu_) {
       first_imu_ = x;  // its interval is the next one's: held until that sample arrives
       started_imu_ = have_first_imu_ = true;
@@ -192,10 +269,7 @@ class ImportSink : public FlightLogSink {
   }
 
   void OnGps(const GpsRecord& g) override {
-    if (g.instance != r_->gps || g.fix_type < 3 || !std::isfinite(g.lat_deg) || !std::isfinite(g.lon_deg) ||
-        !std::isfinite(g.alt_msl_m) || !tn::math::AllFiniteN(g.vel_ned_mps, 3)) {
-      return;
-    }
+    if (g.instance != r_->gps || g.fix_type < 3 || Skip("gnss", g.t_s, ImpossibleGps(g))) return;
     if (!Increasing(&t_gps_, g.t_s)) return;
     double sh, sv, ss;
     if (std::isfinite(g.hacc_m) && std::isfinite(g.vacc_m) && std::isfinite(g.sacc_mps)) {
@@ -214,19 +288,22 @@ class ImportSink : public FlightLogSink {
     ++r_->gnss_rows;
   }
   void OnMag(const MagRecord& m) override {
-    if (m.instance != r_->mag || !tn::math::AllFiniteN(m.field_body_ut, 3) || !Increasing(&t_mag_, m.t_s))
-      return;
+    if (m.instance != r_->mag || Skip("mag", m.t_s, ImpossibleMag(m)) || !Increasing(&t_mag_, m.t_s)) return;
     std::fprintf(mag_, "%.4f %.3f %.3f %.3f\n", m.t_s, m.field_body_ut[0], m.field_body_ut[1],
                  m.field_body_ut[2]);
     ++r_->mag_rows;
   }
   void OnBaro(const BaroRecord& b) override {
-    if (b.instance != r_->baro || !std::isfinite(b.alt_m) || !Increasing(&t_baro_, b.t_s)) return;
+    if (b.instance != r_->baro || Skip("baro", b.t_s, ImpossibleBaro(b)) || !Increasing(&t_baro_, b.t_s))
+      return;
     std::fprintf(baro_, "%.4f %.3f\n", b.t_s, b.alt_m);
     ++r_->baro_rows;
   }
   void OnAirspeed(const AirspeedRecord& a) override {
-    if (a.instance != 0 || !std::isfinite(a.ias_mps) || !Increasing(&t_air_, a.t_s)) return;
+    if (a.instance != 0 || Skip("airspeed", a.t_s, ImpossibleAirspeed(a)) || !std::isfinite(a.ias_mps) ||
+        !Increasing(&t_air_, a.t_s)) {
+      return;
+    }
     std::fprintf(air_, "%.4f %.3f %.4f\n", a.t_s, a.ias_mps,
                  std::isfinite(a.diff_pressure_pa) ? a.diff_pressure_pa : 0.0);
     ++r_->airspeed_rows;
@@ -261,6 +338,12 @@ class ImportSink : public FlightLogSink {
   std::uint64_t gnss_with_acc() const { return gnss_with_acc_; }
 
  private:
+  /// True (the row counted in skipped[source]) when `why` says the row is impossible.
+  bool Skip(const char* source, double t_s, const std::string& why) {
+    if (why.empty()) return false;
+    r_->skipped[source].Add(t_s, why);
+    return true;
+  }
   bool Increasing(double* last, double t) {
     if (std::isfinite(t) && t > *last) {
       *last = t;
@@ -287,8 +370,8 @@ class ImportSink : public FlightLogSink {
       da[k] = x.gyro_body_radps[k] * dt;
       dv[k] = x.accel_body_mps2[k] * dt;
     }
-    if (!tn::math::AllFiniteN(da, 3) || !tn::math::AllFiniteN(dv, 3)) {
-      ++r_->dropped_rows;
+    if (!tn::math::AllFiniteN(da, 3) || !tn::math::AllFiniteN(dv, 3)) {  // a finite rate over a huge interval
+      Skip("imu", x.t_s, "non-finite increment");
       return;
     }
     Row(imu_, x.t_s, da, dv);
@@ -397,6 +480,16 @@ std::string MetaJson(const std::string& path, const ImportResult& r, std::uint64
   }
   j += ", \"yaw\": \"wrapped to [-180, 180) deg\"},\n";
   j += " \"dropped_rows\": " + std::to_string(r.dropped_rows) + ",\n";
+  j += " \"skipped_rows\": {";
+  for (const auto& [source, k] : r.skipped) {
+    j += std::string(source == r.skipped.begin()->first ? "" : ", ") + tn::host::JsonString(source) +
+         ": {\"rows\": " + std::to_string(k.n) + ", \"first_t_s\": " + Num(k.first_t_s) +
+         ", \"first_reason\": " + tn::host::JsonString(k.first_reason) + "}";
+  }
+  j += "},\n \"skipped_rule\": \"physically impossible rows (NaN, negative IAS or pressure, |lat| > 90, rate "
+       "> "
+       "4000 deg/s, specific force > 50 g, field outside 1..2000 uT, GNSS speed > 1000 m/s, height outside "
+       "-1000..80000 m) are left out; the rest of the log is used\",\n";
   j += " \"params\": {";
   bool first = true;
   for (const auto& [name, v] : s.params) {
@@ -408,6 +501,28 @@ std::string MetaJson(const std::string& path, const ImportResult& r, std::uint64
 }
 
 }  // namespace
+
+void SkippedRows::Add(double t_s, const std::string& why) {
+  if (n++ == 0) {
+    first_t_s = t_s;
+    first_reason = why;
+  }
+}
+
+std::string SkippedRowsSummary(const ImportResult& r) {
+  std::uint64_t total = 0;
+  std::string parts;
+  for (const auto& [source, k] : r.skipped) {
+    total += k.n;
+    char b[64];
+    std::snprintf(b, sizeof b, "%s %llu (first at t = %.3f s: ", source.c_str(),
+                  static_cast<unsigned long long>(k.n), k.first_t_s);
+    parts += (parts.empty() ? "" : ", ") + std::string(b) + k.first_reason + ")";
+  }
+  if (total == 0) return "";
+  return "skipped " + std::to_string(total) + " physically impossible row" + (total == 1 ? "" : "s") + ": " +
+         parts;
+}
 
 void StreamStats::Add(double t_s) {
   ++n;

@@ -53,6 +53,16 @@ struct ImportOptions {
   int baro = -1;
 };
 
+/// Rows of one source the import left out as physically impossible (a NaN, a negative airspeed or pressure,
+/// a latitude beyond the pole, a rate or field no sensor can measure: the rules of flight_import.cpp, the
+/// same for every log format); the rest of the log is used.
+struct SkippedRows {
+  std::uint64_t n = 0;
+  double first_t_s = kAbsent;  // log time of the first one
+  std::string first_reason;    // "IAS -0.38 m/s < 0"
+  void Add(double t_s, const std::string& why);
+};
+
 struct ImportResult {
   FlightSummary summary;
   int imu = -1, mag = -1, baro = -1, gps = -1;  // instances written (-1: none in the log)
@@ -60,8 +70,13 @@ struct ImportResult {
   std::string reference_source;                 // EKF1, NKF1, XKF1 or ATT
   std::uint64_t imu_rows = 0, gnss_rows = 0, mag_rows = 0, baro_rows = 0, airspeed_rows = 0,
                 reference_rows = 0;
-  std::uint64_t dropped_rows = 0;  // records whose time did not increase
+  std::uint64_t dropped_rows = 0;              // records whose time did not increase
+  std::map<std::string, SkippedRows> skipped;  // by text file stem: "imu", "gnss", "mag", "baro", "airspeed"
 };
+
+/// "skipped N physically impossible rows: airspeed 3 (first at t = 1.234 s: IAS -0.38 m/s < 0), baro 1 (...)"
+/// for the tools' stderr summary; "" when none was skipped.
+std::string SkippedRowsSummary(const ImportResult& r);
 
 /// The names of the files the import writes into `outdir`.
 std::vector<std::string> ImportOutputs(const std::string& outdir);

@@ -468,6 +468,12 @@ class LogRun {
     const bool air_ok = !o->count("float") && !o->count("scale-factors") && !o->count("smooth");
     if (res.airspeed_rows > 0 && air_ok) (*o)["airspeed"] = dir_ + "/airspeed.txt";
     have_reference_ = res.reference_rows > 0;
+    const auto& imus = res.imu_from_deltas ? res.summary.imu_delta : res.summary.imu;
+    const auto imu = imus.find(res.imu);  // the span of the IMU rows the solution has
+    if (imu != imus.end() && std::isfinite(imu->second.t1_s - imu->second.t0_s))
+      log_span_s_ = imu->second.t1_s - imu->second.t0_s;
+    const std::string skipped = tn::flightlog::SkippedRowsSummary(res);
+    if (!skipped.empty()) std::fprintf(stderr, "tnav ins: warning: %s: %s\n", log.c_str(), skipped.c_str());
     std::fprintf(
         stderr,
         "tnav ins: %s: IMU #%d (%llu rows), GNSS %llu fixes, magnetometer %s, baro %llu rows, onboard %s\n",
@@ -507,7 +513,8 @@ class LogRun {
       return 1;
     }
     if (!json) std::printf("score against the onboard solution (%s):\n", copy.c_str());
-    return Score(out, copy, 30.0, "", json);
+    // The first 30 s of the solution settle the filter; in a log shorter than two minutes, its first quarter.
+    return Score(out, copy, std::min(30.0, 0.25 * log_span_s_), "", json);
   }
 
  private:
@@ -532,6 +539,7 @@ class LogRun {
   }
   std::string dir_;
   bool have_reference_ = false;
+  double log_span_s_ = 60.0;  // the time span of the log's IMU rows [s]
   std::string log_latency_field_;
 
  public:

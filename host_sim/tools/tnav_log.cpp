@@ -378,6 +378,8 @@ int Import(int argc, char** argv) {
       static_cast<unsigned long long>(res.mag_rows), static_cast<unsigned long long>(res.baro_rows),
       static_cast<unsigned long long>(res.airspeed_rows), static_cast<unsigned long long>(res.reference_rows),
       res.reference_source.empty() ? "no onboard solution" : res.reference_source.c_str());
+  const std::string skipped = tn::flightlog::SkippedRowsSummary(res);
+  if (!skipped.empty()) std::fprintf(stderr, "tnav log: warning: %s\n", skipped.c_str());
   const tn::flightlog::ReadReport& r = res.summary.report;
   if (!r.first_error.empty()) {
     std::fprintf(stderr, "tnav log: warning: %s (%s)\n", r.first_error.c_str(), DamageLine(r).c_str());

@@ -9,6 +9,7 @@ uint16 size, uint8 type. It reads the whole file into memory (test files are sma
   count TOPIC MULTI_ID N FIRST_US LAST_US     data messages per subscription (timestamp field, microseconds)
   value TOPIC MULTI_ID INDEX FIELD VALUE      every scalar field of the topics named below, at three indices
   valid TOPIC MULTI_ID FIELD N                rows whose relative timestamp FIELD marks a sample (not 2^31-1)
+  negative TOPIC MULTI_ID FIELD N             rows whose float FIELD is below 0 (of the topics named below)
   param NAME VALUE                            the last value of each parameter (P)
   info KEY VALUE                              I messages with a char[] value (newlines as \\n)
   infomulti KEY LENGTH                        M messages, the value joined over its continuations
@@ -124,6 +125,11 @@ def main(path):
                 for k, v in rows[i].items():
                     if not k.startswith('_padding') and not isinstance(v, bytes):
                         print('value', topic, multi_id, i, k, repr(float(v)))
+            for k, v in rows[0].items():
+                if isinstance(v, float):
+                    n = sum(1 for r in rows if r[k] < 0)
+                    if n:
+                        print('negative', topic, multi_id, k, n)
             for k in rows[0]:
                 if k.endswith('_timestamp_relative'):  # 2147483647: no sample of that sensor in this row
                     print('valid', topic, multi_id, k, sum(1 for r in rows if r[k] != 2147483647))
