@@ -765,7 +765,9 @@ int RunIns(int argc, char** argv) {
       return ArgError(
           "--init-*, --smooth, --scale-factors and --nhc need --params consumer (the unit has none)");
     }
-    return Run<float, ins::kNumStates, tn::app::nav::NavSystem::kEkfBuffer>(cfg);
+    // NavSystem's filter: the air-data build always (math::ins::kNumStatesAir), so that the tool and the unit
+    // fly the same estimator with the airspeed update on or off.
+    return Run<float, ins::kNumStatesAir, tn::app::nav::NavSystem::kEkfBuffer>(cfg);
   }
   const auto run = [&o](const RunConfig& c) {
     if (o.count("airspeed")) return Run<double, ins::kNumStatesAir>(c);

@@ -207,7 +207,10 @@ template <typename T, int S = ins::kNumStates, int N = ins::kImuBufferSize>
 class InsEngine {
  public:
   static constexpr bool kScale = S == ins::kNumStatesScale;
-  static constexpr bool kAir = S == ins::kNumStatesAir;  // --airspeed: wind and airspeed scale states
+  static constexpr bool kAir = S == ins::kNumStatesAir;  // wind and airspeed scale states
+  /// The wind and scale outputs (.nav.err columns, JSON "air"): with --airspeed. The unit's build (--params
+  /// unit) has the air states always, as NavSystem's filter does, and outputs them only when it fuses one.
+  bool AirOutputs() const { return kAir && cfg_.opts.count("airspeed") != 0; }
   using Filter = ins::InsFilter<T, N, S>;
 
   explicit InsEngine(const RunConfig& cfg)
@@ -360,7 +363,7 @@ int InsEngine<T, S, N>::Setup() {
     filter_.reset(new Filter(params_, scale_params_));
   }
   if (const int rc = OpenAux(); rc != 0) return rc;
-  if (std::string oerr; !cfg_.scan_only && !out_.Open(o.at("out"), kScale, kAir, &oerr)) {
+  if (std::string oerr; !cfg_.scan_only && !out_.Open(o.at("out"), kScale, AirOutputs(), &oerr)) {
     return Fail(oerr);  // a place that cannot be written, as a failed write (README's exit codes)
   }
   tty_ = isatty(2) != 0 && !cfg_.json && !cfg_.scan_only;
@@ -911,12 +914,12 @@ void InsEngine<T, S, N>::PrintJson(double cpu_s, double wall_s) {
         static_cast<double>(ao.wind_e_std_mps), static_cast<double>(ao.airspeed_scale),
         static_cast<double>(ao.airspeed_scale_std), air_params_.use_scale ? "true" : "false",
         air_params_.use_sideslip ? "true" : "false");
-    air_json = b;
+    if (AirOutputs()) air_json = b;
   }
   const std::string flight_json =
       FlightJson(cfg_.mag_ref, mag_.open && !cfg_.tnr, text_mag_gate_.held(), cfg_.latency);
   std::printf(
-      "{\"samples\": %ld, \"rows\": %ld, \"precision\": \"%s\", \"aligned\": %s,\n"
+      "{\"samples\": %ld, \"rows\": %ld, \"precision\": \"%s\", \"error_states\": %d, \"aligned\": %s,\n"
       " \"gnss\": {\"fed\": %u, \"outage_dropped\": %u, \"pos_used\": %u, \"pos_rejected\": %u, "
       "\"pos_resets\": %u,"
       " \"vel_used\": %u, \"vel_rejected\": %u},\n"
@@ -927,9 +930,9 @@ void InsEngine<T, S, N>::PrintJson(double cpu_s, double wall_s) {
       " \"imu_gaps\": %u, \"imu_rejected\": %u, \"covariance_resets\": %u, \"state_resets\": %u,"
       " \"bias_holds\": %u, \"cpu_s\": "
       "%.3f, \"wall_s\": %.3f%s%s%s%s%s}\n",
-      samples_, written_, sizeof(T) == 4 ? "float" : "double", filter.aligned() ? "true" : "false", gnss_fed_,
-      gnss_dropped_outage_, gp.used, gp.rejected, gp.resets, gv.used, gv.rejected, mag_fed_, mm.used,
-      mm.rejected, mm.resets, baro_fed_, bb.used, bb.rejected, nh.used, nh.rejected, still_fed_,
+      samples_, written_, sizeof(T) == 4 ? "float" : "double", S, filter.aligned() ? "true" : "false",
+      gnss_fed_, gnss_dropped_outage_, gp.used, gp.rejected, gp.resets, gv.used, gv.rejected, mag_fed_,
+      mm.used, mm.rejected, mm.resets, baro_fed_, bb.used, bb.rejected, nh.used, nh.rejected, still_fed_,
       filter.stats(ins::kMeasStill).used, filter.stats(ins::kMeasStill).rejected, filter.imu_gaps(),
       filter.imu_rejected(), filter.covariance_resets(), filter.state_resets(), filter.bias_holds(), cpu_s,
       wall_s, meas_json.c_str(), scale_json.c_str(), air_json.c_str(), smooth_json.c_str(),

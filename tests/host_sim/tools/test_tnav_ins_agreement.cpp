@@ -157,6 +157,19 @@ TEST_F(TnavInsAgreement, DemoDriveToolAndUnitAgree) {
   std::printf("demo drive: %zu rows, max difference %.4f m, %.4f deg\n", g.rows, g.pos_m, g.att_deg);
 }
 
+// The unit's filter is the air-data build whatever AIR FUSION says (NavSystem: 16 navigation error states +
+// wind north, east + the airspeed scale = 19, docs/estimator.md "The unit's airspeed update"); the tool's
+// --params unit (the default for a recording) builds the same, in float, and still agrees with the unit.
+TEST_F(TnavInsAgreement, ToolFliesTheUnitsAirDataFilter) {
+  ASSERT_TRUE(ok_) << "tnav log synth / tnav faults failed";
+  Track unit, tool;
+  std::string json;
+  ASSERT_NO_FATAL_FAILURE(RunBoth(demo_, "air", &unit, &tool, &json));
+  EXPECT_NE(json.find("\"precision\": \"float\", \"error_states\": 19,"), std::string::npos) << json;
+  EXPECT_EQ(json.find("\"air\":"), std::string::npos) << "no airspeed fused, none reported: " << json;
+  ExpectAgree(unit, tool);
+}
+
 TEST_F(TnavInsAgreement, FaultsRecordingAgreesWithoutYawResetAndWithTheUnitsOutageDrift) {
   ASSERT_TRUE(ok_) << "tnav log synth / tnav faults failed";
   Track unit, tool;
