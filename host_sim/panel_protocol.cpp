@@ -236,10 +236,15 @@ std::string ToJson(const PanelState& s, const char* source) {
   }
   Num(o, "cpu_load_pct", s.cpu_load_pct, 1);
   Bool(o, "wind_valid", s.wind_valid);
-  Num(o, "wind_n_mps", s.wind_n_mps, 3);
-  Num(o, "wind_e_mps", s.wind_e_mps, 3);
-  Num(o, "wind_speed_mps", s.wind_speed_mps, 3);
-  Num(o, "wind_from_deg", s.wind_from_deg, 2);
+  const struct {
+    const char* key;
+    double value;
+    int decimals;
+  } wind[] = {{"wind_n_mps", s.wind_n_mps, 3},
+              {"wind_e_mps", s.wind_e_mps, 3},
+              {"wind_speed_mps", s.wind_speed_mps, 3},
+              {"wind_from_deg", s.wind_from_deg, 2}};
+  for (const auto& w : wind) Num(o, w.key, w.value, w.decimals);
   Bool(o, "wind_held", s.wind_held);
   Uint(o, "bad_lines", s.bad_lines);
   o += "}";
