@@ -36,6 +36,7 @@
 // that file exists `--imu-format broad` and `ins score --broad` are reported as unsupported.
 #if __has_include("tnav_ins_broad.hpp")
 #include "tnav_ins_broad.hpp"
+#include "tnav_ins_broad_cv.hpp"
 #define TNAV_INS_HAVE_BROAD 1
 #endif
 
@@ -66,6 +67,7 @@ void Usage(std::FILE* out) {
       "                [--config FILE.json] [--json]\n"
       "       tnav ins --log FLIGHT --out FILE.nav [--no-mag] [options above but --imu/--gnss/--mag/--baro]\n"
       "       tnav ins score SOLUTION.nav TRUTH.nav [--skip-s S] [--outages FILE] [--json]\n"
+      "       tnav ins broad-cv DIR [--grid full|axes] [--json]   (BROAD cross-validation)\n"
       "\n"
       "Inputs (text, blanks or commas, '#' comments; times in s, strictly increasing):\n"
       "  IMU   t dthx dthy dthz dvx dvy dvz   increments (rad, m/s) over the interval ending at t\n"
@@ -612,6 +614,7 @@ int RunIns(int argc, char** argv) {
 #ifdef TNAV_INS_HAVE_BROAD
   // The runner gets this subcommand's argv (argv[0] "ins"), the scorer its own (argv[0] "score": as
   // RunInsScoreBroad parses from argv[1] and its tests call it).
+  if (argc >= 2 && std::strcmp(argv[1], "broad-cv") == 0) return tn::host::RunInsBroadCv(argc - 1, argv + 1);
   const bool is_score = argc >= 2 && std::strcmp(argv[1], "score") == 0;
   for (int i = 1; i < argc; ++i) {
     if (is_score && std::strcmp(argv[i], "--broad") == 0)

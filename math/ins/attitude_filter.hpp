@@ -60,7 +60,9 @@
 
 namespace tn::math::ins {
 
-/// Tunables (one set for all runs). Defaults are the documented consumer-MEMS set used on BROAD.
+/// Tunables (one set for all runs). Defaults are the documented consumer-MEMS set used on BROAD;
+/// acc_dyn_gain, mag_std_rad and mag_norm_rel_th are the choice of `tnav ins broad-cv` (leave-one-out
+/// cross-validation over the shared trials, docs/estimator_attitude.md).
 template <typename T>
 struct AttitudeFilterParams {
   T gyro_arw_radps_rthz = T(0.003);           // gyro white noise density (rad/s/sqrt(Hz)), 10.3 deg/sqrt(h)
@@ -71,13 +73,13 @@ struct AttitudeFilterParams {
   T gravity_mps2 = T(kStandardGravity_mps2);  // only its ratio to |a| is used (rest detection)
   T acc_tau_s = T(3);                         // low-pass time constant of the earth-frame accelerometer (s)
   T acc_std_rad = T(0.01);                    // noise of the low-passed gravity direction (rad) per update
-  T acc_dyn_gain = T(0.3);                    // added noise (rad) per g of RMS high-passed acceleration
+  T acc_dyn_gain = T(0.15);                   // added noise (rad) per g of RMS high-passed acceleration
   T acc_gate = T(4);                          // gate on the normalised innovation (sigma)
   T acc_recovery_s = T(10);            // rejections for this long force an update with widened noise (s)
   T mag_tau_s = T(1);                  // low-pass time constant of the earth-frame magnetometer (s)
-  T mag_std_rad = T(0.25);             // heading noise of the low-passed field (rad) per update
+  T mag_std_rad = T(0.4);              // heading noise of the low-passed field (rad) per update
   T mag_gate = T(4);                   // gate on the normalised heading innovation (sigma)
-  T mag_norm_rel_th = T(0.1);          // disturbed when | |m| - ref | > th * ref
+  T mag_norm_rel_th = T(0.15);         // disturbed when | |m| - ref | > th * ref
   T mag_dip_th_rad = T(0.1745);        // disturbed when |dip - ref| > th (10 deg)
   T mag_dist_tau_s = T(0.5);           // low-pass of norm and dip for the disturbance test (s)
   T mag_ref_tau_s = T(60);             // learning time constant of the reference norm and dip (s)

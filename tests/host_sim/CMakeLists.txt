@@ -13,6 +13,8 @@ endif()
 # Tests that call a tnav subcommand's functions directly link that subcommand's source (the tnav executable's
 # sources are not in a library).
 target_sources(test_host_sim_tools_tnav_ins_broad PRIVATE ${CMAKE_SOURCE_DIR}/host_sim/tools/tnav_ins_broad.cpp)
+target_sources(test_host_sim_tools_tnav_ins_broad_cv PRIVATE ${CMAKE_SOURCE_DIR}/host_sim/tools/tnav_ins_broad.cpp
+                                                          ${CMAKE_SOURCE_DIR}/host_sim/tools/tnav_ins_broad_cv.cpp)
 # Bounded libFuzzer run of the CSV readers of tnav (tests/fuzz/fuzz_csv.cpp; clang, fuzzer+address+undefined).
 # Skipped (exit 77) when clang++ or its libFuzzer runtime is missing. TETRANAV_CSV_FUZZ_SECONDS sets the duration.
 set(TETRANAV_CSV_FUZZ_SECONDS 20 CACHE STRING "Duration of the bounded CSV fuzz run in ctest (s)")

@@ -183,10 +183,12 @@ TEST(InsAttitudeFilter, InclinationUnderLinearAccelerationBursts) {
   };
   AttitudeFilter<double> f;
   const Errors e = Simulate(m, 100.0, 20.0, &f);
-  // THEN the low-passed earth-frame gravity keeps the inclination error near a degree at worst
-  // (measured 1.13, RMS 0.66) against the 17 deg of an inclinometer, and the heading is untouched
-  EXPECT_LT(e.max_incl_rad, 1.5 * kDeg);
-  EXPECT_LT(e.rms_incl_rad, 0.8 * kDeg);
+  // THEN the low-passed earth-frame gravity keeps the inclination error near a degree at worst against the
+  // 17 deg of an inclinometer, and the heading is untouched. Measured max / RMS: 1.13 / 0.66 deg with
+  // acc_dyn_gain 0.3, under 1.5 / 0.82 deg with the cross-validated 0.15 (less added noise per g of shaking:
+  // the BROAD trials favour it, this sustained 3 m/s^2 shaking less so).
+  EXPECT_LT(e.max_incl_rad, 1.5 * kDeg) << e.max_incl_rad / kDeg;
+  EXPECT_LT(e.rms_incl_rad, 1.0 * kDeg) << e.rms_incl_rad / kDeg;
   EXPECT_LT(e.max_heading_rad, 1.0 * kDeg);
   // The same shaking seen by an inclinometer (roll/pitch straight from one accelerometer sample) for scale.
   const V3 f_peak = V3(3.0, 0.0, 0.0) - V3(0, 0, kG);
