@@ -609,8 +609,10 @@ class Decoder {
 }  // namespace
 
 int DfFormat::Find(const char* col) const {
+  // The first character rules out almost every field before the full compare (a hot path of `tnav ins --log`:
+  // every message's fields are looked up by name).
   for (int k = 0; k < n_fields; ++k) {
-    if (std::strcmp(field[k], col) == 0) return k;
+    if (field[k][0] == col[0] && std::strcmp(field[k], col) == 0) return k;
   }
   return -1;
 }
@@ -654,7 +656,7 @@ bool ReadDataFlashMessages(std::FILE* f, DfVisitor& visitor, ReadReport& report)
 namespace tn::flightlog {
 namespace {
 
-bool Is(const char* a, const char* b) { return std::strcmp(a, b) == 0; }
+bool Is(const char* a, const char* b) { return a[0] == b[0] && std::strcmp(a, b) == 0; }
 
 // A logged number as an int (instances, fix types, satellite counts): 0 when it is not finite or does not
 // fit.

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -153,6 +154,52 @@ std::string Instances(const std::map<int, StreamStats>& m) {
 }
 
 // Pass 2: the text set.
+// One text row built with std::to_chars: the characters of printf's "%.Nf" and "%.Ne" (the standard defines
+// to_chars with a precision as printf in the C locale), without glibc printf's exact-decimal cost, which was
+// a sixth of `tnav ins --log`. Cells are separated by one blank; Write() ends the row.
+class RowText {
+ public:
+  RowText& Fixed(double v, int decimals) { return Put(v, std::chars_format::fixed, decimals); }
+  RowText& Sci(double v, int digits) { return Put(v, std::chars_format::scientific, digits); }
+  RowText& Int(int v) {
+    Blank();
+    n_ = static_cast<std::size_t>(std::to_chars(buf_ + n_, buf_ + kCap, v).ptr - buf_);
+    return *this;
+  }
+  RowText& Text(const char* t) {
+    Blank();
+    const std::size_t len = std::min(std::strlen(t), kCap - n_);
+    std::memcpy(buf_ + n_, t, len);
+    n_ += len;
+    return *this;
+  }
+  void Write(std::FILE* f) {
+    buf_[n_++] = '\n';
+    std::fwrite(buf_, 1, n_, f);
+    n_ = 0;
+  }
+
+ private:
+  static constexpr std::size_t kCap = 1400;  // 13 cells of up to 100 characters, and the line end
+  void Blank() {
+    if (n_ > 0) buf_[n_++] = ' ';
+  }
+  RowText& Put(double v, std::chars_format fmt, int precision) {
+    Blank();
+    const std::to_chars_result r = std::to_chars(buf_ + n_, buf_ + kCap - 1, v, fmt, precision);
+    if (r.ec == std::errc()) {
+      n_ = static_cast<std::size_t>(r.ptr - buf_);
+    } else {  // a cell longer than 100 characters (|v| > 1e90 in fixed): printf's own digits, cut
+      const int k =
+          std::snprintf(buf_ + n_, 100, fmt == std::chars_format::fixed ? "%.*f" : "%.*e", precision, v);
+      n_ += static_cast<std::size_t>(std::min(k, 99));
+    }
+    return *this;
+  }
+  char buf_[kCap + 1];
+  std::size_t n_ = 0;
+};
+
 class ImportSink : public FlightLogSink {
  public:
   ImportSink(ImportResult* r, std::FILE* imu, std::FILE* gnss, std::FILE* mag, std::FILE* baro,
@@ -208,21 +255,22 @@ class ImportSink : public FlightLogSink {
       sv = 2.0 * sh;
       ss = kHdopSigma_mps;
     }
-    std::fprintf(gnss_, "%.4f %.9f %.9f %.3f %.3f %.3f %.3f %.3f %.3f %.3f %.3f %.3f %.3f\n", g.t_s,
-                 g.lat_deg, g.lon_deg, g.alt_msl_m, sh, sh, sv, g.vel_ned_mps[0], g.vel_ned_mps[1],
-                 g.vel_ned_mps[2], ss, ss, ss);
+    row_.Fixed(g.t_s, 4).Fixed(g.lat_deg, 9).Fixed(g.lon_deg, 9).Fixed(g.alt_msl_m, 3);
+    row_.Fixed(sh, 3).Fixed(sh, 3).Fixed(sv, 3);
+    row_.Fixed(g.vel_ned_mps[0], 3).Fixed(g.vel_ned_mps[1], 3).Fixed(g.vel_ned_mps[2], 3);
+    row_.Fixed(ss, 3).Fixed(ss, 3).Fixed(ss, 3).Write(gnss_);
     ++r_->gnss_rows;
   }
   void OnMag(const MagRecord& m) override {
     if (m.instance != r_->mag || !tn::math::AllFiniteN(m.field_body_ut, 3) || !Increasing(&t_mag_, m.t_s))
       return;
-    std::fprintf(mag_, "%.4f %.3f %.3f %.3f\n", m.t_s, m.field_body_ut[0], m.field_body_ut[1],
-                 m.field_body_ut[2]);
+    row_.Fixed(m.t_s, 4).Fixed(m.field_body_ut[0], 3).Fixed(m.field_body_ut[1], 3);
+    row_.Fixed(m.field_body_ut[2], 3).Write(mag_);
     ++r_->mag_rows;
   }
   void OnBaro(const BaroRecord& b) override {
     if (b.instance != r_->baro || !std::isfinite(b.alt_m) || !Increasing(&t_baro_, b.t_s)) return;
-    std::fprintf(baro_, "%.4f %.3f\n", b.t_s, b.alt_m);
+    row_.Fixed(b.t_s, 4).Fixed(b.alt_m, 3).Write(baro_);
     ++r_->baro_rows;
   }
   void OnAirspeed(const AirspeedRecord& a) override {
@@ -246,7 +294,7 @@ class ImportSink : public FlightLogSink {
       lon = s.origin_lon_deg + o.pos_ned_m[1] / me;
       h = s.origin_alt_m - o.pos_ned_m[2];
     }
-    std::fprintf(ref_, "%d %.4f", week_, o.t_s);
+    row_.Int(week_).Fixed(o.t_s, 4);
     Cell(lat, 9);
     Cell(lon, 9);
     Cell(h, 3);
@@ -254,7 +302,7 @@ class ImportSink : public FlightLogSink {
     Cell(o.roll_rad * tn::math::kDegPerRad, 4);
     Cell(o.pitch_rad * tn::math::kDegPerRad, 4);
     Cell(tn::math::Wrap180Deg(o.yaw_rad * tn::math::kDegPerRad), 4);
-    std::fputc('\n', ref_);
+    row_.Write(ref_);
     ++r_->reference_rows;
   }
 
@@ -271,13 +319,13 @@ class ImportSink : public FlightLogSink {
   }
   void Cell(double v, int decimals) {
     if (std::isfinite(v)) {
-      std::fprintf(ref_, " %.*f", decimals, v);
+      row_.Fixed(v, decimals);
     } else {
-      std::fputs(" nan", ref_);
+      row_.Text("nan");
     }
   }
   void Row(std::FILE* f, double t, const double* a, const double* b) {
-    std::fprintf(f, "%.4f %.9e %.9e %.9e %.9e %.9e %.9e\n", t, a[0], a[1], a[2], b[0], b[1], b[2]);
+    row_.Fixed(t, 4).Sci(a[0], 9).Sci(a[1], 9).Sci(a[2], 9).Sci(b[0], 9).Sci(b[1], 9).Sci(b[2], 9).Write(f);
   }
   // Rates and specific force sampled at t, held over the interval ending at t (the logs lose what happened
   // between samples: coning and sculling).
@@ -297,6 +345,7 @@ class ImportSink : public FlightLogSink {
 
   ImportResult* r_;
   std::FILE *imu_, *gnss_, *mag_, *baro_, *air_, *ref_;
+  RowText row_;  // the row being written (one at a time)
   int week_ = 0;
   bool have_first_imu_ = false, started_imu_ = false;
   ImuRecord first_imu_;

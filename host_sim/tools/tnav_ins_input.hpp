@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -41,18 +42,33 @@ inline RowStatus ParseRow(const std::string& line, std::vector<double>* v, std::
   while (i < line.size() && blank(line[i])) ++i;
   if (i == line.size() || line[i] == '#' || line[i] == '%') return RowStatus::kSkip;
   v->clear();
-  std::string cell;
+  // Each cell is copied into a small NUL-terminated buffer (a std::string only for a cell longer than it):
+  // no allocation per row, the hot path of every text input.
+  char small[64];
+  std::string big;
   while (i < line.size()) {
     while (i < line.size() && (line[i] == ',' || blank(line[i]))) ++i;
     if (i >= line.size()) break;
     std::size_t j = i;
     while (j < line.size() && line[j] != ',' && !blank(line[j])) ++j;
-    cell.assign(line, i, j - i);
+    const std::size_t len = j - i;
+    const char* cell = small;
+    if (len < sizeof small) {
+      std::memcpy(small, line.data() + i, len);
+      small[len] = '\0';
+    } else {
+      big.assign(line, i, len);
+      cell = big.c_str();
+    }
     double x = 0;
-    if (allow_nan && (cell == "nan" || cell == "NaN" || cell == "-nan")) {
+    const bool nan_cell =
+        allow_nan && ((len == 3 && (std::memcmp(cell, "nan", 3) == 0 || std::memcmp(cell, "NaN", 3) == 0)) ||
+                      (len == 4 && std::memcmp(cell, "-nan", 4) == 0));
+    if (nan_cell) {
       x = std::nan("");
-    } else if (!csv::ParseDecimal(cell.c_str(), &x) || cell.find('\0') != std::string::npos) {
-      *why = "not a finite number '" + cell.substr(0, 40) + (cell.size() > 40 ? "...'" : "'");
+    } else if (std::memchr(line.data() + i, '\0', len) != nullptr || !csv::ParseDecimal(cell, &x)) {
+      const std::string c(line, i, len);
+      *why = "not a finite number '" + c.substr(0, 40) + (c.size() > 40 ? "...'" : "'");
       return RowStatus::kBad;
     }
     v->push_back(x);
@@ -138,6 +154,8 @@ inline constexpr OptionSpec kOptions[] = {
     {"gnss-latency-s", Kind::kText},
     {"no-mag", Kind::kSwitch},
     {"mag-heading-std-deg", Kind::kNumber},
+    {"adapt-noise", Kind::kText},
+    {"bias-hold", Kind::kText},
 };
 
 inline const OptionSpec* FindOption(const std::string& name) {

@@ -82,7 +82,8 @@ class TableReader {
   }
   // Reads the next data row; false at the end or on error (then error() is non-empty).
   bool Next(std::vector<double>* v) {
-    std::string line, why;
+    std::string& line = line_;  // members: no allocation per row
+    std::string& why = why_;
     tn::host::LineReader::Status st;
     while ((st = lines_.Next(line)) == tn::host::LineReader::kLine) {
       const input::RowStatus r = input::ParseRow(line, v, &why, allow_nan_);
@@ -111,6 +112,7 @@ class TableReader {
  private:
   std::FILE* f_ = nullptr;
   tn::host::LineReader lines_{nullptr};
+  std::string line_, why_;
   std::string path_;
   const char* what_ = "";
   bool allow_nan_ = false;
