@@ -64,6 +64,7 @@ void Usage(std::FILE* out) {
       "                [--smooth] [--params unit|consumer] [--airspeed FILE [--airspeed-scale-state] "
       "[--sideslip]]\n"
       "                [--date YYYY-MM-DD] [--declination-deg D] [--gnss-latency-s S|auto]\n"
+      "                [--adapt-noise on|off] [--bias-hold off|on|SIGMAS]\n"
       "                [--config FILE.json] [--json]\n"
       "       tnav ins --log FLIGHT --out FILE.nav [--no-mag] [options above but --imu/--gnss/--mag/--baro]\n"
       "       tnav ins score SOLUTION.nav TRUTH.nav [--skip-s S] [--outages FILE] [--json]\n"
@@ -103,6 +104,8 @@ void Usage(std::FILE* out) {
       "float\n"
       "build of the filter. --imu-format broad: see the attitude-only tool (docs/estimator.md).\n"
       "A still detector on the IMU stream feeds zero-velocity/zero-rate updates; --no-still turns it off.\n"
+      "--adapt-noise on|off: the consistency monitor's noise adaptation (default on); --bias-hold off|on|K:\n"
+      "hold a bias estimate at K sigmas of its stated figures (on = 5; default off; docs/estimator.md).\n"
       "--smooth: forward filter, then a Rauch-Tung-Striebel backward pass over the whole file (double only;\n"
       "scratch files in $TMPDIR or /tmp, about 7 kB per measurement epoch): every row then uses past and "
       "future data.\n"
@@ -172,7 +175,7 @@ class NavReader {
     return in_.Open(path, what, err, /*allow_nan=*/true);
   }
   bool Next(NavRow* row, std::string* err) {
-    std::vector<double> v;
+    std::vector<double>& v = row_;  // a member: no allocation per row
     while (in_.Next(&v)) {
       if (v.size() != 11) {
         *err = in_.Where() + "expected 11 columns (week t lat lon h vN vE vD roll pitch yaw), got " +
@@ -211,6 +214,7 @@ class NavReader {
 
  private:
   TableReader in_;
+  std::vector<double> row_;
   double last_t_s_ = -1e300;
   bool groups_ = false;
 };

@@ -113,6 +113,33 @@ struct RunConfig {
 // IMU interval later (20 ms at 50 Hz).
 inline constexpr double kLatencyMargin_s = 0.02;
 
+// `--bias-hold on`: the bound of the plausible-bias hold in sigmas (docs/estimator.md "Plausible biases").
+inline constexpr double kBiasHoldOnSigmas = 5.0;
+
+// --adapt-noise on|off (the consistency monitor's noise adaptation) and --bias-hold off|on|K (the
+// plausible-bias hold, K sigmas; on = kBiasHoldOnSigmas). Given flags win over the parameter set's default.
+template <typename T>
+bool FillConsistencyParams(const Options& o, ins::InsParams<T>* p, std::string* err) {
+  if (auto it = o.find("adapt-noise"); it != o.end()) {
+    if (it->second != "on" && it->second != "off") {
+      *err = "--adapt-noise must be on or off, not '" + it->second + "'";
+      return false;
+    }
+    p->adapt_noise = it->second == "on";
+  }
+  if (auto it = o.find("bias-hold"); it != o.end()) {
+    double k = 0;
+    if (it->second == "on") {
+      k = kBiasHoldOnSigmas;
+    } else if (it->second != "off" && (!ParseDouble(it->second, &k) || !(k > 0) || k > 1000)) {
+      *err = "--bias-hold must be off, on or a bound in sigmas in (0, 1000], not '" + it->second + "'";
+      return false;
+    }
+    p->bias_hold_sigmas = static_cast<T>(k);
+  }
+  return true;
+}
+
 template <typename T>
 bool FillParams(const Options& o, ins::InsParams<T>* p, std::string* err) {
   double v3[3];
@@ -150,6 +177,7 @@ bool FillParams(const Options& o, ins::InsParams<T>* p, std::string* err) {
   if ((r = get3("lever-arm-m", false)) < 0) return false;
   if (r) p->lever_arm_body_m = tn::math::Vec3<double>(v3[0], v3[1], v3[2]).cast<T>();
   if (o.count("nhc")) p->use_nhc = true;
+  if (!FillConsistencyParams(o, p, err)) return false;
   if (!(p->arw_rad_rt_s > T(0)) || !(p->vrw_mps_rt_s > T(0)) || !(p->gyro_bias_std_radps > T(0)) ||
       !(p->accel_bias_std_mps2 > T(0)) || !(p->init_gyro_bias_std_radps > T(0)) ||
       !(p->init_accel_bias_std_mps2 > T(0))) {
