@@ -116,8 +116,9 @@ inline constexpr double kLatencyMargin_s = 0.02;
 // `--bias-hold on`: the bound of the plausible-bias hold in sigmas (docs/estimator.md "Plausible biases").
 inline constexpr double kBiasHoldOnSigmas = 5.0;
 
-// --adapt-noise on|off (the consistency monitor's noise adaptation) and --bias-hold off|on|K (the
-// plausible-bias hold, K sigmas; on = kBiasHoldOnSigmas). Given flags win over the parameter set's default.
+// --adapt-noise on|off (the consistency monitor's noise adaptation), --noise-scale-max X and --adapt-after N
+// (its bound and persistence) and --bias-hold off|on|K (the plausible-bias hold, K sigmas; on =
+// kBiasHoldOnSigmas). Given flags win over the parameter set's default.
 template <typename T>
 bool FillConsistencyParams(const Options& o, ins::InsParams<T>* p, std::string* err) {
   if (auto it = o.find("adapt-noise"); it != o.end()) {
@@ -136,6 +137,21 @@ bool FillConsistencyParams(const Options& o, ins::InsParams<T>* p, std::string* 
       return false;
     }
     p->bias_hold_sigmas = static_cast<T>(k);
+  }
+  double v = 0;
+  if (auto it = o.find("noise-scale-max"); it != o.end()) {
+    if (!ParseDouble(it->second, &v) || !(v >= 1) || v > 1e6) {
+      *err = "--noise-scale-max needs a bound in [1, 1e6], not '" + it->second + "'";
+      return false;
+    }
+    p->noise_scale_max = static_cast<T>(v);
+  }
+  if (auto it = o.find("adapt-after"); it != o.end()) {
+    if (!ParseDouble(it->second, &v) || !(v >= 1) || v > 1e6 || v != std::floor(v)) {
+      *err = "--adapt-after needs a whole number of updates in [1, 1e6], not '" + it->second + "'";
+      return false;
+    }
+    p->adapt_after = static_cast<int>(v);
   }
   return true;
 }

@@ -156,6 +156,8 @@ inline constexpr OptionSpec kOptions[] = {
     {"mag-heading-std-deg", Kind::kNumber},
     {"adapt-noise", Kind::kText},
     {"bias-hold", Kind::kText},
+    {"noise-scale-max", Kind::kNumber},
+    {"adapt-after", Kind::kNumber},
 };
 
 inline const OptionSpec* FindOption(const std::string& name) {
