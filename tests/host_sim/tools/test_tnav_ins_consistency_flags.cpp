@@ -1,8 +1,9 @@
-// `tnav ins --adapt-noise on|off` and `--bias-hold off|on|K` (host_sim/tools/tnav_ins_engine.hpp
-// FillConsistencyParams), run as the tool on the log171 excerpt (tests/data/flight/log171_text, CC
-// BY-SA 3.0): strict values (exit 2, one line), the adaptation switched off leaving every noise scale at 1,
-// and the hold keeping every bias estimate inside its bound computed here from the stated figures (InsParams
-// defaults: accelerometer turn-on 0.1 m/s^2, stability 0.5 mg; gyro turn-on 0.5 deg/s, stability 0.05 deg/s).
+// `tnav ins --adapt-noise on|off`, `--noise-scale-max X`, `--adapt-after N` and `--bias-hold off|on|K`
+// (host_sim/tools/tnav_ins_engine.hpp FillConsistencyParams), run as the tool on the log171 excerpt
+// (tests/data/flight/log171_text, CC BY-SA 3.0): strict values (exit 2, one line), the adaptation switched
+// off leaving every noise scale at 1, and the hold keeping every bias estimate inside its bound computed here
+// from the stated figures (InsParams defaults: accelerometer turn-on 0.1 m/s^2, stability 0.5 mg; gyro
+// turn-on 0.5 deg/s, stability 0.05 deg/s).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -43,8 +44,10 @@ std::vector<double> LastErrRow(const std::string& nav) {
 }
 
 TEST(TnavInsConsistencyFlags, BadValuesAreArgumentErrors) {
-  const char* bad[] = {"--adapt-noise maybe", "--adapt-noise ON", "--adapt-noise",   "--bias-hold 0",
-                       "--bias-hold -5",      "--bias-hold 5x",   "--bias-hold nan", "--bias-hold 1e9"};
+  const char* bad[] = {"--adapt-noise maybe", "--adapt-noise ON", "--adapt-noise",
+                       "--bias-hold 0",       "--bias-hold -5",   "--bias-hold 5x",
+                       "--bias-hold nan",     "--bias-hold 1e9",  "--noise-scale-max 0.5",
+                       "--noise-scale-max x", "--adapt-after 0",  "--adapt-after 2.5"};
   for (const char* b : bad) {
     const auto r = RunCommand(Base() + " --out " + TempPath("bad.nav") + " " + b);
     EXPECT_EQ(r.exit_code, 2) << b << ": " << r.err;
