@@ -179,14 +179,65 @@ std::string ReadConfig(const std::string& path, Options* o) {
 }
 
 template <typename T>
-int RunFilter(const Options& o, BroadReader* reader, std::FILE* out) {
-  using V3 = math::Vec3<T>;
+math::ins::AttitudeFilterParams<T> FilterParams(const Options& o) {
   math::ins::AttitudeFilterParams<T> p;
   if (o.have_arw) p.gyro_arw_radps_rthz = static_cast<T>(o.arw_deg_rt_h * kRadPerDeg / 60.0);
   if (o.have_bias_std) p.gyro_bias_std_radps = static_cast<T>(o.bias_std_deg_h * kRadPerDeg / 3600.0);
   if (o.have_corr) p.gyro_bias_corr_time_s = static_cast<T>(o.corr_s);
   if (o.have_init_std) p.gyro_bias_init_std_radps = static_cast<T>(o.init_std_deg_h * kRadPerDeg / 3600.0);
-  math::ins::AttitudeFilter<T> filter(p);
+  return p;
+}
+
+// The first sample: the given attitude (--init-att-deg) or the filter's own alignment, then the given bias.
+template <typename T>
+bool StartFilter(const Options& o, const math::Vec3<T>& gyr, const math::Vec3<T>& acc,
+                 const math::Vec3<T>& mag, math::ins::AttitudeFilter<T>* filter) {
+  using V3 = math::Vec3<T>;
+  bool ok;
+  if (o.have_att) {
+    math::Euler<T> e;
+    e.roll_rad = static_cast<T>(o.att_deg[0] * kRadPerDeg);
+    e.pitch_rad = static_cast<T>(o.att_deg[1] * kRadPerDeg);
+    e.yaw_rad = static_cast<T>(o.att_deg[2] * kRadPerDeg);
+    ok = filter->SetAttitude(math::QuatFromEuler<T>(e));
+  } else {
+    ok = filter->Update(T(0.01), gyr, acc, mag, true);
+  }
+  if (ok && o.have_bias_init) {
+    ok = filter->SetGyroBias(V3(static_cast<T>(o.bias_init_deg_h[0] * kRadPerDeg / 3600.0),
+                                static_cast<T>(o.bias_init_deg_h[1] * kRadPerDeg / 3600.0),
+                                static_cast<T>(o.bias_init_deg_h[2] * kRadPerDeg / 3600.0)));
+  }
+  return ok;
+}
+
+// The run's counters on stdout (one JSON line with --json).
+template <typename T>
+void PrintFilterStatus(const Options& o, const math::ins::AttitudeFilter<T>& filter, long rows,
+                       double run_s) {
+  const math::ins::AttitudeFilterStatus& s = filter.status();
+  const math::Vec3<T> b = filter.gyro_bias_body_radps();
+  if (o.json) {
+    std::printf(
+        "{\"samples\": %ld, \"acc_updates\": %u, \"acc_rejected\": %u, \"mag_updates\": %u, "
+        "\"mag_rejected\": %u, "
+        "\"mag_disturbed\": %u, \"mag_new_fields\": %u, \"rest_updates\": %u, \"covariance_resets\": %u, "
+        "\"gyro_bias_body_deg_h\": [%.3f, %.3f, %.3f], \"precision\": \"%s\", \"run_time_s\": %.3f}\n",
+        rows, s.acc_updates, s.acc_rejected, s.mag_updates, s.mag_rejected, s.mag_disturbed, s.mag_new_fields,
+        s.rest_updates, s.covariance_resets, static_cast<double>(b.x()) / kRadPerDeg * 3600.0,
+        static_cast<double>(b.y()) / kRadPerDeg * 3600.0, static_cast<double>(b.z()) / kRadPerDeg * 3600.0,
+        o.use_float ? "float" : "double", run_s);
+  } else {
+    std::printf("samples %ld  acc updates %u rejected %u  mag updates %u rejected %u disturbed %u  rest %u\n",
+                rows, s.acc_updates, s.acc_rejected, s.mag_updates, s.mag_rejected, s.mag_disturbed,
+                s.rest_updates);
+  }
+}
+
+template <typename T>
+int RunFilter(const Options& o, BroadReader* reader, std::FILE* out) {
+  using V3 = math::Vec3<T>;
+  math::ins::AttitudeFilter<T> filter(FilterParams<T>(o));
   const bool flu = o.frame == "flu";
   auto to_body = [flu](const Eigen::Vector3d& v) {
     return flu ? V3(static_cast<T>(v.x()), static_cast<T>(-v.y()), static_cast<T>(-v.z())) : v.cast<T>();
@@ -199,27 +250,11 @@ int RunFilter(const Options& o, BroadReader* reader, std::FILE* out) {
   int rc;
   while ((rc = reader->Next(&r)) == 1) {
     if (r.t_s < o.start_s || r.t_s > o.end_s) continue;
-    bool ok;
-    if (!started) {
-      if (o.have_att) {
-        math::Euler<T> e;
-        e.roll_rad = static_cast<T>(o.att_deg[0] * kRadPerDeg);
-        e.pitch_rad = static_cast<T>(o.att_deg[1] * kRadPerDeg);
-        e.yaw_rad = static_cast<T>(o.att_deg[2] * kRadPerDeg);
-        ok = filter.SetAttitude(math::QuatFromEuler<T>(e));
-      } else {
-        ok = filter.Update(T(0.01), to_body(r.gyr_radps), to_body(r.acc_mps2), to_body(r.mag_ut), true);
-      }
-      if (ok && o.have_bias_init) {
-        ok = filter.SetGyroBias(V3(static_cast<T>(o.bias_init_deg_h[0] * kRadPerDeg / 3600.0),
-                                   static_cast<T>(o.bias_init_deg_h[1] * kRadPerDeg / 3600.0),
-                                   static_cast<T>(o.bias_init_deg_h[2] * kRadPerDeg / 3600.0)));
-      }
-      started = true;
-    } else {
-      ok = filter.Update(static_cast<T>(r.t_s - last_t), to_body(r.gyr_radps), to_body(r.acc_mps2),
-                         to_body(r.mag_ut), true);
-    }
+    const bool ok =
+        started ? filter.Update(static_cast<T>(r.t_s - last_t), to_body(r.gyr_radps), to_body(r.acc_mps2),
+                                to_body(r.mag_ut), true)
+                : StartFilter(o, to_body(r.gyr_radps), to_body(r.acc_mps2), to_body(r.mag_ut), &filter);
+    started = true;
     if (!ok) {
       std::fprintf(stderr, "tnav ins: error: %s line %ld: sample rejected by the filter (time step %.6f s)\n",
                    o.imu.c_str(), r.line, r.t_s - last_t);
@@ -240,24 +275,8 @@ int RunFilter(const Options& o, BroadReader* reader, std::FILE* out) {
     std::fprintf(stderr, "tnav ins: error: %s: no samples in the selected time range\n", o.imu.c_str());
     return 1;
   }
-  const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const math::ins::AttitudeFilterStatus& s = filter.status();
-  const V3 b = filter.gyro_bias_body_radps();
-  if (o.json) {
-    std::printf(
-        "{\"samples\": %ld, \"acc_updates\": %u, \"acc_rejected\": %u, \"mag_updates\": %u, "
-        "\"mag_rejected\": %u, "
-        "\"mag_disturbed\": %u, \"mag_new_fields\": %u, \"rest_updates\": %u, \"covariance_resets\": %u, "
-        "\"gyro_bias_body_deg_h\": [%.3f, %.3f, %.3f], \"precision\": \"%s\", \"run_time_s\": %.3f}\n",
-        rows, s.acc_updates, s.acc_rejected, s.mag_updates, s.mag_rejected, s.mag_disturbed, s.mag_new_fields,
-        s.rest_updates, s.covariance_resets, static_cast<double>(b.x()) / kRadPerDeg * 3600.0,
-        static_cast<double>(b.y()) / kRadPerDeg * 3600.0, static_cast<double>(b.z()) / kRadPerDeg * 3600.0,
-        o.use_float ? "float" : "double", run_s);
-  } else {
-    std::printf("samples %ld  acc updates %u rejected %u  mag updates %u rejected %u disturbed %u  rest %u\n",
-                rows, s.acc_updates, s.acc_rejected, s.mag_updates, s.mag_rejected, s.mag_disturbed,
-                s.rest_updates);
-  }
+  PrintFilterStatus(o, filter, rows,
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   return 0;
 }
 
@@ -466,6 +485,131 @@ int RunInsBroad(int argc, char** argv) {
   return 0;
 }
 
+namespace {
+
+// The rows of a solution (.nav) as BROAD quaternions, one at a time; errors are printed with the file and
+// line.
+class NavSolution {
+ public:
+  explicit NavSolution(const std::string& path) : path_(path) {}
+  ~NavSolution() { CloseInput(f_); }
+  bool Open(std::string* err) {
+    f_ = OpenInput(path_, *err);
+    if (f_ != nullptr) lines_ = LineReader(f_);
+    return f_ != nullptr;
+  }
+  // Advances to the first row at or after t_s; then has() and t() say whether one is there.
+  bool AdvanceTo(double t_s) {
+    while (!eof_ && (!have_ || t_ < t_s - 1e-6)) {
+      const int k = Next();
+      if (k < 0) return false;
+      if (k == 0)
+        eof_ = true;
+      else
+        have_ = true;
+    }
+    return true;
+  }
+  bool has() const { return have_; }
+  bool valid() const { return valid_; }
+  double t() const { return t_; }
+  const Eigen::Quaterniond& q_enu_flu() const { return q_; }
+
+ private:
+  int Fail(const std::string& why) {
+    std::fprintf(stderr, "tnav ins score: error: %s line %ld: %s\n", path_.c_str(), line_no_, why.c_str());
+    return -1;
+  }
+  // Next solution row: 1 ok, 0 end, -1 error (message printed).
+  int Next() {
+    for (;;) {
+      const LineReader::Status st = lines_.Next(line_);
+      if (st == LineReader::kError) return Fail(lines_.error());
+      if (st == LineReader::kEnd) return 0;
+      ++line_no_;
+      std::size_t b = line_.find_first_not_of(" \t");
+      if (b == std::string::npos || line_[b] == '#') continue;
+      break;
+    }
+    double v[11];
+    std::istringstream ss(line_);
+    std::string cell;
+    int k = 0;
+    while (ss >> cell) {
+      if (k >= 11 || !ParseCell(cell.data(), cell.data() + cell.size(), &v[k])) {
+        return Fail(k >= 11 ? "more than 11 columns"
+                            : "column " + std::to_string(k + 1) + " is not a number");
+      }
+      ++k;
+    }
+    if (k != 11)
+      return Fail(std::to_string(k) + " columns (expected week t lat lon h vN vE vD roll pitch yaw)");
+    if (!std::isfinite(v[1]) || !(v[1] > prev_t_))
+      return Fail("time not finite or not after the previous row's");
+    prev_t_ = t_ = v[1];
+    valid_ = std::isfinite(v[8]) && std::isfinite(v[9]) && std::isfinite(v[10]);
+    if (valid_) {
+      math::Euler<double> eu;
+      eu.roll_rad = v[8] * kRadPerDeg;
+      eu.pitch_rad = v[9] * kRadPerDeg;
+      eu.yaw_rad = v[10] * kRadPerDeg;
+      q_ = EnuFluFromNedFrd(math::QuatFromEuler<double>(eu));
+    }
+    return 1;
+  }
+  std::string path_, line_;
+  std::FILE* f_ = nullptr;
+  LineReader lines_{nullptr};
+  long line_no_ = 0;
+  double t_ = 0, prev_t_ = -INFINITY;
+  Eigen::Quaterniond q_;
+  bool valid_ = false, have_ = false, eof_ = false;
+};
+
+// Sums of the squared BROAD errors over the scored samples.
+struct BroadSums {
+  double total = 0, heading = 0, incl = 0;
+  long n = 0;
+};
+
+// Scores the solution over the trial's movement samples with truth. 0, or the exit code (message printed).
+int ScoreTrialRows(BroadReader* reader, NavSolution* nav, BroadSums* sums) {
+  BroadRow r;
+  int rc;
+  while ((rc = reader->Next(&r)) == 1) {
+    if (!nav->AdvanceTo(r.t_s)) return 1;
+    if (!nav->has() || std::fabs(nav->t() - r.t_s) > 1e-6) continue;
+    if (!r.movement || !r.has_truth || !nav->valid()) continue;
+    const BroadError be = BroadErrorOf(nav->q_enu_flu(), r.q_enu_from_sensor);
+    sums->total += be.total_rad * be.total_rad;
+    sums->heading += be.heading_rad * be.heading_rad;
+    sums->incl += be.inclination_rad * be.inclination_rad;
+    ++sums->n;
+  }
+  if (rc < 0) {
+    std::fprintf(stderr, "tnav ins score: error: %s\n", reader->error().c_str());
+    return 1;
+  }
+  return 0;
+}
+
+void PrintBroadScore(const BroadSums& s, bool json) {
+  const double total = std::sqrt(s.total / static_cast<double>(s.n)) / kRadPerDeg;
+  const double heading = std::sqrt(s.heading / static_cast<double>(s.n)) / kRadPerDeg;
+  const double incl = std::sqrt(s.incl / static_cast<double>(s.n)) / kRadPerDeg;
+  if (json) {
+    std::printf(
+        "{\"samples\": %ld, \"total_rms_deg\": %.4f, \"heading_rms_deg\": %.4f, \"inclination_rms_deg\": "
+        "%.4f}\n",
+        s.n, total, heading, incl);
+  } else {
+    std::printf("samples %ld  total_rms_deg %.4f  heading_rms_deg %.4f  inclination_rms_deg %.4f\n", s.n,
+                total, heading, incl);
+  }
+}
+
+}  // namespace
+
 int RunInsScoreBroad(int argc, char** argv) {
   std::string sol, trial;
   bool json = false;
@@ -490,116 +634,22 @@ int RunInsScoreBroad(int argc, char** argv) {
   BroadReader reader;
   std::string e = reader.Open(trial);
   if (e.empty() && !reader.has_truth_columns()) e = trial + ": no opt_q* columns to score against";
+  NavSolution nav(sol);
+  if (e.empty()) nav.Open(&e);
   if (!e.empty()) {
     std::fprintf(stderr, "tnav ins score: error: %s\n", e.c_str());
     return 1;
   }
-  std::FILE* nav = OpenInput(sol, e);
-  if (nav == nullptr) {
-    std::fprintf(stderr, "tnav ins score: error: %s\n", e.c_str());
-    return 1;
-  }
-  LineReader nav_lines(nav);
-  double sum_t = 0, sum_h = 0, sum_i = 0;
-  long n = 0, nav_line = 0, nav_rows = 0;
-  double nav_t = 0, nav_prev_t = -INFINITY;
-  Eigen::Quaterniond q_nav_enu_flu;
-  bool nav_valid = false, nav_have = false, nav_eof = false;
-  std::string line;
-  auto nav_fail = [&](const std::string& why) {
-    std::fprintf(stderr, "tnav ins score: error: %s line %ld: %s\n", sol.c_str(), nav_line, why.c_str());
-    CloseInput(nav);
-    return 1;
-  };
-  // Next solution row: 1 ok, 0 end, -1 error (message printed).
-  auto next_nav = [&]() -> int {
-    for (;;) {
-      const LineReader::Status st = nav_lines.Next(line);
-      if (st == LineReader::kError) {
-        nav_fail(nav_lines.error());
-        return -1;
-      }
-      if (st == LineReader::kEnd) return 0;
-      ++nav_line;
-      std::size_t b = line.find_first_not_of(" \t");
-      if (b == std::string::npos || line[b] == '#') continue;
-      break;
-    }
-    double v[11];
-    std::istringstream ss(line);
-    std::string cell;
-    int k = 0;
-    while (ss >> cell) {
-      if (k >= 11 || !ParseCell(cell.data(), cell.data() + cell.size(), &v[k])) {
-        nav_fail(k >= 11 ? "more than 11 columns" : "column " + std::to_string(k + 1) + " is not a number");
-        return -1;
-      }
-      ++k;
-    }
-    if (k != 11) {
-      nav_fail(std::to_string(k) + " columns (expected week t lat lon h vN vE vD roll pitch yaw)");
-      return -1;
-    }
-    if (!std::isfinite(v[1]) || !(v[1] > nav_prev_t)) {
-      nav_fail("time not finite or not after the previous row's");
-      return -1;
-    }
-    nav_prev_t = nav_t = v[1];
-    nav_valid = std::isfinite(v[8]) && std::isfinite(v[9]) && std::isfinite(v[10]);
-    if (nav_valid) {
-      math::Euler<double> eu;
-      eu.roll_rad = v[8] * kRadPerDeg;
-      eu.pitch_rad = v[9] * kRadPerDeg;
-      eu.yaw_rad = v[10] * kRadPerDeg;
-      q_nav_enu_flu = EnuFluFromNedFrd(math::QuatFromEuler<double>(eu));
-    }
-    ++nav_rows;
-    return 1;
-  };
-  BroadRow r;
-  int rc;
-  while ((rc = reader.Next(&r)) == 1) {
-    // Advance the solution to the first row at or after this trial time.
-    while (!nav_eof && (!nav_have || nav_t < r.t_s - 1e-6)) {
-      const int k = next_nav();
-      if (k < 0) return 1;
-      if (k == 0)
-        nav_eof = true;
-      else
-        nav_have = true;
-    }
-    if (!nav_have || std::fabs(nav_t - r.t_s) > 1e-6) continue;
-    if (!r.movement || !r.has_truth || !nav_valid) continue;
-    const BroadError be = BroadErrorOf(q_nav_enu_flu, r.q_enu_from_sensor);
-    sum_t += be.total_rad * be.total_rad;
-    sum_h += be.heading_rad * be.heading_rad;
-    sum_i += be.inclination_rad * be.inclination_rad;
-    ++n;
-  }
-  CloseInput(nav);
-  if (rc < 0) {
-    std::fprintf(stderr, "tnav ins score: error: %s\n", reader.error().c_str());
-    return 1;
-  }
-  if (n == 0) {
+  BroadSums sums;
+  if (const int rc = ScoreTrialRows(&reader, &nav, &sums); rc != 0) return rc;
+  if (sums.n == 0) {
     std::fprintf(
         stderr,
         "tnav ins score: error: no movement sample of %s with truth has a solution row at its time in %s\n",
         trial.c_str(), sol.c_str());
     return 1;
   }
-  const double total = std::sqrt(sum_t / static_cast<double>(n)) / kRadPerDeg;
-  const double heading = std::sqrt(sum_h / static_cast<double>(n)) / kRadPerDeg;
-  const double incl = std::sqrt(sum_i / static_cast<double>(n)) / kRadPerDeg;
-  if (json) {
-    std::printf(
-        "{\"samples\": %ld, \"total_rms_deg\": %.4f, \"heading_rms_deg\": %.4f, \"inclination_rms_deg\": "
-        "%.4f}\n",
-        n, total, heading, incl);
-  } else {
-    std::printf("samples %ld  total_rms_deg %.4f  heading_rms_deg %.4f  inclination_rms_deg %.4f\n", n, total,
-                heading, incl);
-  }
+  PrintBroadScore(sums, json);
   return 0;
 }
 
