@@ -254,6 +254,161 @@ int RunScore(int argc, char** argv) {
 }
 
 // The score of `sol_path` against `truth_path` (ins score, and tnav ins --log against the onboard solution).
+// The sums of one score: squared errors per figure and column group, and each outage window's maxima.
+struct ScoreSums {
+  double sum_h2 = 0, max_h = 0, sum_v2 = 0, sum_vel2[3] = {}, sum_att2[3] = {};
+  long n = 0, n_pos = 0, n_vel = 0, n_att = 0;  // rows scored, and per column group
+  std::vector<double> win_max_h, win_max_v;
+  std::vector<long> win_n;
+};
+
+// One solution row s against the truth interpolated between rows a and b (weight w). False: not scored.
+bool ScoreRow(const NavRow& s, const NavRow& a, const NavRow& b, double w, const Outages& outages,
+              ScoreSums* z) {
+  auto lerp = [&](double x, double y) { return x + w * (y - x); };
+  // A column group is scored where both truth rows around the solution's time have it.
+  const bool use_pos = a.has_pos && (w == 0 || b.has_pos), use_vel = a.has_vel && (w == 0 || b.has_vel),
+             use_att = a.has_att && (w == 0 || b.has_att);
+  if (!use_pos && !use_vel && !use_att) return false;
+  ++z->n;
+  for (int k = 0; k < 3 && use_vel; ++k) {
+    const double dv = s.v[k] - lerp(a.v[k], b.v[k]);
+    z->sum_vel2[k] += dv * dv;
+  }
+  for (int k = 0; k < 3 && use_att; ++k) {
+    const double at = a.att[k] + w * Wrap180Deg(b.att[k] - a.att[k]);
+    const double da = Wrap180Deg(s.att[k] - at);
+    z->sum_att2[k] += da * da;
+  }
+  z->n_vel += use_vel ? 1 : 0;
+  z->n_att += use_att ? 1 : 0;
+  if (!use_pos) return true;
+  ++z->n_pos;
+  const double lat = lerp(a.lat, b.lat), lon = lerp(a.lon, b.lon), h = lerp(a.h, b.h);
+  const double sl = std::sin(lat * kRadPerDeg);
+  const double rm = tn::math::MeridianRadiusFromSin_m<double>(sl) + h;
+  const double rn = tn::math::PrimeVerticalRadiusFromSin_m<double>(sl) + h;
+  const double dn = (s.lat - lat) * kRadPerDeg * rm,
+               de = Wrap180Deg(s.lon - lon) * kRadPerDeg * rn * std::cos(lat * kRadPerDeg);
+  const double dh = s.h - h;
+  const double eh = std::sqrt(dn * dn + de * de);
+  z->sum_h2 += eh * eh;
+  z->max_h = std::max(z->max_h, eh);
+  z->sum_v2 += dh * dh;
+  for (size_t k = 0; k < outages.windows.size(); ++k) {
+    if (s.t >= outages.windows[k].first && s.t <= outages.windows[k].second) {
+      z->win_max_h[k] = std::max(z->win_max_h[k], eh);
+      z->win_max_v[k] = std::max(z->win_max_v[k], std::fabs(dh));
+      ++z->win_n[k];
+    }
+  }
+  return true;
+}
+
+// The figures of a score, in the order of their names.
+struct ScoreFigures {
+  static constexpr const char* kNames[9] = {"pos_h_rms_m",   "pos_h_max_m",   "pos_v_rms_m",
+                                            "vel_n_rms_mps", "vel_e_rms_mps", "vel_d_rms_mps",
+                                            "roll_rms_deg",  "pitch_rms_deg", "yaw_rms_deg"};
+  static constexpr const char* kGroup[9] = {"position", "position", "position", "velocity", "velocity",
+                                            "velocity", "attitude", "attitude", "attitude"};
+  double vals[9] = {};
+  long group_rows[9] = {};  // a figure whose columns the truth does not have is not scored
+  bool all_scored = false;
+  double rms_max_h = 0, rms_max_v = 0;  // over the outage windows with data
+  long nw = 0;
+};
+
+ScoreFigures FiguresOf(const ScoreSums& z, const Outages& outages) {
+  const auto rms = [](double sum2, long rows) {
+    return rows > 0 ? std::sqrt(sum2 / static_cast<double>(rows)) : 0.0;
+  };
+  ScoreFigures f;
+  const double vals[] = {rms(z.sum_h2, z.n_pos),      z.max_h,
+                         rms(z.sum_v2, z.n_pos),      rms(z.sum_vel2[0], z.n_vel),
+                         rms(z.sum_vel2[1], z.n_vel), rms(z.sum_vel2[2], z.n_vel),
+                         rms(z.sum_att2[0], z.n_att), rms(z.sum_att2[1], z.n_att),
+                         rms(z.sum_att2[2], z.n_att)};
+  const long group_rows[] = {z.n_pos, z.n_pos, z.n_pos, z.n_vel, z.n_vel, z.n_vel, z.n_att, z.n_att, z.n_att};
+  for (int k = 0; k < 9; ++k) {
+    f.vals[k] = vals[k];
+    f.group_rows[k] = group_rows[k];
+  }
+  f.all_scored = z.n_pos == z.n && z.n_vel == z.n && z.n_att == z.n;
+  for (size_t k = 0; k < outages.windows.size(); ++k) {
+    if (z.win_n[k] == 0) continue;
+    f.rms_max_h += z.win_max_h[k] * z.win_max_h[k];
+    f.rms_max_v += z.win_max_v[k] * z.win_max_v[k];
+    ++f.nw;
+  }
+  if (f.nw > 0) {
+    f.rms_max_h = std::sqrt(f.rms_max_h / static_cast<double>(f.nw));
+    f.rms_max_v = std::sqrt(f.rms_max_v / static_cast<double>(f.nw));
+  }
+  return f;
+}
+
+// A window without a solution row in it has no maximum: "no data" (JSON null), never a perfect 0; the rms of
+// the maxima is over the windows with data (null when none has any).
+std::string JsonNum(bool have, double v) {
+  char num[32];
+  std::snprintf(num, sizeof num, "%.4f", v);
+  return have ? std::string(num) : std::string("null");
+}
+
+void PrintScoreJson(const ScoreSums& z, const ScoreFigures& f, const Outages& outages) {
+  std::printf("{\"rows\": %ld", z.n);
+  for (int k = 0; k < 9; ++k)
+    std::printf(", \"%s\": %s", ScoreFigures::kNames[k], JsonNum(f.group_rows[k] > 0, f.vals[k]).c_str());
+  if (!f.all_scored) {
+    std::printf(", \"scored_rows\": {\"position\": %ld, \"velocity\": %ld, \"attitude\": %ld}", z.n_pos,
+                z.n_vel, z.n_att);
+  }
+  if (!outages.windows.empty()) {
+    std::printf(", \"outage_h_max_m\": [");
+    for (size_t k = 0; k < outages.windows.size(); ++k) {
+      std::printf("%s%s", k ? ", " : "", JsonNum(z.win_n[k] > 0, z.win_max_h[k]).c_str());
+    }
+    std::printf("], \"outage_rows\": [");
+    for (size_t k = 0; k < outages.windows.size(); ++k) std::printf("%s%ld", k ? ", " : "", z.win_n[k]);
+    std::printf("], \"outage_h_rms_of_max_m\": %s, \"outage_v_rms_of_max_m\": %s",
+                JsonNum(f.nw > 0, f.rms_max_h).c_str(), JsonNum(f.nw > 0, f.rms_max_v).c_str());
+  }
+  std::printf("}\n");
+}
+
+void PrintScoreText(const ScoreSums& z, const ScoreFigures& f, const Outages& outages) {
+  std::printf("rows %ld\n", z.n);
+  if (!f.all_scored) {
+    std::printf("scored rows: position %ld, velocity %ld, attitude %ld (the truth's finite columns)\n",
+                z.n_pos, z.n_vel, z.n_att);
+  }
+  for (int k = 0; k < 9; ++k) {
+    if (f.group_rows[k] > 0) {
+      std::printf("%-22s %.4f\n", ScoreFigures::kNames[k], f.vals[k]);
+    } else {
+      std::printf("%-22s not scored (the truth has no %s)\n", ScoreFigures::kNames[k],
+                  ScoreFigures::kGroup[k]);
+    }
+  }
+  if (outages.windows.empty()) return;
+  for (size_t k = 0; k < outages.windows.size(); ++k) {
+    if (z.win_n[k] == 0) {
+      std::printf("outage %.1f-%.1f s no data (no solution row in the window)\n", outages.windows[k].first,
+                  outages.windows[k].second);
+      continue;
+    }
+    std::printf("outage %.1f-%.1f s h_max_m %.4f v_max_m %.4f\n", outages.windows[k].first,
+                outages.windows[k].second, z.win_max_h[k], z.win_max_v[k]);
+  }
+  if (f.nw > 0) {
+    std::printf("%-22s %.4f\n%-22s %.4f\n", "outage_h_rms_of_max_m", f.rms_max_h, "outage_v_rms_of_max_m",
+                f.rms_max_v);
+  } else {
+    std::printf("%-22s no data\n%-22s no data\n", "outage_h_rms_of_max_m", "outage_v_rms_of_max_m");
+  }
+}
+
 int Score(const std::string& sol_path, const std::string& truth_path, double skip_s,
           const std::string& outages_path, bool json) {
   const std::string pos[2] = {sol_path, truth_path};
@@ -280,10 +435,10 @@ int Score(const std::string& sol_path, const std::string& truth_path, double ski
   } else if (!err.empty()) {
     return bad(err);
   }
-  double sum_h2 = 0, max_h = 0, sum_v2 = 0, sum_vel2[3] = {}, sum_att2[3] = {};
-  long n = 0, n_pos = 0, n_vel = 0, n_att = 0;  // rows scored, and per column group
-  std::vector<double> win_max_h(outages.windows.size(), 0.0), win_max_v(outages.windows.size(), 0.0);
-  std::vector<long> win_n(outages.windows.size(), 0);
+  ScoreSums z;
+  z.win_max_h.assign(outages.windows.size(), 0.0);
+  z.win_max_v.assign(outages.windows.size(), 0.0);
+  z.win_n.assign(outages.windows.size(), 0);
   bool first = true;
   double t_first = 0;
   while (sol.Next(&s, &err)) {
@@ -306,129 +461,15 @@ int Score(const std::string& sol_path, const std::string& truth_path, double ski
     double w = 0;
     if (have_b && b.t > a.t) w = (s.t - a.t) / (b.t - a.t);
     if (w < 0) w = 0;
-    auto lerp = [&](double x, double y) { return x + w * (y - x); };
-    // A column group is scored where both truth rows around the solution's time have it.
-    const bool use_pos = a.has_pos && (w == 0 || b.has_pos), use_vel = a.has_vel && (w == 0 || b.has_vel),
-               use_att = a.has_att && (w == 0 || b.has_att);
-    if (!use_pos && !use_vel && !use_att) continue;
-    ++n;
-    for (int k = 0; k < 3 && use_vel; ++k) {
-      const double dv = s.v[k] - lerp(a.v[k], b.v[k]);
-      sum_vel2[k] += dv * dv;
-    }
-    for (int k = 0; k < 3 && use_att; ++k) {
-      const double at = a.att[k] + w * Wrap180Deg(b.att[k] - a.att[k]);
-      const double da = Wrap180Deg(s.att[k] - at);
-      sum_att2[k] += da * da;
-    }
-    n_vel += use_vel ? 1 : 0;
-    n_att += use_att ? 1 : 0;
-    if (!use_pos) continue;
-    ++n_pos;
-    const double lat = lerp(a.lat, b.lat), lon = lerp(a.lon, b.lon), h = lerp(a.h, b.h);
-    const double sl = std::sin(lat * kRadPerDeg);
-    const double rm = tn::math::MeridianRadiusFromSin_m<double>(sl) + h;
-    const double rn = tn::math::PrimeVerticalRadiusFromSin_m<double>(sl) + h;
-    const double dn = (s.lat - lat) * kRadPerDeg * rm,
-                 de = Wrap180Deg(s.lon - lon) * kRadPerDeg * rn * std::cos(lat * kRadPerDeg);
-    const double dh = s.h - h;
-    const double eh = std::sqrt(dn * dn + de * de);
-    sum_h2 += eh * eh;
-    max_h = std::max(max_h, eh);
-    sum_v2 += dh * dh;
-    for (size_t k = 0; k < outages.windows.size(); ++k) {
-      if (s.t >= outages.windows[k].first && s.t <= outages.windows[k].second) {
-        win_max_h[k] = std::max(win_max_h[k], eh);
-        win_max_v[k] = std::max(win_max_v[k], std::fabs(dh));
-        ++win_n[k];
-      }
-    }
+    ScoreRow(s, a, b, w, outages, &z);
   }
   if (!err.empty()) return bad(err);
-  if (n == 0) return bad("no solution rows overlap the truth after --skip-s");
-  const auto rms = [](double sum2, long rows) {
-    return rows > 0 ? std::sqrt(sum2 / static_cast<double>(rows)) : 0.0;
-  };
-  const char* names[] = {"pos_h_rms_m",   "pos_h_max_m",  "pos_v_rms_m",   "vel_n_rms_mps", "vel_e_rms_mps",
-                         "vel_d_rms_mps", "roll_rms_deg", "pitch_rms_deg", "yaw_rms_deg"};
-  const double vals[] = {rms(sum_h2, n_pos),      max_h,
-                         rms(sum_v2, n_pos),      rms(sum_vel2[0], n_vel),
-                         rms(sum_vel2[1], n_vel), rms(sum_vel2[2], n_vel),
-                         rms(sum_att2[0], n_att), rms(sum_att2[1], n_att),
-                         rms(sum_att2[2], n_att)};
-  // A figure whose columns the truth does not have (GNSS fixes as truth: no attitude) is not scored.
-  const long group_rows[] = {n_pos, n_pos, n_pos, n_vel, n_vel, n_vel, n_att, n_att, n_att};
-  const char* group_name[] = {"position", "position", "position", "velocity", "velocity",
-                              "velocity", "attitude", "attitude", "attitude"};
-  const bool all_scored = n_pos == n && n_vel == n && n_att == n;
-  double rms_max_h = 0, rms_max_v = 0;
-  long nw = 0;
-  for (size_t k = 0; k < outages.windows.size(); ++k) {
-    if (win_n[k] == 0) continue;
-    rms_max_h += win_max_h[k] * win_max_h[k];
-    rms_max_v += win_max_v[k] * win_max_v[k];
-    ++nw;
-  }
-  if (nw > 0) {
-    rms_max_h = std::sqrt(rms_max_h / static_cast<double>(nw));
-    rms_max_v = std::sqrt(rms_max_v / static_cast<double>(nw));
-  }
-  // A window without a solution row in it has no maximum: "no data" (JSON null), never a perfect 0; the
-  // rms of the maxima is over the windows with data (null when none has any).
-  const auto json_num = [](bool have, double v) {
-    char num[32];
-    std::snprintf(num, sizeof num, "%.4f", v);
-    return have ? std::string(num) : std::string("null");
-  };
+  if (z.n == 0) return bad("no solution rows overlap the truth after --skip-s");
+  const ScoreFigures f = FiguresOf(z, outages);
   if (json) {
-    std::printf("{\"rows\": %ld", n);
-    for (int k = 0; k < 9; ++k)
-      std::printf(", \"%s\": %s", names[k], json_num(group_rows[k] > 0, vals[k]).c_str());
-    if (!all_scored) {
-      std::printf(", \"scored_rows\": {\"position\": %ld, \"velocity\": %ld, \"attitude\": %ld}", n_pos,
-                  n_vel, n_att);
-    }
-    if (!outages.windows.empty()) {
-      std::printf(", \"outage_h_max_m\": [");
-      for (size_t k = 0; k < outages.windows.size(); ++k) {
-        std::printf("%s%s", k ? ", " : "", json_num(win_n[k] > 0, win_max_h[k]).c_str());
-      }
-      std::printf("], \"outage_rows\": [");
-      for (size_t k = 0; k < outages.windows.size(); ++k) std::printf("%s%ld", k ? ", " : "", win_n[k]);
-      std::printf("], \"outage_h_rms_of_max_m\": %s, \"outage_v_rms_of_max_m\": %s",
-                  json_num(nw > 0, rms_max_h).c_str(), json_num(nw > 0, rms_max_v).c_str());
-    }
-    std::printf("}\n");
+    PrintScoreJson(z, f, outages);
   } else {
-    std::printf("rows %ld\n", n);
-    if (!all_scored) {
-      std::printf("scored rows: position %ld, velocity %ld, attitude %ld (the truth's finite columns)\n",
-                  n_pos, n_vel, n_att);
-    }
-    for (int k = 0; k < 9; ++k) {
-      if (group_rows[k] > 0) {
-        std::printf("%-22s %.4f\n", names[k], vals[k]);
-      } else {
-        std::printf("%-22s not scored (the truth has no %s)\n", names[k], group_name[k]);
-      }
-    }
-    if (!outages.windows.empty()) {
-      for (size_t k = 0; k < outages.windows.size(); ++k) {
-        if (win_n[k] == 0) {
-          std::printf("outage %.1f-%.1f s no data (no solution row in the window)\n",
-                      outages.windows[k].first, outages.windows[k].second);
-          continue;
-        }
-        std::printf("outage %.1f-%.1f s h_max_m %.4f v_max_m %.4f\n", outages.windows[k].first,
-                    outages.windows[k].second, win_max_h[k], win_max_v[k]);
-      }
-      if (nw > 0) {
-        std::printf("%-22s %.4f\n%-22s %.4f\n", "outage_h_rms_of_max_m", rms_max_h, "outage_v_rms_of_max_m",
-                    rms_max_v);
-      } else {
-        std::printf("%-22s no data\n%-22s no data\n", "outage_h_rms_of_max_m", "outage_v_rms_of_max_m");
-      }
-    }
+    PrintScoreText(z, f, outages);
   }
   return 0;
 }
