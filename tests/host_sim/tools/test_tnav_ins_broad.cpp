@@ -13,6 +13,7 @@
 
 #include "host_sim/tools/tnav_ins_broad.hpp"
 #include "tests/host_sim/tool_run.hpp"
+#include "tests/host_sim/tools/call_subcommand.hpp"
 #include "tests/json_numbers.hpp"
 
 namespace {
@@ -30,22 +31,8 @@ const char* kHeader =
     "t_s,gyr_x_radps,gyr_y_radps,gyr_z_radps,acc_x_mps2,acc_y_mps2,acc_z_mps2,mag_x_ut,mag_y_ut,mag_z_ut,"
     "opt_qw,opt_qx,opt_qy,opt_qz,opt_x_m,opt_y_m,opt_z_m,movement\n";
 
-struct CallResult {
-  int rc = -1;
-  std::string out, err;
-};
-
-CallResult Call(int (*fn)(int, char**), std::vector<std::string> args) {
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(&a[0]);
-  testing::internal::CaptureStdout();
-  testing::internal::CaptureStderr();
-  CallResult r;
-  r.rc = fn(static_cast<int>(argv.size()), argv.data());
-  r.out = testing::internal::GetCapturedStdout();
-  r.err = testing::internal::GetCapturedStderr();
-  return r;
-}
+using tn::test::Call;
+using tn::test::CallResult;
 
 void Write(const std::string& path, const std::string& text) {
   std::ofstream f(path, std::ios::binary);

@@ -15,6 +15,7 @@
 #include "host_sim/tools/tnav_ins_broad.hpp"
 #include "host_sim/tools/tnav_ins_broad_cv.hpp"
 #include "tests/host_sim/tool_run.hpp"
+#include "tests/host_sim/tools/call_subcommand.hpp"
 #include "tests/json_numbers.hpp"
 
 namespace {
@@ -26,22 +27,8 @@ using tn::test::TempPath;
 const std::string kExcerpt = std::string(TETRANAV_TEST_DATA_DIR) + "/imu/broad_02_excerpt.csv";
 const std::string kBroadDir = std::string(TETRANAV_SOURCE_DIR) + "/../shared/data/imu/broad";
 
-struct CallResult {
-  int rc = -1;
-  std::string out, err;
-};
-
-CallResult Call(int (*fn)(int, char**), std::vector<std::string> args) {
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(&a[0]);
-  testing::internal::CaptureStdout();
-  testing::internal::CaptureStderr();
-  CallResult r;
-  r.rc = fn(static_cast<int>(argv.size()), argv.data());
-  r.out = testing::internal::GetCapturedStdout();
-  r.err = testing::internal::GetCapturedStderr();
-  return r;
-}
+using tn::test::Call;
+using tn::test::CallResult;
 
 // Five trials (three undisturbed, two disturbed), three grid points; the training error is the mean of the
 // two group means. Worked by hand:
