@@ -228,9 +228,10 @@ bool GenerateSynthRecording(const SynthParams& p, Recording& rec, std::vector<Sy
     ArraySpecificForce(f3, w3, al3, r_body_m, arr);
     for (double& a : arr) a += noise(p.accel_noise_mps2);
     PushValues(rec, drivers::recording::FrameType::kAccelArray, t_us, arr, 12);
-    const double gy[3] = {w.x + p.gyro_bias_radps[0] + noise(p.gyro_noise_radps),
-                          w.y + p.gyro_bias_radps[1] + noise(p.gyro_noise_radps),
-                          w.z + p.gyro_bias_radps[2] + noise(p.gyro_noise_radps)};
+    const double on = t >= p.gyro_bias_from_s ? 1.0 : 0.0;
+    const double gy[3] = {w.x + on * p.gyro_bias_radps[0] + noise(p.gyro_noise_radps),
+                          w.y + on * p.gyro_bias_radps[1] + noise(p.gyro_noise_radps),
+                          w.z + on * p.gyro_bias_radps[2] + noise(p.gyro_noise_radps)};
     PushValues(rec, drivers::recording::FrameType::kGyro, t_us, gy, 3);
     const double tri[3] = {f_b.x + noise(p.accel_noise_mps2), f_b.y + noise(p.accel_noise_mps2),
                            f_b.z + noise(p.accel_noise_mps2)};

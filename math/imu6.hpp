@@ -86,6 +86,9 @@ struct GyroArraySample {
   Vec3 alpha_array_radps2 = Vec3::Zero();  ///< angular acceleration from the array, rad/s^2
   Vec3 a_c_mps2 = Vec3::Zero();            ///< specific force at the array centroid, body frame, m/s^2
   Vec3 omega_gyro_minus_array_radps = Vec3::Zero();  ///< difference (a consistency check / bias observable)
+  /// The array's omega omega^T, (rad/s)^2, body frame (AccelArrayMotion::omega_outer_radps2: linear in the
+  /// readings, no sign): what the estimator's array-rate aiding takes (math/ins ArrayRateSample).
+  Eigen::Matrix<T, 3, 3> omega_outer_radps2 = Eigen::Matrix<T, 3, 3>::Zero();
 };
 
 /// Parameters of the gyro + array combination.
@@ -127,6 +130,7 @@ class GyroArrayImu {
     s.alpha_array_radps2 = m->alpha_radps2;
     s.a_c_mps2 = m->a_c_mps2;
     s.omega_gyro_minus_array_radps = *w - m->omega_radps;
+    s.omega_outer_radps2 = m->omega_outer_radps2;
     return s;
   }
 

@@ -60,8 +60,8 @@ void Usage(std::FILE* out) {
       "ROLL,PITCH,YAW]\n"
       "                [--start-s T0] [--end-s T1] [--gnss-outages FILE] [--nhc] [--no-still] [--float]\n"
       "                [--scale-factors [--gyro-scale-init-std-ppm S] [--accel-scale-init-std-ppm S]]\n"
-      "                [--smooth] [--params unit|consumer] [--airspeed FILE [--airspeed-scale-state] "
-      "[--sideslip]]\n"
+      "                [--smooth] [--params unit|consumer [--array-aiding on|off]] [--airspeed FILE "
+      "[--airspeed-scale-state] [--sideslip]]\n"
       "                [--date YYYY-MM-DD] [--declination-deg D] [--gnss-latency-s S|auto]\n"
       "                [--config FILE.json] [--json]\n"
       "       tnav ins --log FLIGHT --out FILE.nav [--no-mag] [options above but --imu/--gnss/--mag/--baro]\n"
@@ -751,6 +751,12 @@ int RunIns(int argc, char** argv) {
   const std::string params = o.count("params") ? o.at("params") : (cfg.tnr ? "unit" : "consumer");
   if (params != "unit" && params != "consumer") return ArgError("--params takes unit or consumer");
   cfg.unit = params == "unit";
+  if (o.count("array-aiding")) {
+    const std::string& a = o.at("array-aiding");
+    if (a != "on" && a != "off") return ArgError("--array-aiding takes on or off");
+    if (!cfg.unit) return ArgError("--array-aiding needs --params unit (the unit's array-rate aiding)");
+    cfg.array_aiding = a == "on";
+  }
   if (cfg.unit) {
     if (!cfg.tnr) return ArgError("--params unit needs a .tnr recording (the unit's sensors)");
     if (cfg.have_init || o.count("smooth") || o.count("scale-factors") || o.count("nhc")) {

@@ -100,6 +100,7 @@ struct RunConfig {
   Outages outages;
   bool tnr = false;   // --imu is a tetranav recording
   bool unit = false;  // --params unit: the unit's estimator (float, UnitInsParams, its front end; .tnr only)
+  bool array_aiding = false;  // --params unit: ARRAY AIDING (--array-aiding on|off; the unit's default off)
   StillParams still;
   // Flights (tnav_ins_flight.hpp): the field model of a text set's magnetometer, the GNSS latency applied,
   // and the latency scan (the pre-pass of --gnss-latency-s auto, which writes no outputs).
@@ -268,6 +269,7 @@ class InsEngine {
   std::string TnrImu(const tn::host::TnrEvent& ev, double t);
   std::string UnitImu(const tn::host::TnrEvent& ev);
   void UnitGnss(const tn::host::TnrEvent& ev);
+  void UnitArrayRate(const tn::host::TnrEvent& ev);
   void UnitMag(const tn::host::TnrEvent& ev);
   bool TextMagAccepted(const ins::MagSample<T>& m);
   void UnitBaro(const tn::host::TnrEvent& ev);
@@ -303,6 +305,7 @@ class InsEngine {
   ins::StillGate<T> still_gate_;
   ins::MagGate<T> mag_gate_;
   bool have_gps_pos_ = false, have_unit_imu_ = false;
+  int array_decimation_ = 0;  // NavSystem::FeedArrayRate's count
   double gps_lat_deg_ = 0, gps_lon_deg_ = 0;
   T gps_h_m_ = 0, gps_speed_mps_ = 0;
   uint64_t gps_arrival_us_ = 0, last_unit_imu_us_ = 0, last_baro_us_ = 0;
@@ -749,6 +752,7 @@ std::string InsEngine<T, S, N>::UnitImu(const tn::host::TnrEvent& ev) {
     s.dtheta_body_rad = w * dt;
     s.dv_body_mps = f * dt;
     if (filter.AddImu(s) != ins::InsStatus::kOk) return std::string();  // counted (imu_rejected)
+    UnitArrayRate(ev);
     const ins::InsOutput<T> x = filter.Output();
     const double age_s = static_cast<double>(ev.t_us - std::min(ev.t_us, gps_arrival_us_)) * 1e-6;
     const bool fresh = gps_arrival_us_ != 0 && age_s < 2.5;  // NavParams::gps_fix_timeout_s
@@ -763,6 +767,21 @@ std::string InsEngine<T, S, N>::UnitImu(const tn::host::TnrEvent& ev) {
   out_.WriteRow(r);
   ++written_;
   return std::string();
+}
+
+// NavSystem::FeedArrayRate: ARRAY AIDING, every NavParams::array_aiding_every-th full decode after its IMU
+// sample.
+template <typename T, int S, int N>
+void InsEngine<T, S, N>::UnitArrayRate(const tn::host::TnrEvent& ev) {
+  if (!cfg_.array_aiding || !ev.has_array_rate) return;
+  const int every = tn::app::nav::NavParams{}.array_aiding_every;
+  if (++array_decimation_ < (every > 1 ? every : 1)) return;
+  array_decimation_ = 0;
+  ins::ArrayRateSample<T> a;
+  a.t_us = ev.t_us;
+  for (int i = 0; i < 9; ++i) a.omega_outer_radps2(i / 3, i % 3) = static_cast<T>(ev.omega_outer_radps2[i]);
+  a.w_std_radps2 = static_cast<T>(ev.array_w_std_radps2);
+  (void)filter_->AddArrayRate(a);  // too late / buffer full: counted by the filter
 }
 
 // NavSystem::HandleFix: the position for the alignment; once aligned, the fix at its time of validity.

@@ -130,6 +130,7 @@ inline constexpr OptionSpec kOptions[] = {
     {"smooth", Kind::kSwitch},
     {"log", Kind::kText},
     {"params", Kind::kText},
+    {"array-aiding", Kind::kText},
     {"airspeed", Kind::kText},
     {"airspeed-scale-state", Kind::kSwitch},
     {"sideslip", Kind::kSwitch},

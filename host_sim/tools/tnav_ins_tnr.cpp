@@ -11,7 +11,9 @@
 #include "drivers/gps/gps.hpp"
 #include "drivers/nmea/nmea.hpp"
 #include "drivers/recording/format.hpp"
+#include "firmware/app/nav/array_aiding.hpp"
 #include "firmware/app/nav/nav_health.hpp"
+#include "firmware/app/nav/nav_system.hpp"
 #include "host_sim/recording_io.hpp"
 #include "math/accel_array.hpp"
 #include "math/array_degraded.hpp"
@@ -53,6 +55,7 @@ struct TnrInsSource::Impl {
   std::uint64_t last_unit_decode_us = 0;
   app::nav::NavHealth health;  // the unit's sensor health monitor: a faulty H48C is left out, as NavSystem
   std::int8_t inflated_for = -1;
+  float array_w_std_radps2 = 0;  // NavSystem::Install: the array-rate sample's noise scale
   // Array/gyro pairing.
   bool have_array = false;
   drivers::recording::Frame array{};
@@ -226,6 +229,10 @@ struct TnrInsSource::Impl {
     TnrEvent e;
     e.kind = TnrEvent::kImu;
     e.t_us = array.t_us;
+    if (app::nav::NavHealth::ArrayExclusion(snap) == app::nav::kArrayUnusable) {
+      ++st->decode_errors;  // NavSystem::Decoder: no array solution, the sample is refused
+      return;
+    }
     if (snap.array_excluded < 0) {
       inflated_for = -1;
       const auto r = imu_unit.Update(arr, g, dt);
@@ -237,6 +244,9 @@ struct TnrInsSource::Impl {
         e.f_body_mps2[k] = r->a_c_mps2(k);
         e.omega_body_radps[k] = r->omega_gyro_radps(k);
       }
+      e.has_array_rate = !app::nav::Faulty(static_cast<drivers::SensorState>(snap.state[app::nav::kGyros]));
+      for (int i = 0; i < 9; ++i) e.omega_outer_radps2[i] = r->omega_outer_radps2(i / 3, i % 3);
+      e.array_w_std_radps2 = array_w_std_radps2;
     } else {
       // NavSystem::DecodeDegraded: the other three and the gyro rate (math/array_degraded.hpp).
       const math::AccelArrayDecoder<float, 4>& dec = imu_unit.array();
@@ -406,6 +416,8 @@ bool TnrInsSource::Open(const std::string& path, std::string& error) {
       return false;
     }
     d.imu_unit = math::GyroArrayImu<float, 4>(*gyros_f, *array_f);
+    d.array_w_std_radps2 =
+        app::nav::ArrayRateStd_radps2(array_f->P(), app::nav::NavParams{}.array_accel_noise_mps2);
   }
   has_gps_ = (h.sensor_set & drivers::recording::kSensorGps) != 0;
   if (std::FILE* f = std::fopen(path.c_str(), "rb")) {

@@ -43,6 +43,11 @@ struct TnrEvent {
   // kImu, unit view: an H48C the unit's health monitor has just named faulty, integrated wrong by up to
   // unmodelled_accel_mps2 for unmodelled_s before (InsFilter::AddUnmodelledAccel); 0: none.
   float unmodelled_accel_mps2 = 0, unmodelled_s = 0;
+  // kImu, unit view: the full decode's omega omega^T (row-major, (rad/s)^2) and its noise scale, for the
+  // array-rate aiding (NavSystem::FeedArrayRate); false after a degraded decode or with faulty gyros.
+  bool has_array_rate = false;
+  float omega_outer_radps2[9] = {};
+  float array_w_std_radps2 = 0;
 };
 
 struct TnrStats {

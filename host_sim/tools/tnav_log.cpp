@@ -34,10 +34,13 @@ constexpr const char* kUsage =
     "       tnav log synth OUT.tnr [--duration-s S (0 < S <= 3600)] [--seed N] [--truth TRUTH.csv]\n"
     "                      [--gps-noise-m M]\n"
     "                      [--gps-outage-s START END] [--wind-ned-mps N E] [--pitot-scale K]\n"
+    "                      [--gyro-bias-dps X,Y,Z [--gyro-bias-from-s T]] [--turn-rate-dps R]\n"
     "                                    (synthetic demo recording from a closed-form trajectory; no GPS\n"
     "                                    sentences from START to END s: an outage; a steady wind N, E\n"
     "                                    m/s (the air mass velocity) and a pitot reading K x the true\n"
-    "                                    airspeed in the air-data frames)\n"
+    "                                    airspeed in the air-data frames; a constant offset of each\n"
+    "                                    LISY300 (deg/s, each within +-10), from T s on (default 0);\n"
+    "                                    the last phase's turn rate (deg/s, default 5.73, within +-90))\n"
     "Reads tetranav recordings (docs/formats.md) as a stream; damaged frames are skipped and counted, a "
     "header\n"
     "with one or two flipped bits is repaired, a file holding several recordings is shown (info) and "
@@ -494,7 +497,26 @@ int Synth(int argc, char** argv) {
   }
   rest.push_back(nullptr);
   tn::host::tools::args::Parser args("tnav log");
+  double turn_dps = p.turn_rate_radps * tn::math::kDegPerRad;
   args.Number("--duration-s", &p.duration_s, 0.0, tn::host::kMaxSynthDuration_s, nullptr, true)
+      .Custom("--gyro-bias-dps",
+              [&p](const char* v, std::string& why) {
+                const std::vector<std::string> c = tn::host::tools::csv::SplitCsv(v);
+                double b[3] = {};
+                bool ok = c.size() == 3;
+                for (std::size_t k = 0; ok && k < 3; ++k) {
+                  ok = tn::host::tools::csv::ParseDecimal(c[k].c_str(), &b[k]) && std::fabs(b[k]) <= 10.0;
+                }
+                if (!ok) {
+                  why = "needs X,Y,Z in deg/s, each within +-10";
+                  return false;
+                }
+                for (int k = 0; k < 3; ++k) p.gyro_bias_radps[k] = b[k] * tn::math::kRadPerDeg;
+                return true;
+              })
+      .Number("--gyro-bias-from-s", &p.gyro_bias_from_s, 0.0, tn::host::kMaxSynthDuration_s)
+      .Number("--still-s", &p.still_s, 1.0, tn::host::kMaxSynthDuration_s)
+      .Number("--turn-rate-dps", &turn_dps, -90.0, 90.0)
       .Integer("--seed", &seed, 0, 4294967295LL)
       .Number("--gps-noise-m", &p.gps_noise_m, 0.0, 1.0e4)
       .Number("--pitot-scale", &p.pitot_scale, 0.5, 2.0)
@@ -507,6 +529,7 @@ int Synth(int argc, char** argv) {
   }
   if (files.empty()) return Error("synth needs an OUT file", 2);
   p.seed = static_cast<std::uint32_t>(seed);
+  p.turn_rate_radps = turn_dps * tn::math::kRadPerDeg;
   const std::string& out = files[0];
   std::string err;
   if (!tn::host::CheckOutputsAreNotInputs({}, {out, truth_path}, err)) return Error(err, 2);

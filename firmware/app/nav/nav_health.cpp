@@ -93,7 +93,7 @@ int NavHealth::ArrayExclusion(const HealthSnapshot& s) {
       ++count;
     }
   }
-  return count > 1 ? 4 : bad;
+  return count > 1 ? kArrayUnusable : bad;
 }
 
 void NavHealth::Print(const HealthSnapshot& s, TextOut& out) {
@@ -119,8 +119,8 @@ void NavHealth::Print(const HealthSnapshot& s, TextOut& out) {
     out.Str("; array degraded (")
         .Str(HealthSensorName(static_cast<std::size_t>(ex)))
         .Str(" out: specific force from the other three and the gyros, no array rate)");
-  } else if (ex == 4) {
-    out.Str("; array unusable (more than one H48C faulty)");
+  } else if (ex == kArrayUnusable) {
+    out.Str("; array unusable (more than one H48C faulty: no array solution, inertial samples rejected)");
   }
   out.Line();
 }
@@ -150,10 +150,11 @@ std::size_t NavHealth::FormatCsv(const HealthSnapshot& s, char* out, std::size_t
 
 // ---- NavSystem's degraded array mode (kept out of nav_system.cpp) ----
 
-bool NavSystem::DegradedArray(std::uint64_t t_us) {
+int NavSystem::DegradedArray(std::uint64_t t_us) {
   state_.health = health_.Snapshot(t_us);
   if (state_.health.array_excluded < 0) inflated_for_ = -1;
-  return state_.health.array_excluded >= 0;
+  return state_.health.array_excluded >= 0 ? state_.health.array_excluded
+                                           : NavHealth::ArrayExclusion(state_.health);
 }
 
 // One H48C faulty: the specific force at the array centroid (and alpha) from the other three by least squares

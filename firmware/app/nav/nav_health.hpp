@@ -35,6 +35,9 @@ struct HealthSnapshot {
   std::int8_t array_excluded = -1;                  ///< H48C left out of the array solution, -1 none
 };
 
+/// NavHealth::ArrayExclusion's answer when two or more H48Cs are faulty.
+inline constexpr int kArrayUnusable = 4;
+
 /// True for a condition that makes the sensor's readings unusable (not kOk, not merely never seen).
 inline bool Faulty(drivers::SensorState s) {
   return s != drivers::SensorState::kOk && s != drivers::SensorState::kUninitialised;
@@ -55,8 +58,8 @@ class NavHealth {
   void OnNmea(std::uint64_t t_us, std::size_t len);
 
   HealthSnapshot Snapshot(std::uint64_t now_us) const;
-  /// The one H48C to leave out of the array decode (0..3), -1 when all four are usable, 4 when more than one
-  /// is faulty (no array solution then).
+  /// The one H48C to leave out of the array decode (0..3), -1 when all four are usable, kArrayUnusable when
+  /// more than one is faulty (no array solution then: NavSystem refuses those inertial samples).
   static int ArrayExclusion(const HealthSnapshot& s);
 
   /// "sensors ok" or "sensors h48c2 stuck since 12.345 s, gps silent since 3.000 s; array degraded (h48c2

@@ -5,6 +5,7 @@
 
 #include "drivers/gps/gps.hpp"
 #include "firmware/app/nav/air_fusion.hpp"
+#include "firmware/app/nav/array_aiding.hpp"
 #include "firmware/app/task_rates.hpp"
 #include "firmware/app/unit_context.hpp"
 #include "math/civil_time.hpp"
@@ -84,6 +85,7 @@ drivers::Status NavSystem::Install(UnitContext& unit) {
   }
   auto array = math::AccelArrayDecoder<float, 4>::Create(positions, rotated ? &mount : nullptr);
   if (!array.ok()) return drivers::Status::kInvalidArgument;
+  array_sample_.w_std_radps2 = ArrayRateStd_radps2(array->P(), params_.array_accel_noise_mps2);
   // LISY300 sensitive axes along body x, y, z (docs/wiring.md); a calibration record may replace them.
   const std::array<Vec3f, 3> axes = {Vec3f(1, 0, 0), Vec3f(0, 1, 0), Vec3f(0, 0, 1)};
   auto gyros = math::Imu6<float>::Create(axes);
@@ -100,7 +102,8 @@ drivers::Status NavSystem::Install(UnitContext& unit) {
   h.nav_aligned = &state_.aligned;
   unit.nav = this;  // the commands and the telemetry reach it through the unit's services
   installed_ = true;
-  SetAirFusion(LoadAirFusion(unit));  // the stored AIR FUSION setting (off when none is stored)
+  SetAirFusion(LoadAirFusion(unit));      // the stored AIR FUSION setting (off when none is stored)
+  SetArrayAiding(LoadArrayAiding(unit));  // the stored ARRAY AIDING setting (off when none is stored)
   return drivers::Status::kOk;
 }
 
@@ -140,7 +143,16 @@ drivers::Status NavSystem::Decoder::Decode(const ImuRaw& raw, ImuSample& out) {
         Vec3f(raw.accel_sensor_mps2[i][0], raw.accel_sensor_mps2[i][1], raw.accel_sensor_mps2[i][2]);
   }
   const Vec3f g(raw.gyro_axis_radps[0], raw.gyro_axis_radps[1], raw.gyro_axis_radps[2]);
-  if (s.DegradedArray(raw.t_us)) {
+  s.array_pending_ = false;
+  const int excluded = s.DegradedArray(raw.t_us);
+  if (excluded == kArrayUnusable) {
+    // Two or more H48Cs faulty: no array solution, so no specific force; the sample is refused (the
+    // mechanization bridges the gap as an IMU dropout).
+    ++s.state_.decode_errors;
+    ++s.state_.array_unusable_samples;
+    return drivers::Status::kCorrupt;
+  }
+  if (excluded >= 0) {
     // The degraded decoder (nav_health.cpp) takes readings in array axes; the full one turns them itself.
     const math::AccelArrayDecoder<float, 4>& dec = s.gyro_array_.array();
     if (dec.has_rotations()) {
@@ -156,6 +168,13 @@ drivers::Status NavSystem::Decoder::Decode(const ImuRaw& raw, ImuSample& out) {
   s.last_decode_us_ = raw.t_us;
   s.have_decode_time_ = true;
   const math::GyroArraySample<float>& m = *r;
+  // The rate products need no sign (the decoder's sign state does not gate them); they need all four
+  // H48Cs (the degraded decode has none) and gyros the health monitor trusts (the update pairs them).
+  if (!Faulty(static_cast<drivers::SensorState>(s.state_.health.state[kGyros]))) {
+    s.array_sample_.t_us = raw.t_us;
+    s.array_sample_.omega_outer_radps2 = m.omega_outer_radps2;
+    s.array_pending_ = true;
+  }
   // The gyro bias is the estimator's state: the mechanization takes raw rates; the state shows them
   // corrected.
   const Vec3f w_gyro = m.omega_gyro_radps;
@@ -219,9 +238,29 @@ drivers::Status NavSystem::Mechanize(const ImuSample& sample) {
     return drivers::Status::kCorrupt;
   }
   state_.t_us = sample.t_us;
+  FeedArrayRate(sample.t_us);
   UpdateStill(sample);
   PublishIns();
   return status;
+}
+
+// ARRAY AIDING: the decode of this inertial sample (Decoder::Decode) to the estimator, after its IMU sample
+// (AddArrayRate pairs it with the gyro rate of that interval), every array_aiding_every-th sample.
+void NavSystem::FeedArrayRate(std::uint64_t t_us) {
+  const bool pending = array_pending_ && array_sample_.t_us == t_us;
+  array_pending_ = false;
+  if (!array_aiding_ || !pending) return;
+  const auto every =
+      static_cast<std::uint32_t>(params_.array_aiding_every > 1 ? params_.array_aiding_every : 1);
+  if (++array_decimation_ < every) return;
+  array_decimation_ = 0;
+  (void)ekf_.AddArrayRate(array_sample_);  // too late / buffer full: counted by the filter (MeasStats)
+}
+
+void NavSystem::SetArrayAiding(bool on) {
+  array_aiding_ = on;
+  state_.array_aiding = on;
+  array_decimation_ = 0;
 }
 
 // The still hint (math/ins/front_end.hpp StillGate) with the bias-corrected rates and the latest fix.

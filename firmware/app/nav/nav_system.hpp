@@ -48,6 +48,14 @@ struct NavParams {
   float mag_hold_s = 5.0f;               ///< no heading update for this long after a disturbed field [s]
   float baro_period_s = 0.5f;            ///< one barometric height update per this interval [s]
   float airspeed_period_s = 0.2f;        ///< one true-airspeed update per this interval (AIR FUSION) [s]
+  /// Array-rate aiding (ARRAY AIDING): the decode's omega omega^T goes to the estimator every this many
+  /// inertial samples (1: every 200 Hz sample). 4: the 200 Hz cycle's mean cost stays within its budget on
+  /// the M4F (docs/performance.md, "Array-rate aiding on the unit"); with the library's array_fuse_samples =
+  /// 10, one 6-dof gyro-bias update per 0.2 s.
+  int array_aiding_every = 4;
+  /// Per-axis white noise of one H48C reading, the array-rate sample's noise scale (5 mg: the H48C at 200 Hz
+  /// as the synthetic drive models it, host_sim/synth_recording.hpp) [m/s^2].
+  float array_accel_noise_mps2 = 0.049f;
 };
 
 /// The unit's airspeed update (AIR FUSION, stored with the settings: firmware/app/nav/air_fusion.hpp). Off by
@@ -129,13 +137,17 @@ struct NavState {
   std::uint32_t ekf_cov_resets = 0, ekf_imu_gaps = 0;
   std::uint32_t ekf_state_resets = 0;  ///< overconfidence resets (InsFilter::state_resets, kFlagStateReset)
   /// Per measurement (math::ins::MeasKind order: gnss_pos, gnss_vel, mag, baro, still, nhc, array): last test
-  /// ratio (innovation NIS / gate, > 1 rejected), accepted and rejected counts, recovery resets. The unit
-  /// feeds neither the non-holonomic constraint nor AddArrayRate: their two entries stay zero (EKF and the
-  /// CSV show the first five).
+  /// ratio (innovation NIS / gate, > 1 rejected), accepted and rejected counts, recovery resets (EKF, the CSV
+  /// and --json show every kind). The unit does not feed the non-holonomic constraint (its entry stays zero);
+  /// the array entry counts the array-rate windows (ARRAY AIDING ON).
   math::ins::MeasStats ekf_meas[math::ins::kNumMeasKinds] = {};
   // Sensor health at the last inertial sample (firmware/app/nav/nav_health.hpp).
   HealthSnapshot health;
   std::uint32_t degraded_samples = 0;  ///< inertial samples decoded without one H48C
+  /// Inertial samples refused because two or more H48Cs were faulty (no array solution; also counted in
+  /// decode_errors).
+  std::uint32_t array_unusable_samples = 0;
+  bool array_aiding = false;  ///< ARRAY AIDING: the array's rate products feed the estimator
 };
 
 class NavSystem {
@@ -162,6 +174,12 @@ class NavSystem {
   /// restarts the wind and scale states from their initial values; the navigation states are untouched.
   void SetAirFusion(const AirFusionSettings& s);
   const AirFusionSettings& air_fusion() const { return air_fusion_; }
+  /// The array-rate aiding (ARRAY AIDING; stored by array_aiding.hpp's StoreArrayAiding): on, every
+  /// params.array_aiding_every-th fully decoded inertial sample (all four H48Cs usable, the gyros healthy)
+  /// gives the estimator the array's omega omega^T (InsFilter::AddArrayRate: the gyro bias). Off: none; the
+  /// estimator's array window being filled is left to expire (1 s).
+  void SetArrayAiding(bool on);
+  bool array_aiding() const { return array_aiding_; }
   static constexpr float kMinQnh_Pa = 87000.0f;
   static constexpr float kMaxQnh_Pa = 108500.0f;
 
@@ -216,12 +234,20 @@ class NavSystem {
   };
 
   drivers::Status Mechanize(const ImuSample& sample);
-  // Degraded array mode (nav_health.cpp): refreshes state_.health; true when exactly one H48C is faulty.
-  bool DegradedArray(std::uint64_t t_us);
+  // Degraded array mode (nav_health.cpp): refreshes state_.health; the H48C to leave out (0..3), -1 when all
+  // four are usable, kArrayUnusable when more than one is faulty.
+  int DegradedArray(std::uint64_t t_us);
   drivers::Status DecodeDegraded(const ImuRaw& raw, const std::array<math::Vec3<float>, 4>& arr,
                                  const math::Vec3<float>& gyro_readings, ImuSample& out);
   NavHealth health_{};
-  std::int8_t inflated_for_ = -1;  ///< the H48C whose integrated stuck interval was last added to P (-1 none)
+  std::int8_t inflated_for_ = -1;
+  // Array-rate aiding: the last full decode's sample, handed to the estimator after its IMU sample.
+  bool array_aiding_ = false;
+  bool array_pending_ = false;
+  std::uint32_t array_decimation_ = 0;
+  math::ins::ArrayRateSample<float> array_sample_{};
+  void FeedArrayRate(
+      std::uint64_t t_us);  ///< the H48C whose integrated stuck interval was last added to P (-1 none)
   void TryAlign(const ImuSample& sample);
   void HandleFix(const drivers::nmea::Fix& fix, std::uint64_t first_us, std::uint64_t now_us);
   void UpdateCompass(const MagSample& m, std::uint64_t now_us);

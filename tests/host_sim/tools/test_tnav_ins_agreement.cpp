@@ -127,14 +127,18 @@ class TnavInsAgreement : public testing::Test {
                    " --gps-outage 220,30");
     ok_ = s.exit_code == 0 && f.exit_code == 0;
   }
-  // Runs both on `tnr`; the tool's --json in *json.
+  // Runs both on `tnr`; the tool's --json in *json. array_aiding: the unit's ARRAY AIDING ON (a console
+  // line at the start) and the tool's --array-aiding on.
   static void RunBoth(const std::string& tnr, const std::string& tag, Track* unit, Track* tool,
-                      std::string* json) {
+                      std::string* json, bool array_aiding = false) {
     const std::string csv = TempPath("agree_unit_" + tag + ".csv"),
                       nav = TempPath("agree_tool_" + tag + ".nav");
-    const auto u = RunCommand(kSim + " --replay '" + tnr + "' --out '" + csv + "'");
+    const std::string console = array_aiding ? "printf 'ARRAY AIDING ON\\n' | " : "";
+    const auto u = RunCommand(console + kSim + " --replay '" + tnr + "' --out '" + csv + "'" +
+                              (array_aiding ? " --line-gap-s 0" : ""));
     ASSERT_EQ(u.exit_code, 0) << u.err;
-    const auto t = RunCommand(kTnav + " ins --imu '" + tnr + "' --out '" + nav + "' --json");
+    const auto t = RunCommand(kTnav + " ins --imu '" + tnr + "' --out '" + nav + "' --json" +
+                              (array_aiding ? " --array-aiding on" : ""));
     ASSERT_EQ(t.exit_code, 0) << t.err;
     *json = t.out;
     *unit = ReadCsv(csv, "lat_deg", "lon_deg", "alt_m");
@@ -155,6 +159,19 @@ TEST_F(TnavInsAgreement, DemoDriveToolAndUnitAgree) {
   // 0.05 m and 0.05 deg.
   const Agreement g = ExpectAgree(unit, tool);
   std::printf("demo drive: %zu rows, max difference %.4f m, %.4f deg\n", g.rows, g.pos_m, g.att_deg);
+}
+
+// ARRAY AIDING ON on the unit and --array-aiding on in the tool: the same array-rate windows reach the same
+// filter, so the two still agree row by row.
+TEST_F(TnavInsAgreement, ArrayAidingOnToolAndUnitAgree) {
+  ASSERT_TRUE(ok_) << "tnav log synth / tnav faults failed";
+  Track unit, tool;
+  std::string json;
+  ASSERT_NO_FATAL_FAILURE(RunBoth(demo_, "array", &unit, &tool, &json, true));
+  const Agreement g = ExpectAgree(unit, tool);
+  EXPECT_NE(json.find("\"array\""), std::string::npos) << json;
+  std::printf("demo drive, array aiding on: %zu rows, max difference %.4f m, %.4f deg\n", g.rows, g.pos_m,
+              g.att_deg);
 }
 
 TEST_F(TnavInsAgreement, FaultsRecordingAgreesWithoutYawResetAndWithTheUnitsOutageDrift) {
