@@ -38,6 +38,10 @@ struct ImuSample {
   std::uint64_t t_us = 0;                  ///< [us since start-up]
   float specific_force_body_mps2[3] = {};  ///< body FRD [m/s^2]
   float omega_body_radps[3] = {};          ///< body FRD [rad/s]
+  /// The accelerometer array's omega omega^T, body FRD [(rad/s)^2]: xx, yy, zz, xy, xz, yz (array-rate
+  /// aiding; set only by a full four-sensor decode with healthy gyros: has_omega_outer).
+  float omega_outer_radps2[6] = {};
+  bool has_omega_outer = false;
   bool valid = false;
 };
 

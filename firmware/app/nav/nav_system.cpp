@@ -85,7 +85,7 @@ drivers::Status NavSystem::Install(UnitContext& unit) {
   }
   auto array = math::AccelArrayDecoder<float, 4>::Create(positions, rotated ? &mount : nullptr);
   if (!array.ok()) return drivers::Status::kInvalidArgument;
-  array_sample_.w_std_radps2 = ArrayRateStd_radps2(array->P(), params_.array_accel_noise_mps2);
+  array_w_std_radps2_ = ArrayRateStd_radps2(array->P(), params_.array_accel_noise_mps2);
   // LISY300 sensitive axes along body x, y, z (docs/wiring.md); a calibration record may replace them.
   const std::array<Vec3f, 3> axes = {Vec3f(1, 0, 0), Vec3f(0, 1, 0), Vec3f(0, 0, 1)};
   auto gyros = math::Imu6<float>::Create(axes);
@@ -143,7 +143,7 @@ drivers::Status NavSystem::Decoder::Decode(const ImuRaw& raw, ImuSample& out) {
         Vec3f(raw.accel_sensor_mps2[i][0], raw.accel_sensor_mps2[i][1], raw.accel_sensor_mps2[i][2]);
   }
   const Vec3f g(raw.gyro_axis_radps[0], raw.gyro_axis_radps[1], raw.gyro_axis_radps[2]);
-  s.array_pending_ = false;
+  out.has_omega_outer = false;
   const int excluded = s.DegradedArray(raw.t_us);
   if (excluded == kArrayUnusable) {
     // Two or more H48Cs faulty: no array solution, so no specific force; the sample is refused (the
@@ -170,11 +170,9 @@ drivers::Status NavSystem::Decoder::Decode(const ImuRaw& raw, ImuSample& out) {
   const math::GyroArraySample<float>& m = *r;
   // The rate products need no sign (the decoder's sign state does not gate them); they need all four
   // H48Cs (the degraded decode has none) and gyros the health monitor trusts (the update pairs them).
-  if (!Faulty(static_cast<drivers::SensorState>(s.state_.health.state[kGyros]))) {
-    s.array_sample_.t_us = raw.t_us;
-    s.array_sample_.omega_outer_radps2 = m.omega_outer_radps2;
-    s.array_pending_ = true;
-  }
+  out.has_omega_outer = !Faulty(static_cast<drivers::SensorState>(s.state_.health.state[kGyros]));
+  static constexpr int kJ[6] = {0, 1, 2, 0, 0, 1}, kK[6] = {0, 1, 2, 1, 2, 2};
+  for (int i = 0; i < 6; ++i) out.omega_outer_radps2[i] = m.omega_outer_radps2(kJ[i], kK[i]);
   // The gyro bias is the estimator's state: the mechanization takes raw rates; the state shows them
   // corrected.
   const Vec3f w_gyro = m.omega_gyro_radps;
@@ -238,7 +236,7 @@ drivers::Status NavSystem::Mechanize(const ImuSample& sample) {
     return drivers::Status::kCorrupt;
   }
   state_.t_us = sample.t_us;
-  FeedArrayRate(sample.t_us);
+  FeedArrayRate(sample);
   UpdateStill(sample);
   PublishIns();
   return status;
@@ -246,20 +244,20 @@ drivers::Status NavSystem::Mechanize(const ImuSample& sample) {
 
 // ARRAY AIDING: the decode of this inertial sample (Decoder::Decode) to the estimator, after its IMU sample
 // (AddArrayRate pairs it with the gyro rate of that interval), every array_aiding_every-th sample.
-void NavSystem::FeedArrayRate(std::uint64_t t_us) {
-  const bool pending = array_pending_ && array_sample_.t_us == t_us;
-  array_pending_ = false;
-  if (!array_aiding_ || !pending) return;
-  const auto every =
-      static_cast<std::uint32_t>(params_.array_aiding_every > 1 ? params_.array_aiding_every : 1);
-  if (++array_decimation_ < every) return;
+void NavSystem::FeedArrayRate(const ImuSample& sample) {
+  if (!array_aiding_ || !sample.has_omega_outer) return;
+  if (++array_decimation_ < params_.array_aiding_every) return;
   array_decimation_ = 0;
-  (void)ekf_.AddArrayRate(array_sample_);  // too late / buffer full: counted by the filter (MeasStats)
+  math::ins::ArrayRateSample<float> a;
+  a.t_us = sample.t_us;
+  const float* m = sample.omega_outer_radps2;
+  a.omega_outer_radps2 << m[0], m[3], m[4], m[3], m[1], m[5], m[4], m[5], m[2];
+  a.w_std_radps2 = array_w_std_radps2_;
+  (void)ekf_.AddArrayRate(a);  // too late / buffer full: counted by the filter (MeasStats)
 }
 
 void NavSystem::SetArrayAiding(bool on) {
   array_aiding_ = on;
-  state_.array_aiding = on;
   array_decimation_ = 0;
 }
 

@@ -52,7 +52,7 @@ struct NavParams {
   /// inertial samples (1: every 200 Hz sample). 4: the 200 Hz cycle's mean cost stays within its budget on
   /// the M4F (docs/performance.md, "Array-rate aiding on the unit"); with the library's array_fuse_samples =
   /// 10, one 6-dof gyro-bias update per 0.2 s.
-  int array_aiding_every = 4;
+  std::uint8_t array_aiding_every = 4;
   /// Per-axis white noise of one H48C reading, the array-rate sample's noise scale (5 mg: the H48C at 200 Hz
   /// as the synthetic drive models it, host_sim/synth_recording.hpp) [m/s^2].
   float array_accel_noise_mps2 = 0.049f;
@@ -147,7 +147,6 @@ struct NavState {
   /// Inertial samples refused because two or more H48Cs were faulty (no array solution; also counted in
   /// decode_errors).
   std::uint32_t array_unusable_samples = 0;
-  bool array_aiding = false;  ///< ARRAY AIDING: the array's rate products feed the estimator
 };
 
 class NavSystem {
@@ -240,14 +239,12 @@ class NavSystem {
   drivers::Status DecodeDegraded(const ImuRaw& raw, const std::array<math::Vec3<float>, 4>& arr,
                                  const math::Vec3<float>& gyro_readings, ImuSample& out);
   NavHealth health_{};
-  std::int8_t inflated_for_ = -1;
-  // Array-rate aiding: the last full decode's sample, handed to the estimator after its IMU sample.
+  std::int8_t inflated_for_ = -1;  ///< the H48C whose integrated stuck interval was last added to P (-1 none)
+  // Array-rate aiding: the decode's products travel in the ImuSample to the mechanization (FeedArrayRate).
   bool array_aiding_ = false;
-  bool array_pending_ = false;
-  std::uint32_t array_decimation_ = 0;
-  math::ins::ArrayRateSample<float> array_sample_{};
-  void FeedArrayRate(
-      std::uint64_t t_us);  ///< the H48C whose integrated stuck interval was last added to P (-1 none)
+  std::uint8_t array_decimation_ = 0;
+  float array_w_std_radps2_ = 0.0f;  ///< the array-rate sample's noise scale (Install) [rad/s^2]
+  void FeedArrayRate(const ImuSample& sample);
   void TryAlign(const ImuSample& sample);
   void HandleFix(const drivers::nmea::Fix& fix, std::uint64_t first_us, std::uint64_t now_us);
   void UpdateCompass(const MagSample& m, std::uint64_t now_us);

@@ -99,7 +99,7 @@ TEST(NavArrayAiding, OnFeedsOneWindowPerFortySamplesAndIsStored) {
   ASSERT_EQ(nav.Install(rig.app), tn::drivers::Status::kOk);
   rig.app.Start();
   EXPECT_NE(rig.Execute("ARRAY AIDING ON").find("ARRAY aiding ON stored"), std::string::npos);
-  EXPECT_TRUE(nav.state().array_aiding);
+  EXPECT_TRUE(nav.array_aiding());
   ASSERT_LT(RunToAlignment(rig, nav), 40000000u);
   rig.RunFor(1000000);  // past the first windows (fused 0.31 s late: the unit's fusion delay)
   const std::uint32_t w0 = ArrayWindows(nav);
