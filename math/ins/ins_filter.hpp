@@ -224,9 +224,9 @@ struct InsParams {
   // Cost: a still hint's zero-velocity and zero-rate updates (AddStill) in two work slots (as above), both on
   // the velocity and gyro rate of the step the hint is due (staged), the zero-rate one only after the
   // zero-velocity one was accepted. false: both in the step the hint is due. With either spread flag, a step
-  // in which a due update (magnetometer, barometer, array window) was fused has no work slot, unless it
+  // in which a due update (magnetometer, barometer) was fused has no work slot, unless it
   // bridged an IMU gap (its staged GNSS innovation is fused there: docs/performance.md, "200 Hz cycle in
-  // motion").
+  // motion"). With either flag, a due array window (AddArrayRate) waits for a free work slot too.
   bool spread_still_update = false;
 };
 
@@ -660,7 +660,12 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   void Predict(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, T extra_att_var, T extra_vel_var);
   void PredictCovariance(T dt, const Vec3<T>& f_ned, const Mat3<T>& c, T lat, T h, const Vec3<T>& v,
                          T extra_att_var, T extra_vel_var);
-  void FuseDue(uint64_t t_end_us);
+  // array_windows false: the closed array windows wait (FuseArrayInSlot).
+  void FuseDue(uint64_t t_end_us, bool array_windows = true);
+  // Spread (spread_gnss_update or spread_still_update): the first array window due by t_end_us, in a free
+  // work slot (its 6-dof update is as heavy as a GNSS stage: docs/performance.md, "Array-rate aiding on the
+  // unit").
+  void FuseArrayInSlot(uint64_t t_end_us);
   // Gates and fuses an m-dimensional measurement (m <= 3) with diagonal noise r. Returns true if accepted.
   // Three rows that each measure one state of a 3-state block directly (H = I from `first`), with their
   // innovations and variances: the rows GNSS velocity, GNSS position (plus its lever-arm columns), zero

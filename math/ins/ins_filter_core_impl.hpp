@@ -148,15 +148,14 @@ void InsFilter<T, N, S>::FilterStep(const ImuSample<T>& s) {
   step_fused_ = false;
   Predict(s.dtheta_body_rad, s.dv_body_mps, s.dt_s, T(0), T(0));
   filter_t_us_ = s.t_us;
-  FuseDue(s.t_us + static_cast<uint64_t>(static_cast<double>(s.dt_s) * 0.5e6));
-  // Spread: an update fused in its due step (magnetometer, barometer, array window) takes the step's work
+  const bool spread = params_.spread_gnss_update || params_.spread_still_update;
+  const uint64_t due_us = s.t_us + static_cast<uint64_t>(static_cast<double>(s.dt_s) * 0.5e6);
+  FuseDue(due_us, !spread);
+  // Spread: an update fused in its due step (magnetometer, barometer) takes the step's work
   // slot, so that no staged update or output correction joins it; except in the step that bridged a gap,
   // whose staged GNSS velocity innovation (formed on the bridged state) must be fused before the inflated gap
   // uncertainty is propagated further (the dropout test's heading: 2.19 deg, 3.08 deg when it waited).
-  if (step_fused_ && !(gap > params_.gap_threshold_s) &&
-      (params_.spread_gnss_update || params_.spread_still_update)) {
-    slot_free_ = false;
-  }
+  if (step_fused_ && !(gap > params_.gap_threshold_s) && spread) slot_free_ = false;
   if (gnss_stage_ != 0 && SlotAvailable()) {
     slot_free_ = false;
     RunGnssStage();
@@ -165,6 +164,7 @@ void InsFilter<T, N, S>::FilterStep(const ImuSample<T>& s) {
     slot_free_ = false;
     RunStillStage();
   }
+  if (spread) FuseArrayInSlot(due_us);
   if (params_.use_nhc) {
     const uint64_t period_us = 100000;
     if (s.t_us / period_us !=
@@ -201,7 +201,7 @@ void InsFilter<T, N, S>::Inject(const StateVec<T, S>& dx) {
 }
 
 template <typename T, int N, int S>
-void InsFilter<T, N, S>::FuseDue(uint64_t t_end_us) {
+void InsFilter<T, N, S>::FuseDue(uint64_t t_end_us, bool array_windows) {
   gnss_buf_.DrainDue(t_end_us, [this](const GnssSample<T>& g) { FuseGnss(g); });
   mag_buf_.DrainDue(t_end_us, [this](const MagSample<T>& m) { FuseMag(m); });
   baro_buf_.DrainDue(t_end_us, [this](const BaroSample<T>& b) { FuseBaro(b); });
@@ -210,11 +210,20 @@ void InsFilter<T, N, S>::FuseDue(uint64_t t_end_us) {
   if (still) FuseStill();
   if constexpr (kWithAir) FuseDueAir(t_end_us);
   // Closed array windows are fused in order up to the first one not yet due.
-  while (!arr_ready_.empty() && arr_ready_.front().t_last_us <= t_end_us) {
+  while (array_windows && !arr_ready_.empty() && arr_ready_.front().t_last_us <= t_end_us) {
     const ArrayWindow w = arr_ready_.front();
     arr_ready_.PopFront();
     FuseArrayWindow(w);
   }
+}
+
+template <typename T, int N, int S>
+void InsFilter<T, N, S>::FuseArrayInSlot(uint64_t t_end_us) {
+  if (arr_ready_.empty() || arr_ready_.front().t_last_us > t_end_us || !SlotAvailable()) return;
+  slot_free_ = false;
+  const ArrayWindow w = arr_ready_.front();
+  arr_ready_.PopFront();
+  FuseArrayWindow(w);
 }
 
 // Queues a delayed sample (the oldest pending one is dropped when full) and fuses it at once when the filter
