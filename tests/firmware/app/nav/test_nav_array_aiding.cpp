@@ -14,17 +14,16 @@
 #include "firmware/app/app.hpp"
 #include "firmware/app/nav/array_aiding.hpp"
 #include "firmware/app/nav/nav_system.hpp"
-#include "firmware/app/nav/stationary_feed.hpp"
 #include "tests/support/app_rig.hpp"
+#include "tests/support/forwarding_feed.hpp"
 
 namespace {
 
 // The stationary feed with a +-1 mg dither on every H48C axis (a real sensor's noise: the health monitor's
 // "stuck" needs readings that changed once), and H48Cs 1 and 3 holding their reading from freeze_us on.
-class DitherFeed final : public tn::app::nav::SensorFeed {
+class DitherFeed final : public tn::test::ForwardingFeed {
  public:
   explicit DitherFeed(std::uint64_t freeze_us) : freeze_us_(freeze_us) {}
-  tn::app::nav::FeedConfig Config() const override { return inner_.Config(); }
   bool ReadInertial(std::uint64_t now_us, tn::app::nav::InertialFrame& out) override {
     if (!inner_.ReadInertial(now_us, out)) return false;
     const float d = (++n_ % 2 == 0 ? 1.0f : -1.0f) * 0.0098f;
@@ -42,24 +41,8 @@ class DitherFeed final : public tn::app::nav::SensorFeed {
     }
     return true;
   }
-  bool ReadMag(std::uint64_t now_us, tn::app::nav::MagFrame& out) override {
-    return inner_.ReadMag(now_us, out);
-  }
-  std::size_t ReadNmea(std::uint64_t now_us, char* line, std::size_t cap, std::uint64_t& t_us) override {
-    return inner_.ReadNmea(now_us, line, cap, t_us);
-  }
-  bool ReadAir(std::uint64_t now_us, tn::app::nav::AirFrame& out) override {
-    return inner_.ReadAir(now_us, out);
-  }
-  bool ReadHumidity(std::uint64_t now_us, tn::app::nav::HumidityFrame& out) override {
-    return inner_.ReadHumidity(now_us, out);
-  }
-  bool ReadImuTemp(std::uint64_t now_us, float& temp_c) override {
-    return inner_.ReadImuTemp(now_us, temp_c);
-  }
 
  private:
-  tn::app::nav::StationaryFeed inner_;
   std::uint64_t freeze_us_;
   std::uint64_t n_ = 0;
   bool frozen_ = false;
@@ -67,6 +50,18 @@ class DitherFeed final : public tn::app::nav::SensorFeed {
 };
 
 constexpr std::uint64_t kNever = ~std::uint64_t{0};
+
+// The App with a NavSystem on a DitherFeed, installed and started.
+struct Unit {
+  tn::test::AppRig<1024> rig;
+  DitherFeed feed;
+  tn::app::nav::NavSystem nav{feed};
+  explicit Unit(std::uint64_t freeze_us = kNever) : feed(freeze_us) {}
+  void Start() {
+    ASSERT_EQ(nav.Install(rig.app), tn::drivers::Status::kOk);
+    rig.app.Start();
+  }
+};
 
 // Runs until the estimator is aligned (at most 40 s); returns the time.
 std::uint64_t RunToAlignment(tn::test::AppRig<1024>& rig, const tn::app::nav::NavSystem& nav) {
@@ -80,11 +75,10 @@ std::uint32_t ArrayWindows(const tn::app::nav::NavSystem& nav) {
 }
 
 TEST(NavArrayAiding, OffByDefault) {
-  tn::test::AppRig<1024> rig;
-  DitherFeed feed(kNever);
-  tn::app::nav::NavSystem nav(feed);
-  ASSERT_EQ(nav.Install(rig.app), tn::drivers::Status::kOk);
-  rig.app.Start();
+  Unit u;
+  ASSERT_NO_FATAL_FAILURE(u.Start());
+  tn::test::AppRig<1024>& rig = u.rig;
+  const tn::app::nav::NavSystem& nav = u.nav;
   EXPECT_FALSE(nav.array_aiding());
   ASSERT_LT(RunToAlignment(rig, nav), 40000000u);
   rig.RunFor(5000000);
@@ -93,11 +87,10 @@ TEST(NavArrayAiding, OffByDefault) {
 }
 
 TEST(NavArrayAiding, OnFeedsOneWindowPerFortySamplesAndIsStored) {
-  tn::test::AppRig<1024> rig;
-  DitherFeed feed(kNever);
-  tn::app::nav::NavSystem nav(feed);
-  ASSERT_EQ(nav.Install(rig.app), tn::drivers::Status::kOk);
-  rig.app.Start();
+  Unit u;
+  ASSERT_NO_FATAL_FAILURE(u.Start());
+  tn::test::AppRig<1024>& rig = u.rig;
+  const tn::app::nav::NavSystem& nav = u.nav;
   EXPECT_NE(rig.Execute("ARRAY AIDING ON").find("ARRAY aiding ON stored"), std::string::npos);
   EXPECT_TRUE(nav.array_aiding());
   ASSERT_LT(RunToAlignment(rig, nav), 40000000u);
@@ -146,11 +139,10 @@ TEST(NavArrayAiding, RateNoiseOfTheCube) {
 
 TEST(NavArrayHealth, TwoStuckH48csAreRejectedAndCounted) {
   // GIVEN H48Cs 1 and 3 frozen from 20 s (after alignment), the monitor names both at 21 s.
-  tn::test::AppRig<1024> rig;
-  DitherFeed feed(20000000);
-  tn::app::nav::NavSystem nav(feed);
-  ASSERT_EQ(nav.Install(rig.app), tn::drivers::Status::kOk);
-  rig.app.Start();
+  Unit u(20000000);
+  ASSERT_NO_FATAL_FAILURE(u.Start());
+  tn::test::AppRig<1024>& rig = u.rig;
+  const tn::app::nav::NavSystem& nav = u.nav;
   rig.RunTo(20000000);
   ASSERT_TRUE(nav.state().aligned);
   EXPECT_EQ(nav.state().decode_errors, 0u);

@@ -10,12 +10,12 @@
 
 #include "firmware/app/app.hpp"
 #include "firmware/app/nav/nav_system.hpp"
-#include "firmware/app/nav/stationary_feed.hpp"
 #include "tests/support/app_rig.hpp"
+#include "tests/support/forwarding_feed.hpp"
 
 namespace {
 
-class TurnedFeed final : public tn::app::nav::SensorFeed {
+class TurnedFeed final : public tn::test::ForwardingFeed {
  public:
   // tell: the config carries the mountings; mirror: it carries a mirror (refused) instead.
   TurnedFeed(bool turned, bool tell, bool mirror = false) : turned_(turned), tell_(tell), mirror_(mirror) {}
@@ -38,24 +38,8 @@ class TurnedFeed final : public tn::app::nav::SensorFeed {
     }
     return true;
   }
-  bool ReadMag(std::uint64_t now_us, tn::app::nav::MagFrame& out) override {
-    return inner_.ReadMag(now_us, out);
-  }
-  std::size_t ReadNmea(std::uint64_t now_us, char* line, std::size_t cap, std::uint64_t& t_us) override {
-    return inner_.ReadNmea(now_us, line, cap, t_us);
-  }
-  bool ReadAir(std::uint64_t now_us, tn::app::nav::AirFrame& out) override {
-    return inner_.ReadAir(now_us, out);
-  }
-  bool ReadHumidity(std::uint64_t now_us, tn::app::nav::HumidityFrame& out) override {
-    return inner_.ReadHumidity(now_us, out);
-  }
-  bool ReadImuTemp(std::uint64_t now_us, float& temp_c) override {
-    return inner_.ReadImuTemp(now_us, temp_c);
-  }
 
  private:
-  tn::app::nav::StationaryFeed inner_;
   bool turned_, tell_, mirror_;
 };
 
