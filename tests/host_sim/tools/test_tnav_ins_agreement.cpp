@@ -174,6 +174,17 @@ TEST_F(TnavInsAgreement, ArrayAidingOnToolAndUnitAgree) {
               g.att_deg);
 }
 
+TEST_F(TnavInsAgreement, ArrayAidingFlagIsStrict) {
+  ASSERT_TRUE(ok_) << "tnav log synth / tnav faults failed";
+  const std::string nav = TempPath("agree_flag.nav");
+  const auto bad = RunCommand(kTnav + " ins --imu '" + demo_ + "' --out '" + nav + "' --array-aiding yes");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--array-aiding takes on or off"), std::string::npos) << bad.err;
+  const auto consumer = RunCommand(kTnav + " ins --imu '" + demo_ + "' --out '" + nav +
+                                   "' --params consumer --array-aiding on");
+  EXPECT_EQ(consumer.exit_code, 2);
+}
+
 TEST_F(TnavInsAgreement, FaultsRecordingAgreesWithoutYawResetAndWithTheUnitsOutageDrift) {
   ASSERT_TRUE(ok_) << "tnav log synth / tnav faults failed";
   Track unit, tool;

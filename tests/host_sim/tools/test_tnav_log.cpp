@@ -92,3 +92,42 @@ TEST(TnavLog, BadInputGivesClearErrors) {
 }
 
 }  // namespace
+
+namespace {
+
+// --gyro-bias-dps X,Y,Z from --gyro-bias-from-s T: the gyro frames of the still start (level, at rest: the
+// Earth rate, 7.3e-5 rad/s at most, and 0.002 rad/s of white noise) average zero before T and the offset
+// after it; bad values are refused (exit 2).
+TEST(TnavLog, SynthGyroBiasFromATime) {
+  const std::string bin = Tmp("bias.tnr"), csv = Tmp("bias.csv");
+  ASSERT_EQ(
+      Tnav("log synth " + bin + " --duration-s 12 --gyro-bias-dps 0.5,-0.4,0.3 --gyro-bias-from-s 6").code,
+      0);
+  ASSERT_EQ(Tnav("log convert " + bin + " " + csv).code, 0);
+  std::ifstream in(csv);
+  std::string line;
+  double sum[2][3] = {}, n[2] = {};
+  while (std::getline(in, line)) {
+    const std::vector<std::string> c = tn::test::SplitCells(line, ',');
+    if (c.size() < 17 || c[1] != "gyro") continue;  // g1_radps..g3_radps: columns 14-16
+    const double t = std::stod(c[0]);
+    if (t < 0.5 || (t > 5.5 && t < 6.5)) continue;
+    const int k = t < 6.0 ? 0 : 1;
+    for (int a = 0; a < 3; ++a) sum[k][a] += std::stod(c[14 + static_cast<std::size_t>(a)]);
+    ++n[k];
+  }
+  ASSERT_GT(n[0], 900);
+  ASSERT_GT(n[1], 900);
+  const double bias_radps[3] = {0.5 * 3.14159265358979 / 180, -0.4 * 3.14159265358979 / 180,
+                                0.3 * 3.14159265358979 / 180};
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(sum[0][a] / n[0], 0.0, 3e-4) << a;  // 0.002 / sqrt(1000) = 6e-5 of noise, plus the Earth rate
+    EXPECT_NEAR(sum[1][a] / n[1], bias_radps[a], 3e-4) << a;
+  }
+  for (const char* bad : {"--gyro-bias-dps 1,2", "--gyro-bias-dps 1,2,11", "--gyro-bias-dps 1,x,2",
+                          "--turn-rate-dps 91", "--still-s 0.5"}) {
+    EXPECT_EQ(Tnav("log synth " + Tmp("bad.tnr") + " " + bad).code, 2) << bad;
+  }
+}
+
+}  // namespace
