@@ -461,6 +461,43 @@ int BinaryToCsv(const std::string& in, const std::string& out) {
   return 0;
 }
 
+// --gyro-bias-dps X,Y,Z: each within +-10 deg/s.
+bool ParseGyroBias(const char* v, tn::host::SynthParams* p, std::string& why) {
+  const std::vector<std::string> c = tn::host::tools::csv::SplitCsv(v);
+  double b[3] = {};
+  bool ok = c.size() == 3;
+  for (std::size_t k = 0; ok && k < 3; ++k) {
+    ok = tn::host::tools::csv::ParseDecimal(c[k].c_str(), &b[k]) && std::fabs(b[k]) <= 10.0;
+  }
+  if (!ok) {
+    why = "needs X,Y,Z in deg/s, each within +-10";
+    return false;
+  }
+  for (int k = 0; k < 3; ++k) p->gyro_bias_radps[k] = b[k] * tn::math::kRadPerDeg;
+  return true;
+}
+
+// --truth: the generator's trajectory at every accelerometer sample.
+bool WriteSynthTruth(const std::string& path, const std::vector<tn::host::SynthTruth>& truth,
+                     std::string& err) {
+  tn::host::OutputFile f;
+  if (!f.Open(path, err)) return false;
+  bool ok =
+      std::fputs("t_s,lat_deg,lon_deg,h_m,vn_mps,ve_mps,vd_mps,roll_deg,pitch_deg,yaw_deg\n", f.get()) >= 0;
+  for (const auto& t : truth) {
+    if (!ok) break;
+    ok = std::fprintf(f.get(), "%.3f,%.9f,%.9f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n", t.t_s, t.lat_deg,
+                      t.lon_deg, t.h_m, t.vel_ned_mps[0], t.vel_ned_mps[1], t.vel_ned_mps[2],
+                      t.roll_rad * tn::math::kDegPerRad, t.pitch_rad * tn::math::kDegPerRad,
+                      t.yaw_rad * tn::math::kDegPerRad) > 0;
+  }
+  if (!ok) {
+    err = "cannot write '" + path + "': " + std::strerror(errno);
+    return false;
+  }
+  return f.Commit(err);
+}
+
 int Synth(int argc, char** argv) {
   tn::host::SynthParams p;
   std::string truth_path;
@@ -499,21 +536,7 @@ int Synth(int argc, char** argv) {
   tn::host::tools::args::Parser args("tnav log");
   double turn_dps = p.turn_rate_radps * tn::math::kDegPerRad;
   args.Number("--duration-s", &p.duration_s, 0.0, tn::host::kMaxSynthDuration_s, nullptr, true)
-      .Custom("--gyro-bias-dps",
-              [&p](const char* v, std::string& why) {
-                const std::vector<std::string> c = tn::host::tools::csv::SplitCsv(v);
-                double b[3] = {};
-                bool ok = c.size() == 3;
-                for (std::size_t k = 0; ok && k < 3; ++k) {
-                  ok = tn::host::tools::csv::ParseDecimal(c[k].c_str(), &b[k]) && std::fabs(b[k]) <= 10.0;
-                }
-                if (!ok) {
-                  why = "needs X,Y,Z in deg/s, each within +-10";
-                  return false;
-                }
-                for (int k = 0; k < 3; ++k) p.gyro_bias_radps[k] = b[k] * tn::math::kRadPerDeg;
-                return true;
-              })
+      .Custom("--gyro-bias-dps", [&p](const char* v, std::string& why) { return ParseGyroBias(v, &p, why); })
       .Number("--gyro-bias-from-s", &p.gyro_bias_from_s, 0.0, tn::host::kMaxSynthDuration_s)
       .Number("--still-s", &p.still_s, 1.0, tn::host::kMaxSynthDuration_s)
       .Number("--turn-rate-dps", &turn_dps, -90.0, 90.0)
@@ -537,21 +560,7 @@ int Synth(int argc, char** argv) {
   std::vector<tn::host::SynthTruth> truth;
   if (!tn::host::GenerateSynthRecording(p, rec, truth, err)) return Error(err, 2);
   if (!tn::host::WriteRecordingFile(out, rec, err)) return Error(err, 1);
-  if (!truth_path.empty()) {
-    tn::host::OutputFile f;
-    if (!f.Open(truth_path, err)) return Error(err, 1);
-    bool ok =
-        std::fputs("t_s,lat_deg,lon_deg,h_m,vn_mps,ve_mps,vd_mps,roll_deg,pitch_deg,yaw_deg\n", f.get()) >= 0;
-    for (const auto& t : truth) {
-      if (!ok) break;
-      ok = std::fprintf(f.get(), "%.3f,%.9f,%.9f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n", t.t_s, t.lat_deg,
-                        t.lon_deg, t.h_m, t.vel_ned_mps[0], t.vel_ned_mps[1], t.vel_ned_mps[2],
-                        t.roll_rad * tn::math::kDegPerRad, t.pitch_rad * tn::math::kDegPerRad,
-                        t.yaw_rad * tn::math::kDegPerRad) > 0;
-    }
-    if (!ok) return Error("cannot write '" + truth_path + "': " + std::strerror(errno), 1);
-    if (!f.Commit(err)) return Error(err, 1);
-  }
+  if (!truth_path.empty() && !WriteSynthTruth(truth_path, truth, err)) return Error(err, 1);
   std::fprintf(stderr, "tnav log: wrote %zu frames (%.1f s) to %s\n", rec.frames.size(), p.duration_s,
                out.c_str());
   return 0;
