@@ -21,6 +21,14 @@ double PowerOfTen(int n) {
 
 }  // namespace
 
+void EndStoredLine(TextOut& out, drivers::Status st) {
+  if (st != drivers::Status::kOk) {
+    out.Str(" (active, not stored: ").Str(drivers::ToString(st)).Str(")").Line();
+    return;
+  }
+  out.Str(" stored").Line();
+}
+
 bool EqualsIgnoreCase(const char* a, const char* b) {
   if (a == nullptr || b == nullptr) return false;
   while (*a != '\0' && *b != '\0') {

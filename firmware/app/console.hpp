@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "drivers/bus/status.hpp"
 #include "firmware/app/format.hpp"
 
 namespace tn::app {
@@ -60,6 +61,8 @@ bool ParseUint(const char* s, std::uint32_t max, std::uint32_t& out);
 /// Parses a whole word as a decimal number ("-12.5", "3", "+0.25", "1e-3"); false (out unchanged) on anything
 /// else or a non-finite result. No strtod: newlib's allocates.
 bool ParseFloat(const char* s, float& out);
+/// Ends a stored setting's answer line: " stored", or " (active, not stored: <why>)" when `st` is not kOk.
+void EndStoredLine(TextOut& out, drivers::Status st);
 
 /// Line editor and dispatcher. Feed() takes raw received bytes:
 /// - CR, LF or CR LF end a line (the LF of a CR LF pair is swallowed); empty lines are ignored;

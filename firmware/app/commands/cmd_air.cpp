@@ -43,11 +43,7 @@ CommandResult RunFusion(const tn::app::CommandArgs& args, tn::app::CommandContex
   PrintFusion(ctx.out, f);
   const tn::drivers::Status st =
       ctx.app != nullptr ? tn::app::nav::StoreAirFusion(*ctx.app, f) : tn::drivers::Status::kUnavailable;
-  if (st != tn::drivers::Status::kOk) {
-    ctx.out.Str(" (active, not stored: ").Str(tn::drivers::ToString(st)).Str(")").Line();
-    return CommandResult::kOk;
-  }
-  ctx.out.Str(" stored").Line();
+  tn::app::EndStoredLine(ctx.out, st);
   return CommandResult::kOk;
 }
 

@@ -34,11 +34,7 @@ CommandResult RunArray(const tn::app::CommandArgs& args, tn::app::CommandContext
   ctx.out.Str("ARRAY aiding ").Str(on ? "ON" : "OFF");
   const tn::drivers::Status st =
       ctx.app != nullptr ? tn::app::nav::StoreArrayAiding(*ctx.app, on) : tn::drivers::Status::kUnavailable;
-  if (st != tn::drivers::Status::kOk) {
-    ctx.out.Str(" (active, not stored: ").Str(tn::drivers::ToString(st)).Str(")").Line();
-    return CommandResult::kOk;
-  }
-  ctx.out.Str(" stored").Line();
+  tn::app::EndStoredLine(ctx.out, st);
   return CommandResult::kOk;
 }
 

@@ -46,11 +46,7 @@ CommandResult Run(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx
   if (st == tn::drivers::Status::kInvalidArgument) return CommandResult::kBadArgs;
   ctx.out.Str("OUTPUT ").Str(tel::ToString(s.profile));
   if (s.profile != tel::Profile::kOff) ctx.out.Char(' ').Uint(s.rate_hz).Str(" Hz");
-  if (st != tn::drivers::Status::kOk) {
-    ctx.out.Str(" (active, not stored: ").Str(tn::drivers::ToString(st)).Str(")").Line();
-    return CommandResult::kOk;
-  }
-  ctx.out.Str(" stored").Line();
+  tn::app::EndStoredLine(ctx.out, st);
   return CommandResult::kOk;
 }
 
