@@ -38,17 +38,16 @@ struct SynthParams {
   double accel_noise_mps2 = 0.049;           ///< per-axis white noise of each H48C (5 mg) [m/s^2]
   double gyro_noise_radps = 0.002;           ///< per-axis white noise of each LISY300 [rad/s]
   double gyro_bias_radps[3] = {0, 0, 0};  ///< constant zero-rate offset of each LISY300 (drift tests) [rad/s]
-  double gyro_bias_from_s =
-      0.0;                     ///< the offset appears at this time (a shift in motion; 0: from the start) [s]
-  double mag_noise_nt = 50.0;  ///< per-axis noise of the HMC5883L [nT]
-  double gps_noise_m = 0.0;    ///< horizontal position noise of the GPS fixes [m]
-  double static_noise_pa = 1.0;         ///< SCP1000 noise [Pa]
-  double diff_noise_pa = 0.5;           ///< differential-pressure noise [Pa]
-  double rh_pct = 45.0;                 ///< relative humidity [%]
-  double gps_outage_start_s = 0.0;      ///< no GPS sentences for fixes in [start, end) (an outage) [s]
-  double gps_outage_end_s = 0.0;        ///< end of the outage (equal to start: none) [s]
-  double wind_ned_mps[2] = {0.0, 0.0};  ///< steady horizontal wind, air mass velocity north, east [m/s]
-  double pitot_scale = 1.0;             ///< the pitot reads this times the true airspeed (its error)
+  double gyro_bias_from_s = 0.0;          ///< the offset appears at this time (0: from the start) [s]
+  double mag_noise_nt = 50.0;             ///< per-axis noise of the HMC5883L [nT]
+  double gps_noise_m = 0.0;               ///< horizontal position noise of the GPS fixes [m]
+  double static_noise_pa = 1.0;           ///< SCP1000 noise [Pa]
+  double diff_noise_pa = 0.5;             ///< differential-pressure noise [Pa]
+  double rh_pct = 45.0;                   ///< relative humidity [%]
+  double gps_outage_start_s = 0.0;        ///< no GPS sentences for fixes in [start, end) (an outage) [s]
+  double gps_outage_end_s = 0.0;          ///< end of the outage (equal to start: none) [s]
+  double wind_ned_mps[2] = {0.0, 0.0};    ///< steady horizontal wind, air mass velocity north, east [m/s]
+  double pitot_scale = 1.0;               ///< the pitot reads this times the true airspeed (its error)
 };
 
 /// Truth at one instant (what the recording's sensors were generated from).
