@@ -35,10 +35,13 @@ constexpr const char* kUsage =
     "       tnav log synth OUT.tnr [--duration-s S (0 < S <= 3600)] [--seed N] [--truth TRUTH.csv]\n"
     "                      [--gps-noise-m M]\n"
     "                      [--gps-outage-s START END] [--wind-ned-mps N E] [--pitot-scale K]\n"
+    "                      [--gyro-bias-dps X,Y,Z [--gyro-bias-from-s T]] [--turn-rate-dps R]\n"
     "                                    (synthetic demo recording from a closed-form trajectory; no GPS\n"
     "                                    sentences from START to END s: an outage; a steady wind N, E\n"
     "                                    m/s (the air mass velocity) and a pitot reading K x the true\n"
-    "                                    airspeed in the air-data frames)\n"
+    "                                    airspeed in the air-data frames; a constant offset of each\n"
+    "                                    LISY300 (deg/s, each within +-10), from T s on (default 0);\n"
+    "                                    the last phase's turn rate (deg/s, default 5.73, within +-90))\n"
     "Reads tetranav recordings (docs/formats.md) as a stream; damaged frames are skipped and counted, a "
     "header\n"
     "with one or two flipped bits is repaired, a file holding several recordings is shown (info) and "
@@ -506,6 +509,43 @@ int BinaryToCsv(const std::string& in, const std::string& out) {
   return 0;
 }
 
+// --gyro-bias-dps X,Y,Z: each within +-10 deg/s.
+bool ParseGyroBias(const char* v, tn::host::SynthParams* p, std::string& why) {
+  const std::vector<std::string> c = tn::host::tools::csv::SplitCsv(v);
+  double b[3] = {};
+  bool ok = c.size() == 3;
+  for (std::size_t k = 0; ok && k < 3; ++k) {
+    ok = tn::host::tools::csv::ParseDecimal(c[k].c_str(), &b[k]) && std::fabs(b[k]) <= 10.0;
+  }
+  if (!ok) {
+    why = "needs X,Y,Z in deg/s, each within +-10";
+    return false;
+  }
+  for (int k = 0; k < 3; ++k) p->gyro_bias_radps[k] = b[k] * tn::math::kRadPerDeg;
+  return true;
+}
+
+// --truth: the generator's trajectory at every accelerometer sample.
+bool WriteSynthTruth(const std::string& path, const std::vector<tn::host::SynthTruth>& truth,
+                     std::string& err) {
+  tn::host::OutputFile f;
+  if (!f.Open(path, err)) return false;
+  bool ok =
+      std::fputs("t_s,lat_deg,lon_deg,h_m,vn_mps,ve_mps,vd_mps,roll_deg,pitch_deg,yaw_deg\n", f.get()) >= 0;
+  for (const auto& t : truth) {
+    if (!ok) break;
+    ok = std::fprintf(f.get(), "%.3f,%.9f,%.9f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n", t.t_s, t.lat_deg,
+                      t.lon_deg, t.h_m, t.vel_ned_mps[0], t.vel_ned_mps[1], t.vel_ned_mps[2],
+                      t.roll_rad * tn::math::kDegPerRad, t.pitch_rad * tn::math::kDegPerRad,
+                      t.yaw_rad * tn::math::kDegPerRad) > 0;
+  }
+  if (!ok) {
+    err = "cannot write '" + path + "': " + std::strerror(errno);
+    return false;
+  }
+  return f.Commit(err);
+}
+
 int Synth(int argc, char** argv) {
   tn::host::SynthParams p;
   std::string truth_path;
@@ -542,7 +582,12 @@ int Synth(int argc, char** argv) {
   }
   rest.push_back(nullptr);
   tn::host::tools::args::Parser args("tnav log");
+  double turn_dps = p.turn_rate_radps * tn::math::kDegPerRad;
   args.Number("--duration-s", &p.duration_s, 0.0, tn::host::kMaxSynthDuration_s, nullptr, true)
+      .Custom("--gyro-bias-dps", [&p](const char* v, std::string& why) { return ParseGyroBias(v, &p, why); })
+      .Number("--gyro-bias-from-s", &p.gyro_bias_from_s, 0.0, tn::host::kMaxSynthDuration_s)
+      .Number("--still-s", &p.still_s, 1.0, tn::host::kMaxSynthDuration_s)
+      .Number("--turn-rate-dps", &turn_dps, -90.0, 90.0)
       .Integer("--seed", &seed, 0, 4294967295LL)
       .Number("--gps-noise-m", &p.gps_noise_m, 0.0, 1.0e4)
       .Number("--pitot-scale", &p.pitot_scale, 0.5, 2.0)
@@ -555,6 +600,7 @@ int Synth(int argc, char** argv) {
   }
   if (files.empty()) return Error("synth needs an OUT file", 2);
   p.seed = static_cast<std::uint32_t>(seed);
+  p.turn_rate_radps = turn_dps * tn::math::kRadPerDeg;
   const std::string& out = files[0];
   std::string err;
   if (!tn::host::CheckOutputsAreNotInputs({}, {out, truth_path}, err)) return Error(err, 2);
@@ -562,21 +608,7 @@ int Synth(int argc, char** argv) {
   std::vector<tn::host::SynthTruth> truth;
   if (!tn::host::GenerateSynthRecording(p, rec, truth, err)) return Error(err, 2);
   if (!tn::host::WriteRecordingFile(out, rec, err)) return Error(err, 1);
-  if (!truth_path.empty()) {
-    tn::host::OutputFile f;
-    if (!f.Open(truth_path, err)) return Error(err, 1);
-    bool ok =
-        std::fputs("t_s,lat_deg,lon_deg,h_m,vn_mps,ve_mps,vd_mps,roll_deg,pitch_deg,yaw_deg\n", f.get()) >= 0;
-    for (const auto& t : truth) {
-      if (!ok) break;
-      ok = std::fprintf(f.get(), "%.3f,%.9f,%.9f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n", t.t_s, t.lat_deg,
-                        t.lon_deg, t.h_m, t.vel_ned_mps[0], t.vel_ned_mps[1], t.vel_ned_mps[2],
-                        t.roll_rad * tn::math::kDegPerRad, t.pitch_rad * tn::math::kDegPerRad,
-                        t.yaw_rad * tn::math::kDegPerRad) > 0;
-    }
-    if (!ok) return Error("cannot write '" + truth_path + "': " + std::strerror(errno), 1);
-    if (!f.Commit(err)) return Error(err, 1);
-  }
+  if (!truth_path.empty() && !WriteSynthTruth(truth_path, truth, err)) return Error(err, 1);
   std::fprintf(stderr, "tnav log: wrote %zu frames (%.1f s) to %s\n", rec.frames.size(), p.duration_s,
                out.c_str());
   return 0;
