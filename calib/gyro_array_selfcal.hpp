@@ -10,8 +10,10 @@
 // pass takes omega(t) from the previous estimate and accumulates, per sensor, the normal equations of raw_s =
 // T_s omega + b_s (4 x 4, shared by all sensors, and 4 x 3 per sensor); EndPass() solves them. The common
 // frame and scale of the consensus are not observable (any common G: T_s G^-1, G omega), so after each solve
-// the estimate is fixed to the gauge mean_s T_s = mean_s T0_s (the nominal matrices given to Begin()): the
-// array as a whole keeps its nominal scale and axes, each gyro is calibrated relative to the rest. Standard
+// the estimate is fixed to the gauge mean_s M0_s T_s = I (M0_s the nominal matrices given to Begin(), T_s
+// taken to the array frame; for equal nominal matrices the same as mean_s T_s = mean_s T0_s, and defined
+// for gyros mounted in different orientations, whose plain mean T may be singular): the array as a whole
+// keeps its nominal scale and axes, each gyro is calibrated relative to the rest. Standard
 // errors: sigma_s^2 (X^T X)^-1 per axis, sigma_s the sensor's residual RMS per axis (the consensus' own
 // noise, 1/sqrt(N) of one gyro's, is neglected).
 //
@@ -65,15 +67,13 @@ class GyroArraySelfCal {
     if (n < 2 || n > NMax || nominal == nullptr || bias0 == nullptr) return GyroArrayError::kBadArguments;
     n_ = n;
     min_rate2_ = min_rate_radps * min_rate_radps;
-    Mat3<S> t_sum = Mat3<S>::Zero();
     for (int s = 0; s < n; ++s) {
       const Eigen::FullPivLU<Mat3<S>> lu(nominal[s]);
       if (!lu.isInvertible()) return GyroArrayError::kBadArguments;
       r_[Idx(s)].matrix = nominal[s];
       r_[Idx(s)].bias = bias0[s];
-      t_sum += lu.inverse();
+      m0_[Idx(s)] = nominal[s];
     }
-    t_gauge_ = t_sum / static_cast<S>(n);
     passes_ = 0;
     StartPass();
     return GyroArrayError::kNone;
@@ -123,7 +123,7 @@ class GyroArraySelfCal {
       t[Idx(s)] = theta.template topRows<3>().transpose();
       worst_bias = std::max(worst_bias, (theta.row(3).transpose() - r_[Idx(s)].bias).cwiseAbs().maxCoeff());
       r_[Idx(s)].bias = theta.row(3).transpose();
-      t_sum += t[Idx(s)];
+      t_sum += m0_[Idx(s)] * t[Idx(s)];
       // Residual sum of squares per axis: sum raw^2 - 2 theta . B + theta^T A theta.
       GyroArrayResult<S>& r = r_[Idx(s)];
       const S dof = static_cast<S>(count_ - 4);
@@ -135,10 +135,10 @@ class GyroArraySelfCal {
         r.bias_std(i) = r.residual_rms(i) * std::sqrt(a_inv(3, 3));
       }
     }
-    // Gauge: mean T = the nominal mean T (the consensus keeps the array's nominal scale and axes).
+    // Gauge: mean M0 T = I (the consensus keeps the array's nominal scale and axes).
     const Eigen::FullPivLU<Mat3<S>> lu_mean(t_sum / static_cast<S>(n_));
     if (!lu_mean.isInvertible()) return GyroArrayError::kNoRotation;
-    const Mat3<S> g = lu_mean.inverse() * t_gauge_;
+    const Mat3<S> g = lu_mean.inverse();
     S worst = S(0);
     for (int s = 0; s < n_; ++s) {
       const Mat3<S> ts = t[Idx(s)] * g;
@@ -177,7 +177,7 @@ class GyroArraySelfCal {
   long count_ = 0;
   bool non_finite_ = false;
   S min_rate2_ = S(0.25);
-  Mat3<S> t_gauge_ = Mat3<S>::Identity();
+  std::array<Mat3<S>, NMax> m0_{};  // nominal matrices (gauge)
   Mat4 a_ = Mat4::Zero();
   std::array<Mat43, NMax> b_{};
   std::array<Vec3<S>, NMax> c_{};
