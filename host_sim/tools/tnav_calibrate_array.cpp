@@ -19,6 +19,7 @@
 #include "host_sim/tools/array_description.hpp"
 #include "host_sim/tools/csv_util.hpp"
 #include "host_sim/tools/tnav_calibrate.hpp"
+#include "host_sim/tools/tnav_calibrate_array_self.hpp"
 #include "math/accel_array.hpp"
 #include "math/units.hpp"
 #include "math/wgs84.hpp"
@@ -34,6 +35,8 @@ using Vec3 = Eigen::Vector3d;
 const char kArrayUsage[] =
     "usage: tnav calibrate array --input FILE.csv [--cube-side-m S | --positions FILE.csv]\n"
     "                            [--g-mps2 G | --lat-deg L --alt-m H] [--json]\n"
+    "       tnav calibrate array --self --input FILE.csv --positions FILE.csv [--g-mps2 G | --lat-deg L]\n"
+    "                            [--saturation-mps2 A] [--saturation-radps W] [--json]\n"
     "\n"
     "Calibrates N = 4..8 triaxial accelerometers mounted as a gyro-free array: each sensor's bias and full\n"
     "3x3 matrix (raw -> body frame, m/s^2) from the still poses, then the decoder's pseudo-inverse P (N x "
@@ -69,6 +72,16 @@ const char kArrayUsage[] =
     "                    rotation residuals with both, verdict\n"
     "At least 9 still poses (with ref_x..z for 12 parameters) and, for P, 3 rotation poses spanning all "
     "axes.\n"
+    "--self: self-calibration without a turntable of an array with an accelerometer and a gyro at every\n"
+    "  position, from still poses plus a hand-rotated motion: every accelerometer's and gyro's bias and\n"
+    "  matrix (scale, misalignment; the array as a whole keeps its nominal axes and scale) and the "
+    "positions.\n"
+    "  Header a1x_mps2..aNz_mps2, g1x_radps..gNz_radps (raw readings, sensor axes) and pose: the still "
+    "pose's\n"
+    "  label, empty on the rows of the motion. At least 9 still poses and 100 motion rows turning about\n"
+    "  three axes. --saturation-mps2/--saturation-radps: rows with any reading at or beyond the limit are\n"
+    "  left out of the motion. The verdict compares each block's residual with the noise (within-pose\n"
+    "  scatter): good within 3x; unusable when an accelerometer's magnitude error exceeds 0.5 % of g.\n"
     "Exit: 0 usable, 1 bad data or unusable calibration, 2 bad arguments.\n";
 
 using tn::host::tools::calibrate::ArgError;
@@ -423,83 +436,135 @@ int Calibrate(const Session& s, const tn::host::tools::HostArrayDescription& des
 }  // namespace
 
 namespace tn::host::tools {
+namespace {
 
-// argv[0] is "calibrate"... as passed to tnav_calibrate.cpp's Run; argv[1] is "array".
-int RunCalibrateArray(int argc, char** argv) {
+// tnav calibrate array's options.
+struct ArrayArgs {
   std::string input, positions_path;
-  bool json = false, cube_given = false;
+  bool json = false, cube_given = false, self = false;
   double cube = 0.1, g = NAN, lat = NAN, alt = NAN;
+  double saturation_mps2 = INFINITY, saturation_radps = INFINITY;
+};
+
+// Returns -1 when the options are good, else the exit code (0 for --help, 2 with the error said).
+int ParseArrayArgs(int argc, char** argv, ArrayArgs* a) {
   for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
+    const std::string o = argv[i];
     auto need = [&](double* v) {
       if (i + 1 >= argc || !ParseNumber(argv[i + 1], v)) return false;
       ++i;
       return true;
     };
-    if (a == "--help" || a == "-h") {
+    if (o == "--help" || o == "-h") {
       std::fputs(kArrayUsage, stdout);
       return 0;
-    } else if (a == "--input" && i + 1 < argc) {
-      input = argv[++i];
-    } else if (a == "--positions" && i + 1 < argc) {
-      positions_path = argv[++i];
-    } else if (a == "--cube-side-m") {
-      if (!need(&cube) || !(cube > 0.0 && cube < 10.0))
+    } else if (o == "--input" && i + 1 < argc) {
+      a->input = argv[++i];
+    } else if (o == "--positions" && i + 1 < argc) {
+      a->positions_path = argv[++i];
+    } else if (o == "--cube-side-m") {
+      if (!need(&a->cube) || !(a->cube > 0.0 && a->cube < 10.0))
         return ArgError("--cube-side-m needs a length in (0, 10) m");
-      cube_given = true;
-    } else if (a == "--json") {
-      json = true;
-    } else if (a == "--g-mps2") {
-      if (!need(&g) || !(g >= 1.0 && g <= 100.0)) return ArgError("--g-mps2 must be in [1, 100] m/s^2");
-    } else if (a == "--lat-deg") {
-      if (!need(&lat) || std::abs(lat) > 90.0) return ArgError("--lat-deg must be within [-90, 90]");
-    } else if (a == "--alt-m") {
-      if (!need(&alt) || std::abs(alt) > 20000.0) return ArgError("--alt-m must be within +-20000");
+      a->cube_given = true;
+    } else if (o == "--json") {
+      a->json = true;
+    } else if (o == "--self") {
+      a->self = true;
+    } else if (o == "--saturation-mps2") {
+      if (!need(&a->saturation_mps2) || !(a->saturation_mps2 > 0.0))
+        return ArgError("--saturation-mps2 needs a positive limit");
+    } else if (o == "--saturation-radps") {
+      if (!need(&a->saturation_radps) || !(a->saturation_radps > 0.0))
+        return ArgError("--saturation-radps needs a positive limit");
+    } else if (o == "--g-mps2") {
+      if (!need(&a->g) || !(a->g >= 1.0 && a->g <= 100.0))
+        return ArgError("--g-mps2 must be in [1, 100] m/s^2");
+    } else if (o == "--lat-deg") {
+      if (!need(&a->lat) || std::abs(a->lat) > 90.0) return ArgError("--lat-deg must be within [-90, 90]");
+    } else if (o == "--alt-m") {
+      if (!need(&a->alt) || std::abs(a->alt) > 20000.0) return ArgError("--alt-m must be within +-20000");
     } else {
-      return ArgError("unknown or incomplete option '" + a + "' for array");
+      return ArgError("unknown or incomplete option '" + o + "' for array");
     }
   }
-  if (input.empty()) return ArgError("--input FILE.csv is required");
-  if (cube_given && !positions_path.empty())
+  if (a->input.empty()) return ArgError("--input FILE.csv is required");
+  if (a->cube_given && !a->positions_path.empty())
     return ArgError("give either --cube-side-m or --positions, not both");
-  if (!std::isnan(g) && !std::isnan(lat))
+  if (!std::isnan(a->g) && !std::isnan(a->lat))
     return ArgError("give either --g-mps2 or --lat-deg/--alt-m, not both");
-  std::string g_source = "standard gravity (default)";
-  if (!std::isnan(g)) {
-    g_source = "--g-mps2";
-  } else if (!std::isnan(lat)) {
-    g = tn::math::wgs84::NormalGravitySimple_mps2(lat * tn::math::kPi / 180.0, std::isnan(alt) ? 0.0 : alt);
-    g_source = "WGS84 normal gravity";
-  } else {
-    g = tn::math::kStandardGravity_mps2;
+  if (!a->self && (std::isfinite(a->saturation_mps2) || std::isfinite(a->saturation_radps)))
+    return ArgError("--saturation-mps2/--saturation-radps go with --self");
+  return -1;
+}
+
+// The reference gravity and where it came from.
+double Gravity(const ArrayArgs& a, std::string* source) {
+  if (!std::isnan(a.g)) {
+    *source = "--g-mps2";
+    return a.g;
+  }
+  if (!std::isnan(a.lat)) {
+    *source = "WGS84 normal gravity";
+    return tn::math::wgs84::NormalGravitySimple_mps2(a.lat * tn::math::kPi / 180.0,
+                                                     std::isnan(a.alt) ? 0.0 : a.alt);
+  }
+  *source = "standard gravity (default)";
+  return tn::math::kStandardGravity_mps2;
+}
+
+// The array description (--positions, or the cube); n_sensors < 0: not checked here.
+int LoadDescription(const ArrayArgs& a, int n_sensors, HostArrayDescription* pos) {
+  if (!a.positions_path.empty()) {
+    const std::string perr = ReadArrayDescription(a.positions_path, pos);
+    if (!perr.empty()) return DataError(perr);
+    if (n_sensors >= 0 && static_cast<int>(pos->sensors.size()) != n_sensors)
+      return DataError("positions file has " + std::to_string(pos->sensors.size()) + " sensors, input has " +
+                       std::to_string(n_sensors));
+    return 0;
+  }
+  if (n_sensors >= 0 && n_sensors != 4)
+    return DataError("--cube-side-m describes 4 sensors; input has " + std::to_string(n_sensors) +
+                     " (give --positions)");
+  const auto c = tn::math::CubeArrayPositions<double>(a.cube);
+  *pos = HostArrayDescription::FromPositions({c.begin(), c.end()});
+  return 0;
+}
+
+}  // namespace
+
+// argv[0] is "calibrate"... as passed to tnav_calibrate.cpp's Run; argv[1] is "array".
+int RunCalibrateArray(int argc, char** argv) {
+  ArrayArgs a;
+  if (const int rc = ParseArrayArgs(argc, argv, &a); rc >= 0) return rc;
+  std::string g_source;
+  const double g = Gravity(a, &g_source);
+  if (a.self) {
+    HostArrayDescription pos;
+    if (const int rc = LoadDescription(a, -1, &pos)) return rc;
+    SelfOptions o;
+    o.input = a.input;
+    o.g_mps2 = g;
+    o.g_source = g_source;
+    o.json = a.json;
+    o.saturation_mps2 = a.saturation_mps2;
+    o.saturation_radps = a.saturation_radps;
+    return RunCalibrateArraySelf(o, pos);
   }
   Session s;
-  if (int rc = ReadSession(input, &s)) return rc;
-  tn::host::tools::HostArrayDescription pos;
-  if (!positions_path.empty()) {
-    const std::string perr = tn::host::tools::ReadArrayDescription(positions_path, &pos);
-    if (!perr.empty()) return DataError(perr);
-    if (static_cast<int>(pos.sensors.size()) != s.n_sensors)
-      return DataError("positions file has " + std::to_string(pos.sensors.size()) + " sensors, input has " +
-                       std::to_string(s.n_sensors));
-  } else {
-    if (s.n_sensors != 4)
-      return DataError("--cube-side-m describes 4 sensors; input has " + std::to_string(s.n_sensors) +
-                       " (give --positions)");
-    const auto c = tn::math::CubeArrayPositions<double>(cube);
-    pos = tn::host::tools::HostArrayDescription::FromPositions({c.begin(), c.end()});
-  }
+  if (int rc = ReadSession(a.input, &s)) return rc;
+  HostArrayDescription pos;
+  if (const int rc = LoadDescription(a, s.n_sensors, &pos)) return rc;
   switch (s.n_sensors) {
     case 4:
-      return Calibrate<4>(s, pos, g, g_source, json);
+      return Calibrate<4>(s, pos, g, g_source, a.json);
     case 5:
-      return Calibrate<5>(s, pos, g, g_source, json);
+      return Calibrate<5>(s, pos, g, g_source, a.json);
     case 6:
-      return Calibrate<6>(s, pos, g, g_source, json);
+      return Calibrate<6>(s, pos, g, g_source, a.json);
     case 7:
-      return Calibrate<7>(s, pos, g, g_source, json);
+      return Calibrate<7>(s, pos, g, g_source, a.json);
     default:
-      return Calibrate<8>(s, pos, g, g_source, json);
+      return Calibrate<8>(s, pos, g, g_source, a.json);
   }
 }
 
