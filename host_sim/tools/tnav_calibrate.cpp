@@ -165,16 +165,9 @@ struct Row {
   std::string label;
 };
 
-std::string Num(double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
-std::string Vec(const Vec3& v) { return "[" + Num(v.x()) + ", " + Num(v.y()) + ", " + Num(v.z()) + "]"; }
-std::string Mat(const tn::calib::Mat3<double>& m) {
-  return "[" + Vec(m.row(0).transpose()) + ", " + Vec(m.row(1).transpose()) + ", " +
-         Vec(m.row(2).transpose()) + "]";
-}
+using tn::host::tools::calibrate::Mat;
+using tn::host::tools::calibrate::Num;
+using tn::host::tools::calibrate::Vec;
 
 /// Streams the rows of a session file (CSV with a header, or headerless x y z lines); Rewind() starts again,
 /// so several passes read the file in bounded memory.

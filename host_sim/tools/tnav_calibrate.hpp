@@ -2,6 +2,7 @@
 // tnav_calibrate_array.cpp (array, reached through RunCalibrateArray).
 #pragma once
 
+#include <Eigen/Core>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -35,6 +36,20 @@ inline std::string ImplausibleCell(const std::string& column, double v) {
   char b[64];
   std::snprintf(b, sizeof b, "%g", v);
   return "column '" + column + "' value " + b + " is implausible (|value| above 1e9)";
+}
+
+/// The reports' numbers: 10 significant digits, vectors and row-major matrices as JSON arrays.
+inline std::string Num(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
+inline std::string Vec(const Eigen::Vector3d& v) {
+  return "[" + Num(v.x()) + ", " + Num(v.y()) + ", " + Num(v.z()) + "]";
+}
+inline std::string Mat(const Eigen::Matrix3d& m) {
+  return "[" + Vec(m.row(0).transpose()) + ", " + Vec(m.row(1).transpose()) + ", " +
+         Vec(m.row(2).transpose()) + "]";
 }
 
 }  // namespace calibrate

@@ -87,16 +87,9 @@ const char kArrayUsage[] =
 using tn::host::tools::calibrate::ArgError;
 using tn::host::tools::calibrate::DataError;
 
-std::string Num(double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
-std::string Vec(const Vec3& v) { return "[" + Num(v.x()) + ", " + Num(v.y()) + ", " + Num(v.z()) + "]"; }
-std::string Mat(const Eigen::Matrix3d& m) {
-  return "[" + Vec(m.row(0).transpose()) + ", " + Vec(m.row(1).transpose()) + ", " +
-         Vec(m.row(2).transpose()) + "]";
-}
+using tn::host::tools::calibrate::Mat;
+using tn::host::tools::calibrate::Num;
+using tn::host::tools::calibrate::Vec;
 template <int N>
 std::string MatN3(const Eigen::Matrix<double, N, 3>& p) {
   std::string o = "[";
@@ -121,6 +114,124 @@ struct Session {
   std::vector<ArrayPose> poses;
 };
 
+// The session's columns.
+struct ArrayHeader {
+  std::vector<std::string> head;
+  std::map<std::string, int> col;
+  std::vector<int> acol;  // a1x..aNz
+  int n = 0;
+  bool has_ref = false, has_axis = false, has_rate = false, has_pose = false, has_temp = false;
+  bool has(const std::string& c) const { return col.count(c) > 0; }
+  int at(const std::string& c) const { return col.at(c); }
+};
+
+int ReadArrayHeader(const std::string& line, ArrayHeader* h) {
+  h->head = SplitCsv(line);
+  for (std::size_t i = 0; i < h->head.size(); ++i) h->col[h->head[i]] = static_cast<int>(i);
+  while (h->has("a" + std::to_string(h->n + 1) + "x_mps2")) ++h->n;
+  if (h->n < 4)
+    return DataError("header needs columns a1x_mps2,a1y_mps2,a1z_mps2 ... for at least 4 sensors");
+  if (h->n > kMaxSensors) return DataError("at most " + std::to_string(kMaxSensors) + " sensors supported");
+  for (int i = 1; i <= h->n; ++i) {
+    for (const char* ax : {"x", "y", "z"}) {
+      const std::string c = "a" + std::to_string(i) + ax + "_mps2";
+      if (!h->has(c)) return DataError("missing column '" + c + "'");
+      h->acol.push_back(h->at(c));
+    }
+  }
+  h->has_ref = h->has("ref_x") && h->has("ref_y") && h->has("ref_z");
+  h->has_axis = h->has("axis_x") && h->has("axis_y") && h->has("axis_z");
+  h->has_rate = h->has("rate_radps");
+  h->has_pose = h->has("pose");
+  h->has_temp = h->has("temp_c");
+  return 0;
+}
+
+// One data row.
+struct ArrayRow {
+  std::vector<Vec3> f;  // per sensor
+  double rate = 0, temp = 0;
+  Vec3 axis = Vec3::Zero(), ref = Vec3::Zero();
+  bool has_ref = false;
+  std::string label;
+};
+
+// A ref_x..z or axis_x..z triple, normalised; false when not finite or shorter than 0.5.
+bool UnitTriple(const std::vector<std::string>& cells, const ArrayHeader& h, const char* prefix, Vec3* v) {
+  for (int k = 0; k < 3; ++k) {
+    const std::string c = std::string(prefix) + "xyz"[k];
+    if (!ParseNumber(cells[static_cast<std::size_t>(h.at(c))], &(*v)(k))) return false;
+  }
+  if (!(v->norm() > 0.5)) return false;
+  v->normalize();
+  return true;
+}
+
+int ParseArrayRow(const std::string& line, int line_no, const ArrayHeader& h, ArrayRow* r) {
+  const std::string at = "line " + std::to_string(line_no) + ": ";
+  const auto cells = SplitCsv(line);
+  if (cells.size() != h.head.size())
+    return DataError(at + "expected " + std::to_string(h.head.size()) + " columns, got " +
+                     std::to_string(cells.size()));
+  // A value far outside any reading (1e308) would leave only non-finite sums for the fit.
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    double v = 0;
+    if (h.has_pose && static_cast<int>(c) == h.at("pose")) continue;
+    if (!ParseNumber(cells[c], &v)) continue;  // said below, per column
+    if (const std::string why = tn::host::tools::calibrate::ImplausibleCell(h.head[c], v); !why.empty())
+      return DataError(at + why);
+  }
+  auto num = [&](int c, double* v) { return ParseNumber(cells[static_cast<std::size_t>(c)], v); };
+  r->f.assign(static_cast<std::size_t>(h.n), Vec3::Zero());
+  for (int i = 0; i < 3 * h.n; ++i) {
+    const int c = h.acol[static_cast<std::size_t>(i)];
+    if (!num(c, &r->f[static_cast<std::size_t>(i / 3)](i % 3)))
+      return DataError(at + "column '" + h.head[static_cast<std::size_t>(c)] + "' is not a finite number");
+  }
+  r->rate = 0;
+  r->axis = r->ref = Vec3::Zero();
+  if (h.has_rate && !num(h.at("rate_radps"), &r->rate))
+    return DataError(at + "rate_radps is not a finite number");
+  r->has_ref = h.has_ref && !cells[static_cast<std::size_t>(h.at("ref_x"))].empty();
+  if (r->has_ref && !UnitTriple(cells, h, "ref_", &r->ref))
+    return DataError(at + "ref_x,ref_y,ref_z must be a finite non-zero vector");
+  if (r->rate != 0.0 && !h.has_axis)
+    return DataError(at + "a non-zero rate_radps needs axis_x,axis_y,axis_z columns (rotation axis)");
+  if (r->rate != 0.0 && !UnitTriple(cells, h, "axis_", &r->axis))
+    return DataError(at + "axis_x,axis_y,axis_z must be a finite non-zero vector");
+  if (h.has_temp && !num(h.at("temp_c"), &r->temp)) return DataError(at + "temp_c is not a finite number");
+  r->label = h.has_pose ? cells[static_cast<std::size_t>(h.at("pose"))] : std::to_string(line_no);
+  return 0;
+}
+
+// Adds a row to its pose (a new label opens one); a pose whose rate, axis or reference changes is refused.
+int AddToPose(const ArrayRow& r, int line_no, std::map<std::string, std::size_t>* by_label, Session* s) {
+  auto it = by_label->find(r.label);
+  if (it == by_label->end()) {
+    ArrayPose p;
+    p.label = r.label;
+    p.sum.assign(static_cast<std::size_t>(s->n_sensors), Vec3::Zero());
+    p.rate = r.rate;
+    p.axis = r.axis;
+    p.ref = r.ref;
+    p.has_ref = r.has_ref;
+    p.first_line = line_no;
+    it = by_label->emplace(r.label, s->poses.size()).first;
+    s->poses.push_back(p);
+  }
+  ArrayPose& p = s->poses[it->second];
+  if (p.rate != r.rate || (r.rate != 0.0 && (p.axis - r.axis).norm() > 1e-9) || p.has_ref != r.has_ref ||
+      (r.has_ref && (p.ref - r.ref).norm() > 1e-9))
+    return DataError("line " + std::to_string(line_no) + ": pose '" + r.label +
+                     "' changes its rate, axis or reference direction (first at line " +
+                     std::to_string(p.first_line) + ")");
+  for (int i = 0; i < s->n_sensors; ++i)
+    p.sum[static_cast<std::size_t>(i)] += r.f[static_cast<std::size_t>(i)];
+  p.temp_sum += r.temp;
+  ++p.n;
+  return 0;
+}
+
 int ReadSession(const std::string& path, Session* s) {
   std::string open_err;
   std::FILE* file = tn::host::OpenInput(path, open_err);
@@ -134,105 +245,18 @@ int ReadSession(const std::string& path, Session* s) {
   tn::host::LineReader::Status st = in.Next(line);
   if (st == tn::host::LineReader::kError) return DataError("'" + path + "': " + in.error());
   if (st == tn::host::LineReader::kEnd) return DataError("'" + path + "' is empty (expected a header)");
-  const auto head = SplitCsv(line);
-  std::map<std::string, int> col;
-  for (std::size_t i = 0; i < head.size(); ++i) col[head[i]] = static_cast<int>(i);
-  auto has = [&](const std::string& c) { return col.count(c) > 0; };
-  int n = 0;
-  while (has("a" + std::to_string(n + 1) + "x_mps2")) ++n;
-  if (n < 4) return DataError("header needs columns a1x_mps2,a1y_mps2,a1z_mps2 ... for at least 4 sensors");
-  if (n > kMaxSensors) return DataError("at most " + std::to_string(kMaxSensors) + " sensors supported");
-  std::vector<int> acol;
-  for (int i = 1; i <= n; ++i) {
-    for (const char* ax : {"x", "y", "z"}) {
-      const std::string c = "a" + std::to_string(i) + ax + "_mps2";
-      if (!has(c)) return DataError("missing column '" + c + "'");
-      acol.push_back(col[c]);
-    }
-  }
-  const bool has_ref = has("ref_x") && has("ref_y") && has("ref_z");
-  const bool has_axis = has("axis_x") && has("axis_y") && has("axis_z");
-  const bool has_rate = has("rate_radps");
-  const bool has_pose = has("pose");
-  s->has_temp = has("temp_c");
-  s->n_sensors = n;
+  ArrayHeader h;
+  if (const int rc = ReadArrayHeader(line, &h)) return rc;
+  s->has_temp = h.has_temp;
+  s->n_sensors = h.n;
   std::map<std::string, std::size_t> by_label;
+  ArrayRow row;
   int line_no = 1;
   while ((st = in.Next(line)) == tn::host::LineReader::kLine) {
     ++line_no;
     if (line.empty()) continue;
-    const auto cells = SplitCsv(line);
-    if (cells.size() != head.size())
-      return DataError("line " + std::to_string(line_no) + ": expected " + std::to_string(head.size()) +
-                       " columns, got " + std::to_string(cells.size()));
-    // A value far outside any reading (1e308) would leave only non-finite sums for the fit.
-    for (std::size_t c = 0; c < cells.size(); ++c) {
-      double v = 0;
-      if (has_pose && static_cast<int>(c) == col["pose"]) continue;
-      if (!ParseNumber(cells[c], &v)) continue;  // said below, per column
-      if (const std::string why = tn::host::tools::calibrate::ImplausibleCell(head[c], v); !why.empty()) {
-        return DataError("line " + std::to_string(line_no) + ": " + why);
-      }
-    }
-    auto num = [&](int c, double* v) { return ParseNumber(cells[static_cast<std::size_t>(c)], v); };
-    std::vector<Vec3> f(static_cast<std::size_t>(n));
-    for (int i = 0; i < 3 * n; ++i) {
-      if (!num(acol[static_cast<std::size_t>(i)], &f[static_cast<std::size_t>(i / 3)](i % 3)))
-        return DataError("line " + std::to_string(line_no) + ": column '" +
-                         head[acol[static_cast<std::size_t>(i)]] + "' is not a finite number");
-    }
-    double rate = 0, temp = 0;
-    Vec3 axis = Vec3::Zero(), ref = Vec3::Zero();
-    if (has_rate && !num(col["rate_radps"], &rate))
-      return DataError("line " + std::to_string(line_no) + ": rate_radps is not a finite number");
-    bool row_ref = false;
-    if (has_ref) {
-      const std::string& rx = cells[static_cast<std::size_t>(col["ref_x"])];
-      if (!rx.empty()) {
-        if (!num(col["ref_x"], &ref.x()) || !num(col["ref_y"], &ref.y()) || !num(col["ref_z"], &ref.z()) ||
-            !(ref.norm() > 0.5))
-          return DataError("line " + std::to_string(line_no) +
-                           ": ref_x,ref_y,ref_z must be a finite non-zero vector");
-        ref.normalize();
-        row_ref = true;
-      }
-    }
-    if (rate != 0.0) {
-      if (!has_axis)
-        return DataError("line " + std::to_string(line_no) +
-                         ": a non-zero rate_radps needs axis_x,axis_y,axis_z columns (rotation axis)");
-      if (!num(col["axis_x"], &axis.x()) || !num(col["axis_y"], &axis.y()) ||
-          !num(col["axis_z"], &axis.z()) || !(axis.norm() > 0.5))
-        return DataError("line " + std::to_string(line_no) +
-                         ": axis_x,axis_y,axis_z must be a finite non-zero vector");
-      axis.normalize();
-    }
-    if (s->has_temp && !num(col["temp_c"], &temp))
-      return DataError("line " + std::to_string(line_no) + ": temp_c is not a finite number");
-    const std::string label =
-        has_pose ? cells[static_cast<std::size_t>(col["pose"])] : std::to_string(line_no);
-    auto it = by_label.find(label);
-    if (it == by_label.end()) {
-      ArrayPose p;
-      p.label = label;
-      p.sum.assign(static_cast<std::size_t>(n), Vec3::Zero());
-      p.rate = rate;
-      p.axis = axis;
-      p.ref = ref;
-      p.has_ref = row_ref;
-      p.first_line = line_no;
-      it = by_label.emplace(label, s->poses.size()).first;
-      s->poses.push_back(p);
-    }
-    ArrayPose& p = s->poses[it->second];
-    if (p.rate != rate || (rate != 0.0 && (p.axis - axis).norm() > 1e-9) || p.has_ref != row_ref ||
-        (row_ref && (p.ref - ref).norm() > 1e-9))
-      return DataError("line " + std::to_string(line_no) + ": pose '" + label +
-                       "' changes its rate, axis or reference direction (first at line " +
-                       std::to_string(p.first_line) + ")");
-    for (int i = 0; i < n; ++i) p.sum[static_cast<std::size_t>(i)] += f[static_cast<std::size_t>(i)];
-    p.temp_sum += temp;
-    ++p.n;
+    if (const int rc = ParseArrayRow(line, line_no, h, &row)) return rc;
+    if (const int rc = AddToPose(row, line_no, &by_label, s)) return rc;
   }
   if (st == tn::host::LineReader::kError) return DataError("'" + path + "': " + in.error());
   if (s->poses.empty()) return DataError("'" + path + "' has no data rows");
@@ -305,42 +329,24 @@ int Report(const std::vector<Vec3>& positions, double g, const std::string& g_so
   return all_usable ? 0 : 1;
 }
 
+// The fits' state shared by the stages.
 template <int N>
-int Calibrate(const Session& s, const tn::host::tools::HostArrayDescription& desc, double g,
-              const std::string& g_source, bool json) {
-  const std::vector<Vec3> positions = desc.Positions();
+struct ArrayFitState {
+  std::array<tn::calib::SensorModel<double>, N> models{};
+  std::vector<std::unique_ptr<tn::calib::FitReport<double>>> reports;
+  bool all_usable = true;
+  std::vector<std::string> reasons;
+};
+
+// Stage 1: each sensor's model from the still poses (readings turned to the array frame, the model turned
+// back to the sensor's raw axes). Returns 0 or the exit code of a fit that cannot run.
+template <int N>
+int FitSensorModels(const Session& s, const std::vector<const ArrayPose*>& still,
+                    const std::array<Eigen::Matrix3d, N>& C_array_from_sensor, double g,
+                    ArrayFitState<N>* st) {
   using tn::calib::FitReport;
   using tn::calib::PoseSet;
   using tn::calib::SensorFitter;
-  using tn::calib::SensorModel;
-  typename tn::math::AccelArrayDecoder<double, N>::Positions pos;
-  for (int i = 0; i < N; ++i) pos[static_cast<std::size_t>(i)] = positions[static_cast<std::size_t>(i)];
-  auto nominal = tn::math::AccelArrayDecoder<double, N>::Create(pos);
-  if (!nominal.ok())
-    return DataError(std::string("bad sensor positions: ") + tn::math::AccelArrayErrorText(nominal.error()));
-
-  std::array<Eigen::Matrix3d, N> C_array_from_sensor;
-  for (int i = 0; i < N; ++i)
-    C_array_from_sensor[static_cast<std::size_t>(i)] =
-        desc.sensors[static_cast<std::size_t>(i)].C_array_from_sensor;
-  std::vector<const ArrayPose*> still, rot;
-  for (const auto& p : s.poses) (p.rate == 0.0 ? still : rot).push_back(&p);
-  if (still.size() < 9)
-    return DataError("only " + std::to_string(still.size()) + " still poses (rate 0), at least 9 needed");
-  if (static_cast<int>(still.size()) > tn::calib::kMaxPoses)
-    return DataError("more than " + std::to_string(tn::calib::kMaxPoses) + " still poses");
-  // Still poses alone give every sensor's model (bias, scale, misalignment) but not P: the decoder then keeps
-  // the nominal positions' pseudo-inverse.
-  const bool still_only = rot.empty();
-  if (!still_only && rot.size() < 3)
-    return DataError("only " + std::to_string(rot.size()) +
-                     " rotation poses (rate_radps != 0), at least 3 needed (or none: still poses only)");
-
-  // Stage 1: per-sensor models from the still poses.
-  std::array<SensorModel<double>, N> models{};
-  std::vector<std::unique_ptr<FitReport<double>>> reports;
-  bool all_usable = true;
-  std::vector<std::string> reasons;
   for (int i = 0; i < N; ++i) {
     auto poses = std::make_unique<PoseSet<double>>();
     for (const ArrayPose* ap : still) {
@@ -365,17 +371,18 @@ int Calibrate(const Session& s, const tn::host::tools::HostArrayDescription& des
         r->error == tn::calib::FitError::kNonFinite)
       return DataError("sensor " + std::to_string(i + 1) + ": " + tn::calib::FitErrorText(r->error));
     if (!r->usable) {
-      all_usable = false;
-      reasons.push_back("sensor " + std::to_string(i + 1) + ": " + tn::calib::FitErrorText(r->error));
+      st->all_usable = false;
+      st->reasons.push_back("sensor " + std::to_string(i + 1) + ": " + tn::calib::FitErrorText(r->error));
     } else if (r->parameters_determined < 12) {
-      reasons.push_back("sensor " + std::to_string(i + 1) +
-                        ": no reference directions, sensor-to-body alignment not determined (9 parameters)");
+      st->reasons.push_back(
+          "sensor " + std::to_string(i + 1) +
+          ": no reference directions, sensor-to-body alignment not determined (9 parameters)");
     }
     if (r->n_outliers > 0)
-      reasons.push_back("sensor " + std::to_string(i + 1) + ": " + std::to_string(r->n_outliers) +
-                        " outlier pose(s)");
+      st->reasons.push_back("sensor " + std::to_string(i + 1) + ": " + std::to_string(r->n_outliers) +
+                            " outlier pose(s)");
     if (r->coverage.poor)
-      reasons.push_back("sensor " + std::to_string(i + 1) + ": poses cover the sphere poorly");
+      st->reasons.push_back("sensor " + std::to_string(i + 1) + ": poses cover the sphere poorly");
     // Back to raw sensor axes: Apply(m, raw) = k M' (C raw - b' - b1' dT) = k (M' C) (raw - C^T b' - C^T b1'
     // dT).
     const Eigen::Matrix3d& C = C_array_from_sensor[static_cast<std::size_t>(i)];
@@ -387,18 +394,24 @@ int Calibrate(const Session& s, const tn::host::tools::HostArrayDescription& des
     const Eigen::Matrix3d C2 = C.cwiseProduct(C);
     r->bias_std = (C2.transpose() * r->bias_std.cwiseProduct(r->bias_std)).cwiseSqrt();
     r->matrix_std = (r->matrix_std.cwiseProduct(r->matrix_std) * C2).cwiseSqrt();
-    models[static_cast<std::size_t>(i)] = r->model;
-    reports.push_back(std::move(r));
+    st->models[static_cast<std::size_t>(i)] = r->model;
+    st->reports.push_back(std::move(r));
   }
 
-  // Stage 2: P from the rotations.
-  if (still_only) {
-    reasons.push_back(
-        "still poses only: P not estimated (the nominal positions' pseudo-inverse is kept; rotations "
-        "at known rates give it)");
-    return Report<N>(positions, g, g_source, json, reports, still.size(), 0, nominal->P(), nominal->P(),
-                     nullptr, all_usable, reasons);
-  }
+  return 0;
+}
+
+// Stage 2: P from the rotation poses, then the report.
+template <int N>
+int FitRotations(const Session& s, const std::vector<Vec3>& positions, double g, const std::string& g_source,
+                 bool json, const std::vector<const ArrayPose*>& still,
+                 const std::vector<const ArrayPose*>& rot,
+                 const typename tn::math::AccelArrayDecoder<double, N>::Positions& pos,
+                 const Eigen::Matrix<double, N, 3>& p_nominal, ArrayFitState<N>* st) {
+  const auto& models = st->models;
+  const auto& reports = st->reports;
+  bool all_usable = st->all_usable;
+  std::vector<std::string>& reasons = st->reasons;
   std::vector<tn::calib::ArrayRotationPose<double, N>> rp(rot.size());
   for (std::size_t k = 0; k < rot.size(); ++k) {
     for (int i = 0; i < N; ++i)
@@ -415,8 +428,8 @@ int Calibrate(const Session& s, const tn::host::tools::HostArrayDescription& des
     if (!(ev(1) > 0.05 * ev(2)))
       return DataError("the rotations do not determine P (rotate about at least two non-parallel axes)");
   }
-  const auto pfit = tn::calib::FitArrayPseudoInverse<double, N>(models, rp.data(),
-                                                                static_cast<int>(rp.size()), nominal->P());
+  const auto pfit =
+      tn::calib::FitArrayPseudoInverse<double, N>(models, rp.data(), static_cast<int>(rp.size()), p_nominal);
   if (pfit.error == tn::calib::ArrayCalibError::kSingular)
     return DataError("the rotations do not determine P (rotate about more, non-parallel axes)");
   if (pfit.error != tn::calib::ArrayCalibError::kNone)
@@ -429,8 +442,48 @@ int Calibrate(const Session& s, const tn::host::tools::HostArrayDescription& des
   }
   const Eigen::Matrix<double, N, 3> p_out =
       calibrated.ok() ? Eigen::Matrix<double, N, 3>(calibrated->P()) : pfit.P;
-  return Report<N>(positions, g, g_source, json, reports, still.size(), rot.size(), p_out, nominal->P(),
-                   &pfit, all_usable, reasons);
+  return Report<N>(positions, g, g_source, json, reports, still.size(), rot.size(), p_out, p_nominal, &pfit,
+                   all_usable, reasons);
+}
+
+template <int N>
+int Calibrate(const Session& s, const tn::host::tools::HostArrayDescription& desc, double g,
+              const std::string& g_source, bool json) {
+  const std::vector<Vec3> positions = desc.Positions();
+  typename tn::math::AccelArrayDecoder<double, N>::Positions pos;
+  for (int i = 0; i < N; ++i) pos[static_cast<std::size_t>(i)] = positions[static_cast<std::size_t>(i)];
+  auto nominal = tn::math::AccelArrayDecoder<double, N>::Create(pos);
+  if (!nominal.ok())
+    return DataError(std::string("bad sensor positions: ") + tn::math::AccelArrayErrorText(nominal.error()));
+
+  std::array<Eigen::Matrix3d, N> C_array_from_sensor;
+  for (int i = 0; i < N; ++i)
+    C_array_from_sensor[static_cast<std::size_t>(i)] =
+        desc.sensors[static_cast<std::size_t>(i)].C_array_from_sensor;
+  std::vector<const ArrayPose*> still, rot;
+  for (const auto& p : s.poses) (p.rate == 0.0 ? still : rot).push_back(&p);
+  if (still.size() < 9)
+    return DataError("only " + std::to_string(still.size()) + " still poses (rate 0), at least 9 needed");
+  if (static_cast<int>(still.size()) > tn::calib::kMaxPoses)
+    return DataError("more than " + std::to_string(tn::calib::kMaxPoses) + " still poses");
+  // Still poses alone give every sensor's model (bias, scale, misalignment) but not P: the decoder then keeps
+  // the nominal positions' pseudo-inverse.
+  const bool still_only = rot.empty();
+  if (!still_only && rot.size() < 3)
+    return DataError("only " + std::to_string(rot.size()) +
+                     " rotation poses (rate_radps != 0), at least 3 needed (or none: still poses only)");
+
+  ArrayFitState<N> st;
+  if (const int rc = FitSensorModels<N>(s, still, C_array_from_sensor, g, &st)) return rc;
+  // Stage 2: P from the rotations.
+  if (still_only) {
+    st.reasons.push_back(
+        "still poses only: P not estimated (the nominal positions' pseudo-inverse is kept; rotations "
+        "at known rates give it)");
+    return Report<N>(positions, g, g_source, json, st.reports, still.size(), 0, nominal->P(), nominal->P(),
+                     nullptr, st.all_usable, st.reasons);
+  }
+  return FitRotations<N>(s, positions, g, g_source, json, still, rot, pos, nominal->P(), &st);
 }
 
 }  // namespace

@@ -275,16 +275,9 @@ int FitPositions(const SelfOptions& o, const Session& s, const HostArrayDescript
   return 0;
 }
 
-std::string Num(double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
-std::string V(const Vec3& v) { return "[" + Num(v.x()) + ", " + Num(v.y()) + ", " + Num(v.z()) + "]"; }
-std::string M(const Mat3& m) {
-  return "[" + V(m.row(0).transpose()) + ", " + V(m.row(1).transpose()) + ", " + V(m.row(2).transpose()) +
-         "]";
-}
+using calibrate::Num;
+const auto& V = calibrate::Vec;
+const auto& M = calibrate::Mat;
 
 // Every block's noise ratio (residual over what the noise alone leaves) and the verdict's reasons.
 struct Verdict {
