@@ -377,6 +377,38 @@ TEST_F(TnavCalibrate, GyroStillPosesGiveTheBiasAlone) {
   EXPECT_NE(e.out.find("axis_x,axis_y,axis_z"), std::string::npos) << e.out;
 }
 
+// Real still poses: the gyro readings of the six static poses of the shared imucal session (tests/data/calib/
+// imucal, MIT) give the bias imucal's own Ferraris calibration found on them
+// (reference_ferraris_calibration.json b_g, the mean of every static sample), within 3 standard errors and
+// 0.02 counts (the poses are weighted equally here, by sample count there).
+TEST_F(TnavCalibrate, GyroBiasFromTheImucalStillPosesMatchesImucal) {
+  const std::string path = TempPath("imucal_gyro_still.csv");
+  {
+    std::ofstream o(path);
+    o.precision(10);
+    o << "pose,x,y,z,rate_radps\n";
+    for (const auto& s : tn::calib::test::ReadImucalSession()) {
+      if (s.part.find("_rot") != std::string::npos) continue;
+      o << s.part << "," << s.gyr.x() << "," << s.gyr.y() << "," << s.gyr.z() << ",0\n";
+    }
+  }
+  const std::vector<double> ref = JsonNumbers(
+      tn::test::ReadWholeFile(TETRANAV_TEST_DATA_DIR "/calib/imucal/reference_ferraris_calibration.json"),
+      "b_g", 3);
+  ASSERT_EQ(ref.size(), 3u);
+  const RunResult r = RunTnav("gyro --input " + path + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto b = JsonNumbers(r.out, "bias", 3);
+  std::size_t at = r.out.find("\"std_errors\"");
+  const auto se = JsonNumbers(r.out, "bias", 3, &at);
+  ASSERT_EQ(se.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(b[i], ref[i], 3 * se[i]) << "axis " << i;
+    EXPECT_NEAR(b[i], ref[i], 0.02) << "axis " << i;
+  }
+  EXPECT_NE(r.out.find("\"estimated\": \"bias only\""), std::string::npos) << r.out;
+}
+
 void WriteFile(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
 std::string SphereRows(int n, bool coplanar) {
