@@ -5,7 +5,10 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <string>
+
+#include "host_sim/host_io.hpp"
 
 namespace tn::host::tools {
 
@@ -37,6 +40,33 @@ inline std::string ImplausibleCell(const std::string& column, double v) {
   std::snprintf(b, sizeof b, "%g", v);
   return "column '" + column + "' value " + b + " is implausible (|value| above 1e9)";
 }
+
+/// A session CSV opened for streaming (closed on destruction): Open() reads the header line.
+class CsvInput {
+ public:
+  CsvInput() = default;
+  CsvInput(const CsvInput&) = delete;
+  CsvInput& operator=(const CsvInput&) = delete;
+  ~CsvInput() {
+    if (f_ != nullptr) tn::host::CloseInput(f_);
+  }
+  /// "" or the error: unreadable, a read error, or empty ("'path' is empty (expected a header)").
+  std::string Open(const std::string& path, std::string* header) {
+    std::string err;
+    f_ = tn::host::OpenInput(path, err);
+    if (f_ == nullptr) return err;
+    in_ = std::make_unique<tn::host::LineReader>(f_);
+    const auto st = in_->Next(*header);
+    if (st == tn::host::LineReader::kError) return "'" + path + "': " + in_->error();
+    if (st == tn::host::LineReader::kEnd) return "'" + path + "' is empty (expected a header)";
+    return "";
+  }
+  tn::host::LineReader& reader() { return *in_; }
+
+ private:
+  std::FILE* f_ = nullptr;
+  std::unique_ptr<tn::host::LineReader> in_;
+};
 
 /// The reports' numbers: 10 significant digits, vectors and row-major matrices as JSON arrays.
 inline std::string Num(double v) {

@@ -233,18 +233,11 @@ int AddToPose(const ArrayRow& r, int line_no, std::map<std::string, std::size_t>
 }
 
 int ReadSession(const std::string& path, Session* s) {
-  std::string open_err;
-  std::FILE* file = tn::host::OpenInput(path, open_err);
-  if (file == nullptr) return DataError(open_err);
-  struct Closer {
-    std::FILE* f;
-    ~Closer() { tn::host::CloseInput(f); }
-  } closer{file};
-  tn::host::LineReader in(file);
+  tn::host::tools::calibrate::CsvInput csv;
   std::string line;
-  tn::host::LineReader::Status st = in.Next(line);
-  if (st == tn::host::LineReader::kError) return DataError("'" + path + "': " + in.error());
-  if (st == tn::host::LineReader::kEnd) return DataError("'" + path + "' is empty (expected a header)");
+  if (const std::string e = csv.Open(path, &line); !e.empty()) return DataError(e);
+  tn::host::LineReader& in = csv.reader();
+  tn::host::LineReader::Status st;
   ArrayHeader h;
   if (const int rc = ReadArrayHeader(line, &h)) return rc;
   s->has_temp = h.has_temp;

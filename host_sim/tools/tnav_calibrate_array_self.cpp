@@ -113,18 +113,11 @@ std::string ParseRow(const std::string& line, const Columns& c, const SelfOption
 // Streams the data rows of `path` through `fn`; returns 0 or the exit code (the error said).
 int ForEachRow(const std::string& path, const SelfOptions& o, Columns* cols,
                const std::function<int(const Row&)>& fn) {
-  std::string err;
-  std::FILE* f = tn::host::OpenInput(path, err);
-  if (f == nullptr) return DataError(err);
-  struct Closer {
-    std::FILE* f;
-    ~Closer() { tn::host::CloseInput(f); }
-  } closer{f};
-  tn::host::LineReader in(f);
+  calibrate::CsvInput csv;
   std::string line;
-  auto st = in.Next(line);
-  if (st == tn::host::LineReader::kError) return DataError("'" + path + "': " + in.error());
-  if (st == tn::host::LineReader::kEnd) return DataError("'" + path + "' is empty (expected a header)");
+  if (const std::string e = csv.Open(path, &line); !e.empty()) return DataError(e);
+  tn::host::LineReader& in = csv.reader();
+  tn::host::LineReader::Status st;
   if (cols->n == 0) {
     if (std::string e = ReadHeader(SplitCsv(line), cols); !e.empty()) return DataError(e);
   }
