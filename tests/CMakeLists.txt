@@ -23,12 +23,8 @@ set(TETRANAV_TEST_LIBS_bench tn_math tn_ins tn_calib tn_drivers tn_app_task_rate
 # where it goes"), built once by tn_test_pch and reused by each test (REUSE_FROM: the same compiler flags
 # everywhere; CMake's -Winvalid-pch with -Werror makes a PCH the compiler cannot use an error, not a silent
 # slowdown). Off by default under a compiler cache (ccache does not cache compiles that use a PCH unless its
-# sloppiness allows it): -DTETRANAV_TEST_PCH=ON|OFF.
-set(tn_test_pch_default ON)
-if(CMAKE_CXX_COMPILER_LAUNCHER MATCHES "ccache")
-  set(tn_test_pch_default OFF)
-endif()
-option(TETRANAV_TEST_PCH "Precompiled header (GoogleTest, Eigen, std) for the test executables" ${tn_test_pch_default})
+# sloppiness allows it, tn_pch_default in toolchain/cmake/TetranavCommon.cmake): -DTETRANAV_TEST_PCH=ON|OFF.
+option(TETRANAV_TEST_PCH "Precompiled header (GoogleTest, Eigen, std) for the test executables" ${tn_pch_default})
 set(tn_test_definitions
     TETRANAV_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     TETRANAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
@@ -78,6 +74,18 @@ endfunction()
 foreach(dir math calib drivers firmware host_sim)
   tn_add_test_dir(${dir})
 endforeach()
+# GoogleTest cases labelled `once` (host preset only, toolchain/test_all.sh): each starts one tnav process per
+# point, a hundred or more times, through the same code as a short case of its suite that host-asan keeps
+# (TnavWmm.WarningsAreReported: both models, every output field), so under the sanitizers they cost half a
+# minute each and find nothing the short case does not. The labels are set when ctest has loaded the discovered
+# cases (this include file comes after theirs); a name that no longer exists is a ctest error.
+set(tn_once_gtests
+    host_sim.TnavWmm.AgreesWithGeographicLibAtRandomPointsAndDates
+    host_sim.TnavWmm.ReproducesTheOfficialTable)
+list(JOIN tn_once_gtests " " tn_once_list)
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/tn_once_gtests.cmake
+     CONTENT "set_tests_properties(${tn_once_list} PROPERTIES LABELS once)\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/tn_once_gtests.cmake)
 # The array-aiding study forward-models the H48C and LISY300 readings with the drivers' own conversions.
 target_link_libraries(test_math_ins_array_aiding PRIVATE tn_drivers)
 # The gyro temperature study runs the unit's estimator tuning (header-only: firmware/app/nav/unit_ins_params.hpp).

@@ -20,7 +20,8 @@ python3 toolchain/check_size_optimized.py build/stm32f405
 python3 toolchain/check_size_optimized.py build/qemu
 ctest --preset host -j2
 # Tests labelled `once` (the QEMU runs of the ARM image, the clang libFuzzer runs, the tests that drive real
-# external clients: gpsd, node, chromium) test code that the sanitizer build does not compile, or cost more
-# than they find twice: they run once, in the host preset above.
+# external clients: gpsd, node, chromium, and the GoogleTest cases of tests/CMakeLists.txt's tn_once_gtests) test
+# code that the sanitizer build does not compile, or cost more than they find twice: they run once, in the host
+# preset above. The fuzzers run 5 s each here; toolchain/fuzz_long_run.sh runs them long (not part of this).
 ctest --preset host-asan -j2 -LE '^once$'
 echo "test_all: all presets built, all host and host-asan tests passed"

@@ -1,6 +1,7 @@
 # Bounded libFuzzer run of the NMEA parser and GPS driver byte path (clang, fuzzer+address+undefined sanitizers).
 # Skipped (exit 77) when clang++ or its libFuzzer runtime is missing. TETRANAV_FUZZ_SECONDS sets the duration.
-set(TETRANAV_FUZZ_SECONDS 25 CACHE STRING "Duration of the bounded NMEA fuzz run in ctest (s)")
+# 5 s in ctest, like every fuzz run: toolchain/fuzz_long_run.sh runs the seven fuzzers long.
+set(TETRANAV_FUZZ_SECONDS 5 CACHE STRING "Duration of the bounded NMEA fuzz run in ctest (s)")
 add_test(NAME drivers.nmea_fuzz
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run_fuzz.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/fuzz_nmea
                  ${TETRANAV_FUZZ_SECONDS})

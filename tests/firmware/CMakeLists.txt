@@ -10,7 +10,8 @@ set_tests_properties(firmware.qemu_boot PROPERTIES TIMEOUT 300 LABELS once COST 
                      ENVIRONMENT "ASAN_OPTIONS=;UBSAN_OPTIONS=")
 
 # Bounded libFuzzer run of the console line editor (tests/fuzz/fuzz_console.cpp); skipped (77) without clang.
-set(TETRANAV_CONSOLE_FUZZ_SECONDS 15 CACHE STRING "Duration of the bounded console fuzz run in ctest (s)")
+# 5 s in ctest, like every fuzz run: toolchain/fuzz_long_run.sh runs the seven fuzzers long.
+set(TETRANAV_CONSOLE_FUZZ_SECONDS 5 CACHE STRING "Duration of the bounded console fuzz run in ctest (s)")
 add_test(NAME firmware.console_fuzz
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run_fuzz_console.sh ${CMAKE_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR}/fuzz_console ${TETRANAV_CONSOLE_FUZZ_SECONDS})

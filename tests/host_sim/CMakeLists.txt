@@ -15,7 +15,8 @@ endif()
 target_sources(test_host_sim_tools_tnav_ins_broad PRIVATE ${CMAKE_SOURCE_DIR}/host_sim/tools/tnav_ins_broad.cpp)
 # Bounded libFuzzer run of the CSV readers of tnav (tests/fuzz/fuzz_csv.cpp; clang, fuzzer+address+undefined).
 # Skipped (exit 77) when clang++ or its libFuzzer runtime is missing. TETRANAV_CSV_FUZZ_SECONDS sets the duration.
-set(TETRANAV_CSV_FUZZ_SECONDS 20 CACHE STRING "Duration of the bounded CSV fuzz run in ctest (s)")
+# 5 s in ctest, like every fuzz run: toolchain/fuzz_long_run.sh runs the seven fuzzers long.
+set(TETRANAV_CSV_FUZZ_SECONDS 5 CACHE STRING "Duration of the bounded CSV fuzz run in ctest (s)")
 add_test(NAME host_sim.csv_fuzz
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run_fuzz_csv.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/fuzz_csv
                  ${TETRANAV_CSV_FUZZ_SECONDS})
@@ -23,7 +24,7 @@ set_tests_properties(host_sim.csv_fuzz PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 7
                      COST ${TETRANAV_CSV_FUZZ_SECONDS})
 # Bounded libFuzzer run of the panel's HTTP request parser and WebSocket frame reader (tests/fuzz/fuzz_panel.cpp;
 # clang, fuzzer+address+undefined). Skipped (exit 77) without clang++ or its libFuzzer runtime.
-set(TETRANAV_PANEL_FUZZ_SECONDS 10 CACHE STRING "Duration of the bounded panel fuzz run in ctest (s)")
+set(TETRANAV_PANEL_FUZZ_SECONDS 5 CACHE STRING "Duration of the bounded panel fuzz run in ctest (s)")
 add_test(NAME host_sim.panel_fuzz
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run_fuzz_panel.sh ${CMAKE_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR}/fuzz_panel ${TETRANAV_PANEL_FUZZ_SECONDS})
@@ -31,7 +32,7 @@ set_tests_properties(host_sim.panel_fuzz PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE
                      COST ${TETRANAV_PANEL_FUZZ_SECONDS})
 # Bounded libFuzzer run of the stored settings record (tests/fuzz/fuzz_settings.cpp: RecordStore and the
 # calibration record decoder; clang, fuzzer+address+undefined). Skipped (exit 77) without clang++ or libFuzzer.
-set(TETRANAV_SETTINGS_FUZZ_SECONDS 10 CACHE STRING "Duration of the bounded settings-record fuzz run in ctest (s)")
+set(TETRANAV_SETTINGS_FUZZ_SECONDS 5 CACHE STRING "Duration of the bounded settings-record fuzz run in ctest (s)")
 add_test(NAME host_sim.settings_fuzz
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run_fuzz_settings.sh ${CMAKE_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR}/fuzz_settings ${TETRANAV_SETTINGS_FUZZ_SECONDS})
@@ -40,7 +41,7 @@ set_tests_properties(host_sim.settings_fuzz PROPERTIES TIMEOUT 300 SKIP_RETURN_C
 # Bounded libFuzzer run of the ArduPilot DataFlash reader (tests/fuzz/fuzz_dataflash.cpp: binary and text logs,
 # the message layer and the record mapping; clang, fuzzer+address+undefined). Skipped (exit 77) without clang++ or
 # libFuzzer. TETRANAV_DATAFLASH_FUZZ_SECONDS sets the duration.
-set(TETRANAV_DATAFLASH_FUZZ_SECONDS 20 CACHE STRING "Duration of the bounded DataFlash fuzz run in ctest (s)")
+set(TETRANAV_DATAFLASH_FUZZ_SECONDS 5 CACHE STRING "Duration of the bounded DataFlash fuzz run in ctest (s)")
 add_test(NAME host_sim.dataflash_fuzz
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run_fuzz_dataflash.sh ${CMAKE_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR}/fuzz_dataflash ${TETRANAV_DATAFLASH_FUZZ_SECONDS})
@@ -48,7 +49,7 @@ set_tests_properties(host_sim.dataflash_fuzz PROPERTIES TIMEOUT 300 SKIP_RETURN_
                      COST ${TETRANAV_DATAFLASH_FUZZ_SECONDS})
 # Bounded libFuzzer run of the PX4 ULog reader (tests/fuzz/fuzz_ulog.cpp; clang, fuzzer+address+undefined).
 # Skipped (exit 77) without clang++ or its libFuzzer runtime. TETRANAV_ULOG_FUZZ_SECONDS sets the duration.
-set(TETRANAV_ULOG_FUZZ_SECONDS 15 CACHE STRING "Duration of the bounded ULog fuzz run in ctest (s)")
+set(TETRANAV_ULOG_FUZZ_SECONDS 5 CACHE STRING "Duration of the bounded ULog fuzz run in ctest (s)")
 add_test(NAME host_sim.ulog_fuzz
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/run_fuzz_ulog.sh ${CMAKE_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR}/fuzz_ulog ${TETRANAV_ULOG_FUZZ_SECONDS})
