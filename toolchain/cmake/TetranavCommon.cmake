@@ -42,6 +42,38 @@ target_compile_options(tn_warnings INTERFACE
 add_library(tn_test_warnings INTERFACE)
 target_compile_options(tn_test_warnings INTERFACE -Wall -Wextra -Wshadow $<$<BOOL:${TETRANAV_WERROR}>:-Werror>)
 
+# Precompiled headers on the host (docs/performance.md, "The test command's time: where it goes"): parsing Eigen
+# and the standard headers is a large part of each host compile. Off by default under a compiler cache (ccache
+# does not cache compiles that use a precompiled header unless its sloppiness allows it). The target presets
+# have none: their -Os files (tn_size_optimized) define __OPTIMIZE_SIZE__, which GCC checks against the header.
+set(tn_pch_default ON)
+if(CMAKE_CXX_COMPILER_LAUNCHER MATCHES "ccache")
+  set(tn_pch_default OFF)
+endif()
+option(TETRANAV_LIB_PCH "Precompiled header (Eigen, std) for the host libraries and tools" ${tn_pch_default})
+
+# One header for every host library and tool (tn_reuse_lib_pch below), built once by tn_lib_pch with their flags
+# (tn_common, tn_warnings and nothing else: GCC refuses a header whose command-line macros differ from the user's,
+# and CMake's -Winvalid-pch with -Werror makes a refused header a build error, not a silent slowdown).
+if(TETRANAV_LIB_PCH AND NOT TETRANAV_IS_TARGET)
+  file(CONFIGURE OUTPUT ${CMAKE_BINARY_DIR}/tn_lib_pch.cpp CONTENT "// The donor of the host libraries' precompiled header.\n")
+  add_library(tn_lib_pch OBJECT ${CMAKE_BINARY_DIR}/tn_lib_pch.cpp)
+  target_link_libraries(tn_lib_pch PRIVATE tn_common tn_warnings)
+  target_precompile_headers(tn_lib_pch PRIVATE
+    <Eigen/Dense> <algorithm> <array> <cmath> <cstddef> <cstdint> <cstdio> <cstdlib> <cstring> <limits> <string>
+    <vector>)
+endif()
+
+# tn_reuse_lib_pch(target...): these host targets use tn_lib_pch's header (nothing on the target presets).
+function(tn_reuse_lib_pch)
+  if(NOT TARGET tn_lib_pch)
+    return()
+  endif()
+  foreach(t ${ARGN})
+    target_precompile_headers(${t} REUSE_FROM tn_lib_pch)
+  endforeach()
+endfunction()
+
 # tn_include_root(target folder): publish <source>/<folder> to target and to whatever links it, under its
 # usual spelling (#include "<folder>/x.hpp"), and nothing else of the tree. The root is a directory of the build
 # tree, build/<preset>/include/<target>/, holding one symlink <folder> -> <source>/<folder>; a target sees only
