@@ -78,7 +78,7 @@ endforeach()
 # point, a hundred or more times, through the same code as a short case of its suite that host-asan keeps
 # (TnavWmm.WarningsAreReported: both models, every output field), so under the sanitizers they cost half a
 # minute each and find nothing the short case does not. The labels are set when ctest has loaded the discovered
-# cases (this include file comes after theirs); a name that no longer exists is a ctest error.
+# cases (this include file comes after theirs). ctest ignores a name it does not know: rename a case here too.
 set(tn_once_gtests
     host_sim.TnavWmm.AgreesWithGeographicLibAtRandomPointsAndDates
     host_sim.TnavWmm.ReproducesTheOfficialTable)
