@@ -168,7 +168,7 @@ int StartReplay(SimOptions* opt, tn::app::App& app, tn::host::ReplayFeed& feed, 
   }
   static tn::app::nav::NavSystem system(feed);
   *nav = &system;
-  if (system.Install(app) != tn::drivers::Status::kOk) {
+  if (system.Install(app) != tn::app::Status::kOk) {
     std::fprintf(stderr, "tetranav-sim: error: cannot replay %s: sensor geometry rejected\n",
                  opt->replay_path.c_str());
     return 1;

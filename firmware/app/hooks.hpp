@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <limits>
 
-#include "drivers/bus/status.hpp"
+#include "firmware/app/status.hpp"
 
 namespace tn::app {
 
@@ -46,7 +46,7 @@ struct ImuSample {
 class ImuSource {
  public:
   virtual ~ImuSource() = default;
-  virtual drivers::Status Read(std::uint64_t t_us, ImuRaw& out) = 0;
+  virtual Status Read(std::uint64_t t_us, ImuRaw& out) = 0;
 };
 
 /// Array-decoder hook: accelerometer array + gyros -> rigid-body sample (NavSystem's: math::GyroArrayImu).
@@ -54,14 +54,14 @@ class ImuSource {
 class ArrayDecoder {
  public:
   virtual ~ArrayDecoder() = default;
-  virtual drivers::Status Decode(const ImuRaw& raw, ImuSample& out) = 0;
+  virtual Status Decode(const ImuRaw& raw, ImuSample& out) = 0;
 };
 
 /// Mechanization hook: consumes one decoded sample (NavSystem's: the estimator). None installed: counted.
 class Mechanizer {
  public:
   virtual ~Mechanizer() = default;
-  virtual drivers::Status Update(const ImuSample& sample) = 0;
+  virtual Status Update(const ImuSample& sample) = 0;
 };
 
 /// Hook of a periodic sensor task (magnetometer, GPS, air data): one bounded step at the task's rate, with
@@ -69,7 +69,7 @@ class Mechanizer {
 class PeriodicHook {
  public:
   virtual ~PeriodicHook() = default;
-  virtual drivers::Status Step(UnitContext& unit, std::uint64_t now_us) = 0;
+  virtual Status Step(UnitContext& unit, std::uint64_t now_us) = 0;
 };
 
 /// Background work (calibration optimizer): Step() does one bounded slice (shorter than the task's budget)

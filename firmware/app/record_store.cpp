@@ -11,7 +11,7 @@ using drivers::PutLe32;
 bool RecordStore::Valid(std::size_t i, Header& h) const {
   drivers::NvStorage& s = *slots_[i];
   std::uint8_t raw[kHeaderSize];
-  if (s.Size() < kHeaderSize || s.Read(0, raw, kHeaderSize) != drivers::Status::kOk) return false;
+  if (s.Size() < kHeaderSize || s.Read(0, raw, kHeaderSize) != Status::kOk) return false;
   h = Header{GetLe32(raw), GetLe32(raw + 4), GetLe32(raw + 8), GetLe32(raw + 12)};
   if (h.magic != kMagic || h.length == 0 || h.length > s.Size() - kHeaderSize) return false;
   // CRC over sequence, length and payload, streamed in chunks (no buffer the size of the record).
@@ -19,7 +19,7 @@ bool RecordStore::Valid(std::size_t i, Header& h) const {
   std::uint8_t chunk[64];
   for (std::size_t done = 0; done < h.length;) {
     const std::size_t n = h.length - done < sizeof(chunk) ? h.length - done : sizeof(chunk);
-    if (s.Read(kHeaderSize + done, chunk, n) != drivers::Status::kOk) return false;
+    if (s.Read(kHeaderSize + done, chunk, n) != Status::kOk) return false;
     crc = Crc32(chunk, n, crc);
     done += n;
   }
@@ -52,48 +52,48 @@ std::uint32_t RecordStore::NewestSequence() const {
   return Newest(h) < 0 ? 0u : h.sequence;
 }
 
-drivers::Status RecordStore::Load(std::uint8_t* out, std::size_t cap, std::size_t& len) const {
-  if (out == nullptr) return drivers::Status::kInvalidArgument;
+Status RecordStore::Load(std::uint8_t* out, std::size_t cap, std::size_t& len) const {
+  if (out == nullptr) return Status::kInvalidArgument;
   Header h{};
   const int i = Newest(h);
-  if (i < 0) return drivers::Status::kUnavailable;
-  if (h.length > cap) return drivers::Status::kOutOfRange;
-  const drivers::Status st = slots_[i]->Read(kHeaderSize, out, h.length);
-  if (st != drivers::Status::kOk) return st;
+  if (i < 0) return Status::kUnavailable;
+  if (h.length > cap) return Status::kOutOfRange;
+  const Status st = slots_[i]->Read(kHeaderSize, out, h.length);
+  if (st != Status::kOk) return st;
   len = h.length;
-  return drivers::Status::kOk;
+  return Status::kOk;
 }
 
-drivers::Status RecordStore::Load(std::uint8_t* out, std::size_t cap, std::size_t& len, RecordAccept accept,
-                                  void* ctx, LoadReport* report) const {
-  if (out == nullptr) return drivers::Status::kInvalidArgument;
+Status RecordStore::Load(std::uint8_t* out, std::size_t cap, std::size_t& len, RecordAccept accept, void* ctx,
+                         LoadReport* report) const {
+  if (out == nullptr) return Status::kInvalidArgument;
   LoadReport rep;
   Header h[2]{};
   const bool valid[2] = {Valid(0, h[0]), Valid(1, h[1])};
   const bool b_first =
       valid[1] && (!valid[0] || static_cast<std::int32_t>(h[1].sequence - h[0].sequence) > 0);
   const int order[2] = {b_first ? 1 : 0, b_first ? 0 : 1};
-  drivers::Status result = drivers::Status::kUnavailable;
+  Status result = Status::kUnavailable;
   for (const int i : order) {
     if (!valid[i]) continue;
     bool ok = h[i].length <= cap;
     if (ok) {
-      const drivers::Status st = slots_[i]->Read(kHeaderSize, out, h[i].length);
-      if (st != drivers::Status::kOk) return st;
+      const Status st = slots_[i]->Read(kHeaderSize, out, h[i].length);
+      if (st != Status::kOk) return st;
       ok = accept == nullptr || accept(out, h[i].length, ctx);
     }
     if (ok) {
       rep.slot = i;
       rep.sequence = h[i].sequence;
       len = h[i].length;
-      result = drivers::Status::kOk;
+      result = Status::kOk;
       break;
     }
     if (rep.rejected_slot < 0) {
       rep.rejected_slot = i;
       rep.rejected_sequence = h[i].sequence;
     }
-    result = drivers::Status::kCorrupt;
+    result = Status::kDataLoss;
   }
   if (report != nullptr) *report = rep;
   return result;
@@ -115,26 +115,25 @@ void RecordStore::MakeHeader(std::uint32_t sequence, const std::uint8_t* data, s
   PutLe32(out + 12, Crc32(data, len, Crc32(out + 4, 8)));
 }
 
-drivers::Status RecordStore::Save(const std::uint8_t* data, std::size_t len, int keep_slot) {
-  if (data == nullptr || len == 0 || keep_slot < -1 || keep_slot > 1)
-    return drivers::Status::kInvalidArgument;
+Status RecordStore::Save(const std::uint8_t* data, std::size_t len, int keep_slot) {
+  if (data == nullptr || len == 0 || keep_slot < -1 || keep_slot > 1) return Status::kInvalidArgument;
   std::size_t target = 0;
   std::uint32_t seq = 0;
   SaveTarget(keep_slot, target, seq);
   drivers::NvStorage& s = *slots_[target];
-  if (s.Size() < kHeaderSize || len > s.Size() - kHeaderSize) return drivers::Status::kOutOfRange;
+  if (s.Size() < kHeaderSize || len > s.Size() - kHeaderSize) return Status::kOutOfRange;
   std::uint8_t raw[kHeaderSize];
   MakeHeader(seq, data, len, raw);
-  drivers::Status st = s.Erase();
-  if (st != drivers::Status::kOk) return st;
+  Status st = s.Erase();
+  if (st != Status::kOk) return st;
   // Payload first, header last: a power loss mid-way leaves a slot without a valid magic/CRC.
   st = s.Write(kHeaderSize, data, len);
-  if (st != drivers::Status::kOk) return st;
+  if (st != Status::kOk) return st;
   st = s.Write(0, raw, kHeaderSize);
-  if (st != drivers::Status::kOk) return st;
+  if (st != Status::kOk) return st;
   Header check{};
-  if (!Valid(target, check) || check.sequence != seq) return drivers::Status::kCorrupt;
-  return drivers::Status::kOk;
+  if (!Valid(target, check) || check.sequence != seq) return Status::kDataLoss;
+  return Status::kOk;
 }
 
 }  // namespace tn::app

@@ -4,14 +4,13 @@
 
 namespace tn::app {
 
-drivers::Status SettingsWriter::BeginSave(const std::uint8_t* data, std::size_t len, int keep_slot,
-                                          std::uint32_t& sequence) {
-  if (data == nullptr || len == 0 || keep_slot < -1 || keep_slot > 1)
-    return drivers::Status::kInvalidArgument;
+Status SettingsWriter::BeginSave(const std::uint8_t* data, std::size_t len, int keep_slot,
+                                 std::uint32_t& sequence) {
+  if (data == nullptr || len == 0 || keep_slot < -1 || keep_slot > 1) return Status::kInvalidArgument;
   if (len > kMaxRecord || RecordStore::kHeaderSize + len > slot_bytes_ || 2 * slot_bytes_ > eeprom_.Size()) {
-    return drivers::Status::kOutOfRange;
+    return Status::kOutOfRange;
   }
-  if (Busy()) return drivers::Status::kBusy;
+  if (Busy()) return Status::kBusy;
   RecordStore store(a_, b_);
   std::size_t target = 0;
   store.SaveTarget(keep_slot, target, sequence_);
@@ -23,18 +22,18 @@ drivers::Status SettingsWriter::BeginSave(const std::uint8_t* data, std::size_t 
   // Payload first (a power cut leaves the old header over a changed payload: a CRC failure, so the slot is
   // invalid and the other slot's record is loaded), the header last, in its own page write.
   if (eeprom_.BeginWrite(base_ + RecordStore::kHeaderSize, record_ + RecordStore::kHeaderSize, len_) !=
-      drivers::Status::kBusy) {
-    return drivers::Status::kBusy;  // the EEPROM is busy with another job
+      Status::kBusy) {
+    return Status::kBusy;  // the EEPROM is busy with another job
   }
   phase_ = Phase::kPayload;
   sequence = sequence_;
-  return drivers::Status::kOk;
+  return Status::kOk;
 }
 
-void SettingsWriter::Finish(drivers::Status s) {
+void SettingsWriter::Finish(Status s) {
   last_ = s;
   phase_ = Phase::kIdle;
-  if (s == drivers::Status::kOk) {
+  if (s == Status::kOk) {
     ++saves_;
   } else {
     ++failures_;
@@ -47,9 +46,9 @@ bool SettingsWriter::Step() {
       return false;
     case Phase::kPayload:
     case Phase::kHeader: {
-      const drivers::Status s = eeprom_.Step();
-      if (s == drivers::Status::kBusy) return true;
-      if (s != drivers::Status::kOk) {
+      const Status s = eeprom_.Step();
+      if (s == Status::kBusy) return true;
+      if (s != Status::kOk) {
         Finish(s);
         return false;
       }
@@ -65,18 +64,18 @@ bool SettingsWriter::Step() {
       const std::size_t total = RecordStore::kHeaderSize + len_;
       const std::size_t n = total - verified_ < kVerifyChunk ? total - verified_ : kVerifyChunk;
       std::uint8_t back[kVerifyChunk];
-      const drivers::Status s = eeprom_.Read(base_ + verified_, back, n);
-      if (s != drivers::Status::kOk) {
+      const Status s = eeprom_.Read(base_ + verified_, back, n);
+      if (s != Status::kOk) {
         Finish(s);
         return false;
       }
       if (std::memcmp(back, record_ + verified_, n) != 0) {
-        Finish(drivers::Status::kCorrupt);
+        Finish(Status::kDataLoss);
         return false;
       }
       verified_ += n;
       if (verified_ < total) return true;
-      Finish(drivers::Status::kOk);
+      Finish(Status::kOk);
       return false;
     }
   }

@@ -13,6 +13,7 @@
 #include "drivers/eeprom24/eeprom24.hpp"
 #include "firmware/app/hooks.hpp"
 #include "firmware/app/record_store.hpp"
+#include "firmware/app/status.hpp"
 
 namespace tn::app {
 
@@ -55,13 +56,12 @@ class SettingsWriter final : public BackgroundJob {
   /// Starts saving `len` bytes (copied) as the next record; `keep_slot` as RecordStore::Save. Returns kOk
   /// when started (the sequence it will get in `sequence`), kBusy while a save runs,
   /// kInvalidArgument/kOutOfRange.
-  drivers::Status BeginSave(const std::uint8_t* data, std::size_t len, int keep_slot,
-                            std::uint32_t& sequence);
+  Status BeginSave(const std::uint8_t* data, std::size_t len, int keep_slot, std::uint32_t& sequence);
   /// BackgroundJob: one step; true while the save runs.
   bool Step() override;
   bool Busy() const { return phase_ != Phase::kIdle; }
-  /// Outcome of the last finished save (kOk, kCorrupt: read-back differs, or the EEPROM's error).
-  drivers::Status LastResult() const { return last_; }
+  /// Outcome of the last finished save (kOk, kDataLoss: read-back differs, or the EEPROM's error).
+  Status LastResult() const { return last_; }
   std::uint32_t PendingSequence() const { return Busy() ? sequence_ : 0u; }
   std::uint32_t LastSequence() const { return sequence_; }        ///< sequence of the running or last save
   std::size_t TargetSlot() const { return base_ / slot_bytes_; }  ///< slot of the running or last save
@@ -76,7 +76,7 @@ class SettingsWriter final : public BackgroundJob {
 
  private:
   enum class Phase : std::uint8_t { kIdle, kPayload, kHeader, kVerify };
-  void Finish(drivers::Status s);
+  void Finish(Status s);
   drivers::Eeprom24& eeprom_;
   std::size_t slot_bytes_;
   EepromWindow a_, b_;
@@ -84,7 +84,7 @@ class SettingsWriter final : public BackgroundJob {
   std::uint8_t record_[RecordStore::kHeaderSize + kMaxRecord] = {};
   std::size_t len_ = 0, base_ = 0, verified_ = 0;
   std::uint32_t sequence_ = 0, saves_ = 0, failures_ = 0;
-  drivers::Status last_ = drivers::Status::kOk;
+  Status last_ = Status::kOk;
 };
 
 }  // namespace tn::app

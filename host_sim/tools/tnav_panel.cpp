@@ -110,7 +110,7 @@ int RunReplay(const Options& opt, tn::host::tools::panel::PanelServer& server) {
   tn::app::App app(tn::app::Platform{"host-sim", clock, cycles, uart, &slot_a, &slot_b, false},
                    services.services);
   static tn::app::nav::NavSystem nav(feed);
-  if (nav.Install(app) != tn::drivers::Status::kOk) {
+  if (nav.Install(app) != tn::app::Status::kOk) {
     std::fclose(sink);
     return DataError("cannot replay " + opt.replay + ": sensor geometry rejected");
   }

@@ -130,7 +130,7 @@ class ScriptedImu final : public app::ImuSource {
     return axis.normalized() * (angle / move_s_);
   }
 
-  drivers::Status Read(std::uint64_t t_us, app::ImuRaw& out) override {
+  app::Status Read(std::uint64_t t_us, app::ImuRaw& out) override {
     ++reads;
     if (clock_ != nullptr) clock_->now_us += cost_us_;  // the acquisition's execution time
     std::normal_distribution<double> nd(0.0, kNoise_mps2);
@@ -149,7 +149,7 @@ class ScriptedImu final : public app::ImuSource {
     const Eigen::Vector3d w = Rate(t_s) + gyro_bias + gyro_bias_drift * (model_temp_c - 25.0);
     for (int i = 0; i < 3; ++i) out.gyro_axis_radps[i] = static_cast<float>(w(i) + ng(rng_));
     out.valid = true;
-    return drivers::Status::kOk;
+    return app::Status::kOk;
   }
 
  private:

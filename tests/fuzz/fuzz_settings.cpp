@@ -23,7 +23,7 @@
 namespace {
 
 namespace cal = tn::app::calibration;
-using tn::drivers::Status;
+using tn::app::Status;
 
 // The slot size of tetranav-sim --settings (two 4 KiB slots back to back).
 constexpr std::size_t kSlotBytes = 4096;

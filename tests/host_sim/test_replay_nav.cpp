@@ -55,7 +55,7 @@ RunResult Replay(const tn::host::Recording& rec, double duration_s) {
   std::string err;
   EXPECT_TRUE(feed.Load(rec, err)) << err;
   tn::app::nav::NavSystem nav(feed);
-  EXPECT_EQ(nav.Install(app), tn::drivers::Status::kOk);
+  EXPECT_EQ(nav.Install(app), tn::app::Status::kOk);
   EXPECT_EQ(app.services().nav, &nav);
   app.Start();
   const auto end_us = static_cast<std::uint64_t>(std::llround(duration_s * 1e6));

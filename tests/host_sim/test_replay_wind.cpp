@@ -64,7 +64,7 @@ WindRun Fly(const char* fusion_command, double duration_s) {
   tn::host::ReplayFeed feed;
   EXPECT_TRUE(feed.Load(rec, err)) << err;
   tn::app::nav::NavSystem nav(feed);
-  EXPECT_EQ(nav.Install(rig.app), tn::drivers::Status::kOk);
+  EXPECT_EQ(nav.Install(rig.app), tn::app::Status::kOk);
   rig.app.Start();
   if (fusion_command != nullptr) r.fusion_reply = rig.Execute(fusion_command);
   const auto end_us = static_cast<std::uint64_t>(duration_s * 1e6);
@@ -155,7 +155,7 @@ TEST(ReplayWind, TheSettingIsStoredAndComesBackBesideTheOutputProfile) {
   ASSERT_TRUE(feed.Load(rec, err)) << err;
   {
     tn::app::nav::NavSystem nav(feed);
-    ASSERT_EQ(nav.Install(rig.app), tn::drivers::Status::kOk);
+    ASSERT_EQ(nav.Install(rig.app), tn::app::Status::kOk);
     EXPECT_FALSE(nav.air_fusion().enabled);  // the default: off (ground vehicles)
     EXPECT_EQ(rig.Execute("AIR FUSION"), "AIR fusion OFF\r\n");
     EXPECT_EQ(rig.Execute("OUTPUT NMEA 2"), "OUTPUT NMEA 2 Hz stored\r\n");
@@ -165,14 +165,14 @@ TEST(ReplayWind, TheSettingIsStoredAndComesBackBesideTheOutputProfile) {
   }
   // A new NavSystem on the same storage (a reset) finds both settings.
   tn::app::nav::NavSystem again(feed);
-  ASSERT_EQ(again.Install(rig.app), tn::drivers::Status::kOk);
+  ASSERT_EQ(again.Install(rig.app), tn::app::Status::kOk);
   EXPECT_TRUE(again.air_fusion().enabled);
   EXPECT_TRUE(again.air_fusion().sideslip);
   EXPECT_FALSE(again.air_fusion().learn_scale);
   EXPECT_EQ(tn::app::nav::LoadAirFusion(rig.app).enabled, true);
   std::uint8_t block[tn::app::calibration::kTailBlockBytes];
   ASSERT_EQ(tn::app::calibration::LoadTailBlock(rig.app, 0x534F4E54u /* "TNOS" */, block),
-            tn::drivers::Status::kOk);
+            tn::app::Status::kOk);
   EXPECT_EQ(block[5], 1u);  // Profile::kNmea
   EXPECT_EQ(block[6], 2u);  // 2 Hz
   EXPECT_EQ(rig.Execute("AIR FUSION OFF"), "AIR fusion OFF stored\r\n");

@@ -8,7 +8,7 @@
 #include "firmware/app/record_store.hpp"
 #include "host_sim/file_storage.hpp"
 
-using tn::drivers::Status;
+using tn::app::Status;
 
 namespace {
 std::string TempPath(const char* tag) {

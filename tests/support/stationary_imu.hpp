@@ -13,7 +13,7 @@ namespace tn::test {
 class StationaryImu final : public app::ImuSource {
  public:
   std::uint32_t reads = 0;
-  drivers::Status Read(std::uint64_t t_us, app::ImuRaw& out) override {
+  app::Status Read(std::uint64_t t_us, app::ImuRaw& out) override {
     out.t_us = t_us;
     for (auto& a : out.accel_sensor_mps2) {
       a[0] = 0.0f;
@@ -23,7 +23,7 @@ class StationaryImu final : public app::ImuSource {
     for (float& w : out.gyro_axis_radps) w = 0.0f;
     out.valid = true;
     ++reads;
-    return drivers::Status::kOk;
+    return app::Status::kOk;
   }
 };
 

@@ -60,7 +60,7 @@ bool AcceptRecord(const std::uint8_t* data, std::size_t len, void* ctx) {
 }
 }  // namespace
 
-drivers::Status Reload(UnitContext& unit) {
+Status Reload(UnitContext& unit) {
   Runtime& rt = unit.calibration;
   if (!rt.loaded) {
     rt.loaded = true;
@@ -70,16 +70,16 @@ drivers::Status Reload(UnitContext& unit) {
   rt.load = LoadReport{};
   rt.rejected_version = 0;
   rt.have_storage = HaveStorage(unit);
-  if (!rt.have_storage) return drivers::Status::kUnavailable;
+  if (!rt.have_storage) return Status::kUnavailable;
   RecordStore store(*unit.platform.storage_a, *unit.platform.storage_b);
   std::uint8_t buf[kRecordSize + kMaxTailSize];
   std::size_t len = 0;
   DecodeCtx ctx;
-  const drivers::Status s = store.Load(buf, sizeof(buf), len, AcceptRecord, &ctx, &rt.load);
+  const Status s = store.Load(buf, sizeof(buf), len, AcceptRecord, &ctx, &rt.load);
   rt.rejected_version = ctx.rejected_version;
-  if (s != drivers::Status::kOk) return s;
+  if (s != Status::kOk) return s;
   rt.active = ctx.set;
-  return drivers::Status::kOk;
+  return Status::kOk;
 }
 
 void PrintStoreReport(UnitContext& unit, TextOut& out) {
@@ -126,41 +126,41 @@ bool Navigating(UnitContext& unit) {
 }
 }  // namespace
 
-drivers::Status SaveAndActivate(UnitContext& unit, const CalibrationSet& set) {
+Status SaveAndActivate(UnitContext& unit, const CalibrationSet& set) {
   Runtime& rt = Bind(unit);
-  if (!HaveStorage(unit)) return drivers::Status::kUnavailable;
+  if (!HaveStorage(unit)) return Status::kUnavailable;
   std::uint8_t buf[kRecordSize + kMaxTailSize];
-  if (!EncodeRecord(set, buf, sizeof(buf))) return drivers::Status::kInvalidArgument;
+  if (!EncodeRecord(set, buf, sizeof(buf))) return Status::kInvalidArgument;
   std::size_t tail = 0;  // the other settings stored after the calibration (telemetry profile) are kept
-  if (LoadTail(unit, buf + kRecordSize, kMaxTailSize, tail) != drivers::Status::kOk) tail = 0;
+  if (LoadTail(unit, buf + kRecordSize, kMaxTailSize, tail) != Status::kOk) tail = 0;
   // While the other slot holds a record this firmware cannot decode, the record in use is never overwritten.
   const int keep = rt.load.rejected_slot < 0 ? -1 : rt.load.slot >= 0 ? rt.load.slot : rt.load.rejected_slot;
   if (SettingsWriter* w = unit.platform.settings_writer) {
     // EEPROM: the save runs in the background (cal_optimizer task); the new set is active at once.
     std::uint32_t seq = 0;
-    const drivers::Status st = w->BeginSave(buf, kRecordSize + tail, keep, seq);
-    if (st != drivers::Status::kOk) return st;
+    const Status st = w->BeginSave(buf, kRecordSize + tail, keep, seq);
+    if (st != Status::kOk) return st;
     unit.hooks.settings_store = w;
     rt.active = set;
-    return drivers::Status::kOk;
+    return Status::kOk;
   }
-  if (unit.platform.storage_stalls_cpu && Navigating(unit)) return drivers::Status::kBusy;
+  if (unit.platform.storage_stalls_cpu && Navigating(unit)) return Status::kBusy;
   RecordStore store(*unit.platform.storage_a, *unit.platform.storage_b);
-  const drivers::Status s = store.Save(buf, kRecordSize + tail, keep);
-  if (s != drivers::Status::kOk) return s;
+  const Status s = store.Save(buf, kRecordSize + tail, keep);
+  if (s != Status::kOk) return s;
   DecodeCtx ctx;
   std::size_t len = 0;
   static_cast<void>(store.Load(buf, sizeof(buf), len, AcceptRecord, &ctx, &rt.load));  // the report now
   rt.rejected_version = ctx.rejected_version;
   rt.active = set;
-  return drivers::Status::kOk;
+  return Status::kOk;
 }
 
 void OnStoreFinished(UnitContext& unit) {
   Runtime& rt = Bind(unit);
   const SettingsWriter* w = unit.platform.settings_writer;
   if (w == nullptr) return;
-  if (w->LastResult() == drivers::Status::kOk) {
+  if (w->LastResult() == Status::kOk) {
     const int slot = static_cast<int>(w->TargetSlot());
     if (slot == rt.load.rejected_slot) {
       rt.load.rejected_slot = -1;
@@ -178,7 +178,7 @@ void OnStoreFinished(UnitContext& unit) {
     unit.out.Str("ERROR CAL store record ")
         .Uint(w->LastSequence())
         .Str(": ")
-        .Str(drivers::ToString(w->LastResult()))
+        .Str(ToString(w->LastResult()))
         .Str("; the previous record is loaded at the next start")
         .Line();
   }
@@ -237,34 +237,34 @@ std::uint32_t StoredSequence(UnitContext& unit) {
   return static_cast<std::int32_t>(passed_over - used) > 0 ? passed_over : used;
 }
 
-drivers::Status LoadTail(UnitContext& unit, std::uint8_t* out, std::size_t cap, std::size_t& len) {
+Status LoadTail(UnitContext& unit, std::uint8_t* out, std::size_t cap, std::size_t& len) {
   std::uint8_t buf[kRecordSize + kMaxTailSize];
   std::size_t n = 0;
-  if (!HaveStorage(unit)) return drivers::Status::kUnavailable;
+  if (!HaveStorage(unit)) return Status::kUnavailable;
   RecordStore store(*unit.platform.storage_a, *unit.platform.storage_b);
   DecodeCtx ctx;
-  const drivers::Status s = store.Load(buf, sizeof(buf), n, AcceptRecord, &ctx, nullptr);
-  if (s != drivers::Status::kOk) return s == drivers::Status::kOutOfRange ? drivers::Status::kCorrupt : s;
-  if (n < kRecordSize) return drivers::Status::kCorrupt;
-  if (n - kRecordSize > cap || (n > kRecordSize && out == nullptr)) return drivers::Status::kOutOfRange;
+  const Status s = store.Load(buf, sizeof(buf), n, AcceptRecord, &ctx, nullptr);
+  if (s != Status::kOk) return s == Status::kOutOfRange ? Status::kDataLoss : s;
+  if (n < kRecordSize) return Status::kDataLoss;
+  if (n - kRecordSize > cap || (n > kRecordSize && out == nullptr)) return Status::kOutOfRange;
   for (std::size_t i = kRecordSize; i < n; ++i) out[i - kRecordSize] = buf[i];
   len = n - kRecordSize;
-  return drivers::Status::kOk;
+  return Status::kOk;
 }
 
-drivers::Status SaveTail(UnitContext& unit, const std::uint8_t* tail, std::size_t len) {
-  if (len > kMaxTailSize || (len > 0 && tail == nullptr)) return drivers::Status::kInvalidArgument;
-  if (!HaveStorage(unit)) return drivers::Status::kUnavailable;
+Status SaveTail(UnitContext& unit, const std::uint8_t* tail, std::size_t len) {
+  if (len > kMaxTailSize || (len > 0 && tail == nullptr)) return Status::kInvalidArgument;
+  if (!HaveStorage(unit)) return Status::kUnavailable;
   std::uint8_t buf[kRecordSize + kMaxTailSize];
   std::size_t n = 0;
   RecordStore store(*unit.platform.storage_a, *unit.platform.storage_b);
   DecodeCtx ctx;
   LoadReport report;
-  const drivers::Status s = store.Load(buf, sizeof(buf), n, AcceptRecord, &ctx, &report);
-  if (s == drivers::Status::kUnavailable && report.rejected_slot < 0) {
-    if (!EncodeRecord(CalibrationSet{}, buf, sizeof(buf))) return drivers::Status::kInvalidArgument;
-  } else if (s != drivers::Status::kOk || n < kRecordSize) {
-    return drivers::Status::kCorrupt;
+  const Status s = store.Load(buf, sizeof(buf), n, AcceptRecord, &ctx, &report);
+  if (s == Status::kUnavailable && report.rejected_slot < 0) {
+    if (!EncodeRecord(CalibrationSet{}, buf, sizeof(buf))) return Status::kInvalidArgument;
+  } else if (s != Status::kOk || n < kRecordSize) {
+    return Status::kDataLoss;
   }
   for (std::size_t i = 0; i < len; ++i) buf[kRecordSize + i] = tail[i];
   // As SaveAndActivate: the record in use survives while the other slot holds one this firmware cannot
@@ -272,11 +272,11 @@ drivers::Status SaveTail(UnitContext& unit, const std::uint8_t* tail, std::size_
   const int keep = report.rejected_slot < 0 ? -1 : report.slot >= 0 ? report.slot : report.rejected_slot;
   if (SettingsWriter* w = unit.platform.settings_writer) {  // EEPROM: in the background, as SaveAndActivate
     std::uint32_t seq = 0;
-    const drivers::Status st = w->BeginSave(buf, kRecordSize + len, keep, seq);
-    if (st == drivers::Status::kOk) unit.hooks.settings_store = w;
+    const Status st = w->BeginSave(buf, kRecordSize + len, keep, seq);
+    if (st == Status::kOk) unit.hooks.settings_store = w;
     return st;
   }
-  if (unit.platform.storage_stalls_cpu && Navigating(unit)) return drivers::Status::kBusy;
+  if (unit.platform.storage_stalls_cpu && Navigating(unit)) return Status::kBusy;
   return store.Save(buf, kRecordSize + len, keep);
 }
 
@@ -288,30 +288,30 @@ std::uint32_t BlockMagic(const std::uint8_t* b) {
 }
 }  // namespace
 
-drivers::Status LoadTailBlock(UnitContext& unit, std::uint32_t magic, std::uint8_t* out) {
+Status LoadTailBlock(UnitContext& unit, std::uint32_t magic, std::uint8_t* out) {
   std::uint8_t tail[kMaxTailSize];
   std::size_t len = 0;
-  const drivers::Status s = LoadTail(unit, tail, sizeof tail, len);
-  if (s != drivers::Status::kOk) return s;
+  const Status s = LoadTail(unit, tail, sizeof tail, len);
+  if (s != Status::kOk) return s;
   for (std::size_t off = 0; off + kTailBlockBytes <= len; off += kTailBlockBytes) {
     if (BlockMagic(tail + off) != magic) continue;
     for (std::size_t i = 0; i < kTailBlockBytes; ++i) out[i] = tail[off + i];
-    return drivers::Status::kOk;
+    return Status::kOk;
   }
-  return drivers::Status::kUnavailable;
+  return Status::kUnavailable;
 }
 
-drivers::Status SaveTailBlock(UnitContext& unit, const std::uint8_t* block) {
-  if (block == nullptr) return drivers::Status::kInvalidArgument;
+Status SaveTailBlock(UnitContext& unit, const std::uint8_t* block) {
+  if (block == nullptr) return Status::kInvalidArgument;
   std::uint8_t tail[kMaxTailSize];
   std::size_t len = 0;
-  if (LoadTail(unit, tail, sizeof tail, len) != drivers::Status::kOk) len = 0;
+  if (LoadTail(unit, tail, sizeof tail, len) != Status::kOk) len = 0;
   len -= len % kTailBlockBytes;  // whole blocks only
   std::size_t at = len;
   for (std::size_t off = 0; off + kTailBlockBytes <= len; off += kTailBlockBytes) {
     if (BlockMagic(tail + off) == BlockMagic(block)) at = off;
   }
-  if (at + kTailBlockBytes > kMaxTailSize) return drivers::Status::kInvalidArgument;
+  if (at + kTailBlockBytes > kMaxTailSize) return Status::kInvalidArgument;
   for (std::size_t i = 0; i < kTailBlockBytes; ++i) tail[at + i] = block[i];
   if (at == len) len += kTailBlockBytes;
   return SaveTail(unit, tail, len);

@@ -7,8 +7,8 @@
 #include <cstdint>
 
 #include "calib/sensor_model.hpp"
-#include "drivers/bus/status.hpp"
 #include "firmware/app/record_store.hpp"
+#include "firmware/app/status.hpp"
 
 namespace tn::app {
 struct UnitContext;
@@ -64,9 +64,9 @@ void SetBypass(UnitContext& unit, bool bypass);
 
 /// Saves `set` as the new record and makes it active. Errors: kUnavailable (no storage), the store's error
 /// (the RAM copy and the previous record stay unchanged on any error).
-drivers::Status SaveAndActivate(UnitContext& unit, const CalibrationSet& set);
+Status SaveAndActivate(UnitContext& unit, const CalibrationSet& set);
 /// Reloads the RAM copy from the record store; kUnavailable when there is no valid record (identity active).
-drivers::Status Reload(UnitContext& unit);
+Status Reload(UnitContext& unit);
 /// Sequence number of the newest stored record (0: none).
 std::uint32_t StoredSequence(UnitContext& unit);
 /// One line "CAL store ...": the record in use and its slot, a newer record passed over because it passes its
@@ -85,12 +85,12 @@ void OnStoreFinished(UnitContext& unit);
 /// calibration is saved; records without a tail (older firmware) load as before.
 inline constexpr std::size_t kMaxTailSize = 32;
 /// The stored tail (len 0 when the record has none). Errors: kUnavailable (no storage or no record),
-/// kCorrupt.
-drivers::Status LoadTail(UnitContext& unit, std::uint8_t* out, std::size_t cap, std::size_t& len);
+/// kDataLoss.
+Status LoadTail(UnitContext& unit, std::uint8_t* out, std::size_t cap, std::size_t& len);
 /// Stores `tail` with the stored calibration (identity when none is stored); the active calibration is not
-/// changed. Errors: kInvalidArgument (too long), kUnavailable (no storage), kCorrupt (the stored record is
+/// changed. Errors: kInvalidArgument (too long), kUnavailable (no storage), kDataLoss (the stored record is
 /// not readable: it is not overwritten), the store's error.
-drivers::Status SaveTail(UnitContext& unit, const std::uint8_t* tail, std::size_t len);
+Status SaveTail(UnitContext& unit, const std::uint8_t* tail, std::size_t len);
 
 /// The tail is a row of kTailBlockBytes blocks, each opening with its owner's 4-byte little-endian magic
 /// (the telemetry output's "TNOS", the airspeed update's "TNAS", firmware/app/nav/air_fusion.hpp); a tail of
@@ -98,10 +98,10 @@ drivers::Status SaveTail(UnitContext& unit, const std::uint8_t* tail, std::size_
 inline constexpr std::size_t kTailBlockBytes = 8;
 /// Copies the stored block of `magic` into `out`. Errors: those of LoadTail, and kUnavailable when the
 /// tail holds no such block.
-drivers::Status LoadTailBlock(UnitContext& unit, std::uint32_t magic, std::uint8_t* out);
+Status LoadTailBlock(UnitContext& unit, std::uint32_t magic, std::uint8_t* out);
 /// Stores `block` (kTailBlockBytes, its magic first) in place of the stored block with the same magic, or
 /// after the others; the other blocks are kept byte for byte. Errors: kInvalidArgument (no room in
 /// kMaxTailSize), those of SaveTail.
-drivers::Status SaveTailBlock(UnitContext& unit, const std::uint8_t* block);
+Status SaveTailBlock(UnitContext& unit, const std::uint8_t* block);
 
 }  // namespace tn::app::calibration

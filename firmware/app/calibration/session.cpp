@@ -107,13 +107,13 @@ Session::Session(PoseMemory& pose_memory)
 
 bool SessionActive(UnitContext& unit) { return unit.session.state() != SessionState::kIdle; }
 
-drivers::Status Session::Start(UnitContext& unit, const SessionConfig& cfg, TextOut& out) {
-  if (state_ != SessionState::kIdle) return drivers::Status::kBusy;
-  if (unit.hooks.calibration != nullptr) return drivers::Status::kBusy;
+Status Session::Start(UnitContext& unit, const SessionConfig& cfg, TextOut& out) {
+  if (state_ != SessionState::kIdle) return Status::kBusy;
+  if (unit.hooks.calibration != nullptr) return Status::kBusy;
   if (!std::isfinite(cfg.ref_magnitude) || cfg.ref_magnitude < 0.0f ||
       (cfg.kind != SensorKind::kGyro && cfg.ref_magnitude <= 0.0f) || cfg.still.window_samples < 2 ||
       cfg.still.min_windows < 1 || cfg.auto_poses > static_cast<std::uint32_t>(calib::kMaxPoses)) {
-    return drivers::Status::kInvalidArgument;
+    return Status::kInvalidArgument;
   }
   unit_ = &unit;
   cfg_ = cfg;
@@ -145,11 +145,11 @@ drivers::Status Session::Start(UnitContext& unit, const SessionConfig& cfg, Text
   }
   if (cfg.kind == SensorKind::kMag) {
     calib::PoseSet<float>* cells = new (pose_memory_.cells) calib::PoseSet<float>();
-    if (!bins_.Begin(cells, calib::kMaxPoses)) return drivers::Status::kInvalidArgument;
+    if (!bins_.Begin(cells, calib::kMaxPoses)) return Status::kInvalidArgument;
     poses_[0].cells_ = cells;
   }
   const std::uint8_t stream = cfg.kind == SensorKind::kMag ? kStreamMag : kStreamImu;
-  if (!unit.front_end.Attach(this, stream)) return drivers::Status::kUnavailable;
+  if (!unit.front_end.Attach(this, stream)) return Status::kUnavailable;
   samples_ = 0;
   gaps_ = 0;
   last_t_us_ = 0;
@@ -178,7 +178,7 @@ drivers::Status Session::Start(UnitContext& unit, const SessionConfig& cfg, Text
         .Str(" s, then SELF_CALIBRATE DONE")
         .Line();
   }
-  return drivers::Status::kOk;
+  return Status::kOk;
 }
 
 void Session::Detach(UnitContext& unit) {
@@ -222,15 +222,14 @@ void Session::Drain(std::size_t ch) {
   found.Clear();
 }
 
-drivers::Status Session::LabelPose(const float up_body[3], const char* name, TextOut& out) {
-  if (state_ != SessionState::kCollecting || cfg_.kind != SensorKind::kAccel)
-    return drivers::Status::kUnavailable;
+Status Session::LabelPose(const float up_body[3], const char* name, TextOut& out) {
+  if (state_ != SessionState::kCollecting || cfg_.kind != SensorKind::kAccel) return Status::kUnavailable;
   const calib::Vec3<float> up(up_body[0], up_body[1], up_body[2]);
-  if (!up.allFinite() || !(up.norm() > 0.5f)) return drivers::Status::kInvalidArgument;
+  if (!up.allFinite() || !(up.norm() > 0.5f)) return Status::kInvalidArgument;
   const calib::Vec3<float> dir = up.normalized();
   int d = 0;
   while (d < n_label_dirs_ && label_dirs_[d] != dir) ++d;
-  if (d == kMaxLabelDirs) return drivers::Status::kInvalidArgument;
+  if (d == kMaxLabelDirs) return Status::kInvalidArgument;
   if (label_.active) {
     out.Str("SELF_CALIBRATE POSE ").Str(label_.name).Str(": replaced before its pose ended").Line();
   }
@@ -248,7 +247,7 @@ drivers::Status Session::LabelPose(const float up_body[3], const char* name, Tex
       .Str(label_.name)
       .Str(": keep the unit still; labelled when the pose ends")
       .Line();
-  return drivers::Status::kOk;
+  return Status::kOk;
 }
 
 int Session::labelled_poses(std::size_t ch) const {
@@ -354,9 +353,9 @@ void Session::OnMag(UnitContext& unit, const nav::MagFrame& raw) {
   AfterSample(unit);
 }
 
-drivers::Status Session::Done(UnitContext& unit, TextOut& out) {
-  if (state_ != SessionState::kCollecting) return drivers::Status::kUnavailable;
-  if (unit.hooks.calibration != nullptr && unit.hooks.calibration != this) return drivers::Status::kBusy;
+Status Session::Done(UnitContext& unit, TextOut& out) {
+  if (state_ != SessionState::kCollecting) return Status::kUnavailable;
+  if (unit.hooks.calibration != nullptr && unit.hooks.calibration != this) return Status::kBusy;
   Detach(unit);
   if (cfg_.kind == SensorKind::kMag) {
     PrintCoverage(out);
@@ -387,7 +386,7 @@ drivers::Status Session::Done(UnitContext& unit, TextOut& out) {
   out.Str("SELF_CALIBRATE ").Str(KindName(cfg_.kind)).Str(" fitting: poses");
   for (std::size_t c = 0; c < n_ch_; ++c) out.Char(' ').Int(poses_[c].size());
   out.Str(" samples ").Uint(samples_).Str(" gaps ").Uint(gaps_).Line();
-  return drivers::Status::kOk;
+  return Status::kOk;
 }
 
 bool Session::Abort(UnitContext& unit, TextOut& out) {
@@ -463,7 +462,7 @@ void Session::FinishFit() {
   result_.candidate = set;
   if (all_usable) {
     result_.save_status = SaveAndActivate(unit, set);
-    result_.stored = result_.save_status == drivers::Status::kOk;
+    result_.stored = result_.save_status == Status::kOk;
   }
   bool few_dof = false;
   for (std::size_t c = 0; c < n_ch_; ++c)
@@ -475,7 +474,7 @@ void Session::FinishFit() {
   if (result_.stored) {
     out.Str(", stored (record ").Uint(StoredSequence(unit)).Str(")");
   } else if (all_usable) {
-    out.Str(", NOT stored: save failed (").Str(drivers::ToString(result_.save_status)).Str(")");
+    out.Str(", NOT stored: save failed (").Str(ToString(result_.save_status)).Str(")");
   } else {
     out.Str(", NOT stored: previous calibration kept");
   }

@@ -24,6 +24,7 @@
 #include "firmware/app/calibration/calibration_set.hpp"
 #include "firmware/app/format.hpp"
 #include "firmware/app/front_end.hpp"
+#include "firmware/app/status.hpp"
 #include "math/units.hpp"
 
 namespace tn::app::calibration {
@@ -97,7 +98,7 @@ struct SessionResult {
   SensorKind kind = SensorKind::kAccel;
   std::size_t channels = 0;
   CalibrationSet candidate;  ///< the set that was (or would have been) stored
-  drivers::Status save_status = drivers::Status::kOk;
+  Status save_status = Status::kOk;
 };
 
 class Session final : public SensorObserver, public BackgroundJob {
@@ -122,10 +123,10 @@ class Session final : public SensorObserver, public BackgroundJob {
 
   /// Starts collecting. Errors (nothing changed): kBusy (a session is running, or AppHooks::calibration holds
   /// another job), kInvalidArgument (bad config), kUnavailable (the front end's observer table is full).
-  drivers::Status Start(UnitContext& unit, const SessionConfig& cfg, TextOut& out);
+  Status Start(UnitContext& unit, const SessionConfig& cfg, TextOut& out);
   /// Ends collecting and starts the background fit. Errors: kUnavailable (not collecting), kBusy
   /// (AppHooks::calibration taken).
-  drivers::Status Done(UnitContext& unit, TextOut& out);
+  Status Done(UnitContext& unit, TextOut& out);
   /// Stops collecting or fitting; nothing is stored. false when there was nothing to abort.
   bool Abort(UnitContext& unit, TextOut& out);
   /// SELF_CALIBRATE POSE: labels the still pose held now (ACCEL sessions) with the body direction that points
@@ -136,7 +137,7 @@ class Session final : public SensorObserver, public BackgroundJob {
   /// the sensor-to-body alignment (the sensors' axes are taken to be the body axes, docs/wiring.md).
   /// Errors (nothing changed): kUnavailable (no ACCEL session collecting), kInvalidArgument (zero vector, or
   /// a direction beyond the kMaxLabelDirs distinct ones of this session).
-  drivers::Status LabelPose(const float up_body[3], const char* name, TextOut& out);
+  Status LabelPose(const float up_body[3], const char* name, TextOut& out);
   /// Poses of channel `ch` that carry a label.
   int labelled_poses(std::size_t ch) const;
   void PrintStatus(TextOut& out) const;

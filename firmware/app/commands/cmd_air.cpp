@@ -41,10 +41,10 @@ CommandResult RunFusion(const tn::app::CommandArgs& args, tn::app::CommandContex
   }
   nav.SetAirFusion(f);
   PrintFusion(ctx.out, f);
-  const tn::drivers::Status st =
-      ctx.app != nullptr ? tn::app::nav::StoreAirFusion(*ctx.app, f) : tn::drivers::Status::kUnavailable;
-  if (st != tn::drivers::Status::kOk) {
-    ctx.out.Str(" (active, not stored: ").Str(tn::drivers::ToString(st)).Str(")").Line();
+  const tn::app::Status st =
+      ctx.app != nullptr ? tn::app::nav::StoreAirFusion(*ctx.app, f) : tn::app::Status::kUnavailable;
+  if (st != tn::app::Status::kOk) {
+    ctx.out.Str(" (active, not stored: ").Str(tn::app::ToString(st)).Str(")").Line();
     return CommandResult::kOk;
   }
   ctx.out.Str(" stored").Line();
@@ -72,7 +72,7 @@ tn::app::CommandResult RunAir(const tn::app::CommandArgs& args, tn::app::Command
   }
   if (fusion) return RunFusion(args, ctx, *nav);
   if (args.argc == 3) {
-    if (nav->SetQnh(hpa * 100.0f) != tn::drivers::Status::kOk) {
+    if (nav->SetQnh(hpa * 100.0f) != tn::app::Status::kOk) {
       ctx.out.Str("ERROR AIR QNH: give hPa between 870 and 1085").Line();
       return tn::app::CommandResult::kFailed;
     }

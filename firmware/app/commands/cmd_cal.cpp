@@ -63,9 +63,9 @@ CommandResult Run(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx
       ctx.out.Str("ERROR CAL CLEAR: busy (SELF_CALIBRATE running)").Line();
       return CommandResult::kFailed;
     }
-    const tn::drivers::Status s = cal::SaveAndActivate(app, cal::CalibrationSet{});
-    if (s != tn::drivers::Status::kOk) {
-      ctx.out.Str("ERROR CAL CLEAR: ").Str(tn::drivers::ToString(s)).Line();
+    const tn::app::Status s = cal::SaveAndActivate(app, cal::CalibrationSet{});
+    if (s != tn::app::Status::kOk) {
+      ctx.out.Str("ERROR CAL CLEAR: ").Str(tn::app::ToString(s)).Line();
       return CommandResult::kFailed;
     }
     ctx.out.Str("CAL cleared (record ").Uint(cal::StoredSequence(app)).Str(")").Line();

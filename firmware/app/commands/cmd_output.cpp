@@ -42,12 +42,12 @@ CommandResult Run(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx
     ctx.out.Str("ERROR OUTPUT: rate_hz must be 1..").Uint(max_hz).Line();
     return CommandResult::kFailed;
   }
-  const tn::drivers::Status st = tel::OutputFor(app).ConfigureAndStore(app, s);
-  if (st == tn::drivers::Status::kInvalidArgument) return CommandResult::kBadArgs;
+  const tn::app::Status st = tel::OutputFor(app).ConfigureAndStore(app, s);
+  if (st == tn::app::Status::kInvalidArgument) return CommandResult::kBadArgs;
   ctx.out.Str("OUTPUT ").Str(tel::ToString(s.profile));
   if (s.profile != tel::Profile::kOff) ctx.out.Char(' ').Uint(s.rate_hz).Str(" Hz");
-  if (st != tn::drivers::Status::kOk) {
-    ctx.out.Str(" (active, not stored: ").Str(tn::drivers::ToString(st)).Str(")").Line();
+  if (st != tn::app::Status::kOk) {
+    ctx.out.Str(" (active, not stored: ").Str(tn::app::ToString(st)).Str(")").Line();
     return CommandResult::kOk;
   }
   ctx.out.Str(" stored").Line();

@@ -32,10 +32,10 @@ CommandResult Run(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx
     ctx.out.Str("ERROR RECORD: busy (SELF_CALIBRATE running)").Line();
     return CommandResult::kFailed;
   }
-  const tn::drivers::Status s = ctx.services->recorder.Start(app, cfg);
-  if (s != tn::drivers::Status::kOk) {
+  const tn::app::Status s = ctx.services->recorder.Start(app, cfg);
+  if (s != tn::app::Status::kOk) {
     ctx.out.Str("ERROR RECORD: ")
-        .Str(s == tn::drivers::Status::kBusy ? "already recording" : tn::drivers::ToString(s))
+        .Str(s == tn::app::Status::kBusy ? "already recording" : tn::app::ToString(s))
         .Line();
     return CommandResult::kFailed;
   }

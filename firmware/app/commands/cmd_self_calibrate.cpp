@@ -90,11 +90,11 @@ CommandResult Start(const tn::app::CommandArgs& args, tn::app::CommandContext& c
     ctx.out.Str("ERROR SELF_CALIBRATE: busy (RECORD running)").Line();
     return CommandResult::kFailed;
   }
-  const tn::drivers::Status s = ctx.services->session.Start(app, cfg, ctx.out);
-  if (s == tn::drivers::Status::kOk) return CommandResult::kOk;
+  const tn::app::Status s = ctx.services->session.Start(app, cfg, ctx.out);
+  if (s == tn::app::Status::kOk) return CommandResult::kOk;
   ctx.out.Str("ERROR SELF_CALIBRATE: ")
-      .Str(s == tn::drivers::Status::kBusy ? "busy (a session or background job is running; STATUS or ABORT)"
-                                           : tn::drivers::ToString(s))
+      .Str(s == tn::app::Status::kBusy ? "busy (a session or background job is running; STATUS or ABORT)"
+                                       : tn::app::ToString(s))
       .Line();
   return CommandResult::kFailed;
 }
@@ -115,7 +115,7 @@ CommandResult Run(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx
     float up[3];
     char name[3];
     if (args.argc != 3 || !ParseAxis(args.argv[2], up, name)) return CommandResult::kBadArgs;
-    if (session.LabelPose(up, name, ctx.out) == tn::drivers::Status::kOk) return CommandResult::kOk;
+    if (session.LabelPose(up, name, ctx.out) == tn::app::Status::kOk) return CommandResult::kOk;
     ctx.out.Str("ERROR SELF_CALIBRATE POSE: only while an ACCEL session collects").Line();
     return CommandResult::kFailed;
   }
@@ -132,11 +132,11 @@ CommandResult Run(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx
     return CommandResult::kOk;
   }
   if (tn::app::EqualsIgnoreCase(sub, "DONE")) {
-    const tn::drivers::Status s = session.Done(app, ctx.out);
-    if (s == tn::drivers::Status::kOk) return CommandResult::kOk;
+    const tn::app::Status s = session.Done(app, ctx.out);
+    if (s == tn::app::Status::kOk) return CommandResult::kOk;
     ctx.out
-        .Str(s == tn::drivers::Status::kBusy ? "ERROR SELF_CALIBRATE DONE: background job busy"
-                                             : "ERROR SELF_CALIBRATE DONE: not collecting")
+        .Str(s == tn::app::Status::kBusy ? "ERROR SELF_CALIBRATE DONE: background job busy"
+                                         : "ERROR SELF_CALIBRATE DONE: not collecting")
         .Line();
     return CommandResult::kFailed;
   }

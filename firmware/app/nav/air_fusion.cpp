@@ -42,15 +42,15 @@ bool DecodeAirFusion(const std::uint8_t* data, std::size_t len, AirFusionSetting
 AirFusionSettings LoadAirFusion(UnitContext& unit) {
   AirFusionSettings s;
   std::uint8_t block[calibration::kTailBlockBytes];
-  if (calibration::LoadTailBlock(unit, kAirFusionMagic, block) == drivers::Status::kOk) {
+  if (calibration::LoadTailBlock(unit, kAirFusionMagic, block) == Status::kOk) {
     static_cast<void>(DecodeAirFusion(block, sizeof block, s));
   }
   return s;
 }
 
-drivers::Status StoreAirFusion(UnitContext& unit, const AirFusionSettings& s) {
+Status StoreAirFusion(UnitContext& unit, const AirFusionSettings& s) {
   std::uint8_t block[calibration::kTailBlockBytes];
-  if (!EncodeAirFusion(s, block, sizeof block)) return drivers::Status::kInvalidArgument;
+  if (!EncodeAirFusion(s, block, sizeof block)) return Status::kInvalidArgument;
   return calibration::SaveTailBlock(unit, block);
 }
 

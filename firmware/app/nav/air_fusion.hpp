@@ -6,9 +6,9 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "drivers/bus/status.hpp"
 #include "firmware/app/format.hpp"
 #include "firmware/app/nav/nav_system.hpp"
+#include "firmware/app/status.hpp"
 
 namespace tn::app {
 struct UnitContext;
@@ -26,7 +26,7 @@ inline constexpr std::uint32_t kAirFusionMagic = 0x53414E54u;  // "TNAS"
 /// The stored setting (the defaults when none is stored or the storage is unavailable).
 AirFusionSettings LoadAirFusion(UnitContext& unit);
 /// Stores `s` (the other settings of the tail kept). Errors: those of calibration::SaveTailBlock.
-drivers::Status StoreAirFusion(UnitContext& unit, const AirFusionSettings& s);
+Status StoreAirFusion(UnitContext& unit, const AirFusionSettings& s);
 
 /// The direction the wind blows from (true, meteorological: opposite to the air mass velocity
 /// wind_ned_mps), [0, 360) deg, and its speed [m/s].

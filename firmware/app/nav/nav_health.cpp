@@ -159,18 +159,18 @@ bool NavSystem::DegradedArray(std::uint64_t t_us) {
 // One H48C faulty: the specific force at the array centroid (and alpha) from the other three by least squares
 // with the gyro rate (math/array_degraded.hpp); the array's own rate decode is off (omega_array 0). The gyro
 // bias stays the estimator's state (the mechanization takes the raw rate, as in the full decode).
-drivers::Status NavSystem::DecodeDegraded(const ImuRaw& raw, const std::array<math::Vec3<float>, 4>& arr,
-                                          const math::Vec3<float>& gyro_readings, ImuSample& out) {
+Status NavSystem::DecodeDegraded(const ImuRaw& raw, const std::array<math::Vec3<float>, 4>& arr,
+                                 const math::Vec3<float>& gyro_readings, ImuSample& out) {
   const auto w = gyro_array_.gyros().Rate(gyro_readings);
   if (!w.ok()) {
     ++state_.decode_errors;
-    return drivers::Status::kCorrupt;
+    return Status::kInvalidArgument;
   }
   const auto m =
       math::DecodeArrayWithout<float, 4>(gyro_array_.array().R(), arr, state_.health.array_excluded, *w);
   if (!m.ok()) {
     ++state_.decode_errors;
-    return drivers::Status::kCorrupt;
+    return Status::kInvalidArgument;
   }
   // The monitor names a stuck sensor only after its run of identical readings (1 s): until then the full
   // decode integrated it, with the error it has now against the decode without the sensor. The estimator's
@@ -198,7 +198,7 @@ drivers::Status NavSystem::DecodeDegraded(const ImuRaw& raw, const std::array<ma
   ++state_.degraded_samples;
   out.t_us = raw.t_us;
   out.valid = true;
-  return drivers::Status::kOk;
+  return Status::kOk;
 }
 
 }  // namespace tn::app::nav

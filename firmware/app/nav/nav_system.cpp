@@ -49,11 +49,11 @@ NavSystem::NavSystem(SensorFeed& feed, const NavParams& params)
       still_gate_(fe_),
       mag_gate_(fe_) {}
 
-drivers::Status NavSystem::SetQnh(float qnh_pa) {
-  if (!(qnh_pa >= kMinQnh_Pa && qnh_pa <= kMaxQnh_Pa)) return drivers::Status::kInvalidArgument;
+Status NavSystem::SetQnh(float qnh_pa) {
+  if (!(qnh_pa >= kMinQnh_Pa && qnh_pa <= kMaxQnh_Pa)) return Status::kInvalidArgument;
   qnh_pa_ = qnh_pa;
   state_.qnh_pa = qnh_pa;
-  return drivers::Status::kOk;
+  return Status::kOk;
 }
 
 void NavSystem::SetAirFusion(const AirFusionSettings& s) {
@@ -69,25 +69,25 @@ void NavSystem::SetAirFusion(const AirFusionSettings& s) {
   last_airspeed_us_ = 0;
 }
 
-drivers::Status NavSystem::Install(UnitContext& unit) {
+Status NavSystem::Install(UnitContext& unit) {
   const FeedConfig cfg = feed_.Config();
   if (!(cfg.array_cube_side_m > 0.0f) || !std::isfinite(cfg.array_cube_side_m)) {
-    return drivers::Status::kInvalidArgument;
+    return Status::kInvalidArgument;
   }
   const auto positions = math::CubeArrayPositions<float>(cfg.array_cube_side_m);
   // Mountings (FeedConfig::array_axes): the decoder keeps them; aligned sensors keep the rotation-free path.
   math::AccelArrayDecoder<float, 4>::Rotations mount;
   bool rotated = false;
   for (std::size_t i = 0; i < 4; ++i) {
-    if (!math::RotationFromSignedAxes(cfg.array_axes[i], &mount[i])) return drivers::Status::kInvalidArgument;
+    if (!math::RotationFromSignedAxes(cfg.array_axes[i], &mount[i])) return Status::kInvalidArgument;
     rotated = rotated || !mount[i].isIdentity(0.0f);
   }
   auto array = math::AccelArrayDecoder<float, 4>::Create(positions, rotated ? &mount : nullptr);
-  if (!array.ok()) return drivers::Status::kInvalidArgument;
+  if (!array.ok()) return Status::kInvalidArgument;
   // LISY300 sensitive axes along body x, y, z (docs/wiring.md); a calibration record may replace them.
   const std::array<Vec3f, 3> axes = {Vec3f(1, 0, 0), Vec3f(0, 1, 0), Vec3f(0, 0, 1)};
   auto gyros = math::Imu6<float>::Create(axes);
-  if (!gyros.ok()) return drivers::Status::kInvalidArgument;
+  if (!gyros.ok()) return Status::kInvalidArgument;
   gyros_ = *gyros;
   gyro_array_ = math::GyroArrayImu<float, 4>(gyros_, *array);
   AppHooks& h = unit.hooks;
@@ -101,17 +101,17 @@ drivers::Status NavSystem::Install(UnitContext& unit) {
   unit.nav = this;  // the commands and the telemetry reach it through the unit's services
   installed_ = true;
   SetAirFusion(LoadAirFusion(unit));  // the stored AIR FUSION setting (off when none is stored)
-  return drivers::Status::kOk;
+  return Status::kOk;
 }
 
 // ---- acquisition
 // ---------------------------------------------------------------------------------------------
 
-drivers::Status NavSystem::Imu::Read(std::uint64_t t_us, ImuRaw& out) {
+Status NavSystem::Imu::Read(std::uint64_t t_us, ImuRaw& out) {
   InertialFrame f;
-  if (!s_.feed_.ReadInertial(t_us, f)) return drivers::Status::kUnavailable;
+  if (!s_.feed_.ReadInertial(t_us, f)) return Status::kUnavailable;
   s_.health_.OnInertial(f);  // sensor health (nav_health.cpp)
-  if (!f.has_array || !f.has_gyro) return drivers::Status::kUnavailable;
+  if (!f.has_array || !f.has_gyro) return Status::kUnavailable;
   out.t_us = f.t_us;
   for (int i = 0; i < 4; ++i) {
     for (int k = 0; k < 3; ++k) out.accel_sensor_mps2[i][k] = f.array_mps2[i][k];
@@ -122,13 +122,13 @@ drivers::Status NavSystem::Imu::Read(std::uint64_t t_us, ImuRaw& out) {
     for (int k = 0; k < 3; ++k) s_.triad_[k] = f.triad_mps2[k];
   }
   out.valid = true;
-  return drivers::Status::kOk;
+  return Status::kOk;
 }
 
 // ---- array decoder + gyros
 // -----------------------------------------------------------------------------------
 
-drivers::Status NavSystem::Decoder::Decode(const ImuRaw& raw, ImuSample& out) {
+Status NavSystem::Decoder::Decode(const ImuRaw& raw, ImuSample& out) {
   NavSystem& s = s_;
   float dt = kImuDt_s;
   if (s.have_decode_time_ && raw.t_us > s.last_decode_us_) {
@@ -151,7 +151,7 @@ drivers::Status NavSystem::Decoder::Decode(const ImuRaw& raw, ImuSample& out) {
   const auto r = s.gyro_array_.Update(arr, g, dt);
   if (!r.ok()) {
     ++s.state_.decode_errors;
-    return drivers::Status::kCorrupt;
+    return Status::kInvalidArgument;
   }
   s.last_decode_us_ = raw.t_us;
   s.have_decode_time_ = true;
@@ -170,42 +170,42 @@ drivers::Status NavSystem::Decoder::Decode(const ImuRaw& raw, ImuSample& out) {
   }
   out.t_us = raw.t_us;
   out.valid = true;
-  return drivers::Status::kOk;
+  return Status::kOk;
 }
 
 // ---- mechanization
 // -------------------------------------------------------------------------------------------
 
-drivers::Status NavSystem::Mech::Update(const ImuSample& sample) { return s_.Mechanize(sample); }
+Status NavSystem::Mech::Update(const ImuSample& sample) { return s_.Mechanize(sample); }
 
-drivers::Status NavSystem::Mechanize(const ImuSample& sample) {
+Status NavSystem::Mechanize(const ImuSample& sample) {
   if (!math::AllFiniteN(sample.specific_force_body_mps2, 3) ||
       !math::AllFiniteN(sample.omega_body_radps, 3)) {
     ++state_.mech_errors;
-    return drivers::Status::kCorrupt;
+    return Status::kInvalidArgument;
   }
   if (!state_.aligned) {
     state_.t_us = sample.t_us;
     TryAlign(sample);
     last_mech_us_ = sample.t_us;
     have_mech_time_ = true;
-    return drivers::Status::kOk;
+    return Status::kOk;
   }
   float dt = kImuDt_s;
   if (have_mech_time_) dt = static_cast<float>(sample.t_us - last_mech_us_) * 1e-6f;
   if (!(dt > 0.0f)) {  // repeated or reversed time: refused, nothing changes
     ++state_.mech_errors;
-    return drivers::Status::kOutOfRange;
+    return Status::kOutOfRange;
   }
   last_mech_us_ = sample.t_us;
   have_mech_time_ = true;
-  drivers::Status status = drivers::Status::kOk;
+  Status status = Status::kOk;
   if (dt > 0.1f) {
     // A gap in the data (an IMU dropout): this sample covers one nominal interval; the estimator bridges the
     // rest with the last rates and inflates its attitude and velocity uncertainty (kFlagImuGap).
     ++state_.mech_errors;
     dt = kImuDt_s;
-    status = drivers::Status::kOutOfRange;
+    status = Status::kOutOfRange;
   }
   math::ins::ImuSample<float> in;
   in.t_us = sample.t_us;
@@ -216,7 +216,7 @@ drivers::Status NavSystem::Mechanize(const ImuSample& sample) {
   }
   if (ekf_.AddImu(in) != math::ins::InsStatus::kOk) {
     ++state_.mech_errors;
-    return drivers::Status::kCorrupt;
+    return Status::kInvalidArgument;
   }
   state_.t_us = sample.t_us;
   UpdateStill(sample);
@@ -324,7 +324,7 @@ void NavSystem::PublishIns() {
 // ---- GPS
 // -----------------------------------------------------------------------------------------------------
 
-drivers::Status NavSystem::Gps::Step(UnitContext& unit, std::uint64_t now_us) {
+Status NavSystem::Gps::Step(UnitContext& unit, std::uint64_t now_us) {
   NavSystem& s = s_;
   char line[drivers::nmea::kMaxSentenceChars + 1];
   std::uint64_t t_us = 0;
@@ -358,7 +358,7 @@ drivers::Status NavSystem::Gps::Step(UnitContext& unit, std::uint64_t now_us) {
     if (s.assembler_.Flush(closed)) s.HandleFix(closed, s.cycle_first_us_, now_us);
     s.cycle_open_ = false;
   }
-  return drivers::Status::kOk;
+  return Status::kOk;
 }
 
 void NavSystem::HandleFix(const drivers::nmea::Fix& fix, std::uint64_t first_us, std::uint64_t now_us) {
@@ -465,7 +465,7 @@ float NavSystem::DecimalYear() const {
   return static_cast<float>(*dy) + tod_s / 86400.0f / days;
 }
 
-drivers::Status NavSystem::Mag::Step(UnitContext& unit, std::uint64_t now_us) {
+Status NavSystem::Mag::Step(UnitContext& unit, std::uint64_t now_us) {
   NavSystem& s = s_;
   // Field model at the current position: MagneticFieldCache re-evaluates WMM2025 at most once a second, or
   // after 200 m of movement.
@@ -490,7 +490,7 @@ drivers::Status NavSystem::Mag::Step(UnitContext& unit, std::uint64_t now_us) {
     // The front end: the raw reading to SELF_CALIBRATE MAG and RECORD, then the stored calibration.
     s.UpdateCompass(unit.front_end.Mag(unit, raw), now_us);
   }
-  return drivers::Status::kOk;
+  return Status::kOk;
 }
 
 void NavSystem::UpdateCompass(const MagSample& m, std::uint64_t) {
@@ -531,7 +531,7 @@ void NavSystem::UpdateCompass(const MagSample& m, std::uint64_t) {
 // ---- air data
 // ------------------------------------------------------------------------------------------------
 
-drivers::Status NavSystem::Air::Step(UnitContext& unit, std::uint64_t now_us) {
+Status NavSystem::Air::Step(UnitContext& unit, std::uint64_t now_us) {
   NavSystem& s = s_;
   HumidityFrame hf;
   while (s.feed_.ReadHumidity(now_us, hf)) {
@@ -550,7 +550,7 @@ drivers::Status NavSystem::Air::Step(UnitContext& unit, std::uint64_t now_us) {
     }
   }
   AirFrame a;
-  drivers::Status status = drivers::Status::kOk;
+  Status status = Status::kOk;
   for (int guard = 0; guard < 8 && s.feed_.ReadAir(now_us, a); ++guard) {
     s.health_.OnAir(a);
     unit.front_end.Air(unit, a);
@@ -564,7 +564,7 @@ drivers::Status NavSystem::Air::Step(UnitContext& unit, std::uint64_t now_us) {
     in.qnh_Pa = s.qnh_pa_;
     const auto out = math::air::ComputeAirData(in, math::air::AirDataParams<float>{});
     if (!out.ok()) {
-      status = drivers::Status::kOutOfRange;
+      status = Status::kOutOfRange;
       continue;
     }
     float dt = 0.05f;

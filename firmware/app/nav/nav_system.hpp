@@ -16,6 +16,7 @@
 #include "firmware/app/nav/nav_health.hpp"
 #include "firmware/app/nav/sensor_feed.hpp"
 #include "firmware/app/nav/unit_ins_params.hpp"
+#include "firmware/app/status.hpp"
 #include "math/air_data.hpp"
 #include "math/array_geometry.hpp"
 #include "math/compass.hpp"
@@ -147,7 +148,7 @@ class NavSystem {
   /// Builds the decoder from the feed's configuration, installs the hooks and sets unit.nav (the unit's
   /// Services::nav).
   /// Returns kInvalidArgument when the array or gyro geometry is rejected (the App then keeps its defaults).
-  drivers::Status Install(UnitContext& unit);
+  Status Install(UnitContext& unit);
 
   const NavState& state() const { return state_; }
   const SensorFeed& feed() const { return feed_; }
@@ -157,7 +158,7 @@ class NavSystem {
 
   /// Altimeter setting for the barometric altitude (AIR QNH): kInvalidArgument outside 870-1085 hPa (the
   /// recorded sea-level extremes), nothing changed then. Default 1013.25 hPa; not stored across resets.
-  drivers::Status SetQnh(float qnh_pa);
+  Status SetQnh(float qnh_pa);
   /// The airspeed update (AIR FUSION; not stored here: air_fusion.hpp's StoreAirFusion stores it). A change
   /// restarts the wind and scale states from their initial values; the navigation states are untouched.
   void SetAirFusion(const AirFusionSettings& s);
@@ -169,7 +170,7 @@ class NavSystem {
   class Imu final : public ImuSource {
    public:
     explicit Imu(NavSystem& s) : s_(s) {}
-    drivers::Status Read(std::uint64_t t_us, ImuRaw& out) override;
+    Status Read(std::uint64_t t_us, ImuRaw& out) override;
 
    private:
     NavSystem& s_;
@@ -177,7 +178,7 @@ class NavSystem {
   class Decoder final : public ArrayDecoder {
    public:
     explicit Decoder(NavSystem& s) : s_(s) {}
-    drivers::Status Decode(const ImuRaw& raw, ImuSample& out) override;
+    Status Decode(const ImuRaw& raw, ImuSample& out) override;
 
    private:
     NavSystem& s_;
@@ -185,7 +186,7 @@ class NavSystem {
   class Mech final : public Mechanizer {
    public:
     explicit Mech(NavSystem& s) : s_(s) {}
-    drivers::Status Update(const ImuSample& sample) override;
+    Status Update(const ImuSample& sample) override;
 
    private:
     NavSystem& s_;
@@ -193,7 +194,7 @@ class NavSystem {
   class Mag final : public PeriodicHook {
    public:
     explicit Mag(NavSystem& s) : s_(s) {}
-    drivers::Status Step(UnitContext& unit, std::uint64_t now_us) override;
+    Status Step(UnitContext& unit, std::uint64_t now_us) override;
 
    private:
     NavSystem& s_;
@@ -201,7 +202,7 @@ class NavSystem {
   class Gps final : public PeriodicHook {
    public:
     explicit Gps(NavSystem& s) : s_(s) {}
-    drivers::Status Step(UnitContext& unit, std::uint64_t now_us) override;
+    Status Step(UnitContext& unit, std::uint64_t now_us) override;
 
    private:
     NavSystem& s_;
@@ -209,17 +210,17 @@ class NavSystem {
   class Air final : public PeriodicHook {
    public:
     explicit Air(NavSystem& s) : s_(s) {}
-    drivers::Status Step(UnitContext& unit, std::uint64_t now_us) override;
+    Status Step(UnitContext& unit, std::uint64_t now_us) override;
 
    private:
     NavSystem& s_;
   };
 
-  drivers::Status Mechanize(const ImuSample& sample);
+  Status Mechanize(const ImuSample& sample);
   // Degraded array mode (nav_health.cpp): refreshes state_.health; true when exactly one H48C is faulty.
   bool DegradedArray(std::uint64_t t_us);
-  drivers::Status DecodeDegraded(const ImuRaw& raw, const std::array<math::Vec3<float>, 4>& arr,
-                                 const math::Vec3<float>& gyro_readings, ImuSample& out);
+  Status DecodeDegraded(const ImuRaw& raw, const std::array<math::Vec3<float>, 4>& arr,
+                        const math::Vec3<float>& gyro_readings, ImuSample& out);
   NavHealth health_{};
   std::int8_t inflated_for_ = -1;  ///< the H48C whose integrated stuck interval was last added to P (-1 none)
   void TryAlign(const ImuSample& sample);

@@ -125,7 +125,7 @@ bool RecordingFeed::ReadImuTemp(std::uint64_t now_us, float& temp_c) {
 // ---- StreamedRecordingFeed
 // ------------------------------------------------------------------------------------
 
-drivers::Status StreamedRecordingFeed::Open(ByteSource& src, const char*& error) {
+Status StreamedRecordingFeed::Open(ByteSource& src, const char*& error) {
   src_ = &src;
   len_ = pos_ = 0;
   eof_ = has_pending_ = false;
@@ -142,24 +142,24 @@ drivers::Status StreamedRecordingFeed::Open(ByteSource& src, const char*& error)
   const drivers::recording::HeaderError he = drivers::recording::DecodeHeader(block_, len_, header_);
   if (he != drivers::recording::HeaderError::kOk) {
     error = drivers::recording::ToString(he);
-    return drivers::Status::kCorrupt;
+    return Status::kDataLoss;
   }
   len_ = pos_ = 0;
   if (header_.array_sensor_count != 4 || (header_.sensor_set & drivers::recording::kSensorAccelArray) == 0) {
     error = "accelerometer array must have 4 sensors (the decoder is AccelArrayDecoder<float, 4>)";
-    return drivers::Status::kCorrupt;
+    return Status::kDataLoss;
   }
   if ((header_.sensor_set & drivers::recording::kSensorGyro) == 0) {
     error = "recording has no rate-gyro frames";
-    return drivers::Status::kCorrupt;
+    return Status::kDataLoss;
   }
   if (!(header_.array_cube_side_m > 0.0f) || !std::isfinite(header_.array_cube_side_m)) {
     error = "recording header has no array cube side";
-    return drivers::Status::kCorrupt;
+    return Status::kDataLoss;
   }
   config_.array_cube_side_m = header_.array_cube_side_m;
   config_.start_unix_s = header_.start_unix_s;
-  return drivers::Status::kOk;
+  return Status::kOk;
 }
 
 bool StreamedRecordingFeed::Fetch() {

@@ -9,9 +9,9 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "drivers/bus/status.hpp"
 #include "drivers/recording/format.hpp"
 #include "firmware/app/nav/sensor_feed.hpp"
+#include "firmware/app/status.hpp"
 
 namespace tn::app::nav {
 
@@ -71,9 +71,9 @@ class StreamedRecordingFeed final : public RecordingFeed {
   static constexpr std::size_t kQueueDepth = 8;  ///< per sensor type (200 Hz: 40 ms of backlog)
   static constexpr std::size_t kNmeaDepth = 16;  ///< NMEA sentences (a GPS cycle has 3..8)
 
-  /// Reads and checks the header. Errors: kCorrupt (bad or missing header, or a recording that cannot drive
+  /// Reads and checks the header. Errors: kDataLoss (bad or missing header, or a recording that cannot drive
   /// the navigation: no 4-sensor array, no gyros, no cube side), `error` says which.
-  drivers::Status Open(ByteSource& src, const char*& error);
+  Status Open(ByteSource& src, const char*& error);
 
   FeedConfig Config() const override { return config_; }
   const ::tn::drivers::recording::FileHeader& header() const { return header_; }

@@ -16,13 +16,13 @@ constexpr float kArrayCubeSide_m = 0.1f;  // the original design's 100 mm cube (
 
 bool Active(UnitContext& unit) { return unit.recorder.active(); }
 
-drivers::Status Recorder::Start(UnitContext& unit, const RecordConfig& cfg) {
-  if (state_ != State::kIdle) return drivers::Status::kBusy;
+Status Recorder::Start(UnitContext& unit, const RecordConfig& cfg) {
+  if (state_ != State::kIdle) return Status::kBusy;
   if (cfg.seconds == 0 || cfg.seconds > kMaxSeconds || cfg.decimation == 0 ||
       cfg.decimation > kMaxDecimation) {
-    return drivers::Status::kInvalidArgument;
+    return Status::kInvalidArgument;
   }
-  if (!unit.front_end.Attach(this, kStreamAll)) return drivers::Status::kUnavailable;
+  if (!unit.front_end.Attach(this, kStreamAll)) return Status::kUnavailable;
   cfg_ = cfg;
   summary_ = RecordSummary{};
   header_sent_ = false;
@@ -32,7 +32,7 @@ drivers::Status Recorder::Start(UnitContext& unit, const RecordConfig& cfg) {
   stop_run_ = 0;
   len_ = 0;
   state_ = State::kStreaming;
-  return drivers::Status::kOk;
+  return Status::kOk;
 }
 
 bool Recorder::Queue(const std::uint8_t* data, std::size_t len) {

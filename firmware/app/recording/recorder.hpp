@@ -18,6 +18,7 @@
 #include "drivers/recording/format.hpp"
 #include "firmware/app/format.hpp"
 #include "firmware/app/front_end.hpp"
+#include "firmware/app/status.hpp"
 
 namespace tn::app::recording {
 
@@ -46,7 +47,7 @@ class Recorder final : public SensorObserver {
  public:
   /// Starts streaming. Errors: kBusy (already recording), kInvalidArgument, kUnavailable (the front end's
   /// observer table is full).
-  drivers::Status Start(UnitContext& unit, const RecordConfig& cfg);
+  Status Start(UnitContext& unit, const RecordConfig& cfg);
   bool active() const { return state_ != State::kIdle; }
   const RecordSummary& summary() const { return summary_; }
 

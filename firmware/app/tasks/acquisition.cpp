@@ -13,7 +13,7 @@ bool AccelGyroAcquisition(void* ctx) {
   ImuSource* source = app.hooks().imu_source;
   if (source == nullptr) return false;
   ImuRaw raw;
-  if (source->Read(app.platform().clock.NowUs(), raw) == drivers::Status::kOk && raw.valid) {
+  if (source->Read(app.platform().clock.NowUs(), raw) == Status::kOk && raw.valid) {
     app.services().front_end.Imu(app, raw);
     app.data().imu_raw = raw;
     ++app.data().raw_samples;

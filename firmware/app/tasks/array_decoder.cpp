@@ -13,7 +13,7 @@ bool ArrayDecoder(void* ctx) {
   tn::app::ArrayDecoder* decoder = app.hooks().array_decoder;
   if (decoder != nullptr) {
     ImuSample sample;
-    if (decoder->Decode(d.imu_raw, sample) == drivers::Status::kOk && sample.valid) {
+    if (decoder->Decode(d.imu_raw, sample) == Status::kOk && sample.valid) {
       d.imu = sample;
       ++d.decoded_samples;
     } else {

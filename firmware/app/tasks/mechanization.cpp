@@ -9,7 +9,7 @@ bool Mechanization(void* ctx) {
   App& app = *static_cast<App*>(ctx);
   AppData& d = app.data();
   if (!d.imu.valid) return false;
-  if (app.hooks().mechanizer != nullptr && app.hooks().mechanizer->Update(d.imu) != drivers::Status::kOk) {
+  if (app.hooks().mechanizer != nullptr && app.hooks().mechanizer->Update(d.imu) != Status::kOk) {
     ++d.task_errors;
   }
   ++d.mechanized_samples;

@@ -13,7 +13,7 @@ template <PeriodicHook* AppHooks::*kHook>
 bool PeriodicSensor(void* ctx) {
   App& app = *static_cast<App*>(ctx);
   PeriodicHook* hook = app.hooks().*kHook;
-  if (hook != nullptr && hook->Step(app, app.platform().clock.NowUs()) != drivers::Status::kOk) {
+  if (hook != nullptr && hook->Step(app, app.platform().clock.NowUs()) != Status::kOk) {
     ++app.data().task_errors;
   }
   return false;

@@ -24,7 +24,7 @@ Runtime& Bind(UnitContext& unit) {
     rt.loaded = true;
     std::uint8_t block[calibration::kTailBlockBytes];
     OutputSettings stored;
-    if (calibration::LoadTailBlock(unit, kSettingsMagic, block) == drivers::Status::kOk &&
+    if (calibration::LoadTailBlock(unit, kSettingsMagic, block) == Status::kOk &&
         DecodeSettings(block, sizeof block, stored)) {
       static_cast<void>(rt.output.Configure(stored, unit.platform.clock.NowUs()));
     }
@@ -66,22 +66,20 @@ const char* ToString(Profile p) {
   return "OFF";
 }
 
-drivers::Status Validate(const OutputSettings& s) {
+Status Validate(const OutputSettings& s) {
   switch (s.profile) {
     case Profile::kOff:
-      return s.rate_hz == 0 ? drivers::Status::kOk : drivers::Status::kInvalidArgument;
+      return s.rate_hz == 0 ? Status::kOk : Status::kInvalidArgument;
     case Profile::kNmea:
-      return s.rate_hz >= 1 && s.rate_hz <= kMaxNmeaHz ? drivers::Status::kOk
-                                                       : drivers::Status::kInvalidArgument;
+      return s.rate_hz >= 1 && s.rate_hz <= kMaxNmeaHz ? Status::kOk : Status::kInvalidArgument;
     case Profile::kMavlink:
-      return s.rate_hz >= 1 && s.rate_hz <= kMaxMavlinkHz ? drivers::Status::kOk
-                                                          : drivers::Status::kInvalidArgument;
+      return s.rate_hz >= 1 && s.rate_hz <= kMaxMavlinkHz ? Status::kOk : Status::kInvalidArgument;
   }
-  return drivers::Status::kInvalidArgument;
+  return Status::kInvalidArgument;
 }
 
 bool EncodeSettings(const OutputSettings& s, std::uint8_t* out, std::size_t cap) {
-  if (out == nullptr || cap < kSettingsBytes || Validate(s) != drivers::Status::kOk) return false;
+  if (out == nullptr || cap < kSettingsBytes || Validate(s) != Status::kOk) return false;
   for (int i = 0; i < 4; ++i) out[i] = static_cast<std::uint8_t>(kSettingsMagic >> (8 * i));
   out[4] = kSettingsVersion;
   out[5] = static_cast<std::uint8_t>(s.profile);
@@ -98,24 +96,24 @@ bool DecodeSettings(const std::uint8_t* data, std::size_t len, OutputSettings& o
   OutputSettings s;
   s.profile = static_cast<Profile>(data[5]);
   s.rate_hz = static_cast<std::uint32_t>(data[6] | (data[7] << 8));
-  if (Validate(s) != drivers::Status::kOk) return false;
+  if (Validate(s) != Status::kOk) return false;
   out = s;
   return true;
 }
 
-drivers::Status Output::Configure(const OutputSettings& s, std::uint64_t now_us) {
-  if (Validate(s) != drivers::Status::kOk) return drivers::Status::kInvalidArgument;
+Status Output::Configure(const OutputSettings& s, std::uint64_t now_us) {
+  if (Validate(s) != Status::kOk) return Status::kInvalidArgument;
   settings_ = s;
   next_nmea_us_ = now_us;
   for (std::uint64_t& t : next_mav_us_) t = now_us;
-  return drivers::Status::kOk;
+  return Status::kOk;
 }
 
-drivers::Status Output::ConfigureAndStore(UnitContext& unit, const OutputSettings& s) {
+Status Output::ConfigureAndStore(UnitContext& unit, const OutputSettings& s) {
   std::uint8_t block[kSettingsBytes];
-  if (!EncodeSettings(s, block, sizeof block)) return drivers::Status::kInvalidArgument;
-  const drivers::Status st = Configure(s, unit.platform.clock.NowUs());
-  if (st != drivers::Status::kOk) return st;
+  if (!EncodeSettings(s, block, sizeof block)) return Status::kInvalidArgument;
+  const Status st = Configure(s, unit.platform.clock.NowUs());
+  if (st != Status::kOk) return st;
   return calibration::SaveTailBlock(unit, block);
 }
 

@@ -15,6 +15,7 @@
 #include "drivers/bus/interfaces.hpp"
 #include "firmware/app/format.hpp"
 #include "firmware/app/ring_buffer.hpp"
+#include "firmware/app/status.hpp"
 
 namespace tn::app {
 struct UnitContext;
@@ -38,7 +39,7 @@ struct OutputSettings {
 };
 
 /// kInvalidArgument for a rate outside the profile's range.
-drivers::Status Validate(const OutputSettings& s);
+Status Validate(const OutputSettings& s);
 
 /// Stored-settings block (the record tail): "TNOS" magic, version 1, profile, rate (u16), little endian.
 inline constexpr std::size_t kSettingsBytes = 8;
@@ -56,9 +57,9 @@ struct OutputCounters {
 class Output {
  public:
   /// Applies `s` now (not stored). kInvalidArgument (nothing changed) for bad settings.
-  drivers::Status Configure(const OutputSettings& s, std::uint64_t now_us);
+  Status Configure(const OutputSettings& s, std::uint64_t now_us);
   /// Configure + store. On a storage error the new settings stay active and the error is returned.
-  drivers::Status ConfigureAndStore(UnitContext& unit, const OutputSettings& s);
+  Status ConfigureAndStore(UnitContext& unit, const OutputSettings& s);
   const OutputSettings& settings() const { return settings_; }
   const OutputCounters& counters() const { return counters_; }
   std::size_t Queued() const { return queue_.Size() + (pending_len_ - pending_off_); }

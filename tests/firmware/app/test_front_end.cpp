@@ -53,7 +53,7 @@ TEST(SensorFrontEnd, ObserversSeeRawTheCallerGetsCalibrated) {
   // Gyros: zero-rate offsets b = (0.01, -0.02, 0.005) rad/s, A = I.
   set.model[cal::kGyro].bias = tn::calib::Vec3<float>(0.01f, -0.02f, 0.005f);
   set.valid_mask = (1u << cal::kMag) | (1u << cal::kGyro);
-  ASSERT_EQ(cal::SaveAndActivate(r.app, set), tn::drivers::Status::kOk);
+  ASSERT_EQ(cal::SaveAndActivate(r.app, set), tn::app::Status::kOk);
 
   Log log;
   tn::app::SensorFrontEnd& fe = r.app.services().front_end;

@@ -10,7 +10,7 @@
 
 using tn::app::RamStorage;
 using tn::app::RecordStore;
-using tn::drivers::Status;
+using tn::app::Status;
 
 namespace {
 const std::uint8_t* U8(const char* s) { return reinterpret_cast<const std::uint8_t*>(s); }

@@ -17,7 +17,7 @@
 #include "host_sim/models/flash_sector_model.hpp"
 
 namespace cal = tn::app::calibration;
-using tn::drivers::Status;
+using tn::app::Status;
 
 namespace {
 

@@ -146,8 +146,8 @@ TEST(TwoUnits, TwoNavSystemsNavigateIndependently) {
   pb.gps_start_s = 45.0f;
   tn::app::nav::StationaryFeed feed_b(pb);
   tn::app::nav::NavSystem nav_a(feed_a), nav_b(feed_b);
-  ASSERT_EQ(nav_a.Install(a.app), tn::drivers::Status::kOk);
-  ASSERT_EQ(nav_b.Install(b.app), tn::drivers::Status::kOk);
+  ASSERT_EQ(nav_a.Install(a.app), tn::app::Status::kOk);
+  ASSERT_EQ(nav_b.Install(b.app), tn::app::Status::kOk);
   EXPECT_EQ(a.app.services().nav, &nav_a);
   EXPECT_EQ(b.app.services().nav, &nav_b);
   a.app.Start();

@@ -44,8 +44,8 @@ class CostlyJob final : public tn::app::BackgroundJob {
 
 std::vector<std::uint8_t> Slots(Rig& r) {
   std::vector<std::uint8_t> bytes(2 * r.a.Size());
-  EXPECT_EQ(r.a.Read(0, bytes.data(), r.a.Size()), tn::drivers::Status::kOk);
-  EXPECT_EQ(r.b.Read(0, bytes.data() + r.a.Size(), r.b.Size()), tn::drivers::Status::kOk);
+  EXPECT_EQ(r.a.Read(0, bytes.data(), r.a.Size()), tn::app::Status::kOk);
+  EXPECT_EQ(r.b.Read(0, bytes.data() + r.a.Size(), r.b.Size()), tn::app::Status::kOk);
   return bytes;
 }
 
@@ -56,7 +56,7 @@ bool LoadStored(Rig& r, cal::CalibrationSet* out) {
   tn::app::RecordStore store(r.a, r.b);
   std::uint8_t rec[cal::kRecordSize];
   std::size_t len = 0;
-  return store.Load(rec, sizeof(rec), len) == tn::drivers::Status::kOk && cal::DecodeRecord(rec, len, *out);
+  return store.Load(rec, sizeof(rec), len) == tn::app::Status::kOk && cal::DecodeRecord(rec, len, *out);
 }
 
 // Runs until the session is idle again (bounded).
@@ -192,7 +192,7 @@ cal::CalibrationSet KnownSet() {
 
 void ExpectBad(const std::vector<Eigen::Vector3d>& dirs, tn::calib::FitError expected) {
   Rig r;
-  ASSERT_EQ(cal::SaveAndActivate(r.app, KnownSet()), tn::drivers::Status::kOk);
+  ASSERT_EQ(cal::SaveAndActivate(r.app, KnownSet()), tn::app::Status::kOk);
   const std::vector<std::uint8_t> before = Slots(r);
   const std::uint32_t seq = cal::StoredSequence(r.app);
   ScriptedImu imu(MakeArray(), dirs, Gravity45(), 2.0, 0.5, &r.clock, 100);
@@ -211,7 +211,7 @@ void ExpectBad(const std::vector<Eigen::Vector3d>& dirs, tn::calib::FitError exp
   EXPECT_EQ(act.valid_mask, KnownSet().valid_mask);
   EXPECT_TRUE(act.model[cal::kAccel0].matrix.isApprox(KnownSet().model[cal::kAccel0].matrix));
   // And it survives a reload from the slots.
-  EXPECT_EQ(cal::Reload(r.app), tn::drivers::Status::kOk);
+  EXPECT_EQ(cal::Reload(r.app), tn::app::Status::kOk);
   EXPECT_EQ(cal::Active(r.app).poses[cal::kAccel0], 42);
 }
 
@@ -292,7 +292,7 @@ TEST(SelfCal, OnePlaneIsReportedAndNothingStored) {
 
 TEST(SelfCal, AbortWhileCollectingAndWhileFittingChangesNothing) {
   Rig r;
-  ASSERT_EQ(cal::SaveAndActivate(r.app, KnownSet()), tn::drivers::Status::kOk);
+  ASSERT_EQ(cal::SaveAndActivate(r.app, KnownSet()), tn::app::Status::kOk);
   const std::vector<std::uint8_t> before = Slots(r);
   ScriptedImu imu(MakeArray(), ViseDirections96(), Gravity45(), 1.6, 0.4, &r.clock, 100);
   r.app.hooks().imu_source = &imu;
@@ -470,10 +470,10 @@ TEST(SelfCal, WarmingUnitGetsTemperatureTermsThatCorrectTheDrift) {
   class Fixed final : public tn::app::ImuSource {
    public:
     explicit Fixed(const tn::app::ImuRaw& v) : v_(v) {}
-    tn::drivers::Status Read(std::uint64_t t_us, tn::app::ImuRaw& out) override {
+    tn::app::Status Read(std::uint64_t t_us, tn::app::ImuRaw& out) override {
       out = v_;
       out.t_us = t_us;
-      return tn::drivers::Status::kOk;
+      return tn::app::Status::kOk;
     }
 
    private:
@@ -481,11 +481,11 @@ TEST(SelfCal, WarmingUnitGetsTemperatureTermsThatCorrectTheDrift) {
   } fixed(raw);
   class Capture final : public tn::app::ArrayDecoder {  // sees what the acquisition task hands on
    public:
-    tn::drivers::Status Decode(const tn::app::ImuRaw& in, tn::app::ImuSample& out) override {
+    tn::app::Status Decode(const tn::app::ImuRaw& in, tn::app::ImuSample& out) override {
       raw = in;
       out.t_us = in.t_us;
       out.valid = true;
-      return tn::drivers::Status::kOk;
+      return tn::app::Status::kOk;
     }
     tn::app::ImuRaw raw;
   } capture;
@@ -673,7 +673,7 @@ class ScriptedMag final : public tn::app::PeriodicHook {
   Eigen::Vector3d Raw(const Eigen::Vector3d& dir, const Eigen::Vector3d& noise) const {
     return soft_ * (f_ * dir + noise) + hard_;
   }
-  tn::drivers::Status Step(tn::app::UnitContext& unit, std::uint64_t now_us) override {
+  tn::app::Status Step(tn::app::UnitContext& unit, std::uint64_t now_us) override {
     const double t = static_cast<double>(now_us) * 1e-6;
     const std::size_t k = static_cast<std::size_t>(t / 2.5);
     const bool moving = std::fmod(t, 2.5) >= 2.0 || k >= dirs_.size();
@@ -683,7 +683,7 @@ class ScriptedMag final : public tn::app::PeriodicHook {
     const Eigen::Vector3d m = Raw(dir, Eigen::Vector3d(nd(rng_), nd(rng_), nd(rng_)));
     const float mag_nt[3] = {static_cast<float>(m(0)), static_cast<float>(m(1)), static_cast<float>(m(2))};
     FeedMag(unit, now_us, mag_nt);
-    return tn::drivers::Status::kOk;
+    return tn::app::Status::kOk;
   }
   double SessionSeconds() const { return 2.5 * static_cast<double>(dirs_.size()); }
 
@@ -732,13 +732,13 @@ class CaptureMag final : public tn::app::PeriodicHook {
  public:
   CaptureMag(const tn::calib::test::TruthSensor& truth, int n, double field_nt, double sigma_nt)
       : truth_(truth), dirs_(tn::calib::test::HandRotatedDirections(n)), f_(field_nt), nd_(0.0, sigma_nt) {}
-  tn::drivers::Status Step(tn::app::UnitContext& unit, std::uint64_t now_us) override {
-    if (next_ >= dirs_.size()) return tn::drivers::Status::kOk;
+  tn::app::Status Step(tn::app::UnitContext& unit, std::uint64_t now_us) override {
+    if (next_ >= dirs_.size()) return tn::app::Status::kOk;
     const Eigen::Vector3d m =
         truth_.Raw(f_ * dirs_[next_++], 25.0) + Eigen::Vector3d(nd_(rng_), nd_(rng_), nd_(rng_));
     const float mag_nt[3] = {static_cast<float>(m(0)), static_cast<float>(m(1)), static_cast<float>(m(2))};
     FeedMag(unit, now_us, mag_nt);
-    return tn::drivers::Status::kOk;
+    return tn::app::Status::kOk;
   }
   std::size_t sent() const { return next_; }
   std::size_t total() const { return dirs_.size(); }
@@ -866,7 +866,7 @@ TEST(SelfCal, SessionMemoryNoLargerThanBefore) { EXPECT_LE(sizeof(cal::Session),
 
 TEST(SelfCal, BadArgumentsAreOneLineErrorsAndChangeNothing) {
   Rig r;
-  ASSERT_EQ(cal::SaveAndActivate(r.app, KnownSet()), tn::drivers::Status::kOk);
+  ASSERT_EQ(cal::SaveAndActivate(r.app, KnownSet()), tn::app::Status::kOk);
   const std::vector<std::uint8_t> before = Slots(r);
   tn::app::ImuSource* src = r.app.hooks().imu_source;
   for (const char* line :
@@ -887,7 +887,7 @@ TEST(SelfCal, BadArgumentsAreOneLineErrorsAndChangeNothing) {
   const std::string out = r.Type("CAL CLEAR\r");
   EXPECT_NE(out.find("CAL cleared"), std::string::npos) << out;
   EXPECT_EQ(cal::Active(r.app).valid_mask, 0u);
-  EXPECT_EQ(cal::Reload(r.app), tn::drivers::Status::kOk);
+  EXPECT_EQ(cal::Reload(r.app), tn::app::Status::kOk);
   EXPECT_EQ(cal::Active(r.app).valid_mask, 0u);
 }
 

@@ -138,14 +138,14 @@ TEST(SelfCalPoseMemory, SeventeenthDistinctLabelDirectionIsRefusedAndChangesNoth
   for (int d = 0; d < cal::Session::kMaxLabelDirs; ++d) {
     const float a = 0.1f * static_cast<float>(d);
     const float up[3] = {std::cos(a), std::sin(a), 0.0f};
-    ASSERT_EQ(s.LabelPose(up, "D", out), tn::drivers::Status::kOk) << d;
+    ASSERT_EQ(s.LabelPose(up, "D", out), tn::app::Status::kOk) << d;
   }
   r.uart.tx.clear();
   const float again[3] = {1.0f, 0.0f, 0.0f};  // direction 0 again
-  EXPECT_EQ(s.LabelPose(again, "+X", out), tn::drivers::Status::kOk);
+  EXPECT_EQ(s.LabelPose(again, "+X", out), tn::app::Status::kOk);
   const std::string before = r.uart.tx;
   const float new_dir[3] = {0.0f, 0.0f, 1.0f};
-  EXPECT_EQ(s.LabelPose(new_dir, "+Z", out), tn::drivers::Status::kInvalidArgument);
+  EXPECT_EQ(s.LabelPose(new_dir, "+Z", out), tn::app::Status::kInvalidArgument);
   EXPECT_EQ(r.uart.tx, before);  // nothing printed
   EXPECT_EQ(s.state(), cal::SessionState::kCollecting);
   EXPECT_TRUE(s.Abort(r.app, out));

@@ -74,7 +74,7 @@ TEST(StatusFaults, EveryCounterIsShown) {
   Rig r;
   FaultyFeed feed;
   tn::app::nav::NavSystem nav(feed);
-  ASSERT_EQ(nav.Install(r.app), tn::drivers::Status::kOk);
+  ASSERT_EQ(nav.Install(r.app), tn::app::Status::kOk);
   r.app.Start();
   r.uart.rx_errors.overruns = 3;
   r.uart.rx_errors.line_errors = 2;

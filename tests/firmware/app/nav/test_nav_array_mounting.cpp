@@ -65,7 +65,7 @@ struct Unit {
   tn::app::nav::NavSystem nav{feed};
   Unit(bool turned, bool tell) : feed(turned, tell) {}
   void Run(std::uint64_t t_us) {
-    ASSERT_EQ(nav.Install(rig.app), tn::drivers::Status::kOk);
+    ASSERT_EQ(nav.Install(rig.app), tn::app::Status::kOk);
     rig.app.Start();
     rig.RunTo(t_us);
   }
@@ -98,7 +98,7 @@ TEST(NavArrayMounting, MirroredMountingIsRefused) {
   tn::test::AppRig<1024> rig;
   TurnedFeed feed(true, true, true);
   tn::app::nav::NavSystem nav(feed);
-  EXPECT_EQ(nav.Install(rig.app), tn::drivers::Status::kInvalidArgument);
+  EXPECT_EQ(nav.Install(rig.app), tn::app::Status::kInvalidArgument);
 }
 
 }  // namespace

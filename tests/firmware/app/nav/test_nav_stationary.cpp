@@ -23,7 +23,7 @@ TEST(NavStationary, AlignsAtTheFixAndStaysPut) {
   tn::app::App& app = rig.app;
   tn::app::nav::StationaryFeed feed;
   tn::app::nav::NavSystem nav(feed);
-  ASSERT_EQ(nav.Install(app), tn::drivers::Status::kOk);
+  ASSERT_EQ(nav.Install(app), tn::app::Status::kOk);
   app.Start();
   const auto run_to = [&](std::uint64_t end_us) { rig.RunTo(end_us); };
   run_to(5000000);
@@ -73,7 +73,7 @@ TEST(NavStationary, AlignsAttitudeWithoutGpsThenTakesThePositionFromTheFirstFix)
   fp.gps_start_s = 45.0f;
   tn::app::nav::StationaryFeed feed(fp);
   tn::app::nav::NavSystem nav(feed);
-  ASSERT_EQ(nav.Install(rig.app), tn::drivers::Status::kOk);
+  ASSERT_EQ(nav.Install(rig.app), tn::app::Status::kOk);
   rig.app.Start();
   rig.RunTo(25000000);
   EXPECT_FALSE(nav.state().aligned);  // 10 s would do with a fix; without one it waits 30 s
@@ -110,7 +110,7 @@ TEST(NavStationary, QnhSetsTheBarometricAltitude) {
   tn::test::HostAppRig rig;
   tn::app::nav::StationaryFeed feed;
   tn::app::nav::NavSystem nav(feed);
-  ASSERT_EQ(nav.Install(rig.app), tn::drivers::Status::kOk);
+  ASSERT_EQ(nav.Install(rig.app), tn::app::Status::kOk);
   rig.app.Start();
   rig.RunTo(2000000);
   ASSERT_TRUE(nav.state().air_valid);
@@ -152,7 +152,7 @@ TEST(NavStationary, GyroBiasIsLearnedStandingStill) {
     tn::app::nav::NavParams np;
     np.still_updates = still;
     tn::app::nav::NavSystem nav(feed, np);
-    ASSERT_EQ(nav.Install(app), tn::drivers::Status::kOk);
+    ASSERT_EQ(nav.Install(app), tn::app::Status::kOk);
     app.Start();
     rig.RunTo(120000000u);
     *out = nav.state();
@@ -196,7 +196,7 @@ TEST(NavStationary, EkfCommandShowsTheEstimator) {
   tn::test::HostAppRig rig;
   tn::app::nav::StationaryFeed feed;
   tn::app::nav::NavSystem nav(feed);
-  ASSERT_EQ(nav.Install(rig.app), tn::drivers::Status::kOk);
+  ASSERT_EQ(nav.Install(rig.app), tn::app::Status::kOk);
   rig.app.Start();
   rig.RunTo(5000000);
   EXPECT_EQ(rig.Execute("EKF").rfind("EKF aligned 0 position_valid 0 aided 0 fix_age_s ", 0), 0u);

@@ -62,7 +62,7 @@ void ExpectSameSamples(std::size_t chunk) {
   MemorySource src(d.bytes, chunk);
   static tn::app::nav::StreamedRecordingFeed target;  // 20 KB: static, as on the target
   const char* why = "";
-  ASSERT_EQ(target.Open(src, why), tn::drivers::Status::kOk) << why;
+  ASSERT_EQ(target.Open(src, why), tn::app::Status::kOk) << why;
   EXPECT_FLOAT_EQ(target.Config().array_cube_side_m, host.Config().array_cube_side_m);
   EXPECT_EQ(target.Config().start_unix_s, host.Config().start_unix_s);
   std::size_t inertial = 0, nmea = 0, mag = 0, air = 0;
@@ -138,11 +138,11 @@ TEST(StreamedRecordingFeed, RefusesBadHeadersWithAReason) {
   MemorySource bad(bytes, 4096);
   static tn::app::nav::StreamedRecordingFeed feed;
   const char* why = "";
-  EXPECT_EQ(feed.Open(bad, why), tn::drivers::Status::kCorrupt);
+  EXPECT_EQ(feed.Open(bad, why), tn::app::Status::kDataLoss);
   EXPECT_NE(std::strstr(why, "magic"), nullptr) << why;
   std::vector<std::uint8_t> shortfile(TheDrive().bytes.begin(), TheDrive().bytes.begin() + 20);
   MemorySource trunc(shortfile, 4096);
-  EXPECT_EQ(feed.Open(trunc, why), tn::drivers::Status::kCorrupt);
+  EXPECT_EQ(feed.Open(trunc, why), tn::app::Status::kDataLoss);
   InertialFrame f;
   EXPECT_FALSE(feed.ReadInertial(1000000, f));
 }

@@ -25,7 +25,7 @@ struct Sample {
 class SequenceImu final : public tn::app::ImuSource {
  public:
   std::vector<Sample> log;
-  tn::drivers::Status Read(std::uint64_t t_us, tn::app::ImuRaw& out) override {
+  tn::app::Status Read(std::uint64_t t_us, tn::app::ImuRaw& out) override {
     const float k = static_cast<float>(log.size());
     out.t_us = t_us;
     for (int s = 0; s < 4; ++s)
@@ -35,19 +35,19 @@ class SequenceImu final : public tn::app::ImuSource {
     out.imu_temp_c = 25.0f + 0.001f * k;  // a warming plate
     out.valid = true;
     log.push_back({t_us, out});
-    return tn::drivers::Status::kOk;
+    return tn::app::Status::kOk;
   }
 };
 
 class SequenceMag final : public tn::app::PeriodicHook {
  public:
   std::vector<std::pair<std::uint64_t, std::array<float, 3>>> log;
-  tn::drivers::Status Step(tn::app::UnitContext& unit, std::uint64_t now_us) override {
+  tn::app::Status Step(tn::app::UnitContext& unit, std::uint64_t now_us) override {
     const float k = static_cast<float>(log.size());
     const std::array<float, 3> m = {20000.0f + k, -3000.0f - k, 41000.5f};
     FeedMag(unit, now_us, m.data());
     log.push_back({now_us, m});
-    return tn::drivers::Status::kOk;
+    return tn::app::Status::kOk;
   }
 };
 

@@ -14,7 +14,7 @@
 #include "tests/support/app_rig.hpp"
 
 namespace cal = tn::app::calibration;
-using tn::drivers::Status;
+using tn::app::Status;
 
 namespace {
 

@@ -59,7 +59,7 @@ TEST(TelemetryOutput, SettingsSurviveAResetAndTheCalibration) {
   tn::app::calibration::CalibrationSet set;
   set.valid_mask = 1u << tn::app::calibration::kGyro;
   set.model[tn::app::calibration::kGyro].bias(2) = 0.01f;
-  ASSERT_EQ(tn::app::calibration::SaveAndActivate(rig.app, set), tn::drivers::Status::kOk);
+  ASSERT_EQ(tn::app::calibration::SaveAndActivate(rig.app, set), tn::app::Status::kOk);
   // A new unit on the same storage (a reset) loads both.
   tn::app::OwnedServices again_services;
   tn::app::App again(tn::app::Platform{"host-sim", rig.clock, rig.cycles, rig.uart, &rig.a, &rig.b, false},
@@ -79,7 +79,7 @@ TEST(TelemetryOutput, UndecodableRecordNeverReplacesTheRecordInUse) {
   std::uint8_t bad[tn::app::calibration::kRecordSize] = {};
   bad[0] = 'T';
   tn::app::RecordStore store(rig.a, rig.b);
-  ASSERT_EQ(store.Save(bad, sizeof bad), tn::drivers::Status::kOk);
+  ASSERT_EQ(store.Save(bad, sizeof bad), tn::app::Status::kOk);
   const std::vector<std::uint8_t> a(rig.a.raw(), rig.a.raw() + 1024), b(rig.b.raw(), rig.b.raw() + 1024);
   // WHEN the profile is changed, THEN the save replaces the undecodable record, never the one in use.
   const std::string out = rig.Execute("OUTPUT MAVLINK 5");
@@ -89,7 +89,7 @@ TEST(TelemetryOutput, UndecodableRecordNeverReplacesTheRecordInUse) {
   EXPECT_NE(a_same, b_same);  // exactly one slot written
   std::uint8_t rec[tn::app::calibration::kRecordSize + tn::app::calibration::kMaxTailSize];
   std::size_t len = 0;
-  ASSERT_EQ(store.Load(rec, sizeof rec, len), tn::drivers::Status::kOk);  // the newest record now decodes
+  ASSERT_EQ(store.Load(rec, sizeof rec, len), tn::app::Status::kOk);  // the newest record now decodes
   tn::app::calibration::CalibrationSet set;
   EXPECT_TRUE(tn::app::calibration::DecodeRecord(rec, tn::app::calibration::kRecordSize, set));
   EXPECT_EQ(tel::OutputFor(rig.app).settings().profile, tel::Profile::kMavlink);
@@ -99,7 +99,7 @@ TEST(TelemetryOutput, BoundedQueueKeepsSentencesWhole) {
   tn::test::HostAppRig rig;
   tn::app::nav::StationaryFeed feed;
   tn::app::nav::NavSystem nav(feed);
-  ASSERT_EQ(nav.Install(rig.app), tn::drivers::Status::kOk);
+  ASSERT_EQ(nav.Install(rig.app), tn::app::Status::kOk);
   SlowPort slow(7);  // 7 bytes per 20 ms task run: 350 B/s, far below the 10 Hz NMEA set
   tel::SetPort(rig.app, &slow);
   rig.app.Start();
