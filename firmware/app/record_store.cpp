@@ -11,7 +11,7 @@ using drivers::PutLe32;
 bool RecordStore::Valid(std::size_t i, Header& h) const {
   drivers::NvStorage& s = *slots_[i];
   std::uint8_t raw[kHeaderSize];
-  if (s.Size() < kHeaderSize || s.Read(0, raw, kHeaderSize) != Status::kOk) return false;
+  if (s.Size() < kHeaderSize || FromDriver(s.Read(0, raw, kHeaderSize)) != Status::kOk) return false;
   h = Header{GetLe32(raw), GetLe32(raw + 4), GetLe32(raw + 8), GetLe32(raw + 12)};
   if (h.magic != kMagic || h.length == 0 || h.length > s.Size() - kHeaderSize) return false;
   // CRC over sequence, length and payload, streamed in chunks (no buffer the size of the record).
@@ -19,7 +19,7 @@ bool RecordStore::Valid(std::size_t i, Header& h) const {
   std::uint8_t chunk[64];
   for (std::size_t done = 0; done < h.length;) {
     const std::size_t n = h.length - done < sizeof(chunk) ? h.length - done : sizeof(chunk);
-    if (s.Read(kHeaderSize + done, chunk, n) != Status::kOk) return false;
+    if (FromDriver(s.Read(kHeaderSize + done, chunk, n)) != Status::kOk) return false;
     crc = Crc32(chunk, n, crc);
     done += n;
   }
@@ -58,7 +58,7 @@ Status RecordStore::Load(std::uint8_t* out, std::size_t cap, std::size_t& len) c
   const int i = Newest(h);
   if (i < 0) return Status::kUnavailable;
   if (h.length > cap) return Status::kOutOfRange;
-  const Status st = slots_[i]->Read(kHeaderSize, out, h.length);
+  const Status st = FromDriver(slots_[i]->Read(kHeaderSize, out, h.length));
   if (st != Status::kOk) return st;
   len = h.length;
   return Status::kOk;
@@ -78,7 +78,7 @@ Status RecordStore::Load(std::uint8_t* out, std::size_t cap, std::size_t& len, R
     if (!valid[i]) continue;
     bool ok = h[i].length <= cap;
     if (ok) {
-      const Status st = slots_[i]->Read(kHeaderSize, out, h[i].length);
+      const Status st = FromDriver(slots_[i]->Read(kHeaderSize, out, h[i].length));
       if (st != Status::kOk) return st;
       ok = accept == nullptr || accept(out, h[i].length, ctx);
     }
@@ -124,12 +124,12 @@ Status RecordStore::Save(const std::uint8_t* data, std::size_t len, int keep_slo
   if (s.Size() < kHeaderSize || len > s.Size() - kHeaderSize) return Status::kOutOfRange;
   std::uint8_t raw[kHeaderSize];
   MakeHeader(seq, data, len, raw);
-  Status st = s.Erase();
+  Status st = FromDriver(s.Erase());
   if (st != Status::kOk) return st;
   // Payload first, header last: a power loss mid-way leaves a slot without a valid magic/CRC.
-  st = s.Write(kHeaderSize, data, len);
+  st = FromDriver(s.Write(kHeaderSize, data, len));
   if (st != Status::kOk) return st;
-  st = s.Write(0, raw, kHeaderSize);
+  st = FromDriver(s.Write(0, raw, kHeaderSize));
   if (st != Status::kOk) return st;
   Header check{};
   if (!Valid(target, check) || check.sequence != seq) return Status::kDataLoss;

@@ -40,7 +40,8 @@ class RecordStore {
 
   /// Loads the newest valid record into `out` (capacity `cap`), its length into `len`.
   /// Errors: kUnavailable (no valid record in either slot), kOutOfRange (record larger than `cap`),
-  /// kInvalidArgument (null out), or the storage's read error.
+  /// kInvalidArgument (null out), or the storage's read error as FromDriver reads it
+  /// (firmware/app/status.hpp).
   Status Load(std::uint8_t* out, std::size_t cap, std::size_t& len) const;
   /// As Load, newest first, but a record that passes its CRC and is rejected by `accept` (or is larger than
   /// `cap`) is passed over and the other slot tried; `report` (may be null) says what happened. Errors:
@@ -48,7 +49,8 @@ class RecordStore {
   Status Load(std::uint8_t* out, std::size_t cap, std::size_t& len, RecordAccept accept, void* ctx,
               LoadReport* report) const;
   /// Saves `len` bytes as the new newest record. Errors: kInvalidArgument (null/empty), kOutOfRange (does not
-  /// fit the slot), kBusError/kDataLoss (program or read-back failure; the previous record stays loadable).
+  /// fit the slot), kUnavailable/kDataLoss (the storage failed to erase or program, or the read-back does not
+  /// verify; the previous record stays loadable).
   /// `keep_slot` (0/1) is a slot that must not be written, e.g. the one Load() accepted while the other holds
   /// a newer record this firmware cannot decode: the new record then replaces the undecodable one, and its
   /// sequence number is above both. -1: the slot not holding the newest record.

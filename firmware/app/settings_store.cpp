@@ -21,8 +21,8 @@ Status SettingsWriter::BeginSave(const std::uint8_t* data, std::size_t len, int 
   verified_ = 0;
   // Payload first (a power cut leaves the old header over a changed payload: a CRC failure, so the slot is
   // invalid and the other slot's record is loaded), the header last, in its own page write.
-  if (eeprom_.BeginWrite(base_ + RecordStore::kHeaderSize, record_ + RecordStore::kHeaderSize, len_) !=
-      Status::kBusy) {
+  if (FromDriver(eeprom_.BeginWrite(base_ + RecordStore::kHeaderSize, record_ + RecordStore::kHeaderSize,
+                                    len_)) != Status::kBusy) {
     return Status::kBusy;  // the EEPROM is busy with another job
   }
   phase_ = Phase::kPayload;
@@ -46,7 +46,7 @@ bool SettingsWriter::Step() {
       return false;
     case Phase::kPayload:
     case Phase::kHeader: {
-      const Status s = eeprom_.Step();
+      const Status s = FromDriver(eeprom_.Step());
       if (s == Status::kBusy) return true;
       if (s != Status::kOk) {
         Finish(s);
@@ -64,7 +64,7 @@ bool SettingsWriter::Step() {
       const std::size_t total = RecordStore::kHeaderSize + len_;
       const std::size_t n = total - verified_ < kVerifyChunk ? total - verified_ : kVerifyChunk;
       std::uint8_t back[kVerifyChunk];
-      const Status s = eeprom_.Read(base_ + verified_, back, n);
+      const Status s = FromDriver(eeprom_.Read(base_ + verified_, back, n));
       if (s != Status::kOk) {
         Finish(s);
         return false;

@@ -60,7 +60,8 @@ class SettingsWriter final : public BackgroundJob {
   /// BackgroundJob: one step; true while the save runs.
   bool Step() override;
   bool Busy() const { return phase_ != Phase::kIdle; }
-  /// Outcome of the last finished save (kOk, kDataLoss: read-back differs, or the EEPROM's error).
+  /// Outcome of the last finished save (kOk, kDataLoss: read-back differs, or the EEPROM's error through
+  /// FromDriver).
   Status LastResult() const { return last_; }
   std::uint32_t PendingSequence() const { return Busy() ? sequence_ : 0u; }
   std::uint32_t LastSequence() const { return sequence_; }        ///< sequence of the running or last save

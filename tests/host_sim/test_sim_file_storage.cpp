@@ -9,6 +9,7 @@
 #include "host_sim/file_storage.hpp"
 
 using tn::app::Status;
+using DriverStatus = tn::drivers::Status;  // the storage's own results
 
 namespace {
 std::string TempPath(const char* tag) {
@@ -23,26 +24,26 @@ TEST(FileStorage, FlashSemanticsAndPersistence) {
     tn::host::FileStorage s(p, 64);
     ASSERT_TRUE(s.ok());
     const std::uint8_t v[2] = {0x12, 0x34};
-    EXPECT_EQ(s.Write(10, v, 2), Status::kOk);
+    EXPECT_EQ(s.Write(10, v, 2), DriverStatus::kOk);
     const std::uint8_t w = 0xFF;
-    EXPECT_EQ(s.Write(10, &w, 1), Status::kBusError);  // 0 -> 1 needs an erase
-    EXPECT_EQ(s.Write(63, v, 2), Status::kOutOfRange);
+    EXPECT_EQ(s.Write(10, &w, 1), DriverStatus::kBusError);  // 0 -> 1 needs an erase
+    EXPECT_EQ(s.Write(63, v, 2), DriverStatus::kOutOfRange);
   }
   {
     tn::host::FileStorage s(p, 64);  // re-open: the data survived
     ASSERT_TRUE(s.ok());
     std::uint8_t r[2] = {};
-    ASSERT_EQ(s.Read(10, r, 2), Status::kOk);
+    ASSERT_EQ(s.Read(10, r, 2), DriverStatus::kOk);
     EXPECT_EQ(r[0], 0x12);
     EXPECT_EQ(r[1], 0x34);
-    EXPECT_EQ(s.Erase(), Status::kOk);
-    ASSERT_EQ(s.Read(10, r, 2), Status::kOk);
+    EXPECT_EQ(s.Erase(), DriverStatus::kOk);
+    ASSERT_EQ(s.Read(10, r, 2), DriverStatus::kOk);
     EXPECT_EQ(r[0], 0xFF);
   }
   tn::host::FileStorage wrong(p, 128);  // a file of another size is not accepted
   EXPECT_FALSE(wrong.ok());
   std::uint8_t b;
-  EXPECT_EQ(wrong.Read(0, &b, 1), Status::kUnavailable);
+  EXPECT_EQ(wrong.Read(0, &b, 1), DriverStatus::kUnavailable);
   std::remove(p.c_str());
   tn::host::FileStorage bad("/nonexistent_dir_tetranav/x", 16);
   EXPECT_FALSE(bad.ok());

@@ -11,6 +11,7 @@
 using tn::app::RamStorage;
 using tn::app::RecordStore;
 using tn::app::Status;
+using DriverStatus = tn::drivers::Status;  // the storage's own results
 
 namespace {
 const std::uint8_t* U8(const char* s) { return reinterpret_cast<const std::uint8_t*>(s); }
@@ -36,17 +37,17 @@ TEST(Crc32, PublishedCheckValue) {
 TEST(RamStorage, BehavesLikeNorFlash) {
   RamStorage<16> s;
   std::uint8_t b = 0;
-  ASSERT_EQ(s.Read(3, &b, 1), Status::kOk);
+  ASSERT_EQ(s.Read(3, &b, 1), DriverStatus::kOk);
   EXPECT_EQ(b, 0xFF);  // erased
   const std::uint8_t v = 0x0F;
-  EXPECT_EQ(s.Write(3, &v, 1), Status::kOk);
+  EXPECT_EQ(s.Write(3, &v, 1), DriverStatus::kOk);
   const std::uint8_t w = 0xF0;
-  EXPECT_EQ(s.Write(3, &w, 1), Status::kBusError);  // would need 0 -> 1: not possible without erase
-  EXPECT_EQ(s.Write(15, &v, 2), Status::kOutOfRange);
-  EXPECT_EQ(s.Read(16, &b, 1), Status::kOutOfRange);
-  EXPECT_EQ(s.Write(0, nullptr, 1), Status::kInvalidArgument);
-  EXPECT_EQ(s.Erase(), Status::kOk);
-  EXPECT_EQ(s.Write(3, &w, 1), Status::kOk);
+  EXPECT_EQ(s.Write(3, &w, 1), DriverStatus::kBusError);  // would need 0 -> 1: not possible without erase
+  EXPECT_EQ(s.Write(15, &v, 2), DriverStatus::kOutOfRange);
+  EXPECT_EQ(s.Read(16, &b, 1), DriverStatus::kOutOfRange);
+  EXPECT_EQ(s.Write(0, nullptr, 1), DriverStatus::kInvalidArgument);
+  EXPECT_EQ(s.Erase(), DriverStatus::kOk);
+  EXPECT_EQ(s.Write(3, &w, 1), DriverStatus::kOk);
 }
 
 TEST(RecordStore, EmptyStoreHasNoRecord) {

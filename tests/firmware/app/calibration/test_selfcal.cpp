@@ -21,6 +21,7 @@ namespace {
 
 using namespace tn::selfcal_test;
 namespace cal = tn::app::calibration;
+using DriverStatus = tn::drivers::Status;  // the storage's own results
 
 // Models the target's execution time of one background slice: the calib bench measures up to ~189k
 // instructions per fit slice (MakeReport at 256 poses; pass one ~132k, a 32-pose block ~56k;
@@ -44,8 +45,8 @@ class CostlyJob final : public tn::app::BackgroundJob {
 
 std::vector<std::uint8_t> Slots(Rig& r) {
   std::vector<std::uint8_t> bytes(2 * r.a.Size());
-  EXPECT_EQ(r.a.Read(0, bytes.data(), r.a.Size()), tn::app::Status::kOk);
-  EXPECT_EQ(r.b.Read(0, bytes.data() + r.a.Size(), r.b.Size()), tn::app::Status::kOk);
+  EXPECT_EQ(r.a.Read(0, bytes.data(), r.a.Size()), DriverStatus::kOk);
+  EXPECT_EQ(r.b.Read(0, bytes.data() + r.a.Size(), r.b.Size()), DriverStatus::kOk);
   return bytes;
 }
 

@@ -15,6 +15,7 @@
 
 namespace cal = tn::app::calibration;
 using tn::app::Status;
+using DriverStatus = tn::drivers::Status;  // the storage's own results
 
 namespace {
 
@@ -74,7 +75,7 @@ TEST(RecordFallback, NoDecodableRecordSaysSoAndKeepsIdentity) {
   // The later-version record is kept when this firmware stores its own (slot B).
   ASSERT_EQ(cal::SaveAndActivate(r.app, GyroSet(0.04f)), Status::kOk);
   std::uint8_t hdr[20];
-  ASSERT_EQ(r.a.Read(tn::app::RecordStore::kHeaderSize, hdr, sizeof hdr), Status::kOk);
+  ASSERT_EQ(r.a.Read(tn::app::RecordStore::kHeaderSize, hdr, sizeof hdr), DriverStatus::kOk);
   EXPECT_EQ(hdr[4], 7);  // still the version-7 record in slot A
 }
 
