@@ -223,7 +223,9 @@ void Session::Drain(std::size_t ch) {
 }
 
 Status Session::LabelPose(const float up_body[3], const char* name, TextOut& out) {
-  if (state_ != SessionState::kCollecting || cfg_.kind != SensorKind::kAccel) return Status::kUnavailable;
+  if (state_ != SessionState::kCollecting || cfg_.kind != SensorKind::kAccel) {
+    return Status::kFailedPrecondition;
+  }
   const calib::Vec3<float> up(up_body[0], up_body[1], up_body[2]);
   if (!up.allFinite() || !(up.norm() > 0.5f)) return Status::kInvalidArgument;
   const calib::Vec3<float> dir = up.normalized();
@@ -354,7 +356,7 @@ void Session::OnMag(UnitContext& unit, const nav::MagFrame& raw) {
 }
 
 Status Session::Done(UnitContext& unit, TextOut& out) {
-  if (state_ != SessionState::kCollecting) return Status::kUnavailable;
+  if (state_ != SessionState::kCollecting) return Status::kFailedPrecondition;
   if (unit.hooks.calibration != nullptr && unit.hooks.calibration != this) return Status::kBusy;
   Detach(unit);
   if (cfg_.kind == SensorKind::kMag) {

@@ -124,7 +124,7 @@ class Session final : public SensorObserver, public BackgroundJob {
   /// Starts collecting. Errors (nothing changed): kBusy (a session is running, or AppHooks::calibration holds
   /// another job), kInvalidArgument (bad config), kUnavailable (the front end's observer table is full).
   Status Start(UnitContext& unit, const SessionConfig& cfg, TextOut& out);
-  /// Ends collecting and starts the background fit. Errors: kUnavailable (not collecting), kBusy
+  /// Ends collecting and starts the background fit. Errors: kFailedPrecondition (not collecting), kBusy
   /// (AppHooks::calibration taken).
   Status Done(UnitContext& unit, TextOut& out);
   /// Stops collecting or fitting; nothing is stored. false when there was nothing to abort.
@@ -135,8 +135,8 @@ class Session final : public SensorObserver, public BackgroundJob {
   /// whose raw mean points more than 30 degrees away is not labelled (a typing slip must not spoil the fit).
   /// The outcome is printed when the pose ends. Two non-parallel labels give the full 12-parameter model with
   /// the sensor-to-body alignment (the sensors' axes are taken to be the body axes, docs/wiring.md).
-  /// Errors (nothing changed): kUnavailable (no ACCEL session collecting), kInvalidArgument (zero vector, or
-  /// a direction beyond the kMaxLabelDirs distinct ones of this session).
+  /// Errors (nothing changed): kFailedPrecondition (no ACCEL session collecting), kInvalidArgument (zero
+  /// vector, or a direction beyond the kMaxLabelDirs distinct ones of this session).
   Status LabelPose(const float up_body[3], const char* name, TextOut& out);
   /// Poses of channel `ch` that carry a label.
   int labelled_poses(std::size_t ch) const;
