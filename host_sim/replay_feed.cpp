@@ -7,12 +7,12 @@
 #include <memory>
 
 #include "firmware/app/nav/nav_csv.hpp"
+#include "math/numeric.hpp"
 #include "math/units.hpp"
 
 namespace tn::host {
 namespace {
 double Deg(double rad) { return math::DegFromRad(rad); }
-double Heading360(float rad) { return app::nav::Heading360Deg(rad); }
 }  // namespace
 
 namespace {
@@ -270,7 +270,8 @@ std::string WhereItWas(double t_s, const app::nav::NavState& s) {
                 "true_heading_deg=%.2f speed_mps=%.2f gps_fix=%u gps_corrections=%u tas_mps=%.2f "
                 "pressure_alt_m=%.1f",
                 t_s, s.aligned ? 1 : 0, Deg(s.lat_rad), Deg(s.lon_rad), static_cast<double>(s.alt_hae_m),
-                Heading360(s.yaw_rad), s.heading_valid ? Heading360(s.true_heading_rad) : -1.0,
+                math::Wrap360Deg(app::nav::DegreesOf(s.yaw_rad)),
+                s.heading_valid ? math::Wrap360Deg(app::nav::DegreesOf(s.true_heading_rad)) : -1.0,
                 std::hypot(static_cast<double>(s.vel_ned_mps[0]), static_cast<double>(s.vel_ned_mps[1])),
                 static_cast<unsigned>(s.gps_mode), static_cast<unsigned>(s.gps_corrections),
                 static_cast<double>(s.tas_mps), static_cast<double>(s.pressure_alt_m));

@@ -2,15 +2,10 @@
 #include "firmware/app/app.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/services.hpp"
+#include "math/numeric.hpp"
 #include "math/units.hpp"
 
 namespace {
-
-float Heading360(float rad) {
-  float d = rad * tn::math::kDegPerRadF;
-  if (d < 0.0f) d += 360.0f;
-  return d;
-}
 
 // " x y z" of a 3-vector in rad/s (or rad) as degrees.
 void Degrees3(tn::app::TextOut& out, const float v_rad[3], unsigned decimals) {
@@ -32,14 +27,14 @@ tn::app::CommandResult RunAtt(const tn::app::CommandArgs& args, tn::app::Command
       .Str(" pitch_deg ")
       .Fixed(s.pitch_rad * tn::math::kDegPerRadF, 2)
       .Str(" yaw_deg ")
-      .Fixed(Heading360(s.yaw_rad), 2)
+      .Fixed(tn::math::Wrap360Deg(s.yaw_rad * tn::math::kDegPerRadF), 2)
       .Line();
   ctx.out.Str("MAG heading_valid ")
       .Uint(s.heading_valid ? 1 : 0)
       .Str(" true_heading_deg ")
-      .Fixed(Heading360(s.true_heading_rad), 2)
+      .Fixed(tn::math::Wrap360Deg(s.true_heading_rad * tn::math::kDegPerRadF), 2)
       .Str(" magnetic_heading_deg ")
-      .Fixed(Heading360(s.magnetic_heading_rad), 2)
+      .Fixed(tn::math::Wrap360Deg(s.magnetic_heading_rad * tn::math::kDegPerRadF), 2)
       .Str(" decl_deg ")
       .Fixed(s.decl_rad * tn::math::kDegPerRadF, 2)
       .Str(" field_nt ")

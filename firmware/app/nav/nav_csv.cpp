@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "firmware/app/nav/air_fusion.hpp"
+#include "math/numeric.hpp"
 #include "math/units.hpp"
 
 namespace tn::app::nav {
@@ -10,7 +11,6 @@ namespace {
 
 double Deg(float rad) { return DegreesOf(rad); }
 double Deg(double rad) { return math::DegFromRad(rad); }
-double Heading360(float rad) { return Heading360Deg(rad); }
 
 void D(TextOut& out, double v, unsigned decimals) {
   char b[32];
@@ -23,13 +23,6 @@ void U(TextOut& out, unsigned v) { out.Uint(v).Char(','); }
 }  // namespace
 
 double DegreesOf(float rad) { return math::DegFromRad(static_cast<double>(rad)); }
-
-double Heading360Deg(float rad) {
-  double d = DegreesOf(rad);
-  while (d < 0) d += 360.0;
-  while (d >= 360.0) d -= 360.0;
-  return d;
-}
 
 // The columns before the per-measurement ones (kMeasKindTable adds five per kind).
 constexpr const char kCsvFixedColumns[] =
@@ -136,7 +129,7 @@ void WriteNavCsvRow(TextOut& out, double t_s, const NavState& s, bool with_air) 
   D(out, Deg(s.roll_rad), 4);
   D(out, Deg(s.pitch_rad), 4);
   D(out, Deg(s.yaw_rad), 4);
-  D(out, s.heading_valid ? Heading360(s.true_heading_rad) : -1.0, 4);
+  D(out, s.heading_valid ? math::Wrap360Deg(DegreesOf(s.true_heading_rad)) : -1.0, 4);
   U(out, s.mag_flags);
   U(out, s.gps_mode);
   U(out, s.gps_sats);

@@ -12,10 +12,9 @@
 
 namespace tn::app::nav {
 
-/// Radians (float state) to degrees in double, as the CSV prints them.
+/// Radians (float state) to degrees in double, as the CSV prints them (headings then go through
+/// math::Wrap360Deg, math/numeric.hpp).
 double DegreesOf(float rad);
-/// A heading in [0, 360) degrees.
-double Heading360Deg(float rad);
 
 /// The column-name line, with its '\n'. with_air (the airspeed update on, AIR FUSION, when the file starts):
 /// the wind columns appended (wind_n_mps .. wind_held); without, the columns are those of a unit without it.
