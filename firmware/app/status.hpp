@@ -5,6 +5,7 @@
 // through FromDriver, once, where the application calls the driver (docs/conventions.md "Errors").
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 #include "drivers/bus/status.hpp"
@@ -35,25 +36,17 @@ enum class [[nodiscard]] Status : std::uint8_t{
     kDataLoss,
 };
 
-/// Lower-case words for the console ("ok", "invalid argument", ..., "corrupt data").
+/// Lower-case words for the console ("ok", "invalid argument", ..., "corrupt data"), in the order of the
+/// codes.
+inline constexpr const char* kStatusWords[] = {
+    "ok", "invalid argument", "out of range", "failed precondition", "unavailable", "busy", "corrupt data",
+};
+static_assert(sizeof kStatusWords / sizeof kStatusWords[0] == static_cast<std::size_t>(Status::kDataLoss) + 1,
+              "one word per Status code");
+
 inline const char* ToString(Status s) {
-  switch (s) {
-    case Status::kOk:
-      return "ok";
-    case Status::kInvalidArgument:
-      return "invalid argument";
-    case Status::kOutOfRange:
-      return "out of range";
-    case Status::kFailedPrecondition:
-      return "failed precondition";
-    case Status::kUnavailable:
-      return "unavailable";
-    case Status::kBusy:
-      return "busy";
-    case Status::kDataLoss:
-      return "corrupt data";
-  }
-  return "unknown";
+  const auto i = static_cast<std::size_t>(s);
+  return i < sizeof kStatusWords / sizeof kStatusWords[0] ? kStatusWords[i] : "unknown";
 }
 
 /// The application's reading of a driver or bus result, where it crosses into the application (a store over
