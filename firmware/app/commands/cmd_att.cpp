@@ -7,6 +7,10 @@
 
 namespace {
 
+// A heading in [0, 360) deg. One out-of-line copy for the three headings (math::Wrap360Deg is always
+// inlined).
+[[gnu::noinline]] float HeadingDeg(float rad) { return tn::math::Wrap360Deg(rad * tn::math::kDegPerRadF); }
+
 // " x y z" of a 3-vector in rad/s (or rad) as degrees.
 void Degrees3(tn::app::TextOut& out, const float v_rad[3], unsigned decimals) {
   for (int k = 0; k < 3; ++k) out.Char(' ').Fixed(v_rad[k] * tn::math::kDegPerRadF, decimals);
@@ -27,14 +31,14 @@ tn::app::CommandResult RunAtt(const tn::app::CommandArgs& args, tn::app::Command
       .Str(" pitch_deg ")
       .Fixed(s.pitch_rad * tn::math::kDegPerRadF, 2)
       .Str(" yaw_deg ")
-      .Fixed(tn::math::Wrap360Deg(s.yaw_rad * tn::math::kDegPerRadF), 2)
+      .Fixed(HeadingDeg(s.yaw_rad), 2)
       .Line();
   ctx.out.Str("MAG heading_valid ")
       .Uint(s.heading_valid ? 1 : 0)
       .Str(" true_heading_deg ")
-      .Fixed(tn::math::Wrap360Deg(s.true_heading_rad * tn::math::kDegPerRadF), 2)
+      .Fixed(HeadingDeg(s.true_heading_rad), 2)
       .Str(" magnetic_heading_deg ")
-      .Fixed(tn::math::Wrap360Deg(s.magnetic_heading_rad * tn::math::kDegPerRadF), 2)
+      .Fixed(HeadingDeg(s.magnetic_heading_rad), 2)
       .Str(" decl_deg ")
       .Fixed(s.decl_rad * tn::math::kDegPerRadF, 2)
       .Str(" field_nt ")
