@@ -44,7 +44,7 @@ inline constexpr const char* kStatusWords[] = {
 static_assert(sizeof kStatusWords / sizeof kStatusWords[0] == static_cast<std::size_t>(Status::kDataLoss) + 1,
               "one word per Status code");
 
-inline const char* ToString(Status s) {
+[[gnu::noinline]] inline const char* ToString(Status s) {
   const auto i = static_cast<std::size_t>(s);
   return i < sizeof kStatusWords / sizeof kStatusWords[0] ? kStatusWords[i] : "unknown";
 }
