@@ -230,7 +230,7 @@ int main() {
   static SemihostFile rec(rec_handle);
   static app::nav::StreamedRecordingFeed feed;
   const char* why = "";
-  if (feed.Open(rec, why) != drivers::Status::kOk) Fail(1, "cannot replay", why);
+  if (feed.Open(rec, why) != tn::app::Status::kOk) Fail(1, "cannot replay", why);
   const int csv_handle = sh::Open(args.argv[2], 4);
   if (csv_handle < 0) Fail(1, "cannot write", args.argv[2]);
   static SemihostOut csv(csv_handle);
@@ -243,7 +243,7 @@ int main() {
                                     &board::StorageSlot(0), &board::StorageSlot(1), false},
                       services.services);
   static app::nav::NavSystem nav(feed);
-  if (nav.Install(app) != drivers::Status::kOk) Fail(1, "cannot replay", "sensor geometry rejected");
+  if (nav.Install(app) != tn::app::Status::kOk) Fail(1, "cannot replay", "sensor geometry rejected");
   csv.Str(app::nav::NavCsvHeader());
 
   app.Start();

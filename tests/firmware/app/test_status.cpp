@@ -15,7 +15,7 @@ namespace {
 using tn::app::Status;
 using DriverStatus = tn::drivers::Status;
 
-static_assert(sizeof(Status) == 1, "one byte, as drivers::Status: the change costs no flash or RAM");
+static_assert(sizeof(Status) == 1, "one byte, as the drivers' status: the change costs no flash or RAM");
 
 TEST(AppStatus, ConsoleWords) {
   // The words the user docs quote: "NOT stored: save failed (busy)", "ERROR CAL CLEAR: busy"
