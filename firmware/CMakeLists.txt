@@ -63,7 +63,7 @@ add_custom_target(tn_mavlink_messages DEPENDS ${tn_mav_hpp} ${tn_mav_json})
 
 # The application's sources, by folder (the commands come from the glob above: their file names are the registry).
 set(tn_app_srcs
-  app.cpp console.cpp format.cpp front_end.cpp record_store.cpp scheduler.cpp settings_store.cpp
+  app.cpp console.cpp format.cpp front_end.cpp record_store.cpp scheduler.cpp settings_store.cpp status.cpp
   task_table.cpp
   calibration/calibration_record.cpp calibration/calibration_set.cpp calibration/session.cpp calibration/session_report.cpp
   nav/air_fusion.cpp nav/nav_csv.cpp nav/nav_health.cpp nav/nav_system.cpp nav/recording_feed.cpp nav/stationary_feed.cpp

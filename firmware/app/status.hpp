@@ -5,7 +5,6 @@
 // through FromDriver, once, where the application calls the driver (docs/conventions.md "Errors").
 #pragma once
 
-#include <cstddef>
 #include <cstdint>
 
 #include "drivers/bus/status.hpp"
@@ -36,18 +35,9 @@ enum class [[nodiscard]] Status : std::uint8_t{
     kDataLoss,
 };
 
-/// Lower-case words for the console ("ok", "invalid argument", ..., "corrupt data"), in the order of the
-/// codes.
-inline constexpr const char* kStatusWords[] = {
-    "ok", "invalid argument", "out of range", "failed precondition", "unavailable", "busy", "corrupt data",
-};
-static_assert(sizeof kStatusWords / sizeof kStatusWords[0] == static_cast<std::size_t>(Status::kDataLoss) + 1,
-              "one word per Status code");
-
-[[gnu::noinline]] inline const char* ToString(Status s) {
-  const auto i = static_cast<std::size_t>(s);
-  return i < sizeof kStatusWords / sizeof kStatusWords[0] ? kStatusWords[i] : "unknown";
-}
+/// Lower-case words for the console ("ok", "invalid argument", ..., "corrupt data"); "unknown" for a value
+/// that is no code. One definition (status.cpp), shared by the -Os and the -O2 files.
+const char* ToString(Status s);
 
 /// The application's reading of a driver or bus result, where it crosses into the application (a store over
 /// its NvStorage, the settings writer over the EEPROM driver). A device that did not answer, answered wrongly
