@@ -21,9 +21,9 @@ double PowerOfTen(int n) {
 
 }  // namespace
 
-void EndStoredLine(TextOut& out, drivers::Status st) {
-  if (st != drivers::Status::kOk) {
-    out.Str(" (active, not stored: ").Str(drivers::ToString(st)).Str(")").Line();
+void EndStoredLine(TextOut& out, Status st) {
+  if (st != Status::kOk) {
+    out.Str(" (active, not stored: ").Str(ToString(st)).Str(")").Line();
     return;
   }
   out.Str(" stored").Line();

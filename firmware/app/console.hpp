@@ -5,8 +5,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "drivers/bus/status.hpp"
 #include "firmware/app/format.hpp"
+#include "firmware/app/status.hpp"
 
 namespace tn::app {
 
@@ -62,7 +62,7 @@ bool ParseUint(const char* s, std::uint32_t max, std::uint32_t& out);
 /// else or a non-finite result. No strtod: newlib's allocates.
 bool ParseFloat(const char* s, float& out);
 /// Ends a stored setting's answer line: " stored", or " (active, not stored: <why>)" when `st` is not kOk.
-void EndStoredLine(TextOut& out, drivers::Status st);
+void EndStoredLine(TextOut& out, Status st);
 
 /// Line editor and dispatcher. Feed() takes raw received bytes:
 /// - CR, LF or CR LF end a line (the LF of a CR LF pair is swallowed); empty lines are ignored;

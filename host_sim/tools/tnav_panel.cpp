@@ -139,7 +139,7 @@ int StartReplayUnit(const Options& opt, std::FILE* sink, tn::host::ReplayFeed& f
     slot_b = &settings->slot_b;
   }
   unit = std::make_unique<ReplayUnit>(sink, slot_a, slot_b, feed);
-  if (unit->nav().Install(unit->app()) != tn::drivers::Status::kOk) {
+  if (unit->nav().Install(unit->app()) != tn::app::Status::kOk) {
     return DataError("cannot replay " + opt.replay + ": sensor geometry rejected");
   }
   return 0;

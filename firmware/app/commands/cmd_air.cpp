@@ -41,8 +41,8 @@ CommandResult RunFusion(const tn::app::CommandArgs& args, tn::app::CommandContex
   }
   nav.SetAirFusion(f);
   PrintFusion(ctx.out, f);
-  const tn::drivers::Status st =
-      ctx.app != nullptr ? tn::app::nav::StoreAirFusion(*ctx.app, f) : tn::drivers::Status::kUnavailable;
+  const tn::app::Status st =
+      ctx.app != nullptr ? tn::app::nav::StoreAirFusion(*ctx.app, f) : tn::app::Status::kUnavailable;
   tn::app::EndStoredLine(ctx.out, st);
   return CommandResult::kOk;
 }
@@ -68,7 +68,7 @@ tn::app::CommandResult RunAir(const tn::app::CommandArgs& args, tn::app::Command
   }
   if (fusion) return RunFusion(args, ctx, *nav);
   if (args.argc == 3) {
-    if (nav->SetQnh(hpa * 100.0f) != tn::drivers::Status::kOk) {
+    if (nav->SetQnh(hpa * 100.0f) != tn::app::Status::kOk) {
       ctx.out.Str("ERROR AIR QNH: give hPa between 870 and 1085").Line();
       return tn::app::CommandResult::kFailed;
     }

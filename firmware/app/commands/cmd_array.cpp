@@ -32,8 +32,8 @@ CommandResult RunArray(const tn::app::CommandArgs& args, tn::app::CommandContext
   }
   nav->SetArrayAiding(on);
   ctx.out.Str("ARRAY aiding ").Str(on ? "ON" : "OFF");
-  const tn::drivers::Status st =
-      ctx.app != nullptr ? tn::app::nav::StoreArrayAiding(*ctx.app, on) : tn::drivers::Status::kUnavailable;
+  const tn::app::Status st =
+      ctx.app != nullptr ? tn::app::nav::StoreArrayAiding(*ctx.app, on) : tn::app::Status::kUnavailable;
   tn::app::EndStoredLine(ctx.out, st);
   return CommandResult::kOk;
 }

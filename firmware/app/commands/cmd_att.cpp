@@ -2,15 +2,14 @@
 #include "firmware/app/app.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/services.hpp"
+#include "math/numeric.hpp"
 #include "math/units.hpp"
 
 namespace {
 
-float Heading360(float rad) {
-  float d = rad * tn::math::kDegPerRadF;
-  if (d < 0.0f) d += 360.0f;
-  return d;
-}
+// A heading in [0, 360) deg. One out-of-line copy for the three headings (math::Wrap360Deg is always
+// inlined).
+[[gnu::noinline]] float HeadingDeg(float rad) { return tn::math::Wrap360Deg(rad * tn::math::kDegPerRadF); }
 
 // " x y z" of a 3-vector in rad/s (or rad) as degrees.
 void Degrees3(tn::app::TextOut& out, const float v_rad[3], unsigned decimals) {
@@ -32,14 +31,14 @@ tn::app::CommandResult RunAtt(const tn::app::CommandArgs& args, tn::app::Command
       .Str(" pitch_deg ")
       .Fixed(s.pitch_rad * tn::math::kDegPerRadF, 2)
       .Str(" yaw_deg ")
-      .Fixed(Heading360(s.yaw_rad), 2)
+      .Fixed(HeadingDeg(s.yaw_rad), 2)
       .Line();
   ctx.out.Str("MAG heading_valid ")
       .Uint(s.heading_valid ? 1 : 0)
       .Str(" true_heading_deg ")
-      .Fixed(Heading360(s.true_heading_rad), 2)
+      .Fixed(HeadingDeg(s.true_heading_rad), 2)
       .Str(" magnetic_heading_deg ")
-      .Fixed(Heading360(s.magnetic_heading_rad), 2)
+      .Fixed(HeadingDeg(s.magnetic_heading_rad), 2)
       .Str(" decl_deg ")
       .Fixed(s.decl_rad * tn::math::kDegPerRadF, 2)
       .Str(" field_nt ")

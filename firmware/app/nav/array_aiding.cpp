@@ -35,15 +35,15 @@ bool DecodeArrayAiding(const std::uint8_t* data, std::size_t len, bool& enabled)
 bool LoadArrayAiding(UnitContext& unit) {
   bool enabled = false;
   std::uint8_t block[calibration::kTailBlockBytes];
-  if (calibration::LoadTailBlock(unit, kArrayAidingMagic, block) == drivers::Status::kOk) {
+  if (calibration::LoadTailBlock(unit, kArrayAidingMagic, block) == Status::kOk) {
     static_cast<void>(DecodeArrayAiding(block, sizeof block, enabled));
   }
   return enabled;
 }
 
-drivers::Status StoreArrayAiding(UnitContext& unit, bool enabled) {
+Status StoreArrayAiding(UnitContext& unit, bool enabled) {
   std::uint8_t block[calibration::kTailBlockBytes];
-  if (!EncodeArrayAiding(enabled, block, sizeof block)) return drivers::Status::kInvalidArgument;
+  if (!EncodeArrayAiding(enabled, block, sizeof block)) return Status::kInvalidArgument;
   return calibration::SaveTailBlock(unit, block);
 }
 

@@ -8,7 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "drivers/bus/status.hpp"
+#include "firmware/app/status.hpp"
 
 namespace tn::app {
 struct UnitContext;
@@ -27,7 +27,7 @@ inline constexpr std::uint32_t kArrayAidingMagic = 0x52414E54u;  // "TNAR"
 /// The stored setting (off when none is stored or the storage is unavailable).
 bool LoadArrayAiding(UnitContext& unit);
 /// Stores `enabled` (the other settings of the tail kept). Errors: those of calibration::SaveTailBlock.
-drivers::Status StoreArrayAiding(UnitContext& unit, bool enabled);
+Status StoreArrayAiding(UnitContext& unit, bool enabled);
 
 /// The 1-sigma of one entry of W = A P for the decoder's pseudo-inverse P (N x 3) and a per-axis reading
 /// noise sigma_accel_mps2: sigma_accel sqrt(max_k (P^T P)_kk) [rad/s^2] (math/ins ArrayRateSample; 0.49 for

@@ -58,7 +58,7 @@ struct Unit {
   tn::app::nav::NavSystem nav{feed};
   explicit Unit(std::uint64_t freeze_us = kNever) : feed(freeze_us) {}
   void Start() {
-    ASSERT_EQ(nav.Install(rig.app), tn::drivers::Status::kOk);
+    ASSERT_EQ(nav.Install(rig.app), tn::app::Status::kOk);
     rig.app.Start();
   }
 };
@@ -110,7 +110,7 @@ TEST(NavArrayAiding, OnFeedsOneWindowPerFortySamplesAndIsStored) {
   // THEN a unit installed again on the same storage starts with the stored setting; OFF is stored too.
   DitherFeed feed2(kNever);
   tn::app::nav::NavSystem again(feed2);
-  ASSERT_EQ(again.Install(rig.app), tn::drivers::Status::kOk);
+  ASSERT_EQ(again.Install(rig.app), tn::app::Status::kOk);
   EXPECT_TRUE(again.array_aiding());
   EXPECT_NE(rig.Execute("ARRAY AIDING OFF").find("ARRAY aiding OFF stored"), std::string::npos);
   EXPECT_FALSE(tn::app::nav::LoadArrayAiding(rig.app));
