@@ -334,20 +334,20 @@ class ArrayPositionCal {
   /// Adds one motion sample: every sensor's calibrated specific force a[s] (array frame, m/s^2) and the
   /// array's angular rate omega (array frame, rad/s, e.g. the gyros' consensus).
   void Add(const Vec3<S>* a, const Vec3<S>& omega) {
-    const Mat3<S> o = Skew(omega);
+    const Mat3<S> o = math::Skew(omega);
     const Mat3<S> o2 = o * o;
     // Nuisance (a_c, alpha): a_s - Omega^2 r_s = a_c - [r_s]x alpha.
     Mat6 h = Mat6::Zero();
     Vec6 z = Vec6::Zero();
     for (int s = 0; s < n_; ++s) {
       Eigen::Matrix<S, 3, 6> j;
-      j << Mat3<S>::Identity(), -Skew(r_[I(s)].r_array_m);
+      j << Mat3<S>::Identity(), -math::Skew(r_[I(s)].r_array_m);
       h.noalias() += j.transpose() * j;
       z.noalias() += j.transpose() * (a[s] - o2 * r_[I(s)].r_array_m);
     }
     const Vec6 x = h.ldlt().solve(z);
     const Vec3<S> a_c = x.template head<3>();
-    const Mat3<S> w = Skew(Vec3<S>(x.template tail<3>())) + o2;
+    const Mat3<S> w = math::Skew(Vec3<S>(x.template tail<3>())) + o2;
     if (!x.allFinite() || !omega.allFinite()) {
       non_finite_ = true;
       return;
@@ -421,11 +421,6 @@ class ArrayPositionCal {
 
  private:
   static std::size_t I(int i) { return static_cast<std::size_t>(i); }
-  static Mat3<S> Skew(const Vec3<S>& v) {
-    Mat3<S> m;
-    m << S(0), -v.z(), v.y(), v.z(), S(0), -v.x(), -v.y(), v.x(), S(0);
-    return m;
-  }
   void StartPass() {
     ww_.setZero();
     for (int s = 0; s < NMax; ++s) {

@@ -11,12 +11,12 @@
 
 #include <Eigen/Core>
 
+#include "math/rotation.hpp"
+
 namespace tn::calib {
 
-template <typename S>
-using Vec3 = Eigen::Matrix<S, 3, 1>;
-template <typename S>
-using Mat3 = Eigen::Matrix<S, 3, 3>;
+using math::Mat3;  // math's vector and matrix aliases, one definition for every library
+using math::Vec3;
 
 /// One sensor's calibration. Units: `matrix` is output unit per raw unit (m/s^2, nT or rad/s per count);
 /// `bias*` are in raw units. Default: identity (raw passes through), no temperature terms.
