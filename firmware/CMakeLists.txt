@@ -67,7 +67,7 @@ set(tn_app_srcs
   app.cpp console.cpp format.cpp front_end.cpp record_store.cpp scheduler.cpp settings_store.cpp status.cpp
   task_table.cpp
   calibration/calibration_record.cpp calibration/calibration_set.cpp calibration/session.cpp calibration/session_report.cpp
-  nav/air_fusion.cpp nav/array_aiding.cpp nav/nav_csv.cpp nav/nav_health.cpp nav/nav_system.cpp nav/recording_feed.cpp nav/stationary_feed.cpp
+  nav/air_fusion.cpp nav/array_aiding.cpp nav/wind.cpp nav/nav_csv.cpp nav/nav_health.cpp nav/nav_system.cpp nav/recording_feed.cpp nav/stationary_feed.cpp
   nav/unit_ins_params.cpp
   recording/recorder.cpp
   tasks/acquisition.cpp tasks/array_decoder.cpp tasks/calibration.cpp tasks/console_task.cpp
@@ -98,7 +98,7 @@ target_compile_definitions(tn_app PRIVATE TETRANAV_VERSION="${PROJECT_VERSION}")
 set(tn_app_size_srcs ${tn_cmd_srcs})
 list(FILTER tn_app_size_srcs EXCLUDE REGEX "/cmd_(self_calibrate|cal|ekf|status)\\.cpp$")
 tn_size_optimized(tn_app ${tn_app_size_srcs} app/app.cpp app/console.cpp app/record_store.cpp app/settings_store.cpp
-  app/nav/air_fusion.cpp app/nav/array_aiding.cpp app/tasks/console_task.cpp app/tasks/telemetry.cpp app/telemetry/mavlink_writer.cpp app/telemetry/nmea_writer.cpp
+  app/nav/air_fusion.cpp app/nav/array_aiding.cpp app/nav/wind.cpp app/tasks/console_task.cpp app/tasks/telemetry.cpp app/telemetry/mavlink_writer.cpp app/telemetry/nmea_writer.cpp
   app/telemetry/output.cpp app/telemetry/solution.cpp)
 
 # Two header-only parts of the application, each published alone (its include root holds only that file), for

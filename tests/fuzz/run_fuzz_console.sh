@@ -15,7 +15,7 @@ fi
 mkdir -p "$work/corpus" "$work/artifacts"
 if ! "$cxx" -std=c++17 -O1 -g -fno-exceptions -fno-rtti -fsanitize=fuzzer,address,undefined \
      -fno-sanitize-recover=undefined -I"$src" "$src/tests/fuzz/fuzz_console.cpp" "$src/firmware/app/console.cpp" \
-     "$src/firmware/app/format.cpp" -o "$work/fuzz_console" 2> "$work/build.log"; then
+     "$src/firmware/app/format.cpp" "$src/firmware/app/status.cpp" -o "$work/fuzz_console" 2> "$work/build.log"; then
   if grep -qE "libclang_rt.fuzzer|unsupported option '-fsanitize=fuzzer" "$work/build.log"; then
     echo "run_fuzz_console.sh: libFuzzer runtime missing (libclang-rt-dev); skipping" >&2
     exit 77

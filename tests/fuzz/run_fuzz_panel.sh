@@ -9,7 +9,8 @@ src=${1:?source dir}
 work=${2:?work dir}
 secs=${3:-10}
 source "$src/tests/fuzz/fuzz_common.sh"
-fuzz_build fuzz_panel -isystem /usr/include/eigen3 -- "$src/tests/fuzz/fuzz_panel.cpp" "$src/host_sim/panel_protocol.cpp"
+fuzz_build fuzz_panel -isystem /usr/include/eigen3 -- "$src/tests/fuzz/fuzz_panel.cpp" "$src/host_sim/panel_protocol.cpp" \
+  "$src/firmware/app/nav/wind.cpp"
 # Seeds (the first byte picks how the stream is cut; 0: whole): what Chromium sends for the page, the feed's
 # handshake with and without Origin, a rebinding Host, and masked frames (ping, close 1000, fragmented text).
 printf '\0GET /?token=0123456789abcdef0123456789abcdef HTTP/1.1\r\nHost: 127.0.0.1:8080\r\nConnection: keep-alive\r\nUser-Agent: Mozilla/5.0\r\nAccept: text/html\r\n\r\n' > "$work/corpus/page"

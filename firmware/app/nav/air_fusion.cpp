@@ -54,14 +54,6 @@ Status StoreAirFusion(UnitContext& unit, const AirFusionSettings& s) {
   return calibration::SaveTailBlock(unit, block);
 }
 
-float WindFromDeg(const NavState& s) {
-  float d = std::atan2(-s.wind_ned_mps[1], -s.wind_ned_mps[0]) * math::kDegPerRadF;
-  if (d < 0.0f) d += 360.0f;
-  return d >= 360.0f ? 0.0f : d;
-}
-
-float WindSpeed_mps(const NavState& s) { return std::hypot(s.wind_ned_mps[0], s.wind_ned_mps[1]); }
-
 void WriteWind(TextOut& out, const NavState& s) {
   out.Str(" wind_n_mps ")
       .Fixed(s.wind_ned_mps[0], 2)
