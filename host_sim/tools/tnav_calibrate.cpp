@@ -940,6 +940,75 @@ std::vector<std::string> VerdictReasons(const FitReport<double>& r, const FitPar
   return reasons;
 }
 
+// What the fit of the gathered poses needs downstream: its parameters, which method ran, the report.
+struct FitRun {
+  FitParams<double> params;
+  bool bias_only = false;
+  bool refitted = false;
+  const char* method = "";
+  std::unique_ptr<FitReport<double>> report = std::make_unique<FitReport<double>>();
+};
+
+// The fit of the gathered poses (still-pose bias, six-pose or least squares; one refit without the outliers
+// with --refit). -1 to go on, else the exit code.
+int FitPoses(const Options& opt, const std::string& kind, const Gathered& gathered,
+             const tn::calib::PoseSource<double>& source, tn::calib::NoiseEstimator<double>& noise_est,
+             bool has_ref, FitRun* out) {
+  const int n_poses = source.count();
+  FitParams<double>& params = out->params;
+  params.fit_temperature = !opt.no_temp;
+  params.tangential_weight = opt.dir_weight;
+  if (!opt.noise_opt.empty()) {
+    params.noise_out = opt.noise;
+  } else if (gathered.cloud || gathered.binned) {
+    params.noise_raw = noise_est.Sigma();  // second differences (binned poses carry no noise of their own)
+  }
+  // Gyro poses all still (no rotation at a known rate): the bias alone (calib/still_bias.hpp).
+  bool& bias_only = out->bias_only;
+  bias_only = kind == "gyro";
+  for (int k = 0; k < n_poses && bias_only; ++k) bias_only = !(source.at(k).ref_magnitude > 0.0);
+  // The classic six poses: the six-pose (Ferraris) method (calib/six_pose.hpp), unless --method
+  // least-squares.
+  tn::calib::SixPoses six;
+  const bool six_pose = !bias_only && !gathered.cloud && opt.method != "least-squares" &&
+                        tn::calib::FindSixPoses<double>(source, &six);
+  if (opt.method == "six-pose" && !six_pose)
+    return DataError(
+        "--method six-pose needs exactly six poses with known directions, one on each of +x, -x, "
+        "+y, -y, +z, -z (within 10 degrees)");
+  out->method = bias_only ? "still-pose mean (bias only)"
+                : six_pose
+                    ? "six-pose (Ferraris: matrix from the +/- pairs, each axis's bias from its own pair)"
+                    : "least squares";
+  FitReport<double>* report = out->report.get();
+  auto fit = [&](const bool* exclude) {
+    if (bias_only) return tn::calib::FitBiasFromStillPoses(source, params, report, exclude);
+    if (six_pose) return tn::calib::FitSixPoses(source, six, params, report);
+    auto fitter = std::make_unique<SensorFitter<double>>();
+    fitter->Run(source, params, exclude);
+    fitter->MakeReport(report);
+  };
+  fit(nullptr);
+  if (opt.refit && report->n_outliers > 0 && report->usable && n_poses <= tn::calib::kMaxPoses) {
+    bool ex[tn::calib::kMaxPoses] = {};
+    for (int k = 0; k < n_poses; ++k) ex[k] = report->outlier[static_cast<std::size_t>(k)];
+    fit(ex);
+    out->refitted = true;
+  }
+  if (gathered.cloud && gathered.cloud->failed())
+    return DataError("'" + opt.input + "' changed while it was read");
+  const FitReport<double>& r = *report;
+  if (r.error == FitError::kTooFewPoses) {
+    const int unknowns = bias_only ? 3 : (kind == "gyro" || has_ref ? 12 : 9);
+    return DataError("only " + std::to_string(n_poses) + " poses: " + tn::calib::FitErrorText(r.error) +
+                     " (" + std::to_string(unknowns) +
+                     " unknowns; a pose gives 1 residual, 3 with a known direction)");
+  }
+  if (r.error == FitError::kCoplanar || r.error == FitError::kNonFinite)
+    return DataError(tn::calib::FitErrorText(r.error));
+  return -1;
+}
+
 int Run(int argc, char** argv) {
   if (argc < 2) return ArgError(std::string("missing sensor kind\n") + kUsage);
   const std::string kind = argv[1];
@@ -976,62 +1045,18 @@ int Run(int argc, char** argv) {
   const std::string& mode = gathered.mode;
   const std::vector<std::string>& labels = gathered.labels;
   const std::unique_ptr<FileCloud>& cloud = gathered.cloud;
-  const bool binned = gathered.binned;
   const auto& poses = gathered.poses;
   const tn::calib::PoseSource<double>& source =
       cloud ? static_cast<const tn::calib::PoseSource<double>&>(*cloud) : *poses;
   const int n_poses = source.count();
 
-  FitParams<double> params;
-  params.fit_temperature = !opt.no_temp;
-  params.tangential_weight = opt.dir_weight;
-  if (!opt.noise_opt.empty()) {
-    params.noise_out = opt.noise;
-  } else if (cloud || binned) {
-    params.noise_raw = noise_est.Sigma();  // second differences (binned poses carry no noise of their own)
-  }
-  // Gyro poses all still (no rotation at a known rate): the bias alone (calib/still_bias.hpp).
-  bool bias_only = kind == "gyro";
-  for (int k = 0; k < n_poses && bias_only; ++k) bias_only = !(source.at(k).ref_magnitude > 0.0);
-  // The classic six poses: the six-pose (Ferraris) method (calib/six_pose.hpp), unless --method
-  // least-squares.
-  tn::calib::SixPoses six;
-  const bool six_pose =
-      !bias_only && !cloud && opt.method != "least-squares" && tn::calib::FindSixPoses<double>(source, &six);
-  if (opt.method == "six-pose" && !six_pose)
-    return DataError(
-        "--method six-pose needs exactly six poses with known directions, one on each of +x, -x, "
-        "+y, -y, +z, -z (within 10 degrees)");
-  const char* method =
-      bias_only  ? "still-pose mean (bias only)"
-      : six_pose ? "six-pose (Ferraris: matrix from the +/- pairs, each axis's bias from its own pair)"
-                 : "least squares";
-  auto report = std::make_unique<FitReport<double>>();
-  auto fit = [&](const bool* exclude) {
-    if (bias_only) return tn::calib::FitBiasFromStillPoses(source, params, report.get(), exclude);
-    if (six_pose) return tn::calib::FitSixPoses(source, six, params, report.get());
-    auto fitter = std::make_unique<SensorFitter<double>>();
-    fitter->Run(source, params, exclude);
-    fitter->MakeReport(report.get());
-  };
-  fit(nullptr);
-  bool refitted = false;
-  if (opt.refit && report->n_outliers > 0 && report->usable && n_poses <= tn::calib::kMaxPoses) {
-    bool ex[tn::calib::kMaxPoses] = {};
-    for (int k = 0; k < n_poses; ++k) ex[k] = report->outlier[static_cast<std::size_t>(k)];
-    fit(ex);
-    refitted = true;
-  }
-  if (cloud && cloud->failed()) return DataError("'" + input + "' changed while it was read");
-  const FitReport<double>& r = *report;
-  if (r.error == FitError::kTooFewPoses) {
-    const int unknowns = bias_only ? 3 : (kind == "gyro" || reader.has_ref() ? 12 : 9);
-    return DataError("only " + std::to_string(n_poses) + " poses: " + tn::calib::FitErrorText(r.error) +
-                     " (" + std::to_string(unknowns) +
-                     " unknowns; a pose gives 1 residual, 3 with a known direction)");
-  }
-  if (r.error == FitError::kCoplanar || r.error == FitError::kNonFinite)
-    return DataError(tn::calib::FitErrorText(r.error));
+  FitRun fitted;
+  if (const int rc = FitPoses(opt, kind, gathered, source, noise_est, reader.has_ref(), &fitted); rc >= 0)
+    return rc;
+  const FitParams<double>& params = fitted.params;
+  const bool bias_only = fitted.bias_only, refitted = fitted.refitted;
+  const char* method = fitted.method;
+  const FitReport<double>& r = *fitted.report;
 
   const SphereCoverage cov = CalibratedCoverage(source, r, gathered);
 

@@ -666,23 +666,30 @@ int PrepareFlight(RunConfig* cfg, bool from_log) {
   return 0;
 }
 
-int RunIns(int argc, char** argv) {
+// The subcommands and modes with their own parsers (score, broad-cv, BROAD input): true and *rc when argv is
+// one of them.
+bool DispatchOtherMode(int argc, char** argv, int* rc) {
 #ifdef TNAV_INS_HAVE_BROAD
   // The runner gets this subcommand's argv (argv[0] "ins"), the scorer its own (argv[0] "score": as
   // RunInsScoreBroad parses from argv[1] and its tests call it).
-  if (argc >= 2 && std::strcmp(argv[1], "broad-cv") == 0) return tn::host::RunInsBroadCv(argc - 1, argv + 1);
+  if (argc >= 2 && std::strcmp(argv[1], "broad-cv") == 0)
+    return *rc = tn::host::RunInsBroadCv(argc - 1, argv + 1), true;
   const bool is_score = argc >= 2 && std::strcmp(argv[1], "score") == 0;
   for (int i = 1; i < argc; ++i) {
     if (is_score && std::strcmp(argv[i], "--broad") == 0)
-      return tn::host::RunInsScoreBroad(argc - 1, argv + 1);
+      return *rc = tn::host::RunInsScoreBroad(argc - 1, argv + 1), true;
     if (!is_score && std::strcmp(argv[i], "--imu-format") == 0 && i + 1 < argc &&
         std::strcmp(argv[i + 1], "broad") == 0) {
-      return tn::host::RunInsBroad(argc, argv);
+      return *rc = tn::host::RunInsBroad(argc, argv), true;
     }
   }
 #endif
-  if (argc >= 2 && std::strcmp(argv[1], "score") == 0) return RunScore(argc, argv);
-  RunConfig cfg;
+  if (argc >= 2 && std::strcmp(argv[1], "score") == 0) return *rc = RunScore(argc, argv), true;
+  return false;
+}
+
+// The command line over --config's options into cfg->opts. -1 to go on, else the exit code (0 after --help).
+int ReadCommandLine(int argc, char** argv, RunConfig* cfg) {
   Options cli;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -702,29 +709,60 @@ int RunIns(int argc, char** argv) {
   }
   if (cli.count("config")) {
     std::string err;
-    if (!ReadConfig(cli.at("config"), &cfg.opts, &err)) {
+    if (!ReadConfig(cli.at("config"), &cfg->opts, &err)) {
       std::fprintf(stderr, "tnav ins: error: %s\n", err.c_str());
       return 1;
     }
   }
-  for (const auto& kv : cli) cfg.opts[kv.first] = kv.second;
-  Options& o = cfg.opts;
-  LogRun log_run;
-  if (o.count("log")) {
-    for (const char* flag : {"imu", "gnss", "mag", "baro", "airspeed", "imu-format", "imu-frame"}) {
-      if (o.count(flag))
-        return ArgError(std::string("--") + flag +
-                        " does not go with --log (the flight log holds the sensors)");
-    }
-    if (!o.count("out")) return ArgError("--out FILE.nav is required");
-    std::string err;
-    if (!tn::host::CheckOutputsAreNotInputs(
-            {o.at("log")},
-            {o.at("out"), o.at("out") + ".std", o.at("out") + ".err", o.at("out") + ".onboard.nav"}, err)) {
-      return ArgError(err);
-    }
-    if (const int rc = log_run.Import(o.at("log"), &o); rc != 0) return rc;
+  for (const auto& kv : cli) cfg->opts[kv.first] = kv.second;
+  return -1;
+}
+
+// --log: the flight log's own checks, then its import into the text set the rest reads. 0, or the exit code.
+int ImportLog(Options& o, LogRun* log_run) {
+  if (!o.count("log")) return 0;
+  for (const char* flag : {"imu", "gnss", "mag", "baro", "airspeed", "imu-format", "imu-frame"}) {
+    if (o.count(flag))
+      return ArgError(std::string("--") + flag +
+                      " does not go with --log (the flight log holds the sensors)");
   }
+  if (!o.count("out")) return ArgError("--out FILE.nav is required");
+  std::string err;
+  if (!tn::host::CheckOutputsAreNotInputs(
+          {o.at("log")},
+          {o.at("out"), o.at("out") + ".std", o.at("out") + ".err", o.at("out") + ".onboard.nav"}, err)) {
+    return ArgError(err);
+  }
+  return log_run->Import(o.at("log"), &o);
+}
+
+// --init-lla-deg-m, --init-vel-ned-mps and --init-att-deg (all three or none). 0, or the exit code.
+int ReadInitialState(RunConfig& cfg) {
+  const Options& o = cfg.opts;
+  const int n_init =
+      static_cast<int>(o.count("init-lla-deg-m") + o.count("init-vel-ned-mps") + o.count("init-att-deg"));
+  if (n_init != 0 && n_init != 3) {
+    return ArgError("--init-lla-deg-m, --init-vel-ned-mps and --init-att-deg go together (got " +
+                    std::to_string(n_init) + " of 3)");
+  }
+  if (n_init == 3) {
+    if (!ParseList(o.at("init-lla-deg-m"), 3, cfg.init_lla, false) || std::fabs(cfg.init_lla[0]) > 89.9) {
+      return ArgError("--init-lla-deg-m needs LAT,LON,H with |LAT| <= 89.9");
+    }
+    if (!ParseList(o.at("init-vel-ned-mps"), 3, cfg.init_vel, false))
+      return ArgError("--init-vel-ned-mps needs VN,VE,VD");
+    if (!ParseList(o.at("init-att-deg"), 3, cfg.init_att, false) || std::fabs(cfg.init_att[1]) > 90.0) {
+      return ArgError("--init-att-deg needs ROLL,PITCH,YAW with |PITCH| <= 90");
+    }
+    cfg.have_init = true;
+  }
+  return 0;
+}
+
+// The options of a run into cfg (inputs, outputs, frames, times, initial state, outages, filter choices). 0,
+// or the exit code.
+int ReadRunOptions(RunConfig& cfg) {
+  Options& o = cfg.opts;
   if (!o.count("imu")) return ArgError("--imu FILE is required");
   if (!o.count("out")) return ArgError("--out FILE.nav is required");
   {
@@ -755,23 +793,7 @@ int RunIns(int argc, char** argv) {
     return ArgError("--start-s needs a number");
   if (o.count("end-s") && !ParseDouble(o.at("end-s"), &cfg.end_s)) return ArgError("--end-s needs a number");
   if (!(cfg.end_s > cfg.start_s)) return ArgError("--end-s must be after --start-s");
-  const int n_init =
-      static_cast<int>(o.count("init-lla-deg-m") + o.count("init-vel-ned-mps") + o.count("init-att-deg"));
-  if (n_init != 0 && n_init != 3) {
-    return ArgError("--init-lla-deg-m, --init-vel-ned-mps and --init-att-deg go together (got " +
-                    std::to_string(n_init) + " of 3)");
-  }
-  if (n_init == 3) {
-    if (!ParseList(o.at("init-lla-deg-m"), 3, cfg.init_lla, false) || std::fabs(cfg.init_lla[0]) > 89.9) {
-      return ArgError("--init-lla-deg-m needs LAT,LON,H with |LAT| <= 89.9");
-    }
-    if (!ParseList(o.at("init-vel-ned-mps"), 3, cfg.init_vel, false))
-      return ArgError("--init-vel-ned-mps needs VN,VE,VD");
-    if (!ParseList(o.at("init-att-deg"), 3, cfg.init_att, false) || std::fabs(cfg.init_att[1]) > 90.0) {
-      return ArgError("--init-att-deg needs ROLL,PITCH,YAW with |PITCH| <= 90");
-    }
-    cfg.have_init = true;
-  }
+  if (const int rc = ReadInitialState(cfg); rc != 0) return rc;
   if (o.count("gnss-outages")) {
     std::string err;
     if (!ReadOutages(o.at("gnss-outages"), &cfg.outages, &err)) {
@@ -805,8 +827,13 @@ int RunIns(int argc, char** argv) {
       if (o.count(flag)) return ArgError(std::string("--airspeed does not go with --") + flag);
     }
   }
-  if (const int rc = PrepareFlight(&cfg, log_run.active()); rc != 0) return rc;
-  cfg.latency.log_field = log_run.log_latency_field();
+  return 0;
+}
+
+// --params unit|consumer and --array-aiding. -1 to go on with the consumer set, else the unit's run's exit
+// code.
+int RunUnitParams(RunConfig& cfg) {
+  const Options& o = cfg.opts;
   const std::string params = o.count("params") ? o.at("params") : (cfg.tnr ? "unit" : "consumer");
   if (params != "unit" && params != "consumer") return ArgError("--params takes unit or consumer");
   cfg.unit = params == "unit";
@@ -826,6 +853,20 @@ int RunIns(int argc, char** argv) {
     // fly the same estimator with the airspeed update on or off.
     return Run<float, ins::kNumStatesAir, tn::app::nav::NavSystem::kEkfBuffer>(cfg);
   }
+  return -1;
+}
+
+int RunIns(int argc, char** argv) {
+  if (int rc = 0; DispatchOtherMode(argc, argv, &rc)) return rc;
+  RunConfig cfg;
+  if (const int rc = ReadCommandLine(argc, argv, &cfg); rc >= 0) return rc;
+  Options& o = cfg.opts;
+  LogRun log_run;
+  if (const int rc = ImportLog(o, &log_run); rc != 0) return rc;
+  if (const int rc = ReadRunOptions(cfg); rc != 0) return rc;
+  if (const int rc = PrepareFlight(&cfg, log_run.active()); rc != 0) return rc;
+  cfg.latency.log_field = log_run.log_latency_field();
+  if (const int rc = RunUnitParams(cfg); rc >= 0) return rc;
   const auto run = [&o](const RunConfig& c) {
     if (o.count("airspeed")) return Run<double, ins::kNumStatesAir>(c);
     if (o.count("scale-factors")) {

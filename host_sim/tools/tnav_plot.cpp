@@ -681,58 +681,20 @@ std::string ReplayRowValues(CsvInput& csv, const std::vector<std::string>& f, co
   return error;
 }
 
-int PlotReplay(int argc, char** argv) {
-  std::string input, err;
-  Outputs out;
-  if (const int arg_rc = ParsePlotArgs(argc, argv, out, &input, nullptr,
-                                       [](const std::string&, const char*, std::string&) { return false; }))
-    return arg_rc;
-  if (input.empty()) return ArgError("plot replay needs NAV.csv (tetranav-sim --replay FILE --out NAV.csv)");
-  out.Default(input, "replay");
-  if (!tn::host::CheckOutputsAreNotInputs({input}, out.files, err)) return ArgError(err);
-  CsvInput csv;
-  err = csv.Open(input);
-  if (!err.empty()) return DataError(err);
-  std::string line;
-  for (const char* c : kReplayRequired) {
-    if (csv.col.count(c) == 0)
-      return DataError(std::string("missing column '") + c + "' (not a tetranav-sim --out CSV)");
-  }
-  Scratch scratch;
-  if (!scratch.ok()) return DataError("cannot create a scratch directory");
-  const std::string nav_dat = scratch.File("nav.dat"), gps_dat = scratch.File("gps.dat");
-  std::FILE* nd = std::fopen(nav_dat.c_str(), "w");
-  std::FILE* gd = std::fopen(gps_dat.c_str(), "w");
-  if (nd == nullptr || gd == nullptr) {
-    if (nd) std::fclose(nd);
-    if (gd) std::fclose(gd);
-    return DataError("cannot write the scratch files");
-  }
+// The replay rows' running state: the origin (the first aligned row), the path, the GPS points drawn and the
+// largest position innovation.
+struct ReplayTrack {
   bool have_origin = false;
   double lat0 = 0, lon0 = 0, h0 = 0, last_t = -1e300, last_gps_lat = NAN, last_gps_lon = NAN, path_m = 0,
          last_e = NAN, last_n = NAN, max_innov = 0;
-  long rows = 0, gps_points = 0, line_no = 1;
-  std::string error;
-  while (csv.Line(line)) {
-    ++line_no;
-    if (line.empty()) continue;
-    const std::vector<std::string> f = SplitCsv(line);
-    const std::string where = "line " + std::to_string(line_no) + ": ";
-    if (f.size() != csv.head.size()) {
-      error = where + std::to_string(f.size()) + " fields, header has " + std::to_string(csv.head.size());
-      break;
-    }
-    std::map<std::string, double> v;
-    error = ReplayRowValues(csv, f, where, &v);
-    if (!error.empty()) break;
-    if (!(v["t_s"] > last_t)) {
-      error = where + "t_s must increase";
-      break;
-    }
-    if (std::fabs(v["lat_deg"]) > 90 || std::fabs(v["lon_deg"]) > 360) {
-      error = where + "latitude/longitude out of range";
-      break;
-    }
+  long rows = 0, gps_points = 0;
+
+  // One row's values (ReplayRowValues): its plot lines to nd (the solution) and gd (a new GPS fix); "" or the
+  // row's error (`where` names the line).
+  std::string Add(std::map<std::string, double>& v, const std::string& where, std::FILE* nd, std::FILE* gd) {
+    if (!(v["t_s"] > last_t)) return where + "t_s must increase";
+    if (std::fabs(v["lat_deg"]) > 90 || std::fabs(v["lon_deg"]) > 360)
+      return where + "latitude/longitude out of range";
     last_t = v["t_s"];
     ++rows;
     const bool aligned = v["aligned"] != 0.0 && std::isfinite(v["lat_deg"]) && std::isfinite(v["lon_deg"]);
@@ -769,16 +731,63 @@ int PlotReplay(int argc, char** argv) {
       last_gps_lon = glon;
       ++gps_points;
     }
+    return std::string();
+  }
+};
+
+int PlotReplay(int argc, char** argv) {
+  std::string input, err;
+  Outputs out;
+  if (const int arg_rc = ParsePlotArgs(argc, argv, out, &input, nullptr,
+                                       [](const std::string&, const char*, std::string&) { return false; }))
+    return arg_rc;
+  if (input.empty()) return ArgError("plot replay needs NAV.csv (tetranav-sim --replay FILE --out NAV.csv)");
+  out.Default(input, "replay");
+  if (!tn::host::CheckOutputsAreNotInputs({input}, out.files, err)) return ArgError(err);
+  CsvInput csv;
+  err = csv.Open(input);
+  if (!err.empty()) return DataError(err);
+  std::string line;
+  for (const char* c : kReplayRequired) {
+    if (csv.col.count(c) == 0)
+      return DataError(std::string("missing column '") + c + "' (not a tetranav-sim --out CSV)");
+  }
+  Scratch scratch;
+  if (!scratch.ok()) return DataError("cannot create a scratch directory");
+  const std::string nav_dat = scratch.File("nav.dat"), gps_dat = scratch.File("gps.dat");
+  std::FILE* nd = std::fopen(nav_dat.c_str(), "w");
+  std::FILE* gd = std::fopen(gps_dat.c_str(), "w");
+  if (nd == nullptr || gd == nullptr) {
+    if (nd) std::fclose(nd);
+    if (gd) std::fclose(gd);
+    return DataError("cannot write the scratch files");
+  }
+  ReplayTrack track;
+  long line_no = 1;
+  std::string error;
+  while (csv.Line(line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    const std::vector<std::string> f = SplitCsv(line);
+    const std::string where = "line " + std::to_string(line_no) + ": ";
+    if (f.size() != csv.head.size()) {
+      error = where + std::to_string(f.size()) + " fields, header has " + std::to_string(csv.head.size());
+      break;
+    }
+    std::map<std::string, double> v;
+    error = ReplayRowValues(csv, f, where, &v);
+    if (error.empty()) error = track.Add(v, where, nd, gd);
+    if (!error.empty()) break;
   }
   if (!csv.error.empty()) return DataError(csv.error);
   const bool closed = std::fclose(nd) == 0 && std::fclose(gd) == 0;
   if (!error.empty()) return DataError(input + ": " + error);
   if (!closed) return DataError("cannot write the scratch files");
-  if (rows == 0 || !have_origin) return DataError(input + ": no aligned rows to plot");
-  const std::string b = ReplayScript(nav_dat, gps_dat, rows, path_m, gps_points);
+  if (track.rows == 0 || !track.have_origin) return DataError(input + ": no aligned rows to plot");
+  const std::string b = ReplayScript(nav_dat, gps_dat, track.rows, track.path_m, track.gps_points);
   if (!RunGnuplot(scratch, b, 1200, 860, out, err)) return DataError(err);
   std::printf("tnav plot replay: %ld rows, %ld GPS fixes, path %.1f m, max innovation %.3f m; wrote %s\n",
-              rows, gps_points, path_m, max_innov, Written(out).c_str());
+              track.rows, track.gps_points, track.path_m, track.max_innov, Written(out).c_str());
   return 0;
 }
 
