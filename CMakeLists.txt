@@ -25,8 +25,8 @@ add_subdirectory(firmware)
 
 if(TETRANAV_PLATFORM STREQUAL "host")
   add_subdirectory(host_sim)
-  tn_reuse_lib_pch(tn_math tn_ins tn_calib tn_drivers tn_app tn_host_models tn_host_sim tn_flightlog tetranav-sim
-                   tnav)
+  tn_reuse_lib_pch(tn_math tn_ins tn_calib tn_drivers tn_app tn_host_models tn_host_sim tn_flightlog tn_tnav_broad
+                   tetranav-sim tnav)
   enable_testing()
   add_subdirectory(tests)
 endif()

@@ -37,6 +37,26 @@ target_link_libraries(tetranav-sim PRIVATE tn_host_sim tn_warnings)
 # tnav: host tool; each host_sim/tools/tnav_<command>.cpp registers one subcommand (see tools/tnav_command.hpp),
 # so the file names are the command list: this glob is deliberate (like the console commands' and the tests').
 file(GLOB tnav_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cpp)
+# tnav ins's BROAD runner and its cross-validation (no subcommand of their own: tnav_ins.cpp calls them) are
+# compiled once, as objects that tnav and their tests (tests/host_sim/CMakeLists.txt) link.
+set(tnav_broad_srcs ${CMAKE_CURRENT_SOURCE_DIR}/tools/tnav_ins_broad.cpp ${CMAKE_CURRENT_SOURCE_DIR}/tools/tnav_ins_broad_cv.cpp)
+list(REMOVE_ITEM tnav_srcs ${tnav_broad_srcs})
+add_library(tn_tnav_broad OBJECT ${tnav_broad_srcs})
+target_link_libraries(tn_tnav_broad PUBLIC tn_host_sim tn_flightlog tn_ins PRIVATE tn_warnings)
 add_executable(tnav ${tnav_srcs})
-target_link_libraries(tnav PRIVATE tn_host_sim tn_flightlog tn_ins ${GEOGRAPHICLIB_LIBRARY} tn_warnings)
+target_link_libraries(tnav PRIVATE tn_tnav_broad tn_host_sim tn_flightlog tn_ins ${GEOGRAPHICLIB_LIBRARY} tn_warnings)
 target_include_directories(tnav SYSTEM PRIVATE ${GEOGRAPHICLIB_INCLUDE_DIR})
+# TETRANAV_TNAV_FROM=PATH (the host-asan preset: the host preset's tnav): the tests run that tnav, which
+# bin/tnav links to, instead of building the sanitized tnav (its tool sources are the heaviest objects of the
+# sanitizer build: tnav_calibrate_array.cpp alone takes 2 CPU-minutes). The test executables, the libraries and tetranav-sim stay sanitized; the sanitized tnav
+# is built and its tests run by toolchain/test_asan_tnav.sh (README, docs/performance.md).
+set(TETRANAV_TNAV_FROM "" CACHE FILEPATH "An existing tnav the tests run instead of building it (host-asan)")
+if(TETRANAV_TNAV_FROM)
+  set_target_properties(tnav PROPERTIES EXCLUDE_FROM_ALL ON)
+  add_custom_target(tnav_from ALL
+                    COMMAND sh -c "test -x '${TETRANAV_TNAV_FROM}' || { echo 'TETRANAV_TNAV_FROM: no executable \
+${TETRANAV_TNAV_FROM} (build the host preset first)' >&2; exit 1; }"
+                    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/bin
+                    COMMAND ${CMAKE_COMMAND} -E create_symlink ${TETRANAV_TNAV_FROM} ${CMAKE_BINARY_DIR}/bin/tnav
+                    VERBATIM)
+endif()

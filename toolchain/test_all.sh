@@ -23,5 +23,7 @@ ctest --preset host -j2
 # external clients: gpsd, node, chromium, and the GoogleTest cases of tests/CMakeLists.txt's tn_once_gtests) test
 # code that the sanitizer build does not compile, or cost more than they find twice: they run once, in the host
 # preset above. The fuzzers run 5 s each here; toolchain/fuzz_long_run.sh runs them long (not part of this).
+# The host-asan build runs the host preset's tnav (TETRANAV_TNAV_FROM in CMakePresets.json): the test
+# executables, libraries and tetranav-sim are sanitized; the sanitized tnav is toolchain/test_asan_tnav.sh's.
 ctest --preset host-asan -j2 -LE '^once$'
 echo "test_all: all presets built, all host and host-asan tests passed"

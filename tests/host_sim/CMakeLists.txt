@@ -10,11 +10,10 @@ if(TETRANAV_DEBIAN_PYTHON AND TARGET tnav AND TARGET tetranav-sim)
   set_tests_properties(host_sim.panel_browser PROPERTIES TIMEOUT 300 LABELS once COST 24
                        ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0;UBSAN_OPTIONS=")
 endif()
-# Tests that call a tnav subcommand's functions directly link that subcommand's source (the tnav executable's
-# sources are not in a library).
-target_sources(test_host_sim_tools_tnav_ins_broad PRIVATE ${CMAKE_SOURCE_DIR}/host_sim/tools/tnav_ins_broad.cpp)
-target_sources(test_host_sim_tools_tnav_ins_broad_cv PRIVATE ${CMAKE_SOURCE_DIR}/host_sim/tools/tnav_ins_broad.cpp
-                                                          ${CMAKE_SOURCE_DIR}/host_sim/tools/tnav_ins_broad_cv.cpp)
+# Tests that call tnav ins's BROAD functions directly link the objects tnav links (host_sim/CMakeLists.txt,
+# tn_tnav_broad), compiled once.
+target_link_libraries(test_host_sim_tools_tnav_ins_broad PRIVATE tn_tnav_broad)
+target_link_libraries(test_host_sim_tools_tnav_ins_broad_cv PRIVATE tn_tnav_broad)
 # Bounded libFuzzer run of the CSV readers of tnav (tests/fuzz/fuzz_csv.cpp; clang, fuzzer+address+undefined).
 # Skipped (exit 77) when clang++ or its libFuzzer runtime is missing. TETRANAV_CSV_FUZZ_SECONDS sets the duration.
 # 5 s in ctest, like every fuzz run: toolchain/fuzz_long_run.sh runs the seven fuzzers long.
