@@ -222,9 +222,11 @@ TEST(TnavInputs, FifoIsRead) {
     }
   });
   // The end of input is the last writer's close: hand the FIFO to the child with the rows, then close ours.
+  // The child must have opened the FIFO by then (else its open waits for a writer that never comes): 3 s
+  // leaves room for a slow start on a loaded machine (300 ms did not, under a parallel build).
   std::thread closer([&] {
     writer.join();
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    std::this_thread::sleep_for(std::chrono::milliseconds(3000));
     ::close(fd);
   });
   const Child r = RunTnav({"ins", "--imu", fifo, "--out", out});
