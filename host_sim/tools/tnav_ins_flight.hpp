@@ -274,10 +274,12 @@ class LatencyScan {
       const double obs_n = f.vn - prev_.vn, obs_e = f.ve - prev_.ve;
       double pred[kLags][2];
       bool ok = true;
+      // The lags go up, so the times go down: each bracket search starts where the previous one ended.
+      int hint_a = n_ring_ - 1, hint_b = n_ring_ - 1;
       for (int k = 0; k < kLags && ok; ++k) {
         const double lag = k * kLagStep_s;
         double a_n = 0, a_e = 0, b_n = 0, b_e = 0;
-        ok = At(prev_.t - lag, &a_n, &a_e) && At(f.t - lag, &b_n, &b_e);
+        ok = At(prev_.t - lag, &hint_a, &a_n, &a_e) && At(f.t - lag, &hint_b, &b_n, &b_e);
         pred[k][0] = b_n - a_n;
         pred[k][1] = b_e - a_e;
       }
@@ -296,16 +298,18 @@ class LatencyScan {
     double t = 0, n = 0, e = 0;  // time (s) and the cumulative horizontal increments from the first (m/s)
   };
   int Index(int i) const { return (head_ + i) % kRing; }
-  // The cumulative increment at t (linear between samples); false outside the ring.
-  bool At(double t, double* n, double* e) const {
+  // The cumulative increment at t (linear between samples); false outside the ring. *hi: an index at or
+  // above the bracket's upper end (n_ring_ - 1 at the first call), lowered to it: the bracket is the one a
+  // bisection finds (the last sample at or before t, below the newest, and the next), walked down to from
+  // the previous, later time in a few steps instead of a search over the whole ring.
+  bool At(double t, int* hi, double* n, double* e) const {
     if (n_ring_ < 2 || t < ring_[Index(0)].t || t > ring_[Index(n_ring_ - 1)].t) return false;
-    int lo = 0, hi = n_ring_ - 1;
-    while (hi - lo > 1) {
-      const int mid = (lo + hi) / 2;
-      (ring_[Index(mid)].t <= t ? lo : hi) = mid;
-    }
+    int lo = std::min(*hi, n_ring_ - 1) - 1;
+    if (lo < 0) lo = 0;
+    while (lo > 0 && ring_[Index(lo)].t > t) --lo;
+    *hi = lo + 1;
     const Cum& a = ring_[Index(lo)];
-    const Cum& b = ring_[Index(hi)];
+    const Cum& b = ring_[Index(lo + 1)];
     const double w = b.t > a.t ? (t - a.t) / (b.t - a.t) : 0.0;
     *n = a.n + w * (b.n - a.n);
     *e = a.e + w * (b.e - a.e);
