@@ -500,11 +500,15 @@ std::string InsEngine<T, S, N>::ProcessImu(double t, tn::math::Vec3<double> dth,
     }
   }
   ++samples_;
+  if (cfg_.scan_only) {
+    ++written_;  // the latency scan's pass writes nothing: no row to fill
+    return std::string();
+  }
   InsRow r;
   FillRow(&r, t);
   if (smooth_) {
     if (!smoothing_.AddRow(r)) return smoothing_.error();
-  } else if (!cfg_.scan_only) {
+  } else {
     out_.WriteRow(r);
   }
   ++written_;
