@@ -19,6 +19,8 @@ run() {
   }
   local ms
   ms=$(grep task-clock "$name.perf" | cut -d, -f1)
+  # "-": the IMU samples the run used, from its --json output (a flight log's chosen IMU).
+  [ "$n" = - ] && n=$(grep -m1 -o '"samples": [0-9]*' "$name.stdout" | cut -d' ' -f2)
   awk -v n="$name" -v s="$n" -v ms="$ms" 'BEGIN { printf "%-16s %7d samples %8.1f CPU-ms %8.0f samples/CPU-s\n", n, s, ms, s / ms * 1000 }'
 }
 D=$S/ins/navego-synth-adis16405
@@ -34,7 +36,11 @@ run navego_outage "$(wc -l < "$D/imu.txt")" ins --imu "$D/imu.txt" --gnss "$D/gn
 L=$S/flight/log171
 run log171 "$(wc -l < "$L/imu.txt")" ins --imu "$L/imu.txt" --gnss "$L/gnss.txt" --baro "$L/baro.txt" --out log171.nav --json
 run log171_mag "$(wc -l < "$L/imu.txt")" ins --imu "$L/imu.txt" --gnss "$L/gnss.txt" --baro "$L/baro.txt" --mag "$L/mag.txt" --out log171_mag.nav --json
-run log171_bin "$(wc -l < "$L/imu.txt")" ins --log "$L/log171.bin" --out log171_bin.nav --json
+run log171_bin - ins --log "$L/log171.bin" --out log171_bin.nav --json
+# The PX4 ULogs in one step (sample.ulg and sample_appended_multiple.ulg hold no GNSS fix: --log refuses them).
+for f in "$S"/flight/ulog/*.ulg; do
+  run "ulog_$(basename "$f" .ulg)" - ins --log "$f" --out "ulog_$(basename "$f" .ulg).nav" --json
+done
 A=$S/flight/autoflpy
 run autoflpy "$(wc -l < "$A/imu.txt")" ins --imu "$A/imu.txt" --gnss "$A/gnss_outage.txt" --baro "$A/baro.txt" --out autoflpy.nav --json
 run autoflpy_air "$(wc -l < "$A/imu.txt")" ins --imu "$A/imu.txt" --gnss "$A/gnss_outage.txt" --baro "$A/baro.txt" --airspeed "$A/airspeed.txt" --sideslip --imu-rate-hz 50 --out autoflpy_air.nav --json

@@ -231,11 +231,7 @@ class Decoder {
     if (cols != n) {
       return fail(std::to_string(cols) + " column names for " + std::to_string(n) + " format characters");
     }
-    for (int k = 0; k < n; ++k) {
-      d.unit_id[k] = d.mult_id[k] = '-';
-      bool longer = false;
-      d.name_key[k] = DfFormat::NameKey(d.field[k], &longer);
-    }
+    for (int k = 0; k < n; ++k) d.unit_id[k] = d.mult_id[k] = '-';
     if (type == kFmtType && (length != kFmtLength || std::strcmp(d.format, "BBnNZ") != 0)) {
       return fail("the definition of FMT itself must stay BBnNZ, 89 bytes");
     }
@@ -612,22 +608,11 @@ class Decoder {
 
 }  // namespace
 
-std::uint64_t DfFormat::NameKey(const char* name, bool* longer) {
-  std::uint64_t key = 0;
-  int i = 0;
-  for (; i < 8 && name[i] != '\0'; ++i) key |= std::uint64_t{static_cast<unsigned char>(name[i])} << (8 * i);
-  *longer = i == 8;
-  return key;
-}
-
 int DfFormat::Find(const char* col) const {
-  // One integer compare per field instead of a string compare (a hot path of `tnav ins --log`: every
-  // message's fields are looked up by name). Equal keys of a name shorter than 8 characters are equal names
-  // (the key holds its terminating zero); a longer name compares its tail too.
-  bool longer = false;
-  const std::uint64_t key = NameKey(col, &longer);
+  // The first character rules out almost every field before the full compare (a hot path of `tnav ins --log`:
+  // every message's fields are looked up by name).
   for (int k = 0; k < n_fields; ++k) {
-    if (name_key[k] == key && (!longer || std::strcmp(field[k] + 8, col + 8) == 0)) return k;
+    if (field[k][0] == col[0] && std::strcmp(field[k], col) == 0) return k;
   }
   return -1;
 }

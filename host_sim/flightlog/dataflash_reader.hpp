@@ -37,12 +37,8 @@ struct DfFormat {
   bool has_units = false;                // an FMTU for this type was read
   char unit_id[kDfMaxFields] = {};       // FMTU unit ids ('-' none)
   char mult_id[kDfMaxFields] = {};       // FMTU multiplier ids ('-' none)
-  std::uint64_t name_key[kDfMaxFields] = {};  // each field name's first 8 characters packed (NameKey)
   /// Index of the field named `col`, or -1.
   int Find(const char* col) const;
-  /// The first 8 characters of a name packed into one integer (zero bytes after a shorter name); *longer:
-  /// the name has 8 characters or more (the rest is compared as text).
-  static std::uint64_t NameKey(const char* name, bool* longer);
 };
 
 /// One decoded message. value[k] is the field as its format character says: integers and floats as stored,

@@ -28,6 +28,44 @@ inline constexpr double kMaxImuStep_s = 3600.0;
 inline constexpr std::size_t kMaxConfigBytes = 1u << 20;
 
 // ------------------------------------------------------------------------------------------------ rows
+/// csv::ParseDecimal's number, with an exact fast path for the common cell: at most 15 digits and a power
+/// of ten of at most 22 after them are both exact doubles, so one multiplication or division, rounded once
+/// by IEEE 754, is the correctly rounded value csv::ParseDecimal (from_chars, strtod) gives (Clinger, "How
+/// to read floating point numbers accurately", PLDI 1990). The tools' own text (%.9e, %.4f) takes it; any
+/// other cell, and anything that is not a number, goes to csv::ParseDecimal itself.
+inline bool ParseCell(const char* s, double* out) {
+  const char* p = s;
+  const bool negative = *p == '-';
+  if (*p == '+' || *p == '-') ++p;
+  std::uint64_t mantissa = 0;
+  int digits = 0, exp10 = 0;
+  for (; *p >= '0' && *p <= '9' && digits < 16; ++p, ++digits)
+    mantissa = mantissa * 10 + static_cast<std::uint64_t>(*p - '0');
+  if (*p == '.') {
+    for (++p; *p >= '0' && *p <= '9' && digits < 16; ++p, ++digits, --exp10)
+      mantissa = mantissa * 10 + static_cast<std::uint64_t>(*p - '0');
+  }
+  if (*p == 'e' || *p == 'E') {
+    const char* q = p + 1;
+    const bool exp_negative = *q == '-';
+    if (*q == '+' || *q == '-') ++q;
+    int e = 0, exp_digits = 0;
+    for (; *q >= '0' && *q <= '9' && exp_digits < 4; ++q, ++exp_digits) e = e * 10 + (*q - '0');
+    if (exp_digits > 0) {
+      exp10 += exp_negative ? -e : e;
+      p = q;
+    }
+  }
+  static constexpr double kPow10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                        1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                        1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  if (*p != '\0' || digits == 0 || digits > 15 || exp10 < -22 || exp10 > 22) return csv::ParseDecimal(s, out);
+  const double m = static_cast<double>(mantissa);
+  const double v = exp10 >= 0 ? m * kPow10[exp10] : m / kPow10[-exp10];
+  *out = negative ? -v : v;
+  return true;
+}
+
 enum class RowStatus { kData, kSkip, kBad };
 
 /// One line of a numeric text file: cells separated by blanks or commas; a blank line or a '#' or '%' comment
@@ -66,7 +104,7 @@ inline RowStatus ParseRow(const std::string& line, std::vector<double>* v, std::
                       (len == 4 && std::memcmp(cell, "-nan", 4) == 0));
     if (nan_cell) {
       x = std::nan("");
-    } else if (std::memchr(line.data() + i, '\0', len) != nullptr || !csv::ParseDecimal(cell, &x)) {
+    } else if (std::memchr(line.data() + i, '\0', len) != nullptr || !ParseCell(cell, &x)) {
       const std::string c(line, i, len);
       *why = "not a finite number '" + c.substr(0, 40) + (c.size() > 40 ? "...'" : "'");
       return RowStatus::kBad;

@@ -29,6 +29,8 @@ namespace tt = tn::test::ins;
 const std::string kTnav = TETRANAV_BIN_DIR "/tnav";
 const std::string kLog171 = TETRANAV_SOURCE_DIR "/../shared/data/flight/log171/";
 const std::string kExcerpt = TETRANAV_TEST_DATA_DIR "/flight/log171_text/";
+// log171.bin's messages from 43 s to 60 s (the first GNSS fixes), with its definitions and parameters.
+const std::string kGpsExcerpt = TETRANAV_TEST_DATA_DIR "/flight/log171_gps.bin";
 
 // WMM2025_TEST_VALUES.txt, the row 2027.5 0 km -13 -59: X Y Z (nT), D (deg).
 constexpr double kFieldX_nt = 21365.849306, kFieldY_nt = -6732.560620, kFieldZ_nt = -6112.313520;
@@ -434,6 +436,58 @@ TEST(TnavInsFlight, Log171MagnetometerNoWorse) {
   ASSERT_EQ(RunCommand(kTnav + " ins --log " + bin + " --no-mag --out " + without).exit_code, 0);
   ExpectNoWorse(Score(with, fixes, ref, 115.0, 238.0), Score(without, fixes, ref, 115.0, 238.0),
                 "log171.bin --log");
+}
+
+// GIVEN a real ArduCopter log with GNSS fixes (the excerpt: 17 s, 50 Hz IMU, magnetometer, baro, onboard EKF)
+// WHEN it runs in one step (`tnav ins --log`) and in two (`tnav log import` into a text set, then `tnav ins`
+//      on that set with what --log takes from a log: its magnetometer and baro, the GNSS latency estimated)
+// THEN both give the same solution, row for row, and the same counts: however --log reads the log, it
+//      navigates on the data the import writes.
+TEST(TnavInsFlight, LogInOneStepIsTheImportThenIns) {
+  const std::string one = TempPath("gps_one.nav"), two = TempPath("gps_two.nav"), dir = TempPath("gps_set");
+  const auto a = RunCommand(kTnav + " ins --log " + kGpsExcerpt + " --out " + one + " --json");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  ASSERT_EQ(RunCommand(kTnav + " log import " + kGpsExcerpt + " " + dir).exit_code, 0);
+  const auto b =
+      RunCommand(kTnav + " ins --imu " + dir + "/imu.txt --gnss " + dir + "/gnss.txt --baro " + dir +
+                 "/baro.txt --mag " + dir + "/mag.txt --gnss-latency-s auto --out " + two + " --json");
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  for (const char* key : {"samples", "fed", "pos_used", "vel_used", "estimate_s", "pairs"}) {
+    // Every occurrence (GNSS, magnetometer, baro and still "fed"), in order.
+    std::size_t pa = 0, pb = 0;
+    for (int k = 0; k < 6; ++k) {
+      const auto va = tn::test::JsonNumbers(a.out, key, 1, &pa),
+                 vb = tn::test::JsonNumbers(b.out, key, 1, &pb);
+      ASSERT_EQ(va.size(), vb.size()) << key;
+      if (va.empty()) break;
+      EXPECT_EQ(va[0], vb[0]) << key << " #" << k;
+    }
+  }
+  const auto pairs = tn::test::JsonNumbers(a.out, "pairs", 1);
+  ASSERT_EQ(pairs.size(), 1u);
+  EXPECT_GE(pairs[0], 30);  // the latency was estimated, not left at 0
+  const std::vector<NavRow> ra = ReadNav(one), rb = ReadNav(two);
+  ASSERT_EQ(ra.size(), rb.size());
+  ASSERT_GT(ra.size(), 800u);
+  long with_pos = 0;
+  for (std::size_t i = 0; i < ra.size(); ++i) {
+    const NavRow &x = ra[i], &y = rb[i];
+    ASSERT_EQ(x.t, y.t) << i;
+    ASSERT_EQ(std::isnan(x.lat), std::isnan(y.lat)) << "row " << i;
+    if (!std::isnan(x.lat)) {
+      ++with_pos;
+      // 1e-8 deg is 1.1 mm north; the .nav holds 9 decimals.
+      EXPECT_NEAR(x.lat, y.lat, 1e-8) << "row " << i;
+      EXPECT_NEAR(x.lon, y.lon, 1e-8) << "row " << i;
+      EXPECT_NEAR(x.h, y.h, 1e-3) << "row " << i;
+    }
+    for (int k = 0; k < 3; ++k) {
+      if (std::isnan(x.v[k]) && std::isnan(y.v[k])) continue;
+      EXPECT_NEAR(x.v[k], y.v[k], 1e-3) << "row " << i;
+      EXPECT_NEAR(WrapDeg(x.att[k] - y.att[k]), 0.0, 1e-3) << "row " << i;
+    }
+  }
+  EXPECT_GT(with_pos, 500);
 }
 
 }  // namespace
