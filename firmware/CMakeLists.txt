@@ -64,8 +64,8 @@ add_custom_target(tn_mavlink_messages DEPENDS ${tn_mav_hpp} ${tn_mav_json})
 
 # The application's sources, by folder (the commands come from the glob above: their file names are the registry).
 set(tn_app_srcs
-  app.cpp console.cpp format.cpp front_end.cpp record_store.cpp scheduler.cpp settings_store.cpp status.cpp
-  task_table.cpp
+  app.cpp console.cpp format.cpp front_end.cpp record_store.cpp scheduler.cpp scheduler_report.cpp settings_store.cpp
+  status.cpp task_table.cpp
   calibration/calibration_record.cpp calibration/calibration_set.cpp calibration/session.cpp calibration/session_report.cpp
   nav/air_fusion.cpp nav/array_aiding.cpp nav/wind.cpp nav/nav_csv.cpp nav/nav_health.cpp nav/nav_system.cpp nav/recording_feed.cpp nav/stationary_feed.cpp
   nav/unit_ins_params.cpp
@@ -85,8 +85,9 @@ if(TETRANAV_PLATFORM STREQUAL "stm32f405")
   target_compile_definitions(tn_app PUBLIC TETRANAV_HAS_CCM=1)
 endif()
 target_compile_definitions(tn_app PRIVATE TETRANAV_VERSION="${PROJECT_VERSION}")
-# -Os on the board for the application's code off the 200 Hz path: the console and its commands, the settings
-# and record stores, the stored-calibration record, and telemetry (sentences and frames at 1-50 Hz). The 200 Hz
+# -Os on the board for the application's code off the 200 Hz path: the console and its commands, the scheduler's
+# and the SELF_CALIBRATE session's reports, the status words, the settings and record stores, the
+# stored-calibration record, and telemetry (sentences and frames at 1-50 Hz). The 200 Hz
 # path (tasks/acquisition, array_decoder, mechanization, front_end, nav/, calibration_set's ApplyImu, the
 # SELF_CALIBRATE session's sample intake, the recorder) and the scheduler keep -O2.
 # Not here although off that path: calibration_record.cpp and cmd_self_calibrate.cpp define out-of-line copies of
@@ -97,7 +98,8 @@ target_compile_definitions(tn_app PRIVATE TETRANAV_VERSION="${PROJECT_VERSION}")
 # optimisation the image keeps one out-of-line copy of each).
 set(tn_app_size_srcs ${tn_cmd_srcs})
 list(FILTER tn_app_size_srcs EXCLUDE REGEX "/cmd_(self_calibrate|cal|ekf|status)\\.cpp$")
-tn_size_optimized(tn_app ${tn_app_size_srcs} app/app.cpp app/console.cpp app/record_store.cpp app/settings_store.cpp
+tn_size_optimized(tn_app ${tn_app_size_srcs} app/app.cpp app/console.cpp app/record_store.cpp app/scheduler_report.cpp
+  app/settings_store.cpp app/status.cpp app/calibration/session_report.cpp
   app/nav/air_fusion.cpp app/nav/array_aiding.cpp app/nav/wind.cpp app/tasks/console_task.cpp app/tasks/telemetry.cpp app/telemetry/mavlink_writer.cpp app/telemetry/nmea_writer.cpp
   app/telemetry/output.cpp app/telemetry/solution.cpp)
 

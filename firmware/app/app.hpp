@@ -2,9 +2,9 @@
 // one console. A platform (board main, host_sim) builds the Platform with its interface implementations and
 // calls App::Start() then App::Poll() from its main loop. The App is the composition root of the unit, as
 // `main` owns the Platform and the Services: it hands its parts (navigation, calibration, recording,
-// telemetry, the front end) the UnitContext (unit_context.hpp) and none of them includes this header; the
-// task bodies and the console commands, which wire the parts together, sit above it (docs/architecture.md,
-// "Inside firmware/app").
+// telemetry, the front end) the UnitContext (unit_context.hpp) and the console commands a CommandUnit
+// (console.hpp), so none of them includes this header; only the task bodies, which run the parts from the
+// scheduler, sit above it (docs/architecture.md, "Inside firmware/app").
 #pragma once
 
 #include <cstddef>
@@ -22,25 +22,22 @@ namespace tn::app {
 
 struct Services;
 
-/// TextOut into a Uart. Bytes that do not fit the transmit buffer are dropped and counted (a console task
-/// never blocks the 200 Hz chain waiting for the line).
+/// TextOut into a Uart. Bytes that do not fit the transmit buffer are dropped and counted in `dropped` (a
+/// console task never blocks the 200 Hz chain waiting for the line; STATUS shows the count).
 class UartTextOut final : public TextOut {
  public:
-  explicit UartTextOut(drivers::Uart& uart) : uart_(uart) {}
+  UartTextOut(drivers::Uart& uart, std::uint32_t& dropped) : uart_(uart), dropped_(dropped) {}
   std::uint32_t Dropped() const { return dropped_; }
 
  private:
   void DoWrite(const char* data, std::size_t len) override;
   drivers::Uart& uart_;
-  std::uint32_t dropped_ = 0;
+  std::uint32_t& dropped_;
 };
 
 /// The const task table (firmware/app/task_table.cpp), in priority order.
 extern const TaskSpec kTaskTable[];
 extern const std::size_t kTaskCount;
-
-/// Firmware version string ("0.1.0").
-const char* VersionString();
 
 class App {
  public:
@@ -63,18 +60,14 @@ class App {
   UartTextOut& uart_out() { return out_; }
   AppHooks& hooks() { return hooks_; }
   AppData& data() { return data_; }
-  /// The services of this unit (SELF_CALIBRATE session, recorder, ...): the commands reach them through here.
+  /// The services of this unit (SELF_CALIBRATE session, recorder, ...): the tasks reach them through here,
+  /// the commands through their CommandContext.
   Services& services() { return services_; }
   const Services& services() const { return services_; }
   /// The context the parts take (unit_context.hpp). An App stands for its unit wherever a part asks for the
-  /// context (the commands, the tasks and the tests pass the App).
+  /// context (the tasks and the tests pass the App; the commands get it in their CommandContext).
   UnitContext& unit() { return unit_; }
   operator UnitContext&() { return unit_; }  // NOLINT(google-explicit-constructor): the App is its unit
-
-  /// Prints the task table (name, rate, budget) as shown at boot.
-  void PrintTaskTable(TextOut& out) const;
-  /// Prints the STATUS report.
-  void PrintStatus(TextOut& out) const;
 
  private:
   /// The context the parts take: the Platform (by value) and references into the members below and

@@ -21,6 +21,16 @@ double PowerOfTen(int n) {
 
 }  // namespace
 
+#ifndef TETRANAV_VERSION
+#define TETRANAV_VERSION "0.0.0"
+#endif
+
+const char* VersionString() { return TETRANAV_VERSION; }
+
+void PrintNoNavigation(TextOut& out, const char* command) {
+  out.Str(command).Str(" no navigation installed").Line();
+}
+
 void EndStoredLine(TextOut& out, Status st) {
   if (st != Status::kOk) {
     out.Str(" (active, not stored: ").Str(ToString(st)).Str(")").Line();
@@ -117,8 +127,8 @@ bool ParseFloat(const char* s, float& out) {
   return true;
 }
 
-Console::Console(TextOut& out, const CommandRegistry& registry, App* app, Services* services, bool echo)
-    : out_(out), registry_(registry), app_(app), services_(services), echo_(echo) {}
+Console::Console(TextOut& out, const CommandRegistry& registry, const CommandUnit& unit, bool echo)
+    : out_(out), registry_(registry), unit_(unit), echo_(echo) {}
 
 void Console::PrintReady() { out_.Str("READY").Line(); }
 
@@ -282,7 +292,7 @@ void Console::Dispatch(char* line) {
     return;
   }
   ++lines_executed_;
-  CommandContext ctx{out_, app_, services_};
+  CommandContext ctx{out_, unit_.unit, unit_.services, unit_.data};
   switch (cmd->run(args, ctx)) {
     case CommandResult::kOk:
       break;

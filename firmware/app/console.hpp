@@ -10,8 +10,9 @@
 
 namespace tn::app {
 
-class App;
+struct AppData;
 struct Services;
+struct UnitContext;
 
 /// Outcome of one command. kBadArgs makes the console print "ERROR bad arguments: usage: <usage>".
 enum class [[nodiscard]] CommandResult : std::uint8_t{kOk, kBadArgs, kFailed};
@@ -23,13 +24,23 @@ struct CommandArgs {
   const char* argv[kMaxArgs] = {};
 };
 
-/// Everything a command may use: where to print, the application and the unit's services (firmware/app/
-/// services.hpp: NavSystem, SELF_CALIBRATE session, recorder, ...). app and services are both null in
-/// console-only tests, else both set.
+/// What the commands reach of the unit, built by the composition root (the App, firmware/app/app.hpp) and
+/// handed to the console. All null in console-only tests, else all set.
+struct CommandUnit {
+  /// The context the parts' functions take (unit_context.hpp): the platform (name, clock, console UART), the
+  /// scheduler, the calibration storage, the SELF_CALIBRATE session, the recorder, the telemetry output.
+  UnitContext* unit = nullptr;
+  Services* services = nullptr;   ///< the parts themselves (services.hpp: NavSystem, session, recorder, ...)
+  const AppData* data = nullptr;  ///< the tasks' counters (hooks.hpp; STATUS's fault line)
+};
+
+/// Everything a command may use: where to print and the unit (CommandUnit; the three pointers are all null in
+/// console-only tests, else all set).
 struct CommandContext {
   TextOut& out;
-  App* app;
+  UnitContext* unit;
   Services* services;
+  const AppData* data;
 };
 
 using CommandFn = CommandResult (*)(const CommandArgs& args, CommandContext& ctx);
@@ -61,6 +72,11 @@ bool ParseUint(const char* s, std::uint32_t max, std::uint32_t& out);
 /// Parses a whole word as a decimal number ("-12.5", "3", "+0.25", "1e-3"); false (out unchanged) on anything
 /// else or a non-finite result. No strtod: newlib's allocates.
 bool ParseFloat(const char* s, float& out);
+/// Firmware version string ("0.1.0"): VERSION and the boot banner.
+const char* VersionString();
+/// Prints "<command> no navigation installed": the navigation commands' answer when the unit has no NavSystem
+/// (`command` is the command's name, e.g. "ATT").
+void PrintNoNavigation(TextOut& out, const char* command);
 /// Ends a stored setting's answer line: " stored", or " (active, not stored: <why>)" when `st` is not kOk.
 void EndStoredLine(TextOut& out, Status st);
 
@@ -81,9 +97,9 @@ class Console {
  public:
   static constexpr std::size_t kMaxLine = 96;
 
-  /// `app`, `services`: handed to every command (CommandContext); the console itself does not use them (both
-  /// null in console-only tests). `echo`: send typed characters back (for terminals; off for scripted pipes).
-  Console(TextOut& out, const CommandRegistry& registry, App* app, Services* services, bool echo);
+  /// `unit`: handed to every command (CommandContext); the console itself does not use it (all null in
+  /// console-only tests). `echo`: send typed characters back (for terminals; off for scripted pipes).
+  Console(TextOut& out, const CommandRegistry& registry, const CommandUnit& unit, bool echo);
 
   /// Prints "READY" (call once input can be received).
   void PrintReady();
@@ -113,8 +129,7 @@ class Console {
 
   TextOut& out_;
   const CommandRegistry& registry_;
-  App* app_;
-  Services* services_;
+  CommandUnit unit_;
   bool echo_;
   char line_[kMaxLine + 1] = {};
   std::size_t len_ = 0;

@@ -108,6 +108,7 @@ struct AppData {
   std::uint32_t mechanized_samples = 0;  ///< samples consumed by mechanization
   std::uint32_t task_errors = 0;         ///< hook calls that returned an error status
   std::uint32_t calibration_slices = 0;  ///< background slices run
+  std::uint32_t console_tx_dropped = 0;  ///< console bytes that did not fit the UART's transmit buffer
 };
 
 }  // namespace tn::app

@@ -132,6 +132,18 @@ class Scheduler {
   void UpdateEarliest();                   // budget_us in counter counts (saturated), set by Start()
 };
 
+class TextOut;
+
+/// The task table as shown at boot: per task its name, rate ("bg" for a background task) and budget
+/// (scheduler_report.cpp).
+void PrintTaskTable(const Scheduler& s, TextOut& out);
+/// STATUS's scheduler lines: uptime, CPU load and `tx_dropped` (console bytes lost); per task its rate, the
+/// rate measured over the last load window, budget, runs, misses, overruns, worst and mean execution time
+/// [us, from counts at `counter_hz`] and CPU share; then the fastest rate's cycle (Cycle(); no line without
+/// one).
+void PrintSchedulerStatus(const Scheduler& s, std::uint32_t counter_hz, std::uint32_t tx_dropped,
+                          TextOut& out);
+
 /// Period of a task in microseconds (0 for background tasks).
 constexpr std::uint32_t PeriodUs(const TaskSpec& t) { return t.rate_hz == 0 ? 0u : 1000000u / t.rate_hz; }
 

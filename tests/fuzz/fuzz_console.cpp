@@ -124,7 +124,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     Terminal term;
     g_term = &term;
     g_echo = echo;
-    tn::app::Console console(term, registry, nullptr, nullptr, echo);
+    tn::app::Console console(term, registry, {}, echo);
     // Fed in irregular chunks (as a UART delivers them).
     for (std::size_t i = 0; i < size;) {
       const std::size_t n = 1 + (data[i] % 7u) < size - i ? 1 + (data[i] % 7u) : size - i;
@@ -143,7 +143,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Terminal term;
   g_term = &term;
   g_echo = false;
-  tn::app::Console console(term, registry, nullptr, nullptr, false);
+  tn::app::Console console(term, registry, {}, false);
   console.Execute(line);
   return 0;
 }

@@ -4,7 +4,8 @@ a clean tree passes; a math/ header that includes firmware/ (by root spelling an
 that includes calib/ and firmware/ code that includes host_sim/ each fail with their file:line and the rule;
 inside firmware/app, includes down the layer order pass, an include of a higher layer (by root spelling, by a
 relative path, and from a file whose longer entry puts it below the rest of its folder) and a file in no layer
-fail; a rules file without either marked list is a usage error (2). Exit 0 when every case behaves so."""
+fail, among them a console command that includes the App and the services that include a command; a rules
+file without either marked list is a usage error (2). Exit 0 when every case behaves so."""
 import os
 import subprocess
 import sys
@@ -83,6 +84,14 @@ with tempfile.TemporaryDirectory() as root:
         ('firmware/app: the App includes a task body', 'firmware/app/app.cpp', '#include "tasks/task.cpp"\n',
          'firmware/app/app.cpp:1: includes tasks/task.cpp: layer "app" (app) may not include layer "wiring" '
          '(tasks/)'),
+        ('firmware/app: a console command includes the App', 'firmware/app/commands/cmd_x.cpp',
+         '#include "firmware/app/services.hpp"\n#include "firmware/app/app.hpp"\n',
+         'firmware/app/commands/cmd_x.cpp:2: includes firmware/app/app.hpp: layer "commands" (commands/) may not '
+         'include layer "app" (app), which is above it'),
+        ('firmware/app: the services include a console command', 'firmware/app/services.hpp',
+         '#pragma once\n#include "firmware/app/commands/cmd_x.hpp"\n',
+         'firmware/app/services.hpp:2: includes firmware/app/commands/cmd_x.hpp: layer "services" (services) may '
+         'not include layer "commands" (commands/)'),
         ('drivers/bus/ includes a driver', 'drivers/bus/wrong.hpp', '#include "drivers/gps/gps.hpp"\n',
          'drivers/bus/wrong.hpp:1: includes drivers/gps/gps.hpp (drivers/): drivers/bus/ may include only drivers/bus/'),
     ]

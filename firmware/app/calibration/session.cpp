@@ -22,6 +22,8 @@ static_assert(sizeof(calib::PoseSet<float>) <= sizeof(PoseMemory::still), "MAG c
 
 }  // namespace
 
+int SessionPoses::count() const { return cells_ != nullptr ? cells_->size() : n_; }
+
 const calib::Pose<float>& SessionPoses::at(int k) const {
   if (cells_ != nullptr) return cells_->at(k);
   const StoredPose& s = store_[static_cast<std::size_t>(k)];

@@ -76,7 +76,8 @@ union PoseMemory {
 /// a MAG session, the direction cells' calib::PoseSet directly.
 class SessionPoses final : public calib::PoseSource<float> {
  public:
-  int count() const override { return cells_ != nullptr ? cells_->size() : n_; }
+  /// Out of line (session.cpp, -O2): the -Os reports call it too, and a virtual's copy is kept out of line.
+  int count() const override;
   const calib::Pose<float>& at(int k) const override;
   int size() const { return count(); }
   calib::Pose<float> operator[](int k) const { return at(k); }

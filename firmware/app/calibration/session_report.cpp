@@ -11,6 +11,12 @@ void PrintVec(TextOut& out, const calib::Vec3<float>& v, unsigned dec) {
   for (int i = 0; i < 3; ++i) out.Char(' ').Fixed(v(i), dec);
 }
 
+// Row `row` of `m` element by element (a row's transpose would instantiate an Eigen assignment that the -O2
+// estimator shares: this file is compiled -Os on the board).
+void PrintRow(TextOut& out, const calib::Mat3<float>& m, int row, unsigned dec) {
+  for (int c = 0; c < 3; ++c) out.Char(' ').Fixed(m(row, c), dec);
+}
+
 }  // namespace
 
 void Session::PrintCoverage(TextOut& out) const {
@@ -126,9 +132,9 @@ void Session::PrintReport(std::size_t ch, TextOut& out) const {
   if (cfg_.kind == SensorKind::kGyro) return;
   for (int row = 0; row < 3; ++row) {
     out.Str("  matrix row ").Int(row);
-    PrintVec(out, r.model.matrix.row(row).transpose(), 6);
+    PrintRow(out, r.model.matrix, row, 6);
     out.Str(" +-");
-    PrintVec(out, r.matrix_std.row(row).transpose(), 6);
+    PrintRow(out, r.matrix_std, row, 6);
     out.Line();
   }
 }

@@ -2,7 +2,7 @@
 // AIR FUSION [ON [SCALE] [SIDESLIP] | OFF] shows or sets the estimator's airspeed update (stored with the
 // settings, firmware/app/nav/air_fusion.hpp); while it is on, AIR adds a line with the wind and airspeed
 // scale.
-#include "firmware/app/app.hpp"
+#include "firmware/app/console.hpp"
 #include "firmware/app/nav/air_fusion.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/services.hpp"
@@ -42,7 +42,7 @@ CommandResult RunFusion(const tn::app::CommandArgs& args, tn::app::CommandContex
   nav.SetAirFusion(f);
   PrintFusion(ctx.out, f);
   const tn::app::Status st =
-      ctx.app != nullptr ? tn::app::nav::StoreAirFusion(*ctx.app, f) : tn::app::Status::kUnavailable;
+      ctx.unit != nullptr ? tn::app::nav::StoreAirFusion(*ctx.unit, f) : tn::app::Status::kUnavailable;
   tn::app::EndStoredLine(ctx.out, st);
   return CommandResult::kOk;
 }
@@ -63,7 +63,7 @@ tn::app::CommandResult RunAir(const tn::app::CommandArgs& args, tn::app::Command
   }
   tn::app::nav::NavSystem* nav = ctx.services != nullptr ? ctx.services->nav : nullptr;
   if (nav == nullptr) {
-    ctx.out.Str("AIR no navigation installed").Line();
+    tn::app::PrintNoNavigation(ctx.out, "AIR");
     return tn::app::CommandResult::kFailed;
   }
   if (fusion) return RunFusion(args, ctx, *nav);

@@ -1,7 +1,7 @@
 // ARRAY AIDING [ON | OFF] shows or sets the array-rate aiding of the estimator's gyro bias (the accelerometer
 // array's omega omega^T, NavSystem::SetArrayAiding), stored with the settings
 // (firmware/app/nav/array_aiding.hpp); docs/navigation.md, "Array-rate aiding".
-#include "firmware/app/app.hpp"
+#include "firmware/app/console.hpp"
 #include "firmware/app/nav/array_aiding.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/services.hpp"
@@ -21,7 +21,7 @@ CommandResult RunArray(const tn::app::CommandArgs& args, tn::app::CommandContext
   }
   tn::app::nav::NavSystem* nav = ctx.services != nullptr ? ctx.services->nav : nullptr;
   if (nav == nullptr) {
-    ctx.out.Str("ARRAY no navigation installed").Line();
+    tn::app::PrintNoNavigation(ctx.out, "ARRAY");
     return CommandResult::kFailed;
   }
   if (args.argc == 2) {
@@ -33,7 +33,7 @@ CommandResult RunArray(const tn::app::CommandArgs& args, tn::app::CommandContext
   nav->SetArrayAiding(on);
   ctx.out.Str("ARRAY aiding ").Str(on ? "ON" : "OFF");
   const tn::app::Status st =
-      ctx.app != nullptr ? tn::app::nav::StoreArrayAiding(*ctx.app, on) : tn::app::Status::kUnavailable;
+      ctx.unit != nullptr ? tn::app::nav::StoreArrayAiding(*ctx.unit, on) : tn::app::Status::kUnavailable;
   tn::app::EndStoredLine(ctx.out, st);
   return CommandResult::kOk;
 }

@@ -1,5 +1,5 @@
 // ATT: attitude, compass heading, magnetometer flags, rates and the in-mission gyro bias (firmware/app/nav).
-#include "firmware/app/app.hpp"
+#include "firmware/app/console.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/services.hpp"
 #include "math/numeric.hpp"
@@ -20,7 +20,7 @@ tn::app::CommandResult RunAtt(const tn::app::CommandArgs& args, tn::app::Command
   if (args.argc != 1) return tn::app::CommandResult::kBadArgs;
   const tn::app::nav::NavSystem* nav = ctx.services != nullptr ? ctx.services->nav : nullptr;
   if (nav == nullptr) {
-    ctx.out.Str("ATT no navigation installed").Line();
+    tn::app::PrintNoNavigation(ctx.out, "ATT");
     return tn::app::CommandResult::kFailed;
   }
   const tn::app::nav::NavState& s = nav->state();

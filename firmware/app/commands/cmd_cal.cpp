@@ -1,20 +1,20 @@
 // CAL SHOW: the stored calibration (per sensor: fitted or identity, matrix, bias, temperature terms when
 // fitted, residual, poses). CAL CLEAR: stores an empty calibration (every sensor back to identity: raw
 // readings pass through).
-#include "firmware/app/app.hpp"
 #include "firmware/app/calibration/calibration_set.hpp"
 #include "firmware/app/calibration/session.hpp"
+#include "firmware/app/console.hpp"
 
 namespace {
 
 using tn::app::CommandResult;
 namespace cal = tn::app::calibration;
 
-void Show(tn::app::App& app, tn::app::TextOut& out) {
-  const cal::CalibrationSet& set = cal::Active(app);
-  out.Str("CAL record ").Uint(cal::StoredSequence(app)).Str(" valid_mask ").Uint(set.valid_mask).Line();
-  cal::PrintStoreReport(app, out);
-  cal::PrintWear(app, out);
+void Show(tn::app::UnitContext& unit, tn::app::TextOut& out) {
+  const cal::CalibrationSet& set = cal::Active(unit);
+  out.Str("CAL record ").Uint(cal::StoredSequence(unit)).Str(" valid_mask ").Uint(set.valid_mask).Line();
+  cal::PrintStoreReport(unit, out);
+  cal::PrintWear(unit, out);
   for (std::size_t s = 0; s < cal::kSlotCount; ++s) {
     const tn::calib::SensorModel<float>& m = set.model[s];
     const bool valid = (set.valid_mask & (1u << s)) != 0;
@@ -49,26 +49,26 @@ void Show(tn::app::App& app, tn::app::TextOut& out) {
 
 CommandResult Run(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx) {
   if (args.argc != 2) return CommandResult::kBadArgs;
-  if (ctx.app == nullptr) {
+  if (ctx.unit == nullptr) {
     ctx.out.Str("ERROR no application").Line();
     return CommandResult::kFailed;
   }
-  tn::app::App& app = *ctx.app;
+  tn::app::UnitContext& unit = *ctx.unit;
   if (tn::app::EqualsIgnoreCase(args.argv[1], "SHOW")) {
-    Show(app, ctx.out);
+    Show(unit, ctx.out);
     return CommandResult::kOk;
   }
   if (tn::app::EqualsIgnoreCase(args.argv[1], "CLEAR")) {
-    if (cal::SessionActive(app)) {
+    if (cal::SessionActive(unit)) {
       ctx.out.Str("ERROR CAL CLEAR: busy (SELF_CALIBRATE running)").Line();
       return CommandResult::kFailed;
     }
-    const tn::app::Status s = cal::SaveAndActivate(app, cal::CalibrationSet{});
+    const tn::app::Status s = cal::SaveAndActivate(unit, cal::CalibrationSet{});
     if (s != tn::app::Status::kOk) {
       ctx.out.Str("ERROR CAL CLEAR: ").Str(tn::app::ToString(s)).Line();
       return CommandResult::kFailed;
     }
-    ctx.out.Str("CAL cleared (record ").Uint(cal::StoredSequence(app)).Str(")").Line();
+    ctx.out.Str("CAL cleared (record ").Uint(cal::StoredSequence(unit)).Str(")").Line();
     return CommandResult::kOk;
   }
   return CommandResult::kBadArgs;

@@ -1,7 +1,7 @@
 // EKF: what the navigation estimator (math/ins/ins_filter.hpp) knows: validity, standard deviations, bias
 // estimates, flags, and per measurement kind (math::ins::kMeasKindTable) the last innovation test ratio with
 // accepted/rejected/reset counts and the samples refused as too late or dropped from a full delay buffer.
-#include "firmware/app/app.hpp"
+#include "firmware/app/console.hpp"
 #include "firmware/app/nav/air_fusion.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/services.hpp"
@@ -17,7 +17,7 @@ tn::app::CommandResult RunEkf(const tn::app::CommandArgs& args, tn::app::Command
   if (args.argc != 1) return tn::app::CommandResult::kBadArgs;
   const tn::app::nav::NavSystem* nav = ctx.services != nullptr ? ctx.services->nav : nullptr;
   if (nav == nullptr) {
-    ctx.out.Str("EKF no navigation installed").Line();
+    tn::app::PrintNoNavigation(ctx.out, "EKF");
     return tn::app::CommandResult::kFailed;
   }
   const tn::app::nav::NavState& s = nav->state();

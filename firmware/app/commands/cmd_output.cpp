@@ -4,7 +4,7 @@
 //   OUTPUT MAVLINK [rate_hz]  MAVLink 2 frames, 1..50 Hz for the fast messages (default 10)
 //   OUTPUT OFF
 // The setting is stored with the calibration record and comes back after a reset.
-#include "firmware/app/app.hpp"
+#include "firmware/app/console.hpp"
 #include "firmware/app/telemetry/output.hpp"
 
 namespace {
@@ -14,13 +14,13 @@ namespace tel = tn::app::telemetry;
 
 CommandResult Run(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx) {
   if (args.argc > 3) return CommandResult::kBadArgs;
-  if (ctx.app == nullptr) {
+  if (ctx.unit == nullptr) {
     ctx.out.Str("ERROR no application").Line();
     return CommandResult::kFailed;
   }
-  tn::app::App& app = *ctx.app;
+  tn::app::UnitContext& unit = *ctx.unit;
   if (args.argc == 1) {
-    tel::PrintStatusLine(app, ctx.out);
+    tel::PrintStatusLine(unit, ctx.out);
     return CommandResult::kOk;
   }
   tel::OutputSettings s;
@@ -42,7 +42,7 @@ CommandResult Run(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx
     ctx.out.Str("ERROR OUTPUT: rate_hz must be 1..").Uint(max_hz).Line();
     return CommandResult::kFailed;
   }
-  const tn::app::Status st = tel::OutputFor(app).ConfigureAndStore(app, s);
+  const tn::app::Status st = tel::OutputFor(unit).ConfigureAndStore(unit, s);
   if (st == tn::app::Status::kInvalidArgument) return CommandResult::kBadArgs;
   ctx.out.Str("OUTPUT ").Str(tel::ToString(s.profile));
   if (s.profile != tel::Profile::kOff) ctx.out.Char(' ').Uint(s.rate_hz).Str(" Hz");

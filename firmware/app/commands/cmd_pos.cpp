@@ -1,5 +1,5 @@
 // POS: navigation position, velocity and GPS fix (firmware/app/nav).
-#include "firmware/app/app.hpp"
+#include "firmware/app/console.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/services.hpp"
 #include "math/units.hpp"
@@ -10,7 +10,7 @@ tn::app::CommandResult RunPos(const tn::app::CommandArgs& args, tn::app::Command
   if (args.argc != 1) return tn::app::CommandResult::kBadArgs;
   const tn::app::nav::NavSystem* nav = ctx.services != nullptr ? ctx.services->nav : nullptr;
   if (nav == nullptr) {
-    ctx.out.Str("POS no navigation installed").Line();
+    tn::app::PrintNoNavigation(ctx.out, "POS");
     return tn::app::CommandResult::kFailed;
   }
   const tn::app::nav::NavState& s = nav->state();

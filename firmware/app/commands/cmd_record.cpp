@@ -1,8 +1,8 @@
 // RECORD [seconds [decimation]]: binary raw-frame stream on the console UART
 // (firmware/app/recording/recorder.hpp, docs/formats.md "Recording from the unit"). Stop early with three
 // Ctrl-C (0x03 0x03 0x03).
-#include "firmware/app/app.hpp"
 #include "firmware/app/calibration/session.hpp"
+#include "firmware/app/console.hpp"
 #include "firmware/app/recording/recorder.hpp"
 #include "firmware/app/services.hpp"
 #include "firmware/app/task_rates.hpp"
@@ -23,16 +23,16 @@ CommandResult Run(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx
       (!tn::app::ParseUint(args.argv[2], rec::kMaxDecimation, cfg.decimation) || cfg.decimation == 0)) {
     return CommandResult::kBadArgs;
   }
-  if (ctx.app == nullptr) {
+  if (ctx.unit == nullptr) {
     ctx.out.Str("ERROR no application").Line();
     return CommandResult::kFailed;
   }
-  tn::app::App& app = *ctx.app;
-  if (tn::app::calibration::SessionActive(app)) {
+  tn::app::UnitContext& unit = *ctx.unit;
+  if (tn::app::calibration::SessionActive(unit)) {
     ctx.out.Str("ERROR RECORD: busy (SELF_CALIBRATE running)").Line();
     return CommandResult::kFailed;
   }
-  const tn::app::Status s = ctx.services->recorder.Start(app, cfg);
+  const tn::app::Status s = ctx.services->recorder.Start(unit, cfg);
   if (s != tn::app::Status::kOk) {
     ctx.out.Str("ERROR RECORD: ")
         .Str(s == tn::app::Status::kBusy ? "already recording" : tn::app::ToString(s))

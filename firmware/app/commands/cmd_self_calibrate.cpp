@@ -10,8 +10,8 @@
 // `poses`: start the fit automatically once every sensor has this many poses (0 or absent: wait for DONE).
 #include <cmath>
 
-#include "firmware/app/app.hpp"
 #include "firmware/app/calibration/session.hpp"
+#include "firmware/app/console.hpp"
 #include "firmware/app/recording/recorder.hpp"
 #include "firmware/app/services.hpp"
 #include "math/gravity.hpp"
@@ -51,7 +51,7 @@ bool ParseAxis(const char* text, float up[3], char name[3]) {
 }
 
 CommandResult Start(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx, cal::SensorKind kind) {
-  tn::app::App& app = *ctx.app;
+  tn::app::UnitContext& unit = *ctx.unit;
   cal::SessionConfig cfg = cal::DefaultConfig(kind);
   if (kind == cal::SensorKind::kAccel) {
     float lat_deg = 45.0f;
@@ -86,11 +86,11 @@ CommandResult Start(const tn::app::CommandArgs& args, tn::app::CommandContext& c
   } else {
     if (!ParsePoses(args, 2, cfg.auto_poses)) return CommandResult::kBadArgs;
   }
-  if (tn::app::recording::Active(app)) {
+  if (tn::app::recording::Active(unit)) {
     ctx.out.Str("ERROR SELF_CALIBRATE: busy (RECORD running)").Line();
     return CommandResult::kFailed;
   }
-  const tn::app::Status s = ctx.services->session.Start(app, cfg, ctx.out);
+  const tn::app::Status s = ctx.services->session.Start(unit, cfg, ctx.out);
   if (s == tn::app::Status::kOk) return CommandResult::kOk;
   ctx.out.Str("ERROR SELF_CALIBRATE: ")
       .Str(s == tn::app::Status::kBusy ? "busy (a session or background job is running; STATUS or ABORT)"
@@ -101,11 +101,11 @@ CommandResult Start(const tn::app::CommandArgs& args, tn::app::CommandContext& c
 
 CommandResult Run(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx) {
   if (args.argc < 2) return CommandResult::kBadArgs;
-  if (ctx.app == nullptr) {
+  if (ctx.unit == nullptr) {
     ctx.out.Str("ERROR no application").Line();
     return CommandResult::kFailed;
   }
-  tn::app::App& app = *ctx.app;
+  tn::app::UnitContext& unit = *ctx.unit;
   const char* sub = args.argv[1];
   if (tn::app::EqualsIgnoreCase(sub, "ACCEL")) return Start(args, ctx, cal::SensorKind::kAccel);
   if (tn::app::EqualsIgnoreCase(sub, "MAG")) return Start(args, ctx, cal::SensorKind::kMag);
@@ -125,14 +125,14 @@ CommandResult Run(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx
     return CommandResult::kOk;
   }
   if (tn::app::EqualsIgnoreCase(sub, "ABORT")) {
-    if (!session.Abort(app, ctx.out)) {
+    if (!session.Abort(unit, ctx.out)) {
       ctx.out.Str("ERROR SELF_CALIBRATE ABORT: no session").Line();
       return CommandResult::kFailed;
     }
     return CommandResult::kOk;
   }
   if (tn::app::EqualsIgnoreCase(sub, "DONE")) {
-    const tn::app::Status s = session.Done(app, ctx.out);
+    const tn::app::Status s = session.Done(unit, ctx.out);
     if (s == tn::app::Status::kOk) return CommandResult::kOk;
     ctx.out
         .Str(s == tn::app::Status::kBusy ? "ERROR SELF_CALIBRATE DONE: background job busy"

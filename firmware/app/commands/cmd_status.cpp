@@ -1,10 +1,12 @@
 // STATUS: uptime, CPU load and per-task accounting (rate, measured rate over the last second, runs, missed
 // deadlines, budget overruns, worst and mean execution time, CPU share), the 200 Hz cycle's sum per release,
 // then the fault counters.
-#include "firmware/app/app.hpp"
+#include "firmware/app/console.hpp"
 #include "firmware/app/nav/nav_system.hpp"
+#include "firmware/app/scheduler.hpp"
 #include "firmware/app/services.hpp"
 #include "firmware/app/telemetry/output.hpp"
+#include "firmware/app/unit_context.hpp"
 
 namespace {
 
@@ -20,44 +22,19 @@ void PrintStackHighWater(const tn::app::Services& services, tn::app::TextOut& ou
   out.Line();
 }
 
-// "cycle200 tasks 3 cycles N short N worst_us X mean_us Y": the fastest rate's tasks summed per release (the
-// 200 Hz chain acquisition + decode + estimator step; Scheduler::Cycle).
-void PrintCycle(const tn::app::App& app, tn::app::TextOut& out) {
-  const tn::app::Scheduler& s = app.scheduler();
-  const tn::app::CycleStats& c = s.Cycle();
-  if (c.rate_hz == 0) return;
-  const std::uint32_t hz = app.platform().cycles.HzValue();
-  const auto to_us = [hz](std::uint32_t counts) {
-    return hz == 0 ? 0.0f : static_cast<float>(counts) * (1.0e6f / static_cast<float>(hz));
-  };
-  out.Str("cycle")
-      .Uint(c.rate_hz)
-      .Str(" tasks ")
-      .Uint(c.tasks)
-      .Str(" cycles ")
-      .Uint(c.cycles)
-      .Str(" short ")
-      .Uint(c.short_cycles)
-      .Str(" worst_us ")
-      .Fixed(to_us(c.worst_counts), 2)
-      .Str(" mean_us ")
-      .Fixed(to_us(s.CycleMeanCounts()), 2)
-      .Line();
-}
-
 // The telemetry output's line (profile, queue, dropped bytes).
-void PrintTelemetry(tn::app::App& app, tn::app::TextOut& out) {
-  tn::app::telemetry::PrintStatusLine(app, out);
+void PrintTelemetry(tn::app::UnitContext& unit, tn::app::TextOut& out) {
+  tn::app::telemetry::PrintStatusLine(unit, out);
 }
 
 // Every counted fault on one line, so a fault is never only counted: hook calls that returned
 // an error, array-decoder and mechanization rejections, failed sensor reads of the feed, and the console
 // UART's receive losses (hardware overruns, framing/noise/parity errors, bytes dropped because the RX ring
 // was full).
-void PrintFaultCounters(tn::app::App& app, tn::app::TextOut& out) {
-  const tn::app::nav::NavSystem* nav = app.services().nav;
-  const tn::drivers::UartRxErrors rx = app.platform().console_uart.RxErrors();
-  out.Str("faults task_errors ").Uint(app.data().task_errors);
+void PrintFaultCounters(const tn::app::CommandContext& ctx, tn::app::TextOut& out) {
+  const tn::app::nav::NavSystem* nav = ctx.services->nav;
+  const tn::drivers::UartRxErrors rx = ctx.unit->platform.console_uart.RxErrors();
+  out.Str("faults task_errors ").Uint(ctx.data->task_errors);
   if (nav != nullptr) {
     out.Str(" decode_errors ")
         .Uint(nav->state().decode_errors)
@@ -78,24 +55,25 @@ void PrintFaultCounters(tn::app::App& app, tn::app::TextOut& out) {
 }
 
 // Which sensor is stuck, saturated, corrupt or silent, since when, and the array mode (nav_health.hpp).
-void PrintSensorHealth(tn::app::App& app, tn::app::TextOut& out) {
-  const tn::app::nav::NavSystem* nav = app.services().nav;
+void PrintSensorHealth(const tn::app::CommandContext& ctx, tn::app::TextOut& out) {
+  const tn::app::nav::NavSystem* nav = ctx.services->nav;
   if (nav == nullptr) return;
-  tn::app::nav::NavHealth::Print(nav->Health(app.platform().clock.NowUs()), out);
+  tn::app::nav::NavHealth::Print(nav->Health(ctx.unit->platform.clock.NowUs()), out);
 }
 
 tn::app::CommandResult RunStatus(const tn::app::CommandArgs& args, tn::app::CommandContext& ctx) {
   if (args.argc != 1) return tn::app::CommandResult::kBadArgs;
-  if (ctx.app == nullptr) {
+  if (ctx.unit == nullptr) {
     ctx.out.Str("ERROR no application").Line();
     return tn::app::CommandResult::kFailed;
   }
-  ctx.app->PrintStatus(ctx.out);
-  PrintCycle(*ctx.app, ctx.out);
-  PrintFaultCounters(*ctx.app, ctx.out);
-  PrintSensorHealth(*ctx.app, ctx.out);
+  const tn::app::Platform& platform = ctx.unit->platform;
+  tn::app::PrintSchedulerStatus(ctx.unit->scheduler, platform.cycles.HzValue(), ctx.data->console_tx_dropped,
+                                ctx.out);
+  PrintFaultCounters(ctx, ctx.out);
+  PrintSensorHealth(ctx, ctx.out);
   PrintStackHighWater(*ctx.services, ctx.out);
-  PrintTelemetry(*ctx.app, ctx.out);
+  PrintTelemetry(*ctx.unit, ctx.out);
   return tn::app::CommandResult::kOk;
 }
 

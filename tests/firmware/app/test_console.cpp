@@ -107,7 +107,7 @@ TEST(Console, StatusShowsEveryTaskWithRunsMatchingElapsedTime) {
 // Console alone (no App): line editing and error paths.
 struct Bare {
   tn::app::FixedTextOut<8192> out;
-  Console c{out, tn::app::BuiltinCommands(), nullptr, nullptr, false};
+  Console c{out, tn::app::BuiltinCommands(), {}, false};
   std::string Feed(const std::string& s) {
     out.clear();
     c.Feed(reinterpret_cast<const std::uint8_t*>(s.data()), s.size());
@@ -225,7 +225,7 @@ TEST(ConsoleInput, EchoedLineIsTheExecutedLine) {
                                 "Q\x1B[3~\x1B[1;5CR\r", "\x1B[15~K\bKK\r"};
   for (const std::string& in : inputs) {
     tn::app::FixedTextOut<512> out;
-    Console c{out, tn::app::BuiltinCommands(), nullptr, nullptr, true};
+    Console c{out, tn::app::BuiltinCommands(), {}, true};
     c.Feed(reinterpret_cast<const std::uint8_t*>(in.data()), in.size());
     const std::string all = out.c_str();
     const std::size_t eol = all.find("\r\n");
@@ -272,7 +272,7 @@ TEST(ConsoleInput, StatusWithoutAppFailsCleanly) {
 
 TEST(ConsoleInput, EchoMode) {
   tn::app::FixedTextOut<256> out;
-  Console c{out, tn::app::BuiltinCommands(), nullptr, nullptr, true};
+  Console c{out, tn::app::BuiltinCommands(), {}, true};
   const std::string in = "VX\bERSION\r";
   c.Feed(reinterpret_cast<const std::uint8_t*>(in.data()), in.size());
   EXPECT_EQ(std::string(out.c_str()), "VX\b \bERSION\r\n" + kVersionLine);
