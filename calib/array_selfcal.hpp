@@ -12,6 +12,14 @@
 //     frame is not observable (T_s Q^T, Q f for any rotation Q): after each solve the rotation is fixed to
 //     the gauge "mean_s M0_s T_s is symmetric positive definite" (no rotation left; M0_s the nominal
 //     mountings given to Begin(), as the gyros' gauge mean_s M0_s T_s = I).
+//     Optionally (BeginMotionPass/AddMotion/EndMotionPass, the joint maximum likelihood of the paper) the
+//     motion rows join the still rows: at each unsaturated motion sample the specific force at sensor s is
+//     f_s = a_c + alpha x r_s + omega x (omega x r_s), omega from the calibrated gyros, r_s the fitted
+//     positions, the nuisance (a_c, alpha) by weighted least squares over the calibrated sensors; each
+//     sensor's 12 parameters then follow from both kinds of rows, each row weighted by its own measured
+//     residual level (still: the pose means' residual RMS per axis; motion: the motion residual RMS per
+//     axis). The motion ties the sensors to each other at up to the accelerometers' range; the common
+//     bias and scale stay with the still poses (a common error is taken by a_c).
 //  2. ArrayPositionCal: the motion, with omega(t) from the calibrated gyros (their consensus), gives the
 //     positions: per sample the nuisance a_c and alpha by least squares over the sensors, then each sensor's
 //     r_s from sum W^T W r_s = sum W^T (a_s - a_c). A common shift of all positions is absorbed by a_c
@@ -21,7 +29,9 @@
 // the common bias is seen only through |f| = g and is the least determined term, which a per-sensor
 // covariance would miss. Motion block: sigma^2 (sum W^T W)^-1 (sigma the residual RMS, the nuisance's share
 // of the equations taken off), plus the accelerometers' calibration errors carried to the positions to first
-// order (SetAccelErrors()).
+// order (SetAccelErrors()). With motion rows the still information gains each motion sample's, the
+// sample's nuisance (a_c, alpha) marginalised, and the rotation gauge is imposed as a constraint
+// (Cov = Z (Z^T H Z)^-1 Z^T, Z spanning the parameter changes that keep the gauge).
 //
 // Host use (tnav calibrate array --self) in double; fixed size (NMax sensors, KMax poses), no heap.
 #pragma once
@@ -54,12 +64,13 @@ enum class ArraySelfCalError : unsigned char {
 template <typename S>
 struct AccelArraySensorResult {
   Mat3<S> matrix = Mat3<S>::Identity();
-  Vec3<S> bias = Vec3<S>::Zero();          ///< raw units
-  Mat3<S> t_std = Mat3<S>::Zero();         ///< standard errors of T = matrix^-1 (raw units per m/s^2)
-  Mat3<S> matrix_std = Mat3<S>::Zero();    ///< first-order standard errors of matrix
-  Vec3<S> bias_std = Vec3<S>::Zero();      ///< raw units
-  Vec3<S> residual_rms = Vec3<S>::Zero();  ///< per axis over the poses, raw units
-  S magnitude_rms_mps2 = S(0);             ///< RMS over the poses of |matrix (y - bias)| - g
+  Vec3<S> bias = Vec3<S>::Zero();                 ///< raw units
+  Mat3<S> t_std = Mat3<S>::Zero();                ///< standard errors of T = matrix^-1 (raw units per m/s^2)
+  Mat3<S> matrix_std = Mat3<S>::Zero();           ///< first-order standard errors of matrix
+  Vec3<S> bias_std = Vec3<S>::Zero();             ///< raw units
+  Vec3<S> residual_rms = Vec3<S>::Zero();         ///< per axis over the poses, raw units
+  S magnitude_rms_mps2 = S(0);                    ///< RMS over the poses of |matrix (y - bias)| - g
+  Vec3<S> motion_residual_rms = Vec3<S>::Zero();  ///< per axis over the motion rows (joint fit), raw units
 };
 
 /// Still-pose block (see the file comment): n accelerometers, at most KMax poses.
@@ -82,6 +93,9 @@ class AccelArrayStillCal {
     n_ = n;
     k_ = 0;
     g_ = g_mps2;
+    motion_info_ = false;
+    mpasses_ = 0;
+    for (auto& w : mw_) w.setZero();
     return ArraySelfCalError::kNone;
   }
 
@@ -114,6 +128,84 @@ class AccelArrayStillCal {
     return ArraySelfCalError::kNone;
   }
 
+  /// Joint fit with the motion rows (see the file comment), after Solve(): BeginMotionPass(), AddMotion()
+  /// for every unsaturated motion sample, EndMotionPass(); repeated until *change is small (Gauss-Newton
+  /// steps on all sensors' parameters at once, the nuisances marginalised: a few passes). The first pass
+  /// only measures the motion's residual level (its weights, measured again after the first step, then
+  /// held). r_array_m[s]: the positions (array frame, m),
+  /// held during the pass. Each sample costs 12n x 12n x 6 operations (its information).
+  void BeginMotionPass(const Vec3<S>* r_array_m) {
+    for (int s = 0; s < NMax; ++s) {
+      if (s < n_) {
+        pos_[I(s)] = r_array_m[s];
+        tm_[I(s)] = r_[I(s)].matrix.inverse();
+      }
+      mrss_[I(s)].setZero();
+    }
+    mcount_ = 0;
+    mnon_finite_ = false;
+    hm_.setZero();
+    gm_.setZero();
+  }
+
+  /// One motion sample: every sensor's raw reading raw[s] and the array's angular rate (array frame, rad/s,
+  /// e.g. the calibrated gyros' consensus).
+  void AddMotion(const Vec3<S>* raw, const Vec3<S>& omega_radps) {
+    const Mat3<S> o = math::Skew(omega_radps);
+    const Mat3<S> o2 = o * o;
+    Eigen::Matrix<S, 6, 6> h = Eigen::Matrix<S, 6, 6>::Zero();
+    Eigen::Matrix<S, 6, 1> z = Eigen::Matrix<S, 6, 1>::Zero();
+    for (int s = 0; s < n_; ++s) {  // nuisance: M_s (y_s - b_s) - Omega^2 r_s = a_c - [r_s]x alpha
+      Eigen::Matrix<S, 3, 6> j;
+      j << Mat3<S>::Identity(), -math::Skew(pos_[I(s)]);
+      const S w = mw_[I(s)].minCoeff() > S(0) ? S(1) / mw_[I(s)].cwiseInverse().mean() : S(1);
+      h.noalias() += w * j.transpose() * j;
+      z.noalias() += w * j.transpose() * (r_[I(s)].matrix * (raw[s] - r_[I(s)].bias) - o2 * pos_[I(s)]);
+    }
+    const Eigen::Matrix<S, 6, 1> x = h.ldlt().solve(z);
+    if (!x.allFinite() || !omega_radps.allFinite()) {
+      mnon_finite_ = true;
+      return;
+    }
+    const Mat3<S> w = math::Skew(Vec3<S>(x.template tail<3>())) + o2;
+    std::array<Vec3<S>, NMax> f{}, e{};
+    for (int s = 0; s < n_; ++s) {
+      f[I(s)] = x.template head<3>() + w * pos_[I(s)];
+      e[I(s)] = raw[s] - tm_[I(s)] * f[I(s)] - r_[I(s)].bias;
+      mrss_[I(s)] += e[I(s)].cwiseAbs2();
+    }
+    if (mw_[0].minCoeff() > S(0)) MotionInformation(f, e);
+    ++mcount_;
+  }
+
+  /// Ends the motion pass: one Gauss-Newton step of every sensor's parameters on the still and motion rows
+  /// (the gauge held), then the motion's weights from its residuals and the residuals and covariance.
+  /// Errors: kTooFewSamples (< 16 samples), kSingular, kNonFinite.
+  [[nodiscard]] ArraySelfCalError EndMotionPass(S* change = nullptr) {
+    if (mnon_finite_) return ArraySelfCalError::kNonFinite;
+    if (mcount_ < 16 || k_ < 9) return ArraySelfCalError::kTooFewSamples;
+    S worst = S(1);
+    if (mw_[0].minCoeff() > S(0)) {
+      if (const ArraySelfCalError e = MotionStep(&worst); e != ArraySelfCalError::kNone) return e;
+      motion_info_ = true;
+    }
+    // The nuisance takes 6 of the 3n equations of each sample.
+    const S dof = static_cast<S>(mcount_) * static_cast<S>(3 * n_ - 6) / static_cast<S>(3 * n_);
+    ++mpasses_;
+    for (int s = 0; s < n_; ++s) {
+      r_[I(s)].motion_residual_rms = (mrss_[I(s)] / dof).cwiseSqrt();
+      // The weights from the residuals of the first two passes (the still fit's, then the first step's),
+      // then held: a fixed objective for the steps.
+      if (mpasses_ > 2) continue;
+      for (int i = 0; i < 3; ++i) mw_[I(s)](i) = S(1) / std::max(mrss_[I(s)](i) / dof, S(1e-30));
+    }
+    if (change != nullptr) *change = worst;
+    Finish();
+    return ArraySelfCalError::kNone;
+  }
+
+  /// Motion samples of the last motion pass.
+  long motion_samples() const { return mcount_; }
   int sensors() const { return n_; }
   int poses() const { return k_; }
   /// The joint covariance of every sensor's parameters after Solve(): index 12 s + 3 i + j is T_s(i, j),
@@ -162,7 +254,12 @@ class AccelArrayStillCal {
       r_[I(s)].bias = theta.row(3).transpose();
       t_sum += m0_[I(s)] * t[I(s)];
     }
-    // Gauge: Q^T, the rotation closest to (mean M0 T)^-1 (polar factor), applied to every T_s.
+    return SetGauged(t, t_sum, change);
+  }
+
+  // Gauge: Q^T, the rotation closest to (mean M0 T)^-1 (polar factor), applied to every T_s; the matrices
+  // set, *change their largest relative change.
+  ArraySelfCalError SetGauged(const std::array<Mat3<S>, NMax>& t, const Mat3<S>& t_sum, S* change) {
     const Eigen::FullPivLU<Mat3<S>> lu_mean(t_sum / static_cast<S>(n_));
     if (!lu_mean.isInvertible()) return ArraySelfCalError::kSingular;
     const Eigen::JacobiSVD<Mat3<S>> svd(lu_mean.inverse(), Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -201,6 +298,7 @@ class AccelArrayStillCal {
       }
       r.magnitude_rms_mps2 = std::sqrt(mag2 / static_cast<S>(k_));
       for (int i = 0; i < 3; ++i) r.residual_rms(i) = std::sqrt(rss(i) / dof);
+      if (!(mw_[0].minCoeff() > S(0))) sig_[I(s)] = r.residual_rms;  // the still fit's; held in the motion
     }
     JointCovariance();
     for (int s = 0; s < n_; ++s) {
@@ -218,11 +316,11 @@ class AccelArrayStillCal {
   // Parameter index of sensor s: T(i, j) for i < 3, b(j) for i == 3.
   static int P(int s, int i, int j) { return 12 * s + 3 * i + j; }
 
-  // cov_ = the gauge-constrained inverse of the Schur complement of the information (see the file comment):
-  // Cov = (H + C^T C)^-1 - Nn (C Nn)^-1 (C Nn)^-T Nn^T, Nn the three rotation directions H cannot see, C
-  // the gauge (antisymmetric part of sum M0_s dT_s).
-  void JointCovariance() {
+  // The still poses' information h_ on the parameters (each pose's force marginalised: Schur complement) and
+  // their gradient gs_ (sum J^T w e, the force's share taken off) at the current parameters.
+  void StillInformation() {
     h_.setZero();
+    gs_.setZero();
     for (int k = 0; k < k_; ++k) {
       const Vec3<S> fh = f_[I(k)].normalized();
       const Vec3<S> e1 =
@@ -231,24 +329,38 @@ class AccelArrayStillCal {
       e << e1, fh.cross(e1);
       hp_.setZero();
       Eigen::Matrix<S, 2, 2> hff = Eigen::Matrix<S, 2, 2>::Zero();
+      Eigen::Matrix<S, 2, 1> gf = Eigen::Matrix<S, 2, 1>::Zero();
       for (int s = 0; s < n_; ++s) {
-        const Eigen::Matrix<S, 3, 2> te = r_[I(s)].matrix.inverse() * e;
+        const Mat3<S> t = r_[I(s)].matrix.inverse();
+        const Eigen::Matrix<S, 3, 2> te = t * e;
+        const Vec3<S> res = y_[I(k)][I(s)] - t * f_[I(k)] - r_[I(s)].bias;
         for (int i = 0; i < 3; ++i) {
-          const S w = S(1) / std::max(r_[I(s)].residual_rms(i) * r_[I(s)].residual_rms(i), S(1e-30));
+          const S w = S(1) / std::max(sig_[I(s)](i) * sig_[I(s)](i), S(1e-30));
           // e_i = y_i - T(i,:) f - b_i: d/dT(i,j) = -f_j, d/db_i = -1, d/dphi = -(T E)(i,:).
           int idx[4] = {P(s, i, 0), P(s, i, 1), P(s, i, 2), P(s, 3, i)};
           const S jt[4] = {-f_[I(k)](0), -f_[I(k)](1), -f_[I(k)](2), S(-1)};
           for (int a = 0; a < 4; ++a) {
             for (int b = 0; b < 4; ++b) h_(idx[a], idx[b]) += w * jt[a] * jt[b];
             hp_.row(idx[a]) += w * jt[a] * (-te.row(i));
+            gs_(idx[a]) += w * jt[a] * res(i);
           }
           hff += w * te.row(i).transpose() * te.row(i);
+          gf -= w * te.row(i).transpose() * res(i);
         }
       }
-      h_.noalias() -= hp_ * hff.inverse() * hp_.transpose();
+      const Eigen::Matrix<S, 2, 2> hff_inv = hff.inverse();
+      h_.noalias() -= hp_ * hff_inv * hp_.transpose();
+      gs_.noalias() -= hp_ * (hff_inv * gf);
     }
+  }
+
+  // cov_ = the gauge-constrained inverse of the Schur complement of the information (see the file comment):
+  // Cov = (H + C^T C)^-1 - Nn (C Nn)^-1 (C Nn)^-T Nn^T, Nn the three rotation directions H cannot see, C
+  // the gauge (antisymmetric part of sum M0_s dT_s).
+  void JointCovariance() {
+    StillInformation();
     Eigen::Matrix<S, 12 * NMax, 3> nn = Eigen::Matrix<S, 12 * NMax, 3>::Zero();
-    Eigen::Matrix<S, 3, 12 * NMax> c = Eigen::Matrix<S, 3, 12 * NMax>::Zero();
+    const Eigen::Matrix<S, 3, 12 * NMax> c = GaugeRows();
     for (int m = 0; m < 3; ++m) {
       Mat3<S> sk = Mat3<S>::Zero();
       sk((m + 2) % 3, (m + 1) % 3) = S(1);
@@ -259,6 +371,76 @@ class AccelArrayStillCal {
           for (int j = 0; j < 3; ++j) nn(P(s, i, j), m) = dt(i, j);
       }
     }
+    for (int p = 12 * n_; p < 12 * NMax; ++p) h_(p, p) = S(1);  // unused sensors
+    if (motion_info_) {
+      ConstrainedCovariance();
+      return;
+    }
+    h_.noalias() += c.transpose() * c;
+    cov_ = h_.ldlt().solve(Eigen::Matrix<S, 12 * NMax, 12 * NMax>::Identity());
+    const Mat3<S> cn_inv = (c * nn).inverse();
+    cov_.noalias() -= nn * cn_inv * cn_inv.transpose() * nn.transpose();
+  }
+
+  // One motion sample's information and gradient on the parameters, its nuisance (a_c, alpha)
+  // marginalised: rows e_si = y_si - T_s(i,:) f_s - b_si, d/dT(i,j) = -f_sj, d/db_i = -1,
+  // d/d(a_c, alpha) = -T_s(i,:) [I, -[r_s]x].
+  void MotionInformation(const std::array<Vec3<S>, NMax>& f, const std::array<Vec3<S>, NMax>& e) {
+    Eigen::Matrix<S, 12 * NMax, 6> l = Eigen::Matrix<S, 12 * NMax, 6>::Zero();
+    Eigen::Matrix<S, 6, 6> hnu = Eigen::Matrix<S, 6, 6>::Zero();
+    Eigen::Matrix<S, 6, 1> gnu = Eigen::Matrix<S, 6, 1>::Zero();
+    for (int s = 0; s < n_; ++s) {
+      Eigen::Matrix<S, 3, 6> j;
+      j << Mat3<S>::Identity(), -math::Skew(pos_[I(s)]);
+      const Eigen::Matrix<S, 3, 6> tj = -tm_[I(s)] * j;
+      for (int i = 0; i < 3; ++i) {
+        const S w = mw_[I(s)](i);
+        const int idx[4] = {P(s, i, 0), P(s, i, 1), P(s, i, 2), P(s, 3, i)};
+        const S jt[4] = {-f[I(s)](0), -f[I(s)](1), -f[I(s)](2), S(-1)};
+        for (int a = 0; a < 4; ++a) {
+          for (int b = 0; b < 4; ++b) hm_(idx[a], idx[b]) += w * jt[a] * jt[b];
+          l.row(idx[a]) += w * jt[a] * tj.row(i);
+          gm_(idx[a]) += w * jt[a] * e[I(s)](i);
+        }
+        hnu.noalias() += w * tj.row(i).transpose() * tj.row(i);
+        gnu.noalias() += w * tj.row(i).transpose() * e[I(s)](i);
+      }
+    }
+    const Eigen::Matrix<S, 6, 6> hnu_inv = hnu.inverse();
+    hm_.noalias() -= l * hnu_inv * l.transpose();
+    gm_.noalias() -= l * (hnu_inv * gnu);
+  }
+
+  // The Gauss-Newton step on the still and motion rows, the gauge as a constraint; *change: the largest
+  // relative matrix change.
+  ArraySelfCalError MotionStep(S* change) {
+    constexpr int kP = 12 * NMax;
+    Forces();
+    StillInformation();
+    for (int p = 12 * n_; p < kP; ++p) h_(p, p) = S(1);  // unused sensors
+    h_.noalias() += hm_;
+    const Eigen::Matrix<S, kP, kP - 3> z = GaugeBasis();
+    const Eigen::Matrix<S, kP - 3, kP - 3> zhz = z.transpose() * h_ * z;
+    const Eigen::LDLT<Eigen::Matrix<S, kP - 3, kP - 3>> ldlt(zhz);
+    if (ldlt.info() != Eigen::Success) return ArraySelfCalError::kSingular;
+    const Eigen::Matrix<S, kP, 1> step = -(z * ldlt.solve(z.transpose() * (gs_ + gm_)));
+    if (!step.allFinite()) return ArraySelfCalError::kNonFinite;
+    std::array<Mat3<S>, NMax> t{};
+    Mat3<S> t_sum = Mat3<S>::Zero();
+    for (int s = 0; s < n_; ++s) {
+      t[I(s)] = r_[I(s)].matrix.inverse();
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) t[I(s)](i, j) += step(P(s, i, j));
+        r_[I(s)].bias(i) += step(P(s, 3, i));
+      }
+      t_sum += m0_[I(s)] * t[I(s)];
+    }
+    return SetGauged(t, t_sum, change);
+  }
+
+  // The gauge's constraint rows C (3 x 12 NMax: the antisymmetric part of sum M0_s dT_s).
+  Eigen::Matrix<S, 3, 12 * NMax> GaugeRows() const {
+    Eigen::Matrix<S, 3, 12 * NMax> c = Eigen::Matrix<S, 3, 12 * NMax>::Zero();
     for (int s = 0; s < n_; ++s) {
       for (int i = 0; i < 3; ++i) {
         for (int j = 0; j < 3; ++j) {
@@ -269,11 +451,23 @@ class AccelArrayStillCal {
         }
       }
     }
-    for (int p = 12 * n_; p < 12 * NMax; ++p) h_(p, p) = S(1);  // unused sensors
-    h_.noalias() += c.transpose() * c;
-    cov_ = h_.ldlt().solve(Eigen::Matrix<S, 12 * NMax, 12 * NMax>::Identity());
-    const Mat3<S> cn_inv = (c * nn).inverse();
-    cov_.noalias() -= nn * cn_inv * cn_inv.transpose() * nn.transpose();
+    return c;
+  }
+
+  // Z: an orthonormal basis of the parameter changes that keep the gauge (C Z = 0).
+  Eigen::Matrix<S, 12 * NMax, 12 * NMax - 3> GaugeBasis() const {
+    constexpr int kP = 12 * NMax;
+    const Eigen::JacobiSVD<Eigen::Matrix<S, 3, kP>> svd(GaugeRows(), Eigen::ComputeFullV);
+    return svd.matrixV().template rightCols<kP - 3>();
+  }
+
+  // cov_ with the motion's information: the gauge C dtheta = 0 as a constraint, Cov = Z (Z^T H Z)^-1 Z^T.
+  void ConstrainedCovariance() {
+    constexpr int kP = 12 * NMax;
+    h_.noalias() += hm_;
+    const Eigen::Matrix<S, kP, kP - 3> z = GaugeBasis();
+    const Eigen::Matrix<S, kP - 3, kP - 3> zhz = z.transpose() * h_ * z;
+    cov_.noalias() = z * zhz.ldlt().solve(z.transpose());
   }
 
   int n_ = 0;
@@ -288,6 +482,15 @@ class AccelArrayStillCal {
   std::array<AccelArraySensorResult<S>, NMax> r_{};
   Eigen::Matrix<S, 12 * NMax, 12 * NMax> h_, cov_;  // information (Schur complement), joint covariance
   Eigen::Matrix<S, 12 * NMax, 2> hp_;               // one pose's parameter-force information
+  // Motion rows (joint fit): positions and T_s held during the pass, residual sums, the motion's weights
+  // 1 / sigma^2 per axis (from the first pass) and the still rows' sigma (the still fit's residual RMS).
+  std::array<Vec3<S>, NMax> pos_{}, mrss_{}, mw_{}, sig_{};
+  std::array<Mat3<S>, NMax> tm_{};
+  long mcount_ = 0;
+  int mpasses_ = 0;
+  bool mnon_finite_ = false, motion_info_ = false;
+  Eigen::Matrix<S, 12 * NMax, 12 * NMax> hm_;  // motion information (nuisances marginalised)
+  Eigen::Matrix<S, 12 * NMax, 1> gs_, gm_;     // still and motion gradients
 };
 
 /// One position's result.

@@ -12,7 +12,14 @@ scores every calibration on every experiment, independently of tnav (numpy-free,
   calibrated gyro's least-squares gain onto the consensus (the mean of the eight calibrated gyros, board
   frame), minus 1; also for the uncalibrated chips (nominal scale, bias from the still poses).
 
+- the chips' change between the experiments, calibration-free: both open with the same board attitude
+  (orientation 0, directions within 0.03 deg); per chip, the magnitude of its mean raw reading there,
+  experiment B minus experiment A (a chip that did not change reads the same magnitude).
+
+--accel-motion passes the option on (the accelerometers fitted to the still poses and the motion together).
+
 usage: mimu4444_selfcal.py --tnav build/host/bin/tnav --work /tmp/mimu_self [--data DIR] [--experiments 1 2]
+                           [--accel-motion]
 """
 import argparse
 import gzip
@@ -90,6 +97,16 @@ def score(cal, rows):
     return mag, [x / den - 1 for x in num]
 
 
+def pose_magnitudes(rows, label):
+    """Per chip, the magnitude of the mean raw reading over the rows of one still pose (m/s^2)."""
+    sm, n = [0.0] * 24, 0
+    for lab, a, _ in rows:
+        if lab == label:
+            sm = [x + y for x, y in zip(sm, a)]
+            n += 1
+    return [math.sqrt(sum((sm[3 * i + j] / n) ** 2 for j in range(3))) for i in range(8)]
+
+
 def nominal_cal(rows):
     """The uncalibrated board: nominal scales, chip axes turned to the board frame, gyro bias at rest."""
     still = [g for lab, _, g in rows if lab]
@@ -110,6 +127,7 @@ def main():
     ap.add_argument("--data", default=os.path.join(here, "..", "..", "shared", "data", "array", "mimu4444"))
     ap.add_argument("--positions", default=os.path.join(here, "..", "tests", "data", "array", "mimu4444_array.csv"))
     ap.add_argument("--experiments", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--accel-motion", action="store_true")
     a = ap.parse_args()
     os.makedirs(a.work, exist_ok=True)
     rows, cals = {}, {}
@@ -117,7 +135,7 @@ def main():
         path = os.path.join(a.work, "exp_%d_self.csv" % e)
         rows[e] = write_session(a.data, e, path)
         cmd = [a.tnav, "calibrate", "array", "--self", "--input", path, "--positions", a.positions, "--g-mps2",
-               str(G_LOCAL), "--saturation-mps2", str(SAT_MPS2), "--saturation-radps", str(SAT_RADPS), "--json"]
+               str(G_LOCAL), "--saturation-mps2", str(SAT_MPS2), "--saturation-radps", str(SAT_RADPS), "--json"] + (["--accel-motion"] if a.accel_motion else [])
         print(" ".join(cmd))
         r = subprocess.run(cmd, capture_output=True, text=True)
         if r.returncode not in (0, 1) or not r.stdout:
@@ -140,6 +158,13 @@ def main():
                   "gyro gain -1 (%%) %s (worst %.3f)" % (
                       c, e, " ".join("%.3f" % (1e3 * m / 9.80665) for m in mag), max(mag) * 1e3 / 9.80665,
                       " ".join("%+.3f" % (100 * x) for x in gain), 100 * max(abs(x) for x in gain)))
+
+
+    e0 = a.experiments[0]
+    for e in a.experiments[1:]:
+        m0, m1 = pose_magnitudes(rows[e0], "o0"), pose_magnitudes(rows[e], "o0")
+        print("same attitude (orientation 0), |mean raw| exp %d - exp %d (mg): %s" % (
+            e, e0, " ".join("%+.2f" % (1e3 * (y - x) / 9.80665) for x, y in zip(m0, m1))))
 
 
 if __name__ == "__main__":

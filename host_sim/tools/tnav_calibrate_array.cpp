@@ -36,7 +36,7 @@ const char kArrayUsage[] =
     "usage: tnav calibrate array --input FILE.csv [--cube-side-m S | --positions FILE.csv]\n"
     "                            [--g-mps2 G | --lat-deg L --alt-m H] [--json]\n"
     "       tnav calibrate array --self --input FILE.csv --positions FILE.csv [--g-mps2 G | --lat-deg L]\n"
-    "                            [--saturation-mps2 A] [--saturation-radps W] [--json]\n"
+    "                            [--saturation-mps2 A] [--saturation-radps W] [--accel-motion] [--json]\n"
     "\n"
     "Calibrates N = 4..8 triaxial accelerometers mounted as a gyro-free array: each sensor's bias and full\n"
     "3x3 matrix (raw -> body frame, m/s^2) from the still poses, then the decoder's pseudo-inverse P (N x "
@@ -80,7 +80,9 @@ const char kArrayUsage[] =
     "pose's\n"
     "  label, empty on the rows of the motion. At least 9 still poses and 100 motion rows turning about\n"
     "  three axes. --saturation-mps2/--saturation-radps: rows with any reading at or beyond the limit are\n"
-    "  left out of the motion. The verdict compares each block's residual with the noise (within-pose\n"
+    "  left out of the motion. --accel-motion: the accelerometers are fitted to the still poses and the\n"
+    "  motion together (the rigid-body model, omega from the calibrated gyros). The verdict compares each "
+    "block's residual with the noise (within-pose\n"
     "  scatter): good within 3x; unusable when an accelerometer's magnitude error exceeds 0.5 % of g.\n"
     "Exit: 0 usable, 1 bad data or unusable calibration, 2 bad arguments.\n";
 
@@ -487,7 +489,7 @@ namespace {
 // tnav calibrate array's options.
 struct ArrayArgs {
   std::string input, positions_path;
-  bool json = false, cube_given = false, self = false;
+  bool json = false, cube_given = false, self = false, accel_motion = false;
   double cube = 0.1, g = NAN, lat = NAN, alt = NAN;
   double saturation_mps2 = INFINITY, saturation_radps = INFINITY;
 };
@@ -516,6 +518,8 @@ int ParseArrayArgs(int argc, char** argv, ArrayArgs* a) {
       a->json = true;
     } else if (o == "--self") {
       a->self = true;
+    } else if (o == "--accel-motion") {
+      a->accel_motion = true;
     } else if (o == "--saturation-mps2") {
       if (!need(&a->saturation_mps2) || !(a->saturation_mps2 > 0.0))
         return ArgError("--saturation-mps2 needs a positive limit");
@@ -540,6 +544,7 @@ int ParseArrayArgs(int argc, char** argv, ArrayArgs* a) {
     return ArgError("give either --g-mps2 or --lat-deg/--alt-m, not both");
   if (!a->self && (std::isfinite(a->saturation_mps2) || std::isfinite(a->saturation_radps)))
     return ArgError("--saturation-mps2/--saturation-radps go with --self");
+  if (!a->self && a->accel_motion) return ArgError("--accel-motion goes with --self");
   return -1;
 }
 
@@ -594,6 +599,7 @@ int RunCalibrateArray(int argc, char** argv) {
     o.json = a.json;
     o.saturation_mps2 = a.saturation_mps2;
     o.saturation_radps = a.saturation_radps;
+    o.accel_motion = a.accel_motion;
     return RunCalibrateArraySelf(o, pos);
   }
   Session s;

@@ -192,7 +192,7 @@ struct Fits {
   AccelCal acc;
   GyroCal gyr;
   PosCal pos;
-  int gyro_passes = 0, position_passes = 0;
+  int gyro_passes = 0, position_passes = 0, accel_motion_passes = 0;
 };
 
 int FitAccel(const Session& s, const HostArrayDescription& desc, double g, AccelCal* acc) {
@@ -234,6 +234,16 @@ int FitGyros(const SelfOptions& o, const Session& s, const HostArrayDescription&
   return 0;
 }
 
+// The calibrated gyros' consensus of one row (array frame, rad/s).
+Vec3 GyroConsensus(const Fits& f, const Row& r, int n) {
+  Vec3 w = Vec3::Zero();
+  for (int i = 0; i < n; ++i) {
+    const auto& rg = f.gyr.result(i);
+    w += rg.matrix * (r.g[static_cast<std::size_t>(i)] - rg.bias) / n;
+  }
+  return w;
+}
+
 int FitPositions(const SelfOptions& o, const Session& s, const HostArrayDescription& desc, Fits* f) {
   const int n = s.cols.n;
   std::array<Vec3, kMax> r0{};
@@ -250,20 +260,35 @@ int FitPositions(const SelfOptions& o, const Session& s, const HostArrayDescript
     const int rc = Pass(o, [&](const Row& r) {
       if (!r.label.empty()) return;
       std::array<Vec3, kMax> a{};
-      Vec3 w = Vec3::Zero();
       for (int i = 0; i < n; ++i) {
         const auto& ra = f->acc.result(i);
-        const auto& rg = f->gyr.result(i);
         a[static_cast<std::size_t>(i)] = ra.matrix * (r.a[static_cast<std::size_t>(i)] - ra.bias);
-        w += rg.matrix * (r.g[static_cast<std::size_t>(i)] - rg.bias) / n;
       }
-      f->pos.Add(a.data(), w);
+      f->pos.Add(a.data(), GyroConsensus(*f, r, n));
     });
     if (rc) return rc;
     const auto e = f->pos.EndPass(&change);
     if (e == tn::calib::ArraySelfCalError::kSingular)
       return DataError("the motion does not determine the positions (turn about three axes)");
     if (e != tn::calib::ArraySelfCalError::kNone) return DataError("the position fit failed");
+  }
+  return 0;
+}
+
+// --accel-motion: the accelerometers' joint fit on the still poses and the motion (positions and gyros held).
+int FitAccelMotion(const SelfOptions& o, const Session& s, Fits* f) {
+  const int n = s.cols.n;
+  std::array<Vec3, kMax> r{};
+  for (int i = 0; i < n; ++i) r[static_cast<std::size_t>(i)] = f->pos.result(i).r_array_m;
+  double change = 1;
+  for (f->accel_motion_passes = 0; f->accel_motion_passes < 20 && change > 1e-10; ++f->accel_motion_passes) {
+    f->acc.BeginMotionPass(r.data());
+    const int rc = Pass(o, [&](const Row& row) {
+      if (row.label.empty()) f->acc.AddMotion(row.a.data(), GyroConsensus(*f, row, n));
+    });
+    if (rc) return rc;
+    if (f->acc.EndMotionPass(&change) != tn::calib::ArraySelfCalError::kNone)
+      return DataError("the accelerometers' joint fit on the still poses and the motion failed");
   }
   return 0;
 }
@@ -323,13 +348,16 @@ std::string Json(const Session& s, const Fits& f, const Verdict& v, const SelfOp
       ",\n  \"n_saturated_samples\": " + std::to_string(s.n_saturated) +
       ",\n  \"iterations\": {\"still\": " + std::to_string(f.acc.iterations()) +
       ", \"gyro_passes\": " + std::to_string(f.gyro_passes) +
-      ", \"position_passes\": " + std::to_string(f.position_passes) + "},\n  \"sensors\": [";
+      ", \"position_passes\": " + std::to_string(f.position_passes) +
+      ", \"accel_motion_passes\": " + std::to_string(f.accel_motion_passes) +
+      "},\n  \"accel_motion\": " + (o.accel_motion ? "true" : "false") + ",\n  \"sensors\": [";
   for (int i = 0; i < s.cols.n; ++i) {
     const auto& r = f.acc.result(i);
     j += std::string(i ? "," : "") + "\n    {\"index\": " + std::to_string(i + 1) +
          ", \"bias\": " + V(r.bias) + ", \"matrix\": " + M(r.matrix) +
          ", \"residual_rms\": " + V(r.residual_rms) +
          ", \"magnitude_error_rms_mps2\": " + Num(r.magnitude_rms_mps2) +
+         (o.accel_motion ? ", \"motion_residual_rms\": " + V(r.motion_residual_rms) : std::string()) +
          ", \"noise_ratio\": " + Num(v.acc_ratio[static_cast<std::size_t>(i)]) +
          ", \"std_errors\": {\"bias\": " + V(r.bias_std) + ", \"matrix\": " + M(r.matrix_std) + "}}";
   }
@@ -393,6 +421,10 @@ int RunCalibrateArraySelf(const SelfOptions& o, const HostArrayDescription& desc
   if (const int rc = FitAccel(*s, desc, o.g_mps2, &f->acc)) return rc;
   if (const int rc = FitGyros(o, *s, desc, f.get())) return rc;
   if (const int rc = FitPositions(o, *s, desc, f.get())) return rc;
+  if (o.accel_motion) {  // then the positions again, on the jointly fitted accelerometers
+    if (const int rc = FitAccelMotion(o, *s, f.get())) return rc;
+    if (const int rc = FitPositions(o, *s, desc, f.get())) return rc;
+  }
   const Verdict v = Judge(*s, *f, o.g_mps2);
   const std::string out = o.json ? Json(*s, *f, v, o, desc) : Text(*s, *f, v);
   if (std::fputs(out.c_str(), stdout) < 0 || std::fflush(stdout) != 0)

@@ -17,6 +17,7 @@ struct SelfOptions {
   double saturation_mps2 =
       INFINITY;  ///< rows with any |accelerometer reading| at or above: not in the motion
   double saturation_radps = INFINITY;  ///< the same for the gyros
+  bool accel_motion = false;  ///< the accelerometers fitted to the still poses and the motion together
 };
 
 /// Runs the self-calibration of the array `desc` (one row per position, each with a gyro) on o.input and
