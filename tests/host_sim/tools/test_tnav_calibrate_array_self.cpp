@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 #include <string>
@@ -121,6 +122,43 @@ TEST(TnavCalibrateArraySelf, GeneratedSessionRecoversBiasesAndPositionsWithinThr
   const auto t = RunSelf("--input " + session + " --positions " + desc + " --g-mps2 9.8183");
   EXPECT_EQ(t.exit_code, 0);
   EXPECT_NE(t.out.find("verdict            good"), std::string::npos) << t.out;
+}
+
+// --accel-motion: the accelerometers fitted to the still poses and the motion together; the biases within 3
+// of the joint fit's standard errors, the motion residual at the generated noise, the positions refitted.
+TEST(TnavCalibrateArraySelf, AccelMotionJointFitRecoversTheBiasesAndLeavesTheNoise) {
+  std::mt19937 rng(12);
+  const std::vector<Chip> chip = MakeChips(rng);
+  const std::string desc = WriteDescription(chip);
+  const std::string session = WriteSession(chip, rng, 20, true);
+  const auto r =
+      RunSelf("--input " + session + " --positions " + desc + " --g-mps2 9.8183 --accel-motion --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  EXPECT_NE(r.out.find("\"accel_motion\": true"), std::string::npos) << r.out;
+  std::size_t at = r.out.find("\"accel_motion_passes\"");
+  ASSERT_NE(at, std::string::npos);
+  const int passes = std::atoi(r.out.c_str() + at + 22);
+  EXPECT_GE(passes, 3);
+  EXPECT_LT(passes, 20);
+  at = r.out.find("\"sensors\"");
+  int outside = 0;
+  for (int s = 0; s < kN; ++s) {
+    const auto b = JsonNumbers(r.out, "bias", 3, &at);
+    const auto m = JsonNumbers(r.out, "motion_residual_rms", 3, &at);
+    const auto sb = JsonNumbers(r.out, "bias", 3, &at);  // inside std_errors
+    ASSERT_EQ(sb.size(), 3u);
+    ASSERT_EQ(m.size(), 3u);
+    for (int i = 0; i < 3; ++i) {
+      outside += std::abs(b[i] - chip[s].ba(i)) > 3 * sb[i] ? 1 : 0;
+      EXPECT_LT(m[i], 1.15 * kAccNoise) << s;
+      EXPECT_GT(m[i], 0.85 * kAccNoise) << s;
+    }
+  }
+  EXPECT_LE(outside, 1) << r.out;  // 0.06 of 24 expected beyond 3 sigma
+  EXPECT_NE(r.out.find("\"text\": \"good\""), std::string::npos) << r.out;
+  const auto bad = tn::test::RunCommand(Tnav() + " calibrate array --input " + session + " --accel-motion");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--accel-motion goes with --self"), std::string::npos) << bad.err;
 }
 
 TEST(TnavCalibrateArraySelf, BadInputIsRefusedAndNothingIsWritten) {
