@@ -1,6 +1,7 @@
 #!/bin/sh
 # Regenerates the panel screenshot and the example plots shown in docs/panel.md and docs/plots.md:
-#   docs/images/panel.png             headless Chromium on `tnav panel --replay` (tests/host_sim/tools/panel_browser_test.py)
+#   docs/images/panel.png             headless Chromium on `tnav panel --replay --settings` of a circuit in a known
+#                                     wind, AIR FUSION ON (tests/host_sim/tools/panel_browser_test.py --only wind)
 #   docs/images/plot_calibration.png  tnav plot calibration on the imucal session (tests/data/calib/imucal)
 #   docs/images/plot_replay.png       tnav plot replay on the 120 s demo drive with a 20 s GPS outage
 #   docs/images/plot_ins.png          tnav plot ins: that replay against the generator's truth, outage shaded
@@ -15,8 +16,11 @@ mkdir -p "$OUT"
 W=$(mktemp -d)
 trap 'rm -rf "$W"' EXIT
 
-/usr/bin/python3 tests/host_sim/tools/panel_browser_test.py --tnav $BIN/tnav --sim $BIN/tetranav-sim --only replay \
-  --screenshot "$OUT/panel.png"
+# The panel at the end of the windy circuit's replay (its wind compass showing the estimated wind; the test's
+# wind part saves the screenshot as <name>_wind.png).
+/usr/bin/python3 tests/host_sim/tools/panel_browser_test.py --tnav $BIN/tnav --sim $BIN/tetranav-sim --only wind \
+  --screenshot "$W/panel.png"
+cp "$W/panel_wind.png" "$OUT/panel.png"
 
 # The imucal session: the six static poses with their known directions, each split into 4 chunks (docs/calibration.md).
 awk -F, 'BEGIN { print "pose,x,y,z,ref_x,ref_y,ref_z"
