@@ -35,10 +35,11 @@ constexpr const char kCsvFixedColumns[] =
     "vel_std_e_mps,vel_std_d_mps,yaw_std_deg,gyro_bias_x_dps,gyro_bias_y_dps,gyro_bias_z_dps,"
     "accel_bias_x_mps2,accel_bias_y_mps2,accel_bias_z_mps2,baro_bias_m,ekf_flags";
 // Per measurement kind, in kMeasKindTable order: <name>_ratio, _used, _rejected, _too_late, _full, and the
-// consistency monitor's _nis (windowed NIS / dim), _verdict (0 ok, 1 high, 2 low: MeasVerdict), _scale (noise
-// scale in force).
+// consistency monitor's _nis (windowed NIS / dim), _verdict (0 ok, 1 high, 2 low: MeasVerdict), _noise_scale
+// (noise scale in force; not "_scale", which made the airspeed kind's column the air state airspeed_scale's
+// name).
 constexpr const char* kCsvMeasColumns[] = {"_ratio", "_used", "_rejected", "_too_late",
-                                           "_full",  "_nis",  "_verdict",  "_scale"};
+                                           "_full",  "_nis",  "_verdict",  "_noise_scale"};
 
 // The air states (AIR FUSION): appended after the per-measurement columns when the airspeed update is on.
 constexpr const char kCsvAirColumns[] =

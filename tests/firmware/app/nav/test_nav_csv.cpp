@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -58,7 +59,7 @@ TEST(NavCsv, EveryMeasurementKindHasItsColumns) {
         EXPECT_EQ(row[i], std::to_string(want)) << header[i];
         ++found;
       }
-      if (header[i] == n + "_ratio" || header[i] == n + "_nis" || header[i] == n + "_scale") ++found;
+      if (header[i] == n + "_ratio" || header[i] == n + "_nis" || header[i] == n + "_noise_scale") ++found;
     }
     EXPECT_EQ(found, 8) << n;
   }
@@ -83,6 +84,28 @@ TEST(NavCsv, EveryMeasurementKindHasItsColumns) {
   counts.clear();
   tn::app::nav::WriteNavCounts(counts, s);
   EXPECT_FALSE(counts.truncated());
+}
+
+// GIVEN the header with and without the air states WHEN its names are read back THEN each name appears once
+// (a reader that looks a column up by name, as pandas or toolchain/replay_nav.py do, gets the one it asks
+// for) and the air state columns are the ones docs/formats.md lists, after every measurement kind's.
+TEST(NavCsv, EveryColumnNameIsUnique) {
+  for (const bool with_air : {false, true}) {
+    const std::vector<std::string> header = Fields(tn::app::nav::NavCsvHeader(with_air));
+    std::set<std::string> seen;
+    for (const std::string& name : header) {
+      EXPECT_FALSE(name.empty()) << "with_air " << with_air;
+      EXPECT_TRUE(seen.insert(name).second)
+          << "duplicate column " << name << " (with_air " << with_air << ")";
+    }
+  }
+  const std::vector<std::string> air = Fields(tn::app::nav::NavCsvHeader(true));
+  const char* air_columns[] = {"wind_n_mps",     "wind_e_mps",         "wind_speed_mps",
+                               "wind_from_deg",  "wind_std_n_mps",     "wind_std_e_mps",
+                               "airspeed_scale", "airspeed_scale_std", "wind_held"};
+  ASSERT_GE(air.size(), 9u);
+  for (std::size_t i = 0; i < 9; ++i) EXPECT_EQ(air[air.size() - 9 + i], air_columns[i]);
+  EXPECT_EQ(air[air.size() - 10], "sideslip_noise_scale");
 }
 
 }  // namespace
