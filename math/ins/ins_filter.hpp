@@ -671,9 +671,11 @@ class InsFilter : private InsScaleStore<T, S == kNumStatesScale>,
   // innovations and variances: the rows GNSS velocity, GNSS position (plus its lever-arm columns), zero
   // velocity and zero rate share.
   static void DirectRows3(int first, const Vec3<T>& nu, const Vec3<T>& var, Row* rows, T* innov, T* r);
+  // no_gain_mask: bit i set = state i gets no gain from this update (a "consider" state of the Schmidt-Kalman
+  // filter: its covariance with the others still follows the Joseph form, which holds for any gain).
   bool FuseVector(int m, const Row* rows, const T* innov, const T* r, T chi2_gate, MeasKind kind,
-                  StateVec<T, S>* dx_out);
-  void FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T, S>* dx);
+                  StateVec<T, S>* dx_out, uint32_t no_gain_mask = 0);
+  void FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T, S>* dx, uint32_t no_gain_mask = 0);
   // The consistency monitor and noise adaptation of one update (ins_consistency.hpp).
   // z: the innovation over its stated sigma (m <= 3 components; null: no correlation tracked).
   void MonitorUpdate(MeasStats* st, int m, T nis, T gate, T innov_sq, T tr_hph, T tr_r,

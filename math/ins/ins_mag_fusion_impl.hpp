@@ -31,8 +31,8 @@ void InsFilter<T, N, S>::FuseMag(const MagSample<T>& m) {
     return;
   }
   flags_ &= ~static_cast<uint32_t>(kFlagMagDisturbed);
-  // Heading measurement (not the 3-axis field): the magnetometer then cannot tilt the attitude, needs no
-  // field model or body-bias states, and one scalar gate covers it (docs/estimator.md).
+  // Heading measurement (not the 3-axis field): no field model or body-bias states, and one scalar gate
+  // covers it (docs/estimator.md).
   const T nu = tn::math::WrapPi<T>(params_.mag_declination_rad - std::atan2(m_ned.y(), m_ned.x()));
   const T d = c(0, 0) * c(0, 0) + c(1, 0) * c(1, 0);
   if (d < T(1e-3)) return;
@@ -68,7 +68,14 @@ void InsFilter<T, N, S>::FuseMag(const MagSample<T>& m) {
     P_.col(bz) *= k;
   }
   StateVec<T, S> dx;
-  if (FuseVector(1, &row, &nu, &r, params_.gate_chi2_1, kMeasMag, &dx)) {
+  // Heading only: roll and pitch get no gain (Schmidt's "consider" states; the Joseph form keeps their
+  // covariance right for that gain). The innovation is the azimuth of the field projected with the estimated
+  // tilt, so a tilt error enters it times tan(dip) (2.2 at a dip of 66 deg), and a consumer magnetometer's
+  // errors (body biases, motor currents) go the same way: with a gain on the tilt the compass moved roll and
+  // pitch that the accelerometers and GNSS know better (docs/estimator.md "Magnetometer on flights"). The row
+  // keeps its tilt terms, so the gate and the heading's gain see the tilt's share of the heading variance.
+  constexpr uint32_t kTiltStates = (1u << kAtt) | (1u << (kAtt + 1));
+  if (FuseVector(1, &row, &nu, &r, params_.gate_chi2_1, kMeasMag, &dx, kTiltStates)) {
     Inject(dx);
     flags_ &= ~static_cast<uint32_t>(kFlagMagRejected);
     return;

@@ -18,14 +18,18 @@ namespace tn::math::ins {
 // symmetric. The per-entry rounding left (a few ulp of each entry) is what the health check after every
 // update guards against (non-positive or non-finite variances reset P, correlations beyond +-1 are clamped).
 template <typename T, int N, int S>
-void InsFilter<T, N, S>::FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T, S>* dx) {
+void InsFilter<T, N, S>::FuseScalarJoseph(const Row& row, T r, T innov_eff, StateVec<T, S>* dx,
+                                          uint32_t no_gain_mask) {
   TapOpen();
   StateVec<T, S> h = StateVec<T, S>::Zero();  // P H^T
   for (int k = 0; k < row.n; ++k) h += P_.col(row.idx[k]) * row.val[k];
   T s = r;
   for (int k = 0; k < row.n; ++k) s += row.val[k] * h(row.idx[k]);
   if (!(s > T(0)) || !std::isfinite(s)) return;
-  const StateVec<T, S> k_gain = h / s;
+  StateVec<T, S> k_gain = h / s;
+  for (int j = 0; no_gain_mask != 0u && j < S; ++j) {
+    if ((no_gain_mask >> j) & 1u) k_gain(j) = T(0);
+  }
   *dx += k_gain * innov_eff;
   const StateVec<T, S> u = (T(0.5) * s) * k_gain - h;
   for (int j = 0; j < S; ++j) {
@@ -41,7 +45,7 @@ void InsFilter<T, N, S>::FuseScalarJoseph(const Row& row, T r, T innov_eff, Stat
 
 template <typename T, int N, int S>
 bool InsFilter<T, N, S>::FuseVector(int m, const Row* rows, const T* innov, const T* r, T chi2_gate,
-                                    MeasKind kind, StateVec<T, S>* dx_out) {
+                                    MeasKind kind, StateVec<T, S>* dx_out, uint32_t no_gain_mask) {
   MeasStats& st = stats_[kind];
   // The noise in force: the stated noise times the kind's adapted scale (ins_consistency.hpp).
   const T scale = static_cast<T>(st.noise_scale);
@@ -86,7 +90,7 @@ bool InsFilter<T, N, S>::FuseVector(int m, const Row* rows, const T* innov, cons
   for (int i = 0; i < m; ++i) {
     T hdx = T(0);
     for (int a = 0; a < rows[i].n; ++a) hdx += rows[i].val[a] * dx(rows[i].idx[a]);
-    FuseScalarJoseph(rows[i], rs[i], innov[i] - hdx, &dx);
+    FuseScalarJoseph(rows[i], rs[i], innov[i] - hdx, &dx, no_gain_mask);
   }
   HealthCheck(true);
   if (dx_out != nullptr) *dx_out = dx;
