@@ -366,16 +366,22 @@ void ExpectPositionNoWorse(const Figures& with, const Figures& without, const st
   EXPECT_LE(with.pos_h_rms_m, 1.02 * without.pos_h_rms_m + 0.1) << what;
 }
 
-void ExpectNoWorse(const Figures& with, const Figures& without, const std::string& what) {
+// Roll and pitch: the magnetometer corrects the heading only (math/ins/ins_mag_fusion_impl.hpp).
+void ExpectTiltNoWorse(const Figures& with, const Figures& without, const std::string& what) {
   ExpectPositionNoWorse(with, without, what);
   EXPECT_LE(with.roll_rms_deg, 1.02 * without.roll_rms_deg + 0.1) << what;
   EXPECT_LE(with.pitch_rms_deg, 1.02 * without.pitch_rms_deg + 0.1) << what;
+}
+
+void ExpectNoWorse(const Figures& with, const Figures& without, const std::string& what) {
+  ExpectTiltNoWorse(with, without, what);
   EXPECT_LE(with.yaw_rms_deg, 1.02 * without.yaw_rms_deg + 0.1) << what;
 }
 
 // The excerpt in tests/data/flight/log171_text (60 s of the ArduCopter flight in the air, the set's initial
-// state at 85 s): the field model's site and date from the set's own files. (With the magnetometer this
-// excerpt is worse than without: printed, not asserted; docs/flight_logs.md.)
+// state at 85 s): the field model's site and date from the set's own files; with the magnetometer the
+// position and pitch no worse than without (its roll and yaw are: printed, not asserted;
+// docs/flight_logs.md).
 TEST(TnavInsFlight, Log171ExcerptFieldModelFromTheSet) {
   const std::string set =
       " --imu " + kExcerpt + "imu.txt --gnss " + kExcerpt + "gnss.txt --baro " + kExcerpt +
@@ -393,13 +399,16 @@ TEST(TnavInsFlight, Log171ExcerptFieldModelFromTheSet) {
   ASSERT_EQ(d.size(), 1u);
   EXPECT_NEAR(d[0], 12.0, 1.0);  // the shared README: about 12 deg from the field against the onboard yaw
   const std::string fixes = kExcerpt + "gnss_truth.nav", ref = kExcerpt + "reference.nav";
-  Print(Score(mag, fixes, ref, 90.0, 145.0), Score(plain, fixes, ref, 90.0, 145.0), "log171 excerpt");
+  const Figures with = Score(mag, fixes, ref, 90.0, 145.0), without = Score(plain, fixes, ref, 90.0, 145.0);
+  ExpectPositionNoWorse(with, without, "log171 excerpt");
+  EXPECT_LE(with.pitch_rms_deg, 1.02 * without.pitch_rms_deg + 0.1);
 }
 
 // The whole shared flight, as the maintainers run it: self-aligned with tetranav's defaults and initialised
-// with the set's noise figures, each with and without the magnetometer, all GNSS (the text set: the
-// horizontal RMS no worse; its attitude against the onboard EKF is worse with the magnetometer, printed, not
-// asserted: docs/flight_logs.md); and the .bin through --log (every figure no worse).
+// with the set's noise figures, each with and without the magnetometer, all GNSS, in the air (the text set:
+// the horizontal RMS, roll and pitch no worse; the initialised run's yaw against the onboard EKF is worse
+// with the magnetometer, printed, not asserted: docs/flight_logs.md); and the .bin through --log (every
+// figure no worse).
 TEST(TnavInsFlight, Log171MagnetometerNoWorse) {
   if (!std::ifstream(kLog171 + "imu.txt")) GTEST_SKIP() << "no " << kLog171 << " (needs the shared data)";
   const std::string set = " --imu " + kLog171 + "imu.txt --gnss " + kLog171 + "gnss.txt --baro " + kLog171 +
@@ -419,8 +428,8 @@ TEST(TnavInsFlight, Log171MagnetometerNoWorse) {
     ASSERT_EQ(RunCommand(kTnav + " ins" + set + run.args + " --out " + plain).exit_code, 0) << run.name;
     const auto r = RunCommand(kTnav + " ins" + set + run.args + " --mag " + kLog171 + "mag.txt --out " + mag);
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    ExpectPositionNoWorse(Score(mag, fixes, ref, 115.0, 238.0), Score(plain, fixes, ref, 115.0, 238.0),
-                          std::string("log171 ") + run.name);
+    ExpectTiltNoWorse(Score(mag, fixes, ref, 115.0, 238.0), Score(plain, fixes, ref, 115.0, 238.0),
+                      std::string("log171 ") + run.name);
   }
   // The .bin in one step: the magnetometer and the latency estimated (the logged GNSS time is late by
   // 0.28 s: shared README, fitted there from GNSS acceleration against the IMU).
