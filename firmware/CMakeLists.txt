@@ -67,7 +67,7 @@ set(tn_app_srcs
   app.cpp console.cpp format.cpp front_end.cpp record_store.cpp scheduler.cpp settings_store.cpp status.cpp
   task_table.cpp
   calibration/calibration_record.cpp calibration/calibration_set.cpp calibration/session.cpp calibration/session_report.cpp
-  nav/air_fusion.cpp nav/array_aiding.cpp nav/wind.cpp nav/nav_csv.cpp nav/nav_health.cpp nav/nav_system.cpp nav/recording_feed.cpp nav/stationary_feed.cpp
+  nav/air_fusion.cpp nav/array_aiding.cpp nav/array_filter_decode.cpp nav/wind.cpp nav/nav_csv.cpp nav/nav_health.cpp nav/nav_system.cpp nav/recording_feed.cpp nav/stationary_feed.cpp
   nav/unit_ins_params.cpp
   recording/recorder.cpp
   tasks/acquisition.cpp tasks/array_decoder.cpp tasks/calibration.cpp tasks/console_task.cpp

@@ -161,7 +161,8 @@ int StartReplay(SimOptions* opt, tn::app::App& app, tn::host::ReplayFeed& feed, 
     std::fprintf(stderr, "tetranav-sim: warning: %s: skipped %u damaged frames\n", opt->replay_path.c_str(),
                  damaged);
   }
-  static tn::app::nav::NavSystem system(feed);
+  static tn::app::nav::ArrayFilterMemory array_filter;
+  static tn::app::nav::NavSystem system(feed, tn::app::nav::NavParams{}, &array_filter);
   *nav = &system;
   if (system.Install(app) != tn::app::Status::kOk) {
     std::fprintf(stderr, "tetranav-sim: error: cannot replay %s: sensor geometry rejected\n",

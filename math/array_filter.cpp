@@ -22,6 +22,8 @@ const char* ArrayFilterErrorText(ArrayFilterError e) {
       return "time step is negative or not finite";
     case ArrayFilterError::kDiverged:
       return "filter state became non-finite; restarted at rest";
+    case ArrayFilterError::kAnisotropicLayout:
+      return "sensor layout's spread is not the same about every axis (P^T P is not m I)";
   }
   return "unknown error";
 }
@@ -29,5 +31,7 @@ const char* ArrayFilterErrorText(ArrayFilterError e) {
 template class ArrayFilter<float, 4>;
 template class ArrayFilter<double, 4>;
 template class ArrayFilter<double, 8>;
+template class ArrayRateFilter<float>;
+template class ArrayRateFilter<double>;
 
 }  // namespace tn::math

@@ -59,6 +59,7 @@ enum class ArrayFilterError : uint8_t {
   kNonFiniteInput,     ///< a reading is NaN or infinite (filter state unchanged)
   kBadTimeStep,        ///< dt_s is negative or not finite (filter state unchanged)
   kDiverged,           ///< the update gave a non-finite state; the filter was restarted at rest (Reset())
+  kAnisotropicLayout,  ///< ArrayRateFilter: P^T P of the layout is not a multiple of I (within 1e-3)
 };
 
 /// Human-readable text for an ArrayFilterError (static storage).
@@ -101,6 +102,9 @@ struct ArrayFilterOutput {
   uint8_t accels_used = 0;                 ///< accelerometers that corrected this sample (others saturated)
   uint8_t gyros_used = 0;                  ///< gyros that corrected this sample
 };
+
+template <typename T>
+class ArrayRateFilter;
 
 /// Extended Kalman filter for N triaxial accelerometers (and optionally N triaxial gyros at the same
 /// positions), N >= 2 fixed at compile time; no heap.
@@ -148,6 +152,7 @@ class ArrayFilter {
   uint32_t saturated_count() const { return saturated_count_; }
 
  private:
+  friend class ArrayRateFilter<T>;  // shares the parameter check
   static bool ParamsOk(const ArrayFilterParams<T>& p);
   void Propagate(T dt_s);
   // Corrects with one 3-vector measurement z = h(x) + v, v ~ N(0, r_var I), Jacobian H (3 x 9).
@@ -422,6 +427,225 @@ Result<ArrayFilterOutput<T>, ArrayFilterError> ArrayFilter<T, N>::Update(const R
   return out;
 }
 
+// ---------------------------------------------------------------------------------------------------------------
+// The unit's form: the same model on (omega, alpha) alone, corrected by the decoded W.
+//
+// The readings are linear in (a_c, W) with W = [alpha]x + omega omega^T - |omega|^2 I (f_i = a_c + W r_i),
+// so the least-squares W = F P of one sample (the algebraic decoder's, math/accel_array.hpp) holds all the
+// readings say about (omega, alpha), and, with the positions centred, its noise is uncorrelated with the
+// centroid's (sum_i P_i = 0): a_c drops out and the filter keeps 6 states. When P^T P = m I (the cube, any
+// mounting), the nine entries of W have independent noise of variance sigma^2 m, so W splits into nine
+// scalar measurements: alpha_x = (W_zy - W_yz) / 2 (variance sigma^2 m / 2, and likewise y, z), the diagonal
+// W_jj = omega_j^2 - |omega|^2 (sigma^2 m) and the symmetric off-diagonal (W_jk + W_kj) / 2 = omega_j omega_k
+// (sigma^2 m / 2), each a scalar update on two states at most, relinearised at the latest estimate. The
+// propagation is ArrayFilter's on the omega, alpha block. Same information as ArrayFilter's per-sensor
+// update; it differs only by where the centripetal terms are linearised (measured against ArrayFilter in
+// docs/accel_array.md "The array filter on the unit"). About 1/20 of ArrayFilter's instructions per update.
+//
+// Uses of ArrayFilterParams: accel_noise_mps2, alpha_walk_radps2_per_rts, alpha_time_constant_s,
+// omega_walk_radps_per_rts, initial_omega_sigma_radps, initial_alpha_sigma_radps2 (the a_c, gyro, limit and
+// iteration fields do not apply).
+template <typename T>
+class ArrayRateFilter {
+ public:
+  using Vec3 = Eigen::Matrix<T, 3, 1>;
+  using Mat3 = Eigen::Matrix<T, 3, 3>;
+
+  ArrayRateFilter() = default;  ///< unusable placeholder; build with Create
+
+  /// Builds the filter for the decoder's pseudo-inverse P (N x 3, W = F P for body-frame readings F, 3 x N;
+  /// AccelArrayDecoder::P()). Starts at rest. Errors: kNonFinitePosition (P not finite), kAnisotropicLayout
+  /// (P^T P not m I within 1e-3 m, or m not positive), kBadParams.
+  template <int N>
+  static Result<ArrayRateFilter, ArrayFilterError> Create(const Eigen::Matrix<T, N, 3>& P,
+                                                          const ArrayFilterParams<T>& params);
+
+  /// Which of W's nine scalar measurements a sample's update uses.
+  enum class Part : uint8_t {
+    kAll = 0,      ///< all nine (the per-sample filter)
+    kAlpha,        ///< the antisymmetric part (alpha) only
+    kDiagonal,     ///< the diagonal (omega_j^2 - |omega|^2) only
+    kOffDiagonal,  ///< the symmetric off-diagonal (omega_j omega_k) only
+  };
+
+  /// One sample: propagates by dt_s (0: none) and corrects with the decoded W (body frame, rad/s^2), all of
+  /// it or one Part (the unit cycles through the three parts, one per sample: a third of the work per
+  /// sample; docs/accel_array.md "The array filter on the unit"). The output's a_c_mps2 is zero (the
+  /// centroid's specific force is the mean of the readings) and its sensor counts are zero. Errors:
+  /// kNonFiniteInput, kBadTimeStep (state unchanged); kDiverged (restarted at rest).
+  Result<ArrayFilterOutput<T>, ArrayFilterError> Update(const Mat3& W_radps2, T dt_s, Part part = Part::kAll);
+
+  /// Restarts at a known rate with the params' initial uncertainties.
+  void Reset(const Vec3& omega_radps = Vec3::Zero());
+
+  Vec3 omega_radps() const { return Vec3(x_[0], x_[1], x_[2]); }
+  Vec3 alpha_radps2() const { return Vec3(x_[3], x_[4], x_[5]); }
+  /// Variance of one entry of W, (rad/s^2)^2.
+  T w_var() const { return w_var_; }
+
+ private:
+  static constexpr int kS = 6;
+  void Propagate(T dt_s);
+  // z = h(x) + v with dh/dx = ha e_a + hb e_b (a != b), v ~ N(0, r).
+  void Correct2(T innovation, int a, T ha, int b, T hb, T r);
+  // z = x_a + v.
+  void Correct1(T innovation, int a, T r);
+  void CorrectWithPHt(T innovation, const T* pht, T s);
+
+  ArrayFilterParams<T> params_{};
+  T w_var_ = T(0);
+  T x_[kS] = {};
+  T P_[kS][kS] = {};  // symmetric, both halves kept
+};
+
+template <typename T>
+template <int N>
+Result<ArrayRateFilter<T>, ArrayFilterError> ArrayRateFilter<T>::Create(const Eigen::Matrix<T, N, 3>& P,
+                                                                        const ArrayFilterParams<T>& params) {
+  if (!P.allFinite()) return ArrayFilterError::kNonFinitePosition;
+  const Mat3 M = P.transpose() * P;
+  const T m = M.trace() / T(3);
+  if (!(m > T(0)) || !((M - m * Mat3::Identity()).cwiseAbs().maxCoeff() <= T(1e-3) * m)) {
+    return ArrayFilterError::kAnisotropicLayout;
+  }
+  if (!ArrayFilter<T, 2>::ParamsOk(params)) return ArrayFilterError::kBadParams;
+  ArrayRateFilter f;
+  f.params_ = params;
+  f.w_var_ = params.accel_noise_mps2 * params.accel_noise_mps2 * m;
+  f.Reset();
+  return f;
+}
+
+template <typename T>
+void ArrayRateFilter<T>::Reset(const Vec3& omega_radps) {
+  for (int i = 0; i < kS; ++i) {
+    x_[i] = i < 3 ? omega_radps(i) : T(0);
+    for (int j = 0; j < kS; ++j) P_[i][j] = T(0);
+  }
+  const T so = params_.initial_omega_sigma_radps, sa = params_.initial_alpha_sigma_radps2;
+  for (int k = 0; k < 3; ++k) {
+    P_[k][k] = so * so;
+    P_[3 + k][3 + k] = sa * sa;
+  }
+}
+
+template <typename T>
+void ArrayRateFilter<T>::Propagate(T dt_s) {
+  if (!(dt_s > T(0))) return;
+  const T phi = params_.alpha_time_constant_s > T(0) ? std::exp(-dt_s / params_.alpha_time_constant_s) : T(1);
+  const T qa = params_.alpha_walk_radps2_per_rts * params_.alpha_walk_radps2_per_rts;
+  const T qw = params_.omega_walk_radps_per_rts * params_.omega_walk_radps_per_rts;
+  const T dt2 = dt_s * dt_s;
+  // P = [A B; B^T C] (omega, alpha blocks), F = [I dt I; 0 phi I]: A <- A + dt (B + B^T) + dt^2 C,
+  // B <- phi (B + dt C), C <- phi^2 C (ArrayFilter::Propagate's row and column steps in closed form), then
+  // the noise of the header comment; the upper triangle, mirrored.
+  const T phi2 = phi * phi;
+#pragma GCC unroll 3
+  for (int i = 0; i < 3; ++i) {
+    x_[i] += dt_s * x_[3 + i];
+    x_[3 + i] *= phi;
+#pragma GCC unroll 3
+    for (int j = 0; j < 3; ++j) {
+      const T c = P_[3 + i][3 + j];
+      if (j >= i) P_[i][j] += dt_s * (P_[i][3 + j] + P_[j][3 + i]) + dt2 * c;
+      P_[i][3 + j] = phi * (P_[i][3 + j] + dt_s * c);
+    }
+  }
+#pragma GCC unroll 3
+  for (int i = 0; i < 3; ++i) {
+#pragma GCC unroll 3
+    for (int j = i; j < 3; ++j) P_[3 + i][3 + j] *= phi2;
+    P_[i][i] += qa * dt2 * dt_s / T(3) + qw * dt_s;
+    P_[i][3 + i] += qa * dt2 / T(2);
+    P_[3 + i][3 + i] += qa * dt_s;
+  }
+#pragma GCC unroll 6
+  for (int i = 0; i < kS; ++i) {
+#pragma GCC unroll 6
+    for (int j = 0; j < i; ++j) P_[i][j] = P_[j][i];
+  }
+}
+
+template <typename T>
+void ArrayRateFilter<T>::CorrectWithPHt(T innovation, const T* pht, T s) {
+  if (!(s > T(0))) return;  // no information (cannot happen with r > 0 and P >= 0): skipped
+  const T inv_s = T(1) / s;
+  T k[kS];
+#pragma GCC unroll 6
+  for (int i = 0; i < kS; ++i) {
+    k[i] = pht[i] * inv_s;
+    x_[i] += k[i] * innovation;
+  }
+  // P <- P - K (P H^T)^T on the upper triangle, mirrored (keeps P exactly symmetric).
+#pragma GCC unroll 6
+  for (int i = 0; i < kS; ++i) {
+#pragma GCC unroll 6
+    for (int j = i; j < kS; ++j) {
+      const T v = P_[i][j] - k[i] * pht[j];
+      P_[i][j] = v;
+      P_[j][i] = v;
+    }
+  }
+}
+
+template <typename T>
+void ArrayRateFilter<T>::Correct2(T innovation, int a, T ha, int b, T hb, T r) {
+  T pht[kS];
+#pragma GCC unroll 6
+  for (int i = 0; i < kS; ++i) pht[i] = P_[i][a] * ha + P_[i][b] * hb;
+  CorrectWithPHt(innovation, pht, ha * pht[a] + hb * pht[b] + r);
+}
+
+template <typename T>
+void ArrayRateFilter<T>::Correct1(T innovation, int a, T r) {
+  T pht[kS];
+#pragma GCC unroll 6
+  for (int i = 0; i < kS; ++i) pht[i] = P_[i][a];
+  CorrectWithPHt(innovation, pht, pht[a] + r);
+}
+
+template <typename T>
+Result<ArrayFilterOutput<T>, ArrayFilterError> ArrayRateFilter<T>::Update(const Mat3& W_radps2, T dt_s,
+                                                                          Part part) {
+  if (!(dt_s >= T(0)) || !std::isfinite(dt_s)) return ArrayFilterError::kBadTimeStep;
+  if (!W_radps2.allFinite()) return ArrayFilterError::kNonFiniteInput;
+  Propagate(dt_s);
+  const Mat3& W = W_radps2;
+  const T r_half = T(0.5) * w_var_;
+  // alpha from the antisymmetric part: linear, first, so that the centripetal terms are linearised at a rate
+  // already carried by the measured alpha.
+  static constexpr int kJ[3] = {2, 0, 1}, kK[3] = {1, 2, 0};  // alpha_k = (W(J,K) - W(K,J)) / 2
+  for (int k = 0; k < 3 && (part == Part::kAll || part == Part::kAlpha); ++k) {
+    Correct1(T(0.5) * (W(kJ[k], kK[k]) - W(kK[k], kJ[k])) - x_[3 + k], 3 + k, r_half);
+  }
+  // Diagonal: W_jj = -(omega_k^2 + omega_l^2), k, l the other two axes.
+  for (int j = 0; j < 3 && (part == Part::kAll || part == Part::kDiagonal); ++j) {
+    const int k = (j + 1) % 3, l = (j + 2) % 3;
+    const T h = -(x_[k] * x_[k] + x_[l] * x_[l]);
+    Correct2(W(j, j) - h, k, T(-2) * x_[k], l, T(-2) * x_[l], w_var_);
+  }
+  // Off-diagonal: (W_jk + W_kj) / 2 = omega_j omega_k.
+  static constexpr int kA[3] = {0, 0, 1}, kB[3] = {1, 2, 2};
+  for (int n = 0; n < 3 && (part == Part::kAll || part == Part::kOffDiagonal); ++n) {
+    const int j = kA[n], k = kB[n];
+    Correct2(T(0.5) * (W(j, k) + W(k, j)) - x_[j] * x_[k], j, x_[k], k, x_[j], r_half);
+  }
+  ArrayFilterOutput<T> out;
+  for (int k = 0; k < 3; ++k) {
+    out.omega_radps(k) = x_[k];
+    out.alpha_radps2(k) = x_[3 + k];
+    out.omega_sigma_radps(k) = std::sqrt(std::max(T(0), P_[k][k]));
+    out.alpha_sigma_radps2(k) = std::sqrt(std::max(T(0), P_[3 + k][3 + k]));
+  }
+  if (!out.omega_radps.allFinite() || !out.alpha_radps2.allFinite() || !std::isfinite(P_[0][0])) {
+    Reset();
+    return ArrayFilterError::kDiverged;
+  }
+  return out;
+}
+
+extern template class ArrayRateFilter<float>;
+extern template class ArrayRateFilter<double>;
 extern template class ArrayFilter<float, 4>;
 extern template class ArrayFilter<double, 4>;
 extern template class ArrayFilter<double, 8>;

@@ -664,4 +664,140 @@ TEST(ArrayFilter, FloatFollowsDouble) {
   EXPECT_LT(worst, 2e-3);
 }
 
+// The unit's form (ArrayRateFilter: omega and alpha corrected by the decoded W = F P, nine scalar updates)
+// against the per-sensor filter above on the same readings: the cube's closed-form three-axis motion, the
+// filters told the same noise. THEN both track the truth equally well (the unit's form within 5 % of the
+// per-sensor filter's RMS error), their difference is a fraction of that error, and the unit's float form
+// follows its double form.
+TEST(ArrayRateFilter, AgreesWithPerSensorFilter) {
+  const auto pd = CubeParams();
+  ArrayFilterParams<float> pf;
+  pf.accel_noise_mps2 = static_cast<float>(pd.accel_noise_mps2);
+  pf.alpha_walk_radps2_per_rts = static_cast<float>(pd.alpha_walk_radps2_per_rts);
+  pf.initial_alpha_sigma_radps2 = static_cast<float>(pd.initial_alpha_sigma_radps2);
+  auto full = Filter4::Create(Cube(), nullptr, pd).value();
+  const auto dec = tn::math::AccelArrayDecoder<double, 4>::Create(Cube()).value();
+  auto rate_d = tn::math::ArrayRateFilter<double>::Create<4>(dec.P(), pd).value();
+  auto rate_f = tn::math::ArrayRateFilter<float>::Create<4>(dec.P().cast<float>().eval(), pf).value();
+  const Sines m{Vec3d(12.6, 8.0, 10.0), Vec3d(0.5, 0.7, 0.3)};
+  const auto rc = Centred<4>(Cube());
+  std::mt19937_64 rng(11);
+  double sq_full = 0, sq_rate = 0, sq_diff = 0, worst_f = 0;
+  long n = 0, right = 0, fast = 0;
+  for (int k = 0; k <= 2000; ++k) {
+    const double t = k * kCubeDt_s, h = k == 0 ? 0.0 : kCubeDt_s;
+    const auto f = NoisyReadings<4>(rc, m, t, kCubeSigma_mps2, rng);
+    Eigen::Matrix<double, 3, 4> F;
+    for (int i = 0; i < 4; ++i) F.col(i) = f[static_cast<size_t>(i)];
+    const Mat3d W = F * dec.P();
+    const auto a = full.Update(f, nullptr, h);
+    const auto b = rate_d.Update(W, h);
+    const auto c = rate_f.Update(W.cast<float>(), static_cast<float>(h));
+    ASSERT_TRUE(a.ok() && b.ok() && c.ok());
+    const Vec3d w = m.Omega(t);
+    sq_full += (a->omega_radps - w).squaredNorm();
+    sq_rate += (b->omega_radps - w).squaredNorm();
+    sq_diff += (a->omega_radps - b->omega_radps).squaredNorm();
+    worst_f = std::max(worst_f, (b->omega_radps - c->omega_radps.cast<double>()).norm());
+    ++n;
+    if (w.norm() > 0.1) {
+      ++fast;
+      if (c->omega_radps.cast<double>().dot(w) > 0) ++right;
+    }
+  }
+  const double rms_full = std::sqrt(sq_full / n), rms_rate = std::sqrt(sq_rate / n),
+               rms_diff = std::sqrt(sq_diff / n);
+  std::printf(
+      "per-sensor filter omega RMS %.4f rad/s, unit form %.4f, difference %.4f; float vs double worst "
+      "%.2e rad/s; sign right %.4f\n",
+      rms_full, rms_rate, rms_diff, worst_f, static_cast<double>(right) / static_cast<double>(fast));
+  EXPECT_LT(rms_rate, 1.05 * rms_full);
+  EXPECT_LT(rms_diff, 0.3 * rms_full);
+  EXPECT_LT(worst_f, 2e-3);
+  EXPECT_GE(static_cast<double>(right) / static_cast<double>(fast), 0.999);
+}
+
+// The unit's form refuses a layout whose spread differs between axes, bad parameters and bad samples (the
+// state then unchanged), and restarts at rest.
+TEST(ArrayRateFilter, RejectsBadInput) {
+  using Rate = tn::math::ArrayRateFilter<double>;
+  const auto dec = tn::math::AccelArrayDecoder<double, 4>::Create(Cube()).value();
+  auto flat = Cube();
+  for (auto& r : flat) r.z() *= 0.5;  // spread in z a quarter of x and y's
+  const auto dec_flat = tn::math::AccelArrayDecoder<double, 4>::Create(flat).value();
+  EXPECT_EQ(Rate::Create<4>(dec_flat.P(), CubeParams()).error(), ArrayFilterError::kAnisotropicLayout);
+  auto bad = CubeParams();
+  bad.accel_noise_mps2 = 0;
+  EXPECT_EQ(Rate::Create<4>(dec.P(), bad).error(), ArrayFilterError::kBadParams);
+  auto f = Rate::Create<4>(dec.P(), CubeParams()).value();
+  // The variance of an entry of W: sigma^2 (P^T P)_kk = sigma^2 / (4 (s/2)^2) for the cube of side s.
+  EXPECT_NEAR(f.w_var(), kCubeSigma_mps2 * kCubeSigma_mps2 / (4 * 0.05 * 0.05), 1e-12);
+  Mat3d W = Mat3d::Zero();
+  W(1, 0) = 2.0;  // alpha_z = 1 rad/s^2
+  W(0, 1) = -2.0 + 0.0;
+  ASSERT_TRUE(f.Update(W, kCubeDt_s).ok());
+  const Vec3d w0 = f.omega_radps(), a0 = f.alpha_radps2();
+  EXPECT_GT(a0.z(), 0.0);
+  Mat3d nan = W;
+  nan(2, 2) = std::nan("");
+  EXPECT_EQ(f.Update(nan, kCubeDt_s).error(), ArrayFilterError::kNonFiniteInput);
+  EXPECT_EQ(f.Update(W, -1.0).error(), ArrayFilterError::kBadTimeStep);
+  EXPECT_EQ(f.omega_radps(), w0);
+  EXPECT_EQ(f.alpha_radps2(), a0);
+  f.Reset();
+  EXPECT_EQ(f.alpha_radps2(), Vec3d::Zero());
+}
+
+// The unit's scheme: ArrayRateFilter in float correcting with one part of W per sample (alpha, diagonal,
+// off-diagonal in turn, as firmware/app/nav/array_filter_decode.cpp does), against the per-sample double
+// filter (ArrayFilter, one sensor at a time) on the same readings of the cube's closed-form motion. THEN the
+// sign is kept and the RMS error stays within 1.5 times the per-sample filter's (a third of the
+// measurements per sample: at most sqrt(3) where the readings dominate, less where the dynamics carry omega).
+TEST(ArrayRateFilter, UnitSchemeAgainstPerSampleFilter) {
+  using Part = tn::math::ArrayRateFilter<float>::Part;
+  const auto pd = CubeParams();
+  ArrayFilterParams<float> pf;
+  pf.accel_noise_mps2 = static_cast<float>(pd.accel_noise_mps2);
+  pf.alpha_walk_radps2_per_rts = static_cast<float>(pd.alpha_walk_radps2_per_rts);
+  pf.initial_alpha_sigma_radps2 = static_cast<float>(pd.initial_alpha_sigma_radps2);
+  auto full = Filter4::Create(Cube(), nullptr, pd).value();
+  const auto dec =
+      tn::math::AccelArrayDecoder<float, 4>::Create(tn::math::CubeArrayPositions<float>(0.1f)).value();
+  auto unit = tn::math::ArrayRateFilter<float>::Create<4>(dec.P(), pf).value();
+  const Sines m{Vec3d(12.6, 8.0, 10.0), Vec3d(0.5, 0.7, 0.3)};
+  const auto rc = Centred<4>(Cube());
+  std::mt19937_64 rng(12);
+  constexpr Part kCycle[3] = {Part::kAlpha, Part::kDiagonal, Part::kOffDiagonal};
+  double sq_full = 0, sq_unit = 0, sq_alpha_full = 0, sq_alpha_unit = 0;
+  long n = 0, right = 0, fast = 0;
+  for (int k = 0; k <= 2000; ++k) {
+    const double t = k * kCubeDt_s, h = k == 0 ? 0.0 : kCubeDt_s;
+    const auto f = NoisyReadings<4>(rc, m, t, kCubeSigma_mps2, rng);
+    Eigen::Matrix<float, 3, 4> F;
+    for (int i = 0; i < 4; ++i) F.col(i) = f[static_cast<size_t>(i)].cast<float>();
+    const Eigen::Matrix3f W = F * dec.P();
+    const auto a = full.Update(f, nullptr, h);
+    const auto b = unit.Update(W, static_cast<float>(h), kCycle[k % 3]);
+    ASSERT_TRUE(a.ok() && b.ok());
+    const Vec3d w = m.Omega(t);
+    sq_full += (a->omega_radps - w).squaredNorm();
+    sq_unit += (b->omega_radps.cast<double>() - w).squaredNorm();
+    sq_alpha_full += (a->alpha_radps2 - m.Alpha(t)).squaredNorm();
+    sq_alpha_unit += (b->alpha_radps2.cast<double>() - m.Alpha(t)).squaredNorm();
+    ++n;
+    if (w.norm() > 0.1) {
+      ++fast;
+      if (b->omega_radps.cast<double>().dot(w) > 0) ++right;
+    }
+  }
+  const double rms_full = std::sqrt(sq_full / n), rms_unit = std::sqrt(sq_unit / n);
+  std::printf(
+      "per-sample filter omega RMS %.4f rad/s, alpha %.3f; unit scheme (one part per sample, float) %.4f, "
+      "%.3f; sign right %.4f\n",
+      rms_full, std::sqrt(sq_alpha_full / n), rms_unit, std::sqrt(sq_alpha_unit / n),
+      static_cast<double>(right) / static_cast<double>(fast));
+  EXPECT_LT(rms_unit, 1.5 * rms_full);
+  EXPECT_GE(static_cast<double>(right) / static_cast<double>(fast), 0.999);
+}
+
 }  // namespace

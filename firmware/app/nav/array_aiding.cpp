@@ -10,41 +10,76 @@ namespace {
 
 constexpr std::uint8_t kVersion = 1;
 constexpr std::uint8_t kEnabled = 1u << 0;
+constexpr std::uint8_t kDecoderAlgebraic = 0;
+constexpr std::uint8_t kDecoderFilter = 1;
 
 }  // namespace
 
-bool EncodeArrayAiding(bool enabled, std::uint8_t* out, std::size_t cap) {
+bool EncodeArraySettings(const ArraySettings& s, std::uint8_t* out, std::size_t cap) {
   if (out == nullptr || cap < calibration::kTailBlockBytes) return false;
   drivers::PutLe32(out, kArrayAidingMagic);
   out[4] = kVersion;
-  out[5] = enabled ? kEnabled : 0u;
-  out[6] = 0;
+  out[5] = s.aiding ? kEnabled : 0u;
+  out[6] = s.filter ? kDecoderFilter : kDecoderAlgebraic;
   out[7] = 0;
   return true;
 }
 
-bool DecodeArrayAiding(const std::uint8_t* data, std::size_t len, bool& enabled) {
+bool DecodeArraySettings(const std::uint8_t* data, std::size_t len, ArraySettings& out) {
   if (data == nullptr || len < calibration::kTailBlockBytes) return false;
-  if (drivers::GetLe32(data) != kArrayAidingMagic || data[4] != kVersion || (data[5] & ~kEnabled) != 0) {
+  if (drivers::GetLe32(data) != kArrayAidingMagic || data[4] != kVersion || (data[5] & ~kEnabled) != 0 ||
+      data[6] > kDecoderFilter) {
     return false;
   }
-  enabled = (data[5] & kEnabled) != 0;
+  out.aiding = (data[5] & kEnabled) != 0;
+  out.filter = data[6] == kDecoderFilter;
   return true;
 }
 
-bool LoadArrayAiding(UnitContext& unit) {
-  bool enabled = false;
-  std::uint8_t block[calibration::kTailBlockBytes];
-  if (calibration::LoadTailBlock(unit, kArrayAidingMagic, block) == Status::kOk) {
-    static_cast<void>(DecodeArrayAiding(block, sizeof block, enabled));
-  }
-  return enabled;
+bool EncodeArrayAiding(bool enabled, std::uint8_t* out, std::size_t cap) {
+  ArraySettings s;
+  s.aiding = enabled;
+  return EncodeArraySettings(s, out, cap);
 }
 
-Status StoreArrayAiding(UnitContext& unit, bool enabled) {
+bool DecodeArrayAiding(const std::uint8_t* data, std::size_t len, bool& enabled) {
+  ArraySettings s;
+  if (!DecodeArraySettings(data, len, s)) return false;
+  enabled = s.aiding;
+  return true;
+}
+
+ArraySettings LoadArraySettings(UnitContext& unit) {
+  ArraySettings s;
   std::uint8_t block[calibration::kTailBlockBytes];
-  if (!EncodeArrayAiding(enabled, block, sizeof block)) return Status::kInvalidArgument;
+  if (calibration::LoadTailBlock(unit, kArrayAidingMagic, block) == Status::kOk) {
+    static_cast<void>(DecodeArraySettings(block, sizeof block, s));
+  }
+  return s;
+}
+
+bool LoadArrayAiding(UnitContext& unit) { return LoadArraySettings(unit).aiding; }
+
+namespace {
+
+Status StoreSettings(UnitContext& unit, const ArraySettings& s) {
+  std::uint8_t block[calibration::kTailBlockBytes];
+  if (!EncodeArraySettings(s, block, sizeof block)) return Status::kInvalidArgument;
   return calibration::SaveTailBlock(unit, block);
+}
+
+}  // namespace
+
+Status StoreArrayAiding(UnitContext& unit, bool enabled) {
+  ArraySettings s = LoadArraySettings(unit);
+  s.aiding = enabled;
+  return StoreSettings(unit, s);
+}
+
+Status StoreArrayFilter(UnitContext& unit, bool filter) {
+  ArraySettings s = LoadArraySettings(unit);
+  s.filter = filter;
+  return StoreSettings(unit, s);
 }
 
 float ArrayRateStd_radps2(const Eigen::Matrix<float, 4, 3>& P, float sigma_accel_mps2) {

@@ -42,8 +42,9 @@ math::ins::FrontEndParams<float> UnitFrontEnd(const NavParams& p) {
   return f;
 }
 
-NavSystem::NavSystem(SensorFeed& feed, const NavParams& params)
+NavSystem::NavSystem(SensorFeed& feed, const NavParams& params, ArrayFilterMemory* array_filter)
     : feed_(feed),
+      array_filter_(array_filter),
       params_(params),
       fe_(UnitFrontEnd(params)),
       aligner_(fe_),
@@ -92,6 +93,7 @@ Status NavSystem::Install(UnitContext& unit) {
   if (!gyros.ok()) return Status::kInvalidArgument;
   gyros_ = *gyros;
   gyro_array_ = math::GyroArrayImu<float, 4>(gyros_, *array);
+  InstallArrayFilter(*array);
   AppHooks& h = unit.hooks;
   h.imu_source = &imu_;
   h.array_decoder = &decoder_;
@@ -102,8 +104,10 @@ Status NavSystem::Install(UnitContext& unit) {
   h.nav_aligned = &state_.aligned;
   unit.nav = this;  // the commands and the telemetry reach it through the unit's services
   installed_ = true;
-  SetAirFusion(LoadAirFusion(unit));      // the stored AIR FUSION setting (off when none is stored)
-  SetArrayAiding(LoadArrayAiding(unit));  // the stored ARRAY AIDING setting (off when none is stored)
+  SetAirFusion(LoadAirFusion(unit));  // the stored AIR FUSION setting (off when none is stored)
+  const ArraySettings array_settings = LoadArraySettings(unit);  // stored ARRAY AIDING and ARRAY DECODER
+  SetArrayAiding(array_settings.aiding);                         // off when none is stored
+  static_cast<void>(SetArrayFilter(array_settings.filter));      // algebraic when none is stored
   return Status::kOk;
 }
 
@@ -160,6 +164,7 @@ Status NavSystem::Decoder::Decode(const ImuRaw& raw, ImuSample& out) {
     }
     return s.DecodeDegraded(raw, arr, g, out);
   }
+  if (s.array_filter()) return s.DecodeFiltered(raw, arr, g, out);
   const auto r = s.gyro_array_.Update(arr, g, dt);
   if (!r.ok()) {
     ++s.state_.decode_errors;

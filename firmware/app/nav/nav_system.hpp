@@ -18,6 +18,7 @@
 #include "firmware/app/nav/unit_ins_params.hpp"
 #include "firmware/app/status.hpp"
 #include "math/air_data.hpp"
+#include "math/array_filter.hpp"
 #include "math/array_geometry.hpp"
 #include "math/compass.hpp"
 #include "math/imu6.hpp"
@@ -57,6 +58,18 @@ struct NavParams {
   /// Per-axis white noise of one H48C reading, the array-rate sample's noise scale (5 mg: the H48C at 200 Hz
   /// as the synthetic drive models it, host_sim/synth_recording.hpp) [m/s^2].
   float array_accel_noise_mps2 = 0.049f;
+};
+
+/// The array filter's state (ARRAY DECODER FILTER: math::ArrayRateFilter, the unit's form of the array
+/// filter), outside NavSystem so that the board keeps it in main SRAM (NavSystem lives in CCM, which has no
+/// room for it). The images give one to their NavSystem; without one the filter is unavailable.
+struct ArrayFilterMemory {
+  math::ArrayRateFilter<float> filter;
+  std::uint64_t last_us = 0;   ///< time of the filter's last update [us since start-up]
+  bool have_time = false;      ///< last_us holds an update
+  bool ready = false;          ///< the filter was built for the installed array (NavSystem::Install)
+  bool on = false;             ///< the array_decoder task runs the filter (SetArrayFilter)
+  std::uint8_t next_part = 0;  ///< the part of W the next sample corrects with (cycles 0, 1, 2)
 };
 
 /// The unit's airspeed update (AIR FUSION, stored with the settings: firmware/app/nav/air_fusion.hpp). Off by
@@ -152,7 +165,9 @@ struct NavState {
 
 class NavSystem {
  public:
-  explicit NavSystem(SensorFeed& feed, const NavParams& params = NavParams{});
+  /// array_filter: the array filter's state (null: ARRAY DECODER FILTER unavailable).
+  explicit NavSystem(SensorFeed& feed, const NavParams& params = NavParams{},
+                     ArrayFilterMemory* array_filter = nullptr);
   /// The estimator's IMU buffer (its fusion delay, below); tnav ins --params unit builds the same filter.
   static constexpr int kEkfBuffer = 64;
 
@@ -180,6 +195,14 @@ class NavSystem {
   /// estimator's array window being filled is left to expire (1 s).
   void SetArrayAiding(bool on);
   bool array_aiding() const { return array_aiding_; }
+  /// The array decoder (ARRAY DECODER; stored by array_aiding.hpp's StoreArrayFilter): on, the full
+  /// four-sensor decode runs the array filter (math::ArrayRateFilter on the decoded W, started at rest when
+  /// switched on): its omega and alpha are the array's (NavState::omega_array_radps, alpha_array_radps2) and
+  /// its omega omega^T the array-rate aiding's products; the specific force stays the mean of the four
+  /// readings. Off: the algebraic decode. kUnavailable (nothing changed) to switch on without the filter's
+  /// memory or with an array the filter cannot take.
+  Status SetArrayFilter(bool on);
+  bool array_filter() const { return array_filter_ != nullptr && array_filter_->on; }
   static constexpr float kMinQnh_Pa = 87000.0f;
   static constexpr float kMaxQnh_Pa = 108500.0f;
 
@@ -239,6 +262,10 @@ class NavSystem {
   int DegradedArray(std::uint64_t t_us);
   Status DecodeDegraded(const ImuRaw& raw, const std::array<math::Vec3<float>, 4>& arr,
                         const math::Vec3<float>& gyro_readings, ImuSample& out);
+  // ARRAY DECODER FILTER's full decode (array_filter_decode.cpp): arr in sensor frames.
+  Status DecodeFiltered(const ImuRaw& raw, const std::array<math::Vec3<float>, 4>& arr,
+                        const math::Vec3<float>& gyro_readings, ImuSample& out);
+  void InstallArrayFilter(const math::AccelArrayDecoder<float, 4>& array);
   NavHealth health_{};
   std::int8_t inflated_for_ = -1;  ///< the H48C whose integrated stuck interval was last added to P (-1 none)
   // Array-rate aiding: the decode's products travel in the ImuSample to the mechanization (FeedArrayRate).
@@ -255,6 +282,7 @@ class NavSystem {
   float DecimalYear() const;
 
   SensorFeed& feed_;
+  ArrayFilterMemory* array_filter_ = nullptr;
   NavParams params_;
   NavState state_;
   bool installed_ = false;

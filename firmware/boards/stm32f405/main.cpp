@@ -53,8 +53,10 @@ int main() {
                           services);
   static tn::app::nav::StationaryFeed feed;
 #endif
-  TN_CCM_BSS static tn::app::nav::NavSystem nav(feed);  // CCM on the board (no DMA touches it)
-  static_cast<void>(nav.Install(app));                  // on failure the App keeps its built-in default hooks
+  static tn::app::nav::ArrayFilterMemory array_filter;  // main SRAM: CCM has no room left for it
+  TN_CCM_BSS static tn::app::nav::NavSystem nav(feed, tn::app::nav::NavParams{},
+                                                &array_filter);  // CCM on the board
+  static_cast<void>(nav.Install(app));  // on failure the App keeps its built-in default hooks
   tn::app::telemetry::SetPort(app, &tn::board::TelemetryUsart());  // OUTPUT NMEA|MAVLINK (docs/telemetry.md)
   app.Start();
   for (;;) {

@@ -256,7 +256,8 @@ int main() {
   static app::App app(app::Platform{board::PlatformName(), board::SystemClock(), board::Cycles(), console,
                                     &board::StorageSlot(0), &board::StorageSlot(1), false},
                       services.services);
-  static app::nav::NavSystem nav(feed);
+  static app::nav::ArrayFilterMemory array_filter;
+  static app::nav::NavSystem nav(feed, app::nav::NavParams{}, &array_filter);
   if (nav.Install(app) != tn::app::Status::kOk) Fail(1, "cannot replay", "sensor geometry rejected");
 
   app.Start();
