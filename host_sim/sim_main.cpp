@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "firmware/app/app.hpp"
+#include "firmware/app/nav/array_filter_memory.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/ram_storage.hpp"
 #include "firmware/app/services.hpp"

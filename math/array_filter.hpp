@@ -442,9 +442,9 @@ Result<ArrayFilterOutput<T>, ArrayFilterError> ArrayFilter<T, N>::Update(const R
 // update; it differs only by where the centripetal terms are linearised (measured against ArrayFilter in
 // docs/accel_array.md "The array filter on the unit"). About 1/20 of ArrayFilter's instructions per update.
 //
-// Uses of ArrayFilterParams: accel_noise_mps2, alpha_walk_radps2_per_rts, alpha_time_constant_s,
-// omega_walk_radps_per_rts, initial_omega_sigma_radps, initial_alpha_sigma_radps2 (the a_c, gyro, limit and
-// iteration fields do not apply).
+// Uses of ArrayFilterParams: accel_noise_mps2, alpha_walk_radps2_per_rts, omega_walk_radps_per_rts,
+// initial_omega_sigma_radps, initial_alpha_sigma_radps2 (the a_c, gyro, limit and iteration fields do not
+// apply); alpha is a random walk (alpha_time_constant_s must be 0: no exp on the unit's path).
 template <typename T>
 class ArrayRateFilter {
  public:
@@ -455,7 +455,8 @@ class ArrayRateFilter {
 
   /// Builds the filter for the decoder's pseudo-inverse P (N x 3, W = F P for body-frame readings F, 3 x N;
   /// AccelArrayDecoder::P()). Starts at rest. Errors: kNonFinitePosition (P not finite), kAnisotropicLayout
-  /// (P^T P not m I within 1e-3 m, or m not positive), kBadParams.
+  /// (P^T P not m I within 1e-3 m, or m not positive), kBadParams (as ArrayFilter's, or a non-zero
+  /// alpha_time_constant_s).
   template <int N>
   static Result<ArrayRateFilter, ArrayFilterError> Create(const Eigen::Matrix<T, N, 3>& P,
                                                           const ArrayFilterParams<T>& params);
@@ -492,7 +493,9 @@ class ArrayRateFilter {
   void Correct1(T innovation, int a, T r);
   void CorrectWithPHt(T innovation, const T* pht, T s);
 
-  ArrayFilterParams<T> params_{};
+  // All zero until Create (a static filter is zero-initialised: no initialised data on the board).
+  T qa_ = T(0), qw_ = T(0);              // alpha_walk^2, omega_walk^2
+  T p0_omega_ = T(0), p0_alpha_ = T(0);  // initial variances
   T w_var_ = T(0);
   T x_[kS] = {};
   T P_[kS][kS] = {};  // symmetric, both halves kept
@@ -503,14 +506,27 @@ template <int N>
 Result<ArrayRateFilter<T>, ArrayFilterError> ArrayRateFilter<T>::Create(const Eigen::Matrix<T, N, 3>& P,
                                                                         const ArrayFilterParams<T>& params) {
   if (!P.allFinite()) return ArrayFilterError::kNonFinitePosition;
-  const Mat3 M = P.transpose() * P;
-  const T m = M.trace() / T(3);
-  if (!(m > T(0)) || !((M - m * Mat3::Identity()).cwiseAbs().maxCoeff() <= T(1e-3) * m)) {
-    return ArrayFilterError::kAnisotropicLayout;
+  T M[3][3] = {};  // P^T P
+  for (int j = 0; j < 3; ++j) {
+    for (int k = 0; k < 3; ++k) {
+      for (int i = 0; i < N; ++i) M[j][k] += P(i, j) * P(i, k);
+    }
   }
-  if (!ArrayFilter<T, 2>::ParamsOk(params)) return ArrayFilterError::kBadParams;
+  const T m = (M[0][0] + M[1][1] + M[2][2]) / T(3);
+  bool isotropic = m > T(0);
+  for (int j = 0; j < 3; ++j) {
+    for (int k = 0; k < 3; ++k)
+      isotropic = isotropic && std::fabs(M[j][k] - (j == k ? m : T(0))) <= T(1e-3) * m;
+  }
+  if (!isotropic) return ArrayFilterError::kAnisotropicLayout;
+  if (!ArrayFilter<T, 2>::ParamsOk(params) || params.alpha_time_constant_s != T(0)) {
+    return ArrayFilterError::kBadParams;
+  }
   ArrayRateFilter f;
-  f.params_ = params;
+  f.qa_ = params.alpha_walk_radps2_per_rts * params.alpha_walk_radps2_per_rts;
+  f.qw_ = params.omega_walk_radps_per_rts * params.omega_walk_radps_per_rts;
+  f.p0_omega_ = params.initial_omega_sigma_radps * params.initial_omega_sigma_radps;
+  f.p0_alpha_ = params.initial_alpha_sigma_radps2 * params.initial_alpha_sigma_radps2;
   f.w_var_ = params.accel_noise_mps2 * params.accel_noise_mps2 * m;
   f.Reset();
   return f;
@@ -522,46 +538,33 @@ void ArrayRateFilter<T>::Reset(const Vec3& omega_radps) {
     x_[i] = i < 3 ? omega_radps(i) : T(0);
     for (int j = 0; j < kS; ++j) P_[i][j] = T(0);
   }
-  const T so = params_.initial_omega_sigma_radps, sa = params_.initial_alpha_sigma_radps2;
   for (int k = 0; k < 3; ++k) {
-    P_[k][k] = so * so;
-    P_[3 + k][3 + k] = sa * sa;
+    P_[k][k] = p0_omega_;
+    P_[3 + k][3 + k] = p0_alpha_;
   }
 }
 
 template <typename T>
 void ArrayRateFilter<T>::Propagate(T dt_s) {
   if (!(dt_s > T(0))) return;
-  const T phi = params_.alpha_time_constant_s > T(0) ? std::exp(-dt_s / params_.alpha_time_constant_s) : T(1);
-  const T qa = params_.alpha_walk_radps2_per_rts * params_.alpha_walk_radps2_per_rts;
-  const T qw = params_.omega_walk_radps_per_rts * params_.omega_walk_radps_per_rts;
   const T dt2 = dt_s * dt_s;
-  // P = [A B; B^T C] (omega, alpha blocks), F = [I dt I; 0 phi I]: A <- A + dt (B + B^T) + dt^2 C,
-  // B <- phi (B + dt C), C <- phi^2 C (ArrayFilter::Propagate's row and column steps in closed form), then
-  // the noise of the header comment; the upper triangle, mirrored.
-  const T phi2 = phi * phi;
-#pragma GCC unroll 3
+  // P = [A B; B^T C] (omega, alpha blocks), F = [I dt I; 0 I]: A <- A + dt (B + B^T) + dt^2 C, B <- B + dt C
+  // (ArrayFilter::Propagate's row and column steps in closed form, phi = 1), then the noise of the header
+  // comment; the upper triangle, mirrored.
   for (int i = 0; i < 3; ++i) {
     x_[i] += dt_s * x_[3 + i];
-    x_[3 + i] *= phi;
-#pragma GCC unroll 3
     for (int j = 0; j < 3; ++j) {
       const T c = P_[3 + i][3 + j];
       if (j >= i) P_[i][j] += dt_s * (P_[i][3 + j] + P_[j][3 + i]) + dt2 * c;
-      P_[i][3 + j] = phi * (P_[i][3 + j] + dt_s * c);
+      P_[i][3 + j] += dt_s * c;
     }
   }
-#pragma GCC unroll 3
   for (int i = 0; i < 3; ++i) {
-#pragma GCC unroll 3
-    for (int j = i; j < 3; ++j) P_[3 + i][3 + j] *= phi2;
-    P_[i][i] += qa * dt2 * dt_s / T(3) + qw * dt_s;
-    P_[i][3 + i] += qa * dt2 / T(2);
-    P_[3 + i][3 + i] += qa * dt_s;
+    P_[i][i] += qa_ * dt2 * dt_s / T(3) + qw_ * dt_s;
+    P_[i][3 + i] += qa_ * dt2 / T(2);
+    P_[3 + i][3 + i] += qa_ * dt_s;
   }
-#pragma GCC unroll 6
   for (int i = 0; i < kS; ++i) {
-#pragma GCC unroll 6
     for (int j = 0; j < i; ++j) P_[i][j] = P_[j][i];
   }
 }

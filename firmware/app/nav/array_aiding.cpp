@@ -4,6 +4,8 @@
 
 #include "drivers/common/little_endian.hpp"
 #include "firmware/app/calibration/calibration_set.hpp"
+#include "firmware/app/nav/array_filter_memory.hpp"
+#include "firmware/app/nav/nav_system.hpp"
 
 namespace tn::app::nav {
 namespace {
@@ -81,6 +83,33 @@ Status StoreArrayFilter(UnitContext& unit, bool filter) {
   s.filter = filter;
   return StoreSettings(unit, s);
 }
+
+// ARRAY DECODER's side of NavSystem (set-up and the switch: off the 200 Hz path, -Os on the board).
+void NavSystem::InstallArrayFilter(const math::AccelArrayDecoder<float, 4>& array) {
+  if (array_filter_ == nullptr) return;
+  ArrayFilterMemory& m = *array_filter_;
+  math::ArrayFilterParams<float> p;  // the library's defaults suit the 100 mm cube (5 mg, hand-held motion)
+  p.accel_noise_mps2 = params_.array_accel_noise_mps2;
+  const auto f = math::ArrayRateFilter<float>::Create<4>(array.P(), p);
+  m.ready = f.ok();
+  if (m.ready) m.filter = *f;
+  m.have_time = false;
+  if (!m.ready) m.on = false;
+}
+
+Status NavSystem::SetArrayFilter(bool on) {
+  if (array_filter_ == nullptr || !array_filter_->ready) return on ? Status::kUnavailable : Status::kOk;
+  ArrayFilterMemory& m = *array_filter_;
+  if (on && !m.on) {
+    m.filter.Reset();  // switched on: starts at rest
+    m.have_time = false;
+    m.next_part = 0;
+  }
+  m.on = on;
+  return Status::kOk;
+}
+
+bool NavSystem::array_filter() const { return array_filter_ != nullptr && array_filter_->on; }
 
 float ArrayRateStd_radps2(const Eigen::Matrix<float, 4, 3>& P, float sigma_accel_mps2) {
   float worst = 0.0f;

@@ -4,36 +4,13 @@
 // AccelArrayDecoder::Decode), the filter gives omega (its sign from the dynamics) and alpha; the specific
 // force is the mean of the readings as in the algebraic decode, so the estimator's inertial samples do not
 // change with the setting. docs/accel_array.md "The array filter on the unit".
+#include "firmware/app/nav/array_filter_memory.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "math/rotation.hpp"
 
 namespace tn::app::nav {
 
 using Vec3f = math::Vec3<float>;
-
-void NavSystem::InstallArrayFilter(const math::AccelArrayDecoder<float, 4>& array) {
-  if (array_filter_ == nullptr) return;
-  ArrayFilterMemory& m = *array_filter_;
-  math::ArrayFilterParams<float> p;  // the library's defaults suit the 100 mm cube (5 mg, hand-held motion)
-  p.accel_noise_mps2 = params_.array_accel_noise_mps2;
-  const auto f = math::ArrayRateFilter<float>::Create<4>(array.P(), p);
-  m.ready = f.ok();
-  if (m.ready) m.filter = *f;
-  m.have_time = false;
-  if (!m.ready) m.on = false;
-}
-
-Status NavSystem::SetArrayFilter(bool on) {
-  if (array_filter_ == nullptr || !array_filter_->ready) return on ? Status::kUnavailable : Status::kOk;
-  ArrayFilterMemory& m = *array_filter_;
-  if (on && !m.on) {
-    m.filter.Reset();  // switched on: starts at rest
-    m.have_time = false;
-    m.next_part = 0;
-  }
-  m.on = on;
-  return Status::kOk;
-}
 
 Status NavSystem::DecodeFiltered(const ImuRaw& raw, const std::array<Vec3f, 4>& arr, const Vec3f& g,
                                  ImuSample& out) {

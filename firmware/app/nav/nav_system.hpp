@@ -18,7 +18,6 @@
 #include "firmware/app/nav/unit_ins_params.hpp"
 #include "firmware/app/status.hpp"
 #include "math/air_data.hpp"
-#include "math/array_filter.hpp"
 #include "math/array_geometry.hpp"
 #include "math/compass.hpp"
 #include "math/imu6.hpp"
@@ -60,17 +59,8 @@ struct NavParams {
   float array_accel_noise_mps2 = 0.049f;
 };
 
-/// The array filter's state (ARRAY DECODER FILTER: math::ArrayRateFilter, the unit's form of the array
-/// filter), outside NavSystem so that the board keeps it in main SRAM (NavSystem lives in CCM, which has no
-/// room for it). The images give one to their NavSystem; without one the filter is unavailable.
-struct ArrayFilterMemory {
-  math::ArrayRateFilter<float> filter;
-  std::uint64_t last_us = 0;   ///< time of the filter's last update [us since start-up]
-  bool have_time = false;      ///< last_us holds an update
-  bool ready = false;          ///< the filter was built for the installed array (NavSystem::Install)
-  bool on = false;             ///< the array_decoder task runs the filter (SetArrayFilter)
-  std::uint8_t next_part = 0;  ///< the part of W the next sample corrects with (cycles 0, 1, 2)
-};
+/// The array filter's state (firmware/app/nav/array_filter_memory.hpp).
+struct ArrayFilterMemory;
 
 /// The unit's airspeed update (AIR FUSION, stored with the settings: firmware/app/nav/air_fusion.hpp). Off by
 /// default (ground vehicles): the estimator then fuses no airspeed and its wind states stay unused.
@@ -202,7 +192,7 @@ class NavSystem {
   /// readings. Off: the algebraic decode. kUnavailable (nothing changed) to switch on without the filter's
   /// memory or with an array the filter cannot take.
   Status SetArrayFilter(bool on);
-  bool array_filter() const { return array_filter_ != nullptr && array_filter_->on; }
+  bool array_filter() const;
   static constexpr float kMinQnh_Pa = 87000.0f;
   static constexpr float kMaxQnh_Pa = 108500.0f;
 

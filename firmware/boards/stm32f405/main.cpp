@@ -3,6 +3,7 @@
 // QEMU image, whose machine models no sensors, runs the same navigation on the stationary synthetic feed.
 #include "firmware/app/app.hpp"
 #include "firmware/app/memory_placement.hpp"
+#include "firmware/app/nav/array_filter_memory.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/services.hpp"
 #include "firmware/app/settings_store.hpp"

@@ -21,6 +21,7 @@
 
 #include "firmware/app/app.hpp"
 #include "firmware/app/console.hpp"
+#include "firmware/app/nav/array_filter_memory.hpp"
 #include "firmware/app/nav/nav_csv.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/nav/recording_feed.hpp"

@@ -17,6 +17,7 @@
 
 #include "firmware/app/app.hpp"
 #include "firmware/app/nav/array_aiding.hpp"
+#include "firmware/app/nav/array_filter_memory.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "math/array_filter.hpp"
 #include "tests/support/app_rig.hpp"
