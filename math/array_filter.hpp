@@ -440,7 +440,7 @@ Result<ArrayFilterOutput<T>, ArrayFilterError> ArrayFilter<T, N>::Update(const R
 // (sigma^2 m / 2), each a scalar update on two states at most, relinearised at the latest estimate. The
 // propagation is ArrayFilter's on the omega, alpha block. Same information as ArrayFilter's per-sensor
 // update; it differs only by where the centripetal terms are linearised (measured against ArrayFilter in
-// docs/accel_array.md "The array filter on the unit"). About 1/20 of ArrayFilter's instructions per update.
+// docs/accel_array.md "The array filter on the unit"). About 1/14 of ArrayFilter's instructions per update.
 //
 // Uses of ArrayFilterParams: accel_noise_mps2, alpha_walk_radps2_per_rts, omega_walk_radps_per_rts,
 // initial_omega_sigma_radps, initial_alpha_sigma_radps2 (the a_c, gyro, limit and iteration fields do not
