@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "firmware/app/app.hpp"
+#include "firmware/app/nav/array_filter_memory.hpp"
 #include "firmware/app/nav/nav_system.hpp"
 #include "firmware/app/ram_storage.hpp"
 #include "firmware/app/services.hpp"
@@ -161,7 +162,8 @@ int StartReplay(SimOptions* opt, tn::app::App& app, tn::host::ReplayFeed& feed, 
     std::fprintf(stderr, "tetranav-sim: warning: %s: skipped %u damaged frames\n", opt->replay_path.c_str(),
                  damaged);
   }
-  static tn::app::nav::NavSystem system(feed);
+  static tn::app::nav::ArrayFilterMemory array_filter;
+  static tn::app::nav::NavSystem system(feed, tn::app::nav::NavParams{}, &array_filter);
   *nav = &system;
   if (system.Install(app) != tn::app::Status::kOk) {
     std::fprintf(stderr, "tetranav-sim: error: cannot replay %s: sensor geometry rejected\n",
