@@ -31,8 +31,8 @@ CommandResult RunAiding(const tn::app::CommandArgs& args, tn::app::CommandContex
   if (on < 0) return CommandResult::kBadArgs;
   nav.SetArrayAiding(on == 1);
   ctx.out.Str("ARRAY aiding ").Str(on == 1 ? "ON" : "OFF");
-  const tn::app::Status st =
-      ctx.unit != nullptr ? tn::app::nav::StoreArrayAiding(*ctx.unit, on == 1) : tn::app::Status::kUnavailable;
+  const tn::app::Status st = ctx.unit != nullptr ? tn::app::nav::StoreArrayAiding(*ctx.unit, on == 1)
+                                                 : tn::app::Status::kUnavailable;
   tn::app::EndStoredLine(ctx.out, st);
   return CommandResult::kOk;
 }
@@ -51,7 +51,7 @@ CommandResult RunDecoder(const tn::app::CommandArgs& args, tn::app::CommandConte
     return CommandResult::kOk;
   }
   const tn::app::Status st = ctx.unit != nullptr ? tn::app::nav::StoreArrayFilter(*ctx.unit, filter == 1)
-                                                : tn::app::Status::kUnavailable;
+                                                 : tn::app::Status::kUnavailable;
   tn::app::EndStoredLine(ctx.out, st);
   return CommandResult::kOk;
 }
