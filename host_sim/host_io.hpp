@@ -183,6 +183,19 @@ inline void CloseInput(std::FILE* f) {
   if (f != nullptr && f != stdin) std::fclose(f);
 }
 
+/// Closes an input from OpenInput() or OpenRegularInput() (CloseInput) when it goes out of scope, on every
+/// return path. Null and stdin are left alone.
+class InputCloser {
+ public:
+  explicit InputCloser(std::FILE* f) : f_(f) {}
+  InputCloser(const InputCloser&) = delete;
+  InputCloser& operator=(const InputCloser&) = delete;
+  ~InputCloser() { CloseInput(f_); }
+
+ private:
+  std::FILE* f_;
+};
+
 /// Line-by-line reader with a bounded line length. Next() returns kLine with the line (without "\n" or
 /// "\r\n"), kEnd at the end of the input, or kError with error() set ("line N: longer than M bytes", "read
 /// error: Input/output error").

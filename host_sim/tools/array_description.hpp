@@ -201,10 +201,7 @@ inline std::string ReadArrayDescription(const std::string& path, HostArrayDescri
   std::string err;
   std::FILE* f = tn::host::OpenInput(path, err);
   if (f == nullptr) return "positions: " + err;
-  struct Closer {
-    std::FILE* f;
-    ~Closer() { tn::host::CloseInput(f); }
-  } closer{f};
+  const tn::host::InputCloser closer(f);
   tn::host::LineReader in(f);
   std::string line;
   auto st = in.Next(line);

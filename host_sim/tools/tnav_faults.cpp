@@ -95,10 +95,7 @@ int RunFaults(int argc, char** argv) {
   if (!tn::host::CheckOutputsAreNotInputs({in}, {out}, err)) return Error(err, 2);
   std::FILE* f = tn::host::OpenInput(in, err);
   if (f == nullptr) return Error(err, 1);
-  struct Closer {
-    std::FILE* f;
-    ~Closer() { tn::host::CloseInput(f); }
-  } closer{f};
+  const tn::host::InputCloser closer(f);
   std::uint8_t head[tn::drivers::recording::kHeaderSize];
   const std::size_t head_len = std::fread(head, 1, sizeof head, f);
   if (std::ferror(f)) return Error("read error on '" + in + "': " + std::strerror(errno ? errno : EIO), 1);

@@ -487,19 +487,18 @@ inline bool ReadConfigFile(const std::string& path, std::vector<ConfigEntry>* ou
     *err = "config: " + e;
     return false;
   }
+  const InputCloser closer(f);
   LineReader in(f);
   std::string text, line;
   LineReader::Status st;
   while ((st = in.Next(line)) == LineReader::kLine) {
     if (text.size() + line.size() + 1 > kMaxConfigBytes) {
-      CloseInput(f);
       *err = path + ": larger than " + std::to_string(kMaxConfigBytes) + " bytes (not a config)";
       return false;
     }
     if (in.line_no() > 1) text += '\n';
     text += line;
   }
-  CloseInput(f);
   if (st == LineReader::kError) {
     *err = path + ": " + in.error();
     return false;

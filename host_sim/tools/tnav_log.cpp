@@ -445,6 +445,7 @@ int CsvToBinary(const std::string& in, const std::string& out) {
   std::string err;
   std::FILE* f = tn::host::OpenInput(in, err);
   if (f == nullptr) return Error(err, 1);
+  const tn::host::InputCloser closer(f);
   tn::host::LineReader lines(f);
   tn::host::CsvRecordingParser parser;
   tn::host::RecordingWriter writer;
@@ -454,23 +455,15 @@ int CsvToBinary(const std::string& in, const std::string& out) {
   bool have_frame = false;
   tn::host::LineReader::Status st;
   while ((st = lines.Next(line)) == tn::host::LineReader::kLine) {
-    if (!parser.Line(line, frame, &have_frame, err)) {
-      tn::host::CloseInput(f);
-      return Error(in + ": " + err, 1);
-    }
+    if (!parser.Line(line, frame, &have_frame, err)) return Error(in + ": " + err, 1);
     if (parser.have_names() && !writer_open) {
-      if (!writer.Open(out, parser.header(), err)) {
-        tn::host::CloseInput(f);
-        return Error(err, 1);
-      }
+      if (!writer.Open(out, parser.header(), err)) return Error(err, 1);
       writer_open = true;
     }
     if (have_frame && !writer.Write(frame, err)) {
-      tn::host::CloseInput(f);
       return Error(in + ": line " + std::to_string(lines.line_no()) + ": " + err, 1);
     }
   }
-  tn::host::CloseInput(f);
   if (st == tn::host::LineReader::kError) return Error(in + ": " + lines.error(), 1);
   if (lines.line_no() == 0) return Error("'" + in + "' is empty", 1);
   if (!parser.have_names()) return Error(in + ": no column-name line", 1);

@@ -233,10 +233,7 @@ bool ReadOutages(const std::string& path, std::vector<std::pair<double, double>>
   std::string open_err;
   std::FILE* f = tn::host::OpenInput(path, open_err);
   if (f == nullptr) return err = "outages: " + open_err, false;
-  struct Closer {
-    std::FILE* f;
-    ~Closer() { tn::host::CloseInput(f); }
-  } closer{f};
+  const tn::host::InputCloser closer(f);
   tn::host::LineReader in(f);
   std::string line;
   tn::host::LineReader::Status st;
