@@ -36,6 +36,7 @@
 #include <cmath>
 #include <cstddef>
 
+#include "calib/selfcal_pass.hpp"
 #include "calib/sensor_model.hpp"
 
 namespace tn::calib {
@@ -301,7 +302,10 @@ struct ArrayPositionResult {
 /// Motion block (see the file comment): the positions of n sensors from their calibrated readings and the
 /// array's angular rate. One pass over the motion samples per iteration (a stream is read again each pass).
 template <typename S, int NMax = 8>
-class ArrayPositionCal {
+class ArrayPositionCal : public SelfCalPasses<S> {
+  using Passes = SelfCalPasses<S>;
+  using Passes::n_;
+
  public:
   using Mat6 = Eigen::Matrix<S, 6, 6>;
   using Vec6 = Eigen::Matrix<S, 6, 1>;
@@ -310,7 +314,7 @@ class ArrayPositionCal {
   /// the motion must reach at least this RMS rate about every axis, else EndPass() returns kSingular.
   [[nodiscard]] ArraySelfCalError Begin(int n, const Vec3<S>* r0, S min_rate_radps = S(0.5)) {
     if (n < 2 || n > NMax || r0 == nullptr) return ArraySelfCalError::kBadArguments;
-    n_ = n;
+    this->BeginPasses(n, min_rate_radps);
     mean0_.setZero();
     for (int s = 0; s < n; ++s) {
       if (!r0[s].allFinite()) return ArraySelfCalError::kBadArguments;
@@ -318,8 +322,6 @@ class ArrayPositionCal {
       r_[I(s)].r_array_m = r0[s];
       mean0_ += r0[s] / static_cast<S>(n);
     }
-    min_rate2_ = min_rate_radps * min_rate_radps;
-    passes_ = 0;
     StartPass();
     return ArraySelfCalError::kNone;
   }
@@ -349,7 +351,7 @@ class ArrayPositionCal {
     const Vec3<S> a_c = x.template head<3>();
     const Mat3<S> w = math::Skew(Vec3<S>(x.template tail<3>())) + o2;
     if (!x.allFinite() || !omega.allFinite()) {
-      non_finite_ = true;
+      this->MarkNonFinite();
       return;
     }
     ww_.noalias() += omega * omega.transpose();
@@ -366,21 +368,19 @@ class ArrayPositionCal {
         g_[I(s)].col(9 + i) += v;
       }
     }
-    ++count_;
+    this->CountSample();
   }
 
   /// Ends the pass: solves every position, holds the mean at the nominal mean, fills the results and starts
   /// the next pass. *change (optional): the largest position change, m. Errors: kTooFewSamples, kSingular
   /// (the motion does not turn about three axes), kNonFinite.
   [[nodiscard]] ArraySelfCalError EndPass(S* change = nullptr) {
-    if (non_finite_) return ArraySelfCalError::kNonFinite;
-    if (count_ < 8) return ArraySelfCalError::kTooFewSamples;
-    const Eigen::SelfAdjointEigenSolver<Mat3<S>> es(ww_ / static_cast<S>(count_), Eigen::EigenvaluesOnly);
-    if (!(es.eigenvalues()(0) >= min_rate2_)) return ArraySelfCalError::kSingular;
+    const ArraySelfCalError check = this->CheckPass(ww_, ArraySelfCalError::kSingular);
+    if (check != ArraySelfCalError::kNone) return check;
     std::array<Vec3<S>, NMax> r{};
     Vec3<S> mean = Vec3<S>::Zero();
     // The nuisance takes 6 of the 3n equations of each sample.
-    const S dof = static_cast<S>(count_) * static_cast<S>(3 * n_ - 6) / static_cast<S>(3 * n_);
+    const S dof = static_cast<S>(this->samples()) * static_cast<S>(3 * n_ - 6) / static_cast<S>(3 * n_);
     for (int s = 0; s < n_; ++s) {
       const Eigen::FullPivLU<Mat3<S>> lu(wtw_[I(s)]);
       if (!lu.isInvertible()) return ArraySelfCalError::kSingular;
@@ -410,13 +410,11 @@ class ArrayPositionCal {
       r_[I(s)].r_array_m = rs;
     }
     if (change != nullptr) *change = worst;
-    ++passes_;
+    this->CountPass();
     StartPass();
     return ArraySelfCalError::kNone;
   }
 
-  int sensors() const { return n_; }
-  int passes() const { return passes_; }
   const ArrayPositionResult<S>& result(int s) const { return r_[I(s)]; }
 
  private:
@@ -429,15 +427,9 @@ class ArrayPositionCal {
       rss_[I(s)].setZero();
       g_[I(s)].setZero();
     }
-    count_ = 0;
-    non_finite_ = false;
+    this->ResetPass();
   }
 
-  int n_ = 0;
-  int passes_ = 0;
-  long count_ = 0;
-  bool non_finite_ = false;
-  S min_rate2_ = S(0.25);
   Vec3<S> mean0_ = Vec3<S>::Zero();
   Mat3<S> ww_ = Mat3<S>::Zero();
   std::array<Mat3<S>, NMax> wtw_{};

@@ -28,6 +28,7 @@
 #include <cmath>
 #include <cstddef>
 
+#include "calib/selfcal_pass.hpp"
 #include "calib/sensor_model.hpp"
 
 namespace tn::calib {
@@ -52,7 +53,10 @@ struct GyroArrayResult {
 };
 
 template <typename S, int NMax = 8>
-class GyroArraySelfCal {
+class GyroArraySelfCal : public SelfCalPasses<S> {
+  using Passes = SelfCalPasses<S>;
+  using Passes::n_;
+
  public:
   using Mat4 = Eigen::Matrix<S, 4, 4>;
   using Mat43 = Eigen::Matrix<S, 4, 3>;
@@ -65,8 +69,7 @@ class GyroArraySelfCal {
   [[nodiscard]] GyroArrayError Begin(int n, const Mat3<S>* nominal, const Vec3<S>* bias0,
                                      S min_rate_radps = S(0.5)) {
     if (n < 2 || n > NMax || nominal == nullptr || bias0 == nullptr) return GyroArrayError::kBadArguments;
-    n_ = n;
-    min_rate2_ = min_rate_radps * min_rate_radps;
+    this->BeginPasses(n, min_rate_radps);
     for (int s = 0; s < n; ++s) {
       const Eigen::FullPivLU<Mat3<S>> lu(nominal[s]);
       if (!lu.isInvertible()) return GyroArrayError::kBadArguments;
@@ -74,7 +77,6 @@ class GyroArraySelfCal {
       r_[Idx(s)].bias = bias0[s];
       m0_[Idx(s)] = nominal[s];
     }
-    passes_ = 0;
     StartPass();
     return GyroArrayError::kNone;
   }
@@ -91,7 +93,7 @@ class GyroArraySelfCal {
     Eigen::Matrix<S, 4, 1> x;
     x << omega, S(1);
     if (!x.allFinite()) {
-      non_finite_ = true;
+      this->MarkNonFinite();
       return;
     }
     a_.noalias() += x * x.transpose();
@@ -99,7 +101,7 @@ class GyroArraySelfCal {
       b_[Idx(s)].noalias() += x * raw[s].transpose();
       c_[Idx(s)] += raw[s].cwiseAbs2();
     }
-    ++count_;
+    this->CountSample();
   }
 
   /// Ends the pass: solves every sensor, applies the gauge, fills the results and starts the next pass.
@@ -107,11 +109,9 @@ class GyroArraySelfCal {
   /// (optional): the largest change of a bias, raw units. The common bias converges as the still share of the
   /// samples (each pass takes that fraction of the common rate offset off): iterate until both are small.
   [[nodiscard]] GyroArrayError EndPass(S* change = nullptr, S* bias_change = nullptr) {
-    if (non_finite_) return GyroArrayError::kNonFinite;
-    if (count_ < 8) return GyroArrayError::kTooFewSamples;
-    const Eigen::SelfAdjointEigenSolver<Mat3<S>> es(
-        a_.template topLeftCorner<3, 3>() / static_cast<S>(count_), Eigen::EigenvaluesOnly);
-    if (!(es.eigenvalues()(0) >= min_rate2_)) return GyroArrayError::kNoRotation;
+    const GyroArrayError check =
+        this->CheckPass(Mat3<S>(a_.template topLeftCorner<3, 3>()), GyroArrayError::kNoRotation);
+    if (check != GyroArrayError::kNone) return check;
     const Eigen::FullPivLU<Mat4> lu(a_);
     if (!lu.isInvertible()) return GyroArrayError::kNoRotation;
     const Mat4 a_inv = lu.inverse();
@@ -126,7 +126,7 @@ class GyroArraySelfCal {
       t_sum += m0_[Idx(s)] * t[Idx(s)];
       // Residual sum of squares per axis: sum raw^2 - 2 theta . B + theta^T A theta.
       GyroArrayResult<S>& r = r_[Idx(s)];
-      const S dof = static_cast<S>(count_ - 4);
+      const S dof = static_cast<S>(this->samples() - 4);
       for (int i = 0; i < 3; ++i) {
         const auto th = theta.col(i);
         const S rss = c_[Idx(s)](i) - S(2) * th.dot(b_[Idx(s)].col(i)) + th.dot(a_ * th);
@@ -151,13 +151,11 @@ class GyroArraySelfCal {
     }
     if (change != nullptr) *change = worst;
     if (bias_change != nullptr) *bias_change = worst_bias;
-    ++passes_;
+    this->CountPass();
     StartPass();
     return GyroArrayError::kNone;
   }
 
-  int sensors() const { return n_; }
-  int passes() const { return passes_; }
   const GyroArrayResult<S>& result(int s) const { return r_[Idx(s)]; }
 
  private:
@@ -168,15 +166,9 @@ class GyroArraySelfCal {
       b_[Idx(s)].setZero();
       c_[Idx(s)].setZero();
     }
-    count_ = 0;
-    non_finite_ = false;
+    this->ResetPass();
   }
 
-  int n_ = 0;
-  int passes_ = 0;
-  long count_ = 0;
-  bool non_finite_ = false;
-  S min_rate2_ = S(0.25);
   std::array<Mat3<S>, NMax> m0_{};  // nominal matrices (gauge)
   Mat4 a_ = Mat4::Zero();
   std::array<Mat43, NMax> b_{};
