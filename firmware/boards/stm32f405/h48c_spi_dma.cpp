@@ -11,8 +11,8 @@ namespace {
 
 Spi3Dma* g_active = nullptr;  // the instance the DMA interrupt serves
 
-regs::Spi& Spi3() { return regs::SPI_AT(regs::kSpi3Base); }
-regs::Dma& Dma1() { return regs::DMA_AT(regs::kDma1Base); }
+regs::Spi& Spi3() { return regs::At<regs::Spi>(regs::kSpi3Base); }
+regs::Dma& Dma1() { return regs::At<regs::Dma>(regs::kDma1Base); }
 regs::Gpio& PortC() { return regs::GPIO(regs::GpioPort::kC); }
 
 }  // namespace

@@ -5,7 +5,7 @@
 
 namespace tn::board {
 namespace {
-regs::Usart& Port(std::uintptr_t base) { return *reinterpret_cast<regs::Usart*>(base); }
+regs::Usart& Port(std::uintptr_t base) { return regs::At<regs::Usart>(base); }
 }  // namespace
 
 drivers::Status UsartPort::Start(std::uint32_t baud) {

@@ -11,7 +11,7 @@ using drivers::Status;
 
 Stm32I2cBus::Stm32I2cBus(std::uintptr_t base, const I2cPins& pins, std::uint32_t pclk1_hz,
                          std::uint32_t scl_hz)
-    : i2c_(I2C_AT(base)), pclk1_hz_(pclk1_hz), scl_hz_(scl_hz) {
+    : i2c_(At<I2c>(base)), pclk1_hz_(pclk1_hz), scl_hz_(scl_hz) {
   Rcc& rcc = RCC();
   rcc.AHB1ENR |= RccAhb1GpioEn(static_cast<unsigned>(pins.port));
   if (base == kI2c1Base) rcc.APB1ENR |= kRccApb1I2c1En;

@@ -6,7 +6,7 @@ namespace tn::board {
 
 using namespace regs;
 
-Stm32SpiBus::Stm32SpiBus(std::uintptr_t base, const SpiPins& pins) : spi_(SPI_AT(base)) {
+Stm32SpiBus::Stm32SpiBus(std::uintptr_t base, const SpiPins& pins) : spi_(At<Spi>(base)) {
   Rcc& rcc = RCC();
   rcc.AHB1ENR |= RccAhb1GpioEn(static_cast<unsigned>(pins.port));
   if (base == kSpi1Base) rcc.APB2ENR |= kRccApb2Spi1En;

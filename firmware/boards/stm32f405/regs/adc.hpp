@@ -1,10 +1,12 @@
 // STM32F405 analog-to-digital converter registers. Source: RM0090 rev 19, section 13.13 (ADC registers),
 // register map table 71 (ADC1 at offset 0x000, ADC2 0x100, ADC3 0x200, common registers 0x300). Base address:
-// RM0090 table 1 (ADC1 - ADC2 - ADC3 0x4001 2000, APB2).
+// memory_map.hpp (APB2).
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+
+#include "firmware/boards/stm32f405/regs/memory_map.hpp"
 
 namespace tn::board::regs {
 
@@ -37,10 +39,8 @@ struct AdcCommon {
 };
 static_assert(sizeof(AdcCommon) == 0x0C, "RM0090 13.13.16-18");
 
-inline constexpr std::uintptr_t kAdc1Base = 0x40012000u;
-inline constexpr std::uintptr_t kAdcCommonBase = 0x40012300u;
-inline Adc& ADC1() { return *reinterpret_cast<Adc*>(kAdc1Base); }
-inline AdcCommon& ADC_COMMON() { return *reinterpret_cast<AdcCommon*>(kAdcCommonBase); }
+inline Adc& ADC1() { return At<Adc>(kAdc1Base); }
+inline AdcCommon& ADC_COMMON() { return At<AdcCommon>(kAdcCommonBase); }
 
 // ADC_SR (RM0090 13.13.1)
 inline constexpr std::uint32_t kAdcSrEoc = 1u << 1;

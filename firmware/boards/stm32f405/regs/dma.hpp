@@ -1,10 +1,12 @@
 // STM32F405 DMA controllers (DMA1, DMA2). Source: RM0090 rev 19, section 10.5 (DMA registers), register map
-// table 44; request mapping table 42 (DMA1); base addresses RM0090 table 1 (DMA1 0x4002 6000, DMA2
-// 0x4002 6400, AHB1); interrupt positions RM0090 table 61.
+// table 44; request mapping table 42 (DMA1); base addresses memory_map.hpp (DMA1, DMA2 on AHB1); interrupt
+// positions RM0090 table 61.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+
+#include "firmware/boards/stm32f405/regs/memory_map.hpp"
 
 namespace tn::board::regs {
 
@@ -28,10 +30,6 @@ struct Dma {
 static_assert(offsetof(Dma, LIFCR) == 0x08, "RM0090 10.5.3");
 static_assert(offsetof(Dma, S) == 0x10, "RM0090 10.5.5: S0CR at 0x10");
 static_assert(sizeof(Dma) == 0xD0, "RM0090 table 44: S7FCR at 0xCC");
-
-inline constexpr std::uintptr_t kDma1Base = 0x40026000u;
-inline constexpr std::uintptr_t kDma2Base = 0x40026400u;
-inline Dma& DMA_AT(std::uintptr_t base) { return *reinterpret_cast<Dma*>(base); }
 
 // DMA_SxCR (RM0090 10.5.5)
 inline constexpr std::uint32_t kDmaCrEn = 1u << 0;

@@ -1,9 +1,11 @@
 // STM32F405 embedded flash interface. Source: RM0090 rev 19, section 3.9 (flash interface registers),
-// register map table 13; sector layout table 5; unlock keys 3.9.2. Base: RM0090 table 1 (0x4002 3C00).
+// register map table 13; sector layout table 5; unlock keys 3.9.2. Base: memory_map.hpp.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+
+#include "firmware/boards/stm32f405/regs/memory_map.hpp"
 
 namespace tn::board::regs {
 
@@ -18,8 +20,7 @@ struct Flash {
 static_assert(offsetof(Flash, SR) == 0x0C, "RM0090 3.9.4");
 static_assert(offsetof(Flash, CR) == 0x10, "RM0090 3.9.5");
 
-inline constexpr std::uintptr_t kFlashBase = 0x40023C00u;
-inline Flash& FLASH() { return *reinterpret_cast<Flash*>(kFlashBase); }
+inline Flash& FLASH() { return At<Flash>(kFlashBase); }
 
 inline constexpr std::uint32_t kFlashKey1 = 0x45670123u;  // RM0090 3.9.2
 inline constexpr std::uint32_t kFlashKey2 = 0xCDEF89ABu;

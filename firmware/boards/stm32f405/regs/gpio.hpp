@@ -1,9 +1,11 @@
 // STM32F405 general-purpose I/O registers. Source: RM0090 rev 19, section 8.4 (GPIO registers), register map
-// table 39. Port base addresses: RM0090 table 1 (GPIOA 0x4002 0000, one port every 0x400).
+// table 39. Port base addresses: memory_map.hpp (GPIOA, one port every 0x400).
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+
+#include "firmware/boards/stm32f405/regs/memory_map.hpp"
 
 namespace tn::board::regs {
 
@@ -24,11 +26,8 @@ static_assert(sizeof(Gpio) == 0x28, "RM0090 table 39");
 
 enum class GpioPort : unsigned { kA = 0, kB, kC, kD, kE, kF, kG, kH, kI };
 
-inline constexpr std::uintptr_t kGpioBase = 0x40020000u;
 inline constexpr std::uintptr_t kGpioStride = 0x400u;
-inline Gpio& GPIO(GpioPort port) {
-  return *reinterpret_cast<Gpio*>(kGpioBase + kGpioStride * static_cast<unsigned>(port));
-}
+inline Gpio& GPIO(GpioPort port) { return At<Gpio>(kGpioBase + kGpioStride * static_cast<unsigned>(port)); }
 
 inline constexpr std::uint32_t kGpioModeInput = 0u;
 inline constexpr std::uint32_t kGpioModeOutput = 1u;

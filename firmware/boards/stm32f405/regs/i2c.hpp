@@ -1,10 +1,11 @@
 // STM32F405 inter-integrated circuit (I2C) registers. Source: RM0090 rev 19, section 27.6 (I2C registers),
-// register map table 123. Base addresses: RM0090 table 1 (I2C1 0x4000 5400, I2C2 0x4000 5800, I2C3 0x4000
-// 5C00, all on APB1).
+// register map table 123. Base addresses: memory_map.hpp (I2C1..3 on APB1).
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+
+#include "firmware/boards/stm32f405/regs/memory_map.hpp"
 
 namespace tn::board::regs {
 
@@ -25,11 +26,6 @@ static_assert(offsetof(I2c, SR1) == 0x14, "RM0090 27.6.6");
 static_assert(offsetof(I2c, CCR) == 0x1C, "RM0090 27.6.8");
 static_assert(offsetof(I2c, FLTR) == 0x24, "RM0090 27.6.10");
 static_assert(sizeof(I2c) == 0x28, "RM0090 table 123");
-
-inline constexpr std::uintptr_t kI2c1Base = 0x40005400u;
-inline constexpr std::uintptr_t kI2c2Base = 0x40005800u;
-inline constexpr std::uintptr_t kI2c3Base = 0x40005C00u;
-inline I2c& I2C_AT(std::uintptr_t base) { return *reinterpret_cast<I2c*>(base); }
 
 // I2C_CR1 (RM0090 27.6.1)
 inline constexpr std::uint32_t kI2cCr1Pe = 1u << 0;

@@ -1,9 +1,11 @@
 // STM32F405 reset and clock control (RCC) registers. Source: RM0090 rev 19, section 7.3 (RCC registers),
-// register map table 34. Base address: RM0090 table 1 (memory map).
+// register map table 34. Base address: memory_map.hpp.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+
+#include "firmware/boards/stm32f405/regs/memory_map.hpp"
 
 namespace tn::board::regs {
 
@@ -44,8 +46,7 @@ static_assert(offsetof(Rcc, APB1ENR) == 0x40, "RM0090 7.3.13");
 static_assert(offsetof(Rcc, APB2ENR) == 0x44, "RM0090 7.3.14");
 static_assert(offsetof(Rcc, PLLI2SCFGR) == 0x84, "RM0090 7.3.23");
 
-inline constexpr std::uintptr_t kRccBase = 0x40023800u;
-inline Rcc& RCC() { return *reinterpret_cast<Rcc*>(kRccBase); }
+inline Rcc& RCC() { return At<Rcc>(kRccBase); }
 
 // RCC_CR bits (RM0090 7.3.1)
 inline constexpr std::uint32_t kRccCrHseOn = 1u << 16;

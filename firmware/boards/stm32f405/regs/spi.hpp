@@ -1,10 +1,12 @@
 // STM32F405 serial peripheral interface (SPI) registers. Source: RM0090 rev 19, section 28.5 (SPI and I2S
-// registers), register map table 127. Base addresses: RM0090 table 1 (SPI1 0x4001 3000 on APB2; SPI2
-// 0x4000 3800 and SPI3 0x4000 3C00 on APB1).
+// registers), register map table 127. Base addresses: memory_map.hpp (SPI1 on APB2; SPI2 and SPI3 on
+// APB1).
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+
+#include "firmware/boards/stm32f405/regs/memory_map.hpp"
 
 namespace tn::board::regs {
 
@@ -23,11 +25,6 @@ static_assert(offsetof(Spi, SR) == 0x08, "RM0090 28.5.3");
 static_assert(offsetof(Spi, DR) == 0x0C, "RM0090 28.5.4");
 static_assert(offsetof(Spi, I2SPR) == 0x20, "RM0090 28.5.9");
 static_assert(sizeof(Spi) == 0x24, "RM0090 table 127");
-
-inline constexpr std::uintptr_t kSpi1Base = 0x40013000u;
-inline constexpr std::uintptr_t kSpi2Base = 0x40003800u;
-inline constexpr std::uintptr_t kSpi3Base = 0x40003C00u;
-inline Spi& SPI_AT(std::uintptr_t base) { return *reinterpret_cast<Spi*>(base); }
 
 // SPI_CR1 (RM0090 28.5.1)
 inline constexpr std::uint32_t kSpiCr1Cpha = 1u << 0;

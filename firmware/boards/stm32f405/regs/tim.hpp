@@ -1,9 +1,11 @@
 // STM32F405 general-purpose timer TIM2 (32-bit). Source: RM0090 rev 19, section 18.4 (TIM2 to TIM5
-// registers), register map table 92. Base address: RM0090 table 1 (TIM2 0x4000 0000).
+// registers), register map table 92. Base address: memory_map.hpp.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+
+#include "firmware/boards/stm32f405/regs/memory_map.hpp"
 
 namespace tn::board::regs {
 
@@ -24,8 +26,7 @@ struct Tim {
 static_assert(offsetof(Tim, CNT) == 0x24, "RM0090 18.4.10");
 static_assert(offsetof(Tim, ARR) == 0x2C, "RM0090 18.4.12");
 
-inline constexpr std::uintptr_t kTim2Base = 0x40000000u;
-inline Tim& TIM2() { return *reinterpret_cast<Tim*>(kTim2Base); }
+inline Tim& TIM2() { return At<Tim>(kTim2Base); }
 
 inline constexpr std::uint32_t kTimCr1Cen = 1u << 0;  // RM0090 18.4.1
 inline constexpr std::uint32_t kTimEgrUg = 1u << 0;   // RM0090 18.4.6

@@ -1,10 +1,11 @@
 // STM32F405 USART registers. Source: RM0090 rev 19, section 30.6 (USART registers), register map table 149.
-// Base addresses: RM0090 table 1 (USART1 0x4001 1000 on APB2, USART2 0x4000 4400 and USART3 0x4000 4800 on
-// APB1).
+// Base addresses: memory_map.hpp (USART1 and USART6 on APB2, USART2 and USART3 on APB1).
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+
+#include "firmware/boards/stm32f405/regs/memory_map.hpp"
 
 namespace tn::board::regs {
 
@@ -20,11 +21,6 @@ struct Usart {
 static_assert(offsetof(Usart, DR) == 0x04, "RM0090 30.6.2");
 static_assert(offsetof(Usart, CR1) == 0x0C, "RM0090 30.6.4");
 static_assert(offsetof(Usart, GTPR) == 0x18, "RM0090 30.6.7");
-
-inline constexpr std::uintptr_t kUsart1Base = 0x40011000u;
-inline constexpr std::uintptr_t kUsart2Base = 0x40004400u;
-inline constexpr std::uintptr_t kUsart3Base = 0x40004800u;
-inline constexpr std::uintptr_t kUsart6Base = 0x40011400u;  // APB2 (RM0090 table 1)
 
 // USART_SR bits (RM0090 30.6.1)
 inline constexpr std::uint32_t kUsartSrPe = 1u << 0;
