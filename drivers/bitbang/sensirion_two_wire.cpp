@@ -11,12 +11,7 @@ void SensirionTwoWire::Init() {
 void SensirionTwoWire::ConnectionReset() {
   DataRelease();
   sck_.Set(false);
-  for (int i = 0; i < 9; ++i) {
-    Half();
-    sck_.Set(true);
-    Half();
-    sck_.Set(false);
-  }
+  for (int i = 0; i < 9; ++i) ClockPulse();
 }
 
 void SensirionTwoWire::TransmissionStart() {
@@ -44,17 +39,10 @@ bool SensirionTwoWire::WriteByte(std::uint8_t b) {
     } else {
       DataLow();
     }
-    Half();
-    sck_.Set(true);
-    Half();
-    sck_.Set(false);
+    ClockPulse();
   }
   DataRelease();
-  Half();
-  sck_.Set(true);
-  Half();
-  const bool ack = !data_.Get();
-  sck_.Set(false);
+  const bool ack = !ClockIn();
   Half();
   return ack;
 }
@@ -62,18 +50,9 @@ bool SensirionTwoWire::WriteByte(std::uint8_t b) {
 std::uint8_t SensirionTwoWire::ReadByte(bool ack) {
   DataRelease();
   std::uint8_t v = 0;
-  for (int i = 0; i < 8; ++i) {
-    Half();
-    sck_.Set(true);
-    Half();
-    v = static_cast<std::uint8_t>((v << 1) | (data_.Get() ? 1u : 0u));
-    sck_.Set(false);
-  }
+  for (int i = 0; i < 8; ++i) v = static_cast<std::uint8_t>((v << 1) | (ClockIn() ? 1u : 0u));
   if (ack) DataLow();
-  Half();
-  sck_.Set(true);
-  Half();
-  sck_.Set(false);
+  ClockPulse();
   DataRelease();
   Half();
   return v;

@@ -36,6 +36,22 @@ class SensirionTwoWire {
 
  private:
   void Half() { clock_.DelayUs(half_us_); }
+  /// One SCK period: half low, rise, half high, fall.
+  void ClockPulse() {
+    Half();
+    sck_.Set(true);
+    Half();
+    sck_.Set(false);
+  }
+  /// ClockPulse() that samples DATA while SCK is high (before the fall): the bit the sensor drives.
+  bool ClockIn() {
+    Half();
+    sck_.Set(true);
+    Half();
+    const bool bit = data_.Get();
+    sck_.Set(false);
+    return bit;
+  }
   void DataLow() {
     data_.Set(false);
     data_.SetDirection(GpioPin::Direction::kOutput);

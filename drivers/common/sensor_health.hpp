@@ -37,6 +37,14 @@ struct SensorHealth {
 /// Records one sample outcome in `h`.
 void RecordSample(SensorHealth& h, SensorState s, std::uint64_t t_us);
 
+/// Init() succeeded at `t_us`: initialised, state kOk, and `t_us` counts as the last good sample (so the
+/// sensor is not stale before its first reading).
+inline void MarkInitialised(SensorHealth& h, std::uint64_t t_us) {
+  h.initialised = true;
+  h.state = SensorState::kOk;
+  h.last_good_us = t_us;
+}
+
 /// State as seen at `now_us`: kStale when initialised but no good sample for more than `max_age_us`.
 SensorState AssessHealth(const SensorHealth& h, std::uint64_t now_us, std::uint64_t max_age_us);
 

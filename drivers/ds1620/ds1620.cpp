@@ -101,9 +101,7 @@ Status Ds1620::Init() {
   if (s == Status::kInvalidArgument) return s;
   if (s != Status::kOk) return fail(s);
   Transfer(kStartConvert, 0);
-  health_.initialised = true;
-  health_.state = SensorState::kOk;
-  health_.last_good_us = bus_.clock().NowUs();
+  MarkInitialised(health_, bus_.clock().NowUs());
   return Status::kOk;
 }
 

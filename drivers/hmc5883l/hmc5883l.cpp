@@ -103,9 +103,8 @@ Status Hmc5883l::Init() {
   }
   if (self_test_gain_ == 0) return fail(Status::kSelfTestFailed, SensorState::kNoAnswer);
   discard_next_ = true;  // new gain takes effect from the second measurement
-  health_.initialised = true;
-  health_.state = SensorState::kOk;
-  last_data_us_ = health_.last_good_us = clock_.NowUs();
+  last_data_us_ = clock_.NowUs();
+  MarkInitialised(health_, last_data_us_);
   return Status::kOk;
 }
 

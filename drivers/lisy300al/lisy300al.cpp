@@ -30,9 +30,7 @@ Status Lisy300::Init() {
     health_.state = SensorState::kNoAnswer;
     return Status::kUnavailable;
   }
-  health_.initialised = true;
-  health_.state = SensorState::kOk;
-  health_.last_good_us = clock_.NowUs();
+  MarkInitialised(health_, clock_.NowUs());
   return Status::kOk;
 }
 

@@ -31,9 +31,7 @@ Status Mpxv7002::Init() {
     health_.state = SensorState::kOutOfRange;
     return Status::kOutOfRange;
   }
-  health_.initialised = true;
-  health_.state = SensorState::kOk;
-  health_.last_good_us = clock_.NowUs();
+  MarkInitialised(health_, clock_.NowUs());
   return Status::kOk;
 }
 

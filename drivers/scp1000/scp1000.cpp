@@ -61,9 +61,8 @@ Status Scp1000::Init() {
   if ((s = Write8(kOperation, kOpStop)) != Status::kOk || (s = Write8(kOperation, p_.mode)) != Status::kOk) {
     return fail(s);
   }
-  health_.initialised = true;
-  health_.state = SensorState::kOk;
-  last_data_us_ = health_.last_good_us = clock_.NowUs();
+  last_data_us_ = clock_.NowUs();
+  MarkInitialised(health_, last_data_us_);
   return Status::kOk;
 }
 

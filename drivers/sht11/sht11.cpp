@@ -94,9 +94,7 @@ Status Sht11::Init() {
     health_.state = SensorState::kOutOfRange;
     return Status::kOutOfRange;
   }
-  health_.initialised = true;
-  health_.state = SensorState::kOk;
-  health_.last_good_us = bus_.clock().NowUs();
+  MarkInitialised(health_, bus_.clock().NowUs());
   return Status::kOk;
 }
 
