@@ -67,12 +67,7 @@ StrapdownStatus Strapdown<T>::UpdateRates(const Vec3<T>& omega_body_radps, const
     dv = dt_s * accel_body_mps2;
   }
   const StrapdownStatus s = Step(dtheta, dv, dt_s, nullptr);
-  if (s == StrapdownStatus::kOk) {
-    omega_prev_ = omega_body_radps;
-    accel_prev_ = accel_body_mps2;
-    have_prev_rate_ = true;
-    have_prev_oa_ = false;
-  }
+  if (s == StrapdownStatus::kOk) KeepRates(omega_body_radps, accel_body_mps2, nullptr);
   return s;
 }
 
@@ -99,14 +94,18 @@ StrapdownStatus Strapdown<T>::UpdateOmegaAlpha(const Vec3<T>& omega_body_radps,
     dv = dt_s * accel_body_mps2;
   }
   const StrapdownStatus s = Step(dtheta, dv, dt_s, &coning);
-  if (s == StrapdownStatus::kOk) {
-    omega_prev_ = omega_body_radps;
-    alpha_prev_ = alpha_body_radps2;
-    accel_prev_ = accel_body_mps2;
-    have_prev_oa_ = true;
-    have_prev_rate_ = false;
-  }
+  if (s == StrapdownStatus::kOk) KeepRates(omega_body_radps, accel_body_mps2, &alpha_body_radps2);
   return s;
+}
+
+template <typename T>
+void Strapdown<T>::KeepRates(const Vec3<T>& omega_body_radps, const Vec3<T>& accel_body_mps2,
+                             const Vec3<T>* alpha_body_radps2) {
+  omega_prev_ = omega_body_radps;
+  accel_prev_ = accel_body_mps2;
+  if (alpha_body_radps2 != nullptr) alpha_prev_ = *alpha_body_radps2;
+  have_prev_oa_ = alpha_body_radps2 != nullptr;
+  have_prev_rate_ = alpha_body_radps2 == nullptr;
 }
 
 template <typename T>

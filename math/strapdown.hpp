@@ -115,6 +115,10 @@ class Strapdown {
 
  private:
   StrapdownStatus Step(const Vec3<T>& dtheta, const Vec3<T>& dv, T dt, const Vec3<T>* coning_override);
+  // Keeps an accepted rate sample for the next interval's quadrature; `alpha_body_radps2` non-null: it came
+  // from UpdateOmegaAlpha(), else from UpdateRates().
+  void KeepRates(const Vec3<T>& omega_body_radps, const Vec3<T>& accel_body_mps2,
+                 const Vec3<T>* alpha_body_radps2);
   StrapdownStatus Fault(StrapdownStatus s) {
     ++fault_count_;
     return s;

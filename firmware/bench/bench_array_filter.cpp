@@ -2,6 +2,7 @@
 // one 200 Hz update, one sensor at a time (the unit's form) and with 4 iterations. Figures for
 // docs/performance.md, not tests.
 #include "firmware/app/task_rates.hpp"
+#include "firmware/bench/array_spin.hpp"
 #include "firmware/bench/target_bench.hpp"
 #include "math/accel_array.hpp"
 #include "math/array_filter.hpp"
@@ -15,18 +16,16 @@ struct FilterFixture {
   tn::math::ArrayFilter<float, 4> iterated;
   std::array<Vec3f, 4> f;
   FilterFixture() {
-    const auto r = tn::math::CubeArrayPositions<float>(0.1f);
+    const tn::bench::ArraySpin spin;
     tn::math::ArrayFilterParams<float> p;
-    auto a = tn::math::ArrayFilter<float, 4>::Create(r, nullptr, p);
+    auto a = tn::math::ArrayFilter<float, 4>::Create(spin.r_m, nullptr, p);
     if (a.ok()) one = *a;
     p.update_iterations = 4;
-    auto b = tn::math::ArrayFilter<float, 4>::Create(r, nullptr, p);
+    auto b = tn::math::ArrayFilter<float, 4>::Create(spin.r_m, nullptr, p);
     if (b.ok()) iterated = *b;
-    // A 360 deg/s spin about z with some angular acceleration (readings precomputed).
-    f = tn::math::AccelArrayForward<float, 4>(r, Vec3f(0.1f, -0.2f, -9.8f), Vec3f(0.5f, -1.0f, 2.0f),
-                                              Vec3f(0.3f, -0.4f, 6.28f));
-    one.Reset(Vec3f(0.3f, -0.4f, 6.28f));
-    iterated.Reset(Vec3f(0.3f, -0.4f, 6.28f));
+    f = spin.f_mps2;
+    one.Reset(spin.omega_radps);
+    iterated.Reset(spin.omega_radps);
   }
 };
 

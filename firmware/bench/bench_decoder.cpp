@@ -1,6 +1,7 @@
 // Target instruction counts for the accelerometer-array decoder and the gyro solve (float, N = 4, the
 // tetranav cube). Figures for docs/performance.md, not tests.
 #include "firmware/app/task_rates.hpp"
+#include "firmware/bench/array_spin.hpp"
 #include "firmware/bench/target_bench.hpp"
 #include "math/accel_array.hpp"
 #include "math/imu6.hpp"
@@ -15,17 +16,16 @@ struct DecoderFixture {
   tn::math::AccelArrayDecoder<float, 4> dec_rot;
   std::array<Vec3f, 4> f;
   DecoderFixture() {
-    const auto r = tn::math::CubeArrayPositions<float>(0.1f);
-    auto d = tn::math::AccelArrayDecoder<float, 4>::Create(r);
+    const tn::bench::ArraySpin spin;
+    auto d = tn::math::AccelArrayDecoder<float, 4>::Create(spin.r_m);
     if (d.ok()) dec = *d;
     std::array<Eigen::Matrix3f, 4> rot;
     for (auto& c : rot) c.setIdentity();
-    auto dr = tn::math::AccelArrayDecoder<float, 4>::Create(r, &rot);
+    auto dr = tn::math::AccelArrayDecoder<float, 4>::Create(spin.r_m, &rot);
     if (dr.ok()) dec_rot = *dr;
-    f = tn::math::AccelArrayForward<float, 4>(r, Vec3f(0.1f, -0.2f, -9.8f), Vec3f(0.5f, -1.0f, 2.0f),
-                                              Vec3f(0.3f, -0.4f, 6.28f));
-    dec.Reset(Vec3f(0.3f, -0.4f, 6.28f));
-    dec_rot.Reset(Vec3f(0.3f, -0.4f, 6.28f));
+    f = spin.f_mps2;
+    dec.Reset(spin.omega_radps);
+    dec_rot.Reset(spin.omega_radps);
   }
 };
 

@@ -20,17 +20,22 @@ struct BenchFilter {
   }
   void Step() {
     t_us += tn::app::kImuPeriod_us;
-    mi::ImuSample<float> s;
-    s.t_us = t_us;
+    auto s = Due<mi::ImuSample<float>>();
     s.dt_s = tn::app::kImuDt_s;
     s.dtheta_body_rad = V(1e-4f, -2e-4f, 5e-4f);
     s.dv_body_mps = V(0.002f, 0.001f, -0.049f);
     (void)f.AddImu(s);
     if (k_++ % 40 == 0) (void)f.AddGnss(Fix());
   }
+  /// A measurement of type `Sample` at the filter's time.
+  template <typename Sample>
+  Sample Due() const {
+    Sample s;
+    s.t_us = t_us;
+    return s;
+  }
   mi::GnssSample<float> Fix() const {
-    mi::GnssSample<float> g;
-    g.t_us = t_us;
+    auto g = Due<mi::GnssSample<float>>();
     const mi::InsOutput<float> o = f.Output();
     g.lat_rad = o.lat_rad + 1e-7;
     g.lon_rad = o.lon_rad;
@@ -57,8 +62,7 @@ BenchFilter& g_warm = Bf();
 TN_TARGET_BENCH(ins_imu_step_float, 20) {
   BenchFilter& b = Bf();
   b.t_us += tn::app::kImuPeriod_us;
-  mi::ImuSample<float> s;
-  s.t_us = b.t_us;
+  auto s = b.Due<mi::ImuSample<float>>();
   s.dt_s = tn::app::kImuDt_s;
   s.dtheta_body_rad = V(1e-4f, -2e-4f, 5e-4f);
   s.dv_body_mps = V(0.002f, 0.001f, -0.049f);
@@ -75,8 +79,7 @@ TN_TARGET_BENCH(ins_gnss_update_float, 5) {
 
 TN_TARGET_BENCH(ins_mag_update_float, 5) {
   BenchFilter& b = Bf();
-  mi::MagSample<float> m;
-  m.t_us = b.t_us;
+  auto m = b.Due<mi::MagSample<float>>();
   const tn::math::Mat3<float> c = b.f.Output().q_ned_from_body.toRotationMatrix();
   m.mag_body_nt = c.transpose() * V(22000.0f, 500.0f, 42000.0f);
   const mi::InsStatus st = b.f.AddMag(m);
@@ -85,8 +88,7 @@ TN_TARGET_BENCH(ins_mag_update_float, 5) {
 
 TN_TARGET_BENCH(ins_baro_update_float, 5) {
   BenchFilter& b = Bf();
-  mi::BaroSample<float> s;
-  s.t_us = b.t_us;
+  auto s = b.Due<mi::BaroSample<float>>();
   s.height_m = b.f.Output().h_m + 0.3f;
   const mi::InsStatus st = b.f.AddBaro(s);
   tn::bench::DoNotOptimize(&st);
@@ -96,8 +98,7 @@ TN_TARGET_BENCH(ins_baro_update_float, 5) {
 // window and runs the gated 6-dof bias update, so min = accumulate, max = update, mean = the 200 Hz average.
 TN_TARGET_BENCH(ins_array_sample_float, 20) {
   BenchFilter& b = Bf();
-  mi::ArrayRateSample<float> a;
-  a.t_us = b.t_us;
+  auto a = b.Due<mi::ArrayRateSample<float>>();
   const V w(0.02f, -0.04f, 0.1f);  // the bench IMU's rate
   a.omega_outer_radps2 = w * w.transpose();
   const mi::InsStatus st = b.f.AddArrayRate(a);

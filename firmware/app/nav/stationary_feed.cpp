@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <initializer_list>
 
 #include "firmware/app/task_rates.hpp"
 
@@ -19,6 +20,12 @@ constexpr std::uint64_t kAirPeriod_us = 50000;
 // Appends `s` to out[n..cap); returns the new length.
 std::size_t Append(char* out, std::size_t n, std::size_t cap, const char* s) {
   while (*s != '\0' && n < cap) out[n++] = *s++;
+  return n;
+}
+
+// Appends each of `parts` in turn.
+std::size_t AppendAll(char* out, std::size_t n, std::size_t cap, std::initializer_list<const char*> parts) {
+  for (const char* s : parts) n = Append(out, n, cap, s);
   return n;
 }
 
@@ -99,26 +106,15 @@ std::size_t StationaryFeed::ReadNmea(std::uint64_t now_us, char* line, std::size
     gps_index_ = 0;
     return 0;
   }
-  const std::uint32_t utc = p_.start_unix_s + gps_second_;
+  char utc[10];  // hhmmss.00
+  utc[AppendTime(utc, 0, sizeof utc - 1, p_.start_unix_s + gps_second_)] = '\0';
   std::size_t n = Append(line, 0, cap, "$");
   if (gps_index_ == 0) {
-    n = Append(line, n, cap, "GPGGA,");
-    n = AppendTime(line, n, cap, utc);
-    n = Append(line, n, cap, ",");
-    n = Append(line, n, cap, p_.lat_field);
-    n = Append(line, n, cap, ",");
-    n = Append(line, n, cap, p_.lon_field);
-    n = Append(line, n, cap, ",1,08,0.9,");
-    n = Append(line, n, cap, p_.alt_fields);
-    n = Append(line, n, cap, ",,");
+    n = AppendAll(line, n, cap,
+                  {"GPGGA,", utc, ",", p_.lat_field, ",", p_.lon_field, ",1,08,0.9,", p_.alt_fields, ",,"});
   } else if (gps_index_ == 1) {
-    n = Append(line, n, cap, "GPRMC,");
-    n = AppendTime(line, n, cap, utc);
-    n = Append(line, n, cap, ",A,");
-    n = Append(line, n, cap, p_.lat_field);
-    n = Append(line, n, cap, ",");
-    n = Append(line, n, cap, p_.lon_field);
-    n = Append(line, n, cap, ",0.00,0.0,010626,,,A");
+    n = AppendAll(line, n, cap,
+                  {"GPRMC,", utc, ",A,", p_.lat_field, ",", p_.lon_field, ",0.00,0.0,010626,,,A"});
   } else {
     n = Append(line, n, cap, "GPGSA,A,3,02,05,07,09,13,16,20,30,,,,,1.6,0.9,1.3");
   }

@@ -107,28 +107,31 @@ SysStatus MakeSysStatus(const Solution& s, const UnitStatus& u) {
   return m;
 }
 
-Attitude MakeAttitude(const Solution& s) {
-  Attitude m;
+// ATTITUDE and ATTITUDE_QUATERNION: the boot time and the body rates (rad/s) both carry.
+template <typename Msg>
+Msg TimedBodyRates(const Solution& s) {
+  Msg m;
   m.time_boot_ms = BootMs(s);
-  m.roll = s.roll_rad;
-  m.pitch = s.pitch_rad;
-  m.yaw = math::WrapPi(s.yaw_rad);
   m.rollspeed = s.omega_body_radps[0];
   m.pitchspeed = s.omega_body_radps[1];
   m.yawspeed = s.omega_body_radps[2];
   return m;
 }
 
+Attitude MakeAttitude(const Solution& s) {
+  Attitude m = TimedBodyRates<Attitude>(s);
+  m.roll = s.roll_rad;
+  m.pitch = s.pitch_rad;
+  m.yaw = math::WrapPi(s.yaw_rad);
+  return m;
+}
+
 AttitudeQuaternion MakeAttitudeQuaternion(const Solution& s) {
-  AttitudeQuaternion m;
-  m.time_boot_ms = BootMs(s);
+  AttitudeQuaternion m = TimedBodyRates<AttitudeQuaternion>(s);
   m.q1 = s.q_ned_from_body[0];
   m.q2 = s.q_ned_from_body[1];
   m.q3 = s.q_ned_from_body[2];
   m.q4 = s.q_ned_from_body[3];
-  m.rollspeed = s.omega_body_radps[0];
-  m.pitchspeed = s.omega_body_radps[1];
-  m.yawspeed = s.omega_body_radps[2];
   // repr_offset_q stays [0, 0, 0, 0]: "send [0, 0, 0, 0] if field not supported".
   return m;
 }
