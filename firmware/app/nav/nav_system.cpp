@@ -361,8 +361,8 @@ void NavSystem::PublishIns() {
 // ---- GPS
 // -----------------------------------------------------------------------------------------------------
 
-Status NavSystem::StepGps(UnitContext& unit, std::uint64_t now_us) {
-  NavSystem& s = *this;
+Status NavSystem::Gps::Step(UnitContext& unit, std::uint64_t now_us) {
+  NavSystem& s = s_;
   char line[drivers::nmea::kMaxSentenceChars + 1];
   std::uint64_t t_us = 0;
   drivers::nmea::Sentence sentence;
@@ -502,8 +502,8 @@ float NavSystem::DecimalYear() const {
   return static_cast<float>(*dy) + tod_s / 86400.0f / days;
 }
 
-Status NavSystem::StepMag(UnitContext& unit, std::uint64_t now_us) {
-  NavSystem& s = *this;
+Status NavSystem::Mag::Step(UnitContext& unit, std::uint64_t now_us) {
+  NavSystem& s = s_;
   // Field model at the current position: MagneticFieldCache re-evaluates WMM2025 at most once a second, or
   // after 200 m of movement.
   if (s.have_gps_pos_) {  // no field model without a position (an attitude-only unit shows magnetic heading)
@@ -568,8 +568,8 @@ void NavSystem::UpdateCompass(const MagSample& m, std::uint64_t) {
 // ---- air data
 // ------------------------------------------------------------------------------------------------
 
-Status NavSystem::StepAir(UnitContext& unit, std::uint64_t now_us) {
-  NavSystem& s = *this;
+Status NavSystem::Air::Step(UnitContext& unit, std::uint64_t now_us) {
+  NavSystem& s = s_;
   HumidityFrame hf;
   while (s.feed_.ReadHumidity(now_us, hf)) {
     if (std::isfinite(hf.air_temp_c) && std::isfinite(hf.rh_pct) && hf.rh_pct >= 0.0f &&

@@ -208,16 +208,26 @@ class NavSystem {
    private:
     NavSystem& s_;
   };
-  // The periodic sensor steps (magnetometer, GPS, air data), each run through a StepHook.
-  Status StepMag(UnitContext& unit, std::uint64_t now_us);
-  Status StepGps(UnitContext& unit, std::uint64_t now_us);
-  Status StepAir(UnitContext& unit, std::uint64_t now_us);
-  /// The PeriodicHook that runs one of the steps above.
-  template <Status (NavSystem::*kStep)(UnitContext&, std::uint64_t)>
-  class StepHook final : public PeriodicHook {
+  class Mag final : public PeriodicHook {
    public:
-    explicit StepHook(NavSystem& s) : s_(s) {}
-    Status Step(UnitContext& unit, std::uint64_t now_us) override { return (s_.*kStep)(unit, now_us); }
+    explicit Mag(NavSystem& s) : s_(s) {}
+    Status Step(UnitContext& unit, std::uint64_t now_us) override;
+
+   private:
+    NavSystem& s_;
+  };
+  class Gps final : public PeriodicHook {
+   public:
+    explicit Gps(NavSystem& s) : s_(s) {}
+    Status Step(UnitContext& unit, std::uint64_t now_us) override;
+
+   private:
+    NavSystem& s_;
+  };
+  class Air final : public PeriodicHook {
+   public:
+    explicit Air(NavSystem& s) : s_(s) {}
+    Status Step(UnitContext& unit, std::uint64_t now_us) override;
 
    private:
     NavSystem& s_;
@@ -252,9 +262,9 @@ class NavSystem {
   Imu imu_{*this};
   Decoder decoder_{*this};
   Mech mech_{*this};
-  StepHook<&NavSystem::StepMag> mag_{*this};
-  StepHook<&NavSystem::StepGps> gps_{*this};
-  StepHook<&NavSystem::StepAir> air_{*this};
+  Mag mag_{*this};
+  Gps gps_{*this};
+  Air air_{*this};
 
   math::GyroArrayImu<float, 4> gyro_array_{};
   math::Imu6<float> gyros_{};
