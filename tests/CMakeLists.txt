@@ -25,6 +25,10 @@ set(TETRANAV_TEST_LIBS_bench tn_math tn_ins tn_calib tn_drivers tn_app_task_rate
 # slowdown). Off by default under a compiler cache (ccache does not cache compiles that use a PCH unless its
 # sloppiness allows it, tn_pch_default in toolchain/cmake/TetranavCommon.cmake): -DTETRANAV_TEST_PCH=ON|OFF.
 option(TETRANAV_TEST_PCH "Precompiled header (GoogleTest, Eigen, std) for the test executables" ${tn_pch_default})
+# Extra compile options for the test sources only (not the libraries and tools they test): the host preset sets
+# -O1 (CMakePresets.json), which compiles the test sources in about 12 % less time than its -O2 (the test
+# command's time, docs/performance.md); the code under test keeps the preset's flags.
+set(TETRANAV_TEST_COMPILE_OPTIONS "" CACHE STRING "Compile options appended for the test sources only (e.g. -O1)")
 set(tn_test_definitions
     TETRANAV_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     TETRANAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
@@ -35,6 +39,7 @@ if(TETRANAV_TEST_PCH)
   add_library(tn_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/tn_test_pch.cpp)
   target_link_libraries(tn_test_pch PRIVATE tn_common GTest::gtest GTest::gmock tn_test_warnings)
   target_compile_definitions(tn_test_pch PRIVATE ${tn_test_definitions})
+  target_compile_options(tn_test_pch PRIVATE ${TETRANAV_TEST_COMPILE_OPTIONS})
   target_precompile_headers(tn_test_pch PRIVATE
     <gtest/gtest.h> <Eigen/Dense> <algorithm> <array> <cmath> <cstdint> <cstdio> <cstdlib> <cstring> <fstream>
     <limits> <map> <memory> <random> <sstream> <string> <vector>)
@@ -63,6 +68,7 @@ function(tn_add_test_dir dir)
                           GTest::gtest_main GTest::gmock tn_test_warnings)
     target_include_directories(${exe} SYSTEM PRIVATE ${GEOGRAPHICLIB_INCLUDE_DIR})
     target_compile_definitions(${exe} PRIVATE ${tn_test_definitions})
+    target_compile_options(${exe} PRIVATE ${TETRANAV_TEST_COMPILE_OPTIONS})
     if(TETRANAV_TEST_PCH)
       target_precompile_headers(${exe} REUSE_FROM tn_test_pch)
     endif()
