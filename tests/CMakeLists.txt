@@ -25,9 +25,12 @@ set(TETRANAV_TEST_LIBS_bench tn_math tn_ins tn_calib tn_drivers tn_app_task_rate
 # slowdown). Off by default under a compiler cache (ccache does not cache compiles that use a PCH unless its
 # sloppiness allows it, tn_pch_default in toolchain/cmake/TetranavCommon.cmake): -DTETRANAV_TEST_PCH=ON|OFF.
 option(TETRANAV_TEST_PCH "Precompiled header (GoogleTest, Eigen, std) for the test executables" ${tn_pch_default})
-# Extra compile options for the test sources only (not the libraries and tools they test): the host preset sets
-# -O1 (CMakePresets.json), which compiles the test sources in about 12 % less time than its -O2 (the test
-# command's time, docs/performance.md); the code under test keeps the preset's flags.
+# Extra compile options for the test sources only (not the libraries, tools and tetranav-sim they test; they keep
+# the preset's flags). CMakePresets.json: the host preset compiles the test sources at -O1 (about 12 % less
+# compile time than its -O2); host-asan compiles them without UBSan's `null` and `alignment` checks (a third
+# less compile time: these two instrument every reference an Eigen expression binds). The code under test
+# keeps every check; a null dereference in a test source is still caught, by ASan (SEGV with a stack trace).
+# docs/performance.md, "The test command's time: where it goes".
 set(TETRANAV_TEST_COMPILE_OPTIONS "" CACHE STRING "Compile options appended for the test sources only (e.g. -O1)")
 set(tn_test_definitions
     TETRANAV_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
