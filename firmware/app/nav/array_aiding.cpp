@@ -84,19 +84,8 @@ Status StoreArrayFilter(UnitContext& unit, bool filter) {
   return StoreSettings(unit, s);
 }
 
-// ARRAY DECODER's side of NavSystem (set-up and the switch: off the 200 Hz path, -Os on the board).
-void NavSystem::InstallArrayFilter(const math::AccelArrayDecoder<float, 4>& array) {
-  if (array_filter_ == nullptr) return;
-  ArrayFilterMemory& m = *array_filter_;
-  math::ArrayFilterParams<float> p;  // the library's defaults suit the 100 mm cube (5 mg, hand-held motion)
-  p.accel_noise_mps2 = params_.array_accel_noise_mps2;
-  const auto f = math::ArrayRateFilter<float>::Create<4>(array.P(), p);
-  m.ready = f.ok();
-  if (m.ready) m.filter = *f;
-  m.have_time = false;
-  if (!m.ready) m.on = false;
-}
-
+// ARRAY DECODER's switch (off the 200 Hz path, -Os on the board; the set-up, InstallArrayFilter, is in
+// array_filter_decode.cpp: ArrayRateFilter::Create shares Eigen instances with the -O2 decoder).
 Status NavSystem::SetArrayFilter(bool on) {
   if (array_filter_ == nullptr || !array_filter_->ready) return on ? Status::kUnavailable : Status::kOk;
   ArrayFilterMemory& m = *array_filter_;

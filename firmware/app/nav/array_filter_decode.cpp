@@ -12,6 +12,20 @@ namespace tn::app::nav {
 
 using Vec3f = math::Vec3<float>;
 
+// ARRAY DECODER's set-up (off the 200 Hz path, but -O2: ArrayRateFilter::Create instantiates Eigen
+// templates that the -O2 decoder (math/accel_array.cpp) shares; toolchain/check_size_optimized.py).
+void NavSystem::InstallArrayFilter(const math::AccelArrayDecoder<float, 4>& array) {
+  if (array_filter_ == nullptr) return;
+  ArrayFilterMemory& m = *array_filter_;
+  math::ArrayFilterParams<float> p;  // the library's defaults suit the 100 mm cube (5 mg, hand-held motion)
+  p.accel_noise_mps2 = params_.array_accel_noise_mps2;
+  const auto f = math::ArrayRateFilter<float>::Create<4>(array.P(), p);
+  m.ready = f.ok();
+  if (m.ready) m.filter = *f;
+  m.have_time = false;
+  if (!m.ready) m.on = false;
+}
+
 Status NavSystem::DecodeFiltered(const ImuRaw& raw, const std::array<Vec3f, 4>& arr, const Vec3f& g,
                                  ImuSample& out) {
   ArrayFilterMemory& fm = *array_filter_;
