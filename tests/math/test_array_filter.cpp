@@ -95,6 +95,21 @@ ArrayFilterParams<double> Params(double sigma_mps2, double alpha_walk) {
   return p;
 }
 ArrayFilterParams<double> CubeParams() { return Params(kCubeSigma_mps2, 30.0); }
+// The four readings as the columns of F (3 x 4), in scalar S: W = F P.
+template <typename S, typename Readings>
+Eigen::Matrix<S, 3, 4> AsColumns(const Readings& f) {
+  Eigen::Matrix<S, 3, 4> F;
+  for (int i = 0; i < 4; ++i) F.col(i) = f[static_cast<size_t>(i)].template cast<S>();
+  return F;
+}
+// The same noise figures in float (the unit's filters).
+ArrayFilterParams<float> FloatParams(const ArrayFilterParams<double>& pd) {
+  ArrayFilterParams<float> pf;
+  pf.accel_noise_mps2 = static_cast<float>(pd.accel_noise_mps2);
+  pf.alpha_walk_radps2_per_rts = static_cast<float>(pd.alpha_walk_radps2_per_rts);
+  pf.initial_alpha_sigma_radps2 = static_cast<float>(pd.initial_alpha_sigma_radps2);
+  return pf;
+}
 ArrayFilterParams<double> MimuParams() { return Params(kMimuSigma_mps2, 300.0); }
 
 // The algebraic decoder (math/accel_array.hpp) with its documented floors (docs/accel_array.md "Parameters"):
@@ -637,10 +652,7 @@ TEST(ArrayFilter, RejectsBadInput) {
 // Float (as on the unit) follows double on the cube's closed-form motion.
 TEST(ArrayFilter, FloatFollowsDouble) {
   auto pd = CubeParams();
-  ArrayFilterParams<float> pf;
-  pf.accel_noise_mps2 = static_cast<float>(pd.accel_noise_mps2);
-  pf.alpha_walk_radps2_per_rts = static_cast<float>(pd.alpha_walk_radps2_per_rts);
-  pf.initial_alpha_sigma_radps2 = static_cast<float>(pd.initial_alpha_sigma_radps2);
+  const ArrayFilterParams<float> pf = FloatParams(pd);
   std::array<Eigen::Vector3f, 4> rf;
   for (int i = 0; i < 4; ++i) rf[static_cast<size_t>(i)] = Cube()[static_cast<size_t>(i)].cast<float>();
   auto ff = ArrayFilter<float, 4>::Create(rf, nullptr, pf).value();
@@ -671,10 +683,7 @@ TEST(ArrayFilter, FloatFollowsDouble) {
 // follows its double form.
 TEST(ArrayRateFilter, AgreesWithPerSensorFilter) {
   const auto pd = CubeParams();
-  ArrayFilterParams<float> pf;
-  pf.accel_noise_mps2 = static_cast<float>(pd.accel_noise_mps2);
-  pf.alpha_walk_radps2_per_rts = static_cast<float>(pd.alpha_walk_radps2_per_rts);
-  pf.initial_alpha_sigma_radps2 = static_cast<float>(pd.initial_alpha_sigma_radps2);
+  const ArrayFilterParams<float> pf = FloatParams(pd);
   auto full = Filter4::Create(Cube(), nullptr, pd).value();
   const auto dec = tn::math::AccelArrayDecoder<double, 4>::Create(Cube()).value();
   auto rate_d = tn::math::ArrayRateFilter<double>::Create<4>(dec.P(), pd).value();
@@ -687,9 +696,7 @@ TEST(ArrayRateFilter, AgreesWithPerSensorFilter) {
   for (int k = 0; k <= 2000; ++k) {
     const double t = k * kCubeDt_s, h = k == 0 ? 0.0 : kCubeDt_s;
     const auto f = NoisyReadings<4>(rc, m, t, kCubeSigma_mps2, rng);
-    Eigen::Matrix<double, 3, 4> F;
-    for (int i = 0; i < 4; ++i) F.col(i) = f[static_cast<size_t>(i)];
-    const Mat3d W = F * dec.P();
+    const Mat3d W = AsColumns<double>(f) * dec.P();
     const auto a = full.Update(f, nullptr, h);
     const auto b = rate_d.Update(W, h);
     const auto c = rate_f.Update(W.cast<float>(), static_cast<float>(h));
@@ -757,10 +764,7 @@ TEST(ArrayRateFilter, RejectsBadInput) {
 TEST(ArrayRateFilter, UnitSchemeAgainstPerSampleFilter) {
   using Part = tn::math::ArrayRateFilter<float>::Part;
   const auto pd = CubeParams();
-  ArrayFilterParams<float> pf;
-  pf.accel_noise_mps2 = static_cast<float>(pd.accel_noise_mps2);
-  pf.alpha_walk_radps2_per_rts = static_cast<float>(pd.alpha_walk_radps2_per_rts);
-  pf.initial_alpha_sigma_radps2 = static_cast<float>(pd.initial_alpha_sigma_radps2);
+  const ArrayFilterParams<float> pf = FloatParams(pd);
   auto full = Filter4::Create(Cube(), nullptr, pd).value();
   const auto dec =
       tn::math::AccelArrayDecoder<float, 4>::Create(tn::math::CubeArrayPositions<float>(0.1f)).value();
@@ -774,9 +778,7 @@ TEST(ArrayRateFilter, UnitSchemeAgainstPerSampleFilter) {
   for (int k = 0; k <= 2000; ++k) {
     const double t = k * kCubeDt_s, h = k == 0 ? 0.0 : kCubeDt_s;
     const auto f = NoisyReadings<4>(rc, m, t, kCubeSigma_mps2, rng);
-    Eigen::Matrix<float, 3, 4> F;
-    for (int i = 0; i < 4; ++i) F.col(i) = f[static_cast<size_t>(i)].cast<float>();
-    const Eigen::Matrix3f W = F * dec.P();
+    const Eigen::Matrix3f W = AsColumns<float>(f) * dec.P();
     const auto a = full.Update(f, nullptr, h);
     const auto b = unit.Update(W, static_cast<float>(h), kCycle[k % 3]);
     ASSERT_TRUE(a.ok() && b.ok());
